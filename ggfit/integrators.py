@@ -1,0 +1,105 @@
+"""Integrators for the model: CVODES for the truth, fixed-step RK4 for the fit.
+
+Both integrate piecewise between the exact entry and exit times of the cylindrical shadow
+with the sunlit fraction held at 0 or 1 on each piece, so neither integrates across the
+shadow's jump in solar torque and bending (a fixed-step method loses its order there).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from . import environment as env
+from .cases import Case
+from .dynamics import N_STATES, N_UNKNOWNS, Model
+
+CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000}
+
+
+@dataclass(frozen=True)
+class Pieces:
+    """A time grid split at the shadow boundaries: piece k runs t[k] -> t[k+1] with lit[k]."""
+
+    t: np.ndarray  # (K+1,) times, s
+    lit: np.ndarray  # (K,) 1.0 lit, 0.0 shadow
+    output_index: np.ndarray  # indices into t of the requested output times
+
+
+def pieces(case: Case, t_out, t_start: float | None = None) -> Pieces:
+    """Merge the requested times (and an optional earlier start) with the shadow boundaries."""
+    t_out = np.asarray(t_out, dtype=float)
+    if np.any(np.diff(t_out) < 0):
+        raise ValueError("output times must not decrease")
+    first = t_out[0] if t_start is None else min(t_start, t_out[0])
+    edges = env.shadow_boundaries(case, first, t_out[-1])
+    grid = np.unique(np.r_[first, t_out, edges])
+    mid = 0.5 * (grid[:-1] + grid[1:])
+    lit = env.is_sunlit(case, mid).astype(float)
+    index = np.searchsorted(grid, t_out)
+    return Pieces(t=grid, lit=lit, output_index=index)
+
+
+def rk4_interval(model: Model, steps: int, name: str = "interval") -> ca.Function:
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `steps` classical Runge-Kutta steps (SX)."""
+    t0 = ca.SX.sym("t0")
+    x0 = ca.SX.sym("x0", N_STATES)
+    p = ca.SX.sym("p", N_UNKNOWNS)
+    dt = ca.SX.sym("dt")
+    lit = ca.SX.sym("lit")
+    h = dt / steps
+    x, t = x0, t0
+    f = model.f_lit
+    for _ in range(steps):
+        k1 = f(t, x, p, lit)
+        k2 = f(t + h / 2, x + h / 2 * k1, p, lit)
+        k3 = f(t + h / 2, x + h / 2 * k2, p, lit)
+        k4 = f(t + h, x + h * k3, p, lit)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        t = t + h
+    return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
+
+
+_PIECE_CACHE: dict = {}
+
+
+def _cvodes_piece(model: Model) -> ca.Function:
+    """CVODES on one piece in normalized time tau in [0, 1]: t = t_a + tau * span (built once per model)."""
+    cached = _PIECE_CACHE.get(id(model))
+    if cached is not None and cached[0] is model:
+        return cached[1]
+    tau = ca.SX.sym("tau")
+    x = ca.SX.sym("x", N_STATES)
+    q = ca.SX.sym("q", N_UNKNOWNS + 3)  # p, t_a, span, lit
+    p, t_a, span, lit = q[:N_UNKNOWNS], q[N_UNKNOWNS], q[N_UNKNOWNS + 1], q[N_UNKNOWNS + 2]
+    ode = span * model.f_lit(t_a + tau * span, x, p, lit)
+    integ = ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, CVODES_OPTIONS)
+    _PIECE_CACHE[id(model)] = (model, integ)
+    return integ
+
+
+def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndarray:
+    """States at the times t_out (>= t0) from x0 at t0, by CVODES. Returns (len(t_out), 8)."""
+    params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
+    grid = pieces(model.case, t_out, t0)
+    if grid.t[0] != t0:
+        raise ValueError("t_out must not start before t0")
+    piece = _cvodes_piece(model)
+    states = [np.asarray(x0, dtype=float)]
+    for k, lit in enumerate(grid.lit):
+        q = np.r_[params, grid.t[k], grid.t[k + 1] - grid.t[k], lit]
+        states.append(np.array(piece(x0=states[-1], p=q)["xf"]).ravel())
+    return np.vstack(states)[grid.output_index]
+
+
+def rk4_propagate(model: Model, x0, t_out, params=None, steps_per_interval: int = 4) -> np.ndarray:
+    """States at t_out by the fit's fixed-step integrator: RK4 on each piece between grid points."""
+    params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
+    grid = pieces(model.case, t_out)
+    step = rk4_interval(model, steps_per_interval)
+    states = [np.asarray(x0, dtype=float)]
+    for k, lit in enumerate(grid.lit):
+        states.append(np.array(step(grid.t[k], states[-1], params, grid.t[k + 1] - grid.t[k], lit)).ravel())
+    return np.vstack(states)[grid.output_index]

@@ -1,0 +1,84 @@
+"""The truth simulation: CVODES at tight tolerances from near equilibrium, past the transient.
+
+Time t = 0 is the start of the requested span; the run starts `settle_orbits` orbits earlier
+at the undisturbed equilibrium so that the transient has died out by t = 0 (see
+`SETTLE_ORBITS`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cases import Case
+from .environment import is_sunlit
+from .dynamics import (
+    N_UNKNOWNS,
+    TRUTH_SHADOW_WIDTH_M,
+    Model,
+    Physics,
+    build_model,
+    equilibrium_state,
+)
+from .integrators import cvodes_propagate
+from .satellite import Satellite
+
+SETTLE_ORBITS = 25  # slowest mode (2.4 orbits): 25 orbits leave < 2e-4 deg of the start-up transient (measured)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A simulated time history on a grid. States in SI; angles in rad."""
+
+    t_s: np.ndarray  # (N,)
+    x: np.ndarray  # (N, 8)
+    sunlit: np.ndarray  # (N,) 1 in sunlight, 0 in shadow
+    period_s: float
+
+    @property
+    def orbits(self) -> np.ndarray:
+        return self.t_s / self.period_s
+
+    @property
+    def attitude_deg(self) -> np.ndarray:
+        """(N, 3) roll, pitch, yaw in degrees."""
+        return np.degrees(self.x[:, 0:3])
+
+    @property
+    def damper_deg(self) -> np.ndarray:
+        return np.degrees(self.x[:, 6])
+
+
+def truth_physics() -> Physics:
+    return Physics(shadow_width_m=TRUTH_SHADOW_WIDTH_M)
+
+
+def simulate(
+    satellite: Satellite,
+    case: Case,
+    t_s,
+    params=None,
+    settle_orbits: float = SETTLE_ORBITS,
+    physics: Physics | None = None,
+) -> Trajectory:
+    """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s."""
+    physics = truth_physics() if physics is None else physics
+    model = build_model(satellite, case, physics)
+    params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
+    t_s = np.asarray(t_s, dtype=float)
+    t_start = -settle_orbits * model.period_s
+    x0 = equilibrium_state(model, params[0:3])
+    grid = np.r_[t_start, t_s] if t_s[0] > t_start else t_s
+    x = cvodes_propagate(model, x0, t_start, grid, params)
+    if t_s[0] > t_start:
+        x = x[1:]
+    lit = is_sunlit(case, t_s).astype(float)
+    return Trajectory(t_s=t_s, x=x, sunlit=lit, period_s=model.period_s)
+
+
+def orbit_grid(case: Case, orbits: float, points_per_orbit: int = 200) -> np.ndarray:
+    """A uniform time grid over `orbits` orbits starting at t = 0 (s)."""
+    count = int(math.ceil(orbits * points_per_orbit)) + 1
+    return np.linspace(0.0, orbits * case.orbit.period_s, count)
