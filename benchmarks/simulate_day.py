@@ -1,0 +1,83 @@
+"""How long does one simulated day take, by the CVODES truth and by the fit's RK4?
+
+Case I, Table 1 actual, full physics, 24 h starting from the state after the standard settle
+(SETTLE_ORBITS orbits, computed once and not timed). CVODES (abstol 1e-13, reltol 1e-11)
+reports a state every 60 s. RK4 is timed as the fit uses it: 3 steps per 0.3 rad of orbital
+arc (0.1 rad, 109 s a step), and also on the 60 s output grid with one step per interval
+(60 s a step). Both split at the shadow edges. Prints the median of several repeats, their
+ratio, and RK4's largest angle error against CVODES at common times.
+
+    python benchmarks/simulate_day.py [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from ggfit.cases import CASES
+from ggfit.constants import OBSERVATION_ARC_RAD
+from ggfit.dynamics import build_model
+from ggfit.integrators import cvodes_propagate, rk4_propagate
+from ggfit.satellite import ACTUAL
+from ggfit.simulate import SETTLE_ORBITS, simulate, truth_physics
+
+DAY_S = 86400.0
+OUTPUT_STEP_S = 60.0
+ANGLES = [0, 1, 2, 6]  # roll, pitch, yaw, damper
+
+
+def timed(fn, repeats):
+    times, result = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), min(times), result
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5, help="timed runs of each integrator (default 5)")
+    args = parser.parse_args(argv)
+
+    case = CASES["I"]
+    model = build_model(ACTUAL, case, truth_physics())
+    x0 = simulate(ACTUAL, case, [0.0]).x[0]
+    t_out = np.arange(0.0, DAY_S + 0.5 * OUTPUT_STEP_S, OUTPUT_STEP_S)
+    t_arc = np.arange(0.0, DAY_S, OBSERVATION_ARC_RAD / model.mean_motion_rad_s)
+    t_arc = np.r_[t_arc, DAY_S]
+
+    cvodes_propagate(model, x0, 0.0, t_out[:3])  # build the integrator once, outside the timing
+    runs = {
+        "cvodes, output every 60 s": lambda: cvodes_propagate(model, x0, 0.0, t_out),
+        "rk4, 3 steps per 0.3 rad": lambda: rk4_propagate(model, x0, t_arc, steps_per_interval=3),
+        "rk4, 1 step per 60 s": lambda: rk4_propagate(model, x0, t_out, steps_per_interval=1),
+    }
+    results = {}
+    print(f"one day of case I (actual satellite) after {SETTLE_ORBITS} settle orbits; {args.repeats} repeats each")
+    for name, fn in runs.items():
+        median, best, x = timed(fn, args.repeats)
+        results[name] = (median, x)
+        print(f"{name:<28} median {median:8.3f} s   best {best:8.3f} s")
+
+    truth = results["cvodes, output every 60 s"]
+    cv_time = truth[0]
+    truth_arc = cvodes_propagate(model, x0, 0.0, t_arc)
+    for name, t_grid, reference in (
+        ("rk4, 3 steps per 0.3 rad", t_arc, truth_arc),
+        ("rk4, 1 step per 60 s", t_out, truth[1]),
+    ):
+        median, x = results[name]
+        err = np.degrees(np.abs(x - reference)[:, ANGLES]).max(axis=0)
+        print(
+            f"{name:<28} cvodes/rk4 time ratio {cv_time / median:6.1f}   max error vs cvodes (deg): "
+            f"roll {err[0]:.1e} pitch {err[1]:.1e} yaw {err[2]:.1e} damper {err[3]:.1e}"
+        )
+
+
+if __name__ == "__main__":
+    main()

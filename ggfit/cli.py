@@ -1,0 +1,331 @@
+"""The ``ggfit`` command line.
+
+Each command is one pair of functions: ``_add_<name>(subparsers)`` declares its arguments and
+sets ``run=_run_<name>``; ``_run_<name>(args) -> int`` does the work. Registering a command is
+one entry in ``COMMANDS``. Bad input (GGFitError, OSError, ValueError, usage errors) ends as one
+line ``ggfit: error: ...`` on stderr and exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from . import config
+from .cases import CASES
+from .errors import GGFitError
+from .satellite import SATELLITES
+from .simulate import SETTLE_ORBITS
+
+EXIT_USAGE = 2
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
+_FILE_MODE = 0o666 & ~_UMASK  # what open() would give; mkstemp makes 0600
+_PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
+
+
+class _UsageError(Exception):
+    """argparse refused the command line (message is one line)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser that reports a usage error as one line instead of usage + exit."""
+
+    def error(self, message):
+        raise _UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return value
+
+
+def _satellite_argument(parser, default: str) -> None:
+    parser.add_argument(
+        "--satellite",
+        default=default,
+        metavar="NAME|FILE",
+        help=f"satellite: a Table 1 preset ({', '.join(SATELLITES)}) or a TOML file "
+        f"(see 'ggfit template satellite'); default {default}",
+    )
+
+
+def _case_argument(parser, default: str | None, extra: str = "") -> None:
+    parser.add_argument(
+        "--case",
+        default=default,
+        required=default is None,
+        metavar="NAME|FILE",
+        help=f"sun-orbit geometry: a preset of the paper ({', '.join(CASES)}, any letter case) or a TOML file "
+        f"(see 'ggfit template case')" + (f"; default {default}" if default else "") + extra,
+    )
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.strerror:
+        where = f": {exc.filename}" if exc.filename else ""
+        text = f"{exc.strerror}{where}"
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(text.split())
+
+
+# --- ggfit simulate -----------------------------------------------------------------------------
+
+
+def _add_simulate(subparsers) -> None:
+    p = subparsers.add_parser(
+        "simulate",
+        help="simulate the true motion (CVODES) and write a CSV and a plot",
+        description="Simulate the truth: the satellite starts at the undisturbed equilibrium "
+        f"{SETTLE_ORBITS} orbits before t = 0 and is integrated by CVODES (abstol 1e-13, reltol 1e-11) "
+        "with every torque of the model; the span from t = 0 is written to DIR/trajectory.csv "
+        "(angles in deg, rates in rad/s) and plotted in DIR/trajectory.png.",
+    )
+    _case_argument(p, None)
+    p.add_argument(
+        "--orbits",
+        type=_positive_float,
+        required=True,
+        help=f"length of the output span from t = 0, in orbits (one orbit is {_PERIOD_MIN:.1f} min at 1400 km)",
+    )
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if absent)")
+    _satellite_argument(p, "actual")
+    p.add_argument(
+        "--points-per-orbit",
+        type=_positive_int,
+        default=200,
+        metavar="N",
+        help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)",
+    )
+    p.set_defaults(run=_run_simulate)
+
+
+def _trajectory_csv(trajectory, case_label: str, satellite_label: str, settle_orbits: float) -> str:
+    header = [
+        "# ggfit simulate: true attitude motion (NASA TN D-5592 model, CVODES)",
+        f"# case: {case_label}",
+        f"# satellite: {satellite_label}",
+        f"# settle_orbits: {settle_orbits:g} (start at the undisturbed equilibrium {settle_orbits:g} orbits before t = 0)",
+        f"# period_s: {trajectory.period_s:.6f}",
+        "# roll, pitch, yaw: 3-2-1 Euler angles of the body b relative to the orbit frame o;",
+        "# rate_1..3: inertial angular velocity of the main body in b; damper: hinge angle delta; sunlit: 1 lit, 0 shadow",
+        "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit",
+    ]
+    x = trajectory.x
+    rows = []
+    for k in range(len(trajectory.t_s)):
+        values = (
+            trajectory.t_s[k],
+            trajectory.orbits[k],
+            *np.degrees(x[k, 0:3]),
+            *x[k, 3:6],
+            math.degrees(x[k, 6]),
+            x[k, 7],
+        )
+        rows.append(",".join(f"{v:.12g}" for v in values) + f",{int(trajectory.sunlit[k])}")
+    return "\n".join(header + rows) + "\n"
+
+
+def _case_label(case) -> str:
+    return (
+        f"{case.name} (node {case.orbit.node_deg:g} deg, sun longitude {case.sun.ecliptic_longitude_deg:g} deg, "
+        f"sunline {case.sun_orbit_angle_deg():.1f} deg from the orbit normal)"
+    )
+
+
+def _write_outputs(out: Path, files: dict) -> None:
+    """Write each name -> writer(path) to a temporary name in out, then rename them all.
+
+    If anything fails, the temporaries are removed, and so is out if this call created it.
+    """
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    temps = {}
+    try:
+        for name, writer in files.items():
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=out)
+            os.close(fd)
+            temps[name] = Path(tmp)
+            writer(temps[name])
+            os.chmod(tmp, _FILE_MODE)
+        for name, tmp in temps.items():
+            os.replace(tmp, out / name)
+    except BaseException:
+        for tmp in temps.values():
+            tmp.unlink(missing_ok=True)
+        if created:
+            try:
+                out.rmdir()
+            except OSError:
+                pass
+        raise
+
+
+def _run_simulate(args) -> int:
+    from .plots import save_figure, trajectory_figure
+    from .simulate import orbit_grid, simulate
+
+    case = config.resolve_case(args.case)
+    satellite = config.resolve_satellite(args.satellite)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise GGFitError(f"--out {out}: exists and is not a directory")
+    trajectory = simulate(satellite, case, orbit_grid(case, args.orbits, args.points_per_orbit))
+    satellite_label = args.satellite.lower() if args.satellite.lower() in SATELLITES else args.satellite
+    text = _trajectory_csv(trajectory, _case_label(case), satellite_label, SETTLE_ORBITS)
+    title = f"case {case.name}, satellite {satellite_label}: truth after {SETTLE_ORBITS} settle orbits"
+    fig = trajectory_figure(trajectory, case, title)
+    _write_outputs(
+        out,
+        {
+            "trajectory.csv": lambda path: path.write_text(text, encoding="utf-8"),
+            "trajectory.png": lambda path: save_figure(fig, path, "png"),
+        },
+    )
+    angles = {
+        "roll": trajectory.attitude_deg[:, 0],
+        "pitch": trajectory.attitude_deg[:, 1],
+        "yaw": trajectory.attitude_deg[:, 2],
+        "damper": trajectory.damper_deg,
+    }
+    span = f"{args.orbits:g} orbit" + ("" if args.orbits == 1 else "s")
+    print(f"case {case.name}, satellite {satellite_label}: {span} after {SETTLE_ORBITS} settle orbits")
+    print(f"wrote {out / 'trajectory.csv'} and {out / 'trajectory.png'}")
+    print(f"{'angle':<8}{'mean_deg':>12}{'peak_abs_deg':>14}")
+    for name, values in angles.items():
+        print(f"{name:<8}{float(np.mean(values)):>12.4f}{float(np.max(np.abs(values))):>14.4f}")
+    return 0
+
+
+# --- ggfit modes --------------------------------------------------------------------------------
+
+
+def _add_modes(subparsers) -> None:
+    p = subparsers.add_parser(
+        "modes",
+        help="linearized libration modes about the undisturbed equilibrium",
+        description="Eigenvalues of the linearized two-body equations (gravity gradient, hinge spring "
+        "and damper; no solar, thermal or magnetic torque) about the equilibrium. Frequency in cycles "
+        "per orbit (the same as the angular frequency in units of the orbit rate n), damping ratio "
+        "(dimensionless), time constant 1/decay rate in orbits.",
+    )
+    _satellite_argument(p, "actual")
+    _case_argument(p, "I", extra=" (the modes depend only on the orbit's altitude)")
+    p.add_argument("--json", action="store_true", help='print JSON {"modes": [...]} instead of a table')
+    p.set_defaults(run=_run_modes)
+
+
+def _run_modes(args) -> int:
+    from .modes import linear_modes
+
+    satellite = config.resolve_satellite(args.satellite)
+    case = config.resolve_case(args.case)
+    modes = linear_modes(satellite, case)
+    rows = [
+        {
+            "frequency_per_orbit": float(m.frequency_per_orbit),
+            "damping_ratio": float(m.damping_ratio),
+            "time_constant_orbits": float(m.time_constant_orbits) if math.isfinite(m.time_constant_orbits) else None,
+        }
+        for m in sorted(modes, key=lambda m: m.frequency_per_orbit)
+    ]
+    if args.json:
+        print(json.dumps({"modes": rows}, indent=2))
+        return 0
+    print(f"{'frequency_per_orbit':>20}{'damping_ratio':>15}{'time_constant_orbits':>22}")
+    for row in rows:
+        tau = "inf" if row["time_constant_orbits"] is None else f"{row['time_constant_orbits']:.4f}"
+        print(f"{row['frequency_per_orbit']:>20.4f}{row['damping_ratio']:>15.4f}{tau:>22}")
+    return 0
+
+
+# --- ggfit template -----------------------------------------------------------------------------
+
+_TEMPLATE_DEFAULTS = {"satellite": "actual", "case": "I"}
+
+
+def _add_template(subparsers) -> None:
+    p = subparsers.add_parser(
+        "template",
+        help="print a preset satellite or case as TOML, to edit and pass as a file",
+        description="Print the TOML of a preset (or re-print a TOML file, checked). Field names are "
+        "those of the dataclasses, with SI units in the names and angles in degrees.",
+    )
+    p.add_argument("kind", choices=tuple(_TEMPLATE_DEFAULTS), help="what to print")
+    p.add_argument(
+        "--preset",
+        metavar="NAME|FILE",
+        help=f"satellite preset ({', '.join(SATELLITES)}; default actual) or case preset "
+        f"({', '.join(CASES)}; default I), or a TOML file",
+    )
+    p.set_defaults(run=_run_template)
+
+
+def _run_template(args) -> int:
+    name = args.preset or _TEMPLATE_DEFAULTS[args.kind]
+    if args.kind == "satellite":
+        obj = config.resolve_satellite(name)
+        title = f"Table 1, {name.lower()} column" if name.lower() in SATELLITES else name
+    else:
+        obj = config.resolve_case(name)
+        title = f"case {obj.name} of the paper" if name.upper() in CASES else name
+    sys.stdout.write(config.dumps(obj, title))
+    return 0
+
+
+# --- the entry point ----------------------------------------------------------------------------
+
+COMMANDS = (_add_simulate, _add_modes, _add_template)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="ggfit",
+        description="Attitude of the passive gravity-gradient satellite of NASA TN D-5592 "
+        "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.",
+    )
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for add in COMMANDS:
+        add(subparsers)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run one command; returns the exit status (0, or 2 for bad input)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return int(args.run(args) or 0)
+    except _UsageError as exc:
+        print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+    except (GGFitError, OSError, ValueError) as exc:
+        print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

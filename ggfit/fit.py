@@ -1,0 +1,231 @@
+"""One entry point for the fit, by either method, and its result record.
+
+Methods: "multiple-shooting" (ggfit: IPOPT on the multiple-shooting problem, exact Jacobians)
+and "quasilinearization" (the paper's iteration, finite-difference H). Both use the same model,
+grid, readings, unknowns and initial-state treatment. Standard errors come from the
+Gauss-Newton covariance (H' Q^-1 H)^-1 with the readings' own variances (not rescaled by the
+reduced chi-square, which the result reports beside them).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cases import Case
+from .dynamics import N_STATES, N_UNKNOWNS, UNKNOWN_NAMES, Model, build_model
+from .errors import GGFitError
+from .grid import Grid, build_grid
+from .measurements import Readings
+from .quasilinear import quasilinear
+from .satellite import Satellite
+from .sensitivity import node_sensitivities, reading_jacobian, z_maps
+from .shooting import INITIAL_STATES, ShootingOptions, build_problem, solve
+from .settle import settle_functions
+from .single_shooting import single_shooting_function
+from .unknowns import DISPLAY_FACTOR, STATE_SCALES, UNKNOWN_SCALES, Prior
+
+METHODS = ("multiple-shooting", "quasilinearization")
+ALL_NINE = tuple(range(N_UNKNOWNS))
+RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
+
+
+@dataclass(frozen=True)
+class FitOptions:
+    method: str = "multiple-shooting"
+    unknowns: tuple = ALL_NINE
+    initial_state: str = "steady"  # measured default: see README "Initial state"
+    prior: Prior = Prior()
+    shooting: ShootingOptions = ShootingOptions()
+    max_iter_quasilinear: int = 20
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise GGFitError(f"method must be one of {', '.join(METHODS)}, not {self.method!r}")
+        if self.initial_state not in INITIAL_STATES:
+            raise GGFitError(f"initial state must be one of {', '.join(INITIAL_STATES)}, not {self.initial_state!r}")
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """An immutable fit record. Parameters in SI (rad, m, Wb m); see `parameters_display`."""
+
+    status: str  # "converged" or the failure
+    message: str
+    method: str
+    initial_state: str
+    iterations: int
+    wall_s: float
+    cost: float
+    reduced_chi2: float
+    n_readings: int
+    selection: tuple
+    params: np.ndarray  # (9,) SI
+    stderr: np.ndarray  # (9,) SI, NaN where not estimated
+    covariance: np.ndarray  # (nz, nz) over z = chosen unknowns [, initial state]
+    correlation: np.ndarray  # (k, k) over the chosen unknowns
+    residuals: np.ndarray  # normalized: (reading - prediction) / sigma
+    t_s: np.ndarray  # node times
+    x_nodes: np.ndarray  # (N, 8) fitted states at the nodes
+    data_start: int
+    history: tuple = ()
+    attitude_error_deg: dict | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    def to_json(self) -> dict:
+        def triple(v, scale):
+            return [None if not math.isfinite(x) else float(x * scale) for x in v]
+
+        est = np.where(np.isin(np.arange(9), self.selection), self.params, self.params)
+        return {
+            "status": self.status,
+            "message": self.message,
+            "method": self.method,
+            "initial_state": self.initial_state,
+            "iterations": self.iterations,
+            "wall_s": self.wall_s,
+            "cost": self.cost,
+            "reduced_chi2": self.reduced_chi2,
+            "n_readings": self.n_readings,
+            "unknowns": [UNKNOWN_NAMES[i] for i in self.selection],
+            "parameters": {"alpha_deg": triple(est[0:3], math.degrees(1)), "d_m": triple(est[3:6], 1.0), "m_Wbm": triple(est[6:9], 1.0)},
+            "stderr": {"alpha_deg": triple(self.stderr[0:3], math.degrees(1)), "d_m": triple(self.stderr[3:6], 1.0), "m_Wbm": triple(self.stderr[6:9], 1.0)},
+            "correlation": self.correlation.tolist(),
+            "final_state": self.x_nodes[-1].tolist(),
+            "final_time_s": float(self.t_s[-1]),
+            "attitude_error_deg": self.attitude_error_deg,
+        }
+
+
+class Fitter:
+    """A fit built once for one model, schedule, unknowns and method; call `run` for each data set."""
+
+    def __init__(self, model: Model, readings: Readings, options: FitOptions = FitOptions()):
+        self.model, self.readings, self.options = model, readings, options
+        opts = options.shooting
+        t_first = float(readings.times[0])
+        self.grid = build_grid(model.case, readings, t_first)
+        self.settled, self.settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.steps_per_interval)
+        self.selection = tuple(options.unknowns)
+        self.problem = None
+        if options.method == "multiple-shooting":
+            self.problem = build_problem(model, self.grid, readings, self.selection, options.initial_state, options.prior, opts)
+        self.sim = single_shooting_function(model, self.grid, readings, opts.steps_per_interval)
+
+    def reference(self, p_guess: np.ndarray) -> np.ndarray:
+        """Node states (N, 8) of the model with p_guess, settled from its equilibrium."""
+        x0 = np.array(self.settled(p_guess)).ravel()
+        return np.array(self.sim(x0, p_guess)[0]).T
+
+    def jacobian(self, x_nodes: np.ndarray, params: np.ndarray) -> np.ndarray:
+        """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, initial state]."""
+        dx0, dp = z_maps(self.selection, self.options.initial_state, np.array(self.settled_jac(params)[1]))
+        sens = node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.options.shooting.steps_per_interval)
+        _, sigmas = self.readings.stacked()
+        return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
+
+    def check_observable(self, x_nodes: np.ndarray, params: np.ndarray) -> None:
+        """Refuse a fit whose unknowns the readings cannot separate; name the weak directions."""
+        h = self.jacobian(x_nodes, params) * self.nominal_scales()[None, :]
+        prior_rows = self._prior_information_rows()
+        if prior_rows is not None:
+            h = np.vstack([h, prior_rows])
+        _, s, vt = np.linalg.svd(h, full_matrices=False)
+        weak = s < RANK_TOLERANCE * s[0]
+        if np.any(weak):
+            labels = self.z_names()
+            directions = []
+            for row in vt[weak]:
+                order = np.argsort(-np.abs(row))[:3]
+                directions.append(" ".join(f"{row[i]:+.2f} {labels[i]}" for i in order if abs(row[i]) > 0.05))
+            raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); unobservable directions: " + "; ".join(directions))
+
+    def _prior_information_rows(self):
+        prior = self.options.prior
+        if not prior.index:
+            return None
+        rows = np.zeros((len(prior.index), len(self.nominal_scales())))
+        for r, (i, sd) in enumerate(zip(prior.index, prior.sigma)):
+            if i in self.selection:
+                col = self.selection.index(i)
+                rows[r, col] = UNKNOWN_SCALES[i] / sd
+        return rows
+
+    def nominal_scales(self) -> np.ndarray:
+        return np.r_[UNKNOWN_SCALES[list(self.selection)], STATE_SCALES if self.options.initial_state == "free" else []]
+
+    def z_names(self) -> list[str]:
+        names = [UNKNOWN_NAMES[i] for i in self.selection]
+        if self.options.initial_state == "free":
+            names += [f"x0_{i}" for i in range(N_STATES)]
+        return names
+
+    def run(self, values: np.ndarray | None = None, sigmas: np.ndarray | None = None, p_guess=None, check: bool = True) -> FitResult:
+        default_values, default_sigmas = self.readings.stacked()
+        values = default_values if values is None else values
+        sigmas = default_sigmas if sigmas is None else sigmas
+        p_guess = np.zeros(N_UNKNOWNS) if p_guess is None else np.asarray(p_guess, dtype=float)
+        x_ref = self.reference(p_guess)
+        if check:
+            self.check_observable(x_ref, p_guess)
+        if self.options.method == "multiple-shooting":
+            big_p = self.problem.pack(values, sigmas, p_guess, x_ref)
+            raw = solve(self.problem, big_p)
+            ok = raw.success and raw.max_gap < 1e-6
+            status = "converged" if ok else f"failed: {raw.status}"
+            message = f"IPOPT: {raw.status}; largest gap {raw.max_gap:.2e} (scaled)"
+            params, x_nodes, residuals, cost, iterations, wall, history = raw.params, raw.x_nodes, raw.residuals, raw.cost, raw.iterations, raw.wall_s, ()
+        else:
+            x0_guess = x_ref[0]
+            ql = quasilinear(self.settled, self.sim, values, sigmas, self.selection, self.options.initial_state, p_guess, x0_guess, self.options.prior, self.options.max_iter_quasilinear)
+            status = "converged" if ql.success else f"failed: {ql.status}"
+            message = f"quasilinearization: {ql.status} after {ql.iterations} iterations"
+            params, x_nodes, residuals, cost, iterations, wall, history = ql.params, ql.x_nodes, ql.residuals, ql.cost, ql.iterations, ql.wall_s, ql.history
+        h = self.jacobian(x_nodes, params)
+        prior_rows = self._prior_information_rows()
+        if prior_rows is not None:
+            h = np.vstack([h, prior_rows / self.nominal_scales()[None, :]])
+        try:
+            cov = np.linalg.inv(h.T @ h)
+        except np.linalg.LinAlgError:
+            cov = np.full((h.shape[1], h.shape[1]), np.nan)
+        k = len(self.selection)
+        sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+        stderr = np.full(N_UNKNOWNS, np.nan)
+        stderr[list(self.selection)] = sd[:k]
+        corr = cov[:k, :k] / np.outer(sd[:k], sd[:k])
+        n_read = self.readings.count
+        dof = max(n_read - h.shape[1], 1)
+        chi2 = float(np.sum(residuals[:n_read] ** 2))
+        return FitResult(
+            status=status, message=message, method=self.options.method, initial_state=self.options.initial_state,
+            iterations=iterations, wall_s=wall, cost=cost, reduced_chi2=chi2 / dof, n_readings=n_read,
+            selection=self.selection, params=params, stderr=stderr, covariance=cov, correlation=corr,
+            residuals=residuals, t_s=self.grid.t_s, x_nodes=x_nodes, data_start=self.grid.data_start, history=history,
+        )
+
+
+def attitude_error(result: FitResult, truth_x: np.ndarray) -> dict:
+    """RMS and max |fitted - truth| of roll, pitch, yaw over the data span (deg); truth at result.t_s[data_start:]."""
+    err = np.degrees(result.x_nodes[result.data_start:, 0:3] - truth_x[:, 0:3])
+    names = ("roll", "pitch", "yaw")
+    return {
+        "rms": {n: float(np.sqrt(np.mean(err[:, i] ** 2))) for i, n in enumerate(names)},
+        "max": {n: float(np.max(np.abs(err[:, i]))) for i, n in enumerate(names)},
+    }
+
+
+def fitting_model(case: Case, satellite: Satellite | None = None) -> Model:
+    """The fitting model: Table 1 assumed (or the given satellite) with the nine unknowns."""
+    from .satellite import ASSUMED
+
+    return build_model(ASSUMED if satellite is None else satellite, case)
+
+
+__all__ = ["FitOptions", "FitResult", "Fitter", "attitude_error", "fitting_model", "DISPLAY_FACTOR", "Grid"]

@@ -1,0 +1,45 @@
+"""The observation schedule and simulated records (TN D-5592, "Simulation").
+
+One observation every 0.3 rad of orbital arc from t = 0, at most 100; the truth is simulated
+(Table 1 actual by default), the instruments read it with the paper's errors.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import instruments as inst
+from .cases import Case
+from .constants import MAX_OBSERVATIONS, OBSERVATION_ARC_RAD
+from .dynamics import build_model
+from .environment import is_sunlit
+from .errors import GGFitError
+from .record import ObservationRecord
+from .satellite import Satellite
+from .simulate import Trajectory, simulate, truth_physics
+
+
+def schedule(case: Case, count: int = MAX_OBSERVATIONS, start_s: float = 0.0) -> np.ndarray:
+    """Observation times (s): one every 0.3 rad of arc."""
+    if not 1 <= count:
+        raise GGFitError(f"number of observations must be at least 1, got {count}")
+    return start_s + np.arange(count) * OBSERVATION_ARC_RAD / case.orbit.mean_motion_rad_s
+
+
+def read_instruments(satellite: Satellite, case: Case, truth: Trajectory, instruments, seed: int, case_label: str | None = None) -> ObservationRecord:
+    """The record the instruments give on a truth trajectory."""
+    model = build_model(satellite, case, truth_physics())
+    sun_b = np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
+    rng = np.random.default_rng(seed)
+    rows = inst.simulate_readings(truth.t_s, sun_b, is_sunlit(case, truth.t_s), truth.x[:, 0], truth.x[:, 1], truth.x[:, 6], tuple(instruments), rng)
+    if len(rows) == 0:
+        raise GGFitError("the instruments gave no readings (all in shadow or out of view)")
+    metadata = {"case": case_label or case.name, "instruments": ",".join(instruments), "seed": str(seed), "sun_orbit_angle_deg": f"{case.sun_orbit_angle_deg():.3f}"}
+    return ObservationRecord.from_readings(rows, metadata)
+
+
+def observe(satellite: Satellite, case: Case, instruments, seed: int, count: int = MAX_OBSERVATIONS, params=None):
+    """Simulate the truth on the schedule and read it: (record, truth)."""
+    times = schedule(case, count)
+    truth = simulate(satellite, case, times, params=params)
+    return read_instruments(satellite, case, truth, instruments, seed), truth

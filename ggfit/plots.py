@@ -1,0 +1,55 @@
+"""Figures. Matplotlib's Agg canvas directly (no pyplot, no global backend switch), degrees on axes."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from . import environment as env
+from .cases import Case
+from .simulate import Trajectory
+
+SHADOW_COLOR = "0.85"
+
+
+def shadow_spans_orbits(case: Case, t0_s: float, t1_s: float) -> list[tuple[float, float]]:
+    """(start, end) of each shadow pass in [t0, t1], in orbits, from the exact cylinder edges."""
+    period = case.orbit.period_s
+    edges = np.r_[t0_s, env.shadow_boundaries(case, t0_s, t1_s), t1_s]
+    mids = 0.5 * (edges[:-1] + edges[1:])
+    dark = ~env.is_sunlit(case, mids)
+    return [(a / period, b / period) for a, b, d in zip(edges[:-1], edges[1:], dark) if d]
+
+
+def trajectory_figure(trajectory: Trajectory, case: Case, title: str = "") -> Figure:
+    """Roll, pitch, yaw and damper angle (deg) against orbits, the Earth's shadow shaded."""
+    fig = Figure(figsize=(8.0, 7.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(4, 1, sharex=True)
+    orbits = trajectory.orbits
+    series = (
+        ("roll (deg)", trajectory.attitude_deg[:, 0]),
+        ("pitch (deg)", trajectory.attitude_deg[:, 1]),
+        ("yaw (deg)", trajectory.attitude_deg[:, 2]),
+        ("damper (deg)", trajectory.damper_deg),
+    )
+    spans = shadow_spans_orbits(case, float(trajectory.t_s[0]), float(trajectory.t_s[-1]))
+    for ax, (label, values) in zip(axes, series):
+        for k, (a, b) in enumerate(spans):
+            ax.axvspan(a, b, color=SHADOW_COLOR, lw=0, label="Earth's shadow" if k == 0 else None)
+        ax.plot(orbits, values, lw=1.0, color="C0")
+        ax.set_ylabel(label)
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("time (orbits)")
+    axes[-1].set_xlim(orbits[0], orbits[-1])
+    if spans:
+        axes[0].legend(loc="upper right", fontsize="small")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def save_figure(fig: Figure, path, fmt: str = "png", dpi: int = 110) -> None:
+    """Write a figure (path may lack the extension: the format is given)."""
+    fig.savefig(path, format=fmt, dpi=dpi)

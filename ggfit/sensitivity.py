@@ -1,0 +1,72 @@
+"""Exact sensitivities of the node states and the readings to the unknowns (the paper's H, exact).
+
+Along a trajectory on the fit's grid, dX_{k+1}/dz = A_k dX_k/dz + B_k dp/dz with A_k, B_k the
+Jacobians of the RK4 interval map, so H is exact for the discretized model (the paper
+differenced whole simulations).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .dynamics import N_STATES, N_UNKNOWNS, Model
+from .grid import Grid
+from .integrators import rk4_interval
+from .measurements import Readings, prediction_function
+
+_CACHE: dict = {}
+
+
+def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
+    key = (id(model), steps, count)
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    f = rk4_interval(model, steps)
+    t0, x0, p, dt, lit = (ca.SX.sym(n, f.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
+    xf = f(t0, x0, p, dt, lit)
+    jac = ca.Function("interval_jac", [t0, x0, p, dt, lit], [ca.jacobian(xf, x0), ca.jacobian(xf, p)]).map(count)
+    _CACHE[key] = (model, jac)
+    return jac
+
+
+def node_sensitivities(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, dx0_dz: np.ndarray, dp_dz: np.ndarray, steps: int) -> np.ndarray:
+    """(N, 8, nz) derivatives of the node states with respect to z."""
+    n = len(grid.t_s)
+    jac = _interval_jacobians(model, steps, n - 1)
+    a, b = jac(grid.t_s[:-1][None, :], x_nodes[:-1].T, np.tile(params[:, None], (1, n - 1)), np.diff(grid.t_s)[None, :], grid.lit[None, :])
+    a = np.array(a).reshape(N_STATES, n - 1, N_STATES).transpose(1, 0, 2)
+    b = np.array(b).reshape(N_STATES, n - 1, N_UNKNOWNS).transpose(1, 0, 2)
+    out = np.empty((n, N_STATES, dx0_dz.shape[1]))
+    out[0] = dx0_dz
+    for k in range(n - 1):
+        out[k + 1] = a[k] @ out[k] + b[k] @ dp_dz
+    return out
+
+
+def reading_jacobian(model: Model, grid: Grid, readings: Readings, x_nodes: np.ndarray, sens: np.ndarray) -> np.ndarray:
+    """(M, nz) derivatives of the predicted scalar readings (rad), in the order of Readings.stacked."""
+    rows = []
+    for group, idx in zip(readings.groups, grid.group_nodes):
+        h = prediction_function(model, group.key)
+        t, x = ca.SX.sym("t"), ca.SX.sym("x", N_STATES)
+        dh = ca.Function("dh", [t, x], [ca.jacobian(h(t, x), x)]).map(len(idx))
+        c = np.array(dh(group.t_s[None, :], x_nodes[idx].T)).reshape(group.dim, len(idx), N_STATES).transpose(1, 0, 2)
+        rows.append(np.einsum("kdi,kiz->kdz", c, sens[idx]).reshape(len(idx) * group.dim, -1))
+    return np.vstack(rows)
+
+
+def z_maps(selection, initial_state: str, dx0_dp: np.ndarray):
+    """(dx0/dz, dp/dz) for z = (chosen unknowns in SI[, eight initial states]); dx0_dp of the steady start."""
+    k = len(selection)
+    nz = k + (N_STATES if initial_state == "free" else 0)
+    dp = np.zeros((N_UNKNOWNS, nz))
+    for col, i in enumerate(selection):
+        dp[i, col] = 1.0
+    if initial_state == "free":
+        dx0 = np.zeros((N_STATES, nz))
+        dx0[:, k:] = np.eye(N_STATES)
+    else:
+        dx0 = dx0_dp @ dp
+    return dx0, dp

@@ -1,0 +1,100 @@
+"""The command line, run in-process through ggfit.cli.main."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from ggfit import config
+from ggfit.cases import CASES
+from ggfit.cli import main
+
+CSV_COLUMNS = "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit"
+
+
+def test_simulate_writes_csv_and_png(tmp_path, capsys):
+    out = tmp_path / "case1"
+    assert main(["simulate", "--case", "I", "--orbits", "1", "--points-per-orbit", "50", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["trajectory.csv", "trajectory.png"]
+    lines = (out / "trajectory.csv").read_text().splitlines()
+    comments = [line for line in lines if line.startswith("#")]
+    assert any(line.startswith("# case: I") for line in comments)
+    assert "# satellite: actual" in comments
+    assert any(line.startswith("# settle_orbits: 25") for line in comments)
+    header = lines[len(comments)]
+    assert header == CSV_COLUMNS
+    rows = [line.split(",") for line in lines[len(comments) + 1 :]]
+    assert len(rows) == 51 and all(len(row) == 11 for row in rows)
+    assert float(rows[-1][1]) == pytest.approx(1.0)
+    assert {row[-1] for row in rows} == {"0", "1"}  # case I passes through the shadow
+    assert (out / "trajectory.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    printed = capsys.readouterr().out
+    for name in ("roll", "pitch", "yaw", "damper"):
+        assert f"\n{name} " in printed
+
+
+def test_modes_json(capsys):
+    assert main(["modes", "--satellite", "assumed", "--json"]) == 0
+    modes = json.loads(capsys.readouterr().out)["modes"]
+    assert len(modes) == 4
+    frequencies = [m["frequency_per_orbit"] for m in modes]
+    assert frequencies == sorted(frequencies)
+    assert all(0.0 < m["damping_ratio"] < 1.0 and m["time_constant_orbits"] > 0.0 for m in modes)
+
+
+def test_modes_table_accepts_a_toml_satellite(tmp_path, capsys):
+    path = tmp_path / "mine.toml"
+    assert main(["template", "satellite", "--preset", "assumed"]) == 0
+    path.write_text(capsys.readouterr().out)
+    assert main(["modes", "--satellite", str(path)]) == 0
+    assert len(capsys.readouterr().out.strip().splitlines()) == 5
+
+
+@pytest.mark.parametrize("kind, preset", [("satellite", "actual"), ("case", "I")])
+def test_template_prints_loadable_toml(kind, preset, capsys):
+    assert main(["template", kind]) == 0
+    text = capsys.readouterr().out
+    obj = config.parse_satellite(text) if kind == "satellite" else config.parse_case(text)
+    expected = config.resolve_satellite(preset) if kind == "satellite" else CASES[preset]
+    assert obj == expected
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["simulate", "--case", "V", "--orbits", "1"], "unknown case 'V'"),
+        (["simulate", "--case", "I", "--orbits", "0"], "argument --orbits: must be a positive number"),
+        (["simulate", "--case", "I", "--orbits", "-2"], "argument --orbits: must be a positive number"),
+        (["simulate", "--case", "I", "--orbits", "1", "--satellite", "nowhere.toml"], "nowhere.toml: cannot read"),
+        (["simulate", "--orbits", "1"], "the following arguments are required: --case"),
+        (["modes", "--case", "IX"], "unknown case 'IX'"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+        ([], "the following arguments are required: COMMAND"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_and_leaves_nothing(argv, fragment, tmp_path, capsys):
+    out = tmp_path / "out"
+    if argv and argv[0] == "simulate":
+        argv = argv + ["--out", str(out)]
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("ggfit: error: ") and fragment in lines[0], captured.err
+    assert not out.exists()
+
+
+def test_bad_toml_case_reports_the_field(tmp_path, capsys):
+    path = tmp_path / "case.toml"
+    path.write_text(config.dumps(CASES["I"]).replace("altitude_m = 1400000.0", "altitude_m = -5.0"))
+    assert main(["modes", "--case", str(path)]) == 2
+    assert capsys.readouterr().err == f"ggfit: error: {path}: orbit.altitude_m: must be a positive number, got -5.0\n"
+
+
+def test_every_command_has_help_with_units(capsys):
+    for command, unit in (("simulate", "orbits"), ("modes", "cycles"), ("template", "degrees")):
+        with pytest.raises(SystemExit) as info:
+            main([command, "--help"])
+        assert info.value.code == 0
+        assert unit in capsys.readouterr().out

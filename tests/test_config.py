@@ -1,0 +1,116 @@
+"""TOML satellites and cases: presets round-trip, bad files are refused in one line naming the field."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from ggfit import config
+from ggfit.cases import CASES
+from ggfit.errors import GGFitError
+from ggfit.satellite import ACTUAL, ASSUMED, SATELLITES
+
+
+@pytest.mark.parametrize("name", list(SATELLITES))
+def test_satellite_presets_round_trip(name, tmp_path):
+    path = tmp_path / "satellite.toml"
+    config.dump(SATELLITES[name], path)
+    assert config.load_satellite(path) == SATELLITES[name]
+    assert config.resolve_satellite(str(path)) == SATELLITES[name]
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_case_presets_round_trip(name, tmp_path):
+    path = tmp_path / "case.toml"
+    config.dump(CASES[name], path)
+    assert config.load_case(path) == CASES[name]
+
+
+def test_case_field_table_is_optional():
+    text = config.dumps(CASES["II"])
+    text = text[: text.index("[field]")]
+    assert config.parse_case(text) == CASES["II"]
+
+
+def test_resolve_presets_by_name():
+    assert config.resolve_case("iii") is CASES["III"]
+    assert config.resolve_case("IV") is CASES["IV"]
+    assert config.resolve_satellite("Assumed") is ASSUMED
+    assert config.resolve_satellite("actual") is ACTUAL
+    with pytest.raises(GGFitError, match=r"unknown case 'V': give a preset \(I, II, III, IV\)"):
+        config.resolve_case("V")
+    with pytest.raises(GGFitError, match="unknown satellite 'nominal'"):
+        config.resolve_satellite("nominal")
+    with pytest.raises(GGFitError, match=r"^missing\.toml: cannot read"):
+        config.resolve_satellite("missing.toml")
+
+
+ACTUAL_TOML = config.dumps(ACTUAL)
+CASE_TOML = config.dumps(CASES["I"])
+
+SATELLITE_ERRORS = [
+    ("angle_deg = 28.2", "angle_deg = 95", "satellite.toml: booms[2].angle_deg: must lie in 0..90 deg, got 95.0"),
+    ("length_m = 30.1", 'length_m = "30 cm"', "satellite.toml: booms[1].length_m: expected a number in m, got the string '30 cm'"),
+    ("mass_kg = 223.0", "mass_kgs = 223.0", "satellite.toml: mass_kgs: unknown key (expected one of mass_kg,"),
+    ("bias_deg = 0.5", "", "satellite.toml: damper.bias_deg: missing (a number in deg)"),
+    ("spring_n_m_per_rad = -0.000536", "spring_n_m_per_rad = 0.000536", "satellite.toml: damper.spring_n_m_per_rad: must be <= 0"),
+    ("reflectivity = 0.9", "reflectivity = true", "satellite.toml: booms[2].reflectivity: expected a dimensionless number, got the boolean true"),
+    ("com_offset_m = [0.16, 0.0, -0.04]", "com_offset_m = [0.16, 0.0]", "satellite.toml: com_offset_m: expected an array of 3 numbers in m, got an array of 2"),
+    ("dipole_wb_m = [-1.31e-06,", 'dipole_wb_m = ["x",', "satellite.toml: dipole_wb_m[0]: expected a number in Wb m, got the string 'x'"),
+    ("mass_kg = 223.0", "mass_kg = -223.0", "satellite.toml: mass_kg: must be a positive number, got -223.0"),
+    ("mass_kg = 223.0", "mass_kg = nan", "satellite.toml: mass_kg: must be finite, got nan"),
+    ("[3005.0,", "[-3005.0,", "satellite.toml: inertia_kg_m2: inertia tensor is not positive definite"),
+    ("azimuth_deg = ", "azimuth_deg = 120.0 # ", "satellite.toml: damper.azimuth_deg: must lie in -90..90 deg, got 120.0"),
+    ("[damper]", "[dampers]", "satellite.toml: dampers: unknown key"),
+    ("inertia_kg_m2 = 122.3", "inertia = 122.3", "satellite.toml: damper.inertia: unknown key (expected one of inertia_kg_m2,"),
+    ("mass_kg = 223.0", "mass_kg = = 223.0", "satellite.toml: not valid TOML:"),
+]
+
+
+@pytest.mark.parametrize("old, new, message", SATELLITE_ERRORS, ids=[m.split(": ")[1] for _, _, m in SATELLITE_ERRORS])
+def test_bad_satellite_file_names_the_field(old, new, message, tmp_path):
+    assert old in ACTUAL_TOML
+    path = tmp_path / "satellite.toml"
+    path.write_text(ACTUAL_TOML.replace(old, new, 1))
+    with pytest.raises(GGFitError) as info:
+        config.load_satellite(path)
+    text = str(info.value)
+    assert "\n" not in text
+    assert text.startswith(str(path)) and text[len(str(path)) - len("satellite.toml") :].startswith(message), text
+
+
+def test_wrong_number_of_booms():
+    head, _, _ = ACTUAL_TOML.rpartition("[[booms]]")
+    with pytest.raises(GGFitError, match=r"^sat\.toml: booms: expected 4 \[\[booms\]\] tables .*got 3$"):
+        config.parse_satellite(head, "sat.toml")
+
+
+CASE_ERRORS = [
+    ('name = "I"', "name = 1", "case.toml: name: expected a string, got 1"),
+    ("[orbit]", "[orbits]", "case.toml: orbits: unknown key (expected one of name, orbit, sun, field)"),
+    ("altitude_m = 1400000.0", 'altitude_m = "1400 km"', "case.toml: orbit.altitude_m: expected a number in m, got the string '1400 km'"),
+    ("inclination_deg = 90.0", "inclination_deg = 190.0", "case.toml: orbit.inclination_deg: must lie in 0..180 deg, got 190.0"),
+    ("ecliptic_longitude_deg = 0.0", "", "case.toml: sun.ecliptic_longitude_deg: missing (a number in deg)"),
+    ("pole_latitude_deg = 78.6", "pole_latitude_deg = 95.0", "case.toml: field.pole_latitude_deg: must lie in -90..90 deg, got 95.0"),
+]
+
+
+@pytest.mark.parametrize("old, new, message", CASE_ERRORS, ids=[m.split(": ")[1] for _, _, m in CASE_ERRORS])
+def test_bad_case_file_names_the_field(old, new, message):
+    assert old in CASE_TOML
+    with pytest.raises(GGFitError) as info:
+        config.parse_case(CASE_TOML.replace(old, new, 1), "case.toml")
+    assert "\n" not in str(info.value)
+    assert str(info.value).startswith(message), str(info.value)
+
+
+def test_template_is_commented_with_units():
+    text = config.dumps(ACTUAL, "Table 1, actual")
+    assert text.startswith("# ggfit satellite: Table 1, actual\n")
+    assert "bias_deg = 0.5  # deg:" in text and "[[booms]]  # booms[3], boom d" in text
+
+
+def test_other_values_survive_the_round_trip():
+    odd = dataclasses.replace(ACTUAL, dipole_wb_m=(1e-300, -0.0, 1.2345678901234567e-5))
+    assert config.parse_satellite(config.dumps(odd)) == odd

@@ -1,0 +1,209 @@
+"""Tests of the observation record file: round trip, every refusal, and a fuzzed reader."""
+
+import dataclasses
+import os
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ggfit import instruments as ins
+from ggfit.errors import GGFitError
+from ggfit.record import COLUMNS, ObservationRecord, format_record, read_record, write_record
+
+HEADER = """# ggfit observation record
+# format_version: 1
+# case: I
+# instruments: sun,horizon,damper
+# units: time_s s; counts dimensionless; angles deg; variances deg^2
+time_s,instrument,head,count_1,count_2,angle_1_deg,angle_2_deg,variance_1_deg2,variance_2_deg2
+"""
+ROWS = """0.0,sun,1,12,-3,83.5,95.1,0.06,0.07
+0.0,horizon,0,1,-2,1.0,-2.0,0.13,0.13
+30.5,damper,0,4,,8.0,,0.43,
+"""
+VALID = HEADER + ROWS  # the first reading is on line 7
+
+
+def _record():
+    rng = np.random.default_rng(2)
+    n = 40
+    sun = rng.normal(size=(n, 3))
+    sun /= np.linalg.norm(sun, axis=1, keepdims=True)
+    readings = ins.simulate_readings(
+        np.arange(n) * 61.3, sun, np.arange(n) % 3 > 0, *rng.normal(0, 0.1, (3, n)), ins.INSTRUMENTS, rng
+    )
+    return ObservationRecord.from_readings(
+        readings, {"case": "I", "instruments": "sun,horizon,damper", "seed": "2", "note": "twin run"}
+    )
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "record.csv"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_round_trip(tmp_path):
+    record = _record()
+    path = tmp_path / "run.csv"
+    write_record(record, path)
+    back = read_record(path)
+    for name in COLUMNS:
+        np.testing.assert_array_equal(getattr(back, name), getattr(record, name))
+    assert back.metadata["seed"] == "2" and back.metadata["note"] == "twin run"
+    assert back.metadata["format_version"] == "1"
+    assert back.instruments == ("sun", "horizon", "damper")
+    assert os.listdir(tmp_path) == ["run.csv"]
+    assert format_record(back) == path.read_text(encoding="utf-8")
+
+
+def test_select_and_units():
+    record = _record()
+    horizon = record.select("horizon")
+    assert set(horizon.instrument) == {"horizon"} and len(horizon) == 40
+    # rad -> deg at the record edge costs a few ulps of the angle.
+    np.testing.assert_allclose(horizon.angle_1_deg, horizon.count_1 * ins.HORIZON_QUANTUM_DEG, rtol=0, atol=1e-12)
+    assert horizon.variance_1_deg2[0] == pytest.approx(ins.boundary_error_variance(1.0, 0.1))  # (B4) in deg^2
+    with pytest.raises(GGFitError, match="unknown instrument"):
+        record.select("star")
+
+
+def test_valid_text_reads(tmp_path):
+    record = read_record(_write(tmp_path, VALID))
+    assert len(record) == 3
+    assert np.isnan(record.count_2[2]) and record.angle_1_deg[2] == 8.0
+    assert record.head.tolist() == [1, 0, 0]
+
+
+def _replace_row(row, text):
+    lines = VALID.splitlines()
+    lines[6 + row] = text
+    return "\n".join(lines) + "\n"
+
+
+BAD_FILES = [
+    ("", 1, "empty file"),
+    ("# format_version: 1\n# case: I\n", 2, "no column line"),
+    (HEADER, 6, "no readings"),
+    (VALID.replace("# format_version: 1\n", ""), 5, "no 'format_version:' line"),
+    (VALID.replace("# instruments: sun,horizon,damper\n", ""), 5, "no 'instruments:' line"),
+    (VALID.replace("# case: I\n", ""), 5, "neither a 'case:' nor an 'orbit:' line"),
+    (VALID.replace("format_version: 1", "format_version: 2"), 2, "format_version must be 1"),
+    (VALID.replace("sun,horizon,damper\n", "sun,moon\n", 1), 4, "instruments must list"),
+    (VALID.replace(",variance_2_deg2", ""), 6, "columns must be"),
+    (_replace_row(0, "0.0,sun,1,12,-3,83.5,95.1,0.06"), 7, "expected 9 values, found 8"),
+    (_replace_row(0, "0.0,sun,1,12,-3,83.5,95.1,0.06,0.07,1"), 7, "expected 9 values, found 10"),
+    (_replace_row(1, "0.0,horizon,0,1,-2,one,-2.0,0.13,0.13"), 8, "angle_1_deg is not a number"),
+    (_replace_row(1, "0.0,horizon,0,1,-2,nan,-2.0,0.13,0.13"), 8, "angle_1_deg is not finite"),
+    (_replace_row(1, "0.0,horizon,0,1,-2,1.0,-inf,0.13,0.13"), 8, "angle_2_deg is not finite"),
+    (_replace_row(1, "0.0,horizon,0,1,-2,1.0,1e999,0.13,0.13"), 8, "angle_2_deg is not finite"),
+    (_replace_row(0, "0.0,sun,1,129,-3,83.5,95.1,0.06,0.07"), 7, "count_1 '129' is outside -128..128"),
+    (_replace_row(0, "0.0,sun,1,12,-3.5,83.5,95.1,0.06,0.07"), 7, "count_2 is not an integer"),
+    (_replace_row(2, "-1.0,damper,0,4,,8.0,,0.43,"), 9, "time_s goes backwards"),
+    (_replace_row(0, "0.0,star,1,12,-3,83.5,95.1,0.06,0.07"), 7, "unknown instrument 'star'"),
+    (_replace_row(0, "0.0,sun,6,12,-3,83.5,95.1,0.06,0.07"), 7, "head of a sun row must be 1..5"),
+    (_replace_row(0, "0.0,sun,0,12,-3,83.5,95.1,0.06,0.07"), 7, "head of a sun row must be 1..5"),
+    (_replace_row(1, "0.0,horizon,2,1,-2,1.0,-2.0,0.13,0.13"), 8, "head of a horizon row must be 0"),
+    (_replace_row(1, "0.0,horizon,0,1,-2,1.0,-2.0,0.0,0.13"), 8, "variance_1_deg2 must be positive"),
+    (_replace_row(0, "0.0,sun,1,12,-3,83.5,95.1,0.06,-0.07"), 7, "variance_2_deg2 must be positive"),
+    (_replace_row(0, "0.0,sun,1,12,,83.5,95.1,0.06,0.07"), 7, "count_2 is missing on a sun row"),
+    (_replace_row(1, "0.0,horizon,0,1,-2,1.0,,0.13,0.13"), 8, "angle_2_deg is missing on a horizon row"),
+    (_replace_row(2, "30.5,damper,0,4,1,8.0,,0.43,"), 9, "count_2 must be empty on a damper row"),
+    (VALID.replace("sun,horizon,damper\n", "sun,horizon\n", 1), 9, "damper is not listed"),
+]
+
+
+@pytest.mark.parametrize(("text", "line", "reason"), BAD_FILES)
+def test_bad_file_is_refused_with_line_and_reason(tmp_path, text, line, reason):
+    path = _write(tmp_path, text)
+    with pytest.raises(GGFitError) as caught:
+        read_record(path)
+    message = str(caught.value)
+    assert message.startswith(f"{path}:{line}: "), message
+    assert reason in message
+    assert "\n" not in message
+
+
+def test_missing_and_undecodable_files(tmp_path):
+    with pytest.raises(GGFitError, match="cannot read"):
+        read_record(tmp_path / "absent.csv")
+    path = tmp_path / "latin.csv"
+    path.write_bytes(b"# caf\xe9\n")
+    with pytest.raises(GGFitError, match="cannot read"):
+        read_record(path)
+
+
+def test_failed_write_leaves_no_stray_file(tmp_path):
+    target = tmp_path / "taken"
+    target.mkdir()
+    with pytest.raises(GGFitError, match="cannot write"):
+        write_record(_record(), target)
+    assert os.listdir(tmp_path) == ["taken"] and os.listdir(target) == []
+
+
+def test_unwritable_record_is_refused_before_writing(tmp_path):
+    record = _record()
+    bad = ObservationRecord(
+        metadata={"instruments": "sun"}, **{name: getattr(record, name)[:1] for name in COLUMNS}
+    )
+    with pytest.raises(GGFitError, match="neither a 'case:' nor an 'orbit:'"):
+        write_record(bad, tmp_path / "out.csv")
+    with pytest.raises(GGFitError, match="one line"):
+        two_lines = dataclasses.replace(record, metadata={**record.metadata, "note": "a\nb"})
+        write_record(two_lines, tmp_path / "out.csv")
+    assert os.listdir(tmp_path) == []
+
+
+def _mutate(text, data):
+    """One random edit of a valid file: delete, insert or replace characters, or drop or swap lines."""
+    lines = text.splitlines(keepends=True)
+    kind = data.draw(st.sampled_from(["delete", "insert", "replace_line", "drop_line", "swap_lines", "field"]))
+    if kind in ("delete", "insert"):
+        at = data.draw(st.integers(0, len(text)))
+        piece = data.draw(st.text(st.sampled_from(",.-+e0123456789#: \nnaif"), max_size=4))
+        return text[:at] + piece + text[at + 1 :] if kind == "delete" else text[:at] + piece + text[at:]
+    index = data.draw(st.integers(0, len(lines) - 1))
+    if kind == "replace_line":
+        lines[index] = data.draw(st.text(max_size=60)) + "\n"
+    elif kind == "drop_line":
+        del lines[index]
+    elif kind == "swap_lines":
+        other = data.draw(st.integers(0, len(lines) - 1))
+        lines[index], lines[other] = lines[other], lines[index]
+    else:
+        fields = lines[index].rstrip("\n").split(",")
+        fields[data.draw(st.integers(0, len(fields) - 1))] = data.draw(
+            st.sampled_from(["", "nan", "-inf", "1e999", "129", "-0", "5.5", "x", "9" * 5000, "sun", "damper", "٣"])
+        )
+        lines[index] = ",".join(fields) + "\n"
+    return "".join(lines)
+
+
+def _read_or_refuse(path, content):
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content, encoding="utf-8", errors="surrogatepass")
+    try:
+        record = read_record(path)
+    except GGFitError as exc:
+        assert "\n" not in str(exc)
+    else:
+        assert len(record) > 0
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_reader_on_mutated_files_succeeds_or_refuses(tmp_path, data):
+    text = VALID
+    for _ in range(data.draw(st.integers(1, 3))):
+        text = _mutate(text, data)
+    _read_or_refuse(tmp_path / "fuzz.csv", text)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.one_of(st.binary(max_size=300), st.text(max_size=300), st.lists(st.text(max_size=40)).map("\n".join)))
+def test_reader_on_random_input_succeeds_or_refuses(tmp_path, content):
+    _read_or_refuse(tmp_path / "fuzz.csv", HEADER + content if isinstance(content, str) else content)
