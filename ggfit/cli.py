@@ -298,7 +298,154 @@ def _run_template(args) -> int:
 
 # --- the entry point ----------------------------------------------------------------------------
 
-COMMANDS = (_add_simulate, _add_modes, _add_template)
+# --- ggfit observe ------------------------------------------------------------------------------
+
+
+def _instruments(text: str) -> tuple:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    allowed = ("sun", "horizon", "damper")
+    bad = [n for n in names if n not in allowed]
+    if bad or not names or len(set(names)) != len(names):
+        raise GGFitError(f"--instruments: expected distinct names from {', '.join(allowed)}, got {text!r}")
+    return names
+
+
+def _add_observe(subparsers) -> None:
+    p = subparsers.add_parser(
+        "observe",
+        help="simulate the truth and write the instruments' observation record (CSV)",
+        description="Simulate the truth (Table 1 actual by default) on the paper's schedule, one observation "
+        "every 0.3 rad of orbital arc from t = 0, and read it with the paper's instruments: sun sensor counts "
+        "(eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge error "
+        "before quantization. Writes the record atomically and prints the readings per instrument.",
+    )
+    _case_argument(p, "I")
+    _satellite_argument(p, "actual")
+    p.add_argument("--instruments", default="sun,horizon,damper", help="comma-separated subset of sun,horizon,damper; default all three")
+    p.add_argument("--seed", type=int, default=1, help="seed of the instrument errors (numpy default_rng); default 1")
+    p.add_argument("--count", type=_positive_int, default=100, help="number of observation times (at most 100 in the paper); default 100")
+    p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
+    p.set_defaults(run=_run_observe)
+
+
+def _run_observe(args) -> int:
+    from .observe import observe
+    from .record import write_record
+
+    case = config.resolve_case(args.case)
+    satellite = config.resolve_satellite(args.satellite)
+    instruments = _instruments(args.instruments)
+    record, truth = observe(satellite, case, instruments, args.seed, args.count)
+    write_record(record, args.out)
+    lost = int(np.sum(truth.sunlit < 0.5))
+    print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
+    for name in instruments:
+        print(f"{name:<8} {int(np.sum(record.instrument == name)):>4} readings")
+    if "sun" in instruments:
+        print(f"sun readings lost to shadow: {lost}; sun outside every field of view: {args.count - lost - int(np.sum(record.instrument == 'sun'))}")
+        sd = np.sqrt(np.r_[record.variance_1_deg2[record.instrument == "sun"], record.variance_2_deg2[record.instrument == "sun"]])
+        if sd.size:
+            print(f"median standard deviation of a sun sensor angle: {np.median(sd):.4f} deg")
+    return 0
+
+
+# --- ggfit fit ----------------------------------------------------------------------------------
+
+
+def _add_fit(subparsers) -> None:
+    p = subparsers.add_parser(
+        "fit",
+        help="estimate the nine unknowns (alpha, d, m) and the attitude from a record",
+        description="Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an "
+        "observation record, weighted by the readings' variances. Without --observations the case is simulated "
+        "(truth: Table 1 actual) and the attitude error against the truth is reported. Exit status 1 if the fit "
+        "does not converge.",
+    )
+    _case_argument(p, "I")
+    p.add_argument("--instruments", default="sun", help="instruments to fit, comma-separated subset of sun,horizon,damper; default sun")
+    p.add_argument("--seed", type=int, default=1, help="seed of the simulated instrument errors; default 1")
+    p.add_argument("--count", type=_positive_int, default=100, help="number of simulated observation times; default 100")
+    p.add_argument("--method", default="multiple-shooting", choices=("multiple-shooting", "quasilinearization"), help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
+    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns to estimate: alpha, d, m or names like alpha_1, m_3; default alpha,d,m")
+    p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady: the model's own settled motion (default); free: eight more unknowns")
+    p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...", help="Gaussian priors, alpha in deg, d in m, m in Wb m, e.g. d_1=0:0.5")
+    p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"), help="Hessian given to IPOPT; default gauss-newton")
+    p.add_argument("--observations", metavar="FILE", help="observation record (CSV) to fit instead of a simulation")
+    p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
+    p.add_argument("--plot", metavar="PATH", help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
+    p.set_defaults(run=_run_fit)
+
+
+def _write_atomic(path: Path, writer) -> None:
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    os.close(fd)
+    try:
+        writer(Path(tmp))
+        os.chmod(tmp, _FILE_MODE)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _run_fit(args) -> int:
+    from dataclasses import replace as dc_replace
+
+    from .fit import FitOptions, Fitter, attitude_error, fitting_model
+    from .measurements import readings_from_record
+    from .observe import observe
+    from .record import read_record
+    from .report import fit_report
+    from .satellite import ACTUAL
+    from .shooting import ShootingOptions
+    from .simulate import simulate
+    from .unknowns import parse_prior, parse_unknowns
+
+    case = config.resolve_case(args.case)
+    instruments = _instruments(args.instruments)
+    options = FitOptions(
+        method=args.method,
+        unknowns=parse_unknowns(args.unknowns),
+        initial_state=args.initial_state,
+        prior=parse_prior(args.prior),
+        shooting=ShootingOptions(hessian=args.hessian),
+    )
+    for target in (args.json, args.plot):
+        if target and target != "-" and not Path(target).parent.exists() and str(Path(target).parent):
+            raise GGFitError(f"{target}: folder does not exist")
+    truth_params = None
+    if args.observations:
+        record = read_record(args.observations)
+        truth = None
+    else:
+        record, truth = observe(ACTUAL, case, instruments, args.seed, args.count)
+    readings = readings_from_record(record, instruments)
+    fitter = Fitter(fitting_model(case), readings, options)
+    result = fitter.run()
+    if truth is not None:
+        truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
+        result = dc_replace(result, attitude_error_deg=attitude_error(result, truth_x))
+    print(fit_report(result, truth_params))
+    if args.json:
+        text = json.dumps(result.to_json(), indent=2)
+        if args.json == "-":
+            print(text)
+        else:
+            _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+    if args.plot:
+        if truth is None:
+            raise GGFitError("--plot needs a simulated truth (omit --observations)")
+        from .plots import attitude_error_figure, save_figure
+
+        err = np.degrees(result.x_nodes[result.data_start:, 0:3] - truth_x[:, 0:3])
+        orbits = result.t_s[result.data_start:] / case.orbit.period_s
+        fig = attitude_error_figure(orbits, err, f"case {case.name}: fitted minus true attitude ({args.method}, {args.initial_state})")
+        _write_atomic(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+    return 0 if result.converged else 1
+
+
+COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit)
 
 
 def build_parser() -> argparse.ArgumentParser:
