@@ -445,7 +445,117 @@ def _run_fit(args) -> int:
     return 0 if result.converged else 1
 
 
-COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit)
+# --- ggfit observability ------------------------------------------------------------------------
+
+
+def _add_observability(subparsers) -> None:
+    p = subparsers.add_parser(
+        "observability",
+        help="rank, condition and Cramer-Rao standard deviations of the unknowns from a schedule",
+        description="The paper's observability test: the exact weighted Jacobian H of the readings of a simulated "
+        "record (Table 1 actual) with respect to the unknowns, at the reference motion of p = 0. Prints its rank "
+        "(tolerance 1e-8 relative, columns in nominal scales), singular values, condition number, weakest "
+        "directions, correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the information per "
+        "instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit normal instead.",
+    )
+    _case_argument(p, "I")
+    p.add_argument("--instruments", default="sun", help="comma-separated subset of sun,horizon,damper; default sun")
+    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns: alpha, d, m or names like alpha_1; default alpha,d,m")
+    p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady (default) or free: eight more unknowns")
+    p.add_argument("--seed", type=int, default=1, help="seed of the simulated record; default 1")
+    p.add_argument("--count", type=_positive_int, default=100, help="number of observation times; default 100")
+    p.add_argument("--gamma", metavar="DEG,DEG,...", help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0")
+    p.add_argument("--json", metavar="PATH|-", help="write the report as JSON to PATH, or '-' for stdout")
+    p.set_defaults(run=_run_observability)
+
+
+def _run_observability(args) -> int:
+    from .observability import gamma_sweep, observability_report
+    from .unknowns import parse_unknowns
+
+    case = config.resolve_case(args.case)
+    instruments = _instruments(args.instruments)
+    unknowns = parse_unknowns(args.unknowns)
+    if args.json and args.json != "-" and str(Path(args.json).parent) and not Path(args.json).parent.exists():
+        raise GGFitError(f"{args.json}: folder does not exist")
+    if args.gamma:
+        try:
+            gammas = [float(g) for g in args.gamma.split(",") if g.strip()]
+        except ValueError:
+            raise GGFitError(f"--gamma: expected comma-separated numbers, got {args.gamma!r}") from None
+        if not gammas or not all(0.0 <= g <= 180.0 for g in gammas):
+            raise GGFitError(f"--gamma: angles must lie in 0..180 deg, got {args.gamma!r}")
+        result = gamma_sweep(gammas, unknowns, instruments, base=case, count=args.count, seed=args.seed, initial_state=args.initial_state)
+    else:
+        result = observability_report(case, instruments, unknowns, args.initial_state, args.count, args.seed)
+    text = json.dumps(result.to_json(), indent=2)
+    if args.json == "-":
+        print(text)
+        return 0
+    print(result.text())
+    if args.json:
+        _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+    return 0
+
+
+# --- ggfit predict ------------------------------------------------------------------------------
+
+
+def _add_predict(subparsers) -> None:
+    p = subparsers.add_parser(
+        "predict",
+        help="predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth",
+        description="Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry: "
+        f"steady (default) starts at its equilibrium {SETTLE_ORBITS} orbits before the span, like the truth; continue "
+        "starts from the fit's final state at the fit's final time (same geometry). The truth is Table 1 actual. "
+        "1-sigma bands propagate the fit's covariance by central finite differences of the steady attitude.",
+    )
+    p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
+    _case_argument(p, "II")
+    p.add_argument("--hours", type=_positive_float, default=24.0, help="length of the prediction (h); default 24")
+    p.add_argument("--start-hours", type=float, default=None, help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
+    p.add_argument("--mode", default="steady", choices=("steady", "continue"), help="steady (default) or continue from the fit's final state")
+    p.add_argument("--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40")
+    p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
+    p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
+    p.add_argument("--json", metavar="PATH|-", help="write the summary as JSON to PATH, or '-' for stdout")
+    p.set_defaults(run=_run_predict)
+
+
+def _run_predict(args) -> int:
+    from .predict import load_fit, predict, prediction_figure
+
+    case = config.resolve_case(args.case)
+    for target in (args.json, args.plot):
+        if target and target != "-" and str(Path(target).parent) and not Path(target).parent.exists():
+            raise GGFitError(f"{target}: folder does not exist")
+    fitted = load_fit(args.fit)
+    period = case.orbit.period_s
+    if args.start_hours is not None:
+        start = args.start_hours * 3600.0
+    elif args.mode == "continue":
+        start = float(fitted.final_time_s or 0.0)
+    else:
+        start = 0.0
+    count = int(math.ceil(args.hours * 3600.0 / period * args.points_per_orbit)) + 1
+    t = np.linspace(start, start + args.hours * 3600.0, count)
+    pred = predict(fitted, case, t, args.mode, bands=not args.no_bands)
+    text = json.dumps(pred.to_json(), indent=2)
+    if args.json == "-":
+        print(text)
+    else:
+        print(pred.text())
+        if args.json:
+            _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+    if args.plot:
+        from .plots import save_figure
+
+        fig = prediction_figure(pred, f"case {case.name}: predicted minus true attitude ({args.mode})")
+        _write_atomic(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+    return 0
+
+
+COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,198 @@
+"""Prediction with a fitted satellite (TN D-5592, "Prediction", figures 7-9).
+
+The fitted satellite is the fitting model (Table 1 assumed) with the fitted unknowns. Two ways
+to propagate it:
+
+- "steady" (default; the paper's premise that the motion is the steady one set by the
+  disturbances): start at its equilibrium `SETTLE_ORBITS` before the span and integrate by CVODES,
+  exactly as the truth is settled. This is the way to predict another sun-orbit geometry.
+- "continue": start from the fit's final node state at the fit's final time (same geometry, a
+  later span).
+
+The truth is `simulate(ACTUAL, case, t)`. The 1-sigma bands on roll, pitch and yaw propagate the
+fit's covariance of the chosen unknowns through central finite differences of the steady
+propagated attitude with respect to each unknown, step = its nominal scale (UNKNOWN_SCALES:
+0.057 deg, 0.1 m, 1e-6 Wb m). In "continue" mode the bands are still those of the steady motion,
+since with the steady initial state the state is a function of the unknowns alone.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .cases import Case
+from .dynamics import N_UNKNOWNS, UNKNOWN_NAMES, equilibrium_state
+from .errors import GGFitError
+from .fit import fitting_model
+from .integrators import cvodes_propagate
+from .satellite import ACTUAL
+from .simulate import SETTLE_ORBITS, simulate
+from .unknowns import UNKNOWN_SCALES
+
+MODES = ("steady", "continue")
+ANGLES = ("roll", "pitch", "yaw")
+
+
+@dataclass(frozen=True)
+class FittedSatellite:
+    """What prediction needs from a fit, in SI: params (9,), the chosen unknowns and their covariance."""
+
+    params: np.ndarray
+    selection: tuple
+    covariance: np.ndarray  # (k, k) over the chosen unknowns, SI
+    final_state: np.ndarray | None = None
+    final_time_s: float | None = None
+
+    @classmethod
+    def from_result(cls, result) -> "FittedSatellite":
+        k = len(result.selection)
+        return cls(np.asarray(result.params, float), tuple(result.selection), np.asarray(result.covariance)[:k, :k], result.x_nodes[-1].copy(), float(result.t_s[-1]))
+
+    @classmethod
+    def from_json(cls, data: dict) -> "FittedSatellite":
+        """From the dict written by `ggfit fit --json` (FitResult.to_json)."""
+        try:
+            par, err = data["parameters"], data["stderr"]
+            params = np.r_[np.radians(par["alpha_deg"]), par["d_m"], par["m_Wbm"]].astype(float)
+            sd = np.r_[np.radians(_nan(err["alpha_deg"])), _nan(err["d_m"]), _nan(err["m_Wbm"])]
+            selection = tuple(UNKNOWN_NAMES.index(n) for n in data["unknowns"])
+            corr = np.array(data["correlation"], dtype=float)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
+        if params.shape != (N_UNKNOWNS,) or corr.shape != (len(selection), len(selection)):
+            raise GGFitError("fit JSON: expected nine parameters and a k x k correlation of the chosen unknowns")
+        s = sd[list(selection)]
+        final = data.get("final_state")
+        return cls(params, selection, corr * np.outer(s, s), None if final is None else np.array(final, float), data.get("final_time_s"))
+
+
+def _nan(values):
+    return [math.nan if v is None else v for v in values]
+
+
+def load_fit(path) -> FittedSatellite:
+    return FittedSatellite.from_json(json.loads(Path(path).read_text(encoding="utf-8")))
+
+
+def steady_attitude(case: Case, params, t_s, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
+    """(N, 8) states of the fitting model with params, settled from its equilibrium like the truth."""
+    model = fitting_model(case)
+    t_s = np.asarray(t_s, dtype=float)
+    t_start = float(t_s[0]) - settle_orbits * model.period_s
+    x = cvodes_propagate(model, equilibrium_state(model, np.asarray(params)[0:3]), t_start, np.r_[t_start, t_s], params)
+    return x[1:]
+
+
+@dataclass(frozen=True)
+class Prediction:
+    case_name: str
+    gamma_deg: float
+    mode: str
+    t_s: np.ndarray
+    period_s: float
+    predicted: np.ndarray  # (N, 8)
+    truth: np.ndarray  # (N, 8)
+    sigma_deg: np.ndarray  # (N, 3) 1-sigma of roll, pitch, yaw from the fit's covariance
+
+    @property
+    def error_deg(self) -> np.ndarray:
+        return np.degrees(self.predicted[:, 0:3] - self.truth[:, 0:3])
+
+    def summary(self) -> dict:
+        e = self.error_deg
+        pointing = np.hypot(e[:, 0], e[:, 1])
+        return {
+            "rms_deg": {n: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, n in enumerate(ANGLES)},
+            "max_deg": {n: float(np.max(np.abs(e[:, i]))) for i, n in enumerate(ANGLES)},
+            "max_pointing_deg": float(np.max(pointing)),
+            "mean_sigma_deg": {n: float(np.mean(self.sigma_deg[:, i])) for i, n in enumerate(ANGLES)},
+            "inside_1sigma": {n: float(np.mean(np.abs(e[:, i]) <= self.sigma_deg[:, i])) for i, n in enumerate(ANGLES)},
+        }
+
+    def to_json(self) -> dict:
+        return {
+            "case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
+            "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": int(len(self.t_s)),
+            "band_method": "central finite differences of the steady attitude, step = nominal scale",
+            **self.summary(),
+        }
+
+    def text(self) -> str:
+        s = self.summary()
+        lines = [
+            f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), {self.mode}, "
+            f"{(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points",
+            f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}",
+        ]
+        for n in ANGLES:
+            lines.append(f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}{s['mean_sigma_deg'][n]:>12.4f}{s['inside_1sigma'][n]:>10.2f}")
+        lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg")
+        return "\n".join(lines)
+
+
+def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
+    """(N, 3) 1-sigma of roll, pitch, yaw (deg): S C S' with S by central differences."""
+    t_s = np.asarray(t_s, dtype=float)
+    k = len(fitted.selection)
+    if k == 0 or not np.all(np.isfinite(fitted.covariance)):
+        return np.full((len(t_s), 3), math.nan)
+    sens = np.zeros((len(t_s), 3, k))
+    for j, i in enumerate(fitted.selection):
+        step = np.zeros(N_UNKNOWNS)
+        step[i] = UNKNOWN_SCALES[i]
+        up = steady_attitude(case, fitted.params + step, t_s, settle_orbits)[:, 0:3]
+        down = steady_attitude(case, fitted.params - step, t_s, settle_orbits)[:, 0:3]
+        sens[:, :, j] = (up - down) / (2 * UNKNOWN_SCALES[i])
+    var = np.einsum("naj,jk,nak->na", sens, fitted.covariance, sens)
+    return np.degrees(np.sqrt(np.clip(var, 0, None)))
+
+
+def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool = True) -> Prediction:
+    """Propagate the fitted satellite on t_s in `case` and compare with the truth there."""
+    if mode not in MODES:
+        raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
+    t_s = np.asarray(t_s, dtype=float)
+    if mode == "steady":
+        x = steady_attitude(case, fitted.params, t_s)
+    else:
+        if fitted.final_state is None or fitted.final_time_s is None:
+            raise GGFitError("continue mode needs the fit's final state and time")
+        if t_s[0] < fitted.final_time_s:
+            raise GGFitError(f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)")
+        x = cvodes_propagate(fitting_model(case), fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params)[1:]
+    truth = simulate(ACTUAL, case, t_s).x
+    sigma = attitude_sigma(case, fitted, t_s) if bands else np.full((len(t_s), 3), math.nan)
+    return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, fitting_model(case).period_s, x, truth, sigma)
+
+
+def prediction_figure(pred: Prediction, title: str = ""):
+    """The paper's figure 7: predicted minus true roll, pitch, yaw (deg) with the 1-sigma band."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 1, sharex=True)
+    hours = (pred.t_s - pred.t_s[0]) / 3600.0
+    e = pred.error_deg
+    for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
+        if np.all(np.isfinite(pred.sigma_deg[:, col])):
+            ax.fill_between(hours, -pred.sigma_deg[:, col], pred.sigma_deg[:, col], color="C1", alpha=0.25, lw=0, label="1-sigma from the fit")
+        ax.plot(hours, e[:, col], lw=0.8, color="C0", label="predicted - true")
+        ax.axhline(0.1, color="0.6", lw=0.6, ls="--")
+        ax.axhline(-0.1, color="0.6", lw=0.6, ls="--")
+        ax.set_ylabel(f"{name} error, deg")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel("hours from the start of the prediction")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+__all__ = ["FittedSatellite", "Prediction", "load_fit", "predict", "steady_attitude", "attitude_sigma", "prediction_figure", "MODES"]
