@@ -555,7 +555,44 @@ def _run_predict(args) -> int:
     return 0
 
 
-COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict)
+# --- ggfit study --------------------------------------------------------------------------------
+
+
+def _add_study(subparsers) -> None:
+    from .studies import STUDIES
+
+    p = subparsers.add_parser(
+        "study",
+        help="run a study that reproduces a figure or table of the paper (or all of them)",
+        description="Each study writes a PNG and a markdown table into --out and prints ggfit's headline number "
+        f"beside the paper's. Studies: {', '.join(STUDIES)}. 'all' also writes OUT/report.md with every figure and table.",
+    )
+    p.add_argument("name", nargs="?", help="a study name, or 'all'")
+    p.add_argument("--list", action="store_true", help="list the studies and the question each answers")
+    p.add_argument("--out", default="study-output", metavar="DIR", help="output directory (created if absent); default study-output")
+    p.add_argument("--reduced", action="store_true", help="small version (40 observations, short spans), for a quick look")
+    p.set_defaults(run=_run_study)
+
+
+def _run_study(args) -> int:
+    from .studies import STUDIES, describe, run_all, run_study
+
+    if args.list or not args.name:
+        for name in STUDIES:
+            print(f"{name:<24} {describe(name)}")
+        return 0
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise GGFitError(f"--out {out}: exists and is not a directory")
+    if args.name == "all":
+        print(f"wrote {run_all(out, args.reduced)}")
+    else:
+        run_study(args.name, out, args.reduced)
+        print(f"wrote {out / (args.name + '.md')}")
+    return 0
+
+
+COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict, _add_study)
 
 
 def build_parser() -> argparse.ArgumentParser:

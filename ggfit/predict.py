@@ -106,12 +106,13 @@ class Prediction:
     def summary(self) -> dict:
         e = self.error_deg
         pointing = np.hypot(e[:, 0], e[:, 1])
+        banded = bool(np.all(np.isfinite(self.sigma_deg)))  # False when bands were skipped
         return {
             "rms_deg": {n: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, n in enumerate(ANGLES)},
             "max_deg": {n: float(np.max(np.abs(e[:, i]))) for i, n in enumerate(ANGLES)},
             "max_pointing_deg": float(np.max(pointing)),
-            "mean_sigma_deg": {n: float(np.mean(self.sigma_deg[:, i])) for i, n in enumerate(ANGLES)},
-            "inside_1sigma": {n: float(np.mean(np.abs(e[:, i]) <= self.sigma_deg[:, i])) for i, n in enumerate(ANGLES)},
+            "mean_sigma_deg": {n: (float(np.mean(self.sigma_deg[:, i])) if banded else None) for i, n in enumerate(ANGLES)},
+            "inside_1sigma": {n: (float(np.mean(np.abs(e[:, i]) <= self.sigma_deg[:, i])) if banded else None) for i, n in enumerate(ANGLES)},
         }
 
     def to_json(self) -> dict:
@@ -130,7 +131,8 @@ class Prediction:
             f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}",
         ]
         for n in ANGLES:
-            lines.append(f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}{s['mean_sigma_deg'][n]:>12.4f}{s['inside_1sigma'][n]:>10.2f}")
+            sd, inside = s["mean_sigma_deg"][n], s["inside_1sigma"][n]
+            lines.append(f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}" + (f"{sd:>12.4f}{inside:>10.2f}" if sd is not None else f"{'-':>12}{'-':>10}"))
         lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg")
         return "\n".join(lines)
 

@@ -1,0 +1,48 @@
+"""The studies: each reproduces one figure or table of TN D-5592 (see each module's docstring).
+
+Each study is a module with ``main(out_dir, reduced=False) -> str`` that writes a PNG and a small
+markdown table into out_dir and returns a markdown section; ``run_all`` writes them all and a
+``report.md``. ``reduced=True`` runs a small version (fewer observations, shorter spans) for tests.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from pathlib import Path
+
+from ..errors import GGFitError
+
+STUDIES = ("fig3_estimation_errors", "gamma_sweep", "first_estimates_table", "fig7_prediction", "steady_vs_free")
+
+
+def describe(name: str) -> str:
+    """The first line of a study's docstring."""
+    return (_module(name).__doc__ or "").strip().splitlines()[0]
+
+
+def _module(name: str):
+    if name not in STUDIES:
+        raise GGFitError(f"unknown study {name!r}: choose from {', '.join(STUDIES)}")
+    return importlib.import_module(f"{__name__}.{name}")
+
+
+def run_study(name: str, out_dir, reduced: bool = False) -> str:
+    return _module(name).main(out_dir, reduced=reduced)
+
+
+def run_all(out_dir, reduced: bool = False, names=STUDIES) -> Path:
+    """Run the studies and write out_dir/report.md with every figure and table."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sections = [f"# ggfit studies of NASA TN D-5592{' (reduced size)' if reduced else ''}", ""]
+    for name in names:
+        start = time.perf_counter()
+        sections.append(run_study(name, out, reduced))
+        sections.append(f"_{name}: {time.perf_counter() - start:.1f} s_\n")
+    path = out / "report.md"
+    path.write_text("\n".join(sections), encoding="utf-8")
+    return path
+
+
+__all__ = ["STUDIES", "describe", "run_study", "run_all"]

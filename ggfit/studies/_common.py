@@ -1,0 +1,78 @@
+"""Shared pieces of the studies: a simulated fit, markdown tables, figure saving."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..cases import Case
+from ..fit import FitOptions, FitResult, Fitter, attitude_error, fitting_model
+from ..measurements import readings_from_record
+from ..observe import observe
+from ..plots import save_figure
+from ..satellite import ACTUAL
+from ..simulate import simulate
+
+FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
+REDUCED_COUNT = 40  # smoke-test size
+
+
+@dataclass(frozen=True)
+class SimulatedFit:
+    case: Case
+    instruments: tuple
+    result: FitResult
+    truth_x: np.ndarray  # truth at result.t_s[data_start:]
+    fitter: Fitter
+
+    @property
+    def error_deg(self) -> np.ndarray:
+        return np.degrees(self.result.x_nodes[self.result.data_start:, 0:3] - self.truth_x[:, 0:3])
+
+    @property
+    def orbits(self) -> np.ndarray:
+        return self.result.t_s[self.result.data_start:] / self.case.orbit.period_s
+
+
+def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT, seed: int = 1, values=None) -> SimulatedFit:
+    """Observe the truth (Table 1 actual) and fit it; attitude error against the truth attached."""
+    instruments = tuple(instruments)
+    record, _ = observe(ACTUAL, case, instruments, seed, count)
+    readings = readings_from_record(record, instruments)
+    fitter = Fitter(fitting_model(case), readings, options)
+    result = fitter.run(values=values)
+    truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
+    result = replace(result, attitude_error_deg=attitude_error(result, truth_x))
+    return SimulatedFit(case, instruments, result, truth_x, fitter)
+
+
+def markdown_table(header, rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def write_outputs(out_dir, stem: str, fig, table: str) -> tuple[Path, Path]:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    png, md = out / f"{stem}.png", out / f"{stem}.md"
+    if fig is not None:
+        save_figure(fig, png, "png")
+    md.write_text(table + "\n", encoding="utf-8")
+    return png, md
+
+
+def section(title: str, question: str, png: Path | None, table: str, verdict: str) -> str:
+    parts = [f"## {title}", "", question, ""]
+    if png is not None:
+        parts += [f"![{title}]({png.name})", ""]
+    parts += [table, "", verdict, ""]
+    return "\n".join(parts)
+
+
+def fmt(v, digits=3) -> str:
+    if v is None or not np.isfinite(v):
+        return "-"
+    return f"{v:.{digits}g}"

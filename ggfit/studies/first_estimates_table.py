@@ -1,0 +1,90 @@
+"""The table of first estimates in TN D-5592 ("Effect of poor observability").
+
+Question: after one iteration of quasilinearization from zero, how far apart are the estimates of
+the unknowns when the sunline is 30 deg from the orbit normal (Omega = 60) and when it lies in the
+orbit plane (Omega = 0)? Paper: at Omega = 60 alpha_3 and d_1 come out "wildly" (-5.45 deg, 3.94),
+perfect sun data brings them back (-1.24, 0.73), and dropping the three d leaves a sensible six.
+Columns as read from the paper: Omega = 60 simulated 9, perfect 9, simulated 6; Omega = 0 simulated 9.
+Index caution: the paper's alpha_2 is the roll offset, which is ggfit's alpha_1 (3-2-1 angles, 1 = roll);
+ggfit's values are reported as is, in its own indices.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..cases import CASES
+from ..dynamics import UNKNOWN_NAMES, build_model
+from ..fit import FitOptions
+from ..measurements import prediction_function
+from ..satellite import ACTUAL
+from ..simulate import simulate, truth_physics
+from ..unknowns import DISPLAY_FACTOR, parse_unknowns
+from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
+
+NAME = "first_estimates_table"
+# The paper's table (alpha in deg, d as printed, m in Wb m), columns as in COLUMNS below.
+PAPER = {
+    "alpha_1": (0.054, 0.072, 0.030, 0.067),
+    "alpha_2": (-0.219, -0.254, -0.230, -0.210),
+    "alpha_3": (-5.45, -1.24, -0.227, -0.575),
+    "d_1": (3.94, 0.73, None, -0.62),
+    "d_2": (0.07, 0.04, None, 0.04),
+    "d_3": (0.32, 0.51, None, -0.66),
+    "m_1": (-1.22e-6, -1.21e-6, -1.28e-6, -1.67e-6),
+    "m_2": (0.67e-6, 0.57e-6, 0.58e-6, 0.67e-6),
+    "m_3": (-2.02e-6, -3.42e-6, -3.49e-6, -3.28e-6),
+}
+COLUMNS = (("II", "alpha,d,m", False, "Omega=60 sim 9"), ("II", "alpha,d,m", True, "Omega=60 perfect 9"), ("II", "alpha,m", False, "Omega=60 sim 6"), ("I", "alpha,d,m", False, "Omega=0 sim 9"))
+
+
+def perfect_values(fitter, case) -> np.ndarray:
+    """The exact (unquantized, error-free) readings of the truth, in the fitter's reading order."""
+    model = build_model(ACTUAL, case, truth_physics())
+    out = []
+    for g in fitter.readings.groups:
+        truth = simulate(ACTUAL, case, g.t_s).x
+        h = prediction_function(model, g.key)
+        out.append(np.array([np.array(h(t, x)).ravel() for t, x in zip(g.t_s, truth)]).ravel())
+    return np.concatenate(out)
+
+
+def _fmt(v, i):
+    if v is None:
+        return "-"
+    return f"{v:.3g}" if i < 6 else f"{v * 1e6:.2f}e-6"
+
+
+def main(out_dir, reduced: bool = False) -> str:
+    count = REDUCED_COUNT if reduced else FULL_COUNT
+    columns = COLUMNS[2:] if reduced else COLUMNS
+    ours = []
+    for case_name, unknowns, perfect, label in columns:
+        opts = FitOptions(method="quasilinearization", unknowns=parse_unknowns(unknowns), max_iter_quasilinear=1)
+        case = CASES[case_name]
+        values = None
+        if perfect:
+            probe = simulated_fit(case, ("sun",), opts, count)  # builds the fitter on the same record
+            values = perfect_values(probe.fitter, case)
+        f = simulated_fit(case, ("sun",), opts, count, values=values)
+        est = np.where(np.isin(np.arange(9), f.result.selection), f.result.params * DISPLAY_FACTOR, np.nan)
+        sd = f.result.stderr * DISPLAY_FACTOR
+        ours.append((label, est, sd, f.result.attitude_error_deg))
+    paper_cols = [COLUMNS.index(c) for c in columns]
+    header = ["unknown"]
+    for label, *_ in ours:
+        header += [f"paper {label}", f"ggfit {label} (+/- sd)"]
+    rows = []
+    for i, n in enumerate(UNKNOWN_NAMES):
+        row = [n]
+        for (label, est, sd, _), pc in zip(ours, paper_cols):
+            row.append(_fmt(PAPER[n][pc], i))
+            row.append("-" if not np.isfinite(est[i]) else f"{_fmt(est[i], i)} +/- {_fmt(sd[i], i)}")
+        rows.append(row)
+    rows.append(["max yaw err deg"] + sum((["", f"{e['max']['yaw']:.3f}"] for _, _, _, e in ours), []))
+    table = markdown_table(header, rows)
+    _, _ = write_outputs(out_dir, NAME, None, table)
+    a3 = {label: est[2] for label, est, _, _ in ours}
+    verdict = "alpha_3 after one iteration (deg): " + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}" for c in columns for k in [c[3]]) + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1)."
+    print(verdict)
+    return section("Table of first estimates", __doc__.strip().split("\n\n")[1], None, table, verdict)

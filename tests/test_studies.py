@@ -1,0 +1,90 @@
+"""Each study at its reduced size, plus the predict module's bands (TN D-5592, figures 3 and 7)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from ggfit.cases import CASES
+from ggfit.cli import main
+from ggfit.predict import FittedSatellite, predict, steady_attitude
+from ggfit.simulate import simulate
+from ggfit.satellite import ACTUAL
+from ggfit.studies import STUDIES, run_all, run_study
+
+
+def test_predict_with_zero_covariance_has_zero_band_and_matches_simulate():
+    # The steady fitted satellite with p = 0 is the assumed satellite settled exactly as the truth is;
+    # with a zero covariance the 1-sigma band is zero.
+    case = CASES["I"]
+    t = np.linspace(0.0, 3000.0, 11)
+    fitted = FittedSatellite(np.zeros(9), (6,), np.zeros((1, 1)))
+    pred = predict(fitted, case, t)
+    assert np.max(pred.sigma_deg) == 0.0
+    np.testing.assert_allclose(pred.truth, simulate(ACTUAL, case, t).x, rtol=0, atol=1e-12)
+    # Table 1 assumed and actual differ, so the prediction error is not zero but stays below 5 deg.
+    assert 0.0 < np.max(np.abs(pred.error_deg)) < 5.0
+
+
+def test_band_scales_with_sigma():
+    # The band is linear in the standard deviation: doubling sigma doubles it (finite differences are linear).
+    case = CASES["I"]
+    t = np.linspace(0.0, 3000.0, 6)
+    one = predict(FittedSatellite(np.zeros(9), (8,), np.array([[1e-12]])), case, t, bands=True)
+    two = predict(FittedSatellite(np.zeros(9), (8,), np.array([[4e-12]])), case, t, bands=True)
+    np.testing.assert_allclose(two.sigma_deg, 2 * one.sigma_deg, rtol=1e-9)
+    assert np.all(one.sigma_deg[:, 2] > 0)  # a 1e-6 Wb m dipole along 3 moves the yaw
+
+
+@pytest.mark.slow
+def test_fit_json_to_predict_command(tmp_path, capsys):
+    # ggfit fit --json then ggfit predict --fit: the prediction of the fit's own geometry over its data
+    # span reproduces the fit's attitude error within 0.05 deg (steady motion from the same parameters).
+    fit_json = tmp_path / "fit.json"
+    assert main(["fit", "--case", "I", "--count", "60", "--json", str(fit_json)]) == 0
+    fit = json.loads(fit_json.read_text())
+    out = tmp_path / "pred.json"
+    assert main(["predict", "--fit", str(fit_json), "--case", "I", "--hours", "2", "--no-bands", "--json", str(out), "--plot", str(tmp_path / "p.png")]) == 0
+    pred = json.loads(out.read_text())
+    assert pred["max_deg"]["pitch"] < fit["attitude_error_deg"]["max"]["pitch"] + 0.05
+    assert (tmp_path / "p.png").stat().st_size > 1000
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", STUDIES)
+def test_study_reduced(name, tmp_path):
+    text = run_study(name, tmp_path, reduced=True)
+    assert (tmp_path / f"{name}.md").exists() and text.startswith("## ")
+    table = (tmp_path / f"{name}.md").read_text()
+    if name == "gamma_sweep":
+        # Paper: the nine are unobservable at gamma = 0; the table reports rank 7 there and 9 at 90 deg.
+        assert "| 0 | 7/9 |" in table and "| 90 | 9/9 |" in table
+    elif name == "fig3_estimation_errors":
+        # Even with 40 observations the sun-alone fit converges and keeps its pitch error below 0.5 deg.
+        row = next(line for line in table.splitlines() if line.startswith("| sun |"))
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        assert cells[1] == "converged" and float(cells[6]) < 0.5
+    elif name == "first_estimates_table":
+        # The dipole dominates the first estimate in both geometries: m_2 comes out positive as in the
+        # paper (+0.58e-6, +0.67e-6 Wb m).
+        row = next(line for line in table.splitlines() if line.startswith("| m_2 |"))
+        ours = [c.split("+/-")[0].strip() for c in row.strip("|").split("|")[2::2]]
+        assert all(float(v.replace("e-6", "")) > 0 for v in ours)
+    elif name == "fig7_prediction":
+        # Pointing from the Omega = 60 six-unknown estimate predicted to within 1 deg over 3 hours.
+        row = next(line for line in table.splitlines() if line.startswith("| II (alpha,m) |"))
+        assert float(row.strip("|").split("|")[9]) < 1.0
+    elif name == "steady_vs_free":
+        # Freeing eight initial states cannot shrink the standard errors (more unknowns, same data).
+        rows = [line for line in table.splitlines() if line.startswith("| alpha_") or line.startswith("| d_") or line.startswith("| m_")]
+        assert all(float(r.split("|")[3]) >= float(r.split("|")[2]) * (1 - 1e-9) for r in rows)
+    assert (tmp_path / f"{name}.png").exists() or name == "first_estimates_table"
+
+
+def test_study_list_and_unknown_name(capsys):
+    assert main(["study", "--list"]) == 0
+    out = capsys.readouterr().out
+    assert len(out.splitlines()) == len(STUDIES) and all(n in out for n in STUDIES)
+    assert main(["study", "nonsense", "--out", "/tmp/ggfit-nonexistent-study"]) == 2
