@@ -82,7 +82,7 @@ class FitResult:
         def triple(v, scale):
             return [None if not math.isfinite(x) else float(x * scale) for x in v]
 
-        est = np.where(np.isin(np.arange(9), self.selection), self.params, self.params)
+        est = self.params
         return {
             "status": self.status,
             "message": self.message,

@@ -22,7 +22,7 @@ from .fit import RANK_TOLERANCE, FitOptions, Fitter, fitting_model
 from .measurements import Readings, readings_from_record
 from .observe import observe
 from .satellite import ACTUAL
-from .unknowns import DISPLAY_FACTOR, DISPLAY_UNIT, STATE_SCALES
+from .unknowns import DISPLAY_FACTOR, DISPLAY_UNIT
 from .dynamics import UNKNOWN_NAMES
 
 

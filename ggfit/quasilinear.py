@@ -11,7 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import N_STATES
 from .unknowns import STATE_SCALES, UNKNOWN_SCALES
 
 STOP_RELATIVE = 1e-6  # stop when an iteration lowers the cost by less than this fraction
@@ -85,5 +84,3 @@ def quasilinear(settled, sim, values, sigmas, selection, initial_state, p_base, 
         success=status == "cost stopped falling", status=status, wall_s=time.perf_counter() - start, history=tuple(history),
     )
 
-
-__all__ = ["quasilinear", "QuasilinearSolution", "N_STATES"]

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from .dynamics import UNKNOWN_NAMES
 from .fit import FitResult
 from .unknowns import DISPLAY_FACTOR, DISPLAY_UNIT
@@ -58,5 +56,3 @@ def fit_report(result: FitResult, truth=None) -> str:
             lines.append(f"    {key:<6}  " + "  ".join(f"{e[key][n]:.4f}" for n in ("roll", "pitch", "yaw")))
     return "\n".join(lines)
 
-
-__all__ = ["fit_report", "np"]

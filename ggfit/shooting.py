@@ -112,7 +112,6 @@ def build_problem(model: Model, grid: Grid, readings: Readings, selection, initi
         tie_jac = ca.horzcat(-ca.diag(1.0 / scale) @ dx0_dp @ ca.DM(select), ca.MX.eye(N_STATES), ca.MX(N_STATES, N_STATES * count))
         gaps = ca.vertcat(tie, gaps)
         jac_gaps = ca.vertcat(tie_jac, jac_gaps)
-    x0 = x_all[:, 0]
 
     preds = []
     for group, idx in zip(readings.groups, grid.group_nodes):

@@ -17,7 +17,6 @@ from .environment import is_sunlit
 from .dynamics import (
     N_UNKNOWNS,
     TRUTH_SHADOW_WIDTH_M,
-    Model,
     Physics,
     build_model,
     equilibrium_state,

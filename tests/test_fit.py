@@ -15,7 +15,6 @@ from ggfit.errors import GGFitError
 from ggfit.fit import FitOptions, Fitter, fitting_model
 from ggfit.measurements import Readings, readings_from_record
 from ggfit.observe import observe
-from ggfit.record import ObservationRecord
 from ggfit.satellite import ACTUAL
 from ggfit.shooting import ShootingOptions
 from ggfit.unknowns import UNKNOWN_SCALES, parse_prior, parse_unknowns

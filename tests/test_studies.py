@@ -9,10 +9,10 @@ import pytest
 
 from ggfit.cases import CASES
 from ggfit.cli import main
-from ggfit.predict import FittedSatellite, predict, steady_attitude
+from ggfit.predict import FittedSatellite, predict
 from ggfit.simulate import simulate
 from ggfit.satellite import ACTUAL
-from ggfit.studies import STUDIES, run_all, run_study
+from ggfit.studies import STUDIES, run_study
 
 
 def test_predict_with_zero_covariance_has_zero_band_and_matches_simulate():
