@@ -377,16 +377,8 @@ def _add_fit(subparsers) -> None:
 
 
 def _write_atomic(path: Path, writer) -> None:
-    folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    os.close(fd)
-    try:
-        writer(Path(tmp))
-        os.chmod(tmp, _FILE_MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """One file through the same temporary-then-rename path as the other commands."""
+    _write_outputs(path.parent if str(path.parent) else Path("."), {path.name: writer})
 
 
 def _run_fit(args) -> int:

@@ -94,11 +94,23 @@ def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndar
     return np.vstack(states)[grid.output_index]
 
 
+_RK4_CACHE: dict = {}
+
+
+def _cached_rk4(model: Model, steps: int) -> ca.Function:
+    """The RK4 interval of a model, built once per (model, steps)."""
+    cached = _RK4_CACHE.get((id(model), steps))
+    if cached is None or cached[0] is not model:
+        cached = (model, rk4_interval(model, steps))
+        _RK4_CACHE[(id(model), steps)] = cached
+    return cached[1]
+
+
 def rk4_propagate(model: Model, x0, t_out, params=None, steps_per_interval: int = 4) -> np.ndarray:
     """States at t_out by the fit's fixed-step integrator: RK4 on each piece between grid points."""
     params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
     grid = pieces(model.case, t_out)
-    step = rk4_interval(model, steps_per_interval)
+    step = _cached_rk4(model, steps_per_interval)
     states = [np.asarray(x0, dtype=float)]
     for k, lit in enumerate(grid.lit):
         states.append(np.array(step(grid.t[k], states[-1], params, grid.t[k + 1] - grid.t[k], lit)).ravel())
