@@ -12,7 +12,7 @@ import numpy as np
 
 from .dynamics import N_STATES, N_UNKNOWNS, Model
 from .grid import Grid
-from .integrators import rk4_interval
+from .integrators import rk4_interval_jacobian
 from .measurements import Readings, prediction_function
 
 _CACHE: dict = {}
@@ -23,10 +23,10 @@ def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
     hit = _CACHE.get(key)
     if hit is not None and hit[0] is model:
         return hit[1]
-    f = rk4_interval(model, steps)
-    t0, x0, p, dt, lit = (ca.SX.sym(n, f.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
-    xf = f(t0, x0, p, dt, lit)
-    jac = ca.Function("interval_jac", [t0, x0, p, dt, lit], [ca.jacobian(xf, x0), ca.jacobian(xf, p)]).map(count)
+    full = rk4_interval_jacobian(model, steps)
+    t0, x0, p, dt, lit = (ca.SX.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
+    _, a, b = full(t0, x0, p, dt, lit)
+    jac = ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
     _CACHE[key] = (model, jac)
     return jac
 

@@ -16,20 +16,32 @@ import numpy as np
 
 from .constants import OBSERVATION_ARC_RAD
 from .dynamics import N_STATES, N_UNKNOWNS, Model, equilibrium_expression
-from .integrators import pieces, rk4_interval
+from .integrators import pieces, rk4_interval, rk4_interval_jacobian
+
+FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
+COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
 
 
 def _settle_grid(model: Model, t_data_s: float, settle_orbits: float):
     t_start = t_data_s - settle_orbits * model.period_s
-    count = max(1, int(math.ceil(settle_orbits * 2 * math.pi / OBSERVATION_ARC_RAD)))
+    count = max(1, math.ceil(settle_orbits * 2 * math.pi / OBSERVATION_ARC_RAD))
     return pieces(model.case, np.linspace(t_start, t_data_s, count + 1))
+
+
+def _split(model: Model, grid, t_data_s: float):
+    """Index of the first interval of the fine part of the settle."""
+    return int(np.searchsorted(grid.t[:-1], t_data_s - FINE_ORBITS * model.period_s))
 
 
 def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps: int):
     """(settled(p) -> x at t_data_s, settled_jac(p) -> (x, dx/dp 8 x 9)), both one CasADi call.
 
-    The Jacobian is carried forward with the state (S' = A S + B by forward directional
-    derivatives inside each SX interval), not by differentiating the MX loop afterwards.
+    The first orbits take one RK4 step per interval, the last FINE_ORBITS the fit's `steps`:
+    what the early steps get wrong decays with the modes (time constants <= 2.4 orbits) and
+    leaves < 0.001 deg at the data (measured against 8 steps throughout, case I; the 20-orbit
+    transient itself is 0.001 deg). It costs 825 RK4 steps instead of 1377.
+    The Jacobian is carried forward with the state, S' = A S + B with the interval's exact
+    Jacobians (`rk4_interval_jacobian`), not by differentiating the MX loop afterwards.
     """
     p = ca.MX.sym("p", N_UNKNOWNS)
     ps = ca.SX.sym("p", N_UNKNOWNS)
@@ -38,23 +50,28 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
     if settle_orbits <= 0:
         return ca.Function("settled", [p], [x_eq(p)]), ca.Function("settled_jac", [p], [x_eq(p), x_eq_jac(p)])
     grid = _settle_grid(model, t_data_s, settle_orbits)
-    k = len(grid.lit)
-    interval = rk4_interval(model, steps)
-    args = (ca.DM(grid.t[:-1]).T, None, ca.repmat(p, 1, k), ca.DM(np.diff(grid.t)).T, ca.DM(grid.lit).T)
+    split = _split(model, grid, t_data_s)
+    parts = [(slice(0, split), COARSE_STEPS), (slice(split, len(grid.lit)), steps)]
+    parts = [(sl, n) for sl, n in parts if sl.stop > sl.start]
 
-    acc = interval.mapaccum("settle", k, [1], [0])
-    x_path = acc(args[0], x_eq(p), args[2], args[3], args[4])
-    settled = ca.Function("settled", [p], [x_path[:, -1]], ["p"], ["x"])
+    def sweep(step_of, start, tag):
+        x = start
+        for sl, n in parts:
+            k = sl.stop - sl.start
+            acc = step_of(n).mapaccum(f"{tag}_{n}", k, [1], [0])
+            path = acc(ca.DM(grid.t[sl]).T, x, ca.repmat(p, 1, k), ca.DM(np.diff(grid.t)[sl]).T, ca.DM(grid.lit[sl]).T)
+            x = path[:, -1]
+        return x
 
-    t0, dt, lit = ca.SX.sym("t0"), ca.SX.sym("dt"), ca.SX.sym("lit")
-    aug = ca.SX.sym("aug", N_STATES * (1 + N_UNKNOWNS))
-    x0, sens = aug[:N_STATES], ca.reshape(aug[N_STATES:], N_STATES, N_UNKNOWNS)
-    xf = interval(t0, x0, ps, dt, lit)
-    seeds = ca.vertcat(sens, ca.SX.eye(N_UNKNOWNS))
-    sens_f = ca.jtimes(xf, ca.vertcat(x0, ps), seeds)
-    step = ca.Function("settle_aug", [t0, aug, ps, dt, lit], [ca.vertcat(xf, ca.vec(sens_f))])
-    aug0 = ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p)))
-    aug_path = step.mapaccum("settle_sens", k, [1], [0])(args[0], aug0, args[2], args[3], args[4])
-    last = aug_path[:, -1]
+    settled = ca.Function("settled", [p], [sweep(lambda n: rk4_interval(model, n), x_eq(p), "settle")], ["p"], ["x"])
+
+    def augmented(n):
+        t0, dt, lit = ca.SX.sym("t0"), ca.SX.sym("dt"), ca.SX.sym("lit")
+        aug = ca.SX.sym("aug", N_STATES * (1 + N_UNKNOWNS))
+        x0, sens = aug[:N_STATES], ca.reshape(aug[N_STATES:], N_STATES, N_UNKNOWNS)
+        xf, a, b = rk4_interval_jacobian(model, n)(t0, x0, ps, dt, lit)
+        return ca.Function("settle_aug", [t0, aug, ps, dt, lit], [ca.vertcat(xf, ca.vec(a @ sens + b))])
+
+    last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
     settled_jac = ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, N_UNKNOWNS)], ["p"], ["x", "dx_dp"])
     return settled, settled_jac

@@ -18,7 +18,7 @@ import numpy as np
 
 from .dynamics import N_STATES, N_UNKNOWNS, Model
 from .grid import Grid
-from .integrators import rk4_interval
+from .integrators import rk4_interval, rk4_interval_jacobian
 from .measurements import Readings, prediction_function
 from .settle import settle_functions
 from .unknowns import STATE_SCALES, UNKNOWN_SCALES, Prior
@@ -35,7 +35,7 @@ class ShootingOptions:
     hessian: str = "gauss-newton"  # or "exact"
     linear_solver: str = "mumps"
     max_iter: int = 100
-    tol: float = 1e-6  # IPOPT overall error; the last steps change the unknowns by < 1e-4 of their standard errors
+    tol: float = 1e-3  # IPOPT scaled dual infeasibility; tighter (1e-6) moves the unknowns by < 1e-4 of their standard errors (case I)
     map_mode: str = "serial"
 
     def __post_init__(self):
@@ -103,7 +103,7 @@ def build_problem(model: Model, grid: Grid, readings: Readings, selection, initi
     interval_args = (t_nodes[:, :-1], x_all[:, :-1], ca.repmat(p_full, 1, count), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
     x_end = interval.map(count, options.map_mode)(*interval_args)
     gaps = ca.vec((x_end - x_rest) / ca.repmat(scale, 1, count))
-    _, a_s, b_s = _scaled_interval_with_jacobians(interval).map(count, options.map_mode)(*interval_args)
+    _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval).map(count, options.map_mode)(*interval_args)
     jac_gaps = _gap_jacobian(a_s, b_s, select, count)
     if initial_state == "steady":
         settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits, options.steps_per_interval)
@@ -128,6 +128,8 @@ def build_problem(model: Model, grid: Grid, readings: Readings, selection, initi
         "ipopt.print_level": int(__import__("os").environ.get("GGFIT_IPOPT_PRINT", "0")),
         "ipopt.sb": "yes",
         "print_time": False,
+        "calc_lam_p": False,  # no multipliers are used: each would cost one more Jacobian
+        "calc_lam_x": False,
         "ipopt.tol": options.tol,
         "ipopt.max_iter": options.max_iter,
         "ipopt.linear_solver": options.linear_solver,
@@ -152,15 +154,15 @@ def build_problem(model: Model, grid: Grid, readings: Readings, selection, initi
     )
 
 
-def _scaled_interval_with_jacobians(interval: ca.Function) -> ca.Function:
+def _scaled_interval_with_jacobians(model: Model, steps: int) -> ca.Function:
     """(t0, x0, p, dt, lit) -> (x_end / S, S^-1 dF/dx0 S, S^-1 dF/dp diag(UNKNOWN_SCALES)), one SX function."""
     t0, dt, lit = ca.SX.sym("t0"), ca.SX.sym("dt"), ca.SX.sym("lit")
     x0, p = ca.SX.sym("x0", N_STATES), ca.SX.sym("p", N_UNKNOWNS)
-    inv_s = ca.DM(1.0 / STATE_SCALES)
-    xf = interval(t0, x0, p, dt, lit) * inv_s
-    a = ca.jacobian(xf, x0) @ ca.diag(ca.DM(STATE_SCALES))
-    b = ca.jacobian(xf, p) @ ca.diag(ca.DM(UNKNOWN_SCALES))
-    return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [xf, a, b])
+    inv_s = ca.diag(ca.DM(1.0 / STATE_SCALES))
+    xf, dx, dp = rk4_interval_jacobian(model, steps)(t0, x0, p, dt, lit)
+    a = inv_s @ dx @ ca.diag(ca.DM(STATE_SCALES))
+    b = inv_s @ dp @ ca.diag(ca.DM(UNKNOWN_SCALES))
+    return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [inv_s @ xf, a, b])
 
 
 def _gap_jacobian(a_s, b_s, select, count):

@@ -1,0 +1,59 @@
+"""The fit's discretization: exact interval Jacobians and the two-rate settle (TN D-5592 eq. 6's H, exact)."""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from ggfit import settle
+from ggfit.cases import CASES
+from ggfit.dynamics import N_STATES, N_UNKNOWNS
+from ggfit.fit import fitting_model
+from ggfit.integrators import rk4_interval, rk4_interval_jacobian
+
+MODEL = fitting_model(CASES["I"])
+P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # near the case I fit
+
+
+def test_variational_jacobian_is_the_derivative_of_the_rk4_map():
+    # Stepping the variational equations stage by stage differentiates the discrete map exactly, so it
+    # must equal CasADi's Jacobian of the unrolled interval to rounding (entries are O(1..1e3)).
+    t0, x0, p, dt, lit = ca.SX.sym("t0"), ca.SX.sym("x0", N_STATES), ca.SX.sym("p", N_UNKNOWNS), ca.SX.sym("dt"), ca.SX.sym("lit")
+    xf = rk4_interval(MODEL, 3)(t0, x0, p, dt, lit)
+    reference = ca.Function("ref", [t0, x0, p, dt, lit], [xf, ca.jacobian(xf, x0), ca.jacobian(xf, p)])
+    x = np.r_[np.radians([0.3, 2.0, -4.0]), 1e-5, -2e-5, 3e-5, np.radians(7.0), 1e-4]
+    for lit_value in (0.0, 1.0):
+        ours = rk4_interval_jacobian(MODEL, 3)(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s, lit_value)
+        theirs = reference(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s, lit_value)
+        for a, b in zip(ours, theirs):
+            a, b = np.array(a), np.array(b)
+            assert np.max(np.abs(a - b)) <= 1e-9 * max(1.0, np.max(np.abs(b)))
+
+
+def test_two_rate_settle_is_within_a_thousandth_of_a_degree_of_a_fine_settle(monkeypatch):
+    # The coarse early orbits cost < 1e-3 deg at the data (their error decays with the modes); the
+    # 20-orbit transient itself is 1e-3 deg, so this is the budget the settle length already spends.
+    two_rate = np.array(settle.settle_functions(MODEL, 0.0, 20.0, 3)[0](P)).ravel()
+    monkeypatch.setattr(settle, "COARSE_STEPS", 8)
+    monkeypatch.setattr(settle, "FINE_ORBITS", 20.0)
+    fine = np.array(settle.settle_functions(MODEL, 0.0, 20.0, 8)[0](P)).ravel()
+    angles_deg = np.degrees(np.abs(two_rate - fine))[[0, 1, 2, 6]]
+    assert np.max(angles_deg) < 1e-3
+    assert np.max(angles_deg) > 1e-7  # the coarse part is really coarse: the test can fail
+
+
+def test_settle_jacobian_matches_central_differences():
+    # dx/dp carried forward through both rates equals central differences of the settled state.
+    settled, settled_jac = settle.settle_functions(MODEL, 0.0, 20.0, 3)
+    _, jac = settled_jac(P)
+    jac = np.array(jac)
+    scales = np.r_[[1e-3] * 3, [0.1] * 3, [1e-6] * 3]
+    for j in range(N_UNKNOWNS):
+        h = 1e-3 * scales[j]
+        up, down = P.copy(), P.copy()
+        up[j] += h
+        down[j] -= h
+        fd = (np.array(settled(up)).ravel() - np.array(settled(down)).ravel()) / (2 * h)
+        assert np.allclose(jac[:, j] * scales[j], fd * scales[j], rtol=1e-5, atol=1e-9 * math.radians(1))
