@@ -324,8 +324,15 @@ def _add_observe(subparsers) -> None:
     p.add_argument("--instruments", default="sun,horizon,damper", help="comma-separated subset of sun,horizon,damper; default all three")
     p.add_argument("--seed", type=int, default=1, help="seed of the instrument errors (numpy default_rng); default 1")
     p.add_argument("--count", type=_positive_int, default=100, help="number of observation times (at most 100 in the paper); default 100")
+    _variance_argument(p)
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
     p.set_defaults(run=_run_observe)
+
+
+def _variance_argument(parser) -> None:
+    parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
+                        help="variance written for each simulated reading: b4, the paper's eq. (B4) (default; overstates the "
+                        "simulation's scatter by 24-75%%), or exact, p^2/12 + sigma^2 for bin width p and edge error sigma")
 
 
 def _run_observe(args) -> int:
@@ -335,7 +342,7 @@ def _run_observe(args) -> int:
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
     instruments = _instruments(args.instruments)
-    record, truth = observe(satellite, case, instruments, args.seed, args.count)
+    record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance)
     write_record(record, args.out)
     lost = int(np.sum(truth.sunlit < 0.5))
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
@@ -361,16 +368,17 @@ def _add_fit(subparsers) -> None:
         "(truth: Table 1 actual) and the attitude error against the truth is reported. Exit status 1 if the fit "
         "does not converge.",
     )
-    _case_argument(p, "I")
+    _case_argument(p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)")
     p.add_argument("--instruments", default="sun", help="instruments to fit, comma-separated subset of sun,horizon,damper; default sun")
-    p.add_argument("--seed", type=int, default=1, help="seed of the simulated instrument errors; default 1")
+    p.add_argument("--seed", type=int, default=1, help="seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)")
     p.add_argument("--count", type=_positive_int, default=100, help="number of simulated observation times; default 100")
+    _variance_argument(p)
     p.add_argument("--method", default="multiple-shooting", choices=("multiple-shooting", "quasilinearization"), help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
     p.add_argument("--unknowns", default="alpha,d,m", help="unknowns to estimate: alpha, d, m or names like alpha_1, m_3; default alpha,d,m")
     p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady: the model's own settled motion (default); free: eight more unknowns")
     p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...", help="Gaussian priors, alpha in deg, d in m, m in Wb m, e.g. d_1=0:0.5")
     p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"), help="Hessian given to IPOPT; default gauss-newton")
-    p.add_argument("--observations", metavar="FILE", help="observation record (CSV) to fit instead of a simulation")
+    p.add_argument("--observations", metavar="FILE[,FILE]", help="observation record (CSV) to fit instead of a simulation; one per case")
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
     p.add_argument("--plot", metavar="PATH", help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
     p.set_defaults(run=_run_fit)
@@ -381,60 +389,135 @@ def _write_atomic(path: Path, writer) -> None:
     _write_outputs(path.parent if str(path.parent) else Path("."), {path.name: writer})
 
 
-def _run_fit(args) -> int:
-    from dataclasses import replace as dc_replace
-
-    from .fit import FitOptions, Fitter, attitude_error, fitting_model
-    from .measurements import readings_from_record
-    from .observe import observe
-    from .record import read_record
-    from .report import fit_report
-    from .satellite import ACTUAL
+def _fit_options(args):
+    from .fit import FitOptions
     from .shooting import ShootingOptions
-    from .simulate import simulate
     from .unknowns import parse_prior, parse_unknowns
 
-    case = config.resolve_case(args.case)
-    instruments = _instruments(args.instruments)
-    options = FitOptions(
+    return FitOptions(
         method=args.method,
         unknowns=parse_unknowns(args.unknowns),
         initial_state=args.initial_state,
         prior=parse_prior(args.prior),
         shooting=ShootingOptions(hessian=args.hessian),
     )
+
+
+def _fit_records(args, cases, instruments):
+    """[(case, record, truth or None)]: read from --observations (one per case) or simulated."""
+    from .observe import observe
+    from .record import read_record
+    from .satellite import ACTUAL
+
+    if args.observations:
+        paths = [p for p in args.observations.split(",") if p]
+        if len(paths) != len(cases):
+            raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
+        return [(case, read_record(path), None) for case, path in zip(cases, paths)]
+    return [(case, *observe(ACTUAL, case, instruments, args.seed + k, args.count, variance=args.variance)) for k, case in enumerate(cases)]
+
+
+def _run_fit(args) -> int:
+    from dataclasses import replace as dc_replace
+
+    from .fit import Fitter, attitude_error, fitting_model
+    from .measurements import readings_from_record
+    from .report import fit_report
+    from .satellite import ACTUAL
+    from .simulate import simulate
+
+    cases = [config.resolve_case(c) for c in args.case.split(",") if c]
+    if not cases:
+        raise GGFitError("--case: no case given")
+    instruments = _instruments(args.instruments)
+    options = _fit_options(args)
     for target in (args.json, args.plot):
         if target and target != "-" and not Path(target).parent.exists() and str(Path(target).parent):
             raise GGFitError(f"{target}: folder does not exist")
-    truth_params = None
-    if args.observations:
-        record = read_record(args.observations)
-        truth = None
-    else:
-        record, truth = observe(ACTUAL, case, instruments, args.seed, args.count)
+    records = _fit_records(args, cases, instruments)
+    if len(cases) > 1:
+        return _run_joint_fit(args, records, instruments, options)
+    case, record, truth = records[0]
     readings = readings_from_record(record, instruments)
     fitter = Fitter(fitting_model(case), readings, options)
     result = fitter.run()
     if truth is not None:
         truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
         result = dc_replace(result, attitude_error_deg=attitude_error(result, truth_x))
-    print(fit_report(result, truth_params))
-    if args.json:
-        text = json.dumps(result.to_json(), indent=2)
-        if args.json == "-":
-            print(text)
-        else:
-            _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+    print(fit_report(result))
+    _write_fit_json(args, result.to_json())
     if args.plot:
         if truth is None:
             raise GGFitError("--plot needs a simulated truth (omit --observations)")
-        from .plots import attitude_error_figure, save_figure
-
         err = np.degrees(result.x_nodes[result.data_start:, 0:3] - truth_x[:, 0:3])
         orbits = result.t_s[result.data_start:] / case.orbit.period_s
-        fig = attitude_error_figure(orbits, err, f"case {case.name}: fitted minus true attitude ({args.method}, {args.initial_state})")
-        _write_atomic(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+        _write_error_plot(Path(args.plot), orbits, err, f"case {case.name}: fitted minus true attitude ({args.method}, {args.initial_state})")
     return 0 if result.converged else 1
+
+
+def _write_fit_json(args, data: dict) -> None:
+    if not args.json:
+        return
+    text = json.dumps(data, indent=2)
+    if args.json == "-":
+        print(text)
+    else:
+        _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+
+
+def _write_error_plot(path: Path, orbits, err_deg, title: str) -> None:
+    from .plots import attitude_error_figure, save_figure
+
+    fig = attitude_error_figure(orbits, err_deg, title)
+    _write_atomic(path, lambda p: save_figure(fig, p, "png"))
+
+
+def _run_joint_fit(args, records, instruments, options) -> int:
+    """Several records in their own geometries sharing the unknowns (TN D-5592, figure 8)."""
+    from dataclasses import replace as dc_replace
+
+    from .fit import attitude_error, fitting_model
+    from .joint import JointFitter
+    from .measurements import readings_from_record
+    from .report import fit_report
+    from .satellite import ACTUAL
+    from .simulate import simulate
+
+    if options.method != "multiple-shooting":
+        raise GGFitError("a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)")
+    fitter = JointFitter([(fitting_model(case), readings_from_record(record, instruments)) for case, record, _ in records], options)
+    joint = fitter.run()
+    parts, errors, orbit_offset, all_orbits = [], [], 0.0, []
+    for (case, _, truth), part in zip(records, joint.parts):
+        if truth is not None:
+            truth_x = simulate(ACTUAL, case, part.t_s[part.data_start:]).x
+            part = dc_replace(part, attitude_error_deg=attitude_error(part, truth_x))
+            errors.append(np.degrees(part.x_nodes[part.data_start:, 0:3] - truth_x[:, 0:3]))
+            orbits = part.t_s[part.data_start:] / case.orbit.period_s
+            all_orbits.append(orbits - orbits[0] + orbit_offset)
+            orbit_offset = all_orbits[-1][-1] + 0.3
+        parts.append(part)
+    summary = dc_replace(parts[0], message=joint.message, method="multiple-shooting (joint)", cost=joint.cost, reduced_chi2=joint.reduced_chi2,
+                         n_readings=joint.n_readings, attitude_error_deg=None)
+    print(fit_report(summary))
+    for (case, _, _), part in zip(records, parts):
+        e = part.attitude_error_deg
+        line = f"    case {case.name}: {part.n_readings} readings, reduced chi-square {part.reduced_chi2:.4f}"
+        if e:
+            line += ", attitude error rms (roll, pitch, yaw) " + ", ".join(f"{e['rms'][n]:.4f}" for n in ("roll", "pitch", "yaw")) + " deg"
+            line += ", max " + ", ".join(f"{e['max'][n]:.4f}" for n in ("roll", "pitch", "yaw")) + " deg"
+        print(line)
+    data = summary.to_json()
+    data.update(final_state=None, final_time_s=None, attitude_error_deg=None)
+    data["records"] = [{"case": case.name, "n_readings": part.n_readings, "reduced_chi2": part.reduced_chi2, "attitude_error_deg": part.attitude_error_deg,
+                        "final_state": part.x_nodes[-1].tolist(), "final_time_s": float(part.t_s[-1])} for (case, _, _), part in zip(records, parts)]
+    _write_fit_json(args, data)
+    if args.plot:
+        if len(errors) != len(parts):
+            raise GGFitError("--plot needs a simulated truth (omit --observations)")
+        names = ",".join(case.name for case, _, _ in records)
+        _write_error_plot(Path(args.plot), np.concatenate(all_orbits), np.vstack(errors), f"cases {names} fitted jointly: fitted minus true attitude")
+    return 0 if joint.converged else 1
 
 
 # --- ggfit observability ------------------------------------------------------------------------
@@ -529,7 +612,7 @@ def _run_predict(args) -> int:
         start = float(fitted.final_time_s or 0.0)
     else:
         start = 0.0
-    count = int(math.ceil(args.hours * 3600.0 / period * args.points_per_orbit)) + 1
+    count = math.ceil(args.hours * 3600.0 / period * args.points_per_orbit) + 1
     t = np.linspace(start, start + args.hours * 3600.0, count)
     pred = predict(fitted, case, t, args.mode, bands=not args.no_bands)
     text = json.dumps(pred.to_json(), indent=2)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -22,8 +23,8 @@ from .measurements import Readings
 from .quasilinear import quasilinear
 from .satellite import Satellite
 from .sensitivity import node_sensitivities, reading_jacobian, z_maps
-from .shooting import INITIAL_STATES, ShootingOptions, build_problem, solve
 from .settle import settle_functions
+from .shooting import INITIAL_STATES, ShootingOptions, build_problem, solve
 from .single_shooting import single_shooting_function
 from .unknowns import DISPLAY_FACTOR, STATE_SCALES, UNKNOWN_SCALES, Prior
 
@@ -113,10 +114,13 @@ class Fitter:
         self.grid = build_grid(model.case, readings, t_first)
         self.settled, self.settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.steps_per_interval)
         self.selection = tuple(options.unknowns)
-        self.problem = None
-        if options.method == "multiple-shooting":
-            self.problem = build_problem(model, self.grid, readings, self.selection, options.initial_state, options.prior, opts)
         self.sim = single_shooting_function(model, self.grid, readings, opts.steps_per_interval)
+
+    @cached_property
+    def problem(self):
+        """The multiple-shooting problem, built on first use (the joint fit builds its own)."""
+        opts = self.options
+        return build_problem(self.model, self.grid, self.readings, self.selection, opts.initial_state, opts.prior, opts.shooting)
 
     def reference(self, p_guess: np.ndarray) -> np.ndarray:
         """Node states (N, 8) of the model with p_guess, settled from its equilibrium."""
@@ -228,4 +232,4 @@ def fitting_model(case: Case, satellite: Satellite | None = None) -> Model:
     return build_model(ASSUMED if satellite is None else satellite, case)
 
 
-__all__ = ["FitOptions", "FitResult", "Fitter", "attitude_error", "fitting_model", "DISPLAY_FACTOR", "Grid"]
+__all__ = ["DISPLAY_FACTOR", "FitOptions", "FitResult", "Fitter", "Grid", "attitude_error", "fitting_model"]

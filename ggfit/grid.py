@@ -39,7 +39,7 @@ def build_grid(case: Case, readings: Readings, t_start: float, max_interval_rad:
     if t_start > times[0]:
         raise ValueError("the grid must start at or before the first reading")
     n = case.orbit.mean_motion_rad_s
-    count = max(1, int(math.ceil((t_end - t_start) * n / max_interval_rad - 1e-9)))
+    count = max(1, math.ceil((t_end - t_start) * n / max_interval_rad - 1e-9))
     base = np.linspace(t_start, t_end, count + 1)
     edges = env.shadow_boundaries(case, t_start, t_end)
     merged = np.sort(np.r_[base, times, edges])

@@ -17,13 +17,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cases import Case
-from .dynamics import N_UNKNOWNS
+from .dynamics import N_UNKNOWNS, UNKNOWN_NAMES
 from .fit import RANK_TOLERANCE, FitOptions, Fitter, fitting_model
 from .measurements import Readings, readings_from_record
 from .observe import observe
 from .satellite import ACTUAL
 from .unknowns import DISPLAY_FACTOR, DISPLAY_UNIT
-from .dynamics import UNKNOWN_NAMES
 
 
 def _z_display(names) -> tuple[np.ndarray, list[str]]:
@@ -251,4 +250,4 @@ def gamma_sweep(gammas_deg, unknowns=tuple(range(N_UNKNOWNS)), instruments=("sun
     return GammaSweep(gammas, tuple(names), np.array(conds), np.array(ranks, dtype=int), np.array(crs))
 
 
-__all__ = ["ObservabilityReport", "Part", "observability_report", "report_from_fitter", "gamma_sweep", "GammaSweep", "sweep_case", "cramer_rao"]
+__all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report", "report_from_fitter", "sweep_case"]

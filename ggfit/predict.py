@@ -49,12 +49,12 @@ class FittedSatellite:
     final_time_s: float | None = None
 
     @classmethod
-    def from_result(cls, result) -> "FittedSatellite":
+    def from_result(cls, result) -> FittedSatellite:
         k = len(result.selection)
         return cls(np.asarray(result.params, float), tuple(result.selection), np.asarray(result.covariance)[:k, :k], result.x_nodes[-1].copy(), float(result.t_s[-1]))
 
     @classmethod
-    def from_json(cls, data: dict) -> "FittedSatellite":
+    def from_json(cls, data: dict) -> FittedSatellite:
         """From the dict written by `ggfit fit --json` (FitResult.to_json)."""
         try:
             par, err = data["parameters"], data["stderr"]
@@ -118,7 +118,7 @@ class Prediction:
     def to_json(self) -> dict:
         return {
             "case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
-            "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": int(len(self.t_s)),
+            "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s),
             "band_method": "central finite differences of the steady attitude, step = nominal scale",
             **self.summary(),
         }
@@ -126,8 +126,8 @@ class Prediction:
     def text(self) -> str:
         s = self.summary()
         lines = [
-            f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), {self.mode}, "
-            f"{(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points",
+            (f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), {self.mode}, "
+            f"{(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points"),
             f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}",
         ]
         for n in ANGLES:
@@ -197,4 +197,4 @@ def prediction_figure(pred: Prediction, title: str = ""):
     return fig
 
 
-__all__ = ["FittedSatellite", "Prediction", "load_fit", "predict", "steady_attitude", "attitude_sigma", "prediction_figure", "MODES"]
+__all__ = ["MODES", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit", "predict", "prediction_figure", "steady_attitude"]

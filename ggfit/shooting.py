@@ -10,6 +10,7 @@ residuals goes to IPOPT as `hess_lag`; the exact Hessian is available as a check
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
 
@@ -44,88 +45,143 @@ class ShootingOptions:
 
 
 @dataclass(frozen=True)
-class ShootingProblem:
-    """Built once per geometry, schedule and choice of unknowns; solved for any data on it."""
+class Record:
+    """One record's share of a problem: its model (geometry), node grid and readings."""
 
     model: Model
     grid: Grid
     readings: Readings
+
+
+@dataclass(frozen=True)
+class ShootingProblem:
+    """Built once per geometry, schedule and choice of unknowns; solved for any data on it.
+
+    Several records (different geometries) share the unknowns theta; each has its own nodes
+    and its own initial state (the paper's figure 8). One record is the ordinary fit.
+    """
+
+    records: tuple
     selection: tuple
     initial_state: str
     prior: Prior
     options: ShootingOptions
     solver: ca.Function
-    nodes: ca.Function  # (w, P) -> X (8 x N)
+    nodes: ca.Function  # (w, P) -> X (8 x N) per record
     params: ca.Function  # (w, P) -> p (9)
-    residuals: ca.Function  # (w, P) -> r (readings, then prior)
+    residuals: ca.Function  # (w, P) -> r (readings of each record in turn, then prior)
     n_theta: int
     n_w: int
     n_g: int
 
+    @property
+    def model(self) -> Model:
+        return self.records[0].model
+
+    @property
+    def grid(self) -> Grid:
+        return self.records[0].grid
+
+    @property
+    def readings(self) -> Readings:
+        return self.records[0].readings
+
     def pack(self, values, sigmas, p_base, x_ref, prior_mean=None) -> np.ndarray:
-        """The problem's parameter vector P."""
+        """The parameter vector P of a one-record problem; x_ref (N, 8)."""
+        return self.pack_joint([(values, sigmas, x_ref)], p_base, prior_mean)
+
+    def pack_joint(self, data, p_base, prior_mean=None) -> np.ndarray:
+        """P from [(values, sigmas, x_ref (N, 8)) per record], the base unknowns and the prior mean."""
+        if len(data) != len(self.records):
+            raise ValueError(f"{len(self.records)} records in the problem, {len(data)} given")
         pm = np.asarray(self.prior.mean if prior_mean is None else prior_mean, dtype=float)
-        return np.r_[values, 1.0 / np.asarray(sigmas), p_base, np.asarray(x_ref, dtype=float).ravel(), pm]  # x_ref (N, 8)
+        parts = [np.asarray(p_base, dtype=float), pm]
+        for values, sigmas, x_ref in data:
+            parts += [values, 1.0 / np.asarray(sigmas), np.asarray(x_ref, dtype=float).ravel()]
+        return np.concatenate(parts)
 
 
-def build_problem(model: Model, grid: Grid, readings: Readings, selection, initial_state: str = "steady", prior: Prior = Prior(), options: ShootingOptions = ShootingOptions()) -> ShootingProblem:
-    if initial_state not in INITIAL_STATES:
-        raise ValueError(f"initial_state must be one of {INITIAL_STATES}, not {initial_state!r}")
-    selection = tuple(selection)
+@dataclass(frozen=True)
+class _Block:
+    params: tuple  # (y, inv_sigma, x_ref) symbols
+    xi: ca.MX
+    x_all: ca.MX
+    gaps: ca.MX
+    jac_theta: ca.MX
+    jac_xi: ca.MX
+    residual: ca.MX
+
+
+def _record_block(record: Record, p_full, select, initial_state: str, options: ShootingOptions, tag: str) -> _Block:
+    """Nodes, gap constraints with their Jacobian, and weighted residuals of one record."""
+    model, grid, readings = record.model, record.grid, record.readings
     n_nodes = len(grid.t_s)
-    n_theta = len(selection)
-    n_read = readings.count
-    n_prior = len(prior.index)
-
-    y = ca.MX.sym("y", n_read)
-    inv_sigma = ca.MX.sym("inv_sigma", n_read)
-    p_base = ca.MX.sym("p_base", N_UNKNOWNS)
-    x_ref = ca.MX.sym("x_ref", N_STATES * n_nodes)
-    prior_mean = ca.MX.sym("prior_mean", n_prior)
-    big_p = ca.vertcat(y, inv_sigma, p_base, x_ref, prior_mean)
-    x_ref_m = ca.reshape(x_ref, N_STATES, n_nodes)
-
-    theta = ca.MX.sym("theta", len(selection))
-    xi = ca.MX.sym("xi", N_STATES * n_nodes)  # node 0 included; `steady` ties it to the settled state
-    w = ca.vertcat(theta, xi)
-
-    select = np.zeros((N_UNKNOWNS, len(selection)))
-    for col, i in enumerate(selection):
-        select[i, col] = UNKNOWN_SCALES[i]
-    p_full = p_base + ca.DM(select) @ theta
+    y = ca.MX.sym(f"y{tag}", readings.count)
+    inv_sigma = ca.MX.sym(f"inv_sigma{tag}", readings.count)
+    x_ref = ca.MX.sym(f"x_ref{tag}", N_STATES * n_nodes)
+    xi = ca.MX.sym(f"xi{tag}", N_STATES * n_nodes)  # node 0 included; `steady` ties it to the settled state
     scale = ca.DM(STATE_SCALES)
-    x_all = x_ref_m + ca.repmat(scale, 1, n_nodes) * ca.reshape(xi, N_STATES, n_nodes)
-    x_rest = x_all[:, 1:]
+    x_all = ca.reshape(x_ref, N_STATES, n_nodes) + ca.repmat(scale, 1, n_nodes) * ca.reshape(xi, N_STATES, n_nodes)
 
-    interval = rk4_interval(model, options.steps_per_interval)
     count = n_nodes - 1
-    t_nodes = ca.DM(grid.t_s).T
-    interval_args = (t_nodes[:, :-1], x_all[:, :-1], ca.repmat(p_full, 1, count), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
-    x_end = interval.map(count, options.map_mode)(*interval_args)
-    gaps = ca.vec((x_end - x_rest) / ca.repmat(scale, 1, count))
-    _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval).map(count, options.map_mode)(*interval_args)
-    jac_gaps = _gap_jacobian(a_s, b_s, select, count)
+    interval = rk4_interval(model, options.steps_per_interval)
+    args = (ca.DM(grid.t_s[:-1]).T, x_all[:, :-1], ca.repmat(p_full, 1, count), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
+    x_end = interval.map(count, options.map_mode)(*args)
+    gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
+    _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval).map(count, options.map_mode)(*args)
+    jac_theta, jac_xi = _gap_jacobian(a_s, b_s, select, count)
     if initial_state == "steady":
         settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits, options.steps_per_interval)
         tie = (x_all[:, 0] - settled(p_full)) / scale
         _, dx0_dp = settled_jac(p_full)
-        tie_jac = ca.horzcat(-ca.diag(1.0 / scale) @ dx0_dp @ ca.DM(select), ca.MX.eye(N_STATES), ca.MX(N_STATES, N_STATES * count))
         gaps = ca.vertcat(tie, gaps)
-        jac_gaps = ca.vertcat(tie_jac, jac_gaps)
+        jac_theta = ca.vertcat(-ca.diag(1.0 / scale) @ dx0_dp @ ca.DM(select), jac_theta)
+        jac_xi = ca.vertcat(ca.horzcat(ca.MX.eye(N_STATES), ca.MX(N_STATES, N_STATES * count)), jac_xi)
 
     preds = []
     for group, idx in zip(readings.groups, grid.group_nodes):
         h = prediction_function(model, group.key).map(len(idx))
         preds.append(ca.vec(h(ca.DM(group.t_s).T, x_all[:, list(map(int, idx))])))
     residual = (y - ca.vertcat(*preds)) * inv_sigma
-    if n_prior:
+    return _Block((y, inv_sigma, x_ref), xi, x_all, gaps, jac_theta, jac_xi, residual)
+
+
+def build_problem(model: Model, grid: Grid, readings: Readings, selection, initial_state: str = "steady", prior: Prior = Prior(), options: ShootingOptions = ShootingOptions()) -> ShootingProblem:
+    """The one-record problem."""
+    return build_joint_problem([Record(model, grid, readings)], selection, initial_state, prior, options)
+
+
+def build_joint_problem(records, selection, initial_state: str = "steady", prior: Prior = Prior(), options: ShootingOptions = ShootingOptions()) -> ShootingProblem:
+    """One problem over several records sharing the unknowns (each with its own initial state)."""
+    if initial_state not in INITIAL_STATES:
+        raise ValueError(f"initial_state must be one of {INITIAL_STATES}, not {initial_state!r}")
+    records = tuple(records)
+    if not records:
+        raise ValueError("at least one record is needed")
+    selection = tuple(selection)
+    n_theta = len(selection)
+    p_base = ca.MX.sym("p_base", N_UNKNOWNS)
+    prior_mean = ca.MX.sym("prior_mean", len(prior.index))
+    theta = ca.MX.sym("theta", n_theta)
+    select = np.zeros((N_UNKNOWNS, n_theta))
+    for col, i in enumerate(selection):
+        select[i, col] = UNKNOWN_SCALES[i]
+    p_full = p_base + ca.DM(select) @ theta
+
+    blocks = [_record_block(r, p_full, select, initial_state, options, f"_{k}") for k, r in enumerate(records)]
+    w = ca.vertcat(theta, *(b.xi for b in blocks))
+    big_p = ca.vertcat(p_base, prior_mean, *(s for b in blocks for s in b.params))
+    gaps = ca.vertcat(*(b.gaps for b in blocks))
+    jac_gaps = ca.horzcat(ca.vertcat(*(b.jac_theta for b in blocks)), ca.diagcat(*(b.jac_xi for b in blocks)))
+    residual = ca.vertcat(*(b.residual for b in blocks))
+    if prior.index:
         inv_prior = ca.DM(1.0 / np.asarray(prior.sigma))
         residual = ca.vertcat(residual, (p_full[list(prior.index)] - prior_mean) * inv_prior)
     objective = 0.5 * ca.sumsqr(residual)
 
     nlp = {"x": w, "p": big_p, "f": objective, "g": gaps}
     opts = {
-        "ipopt.print_level": int(__import__("os").environ.get("GGFIT_IPOPT_PRINT", "0")),
+        "ipopt.print_level": int(os.environ.get("GGFIT_IPOPT_PRINT", "0")),
         "ipopt.sb": "yes",
         "print_time": False,
         "calc_lam_p": False,  # no multipliers are used: each would cost one more Jacobian
@@ -145,9 +201,9 @@ def build_problem(model: Model, grid: Grid, readings: Readings, selection, initi
     opts["jac_g"] = ca.Function("nlp_jac_g", [w, big_p], [gaps, jac_gaps], ["x", "p"], ["g", "jac_g_x"])
     solver = ca.nlpsol("ms_fit", "ipopt", nlp, opts)
     return ShootingProblem(
-        model=model, grid=grid, readings=readings, selection=selection, initial_state=initial_state, prior=prior, options=options,
+        records=records, selection=selection, initial_state=initial_state, prior=prior, options=options,
         solver=solver,
-        nodes=ca.Function("nodes", [w, big_p], [x_all]),
+        nodes=ca.Function("nodes", [w, big_p], [b.x_all for b in blocks]),
         params=ca.Function("params", [w, big_p], [p_full]),
         residuals=ca.Function("residuals", [w, big_p], [residual]),
         n_theta=n_theta, n_w=int(w.shape[0]), n_g=int(gaps.shape[0]),
@@ -168,20 +224,20 @@ def _scaled_interval_with_jacobians(model: Model, steps: int) -> ca.Function:
 def _gap_jacobian(a_s, b_s, select, count):
     """The block-banded Jacobian of the scaled gaps, assembled from the interval Jacobians.
 
-    Rows: gap k = F(X_k)/S - X_{k+1}/S. Columns: theta, xi_0 .. xi_{N-1}.
+    Rows: gap k = F(X_k)/S - X_{k+1}/S. Returns the columns of theta and of xi_0 .. xi_{N-1}.
     CasADi's own colouring would sweep every interval once per colour; this sweeps once.
     """
     a_blocks = ca.horzsplit(a_s, N_STATES)
     jac_theta = ca.vertcat(*ca.horzsplit(b_s, N_UNKNOWNS)) @ ca.DM((select != 0).astype(float))
     size = N_STATES * count
     jac_xi = ca.horzcat(ca.diagcat(*a_blocks), ca.MX(size, N_STATES)) - ca.horzcat(ca.MX(size, N_STATES), ca.MX.eye(size))
-    return ca.horzcat(jac_theta, jac_xi)
+    return jac_theta, jac_xi
 
 
 @dataclass(frozen=True)
 class RawSolution:
     w: np.ndarray
-    x_nodes: np.ndarray  # (N, 8)
+    x_nodes_all: tuple  # (N, 8) per record
     params: np.ndarray  # (9,)
     residuals: np.ndarray
     cost: float
@@ -190,6 +246,11 @@ class RawSolution:
     status: str
     wall_s: float
     max_gap: float
+
+    @property
+    def x_nodes(self) -> np.ndarray:
+        """The first (or only) record's node states (N, 8)."""
+        return self.x_nodes_all[0]
 
 
 def solve(problem: ShootingProblem, big_p: np.ndarray, w0: np.ndarray | None = None) -> RawSolution:
@@ -203,7 +264,7 @@ def solve(problem: ShootingProblem, big_p: np.ndarray, w0: np.ndarray | None = N
     g = np.array(sol["g"]).ravel()
     return RawSolution(
         w=w,
-        x_nodes=np.array(problem.nodes(w, big_p)).T,
+        x_nodes_all=tuple(np.array(x).T for x in _as_list(problem.nodes(w, big_p))),
         params=np.array(problem.params(w, big_p)).ravel(),
         residuals=np.array(problem.residuals(w, big_p)).ravel(),
         cost=float(sol["f"]),
@@ -213,3 +274,7 @@ def solve(problem: ShootingProblem, big_p: np.ndarray, w0: np.ndarray | None = N
         wall_s=wall,
         max_gap=float(np.max(np.abs(g))) if g.size else 0.0,
     )
+
+
+def _as_list(out):
+    return list(out) if isinstance(out, (list, tuple)) else [out]

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cases import Case
-from .environment import is_sunlit
 from .dynamics import (
     N_UNKNOWNS,
     TRUTH_SHADOW_WIDTH_M,
@@ -21,6 +20,7 @@ from .dynamics import (
     build_model,
     equilibrium_state,
 )
+from .environment import is_sunlit
 from .integrators import cvodes_propagate
 from .satellite import Satellite
 
@@ -79,5 +79,5 @@ def simulate(
 
 def orbit_grid(case: Case, orbits: float, points_per_orbit: int = 200) -> np.ndarray:
     """A uniform time grid over `orbits` orbits starting at t = 0 (s)."""
-    count = int(math.ceil(orbits * points_per_orbit)) + 1
+    count = math.ceil(orbits * points_per_orbit) + 1
     return np.linspace(0.0, orbits * case.orbit.period_s, count)

@@ -73,4 +73,4 @@ def names(selection) -> list[str]:
     return [UNKNOWN_NAMES[i] for i in selection]
 
 
-__all__ = ["GROUPS", "UNKNOWN_SCALES", "STATE_SCALES", "N_UNKNOWNS", "STATE_NAMES", "parse_unknowns", "parse_prior", "Prior"]
+__all__ = ["GROUPS", "N_UNKNOWNS", "STATE_NAMES", "STATE_SCALES", "UNKNOWN_SCALES", "Prior", "parse_prior", "parse_unknowns"]

@@ -98,3 +98,20 @@ def test_every_command_has_help_with_units(capsys):
             main([command, "--help"])
         assert info.value.code == 0
         assert unit in capsys.readouterr().out
+
+
+def test_observe_variance_choice_changes_only_the_variances(tmp_path, capsys):
+    # Same seed: the same counts and angles; --variance exact writes p^2/12 + sigma^2 for the horizon
+    # scanner's 1 deg bins (0.0933 deg^2), b4 a larger one; an unknown choice is refused with exit 2.
+    from ggfit.record import read_record
+
+    paths = {v: tmp_path / f"{v}.csv" for v in ("b4", "exact")}
+    for v, path in paths.items():
+        assert main(["observe", "--case", "I", "--instruments", "horizon", "--count", "5", "--variance", v, "--out", str(path)]) == 0
+    b4, exact = (read_record(paths[v]) for v in ("b4", "exact"))
+    assert (b4.angle_1_deg == exact.angle_1_deg).all()
+    assert exact.variance_1_deg2 == pytest.approx(1.0 / 12 + 0.1**2, rel=1e-9)
+    assert (b4.variance_1_deg2 > 1.2 * exact.variance_1_deg2).all()
+    assert exact.metadata["variance"] == "exact"
+    assert main(["observe", "--case", "I", "--variance", "other", "--out", str(tmp_path / "x.csv")]) == 2
+    assert not (tmp_path / "x.csv").exists()

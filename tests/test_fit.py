@@ -93,7 +93,7 @@ def test_quasilinearization_and_multiple_shooting_agree(sun_readings, initial_st
 
 def test_case_one_attitude_is_recovered_from_sun_sensors():
     """Table 1 actual versus assumed, sun sensors alone: RMS attitude errors below 0.1 deg (paper: within 0.1 deg)."""
-    record, truth = observe(ACTUAL, CASE, ("sun",), seed=1)
+    record, _truth = observe(ACTUAL, CASE, ("sun",), seed=1)
     fitter = Fitter(fitting_model(CASE), readings_from_record(record, ("sun",)), FitOptions())
     result = fitter.run()
     from ggfit.fit import attitude_error

@@ -80,7 +80,7 @@ def test_round_trip_within_one_count_over_the_field():
     centred_a, centred_b = ins.centred_indicated_angles(*counts)
     assert np.all(np.abs(centred_a - angle_a) <= bound_a)
     assert np.all(np.abs(centred_b - angle_b) <= bound_b)
-    raw_a, raw_b = ins.indicated_angles(*counts)
+    raw_a, _raw_b = ins.indicated_angles(*counts)
     assert np.all(np.abs(raw_a - angle_a) <= 2 * bound_a)
     boresight_deg_per_count = np.degrees(-ins.indicated_angle_jacobian(0.5, 0.5)[0, 0])
     assert 0.45 < boresight_deg_per_count < 0.55  # the paper: "sensitivity of 0.5 deg per digit"
@@ -103,7 +103,7 @@ def test_jacobian_matches_finite_differences_and_corrected_a11():
         minus = np.array(ins.indicated_angles(alpha - da, beta - db))
         # Central differences: truncation O(h^2) and rounding ~1e-16 / h, far below 1e-9 rad/count.
         np.testing.assert_allclose(jac[:, :, column].T, (plus - minus) / (2 * h), rtol=1e-6, atol=1e-9)
-    angle_a, angle_b = ins.indicated_angles(alpha, beta)
+    angle_a, _angle_b = ins.indicated_angles(alpha, beta)
     k, lsq = ins.RETICLE_K, ins.L_COUNTS**2
     a11_a_alpha = -(lsq - k * beta**2) * np.cos(angle_a) ** 3 / (alpha**3 * np.sin(angle_a))
     a11_a_beta = -beta * k * np.cos(angle_a) ** 3 / (alpha**2 * np.sin(angle_a))

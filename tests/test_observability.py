@@ -55,7 +55,7 @@ def test_horizon_alone_leaves_steady_yaw_weakest():
     # weakest direction, and its CR std is more than ten times that from the sun sensors.
     hor = observability_report(CASES["I"], ("horizon",), NINE)
     sun = observability_report(CASES["I"], ("sun",), NINE)
-    s, direction = hor.weak_directions[0]
+    _s, direction = hor.weak_directions[0]
     assert abs(direction["alpha_3"]) > 0.99
     assert hor.cr_std[2] > 10 * sun.cr_std[2]
 

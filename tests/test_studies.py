@@ -10,8 +10,8 @@ import pytest
 from ggfit.cases import CASES
 from ggfit.cli import main
 from ggfit.predict import FittedSatellite, predict
-from ggfit.simulate import simulate
 from ggfit.satellite import ACTUAL
+from ggfit.simulate import simulate
 from ggfit.studies import STUDIES, run_study
 
 
@@ -78,7 +78,7 @@ def test_study_reduced(name, tmp_path):
         assert float(row.strip("|").split("|")[9]) < 1.0
     elif name == "steady_vs_free":
         # Freeing eight initial states cannot shrink the standard errors (more unknowns, same data).
-        rows = [line for line in table.splitlines() if line.startswith("| alpha_") or line.startswith("| d_") or line.startswith("| m_")]
+        rows = [line for line in table.splitlines() if line.startswith(("| alpha_", "| d_", "| m_"))]
         assert all(float(r.split("|")[3]) >= float(r.split("|")[2]) * (1 - 1e-9) for r in rows)
     assert (tmp_path / f"{name}.png").exists() or name == "first_estimates_table"
 

@@ -13,7 +13,18 @@ from pathlib import Path
 
 from ..errors import GGFitError
 
-STUDIES = ("fig3_estimation_errors", "gamma_sweep", "first_estimates_table", "fig7_prediction", "steady_vs_free")
+STUDIES = (
+    "fig3_estimation_errors",
+    "fig4_observation_count",
+    "fig5_6_iterations",
+    "first_estimates_table",
+    "fig7_prediction",
+    "fig8_9_joint_fit",
+    "gamma_sweep",
+    "steady_vs_free",
+    "data_span",
+    "cases_overview",
+)
 
 
 def describe(name: str) -> str:
@@ -45,4 +56,4 @@ def run_all(out_dir, reduced: bool = False, names=STUDIES) -> Path:
     return path
 
 
-__all__ = ["STUDIES", "describe", "run_study", "run_all"]
+__all__ = ["STUDIES", "describe", "run_all", "run_study"]

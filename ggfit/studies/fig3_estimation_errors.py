@@ -12,7 +12,14 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ._common import (
+    FULL_COUNT,
+    REDUCED_COUNT,
+    markdown_table,
+    section,
+    simulated_fit,
+    write_outputs,
+)
 
 SETS = (("sun",), ("sun", "horizon"), ("sun", "damper"))
 NAME = "fig3_estimation_errors"

@@ -81,7 +81,7 @@ def main(out_dir, reduced: bool = False) -> str:
             row.append(_fmt(PAPER[n][pc], i))
             row.append("-" if not np.isfinite(est[i]) else f"{_fmt(est[i], i)} +/- {_fmt(sd[i], i)}")
         rows.append(row)
-    rows.append(["max yaw err deg"] + sum((["", f"{e['max']['yaw']:.3f}"] for _, _, _, e in ours), []))
+    rows.append(["max yaw err deg", *(cell for _, _, _, e in ours for cell in ("", f"{e['max']['yaw']:.3f}"))])
     table = markdown_table(header, rows)
     _, _ = write_outputs(out_dir, NAME, None, table)
     a3 = {label: est[2] for label, est, _, _ in ours}
