@@ -26,7 +26,7 @@ def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
     full = rk4_interval_jacobian(model, steps)
     t0, x0, p, dt, lit = (ca.SX.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
     _, a, b = full(t0, x0, p, dt, lit)
-    jac = ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
+    jac = ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b], {"cse": True}).map(count)
     _CACHE[key] = (model, jac)
     return jac
 

@@ -38,6 +38,7 @@ class ShootingOptions:
     max_iter: int = 100
     tol: float = 1e-3  # IPOPT scaled dual infeasibility; tighter (1e-6) moves the unknowns by < 1e-4 of their standard errors (case I)
     map_mode: str = "serial"
+    nlp_scaling: str = "none"  # unknowns are order one by construction; IPOPT's gradient-based scaling left the case I fit unchanged and cost one more Jacobian
 
     def __post_init__(self):
         if self.hessian not in ("gauss-newton", "exact"):
@@ -189,6 +190,7 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
         "ipopt.tol": options.tol,
         "ipopt.max_iter": options.max_iter,
         "ipopt.linear_solver": options.linear_solver,
+        "ipopt.nlp_scaling_method": options.nlp_scaling,
     }
     if options.hessian == "gauss-newton":
         jac = ca.jacobian(residual, w)
@@ -218,7 +220,7 @@ def _scaled_interval_with_jacobians(model: Model, steps: int) -> ca.Function:
     xf, dx, dp = rk4_interval_jacobian(model, steps)(t0, x0, p, dt, lit)
     a = inv_s @ dx @ ca.diag(ca.DM(STATE_SCALES))
     b = inv_s @ dp @ ca.diag(ca.DM(UNKNOWN_SCALES))
-    return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [inv_s @ xf, a, b])
+    return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [inv_s @ xf, a, b], {"cse": True})
 
 
 def _gap_jacobian(a_s, b_s, select, count):
