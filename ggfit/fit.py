@@ -127,10 +127,20 @@ class Fitter:
         x0 = np.array(self.settled(p_guess)).ravel()
         return np.array(self.sim(x0, p_guess)[0]).T
 
-    def jacobian(self, x_nodes: np.ndarray, params: np.ndarray) -> np.ndarray:
-        """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, initial state]."""
-        dx0, dp = z_maps(self.selection, self.options.initial_state, np.array(self.settled_jac(params)[1]))
-        sens = node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.options.shooting.steps_per_interval)
+    def jacobian(self, x_nodes: np.ndarray, params: np.ndarray, kept=None) -> np.ndarray:
+        """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, initial state].
+
+        kept: (A, B[, dx0/dp]) at exactly these nodes and params, as IPOPT's last Jacobian left them.
+        """
+        steady = self.options.initial_state == "steady"
+        if kept is None:
+            dx0_dp = np.array(self.settled_jac(params)[1]) if steady else None
+            jacobians = None
+        else:
+            dx0_dp = np.array(kept[2]) if steady else None
+            jacobians = kept[:2]
+        dx0, dp = z_maps(self.selection, self.options.initial_state, dx0_dp)
+        sens = node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.options.shooting.steps_per_interval, jacobians)
         _, sigmas = self.readings.stacked()
         return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
 
@@ -185,13 +195,15 @@ class Fitter:
             status = "converged" if ok else f"failed: {raw.status}"
             message = f"IPOPT: {raw.status}; largest gap {raw.max_gap:.2e} (scaled)"
             params, x_nodes, residuals, cost, iterations, wall, history = raw.params, raw.x_nodes, raw.residuals, raw.cost, raw.iterations, raw.wall_s, ()
+            kept = None if raw.interval_jacobians is None else raw.interval_jacobians[0]
         else:
             x0_guess = x_ref[0]
             ql = quasilinear(self.settled, self.sim, values, sigmas, self.selection, self.options.initial_state, p_guess, x0_guess, self.options.prior, self.options.max_iter_quasilinear)
             status = "converged" if ql.success else f"failed: {ql.status}"
             message = f"quasilinearization: {ql.status} after {ql.iterations} iterations"
             params, x_nodes, residuals, cost, iterations, wall, history = ql.params, ql.x_nodes, ql.residuals, ql.cost, ql.iterations, ql.wall_s, ql.history
-        h = self.jacobian(x_nodes, params)
+            kept = None
+        h = self.jacobian(x_nodes, params, kept)
         prior_rows = self._prior_information_rows()
         if prior_rows is not None:
             h = np.vstack([h, prior_rows / self.nominal_scales()[None, :]])
@@ -212,6 +224,7 @@ class Fitter:
             iterations=iterations, wall_s=wall, cost=cost, reduced_chi2=chi2 / dof, n_readings=n_read,
             selection=self.selection, params=params, stderr=stderr, covariance=cov, correlation=corr,
             residuals=residuals, t_s=self.grid.t_s, x_nodes=x_nodes, data_start=self.grid.data_start, history=history,
+            extra={"h_from": "a fresh sweep" if kept is None else "IPOPT's last Jacobian"},
         )
 
 

@@ -59,14 +59,14 @@ def rk4_interval(model: Model, steps: int, name: str = "interval") -> ca.Functio
         k4 = f(t + h, x + h * k3, p, lit)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         t = t + h
-    return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"], {"cse": True})
+    return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
 def rk4_interval_jacobian(model: Model, steps: int) -> ca.Function:
     """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `rk4_interval`, exactly.
 
     The variational equations are stepped beside the state, stage by stage, with the model's
-    own Jacobians: the derivative of the discrete RK4 map, not of the ODE. It costs 101k SX
+    own Jacobians: the derivative of the discrete RK4 map, not of the ODE. It costs 109k SX
     instructions against 281k for differentiating the unrolled interval as one expression.
     """
     t, x, p, lit = ca.SX.sym("t"), ca.SX.sym("x", N_STATES), ca.SX.sym("p", N_UNKNOWNS), ca.SX.sym("lit")
@@ -89,7 +89,7 @@ def rk4_interval_jacobian(model: Model, steps: int) -> ca.Function:
         a = a + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
         b = b + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
         ts = ts + h
-    return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, a, b], ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"], {"cse": True})
+    return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, a, b], ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
 _PIECE_CACHE: dict = {}

@@ -56,10 +56,11 @@ class JointFitter:
         records = [Record(f.model, f.grid, f.readings) for f in self.fitters]
         self.problem = build_joint_problem(records, self.selection, options.initial_state, options.prior, options.shooting)
 
-    def jacobian(self, x_nodes_all, params) -> np.ndarray:
+    def jacobian(self, x_nodes_all, params, kept=None) -> np.ndarray:
         """Weighted exact H of all readings over z = (chosen unknowns[, x0 of each record])."""
         k = len(self.selection)
-        blocks = [f.jacobian(x, params) for f, x in zip(self.fitters, x_nodes_all)]
+        kept = [None] * len(self.fitters) if kept is None else kept
+        blocks = [f.jacobian(x, params, kj) for f, x, kj in zip(self.fitters, x_nodes_all, kept)]
         if self.options.initial_state == "steady":
             return np.vstack(blocks)
         n = len(blocks)
@@ -83,7 +84,7 @@ class JointFitter:
         raw = solve(self.problem, big_p)
         ok = raw.success and raw.max_gap < 1e-6
         status = "converged" if ok else f"failed: {raw.status}"
-        h = self.jacobian(raw.x_nodes_all, raw.params)
+        h = self.jacobian(raw.x_nodes_all, raw.params, raw.interval_jacobians)
         prior_rows = self.fitters[0]._prior_information_rows()
         if prior_rows is not None:
             pad = np.zeros((prior_rows.shape[0], h.shape[1]))

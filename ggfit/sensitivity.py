@@ -26,18 +26,23 @@ def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
     full = rk4_interval_jacobian(model, steps)
     t0, x0, p, dt, lit = (ca.SX.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
     _, a, b = full(t0, x0, p, dt, lit)
-    jac = ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b], {"cse": True}).map(count)
+    jac = ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
     _CACHE[key] = (model, jac)
     return jac
 
 
-def node_sensitivities(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, dx0_dz: np.ndarray, dp_dz: np.ndarray, steps: int) -> np.ndarray:
-    """(N, 8, nz) derivatives of the node states with respect to z."""
+def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, steps: int):
+    """(A (K, 8, 8), B (K, 8, 9)): Jacobians of every interval's RK4 map along the node states."""
     n = len(grid.t_s)
     jac = _interval_jacobians(model, steps, n - 1)
     a, b = jac(grid.t_s[:-1][None, :], x_nodes[:-1].T, np.tile(params[:, None], (1, n - 1)), np.diff(grid.t_s)[None, :], grid.lit[None, :])
-    a = np.array(a).reshape(N_STATES, n - 1, N_STATES).transpose(1, 0, 2)
-    b = np.array(b).reshape(N_STATES, n - 1, N_UNKNOWNS).transpose(1, 0, 2)
+    return (np.array(a).reshape(N_STATES, n - 1, N_STATES).transpose(1, 0, 2), np.array(b).reshape(N_STATES, n - 1, N_UNKNOWNS).transpose(1, 0, 2))
+
+
+def node_sensitivities(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, dx0_dz: np.ndarray, dp_dz: np.ndarray, steps: int, jacobians=None) -> np.ndarray:
+    """(N, 8, nz) derivatives of the node states with respect to z; `jacobians` (A, B) if already known."""
+    n = len(grid.t_s)
+    a, b = interval_jacobians(model, grid, x_nodes, params, steps) if jacobians is None else jacobians
     out = np.empty((n, N_STATES, dx0_dz.shape[1]))
     out[0] = dx0_dz
     for k in range(n - 1):

@@ -70,7 +70,7 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
         aug = ca.SX.sym("aug", N_STATES * (1 + N_UNKNOWNS))
         x0, sens = aug[:N_STATES], ca.reshape(aug[N_STATES:], N_STATES, N_UNKNOWNS)
         xf, a, b = rk4_interval_jacobian(model, n)(t0, x0, ps, dt, lit)
-        return ca.Function("settle_aug", [t0, aug, ps, dt, lit], [ca.vertcat(xf, ca.vec(a @ sens + b))], {"cse": True})
+        return ca.Function("settle_aug", [t0, aug, ps, dt, lit], [ca.vertcat(xf, ca.vec(a @ sens + b))])
 
     last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
     settled_jac = ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, N_UNKNOWNS)], ["p"], ["x", "dx_dp"])

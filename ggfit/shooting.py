@@ -68,6 +68,7 @@ class ShootingProblem:
     prior: Prior
     options: ShootingOptions
     solver: ca.Function
+    jac_g: _KeepLast  # IPOPT's constraint Jacobian; keeps the interval Jacobians of its last point
     nodes: ca.Function  # (w, P) -> X (8 x N) per record
     params: ca.Function  # (w, P) -> p (9)
     residuals: ca.Function  # (w, P) -> r (readings of each record in turn, then prior)
@@ -111,6 +112,7 @@ class _Block:
     jac_theta: ca.MX
     jac_xi: ca.MX
     residual: ca.MX
+    interval_jacobians: tuple  # (S^-1 A S, S^-1 B D) of every interval, and dx0/dp of the settle (steady)
 
 
 def _record_block(record: Record, p_full, select, initial_state: str, options: ShootingOptions, tag: str) -> _Block:
@@ -131,10 +133,12 @@ def _record_block(record: Record, p_full, select, initial_state: str, options: S
     gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
     _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval).map(count, options.map_mode)(*args)
     jac_theta, jac_xi = _gap_jacobian(a_s, b_s, select, count)
+    kept = (a_s, b_s)
     if initial_state == "steady":
         settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits, options.steps_per_interval)
         tie = (x_all[:, 0] - settled(p_full)) / scale
         _, dx0_dp = settled_jac(p_full)
+        kept = (a_s, b_s, dx0_dp)
         gaps = ca.vertcat(tie, gaps)
         jac_theta = ca.vertcat(-ca.diag(1.0 / scale) @ dx0_dp @ ca.DM(select), jac_theta)
         jac_xi = ca.vertcat(ca.horzcat(ca.MX.eye(N_STATES), ca.MX(N_STATES, N_STATES * count)), jac_xi)
@@ -144,7 +148,7 @@ def _record_block(record: Record, p_full, select, initial_state: str, options: S
         h = prediction_function(model, group.key).map(len(idx))
         preds.append(ca.vec(h(ca.DM(group.t_s).T, x_all[:, list(map(int, idx))])))
     residual = (y - ca.vertcat(*preds)) * inv_sigma
-    return _Block((y, inv_sigma, x_ref), xi, x_all, gaps, jac_theta, jac_xi, residual)
+    return _Block((y, inv_sigma, x_ref), xi, x_all, gaps, jac_theta, jac_xi, residual, kept)
 
 
 def build_problem(model: Model, grid: Grid, readings: Readings, selection, initial_state: str = "steady", prior: Prior = Prior(), options: ShootingOptions = ShootingOptions()) -> ShootingProblem:
@@ -200,11 +204,13 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
             "nlp_hess_l", {"x": w, "p": big_p, "lam_f": sigma_f, "lam_g": lam_g, "hess_gamma_x_x": sigma_f * ca.triu(jac.T @ jac)},
             ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"],
         )
-    opts["jac_g"] = ca.Function("nlp_jac_g", [w, big_p], [gaps, jac_gaps], ["x", "p"], ["g", "jac_g_x"])
+    kept = [m for b in blocks for m in b.interval_jacobians]
+    jac_g = _KeepLast(ca.Function("nlp_jac_g_kept", [w, big_p], [gaps, jac_gaps, *kept]))
+    opts["jac_g"] = jac_g
     solver = ca.nlpsol("ms_fit", "ipopt", nlp, opts)
     return ShootingProblem(
         records=records, selection=selection, initial_state=initial_state, prior=prior, options=options,
-        solver=solver,
+        solver=solver, jac_g=jac_g,
         nodes=ca.Function("nodes", [w, big_p], [b.x_all for b in blocks]),
         params=ca.Function("params", [w, big_p], [p_full]),
         residuals=ca.Function("residuals", [w, big_p], [residual]),
@@ -220,7 +226,7 @@ def _scaled_interval_with_jacobians(model: Model, steps: int) -> ca.Function:
     xf, dx, dp = rk4_interval_jacobian(model, steps)(t0, x0, p, dt, lit)
     a = inv_s @ dx @ ca.diag(ca.DM(STATE_SCALES))
     b = inv_s @ dp @ ca.diag(ca.DM(UNKNOWN_SCALES))
-    return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [inv_s @ xf, a, b], {"cse": True})
+    return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [inv_s @ xf, a, b])
 
 
 def _gap_jacobian(a_s, b_s, select, count):
@@ -248,6 +254,7 @@ class RawSolution:
     status: str
     wall_s: float
     max_gap: float
+    interval_jacobians: tuple | None = None  # per record (A (K, 8, 8), B (K, 8, 9)[, dx0/dp]) at the solution, SI
 
     @property
     def x_nodes(self) -> np.ndarray:
@@ -265,6 +272,7 @@ def solve(problem: ShootingProblem, big_p: np.ndarray, w0: np.ndarray | None = N
     w = np.array(sol["x"]).ravel()
     g = np.array(sol["g"]).ravel()
     return RawSolution(
+        interval_jacobians=_unscaled_jacobians(problem, w, big_p),
         w=w,
         x_nodes_all=tuple(np.array(x).T for x in _as_list(problem.nodes(w, big_p))),
         params=np.array(problem.params(w, big_p)).ravel(),
@@ -276,6 +284,58 @@ def solve(problem: ShootingProblem, big_p: np.ndarray, w0: np.ndarray | None = N
         wall_s=wall,
         max_gap=float(np.max(np.abs(g))) if g.size else 0.0,
     )
+
+
+class _KeepLast(ca.Callback):
+    """IPOPT's jac_g, which also keeps the interval Jacobians it computed at its last point.
+
+    IPOPT's last Jacobian is at the solution, so the covariance needs no second sweep.
+    """
+
+    def __init__(self, inner: ca.Function):
+        ca.Callback.__init__(self)
+        self.inner = inner
+        self.last = None
+        self.construct("nlp_jac_g", {})
+
+    def get_n_in(self):
+        return 2
+
+    def get_n_out(self):
+        return 2
+
+    def get_name_in(self, i):
+        return ("x", "p")[i]
+
+    def get_name_out(self, i):
+        return ("g", "jac_g_x")[i]
+
+    def get_sparsity_in(self, i):
+        return self.inner.sparsity_in(i)
+
+    def get_sparsity_out(self, i):
+        return self.inner.sparsity_out(i)
+
+    def eval(self, arg):
+        out = self.inner.call(arg)
+        self.last = (np.array(arg[0]).ravel(), np.array(arg[1]).ravel(), [np.array(o) for o in out[2:]])
+        return out[:2]
+
+
+def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, big_p: np.ndarray):
+    """The kept interval Jacobians in SI, if IPOPT's last Jacobian was at w; else None."""
+    last = problem.jac_g.last
+    if last is None or not (np.array_equal(last[0], w) and np.array_equal(last[1], big_p)):
+        return None
+    s, d = STATE_SCALES, UNKNOWN_SCALES
+    per_record = 3 if problem.initial_state == "steady" else 2
+    out = []
+    for k in range(len(problem.records)):
+        kept = last[2][per_record * k: per_record * (k + 1)]
+        a = kept[0].reshape(N_STATES, -1, N_STATES).transpose(1, 0, 2) * s[None, :, None] / s[None, None, :]
+        b = kept[1].reshape(N_STATES, -1, N_UNKNOWNS).transpose(1, 0, 2) * s[None, :, None] / d[None, None, :]
+        out.append((a, b, *kept[2:]))
+    return tuple(out)
 
 
 def _as_list(out):

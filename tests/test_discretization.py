@@ -57,3 +57,24 @@ def test_settle_jacobian_matches_central_differences():
         down[j] -= h
         fd = (np.array(settled(up)).ravel() - np.array(settled(down)).ravel()) / (2 * h)
         assert np.allclose(jac[:, j] * scales[j], fd * scales[j], rtol=1e-5, atol=1e-9 * math.radians(1))
+
+
+def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
+    # The fit reuses the interval Jacobians of IPOPT's last point (the solution) for H; a fresh sweep
+    # at the solution must give the same standard errors to rounding, for both initial states.
+    from ggfit.fit import FitOptions, Fitter
+    from ggfit.measurements import readings_from_record
+    from ggfit.observe import observe
+    from ggfit.satellite import ACTUAL
+    from ggfit.shooting import ShootingOptions
+
+    record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=2, count=40)
+    readings = readings_from_record(record, ("sun",))
+    for initial_state in ("steady", "free"):
+        fitter = Fitter(MODEL, readings, FitOptions(initial_state=initial_state, shooting=ShootingOptions(settle_orbits=12.0)))
+        result = fitter.run(check=False)
+        assert result.converged
+        assert result.extra["h_from"] == "IPOPT's last Jacobian"  # the kept path was taken
+        h = fitter.jacobian(result.x_nodes, result.params)
+        fresh = np.sqrt(np.diag(np.linalg.inv(h.T @ h)))[: len(result.selection)]
+        np.testing.assert_allclose(result.stderr[list(result.selection)], fresh, rtol=1e-8)
