@@ -15,6 +15,7 @@ import numpy as np
 from . import environment as env
 from .cases import Case
 from .dynamics import N_STATES, N_UNKNOWNS, Model
+from .model_cache import ModelCache
 
 CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000}
 
@@ -92,22 +93,21 @@ def rk4_interval_jacobian(model: Model, steps: int) -> ca.Function:
     return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, a, b], ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
-_PIECE_CACHE: dict = {}
+_PIECES = ModelCache()
 
 
 def _cvodes_piece(model: Model) -> ca.Function:
     """CVODES on one piece in normalized time tau in [0, 1]: t = t_a + tau * span (built once per model)."""
-    cached = _PIECE_CACHE.get(id(model))
-    if cached is not None and cached[0] is model:
-        return cached[1]
-    tau = ca.SX.sym("tau")
-    x = ca.SX.sym("x", N_STATES)
-    q = ca.SX.sym("q", N_UNKNOWNS + 3)  # p, t_a, span, lit
-    p, t_a, span, lit = q[:N_UNKNOWNS], q[N_UNKNOWNS], q[N_UNKNOWNS + 1], q[N_UNKNOWNS + 2]
-    ode = span * model.f_lit(t_a + tau * span, x, p, lit)
-    integ = ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, CVODES_OPTIONS)
-    _PIECE_CACHE[id(model)] = (model, integ)
-    return integ
+
+    def build():
+        tau = ca.SX.sym("tau")
+        x = ca.SX.sym("x", N_STATES)
+        q = ca.SX.sym("q", N_UNKNOWNS + 3)  # p, t_a, span, lit
+        p, t_a, span, lit = q[:N_UNKNOWNS], q[N_UNKNOWNS], q[N_UNKNOWNS + 1], q[N_UNKNOWNS + 2]
+        ode = span * model.f_lit(t_a + tau * span, x, p, lit)
+        return ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, CVODES_OPTIONS)
+
+    return _PIECES.get(model, "cvodes", build)
 
 
 def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndarray:
@@ -124,16 +124,9 @@ def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndar
     return np.vstack(states)[grid.output_index]
 
 
-_RK4_CACHE: dict = {}
-
-
 def _cached_rk4(model: Model, steps: int) -> ca.Function:
     """The RK4 interval of a model, built once per (model, steps)."""
-    cached = _RK4_CACHE.get((id(model), steps))
-    if cached is None or cached[0] is not model:
-        cached = (model, rk4_interval(model, steps))
-        _RK4_CACHE[(id(model), steps)] = cached
-    return cached[1]
+    return _PIECES.get(model, ("rk4", steps), lambda: rk4_interval(model, steps))
 
 
 def rk4_propagate(model: Model, x0, t_out, params=None, steps_per_interval: int = 4) -> np.ndarray:

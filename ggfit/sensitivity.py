@@ -14,21 +14,19 @@ from .dynamics import N_STATES, N_UNKNOWNS, Model
 from .grid import Grid
 from .integrators import rk4_interval_jacobian
 from .measurements import Readings, prediction_function
+from .model_cache import ModelCache
 
-_CACHE: dict = {}
+_JACOBIANS = ModelCache()
 
 
 def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
-    key = (id(model), steps, count)
-    hit = _CACHE.get(key)
-    if hit is not None and hit[0] is model:
-        return hit[1]
-    full = rk4_interval_jacobian(model, steps)
-    t0, x0, p, dt, lit = (ca.SX.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
-    _, a, b = full(t0, x0, p, dt, lit)
-    jac = ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
-    _CACHE[key] = (model, jac)
-    return jac
+    def build():
+        full = rk4_interval_jacobian(model, steps)
+        t0, x0, p, dt, lit = (ca.SX.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
+        _, a, b = full(t0, x0, p, dt, lit)
+        return ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
+
+    return _JACOBIANS.get(model, (steps, count), build)
 
 
 def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, steps: int):

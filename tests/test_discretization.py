@@ -78,3 +78,18 @@ def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
         h = fitter.jacobian(result.x_nodes, result.params)
         fresh = np.sqrt(np.diag(np.linalg.inv(h.T @ h)))[: len(result.selection)]
         np.testing.assert_allclose(result.stderr[list(result.selection)], fresh, rtol=1e-8)
+
+
+def test_model_cache_is_bounded_and_keyed_by_identity():
+    from ggfit.model_cache import ModelCache
+
+    cache = ModelCache(size=3)
+    models = [object() for _ in range(5)]
+    built = []
+    for m in models:
+        assert cache.get(m, "k", lambda m=m: built.append(m) or id(m)) == id(m)
+    assert len(cache) == 3 and built == models
+    cache.get(models[-1], "k", lambda: built.append("again"))  # a hit builds nothing
+    assert built == models
+    cache.get(models[0], "k", lambda: built.append("rebuilt"))  # evicted: built again
+    assert built[-1] == "rebuilt"
