@@ -20,12 +20,27 @@ class Mode:
     time_constant_orbits: float  # 1 / (-Re lambda), in orbits
 
 
+def rest_state(model) -> np.ndarray:
+    """The state where the undisturbed model is at rest in the orbit frame: f(x) = 0, by Newton.
+
+    For the assumed satellite this is `equilibrium_state` (principal axes along the orbit frame);
+    the actual one's products of inertia and boom angles tilt it slightly.
+    """
+    start = equilibrium_state(model)
+    free = 6 if model.physics.damper_locked else N_STATES  # a locked hinge keeps its angle
+    z = ca.SX.sym("z", free)
+    x = ca.vertcat(z, ca.DM(start[free:])) if free < N_STATES else z
+    residual = ca.Function("rest", [z], [model.f(0.0, x, np.zeros(N_UNKNOWNS))[:free]])
+    solver = ca.rootfinder("rest_solver", "newton", residual, {"abstol": 1e-14, "max_iter": 50, "error_on_fail": True})
+    return np.r_[np.array(solver(start[:free])).ravel(), start[free:]]
+
+
 def state_matrix(satellite: Satellite, case: Case, physics: Physics = UNDISTURBED) -> np.ndarray:
-    """A = df/dx at the undisturbed equilibrium (time-invariant in the orbit frame)."""
+    """A = df/dx at the undisturbed rest state (time-invariant in the orbit frame)."""
     model = build_model(satellite, case, physics)
     x = ca.SX.sym("x", N_STATES)
     jac = ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(N_UNKNOWNS)), x)])
-    return np.array(jac(equilibrium_state(model)))
+    return np.array(jac(rest_state(model)))
 
 
 def linear_modes(satellite: Satellite, case: Case, physics: Physics = UNDISTURBED) -> list[Mode]:

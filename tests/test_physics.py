@@ -135,6 +135,21 @@ def test_locked_damper_libration_frequencies(satellite):
     assert all(abs(m.damping_ratio) < 1e-9 for m in modes)  # nothing dissipates with the hinge locked
 
 
+def test_actual_satellite_is_linearized_at_its_own_rest_state():
+    """Table 1 actual: its products and boom angles tilt the rest attitude; at that point the locked
+    hinge dissipates nothing (damping < 1e-9; linearizing at the assumed equilibrium gave 1e-4)."""
+    from ggfit.dynamics import build_model
+    from ggfit.modes import rest_state
+    from ggfit.satellite import ACTUAL
+
+    model = build_model(ACTUAL, CASE_I, UNDISTURBED)
+    x = rest_state(model)
+    assert np.max(np.abs(np.array(model.f(0.0, x, np.zeros(9))))) < 1e-14
+    assert 0.01 < np.max(np.abs(np.degrees(x[0:3]))) < 2.0  # tilted, by a fraction of a degree
+    locked = linear_modes(ACTUAL, CASE_I, dataclasses.replace(UNDISTURBED, damper_locked=True))
+    assert len(locked) == 3 and all(abs(m.damping_ratio) < 1e-9 for m in locked)
+
+
 def test_free_damper_modes_are_damped():
     """With the hinge free, all four libration modes decay (the damper takes energy from each)."""
     modes = linear_modes(ASSUMED, CASE_I)
