@@ -374,9 +374,10 @@ def _add_fit(subparsers) -> None:
     p.add_argument("--count", type=_positive_int, default=100, help="number of simulated observation times; default 100")
     _variance_argument(p)
     p.add_argument("--method", default="multiple-shooting", choices=("multiple-shooting", "quasilinearization"), help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
-    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns to estimate: alpha, d, m or names like alpha_1, m_3; default alpha,d,m")
+    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns to estimate: alpha, d, m or names like alpha_1, m_3, and theta_ds (the damper spring bias, deg; "
+                   "the paper adds it when the damper angle is fitted); default alpha,d,m")
     p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady: the model's own settled motion (default); free: eight more unknowns")
-    p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...", help="Gaussian priors, alpha in deg, d in m, m in Wb m, e.g. d_1=0:0.5")
+    p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...", help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
     p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"), help="Hessian given to IPOPT; default gauss-newton")
     p.add_argument("--observations", metavar="FILE[,FILE]", help="observation record (CSV) to fit instead of a simulation; one per case")
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
@@ -439,7 +440,7 @@ def _run_fit(args) -> int:
         return _run_joint_fit(args, records, instruments, options)
     case, record, truth = records[0]
     readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case), readings, options)
+    fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
     result = fitter.run()
     if truth is not None:
         truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
@@ -485,7 +486,7 @@ def _run_joint_fit(args, records, instruments, options) -> int:
 
     if options.method != "multiple-shooting":
         raise GGFitError("a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)")
-    fitter = JointFitter([(fitting_model(case), readings_from_record(record, instruments)) for case, record, _ in records], options)
+    fitter = JointFitter([(fitting_model(case, unknowns=options.unknowns), readings_from_record(record, instruments)) for case, record, _ in records], options)
     joint = fitter.run()
     parts, errors, orbit_offset, all_orbits = [], [], 0.0, []
     for (case, _, truth), part in zip(records, joint.parts):
@@ -535,7 +536,7 @@ def _add_observability(subparsers) -> None:
     )
     _case_argument(p, "I")
     p.add_argument("--instruments", default="sun", help="comma-separated subset of sun,horizon,damper; default sun")
-    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns: alpha, d, m or names like alpha_1; default alpha,d,m")
+    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns: alpha, d, m or names like alpha_1, and theta_ds (damper spring bias); default alpha,d,m")
     p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady (default) or free: eight more unknowns")
     p.add_argument("--seed", type=int, default=1, help="seed of the simulated record; default 1")
     p.add_argument("--count", type=_positive_int, default=100, help="number of observation times; default 100")

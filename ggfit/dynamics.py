@@ -5,9 +5,13 @@ C_bo = R1(phi) R2(theta) R3(psi)), the main body's inertial angular velocity in 
 the damper angle delta (rad) and its rate (rad/s).
 Unknowns p (9): alpha (rad; 3-2-1 angles of b relative to v, so at equilibrium the attitude is
 alpha), d (m; centre of mass to geometric centre, in b), m (Wb m; residual dipole, in b).
+A model built with `damper_bias_unknown=True` takes a tenth, theta_ds (rad; p[9]): a damper
+spring bias added to the satellite's own, so the hinge spring is k (delta - bias - theta_ds).
+The paper: when the damper angle is measured, "the bias must be included in the list of
+unknowns to be determined". Without it the model and every p vector keep their nine entries.
 
 One function builds both satellites: the truth is Table 1 "actual" with p = 0, the fitting
-model is Table 1 "assumed" with p the nine unknowns.
+model is Table 1 "assumed" with p the nine (or ten) unknowns.
 
 The angular momentum about the system's centre of mass is H = J w + I_d h d(delta)/dt with
 J = J_main + dJ_bending + J_rod(delta); the damper's centre of mass sits on the hinge, so the
@@ -29,9 +33,11 @@ from .cases import Case
 from .satellite import Satellite
 
 N_STATES = 8
-N_UNKNOWNS = 9
+N_UNKNOWNS = 9  # the paper's nine: alpha, d, m
+THETA_DS = 9  # index of the optional tenth unknown, the damper spring bias theta_ds (rad)
 STATE_NAMES = ("roll", "pitch", "yaw", "rate_1", "rate_2", "rate_3", "damper", "damper_rate")
 UNKNOWN_NAMES = ("alpha_1", "alpha_2", "alpha_3", "d_1", "d_2", "d_3", "m_1", "m_2", "m_3")
+ALL_UNKNOWN_NAMES = (*UNKNOWN_NAMES, "theta_ds")  # the nine and the optional tenth, by index
 FIT_SHADOW_WIDTH_M = 3000.0  # smooth shadow edge for the fitting model: about 0.4 s of flight
 TRUTH_SHADOW_WIDTH_M = 10.0  # near-hard edge for the truth: about 1.4 ms of flight
 
@@ -83,6 +89,11 @@ class Model:
     jacobi: ca.Function  # (t, x, p, lit) -> Jacobi integral (J) of the conservative part
     dissipation: ca.Function  # (x) -> power lost in the hinge damper (W)
     solar_force: ca.Function  # (t, x, lit) -> total solar force in b (N)
+    n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
+
+    @property
+    def unknown_names(self) -> tuple:
+        return ALL_UNKNOWN_NAMES[: self.n_unknowns]
 
     @property
     def mean_motion_rad_s(self) -> float:
@@ -93,14 +104,16 @@ class Model:
         return self.case.orbit.period_s
 
 
-def build_model(satellite: Satellite, case: Case, physics: Physics = Physics()) -> Model:
-    """Build the CasADi dynamics for one satellite and geometry."""
+def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), damper_bias_unknown: bool = False) -> Model:
+    """Build the CasADi dynamics for one satellite and geometry (p of 10 with the damper-bias unknown)."""
+    n_unknowns = N_UNKNOWNS + 1 if damper_bias_unknown else N_UNKNOWNS
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", N_STATES)
-    p = ca.SX.sym("p", N_UNKNOWNS)
+    p = ca.SX.sym("p", n_unknowns)
     n = case.orbit.mean_motion_rad_s
     att, w, delta, delta_rate = x[0:3], x[3:6], x[6], x[7]
     alpha, d_unknown, m_unknown = p[0:3], p[3:6], p[6:9]
+    spring_zero = math.radians(satellite.damper.bias_deg) + (p[THETA_DS] if damper_bias_unknown else 0.0)
 
     c_bv = euler_321(alpha)
     j_main = c_bv @ ca.DM(satellite.main_inertia_v()) @ c_bv.T
@@ -171,7 +184,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics()) 
         w_dot = ca.solve(j_total, torque - ca.cross(w, j_total @ w))
         xdot = ca.vertcat(att_dot, w_dot, 0, 0)
     else:
-        hinge = damper.spring_n_m_per_rad * (delta - math.radians(damper.bias_deg)) + damper.damping_n_m_s_per_rad * delta_rate
+        hinge = damper.spring_n_m_per_rad * (delta - spring_zero) + damper.damping_n_m_s_per_rad * delta_rate
         momentum = j_total @ w + i_rod * h * delta_rate
         rhs_body = torque - ca.cross(w, momentum) - delta_rate * (dj_rod @ w)
         rhs_rod = rod_gg + hinge - ca.dot(h, ca.cross(w, j_rod @ w))
@@ -181,7 +194,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics()) 
 
     w_rod = w_rel + h * delta_rate
     potential = n**2 * (1.5 * ca.dot(o3_b, j_total @ o3_b) - 0.5 * ca.dot(o2_b, j_total @ o2_b))
-    spring = -0.5 * damper.spring_n_m_per_rad * (delta - math.radians(damper.bias_deg)) ** 2
+    spring = -0.5 * damper.spring_n_m_per_rad * (delta - spring_zero) ** 2
     jacobi = 0.5 * ca.dot(w_rel, j_main @ w_rel) + 0.5 * ca.dot(w_rod, j_rod @ w_rod) + potential + spring
     lost = -damper.damping_n_m_s_per_rad * delta_rate**2
 
@@ -196,23 +209,48 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics()) 
         jacobi=ca.Function("jacobi", [t, x, p, lit], [jacobi], ["t", "x", "p", "lit"], ["jacobi"]),
         dissipation=ca.Function("dissipation", [x], [lost], ["x"], ["power"]),
         solar_force=ca.Function("solar_force", [t, x, lit], [force], ["t", "x", "lit"], ["force_b"]),
+        n_unknowns=n_unknowns,
     )
 
 
-def equilibrium_expression(model: Model, alpha):
+def equilibrium_expression(model: Model, alpha, theta_ds=0.0):
     """The undisturbed equilibrium for misalignment alpha: v along o, damper at rest.
 
     Attitude = alpha, rate = orbit rate in b, delta = the damper's own balance of spring bias
-    and gravity gradient (found numerically once, exact at zero bias).
+    (the satellite's plus theta_ds, which may be symbolic) and gravity gradient.
     """
     c_bv = euler_321(alpha)
     rate = c_bv @ ca.DM(env.orbit_rate_o(model.case.orbit))
-    delta_eq = damper_rest_angle(model)
+    delta_eq = damper_rest_angle(model, theta_ds)
     return ca.vertcat(alpha[0], alpha[1], alpha[2], rate, delta_eq, 0)
 
 
-def damper_rest_angle(model: Model) -> float:
-    """delta where the hinge spring balances the gravity-gradient torque on the rod (alpha = 0)."""
+REST_NEWTON_STEPS = 5  # from delta = 0: residual hinge acceleration at rounding level for biases up to a few deg (tests)
+
+
+def damper_rest_angle(model: Model, theta_ds=0.0):
+    """delta where the hinge spring balances the gravity-gradient torque on the rod (alpha = 0).
+
+    The rest angle does not depend on alpha (the whole undisturbed satellite turns with it). For a
+    nine-unknown model it is a number (Newton's method, exact at zero bias). For a model with the
+    damper-bias unknown it is a CasADi expression in theta_ds (SX or number): REST_NEWTON_STEPS
+    Newton steps on the rod's angular acceleration, written out symbolically, so that the steady
+    start and its Jacobian follow theta_ds exactly; the first step is the linearized balance.
+    """
+    if model.n_unknowns == N_UNKNOWNS:
+        return _numeric_rest_angle(model)
+    undisturbed = build_model(model.satellite, model.case, UNDISTURBED, damper_bias_unknown=True)
+    rate = ca.DM(env.orbit_rate_o(model.case.orbit))
+    d, th = ca.SX.sym("delta"), ca.SX.sym("theta_ds")
+    acc = undisturbed.f(0.0, ca.vertcat(ca.DM.zeros(3), rate, d, 0.0), ca.vertcat(ca.DM.zeros(N_UNKNOWNS), th))[7]
+    newton = ca.Function("rest_newton", [d, th], [d - acc / ca.jacobian(acc, d)])
+    delta = ca.DM(0.0) if not isinstance(theta_ds, (ca.SX, ca.MX)) else 0.0
+    for _ in range(REST_NEWTON_STEPS):
+        delta = newton(delta, theta_ds)
+    return float(delta) if isinstance(delta, ca.DM) else delta
+
+
+def _numeric_rest_angle(model: Model) -> float:
     if model.satellite.damper.bias_deg == 0.0:
         return 0.0
     undisturbed = build_model(model.satellite, model.case, UNDISTURBED)
@@ -231,8 +269,16 @@ def damper_rest_angle(model: Model) -> float:
     return delta
 
 
-def equilibrium_state(model: Model, alpha=(0.0, 0.0, 0.0)) -> np.ndarray:
+def equilibrium_state(model: Model, alpha=(0.0, 0.0, 0.0), theta_ds: float = 0.0) -> np.ndarray:
     """Numeric equilibrium state (near-equilibrium for a disturbed model)."""
     a = ca.SX.sym("a", 3)
-    fn = ca.Function("eq", [a], [equilibrium_expression(model, a)])
+    fn = ca.Function("eq", [a], [equilibrium_expression(model, a, theta_ds)])
     return np.array(fn(np.asarray(alpha, dtype=float))).ravel()
+
+
+def split_params(model: Model, params) -> tuple:
+    """(alpha (3), theta_ds) of a p vector of this model; theta_ds 0 for a nine-unknown model."""
+    params = np.asarray(params, dtype=float)
+    if params.shape != (model.n_unknowns,):
+        raise ValueError(f"the model takes {model.n_unknowns} unknowns, got a vector of shape {params.shape}")
+    return params[0:3], (float(params[THETA_DS]) if model.n_unknowns > N_UNKNOWNS else 0.0)

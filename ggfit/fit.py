@@ -16,7 +16,7 @@ from functools import cached_property
 import numpy as np
 
 from .cases import Case
-from .dynamics import N_STATES, N_UNKNOWNS, UNKNOWN_NAMES, Model, build_model
+from .dynamics import ALL_UNKNOWN_NAMES, N_STATES, N_UNKNOWNS, THETA_DS, Model, build_model
 from .errors import GGFitError
 from .grid import Grid, build_grid
 from .measurements import Readings
@@ -26,10 +26,11 @@ from .sensitivity import node_sensitivities, reading_jacobian, z_maps
 from .settle import settle_functions
 from .shooting import INITIAL_STATES, ShootingOptions, build_problem, solve
 from .single_shooting import single_shooting_function
-from .unknowns import DISPLAY_FACTOR, STATE_SCALES, UNKNOWN_SCALES, Prior
+from .unknowns import ALL_UNKNOWN_SCALES, DISPLAY_FACTOR, STATE_SCALES, Prior, needs_damper_bias
 
 METHODS = ("multiple-shooting", "quasilinearization")
-ALL_NINE = tuple(range(N_UNKNOWNS))
+ALL_NINE = tuple(range(N_UNKNOWNS))  # the default: alpha, d, m
+ALL_TEN = (*ALL_NINE, THETA_DS)  # with the damper spring bias (needs fitting_model(..., damper_bias=True))
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
 
 
@@ -51,7 +52,7 @@ class FitOptions:
 
 @dataclass(frozen=True)
 class FitResult:
-    """An immutable fit record. Parameters in SI (rad, m, Wb m); see `parameters_display`."""
+    """An immutable fit record. Parameters in SI (rad, m, Wb m; theta_ds rad), one per unknown of the model."""
 
     status: str  # "converged" or the failure
     message: str
@@ -63,8 +64,8 @@ class FitResult:
     reduced_chi2: float
     n_readings: int
     selection: tuple
-    params: np.ndarray  # (9,) SI
-    stderr: np.ndarray  # (9,) SI, NaN where not estimated
+    params: np.ndarray  # (9,) SI, or (10,) when the model carries theta_ds
+    stderr: np.ndarray  # same shape, SI, NaN where not estimated
     covariance: np.ndarray  # (nz, nz) over z = chosen unknowns [, initial state]
     correlation: np.ndarray  # (k, k) over the chosen unknowns
     residuals: np.ndarray  # normalized: (reading - prediction) / sigma
@@ -80,11 +81,13 @@ class FitResult:
         return self.status == "converged"
 
     def to_json(self) -> dict:
+        """The record as JSON. `parameters` and `stderr` hold alpha_deg, d_m, m_Wbm; a model carrying
+        theta_ds adds `damper_bias_deg` (a one-element list, stderr null unless it was estimated)."""
         def triple(v, scale):
             return [None if not math.isfinite(x) else float(x * scale) for x in v]
 
         est = self.params
-        return {
+        out = {
             "status": self.status,
             "message": self.message,
             "method": self.method,
@@ -94,7 +97,7 @@ class FitResult:
             "cost": self.cost,
             "reduced_chi2": self.reduced_chi2,
             "n_readings": self.n_readings,
-            "unknowns": [UNKNOWN_NAMES[i] for i in self.selection],
+            "unknowns": [ALL_UNKNOWN_NAMES[i] for i in self.selection],
             "parameters": {"alpha_deg": triple(est[0:3], math.degrees(1)), "d_m": triple(est[3:6], 1.0), "m_Wbm": triple(est[6:9], 1.0)},
             "stderr": {"alpha_deg": triple(self.stderr[0:3], math.degrees(1)), "d_m": triple(self.stderr[3:6], 1.0), "m_Wbm": triple(self.stderr[6:9], 1.0)},
             "correlation": self.correlation.tolist(),
@@ -102,6 +105,10 @@ class FitResult:
             "final_time_s": float(self.t_s[-1]),
             "attitude_error_deg": self.attitude_error_deg,
         }
+        if len(est) > THETA_DS:
+            out["parameters"]["damper_bias_deg"] = triple(est[THETA_DS:THETA_DS + 1], math.degrees(1))
+            out["stderr"]["damper_bias_deg"] = triple(self.stderr[THETA_DS:THETA_DS + 1], math.degrees(1))
+        return out
 
 
 class Fitter:
@@ -114,6 +121,9 @@ class Fitter:
         self.grid = build_grid(model.case, readings, t_first)
         self.settled, self.settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.steps_per_interval)
         self.selection = tuple(options.unknowns)
+        if self.selection and max(self.selection) >= model.n_unknowns:
+            missing = [ALL_UNKNOWN_NAMES[i] for i in self.selection if i >= model.n_unknowns]
+            raise GGFitError(f"unknowns {', '.join(missing)} chosen, but the model does not carry them: build it with fitting_model(case, damper_bias=True)")
         self.sim = single_shooting_function(model, self.grid, readings, opts.steps_per_interval)
 
     @cached_property
@@ -139,7 +149,7 @@ class Fitter:
         else:
             dx0_dp = np.array(kept[2]) if steady else None
             jacobians = kept[:2]
-        dx0, dp = z_maps(self.selection, self.options.initial_state, dx0_dp)
+        dx0, dp = z_maps(self.selection, self.options.initial_state, dx0_dp, self.model.n_unknowns)
         sens = node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.options.shooting.steps_per_interval, jacobians)
         _, sigmas = self.readings.stacked()
         return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
@@ -168,14 +178,14 @@ class Fitter:
         for r, (i, sd) in enumerate(zip(prior.index, prior.sigma)):
             if i in self.selection:
                 col = self.selection.index(i)
-                rows[r, col] = UNKNOWN_SCALES[i] / sd
+                rows[r, col] = ALL_UNKNOWN_SCALES[i] / sd
         return rows
 
     def nominal_scales(self) -> np.ndarray:
-        return np.r_[UNKNOWN_SCALES[list(self.selection)], STATE_SCALES if self.options.initial_state == "free" else []]
+        return np.r_[ALL_UNKNOWN_SCALES[list(self.selection)], STATE_SCALES if self.options.initial_state == "free" else []]
 
     def z_names(self) -> list[str]:
-        names = [UNKNOWN_NAMES[i] for i in self.selection]
+        names = [ALL_UNKNOWN_NAMES[i] for i in self.selection]
         if self.options.initial_state == "free":
             names += [f"x0_{i}" for i in range(N_STATES)]
         return names
@@ -184,7 +194,7 @@ class Fitter:
         default_values, default_sigmas = self.readings.stacked()
         values = default_values if values is None else values
         sigmas = default_sigmas if sigmas is None else sigmas
-        p_guess = np.zeros(N_UNKNOWNS) if p_guess is None else np.asarray(p_guess, dtype=float)
+        p_guess = np.zeros(self.model.n_unknowns) if p_guess is None else np.asarray(p_guess, dtype=float)
         x_ref = self.reference(p_guess)
         if check:
             self.check_observable(x_ref, p_guess)
@@ -213,7 +223,7 @@ class Fitter:
             cov = np.full((h.shape[1], h.shape[1]), np.nan)
         k = len(self.selection)
         sd = np.sqrt(np.clip(np.diag(cov), 0, None))
-        stderr = np.full(N_UNKNOWNS, np.nan)
+        stderr = np.full(self.model.n_unknowns, np.nan)
         stderr[list(self.selection)] = sd[:k]
         corr = cov[:k, :k] / np.outer(sd[:k], sd[:k])
         n_read = self.readings.count
@@ -238,11 +248,16 @@ def attitude_error(result: FitResult, truth_x: np.ndarray) -> dict:
     }
 
 
-def fitting_model(case: Case, satellite: Satellite | None = None) -> Model:
-    """The fitting model: Table 1 assumed (or the given satellite) with the nine unknowns."""
+def fitting_model(case: Case, satellite: Satellite | None = None, damper_bias: bool = False, unknowns=None) -> Model:
+    """The fitting model: Table 1 assumed (or the given satellite) with the nine unknowns.
+
+    With damper_bias (or a selection `unknowns` that includes theta_ds) it carries the tenth,
+    the damper spring bias theta_ds.
+    """
     from .satellite import ASSUMED
 
-    return build_model(ASSUMED if satellite is None else satellite, case)
+    with_bias = damper_bias or (unknowns is not None and needs_damper_bias(unknowns))
+    return build_model(ASSUMED if satellite is None else satellite, case, damper_bias_unknown=with_bias)
 
 
-__all__ = ["DISPLAY_FACTOR", "FitOptions", "FitResult", "Fitter", "Grid", "attitude_error", "fitting_model"]
+__all__ = ["ALL_NINE", "ALL_TEN", "DISPLAY_FACTOR", "FitOptions", "FitResult", "Fitter", "Grid", "attitude_error", "fitting_model"]

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import environment as env
 from .cases import Case
-from .dynamics import N_STATES, N_UNKNOWNS, Model
+from .dynamics import N_STATES, Model
 
 CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000}
 
@@ -46,7 +46,7 @@ def rk4_interval(model: Model, steps: int, name: str = "interval") -> ca.Functio
     """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `steps` classical Runge-Kutta steps (SX)."""
     t0 = ca.SX.sym("t0")
     x0 = ca.SX.sym("x0", N_STATES)
-    p = ca.SX.sym("p", N_UNKNOWNS)
+    p = ca.SX.sym("p", model.n_unknowns)
     dt = ca.SX.sym("dt")
     lit = ca.SX.sym("lit")
     h = dt / steps
@@ -69,7 +69,7 @@ def rk4_interval_jacobian(model: Model, steps: int) -> ca.Function:
     own Jacobians: the derivative of the discrete RK4 map, not of the ODE. It costs 109k SX
     instructions against 281k for differentiating the unrolled interval as one expression.
     """
-    t, x, p, lit = ca.SX.sym("t"), ca.SX.sym("x", N_STATES), ca.SX.sym("p", N_UNKNOWNS), ca.SX.sym("lit")
+    t, x, p, lit = ca.SX.sym("t"), ca.SX.sym("x", N_STATES), ca.SX.sym("p", model.n_unknowns), ca.SX.sym("lit")
     xdot = model.f_lit(t, x, p, lit)
     f_jac = ca.Function("f_jac", [t, x, p, lit], [xdot, ca.jacobian(xdot, x), ca.jacobian(xdot, p)])
     t0, x0, dt = ca.SX.sym("t0"), ca.SX.sym("x0", N_STATES), ca.SX.sym("dt")
@@ -79,7 +79,7 @@ def rk4_interval_jacobian(model: Model, steps: int) -> ca.Function:
         k, jx, jp = f_jac(ts, xs, p, lit)
         return k, jx @ a, jx @ b + jp
 
-    xs, a, b, ts = x0, ca.SX.eye(N_STATES), ca.SX(N_STATES, N_UNKNOWNS), t0
+    xs, a, b, ts = x0, ca.SX.eye(N_STATES), ca.SX(N_STATES, model.n_unknowns), t0
     for _ in range(steps):
         k1, a1, b1 = stage(ts, xs, a, b)
         k2, a2, b2 = stage(ts + h / 2, xs + h / 2 * k1, a + h / 2 * a1, b + h / 2 * b1)
@@ -102,8 +102,9 @@ def _cvodes_piece(model: Model) -> ca.Function:
         return cached[1]
     tau = ca.SX.sym("tau")
     x = ca.SX.sym("x", N_STATES)
-    q = ca.SX.sym("q", N_UNKNOWNS + 3)  # p, t_a, span, lit
-    p, t_a, span, lit = q[:N_UNKNOWNS], q[N_UNKNOWNS], q[N_UNKNOWNS + 1], q[N_UNKNOWNS + 2]
+    n_p = model.n_unknowns
+    q = ca.SX.sym("q", n_p + 3)  # p, t_a, span, lit
+    p, t_a, span, lit = q[:n_p], q[n_p], q[n_p + 1], q[n_p + 2]
     ode = span * model.f_lit(t_a + tau * span, x, p, lit)
     integ = ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, CVODES_OPTIONS)
     _PIECE_CACHE[id(model)] = (model, integ)
@@ -112,7 +113,7 @@ def _cvodes_piece(model: Model) -> ca.Function:
 
 def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndarray:
     """States at the times t_out (>= t0) from x0 at t0, by CVODES. Returns (len(t_out), 8)."""
-    params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
+    params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     grid = pieces(model.case, t_out, t0)
     if grid.t[0] != t0:
         raise ValueError("t_out must not start before t0")
@@ -138,7 +139,7 @@ def _cached_rk4(model: Model, steps: int) -> ca.Function:
 
 def rk4_propagate(model: Model, x0, t_out, params=None, steps_per_interval: int = 4) -> np.ndarray:
     """States at t_out by the fit's fixed-step integrator: RK4 on each piece between grid points."""
-    params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
+    params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     grid = pieces(model.case, t_out)
     step = _cached_rk4(model, steps_per_interval)
     states = [np.asarray(x0, dtype=float)]

@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .dynamics import N_STATES, N_UNKNOWNS, UNKNOWN_NAMES
+from .dynamics import ALL_UNKNOWN_NAMES, N_STATES
 from .errors import GGFitError
 from .fit import FitOptions, FitResult, Fitter
 from .shooting import Record, build_joint_problem, solve
@@ -31,8 +31,8 @@ class JointResult:
     reduced_chi2: float
     n_readings: int
     selection: tuple
-    params: np.ndarray  # (9,) SI
-    stderr: np.ndarray  # (9,) SI, NaN where not estimated
+    params: np.ndarray  # (9,) SI, or (10,) with theta_ds
+    stderr: np.ndarray  # same shape, SI, NaN where not estimated
     covariance: np.ndarray  # over z = chosen unknowns [, each record's eight initial states]
     correlation: np.ndarray
     parts: tuple  # FitResult per record, sharing params, stderr and covariance of the unknowns
@@ -75,7 +75,7 @@ class JointFitter:
 
     def run(self, data=None, p_guess=None, check: bool = True) -> JointResult:
         """Fit all records; data = [(values, sigmas)] per record (default: the records' own)."""
-        p_guess = np.zeros(N_UNKNOWNS) if p_guess is None else np.asarray(p_guess, dtype=float)
+        p_guess = np.zeros(self.fitters[0].model.n_unknowns) if p_guess is None else np.asarray(p_guess, dtype=float)
         data = [f.readings.stacked() for f in self.fitters] if data is None else data
         x_refs = [f.reference(p_guess) for f in self.fitters]
         if check:
@@ -96,7 +96,7 @@ class JointFitter:
             cov = np.full((h.shape[1], h.shape[1]), np.nan)
         k = len(self.selection)
         sd = np.sqrt(np.clip(np.diag(cov), 0, None))
-        stderr = np.full(N_UNKNOWNS, np.nan)
+        stderr = np.full(self.fitters[0].model.n_unknowns, np.nan)
         stderr[list(self.selection)] = sd[:k]
         corr = cov[:k, :k] / np.outer(sd[:k], sd[:k])
         n_read = sum(f.readings.count for f in self.fitters)
@@ -124,7 +124,7 @@ class JointFitter:
         scales = np.r_[self.fitters[0].nominal_scales()[: len(self.selection)], np.tile(self.fitters[0].nominal_scales()[len(self.selection):], len(self.fitters))]
         _, s, _ = np.linalg.svd(h * scales[None, :], full_matrices=False)
         if s[-1] < 1e-8 * s[0]:
-            names = [UNKNOWN_NAMES[i] for i in self.selection]
+            names = [ALL_UNKNOWN_NAMES[i] for i in self.selection]
             raise GGFitError(f"unknowns not observable from these records together (rank {int(np.sum(s >= 1e-8 * s[0]))} of {len(s)}; unknowns {', '.join(names)})")
 
 

@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 
 from .cases import Case
-from .dynamics import N_STATES, N_UNKNOWNS, UNDISTURBED, Physics, build_model, equilibrium_state
+from .dynamics import N_STATES, UNDISTURBED, Physics, build_model, equilibrium_state
 from .satellite import Satellite
 
 
@@ -24,7 +24,7 @@ def state_matrix(satellite: Satellite, case: Case, physics: Physics = UNDISTURBE
     """A = df/dx at the undisturbed equilibrium (time-invariant in the orbit frame)."""
     model = build_model(satellite, case, physics)
     x = ca.SX.sym("x", N_STATES)
-    jac = ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(N_UNKNOWNS)), x)])
+    jac = ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(model.n_unknowns)), x)])
     return np.array(jac(equilibrium_state(model)))
 
 

@@ -17,22 +17,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cases import Case
-from .dynamics import N_UNKNOWNS, UNKNOWN_NAMES
+from .dynamics import ALL_UNKNOWN_NAMES, N_UNKNOWNS
 from .fit import RANK_TOLERANCE, FitOptions, Fitter, fitting_model
 from .measurements import Readings, readings_from_record
 from .observe import observe
 from .satellite import ACTUAL
-from .unknowns import DISPLAY_FACTOR, DISPLAY_UNIT
+from .unknowns import ALL_DISPLAY_FACTOR, ALL_DISPLAY_UNIT
 
 
 def _z_display(names) -> tuple[np.ndarray, list[str]]:
     """Factor from SI to display units and the unit of each z column."""
     factor, unit = [], []
     for n in names:
-        if n in UNKNOWN_NAMES:
-            i = UNKNOWN_NAMES.index(n)
-            factor.append(DISPLAY_FACTOR[i])
-            unit.append(DISPLAY_UNIT[i])
+        if n in ALL_UNKNOWN_NAMES:
+            i = ALL_UNKNOWN_NAMES.index(n)
+            factor.append(ALL_DISPLAY_FACTOR[i])
+            unit.append(ALL_DISPLAY_UNIT[i])
         else:
             factor.append(1.0)
             unit.append("rad or rad/s")
@@ -151,7 +151,7 @@ def _part(label, h_scaled, rows, total, display_over_scale) -> Part:
 
 def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_nodes=None, n_weak: int = 3) -> ObservabilityReport:
     """The report for a built Fitter, at (params, x_nodes) or at the reference of params (default p = 0)."""
-    params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
+    params = np.zeros(fitter.model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     x_nodes = fitter.reference(params) if x_nodes is None else x_nodes
     h = fitter.jacobian(x_nodes, params)
     scales = fitter.nominal_scales()
@@ -193,7 +193,7 @@ def observability_report(case: Case, instruments=("sun",), unknowns=tuple(range(
     instruments = tuple(instruments)
     record, _ = observe(ACTUAL, case, instruments, seed, count)
     readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state))
+    fitter = Fitter(fitting_model(case, unknowns=unknowns), readings, FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state))
     if at is None:
         return report_from_fitter(fitter, case, instruments)
     return report_from_fitter(fitter, case, instruments, at.params, at.x_nodes)

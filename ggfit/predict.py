@@ -11,8 +11,9 @@ to propagate it:
 
 The truth is `simulate(ACTUAL, case, t)`. The 1-sigma bands on roll, pitch and yaw propagate the
 fit's covariance of the chosen unknowns through central finite differences of the steady
-propagated attitude with respect to each unknown, step = its nominal scale (UNKNOWN_SCALES:
-0.057 deg, 0.1 m, 1e-6 Wb m). In "continue" mode the bands are still those of the steady motion,
+propagated attitude with respect to each unknown, step = its nominal scale (ALL_UNKNOWN_SCALES:
+0.057 deg, 0.1 m, 1e-6 Wb m; theta_ds 0.1 deg). A fit with ten parameters (theta_ds) is
+propagated by the fitting model that carries theta_ds. In "continue" mode the bands are still those of the steady motion,
 since with the steady initial state the state is a function of the unknowns alone.
 """
 
@@ -26,13 +27,13 @@ from pathlib import Path
 import numpy as np
 
 from .cases import Case
-from .dynamics import N_UNKNOWNS, UNKNOWN_NAMES, equilibrium_state
+from .dynamics import ALL_UNKNOWN_NAMES, N_UNKNOWNS, THETA_DS, equilibrium_state, split_params
 from .errors import GGFitError
 from .fit import fitting_model
 from .integrators import cvodes_propagate
 from .satellite import ACTUAL
 from .simulate import SETTLE_ORBITS, simulate
-from .unknowns import UNKNOWN_SCALES
+from .unknowns import ALL_UNKNOWN_SCALES
 
 MODES = ("steady", "continue")
 ANGLES = ("roll", "pitch", "yaw")
@@ -40,7 +41,7 @@ ANGLES = ("roll", "pitch", "yaw")
 
 @dataclass(frozen=True)
 class FittedSatellite:
-    """What prediction needs from a fit, in SI: params (9,), the chosen unknowns and their covariance."""
+    """What prediction needs from a fit, in SI: params (9,) or (10,) with theta_ds, the chosen unknowns and their covariance."""
 
     params: np.ndarray
     selection: tuple
@@ -60,12 +61,17 @@ class FittedSatellite:
             par, err = data["parameters"], data["stderr"]
             params = np.r_[np.radians(par["alpha_deg"]), par["d_m"], par["m_Wbm"]].astype(float)
             sd = np.r_[np.radians(_nan(err["alpha_deg"])), _nan(err["d_m"]), _nan(err["m_Wbm"])]
-            selection = tuple(UNKNOWN_NAMES.index(n) for n in data["unknowns"])
+            if "damper_bias_deg" in par:  # written only by a model that carries theta_ds
+                params = np.r_[params, np.radians(par["damper_bias_deg"])].astype(float)
+                sd = np.r_[sd, np.radians(_nan(err["damper_bias_deg"]))]
+            selection = tuple(ALL_UNKNOWN_NAMES.index(n) for n in data["unknowns"])
             corr = np.array(data["correlation"], dtype=float)
         except (KeyError, TypeError, ValueError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
-        if params.shape != (N_UNKNOWNS,) or corr.shape != (len(selection), len(selection)):
-            raise GGFitError("fit JSON: expected nine parameters and a k x k correlation of the chosen unknowns")
+        if params.shape not in ((N_UNKNOWNS,), (N_UNKNOWNS + 1,)) or corr.shape != (len(selection), len(selection)):
+            raise GGFitError("fit JSON: expected nine parameters (ten with damper_bias_deg) and a k x k correlation of the chosen unknowns")
+        if selection and max(selection) >= len(params):
+            raise GGFitError("fit JSON: theta_ds is among the unknowns but damper_bias_deg is missing")
         s = sd[list(selection)]
         final = data.get("final_state")
         return cls(params, selection, corr * np.outer(s, s), None if final is None else np.array(final, float), data.get("final_time_s"))
@@ -79,12 +85,18 @@ def load_fit(path) -> FittedSatellite:
     return FittedSatellite.from_json(json.loads(Path(path).read_text(encoding="utf-8")))
 
 
+def _model_for(case: Case, params):
+    """The fitting model whose unknowns match params: nine, or ten with theta_ds."""
+    return fitting_model(case, damper_bias=len(params) > THETA_DS)
+
+
 def steady_attitude(case: Case, params, t_s, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
     """(N, 8) states of the fitting model with params, settled from its equilibrium like the truth."""
-    model = fitting_model(case)
+    model = _model_for(case, params)
     t_s = np.asarray(t_s, dtype=float)
     t_start = float(t_s[0]) - settle_orbits * model.period_s
-    x = cvodes_propagate(model, equilibrium_state(model, np.asarray(params)[0:3]), t_start, np.r_[t_start, t_s], params)
+    alpha, theta_ds = split_params(model, params)
+    x = cvodes_propagate(model, equilibrium_state(model, alpha, theta_ds), t_start, np.r_[t_start, t_s], params)
     return x[1:]
 
 
@@ -145,11 +157,11 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
         return np.full((len(t_s), 3), math.nan)
     sens = np.zeros((len(t_s), 3, k))
     for j, i in enumerate(fitted.selection):
-        step = np.zeros(N_UNKNOWNS)
-        step[i] = UNKNOWN_SCALES[i]
+        step = np.zeros(len(fitted.params))
+        step[i] = ALL_UNKNOWN_SCALES[i]
         up = steady_attitude(case, fitted.params + step, t_s, settle_orbits)[:, 0:3]
         down = steady_attitude(case, fitted.params - step, t_s, settle_orbits)[:, 0:3]
-        sens[:, :, j] = (up - down) / (2 * UNKNOWN_SCALES[i])
+        sens[:, :, j] = (up - down) / (2 * ALL_UNKNOWN_SCALES[i])
     var = np.einsum("naj,jk,nak->na", sens, fitted.covariance, sens)
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
@@ -166,7 +178,7 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
             raise GGFitError("continue mode needs the fit's final state and time")
         if t_s[0] < fitted.final_time_s:
             raise GGFitError(f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)")
-        x = cvodes_propagate(fitting_model(case), fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params)[1:]
+        x = cvodes_propagate(_model_for(case, fitted.params), fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params)[1:]
     truth = simulate(ACTUAL, case, t_s).x
     sigma = attitude_sigma(case, fitted, t_s) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, fitting_model(case).period_s, x, truth, sigma)

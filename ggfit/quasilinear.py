@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .unknowns import STATE_SCALES, UNKNOWN_SCALES
+from .unknowns import ALL_UNKNOWN_SCALES, STATE_SCALES
 
 STOP_RELATIVE = 1e-6  # stop when an iteration lowers the cost by less than this fraction
 
@@ -28,7 +28,7 @@ class QuasilinearSolution:
     success: bool
     status: str
     wall_s: float
-    history: tuple  # parameter vector (9) after each iteration, the start first
+    history: tuple  # parameter vector (9 or 10) after each iteration, the start first
 
 
 def quasilinear(settled, sim, values, sigmas, selection, initial_state, p_base, x0_guess, prior=None, max_iter: int = 20) -> QuasilinearSolution:
@@ -37,7 +37,7 @@ def quasilinear(settled, sim, values, sigmas, selection, initial_state, p_base, 
     selection = list(selection)
     k = len(selection)
     free = initial_state == "free"
-    increments = np.r_[UNKNOWN_SCALES[selection], STATE_SCALES if free else []]
+    increments = np.r_[ALL_UNKNOWN_SCALES[selection], STATE_SCALES if free else []]
     z = np.r_[p_base[selection], x0_guess if free else []]
 
     def unpack(z):

@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import math
 
-from .dynamics import UNKNOWN_NAMES
+from .dynamics import ALL_UNKNOWN_NAMES
 from .fit import FitResult
-from .unknowns import DISPLAY_FACTOR, DISPLAY_UNIT
+from .unknowns import ALL_DISPLAY_FACTOR, ALL_DISPLAY_UNIT
 
 CORRELATION_SHOWN = 0.9
 
 
 def fit_report(result: FitResult, truth=None) -> str:
-    """Estimate +- stderr per unknown (deg, m, Wb m), correlations above 0.9, chi-square, iterations, time."""
+    """Estimate +- stderr per unknown of the model (deg, m, Wb m; theta_ds deg), correlations above 0.9, chi-square, iterations, time."""
     lines = [
         "[[Fit]]",
         f"    method            = {result.method} (initial state: {result.initial_state})",
@@ -25,16 +25,16 @@ def fit_report(result: FitResult, truth=None) -> str:
         f"    reduced chi-square= {result.reduced_chi2:.4f}",
         "[[Unknowns]]",
     ]
-    for i, name in enumerate(UNKNOWN_NAMES):
-        value = result.params[i] * DISPLAY_FACTOR[i]
-        unit = DISPLAY_UNIT[i]
+    for i, name in enumerate(ALL_UNKNOWN_NAMES[: len(result.params)]):
+        value = result.params[i] * ALL_DISPLAY_FACTOR[i]
+        unit = ALL_DISPLAY_UNIT[i]
         if i in result.selection:
-            se = result.stderr[i] * DISPLAY_FACTOR[i]
+            se = result.stderr[i] * ALL_DISPLAY_FACTOR[i]
             text = f"    {name:<8} = {value: .5g} +/- {se:.3g} {unit}"
         else:
             text = f"    {name:<8} = {value: .5g} {unit} (fixed)"
         if truth is not None:
-            text += f"  (truth {truth[i] * DISPLAY_FACTOR[i]: .5g})"
+            text += f"  (truth {truth[i] * ALL_DISPLAY_FACTOR[i]: .5g})"
         lines.append(text)
     pairs = []
     k = len(result.selection)
@@ -42,7 +42,7 @@ def fit_report(result: FitResult, truth=None) -> str:
         for b in range(a + 1, k):
             c = result.correlation[a, b]
             if math.isfinite(c) and abs(c) > CORRELATION_SHOWN:
-                pairs.append((abs(c), UNKNOWN_NAMES[result.selection[a]], UNKNOWN_NAMES[result.selection[b]], c))
+                pairs.append((abs(c), ALL_UNKNOWN_NAMES[result.selection[a]], ALL_UNKNOWN_NAMES[result.selection[b]], c))
     lines.append(f"[[Correlations]] (|C| > {CORRELATION_SHOWN})")
     for _, na, nb, c in sorted(pairs, reverse=True):
         lines.append(f"    C({na}, {nb}) = {c:+.4f}")

@@ -32,11 +32,11 @@ def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
 
 
 def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, steps: int):
-    """(A (K, 8, 8), B (K, 8, 9)): Jacobians of every interval's RK4 map along the node states."""
+    """(A (K, 8, 8), B (K, 8, 9 or 10)): Jacobians of every interval's RK4 map along the node states."""
     n = len(grid.t_s)
     jac = _interval_jacobians(model, steps, n - 1)
     a, b = jac(grid.t_s[:-1][None, :], x_nodes[:-1].T, np.tile(params[:, None], (1, n - 1)), np.diff(grid.t_s)[None, :], grid.lit[None, :])
-    return (np.array(a).reshape(N_STATES, n - 1, N_STATES).transpose(1, 0, 2), np.array(b).reshape(N_STATES, n - 1, N_UNKNOWNS).transpose(1, 0, 2))
+    return (np.array(a).reshape(N_STATES, n - 1, N_STATES).transpose(1, 0, 2), np.array(b).reshape(N_STATES, n - 1, model.n_unknowns).transpose(1, 0, 2))
 
 
 def node_sensitivities(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, dx0_dz: np.ndarray, dp_dz: np.ndarray, steps: int, jacobians=None) -> np.ndarray:
@@ -62,11 +62,11 @@ def reading_jacobian(model: Model, grid: Grid, readings: Readings, x_nodes: np.n
     return np.vstack(rows)
 
 
-def z_maps(selection, initial_state: str, dx0_dp: np.ndarray):
+def z_maps(selection, initial_state: str, dx0_dp: np.ndarray, n_unknowns: int = N_UNKNOWNS):
     """(dx0/dz, dp/dz) for z = (chosen unknowns in SI[, eight initial states]); dx0_dp of the steady start."""
     k = len(selection)
     nz = k + (N_STATES if initial_state == "free" else 0)
-    dp = np.zeros((N_UNKNOWNS, nz))
+    dp = np.zeros((n_unknowns, nz))
     for col, i in enumerate(selection):
         dp[i, col] = 1.0
     if initial_state == "free":

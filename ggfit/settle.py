@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 
 from .constants import OBSERVATION_ARC_RAD
-from .dynamics import N_STATES, N_UNKNOWNS, Model, equilibrium_expression
+from .dynamics import N_STATES, N_UNKNOWNS, THETA_DS, Model, equilibrium_expression
 from .integrators import pieces, rk4_interval, rk4_interval_jacobian
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
@@ -34,7 +34,7 @@ def _split(model: Model, grid, t_data_s: float):
 
 
 def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps: int):
-    """(settled(p) -> x at t_data_s, settled_jac(p) -> (x, dx/dp 8 x 9)), both one CasADi call.
+    """(settled(p) -> x at t_data_s, settled_jac(p) -> (x, dx/dp 8 x 9 or 10)), both one CasADi call.
 
     The first orbits take one RK4 step per interval, the last FINE_ORBITS the fit's `steps`:
     what the early steps get wrong decays with the modes (time constants <= 2.4 orbits) and
@@ -43,10 +43,12 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
     The Jacobian is carried forward with the state, S' = A S + B with the interval's exact
     Jacobians (`rk4_interval_jacobian`), not by differentiating the MX loop afterwards.
     """
-    p = ca.MX.sym("p", N_UNKNOWNS)
-    ps = ca.SX.sym("p", N_UNKNOWNS)
-    x_eq = ca.Function("x_eq", [ps], [equilibrium_expression(model, ps[0:3])])
-    x_eq_jac = ca.Function("x_eq_jac", [ps], [ca.jacobian(equilibrium_expression(model, ps[0:3]), ps)])
+    n_p = model.n_unknowns
+    p = ca.MX.sym("p", n_p)
+    ps = ca.SX.sym("p", n_p)
+    eq = equilibrium_expression(model, ps[0:3], ps[THETA_DS] if n_p > N_UNKNOWNS else 0.0)
+    x_eq = ca.Function("x_eq", [ps], [eq])
+    x_eq_jac = ca.Function("x_eq_jac", [ps], [ca.jacobian(eq, ps)])
     if settle_orbits <= 0:
         return ca.Function("settled", [p], [x_eq(p)]), ca.Function("settled_jac", [p], [x_eq(p), x_eq_jac(p)])
     grid = _settle_grid(model, t_data_s, settle_orbits)
@@ -67,11 +69,11 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
 
     def augmented(n):
         t0, dt, lit = ca.SX.sym("t0"), ca.SX.sym("dt"), ca.SX.sym("lit")
-        aug = ca.SX.sym("aug", N_STATES * (1 + N_UNKNOWNS))
-        x0, sens = aug[:N_STATES], ca.reshape(aug[N_STATES:], N_STATES, N_UNKNOWNS)
+        aug = ca.SX.sym("aug", N_STATES * (1 + n_p))
+        x0, sens = aug[:N_STATES], ca.reshape(aug[N_STATES:], N_STATES, n_p)
         xf, a, b = rk4_interval_jacobian(model, n)(t0, x0, ps, dt, lit)
         return ca.Function("settle_aug", [t0, aug, ps, dt, lit], [ca.vertcat(xf, ca.vec(a @ sens + b))])
 
     last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
-    settled_jac = ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, N_UNKNOWNS)], ["p"], ["x", "dx_dp"])
+    settled_jac = ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"])
     return settled, settled_jac

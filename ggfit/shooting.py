@@ -1,6 +1,6 @@
 """Direct multiple shooting: one weighted nonlinear least-squares problem handed to IPOPT.
 
-Unknowns: the chosen physical unknowns theta (scaled by UNKNOWN_SCALES), the node states as
+Unknowns: the chosen physical unknowns theta (scaled by ALL_UNKNOWN_SCALES), the node states as
 deviations from a reference trajectory (scaled by STATE_SCALES), and with the `free` initial
 state the first node as well; with `steady` the first node is the model's own equilibrium for
 the current alpha, `settle_orbits` before the data. Constraints close the gaps between
@@ -17,12 +17,12 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .dynamics import N_STATES, N_UNKNOWNS, Model
+from .dynamics import N_STATES, Model
 from .grid import Grid
 from .integrators import rk4_interval, rk4_interval_jacobian
 from .measurements import Readings, prediction_function
 from .settle import settle_functions
-from .unknowns import STATE_SCALES, UNKNOWN_SCALES, Prior
+from .unknowns import ALL_UNKNOWN_SCALES, STATE_SCALES, Prior
 
 INITIAL_STATES = ("steady", "free")
 
@@ -70,7 +70,7 @@ class ShootingProblem:
     solver: ca.Function
     jac_g: _KeepLast  # IPOPT's constraint Jacobian; keeps the interval Jacobians of its last point
     nodes: ca.Function  # (w, P) -> X (8 x N) per record
-    params: ca.Function  # (w, P) -> p (9)
+    params: ca.Function  # (w, P) -> p (the model's 9 or 10)
     residuals: ca.Function  # (w, P) -> r (readings of each record in turn, then prior)
     n_theta: int
     n_w: int
@@ -132,7 +132,7 @@ def _record_block(record: Record, p_full, select, initial_state: str, options: S
     x_end = interval.map(count, options.map_mode)(*args)
     gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
     _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval).map(count, options.map_mode)(*args)
-    jac_theta, jac_xi = _gap_jacobian(a_s, b_s, select, count)
+    jac_theta, jac_xi = _gap_jacobian(a_s, b_s, select, count, model.n_unknowns)
     kept = (a_s, b_s)
     if initial_state == "steady":
         settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits, options.steps_per_interval)
@@ -165,12 +165,17 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
         raise ValueError("at least one record is needed")
     selection = tuple(selection)
     n_theta = len(selection)
-    p_base = ca.MX.sym("p_base", N_UNKNOWNS)
+    n_p = records[0].model.n_unknowns
+    if any(r.model.n_unknowns != n_p for r in records):
+        raise ValueError("the records' models must take the same unknowns (all with theta_ds or none)")
+    if selection and max(selection) >= n_p:
+        raise ValueError(f"unknown index {max(selection)} chosen, but the model takes {n_p} unknowns")
+    p_base = ca.MX.sym("p_base", n_p)
     prior_mean = ca.MX.sym("prior_mean", len(prior.index))
     theta = ca.MX.sym("theta", n_theta)
-    select = np.zeros((N_UNKNOWNS, n_theta))
+    select = np.zeros((n_p, n_theta))
     for col, i in enumerate(selection):
-        select[i, col] = UNKNOWN_SCALES[i]
+        select[i, col] = ALL_UNKNOWN_SCALES[i]
     p_full = p_base + ca.DM(select) @ theta
 
     blocks = [_record_block(r, p_full, select, initial_state, options, f"_{k}") for k, r in enumerate(records)]
@@ -219,24 +224,24 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
 
 
 def _scaled_interval_with_jacobians(model: Model, steps: int) -> ca.Function:
-    """(t0, x0, p, dt, lit) -> (x_end / S, S^-1 dF/dx0 S, S^-1 dF/dp diag(UNKNOWN_SCALES)), one SX function."""
+    """(t0, x0, p, dt, lit) -> (x_end / S, S^-1 dF/dx0 S, S^-1 dF/dp diag(ALL_UNKNOWN_SCALES)), one SX function."""
     t0, dt, lit = ca.SX.sym("t0"), ca.SX.sym("dt"), ca.SX.sym("lit")
-    x0, p = ca.SX.sym("x0", N_STATES), ca.SX.sym("p", N_UNKNOWNS)
+    x0, p = ca.SX.sym("x0", N_STATES), ca.SX.sym("p", model.n_unknowns)
     inv_s = ca.diag(ca.DM(1.0 / STATE_SCALES))
     xf, dx, dp = rk4_interval_jacobian(model, steps)(t0, x0, p, dt, lit)
     a = inv_s @ dx @ ca.diag(ca.DM(STATE_SCALES))
-    b = inv_s @ dp @ ca.diag(ca.DM(UNKNOWN_SCALES))
+    b = inv_s @ dp @ ca.diag(ca.DM(ALL_UNKNOWN_SCALES[: model.n_unknowns]))
     return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [inv_s @ xf, a, b])
 
 
-def _gap_jacobian(a_s, b_s, select, count):
+def _gap_jacobian(a_s, b_s, select, count, n_p):
     """The block-banded Jacobian of the scaled gaps, assembled from the interval Jacobians.
 
     Rows: gap k = F(X_k)/S - X_{k+1}/S. Returns the columns of theta and of xi_0 .. xi_{N-1}.
     CasADi's own colouring would sweep every interval once per colour; this sweeps once.
     """
     a_blocks = ca.horzsplit(a_s, N_STATES)
-    jac_theta = ca.vertcat(*ca.horzsplit(b_s, N_UNKNOWNS)) @ ca.DM((select != 0).astype(float))
+    jac_theta = ca.vertcat(*ca.horzsplit(b_s, n_p)) @ ca.DM((select != 0).astype(float))
     size = N_STATES * count
     jac_xi = ca.horzcat(ca.diagcat(*a_blocks), ca.MX(size, N_STATES)) - ca.horzcat(ca.MX(size, N_STATES), ca.MX.eye(size))
     return jac_theta, jac_xi
@@ -246,7 +251,7 @@ def _gap_jacobian(a_s, b_s, select, count):
 class RawSolution:
     w: np.ndarray
     x_nodes_all: tuple  # (N, 8) per record
-    params: np.ndarray  # (9,)
+    params: np.ndarray  # (9,) or (10,)
     residuals: np.ndarray
     cost: float
     iterations: int
@@ -254,7 +259,7 @@ class RawSolution:
     status: str
     wall_s: float
     max_gap: float
-    interval_jacobians: tuple | None = None  # per record (A (K, 8, 8), B (K, 8, 9)[, dx0/dp]) at the solution, SI
+    interval_jacobians: tuple | None = None  # per record (A (K, 8, 8), B (K, 8, 9 or 10)[, dx0/dp]) at the solution, SI
 
     @property
     def x_nodes(self) -> np.ndarray:
@@ -327,13 +332,14 @@ def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, big_p: np.ndarr
     last = problem.jac_g.last
     if last is None or not (np.array_equal(last[0], w) and np.array_equal(last[1], big_p)):
         return None
-    s, d = STATE_SCALES, UNKNOWN_SCALES
+    n_p = problem.model.n_unknowns
+    s, d = STATE_SCALES, ALL_UNKNOWN_SCALES[:n_p]
     per_record = 3 if problem.initial_state == "steady" else 2
     out = []
     for k in range(len(problem.records)):
         kept = last[2][per_record * k: per_record * (k + 1)]
         a = kept[0].reshape(N_STATES, -1, N_STATES).transpose(1, 0, 2) * s[None, :, None] / s[None, None, :]
-        b = kept[1].reshape(N_STATES, -1, N_UNKNOWNS).transpose(1, 0, 2) * s[None, :, None] / d[None, None, :]
+        b = kept[1].reshape(N_STATES, -1, n_p).transpose(1, 0, 2) * s[None, :, None] / d[None, None, :]
         out.append((a, b, *kept[2:]))
     return tuple(out)
 

@@ -14,7 +14,6 @@ import numpy as np
 
 from .cases import Case
 from .dynamics import (
-    N_UNKNOWNS,
     TRUTH_SHADOW_WIDTH_M,
     Physics,
     build_model,
@@ -65,10 +64,10 @@ def simulate(
     """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s."""
     physics = truth_physics() if physics is None else physics
     model = build_model(satellite, case, physics)
-    params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
+    params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     t_s = np.asarray(t_s, dtype=float)
     t_start = -settle_orbits * model.period_s
-    x0 = equilibrium_state(model, params[0:3])
+    x0 = equilibrium_state(model, params[0:3])  # the truth model takes the nine: its bias is the satellite's own
     grid = np.r_[t_start, t_s] if t_s[0] > t_start else t_s
     x = cvodes_propagate(model, x0, t_start, grid, params)
     if t_s[0] > t_start:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .dynamics import N_STATES, N_UNKNOWNS, Model
+from .dynamics import N_STATES, Model
 from .grid import Grid
 from .integrators import rk4_interval
 from .measurements import Readings, prediction_function
@@ -15,7 +15,7 @@ def single_shooting_function(model: Model, grid: Grid, readings: Readings, steps
     """sim(x0, p) -> (X (8 x N) at the nodes, predicted scalar readings (M) in Readings.stacked order)."""
     n = len(grid.t_s)
     x0 = ca.MX.sym("x0", N_STATES)
-    p = ca.MX.sym("p", N_UNKNOWNS)
+    p = ca.MX.sym("p", model.n_unknowns)
     acc = rk4_interval(model, steps).mapaccum("propagate", n - 1, [1], [0])
     rest = acc(ca.DM(grid.t_s[:-1]).T, x0, ca.repmat(p, 1, n - 1), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
     x_all = ca.horzcat(x0, rest)

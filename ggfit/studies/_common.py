@@ -41,7 +41,7 @@ def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOpt
     instruments = tuple(instruments)
     record, _ = observe(ACTUAL, case, instruments, seed, count)
     readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case), readings, options)
+    fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
     result = fitter.run(values=values)
     truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
     result = replace(result, attitude_error_deg=attitude_error(result, truth_x))

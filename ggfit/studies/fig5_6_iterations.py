@@ -132,7 +132,7 @@ def exact_gauss_newton_step(fitter: Fitter, p: np.ndarray) -> np.ndarray:
 def linear_prediction(fitter: Fitter, p_before: np.ndarray, p_after: np.ndarray) -> np.ndarray:
     """Node states (N, 8) predicted linearly: reference motion at p_before + A(t) (p_after - p_before), exact A."""
     x_ref, _ = integrated(fitter, p_before)
-    dx0, dp = z_maps(fitter.selection, fitter.options.initial_state, np.array(fitter.settled_jac(p_before)[1]))
+    dx0, dp = z_maps(fitter.selection, fitter.options.initial_state, np.array(fitter.settled_jac(p_before)[1]), fitter.model.n_unknowns)
     sens = node_sensitivities(fitter.model, fitter.grid, x_ref, p_before, dx0, dp, fitter.options.shooting.steps_per_interval)
     step = (p_after - p_before)[list(fitter.selection)]
     return x_ref + sens @ step
