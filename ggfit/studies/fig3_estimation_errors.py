@@ -3,15 +3,23 @@
 Question: with Omega = 0, lambda = 0 (sunline in the orbit plane), how close does the fitted
 motion come to the true motion, for solar aspect sensors alone, with a horizon scanner, and with
 a damper angle indicator? Paper: "within 0.1 deg except for a few points in yaw", and no
-improvement from adding either instrument.
+improvement from adding either instrument. The true satellite's damper spring has a 0.5 deg
+bias the assumed one lacks; the paper says that when the damper angle is fitted "the bias must be
+included in the list of unknowns to be determined", so the sun+damper set is fitted twice: with
+the nine unknowns (alpha, d, m) and with the ten (plus the damper spring bias theta_ds).
 """
 
 from __future__ import annotations
+
+import math
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
+from ..dynamics import THETA_DS
+from ..fit import ALL_NINE, ALL_TEN, FitOptions
+from ..satellite import ACTUAL
 from ._common import (
     FULL_COUNT,
     REDUCED_COUNT,
@@ -21,36 +29,56 @@ from ._common import (
     write_outputs,
 )
 
-SETS = (("sun",), ("sun", "horizon"), ("sun", "damper"))
+# (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
+SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper"), ALL_NINE), (("sun", "damper"), ALL_TEN))
 NAME = "fig3_estimation_errors"
+TRUE_BIAS_DEG = ACTUAL.damper.bias_deg  # Table 1, actual (assumed: 0)
+
+
+def _label(fit) -> str:
+    return "+".join(fit.instruments) + (" (ten, theta_ds)" if THETA_DS in fit.result.selection else "")
 
 
 def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
     case = CASES["I"]
-    fits = [simulated_fit(case, s, count=count) for s in SETS]
+    fits = [simulated_fit(case, s, FitOptions(unknowns=u), count=count) for s, u in SETS]
     fig = Figure(figsize=(8, 6.5), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 1, sharex=True)
     for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
         for k, f in enumerate(fits):
-            ax.plot(f.orbits, f.error_deg[:, col], ".-", lw=0.7, ms=2.5, color=f"C{k}", label="+".join(f.instruments))
+            ax.plot(f.orbits, f.error_deg[:, col], ".-", lw=0.7, ms=2.5, color=f"C{k}", label=_label(f))
         for y in (-0.1, 0.1):
             ax.axhline(y, color="0.6", lw=0.6, ls="--")
         ax.set_ylabel(f"{name} error, deg")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize="small", ncol=3)
+    axes[0].legend(fontsize="small", ncol=2)
     axes[-1].set_xlabel("orbits")
-    fig.suptitle("Figure 3 (ggfit): fitted minus true attitude, case I, nine unknowns")
-    rows, worst = [], 0.0
+    fig.suptitle("Figure 3 (ggfit): fitted minus true attitude, case I, nine unknowns (and ten with the damper bias)")
+    rows, worst_nine = [], 0.0
     for f in fits:
         e = f.result.attitude_error_deg
         frac = float((abs(f.error_deg) > 0.1).any(axis=1).mean())
-        worst = max(worst, max(e["max"]["roll"], e["max"]["pitch"]))
-        rows.append(["+".join(f.instruments), f.result.status, *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")), *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{100 * frac:.0f}%"])
-    table = markdown_table(["instruments", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "points > 0.1 deg"], rows)
+        ten = THETA_DS in f.result.selection
+        if not ten and "damper" not in f.instruments:
+            worst_nine = max(worst_nine, e["max"]["roll"], e["max"]["pitch"])
+        bias = f"{math.degrees(f.result.params[THETA_DS]):.3f} +/- {math.degrees(f.result.stderr[THETA_DS]):.3f}" if ten else "- (0, fixed)"
+        rows.append(["+".join(f.instruments), f.result.status, *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                     *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{100 * frac:.0f}%", "ten (alpha, d, m, theta_ds)" if ten else "nine (alpha, d, m)", bias])
+    table = markdown_table(["instruments", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "points > 0.1 deg", "unknowns",
+                            f"theta_ds deg (truth {TRUE_BIAS_DEG:g})"], rows)
     png, _ = write_outputs(out_dir, NAME, fig, table)
-    verdict = (f"Paper: within 0.1 deg except a few yaw points, for every instrument set. ggfit ({count} observations): "
-               f"largest roll/pitch error {worst:.3f} deg; yaw max " + ", ".join(f"{f.result.attitude_error_deg['max']['yaw']:.3f}" for f in fits) + " deg (sun, +horizon, +damper).")
+    sun, _, damper9, damper10 = fits
+    e9, e10, es = damper9.result.attitude_error_deg, damper10.result.attitude_error_deg, sun.result.attitude_error_deg
+    verdict = (f"Paper: within 0.1 deg except a few yaw points, for every instrument set; with the damper angle fitted the spring bias must be an unknown. "
+               f"ggfit ({count} observations): largest roll/pitch error {worst_nine:.3f} deg for sun and sun+horizon (nine unknowns); yaw max "
+               + ", ".join(f"{f.result.attitude_error_deg['max']['yaw']:.3f}" for f in fits[:2]) + " deg. "
+               f"Sun+damper with the nine: max roll/pitch {max(e9['max']['roll'], e9['max']['pitch']):.3f} deg, yaw {e9['max']['yaw']:.3f} deg "
+               f"(the fit tilts the satellite to explain the {TRUE_BIAS_DEG:g} deg bias); with the ten: theta_ds = "
+               f"{math.degrees(damper10.result.params[THETA_DS]):.3f} +/- {math.degrees(damper10.result.stderr[THETA_DS]):.3f} deg, "
+               f"max roll/pitch {max(e10['max']['roll'], e10['max']['pitch']):.3f} deg, yaw {e10['max']['yaw']:.3f} deg "
+               f"(rms roll, pitch, yaw {e10['rms']['roll']:.3f}, {e10['rms']['pitch']:.3f}, {e10['rms']['yaw']:.3f} against sun alone "
+               f"{es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f}).")
     print(verdict)
     return section("Figure 3: estimation errors, case I", __doc__.strip().split("\n\n")[1], png, table, verdict)
