@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 
 from .cases import Case
-from .dynamics import N_STATES, N_UNKNOWNS, UNDISTURBED, Physics, build_model, equilibrium_state
+from .dynamics import N_STATES, UNDISTURBED, Physics, build_model, equilibrium_state
 from .satellite import Satellite
 
 
@@ -30,7 +30,7 @@ def rest_state(model) -> np.ndarray:
     free = 6 if model.physics.damper_locked else N_STATES  # a locked hinge keeps its angle
     z = ca.SX.sym("z", free)
     x = ca.vertcat(z, ca.DM(start[free:])) if free < N_STATES else z
-    residual = ca.Function("rest", [z], [model.f(0.0, x, np.zeros(N_UNKNOWNS))[:free]])
+    residual = ca.Function("rest", [z], [model.f(0.0, x, np.zeros(model.n_unknowns))[:free]])
     solver = ca.rootfinder("rest_solver", "newton", residual, {"abstol": 1e-14, "max_iter": 50, "error_on_fail": True})
     return np.r_[np.array(solver(start[:free])).ravel(), start[free:]]
 
@@ -39,7 +39,7 @@ def state_matrix(satellite: Satellite, case: Case, physics: Physics = UNDISTURBE
     """A = df/dx at the undisturbed rest state (time-invariant in the orbit frame)."""
     model = build_model(satellite, case, physics)
     x = ca.SX.sym("x", N_STATES)
-    jac = ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(N_UNKNOWNS)), x)])
+    jac = ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(model.n_unknowns)), x)])
     return np.array(jac(rest_state(model)))
 
 
