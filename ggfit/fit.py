@@ -32,6 +32,7 @@ METHODS = ("multiple-shooting", "quasilinearization")
 ALL_NINE = tuple(range(N_UNKNOWNS))  # the default: alpha, d, m
 ALL_TEN = (*ALL_NINE, THETA_DS)  # with the damper spring bias (needs fitting_model(..., damper_bias=True))
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
+POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
 
 @dataclass(frozen=True)
@@ -104,6 +105,7 @@ class FitResult:
             "final_state": self.x_nodes[-1].tolist(),
             "final_time_s": float(self.t_s[-1]),
             "attitude_error_deg": self.attitude_error_deg,
+            "warnings": list(self.extra.get("warnings", [])),
         }
         if len(est) > THETA_DS:
             out["parameters"]["damper_bias_deg"] = triple(est[THETA_DS:THETA_DS + 1], math.degrees(1))
@@ -154,8 +156,13 @@ class Fitter:
         _, sigmas = self.readings.stacked()
         return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
 
-    def check_observable(self, x_nodes: np.ndarray, params: np.ndarray) -> None:
-        """Refuse a fit whose unknowns the readings cannot separate; name the weak directions."""
+    def check_observable(self, x_nodes: np.ndarray, params: np.ndarray) -> list[str]:
+        """Refuse a fit whose unknowns the readings cannot separate; name the weak directions.
+
+        Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
+        guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
+        readings: 372 deg).
+        """
         h = self.jacobian(x_nodes, params) * self.nominal_scales()[None, :]
         prior_rows = self._prior_information_rows()
         if prior_rows is not None:
@@ -169,6 +176,10 @@ class Fitter:
                 order = np.argsort(-np.abs(row))[:3]
                 directions.append(" ".join(f"{row[i]:+.2f} {labels[i]}" for i in order if abs(row[i]) > 0.05))
             raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); unobservable directions: " + "; ".join(directions))
+        sd_nominal = np.sqrt(np.diag(vt.T @ np.diag(1.0 / s**2) @ vt))
+        labels = self.z_names()
+        return [f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at the guess"
+                for i in range(len(self.selection)) if sd_nominal[i] > POORLY_DETERMINED]
 
     def _prior_information_rows(self):
         prior = self.options.prior
@@ -196,8 +207,7 @@ class Fitter:
         sigmas = default_sigmas if sigmas is None else sigmas
         p_guess = np.zeros(self.model.n_unknowns) if p_guess is None else np.asarray(p_guess, dtype=float)
         x_ref = self.reference(p_guess)
-        if check:
-            self.check_observable(x_ref, p_guess)
+        warnings = self.check_observable(x_ref, p_guess) if check else []
         if self.options.method == "multiple-shooting":
             big_p = self.problem.pack(values, sigmas, p_guess, x_ref)
             raw = solve(self.problem, big_p)
@@ -234,7 +244,7 @@ class Fitter:
             iterations=iterations, wall_s=wall, cost=cost, reduced_chi2=chi2 / dof, n_readings=n_read,
             selection=self.selection, params=params, stderr=stderr, covariance=cov, correlation=corr,
             residuals=residuals, t_s=self.grid.t_s, x_nodes=x_nodes, data_start=self.grid.data_start, history=history,
-            extra={"h_from": "a fresh sweep" if kept is None else "IPOPT's last Jacobian"},
+            extra={"h_from": "a fresh sweep" if kept is None else "IPOPT's last Jacobian", "warnings": warnings},
         )
 
 

@@ -48,6 +48,8 @@ def fit_report(result: FitResult, truth=None) -> str:
         lines.append(f"    C({na}, {nb}) = {c:+.4f}")
     if not pairs:
         lines.append("    none")
+    for warning in result.extra.get("warnings", ()):
+        lines.append(f"[[Warning]] {warning}")
     if result.attitude_error_deg:
         e = result.attitude_error_deg
         lines.append("[[Attitude error against the truth over the data span]] (deg)")

@@ -166,3 +166,16 @@ def test_theta_ds_from_sun_sensors_alone():
     assert sun.cr_std[THETA_DS] > 100.0 and with_damper.cr_std[THETA_DS] < 0.1
     weakest = sun.weak_directions[0][1]
     assert max(weakest, key=lambda n: abs(weakest[n])) == "theta_ds"
+
+
+def test_fit_warns_when_an_unknown_is_barely_determined():
+    # Sun sensors alone: theta_ds beside the nine has a Cramer-Rao sd of thousands of nominal
+    # scales (0.1 deg), so the fit carries a warning naming it; with the damper angle it does not.
+    fits = {}
+    for instruments in (("sun",), SUN_DAMPER):
+        record, _ = observe(ACTUAL, CASE, instruments, seed=1, count=40)
+        fitter = Fitter(fitting_model(CASE, unknowns=ALL_TEN), readings_from_record(record, instruments), FitOptions(unknowns=ALL_TEN))
+        x_ref = fitter.reference(np.zeros(10))
+        fits[instruments] = fitter.check_observable(x_ref, np.zeros(10))
+    assert any(w.startswith("theta_ds is barely determined") for w in fits[("sun",)])
+    assert not any("theta_ds" in w for w in fits[SUN_DAMPER])
