@@ -227,15 +227,7 @@ class Fitter:
         prior_rows = self._prior_information_rows()
         if prior_rows is not None:
             h = np.vstack([h, prior_rows / self.nominal_scales()[None, :]])
-        try:
-            cov = np.linalg.inv(h.T @ h)
-        except np.linalg.LinAlgError:
-            cov = np.full((h.shape[1], h.shape[1]), np.nan)
-        k = len(self.selection)
-        sd = np.sqrt(np.clip(np.diag(cov), 0, None))
-        stderr = np.full(self.model.n_unknowns, np.nan)
-        stderr[list(self.selection)] = sd[:k]
-        corr = cov[:k, :k] / np.outer(sd[:k], sd[:k])
+        cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.model.n_unknowns)
         n_read = self.readings.count
         dof = max(n_read - h.shape[1], 1)
         chi2 = float(np.sum(residuals[:n_read] ** 2))
@@ -246,6 +238,20 @@ class Fitter:
             residuals=residuals, t_s=self.grid.t_s, x_nodes=x_nodes, data_start=self.grid.data_start, history=history,
             extra={"h_from": "a fresh sweep" if kept is None else "IPOPT's last Jacobian", "warnings": warnings},
         )
+
+
+def gauss_newton_covariance(h: np.ndarray, selection, n_unknowns: int):
+    """(H'H)^-1 of the weighted H over z = (chosen unknowns, ...); stderr (n_unknowns, NaN where not
+    chosen) and the correlation of the chosen unknowns. A singular H'H gives NaN, not an error."""
+    try:
+        cov = np.linalg.inv(h.T @ h)
+    except np.linalg.LinAlgError:
+        cov = np.full((h.shape[1], h.shape[1]), np.nan)
+    k = len(selection)
+    sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    stderr = np.full(n_unknowns, np.nan)
+    stderr[list(selection)] = sd[:k]
+    return cov, stderr, cov[:k, :k] / np.outer(sd[:k], sd[:k])
 
 
 def attitude_error(result: FitResult, truth_x: np.ndarray) -> dict:
@@ -270,4 +276,4 @@ def fitting_model(case: Case, satellite: Satellite | None = None, damper_bias: b
     return build_model(ASSUMED if satellite is None else satellite, case, damper_bias_unknown=with_bias)
 
 
-__all__ = ["ALL_NINE", "ALL_TEN", "DISPLAY_FACTOR", "FitOptions", "FitResult", "Fitter", "Grid", "attitude_error", "fitting_model"]
+__all__ = ["ALL_NINE", "ALL_TEN", "DISPLAY_FACTOR", "FitOptions", "FitResult", "Fitter", "Grid", "attitude_error", "fitting_model", "gauss_newton_covariance"]

@@ -15,7 +15,7 @@ import numpy as np
 
 from .dynamics import ALL_UNKNOWN_NAMES, N_STATES
 from .errors import GGFitError
-from .fit import FitOptions, FitResult, Fitter
+from .fit import FitOptions, FitResult, Fitter, gauss_newton_covariance
 from .shooting import Record, build_joint_problem, solve
 
 
@@ -90,15 +90,8 @@ class JointFitter:
             pad = np.zeros((prior_rows.shape[0], h.shape[1]))
             pad[:, : len(self.selection)] = prior_rows[:, : len(self.selection)] / self.fitters[0].nominal_scales()[None, : len(self.selection)]
             h = np.vstack([h, pad])
-        try:
-            cov = np.linalg.inv(h.T @ h)
-        except np.linalg.LinAlgError:
-            cov = np.full((h.shape[1], h.shape[1]), np.nan)
+        cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.fitters[0].model.n_unknowns)
         k = len(self.selection)
-        sd = np.sqrt(np.clip(np.diag(cov), 0, None))
-        stderr = np.full(self.fitters[0].model.n_unknowns, np.nan)
-        stderr[list(self.selection)] = sd[:k]
-        corr = cov[:k, :k] / np.outer(sd[:k], sd[:k])
         n_read = sum(f.readings.count for f in self.fitters)
         chi2 = float(np.sum(raw.residuals[:n_read] ** 2))
         parts, start = [], 0

@@ -1,11 +1,7 @@
 """Figure 7 of TN D-5592: predicting another sun-orbit geometry from a short-term estimate.
 
-Question: fit at Omega = 60 (sunline 30 deg from the orbit normal; six unknowns, as the paper did
-there) and predict Omega = 0, and fit at Omega = 0 (nine unknowns) and predict Omega = 60: how
-large are the errors? Paper: "the pointing error was predicted to within nearly 0.1 deg, but the
-prediction of the yaw motion was poor", and yaw from the Omega = 60 estimate was somewhat the better.
-
-Thin script: the study lives in ggfit.studies.fig7_prediction. Run: MPLBACKEND=Agg python studies/fig7_prediction.py [OUT_DIR] [--reduced]
+Thin script: the study, its question and the paper's numbers live in ggfit.studies.fig7_prediction.
+Run: MPLBACKEND=Agg python studies/fig7_prediction.py [OUT_DIR] [--reduced]
 """
 
 import sys

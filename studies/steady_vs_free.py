@@ -1,11 +1,7 @@
 """Steady against free initial state (ggfit's choice; the paper's premise of steady motion).
 
-Question: does treating the state at the first reading as the model's own settled motion (steady,
-nine unknowns) rather than as eight more unknowns (free, seventeen) change the attitude error and
-the standard errors of the unknowns? The paper analyses "the steady-state motion ... determined
-solely by environmental disturbances", which is the steady treatment.
-
-Thin script: the study lives in ggfit.studies.steady_vs_free. Run: MPLBACKEND=Agg python studies/steady_vs_free.py [OUT_DIR] [--reduced]
+Thin script: the study, its question and the paper's numbers live in ggfit.studies.steady_vs_free.
+Run: MPLBACKEND=Agg python studies/steady_vs_free.py [OUT_DIR] [--reduced]
 """
 
 import sys
