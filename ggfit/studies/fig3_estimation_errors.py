@@ -13,13 +13,17 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ..dynamics import THETA_DS
+from ..dynamics import THETA_DS, build_model
 from ..fit import ALL_NINE, ALL_TEN, FitOptions
+from ..measurements import prediction_function, readings_from_record
+from ..observe import observe
 from ..satellite import ACTUAL
+from ..simulate import simulate, truth_physics
 from ._common import (
     FULL_COUNT,
     REDUCED_COUNT,
@@ -33,6 +37,20 @@ from ._common import (
 SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper"), ALL_NINE), (("sun", "damper"), ALL_TEN))
 NAME = "fig3_estimation_errors"
 TRUE_BIAS_DEG = ACTUAL.damper.bias_deg  # Table 1, actual (assumed: 0)
+SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (full size only)
+
+
+def noise_free_values(case, instruments, count: int, seed: int = 1) -> np.ndarray:
+    """The record's readings without instrument error: the truth's own exact predictions (rad)."""
+    record, _ = observe(ACTUAL, case, instruments, seed, count)
+    readings = readings_from_record(record, instruments)
+    truth = build_model(ACTUAL, case, truth_physics())
+    values = []
+    for group in readings.groups:
+        x = simulate(ACTUAL, case, group.t_s).x
+        h = prediction_function(truth, group.key).map(len(group.t_s))
+        values.append(np.array(h(group.t_s[None, :], x.T)).T.ravel())
+    return np.concatenate(values)
 
 
 def _label(fit) -> str:
@@ -68,6 +86,17 @@ def main(out_dir, reduced: bool = False) -> str:
                      *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{100 * frac:.0f}%", "ten (alpha, d, m, theta_ds)" if ten else "nine (alpha, d, m)", bias])
     table = markdown_table(["instruments", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "points > 0.1 deg", "unknowns",
                             f"theta_ds deg (truth {TRUE_BIAS_DEG:g})"], rows)
+    clean = simulated_fit(case, ("sun",), count=count, values=noise_free_values(case, ("sun",), count)).result.attitude_error_deg
+    table += ("\n\nSun sensors, nine unknowns, the same record without instrument error (the model-error floor): RMS "
+              + ", ".join(f"{clean['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg, max "
+              + ", ".join(f"{clean['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg (roll, pitch, yaw).")
+    spread = ""
+    if not reduced:
+        maxima = np.array([[simulated_fit(case, ("sun",), count=count, seed=seed).result.attitude_error_deg["max"][n] for n in ("roll", "pitch", "yaw")] for seed in SEEDS])
+        spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun): max roll {maxima[:, 0].min():.3f}-{maxima[:, 0].max():.3f}, pitch "
+                  f"{maxima[:, 1].min():.3f}-{maxima[:, 1].max():.3f}, yaw {maxima[:, 2].min():.3f}-{maxima[:, 2].max():.3f} deg; without instrument error "
+                  f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg, so the excess over 0.1 deg is the sensor noise.")
+        table += "\n\n" + spread.strip()
     png, _ = write_outputs(out_dir, NAME, fig, table)
     sun, _, damper9, damper10 = fits
     e9, e10, es = damper9.result.attitude_error_deg, damper10.result.attitude_error_deg, sun.result.attitude_error_deg
@@ -79,6 +108,6 @@ def main(out_dir, reduced: bool = False) -> str:
                f"{math.degrees(damper10.result.params[THETA_DS]):.3f} +/- {math.degrees(damper10.result.stderr[THETA_DS]):.3f} deg, "
                f"max roll/pitch {max(e10['max']['roll'], e10['max']['pitch']):.3f} deg, yaw {e10['max']['yaw']:.3f} deg "
                f"(rms roll, pitch, yaw {e10['rms']['roll']:.3f}, {e10['rms']['pitch']:.3f}, {e10['rms']['yaw']:.3f} against sun alone "
-               f"{es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f}).")
+               f"{es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f})." + spread)
     print(verdict)
     return section("Figure 3: estimation errors, case I", __doc__.strip().split("\n\n")[1], png, table, verdict)
