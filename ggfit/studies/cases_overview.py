@@ -35,14 +35,7 @@ from ..predict import FittedSatellite, Prediction, predict
 from ..satellite import ACTUAL
 from ..simulate import simulate
 from ..unknowns import DISPLAY_FACTOR
-from ._common import (
-    FULL_COUNT,
-    REDUCED_COUNT,
-    fmt,
-    markdown_table,
-    section,
-    write_outputs,
-)
+from ._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 from .first_estimates_table import PAPER as PAPER_FIRST_ESTIMATES
 
 NAME = "cases_overview"

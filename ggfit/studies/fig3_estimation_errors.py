@@ -24,14 +24,7 @@ from ..measurements import prediction_function, readings_from_record
 from ..observe import observe
 from ..satellite import ACTUAL
 from ..simulate import simulate, truth_physics
-from ._common import (
-    FULL_COUNT,
-    REDUCED_COUNT,
-    markdown_table,
-    section,
-    simulated_fit,
-    write_outputs,
-)
+from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
 SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper"), ALL_NINE), (("sun", "damper"), ALL_TEN))

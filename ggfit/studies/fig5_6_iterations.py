@@ -31,14 +31,7 @@ from ..satellite import ACTUAL
 from ..sensitivity import node_sensitivities, z_maps
 from ..simulate import simulate
 from ..unknowns import DISPLAY_FACTOR
-from ._common import (
-    FULL_COUNT,
-    REDUCED_COUNT,
-    fmt,
-    markdown_table,
-    section,
-    write_outputs,
-)
+from ._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 
 NAME = "fig5_6_iterations"
 SEED = 1  # the observation noise of the other case I studies

@@ -16,14 +16,7 @@ from ..cases import CASES
 from ..fit import FitOptions
 from ..predict import FittedSatellite, predict
 from ..unknowns import parse_unknowns
-from ._common import (
-    FULL_COUNT,
-    REDUCED_COUNT,
-    markdown_table,
-    section,
-    simulated_fit,
-    write_outputs,
-)
+from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 NAME = "fig7_prediction"
 PAIRS = (("II", "alpha,m", "I"), ("I", "alpha,d,m", "II"))

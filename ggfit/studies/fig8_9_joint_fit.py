@@ -32,7 +32,7 @@ ANGLES = ("roll", "pitch", "yaw")
 
 
 def joint_fit(count_each: int, instruments=("sun",)):
-    """The joint fit of RECORDS with count_each observations each; attitude errors attached."""
+    """The joint fit of RECORDS with count_each observations each, attitude errors attached, and the truths."""
     pairs, truths = [], []
     for name, seed in RECORDS:
         case = CASES[name]
@@ -42,13 +42,13 @@ def joint_fit(count_each: int, instruments=("sun",)):
     result = fitter.run()
     for part, (name, _) in zip(result.parts, RECORDS):
         truths.append(simulate(ACTUAL, CASES[name], part.t_s[part.data_start:]).x)
-    return with_truth_error(result, truths)
+    return with_truth_error(result, truths), truths
 
 
 def main(out_dir, reduced: bool = False) -> str:
     count_each = 20 if reduced else FULL_COUNT // 2
     hours = 3.0 if reduced else 24.0
-    joint = joint_fit(count_each)
+    joint, truths = joint_fit(count_each)
     singles = {name: simulated_fit(CASES[name], ("sun",), count=2 * count_each) for name, _ in RECORDS}
     fitted = FittedSatellite(joint.params, joint.selection, joint.covariance[: len(joint.selection), : len(joint.selection)])
     preds = {}
@@ -60,9 +60,8 @@ def main(out_dir, reduced: bool = False) -> str:
     fig = Figure(figsize=(11, 7), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 3, sharex="col")
-    for c, ((name, _), part) in enumerate(zip(RECORDS, joint.parts)):
+    for c, ((name, _), part, truth) in enumerate(zip(RECORDS, joint.parts, truths)):
         orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
-        truth = simulate(ACTUAL, CASES[name], part.t_s[part.data_start:]).x
         err = np.degrees(part.x_nodes[part.data_start:, 0:3] - truth[:, 0:3])
         for r, col in enumerate((1, 0, 2)):
             axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7, color=f"C{c}", label=f"case {name}")

@@ -15,14 +15,7 @@ from matplotlib.figure import Figure
 
 from ..observability import gamma_sweep
 from ..unknowns import parse_unknowns
-from ._common import (
-    FULL_COUNT,
-    REDUCED_COUNT,
-    fmt,
-    markdown_table,
-    section,
-    write_outputs,
-)
+from ._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 
 NAME = "gamma_sweep"
 FULL_GAMMAS = (0, 5, 10, 20, 30, 45, 60, 75, 90)

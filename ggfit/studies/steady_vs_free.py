@@ -16,14 +16,7 @@ from ..cases import CASES
 from ..dynamics import UNKNOWN_NAMES
 from ..fit import FitOptions
 from ..unknowns import DISPLAY_FACTOR
-from ._common import (
-    FULL_COUNT,
-    REDUCED_COUNT,
-    markdown_table,
-    section,
-    simulated_fit,
-    write_outputs,
-)
+from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 NAME = "steady_vs_free"
 
