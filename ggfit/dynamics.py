@@ -14,9 +14,13 @@ One function builds both satellites: the truth is Table 1 "actual" with p = 0, t
 model is Table 1 "assumed" with p the nine (or ten) unknowns.
 
 The angular momentum about the system's centre of mass is H = J w + I_d h d(delta)/dt with
-J = J_main + dJ_bending + J_rod(delta); the damper's centre of mass sits on the hinge, so the
-rod obeys Euler's equation about its hinge axis h. Thermal bending moves the tip masses
-quasi-statically (its slow rate of change of inertia is left out of dH/dt).
+J = J_main + J_rod(delta); the damper's centre of mass sits on the hinge, so the rod obeys
+Euler's equation about its hinge axis h. Thermal bending bows each boom away from the sun and
+changes the solar-pressure geometry only (the lever arms of the force along the bowed boom):
+the paper's eq. (1) is rigid, and a mass distribution changing with thermal distortion is what
+it names as invalidating rigid-body dynamics (model.md). `Physics(bending_moves_mass=True)` is a
+study beyond the paper: the tip masses then move quasi-statically too (inertia and centre of
+mass change in sunlight; the slow rate of change of inertia is left out of dH/dt).
 """
 
 from __future__ import annotations
@@ -49,6 +53,7 @@ class Physics:
     gravity_gradient: bool = True
     solar_pressure: bool = True
     thermal_bending: bool = True
+    bending_moves_mass: bool = False  # beyond the paper: bending moves the tip masses (inertia, centre of mass)
     magnetic: bool = True
     damper_locked: bool = False
     shadow_width_m: float = FIT_SHADOW_WIDTH_M
@@ -89,6 +94,7 @@ class Model:
     jacobi: ca.Function  # (t, x, p, lit) -> Jacobi integral (J) of the conservative part
     dissipation: ca.Function  # (x) -> power lost in the hinge damper (W)
     solar_force: ca.Function  # (t, x, lit) -> total solar force in b (N)
+    mass_properties: ca.Function  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
 
     @property
@@ -158,7 +164,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
                 + 0.5 * length**2 * ca.cross(axis, f_len)
                 - (length**3 / 6.0) * ca.cross(bend, f_len)
             )
-        if physics.thermal_bending:
+        if physics.thermal_bending and physics.bending_moves_mass:
             r_tip = (satellite.sphere_radius_m + length) * axis
             moved = r_tip - 0.5 * length**2 * bend  # the boom bows away from the sun
             j_bend += boom.tip_mass_kg * (
@@ -209,6 +215,10 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         jacobi=ca.Function("jacobi", [t, x, p, lit], [jacobi], ["t", "x", "p", "lit"], ["jacobi"]),
         dissipation=ca.Function("dissipation", [x], [lost], ["x"], ["power"]),
         solar_force=ca.Function("solar_force", [t, x, lit], [force], ["t", "x", "lit"], ["force_b"]),
+        mass_properties=ca.Function(
+            "mass_properties", [t, x, p, lit], [j_total, ca.DM(satellite.com_offset_m) + com_shift],
+            ["t", "x", "p", "lit"], ["inertia_b", "com_b"],
+        ),
         n_unknowns=n_unknowns,
     )
 

@@ -47,8 +47,8 @@ def read_instruments(satellite: Satellite, case: Case, truth: Trajectory, instru
     return ObservationRecord.from_readings(rows, metadata)
 
 
-def observe(satellite: Satellite, case: Case, instruments, seed: int, count: int = MAX_OBSERVATIONS, params=None, variance: str = "b4"):
-    """Simulate the truth on the schedule and read it: (record, truth)."""
+def observe(satellite: Satellite, case: Case, instruments, seed: int, count: int = MAX_OBSERVATIONS, params=None, variance: str = "b4", physics=None):
+    """Simulate the truth on the schedule and read it: (record, truth). physics: the truth's, default truth_physics()."""
     times = schedule(case, count)
-    truth = simulate(satellite, case, times, params=params)
+    truth = simulate(satellite, case, times, params=params, physics=physics)
     return read_instruments(satellite, case, truth, instruments, seed, variance=variance), truth

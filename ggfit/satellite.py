@@ -5,9 +5,10 @@ vertical b3; b3 points to nadir, so "up" is -b3. Boom a points up and forward
 (+b1, -b3), b up and back, c down and back, d down and forward. The damper rod lies
 horizontal at azimuth eta from v1 and turns about the horizontal hinge axis normal to it.
 
-Inertia convention: I12, I13, I23 are the off-diagonal elements of the inertia tensor
-(J12 = +I12), not product integrals. With that convention the rod's product
--I_d sin(eta) cos(eta) cancels the main body's I12 at eta = +37.0 deg (assumed values).
+Inertia convention (model.md): Table 1's I12, I13, I23 are product integrals (I12 = integral of
+x y dm, the convention of the paper's time), so the tensor element is J12 = -I12. The rod along
+(cos eta, sin eta, 0) adds the tensor element -I_d sin(eta) cos(eta); cancelling the main body's
+J12 = -58.8 kg m^2 (assumed values) puts it at eta = -37.03 deg.
 """
 
 from __future__ import annotations
@@ -83,7 +84,7 @@ class Satellite:
     """The whole satellite (Table 1). Vectors are in b; the inertia is in v."""
 
     mass_kg: float
-    inertia_kg_m2: tuple  # main body (I11, I22, I33, I12, I13, I23), tensor elements, in v
+    inertia_kg_m2: tuple  # main body (I11, I22, I33, I12, I13, I23) in v; I12.. are product integrals
     booms: tuple  # four Boom, in the order a, b, c, d
     damper: Damper
     com_offset_m: tuple  # centre of mass relative to the centre of the sphere, in b
@@ -103,9 +104,9 @@ class Satellite:
         check_inertia("total inertia", self.total_inertia_v())
 
     def main_inertia_v(self) -> np.ndarray:
-        """Main-body inertia tensor in v (booms included, damper rod excluded)."""
+        """Main-body inertia tensor in v (booms included, damper rod excluded); J12 = -I12 (Table 1)."""
         i11, i22, i33, i12, i13, i23 = self.inertia_kg_m2
-        return np.array([[i11, i12, i13], [i12, i22, i23], [i13, i23, i33]], dtype=float)
+        return np.array([[i11, -i12, -i13], [-i12, i22, -i23], [-i13, -i23, i33]], dtype=float)
 
     def damper_inertia_v(self, delta_rad: float = 0.0) -> np.ndarray:
         """Inertia of the rod about its centre (the hinge), a thin rod, in v."""
@@ -158,13 +159,13 @@ def _vector(name, value):
 
 
 def _damper_azimuth_deg(i12: float, rod_inertia: float) -> float:
-    """eta with -I_d sin(eta) cos(eta) + I12 = 0, so the whole satellite is principal in v."""
-    return math.degrees(0.5 * math.asin(2.0 * i12 / rod_inertia))
+    """eta with -I_d sin(eta) cos(eta) - I12 = 0 (I12 a product integral), so the whole satellite is principal in v."""
+    return math.degrees(0.5 * math.asin(-2.0 * i12 / rod_inertia))
 
 
 _ASSUMED_I12 = 58.8  # Table 1, assumed, kg m^2
 _ROD_INERTIA = 122.3  # Table 1, damper about hinge axis, kg m^2
-DAMPER_AZIMUTH_DEG = _damper_azimuth_deg(_ASSUMED_I12, _ROD_INERTIA)  # 37.0 deg, same hardware in both
+DAMPER_AZIMUTH_DEG = _damper_azimuth_deg(_ASSUMED_I12, _ROD_INERTIA)  # -37.03 deg, same hardware in both
 
 
 def _damper(bias_deg: float) -> Damper:

@@ -49,8 +49,9 @@ class Trajectory:
         return np.degrees(self.x[:, 6])
 
 
-def truth_physics() -> Physics:
-    return Physics(shadow_width_m=TRUTH_SHADOW_WIDTH_M)
+def truth_physics(bending_moves_mass: bool = False) -> Physics:
+    """The truth's physics: the paper's (rigid, bending on the solar geometry only) with a near-hard shadow edge."""
+    return Physics(shadow_width_m=TRUTH_SHADOW_WIDTH_M, bending_moves_mass=bending_moves_mass)
 
 
 def simulate(
