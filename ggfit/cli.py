@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import config
+from . import compiled, config
 from .cases import CASES
 from .errors import GGFitError
 from .satellite import SATELLITES
@@ -671,12 +671,19 @@ def _run_study(args) -> int:
 COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict, _add_study)
 
 
+def _add_compile_options(parser) -> None:
+    """Options of every command (before it): where the compiled model is cached, or not to compile."""
+    parser.add_argument("--no-compile", action="store_true", help=f"run the model on CasADi's SX virtual machine instead of compiled C (also: {compiled.ENV_NO_COMPILE}=1)")
+    parser.add_argument("--cache-dir", metavar="DIR", help=f"folder of the compiled model; default ${compiled.ENV_CACHE_DIR}, else $XDG_CACHE_HOME/ggfit (~/.cache/ggfit)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="ggfit",
         description="Attitude of the passive gravity-gradient satellite of NASA TN D-5592 "
         "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.",
     )
+    _add_compile_options(parser)
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add in COMMANDS:
         add(subparsers)
@@ -688,6 +695,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        compiled.configure(compile=False if args.no_compile else None, cache_dir=args.cache_dir)
         return int(args.run(args) or 0)
     except _UsageError as exc:
         print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)

@@ -1,5 +1,7 @@
 """Integrators for the model: CVODES for the truth, fixed-step RK4 for the fit.
 
+The fit's RK4 calls the model through `compiled.kernels` (compiled C, or the SX virtual machine).
+
 Both integrate piecewise between the exact entry and exit times of the cylindrical shadow
 with the sunlit fraction held at 0 or 1 on each piece, so neither integrates across the
 shadow's jump in solar torque and bending (a fixed-step method loses its order there).
@@ -14,6 +16,8 @@ import numpy as np
 
 from . import environment as env
 from .cases import Case
+from .compiled import Kernels
+from .compiled import kernels as model_kernels
 from .dynamics import N_STATES, Model
 from .model_cache import ModelCache
 
@@ -43,16 +47,16 @@ def pieces(case: Case, t_out, t_start: float | None = None) -> Pieces:
     return Pieces(t=grid, lit=lit, output_index=index)
 
 
-def rk4_interval(model: Model, steps: int, name: str = "interval") -> ca.Function:
-    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `steps` classical Runge-Kutta steps (SX)."""
-    t0 = ca.SX.sym("t0")
-    x0 = ca.SX.sym("x0", N_STATES)
-    p = ca.SX.sym("p", model.n_unknowns)
-    dt = ca.SX.sym("dt")
-    lit = ca.SX.sym("lit")
+def rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `steps` classical Runge-Kutta steps.
+
+    An MX graph calling the compiled rhs, or (virtual machine) one SX expression.
+    """
+    kern = model_kernels(model) if kernels is None else kernels
+    sym, f = kern.sym, kern.rhs
+    t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"), sym.sym("lit")
     h = dt / steps
     x, t = x0, t0
-    f = model.f_lit
     for _ in range(steps):
         k1 = f(t, x, p, lit)
         k2 = f(t + h / 2, x + h / 2 * k1, p, lit)
@@ -63,24 +67,25 @@ def rk4_interval(model: Model, steps: int, name: str = "interval") -> ca.Functio
     return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
-def rk4_interval_jacobian(model: Model, steps: int) -> ca.Function:
+def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
     """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `rk4_interval`, exactly.
 
     The variational equations are stepped beside the state, stage by stage, with the model's
-    own Jacobians: the derivative of the discrete RK4 map, not of the ODE. It costs 109k SX
-    instructions against 281k for differentiating the unrolled interval as one expression.
+    own Jacobians (rhs_jac): the derivative of the discrete RK4 map, not of the ODE. On the
+    virtual machine it costs 109k SX instructions against 281k for differentiating the
+    unrolled interval as one expression.
     """
-    t, x, p, lit = ca.SX.sym("t"), ca.SX.sym("x", N_STATES), ca.SX.sym("p", model.n_unknowns), ca.SX.sym("lit")
-    xdot = model.f_lit(t, x, p, lit)
-    f_jac = ca.Function("f_jac", [t, x, p, lit], [xdot, ca.jacobian(xdot, x), ca.jacobian(xdot, p)])
-    t0, x0, dt = ca.SX.sym("t0"), ca.SX.sym("x0", N_STATES), ca.SX.sym("dt")
+    kern = model_kernels(model) if kernels is None else kernels
+    sym, f_jac = kern.sym, kern.rhs_jac
+    p, lit = sym.sym("p", model.n_unknowns), sym.sym("lit")
+    t0, x0, dt = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("dt")
     h = dt / steps
 
     def stage(ts, xs, a, b):
         k, jx, jp = f_jac(ts, xs, p, lit)
         return k, jx @ a, jx @ b + jp
 
-    xs, a, b, ts = x0, ca.SX.eye(N_STATES), ca.SX(N_STATES, model.n_unknowns), t0
+    xs, a, b, ts = x0, sym.eye(N_STATES), sym(N_STATES, model.n_unknowns), t0
     for _ in range(steps):
         k1, a1, b1 = stage(ts, xs, a, b)
         k2, a2, b2 = stage(ts + h / 2, xs + h / 2 * k1, a + h / 2 * a1, b + h / 2 * b1)
@@ -127,7 +132,8 @@ def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndar
 
 def _cached_rk4(model: Model, steps: int) -> ca.Function:
     """The RK4 interval of a model, built once per (model, steps)."""
-    return _PIECES.get(model, ("rk4", steps), lambda: rk4_interval(model, steps))
+    kern = model_kernels(model)
+    return _PIECES.get(model, ("rk4", steps, kern.key), lambda: rk4_interval(model, steps, kernels=kern))
 
 
 def rk4_propagate(model: Model, x0, t_out, params=None, steps_per_interval: int = 4) -> np.ndarray:

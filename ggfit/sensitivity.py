@@ -10,6 +10,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .compiled import kernels
 from .dynamics import N_STATES, N_UNKNOWNS, Model
 from .grid import Grid
 from .integrators import rk4_interval_jacobian
@@ -20,13 +21,15 @@ _JACOBIANS = ModelCache()
 
 
 def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
+    kern = kernels(model)
+
     def build():
-        full = rk4_interval_jacobian(model, steps)
-        t0, x0, p, dt, lit = (ca.SX.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
+        full = rk4_interval_jacobian(model, steps, kernels=kern)
+        t0, x0, p, dt, lit = (kern.sym.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
         _, a, b = full(t0, x0, p, dt, lit)
         return ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
 
-    return _JACOBIANS.get(model, (steps, count), build)
+    return _JACOBIANS.get(model, (steps, count, kern.key), build)
 
 
 def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, steps: int):

@@ -16,6 +16,7 @@ import numpy as np
 
 from .constants import OBSERVATION_ARC_RAD
 from .dynamics import N_STATES, N_UNKNOWNS, THETA_DS, Model, equilibrium_expression
+from .compiled import Kernels, kernels
 from .integrators import pieces, rk4_interval, rk4_interval_jacobian
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
@@ -33,7 +34,7 @@ def _split(model: Model, grid, t_data_s: float):
     return int(np.searchsorted(grid.t[:-1], t_data_s - FINE_ORBITS * model.period_s))
 
 
-def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps: int):
+def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps: int, kern: Kernels | None = None):
     """(settled(p) -> x at t_data_s, settled_jac(p) -> (x, dx/dp 8 x 9 or 10)), both one CasADi call.
 
     The first orbits take one RK4 step per interval, the last FINE_ORBITS the fit's `steps`:
@@ -42,7 +43,10 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
     transient itself is 0.001 deg). It costs 825 RK4 steps instead of 1377.
     The Jacobian is carried forward with the state, S' = A S + B with the interval's exact
     Jacobians (`rk4_interval_jacobian`), not by differentiating the MX loop afterwards.
+    kern: the model's kernels (default `compiled.kernels(model)`).
     """
+    kern = kernels(model) if kern is None else kern
+    sym = kern.sym
     n_p = model.n_unknowns
     p = ca.MX.sym("p", n_p)
     ps = ca.SX.sym("p", n_p)
@@ -65,14 +69,14 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
             x = path[:, -1]
         return x
 
-    settled = ca.Function("settled", [p], [sweep(lambda n: rk4_interval(model, n), x_eq(p), "settle")], ["p"], ["x"])
+    settled = ca.Function("settled", [p], [sweep(lambda n: rk4_interval(model, n, kernels=kern), x_eq(p), "settle")], ["p"], ["x"])
 
     def augmented(n):
-        t0, dt, lit = ca.SX.sym("t0"), ca.SX.sym("dt"), ca.SX.sym("lit")
-        aug = ca.SX.sym("aug", N_STATES * (1 + n_p))
+        t0, dt, lit, pa = sym.sym("t0"), sym.sym("dt"), sym.sym("lit"), sym.sym("p", n_p)
+        aug = sym.sym("aug", N_STATES * (1 + n_p))
         x0, sens = aug[:N_STATES], ca.reshape(aug[N_STATES:], N_STATES, n_p)
-        xf, a, b = rk4_interval_jacobian(model, n)(t0, x0, ps, dt, lit)
-        return ca.Function("settle_aug", [t0, aug, ps, dt, lit], [ca.vertcat(xf, ca.vec(a @ sens + b))])
+        xf, a, b = rk4_interval_jacobian(model, n, kernels=kern)(t0, x0, pa, dt, lit)
+        return ca.Function("settle_aug", [t0, aug, pa, dt, lit], [ca.vertcat(xf, ca.vec(a @ sens + b))])
 
     last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
     settled_jac = ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"])

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .compiled import kernels
 from .dynamics import N_STATES, Model
 from .grid import Grid
 from .integrators import rk4_interval, rk4_interval_jacobian
@@ -127,15 +128,16 @@ def _record_block(record: Record, p_full, select, initial_state: str, options: S
     x_all = ca.reshape(x_ref, N_STATES, n_nodes) + ca.repmat(scale, 1, n_nodes) * ca.reshape(xi, N_STATES, n_nodes)
 
     count = n_nodes - 1
-    interval = rk4_interval(model, options.steps_per_interval)
+    kern = kernels(model, allow_compile=options.hessian == "gauss-newton")  # the exact Hessian differentiates the intervals twice: SX
+    interval = rk4_interval(model, options.steps_per_interval, kernels=kern)
     args = (ca.DM(grid.t_s[:-1]).T, x_all[:, :-1], ca.repmat(p_full, 1, count), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
     x_end = interval.map(count, options.map_mode)(*args)
     gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
-    _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval).map(count, options.map_mode)(*args)
+    _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval, kern).map(count, options.map_mode)(*args)
     jac_theta, jac_xi = _gap_jacobian(a_s, b_s, select, count, model.n_unknowns)
     kept = (a_s, b_s)
     if initial_state == "steady":
-        settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits, options.steps_per_interval)
+        settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits, options.steps_per_interval, kern)
         tie = (x_all[:, 0] - settled(p_full)) / scale
         _, dx0_dp = settled_jac(p_full)
         kept = (a_s, b_s, dx0_dp)
@@ -223,12 +225,13 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
     )
 
 
-def _scaled_interval_with_jacobians(model: Model, steps: int) -> ca.Function:
-    """(t0, x0, p, dt, lit) -> (x_end / S, S^-1 dF/dx0 S, S^-1 dF/dp diag(ALL_UNKNOWN_SCALES)), one SX function."""
-    t0, dt, lit = ca.SX.sym("t0"), ca.SX.sym("dt"), ca.SX.sym("lit")
-    x0, p = ca.SX.sym("x0", N_STATES), ca.SX.sym("p", model.n_unknowns)
+def _scaled_interval_with_jacobians(model: Model, steps: int, kern) -> ca.Function:
+    """(t0, x0, p, dt, lit) -> (x_end / S, S^-1 dF/dx0 S, S^-1 dF/dp diag(ALL_UNKNOWN_SCALES)), one function."""
+    sym = kern.sym
+    t0, dt, lit = sym.sym("t0"), sym.sym("dt"), sym.sym("lit")
+    x0, p = sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns)
     inv_s = ca.diag(ca.DM(1.0 / STATE_SCALES))
-    xf, dx, dp = rk4_interval_jacobian(model, steps)(t0, x0, p, dt, lit)
+    xf, dx, dp = rk4_interval_jacobian(model, steps, kernels=kern)(t0, x0, p, dt, lit)
     a = inv_s @ dx @ ca.diag(ca.DM(STATE_SCALES))
     b = inv_s @ dp @ ca.diag(ca.DM(ALL_UNKNOWN_SCALES[: model.n_unknowns]))
     return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [inv_s @ xf, a, b])

@@ -7,7 +7,7 @@ import math
 import casadi as ca
 import numpy as np
 
-from ggfit import settle
+from ggfit import compiled, settle
 from ggfit.cases import CASES
 from ggfit.dynamics import N_STATES, N_UNKNOWNS
 from ggfit.fit import fitting_model
@@ -21,11 +21,12 @@ def test_variational_jacobian_is_the_derivative_of_the_rk4_map():
     # Stepping the variational equations stage by stage differentiates the discrete map exactly, so it
     # must equal CasADi's Jacobian of the unrolled interval to rounding (entries are O(1..1e3)).
     t0, x0, p, dt, lit = ca.SX.sym("t0"), ca.SX.sym("x0", N_STATES), ca.SX.sym("p", N_UNKNOWNS), ca.SX.sym("dt"), ca.SX.sym("lit")
-    xf = rk4_interval(MODEL, 3)(t0, x0, p, dt, lit)
+    vm = compiled.symbolic_kernels(MODEL)
+    xf = rk4_interval(MODEL, 3, kernels=vm)(t0, x0, p, dt, lit)
     reference = ca.Function("ref", [t0, x0, p, dt, lit], [xf, ca.jacobian(xf, x0), ca.jacobian(xf, p)])
     x = np.r_[np.radians([0.3, 2.0, -4.0]), 1e-5, -2e-5, 3e-5, np.radians(7.0), 1e-4]
     for lit_value in (0.0, 1.0):
-        ours = rk4_interval_jacobian(MODEL, 3)(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s, lit_value)
+        ours = rk4_interval_jacobian(MODEL, 3, kernels=vm)(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s, lit_value)
         theirs = reference(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s, lit_value)
         for a, b in zip(ours, theirs):
             a, b = np.array(a), np.array(b)
