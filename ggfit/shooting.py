@@ -39,6 +39,7 @@ class ShootingOptions:
     max_iter: int = 100
     tol: float = 1e-3  # IPOPT scaled dual infeasibility; tighter (1e-6) moves the unknowns by < 1e-4 of their standard errors (case I)
     map_mode: str = "serial"
+    constr_viol_tol: float = 1e-7  # IPOPT's gap tolerance, inside the fit's 1e-6 test: a fit started near its solution stops after 1-2 iterations otherwise with gaps of 1e-5
     nlp_scaling: str = "none"  # unknowns are order one by construction; IPOPT's gradient-based scaling left the case I fit unchanged and cost one more Jacobian
 
     def __post_init__(self):
@@ -199,6 +200,7 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
         "calc_lam_p": False,  # no multipliers are used: each would cost one more Jacobian
         "calc_lam_x": False,
         "ipopt.tol": options.tol,
+        "ipopt.constr_viol_tol": options.constr_viol_tol,
         "ipopt.max_iter": options.max_iter,
         "ipopt.linear_solver": options.linear_solver,
         "ipopt.nlp_scaling_method": options.nlp_scaling,

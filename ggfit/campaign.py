@@ -1,0 +1,394 @@
+"""Campaigns: many simulated fits of one kind, on Dask or in this process, into one CSV table.
+
+A campaign is seeds x cases x instrument sets x unknown sets (`CampaignSpec`, from flags or a
+small TOML file). Each fit is one `FitSpec`; `fit_row(spec)` is the one function that does the
+work (simulate, read the instruments with the seed, fit, compare with the truth) and returns the
+table row. Inside one process it reuses, per group (everything but the seed), the truth and the
+built fit, and starts every fit of the group from the estimate of the group's first seed (its
+"pilot", itself fitted from zero), so a row does not depend on which worker ran it or in which
+order: an interrupted and resumed campaign gives the same table as an uninterrupted one.
+
+The table gets one complete line per finished fit, appended by the one writer (the client) with
+a single write; rows already in the table are skipped when the campaign is run again.
+
+Truths. With `truth = "actual"` (the paper's Table 1 simulation) the actual satellite differs
+from the assumed one in its mass properties, not by a value of alpha, d, m, so no truth vector
+of the unknowns exists: the rows give the attitude errors against the simulated truth, and no
+z. With `truth = "assumed"` the record is simulated by the fitting model itself with the
+unknowns zero, so z = (estimate - 0) / stderr is reported beside the attitude errors.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import sys
+import time
+import tomllib
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from . import compiled
+from .cases import CASES
+from .dynamics import ALL_UNKNOWN_NAMES
+from .errors import GGFitError
+from .fit import FitOptions, Fitter, attitude_error, fitting_model
+from .instruments import INSTRUMENTS
+from .measurements import readings_from_record
+from .observe import read_instruments, schedule
+from .satellite import ACTUAL, ASSUMED
+from .simulate import simulate
+from .unknowns import parse_unknowns
+
+TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
+AXES = ("roll", "pitch", "yaw")
+TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
+
+
+@dataclass(frozen=True)
+class FitSpec:
+    """One fit of a campaign."""
+
+    case: str
+    instruments: str  # comma-separated, e.g. "sun,horizon"
+    unknowns: str  # as --unknowns, e.g. "alpha,d,m"
+    seed: int
+    count: int = 100
+    initial_state: str = "steady"
+    truth: str = "actual"
+    pilot_seed: int | None = None  # the group's first seed, whose estimate starts the others
+
+    @property
+    def group(self) -> str:
+        return f"case={self.case} instruments={self.instruments} unknowns={self.unknowns} count={self.count} initial={self.initial_state} truth={self.truth}"
+
+    @property
+    def key(self) -> str:
+        return f"{self.group} seed={self.seed}"
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    cases: tuple = ("I",)
+    instruments: tuple = ("sun",)  # instrument sets, each comma-separated
+    unknowns: tuple = ("alpha,d,m",)
+    seeds: tuple = (1, 2, 3)
+    count: int = 100
+    initial_state: str = "steady"
+    truth: str = "actual"
+
+    def __post_init__(self):
+        for case in self.cases:
+            if case not in CASES:
+                raise GGFitError(f"campaign: unknown case {case!r}; one of {', '.join(CASES)}")
+        for group in self.instruments:
+            bad = [n for n in group.split(",") if n not in INSTRUMENTS]
+            if bad or not group:
+                raise GGFitError(f"campaign: instrument set {group!r}: use names from {', '.join(INSTRUMENTS)}")
+        for text in self.unknowns:
+            parse_unknowns(text)
+        if not self.seeds or len(set(self.seeds)) != len(self.seeds):
+            raise GGFitError("campaign: give at least one seed, each once")
+        if self.count < 1:
+            raise GGFitError(f"campaign: count must be at least 1, not {self.count}")
+        if self.initial_state not in ("steady", "free"):
+            raise GGFitError(f"campaign: initial state must be steady or free, not {self.initial_state!r}")
+        if self.truth not in TRUTHS:
+            raise GGFitError(f"campaign: truth must be one of {', '.join(TRUTHS)}, not {self.truth!r}")
+
+    def fits(self) -> list[FitSpec]:
+        first = min(self.seeds)
+        return [
+            FitSpec(case, inst, unk, seed, self.count, self.initial_state, self.truth, pilot_seed=first)
+            for case in self.cases for inst in self.instruments for unk in self.unknowns for seed in self.seeds
+        ]
+
+
+def parse_seeds(text: str) -> tuple:
+    """'1-20' or '1,3,5' (or a mix: '1-3,7') -> seeds."""
+    seeds = []
+    try:
+        for part in (p.strip() for p in str(text).split(",") if p.strip()):
+            lo, _, hi = part.partition("-")
+            seeds += list(range(int(lo), int(hi) + 1)) if hi else [int(lo)]
+    except ValueError:
+        raise GGFitError(f"campaign: seeds {text!r}: give integers or ranges like 1-20") from None
+    return tuple(seeds)
+
+
+def load_spec(path) -> CampaignSpec:
+    """A CampaignSpec from TOML: cases, instruments, unknowns (lists of strings), seeds ('1-20' or a list), count, initial_state, truth."""
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise GGFitError(f"{path}: not valid TOML ({exc})") from None
+    known = {f.name for f in fields(CampaignSpec)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise GGFitError(f"{path}: unknown keys {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    if "seeds" in data:
+        seeds = data["seeds"]
+        data["seeds"] = parse_seeds(seeds) if isinstance(seeds, str) else tuple(int(s) for s in seeds)
+    for name in ("cases", "instruments", "unknowns"):
+        if name in data:
+            value = data[name]
+            data[name] = (value,) if isinstance(value, str) else tuple(str(v) if isinstance(v, str) else ",".join(v) for v in value)
+    return CampaignSpec(**data)
+
+
+_STATE: dict = {}  # per process: truths, fitters and pilot estimates, by group
+
+
+def _truth(spec: FitSpec):
+    key = ("truth", spec.case, spec.count, spec.truth)
+    if key not in _STATE:
+        case = CASES[spec.case]
+        _STATE[key] = simulate(TRUTHS[spec.truth], case, schedule(case, spec.count))
+    return _STATE[key]
+
+
+def _truth_at(spec: FitSpec, t_s: np.ndarray) -> np.ndarray:
+    key = ("truth_at", spec.case, spec.truth, t_s.tobytes())
+    if key not in _STATE:
+        _STATE[key] = simulate(TRUTHS[spec.truth], CASES[spec.case], t_s).x
+    return _STATE[key]
+
+
+def _fitter(spec: FitSpec, readings) -> Fitter:
+    """The group's built fit, reused while the readings have the same times and instruments."""
+    layout = tuple((g.key, g.t_s.tobytes()) for g in readings.groups)
+    key = ("fitter", spec.group, layout)
+    if key not in _STATE:
+        case = CASES[spec.case]
+        selection = parse_unknowns(spec.unknowns)
+        options = FitOptions(unknowns=selection, initial_state=spec.initial_state)
+        _STATE[key] = Fitter(fitting_model(case, unknowns=selection), readings, options)
+    return _STATE[key]
+
+
+def _readings(spec: FitSpec, seed: int):
+    instruments = tuple(spec.instruments.split(","))
+    record = read_instruments(TRUTHS[spec.truth], CASES[spec.case], _truth(spec), instruments, seed)
+    return readings_from_record(record, instruments)
+
+
+def _pilot_estimate(spec: FitSpec):
+    """The estimate of the group's first seed, fitted from zero (None if it failed): where the others start."""
+    if spec.pilot_seed is None or spec.pilot_seed == spec.seed:
+        return None
+    key = ("pilot", spec.group, spec.pilot_seed)
+    if key not in _STATE:
+        readings = _readings(spec, spec.pilot_seed)
+        try:
+            result = _fitter(spec, readings).run(*readings.stacked())
+            _STATE[key] = result.params if result.converged else None
+        except GGFitError:
+            _STATE[key] = None
+    return _STATE[key]
+
+
+def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = None) -> dict:
+    """Simulate, read with the seed, fit and compare: one table row (a dict of str/float/int)."""
+    compiled.configure(compile, cache_dir)
+    start, cpu = time.perf_counter(), time.process_time()
+    row = {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k != "pilot_seed"}}
+    try:
+        readings = _readings(spec, spec.seed)
+        fitter = _fitter(spec, readings)
+        guess = _pilot_estimate(spec)
+        result = fitter.run(*readings.stacked(), p_guess=guess, check=guess is None)
+    except GGFitError as exc:
+        row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
+        return _finish(row, start, cpu)
+    if spec.seed == spec.pilot_seed:
+        _STATE[("pilot", spec.group, spec.seed)] = result.params if result.converged else None
+    row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost, reduced_chi2=result.reduced_chi2,
+               start="pilot estimate" if guess is not None else "zero")
+    error = attitude_error(result, _truth_at(spec, result.t_s[result.data_start:]))
+    for stat in ("rms", "max"):
+        for axis in AXES:
+            row[f"{stat}_{axis}_deg"] = error[stat][axis]
+    for i in result.selection:
+        name = ALL_UNKNOWN_NAMES[i]
+        row[f"est_{name}"] = float(result.params[i])
+        row[f"se_{name}"] = float(result.stderr[i])
+        if spec.truth == "assumed":
+            row[f"z_{name}"] = float(result.params[i] / result.stderr[i])
+    return _finish(row, start, cpu)
+
+
+def _finish(row: dict, start: float, cpu: float) -> dict:
+    row["wall_s"] = time.perf_counter() - start
+    row["cpu_s"] = time.process_time() - cpu
+    return row
+
+
+def columns(spec: CampaignSpec) -> list[str]:
+    """The table's columns: every column any row of this campaign can have."""
+    names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "status", "converged", "iterations", "cost", "reduced_chi2", "start"]
+    names += [f"{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
+    chosen = sorted({i for text in spec.unknowns for i in parse_unknowns(text)})
+    for prefix in ("est", "se", *(("z",) if spec.truth == "assumed" else ())):
+        names += [f"{prefix}_{ALL_UNKNOWN_NAMES[i]}" for i in chosen]
+    return [*names, *TIMING_COLUMNS]
+
+
+class Table:
+    """The CSV table of a campaign: read what is done, append complete lines."""
+
+    def __init__(self, path, header: list[str]):
+        self.path, self.header = Path(path), header
+        if self.path.exists() and self.path.stat().st_size > 0:
+            self._drop_partial_tail()
+            with self.path.open(newline="", encoding="utf-8") as handle:
+                found = next(csv.reader(handle), [])
+            if found != header:
+                raise GGFitError(f"{self.path}: its columns are not this campaign's; use another --out or the same spec")
+        else:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._append(header)
+
+    def _drop_partial_tail(self) -> None:
+        """Cut an incomplete last line (a write killed half-way), keeping every complete one."""
+        data = self.path.read_bytes()
+        if data and not data.endswith(b"\n"):
+            with self.path.open("r+b") as handle:
+                handle.truncate(data.rfind(b"\n") + 1)
+
+    def rows(self) -> list[dict]:
+        if not self.path.exists():
+            return []
+        with self.path.open(newline="", encoding="utf-8") as handle:
+            return list(csv.DictReader(handle))
+
+    def done(self) -> set:
+        return {row["key"] for row in self.rows()}
+
+    def append(self, row: dict) -> None:
+        self._append([_cell(row.get(name, "")) for name in self.header])
+
+    def _append(self, cells) -> None:
+        buffer = io.StringIO()
+        csv.writer(buffer, lineterminator="\n").writerow(cells)
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, buffer.getvalue().encode("utf-8"))  # one write of one complete line
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _cell(value) -> str:
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+class Progress:
+    """One line on stderr: fits done, failures, fits per second, time left."""
+
+    def __init__(self, total: int, stream=None):
+        self.total, self.done, self.failed = total, 0, 0
+        self.stream = sys.stderr if stream is None else stream
+        self.start = time.perf_counter()
+
+    def update(self, row: dict) -> None:
+        self.done += 1
+        self.failed += 0 if int(row.get("converged", 0)) else 1
+        rate = self.done / max(time.perf_counter() - self.start, 1e-9)
+        left = (self.total - self.done) / rate if rate > 0 else math.inf
+        self.stream.write(f"\rcampaign: {self.done}/{self.total} fits, {self.failed} failed, {rate:.2f} fits/s, {left:.0f} s left ")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.total:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int | None = None, limit: int | None = None,
+                 compile: bool | None = None, cache_dir: str | None = None, progress: bool = True) -> list[dict]:
+    """Run the fits not yet in the table `out`; returns every row of the table afterwards.
+
+    scheduler: "local" (a Dask cluster of `workers` processes, default one per core),
+    "serial" (this process, no Dask), or an existing Dask scheduler's address "tcp://host:port".
+    limit: stop after this many new fits (the rest stay to do).
+    """
+    table = Table(out, columns(spec))
+    done = table.done()
+    todo = [f for f in spec.fits() if f.key not in done]
+    if limit is not None:
+        todo = todo[:limit]
+    bar = Progress(len(todo)) if progress else None
+    if scheduler == "serial":
+        for fit in todo:
+            _record(table, bar, fit_row(fit, compile, cache_dir))
+    else:
+        _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir)
+    if bar is not None:
+        bar.close()
+    return table.rows()
+
+
+def _record(table: Table, bar, row: dict) -> None:
+    table.append(row)
+    if bar is not None:
+        bar.update(row)
+
+
+def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> None:
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise GGFitError("campaign: Dask is not installed; pip install 'ggfit[campaign]' (or use --scheduler serial)") from None
+    if not todo:
+        return
+    folder = cache_dir or str(compiled.cache_dir())
+    if compile is not False and compiled.compile_requested():
+        for model in {(f.case, f.unknowns): f for f in todo}.values():
+            compiled.kernels(fitting_model(CASES[model.case], unknowns=parse_unknowns(model.unknowns)))  # compile once, before the workers load it
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    elif scheduler.startswith("tcp://"):
+        cluster, client = None, Client(scheduler)
+    else:
+        raise GGFitError(f"campaign: scheduler must be local, serial or tcp://host:port, not {scheduler!r}")
+    try:
+        # Ordered by group, so a worker's later fits of a group reuse its built problem.
+        futures = [client.submit(fit_row, fit, compile, folder, retries=2, pure=False) for fit in todo]
+        for future in as_completed(futures):
+            _record(table, bar, future.result())
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def summary(rows: list[dict]) -> str:
+    """Per group: convergence rate, median and spread (half the 16-84 % range) of the attitude errors and of z."""
+    groups: dict = {}
+    for row in rows:
+        groups.setdefault(row["key"].rsplit(" seed=", 1)[0], []).append(row)
+    lines = []
+    for group, members in sorted(groups.items()):
+        ok = [r for r in members if str(r["converged"]) == "1"]
+        lines.append(f"{group}: {len(ok)}/{len(members)} converged")
+        for stat in ("rms", "max"):
+            parts = [f"{axis} {_median_spread([float(r[f'{stat}_{axis}_deg']) for r in ok])}" for axis in AXES]
+            lines.append(f"  {stat} attitude error (deg, median +- spread): " + ", ".join(parts))
+        zs = sorted({k for r in ok for k in r if k.startswith("z_") and r[k] != ""})
+        if zs:
+            lines.append("  z = estimate/stderr (truth zero): " + ", ".join(f"{k[2:]} {_median_spread([float(r[k]) for r in ok])}" for k in zs))
+    return "\n".join(lines)
+
+
+def _median_spread(values) -> str:
+    if not values:
+        return "-"
+    lo, mid, hi = np.percentile(values, [16, 50, 84])
+    return f"{mid:.3g} +- {(hi - lo) / 2:.2g}"
