@@ -318,6 +318,8 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
     "serial" (this process, no Dask), or an existing Dask scheduler's address "tcp://host:port".
     limit: stop after this many new fits (the rest stay to do).
     """
+    if scheduler not in ("local", "serial") and not scheduler.startswith("tcp://"):
+        raise GGFitError(f"campaign: scheduler must be local, serial or tcp://host:port, not {scheduler!r}")
     table = Table(out, columns(spec))
     done = table.done()
     todo = [f for f in spec.fits() if f.key not in done]
@@ -354,10 +356,8 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
     if scheduler == "local":
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
-    elif scheduler.startswith("tcp://"):
-        cluster, client = None, Client(scheduler)
     else:
-        raise GGFitError(f"campaign: scheduler must be local, serial or tcp://host:port, not {scheduler!r}")
+        cluster, client = None, Client(scheduler)
     try:
         # Ordered by group, so a worker's later fits of a group reuse its built problem.
         futures = [client.submit(fit_row, fit, compile, folder, retries=2, pure=False) for fit in todo]

@@ -668,7 +668,52 @@ def _run_study(args) -> int:
     return 0
 
 
-COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict, _add_study)
+# --- ggfit campaign -----------------------------------------------------------------------------
+
+
+def _add_campaign(subparsers) -> None:
+    p = subparsers.add_parser(
+        "campaign",
+        help="many simulated fits (seeds x cases x instruments x unknowns) on Dask, into one CSV table",
+        description="Run many simulated fits and append one row per finished fit to a CSV table; running it again resumes, "
+        "skipping the rows already there. A summary per group is printed at the end. Needs Dask unless --scheduler serial "
+        "(pip install 'ggfit[campaign]').",
+    )
+    p.add_argument("--spec", metavar="FILE", help="TOML with cases, instruments, unknowns (lists), seeds ('1-20' or a list), count, initial_state, truth; flags override it")
+    p.add_argument("--cases", help="comma-separated cases, e.g. I,II; default I")
+    p.add_argument("--instruments", action="append", metavar="SET", help="an instrument set, e.g. sun or sun,horizon; repeat for several; default sun")
+    p.add_argument("--unknowns", action="append", metavar="SET", help="an unknown set as for fit --unknowns; repeat for several; default alpha,d,m")
+    p.add_argument("--seeds", help="seeds of the instrument errors, e.g. 1-20 or 1,3,5; default 1-3")
+    p.add_argument("--count", type=_positive_int, help="observation times per fit; default 100")
+    p.add_argument("--initial-state", choices=("steady", "free"), help="default steady")
+    p.add_argument("--truth", choices=("actual", "assumed"), help="actual: Table 1 (attitude errors only, default); assumed: the fitting model with zero unknowns (also z)")
+    p.add_argument("--out", required=True, metavar="FILE", help="CSV table to append to (created if absent)")
+    p.add_argument("--scheduler", default="local", metavar="local|serial|tcp://HOST:PORT", help="a local Dask cluster (default), this process, or an existing scheduler")
+    p.add_argument("--workers", type=_positive_int, help="processes of the local cluster; default one per core")
+    p.add_argument("--limit", type=_positive_int, help="stop after this many new fits")
+    p.set_defaults(run=_run_campaign)
+
+
+def _run_campaign(args) -> int:
+    from dataclasses import replace as dc_replace
+
+    from . import campaign
+
+    spec = campaign.load_spec(args.spec) if args.spec else campaign.CampaignSpec()
+    given = {
+        "cases": tuple(c.strip() for c in args.cases.split(",") if c.strip()) if args.cases else None,
+        "instruments": tuple(",".join(_instruments(s)) for s in args.instruments) if args.instruments else None,
+        "unknowns": tuple(args.unknowns) if args.unknowns else None,
+        "seeds": campaign.parse_seeds(args.seeds) if args.seeds else None,
+        "count": args.count, "initial_state": args.initial_state, "truth": args.truth,
+    }
+    spec = dc_replace(spec, **{k: v for k, v in given.items() if v is not None})
+    rows = campaign.run_campaign(spec, args.out, args.scheduler, args.workers, args.limit, compile=False if args.no_compile else None, cache_dir=args.cache_dir)
+    print(campaign.summary([r for r in rows if r["key"] in {f.key for f in spec.fits()}]))
+    return 0
+
+
+COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict, _add_study, _add_campaign)
 
 
 def _add_compile_options(parser) -> None:

@@ -139,10 +139,11 @@ class Fitter:
         x0 = np.array(self.settled(p_guess)).ravel()
         return np.array(self.sim(x0, p_guess)[0]).T
 
-    def jacobian(self, x_nodes: np.ndarray, params: np.ndarray, kept=None) -> np.ndarray:
+    def jacobian(self, x_nodes: np.ndarray, params: np.ndarray, kept=None, sigmas=None) -> np.ndarray:
         """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, initial state].
 
         kept: (A, B[, dx0/dp]) at exactly these nodes and params, as IPOPT's last Jacobian left them.
+        sigmas: the readings' sigmas (default those the Fitter was built with).
         """
         steady = self.options.initial_state == "steady"
         if kept is None:
@@ -153,7 +154,7 @@ class Fitter:
             jacobians = kept[:2]
         dx0, dp = z_maps(self.selection, self.options.initial_state, dx0_dp, self.model.n_unknowns)
         sens = node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.options.shooting.steps_per_interval, jacobians)
-        _, sigmas = self.readings.stacked()
+        sigmas = self.readings.stacked()[1] if sigmas is None else np.asarray(sigmas)
         return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
 
     def check_observable(self, x_nodes: np.ndarray, params: np.ndarray) -> list[str]:
@@ -223,7 +224,7 @@ class Fitter:
             message = f"quasilinearization: {ql.status} after {ql.iterations} iterations"
             params, x_nodes, residuals, cost, iterations, wall, history = ql.params, ql.x_nodes, ql.residuals, ql.cost, ql.iterations, ql.wall_s, ql.history
             kept = None
-        h = self.jacobian(x_nodes, params, kept)
+        h = self.jacobian(x_nodes, params, kept, sigmas)
         prior_rows = self._prior_information_rows()
         if prior_rows is not None:
             h = np.vstack([h, prior_rows / self.nominal_scales()[None, :]])

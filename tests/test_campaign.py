@@ -1,0 +1,100 @@
+"""Campaigns (issue 10 §3): resumable tables of many fits, the same whoever ran them."""
+
+from __future__ import annotations
+
+import pytest
+
+from ggfit import campaign
+from ggfit.cli import main
+from ggfit.errors import GGFitError
+
+TINY = campaign.CampaignSpec(cases=("I",), instruments=("sun",), seeds=(1, 2, 3), count=40)
+
+
+def _comparable(rows):
+    """Rows by key without the timing columns (which differ from run to run)."""
+    return {r["key"]: {k: v for k, v in r.items() if k not in campaign.TIMING_COLUMNS} for r in rows}
+
+
+def _fresh_process(monkeypatch):
+    """Forget the built fits, truths and pilot estimates, as a new process would."""
+    monkeypatch.setattr(campaign, "_STATE", {})
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("whole") / "table.csv"
+    rows = campaign.run_campaign(TINY, out, scheduler="serial", progress=False)
+    return out, rows
+
+
+def test_an_interrupted_and_resumed_campaign_gives_the_same_table(uninterrupted, tmp_path, monkeypatch):
+    _, whole = uninterrupted
+    out = tmp_path / "table.csv"
+    _fresh_process(monkeypatch)
+    first = campaign.run_campaign(TINY, out, scheduler="serial", limit=2, progress=False)
+    assert len(first) == 2
+    with out.open("ab") as handle:
+        handle.write(b"case=I instruments=sun unknowns=alpha,d,m count=40 initial=steady truth=actual seed=3,I,su")  # a line killed half-way
+    _fresh_process(monkeypatch)
+    resumed = campaign.run_campaign(TINY, out, scheduler="serial", progress=False)
+    keys = [r["key"] for r in resumed]
+    assert len(keys) == len(set(keys)) == 3  # nothing lost, nothing doubled
+    assert _comparable(resumed) == _comparable(whole)
+    assert all(r["converged"] == "1" for r in resumed)
+    assert {r["start"] for r in resumed} == {"zero", "pilot estimate"}
+
+
+def test_a_finished_campaign_run_again_fits_nothing(uninterrupted):
+    out, whole = uninterrupted
+    before = out.read_bytes()
+    again = campaign.run_campaign(TINY, out, scheduler="serial", progress=False)
+    assert out.read_bytes() == before and len(again) == len(whole)
+
+
+def test_the_summary_gives_the_convergence_rate_and_the_attitude_errors(uninterrupted):
+    text = campaign.summary(uninterrupted[1])
+    assert "3/3 converged" in text and "max attitude error" in text and "z =" not in text  # no truth vector for Table 1's actual satellite
+
+
+def test_a_twin_campaign_reports_z_against_the_zero_truth(tmp_path):
+    spec = campaign.CampaignSpec(seeds=(1, 2), count=40, truth="assumed", unknowns=("alpha",))
+    rows = campaign.run_campaign(spec, tmp_path / "twin.csv", scheduler="serial", progress=False)
+    assert all(r["converged"] == "1" for r in rows)
+    z = [float(r[f"z_alpha_{i}"]) for r in rows for i in (1, 2, 3)]
+    assert max(abs(v) for v in z) < 5.0  # consistent with the reported standard errors
+    assert "z = estimate/stderr" in campaign.summary(rows)
+
+
+def test_a_table_with_other_columns_is_refused(tmp_path):
+    out = tmp_path / "other.csv"
+    out.write_text("key,something\n")
+    with pytest.raises(GGFitError, match="columns"):
+        campaign.run_campaign(TINY, out, scheduler="serial", progress=False)
+
+
+def test_spec_from_toml_and_its_bad_keys(tmp_path):
+    good = tmp_path / "c.toml"
+    good.write_text('cases = ["I", "II"]\ninstruments = ["sun", ["sun", "horizon"]]\nseeds = "1-3,7"\ncount = 40\n')
+    spec = campaign.load_spec(good)
+    assert spec.cases == ("I", "II") and spec.instruments == ("sun", "sun,horizon") and spec.seeds == (1, 2, 3, 7)
+    assert len(spec.fits()) == 2 * 2 * 1 * 4
+    bad = tmp_path / "bad.toml"
+    bad.write_text("sedes = [1]\n")
+    with pytest.raises(GGFitError, match="unknown keys sedes"):
+        campaign.load_spec(bad)
+    with pytest.raises(GGFitError, match="seeds"):
+        campaign.parse_seeds("1-x")
+
+
+@pytest.mark.parametrize("argv", [["--cases", "V"], ["--instruments", "moon"], ["--unknowns", "beta"], ["--seeds", "a"], ["--scheduler", "udp://x"]])
+def test_bad_campaign_input_is_one_line_and_exit_2(tmp_path, capsys, argv):
+    assert main(["campaign", "--out", str(tmp_path / "t.csv"), "--seeds", "1", "--count", "5", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ggfit: error:")
+
+
+def test_a_local_dask_cluster_gives_the_serial_table(uninterrupted, tmp_path):
+    pytest.importorskip("dask.distributed")
+    rows = campaign.run_campaign(TINY, tmp_path / "dask.csv", scheduler="local", workers=2, progress=False)
+    assert _comparable(rows) == _comparable(uninterrupted[1])
