@@ -1,7 +1,9 @@
 """The model's right-hand side and its Jacobians, compiled once to C and kept on disk.
 
 `kernels(model)` returns the two functions every integrator of the fit calls:
-rhs(t, x, p, lit) -> xdot and rhs_jac(t, x, p, lit) -> (xdot, dxdot/dx, dxdot/dp).
+rhs(t, x, p, lit) -> xdot and rhs_var(t, x, p, lit, S) -> (xdot, J_x S + [0 | J_p]), the
+right-hand side with its Jacobians J_x = dxdot/dx, J_p = dxdot/dp applied to a sensitivity
+S (8 x (8 + n_p)) as the variational equations need them (S = [dx/dx0 | dx/dp]).
 Compiled, they are CasADi's generated C for the SX model built with the system C compiler at
 -O2, loaded with `casadi.external`; the integrators then build MX graphs calling them. On the
 virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1) they are the SX functions,
@@ -36,16 +38,16 @@ from .model_cache import ModelCache
 CFLAGS = ("-O2", "-fPIC", "-shared")  # -O3 measured no faster (issue 10)
 ENV_CACHE_DIR = "GGFIT_CACHE_DIR"
 ENV_NO_COMPILE = "GGFIT_NO_COMPILE"
-RHS, RHS_JAC = "ggfit_rhs", "ggfit_rhs_jac"
+RHS, RHS_VAR = "ggfit_rhs", "ggfit_rhs_var"
 _SOURCE_NAME = "ggfit_kernels.c"  # fixed name: the library's bytes depend on the source alone
 
 
 @dataclass(frozen=True)
 class Kernels:
-    """The model's rhs and rhs_jac, either compiled (call them from MX) or SX (inline them)."""
+    """The model's rhs and rhs_var, either compiled (call them from MX) or SX (inline them)."""
 
     rhs: ca.Function
-    rhs_jac: ca.Function
+    rhs_var: ca.Function
     compiled: bool
 
     @property
@@ -102,13 +104,15 @@ def cache_dir() -> Path:
 
 
 def symbolic_kernels(model: Model) -> Kernels:
-    """The SX rhs and rhs_jac of a model (the virtual-machine path, and the source of the C)."""
-    t, x, p, lit = ca.SX.sym("t"), ca.SX.sym("x", N_STATES), ca.SX.sym("p", model.n_unknowns), ca.SX.sym("lit")
+    """The SX rhs and rhs_var of a model (the virtual-machine path, and the source of the C)."""
+    n_p = model.n_unknowns
+    t, x, p, lit = ca.SX.sym("t"), ca.SX.sym("x", N_STATES), ca.SX.sym("p", n_p), ca.SX.sym("lit")
+    s = ca.SX.sym("s", N_STATES, N_STATES + n_p)
     xdot = model.f_lit(t, x, p, lit)
-    names = ["t", "x", "p", "lit"]
-    rhs = ca.Function(RHS, [t, x, p, lit], [xdot], names, ["xdot"])
-    rhs_jac = ca.Function(RHS_JAC, [t, x, p, lit], [xdot, ca.jacobian(xdot, x), ca.jacobian(xdot, p)], names, ["xdot", "dxdot_dx", "dxdot_dp"])
-    return Kernels(rhs, rhs_jac, compiled=False)
+    ds = ca.jacobian(xdot, x) @ s + ca.horzcat(ca.SX(N_STATES, N_STATES), ca.jacobian(xdot, p))
+    rhs = ca.Function(RHS, [t, x, p, lit], [xdot], ["t", "x", "p", "lit"], ["xdot"])
+    rhs_var = ca.Function(RHS_VAR, [t, x, p, lit, s], [xdot, ds], ["t", "x", "p", "lit", "s"], ["xdot", "sdot"])
+    return Kernels(rhs, rhs_var, compiled=False)
 
 
 def kernels(model: Model, allow_compile: bool = True) -> Kernels:
@@ -133,7 +137,7 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
         _say_once(f"ggfit: compiling the model failed ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}): it runs on CasADi's SX virtual machine (slower)")
         return sx
     options = {"enable_fd": True}  # nlpsol builds nlp_grad at start; the fit never evaluates it
-    return Kernels(ca.external(RHS, str(library), options), ca.external(RHS_JAC, str(library), options), compiled=True)
+    return Kernels(ca.external(RHS, str(library), options), ca.external(RHS_VAR, str(library), options), compiled=True)
 
 
 def _say_once(message: str) -> None:
@@ -148,10 +152,10 @@ def find_compiler() -> str | None:
 
 
 def generate_source(sx: Kernels) -> str:
-    """CasADi's C for rhs and rhs_jac, one translation unit."""
+    """CasADi's C for rhs and rhs_var, one translation unit."""
     gen = ca.CodeGenerator(_SOURCE_NAME, {"with_header": False, "verbose": False})
     gen.add(sx.rhs)
-    gen.add(sx.rhs_jac)
+    gen.add(sx.rhs_var)
     return gen.dump()
 
 

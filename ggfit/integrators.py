@@ -67,35 +67,42 @@ def rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kern
     return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
-def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
-    """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `rk4_interval`, exactly.
+def rk4_variational(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
+    """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): RK4 on the state and the variational equations.
 
-    The variational equations are stepped beside the state, stage by stage, with the model's
-    own Jacobians (rhs_jac): the derivative of the discrete RK4 map, not of the ODE. On the
-    virtual machine it costs 109k SX instructions against 281k for differentiating the
-    unrolled interval as one expression.
+    s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) is stepped beside the state, stage by stage, with the
+    model's own Jacobians (rhs_var): the derivative of the discrete RK4 map, not of the ODE.
     """
     kern = model_kernels(model) if kernels is None else kernels
-    sym, f_jac = kern.sym, kern.rhs_jac
-    p, lit = sym.sym("p", model.n_unknowns), sym.sym("lit")
-    t0, x0, dt = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("dt")
+    sym, f_var = kern.sym, kern.rhs_var
+    n_s = N_STATES + model.n_unknowns
+    t0, x0, s0 = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("s0", N_STATES, n_s)
+    p, dt, lit = sym.sym("p", model.n_unknowns), sym.sym("dt"), sym.sym("lit")
     h = dt / steps
-
-    def stage(ts, xs, a, b):
-        k, jx, jp = f_jac(ts, xs, p, lit)
-        return k, jx @ a, jx @ b + jp
-
-    xs, a, b, ts = x0, sym.eye(N_STATES), sym(N_STATES, model.n_unknowns), t0
+    xs, s, ts = x0, s0, t0
     for _ in range(steps):
-        k1, a1, b1 = stage(ts, xs, a, b)
-        k2, a2, b2 = stage(ts + h / 2, xs + h / 2 * k1, a + h / 2 * a1, b + h / 2 * b1)
-        k3, a3, b3 = stage(ts + h / 2, xs + h / 2 * k2, a + h / 2 * a2, b + h / 2 * b2)
-        k4, a4, b4 = stage(ts + h, xs + h * k3, a + h * a3, b + h * b3)
+        k1, d1 = f_var(ts, xs, p, lit, s)
+        k2, d2 = f_var(ts + h / 2, xs + h / 2 * k1, p, lit, s + h / 2 * d1)
+        k3, d3 = f_var(ts + h / 2, xs + h / 2 * k2, p, lit, s + h / 2 * d2)
+        k4, d4 = f_var(ts + h, xs + h * k3, p, lit, s + h * d3)
         xs = xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        a = a + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
-        b = b + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
+        s = s + h / 6 * (d1 + 2 * d2 + 2 * d3 + d4)
         ts = ts + h
-    return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, a, b], ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
+    return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"], ["xf", "sf"])
+
+
+def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
+    """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `rk4_interval`, exactly (`rk4_variational` from [I | 0]).
+
+    On the virtual machine it costs about 109k SX instructions against 281k for differentiating
+    the unrolled interval as one expression.
+    """
+    kern = model_kernels(model) if kernels is None else kernels
+    sym, n_p = kern.sym, model.n_unknowns
+    t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", n_p), sym.sym("dt"), sym.sym("lit")
+    start = ca.horzcat(sym.eye(N_STATES), sym(N_STATES, n_p))
+    xs, s = rk4_variational(model, steps, kern)(t0, x0, start, p, dt, lit)
+    return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, s[:, :N_STATES], s[:, N_STATES:]], ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
 _PIECES = ModelCache()

@@ -17,7 +17,7 @@ import numpy as np
 from .constants import OBSERVATION_ARC_RAD
 from .dynamics import N_STATES, N_UNKNOWNS, THETA_DS, Model, equilibrium_expression
 from .compiled import Kernels, kernels
-from .integrators import pieces, rk4_interval, rk4_interval_jacobian
+from .integrators import pieces, rk4_interval, rk4_variational
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
 COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
@@ -41,8 +41,9 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
     what the early steps get wrong decays with the modes (time constants <= 2.4 orbits) and
     leaves < 0.001 deg at the data (measured against 8 steps throughout, case I; the 20-orbit
     transient itself is 0.001 deg). It costs 825 RK4 steps instead of 1377.
-    The Jacobian is carried forward with the state, S' = A S + B with the interval's exact
-    Jacobians (`rk4_interval_jacobian`), not by differentiating the MX loop afterwards.
+    The Jacobian is carried forward with the state by the variational RK4 (`rk4_variational`,
+    from [0 | dx_eq/dp], so it stays the exact derivative of the discrete map), not by
+    differentiating the MX loop afterwards.
     kern: the model's kernels (default `compiled.kernels(model)`).
     """
     kern = kernels(model) if kern is None else kern
@@ -75,8 +76,8 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
         t0, dt, lit, pa = sym.sym("t0"), sym.sym("dt"), sym.sym("lit"), sym.sym("p", n_p)
         aug = sym.sym("aug", N_STATES * (1 + n_p))
         x0, sens = aug[:N_STATES], ca.reshape(aug[N_STATES:], N_STATES, n_p)
-        xf, a, b = rk4_interval_jacobian(model, n, kernels=kern)(t0, x0, pa, dt, lit)
-        return ca.Function("settle_aug", [t0, aug, pa, dt, lit], [ca.vertcat(xf, ca.vec(a @ sens + b))])
+        xf, sf = rk4_variational(model, n, kern)(t0, x0, ca.horzcat(sym(N_STATES, N_STATES), sens), pa, dt, lit)
+        return ca.Function("settle_aug", [t0, aug, pa, dt, lit], [ca.vertcat(xf, ca.vec(sf[:, N_STATES:]))])
 
     last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
     settled_jac = ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"])

@@ -70,7 +70,7 @@ def test_compiled_and_virtual_machine_fits_agree_to_1e_12_standard_errors(both):
 def _library(folder):
     # A tiny pair of kernels: the cache does not care what it compiles, and gcc takes ms, not s.
     x = ca.SX.sym("x", 2)
-    tiny = compiled.Kernels(ca.Function(compiled.RHS, [x], [ca.sin(x)]), ca.Function(compiled.RHS_JAC, [x], [ca.sin(x), ca.jacobian(ca.sin(x), x)]), compiled=False)
+    tiny = compiled.Kernels(ca.Function(compiled.RHS, [x], [ca.sin(x)]), ca.Function(compiled.RHS_VAR, [x], [ca.sin(x), ca.jacobian(ca.sin(x), x)]), compiled=False)
     source = compiled.generate_source(tiny)
     compiler = compiled.find_compiler()
     if compiler is None:
