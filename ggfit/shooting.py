@@ -111,6 +111,7 @@ class _Block:
     xi: ca.MX
     x_all: ca.MX
     gaps: ca.MX
+    gaps_from_jacobian: ca.MX  # equal to gaps, computed by the Jacobian's own sweep
     jac_theta: ca.MX
     jac_xi: ca.MX
     residual: ca.MX
@@ -134,15 +135,17 @@ def _record_block(record: Record, p_full, select, initial_state: str, options: S
     args = (ca.DM(grid.t_s[:-1]).T, x_all[:, :-1], ca.repmat(p_full, 1, count), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
     x_end = interval.map(count, options.map_mode)(*args)
     gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
-    _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval, kern).map(count, options.map_mode)(*args)
+    x_end_j, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval, kern).map(count, options.map_mode)(*args)
+    gaps_j = ca.vec((x_end_j - x_all[:, 1:]) / ca.repmat(scale, 1, count))  # the same gaps, from the Jacobian sweep (jac_g sweeps once)
     jac_theta, jac_xi = _gap_jacobian(a_s, b_s, select, count, model.n_unknowns)
     kept = (a_s, b_s)
     if initial_state == "steady":
         settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits, options.steps_per_interval, kern)
         tie = (x_all[:, 0] - settled(p_full)) / scale
-        _, dx0_dp = settled_jac(p_full)
+        x0_j, dx0_dp = settled_jac(p_full)
         kept = (a_s, b_s, dx0_dp)
         gaps = ca.vertcat(tie, gaps)
+        gaps_j = ca.vertcat((x_all[:, 0] - x0_j) / scale, gaps_j)
         jac_theta = ca.vertcat(-ca.diag(1.0 / scale) @ dx0_dp @ ca.DM(select), jac_theta)
         jac_xi = ca.vertcat(ca.horzcat(ca.MX.eye(N_STATES), ca.MX(N_STATES, N_STATES * count)), jac_xi)
 
@@ -151,7 +154,7 @@ def _record_block(record: Record, p_full, select, initial_state: str, options: S
         h = prediction_function(model, group.key).map(len(idx))
         preds.append(ca.vec(h(ca.DM(group.t_s).T, x_all[:, list(map(int, idx))])))
     residual = (y - ca.vertcat(*preds)) * inv_sigma
-    return _Block((y, inv_sigma, x_ref), xi, x_all, gaps, jac_theta, jac_xi, residual, kept)
+    return _Block((y, inv_sigma, x_ref), xi, x_all, gaps, gaps_j, jac_theta, jac_xi, residual, kept)
 
 
 def build_problem(model: Model, grid: Grid, readings: Readings, selection, initial_state: str = "steady", prior: Prior = Prior(), options: ShootingOptions = ShootingOptions()) -> ShootingProblem:
@@ -214,7 +217,8 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
             ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"],
         )
     kept = [m for b in blocks for m in b.interval_jacobians]
-    jac_g = _KeepLast(ca.Function("nlp_jac_g_kept", [w, big_p], [gaps, jac_gaps, *kept]))
+    gaps_j = ca.vertcat(*(b.gaps_from_jacobian for b in blocks))
+    jac_g = _KeepLast(ca.Function("nlp_jac_g_kept", [w, big_p], [gaps_j, jac_gaps, *kept]))
     opts["jac_g"] = jac_g
     solver = ca.nlpsol("ms_fit", "ipopt", nlp, opts)
     return ShootingProblem(
@@ -228,7 +232,7 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
 
 
 def _scaled_interval_with_jacobians(model: Model, steps: int, kern) -> ca.Function:
-    """(t0, x0, p, dt, lit) -> (x_end / S, S^-1 dF/dx0 S, S^-1 dF/dp diag(ALL_UNKNOWN_SCALES)), one function."""
+    """(t0, x0, p, dt, lit) -> (x_end, S^-1 dF/dx0 S, S^-1 dF/dp diag(ALL_UNKNOWN_SCALES)), one function."""
     sym = kern.sym
     t0, dt, lit = sym.sym("t0"), sym.sym("dt"), sym.sym("lit")
     x0, p = sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns)
@@ -236,7 +240,7 @@ def _scaled_interval_with_jacobians(model: Model, steps: int, kern) -> ca.Functi
     xf, dx, dp = rk4_interval_jacobian(model, steps, kernels=kern)(t0, x0, p, dt, lit)
     a = inv_s @ dx @ ca.diag(ca.DM(STATE_SCALES))
     b = inv_s @ dp @ ca.diag(ca.DM(ALL_UNKNOWN_SCALES[: model.n_unknowns]))
-    return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [inv_s @ xf, a, b])
+    return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [xf, a, b])
 
 
 def _gap_jacobian(a_s, b_s, select, count, n_p):
