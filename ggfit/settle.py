@@ -18,9 +18,12 @@ from .constants import OBSERVATION_ARC_RAD
 from .dynamics import N_STATES, N_UNKNOWNS, THETA_DS, Model, equilibrium_expression
 from .compiled import Kernels, kernels
 from .integrators import pieces, rk4_interval, rk4_variational
+from .model_cache import ModelCache
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
 COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
+
+_BUILT = ModelCache()  # the Fitter and its problem ask for the same settle: build it once
 
 
 def _settle_grid(model: Model, t_data_s: float, settle_orbits: float):
@@ -47,6 +50,11 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
     kern: the model's kernels (default `compiled.kernels(model)`).
     """
     kern = kernels(model) if kern is None else kern
+    key = ("settle", float(t_data_s), float(settle_orbits), int(steps), FINE_ORBITS, COARSE_STEPS, id(kern), kern.key)
+    return _BUILT.get(model, key, lambda: _build(model, t_data_s, settle_orbits, steps, kern))
+
+
+def _build(model: Model, t_data_s: float, settle_orbits: float, steps: int, kern: Kernels):
     sym = kern.sym
     n_p = model.n_unknowns
     p = ca.MX.sym("p", n_p)
