@@ -39,7 +39,7 @@ from .errors import GGFitError
 from .fit import FitOptions, Fitter, attitude_error, fitting_model
 from .instruments import INSTRUMENTS
 from .measurements import readings_from_record
-from .observe import read_instruments, schedule
+from .observe import read_instruments, schedule, sun_in_body
 from .satellite import ACTUAL, ASSUMED
 from .simulate import simulate
 from .unknowns import parse_unknowns
@@ -144,10 +144,12 @@ _STATE: dict = {}  # per process: truths, fitters and pilot estimates, by group
 
 
 def _truth(spec: FitSpec):
+    """(truth on the schedule, its sun vectors in the body frame), simulated once per process."""
     key = ("truth", spec.case, spec.count, spec.truth)
     if key not in _STATE:
         case = CASES[spec.case]
-        _STATE[key] = simulate(TRUTHS[spec.truth], case, schedule(case, spec.count))
+        truth = simulate(TRUTHS[spec.truth], case, schedule(case, spec.count))
+        _STATE[key] = truth, sun_in_body(TRUTHS[spec.truth], case, truth)
     return _STATE[key]
 
 
@@ -172,7 +174,8 @@ def _fitter(spec: FitSpec, readings) -> Fitter:
 
 def _readings(spec: FitSpec, seed: int):
     instruments = tuple(spec.instruments.split(","))
-    record = read_instruments(TRUTHS[spec.truth], CASES[spec.case], _truth(spec), instruments, seed)
+    truth, sun_b = _truth(spec)
+    record = read_instruments(TRUTHS[spec.truth], CASES[spec.case], truth, instruments, seed, sun_b=sun_b)
     return readings_from_record(record, instruments)
 
 

@@ -29,16 +29,22 @@ def schedule(case: Case, count: int = MAX_OBSERVATIONS, start_s: float = 0.0) ->
 VARIANCES = {"b4": inst.boundary_error_variance, "exact": inst.uniform_normal_variance}
 
 
-def read_instruments(satellite: Satellite, case: Case, truth: Trajectory, instruments, seed: int, case_label: str | None = None, variance: str = "b4") -> ObservationRecord:
+def sun_in_body(satellite: Satellite, case: Case, truth: Trajectory) -> np.ndarray:
+    """(N, 3) unit sun vectors in the body frame along a truth trajectory."""
+    model = build_model(satellite, case, truth_physics())
+    return np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
+
+
+def read_instruments(satellite: Satellite, case: Case, truth: Trajectory, instruments, seed: int, case_label: str | None = None, variance: str = "b4", sun_b=None) -> ObservationRecord:
     """The record the instruments give on a truth trajectory.
 
     variance: "b4" (default) writes the paper's eq. (B4) variance of each count; "exact" writes
     p^2/12 + sigma^2, the exact variance of this simulation's "normal error, then quantize".
+    sun_b: `sun_in_body` of this truth, if already known (a campaign reads one truth many times).
     """
     if variance not in VARIANCES:
         raise GGFitError(f"variance must be one of {', '.join(VARIANCES)}, not {variance!r}")
-    model = build_model(satellite, case, truth_physics())
-    sun_b = np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
+    sun_b = sun_in_body(satellite, case, truth) if sun_b is None else sun_b
     rng = np.random.default_rng(seed)
     rows = inst.simulate_readings(truth.t_s, sun_b, is_sunlit(case, truth.t_s), truth.x[:, 0], truth.x[:, 1], truth.x[:, 6], tuple(instruments), rng, count_variance=VARIANCES[variance])
     if len(rows) == 0:
