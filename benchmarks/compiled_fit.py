@@ -7,19 +7,23 @@
 2. The whole `ggfit fit --case I` process: warm cache, cold cache (a fresh empty folder each
    time) and --no-compile, interleaved.
 3. The data span: the compiled fit of 50 orbits against 5 orbits.
+4. Campaigns: fits per CPU-second over 20 case I seeds on one problem (serial, this process),
+   and the wall time of 40 fits on a local Dask cluster (one worker per core) against serial.
 
-    PYTHONPATH=. python benchmarks/compiled_fit.py [--repeats 5] [--process-repeats 3]
+    PYTHONPATH=. python benchmarks/compiled_fit.py [--repeats 5] [--process-repeats 3] [--skip 1,2,3]
 """
 
 import argparse
 import math
+import os
+import resource
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
-from ggfit import compiled
+from ggfit import campaign, compiled
 from ggfit.cases import CASES
 from ggfit.constants import OBSERVATION_ARC_RAD
 from ggfit.fit import FitOptions, Fitter, fitting_model
@@ -27,7 +31,7 @@ from ggfit.measurements import readings_from_record
 from ggfit.observe import observe
 from ggfit.satellite import ACTUAL
 
-TARGETS = {"solve_s": 0.15, "process_s": 1.3, "cold_over_warm": 1.5, "span_ratio": 5.0}  # issue 10
+TARGETS = {"solve_s": 0.15, "process_s": 1.3, "cold_over_warm": 1.5, "span_ratio": 5.0, "fits_per_cpu_s": 8.0, "cluster_over_serial": 0.65}  # issue 10
 
 
 def readings_for(case, orbits: float | None = None):
@@ -48,48 +52,65 @@ def fitters(model, readings, method):
 
 
 def time_runs(fitters_by_flag, repeats):
-    """Interleaved: {flag: (median run s, median solver s, last result)}."""
+    """Interleaved: {flag: (median run s, median solver s, median run CPU s, last result)}."""
     walls = {flag: [] for flag in fitters_by_flag}
     solves = {flag: [] for flag in fitters_by_flag}
+    cpus = {flag: [] for flag in fitters_by_flag}
     last = {}
     for _ in range(repeats):
         for flag, fitter in fitters_by_flag.items():
             with compiled.settings(compile=flag):
-                start = time.perf_counter()
+                start, cpu = time.perf_counter(), time.process_time()
                 last[flag] = fitter.run(check=False)
                 walls[flag].append(time.perf_counter() - start)
+                cpus[flag].append(time.process_time() - cpu)
                 solves[flag].append(last[flag].wall_s)
-    return {flag: (statistics.median(walls[flag]), statistics.median(solves[flag]), last[flag]) for flag in fitters_by_flag}
+    return {flag: (statistics.median(walls[flag]), statistics.median(solves[flag]), statistics.median(cpus[flag]), last[flag]) for flag in fitters_by_flag}
 
 
 def process_wall(extra, cache_dir):
+    """(wall s, CPU s of the child and its compiler) of one `ggfit fit --case I` process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "ggfit", *extra, "--cache-dir", cache_dir, "fit", "--case", "I"], check=True, capture_output=True)
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--process-repeats", type=int, default=3)
+    parser.add_argument("--skip", default="", help="sections to skip, e.g. 1,2")
     args = parser.parse_args()
+    skip = {int(s) for s in args.skip.split(",") if s}
+    for number, section in ((1, canonical), (2, process), (3, data_span), (4, campaigns)):
+        if number not in skip:
+            section(args)
+            print()
+
+
+def canonical(args):
     case = CASES["I"]
     model = fitting_model(case)
     readings = readings_for(case)
     print(f"1. canonical fit: case I, sun, {readings.count} scalar readings, steady, nine unknowns; medians of {args.repeats} interleaved runs")
-    print(f"{'method':<20}{'path':<10}{'run_s':>8}{'solve_s':>9}{'iter':>6}{'cost':>12}")
+    print(f"{'method':<20}{'path':<10}{'run_s':>8}{'solve_s':>9}{'run_cpu_s':>10}{'iter':>6}{'cost':>12}")
     for method in ("multiple-shooting", "quasilinearization"):
         timed = time_runs(fitters(model, readings, method), args.repeats)
-        for flag, (wall, solve, result) in timed.items():
-            print(f"{method:<20}{'compiled' if flag else 'vm':<10}{wall:>8.3f}{solve:>9.3f}{result.iterations:>6}{result.cost:>12.6f}  {result.status}")
-        (cw, cs, cr), (vw, vs, vr) = timed[True], timed[False]
+        for flag, (wall, solve, cpu, result) in timed.items():
+            print(f"{method:<20}{'compiled' if flag else 'vm':<10}{wall:>8.3f}{solve:>9.3f}{cpu:>10.3f}{result.iterations:>6}{result.cost:>12.6f}  {result.status}")
+        (cw, cs, cc, cr), (vw, vs, vc, vr) = timed[True], timed[False]
         shift = max(abs(a - b) / s for a, b, s in zip(cr.params, vr.params, vr.stderr))
-        print(f"{method:<20}{'ratio':<10}{cw / vw:>8.3f}{cs / vs:>9.3f}   compiled/vm; estimates differ by {shift:.1e} stderr")
+        print(f"{method:<20}{'ratio':<10}{cw / vw:>8.3f}{cs / vs:>9.3f}{cc / vc:>10.3f}   compiled/vm; estimates differ by {shift:.1e} stderr")
         if method == "multiple-shooting":
             ms_solve = cs
     print(f"   target: solve <= {TARGETS['solve_s']} s warm: {'met' if ms_solve <= TARGETS['solve_s'] else 'not met'} ({ms_solve:.3f} s)")
 
-    print(f"\n2. the whole 'ggfit fit --case I' process: medians of {args.process_repeats} interleaved runs")
+
+def process(args):
+    print(f"2. the whole 'ggfit fit --case I' process: medians of {args.process_repeats} interleaved runs")
     with tempfile.TemporaryDirectory() as warm_dir:
         process_wall([], warm_dir)  # fills the warm cache
         runs = {"warm": [], "cold": [], "no-compile": []}
@@ -98,14 +119,18 @@ def main():
             with tempfile.TemporaryDirectory() as cold_dir:
                 runs["cold"].append(process_wall([], cold_dir))
             runs["no-compile"].append(process_wall(["--no-compile"], warm_dir))
-    med = {k: statistics.median(v) for k, v in runs.items()}
+    med = {k: statistics.median(w for w, _ in v) for k, v in runs.items()}
     for k, v in med.items():
-        print(f"{k:<12}{v:>8.3f} s")
+        print(f"{k:<12}{v:>8.3f} s wall {statistics.median(c for _, c in runs[k]):>8.3f} s CPU")
     print(f"cold/warm {med['cold'] / med['warm']:.3f}; warm/no-compile {med['warm'] / med['no-compile']:.3f}")
     print(f"   target: process <= {TARGETS['process_s']} s: {'met' if med['warm'] <= TARGETS['process_s'] else 'not met'} ({med['warm']:.3f} s); "
           f"cold <= {TARGETS['cold_over_warm']}x warm: {'met' if med['cold'] <= TARGETS['cold_over_warm'] * med['warm'] else 'not met'} ({med['cold'] / med['warm']:.2f}x)")
 
-    print(f"\n3. data span, compiled multiple shooting (steady): medians of {args.repeats} runs")
+
+def data_span(args):
+    case = CASES["I"]
+    model = fitting_model(case)
+    print(f"3. data span, compiled multiple shooting (steady): medians of {args.repeats} runs")
     span = {}
     for orbits in (5.0, 50.0):
         fitter = Fitter(model, readings_for(case, orbits), FitOptions())
@@ -119,6 +144,34 @@ def main():
         print(f"{orbits:>5g} orbits {result.n_readings:>5} readings {span[orbits]:>8.3f} s {result.iterations:>3} it.  {result.status}")
     ratio = span[50.0] / span[5.0]
     print(f"50/5 orbits {ratio:.2f}   target <= {TARGETS['span_ratio']}: {'met' if ratio <= TARGETS['span_ratio'] else 'not met'}")
+
+
+def campaigns(args):
+    spec = campaign.CampaignSpec(seeds=tuple(range(1, 21)), count=100)
+    with tempfile.TemporaryDirectory() as folder:
+        compiled.kernels(fitting_model(CASES["I"]))  # warm cache, as a campaign's workers find it
+        campaign._STATE.clear()
+        cpu = time.process_time()
+        rows = campaign.run_campaign(spec, os.path.join(folder, "serial20.csv"), scheduler="serial", progress=False)
+        total_cpu = time.process_time() - cpu
+        fits = [float(r["cpu_s"]) for r in rows]
+        rate = len(rows) / total_cpu
+        rate_reused = (len(rows) - 1) / sum(fits[1:])
+        print(f"4. campaign of 20 case I seeds on one problem (serial, warm cache): {len(rows)} fits, {sum(r['converged'] == '1' for r in rows)} converged")
+        print(f"   {total_cpu:.2f} CPU s in all (problem built once) = {rate:.2f} fits per CPU-second; after the first fit {rate_reused:.2f}; median fit {statistics.median(fits[1:]):.3f} CPU s")
+        print(f"   target >= {TARGETS['fits_per_cpu_s']} fits per CPU-second: {'met' if rate >= TARGETS['fits_per_cpu_s'] else 'not met'} ({rate:.2f})")
+        big = campaign.CampaignSpec(seeds=tuple(range(1, 41)), count=100)
+        campaign._STATE.clear()
+        start = time.perf_counter()
+        campaign.run_campaign(big, os.path.join(folder, "serial40.csv"), scheduler="serial", progress=False)
+        serial = time.perf_counter() - start
+        start = time.perf_counter()
+        local = campaign.run_campaign(big, os.path.join(folder, "local40.csv"), scheduler="local", progress=False)
+        cluster = time.perf_counter() - start
+        same = sorted(r["key"] for r in local) == sorted(f.key for f in big.fits())
+        ratio = cluster / serial
+        print(f"   40 fits: serial {serial:.2f} s, local cluster of {os.cpu_count()} workers {cluster:.2f} s (startup included); ratio {ratio:.3f}; every fit once: {same}")
+        print(f"   target ratio <= {TARGETS['cluster_over_serial']}: {'met' if ratio <= TARGETS['cluster_over_serial'] else 'not met'} ({ratio:.2f})")
 
 
 if __name__ == "__main__":

@@ -98,3 +98,34 @@ def test_a_local_dask_cluster_gives_the_serial_table(uninterrupted, tmp_path):
     pytest.importorskip("dask.distributed")
     rows = campaign.run_campaign(TINY, tmp_path / "dask.csv", scheduler="local", workers=2, progress=False)
     assert _comparable(rows) == _comparable(uninterrupted[1])
+
+
+def test_a_killed_worker_loses_no_fit_and_doubles_none(uninterrupted, tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    import os
+    import signal
+    import threading
+    import time
+
+    out = tmp_path / "killed.csv"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        victim = next(iter(client.run(os.getpid).values()))
+        killed = []
+
+        def kill_after_first_row():
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline:
+                if out.exists() and len(out.read_text().splitlines()) >= 2:
+                    os.kill(victim, signal.SIGKILL)  # a worker this test started
+                    killed.append(len(out.read_text().splitlines()) - 1)
+                    return
+                time.sleep(0.05)
+
+        killer = threading.Thread(target=kill_after_first_row)
+        killer.start()
+        rows = campaign.run_campaign(TINY, out, scheduler=cluster.scheduler_address, progress=False)
+        killer.join()
+    assert killed and killed[0] < len(TINY.fits())  # killed while fits were still to come
+    keys = [r["key"] for r in rows]
+    assert sorted(keys) == sorted(f.key for f in TINY.fits())  # each fit once
+    assert _comparable(rows) == _comparable(uninterrupted[1])
