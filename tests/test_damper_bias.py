@@ -19,6 +19,7 @@ from ggfit.dynamics import N_UNKNOWNS, THETA_DS, UNDISTURBED, build_model, dampe
 from ggfit.errors import GGFitError
 from ggfit.fit import ALL_TEN, FitOptions, Fitter, attitude_error, fitting_model
 from ggfit.measurements import readings_from_record
+from ggfit.modes import rest_state
 from ggfit.observability import observability_report
 from ggfit.observe import observe
 from ggfit.predict import FittedSatellite
@@ -116,11 +117,34 @@ def case_one_fits():
     return out
 
 
+def _equivalent_bias_rad() -> float:
+    """The bias that rests the assumed damper at the actual satellite's undisturbed rest angle (secant steps).
+
+    The damper indicator sees the rest angle, not the spring zero: Table 1's actual products and boom
+    angles rest the actual damper at 1.18 deg, where the assumed satellite's rests with a 0.44 deg bias.
+    """
+    target = rest_state(build_model(ACTUAL, CASE, UNDISTURBED))[6]
+
+    def rest(bias_rad):
+        satellite = replace(ASSUMED, damper=replace(ASSUMED.damper, bias_deg=math.degrees(bias_rad)))
+        return damper_rest_angle(build_model(satellite, CASE)) - target
+
+    a, b = 0.0, BIAS
+    for _ in range(8):
+        fa, fb = rest(a), rest(b)
+        if fb == fa:
+            break
+        a, b = b, b - fb * (b - a) / (fb - fa)
+    return b
+
+
 def test_case_one_sun_damper_fit_estimates_the_bias(case_one_fits):
     ten, nine = case_one_fits["ten"], case_one_fits["nine"]
     assert ten.converged and nine.converged
     est, se = ten.params[THETA_DS], ten.stderr[THETA_DS]
-    assert abs(est - BIAS) < 3 * se, (math.degrees(est), math.degrees(se))
+    equivalent = _equivalent_bias_rad()
+    assert math.degrees(equivalent) == pytest.approx(0.44, abs=0.01)
+    assert abs(est - equivalent) < 3 * se, (math.degrees(est), math.degrees(se), math.degrees(equivalent))
     assert math.degrees(se) < 0.1  # the damper indicator determines it (measured 0.026 deg)
     # With the bias estimated the attitude comes back to the sun-alone level (measured max 0.13 roll,
     # 0.12 pitch there; nine unknowns with the damper: 0.73, 0.48).

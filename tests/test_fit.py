@@ -80,14 +80,14 @@ def test_gauss_newton_and_exact_hessian_agree(sun_readings):
 @pytest.mark.parametrize("initial_state", ["steady", "free"])
 def test_quasilinearization_and_multiple_shooting_agree(sun_readings, initial_state):
     """Where the paper's iteration converges, both methods find the same unknowns and multiple
-    shooting's cost is no higher. Tolerance 0.25 stderr: the baseline's finite-difference H (the
-    paper's increments, one nominal scale) stops it up to 0.17 stderr short along the most
-    correlated pair (d_3, m_1; correlation 0.94), measured on this record."""
+    shooting's cost is no higher. Tolerance 0.35 stderr: the baseline's finite-difference H (the
+    paper's increments, one nominal scale) stops it up to 0.28 stderr short along m_1 (steady),
+    measured on this record with model.md's product-integral reading (0.17 before it)."""
     model = fitting_model(CASE)
     ms = Fitter(model, sun_readings, FitOptions(initial_state=initial_state, shooting=FAST)).run()
     ql = Fitter(model, sun_readings, FitOptions(method="quasilinearization", initial_state=initial_state, shooting=FAST)).run()
     assert ms.converged and ql.converged
-    np.testing.assert_allclose((ms.params - ql.params) / ms.stderr, 0.0, atol=0.25)
+    np.testing.assert_allclose((ms.params - ql.params) / ms.stderr, 0.0, atol=0.35)
     assert ms.cost <= ql.cost * (1 + 1e-9)
 
 
