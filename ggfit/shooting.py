@@ -195,6 +195,12 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
         residual = ca.vertcat(residual, (p_full[list(prior.index)] - prior_mean) * inv_prior)
     objective = 0.5 * ca.sumsqr(residual)
 
+    kept = [m for b in blocks for m in b.interval_jacobians]
+    gaps_j = ca.vertcat(*(b.gaps_from_jacobian for b in blocks))
+    jac_g = _KeepLast(ca.Function("nlp_jac_g_kept", [w, big_p], [gaps_j, jac_gaps, *kept]))
+    if options.hessian == "gauss-newton":
+        # IPOPT asks for g at a point, then for its Jacobian there: one sweep gives both.
+        gaps = jac_g.gaps_callback(w, big_p)
     nlp = {"x": w, "p": big_p, "f": objective, "g": gaps}
     opts = {
         "ipopt.print_level": int(os.environ.get("GGFIT_IPOPT_PRINT", "0")),
@@ -216,9 +222,6 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
             "nlp_hess_l", {"x": w, "p": big_p, "lam_f": sigma_f, "lam_g": lam_g, "hess_gamma_x_x": sigma_f * ca.triu(jac.T @ jac)},
             ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"],
         )
-    kept = [m for b in blocks for m in b.interval_jacobians]
-    gaps_j = ca.vertcat(*(b.gaps_from_jacobian for b in blocks))
-    jac_g = _KeepLast(ca.Function("nlp_jac_g_kept", [w, big_p], [gaps_j, jac_gaps, *kept]))
     opts["jac_g"] = jac_g
     solver = ca.nlpsol("ms_fit", "ipopt", nlp, opts)
     return ShootingProblem(
@@ -303,14 +306,32 @@ def solve(problem: ShootingProblem, big_p: np.ndarray, w0: np.ndarray | None = N
 class _KeepLast(ca.Callback):
     """IPOPT's jac_g, which also keeps the interval Jacobians it computed at its last point.
 
-    IPOPT's last Jacobian is at the solution, so the covariance needs no second sweep.
+    IPOPT's last Jacobian is at the solution, so the covariance needs no second sweep. The
+    sweep of the last point is remembered, so g there (`gaps_callback`) and then its Jacobian
+    cost one sweep.
     """
 
     def __init__(self, inner: ca.Function):
         ca.Callback.__init__(self)
         self.inner = inner
         self.last = None
+        self._swept = None  # (w, p, outputs) of the last sweep
+        self._gaps = None
         self.construct("nlp_jac_g", {})
+
+    def sweep(self, arg):
+        """The inner function's outputs at arg = (w, p), from the last sweep if it was there."""
+        w, p = np.array(arg[0]).ravel(), np.array(arg[1]).ravel()
+        if self._swept is None or not (np.array_equal(self._swept[0], w) and np.array_equal(self._swept[1], p)):
+            self._swept = (w, p, self.inner.call(arg))
+        return self._swept
+
+    @property
+    def gaps_callback(self) -> ca.Callback:
+        """g(w, p) from the same sweep (a Callback; its derivatives, never used, by finite differences)."""
+        if self._gaps is None:
+            self._gaps = _Gaps(self)
+        return self._gaps
 
     def get_n_in(self):
         return 2
@@ -331,9 +352,33 @@ class _KeepLast(ca.Callback):
         return self.inner.sparsity_out(i)
 
     def eval(self, arg):
-        out = self.inner.call(arg)
-        self.last = (np.array(arg[0]).ravel(), np.array(arg[1]).ravel(), [np.array(o) for o in out[2:]])
+        w, p, out = self.sweep(arg)
+        self.last = (w, p, out[2:])  # CasADi matrices; converted only if the covariance reads them
         return out[:2]
+
+
+class _Gaps(ca.Callback):
+    """The gaps g(w, p) as the first output of the Jacobian sweep of a `_KeepLast`."""
+
+    def __init__(self, keeper: _KeepLast):
+        ca.Callback.__init__(self)
+        self.keeper = keeper
+        self.construct("nlp_gaps", {"enable_fd": True})
+
+    def get_n_in(self):
+        return 2
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return self.keeper.inner.sparsity_in(i)
+
+    def get_sparsity_out(self, i):
+        return self.keeper.inner.sparsity_out(0)
+
+    def eval(self, arg):
+        return [self.keeper.sweep(arg)[2][0]]
 
 
 def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, big_p: np.ndarray):
@@ -346,7 +391,7 @@ def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, big_p: np.ndarr
     per_record = 3 if problem.initial_state == "steady" else 2
     out = []
     for k in range(len(problem.records)):
-        kept = last[2][per_record * k: per_record * (k + 1)]
+        kept = [np.array(m) for m in last[2][per_record * k: per_record * (k + 1)]]
         a = kept[0].reshape(N_STATES, -1, N_STATES).transpose(1, 0, 2) * s[None, :, None] / s[None, None, :]
         b = kept[1].reshape(N_STATES, -1, n_p).transpose(1, 0, 2) * s[None, :, None] / d[None, None, :]
         out.append((a, b, *kept[2:]))
