@@ -187,7 +187,7 @@ def kernel_library(source: str, folder: Path, compiler: str) -> tuple[Path, bool
     with tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-") as work:
         work = Path(work)
         (work / _SOURCE_NAME).write_text(source)
-        run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work, capture_output=True, text=True)
+        run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], check=False, cwd=work, capture_output=True, text=True)
         if run.returncode != 0:
             raise GGFitError(f"{compiler} exited with {run.returncode}: {run.stderr.strip()[:200]}")
         built = work / "kernels.so"

@@ -14,9 +14,9 @@ import math
 import casadi as ca
 import numpy as np
 
+from .compiled import Kernels, kernels
 from .constants import OBSERVATION_ARC_RAD
 from .dynamics import N_STATES, N_UNKNOWNS, THETA_DS, Model, equilibrium_expression
-from .compiled import Kernels, kernels
 from .integrators import pieces, rk4_interval, rk4_variational
 from .model_cache import ModelCache
 
