@@ -200,7 +200,7 @@ def build_joint_problem(records, selection, initial_state: str = "steady", prior
     jac_g = _KeepLast(ca.Function("nlp_jac_g_kept", [w, big_p], [gaps_j, jac_gaps, *kept]))
     if options.hessian == "gauss-newton":
         # IPOPT asks for g at a point, then for its Jacobian there: one sweep gives both.
-        gaps = jac_g.gaps_callback(w, big_p)
+        gaps = jac_g.gaps_callback(_gaps_sparsity_in_p(blocks, jac_gaps, n_p, len(prior.index), n_theta))(w, big_p)
     nlp = {"x": w, "p": big_p, "f": objective, "g": gaps}
     opts = {
         "ipopt.print_level": int(os.environ.get("GGFIT_IPOPT_PRINT", "0")),
@@ -244,6 +244,17 @@ def _scaled_interval_with_jacobians(model: Model, steps: int, kern) -> ca.Functi
     a = inv_s @ dx @ ca.diag(ca.DM(STATE_SCALES))
     b = inv_s @ dp @ ca.diag(ca.DM(ALL_UNKNOWN_SCALES[: model.n_unknowns]))
     return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [xf, a, b])
+
+
+def _gaps_sparsity_in_p(blocks, jac_gaps, n_p: int, n_prior: int, n_theta: int) -> ca.Sparsity:
+    """Structure of dg/dP, P = (p_base, prior_mean, then y, inv_sigma, x_ref per record): x_ref enters as xi does."""
+    n_g = jac_gaps.shape[0]
+    parts, column = [ca.Sparsity.dense(n_g, n_p), ca.Sparsity(n_g, n_prior)], n_theta
+    for b in blocks:
+        n_read, n_x = b.params[0].shape[0], b.xi.shape[0]
+        parts += [ca.Sparsity(n_g, 2 * n_read), jac_gaps[:, column:column + n_x].sparsity()]
+        column += n_x
+    return ca.horzcat(*parts)
 
 
 def _gap_jacobian(a_s, b_s, select, count, n_p):
@@ -326,11 +337,13 @@ class _KeepLast(ca.Callback):
             self._swept = (w, p, self.inner.call(arg))
         return self._swept
 
-    @property
-    def gaps_callback(self) -> ca.Callback:
-        """g(w, p) from the same sweep (a Callback; its derivatives, never used, by finite differences)."""
+    def gaps_callback(self, sparsity_p: ca.Sparsity) -> ca.Callback:
+        """g(w, p) from the same sweep (a Callback; its derivatives, never used, by finite differences).
+
+        sparsity_p: the structure of dg/dp, so that nlpsol's set-up need not assume it dense.
+        """
         if self._gaps is None:
-            self._gaps = _Gaps(self)
+            self._gaps = _Gaps(self, sparsity_p)
         return self._gaps
 
     def get_n_in(self):
@@ -360,9 +373,9 @@ class _KeepLast(ca.Callback):
 class _Gaps(ca.Callback):
     """The gaps g(w, p) as the first output of the Jacobian sweep of a `_KeepLast`."""
 
-    def __init__(self, keeper: _KeepLast):
+    def __init__(self, keeper: _KeepLast, sparsity_p: ca.Sparsity):
         ca.Callback.__init__(self)
-        self.keeper = keeper
+        self.keeper, self.sparsity_p = keeper, sparsity_p
         self.construct("nlp_gaps", {"enable_fd": True})
 
     def get_n_in(self):
@@ -376,6 +389,13 @@ class _Gaps(ca.Callback):
 
     def get_sparsity_out(self, i):
         return self.keeper.inner.sparsity_out(0)
+
+    def has_jac_sparsity(self, oind, iind):
+        return True
+
+    def get_jac_sparsity(self, oind, iind, symmetric):
+        """The structure of dg/dw (jac_g's) and dg/dp: without it nlpsol's set-up assumes both dense and takes 20 s."""
+        return self.keeper.inner.sparsity_out(1) if iind == 0 else self.sparsity_p
 
     def eval(self, arg):
         return [self.keeper.sweep(arg)[2][0]]

@@ -134,3 +134,15 @@ def test_without_compiling_the_model_runs_on_the_virtual_machine_and_says_so_onc
     err = capsys.readouterr().err
     assert err.count("virtual machine") == 1
     assert not list(tmp_path.iterdir())
+
+
+def test_the_gaps_callback_declares_the_true_structure_of_its_jacobian():
+    # IPOPT's g reads the Jacobian sweep through a Callback, whose structure the problem declares
+    # (nlpsol would assume it dense and take 20 s to set up): it must cover CasADi's own.
+    record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=1, count=40)
+    problem = Fitter(MODEL, readings_from_record(record, ("sun",)), FitOptions()).problem
+    keeper = problem.jac_g
+    for index, declared in ((0, keeper.inner.sparsity_out(1)), (1, keeper._gaps.sparsity_p)):
+        true = keeper.inner.jac_sparsity(0, index)
+        assert declared.shape == true.shape
+        assert (true + declared).nnz() == declared.nnz()  # the union adds nothing: all that is there is declared
