@@ -325,6 +325,7 @@ def _add_observe(subparsers) -> None:
     p.add_argument("--seed", type=int, default=1, help="seed of the instrument errors (numpy default_rng); default 1")
     p.add_argument("--count", type=_positive_int, default=100, help="number of observation times (at most 100 in the paper); default 100")
     _variance_argument(p)
+    _bending_argument(p)
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
     p.set_defaults(run=_run_observe)
 
@@ -335,6 +336,18 @@ def _variance_argument(parser) -> None:
                         "simulation's scatter by 24-75%%), or exact, p^2/12 + sigma^2 for bin width p and edge error sigma")
 
 
+def _bending_argument(parser) -> None:
+    parser.add_argument("--bending-moves-mass", action="store_true",
+                        help="truth side only: the simulated actual satellite's thermal bending also moves its boom tip masses "
+                        "(inertia and centre of mass), beyond the paper's rigid-body premise; the fitting model stays rigid. Default off")
+
+
+def _truth_physics(args):
+    from .simulate import truth_physics
+
+    return truth_physics(bending_moves_mass=args.bending_moves_mass)
+
+
 def _run_observe(args) -> int:
     from .observe import observe
     from .record import write_record
@@ -342,7 +355,7 @@ def _run_observe(args) -> int:
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
     instruments = _instruments(args.instruments)
-    record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance)
+    record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance, physics=_truth_physics(args))
     write_record(record, args.out)
     lost = int(np.sum(truth.sunlit < 0.5))
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
@@ -373,6 +386,7 @@ def _add_fit(subparsers) -> None:
     p.add_argument("--seed", type=int, default=1, help="seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)")
     p.add_argument("--count", type=_positive_int, default=100, help="number of simulated observation times; default 100")
     _variance_argument(p)
+    _bending_argument(p)
     p.add_argument("--method", default="multiple-shooting", choices=("multiple-shooting", "quasilinearization"), help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
     p.add_argument("--unknowns", default="alpha,d,m", help="unknowns to estimate: alpha, d, m or names like alpha_1, m_3, and theta_ds (the damper spring bias, deg; "
                    "the paper adds it when the damper angle is fitted); default alpha,d,m")
@@ -415,7 +429,7 @@ def _fit_records(args, cases, instruments):
         if len(paths) != len(cases):
             raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
         return [(case, read_record(path), None) for case, path in zip(cases, paths)]
-    return [(case, *observe(ACTUAL, case, instruments, args.seed + k, args.count, variance=args.variance)) for k, case in enumerate(cases)]
+    return [(case, *observe(ACTUAL, case, instruments, args.seed + k, args.count, variance=args.variance, physics=_truth_physics(args))) for k, case in enumerate(cases)]
 
 
 def _run_fit(args) -> int:
@@ -443,7 +457,7 @@ def _run_fit(args) -> int:
     fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
     result = fitter.run()
     if truth is not None:
-        truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
+        truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:], physics=_truth_physics(args)).x
         result = dc_replace(result, attitude_error_deg=attitude_error(result, truth_x))
     print(fit_report(result))
     _write_fit_json(args, result.to_json())
@@ -491,7 +505,7 @@ def _run_joint_fit(args, records, instruments, options) -> int:
     parts, errors, orbit_offset, all_orbits = [], [], 0.0, []
     for (case, _, truth), part in zip(records, joint.parts):
         if truth is not None:
-            truth_x = simulate(ACTUAL, case, part.t_s[part.data_start:]).x
+            truth_x = simulate(ACTUAL, case, part.t_s[part.data_start:], physics=_truth_physics(args)).x
             part = dc_replace(part, attitude_error_deg=attitude_error(part, truth_x))
             errors.append(np.degrees(part.x_nodes[part.data_start:, 0:3] - truth_x[:, 0:3]))
             orbits = part.t_s[part.data_start:] / case.orbit.period_s
@@ -593,6 +607,7 @@ def _add_predict(subparsers) -> None:
     p.add_argument("--mode", default="steady", choices=("steady", "continue"), help="steady (default) or continue from the fit's final state")
     p.add_argument("--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40")
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
+    _bending_argument(p)
     p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
     p.add_argument("--json", metavar="PATH|-", help="write the summary as JSON to PATH, or '-' for stdout")
     p.set_defaults(run=_run_predict)
@@ -615,7 +630,7 @@ def _run_predict(args) -> int:
         start = 0.0
     count = math.ceil(args.hours * 3600.0 / period * args.points_per_orbit) + 1
     t = np.linspace(start, start + args.hours * 3600.0, count)
-    pred = predict(fitted, case, t, args.mode, bands=not args.no_bands)
+    pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args))
     text = json.dumps(pred.to_json(), indent=2)
     if args.json == "-":
         print(text)

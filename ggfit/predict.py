@@ -166,8 +166,8 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
 
-def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool = True) -> Prediction:
-    """Propagate the fitted satellite on t_s in `case` and compare with the truth there."""
+def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool = True, truth_physics=None) -> Prediction:
+    """Propagate the fitted satellite on t_s in `case` and compare with the truth there (truth_physics: default simulate's)."""
     if mode not in MODES:
         raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
     t_s = np.asarray(t_s, dtype=float)
@@ -179,7 +179,7 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
         if t_s[0] < fitted.final_time_s:
             raise GGFitError(f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)")
         x = cvodes_propagate(_model_for(case, fitted.params), fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params)[1:]
-    truth = simulate(ACTUAL, case, t_s).x
+    truth = simulate(ACTUAL, case, t_s, physics=truth_physics).x
     sigma = attitude_sigma(case, fitted, t_s) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, fitting_model(case).period_s, x, truth, sigma)
 
