@@ -24,6 +24,7 @@ STUDIES = (
     "steady_vs_free",
     "data_span",
     "cases_overview",
+    "rigid_body_premise",
 )
 
 

@@ -3,20 +3,38 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from ..cases import Case
+from ..dynamics import Physics, build_model
 from ..fit import FitOptions, FitResult, Fitter, attitude_error, fitting_model
-from ..measurements import readings_from_record
-from ..observe import observe
+from ..measurements import prediction_function, readings_from_record
+from ..observe import read_instruments, schedule
 from ..plots import save_figure
 from ..satellite import ACTUAL
-from ..simulate import simulate
+from ..simulate import Trajectory, simulate, truth_physics
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
+
+
+@lru_cache(maxsize=64)
+def _truth(case: Case, physics: Physics, t_bytes: bytes) -> Trajectory:
+    return simulate(ACTUAL, case, np.frombuffer(t_bytes), physics=physics)
+
+
+def truth_trajectory(case: Case, t_s, physics: Physics | None = None) -> Trajectory:
+    """simulate(ACTUAL, case, t_s, physics=physics), cached: the studies read and fit many records of one truth."""
+    return _truth(case, truth_physics() if physics is None else physics, np.asarray(t_s, dtype=float).tobytes())
+
+
+def observed(case: Case, instruments, seed: int, count: int, physics: Physics | None = None):
+    """observe(ACTUAL, case, instruments, seed, count, physics=physics) on the cached truth: (record, truth)."""
+    truth = truth_trajectory(case, schedule(case, count), physics)
+    return read_instruments(ACTUAL, case, truth, tuple(instruments), seed), truth
 
 
 @dataclass(frozen=True)
@@ -36,16 +54,34 @@ class SimulatedFit:
         return self.result.t_s[self.result.data_start:] / self.case.orbit.period_s
 
 
-def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT, seed: int = 1, values=None) -> SimulatedFit:
-    """Observe the truth (Table 1 actual) and fit it; attitude error against the truth attached."""
+def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT, seed: int = 1, values=None,
+                  physics: Physics | None = None, check: bool = True) -> SimulatedFit:
+    """Observe the truth (Table 1 actual, physics default truth_physics()) and fit it; attitude error against the truth attached.
+
+    check=False skips the fitter's observability check at the guess (a record of the same geometry already passed it).
+    """
     instruments = tuple(instruments)
-    record, _ = observe(ACTUAL, case, instruments, seed, count)
+    record, _ = observed(case, instruments, seed, count, physics)
     readings = readings_from_record(record, instruments)
     fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
-    result = fitter.run(values=values)
-    truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
+    result = fitter.run(values=values, check=check)
+    truth_x = truth_trajectory(case, result.t_s[result.data_start:], physics).x
     result = replace(result, attitude_error_deg=attitude_error(result, truth_x))
     return SimulatedFit(case, instruments, result, truth_x, fitter)
+
+
+def noise_free_values(case: Case, instruments, count: int, seed: int = 1, physics: Physics | None = None) -> np.ndarray:
+    """The record's readings without instrument error: the truth's own exact predictions (rad), in reading order."""
+    physics = truth_physics() if physics is None else physics
+    record, _ = observed(case, instruments, seed, count, physics)
+    readings = readings_from_record(record, instruments)
+    truth = build_model(ACTUAL, case, physics)
+    values = []
+    for group in readings.groups:
+        x = truth_trajectory(case, group.t_s, physics).x
+        h = prediction_function(truth, group.key).map(len(group.t_s))
+        values.append(np.array(h(group.t_s[None, :], x.T)).T.ravel())
+    return np.concatenate(values)
 
 
 def markdown_table(header, rows) -> str:

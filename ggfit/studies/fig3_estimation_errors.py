@@ -18,32 +18,29 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ..dynamics import THETA_DS, build_model
+from ..dynamics import THETA_DS
 from ..fit import ALL_NINE, ALL_TEN, FitOptions
-from ..measurements import prediction_function, readings_from_record
-from ..observe import observe
 from ..satellite import ACTUAL
-from ..simulate import simulate, truth_physics
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, noise_free_values, section, simulated_fit, write_outputs
+from ._protocol import single_fit, spread_text
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
 SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper"), ALL_NINE), (("sun", "damper"), ALL_TEN))
 NAME = "fig3_estimation_errors"
 TRUE_BIAS_DEG = ACTUAL.damper.bias_deg  # Table 1, actual (assumed: 0)
 SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (full size only)
+TRUE_D_M = -np.asarray(ACTUAL.com_offset_m)  # d: from the centre of mass to the geometric centre, Table 1 actual
 
 
-def noise_free_values(case, instruments, count: int, seed: int = 1) -> np.ndarray:
-    """The record's readings without instrument error: the truth's own exact predictions (rad)."""
-    record, _ = observe(ACTUAL, case, instruments, seed, count)
-    readings = readings_from_record(record, instruments)
-    truth = build_model(ACTUAL, case, truth_physics())
-    values = []
-    for group in readings.groups:
-        x = simulate(ACTUAL, case, group.t_s).x
-        h = prediction_function(truth, group.key).map(len(group.t_s))
-        values.append(np.array(h(group.t_s[None, :], x.T)).T.ravel())
-    return np.concatenate(values)
+def d_table(results) -> str:
+    """The fitted d of each seed beside the truth implied by Table 1's offset (d runs from the centre of mass to the geometric centre)."""
+    rows, inside = [], 0
+    for seed, r in zip(SEEDS, results):
+        z = (r.params[3:6] - TRUE_D_M) / r.stderr[3:6]
+        inside += int(np.all(np.abs(z) <= 2.0))
+        rows.append([str(seed), *(f"{r.params[3 + i]:+.3f} +/- {r.stderr[3 + i]:.3f} ({z[i]:+.1f})" for i in range(3))])
+    return (f"Fitted d (m) +/- standard error (in standard errors from the truth {tuple(float(v) for v in TRUE_D_M)} m implied by Table 1's centre-of-mass offset); "
+            f"all three within 2 standard errors in {inside} of {len(results)} seeds:\n\n" + markdown_table(["seed", "d_1", "d_2", "d_3"], rows))
 
 
 def _label(fit) -> str:
@@ -83,15 +80,18 @@ def main(out_dir, reduced: bool = False) -> str:
     table += ("\n\nSun sensors, nine unknowns, the same record without instrument error (the model-error floor): RMS "
               + ", ".join(f"{clean['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg, max "
               + ", ".join(f"{clean['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg (roll, pitch, yaw).")
+    sun = fits[0]
     spread = ""
     if not reduced:
-        maxima = np.array([[simulated_fit(case, ("sun",), count=count, seed=seed).result.attitude_error_deg["max"][n] for n in ("roll", "pitch", "yaw")] for seed in SEEDS])
-        spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun): max roll {maxima[:, 0].min():.3f}-{maxima[:, 0].max():.3f}, pitch "
-                  f"{maxima[:, 1].min():.3f}-{maxima[:, 1].max():.3f}, yaw {maxima[:, 2].min():.3f}-{maxima[:, 2].max():.3f} deg; without instrument error "
-                  f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg, so the excess over 0.1 deg is the sensor noise.")
-        table += "\n\n" + spread.strip()
+        seed_fits = [sun.result if seed == 1 else single_fit("I", "alpha,d,m", seed, count) for seed in SEEDS]
+        maxima = np.array([[r.attitude_error_deg["max"][n] for n in ("roll", "pitch", "yaw")] for r in seed_fits])
+        median_rp = max(np.median(maxima[:, 0]), np.median(maxima[:, 1]))
+        spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun), median (range): max roll {spread_text(maxima[:, 0])}, pitch {spread_text(maxima[:, 1])}, "
+                  f"yaw {spread_text(maxima[:, 2])} deg; the median seed's max roll/pitch {median_rp:.3f} deg (issue 9 target 0.12, paper 0.1); without instrument error "
+                  f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg.")
+        table += "\n\n" + spread.strip() + "\n\n" + d_table(seed_fits)
     png, _ = write_outputs(out_dir, NAME, fig, table)
-    sun, _, damper9, damper10 = fits
+    _, _, damper9, damper10 = fits
     e9, e10, es = damper9.result.attitude_error_deg, damper10.result.attitude_error_deg, sun.result.attitude_error_deg
     verdict = (f"Paper: within 0.1 deg except a few yaw points, for every instrument set; with the damper angle fitted the spring bias must be an unknown. "
                f"ggfit ({count} observations): largest roll/pitch error {worst_nine:.3f} deg for sun and sun+horizon (nine unknowns); yaw max "

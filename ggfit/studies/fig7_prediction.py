@@ -13,28 +13,51 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ..fit import FitOptions
-from ..predict import FittedSatellite, predict
-from ..unknowns import parse_unknowns
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
+from ._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, spread_text
 
 NAME = "fig7_prediction"
-PAIRS = (("II", "alpha,m", "I"), ("I", "alpha,d,m", "II"))
+POINTING_TARGET_DEG = {"II": 0.12, "I": 0.2}  # issue 9, by fit case: II -> I and I -> II, median seed
+
+
+def _summaries(pair: int, count: int, hours: float, seeds, bending_moves_mass: bool = False) -> list:
+    """Prediction summaries over seeds; the first seed's run is the banded one of the figure."""
+    runs = [fig7_run(pair, seeds[0], count, hours, bending_moves_mass, bands=True)] + [fig7_run(pair, s, count, hours, bending_moves_mass) for s in seeds[1:]]
+    return [r.prediction.summary() for r in runs]
+
+
+def spread_rows(count: int, hours: float, seeds, bending_moves_mass: bool = False) -> tuple[list, dict]:
+    """Rows (seed 1, median over seeds with range, noise-free floor) per pair and the medians of pointing and yaw."""
+    rows, medians = [], {}
+    for pair, (fc, unk, tc) in enumerate(FIG7_PAIRS):
+        sums = _summaries(pair, count, hours, seeds, bending_moves_mass)
+        floor = fig7_run(pair, NOISE_FREE, count, hours, bending_moves_mass).prediction.summary()
+        pointing = [s["max_pointing_deg"] for s in sums]
+        max_yaw = [s["max_deg"]["yaw"] for s in sums]
+        rms_yaw = [s["rms_deg"]["yaw"] for s in sums]
+        medians[fc] = {"pointing": median_seed(pointing), "max_yaw": median_seed(max_yaw), "rms_yaw": median_seed(rms_yaw), "floor_pointing": floor["max_pointing_deg"],
+                       "floor_max_yaw": floor["max_deg"]["yaw"], "seed1_pointing": pointing[0], "seed1_max_yaw": max_yaw[0], "pointing_spread": spread_text(pointing)}
+        label = f"{fc} ({unk}) -> {tc}"
+        rows.append([label, f"seed {seeds[0]}", f"{pointing[0]:.3f}", f"{max_yaw[0]:.3f}", f"{rms_yaw[0]:.3f}"])
+        if len(seeds) > 1:
+            rows.append([label, f"median (range), seeds {seeds[0]}-{seeds[-1]}", spread_text(pointing), spread_text(max_yaw), spread_text(rms_yaw)])
+        rows.append([label, "noise-free floor", f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}", f"{floor['rms_deg']['yaw']:.3f}"])
+    return rows, medians
+
+
+SPREAD_HEADER = ["fit -> predict", "record", "max pointing", "max yaw", "rms yaw"]
 
 
 def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
     hours = 3.0 if reduced else 24.0
-    preds = []
-    for fit_case, unknowns, target in PAIRS:
-        f = simulated_fit(CASES[fit_case], ("sun",), FitOptions(unknowns=parse_unknowns(unknowns)), count)
-        case = CASES[target]
-        t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
-        preds.append((fit_case, unknowns, target, f, predict(FittedSatellite.from_result(f.result), case, t, bands=not reduced)))
+    seeds = SEEDS[:1] if reduced else SEEDS
+    runs = [fig7_run(pair, seeds[0], count, hours, bands=not reduced) for pair in range(len(FIG7_PAIRS))]
     fig = Figure(figsize=(10, 6.5), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 2, sharex=True)
-    for c, (fc, unk, tc, _, p) in enumerate(preds):
+    for c, ((fc, unk, tc), run) in enumerate(zip(FIG7_PAIRS, runs)):
+        p = run.prediction
         h = (p.t_s - p.t_s[0]) / 3600.0
         for r, (col, name) in enumerate(((1, "pitch"), (0, "roll"), (2, "yaw"))):
             ax = axes[r, c]
@@ -45,15 +68,22 @@ def main(out_dir, reduced: bool = False) -> str:
                 ax.axhline(y, color="0.6", lw=0.6, ls="--")
             ax.set_ylabel(f"{name} error, deg")
             ax.grid(alpha=0.3)
-        axes[0, c].set_title(f"fit case {fc} ({unk}) -> predict case {tc}", fontsize="medium")
+        axes[0, c].set_title(f"fit case {fc} ({unk}) -> predict case {tc}, seed {seeds[0]}", fontsize="medium")
         axes[-1, c].set_xlabel("hours")
     rows = []
-    for fc, unk, tc, f, p in preds:
-        s = p.summary()
-        rows.append([f"{fc} ({unk})", tc, f"{f.result.attitude_error_deg['max']['yaw']:.3f}", *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{s['max_pointing_deg']:.3f}", *(("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}") for n in ("roll", "pitch", "yaw"))])
-    table = markdown_table(["fit on", "predict", "fit max yaw", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"], rows)
+    for (fc, unk, tc), run in zip(FIG7_PAIRS, runs):
+        s = run.prediction.summary()
+        rows.append([f"{fc} ({unk})", tc, f"{run.fit.attitude_error_deg['max']['yaw']:.3f}", *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{s['max_pointing_deg']:.3f}", *(("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}") for n in ("roll", "pitch", "yaw"))])
+    table = f"Seed {seeds[0]}, {hours:g} h (deg):\n\n" + markdown_table(["fit on", "predict", "fit max yaw", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"], rows)
+    spread, medians = spread_rows(count, hours, seeds)
+    table += ("\n\nSeed, spread over seeds and the noise-free floor (the fit of the truth's exact readings: model error alone), deg:\n\n"
+              + markdown_table(SPREAD_HEADER, spread))
     png, _ = write_outputs(out_dir, NAME, fig, table)
-    verdict = ("Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit (" + f"{hours:g} h): "
-               + "; ".join(f"{fc}->{tc}: max pointing {p.summary()['max_pointing_deg']:.3f} deg, max yaw {p.summary()['max_deg']['yaw']:.3f} deg" for fc, _, tc, _, p in preds) + ".")
+    who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
+    better = min(medians, key=lambda fc: medians[fc]["max_yaw"])
+    verdict = ("Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit (" + f"{hours:g} h, {who} over seeds {seeds[0]}-{seeds[-1]}): "
+               + "; ".join(f"{fc}->{tc}: max pointing {m['pointing']:.3f} deg (target {POINTING_TARGET_DEG[fc]:g}; seed {seeds[0]} {m['seed1_pointing']:.3f}, noise-free {m['floor_pointing']:.3f}), "
+                           f"max yaw {m['max_yaw']:.3f} deg, RMS yaw {m['rms_yaw']:.3f} deg" for (fc, _, tc), m in zip(FIG7_PAIRS, medians.values()))
+               + f". The better yaw comes from the case {better} estimate (Omega = {CASES[better].orbit.node_deg:g}).")
     print(verdict)
     return section("Figure 7: prediction for another geometry", __doc__.strip().split("\n\n")[1], png, table, verdict)

@@ -11,61 +11,76 @@ yaw about twice that with a 24-hour variation (a dipole error).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ..fit import fitting_model
-from ..joint import JointFitter, with_truth_error
-from ..measurements import readings_from_record
-from ..observe import observe
-from ..predict import FittedSatellite, predict
-from ..satellite import ACTUAL
-from ..simulate import simulate
-from ._common import FULL_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ._common import FULL_COUNT, markdown_table, section, write_outputs
+from ._protocol import ANGLES, JOINT_RECORDS, MIDWAY, NOISE_FREE, SEEDS, joint_run, joint_singles, median_seed, spread_text
 
 NAME = "fig8_9_joint_fit"
-RECORDS = (("II", 1), ("I", 2))  # (case, seed): Omega = 60 then Omega = 0, as in the paper
-TARGETS = ("III", "IV")  # figure 9 (a) equinox and (b) solstice
-ANGLES = ("roll", "pitch", "yaw")
+FIT_RATIO_TARGET = 1.3  # issue 9: joint max roll/pitch within 1.3x the same record alone
+MIDWAY_POINTING_TARGET_DEG = 0.12  # issue 9: figure 9, median seed
+MIDWAY_YAW_RATIO_TARGET = 2.5  # issue 9: prediction RMS yaw over the joint fit's own RMS yaw
 
 
-def joint_fit(count_each: int, instruments=("sun",)):
-    """The joint fit of RECORDS with count_each observations each, attitude errors attached, and the truths."""
-    pairs, truths = [], []
-    for name, seed in RECORDS:
-        case = CASES[name]
-        record, _ = observe(ACTUAL, case, instruments, seed, count_each)
-        pairs.append((fitting_model(case), readings_from_record(record, instruments)))
-    fitter = JointFitter(pairs)
-    result = fitter.run()
-    for part, (name, _) in zip(result.parts, RECORDS):
-        truths.append(simulate(ACTUAL, CASES[name], part.t_s[part.data_start:]).x)
-    return with_truth_error(result, truths), truths
+def fit_over_alone(run, singles) -> float:
+    """Largest joint max roll or pitch over the same record's single-geometry max (figure 8: paper 'equivalent')."""
+    return max(p.attitude_error_deg["max"][n] / s.attitude_error_deg["max"][n] for p, s in zip(run.joint.parts, singles) for n in ("roll", "pitch"))
+
+
+def seed_numbers(run, singles) -> dict:
+    """The figure 8-9 measures of one joint run (fit ratio NaN without the single-geometry fits)."""
+    out = {"fit_ratio": math.nan if singles is None else fit_over_alone(run, singles)}
+    for t, p in run.predictions.items():
+        s = p.summary()
+        out[f"{t}_pointing"] = s["max_pointing_deg"]
+        out[f"{t}_yaw_ratio"] = s["rms_deg"]["yaw"] / run.fit_rms_yaw()
+    return out
+
+
+def _singles(seed: int, count_each: int, bending_moves_mass: bool, with_singles: bool):
+    return joint_singles(seed, count_each, bending_moves_mass) if with_singles else None
+
+
+def spread_rows(count_each: int, hours: float, seeds, bending_moves_mass: bool = False, with_singles: bool = True) -> tuple[list, dict]:
+    """Rows of seed 1, median (range) over seeds and noise-free floor, and the medians by measure."""
+    runs = [joint_run(seeds[0], count_each, hours, bending_moves_mass, bands=True)] + [joint_run(s, count_each, hours, bending_moves_mass) for s in seeds[1:]]
+    per_seed = [seed_numbers(r, _singles(s, count_each, bending_moves_mass, with_singles)) for r, s in zip(runs, seeds)]
+    floor = seed_numbers(joint_run(NOISE_FREE, count_each, hours, bending_moves_mass), _singles(NOISE_FREE, count_each, bending_moves_mass, with_singles))
+    keys = list(floor)
+    medians = {k: median_seed([n[k] for n in per_seed]) for k in keys}
+    medians.update({f"floor_{k}": floor[k] for k in keys}, **{f"seed1_{k}": per_seed[0][k] for k in keys})
+    rows = [[f"seed {seeds[0]}", *(f"{per_seed[0][k]:.3f}" for k in keys)]]
+    if len(seeds) > 1:
+        rows.append([f"median (range), seeds {seeds[0]}-{seeds[-1]}", *(spread_text([n[k] for n in per_seed]) for k in keys)])
+    rows.append(["noise-free floor", *(f"{floor[k]:.3f}" for k in keys)])
+    return rows, medians
+
+
+SPREAD_HEADER = ["record", "joint / alone max roll, pitch", *(f"{t}: {m}" for t in MIDWAY for m in ("max pointing", "rms yaw / fit rms yaw"))]
 
 
 def main(out_dir, reduced: bool = False) -> str:
     count_each = 20 if reduced else FULL_COUNT // 2
     hours = 3.0 if reduced else 24.0
-    joint, truths = joint_fit(count_each)
-    singles = {name: simulated_fit(CASES[name], ("sun",), count=2 * count_each) for name, _ in RECORDS}
-    fitted = FittedSatellite(joint.params, joint.selection, joint.covariance[: len(joint.selection), : len(joint.selection)])
-    preds = {}
-    for target in TARGETS:
-        case = CASES[target]
-        t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
-        preds[target] = predict(fitted, case, t, bands=not reduced)
-
+    seeds = SEEDS[:1] if reduced else SEEDS
+    # Reduced: no single-geometry fits, since case II alone with nine unknowns and 40 observations does not converge.
+    singles = None if reduced else joint_singles(seeds[0], count_each)
+    run = joint_run(seeds[0], count_each, hours, bands=not reduced)
+    joint, truths, preds = run.joint, run.truths, run.predictions
     fig = Figure(figsize=(11, 7), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 3, sharex="col")
-    for c, ((name, _), part, truth) in enumerate(zip(RECORDS, joint.parts, truths)):
+    for c, (name, part, truth) in enumerate(zip(JOINT_RECORDS, joint.parts, truths)):
         orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
         err = np.degrees(part.x_nodes[part.data_start:, 0:3] - truth[:, 0:3])
         for r, col in enumerate((1, 0, 2)):
             axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7, color=f"C{c}", label=f"case {name}")
-    for c, target in enumerate(TARGETS, start=1):
+    for c, target in enumerate(MIDWAY, start=1):
         p = preds[target]
         h = (p.t_s - p.t_s[0]) / 3600.0
         for r, col in enumerate((1, 0, 2)):
@@ -84,30 +99,36 @@ def main(out_dir, reduced: bool = False) -> str:
             for y in (-0.1, 0.1):
                 ax.axhline(y, color="0.6", lw=0.6, ls="--")
             ax.grid(alpha=0.3)
-    fig.suptitle(f"Figures 8-9 (ggfit): joint fit of {count_each}+{count_each} sun observations, nine unknowns")
+    fig.suptitle(f"Figures 8-9 (ggfit): joint fit of {count_each}+{count_each} sun observations, nine unknowns, seeds {seeds[0]}, {seeds[0] + 1}")
 
     rows = []
-    for (name, _), part in zip(RECORDS, joint.parts):
-        e, s = part.attitude_error_deg, singles[name].result.attitude_error_deg
-        rows.append([f"{name} ({count_each} obs, joint)", joint.status, *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
-        rows.append([f"{name} ({2 * count_each} obs, alone)", singles[name].result.status, *(f"{s['rms'][n]:.3f}" for n in ANGLES), *(f"{s['max'][n]:.3f}" for n in ANGLES)])
+    for k, (name, part) in enumerate(zip(JOINT_RECORDS, joint.parts)):
+        e = part.attitude_error_deg
+        rows.append([f"{name} ({count_each} obs, joint, seed {seeds[0] + k})", joint.status, *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
+        if singles is not None:
+            s = singles[k].attitude_error_deg
+            rows.append([f"{name} ({2 * count_each} obs, alone, seed {seeds[0] + k})", singles[k].status, *(f"{s['rms'][n]:.3f}" for n in ANGLES), *(f"{s['max'][n]:.3f}" for n in ANGLES)])
     table = markdown_table(["record", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw"], rows)
     pred_rows = []
     for target, p in preds.items():
         s = p.summary()
         sd = s["mean_sigma_deg"]
         pred_rows.append([target, f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES), *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}", *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES)])
-    table += "\n\nPredictions from the joint estimate (deg):\n\n" + markdown_table(["predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"], pred_rows)
+    table += f"\n\nPredictions from the joint estimate, seed {seeds[0]} (deg):\n\n" + markdown_table(["predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"], pred_rows)
     table += f"\n\nJoint fit: {joint.status}, {joint.iterations} IPOPT iterations, {joint.wall_s:.2f} s, reduced chi-square {joint.reduced_chi2:.3f}."
+    spread, med = spread_rows(count_each, hours, seeds, with_singles=singles is not None)
+    table += ("\n\nSeed, spread over seeds (joint records of seeds s, s + 1; alone: the same records with twice the observations) and the noise-free floor "
+              "(the truth's exact readings: model error alone):\n\n" + markdown_table(SPREAD_HEADER, spread))
     png, _ = write_outputs(out_dir, NAME, fig, table)
 
-    yaw_ratio = [p.attitude_error_deg["rms"]["yaw"] / singles[n].result.attitude_error_deg["rms"]["yaw"] for (n, _), p in zip(RECORDS, joint.parts)]
-    fit_yaw = max(p.attitude_error_deg["rms"]["yaw"] for p in joint.parts)
-    verdict = ("Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. ggfit: joint/alone RMS yaw "
-               + ", ".join(f"{r:.2f}" for r in yaw_ratio) + " (II, I); largest joint max roll/pitch "
-               + f"{max(max(p.attitude_error_deg['max']['roll'], p.attitude_error_deg['max']['pitch']) for p in joint.parts):.3f} deg. "
-               + f"Paper (fig. 9): roll, pitch as in a fit, yaw about twice a short fit's. ggfit ({hours:g} h): "
-               + "; ".join(f"{t}: max pointing {p.summary()['max_pointing_deg']:.3f} deg, RMS yaw {p.summary()['rms_deg']['yaw']:.3f} deg "
-                           f"({p.summary()['rms_deg']['yaw'] / fit_yaw:.1f}x the joint fit's RMS yaw)" for t, p in preds.items()) + ".")
+    who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
+    yaw_ratio = [math.nan] * len(joint.parts) if singles is None else [p.attitude_error_deg["rms"]["yaw"] / s.attitude_error_deg["rms"]["yaw"] for p, s in zip(joint.parts, singles)]
+    verdict = (f"Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. ggfit ({who} over seeds {seeds[0]}-{seeds[-1]}): "
+               f"joint max roll/pitch over the same record alone {med['fit_ratio']:.2f}x at worst (target {FIT_RATIO_TARGET:g}; seed {seeds[0]} {med['seed1_fit_ratio']:.2f}, "
+               f"noise-free {med['floor_fit_ratio']:.2f}); seed {seeds[0]} joint/alone RMS yaw " + ", ".join(f"{r:.2f}" for r in yaw_ratio) + " (II, I). "
+               f"Paper (fig. 9): roll, pitch as in a fit, yaw about twice a short fit's. ggfit ({hours:g} h, {who}): "
+               + "; ".join(f"{t}: max pointing {med[t + '_pointing']:.3f} deg (target {MIDWAY_POINTING_TARGET_DEG:g}; seed {seeds[0]} {med['seed1_' + t + '_pointing']:.3f}, "
+                           f"noise-free {med['floor_' + t + '_pointing']:.3f}), RMS yaw {med[t + '_yaw_ratio']:.2f}x the joint fit's RMS yaw (target {MIDWAY_YAW_RATIO_TARGET:g}; "
+                           f"noise-free {med['floor_' + t + '_yaw_ratio']:.2f}x)" for t in MIDWAY) + ".")
     print(verdict)
     return section("Figures 8 and 9: joint fit of two geometries, predictions midway", __doc__.strip().split("\n\n")[1], png, table, verdict)

@@ -20,7 +20,7 @@ from ..measurements import prediction_function
 from ..satellite import ACTUAL
 from ..simulate import simulate, truth_physics
 from ..unknowns import DISPLAY_FACTOR, parse_unknowns
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ._common import FULL_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 NAME = "first_estimates_table"
 # The paper's table (alpha in deg, d as printed, m in Wb m), columns as in COLUMNS below.
@@ -49,6 +49,18 @@ def perfect_values(fitter, case) -> np.ndarray:
     return np.concatenate(out)
 
 
+def sign_agreement(ours, columns, first: int, last: int) -> tuple[int, int]:
+    """(agreeing, compared): entries of UNKNOWN_NAMES[first:last] whose sign matches the paper's, over the columns run."""
+    agree = total = 0
+    for (_, est, _, _), column in zip(ours, columns):
+        for i in range(first, last):
+            paper = PAPER[UNKNOWN_NAMES[i]][COLUMNS.index(column)]
+            if paper is not None and np.isfinite(est[i]):
+                total += 1
+                agree += int(np.sign(est[i]) == np.sign(paper))
+    return agree, total
+
+
 def _fmt(v, i):
     if v is None:
         return "-"
@@ -56,8 +68,8 @@ def _fmt(v, i):
 
 
 def main(out_dir, reduced: bool = False) -> str:
-    count = REDUCED_COUNT if reduced else FULL_COUNT
-    columns = COLUMNS[2:] if reduced else COLUMNS
+    count = FULL_COUNT  # the paper's 100 even when reduced (about 10 s): the sign test needs its twelve alpha entries
+    columns = COLUMNS
     ours = []
     for case_name, unknowns, perfect, label in columns:
         opts = FitOptions(method="quasilinearization", unknowns=parse_unknowns(unknowns), max_iter_quasilinear=1)
@@ -83,8 +95,11 @@ def main(out_dir, reduced: bool = False) -> str:
         rows.append(row)
     rows.append(["max yaw err deg", *(cell for _, _, _, e in ours for cell in ("", f"{e['max']['yaw']:.3f}"))])
     table = markdown_table(header, rows)
-    _, _ = write_outputs(out_dir, NAME, None, table)
     a3 = {label: est[2] for label, est, _, _ in ours}
-    verdict = "alpha_3 after one iteration (deg): " + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}" for c in columns for k in [c[3]]) + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1)."
+    alpha_agree, alpha_total = sign_agreement(ours, columns, 0, 3)
+    m_agree, m_total = sign_agreement(ours, columns, 6, 9)
+    table += f"\n\nSigns as the paper's: alpha {alpha_agree} of {alpha_total}, m {m_agree} of {m_total}."
+    _, _ = write_outputs(out_dir, NAME, None, table)
+    verdict = f"Signs agree with the paper's: alpha in {alpha_agree} of {alpha_total} entries, m in {m_agree} of {m_total}. alpha_3 after one iteration (deg): " + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}" for c in columns for k in [c[3]]) + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1)."
     print(verdict)
     return section("Table of first estimates", __doc__.strip().split("\n\n")[1], None, table, verdict)

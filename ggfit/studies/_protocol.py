@@ -1,0 +1,121 @@
+"""The prediction protocol of TN D-5592 figures 7-9, shared by fig7_prediction, fig8_9_joint_fit and rigid_body_premise.
+
+Figure 7: fit one geometry, predict another for 24 h (II with the six (alpha, m) -> I, I with the
+nine -> II). Figures 8-9: fit 50 observations of II and 50 of I jointly (record k of seed s has
+seed s + k), predict the midway geometries III and IV. Each run is for one seed, or noise-free
+(the truth's exact readings, the model-error floor), and for a truth whose thermal bending moves
+its booms' mass or not; the fitting model is always the rigid one. Runs are cached in-process, so
+`ggfit study all` computes each only once across the studies.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from ..cases import CASES
+from ..fit import FitOptions, FitResult, fitting_model
+from ..joint import JointFitter, with_truth_error
+from ..measurements import readings_from_record
+from ..predict import FittedSatellite, Prediction, attitude_sigma, steady_attitude
+from ..simulate import truth_physics
+from ..unknowns import parse_unknowns
+from ._common import noise_free_values, observed, simulated_fit, truth_trajectory
+
+FIG7_PAIRS = (("II", "alpha,m", "I"), ("I", "alpha,d,m", "II"))  # (fit case, unknowns, predicted case), as the paper did
+JOINT_RECORDS = ("II", "I")  # figure 8: Omega = 60 then Omega = 0; record k of seed s has seed s + k
+MIDWAY = ("III", "IV")  # figure 9 (a) equinox and (b) solstice
+SEEDS = tuple(range(1, 9))  # the spread over records
+NOISE_FREE = 0  # the "seed" of a run fitted to the truth's exact readings
+ANGLES = ("roll", "pitch", "yaw")
+INSTRUMENTS = ("sun",)
+
+
+def prediction_times(case_name: str, hours: float) -> np.ndarray:
+    """30 samples an orbit over `hours` from t = 0 (s)."""
+    case = CASES[case_name]
+    return np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
+
+
+def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float, bending_moves_mass: bool, bands: bool) -> Prediction:
+    """ggfit.predict.predict (steady) with the truth simulated once per geometry, span and truth physics."""
+    case, t = CASES[case_name], prediction_times(case_name, hours)
+    sigma = attitude_sigma(case, fitted, t) if bands else np.full((len(t), 3), math.nan)
+    return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s, steady_attitude(case, fitted.params, t),
+                      truth_trajectory(case, t, truth_physics(bending_moves_mass)).x, sigma)
+
+
+@lru_cache(maxsize=128)
+def single_fit(case_name: str, unknowns: str, seed: int, count: int, bending_moves_mass: bool = False) -> FitResult:
+    """One geometry's fit (sun sensors), attitude error attached; seed NOISE_FREE: the exact readings of seed 1's record."""
+    case, physics = CASES[case_name], truth_physics(bending_moves_mass)
+    record_seed = 1 if seed == NOISE_FREE else seed
+    values = noise_free_values(case, INSTRUMENTS, count, record_seed, physics) if seed == NOISE_FREE else None
+    return simulated_fit(case, INSTRUMENTS, FitOptions(unknowns=parse_unknowns(unknowns)), count, record_seed, values, physics, check=seed == SEEDS[0]).result
+
+
+@dataclass(frozen=True)
+class Fig7Run:
+    fit: FitResult
+    prediction: Prediction
+
+
+@lru_cache(maxsize=64)
+def fig7_run(pair: int, seed: int, count: int, hours: float, bending_moves_mass: bool = False, bands: bool = False) -> Fig7Run:
+    """Figure 7: FIG7_PAIRS[pair] fitted from one record (or noise-free) and predicted `hours` into the other geometry."""
+    fit_case, unknowns, target = FIG7_PAIRS[pair]
+    fit = single_fit(fit_case, unknowns, seed, count, bending_moves_mass)
+    return Fig7Run(fit, predict_against_truth(FittedSatellite.from_result(fit), target, hours, bending_moves_mass, bands))
+
+
+@dataclass(frozen=True)
+class JointRun:
+    joint: object  # JointResult, attitude errors attached to its parts
+    truths: tuple  # truth states at each part's data nodes
+    predictions: dict  # midway case -> Prediction
+
+    def fit_rms_yaw(self) -> float:
+        """The joint fit's own RMS yaw error, the larger of its records'."""
+        return max(p.attitude_error_deg["rms"]["yaw"] for p in self.joint.parts)
+
+
+@lru_cache(maxsize=32)
+def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool = False, bands: bool = False) -> JointRun:
+    """Figures 8-9 for records of seeds seed, seed + 1 (or noise-free: the exact readings of seeds 1, 2)."""
+    physics = truth_physics(bending_moves_mass)
+    first = 1 if seed == NOISE_FREE else seed
+    pairs, data, truths = [], [], []
+    for k, name in enumerate(JOINT_RECORDS):
+        case = CASES[name]
+        record, _ = observed(case, INSTRUMENTS, first + k, count_each, physics)
+        readings = readings_from_record(record, INSTRUMENTS)
+        pairs.append((fitting_model(case), readings))
+        values, sigmas = readings.stacked()
+        data.append((noise_free_values(case, INSTRUMENTS, count_each, first + k, physics) if seed == NOISE_FREE else values, sigmas))
+    result = JointFitter(pairs).run(data, check=seed == SEEDS[0])
+    for part, name in zip(result.parts, JOINT_RECORDS):
+        truths.append(truth_trajectory(CASES[name], part.t_s[part.data_start:], physics).x)
+    joint = with_truth_error(result, truths)
+    k = len(joint.selection)
+    fitted = FittedSatellite(joint.params, joint.selection, joint.covariance[:k, :k])
+    predictions = {t: predict_against_truth(fitted, t, hours, bending_moves_mass, bands) for t in MIDWAY}
+    return JointRun(joint, tuple(truths), predictions)
+
+
+def joint_singles(seed: int, count_each: int, bending_moves_mass: bool = False) -> tuple:
+    """Each joint record's geometry fitted alone with 2 * count_each observations, same seed (figure 8's comparison)."""
+    return tuple(single_fit(name, "alpha,d,m", seed if seed == NOISE_FREE else seed + k, 2 * count_each, bending_moves_mass) for k, name in enumerate(JOINT_RECORDS))
+
+
+def median_seed(values) -> float:
+    """The median over seeds (the mean of the middle two for an even count)."""
+    return float(np.median(np.asarray(values, dtype=float)))
+
+
+def spread_text(values, digits: int = 3) -> str:
+    """'median (min-max)' of values over seeds."""
+    v = np.asarray(values, dtype=float)
+    return f"{np.median(v):.{digits}f} ({v.min():.{digits}f}-{v.max():.{digits}f})"
