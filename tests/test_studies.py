@@ -72,10 +72,35 @@ def test_study_reduced(name, tmp_path):
         row = next(line for line in table.splitlines() if line.startswith("| m_2 |"))
         ours = [c.split("+/-")[0].strip() for c in row.strip("|").split("|")[2::2]]
         assert all(float(v.replace("e-6", "")) > 0 for v in ours)
+        # Table 1's products read as product integrals (model.md, issue 9): the alpha of the paper's table
+        # keep its signs in at least 10 of the 12 entries (0 of 12 with the tensor-element reading), every m
+        # in all 12; this study runs the paper's 100 observations even when reduced.
+        signs = next(line for line in table.splitlines() if line.startswith("Signs as the paper's"))
+        alpha_agree, alpha_total = (int(v) for v in signs.split("alpha ")[1].split(",")[0].split(" of "))
+        assert alpha_total == 12 and alpha_agree >= 10
+        assert "m 12 of 12" in signs
     elif name == "fig7_prediction":
         # Pointing from the Omega = 60 six-unknown estimate predicted to within 1 deg over 3 hours.
         row = next(line for line in table.splitlines() if line.startswith("| II (alpha,m) |"))
         assert float(row.strip("|").split("|")[9]) < 1.0
+        # Model error alone (the fit of the truth's exact readings) keeps both predictions' pointing within
+        # the paper's 0.1 deg over 3 hours (0.018, 0.035 deg measured).
+        floors = [line for line in table.splitlines() if "| noise-free floor |" in line]
+        assert len(floors) == 2 and all(float(r.strip("|").split("|")[2]) < 0.1 for r in floors)
+    elif name == "fig8_9_joint_fit":
+        # The joint estimate's noise-free predictions midway (III, IV) keep the pointing within the
+        # paper's fit-sized errors: below 0.12 deg over 3 hours (0.049, 0.062 deg measured).
+        floor = next(line for line in table.splitlines() if line.startswith("| noise-free floor |"))
+        cells = [c.strip() for c in floor.strip("|").split("|")]
+        assert float(cells[2]) < 0.12 and float(cells[4]) < 0.12
+    elif name == "rigid_body_premise":
+        # A truth whose bending moves its tip masses has sunlit-only products of inertia that no unknown
+        # of the rigid fitting model can hold: it adds model error to every noise-free prediction
+        # (+0.12 to +0.60 deg of pointing over 3 hours measured).
+        rows = [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines() if "-> " in line and "truth" in line]
+        rigid = {r[0]: float(r[2]) for r in rows if r[1].startswith("rigid")}
+        bending = {r[0]: float(r[2]) for r in rows if r[1].startswith("bending")}
+        assert len(rigid) == len(bending) == 4 and all(bending[k] > rigid[k] for k in rigid)
     elif name == "steady_vs_free":
         # Freeing eight initial states cannot shrink the standard errors (more unknowns, same data).
         rows = [line for line in table.splitlines() if line.startswith(("| alpha_", "| d_", "| m_"))]

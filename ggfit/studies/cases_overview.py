@@ -62,7 +62,7 @@ PAPER_PREDICTION = {
 # Columns of the paper's table of first estimates (one iteration from zero, simulated sun data, 9 unknowns).
 PAPER_FIRST_COLUMN = {"I": 3, "II": 0}
 TRUE_DIPOLE_WB_M = np.asarray(ACTUAL.dipole_wb_m, dtype=float)  # Table 1 actual
-TRUE_D_M = -np.asarray(ACTUAL.com_offset_m, dtype=float)  # d runs from the centre of mass to the geometric centre: minus Table 1's offset
+TRUE_D_M = 0.0 - np.asarray(ACTUAL.com_offset_m, dtype=float)  # d runs from the centre of mass to the geometric centre: minus Table 1's offset
 
 
 @dataclass(frozen=True)

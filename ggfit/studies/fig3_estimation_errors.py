@@ -29,7 +29,7 @@ SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper")
 NAME = "fig3_estimation_errors"
 TRUE_BIAS_DEG = ACTUAL.damper.bias_deg  # Table 1, actual (assumed: 0)
 SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (full size only)
-TRUE_D_M = -np.asarray(ACTUAL.com_offset_m)  # d: from the centre of mass to the geometric centre, Table 1 actual
+TRUE_D_M = 0.0 - np.asarray(ACTUAL.com_offset_m)  # d: from the centre of mass to the geometric centre, Table 1 actual
 
 
 def d_table(results) -> str:
