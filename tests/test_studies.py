@@ -108,6 +108,20 @@ def test_study_reduced(name, tmp_path):
     assert (tmp_path / f"{name}.png").exists() or name == "first_estimates_table"
 
 
+def test_bending_moves_mass_switch_changes_the_truth_only(tmp_path, capsys):
+    # --bending-moves-mass (observe, fit, predict) makes the simulated actual satellite's bending move its
+    # tip masses: the same seed then reads a different truth in sunlight (its inertia changes there).
+    plain, bent = tmp_path / "plain.csv", tmp_path / "bent.csv"
+    assert main(["observe", "--case", "I", "--count", "12", "--instruments", "sun", "--out", str(plain)]) == 0
+    assert main(["observe", "--case", "I", "--count", "12", "--instruments", "sun", "--bending-moves-mass", "--out", str(bent)]) == 0
+    assert plain.read_text() != bent.read_text()
+    capsys.readouterr()
+    for command in ("observe", "fit", "predict"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        assert "--bending-moves-mass" in capsys.readouterr().out
+
+
 def test_study_list_and_unknown_name(capsys):
     assert main(["study", "--list"]) == 0
     out = capsys.readouterr().out

@@ -1,4 +1,4 @@
-"""The cases I-IV overview at its reduced size (40 observations, 3-hour predictions), TN D-5592 cases table."""
+"""The cases I-IV overview with the paper's 100 observations and 3-hour predictions, TN D-5592 cases table."""
 
 from __future__ import annotations
 
@@ -11,12 +11,17 @@ from ggfit import constants as c
 from ggfit.cases import CASES
 from ggfit.observe import schedule
 from ggfit.studies import cases_overview as co
-from ggfit.studies._common import REDUCED_COUNT
+from ggfit.studies._common import FULL_COUNT
+
+# The paper's 100 observations, not the studies' reduced 40: with issue 9's reading case II (gamma = 30,
+# alpha_3 Cramer-Rao sd 2 deg at 100 observations) with nine unknowns and 40 observations does not
+# converge in 100 IPOPT iterations, as 30 did not before; at 100 all four converge (4-6 iterations).
+COUNT = FULL_COUNT
 
 
 @pytest.fixture(scope="module")
 def runs():
-    return {name: co.run_case(CASES[name], REDUCED_COUNT) for name in co.ORDER}
+    return {name: co.run_case(CASES[name], COUNT) for name in co.ORDER}
 
 
 @pytest.fixture(scope="module")
@@ -39,13 +44,13 @@ def test_shadow_counts_match_the_cylinder_geometry(runs):
     # Case I (Omega = lambda = 0, polar): the sun is along +x and the satellite at r (cos u, 0, sin u),
     # u = 0.3 rad per observation; the cylinder hides it where cos u < 0 and r |sin u| < R_E.
     case = CASES["I"]
-    u = case.orbit.mean_motion_rad_s * schedule(case, REDUCED_COUNT)
+    u = case.orbit.mean_motion_rad_s * schedule(case, COUNT)
     hidden = (np.cos(u) < 0) & (case.orbit.radius_m * np.abs(np.sin(u)) < c.R_EARTH_M)
     assert runs["I"].in_shadow == int(hidden.sum()) > 0
     # Case II: every position is at least 90 - 30 = 60 deg from the sunline, r sin 60 deg = 6736 km > R_E:
     # never in shadow, so a sun reading at every observation.
     assert case.orbit.radius_m * math.sin(math.radians(60.0)) > c.R_EARTH_M
-    assert runs["II"].in_shadow == 0 and runs["II"].sun_readings == REDUCED_COUNT
+    assert runs["II"].in_shadow == 0 and runs["II"].sun_readings == COUNT
     # Five heads with a 64 deg half-cone (three 120 deg apart in b1-b3, two along +-b2) leave no gap: the
     # farthest direction is 63.4 deg from a head. So every sunlit observation gives a sun reading.
     for name, r in runs.items():
@@ -65,7 +70,7 @@ def test_case_two_is_the_poorly_conditioned_one(runs):
 
 @pytest.mark.slow
 def test_attitude_error_beats_a_single_reading(runs):
-    # A fit of nine unknowns to 56 or more scalar sun readings, even with Table 1 actual differing from
+    # A fit of nine unknowns to 140 or more scalar sun readings, even with Table 1 actual differing from
     # assumed, must follow the motion better than one reading does: RMS error of roll, pitch and yaw
     # below the median standard deviation of one sun reading (about 0.23 deg: 0.5 deg quantum, 0.1 deg
     # edge noise). The reduced chi-square near or below 1 says the residuals are of the readings' size.

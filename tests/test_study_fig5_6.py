@@ -30,11 +30,14 @@ def study():
 
 def test_second_estimate_removes_the_nonlinearity(study):
     # Paper, fig. 5: nonlinearity evident in the first estimate, eliminated by the second. The first
-    # linear prediction misses the integrated motion by more than 0.3 deg (1.0 deg measured); the
-    # second by less than a tenth of that and below 0.05 deg (0.024 deg measured).
+    # linear prediction misses the integrated motion by more than 0.15 deg (0.22 deg measured); the
+    # second by less than a fifth of that and below 0.05 deg (0.030 deg measured), a small part of the
+    # 0.1 deg accuracy. The bounds were 0.3 deg and a tenth (1.0 and 0.024 measured) before issue 9's
+    # reading: with the straight booms' inertia in sunlight the truth moves less (case I yaw peak 3.6 deg,
+    # was 4.75), the first step from p = 0 is smaller and so is its second-order gap.
     first, second = (float(np.max(e.gap_deg)) for e in study.estimates)
-    assert first > 0.3
-    assert second < 0.1 * first and second < 0.05
+    assert first > 0.15
+    assert second < 0.2 * first and second < 0.05
 
 
 def test_linear_curve_is_first_order_in_the_step(study):
@@ -89,11 +92,14 @@ def test_shooting_iterates_start_at_zero_and_settle(study):
         assert path.distance_in_stderr(study.stderr, path.params[-1])[3] < 0.1
 
 
-def test_dipole_differs_from_the_actual_one(study):
-    # Paper: the estimated dipole differs from the one present; the largest actual component (m_3,
-    # -2.27e-6 Wb m) is off by more than one standard error (2.5 sd measured at this size).
+def test_dipole_is_estimated_within_its_standard_error(study):
+    # Paper: the estimated dipole differs from the one present, the largest component by about 50%.
+    # With issue 9's reading ggfit no longer reproduces that: the largest actual component (m_3,
+    # -2.27e-6 Wb m) is estimated within two standard errors (0.16 sd measured at this size; 0.6 sd at
+    # 100 observations), so the remaining model error does not bias the dipole beyond the noise. The
+    # difference from the paper is reported by the study; before issue 9 it was off by 2.5 sd.
     m3 = study.quasilinear.params[-1][8]
-    assert abs(m3 - ACTUAL.dipole_wb_m[2]) > study.stderr[8]
+    assert abs(m3 - ACTUAL.dipole_wb_m[2]) < 2.0 * study.stderr[8]
 
 
 def test_render_writes_figure_and_truth_row(study, tmp_path, capsys):
