@@ -7,7 +7,7 @@ rigid body dynamics". If the actual satellite's booms bend their tip masses with
 by a few kg m^2 with Table 1's unequal bending radii) while the fitting model stays rigid, how much
 worse are the fits and the 24-hour predictions of figures 7-9 (II -> I with the six (alpha, m),
 I -> II with the nine, the joint II+I fit -> III and IV)? Both truths are run with the same
-records (seeds 1-8) and noise-free (the truth's exact readings), so the added model error is told
+record (seed 1) and noise-free (the truth's exact readings), so the added model error is told
 apart from the sensor noise. No paper number: the paper did not simulate a bending truth.
 """
 
@@ -43,6 +43,11 @@ def _fit_measures(seed: int, count: int, hours: float, bending: bool) -> dict:
     return out
 
 
+def _over_seeds(values) -> str:
+    """'median (min-max)' over several seeds, the value itself for one."""
+    return spread_text(values) if len(values) > 1 else f"{values[0]:.3f}"
+
+
 def _median_pointing(per_seed: list, label: str) -> float:
     return median_seed([p[label].summary()["max_pointing_deg"] for p in per_seed])
 
@@ -50,7 +55,7 @@ def _median_pointing(per_seed: list, label: str) -> float:
 def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
     hours = 3.0 if reduced else 24.0
-    seeds = () if reduced else SEEDS  # reduced: the noise-free floors only
+    seeds = () if reduced else SEEDS[:1]  # no target asks for the spread: seed 1 and the floors keep `study all` affordable; reduced: the floors only
     preds = {b: [_predictions(s, count, hours, b) for s in seeds] for b, _ in TRUTHS}
     floors = {b: _predictions(NOISE_FREE, count, hours, b) for b, _ in TRUTHS}
     fits = {b: [_fit_measures(s, count, hours, b) for s in seeds] for b, _ in TRUTHS}
@@ -76,22 +81,22 @@ def main(out_dir, reduced: bool = False) -> str:
     axes[0, 0].legend(fontsize="small")
     fig.suptitle("Rigid-body premise (ggfit): noise-free predictions, rigid fitting model, rigid against bending truth")
 
-    who = f"median (range), seeds {seeds[0]}-{seeds[-1]}" if seeds else ""
+    who = ("median (range), " if len(seeds) > 1 else "") + (f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}") if seeds else ""
     rows, added = [], {}
     for label in labels:
         for b, name in TRUTHS:
             sums = [p[label].summary() for p in preds[b]]
             floor = floors[b][label].summary()
-            over_seeds = [spread_text([s["max_pointing_deg"] for s in sums]), spread_text([s["max_deg"]["yaw"] for s in sums])] if seeds else []
+            over_seeds = [_over_seeds([s["max_pointing_deg"] for s in sums]), _over_seeds([s["max_deg"]["yaw"] for s in sums])] if seeds else []
             rows.append([label, name, f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}", *over_seeds])
         floor_added = floors[True][label].summary()["max_pointing_deg"] - floors[False][label].summary()["max_pointing_deg"]
-        added[label] = f"{floor_added:+.3f}" + (f" noise-free, {_median_pointing(preds[True], label) - _median_pointing(preds[False], label):+.3f} median seed" if seeds else " noise-free")
+        added[label] = f"{floor_added:+.3f}" + (f" noise-free, {_median_pointing(preds[True], label) - _median_pointing(preds[False], label):+.3f} {'median seed' if len(seeds) > 1 else f'seed {seeds[0]}'}" if seeds else " noise-free")
     seed_header = [f"max pointing, {who}", f"max yaw, {who}"] if seeds else []
     table = f"Predictions, {hours:g} h (deg):\n\n" + markdown_table(["prediction", "truth", "noise-free max pointing", "noise-free max yaw", *seed_header], rows)
     fit_rows = []
     for label in fit_floors[False]:
         for b, name in TRUTHS:
-            over_seeds = [spread_text([f[label][0] for f in fits[b]]), spread_text([f[label][1] for f in fits[b]])] if seeds else []
+            over_seeds = [_over_seeds([f[label][0] for f in fits[b]]), _over_seeds([f[label][1] for f in fits[b]])] if seeds else []
             fit_rows.append([label, name, f"{fit_floors[b][label][0]:.3f}", *over_seeds])
     table += ("\n\nThe fits behind them (max roll/pitch error over the data span, deg; reduced chi-square):\n\n"
               + markdown_table(["fit", "truth", "noise-free max roll/pitch", *([f"max roll/pitch, {who}", f"reduced chi2, {who}"] if seeds else [])], fit_rows))
