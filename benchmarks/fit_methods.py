@@ -15,10 +15,10 @@ import time
 
 from ggfit.cases import CASES
 from ggfit.constants import OBSERVATION_ARC_RAD
-from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.measurements import readings_from_record
+from ggfit.fit import FitOptions
 from ggfit.observe import observe
 from ggfit.satellite import ACTUAL
+from ggfit.twin import fit_observations
 
 
 def timed(fitter, repeats):
@@ -38,15 +38,14 @@ def main():
     parser.add_argument("--spans", default="5,10,20,50", help="data spans in orbits")
     args = parser.parse_args()
     case = CASES["I"]
-    model = fitting_model(case)
     record, _ = observe(ACTUAL, case, ("sun",), seed=1)
-    readings = readings_from_record(record, ("sun",))
-    print(f"case I, sun sensors, {readings.count} scalar readings, nine unknowns, {args.repeats} repeats")
+    count = fit_observations([case], [record], ("sun",)).records[0].readings.count
+    print(f"case I, sun sensors, {count} scalar readings, nine unknowns, {args.repeats} repeats")
     print(f"{'initial':<8}{'method':<20}{'median_s':>10}{'iter':>6}{'cost':>12}")
     for initial in ("steady", "free"):
         rows = {}
         for method in ("multiple-shooting", "quasilinearization"):
-            fitter = Fitter(model, readings, FitOptions(method=method, initial_state=initial))
+            fitter = fit_observations([case], [record], ("sun",), FitOptions(method=method, initial_state=initial))
             wall, result = timed(fitter, args.repeats)
             rows[method] = wall
             print(f"{initial:<8}{method:<20}{wall:>10.3f}{result.iterations:>6}{result.cost:>12.4f}  {result.status}")
@@ -56,7 +55,7 @@ def main():
     for orbits in (float(s) for s in args.spans.split(",")):
         count = math.ceil(orbits * 2 * math.pi / OBSERVATION_ARC_RAD)
         rec, _ = observe(ACTUAL, case, ("sun",), seed=1, count=count)
-        fitter = Fitter(model, readings_from_record(rec, ("sun",)), FitOptions())
+        fitter = fit_observations([case], [rec], ("sun",))
         wall, result = timed(fitter, args.repeats if orbits <= 20 else 1)
         print(f"{orbits:>7g}{result.n_readings:>10}{wall:>10.3f}{wall / orbits:>12.3f}{result.iterations:>6}  {result.status}")
 

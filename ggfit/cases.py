@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from . import constants as c
 from .errors import GGFitError
 
@@ -77,9 +79,23 @@ class Case:
 
     def sun_orbit_angle_deg(self) -> float:
         """gamma, the sunline's angle to the orbit normal."""
-        from .environment import sun_orbit_angle_rad
-
         return math.degrees(sun_orbit_angle_rad(self))
+
+
+def sun_direction_i(sun: Sun) -> np.ndarray:
+    """Unit vector to the sun in i, from its ecliptic longitude (fixed for one data sample)."""
+    lam, eps = math.radians(sun.ecliptic_longitude_deg), math.radians(sun.obliquity_deg)
+    return np.array([math.cos(lam), math.sin(lam) * math.cos(eps), math.sin(lam) * math.sin(eps)])
+
+
+def orbit_normal_i(orbit: Orbit) -> np.ndarray:
+    node, inc = math.radians(orbit.node_deg), math.radians(orbit.inclination_deg)
+    return np.array([math.sin(inc) * math.sin(node), -math.sin(inc) * math.cos(node), math.cos(inc)])
+
+
+def sun_orbit_angle_rad(case: Case) -> float:
+    """gamma, the sunline's angle to the orbit normal (0: sunline along the normal)."""
+    return math.acos(float(np.clip(sun_direction_i(case.sun) @ orbit_normal_i(case.orbit), -1.0, 1.0)))
 
 
 ALTITUDE_M = 1400e3  # "a polar orbit at an altitude of 1400 km"

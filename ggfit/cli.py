@@ -11,9 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -21,13 +19,12 @@ import numpy as np
 from . import config
 from .cases import CASES
 from .errors import GGFitError
+from .files import write_file, write_files, write_text
+from .instruments import INSTRUMENTS, parse_instruments
 from .satellite import SATELLITES
 from .simulate import SETTLE_ORBITS
 
 EXIT_USAGE = 2
-_UMASK = os.umask(0o022)
-os.umask(_UMASK)
-_FILE_MODE = 0o666 & ~_UMASK  # what open() would give; mkstemp makes 0600
 _PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
 
 
@@ -123,70 +120,9 @@ def _add_simulate(subparsers) -> None:
     p.set_defaults(run=_run_simulate)
 
 
-def _trajectory_csv(trajectory, case_label: str, satellite_label: str, settle_orbits: float) -> str:
-    header = [
-        "# ggfit simulate: true attitude motion (NASA TN D-5592 model, CVODES)",
-        f"# case: {case_label}",
-        f"# satellite: {satellite_label}",
-        f"# settle_orbits: {settle_orbits:g} (start at the undisturbed equilibrium {settle_orbits:g} orbits before t = 0)",
-        f"# period_s: {trajectory.period_s:.6f}",
-        "# roll, pitch, yaw: 3-2-1 Euler angles of the body b relative to the orbit frame o;",
-        "# rate_1..3: inertial angular velocity of the main body in b; damper: hinge angle delta; sunlit: 1 lit, 0 shadow",
-        "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit",
-    ]
-    x = trajectory.x
-    rows = []
-    for k in range(len(trajectory.t_s)):
-        values = (
-            trajectory.t_s[k],
-            trajectory.orbits[k],
-            *np.degrees(x[k, 0:3]),
-            *x[k, 3:6],
-            math.degrees(x[k, 6]),
-            x[k, 7],
-        )
-        rows.append(",".join(f"{v:.12g}" for v in values) + f",{int(trajectory.sunlit[k])}")
-    return "\n".join(header + rows) + "\n"
-
-
-def _case_label(case) -> str:
-    return (
-        f"{case.name} (node {case.orbit.node_deg:g} deg, sun longitude {case.sun.ecliptic_longitude_deg:g} deg, "
-        f"sunline {case.sun_orbit_angle_deg():.1f} deg from the orbit normal)"
-    )
-
-
-def _write_outputs(out: Path, files: dict) -> None:
-    """Write each name -> writer(path) to a temporary name in out, then rename them all.
-
-    If anything fails, the temporaries are removed, and so is out if this call created it.
-    """
-    created = not out.exists()
-    out.mkdir(parents=True, exist_ok=True)
-    temps = {}
-    try:
-        for name, writer in files.items():
-            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=out)
-            os.close(fd)
-            temps[name] = Path(tmp)
-            writer(temps[name])
-            os.chmod(tmp, _FILE_MODE)
-        for name, tmp in temps.items():
-            os.replace(tmp, out / name)
-    except BaseException:
-        for tmp in temps.values():
-            tmp.unlink(missing_ok=True)
-        if created:
-            try:
-                out.rmdir()
-            except OSError:
-                pass
-        raise
-
-
 def _run_simulate(args) -> int:
     from .plots import save_figure, trajectory_figure
-    from .simulate import orbit_grid, simulate
+    from .simulate import case_label, orbit_grid, simulate, trajectory_csv
 
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
@@ -195,10 +131,10 @@ def _run_simulate(args) -> int:
         raise GGFitError(f"--out {out}: exists and is not a directory")
     trajectory = simulate(satellite, case, orbit_grid(case, args.orbits, args.points_per_orbit))
     satellite_label = args.satellite.lower() if args.satellite.lower() in SATELLITES else args.satellite
-    text = _trajectory_csv(trajectory, _case_label(case), satellite_label, SETTLE_ORBITS)
+    text = trajectory_csv(trajectory, case_label(case), satellite_label, SETTLE_ORBITS)
     title = f"case {case.name}, satellite {satellite_label}: truth after {SETTLE_ORBITS} settle orbits"
     fig = trajectory_figure(trajectory, case, title)
-    _write_outputs(
+    write_files(
         out,
         {
             "trajectory.csv": lambda path: path.write_text(text, encoding="utf-8"),
@@ -243,15 +179,7 @@ def _run_modes(args) -> int:
 
     satellite = config.resolve_satellite(args.satellite)
     case = config.resolve_case(args.case)
-    modes = linear_modes(satellite, case)
-    rows = [
-        {
-            "frequency_per_orbit": float(m.frequency_per_orbit),
-            "damping_ratio": float(m.damping_ratio),
-            "time_constant_orbits": float(m.time_constant_orbits) if math.isfinite(m.time_constant_orbits) else None,
-        }
-        for m in sorted(modes, key=lambda m: m.frequency_per_orbit)
-    ]
+    rows = [m.to_json() for m in linear_modes(satellite, case)]
     if args.json:
         print(json.dumps({"modes": rows}, indent=2))
         return 0
@@ -296,18 +224,7 @@ def _run_template(args) -> int:
     return 0
 
 
-# --- the entry point ----------------------------------------------------------------------------
-
 # --- ggfit observe ------------------------------------------------------------------------------
-
-
-def _instruments(text: str) -> tuple:
-    names = tuple(n.strip() for n in text.split(",") if n.strip())
-    allowed = ("sun", "horizon", "damper")
-    bad = [n for n in names if n not in allowed]
-    if bad or not names or len(set(names)) != len(names):
-        raise GGFitError(f"--instruments: expected distinct names from {', '.join(allowed)}, got {text!r}")
-    return names
 
 
 def _add_observe(subparsers) -> None:
@@ -321,18 +238,32 @@ def _add_observe(subparsers) -> None:
     )
     _case_argument(p, "I")
     _satellite_argument(p, "actual")
-    p.add_argument("--instruments", default="sun,horizon,damper", help="comma-separated subset of sun,horizon,damper; default all three")
-    p.add_argument("--seed", type=int, default=1, help="seed of the instrument errors (numpy default_rng); default 1")
-    p.add_argument("--count", type=_positive_int, default=100, help="number of observation times (at most 100 in the paper); default 100")
-    _variance_argument(p)
+    _record_arguments(p, ",".join(INSTRUMENTS), "seed of the instrument errors (numpy default_rng); default 1")
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
     p.set_defaults(run=_run_observe)
 
 
-def _variance_argument(parser) -> None:
-    parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
-                        help="variance written for each simulated reading: b4, the paper's eq. (B4) (default; overstates the "
-                        "simulation's scatter by 24-75%%), or exact, p^2/12 + sigma^2 for bin width p and edge error sigma")
+def _record_arguments(parser, instruments: str, seed_help: str, variance: bool = True) -> None:
+    """--instruments, --seed, --count (and --variance) of a simulated record."""
+    parser.add_argument("--instruments", default=instruments,
+                        help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments}")
+    parser.add_argument("--seed", type=int, default=1, help=seed_help)
+    parser.add_argument("--count", type=_positive_int, default=100,
+                        help="number of observation times (at most 100 in the paper); default 100")
+    if variance:
+        parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
+                            help="variance written for each simulated reading: b4, the paper's eq. (B4) (default; "
+                            "overstates the simulation's scatter by 24-75%%), or exact, p^2/12 + sigma^2 for bin "
+                            "width p and edge error sigma")
+
+
+def _unknowns_arguments(parser) -> None:
+    """--unknowns and --initial-state, as the fit and the observability report take them."""
+    parser.add_argument("--unknowns", default="alpha,d,m",
+                        help="unknowns: alpha, d, m or names like alpha_1, m_3, and theta_ds (the damper spring bias, "
+                        "deg; the paper adds it when the damper angle is fitted); default alpha,d,m")
+    parser.add_argument("--initial-state", default="steady", choices=("steady", "free"),
+                        help="steady: the model's own settled motion (default); free: eight more unknowns")
 
 
 def _run_observe(args) -> int:
@@ -341,7 +272,7 @@ def _run_observe(args) -> int:
 
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
-    instruments = _instruments(args.instruments)
+    instruments = parse_instruments(args.instruments)
     record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance)
     write_record(record, args.out)
     lost = int(np.sum(truth.sunlit < 0.5))
@@ -360,6 +291,8 @@ def _run_observe(args) -> int:
 
 
 def _add_fit(subparsers) -> None:
+    from .fit import METHODS
+
     p = subparsers.add_parser(
         "fit",
         help="estimate the nine unknowns (alpha, d, m) and the attitude from a record",
@@ -369,25 +302,16 @@ def _add_fit(subparsers) -> None:
         "does not converge.",
     )
     _case_argument(p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)")
-    p.add_argument("--instruments", default="sun", help="instruments to fit, comma-separated subset of sun,horizon,damper; default sun")
-    p.add_argument("--seed", type=int, default=1, help="seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)")
-    p.add_argument("--count", type=_positive_int, default=100, help="number of simulated observation times; default 100")
-    _variance_argument(p)
-    p.add_argument("--method", default="multiple-shooting", choices=("multiple-shooting", "quasilinearization"), help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
-    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns to estimate: alpha, d, m or names like alpha_1, m_3, and theta_ds (the damper spring bias, deg; "
-                   "the paper adds it when the damper angle is fitted); default alpha,d,m")
-    p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady: the model's own settled motion (default); free: eight more unknowns")
+    _record_arguments(p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)")
+    p.add_argument("--method", default="multiple-shooting", choices=tuple(METHODS),
+                   help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
+    _unknowns_arguments(p)
     p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...", help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
     p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"), help="Hessian given to IPOPT; default gauss-newton")
     p.add_argument("--observations", metavar="FILE[,FILE]", help="observation record (CSV) to fit instead of a simulation; one per case")
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
     p.add_argument("--plot", metavar="PATH", help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
     p.set_defaults(run=_run_fit)
-
-
-def _write_atomic(path: Path, writer) -> None:
-    """One file through the same temporary-then-rename path as the other commands."""
-    _write_outputs(path.parent if str(path.parent) else Path("."), {path.name: writer})
 
 
 def _fit_options(args):
@@ -404,121 +328,73 @@ def _fit_options(args):
     )
 
 
-def _fit_records(args, cases, instruments):
-    """[(case, record, truth or None)]: read from --observations (one per case) or simulated."""
-    from .observe import observe
+def _fit_run(args, cases, instruments, options):
+    """(result, truths or None): from --observations (one per case) or simulated (seed + k for record k)."""
     from .record import read_record
-    from .satellite import ACTUAL
+    from .twin import fit_observations, twin_fit
 
-    if args.observations:
-        paths = [p for p in args.observations.split(",") if p]
-        if len(paths) != len(cases):
-            raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-        return [(case, read_record(path), None) for case, path in zip(cases, paths)]
-    return [(case, *observe(ACTUAL, case, instruments, args.seed + k, args.count, variance=args.variance)) for k, case in enumerate(cases)]
+    if not args.observations:
+        twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance)
+        return twin.result, twin.truths
+    paths = [p for p in args.observations.split(",") if p]
+    if len(paths) != len(cases):
+        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
+    return fit_observations(cases, [read_record(p) for p in paths], instruments, options).run(), None
 
 
 def _run_fit(args) -> int:
-    from dataclasses import replace as dc_replace
-
-    from .fit import Fitter, attitude_error, fitting_model
-    from .measurements import readings_from_record
     from .report import fit_report
-    from .satellite import ACTUAL
-    from .simulate import simulate
+    from .twin import record_error_deg
 
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
-    instruments = _instruments(args.instruments)
+    instruments = parse_instruments(args.instruments)
     options = _fit_options(args)
-    for target in (args.json, args.plot):
-        if target and target != "-" and not Path(target).parent.exists() and str(Path(target).parent):
-            raise GGFitError(f"{target}: folder does not exist")
-    records = _fit_records(args, cases, instruments)
-    if len(cases) > 1:
-        return _run_joint_fit(args, records, instruments, options)
-    case, record, truth = records[0]
-    readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
-    result = fitter.run()
-    if truth is not None:
-        truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
-        result = dc_replace(result, attitude_error_deg=attitude_error(result, truth_x))
+    if len(cases) > 1 and options.method != "multiple-shooting":
+        raise GGFitError("a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)")
+    _check_folders(args.json, args.plot)
+    result, truths = _fit_run(args, cases, instruments, options)
     print(fit_report(result))
-    _write_fit_json(args, result.to_json())
+    _write_json(args.json, result.to_json())
     if args.plot:
-        if truth is None:
+        if truths is None:
             raise GGFitError("--plot needs a simulated truth (omit --observations)")
-        err = np.degrees(result.x_nodes[result.data_start:, 0:3] - truth_x[:, 0:3])
-        orbits = result.t_s[result.data_start:] / case.orbit.period_s
-        _write_error_plot(Path(args.plot), orbits, err, f"case {case.name}: fitted minus true attitude ({args.method}, {args.initial_state})")
+        errors, spans, offset = [], [], 0.0
+        for case, record, truth in zip(cases, result.records, truths):
+            errors.append(record_error_deg(record, truth))
+            orbits = record.t_s[record.data_start:] / case.orbit.period_s
+            spans.append(orbits - orbits[0] + offset if len(cases) > 1 else orbits)
+            offset = spans[-1][-1] + 0.3
+        names = ",".join(case.name for case in cases)
+        title = (f"case {names}: fitted minus true attitude ({args.method}, {args.initial_state})" if len(cases) == 1
+                 else f"cases {names} fitted jointly: fitted minus true attitude")
+        _write_error_plot(Path(args.plot), np.concatenate(spans), np.vstack(errors), title)
     return 0 if result.converged else 1
 
 
-def _write_fit_json(args, data: dict) -> None:
-    if not args.json:
+def _check_folders(*targets) -> None:
+    for target in targets:
+        if target and target != "-" and str(Path(target).parent) and not Path(target).parent.exists():
+            raise GGFitError(f"{target}: folder does not exist")
+
+
+def _write_json(target, data: dict) -> None:
+    """JSON to stdout ('-') or to a file; nothing without a target."""
+    if not target:
         return
     text = json.dumps(data, indent=2)
-    if args.json == "-":
+    if target == "-":
         print(text)
     else:
-        _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+        write_text(target, text + "\n")
 
 
 def _write_error_plot(path: Path, orbits, err_deg, title: str) -> None:
     from .plots import attitude_error_figure, save_figure
 
     fig = attitude_error_figure(orbits, err_deg, title)
-    _write_atomic(path, lambda p: save_figure(fig, p, "png"))
-
-
-def _run_joint_fit(args, records, instruments, options) -> int:
-    """Several records in their own geometries sharing the unknowns (TN D-5592, figure 8)."""
-    from dataclasses import replace as dc_replace
-
-    from .fit import attitude_error, fitting_model
-    from .joint import JointFitter
-    from .measurements import readings_from_record
-    from .report import fit_report
-    from .satellite import ACTUAL
-    from .simulate import simulate
-
-    if options.method != "multiple-shooting":
-        raise GGFitError("a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)")
-    fitter = JointFitter([(fitting_model(case, unknowns=options.unknowns), readings_from_record(record, instruments)) for case, record, _ in records], options)
-    joint = fitter.run()
-    parts, errors, orbit_offset, all_orbits = [], [], 0.0, []
-    for (case, _, truth), part in zip(records, joint.parts):
-        if truth is not None:
-            truth_x = simulate(ACTUAL, case, part.t_s[part.data_start:]).x
-            part = dc_replace(part, attitude_error_deg=attitude_error(part, truth_x))
-            errors.append(np.degrees(part.x_nodes[part.data_start:, 0:3] - truth_x[:, 0:3]))
-            orbits = part.t_s[part.data_start:] / case.orbit.period_s
-            all_orbits.append(orbits - orbits[0] + orbit_offset)
-            orbit_offset = all_orbits[-1][-1] + 0.3
-        parts.append(part)
-    summary = dc_replace(parts[0], message=joint.message, method="multiple-shooting (joint)", cost=joint.cost, reduced_chi2=joint.reduced_chi2,
-                         n_readings=joint.n_readings, attitude_error_deg=None)
-    print(fit_report(summary))
-    for (case, _, _), part in zip(records, parts):
-        e = part.attitude_error_deg
-        line = f"    case {case.name}: {part.n_readings} readings, reduced chi-square {part.reduced_chi2:.4f}"
-        if e:
-            line += ", attitude error rms (roll, pitch, yaw) " + ", ".join(f"{e['rms'][n]:.4f}" for n in ("roll", "pitch", "yaw")) + " deg"
-            line += ", max " + ", ".join(f"{e['max'][n]:.4f}" for n in ("roll", "pitch", "yaw")) + " deg"
-        print(line)
-    data = summary.to_json()
-    data.update(final_state=None, final_time_s=None, attitude_error_deg=None)
-    data["records"] = [{"case": case.name, "n_readings": part.n_readings, "reduced_chi2": part.reduced_chi2, "attitude_error_deg": part.attitude_error_deg,
-                        "final_state": part.x_nodes[-1].tolist(), "final_time_s": float(part.t_s[-1])} for (case, _, _), part in zip(records, parts)]
-    _write_fit_json(args, data)
-    if args.plot:
-        if len(errors) != len(parts):
-            raise GGFitError("--plot needs a simulated truth (omit --observations)")
-        names = ",".join(case.name for case, _, _ in records)
-        _write_error_plot(Path(args.plot), np.concatenate(all_orbits), np.vstack(errors), f"cases {names} fitted jointly: fitted minus true attitude")
-    return 0 if joint.converged else 1
+    write_file(path, lambda p: save_figure(fig, p, "png"))
 
 
 # --- ggfit observability ------------------------------------------------------------------------
@@ -535,42 +411,29 @@ def _add_observability(subparsers) -> None:
         "instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit normal instead.",
     )
     _case_argument(p, "I")
-    p.add_argument("--instruments", default="sun", help="comma-separated subset of sun,horizon,damper; default sun")
-    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns: alpha, d, m or names like alpha_1, and theta_ds (damper spring bias); default alpha,d,m")
-    p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady (default) or free: eight more unknowns")
-    p.add_argument("--seed", type=int, default=1, help="seed of the simulated record; default 1")
-    p.add_argument("--count", type=_positive_int, default=100, help="number of observation times; default 100")
+    _record_arguments(p, "sun", "seed of the simulated record; default 1", variance=False)
+    _unknowns_arguments(p)
     p.add_argument("--gamma", metavar="DEG,DEG,...", help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0")
     p.add_argument("--json", metavar="PATH|-", help="write the report as JSON to PATH, or '-' for stdout")
     p.set_defaults(run=_run_observability)
 
 
 def _run_observability(args) -> int:
-    from .observability import gamma_sweep, observability_report
+    from .observability import gamma_sweep, observability_report, parse_gammas
     from .unknowns import parse_unknowns
 
     case = config.resolve_case(args.case)
-    instruments = _instruments(args.instruments)
+    instruments = parse_instruments(args.instruments)
     unknowns = parse_unknowns(args.unknowns)
-    if args.json and args.json != "-" and str(Path(args.json).parent) and not Path(args.json).parent.exists():
-        raise GGFitError(f"{args.json}: folder does not exist")
+    _check_folders(args.json)
     if args.gamma:
-        try:
-            gammas = [float(g) for g in args.gamma.split(",") if g.strip()]
-        except ValueError:
-            raise GGFitError(f"--gamma: expected comma-separated numbers, got {args.gamma!r}") from None
-        if not gammas or not all(0.0 <= g <= 180.0 for g in gammas):
-            raise GGFitError(f"--gamma: angles must lie in 0..180 deg, got {args.gamma!r}")
-        result = gamma_sweep(gammas, unknowns, instruments, base=case, count=args.count, seed=args.seed, initial_state=args.initial_state)
+        result = gamma_sweep(parse_gammas(args.gamma), unknowns, instruments, base=case, count=args.count,
+                             seed=args.seed, initial_state=args.initial_state)
     else:
         result = observability_report(case, instruments, unknowns, args.initial_state, args.count, args.seed)
-    text = json.dumps(result.to_json(), indent=2)
-    if args.json == "-":
-        print(text)
-        return 0
-    print(result.text())
-    if args.json:
-        _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+    if args.json != "-":
+        print(result.text())
+    _write_json(args.json, result.to_json())
     return 0
 
 
@@ -599,35 +462,21 @@ def _add_predict(subparsers) -> None:
 
 
 def _run_predict(args) -> int:
-    from .predict import load_fit, predict, prediction_figure
+    from .predict import load_fit, predict, prediction_figure, prediction_times
 
     case = config.resolve_case(args.case)
-    for target in (args.json, args.plot):
-        if target and target != "-" and str(Path(target).parent) and not Path(target).parent.exists():
-            raise GGFitError(f"{target}: folder does not exist")
+    _check_folders(args.json, args.plot)
     fitted = load_fit(args.fit)
-    period = case.orbit.period_s
-    if args.start_hours is not None:
-        start = args.start_hours * 3600.0
-    elif args.mode == "continue":
-        start = float(fitted.final_time_s or 0.0)
-    else:
-        start = 0.0
-    count = math.ceil(args.hours * 3600.0 / period * args.points_per_orbit) + 1
-    t = np.linspace(start, start + args.hours * 3600.0, count)
+    t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     pred = predict(fitted, case, t, args.mode, bands=not args.no_bands)
-    text = json.dumps(pred.to_json(), indent=2)
-    if args.json == "-":
-        print(text)
-    else:
+    if args.json != "-":
         print(pred.text())
-        if args.json:
-            _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+    _write_json(args.json, pred.to_json())
     if args.plot:
         from .plots import save_figure
 
         fig = prediction_figure(pred, f"case {case.name}: predicted minus true attitude ({args.mode})")
-        _write_atomic(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0
 
 

@@ -17,7 +17,6 @@ import dataclasses
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +27,7 @@ except ModuleNotFoundError:  # Python 3.10: the same parser under its old name, 
 
 from .cases import CASES, Case, Field, Orbit, Sun
 from .errors import GGFitError
+from .files import write_text
 from .satellite import SATELLITES, Boom, Damper, Satellite
 
 __all__ = [
@@ -360,17 +360,5 @@ def dumps(obj, title: str | None = None) -> str:
 
 
 def dump(obj, path, title: str | None = None) -> None:
-    """Write dumps(obj) to path, through a temporary file in the same directory."""
-    path = Path(path)
-    text = dumps(obj, title)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        umask = os.umask(0o022)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # what open() would give; mkstemp makes 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write dumps(obj) to path (files.write_text: temporary file, then rename)."""
+    write_text(path, dumps(obj, title))

@@ -29,19 +29,15 @@ import math
 from dataclasses import dataclass
 
 import casadi as ca
-import numpy as np
 
 from . import constants as c
 from . import environment as env
 from .cases import Case
 from .satellite import Satellite
+from .unknowns import N_PAPER, NAMES, STATE_NAMES, THETA_DS
 
-N_STATES = 8
-N_UNKNOWNS = 9  # the paper's nine: alpha, d, m
-THETA_DS = 9  # index of the optional tenth unknown, the damper spring bias theta_ds (rad)
-STATE_NAMES = ("roll", "pitch", "yaw", "rate_1", "rate_2", "rate_3", "damper", "damper_rate")
-UNKNOWN_NAMES = ("alpha_1", "alpha_2", "alpha_3", "d_1", "d_2", "d_3", "m_1", "m_2", "m_3")
-ALL_UNKNOWN_NAMES = (*UNKNOWN_NAMES, "theta_ds")  # the nine and the optional tenth, by index
+N_STATES = len(STATE_NAMES)
+N_UNKNOWNS = N_PAPER  # the paper's nine: alpha, d, m
 FIT_SHADOW_WIDTH_M = 3000.0  # smooth shadow edge for the fitting model: about 0.4 s of flight
 TRUTH_SHADOW_WIDTH_M = 10.0  # near-hard edge for the truth: about 1.4 ms of flight
 
@@ -99,7 +95,7 @@ class Model:
 
     @property
     def unknown_names(self) -> tuple:
-        return ALL_UNKNOWN_NAMES[: self.n_unknowns]
+        return NAMES[: self.n_unknowns]
 
     @property
     def mean_motion_rad_s(self) -> float:
@@ -110,16 +106,26 @@ class Model:
         return self.case.orbit.period_s
 
 
-def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), damper_bias_unknown: bool = False) -> Model:
-    """Build the CasADi dynamics for one satellite and geometry (p of 10 with the damper-bias unknown)."""
-    n_unknowns = N_UNKNOWNS + 1 if damper_bias_unknown else N_UNKNOWNS
+def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), damper_bias_unknown: bool = False,
+                n_params: int | None = None) -> Model:
+    """Build the CasADi dynamics for one satellite and geometry.
+
+    params carries the first n_params unknowns of the table (unknowns.UNKNOWNS): the nine by
+    default, ten (theta_ds) with damper_bias_unknown; an optional unknown not carried is zero.
+    """
+    n_unknowns = n_params if n_params is not None else (THETA_DS + 1 if damper_bias_unknown else N_UNKNOWNS)
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", N_STATES)
     p = ca.SX.sym("p", n_unknowns)
+
+    def optional(name):
+        index = NAMES.index(name)
+        return p[index] if index < n_unknowns else 0.0
+
     n = case.orbit.mean_motion_rad_s
     att, w, delta, delta_rate = x[0:3], x[3:6], x[6], x[7]
     alpha, d_unknown, m_unknown = p[0:3], p[3:6], p[6:9]
-    spring_zero = math.radians(satellite.damper.bias_deg) + (p[THETA_DS] if damper_bias_unknown else 0.0)
+    spring_zero = math.radians(satellite.damper.bias_deg) + optional("theta_ds")
 
     c_bv = euler_321(alpha)
     j_main = c_bv @ ca.DM(satellite.main_inertia_v()) @ c_bv.T
@@ -221,74 +227,3 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         ),
         n_unknowns=n_unknowns,
     )
-
-
-def equilibrium_expression(model: Model, alpha, theta_ds=0.0):
-    """The undisturbed equilibrium for misalignment alpha: v along o, damper at rest.
-
-    Attitude = alpha, rate = orbit rate in b, delta = the damper's own balance of spring bias
-    (the satellite's plus theta_ds, which may be symbolic) and gravity gradient.
-    """
-    c_bv = euler_321(alpha)
-    rate = c_bv @ ca.DM(env.orbit_rate_o(model.case.orbit))
-    delta_eq = damper_rest_angle(model, theta_ds)
-    return ca.vertcat(alpha[0], alpha[1], alpha[2], rate, delta_eq, 0)
-
-
-REST_NEWTON_STEPS = 5  # from delta = 0: residual hinge acceleration at rounding level for biases up to a few deg (tests)
-
-
-def damper_rest_angle(model: Model, theta_ds=0.0):
-    """delta where the hinge spring balances the gravity-gradient torque on the rod (alpha = 0).
-
-    The rest angle does not depend on alpha (the whole undisturbed satellite turns with it). For a
-    nine-unknown model it is a number (Newton's method, exact at zero bias). For a model with the
-    damper-bias unknown it is a CasADi expression in theta_ds (SX or number): REST_NEWTON_STEPS
-    Newton steps on the rod's angular acceleration, written out symbolically, so that the steady
-    start and its Jacobian follow theta_ds exactly; the first step is the linearized balance.
-    """
-    if model.n_unknowns == N_UNKNOWNS:
-        return _numeric_rest_angle(model)
-    undisturbed = build_model(model.satellite, model.case, UNDISTURBED, damper_bias_unknown=True)
-    rate = ca.DM(env.orbit_rate_o(model.case.orbit))
-    d, th = ca.SX.sym("delta"), ca.SX.sym("theta_ds")
-    acc = undisturbed.f(0.0, ca.vertcat(ca.DM.zeros(3), rate, d, 0.0), ca.vertcat(ca.DM.zeros(N_UNKNOWNS), th))[7]
-    newton = ca.Function("rest_newton", [d, th], [d - acc / ca.jacobian(acc, d)])
-    delta = ca.DM(0.0) if not isinstance(theta_ds, (ca.SX, ca.MX)) else 0.0
-    for _ in range(REST_NEWTON_STEPS):
-        delta = newton(delta, theta_ds)
-    return float(delta) if isinstance(delta, ca.DM) else delta
-
-
-def _numeric_rest_angle(model: Model) -> float:
-    if model.satellite.damper.bias_deg == 0.0:
-        return 0.0
-    undisturbed = build_model(model.satellite, model.case, UNDISTURBED)
-    rate = env.orbit_rate_o(model.case.orbit)
-    delta = 0.0
-    for _ in range(20):
-        def acc(dlt):
-            x = np.r_[0, 0, 0, rate, dlt, 0]
-            return float(undisturbed.f(0.0, x, np.zeros(N_UNKNOWNS))[7])
-        step = 1e-6
-        slope = (acc(delta + step) - acc(delta - step)) / (2 * step)
-        change = -acc(delta) / slope
-        delta += change
-        if abs(change) < 1e-14:
-            break
-    return delta
-
-
-def equilibrium_state(model: Model, alpha=(0.0, 0.0, 0.0), theta_ds: float = 0.0) -> np.ndarray:
-    """Numeric equilibrium state (near-equilibrium for a disturbed model)."""
-    a = ca.SX.sym("a", 3)
-    fn = ca.Function("eq", [a], [equilibrium_expression(model, a, theta_ds)])
-    return np.array(fn(np.asarray(alpha, dtype=float))).ravel()
-
-
-def split_params(model: Model, params) -> tuple:
-    """(alpha (3), theta_ds) of a p vector of this model; theta_ds 0 for a nine-unknown model."""
-    params = np.asarray(params, dtype=float)
-    if params.shape != (model.n_unknowns,):
-        raise ValueError(f"the model takes {model.n_unknowns} unknowns, got a vector of shape {params.shape}")
-    return params[0:3], (float(params[THETA_DS]) if model.n_unknowns > N_UNKNOWNS else 0.0)

@@ -13,7 +13,7 @@ import casadi as ca
 import numpy as np
 
 from . import constants as c
-from .cases import Case, Field, Orbit, Sun
+from .cases import Case, Field, Orbit, sun_direction_i, sun_orbit_angle_rad
 
 
 def orbit_position_velocity_unit(t, orbit: Orbit):
@@ -38,22 +38,6 @@ def orbit_frame(t, orbit: Orbit):
 def orbit_rate_o(orbit: Orbit) -> np.ndarray:
     """Angular velocity of the orbit frame in o: -n o2 (o2 is minus the orbit normal)."""
     return np.array([0.0, -orbit.mean_motion_rad_s, 0.0])
-
-
-def sun_direction_i(sun: Sun) -> np.ndarray:
-    """Unit vector to the sun in i, from its ecliptic longitude (fixed for one data sample)."""
-    lam, eps = math.radians(sun.ecliptic_longitude_deg), math.radians(sun.obliquity_deg)
-    return np.array([math.cos(lam), math.sin(lam) * math.cos(eps), math.sin(lam) * math.sin(eps)])
-
-
-def orbit_normal_i(orbit: Orbit) -> np.ndarray:
-    node, inc = math.radians(orbit.node_deg), math.radians(orbit.inclination_deg)
-    return np.array([math.sin(inc) * math.sin(node), -math.sin(inc) * math.cos(node), math.cos(inc)])
-
-
-def sun_orbit_angle_rad(case: Case) -> float:
-    """gamma, the sunline's angle to the orbit normal (0: sunline along the normal)."""
-    return math.acos(float(np.clip(sun_direction_i(case.sun) @ orbit_normal_i(case.orbit), -1.0, 1.0)))
 
 
 def sunlit_fraction(r_i, s_i, width_m: float):

@@ -1,47 +1,51 @@
-"""One entry point for the fit, by either method, and its result record.
+"""One entry point for the fit of one or more records, by any method, and its result record.
 
-Methods: "multiple-shooting" (ggfit: IPOPT on the multiple-shooting problem, exact Jacobians)
-and "quasilinearization" (the paper's iteration, finite-difference H). Both use the same model,
-grid, readings, unknowns and initial-state treatment. Standard errors come from the
-Gauss-Newton covariance (H' Q^-1 H)^-1 with the readings' own variances (not rescaled by the
-reduced chi-square, which the result reports beside them).
+A fit takes one or more records (a model in its sun-orbit geometry and its readings) sharing the
+chosen unknowns; each record keeps its own node grid and initial state (steady: its own settled
+motion; free: its own eight states). TN D-5592, figure 8: records at Omega = 60 and 0 deg
+"analyzed as one data sample"; one record is the ordinary fit. The method is a value from
+METHODS: `MultipleShooting` (IPOPT, exact Jacobians) or `Quasilinearization` (the paper's
+iteration, one record). Standard errors come from the Gauss-Newton covariance (H' Q^-1 H)^-1 of
+the stacked exact H with the readings' own variances (not rescaled by the reduced chi-square,
+which the result reports beside them).
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
 
 from .cases import Case
-from .dynamics import ALL_UNKNOWN_NAMES, N_STATES, N_UNKNOWNS, THETA_DS, Model, build_model
+from .dynamics import N_STATES, Model, build_model
 from .errors import GGFitError
 from .grid import Grid, build_grid
 from .measurements import Readings
-from .quasilinear import quasilinear
-from .satellite import Satellite
+from .quasilinear import Quasilinearization, single_shooting_function
+from .satellite import ASSUMED, Satellite
 from .sensitivity import node_sensitivities, reading_jacobian, z_maps
 from .settle import settle_functions
-from .shooting import INITIAL_STATES, ShootingOptions, build_problem, solve
-from .single_shooting import single_shooting_function
-from .unknowns import ALL_UNKNOWN_SCALES, DISPLAY_FACTOR, STATE_SCALES, Prior, needs_damper_bias
+from .shooting import INITIAL_STATES, MultipleShooting, ShootingOptions
+from .unknowns import NAMES, PAPER, SCALES, STATE_SCALES, THETA_DS, Prior, carried, names
+from .unknowns import to_json as unknowns_json
 
-METHODS = ("multiple-shooting", "quasilinearization")
-ALL_NINE = tuple(range(N_UNKNOWNS))  # the default: alpha, d, m
-ALL_TEN = (*ALL_NINE, THETA_DS)  # with the damper spring bias (needs fitting_model(..., damper_bias=True))
+METHODS = {"multiple-shooting": MultipleShooting, "quasilinearization": Quasilinearization}
+ALL_NINE = PAPER  # the default: alpha, d, m
+ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carries it)
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
 
 @dataclass(frozen=True)
 class FitOptions:
+    """What to fit and how: method name (a key of METHODS), unknowns, initial state, prior, discretization."""
+
     method: str = "multiple-shooting"
     unknowns: tuple = ALL_NINE
     initial_state: str = "steady"  # measured default: see README "Initial state"
     prior: Prior = Prior()
-    shooting: ShootingOptions = ShootingOptions()
+    shooting: ShootingOptions = ShootingOptions()  # discretization (both methods) and IPOPT settings
     max_iter_quasilinear: int = 20
 
     def __post_init__(self):
@@ -50,10 +54,36 @@ class FitOptions:
         if self.initial_state not in INITIAL_STATES:
             raise GGFitError(f"initial state must be one of {', '.join(INITIAL_STATES)}, not {self.initial_state!r}")
 
+    def method_value(self):
+        """The method as a value, built from these options."""
+        if self.method == "quasilinearization":
+            return Quasilinearization(self.max_iter_quasilinear)
+        return METHODS[self.method](self.shooting)
+
+
+@dataclass(frozen=True)
+class RecordFit:
+    """One record's share of a fit: its fitted motion and residuals."""
+
+    case_name: str
+    n_readings: int
+    cost: float
+    reduced_chi2: float
+    residuals: np.ndarray  # normalized: (reading - prediction) / sigma
+    t_s: np.ndarray  # node times
+    x_nodes: np.ndarray  # (N, 8) fitted states at the nodes
+    data_start: int  # index of the first node at or after the first reading
+    attitude_error_deg: dict | None = None  # against a known truth (twin.attitude_error)
+
+    def to_json(self) -> dict:
+        return {"case": self.case_name, "n_readings": self.n_readings, "reduced_chi2": self.reduced_chi2,
+                "attitude_error_deg": self.attitude_error_deg, "final_state": self.x_nodes[-1].tolist(),
+                "final_time_s": float(self.t_s[-1])}
+
 
 @dataclass(frozen=True)
 class FitResult:
-    """An immutable fit record. Parameters in SI (rad, m, Wb m; theta_ds rad), one per unknown of the model."""
+    """An immutable fit record. params in SI (rad, m, Wb m), one per unknown the models carry."""
 
     status: str  # "converged" or the failure
     message: str
@@ -65,30 +95,50 @@ class FitResult:
     reduced_chi2: float
     n_readings: int
     selection: tuple
-    params: np.ndarray  # (9,) SI, or (10,) when the model carries theta_ds
+    params: np.ndarray  # (9,) SI, or longer with optional unknowns
     stderr: np.ndarray  # same shape, SI, NaN where not estimated
-    covariance: np.ndarray  # (nz, nz) over z = chosen unknowns [, initial state]
+    covariance: np.ndarray  # (nz, nz) over z = chosen unknowns [, each record's initial state]
     correlation: np.ndarray  # (k, k) over the chosen unknowns
-    residuals: np.ndarray  # normalized: (reading - prediction) / sigma
-    t_s: np.ndarray  # node times
-    x_nodes: np.ndarray  # (N, 8) fitted states at the nodes
-    data_start: int
+    residuals: np.ndarray  # all records in turn, then the prior's rows
+    records: tuple  # RecordFit per record
     history: tuple = ()
-    attitude_error_deg: dict | None = None
     extra: dict = field(default_factory=dict)
 
     @property
     def converged(self) -> bool:
         return self.status == "converged"
 
-    def to_json(self) -> dict:
-        """The record as JSON. `parameters` and `stderr` hold alpha_deg, d_m, m_Wbm; a model carrying
-        theta_ds adds `damper_bias_deg` (a one-element list, stderr null unless it was estimated)."""
-        def triple(v, scale):
-            return [None if not math.isfinite(x) else float(x * scale) for x in v]
+    @property
+    def only(self) -> RecordFit:
+        """The record of a one-record fit."""
+        if len(self.records) != 1:
+            raise GGFitError(f"a fit of {len(self.records)} records: use result.records[i]")
+        return self.records[0]
 
-        est = self.params
-        out = {
+    @property
+    def t_s(self) -> np.ndarray:
+        return self.only.t_s
+
+    @property
+    def x_nodes(self) -> np.ndarray:
+        return self.only.x_nodes
+
+    @property
+    def data_start(self) -> int:
+        return self.only.data_start
+
+    @property
+    def attitude_error_deg(self) -> dict | None:
+        return self.only.attitude_error_deg if len(self.records) == 1 else None
+
+    def with_attitude_errors(self, errors) -> FitResult:
+        """The result with each record's attitude error against its truth (a dict per record)."""
+        return replace(self, records=tuple(replace(r, attitude_error_deg=e) for r, e in zip(self.records, errors)))
+
+    def to_json(self) -> dict:
+        """The record as JSON; `parameters` and `stderr` come from the table of unknowns (unknowns.to_json)."""
+        one = self.records[0] if len(self.records) == 1 else None
+        return {
             "status": self.status,
             "message": self.message,
             "method": self.method,
@@ -98,150 +148,226 @@ class FitResult:
             "cost": self.cost,
             "reduced_chi2": self.reduced_chi2,
             "n_readings": self.n_readings,
-            "unknowns": [ALL_UNKNOWN_NAMES[i] for i in self.selection],
-            "parameters": {"alpha_deg": triple(est[0:3], math.degrees(1)), "d_m": triple(est[3:6], 1.0), "m_Wbm": triple(est[6:9], 1.0)},
-            "stderr": {"alpha_deg": triple(self.stderr[0:3], math.degrees(1)), "d_m": triple(self.stderr[3:6], 1.0), "m_Wbm": triple(self.stderr[6:9], 1.0)},
+            "unknowns": names(self.selection),
+            "parameters": unknowns_json(self.params, len(self.params)),
+            "stderr": unknowns_json(self.stderr, len(self.params)),
             "correlation": self.correlation.tolist(),
-            "final_state": self.x_nodes[-1].tolist(),
-            "final_time_s": float(self.t_s[-1]),
-            "attitude_error_deg": self.attitude_error_deg,
+            "final_state": None if one is None else one.x_nodes[-1].tolist(),
+            "final_time_s": None if one is None else float(one.t_s[-1]),
+            "attitude_error_deg": None if one is None else one.attitude_error_deg,
             "warnings": list(self.extra.get("warnings", [])),
+            "records": [r.to_json() for r in self.records],
         }
-        if len(est) > THETA_DS:
-            out["parameters"]["damper_bias_deg"] = triple(est[THETA_DS:THETA_DS + 1], math.degrees(1))
-            out["stderr"]["damper_bias_deg"] = triple(self.stderr[THETA_DS:THETA_DS + 1], math.degrees(1))
-        return out
 
 
-class Fitter:
-    """A fit built once for one model, schedule, unknowns and method; call `run` for each data set."""
+@dataclass(frozen=True)
+class FitRecord:
+    """One record as the fit sees it: model, readings, node grid, settle and single-shooting functions."""
 
-    def __init__(self, model: Model, readings: Readings, options: FitOptions = FitOptions()):
-        self.model, self.readings, self.options = model, readings, options
+    model: Model
+    readings: Readings
+    grid: Grid
+    settled: object  # settled(params) -> x at the first reading (casadi Function)
+    settled_jac: object  # settled_jac(params) -> (x, dx/dparams)
+    sim: object  # sim(x0, params) -> (node states 8 x N, predicted readings)
+    selection: tuple
+    initial_state: str
+    steps: int
+
+    @classmethod
+    def build(cls, model: Model, readings: Readings, options: FitOptions) -> FitRecord:
         opts = options.shooting
         t_first = float(readings.times[0])
-        self.grid = build_grid(model.case, readings, t_first)
-        self.settled, self.settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.steps_per_interval)
-        self.selection = tuple(options.unknowns)
-        if self.selection and max(self.selection) >= model.n_unknowns:
-            missing = [ALL_UNKNOWN_NAMES[i] for i in self.selection if i >= model.n_unknowns]
-            raise GGFitError(f"unknowns {', '.join(missing)} chosen, but the model does not carry them: build it with fitting_model(case, damper_bias=True)")
-        self.sim = single_shooting_function(model, self.grid, readings, opts.steps_per_interval)
+        grid = build_grid(model.case, readings, t_first)
+        settled, settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.steps_per_interval)
+        sim = single_shooting_function(model, grid, readings, opts.steps_per_interval)
+        return cls(model, readings, grid, settled, settled_jac, sim, tuple(options.unknowns), options.initial_state,
+                   opts.steps_per_interval)
 
-    @cached_property
-    def problem(self):
-        """The multiple-shooting problem, built on first use (the joint fit builds its own)."""
-        opts = self.options
-        return build_problem(self.model, self.grid, self.readings, self.selection, opts.initial_state, opts.prior, opts.shooting)
+    def reference(self, params: np.ndarray) -> np.ndarray:
+        """Node states (N, 8) of the model with params, settled from its equilibrium."""
+        x0 = np.array(self.settled(params)).ravel()
+        return np.array(self.sim(x0, params)[0]).T
 
-    def reference(self, p_guess: np.ndarray) -> np.ndarray:
-        """Node states (N, 8) of the model with p_guess, settled from its equilibrium."""
-        x0 = np.array(self.settled(p_guess)).ravel()
-        return np.array(self.sim(x0, p_guess)[0]).T
+    def predicted(self, params: np.ndarray) -> np.ndarray:
+        """The predicted scalar readings (rad) of the model with params, settled from its equilibrium."""
+        x0 = np.array(self.settled(params)).ravel()
+        return np.array(self.sim(x0, params)[1]).ravel()
 
     def jacobian(self, x_nodes: np.ndarray, params: np.ndarray, kept=None) -> np.ndarray:
-        """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, initial state].
+        """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, this record's initial state].
 
-        kept: (A, B[, dx0/dp]) at exactly these nodes and params, as IPOPT's last Jacobian left them.
+        kept: (A, B[, dx0/dparams]) at exactly these nodes and params, as IPOPT's last Jacobian left them.
         """
-        steady = self.options.initial_state == "steady"
+        steady = self.initial_state == "steady"
         if kept is None:
             dx0_dp = np.array(self.settled_jac(params)[1]) if steady else None
             jacobians = None
         else:
             dx0_dp = np.array(kept[2]) if steady else None
             jacobians = kept[:2]
-        dx0, dp = z_maps(self.selection, self.options.initial_state, dx0_dp, self.model.n_unknowns)
-        sens = node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.options.shooting.steps_per_interval, jacobians)
+        dx0, dp = z_maps(self.selection, self.initial_state, dx0_dp, self.model.n_unknowns)
+        sens = node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.steps, jacobians)
         _, sigmas = self.readings.stacked()
         return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
 
-    def check_observable(self, x_nodes: np.ndarray, params: np.ndarray) -> list[str]:
-        """Refuse a fit whose unknowns the readings cannot separate; name the weak directions.
 
-        Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
-        guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
-        readings: 372 deg).
+class Fitter:
+    """A fit built once for one or more records, unknowns and method; call `run` for each data set.
+
+    models and readings: one Model and its Readings, or equal-length sequences of them (a joint fit).
+    """
+
+    def __init__(self, models, readings, options: FitOptions = FitOptions()):
+        models = [models] if isinstance(models, Model) else list(models)
+        readings = [readings] if isinstance(readings, Readings) else list(readings)
+        if not models or len(models) != len(readings):
+            raise GGFitError(f"a fit needs one readings per model and at least one record, got {len(models)} and {len(readings)}")
+        n_params = models[0].n_unknowns
+        if any(m.n_unknowns != n_params for m in models):
+            raise GGFitError("the records' models must carry the same unknowns")
+        self.options = options
+        self.selection = tuple(options.unknowns)
+        if self.selection and max(self.selection) >= n_params:
+            missing = [NAMES[i] for i in self.selection if i >= n_params]
+            raise GGFitError(f"unknowns {', '.join(missing)} chosen, but the model does not carry them: "
+                             "build it with fitting_model(case, unknowns=...)")
+        self.method = options.method_value()
+        if len(models) > 1 and not isinstance(self.method, MultipleShooting):
+            raise GGFitError("a joint fit of several records is solved by multiple shooting only")
+        self.records = tuple(FitRecord.build(m, r, options) for m, r in zip(models, readings))
+        self.n_params = n_params
+
+    @classmethod
+    def from_pairs(cls, pairs, options: FitOptions = FitOptions()) -> Fitter:
+        """From [(model, readings), ...]."""
+        pairs = list(pairs)
+        return cls([m for m, _ in pairs], [r for _, r in pairs], options)
+
+    @cached_property
+    def problem(self):
+        """The method's problem, built on first use."""
+        opts = self.options
+        return self.method.build(self.records, self.selection, opts.initial_state, opts.prior)
+
+    def reference(self, params) -> list:
+        """Node states (N, 8) per record of the models with params, settled from their equilibrium."""
+        return [r.reference(np.asarray(params, dtype=float)) for r in self.records]
+
+    def jacobian(self, x_nodes, params, kept=None) -> np.ndarray:
+        """Weighted exact H of all readings over z = (chosen unknowns[, x0 of each record]).
+
+        x_nodes: (N, 8) per record (one array for a one-record fit); kept: per record, as in FitRecord.jacobian.
         """
-        h = self.jacobian(x_nodes, params) * self.nominal_scales()[None, :]
-        prior_rows = self._prior_information_rows()
-        if prior_rows is not None:
-            h = np.vstack([h, prior_rows])
-        _, s, vt = np.linalg.svd(h, full_matrices=False)
-        weak = s < RANK_TOLERANCE * s[0]
-        if np.any(weak):
-            labels = self.z_names()
-            directions = []
-            for row in vt[weak]:
-                order = np.argsort(-np.abs(row))[:3]
-                directions.append(" ".join(f"{row[i]:+.2f} {labels[i]}" for i in order if abs(row[i]) > 0.05))
-            raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); unobservable directions: " + "; ".join(directions))
-        sd_nominal = np.sqrt(np.diag(vt.T @ np.diag(1.0 / s**2) @ vt))
-        labels = self.z_names()
-        return [f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at the guess"
-                for i in range(len(self.selection)) if sd_nominal[i] > POORLY_DETERMINED]
+        x_nodes = [x_nodes] if isinstance(x_nodes, np.ndarray) else list(x_nodes)
+        kept = [None] * len(self.records) if kept is None else kept
+        blocks = [r.jacobian(x, params, kj) for r, x, kj in zip(self.records, x_nodes, kept)]
+        if self.options.initial_state == "steady" or len(blocks) == 1:
+            return np.vstack(blocks)
+        k = len(self.selection)
+        out = np.zeros((sum(b.shape[0] for b in blocks), k + N_STATES * len(blocks)))
+        row = 0
+        for i, b in enumerate(blocks):
+            rows = slice(row, row + b.shape[0])
+            out[rows, :k] = b[:, :k]
+            out[rows, k + N_STATES * i: k + N_STATES * (i + 1)] = b[:, k:]
+            row += b.shape[0]
+        return out
 
-    def _prior_information_rows(self):
+    def nominal_scales(self) -> np.ndarray:
+        free = self.options.initial_state == "free"
+        return np.r_[SCALES[list(self.selection)], np.tile(STATE_SCALES, len(self.records)) if free else []]
+
+    def z_names(self) -> list[str]:
+        labels = names(self.selection)
+        if self.options.initial_state == "free":
+            several = len(self.records) > 1
+            for k in range(len(self.records)):
+                labels += [f"x0_{i}" + (f"_{k + 1}" if several else "") for i in range(N_STATES)]
+        return labels
+
+    def prior_rows(self) -> np.ndarray | None:
+        """The prior's information rows over z in SI columns (1/sigma at its unknown), or None."""
         prior = self.options.prior
         if not prior.index:
             return None
         rows = np.zeros((len(prior.index), len(self.nominal_scales())))
         for r, (i, sd) in enumerate(zip(prior.index, prior.sigma)):
             if i in self.selection:
-                col = self.selection.index(i)
-                rows[r, col] = ALL_UNKNOWN_SCALES[i] / sd
+                rows[r, self.selection.index(i)] = 1.0 / sd
         return rows
 
-    def nominal_scales(self) -> np.ndarray:
-        return np.r_[ALL_UNKNOWN_SCALES[list(self.selection)], STATE_SCALES if self.options.initial_state == "free" else []]
-
-    def z_names(self) -> list[str]:
-        names = [ALL_UNKNOWN_NAMES[i] for i in self.selection]
-        if self.options.initial_state == "free":
-            names += [f"x0_{i}" for i in range(N_STATES)]
-        return names
-
-    def run(self, values: np.ndarray | None = None, sigmas: np.ndarray | None = None, p_guess=None, check: bool = True) -> FitResult:
-        default_values, default_sigmas = self.readings.stacked()
-        values = default_values if values is None else values
-        sigmas = default_sigmas if sigmas is None else sigmas
-        p_guess = np.zeros(self.model.n_unknowns) if p_guess is None else np.asarray(p_guess, dtype=float)
-        x_ref = self.reference(p_guess)
-        warnings = self.check_observable(x_ref, p_guess) if check else []
-        if self.options.method == "multiple-shooting":
-            big_p = self.problem.pack(values, sigmas, p_guess, x_ref)
-            raw = solve(self.problem, big_p)
-            ok = raw.success and raw.max_gap < 1e-6
-            status = "converged" if ok else f"failed: {raw.status}"
-            message = f"IPOPT: {raw.status}; largest gap {raw.max_gap:.2e} (scaled)"
-            params, x_nodes, residuals, cost, iterations, wall, history = raw.params, raw.x_nodes, raw.residuals, raw.cost, raw.iterations, raw.wall_s, ()
-            kept = None if raw.interval_jacobians is None else raw.interval_jacobians[0]
-        else:
-            x0_guess = x_ref[0]
-            ql = quasilinear(self.settled, self.sim, values, sigmas, self.selection, self.options.initial_state, p_guess, x0_guess, self.options.prior, self.options.max_iter_quasilinear)
-            status = "converged" if ql.success else f"failed: {ql.status}"
-            message = f"quasilinearization: {ql.status} after {ql.iterations} iterations"
-            params, x_nodes, residuals, cost, iterations, wall, history = ql.params, ql.x_nodes, ql.residuals, ql.cost, ql.iterations, ql.wall_s, ql.history
-            kept = None
+    def information(self, x_nodes, params, kept=None) -> np.ndarray:
+        """H with the prior's rows below it, SI columns."""
         h = self.jacobian(x_nodes, params, kept)
-        prior_rows = self._prior_information_rows()
-        if prior_rows is not None:
-            h = np.vstack([h, prior_rows / self.nominal_scales()[None, :]])
-        cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.model.n_unknowns)
-        n_read = self.readings.count
-        dof = max(n_read - h.shape[1], 1)
-        chi2 = float(np.sum(residuals[:n_read] ** 2))
+        prior = self.prior_rows()
+        return h if prior is None else np.vstack([h, prior])
+
+    def check_observable(self, x_nodes, params) -> list[str]:
+        """Refuse a fit whose unknowns the readings cannot separate; name the weak directions.
+
+        Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
+        guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
+        readings: 372 deg).
+        """
+        h = self.information(x_nodes, params) * self.nominal_scales()[None, :]
+        _, s, vt = np.linalg.svd(h, full_matrices=False)
+        weak = s < RANK_TOLERANCE * s[0]
+        labels = self.z_names()
+        if np.any(weak):
+            directions = []
+            for row in vt[weak]:
+                order = np.argsort(-np.abs(row))[:3]
+                directions.append(" ".join(f"{row[i]:+.2f} {labels[i]}" for i in order if abs(row[i]) > 0.05))
+            raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); "
+                             "unobservable directions: " + "; ".join(directions))
+        sd_nominal = np.sqrt(np.diag(vt.T @ np.diag(1.0 / s**2) @ vt))
+        return [f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at the guess"
+                for i in range(len(self.selection)) if sd_nominal[i] > POORLY_DETERMINED]
+
+    def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
+        """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record)."""
+        if data is None:
+            data = [r.readings.stacked() for r in self.records]
+            if values is not None or sigmas is not None:
+                own_values, own_sigmas = data[0]
+                data = [(own_values if values is None else values, own_sigmas if sigmas is None else sigmas)]
+        guess = np.zeros(self.n_params) if guess is None else np.asarray(guess, dtype=float)
+        x_refs = self.reference(guess)
+        warnings = self.check_observable(x_refs, guess) if check else []
+        solution = self.method.solve(self.problem, data, guess, x_refs)
+        h = self.information(list(solution.x_nodes), solution.params, solution.jacobians)
+        cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.n_params)
+        n_read = sum(r.readings.count for r in self.records)
+        chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
+        several = len(self.records) > 1
         return FitResult(
-            status=status, message=message, method=self.options.method, initial_state=self.options.initial_state,
-            iterations=iterations, wall_s=wall, cost=cost, reduced_chi2=chi2 / dof, n_readings=n_read,
-            selection=self.selection, params=params, stderr=stderr, covariance=cov, correlation=corr,
-            residuals=residuals, t_s=self.grid.t_s, x_nodes=x_nodes, data_start=self.grid.data_start, history=history,
-            extra={"h_from": "a fresh sweep" if kept is None else "IPOPT's last Jacobian", "warnings": warnings},
+            status="converged" if solution.converged else f"failed: {solution.status}",
+            message=solution.message, method=self.method.name + (" (joint)" if several else ""),
+            initial_state=self.options.initial_state, iterations=solution.iterations, wall_s=solution.wall_s,
+            cost=solution.cost, reduced_chi2=chi2 / max(n_read - h.shape[1], 1), n_readings=n_read,
+            selection=self.selection, params=solution.params, stderr=stderr, covariance=cov, correlation=corr,
+            residuals=solution.residuals, records=self._record_fits(solution), history=solution.history,
+            extra={"h_from": "a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian", "warnings": warnings},
         )
 
+    def _record_fits(self, solution) -> tuple:
+        k = len(self.selection)
+        own = k + (N_STATES if self.options.initial_state == "free" else 0)
+        out, start = [], 0
+        for record, x in zip(self.records, solution.x_nodes):
+            m = record.readings.count
+            r = solution.residuals[start:start + m]
+            out.append(RecordFit(record.model.case.name, m, 0.5 * float(r @ r), float(r @ r) / max(m - own, 1), r,
+                                 record.grid.t_s, x, record.grid.data_start))
+            start += m
+        if len(out) == 1:  # the one record's residuals include the prior's rows, as the fit's
+            out[0] = replace(out[0], residuals=solution.residuals)
+        return tuple(out)
 
-def gauss_newton_covariance(h: np.ndarray, selection, n_unknowns: int):
-    """(H'H)^-1 of the weighted H over z = (chosen unknowns, ...); stderr (n_unknowns, NaN where not
+
+def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
+    """(H'H)^-1 of the weighted H over z = (chosen unknowns, ...); stderr (n_params, NaN where not
     chosen) and the correlation of the chosen unknowns. A singular H'H gives NaN, not an error."""
     try:
         cov = np.linalg.inv(h.T @ h)
@@ -249,31 +375,24 @@ def gauss_newton_covariance(h: np.ndarray, selection, n_unknowns: int):
         cov = np.full((h.shape[1], h.shape[1]), np.nan)
     k = len(selection)
     sd = np.sqrt(np.clip(np.diag(cov), 0, None))
-    stderr = np.full(n_unknowns, np.nan)
+    stderr = np.full(n_params, np.nan)
     stderr[list(selection)] = sd[:k]
     return cov, stderr, cov[:k, :k] / np.outer(sd[:k], sd[:k])
 
 
-def attitude_error(result: FitResult, truth_x: np.ndarray) -> dict:
-    """RMS and max |fitted - truth| of roll, pitch, yaw over the data span (deg); truth at result.t_s[data_start:]."""
-    err = np.degrees(result.x_nodes[result.data_start:, 0:3] - truth_x[:, 0:3])
-    names = ("roll", "pitch", "yaw")
-    return {
-        "rms": {n: float(np.sqrt(np.mean(err[:, i] ** 2))) for i, n in enumerate(names)},
-        "max": {n: float(np.max(np.abs(err[:, i]))) for i, n in enumerate(names)},
-    }
-
-
 def fitting_model(case: Case, satellite: Satellite | None = None, damper_bias: bool = False, unknowns=None) -> Model:
-    """The fitting model: Table 1 assumed (or the given satellite) with the nine unknowns.
-
-    With damper_bias (or a selection `unknowns` that includes theta_ds) it carries the tenth,
-    the damper spring bias theta_ds.
-    """
-    from .satellite import ASSUMED
-
-    with_bias = damper_bias or (unknowns is not None and needs_damper_bias(unknowns))
-    return build_model(ASSUMED if satellite is None else satellite, case, damper_bias_unknown=with_bias)
+    """The fitting model: Table 1 assumed (or the given satellite) carrying the nine unknowns, and
+    the optional ones that `unknowns` chooses (or theta_ds with damper_bias)."""
+    n_params = max(carried(() if unknowns is None else unknowns), THETA_DS + 1 if damper_bias else 0)
+    return build_model(ASSUMED if satellite is None else satellite, case, n_params=n_params)
 
 
-__all__ = ["ALL_NINE", "ALL_TEN", "DISPLAY_FACTOR", "FitOptions", "FitResult", "Fitter", "Grid", "attitude_error", "fitting_model", "gauss_newton_covariance"]
+def fitting_model_for(case: Case, params) -> Model:
+    """The fitting model that takes this parameter vector (its length names the optional unknowns)."""
+    return fitting_model(case, unknowns=tuple(range(len(params))))
+
+
+__all__ = [
+    "ALL_NINE", "ALL_TEN", "METHODS", "FitOptions", "FitRecord", "FitResult", "Fitter", "RecordFit",
+    "fitting_model", "fitting_model_for", "gauss_newton_covariance",
+]

@@ -5,6 +5,9 @@ Appendix A (eqs. A1-A3, A10) and Appendix B (eq. B4) of Tinling & Merrick (1969)
 it is quantized. Model layer: casadi and numpy only. Angles in rad, variances in rad^2.
 """
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import casadi
 import numpy as np
 
@@ -21,7 +24,6 @@ from ggfit.errors import GGFitError
 SUN = "sun"
 HORIZON = "horizon"
 DAMPER = "damper"
-INSTRUMENTS = (SUN, HORIZON, DAMPER)
 HEADS = (1, 2, 3, 4, 5)  # Appendix A: three heads in the b1-b3 plane, two along +-b2
 
 SIGMA_E_RAD = np.radians(SIGMA_E_DEG)
@@ -268,34 +270,70 @@ def _rows(time_s, instrument, head, counts, angles, variances):
     return rows
 
 
-def _sun_rows(time_s, sun_b, in_sun, noise_rad, sigma_e_rad, count_variance):
+def _sun_rows(time_s, seen, noise_rad, sigma_e_rad, count_variance):
+    sun_b = seen["sun_b"]
     head, in_view = select_head(sun_b)
-    seen = np.asarray(in_sun, dtype=bool) & in_view
-    angle_a, angle_b = sun_angles(sun_b[seen], head[seen])
-    counts = sun_counts(angle_a, angle_b, noise_rad[seen])
+    lit = np.asarray(seen["in_sun"], dtype=bool) & in_view
+    angle_a, angle_b = sun_angles(sun_b[lit], head[lit])
+    counts = sun_counts(angle_a, angle_b, noise_rad[lit])
     return _rows(
-        time_s[seen],
+        time_s[lit],
         SUN,
-        head[seen],
+        head[lit],
         counts,
         centred_indicated_angles(*counts),
         sun_variances(*counts, sigma_e_rad=sigma_e_rad, count_variance=count_variance),
     )
 
 
-def _quantized_rows(time_s, instrument, values_rad, quantum_rad, noise_rad, sigma_e_rad, count_variance):
-    counts = [quantized_counts(value, quantum_rad, noise_rad[:, i]) for i, value in enumerate(values_rad)]
-    variance = np.full(len(time_s), count_variance(quantum_rad, sigma_e_rad))
-    missing = np.full(len(time_s), np.nan)
-    pad = [missing] * (2 - len(counts))
-    return _rows(
-        time_s,
-        instrument,
-        0,
-        counts + pad,
-        [quantum_rad * c for c in counts] + pad,
-        [variance] * len(counts) + pad,
-    )
+def _quantized_reader(name, states, quantum_rad):
+    """Rows of an instrument that reads the states `states` (indices into x) in steps of quantum_rad."""
+
+    def read(time_s, seen, noise_rad, sigma_e_rad, count_variance):
+        counts = [quantized_counts(seen["x"][:, k], quantum_rad, noise_rad[:, i]) for i, k in enumerate(states)]
+        variance = np.full(len(time_s), count_variance(quantum_rad, sigma_e_rad))
+        pad = [np.full(len(time_s), np.nan)] * (2 - len(counts))
+        angles = [quantum_rad * c for c in counts] + pad
+        return _rows(time_s, name, 0, counts + pad, angles, [variance] * len(counts) + pad)
+
+    return read
+
+
+@dataclass(frozen=True)
+class Instrument:
+    """One instrument: what a record row of it holds, how it is simulated and how it is predicted.
+
+    values: readings per row (1 or 2; the record's count_2, angle_2_deg, variance_2_deg2 columns
+    are empty on a one-valued row); read(time_s, seen, noise (N, 2), sigma_e, count_variance) ->
+    READING_DTYPE rows, from seen = {"sun_b", "in_sun", "x"}; predict(sun_b, x, head) -> the CasADi
+    prediction (rad) of the row's values.
+    """
+
+    name: str
+    heads: tuple  # head numbers a row may carry (0: the instrument has one)
+    values: int
+    count_max: int  # |count| at most, in a record
+    read: Callable
+    predict: Callable
+
+
+INSTRUMENTS = {
+    SUN: Instrument(SUN, HEADS, 2, SUN_COUNT_MAX, _sun_rows,
+                    lambda sun_b, x, head: casadi.vertcat(*sun_angles_symbolic(sun_b, head))),
+    HORIZON: Instrument(HORIZON, (0,), 2, SUN_COUNT_MAX, _quantized_reader(HORIZON, (0, 1), HORIZON_QUANTUM_RAD),
+                        lambda sun_b, x, head: casadi.vertcat(*horizon_symbolic(x[0], x[1]))),
+    DAMPER: Instrument(DAMPER, (0,), 1, SUN_COUNT_MAX, _quantized_reader(DAMPER, (6,), DAMPER_QUANTUM_RAD),
+                       lambda sun_b, x, head: damper_symbolic(x[6])),
+}  # the record's count columns hold -128..128 (eq. A2) for every instrument
+
+
+def parse_instruments(text: str, option: str = "--instruments") -> tuple:
+    """'sun,damper' -> ("sun", "damper"): distinct names of the registry."""
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    bad = [n for n in names if n not in INSTRUMENTS]
+    if bad or not names or len(set(names)) != len(names):
+        raise GGFitError(f"{option}: expected distinct names from {', '.join(INSTRUMENTS)}, got {text!r}")
+    return names
 
 
 def simulate_readings(
@@ -310,7 +348,7 @@ def simulate_readings(
     sigma_e_rad=SIGMA_E_RAD,
     count_variance=boundary_error_variance,
 ):
-    """Readings at times (N,) as a READING_DTYPE array, sorted by time, then sun, horizon, damper.
+    """Readings at times (N,) as a READING_DTYPE array, sorted by time, then in registry order.
 
     sun_b (N, 3) is the sun unit vector in b, in_sun (N,) False in shadow; phi, theta, delta (N,) rad.
     Noise N(0, sigma_e) is drawn from rng for every time and instrument in a fixed order (sun A and
@@ -324,14 +362,10 @@ def simulate_readings(
     time_s = np.asarray(time_s, dtype=float)
     n = len(time_s)
     noise = {name: rng.normal(0.0, sigma_e_rad, size=(n, 2)) for name in INSTRUMENTS}
-    parts = []
-    if SUN in instruments:
-        sun_b = np.asarray(sun_b, dtype=float).reshape(n, 3)
-        parts.append(_sun_rows(time_s, sun_b, in_sun, noise[SUN], sigma_e_rad, count_variance))
-    errors = (sigma_e_rad, count_variance)
-    if HORIZON in instruments:
-        parts.append(_quantized_rows(time_s, HORIZON, (phi, theta), HORIZON_QUANTUM_RAD, noise[HORIZON], *errors))
-    if DAMPER in instruments:
-        parts.append(_quantized_rows(time_s, DAMPER, (delta,), DAMPER_QUANTUM_RAD, noise[DAMPER], *errors))
+    x = np.zeros((n, 8))
+    x[:, 0], x[:, 1], x[:, 6] = phi, theta, delta
+    seen = {"sun_b": np.asarray(sun_b, dtype=float).reshape(n, 3) if SUN in instruments else None, "in_sun": in_sun, "x": x}
+    parts = [spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)
+             for name, spec in INSTRUMENTS.items() if name in instruments]
     rows = np.concatenate(parts)
     return rows[np.argsort(rows["time_s"], kind="stable")]

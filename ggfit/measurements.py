@@ -20,7 +20,7 @@ from .record import ObservationRecord
 
 @dataclass(frozen=True)
 class Group:
-    """Readings predicted by one function: key ("sun", head) / ("horizon", 0) / ("damper", 0)."""
+    """Readings predicted by one function: key (instrument name, head)."""
 
     key: tuple
     t_s: np.ndarray  # (K,)
@@ -60,16 +60,15 @@ def readings_from_record(record: ObservationRecord, instruments=None) -> Reading
     """Group a record's rows for the fit, keeping only the chosen instruments."""
     chosen = tuple(instruments) if instruments else tuple(sorted(set(record.instrument)))
     groups = []
-    for name in ("sun", "horizon", "damper"):
+    for name, spec in inst.INSTRUMENTS.items():
         if name not in chosen:
             continue
         rows = record.instrument == name
-        heads = (1, 2, 3, 4, 5) if name == "sun" else (0,)
-        for head in heads:
+        dim = spec.values
+        for head in spec.heads:
             sel = rows & (record.head == head)
             if not np.any(sel):
                 continue
-            dim = 1 if name == "damper" else 2
             values = np.radians(np.c_[record.angle_1_deg[sel], record.angle_2_deg[sel]][:, :dim])
             sigmas = np.radians(np.sqrt(np.c_[record.variance_1_deg2[sel], record.variance_2_deg2[sel]][:, :dim]))
             groups.append(Group((name, int(head)), record.time_s[sel].copy(), values, sigmas))
@@ -83,12 +82,16 @@ def prediction_function(model: Model, key: tuple) -> ca.Function:
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", N_STATES)
     name, head = key
-    if name == "sun":
-        out = ca.vertcat(*inst.sun_angles_symbolic(model.sun_body(t, x), head))
-    elif name == "horizon":
-        out = ca.vertcat(*inst.horizon_symbolic(x[0], x[1]))
-    elif name == "damper":
-        out = inst.damper_symbolic(x[6])
-    else:
+    if name not in inst.INSTRUMENTS:
         raise GGFitError(f"unknown instrument {name!r}")
+    out = inst.INSTRUMENTS[name].predict(model.sun_body(t, x), x, head)
     return ca.Function(f"h_{name}_{head}", [t, x], [out], ["t", "x"], ["y"])
+
+
+def predicted_readings(model: Model, grid, readings: Readings, x_all):
+    """The predicted scalar readings (rad, in Readings.stacked order) from node states x_all (8 x N) on grid."""
+    preds = []
+    for group, idx in zip(readings.groups, grid.group_nodes):
+        h = prediction_function(model, group.key).map(len(idx))
+        preds.append(ca.vec(h(ca.DM(group.t_s).T, x_all[:, list(map(int, idx))])))
+    return ca.vertcat(*preds)

@@ -9,7 +9,8 @@ import casadi as ca
 import numpy as np
 
 from .cases import Case
-from .dynamics import N_STATES, UNDISTURBED, Physics, build_model, equilibrium_state
+from .dynamics import N_STATES, UNDISTURBED, Physics, build_model
+from .equilibrium import rest_state
 from .satellite import Satellite
 
 
@@ -19,20 +20,10 @@ class Mode:
     damping_ratio: float
     time_constant_orbits: float  # 1 / (-Re lambda), in orbits
 
-
-def rest_state(model) -> np.ndarray:
-    """The state where the undisturbed model is at rest in the orbit frame: f(x) = 0, by Newton.
-
-    For the assumed satellite this is `equilibrium_state` (principal axes along the orbit frame);
-    the actual one's products of inertia and boom angles tilt it slightly.
-    """
-    start = equilibrium_state(model)
-    free = 6 if model.physics.damper_locked else N_STATES  # a locked hinge keeps its angle
-    z = ca.SX.sym("z", free)
-    x = ca.vertcat(z, ca.DM(start[free:])) if free < N_STATES else z
-    residual = ca.Function("rest", [z], [model.f(0.0, x, np.zeros(model.n_unknowns))[:free]])
-    solver = ca.rootfinder("rest_solver", "newton", residual, {"abstol": 1e-14, "max_iter": 50, "error_on_fail": True})
-    return np.r_[np.array(solver(start[:free])).ravel(), start[free:]]
+    def to_json(self) -> dict:
+        tau = self.time_constant_orbits
+        return {"frequency_per_orbit": float(self.frequency_per_orbit), "damping_ratio": float(self.damping_ratio),
+                "time_constant_orbits": float(tau) if math.isfinite(tau) else None}
 
 
 def state_matrix(satellite: Satellite, case: Case, physics: Physics = UNDISTURBED) -> np.ndarray:

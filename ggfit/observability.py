@@ -17,22 +17,23 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cases import Case
-from .dynamics import ALL_UNKNOWN_NAMES, N_UNKNOWNS
-from .fit import RANK_TOLERANCE, FitOptions, Fitter, fitting_model
-from .measurements import Readings, readings_from_record
+from .errors import GGFitError
+from .fit import RANK_TOLERANCE, FitOptions, Fitter
+from .measurements import Readings
 from .observe import observe
 from .satellite import ACTUAL
-from .unknowns import ALL_DISPLAY_FACTOR, ALL_DISPLAY_UNIT
+from .twin import fit_observations
+from .unknowns import NAMES, PAPER, UNKNOWNS
 
 
 def _z_display(names) -> tuple[np.ndarray, list[str]]:
     """Factor from SI to display units and the unit of each z column."""
     factor, unit = [], []
     for n in names:
-        if n in ALL_UNKNOWN_NAMES:
-            i = ALL_UNKNOWN_NAMES.index(n)
-            factor.append(ALL_DISPLAY_FACTOR[i])
-            unit.append(ALL_DISPLAY_UNIT[i])
+        if n in NAMES:
+            u = UNKNOWNS[NAMES.index(n)]
+            factor.append(u.factor)
+            unit.append(u.unit)
         else:
             factor.append(1.0)
             unit.append("rad or rad/s")
@@ -151,7 +152,7 @@ def _part(label, h_scaled, rows, total, display_over_scale) -> Part:
 
 def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_nodes=None, n_weak: int = 3) -> ObservabilityReport:
     """The report for a built Fitter, at (params, x_nodes) or at the reference of params (default p = 0)."""
-    params = np.zeros(fitter.model.n_unknowns) if params is None else np.asarray(params, dtype=float)
+    params = np.zeros(fitter.n_params) if params is None else np.asarray(params, dtype=float)
     x_nodes = fitter.reference(params) if x_nodes is None else x_nodes
     h = fitter.jacobian(x_nodes, params)
     scales = fitter.nominal_scales()
@@ -171,7 +172,7 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
     else:
         corr = np.full((len(names), len(names)), math.nan)
     total = float(np.sum(hs**2))
-    t_rows, inst_rows = row_labels(fitter.readings)
+    t_rows, inst_rows = (np.concatenate(c) for c in zip(*(row_labels(r.readings) for r in fitter.records)))
     by_inst = tuple(_part(name, hs, inst_rows == name, total, display_over_scale) for name in dict.fromkeys(inst_rows))
     orbit = np.floor(t_rows / case.orbit.period_s).astype(int)
     by_orbit = tuple(_part(f"orbit {k}", hs, orbit == k, total, display_over_scale) for k in np.unique(orbit))
@@ -183,7 +184,7 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
     )
 
 
-def observability_report(case: Case, instruments=("sun",), unknowns=tuple(range(N_UNKNOWNS)), initial_state: str = "steady", count: int = 100, seed: int = 1, at=None) -> ObservabilityReport:
+def observability_report(case: Case, instruments=("sun",), unknowns=PAPER, initial_state: str = "steady", count: int = 100, seed: int = 1, at=None) -> ObservabilityReport:
     """Observability of `unknowns` from the readings of `instruments` on a simulated record of `case`.
 
     The record (Table 1 actual, seed) fixes the schedule and which readings exist (shadow, fields of
@@ -192,8 +193,8 @@ def observability_report(case: Case, instruments=("sun",), unknowns=tuple(range(
     """
     instruments = tuple(instruments)
     record, _ = observe(ACTUAL, case, instruments, seed, count)
-    readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case, unknowns=unknowns), readings, FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state))
+    options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)
+    fitter = fit_observations([case], [record], instruments, options)
     if at is None:
         return report_from_fitter(fitter, case, instruments)
     return report_from_fitter(fitter, case, instruments, at.params, at.x_nodes)
@@ -223,6 +224,17 @@ class GammaSweep:
         return "\n".join(lines)
 
 
+def parse_gammas(text: str) -> list[float]:
+    """'30,60,90' -> sunline angles to the orbit normal (deg), each in 0..180."""
+    try:
+        gammas = [float(g) for g in text.split(",") if g.strip()]
+    except ValueError:
+        raise GGFitError(f"--gamma: expected comma-separated numbers, got {text!r}") from None
+    if not gammas or not all(0.0 <= g <= 180.0 for g in gammas):
+        raise GGFitError(f"--gamma: angles must lie in 0..180 deg, got {text!r}")
+    return gammas
+
+
 def sweep_case(base: Case, gamma_deg: float) -> Case:
     """base with the node at 90 - gamma (sun longitude 0): the sunline gamma from the orbit normal.
 
@@ -234,7 +246,7 @@ def sweep_case(base: Case, gamma_deg: float) -> Case:
     return with_geometry(base, node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
 
 
-def gamma_sweep(gammas_deg, unknowns=tuple(range(N_UNKNOWNS)), instruments=("sun",), base: Case | None = None, count: int = 100, seed: int = 1, initial_state: str = "steady") -> GammaSweep:
+def gamma_sweep(gammas_deg, unknowns=PAPER, instruments=("sun",), base: Case | None = None, count: int = 100, seed: int = 1, initial_state: str = "steady") -> GammaSweep:
     """Condition number and CR std of each unknown against gamma (sunline to orbit normal)."""
     from .cases import CASES
 
@@ -250,4 +262,4 @@ def gamma_sweep(gammas_deg, unknowns=tuple(range(N_UNKNOWNS)), instruments=("sun
     return GammaSweep(gammas, tuple(names), np.array(conds), np.array(ranks, dtype=int), np.array(crs))
 
 
-__all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report", "report_from_fitter", "sweep_case"]
+__all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report", "parse_gammas", "report_from_fitter", "sweep_case"]

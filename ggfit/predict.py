@@ -11,9 +11,9 @@ to propagate it:
 
 The truth is `simulate(ACTUAL, case, t)`. The 1-sigma bands on roll, pitch and yaw propagate the
 fit's covariance of the chosen unknowns through central finite differences of the steady
-propagated attitude with respect to each unknown, step = its nominal scale (ALL_UNKNOWN_SCALES:
-0.057 deg, 0.1 m, 1e-6 Wb m; theta_ds 0.1 deg). A fit with ten parameters (theta_ds) is
-propagated by the fitting model that carries theta_ds. In "continue" mode the bands are still those of the steady motion,
+propagated attitude with respect to each unknown, step = its nominal scale (the table of unknowns:
+0.057 deg, 0.1 m, 1e-6 Wb m; theta_ds 0.1 deg). A fit with optional unknowns is propagated by
+the fitting model that carries them. In "continue" mode the bands are still those of the steady motion,
 since with the steady initial state the state is a function of the unknowns alone.
 """
 
@@ -27,13 +27,14 @@ from pathlib import Path
 import numpy as np
 
 from .cases import Case
-from .dynamics import ALL_UNKNOWN_NAMES, N_UNKNOWNS, THETA_DS, equilibrium_state, split_params
+from .equilibrium import params_equilibrium
 from .errors import GGFitError
-from .fit import fitting_model
+from .fit import fitting_model_for
 from .integrators import cvodes_propagate
 from .satellite import ACTUAL
 from .simulate import SETTLE_ORBITS, simulate
-from .unknowns import ALL_UNKNOWN_SCALES
+from .twin import angle_error_deg
+from .unknowns import NAMES, SCALES, from_json
 
 MODES = ("steady", "continue")
 ANGLES = ("roll", "pitch", "yaw")
@@ -58,45 +59,32 @@ class FittedSatellite:
     def from_json(cls, data: dict) -> FittedSatellite:
         """From the dict written by `ggfit fit --json` (FitResult.to_json)."""
         try:
-            par, err = data["parameters"], data["stderr"]
-            params = np.r_[np.radians(par["alpha_deg"]), par["d_m"], par["m_Wbm"]].astype(float)
-            sd = np.r_[np.radians(_nan(err["alpha_deg"])), _nan(err["d_m"]), _nan(err["m_Wbm"])]
-            if "damper_bias_deg" in par:  # written only by a model that carries theta_ds
-                params = np.r_[params, np.radians(par["damper_bias_deg"])].astype(float)
-                sd = np.r_[sd, np.radians(_nan(err["damper_bias_deg"]))]
-            selection = tuple(ALL_UNKNOWN_NAMES.index(n) for n in data["unknowns"])
+            params = from_json(data["parameters"])
+            sd = from_json(data["stderr"])
+            selection = tuple(NAMES.index(n) for n in data["unknowns"])
             corr = np.array(data["correlation"], dtype=float)
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
-        if params.shape not in ((N_UNKNOWNS,), (N_UNKNOWNS + 1,)) or corr.shape != (len(selection), len(selection)):
-            raise GGFitError("fit JSON: expected nine parameters (ten with damper_bias_deg) and a k x k correlation of the chosen unknowns")
+        if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
+            raise GGFitError("fit JSON: expected stderr like the parameters and a k x k correlation of the chosen unknowns")
         if selection and max(selection) >= len(params):
-            raise GGFitError("fit JSON: theta_ds is among the unknowns but damper_bias_deg is missing")
+            missing = ", ".join(NAMES[i] for i in selection if i >= len(params))
+            raise GGFitError(f"fit JSON: {missing} among the unknowns but not among the parameters")
         s = sd[list(selection)]
         final = data.get("final_state")
         return cls(params, selection, corr * np.outer(s, s), None if final is None else np.array(final, float), data.get("final_time_s"))
-
-
-def _nan(values):
-    return [math.nan if v is None else v for v in values]
 
 
 def load_fit(path) -> FittedSatellite:
     return FittedSatellite.from_json(json.loads(Path(path).read_text(encoding="utf-8")))
 
 
-def _model_for(case: Case, params):
-    """The fitting model whose unknowns match params: nine, or ten with theta_ds."""
-    return fitting_model(case, damper_bias=len(params) > THETA_DS)
-
-
 def steady_attitude(case: Case, params, t_s, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
     """(N, 8) states of the fitting model with params, settled from its equilibrium like the truth."""
-    model = _model_for(case, params)
+    model = fitting_model_for(case, params)
     t_s = np.asarray(t_s, dtype=float)
     t_start = float(t_s[0]) - settle_orbits * model.period_s
-    alpha, theta_ds = split_params(model, params)
-    x = cvodes_propagate(model, equilibrium_state(model, alpha, theta_ds), t_start, np.r_[t_start, t_s], params)
+    x = cvodes_propagate(model, params_equilibrium(model, params), t_start, np.r_[t_start, t_s], params)
     return x[1:]
 
 
@@ -113,7 +101,7 @@ class Prediction:
 
     @property
     def error_deg(self) -> np.ndarray:
-        return np.degrees(self.predicted[:, 0:3] - self.truth[:, 0:3])
+        return angle_error_deg(self.predicted, self.truth)
 
     def summary(self) -> dict:
         e = self.error_deg
@@ -158,10 +146,10 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     sens = np.zeros((len(t_s), 3, k))
     for j, i in enumerate(fitted.selection):
         step = np.zeros(len(fitted.params))
-        step[i] = ALL_UNKNOWN_SCALES[i]
+        step[i] = SCALES[i]
         up = steady_attitude(case, fitted.params + step, t_s, settle_orbits)[:, 0:3]
         down = steady_attitude(case, fitted.params - step, t_s, settle_orbits)[:, 0:3]
-        sens[:, :, j] = (up - down) / (2 * ALL_UNKNOWN_SCALES[i])
+        sens[:, :, j] = (up - down) / (2 * SCALES[i])
     var = np.einsum("naj,jk,nak->na", sens, fitted.covariance, sens)
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
@@ -178,10 +166,23 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
             raise GGFitError("continue mode needs the fit's final state and time")
         if t_s[0] < fitted.final_time_s:
             raise GGFitError(f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)")
-        x = cvodes_propagate(_model_for(case, fitted.params), fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params)[1:]
+        x = cvodes_propagate(fitting_model_for(case, fitted.params), fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params)[1:]
     truth = simulate(ACTUAL, case, t_s).x
     sigma = attitude_sigma(case, fitted, t_s) if bands else np.full((len(t_s), 3), math.nan)
-    return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, fitting_model(case).period_s, x, truth, sigma)
+    return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma)
+
+
+def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,
+                     start_hours: float | None = None) -> np.ndarray:
+    """The span of `ggfit predict`: from start_hours (default 0, or the fit's end when continuing)."""
+    if start_hours is not None:
+        start = start_hours * 3600.0
+    elif mode == "continue":
+        start = float(fitted.final_time_s or 0.0)
+    else:
+        start = 0.0
+    count = math.ceil(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1
+    return np.linspace(start, start + hours * 3600.0, count)
 
 
 def prediction_figure(pred: Prediction, title: str = ""):
@@ -209,4 +210,5 @@ def prediction_figure(pred: Prediction, title: str = ""):
     return fig
 
 
-__all__ = ["MODES", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit", "predict", "prediction_figure", "steady_attitude"]
+__all__ = ["MODES", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit", "predict", "prediction_figure",
+    "prediction_times", "steady_attitude"]

@@ -1,19 +1,21 @@
 """The observation record: a CSV of instrument readings with a commented header.
 
 One row per reading; angles in deg and variances in deg^2 in the file and in this record's
-arrays (the names say so). numpy and the standard library only.
+arrays (the names say so). Which instruments, heads, counts and values a row may hold is
+the instrument registry's (`instruments.INSTRUMENTS`).
 """
 
 import dataclasses
 import math
 import os
 import re
-import tempfile
 import types
 
 import numpy as np
 
 from ggfit.errors import GGFitError
+from ggfit.files import write_text
+from ggfit.instruments import INSTRUMENTS
 
 FORMAT_VERSION = "1"
 TITLE = "ggfit observation record"
@@ -29,9 +31,7 @@ COLUMNS = (
     "variance_1_deg2",
     "variance_2_deg2",
 )
-INSTRUMENT_HEADS = {"sun": (1, 2, 3, 4, 5), "horizon": (0,), "damper": (0,)}
-TWO_VALUED = ("sun", "horizon")
-COUNT_MAX = 128  # eq. (A2): counts -128..128
+INSTRUMENT_HEADS = {name: spec.heads for name, spec in INSTRUMENTS.items()}
 REQUIRED_KEYS = ("format_version", "instruments")
 _NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
 _INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
@@ -123,7 +123,7 @@ def _parse_header(path, lines):
     listed = [name.strip() for name in metadata["instruments"].split(",")]
     for name in listed:
         if name not in INSTRUMENT_HEADS or listed.count(name) > 1:
-            reason = f"instruments must list distinct names from sun, horizon, damper; got {_shown(name)}"
+            reason = f"instruments must list distinct names from {', '.join(INSTRUMENTS)}; got {_shown(name)}"
             _fail(path, where["instruments"], reason)
     return metadata, index
 
@@ -138,19 +138,20 @@ def _number(path, line, column, text):
     _fail(path, line, f"{column} is not a number: {_shown(text)}")
 
 
-def _count(path, line, column, text):
+def _count(path, line, column, text, instrument):
     if not _INTEGER.fullmatch(text):
         _number(path, line, column, text)
         _fail(path, line, f"{column} is not an integer: {_shown(text)}")
-    if len(text) > 6 or abs(int(text)) > COUNT_MAX:
-        _fail(path, line, f"{column} {_shown(text)} is outside -{COUNT_MAX}..{COUNT_MAX}")
+    top = INSTRUMENTS[instrument].count_max
+    if len(text) > 6 or abs(int(text)) > top:
+        _fail(path, line, f"{column} {_shown(text)} is outside -{top}..{top}")
     return float(int(text))
 
 
 def _second_values(path, line, instrument, fields):
     """count_2, angle_2_deg, variance_2_deg2: required on sun and horizon rows, empty on damper rows."""
     names = ("count_2", "angle_2_deg", "variance_2_deg2")
-    if instrument not in TWO_VALUED:
+    if INSTRUMENTS[instrument].values < 2:
         for name, text in zip(names, fields):
             if text:
                 _fail(path, line, f"{name} must be empty on a {instrument} row")
@@ -159,7 +160,7 @@ def _second_values(path, line, instrument, fields):
         if not text:
             _fail(path, line, f"{name} is missing on a {instrument} row")
     return (
-        _count(path, line, names[0], fields[0]),
+        _count(path, line, names[0], fields[0], instrument),
         _number(path, line, names[1], fields[1]),
         _number(path, line, names[2], fields[2]),
     )
@@ -176,14 +177,15 @@ def _parse_row(path, line, text, listed):
     if instrument not in listed:
         _fail(path, line, f"instrument {instrument} is not listed in the header's instruments")
     if not _INTEGER.fullmatch(head) or len(head) > 6 or int(head) not in INSTRUMENT_HEADS[instrument]:
-        allowed = "1..5" if instrument == "sun" else "0"
+        heads = INSTRUMENT_HEADS[instrument]
+        allowed = f"{heads[0]}..{heads[-1]}" if len(heads) > 1 else str(heads[0])
         _fail(path, line, f"head of a {instrument} row must be {allowed}, not {_shown(head)}")
     count_2, angle_2, variance_2 = _second_values(path, line, instrument, fields[4:9:2])
     row = (
         _number(path, line, "time_s", time_s),
         instrument,
         int(head),
-        _count(path, line, "count_1", fields[3]),
+        _count(path, line, "count_1", fields[3], instrument),
         count_2,
         _number(path, line, "angle_1_deg", fields[5]),
         angle_2,
@@ -263,22 +265,11 @@ def format_record(record):
 
 
 def write_record(record, path):
-    """Write a record atomically: checked by the reader's rules, written to a temporary file, renamed."""
+    """Write a record atomically (files.write_text), checked first by the reader's rules."""
     path = os.fspath(path)
     text = format_record(record)
     _parse(path, text)
-    folder = os.path.dirname(os.path.abspath(path))
-    temporary = None
     try:
-        with tempfile.NamedTemporaryFile(
-            "w", encoding="utf-8", dir=folder, prefix=f".{os.path.basename(path)}.", suffix=".tmp", delete=False
-        ) as stream:
-            temporary = stream.name
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
+        write_text(path, text)
     except OSError as exc:
-        if temporary is not None and os.path.exists(temporary):
-            os.remove(temporary)
         raise GGFitError(f"{path}: cannot write: {exc}") from exc

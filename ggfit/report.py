@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import math
 
-from .dynamics import ALL_UNKNOWN_NAMES
 from .fit import FitResult
-from .unknowns import ALL_DISPLAY_FACTOR, ALL_DISPLAY_UNIT
+from .unknowns import UNKNOWNS
 
 CORRELATION_SHOWN = 0.9
+ANGLES = ("roll", "pitch", "yaw")
+
+
+def _error_cells(e: dict, key: str) -> str:
+    return ", ".join(f"{e[key][n]:.4f}" for n in ANGLES)
 
 
 def fit_report(result: FitResult, truth=None) -> str:
-    """Estimate +- stderr per unknown of the model (deg, m, Wb m; theta_ds deg), correlations above 0.9, chi-square, iterations, time."""
+    """Estimate +- stderr per unknown (display units of the table of unknowns), correlations above 0.9,
+    chi-square, iterations, time; per record for a joint fit; the attitude error where a truth is known."""
     lines = [
         "[[Fit]]",
         f"    method            = {result.method} (initial state: {result.initial_state})",
@@ -25,16 +30,14 @@ def fit_report(result: FitResult, truth=None) -> str:
         f"    reduced chi-square= {result.reduced_chi2:.4f}",
         "[[Unknowns]]",
     ]
-    for i, name in enumerate(ALL_UNKNOWN_NAMES[: len(result.params)]):
-        value = result.params[i] * ALL_DISPLAY_FACTOR[i]
-        unit = ALL_DISPLAY_UNIT[i]
-        if i in result.selection:
-            se = result.stderr[i] * ALL_DISPLAY_FACTOR[i]
-            text = f"    {name:<8} = {value: .5g} +/- {se:.3g} {unit}"
+    for u in UNKNOWNS[: len(result.params)]:
+        value = result.params[u.index] * u.factor
+        if u.index in result.selection:
+            text = f"    {u.name:<8} = {value: .5g} +/- {result.stderr[u.index] * u.factor:.3g} {u.unit}"
         else:
-            text = f"    {name:<8} = {value: .5g} {unit} (fixed)"
+            text = f"    {u.name:<8} = {value: .5g} {u.unit} (fixed)"
         if truth is not None:
-            text += f"  (truth {truth[i] * ALL_DISPLAY_FACTOR[i]: .5g})"
+            text += f"  (truth {truth[u.index] * u.factor: .5g})"
         lines.append(text)
     pairs = []
     k = len(result.selection)
@@ -42,7 +45,7 @@ def fit_report(result: FitResult, truth=None) -> str:
         for b in range(a + 1, k):
             c = result.correlation[a, b]
             if math.isfinite(c) and abs(c) > CORRELATION_SHOWN:
-                pairs.append((abs(c), ALL_UNKNOWN_NAMES[result.selection[a]], ALL_UNKNOWN_NAMES[result.selection[b]], c))
+                pairs.append((abs(c), UNKNOWNS[result.selection[a]].name, UNKNOWNS[result.selection[b]].name, c))
     lines.append(f"[[Correlations]] (|C| > {CORRELATION_SHOWN})")
     for _, na, nb, c in sorted(pairs, reverse=True):
         lines.append(f"    C({na}, {nb}) = {c:+.4f}")
@@ -50,11 +53,18 @@ def fit_report(result: FitResult, truth=None) -> str:
         lines.append("    none")
     for warning in result.extra.get("warnings", ()):
         lines.append(f"[[Warning]] {warning}")
-    if result.attitude_error_deg:
+    if len(result.records) > 1:
+        lines.append("[[Records]]")
+        for r in result.records:
+            line = f"    case {r.case_name}: {r.n_readings} readings, reduced chi-square {r.reduced_chi2:.4f}"
+            if r.attitude_error_deg:
+                e = r.attitude_error_deg
+                line += f", attitude error rms (roll, pitch, yaw) {_error_cells(e, 'rms')} deg, max {_error_cells(e, 'max')} deg"
+            lines.append(line)
+    elif result.attitude_error_deg:
         e = result.attitude_error_deg
         lines.append("[[Attitude error against the truth over the data span]] (deg)")
         lines.append("              roll     pitch    yaw")
         for key in ("rms", "max"):
-            lines.append(f"    {key:<6}  " + "  ".join(f"{e[key][n]:.4f}" for n in ("roll", "pitch", "yaw")))
+            lines.append(f"    {key:<6}  " + "  ".join(f"{e[key][n]:.4f}" for n in ANGLES))
     return "\n".join(lines)
-

@@ -15,8 +15,10 @@ import casadi as ca
 import numpy as np
 
 from .constants import OBSERVATION_ARC_RAD
-from .dynamics import N_STATES, N_UNKNOWNS, THETA_DS, Model, equilibrium_expression
+from .dynamics import N_STATES, Model
+from .equilibrium import equilibrium_expression
 from .integrators import pieces, rk4_interval, rk4_interval_jacobian
+from .unknowns import THETA_DS
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
 COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
@@ -46,7 +48,7 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
     n_p = model.n_unknowns
     p = ca.MX.sym("p", n_p)
     ps = ca.SX.sym("p", n_p)
-    eq = equilibrium_expression(model, ps[0:3], ps[THETA_DS] if n_p > N_UNKNOWNS else 0.0)
+    eq = equilibrium_expression(model, ps[0:3], ps[THETA_DS] if n_p > THETA_DS else 0.0)
     x_eq = ca.Function("x_eq", [ps], [eq])
     x_eq_jac = ca.Function("x_eq_jac", [ps], [ca.jacobian(eq, ps)])
     if settle_orbits <= 0:

@@ -13,13 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cases import Case
-from .dynamics import (
-    TRUTH_SHADOW_WIDTH_M,
-    Physics,
-    build_model,
-    equilibrium_state,
-)
+from .dynamics import TRUTH_SHADOW_WIDTH_M, Physics, build_model
 from .environment import is_sunlit
+from .equilibrium import equilibrium_state
 from .integrators import cvodes_propagate
 from .satellite import Satellite
 
@@ -81,3 +77,38 @@ def orbit_grid(case: Case, orbits: float, points_per_orbit: int = 200) -> np.nda
     """A uniform time grid over `orbits` orbits starting at t = 0 (s)."""
     count = math.ceil(orbits * points_per_orbit) + 1
     return np.linspace(0.0, orbits * case.orbit.period_s, count)
+
+
+def trajectory_csv(trajectory, case_label: str, satellite_label: str, settle_orbits: float) -> str:
+    """The text of `ggfit simulate`'s trajectory.csv: a commented header, angles in deg, rates in rad/s."""
+    header = [
+        "# ggfit simulate: true attitude motion (NASA TN D-5592 model, CVODES)",
+        f"# case: {case_label}",
+        f"# satellite: {satellite_label}",
+        f"# settle_orbits: {settle_orbits:g} (start at the undisturbed equilibrium {settle_orbits:g} orbits before t = 0)",
+        f"# period_s: {trajectory.period_s:.6f}",
+        "# roll, pitch, yaw: 3-2-1 Euler angles of the body b relative to the orbit frame o;",
+        "# rate_1..3: inertial angular velocity of the main body in b; damper: hinge angle delta; sunlit: 1 lit, 0 shadow",
+        "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit",
+    ]
+    x = trajectory.x
+    rows = []
+    for k in range(len(trajectory.t_s)):
+        values = (
+            trajectory.t_s[k],
+            trajectory.orbits[k],
+            *np.degrees(x[k, 0:3]),
+            *x[k, 3:6],
+            math.degrees(x[k, 6]),
+            x[k, 7],
+        )
+        rows.append(",".join(f"{v:.12g}" for v in values) + f",{int(trajectory.sunlit[k])}")
+    return "\n".join(header + rows) + "\n"
+
+
+def case_label(case) -> str:
+    """One line naming a case's geometry."""
+    return (
+        f"{case.name} (node {case.orbit.node_deg:g} deg, sun longitude {case.sun.ecliptic_longitude_deg:g} deg, "
+        f"sunline {case.sun_orbit_angle_deg():.1f} deg from the orbit normal)"
+    )

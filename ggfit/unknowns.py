@@ -1,9 +1,14 @@
-"""The nine unknowns of TN D-5592, the optional tenth, and the eight initial states: names, units and scales.
+"""The table of unknowns (TN D-5592, "Unknowns"): one row per unknown, read by every layer.
 
-The nine (alpha, d, m; indices 0-8) are the paper's list and every default. The tenth, theta_ds
-(index 9, rad, shown in deg), is the damper spring bias; the paper adds it to the list when the
-damper angle is measured. Constants named without ALL_ keep their nine entries (so nine-vectors
-still combine with them); the ALL_ ones have ten and are indexed by unknown.
+Each row gives the unknown's name, its index in the parameter vector `params`, its group, its
+nominal scale (the paper's "expected deviation", the fit's scaling and the finite-difference
+step), its display unit and factor from SI, and its key in the fit JSON. The paper's nine
+(alpha, d, m) are every default; a row with `optional` set is carried only by a model built for
+it (the damper spring bias theta_ds: "the bias must be included in the list of unknowns to be
+determined" when the damper angle is measured). Adding an unknown is one row here plus its
+physics in `dynamics.build_model`.
+
+The eight initial states (x0 of the free initial state) have their own names and scales.
 """
 
 from __future__ import annotations
@@ -13,40 +18,100 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import ALL_UNKNOWN_NAMES, N_UNKNOWNS, STATE_NAMES, THETA_DS
 from .errors import GGFitError
 
-GROUPS = {"alpha": (0, 1, 2), "d": (3, 4, 5), "m": (6, 7, 8)}
-PAPER_SIX = ("alpha", "m")
-# The paper's increments ("the expected deviation") and ggfit's nominal scales: 0.06 deg, 0.1 m, 1e-6 Wb m.
-UNKNOWN_SCALES = np.array([1e-3] * 3 + [0.1] * 3 + [1e-6] * 3)
-THETA_DS_SCALE = math.radians(0.1)  # rad; Table 1's 0.5 deg bias is five of these
-ALL_UNKNOWN_SCALES = np.r_[UNKNOWN_SCALES, THETA_DS_SCALE]
+DEG = math.degrees(1.0)  # display factor rad -> deg
+
+
+@dataclass(frozen=True)
+class Unknown:
+    """One unknown: SI in `params`, shown as value * factor in `unit`, written under `json_key`."""
+
+    name: str
+    index: int  # position in params
+    group: str  # what --unknowns names together (alpha, d, m, theta_ds)
+    scale: float  # nominal scale, SI
+    unit: str
+    factor: float  # display value = SI value * factor
+    json_key: str
+    optional: bool = False  # carried only by a model built with it (dynamics.build_model)
+
+
+UNKNOWNS = (
+    *(Unknown(f"alpha_{k}", k - 1, "alpha", 1e-3, "deg", DEG, "alpha_deg") for k in (1, 2, 3)),  # 0.06 deg
+    *(Unknown(f"d_{k}", k + 2, "d", 0.1, "m", 1.0, "d_m") for k in (1, 2, 3)),
+    *(Unknown(f"m_{k}", k + 5, "m", 1e-6, "Wb m", 1.0, "m_Wbm") for k in (1, 2, 3)),
+    Unknown("theta_ds", 9, "theta_ds", math.radians(0.1), "deg", DEG, "damper_bias_deg", optional=True),  # 0.5 deg bias = 5
+)
+
+NAMES = tuple(u.name for u in UNKNOWNS)
+SCALES = np.array([u.scale for u in UNKNOWNS])
+FACTORS = np.array([u.factor for u in UNKNOWNS])
+UNITS = tuple(u.unit for u in UNKNOWNS)
+GROUPS = {g: tuple(u.index for u in UNKNOWNS if u.group == g) for g in dict.fromkeys(u.group for u in UNKNOWNS)}
+N_PAPER = sum(not u.optional for u in UNKNOWNS)  # the paper's nine, the default everywhere
+PAPER = tuple(range(N_PAPER))
+PAPER_NAMES = NAMES[:N_PAPER]
+PAPER_SCALES = SCALES[:N_PAPER]
+PAPER_FACTORS = FACTORS[:N_PAPER]
+PAPER_UNITS = UNITS[:N_PAPER]
+PAPER_GROUPS = {g: idx for g, idx in GROUPS.items() if max(idx) < N_PAPER}
+PAPER_SIX = ("alpha", "m")  # what the paper fitted at Omega = 60 deg
+THETA_DS = NAMES.index("theta_ds")
+
+STATE_NAMES = ("roll", "pitch", "yaw", "rate_1", "rate_2", "rate_3", "damper", "damper_rate")
 STATE_SCALES = np.array([1e-2, 1e-2, 1e-2, 1e-5, 1e-5, 1e-5, 1e-2, 1e-5])  # rad, rad/s
-DISPLAY_FACTOR = np.array([math.degrees(1.0)] * 3 + [1.0] * 6)  # to deg, m, Wb m
-DISPLAY_UNIT = ("deg",) * 3 + ("m",) * 3 + ("Wb m",) * 3
-ALL_DISPLAY_FACTOR = np.r_[DISPLAY_FACTOR, math.degrees(1.0)]  # theta_ds in deg
-ALL_DISPLAY_UNIT = (*DISPLAY_UNIT, "deg")
+
+
+def carried(selection) -> int:
+    """Length of params of a model that can take the chosen unknowns (the nine at least)."""
+    return max(N_PAPER, max(selection, default=-1) + 1)
+
+
+def names(selection) -> list[str]:
+    return [NAMES[i] for i in selection]
 
 
 def parse_unknowns(text: str) -> tuple[int, ...]:
-    """'alpha,d,m' or 'alpha_1,m' or 'alpha,d,m,theta_ds' etc. -> sorted indices (theta_ds is 9)."""
+    """'alpha,d,m' or 'alpha_1,m' or 'alpha,d,m,theta_ds' etc. -> sorted indices."""
     chosen: set[int] = set()
     for item in (s.strip() for s in text.split(",")):
         if item in GROUPS:
             chosen.update(GROUPS[item])
-        elif item in ALL_UNKNOWN_NAMES:
-            chosen.add(ALL_UNKNOWN_NAMES.index(item))
+        elif item in NAMES:
+            chosen.add(NAMES.index(item))
         else:
-            raise GGFitError(f"unknown unknown {item!r}: use alpha, d, m or one of {', '.join(ALL_UNKNOWN_NAMES)}")
+            raise GGFitError(f"unknown unknown {item!r}: use {', '.join(GROUPS)} or one of {', '.join(NAMES)}")
     if not chosen:
         raise GGFitError("no unknowns chosen")
     return tuple(sorted(chosen))
 
 
+def to_json(values, length: int) -> dict:
+    """{json_key: [display values]} of the first `length` unknowns; None where not finite."""
+    out: dict = {}
+    for u in UNKNOWNS[:length]:
+        v = float(values[u.index])
+        out.setdefault(u.json_key, []).append(v * u.factor if math.isfinite(v) else None)
+    return out
+
+
+def from_json(block: dict) -> np.ndarray:
+    """SI values (NaN for None) from a `to_json` block; its keys fix the length."""
+    values = []
+    for u in UNKNOWNS:
+        if u.json_key not in block:
+            break
+        shown = block[u.json_key][sum(1 for w in UNKNOWNS[: u.index] if w.json_key == u.json_key)]
+        values.append(math.nan if shown is None else float(shown) / u.factor)
+    if len(values) < N_PAPER or any(k not in {u.json_key for u in UNKNOWNS[: len(values)]} for k in block):
+        raise GGFitError(f"expected the keys {', '.join(dict.fromkeys(u.json_key for u in UNKNOWNS))} in order, got {', '.join(block)}")
+    return np.array(values)
+
+
 @dataclass(frozen=True)
 class Prior:
-    """A Gaussian prior on some unknowns, in SI (rad, m, Wb m)."""
+    """A Gaussian prior on some unknowns, in SI."""
 
     index: tuple = ()
     mean: tuple = ()
@@ -55,40 +120,33 @@ class Prior:
     def __post_init__(self):
         for i, s in zip(self.index, self.sigma):
             if not (math.isfinite(s) and s > 0.0):
-                raise GGFitError(f"prior on {ALL_UNKNOWN_NAMES[i]}: standard deviation must be positive, got {s}")
+                raise GGFitError(f"prior on {NAMES[i]}: standard deviation must be positive, got {s}")
 
 
 def parse_prior(text: str) -> Prior:
-    """'alpha_1=0:0.1,m_3=0:2e-6' with alpha in deg, d in m, m in Wb m (theta_ds in deg) -> Prior in SI."""
+    """'alpha_1=0:0.1,m_3=0:2e-6' in display units (alpha deg, d m, m Wb m, theta_ds deg) -> Prior in SI."""
     index, mean, sigma = [], [], []
     for item in filter(None, (s.strip() for s in text.split(","))):
         name, eq, rest = item.partition("=")
         mu, colon, sd = rest.partition(":")
-        if not eq or not colon or name.strip() not in ALL_UNKNOWN_NAMES:
-            raise GGFitError(f"prior {item!r}: expected NAME=MEAN:SIGMA with NAME one of {', '.join(ALL_UNKNOWN_NAMES)}")
-        i = ALL_UNKNOWN_NAMES.index(name.strip())
+        if not eq or not colon or name.strip() not in NAMES:
+            raise GGFitError(f"prior {item!r}: expected NAME=MEAN:SIGMA with NAME one of {', '.join(NAMES)}")
+        u = UNKNOWNS[NAMES.index(name.strip())]
         try:
             mu_v, sd_v = float(mu), float(sd)
         except ValueError:
-            raise GGFitError(f"prior {item!r}: MEAN and SIGMA must be numbers ({ALL_DISPLAY_UNIT[i]})") from None
+            raise GGFitError(f"prior {item!r}: MEAN and SIGMA must be numbers ({u.unit})") from None
         if not (math.isfinite(sd_v) and sd_v > 0.0):
-            raise GGFitError(f"prior on {name.strip()}: variance must be positive, got sigma {sd}")
-        index.append(i)
-        mean.append(mu_v / ALL_DISPLAY_FACTOR[i])
-        sigma.append(sd_v / ALL_DISPLAY_FACTOR[i])
+            raise GGFitError(f"prior on {u.name}: variance must be positive, got sigma {sd}")
+        index.append(u.index)
+        mean.append(mu_v / u.factor)
+        sigma.append(sd_v / u.factor)
     return Prior(tuple(index), tuple(mean), tuple(sigma))
 
 
-def names(selection) -> list[str]:
-    return [ALL_UNKNOWN_NAMES[i] for i in selection]
-
-
-def needs_damper_bias(selection) -> bool:
-    """True when theta_ds is among the chosen unknowns (the model must then carry it)."""
-    return THETA_DS in tuple(selection)
-
-
 __all__ = [
-    "ALL_DISPLAY_FACTOR", "ALL_DISPLAY_UNIT", "ALL_UNKNOWN_NAMES", "ALL_UNKNOWN_SCALES", "GROUPS", "N_UNKNOWNS", "STATE_NAMES", "STATE_SCALES",
-    "THETA_DS", "THETA_DS_SCALE", "UNKNOWN_SCALES", "Prior", "needs_damper_bias", "parse_prior", "parse_unknowns",
+    "FACTORS", "GROUPS", "NAMES", "N_PAPER", "PAPER", "PAPER_FACTORS", "PAPER_GROUPS", "PAPER_NAMES", "PAPER_SCALES",
+    "PAPER_SIX", "PAPER_UNITS", "SCALES",
+    "STATE_NAMES", "STATE_SCALES", "THETA_DS", "UNITS", "UNKNOWNS", "Prior", "Unknown", "carried", "from_json",
+    "names", "parse_prior", "parse_unknowns", "to_json",
 ]

@@ -15,9 +15,10 @@ import pytest
 
 from ggfit import cases, cli
 from ggfit import environment as env
-from ggfit.dynamics import N_UNKNOWNS, THETA_DS, UNDISTURBED, build_model, damper_rest_angle, equilibrium_state
+from ggfit.dynamics import N_UNKNOWNS, THETA_DS, UNDISTURBED, build_model
+from ggfit.equilibrium import damper_rest_angle, equilibrium_state
 from ggfit.errors import GGFitError
-from ggfit.fit import ALL_TEN, FitOptions, Fitter, attitude_error, fitting_model
+from ggfit.fit import ALL_TEN, FitOptions, Fitter, fitting_model
 from ggfit.measurements import readings_from_record
 from ggfit.observability import observability_report
 from ggfit.observe import observe
@@ -25,7 +26,9 @@ from ggfit.predict import FittedSatellite
 from ggfit.satellite import ACTUAL, ASSUMED
 from ggfit.shooting import ShootingOptions
 from ggfit.simulate import simulate
-from ggfit.unknowns import ALL_UNKNOWN_SCALES, parse_prior, parse_unknowns
+from ggfit.twin import attitude_error
+from ggfit.unknowns import SCALES as ALL_UNKNOWN_SCALES
+from ggfit.unknowns import parse_prior, parse_unknowns
 
 CASE = cases.CASES["I"]
 BIAS = math.radians(ACTUAL.damper.bias_deg)  # Table 1, actual: 0.5 deg
@@ -94,10 +97,9 @@ def test_noise_free_twin_recovers_the_damper_bias(model10):
     """Ten unknowns, sun and damper readings, guess 3-5 nominal scales off: the truth to near machine precision."""
     record, _ = observe(ACTUAL, CASE, SUN_DAMPER, seed=3, count=60)
     fitter = Fitter(model10, readings_from_record(record, SUN_DAMPER), FitOptions(unknowns=ALL_TEN, shooting=replace(FAST, tol=1e-12)))
-    x0 = np.array(fitter.settled(P_TRUE)).ravel()
-    values = np.array(fitter.sim(x0, P_TRUE)[1]).ravel()
+    values = fitter.records[0].predicted(P_TRUE)
     guess = P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5, -4]) * ALL_UNKNOWN_SCALES
-    result = fitter.run(values=values, p_guess=guess)
+    result = fitter.run(values=values, guess=guess)
     assert result.converged
     # 1e-6 of a nominal scale: 1e-7 deg of theta_ds.
     np.testing.assert_allclose((result.params - P_TRUE) / ALL_UNKNOWN_SCALES, 0.0, atol=1e-6)
@@ -112,7 +114,7 @@ def case_one_fits():
     for label, unknowns in (("nine", tuple(range(9))), ("ten", ALL_TEN)):
         result = Fitter(fitting_model(CASE, unknowns=unknowns), readings, FitOptions(unknowns=unknowns)).run()
         truth = simulate(ACTUAL, CASE, result.t_s[result.data_start:]).x
-        out[label] = replace(result, attitude_error_deg=attitude_error(result, truth))
+        out[label] = result.with_attitude_errors([attitude_error(result, truth)])
     return out
 
 

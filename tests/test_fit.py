@@ -17,7 +17,8 @@ from ggfit.measurements import Readings, readings_from_record
 from ggfit.observe import observe
 from ggfit.satellite import ACTUAL
 from ggfit.shooting import ShootingOptions
-from ggfit.unknowns import UNKNOWN_SCALES, parse_prior, parse_unknowns
+from ggfit.unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ggfit.unknowns import parse_prior, parse_unknowns
 
 CASE = cases.CASES["I"]
 # A plausible set of unknowns, a few nominal scales from zero: 0.1-0.3 deg, 0.1 m, 1-2e-6 Wb m.
@@ -32,8 +33,7 @@ def sun_readings() -> Readings:
 
 
 def exact_readings(fitter: Fitter, params) -> np.ndarray:
-    x0 = np.array(fitter.settled(params)).ravel()
-    return np.array(fitter.sim(x0, params)[1]).ravel()
+    return fitter.records[0].predicted(params)
 
 
 def test_noise_free_twin_recovers_the_unknowns(sun_readings):
@@ -41,7 +41,7 @@ def test_noise_free_twin_recovers_the_unknowns(sun_readings):
     fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(shooting=replace(FAST, tol=1e-12)))
     values = exact_readings(fitter, P_TRUE)
     guess = P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5]) * UNKNOWN_SCALES
-    result = fitter.run(values=values, p_guess=guess)
+    result = fitter.run(values=values, guess=guess)
     assert result.converged
     # 1e-6 of a nominal scale: 6e-11 deg, 1e-7 m, 1e-12 Wb m; the readings are matched to ~1e-12 rad.
     np.testing.assert_allclose((result.params - P_TRUE) / UNKNOWN_SCALES, 0.0, atol=1e-6)
@@ -59,7 +59,7 @@ def test_noisy_twins_agree_with_reported_standard_errors(sun_readings):
     rng = np.random.default_rng(20261214)
     total, trials = 0.0, 8
     for _ in range(trials):
-        result = fitter.run(values=exact + rng.normal(0.0, sigmas), p_guess=P_TRUE, check=False)
+        result = fitter.run(values=exact + rng.normal(0.0, sigmas), guess=P_TRUE, check=False)
         assert result.converged
         err = result.params - P_TRUE
         total += float(err @ np.linalg.solve(result.covariance, err))
@@ -96,8 +96,8 @@ def test_case_one_attitude_is_recovered_from_sun_sensors():
     record, _truth = observe(ACTUAL, CASE, ("sun",), seed=1)
     fitter = Fitter(fitting_model(CASE), readings_from_record(record, ("sun",)), FitOptions())
     result = fitter.run()
-    from ggfit.fit import attitude_error
     from ggfit.simulate import simulate
+    from ggfit.twin import attitude_error
 
     err = attitude_error(result, simulate(ACTUAL, CASE, result.t_s[result.data_start:]).x)
     assert result.converged

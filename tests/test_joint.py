@@ -9,12 +9,11 @@ import pytest
 from ggfit import cases
 from ggfit.errors import GGFitError
 from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.joint import JointFitter
 from ggfit.measurements import readings_from_record
 from ggfit.observe import observe
 from ggfit.satellite import ACTUAL
 from ggfit.shooting import ShootingOptions
-from ggfit.unknowns import UNKNOWN_SCALES
+from ggfit.unknowns import PAPER_SCALES as UNKNOWN_SCALES
 
 P_TRUE = np.array([np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6])
 FAST = ShootingOptions(settle_orbits=12.0)  # twins need only the same settle on both sides
@@ -30,15 +29,14 @@ def pairs():
     return out
 
 
-def exact_readings(fitter: Fitter, params) -> np.ndarray:
-    x0 = np.array(fitter.settled(params)).ravel()
-    return np.array(fitter.sim(x0, params)[1]).ravel()
+def exact_readings(record, params) -> np.ndarray:
+    return record.predicted(params)
 
 
 def test_one_record_joint_fit_is_the_ordinary_fit(pairs):
     # Case I alone (30 observations of case II alone are too ill-conditioned to converge: alpha_3).
     options = FitOptions(shooting=FAST)
-    joint = JointFitter(pairs[1:], options).run()
+    joint = Fitter.from_pairs(pairs[1:], options).run()
     single = Fitter(*pairs[1], options).run()
     assert joint.converged and single.converged
     assert joint.cost == pytest.approx(single.cost, rel=1e-12)
@@ -48,14 +46,14 @@ def test_one_record_joint_fit_is_the_ordinary_fit(pairs):
 
 def test_noise_free_joint_twin_recovers_the_unknowns_from_two_geometries(pairs):
     options = FitOptions(shooting=replace(FAST, tol=1e-12))
-    fitter = JointFitter(pairs, options)
-    data = [(exact_readings(f, P_TRUE), f.readings.stacked()[1]) for f in fitter.fitters]
-    result = fitter.run(data=data, p_guess=P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5]) * UNKNOWN_SCALES)
+    fitter = Fitter.from_pairs(pairs, options)
+    data = [(exact_readings(f, P_TRUE), f.readings.stacked()[1]) for f in fitter.records]
+    result = fitter.run(data=data, guess=P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5]) * UNKNOWN_SCALES)
     assert result.converged
     np.testing.assert_allclose((result.params - P_TRUE) / UNKNOWN_SCALES, 0.0, atol=1e-6)
     # Each part's residuals are its own readings, and both match to rounding.
-    assert [len(p.residuals) for p in result.parts] == [f.readings.count for f in fitter.fitters]
-    assert max(np.max(np.abs(p.residuals)) for p in result.parts) < 1e-6
+    assert [len(p.residuals) for p in result.records] == [f.readings.count for f in fitter.records]
+    assert max(np.max(np.abs(p.residuals)) for p in result.records) < 1e-6
 
 
 @pytest.mark.parametrize("initial_state", ["steady", "free"])
@@ -63,11 +61,11 @@ def test_joint_information_adds(pairs, initial_state):
     # The joint H'H is the sum of the records' (plus the free initial states): every standard error of
     # the shared unknowns is no larger than from either record alone (1e-9 for rounding).
     options = FitOptions(initial_state=initial_state, shooting=FAST)
-    fitter = JointFitter(pairs, options)
-    h = fitter.jacobian([f.reference(np.zeros(9)) for f in fitter.fitters], np.zeros(9))
+    fitter = Fitter.from_pairs(pairs, options)
+    h = fitter.jacobian([f.reference(np.zeros(9)) for f in fitter.records], np.zeros(9))
     joint_sd = np.sqrt(np.diag(np.linalg.inv(h.T @ h)))[:9]
     best_alone = np.full(9, np.inf)
-    for f in fitter.fitters:
+    for f in fitter.records:
         hk = f.jacobian(f.reference(np.zeros(9)), np.zeros(9))
         alone_sd = np.sqrt(np.diag(np.linalg.inv(hk.T @ hk)))[:9]
         assert np.all(joint_sd <= alone_sd * (1 + 1e-9))
@@ -77,9 +75,9 @@ def test_joint_information_adds(pairs, initial_state):
 
 def test_joint_fit_refuses_the_baseline_method_and_no_records(pairs):
     with pytest.raises(GGFitError, match="multiple shooting"):
-        JointFitter(pairs, FitOptions(method="quasilinearization"))
+        Fitter.from_pairs(pairs, FitOptions(method="quasilinearization"))
     with pytest.raises(GGFitError, match="at least one"):
-        JointFitter([], FitOptions())
+        Fitter.from_pairs([], FitOptions())
 
 
 @pytest.mark.slow

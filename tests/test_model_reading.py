@@ -9,7 +9,7 @@ import pytest
 
 from ggfit.cases import CASES
 from ggfit.dynamics import UNDISTURBED, Physics, build_model, euler_321
-from ggfit.modes import rest_state
+from ggfit.equilibrium import rest_state
 from ggfit.satellite import ACTUAL, ASSUMED, DAMPER_AZIMUTH_DEG
 
 CASE = CASES["I"]

@@ -11,7 +11,8 @@ from ggfit.measurements import readings_from_record
 from ggfit.observability import gamma_sweep, observability_report, report_from_fitter, sweep_case
 from ggfit.observe import observe
 from ggfit.satellite import ACTUAL
-from ggfit.unknowns import DISPLAY_FACTOR, parse_unknowns
+from ggfit.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.unknowns import parse_unknowns
 
 NINE = parse_unknowns("alpha,d,m")
 SIX = parse_unknowns("alpha,m")

@@ -16,7 +16,8 @@ import pytest
 from ggfit import constants as const
 from ggfit import environment as env
 from ggfit.cases import CASES
-from ggfit.dynamics import N_UNKNOWNS, UNDISTURBED, build_model, equilibrium_state
+from ggfit.dynamics import N_UNKNOWNS, UNDISTURBED, build_model
+from ggfit.equilibrium import equilibrium_state
 from ggfit.integrators import cvodes_propagate, pieces, rk4_propagate
 from ggfit.modes import linear_modes
 from ggfit.satellite import ACTUAL, ASSUMED
@@ -139,7 +140,7 @@ def test_actual_satellite_is_linearized_at_its_own_rest_state():
     """Table 1 actual: its products and boom angles tilt the rest attitude; at that point the locked
     hinge dissipates nothing (damping < 1e-9; linearizing at the assumed equilibrium gave 1e-4)."""
     from ggfit.dynamics import build_model
-    from ggfit.modes import rest_state
+    from ggfit.equilibrium import rest_state
     from ggfit.satellite import ACTUAL
 
     model = build_model(ACTUAL, CASE_I, UNDISTURBED)

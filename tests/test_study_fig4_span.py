@@ -15,7 +15,7 @@ from ggfit.observability import observability_report
 from ggfit.studies import run_study
 from ggfit.studies.data_span import cramer_rao_curve, log_slope
 from ggfit.studies.fig4_observation_count import linear_run, quantized_readings
-from ggfit.unknowns import DISPLAY_FACTOR
+from ggfit.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 
 CASE = CASES["I"]
 

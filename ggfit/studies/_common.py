@@ -2,18 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..cases import Case
-from ..fit import FitOptions, FitResult, Fitter, attitude_error, fitting_model
-from ..measurements import readings_from_record
-from ..observe import observe
+from ..fit import FitOptions, FitResult, Fitter
 from ..plots import save_figure
-from ..satellite import ACTUAL
-from ..simulate import simulate
+from ..twin import record_error_deg, twin_fit
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
@@ -29,7 +26,7 @@ class SimulatedFit:
 
     @property
     def error_deg(self) -> np.ndarray:
-        return np.degrees(self.result.x_nodes[self.result.data_start:, 0:3] - self.truth_x[:, 0:3])
+        return record_error_deg(self.result.only, self.truth_x)
 
     @property
     def orbits(self) -> np.ndarray:
@@ -38,14 +35,8 @@ class SimulatedFit:
 
 def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT, seed: int = 1, values=None) -> SimulatedFit:
     """Observe the truth (Table 1 actual) and fit it; attitude error against the truth attached."""
-    instruments = tuple(instruments)
-    record, _ = observe(ACTUAL, case, instruments, seed, count)
-    readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
-    result = fitter.run(values=values)
-    truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
-    result = replace(result, attitude_error_deg=attitude_error(result, truth_x))
-    return SimulatedFit(case, instruments, result, truth_x, fitter)
+    twin = twin_fit(case, instruments, options, count, seed, values=values)
+    return SimulatedFit(case, twin.instruments, twin.result, twin.truths[0], twin.fitter)
 
 
 def markdown_table(header, rows) -> str:

@@ -16,7 +16,7 @@ paper shows no fit of its own for III and IV, only predictions at gamma ~ 60 deg
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -24,17 +24,17 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from ..cases import CASES, Case
-from ..dynamics import UNKNOWN_NAMES
 from ..environment import is_sunlit
 from ..errors import GGFitError
-from ..fit import FitOptions, FitResult, Fitter, attitude_error, fitting_model
+from ..fit import FitOptions, FitResult, Fitter, fitting_model
 from ..measurements import readings_from_record
 from ..observability import ObservabilityReport, report_from_fitter
 from ..observe import observe, schedule
 from ..predict import FittedSatellite, Prediction, predict
 from ..satellite import ACTUAL
-from ..simulate import simulate
-from ..unknowns import DISPLAY_FACTOR
+from ..twin import record_error_deg, with_truth
+from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 from .first_estimates_table import PAPER as PAPER_FIRST_ESTIMATES
 
@@ -97,9 +97,8 @@ def run_case(case: Case, count: int) -> CaseRun:
         result = fitter.run()
     except GGFitError as exc:  # refused as unobservable: report, do not fit
         return CaseRun(case, count, sun, in_shadow, reading_sd, obs, None, str(exc), None, None)
-    truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:]).x
-    result = replace(result, attitude_error_deg=attitude_error(result, truth_x))
-    err = np.degrees(result.x_nodes[result.data_start:, 0:3] - truth_x[:, 0:3])
+    result, (truth_x,) = with_truth(result, [case])
+    err = record_error_deg(result.only, truth_x)
     return CaseRun(case, count, sun, in_shadow, reading_sd, obs, result, "", err, result.t_s[result.data_start:] / case.orbit.period_s)
 
 

@@ -17,13 +17,17 @@ from matplotlib.figure import Figure
 
 from ..cases import CASES
 from ..constants import OBSERVATION_ARC_RAD
-from ..dynamics import N_UNKNOWNS, UNKNOWN_NAMES
 from ..fit import FitOptions, Fitter, fitting_model
 from ..measurements import readings_from_record
 from ..observability import cramer_rao
 from ..observe import observe
 from ..satellite import ACTUAL
-from ..unknowns import DISPLAY_FACTOR, DISPLAY_UNIT, GROUPS, UNKNOWN_SCALES
+from ..unknowns import N_PAPER as N_UNKNOWNS
+from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ..unknowns import PAPER_GROUPS as GROUPS
+from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ..unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ..unknowns import PAPER_UNITS as DISPLAY_UNIT
 from ._common import fmt, markdown_table, section, simulated_fit, write_outputs
 from .fig4_observation_count import RECORD_SEED, first_n_masks
 

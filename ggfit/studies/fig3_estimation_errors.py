@@ -18,12 +18,12 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ..dynamics import THETA_DS, build_model
 from ..fit import ALL_NINE, ALL_TEN, FitOptions
-from ..measurements import prediction_function, readings_from_record
+from ..measurements import readings_from_record
 from ..observe import observe
 from ..satellite import ACTUAL
-from ..simulate import simulate, truth_physics
+from ..twin import exact_readings
+from ..unknowns import THETA_DS
 from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
@@ -36,14 +36,7 @@ SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (f
 def noise_free_values(case, instruments, count: int, seed: int = 1) -> np.ndarray:
     """The record's readings without instrument error: the truth's own exact predictions (rad)."""
     record, _ = observe(ACTUAL, case, instruments, seed, count)
-    readings = readings_from_record(record, instruments)
-    truth = build_model(ACTUAL, case, truth_physics())
-    values = []
-    for group in readings.groups:
-        x = simulate(ACTUAL, case, group.t_s).x
-        h = prediction_function(truth, group.key).map(len(group.t_s))
-        values.append(np.array(h(group.t_s[None, :], x.T)).T.ravel())
-    return np.concatenate(values)
+    return exact_readings(readings_from_record(record, instruments), case)
 
 
 def _label(fit) -> str:

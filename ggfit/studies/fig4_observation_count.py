@@ -20,14 +20,18 @@ from matplotlib.figure import Figure
 
 from .. import instruments as inst
 from ..cases import CASES, Case
-from ..dynamics import N_UNKNOWNS, UNKNOWN_NAMES
 from ..errors import GGFitError
 from ..fit import FitOptions, Fitter, fitting_model
 from ..measurements import Readings, readings_from_record
 from ..observability import cramer_rao, row_labels
 from ..observe import observe, schedule
 from ..satellite import ACTUAL
-from ..unknowns import DISPLAY_FACTOR, DISPLAY_UNIT, GROUPS, UNKNOWN_SCALES
+from ..unknowns import N_PAPER as N_UNKNOWNS
+from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ..unknowns import PAPER_GROUPS as GROUPS
+from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ..unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ..unknowns import PAPER_UNITS as DISPLAY_UNIT
 from ._common import markdown_table, section, simulated_fit, write_outputs
 
 NAME = "fig4_observation_count"
@@ -141,8 +145,9 @@ def linear_run(case: Case, instruments, counts, trials: int, seed: int = NOISE_S
     readings = readings_from_record(record, instruments)
     fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization"))
     p0 = np.zeros(N_UNKNOWNS)
-    x0 = np.array(fitter.settled(p0)).ravel()
-    x_ref, y0 = (np.array(a) for a in fitter.sim(x0, p0))
+    record = fitter.records[0]
+    x0 = np.array(record.settled(p0)).ravel()
+    x_ref, y0 = (np.array(a) for a in record.sim(x0, p0))
     y0 = y0.ravel()
     _, sigma_record = readings.stacked()
     h = fitter.jacobian(x_ref.T, p0) * sigma_record[:, None]  # rad per SI unit, unweighted

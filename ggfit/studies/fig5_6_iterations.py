@@ -21,16 +21,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES, Case
-from ..dynamics import UNKNOWN_NAMES
 from ..errors import GGFitError
-from ..fit import FitOptions, FitResult, Fitter, fitting_model
+from ..fit import FitOptions, FitRecord, FitResult, Fitter, fitting_model
 from ..measurements import readings_from_record
 from ..observe import observe
 from ..plots import SHADOW_COLOR, shadow_spans_orbits
 from ..satellite import ACTUAL
 from ..sensitivity import node_sensitivities, z_maps
 from ..simulate import simulate
-from ..unknowns import DISPLAY_FACTOR
+from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 
 NAME = "fig5_6_iterations"
@@ -89,7 +89,7 @@ class IterationStudy:
     shooting: IteratePath
     stderr: np.ndarray  # (9,) SI, of the final quasilinearization estimate
     exact_step_params: np.ndarray  # (9,) the final quasilinearization estimate after one Gauss-Newton step with the exact H
-    fitter: Fitter  # the quasilinearization fitter: its readings, grid and model integrate any unknowns
+    fitter: FitRecord  # the quasilinearization fit's record: its readings, grid and model integrate any unknowns
 
     @property
     def methods_apart_stderr(self) -> float:
@@ -102,46 +102,46 @@ class IterationStudy:
         return float(np.max(np.abs(self.exact_step_params - self.shooting.params[-1]) / self.stderr))
 
 
-def _integrated_residuals(fitter: Fitter, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    values, sigmas = fitter.readings.stacked()
-    x_nodes, y = fitter.sim(np.array(fitter.settled(p)).ravel(), p)
+def _integrated_residuals(record: FitRecord, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    values, sigmas = record.readings.stacked()
+    x_nodes, y = record.sim(np.array(record.settled(p)).ravel(), p)
     return np.array(x_nodes).T, (values - np.array(y).ravel()) / sigmas
 
 
-def integrated(fitter: Fitter, p: np.ndarray) -> tuple[np.ndarray, float]:
+def integrated(record: FitRecord, p: np.ndarray) -> tuple[np.ndarray, float]:
     """Node states (N, 8) of the model settled and integrated with p, and the cost of its readings."""
-    x_nodes, r = _integrated_residuals(fitter, p)
+    x_nodes, r = _integrated_residuals(record, p)
     return x_nodes, 0.5 * float(r @ r)
 
 
-def exact_gauss_newton_step(fitter: Fitter, p: np.ndarray) -> np.ndarray:
+def exact_gauss_newton_step(record: FitRecord, p: np.ndarray) -> np.ndarray:
     """p after one Gauss-Newton step with the exact H (the quasilinearization's H is a finite difference)."""
-    x_nodes, r = _integrated_residuals(fitter, p)
+    x_nodes, r = _integrated_residuals(record, p)
     out = np.array(p, dtype=float)
-    out[list(fitter.selection)] += np.linalg.lstsq(fitter.jacobian(x_nodes, p), r, rcond=None)[0][:len(fitter.selection)]
+    out[list(record.selection)] += np.linalg.lstsq(record.jacobian(x_nodes, p), r, rcond=None)[0][:len(record.selection)]
     return out
 
 
-def linear_prediction(fitter: Fitter, p_before: np.ndarray, p_after: np.ndarray) -> np.ndarray:
+def linear_prediction(record: FitRecord, p_before: np.ndarray, p_after: np.ndarray) -> np.ndarray:
     """Node states (N, 8) predicted linearly: reference motion at p_before + A(t) (p_after - p_before), exact A."""
-    x_ref, _ = integrated(fitter, p_before)
-    dx0, dp = z_maps(fitter.selection, fitter.options.initial_state, np.array(fitter.settled_jac(p_before)[1]), fitter.model.n_unknowns)
-    sens = node_sensitivities(fitter.model, fitter.grid, x_ref, p_before, dx0, dp, fitter.options.shooting.steps_per_interval)
-    step = (p_after - p_before)[list(fitter.selection)]
+    x_ref, _ = integrated(record, p_before)
+    dx0, dp = z_maps(record.selection, record.initial_state, np.array(record.settled_jac(p_before)[1]), record.model.n_unknowns)
+    sens = node_sensitivities(record.model, record.grid, x_ref, p_before, dx0, dp, record.steps)
+    step = (p_after - p_before)[list(record.selection)]
     return x_ref + sens @ step
 
 
-def estimate(fitter: Fitter, number: int, p_before: np.ndarray, p_after: np.ndarray, truth_x: np.ndarray, period_s: float) -> Estimate:
-    start = fitter.grid.data_start
-    linear = linear_prediction(fitter, p_before, p_after)[start:, 0:3]
-    simulated = integrated(fitter, p_after)[0][start:, 0:3]
-    return Estimate(number, fitter.grid.t_s[start:] / period_s, np.degrees(linear - truth_x[:, 0:3]), np.degrees(simulated - truth_x[:, 0:3]))
+def estimate(record: FitRecord, number: int, p_before: np.ndarray, p_after: np.ndarray, truth_x: np.ndarray, period_s: float) -> Estimate:
+    start = record.grid.data_start
+    linear = linear_prediction(record, p_before, p_after)[start:, 0:3]
+    simulated = integrated(record, p_after)[0][start:, 0:3]
+    return Estimate(number, record.grid.t_s[start:] / period_s, np.degrees(linear - truth_x[:, 0:3]), np.degrees(simulated - truth_x[:, 0:3]))
 
 
-def iterate_path(fitter: Fitter, method: str, iteration, params, iterate_cost, node_states, final: FitResult) -> IteratePath:
+def iterate_path(record: FitRecord, method: str, iteration, params, iterate_cost, node_states, final: FitResult) -> IteratePath:
     """Integrate each iterate's unknowns: cost, attitude change, and (for multiple shooting) how far its nodes are from that motion."""
-    start = fitter.grid.data_start
-    sims = [integrated(fitter, p) for p in params]
+    start = record.grid.data_start
+    sims = [integrated(record, p) for p in params]
     motion = [np.degrees(x[start:, 0:3]) for x, _ in sims]
     gaps = [0.0 if nodes is None else float(np.max(np.abs(np.degrees(nodes[start:, 0:3]) - m))) for nodes, m in zip(node_states, motion)]
     change = [np.nan] + [float(np.max(np.abs(b - a))) for a, b in pairwise(motion)]
@@ -158,7 +158,7 @@ def shooting_iterates(fitter: Fitter) -> tuple[list[int], list[FitResult], FitRe
     numbers, limited = [], []
     for k in range(final.iterations):
         options = replace(fitter.options, shooting=replace(fitter.options.shooting, max_iter=k))
-        run = Fitter(fitter.model, fitter.readings, options).run(check=False)
+        run = Fitter([r.model for r in fitter.records], [r.readings for r in fitter.records], options).run(check=False)
         numbers.append(k)
         limited.append(run)
         if np.max(np.abs(run.params - final.params) / final.stderr) < LAST_SHOWN_STDERR:
@@ -175,18 +175,19 @@ def iterations_study(count: int = FULL_COUNT, seed: int = SEED) -> IterationStud
     model = fitting_model(case)
     ql_fitter = Fitter(model, readings, FitOptions(method="quasilinearization"))
     ql = ql_fitter.run()
+    ql_record = ql_fitter.records[0]
     history = np.array(ql.history)
     if len(history) < 3:
         raise GGFitError(f"quasilinearization stopped after {len(history) - 1} iterations; figure 5 needs two estimates")
-    truth_x = simulate(ACTUAL, case, ql_fitter.grid.t_s[ql_fitter.grid.data_start:]).x
-    estimates = tuple(estimate(ql_fitter, k, history[k - 1], history[k], truth_x, case.orbit.period_s) for k in (1, 2))
-    ql_costs = [integrated(ql_fitter, p)[1] for p in history]
-    ql_path = iterate_path(ql_fitter, "quasilinearization", np.arange(len(history)), history, ql_costs, [None] * len(history), ql)
+    truth_x = simulate(ACTUAL, case, ql_record.grid.t_s[ql_record.grid.data_start:]).x
+    estimates = tuple(estimate(ql_record, k, history[k - 1], history[k], truth_x, case.orbit.period_s) for k in (1, 2))
+    ql_costs = [integrated(ql_record, p)[1] for p in history]
+    ql_path = iterate_path(ql_record, "quasilinearization", np.arange(len(history)), history, ql_costs, [None] * len(history), ql)
 
     ms_fitter = Fitter(model, readings, FitOptions(method="multiple-shooting"))
     numbers, runs, ms = shooting_iterates(ms_fitter)
-    ms_path = iterate_path(ql_fitter, "multiple shooting", numbers, [r.params for r in runs], [r.cost for r in runs], [r.x_nodes for r in runs], ms)
-    return IterationStudy(count, case, estimates, ql_path, ms_path, ql.stderr, exact_gauss_newton_step(ql_fitter, ql.params), ql_fitter)
+    ms_path = iterate_path(ql_record, "multiple shooting", numbers, [r.params for r in runs], [r.cost for r in runs], [r.x_nodes for r in runs], ms)
+    return IterationStudy(count, case, estimates, ql_path, ms_path, ql.stderr, exact_gauss_newton_step(ql_record, ql.params), ql_record)
 
 
 def _first_within(distance: np.ndarray, limit: float) -> int:

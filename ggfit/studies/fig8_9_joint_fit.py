@@ -16,33 +16,20 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ..fit import fitting_model
-from ..joint import JointFitter, with_truth_error
-from ..measurements import readings_from_record
-from ..observe import observe
 from ..predict import FittedSatellite, predict
-from ..satellite import ACTUAL
-from ..simulate import simulate
+from ..twin import record_error_deg, twin_fit
 from ._common import FULL_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 NAME = "fig8_9_joint_fit"
-RECORDS = (("II", 1), ("I", 2))  # (case, seed): Omega = 60 then Omega = 0, as in the paper
+RECORDS = (("II", 1), ("I", 2))  # (case, seed): Omega = 60 then Omega = 0, as in the paper (twin: seed + k)
 TARGETS = ("III", "IV")  # figure 9 (a) equinox and (b) solstice
 ANGLES = ("roll", "pitch", "yaw")
 
 
 def joint_fit(count_each: int, instruments=("sun",)):
     """The joint fit of RECORDS with count_each observations each, attitude errors attached, and the truths."""
-    pairs, truths = [], []
-    for name, seed in RECORDS:
-        case = CASES[name]
-        record, _ = observe(ACTUAL, case, instruments, seed, count_each)
-        pairs.append((fitting_model(case), readings_from_record(record, instruments)))
-    fitter = JointFitter(pairs)
-    result = fitter.run()
-    for part, (name, _) in zip(result.parts, RECORDS):
-        truths.append(simulate(ACTUAL, CASES[name], part.t_s[part.data_start:]).x)
-    return with_truth_error(result, truths), truths
+    twin = twin_fit([CASES[name] for name, _ in RECORDS], instruments, count=count_each, seed=RECORDS[0][1])
+    return twin.result, twin.truths
 
 
 def main(out_dir, reduced: bool = False) -> str:
@@ -60,9 +47,9 @@ def main(out_dir, reduced: bool = False) -> str:
     fig = Figure(figsize=(11, 7), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 3, sharex="col")
-    for c, ((name, _), part, truth) in enumerate(zip(RECORDS, joint.parts, truths)):
+    for c, ((name, _), part, truth) in enumerate(zip(RECORDS, joint.records, truths)):
         orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
-        err = np.degrees(part.x_nodes[part.data_start:, 0:3] - truth[:, 0:3])
+        err = record_error_deg(part, truth)
         for r, col in enumerate((1, 0, 2)):
             axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7, color=f"C{c}", label=f"case {name}")
     for c, target in enumerate(TARGETS, start=1):
@@ -87,7 +74,7 @@ def main(out_dir, reduced: bool = False) -> str:
     fig.suptitle(f"Figures 8-9 (ggfit): joint fit of {count_each}+{count_each} sun observations, nine unknowns")
 
     rows = []
-    for (name, _), part in zip(RECORDS, joint.parts):
+    for (name, _), part in zip(RECORDS, joint.records):
         e, s = part.attitude_error_deg, singles[name].result.attitude_error_deg
         rows.append([f"{name} ({count_each} obs, joint)", joint.status, *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
         rows.append([f"{name} ({2 * count_each} obs, alone)", singles[name].result.status, *(f"{s['rms'][n]:.3f}" for n in ANGLES), *(f"{s['max'][n]:.3f}" for n in ANGLES)])
@@ -101,11 +88,11 @@ def main(out_dir, reduced: bool = False) -> str:
     table += f"\n\nJoint fit: {joint.status}, {joint.iterations} IPOPT iterations, {joint.wall_s:.2f} s, reduced chi-square {joint.reduced_chi2:.3f}."
     png, _ = write_outputs(out_dir, NAME, fig, table)
 
-    yaw_ratio = [p.attitude_error_deg["rms"]["yaw"] / singles[n].result.attitude_error_deg["rms"]["yaw"] for (n, _), p in zip(RECORDS, joint.parts)]
-    fit_yaw = max(p.attitude_error_deg["rms"]["yaw"] for p in joint.parts)
+    yaw_ratio = [p.attitude_error_deg["rms"]["yaw"] / singles[n].result.attitude_error_deg["rms"]["yaw"] for (n, _), p in zip(RECORDS, joint.records)]
+    fit_yaw = max(p.attitude_error_deg["rms"]["yaw"] for p in joint.records)
     verdict = ("Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. ggfit: joint/alone RMS yaw "
                + ", ".join(f"{r:.2f}" for r in yaw_ratio) + " (II, I); largest joint max roll/pitch "
-               + f"{max(max(p.attitude_error_deg['max']['roll'], p.attitude_error_deg['max']['pitch']) for p in joint.parts):.3f} deg. "
+               + f"{max(max(p.attitude_error_deg['max']['roll'], p.attitude_error_deg['max']['pitch']) for p in joint.records):.3f} deg. "
                + f"Paper (fig. 9): roll, pitch as in a fit, yaw about twice a short fit's. ggfit ({hours:g} h): "
                + "; ".join(f"{t}: max pointing {p.summary()['max_pointing_deg']:.3f} deg, RMS yaw {p.summary()['rms_deg']['yaw']:.3f} deg "
                            f"({p.summary()['rms_deg']['yaw'] / fit_yaw:.1f}x the joint fit's RMS yaw)" for t, p in preds.items()) + ".")

@@ -14,12 +14,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..cases import CASES
-from ..dynamics import UNKNOWN_NAMES, build_model
 from ..fit import FitOptions
-from ..measurements import prediction_function
-from ..satellite import ACTUAL
-from ..simulate import simulate, truth_physics
-from ..unknowns import DISPLAY_FACTOR, parse_unknowns
+from ..twin import exact_readings
+from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ..unknowns import parse_unknowns
 from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 NAME = "first_estimates_table"
@@ -38,17 +37,6 @@ PAPER = {
 COLUMNS = (("II", "alpha,d,m", False, "Omega=60 sim 9"), ("II", "alpha,d,m", True, "Omega=60 perfect 9"), ("II", "alpha,m", False, "Omega=60 sim 6"), ("I", "alpha,d,m", False, "Omega=0 sim 9"))
 
 
-def perfect_values(fitter, case) -> np.ndarray:
-    """The exact (unquantized, error-free) readings of the truth, in the fitter's reading order."""
-    model = build_model(ACTUAL, case, truth_physics())
-    out = []
-    for g in fitter.readings.groups:
-        truth = simulate(ACTUAL, case, g.t_s).x
-        h = prediction_function(model, g.key)
-        out.append(np.array([np.array(h(t, x)).ravel() for t, x in zip(g.t_s, truth)]).ravel())
-    return np.concatenate(out)
-
-
 def _fmt(v, i):
     if v is None:
         return "-"
@@ -65,7 +53,7 @@ def main(out_dir, reduced: bool = False) -> str:
         values = None
         if perfect:
             probe = simulated_fit(case, ("sun",), opts, count)  # builds the fitter on the same record
-            values = perfect_values(probe.fitter, case)
+            values = exact_readings(probe.fitter.records[0].readings, case)
         f = simulated_fit(case, ("sun",), opts, count, values=values)
         est = np.where(np.isin(np.arange(9), f.result.selection), f.result.params * DISPLAY_FACTOR, np.nan)
         sd = f.result.stderr * DISPLAY_FACTOR

@@ -13,9 +13,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ..dynamics import UNKNOWN_NAMES
 from ..fit import FitOptions
-from ..unknowns import DISPLAY_FACTOR
+from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 NAME = "steady_vs_free"

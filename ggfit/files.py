@@ -1,0 +1,73 @@
+"""The one file writer: every file ggfit writes goes to a temporary name beside it, then is renamed.
+
+A reader never sees half a file; the new file gets the mode `open()` would give (0666 less the
+umask; `mkstemp` alone makes 0600); a path that exists and is not a regular file (a directory, a
+device, a FIFO, a link to one) is refused before anything is written.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+import tempfile
+from pathlib import Path
+
+from .errors import GGFitError
+
+
+def _file_mode() -> int:
+    umask = os.umask(0o022)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+def _check_target(path: Path) -> None:
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(mode):
+        raise GGFitError(f"{path}: cannot write: exists and is not a regular file")
+
+
+def write_files(folder, files: dict) -> None:
+    """Write each name -> writer(path) to a temporary name in folder, then rename them all.
+
+    If anything fails, the temporaries are removed, and so is folder if this call created it.
+    """
+    folder = Path(folder)
+    for name in files:
+        _check_target(folder / name)
+    created = not folder.exists()
+    folder.mkdir(parents=True, exist_ok=True)
+    temps = {}
+    mode = _file_mode()
+    try:
+        for name, writer in files.items():
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=folder)
+            os.close(fd)
+            temps[name] = Path(tmp)
+            writer(temps[name])
+            os.chmod(tmp, mode)
+        for name, tmp in temps.items():
+            os.replace(tmp, folder / name)
+    except BaseException:
+        for tmp in temps.values():
+            tmp.unlink(missing_ok=True)
+        if created:
+            try:
+                folder.rmdir()
+            except OSError:
+                pass
+        raise
+
+
+def write_file(path, writer) -> None:
+    """One file, written by writer(temporary path)."""
+    path = Path(path)
+    write_files(path.parent if str(path.parent) else Path("."), {path.name: writer})
+
+
+def write_text(path, text: str) -> None:
+    """One UTF-8 text file."""
+    write_file(path, lambda p: p.write_text(text, encoding="utf-8"))

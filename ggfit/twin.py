@@ -1,0 +1,109 @@
+"""Twin experiments: simulate the truth, observe it, fit it, and measure the attitude error.
+
+The chain the command line, the studies, the observability report and the benchmarks share,
+written once. The truth is Table 1 actual (TN D-5592, "Simulation"); record k of a joint fit is
+observed with seed + k; the attitude error is fitted minus true roll, pitch, yaw over each
+record's data nodes (the paper's figure 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cases import Case
+from .constants import MAX_OBSERVATIONS
+from .dynamics import build_model
+from .fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
+from .measurements import Readings, prediction_function, readings_from_record
+from .observe import observe
+from .satellite import ACTUAL, Satellite
+from .simulate import simulate, truth_physics
+
+ANGLES = ("roll", "pitch", "yaw")
+
+
+def angle_error_deg(x: np.ndarray, truth_x: np.ndarray) -> np.ndarray:
+    """(N, 3) roll, pitch, yaw of x minus those of truth_x (both (N, 8), rad), in deg."""
+    return np.degrees(x[:, 0:3] - truth_x[:, 0:3])
+
+
+def record_error_deg(record: RecordFit, truth_x: np.ndarray) -> np.ndarray:
+    """(N, 3) fitted minus true attitude over the record's data nodes (truth at t_s[data_start:]), deg."""
+    return angle_error_deg(record.x_nodes[record.data_start:], truth_x)
+
+
+def attitude_error(record: RecordFit, truth_x: np.ndarray) -> dict:
+    """RMS and max |fitted - truth| of roll, pitch, yaw over the data span (deg)."""
+    err = record_error_deg(record, truth_x)
+    return {
+        "rms": {n: float(np.sqrt(np.mean(err[:, i] ** 2))) for i, n in enumerate(ANGLES)},
+        "max": {n: float(np.max(np.abs(err[:, i]))) for i, n in enumerate(ANGLES)},
+    }
+
+
+def exact_readings(readings: Readings, case: Case, truth: Satellite = ACTUAL) -> np.ndarray:
+    """The readings without instrument error: the truth's own predictions (rad) in Readings.stacked order."""
+    model = build_model(truth, case, truth_physics())
+    values = []
+    for group in readings.groups:
+        x = simulate(truth, case, group.t_s).x
+        h = prediction_function(model, group.key).map(len(group.t_s))
+        values.append(np.array(h(group.t_s[None, :], x.T)).T.ravel())
+    return np.concatenate(values)
+
+
+def truth_at_nodes(record: RecordFit, case: Case, satellite: Satellite = ACTUAL) -> np.ndarray:
+    """The truth's states (N, 8) at the record's data nodes."""
+    return simulate(satellite, case, record.t_s[record.data_start:]).x
+
+
+def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL) -> tuple[FitResult, tuple]:
+    """The result with each record's attitude error against the truth, and the truths at the data nodes."""
+    truths = tuple(truth_at_nodes(r, case, satellite) for r, case in zip(result.records, cases))
+    return result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)]), truths
+
+
+@dataclass(frozen=True)
+class TwinFit:
+    """A fit of simulated records with the truth beside it."""
+
+    cases: tuple
+    instruments: tuple
+    observations: tuple  # ObservationRecord per record
+    result: FitResult  # with attitude_error_deg per record
+    truths: tuple  # (N, 8) truth at each record's data nodes
+    fitter: Fitter
+
+    def error_deg(self, k: int = 0) -> np.ndarray:
+        """(N, 3) fitted minus true attitude of record k over its data nodes (deg)."""
+        return record_error_deg(self.result.records[k], self.truths[k])
+
+    def orbits(self, k: int = 0) -> np.ndarray:
+        r = self.result.records[k]
+        return r.t_s[r.data_start:] / self.cases[k].orbit.period_s
+
+
+def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions()) -> Fitter:
+    """The Fitter of observation records, one per case, by the fitting model of each case."""
+    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+    return Fitter(models, [readings_from_record(o, instruments) for o in observations], options)
+
+
+def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
+             seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL) -> TwinFit:
+    """Observe the truth in each case (seed + k for record k), fit the records together, attach the error.
+
+    values: readings to fit instead of the observed ones (one record), e.g. noise-free predictions.
+    """
+    cases = (cases,) if isinstance(cases, Case) else tuple(cases)
+    instruments = tuple(instruments)
+    observations = tuple(observe(truth, case, instruments, seed + k, count, variance=variance)[0] for k, case in enumerate(cases))
+    fitter = fit_observations(cases, observations, instruments, options)
+    result, truths = with_truth(fitter.run(values=values), cases, truth)
+    return TwinFit(cases, instruments, observations, result, truths, fitter)
+
+
+__all__ = ["TwinFit", "angle_error_deg", "attitude_error", "exact_readings", "fit_observations", "record_error_deg", "truth_at_nodes",
+           "twin_fit", "with_truth"]
