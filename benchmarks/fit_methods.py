@@ -57,7 +57,10 @@ def main():
         rec, _ = observe(ACTUAL, case, ("sun",), seed=1, count=count)
         fitter = fit_observations([case], [rec], ("sun",))
         wall, result = timed(fitter, args.repeats if orbits <= 20 else 1)
-        print(f"{orbits:>7g}{result.n_readings:>10}{wall:>10.3f}{wall / orbits:>12.3f}{result.iterations:>6}  {result.status}")
+        print(
+            f"{orbits:>7g}{result.n_readings:>10}{wall:>10.3f}{wall / orbits:>12.3f}{result.iterations:>6}  "
+            f"{result.status}"
+        )
 
 
 if __name__ == "__main__":

@@ -280,8 +280,15 @@ def _run_observe(args) -> int:
     for name in instruments:
         print(f"{name:<8} {int(np.sum(record.instrument == name)):>4} readings")
     if "sun" in instruments:
-        print(f"sun readings lost to shadow: {lost}; sun outside every field of view: {args.count - lost - int(np.sum(record.instrument == 'sun'))}")
-        sd = np.sqrt(np.r_[record.variance_1_deg2[record.instrument == "sun"], record.variance_2_deg2[record.instrument == "sun"]])
+        print(
+            f"sun readings lost to shadow: {lost}; sun outside every field of view: "
+            f"{args.count - lost - int(np.sum(record.instrument == 'sun'))}"
+        )
+        sd = np.sqrt(
+            np.r_[
+                record.variance_1_deg2[record.instrument == "sun"], record.variance_2_deg2[record.instrument == "sun"]
+            ]
+        )
         if sd.size:
             print(f"median standard deviation of a sun sensor angle: {np.median(sd):.4f} deg")
     return 0
@@ -301,16 +308,42 @@ def _add_fit(subparsers) -> None:
         "(truth: Table 1 actual) and the attitude error against the truth is reported. Exit status 1 if the fit "
         "does not converge.",
     )
-    _case_argument(p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)")
-    _record_arguments(p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)")
-    p.add_argument("--method", default="multiple-shooting", choices=tuple(METHODS),
-                   help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
+    _case_argument(
+        p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)"
+    )
+    _record_arguments(
+        p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
+    )
+    p.add_argument(
+        "--method",
+        default="multiple-shooting",
+        choices=tuple(METHODS),
+        help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization",
+    )
     _unknowns_arguments(p)
-    p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...", help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
-    p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"), help="Hessian given to IPOPT; default gauss-newton")
-    p.add_argument("--observations", metavar="FILE[,FILE]", help="observation record (CSV) to fit instead of a simulation; one per case")
+    p.add_argument(
+        "--prior",
+        default="",
+        metavar="NAME=MEAN:SIGMA,...",
+        help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5",
+    )
+    p.add_argument(
+        "--hessian",
+        default="gauss-newton",
+        choices=("gauss-newton", "exact"),
+        help="Hessian given to IPOPT; default gauss-newton",
+    )
+    p.add_argument(
+        "--observations",
+        metavar="FILE[,FILE]",
+        help="observation record (CSV) to fit instead of a simulation; one per case",
+    )
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
-    p.add_argument("--plot", metavar="PATH", help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
+    p.add_argument(
+        "--plot",
+        metavar="PATH",
+        help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG",
+    )
     p.set_defaults(run=_run_fit)
 
 
@@ -352,7 +385,9 @@ def _run_fit(args) -> int:
     instruments = parse_instruments(args.instruments)
     options = _fit_options(args)
     if len(cases) > 1 and options.method != "multiple-shooting":
-        raise GGFitError("a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)")
+        raise GGFitError(
+            "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
+        )
     _check_folders(args.json, args.plot)
     result, truths = _fit_run(args, cases, instruments, options)
     print(fit_report(result))
@@ -413,7 +448,11 @@ def _add_observability(subparsers) -> None:
     _case_argument(p, "I")
     _record_arguments(p, "sun", "seed of the simulated record; default 1", variance=False)
     _unknowns_arguments(p)
-    p.add_argument("--gamma", metavar="DEG,DEG,...", help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0")
+    p.add_argument(
+        "--gamma",
+        metavar="DEG,DEG,...",
+        help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0",
+    )
     p.add_argument("--json", metavar="PATH|-", help="write the report as JSON to PATH, or '-' for stdout")
     p.set_defaults(run=_run_observability)
 
@@ -452,9 +491,21 @@ def _add_predict(subparsers) -> None:
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
     _case_argument(p, "II")
     p.add_argument("--hours", type=_positive_float, default=24.0, help="length of the prediction (h); default 24")
-    p.add_argument("--start-hours", type=float, default=None, help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
-    p.add_argument("--mode", default="steady", choices=("steady", "continue"), help="steady (default) or continue from the fit's final state")
-    p.add_argument("--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40")
+    p.add_argument(
+        "--start-hours",
+        type=float,
+        default=None,
+        help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)",
+    )
+    p.add_argument(
+        "--mode",
+        default="steady",
+        choices=("steady", "continue"),
+        help="steady (default) or continue from the fit's final state",
+    )
+    p.add_argument(
+        "--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40"
+    )
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
     p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
     p.add_argument("--json", metavar="PATH|-", help="write the summary as JSON to PATH, or '-' for stdout")
@@ -490,12 +541,20 @@ def _add_study(subparsers) -> None:
         "study",
         help="run a study that reproduces a figure or table of the paper (or all of them)",
         description="Each study writes a PNG and a markdown table into --out and prints ggfit's headline number "
-        f"beside the paper's. Studies: {', '.join(STUDIES)}. 'all' also writes OUT/report.md with every figure and table.",
+        f"beside the paper's. Studies: {', '.join(STUDIES)}. 'all' also writes OUT/report.md with every figure and "
+        f"table.",
     )
     p.add_argument("name", nargs="?", help="a study name, or 'all'")
     p.add_argument("--list", action="store_true", help="list the studies and the question each answers")
-    p.add_argument("--out", default="study-output", metavar="DIR", help="output directory (created if absent); default study-output")
-    p.add_argument("--reduced", action="store_true", help="small version (40 observations, short spans), for a quick look")
+    p.add_argument(
+        "--out",
+        default="study-output",
+        metavar="DIR",
+        help="output directory (created if absent); default study-output",
+    )
+    p.add_argument(
+        "--reduced", action="store_true", help="small version (40 observations, short spans), for a quick look"
+    )
     p.set_defaults(run=_run_study)
 
 
@@ -517,7 +576,16 @@ def _run_study(args) -> int:
     return 0
 
 
-COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict, _add_study)
+COMMANDS = (
+    _add_simulate,
+    _add_modes,
+    _add_template,
+    _add_observe,
+    _add_fit,
+    _add_observability,
+    _add_predict,
+    _add_study,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -96,7 +96,9 @@ _SCHEMA: dict[type, dict[str, object]] = {
     },
     Satellite: {
         "mass_kg": _Number("kg", "total mass"),
-        "inertia_kg_m2": _Vector(6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product integrals (J12 = -I12)"),
+        "inertia_kg_m2": _Vector(
+            6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product integrals (J12 = -I12)"
+        ),
         "com_offset_m": _Vector(3, "m", "centre of mass relative to the sphere's centre, in b"),
         "dipole_wb_m": _Vector(3, "Wb m", "residual magnetic dipole (Coulombian, m/mu0 is A m^2), in b"),
         "sphere_radius_m": _Number("m", "main-body sphere radius (not in the paper)"),
@@ -175,7 +177,9 @@ def _value(spec, value, path: str):
         return _number(value, spec.unit, path)
     if isinstance(spec, _Vector):
         if not isinstance(value, list) or len(value) != spec.size:
-            raise _FieldError(f"{path}: expected an array of {spec.size} numbers in {spec.unit}, got {_describe(value)}")
+            raise _FieldError(
+                f"{path}: expected an array of {spec.size} numbers in {spec.unit}, got {_describe(value)}"
+            )
         return tuple(_number(v, spec.unit, f"{path}[{k}]") for k, v in enumerate(value))
     if isinstance(spec, _Text):
         if not isinstance(value, str):
@@ -340,7 +344,10 @@ def dumps(obj, title: str | None = None) -> str:
     if type(obj) not in (Satellite, Case):
         raise GGFitError(f"can write a Satellite or a Case, not {type(obj).__name__}")
     kind = "satellite" if isinstance(obj, Satellite) else "case"
-    out = [f"# ggfit {kind}" + (f": {title}" if title else ""), "# SI units as named in each key; angles in degrees. Edit and pass as a file path."]
+    out = [
+        f"# ggfit {kind}" + (f": {title}" if title else ""),
+        "# SI units as named in each key; angles in degrees. Edit and pass as a file path.",
+    ]
     if isinstance(obj, Satellite):
         out.append("# Frames: b body (b3 to nadir, b1 along the velocity), v principal axes of Table 1.")
     lines, tables = _table_lines(obj)

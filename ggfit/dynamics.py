@@ -90,7 +90,9 @@ class Model:
     jacobi: ca.Function  # (t, x, p, lit) -> Jacobi integral (J) of the conservative part
     dissipation: ca.Function  # (x) -> power lost in the hinge damper (W)
     solar_force: ca.Function  # (t, x, lit) -> total solar force in b (N)
-    mass_properties: ca.Function  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
+    mass_properties: (
+        ca.Function
+    )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
 
     @property

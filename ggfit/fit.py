@@ -222,7 +222,9 @@ class Fitter:
         models = [models] if isinstance(models, Model) else list(models)
         readings = [readings] if isinstance(readings, Readings) else list(readings)
         if not models or len(models) != len(readings):
-            raise GGFitError(f"a fit needs one readings per model and at least one record, got {len(models)} and {len(readings)}")
+            raise GGFitError(
+                f"a fit needs one readings per model and at least one record, got {len(models)} and {len(readings)}"
+            )
         n_params = models[0].n_unknowns
         if any(m.n_unknowns != n_params for m in models):
             raise GGFitError("the records' models must carry the same unknowns")
@@ -322,8 +324,12 @@ class Fitter:
             raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); "
                              "unobservable directions: " + "; ".join(directions))
         sd_nominal = np.sqrt(np.diag(vt.T @ np.diag(1.0 / s**2) @ vt))
-        return [f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at the guess"
-                for i in range(len(self.selection)) if sd_nominal[i] > POORLY_DETERMINED]
+        return [
+            f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at "
+            f"the guess"
+            for i in range(len(self.selection))
+            if sd_nominal[i] > POORLY_DETERMINED
+        ]
 
     def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
         """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record)."""
@@ -343,12 +349,26 @@ class Fitter:
         several = len(self.records) > 1
         return FitResult(
             status="converged" if solution.converged else f"failed: {solution.status}",
-            message=solution.message, method=self.method.name + (" (joint)" if several else ""),
-            initial_state=self.options.initial_state, iterations=solution.iterations, wall_s=solution.wall_s,
-            cost=solution.cost, reduced_chi2=chi2 / max(n_read - h.shape[1], 1), n_readings=n_read,
-            selection=self.selection, params=solution.params, stderr=stderr, covariance=cov, correlation=corr,
-            residuals=solution.residuals, records=self._record_fits(solution), history=solution.history,
-            extra={"h_from": "a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian", "warnings": warnings},
+            message=solution.message,
+            method=self.method.name + (" (joint)" if several else ""),
+            initial_state=self.options.initial_state,
+            iterations=solution.iterations,
+            wall_s=solution.wall_s,
+            cost=solution.cost,
+            reduced_chi2=chi2 / max(n_read - h.shape[1], 1),
+            n_readings=n_read,
+            selection=self.selection,
+            params=solution.params,
+            stderr=stderr,
+            covariance=cov,
+            correlation=corr,
+            residuals=solution.residuals,
+            records=self._record_fits(solution),
+            history=solution.history,
+            extra={
+                "h_from": "a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
+                "warnings": warnings,
+            },
         )
 
     def _record_fits(self, solution) -> tuple:

@@ -364,8 +364,15 @@ def simulate_readings(
     noise = {name: rng.normal(0.0, sigma_e_rad, size=(n, 2)) for name in INSTRUMENTS}
     x = np.zeros((n, 8))
     x[:, 0], x[:, 1], x[:, 6] = phi, theta, delta
-    seen = {"sun_b": np.asarray(sun_b, dtype=float).reshape(n, 3) if SUN in instruments else None, "in_sun": in_sun, "x": x}
-    parts = [spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)
-             for name, spec in INSTRUMENTS.items() if name in instruments]
+    seen = {
+        "sun_b": np.asarray(sun_b, dtype=float).reshape(n, 3) if SUN in instruments else None,
+        "in_sun": in_sun,
+        "x": x,
+    }
+    parts = [
+        spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)
+        for name, spec in INSTRUMENTS.items()
+        if name in instruments
+    ]
     rows = np.concatenate(parts)
     return rows[np.argsort(rows["time_s"], kind="stable")]

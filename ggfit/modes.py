@@ -56,4 +56,8 @@ def real_modes(satellite: Satellite, case: Case, physics: Physics = UNDISTURBED)
     """Time constants (orbits) of the non-oscillatory modes, negative if growing."""
     a = state_matrix(satellite, case, physics)
     n = case.orbit.mean_motion_rad_s
-    return sorted((n / (2 * math.pi)) / (-lam.real) for lam in np.linalg.eigvals(a) if abs(lam.imag) <= 1e-12 * n and abs(lam.real) > 1e-14)
+    return sorted(
+        (n / (2 * math.pi)) / (-lam.real)
+        for lam in np.linalg.eigvals(a)
+        if abs(lam.imag) <= 1e-12 * n and abs(lam.real) > 1e-14
+    )

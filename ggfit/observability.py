@@ -80,7 +80,8 @@ class ObservabilityReport:
     rank: int
     singular_values: np.ndarray  # of H in nominal scales
     condition: float
-    weak_directions: tuple  # ((singular value, {name: component}), ...) of the smallest singular values, unit vectors in nominal scales
+    # ((singular value, {name: component}), ...) of the smallest singular values, unit vectors in nominal scales
+    weak_directions: tuple
     correlation: np.ndarray
     cr_std: np.ndarray  # display units (deg, m, Wb m); inf where unobservable
     by_instrument: tuple = ()
@@ -97,7 +98,13 @@ class ObservabilityReport:
             return v if math.isfinite(v) else None
 
         def part(p: Part):
-            return {"label": p.label, "rows": p.rows, "trace": num(p.trace), "share": num(p.share), "cr_alone": {n: num(v) for n, v in zip(self.names, p.cr_alone)}}
+            return {
+                "label": p.label,
+                "rows": p.rows,
+                "trace": num(p.trace),
+                "share": num(p.share),
+                "cr_alone": {n: num(v) for n, v in zip(self.names, p.cr_alone)},
+            }
 
         return {
             "case": self.case_name,
@@ -111,7 +118,10 @@ class ObservabilityReport:
             "rank_tolerance": RANK_TOLERANCE,
             "singular_values": [float(s) for s in self.singular_values],
             "condition": num(self.condition),
-            "weak_directions": [{"singular_value": float(s), "direction": {k: float(v) for k, v in d.items()}} for s, d in self.weak_directions],
+            "weak_directions": [
+                {"singular_value": float(s), "direction": {k: float(v) for k, v in d.items()}}
+                for s, d in self.weak_directions
+            ],
             "cramer_rao_std": {n: num(v) for n, v in zip(self.names, self.cr_std)},
             "correlation": [[num(v) for v in row] for row in self.correlation],
             "by_instrument": [part(p) for p in self.by_instrument],
@@ -120,8 +130,10 @@ class ObservabilityReport:
 
     def text(self) -> str:
         lines = [
-            f"case {self.case_name}: sunline {self.gamma_deg:.1f} deg from the orbit normal; instruments {','.join(self.instruments)}; initial state {self.initial_state}",
-            f"{self.h.shape[0]} scalar readings, {len(self.names)} unknowns: rank {self.rank} (tolerance {RANK_TOLERANCE:g} relative, nominal scales), condition {self.condition:.4g}",
+            (f"case {self.case_name}: sunline {self.gamma_deg:.1f} deg from the orbit normal; instruments "
+             f"{','.join(self.instruments)}; initial state {self.initial_state}"),
+            (f"{self.h.shape[0]} scalar readings, {len(self.names)} unknowns: rank {self.rank} (tolerance "
+             f"{RANK_TOLERANCE:g} relative, nominal scales), condition {self.condition:.4g}"),
             "singular values (nominal scales): " + " ".join(f"{s:.3g}" for s in self.singular_values),
             "",
             f"{'unknown':<10}{'CR std':>12}  unit",
@@ -147,10 +159,14 @@ class ObservabilityReport:
 def _part(label, h_scaled, rows, total, display_over_scale) -> Part:
     hp = h_scaled[rows]
     tr = float(np.sum(hp**2))
-    return Part(label, int(np.sum(rows)), tr, tr / total if total > 0 else math.nan, cramer_rao(hp) * display_over_scale)
+    return Part(
+        label, int(np.sum(rows)), tr, tr / total if total > 0 else math.nan, cramer_rao(hp) * display_over_scale
+    )
 
 
-def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_nodes=None, n_weak: int = 3) -> ObservabilityReport:
+def report_from_fitter(
+    fitter: Fitter, case: Case, instruments, params=None, x_nodes=None, n_weak: int = 3
+) -> ObservabilityReport:
     """The report for a built Fitter, at (params, x_nodes) or at the reference of params (default p = 0)."""
     params = np.zeros(fitter.n_params) if params is None else np.asarray(params, dtype=float)
     x_nodes = fitter.reference(params) if x_nodes is None else x_nodes
@@ -162,7 +178,10 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
     _, s, vt = np.linalg.svd(hs, full_matrices=False)
     rank = int(np.sum(s >= RANK_TOLERANCE * s[0]))
     condition = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
-    weak = tuple((float(s[j]), {n: float(v) for n, v in zip(names, vt[j])}) for j in range(len(s) - 1, max(len(s) - 1 - n_weak, -1), -1))
+    weak = tuple(
+        (float(s[j]), {n: float(v) for n, v in zip(names, vt[j])})
+        for j in range(len(s) - 1, max(len(s) - 1 - n_weak, -1), -1)
+    )
     display_over_scale = scales * factor
     cr = cramer_rao(hs) * display_over_scale
     if np.all(np.isfinite(cr)):
@@ -178,13 +197,33 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
     by_orbit = tuple(_part(f"orbit {k}", hs, orbit == k, total, display_over_scale) for k in np.unique(orbit))
     opts = fitter.options
     return ObservabilityReport(
-        case_name=case.name, gamma_deg=float(case.sun_orbit_angle_deg()), instruments=tuple(instruments), initial_state=opts.initial_state,
-        names=tuple(names), units=tuple(units), h=h, rank=rank, singular_values=s, condition=condition, weak_directions=weak,
-        correlation=corr, cr_std=cr, by_instrument=by_inst, by_orbit=by_orbit,
+        case_name=case.name,
+        gamma_deg=float(case.sun_orbit_angle_deg()),
+        instruments=tuple(instruments),
+        initial_state=opts.initial_state,
+        names=tuple(names),
+        units=tuple(units),
+        h=h,
+        rank=rank,
+        singular_values=s,
+        condition=condition,
+        weak_directions=weak,
+        correlation=corr,
+        cr_std=cr,
+        by_instrument=by_inst,
+        by_orbit=by_orbit,
     )
 
 
-def observability_report(case: Case, instruments=("sun",), unknowns=PAPER, initial_state: str = "steady", count: int = 100, seed: int = 1, at=None) -> ObservabilityReport:
+def observability_report(
+    case: Case,
+    instruments=("sun",),
+    unknowns=PAPER,
+    initial_state: str = "steady",
+    count: int = 100,
+    seed: int = 1,
+    at=None,
+) -> ObservabilityReport:
     """Observability of `unknowns` from the readings of `instruments` on a simulated record of `case`.
 
     The record (Table 1 actual, seed) fixes the schedule and which readings exist (shadow, fields of
@@ -214,7 +253,9 @@ class GammaSweep:
             "unknowns": list(self.names),
             "condition": [float(c) if math.isfinite(c) else None for c in self.condition],
             "rank": self.rank.tolist(),
-            "cramer_rao_std": {n: [float(v) if math.isfinite(v) else None for v in self.cr_std[:, j]] for j, n in enumerate(self.names)},
+            "cramer_rao_std": {
+                n: [float(v) if math.isfinite(v) else None for v in self.cr_std[:, j]] for j, n in enumerate(self.names)
+            },
         }
 
     def text(self) -> str:
@@ -246,7 +287,15 @@ def sweep_case(base: Case, gamma_deg: float) -> Case:
     return with_geometry(base, node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
 
 
-def gamma_sweep(gammas_deg, unknowns=PAPER, instruments=("sun",), base: Case | None = None, count: int = 100, seed: int = 1, initial_state: str = "steady") -> GammaSweep:
+def gamma_sweep(
+    gammas_deg,
+    unknowns=PAPER,
+    instruments=("sun",),
+    base: Case | None = None,
+    count: int = 100,
+    seed: int = 1,
+    initial_state: str = "steady",
+) -> GammaSweep:
     """Condition number and CR std of each unknown against gamma (sunline to orbit normal)."""
     from .cases import CASES
 
@@ -262,4 +311,14 @@ def gamma_sweep(gammas_deg, unknowns=PAPER, instruments=("sun",), base: Case | N
     return GammaSweep(gammas, tuple(names), np.array(conds), np.array(ranks, dtype=int), np.array(crs))
 
 
-__all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report", "parse_gammas", "report_from_fitter", "sweep_case"]
+__all__ = [
+    "GammaSweep",
+    "ObservabilityReport",
+    "Part",
+    "cramer_rao",
+    "gamma_sweep",
+    "observability_report",
+    "parse_gammas",
+    "report_from_fitter",
+    "sweep_case",
+]

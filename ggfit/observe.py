@@ -29,7 +29,15 @@ def schedule(case: Case, count: int = MAX_OBSERVATIONS, start_s: float = 0.0) ->
 VARIANCES = {"b4": inst.boundary_error_variance, "exact": inst.uniform_normal_variance}
 
 
-def read_instruments(satellite: Satellite, case: Case, truth: Trajectory, instruments, seed: int, case_label: str | None = None, variance: str = "b4") -> ObservationRecord:
+def read_instruments(
+    satellite: Satellite,
+    case: Case,
+    truth: Trajectory,
+    instruments,
+    seed: int,
+    case_label: str | None = None,
+    variance: str = "b4",
+) -> ObservationRecord:
     """The record the instruments give on a truth trajectory.
 
     variance: "b4" (default) writes the paper's eq. (B4) variance of each count; "exact" writes
@@ -40,15 +48,43 @@ def read_instruments(satellite: Satellite, case: Case, truth: Trajectory, instru
     model = build_model(satellite, case, truth_physics())
     sun_b = np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
     rng = np.random.default_rng(seed)
-    rows = inst.simulate_readings(truth.t_s, sun_b, is_sunlit(case, truth.t_s), truth.x[:, 0], truth.x[:, 1], truth.x[:, 6], tuple(instruments), rng, count_variance=VARIANCES[variance])
+    rows = inst.simulate_readings(
+        truth.t_s,
+        sun_b,
+        is_sunlit(case, truth.t_s),
+        truth.x[:, 0],
+        truth.x[:, 1],
+        truth.x[:, 6],
+        tuple(instruments),
+        rng,
+        count_variance=VARIANCES[variance],
+    )
     if len(rows) == 0:
         raise GGFitError("the instruments gave no readings (all in shadow or out of view)")
-    metadata = {"case": case_label or case.name, "instruments": ",".join(instruments), "seed": str(seed), "variance": variance, "sun_orbit_angle_deg": f"{case.sun_orbit_angle_deg():.3f}"}
+    metadata = {
+        "case": case_label or case.name,
+        "instruments": ",".join(instruments),
+        "seed": str(seed),
+        "variance": variance,
+        "sun_orbit_angle_deg": f"{case.sun_orbit_angle_deg():.3f}",
+    }
     return ObservationRecord.from_readings(rows, metadata)
 
 
-def observe(satellite: Satellite, case: Case, instruments, seed: int, count: int = MAX_OBSERVATIONS, params=None, variance: str = "b4", physics=None):
-    """Simulate the truth on the schedule and read it: (record, truth). physics: the truth's, default truth_physics()."""
+def observe(
+    satellite: Satellite,
+    case: Case,
+    instruments,
+    seed: int,
+    count: int = MAX_OBSERVATIONS,
+    params=None,
+    variance: str = "b4",
+    physics=None,
+):
+    """Simulate the truth on the schedule and read it: (record, truth).
+
+    physics: the truth's, default truth_physics().
+    """
     times = schedule(case, count)
     truth = simulate(satellite, case, times, params=params, physics=physics)
     return read_instruments(satellite, case, truth, instruments, seed, variance=variance), truth

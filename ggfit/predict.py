@@ -42,7 +42,8 @@ ANGLES = ("roll", "pitch", "yaw")
 
 @dataclass(frozen=True)
 class FittedSatellite:
-    """What prediction needs from a fit, in SI: params (9,) or (10,) with theta_ds, the chosen unknowns and their covariance."""
+    """What prediction needs from a fit, in SI: params (nine, or more with optional unknowns), the chosen
+    unknowns and their covariance."""
 
     params: np.ndarray
     selection: tuple
@@ -53,7 +54,13 @@ class FittedSatellite:
     @classmethod
     def from_result(cls, result) -> FittedSatellite:
         k = len(result.selection)
-        return cls(np.asarray(result.params, float), tuple(result.selection), np.asarray(result.covariance)[:k, :k], result.x_nodes[-1].copy(), float(result.t_s[-1]))
+        return cls(
+            np.asarray(result.params, float),
+            tuple(result.selection),
+            np.asarray(result.covariance)[:k, :k],
+            result.x_nodes[-1].copy(),
+            float(result.t_s[-1]),
+        )
 
     @classmethod
     def from_json(cls, data: dict) -> FittedSatellite:
@@ -66,13 +73,21 @@ class FittedSatellite:
         except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
-            raise GGFitError("fit JSON: expected stderr like the parameters and a k x k correlation of the chosen unknowns")
+            raise GGFitError(
+                "fit JSON: expected stderr like the parameters and a k x k correlation of the chosen unknowns"
+            )
         if selection and max(selection) >= len(params):
             missing = ", ".join(NAMES[i] for i in selection if i >= len(params))
             raise GGFitError(f"fit JSON: {missing} among the unknowns but not among the parameters")
         s = sd[list(selection)]
         final = data.get("final_state")
-        return cls(params, selection, corr * np.outer(s, s), None if final is None else np.array(final, float), data.get("final_time_s"))
+        return cls(
+            params,
+            selection,
+            corr * np.outer(s, s),
+            None if final is None else np.array(final, float),
+            data.get("final_time_s"),
+        )
 
 
 def load_fit(path) -> FittedSatellite:
@@ -111,8 +126,13 @@ class Prediction:
             "rms_deg": {n: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, n in enumerate(ANGLES)},
             "max_deg": {n: float(np.max(np.abs(e[:, i]))) for i, n in enumerate(ANGLES)},
             "max_pointing_deg": float(np.max(pointing)),
-            "mean_sigma_deg": {n: (float(np.mean(self.sigma_deg[:, i])) if banded else None) for i, n in enumerate(ANGLES)},
-            "inside_1sigma": {n: (float(np.mean(np.abs(e[:, i]) <= self.sigma_deg[:, i])) if banded else None) for i, n in enumerate(ANGLES)},
+            "mean_sigma_deg": {
+                n: (float(np.mean(self.sigma_deg[:, i])) if banded else None) for i, n in enumerate(ANGLES)
+            },
+            "inside_1sigma": {
+                n: (float(np.mean(np.abs(e[:, i]) <= self.sigma_deg[:, i])) if banded else None)
+                for i, n in enumerate(ANGLES)
+            },
         }
 
     def to_json(self) -> dict:
@@ -126,13 +146,19 @@ class Prediction:
     def text(self) -> str:
         s = self.summary()
         lines = [
-            (f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), {self.mode}, "
-            f"{(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points"),
+            (
+                f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), "
+                f"{self.mode}, "
+                f"{(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points"
+            ),
             f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}",
         ]
         for n in ANGLES:
             sd, inside = s["mean_sigma_deg"][n], s["inside_1sigma"][n]
-            lines.append(f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}" + (f"{sd:>12.4f}{inside:>10.2f}" if sd is not None else f"{'-':>12}{'-':>10}"))
+            lines.append(
+                f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}"
+                + (f"{sd:>12.4f}{inside:>10.2f}" if sd is not None else f"{'-':>12}{'-':>10}")
+            )
         lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg")
         return "\n".join(lines)
 
@@ -165,8 +191,16 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
         if fitted.final_state is None or fitted.final_time_s is None:
             raise GGFitError("continue mode needs the fit's final state and time")
         if t_s[0] < fitted.final_time_s:
-            raise GGFitError(f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)")
-        x = cvodes_propagate(fitting_model_for(case, fitted.params), fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params)[1:]
+            raise GGFitError(
+                f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)"
+            )
+        x = cvodes_propagate(
+            fitting_model_for(case, fitted.params),
+            fitted.final_state,
+            fitted.final_time_s,
+            np.r_[fitted.final_time_s, t_s],
+            fitted.params,
+        )[1:]
     truth = simulate(ACTUAL, case, t_s).x
     sigma = attitude_sigma(case, fitted, t_s) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma)
@@ -197,7 +231,15 @@ def prediction_figure(pred: Prediction, title: str = ""):
     e = pred.error_deg
     for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
         if np.all(np.isfinite(pred.sigma_deg[:, col])):
-            ax.fill_between(hours, -pred.sigma_deg[:, col], pred.sigma_deg[:, col], color="C1", alpha=0.25, lw=0, label="1-sigma from the fit")
+            ax.fill_between(
+                hours,
+                -pred.sigma_deg[:, col],
+                pred.sigma_deg[:, col],
+                color="C1",
+                alpha=0.25,
+                lw=0,
+                label="1-sigma from the fit",
+            )
         ax.plot(hours, e[:, col], lw=0.8, color="C0", label="predicted - true")
         ax.axhline(0.1, color="0.6", lw=0.6, ls="--")
         ax.axhline(-0.1, color="0.6", lw=0.6, ls="--")

@@ -59,7 +59,8 @@ def fit_report(result: FitResult, truth=None) -> str:
             line = f"    case {r.case_name}: {r.n_readings} readings, reduced chi-square {r.reduced_chi2:.4f}"
             if r.attitude_error_deg:
                 e = r.attitude_error_deg
-                line += f", attitude error rms (roll, pitch, yaw) {_error_cells(e, 'rms')} deg, max {_error_cells(e, 'max')} deg"
+                rms, top = _error_cells(e, "rms"), _error_cells(e, "max")
+                line += f", attitude error rms (roll, pitch, yaw) {rms} deg, max {top} deg"
             lines.append(line)
     elif result.attitude_error_deg:
         e = result.attitude_error_deg

@@ -192,7 +192,9 @@ SPHERE_RADIUS_M = 0.4  # not given in the paper (model.md: a value near 0.4 m)
 ACTUAL = Satellite(  # Table 1, "Actual" column
     mass_kg=223.0,
     inertia_kg_m2=(3005.0, 3774.0, 780.0, 65.0, 6.6, -5.0),
-    booms=_booms((30.7, 30.1, 30.6, 29.7), (0.88, 0.86, 0.90, 0.86), (305.0, 261.0, 366.0, 261.0), (27.1, 25.6, 28.2, 27.3)),
+    booms=_booms(
+        (30.7, 30.1, 30.6, 29.7), (0.88, 0.86, 0.90, 0.86), (305.0, 261.0, 366.0, 261.0), (27.1, 25.6, 28.2, 27.3)
+    ),
     damper=_damper(0.5),
     com_offset_m=(0.16, 0.0, -0.04),
     dipole_wb_m=(-0.131e-5, 0.066e-5, -0.227e-5),

@@ -77,5 +77,7 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steps:
         return ca.Function("settle_aug", [t0, aug, ps, dt, lit], [ca.vertcat(xf, ca.vec(a @ sens + b))])
 
     last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
-    settled_jac = ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"])
+    settled_jac = ca.Function(
+        "settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"]
+    )
     return settled, settled_jac

@@ -142,7 +142,13 @@ def _record_block(record, params, select, initial_state: str, options: ShootingO
 
     count = n_nodes - 1
     interval = rk4_interval(model, options.steps_per_interval)
-    args = (ca.DM(grid.t_s[:-1]).T, x_all[:, :-1], ca.repmat(params, 1, count), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
+    args = (
+        ca.DM(grid.t_s[:-1]).T,
+        x_all[:, :-1],
+        ca.repmat(params, 1, count),
+        ca.DM(np.diff(grid.t_s)).T,
+        ca.DM(grid.lit).T,
+    )
     x_end = interval.map(count, options.map_mode)(*args)
     gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
     _, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval).map(count, options.map_mode)(*args)
@@ -271,7 +277,9 @@ def _gap_jacobian(a_s, b_s, select, count, n_p):
     a_blocks = ca.horzsplit(a_s, N_STATES)
     jac_theta = ca.vertcat(*ca.horzsplit(b_s, n_p)) @ ca.DM((select != 0).astype(float))
     size = N_STATES * count
-    jac_xi = ca.horzcat(ca.diagcat(*a_blocks), ca.MX(size, N_STATES)) - ca.horzcat(ca.MX(size, N_STATES), ca.MX.eye(size))
+    jac_xi = ca.horzcat(ca.diagcat(*a_blocks), ca.MX(size, N_STATES)) - ca.horzcat(
+        ca.MX(size, N_STATES), ca.MX.eye(size)
+    )
     return jac_theta, jac_xi
 
 

@@ -85,11 +85,14 @@ def trajectory_csv(trajectory, case_label: str, satellite_label: str, settle_orb
         "# ggfit simulate: true attitude motion (NASA TN D-5592 model, CVODES)",
         f"# case: {case_label}",
         f"# satellite: {satellite_label}",
-        f"# settle_orbits: {settle_orbits:g} (start at the undisturbed equilibrium {settle_orbits:g} orbits before t = 0)",
+        (f"# settle_orbits: {settle_orbits:g} "
+         f"(start at the undisturbed equilibrium {settle_orbits:g} orbits before t = 0)"),
         f"# period_s: {trajectory.period_s:.6f}",
         "# roll, pitch, yaw: 3-2-1 Euler angles of the body b relative to the orbit frame o;",
-        "# rate_1..3: inertial angular velocity of the main body in b; damper: hinge angle delta; sunlit: 1 lit, 0 shadow",
-        "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit",
+        ("# rate_1..3: inertial angular velocity of the main body in b; damper: hinge angle delta; "
+         "sunlit: 1 lit, 0 shadow"),
+        ("time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,"
+         "damper_deg,damper_rate_rad_s,sunlit"),
     ]
     x = trajectory.x
     rows = []

@@ -99,11 +99,22 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
-    observations = tuple(observe(truth, case, instruments, seed + k, count, variance=variance)[0] for k, case in enumerate(cases))
+    observations = tuple(
+        observe(truth, case, instruments, seed + k, count, variance=variance)[0] for k, case in enumerate(cases)
+    )
     fitter = fit_observations(cases, observations, instruments, options)
     result, truths = with_truth(fitter.run(values=values), cases, truth)
     return TwinFit(cases, instruments, observations, result, truths, fitter)
 
 
-__all__ = ["TwinFit", "angle_error_deg", "attitude_error", "exact_readings", "fit_observations", "record_error_deg", "truth_at_nodes",
-           "twin_fit", "with_truth"]
+__all__ = [
+    "TwinFit",
+    "angle_error_deg",
+    "attitude_error",
+    "exact_readings",
+    "fit_observations",
+    "record_error_deg",
+    "truth_at_nodes",
+    "twin_fit",
+    "with_truth",
+]

@@ -41,7 +41,9 @@ UNKNOWNS = (
     *(Unknown(f"alpha_{k}", k - 1, "alpha", 1e-3, "deg", DEG, "alpha_deg") for k in (1, 2, 3)),  # 0.06 deg
     *(Unknown(f"d_{k}", k + 2, "d", 0.1, "m", 1.0, "d_m") for k in (1, 2, 3)),
     *(Unknown(f"m_{k}", k + 5, "m", 1e-6, "Wb m", 1.0, "m_Wbm") for k in (1, 2, 3)),
-    Unknown("theta_ds", 9, "theta_ds", math.radians(0.1), "deg", DEG, "damper_bias_deg", optional=True),  # 0.5 deg bias = 5
+    Unknown(
+        "theta_ds", 9, "theta_ds", math.radians(0.1), "deg", DEG, "damper_bias_deg", optional=True
+    ),  # 0.5 deg bias = 5
 )
 
 NAMES = tuple(u.name for u in UNKNOWNS)
@@ -105,7 +107,10 @@ def from_json(block: dict) -> np.ndarray:
         shown = block[u.json_key][sum(1 for w in UNKNOWNS[: u.index] if w.json_key == u.json_key)]
         values.append(math.nan if shown is None else float(shown) / u.factor)
     if len(values) < N_PAPER or any(k not in {u.json_key for u in UNKNOWNS[: len(values)]} for k in block):
-        raise GGFitError(f"expected the keys {', '.join(dict.fromkeys(u.json_key for u in UNKNOWNS))} in order, got {', '.join(block)}")
+        raise GGFitError(
+            f"expected the keys {', '.join(dict.fromkeys(u.json_key for u in UNKNOWNS))} in order, got "
+            f"{', '.join(block)}"
+        )
     return np.array(values)
 
 

@@ -10,7 +10,9 @@ from ggfit import config
 from ggfit.cases import CASES
 from ggfit.cli import main
 
-CSV_COLUMNS = "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit"
+CSV_COLUMNS = (
+    "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit"
+)
 
 
 def test_simulate_writes_csv_and_png(tmp_path, capsys):
@@ -107,7 +109,24 @@ def test_observe_variance_choice_changes_only_the_variances(tmp_path, capsys):
 
     paths = {v: tmp_path / f"{v}.csv" for v in ("b4", "exact")}
     for v, path in paths.items():
-        assert main(["observe", "--case", "I", "--instruments", "horizon", "--count", "5", "--variance", v, "--out", str(path)]) == 0
+        assert (
+            main(
+                [
+                    "observe",
+                    "--case",
+                    "I",
+                    "--instruments",
+                    "horizon",
+                    "--count",
+                    "5",
+                    "--variance",
+                    v,
+                    "--out",
+                    str(path),
+                ]
+            )
+            == 0
+        )
     b4, exact = (read_record(paths[v]) for v in ("b4", "exact"))
     assert (b4.angle_1_deg == exact.angle_1_deg).all()
     assert exact.variance_1_deg2 == pytest.approx(1.0 / 12 + 0.1**2, rel=1e-9)

@@ -51,19 +51,47 @@ CASE_TOML = config.dumps(CASES["I"])
 
 SATELLITE_ERRORS = [
     ("angle_deg = 28.2", "angle_deg = 95", "satellite.toml: booms[2].angle_deg: must lie in 0..90 deg, got 95.0"),
-    ("length_m = 30.1", 'length_m = "30 cm"', "satellite.toml: booms[1].length_m: expected a number in m, got the string '30 cm'"),
+    (
+        "length_m = 30.1",
+        'length_m = "30 cm"',
+        "satellite.toml: booms[1].length_m: expected a number in m, got the string '30 cm'",
+    ),
     ("mass_kg = 223.0", "mass_kgs = 223.0", "satellite.toml: mass_kgs: unknown key (expected one of mass_kg,"),
     ("bias_deg = 0.5", "", "satellite.toml: damper.bias_deg: missing (a number in deg)"),
-    ("spring_n_m_per_rad = -0.000536", "spring_n_m_per_rad = 0.000536", "satellite.toml: damper.spring_n_m_per_rad: must be <= 0"),
-    ("reflectivity = 0.9", "reflectivity = true", "satellite.toml: booms[2].reflectivity: expected a dimensionless number, got the boolean true"),
-    ("com_offset_m = [0.16, 0.0, -0.04]", "com_offset_m = [0.16, 0.0]", "satellite.toml: com_offset_m: expected an array of 3 numbers in m, got an array of 2"),
-    ("dipole_wb_m = [-1.31e-06,", 'dipole_wb_m = ["x",', "satellite.toml: dipole_wb_m[0]: expected a number in Wb m, got the string 'x'"),
+    (
+        "spring_n_m_per_rad = -0.000536",
+        "spring_n_m_per_rad = 0.000536",
+        "satellite.toml: damper.spring_n_m_per_rad: must be <= 0",
+    ),
+    (
+        "reflectivity = 0.9",
+        "reflectivity = true",
+        "satellite.toml: booms[2].reflectivity: expected a dimensionless number, got the boolean true",
+    ),
+    (
+        "com_offset_m = [0.16, 0.0, -0.04]",
+        "com_offset_m = [0.16, 0.0]",
+        "satellite.toml: com_offset_m: expected an array of 3 numbers in m, got an array of 2",
+    ),
+    (
+        "dipole_wb_m = [-1.31e-06,",
+        'dipole_wb_m = ["x",',
+        "satellite.toml: dipole_wb_m[0]: expected a number in Wb m, got the string 'x'",
+    ),
     ("mass_kg = 223.0", "mass_kg = -223.0", "satellite.toml: mass_kg: must be a positive number, got -223.0"),
     ("mass_kg = 223.0", "mass_kg = nan", "satellite.toml: mass_kg: must be finite, got nan"),
     ("[3005.0,", "[-3005.0,", "satellite.toml: inertia_kg_m2: inertia tensor is not positive definite"),
-    ("azimuth_deg = ", "azimuth_deg = 120.0 # ", "satellite.toml: damper.azimuth_deg: must lie in -90..90 deg, got 120.0"),
+    (
+        "azimuth_deg = ",
+        "azimuth_deg = 120.0 # ",
+        "satellite.toml: damper.azimuth_deg: must lie in -90..90 deg, got 120.0",
+    ),
     ("[damper]", "[dampers]", "satellite.toml: dampers: unknown key"),
-    ("inertia_kg_m2 = 122.3", "inertia = 122.3", "satellite.toml: damper.inertia: unknown key (expected one of inertia_kg_m2,"),
+    (
+        "inertia_kg_m2 = 122.3",
+        "inertia = 122.3",
+        "satellite.toml: damper.inertia: unknown key (expected one of inertia_kg_m2,",
+    ),
     ("mass_kg = 223.0", "mass_kg = = 223.0", "satellite.toml: not valid TOML:"),
 ]
 
@@ -89,10 +117,22 @@ def test_wrong_number_of_booms():
 CASE_ERRORS = [
     ('name = "I"', "name = 1", "case.toml: name: expected a string, got 1"),
     ("[orbit]", "[orbits]", "case.toml: orbits: unknown key (expected one of name, orbit, sun, field)"),
-    ("altitude_m = 1400000.0", 'altitude_m = "1400 km"', "case.toml: orbit.altitude_m: expected a number in m, got the string '1400 km'"),
-    ("inclination_deg = 90.0", "inclination_deg = 190.0", "case.toml: orbit.inclination_deg: must lie in 0..180 deg, got 190.0"),
+    (
+        "altitude_m = 1400000.0",
+        'altitude_m = "1400 km"',
+        "case.toml: orbit.altitude_m: expected a number in m, got the string '1400 km'",
+    ),
+    (
+        "inclination_deg = 90.0",
+        "inclination_deg = 190.0",
+        "case.toml: orbit.inclination_deg: must lie in 0..180 deg, got 190.0",
+    ),
     ("ecliptic_longitude_deg = 0.0", "", "case.toml: sun.ecliptic_longitude_deg: missing (a number in deg)"),
-    ("pole_latitude_deg = 78.6", "pole_latitude_deg = 95.0", "case.toml: field.pole_latitude_deg: must lie in -90..90 deg, got 95.0"),
+    (
+        "pole_latitude_deg = 78.6",
+        "pole_latitude_deg = 95.0",
+        "case.toml: field.pole_latitude_deg: must lie in -90..90 deg, got 95.0",
+    ),
 ]
 
 

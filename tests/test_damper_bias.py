@@ -33,7 +33,9 @@ from ggfit.unknowns import parse_prior, parse_unknowns
 CASE = cases.CASES["I"]
 BIAS = math.radians(ACTUAL.damper.bias_deg)  # Table 1, actual: 0.5 deg
 # The twins' unknowns of tests/test_fit.py plus the Table 1 bias.
-P_TRUE = np.array([np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6, BIAS])
+P_TRUE = np.array(
+    [np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6, BIAS]
+)
 FAST = ShootingOptions(settle_orbits=12.0)
 SUN_DAMPER = ("sun", "damper")
 
@@ -65,9 +67,16 @@ def test_theta_ds_adds_to_the_spring_bias_exactly():
     rng = np.random.default_rng(5)
     for _ in range(5):
         t = rng.uniform(0.0, 2 * CASE.orbit.period_s)
-        x = np.r_[np.radians(rng.normal(0, 2, 3)), 1e-3 * rng.normal(size=3), np.radians(rng.normal(0, 5)), 1e-4 * rng.normal()]
+        x = np.r_[
+            np.radians(rng.normal(0, 2, 3)),
+            1e-3 * rng.normal(size=3),
+            np.radians(rng.normal(0, 5)),
+            1e-4 * rng.normal(),
+        ]
         p9 = P_TRUE[:9]
-        np.testing.assert_allclose(np.array(ten.f(t, x, np.r_[p9, BIAS])), np.array(biased.f(t, x, p9)), rtol=1e-12, atol=1e-22)
+        np.testing.assert_allclose(
+            np.array(ten.f(t, x, np.r_[p9, BIAS])), np.array(biased.f(t, x, p9)), rtol=1e-12, atol=1e-22
+        )
         np.testing.assert_array_equal(np.array(ten.f(t, x, np.r_[p9, 0.0])), np.array(nine.f(t, x, p9)))
 
 
@@ -96,7 +105,11 @@ def test_symbolic_damper_rest_angle_is_exact(model10, theta_deg):
 def test_noise_free_twin_recovers_the_damper_bias(model10):
     """Ten unknowns, sun and damper readings, guess 3-5 nominal scales off: the truth to near machine precision."""
     record, _ = observe(ACTUAL, CASE, SUN_DAMPER, seed=3, count=60)
-    fitter = Fitter(model10, readings_from_record(record, SUN_DAMPER), FitOptions(unknowns=ALL_TEN, shooting=replace(FAST, tol=1e-12)))
+    fitter = Fitter(
+        model10,
+        readings_from_record(record, SUN_DAMPER),
+        FitOptions(unknowns=ALL_TEN, shooting=replace(FAST, tol=1e-12)),
+    )
     values = fitter.records[0].predicted(P_TRUE)
     guess = P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5, -4]) * ALL_UNKNOWN_SCALES
     result = fitter.run(values=values, guess=guess)
@@ -139,7 +152,24 @@ def test_default_fit_keeps_nine_unknowns_and_json_keys(tmp_path):
     assert len(data["unknowns"]) == 9 and "theta_ds" not in data["unknowns"]
     assert set(data["parameters"]) == set(data["stderr"]) == {"alpha_deg", "d_m", "m_Wbm"}
     assert FittedSatellite.from_json(data).params.shape == (9,)
-    assert cli.main(["fit", "--case", "I", "--count", "40", "--instruments", "sun,damper", "--unknowns", "alpha,d,m,theta_ds", "--json", str(out10)]) == 0
+    assert (
+        cli.main(
+            [
+                "fit",
+                "--case",
+                "I",
+                "--count",
+                "40",
+                "--instruments",
+                "sun,damper",
+                "--unknowns",
+                "alpha,d,m,theta_ds",
+                "--json",
+                str(out10),
+            ]
+        )
+        == 0
+    )
     data10 = json.loads(out10.read_text())
     assert data10["unknowns"][-1] == "theta_ds" and len(data10["correlation"]) == 10
     assert len(data10["parameters"]["damper_bias_deg"]) == 1 and data10["stderr"]["damper_bias_deg"][0] > 0
@@ -176,7 +206,11 @@ def test_fit_warns_when_an_unknown_is_barely_determined():
     fits = {}
     for instruments in (("sun",), SUN_DAMPER):
         record, _ = observe(ACTUAL, CASE, instruments, seed=1, count=40)
-        fitter = Fitter(fitting_model(CASE, unknowns=ALL_TEN), readings_from_record(record, instruments), FitOptions(unknowns=ALL_TEN))
+        fitter = Fitter(
+            fitting_model(CASE, unknowns=ALL_TEN),
+            readings_from_record(record, instruments),
+            FitOptions(unknowns=ALL_TEN),
+        )
         x_ref = fitter.reference(np.zeros(10))
         fits[instruments] = fitter.check_observable(x_ref, np.zeros(10))
     assert any(w.startswith("theta_ds is barely determined") for w in fits[("sun",)])

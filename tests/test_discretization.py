@@ -20,7 +20,13 @@ P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # 
 def test_variational_jacobian_is_the_derivative_of_the_rk4_map():
     # Stepping the variational equations stage by stage differentiates the discrete map exactly, so it
     # must equal CasADi's Jacobian of the unrolled interval to rounding (entries are O(1..1e3)).
-    t0, x0, p, dt, lit = ca.SX.sym("t0"), ca.SX.sym("x0", N_STATES), ca.SX.sym("p", N_UNKNOWNS), ca.SX.sym("dt"), ca.SX.sym("lit")
+    t0, x0, p, dt, lit = (
+        ca.SX.sym("t0"),
+        ca.SX.sym("x0", N_STATES),
+        ca.SX.sym("p", N_UNKNOWNS),
+        ca.SX.sym("dt"),
+        ca.SX.sym("lit"),
+    )
     xf = rk4_interval(MODEL, 3)(t0, x0, p, dt, lit)
     reference = ca.Function("ref", [t0, x0, p, dt, lit], [xf, ca.jacobian(xf, x0), ca.jacobian(xf, p)])
     x = np.r_[np.radians([0.3, 2.0, -4.0]), 1e-5, -2e-5, 3e-5, np.radians(7.0), 1e-4]
@@ -71,7 +77,9 @@ def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
     record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=2, count=40)
     readings = readings_from_record(record, ("sun",))
     for initial_state in ("steady", "free"):
-        fitter = Fitter(MODEL, readings, FitOptions(initial_state=initial_state, shooting=ShootingOptions(settle_orbits=12.0)))
+        fitter = Fitter(
+            MODEL, readings, FitOptions(initial_state=initial_state, shooting=ShootingOptions(settle_orbits=12.0))
+        )
         result = fitter.run(check=False)
         assert result.converged
         assert result.extra["h_from"] == "IPOPT's last Jacobian"  # the kept path was taken

@@ -85,7 +85,9 @@ def test_quasilinearization_and_multiple_shooting_agree(sun_readings, initial_st
     correlated pair (d_3, m_1; correlation 0.94), measured on this record."""
     model = fitting_model(CASE)
     ms = Fitter(model, sun_readings, FitOptions(initial_state=initial_state, shooting=FAST)).run()
-    ql = Fitter(model, sun_readings, FitOptions(method="quasilinearization", initial_state=initial_state, shooting=FAST)).run()
+    ql = Fitter(
+        model, sun_readings, FitOptions(method="quasilinearization", initial_state=initial_state, shooting=FAST)
+    ).run()
     assert ms.converged and ql.converged
     np.testing.assert_allclose((ms.params - ql.params) / ms.stderr, 0.0, atol=0.25)
     assert ms.cost <= ql.cost * (1 + 1e-9)

@@ -89,7 +89,9 @@ def test_joint_fit_command_writes_shared_unknowns_and_each_record(tmp_path, caps
     data = json.loads(out.read_text())
     assert data["status"] == "converged" and data["method"] == "multiple-shooting (joint)"
     assert [r["case"] for r in data["records"]] == ["II", "I"]
-    assert all(r["attitude_error_deg"]["rms"]["pitch"] < 0.5 for r in data["records"])  # a few times the 0.23 deg reading sd at most
+    assert all(
+        r["attitude_error_deg"]["rms"]["pitch"] < 0.5 for r in data["records"]
+    )  # a few times the 0.23 deg reading sd at most
     assert data["n_readings"] == sum(r["n_readings"] for r in data["records"])
     assert (tmp_path / "j.png").stat().st_size > 1000
     printed = capsys.readouterr().out

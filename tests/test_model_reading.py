@@ -56,7 +56,9 @@ def test_bending_moves_mass_by_the_closed_form_of_the_bowed_booms():
         deflection = -(boom.length_m**2 / (2.0 * boom.bending_radius_m)) * (s - (s @ axis) * axis)
         assert 0.3 < np.linalg.norm(deflection) < 1.8
         moved = tip + deflection
-        want_j += boom.tip_mass_kg * ((moved @ moved - tip @ tip) * np.eye(3) - np.outer(moved, moved) + np.outer(tip, tip))
+        want_j += boom.tip_mass_kg * (
+            (moved @ moved - tip @ tip) * np.eye(3) - np.outer(moved, moved) + np.outer(tip, tip)
+        )
         want_c += boom.tip_mass_kg * deflection / ACTUAL.mass_kg
     np.testing.assert_allclose(sun_j - dark_j, want_j, rtol=1e-12, atol=1e-9)  # kg m^2
     np.testing.assert_allclose(sun_c - dark_c, want_c, rtol=1e-12, atol=1e-12)  # m

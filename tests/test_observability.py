@@ -48,7 +48,10 @@ def test_case_I_sun_alone_is_full_rank():
         assert rep.rank == n
         assert np.all(np.isfinite(rep.cr_std))
     # The six are far better conditioned than the nine (d_1, d_3 are the weak directions in case I).
-    assert observability_report(CASES["I"], ("sun",), SIX).condition < 0.1 * observability_report(CASES["I"], ("sun",), NINE).condition
+    assert (
+        observability_report(CASES["I"], ("sun",), SIX).condition
+        < 0.1 * observability_report(CASES["I"], ("sun",), NINE).condition
+    )
 
 
 def test_horizon_alone_leaves_steady_yaw_weakest():

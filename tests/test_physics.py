@@ -31,7 +31,9 @@ XDOT_SCALE = np.array([N_ORBIT, N_ORBIT, N_ORBIT, N_ORBIT**2, N_ORBIT**2, N_ORBI
 
 
 def with_damping(satellite, damping_n_m_s_per_rad):
-    return dataclasses.replace(satellite, damper=dataclasses.replace(satellite.damper, damping_n_m_s_per_rad=damping_n_m_s_per_rad))
+    return dataclasses.replace(
+        satellite, damper=dataclasses.replace(satellite.damper, damping_n_m_s_per_rad=damping_n_m_s_per_rad)
+    )
 
 
 def xdot(model, t, x, p=ZERO_P):
@@ -85,9 +87,15 @@ def test_jacobi_rate_equals_minus_damper_power_at_any_state():
         rate = ca.jacobian(energy, x) @ model.f(t, x, ZERO_P) + ca.jacobian(energy, t)
         fn = ca.Function("energy_rate", [t, x], [rate, model.dissipation(x), energy])
         for _ in range(5):
-            state = equilibrium_state(model) + np.r_[
-                np.radians(rng.normal(0.0, 5.0, 3)), rng.normal(0.0, N_ORBIT, 3), math.radians(30.0) * rng.normal(), N_ORBIT * rng.normal()
-            ]
+            state = (
+                equilibrium_state(model)
+                + np.r_[
+                    np.radians(rng.normal(0.0, 5.0, 3)),
+                    rng.normal(0.0, N_ORBIT, 3),
+                    math.radians(30.0) * rng.normal(),
+                    N_ORBIT * rng.normal(),
+                ]
+            )
             e_rate, power, e = (float(v) for v in fn(rng.uniform(0.0, 1e4), state))
             assert power > 0.0
             assert abs(e_rate + power) < 1e-12 * N_ORBIT * abs(e)
@@ -112,7 +120,9 @@ def test_energy_drop_equals_dissipated_energy():
 # --- linear modes -------------------------------------------------------------------------------
 
 
-ODD_INERTIA = dataclasses.replace(ASSUMED, inertia_kg_m2=(2600.0, 3500.0, 1000.0, 58.8, 0.0, 0.0))  # same I12: still principal
+ODD_INERTIA = dataclasses.replace(
+    ASSUMED, inertia_kg_m2=(2600.0, 3500.0, 1000.0, 58.8, 0.0, 0.0)
+)  # same I12: still principal
 
 
 @pytest.mark.parametrize("satellite", [ASSUMED, ODD_INERTIA], ids=["assumed", "other-inertia"])
@@ -194,7 +204,15 @@ def test_fit_unknowns_zero_is_the_assumed_satellite():
     shifted = build_model(dataclasses.replace(ASSUMED, com_offset_m=tuple(-d), dipole_wb_m=tuple(m)), CASE_I)
     for _ in range(5):
         t = rng.uniform(0.0, 5.0 * model.period_s)
-        x = equilibrium_state(model) + np.r_[np.radians(rng.normal(0, 3, 3)), rng.normal(0, 0.1 * N_ORBIT, 3), np.radians(rng.normal(0, 10)), 0.1 * N_ORBIT * rng.normal()]
+        x = (
+            equilibrium_state(model)
+            + np.r_[
+                np.radians(rng.normal(0, 3, 3)),
+                rng.normal(0, 0.1 * N_ORBIT, 3),
+                np.radians(rng.normal(0, 10)),
+                0.1 * N_ORBIT * rng.normal(),
+            ]
+        )
         base = xdot(model, t, x)
         np.testing.assert_allclose(xdot(again, t, x, ZERO_P), base, rtol=1e-15, atol=0.0)
         with_p = xdot(model, t, x, np.r_[0.0, 0.0, 0.0, d, m])
@@ -233,7 +251,9 @@ def facet_force_per_length(axis, sun, diameter_m, reflectivity, count=20000):
     lit = cos_i > 0.0
     width = 0.5 * diameter_m * 2.0 * np.pi / count
     c_i = cos_i[lit, None]
-    return (-const.SOLAR_PRESSURE_N_M2 * width * c_i * ((1.0 - reflectivity) * sun + 2.0 * reflectivity * c_i * n[lit])).sum(axis=0)
+    return (
+        -const.SOLAR_PRESSURE_N_M2 * width * c_i * ((1.0 - reflectivity) * sun + 2.0 * reflectivity * c_i * n[lit])
+    ).sum(axis=0)
 
 
 @pytest.mark.parametrize("g_deg", [5.0, 30.0, 60.0, 90.0, 135.0])

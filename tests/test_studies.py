@@ -46,7 +46,25 @@ def test_fit_json_to_predict_command(tmp_path, capsys):
     assert main(["fit", "--case", "I", "--count", "60", "--json", str(fit_json)]) == 0
     fit = json.loads(fit_json.read_text())
     out = tmp_path / "pred.json"
-    assert main(["predict", "--fit", str(fit_json), "--case", "I", "--hours", "2", "--no-bands", "--json", str(out), "--plot", str(tmp_path / "p.png")]) == 0
+    assert (
+        main(
+            [
+                "predict",
+                "--fit",
+                str(fit_json),
+                "--case",
+                "I",
+                "--hours",
+                "2",
+                "--no-bands",
+                "--json",
+                str(out),
+                "--plot",
+                str(tmp_path / "p.png"),
+            ]
+        )
+        == 0
+    )
     pred = json.loads(out.read_text())
     assert pred["max_deg"]["pitch"] < fit["attitude_error_deg"]["max"]["pitch"] + 0.05
     assert (tmp_path / "p.png").stat().st_size > 1000

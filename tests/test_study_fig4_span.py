@@ -39,7 +39,9 @@ def test_horizon_quantizer_error_has_the_closed_form_variance():
     var = float(inst.uniform_normal_variance(inst.HORIZON_QUANTUM_RAD, inst.SIGMA_E_RAD))
     assert abs(err.mean()) < 4 * np.sqrt(var / n)
     assert abs(err.var() / var - 1.0) < 0.05
-    np.testing.assert_allclose(sigmas, np.sqrt(inst.boundary_error_variance(inst.HORIZON_QUANTUM_RAD, inst.SIGMA_E_RAD)))
+    np.testing.assert_allclose(
+        sigmas, np.sqrt(inst.boundary_error_variance(inst.HORIZON_QUANTUM_RAD, inst.SIGMA_E_RAD))
+    )
 
 
 def test_sun_quantizer_is_centred_and_its_variance_conservative():

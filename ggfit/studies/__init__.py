@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 from ..errors import GGFitError
+from ..files import write_text
 
 STUDIES = (
     "fig3_estimation_errors",
@@ -52,7 +53,7 @@ def run_all(out_dir, reduced: bool = False, names=STUDIES) -> Path:
         sections.append(run_study(name, out, reduced))
         sections.append(f"_{name}: {time.perf_counter() - start:.1f} s_\n")
     path = out / "report.md"
-    path.write_text("\n".join(sections), encoding="utf-8")
+    write_text(path, "\n".join(sections))
     return path
 
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cases import Case
+from ..files import write_files
 from ..fit import FitOptions, FitResult, Fitter
 from ..plots import save_figure
 from ..twin import record_error_deg, twin_fit
@@ -33,7 +34,14 @@ class SimulatedFit:
         return self.result.t_s[self.result.data_start:] / self.case.orbit.period_s
 
 
-def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT, seed: int = 1, values=None) -> SimulatedFit:
+def simulated_fit(
+    case: Case,
+    instruments=("sun",),
+    options: FitOptions = FitOptions(),
+    count: int = FULL_COUNT,
+    seed: int = 1,
+    values=None,
+) -> SimulatedFit:
     """Observe the truth (Table 1 actual) and fit it; attitude error against the truth attached."""
     twin = twin_fit(case, instruments, options, count, seed, values=values)
     return SimulatedFit(case, twin.instruments, twin.result, twin.truths[0], twin.fitter)
@@ -46,12 +54,13 @@ def markdown_table(header, rows) -> str:
 
 
 def write_outputs(out_dir, stem: str, fig, table: str) -> tuple[Path, Path]:
+    """Write stem.png (if fig) and stem.md into out_dir through the one file writer."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     png, md = out / f"{stem}.png", out / f"{stem}.md"
+    files = {md.name: lambda p: p.write_text(table + "\n", encoding="utf-8")}
     if fig is not None:
-        save_figure(fig, png, "png")
-    md.write_text(table + "\n", encoding="utf-8")
+        files[png.name] = lambda p: save_figure(fig, p, "png")
+    write_files(out, files)
     return png, md
 
 

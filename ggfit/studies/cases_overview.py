@@ -99,7 +99,18 @@ def run_case(case: Case, count: int) -> CaseRun:
         return CaseRun(case, count, sun, in_shadow, reading_sd, obs, None, str(exc), None, None)
     result, (truth_x,) = with_truth(result, [case])
     err = record_error_deg(result.only, truth_x)
-    return CaseRun(case, count, sun, in_shadow, reading_sd, obs, result, "", err, result.t_s[result.data_start:] / case.orbit.period_s)
+    return CaseRun(
+        case,
+        count,
+        sun,
+        in_shadow,
+        reading_sd,
+        obs,
+        result,
+        "",
+        err,
+        result.t_s[result.data_start :] / case.orbit.period_s,
+    )
 
 
 def prediction_span(case: Case, hours: float) -> np.ndarray:
@@ -115,7 +126,13 @@ def chain(runs: dict, hours: float) -> list[tuple[str, str, Prediction]]:
         if run.result is None or not run.result.converged:
             continue
         case = CASES[target]
-        out.append((name, target, predict(FittedSatellite.from_result(run.result), case, prediction_span(case, hours), bands=False)))
+        out.append(
+            (
+                name,
+                target,
+                predict(FittedSatellite.from_result(run.result), case, prediction_span(case, hours), bands=False),
+            )
+        )
     return out
 
 
@@ -140,17 +157,51 @@ def _summary_table(runs: dict) -> str:
         r = runs[name]
         c, o, res = r.case, r.observability, r.result
         e = res.attitude_error_deg if res is not None else None
-        rows.append([
-            name, f"{c.orbit.node_deg:g}", f"{c.sun.ecliptic_longitude_deg:g}", f"{c.sun_orbit_angle_deg():.1f}",
-            f"{r.sun_readings}/{r.scheduled}", str(r.in_shadow), str(r.not_in_view), f"{r.reading_sd_deg:.3f}",
-            f"{o.rank}/{len(o.names)}", fmt(o.condition),
-            res.status if res is not None else "refused", str(res.iterations) if res is not None else "-",
-            f"{res.reduced_chi2:.3f}" if res is not None else "-",
-            *((f"{e['rms'][n]:.3f}" if e else "-") for n in ANGLES), *((f"{e['max'][n]:.3f}" if e else "-") for n in ANGLES),
-            PAPER_FIT[name],
-        ])
-    return markdown_table(["case", "Omega", "lambda", "gamma deg", "sun readings", "in shadow", "not in view", "reading sd deg", "rank", "cond (p = 0)",
-                           "fit", "iter", "red. chi2", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "paper"], rows)
+        rows.append(
+            [
+                name,
+                f"{c.orbit.node_deg:g}",
+                f"{c.sun.ecliptic_longitude_deg:g}",
+                f"{c.sun_orbit_angle_deg():.1f}",
+                f"{r.sun_readings}/{r.scheduled}",
+                str(r.in_shadow),
+                str(r.not_in_view),
+                f"{r.reading_sd_deg:.3f}",
+                f"{o.rank}/{len(o.names)}",
+                fmt(o.condition),
+                res.status if res is not None else "refused",
+                str(res.iterations) if res is not None else "-",
+                f"{res.reduced_chi2:.3f}" if res is not None else "-",
+                *((f"{e['rms'][n]:.3f}" if e else "-") for n in ANGLES),
+                *((f"{e['max'][n]:.3f}" if e else "-") for n in ANGLES),
+                PAPER_FIT[name],
+            ]
+        )
+    return markdown_table(
+        [
+            "case",
+            "Omega",
+            "lambda",
+            "gamma deg",
+            "sun readings",
+            "in shadow",
+            "not in view",
+            "reading sd deg",
+            "rank",
+            "cond (p = 0)",
+            "fit",
+            "iter",
+            "red. chi2",
+            "rms roll",
+            "rms pitch",
+            "rms yaw",
+            "max roll",
+            "max pitch",
+            "max yaw",
+            "paper",
+        ],
+        rows,
+    )
 
 
 def _estimates_table(runs: dict) -> str:
@@ -173,7 +224,9 @@ def _estimates_table(runs: dict) -> str:
 def _cramer_rao_table(runs: dict) -> str:
     rows = []
     for i, n in enumerate(UNKNOWN_NAMES):
-        rows.append([f"{n} ({('deg', 'm', 'Wb m')[i // 3]})", *(fmt(runs[name].observability.cr_std[i]) for name in ORDER)])
+        rows.append(
+            [f"{n} ({('deg', 'm', 'Wb m')[i // 3]})", *(fmt(runs[name].observability.cr_std[i]) for name in ORDER)]
+        )
     return markdown_table(["unknown", *ORDER], rows)
 
 
@@ -181,9 +234,31 @@ def _prediction_table(preds, hours: float) -> str:
     rows = []
     for src, dst, p in preds:
         s = p.summary()
-        rows.append([f"{src} -> {dst}", f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES), *(f"{s['max_deg'][n]:.3f}" for n in ANGLES),
-                     f"{s['max_pointing_deg']:.3f}", PAPER_PREDICTION[(src, dst)]])
-    return markdown_table(["fit -> predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "paper"], rows)
+        rows.append(
+            [
+                f"{src} -> {dst}",
+                f"{hours:g}",
+                *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
+                *(f"{s['max_deg'][n]:.3f}" for n in ANGLES),
+                f"{s['max_pointing_deg']:.3f}",
+                PAPER_PREDICTION[(src, dst)],
+            ]
+        )
+    return markdown_table(
+        [
+            "fit -> predict",
+            "hours",
+            "rms roll",
+            "rms pitch",
+            "rms yaw",
+            "max roll",
+            "max pitch",
+            "max yaw",
+            "max pointing",
+            "paper",
+        ],
+        rows,
+    )
 
 
 def _figure(runs: dict, preds):
@@ -195,7 +270,15 @@ def _figure(runs: dict, preds):
         for k, name in enumerate(ORDER):
             r = runs[name]
             if r.error_deg is not None:
-                ax.plot(r.orbits, r.error_deg[:, col], ".-", lw=0.7, ms=2.5, color=f"C{k}", label=f"case {name} (gamma {r.case.sun_orbit_angle_deg():.0f})")
+                ax.plot(
+                    r.orbits,
+                    r.error_deg[:, col],
+                    ".-",
+                    lw=0.7,
+                    ms=2.5,
+                    color=f"C{k}",
+                    label=f"case {name} (gamma {r.case.sun_orbit_angle_deg():.0f})",
+                )
         for y in (-0.1, 0.1):
             ax.axhline(y, color="0.6", lw=0.6, ls="--")
         ax.set_ylabel(f"{n} error, deg")
@@ -210,10 +293,15 @@ def _figure(runs: dict, preds):
     a3, d1 = UNKNOWN_NAMES.index("alpha_3"), UNKNOWN_NAMES.index("d_1")
     w = 0.38
     axes["cr"].bar(x - w / 2, [runs[n].observability.cr_std[a3] for n in ORDER], w, color=colors)
-    axes["cr"].bar(x + w / 2, [runs[n].observability.cr_std[d1] for n in ORDER], w, color=colors, alpha=0.45, hatch="//")
+    axes["cr"].bar(
+        x + w / 2, [runs[n].observability.cr_std[d1] for n in ORDER], w, color=colors, alpha=0.45, hatch="//"
+    )
     axes["cr"].set_yscale("log")
     axes["cr"].set_ylabel("Cramer-Rao sd")
-    axes["cr"].legend(handles=[Patch(facecolor="0.4", label="alpha_3 (deg)"), Patch(facecolor="0.4", alpha=0.45, hatch="//")], fontsize="x-small")
+    axes["cr"].legend(
+        handles=[Patch(facecolor="0.4", label="alpha_3 (deg)"), Patch(facecolor="0.4", alpha=0.45, hatch="//")],
+        fontsize="x-small",
+    )
     if preds:
         xp = np.arange(len(preds))
         axes["pred"].bar(xp - w / 2, [p.summary()["max_pointing_deg"] for _, _, p in preds], w, label="max pointing")
@@ -236,7 +324,8 @@ def _verdict(runs: dict, preds, count: int, hours: float) -> str:
     for name in ORDER:
         r = runs[name]
         o = r.observability
-        head = f"case {name} (gamma {r.case.sun_orbit_angle_deg():.0f} deg): {r.sun_readings} sun readings, {r.in_shadow} in shadow, rank {o.rank}, cond {o.condition:.3g}"
+        head = (f"case {name} (gamma {r.case.sun_orbit_angle_deg():.0f} deg): {r.sun_readings} sun readings, "
+                f"{r.in_shadow} in shadow, rank {o.rank}, cond {o.condition:.3g}")
         if r.result is None:
             parts.append(head + f"; fit refused ({r.refusal}).")
             continue
@@ -245,21 +334,39 @@ def _verdict(runs: dict, preds, count: int, hours: float) -> str:
                      + "/".join(f"{e['max'][n]:.3f}" for n in ANGLES) + " deg; CR sd alpha_3 "
                      + f"{o.cr_std[2]:.3g} deg, d_1 {o.cr_std[3]:.3g} m.")
     worst = max(ORDER, key=lambda n: runs[n].observability.condition)
-    parts.append(f"Paper: poorly conditioned 30 deg from the orbit normal (case II); ggfit's worst-conditioned case is {worst}.")
+    parts.append(
+        f"Paper: poorly conditioned 30 deg from the orbit normal (case II); ggfit's worst-conditioned case is {worst}."
+    )
     r1 = runs["I"].result
     if r1 is not None:
         e = r1.attitude_error_deg["max"]
         ratio = r1.params[8] / TRUE_DIPOLE_WB_M[2]
-        parts.append(f"Paper (fig. 3, case I): within 0.1 deg except a few yaw points; ggfit case I max roll {e['roll']:.3f}, pitch {e['pitch']:.3f}, yaw {e['yaw']:.3f} deg. "
-                     f"Paper (fig. 6): the fitted dipole differs from the true one, its largest component underestimated by roughly 50 percent; "
-                     f"ggfit case I m_3 = {r1.params[8] * 1e6:.2f}e-6 Wb m against the true {TRUE_DIPOLE_WB_M[2] * 1e6:.2f}e-6 ({ratio:.2f} of it).")
+        parts.append(
+            f"Paper (fig. 3, case I): within 0.1 deg except a few yaw points; ggfit case I max roll {e['roll']:.3f}, "
+            f"pitch {e['pitch']:.3f}, yaw {e['yaw']:.3f} deg. "
+            f"Paper (fig. 6): the fitted dipole differs from the true one, its largest component underestimated by "
+            f"roughly 50 percent; "
+            f"ggfit case I m_3 = {r1.params[8] * 1e6:.2f}e-6 Wb m against the true {TRUE_DIPOLE_WB_M[2] * 1e6:.2f}e-6 "
+            f"({ratio:.2f} of it)."
+        )
     r2 = runs["II"].result
     if r2 is not None:
-        parts.append(f"Paper (first estimates, Omega = 60, one iteration): alpha_3 -5.45 deg, d_1 3.94; ggfit case II converged "
-                     f"alpha_3 {math.degrees(r2.params[2]):.3g} +/- {math.degrees(r2.stderr[2]):.2g} deg, d_1 {r2.params[3]:.3g} +/- {r2.stderr[3]:.2g} m.")
+        parts.append(
+            f"Paper (first estimates, Omega = 60, one iteration): alpha_3 -5.45 deg, d_1 3.94; ggfit case II converged "
+            f"alpha_3 {math.degrees(r2.params[2]):.3g} +/- {math.degrees(r2.stderr[2]):.2g} deg, d_1 "
+            f"{r2.params[3]:.3g} +/- {r2.stderr[3]:.2g} m."
+        )
     if preds:
-        parts.append(f"Prediction ({hours:g} h, steady, from each case's fit into the next geometry; paper fig. 7: pointing within nearly 0.1 deg, yaw poor): "
-                     + "; ".join(f"{a}->{b} max pointing {p.summary()['max_pointing_deg']:.3f}, max yaw {p.summary()['max_deg']['yaw']:.3f} deg" for a, b, p in preds) + ".")
+        parts.append(
+            f"Prediction ({hours:g} h, steady, from each case's fit into the next geometry; paper fig. 7: pointing "
+            f"within nearly 0.1 deg, yaw poor): "
+            + "; ".join(
+                f"{a}->{b} max pointing {p.summary()['max_pointing_deg']:.3f}, max yaw "
+                f"{p.summary()['max_deg']['yaw']:.3f} deg"
+                for a, b, p in preds
+            )
+            + "."
+        )
     return " ".join(parts)
 
 
@@ -268,12 +375,18 @@ def main(out_dir, reduced: bool = False) -> str:
     hours = REDUCED_HOURS if reduced else FULL_HOURS
     runs = {name: run_case(CASES[name], count) for name in ORDER}
     preds = chain(runs, hours)
-    table = (_summary_table(runs)
-             + "\n\nEstimates +/- standard error (alpha deg, d m, m Wb m) beside Table 1 actual's dipole and the paper's first estimates "
-             "(one iteration from zero, so not the paper's converged values; paper alpha and d as printed, its alpha_2 being roll = ggfit alpha_1):\n\n"
-             + _estimates_table(runs)
-             + "\n\nCramer-Rao standard deviations at the reference of p = 0:\n\n" + _cramer_rao_table(runs)
-             + f"\n\nPrediction, {hours:g} h, steady, no bands:\n\n" + _prediction_table(preds, hours))
+    table = (
+        _summary_table(runs)
+        + "\n\nEstimates +/- standard error (alpha deg, d m, m Wb m) beside Table 1 actual's dipole and the paper's "
+          "first estimates "
+        "(one iteration from zero, so not the paper's converged values; paper alpha and d as printed, its alpha_2 "
+        "being roll = ggfit alpha_1):\n\n"
+        + _estimates_table(runs)
+        + "\n\nCramer-Rao standard deviations at the reference of p = 0:\n\n"
+        + _cramer_rao_table(runs)
+        + f"\n\nPrediction, {hours:g} h, steady, no bands:\n\n"
+        + _prediction_table(preds, hours)
+    )
     fig = _figure(runs, preds)
     png, _ = write_outputs(out_dir, NAME, fig, table)
     verdict = _verdict(runs, preds, count, hours)

@@ -80,8 +80,17 @@ def main(out_dir, reduced: bool = False) -> str:
     ax = axes[0, 0]
     orbits = np.array(spans)
     for c, name in enumerate(AXES):
-        ax.plot(orbits, [f.result.attitude_error_deg["rms"][name] for f in fits], "o-", color=f"C{c}", label=f"rms {name}")
-        ax.plot(orbits, [f.result.attitude_error_deg["max"][name] for f in fits], "s--", ms=4, color=f"C{c}", label=f"max {name}")
+        ax.plot(
+            orbits, [f.result.attitude_error_deg["rms"][name] for f in fits], "o-", color=f"C{c}", label=f"rms {name}"
+        )
+        ax.plot(
+            orbits,
+            [f.result.attitude_error_deg["max"][name] for f in fits],
+            "s--",
+            ms=4,
+            color=f"C{c}",
+            label=f"max {name}",
+        )
     ax.axhline(0.1, color="0.6", lw=0.6, ls=":")
     ax.set_xlabel("data span, orbits")
     ax.set_ylabel("fitted minus true attitude, deg")
@@ -93,7 +102,14 @@ def main(out_dir, reduced: bool = False) -> str:
         for c, i in enumerate(idx):
             f = DISPLAY_FACTOR[i]
             ax.plot(n_fit, stderr[:, i] * f, "o-", color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} fit stderr")
-            ax.plot(cr_counts, np.where(np.isfinite(cr[:, i]), cr[:, i], np.nan) * f, "--", lw=1.0, color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} CR sd at p = 0")
+            ax.plot(
+                cr_counts,
+                np.where(np.isfinite(cr[:, i]), cr[:, i], np.nan) * f,
+                "--",
+                lw=1.0,
+                color=f"C{c}",
+                label=f"{UNKNOWN_NAMES[i]} CR sd at p = 0",
+            )
         anchor = np.exp(np.mean(np.log(stderr[0, list(idx)] * DISPLAY_FACTOR[list(idx)])))
         ax.plot(n_fit, anchor * np.sqrt(n_fit[0] / n_fit), ":", color="0.3", lw=1.5, label="1/sqrt(N)")
         ax.set_xscale("log")
@@ -107,17 +123,54 @@ def main(out_dir, reduced: bool = False) -> str:
     rows = []
     for o, n, f in zip(spans, counts, fits):
         r, e = f.result, f.result.attitude_error_deg
-        rows.append([f"{o:g}", n, r.n_readings, r.status, r.iterations, f"{r.reduced_chi2:.3f}", *(f"{e['rms'][a]:.3f}" for a in AXES), *(f"{e['max'][a]:.3f}" for a in AXES)])
-    table = markdown_table(["orbits", "observations", "scalar readings", "status", "iterations", "reduced chi2", *(f"rms {a} deg" for a in AXES), *(f"max {a} deg" for a in AXES)], rows)
+        rows.append(
+            [
+                f"{o:g}",
+                n,
+                r.n_readings,
+                r.status,
+                r.iterations,
+                f"{r.reduced_chi2:.3f}",
+                *(f"{e['rms'][a]:.3f}" for a in AXES),
+                *(f"{e['max'][a]:.3f}" for a in AXES),
+            ]
+        )
+    table = markdown_table(
+        [
+            "orbits",
+            "observations",
+            "scalar readings",
+            "status",
+            "iterations",
+            "reduced chi2",
+            *(f"rms {a} deg" for a in AXES),
+            *(f"max {a} deg" for a in AXES),
+        ],
+        rows,
+    )
     sd_rows = []
     for i in range(N_UNKNOWNS):
         f = DISPLAY_FACTOR[i]
-        sd_rows.append([UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(fmt(v * f) for v in stderr[:, i]), fmt(slope[i]), fmt(cr_slope[i])])
-    table += ("\n\nStandard errors of the fits, and the slope d log(sd) / d log(N) (1/sqrt(N): -0.5) of the fits' stderr and of the "
-              f"Cramer-Rao sd at p = 0 over {len(cr_counts)} spans from {cr_counts[0]} to {cr_counts[-1]} observations:\n\n")
-    table += markdown_table(["unknown", "unit", *(f"{o:g} orbits" for o in spans), "slope (fits)", "slope (CR)"], sd_rows)
+        sd_rows.append(
+            [UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(fmt(v * f) for v in stderr[:, i]), fmt(slope[i]), fmt(cr_slope[i])]
+        )
+    table += (
+        "\n\nStandard errors of the fits, and the slope d log(sd) / d log(N) (1/sqrt(N): -0.5) of the fits' stderr "
+        "and of the "
+        f"Cramer-Rao sd at p = 0 over {len(cr_counts)} spans from {cr_counts[0]} to {cr_counts[-1]} observations:\n\n"
+    )
+    table += markdown_table(
+        ["unknown", "unit", *(f"{o:g} orbits" for o in spans), "slope (fits)", "slope (CR)"], sd_rows
+    )
     m_idx = GROUPS["m"]
-    m_rows = [[UNKNOWN_NAMES[i], f"{ACTUAL.dipole_wb_m[k]:.3g}", *(f"{(f.result.params[i] - ACTUAL.dipole_wb_m[k]) / sd:+.2f}" for f, sd in zip(fits, stderr[:, i]))] for k, i in enumerate(m_idx)]
+    m_rows = [
+        [
+            UNKNOWN_NAMES[i],
+            f"{ACTUAL.dipole_wb_m[k]:.3g}",
+            *(f"{(f.result.params[i] - ACTUAL.dipole_wb_m[k]) / sd:+.2f}" for f, sd in zip(fits, stderr[:, i])),
+        ]
+        for k, i in enumerate(m_idx)
+    ]
     table += "\n\nDipole estimate minus the Table 1 actual dipole, in standard errors of the fit:\n\n"
     table += markdown_table(["unknown", "actual, Wb m", *(f"{o:g} orbits" for o in spans)], m_rows)
     png, _ = write_outputs(out_dir, NAME, fig, table)
@@ -127,12 +180,19 @@ def main(out_dir, reduced: bool = False) -> str:
     worst_rms = [max(f.result.attitude_error_deg["rms"].values()) for f in fits]
     worst_max = [max(f.result.attitude_error_deg["max"].values()) for f in fits]
     verdict = (
-        f"Expected for independent readings: stderr proportional to 1/sqrt(N) (slope -0.5; from {counts[0]} to {counts[-1]} observations a ratio of "
-        f"{expected_ratio:.2f}). ggfit: the fits' stderr slopes over the nine range {np.nanmin(slope):.2f}..{np.nanmax(slope):.2f} (median "
-        f"{np.nanmedian(slope):.2f}), ratios {np.nanmin(ratio):.2f}..{np.nanmax(ratio):.2f}; Cramer-Rao at p = 0 slopes {np.nanmin(cr_slope):.2f}.."
+        f"Expected for independent readings: stderr proportional to 1/sqrt(N) (slope -0.5; from {counts[0]} to "
+        f"{counts[-1]} observations a ratio of "
+        f"{expected_ratio:.2f}). ggfit: the fits' stderr slopes over the nine range "
+        f"{np.nanmin(slope):.2f}..{np.nanmax(slope):.2f} (median "
+        f"{np.nanmedian(slope):.2f}), ratios {np.nanmin(ratio):.2f}..{np.nanmax(ratio):.2f}; Cramer-Rao at p = 0 "
+        f"slopes {np.nanmin(cr_slope):.2f}.."
         f"{np.nanmax(cr_slope):.2f} (median {np.nanmedian(cr_slope):.2f}). Worst-axis attitude error over "
-        + ", ".join(f"{o:g}" for o in spans) + " orbits: RMS " + ", ".join(f"{v:.3f}" for v in worst_rms)
-        + " deg, max " + ", ".join(f"{v:.3f}" for v in worst_max) + " deg. (No paper number: the paper stopped at 100 observations.)"
+        + ", ".join(f"{o:g}" for o in spans)
+        + " orbits: RMS "
+        + ", ".join(f"{v:.3f}" for v in worst_rms)
+        + " deg, max "
+        + ", ".join(f"{v:.3f}" for v in worst_max)
+        + " deg. (No paper number: the paper stopped at 100 observations.)"
     )
     print(verdict)
     return section("Data span", __doc__.strip().split("\n\n")[1], png, table, verdict)

@@ -27,7 +27,12 @@ from ..unknowns import THETA_DS
 from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
-SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper"), ALL_NINE), (("sun", "damper"), ALL_TEN))
+SETS = (
+    (("sun",), ALL_NINE),
+    (("sun", "horizon"), ALL_NINE),
+    (("sun", "damper"), ALL_NINE),
+    (("sun", "damper"), ALL_TEN),
+)
 NAME = "fig3_estimation_errors"
 TRUE_BIAS_DEG = ACTUAL.damper.bias_deg  # Table 1, actual (assumed: 0)
 SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (full size only)
@@ -67,33 +72,87 @@ def main(out_dir, reduced: bool = False) -> str:
         ten = THETA_DS in f.result.selection
         if not ten and "damper" not in f.instruments:
             worst_nine = max(worst_nine, e["max"]["roll"], e["max"]["pitch"])
-        bias = f"{math.degrees(f.result.params[THETA_DS]):.3f} +/- {math.degrees(f.result.stderr[THETA_DS]):.3f}" if ten else "- (0, fixed)"
-        rows.append(["+".join(f.instruments), f.result.status, *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                     *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{100 * frac:.0f}%", "ten (alpha, d, m, theta_ds)" if ten else "nine (alpha, d, m)", bias])
-    table = markdown_table(["instruments", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "points > 0.1 deg", "unknowns",
-                            f"theta_ds deg (truth {TRUE_BIAS_DEG:g})"], rows)
-    clean = simulated_fit(case, ("sun",), count=count, values=noise_free_values(case, ("sun",), count)).result.attitude_error_deg
-    table += ("\n\nSun sensors, nine unknowns, the same record without instrument error (the model-error floor): RMS "
-              + ", ".join(f"{clean['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg, max "
-              + ", ".join(f"{clean['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg (roll, pitch, yaw).")
+        bias = (
+            f"{math.degrees(f.result.params[THETA_DS]):.3f} +/- {math.degrees(f.result.stderr[THETA_DS]):.3f}"
+            if ten
+            else "- (0, fixed)"
+        )
+        rows.append(
+            [
+                "+".join(f.instruments),
+                f.result.status,
+                *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                f"{100 * frac:.0f}%",
+                "ten (alpha, d, m, theta_ds)" if ten else "nine (alpha, d, m)",
+                bias,
+            ]
+        )
+    table = markdown_table(
+        [
+            "instruments",
+            "status",
+            "rms roll",
+            "rms pitch",
+            "rms yaw",
+            "max roll",
+            "max pitch",
+            "max yaw",
+            "points > 0.1 deg",
+            "unknowns",
+            f"theta_ds deg (truth {TRUE_BIAS_DEG:g})",
+        ],
+        rows,
+    )
+    clean = simulated_fit(
+        case, ("sun",), count=count, values=noise_free_values(case, ("sun",), count)
+    ).result.attitude_error_deg
+    table += (
+        "\n\nSun sensors, nine unknowns, the same record without instrument error (the model-error floor): RMS "
+        + ", ".join(f"{clean['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw"))
+        + " deg, max "
+        + ", ".join(f"{clean['max'][n]:.3f}" for n in ("roll", "pitch", "yaw"))
+        + " deg (roll, pitch, yaw)."
+    )
     spread = ""
     if not reduced:
-        maxima = np.array([[simulated_fit(case, ("sun",), count=count, seed=seed).result.attitude_error_deg["max"][n] for n in ("roll", "pitch", "yaw")] for seed in SEEDS])
-        spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun): max roll {maxima[:, 0].min():.3f}-{maxima[:, 0].max():.3f}, pitch "
-                  f"{maxima[:, 1].min():.3f}-{maxima[:, 1].max():.3f}, yaw {maxima[:, 2].min():.3f}-{maxima[:, 2].max():.3f} deg; without instrument error "
-                  f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg, so the excess over 0.1 deg is the sensor noise.")
+        maxima = np.array(
+            [
+                [
+                    simulated_fit(case, ("sun",), count=count, seed=seed).result.attitude_error_deg["max"][n]
+                    for n in ("roll", "pitch", "yaw")
+                ]
+                for seed in SEEDS
+            ]
+        )
+        spread = (
+            f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun): max roll {maxima[:, 0].min():.3f}-{maxima[:, 0].max():.3f}, "
+            f"pitch "
+            f"{maxima[:, 1].min():.3f}-{maxima[:, 1].max():.3f}, yaw "
+            f"{maxima[:, 2].min():.3f}-{maxima[:, 2].max():.3f} deg; without instrument error "
+            f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg, so the excess over 0.1 deg "
+            f"is the sensor noise."
+        )
         table += "\n\n" + spread.strip()
     png, _ = write_outputs(out_dir, NAME, fig, table)
     sun, _, damper9, damper10 = fits
     e9, e10, es = damper9.result.attitude_error_deg, damper10.result.attitude_error_deg, sun.result.attitude_error_deg
-    verdict = (f"Paper: within 0.1 deg except a few yaw points, for every instrument set; with the damper angle fitted the spring bias must be an unknown. "
-               f"ggfit ({count} observations): largest roll/pitch error {worst_nine:.3f} deg for sun and sun+horizon (nine unknowns); yaw max "
-               + ", ".join(f"{f.result.attitude_error_deg['max']['yaw']:.3f}" for f in fits[:2]) + " deg. "
-               f"Sun+damper with the nine: max roll/pitch {max(e9['max']['roll'], e9['max']['pitch']):.3f} deg, yaw {e9['max']['yaw']:.3f} deg "
-               f"(the fit tilts the satellite to explain the {TRUE_BIAS_DEG:g} deg bias); with the ten: theta_ds = "
-               f"{math.degrees(damper10.result.params[THETA_DS]):.3f} +/- {math.degrees(damper10.result.stderr[THETA_DS]):.3f} deg, "
-               f"max roll/pitch {max(e10['max']['roll'], e10['max']['pitch']):.3f} deg, yaw {e10['max']['yaw']:.3f} deg "
-               f"(rms roll, pitch, yaw {e10['rms']['roll']:.3f}, {e10['rms']['pitch']:.3f}, {e10['rms']['yaw']:.3f} against sun alone "
-               f"{es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f})." + spread)
+    verdict = (
+        f"Paper: within 0.1 deg except a few yaw points, for every instrument set; with the damper angle fitted the "
+        f"spring bias must be an unknown. "
+        f"ggfit ({count} observations): largest roll/pitch error {worst_nine:.3f} deg for sun and sun+horizon (nine "
+        f"unknowns); yaw max "
+        + ", ".join(f"{f.result.attitude_error_deg['max']['yaw']:.3f}" for f in fits[:2])
+        + " deg. "
+        f"Sun+damper with the nine: max roll/pitch {max(e9['max']['roll'], e9['max']['pitch']):.3f} deg, yaw "
+        f"{e9['max']['yaw']:.3f} deg "
+        f"(the fit tilts the satellite to explain the {TRUE_BIAS_DEG:g} deg bias); with the ten: theta_ds = "
+        f"{math.degrees(damper10.result.params[THETA_DS]):.3f} +/- "
+        f"{math.degrees(damper10.result.stderr[THETA_DS]):.3f} deg, "
+        f"max roll/pitch {max(e10['max']['roll'], e10['max']['pitch']):.3f} deg, yaw {e10['max']['yaw']:.3f} deg "
+        f"(rms roll, pitch, yaw {e10['rms']['roll']:.3f}, {e10['rms']['pitch']:.3f}, {e10['rms']['yaw']:.3f} against "
+        f"sun alone "
+        f"{es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f})." + spread
+    )
     print(verdict)
     return section("Figure 3: estimation errors, case I", __doc__.strip().split("\n\n")[1], png, table, verdict)

@@ -98,7 +98,9 @@ class FullRun:
     rms_deg: tuple  # ({roll, pitch, yaw} or None)
 
 
-def quantized_readings(readings: Readings, exact: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def quantized_readings(
+    readings: Readings, exact: np.ndarray, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
     """(values, sigmas) of exact readings (stacked order, rad) read as the instruments read them.
 
     The paper's "readings were quantized as outlined in the section on simulation": a normal error
@@ -184,7 +186,9 @@ def full_run(case: Case, counts) -> FullRun:
         iters.append(r.iterations)
         chi2.append(r.reduced_chi2)
         rms.append(r.attitude_error_deg["rms"])
-    return FullRun(tuple(counts), tuple(status), np.array(params), np.array(stderr), tuple(iters), tuple(chi2), tuple(rms))
+    return FullRun(
+        tuple(counts), tuple(status), np.array(params), np.array(stderr), tuple(iters), tuple(chi2), tuple(rms)
+    )
 
 
 def _finite(v):
@@ -203,27 +207,52 @@ def _figure(runs: dict, full: FullRun):
             n = np.array(run.counts)
             for c, i in enumerate(idx):
                 f = DISPLAY_FACTOR[i]
-                ax.plot(n, run.rms_error[:, i] * f, "o-", ms=3, lw=1.0, color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} RMS error")
-                ax.plot(n, _finite(run.cr_sd[:, i]) * f, "--", lw=1.0, color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} Cramer-Rao sd")
+                ax.plot(
+                    n, run.rms_error[:, i] * f, "o-", ms=3, lw=1.0, color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} RMS error"
+                )
+                ax.plot(
+                    n,
+                    _finite(run.cr_sd[:, i]) * f,
+                    "--",
+                    lw=1.0,
+                    color=f"C{c}",
+                    label=f"{UNKNOWN_NAMES[i]} Cramer-Rao sd",
+                )
                 ax.plot(n, np.abs(run.errors[0, :, i]) * f, "x", ms=4, color=f"C{c}")
             ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
             if row == 0:
-                ax.set_title(f"perfect linear model, {'+'.join(run.instruments)}\n(x: one draw; o-: RMS of {run.errors.shape[0]}; --: CR sd)", fontsize="small")
+                ax.set_title(
+                    f"perfect linear model, {'+'.join(run.instruments)}\n(x: one draw; o-: RMS of "
+                    f"{run.errors.shape[0]}; --: CR sd)",
+                    fontsize="small",
+                )
             if col == 0:
                 ax.set_ylabel(f"|error| of {group}, {DISPLAY_UNIT[idx[0]]}")
         ax = axes[row, 2]
         n = np.array(full.counts)
         for c, i in enumerate(idx):
             f = DISPLAY_FACTOR[i]
-            ax.errorbar(n + 1.2 * (c - 1), full.params[:, i] * f, yerr=full.stderr[:, i] * f, fmt="o-", ms=3, lw=1.0, capsize=2, color=f"C{c}", label=UNKNOWN_NAMES[i])
+            ax.errorbar(
+                n + 1.2 * (c - 1),
+                full.params[:, i] * f,
+                yerr=full.stderr[:, i] * f,
+                fmt="o-",
+                ms=3,
+                lw=1.0,
+                capsize=2,
+                color=f"C{c}",
+                label=UNKNOWN_NAMES[i],
+            )
             if group == "m":
                 ax.axhline(ACTUAL.dipole_wb_m[c], color=f"C{c}", lw=0.8, ls=":")
         ax.grid(alpha=0.3)
         ax.legend(fontsize="x-small", ncol=3)
         ax.set_ylabel(f"estimate of {group}, {DISPLAY_UNIT[idx[0]]}")
         if row == 0:
-            ax.set_title("full model: Table 1 actual, sun, converged fit\n(+/- stderr; dotted: actual dipole)", fontsize="small")
+            ax.set_title(
+                "full model: Table 1 actual, sun, converged fit\n(+/- stderr; dotted: actual dipole)", fontsize="small"
+            )
     axes[0, 0].legend(fontsize="x-small", ncol=2)
     for ax in axes[-1]:
         ax.set_xlabel("number of observations")
@@ -241,9 +270,20 @@ def _tables(runs: dict, full: FullRun) -> str:
     parts = []
     for run in runs.values():
         header = ["unknown", "unit", *(f"N={n}" for n in run.counts)]
-        rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(_cell(run.errors[0, j, i], run.cr_sd[j, i], i) for j in range(len(run.counts)))] for i in range(N_UNKNOWNS)]
+        rows = [
+            [
+                UNKNOWN_NAMES[i],
+                DISPLAY_UNIT[i],
+                *(_cell(run.errors[0, j, i], run.cr_sd[j, i], i) for j in range(len(run.counts))),
+            ]
+            for i in range(N_UNKNOWNS)
+        ]
         rows.append(["scalar readings", "", *(str(r) for r in run.rows)])
-        parts.append(f"Perfect linear model, {'+'.join(run.instruments)}: error after one iteration, one noise draw (Cramer-Rao sd):\n\n" + markdown_table(header, rows))
+        parts.append(
+            f"Perfect linear model, {'+'.join(run.instruments)}: error after one iteration, one noise draw "
+            f"(Cramer-Rao sd):\n\n"
+            + markdown_table(header, rows)
+        )
     sets = list(runs.values())
     header = ["unknown", "unit"]
     for run in sets:
@@ -252,8 +292,18 @@ def _tables(runs: dict, full: FullRun) -> str:
     rows = []
     for i in range(N_UNKNOWNS):
         f = DISPLAY_FACTOR[i]
-        rows.append([UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(f"{v * f:.3g}" for run in sets for v in (run.cr_sd[-1, i], run.rms_error[-1, i]))])
-    parts.append(f"At N = {sets[0].counts[-1]}: Cramer-Rao sd and RMS error over {sets[0].errors.shape[0]} draws of the linear model:\n\n" + markdown_table(header, rows))
+        rows.append(
+            [
+                UNKNOWN_NAMES[i],
+                DISPLAY_UNIT[i],
+                *(f"{v * f:.3g}" for run in sets for v in (run.cr_sd[-1, i], run.rms_error[-1, i])),
+            ]
+        )
+    parts.append(
+        f"At N = {sets[0].counts[-1]}: Cramer-Rao sd and RMS error over {sets[0].errors.shape[0]} draws of the linear "
+        f"model:\n\n"
+        + markdown_table(header, rows)
+    )
     header = ["", *(f"N={n}" for n in sets[0].counts)]
     rows = []
     for run in sets:
@@ -262,12 +312,32 @@ def _tables(runs: dict, full: FullRun) -> str:
         rows.append([f"{label}: one draw", *(f"{v:.2f}" for v in once)])
         rows.append([f"{label}: RMS over draws", *(f"{v:.2f}" for v in run.change_rms())])
         rows.append([f"{label}: Gaussian expectation", *(f"{v:.2f}" for v in run.expected_change())])
-    parts.append(f"Largest change of the estimate from N to N = {sets[0].counts[-1]}, over the nine unknowns, in Cramer-Rao sd at N = {sets[0].counts[-1]} "
-                 "(Gaussian expectation: sqrt(CR(N)^2 / CR(N_max)^2 - 1), the largest over the nine):\n\n" + markdown_table(header, rows))
+    parts.append(
+        f"Largest change of the estimate from N to N = {sets[0].counts[-1]}, over the nine unknowns, in Cramer-Rao sd "
+        f"at N = {sets[0].counts[-1]} "
+        "(Gaussian expectation: sqrt(CR(N)^2 / CR(N_max)^2 - 1), the largest over the nine):\n\n"
+        + markdown_table(header, rows)
+    )
     header = ["unknown", "unit", *(f"N={n}" for n in full.counts)]
-    rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(f"{full.params[j, i] * DISPLAY_FACTOR[i]:+.3g} +/- {full.stderr[j, i] * DISPLAY_FACTOR[i]:.2g}" for j in range(len(full.counts)))] for i in range(N_UNKNOWNS)]
-    change = np.nanmax(np.abs(full.params - full.params[-1]) / full.stderr[-1], axis=1) if np.all(np.isfinite(full.stderr[-1])) else np.full(len(full.counts), np.nan)
-    rows.append([f"largest change to N={full.counts[-1]}", f"stderr at N={full.counts[-1]}", *(f"{v:.2f}" for v in change)])
+    rows = [
+        [
+            UNKNOWN_NAMES[i],
+            DISPLAY_UNIT[i],
+            *(
+                f"{full.params[j, i] * DISPLAY_FACTOR[i]:+.3g} +/- {full.stderr[j, i] * DISPLAY_FACTOR[i]:.2g}"
+                for j in range(len(full.counts))
+            ),
+        ]
+        for i in range(N_UNKNOWNS)
+    ]
+    change = (
+        np.nanmax(np.abs(full.params - full.params[-1]) / full.stderr[-1], axis=1)
+        if np.all(np.isfinite(full.stderr[-1]))
+        else np.full(len(full.counts), np.nan)
+    )
+    rows.append(
+        [f"largest change to N={full.counts[-1]}", f"stderr at N={full.counts[-1]}", *(f"{v:.2f}" for v in change)]
+    )
     rows.append(["status", "", *full.status])
     rows.append(["iterations", "", *(str(k) for k in full.iterations)])
     rows.append(["reduced chi2", "", *(f"{v:.3f}" for v in full.reduced_chi2)])
@@ -327,19 +397,29 @@ def main(out_dir, reduced: bool = False) -> str:
     j_ref = counts.index(s["n_ref"])
     if "full change" in s:
         k_ref = full.counts.index(s["n_ref"]) if s["n_ref"] in full.counts else len(full.counts) - 2
-        full_text = (f" Full model (sun, converged nonlinear fits): first N within {LITTLE_CHANGE_SD:g} stderr of the N = {full.counts[-1]} estimate "
-                     f"{_n_text(s['full settle'], full.counts[-1])}; at N = {full.counts[k_ref]} the change is {s['full change'][k_ref]:.2f} stderr.")
+        full_text = (
+            f" Full model (sun, converged nonlinear fits): first N within {LITTLE_CHANGE_SD:g} stderr of the N = "
+            f"{full.counts[-1]} estimate "
+            f"{_n_text(s['full settle'], full.counts[-1])}; at N = {full.counts[k_ref]} the change is "
+            f"{s['full change'][k_ref]:.2f} stderr."
+        )
     else:
         full_text = f" Full model: the fit at N = {full.counts[-1]} did not converge."
     verdict = (
-        "Paper: with the horizon scanner little change in the estimate after about 50 observations; with sun sensors alone 100 marginal; "
+        "Paper: with the horizon scanner little change in the estimate after about 50 observations; with sun sensors "
+        "alone 100 marginal; "
         "errors at 100 nearly the same for both systems; the horizon scanner did not improve alpha_2, alpha_3. "
-        f"ggfit, perfect linear model, {trials} draws: first N from which the estimate stays within {LITTLE_CHANGE_SD:g} CR sd (RMS over draws, "
-        f"worst of the nine) of the N = {s['n_max']} estimate: {_n_text(s['sun+horizon settle'], s['n_max'])} with the horizon scanner, "
-        f"{_n_text(s['sun settle'], s['n_max'])} with sun sensors alone; at N = {s['n_ref']} the change is {s['sun+horizon change'][j_ref]:.2f} and {s['sun change'][j_ref]:.2f} CR sd "
+        f"ggfit, perfect linear model, {trials} draws: first N from which the estimate stays within "
+        f"{LITTLE_CHANGE_SD:g} CR sd (RMS over draws, "
+        f"worst of the nine) of the N = {s['n_max']} estimate: {_n_text(s['sun+horizon settle'], s['n_max'])} with "
+        f"the horizon scanner, "
+        f"{_n_text(s['sun settle'], s['n_max'])} with sun sensors alone; at N = {s['n_ref']} the change is "
+        f"{s['sun+horizon change'][j_ref]:.2f} and {s['sun change'][j_ref]:.2f} CR sd "
         f"(Gaussian expectation {s['sun+horizon expected'][j_ref]:.2f}, {s['sun expected'][j_ref]:.2f}).{full_text} "
-        f"At N = {s['n_max']}, sun+horizon over sun: CR sd ratio {np.min(s['cr ratio']):.2f}..{np.max(s['cr ratio']):.2f} over the nine "
-        f"(alpha_2 {s['cr ratio'][a2]:.2f}, alpha_3 {s['cr ratio'][a3]:.2f}); RMS error ratio {np.min(s['rms ratio']):.2f}..{np.max(s['rms ratio']):.2f} "
+        f"At N = {s['n_max']}, sun+horizon over sun: CR sd ratio "
+        f"{np.min(s['cr ratio']):.2f}..{np.max(s['cr ratio']):.2f} over the nine "
+        f"(alpha_2 {s['cr ratio'][a2]:.2f}, alpha_3 {s['cr ratio'][a3]:.2f}); RMS error ratio "
+        f"{np.min(s['rms ratio']):.2f}..{np.max(s['rms ratio']):.2f} "
         f"(alpha_2 {s['rms ratio'][a2]:.2f}, alpha_3 {s['rms ratio'][a3]:.2f})."
     )
     print(verdict)

@@ -30,7 +30,9 @@ def main(out_dir, reduced: bool = False) -> str:
         f = simulated_fit(CASES[fit_case], ("sun",), FitOptions(unknowns=parse_unknowns(unknowns)), count)
         case = CASES[target]
         t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
-        preds.append((fit_case, unknowns, target, f, predict(FittedSatellite.from_result(f.result), case, t, bands=not reduced)))
+        preds.append(
+            (fit_case, unknowns, target, f, predict(FittedSatellite.from_result(f.result), case, t, bands=not reduced))
+        )
     fig = Figure(figsize=(10, 6.5), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 2, sharex=True)
@@ -50,10 +52,48 @@ def main(out_dir, reduced: bool = False) -> str:
     rows = []
     for fc, unk, tc, f, p in preds:
         s = p.summary()
-        rows.append([f"{fc} ({unk})", tc, f"{f.result.attitude_error_deg['max']['yaw']:.3f}", *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{s['max_pointing_deg']:.3f}", *(("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}") for n in ("roll", "pitch", "yaw"))])
-    table = markdown_table(["fit on", "predict", "fit max yaw", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"], rows)
+        rows.append(
+            [
+                f"{fc} ({unk})",
+                tc,
+                f"{f.result.attitude_error_deg['max']['yaw']:.3f}",
+                *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                f"{s['max_pointing_deg']:.3f}",
+                *(
+                    ("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}")
+                    for n in ("roll", "pitch", "yaw")
+                ),
+            ]
+        )
+    table = markdown_table(
+        [
+            "fit on",
+            "predict",
+            "fit max yaw",
+            "rms roll",
+            "rms pitch",
+            "rms yaw",
+            "max roll",
+            "max pitch",
+            "max yaw",
+            "max pointing",
+            "sd roll",
+            "sd pitch",
+            "sd yaw",
+        ],
+        rows,
+    )
     png, _ = write_outputs(out_dir, NAME, fig, table)
-    verdict = ("Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit (" + f"{hours:g} h): "
-               + "; ".join(f"{fc}->{tc}: max pointing {p.summary()['max_pointing_deg']:.3f} deg, max yaw {p.summary()['max_deg']['yaw']:.3f} deg" for fc, _, tc, _, p in preds) + ".")
+    verdict = (
+        "Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit ("
+        + f"{hours:g} h): "
+        + "; ".join(
+            f"{fc}->{tc}: max pointing {p.summary()['max_pointing_deg']:.3f} deg, max yaw "
+            f"{p.summary()['max_deg']['yaw']:.3f} deg"
+            for fc, _, tc, _, p in preds
+        )
+        + "."
+    )
     print(verdict)
     return section("Figure 7: prediction for another geometry", __doc__.strip().split("\n\n")[1], png, table, verdict)

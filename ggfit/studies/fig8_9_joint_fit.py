@@ -37,7 +37,9 @@ def main(out_dir, reduced: bool = False) -> str:
     hours = 3.0 if reduced else 24.0
     joint, truths = joint_fit(count_each)
     singles = {name: simulated_fit(CASES[name], ("sun",), count=2 * count_each) for name, _ in RECORDS}
-    fitted = FittedSatellite(joint.params, joint.selection, joint.covariance[: len(joint.selection), : len(joint.selection)])
+    fitted = FittedSatellite(
+        joint.params, joint.selection, joint.covariance[: len(joint.selection), : len(joint.selection)]
+    )
     preds = {}
     for target in TARGETS:
         case = CASES[target]
@@ -51,7 +53,15 @@ def main(out_dir, reduced: bool = False) -> str:
         orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
         err = record_error_deg(part, truth)
         for r, col in enumerate((1, 0, 2)):
-            axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7, color=f"C{c}", label=f"case {name}")
+            axes[r, 0].plot(
+                orbits + (0 if c == 0 else orbits[-1] + 0.2),
+                err[:, col],
+                ".-",
+                ms=2.5,
+                lw=0.7,
+                color=f"C{c}",
+                label=f"case {name}",
+            )
     for c, target in enumerate(TARGETS, start=1):
         p = preds[target]
         h = (p.t_s - p.t_s[0]) / 3600.0
@@ -76,25 +86,85 @@ def main(out_dir, reduced: bool = False) -> str:
     rows = []
     for (name, _), part in zip(RECORDS, joint.records):
         e, s = part.attitude_error_deg, singles[name].result.attitude_error_deg
-        rows.append([f"{name} ({count_each} obs, joint)", joint.status, *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
-        rows.append([f"{name} ({2 * count_each} obs, alone)", singles[name].result.status, *(f"{s['rms'][n]:.3f}" for n in ANGLES), *(f"{s['max'][n]:.3f}" for n in ANGLES)])
-    table = markdown_table(["record", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw"], rows)
+        rows.append(
+            [
+                f"{name} ({count_each} obs, joint)",
+                joint.status,
+                *(f"{e['rms'][n]:.3f}" for n in ANGLES),
+                *(f"{e['max'][n]:.3f}" for n in ANGLES),
+            ]
+        )
+        rows.append(
+            [
+                f"{name} ({2 * count_each} obs, alone)",
+                singles[name].result.status,
+                *(f"{s['rms'][n]:.3f}" for n in ANGLES),
+                *(f"{s['max'][n]:.3f}" for n in ANGLES),
+            ]
+        )
+    table = markdown_table(
+        ["record", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw"], rows
+    )
     pred_rows = []
     for target, p in preds.items():
         s = p.summary()
         sd = s["mean_sigma_deg"]
-        pred_rows.append([target, f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES), *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}", *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES)])
-    table += "\n\nPredictions from the joint estimate (deg):\n\n" + markdown_table(["predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"], pred_rows)
-    table += f"\n\nJoint fit: {joint.status}, {joint.iterations} IPOPT iterations, {joint.wall_s:.2f} s, reduced chi-square {joint.reduced_chi2:.3f}."
+        pred_rows.append(
+            [
+                target,
+                f"{hours:g}",
+                *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
+                *(f"{s['max_deg'][n]:.3f}" for n in ANGLES),
+                f"{s['max_pointing_deg']:.3f}",
+                *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES),
+            ]
+        )
+    table += "\n\nPredictions from the joint estimate (deg):\n\n" + markdown_table(
+        [
+            "predict",
+            "hours",
+            "rms roll",
+            "rms pitch",
+            "rms yaw",
+            "max roll",
+            "max pitch",
+            "max yaw",
+            "max pointing",
+            "sd roll",
+            "sd pitch",
+            "sd yaw",
+        ],
+        pred_rows,
+    )
+    table += (f"\n\nJoint fit: {joint.status}, {joint.iterations} IPOPT iterations, {joint.wall_s:.2f} s, "
+              f"reduced chi-square {joint.reduced_chi2:.3f}.")
     png, _ = write_outputs(out_dir, NAME, fig, table)
 
-    yaw_ratio = [p.attitude_error_deg["rms"]["yaw"] / singles[n].result.attitude_error_deg["rms"]["yaw"] for (n, _), p in zip(RECORDS, joint.records)]
+    yaw_ratio = [
+        p.attitude_error_deg["rms"]["yaw"] / singles[n].result.attitude_error_deg["rms"]["yaw"]
+        for (n, _), p in zip(RECORDS, joint.records)
+    ]
     fit_yaw = max(p.attitude_error_deg["rms"]["yaw"] for p in joint.records)
-    verdict = ("Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. ggfit: joint/alone RMS yaw "
-               + ", ".join(f"{r:.2f}" for r in yaw_ratio) + " (II, I); largest joint max roll/pitch "
-               + f"{max(max(p.attitude_error_deg['max']['roll'], p.attitude_error_deg['max']['pitch']) for p in joint.records):.3f} deg. "
-               + f"Paper (fig. 9): roll, pitch as in a fit, yaw about twice a short fit's. ggfit ({hours:g} h): "
-               + "; ".join(f"{t}: max pointing {p.summary()['max_pointing_deg']:.3f} deg, RMS yaw {p.summary()['rms_deg']['yaw']:.3f} deg "
-                           f"({p.summary()['rms_deg']['yaw'] / fit_yaw:.1f}x the joint fit's RMS yaw)" for t, p in preds.items()) + ".")
+    verdict = (
+        "Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. ggfit: "
+        "joint/alone RMS yaw "
+        + ", ".join(f"{r:.2f}" for r in yaw_ratio)
+        + " (II, I); largest joint max roll/pitch "
+        + f"{max(max(p.attitude_error_deg['max'][n] for n in ('roll', 'pitch')) for p in joint.records):.3f} deg. "
+        + f"Paper (fig. 9): roll, pitch as in a fit, yaw about twice a short fit's. ggfit ({hours:g} h): "
+        + "; ".join(
+            f"{t}: max pointing {p.summary()['max_pointing_deg']:.3f} deg, RMS yaw {p.summary()['rms_deg']['yaw']:.3f} "
+            f"deg "
+            f"({p.summary()['rms_deg']['yaw'] / fit_yaw:.1f}x the joint fit's RMS yaw)"
+            for t, p in preds.items()
+        )
+        + "."
+    )
     print(verdict)
-    return section("Figures 8 and 9: joint fit of two geometries, predictions midway", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    return section(
+        "Figures 8 and 9: joint fit of two geometries, predictions midway",
+        __doc__.strip().split("\n\n")[1],
+        png,
+        table,
+        verdict,
+    )

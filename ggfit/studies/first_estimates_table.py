@@ -34,7 +34,12 @@ PAPER = {
     "m_2": (0.67e-6, 0.57e-6, 0.58e-6, 0.67e-6),
     "m_3": (-2.02e-6, -3.42e-6, -3.49e-6, -3.28e-6),
 }
-COLUMNS = (("II", "alpha,d,m", False, "Omega=60 sim 9"), ("II", "alpha,d,m", True, "Omega=60 perfect 9"), ("II", "alpha,m", False, "Omega=60 sim 6"), ("I", "alpha,d,m", False, "Omega=0 sim 9"))
+COLUMNS = (
+    ("II", "alpha,d,m", False, "Omega=60 sim 9"),
+    ("II", "alpha,d,m", True, "Omega=60 perfect 9"),
+    ("II", "alpha,m", False, "Omega=60 sim 6"),
+    ("I", "alpha,d,m", False, "Omega=0 sim 9"),
+)
 
 
 def _fmt(v, i):
@@ -73,6 +78,12 @@ def main(out_dir, reduced: bool = False) -> str:
     table = markdown_table(header, rows)
     _, _ = write_outputs(out_dir, NAME, None, table)
     a3 = {label: est[2] for label, est, _, _ in ours}
-    verdict = "alpha_3 after one iteration (deg): " + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}" for c in columns for k in [c[3]]) + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1)."
+    verdict = (
+        "alpha_3 after one iteration (deg): "
+        + "; ".join(
+            f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}" for c in columns for k in [c[3]]
+        )
+        + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1)."
+    )
     print(verdict)
     return section("Table of first estimates", __doc__.strip().split("\n\n")[1], None, table, verdict)

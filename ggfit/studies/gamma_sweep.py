@@ -39,7 +39,9 @@ def main(out_dir, reduced: bool = False) -> str:
         axis = ax2 if n.startswith("alpha") else ax3
         if n.startswith("m"):
             continue
-        axis.semilogy(nine.gammas_deg, nine.cr_std[:, j], "o-", label=n + (" (deg)" if n.startswith("alpha") else " (m)"))
+        axis.semilogy(
+            nine.gammas_deg, nine.cr_std[:, j], "o-", label=n + (" (deg)" if n.startswith("alpha") else " (m)")
+        )
     ax2.set_ylabel("CR std, alpha (deg), nine")
     ax3.set_ylabel("CR std, d (m), nine")
     ax2.legend(fontsize="small", ncol=3)
@@ -49,16 +51,44 @@ def main(out_dir, reduced: bool = False) -> str:
         ax.grid(alpha=0.3, which="both")
     rows = []
     for k, g in enumerate(gammas):
-        rows.append([f"{g:g}", f"{nine.rank[k]}/9", fmt(nine.condition[k]), f"{six.rank[k]}/6", fmt(six.condition[k]),
-                     *(fmt(nine.cr_std[k, j]) for j in (0, 1, 2, 3, 5)), *(fmt(six.cr_std[k, j]) for j in (0, 1, 2))])
-    table = markdown_table(["gamma deg", "rank 9", "cond 9", "rank 6", "cond 6", "sd a1 (9)", "sd a2 (9)", "sd a3 (9)", "sd d1 m (9)", "sd d3 m (9)", "sd a1 (6)", "sd a2 (6)", "sd a3 (6)"], rows)
+        rows.append(
+            [
+                f"{g:g}",
+                f"{nine.rank[k]}/9",
+                fmt(nine.condition[k]),
+                f"{six.rank[k]}/6",
+                fmt(six.condition[k]),
+                *(fmt(nine.cr_std[k, j]) for j in (0, 1, 2, 3, 5)),
+                *(fmt(six.cr_std[k, j]) for j in (0, 1, 2)),
+            ]
+        )
+    table = markdown_table(
+        [
+            "gamma deg",
+            "rank 9",
+            "cond 9",
+            "rank 6",
+            "cond 6",
+            "sd a1 (9)",
+            "sd a2 (9)",
+            "sd a3 (9)",
+            "sd d1 m (9)",
+            "sd d3 m (9)",
+            "sd a1 (6)",
+            "sd a2 (6)",
+            "sd a3 (6)",
+        ],
+        rows,
+    )
     png, _ = write_outputs(out_dir, NAME, fig, table)
     i0 = list(gammas).index(0)
     i30 = list(gammas).index(30)
     i90 = list(gammas).index(90)
-    verdict = (f"Paper: unobservable at gamma = 0 for nine (and sun-only six); poorly conditioned out to 30 deg. "
-               f"ggfit: at gamma = 0 rank {nine.rank[i0]}/9 and {six.rank[i0]}/6 (tolerance 1e-8); condition for nine "
-               f"{nine.condition[i30]:.3g} at 30 deg vs {nine.condition[i90]:.3g} at 90 deg; CR std of alpha_3 with nine "
-               f"{nine.cr_std[i30, 2]:.3g} deg at 30 deg vs {nine.cr_std[i90, 2]:.3g} deg at 90 deg.")
+    verdict = (
+        f"Paper: unobservable at gamma = 0 for nine (and sun-only six); poorly conditioned out to 30 deg. "
+        f"ggfit: at gamma = 0 rank {nine.rank[i0]}/9 and {six.rank[i0]}/6 (tolerance 1e-8); condition for nine "
+        f"{nine.condition[i30]:.3g} at 30 deg vs {nine.condition[i90]:.3g} at 90 deg; CR std of alpha_3 with nine "
+        f"{nine.cr_std[i30, 2]:.3g} deg at 30 deg vs {nine.cr_std[i90, 2]:.3g} deg at 90 deg."
+    )
     print(verdict)
     return section("Observability against gamma", __doc__.strip().split("\n\n")[1], png, table, verdict)

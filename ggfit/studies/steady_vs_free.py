@@ -23,7 +23,9 @@ NAME = "steady_vs_free"
 
 def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
-    fits = {mode: simulated_fit(CASES["I"], ("sun",), FitOptions(initial_state=mode), count) for mode in ("steady", "free")}
+    fits = {
+        mode: simulated_fit(CASES["I"], ("sun",), FitOptions(initial_state=mode), count) for mode in ("steady", "free")
+    }
     fig = Figure(figsize=(8, 6), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 1, sharex=True)
@@ -38,14 +40,40 @@ def main(out_dir, reduced: bool = False) -> str:
     rows = []
     for mode, f in fits.items():
         e = f.result.attitude_error_deg
-        rows.append([mode, f.result.status, f"{f.result.reduced_chi2:.3f}", *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")), *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw"))])
-    table = markdown_table(["initial state", "status", "reduced chi2", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw"], rows)
-    sd_rows = [[n, *(f"{fits[m].result.stderr[i] * DISPLAY_FACTOR[i]:.3g}" for m in fits)] for i, n in enumerate(UNKNOWN_NAMES)]
+        rows.append(
+            [
+                mode,
+                f.result.status,
+                f"{f.result.reduced_chi2:.3f}",
+                *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+            ]
+        )
+    table = markdown_table(
+        [
+            "initial state",
+            "status",
+            "reduced chi2",
+            "rms roll",
+            "rms pitch",
+            "rms yaw",
+            "max roll",
+            "max pitch",
+            "max yaw",
+        ],
+        rows,
+    )
+    sd_rows = [
+        [n, *(f"{fits[m].result.stderr[i] * DISPLAY_FACTOR[i]:.3g}" for m in fits)] for i, n in enumerate(UNKNOWN_NAMES)
+    ]
     table += "\n\nStandard errors (deg, m, Wb m):\n\n" + markdown_table(["unknown", "steady", "free"], sd_rows)
     png, _ = write_outputs(out_dir, NAME, fig, table)
     ratio = fits["free"].result.stderr / fits["steady"].result.stderr
-    verdict = (f"ggfit: max yaw error steady {fits['steady'].result.attitude_error_deg['max']['yaw']:.3f} deg, free "
-               f"{fits['free'].result.attitude_error_deg['max']['yaw']:.3f} deg; freeing the initial state multiplies the standard errors by "
-               f"{np.nanmin(ratio):.2g}..{np.nanmax(ratio):.2g}. (No paper number: the paper fits the steady motion.)")
+    verdict = (
+        f"ggfit: max yaw error steady {fits['steady'].result.attitude_error_deg['max']['yaw']:.3f} deg, free "
+        f"{fits['free'].result.attitude_error_deg['max']['yaw']:.3f} deg; freeing the initial state multiplies the "
+        f"standard errors by "
+        f"{np.nanmin(ratio):.2g}..{np.nanmax(ratio):.2g}. (No paper number: the paper fits the steady motion.)"
+    )
     print(verdict)
     return section("Steady vs free initial state", __doc__.strip().split("\n\n")[1], png, table, verdict)
