@@ -14,8 +14,6 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from . import config
 from .cases import CASES
 from .errors import GGFitError
@@ -80,6 +78,16 @@ def _case_argument(parser, default: str | None, extra: str = "") -> None:
     )
 
 
+def _command(subparsers, run, **fields):
+    """The parser of one command: its name from run's (_run_<name>), help and description from run's docstring."""
+    name = run.__name__.removeprefix("_run_")
+    help_line, _, rest = run.__doc__.partition("\n\n")
+    description = " ".join(rest.split()).format(settle_orbits=SETTLE_ORBITS, **fields)
+    parser = subparsers.add_parser(name, help=help_line.strip(), description=description)
+    parser.set_defaults(run=run)
+    return parser
+
+
 def _one_line(exc: BaseException) -> str:
     if isinstance(exc, OSError) and exc.strerror:
         where = f": {exc.filename}" if exc.filename else ""
@@ -89,18 +97,8 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(text.split())
 
 
-# --- ggfit simulate -----------------------------------------------------------------------------
-
-
 def _add_simulate(subparsers) -> None:
-    p = subparsers.add_parser(
-        "simulate",
-        help="simulate the true motion (CVODES) and write a CSV and a plot",
-        description="Simulate the truth: the satellite starts at the undisturbed equilibrium "
-        f"{SETTLE_ORBITS} orbits before t = 0 and is integrated by CVODES (abstol 1e-13, reltol 1e-11) "
-        "with every torque of the model; the span from t = 0 is written to DIR/trajectory.csv "
-        "(angles in deg, rates in rad/s) and plotted in DIR/trajectory.png.",
-    )
+    p = _command(subparsers, _run_simulate)
     _case_argument(p, None)
     p.add_argument(
         "--orbits",
@@ -110,17 +108,18 @@ def _add_simulate(subparsers) -> None:
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if absent)")
     _satellite_argument(p, "actual")
-    p.add_argument(
-        "--points-per-orbit",
-        type=_positive_int,
-        default=200,
-        metavar="N",
-        help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)",
-    )
-    p.set_defaults(run=_run_simulate)
+    p.add_argument("--points-per-orbit", type=_positive_int, default=200, metavar="N",
+                   help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)")
 
 
 def _run_simulate(args) -> int:
+    """simulate the true motion (CVODES) and write a CSV and a plot
+
+    Simulate the truth: the satellite starts at the undisturbed equilibrium {settle_orbits} orbits
+    before t = 0 and is integrated by CVODES (abstol 1e-13, reltol 1e-11) with every torque of the
+    model; the span from t = 0 is written to DIR/trajectory.csv (angles in deg, rates in rad/s) and
+    plotted in DIR/trajectory.png.
+    """
     from .plots import save_figure, trajectory_figure
     from .simulate import case_label, orbit_grid, simulate, trajectory_csv
 
@@ -141,40 +140,28 @@ def _run_simulate(args) -> int:
             "trajectory.png": lambda path: save_figure(fig, path, "png"),
         },
     )
-    angles = {
-        "roll": trajectory.attitude_deg[:, 0],
-        "pitch": trajectory.attitude_deg[:, 1],
-        "yaw": trajectory.attitude_deg[:, 2],
-        "damper": trajectory.damper_deg,
-    }
     span = f"{args.orbits:g} orbit" + ("" if args.orbits == 1 else "s")
     print(f"case {case.name}, satellite {satellite_label}: {span} after {SETTLE_ORBITS} settle orbits")
     print(f"wrote {out / 'trajectory.csv'} and {out / 'trajectory.png'}")
-    print(f"{'angle':<8}{'mean_deg':>12}{'peak_abs_deg':>14}")
-    for name, values in angles.items():
-        print(f"{name:<8}{float(np.mean(values)):>12.4f}{float(np.max(np.abs(values))):>14.4f}")
+    print(trajectory.summary_text())
     return 0
 
 
-# --- ggfit modes --------------------------------------------------------------------------------
-
-
 def _add_modes(subparsers) -> None:
-    p = subparsers.add_parser(
-        "modes",
-        help="linearized libration modes about the undisturbed equilibrium",
-        description="Eigenvalues of the linearized two-body equations (gravity gradient, hinge spring "
-        "and damper; no solar, thermal or magnetic torque) about the equilibrium. Frequency in cycles "
-        "per orbit (the same as the angular frequency in units of the orbit rate n), damping ratio "
-        "(dimensionless), time constant 1/decay rate in orbits.",
-    )
+    p = _command(subparsers, _run_modes)
     _satellite_argument(p, "actual")
     _case_argument(p, "I", extra=" (the modes depend only on the orbit's altitude)")
     p.add_argument("--json", action="store_true", help='print JSON {"modes": [...]} instead of a table')
-    p.set_defaults(run=_run_modes)
 
 
 def _run_modes(args) -> int:
+    """linearized libration modes about the undisturbed equilibrium
+
+    Eigenvalues of the linearized two-body equations (gravity gradient, hinge spring and damper; no
+    solar, thermal or magnetic torque) about the equilibrium. Frequency in cycles per orbit (the
+    same as the angular frequency in units of the orbit rate n), damping ratio (dimensionless), time
+    constant 1/decay rate in orbits.
+    """
     from .modes import linear_modes
 
     satellite = config.resolve_satellite(args.satellite)
@@ -190,18 +177,11 @@ def _run_modes(args) -> int:
     return 0
 
 
-# --- ggfit template -----------------------------------------------------------------------------
-
 _TEMPLATE_DEFAULTS = {"satellite": "actual", "case": "I"}
 
 
 def _add_template(subparsers) -> None:
-    p = subparsers.add_parser(
-        "template",
-        help="print a preset satellite or case as TOML, to edit and pass as a file",
-        description="Print the TOML of a preset (or re-print a TOML file, checked). Field names are "
-        "those of the dataclasses, with SI units in the names and angles in degrees.",
-    )
+    p = _command(subparsers, _run_template)
     p.add_argument("kind", choices=tuple(_TEMPLATE_DEFAULTS), help="what to print")
     p.add_argument(
         "--preset",
@@ -209,10 +189,15 @@ def _add_template(subparsers) -> None:
         help=f"satellite preset ({', '.join(SATELLITES)}; default actual) or case preset "
         f"({', '.join(CASES)}; default I), or a TOML file",
     )
-    p.set_defaults(run=_run_template)
 
 
 def _run_template(args) -> int:
+    """print a preset satellite or case as TOML, to edit and pass as a file
+
+    Print the TOML of a preset (or re-print a TOML file, checked). Field names are those of the
+    dataclasses, with SI units in the names and angles in degrees.
+    """
+
     name = args.preset or _TEMPLATE_DEFAULTS[args.kind]
     if args.kind == "satellite":
         obj = config.resolve_satellite(name)
@@ -224,23 +209,12 @@ def _run_template(args) -> int:
     return 0
 
 
-# --- ggfit observe ------------------------------------------------------------------------------
-
-
 def _add_observe(subparsers) -> None:
-    p = subparsers.add_parser(
-        "observe",
-        help="simulate the truth and write the instruments' observation record (CSV)",
-        description="Simulate the truth (Table 1 actual by default) on the paper's schedule, one observation "
-        "every 0.3 rad of orbital arc from t = 0, and read it with the paper's instruments: sun sensor counts "
-        "(eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge error "
-        "before quantization. Writes the record atomically and prints the readings per instrument.",
-    )
+    p = _command(subparsers, _run_observe)
     _case_argument(p, "I")
     _satellite_argument(p, "actual")
     _record_arguments(p, ",".join(INSTRUMENTS), "seed of the instrument errors (numpy default_rng); default 1")
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
-    p.set_defaults(run=_run_observe)
 
 
 def _record_arguments(parser, instruments: str, seed_help: str, variance: bool = True) -> None:
@@ -267,7 +241,14 @@ def _unknowns_arguments(parser) -> None:
 
 
 def _run_observe(args) -> int:
-    from .observe import observe
+    """simulate the truth and write the instruments' observation record (CSV)
+
+    Simulate the truth (Table 1 actual by default) on the paper's schedule, one observation every
+    0.3 rad of orbital arc from t = 0, and read it with the paper's instruments: sun sensor counts
+    (eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge
+    error before quantization. Writes the record atomically and prints the readings per instrument.
+    """
+    from .observe import observe, record_summary
     from .record import write_record
 
     case = config.resolve_case(args.case)
@@ -275,76 +256,33 @@ def _run_observe(args) -> int:
     instruments = parse_instruments(args.instruments)
     record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance)
     write_record(record, args.out)
-    lost = int(np.sum(truth.sunlit < 0.5))
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
-    for name in instruments:
-        print(f"{name:<8} {int(np.sum(record.instrument == name)):>4} readings")
-    if "sun" in instruments:
-        print(
-            f"sun readings lost to shadow: {lost}; sun outside every field of view: "
-            f"{args.count - lost - int(np.sum(record.instrument == 'sun'))}"
-        )
-        sd = np.sqrt(
-            np.r_[
-                record.variance_1_deg2[record.instrument == "sun"], record.variance_2_deg2[record.instrument == "sun"]
-            ]
-        )
-        if sd.size:
-            print(f"median standard deviation of a sun sensor angle: {np.median(sd):.4f} deg")
+    print(record_summary(record, truth, instruments))
     return 0
-
-
-# --- ggfit fit ----------------------------------------------------------------------------------
 
 
 def _add_fit(subparsers) -> None:
     from .fit import METHODS
 
-    p = subparsers.add_parser(
-        "fit",
-        help="estimate the nine unknowns (alpha, d, m) and the attitude from a record",
-        description="Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an "
-        "observation record, weighted by the readings' variances. Without --observations the case is simulated "
-        "(truth: Table 1 actual) and the attitude error against the truth is reported. Exit status 1 if the fit "
-        "does not converge.",
-    )
+    p = _command(subparsers, _run_fit)
     _case_argument(
         p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)"
     )
     _record_arguments(
         p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
     )
-    p.add_argument(
-        "--method",
-        default="multiple-shooting",
-        choices=tuple(METHODS),
-        help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization",
-    )
+    p.add_argument("--method", default="multiple-shooting", choices=tuple(METHODS),
+                   help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
     _unknowns_arguments(p)
-    p.add_argument(
-        "--prior",
-        default="",
-        metavar="NAME=MEAN:SIGMA,...",
-        help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5",
-    )
-    p.add_argument(
-        "--hessian",
-        default="gauss-newton",
-        choices=("gauss-newton", "exact"),
-        help="Hessian given to IPOPT; default gauss-newton",
-    )
-    p.add_argument(
-        "--observations",
-        metavar="FILE[,FILE]",
-        help="observation record (CSV) to fit instead of a simulation; one per case",
-    )
+    p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...",
+                   help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
+    p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"),
+                   help="Hessian given to IPOPT; default gauss-newton")
+    p.add_argument("--observations", metavar="FILE[,FILE]",
+                   help="observation record (CSV) to fit instead of a simulation; one per case")
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
-    p.add_argument(
-        "--plot",
-        metavar="PATH",
-        help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG",
-    )
-    p.set_defaults(run=_run_fit)
+    p.add_argument("--plot", metavar="PATH",
+                   help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
 
 
 def _fit_options(args):
@@ -376,8 +314,15 @@ def _fit_run(args, cases, instruments, options):
 
 
 def _run_fit(args) -> int:
+    """estimate the nine unknowns (alpha, d, m) and the attitude from a record
+
+    Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an
+    observation record, weighted by the readings' variances. Without --observations the case is
+    simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
+    status 1 if the fit does not converge.
+    """
     from .report import fit_report
-    from .twin import record_error_deg
+    from .twin import error_series
 
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
@@ -395,16 +340,10 @@ def _run_fit(args) -> int:
     if args.plot:
         if truths is None:
             raise GGFitError("--plot needs a simulated truth (omit --observations)")
-        errors, spans, offset = [], [], 0.0
-        for case, record, truth in zip(cases, result.records, truths):
-            errors.append(record_error_deg(record, truth))
-            orbits = record.t_s[record.data_start:] / case.orbit.period_s
-            spans.append(orbits - orbits[0] + offset if len(cases) > 1 else orbits)
-            offset = spans[-1][-1] + 0.3
         names = ",".join(case.name for case in cases)
         title = (f"case {names}: fitted minus true attitude ({args.method}, {args.initial_state})" if len(cases) == 1
                  else f"cases {names} fitted jointly: fitted minus true attitude")
-        _write_error_plot(Path(args.plot), np.concatenate(spans), np.vstack(errors), title)
+        _write_error_plot(Path(args.plot), *error_series(result, truths, cases), title)
     return 0 if result.converged else 1
 
 
@@ -432,32 +371,26 @@ def _write_error_plot(path: Path, orbits, err_deg, title: str) -> None:
     write_file(path, lambda p: save_figure(fig, p, "png"))
 
 
-# --- ggfit observability ------------------------------------------------------------------------
-
-
 def _add_observability(subparsers) -> None:
-    p = subparsers.add_parser(
-        "observability",
-        help="rank, condition and Cramer-Rao standard deviations of the unknowns from a schedule",
-        description="The paper's observability test: the exact weighted Jacobian H of the readings of a simulated "
-        "record (Table 1 actual) with respect to the unknowns, at the reference motion of p = 0. Prints its rank "
-        "(tolerance 1e-8 relative, columns in nominal scales), singular values, condition number, weakest "
-        "directions, correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the information per "
-        "instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit normal instead.",
-    )
+    p = _command(subparsers, _run_observability)
     _case_argument(p, "I")
     _record_arguments(p, "sun", "seed of the simulated record; default 1", variance=False)
     _unknowns_arguments(p)
-    p.add_argument(
-        "--gamma",
-        metavar="DEG,DEG,...",
-        help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0",
-    )
+    p.add_argument("--gamma", metavar="DEG,DEG,...",
+                   help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0")
     p.add_argument("--json", metavar="PATH|-", help="write the report as JSON to PATH, or '-' for stdout")
-    p.set_defaults(run=_run_observability)
 
 
 def _run_observability(args) -> int:
+    """rank, condition and Cramer-Rao standard deviations of the unknowns from a schedule
+
+    The paper's observability test: the exact weighted Jacobian H of the readings of a simulated
+    record (Table 1 actual) with respect to the unknowns, at the reference motion of p = 0. Prints
+    its rank (tolerance 1e-8 relative, columns in nominal scales), singular values, condition
+    number, weakest directions, correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the
+    information per instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit
+    normal instead.
+    """
     from .observability import gamma_sweep, observability_report, parse_gammas
     from .unknowns import parse_unknowns
 
@@ -476,43 +409,32 @@ def _run_observability(args) -> int:
     return 0
 
 
-# --- ggfit predict ------------------------------------------------------------------------------
-
-
 def _add_predict(subparsers) -> None:
-    p = subparsers.add_parser(
-        "predict",
-        help="predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth",
-        description="Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry: "
-        f"steady (default) starts at its equilibrium {SETTLE_ORBITS} orbits before the span, like the truth; continue "
-        "starts from the fit's final state at the fit's final time (same geometry). The truth is Table 1 actual. "
-        "1-sigma bands propagate the fit's covariance by central finite differences of the steady attitude.",
-    )
+    p = _command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
     _case_argument(p, "II")
     p.add_argument("--hours", type=_positive_float, default=24.0, help="length of the prediction (h); default 24")
-    p.add_argument(
-        "--start-hours",
-        type=float,
-        default=None,
-        help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)",
-    )
-    p.add_argument(
-        "--mode",
-        default="steady",
-        choices=("steady", "continue"),
-        help="steady (default) or continue from the fit's final state",
-    )
+    p.add_argument("--start-hours", type=float, default=None,
+                   help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
+    p.add_argument("--mode", default="steady", choices=("steady", "continue"),
+                   help="steady (default) or continue from the fit's final state")
     p.add_argument(
         "--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40"
     )
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
     p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
     p.add_argument("--json", metavar="PATH|-", help="write the summary as JSON to PATH, or '-' for stdout")
-    p.set_defaults(run=_run_predict)
 
 
 def _run_predict(args) -> int:
+    """predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth
+
+    Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry:
+    steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
+    truth; continue starts from the fit's final state at the fit's final time (same geometry). The
+    truth is Table 1 actual. 1-sigma bands propagate the fit's covariance by central finite
+    differences of the steady attitude.
+    """
     from .predict import load_fit, predict, prediction_figure, prediction_times
 
     case = config.resolve_case(args.case)
@@ -531,34 +453,26 @@ def _run_predict(args) -> int:
     return 0
 
 
-# --- ggfit study --------------------------------------------------------------------------------
-
-
 def _add_study(subparsers) -> None:
     from .studies import STUDIES
 
-    p = subparsers.add_parser(
-        "study",
-        help="run a study that reproduces a figure or table of the paper (or all of them)",
-        description="Each study writes a PNG and a markdown table into --out and prints ggfit's headline number "
-        f"beside the paper's. Studies: {', '.join(STUDIES)}. 'all' also writes OUT/report.md with every figure and "
-        f"table.",
-    )
+    p = _command(subparsers, _run_study, studies=", ".join(STUDIES))
     p.add_argument("name", nargs="?", help="a study name, or 'all'")
     p.add_argument("--list", action="store_true", help="list the studies and the question each answers")
-    p.add_argument(
-        "--out",
-        default="study-output",
-        metavar="DIR",
-        help="output directory (created if absent); default study-output",
-    )
+    p.add_argument("--out", default="study-output", metavar="DIR",
+                   help="output directory (created if absent); default study-output")
     p.add_argument(
         "--reduced", action="store_true", help="small version (40 observations, short spans), for a quick look"
     )
-    p.set_defaults(run=_run_study)
 
 
 def _run_study(args) -> int:
+    """run a study that reproduces a figure or table of the paper (or all of them)
+
+    Each study writes a PNG and a markdown table into --out and prints ggfit's headline number
+    beside the paper's. Studies: {studies}. 'all' also writes OUT/report.md with every figure and
+    table.
+    """
     from .studies import STUDIES, describe, run_all, run_study
 
     if args.list or not args.name:

@@ -88,3 +88,18 @@ def observe(
     times = schedule(case, count)
     truth = simulate(satellite, case, times, params=params, physics=physics)
     return read_instruments(satellite, case, truth, instruments, seed, variance=variance), truth
+
+
+def record_summary(record: ObservationRecord, truth: Trajectory, instruments) -> str:
+    """Readings per instrument; for the sun sensors, how many were lost to shadow or out of view, and their median sd."""
+    lines = [f"{name:<8} {int(np.sum(record.instrument == name)):>4} readings" for name in instruments]
+    if inst.SUN in instruments:
+        sun = record.instrument == inst.SUN
+        lost = int(np.sum(truth.sunlit < 0.5))
+        lines.append(f"sun readings lost to shadow: {lost}; sun outside every field of view: "
+                     f"{len(truth.t_s) - lost - int(np.sum(sun))}")
+        sd = np.sqrt(np.r_[record.variance_1_deg2[sun], record.variance_2_deg2[sun]])
+        if sd.size:
+            lines.append(f"median standard deviation of a sun sensor angle: {np.median(sd):.4f} deg")
+    return "\n".join(lines)
+

@@ -44,6 +44,14 @@ class Trajectory:
     def damper_deg(self) -> np.ndarray:
         return np.degrees(self.x[:, 6])
 
+    def summary_text(self) -> str:
+        """Mean and peak |angle| of roll, pitch, yaw and the damper (deg), one row each."""
+        angles = {"roll": self.attitude_deg[:, 0], "pitch": self.attitude_deg[:, 1], "yaw": self.attitude_deg[:, 2],
+                  "damper": self.damper_deg}
+        rows = [f"{'angle':<8}{'mean_deg':>12}{'peak_abs_deg':>14}"]
+        rows += [f"{n:<8}{float(np.mean(v)):>12.4f}{float(np.max(np.abs(v))):>14.4f}" for n, v in angles.items()]
+        return "\n".join(rows)
+
 
 def truth_physics(bending_moves_mass: bool = False) -> Physics:
     """The truth's physics: the paper's (rigid, bending on the solar geometry only) with a near-hard shadow edge."""

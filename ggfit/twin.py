@@ -54,6 +54,20 @@ def exact_readings(readings: Readings, case: Case, truth: Satellite = ACTUAL) ->
     return np.concatenate(values)
 
 
+def error_series(result: FitResult, truths, cases) -> tuple[np.ndarray, np.ndarray]:
+    """(orbits, (N, 3) fitted minus true attitude, deg) of all records end to end (the paper's figure 3).
+
+    A joint fit's records are laid one after the other, each from its own first node, 0.3 orbit apart.
+    """
+    errors, spans, offset = [], [], 0.0
+    for case, record, truth in zip(cases, result.records, truths):
+        errors.append(record_error_deg(record, truth))
+        orbits = record.t_s[record.data_start:] / case.orbit.period_s
+        spans.append(orbits - orbits[0] + offset if len(result.records) > 1 else orbits)
+        offset = spans[-1][-1] + 0.3
+    return np.concatenate(spans), np.vstack(errors)
+
+
 def truth_at_nodes(record: RecordFit, case: Case, satellite: Satellite = ACTUAL) -> np.ndarray:
     """The truth's states (N, 8) at the record's data nodes."""
     return simulate(satellite, case, record.t_s[record.data_start:]).x
