@@ -491,14 +491,7 @@ def _run_study(args) -> int:
 
 
 COMMANDS = (
-    _add_simulate,
-    _add_modes,
-    _add_template,
-    _add_observe,
-    _add_fit,
-    _add_observability,
-    _add_predict,
-    _add_study,
+    _add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict, _add_study,
 )
 
 

@@ -31,13 +31,7 @@ from .files import write_text
 from .satellite import SATELLITES, Boom, Damper, Satellite
 
 __all__ = [
-    "dump",
-    "dumps",
-    "load_case",
-    "load_satellite",
-    "parse_case",
-    "parse_satellite",
-    "resolve_case",
+    "dump", "dumps", "load_case", "load_satellite", "parse_case", "parse_satellite", "resolve_case",
     "resolve_satellite",
 ]
 
@@ -130,9 +124,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
 }
 
 _BOOM_LABELS = (
-    "boom a: up and forward (+b1, -b3)",
-    "boom b: up and back (-b1, -b3)",
-    "boom c: down and back (-b1, +b3)",
+    "boom a: up and forward (+b1, -b3)", "boom b: up and back (-b1, -b3)", "boom c: down and back (-b1, +b3)",
     "boom d: down and forward (+b1, +b3)",
 )
 
@@ -285,24 +277,24 @@ def _looks_like_path(text: str) -> bool:
     return text.lower().endswith(".toml") or os.sep in text or "/" in text or Path(text).is_file()
 
 
+def _resolve(name_or_path, presets: dict, key: str, load, kind: str):
+    text = str(name_or_path)
+    preset = text.lower() if key == "lower" else text.upper()
+    if preset in presets:
+        return presets[preset]
+    if _looks_like_path(text):
+        return load(text)
+    raise GGFitError(f"unknown {kind} {text!r}: give a preset ({', '.join(presets)}) or a .toml file")
+
+
 def resolve_satellite(name_or_path) -> Satellite:
     """A preset by name (actual, assumed; any letter case) or a satellite TOML file."""
-    text = str(name_or_path)
-    if text.lower() in SATELLITES:
-        return SATELLITES[text.lower()]
-    if _looks_like_path(text):
-        return load_satellite(text)
-    raise GGFitError(f"unknown satellite {text!r}: give a preset ({', '.join(SATELLITES)}) or a .toml file")
+    return _resolve(name_or_path, SATELLITES, "lower", load_satellite, "satellite")
 
 
 def resolve_case(name_or_path) -> Case:
     """A preset by name (I, II, III, IV; any letter case) or a case TOML file."""
-    text = str(name_or_path)
-    if text.upper() in CASES:
-        return CASES[text.upper()]
-    if _looks_like_path(text):
-        return load_case(text)
-    raise GGFitError(f"unknown case {text!r}: give a preset ({', '.join(CASES)}) or a .toml file")
+    return _resolve(name_or_path, CASES, "upper", load_case, "case")
 
 
 # --- writing: a hand-written TOML serializer for these dataclasses ------------------------------

@@ -277,10 +277,7 @@ def _sun_rows(time_s, seen, noise_rad, sigma_e_rad, count_variance):
     angle_a, angle_b = sun_angles(sun_b[lit], head[lit])
     counts = sun_counts(angle_a, angle_b, noise_rad[lit])
     return _rows(
-        time_s[lit],
-        SUN,
-        head[lit],
-        counts,
+        time_s[lit], SUN, head[lit], counts,
         centred_indicated_angles(*counts),
         sun_variances(*counts, sigma_e_rad=sigma_e_rad, count_variance=count_variance),
     )
@@ -337,14 +334,7 @@ def parse_instruments(text: str, option: str = "--instruments") -> tuple:
 
 
 def simulate_readings(
-    time_s,
-    sun_b,
-    in_sun,
-    phi,
-    theta,
-    delta,
-    instruments,
-    rng,
+    time_s, sun_b, in_sun, phi, theta, delta, instruments, rng,
     sigma_e_rad=SIGMA_E_RAD,
     count_variance=boundary_error_variance,
 ):

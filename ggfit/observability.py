@@ -312,13 +312,6 @@ def gamma_sweep(
 
 
 __all__ = [
-    "GammaSweep",
-    "ObservabilityReport",
-    "Part",
-    "cramer_rao",
-    "gamma_sweep",
-    "observability_report",
-    "parse_gammas",
-    "report_from_fitter",
-    "sweep_case",
+    "GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report", "parse_gammas",
+    "report_from_fitter", "sweep_case",
 ]

@@ -91,7 +91,8 @@ def observe(
 
 
 def record_summary(record: ObservationRecord, truth: Trajectory, instruments) -> str:
-    """Readings per instrument; for the sun sensors, how many were lost to shadow or out of view, and their median sd."""
+    """Readings per instrument; for the sun sensors, how many were lost to shadow or out of view, and their
+    median standard deviation."""
     lines = [f"{name:<8} {int(np.sum(record.instrument == name)):>4} readings" for name in instruments]
     if inst.SUN in instruments:
         sun = record.instrument == inst.SUN

@@ -196,10 +196,7 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
             )
         x = cvodes_propagate(
             fitting_model_for(case, fitted.params),
-            fitted.final_state,
-            fitted.final_time_s,
-            np.r_[fitted.final_time_s, t_s],
-            fitted.params,
+            fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params,
         )[1:]
     truth = simulate(ACTUAL, case, t_s).x
     sigma = attitude_sigma(case, fitted, t_s) if bands else np.full((len(t_s), 3), math.nan)

@@ -21,14 +21,7 @@ FORMAT_VERSION = "1"
 TITLE = "ggfit observation record"
 UNITS = "time_s s; counts dimensionless; angles deg; variances deg^2"
 COLUMNS = (
-    "time_s",
-    "instrument",
-    "head",
-    "count_1",
-    "count_2",
-    "angle_1_deg",
-    "angle_2_deg",
-    "variance_1_deg2",
+    "time_s", "instrument", "head", "count_1", "count_2", "angle_1_deg", "angle_2_deg", "variance_1_deg2",
     "variance_2_deg2",
 )
 INSTRUMENT_HEADS = {name: spec.heads for name, spec in INSTRUMENTS.items()}

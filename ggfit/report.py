@@ -19,16 +19,11 @@ def fit_report(result: FitResult, truth=None) -> str:
     """Estimate +- stderr per unknown (display units of the table of unknowns), correlations above 0.9,
     chi-square, iterations, time; per record for a joint fit; the attitude error where a truth is known."""
     lines = [
-        "[[Fit]]",
-        f"    method            = {result.method} (initial state: {result.initial_state})",
-        f"    status            = {result.status}",
-        f"    message           = {result.message}",
-        f"    iterations        = {result.iterations}",
-        f"    wall time         = {result.wall_s:.3f} s",
-        f"    readings          = {result.n_readings}",
-        f"    chi-square        = {2 * result.cost:.4f}",
-        f"    reduced chi-square= {result.reduced_chi2:.4f}",
-        "[[Unknowns]]",
+        "[[Fit]]", f"    method            = {result.method} (initial state: {result.initial_state})",
+        f"    status            = {result.status}", f"    message           = {result.message}",
+        f"    iterations        = {result.iterations}", f"    wall time         = {result.wall_s:.3f} s",
+        f"    readings          = {result.n_readings}", f"    chi-square        = {2 * result.cost:.4f}",
+        f"    reduced chi-square= {result.reduced_chi2:.4f}", "[[Unknowns]]",
     ]
     for u in UNKNOWNS[: len(result.params)]:
         value = result.params[u.index] * u.factor

@@ -271,16 +271,16 @@ def _scaled_interval_with_jacobians(model: Model, steps: int) -> ca.Function:
 def _gap_jacobian(a_s, b_s, select, count, n_p):
     """The block-banded Jacobian of the scaled gaps, assembled from the interval Jacobians.
 
-    Rows: gap k = F(X_k)/S - X_{k+1}/S. Returns the columns of theta and of xi_0 .. xi_{N-1}.
+    Rows: gap k = F(X_k)/S - X_{k+1}/S. Returns the columns of the chosen unknowns and of xi_0 .. xi_{N-1}.
     CasADi's own colouring would sweep every interval once per colour; this sweeps once.
     """
     a_blocks = ca.horzsplit(a_s, N_STATES)
-    jac_theta = ca.vertcat(*ca.horzsplit(b_s, n_p)) @ ca.DM((select != 0).astype(float))
+    jac_chosen = ca.vertcat(*ca.horzsplit(b_s, n_p)) @ ca.DM((select != 0).astype(float))
     size = N_STATES * count
     jac_xi = ca.horzcat(ca.diagcat(*a_blocks), ca.MX(size, N_STATES)) - ca.horzcat(
         ca.MX(size, N_STATES), ca.MX.eye(size)
     )
-    return jac_theta, jac_xi
+    return jac_chosen, jac_xi
 
 
 def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, packed: np.ndarray):

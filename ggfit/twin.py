@@ -122,13 +122,6 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
 
 
 __all__ = [
-    "TwinFit",
-    "angle_error_deg",
-    "attitude_error",
-    "exact_readings",
-    "fit_observations",
-    "record_error_deg",
-    "truth_at_nodes",
-    "twin_fit",
-    "with_truth",
+    "TwinFit", "angle_error_deg", "attitude_error", "exact_readings", "fit_observations", "record_error_deg",
+    "truth_at_nodes", "twin_fit", "with_truth",
 ]

@@ -112,16 +112,7 @@ def test_observe_variance_choice_changes_only_the_variances(tmp_path, capsys):
         assert (
             main(
                 [
-                    "observe",
-                    "--case",
-                    "I",
-                    "--instruments",
-                    "horizon",
-                    "--count",
-                    "5",
-                    "--variance",
-                    v,
-                    "--out",
+                    "observe", "--case", "I", "--instruments", "horizon", "--count", "5", "--variance", v, "--out",
                     str(path),
                 ]
             )

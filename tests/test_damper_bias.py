@@ -155,16 +155,8 @@ def test_default_fit_keeps_nine_unknowns_and_json_keys(tmp_path):
     assert (
         cli.main(
             [
-                "fit",
-                "--case",
-                "I",
-                "--count",
-                "40",
-                "--instruments",
-                "sun,damper",
-                "--unknowns",
-                "alpha,d,m,theta_ds",
-                "--json",
+                "fit", "--case", "I", "--count", "40", "--instruments", "sun,damper", "--unknowns",
+                "alpha,d,m,theta_ds", "--json",
                 str(out10),
             ]
         )

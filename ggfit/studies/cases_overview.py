@@ -100,15 +100,7 @@ def run_case(case: Case, count: int) -> CaseRun:
     result, (truth_x,) = with_truth(result, [case])
     err = record_error_deg(result.only, truth_x)
     return CaseRun(
-        case,
-        count,
-        sun,
-        in_shadow,
-        reading_sd,
-        obs,
-        result,
-        "",
-        err,
+        case, count, sun, in_shadow, reading_sd, obs, result, "", err,
         result.t_s[result.data_start :] / case.orbit.period_s,
     )
 
@@ -159,10 +151,7 @@ def _summary_table(runs: dict) -> str:
         e = res.attitude_error_deg if res is not None else None
         rows.append(
             [
-                name,
-                f"{c.orbit.node_deg:g}",
-                f"{c.sun.ecliptic_longitude_deg:g}",
-                f"{c.sun_orbit_angle_deg():.1f}",
+                name, f"{c.orbit.node_deg:g}", f"{c.sun.ecliptic_longitude_deg:g}", f"{c.sun_orbit_angle_deg():.1f}",
                 f"{r.sun_readings}/{r.scheduled}",
                 str(r.in_shadow),
                 str(r.not_in_view),
@@ -179,26 +168,9 @@ def _summary_table(runs: dict) -> str:
         )
     return markdown_table(
         [
-            "case",
-            "Omega",
-            "lambda",
-            "gamma deg",
-            "sun readings",
-            "in shadow",
-            "not in view",
-            "reading sd deg",
-            "rank",
-            "cond (p = 0)",
-            "fit",
-            "iter",
-            "red. chi2",
-            "rms roll",
-            "rms pitch",
-            "rms yaw",
-            "max roll",
-            "max pitch",
-            "max yaw",
-            "paper",
+            "case", "Omega", "lambda", "gamma deg", "sun readings", "in shadow", "not in view", "reading sd deg",
+            "rank", "cond (p = 0)", "fit", "iter", "red. chi2", "rms roll", "rms pitch", "rms yaw", "max roll",
+            "max pitch", "max yaw", "paper",
         ],
         rows,
     )
@@ -236,26 +208,15 @@ def _prediction_table(preds, hours: float) -> str:
         s = p.summary()
         rows.append(
             [
-                f"{src} -> {dst}",
-                f"{hours:g}",
-                *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
-                *(f"{s['max_deg'][n]:.3f}" for n in ANGLES),
-                f"{s['max_pointing_deg']:.3f}",
+                f"{src} -> {dst}", f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
+                *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}",
                 PAPER_PREDICTION[(src, dst)],
             ]
         )
     return markdown_table(
         [
-            "fit -> predict",
-            "hours",
-            "rms roll",
-            "rms pitch",
-            "rms yaw",
-            "max roll",
-            "max pitch",
-            "max yaw",
-            "max pointing",
-            "paper",
+            "fit -> predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw",
+            "max pointing", "paper",
         ],
         rows,
     )

@@ -125,26 +125,14 @@ def main(out_dir, reduced: bool = False) -> str:
         r, e = f.result, f.result.attitude_error_deg
         rows.append(
             [
-                f"{o:g}",
-                n,
-                r.n_readings,
-                r.status,
-                r.iterations,
-                f"{r.reduced_chi2:.3f}",
-                *(f"{e['rms'][a]:.3f}" for a in AXES),
-                *(f"{e['max'][a]:.3f}" for a in AXES),
+                f"{o:g}", n, r.n_readings, r.status, r.iterations, f"{r.reduced_chi2:.3f}",
+                *(f"{e['rms'][a]:.3f}" for a in AXES), *(f"{e['max'][a]:.3f}" for a in AXES),
             ]
         )
     table = markdown_table(
         [
-            "orbits",
-            "observations",
-            "scalar readings",
-            "status",
-            "iterations",
-            "reduced chi2",
-            *(f"rms {a} deg" for a in AXES),
-            *(f"max {a} deg" for a in AXES),
+            "orbits", "observations", "scalar readings", "status", "iterations", "reduced chi2",
+            *(f"rms {a} deg" for a in AXES), *(f"max {a} deg" for a in AXES),
         ],
         rows,
     )

@@ -80,27 +80,16 @@ def main(out_dir, reduced: bool = False) -> str:
         rows.append(
             [
                 "+".join(f.instruments),
-                f.result.status,
-                *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                f"{100 * frac:.0f}%",
+                f.result.status, *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{100 * frac:.0f}%",
                 "ten (alpha, d, m, theta_ds)" if ten else "nine (alpha, d, m)",
                 bias,
             ]
         )
     table = markdown_table(
         [
-            "instruments",
-            "status",
-            "rms roll",
-            "rms pitch",
-            "rms yaw",
-            "max roll",
-            "max pitch",
-            "max yaw",
-            "points > 0.1 deg",
-            "unknowns",
-            f"theta_ds deg (truth {TRUE_BIAS_DEG:g})",
+            "instruments", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw",
+            "points > 0.1 deg", "unknowns", f"theta_ds deg (truth {TRUE_BIAS_DEG:g})",
         ],
         rows,
     )

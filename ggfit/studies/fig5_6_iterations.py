@@ -322,31 +322,20 @@ def _tables(study: IterationStudy) -> str:
         sim = np.max(np.abs(est.simulated_error_deg), axis=0)
         rows5.append(
             [
-                est.number,
-                *(f"{est.gap_deg[i]:.4f}" for i, _ in AXES),
-                *(f"{lin[i]:.3f}" for i, _ in AXES),
+                est.number, *(f"{est.gap_deg[i]:.4f}" for i, _ in AXES), *(f"{lin[i]:.3f}" for i, _ in AXES),
                 *(f"{sim[i]:.3f}" for i, _ in AXES),
             ]
         )
     head5 = [
-        "estimate",
-        *(f"max lin-sim {n}" for _, n in AXES),
-        *(f"max err lin {n}" for _, n in AXES),
+        "estimate", *(f"max lin-sim {n}" for _, n in AXES), *(f"max err lin {n}" for _, n in AXES),
         *(f"max err sim {n}" for _, n in AXES),
     ]
     table = "Figure 5: linear against simulated attitude (deg, over the data span)\n\n" + markdown_table(head5, rows5)
 
     sd = study.stderr
     head6 = [
-        "method",
-        "iteration",
-        *(f"{n} ({u})" for n, u in zip(UNKNOWN_NAMES, UNITS)),
-        "cost (simulated)",
-        "cost (iterate)",
-        "step / sd",
-        "to final / sd",
-        "attitude change deg",
-        "nodes - sim deg",
+        "method", "iteration", *(f"{n} ({u})" for n, u in zip(UNKNOWN_NAMES, UNITS)), "cost (simulated)",
+        "cost (iterate)", "step / sd", "to final / sd", "attitude change deg", "nodes - sim deg",
     ]
     rows6 = []
     for path in (study.quasilinear, study.shooting):
@@ -355,11 +344,8 @@ def _tables(study: IterationStudy) -> str:
         for k, p in enumerate(path.params):
             rows6.append(
                 [
-                    path.method,
-                    path.iteration[k],
-                    *(_value(p[i], i) for i in range(9)),
-                    f"{path.simulated_cost[k]:.3f}",
-                    f"{path.iterate_cost[k]:.3f}",
+                    path.method, path.iteration[k], *(_value(p[i], i) for i in range(9)),
+                    f"{path.simulated_cost[k]:.3f}", f"{path.iterate_cost[k]:.3f}",
                     fmt(steps[k], 2),
                     fmt(dist[k], 2),
                     fmt(path.attitude_change_deg[k], 2),
@@ -368,45 +354,22 @@ def _tables(study: IterationStudy) -> str:
             )
     rows6.append(
         [
-            "QL final + one exact Gauss-Newton step",
-            "",
-            *(_value(study.exact_step_params[i], i) for i in range(9)),
-            "",
-            "",
-            "",
-            "",
-            "",
-            "",
+            "QL final + one exact Gauss-Newton step", "", *(_value(study.exact_step_params[i], i) for i in range(9)),
+            "", "", "", "", "", "",
         ]
     )
     rows6.append(["standard error (QL final)", "", *(_value(sd[i], i) for i in range(9)), "", "", "", "", "", ""])
     rows6.append(
         [
-            "Table 1 actual",
-            "",
-            *("-" for _ in range(6)),
-            *(_value(m, 6) for m in ACTUAL.dipole_wb_m),
-            "",
-            "",
-            "",
-            "",
-            "",
-            "",
+            "Table 1 actual", "", *("-" for _ in range(6)), *(_value(m, 6) for m in ACTUAL.dipole_wb_m), "", "", "", "",
+            "", "",
         ]
     )
     final = study.quasilinear.params[-1][6:9]
     rows6.append(
         [
-            "QL final / actual",
-            "",
-            *("-" for _ in range(6)),
-            *(f"{e / m:.2f}" for e, m in zip(final, ACTUAL.dipole_wb_m)),
-            "",
-            "",
-            "",
-            "",
-            "",
-            "",
+            "QL final / actual", "", *("-" for _ in range(6)),
+            *(f"{e / m:.2f}" for e, m in zip(final, ACTUAL.dipole_wb_m)), "", "", "", "", "", "",
         ]
     )
     table += (
@@ -473,13 +436,8 @@ def render(study: IterationStudy, out_dir) -> str:
     png, _ = write_outputs(out_dir, NAME, _figure(study), table)
     verdict = _verdict(study)
     print(verdict)
-    return section(
-        "Figures 5 and 6: nonlinearity and convergence of the iteration, case I",
-        __doc__.strip().split("\n\n")[1],
-        png,
-        table,
-        verdict,
-    )
+    return section("Figures 5 and 6: nonlinearity and convergence of the iteration, case I",
+                   __doc__.strip().split("\n\n")[1], png, table, verdict)
 
 
 def main(out_dir, reduced: bool = False) -> str:

@@ -54,12 +54,9 @@ def main(out_dir, reduced: bool = False) -> str:
         s = p.summary()
         rows.append(
             [
-                f"{fc} ({unk})",
-                tc,
-                f"{f.result.attitude_error_deg['max']['yaw']:.3f}",
+                f"{fc} ({unk})", tc, f"{f.result.attitude_error_deg['max']['yaw']:.3f}",
                 *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                f"{s['max_pointing_deg']:.3f}",
+                *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{s['max_pointing_deg']:.3f}",
                 *(
                     ("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}")
                     for n in ("roll", "pitch", "yaw")
@@ -68,19 +65,8 @@ def main(out_dir, reduced: bool = False) -> str:
         )
     table = markdown_table(
         [
-            "fit on",
-            "predict",
-            "fit max yaw",
-            "rms roll",
-            "rms pitch",
-            "rms yaw",
-            "max roll",
-            "max pitch",
-            "max yaw",
-            "max pointing",
-            "sd roll",
-            "sd pitch",
-            "sd yaw",
+            "fit on", "predict", "fit max yaw", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw",
+            "max pointing", "sd roll", "sd pitch", "sd yaw",
         ],
         rows,
     )

@@ -88,9 +88,7 @@ def main(out_dir, reduced: bool = False) -> str:
         e, s = part.attitude_error_deg, singles[name].result.attitude_error_deg
         rows.append(
             [
-                f"{name} ({count_each} obs, joint)",
-                joint.status,
-                *(f"{e['rms'][n]:.3f}" for n in ANGLES),
+                f"{name} ({count_each} obs, joint)", joint.status, *(f"{e['rms'][n]:.3f}" for n in ANGLES),
                 *(f"{e['max'][n]:.3f}" for n in ANGLES),
             ]
         )
@@ -111,28 +109,15 @@ def main(out_dir, reduced: bool = False) -> str:
         sd = s["mean_sigma_deg"]
         pred_rows.append(
             [
-                target,
-                f"{hours:g}",
-                *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
-                *(f"{s['max_deg'][n]:.3f}" for n in ANGLES),
-                f"{s['max_pointing_deg']:.3f}",
+                target, f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
+                *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}",
                 *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES),
             ]
         )
     table += "\n\nPredictions from the joint estimate (deg):\n\n" + markdown_table(
         [
-            "predict",
-            "hours",
-            "rms roll",
-            "rms pitch",
-            "rms yaw",
-            "max roll",
-            "max pitch",
-            "max yaw",
-            "max pointing",
-            "sd roll",
-            "sd pitch",
-            "sd yaw",
+            "predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing",
+            "sd roll", "sd pitch", "sd yaw",
         ],
         pred_rows,
     )
@@ -161,10 +146,5 @@ def main(out_dir, reduced: bool = False) -> str:
         + "."
     )
     print(verdict)
-    return section(
-        "Figures 8 and 9: joint fit of two geometries, predictions midway",
-        __doc__.strip().split("\n\n")[1],
-        png,
-        table,
-        verdict,
-    )
+    return section("Figures 8 and 9: joint fit of two geometries, predictions midway",
+                   __doc__.strip().split("\n\n")[1], png, table, verdict)

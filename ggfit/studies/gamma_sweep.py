@@ -64,19 +64,8 @@ def main(out_dir, reduced: bool = False) -> str:
         )
     table = markdown_table(
         [
-            "gamma deg",
-            "rank 9",
-            "cond 9",
-            "rank 6",
-            "cond 6",
-            "sd a1 (9)",
-            "sd a2 (9)",
-            "sd a3 (9)",
-            "sd d1 m (9)",
-            "sd d3 m (9)",
-            "sd a1 (6)",
-            "sd a2 (6)",
-            "sd a3 (6)",
+            "gamma deg", "rank 9", "cond 9", "rank 6", "cond 6", "sd a1 (9)", "sd a2 (9)", "sd a3 (9)", "sd d1 m (9)",
+            "sd d3 m (9)", "sd a1 (6)", "sd a2 (6)", "sd a3 (6)",
         ],
         rows,
     )
