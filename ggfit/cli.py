@@ -235,7 +235,8 @@ def _unknowns_arguments(parser) -> None:
     """--unknowns and --initial-state, as the fit and the observability report take them."""
     parser.add_argument("--unknowns", default="alpha,d,m",
                         help="unknowns: alpha, d, m or names like alpha_1, m_3, and theta_ds (the damper spring bias, "
-                        "deg; the paper adds it when the damper angle is fitted); default alpha,d,m")
+                        "deg; the paper adds it when the damper angle is fitted) or inertia (dI11, dI33 in kg m^2, "
+                        "corrections to the main body's moments, dI22 = dI11 + dI33); default alpha,d,m")
     parser.add_argument("--initial-state", default="steady", choices=("steady", "free"),
                         help="steady: the model's own settled motion (default); free: eight more unknowns")
 

@@ -9,6 +9,8 @@ A model built with `damper_bias_unknown=True` takes a tenth, theta_ds (rad; p[9]
 spring bias added to the satellite's own, so the hinge spring is k (delta - bias - theta_ds).
 The paper: when the damper angle is measured, "the bias must be included in the list of
 unknowns to be determined". Without it the model and every p vector keep their nine entries.
+A model carrying the table's rows up to dI11, dI33 (kg m^2) adds them to the assumed main-body
+moments in v before the alpha rotation, with dI22 = dI11 + dI33 (a planar boom set).
 
 One function builds both satellites: the truth is Table 1 "actual" with p = 0, the fitting
 model is Table 1 "assumed" with p the nine (or ten) unknowns.
@@ -130,7 +132,11 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     spring_zero = math.radians(satellite.damper.bias_deg) + optional("theta_ds")
 
     c_bv = euler_321(alpha)
-    j_main = c_bv @ ca.DM(satellite.main_inertia_v()) @ c_bv.T
+    j_main_v = ca.DM(satellite.main_inertia_v())
+    if n_unknowns > NAMES.index("dI33"):  # moment corrections in v, dI22 = dI11 + dI33 (planar boom set)
+        d11, d33 = optional("dI11"), optional("dI33")
+        j_main_v = j_main_v + ca.diag(ca.vertcat(d11, d11 + d33, d33))
+    j_main = c_bv @ j_main_v @ c_bv.T
     damper = satellite.damper
     i_rod = damper.inertia_kg_m2
     h = c_bv @ ca.DM(damper.hinge_axis_v())

@@ -5,8 +5,8 @@ nominal scale (the paper's "expected deviation", the fit's scaling and the finit
 step), its display unit and factor from SI, and its key in the fit JSON. The paper's nine
 (alpha, d, m) are every default; a row with `optional` set is carried only by a model built for
 it (the damper spring bias theta_ds: "the bias must be included in the list of unknowns to be
-determined" when the damper angle is measured). Adding an unknown is one row here plus its
-physics in `dynamics.build_model`.
+determined" when the damper angle is measured; the moment corrections dI11, dI33). Adding an
+unknown is one row here plus its physics in `dynamics.build_model`.
 
 The eight initial states (x0 of the free initial state) have their own names and scales.
 """
@@ -41,9 +41,12 @@ UNKNOWNS = (
     *(Unknown(f"alpha_{k}", k - 1, "alpha", 1e-3, "deg", DEG, "alpha_deg") for k in (1, 2, 3)),  # 0.06 deg
     *(Unknown(f"d_{k}", k + 2, "d", 0.1, "m", 1.0, "d_m") for k in (1, 2, 3)),
     *(Unknown(f"m_{k}", k + 5, "m", 1e-6, "Wb m", 1.0, "m_Wbm") for k in (1, 2, 3)),
-    Unknown(
-        "theta_ds", 9, "theta_ds", math.radians(0.1), "deg", DEG, "damper_bias_deg", optional=True
-    ),  # 0.5 deg bias = 5
+    # Table 1's 0.5 deg spring bias is five nominal scales
+    Unknown("theta_ds", 9, "theta_ds", math.radians(0.1), "deg", DEG, "damper_bias_deg", optional=True),
+    # Corrections to the assumed main-body moments in v, dI22 = dI11 + dI33 (a planar boom set): the paper's
+    # caveat that alpha "does not allow for changes in the magnitude of the principal moments".
+    Unknown("dI11", 10, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
+    Unknown("dI33", 11, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
 )
 
 NAMES = tuple(u.name for u in UNKNOWNS)

@@ -27,9 +27,9 @@ from ggfit.satellite import ACTUAL, ASSUMED
 from ggfit.shooting import ShootingOptions
 from ggfit.simulate import simulate
 from ggfit.twin import attitude_error
-from ggfit.unknowns import SCALES as ALL_UNKNOWN_SCALES
-from ggfit.unknowns import parse_prior, parse_unknowns
+from ggfit.unknowns import SCALES, parse_prior, parse_unknowns
 
+ALL_UNKNOWN_SCALES = SCALES[: THETA_DS + 1]  # the nine and theta_ds
 CASE = cases.CASES["I"]
 BIAS = math.radians(ACTUAL.damper.bias_deg)  # Table 1, actual: 0.5 deg
 # The twins' unknowns of tests/test_fit.py plus the Table 1 bias.
