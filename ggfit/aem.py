@@ -15,7 +15,7 @@ no mission-elapsed time system for AEM).
 from __future__ import annotations
 
 import math
-from datetime import datetime, timedelta, timezone
+from datetime import UTC, datetime, timedelta
 
 import numpy as np
 
@@ -27,7 +27,7 @@ ANGLE_FORMAT = "{:.12f}"  # deg: 1e-12 deg, far below any fit's standard error
 
 
 def _utc_text(epoch: datetime, t_s: float) -> str:
-    return (epoch + timedelta(seconds=float(t_s))).astimezone(timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%f")
+    return (epoch + timedelta(seconds=float(t_s))).astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")
 
 
 def aem_text(t_s, attitude_rad, epoch: datetime, object_name: str = "GGSAT", object_id: str = "UNKNOWN",
@@ -43,10 +43,10 @@ def aem_text(t_s, attitude_rad, epoch: datetime, object_name: str = "GGSAT", obj
         raise GGFitError("AEM: times and angles must be finite")
     if np.any(np.diff(t_s) <= 0.0):
         raise GGFitError("AEM: times must increase")
-    creation = creation or datetime.now(timezone.utc)
+    creation = creation or datetime.now(UTC)
     lines = [
         f"CCSDS_AEM_VERS = {AEM_VERSION}",
-        f"CREATION_DATE = {creation.astimezone(timezone.utc).strftime('%Y-%m-%dT%H:%M:%S')}",
+        f"CREATION_DATE = {creation.astimezone(UTC).strftime('%Y-%m-%dT%H:%M:%S')}",
         f"ORIGINATOR = {ORIGINATOR}",
         "",
         "META_START",

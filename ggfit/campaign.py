@@ -34,15 +34,15 @@ import numpy as np
 
 from . import compiled
 from .cases import CASES
-from .dynamics import ALL_UNKNOWN_NAMES
 from .errors import GGFitError
-from .fit import FitOptions, Fitter, attitude_error, fitting_model
+from .fit import FitOptions, Fitter, fitting_model
 from .instruments import INSTRUMENTS
 from .measurements import readings_from_record
 from .observe import read_instruments, schedule, sun_in_body
 from .satellite import ACTUAL, ASSUMED
 from .simulate import simulate
-from .unknowns import parse_unknowns
+from .twin import attitude_error
+from .unknowns import NAMES, parse_unknowns
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 AXES = ("roll", "pitch", "yaw")
@@ -187,7 +187,8 @@ def _pilot_estimate(spec: FitSpec):
     if key not in _STATE:
         readings = _readings(spec, spec.pilot_seed)
         try:
-            result = _fitter(spec, readings).run(*readings.stacked())
+            values, sigmas = readings.stacked()
+            result = _fitter(spec, readings).run(values=values, sigmas=sigmas)
             _STATE[key] = result.params if result.converged else None
         except GGFitError:
             _STATE[key] = None
@@ -203,7 +204,8 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         readings = _readings(spec, spec.seed)
         fitter = _fitter(spec, readings)
         guess = _pilot_estimate(spec)
-        result = fitter.run(*readings.stacked(), p_guess=guess, check=guess is None)
+        values, sigmas = readings.stacked()
+        result = fitter.run(values=values, sigmas=sigmas, guess=guess, check=guess is None)
     except GGFitError as exc:
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)
@@ -211,12 +213,12 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         _STATE[("pilot", spec.group, spec.seed)] = result.params if result.converged else None
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost, reduced_chi2=result.reduced_chi2,
                start="pilot estimate" if guess is not None else "zero")
-    error = attitude_error(result, _truth_at(spec, result.t_s[result.data_start:]))
+    error = attitude_error(result.only, _truth_at(spec, result.t_s[result.data_start:]))
     for stat in ("rms", "max"):
         for axis in AXES:
             row[f"{stat}_{axis}_deg"] = error[stat][axis]
     for i in result.selection:
-        name = ALL_UNKNOWN_NAMES[i]
+        name = NAMES[i]
         row[f"est_{name}"] = float(result.params[i])
         row[f"se_{name}"] = float(result.stderr[i])
         if spec.truth == "assumed":
@@ -236,7 +238,7 @@ def columns(spec: CampaignSpec) -> list[str]:
     names += [f"{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
     chosen = sorted({i for text in spec.unknowns for i in parse_unknowns(text)})
     for prefix in ("est", "se", *(("z",) if spec.truth == "assumed" else ())):
-        names += [f"{prefix}_{ALL_UNKNOWN_NAMES[i]}" for i in chosen]
+        names += [f"{prefix}_{NAMES[i]}" for i in chosen]
     return [*names, *TIMING_COLUMNS]
 
 

@@ -11,23 +11,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
-
-import numpy as np
 
 from . import compiled, config
 from .cases import CASES
 from .errors import GGFitError
+from .files import write_file, write_files, write_text
+from .instruments import INSTRUMENTS, parse_instruments
 from .satellite import SATELLITES
 from .simulate import SETTLE_ORBITS
 
 EXIT_USAGE = 2
-_UMASK = os.umask(0o022)
-os.umask(_UMASK)
-_FILE_MODE = 0o666 & ~_UMASK  # what open() would give; mkstemp makes 0600
 _PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
 
 
@@ -83,6 +78,16 @@ def _case_argument(parser, default: str | None, extra: str = "") -> None:
     )
 
 
+def _command(subparsers, run, **fields):
+    """The parser of one command: its name from run's (_run_<name>), help and description from run's docstring."""
+    name = run.__name__.removeprefix("_run_")
+    help_line, _, rest = run.__doc__.partition("\n\n")
+    description = " ".join(rest.split()).format(settle_orbits=SETTLE_ORBITS, **fields)
+    parser = subparsers.add_parser(name, help=help_line.strip(), description=description)
+    parser.set_defaults(run=run)
+    return parser
+
+
 def _one_line(exc: BaseException) -> str:
     if isinstance(exc, OSError) and exc.strerror:
         where = f": {exc.filename}" if exc.filename else ""
@@ -92,18 +97,8 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(text.split())
 
 
-# --- ggfit simulate -----------------------------------------------------------------------------
-
-
 def _add_simulate(subparsers) -> None:
-    p = subparsers.add_parser(
-        "simulate",
-        help="simulate the true motion (CVODES) and write a CSV and a plot",
-        description="Simulate the truth: the satellite starts at the undisturbed equilibrium "
-        f"{SETTLE_ORBITS} orbits before t = 0 and is integrated by CVODES (abstol 1e-13, reltol 1e-11) "
-        "with every torque of the model; the span from t = 0 is written to DIR/trajectory.csv "
-        "(angles in deg, rates in rad/s) and plotted in DIR/trajectory.png.",
-    )
+    p = _command(subparsers, _run_simulate)
     _case_argument(p, None)
     p.add_argument(
         "--orbits",
@@ -113,80 +108,20 @@ def _add_simulate(subparsers) -> None:
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if absent)")
     _satellite_argument(p, "actual")
-    p.add_argument(
-        "--points-per-orbit",
-        type=_positive_int,
-        default=200,
-        metavar="N",
-        help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)",
-    )
-    p.set_defaults(run=_run_simulate)
-
-
-def _trajectory_csv(trajectory, case_label: str, satellite_label: str, settle_orbits: float) -> str:
-    header = [
-        "# ggfit simulate: true attitude motion (NASA TN D-5592 model, CVODES)",
-        f"# case: {case_label}",
-        f"# satellite: {satellite_label}",
-        f"# settle_orbits: {settle_orbits:g} (start at the undisturbed equilibrium {settle_orbits:g} orbits before t = 0)",
-        f"# period_s: {trajectory.period_s:.6f}",
-        "# roll, pitch, yaw: 3-2-1 Euler angles of the body b relative to the orbit frame o;",
-        "# rate_1..3: inertial angular velocity of the main body in b; damper: hinge angle delta; sunlit: 1 lit, 0 shadow",
-        "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit",
-    ]
-    x = trajectory.x
-    rows = []
-    for k in range(len(trajectory.t_s)):
-        values = (
-            trajectory.t_s[k],
-            trajectory.orbits[k],
-            *np.degrees(x[k, 0:3]),
-            *x[k, 3:6],
-            math.degrees(x[k, 6]),
-            x[k, 7],
-        )
-        rows.append(",".join(f"{v:.12g}" for v in values) + f",{int(trajectory.sunlit[k])}")
-    return "\n".join(header + rows) + "\n"
-
-
-def _case_label(case) -> str:
-    return (
-        f"{case.name} (node {case.orbit.node_deg:g} deg, sun longitude {case.sun.ecliptic_longitude_deg:g} deg, "
-        f"sunline {case.sun_orbit_angle_deg():.1f} deg from the orbit normal)"
-    )
-
-
-def _write_outputs(out: Path, files: dict) -> None:
-    """Write each name -> writer(path) to a temporary name in out, then rename them all.
-
-    If anything fails, the temporaries are removed, and so is out if this call created it.
-    """
-    created = not out.exists()
-    out.mkdir(parents=True, exist_ok=True)
-    temps = {}
-    try:
-        for name, writer in files.items():
-            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=out)
-            os.close(fd)
-            temps[name] = Path(tmp)
-            writer(temps[name])
-            os.chmod(tmp, _FILE_MODE)
-        for name, tmp in temps.items():
-            os.replace(tmp, out / name)
-    except BaseException:
-        for tmp in temps.values():
-            tmp.unlink(missing_ok=True)
-        if created:
-            try:
-                out.rmdir()
-            except OSError:
-                pass
-        raise
+    p.add_argument("--points-per-orbit", type=_positive_int, default=200, metavar="N",
+                   help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)")
 
 
 def _run_simulate(args) -> int:
+    """simulate the true motion (CVODES) and write a CSV and a plot
+
+    Simulate the truth: the satellite starts at the undisturbed equilibrium {settle_orbits} orbits
+    before t = 0 and is integrated by CVODES (abstol 1e-13, reltol 1e-11) with every torque of the
+    model; the span from t = 0 is written to DIR/trajectory.csv (angles in deg, rates in rad/s) and
+    plotted in DIR/trajectory.png.
+    """
     from .plots import save_figure, trajectory_figure
-    from .simulate import orbit_grid, simulate
+    from .simulate import case_label, orbit_grid, simulate, trajectory_csv
 
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
@@ -195,63 +130,43 @@ def _run_simulate(args) -> int:
         raise GGFitError(f"--out {out}: exists and is not a directory")
     trajectory = simulate(satellite, case, orbit_grid(case, args.orbits, args.points_per_orbit))
     satellite_label = args.satellite.lower() if args.satellite.lower() in SATELLITES else args.satellite
-    text = _trajectory_csv(trajectory, _case_label(case), satellite_label, SETTLE_ORBITS)
+    text = trajectory_csv(trajectory, case_label(case), satellite_label, SETTLE_ORBITS)
     title = f"case {case.name}, satellite {satellite_label}: truth after {SETTLE_ORBITS} settle orbits"
     fig = trajectory_figure(trajectory, case, title)
-    _write_outputs(
+    write_files(
         out,
         {
             "trajectory.csv": lambda path: path.write_text(text, encoding="utf-8"),
             "trajectory.png": lambda path: save_figure(fig, path, "png"),
         },
     )
-    angles = {
-        "roll": trajectory.attitude_deg[:, 0],
-        "pitch": trajectory.attitude_deg[:, 1],
-        "yaw": trajectory.attitude_deg[:, 2],
-        "damper": trajectory.damper_deg,
-    }
     span = f"{args.orbits:g} orbit" + ("" if args.orbits == 1 else "s")
     print(f"case {case.name}, satellite {satellite_label}: {span} after {SETTLE_ORBITS} settle orbits")
     print(f"wrote {out / 'trajectory.csv'} and {out / 'trajectory.png'}")
-    print(f"{'angle':<8}{'mean_deg':>12}{'peak_abs_deg':>14}")
-    for name, values in angles.items():
-        print(f"{name:<8}{float(np.mean(values)):>12.4f}{float(np.max(np.abs(values))):>14.4f}")
+    print(trajectory.summary_text())
     return 0
 
 
-# --- ggfit modes --------------------------------------------------------------------------------
-
-
 def _add_modes(subparsers) -> None:
-    p = subparsers.add_parser(
-        "modes",
-        help="linearized libration modes about the undisturbed equilibrium",
-        description="Eigenvalues of the linearized two-body equations (gravity gradient, hinge spring "
-        "and damper; no solar, thermal or magnetic torque) about the equilibrium. Frequency in cycles "
-        "per orbit (the same as the angular frequency in units of the orbit rate n), damping ratio "
-        "(dimensionless), time constant 1/decay rate in orbits.",
-    )
+    p = _command(subparsers, _run_modes)
     _satellite_argument(p, "actual")
     _case_argument(p, "I", extra=" (the modes depend only on the orbit's altitude)")
     p.add_argument("--json", action="store_true", help='print JSON {"modes": [...]} instead of a table')
-    p.set_defaults(run=_run_modes)
 
 
 def _run_modes(args) -> int:
+    """linearized libration modes about the undisturbed equilibrium
+
+    Eigenvalues of the linearized two-body equations (gravity gradient, hinge spring and damper; no
+    solar, thermal or magnetic torque) about the equilibrium. Frequency in cycles per orbit (the
+    same as the angular frequency in units of the orbit rate n), damping ratio (dimensionless), time
+    constant 1/decay rate in orbits.
+    """
     from .modes import linear_modes
 
     satellite = config.resolve_satellite(args.satellite)
     case = config.resolve_case(args.case)
-    modes = linear_modes(satellite, case)
-    rows = [
-        {
-            "frequency_per_orbit": float(m.frequency_per_orbit),
-            "damping_ratio": float(m.damping_ratio),
-            "time_constant_orbits": float(m.time_constant_orbits) if math.isfinite(m.time_constant_orbits) else None,
-        }
-        for m in sorted(modes, key=lambda m: m.frequency_per_orbit)
-    ]
+    rows = [m.to_json() for m in linear_modes(satellite, case)]
     if args.json:
         print(json.dumps({"modes": rows}, indent=2))
         return 0
@@ -262,18 +177,11 @@ def _run_modes(args) -> int:
     return 0
 
 
-# --- ggfit template -----------------------------------------------------------------------------
-
 _TEMPLATE_DEFAULTS = {"satellite": "actual", "case": "I"}
 
 
 def _add_template(subparsers) -> None:
-    p = subparsers.add_parser(
-        "template",
-        help="print a preset satellite or case as TOML, to edit and pass as a file",
-        description="Print the TOML of a preset (or re-print a TOML file, checked). Field names are "
-        "those of the dataclasses, with SI units in the names and angles in degrees.",
-    )
+    p = _command(subparsers, _run_template)
     p.add_argument("kind", choices=tuple(_TEMPLATE_DEFAULTS), help="what to print")
     p.add_argument(
         "--preset",
@@ -281,10 +189,15 @@ def _add_template(subparsers) -> None:
         help=f"satellite preset ({', '.join(SATELLITES)}; default actual) or case preset "
         f"({', '.join(CASES)}; default I), or a TOML file",
     )
-    p.set_defaults(run=_run_template)
 
 
 def _run_template(args) -> int:
+    """print a preset satellite or case as TOML, to edit and pass as a file
+
+    Print the TOML of a preset (or re-print a TOML file, checked). Field names are those of the
+    dataclasses, with SI units in the names and angles in degrees.
+    """
+
     name = args.preset or _TEMPLATE_DEFAULTS[args.kind]
     if args.kind == "satellite":
         obj = config.resolve_satellite(name)
@@ -296,50 +209,44 @@ def _run_template(args) -> int:
     return 0
 
 
-# --- the entry point ----------------------------------------------------------------------------
-
-# --- ggfit observe ------------------------------------------------------------------------------
-
-
-def _instruments(text: str) -> tuple:
-    names = tuple(n.strip() for n in text.split(",") if n.strip())
-    allowed = ("sun", "horizon", "damper")
-    bad = [n for n in names if n not in allowed]
-    if bad or not names or len(set(names)) != len(names):
-        raise GGFitError(f"--instruments: expected distinct names from {', '.join(allowed)}, got {text!r}")
-    return names
-
-
 def _add_observe(subparsers) -> None:
-    p = subparsers.add_parser(
-        "observe",
-        help="simulate the truth and write the instruments' observation record (CSV)",
-        description="Simulate the truth (Table 1 actual by default) on the paper's schedule, one observation "
-        "every 0.3 rad of orbital arc from t = 0, and read it with the paper's instruments: sun sensor counts "
-        "(eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge error "
-        "before quantization. Writes the record atomically and prints the readings per instrument.",
-    )
+    p = _command(subparsers, _run_observe)
     _case_argument(p, "I")
     _satellite_argument(p, "actual")
-    p.add_argument("--instruments", default="sun,horizon,damper", help="comma-separated subset of sun,horizon,damper; default all three")
-    p.add_argument("--seed", type=int, default=1, help="seed of the instrument errors (numpy default_rng); default 1")
-    p.add_argument("--count", type=_positive_int, default=100, help="number of observation times (at most 100 in the paper); default 100")
-    _variance_argument(p)
+    _record_arguments(p, ",".join(INSTRUMENTS), "seed of the instrument errors (numpy default_rng); default 1")
     _bending_argument(p)
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
-    p.set_defaults(run=_run_observe)
 
 
-def _variance_argument(parser) -> None:
-    parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
-                        help="variance written for each simulated reading: b4, the paper's eq. (B4) (default; overstates the "
-                        "simulation's scatter by 24-75%%), or exact, p^2/12 + sigma^2 for bin width p and edge error sigma")
+def _record_arguments(parser, instruments: str, seed_help: str, variance: bool = True) -> None:
+    """--instruments, --seed, --count (and --variance) of a simulated record."""
+    parser.add_argument("--instruments", default=instruments,
+                        help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments}")
+    parser.add_argument("--seed", type=int, default=1, help=seed_help)
+    parser.add_argument("--count", type=_positive_int, default=100,
+                        help="number of observation times (at most 100 in the paper); default 100")
+    if variance:
+        parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
+                            help="variance written for each simulated reading: b4, the paper's eq. (B4) (default; "
+                            "overstates the simulation's scatter by 24-75%%), or exact, p^2/12 + sigma^2 for bin "
+                            "width p and edge error sigma")
+
+
+def _unknowns_arguments(parser) -> None:
+    """--unknowns and --initial-state, as the fit and the observability report take them."""
+    parser.add_argument("--unknowns", default="alpha,d,m",
+                        help="unknowns: alpha, d, m or names like alpha_1, m_3, and theta_ds (the damper spring bias, "
+                        "deg; the paper adds it when the damper angle is fitted) or inertia (dI11, dI33 in kg m^2, "
+                        "corrections to the main body's moments, dI22 = dI11 + dI33); default alpha,d,m")
+    parser.add_argument("--initial-state", default="steady", choices=("steady", "free"),
+                        help="steady: the model's own settled motion (default); free: eight more unknowns")
 
 
 def _bending_argument(parser) -> None:
     parser.add_argument("--bending-moves-mass", action="store_true",
-                        help="truth side only: the simulated actual satellite's thermal bending also moves its boom tip masses "
-                        "(inertia and centre of mass), beyond the paper's rigid-body premise; the fitting model stays rigid. Default off")
+                        help="truth side only: the simulated actual satellite's thermal bending also moves its boom "
+                        "tip masses (inertia and centre of mass), beyond the paper's rigid-body premise; the fitting "
+                        "model stays rigid. Default off")
 
 
 def _truth_physics(args):
@@ -349,59 +256,50 @@ def _truth_physics(args):
 
 
 def _run_observe(args) -> int:
-    from .observe import observe
+    """simulate the truth and write the instruments' observation record (CSV)
+
+    Simulate the truth (Table 1 actual by default) on the paper's schedule, one observation every
+    0.3 rad of orbital arc from t = 0, and read it with the paper's instruments: sun sensor counts
+    (eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge
+    error before quantization. Writes the record atomically and prints the readings per instrument.
+    """
+    from .observe import observe, record_summary
     from .record import write_record
 
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
-    instruments = _instruments(args.instruments)
-    record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance, physics=_truth_physics(args))
+    instruments = parse_instruments(args.instruments)
+    record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance,
+                            physics=_truth_physics(args))
     write_record(record, args.out)
-    lost = int(np.sum(truth.sunlit < 0.5))
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
-    for name in instruments:
-        print(f"{name:<8} {int(np.sum(record.instrument == name)):>4} readings")
-    if "sun" in instruments:
-        print(f"sun readings lost to shadow: {lost}; sun outside every field of view: {args.count - lost - int(np.sum(record.instrument == 'sun'))}")
-        sd = np.sqrt(np.r_[record.variance_1_deg2[record.instrument == "sun"], record.variance_2_deg2[record.instrument == "sun"]])
-        if sd.size:
-            print(f"median standard deviation of a sun sensor angle: {np.median(sd):.4f} deg")
+    print(record_summary(record, truth, instruments))
     return 0
 
 
-# --- ggfit fit ----------------------------------------------------------------------------------
-
-
 def _add_fit(subparsers) -> None:
-    p = subparsers.add_parser(
-        "fit",
-        help="estimate the nine unknowns (alpha, d, m) and the attitude from a record",
-        description="Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an "
-        "observation record, weighted by the readings' variances. Without --observations the case is simulated "
-        "(truth: Table 1 actual) and the attitude error against the truth is reported. Exit status 1 if the fit "
-        "does not converge.",
+    from .fit import METHODS
+
+    p = _command(subparsers, _run_fit)
+    _case_argument(
+        p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)"
     )
-    _case_argument(p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)")
-    p.add_argument("--instruments", default="sun", help="instruments to fit, comma-separated subset of sun,horizon,damper; default sun")
-    p.add_argument("--seed", type=int, default=1, help="seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)")
-    p.add_argument("--count", type=_positive_int, default=100, help="number of simulated observation times; default 100")
-    _variance_argument(p)
+    _record_arguments(
+        p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
+    )
     _bending_argument(p)
-    p.add_argument("--method", default="multiple-shooting", choices=("multiple-shooting", "quasilinearization"), help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
-    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns to estimate: alpha, d, m or names like alpha_1, m_3, and theta_ds (the damper spring bias, deg; "
-                   "the paper adds it when the damper angle is fitted); default alpha,d,m")
-    p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady: the model's own settled motion (default); free: eight more unknowns")
-    p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...", help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
-    p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"), help="Hessian given to IPOPT; default gauss-newton")
-    p.add_argument("--observations", metavar="FILE[,FILE]", help="observation record (CSV) to fit instead of a simulation; one per case")
+    p.add_argument("--method", default="multiple-shooting", choices=tuple(METHODS),
+                   help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
+    _unknowns_arguments(p)
+    p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...",
+                   help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
+    p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"),
+                   help="Hessian given to IPOPT; default gauss-newton")
+    p.add_argument("--observations", metavar="FILE[,FILE]",
+                   help="observation record (CSV) to fit instead of a simulation; one per case")
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
-    p.add_argument("--plot", metavar="PATH", help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
-    p.set_defaults(run=_run_fit)
-
-
-def _write_atomic(path: Path, writer) -> None:
-    """One file through the same temporary-then-rename path as the other commands."""
-    _write_outputs(path.parent if str(path.parent) else Path("."), {path.name: writer})
+    p.add_argument("--plot", metavar="PATH",
+                   help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
 
 
 def _fit_options(args):
@@ -418,254 +316,182 @@ def _fit_options(args):
     )
 
 
-def _fit_records(args, cases, instruments):
-    """[(case, record, truth or None)]: read from --observations (one per case) or simulated."""
-    from .observe import observe
+def _fit_run(args, cases, instruments, options):
+    """(result, truths or None): from --observations (one per case) or simulated (seed + k for record k)."""
     from .record import read_record
-    from .satellite import ACTUAL
+    from .twin import fit_observations, twin_fit
 
-    if args.observations:
-        paths = [p for p in args.observations.split(",") if p]
-        if len(paths) != len(cases):
-            raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-        return [(case, read_record(path), None) for case, path in zip(cases, paths)]
-    return [(case, *observe(ACTUAL, case, instruments, args.seed + k, args.count, variance=args.variance, physics=_truth_physics(args))) for k, case in enumerate(cases)]
+    if not args.observations:
+        twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance,
+                        physics=_truth_physics(args))
+        return twin.result, twin.truths
+    paths = [p for p in args.observations.split(",") if p]
+    if len(paths) != len(cases):
+        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
+    return fit_observations(cases, [read_record(p) for p in paths], instruments, options).run(), None
 
 
 def _run_fit(args) -> int:
-    from dataclasses import replace as dc_replace
+    """estimate the nine unknowns (alpha, d, m) and the attitude from a record
 
-    from .fit import Fitter, attitude_error, fitting_model
-    from .measurements import readings_from_record
+    Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an
+    observation record, weighted by the readings' variances. Without --observations the case is
+    simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
+    status 1 if the fit does not converge.
+    """
     from .report import fit_report
-    from .satellite import ACTUAL
-    from .simulate import simulate
+    from .twin import error_series
 
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
-    instruments = _instruments(args.instruments)
+    instruments = parse_instruments(args.instruments)
     options = _fit_options(args)
-    for target in (args.json, args.plot):
-        if target and target != "-" and not Path(target).parent.exists() and str(Path(target).parent):
-            raise GGFitError(f"{target}: folder does not exist")
-    records = _fit_records(args, cases, instruments)
-    if len(cases) > 1:
-        return _run_joint_fit(args, records, instruments, options)
-    case, record, truth = records[0]
-    readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
-    result = fitter.run()
-    if truth is not None:
-        truth_x = simulate(ACTUAL, case, result.t_s[result.data_start:], physics=_truth_physics(args)).x
-        result = dc_replace(result, attitude_error_deg=attitude_error(result, truth_x))
+    if len(cases) > 1 and options.method != "multiple-shooting":
+        raise GGFitError(
+            "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
+        )
+    _check_folders(args.json, args.plot)
+    result, truths = _fit_run(args, cases, instruments, options)
     print(fit_report(result))
-    _write_fit_json(args, result.to_json())
+    _write_json(args.json, result.to_json())
     if args.plot:
-        if truth is None:
+        if truths is None:
             raise GGFitError("--plot needs a simulated truth (omit --observations)")
-        err = np.degrees(result.x_nodes[result.data_start:, 0:3] - truth_x[:, 0:3])
-        orbits = result.t_s[result.data_start:] / case.orbit.period_s
-        _write_error_plot(Path(args.plot), orbits, err, f"case {case.name}: fitted minus true attitude ({args.method}, {args.initial_state})")
+        names = ",".join(case.name for case in cases)
+        title = (f"case {names}: fitted minus true attitude ({args.method}, {args.initial_state})" if len(cases) == 1
+                 else f"cases {names} fitted jointly: fitted minus true attitude")
+        _write_error_plot(Path(args.plot), *error_series(result, truths, cases), title)
     return 0 if result.converged else 1
 
 
-def _write_fit_json(args, data: dict) -> None:
-    if not args.json:
+def _check_folders(*targets) -> None:
+    for target in targets:
+        if target and target != "-" and str(Path(target).parent) and not Path(target).parent.exists():
+            raise GGFitError(f"{target}: folder does not exist")
+
+
+def _write_json(target, data: dict) -> None:
+    """JSON to stdout ('-') or to a file; nothing without a target."""
+    if not target:
         return
     text = json.dumps(data, indent=2)
-    if args.json == "-":
+    if target == "-":
         print(text)
     else:
-        _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+        write_text(target, text + "\n")
 
 
 def _write_error_plot(path: Path, orbits, err_deg, title: str) -> None:
     from .plots import attitude_error_figure, save_figure
 
     fig = attitude_error_figure(orbits, err_deg, title)
-    _write_atomic(path, lambda p: save_figure(fig, p, "png"))
-
-
-def _run_joint_fit(args, records, instruments, options) -> int:
-    """Several records in their own geometries sharing the unknowns (TN D-5592, figure 8)."""
-    from dataclasses import replace as dc_replace
-
-    from .fit import attitude_error, fitting_model
-    from .joint import JointFitter
-    from .measurements import readings_from_record
-    from .report import fit_report
-    from .satellite import ACTUAL
-    from .simulate import simulate
-
-    if options.method != "multiple-shooting":
-        raise GGFitError("a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)")
-    fitter = JointFitter([(fitting_model(case, unknowns=options.unknowns), readings_from_record(record, instruments)) for case, record, _ in records], options)
-    joint = fitter.run()
-    parts, errors, orbit_offset, all_orbits = [], [], 0.0, []
-    for (case, _, truth), part in zip(records, joint.parts):
-        if truth is not None:
-            truth_x = simulate(ACTUAL, case, part.t_s[part.data_start:], physics=_truth_physics(args)).x
-            part = dc_replace(part, attitude_error_deg=attitude_error(part, truth_x))
-            errors.append(np.degrees(part.x_nodes[part.data_start:, 0:3] - truth_x[:, 0:3]))
-            orbits = part.t_s[part.data_start:] / case.orbit.period_s
-            all_orbits.append(orbits - orbits[0] + orbit_offset)
-            orbit_offset = all_orbits[-1][-1] + 0.3
-        parts.append(part)
-    summary = dc_replace(parts[0], message=joint.message, method="multiple-shooting (joint)", cost=joint.cost, reduced_chi2=joint.reduced_chi2,
-                         n_readings=joint.n_readings, attitude_error_deg=None)
-    print(fit_report(summary))
-    for (case, _, _), part in zip(records, parts):
-        e = part.attitude_error_deg
-        line = f"    case {case.name}: {part.n_readings} readings, reduced chi-square {part.reduced_chi2:.4f}"
-        if e:
-            line += ", attitude error rms (roll, pitch, yaw) " + ", ".join(f"{e['rms'][n]:.4f}" for n in ("roll", "pitch", "yaw")) + " deg"
-            line += ", max " + ", ".join(f"{e['max'][n]:.4f}" for n in ("roll", "pitch", "yaw")) + " deg"
-        print(line)
-    data = summary.to_json()
-    data.update(final_state=None, final_time_s=None, attitude_error_deg=None)
-    data["records"] = [{"case": case.name, "n_readings": part.n_readings, "reduced_chi2": part.reduced_chi2, "attitude_error_deg": part.attitude_error_deg,
-                        "final_state": part.x_nodes[-1].tolist(), "final_time_s": float(part.t_s[-1])} for (case, _, _), part in zip(records, parts)]
-    _write_fit_json(args, data)
-    if args.plot:
-        if len(errors) != len(parts):
-            raise GGFitError("--plot needs a simulated truth (omit --observations)")
-        names = ",".join(case.name for case, _, _ in records)
-        _write_error_plot(Path(args.plot), np.concatenate(all_orbits), np.vstack(errors), f"cases {names} fitted jointly: fitted minus true attitude")
-    return 0 if joint.converged else 1
-
-
-# --- ggfit observability ------------------------------------------------------------------------
+    write_file(path, lambda p: save_figure(fig, p, "png"))
 
 
 def _add_observability(subparsers) -> None:
-    p = subparsers.add_parser(
-        "observability",
-        help="rank, condition and Cramer-Rao standard deviations of the unknowns from a schedule",
-        description="The paper's observability test: the exact weighted Jacobian H of the readings of a simulated "
-        "record (Table 1 actual) with respect to the unknowns, at the reference motion of p = 0. Prints its rank "
-        "(tolerance 1e-8 relative, columns in nominal scales), singular values, condition number, weakest "
-        "directions, correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the information per "
-        "instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit normal instead.",
-    )
+    p = _command(subparsers, _run_observability)
     _case_argument(p, "I")
-    p.add_argument("--instruments", default="sun", help="comma-separated subset of sun,horizon,damper; default sun")
-    p.add_argument("--unknowns", default="alpha,d,m", help="unknowns: alpha, d, m or names like alpha_1, and theta_ds (damper spring bias); default alpha,d,m")
-    p.add_argument("--initial-state", default="steady", choices=("steady", "free"), help="steady (default) or free: eight more unknowns")
-    p.add_argument("--seed", type=int, default=1, help="seed of the simulated record; default 1")
-    p.add_argument("--count", type=_positive_int, default=100, help="number of observation times; default 100")
-    p.add_argument("--gamma", metavar="DEG,DEG,...", help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0")
+    _record_arguments(p, "sun", "seed of the simulated record; default 1", variance=False)
+    _unknowns_arguments(p)
+    p.add_argument("--gamma", metavar="DEG,DEG,...",
+                   help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0")
     p.add_argument("--json", metavar="PATH|-", help="write the report as JSON to PATH, or '-' for stdout")
-    p.set_defaults(run=_run_observability)
 
 
 def _run_observability(args) -> int:
-    from .observability import gamma_sweep, observability_report
+    """rank, condition and Cramer-Rao standard deviations of the unknowns from a schedule
+
+    The paper's observability test: the exact weighted Jacobian H of the readings of a simulated
+    record (Table 1 actual) with respect to the unknowns, at the reference motion of p = 0. Prints
+    its rank (tolerance 1e-8 relative, columns in nominal scales), singular values, condition
+    number, weakest directions, correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the
+    information per instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit
+    normal instead.
+    """
+    from .observability import gamma_sweep, observability_report, parse_gammas
     from .unknowns import parse_unknowns
 
     case = config.resolve_case(args.case)
-    instruments = _instruments(args.instruments)
+    instruments = parse_instruments(args.instruments)
     unknowns = parse_unknowns(args.unknowns)
-    if args.json and args.json != "-" and str(Path(args.json).parent) and not Path(args.json).parent.exists():
-        raise GGFitError(f"{args.json}: folder does not exist")
+    _check_folders(args.json)
     if args.gamma:
-        try:
-            gammas = [float(g) for g in args.gamma.split(",") if g.strip()]
-        except ValueError:
-            raise GGFitError(f"--gamma: expected comma-separated numbers, got {args.gamma!r}") from None
-        if not gammas or not all(0.0 <= g <= 180.0 for g in gammas):
-            raise GGFitError(f"--gamma: angles must lie in 0..180 deg, got {args.gamma!r}")
-        result = gamma_sweep(gammas, unknowns, instruments, base=case, count=args.count, seed=args.seed, initial_state=args.initial_state)
+        result = gamma_sweep(parse_gammas(args.gamma), unknowns, instruments, base=case, count=args.count,
+                             seed=args.seed, initial_state=args.initial_state)
     else:
         result = observability_report(case, instruments, unknowns, args.initial_state, args.count, args.seed)
-    text = json.dumps(result.to_json(), indent=2)
-    if args.json == "-":
-        print(text)
-        return 0
-    print(result.text())
-    if args.json:
-        _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+    if args.json != "-":
+        print(result.text())
+    _write_json(args.json, result.to_json())
     return 0
 
 
-# --- ggfit predict ------------------------------------------------------------------------------
-
-
 def _add_predict(subparsers) -> None:
-    p = subparsers.add_parser(
-        "predict",
-        help="predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth",
-        description="Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry: "
-        f"steady (default) starts at its equilibrium {SETTLE_ORBITS} orbits before the span, like the truth; continue "
-        "starts from the fit's final state at the fit's final time (same geometry). The truth is Table 1 actual. "
-        "1-sigma bands propagate the fit's covariance by central finite differences of the steady attitude.",
-    )
+    p = _command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
     _case_argument(p, "II")
     p.add_argument("--hours", type=_positive_float, default=24.0, help="length of the prediction (h); default 24")
-    p.add_argument("--start-hours", type=float, default=None, help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
-    p.add_argument("--mode", default="steady", choices=("steady", "continue"), help="steady (default) or continue from the fit's final state")
-    p.add_argument("--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40")
+    p.add_argument("--start-hours", type=float, default=None,
+                   help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
+    p.add_argument("--mode", default="steady", choices=("steady", "continue"),
+                   help="steady (default) or continue from the fit's final state")
+    p.add_argument(
+        "--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40"
+    )
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
     _bending_argument(p)
     p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
     p.add_argument("--json", metavar="PATH|-", help="write the summary as JSON to PATH, or '-' for stdout")
-    p.set_defaults(run=_run_predict)
 
 
 def _run_predict(args) -> int:
-    from .predict import load_fit, predict, prediction_figure
+    """predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth
+
+    Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry:
+    steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
+    truth; continue starts from the fit's final state at the fit's final time (same geometry). The
+    truth is Table 1 actual. 1-sigma bands propagate the fit's covariance by central finite
+    differences of the steady attitude.
+    """
+    from .predict import load_fit, predict, prediction_figure, prediction_times
 
     case = config.resolve_case(args.case)
-    for target in (args.json, args.plot):
-        if target and target != "-" and str(Path(target).parent) and not Path(target).parent.exists():
-            raise GGFitError(f"{target}: folder does not exist")
+    _check_folders(args.json, args.plot)
     fitted = load_fit(args.fit)
-    period = case.orbit.period_s
-    if args.start_hours is not None:
-        start = args.start_hours * 3600.0
-    elif args.mode == "continue":
-        start = float(fitted.final_time_s or 0.0)
-    else:
-        start = 0.0
-    count = math.ceil(args.hours * 3600.0 / period * args.points_per_orbit) + 1
-    t = np.linspace(start, start + args.hours * 3600.0, count)
+    t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args))
-    text = json.dumps(pred.to_json(), indent=2)
-    if args.json == "-":
-        print(text)
-    else:
+    if args.json != "-":
         print(pred.text())
-        if args.json:
-            _write_atomic(Path(args.json), lambda p: p.write_text(text + "\n", encoding="utf-8"))
+    _write_json(args.json, pred.to_json())
     if args.plot:
         from .plots import save_figure
 
         fig = prediction_figure(pred, f"case {case.name}: predicted minus true attitude ({args.mode})")
-        _write_atomic(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0
-
-
-# --- ggfit study --------------------------------------------------------------------------------
 
 
 def _add_study(subparsers) -> None:
     from .studies import STUDIES
 
-    p = subparsers.add_parser(
-        "study",
-        help="run a study that reproduces a figure or table of the paper (or all of them)",
-        description="Each study writes a PNG and a markdown table into --out and prints ggfit's headline number "
-        f"beside the paper's. Studies: {', '.join(STUDIES)}. 'all' also writes OUT/report.md with every figure and table.",
-    )
+    p = _command(subparsers, _run_study, studies=", ".join(STUDIES))
     p.add_argument("name", nargs="?", help="a study name, or 'all'")
     p.add_argument("--list", action="store_true", help="list the studies and the question each answers")
-    p.add_argument("--out", default="study-output", metavar="DIR", help="output directory (created if absent); default study-output")
-    p.add_argument("--reduced", action="store_true", help="small version (40 observations, short spans), for a quick look")
-    p.set_defaults(run=_run_study)
+    p.add_argument("--out", default="study-output", metavar="DIR",
+                   help="output directory (created if absent); default study-output")
+    p.add_argument(
+        "--reduced", action="store_true", help="small version (40 observations, short spans), for a quick look"
+    )
 
 
 def _run_study(args) -> int:
+    """run a study that reproduces a figure or table of the paper (or all of them)
+
+    Each study writes a PNG and a markdown table into --out and prints ggfit's headline number
+    beside the paper's. Studies: {studies}. 'all' also writes OUT/report.md with every figure and
+    table.
+    """
     from .studies import STUDIES, describe, run_all, run_study
 
     if args.list or not args.name:
@@ -717,7 +543,7 @@ def _run_campaign(args) -> int:
     spec = campaign.load_spec(args.spec) if args.spec else campaign.CampaignSpec()
     given = {
         "cases": tuple(c.strip() for c in args.cases.split(",") if c.strip()) if args.cases else None,
-        "instruments": tuple(",".join(_instruments(s)) for s in args.instruments) if args.instruments else None,
+        "instruments": tuple(",".join(parse_instruments(s)) for s in args.instruments) if args.instruments else None,
         "unknowns": tuple(args.unknowns) if args.unknowns else None,
         "seeds": campaign.parse_seeds(args.seeds) if args.seeds else None,
         "count": args.count, "initial_state": args.initial_state, "truth": args.truth,
@@ -728,13 +554,20 @@ def _run_campaign(args) -> int:
     return 0
 
 
-COMMANDS = (_add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict, _add_study, _add_campaign)
+COMMANDS = (
+    _add_simulate, _add_modes, _add_template, _add_observe, _add_fit, _add_observability, _add_predict, _add_study,
+    _add_campaign,
+)
 
 
 def _add_compile_options(parser) -> None:
     """Options of every command (before it): where the compiled model is cached, or not to compile."""
-    parser.add_argument("--no-compile", action="store_true", help=f"run the model on CasADi's SX virtual machine instead of compiled C (also: {compiled.ENV_NO_COMPILE}=1)")
-    parser.add_argument("--cache-dir", metavar="DIR", help=f"folder of the compiled model; default ${compiled.ENV_CACHE_DIR}, else $XDG_CACHE_HOME/ggfit (~/.cache/ggfit)")
+    parser.add_argument("--no-compile", action="store_true",
+                        help="run the model on CasADi's SX virtual machine instead of compiled C "
+                        f"(also: {compiled.ENV_NO_COMPILE}=1)")
+    parser.add_argument("--cache-dir", metavar="DIR",
+                        help=f"folder of the compiled model; default ${compiled.ENV_CACHE_DIR}, else "
+                        "$XDG_CACHE_HOME/ggfit (~/.cache/ggfit)")
 
 
 def build_parser() -> argparse.ArgumentParser:

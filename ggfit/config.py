@@ -17,7 +17,6 @@ import dataclasses
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,16 +27,11 @@ except ModuleNotFoundError:  # Python 3.10: the same parser under its old name, 
 
 from .cases import CASES, Case, Field, Orbit, Sun
 from .errors import GGFitError
+from .files import write_text
 from .satellite import SATELLITES, Boom, Damper, Satellite
 
 __all__ = [
-    "dump",
-    "dumps",
-    "load_case",
-    "load_satellite",
-    "parse_case",
-    "parse_satellite",
-    "resolve_case",
+    "dump", "dumps", "load_case", "load_satellite", "parse_case", "parse_satellite", "resolve_case",
     "resolve_satellite",
 ]
 
@@ -96,7 +90,9 @@ _SCHEMA: dict[type, dict[str, object]] = {
     },
     Satellite: {
         "mass_kg": _Number("kg", "total mass"),
-        "inertia_kg_m2": _Vector(6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product integrals (J12 = -I12)"),
+        "inertia_kg_m2": _Vector(
+            6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product integrals (J12 = -I12)"
+        ),
         "com_offset_m": _Vector(3, "m", "centre of mass relative to the sphere's centre, in b"),
         "dipole_wb_m": _Vector(3, "Wb m", "residual magnetic dipole (Coulombian, m/mu0 is A m^2), in b"),
         "sphere_radius_m": _Number("m", "main-body sphere radius (not in the paper)"),
@@ -128,9 +124,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
 }
 
 _BOOM_LABELS = (
-    "boom a: up and forward (+b1, -b3)",
-    "boom b: up and back (-b1, -b3)",
-    "boom c: down and back (-b1, +b3)",
+    "boom a: up and forward (+b1, -b3)", "boom b: up and back (-b1, -b3)", "boom c: down and back (-b1, +b3)",
     "boom d: down and forward (+b1, +b3)",
 )
 
@@ -175,7 +169,9 @@ def _value(spec, value, path: str):
         return _number(value, spec.unit, path)
     if isinstance(spec, _Vector):
         if not isinstance(value, list) or len(value) != spec.size:
-            raise _FieldError(f"{path}: expected an array of {spec.size} numbers in {spec.unit}, got {_describe(value)}")
+            raise _FieldError(
+                f"{path}: expected an array of {spec.size} numbers in {spec.unit}, got {_describe(value)}"
+            )
         return tuple(_number(v, spec.unit, f"{path}[{k}]") for k, v in enumerate(value))
     if isinstance(spec, _Text):
         if not isinstance(value, str):
@@ -281,24 +277,24 @@ def _looks_like_path(text: str) -> bool:
     return text.lower().endswith(".toml") or os.sep in text or "/" in text or Path(text).is_file()
 
 
+def _resolve(name_or_path, presets: dict, key: str, load, kind: str):
+    text = str(name_or_path)
+    preset = text.lower() if key == "lower" else text.upper()
+    if preset in presets:
+        return presets[preset]
+    if _looks_like_path(text):
+        return load(text)
+    raise GGFitError(f"unknown {kind} {text!r}: give a preset ({', '.join(presets)}) or a .toml file")
+
+
 def resolve_satellite(name_or_path) -> Satellite:
     """A preset by name (actual, assumed; any letter case) or a satellite TOML file."""
-    text = str(name_or_path)
-    if text.lower() in SATELLITES:
-        return SATELLITES[text.lower()]
-    if _looks_like_path(text):
-        return load_satellite(text)
-    raise GGFitError(f"unknown satellite {text!r}: give a preset ({', '.join(SATELLITES)}) or a .toml file")
+    return _resolve(name_or_path, SATELLITES, "lower", load_satellite, "satellite")
 
 
 def resolve_case(name_or_path) -> Case:
     """A preset by name (I, II, III, IV; any letter case) or a case TOML file."""
-    text = str(name_or_path)
-    if text.upper() in CASES:
-        return CASES[text.upper()]
-    if _looks_like_path(text):
-        return load_case(text)
-    raise GGFitError(f"unknown case {text!r}: give a preset ({', '.join(CASES)}) or a .toml file")
+    return _resolve(name_or_path, CASES, "upper", load_case, "case")
 
 
 # --- writing: a hand-written TOML serializer for these dataclasses ------------------------------
@@ -340,7 +336,10 @@ def dumps(obj, title: str | None = None) -> str:
     if type(obj) not in (Satellite, Case):
         raise GGFitError(f"can write a Satellite or a Case, not {type(obj).__name__}")
     kind = "satellite" if isinstance(obj, Satellite) else "case"
-    out = [f"# ggfit {kind}" + (f": {title}" if title else ""), "# SI units as named in each key; angles in degrees. Edit and pass as a file path."]
+    out = [
+        f"# ggfit {kind}" + (f": {title}" if title else ""),
+        "# SI units as named in each key; angles in degrees. Edit and pass as a file path.",
+    ]
     if isinstance(obj, Satellite):
         out.append("# Frames: b body (b3 to nadir, b1 along the velocity), v principal axes of Table 1.")
     lines, tables = _table_lines(obj)
@@ -360,17 +359,5 @@ def dumps(obj, title: str | None = None) -> str:
 
 
 def dump(obj, path, title: str | None = None) -> None:
-    """Write dumps(obj) to path, through a temporary file in the same directory."""
-    path = Path(path)
-    text = dumps(obj, title)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        umask = os.umask(0o022)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # what open() would give; mkstemp makes 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write dumps(obj) to path (files.write_text: temporary file, then rename)."""
+    write_text(path, dumps(obj, title))

@@ -12,7 +12,7 @@ TT - UTC (about a minute) is neglected: the sun moves 0.0007 deg in that time.
 from __future__ import annotations
 
 import math
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 from .errors import GGFitError
 
@@ -32,7 +32,7 @@ def parse_epoch_utc(text: str) -> datetime:
     except ValueError:
         raise GGFitError(f"epoch {text!r}: expected an ISO 8601 UTC time such as 1970-03-21T00:00:00") from None
     if epoch.tzinfo is None:
-        epoch = epoch.replace(tzinfo=timezone.utc)
+        epoch = epoch.replace(tzinfo=UTC)
     elif epoch.utcoffset().total_seconds() != 0.0:
         raise GGFitError(f"epoch {text!r}: give it in UTC (offset +00:00 or 'Z')")
     if not VALID_YEARS[0] <= epoch.year <= VALID_YEARS[1]:
@@ -42,12 +42,12 @@ def parse_epoch_utc(text: str) -> datetime:
 
 def format_epoch_utc(epoch: datetime) -> str:
     """The ISO 8601 form written into records and AEM files (microseconds kept, 'Z' for UTC)."""
-    return epoch.astimezone(timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
+    return epoch.astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
 
 
 def julian_date(epoch: datetime) -> float:
     """Julian date of a UTC instant (days)."""
-    return UNIX_EPOCH_JD + epoch.astimezone(timezone.utc).timestamp() / SECONDS_PER_DAY
+    return UNIX_EPOCH_JD + epoch.astimezone(UTC).timestamp() / SECONDS_PER_DAY
 
 
 def sun_longitude_deg(jd: float) -> float:

@@ -17,22 +17,23 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cases import Case
-from .dynamics import ALL_UNKNOWN_NAMES, N_UNKNOWNS
-from .fit import RANK_TOLERANCE, FitOptions, Fitter, fitting_model
-from .measurements import Readings, readings_from_record
+from .errors import GGFitError
+from .fit import RANK_TOLERANCE, FitOptions, Fitter
+from .measurements import Readings
 from .observe import observe
 from .satellite import ACTUAL
-from .unknowns import ALL_DISPLAY_FACTOR, ALL_DISPLAY_UNIT
+from .twin import fit_observations
+from .unknowns import NAMES, PAPER, UNKNOWNS
 
 
 def _z_display(names) -> tuple[np.ndarray, list[str]]:
     """Factor from SI to display units and the unit of each z column."""
     factor, unit = [], []
     for n in names:
-        if n in ALL_UNKNOWN_NAMES:
-            i = ALL_UNKNOWN_NAMES.index(n)
-            factor.append(ALL_DISPLAY_FACTOR[i])
-            unit.append(ALL_DISPLAY_UNIT[i])
+        if n in NAMES:
+            u = UNKNOWNS[NAMES.index(n)]
+            factor.append(u.factor)
+            unit.append(u.unit)
         else:
             factor.append(1.0)
             unit.append("rad or rad/s")
@@ -79,7 +80,8 @@ class ObservabilityReport:
     rank: int
     singular_values: np.ndarray  # of H in nominal scales
     condition: float
-    weak_directions: tuple  # ((singular value, {name: component}), ...) of the smallest singular values, unit vectors in nominal scales
+    # ((singular value, {name: component}), ...) of the smallest singular values, unit vectors in nominal scales
+    weak_directions: tuple
     correlation: np.ndarray
     cr_std: np.ndarray  # display units (deg, m, Wb m); inf where unobservable
     by_instrument: tuple = ()
@@ -96,7 +98,13 @@ class ObservabilityReport:
             return v if math.isfinite(v) else None
 
         def part(p: Part):
-            return {"label": p.label, "rows": p.rows, "trace": num(p.trace), "share": num(p.share), "cr_alone": {n: num(v) for n, v in zip(self.names, p.cr_alone)}}
+            return {
+                "label": p.label,
+                "rows": p.rows,
+                "trace": num(p.trace),
+                "share": num(p.share),
+                "cr_alone": {n: num(v) for n, v in zip(self.names, p.cr_alone)},
+            }
 
         return {
             "case": self.case_name,
@@ -110,7 +118,10 @@ class ObservabilityReport:
             "rank_tolerance": RANK_TOLERANCE,
             "singular_values": [float(s) for s in self.singular_values],
             "condition": num(self.condition),
-            "weak_directions": [{"singular_value": float(s), "direction": {k: float(v) for k, v in d.items()}} for s, d in self.weak_directions],
+            "weak_directions": [
+                {"singular_value": float(s), "direction": {k: float(v) for k, v in d.items()}}
+                for s, d in self.weak_directions
+            ],
             "cramer_rao_std": {n: num(v) for n, v in zip(self.names, self.cr_std)},
             "correlation": [[num(v) for v in row] for row in self.correlation],
             "by_instrument": [part(p) for p in self.by_instrument],
@@ -119,8 +130,10 @@ class ObservabilityReport:
 
     def text(self) -> str:
         lines = [
-            f"case {self.case_name}: sunline {self.gamma_deg:.1f} deg from the orbit normal; instruments {','.join(self.instruments)}; initial state {self.initial_state}",
-            f"{self.h.shape[0]} scalar readings, {len(self.names)} unknowns: rank {self.rank} (tolerance {RANK_TOLERANCE:g} relative, nominal scales), condition {self.condition:.4g}",
+            (f"case {self.case_name}: sunline {self.gamma_deg:.1f} deg from the orbit normal; instruments "
+             f"{','.join(self.instruments)}; initial state {self.initial_state}"),
+            (f"{self.h.shape[0]} scalar readings, {len(self.names)} unknowns: rank {self.rank} (tolerance "
+             f"{RANK_TOLERANCE:g} relative, nominal scales), condition {self.condition:.4g}"),
             "singular values (nominal scales): " + " ".join(f"{s:.3g}" for s in self.singular_values),
             "",
             f"{'unknown':<10}{'CR std':>12}  unit",
@@ -146,12 +159,16 @@ class ObservabilityReport:
 def _part(label, h_scaled, rows, total, display_over_scale) -> Part:
     hp = h_scaled[rows]
     tr = float(np.sum(hp**2))
-    return Part(label, int(np.sum(rows)), tr, tr / total if total > 0 else math.nan, cramer_rao(hp) * display_over_scale)
+    return Part(
+        label, int(np.sum(rows)), tr, tr / total if total > 0 else math.nan, cramer_rao(hp) * display_over_scale
+    )
 
 
-def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_nodes=None, n_weak: int = 3) -> ObservabilityReport:
+def report_from_fitter(
+    fitter: Fitter, case: Case, instruments, params=None, x_nodes=None, n_weak: int = 3
+) -> ObservabilityReport:
     """The report for a built Fitter, at (params, x_nodes) or at the reference of params (default p = 0)."""
-    params = np.zeros(fitter.model.n_unknowns) if params is None else np.asarray(params, dtype=float)
+    params = np.zeros(fitter.n_params) if params is None else np.asarray(params, dtype=float)
     x_nodes = fitter.reference(params) if x_nodes is None else x_nodes
     h = fitter.jacobian(x_nodes, params)
     scales = fitter.nominal_scales()
@@ -161,7 +178,10 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
     _, s, vt = np.linalg.svd(hs, full_matrices=False)
     rank = int(np.sum(s >= RANK_TOLERANCE * s[0]))
     condition = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
-    weak = tuple((float(s[j]), {n: float(v) for n, v in zip(names, vt[j])}) for j in range(len(s) - 1, max(len(s) - 1 - n_weak, -1), -1))
+    weak = tuple(
+        (float(s[j]), {n: float(v) for n, v in zip(names, vt[j])})
+        for j in range(len(s) - 1, max(len(s) - 1 - n_weak, -1), -1)
+    )
     display_over_scale = scales * factor
     cr = cramer_rao(hs) * display_over_scale
     if np.all(np.isfinite(cr)):
@@ -171,19 +191,39 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
     else:
         corr = np.full((len(names), len(names)), math.nan)
     total = float(np.sum(hs**2))
-    t_rows, inst_rows = row_labels(fitter.readings)
+    t_rows, inst_rows = (np.concatenate(c) for c in zip(*(row_labels(r.readings) for r in fitter.records)))
     by_inst = tuple(_part(name, hs, inst_rows == name, total, display_over_scale) for name in dict.fromkeys(inst_rows))
     orbit = np.floor(t_rows / case.orbit.period_s).astype(int)
     by_orbit = tuple(_part(f"orbit {k}", hs, orbit == k, total, display_over_scale) for k in np.unique(orbit))
     opts = fitter.options
     return ObservabilityReport(
-        case_name=case.name, gamma_deg=float(case.sun_orbit_angle_deg()), instruments=tuple(instruments), initial_state=opts.initial_state,
-        names=tuple(names), units=tuple(units), h=h, rank=rank, singular_values=s, condition=condition, weak_directions=weak,
-        correlation=corr, cr_std=cr, by_instrument=by_inst, by_orbit=by_orbit,
+        case_name=case.name,
+        gamma_deg=float(case.sun_orbit_angle_deg()),
+        instruments=tuple(instruments),
+        initial_state=opts.initial_state,
+        names=tuple(names),
+        units=tuple(units),
+        h=h,
+        rank=rank,
+        singular_values=s,
+        condition=condition,
+        weak_directions=weak,
+        correlation=corr,
+        cr_std=cr,
+        by_instrument=by_inst,
+        by_orbit=by_orbit,
     )
 
 
-def observability_report(case: Case, instruments=("sun",), unknowns=tuple(range(N_UNKNOWNS)), initial_state: str = "steady", count: int = 100, seed: int = 1, at=None) -> ObservabilityReport:
+def observability_report(
+    case: Case,
+    instruments=("sun",),
+    unknowns=PAPER,
+    initial_state: str = "steady",
+    count: int = 100,
+    seed: int = 1,
+    at=None,
+) -> ObservabilityReport:
     """Observability of `unknowns` from the readings of `instruments` on a simulated record of `case`.
 
     The record (Table 1 actual, seed) fixes the schedule and which readings exist (shadow, fields of
@@ -192,8 +232,8 @@ def observability_report(case: Case, instruments=("sun",), unknowns=tuple(range(
     """
     instruments = tuple(instruments)
     record, _ = observe(ACTUAL, case, instruments, seed, count)
-    readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case, unknowns=unknowns), readings, FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state))
+    options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)
+    fitter = fit_observations([case], [record], instruments, options)
     if at is None:
         return report_from_fitter(fitter, case, instruments)
     return report_from_fitter(fitter, case, instruments, at.params, at.x_nodes)
@@ -213,7 +253,9 @@ class GammaSweep:
             "unknowns": list(self.names),
             "condition": [float(c) if math.isfinite(c) else None for c in self.condition],
             "rank": self.rank.tolist(),
-            "cramer_rao_std": {n: [float(v) if math.isfinite(v) else None for v in self.cr_std[:, j]] for j, n in enumerate(self.names)},
+            "cramer_rao_std": {
+                n: [float(v) if math.isfinite(v) else None for v in self.cr_std[:, j]] for j, n in enumerate(self.names)
+            },
         }
 
     def text(self) -> str:
@@ -221,6 +263,17 @@ class GammaSweep:
         for g, r, c, row in zip(self.gammas_deg, self.rank, self.condition, self.cr_std):
             lines.append(f"{g:>10.1f}{r:>6d}{c:>12.4g}" + "".join(f"{v:>10.3g}" for v in row))
         return "\n".join(lines)
+
+
+def parse_gammas(text: str) -> list[float]:
+    """'30,60,90' -> sunline angles to the orbit normal (deg), each in 0..180."""
+    try:
+        gammas = [float(g) for g in text.split(",") if g.strip()]
+    except ValueError:
+        raise GGFitError(f"--gamma: expected comma-separated numbers, got {text!r}") from None
+    if not gammas or not all(0.0 <= g <= 180.0 for g in gammas):
+        raise GGFitError(f"--gamma: angles must lie in 0..180 deg, got {text!r}")
+    return gammas
 
 
 def sweep_case(base: Case, gamma_deg: float) -> Case:
@@ -234,7 +287,15 @@ def sweep_case(base: Case, gamma_deg: float) -> Case:
     return with_geometry(base, node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
 
 
-def gamma_sweep(gammas_deg, unknowns=tuple(range(N_UNKNOWNS)), instruments=("sun",), base: Case | None = None, count: int = 100, seed: int = 1, initial_state: str = "steady") -> GammaSweep:
+def gamma_sweep(
+    gammas_deg,
+    unknowns=PAPER,
+    instruments=("sun",),
+    base: Case | None = None,
+    count: int = 100,
+    seed: int = 1,
+    initial_state: str = "steady",
+) -> GammaSweep:
     """Condition number and CR std of each unknown against gamma (sunline to orbit normal)."""
     from .cases import CASES
 
@@ -250,4 +311,7 @@ def gamma_sweep(gammas_deg, unknowns=tuple(range(N_UNKNOWNS)), instruments=("sun
     return GammaSweep(gammas, tuple(names), np.array(conds), np.array(ranks, dtype=int), np.array(crs))
 
 
-__all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report", "report_from_fitter", "sweep_case"]
+__all__ = [
+    "GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report", "parse_gammas",
+    "report_from_fitter", "sweep_case",
+]

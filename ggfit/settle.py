@@ -16,9 +16,11 @@ import numpy as np
 
 from .compiled import Kernels, kernels
 from .constants import OBSERVATION_ARC_RAD
-from .dynamics import N_STATES, N_UNKNOWNS, THETA_DS, Model, equilibrium_expression
+from .dynamics import N_STATES, Model
+from .equilibrium import equilibrium_expression
 from .integrators import pieces, rk4_interval, rk4_variational
 from .model_cache import ModelCache
+from .unknowns import THETA_DS
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
 COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
@@ -59,7 +61,7 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, steps: int, kern
     n_p = model.n_unknowns
     p = ca.MX.sym("p", n_p)
     ps = ca.SX.sym("p", n_p)
-    eq = equilibrium_expression(model, ps[0:3], ps[THETA_DS] if n_p > N_UNKNOWNS else 0.0)
+    eq = equilibrium_expression(model, ps[0:3], ps[THETA_DS] if n_p > THETA_DS else 0.0)
     x_eq = ca.Function("x_eq", [ps], [eq])
     x_eq_jac = ca.Function("x_eq_jac", [ps], [ca.jacobian(eq, ps)])
     if settle_orbits <= 0:
@@ -88,5 +90,7 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, steps: int, kern
         return ca.Function("settle_aug", [t0, aug, pa, dt, lit], [ca.vertcat(xf, ca.vec(sf[:, N_STATES:]))])
 
     last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
-    settled_jac = ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"])
+    settled_jac = ca.Function(
+        "settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"]
+    )
     return settled, settled_jac

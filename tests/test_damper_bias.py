@@ -15,9 +15,10 @@ import pytest
 
 from ggfit import cases, cli
 from ggfit import environment as env
-from ggfit.dynamics import N_UNKNOWNS, THETA_DS, UNDISTURBED, build_model, damper_rest_angle, equilibrium_state
+from ggfit.dynamics import N_UNKNOWNS, THETA_DS, UNDISTURBED, build_model
+from ggfit.equilibrium import damper_rest_angle, equilibrium_state
 from ggfit.errors import GGFitError
-from ggfit.fit import ALL_TEN, FitOptions, Fitter, attitude_error, fitting_model
+from ggfit.fit import ALL_TEN, FitOptions, Fitter, fitting_model
 from ggfit.measurements import readings_from_record
 from ggfit.modes import rest_state
 from ggfit.observability import observability_report
@@ -26,12 +27,16 @@ from ggfit.predict import FittedSatellite
 from ggfit.satellite import ACTUAL, ASSUMED
 from ggfit.shooting import ShootingOptions
 from ggfit.simulate import simulate
-from ggfit.unknowns import ALL_UNKNOWN_SCALES, parse_prior, parse_unknowns
+from ggfit.twin import attitude_error
+from ggfit.unknowns import SCALES, parse_prior, parse_unknowns
 
+ALL_UNKNOWN_SCALES = SCALES[: THETA_DS + 1]  # the nine and theta_ds
 CASE = cases.CASES["I"]
 BIAS = math.radians(ACTUAL.damper.bias_deg)  # Table 1, actual: 0.5 deg
 # The twins' unknowns of tests/test_fit.py plus the Table 1 bias.
-P_TRUE = np.array([np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6, BIAS])
+P_TRUE = np.array(
+    [np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6, BIAS]
+)
 FAST = ShootingOptions(settle_orbits=12.0)
 SUN_DAMPER = ("sun", "damper")
 
@@ -63,9 +68,16 @@ def test_theta_ds_adds_to_the_spring_bias_exactly():
     rng = np.random.default_rng(5)
     for _ in range(5):
         t = rng.uniform(0.0, 2 * CASE.orbit.period_s)
-        x = np.r_[np.radians(rng.normal(0, 2, 3)), 1e-3 * rng.normal(size=3), np.radians(rng.normal(0, 5)), 1e-4 * rng.normal()]
+        x = np.r_[
+            np.radians(rng.normal(0, 2, 3)),
+            1e-3 * rng.normal(size=3),
+            np.radians(rng.normal(0, 5)),
+            1e-4 * rng.normal(),
+        ]
         p9 = P_TRUE[:9]
-        np.testing.assert_allclose(np.array(ten.f(t, x, np.r_[p9, BIAS])), np.array(biased.f(t, x, p9)), rtol=1e-12, atol=1e-22)
+        np.testing.assert_allclose(
+            np.array(ten.f(t, x, np.r_[p9, BIAS])), np.array(biased.f(t, x, p9)), rtol=1e-12, atol=1e-22
+        )
         np.testing.assert_array_equal(np.array(ten.f(t, x, np.r_[p9, 0.0])), np.array(nine.f(t, x, p9)))
 
 
@@ -94,11 +106,14 @@ def test_symbolic_damper_rest_angle_is_exact(model10, theta_deg):
 def test_noise_free_twin_recovers_the_damper_bias(model10):
     """Ten unknowns, sun and damper readings, guess 3-5 nominal scales off: the truth to near machine precision."""
     record, _ = observe(ACTUAL, CASE, SUN_DAMPER, seed=3, count=60)
-    fitter = Fitter(model10, readings_from_record(record, SUN_DAMPER), FitOptions(unknowns=ALL_TEN, shooting=replace(FAST, tol=1e-12)))
-    x0 = np.array(fitter.settled(P_TRUE)).ravel()
-    values = np.array(fitter.sim(x0, P_TRUE)[1]).ravel()
+    fitter = Fitter(
+        model10,
+        readings_from_record(record, SUN_DAMPER),
+        FitOptions(unknowns=ALL_TEN, shooting=replace(FAST, tol=1e-12)),
+    )
+    values = fitter.records[0].predicted(P_TRUE)
     guess = P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5, -4]) * ALL_UNKNOWN_SCALES
-    result = fitter.run(values=values, p_guess=guess)
+    result = fitter.run(values=values, guess=guess)
     assert result.converged
     # 1e-6 of a nominal scale: 1e-7 deg of theta_ds.
     np.testing.assert_allclose((result.params - P_TRUE) / ALL_UNKNOWN_SCALES, 0.0, atol=1e-6)
@@ -113,7 +128,7 @@ def case_one_fits():
     for label, unknowns in (("nine", tuple(range(9))), ("ten", ALL_TEN)):
         result = Fitter(fitting_model(CASE, unknowns=unknowns), readings, FitOptions(unknowns=unknowns)).run()
         truth = simulate(ACTUAL, CASE, result.t_s[result.data_start:]).x
-        out[label] = replace(result, attitude_error_deg=attitude_error(result, truth))
+        out[label] = result.with_attitude_errors([attitude_error(result, truth)])
     return out
 
 
@@ -161,7 +176,16 @@ def test_default_fit_keeps_nine_unknowns_and_json_keys(tmp_path):
     assert len(data["unknowns"]) == 9 and "theta_ds" not in data["unknowns"]
     assert set(data["parameters"]) == set(data["stderr"]) == {"alpha_deg", "d_m", "m_Wbm"}
     assert FittedSatellite.from_json(data).params.shape == (9,)
-    assert cli.main(["fit", "--case", "I", "--count", "40", "--instruments", "sun,damper", "--unknowns", "alpha,d,m,theta_ds", "--json", str(out10)]) == 0
+    assert (
+        cli.main(
+            [
+                "fit", "--case", "I", "--count", "40", "--instruments", "sun,damper", "--unknowns",
+                "alpha,d,m,theta_ds", "--json",
+                str(out10),
+            ]
+        )
+        == 0
+    )
     data10 = json.loads(out10.read_text())
     assert data10["unknowns"][-1] == "theta_ds" and len(data10["correlation"]) == 10
     assert len(data10["parameters"]["damper_bias_deg"]) == 1 and data10["stderr"]["damper_bias_deg"][0] > 0
@@ -198,7 +222,11 @@ def test_fit_warns_when_an_unknown_is_barely_determined():
     fits = {}
     for instruments in (("sun",), SUN_DAMPER):
         record, _ = observe(ACTUAL, CASE, instruments, seed=1, count=40)
-        fitter = Fitter(fitting_model(CASE, unknowns=ALL_TEN), readings_from_record(record, instruments), FitOptions(unknowns=ALL_TEN))
+        fitter = Fitter(
+            fitting_model(CASE, unknowns=ALL_TEN),
+            readings_from_record(record, instruments),
+            FitOptions(unknowns=ALL_TEN),
+        )
         x_ref = fitter.reference(np.zeros(10))
         fits[instruments] = fitter.check_observable(x_ref, np.zeros(10))
     assert any(w.startswith("theta_ds is barely determined") for w in fits[("sun",)])

@@ -11,7 +11,8 @@ from ggfit.measurements import readings_from_record
 from ggfit.observability import gamma_sweep, observability_report, report_from_fitter, sweep_case
 from ggfit.observe import observe
 from ggfit.satellite import ACTUAL
-from ggfit.unknowns import DISPLAY_FACTOR, parse_unknowns
+from ggfit.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.unknowns import parse_unknowns
 
 NINE = parse_unknowns("alpha,d,m")
 SIX = parse_unknowns("alpha,m")
@@ -47,7 +48,10 @@ def test_case_I_sun_alone_is_full_rank():
         assert rep.rank == n
         assert np.all(np.isfinite(rep.cr_std))
     # The six are far better conditioned than the nine (d_1, d_3 are the weak directions in case I).
-    assert observability_report(CASES["I"], ("sun",), SIX).condition < 0.1 * observability_report(CASES["I"], ("sun",), NINE).condition
+    assert (
+        observability_report(CASES["I"], ("sun",), SIX).condition
+        < 0.1 * observability_report(CASES["I"], ("sun",), NINE).condition
+    )
 
 
 def test_horizon_alone_leaves_steady_yaw_weakest():

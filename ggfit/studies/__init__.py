@@ -12,19 +12,11 @@ import time
 from pathlib import Path
 
 from ..errors import GGFitError
+from ..files import write_text
 
 STUDIES = (
-    "fig3_estimation_errors",
-    "fig4_observation_count",
-    "fig5_6_iterations",
-    "first_estimates_table",
-    "fig7_prediction",
-    "fig8_9_joint_fit",
-    "gamma_sweep",
-    "steady_vs_free",
-    "data_span",
-    "cases_overview",
-    "rigid_body_premise",
+    "fig3_estimation_errors", "fig4_observation_count", "fig5_6_iterations", "first_estimates_table", "fig7_prediction",
+    "fig8_9_joint_fit", "gamma_sweep", "steady_vs_free", "data_span", "cases_overview", "rigid_body_premise",
 )
 
 
@@ -53,7 +45,7 @@ def run_all(out_dir, reduced: bool = False, names=STUDIES) -> Path:
         sections.append(run_study(name, out, reduced))
         sections.append(f"_{name}: {time.perf_counter() - start:.1f} s_\n")
     path = out / "report.md"
-    path.write_text("\n".join(sections), encoding="utf-8")
+    write_text(path, "\n".join(sections))
     return path
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
@@ -10,12 +10,14 @@ import numpy as np
 
 from ..cases import Case
 from ..dynamics import Physics, build_model
-from ..fit import FitOptions, FitResult, Fitter, attitude_error, fitting_model
+from ..files import write_files
+from ..fit import FitOptions, FitResult, Fitter, fitting_model
 from ..measurements import prediction_function, readings_from_record
 from ..observe import read_instruments, schedule
 from ..plots import save_figure
 from ..satellite import ACTUAL
 from ..simulate import Trajectory, simulate, truth_physics
+from ..twin import attitude_error, record_error_deg
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
@@ -47,18 +49,18 @@ class SimulatedFit:
 
     @property
     def error_deg(self) -> np.ndarray:
-        return np.degrees(self.result.x_nodes[self.result.data_start:, 0:3] - self.truth_x[:, 0:3])
+        return record_error_deg(self.result.only, self.truth_x)
 
     @property
     def orbits(self) -> np.ndarray:
         return self.result.t_s[self.result.data_start:] / self.case.orbit.period_s
 
 
-def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT, seed: int = 1, values=None,
-                  physics: Physics | None = None, check: bool = True) -> SimulatedFit:
-    """Observe the truth (Table 1 actual, physics default truth_physics()) and fit it; attitude error against the truth attached.
+def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT,
+                  seed: int = 1, values=None, physics: Physics | None = None, check: bool = True) -> SimulatedFit:
+    """Observe the truth (Table 1 actual, physics default truth_physics()) and fit it; attitude error attached.
 
-    check=False skips the fitter's observability check at the guess (a record of the same geometry already passed it).
+    check=False skips the fitter's observability check at the guess (a record of the same geometry passed it).
     """
     instruments = tuple(instruments)
     record, _ = observed(case, instruments, seed, count, physics)
@@ -66,7 +68,7 @@ def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOpt
     fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
     result = fitter.run(values=values, check=check)
     truth_x = truth_trajectory(case, result.t_s[result.data_start:], physics).x
-    result = replace(result, attitude_error_deg=attitude_error(result, truth_x))
+    result = result.with_attitude_errors([attitude_error(result.only, truth_x)])
     return SimulatedFit(case, instruments, result, truth_x, fitter)
 
 
@@ -91,12 +93,13 @@ def markdown_table(header, rows) -> str:
 
 
 def write_outputs(out_dir, stem: str, fig, table: str) -> tuple[Path, Path]:
+    """Write stem.png (if fig) and stem.md into out_dir through the one file writer."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     png, md = out / f"{stem}.png", out / f"{stem}.md"
+    files = {md.name: lambda p: p.write_text(table + "\n", encoding="utf-8")}
     if fig is not None:
-        save_figure(fig, png, "png")
-    md.write_text(table + "\n", encoding="utf-8")
+        files[png.name] = lambda p: save_figure(fig, p, "png")
+    write_files(out, files)
     return png, md
 
 

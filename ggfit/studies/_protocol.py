@@ -17,11 +17,11 @@ from functools import lru_cache
 import numpy as np
 
 from ..cases import CASES
-from ..fit import FitOptions, FitResult, fitting_model
-from ..joint import JointFitter, with_truth_error
+from ..fit import FitOptions, FitResult, Fitter, fitting_model
 from ..measurements import readings_from_record
 from ..predict import FittedSatellite, Prediction, attitude_sigma, steady_attitude
 from ..simulate import truth_physics
+from ..twin import attitude_error
 from ..unknowns import parse_unknowns
 from ._common import noise_free_values, observed, simulated_fit, truth_trajectory
 
@@ -73,13 +73,13 @@ def fig7_run(pair: int, seed: int, count: int, hours: float, bending_moves_mass:
 
 @dataclass(frozen=True)
 class JointRun:
-    joint: object  # JointResult, attitude errors attached to its parts
+    joint: FitResult  # the joint fit, attitude errors attached to its records
     truths: tuple  # truth states at each part's data nodes
     predictions: dict  # midway case -> Prediction
 
     def fit_rms_yaw(self) -> float:
         """The joint fit's own RMS yaw error, the larger of its records'."""
-        return max(p.attitude_error_deg["rms"]["yaw"] for p in self.joint.parts)
+        return max(p.attitude_error_deg["rms"]["yaw"] for p in self.joint.records)
 
 
 @lru_cache(maxsize=32)
@@ -87,18 +87,19 @@ def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool
     """Figures 8-9 for records of seeds seed, seed + 1 (or noise-free: the exact readings of seeds 1, 2)."""
     physics = truth_physics(bending_moves_mass)
     first = 1 if seed == NOISE_FREE else seed
-    pairs, data, truths = [], [], []
+    models, readings_all, data, truths = [], [], [], []
     for k, name in enumerate(JOINT_RECORDS):
         case = CASES[name]
         record, _ = observed(case, INSTRUMENTS, first + k, count_each, physics)
         readings = readings_from_record(record, INSTRUMENTS)
-        pairs.append((fitting_model(case), readings))
+        models.append(fitting_model(case))
+        readings_all.append(readings)
         values, sigmas = readings.stacked()
         data.append((noise_free_values(case, INSTRUMENTS, count_each, first + k, physics) if seed == NOISE_FREE else values, sigmas))
-    result = JointFitter(pairs).run(data, check=seed == SEEDS[0])
-    for part, name in zip(result.parts, JOINT_RECORDS):
+    result = Fitter(models, readings_all).run(data, check=seed == SEEDS[0])
+    for part, name in zip(result.records, JOINT_RECORDS):
         truths.append(truth_trajectory(CASES[name], part.t_s[part.data_start:], physics).x)
-    joint = with_truth_error(result, truths)
+    joint = result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)])
     k = len(joint.selection)
     fitted = FittedSatellite(joint.params, joint.selection, joint.covariance[:k, :k])
     predictions = {t: predict_against_truth(fitted, t, hours, bending_moves_mass, bands) for t in MIDWAY}

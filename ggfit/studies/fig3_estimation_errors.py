@@ -18,14 +18,19 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
-from ..dynamics import THETA_DS
 from ..fit import ALL_NINE, ALL_TEN, FitOptions
 from ..satellite import ACTUAL
+from ..unknowns import THETA_DS
 from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, noise_free_values, section, simulated_fit, write_outputs
 from ._protocol import single_fit, spread_text
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
-SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper"), ALL_NINE), (("sun", "damper"), ALL_TEN))
+SETS = (
+    (("sun",), ALL_NINE),
+    (("sun", "horizon"), ALL_NINE),
+    (("sun", "damper"), ALL_NINE),
+    (("sun", "damper"), ALL_TEN),
+)
 NAME = "fig3_estimation_errors"
 TRUE_BIAS_DEG = ACTUAL.damper.bias_deg  # Table 1, actual (assumed: 0)
 SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (full size only)
@@ -93,14 +98,22 @@ def main(out_dir, reduced: bool = False) -> str:
     png, _ = write_outputs(out_dir, NAME, fig, table)
     _, _, damper9, damper10 = fits
     e9, e10, es = damper9.result.attitude_error_deg, damper10.result.attitude_error_deg, sun.result.attitude_error_deg
-    verdict = (f"Paper: within 0.1 deg except a few yaw points, for every instrument set; with the damper angle fitted the spring bias must be an unknown. "
-               f"ggfit ({count} observations): largest roll/pitch error {worst_nine:.3f} deg for sun and sun+horizon (nine unknowns); yaw max "
-               + ", ".join(f"{f.result.attitude_error_deg['max']['yaw']:.3f}" for f in fits[:2]) + " deg. "
-               f"Sun+damper with the nine: max roll/pitch {max(e9['max']['roll'], e9['max']['pitch']):.3f} deg, yaw {e9['max']['yaw']:.3f} deg "
-               f"(the fit tilts the satellite to explain the {TRUE_BIAS_DEG:g} deg bias); with the ten: theta_ds = "
-               f"{math.degrees(damper10.result.params[THETA_DS]):.3f} +/- {math.degrees(damper10.result.stderr[THETA_DS]):.3f} deg, "
-               f"max roll/pitch {max(e10['max']['roll'], e10['max']['pitch']):.3f} deg, yaw {e10['max']['yaw']:.3f} deg "
-               f"(rms roll, pitch, yaw {e10['rms']['roll']:.3f}, {e10['rms']['pitch']:.3f}, {e10['rms']['yaw']:.3f} against sun alone "
-               f"{es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f})." + spread)
+    verdict = (
+        f"Paper: within 0.1 deg except a few yaw points, for every instrument set; with the damper angle fitted the "
+        f"spring bias must be an unknown. "
+        f"ggfit ({count} observations): largest roll/pitch error {worst_nine:.3f} deg for sun and sun+horizon (nine "
+        f"unknowns); yaw max "
+        + ", ".join(f"{f.result.attitude_error_deg['max']['yaw']:.3f}" for f in fits[:2])
+        + " deg. "
+        f"Sun+damper with the nine: max roll/pitch {max(e9['max']['roll'], e9['max']['pitch']):.3f} deg, yaw "
+        f"{e9['max']['yaw']:.3f} deg "
+        f"(the fit tilts the satellite to explain the {TRUE_BIAS_DEG:g} deg bias); with the ten: theta_ds = "
+        f"{math.degrees(damper10.result.params[THETA_DS]):.3f} +/- "
+        f"{math.degrees(damper10.result.stderr[THETA_DS]):.3f} deg, "
+        f"max roll/pitch {max(e10['max']['roll'], e10['max']['pitch']):.3f} deg, yaw {e10['max']['yaw']:.3f} deg "
+        f"(rms roll, pitch, yaw {e10['rms']['roll']:.3f}, {e10['rms']['pitch']:.3f}, {e10['rms']['yaw']:.3f} against "
+        f"sun alone "
+        f"{es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f})." + spread
+    )
     print(verdict)
     return section("Figure 3: estimation errors, case I", __doc__.strip().split("\n\n")[1], png, table, verdict)

@@ -18,8 +18,19 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..cases import CASES
+from ..twin import record_error_deg
 from ._common import FULL_COUNT, markdown_table, section, write_outputs
-from ._protocol import ANGLES, JOINT_RECORDS, MIDWAY, NOISE_FREE, SEEDS, joint_run, joint_singles, median_seed, spread_text
+from ._protocol import (
+    ANGLES,
+    JOINT_RECORDS,
+    MIDWAY,
+    NOISE_FREE,
+    SEEDS,
+    joint_run,
+    joint_singles,
+    median_seed,
+    spread_text,
+)
 
 NAME = "fig8_9_joint_fit"
 FIT_RATIO_TARGET = 1.3  # issue 9: joint max roll/pitch within 1.3x the same record alone
@@ -29,7 +40,7 @@ MIDWAY_YAW_RATIO_TARGET = 2.5  # issue 9: prediction RMS yaw over the joint fit'
 
 def fit_over_alone(run, singles) -> float:
     """Largest joint max roll or pitch over the same record's single-geometry max (figure 8: paper 'equivalent')."""
-    return max(p.attitude_error_deg["max"][n] / s.attitude_error_deg["max"][n] for p, s in zip(run.joint.parts, singles) for n in ("roll", "pitch"))
+    return max(p.attitude_error_deg["max"][n] / s.attitude_error_deg["max"][n] for p, s in zip(run.joint.records, singles) for n in ("roll", "pitch"))
 
 
 def seed_numbers(run, singles) -> dict:
@@ -75,9 +86,9 @@ def main(out_dir, reduced: bool = False) -> str:
     fig = Figure(figsize=(11, 7), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 3, sharex="col")
-    for c, (name, part, truth) in enumerate(zip(JOINT_RECORDS, joint.parts, truths)):
+    for c, (name, part, truth) in enumerate(zip(JOINT_RECORDS, joint.records, truths)):
         orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
-        err = np.degrees(part.x_nodes[part.data_start:, 0:3] - truth[:, 0:3])
+        err = record_error_deg(part, truth)
         for r, col in enumerate((1, 0, 2)):
             axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7, color=f"C{c}", label=f"case {name}")
     for c, target in enumerate(MIDWAY, start=1):
@@ -102,7 +113,7 @@ def main(out_dir, reduced: bool = False) -> str:
     fig.suptitle(f"Figures 8-9 (ggfit): joint fit of {count_each}+{count_each} sun observations, nine unknowns, seeds {seeds[0]}, {seeds[0] + 1}")
 
     rows = []
-    for k, (name, part) in enumerate(zip(JOINT_RECORDS, joint.parts)):
+    for k, (name, part) in enumerate(zip(JOINT_RECORDS, joint.records)):
         e = part.attitude_error_deg
         rows.append([f"{name} ({count_each} obs, joint, seed {seeds[0] + k})", joint.status, *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
         if singles is not None:
@@ -122,7 +133,7 @@ def main(out_dir, reduced: bool = False) -> str:
     png, _ = write_outputs(out_dir, NAME, fig, table)
 
     who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
-    yaw_ratio = [math.nan] * len(joint.parts) if singles is None else [p.attitude_error_deg["rms"]["yaw"] / s.attitude_error_deg["rms"]["yaw"] for p, s in zip(joint.parts, singles)]
+    yaw_ratio = [math.nan] * len(joint.records) if singles is None else [p.attitude_error_deg["rms"]["yaw"] / s.attitude_error_deg["rms"]["yaw"] for p, s in zip(joint.records, singles)]
     verdict = (f"Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. ggfit ({who} over seeds {seeds[0]}-{seeds[-1]}): "
                f"joint max roll/pitch over the same record alone {med['fit_ratio']:.2f}x at worst (target {FIT_RATIO_TARGET:g}; seed {seeds[0]} {med['seed1_fit_ratio']:.2f}, "
                f"noise-free {med['floor_fit_ratio']:.2f}); seed {seeds[0]} joint/alone RMS yaw " + ", ".join(f"{r:.2f}" for r in yaw_ratio) + " (II, I). "
@@ -131,4 +142,5 @@ def main(out_dir, reduced: bool = False) -> str:
                            f"noise-free {med['floor_' + t + '_pointing']:.3f}), RMS yaw {med[t + '_yaw_ratio']:.2f}x the joint fit's RMS yaw (target {MIDWAY_YAW_RATIO_TARGET:g}; "
                            f"noise-free {med['floor_' + t + '_yaw_ratio']:.2f}x)" for t in MIDWAY) + ".")
     print(verdict)
-    return section("Figures 8 and 9: joint fit of two geometries, predictions midway", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    return section("Figures 8 and 9: joint fit of two geometries, predictions midway",
+                   __doc__.strip().split("\n\n")[1], png, table, verdict)

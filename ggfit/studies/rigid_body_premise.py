@@ -39,7 +39,7 @@ def _fit_measures(seed: int, count: int, hours: float, bending: bool) -> dict:
         fit = fig7_run(k, seed, count, hours, bending).fit
         out[f"fit {fc} ({unk})"] = (max(fit.attitude_error_deg["max"][n] for n in ("roll", "pitch")), fit.reduced_chi2)
     joint = joint_run(seed, count // 2, hours, bending).joint
-    out["joint fit II+I"] = (max(p.attitude_error_deg["max"][n] for p in joint.parts for n in ("roll", "pitch")), joint.reduced_chi2)
+    out["joint fit II+I"] = (max(p.attitude_error_deg["max"][n] for p in joint.records for n in ("roll", "pitch")), joint.reduced_chi2)
     return out
 
 
