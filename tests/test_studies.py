@@ -114,6 +114,11 @@ def test_study_reduced(name, tmp_path):
         rigid = {r[0]: float(r[2]) for r in rows if r[1].startswith("rigid")}
         bending = {r[0]: float(r[2]) for r in rows if r[1].startswith("bending")}
         assert len(rigid) == len(bending) == 4 and all(bending[k] > rigid[k] for k in rigid)
+    elif name == "inertia_unknown":
+        # Noise-free, the cost profile over (dI11, dI33) is lowest at Table 1's actual pair (offset 0, 0).
+        noise_free = table.split("noise-free:")[1].split("seed 1:")[0]
+        row = next(line for line in noise_free.splitlines() if line.startswith("| +0 |"))
+        assert [c.strip() for c in row.strip("|").split("|")][2] == "0"
     elif name == "steady_vs_free":
         # Freeing eight initial states cannot shrink the standard errors (more unknowns, same data).
         rows = [line for line in table.splitlines() if line.startswith(("| alpha_", "| d_", "| m_"))]
