@@ -297,9 +297,16 @@ def _add_fit(subparsers) -> None:
                    help="Hessian given to IPOPT; default gauss-newton")
     p.add_argument("--observations", metavar="FILE[,FILE]",
                    help="observation record (CSV) to fit instead of a simulation; one per case")
-    p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
+    p.add_argument("--json", metavar="PATH|-",
+                   help="write the result as JSON to PATH, or '-' for stdout (the report then goes to stderr)")
     p.add_argument("--plot", metavar="PATH",
-                   help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
+                   help="write the residuals per instrument, the fitted attitude and (simulated) the attitude error "
+                   "against orbits (the paper's figure 3) as PNG")
+    p.add_argument("--residuals", metavar="PATH",
+                   help="write every reading's residual (time, instrument, head, O-C deg, normalized, edited) as CSV")
+    p.add_argument("--edit-sigma", default="3", metavar="K|off",
+                   help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
+                   "until the edited set settles; off fits every reading; default 3")
 
 
 def _fit_options(args):
@@ -316,19 +323,24 @@ def _fit_options(args):
     )
 
 
-def _fit_run(args, cases, instruments, options):
-    """(result, truths or None): from --observations (one per case) or simulated (seed + k for record k)."""
-    from .record import read_record
+def _fit_run(args, cases, instruments, options, edit_sigma):
+    """(result, truths or None, fitter, SHA-256 per record): from --observations (one per case) or simulated
+    (seed + k for record k)."""
+    from .editing import fit_with_editing
+    from .fit_file import sha256_text
+    from .record import format_record, read_record
     from .twin import fit_observations, twin_fit
 
     if not args.observations:
         twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance,
-                        physics=_truth_physics(args))
-        return twin.result, twin.truths
+                        physics=_truth_physics(args), edit_sigma=edit_sigma)
+        return twin.result, twin.truths, twin.fitter, [sha256_text(format_record(o)) for o in twin.observations]
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    return fit_observations(cases, [read_record(p) for p in paths], instruments, options).run(), None
+    fitter = fit_observations(cases, [read_record(p) for p in paths], instruments, options)
+    hashes = [sha256_text(Path(p).read_text(encoding="utf-8")) for p in paths]
+    return fit_with_editing(fitter, edit_sigma), None, fitter, hashes
 
 
 def _run_fit(args) -> int:
@@ -339,9 +351,12 @@ def _run_fit(args) -> int:
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
     status 1 if the fit does not converge.
     """
+    from .editing import parse_edit_sigma
+    from .fit_file import fit_json
     from .report import fit_report
-    from .twin import error_series
+    from .residuals import write_residuals_csv
 
+    edit_sigma = parse_edit_sigma(args.edit_sigma)
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
@@ -351,17 +366,26 @@ def _run_fit(args) -> int:
         raise GGFitError(
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
-    _check_folders(args.json, args.plot)
-    result, truths = _fit_run(args, cases, instruments, options)
-    print(fit_report(result))
-    _write_json(args.json, result.to_json())
+    _check_folders(args.json, args.plot, args.residuals)
+    result, truths, fitter, hashes = _fit_run(args, cases, instruments, options, edit_sigma)
+    print(fit_report(result), file=sys.stderr if args.json == "-" else sys.stdout)
+    provenance = {"cases": [c.name for c in cases], "instruments": list(instruments),
+                  "seed": None if args.observations else args.seed, "observations": args.observations,
+                  "unknowns": args.unknowns, "initial_state": args.initial_state, "method": args.method,
+                  "edit_sigma": edit_sigma, "record_sha256": hashes}
+    _write_json(args.json, fit_json(result, fitter.z_names(), provenance))
+    tables = result.extra["residual_tables"]
+    if args.residuals:
+        write_residuals_csv(args.residuals, tables)
     if args.plot:
-        if truths is None:
-            raise GGFitError("--plot needs a simulated truth (omit --observations)")
+        from .plots import fit_figure, save_figure
+        from .twin import error_series
+
         names = ",".join(case.name for case in cases)
-        title = (f"case {names}: fitted minus true attitude ({args.method}, {args.initial_state})" if len(cases) == 1
-                 else f"cases {names} fitted jointly: fitted minus true attitude")
-        _write_error_plot(Path(args.plot), *error_series(result, truths, cases), title)
+        errors = None if truths is None else error_series(result, truths, cases)
+        periods = [case.orbit.period_s for case in cases]
+        fig = fit_figure(result, tables, periods, errors, f"case {names}: {args.method}, {args.initial_state}")
+        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0 if result.converged else 1
 
 
@@ -380,13 +404,6 @@ def _write_json(target, data: dict) -> None:
         print(text)
     else:
         write_text(target, text + "\n")
-
-
-def _write_error_plot(path: Path, orbits, err_deg, title: str) -> None:
-    from .plots import attitude_error_figure, save_figure
-
-    fig = attitude_error_figure(orbits, err_deg, title)
-    write_file(path, lambda p: save_figure(fig, p, "png"))
 
 
 def _add_observability(subparsers) -> None:
@@ -570,6 +587,12 @@ def _add_compile_options(parser) -> None:
                         "$XDG_CACHE_HOME/ggfit (~/.cache/ggfit)")
 
 
+def _version() -> str:
+    from .fit_file import ggfit_version
+
+    return ggfit_version()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="ggfit",
@@ -577,6 +600,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.",
     )
     _add_compile_options(parser)
+    parser.add_argument("--version", action="version", version=f"ggfit {_version()}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add in COMMANDS:
         add(subparsers)

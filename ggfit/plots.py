@@ -71,3 +71,46 @@ def attitude_error_figure(orbits, error_deg, title: str = "") -> Figure:
         axes[0].set_title(title)
     fig.tight_layout()
     return fig
+
+
+def fit_figure(result, tables, periods_s, errors=None, title: str = "") -> Figure:
+    """A fit of any record: O-C residuals (deg) per instrument against orbits (edited readings as
+    crosses), the fitted roll, pitch, yaw, and with a truth the attitude error (orbits, (N, 3) deg)."""
+    instruments = list(dict.fromkeys(name for t in tables for name in t.instrument.tolist()))
+    rows = len(instruments) + 1 + (errors is not None)
+    fig = Figure(figsize=(8.0, 2.2 * rows + 0.6), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
+    several = len(tables) > 1
+    for ax, name in zip(axes, instruments):
+        for k, (table, period) in enumerate(zip(tables, periods_s)):
+            rows_k = table.instrument == name
+            for edited, marker in ((False, "."), (True, "x")):
+                sel = rows_k & (table.edited == edited)
+                if np.any(sel):
+                    label = ("edited" if edited else "kept") + (f", record {k + 1}" if several else "")
+                    ax.plot(table.time_s[sel] / period, table.o_minus_c_deg[sel], marker, ms=4, ls="none",
+                            color=f"C{k}" if not edited else "C3", label=label)
+        ax.set_ylabel(f"{name} O-C (deg)")
+        ax.grid(True, lw=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+    ax = axes[len(instruments)]
+    for k, (record, period) in enumerate(zip(result.records, periods_s)):
+        orbits = record.t_s[record.data_start:] / period
+        for i, name in enumerate(("roll", "pitch", "yaw")):
+            ax.plot(orbits, np.degrees(record.x_nodes[record.data_start:, i]), lw=1.0, color=f"C{i}",
+                    label=name if k == 0 else None)
+    ax.set_ylabel("fitted attitude (deg)")
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="upper right", fontsize="small")
+    if errors is not None:
+        orbits, err = errors
+        for i, name in enumerate(("roll", "pitch", "yaw")):
+            axes[-1].plot(orbits, err[:, i], ".-", lw=0.8, ms=3, color=f"C{i}", label=name)
+        axes[-1].set_ylabel("fitted - true (deg)")
+        axes[-1].grid(True, lw=0.3)
+        axes[-1].legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel("time (orbits)")
+    if title:
+        fig.suptitle(title)
+    return fig

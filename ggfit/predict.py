@@ -30,6 +30,7 @@ from .cases import Case
 from .equilibrium import params_equilibrium
 from .errors import GGFitError
 from .fit import fitting_model_for
+from .fit_file import check_schema
 from .integrators import cvodes_propagate
 from .satellite import ACTUAL
 from .simulate import SETTLE_ORBITS, simulate
@@ -64,7 +65,8 @@ class FittedSatellite:
 
     @classmethod
     def from_json(cls, data: dict) -> FittedSatellite:
-        """From the dict written by `ggfit fit --json` (FitResult.to_json)."""
+        """From the dict written by `ggfit fit --json` (fit_file.fit_json)."""
+        check_schema(data)
         try:
             params = from_json(data["parameters"])
             sd = from_json(data["stderr"])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from .fit import FitResult
+from .residuals import statistics_report
 from .unknowns import UNKNOWNS
 
 CORRELATION_SHOWN = 0.9
@@ -63,4 +64,6 @@ def fit_report(result: FitResult, truth=None) -> str:
         lines.append("              roll     pitch    yaw")
         for key in ("rms", "max"):
             lines.append(f"    {key:<6}  " + "  ".join(f"{e[key][n]:.4f}" for n in ANGLES))
+    if "residual_tables" in result.extra:
+        lines.append(statistics_report(result.extra["residual_tables"]))
     return "\n".join(lines)

@@ -15,6 +15,7 @@ import numpy as np
 from .cases import Case
 from .constants import MAX_OBSERVATIONS
 from .dynamics import Physics, build_model
+from .editing import fit_with_editing
 from .fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from .measurements import Readings, prediction_function, readings_from_record
 from .observe import observe
@@ -108,8 +109,10 @@ def fit_observations(cases, observations, instruments, options: FitOptions = Fit
 
 def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
-             physics: Physics | None = None) -> TwinFit:
+             physics: Physics | None = None, edit_sigma: float | None = None) -> TwinFit:
     """Observe the truth in each case (seed + k for record k), fit the records together, attach the error.
+
+    edit_sigma: sigma editing of outliers at this k (editing.fit_with_editing); None fits every reading.
 
     values: readings to fit instead of the observed ones (one record), e.g. noise-free predictions.
     physics: the truth's (default truth_physics(); e.g. bending that moves the booms' mass).
@@ -121,7 +124,7 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
         for k, case in enumerate(cases)
     )
     fitter = fit_observations(cases, observations, instruments, options)
-    result, truths = with_truth(fitter.run(values=values), cases, truth, physics)
+    result, truths = with_truth(fit_with_editing(fitter, edit_sigma, values=values), cases, truth, physics)
     return TwinFit(cases, instruments, observations, result, truths, fitter)
 
 

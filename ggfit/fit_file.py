@@ -1,0 +1,67 @@
+"""The fit JSON as ggfit writes it: the result record with its schema, version, provenance, physical
+covariance and residuals (what `predict` reads back, refusing a schema it does not know).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from importlib.metadata import PackageNotFoundError, version
+
+import numpy as np
+
+from .errors import GGFitError
+from .fit import FitResult
+from .unknowns import NAMES, UNKNOWNS
+
+SCHEMA_VERSION = 2  # 1: the fit JSON before schema_version (read as 1 when absent)
+KNOWN_SCHEMAS = (1, 2)
+STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad", "rad/s")
+
+
+def ggfit_version() -> str:
+    try:
+        return version("ggfit")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def sha256_text(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _unit(name: str) -> str:
+    if name in NAMES:
+        unit = UNKNOWNS[NAMES.index(name)].unit
+        return "rad" if unit == "deg" else unit
+    return STATE_UNITS[int(name.split("_")[1])]  # x0_i[_k]
+
+
+def covariance_json(result: FitResult, z_names) -> dict:
+    """The full covariance over z (chosen unknowns[, initial states]) in SI, with names and units."""
+    return {"names": list(z_names), "units": [_unit(n) for n in z_names],
+            "matrix": np.asarray(result.covariance).tolist()}
+
+
+def fit_json(result: FitResult, z_names, provenance: dict) -> dict:
+    """FitResult.to_json with schema_version, ggfit version, provenance, covariance and residuals."""
+    tables = result.extra.get("residual_tables", ())
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "ggfit_version": ggfit_version(),
+        "provenance": provenance,
+        **result.to_json(),
+        "covariance": covariance_json(result, z_names),
+        "editing": result.extra.get("editing"),
+        "residuals": [t.to_json() for t in tables],
+    }
+
+
+def check_schema(data: dict) -> None:
+    """Refuse a fit JSON of a schema this ggfit does not know."""
+    schema = data.get("schema_version", 1) if isinstance(data, dict) else None
+    if schema not in KNOWN_SCHEMAS:
+        raise GGFitError(f"fit JSON schema_version {schema!r} is not one this ggfit {ggfit_version()} reads "
+                         f"({', '.join(map(str, KNOWN_SCHEMAS))})")
+
+
+__all__ = ["SCHEMA_VERSION", "check_schema", "covariance_json", "fit_json", "ggfit_version", "sha256_text"]

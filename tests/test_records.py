@@ -1,0 +1,114 @@
+"""Residuals, outlier editing and the fit JSON (issue 11), through the command line in-process."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from ggfit.cli import main
+from ggfit.unknowns import from_json
+
+OUTLIER_DEG = 20.0  # issue 11: one sun angle moved by 20 deg
+OUTLIER_ROW = 40  # the 41st sun reading of the case I record (seed 1), at t = 18905.7 s
+WITHIN_STDERR = 0.2  # issue 11 target: the edited fit within 0.2 standard errors of the clean fit
+
+
+def _record_with_outlier(clean, bad):
+    lines = clean.read_text().splitlines()
+    header = next(line for line in lines if line.startswith("time_s")).split(",")
+    rows = [i for i, line in enumerate(lines) if line[:1].isdigit()]
+    fields = lines[rows[OUTLIER_ROW]].split(",")
+    column = header.index("angle_1_deg")
+    fields[column] = repr(float(fields[column]) + OUTLIER_DEG)
+    lines[rows[OUTLIER_ROW]] = ",".join(fields)
+    bad.write_text("\n".join(lines) + "\n")
+    return float(fields[0])
+
+
+@pytest.fixture(scope="module")
+def fits(tmp_path_factory):
+    """Clean, outlier (edited) and outlier (editing off) fits of a case I sun record."""
+    d = tmp_path_factory.mktemp("records")
+    clean, bad = d / "obs.csv", d / "bad.csv"
+    assert main(["observe", "--case", "I", "--instruments", "sun", "--out", str(clean)]) == 0
+    t_outlier = _record_with_outlier(clean, bad)
+    out = {}
+    for name, record, extra in (("clean", clean, []), ("edited", bad, ["--residuals", str(d / "res.csv")]),
+                                ("off", bad, ["--edit-sigma", "off"])):
+        path = d / f"{name}.json"
+        main(["fit", "--case", "I", "--observations", str(record), "--json", str(path), *extra])
+        out[name] = json.loads(path.read_text())
+    return out, t_outlier, d
+
+
+def test_outlier_is_edited_exactly_and_the_fit_returns_to_the_clean_one(fits):
+    out, t_outlier, _ = fits
+    clean, edited, off = out["clean"], out["edited"], out["off"]
+    p_clean, se = from_json(clean["parameters"]), from_json(clean["stderr"])
+    shift = np.nanmax(np.abs(from_json(edited["parameters"]) - p_clean) / se)
+    assert shift < WITHIN_STDERR
+    assert np.nanmax(np.abs(from_json(off["parameters"]) - p_clean) / se) > 1.0  # unedited, it is pulled away
+    flags = np.array(edited["residuals"][0]["columns"]["edited"])
+    times = np.array(edited["residuals"][0]["columns"]["time_s"])
+    assert flags.sum() == 1 and times[flags][0] == pytest.approx(t_outlier)
+    assert any("edited out as outliers" in w for w in edited["warnings"])
+    assert not clean["editing"]["edited"] and not any("outlier" in w for w in clean["warnings"])
+
+
+def test_residual_csv_and_statistics(fits):
+    out, _, d = fits
+    rows = list(csv.DictReader((d / "res.csv").read_text().splitlines()))
+    assert len(rows) == out["edited"]["n_readings"]
+    assert sum(int(r["edited"]) for r in rows) == 1
+    stats = out["edited"]["residuals"][0]["statistics"]
+    assert sum(s["count"] for s in stats) == len(rows) and sum(s["edited"] for s in stats) == 1
+    # the reading's own sigma relates the two residuals: O-C (deg) = normalized x sigma
+    kept = [r for r in rows if r["edited"] == "0" and r["instrument"] == "sun" and r["head"] == "1"]
+    rms = np.sqrt(np.mean([float(r["o_minus_c_deg"]) ** 2 for r in kept]))
+    assert rms == pytest.approx(next(s for s in stats if s["head"] == 1)["rms_deg"], rel=1e-5)
+
+
+def test_fit_json_provenance_covariance_and_schema(fits, tmp_path, capsys):
+    out, _, _ = fits
+    data = out["clean"]
+    assert data["schema_version"] == 2 and data["ggfit_version"]
+    prov = data["provenance"]
+    assert prov["cases"] == ["I"] and prov["instruments"] == ["sun"] and prov["method"] == "multiple-shooting"
+    assert len(prov["record_sha256"][0]) == 64
+    cov = data["covariance"]
+    assert cov["names"] == data["unknowns"] and cov["units"][:3] == ["rad"] * 3
+    sd = np.sqrt(np.diag(cov["matrix"]))
+    assert sd == pytest.approx(from_json(data["stderr"]), rel=1e-9)
+    future = tmp_path / "future.json"
+    future.write_text(json.dumps({**data, "schema_version": 99}))
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(future), "--case", "I", "--hours", "1", "--no-bands"]) == 2
+    err = capsys.readouterr().err
+    assert "schema_version 99" in err and len(err.strip().splitlines()) == 1
+
+
+def test_json_to_stdout_is_pure_and_plot_works_on_a_record(fits, capsys):
+    _, _, d = fits
+    capsys.readouterr()
+    plot = d / "fit.png"
+    assert main(["fit", "--case", "I", "--observations", str(d / "bad.csv"), "--json", "-", "--plot", str(plot)]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["editing"]["edited"] == 1
+    assert "[[Residuals]]" in captured.err and "[[Edited readings]]" in captured.err
+    assert plot.stat().st_size > 0
+
+
+@pytest.mark.parametrize("argv", [["--edit-sigma", "-1"], ["--edit-sigma", "x"], ["--residuals", "/no/such/dir/r.csv"]])
+def test_bad_record_options_are_refused_before_any_work(argv, capsys):
+    assert main(["fit", "--case", "I", "--count", "20", *argv]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and len(captured.err.strip().splitlines()) == 1
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0 and capsys.readouterr().out.startswith("ggfit ")
