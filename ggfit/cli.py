@@ -216,6 +216,9 @@ def _add_observe(subparsers) -> None:
     _record_arguments(p, ",".join(INSTRUMENTS), "seed of the instrument errors (numpy default_rng); default 1")
     _bending_argument(p)
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
+    p.add_argument("--epoch", metavar="UTC",
+                   help="ISO 8601 UTC date of t = 0 (e.g. 1970-03-21T00:00:00): the sun and the Greenwich angle "
+                   "from the date, written as epoch_utc in the record; default the case's fixed sunline")
 
 
 def _record_arguments(parser, instruments: str, seed_help: str, variance: bool = True) -> None:
@@ -263,14 +266,21 @@ def _run_observe(args) -> int:
     (eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge
     error before quantization. Writes the record atomically and prints the readings per instrument.
     """
+    import dataclasses
+
+    from .dates import case_at_epoch, epoch_metadata
+    from .ephemeris import parse_epoch_utc
     from .observe import observe, record_summary
     from .record import write_record
 
-    case = config.resolve_case(args.case)
+    epoch = parse_epoch_utc(args.epoch) if args.epoch else None
+    case = case_at_epoch(config.resolve_case(args.case), epoch)
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
     record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance,
                             physics=_truth_physics(args))
+    if epoch is not None:
+        record = dataclasses.replace(record, metadata={**record.metadata, **epoch_metadata(epoch)})
     write_record(record, args.out)
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
     print(record_summary(record, truth, instruments))
@@ -304,6 +314,9 @@ def _add_fit(subparsers) -> None:
                    "against orbits (the paper's figure 3) as PNG")
     p.add_argument("--residuals", metavar="PATH",
                    help="write every reading's residual (time, instrument, head, O-C deg, normalized, edited) as CSV")
+    p.add_argument("--aem", metavar="PATH",
+                   help="write the fitted attitude over the data span as a CCSDS AEM (KVN, 3-2-1 Euler angles of "
+                   "SC_BODY_1 from LVLH, UTC); needs a record with an epoch")
     p.add_argument("--edit-sigma", default="3", metavar="K|off",
                    help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
                    "until the edited set settles; off fits every reading; default 3")
@@ -324,7 +337,7 @@ def _fit_options(args):
 
 
 def _fit_run(args, cases, instruments, options, edit_sigma):
-    """(result, truths or None, fitter, SHA-256 per record): from --observations (one per case) or simulated
+    """(result, truths or None, fitter, SHA-256 and epoch per record): from --observations (one per case) or simulated
     (seed + k for record k)."""
     from .editing import fit_with_editing
     from .fit_file import sha256_text
@@ -334,13 +347,21 @@ def _fit_run(args, cases, instruments, options, edit_sigma):
     if not args.observations:
         twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance,
                         physics=_truth_physics(args), edit_sigma=edit_sigma)
-        return twin.result, twin.truths, twin.fitter, [sha256_text(format_record(o)) for o in twin.observations]
+        hashes = [sha256_text(format_record(o)) for o in twin.observations]
+        return twin.result, twin.truths, twin.fitter, hashes, [None] * len(cases)
+    from .dates import case_at_epoch, record_epoch
+
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    fitter = fit_observations(cases, [read_record(p) for p in paths], instruments, options)
+    records = [read_record(p) for p in paths]
+    epochs = [record_epoch(r) for r in records]
+    if args.aem and (len(records) > 1 or epochs[0] is None):
+        raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
+    cases = [case_at_epoch(case, epoch) for case, epoch in zip(cases, epochs)]
+    fitter = fit_observations(cases, records, instruments, options)
     hashes = [sha256_text(Path(p).read_text(encoding="utf-8")) for p in paths]
-    return fit_with_editing(fitter, edit_sigma), None, fitter, hashes
+    return fit_with_editing(fitter, edit_sigma), None, fitter, hashes, epochs
 
 
 def _run_fit(args) -> int:
@@ -351,7 +372,9 @@ def _run_fit(args) -> int:
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
     status 1 if the fit does not converge.
     """
+    from .aem import aem_text
     from .editing import parse_edit_sigma
+    from .ephemeris import format_epoch_utc
     from .fit_file import fit_json
     from .report import fit_report
     from .residuals import write_residuals_csv
@@ -366,17 +389,23 @@ def _run_fit(args) -> int:
         raise GGFitError(
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
-    _check_folders(args.json, args.plot, args.residuals)
-    result, truths, fitter, hashes = _fit_run(args, cases, instruments, options, edit_sigma)
+    _check_folders(args.json, args.plot, args.residuals, args.aem)
+    if args.aem and not args.observations:
+        raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
+    result, truths, fitter, hashes, epochs = _fit_run(args, cases, instruments, options, edit_sigma)
     print(fit_report(result), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = {"cases": [c.name for c in cases], "instruments": list(instruments),
                   "seed": None if args.observations else args.seed, "observations": args.observations,
                   "unknowns": args.unknowns, "initial_state": args.initial_state, "method": args.method,
-                  "edit_sigma": edit_sigma, "record_sha256": hashes}
+                  "edit_sigma": edit_sigma, "record_sha256": hashes,
+                  "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
     _write_json(args.json, fit_json(result, fitter.z_names(), provenance))
     tables = result.extra["residual_tables"]
     if args.residuals:
         write_residuals_csv(args.residuals, tables)
+    if args.aem:
+        one = result.only
+        write_text(args.aem, aem_text(one.t_s[one.data_start:], one.x_nodes[one.data_start:, :3], epochs[0]))
     if args.plot:
         from .plots import fit_figure, save_figure
         from .twin import error_series
@@ -459,7 +488,11 @@ def _add_predict(subparsers) -> None:
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
     _bending_argument(p)
     p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
-    p.add_argument("--json", metavar="PATH|-", help="write the summary as JSON to PATH, or '-' for stdout")
+    p.add_argument("--json", metavar="PATH|-",
+                   help="write the summary and the attitude over time as JSON to PATH, or '-' for stdout")
+    p.add_argument("--csv", metavar="PATH", help="write the predicted attitude and its 1-sigma over time (deg) as CSV")
+    p.add_argument("--aem", metavar="PATH",
+                   help="write the predicted attitude as a CCSDS AEM (KVN, UTC); needs a fit of a record with an epoch")
 
 
 def _run_predict(args) -> int:
@@ -471,16 +504,26 @@ def _run_predict(args) -> int:
     truth is Table 1 actual. 1-sigma bands propagate the fit's covariance by central finite
     differences of the steady attitude.
     """
+    from .aem import aem_text
+    from .dates import case_at_epoch
+    from .fit_file import fit_epoch
     from .predict import load_fit, predict, prediction_figure, prediction_times
 
-    case = config.resolve_case(args.case)
-    _check_folders(args.json, args.plot)
+    _check_folders(args.json, args.plot, args.csv, args.aem)
     fitted = load_fit(args.fit)
+    epoch = fit_epoch(args.fit)
+    if args.aem and epoch is None:
+        raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
+    case = case_at_epoch(config.resolve_case(args.case), epoch)
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args))
     if args.json != "-":
         print(pred.text())
     _write_json(args.json, pred.to_json())
+    if args.csv:
+        write_text(args.csv, pred.attitude_csv())
+    if args.aem:
+        write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch))
     if args.plot:
         from .plots import save_figure
 

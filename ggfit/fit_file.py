@@ -5,10 +5,13 @@ covariance and residuals (what `predict` reads back, refusing a schema it does n
 from __future__ import annotations
 
 import hashlib
+import json
 from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
 
 import numpy as np
 
+from .ephemeris import parse_epoch_utc
 from .errors import GGFitError
 from .fit import FitResult
 from .unknowns import NAMES, UNKNOWNS
@@ -56,6 +59,13 @@ def fit_json(result: FitResult, z_names, provenance: dict) -> dict:
     }
 
 
+def fit_epoch(path):
+    """The epoch of a one-record fit JSON's record (provenance epoch_utc), or None."""
+    data = json.loads(Path(path).read_text(encoding="utf-8"))
+    epochs = (data.get("provenance") or {}).get("epoch_utc") or [None]
+    return None if len(epochs) != 1 or epochs[0] is None else parse_epoch_utc(epochs[0])
+
+
 def check_schema(data: dict) -> None:
     """Refuse a fit JSON of a schema this ggfit does not know."""
     schema = data.get("schema_version", 1) if isinstance(data, dict) else None
@@ -64,4 +74,4 @@ def check_schema(data: dict) -> None:
                          f"({', '.join(map(str, KNOWN_SCHEMAS))})")
 
 
-__all__ = ["SCHEMA_VERSION", "check_schema", "covariance_json", "fit_json", "ggfit_version", "sha256_text"]
+__all__ = ["SCHEMA_VERSION", "check_schema", "covariance_json", "fit_epoch", "fit_json", "ggfit_version", "sha256_text"]

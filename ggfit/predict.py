@@ -137,12 +137,28 @@ class Prediction:
             },
         }
 
+    def attitude_columns(self) -> dict:
+        """The predicted attitude over time: time_s, roll/pitch/yaw (deg) and their 1-sigma (deg, NaN without bands)."""
+        out = {"time_s": self.t_s}
+        out.update({f"{n}_deg": np.degrees(self.predicted[:, i]) for i, n in enumerate(ANGLES)})
+        out.update({f"{n}_sigma_deg": self.sigma_deg[:, i] for i, n in enumerate(ANGLES)})
+        return out
+
+    def attitude_csv(self) -> str:
+        columns = self.attitude_columns()
+        lines = [",".join(columns)]
+        for row in zip(*columns.values()):
+            lines.append(",".join("" if not math.isfinite(v) else repr(float(v)) for v in row))
+        return "\n".join(lines) + "\n"
+
     def to_json(self) -> dict:
         return {
             "case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
             "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s),
             "band_method": "central finite differences of the steady attitude, step = nominal scale",
             **self.summary(),
+            "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
+                         for k, v in self.attitude_columns().items()},
         }
 
     def text(self) -> str:

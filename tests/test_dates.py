@@ -1,0 +1,80 @@
+"""Records with an epoch (issue 11 section 3): observe --epoch, fit and predict round trip, AEM export."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from ggfit.cases import CASES
+from ggfit.cli import main
+from ggfit.dates import case_at_epoch, fixed_sun_error_deg, record_epoch
+from ggfit.editing import fit_with_editing
+from ggfit.ephemeris import parse_epoch_utc
+from ggfit.record import read_record
+from ggfit.twin import fit_observations
+
+ndm = pytest.importorskip("ccsds_ndm.ndm_io")
+
+EPOCH_TEXT = "1970-03-21T00:00:00"
+EPOCH = parse_epoch_utc(EPOCH_TEXT)
+
+
+def _aem_angles_deg(path):
+    segment = ndm.NdmIo().from_path(path).body.segment[0]
+    rows = []
+    for state in segment.data.attitude_state:
+        r = state.euler_angle.rotation_angles
+        keyed = {c.angle.value: c.value for c in (r.rotation1, r.rotation2, r.rotation3)}
+        rows.append((keyed["X_ANGLE"], keyed["Y_ANGLE"], keyed["Z_ANGLE"]))
+    return segment.metadata, np.array(rows)
+
+
+@pytest.fixture(scope="module")
+def dated(tmp_path_factory):
+    d = tmp_path_factory.mktemp("dated")
+    record = d / "obs.csv"
+    assert main(["observe", "--case", "I", "--instruments", "sun", "--epoch", EPOCH_TEXT, "--out", str(record)]) == 0
+    assert main(["fit", "--case", "I", "--observations", str(record), "--json", str(d / "fit.json"),
+                 "--aem", str(d / "fit.aem")]) == 0
+    assert main(["predict", "--fit", str(d / "fit.json"), "--case", "I", "--hours", "2", "--no-bands",
+                 "--json", str(d / "pred.json"), "--csv", str(d / "pred.csv"), "--aem", str(d / "pred.aem")]) == 0
+    return d
+
+
+def test_the_epoch_round_trips_through_observe_fit_and_predict(dated):
+    assert record_epoch(read_record(dated / "obs.csv")) == EPOCH
+    fit = json.loads((dated / "fit.json").read_text())
+    assert fit["provenance"]["epoch_utc"] == ["1970-03-21T00:00:00.000000Z"] and fit["status"] == "converged"
+    pred = json.loads((dated / "pred.json").read_text())
+    rows = list(csv.DictReader((dated / "pred.csv").read_text().splitlines()))
+    assert len(rows) == pred["points"] == len(pred["attitude"]["time_s"])
+    assert float(rows[-1]["yaw_deg"]) == pytest.approx(pred["attitude"]["yaw_deg"][-1], abs=1e-12)
+    meta, angles = _aem_angles_deg(dated / "pred.aem")
+    assert meta.start_time.startswith("1970-03-21T00:00:00") and meta.stop_time.startswith("1970-03-21T02:00:00")
+    want = np.c_[[pred["attitude"][f"{n}_deg"] for n in ("roll", "pitch", "yaw")]].T
+    np.testing.assert_allclose(angles, want, rtol=0, atol=1e-9)  # deg, the issue's target
+
+
+def test_fit_aem_equals_the_fitted_attitude(dated):
+    record = read_record(dated / "obs.csv")
+    case = case_at_epoch(CASES["I"], record_epoch(record))
+    one = fit_with_editing(fit_observations([case], [record], ("sun",))).only
+    _, angles = _aem_angles_deg(dated / "fit.aem")
+    np.testing.assert_allclose(angles, np.degrees(one.x_nodes[one.data_start:, :3]), rtol=0, atol=1e-9)
+
+
+def test_the_epoch_gives_the_dates_sun_and_greenwich_angle():
+    case = case_at_epoch(CASES["I"], EPOCH)
+    # Astronomical Almanac low precision at 1970 March 21.0 UTC: the sun 0.04 deg before the equinox
+    assert case.sun.ecliptic_longitude_deg == pytest.approx(359.9598, abs=1e-3)
+    assert case.field.greenwich_angle_deg == pytest.approx(178.0958, abs=1e-3)  # IAU 1982 GMST
+    # the sun held at the epoch, as the paper holds it: 0.39 deg off after five orbits of 1400 km
+    assert fixed_sun_error_deg(EPOCH, 5 * CASES["I"].orbit.period_s) == pytest.approx(0.392, abs=0.002)
+
+
+def test_aem_without_an_epoch_is_refused_before_the_fit(tmp_path, capsys):
+    assert main(["fit", "--case", "I", "--aem", str(tmp_path / "x.aem")]) == 2
+    assert "epoch" in capsys.readouterr().err and not (tmp_path / "x.aem").exists()
