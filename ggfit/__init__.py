@@ -1,8 +1,9 @@
 """ggfit: attitude estimation and prediction of the gravity-gradient satellite of NASA TN D-5592.
 
-The public face: what a notebook, a study or the command line imports. Names load on first use
-(PEP 562), so `import ggfit` stays light. The functions named like their modules (simulate,
-observe, predict) are imported from those modules: `from ggfit.predict import predict`.
+The public face: what a notebook, a study or the command line imports. Most names load on first
+use (PEP 562). `ggfit.fit`, `ggfit.observe` and `ggfit.predict` are the notebook pipeline (api.py),
+imported at once: a submodule's first import would otherwise bind its name over the function's.
+The modules of those names are reached as `from ggfit.predict import predict`.
 """
 
 from importlib import import_module
@@ -24,11 +25,45 @@ _HOME = {
 }
 
 __all__ = [
-    "ACTUAL", "ASSUMED", "CASES", "INSTRUMENTS", "METHODS", "SATELLITES", "UNKNOWNS", "Case", "FitOptions", "FitResult",
-    "FittedSatellite", "Fitter", "GGFitError", "MultipleShooting", "Physics", "Prediction", "Quasilinearization",
-    "Satellite", "ShootingOptions", "Trajectory", "TwinFit", "attitude_error", "build_model", "fit_report",
-    "fitting_model", "load_fit", "observability_report", "parse_prior", "parse_unknowns", "read_record",
-    "readings_from_record", "twin_fit", "write_record",
+    "ACTUAL",
+    "ASSUMED",
+    "CASES",
+    "INSTRUMENTS",
+    "METHODS",
+    "SATELLITES",
+    "UNKNOWNS",
+    "Case",
+    "Fit",
+    "FitOptions",
+    "FitResult",
+    "FittedSatellite",
+    "Fitter",
+    "GGFitError",
+    "MultipleShooting",
+    "Physics",
+    "Predicted",
+    "Prediction",
+    "Quasilinearization",
+    "Satellite",
+    "ShootingOptions",
+    "Trajectory",
+    "TwinFit",
+    "__version__",
+    "attitude_error",
+    "build_model",
+    "fit",
+    "fit_report",
+    "fitting_model",
+    "load_fit",
+    "observability_report",
+    "observe",
+    "parse_prior",
+    "parse_unknowns",
+    "predict",
+    "read_record",
+    "readings_from_record",
+    "twin_fit",
+    "write_record",
 ]
 
 
@@ -40,3 +75,9 @@ def __getattr__(name):
 
 def __dir__():
     return __all__
+
+
+from .api import Fit, Predicted, fit, observe, predict
+from .fit_file import ggfit_version
+
+__version__ = ggfit_version()
