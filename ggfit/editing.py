@@ -13,6 +13,7 @@ import numpy as np
 
 from .errors import GGFitError
 from .fit import FitResult, Fitter
+from .progress import Progress
 from .residuals import ResidualTable
 
 DEFAULT_EDIT_SIGMA = 3.0  # k: GMAT's OLSEMultiplicativeConstant default
@@ -69,6 +70,7 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
         own[0] = (np.asarray(values, dtype=float), own[0][1])
     edited = [np.zeros(len(v), bool) for v, _ in own]
     used = [s for _, s in own]
+    progress = Progress("fit: sigma-editing refits", MAX_EDIT_PASSES)
     result = fitter.run(data=own, guess=guess)
     passes = 0
     while edit_sigma is not None and passes <= MAX_EDIT_PASSES:
@@ -81,7 +83,9 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
         edited = new
         used = [np.where(mask, s * EDITED_SIGMA_FACTOR, s) for mask, (_, s) in zip(edited, own)]
         passes += 1
+        progress.step(passes, f"{int(sum(np.sum(e) for e in edited))} edited")
         result = fitter.run(data=[(v, s) for (v, _), s in zip(own, used)], guess=result.params, check=False)
+    progress.finish()
     return _with_tables(result, fitter, _tables(fitter, result, used, edited), passes, edit_sigma)
 
 

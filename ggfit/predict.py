@@ -32,6 +32,7 @@ from .errors import GGFitError
 from .fit import fitting_model_for
 from .fit_file import check_schema
 from .integrators import cvodes_propagate
+from .progress import Progress
 from .satellite import ACTUAL
 from .simulate import SETTLE_ORBITS, simulate
 from .twin import angle_error_deg
@@ -188,12 +189,15 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     if k == 0 or not np.all(np.isfinite(fitted.covariance)):
         return np.full((len(t_s), 3), math.nan)
     sens = np.zeros((len(t_s), 3, k))
+    progress = Progress("predict: 1-sigma bands, unknowns", k)
     for j, i in enumerate(fitted.selection):
         step = np.zeros(len(fitted.params))
         step[i] = SCALES[i]
         up = steady_attitude(case, fitted.params + step, t_s, settle_orbits)[:, 0:3]
         down = steady_attitude(case, fitted.params - step, t_s, settle_orbits)[:, 0:3]
         sens[:, :, j] = (up - down) / (2 * SCALES[i])
+        progress.step(j + 1, NAMES[i])
+    progress.finish()
     var = np.einsum("naj,jk,nak->na", sens, fitted.covariance, sens)
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ..errors import GGFitError
 from ..files import write_text
+from ..progress import Progress
 
 STUDIES = (
     "fig3_estimation_errors", "fig4_observation_count", "fig5_6_iterations", "first_estimates_table", "fig7_prediction",
@@ -40,10 +41,13 @@ def run_all(out_dir, reduced: bool = False, names=STUDIES) -> Path:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     sections = [f"# ggfit studies of NASA TN D-5592{' (reduced size)' if reduced else ''}", ""]
-    for name in names:
+    progress = Progress("study all", len(names))
+    for k, name in enumerate(names):
         start = time.perf_counter()
         sections.append(run_study(name, out, reduced))
         sections.append(f"_{name}: {time.perf_counter() - start:.1f} s_\n")
+        progress.step(k + 1, name)
+    progress.finish()
     path = out / "report.md"
     write_text(path, "\n".join(sections))
     return path
