@@ -30,7 +30,9 @@ from .cases import Case
 from .equilibrium import params_equilibrium
 from .errors import GGFitError
 from .fit import fitting_model_for
+from .fit_file import check_schema
 from .integrators import cvodes_propagate
+from .progress import Progress
 from .satellite import ACTUAL
 from .simulate import SETTLE_ORBITS, simulate
 from .twin import angle_error_deg
@@ -64,7 +66,8 @@ class FittedSatellite:
 
     @classmethod
     def from_json(cls, data: dict) -> FittedSatellite:
-        """From the dict written by `ggfit fit --json` (FitResult.to_json)."""
+        """From the dict written by `ggfit fit --json` (fit_file.fit_json)."""
+        check_schema(data)
         try:
             params = from_json(data["parameters"])
             sd = from_json(data["stderr"])
@@ -135,12 +138,28 @@ class Prediction:
             },
         }
 
+    def attitude_columns(self) -> dict:
+        """The predicted attitude over time: time_s, roll/pitch/yaw (deg) and their 1-sigma (deg, NaN without bands)."""
+        out = {"time_s": self.t_s}
+        out.update({f"{n}_deg": np.degrees(self.predicted[:, i]) for i, n in enumerate(ANGLES)})
+        out.update({f"{n}_sigma_deg": self.sigma_deg[:, i] for i, n in enumerate(ANGLES)})
+        return out
+
+    def attitude_csv(self) -> str:
+        columns = self.attitude_columns()
+        lines = [",".join(columns)]
+        for row in zip(*columns.values()):
+            lines.append(",".join("" if not math.isfinite(v) else repr(float(v)) for v in row))
+        return "\n".join(lines) + "\n"
+
     def to_json(self) -> dict:
         return {
             "case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
             "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s),
             "band_method": "central finite differences of the steady attitude, step = nominal scale",
             **self.summary(),
+            "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
+                         for k, v in self.attitude_columns().items()},
         }
 
     def text(self) -> str:
@@ -170,12 +189,15 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     if k == 0 or not np.all(np.isfinite(fitted.covariance)):
         return np.full((len(t_s), 3), math.nan)
     sens = np.zeros((len(t_s), 3, k))
+    progress = Progress("predict: 1-sigma bands, unknowns", k)
     for j, i in enumerate(fitted.selection):
         step = np.zeros(len(fitted.params))
         step[i] = SCALES[i]
         up = steady_attitude(case, fitted.params + step, t_s, settle_orbits)[:, 0:3]
         down = steady_attitude(case, fitted.params - step, t_s, settle_orbits)[:, 0:3]
         sens[:, :, j] = (up - down) / (2 * SCALES[i])
+        progress.step(j + 1, NAMES[i])
+    progress.finish()
     var = np.einsum("naj,jk,nak->na", sens, fitted.covariance, sens)
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
