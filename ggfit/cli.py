@@ -2,8 +2,9 @@
 
 Each command is one pair of functions: ``_add_<name>(subparsers)`` declares its arguments and
 sets ``run=_run_<name>``; ``_run_<name>(args) -> int`` does the work. Registering a command is
-one entry in ``COMMANDS``. Bad input (GGFitError, OSError, ValueError, usage errors) ends as one
-line ``ggfit: error: ...`` on stderr and exit status 2, never a traceback.
+one entry in ``COMMANDS``. Bad input (GGFitError, OSError, usage errors) ends as one line
+``ggfit: error: ...`` on stderr and exit status 2; any other exception as one line with a hint to
+rerun with ``--debug``, exit 70; SIGINT or SIGTERM as ``ggfit: interrupted``, exit 128 + signal.
 """
 
 from __future__ import annotations
@@ -12,17 +13,20 @@ import argparse
 import json
 import math
 import sys
+import warnings
 from pathlib import Path
 
 from . import compiled, config
 from .cases import CASES
 from .errors import GGFitError
-from .files import write_file, write_files, write_text
+from .files import check_output, write_file, write_files, write_text
 from .instruments import INSTRUMENTS, parse_instruments
+from .runtime import install_handlers, interrupt_signal
 from .satellite import SATELLITES
 from .simulate import SETTLE_ORBITS
 
 EXIT_USAGE = 2
+EXIT_INTERNAL = 70  # sysexits' EX_SOFTWARE: a bug, not bad input
 _PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
 
 
@@ -54,6 +58,16 @@ def _positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (numpy's default_rng), got {text!r}")
     return value
 
 
@@ -222,7 +236,7 @@ def _record_arguments(parser, instruments: str, seed_help: str, variance: bool =
     """--instruments, --seed, --count (and --variance) of a simulated record."""
     parser.add_argument("--instruments", default=instruments,
                         help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments}")
-    parser.add_argument("--seed", type=int, default=1, help=seed_help)
+    parser.add_argument("--seed", type=_seed, default=1, help=seed_help)
     parser.add_argument("--count", type=_positive_int, default=100,
                         help="number of observation times (at most 100 in the paper); default 100")
     if variance:
@@ -269,6 +283,7 @@ def _run_observe(args) -> int:
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
+    check_output(args.out, "--out", _input_paths(args))
     record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance,
                             physics=_truth_physics(args))
     write_record(record, args.out)
@@ -295,6 +310,8 @@ def _add_fit(subparsers) -> None:
                    help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
     p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"),
                    help="Hessian given to IPOPT; default gauss-newton")
+    p.add_argument("--max-iter", type=_positive_int, default=None, metavar="N",
+                   help="most iterations of IPOPT (default 100) or of the quasilinearization (default 20)")
     p.add_argument("--observations", metavar="FILE[,FILE]",
                    help="observation record (CSV) to fit instead of a simulation; one per case")
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
@@ -307,12 +324,14 @@ def _fit_options(args):
     from .shooting import ShootingOptions
     from .unknowns import parse_prior, parse_unknowns
 
+    limits = {} if args.max_iter is None else {"max_iter": args.max_iter}
     return FitOptions(
         method=args.method,
         unknowns=parse_unknowns(args.unknowns),
         initial_state=args.initial_state,
         prior=parse_prior(args.prior),
-        shooting=ShootingOptions(hessian=args.hessian),
+        shooting=ShootingOptions(hessian=args.hessian, **limits),
+        **({} if args.max_iter is None else {"max_iter_quasilinear": args.max_iter}),
     )
 
 
@@ -351,13 +370,15 @@ def _run_fit(args) -> int:
         raise GGFitError(
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
-    _check_folders(args.json, args.plot)
+    if args.plot and args.observations:
+        raise GGFitError("--plot needs a simulated truth (omit --observations)")
+    _check_outputs(_input_paths(args), args.json, args.plot)
     result, truths = _fit_run(args, cases, instruments, options)
     print(fit_report(result))
     _write_json(args.json, result.to_json())
+    if not result.converged:
+        print(f"ggfit: the fit did not converge: {result.message}", file=sys.stderr)
     if args.plot:
-        if truths is None:
-            raise GGFitError("--plot needs a simulated truth (omit --observations)")
         names = ",".join(case.name for case in cases)
         title = (f"case {names}: fitted minus true attitude ({args.method}, {args.initial_state})" if len(cases) == 1
                  else f"cases {names} fitted jointly: fitted minus true attitude")
@@ -365,10 +386,17 @@ def _run_fit(args) -> int:
     return 0 if result.converged else 1
 
 
-def _check_folders(*targets) -> None:
-    for target in targets:
-        if target and target != "-" and str(Path(target).parent) and not Path(target).parent.exists():
-            raise GGFitError(f"{target}: folder does not exist")
+def _input_paths(args) -> list:
+    """The files a command reads, which no output may overwrite."""
+    given = [getattr(args, name, None) for name in ("observations", "fit", "satellite", "case", "spec")]
+    return [p for text in given if text for p in text.split(",") if p and Path(p).is_file()]
+
+
+def _check_outputs(inputs, *targets) -> None:
+    """Each --json or --plot target (stdout '-' aside): its folder exists, a regular file or absent, not an input."""
+    for option, target in zip(("--json", "--plot"), targets):
+        if target and target != "-":
+            check_output(target, option, inputs)
 
 
 def _write_json(target, data: dict) -> None:
@@ -415,7 +443,7 @@ def _run_observability(args) -> int:
     case = config.resolve_case(args.case)
     instruments = parse_instruments(args.instruments)
     unknowns = parse_unknowns(args.unknowns)
-    _check_folders(args.json)
+    _check_outputs(_input_paths(args), args.json)
     if args.gamma:
         result = gamma_sweep(parse_gammas(args.gamma), unknowns, instruments, base=case, count=args.count,
                              seed=args.seed, initial_state=args.initial_state)
@@ -457,7 +485,7 @@ def _run_predict(args) -> int:
     from .predict import load_fit, predict, prediction_figure, prediction_times
 
     case = config.resolve_case(args.case)
-    _check_folders(args.json, args.plot)
+    _check_outputs(_input_paths(args), args.json, args.plot)
     fitted = load_fit(args.fit)
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args))
@@ -577,26 +605,50 @@ def build_parser() -> argparse.ArgumentParser:
         "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.",
     )
     _add_compile_options(parser)
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an unexpected error, and numpy's warnings")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add in COMMANDS:
         add(subparsers)
     return parser
 
 
-def main(argv=None) -> int:
-    """Run one command; returns the exit status (0, or 2 for bad input)."""
-    parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-        compiled.configure(compile=False if args.no_compile else None, cache_dir=args.cache_dir)
+def _run_command(args) -> int:
+    """The command's own work, with numpy's RuntimeWarnings kept off stderr (a failed fit says why itself)."""
+    compiled.configure(compile=False if args.no_compile else None, cache_dir=args.cache_dir)
+    with warnings.catch_warnings():
+        if not args.debug:
+            warnings.simplefilter("ignore", RuntimeWarning)
         return int(args.run(args) or 0)
+
+
+def _unexpected(exc: Exception) -> int:
+    """One line for an exception that is not the project's: its type, its text and how to see more."""
+    print(f"ggfit: internal error: {type(exc).__name__}: {_one_line(exc)} (rerun as 'ggfit --debug ...' for the traceback)",
+          file=sys.stderr)
+    return EXIT_INTERNAL
+
+
+def main(argv=None) -> int:
+    """Run one command; returns the exit status (0; 1 a failed fit; 2 bad input; 70 a bug; 128 + signal)."""
+    install_handlers()
+    debug = "--debug" in (sys.argv[1:] if argv is None else argv)
+    try:
+        args = build_parser().parse_args(argv)
+        return _run_command(args)
     except _UsageError as exc:
         print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
-    except (GGFitError, OSError, ValueError) as exc:
-        print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
-        return EXIT_USAGE
-
+    except BaseException as exc:
+        if interrupt_signal() is not None:
+            print("ggfit: interrupted", file=sys.stderr)
+            return 128 + interrupt_signal()
+        if debug or not isinstance(exc, Exception):
+            raise
+        if isinstance(exc, (GGFitError, OSError)):
+            print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
+            return EXIT_USAGE
+        return _unexpected(exc)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -2,7 +2,8 @@
 
 A reader never sees half a file; the new file gets the mode `open()` would give (0666 less the
 umask; `mkstemp` alone makes 0600); a path that exists and is not a regular file (a directory, a
-device, a FIFO, a link to one) is refused before anything is written.
+device, a FIFO, a symbolic link) is refused before anything is written; `check_output` lets a
+command refuse a bad output before it starts its work.
 """
 
 from __future__ import annotations
@@ -23,11 +24,29 @@ def _file_mode() -> int:
 
 def _check_target(path: Path) -> None:
     try:
-        mode = os.stat(path).st_mode
+        mode = os.lstat(path).st_mode
     except FileNotFoundError:
         return
     if not stat.S_ISREG(mode):
-        raise GGFitError(f"{path}: cannot write: exists and is not a regular file")
+        raise GGFitError(f"{path}: cannot write: exists and is not a regular file (a link, a device, a FIFO?)")
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return a.resolve() == b.resolve()
+
+
+def check_output(path, option: str, inputs=()) -> None:
+    """Refuse, before any work, an output whose folder is missing, that is not a regular file or is an input."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise GGFitError(f"{option} {path}: folder does not exist")
+    _check_target(path)
+    for source in inputs:
+        if _same_file(path, Path(source)):
+            raise GGFitError(f"{option} {path}: would overwrite the input {source}; choose another name")
 
 
 def write_files(folder, files: dict) -> None:

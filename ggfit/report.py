@@ -16,7 +16,7 @@ def _error_cells(e: dict, key: str) -> str:
 
 
 def fit_report(result: FitResult, truth=None) -> str:
-    """Estimate +- stderr per unknown (display units of the table of unknowns), correlations above 0.9,
+    """Estimate +- stderr per unknown (display units of the table of unknowns; no stderr unless converged), correlations above 0.9,
     chi-square, iterations, time; per record for a joint fit; the attitude error where a truth is known."""
     lines = [
         "[[Fit]]", f"    method            = {result.method} (initial state: {result.initial_state})",
@@ -27,8 +27,10 @@ def fit_report(result: FitResult, truth=None) -> str:
     ]
     for u in UNKNOWNS[: len(result.params)]:
         value = result.params[u.index] * u.factor
-        if u.index in result.selection:
+        if u.index in result.selection and result.converged:
             text = f"    {u.name:<8} = {value: .5g} +/- {result.stderr[u.index] * u.factor:.3g} {u.unit}"
+        elif u.index in result.selection:
+            text = f"    {u.name:<8} = {value: .5g} {u.unit} (where the solver stopped)"
         else:
             text = f"    {u.name:<8} = {value: .5g} {u.unit} (fixed)"
         if truth is not None:
@@ -39,7 +41,7 @@ def fit_report(result: FitResult, truth=None) -> str:
     for a in range(k):
         for b in range(a + 1, k):
             c = result.correlation[a, b]
-            if math.isfinite(c) and abs(c) > CORRELATION_SHOWN:
+            if result.converged and math.isfinite(c) and abs(c) > CORRELATION_SHOWN:
                 pairs.append((abs(c), UNKNOWNS[result.selection[a]].name, UNKNOWNS[result.selection[b]].name, c))
     lines.append(f"[[Correlations]] (|C| > {CORRELATION_SHOWN})")
     for _, na, nb, c in sorted(pairs, reverse=True):

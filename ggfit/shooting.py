@@ -20,6 +20,7 @@ from .compiled import kernels
 from .dynamics import N_STATES, Model
 from .integrators import rk4_interval, rk4_interval_jacobian
 from .measurements import predicted_readings
+from .runtime import check_interrupted, progress
 from .settle import settle_functions
 from .solution import Solution
 from .unknowns import SCALES, STATE_SCALES, Prior
@@ -271,6 +272,7 @@ class MultipleShooting:
             "ipopt.print_level": options.print_level,
             "ipopt.sb": "yes",
             "print_time": False,
+            "show_eval_warnings": False,  # a NaN at a trial point is IPOPT's to handle: no line per evaluation
             "calc_lam_p": False,  # no multipliers are used: each would cost one more Jacobian
             "calc_lam_x": False,
             "ipopt.tol": options.tol,
@@ -303,7 +305,9 @@ class MultipleShooting:
         """Run IPOPT from the reference trajectories x_refs and the guess; data = [(values, sigmas)] per record."""
         packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
         start = time.perf_counter()
+        progress("solving")
         sol = problem.solver(x0=np.zeros(problem.n_w), p=packed, lbg=0.0, ubg=0.0)
+        check_interrupted()
         wall = time.perf_counter() - start
         stats = problem.solver.stats()
         w = np.array(sol["x"]).ravel()

@@ -17,6 +17,7 @@ from .dynamics import TRUTH_SHADOW_WIDTH_M, Physics, build_model
 from .environment import is_sunlit
 from .equilibrium import equilibrium_state
 from .integrators import cvodes_propagate
+from .runtime import progress
 from .satellite import Satellite
 
 SETTLE_ORBITS = 25  # slowest mode (2.4 orbits): 25 orbits leave < 2e-4 deg of the start-up transient (measured)
@@ -74,6 +75,7 @@ def simulate(
     t_start = -settle_orbits * model.period_s
     x0 = equilibrium_state(model, params[0:3])  # the truth model takes the nine: its bias is the satellite's own
     grid = np.r_[t_start, t_s] if t_s[0] > t_start else t_s
+    progress("simulating the truth")
     x = cvodes_propagate(model, x0, t_start, grid, params)
     if t_s[0] > t_start:
         x = x[1:]

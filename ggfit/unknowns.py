@@ -144,8 +144,10 @@ def parse_prior(text: str) -> Prior:
             mu_v, sd_v = float(mu), float(sd)
         except ValueError:
             raise GGFitError(f"prior {item!r}: MEAN and SIGMA must be numbers ({u.unit})") from None
+        if not math.isfinite(mu_v):
+            raise GGFitError(f"--prior {u.name}: MEAN must be a finite number ({u.unit}), got {mu.strip()!r}")
         if not (math.isfinite(sd_v) and sd_v > 0.0):
-            raise GGFitError(f"prior on {u.name}: variance must be positive, got sigma {sd}")
+            raise GGFitError(f"--prior {u.name}: SIGMA must be a finite positive number ({u.unit}), got {sd.strip()!r}")
         index.append(u.index)
         mean.append(mu_v / u.factor)
         sigma.append(sd_v / u.factor)

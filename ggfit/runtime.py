@@ -1,0 +1,55 @@
+"""What a running command shares: the interrupt flag (SIGINT, SIGTERM) and optional progress lines.
+
+IPOPT and CVODES catch an exception raised inside their callbacks and carry on or report their
+own error, so the signal handler records the signal before raising; whoever regains control after
+a solver call asks `check_interrupted()`, and the command line turns the record into exit 128 + signal.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+
+ENV_PROGRESS = "GGFIT_PROGRESS"
+_received: list[int] = []
+
+
+class Interrupted(BaseException):
+    """The user interrupted the work (SIGINT or SIGTERM); not an Exception, so no handler swallows it."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _on_signal(signum, _frame) -> None:
+    _received.append(signum)
+    raise Interrupted(signum)
+
+
+def install_handlers() -> None:
+    """Route SIGINT and SIGTERM to `Interrupted` (main thread only; elsewhere a no-op)."""
+    _received.clear()
+    try:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, _on_signal)
+    except ValueError:
+        pass
+
+
+def interrupt_signal() -> int | None:
+    """The first signal received since `install_handlers`, or None."""
+    return _received[0] if _received else None
+
+
+def check_interrupted() -> None:
+    """Raise `Interrupted` if a signal arrived while a solver held control."""
+    if _received:
+        raise Interrupted(_received[0])
+
+
+def progress(stage: str) -> None:
+    """One 'ggfit: STAGE' line on stderr when GGFIT_PROGRESS=1."""
+    if os.environ.get(ENV_PROGRESS) == "1":
+        print(f"ggfit: {stage}", file=sys.stderr, flush=True)
