@@ -314,9 +314,36 @@ def _add_fit(subparsers) -> None:
                    help="most iterations of IPOPT (default 100) or of the quasilinearization (default 20)")
     p.add_argument("--observations", metavar="FILE[,FILE]",
                    help="observation record (CSV) to fit instead of a simulation; one per case")
+    _record_limit_arguments(p)
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
     p.add_argument("--plot", metavar="PATH",
                    help="write the paper's figure 3 (errors against orbits; needs a simulated truth) as PNG")
+
+
+def _record_limit_arguments(parser) -> None:
+    from .record_checks import MAX_READINGS, MAX_SPAN_ORBITS
+
+    parser.add_argument("--max-readings", type=_positive_int, default=MAX_READINGS, metavar="N",
+                        help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
+    parser.add_argument("--max-span-orbits", type=_positive_float, default=MAX_SPAN_ORBITS, metavar="N",
+                        help=f"refuse a record spanning more orbits (the fit's grid grows with it); default {MAX_SPAN_ORBITS:g}")
+
+
+def _checked_records(args, cases, instruments, options) -> list:
+    """Each --observations record, read and checked against its case, the unknowns and the size limits."""
+    from .dynamics import N_STATES
+    from .record import read_record
+    from .record_checks import RecordLimits, check_record_for_fit
+
+    paths = [p for p in args.observations.split(",") if p]
+    if len(paths) != len(cases):
+        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
+    n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
+    limits = RecordLimits(args.max_readings, args.max_span_orbits)
+    records = [read_record(p) for p in paths]
+    for path, record, case in zip(paths, records, cases):
+        check_record_for_fit(record, path, case, n_unknowns, instruments, limits)
+    return records
 
 
 def _fit_options(args):
@@ -337,17 +364,13 @@ def _fit_options(args):
 
 def _fit_run(args, cases, instruments, options):
     """(result, truths or None): from --observations (one per case) or simulated (seed + k for record k)."""
-    from .record import read_record
     from .twin import fit_observations, twin_fit
 
     if not args.observations:
         twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance,
                         physics=_truth_physics(args))
         return twin.result, twin.truths
-    paths = [p for p in args.observations.split(",") if p]
-    if len(paths) != len(cases):
-        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    return fit_observations(cases, [read_record(p) for p in paths], instruments, options).run(), None
+    return fit_observations(cases, _checked_records(args, cases, instruments, options), instruments, options).run(), None
 
 
 def _run_fit(args) -> int:

@@ -20,7 +20,7 @@ from .compiled import Kernels
 from .compiled import kernels as model_kernels
 from .dynamics import N_STATES, Model
 from .model_cache import ModelCache
-from .runtime import check_interrupted
+from .runtime import solver_call
 
 CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000}
 
@@ -134,8 +134,8 @@ def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndar
     states = [np.asarray(x0, dtype=float)]
     for k, lit in enumerate(grid.lit):
         q = np.r_[params, grid.t[k], grid.t[k + 1] - grid.t[k], lit]
-        states.append(np.array(piece(x0=states[-1], p=q)["xf"]).ravel())
-        check_interrupted()
+        with solver_call():
+            states.append(np.array(piece(x0=states[-1], p=q)["xf"]).ravel())
     return np.vstack(states)[grid.output_index]
 
 

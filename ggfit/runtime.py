@@ -1,18 +1,21 @@
 """What a running command shares: the interrupt flag (SIGINT, SIGTERM) and optional progress lines.
 
-IPOPT and CVODES catch an exception raised inside their callbacks and carry on or report their
-own error, so the signal handler records the signal before raising; whoever regains control after
-a solver call asks `check_interrupted()`, and the command line turns the record into exit 128 + signal.
+IPOPT and CVODES catch an exception raised inside their callbacks, print its traceback and carry
+on or report their own error. So inside `solver_call()` the signal handler only records the
+signal (IPOPT's iteration callback asks `interrupt_signal()` and stops the solve); elsewhere it
+records and raises `Interrupted`. The command line turns the record into exit 128 + signal.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sys
 
 ENV_PROGRESS = "GGFIT_PROGRESS"
 _received: list[int] = []
+_in_solver: list[bool] = []
 
 
 class Interrupted(BaseException):
@@ -25,7 +28,19 @@ class Interrupted(BaseException):
 
 def _on_signal(signum, _frame) -> None:
     _received.append(signum)
-    raise Interrupted(signum)
+    if not _in_solver:
+        raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def solver_call():
+    """A call into CasADi: a signal is only recorded inside, and raised as `Interrupted` on the way out."""
+    _in_solver.append(True)
+    try:
+        yield
+    finally:
+        _in_solver.pop()
+    check_interrupted()
 
 
 def install_handlers() -> None:

@@ -20,7 +20,7 @@ from .compiled import kernels
 from .dynamics import N_STATES, Model
 from .integrators import rk4_interval, rk4_interval_jacobian
 from .measurements import predicted_readings
-from .runtime import check_interrupted, progress
+from .runtime import interrupt_signal, progress, solver_call
 from .settle import settle_functions
 from .solution import Solution
 from .unknowns import SCALES, STATE_SCALES, Prior
@@ -47,6 +47,33 @@ class ShootingOptions:
     def __post_init__(self):
         if self.hessian not in ("gauss-newton", "exact"):
             raise ValueError(f"hessian must be 'gauss-newton' or 'exact', not {self.hessian!r}")
+
+
+class _StopOnInterrupt(ca.Callback):
+    """IPOPT's iteration callback: a non-zero answer (a signal arrived) stops the solve at once."""
+
+    def __init__(self, n_x: int, n_g: int, n_p: int):
+        ca.Callback.__init__(self)
+        self.sizes = {"x": n_x, "lam_x": n_x, "g": n_g, "lam_g": n_g, "lam_p": n_p, "f": 1}
+        self.construct("stop_on_interrupt", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "stop"
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self.sizes.get(ca.nlpsol_out(i), 0), 1)
+
+    def eval(self, arg):
+        return [1.0 if interrupt_signal() is not None else 0.0]
 
 
 class _KeepLast(ca.Callback):
@@ -156,6 +183,7 @@ class ShootingProblem:
     params: ca.Function  # (w, data) -> the model's parameter vector
     residuals: ca.Function  # (w, data) -> r (readings of each record in turn, then prior)
     n_w: int
+    stop_on_interrupt: _StopOnInterrupt  # IPOPT's iteration callback, kept alive as long as the solver
 
     @property
     def n_params(self) -> int:
@@ -291,6 +319,8 @@ class MultipleShooting:
                 ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"],
             )
         opts["jac_g"] = jac_g
+        stop = _StopOnInterrupt(int(w.shape[0]), int(gaps.shape[0]), int(data.shape[0]))
+        opts["iteration_callback"] = stop
         return ShootingProblem(
             records=records, selection=selection, initial_state=initial_state, prior=prior, options=options,
             solver=ca.nlpsol("ms_fit", "ipopt", nlp, opts), jac_g=jac_g,
@@ -298,7 +328,7 @@ class MultipleShooting:
             nodes=ca.Function("nodes", [w, data], [b.x_all for b in blocks]),
             params=ca.Function("params", [w, data], [params]),
             residuals=ca.Function("residuals", [w, data], [residual]),
-            n_w=int(w.shape[0]),
+            n_w=int(w.shape[0]), stop_on_interrupt=stop,
         )
 
     def solve(self, problem: ShootingProblem, data, guess, x_refs) -> Solution:
@@ -306,8 +336,8 @@ class MultipleShooting:
         packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
         start = time.perf_counter()
         progress("solving")
-        sol = problem.solver(x0=np.zeros(problem.n_w), p=packed, lbg=0.0, ubg=0.0)
-        check_interrupted()
+        with solver_call():
+            sol = problem.solver(x0=np.zeros(problem.n_w), p=packed, lbg=0.0, ubg=0.0)
         wall = time.perf_counter() - start
         stats = problem.solver.stats()
         w = np.array(sol["x"]).ravel()
