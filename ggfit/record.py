@@ -191,6 +191,65 @@ def _parse_row(path, line, text, listed):
     return row
 
 
+_SECOND = ("count_2", "angle_2_deg", "variance_2_deg2")
+
+
+def _fast_cells(body):
+    """The cells of the non-blank rows as columns (lists of str), or None if the count of cells is off.
+
+    A row with a cell too few or too many shifts every later row's instrument cell onto a number,
+    which `_fast_columns_valid` refuses, so one count over the whole body suffices.
+    """
+    body = [line for line in body if line.strip()]
+    text = "\n".join(body)
+    if not body or not text.isascii() or "_" in text:
+        return None  # float() and int() accept what the row parser refuses: digits of other scripts, 1_000
+    cells = text.replace("\n", ",").split(",")
+    if len(cells) != len(COLUMNS) * len(body):
+        return None
+    return {name: cells[k::len(COLUMNS)] for k, name in enumerate(COLUMNS)}
+
+
+def _fast_column(name, cells):
+    """One column as an array: counts and heads as integers, the rest as floats; empty cells NaN."""
+    if name == "instrument":
+        return np.array([c.strip() for c in cells])
+    if name == "head":
+        return np.array(list(map(int, cells)), dtype=np.int64)
+    convert = int if name.startswith("count") else float
+    return np.array([convert(c) if c else math.nan for c in cells], dtype=float)
+
+
+def _fast_columns(body, listed):
+    """Columns of well-formed rows, vectorized (a million rows in seconds); None if any row needs the
+    row-by-row parser, which then says which line is wrong and why."""
+    cells = _fast_cells(body)
+    if cells is None:
+        return None
+    try:
+        columns = {name: _fast_column(name, cells[name]) for name in COLUMNS}
+    except ValueError:
+        return None
+    empty = {name: np.isnan(columns[name]) for name in _SECOND}
+    return columns if _fast_columns_valid(columns, empty, listed) else None
+
+
+def _fast_columns_valid(columns, empty, listed) -> bool:
+    """The row parser's rules on whole columns: listed instruments, heads, counts, values present or empty."""
+    instrument, ok = columns["instrument"], np.ones(len(columns["time_s"]), dtype=bool)
+    absent = np.all([empty[k] for k in _SECOND], axis=0)
+    present = ~np.any([empty[k] for k in _SECOND], axis=0)
+    for name, spec in INSTRUMENTS.items():
+        rows = instrument == name
+        ok[rows] &= (name in listed) & np.isin(columns["head"][rows], spec.heads)
+        ok[rows] &= (present if spec.values == 2 else absent)[rows]
+        ok[rows] &= (np.abs(columns["count_1"][rows]) <= spec.count_max) & ~(np.abs(columns["count_2"][rows]) > spec.count_max)
+    ok &= np.isin(instrument, list(INSTRUMENTS))
+    finite = np.all([np.isfinite(columns[k]) | empty.get(k, False) for k in COLUMNS if k not in ("instrument", "head")], axis=0)
+    positive = (columns["variance_1_deg2"] > 0) & ~(columns["variance_2_deg2"] <= 0)
+    return bool(ok.all() and finite.all() and positive.all() and np.all(np.diff(columns["time_s"]) >= 0))
+
+
 def _parse(path, text):
     lines = text.split("\n")
     if lines and lines[-1] == "":
@@ -200,6 +259,9 @@ def _parse(path, text):
     if tuple(columns) != COLUMNS:
         _fail(path, column_index + 1, f"columns must be {','.join(COLUMNS)}")
     listed = [name.strip() for name in metadata["instruments"].split(",")]
+    columns = _fast_columns(lines[column_index + 1:], listed)
+    if columns is not None:
+        return ObservationRecord(metadata=metadata, **columns)
     rows = []
     for index in range(column_index + 1, len(lines)):
         if not lines[index].strip():
