@@ -61,6 +61,41 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _float_in(low: float, high: float, unit: str):
+    """An argparse type: a finite number in (low, high] (low excluded only when it is 0)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number ({unit}), got {text!r}") from None
+        inside = (value > low if low == 0.0 else value >= low) and value <= high
+        if not (math.isfinite(value) and inside):
+            raise argparse.ArgumentTypeError(f"must be a finite number in {low:g}..{high:g} {unit}, got {text!r}")
+        return value
+
+    return parse
+
+
+def _int_up_to(high: int, what: str):
+    """An argparse type: a whole number in 1..high."""
+
+    def parse(text: str) -> int:
+        value = _positive_int(text)
+        if value > high:
+            raise argparse.ArgumentTypeError(f"at most {high} {what}, got {text!r}")
+        return value
+
+    return parse
+
+
+MAX_ORBITS = 1000.0  # simulate --orbits: 79 days, 200 000 samples at the default rate
+MAX_HOURS = 1000.0  # predict --hours: 530 orbits of CVODES per propagation, 2k + 1 of them with bands
+MAX_START_HOURS = 1.0e5  # predict --start-hours: 11 years either side of the case's t = 0
+MAX_POINTS_PER_ORBIT = 10_000
+MAX_COUNT = 100_000  # observation times of a simulated record (the paper: at most 100)
+
+
 def _seed(text: str) -> int:
     try:
         value = int(text)
@@ -116,13 +151,14 @@ def _add_simulate(subparsers) -> None:
     _case_argument(p, None)
     p.add_argument(
         "--orbits",
-        type=_positive_float,
+        type=_float_in(0.0, MAX_ORBITS, "orbits"),
         required=True,
         help=f"length of the output span from t = 0, in orbits (one orbit is {_PERIOD_MIN:.1f} min at 1400 km)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if absent)")
     _satellite_argument(p, "actual")
-    p.add_argument("--points-per-orbit", type=_positive_int, default=200, metavar="N",
+    p.add_argument("--points-per-orbit", type=_int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=200,
+                   metavar="N",
                    help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)")
 
 
@@ -237,7 +273,7 @@ def _record_arguments(parser, instruments: str, seed_help: str, variance: bool =
     parser.add_argument("--instruments", default=instruments,
                         help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments}")
     parser.add_argument("--seed", type=_seed, default=1, help=seed_help)
-    parser.add_argument("--count", type=_positive_int, default=100,
+    parser.add_argument("--count", type=_int_up_to(MAX_COUNT, "observation times"), default=100,
                         help="number of observation times (at most 100 in the paper); default 100")
     if variance:
         parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
@@ -482,13 +518,15 @@ def _add_predict(subparsers) -> None:
     p = _command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
     _case_argument(p, "II")
-    p.add_argument("--hours", type=_positive_float, default=24.0, help="length of the prediction (h); default 24")
-    p.add_argument("--start-hours", type=float, default=None,
+    p.add_argument("--hours", type=_float_in(0.0, MAX_HOURS, "h"), default=24.0,
+                   help=f"length of the prediction (h, at most {MAX_HOURS:g}); default 24")
+    p.add_argument("--start-hours", type=_float_in(-MAX_START_HOURS, MAX_START_HOURS, "h"), default=None,
                    help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
     p.add_argument("--mode", default="steady", choices=("steady", "continue"),
                    help="steady (default) or continue from the fit's final state")
     p.add_argument(
-        "--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40"
+        "--points-per-orbit", type=_int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=40, metavar="N",
+        help="output samples per orbit; default 40"
     )
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
     _bending_argument(p)
@@ -576,7 +614,8 @@ def _add_campaign(subparsers) -> None:
     p.add_argument("--instruments", action="append", metavar="SET", help="an instrument set, e.g. sun or sun,horizon; repeat for several; default sun")
     p.add_argument("--unknowns", action="append", metavar="SET", help="an unknown set as for fit --unknowns; repeat for several; default alpha,d,m")
     p.add_argument("--seeds", help="seeds of the instrument errors, e.g. 1-20 or 1,3,5; default 1-3")
-    p.add_argument("--count", type=_positive_int, help="observation times per fit; default 100")
+    p.add_argument("--count", type=_int_up_to(MAX_COUNT, "observation times"),
+                   help="observation times per fit; default 100")
     p.add_argument("--initial-state", choices=("steady", "free"), help="default steady")
     p.add_argument("--truth", choices=("actual", "assumed"), help="actual: Table 1 (attitude errors only, default); assumed: the fitting model with zero unknowns (also z)")
     p.add_argument("--out", required=True, metavar="FILE", help="CSV table to append to (created if absent)")

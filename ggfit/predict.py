@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .cases import Case
+from .dynamics import N_STATES
 from .equilibrium import params_equilibrium
 from .errors import GGFitError
 from .fit import fitting_model_for
@@ -85,13 +86,37 @@ class FittedSatellite:
             params,
             selection,
             corr * np.outer(s, s),
-            None if final is None else np.array(final, float),
+            None if final is None else np.array(final, float).ravel(),
             data.get("final_time_s"),
         )
 
 
+def _checked_fit(fitted: FittedSatellite) -> FittedSatellite:
+    """Refuse non-finite parameters and a final state of the wrong length before they reach CVODES."""
+    if not np.all(np.isfinite(fitted.params)):
+        raise GGFitError("parameters must be finite numbers")
+    if fitted.final_state is not None and (fitted.final_state.shape != (N_STATES,)
+                                           or not np.all(np.isfinite(fitted.final_state))):
+        raise GGFitError(f"final_state must be {N_STATES} finite numbers")
+    if fitted.final_time_s is not None and not (isinstance(fitted.final_time_s, (int, float))
+                                                and math.isfinite(fitted.final_time_s)):
+        raise GGFitError("final_time_s must be a finite number")
+    return fitted
+
+
 def load_fit(path) -> FittedSatellite:
-    return FittedSatellite.from_json(json.loads(Path(path).read_text(encoding="utf-8")))
+    """The fitted satellite of a `ggfit fit --json` file; any fault raises GGFitError naming the file."""
+    try:
+        data = json.loads(Path(path).read_bytes().decode("utf-8"))
+        if not isinstance(data, dict):
+            raise GGFitError(f"expected a JSON object, found {type(data).__name__}")
+        return _checked_fit(FittedSatellite.from_json(data))
+    except UnicodeDecodeError:
+        raise GGFitError(f"{path}: not a ggfit fit JSON: not UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise GGFitError(f"{path}: not a ggfit fit JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    except (GGFitError, ValueError, TypeError) as exc:
+        raise GGFitError(f"{path}: {exc}") from None
 
 
 def steady_attitude(case: Case, params, t_s, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:

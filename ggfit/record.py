@@ -278,7 +278,7 @@ def _parse(path, text):
 def read_record(path):
     """Read an observation record; a malformed file raises GGFitError('path:LINE: reason')."""
     try:
-        with open(path, encoding="utf-8", newline=None) as stream:
+        with open(path, encoding="utf-8-sig", newline=None) as stream:  # a spreadsheet's byte-order mark is no error
             text = stream.read()
     except (OSError, UnicodeDecodeError) as exc:
         raise GGFitError(f"{path}: cannot read: {exc}") from exc
