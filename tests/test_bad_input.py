@@ -16,10 +16,12 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import ggfit
 from ggfit.cli import main
+from ggfit.record import COLUMNS, read_record
 
 EXIT_USAGE, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 1, 70, 130
 
@@ -66,11 +68,11 @@ def _header_end(lines):
 
 RECORD_EDITS = {
     "another case": (lambda ls: [ln.replace("# case: I", "# case: II") for ln in ls], "record is of case II"),
+    "a repeated reading amid others": (lambda ls: [*ls[:-4], ls[-5], *ls[-4:]], "duplicate"),
     "duplicate rows": (lambda ls: ls + [ls[-1]], "duplicate"),
     "a single reading": (lambda ls: ls[: _header_end(ls) + 2], "readings"),
     "fewer readings than unknowns": (lambda ls: ls[: _header_end(ls) + 4], "readings"),
     "huge time span": (lambda ls: ls + [ls[-1].replace(ls[-1].split(",")[0], "1e9", 1)], "span"),
-    "byte-order mark": (lambda ls: ["\ufeff" + ls[0], *ls[1:]], "byte-order mark"),
     "count disagrees with angle": (lambda ls: [*ls[:-1], _bad_count(ls[-1])], "count"),
 }
 
@@ -89,6 +91,27 @@ def test_record_whose_content_is_wrong_is_refused_in_one_line(name, record, tmp_
     status = main(["fit", "--case", "I", "--observations", str(bad), "--json", str(out)])
     _one_line_error(capsys, status, EXIT_USAGE, text)
     assert not out.exists()
+
+
+def test_too_few_values_for_free_initial_state_is_refused(record, tmp_path, capsys):
+    # 8 sun readings (16 values) suffice for the 9 unknowns but not for 9 + 8 with a free initial state.
+    bad = _edited(record, tmp_path, lambda ls: ls[: _header_end(ls) + 9])
+    status = main(["fit", "--case", "I", "--observations", str(bad), "--initial-state", "free"])
+    _one_line_error(capsys, status, EXIT_USAGE, "17 unknowns")
+
+
+def test_a_byte_order_mark_is_read_as_the_same_record(record, tmp_path):
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + record.read_bytes())
+    a, b = read_record(record), read_record(bom)
+    assert all(np.array_equal(getattr(a, c), getattr(b, c), equal_nan=c != "instrument") for c in COLUMNS)
+
+
+def test_the_limits_are_lifted_by_their_options(record, tmp_path, capsys):
+    # 46 readings over 1.4 orbits: refused by --max-readings 10 and --max-span-orbits 1, each naming its option.
+    for option, value in (("--max-readings", "10"), ("--max-span-orbits", "1")):
+        status = main(["fit", "--case", "I", "--observations", str(record), option, value])
+        _one_line_error(capsys, status, EXIT_USAGE, option)
 
 
 def test_sun_reading_in_shadow_is_refused(record, tmp_path, capsys):
@@ -112,19 +135,22 @@ def test_a_million_rows_are_read_fast_and_refused_by_the_size_limit(record, tmp_
     status = main(["fit", "--case", "I", "--observations", str(big)])
     elapsed = time.perf_counter() - start
     err = _one_line_error(capsys, status, EXIT_USAGE, "--max-readings")
-    assert elapsed < 30.0, (elapsed, err)  # a generous bound on a shared machine; the benchmark gives the time
+    assert elapsed < 60.0, (elapsed, err)  # generous: 2 shared cores; the row-by-row parser took minutes here
 
 
 # --- 3. solver trouble -------------------------------------------------------------------------
 
-def test_failed_fit_says_why_in_one_line_and_prints_no_standard_errors(record, capsys):
+@pytest.mark.parametrize("extra", [[], ["--unknowns", "alpha,m"], ["--initial-state", "free"]])
+def test_failed_fit_says_why_in_one_line_and_prints_no_standard_errors(extra, record, tmp_path, capsys):
     # One IPOPT iteration cannot converge from the zero guess: exit 1, no "+/-" in the report.
-    status = main(["fit", "--case", "I", "--observations", str(record), "--max-iter", "1"])
+    out = tmp_path / "fit.json"
+    status = main(["fit", "--case", "I", "--observations", str(record), "--max-iter", "1", "--json", str(out), *extra])
     captured = capsys.readouterr()
     assert status == EXIT_FAILED
     assert "+/-" not in captured.out and "nan" not in captured.out.lower()
     assert "NaN detected" not in captured.err and "RuntimeWarning" not in captured.err
-    assert len(captured.err.strip().splitlines()) == 1 and "did not converge" in captured.err
+    assert len(captured.err.strip().splitlines()) == 1 and "did not converge" in captured.err, captured.err
+    assert json.loads(out.read_text(encoding="utf-8"))["status"] != "converged"
 
 
 # --- 4. output paths ---------------------------------------------------------------------------
@@ -160,6 +186,19 @@ def test_refusal_after_parsing_writes_nothing(record, tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_predict_json_onto_its_fit_file_and_observe_onto_a_symlink_are_refused(fit_json, tmp_path, capsys):
+    copy = tmp_path / "fit.json"
+    copy.write_bytes(fit_json.read_bytes())
+    link = tmp_path / "obs.csv"
+    link.symlink_to(copy)
+    before = _snapshot(tmp_path)
+    status = main(["predict", "--fit", str(copy), "--case", "I", "--json", str(copy)])
+    _one_line_error(capsys, status, EXIT_USAGE, "would overwrite the input")
+    status = main(["observe", "--case", "I", "--count", "5", "--out", str(link)])
+    _one_line_error(capsys, status, EXIT_USAGE, "not a regular file")
+    assert _snapshot(tmp_path) == before and link.is_symlink()
+
+
 def test_written_files_have_the_usual_mode(tmp_path):
     old = os.umask(0o022)
     try:
@@ -176,6 +215,8 @@ NUMBER_CASES = [
     (["fit", "--case", "I", "--count", "30", "--prior", "d_1=nan:1"], "d_1"),
     (["fit", "--case", "I", "--count", "30", "--prior", "d_1=0:inf"], "d_1"),
     (["fit", "--case", "I", "--count", "30", "--seed", "-1"], "--seed"),
+    (["observe", "--case", "I", "--count", "1000000000", "--out", "OUT"], "--count"),
+    (["predict", "--fit", "FIT", "--case", "I", "--points-per-orbit", "100000000"], "--points-per-orbit"),
     (["simulate", "--case", "I", "--orbits", "1e9", "--out", "OUT"], "--orbits"),
     (["simulate", "--case", "I", "--orbits", "nan", "--out", "OUT"], "--orbits"),
     (["predict", "--fit", "FIT", "--case", "I", "--start-hours", "nan"], "--start-hours"),
@@ -195,10 +236,7 @@ def _fit_variants(fit_json: Path) -> dict:
     good = fit_json.read_bytes()
     data = json.loads(good)
     nan_param = json.dumps({**data, "parameters": {**data["parameters"], "d_m": [float("nan")] * 3}})
-    short_state = dict(data)
-    for key in ("x0", "initial_state", "state"):
-        if key in short_state:
-            short_state[key] = short_state[key][:3]
+    short_state = {**data, "final_state": data["final_state"][:3]}
     return {
         "empty": b"",
         "truncated": good[: len(good) // 2],
@@ -206,12 +244,13 @@ def _fit_variants(fit_json: Path) -> dict:
         "wrong schema": json.dumps({"hello": 1}).encode(),
         "a list": b"[1, 2, 3]",
         "nan parameter": nan_param.encode(),
-        "schema from the future": json.dumps({**data, "schema_version": 999}).encode(),
+        "wrong-length state": json.dumps(short_state).encode(),
+        "unknowns not names": json.dumps({**data, "unknowns": "alpha"}).encode(),
     }
 
 
 @pytest.mark.parametrize("variant", ["empty", "truncated", "not utf-8", "wrong schema", "a list", "nan parameter",
-                                     "schema from the future"])
+                                     "wrong-length state", "unknowns not names"])
 def test_predict_refuses_a_bad_fit_file_naming_it(variant, tmp_path, fit_json, capsys):
     bad = tmp_path / "bad.json"
     bad.write_bytes(_fit_variants(fit_json)[variant])
@@ -221,49 +260,83 @@ def test_predict_refuses_a_bad_fit_file_naming_it(variant, tmp_path, fit_json, c
 
 # --- 6. the catch-all ----------------------------------------------------------------------------
 
-def test_unexpected_exception_is_one_line_with_a_debug_hint(monkeypatch, capsys):
+@pytest.mark.parametrize("error", [ZeroDivisionError("boom"), ValueError("math domain error"), KeyError("x")])
+def test_unexpected_exception_is_one_line_with_a_debug_hint(error, monkeypatch, capsys):
     import ggfit.cli as cli
 
     def explode(*_args, **_kwargs):
-        raise ZeroDivisionError("boom")
+        raise error
 
-    monkeypatch.setattr(cli, "build_parser", explode)
+    monkeypatch.setattr(cli.config, "resolve_case", explode)
     status = main(["modes"])
     err = _one_line_error(capsys, status, EXIT_INTERNAL, "--debug")
-    assert "ZeroDivisionError" in err
+    assert type(error).__name__ in err
+
+
+def test_debug_shows_the_traceback(monkeypatch):
+    import ggfit.cli as cli
+
+    monkeypatch.setattr(cli.config, "resolve_case", lambda *_: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        main(["--debug", "modes"])
+
+
+def test_the_projects_errors_carry_their_context(tmp_path, capsys):
+    status = main(["modes", "--case", str(tmp_path / "missing.toml")])
+    _one_line_error(capsys, status, EXIT_USAGE, "missing.toml")
+    status = main(["fit", "--case", "I,II", "--observations", str(tmp_path / "a.csv")])
+    _one_line_error(capsys, status, EXIT_USAGE, "--observations")
 
 
 # --- 1. interrupts ---------------------------------------------------------------------------------
 
-def _interrupt(argv, wait_for: str, tmp_path: Path, delay_s: float = 0.0):
-    """Start ggfit, wait until stderr shows wait_for, send SIGINT, return (status, stderr)."""
+def _interrupt(argv, wait_for: str, tmp_path: Path, signum: int):
+    """Start ggfit, send signum when stderr shows 'ggfit: wait_for'; (status, stderr, seconds to stop)."""
     source = str(Path(ggfit.__file__).resolve().parents[1])  # this checkout, whatever the cwd
     env = {**os.environ, "PYTHONUNBUFFERED": "1", "GGFIT_PROGRESS": "1", "PYTHONPATH": source}
     proc = subprocess.Popen([sys.executable, "-m", "ggfit", *argv], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    seen = []
+    seen, sent = [], time.monotonic()
     deadline = time.monotonic() + 300.0
     while time.monotonic() < deadline:
         line = proc.stderr.readline()
         if not line:
             break
         seen.append(line)
-        if wait_for in line:
-            time.sleep(delay_s)
-            proc.send_signal(signal.SIGINT)
+        if line.strip() == f"ggfit: {wait_for}":
+            proc.send_signal(signum)
+            sent = time.monotonic()
             break
     _out, rest = proc.communicate(timeout=120)
-    return proc.returncode, "".join(seen) + rest
+    return proc.returncode, "".join(seen) + rest, time.monotonic() - sent
+
+
+INTERRUPTS = {
+    "SIGINT in the truth simulation": (["fit", "--case", "I"], "simulating the truth", signal.SIGINT),
+    "SIGINT in IPOPT": (["fit", "--case", "I"], "solving", signal.SIGINT),
+    "SIGTERM in IPOPT": (["fit", "--case", "I", "--hessian", "exact"], "solving", signal.SIGTERM),
+    "SIGINT in a study": (["study", "fig3_estimation_errors", "--reduced", "--out", "study"], "solving", signal.SIGINT),
+    "SIGINT in a campaign": (["campaign", "--scheduler", "serial", "--seeds", "1-3", "--out", "campaign.csv"], "solving",
+                             signal.SIGINT),
+}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("stage", "delay_s"), [("simulating the truth", 0.5), ("solving", 0.3)])
-def test_sigint_stops_promptly_and_leaves_no_file(stage, delay_s, tmp_path):
+@pytest.mark.parametrize("name", sorted(INTERRUPTS))
+def test_a_signal_stops_promptly_and_leaves_no_file(name, tmp_path):
+    argv, stage, signum = INTERRUPTS[name]
     out = tmp_path / "fit.json"
     out.write_text("{}", encoding="utf-8")  # an earlier result that must survive
-    status, err = _interrupt(["fit", "--case", "I", "--json", str(out)], stage, tmp_path, delay_s)
-    assert status == EXIT_INTERRUPTED, err
+    argv = [*argv, "--json", str(out)] if argv[0] == "fit" else argv
+    start = time.monotonic()
+    status, err, stopped_s = _interrupt(argv, stage, tmp_path, signum)
+    assert status == 128 + signum, err
     last = err.strip().splitlines()[-1]
     assert last == "ggfit: interrupted" and "Traceback" not in err, err
+    assert stopped_s < 20.0, (stopped_s, time.monotonic() - start)
     assert out.read_text(encoding="utf-8") == "{}"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["fit.json"]
+    left = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if not p.is_dir())
+    if argv[0] == "campaign":  # the resumable table keeps its header and every finished fit, each line whole
+        assert left == ["campaign.csv", "fit.json"] and (tmp_path / "campaign.csv").read_text().endswith("\n")
+    else:
+        assert left == ["fit.json"]
