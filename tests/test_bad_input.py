@@ -6,8 +6,11 @@ output file was created or changed. The interrupt tests send SIGINT to a real `g
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import io
 import json
+import math
 import os
 import signal
 import stat
@@ -18,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ggfit
 from ggfit.cli import main
@@ -262,7 +267,7 @@ def test_predict_refuses_a_bad_fit_file_naming_it(variant, tmp_path, fit_json, c
 
 @pytest.mark.parametrize("error", [ZeroDivisionError("boom"), ValueError("math domain error"), KeyError("x")])
 def test_unexpected_exception_is_one_line_with_a_debug_hint(error, monkeypatch, capsys):
-    import ggfit.cli as cli
+    from ggfit import cli
 
     def explode(*_args, **_kwargs):
         raise error
@@ -274,7 +279,7 @@ def test_unexpected_exception_is_one_line_with_a_debug_hint(error, monkeypatch, 
 
 
 def test_debug_shows_the_traceback(monkeypatch):
-    import ggfit.cli as cli
+    from ggfit import cli
 
     monkeypatch.setattr(cli.config, "resolve_case", lambda *_: 1 / 0)
     with pytest.raises(ZeroDivisionError):
@@ -340,3 +345,78 @@ def test_a_signal_stops_promptly_and_leaves_no_file(name, tmp_path):
         assert left == ["campaign.csv", "fit.json"] and (tmp_path / "campaign.csv").read_text().endswith("\n")
     else:
         assert left == ["fit.json"]
+
+
+# --- property-based: random values end as the project's error or a success, never anything else ---------
+
+_JSON = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=10) | st.dictionaries(st.text(max_size=8), inner, max_size=5),
+    max_leaves=20,
+)
+_VALUE_TEXT = (st.floats().map(repr) | st.integers().map(str) | st.text(max_size=12).filter(lambda t: t[:1] != "-")
+               | st.sampled_from(["1e9", "1e400", "nan", "-inf", "0", "1_0", "0x10", "\u0661"]))
+NUMERIC_OPTIONS = [
+    (["simulate", "--case", "I", "--out", "o"], "--orbits"), (["simulate", "--case", "I", "--orbits", "1", "--out", "o"], "--points-per-orbit"),
+    (["observe", "--out", "o"], "--count"), (["observe", "--out", "o"], "--seed"), (["fit"], "--max-iter"),
+    (["fit"], "--max-readings"), (["fit"], "--max-span-orbits"), (["predict", "--fit", "f"], "--hours"),
+    (["predict", "--fit", "f"], "--start-hours"), (["campaign", "--out", "o"], "--workers"),
+]
+
+BOUNDS = {"--orbits": (0, 1000), "--points-per-orbit": (1, 10_000), "--count": (1, 100_000), "--hours": (0, 1000),
+          "--start-hours": (-1e5, 1e5)}
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.sampled_from(NUMERIC_OPTIONS), _VALUE_TEXT)
+def test_numeric_options_parse_to_a_sane_value_or_refuse(option, text):
+    from ggfit import cli
+
+    prefix, name = option
+    try:
+        args = cli.build_parser().parse_args([*prefix, name, text])
+    except cli._UsageError as exc:
+        assert name in str(exc) and "\n" not in str(exc)
+        return
+    value = getattr(args, name.removeprefix("--").replace("-", "_"))
+    low, high = BOUNDS.get(name, (0, math.inf))
+    assert math.isfinite(value) and low <= value <= high, (name, text, value)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from([["modes", "--case"], ["template", "case", "--preset"], ["template", "satellite", "--preset"],
+                        ["fit", "--observations", "a.csv,b.csv", "--prior"], ["fit", "--observations", "a.csv,b.csv", "--unknowns"],
+                        ["fit", "--observations", "a.csv,b.csv", "--instruments"]]),
+       st.text(max_size=20).filter(lambda t: t[:1] != "-"))
+def test_cli_text_values_end_as_the_projects_error_or_success(prefix, text):
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        status = main([*prefix, text])
+    assert status in (0, EXIT_USAGE), err.getvalue()
+    assert len(err.getvalue().strip().splitlines()) <= 1 and "Traceback" not in err.getvalue()
+
+
+def _mutated_fit(data: dict, key: str, value):
+    out = dict(data)
+    out[key] = value
+    return out
+
+
+@settings(max_examples=120, deadline=None)
+@given(st.data())
+def test_fit_json_reader_gives_a_sane_fit_or_the_projects_error(fit_json, tmp_path_factory, data):
+    from ggfit.errors import GGFitError
+    from ggfit.predict import load_fit
+
+    good = json.loads(fit_json.read_bytes())
+    doc = data.draw(_JSON | st.sampled_from(sorted(good)).flatmap(
+        lambda key: _JSON.map(lambda value: _mutated_fit(good, key, value))))
+    path = tmp_path_factory.mktemp("fuzz") / "fit.json"
+    path.write_text(json.dumps(doc), encoding="utf-8")
+    try:
+        fitted = load_fit(path)
+    except GGFitError as exc:
+        assert str(path) in str(exc) and "\n" not in str(exc)
+        return
+    assert np.all(np.isfinite(fitted.params)) and len(fitted.params) >= 9
+    assert fitted.final_state is None or fitted.final_state.shape == (8,)
