@@ -22,13 +22,13 @@ def _file_mode() -> int:
     return 0o666 & ~umask
 
 
-def _check_target(path: Path) -> None:
+def _check_target(path: Path, label: str = "") -> None:
     try:
         mode = os.lstat(path).st_mode
     except FileNotFoundError:
         return
     if not stat.S_ISREG(mode):
-        raise GGFitError(f"{path}: cannot write: exists and is not a regular file (a link, a device, a FIFO?)")
+        raise GGFitError(f"{label or path}: cannot write: exists and is not a regular file (a link, a device, a FIFO?)")
 
 
 def _same_file(a: Path, b: Path) -> bool:
@@ -43,7 +43,7 @@ def check_output(path, option: str, inputs=()) -> None:
     path = Path(path)
     if not path.parent.is_dir():
         raise GGFitError(f"{option} {path}: folder does not exist")
-    _check_target(path)
+    _check_target(path, f"{option} {path}")
     for source in inputs:
         if _same_file(path, Path(source)):
             raise GGFitError(f"{option} {path}: would overwrite the input {source}; choose another name")

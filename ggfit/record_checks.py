@@ -54,7 +54,7 @@ def _check_duplicates(record, path) -> None:
     if np.any(counts > 1):
         first = unique[np.argmax(counts > 1)]
         raise GGFitError(f"{path}: duplicate readings: {int(np.sum(counts - 1))} row(s) repeat a time, instrument "
-                         f"and head (first at time_s {first[0]!r}, {first[1]} head {first[2]}); remove the repeats")
+                         f"and head (first at time_s {float(first[0])!r}, {first[1]} head {int(first[2])}); remove the repeats")
 
 
 def _check_shadow(record, path, case: Case) -> None:
@@ -63,7 +63,7 @@ def _check_shadow(record, path, case: Case) -> None:
     dark = ~(is_sunlit(case, t) | is_sunlit(case, t - SHADOW_EDGE_S) | is_sunlit(case, t + SHADOW_EDGE_S))
     if np.any(dark):
         raise GGFitError(f"{path}: {int(np.sum(dark))} sun reading(s) at times case {case.name} puts in the Earth's "
-                         f"shadow (first at time_s {t[dark][0]!r}); check --case and the record's times")
+                         f"shadow (first at time_s {float(t[dark][0])!r}); check --case and the record's times")
 
 
 def _sun_bin_deg(c1, c2, a1, a2):
@@ -93,7 +93,7 @@ def _check_counts(record, path) -> None:
         k = int(np.argmax(bad))
         which = "1" if off_1[k] else "2"
         raise GGFitError(f"{path}: {int(np.sum(bad))} reading(s) whose angle disagrees with its count (first at "
-                         f"time_s {record.time_s[k]!r}: angle_{which}_deg {getattr(record, f'angle_{which}_deg')[k]:.4f}"
+                         f"time_s {float(record.time_s[k])!r}: angle_{which}_deg {getattr(record, f'angle_{which}_deg')[k]:.4f}"
                          f", count_{which} {getattr(record, f'count_{which}')[k]:.0f} means "
                          f"{(expected_1 if which == '1' else expected_2)[k]:.4f}); fix the count or the angle")
 
@@ -102,7 +102,7 @@ def _check_enough(record, path, n_unknowns: int, instruments) -> None:
     used = np.isin(record.instrument, list(instruments))
     values = sum(INSTRUMENTS[name].values * int(np.sum(record.instrument == name)) for name in instruments)
     if values < n_unknowns:
-        raise GGFitError(f"{path}: {int(np.sum(used))} readings of {','.join(instruments)} ({values} values) for "
+        raise GGFitError(f"{path}: {int(np.sum(used))} reading(s) of {','.join(instruments)} ({values} values) for "
                          f"{n_unknowns} unknowns; a fit needs at least as many values as unknowns (give more readings "
                          "or fewer --unknowns)")
 
