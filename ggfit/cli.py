@@ -10,6 +10,7 @@ rerun with ``--debug``, exit 70; SIGINT or SIGTERM as ``ggfit: interrupted``, ex
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -387,14 +388,17 @@ def _fit_options(args):
     from .shooting import ShootingOptions
     from .unknowns import parse_prior, parse_unknowns
 
-    limits = {} if args.max_iter is None else {"max_iter": args.max_iter}
+    shooting = ShootingOptions(hessian=args.hessian)
+    quasilinear = FitOptions.max_iter_quasilinear
+    if args.max_iter is not None:
+        shooting, quasilinear = dataclasses.replace(shooting, max_iter=args.max_iter), args.max_iter
     return FitOptions(
         method=args.method,
         unknowns=parse_unknowns(args.unknowns),
         initial_state=args.initial_state,
         prior=parse_prior(args.prior),
-        shooting=ShootingOptions(hessian=args.hessian, **limits),
-        **({} if args.max_iter is None else {"max_iter_quasilinear": args.max_iter}),
+        shooting=shooting,
+        max_iter_quasilinear=quasilinear,
     )
 
 

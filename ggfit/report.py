@@ -47,7 +47,7 @@ def fit_report(result: FitResult, truth=None) -> str:
     for _, na, nb, c in sorted(pairs, reverse=True):
         lines.append(f"    C({na}, {nb}) = {c:+.4f}")
     if not pairs:
-        lines.append("    none")
+        lines.append("    none" if result.converged else "    not computed: the fit did not converge")
     for warning in result.extra.get("warnings", ()):
         lines.append(f"[[Warning]] {warning}")
     if len(result.records) > 1:
