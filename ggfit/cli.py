@@ -634,6 +634,7 @@ def _run_campaign(args) -> int:
 
     from . import campaign
 
+    check_output(args.out, "--out", _input_paths(args))
     spec = campaign.load_spec(args.spec) if args.spec else campaign.CampaignSpec()
     given = {
         "cases": tuple(c.strip() for c in args.cases.split(",") if c.strip()) if args.cases else None,
