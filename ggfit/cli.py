@@ -71,9 +71,11 @@ def _float_in(low: float, high: float, unit: str):
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a number ({unit}), got {text!r}") from None
         inside = (value > low if low == 0.0 else value >= low) and value <= high
-        if not (math.isfinite(value) and inside):
-            raise argparse.ArgumentTypeError(f"must be a finite number in {low:g}..{high:g} {unit}, got {text!r}")
-        return value
+        if math.isfinite(value) and inside:
+            return value
+        if low == 0.0:
+            raise argparse.ArgumentTypeError(f"must be a positive number at most {high:g} {unit}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be a finite number in {low:g}..{high:g} {unit}, got {text!r}")
 
     return parse
 

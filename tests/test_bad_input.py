@@ -319,7 +319,7 @@ def _interrupt(argv, wait_for: str, tmp_path: Path, signum: int):
 INTERRUPTS = {
     "SIGINT in the truth simulation": (["fit", "--case", "I"], "simulating the truth", signal.SIGINT),
     "SIGINT in IPOPT": (["fit", "--case", "I"], "solving", signal.SIGINT),
-    "SIGTERM in IPOPT": (["fit", "--case", "I", "--hessian", "exact"], "solving", signal.SIGTERM),
+    "SIGTERM in IPOPT": (["fit", "--case", "I", "--unknowns", "alpha,m"], "solving", signal.SIGTERM),
     "SIGINT in a study": (["study", "fig3_estimation_errors", "--reduced", "--out", "study"], "solving", signal.SIGINT),
     "SIGINT in a campaign": (["campaign", "--scheduler", "serial", "--seeds", "1-3", "--out", "campaign.csv"], "solving",
                              signal.SIGINT),
