@@ -372,13 +372,15 @@ def _checked_records(args, cases, instruments, options) -> list:
     """Each --observations record, read and checked against its case, the unknowns and the size limits."""
     from .dynamics import N_STATES
     from .record import read_record
-    from .record_checks import RecordLimits, check_record_for_fit
+    from .record_checks import RecordLimits, check_record_for_fit, check_size_before_reading
 
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
     n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
     limits = RecordLimits(args.max_readings, args.max_span_orbits)
+    for path in paths:
+        check_size_before_reading(path, limits)
     records = [read_record(p) for p in paths]
     for path, record, case in zip(paths, records, cases):
         check_record_for_fit(record, path, case, n_unknowns, instruments, limits)

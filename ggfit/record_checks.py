@@ -31,6 +31,24 @@ class RecordLimits:
     max_span_orbits: float = MAX_SPAN_ORBITS
 
 
+def _row_lines(path) -> int:
+    """Lines of a record file that are not header comments or its column line, counted without parsing."""
+    lines = comments = 0
+    with open(path, "rb") as stream:
+        for chunk in iter(lambda: stream.read(1 << 20), b""):
+            lines += chunk.count(b"\n")
+            comments += chunk.count(b"\n#")
+    return lines - comments - 2  # the title line (first, no newline before it) and the column line
+
+
+def check_size_before_reading(path, limits: RecordLimits) -> None:
+    """Refuse a record file of more rows than --max-readings before spending the time to parse it."""
+    rows = _row_lines(path)
+    if rows > limits.max_readings:
+        raise GGFitError(f"{path}: {rows} readings, more than --max-readings {limits.max_readings}; "
+                         "raise --max-readings to fit it")
+
+
 def _check_case(record, path, case: Case) -> None:
     named = record.metadata.get("case")
     if named and named.upper() in CASES and case.name.upper() in CASES and named.upper() != case.name.upper():
@@ -117,4 +135,4 @@ def check_record_for_fit(record, path, case: Case, n_unknowns: int, instruments,
     _check_enough(record, path, n_unknowns, instruments)
 
 
-__all__ = ["MAX_READINGS", "MAX_SPAN_ORBITS", "RecordLimits", "check_record_for_fit"]
+__all__ = ["MAX_READINGS", "MAX_SPAN_ORBITS", "RecordLimits", "check_record_for_fit", "check_size_before_reading"]

@@ -138,9 +138,13 @@ def test_a_million_rows_are_read_fast_and_refused_by_the_size_limit(record, tmp_
     big.write_text("\n".join(head + body) + "\n", encoding="utf-8")
     start = time.perf_counter()
     status = main(["fit", "--case", "I", "--observations", str(big)])
-    elapsed = time.perf_counter() - start
-    err = _one_line_error(capsys, status, EXIT_USAGE, "--max-readings")
-    assert elapsed < 60.0, (elapsed, err)  # generous: 2 shared cores; the row-by-row parser took minutes here
+    refused_s = time.perf_counter() - start
+    _one_line_error(capsys, status, EXIT_USAGE, "--max-readings")
+    start = time.perf_counter()
+    assert len(read_record(big)) == 1_000_000
+    read_s = time.perf_counter() - start
+    # Generous bounds on 2 shared cores (measured there: 0.5 s to refuse, 12.5 s to read, 35 s row by row).
+    assert refused_s < 10.0 and read_s < 60.0, (refused_s, read_s)
 
 
 # --- 3. solver trouble -------------------------------------------------------------------------
