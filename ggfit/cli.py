@@ -2,27 +2,32 @@
 
 Each command is one pair of functions: ``_add_<name>(subparsers)`` declares its arguments and
 sets ``run=_run_<name>``; ``_run_<name>(args) -> int`` does the work. Registering a command is
-one entry in ``COMMANDS``. Bad input (GGFitError, OSError, ValueError, usage errors) ends as one
-line ``ggfit: error: ...`` on stderr and exit status 2, never a traceback.
+one entry in ``COMMANDS``. Bad input (GGFitError, OSError, usage errors) ends as one line
+``ggfit: error: ...`` on stderr and exit status 2; any other exception as one line with a hint to
+rerun with ``--debug``, exit 70; SIGINT or SIGTERM as ``ggfit: interrupted``, exit 128 + signal.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
+import warnings
 from pathlib import Path
 
 from . import compiled, config
 from .cases import CASES
 from .errors import GGFitError
-from .files import write_file, write_files, write_text
+from .files import check_output, write_file, write_files, write_text
 from .instruments import INSTRUMENTS, parse_instruments
+from .runtime import install_handlers, interrupt_signal
 from .satellite import SATELLITES
 from .simulate import SETTLE_ORBITS
 
 EXIT_USAGE = 2
+EXIT_INTERNAL = 70  # sysexits' EX_SOFTWARE: a bug, not bad input
 _PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
 
 
@@ -54,6 +59,53 @@ def _positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return value
+
+
+def _float_in(low: float, high: float, unit: str):
+    """An argparse type: a finite number in (low, high] (low excluded only when it is 0)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number ({unit}), got {text!r}") from None
+        inside = (value > low if low == 0.0 else value >= low) and value <= high
+        if math.isfinite(value) and inside:
+            return value
+        if low == 0.0:
+            raise argparse.ArgumentTypeError(f"must be a positive number at most {high:g} {unit}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be a finite number in {low:g}..{high:g} {unit}, got {text!r}")
+
+    return parse
+
+
+def _int_up_to(high: int, what: str):
+    """An argparse type: a whole number in 1..high."""
+
+    def parse(text: str) -> int:
+        value = _positive_int(text)
+        if value > high:
+            raise argparse.ArgumentTypeError(f"at most {high} {what}, got {text!r}")
+        return value
+
+    return parse
+
+
+MAX_ORBITS = 1000.0  # simulate --orbits: 79 days, 200 000 samples at the default rate
+MAX_HOURS = 1000.0  # predict --hours: 530 orbits of CVODES per propagation, 2k + 1 of them with bands
+MAX_START_HOURS = 1.0e5  # predict --start-hours: 11 years either side of the case's t = 0
+MAX_POINTS_PER_ORBIT = 10_000
+MAX_COUNT = 100_000  # observation times of a simulated record (the paper: at most 100)
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (numpy's default_rng), got {text!r}")
     return value
 
 
@@ -102,13 +154,14 @@ def _add_simulate(subparsers) -> None:
     _case_argument(p, None)
     p.add_argument(
         "--orbits",
-        type=_positive_float,
+        type=_float_in(0.0, MAX_ORBITS, "orbits"),
         required=True,
         help=f"length of the output span from t = 0, in orbits (one orbit is {_PERIOD_MIN:.1f} min at 1400 km)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if absent)")
     _satellite_argument(p, "actual")
-    p.add_argument("--points-per-orbit", type=_positive_int, default=200, metavar="N",
+    p.add_argument("--points-per-orbit", type=_int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=200,
+                   metavar="N",
                    help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)")
 
 
@@ -225,8 +278,8 @@ def _record_arguments(parser, instruments: str, seed_help: str, variance: bool =
     """--instruments, --seed, --count (and --variance) of a simulated record."""
     parser.add_argument("--instruments", default=instruments,
                         help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments}")
-    parser.add_argument("--seed", type=int, default=1, help=seed_help)
-    parser.add_argument("--count", type=_positive_int, default=100,
+    parser.add_argument("--seed", type=_seed, default=1, help=seed_help)
+    parser.add_argument("--count", type=_int_up_to(MAX_COUNT, "observation times"), default=100,
                         help="number of observation times (at most 100 in the paper); default 100")
     if variance:
         parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
@@ -277,6 +330,7 @@ def _run_observe(args) -> int:
     case = case_at_epoch(config.resolve_case(args.case), epoch)
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
+    check_output(args.out, "--out", _input_paths(args))
     record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance,
                             physics=_truth_physics(args))
     if epoch is not None:
@@ -305,8 +359,11 @@ def _add_fit(subparsers) -> None:
                    help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
     p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"),
                    help="Hessian given to IPOPT; default gauss-newton")
+    p.add_argument("--max-iter", type=_positive_int, default=None, metavar="N",
+                   help="most iterations of IPOPT (default 100) or of the quasilinearization (default 20)")
     p.add_argument("--observations", metavar="FILE[,FILE]",
                    help="observation record (CSV) to fit instead of a simulation; one per case")
+    _record_limit_arguments(p)
     p.add_argument("--json", metavar="PATH|-",
                    help="write the result as JSON to PATH, or '-' for stdout (the report then goes to stderr)")
     p.add_argument("--plot", metavar="PATH",
@@ -322,17 +379,50 @@ def _add_fit(subparsers) -> None:
                    "until the edited set settles; off fits every reading; default 3")
 
 
+def _record_limit_arguments(parser) -> None:
+    from .record_checks import MAX_READINGS, MAX_SPAN_ORBITS
+
+    parser.add_argument("--max-readings", type=_positive_int, default=MAX_READINGS, metavar="N",
+                        help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
+    parser.add_argument("--max-span-orbits", type=_positive_float, default=MAX_SPAN_ORBITS, metavar="N",
+                        help=f"refuse a record spanning more orbits (the fit's grid grows with it); default {MAX_SPAN_ORBITS:g}")
+
+
+def _checked_records(args, cases, instruments, options) -> list:
+    """Each --observations record, read and checked against its case, the unknowns and the size limits."""
+    from .dynamics import N_STATES
+    from .record import read_record
+    from .record_checks import RecordLimits, check_record_for_fit, check_size_before_reading
+
+    paths = [p for p in args.observations.split(",") if p]
+    if len(paths) != len(cases):
+        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
+    n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
+    limits = RecordLimits(args.max_readings, args.max_span_orbits)
+    for path in paths:
+        check_size_before_reading(path, limits)
+    records = [read_record(p) for p in paths]
+    for path, record, case in zip(paths, records, cases):
+        check_record_for_fit(record, path, case, n_unknowns, instruments, limits)
+    return records
+
+
 def _fit_options(args):
     from .fit import FitOptions
     from .shooting import ShootingOptions
     from .unknowns import parse_prior, parse_unknowns
 
+    shooting = ShootingOptions(hessian=args.hessian)
+    quasilinear = FitOptions.max_iter_quasilinear
+    if args.max_iter is not None:
+        shooting, quasilinear = dataclasses.replace(shooting, max_iter=args.max_iter), args.max_iter
     return FitOptions(
         method=args.method,
         unknowns=parse_unknowns(args.unknowns),
         initial_state=args.initial_state,
         prior=parse_prior(args.prior),
-        shooting=ShootingOptions(hessian=args.hessian),
+        shooting=shooting,
+        max_iter_quasilinear=quasilinear,
     )
 
 
@@ -341,7 +431,7 @@ def _fit_run(args, cases, instruments, options, edit_sigma):
     (seed + k for record k)."""
     from .editing import fit_with_editing
     from .fit_file import sha256_text
-    from .record import format_record, read_record
+    from .record import format_record
     from .twin import fit_observations, twin_fit
 
     if not args.observations:
@@ -352,9 +442,7 @@ def _fit_run(args, cases, instruments, options, edit_sigma):
     from .dates import case_at_epoch, record_epoch
 
     paths = [p for p in args.observations.split(",") if p]
-    if len(paths) != len(cases):
-        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    records = [read_record(p) for p in paths]
+    records = _checked_records(args, cases, instruments, options)
     epochs = [record_epoch(r) for r in records]
     if args.aem and (len(records) > 1 or epochs[0] is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
@@ -389,7 +477,7 @@ def _run_fit(args) -> int:
         raise GGFitError(
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
-    _check_folders(args.json, args.plot, args.residuals, args.aem)
+    _check_outputs(_input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
     if args.aem and not args.observations:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
     result, truths, fitter, hashes, epochs = _fit_run(args, cases, instruments, options, edit_sigma)
@@ -400,6 +488,8 @@ def _run_fit(args) -> int:
                   "edit_sigma": edit_sigma, "record_sha256": hashes,
                   "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
     _write_json(args.json, fit_json(result, fitter.z_names(), provenance))
+    if not result.converged:
+        print(f"ggfit: the fit did not converge: {result.message}", file=sys.stderr)
     tables = result.extra["residual_tables"]
     if args.residuals:
         write_residuals_csv(args.residuals, tables)
@@ -418,10 +508,17 @@ def _run_fit(args) -> int:
     return 0 if result.converged else 1
 
 
-def _check_folders(*targets) -> None:
-    for target in targets:
-        if target and target != "-" and str(Path(target).parent) and not Path(target).parent.exists():
-            raise GGFitError(f"{target}: folder does not exist")
+def _input_paths(args) -> list:
+    """The files a command reads, which no output may overwrite."""
+    given = [getattr(args, name, None) for name in ("observations", "fit", "satellite", "case", "spec")]
+    return [p for text in given if text for p in text.split(",") if p and Path(p).is_file()]
+
+
+def _check_outputs(inputs, **targets) -> None:
+    """Each output option's target (stdout '-' aside): its folder exists, a regular file or absent, not an input."""
+    for option, target in targets.items():
+        if target and target != "-":
+            check_output(target, f"--{option}", inputs)
 
 
 def _write_json(target, data: dict) -> None:
@@ -461,7 +558,7 @@ def _run_observability(args) -> int:
     case = config.resolve_case(args.case)
     instruments = parse_instruments(args.instruments)
     unknowns = parse_unknowns(args.unknowns)
-    _check_folders(args.json)
+    _check_outputs(_input_paths(args), json=args.json)
     if args.gamma:
         result = gamma_sweep(parse_gammas(args.gamma), unknowns, instruments, base=case, count=args.count,
                              seed=args.seed, initial_state=args.initial_state)
@@ -477,13 +574,15 @@ def _add_predict(subparsers) -> None:
     p = _command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
     _case_argument(p, "II")
-    p.add_argument("--hours", type=_positive_float, default=24.0, help="length of the prediction (h); default 24")
-    p.add_argument("--start-hours", type=float, default=None,
+    p.add_argument("--hours", type=_float_in(0.0, MAX_HOURS, "h"), default=24.0,
+                   help=f"length of the prediction (h, at most {MAX_HOURS:g}); default 24")
+    p.add_argument("--start-hours", type=_float_in(-MAX_START_HOURS, MAX_START_HOURS, "h"), default=None,
                    help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
     p.add_argument("--mode", default="steady", choices=("steady", "continue"),
                    help="steady (default) or continue from the fit's final state")
     p.add_argument(
-        "--points-per-orbit", type=_positive_int, default=40, metavar="N", help="output samples per orbit; default 40"
+        "--points-per-orbit", type=_int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=40, metavar="N",
+        help="output samples per orbit; default 40"
     )
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
     _bending_argument(p)
@@ -509,7 +608,7 @@ def _run_predict(args) -> int:
     from .fit_file import fit_epoch
     from .predict import load_fit, predict, prediction_figure, prediction_times
 
-    _check_folders(args.json, args.plot, args.csv, args.aem)
+    _check_outputs(_input_paths(args), json=args.json, plot=args.plot, csv=args.csv, aem=args.aem)
     fitted = load_fit(args.fit)
     epoch = fit_epoch(args.fit)
     if args.aem and epoch is None:
@@ -585,7 +684,8 @@ def _add_campaign(subparsers) -> None:
     p.add_argument("--instruments", action="append", metavar="SET", help="an instrument set, e.g. sun or sun,horizon; repeat for several; default sun")
     p.add_argument("--unknowns", action="append", metavar="SET", help="an unknown set as for fit --unknowns; repeat for several; default alpha,d,m")
     p.add_argument("--seeds", help="seeds of the instrument errors, e.g. 1-20 or 1,3,5; default 1-3")
-    p.add_argument("--count", type=_positive_int, help="observation times per fit; default 100")
+    p.add_argument("--count", type=_int_up_to(MAX_COUNT, "observation times"),
+                   help="observation times per fit; default 100")
     p.add_argument("--initial-state", choices=("steady", "free"), help="default steady")
     p.add_argument("--truth", choices=("actual", "assumed"), help="actual: Table 1 (attitude errors only, default); assumed: the fitting model with zero unknowns (also z)")
     p.add_argument("--out", required=True, metavar="FILE", help="CSV table to append to (created if absent)")
@@ -600,6 +700,7 @@ def _run_campaign(args) -> int:
 
     from . import campaign
 
+    check_output(args.out, "--out", _input_paths(args))
     spec = campaign.load_spec(args.spec) if args.spec else campaign.CampaignSpec()
     given = {
         "cases": tuple(c.strip() for c in args.cases.split(",") if c.strip()) if args.cases else None,
@@ -644,26 +745,50 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_compile_options(parser)
     parser.add_argument("--version", action="version", version=f"ggfit {_version()}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an unexpected error, and numpy's warnings")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add in COMMANDS:
         add(subparsers)
     return parser
 
 
-def main(argv=None) -> int:
-    """Run one command; returns the exit status (0, or 2 for bad input)."""
-    parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-        compiled.configure(compile=False if args.no_compile else None, cache_dir=args.cache_dir)
+def _run_command(args) -> int:
+    """The command's own work, with numpy's RuntimeWarnings kept off stderr (a failed fit says why itself)."""
+    compiled.configure(compile=False if args.no_compile else None, cache_dir=args.cache_dir)
+    with warnings.catch_warnings():
+        if not args.debug:
+            warnings.simplefilter("ignore", RuntimeWarning)
         return int(args.run(args) or 0)
+
+
+def _unexpected(exc: Exception) -> int:
+    """One line for an exception that is not the project's: its type, its text and how to see more."""
+    print(f"ggfit: internal error: {type(exc).__name__}: {_one_line(exc)} (rerun as 'ggfit --debug ...' for the traceback)",
+          file=sys.stderr)
+    return EXIT_INTERNAL
+
+
+def main(argv=None) -> int:
+    """Run one command; returns the exit status (0; 1 a failed fit; 2 bad input; 70 a bug; 128 + signal)."""
+    install_handlers()
+    debug = "--debug" in (sys.argv[1:] if argv is None else argv)
+    try:
+        args = build_parser().parse_args(argv)
+        return _run_command(args)
     except _UsageError as exc:
         print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
-    except (GGFitError, OSError, ValueError) as exc:
-        print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
-        return EXIT_USAGE
-
+    except BaseException as exc:
+        if interrupt_signal() is not None:
+            print("ggfit: interrupted", file=sys.stderr)
+            return 128 + interrupt_signal()
+        if debug or not isinstance(exc, Exception):
+            raise
+        if isinstance(exc, (GGFitError, OSError)):
+            print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
+            return EXIT_USAGE
+        return _unexpected(exc)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 
 import numpy as np
 import pytest
 
 from ggfit.cli import main
+from ggfit.instruments import centred_indicated_angles
 from ggfit.unknowns import from_json
 
 OUTLIER_DEG = 20.0  # issue 11: one sun angle moved by 20 deg
@@ -17,12 +19,17 @@ WITHIN_STDERR = 0.2  # issue 11 target: the edited fit within 0.2 standard error
 
 
 def _record_with_outlier(clean, bad):
+    """Move one sun reading by about OUTLIER_DEG: its count and its angle together, so the record stays
+    self-consistent (a count that disagrees with its angle is refused as a corrupt record, issue 12)."""
     lines = clean.read_text().splitlines()
     header = next(line for line in lines if line.startswith("time_s")).split(",")
     rows = [i for i, line in enumerate(lines) if line[:1].isdigit()]
     fields = lines[rows[OUTLIER_ROW]].split(",")
-    column = header.index("angle_1_deg")
-    fields[column] = repr(float(fields[column]) + OUTLIER_DEG)
+    c1, c2, a1 = (header.index(k) for k in ("count_1", "count_2", "angle_1_deg"))
+    n1, n2, angle = int(fields[c1]), int(fields[c2]), float(fields[a1])
+    shifted = {k: math.degrees(centred_indicated_angles(n1 + k, n2)[0]) for k in range(-80, 81) if abs(n1 + k) <= 128}
+    k = min(shifted, key=lambda k: abs(abs(shifted[k] - angle) - OUTLIER_DEG))
+    fields[c1], fields[a1] = str(n1 + k), repr(float(shifted[k]))
     lines[rows[OUTLIER_ROW]] = ",".join(fields)
     bad.write_text("\n".join(lines) + "\n")
     return float(fields[0])
