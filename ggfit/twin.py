@@ -16,10 +16,11 @@ from .cases import Case
 from .constants import MAX_OBSERVATIONS
 from .dynamics import Physics, build_model
 from .fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
+from .integrators import cvodes_propagate
 from .measurements import Readings, prediction_function, readings_from_record
 from .observe import observe
 from .satellite import ACTUAL, Satellite
-from .simulate import simulate, truth_physics
+from .simulate import Trajectory, simulate, truth_physics
 
 ANGLES = ("roll", "pitch", "yaw")
 
@@ -69,14 +70,32 @@ def error_series(result: FitResult, truths, cases) -> tuple[np.ndarray, np.ndarr
     return np.concatenate(spans), np.vstack(errors)
 
 
-def truth_at_nodes(record: RecordFit, case: Case, satellite: Satellite = ACTUAL, physics: Physics | None = None) -> np.ndarray:
-    """The truth's states (N, 8) at the record's data nodes (physics: the truth's, default truth_physics())."""
-    return simulate(satellite, case, record.t_s[record.data_start:], physics=physics).x
+def truth_at_nodes(record: RecordFit, case: Case, satellite: Satellite = ACTUAL, physics: Physics | None = None,
+                   observed: Trajectory | None = None) -> np.ndarray:
+    """The truth's states (N, 8) at the record's data nodes (physics: the truth's, default truth_physics()).
+
+    observed: the truth already simulated on the observation schedule (observe's); the nodes are then
+    reached from its first state by CVODES over the data span only, on the union of both sets of times,
+    instead of settling the truth a second time (the settle is 25 of about 30 orbits).
+    """
+    t_nodes = record.t_s[record.data_start:]
+    if observed is None or t_nodes[0] < observed.t_s[0]:
+        return simulate(satellite, case, t_nodes, physics=physics).x
+    physics = truth_physics() if physics is None else physics
+    model = build_model(satellite, case, physics)
+    union = np.union1d(observed.t_s, t_nodes)
+    x = cvodes_propagate(model, observed.x[0], float(observed.t_s[0]), union, np.zeros(model.n_unknowns))
+    return x[np.searchsorted(union, t_nodes)]
 
 
-def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None) -> tuple[FitResult, tuple]:
-    """The result with each record's attitude error against the truth, and the truths at the data nodes."""
-    truths = tuple(truth_at_nodes(r, case, satellite, physics) for r, case in zip(result.records, cases))
+def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None,
+               observed=None) -> tuple[FitResult, tuple]:
+    """The result with each record's attitude error against the truth, and the truths at the data nodes.
+
+    observed: each record's truth on its observation schedule (see `truth_at_nodes`), if known.
+    """
+    observed = (None,) * len(result.records) if observed is None else tuple(observed)
+    truths = tuple(truth_at_nodes(r, case, satellite, physics, o) for r, case, o in zip(result.records, cases, observed))
     return result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)]), truths
 
 
@@ -116,12 +135,11 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
-    observations = tuple(
-        observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)[0]
-        for k, case in enumerate(cases)
-    )
+    observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
+                     for k, case in enumerate(cases))
+    observations = tuple(record for record, _ in observed)
     fitter = fit_observations(cases, observations, instruments, options)
-    result, truths = with_truth(fitter.run(values=values), cases, truth, physics)
+    result, truths = with_truth(fitter.run(values=values), cases, truth, physics, [t for _, t in observed])
     return TwinFit(cases, instruments, observations, result, truths, fitter)
 
 
