@@ -5,7 +5,7 @@ rhs(t, x, p, lit) -> xdot and rhs_var(t, x, p, lit, S) -> (xdot, J_x S + [0 | J_
 right-hand side with its Jacobians J_x = dxdot/dx, J_p = dxdot/dp applied to a sensitivity
 S (8 x (8 + n_p)) as the variational equations need them (S = [dx/dx0 | dx/dp]).
 Compiled, they are CasADi's generated C for the SX model built with the system C compiler at
--O2, loaded with `casadi.external`; the integrators then build MX graphs calling them. On the
+-O1, loaded with `casadi.external`; the integrators then build MX graphs calling them. On the
 virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1) they are the SX functions,
 which the integrators inline into SX graphs as before.
 
@@ -35,7 +35,7 @@ from .dynamics import N_STATES, Model
 from .errors import GGFitError
 from .model_cache import ModelCache
 
-CFLAGS = ("-O2", "-fPIC", "-shared")  # -O3 measured no faster (issue 10)
+CFLAGS = ("-O1", "-fPIC", "-shared")  # -O1: 0.68x the CPU of -O2 to compile, results bit-identical, kernels within 4% (issue 10)
 ENV_CACHE_DIR = "GGFIT_CACHE_DIR"
 ENV_NO_COMPILE = "GGFIT_NO_COMPILE"
 RHS, RHS_VAR = "ggfit_rhs", "ggfit_rhs_var"
