@@ -41,7 +41,7 @@ from .measurements import readings_from_record
 from .observe import read_instruments, schedule, sun_in_body
 from .satellite import ACTUAL, ASSUMED
 from .simulate import simulate
-from .twin import attitude_error
+from .twin import attitude_error, truth_from
 from .unknowns import NAMES, parse_unknowns
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
@@ -156,7 +156,7 @@ def _truth(spec: FitSpec):
 def _truth_at(spec: FitSpec, t_s: np.ndarray) -> np.ndarray:
     key = ("truth_at", spec.case, spec.truth, t_s.tobytes())
     if key not in _STATE:
-        _STATE[key] = simulate(TRUTHS[spec.truth], CASES[spec.case], t_s).x
+        _STATE[key] = truth_from(_truth(spec)[0], t_s, TRUTHS[spec.truth], CASES[spec.case])  # no second settle
     return _STATE[key]
 
 

@@ -74,18 +74,38 @@ def truth_at_nodes(record: RecordFit, case: Case, satellite: Satellite = ACTUAL,
                    observed: Trajectory | None = None) -> np.ndarray:
     """The truth's states (N, 8) at the record's data nodes (physics: the truth's, default truth_physics()).
 
-    observed: the truth already simulated on the observation schedule (observe's); the nodes are then
-    reached from its first state by CVODES over the data span only, on the union of both sets of times,
-    instead of settling the truth a second time (the settle is 25 of about 30 orbits).
+    observed: the truth already simulated on the observation schedule (observe's); see `truth_from`.
     """
     t_nodes = record.t_s[record.data_start:]
-    if observed is None or t_nodes[0] < observed.t_s[0]:
+    if observed is None:
         return simulate(satellite, case, t_nodes, physics=physics).x
+    return truth_from(observed, t_nodes, satellite, case, physics)
+
+
+def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case: Case,
+               physics: Physics | None = None) -> np.ndarray:
+    """The truth's states (N, 8) at t_s (>= observed.t_s[0]) continued from a truth already simulated.
+
+    Each time is reached by CVODES from the latest observed state at or before it (the times of
+    one gap in turn), instead of settling the truth a second time (the settle is 25 of about 30
+    orbits); a time in observed.t_s is its state. Measured 3.5e-12 deg from a second settle.
+    """
+    t_s = np.asarray(t_s, dtype=float)
+    if t_s[0] < observed.t_s[0]:
+        return simulate(satellite, case, t_s, physics=physics).x
     physics = truth_physics() if physics is None else physics
     model = build_model(satellite, case, physics)
-    union = np.union1d(observed.t_s, t_nodes)
-    x = cvodes_propagate(model, observed.x[0], float(observed.t_s[0]), union, np.zeros(model.n_unknowns))
-    return x[np.searchsorted(union, t_nodes)]
+    params = np.zeros(model.n_unknowns)
+    start = np.searchsorted(observed.t_s, t_s, side="right") - 1
+    out = np.empty((len(t_s), observed.x.shape[1]))
+    for k in np.unique(start):
+        rows = np.flatnonzero(start == k)
+        t0 = float(observed.t_s[k])
+        later = t_s[rows] > t0
+        out[rows[~later]] = observed.x[k]
+        if np.any(later):
+            out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
+    return out
 
 
 def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None,
@@ -145,5 +165,5 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
 
 __all__ = [
     "TwinFit", "angle_error_deg", "attitude_error", "exact_readings", "fit_observations", "record_error_deg",
-    "truth_at_nodes", "twin_fit", "with_truth",
+    "truth_at_nodes", "truth_from", "twin_fit", "with_truth",
 ]
