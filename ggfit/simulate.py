@@ -7,18 +7,28 @@ at the undisturbed equilibrium so that the transient has died out by t = 0 (see
 
 from __future__ import annotations
 
+import hashlib
+import io
 import math
+import os
+import platform
+import tempfile
+import zipfile
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
 from .cases import Case
+from .compiled import cache_dir
 from .dynamics import TRUTH_SHADOW_WIDTH_M, Physics, build_model
 from .environment import is_sunlit
 from .equilibrium import equilibrium_state
-from .integrators import cvodes_propagate
+from .integrators import CVODES_OPTIONS, cvodes_propagate
 from .satellite import Satellite
 
+ENV_NO_TRUTH_CACHE = "GGFIT_NO_TRUTH_CACHE"
+TRUTH_CACHE_VERSION = "1"  # bump when the truth's integration (pieces, restarts) changes
 SETTLE_ORBITS = 25  # slowest mode (2.4 orbits): 25 orbits leave < 2e-4 deg of the start-up transient (measured)
 
 
@@ -74,11 +84,52 @@ def simulate(
     t_start = -settle_orbits * model.period_s
     x0 = equilibrium_state(model, params[0:3])  # the truth model takes the nine: its bias is the satellite's own
     grid = np.r_[t_start, t_s] if t_s[0] > t_start else t_s
-    x = cvodes_propagate(model, x0, t_start, grid, params)
+    x = _cached_truth(model, case, x0, t_start, grid, params)
     if t_s[0] > t_start:
         x = x[1:]
     lit = is_sunlit(case, t_s).astype(float)
     return Trajectory(t_s=t_s, x=x, sunlit=lit, period_s=model.period_s)
+
+
+def _truth_key(model, case: Case, x0, t_start: float, grid, params) -> str:
+    """SHA-256 of all a CVODES truth depends on: the model's serialized SX right-hand side, the
+    geometry (shadow pieces), start, output times, unknowns, CVODES options, CasADi version, platform."""
+    parts = [model.f_lit.serialize().encode(), repr(case).encode(), np.asarray(x0, float).tobytes(),
+             np.float64(t_start).tobytes(), np.asarray(grid, float).tobytes(), np.asarray(params, float).tobytes(),
+             repr(sorted(CVODES_OPTIONS.items())).encode(), ca.__version__.encode(), platform.platform().encode(),
+             TRUTH_CACHE_VERSION.encode()]
+    return hashlib.sha256(b"\0".join(parts)).hexdigest()
+
+
+def _cached_truth(model, case: Case, x0, t_start: float, grid, params) -> np.ndarray:
+    """cvodes_propagate, kept on disk beside the compiled model (`compiled.cache_dir()/truths`).
+
+    A process that simulates a truth already simulated (the same model, geometry, times and
+    unknowns: every `ggfit fit --case I`) loads its bytes instead of 0.6-0.8 s of CVODES. The file
+    holds the states and their SHA-256; one that does not match (truncated, corrupt) is simulated
+    again and rewritten, never used; written to a temporary file and renamed. GGFIT_NO_TRUTH_CACHE=1
+    turns it off.
+    """
+    if os.environ.get(ENV_NO_TRUTH_CACHE, "").strip() not in ("", "0"):
+        return cvodes_propagate(model, x0, t_start, grid, params)
+    path = cache_dir() / "truths" / f"{_truth_key(model, case, x0, t_start, grid, params)[:40]}.npz"
+    try:
+        with np.load(io.BytesIO(path.read_bytes())) as data:
+            x = np.array(data["x"])
+            if x.shape == (len(grid), 8) and hashlib.sha256(x.tobytes()).hexdigest() == str(data["sha256"]):
+                return x
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        pass
+    x = cvodes_propagate(model, x0, t_start, grid, params)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".truth-", suffix=".npz", delete=False) as tmp:
+            np.savez(tmp, x=x, sha256=np.array(hashlib.sha256(x.tobytes()).hexdigest()))
+        os.chmod(tmp.name, 0o644)
+        os.replace(tmp.name, path)
+    except OSError:
+        pass  # a read-only cache folder: simulate every time
+    return x
 
 
 def orbit_grid(case: Case, orbits: float, points_per_orbit: int = 200) -> np.ndarray:
