@@ -4,8 +4,9 @@
    `Fitter.run` (covariance included; the problem is built outside the timing) and of IPOPT's
    own wall time, compiled and on the virtual machine, interleaved; both methods (multiple
    shooting and the paper's quasilinearization, which uses the same compiled simulation).
-2. The whole `ggfit fit --case I` process: warm cache, cold cache (a fresh empty folder each
-   time) and --no-compile, interleaved.
+2. The whole `ggfit fit --case I` process: warm cache (library and truth), warm library with
+   the truth simulated (GGFIT_NO_TRUTH_CACHE=1), cold cache (a fresh empty folder each time) and
+   --no-compile (truth cached), interleaved.
 3. The data span: the compiled fit of 50 orbits against 5 orbits.
 4. Campaigns: fits per CPU-second over 20 case I seeds on one problem (serial, this process),
    and the wall time of 40 fits on a local Dask cluster (one worker per core) against serial.
@@ -68,11 +69,12 @@ def time_runs(fitters_by_flag, repeats):
     return {flag: (statistics.median(walls[flag]), statistics.median(solves[flag]), statistics.median(cpus[flag]), last[flag]) for flag in fitters_by_flag}
 
 
-def process_wall(extra, cache_dir):
+def process_wall(extra, cache_dir, env=None):
     """(wall s, CPU s of the child and its compiler) of one `ggfit fit --case I` process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "ggfit", *extra, "--cache-dir", cache_dir, "fit", "--case", "I"], check=True, capture_output=True)
+    subprocess.run([sys.executable, "-m", "ggfit", *extra, "--cache-dir", cache_dir, "fit", "--case", "I"], check=True, capture_output=True,
+                   env=None if env is None else {**os.environ, **env})
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -113,15 +115,16 @@ def process(args):
     print(f"2. the whole 'ggfit fit --case I' process: medians of {args.process_repeats} interleaved runs")
     with tempfile.TemporaryDirectory() as warm_dir:
         process_wall([], warm_dir)  # fills the warm cache
-        runs = {"warm": [], "cold": [], "no-compile": []}
+        runs = {"warm": [], "warm, truth simulated": [], "cold": [], "no-compile": []}
         for _ in range(args.process_repeats):
             runs["warm"].append(process_wall([], warm_dir))
+            runs["warm, truth simulated"].append(process_wall([], warm_dir, {"GGFIT_NO_TRUTH_CACHE": "1"}))
             with tempfile.TemporaryDirectory() as cold_dir:
                 runs["cold"].append(process_wall([], cold_dir))
             runs["no-compile"].append(process_wall(["--no-compile"], warm_dir))
     med = {k: statistics.median(w for w, _ in v) for k, v in runs.items()}
     for k, v in med.items():
-        print(f"{k:<12}{v:>8.3f} s wall {statistics.median(c for _, c in runs[k]):>8.3f} s CPU")
+        print(f"{k:<24}{v:>8.3f} s wall {statistics.median(c for _, c in runs[k]):>8.3f} s CPU")
     print(f"cold/warm {med['cold'] / med['warm']:.3f}; warm/no-compile {med['warm'] / med['no-compile']:.3f}")
     print(f"   target: process <= {TARGETS['process_s']} s: {'met' if med['warm'] <= TARGETS['process_s'] else 'not met'} ({med['warm']:.3f} s); "
           f"cold <= {TARGETS['cold_over_warm']}x warm: {'met' if med['cold'] <= TARGETS['cold_over_warm'] * med['warm'] else 'not met'} ({med['cold'] / med['warm']:.2f}x)")
@@ -150,16 +153,19 @@ def campaigns(args):
     spec = campaign.CampaignSpec(seeds=tuple(range(1, 21)), count=100)
     with tempfile.TemporaryDirectory() as folder:
         compiled.kernels(fitting_model(CASES["I"]))  # warm cache, as a campaign's workers find it
-        campaign._STATE.clear()
-        cpu = time.process_time()
-        rows = campaign.run_campaign(spec, os.path.join(folder, "serial20.csv"), scheduler="serial", progress=False)
-        total_cpu = time.process_time() - cpu
-        fits = [float(r["cpu_s"]) for r in rows]
-        rate = len(rows) / total_cpu
-        rate_reused = (len(rows) - 1) / sum(fits[1:])
-        print(f"4. campaign of 20 case I seeds on one problem (serial, warm cache): {len(rows)} fits, {sum(r['converged'] == '1' for r in rows)} converged")
-        print(f"   {total_cpu:.2f} CPU s in all (problem built once) = {rate:.2f} fits per CPU-second; after the first fit {rate_reused:.2f}; median fit {statistics.median(fits[1:]):.3f} CPU s")
-        print(f"   target >= {TARGETS['fits_per_cpu_s']} fits per CPU-second: {'met' if rate >= TARGETS['fits_per_cpu_s'] else 'not met'} ({rate:.2f})")
+        for label, off in (("truth simulated", "1"), ("truth cached", "")):
+            os.environ["GGFIT_NO_TRUTH_CACHE"] = off
+            campaign._STATE.clear()
+            cpu = time.process_time()
+            rows = campaign.run_campaign(spec, os.path.join(folder, f"serial20{off}.csv"), scheduler="serial", progress=False)
+            total_cpu = time.process_time() - cpu
+            fits = [float(r["cpu_s"]) for r in rows]
+            rate = len(rows) / total_cpu
+            rate_reused = (len(rows) - 1) / sum(fits[1:])
+            print(f"4. campaign of 20 case I seeds on one problem (serial, warm library, {label}): {len(rows)} fits, {sum(r['converged'] == '1' for r in rows)} converged")
+            print(f"   {total_cpu:.2f} CPU s in all (problem built once) = {rate:.2f} fits per CPU-second; after the first fit {rate_reused:.2f}; first fit {fits[0]:.3f}, median fit {statistics.median(fits[1:]):.3f} CPU s")
+            print(f"   target >= {TARGETS['fits_per_cpu_s']} fits per CPU-second: {'met' if rate >= TARGETS['fits_per_cpu_s'] else 'not met'} ({rate:.2f})")
+        os.environ.pop("GGFIT_NO_TRUTH_CACHE")
         big = campaign.CampaignSpec(seeds=tuple(range(1, 41)), count=100)
         campaign._STATE.clear()
         start = time.perf_counter()
