@@ -138,15 +138,16 @@ def data_span(args):
     for orbits in (5.0, 50.0):
         fitter = Fitter(model, readings_for(case, orbits), FitOptions())
         _ = fitter.problem
-        walls = []
+        walls, cpus = [], []
         for _ in range(args.repeats):
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             result = fitter.run(check=False)
             walls.append(time.perf_counter() - start)
-        span[orbits] = statistics.median(walls)
-        print(f"{orbits:>5g} orbits {result.n_readings:>5} readings {span[orbits]:>8.3f} s {result.iterations:>3} it.  {result.status}")
-    ratio = span[50.0] / span[5.0]
-    print(f"50/5 orbits {ratio:.2f}   target <= {TARGETS['span_ratio']}: {'met' if ratio <= TARGETS['span_ratio'] else 'not met'}")
+            cpus.append(time.process_time() - cpu)
+        span[orbits] = statistics.median(walls), statistics.median(cpus)
+        print(f"{orbits:>5g} orbits {result.n_readings:>5} readings {span[orbits][0]:>8.3f} s wall {span[orbits][1]:>8.3f} s CPU {result.iterations:>3} it.  {result.status}")
+    ratio, ratio_cpu = span[50.0][0] / span[5.0][0], span[50.0][1] / span[5.0][1]
+    print(f"50/5 orbits {ratio:.2f} wall, {ratio_cpu:.2f} CPU   target <= {TARGETS['span_ratio']}: {'met' if ratio <= TARGETS['span_ratio'] else 'not met'}")
 
 
 def campaigns(args):
