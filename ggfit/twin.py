@@ -17,10 +17,11 @@ from .constants import MAX_OBSERVATIONS
 from .dynamics import Physics, build_model
 from .editing import fit_with_editing
 from .fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
+from .integrators import cvodes_propagate
 from .measurements import Readings, prediction_function, readings_from_record
 from .observe import observe
 from .satellite import ACTUAL, Satellite
-from .simulate import simulate, truth_physics
+from .simulate import Trajectory, simulate, truth_physics
 
 ANGLES = ("roll", "pitch", "yaw")
 
@@ -70,14 +71,52 @@ def error_series(result: FitResult, truths, cases) -> tuple[np.ndarray, np.ndarr
     return np.concatenate(spans), np.vstack(errors)
 
 
-def truth_at_nodes(record: RecordFit, case: Case, satellite: Satellite = ACTUAL, physics: Physics | None = None) -> np.ndarray:
-    """The truth's states (N, 8) at the record's data nodes (physics: the truth's, default truth_physics())."""
-    return simulate(satellite, case, record.t_s[record.data_start:], physics=physics).x
+def truth_at_nodes(record: RecordFit, case: Case, satellite: Satellite = ACTUAL, physics: Physics | None = None,
+                   observed: Trajectory | None = None) -> np.ndarray:
+    """The truth's states (N, 8) at the record's data nodes (physics: the truth's, default truth_physics()).
+
+    observed: the truth already simulated on the observation schedule (observe's); see `truth_from`.
+    """
+    t_nodes = record.t_s[record.data_start:]
+    if observed is None:
+        return simulate(satellite, case, t_nodes, physics=physics).x
+    return truth_from(observed, t_nodes, satellite, case, physics)
 
 
-def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None) -> tuple[FitResult, tuple]:
-    """The result with each record's attitude error against the truth, and the truths at the data nodes."""
-    truths = tuple(truth_at_nodes(r, case, satellite, physics) for r, case in zip(result.records, cases))
+def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case: Case,
+               physics: Physics | None = None) -> np.ndarray:
+    """The truth's states (N, 8) at t_s (>= observed.t_s[0]) continued from a truth already simulated.
+
+    Each time is reached by CVODES from the latest observed state at or before it (the times of
+    one gap in turn), instead of settling the truth a second time (the settle is 25 of about 30
+    orbits); a time in observed.t_s is its state. Measured 3.5e-12 deg from a second settle.
+    """
+    t_s = np.asarray(t_s, dtype=float)
+    if t_s[0] < observed.t_s[0]:
+        return simulate(satellite, case, t_s, physics=physics).x
+    physics = truth_physics() if physics is None else physics
+    model = build_model(satellite, case, physics)
+    params = np.zeros(model.n_unknowns)
+    start = np.searchsorted(observed.t_s, t_s, side="right") - 1
+    out = np.empty((len(t_s), observed.x.shape[1]))
+    for k in np.unique(start):
+        rows = np.flatnonzero(start == k)
+        t0 = float(observed.t_s[k])
+        later = t_s[rows] > t0
+        out[rows[~later]] = observed.x[k]
+        if np.any(later):
+            out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
+    return out
+
+
+def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None,
+               observed=None) -> tuple[FitResult, tuple]:
+    """The result with each record's attitude error against the truth, and the truths at the data nodes.
+
+    observed: each record's truth on its observation schedule (see `truth_at_nodes`), if known.
+    """
+    observed = (None,) * len(result.records) if observed is None else tuple(observed)
+    truths = tuple(truth_at_nodes(r, case, satellite, physics, o) for r, case, o in zip(result.records, cases, observed))
     return result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)]), truths
 
 
@@ -119,16 +158,16 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
-    observations = tuple(
-        observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)[0]
-        for k, case in enumerate(cases)
-    )
+    observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
+                     for k, case in enumerate(cases))
+    observations = tuple(record for record, _ in observed)
     fitter = fit_observations(cases, observations, instruments, options)
-    result, truths = with_truth(fit_with_editing(fitter, edit_sigma, values=values), cases, truth, physics)
+    result, truths = with_truth(fit_with_editing(fitter, edit_sigma, values=values), cases, truth, physics,
+                                [t for _, t in observed])
     return TwinFit(cases, instruments, observations, result, truths, fitter)
 
 
 __all__ = [
     "TwinFit", "angle_error_deg", "attitude_error", "exact_readings", "fit_observations", "record_error_deg",
-    "truth_at_nodes", "twin_fit", "with_truth",
+    "truth_at_nodes", "truth_from", "twin_fit", "with_truth",
 ]

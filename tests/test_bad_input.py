@@ -303,7 +303,8 @@ def test_the_projects_errors_carry_their_context(tmp_path, capsys):
 def _interrupt(argv, wait_for: str, tmp_path: Path, signum: int):
     """Start ggfit, send signum when stderr shows 'ggfit: wait_for'; (status, stderr, seconds to stop)."""
     source = str(Path(ggfit.__file__).resolve().parents[1])  # this checkout, whatever the cwd
-    env = {**os.environ, "PYTHONUNBUFFERED": "1", "GGFIT_PROGRESS": "1", "PYTHONPATH": source}
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", "GGFIT_PROGRESS": "1", "PYTHONPATH": source,
+           "GGFIT_NO_TRUTH_CACHE": "1"}  # the truth is simulated, not loaded, so SIGINT can land in CVODES
     proc = subprocess.Popen([sys.executable, "-m", "ggfit", *argv], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     seen, sent = [], time.monotonic()
