@@ -46,10 +46,15 @@ class Orbit:
 
 @dataclass(frozen=True)
 class Sun:
-    """The sun, fixed for one data sample (as in the paper)."""
+    """The sun at t = 0: fixed for one data sample as in the paper, or moving along the ecliptic (a dated record)."""
 
-    ecliptic_longitude_deg: float  # lambda, from the first point of Aries
+    ecliptic_longitude_deg: float  # lambda at t = 0, from the first point of Aries
     obliquity_deg: float = c.OBLIQUITY_DEG
+    longitude_rate_deg_per_day: float = 0.0  # d(lambda)/dt; 0 is the paper's fixed sunline
+
+    def longitude_deg(self, t_s: float = 0.0) -> float:
+        """lambda at time t_s (s from t = 0), linear in time (0.986 deg/day; its change over a day is 0.0006 deg/day)."""
+        return self.ecliptic_longitude_deg + self.longitude_rate_deg_per_day * t_s / 86400.0
 
 
 @dataclass(frozen=True)
@@ -82,9 +87,9 @@ class Case:
         return math.degrees(sun_orbit_angle_rad(self))
 
 
-def sun_direction_i(sun: Sun) -> np.ndarray:
-    """Unit vector to the sun in i, from its ecliptic longitude (fixed for one data sample)."""
-    lam, eps = math.radians(sun.ecliptic_longitude_deg), math.radians(sun.obliquity_deg)
+def sun_direction_i(sun: Sun, t_s: float = 0.0) -> np.ndarray:
+    """Unit vector to the sun in i at time t_s, from its ecliptic longitude then."""
+    lam, eps = math.radians(sun.longitude_deg(t_s)), math.radians(sun.obliquity_deg)
     return np.array([math.cos(lam), math.sin(lam) * math.cos(eps), math.sin(lam) * math.sin(eps)])
 
 

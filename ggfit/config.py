@@ -108,6 +108,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
     Sun: {
         "ecliptic_longitude_deg": _Number("deg", "lambda, the sun's ecliptic longitude (fixed)"),
         "obliquity_deg": _Number("deg", "obliquity of the ecliptic"),
+        "longitude_rate_deg_per_day": _Number("deg/day", "rate of the sun's longitude; 0 holds it fixed as the paper does"),
     },
     Field: {
         "equatorial_field_t": _Number("T", "dipole field at the surface on the magnetic equator"),

@@ -1,9 +1,11 @@
 """A case at a date: the sun and the Greenwich angle from a UTC epoch (ephemeris.py), the orbit kept.
 
-The sun is held fixed at the epoch over the record's span, as the paper holds it for a data sample:
-its longitude moves 0.986 deg a day, so the sunline is 0.39 deg off at the end of a five-orbit span
-of the 1400 km orbit (`fixed_sun_error_deg`, tests/test_dates.py). The Earth turns under the dipole
-from the epoch's Greenwich angle.
+The paper holds the sun fixed for a data sample; a dated record's sun moves: its longitude moves
+0.986 deg a day, so a sunline held at the epoch would be 0.39 deg off at the end of a five-orbit
+span of the 1400 km orbit (`fixed_sun_error_deg`, tests/test_dates.py), more than a sensor count.
+The case at an epoch carries the longitude there and its rate (linear in time: the rate itself
+changes by less than 0.0006 deg/day per day, 1e-4 deg over five orbits). The Earth turns under
+the dipole from the epoch's Greenwich angle.
 """
 
 from __future__ import annotations
@@ -23,13 +25,15 @@ from .ephemeris import (
     obliquity_deg,
     parse_epoch_utc,
     sun_longitude_deg,
+    sun_longitude_rate_deg_per_day,
 )
 
 EPOCH_KEY = "epoch_utc"  # the record header key: row times are seconds from it
 
 
-def sun_at(jd: float) -> Sun:
-    return Sun(sun_longitude_deg(jd), obliquity_deg(jd))
+def sun_at(jd: float, moving: bool = True) -> Sun:
+    """The sun of the date: longitude, obliquity and (moving) the longitude's rate."""
+    return Sun(sun_longitude_deg(jd), obliquity_deg(jd), sun_longitude_rate_deg_per_day(jd) if moving else 0.0)
 
 
 def case_at_epoch(case: Case, epoch: datetime | None) -> Case:
@@ -53,7 +57,7 @@ def epoch_metadata(epoch: datetime) -> dict:
 def fixed_sun_error_deg(epoch: datetime, span_s: float) -> float:
     """The angle between the sunline held at the epoch and the sunline span_s later (deg)."""
     jd = julian_date(epoch)
-    a, b = sun_direction_i(sun_at(jd)), sun_direction_i(sun_at(jd + span_s / SECONDS_PER_DAY))
+    a, b = sun_direction_i(sun_at(jd, False)), sun_direction_i(sun_at(jd + span_s / SECONDS_PER_DAY, False))
     return math.degrees(math.acos(float(np.clip(a @ b, -1.0, 1.0))))
 
 

@@ -154,7 +154,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     w_rel = w - w_orbit_b
 
     r_hat_i, _ = env.orbit_position_velocity_unit(t, case.orbit)
-    s_i = ca.DM(env.sun_direction_i(case.sun))
+    s_i = env.sun_direction_at(t, case.sun)
     lit = ca.SX.sym("lit")
     smooth_lit = env.sunlit_fraction(case.orbit.radius_m * r_hat_i, s_i, physics.shadow_width_m)
     s_b = c_bi @ s_i

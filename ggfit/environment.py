@@ -8,6 +8,7 @@ velocity, o3 to the Earth's centre, o2 = o3 x o1 (minus the orbit normal).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -69,14 +70,23 @@ def shadow_fraction_closed_form(case: Case) -> float:
     return math.acos(ratio) / math.pi
 
 
-def shadow_arc(case: Case):
-    """(centre, half-width) of the shadow in argument of latitude (rad), or None if always lit.
+def sun_direction_at(t, sun):
+    """Unit vector to the sun in i at time t (s; SX, MX or a number): a moving sun for a dated record."""
+    if sun.longitude_rate_deg_per_day == 0.0:
+        return ca.DM(sun_direction_i(sun))
+    lam = math.radians(sun.ecliptic_longitude_deg) + math.radians(sun.longitude_rate_deg_per_day) * t / 86400.0
+    eps = math.radians(sun.obliquity_deg)
+    return ca.vertcat(ca.cos(lam), ca.sin(lam) * math.cos(eps), ca.sin(lam) * math.sin(eps))
+
+
+def shadow_arc(case: Case, t_s: float = 0.0):
+    """(centre, half-width) of the shadow in argument of latitude (rad) for the sun at t_s, or None if always lit.
 
     On a circular orbit r.s = cos(beta_s) cos(u - u_s); the cylinder's edge is where
     r.s = -sqrt(a^2 - R_E^2)/a, so the shadow is |u - u_s - pi| < u* (see shadow_fraction_closed_form).
     """
     node, inc = math.radians(case.orbit.node_deg), math.radians(case.orbit.inclination_deg)
-    s = sun_direction_i(case.sun)
+    s = sun_direction_i(case.sun, t_s)
     x_node = np.array([math.cos(node), math.sin(node), 0.0])
     y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
     a_cos, a_sin = float(s @ x_node), float(s @ y_node)
@@ -89,6 +99,8 @@ def shadow_arc(case: Case):
 
 def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite enters or leaves the cylindrical shadow."""
+    if case.sun.longitude_rate_deg_per_day != 0.0:
+        return _moving_sun_boundaries(case, t0, t1)
     arc = shadow_arc(case)
     if arc is None:
         return np.zeros(0)
@@ -108,10 +120,36 @@ def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
     return np.array(sorted(times))
 
 
+MOVING_SUN_ITERATIONS = 3  # fixed-point steps on each edge time: the sun moves 0.08 deg an orbit, so 3 reach 1e-9 s
+
+
+def _moving_sun_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
+    """Shadow edges of a moving sun: each edge time solved with the arc of the sun at that time."""
+    n, u0, period = case.orbit.mean_motion_rad_s, math.radians(case.orbit.phase_deg), case.orbit.period_s
+    times = []
+    for k in range(math.floor(t0 / period) - 1, math.ceil(t1 / period) + 2):
+        for side in (-1.0, 1.0):
+            tk = (k + 0.5) * period
+            for _ in range(MOVING_SUN_ITERATIONS):
+                arc = shadow_arc(case, tk)
+                if arc is None:
+                    break
+                centre, half = arc
+                edge_u = centre + side * half
+                tk = (edge_u - u0 + 2 * math.pi * round((n * tk + u0 - edge_u) / (2 * math.pi))) / n
+            if arc is not None and t0 < tk < t1:
+                times.append(tk)
+    times = np.sort(np.array(times))
+    return times[np.r_[True, np.diff(times) > 1e-6]] if times.size else times
+
+
 def is_sunlit(case: Case, t) -> np.ndarray:
     """Hard cylindrical shadow test at times t (s): True where lit."""
-    arc = shadow_arc(case)
     t = np.asarray(t, dtype=float)
+    if case.sun.longitude_rate_deg_per_day != 0.0:
+        return np.array([bool(is_sunlit(replace(case, sun=replace(case.sun, ecliptic_longitude_deg=case.sun.longitude_deg(
+            float(tk)), longitude_rate_deg_per_day=0.0)), tk)) for tk in t.ravel()]).reshape(t.shape)
+    arc = shadow_arc(case)
     if arc is None:
         return np.ones(t.shape, dtype=bool)
     centre, half = arc

@@ -58,6 +58,12 @@ def sun_longitude_deg(jd: float) -> float:
     return (mean_longitude + 1.915 * math.sin(anomaly) + 0.020 * math.sin(2.0 * anomaly)) % 360.0
 
 
+def sun_longitude_rate_deg_per_day(jd: float) -> float:
+    """d/dt of `sun_longitude_deg` (deg/day): 0.953 in early July to 1.019 in early January."""
+    anomaly = math.radians(357.528 + 0.9856003 * (jd - J2000_JD))
+    return 0.9856474 + math.radians(0.9856003) * (1.915 * math.cos(anomaly) + 0.040 * math.cos(2.0 * anomaly))
+
+
 def obliquity_deg(jd: float) -> float:
     """Obliquity of the ecliptic (deg), Astronomical Almanac low precision."""
     return 23.439 - 0.0000004 * (jd - J2000_JD)
@@ -79,5 +85,5 @@ def sun_radec_deg(jd: float) -> tuple[float, float]:
 
 __all__ = [
     "format_epoch_utc", "greenwich_angle_deg", "julian_date", "obliquity_deg", "parse_epoch_utc",
-    "sun_longitude_deg", "sun_radec_deg",
+    "sun_longitude_deg", "sun_longitude_rate_deg_per_day", "sun_radec_deg",
 ]
