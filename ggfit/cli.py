@@ -389,7 +389,8 @@ def _record_limit_arguments(parser) -> None:
 
 
 def _checked_records(args, cases, instruments, options) -> list:
-    """Each --observations record, read and checked against its case, the unknowns and the size limits."""
+    """Each --observations record, read and checked against its case (at its epoch), the unknowns and the size limits."""
+    from .dates import case_at_epoch, record_epoch
     from .dynamics import N_STATES
     from .record import read_record
     from .record_checks import RecordLimits, check_record_for_fit, check_size_before_reading
@@ -403,7 +404,7 @@ def _checked_records(args, cases, instruments, options) -> list:
         check_size_before_reading(path, limits)
     records = [read_record(p) for p in paths]
     for path, record, case in zip(paths, records, cases):
-        check_record_for_fit(record, path, case, n_unknowns, instruments, limits)
+        check_record_for_fit(record, path, case_at_epoch(case, record_epoch(record)), n_unknowns, instruments, limits)
     return records
 
 
