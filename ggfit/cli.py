@@ -337,7 +337,7 @@ def _run_fit(args) -> int:
     Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an
     observation record, weighted by the readings' variances. Without --observations the case is
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
-    status 1 if the fit does not converge.
+    status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
     """
     from .report import fit_report
     from .twin import error_series

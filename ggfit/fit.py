@@ -34,6 +34,7 @@ METHODS = {"multiple-shooting": MultipleShooting, "quasilinearization": Quasilin
 ALL_NINE = PAPER  # the default: alpha, d, m
 ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carries it)
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
+POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
 
@@ -85,7 +86,7 @@ class RecordFit:
 class FitResult:
     """An immutable fit record. params in SI (rad, m, Wb m), one per unknown the models carry."""
 
-    status: str  # "converged" or the failure
+    status: str  # "converged", "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2) or the failure
     message: str
     method: str
     initial_state: str
@@ -107,6 +108,11 @@ class FitResult:
     @property
     def converged(self) -> bool:
         return self.status == "converged"
+
+    @property
+    def poor(self) -> bool:
+        """The method converged, but the cost is far above what the readings' variances predict."""
+        return self.status.startswith("converged but poor")
 
     @property
     def only(self) -> RecordFit:
@@ -349,16 +355,20 @@ class Fitter:
         cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.n_params)
         n_read = sum(r.readings.count for r in self.records)
         chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
+        reduced_chi2 = chi2 / max(n_read - h.shape[1], 1)
+        status = fit_status(solution, reduced_chi2)
+        if status.startswith("converged but poor"):
+            warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
         several = len(self.records) > 1
         return FitResult(
-            status="converged" if solution.converged else f"failed: {solution.status}",
+            status=status,
             message=solution.message,
             method=self.method.name + (" (joint)" if several else ""),
             initial_state=self.options.initial_state,
             iterations=solution.iterations,
             wall_s=solution.wall_s,
             cost=solution.cost,
-            reduced_chi2=chi2 / max(n_read - h.shape[1], 1),
+            reduced_chi2=reduced_chi2,
             n_readings=n_read,
             selection=self.selection,
             params=solution.params,
@@ -389,6 +399,15 @@ class Fitter:
         return tuple(out)
 
 
+def fit_status(solution, reduced_chi2: float) -> str:
+    """"converged" only if the method converged and the reduced chi-square is at most POOR_REDUCED_CHI2."""
+    if not solution.converged:
+        return f"failed: {solution.status}"
+    if not reduced_chi2 <= POOR_REDUCED_CHI2:
+        return f"converged but poor: reduced chi-square {reduced_chi2:.3g} > {POOR_REDUCED_CHI2:g}"
+    return "converged"
+
+
 def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
     """(H'H)^-1 of the weighted H over z = (chosen unknowns, ...); stderr (n_params, NaN where not
     chosen) and the correlation of the chosen unknowns. A singular H'H gives NaN, not an error."""
@@ -400,7 +419,8 @@ def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
     sd = np.sqrt(np.clip(np.diag(cov), 0, None))
     stderr = np.full(n_params, np.nan)
     stderr[list(selection)] = sd[:k]
-    return cov, stderr, cov[:k, :k] / np.outer(sd[:k], sd[:k])
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero sd (a tumbling failed fit): NaN correlation
+        return cov, stderr, cov[:k, :k] / np.outer(sd[:k], sd[:k])
 
 
 def fitting_model(case: Case, satellite: Satellite | None = None, damper_bias: bool = False, unknowns=None) -> Model:

@@ -2,7 +2,10 @@
 
 Single shooting: one CasADi call from (x0, params) to the node states and predicted readings;
 H by finite differences with increments equal to the expected deviations (the nominal scales of
-the table of unknowns); dz = (H' Q^-1 H)^-1 H' Q^-1 dy; repeat until the cost stops falling.
+the table of unknowns); dz = (H' Q^-1 H)^-1 H' Q^-1 dy. A step that raises the cost is halved
+(up to MAX_HALVINGS times); convergence is claimed only after at least one accepted step, when
+the step is below STEP_STDERR standard errors in every unknown and the cost falls by less than
+STOP_RELATIVE (issue 14: "cost stopped falling" at iteration 0 is not convergence).
 """
 
 from __future__ import annotations
@@ -20,7 +23,9 @@ from .measurements import Readings, predicted_readings
 from .solution import Solution
 from .unknowns import SCALES, STATE_SCALES, Prior
 
-STOP_RELATIVE = 1e-6  # stop when an iteration lowers the cost by less than this fraction
+STOP_RELATIVE = 1e-4  # a converged iteration lowers the cost by less than this fraction
+STEP_STDERR = 0.05  # and moves every unknown by less than this many standard errors
+MAX_HALVINGS = 12  # a step of 2^-12 of the Gauss-Newton step that still raises the cost ends the iteration
 
 
 def single_shooting_function(model: Model, grid, readings: Readings, steps: int) -> ca.Function:
@@ -84,7 +89,7 @@ class Quasilinearization:
         r, x_nodes = residual(z)
         cost = 0.5 * float(r @ r)
         history = [unpack(z)[0]]
-        status, iterations = "maximum iterations", 0
+        status, iterations, accepted = "maximum iterations", 0, 0
         for iterations in range(1, self.max_iter + 1):
             h = np.empty((len(r), len(z)))
             for j, dz in enumerate(increments):
@@ -92,22 +97,42 @@ class Quasilinearization:
                 bumped[j] += dz
                 h[:, j] = -(residual(bumped)[0] - r) / dz
             step = np.linalg.lstsq(h, r, rcond=None)[0]
-            r_new, x_new = residual(z + step)
-            cost_new = 0.5 * float(r_new @ r_new)
-            if not cost_new < cost:
-                status = "cost stopped falling"
+            step_stderr = np.max(np.abs(step) / _stderr(h))
+            trial = _halved_step(residual, z, step, cost)
+            if trial is None:
+                small = accepted > 0 and step_stderr < STEP_STDERR
+                status = "converged" if small else "step halving found no lower cost"
                 iterations -= 1
                 break
-            z, r, x_nodes = z + step, r_new, x_new
+            z, r, x_nodes, cost_new = trial
             falling = (cost - cost_new) / cost
-            cost = cost_new
+            cost, accepted = cost_new, accepted + 1
             history.append(unpack(z)[0])
-            if falling < STOP_RELATIVE:
-                status = "cost stopped falling"
+            if falling < STOP_RELATIVE and step_stderr < STEP_STDERR:
+                status = "converged"
                 break
         return Solution(
             params=unpack(z)[0], x_nodes=(x_nodes,), residuals=r, cost=cost, iterations=iterations,
-            converged=status == "cost stopped falling", status=status,
+            converged=status == "converged", status=status,
             message=f"quasilinearization: {status} after {iterations} iterations",
             wall_s=time.perf_counter() - start, history=tuple(history),
         )
+
+
+def _stderr(h: np.ndarray) -> np.ndarray:
+    """Standard errors of the step's unknowns from the weighted H (inf where H'H is singular)."""
+    try:
+        return np.sqrt(np.clip(np.diag(np.linalg.inv(h.T @ h)), 0.0, None))
+    except np.linalg.LinAlgError:
+        return np.full(h.shape[1], np.inf)
+
+
+def _halved_step(residual, z, step, cost):
+    """(z, r, node states, cost) after the first of step, step/2, ... that lowers the cost, or None."""
+    for halving in range(MAX_HALVINGS + 1):
+        z_new = z + step * 0.5**halving
+        r_new, x_new = residual(z_new)
+        cost_new = 0.5 * float(r_new @ r_new)
+        if np.isfinite(cost_new) and cost_new < cost:
+            return z_new, r_new, x_new, cost_new
+    return None

@@ -1,0 +1,74 @@
+"""Benchmark (issue 14, sections 3-4): fits from wide random starts, and false convergence.
+
+Case I, sun sensors, seed 1, Table 1 actual versus assumed, nine unknowns. Each start draws
+alpha uniform within +-5 deg, d within +-1 m and each dipole component within +-3e-5 Wb m (ten
+times Table 1's) from a seeded generator. A start "reaches" the optimum when every unknown lies
+within 0.1 standard error of the same method's fit from zero; a "false converged" is a plain
+"converged" status that does not reach it (within 1 standard error). Refused starts (not
+observable at the guess) and failures are counted apart.
+
+    PYTHONPATH=. python benchmarks/wide_starts.py [--starts 30] [--seed 14] [--methods multiple-shooting,quasilinearization] [--no-check]
+"""
+
+import argparse
+import collections
+
+import numpy as np
+
+from ggfit.cases import CASES
+from ggfit.errors import GGFitError
+from ggfit.fit import FitOptions
+from ggfit.observe import observe
+from ggfit.satellite import ACTUAL
+from ggfit.twin import fit_observations
+
+ALPHA_DEG, D_M, M_WBM = 5.0, 1.0, 3e-5  # issue 14's wide box, per component
+REACHED_STDERR = 0.1
+FALSE_STDERR = 1.0
+
+
+def wide_starts(count: int, seed: int) -> np.ndarray:
+    """(count, 9) SI guesses drawn uniformly in the wide box."""
+    rng = np.random.default_rng(seed)
+    half = np.repeat([np.radians(ALPHA_DEG), D_M, M_WBM], 3)
+    return rng.uniform(-half, half, size=(count, 9))
+
+
+def outcome(fitter, guess, reference, check: bool = True) -> tuple[str, float]:
+    """(kind, largest distance from the reference in its standard errors) of one fit from guess."""
+    try:
+        result = fitter.run(guess=guess, check=check)
+    except GGFitError as exc:
+        return "refused: " + str(exc).split(";")[0][:60], np.nan
+    distance = float(np.max(np.abs(result.params[:9] - reference.params[:9]) / reference.stderr[:9]))
+    if result.converged:
+        if distance <= REACHED_STDERR:
+            return "reached", distance
+        return ("converged near" if distance <= FALSE_STDERR else "FALSE converged"), distance
+    return result.status[:60], distance
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--starts", type=int, default=30)
+    parser.add_argument("--seed", type=int, default=14, help="seed of the starts")
+    parser.add_argument("--methods", default="multiple-shooting,quasilinearization")
+    parser.add_argument("--no-check", action="store_true", help="skip the observability test at the guess")
+    args = parser.parse_args()
+    case = CASES["I"]
+    record, _ = observe(ACTUAL, case, ("sun",), seed=1)
+    starts = wide_starts(args.starts, args.seed)
+    for method in args.methods.split(","):
+        fitter = fit_observations([case], [record], ("sun",), FitOptions(method=method))
+        reference = fitter.run()
+        kinds = collections.Counter()
+        for guess in starts:
+            kind, distance = outcome(fitter, guess, reference, not args.no_check)
+            kinds[kind] += 1
+            print(f"{method:<20}{kind:<64}{distance:10.3g}", flush=True)
+        print(f"{method}: from zero {reference.status}; {kinds['reached']}/{args.starts} reached within "
+              f"{REACHED_STDERR} stderr; {kinds['FALSE converged']} false converged; {dict(kinds)}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

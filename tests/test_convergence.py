@@ -1,0 +1,46 @@
+"""No false convergence (issue 14, section 4): the baseline's step control and the poor-fit status."""
+
+import numpy as np
+import pytest
+
+from ggfit.cases import CASES
+from ggfit.fit import FitOptions, Fitter, fitting_model
+from ggfit.instruments import parse_instruments
+from ggfit.measurements import readings_from_record
+from ggfit.observe import observe
+from ggfit.satellite import ACTUAL
+
+CASE = CASES["III"]  # not the default case
+
+
+@pytest.fixture(scope="module")
+def sun_readings():
+    record, _ = observe(ACTUAL, CASE, parse_instruments("sun"), seed=3)
+    return readings_from_record(record, parse_instruments("sun"))
+
+
+def test_poor_fit_is_converged_but_poor_not_converged(sun_readings):
+    """Sigmas a third of the readings' own: reduced chi-square about 9 times the honest one (0.7-1.0),
+    so the status says converged but poor, warns, and `converged` is False (exit status 1)."""
+    fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions())
+    honest = fitter.run()
+    poor = fitter.run(sigmas=sun_readings.stacked()[1] / 3.0)
+    assert honest.converged and honest.reduced_chi2 < 1.5
+    assert poor.status.startswith("converged but poor") and poor.poor and not poor.converged
+    assert poor.reduced_chi2 > 3.0
+    assert any("converged but poor" in w for w in poor.extra["warnings"])
+
+
+@pytest.mark.parametrize("method", ["quasilinearization", "multiple-shooting"])
+def test_no_false_convergence_from_wide_starts(sun_readings, method):
+    """Three seeded wide starts (alpha +-5 deg, d +-1 m, m +-3e-5 Wb m), observability test off: a plain
+    "converged" lies within 0.1 stderr of the fit from zero; the baseline never claims it at iteration 0."""
+    fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(method=method))
+    reference = fitter.run()
+    rng = np.random.default_rng(14)
+    half = np.repeat([np.radians(5.0), 1.0, 3e-5], 3)
+    for guess in rng.uniform(-half, half, size=(3, 9)):
+        result = fitter.run(guess=guess, check=False)
+        if result.converged:
+            assert result.iterations >= 1
+            assert np.max(np.abs(result.params - reference.params) / reference.stderr) < 0.1
