@@ -19,6 +19,7 @@ import numpy as np
 
 from .cases import Case
 from .dynamics import N_STATES, Model, build_model
+from .diagnostics import implausible_warnings, weak_geometry_warnings
 from .errors import GGFitError
 from .grid import Grid, build_grid
 from .measurements import Readings
@@ -319,7 +320,7 @@ class Fitter:
 
         Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
         guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
-        readings: 372 deg).
+        readings: 372 deg), and the weak geometry in physical units (diagnostics).
         """
         h = self.information(x_nodes, params) * self.nominal_scales()[None, :]
         _, s, vt = np.linalg.svd(h, full_matrices=False)
@@ -332,13 +333,15 @@ class Fitter:
                 directions.append(" ".join(f"{row[i]:+.2f} {labels[i]}" for i in order if abs(row[i]) > 0.05))
             raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); "
                              "unobservable directions: " + "; ".join(directions))
-        sd_nominal = np.sqrt(np.diag(vt.T @ np.diag(1.0 / s**2) @ vt))
+        cov_nominal = vt.T @ np.diag(1.0 / s**2) @ vt
+        sd_nominal = np.sqrt(np.diag(cov_nominal))
+        scales = self.nominal_scales()
         return [
             f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at "
             f"the guess"
             for i in range(len(self.selection))
             if sd_nominal[i] > POORLY_DETERMINED
-        ]
+        ] + weak_geometry_warnings(cov_nominal * np.outer(scales, scales), self.selection)
 
     def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
         """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record)."""
@@ -359,6 +362,7 @@ class Fitter:
         status = fit_status(solution, reduced_chi2)
         if status.startswith("converged but poor"):
             warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
+        warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
         several = len(self.records) > 1
         return FitResult(
             status=status,

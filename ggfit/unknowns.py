@@ -2,7 +2,9 @@
 
 Each row gives the unknown's name, its index in the parameter vector `params`, its group, its
 nominal scale (the paper's "expected deviation", the fit's scaling and the finite-difference
-step), its display unit and factor from SI, and its key in the fit JSON. The paper's nine
+step), its display unit and factor from SI, its key in the fit JSON, the Cramer-Rao sd above which
+the fit warns of a weak geometry and the largest magnitude the satellite could physically have
+(issue 14, both SI; `diagnostics`). The paper's nine
 (alpha, d, m) are every default; a row with `optional` set is carried only by a model built for
 it (the damper spring bias theta_ds: "the bias must be included in the list of unknowns to be
 determined" when the damper angle is measured; the moment corrections dI11, dI33). Adding an
@@ -35,12 +37,23 @@ class Unknown:
     factor: float  # display value = SI value * factor
     json_key: str
     optional: bool = False  # carried only by a model built with it (dynamics.build_model)
+    weak_sd: float = math.inf  # Cramer-Rao sd above which the geometry is weak for this unknown, SI
+    plausible: float = math.inf  # largest |value| the satellite could have, SI
 
 
+# Thresholds (issue 14), measured on the sun sensors' Cramer-Rao sd at zero: cases I-IV reach alpha_3 2.0 deg
+# (II), d_1 4.6 m (I), m_3 0.66e-6 Wb m (I); gamma = 10 deg reaches alpha_3 8.7 deg, d_1 9.1 m (gamma = 5:
+# 21.5 deg, 22 m). Weak: alpha 3 deg (a yaw equilibrium known to no better than a few degrees), d 5 m (more
+# than twice the plausible offset), m 3e-6 Wb m (Table 1's actual |m| 2.7e-6). Plausible: alpha 10 deg (an
+# assembly error seen on the ground), d 2 m (five radii of the 0.4 m main body; Table 1 actual: 0.16 m),
+# m 1e-4 Wb m (80 A m^2, 37 times Table 1's actual dipole, beyond any small satellite's residual moment).
+_ALPHA = {"weak_sd": math.radians(3.0), "plausible": math.radians(10.0)}
+_D = {"weak_sd": 5.0, "plausible": 2.0}
+_M = {"weak_sd": 3e-6, "plausible": 1e-4}
 UNKNOWNS = (
-    *(Unknown(f"alpha_{k}", k - 1, "alpha", 1e-3, "deg", DEG, "alpha_deg") for k in (1, 2, 3)),  # 0.06 deg
-    *(Unknown(f"d_{k}", k + 2, "d", 0.1, "m", 1.0, "d_m") for k in (1, 2, 3)),
-    *(Unknown(f"m_{k}", k + 5, "m", 1e-6, "Wb m", 1.0, "m_Wbm") for k in (1, 2, 3)),
+    *(Unknown(f"alpha_{k}", k - 1, "alpha", 1e-3, "deg", DEG, "alpha_deg", **_ALPHA) for k in (1, 2, 3)),  # 0.06 deg
+    *(Unknown(f"d_{k}", k + 2, "d", 0.1, "m", 1.0, "d_m", **_D) for k in (1, 2, 3)),
+    *(Unknown(f"m_{k}", k + 5, "m", 1e-6, "Wb m", 1.0, "m_Wbm", **_M) for k in (1, 2, 3)),
     # Table 1's 0.5 deg spring bias is five nominal scales
     Unknown("theta_ds", 9, "theta_ds", math.radians(0.1), "deg", DEG, "damper_bias_deg", optional=True),
     # Corrections to the assumed main-body moments in v, dI22 = dI11 + dI33 (a planar boom set): the paper's
