@@ -295,6 +295,9 @@ def _add_fit(subparsers) -> None:
                    help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
     p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"),
                    help="Hessian given to IPOPT; default gauss-newton")
+    p.add_argument("--guess", default="", metavar="NAME=VALUE,...|FIT.json",
+                   help="where the fit starts: alpha in deg, d in m, m in Wb m (e.g. alpha_3=-5,m_3=-3e-5), "
+                        "or a fit JSON's parameters; default zero")
     p.add_argument("--observations", metavar="FILE[,FILE]",
                    help="observation record (CSV) to fit instead of a simulation; one per case")
     p.add_argument("--json", metavar="PATH|-", help="write the result as JSON to PATH, or '-' for stdout")
@@ -320,15 +323,17 @@ def _fit_run(args, cases, instruments, options):
     """(result, truths or None): from --observations (one per case) or simulated (seed + k for record k)."""
     from .record import read_record
     from .twin import fit_observations, twin_fit
+    from .unknowns import carried, parse_guess
 
+    guess = parse_guess(args.guess, carried(options.unknowns))
     if not args.observations:
         twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance,
-                        physics=_truth_physics(args))
+                        physics=_truth_physics(args), guess=guess)
         return twin.result, twin.truths
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    return fit_observations(cases, [read_record(p) for p in paths], instruments, options).run(), None
+    return fit_observations(cases, [read_record(p) for p in paths], instruments, options).run(guess=guess), None
 
 
 def _run_fit(args) -> int:

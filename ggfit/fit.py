@@ -36,6 +36,8 @@ ALL_NINE = PAPER  # the default: alpha, d, m
 ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carries it)
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
 POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
+TUMBLING_NOTE = "the guess's own motion tumbles"
+TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
 
@@ -49,6 +51,7 @@ class FitOptions:
     prior: Prior = Prior()
     shooting: ShootingOptions = ShootingOptions()  # discretization (both methods) and IPOPT settings
     max_iter_quasilinear: int = 20
+    restart_from_zero: bool = True  # a fit from a guess that does not converge plainly is repeated from zero
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -343,6 +346,24 @@ class Fitter:
             if sd_nominal[i] > POORLY_DETERMINED
         ] + weak_geometry_warnings(cov_nominal * np.outer(scales, scales), self.selection)
 
+    def starting_nodes(self, guess) -> tuple[list, str | None]:
+        """Node states to start from, and a note when they are not the guess's own motion.
+
+        A wide guess (issue 14: alpha 5 deg, m ten times Table 1's) can make the assumed satellite
+        tumble (yaw of hundreds of degrees), and its sensitivities explode: that is the guess's fault,
+        not the readings'. Beyond TUMBLING_DEG the nodes start from the zero-guess reference (the
+        assumed satellite undisturbed, a trajectory near the readings), and the observability test
+        is made there; multiple shooting then needs no continuous trajectory at the guess.
+        """
+        own = self.reference(guess)
+        peak_deg = max(float(np.degrees(np.max(np.abs(x[:, :3])))) for x in own)
+        if peak_deg <= TUMBLING_DEG or not np.any(guess):
+            return own, None
+        return self.reference(np.zeros(self.n_params)), (
+            f"{TUMBLING_NOTE} (largest attitude angle {peak_deg:.0f} deg > {TUMBLING_DEG:g} deg): "
+            "the nodes start from the zero-guess reference and the observability test is made there"
+        )
+
     def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
         """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record)."""
         if data is None:
@@ -351,8 +372,9 @@ class Fitter:
                 own_values, own_sigmas = data[0]
                 data = [(own_values if values is None else values, own_sigmas if sigmas is None else sigmas)]
         guess = np.zeros(self.n_params) if guess is None else np.asarray(guess, dtype=float)
-        x_refs = self.reference(guess)
-        warnings = self.check_observable(x_refs, guess) if check else []
+        x_refs, start_note = self.starting_nodes(guess)
+        at = guess if start_note is None else np.zeros(self.n_params)
+        warnings = ([] if start_note is None else [start_note]) + (self.check_observable(x_refs, at) if check else [])
         solution = self.method.solve(self.problem, data, guess, x_refs)
         h = self.information(list(solution.x_nodes), solution.params, solution.jacobians, [s for _, s in data])
         cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.n_params)
@@ -364,7 +386,7 @@ class Fitter:
             warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
         warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
         several = len(self.records) > 1
-        return FitResult(
+        result = FitResult(
             status=status,
             message=solution.message,
             method=self.method.name + (" (joint)" if several else ""),
@@ -387,6 +409,20 @@ class Fitter:
                 "warnings": warnings,
             },
         )
+        return self._restarted_from_zero(result, data, guess, check)
+
+    def _restarted_from_zero(self, result: FitResult, data, guess, check: bool) -> FitResult:
+        """A second start (issue 14, "a few starts keeping the best cost"): a fit from a nonzero guess
+        that is not plainly converged is repeated from zero (the assumed satellite) when the options
+        allow it; the lower-cost converged fit is kept, with a warning saying which."""
+        if result.converged or not self.options.restart_from_zero or not np.any(guess):
+            return result
+        retry = self.run(data, guess=None, check=check)
+        if not retry.converged or (result.poor and result.cost < retry.cost):
+            return result
+        note = f"the fit from the guess ended '{result.status}' (cost {result.cost:.6g}); kept the fit from zero"
+        tumbling = [w for w in result.extra["warnings"] if w.startswith(TUMBLING_NOTE)]
+        return replace(retry, extra={**retry.extra, "warnings": [*tumbling, note, *retry.extra["warnings"]]})
 
     def _record_fits(self, solution) -> tuple:
         k = len(self.selection)

@@ -108,10 +108,11 @@ def fit_observations(cases, observations, instruments, options: FitOptions = Fit
 
 def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
-             physics: Physics | None = None) -> TwinFit:
+             physics: Physics | None = None, guess=None) -> TwinFit:
     """Observe the truth in each case (seed + k for record k), fit the records together, attach the error.
 
     values: readings to fit instead of the observed ones (one record), e.g. noise-free predictions.
+    guess: the unknowns to start from (SI, default zero).
     physics: the truth's (default truth_physics(); e.g. bending that moves the booms' mass).
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
@@ -121,7 +122,7 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
         for k, case in enumerate(cases)
     )
     fitter = fit_observations(cases, observations, instruments, options)
-    result, truths = with_truth(fitter.run(values=values), cases, truth, physics)
+    result, truths = with_truth(fitter.run(values=values, guess=guess), cases, truth, physics)
     return TwinFit(cases, instruments, observations, result, truths, fitter)
 
 

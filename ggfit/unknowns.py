@@ -130,6 +130,36 @@ def from_json(block: dict) -> np.ndarray:
     return np.array(values)
 
 
+def parse_guess(text: str, length: int) -> np.ndarray:
+    """'alpha_3=-5,m_3=-3e-5' in display units (alpha deg, d m, m Wb m), or a fit JSON file's
+    `parameters` -> SI guess of `length` unknowns, zero where not given."""
+    guess = np.zeros(length)
+    if text.strip().lower().endswith(".json"):
+        import json
+        from pathlib import Path
+
+        try:
+            fitted = from_json(json.loads(Path(text.strip()).read_text())["parameters"])
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise GGFitError(f"--guess {text}: not a readable fit JSON with 'parameters' ({exc})") from None
+        n = min(length, len(fitted))
+        guess[:n] = np.nan_to_num(fitted[:n])
+        return guess
+    for item in filter(None, (s.strip() for s in text.split(","))):
+        name, eq, value = item.partition("=")
+        if not eq or name.strip() not in NAMES[:length]:
+            raise GGFitError(f"guess {item!r}: expected NAME=VALUE with NAME one of {', '.join(NAMES[:length])}")
+        u = UNKNOWNS[NAMES.index(name.strip())]
+        try:
+            shown = float(value)
+        except ValueError:
+            raise GGFitError(f"guess {item!r}: VALUE must be a number ({u.unit})") from None
+        if not math.isfinite(shown):
+            raise GGFitError(f"guess {item!r}: VALUE must be finite")
+        guess[u.index] = shown / u.factor
+    return guess
+
+
 @dataclass(frozen=True)
 class Prior:
     """A Gaussian prior on some unknowns, in SI."""
@@ -169,5 +199,5 @@ __all__ = [
     "FACTORS", "GROUPS", "NAMES", "N_PAPER", "PAPER", "PAPER_FACTORS", "PAPER_GROUPS", "PAPER_NAMES", "PAPER_SCALES",
     "PAPER_SIX", "PAPER_UNITS", "SCALES",
     "STATE_NAMES", "STATE_SCALES", "THETA_DS", "UNITS", "UNKNOWNS", "Prior", "Unknown", "carried", "from_json",
-    "names", "parse_prior", "parse_unknowns", "to_json",
+    "names", "parse_guess", "parse_prior", "parse_unknowns", "to_json",
 ]
