@@ -67,6 +67,12 @@ def _satellite_argument(parser, default: str) -> None:
     )
 
 
+def _truth_satellite_argument(parser) -> None:
+    parser.add_argument("--truth-satellite", default="actual", metavar="NAME|FILE",
+                        help="the satellite simulated as the truth: a Table 1 preset or a TOML file "
+                             "(see 'ggfit template satellite'); default actual")
+
+
 def _case_argument(parser, default: str | None, extra: str = "") -> None:
     parser.add_argument(
         "--case",
@@ -288,6 +294,7 @@ def _add_fit(subparsers) -> None:
         p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
     )
     _bending_argument(p)
+    _truth_satellite_argument(p)
     p.add_argument("--method", default="multiple-shooting", choices=tuple(METHODS),
                    help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
     _unknowns_arguments(p)
@@ -328,7 +335,8 @@ def _fit_run(args, cases, instruments, options):
     guess = parse_guess(args.guess, carried(options.unknowns))
     if not args.observations:
         twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance,
-                        physics=_truth_physics(args), guess=guess)
+                        physics=_truth_physics(args), guess=guess,
+                        truth=config.resolve_satellite(args.truth_satellite))
         return twin.result, twin.truths
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
@@ -446,6 +454,7 @@ def _add_predict(subparsers) -> None:
     )
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
     _bending_argument(p)
+    _truth_satellite_argument(p)
     p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
     p.add_argument("--json", metavar="PATH|-", help="write the summary as JSON to PATH, or '-' for stdout")
 
@@ -456,7 +465,7 @@ def _run_predict(args) -> int:
     Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry:
     steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
     truth; continue starts from the fit's final state at the fit's final time (same geometry). The
-    truth is Table 1 actual. 1-sigma bands propagate the fit's covariance by central finite
+    truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's covariance by central finite
     differences of the steady attitude.
     """
     from .predict import load_fit, predict, prediction_figure, prediction_times
@@ -465,7 +474,8 @@ def _run_predict(args) -> int:
     _check_folders(args.json, args.plot)
     fitted = load_fit(args.fit)
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
-    pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args))
+    pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args),
+                   truth_satellite=config.resolve_satellite(args.truth_satellite))
     if args.json != "-":
         print(pred.text())
     _write_json(args.json, pred.to_json())

@@ -133,6 +133,10 @@ class Prediction:
                 n: (float(np.mean(np.abs(e[:, i]) <= self.sigma_deg[:, i])) if banded else None)
                 for i, n in enumerate(ANGLES)
             },
+            "inside_2sigma": {
+                n: (float(np.mean(np.abs(e[:, i]) <= 2.0 * self.sigma_deg[:, i])) if banded else None)
+                for i, n in enumerate(ANGLES)
+            },
         }
 
     def to_json(self) -> dict:
@@ -180,8 +184,10 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
 
-def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool = True, truth_physics=None) -> Prediction:
-    """Propagate the fitted satellite on t_s in `case` and compare with the truth there (truth_physics: default simulate's)."""
+def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool = True, truth_physics=None,
+            truth_satellite=ACTUAL) -> Prediction:
+    """Propagate the fitted satellite on t_s in `case` and compare with the truth there (truth_physics: default
+    simulate's; truth_satellite: default Table 1 actual, any Satellite, issue 14 section 5)."""
     if mode not in MODES:
         raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
     t_s = np.asarray(t_s, dtype=float)
@@ -198,7 +204,7 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
             fitting_model_for(case, fitted.params),
             fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params,
         )[1:]
-    truth = simulate(ACTUAL, case, t_s, physics=truth_physics).x
+    truth = simulate(truth_satellite, case, t_s, physics=truth_physics).x
     sigma = attitude_sigma(case, fitted, t_s) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma)
 
