@@ -119,6 +119,12 @@ def _satellite_argument(parser, default: str) -> None:
     )
 
 
+def _truth_satellite_argument(parser) -> None:
+    parser.add_argument("--truth-satellite", default="actual", metavar="NAME|FILE",
+                        help="the satellite simulated as the truth: a Table 1 preset or a TOML file "
+                             "(see 'ggfit template satellite'); default actual")
+
+
 def _case_argument(parser, default: str | None, extra: str = "") -> None:
     parser.add_argument(
         "--case",
@@ -352,6 +358,7 @@ def _add_fit(subparsers) -> None:
         p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
     )
     _bending_argument(p)
+    _truth_satellite_argument(p)
     p.add_argument("--method", default="multiple-shooting", choices=tuple(METHODS),
                    help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
     _unknowns_arguments(p)
@@ -361,6 +368,9 @@ def _add_fit(subparsers) -> None:
                    help="Hessian given to IPOPT; default gauss-newton")
     p.add_argument("--max-iter", type=_positive_int, default=None, metavar="N",
                    help="most iterations of IPOPT (default 100) or of the quasilinearization (default 20)")
+    p.add_argument("--guess", default="", metavar="NAME=VALUE,...|FIT.json",
+                   help="where the fit starts: alpha in deg, d in m, m in Wb m (e.g. alpha_3=-5,m_3=-3e-5), "
+                        "or a fit JSON's parameters; default zero")
     p.add_argument("--observations", metavar="FILE[,FILE]",
                    help="observation record (CSV) to fit instead of a simulation; one per case")
     _record_limit_arguments(p)
@@ -434,10 +444,13 @@ def _fit_run(args, cases, instruments, options, edit_sigma):
     from .fit_file import sha256_text
     from .record import format_record
     from .twin import fit_observations, twin_fit
+    from .unknowns import carried, parse_guess
 
+    guess = parse_guess(args.guess, carried(options.unknowns))
     if not args.observations:
         twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance,
-                        physics=_truth_physics(args), edit_sigma=edit_sigma)
+                        physics=_truth_physics(args), edit_sigma=edit_sigma, guess=guess,
+                        truth=config.resolve_satellite(args.truth_satellite))
         hashes = [sha256_text(format_record(o)) for o in twin.observations]
         return twin.result, twin.truths, twin.fitter, hashes, [None] * len(cases)
     from .dates import case_at_epoch, record_epoch
@@ -450,7 +463,7 @@ def _fit_run(args, cases, instruments, options, edit_sigma):
     cases = [case_at_epoch(case, epoch) for case, epoch in zip(cases, epochs)]
     fitter = fit_observations(cases, records, instruments, options)
     hashes = [sha256_text(Path(p).read_text(encoding="utf-8")) for p in paths]
-    return fit_with_editing(fitter, edit_sigma), None, fitter, hashes, epochs
+    return fit_with_editing(fitter, edit_sigma, guess=guess), None, fitter, hashes, epochs
 
 
 def _run_fit(args) -> int:
@@ -459,7 +472,7 @@ def _run_fit(args) -> int:
     Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an
     observation record, weighted by the readings' variances. Without --observations the case is
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
-    status 1 if the fit does not converge.
+    status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
     """
     from .aem import aem_text
     from .editing import parse_edit_sigma
@@ -587,6 +600,7 @@ def _add_predict(subparsers) -> None:
     )
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
     _bending_argument(p)
+    _truth_satellite_argument(p)
     p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
     p.add_argument("--json", metavar="PATH|-",
                    help="write the summary and the attitude over time as JSON to PATH, or '-' for stdout")
@@ -601,7 +615,7 @@ def _run_predict(args) -> int:
     Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry:
     steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
     truth; continue starts from the fit's final state at the fit's final time (same geometry). The
-    truth is Table 1 actual. 1-sigma bands propagate the fit's covariance by central finite
+    truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's covariance by central finite
     differences of the steady attitude.
     """
     from .aem import aem_text
@@ -616,7 +630,8 @@ def _run_predict(args) -> int:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     case = case_at_epoch(config.resolve_case(args.case), epoch)
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
-    pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args))
+    pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args),
+                   truth_satellite=config.resolve_satellite(args.truth_satellite))
     if args.json != "-":
         print(pred.text())
     _write_json(args.json, pred.to_json())

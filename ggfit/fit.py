@@ -18,6 +18,7 @@ from functools import cached_property
 import numpy as np
 
 from .cases import Case
+from .diagnostics import implausible_warnings, weak_geometry_warnings
 from .dynamics import N_STATES, Model, build_model
 from .errors import GGFitError
 from .grid import Grid, build_grid
@@ -34,6 +35,9 @@ METHODS = {"multiple-shooting": MultipleShooting, "quasilinearization": Quasilin
 ALL_NINE = PAPER  # the default: alpha, d, m
 ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carries it)
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
+POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
+TUMBLING_NOTE = "the guess's own motion tumbles"
+TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
 
@@ -47,6 +51,7 @@ class FitOptions:
     prior: Prior = Prior()
     shooting: ShootingOptions = ShootingOptions()  # discretization (both methods) and IPOPT settings
     max_iter_quasilinear: int = 20
+    restart_from_zero: bool = True  # a fit from a guess that does not converge plainly is repeated from zero
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -85,7 +90,7 @@ class RecordFit:
 class FitResult:
     """An immutable fit record. params in SI (rad, m, Wb m), one per unknown the models carry."""
 
-    status: str  # "converged" or the failure
+    status: str  # "converged", "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2) or the failure
     message: str
     method: str
     initial_state: str
@@ -107,6 +112,11 @@ class FitResult:
     @property
     def converged(self) -> bool:
         return self.status == "converged"
+
+    @property
+    def poor(self) -> bool:
+        """The method converged, but the cost is far above what the readings' variances predict."""
+        return self.status.startswith("converged but poor")
 
     @property
     def only(self) -> RecordFit:
@@ -313,7 +323,7 @@ class Fitter:
 
         Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
         guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
-        readings: 372 deg).
+        readings: 372 deg), and the weak geometry in physical units (diagnostics).
         """
         h = self.information(x_nodes, params) * self.nominal_scales()[None, :]
         _, s, vt = np.linalg.svd(h, full_matrices=False)
@@ -326,13 +336,33 @@ class Fitter:
                 directions.append(" ".join(f"{row[i]:+.2f} {labels[i]}" for i in order if abs(row[i]) > 0.05))
             raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); "
                              "unobservable directions: " + "; ".join(directions))
-        sd_nominal = np.sqrt(np.diag(vt.T @ np.diag(1.0 / s**2) @ vt))
+        cov_nominal = vt.T @ np.diag(1.0 / s**2) @ vt
+        sd_nominal = np.sqrt(np.diag(cov_nominal))
+        scales = self.nominal_scales()
         return [
             f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at "
             f"the guess"
             for i in range(len(self.selection))
             if sd_nominal[i] > POORLY_DETERMINED
-        ]
+        ] + weak_geometry_warnings(cov_nominal * np.outer(scales, scales), self.selection)
+
+    def starting_nodes(self, guess) -> tuple[list, str | None]:
+        """Node states to start from, and a note when they are not the guess's own motion.
+
+        A wide guess (issue 14: alpha 5 deg, m ten times Table 1's) can make the assumed satellite
+        tumble (yaw of hundreds of degrees), and its sensitivities explode: that is the guess's fault,
+        not the readings'. Beyond TUMBLING_DEG the nodes start from the zero-guess reference (the
+        assumed satellite undisturbed, a trajectory near the readings), and the observability test
+        is made there; multiple shooting then needs no continuous trajectory at the guess.
+        """
+        own = self.reference(guess)
+        peak_deg = max(float(np.degrees(np.max(np.abs(x[:, :3])))) for x in own)
+        if peak_deg <= TUMBLING_DEG or not np.any(guess):
+            return own, None
+        return self.reference(np.zeros(self.n_params)), (
+            f"{TUMBLING_NOTE} (largest attitude angle {peak_deg:.0f} deg > {TUMBLING_DEG:g} deg): "
+            "the nodes start from the zero-guess reference and the observability test is made there"
+        )
 
     def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
         """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record)."""
@@ -342,23 +372,29 @@ class Fitter:
                 own_values, own_sigmas = data[0]
                 data = [(own_values if values is None else values, own_sigmas if sigmas is None else sigmas)]
         guess = np.zeros(self.n_params) if guess is None else np.asarray(guess, dtype=float)
-        x_refs = self.reference(guess)
-        warnings = self.check_observable(x_refs, guess) if check else []
+        x_refs, start_note = self.starting_nodes(guess)
+        at = guess if start_note is None else np.zeros(self.n_params)
+        warnings = ([] if start_note is None else [start_note]) + (self.check_observable(x_refs, at) if check else [])
         solution = self.method.solve(self.problem, data, guess, x_refs)
         h = self.information(list(solution.x_nodes), solution.params, solution.jacobians, [s for _, s in data])
         cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.n_params)
         n_read = sum(r.readings.count for r in self.records)
         chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
+        reduced_chi2 = chi2 / max(n_read - h.shape[1], 1)
+        status = fit_status(solution, reduced_chi2)
+        if status.startswith("converged but poor"):
+            warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
+        warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
         several = len(self.records) > 1
-        return FitResult(
-            status="converged" if solution.converged else f"failed: {solution.status}",
+        result = FitResult(
+            status=status,
             message=solution.message,
             method=self.method.name + (" (joint)" if several else ""),
             initial_state=self.options.initial_state,
             iterations=solution.iterations,
             wall_s=solution.wall_s,
             cost=solution.cost,
-            reduced_chi2=chi2 / max(n_read - h.shape[1], 1),
+            reduced_chi2=reduced_chi2,
             n_readings=n_read,
             selection=self.selection,
             params=solution.params,
@@ -373,6 +409,20 @@ class Fitter:
                 "warnings": warnings,
             },
         )
+        return self._restarted_from_zero(result, data, guess, check)
+
+    def _restarted_from_zero(self, result: FitResult, data, guess, check: bool) -> FitResult:
+        """A second start (issue 14, "a few starts keeping the best cost"): a fit from a nonzero guess
+        that is not plainly converged is repeated from zero (the assumed satellite) when the options
+        allow it; the lower-cost converged fit is kept, with a warning saying which."""
+        if result.converged or not self.options.restart_from_zero or not np.any(guess):
+            return result
+        retry = self.run(data, guess=None, check=check)
+        if not retry.converged or (result.poor and result.cost < retry.cost):
+            return result
+        note = f"the fit from the guess ended '{result.status}' (cost {result.cost:.6g}); kept the fit from zero"
+        tumbling = [w for w in result.extra["warnings"] if w.startswith(TUMBLING_NOTE)]
+        return replace(retry, extra={**retry.extra, "warnings": [*tumbling, note, *retry.extra["warnings"]]})
 
     def _record_fits(self, solution) -> tuple:
         k = len(self.selection)
@@ -389,6 +439,15 @@ class Fitter:
         return tuple(out)
 
 
+def fit_status(solution, reduced_chi2: float) -> str:
+    """"converged" only if the method converged and the reduced chi-square is at most POOR_REDUCED_CHI2."""
+    if not solution.converged:
+        return f"failed: {solution.status}"
+    if not reduced_chi2 <= POOR_REDUCED_CHI2:
+        return f"converged but poor: reduced chi-square {reduced_chi2:.3g} > {POOR_REDUCED_CHI2:g}"
+    return "converged"
+
+
 def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
     """(H'H)^-1 of the weighted H over z = (chosen unknowns, ...); stderr (n_params, NaN where not
     chosen) and the correlation of the chosen unknowns. A singular H'H gives NaN, not an error."""
@@ -400,7 +459,8 @@ def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
     sd = np.sqrt(np.clip(np.diag(cov), 0, None))
     stderr = np.full(n_params, np.nan)
     stderr[list(selection)] = sd[:k]
-    return cov, stderr, cov[:k, :k] / np.outer(sd[:k], sd[:k])
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero sd (a tumbling failed fit): NaN correlation
+        return cov, stderr, cov[:k, :k] / np.outer(sd[:k], sd[:k])
 
 
 def fitting_model(case: Case, satellite: Satellite | None = None, damper_bias: bool = False, unknowns=None) -> Model:

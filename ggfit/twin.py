@@ -148,12 +148,13 @@ def fit_observations(cases, observations, instruments, options: FitOptions = Fit
 
 def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
-             physics: Physics | None = None, edit_sigma: float | None = None) -> TwinFit:
+             physics: Physics | None = None, edit_sigma: float | None = None, guess=None) -> TwinFit:
     """Observe the truth in each case (seed + k for record k), fit the records together, attach the error.
 
     edit_sigma: sigma editing of outliers at this k (editing.fit_with_editing); None fits every reading.
 
     values: readings to fit instead of the observed ones (one record), e.g. noise-free predictions.
+    guess: the unknowns to start from (SI, default zero).
     physics: the truth's (default truth_physics(); e.g. bending that moves the booms' mass).
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
@@ -162,8 +163,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
                      for k, case in enumerate(cases))
     observations = tuple(record for record, _ in observed)
     fitter = fit_observations(cases, observations, instruments, options)
-    result, truths = with_truth(fit_with_editing(fitter, edit_sigma, values=values), cases, truth, physics,
-                                [t for _, t in observed])
+    result, truths = with_truth(fit_with_editing(fitter, edit_sigma, guess=guess, values=values), cases, truth,
+                                physics, [t for _, t in observed])
     return TwinFit(cases, instruments, observations, result, truths, fitter)
 
 
