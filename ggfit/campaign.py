@@ -359,7 +359,7 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
         for model in {(f.case, f.unknowns): f for f in todo}.values():
             compiled.kernels(fitting_model(CASES[model.case], unknowns=parse_unknowns(model.unknowns)))  # compile once, before the workers load it
     if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=":0")
         client = Client(cluster)
     else:
         cluster, client = None, Client(scheduler)

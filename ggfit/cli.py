@@ -503,7 +503,8 @@ def _run_fit(args) -> int:
                   "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
     _write_json(args.json, fit_json(result, fitter.z_names(), provenance))
     if not result.converged:
-        print(f"ggfit: the fit did not converge: {result.message}", file=sys.stderr)
+        why = result.status.removeprefix("failed: ")
+        print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
     tables = result.extra["residual_tables"]
     if args.residuals:
         write_residuals_csv(args.residuals, tables)

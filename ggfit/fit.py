@@ -381,7 +381,7 @@ class Fitter:
         n_read = sum(r.readings.count for r in self.records)
         chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
         reduced_chi2 = chi2 / max(n_read - h.shape[1], 1)
-        status = fit_status(solution, reduced_chi2)
+        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)])
         if status.startswith("converged but poor"):
             warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
         warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
@@ -439,10 +439,14 @@ class Fitter:
         return tuple(out)
 
 
-def fit_status(solution, reduced_chi2: float) -> str:
-    """"converged" only if the method converged and the reduced chi-square is at most POOR_REDUCED_CHI2."""
+def fit_status(solution, reduced_chi2: float, chosen_stderr=()) -> str:
+    """"converged" only if the method converged, the information at the solution is not singular (every chosen
+    unknown has a positive, finite standard error) and the reduced chi-square is at most POOR_REDUCED_CHI2."""
     if not solution.converged:
         return f"failed: {solution.status}"
+    sd = np.asarray(chosen_stderr, dtype=float)
+    if not np.all(np.isfinite(sd) & (sd > 0.0)):
+        return "failed: singular information at the solution (unknowns run off; give a prior or a guess)"
     if not reduced_chi2 <= POOR_REDUCED_CHI2:
         return f"converged but poor: reduced chi-square {reduced_chi2:.3g} > {POOR_REDUCED_CHI2:g}"
     return "converged"

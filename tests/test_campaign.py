@@ -108,7 +108,7 @@ def test_a_killed_worker_loses_no_fit_and_doubles_none(uninterrupted, tmp_path):
     import time
 
     out = tmp_path / "killed.csv"
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
         victim = next(iter(client.run(os.getpid).values()))
         killed = []
 
