@@ -8,7 +8,6 @@ velocity, o3 to the Earth's centre, o2 = o3 x o1 (minus the orbit normal).
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -146,16 +145,26 @@ def _moving_sun_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
 def is_sunlit(case: Case, t) -> np.ndarray:
     """Hard cylindrical shadow test at times t (s): True where lit."""
     t = np.asarray(t, dtype=float)
-    if case.sun.longitude_rate_deg_per_day != 0.0:
-        return np.array([bool(is_sunlit(replace(case, sun=replace(case.sun, ecliptic_longitude_deg=case.sun.longitude_deg(
-            float(tk)), longitude_rate_deg_per_day=0.0)), tk)) for tk in t.ravel()]).reshape(t.shape)
-    arc = shadow_arc(case)
-    if arc is None:
-        return np.ones(t.shape, dtype=bool)
-    centre, half = arc
+    centre, half = _shadow_arcs(case, t)
     u = case.orbit.mean_motion_rad_s * t + math.radians(case.orbit.phase_deg)
     off = np.angle(np.exp(1j * (u - centre)))
-    return np.abs(off) >= half
+    return ~(half > 0.0) | (np.abs(off) >= half)
+
+
+def _shadow_arcs(case: Case, t: np.ndarray):
+    """`shadow_arc` of the sun at each time t, vectorized: (centre, half-width); half NaN where always lit."""
+    node, inc = math.radians(case.orbit.node_deg), math.radians(case.orbit.inclination_deg)
+    lam = np.radians(case.sun.ecliptic_longitude_deg + case.sun.longitude_rate_deg_per_day * t / 86400.0)
+    eps = math.radians(case.sun.obliquity_deg)
+    s = np.stack([np.cos(lam), np.sin(lam) * math.cos(eps), np.sin(lam) * math.sin(eps)], axis=-1)
+    x_node = np.array([math.cos(node), math.sin(node), 0.0])
+    y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
+    a_cos, a_sin = s @ x_node, s @ y_node
+    amplitude = np.hypot(a_cos, a_sin)
+    edge = math.sqrt(1.0 - (c.R_EARTH_M / case.orbit.radius_m) ** 2)
+    with np.errstate(invalid="ignore"):
+        half = np.where(amplitude > edge, np.arccos(np.minimum(edge / amplitude, 1.0)), np.nan)
+    return np.arctan2(a_sin, a_cos) + math.pi, half
 
 
 def dipole_axis_i(t, field: Field):

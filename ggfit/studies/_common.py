@@ -9,15 +9,15 @@ from pathlib import Path
 import numpy as np
 
 from ..cases import Case
-from ..dynamics import Physics, build_model
+from ..dynamics import Physics
 from ..files import write_files
 from ..fit import FitOptions, FitResult, Fitter, fitting_model
-from ..measurements import prediction_function, readings_from_record
+from ..measurements import readings_from_record
 from ..observe import read_instruments, schedule
 from ..plots import save_figure
 from ..satellite import ACTUAL
 from ..simulate import Trajectory, simulate, truth_physics
-from ..twin import attitude_error, record_error_deg
+from ..twin import attitude_error, exact_readings, record_error_deg
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
@@ -74,16 +74,8 @@ def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOpt
 
 def noise_free_values(case: Case, instruments, count: int, seed: int = 1, physics: Physics | None = None) -> np.ndarray:
     """The record's readings without instrument error: the truth's own exact predictions (rad), in reading order."""
-    physics = truth_physics() if physics is None else physics
     record, _ = observed(case, instruments, seed, count, physics)
-    readings = readings_from_record(record, instruments)
-    truth = build_model(ACTUAL, case, physics)
-    values = []
-    for group in readings.groups:
-        x = truth_trajectory(case, group.t_s, physics).x
-        h = prediction_function(truth, group.key).map(len(group.t_s))
-        values.append(np.array(h(group.t_s[None, :], x.T)).T.ravel())
-    return np.concatenate(values)
+    return exact_readings(readings_from_record(record, instruments), case, ACTUAL, physics)
 
 
 def markdown_table(header, rows) -> str:
