@@ -384,6 +384,9 @@ def _add_fit(subparsers) -> None:
     p.add_argument("--aem", metavar="PATH",
                    help="write the fitted attitude over the data span as a CCSDS AEM (KVN, 3-2-1 Euler angles of "
                    "SC_BODY_1 from LVLH, UTC); needs a record with an epoch")
+    p.add_argument("--no-consider", action="store_true",
+                   help="skip the consider covariance (the satellite's [tolerances]; the report's 'consider +/-' "
+                   "and the JSON's consider block, which predict's default bands use)")
     p.add_argument("--edit-sigma", default="3", metavar="K|off",
                    help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
                    "until the edited set settles; off fits every reading; default 3")
@@ -434,6 +437,7 @@ def _fit_options(args):
         prior=parse_prior(args.prior),
         shooting=shooting,
         max_iter_quasilinear=quasilinear,
+        consider=not getattr(args, "no_consider", True),
     )
 
 
@@ -599,7 +603,10 @@ def _add_predict(subparsers) -> None:
         "--points-per-orbit", type=_int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=40, metavar="N",
         help="output samples per orbit; default 40"
     )
-    p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands (2k extra propagations)")
+    p.add_argument("--bands", default="consider", choices=("consider", "noise"),
+                   help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
+                   "[tolerances], 2k + 27 propagations) or its noise covariance alone (2k)")
+    p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     _bending_argument(p)
     _truth_satellite_argument(p)
     p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
@@ -616,8 +623,8 @@ def _run_predict(args) -> int:
     Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry:
     steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
     truth; continue starts from the fit's final state at the fit's final time (same geometry). The
-    truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's covariance by central finite
-    differences of the steady attitude.
+    truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's consider covariance (or with
+    --bands noise its noise covariance) by finite differences of the steady attitude.
     """
     from .aem import aem_text
     from .dates import case_at_epoch
@@ -631,7 +638,8 @@ def _run_predict(args) -> int:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     case = case_at_epoch(config.resolve_case(args.case), epoch)
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
-    pred = predict(fitted, case, t, args.mode, bands=not args.no_bands, truth_physics=_truth_physics(args),
+    pred = predict(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
+                   truth_physics=_truth_physics(args),
                    truth_satellite=config.resolve_satellite(args.truth_satellite))
     if args.json != "-":
         print(pred.text())

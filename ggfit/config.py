@@ -28,7 +28,7 @@ except ModuleNotFoundError:  # Python 3.10: the same parser under its old name, 
 from .cases import CASES, Case, Field, Orbit, Sun
 from .errors import GGFitError
 from .files import write_text
-from .satellite import SATELLITES, Boom, Damper, Satellite
+from .satellite import SATELLITES, Boom, Damper, Satellite, Tolerances
 
 __all__ = [
     "dump", "dumps", "load_case", "load_satellite", "parse_case", "parse_satellite", "resolve_case",
@@ -88,6 +88,22 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "bias_deg": _Number("deg", "spring zero relative to the rod's horizontal position"),
         "azimuth_deg": _Number("deg", "eta, rod direction from v1 toward v2, -90..90"),
     },
+    Tolerances: {
+        "moments_fraction": _Vector(2, "", "1-sigma of I11 and I33 as fractions of each; I22 follows (planar booms)"),
+        "hub_moment_kg_m2": _Number("kg m^2", "1-sigma of the hub's own share of I22 beyond I11 + I33"),
+        "products_kg_m2": _Number("kg m^2", "1-sigma of each product integral I12, I13, I23"),
+        "boom_length_m": _Number("m", "1-sigma of each main boom's length"),
+        "boom_angle_deg": _Number("deg", "1-sigma of each main boom's angle beta"),
+        "reflectivity": _Number("", "1-sigma of each main boom's reflectivity"),
+        "bending_radius_fraction": _Number("", "1-sigma of each bending radius, as a fraction of it"),
+        "damper_inertia_fraction": _Number("", "1-sigma of the rod's inertia, as a fraction of it"),
+        "damper_spring_fraction": _Number("", "1-sigma of the hinge spring, as a fraction of it"),
+        "damper_damping_fraction": _Number("", "1-sigma of the hinge damping, as a fraction of it"),
+        "damper_bias_deg": _Number("deg", "1-sigma of the spring zero (when theta_ds is not fitted)"),
+        "sun_bias_deg": _Number("deg", "1-sigma of a bias of each sun sensor head's angles A and B"),
+        "horizon_bias_deg": _Number("deg", "1-sigma of a bias of the horizon scanner's roll and pitch"),
+        "damper_reading_bias_deg": _Number("deg", "1-sigma of a bias of the damper angle indicator"),
+    },
     Satellite: {
         "mass_kg": _Number("kg", "total mass"),
         "inertia_kg_m2": _Vector(
@@ -98,6 +114,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "sphere_radius_m": _Number("m", "main-body sphere radius (not in the paper)"),
         "damper": _Table(Damper, "the damper rod and its hinge"),
         "booms": _Tables(Boom, 4, "the four main booms in the order a, b, c, d"),
+        "tolerances": _Table(Tolerances, "a priori 1-sigma of what the fit holds fixed (consider covariance)"),
     },
     Orbit: {
         "altitude_m": _Number("m", "circular orbit altitude above R_E"),
@@ -108,7 +125,9 @@ _SCHEMA: dict[type, dict[str, object]] = {
     Sun: {
         "ecliptic_longitude_deg": _Number("deg", "lambda, the sun's ecliptic longitude (fixed)"),
         "obliquity_deg": _Number("deg", "obliquity of the ecliptic"),
-        "longitude_rate_deg_per_day": _Number("deg/day", "rate of the sun's longitude; 0 holds it fixed as the paper does"),
+        "longitude_rate_deg_per_day": _Number(
+            "deg/day", "rate of the sun's longitude; 0 holds it fixed as the paper does"
+        ),
     },
     Field: {
         "equatorial_field_t": _Number("T", "dipole field at the surface on the magnetic equator"),
@@ -145,6 +164,10 @@ def _unit_phrase(unit: str) -> str:
     return f"a number in {unit}" if unit else "a dimensionless number"
 
 
+def _in(unit: str) -> str:
+    return f" in {unit}" if unit else ""
+
+
 def _describe(value) -> str:
     if isinstance(value, str):
         return f"the string {value!r}"
@@ -171,7 +194,7 @@ def _value(spec, value, path: str):
     if isinstance(spec, _Vector):
         if not isinstance(value, list) or len(value) != spec.size:
             raise _FieldError(
-                f"{path}: expected an array of {spec.size} numbers in {spec.unit}, got {_describe(value)}"
+                f"{path}: expected an array of {spec.size} numbers{_in(spec.unit)}, got {_describe(value)}"
             )
         return tuple(_number(v, spec.unit, f"{path}[{k}]") for k, v in enumerate(value))
     if isinstance(spec, _Text):
@@ -195,7 +218,7 @@ def _kind(spec) -> str:
     if isinstance(spec, _Number):
         return _unit_phrase(spec.unit)
     if isinstance(spec, _Vector):
-        return f"an array of {spec.size} numbers in {spec.unit}"
+        return f"an array of {spec.size} numbers{_in(spec.unit)}"
     if isinstance(spec, _Text):
         return "a string"
     if isinstance(spec, _Table):

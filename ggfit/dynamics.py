@@ -10,7 +10,11 @@ spring bias added to the satellite's own, so the hinge spring is k (delta - bias
 The paper: when the damper angle is measured, "the bias must be included in the list of
 unknowns to be determined". Without it the model and every p vector keep their nine entries.
 A model carrying the table's rows up to dI11, dI33 (kg m^2) adds them to the assumed main-body
-moments in v before the alpha rotation, with dI22 = dI11 + dI33 (a planar boom set).
+moments in v before the alpha rotation, with dI22 = dI11 + dI33 (a planar boom set). The rows
+beyond (the hub's own dI22, product integrals, boom lengths, angles, reflectivities, bending
+radii, damper constants; with dI11, dI33 and theta_ds, unknowns.CONSIDERED) are corrections to the
+satellite's own values; a model carries them only when built for the consider covariance
+(consider.py) or to fit them.
 
 One function builds both satellites: the truth is Table 1 "actual" with p = 0, the fitting
 model is Table 1 "assumed" with p the nine (or ten) unknowns.
@@ -35,8 +39,8 @@ import casadi as ca
 from . import constants as c
 from . import environment as env
 from .cases import Case
-from .satellite import Satellite
-from .unknowns import N_PAPER, NAMES, STATE_NAMES, THETA_DS
+from .satellite import BOOM_SIGNS, Satellite
+from .unknowns import BOOMS, N_PAPER, NAMES, STATE_NAMES, THETA_DS
 
 N_STATES = len(STATE_NAMES)
 N_UNKNOWNS = N_PAPER  # the paper's nine: alpha, d, m
@@ -90,8 +94,8 @@ class Model:
     sun_body: ca.Function  # (t, x) -> unit sun vector in b
     sunlit: ca.Function  # (t) -> 1 lit, 0 shadow (smooth)
     jacobi: ca.Function  # (t, x, p, lit) -> Jacobi integral (J) of the conservative part
-    dissipation: ca.Function  # (x) -> power lost in the hinge damper (W)
-    solar_force: ca.Function  # (t, x, lit) -> total solar force in b (N)
+    dissipation: ca.Function  # (x, p) -> power lost in the hinge damper (W)
+    solar_force: ca.Function  # (t, x, p, lit) -> total solar force in b (N)
     mass_properties: (
         ca.Function
     )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
@@ -126,6 +130,9 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         index = NAMES.index(name)
         return p[index] if index < n_unknowns else 0.0
 
+    def carries(name):
+        return NAMES.index(name) < n_unknowns
+
     n = case.orbit.mean_motion_rad_s
     att, w, delta, delta_rate = x[0:3], x[3:6], x[6], x[7]
     alpha, d_unknown, m_unknown = p[0:3], p[3:6], p[6:9]
@@ -133,12 +140,20 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
 
     c_bv = euler_321(alpha)
     j_main_v = ca.DM(satellite.main_inertia_v())
-    if n_unknowns > NAMES.index("dI33"):  # moment corrections in v, dI22 = dI11 + dI33 (planar boom set)
+    if carries("dI33"):  # moment corrections in v, dI22 = dI11 + dI33 (planar boom set)
         d11, d33 = optional("dI11"), optional("dI33")
         j_main_v = j_main_v + ca.diag(ca.vertcat(d11, d11 + d33, d33))
+    if carries("product_23"):  # the hub's own I22 and the product integrals (J12 = -I12), considered
+        hub = optional("dI22_hub")
+        i12, i13, i23 = (optional(f"product_{k}") for k in ("12", "13", "23"))
+        j_main_v = j_main_v + ca.vertcat(
+            ca.horzcat(0.0, -i12, -i13), ca.horzcat(-i12, hub, -i23), ca.horzcat(-i13, -i23, 0.0)
+        )
     j_main = c_bv @ j_main_v @ c_bv.T
     damper = satellite.damper
-    i_rod = damper.inertia_kg_m2
+    i_rod = damper.inertia_kg_m2 + optional("damper_inertia")
+    spring_k = damper.spring_n_m_per_rad + optional("damper_spring")
+    damping_c = damper.damping_n_m_s_per_rad + optional("damper_damping")
     h = c_bv @ ca.DM(damper.hinge_axis_v())
     e0 = c_bv @ ca.DM(damper.rod_axis_v())
     h_x_e0 = ca.cross(h, e0)
@@ -164,13 +179,18 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     com_shift = ca.SX.zeros(3)
     force = ca.SX.zeros(3)
     torque_at_centre = ca.SX.zeros(3)
-    for boom, axis_np in zip(satellite.booms, satellite.boom_axes_b()):
+    for boom, axis_np, label, (s1, s3) in zip(satellite.booms, satellite.boom_axes_b(), BOOMS, BOOM_SIGNS):
         axis = ca.DM(axis_np)
+        if carries(f"beta_{label}"):
+            beta = math.radians(boom.angle_deg) + optional(f"beta_{label}")
+            axis = ca.vertcat(s1 * ca.sin(beta), 0.0, s3 * ca.cos(beta))
         normal = s_b - ca.dot(s_b, axis) * axis  # sin(g) u
-        length = boom.length_m
-        bend = lit * normal / boom.bending_radius_m if physics.thermal_bending else ca.SX.zeros(3)  # curvature * u
+        length = boom.length_m + optional(f"length_{label}")
+        radius = boom.bending_radius_m + optional(f"bending_{label}")
+        bend = lit * normal / radius if physics.thermal_bending else ca.SX.zeros(3)  # curvature * u
         if physics.solar_pressure:
-            f_len = lit * env.cylinder_force_per_length(axis, s_b, boom.diameter_m, boom.reflectivity)
+            reflectivity = boom.reflectivity + optional(f"reflectivity_{label}")
+            f_len = lit * env.cylinder_force_per_length(axis, s_b, boom.diameter_m, reflectivity)
             root = satellite.sphere_radius_m * axis
             force += length * f_len
             torque_at_centre += (
@@ -204,7 +224,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         w_dot = ca.solve(j_total, torque - ca.cross(w, j_total @ w))
         xdot = ca.vertcat(att_dot, w_dot, 0, 0)
     else:
-        hinge = damper.spring_n_m_per_rad * (delta - spring_zero) + damper.damping_n_m_s_per_rad * delta_rate
+        hinge = spring_k * (delta - spring_zero) + damping_c * delta_rate
         momentum = j_total @ w + i_rod * h * delta_rate
         rhs_body = torque - ca.cross(w, momentum) - delta_rate * (dj_rod @ w)
         rhs_rod = rod_gg + hinge - ca.dot(h, ca.cross(w, j_rod @ w))
@@ -214,9 +234,9 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
 
     w_rod = w_rel + h * delta_rate
     potential = n**2 * (1.5 * ca.dot(o3_b, j_total @ o3_b) - 0.5 * ca.dot(o2_b, j_total @ o2_b))
-    spring = -0.5 * damper.spring_n_m_per_rad * (delta - spring_zero) ** 2
+    spring = -0.5 * spring_k * (delta - spring_zero) ** 2
     jacobi = 0.5 * ca.dot(w_rel, j_main @ w_rel) + 0.5 * ca.dot(w_rod, j_rod @ w_rod) + potential + spring
-    lost = -damper.damping_n_m_s_per_rad * delta_rate**2
+    lost = -damping_c * delta_rate**2
 
     return Model(
         satellite=satellite,
@@ -227,8 +247,8 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         sun_body=ca.Function("sun_body", [t, x], [s_b], ["t", "x"], ["sun_b"]),
         sunlit=ca.Function("sunlit", [t], [smooth_lit], ["t"], ["lit"]),
         jacobi=ca.Function("jacobi", [t, x, p, lit], [jacobi], ["t", "x", "p", "lit"], ["jacobi"]),
-        dissipation=ca.Function("dissipation", [x], [lost], ["x"], ["power"]),
-        solar_force=ca.Function("solar_force", [t, x, lit], [force], ["t", "x", "lit"], ["force_b"]),
+        dissipation=ca.Function("dissipation", [x, p], [lost], ["x", "p"], ["power"]),
+        solar_force=ca.Function("solar_force", [t, x, p, lit], [force], ["t", "x", "p", "lit"], ["force_b"]),
         mass_properties=ca.Function(
             "mass_properties", [t, x, p, lit], [j_total, ca.DM(satellite.com_offset_m) + com_shift],
             ["t", "x", "p", "lit"], ["inertia_b", "com_b"],

@@ -18,6 +18,14 @@ from functools import cached_property
 import numpy as np
 
 from .cases import Case
+from .consider import (
+    ConsiderAnalysis,
+    attitude_sigma,
+    consider_analysis,
+    considered_quantities,
+    extended_records,
+    z_columns,
+)
 from .diagnostics import implausible_warnings, weak_geometry_warnings
 from .dynamics import N_STATES, Model, build_model
 from .errors import GGFitError
@@ -38,6 +46,7 @@ RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal 
 POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
 TUMBLING_NOTE = "the guess's own motion tumbles"
 TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
+ANGLES = ("roll", "pitch", "yaw")
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
 
@@ -52,6 +61,7 @@ class FitOptions:
     shooting: ShootingOptions = ShootingOptions()  # discretization (both methods) and IPOPT settings
     max_iter_quasilinear: int = 20
     restart_from_zero: bool = True  # a fit from a guess that does not converge plainly is repeated from zero
+    consider: bool = False  # also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops)
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -108,6 +118,8 @@ class FitResult:
     records: tuple  # RecordFit per record
     history: tuple = ()
     extra: dict = field(default_factory=dict)
+    consider: ConsiderAnalysis | None = None  # with FitOptions(consider=True) and a converged fit
+    attitude_sigma_deg: tuple = ()  # per record, (N, 3) noise-only 1-sigma of roll, pitch, yaw over its data nodes
 
     @property
     def converged(self) -> bool:
@@ -117,6 +129,20 @@ class FitResult:
     def poor(self) -> bool:
         """The method converged, but the cost is far above what the readings' variances predict."""
         return self.status.startswith("converged but poor")
+
+    @property
+    def consider_stderr(self) -> np.ndarray:
+        """(n_params,) standard errors with the considered quantities (NaN without a consider analysis)."""
+        if self.consider is None:
+            return np.full(len(self.params), np.nan)
+        return self.consider.stderr(self.selection, len(self.params))
+
+    def attitude_sigma_summary(self) -> list:
+        """Per record, mean and largest 1-sigma (deg) of roll, pitch, yaw over the data span: noise[, consider]."""
+        if self.consider is not None:
+            return self.consider.attitude_summary()
+        return [{"noise": {"mean": dict(zip(ANGLES, np.mean(sd, axis=0).tolist())),
+                           "max": dict(zip(ANGLES, np.max(sd, axis=0).tolist()))}} for sd in self.attitude_sigma_deg]
 
     @property
     def only(self) -> RecordFit:
@@ -166,7 +192,20 @@ class FitResult:
             "final_time_s": None if one is None else float(one.t_s[-1]),
             "attitude_error_deg": None if one is None else one.attitude_error_deg,
             "warnings": list(self.extra.get("warnings", [])),
+            "attitude_sigma_deg": self.attitude_sigma_summary(),
+            "consider": None if self.consider is None else self._consider_json(),
             "records": [r.to_json() for r in self.records],
+        }
+
+    def _consider_json(self) -> dict:
+        """The consider block: quantities and their 1-sigma (display units), stderr, d estimate / d c (SI)."""
+        c, k = self.consider, len(self.selection)
+        return {
+            "quantities": [{"name": q.name, "sigma": q.sigma * q.factor, "unit": q.unit} for q in c.quantities],
+            "stderr": unknowns_json(self.consider_stderr, len(self.params)),
+            "sensitivity_si": c.sensitivity[:k].tolist(),
+            "sigma_si": c.sigmas.tolist(),
+            "largest": {NAMES[i]: [[n, v] for n, v in top] for i, top in zip(self.selection, c.largest(k))},
         }
 
 
@@ -210,6 +249,13 @@ class FitRecord:
         kept: (A, B[, dx0/dparams]) at exactly these nodes and params, as IPOPT's last Jacobian left them.
         sigmas: the readings' sigmas the fit weighted them by (default the record's own).
         """
+        sens = self.sensitivities(x_nodes, params, kept)
+        sigmas = self.readings.stacked()[1] if sigmas is None else np.asarray(sigmas)
+        return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
+
+    def sensitivities(self, x_nodes: np.ndarray, params: np.ndarray, kept=None) -> np.ndarray:
+        """(N, 8, nz) exact derivatives of the node states over z = chosen unknowns [, initial state]; kept as in
+        `jacobian`."""
         steady = self.initial_state == "steady"
         if kept is None:
             dx0_dp = np.array(self.settled_jac(params)[1]) if steady else None
@@ -218,9 +264,7 @@ class FitRecord:
             dx0_dp = np.array(kept[2]) if steady else None
             jacobians = kept[:2]
         dx0, dp = z_maps(self.selection, self.initial_state, dx0_dp, self.model.n_unknowns)
-        sens = node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.steps, jacobians)
-        sigmas = self.readings.stacked()[1] if sigmas is None else np.asarray(sigmas)
-        return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
+        return node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.steps, jacobians)
 
 
 class Fitter:
@@ -376,7 +420,8 @@ class Fitter:
         at = guess if start_note is None else np.zeros(self.n_params)
         warnings = ([] if start_note is None else [start_note]) + (self.check_observable(x_refs, at) if check else [])
         solution = self.method.solve(self.problem, data, guess, x_refs)
-        h = self.information(list(solution.x_nodes), solution.params, solution.jacobians, [s for _, s in data])
+        sigmas = [s for _, s in data]
+        h = self.information(list(solution.x_nodes), solution.params, solution.jacobians, sigmas)
         cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.n_params)
         n_read = sum(r.readings.count for r in self.records)
         chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
@@ -409,7 +454,35 @@ class Fitter:
                 "warnings": warnings,
             },
         )
+        if status == "converged" or result.poor:
+            result = self._with_uncertainty(result, solution, h, sigmas)
         return self._restarted_from_zero(result, data, guess, check)
+
+    @cached_property
+    def _consider_built(self):
+        """The considered quantities and the records rebuilt to carry them (consider.py), once per Fitter."""
+        quantities = considered_quantities(self.records[0].model.satellite, self.selection,
+                                           [r.readings for r in self.records])
+        return quantities, extended_records(self, [q.row for q in quantities if q.row is not None])
+
+    def _with_uncertainty(self, result: FitResult, solution, h: np.ndarray, sigmas) -> FitResult:
+        """The result with the fitted attitude's 1-sigma over the data span, and the consider analysis if asked."""
+        if self.options.consider:
+            quantities, built = self._consider_built
+            analysis = consider_analysis(self, list(solution.x_nodes), solution.params, h, result.covariance,
+                                         sigmas, quantities, built)
+            return replace(result, consider=analysis,
+                           attitude_sigma_deg=tuple(b["noise"] for b in analysis.attitude_sigma_deg))
+        kept = [None] * len(self.records) if solution.jacobians is None else solution.jacobians
+        bands = []
+        for i, (record, x, kj) in enumerate(zip(self.records, solution.x_nodes, kept)):
+            sens = record.sensitivities(x, solution.params, kj)[record.grid.data_start:, 0:3]
+            a_z = np.zeros((sens.shape[0], 3, result.covariance.shape[0]))
+            for ext_col, z_col in z_columns(self.selection, self.selection, len(self.selection),
+                                            i if self.options.initial_state == "free" else None):
+                a_z[:, :, z_col] = sens[:, :, ext_col]
+            bands.append(attitude_sigma(a_z, result.covariance))
+        return replace(result, attitude_sigma_deg=tuple(bands))
 
     def _restarted_from_zero(self, result: FitResult, data, guess, check: bool) -> FitResult:
         """A second start (issue 14, "a few starts keeping the best cost"): a fit from a nonzero guess

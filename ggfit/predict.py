@@ -40,7 +40,38 @@ from .twin import angle_error_deg
 from .unknowns import NAMES, SCALES, from_json
 
 MODES = ("steady", "continue")
+BANDS = ("noise", "consider")  # the 1-sigma bands: the fit's noise covariance, or with the considered values
+BAND_METHODS = {
+    "noise": "central finite differences of the steady attitude, step = nominal scale; the fit's noise covariance",
+    "consider": "noise bands plus one forward difference per considered value at its 1-sigma, the estimate moved "
+                "by the consider sensitivity S",
+    "none": "no bands",
+}
 ANGLES = ("roll", "pitch", "yaw")
+
+
+@dataclass(frozen=True)
+class Consider:
+    """What the consider bands need of a fit's consider analysis (consider.py), SI."""
+
+    rows: tuple  # per considered quantity, its index in the table of unknowns, or None for a reading bias
+    names: tuple
+    sigma: np.ndarray  # (nc,) a priori 1-sigma
+    sensitivity: np.ndarray  # (k, nc) d estimate / d c of the chosen unknowns
+
+    @classmethod
+    def from_analysis(cls, analysis, k: int) -> Consider:
+        q = analysis.quantities
+        return cls(tuple(x.row for x in q), tuple(x.name for x in q), analysis.sigmas, analysis.sensitivity[:k])
+
+    @classmethod
+    def from_json(cls, block: dict, k: int) -> Consider:
+        names = tuple(str(q["name"]) for q in block["quantities"])
+        sigma = np.array(block["sigma_si"], dtype=float)
+        sens = np.array(block["sensitivity_si"], dtype=float).reshape(k, len(names))
+        if sigma.shape != (len(names),) or not (np.all(np.isfinite(sigma)) and np.all(np.isfinite(sens))):
+            raise GGFitError("consider block: expected finite sigma_si per quantity and a k x nc sensitivity_si")
+        return cls(tuple(NAMES.index(n) if n in NAMES else None for n in names), names, sigma, sens)
 
 
 @dataclass(frozen=True)
@@ -53,6 +84,7 @@ class FittedSatellite:
     covariance: np.ndarray  # (k, k) over the chosen unknowns, SI
     final_state: np.ndarray | None = None
     final_time_s: float | None = None
+    consider: Consider | None = None  # the fit's consider analysis, what the consider bands need
 
     @classmethod
     def from_result(cls, result) -> FittedSatellite:
@@ -63,6 +95,7 @@ class FittedSatellite:
             np.asarray(result.covariance)[:k, :k],
             result.x_nodes[-1].copy(),
             float(result.t_s[-1]),
+            None if result.consider is None else Consider.from_analysis(result.consider, k),
         )
 
     @classmethod
@@ -74,6 +107,8 @@ class FittedSatellite:
             sd = from_json(data["stderr"])
             selection = tuple(NAMES.index(n) for n in data["unknowns"])
             corr = np.array(data["correlation"], dtype=float)
+            block = data.get("consider")
+            consider = None if block is None else Consider.from_json(block, len(selection))
         except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
@@ -91,6 +126,7 @@ class FittedSatellite:
             corr * np.outer(s, s),
             None if final is None else np.array(final, float).ravel(),
             data.get("final_time_s"),
+            consider,
         )
 
 
@@ -141,6 +177,7 @@ class Prediction:
     predicted: np.ndarray  # (N, 8)
     truth: np.ndarray  # (N, 8)
     sigma_deg: np.ndarray  # (N, 3) 1-sigma of roll, pitch, yaw from the fit's covariance
+    bands: str = "noise"  # which covariance: noise, consider, or none
 
     @property
     def error_deg(self) -> np.ndarray:
@@ -185,7 +222,8 @@ class Prediction:
         return {
             "case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
             "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s),
-            "band_method": "central finite differences of the steady attitude, step = nominal scale",
+            "bands": self.bands,
+            "band_method": BAND_METHODS[self.bands],
             **self.summary(),
             "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
                          for k, v in self.attitude_columns().items()},
@@ -208,17 +246,31 @@ class Prediction:
                 + (f"{sd:>12.4f}{inside:>10.2f}" if sd is not None else f"{'-':>12}{'-':>10}")
             )
         lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg")
+        if self.bands != "none":
+            inside = ", ".join(f"{n} {s['inside_2sigma'][n]:.2f}" for n in ANGLES if s["inside_2sigma"][n] is not None)
+            lines.append(f"bands: {self.bands}; fraction inside 2-sigma: {inside}")
         return "\n".join(lines)
 
 
-def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
-    """(N, 3) 1-sigma of roll, pitch, yaw (deg): S C S' with S by central differences."""
+def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: float = SETTLE_ORBITS,
+                   bands: str = "noise") -> np.ndarray:
+    """(N, 3) 1-sigma of roll, pitch, yaw (deg).
+
+    noise: A P A' with A by central differences of the steady attitude (step: each unknown's nominal scale).
+    consider: plus sum over the considered quantities c of t_c t_c', t_c = (A S_c + dx/dc) sigma_c, the
+    attitude's change when c is off by its 1-sigma and the estimate follows it by S (consider.py); for a
+    model row it is one forward difference x(p + S_c sigma_c, c = sigma_c) - x(p), for a reading bias A S_c sigma_c.
+    """
+    if bands not in BANDS:
+        raise GGFitError(f"bands must be one of {', '.join(BANDS)}, not {bands!r}")
     t_s = np.asarray(t_s, dtype=float)
     k = len(fitted.selection)
     if k == 0 or not np.all(np.isfinite(fitted.covariance)):
         return np.full((len(t_s), 3), math.nan)
+    considered = fitted.consider if bands == "consider" else None
+    rows = [] if considered is None else [j for j, r in enumerate(considered.rows) if r is not None]
     sens = np.zeros((len(t_s), 3, k))
-    progress = Progress("predict: 1-sigma bands, unknowns", k)
+    progress = Progress(f"predict: {bands} bands, unknowns and considered values", k + len(rows))
     for j, i in enumerate(fitted.selection):
         step = np.zeros(len(fitted.params))
         step[i] = SCALES[i]
@@ -226,17 +278,40 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
         down = steady_attitude(case, fitted.params - step, t_s, settle_orbits)[:, 0:3]
         sens[:, :, j] = (up - down) / (2 * SCALES[i])
         progress.step(j + 1, NAMES[i])
-    progress.finish()
     var = np.einsum("naj,jk,nak->na", sens, fitted.covariance, sens)
+    if considered is not None:
+        shifts = considered.sensitivity * considered.sigma[None, :]  # (k, nc): the estimate per 1-sigma of c
+        moved = np.einsum("naj,jc->nac", sens, shifts)
+        if rows:
+            n_ext = max(len(fitted.params), max(considered.rows[j] for j in rows) + 1)
+            base = np.zeros(n_ext)
+            base[: len(fitted.params)] = fitted.params
+            x0 = steady_attitude(case, base, t_s, settle_orbits)[:, 0:3]
+            for count, j in enumerate(rows, start=k + 1):
+                p = base.copy()
+                p[list(fitted.selection)] += shifts[:, j]
+                p[considered.rows[j]] += considered.sigma[j]
+                moved[:, :, j] = steady_attitude(case, p, t_s, settle_orbits)[:, 0:3] - x0
+                progress.step(count, considered.names[j])
+        var = var + np.sum(moved**2, axis=2)
+    progress.finish()
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
 
-def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool = True, truth_physics=None,
-            truth_satellite=ACTUAL) -> Prediction:
+def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
+            truth_physics=None, truth_satellite=ACTUAL) -> Prediction:
     """Propagate the fitted satellite on t_s in `case` and compare with the truth there (truth_physics: default
-    simulate's; truth_satellite: default Table 1 actual, any Satellite, issue 14 section 5)."""
+    simulate's; truth_satellite: default Table 1 actual, any Satellite, issue 14 section 5).
+
+    bands: "consider" (True: consider when the fit has a consider analysis, else noise), "noise", or False.
+    """
     if mode not in MODES:
         raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
+    if bands is True:
+        bands = "consider" if fitted.consider is not None else "noise"
+    if bands == "consider" and fitted.consider is None:
+        raise GGFitError("consider bands need a fit with a consider analysis (ggfit fit without --no-consider); "
+                         "use --bands noise")
     t_s = np.asarray(t_s, dtype=float)
     if mode == "steady":
         x = steady_attitude(case, fitted.params, t_s)
@@ -252,8 +327,9 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
             fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params,
         )[1:]
     truth = simulate(truth_satellite, case, t_s, physics=truth_physics).x
-    sigma = attitude_sigma(case, fitted, t_s) if bands else np.full((len(t_s), 3), math.nan)
-    return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma)
+    sigma = attitude_sigma(case, fitted, t_s, bands=bands) if bands else np.full((len(t_s), 3), math.nan)
+    return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma,
+                      bands or "none")
 
 
 def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,
@@ -302,5 +378,6 @@ def prediction_figure(pred: Prediction, title: str = ""):
     return fig
 
 
-__all__ = ["MODES", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit", "predict", "prediction_figure",
+__all__ = ["BANDS", "MODES", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit", "predict",
+           "prediction_figure",
     "prediction_times", "steady_attitude"]

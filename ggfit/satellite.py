@@ -14,7 +14,7 @@ J12 = -58.8 kg m^2 (assumed values) puts it at eta = -37.03 deg.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -80,6 +80,55 @@ class Damper:
 
 
 @dataclass(frozen=True)
+class Tolerances:
+    """A priori 1-sigma uncertainties of what the fit holds fixed: the consider covariance's inputs (issue 14).
+
+    Defaults are what an engineer would assume before flight, each sized by what it is made of and set
+    beside Table 1's own actual-minus-assumed differences (the paper's only pre- and post-flight pair):
+    - moments 3% of I11 (tip masses and boom lengths; Table 1: -2.0%) and 7% of I33, which the booms'
+      off-vertical angle sets: one degree of beta moves sin^2(beta) by 2 cot(beta) x 1 deg = 7% at 26.7 deg
+      (Table 1: +10.6%). The booms lie in the b1-b3 plane, so I22 follows, dI22 = dI11 + dI33 (independent
+      3% errors would break the triangle inequality: assumed I22 is 15.6 kg m^2 below I11 + I33); the hub's
+      own non-planar share of I22 has 5 kg m^2 (Table 1: I22 - I11 - I33 = -15.6 assumed, -11.0 actual);
+    - product integrals 10 kg m^2 (a ground balance; Table 1: 6.2, 6.6, -5.0 kg m^2);
+    - boom length 0.5 m of 30 m (deployment; Table 1: -0.3..+0.7 m), angle 1 deg (Table 1: -1.1..+1.5 deg);
+    - reflectivity 0.04 (coating ageing; Table 1: -0.02..-0.06);
+    - bending radius 30% (the thermal gradient is the least known; Table 1: -20..-43%);
+    - damper: Table 1 gives its inertia, spring and damping once, for actual and assumed alike (measured on
+      the ground, not in doubt): inertia 1% (rod and tip masses weighed), spring 2% (a torsion spring's
+      stiffness), damping 5% (it drifts with temperature); spring zero 0.5 deg (Table 1: 0.5 deg);
+    - reading biases: sun sensor 0.05 deg per angle and head (alignment on the ground to 3 arcmin),
+      horizon scanner 0.1 deg per axis, damper angle indicator 0.2 deg.
+    """
+
+    moments_fraction: tuple = (0.03, 0.07)  # of I11 and I33; I22 follows them (planar booms)
+    hub_moment_kg_m2: float = 5.0  # the hub's own share of I22 beyond I11 + I33
+    products_kg_m2: float = 10.0
+    boom_length_m: float = 0.5
+    boom_angle_deg: float = 1.0
+    reflectivity: float = 0.04
+    bending_radius_fraction: float = 0.3
+    damper_inertia_fraction: float = 0.01
+    damper_spring_fraction: float = 0.02
+    damper_damping_fraction: float = 0.05
+    damper_bias_deg: float = 0.5
+    sun_bias_deg: float = 0.05
+    horizon_bias_deg: float = 0.1
+    damper_reading_bias_deg: float = 0.2
+
+    def __post_init__(self):
+        if len(self.moments_fraction) != 2:
+            raise GGFitError("moments_fraction: expected 2 fractions (of I11 and I33; I22 follows them)")
+        for k, v in enumerate(self.moments_fraction):
+            _nonnegative(f"moments_fraction[{k}]", v)
+        for name in ("hub_moment_kg_m2", "products_kg_m2", "boom_length_m", "boom_angle_deg", "reflectivity",
+                     "bending_radius_fraction",
+                     "damper_inertia_fraction", "damper_spring_fraction", "damper_damping_fraction",
+                     "damper_bias_deg", "sun_bias_deg", "horizon_bias_deg", "damper_reading_bias_deg"):
+            _nonnegative(name, getattr(self, name))
+
+
+@dataclass(frozen=True)
 class Satellite:
     """The whole satellite (Table 1). Vectors are in b; the inertia is in v."""
 
@@ -90,6 +139,7 @@ class Satellite:
     com_offset_m: tuple  # centre of mass relative to the centre of the sphere, in b
     dipole_wb_m: tuple  # residual magnetic dipole (Coulombian, Wb m), in b
     sphere_radius_m: float
+    tolerances: Tolerances = field(default_factory=lambda: Tolerances())  # 1-sigma of what the fit holds fixed
 
     def __post_init__(self):
         _positive("mass_kg", self.mass_kg)

@@ -23,6 +23,7 @@ import numpy as np
 from .errors import GGFitError
 
 DEG = math.degrees(1.0)  # display factor rad -> deg
+BOOMS = ("a", "b", "c", "d")  # the main booms in Table 1's order (satellite.BOOM_SIGNS)
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,26 @@ UNKNOWNS = (
     # caveat that alpha "does not allow for changes in the magnitude of the principal moments".
     Unknown("dI11", 10, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
     Unknown("dI33", 11, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
+    # What the paper holds fixed (issue 14): corrections to the satellite file's values (dI11, dI33 above and
+    # the hub's own share of I22, which breaks the planar dI22 = dI11 + dI33), each with its
+    # a priori 1-sigma in the file's [tolerances] table (satellite.Tolerances). Held at zero they give the
+    # consider covariance (consider.py); chosen with --unknowns they are fitted like any other.
+    Unknown("dI22_hub", 12, "inertia", 1.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),  # I22 alone: non-planar
+    *(Unknown(f"product_{k}", 12 + j, "products", 1.0, "kg m^2", 1.0, "products_kg_m2", optional=True)
+      for j, k in enumerate(("12", "13", "23"), start=1)),
+    *(Unknown(f"length_{b}", 15 + j, "lengths", 0.1, "m", 1.0, "boom_lengths_m", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    *(Unknown(f"beta_{b}", 19 + j, "angles", math.radians(0.1), "deg", DEG, "boom_angles_deg", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    *(Unknown(f"reflectivity_{b}", 23 + j, "reflectivities", 0.01, "1", 1.0, "reflectivities", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    *(Unknown(f"bending_{b}", 27 + j, "bending", 10.0, "m", 1.0, "bending_radii_m", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    Unknown("damper_inertia", 32, "damper", 1.0, "kg m^2", 1.0, "damper_inertia_kg_m2", optional=True),
+    Unknown("damper_spring", 33, "damper", 5e-5, "N m/rad", 1.0, "damper_spring_n_m_per_rad", optional=True),
+    Unknown("damper_damping", 34, "damper", 0.01, "N m s/rad", 1.0, "damper_damping_n_m_s_per_rad", optional=True),
 )
+assert all(u.index == k for k, u in enumerate(UNKNOWNS)), "rows must be in index order"
 
 NAMES = tuple(u.name for u in UNKNOWNS)
 SCALES = np.array([u.scale for u in UNKNOWNS])
@@ -76,6 +96,7 @@ PAPER_UNITS = UNITS[:N_PAPER]
 PAPER_GROUPS = {g: idx for g, idx in GROUPS.items() if max(idx) < N_PAPER}
 PAPER_SIX = ("alpha", "m")  # what the paper fitted at Omega = 60 deg
 THETA_DS = NAMES.index("theta_ds")
+CONSIDERED = tuple(i for i, u in enumerate(UNKNOWNS) if u.group not in ("alpha", "d", "m"))  # consider.py
 
 STATE_NAMES = ("roll", "pitch", "yaw", "rate_1", "rate_2", "rate_3", "damper", "damper_rate")
 STATE_SCALES = np.array([1e-2, 1e-2, 1e-2, 1e-5, 1e-5, 1e-5, 1e-2, 1e-5])  # rad, rad/s
@@ -200,6 +221,6 @@ def parse_prior(text: str) -> Prior:
 __all__ = [
     "FACTORS", "GROUPS", "NAMES", "N_PAPER", "PAPER", "PAPER_FACTORS", "PAPER_GROUPS", "PAPER_NAMES", "PAPER_SCALES",
     "PAPER_SIX", "PAPER_UNITS", "SCALES",
-    "STATE_NAMES", "STATE_SCALES", "THETA_DS", "UNITS", "UNKNOWNS", "Prior", "Unknown", "carried", "from_json",
+    "BOOMS", "CONSIDERED", "STATE_NAMES", "STATE_SCALES", "THETA_DS", "UNITS", "UNKNOWNS", "Prior", "Unknown", "carried", "from_json",
     "names", "parse_guess", "parse_prior", "parse_unknowns", "to_json",
 ]

@@ -85,7 +85,7 @@ def test_jacobi_rate_equals_minus_damper_power_at_any_state():
         x = ca.SX.sym("x", 8)
         energy = model.jacobi(t, x, ZERO_P, 1.0)
         rate = ca.jacobian(energy, x) @ model.f(t, x, ZERO_P) + ca.jacobian(energy, t)
-        fn = ca.Function("energy_rate", [t, x], [rate, model.dissipation(x), energy])
+        fn = ca.Function("energy_rate", [t, x], [rate, model.dissipation(x, ZERO_P), energy])
         for _ in range(5):
             state = (
                 equilibrium_state(model)
@@ -111,7 +111,7 @@ def test_energy_drop_equals_dissipated_energy():
     t = np.linspace(0.0, 2.0 * model.period_s, 1001)
     x = cvodes_propagate(model, big_motion(model), 0.0, t)
     energy = jacobi_along(model, t, x)
-    power = np.array([float(model.dissipation(xk)) for xk in x])
+    power = np.array([float(model.dissipation(xk, ZERO_P)) for xk in x])
     lost = simpson(power, t)
     assert lost > 0.3 * (energy[0] - float(model.jacobi(0.0, equilibrium_state(model), ZERO_P, 1.0)))  # real damping
     assert abs((energy[0] - energy[-1]) - lost) < 1e-6 * lost
