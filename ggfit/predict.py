@@ -89,12 +89,13 @@ class FittedSatellite:
     @classmethod
     def from_result(cls, result) -> FittedSatellite:
         k = len(result.selection)
+        one = len(result.records) == 1
         return cls(
             np.asarray(result.params, float),
             tuple(result.selection),
             np.asarray(result.covariance)[:k, :k],
-            result.x_nodes[-1].copy(),
-            float(result.t_s[-1]),
+            result.x_nodes[-1].copy() if one else None,  # a joint fit has no one final state (its JSON neither)
+            float(result.t_s[-1]) if one else None,
             None if result.consider is None else Consider.from_analysis(result.consider, k),
         )
 

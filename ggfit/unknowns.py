@@ -65,7 +65,7 @@ UNKNOWNS = (
     # the hub's own share of I22, which breaks the planar dI22 = dI11 + dI33), each with its
     # a priori 1-sigma in the file's [tolerances] table (satellite.Tolerances). Held at zero they give the
     # consider covariance (consider.py); chosen with --unknowns they are fitted like any other.
-    Unknown("dI22_hub", 12, "inertia", 1.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),  # I22 alone: non-planar
+    Unknown("dI22_hub", 12, "hub", 1.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),  # I22 alone: non-planar
     *(Unknown(f"product_{k}", 12 + j, "products", 1.0, "kg m^2", 1.0, "products_kg_m2", optional=True)
       for j, k in enumerate(("12", "13", "23"), start=1)),
     *(Unknown(f"length_{b}", 15 + j, "lengths", 0.1, "m", 1.0, "boom_lengths_m", optional=True)
