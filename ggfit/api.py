@@ -5,19 +5,19 @@ runs, returning result objects whose `summary()` (and notebook HTML) reads like 
 from __future__ import annotations
 
 import html
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from . import config
 from .cases import Case
 from .constants import MAX_OBSERVATIONS
-from .dates import case_at_epoch, epoch_metadata, record_epoch
+from .dates import case_at_epoch, record_epoch
 from .editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from .ephemeris import parse_epoch_utc
 from .errors import GGFitError
 from .fit import FitOptions, FitResult
 from .instruments import INSTRUMENTS, parse_instruments
-from .observe import observe as observe_truth
+from .pipeline import observed_record
 from .predict import FittedSatellite, Prediction, load_fit, prediction_times
 from .predict import predict as predict_fitted
 from .record import ObservationRecord, read_record
@@ -91,8 +91,7 @@ def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int 
     epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date)."""
     when = parse_epoch_utc(epoch) if epoch else None
     geometry = case_at_epoch(case if isinstance(case, Case) else config.resolve_case(case), when)
-    record, _ = observe_truth(satellite, geometry, _instruments(instruments), seed, count)
-    return record if when is None else replace(record, metadata={**record.metadata, **epoch_metadata(when)})
+    return observed_record(satellite, geometry, _instruments(instruments), seed, count, epoch=when)[0]
 
 
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,

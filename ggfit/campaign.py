@@ -27,7 +27,7 @@ import os
 import sys
 import time
 import tomllib
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,7 +36,7 @@ from . import compiled
 from .cases import CASES
 from .errors import GGFitError
 from .fit import FitOptions, Fitter, fitting_model
-from .instruments import INSTRUMENTS
+from .instruments import INSTRUMENTS, parse_instruments
 from .measurements import readings_from_record
 from .observe import read_instruments, schedule, sun_in_body
 from .satellite import ACTUAL, ASSUMED
@@ -138,6 +138,24 @@ def load_spec(path) -> CampaignSpec:
             value = data[name]
             data[name] = (value,) if isinstance(value, str) else tuple(str(v) if isinstance(v, str) else ",".join(v) for v in value)
     return CampaignSpec(**data)
+
+
+def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=None, seeds: str | None = None,
+              count: int | None = None, initial_state: str | None = None, truth: str | None = None) -> CampaignSpec:
+    """The spec of `ggfit campaign`: the TOML at path (default CampaignSpec()) with each flag given over it.
+
+    cases: comma-separated ('I,II'); instruments, unknowns: lists of sets, each as --instruments or
+    --unknowns takes it; seeds: as `parse_seeds`. A flag that is None keeps the spec's value.
+    """
+    spec = load_spec(path) if path else CampaignSpec()
+    given = {
+        "cases": tuple(c.strip() for c in cases.split(",") if c.strip()) if cases else None,
+        "instruments": tuple(",".join(parse_instruments(s)) for s in instruments) if instruments else None,
+        "unknowns": tuple(unknowns) if unknowns else None,
+        "seeds": parse_seeds(seeds) if seeds else None,
+        "count": count, "initial_state": initial_state, "truth": truth,
+    }
+    return replace(spec, **{k: v for k, v in given.items() if v is not None})
 
 
 _STATE: dict = {}  # per process: truths, fitters and pilot estimates, by group
@@ -374,8 +392,13 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
             cluster.close()
 
 
-def summary(rows: list[dict]) -> str:
-    """Per group: convergence rate, median and spread (half the 16-84 % range) of the attitude errors and of z."""
+def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
+    """Per group: convergence rate, median and spread (half the 16-84 % range) of the attitude errors and of z.
+
+    spec: summarize only the rows of its fits (a table may hold other campaigns' rows too).
+    """
+    if spec is not None:
+        rows = [r for r in rows if r["key"] in {f.key for f in spec.fits()}]
     groups: dict = {}
     for row in rows:
         groups.setdefault(row["key"].rsplit(" seed=", 1)[0], []).append(row)

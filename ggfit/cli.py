@@ -10,14 +10,13 @@ rerun with ``--debug``, exit 70; SIGINT or SIGTERM as ``ggfit: interrupted``, ex
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import sys
 import warnings
 from pathlib import Path
 
-from . import compiled, config
+from . import compiled, config, pipeline
 from .cases import CASES
 from .errors import GGFitError
 from .files import check_output, write_file, write_files, write_text
@@ -179,31 +178,32 @@ def _run_simulate(args) -> int:
     model; the span from t = 0 is written to DIR/trajectory.csv (angles in deg, rates in rad/s) and
     plotted in DIR/trajectory.png.
     """
-    from .plots import save_figure, trajectory_figure
-    from .simulate import case_label, orbit_grid, simulate, trajectory_csv
+    from .plots import save_figure
 
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise GGFitError(f"--out {out}: exists and is not a directory")
-    trajectory = simulate(satellite, case, orbit_grid(case, args.orbits, args.points_per_orbit))
-    satellite_label = args.satellite.lower() if args.satellite.lower() in SATELLITES else args.satellite
-    text = trajectory_csv(trajectory, case_label(case), satellite_label, SETTLE_ORBITS)
-    title = f"case {case.name}, satellite {satellite_label}: truth after {SETTLE_ORBITS} settle orbits"
-    fig = trajectory_figure(trajectory, case, title)
+    out = _out_folder(args.out)
+    sim = pipeline.simulation(satellite, case, args.satellite, args.orbits, args.points_per_orbit)
     write_files(
         out,
         {
-            "trajectory.csv": lambda path: path.write_text(text, encoding="utf-8"),
-            "trajectory.png": lambda path: save_figure(fig, path, "png"),
+            "trajectory.csv": lambda path: path.write_text(sim.csv_text, encoding="utf-8"),
+            "trajectory.png": lambda path: save_figure(sim.figure, path, "png"),
         },
     )
     span = f"{args.orbits:g} orbit" + ("" if args.orbits == 1 else "s")
-    print(f"case {case.name}, satellite {satellite_label}: {span} after {SETTLE_ORBITS} settle orbits")
+    print(f"case {case.name}, satellite {sim.satellite_label}: {span} after {SETTLE_ORBITS} settle orbits")
     print(f"wrote {out / 'trajectory.csv'} and {out / 'trajectory.png'}")
-    print(trajectory.summary_text())
+    print(sim.trajectory.summary_text())
     return 0
+
+
+def _out_folder(text: str) -> Path:
+    """--out DIR as a Path: a folder or absent (created when written)."""
+    out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise GGFitError(f"--out {out}: exists and is not a directory")
+    return out
 
 
 def _add_modes(subparsers) -> None:
@@ -325,11 +325,9 @@ def _run_observe(args) -> int:
     (eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge
     error before quantization. Writes the record atomically and prints the readings per instrument.
     """
-    import dataclasses
-
-    from .dates import case_at_epoch, epoch_metadata
+    from .dates import case_at_epoch
     from .ephemeris import parse_epoch_utc
-    from .observe import observe, record_summary
+    from .observe import record_summary
     from .record import write_record
 
     epoch = parse_epoch_utc(args.epoch) if args.epoch else None
@@ -337,10 +335,8 @@ def _run_observe(args) -> int:
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
     check_output(args.out, "--out", _input_paths(args))
-    record, truth = observe(satellite, case, instruments, args.seed, args.count, variance=args.variance,
-                            physics=_truth_physics(args))
-    if epoch is not None:
-        record = dataclasses.replace(record, metadata={**record.metadata, **epoch_metadata(epoch)})
+    record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
+                                             _truth_physics(args), epoch)
     write_record(record, args.out)
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
     print(record_summary(record, truth, instruments))
@@ -395,75 +391,27 @@ def _record_limit_arguments(parser) -> None:
     parser.add_argument("--max-readings", type=_positive_int, default=MAX_READINGS, metavar="N",
                         help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
     parser.add_argument("--max-span-orbits", type=_positive_float, default=MAX_SPAN_ORBITS, metavar="N",
-                        help=f"refuse a record spanning more orbits (the fit's grid grows with it); default {MAX_SPAN_ORBITS:g}")
+                        help="refuse a record spanning more orbits (the fit's grid grows with it); "
+                        f"default {MAX_SPAN_ORBITS:g}")
 
 
-def _checked_records(args, cases, instruments, options) -> list:
-    """Each --observations record, read and checked against its case (at its epoch), the unknowns and the size limits."""
-    from .dates import case_at_epoch, record_epoch
-    from .dynamics import N_STATES
-    from .record import read_record
-    from .record_checks import RecordLimits, check_record_for_fit, check_size_before_reading
-
-    paths = [p for p in args.observations.split(",") if p]
-    if len(paths) != len(cases):
-        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
-    limits = RecordLimits(args.max_readings, args.max_span_orbits)
-    for path in paths:
-        check_size_before_reading(path, limits)
-    records = [read_record(p) for p in paths]
-    for path, record, case in zip(paths, records, cases):
-        check_record_for_fit(record, path, case_at_epoch(case, record_epoch(record)), n_unknowns, instruments, limits)
-    return records
-
-
-def _fit_options(args):
-    from .fit import FitOptions
-    from .shooting import ShootingOptions
-    from .unknowns import parse_prior, parse_unknowns
-
-    shooting = ShootingOptions(hessian=args.hessian)
-    quasilinear = FitOptions.max_iter_quasilinear
-    if args.max_iter is not None:
-        shooting, quasilinear = dataclasses.replace(shooting, max_iter=args.max_iter), args.max_iter
-    return FitOptions(
-        method=args.method,
-        unknowns=parse_unknowns(args.unknowns),
-        initial_state=args.initial_state,
-        prior=parse_prior(args.prior),
-        shooting=shooting,
-        max_iter_quasilinear=quasilinear,
-    )
-
-
-def _fit_run(args, cases, instruments, options, edit_sigma):
-    """(result, truths or None, fitter, SHA-256 and epoch per record): from --observations (one per case) or simulated
-    (seed + k for record k)."""
-    from .editing import fit_with_editing
-    from .fit_file import sha256_text
-    from .record import format_record
-    from .twin import fit_observations, twin_fit
+def _fit_run(args, cases, instruments, options, edit_sigma) -> pipeline.FitRun:
+    """From --observations (one per case) or simulated (seed + k for record k)."""
+    from .dates import record_epoch
+    from .record_checks import RecordLimits
     from .unknowns import carried, parse_guess
 
     guess = parse_guess(args.guess, carried(options.unknowns))
     if not args.observations:
-        twin = twin_fit(cases, instruments, options, args.count, args.seed, args.variance,
-                        physics=_truth_physics(args), edit_sigma=edit_sigma, guess=guess,
-                        truth=config.resolve_satellite(args.truth_satellite))
-        hashes = [sha256_text(format_record(o)) for o in twin.observations]
-        return twin.result, twin.truths, twin.fitter, hashes, [None] * len(cases)
-    from .dates import case_at_epoch, record_epoch
-
+        return pipeline.simulated_fit(cases, instruments, options, args.count, args.seed, args.variance,
+                                      _truth_physics(args), edit_sigma, guess,
+                                      config.resolve_satellite(args.truth_satellite))
     paths = [p for p in args.observations.split(",") if p]
-    records = _checked_records(args, cases, instruments, options)
-    epochs = [record_epoch(r) for r in records]
-    if args.aem and (len(records) > 1 or epochs[0] is None):
+    limits = RecordLimits(args.max_readings, args.max_span_orbits)
+    records = pipeline.checked_records(paths, cases, instruments, options, limits)
+    if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
-    cases = [case_at_epoch(case, epoch) for case, epoch in zip(cases, epochs)]
-    fitter = fit_observations(cases, records, instruments, options)
-    hashes = [sha256_text(Path(p).read_text(encoding="utf-8")) for p in paths]
-    return fit_with_editing(fitter, edit_sigma, guess=guess), None, fitter, hashes, epochs
+    return pipeline.records_fit(paths, records, cases, instruments, options, edit_sigma, guess)
 
 
 def _run_fit(args) -> int:
@@ -474,9 +422,7 @@ def _run_fit(args) -> int:
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
     status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
     """
-    from .aem import aem_text
     from .editing import parse_edit_sigma
-    from .ephemeris import format_epoch_utc
     from .fit_file import fit_json
     from .report import fit_report
     from .residuals import write_residuals_csv
@@ -486,7 +432,8 @@ def _run_fit(args) -> int:
     if not cases:
         raise GGFitError("--case: no case given")
     instruments = parse_instruments(args.instruments)
-    options = _fit_options(args)
+    options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
+                                   args.max_iter)
     if len(cases) > 1 and options.method != "multiple-shooting":
         raise GGFitError(
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
@@ -494,31 +441,24 @@ def _run_fit(args) -> int:
     _check_outputs(_input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
     if args.aem and not args.observations:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
-    result, truths, fitter, hashes, epochs = _fit_run(args, cases, instruments, options, edit_sigma)
+    run = _fit_run(args, cases, instruments, options, edit_sigma)
+    result = run.result
     print(fit_report(result), file=sys.stderr if args.json == "-" else sys.stdout)
-    provenance = {"cases": [c.name for c in cases], "instruments": list(instruments),
-                  "seed": None if args.observations else args.seed, "observations": args.observations,
-                  "unknowns": args.unknowns, "initial_state": args.initial_state, "method": args.method,
-                  "edit_sigma": edit_sigma, "record_sha256": hashes,
-                  "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
-    _write_json(args.json, fit_json(result, fitter.z_names(), provenance))
+    provenance = run.provenance(cases, instruments, args.seed, args.observations, args.unknowns, args.initial_state,
+                                args.method, edit_sigma)
+    _write_json(args.json, fit_json(result, run.fitter.z_names(), provenance))
     if not result.converged:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
-    tables = result.extra["residual_tables"]
     if args.residuals:
-        write_residuals_csv(args.residuals, tables)
+        write_residuals_csv(args.residuals, result.extra["residual_tables"])
     if args.aem:
-        one = result.only
-        write_text(args.aem, aem_text(one.t_s[one.data_start:], one.x_nodes[one.data_start:, :3], epochs[0]))
+        write_text(args.aem, run.aem())
     if args.plot:
-        from .plots import fit_figure, save_figure
-        from .twin import error_series
+        from .plots import save_figure
 
         names = ",".join(case.name for case in cases)
-        errors = None if truths is None else error_series(result, truths, cases)
-        periods = [case.orbit.period_s for case in cases]
-        fig = fit_figure(result, tables, periods, errors, f"case {names}: {args.method}, {args.initial_state}")
+        fig = run.figure(cases, f"case {names}: {args.method}, {args.initial_state}")
         write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0 if result.converged else 1
 
@@ -567,18 +507,15 @@ def _run_observability(args) -> int:
     information per instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit
     normal instead.
     """
-    from .observability import gamma_sweep, observability_report, parse_gammas
+    from .observability import parse_gammas
     from .unknowns import parse_unknowns
 
     case = config.resolve_case(args.case)
     instruments = parse_instruments(args.instruments)
     unknowns = parse_unknowns(args.unknowns)
     _check_outputs(_input_paths(args), json=args.json)
-    if args.gamma:
-        result = gamma_sweep(parse_gammas(args.gamma), unknowns, instruments, base=case, count=args.count,
-                             seed=args.seed, initial_state=args.initial_state)
-    else:
-        result = observability_report(case, instruments, unknowns, args.initial_state, args.count, args.seed)
+    gammas = parse_gammas(args.gamma) if args.gamma else None
+    result = pipeline.observability(case, instruments, unknowns, args.initial_state, args.count, args.seed, gammas)
     if args.json != "-":
         print(result.text())
     _write_json(args.json, result.to_json())
@@ -674,9 +611,7 @@ def _run_study(args) -> int:
         for name in STUDIES:
             print(f"{name:<24} {describe(name)}")
         return 0
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise GGFitError(f"--out {out}: exists and is not a directory")
+    out = _out_folder(args.out)
     if args.name == "all":
         print(f"wrote {run_all(out, args.reduced)}")
     else:
@@ -692,43 +627,40 @@ def _add_campaign(subparsers) -> None:
     p = subparsers.add_parser(
         "campaign",
         help="many simulated fits (seeds x cases x instruments x unknowns) on Dask, into one CSV table",
-        description="Run many simulated fits and append one row per finished fit to a CSV table; running it again resumes, "
-        "skipping the rows already there. A summary per group is printed at the end. Needs Dask unless --scheduler serial "
-        "(pip install 'ggfit[campaign]').",
+        description="Run many simulated fits and append one row per finished fit to a CSV table; running it again "
+        "resumes, skipping the rows already there. A summary per group is printed at the end. Needs Dask unless "
+        "--scheduler serial (pip install 'ggfit[campaign]').",
     )
-    p.add_argument("--spec", metavar="FILE", help="TOML with cases, instruments, unknowns (lists), seeds ('1-20' or a list), count, initial_state, truth; flags override it")
+    p.add_argument("--spec", metavar="FILE", help="TOML with cases, instruments, unknowns (lists), seeds ('1-20' or "
+                   "a list), count, initial_state, truth; flags override it")
     p.add_argument("--cases", help="comma-separated cases, e.g. I,II; default I")
-    p.add_argument("--instruments", action="append", metavar="SET", help="an instrument set, e.g. sun or sun,horizon; repeat for several; default sun")
-    p.add_argument("--unknowns", action="append", metavar="SET", help="an unknown set as for fit --unknowns; repeat for several; default alpha,d,m")
+    p.add_argument("--instruments", action="append", metavar="SET",
+                   help="an instrument set, e.g. sun or sun,horizon; repeat for several; default sun")
+    p.add_argument("--unknowns", action="append", metavar="SET",
+                   help="an unknown set as for fit --unknowns; repeat for several; default alpha,d,m")
     p.add_argument("--seeds", help="seeds of the instrument errors, e.g. 1-20 or 1,3,5; default 1-3")
     p.add_argument("--count", type=_int_up_to(MAX_COUNT, "observation times"),
                    help="observation times per fit; default 100")
     p.add_argument("--initial-state", choices=("steady", "free"), help="default steady")
-    p.add_argument("--truth", choices=("actual", "assumed"), help="actual: Table 1 (attitude errors only, default); assumed: the fitting model with zero unknowns (also z)")
+    p.add_argument("--truth", choices=("actual", "assumed"), help="actual: Table 1 (attitude errors only, default); "
+                   "assumed: the fitting model with zero unknowns (also z)")
     p.add_argument("--out", required=True, metavar="FILE", help="CSV table to append to (created if absent)")
-    p.add_argument("--scheduler", default="local", metavar="local|serial|tcp://HOST:PORT", help="a local Dask cluster (default), this process, or an existing scheduler")
+    p.add_argument("--scheduler", default="local", metavar="local|serial|tcp://HOST:PORT",
+                   help="a local Dask cluster (default), this process, or an existing scheduler")
     p.add_argument("--workers", type=_positive_int, help="processes of the local cluster; default one per core")
     p.add_argument("--limit", type=_positive_int, help="stop after this many new fits")
     p.set_defaults(run=_run_campaign)
 
 
 def _run_campaign(args) -> int:
-    from dataclasses import replace as dc_replace
-
     from . import campaign
 
     check_output(args.out, "--out", _input_paths(args))
-    spec = campaign.load_spec(args.spec) if args.spec else campaign.CampaignSpec()
-    given = {
-        "cases": tuple(c.strip() for c in args.cases.split(",") if c.strip()) if args.cases else None,
-        "instruments": tuple(",".join(parse_instruments(s)) for s in args.instruments) if args.instruments else None,
-        "unknowns": tuple(args.unknowns) if args.unknowns else None,
-        "seeds": campaign.parse_seeds(args.seeds) if args.seeds else None,
-        "count": args.count, "initial_state": args.initial_state, "truth": args.truth,
-    }
-    spec = dc_replace(spec, **{k: v for k, v in given.items() if v is not None})
-    rows = campaign.run_campaign(spec, args.out, args.scheduler, args.workers, args.limit, compile=False if args.no_compile else None, cache_dir=args.cache_dir)
-    print(campaign.summary([r for r in rows if r["key"] in {f.key for f in spec.fits()}]))
+    spec = campaign.spec_from(args.spec, args.cases, args.instruments, args.unknowns, args.seeds, args.count,
+                              args.initial_state, args.truth)
+    rows = campaign.run_campaign(spec, args.out, args.scheduler, args.workers, args.limit,
+                                 compile=False if args.no_compile else None, cache_dir=args.cache_dir)
+    print(campaign.summary(rows, spec))
     return 0
 
 
@@ -781,8 +713,8 @@ def _run_command(args) -> int:
 
 def _unexpected(exc: Exception) -> int:
     """One line for an exception that is not the project's: its type, its text and how to see more."""
-    print(f"ggfit: internal error: {type(exc).__name__}: {_one_line(exc)} (rerun as 'ggfit --debug ...' for the traceback)",
-          file=sys.stderr)
+    hint = "(rerun as 'ggfit --debug ...' for the traceback)"
+    print(f"ggfit: internal error: {type(exc).__name__}: {_one_line(exc)} {hint}", file=sys.stderr)
     return EXIT_INTERNAL
 
 
