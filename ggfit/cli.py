@@ -41,42 +41,34 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(f"{message} (see '{self.prog} --help')")
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
+def _number(convert, ok, expected: str, refused: str):
+    """An argparse type: convert(text), refused in one line unless it converts and ok(value) holds."""
+
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+        if not ok(value):
+            raise argparse.ArgumentTypeError(f"{refused}, got {text!r}")
+        return value
+
+    return parse
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
-    return value
+_positive_float = _number(float, lambda v: math.isfinite(v) and v > 0.0, "a positive number",
+                          "must be a positive number")
+_positive_int = _number(int, lambda v: v > 0, "a positive integer", "must be a positive integer")
+_seed = _number(int, lambda v: v >= 0, "a whole number >= 0", "must be >= 0 (numpy's default_rng)")
 
 
 def _float_in(low: float, high: float, unit: str):
     """An argparse type: a finite number in (low, high] (low excluded only when it is 0)."""
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number ({unit}), got {text!r}") from None
-        inside = (value > low if low == 0.0 else value >= low) and value <= high
-        if math.isfinite(value) and inside:
-            return value
-        if low == 0.0:
-            raise argparse.ArgumentTypeError(f"must be a positive number at most {high:g} {unit}, got {text!r}")
-        raise argparse.ArgumentTypeError(f"must be a finite number in {low:g}..{high:g} {unit}, got {text!r}")
-
-    return parse
+    if low == 0.0:
+        return _number(float, lambda v: math.isfinite(v) and 0.0 < v <= high, f"a number ({unit})",
+                       f"must be a positive number at most {high:g} {unit}")
+    return _number(float, lambda v: math.isfinite(v) and low <= v <= high, f"a number ({unit})",
+                   f"must be a finite number in {low:g}..{high:g} {unit}")
 
 
 def _int_up_to(high: int, what: str):
@@ -96,16 +88,6 @@ MAX_HOURS = 1000.0  # predict --hours: 530 orbits of CVODES per propagation, 2k 
 MAX_START_HOURS = 1.0e5  # predict --start-hours: 11 years either side of the case's t = 0
 MAX_POINTS_PER_ORBIT = 10_000
 MAX_COUNT = 100_000  # observation times of a simulated record (the paper: at most 100)
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0 (numpy's default_rng), got {text!r}")
-    return value
 
 
 def _satellite_argument(parser, default: str) -> None:
