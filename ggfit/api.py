@@ -51,7 +51,8 @@ class Fit:
         return fit_report(self.result)
 
     def __repr__(self) -> str:
-        return f"<ggfit.Fit case {self.case.name}: {self.result.status}, reduced chi-square {self.result.reduced_chi2:.3f}>"
+        r = self.result
+        return f"<ggfit.Fit case {self.case.name}: {r.status}, reduced chi-square {r.reduced_chi2:.3f}>"
 
     def _repr_html_(self) -> str:
         return _pre(self.summary())

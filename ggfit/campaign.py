@@ -64,7 +64,8 @@ class FitSpec:
 
     @property
     def group(self) -> str:
-        return f"case={self.case} instruments={self.instruments} unknowns={self.unknowns} count={self.count} initial={self.initial_state} truth={self.truth}"
+        return (f"case={self.case} instruments={self.instruments} unknowns={self.unknowns} count={self.count} "
+                f"initial={self.initial_state} truth={self.truth}")
 
     @property
     def key(self) -> str:
@@ -121,7 +122,8 @@ def parse_seeds(text: str) -> tuple:
 
 
 def load_spec(path) -> CampaignSpec:
-    """A CampaignSpec from TOML: cases, instruments, unknowns (lists of strings), seeds ('1-20' or a list), count, initial_state, truth."""
+    """A CampaignSpec from TOML: cases, instruments, unknowns (lists of strings), seeds ('1-20' or a list), count,
+    initial_state, truth."""
     try:
         data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
@@ -136,7 +138,8 @@ def load_spec(path) -> CampaignSpec:
     for name in ("cases", "instruments", "unknowns"):
         if name in data:
             value = data[name]
-            data[name] = (value,) if isinstance(value, str) else tuple(str(v) if isinstance(v, str) else ",".join(v) for v in value)
+            data[name] = (value,) if isinstance(value, str) else tuple(
+                str(v) if isinstance(v, str) else ",".join(v) for v in value)
     return CampaignSpec(**data)
 
 
@@ -229,8 +232,8 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         return _finish(row, start, cpu)
     if spec.seed == spec.pilot_seed:
         _STATE[("pilot", spec.group, spec.seed)] = result.params if result.converged else None
-    row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost, reduced_chi2=result.reduced_chi2,
-               start="pilot estimate" if guess is not None else "zero")
+    row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
+               reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero")
     error = attitude_error(result.only, _truth_at(spec, result.t_s[result.data_start:]))
     for stat in ("rms", "max"):
         for axis in AXES:
@@ -252,7 +255,8 @@ def _finish(row: dict, start: float, cpu: float) -> dict:
 
 def columns(spec: CampaignSpec) -> list[str]:
     """The table's columns: every column any row of this campaign can have."""
-    names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "status", "converged", "iterations", "cost", "reduced_chi2", "start"]
+    names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "status", "converged",
+             "iterations", "cost", "reduced_chi2", "start"]
     names += [f"{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
     chosen = sorted({i for text in spec.unknowns for i in parse_unknowns(text)})
     for prefix in ("est", "se", *(("z",) if spec.truth == "assumed" else ())):
@@ -270,7 +274,8 @@ class Table:
             with self.path.open(newline="", encoding="utf-8") as handle:
                 found = next(csv.reader(handle), [])
             if found != header:
-                raise GGFitError(f"{self.path}: its columns are not this campaign's; use another --out or the same spec")
+                raise GGFitError(
+                    f"{self.path}: its columns are not this campaign's; use another --out or the same spec")
         else:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._append(header)
@@ -324,7 +329,8 @@ class Progress:
         self.failed += 0 if int(row.get("converged", 0)) else 1
         rate = self.done / max(time.perf_counter() - self.start, 1e-9)
         left = (self.total - self.done) / rate if rate > 0 else math.inf
-        self.stream.write(f"\rcampaign: {self.done}/{self.total} fits, {self.failed} failed, {rate:.2f} fits/s, {left:.0f} s left ")
+        self.stream.write(f"\rcampaign: {self.done}/{self.total} fits, {self.failed} failed, {rate:.2f} fits/s, "
+                          f"{left:.0f} s left ")
         self.stream.flush()
 
     def close(self) -> None:
@@ -333,8 +339,9 @@ class Progress:
             self.stream.flush()
 
 
-def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int | None = None, limit: int | None = None,
-                 compile: bool | None = None, cache_dir: str | None = None, progress: bool = True) -> list[dict]:
+def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int | None = None,
+                 limit: int | None = None, compile: bool | None = None, cache_dir: str | None = None,
+                 progress: bool = True) -> list[dict]:
     """Run the fits not yet in the table `out`; returns every row of the table afterwards.
 
     scheduler: "local" (a Dask cluster of `workers` processes, default one per core),
@@ -369,15 +376,17 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
-        raise GGFitError("campaign: Dask is not installed; pip install 'ggfit[campaign]' (or use --scheduler serial)") from None
+        raise GGFitError(
+            "campaign: Dask is not installed; pip install 'ggfit[campaign]' (or use --scheduler serial)") from None
     if not todo:
         return
     folder = cache_dir or str(compiled.cache_dir())
     if compile is not False and compiled.compile_requested():
-        for model in {(f.case, f.unknowns): f for f in todo}.values():
-            compiled.kernels(fitting_model(CASES[model.case], unknowns=parse_unknowns(model.unknowns)))  # compile once, before the workers load it
+        for model in {(f.case, f.unknowns): f for f in todo}.values():  # compile once, before the workers load it
+            compiled.kernels(fitting_model(CASES[model.case], unknowns=parse_unknowns(model.unknowns)))
     if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=":0")
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
         client = Client(cluster)
     else:
         cluster, client = None, Client(scheduler)
@@ -411,7 +420,8 @@ def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
             lines.append(f"  {stat} attitude error (deg, median +- spread): " + ", ".join(parts))
         zs = sorted({k for r in ok for k in r if k.startswith("z_") and r[k] != ""})
         if zs:
-            lines.append("  z = estimate/stderr (truth zero): " + ", ".join(f"{k[2:]} {_median_spread([float(r[k]) for r in ok])}" for k in zs))
+            parts = [f"{k[2:]} {_median_spread([float(r[k]) for r in ok])}" for k in zs]
+            lines.append("  z = estimate/stderr (truth zero): " + ", ".join(parts))
     return "\n".join(lines)
 
 

@@ -35,7 +35,8 @@ from .dynamics import N_STATES, Model
 from .errors import GGFitError
 from .model_cache import ModelCache
 
-CFLAGS = ("-O1", "-fPIC", "-shared")  # -O1: 0.68x the CPU of -O2 to compile, results bit-identical, kernels within 4% (issue 10)
+# -O1: 0.68x the CPU of -O2 to compile, results bit-identical, kernels within 4% (issue 10)
+CFLAGS = ("-O1", "-fPIC", "-shared")
 ENV_CACHE_DIR = "GGFIT_CACHE_DIR"
 ENV_NO_COMPILE = "GGFIT_NO_COMPILE"
 RHS, RHS_VAR = "ggfit_rhs", "ggfit_rhs_var"
@@ -134,7 +135,9 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
     try:
         library, _ = kernel_library(generate_source(sx), folder, compiler)
     except (OSError, subprocess.SubprocessError, GGFitError) as exc:
-        _say_once(f"ggfit: compiling the model failed ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}): it runs on CasADi's SX virtual machine (slower)")
+        _say_once("ggfit: compiling the model failed "
+                  f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}): "
+                  "it runs on CasADi's SX virtual machine (slower)")
         return sx
     options = {"enable_fd": True}  # nlpsol builds nlp_grad at start; the fit never evaluates it
     return Kernels(ca.external(RHS, str(library), options), ca.external(RHS_VAR, str(library), options), compiled=True)
@@ -161,7 +164,8 @@ def generate_source(sx: Kernels) -> str:
 
 def cache_key(source: str, compiler: str) -> str:
     """SHA-256 of what determines the library: source, flags, compiler, CasADi version, platform."""
-    parts = (source, " ".join(CFLAGS), os.path.basename(compiler), ca.__version__, platform.platform(), platform.machine())
+    parts = (source, " ".join(CFLAGS), os.path.basename(compiler), ca.__version__, platform.platform(),
+             platform.machine())
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 
@@ -187,7 +191,8 @@ def kernel_library(source: str, folder: Path, compiler: str) -> tuple[Path, bool
     with tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-") as work:
         work = Path(work)
         (work / _SOURCE_NAME).write_text(source)
-        run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], check=False, cwd=work, capture_output=True, text=True)
+        run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], check=False, cwd=work,
+                             capture_output=True, text=True)
         if run.returncode != 0:
             raise GGFitError(f"{compiler} exited with {run.returncode}: {run.stderr.strip()[:200]}")
         built = work / "kernels.so"

@@ -55,7 +55,8 @@ def rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kern
     """
     kern = model_kernels(model) if kernels is None else kernels
     sym, f = kern.sym, kern.rhs
-    t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"), sym.sym("lit")
+    t0, x0, p, dt, lit = (sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"),
+                          sym.sym("lit"))
     h = dt / steps
     x, t = x0, t0
     for _ in range(steps):
@@ -89,7 +90,8 @@ def rk4_variational(model: Model, steps: int, kernels: Kernels | None = None) ->
         xs = xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         s = s + h / 6 * (d1 + 2 * d2 + 2 * d3 + d4)
         ts = ts + h
-    return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"], ["xf", "sf"])
+    return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"],
+                       ["xf", "sf"])
 
 
 def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
@@ -103,7 +105,8 @@ def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = No
     t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", n_p), sym.sym("dt"), sym.sym("lit")
     start = ca.horzcat(sym.eye(N_STATES), sym(N_STATES, n_p))
     xs, s = rk4_variational(model, steps, kern)(t0, x0, start, p, dt, lit)
-    return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, s[:, :N_STATES], s[:, N_STATES:]], ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
+    return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, s[:, :N_STATES], s[:, N_STATES:]],
+                       ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
 _PIECES = ModelCache()

@@ -245,9 +245,11 @@ def _fast_columns_valid(columns, empty, listed) -> bool:
         rows = instrument == name
         ok[rows] &= (name in listed) & np.isin(columns["head"][rows], spec.heads)
         ok[rows] &= (present if spec.values == 2 else absent)[rows]
-        ok[rows] &= (np.abs(columns["count_1"][rows]) <= spec.count_max) & ~(np.abs(columns["count_2"][rows]) > spec.count_max)
+        ok[rows] &= ((np.abs(columns["count_1"][rows]) <= spec.count_max)
+                     & ~(np.abs(columns["count_2"][rows]) > spec.count_max))
     ok &= np.isin(instrument, list(INSTRUMENTS))
-    finite = np.all([np.isfinite(columns[k]) | empty.get(k, False) for k in COLUMNS if k not in ("instrument", "head")], axis=0)
+    numeric = [k for k in COLUMNS if k not in ("instrument", "head")]
+    finite = np.all([np.isfinite(columns[k]) | empty.get(k, False) for k in numeric], axis=0)
     positive = (columns["variance_1_deg2"] > 0) & ~(columns["variance_2_deg2"] <= 0)
     return bool(ok.all() and finite.all() and positive.all() and np.all(np.diff(columns["time_s"]) >= 0))
 

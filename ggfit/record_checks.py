@@ -72,7 +72,8 @@ def _check_duplicates(record, path) -> None:
     if np.any(counts > 1):
         first = unique[np.argmax(counts > 1)]
         raise GGFitError(f"{path}: duplicate readings: {int(np.sum(counts - 1))} row(s) repeat a time, instrument "
-                         f"and head (first at time_s {float(first[0])!r}, {first[1]} head {int(first[2])}); remove the repeats")
+                         f"and head (first at time_s {float(first[0])!r}, {first[1]} head {int(first[2])}); "
+                         "remove the repeats")
 
 
 def _check_shadow(record, path, case: Case) -> None:
@@ -111,7 +112,8 @@ def _check_counts(record, path) -> None:
         k = int(np.argmax(bad))
         which = "1" if off_1[k] else "2"
         raise GGFitError(f"{path}: {int(np.sum(bad))} reading(s) whose angle disagrees with its count (first at "
-                         f"time_s {float(record.time_s[k])!r}: angle_{which}_deg {getattr(record, f'angle_{which}_deg')[k]:.4f}"
+                         f"time_s {float(record.time_s[k])!r}: "
+                         f"angle_{which}_deg {getattr(record, f'angle_{which}_deg')[k]:.4f}"
                          f", count_{which} {getattr(record, f'count_{which}')[k]:.0f} means "
                          f"{(expected_1 if which == '1' else expected_2)[k]:.4f}); fix the count or the angle")
 

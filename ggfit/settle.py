@@ -80,7 +80,8 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, steps: int, kern
             x = path[:, -1]
         return x
 
-    settled = ca.Function("settled", [p], [sweep(lambda n: rk4_interval(model, n, kernels=kern), x_eq(p), "settle")], ["p"], ["x"])
+    settled = ca.Function("settled", [p], [sweep(lambda n: rk4_interval(model, n, kernels=kern), x_eq(p), "settle")],
+                          ["p"], ["x"])
 
     def augmented(n):
         t0, dt, lit, pa = sym.sym("t0"), sym.sym("dt"), sym.sym("lit"), sym.sym("p", n_p)

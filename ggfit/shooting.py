@@ -40,7 +40,8 @@ class ShootingOptions:
     max_iter: int = 100
     tol: float = 1e-3  # IPOPT scaled dual infeasibility; 1e-6 moves the unknowns < 1e-4 stderr (case I)
     map_mode: str = "serial"
-    constr_viol_tol: float = 1e-7  # IPOPT's gap tolerance, inside MAX_GAP: a warm start otherwise stops with gaps of 1e-5
+    # IPOPT's gap tolerance, inside MAX_GAP: a warm start otherwise stops with gaps of 1e-5
+    constr_viol_tol: float = 1e-7
     nlp_scaling: str = "none"  # unknowns are order one by construction; IPOPT's own scaling cost a Jacobian
     print_level: int = 0  # IPOPT's print level (0 silent .. 12)
 
@@ -243,7 +244,8 @@ def _record_block(record, params, select, initial_state: str, options: ShootingO
     jac_chosen, jac_xi = _gap_jacobian(a_s, b_s, select, count, model.n_unknowns)
     kept = (a_s, b_s)
     if initial_state == "steady":
-        settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits, options.steps_per_interval, kern)
+        settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits,
+                                                options.steps_per_interval, kern)
         tie = (x_all[:, 0] - settled(params)) / scale
         x0_j, dx0_dp = settled_jac(params)
         kept = (a_s, b_s, dx0_dp)

@@ -45,7 +45,8 @@ def attitude_error(record: RecordFit, truth_x: np.ndarray) -> dict:
     }
 
 
-def exact_readings(readings: Readings, case: Case, truth: Satellite = ACTUAL, physics: Physics | None = None) -> np.ndarray:
+def exact_readings(readings: Readings, case: Case, truth: Satellite = ACTUAL,
+                   physics: Physics | None = None) -> np.ndarray:
     """The readings without instrument error: the truth's own predictions (rad) in Readings.stacked order."""
     physics = truth_physics() if physics is None else physics
     model = build_model(truth, case, physics)
@@ -116,7 +117,8 @@ def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics:
     observed: each record's truth on its observation schedule (see `truth_at_nodes`), if known.
     """
     observed = (None,) * len(result.records) if observed is None else tuple(observed)
-    truths = tuple(truth_at_nodes(r, case, satellite, physics, o) for r, case, o in zip(result.records, cases, observed))
+    truths = tuple(truth_at_nodes(r, case, satellite, physics, o)
+                   for r, case, o in zip(result.records, cases, observed))
     return result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)]), truths
 
 

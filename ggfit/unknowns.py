@@ -190,7 +190,8 @@ def parse_prior(text: str) -> Prior:
         if not math.isfinite(mu_v):
             raise GGFitError(f"--prior {u.name}: MEAN must be a finite number ({u.unit}), got {mu.strip()!r}")
         if not (math.isfinite(sd_v) and sd_v > 0.0):
-            raise GGFitError(f"--prior {u.name}: variance must be positive and finite, got SIGMA {sd.strip()!r} ({u.unit})")
+            raise GGFitError(
+                f"--prior {u.name}: variance must be positive and finite, got SIGMA {sd.strip()!r} ({u.unit})")
         index.append(u.index)
         mean.append(mu_v / u.factor)
         sigma.append(sd_v / u.factor)
