@@ -25,7 +25,8 @@ from ..twin import attitude_error
 from ..unknowns import parse_unknowns
 from ._common import noise_free_values, observed, simulated_fit, truth_trajectory
 
-FIG7_PAIRS = (("II", "alpha,m", "I"), ("I", "alpha,d,m", "II"))  # (fit case, unknowns, predicted case), as the paper did
+# (fit case, unknowns, predicted case), as the paper did
+FIG7_PAIRS = (("II", "alpha,m", "I"), ("I", "alpha,d,m", "II"))
 JOINT_RECORDS = ("II", "I")  # figure 8: Omega = 60 then Omega = 0; record k of seed s has seed s + k
 MIDWAY = ("III", "IV")  # figure 9 (a) equinox and (b) solstice
 SEEDS = tuple(range(1, 9))  # the spread over records
@@ -40,21 +41,25 @@ def prediction_times(case_name: str, hours: float) -> np.ndarray:
     return np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
 
 
-def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float, bending_moves_mass: bool, bands: bool) -> Prediction:
+def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float, bending_moves_mass: bool,
+                          bands: bool) -> Prediction:
     """ggfit.predict.predict (steady) with the truth simulated once per geometry, span and truth physics."""
     case, t = CASES[case_name], prediction_times(case_name, hours)
     sigma = attitude_sigma(case, fitted, t) if bands else np.full((len(t), 3), math.nan)
-    return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s, steady_attitude(case, fitted.params, t),
+    return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s,
+                      steady_attitude(case, fitted.params, t),
                       truth_trajectory(case, t, truth_physics(bending_moves_mass)).x, sigma)
 
 
 @lru_cache(maxsize=128)
 def single_fit(case_name: str, unknowns: str, seed: int, count: int, bending_moves_mass: bool = False) -> FitResult:
-    """One geometry's fit (sun sensors), attitude error attached; seed NOISE_FREE: the exact readings of seed 1's record."""
+    """One geometry's fit (sun sensors), attitude error attached; seed NOISE_FREE: the exact readings of seed 1's
+    record."""
     case, physics = CASES[case_name], truth_physics(bending_moves_mass)
     record_seed = 1 if seed == NOISE_FREE else seed
     values = noise_free_values(case, INSTRUMENTS, count, record_seed, physics) if seed == NOISE_FREE else None
-    return simulated_fit(case, INSTRUMENTS, FitOptions(unknowns=parse_unknowns(unknowns)), count, record_seed, values, physics, check=seed == SEEDS[0]).result
+    options = FitOptions(unknowns=parse_unknowns(unknowns))
+    return simulated_fit(case, INSTRUMENTS, options, count, record_seed, values, physics, check=seed == SEEDS[0]).result
 
 
 @dataclass(frozen=True)
@@ -64,11 +69,14 @@ class Fig7Run:
 
 
 @lru_cache(maxsize=64)
-def fig7_run(pair: int, seed: int, count: int, hours: float, bending_moves_mass: bool = False, bands: bool = False) -> Fig7Run:
-    """Figure 7: FIG7_PAIRS[pair] fitted from one record (or noise-free) and predicted `hours` into the other geometry."""
+def fig7_run(pair: int, seed: int, count: int, hours: float, bending_moves_mass: bool = False,
+             bands: bool = False) -> Fig7Run:
+    """Figure 7: FIG7_PAIRS[pair] fitted from one record (or noise-free) and predicted `hours` into the other
+    geometry."""
     fit_case, unknowns, target = FIG7_PAIRS[pair]
     fit = single_fit(fit_case, unknowns, seed, count, bending_moves_mass)
-    return Fig7Run(fit, predict_against_truth(FittedSatellite.from_result(fit), target, hours, bending_moves_mass, bands))
+    return Fig7Run(fit, predict_against_truth(FittedSatellite.from_result(fit), target, hours, bending_moves_mass,
+                                              bands))
 
 
 @dataclass(frozen=True)
@@ -83,7 +91,8 @@ class JointRun:
 
 
 @lru_cache(maxsize=32)
-def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool = False, bands: bool = False) -> JointRun:
+def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool = False,
+              bands: bool = False) -> JointRun:
     """Figures 8-9 for records of seeds seed, seed + 1 (or noise-free: the exact readings of seeds 1, 2)."""
     physics = truth_physics(bending_moves_mass)
     first = 1 if seed == NOISE_FREE else seed
@@ -95,7 +104,9 @@ def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool
         models.append(fitting_model(case))
         readings_all.append(readings)
         values, sigmas = readings.stacked()
-        data.append((noise_free_values(case, INSTRUMENTS, count_each, first + k, physics) if seed == NOISE_FREE else values, sigmas))
+        if seed == NOISE_FREE:
+            values = noise_free_values(case, INSTRUMENTS, count_each, first + k, physics)
+        data.append((values, sigmas))
     result = Fitter(models, readings_all).run(data, check=seed == SEEDS[0])
     for part, name in zip(result.records, JOINT_RECORDS):
         truths.append(truth_trajectory(CASES[name], part.t_s[part.data_start:], physics).x)
@@ -108,7 +119,8 @@ def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool
 
 def joint_singles(seed: int, count_each: int, bending_moves_mass: bool = False) -> tuple:
     """Each joint record's geometry fitted alone with 2 * count_each observations, same seed (figure 8's comparison)."""
-    return tuple(single_fit(name, "alpha,d,m", seed if seed == NOISE_FREE else seed + k, 2 * count_each, bending_moves_mass) for k, name in enumerate(JOINT_RECORDS))
+    return tuple(single_fit(name, "alpha,d,m", seed if seed == NOISE_FREE else seed + k, 2 * count_each,
+                            bending_moves_mass) for k, name in enumerate(JOINT_RECORDS))
 
 
 def median_seed(values) -> float:

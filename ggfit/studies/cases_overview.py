@@ -62,7 +62,8 @@ PAPER_PREDICTION = {
 # Columns of the paper's table of first estimates (one iteration from zero, simulated sun data, 9 unknowns).
 PAPER_FIRST_COLUMN = {"I": 3, "II": 0}
 TRUE_DIPOLE_WB_M = np.asarray(ACTUAL.dipole_wb_m, dtype=float)  # Table 1 actual
-TRUE_D_M = 0.0 - np.asarray(ACTUAL.com_offset_m, dtype=float)  # d runs from the centre of mass to the geometric centre: minus Table 1's offset
+# d runs from the centre of mass to the geometric centre: minus Table 1's offset
+TRUE_D_M = 0.0 - np.asarray(ACTUAL.com_offset_m, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -185,7 +186,8 @@ def _estimates_table(runs: dict) -> str:
             header.append(f"paper {name} first est.")
     rows = []
     for i, n in enumerate(UNKNOWN_NAMES):
-        row = [n, f"{TRUE_DIPOLE_WB_M[i - 6] * 1e6:.2f}e-6" if i >= 6 else (f"{TRUE_D_M[i - 3]:+.2f}" if i >= 3 else "-")]
+        truth = f"{TRUE_DIPOLE_WB_M[i - 6] * 1e6:.2f}e-6" if i >= 6 else (f"{TRUE_D_M[i - 3]:+.2f}" if i >= 3 else "-")
+        row = [n, truth]
         for name in ORDER:
             row.append(_est(runs[name].result, i))
             if name in PAPER_FIRST_COLUMN:
@@ -338,8 +340,9 @@ def main(out_dir, reduced: bool = False) -> str:
     runs = {name: run_case(CASES[name], count) for name in ORDER}
     preds = chain(runs, hours)
     table = (_summary_table(runs)
-             + "\n\nEstimates +/- standard error (alpha deg, d m, m Wb m) beside Table 1 actual's dipole, the d implied by its centre-of-mass offset, and the paper's first estimates "
-             "(one iteration from zero, so not the paper's converged values; paper alpha and d as printed, its alpha_2 being roll = ggfit alpha_1):\n\n"
+             + "\n\nEstimates +/- standard error (alpha deg, d m, m Wb m) beside Table 1 actual's dipole, the d "
+             "implied by its centre-of-mass offset, and the paper's first estimates (one iteration from zero, so not "
+             "the paper's converged values; paper alpha and d as printed, its alpha_2 being roll = ggfit alpha_1):\n\n"
              + _estimates_table(runs)
              + "\n\nCramer-Rao standard deviations at the reference of p = 0:\n\n" + _cramer_rao_table(runs)
              + f"\n\nPrediction, {hours:g} h, steady, no bands:\n\n" + _prediction_table(preds, hours))

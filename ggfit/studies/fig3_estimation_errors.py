@@ -38,14 +38,16 @@ TRUE_D_M = 0.0 - np.asarray(ACTUAL.com_offset_m)  # d: from the centre of mass t
 
 
 def d_table(results) -> str:
-    """The fitted d of each seed beside the truth implied by Table 1's offset (d runs from the centre of mass to the geometric centre)."""
+    """The fitted d of each seed beside the truth implied by Table 1's offset (d runs from the centre of mass to the
+    geometric centre)."""
     rows, inside = [], 0
     for seed, r in zip(SEEDS, results):
         z = (r.params[3:6] - TRUE_D_M) / r.stderr[3:6]
         inside += int(np.all(np.abs(z) <= 2.0))
         rows.append([str(seed), *(f"{r.params[3 + i]:+.3f} +/- {r.stderr[3 + i]:.3f} ({z[i]:+.1f})" for i in range(3))])
-    return (f"Fitted d (m) +/- standard error (in standard errors from the truth {tuple(float(v) for v in TRUE_D_M)} m implied by Table 1's centre-of-mass offset); "
-            f"all three within 2 standard errors in {inside} of {len(results)} seeds:\n\n" + markdown_table(["seed", "d_1", "d_2", "d_3"], rows))
+    return (f"Fitted d (m) +/- standard error (in standard errors from the truth {tuple(float(v) for v in TRUE_D_M)} m "
+            f"implied by Table 1's centre-of-mass offset); all three within 2 standard errors in {inside} of "
+            f"{len(results)} seeds:\n\n" + markdown_table(["seed", "d_1", "d_2", "d_3"], rows))
 
 
 def _label(fit) -> str:
@@ -76,12 +78,16 @@ def main(out_dir, reduced: bool = False) -> str:
         ten = THETA_DS in f.result.selection
         if not ten and "damper" not in f.instruments:
             worst_nine = max(worst_nine, e["max"]["roll"], e["max"]["pitch"])
-        bias = f"{math.degrees(f.result.params[THETA_DS]):.3f} +/- {math.degrees(f.result.stderr[THETA_DS]):.3f}" if ten else "- (0, fixed)"
-        rows.append(["+".join(f.instruments), f.result.status, *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                     *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{100 * frac:.0f}%", "ten (alpha, d, m, theta_ds)" if ten else "nine (alpha, d, m)", bias])
-    table = markdown_table(["instruments", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "points > 0.1 deg", "unknowns",
-                            f"theta_ds deg (truth {TRUE_BIAS_DEG:g})"], rows)
-    clean = simulated_fit(case, ("sun",), count=count, values=noise_free_values(case, ("sun",), count)).result.attitude_error_deg
+        bias = (f"{math.degrees(f.result.params[THETA_DS]):.3f} +/- {math.degrees(f.result.stderr[THETA_DS]):.3f}"
+                if ten else "- (0, fixed)")
+        rows.append(["+".join(f.instruments), f.result.status,
+                     *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                     *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{100 * frac:.0f}%",
+                     "ten (alpha, d, m, theta_ds)" if ten else "nine (alpha, d, m)", bias])
+    table = markdown_table(["instruments", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch",
+                            "max yaw", "points > 0.1 deg", "unknowns", f"theta_ds deg (truth {TRUE_BIAS_DEG:g})"], rows)
+    noise_free = noise_free_values(case, ("sun",), count)
+    clean = simulated_fit(case, ("sun",), count=count, values=noise_free).result.attitude_error_deg
     table += ("\n\nSun sensors, nine unknowns, the same record without instrument error (the model-error floor): RMS "
               + ", ".join(f"{clean['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg, max "
               + ", ".join(f"{clean['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg (roll, pitch, yaw).")
@@ -91,8 +97,9 @@ def main(out_dir, reduced: bool = False) -> str:
         seed_fits = [sun.result if seed == 1 else single_fit("I", "alpha,d,m", seed, count) for seed in SEEDS]
         maxima = np.array([[r.attitude_error_deg["max"][n] for n in ("roll", "pitch", "yaw")] for r in seed_fits])
         median_rp = max(np.median(maxima[:, 0]), np.median(maxima[:, 1]))
-        spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun), median (range): max roll {spread_text(maxima[:, 0])}, pitch {spread_text(maxima[:, 1])}, "
-                  f"yaw {spread_text(maxima[:, 2])} deg; the median seed's max roll/pitch {median_rp:.3f} deg (issue 9 target 0.12, paper 0.1); without instrument error "
+        spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun), median (range): max roll {spread_text(maxima[:, 0])}, "
+                  f"pitch {spread_text(maxima[:, 1])}, yaw {spread_text(maxima[:, 2])} deg; the median seed's max "
+                  f"roll/pitch {median_rp:.3f} deg (issue 9 target 0.12, paper 0.1); without instrument error "
                   f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg.")
         table += "\n\n" + spread.strip() + "\n\n" + d_table(seed_fits)
     png, _ = write_outputs(out_dir, NAME, fig, table)

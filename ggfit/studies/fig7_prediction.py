@@ -22,7 +22,8 @@ POINTING_TARGET_DEG = {"II": 0.12, "I": 0.2}  # issue 9, by fit case: II -> I an
 
 def _summaries(pair: int, count: int, hours: float, seeds, bending_moves_mass: bool = False) -> list:
     """Prediction summaries over seeds; the first seed's run is the banded one of the figure."""
-    runs = [fig7_run(pair, seeds[0], count, hours, bending_moves_mass, bands=True)] + [fig7_run(pair, s, count, hours, bending_moves_mass) for s in seeds[1:]]
+    runs = [fig7_run(pair, seeds[0], count, hours, bending_moves_mass, bands=True)]
+    runs += [fig7_run(pair, s, count, hours, bending_moves_mass) for s in seeds[1:]]
     return [r.prediction.summary() for r in runs]
 
 
@@ -35,13 +36,18 @@ def spread_rows(count: int, hours: float, seeds, bending_moves_mass: bool = Fals
         pointing = [s["max_pointing_deg"] for s in sums]
         max_yaw = [s["max_deg"]["yaw"] for s in sums]
         rms_yaw = [s["rms_deg"]["yaw"] for s in sums]
-        medians[fc] = {"pointing": median_seed(pointing), "max_yaw": median_seed(max_yaw), "rms_yaw": median_seed(rms_yaw), "floor_pointing": floor["max_pointing_deg"],
-                       "floor_max_yaw": floor["max_deg"]["yaw"], "seed1_pointing": pointing[0], "seed1_max_yaw": max_yaw[0], "pointing_spread": spread_text(pointing)}
+        medians[fc] = {"pointing": median_seed(pointing), "max_yaw": median_seed(max_yaw),
+                       "rms_yaw": median_seed(rms_yaw), "floor_pointing": floor["max_pointing_deg"],
+                       "floor_max_yaw": floor["max_deg"]["yaw"],
+                       "seed1_pointing": pointing[0], "seed1_max_yaw": max_yaw[0],
+                       "pointing_spread": spread_text(pointing)}
         label = f"{fc} ({unk}) -> {tc}"
         rows.append([label, f"seed {seeds[0]}", f"{pointing[0]:.3f}", f"{max_yaw[0]:.3f}", f"{rms_yaw[0]:.3f}"])
         if len(seeds) > 1:
-            rows.append([label, f"median (range), seeds {seeds[0]}-{seeds[-1]}", spread_text(pointing), spread_text(max_yaw), spread_text(rms_yaw)])
-        rows.append([label, "noise-free floor", f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}", f"{floor['rms_deg']['yaw']:.3f}"])
+            rows.append([label, f"median (range), seeds {seeds[0]}-{seeds[-1]}", spread_text(pointing),
+                         spread_text(max_yaw), spread_text(rms_yaw)])
+        rows.append([label, "noise-free floor", f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}",
+                     f"{floor['rms_deg']['yaw']:.3f}"])
     return rows, medians
 
 
@@ -73,17 +79,27 @@ def main(out_dir, reduced: bool = False) -> str:
     rows = []
     for (fc, unk, tc), run in zip(FIG7_PAIRS, runs):
         s = run.prediction.summary()
-        rows.append([f"{fc} ({unk})", tc, f"{run.fit.attitude_error_deg['max']['yaw']:.3f}", *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{s['max_pointing_deg']:.3f}", *(("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}") for n in ("roll", "pitch", "yaw"))])
-    table = f"Seed {seeds[0]}, {hours:g} h (deg):\n\n" + markdown_table(["fit on", "predict", "fit max yaw", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"], rows)
+        rows.append([f"{fc} ({unk})", tc, f"{run.fit.attitude_error_deg['max']['yaw']:.3f}",
+                     *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                     *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{s['max_pointing_deg']:.3f}",
+                     *(("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}")
+                       for n in ("roll", "pitch", "yaw"))])
+    header = ["fit on", "predict", "fit max yaw", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch",
+              "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"]
+    table = f"Seed {seeds[0]}, {hours:g} h (deg):\n\n" + markdown_table(header, rows)
     spread, medians = spread_rows(count, hours, seeds)
-    table += ("\n\nSeed, spread over seeds and the noise-free floor (the fit of the truth's exact readings: model error alone), deg:\n\n"
+    table += ("\n\nSeed, spread over seeds and the noise-free floor (the fit of the truth's exact readings: model "
+              "error alone), deg:\n\n"
               + markdown_table(SPREAD_HEADER, spread))
     png, _ = write_outputs(out_dir, NAME, fig, table)
     who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
     better = min(medians, key=lambda fc: medians[fc]["max_yaw"])
-    verdict = ("Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit (" + f"{hours:g} h, {who} over seeds {seeds[0]}-{seeds[-1]}): "
-               + "; ".join(f"{fc}->{tc}: max pointing {m['pointing']:.3f} deg (target {POINTING_TARGET_DEG[fc]:g}; seed {seeds[0]} {m['seed1_pointing']:.3f}, noise-free {m['floor_pointing']:.3f}), "
-                           f"max yaw {m['max_yaw']:.3f} deg, RMS yaw {m['rms_yaw']:.3f} deg" for (fc, _, tc), m in zip(FIG7_PAIRS, medians.values()))
+    verdict = ("Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit ("
+               + f"{hours:g} h, {who} over seeds {seeds[0]}-{seeds[-1]}): "
+               + "; ".join(f"{fc}->{tc}: max pointing {m['pointing']:.3f} deg (target {POINTING_TARGET_DEG[fc]:g}; "
+                           f"seed {seeds[0]} {m['seed1_pointing']:.3f}, noise-free {m['floor_pointing']:.3f}), "
+                           f"max yaw {m['max_yaw']:.3f} deg, RMS yaw {m['rms_yaw']:.3f} deg"
+                           for (fc, _, tc), m in zip(FIG7_PAIRS, medians.values()))
                + f". The better yaw comes from the case {better} estimate (Omega = {CASES[better].orbit.node_deg:g}).")
     print(verdict)
     return section("Figure 7: prediction for another geometry", __doc__.strip().split("\n\n")[1], png, table, verdict)

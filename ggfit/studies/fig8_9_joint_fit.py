@@ -40,7 +40,8 @@ MIDWAY_YAW_RATIO_TARGET = 2.5  # issue 9: prediction RMS yaw over the joint fit'
 
 def fit_over_alone(run, singles) -> float:
     """Largest joint max roll or pitch over the same record's single-geometry max (figure 8: paper 'equivalent')."""
-    return max(p.attitude_error_deg["max"][n] / s.attitude_error_deg["max"][n] for p, s in zip(run.joint.records, singles) for n in ("roll", "pitch"))
+    return max(p.attitude_error_deg["max"][n] / s.attitude_error_deg["max"][n]
+               for p, s in zip(run.joint.records, singles) for n in ("roll", "pitch"))
 
 
 def seed_numbers(run, singles) -> dict:
@@ -57,22 +58,27 @@ def _singles(seed: int, count_each: int, bending_moves_mass: bool, with_singles:
     return joint_singles(seed, count_each, bending_moves_mass) if with_singles else None
 
 
-def spread_rows(count_each: int, hours: float, seeds, bending_moves_mass: bool = False, with_singles: bool = True) -> tuple[list, dict]:
+def spread_rows(count_each: int, hours: float, seeds, bending_moves_mass: bool = False,
+                with_singles: bool = True) -> tuple[list, dict]:
     """Rows of seed 1, median (range) over seeds and noise-free floor, and the medians by measure."""
-    runs = [joint_run(seeds[0], count_each, hours, bending_moves_mass, bands=True)] + [joint_run(s, count_each, hours, bending_moves_mass) for s in seeds[1:]]
+    runs = [joint_run(seeds[0], count_each, hours, bending_moves_mass, bands=True)]
+    runs += [joint_run(s, count_each, hours, bending_moves_mass) for s in seeds[1:]]
     per_seed = [seed_numbers(r, _singles(s, count_each, bending_moves_mass, with_singles)) for r, s in zip(runs, seeds)]
-    floor = seed_numbers(joint_run(NOISE_FREE, count_each, hours, bending_moves_mass), _singles(NOISE_FREE, count_each, bending_moves_mass, with_singles))
+    floor = seed_numbers(joint_run(NOISE_FREE, count_each, hours, bending_moves_mass),
+                         _singles(NOISE_FREE, count_each, bending_moves_mass, with_singles))
     keys = list(floor)
     medians = {k: median_seed([n[k] for n in per_seed]) for k in keys}
     medians.update({f"floor_{k}": floor[k] for k in keys}, **{f"seed1_{k}": per_seed[0][k] for k in keys})
     rows = [[f"seed {seeds[0]}", *(f"{per_seed[0][k]:.3f}" for k in keys)]]
     if len(seeds) > 1:
-        rows.append([f"median (range), seeds {seeds[0]}-{seeds[-1]}", *(spread_text([n[k] for n in per_seed]) for k in keys)])
+        rows.append([f"median (range), seeds {seeds[0]}-{seeds[-1]}",
+                     *(spread_text([n[k] for n in per_seed]) for k in keys)])
     rows.append(["noise-free floor", *(f"{floor[k]:.3f}" for k in keys)])
     return rows, medians
 
 
-SPREAD_HEADER = ["record", "joint / alone max roll, pitch", *(f"{t}: {m}" for t in MIDWAY for m in ("max pointing", "rms yaw / fit rms yaw"))]
+SPREAD_HEADER = ["record", "joint / alone max roll, pitch",
+                 *(f"{t}: {m}" for t in MIDWAY for m in ("max pointing", "rms yaw / fit rms yaw"))]
 
 
 def main(out_dir, reduced: bool = False) -> str:
@@ -90,7 +96,8 @@ def main(out_dir, reduced: bool = False) -> str:
         orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
         err = record_error_deg(part, truth)
         for r, col in enumerate((1, 0, 2)):
-            axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7, color=f"C{c}", label=f"case {name}")
+            axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7,
+                            color=f"C{c}", label=f"case {name}")
     for c, target in enumerate(MIDWAY, start=1):
         p = preds[target]
         h = (p.t_s - p.t_s[0]) / 3600.0
@@ -110,36 +117,54 @@ def main(out_dir, reduced: bool = False) -> str:
             for y in (-0.1, 0.1):
                 ax.axhline(y, color="0.6", lw=0.6, ls="--")
             ax.grid(alpha=0.3)
-    fig.suptitle(f"Figures 8-9 (ggfit): joint fit of {count_each}+{count_each} sun observations, nine unknowns, seeds {seeds[0]}, {seeds[0] + 1}")
+    fig.suptitle(f"Figures 8-9 (ggfit): joint fit of {count_each}+{count_each} sun observations, nine unknowns, "
+                 f"seeds {seeds[0]}, {seeds[0] + 1}")
 
     rows = []
     for k, (name, part) in enumerate(zip(JOINT_RECORDS, joint.records)):
         e = part.attitude_error_deg
-        rows.append([f"{name} ({count_each} obs, joint, seed {seeds[0] + k})", joint.status, *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
+        rows.append([f"{name} ({count_each} obs, joint, seed {seeds[0] + k})", joint.status,
+                     *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
         if singles is not None:
             s = singles[k].attitude_error_deg
-            rows.append([f"{name} ({2 * count_each} obs, alone, seed {seeds[0] + k})", singles[k].status, *(f"{s['rms'][n]:.3f}" for n in ANGLES), *(f"{s['max'][n]:.3f}" for n in ANGLES)])
-    table = markdown_table(["record", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw"], rows)
+            rows.append([f"{name} ({2 * count_each} obs, alone, seed {seeds[0] + k})", singles[k].status,
+                         *(f"{s['rms'][n]:.3f}" for n in ANGLES), *(f"{s['max'][n]:.3f}" for n in ANGLES)])
+    table = markdown_table(["record", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw"],
+                           rows)
     pred_rows = []
     for target, p in preds.items():
         s = p.summary()
         sd = s["mean_sigma_deg"]
-        pred_rows.append([target, f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES), *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}", *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES)])
-    table += f"\n\nPredictions from the joint estimate, seed {seeds[0]} (deg):\n\n" + markdown_table(["predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"], pred_rows)
-    table += f"\n\nJoint fit: {joint.status}, {joint.iterations} IPOPT iterations, {joint.wall_s:.2f} s, reduced chi-square {joint.reduced_chi2:.3f}."
+        pred_rows.append([target, f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
+                          *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}",
+                          *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES)])
+    pred_header = ["predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw",
+                   "max pointing", "sd roll", "sd pitch", "sd yaw"]
+    table += (f"\n\nPredictions from the joint estimate, seed {seeds[0]} (deg):\n\n"
+              + markdown_table(pred_header, pred_rows))
+    table += (f"\n\nJoint fit: {joint.status}, {joint.iterations} IPOPT iterations, {joint.wall_s:.2f} s, "
+              f"reduced chi-square {joint.reduced_chi2:.3f}.")
     spread, med = spread_rows(count_each, hours, seeds, with_singles=singles is not None)
-    table += ("\n\nSeed, spread over seeds (joint records of seeds s, s + 1; alone: the same records with twice the observations) and the noise-free floor "
-              "(the truth's exact readings: model error alone):\n\n" + markdown_table(SPREAD_HEADER, spread))
+    table += ("\n\nSeed, spread over seeds (joint records of seeds s, s + 1; alone: the same records with twice the "
+              "observations) and the noise-free floor (the truth's exact readings: model error alone):\n\n"
+              + markdown_table(SPREAD_HEADER, spread))
     png, _ = write_outputs(out_dir, NAME, fig, table)
 
     who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
-    yaw_ratio = [math.nan] * len(joint.records) if singles is None else [p.attitude_error_deg["rms"]["yaw"] / s.attitude_error_deg["rms"]["yaw"] for p, s in zip(joint.records, singles)]
-    verdict = (f"Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. ggfit ({who} over seeds {seeds[0]}-{seeds[-1]}): "
-               f"joint max roll/pitch over the same record alone {med['fit_ratio']:.2f}x at worst (target {FIT_RATIO_TARGET:g}; seed {seeds[0]} {med['seed1_fit_ratio']:.2f}, "
-               f"noise-free {med['floor_fit_ratio']:.2f}); seed {seeds[0]} joint/alone RMS yaw " + ", ".join(f"{r:.2f}" for r in yaw_ratio) + " (II, I). "
+    yaw_ratio = ([math.nan] * len(joint.records) if singles is None else
+                 [p.attitude_error_deg["rms"]["yaw"] / s.attitude_error_deg["rms"]["yaw"]
+                  for p, s in zip(joint.records, singles)])
+    verdict = (f"Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. "
+               f"ggfit ({who} over seeds {seeds[0]}-{seeds[-1]}): "
+               f"joint max roll/pitch over the same record alone {med['fit_ratio']:.2f}x at worst "
+               f"(target {FIT_RATIO_TARGET:g}; seed {seeds[0]} {med['seed1_fit_ratio']:.2f}, "
+               f"noise-free {med['floor_fit_ratio']:.2f}); seed {seeds[0]} joint/alone RMS yaw "
+               + ", ".join(f"{r:.2f}" for r in yaw_ratio) + " (II, I). "
                f"Paper (fig. 9): roll, pitch as in a fit, yaw about twice a short fit's. ggfit ({hours:g} h, {who}): "
-               + "; ".join(f"{t}: max pointing {med[t + '_pointing']:.3f} deg (target {MIDWAY_POINTING_TARGET_DEG:g}; seed {seeds[0]} {med['seed1_' + t + '_pointing']:.3f}, "
-                           f"noise-free {med['floor_' + t + '_pointing']:.3f}), RMS yaw {med[t + '_yaw_ratio']:.2f}x the joint fit's RMS yaw (target {MIDWAY_YAW_RATIO_TARGET:g}; "
+               + "; ".join(f"{t}: max pointing {med[t + '_pointing']:.3f} deg (target {MIDWAY_POINTING_TARGET_DEG:g}; "
+                           f"seed {seeds[0]} {med['seed1_' + t + '_pointing']:.3f}, "
+                           f"noise-free {med['floor_' + t + '_pointing']:.3f}), RMS yaw {med[t + '_yaw_ratio']:.2f}x "
+                           f"the joint fit's RMS yaw (target {MIDWAY_YAW_RATIO_TARGET:g}; "
                            f"noise-free {med['floor_' + t + '_yaw_ratio']:.2f}x)" for t in MIDWAY) + ".")
     print(verdict)
     return section("Figures 8 and 9: joint fit of two geometries, predictions midway",

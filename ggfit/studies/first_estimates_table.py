@@ -43,7 +43,8 @@ COLUMNS = (
 
 
 def sign_agreement(ours, columns, first: int, last: int) -> tuple[int, int]:
-    """(agreeing, compared): entries of UNKNOWN_NAMES[first:last] whose sign matches the paper's, over the columns run."""
+    """(agreeing, compared): entries of UNKNOWN_NAMES[first:last] whose sign matches the paper's, over the columns
+    run."""
     agree = total = 0
     for (_, est, _, _), column in zip(ours, columns):
         for i in range(first, last):
@@ -93,6 +94,10 @@ def main(out_dir, reduced: bool = False) -> str:
     m_agree, m_total = sign_agreement(ours, columns, 6, 9)
     table += f"\n\nSigns as the paper's: alpha {alpha_agree} of {alpha_total}, m {m_agree} of {m_total}."
     _, _ = write_outputs(out_dir, NAME, None, table)
-    verdict = f"Signs agree with the paper's: alpha in {alpha_agree} of {alpha_total} entries, m in {m_agree} of {m_total}. alpha_3 after one iteration (deg): " + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}" for c in columns for k in [c[3]]) + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1)."
+    verdict = (f"Signs agree with the paper's: alpha in {alpha_agree} of {alpha_total} entries, m in {m_agree} of "
+               f"{m_total}. alpha_3 after one iteration (deg): "
+               + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}"
+                           for c in columns for k in [c[3]])
+               + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1).")
     print(verdict)
     return section("Table of first estimates", __doc__.strip().split("\n\n")[1], None, table, verdict)

@@ -109,9 +109,10 @@ def main(out_dir, reduced: bool = False) -> str:
                                         f"{r[9]:+.1f} +/- {r[10]:.1f}"] for r in rows]))
     png, _ = write_outputs(out_dir, NAME, fig, table)
     medians = np.median(a, axis=0)
+    lowest = np.unravel_index(np.nanargmin(exact), exact.shape)
     verdict = (
-        f"Noise-free, the lowest cost of the grid is at offset ({offsets[np.unravel_index(np.nanargmin(exact), exact.shape)[0]]:+g}, "
-        f"{offsets[np.unravel_index(np.nanargmin(exact), exact.shape)[1]]:+g}) from the actual pair; from seed 1's noisy "
+        f"Noise-free, the lowest cost of the grid is at offset ({offsets[lowest[0]]:+g}, "
+        f"{offsets[lowest[1]]:+g}) from the actual pair; from seed 1's noisy "
         f"readings the cost changes by {np.nanmax(noisy) - noisy[centre, centre]:.2g} at most across the grid, so one "
         f"geometry hardly determines the pair. Free from zero without a prior the fit ends '{free.status}' at "
         f"non-physical moments (warnings: {warnings}). With the prior {PRIOR} kg m^2, median over seeds "

@@ -26,7 +26,8 @@ TRUTHS = ((False, "rigid truth (default)"), (True, "bending truth (moves mass)")
 
 def _predictions(seed: int, count: int, hours: float, bending: bool) -> dict:
     """label -> Prediction for the four predictions of figures 7 and 9 from one record (or noise-free)."""
-    out = {f"{fc} ({unk}) -> {tc}": fig7_run(k, seed, count, hours, bending).prediction for k, (fc, unk, tc) in enumerate(FIG7_PAIRS)}
+    out = {f"{fc} ({unk}) -> {tc}": fig7_run(k, seed, count, hours, bending).prediction
+           for k, (fc, unk, tc) in enumerate(FIG7_PAIRS)}
     joint = joint_run(seed, count // 2, hours, bending)
     out.update({f"joint II+I -> {t}": joint.predictions[t] for t in MIDWAY})
     return out
@@ -39,7 +40,8 @@ def _fit_measures(seed: int, count: int, hours: float, bending: bool) -> dict:
         fit = fig7_run(k, seed, count, hours, bending).fit
         out[f"fit {fc} ({unk})"] = (max(fit.attitude_error_deg["max"][n] for n in ("roll", "pitch")), fit.reduced_chi2)
     joint = joint_run(seed, count // 2, hours, bending).joint
-    out["joint fit II+I"] = (max(p.attitude_error_deg["max"][n] for p in joint.records for n in ("roll", "pitch")), joint.reduced_chi2)
+    out["joint fit II+I"] = (max(p.attitude_error_deg["max"][n] for p in joint.records for n in ("roll", "pitch")),
+                             joint.reduced_chi2)
     return out
 
 
@@ -55,7 +57,8 @@ def _median_pointing(per_seed: list, label: str) -> float:
 def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
     hours = 3.0 if reduced else 24.0
-    seeds = () if reduced else SEEDS[:1]  # no target asks for the spread: seed 1 and the floors keep `study all` affordable; reduced: the floors only
+    # No target asks for the spread: seed 1 and the floors keep `study all` affordable; reduced: the floors only.
+    seeds = () if reduced else SEEDS[:1]
     preds = {b: [_predictions(s, count, hours, b) for s in seeds] for b, _ in TRUTHS}
     floors = {b: _predictions(NOISE_FREE, count, hours, b) for b, _ in TRUTHS}
     fits = {b: [_fit_measures(s, count, hours, b) for s in seeds] for b, _ in TRUTHS}
@@ -81,27 +84,38 @@ def main(out_dir, reduced: bool = False) -> str:
     axes[0, 0].legend(fontsize="small")
     fig.suptitle("Rigid-body premise (ggfit): noise-free predictions, rigid fitting model, rigid against bending truth")
 
-    who = ("median (range), " if len(seeds) > 1 else "") + (f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}") if seeds else ""
+    who = (("median (range), " if len(seeds) > 1 else "")
+           + (f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}") if seeds else "")
     rows, added = [], {}
     for label in labels:
         for b, name in TRUTHS:
             sums = [p[label].summary() for p in preds[b]]
             floor = floors[b][label].summary()
-            over_seeds = [_over_seeds([s["max_pointing_deg"] for s in sums]), _over_seeds([s["max_deg"]["yaw"] for s in sums])] if seeds else []
-            rows.append([label, name, f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}", *over_seeds])
-        floor_added = floors[True][label].summary()["max_pointing_deg"] - floors[False][label].summary()["max_pointing_deg"]
-        added[label] = f"{floor_added:+.3f}" + (f" noise-free, {_median_pointing(preds[True], label) - _median_pointing(preds[False], label):+.3f} {'median seed' if len(seeds) > 1 else f'seed {seeds[0]}'}" if seeds else " noise-free")
+            over_seeds = ([_over_seeds([s["max_pointing_deg"] for s in sums]),
+                           _over_seeds([s["max_deg"]["yaw"] for s in sums])] if seeds else [])
+            rows.append([label, name, f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}",
+                         *over_seeds])
+        floor_added = (floors[True][label].summary()["max_pointing_deg"]
+                       - floors[False][label].summary()["max_pointing_deg"])
+        added[label] = f"{floor_added:+.3f}" + (
+            f" noise-free, {_median_pointing(preds[True], label) - _median_pointing(preds[False], label):+.3f} "
+            f"{'median seed' if len(seeds) > 1 else f'seed {seeds[0]}'}" if seeds else " noise-free")
     seed_header = [f"max pointing, {who}", f"max yaw, {who}"] if seeds else []
-    table = f"Predictions, {hours:g} h (deg):\n\n" + markdown_table(["prediction", "truth", "noise-free max pointing", "noise-free max yaw", *seed_header], rows)
+    table = f"Predictions, {hours:g} h (deg):\n\n" + markdown_table(
+        ["prediction", "truth", "noise-free max pointing", "noise-free max yaw", *seed_header], rows)
     fit_rows = []
     for label in fit_floors[False]:
         for b, name in TRUTHS:
-            over_seeds = [_over_seeds([f[label][0] for f in fits[b]]), _over_seeds([f[label][1] for f in fits[b]])] if seeds else []
+            over_seeds = ([_over_seeds([f[label][0] for f in fits[b]]), _over_seeds([f[label][1] for f in fits[b]])]
+                          if seeds else [])
             fit_rows.append([label, name, f"{fit_floors[b][label][0]:.3f}", *over_seeds])
     table += ("\n\nThe fits behind them (max roll/pitch error over the data span, deg; reduced chi-square):\n\n"
-              + markdown_table(["fit", "truth", "noise-free max roll/pitch", *([f"max roll/pitch, {who}", f"reduced chi2, {who}"] if seeds else [])], fit_rows))
+              + markdown_table(["fit", "truth", "noise-free max roll/pitch",
+                                *([f"max roll/pitch, {who}", f"reduced chi2, {who}"] if seeds else [])], fit_rows))
     png, _ = write_outputs(out_dir, NAME, fig, table)
-    verdict = ("No paper number (the paper's truth is rigid). ggfit: max pointing error added by a truth whose bending moves its booms' mass: "
+    verdict = ("No paper number (the paper's truth is rigid). ggfit: max pointing error added by a truth whose bending "
+               "moves its booms' mass: "
                + "; ".join(f"{label} {a} deg" for label, a in added.items()) + ".")
     print(verdict)
-    return section("The rigid-body premise: a bending truth, a rigid fitting model", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    return section("The rigid-body premise: a bending truth, a rigid fitting model", __doc__.strip().split("\n\n")[1],
+                   png, table, verdict)
