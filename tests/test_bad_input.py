@@ -190,8 +190,8 @@ def test_output_that_is_a_symlink_or_fifo_is_refused(record, tmp_path, capsys):
 def test_refusal_after_parsing_writes_nothing(record, tmp_path, capsys):
     # --aem needs a record with an epoch: refused before the fit runs, and neither the JSON nor the plot is written.
     out = tmp_path / "fit.json"
-    status = main(["fit", "--case", "I", "--observations", str(record), "--json", str(out), "--plot", str(tmp_path / "p.png"),
-                   "--aem", str(tmp_path / "fit.aem")])
+    status = main(["fit", "--case", "I", "--observations", str(record), "--json", str(out),
+                   "--plot", str(tmp_path / "p.png"), "--aem", str(tmp_path / "fit.aem")])
     _one_line_error(capsys, status, EXIT_USAGE, "--aem needs")
     assert list(tmp_path.iterdir()) == []
 
@@ -327,8 +327,8 @@ INTERRUPTS = {
     "SIGINT in IPOPT": (["fit", "--case", "I"], "solving", signal.SIGINT),
     "SIGTERM in IPOPT": (["fit", "--case", "I", "--unknowns", "alpha,m"], "solving", signal.SIGTERM),
     "SIGINT in a study": (["study", "fig3_estimation_errors", "--reduced", "--out", "study"], "solving", signal.SIGINT),
-    "SIGINT in a campaign": (["campaign", "--scheduler", "serial", "--seeds", "1-3", "--out", "campaign.csv"], "solving",
-                             signal.SIGINT),
+    "SIGINT in a campaign": (["campaign", "--scheduler", "serial", "--seeds", "1-3", "--out", "campaign.csv"],
+                             "solving", signal.SIGINT),
 }
 
 
@@ -363,7 +363,8 @@ _JSON = st.recursive(
 _VALUE_TEXT = (st.floats().map(repr) | st.integers().map(str) | st.text(max_size=12).filter(lambda t: t[:1] != "-")
                | st.sampled_from(["1e9", "1e400", "nan", "-inf", "0", "1_0", "0x10", "\u0661"]))
 NUMERIC_OPTIONS = [
-    (["simulate", "--case", "I", "--out", "o"], "--orbits"), (["simulate", "--case", "I", "--orbits", "1", "--out", "o"], "--points-per-orbit"),
+    (["simulate", "--case", "I", "--out", "o"], "--orbits"),
+    (["simulate", "--case", "I", "--orbits", "1", "--out", "o"], "--points-per-orbit"),
     (["observe", "--out", "o"], "--count"), (["observe", "--out", "o"], "--seed"), (["fit"], "--max-iter"),
     (["fit"], "--max-readings"), (["fit"], "--max-span-orbits"), (["predict", "--fit", "f"], "--hours"),
     (["predict", "--fit", "f"], "--start-hours"), (["campaign", "--out", "o"], "--workers"),
@@ -391,7 +392,8 @@ def test_numeric_options_parse_to_a_sane_value_or_refuse(option, text):
 
 @settings(max_examples=60, deadline=None)
 @given(st.sampled_from([["modes", "--case"], ["template", "case", "--preset"], ["template", "satellite", "--preset"],
-                        ["fit", "--observations", "a.csv,b.csv", "--prior"], ["fit", "--observations", "a.csv,b.csv", "--unknowns"],
+                        ["fit", "--observations", "a.csv,b.csv", "--prior"],
+                        ["fit", "--observations", "a.csv,b.csv", "--unknowns"],
                         ["fit", "--observations", "a.csv,b.csv", "--instruments"]]),
        st.text(max_size=20).filter(lambda t: t[:1] != "-"))
 def test_cli_text_values_end_as_the_projects_error_or_success(prefix, text):

@@ -35,7 +35,8 @@ def test_an_interrupted_and_resumed_campaign_gives_the_same_table(uninterrupted,
     first = campaign.run_campaign(TINY, out, scheduler="serial", limit=2, progress=False)
     assert len(first) == 2
     with out.open("ab") as handle:
-        handle.write(b"case=I instruments=sun unknowns=alpha,d,m count=40 initial=steady truth=actual seed=3,I,su")  # a line killed half-way
+        # a line killed half-way
+        handle.write(b"case=I instruments=sun unknowns=alpha,d,m count=40 initial=steady truth=actual seed=3,I,su")
     _fresh_process(monkeypatch)
     resumed = campaign.run_campaign(TINY, out, scheduler="serial", progress=False)
     keys = [r["key"] for r in resumed]
@@ -54,7 +55,8 @@ def test_a_finished_campaign_run_again_fits_nothing(uninterrupted):
 
 def test_the_summary_gives_the_convergence_rate_and_the_attitude_errors(uninterrupted):
     text = campaign.summary(uninterrupted[1])
-    assert "3/3 converged" in text and "max attitude error" in text and "z =" not in text  # no truth vector for Table 1's actual satellite
+    # no truth vector for Table 1's actual satellite
+    assert "3/3 converged" in text and "max attitude error" in text and "z =" not in text
 
 
 def test_a_twin_campaign_reports_z_against_the_zero_truth(tmp_path):
@@ -87,7 +89,8 @@ def test_spec_from_toml_and_its_bad_keys(tmp_path):
         campaign.parse_seeds("1-x")
 
 
-@pytest.mark.parametrize("argv", [["--cases", "V"], ["--instruments", "moon"], ["--unknowns", "beta"], ["--seeds", "a"], ["--scheduler", "udp://x"]])
+@pytest.mark.parametrize("argv", [["--cases", "V"], ["--instruments", "moon"], ["--unknowns", "beta"], ["--seeds", "a"],
+                                  ["--scheduler", "udp://x"]])
 def test_bad_campaign_input_is_one_line_and_exit_2(tmp_path, capsys, argv):
     assert main(["campaign", "--out", str(tmp_path / "t.csv"), "--seeds", "1", "--count", "5", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -108,7 +111,9 @@ def test_a_killed_worker_loses_no_fit_and_doubles_none(uninterrupted, tmp_path):
     import time
 
     out = tmp_path / "killed.csv"
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
+    with (distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0") as cluster,
+          distributed.Client(cluster) as client):
         victim = next(iter(client.run(os.getpid).values()))
         killed = []
 

@@ -43,7 +43,8 @@ def test_compiled_interval_and_its_jacobian_equal_the_virtual_machine(both):
         theirs = rk4_interval_jacobian(MODEL, 3, kernels=vm)(1234.0, X, P, DT_S, lit)
         for a, b in zip(ours, theirs):
             assert _relative(a, b) <= 1e-12
-        assert _relative(rk4_interval(MODEL, 3, kernels=kern)(1234.0, X, P, DT_S, lit), rk4_interval(MODEL, 3, kernels=vm)(1234.0, X, P, DT_S, lit)) <= 1e-12
+        assert _relative(rk4_interval(MODEL, 3, kernels=kern)(1234.0, X, P, DT_S, lit),
+                         rk4_interval(MODEL, 3, kernels=vm)(1234.0, X, P, DT_S, lit)) <= 1e-12
 
 
 def test_compiled_settle_and_its_jacobian_equal_the_virtual_machine(both):
@@ -70,7 +71,8 @@ def test_compiled_and_virtual_machine_fits_agree_to_1e_12_standard_errors(both):
 def _library(folder):
     # A tiny pair of kernels: the cache does not care what it compiles, and gcc takes ms, not s.
     x = ca.SX.sym("x", 2)
-    tiny = compiled.Kernels(ca.Function(compiled.RHS, [x], [ca.sin(x)]), ca.Function(compiled.RHS_VAR, [x], [ca.sin(x), ca.jacobian(ca.sin(x), x)]), compiled=False)
+    tiny = compiled.Kernels(ca.Function(compiled.RHS, [x], [ca.sin(x)]),
+                            ca.Function(compiled.RHS_VAR, [x], [ca.sin(x), ca.jacobian(ca.sin(x), x)]), compiled=False)
     source = compiled.generate_source(tiny)
     compiler = compiled.find_compiler()
     if compiler is None:
@@ -95,7 +97,8 @@ def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
     assert again == library and rebuilt and compiled.verified(library)
     assert library.read_bytes() == good  # the build is reproducible: the same bytes as the first
     assert not list(tmp_path.glob(".build-*"))  # no temporary left behind
-    assert float(ca.external(compiled.RHS, str(library))(np.array([0.5, 1.0]))[0]) == pytest.approx(np.sin(0.5), rel=1e-15)
+    assert (float(ca.external(compiled.RHS, str(library))(np.array([0.5, 1.0]))[0])
+            == pytest.approx(np.sin(0.5), rel=1e-15))
 
 
 def test_the_cache_key_follows_the_source_flags_and_casadi_version(monkeypatch):
@@ -120,7 +123,8 @@ def test_cache_folder_from_flag_then_environment_then_xdg(monkeypatch, tmp_path)
 
 
 @pytest.mark.parametrize("reason", ["environment", "no-compiler"])
-def test_without_compiling_the_model_runs_on_the_virtual_machine_and_says_so_once(monkeypatch, capsys, tmp_path, reason):
+def test_without_compiling_the_model_runs_on_the_virtual_machine_and_says_so_once(monkeypatch, capsys, tmp_path,
+                                                                                   reason):
     monkeypatch.setattr(compiled, "_SAID", set())
     if reason == "environment":
         monkeypatch.setenv(compiled.ENV_NO_COMPILE, "1")

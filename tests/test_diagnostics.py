@@ -27,7 +27,8 @@ def test_weak_geometry_warns_near_the_orbit_normal(gamma_deg):
 
 @pytest.mark.parametrize("name", ["I", "II", "III", "IV"])
 def test_paper_cases_do_not_warn_of_weak_geometry(name):
-    """The paper's four cases, seed 2: no weak-geometry warning (largest sd: case II alpha_3 2.0 deg, case I d_1 4.6 m)."""
+    """The paper's four cases, seed 2: no weak-geometry warning (largest sd: case II alpha_3 2.0 deg, case I d_1
+    4.6 m)."""
     assert _weak(twin_fit(CASES[name], seed=2).result) == []
 
 

@@ -32,7 +32,8 @@ def test_variational_jacobian_is_the_derivative_of_the_rk4_map():
     reference = ca.Function("ref", [t0, x0, p, dt, lit], [xf, ca.jacobian(xf, x0), ca.jacobian(xf, p)])
     x = np.r_[np.radians([0.3, 2.0, -4.0]), 1e-5, -2e-5, 3e-5, np.radians(7.0), 1e-4]
     for lit_value in (0.0, 1.0):
-        ours = rk4_interval_jacobian(MODEL, 3, kernels=vm)(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s, lit_value)
+        ours = rk4_interval_jacobian(MODEL, 3, kernels=vm)(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s,
+                                                           lit_value)
         theirs = reference(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s, lit_value)
         for a, b in zip(ours, theirs):
             a, b = np.array(a), np.array(b)

@@ -1,4 +1,5 @@
-"""Where the fit starts (issue 14, section 3): --guess in the report's units or from a fit JSON, and a tumbling guess."""
+"""Where the fit starts (issue 14, section 3): --guess in the report's units or from a fit JSON, and a tumbling
+guess."""
 
 import json
 

@@ -110,7 +110,8 @@ def test_study_reduced(name, tmp_path):
         # A truth whose bending moves its tip masses has sunlit-only products of inertia that no unknown
         # of the rigid fitting model can hold: it adds model error to every noise-free prediction
         # (+0.12 to +0.60 deg of pointing over 3 hours measured).
-        rows = [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines() if "-> " in line and "truth" in line]
+        rows = [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines()
+                if "-> " in line and "truth" in line]
         rigid = {r[0]: float(r[2]) for r in rows if r[1].startswith("rigid")}
         bending = {r[0]: float(r[2]) for r in rows if r[1].startswith("bending")}
         assert len(rigid) == len(bending) == 4 and all(bending[k] > rigid[k] for k in rigid)
@@ -131,7 +132,8 @@ def test_bending_moves_mass_switch_changes_the_truth_only(tmp_path, capsys):
     # tip masses: the same seed then reads a different truth in sunlight (its inertia changes there).
     plain, bent = tmp_path / "plain.csv", tmp_path / "bent.csv"
     assert main(["observe", "--case", "I", "--count", "12", "--instruments", "sun", "--out", str(plain)]) == 0
-    assert main(["observe", "--case", "I", "--count", "12", "--instruments", "sun", "--bending-moves-mass", "--out", str(bent)]) == 0
+    assert main(["observe", "--case", "I", "--count", "12", "--instruments", "sun", "--bending-moves-mass",
+                 "--out", str(bent)]) == 0
     assert plain.read_text() != bent.read_text()
     capsys.readouterr()
     for command in ("observe", "fit", "predict"):
