@@ -32,7 +32,8 @@ from ggfit.measurements import readings_from_record
 from ggfit.observe import observe
 from ggfit.satellite import ACTUAL
 
-TARGETS = {"solve_s": 0.15, "process_s": 1.3, "cold_over_warm": 1.5, "span_ratio": 5.0, "fits_per_cpu_s": 8.0, "cluster_over_serial": 0.65}  # issue 10
+TARGETS = {"solve_s": 0.15, "process_s": 1.3, "cold_over_warm": 1.5, "span_ratio": 5.0, "fits_per_cpu_s": 8.0,
+           "cluster_over_serial": 0.65}  # issue 10
 
 
 def readings_for(case, orbits: float | None = None):
@@ -66,15 +67,16 @@ def time_runs(fitters_by_flag, repeats):
                 walls[flag].append(time.perf_counter() - start)
                 cpus[flag].append(time.process_time() - cpu)
                 solves[flag].append(last[flag].wall_s)
-    return {flag: (statistics.median(walls[flag]), statistics.median(solves[flag]), statistics.median(cpus[flag]), last[flag]) for flag in fitters_by_flag}
+    return {flag: (statistics.median(walls[flag]), statistics.median(solves[flag]), statistics.median(cpus[flag]),
+                   last[flag]) for flag in fitters_by_flag}
 
 
 def process_wall(extra, cache_dir, env=None):
     """(wall s, CPU s of the child and its compiler) of one `ggfit fit --case I` process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "ggfit", *extra, "--cache-dir", cache_dir, "fit", "--case", "I"], check=True, capture_output=True,
-                   env=None if env is None else {**os.environ, **env})
+    subprocess.run([sys.executable, "-m", "ggfit", *extra, "--cache-dir", cache_dir, "fit", "--case", "I"], check=True,
+                   capture_output=True, env=None if env is None else {**os.environ, **env})
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -97,18 +99,22 @@ def canonical(args):
     case = CASES["I"]
     model = fitting_model(case)
     readings = readings_for(case)
-    print(f"1. canonical fit: case I, sun, {readings.count} scalar readings, steady, nine unknowns; medians of {args.repeats} interleaved runs")
+    print(f"1. canonical fit: case I, sun, {readings.count} scalar readings, steady, nine unknowns; "
+          f"medians of {args.repeats} interleaved runs")
     print(f"{'method':<20}{'path':<10}{'run_s':>8}{'solve_s':>9}{'run_cpu_s':>10}{'iter':>6}{'cost':>12}")
     for method in ("multiple-shooting", "quasilinearization"):
         timed = time_runs(fitters(model, readings, method), args.repeats)
         for flag, (wall, solve, cpu, result) in timed.items():
-            print(f"{method:<20}{'compiled' if flag else 'vm':<10}{wall:>8.3f}{solve:>9.3f}{cpu:>10.3f}{result.iterations:>6}{result.cost:>12.6f}  {result.status}")
+            print(f"{method:<20}{'compiled' if flag else 'vm':<10}{wall:>8.3f}{solve:>9.3f}{cpu:>10.3f}"
+                  f"{result.iterations:>6}{result.cost:>12.6f}  {result.status}")
         (cw, cs, cc, cr), (vw, vs, vc, vr) = timed[True], timed[False]
         shift = max(abs(a - b) / s for a, b, s in zip(cr.params, vr.params, vr.stderr))
-        print(f"{method:<20}{'ratio':<10}{cw / vw:>8.3f}{cs / vs:>9.3f}{cc / vc:>10.3f}   compiled/vm; estimates differ by {shift:.1e} stderr")
+        print(f"{method:<20}{'ratio':<10}{cw / vw:>8.3f}{cs / vs:>9.3f}{cc / vc:>10.3f}   compiled/vm; "
+              f"estimates differ by {shift:.1e} stderr")
         if method == "multiple-shooting":
             ms_solve = cs
-    print(f"   target: solve <= {TARGETS['solve_s']} s warm: {'met' if ms_solve <= TARGETS['solve_s'] else 'not met'} ({ms_solve:.3f} s)")
+    print(f"   target: solve <= {TARGETS['solve_s']} s warm: "
+          f"{'met' if ms_solve <= TARGETS['solve_s'] else 'not met'} ({ms_solve:.3f} s)")
 
 
 def process(args):
@@ -126,8 +132,11 @@ def process(args):
     for k, v in med.items():
         print(f"{k:<24}{v:>8.3f} s wall {statistics.median(c for _, c in runs[k]):>8.3f} s CPU")
     print(f"cold/warm {med['cold'] / med['warm']:.3f}; warm/no-compile {med['warm'] / med['no-compile']:.3f}")
-    print(f"   target: process <= {TARGETS['process_s']} s: {'met' if med['warm'] <= TARGETS['process_s'] else 'not met'} ({med['warm']:.3f} s); "
-          f"cold <= {TARGETS['cold_over_warm']}x warm: {'met' if med['cold'] <= TARGETS['cold_over_warm'] * med['warm'] else 'not met'} ({med['cold'] / med['warm']:.2f}x)")
+    print(f"   target: process <= {TARGETS['process_s']} s: "
+          f"{'met' if med['warm'] <= TARGETS['process_s'] else 'not met'} ({med['warm']:.3f} s); "
+          f"cold <= {TARGETS['cold_over_warm']}x warm: "
+          f"{'met' if med['cold'] <= TARGETS['cold_over_warm'] * med['warm'] else 'not met'} "
+          f"({med['cold'] / med['warm']:.2f}x)")
 
 
 def data_span(args):
@@ -145,9 +154,11 @@ def data_span(args):
             walls.append(time.perf_counter() - start)
             cpus.append(time.process_time() - cpu)
         span[orbits] = statistics.median(walls), statistics.median(cpus)
-        print(f"{orbits:>5g} orbits {result.n_readings:>5} readings {span[orbits][0]:>8.3f} s wall {span[orbits][1]:>8.3f} s CPU {result.iterations:>3} it.  {result.status}")
+        print(f"{orbits:>5g} orbits {result.n_readings:>5} readings {span[orbits][0]:>8.3f} s wall "
+              f"{span[orbits][1]:>8.3f} s CPU {result.iterations:>3} it.  {result.status}")
     ratio, ratio_cpu = span[50.0][0] / span[5.0][0], span[50.0][1] / span[5.0][1]
-    print(f"50/5 orbits {ratio:.2f} wall, {ratio_cpu:.2f} CPU   target <= {TARGETS['span_ratio']}: {'met' if ratio <= TARGETS['span_ratio'] else 'not met'}")
+    print(f"50/5 orbits {ratio:.2f} wall, {ratio_cpu:.2f} CPU   target <= {TARGETS['span_ratio']}: "
+          f"{'met' if ratio <= TARGETS['span_ratio'] else 'not met'}")
 
 
 def campaigns(args):
@@ -158,14 +169,19 @@ def campaigns(args):
             os.environ["GGFIT_NO_TRUTH_CACHE"] = off
             campaign._STATE.clear()
             cpu = time.process_time()
-            rows = campaign.run_campaign(spec, os.path.join(folder, f"serial20{off}.csv"), scheduler="serial", progress=False)
+            rows = campaign.run_campaign(spec, os.path.join(folder, f"serial20{off}.csv"), scheduler="serial",
+                                         progress=False)
             total_cpu = time.process_time() - cpu
             fits = [float(r["cpu_s"]) for r in rows]
             rate = len(rows) / total_cpu
             rate_reused = (len(rows) - 1) / sum(fits[1:])
-            print(f"4. campaign of 20 case I seeds on one problem (serial, warm library, {label}): {len(rows)} fits, {sum(r['converged'] == '1' for r in rows)} converged")
-            print(f"   {total_cpu:.2f} CPU s in all (problem built once) = {rate:.2f} fits per CPU-second; after the first fit {rate_reused:.2f}; first fit {fits[0]:.3f}, median fit {statistics.median(fits[1:]):.3f} CPU s")
-            print(f"   target >= {TARGETS['fits_per_cpu_s']} fits per CPU-second: {'met' if rate >= TARGETS['fits_per_cpu_s'] else 'not met'} ({rate:.2f})")
+            print(f"4. campaign of 20 case I seeds on one problem (serial, warm library, {label}): {len(rows)} fits, "
+                  f"{sum(r['converged'] == '1' for r in rows)} converged")
+            print(f"   {total_cpu:.2f} CPU s in all (problem built once) = {rate:.2f} fits per CPU-second; "
+                  f"after the first fit {rate_reused:.2f}; first fit {fits[0]:.3f}, "
+                  f"median fit {statistics.median(fits[1:]):.3f} CPU s")
+            print(f"   target >= {TARGETS['fits_per_cpu_s']} fits per CPU-second: "
+                  f"{'met' if rate >= TARGETS['fits_per_cpu_s'] else 'not met'} ({rate:.2f})")
         os.environ.pop("GGFIT_NO_TRUTH_CACHE")
         big = campaign.CampaignSpec(seeds=tuple(range(1, 41)), count=100)
         campaign._STATE.clear()
@@ -177,8 +193,10 @@ def campaigns(args):
         cluster = time.perf_counter() - start
         same = sorted(r["key"] for r in local) == sorted(f.key for f in big.fits())
         ratio = cluster / serial
-        print(f"   40 fits: serial {serial:.2f} s, local cluster of {os.cpu_count()} workers {cluster:.2f} s (startup included); ratio {ratio:.3f}; every fit once: {same}")
-        print(f"   target ratio <= {TARGETS['cluster_over_serial']}: {'met' if ratio <= TARGETS['cluster_over_serial'] else 'not met'} ({ratio:.2f})")
+        print(f"   40 fits: serial {serial:.2f} s, local cluster of {os.cpu_count()} workers {cluster:.2f} s "
+              f"(startup included); ratio {ratio:.3f}; every fit once: {same}")
+        print(f"   target ratio <= {TARGETS['cluster_over_serial']}: "
+              f"{'met' if ratio <= TARGETS['cluster_over_serial'] else 'not met'} ({ratio:.2f})")
 
 
 if __name__ == "__main__":

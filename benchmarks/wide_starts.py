@@ -7,7 +7,8 @@ within 0.1 standard error of the same method's fit from zero; a "false converged
 "converged" status that does not reach it (within 1 standard error). Refused starts (not
 observable at the guess) and failures are counted apart.
 
-    PYTHONPATH=. python benchmarks/wide_starts.py [--starts 30] [--seed 14] [--methods multiple-shooting,quasilinearization] [--no-check] [--no-restart]
+    PYTHONPATH=. python benchmarks/wide_starts.py [--starts 30] [--seed 14]
+        [--methods multiple-shooting,quasilinearization] [--no-check] [--no-restart]
 """
 
 import argparse
@@ -54,13 +55,15 @@ def main():
     parser.add_argument("--seed", type=int, default=14, help="seed of the starts")
     parser.add_argument("--methods", default="multiple-shooting,quasilinearization")
     parser.add_argument("--no-check", action="store_true", help="skip the observability test at the guess")
-    parser.add_argument("--no-restart", action="store_true", help="no second start from zero (FitOptions.restart_from_zero)")
+    parser.add_argument("--no-restart", action="store_true",
+                        help="no second start from zero (FitOptions.restart_from_zero)")
     args = parser.parse_args()
     case = CASES["I"]
     record, _ = observe(ACTUAL, case, ("sun",), seed=1)
     starts = wide_starts(args.starts, args.seed)
     for method in args.methods.split(","):
-        fitter = fit_observations([case], [record], ("sun",), FitOptions(method=method, restart_from_zero=not args.no_restart))
+        options = FitOptions(method=method, restart_from_zero=not args.no_restart)
+        fitter = fit_observations([case], [record], ("sun",), options)
         reference = fitter.run()
         kinds = collections.Counter()
         for guess in starts:
