@@ -5,19 +5,19 @@ runs, returning result objects whose `summary()` (and notebook HTML) reads like 
 from __future__ import annotations
 
 import html
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from . import config
 from .cases import Case
 from .constants import MAX_OBSERVATIONS
-from .dates import case_at_epoch, epoch_metadata, record_epoch
+from .dates import case_at_epoch, record_epoch
 from .editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from .ephemeris import parse_epoch_utc
 from .errors import GGFitError
 from .fit import FitOptions, FitResult
 from .instruments import INSTRUMENTS, parse_instruments
-from .observe import observe as observe_truth
+from .pipeline import observed_record
 from .predict import FittedSatellite, Prediction, load_fit, prediction_times
 from .predict import predict as predict_fitted
 from .record import ObservationRecord, read_record
@@ -51,7 +51,8 @@ class Fit:
         return fit_report(self.result)
 
     def __repr__(self) -> str:
-        return f"<ggfit.Fit case {self.case.name}: {self.result.status}, reduced chi-square {self.result.reduced_chi2:.3f}>"
+        r = self.result
+        return f"<ggfit.Fit case {self.case.name}: {r.status}, reduced chi-square {r.reduced_chi2:.3f}>"
 
     def _repr_html_(self) -> str:
         return _pre(self.summary())
@@ -80,9 +81,9 @@ def _instruments(instruments) -> tuple:
     return parse_instruments(instruments) if isinstance(instruments, str) else tuple(instruments)
 
 
-def _options(unknowns, method: str, initial_state: str) -> FitOptions:
+def _options(unknowns, method: str, initial_state: str, consider: bool) -> FitOptions:
     selection = parse_unknowns(unknowns) if isinstance(unknowns, str) else tuple(unknowns)
-    return FitOptions(method=method, unknowns=selection, initial_state=initial_state)
+    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, consider=consider)
 
 
 def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int = MAX_OBSERVATIONS,
@@ -91,17 +92,16 @@ def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int 
     epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date)."""
     when = parse_epoch_utc(epoch) if epoch else None
     geometry = case_at_epoch(case if isinstance(case, Case) else config.resolve_case(case), when)
-    record, _ = observe_truth(satellite, geometry, _instruments(instruments), seed, count)
-    return record if when is None else replace(record, metadata={**record.metadata, **epoch_metadata(when)})
+    return observed_record(satellite, geometry, _instruments(instruments), seed, count, epoch=when)[0]
 
 
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
-        count: int = MAX_OBSERVATIONS) -> Fit:
+        count: int = MAX_OBSERVATIONS, consider: bool = True) -> Fit:
     """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
     with seed and count). case: the record's geometry (default the case its header names);
-    edit_sigma: sigma editing k, None for none."""
-    options = _options(unknowns, method, initial_state)
+    edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py)."""
+    options = _options(unknowns, method, initial_state, consider)
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
         record_or_case = read_record(record_or_case)
     if isinstance(record_or_case, ObservationRecord):
@@ -118,9 +118,10 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     return Fit(twin.result, geometry, twin.observations[0], twin.truths[0])
 
 
-def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool = True,
+def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,
             points_per_orbit: int = 40) -> Predicted:
-    """Propagate a Fit (or a fit JSON path) over hours in case (default the fit's own geometry)."""
+    """Propagate a Fit (or a fit JSON path) over hours in case (default the fit's own geometry); bands: True
+    (consider when the fit has it, else noise), "consider", "noise" or False."""
     if isinstance(fitted, Fit):
         satellite, geometry = FittedSatellite.from_result(fitted.result), fitted.case
     else:

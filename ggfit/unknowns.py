@@ -211,7 +211,8 @@ def parse_prior(text: str) -> Prior:
         if not math.isfinite(mu_v):
             raise GGFitError(f"--prior {u.name}: MEAN must be a finite number ({u.unit}), got {mu.strip()!r}")
         if not (math.isfinite(sd_v) and sd_v > 0.0):
-            raise GGFitError(f"--prior {u.name}: variance must be positive and finite, got SIGMA {sd.strip()!r} ({u.unit})")
+            raise GGFitError(
+                f"--prior {u.name}: variance must be positive and finite, got SIGMA {sd.strip()!r} ({u.unit})")
         index.append(u.index)
         mean.append(mu_v / u.factor)
         sigma.append(sd_v / u.factor)
@@ -219,8 +220,32 @@ def parse_prior(text: str) -> Prior:
 
 
 __all__ = [
-    "FACTORS", "GROUPS", "NAMES", "N_PAPER", "PAPER", "PAPER_FACTORS", "PAPER_GROUPS", "PAPER_NAMES", "PAPER_SCALES",
-    "PAPER_SIX", "PAPER_UNITS", "SCALES",
-    "BOOMS", "CONSIDERED", "STATE_NAMES", "STATE_SCALES", "THETA_DS", "UNITS", "UNKNOWNS", "Prior", "Unknown", "carried", "from_json",
-    "names", "parse_guess", "parse_prior", "parse_unknowns", "to_json",
+    "BOOMS",
+    "CONSIDERED",
+    "FACTORS",
+    "GROUPS",
+    "NAMES",
+    "N_PAPER",
+    "PAPER",
+    "PAPER_FACTORS",
+    "PAPER_GROUPS",
+    "PAPER_NAMES",
+    "PAPER_SCALES",
+    "PAPER_SIX",
+    "PAPER_UNITS",
+    "SCALES",
+    "STATE_NAMES",
+    "STATE_SCALES",
+    "THETA_DS",
+    "UNITS",
+    "UNKNOWNS",
+    "Prior",
+    "Unknown",
+    "carried",
+    "from_json",
+    "names",
+    "parse_guess",
+    "parse_prior",
+    "parse_unknowns",
+    "to_json",
 ]

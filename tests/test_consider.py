@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from ggfit.cases import CASES
-from ggfit.config import parse_satellite, dumps
+from ggfit.config import dumps, parse_satellite
 from ggfit.consider import consider_analysis
 from ggfit.dynamics import build_model
 from ggfit.errors import GGFitError
