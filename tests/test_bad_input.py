@@ -272,21 +272,21 @@ def test_predict_refuses_a_bad_fit_file_naming_it(variant, tmp_path, fit_json, c
 
 @pytest.mark.parametrize("error", [ZeroDivisionError("boom"), ValueError("math domain error"), KeyError("x")])
 def test_unexpected_exception_is_one_line_with_a_debug_hint(error, monkeypatch, capsys):
-    from ggfit import cli
+    from ggfit import config
 
     def explode(*_args, **_kwargs):
         raise error
 
-    monkeypatch.setattr(cli.config, "resolve_case", explode)
+    monkeypatch.setattr(config, "resolve_case", explode)
     status = main(["modes"])
     err = _one_line_error(capsys, status, EXIT_INTERNAL, "--debug")
     assert type(error).__name__ in err
 
 
 def test_debug_shows_the_traceback(monkeypatch):
-    from ggfit import cli
+    from ggfit import config
 
-    monkeypatch.setattr(cli.config, "resolve_case", lambda *_: 1 / 0)
+    monkeypatch.setattr(config, "resolve_case", lambda *_: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         main(["--debug", "modes"])
 
