@@ -124,5 +124,6 @@ def main(argv=None) -> int:
             return EXIT_USAGE
         return _unexpected(exc)
 
+
 if __name__ == "__main__":
     sys.exit(main())
