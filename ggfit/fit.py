@@ -409,13 +409,21 @@ class Fitter:
         )
 
     def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
-        """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record)."""
+        """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record).
+
+        A start that fails is repeated: from zero (`_restarted_from_zero`), then from the baseline's estimate
+        (`_rescued_by_baseline`), when FitOptions.restart_from_zero allows it."""
         if data is None:
             data = [r.readings.stacked() for r in self.records]
             if values is not None or sigmas is not None:
                 own_values, own_sigmas = data[0]
                 data = [(own_values if values is None else values, own_sigmas if sigmas is None else sigmas)]
         guess = np.zeros(self.n_params) if guess is None else np.asarray(guess, dtype=float)
+        result = self._restarted_from_zero(self._run_once(data, guess, check), data, guess, check)
+        return self._rescued_by_baseline(result, data, guess, check)
+
+    def _run_once(self, data, guess: np.ndarray, check: bool) -> FitResult:
+        """One start of the method from the guess, with its covariance and warnings."""
         x_refs, start_note = self.starting_nodes(guess)
         at = guess if start_note is None else np.zeros(self.n_params)
         warnings = ([] if start_note is None else [start_note]) + (self.check_observable(x_refs, at) if check else [])
@@ -456,7 +464,29 @@ class Fitter:
         )
         if status == "converged" or result.poor:
             result = self._with_uncertainty(result, solution, h, sigmas)
-        return self._restarted_from_zero(result, data, guess, check)
+        return result
+
+    def _rescued_by_baseline(self, result: FitResult, data, guess, check: bool) -> FitResult:
+        """A third start (issue 14: "the paper's ... estimate as a starting point"): when multiple shooting fails
+        outright, the quasilinearization of the first record runs from the same guess, and multiple shooting is
+        repeated from its estimate if it converged. Measured: a hidden satellite with 12 deg of yaw (perturbed.draw
+        seed 102, case II) failed from zero in 8 of 8 seeds, IPOPT running off to alpha_3 = -52 deg, while the
+        baseline converged in 13 iterations to the optimum that multiple shooting reaches from the truth."""
+        if not (self.options.restart_from_zero and result.status.startswith("failed: ")
+                and isinstance(self.method, MultipleShooting)):
+            return result
+        options = self.options
+        baseline = Quasilinearization(options.max_iter_quasilinear)
+        problem = baseline.build(self.records[:1], self.selection, options.initial_state, options.prior)
+        start = baseline.solve(problem, data[:1], guess, self.starting_nodes(guess)[0][:1])
+        if not start.converged:
+            return result
+        retry = self._run_once(data, start.params, check)
+        if not retry.converged:
+            return result
+        note = (f"multiple shooting from the guess ended '{result.status}'; restarted from the quasilinearization's "
+                f"estimate ({start.iterations} iterations of the first record)")
+        return replace(retry, extra={**retry.extra, "warnings": [note, *retry.extra["warnings"]]})
 
     @cached_property
     def _consider_built(self):
@@ -490,7 +520,7 @@ class Fitter:
         allow it; the lower-cost converged fit is kept, with a warning saying which."""
         if result.converged or not self.options.restart_from_zero or not np.any(guess):
             return result
-        retry = self.run(data, guess=None, check=check)
+        retry = self._run_once(data, np.zeros(self.n_params), check)
         if not retry.converged or (result.poor and result.cost < retry.cost):
             return result
         note = f"the fit from the guess ended '{result.status}' (cost {result.cost:.6g}); kept the fit from zero"

@@ -154,13 +154,13 @@ def test_fit_json_consider_block_reaches_predict_and_widens_the_band(tmp_path):
 @pytest.mark.slow
 def test_consider_z_scores_cover_a_hidden_satellite():
     """Seeded Monte Carlo on a satellite unlike Table 1's (its considered values drawn from its tolerances, its
-    offset and dipole random; case II): the consider z-scores of the nine stay within +-3 over four seeds, where
+    offset and dipole random; case I): the consider z-scores of the nine stay within +-3 over four seeds, where
     the noise-only ones do not (measured: noise largest |z| 5-6 on this satellite)."""
     truth, _ = draw(ASSUMED, 101)
     true = true_unknowns(truth)
     z_consider, z_noise = [], []
     for seed in (1, 2, 3, 4):
-        r = twin_fit(CASES["II"], options=FitOptions(consider=True), seed=seed, truth=truth).result
+        r = twin_fit(CASE_I, options=FitOptions(consider=True), seed=seed, truth=truth).result
         assert r.converged
         z_consider.append((r.params[:9] - true) / r.consider_stderr[:9])
         z_noise.append((r.params[:9] - true) / r.stderr[:9])
@@ -172,3 +172,15 @@ def test_consider_rows_have_units_and_keys():
     for i in CONSIDERED:
         u = UNKNOWNS[i]
         assert u.optional and u.unit and u.json_key and u.scale > 0
+
+
+def test_consider_bands_of_a_fit_without_consider_is_one_clear_line(tmp_path, capsys):
+    from ggfit.cli import main
+
+    fit = tmp_path / "fit.json"
+    assert main(["fit", "--case", "I", "--count", "30", "--no-consider", "--json", str(fit)]) == 0
+    assert json.loads(fit.read_text())["consider"] is None
+    capsys.readouterr()
+    code = main(["predict", "--fit", str(fit), "--case", "II", "--hours", "0.5", "--bands", "consider"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code != 0 and len(err) == 1 and "--bands noise" in err[0]

@@ -35,16 +35,19 @@ ANGLES = ("roll", "pitch", "yaw")
 
 
 def z_scores(truth, case_name: str, seeds, count: int) -> tuple[np.ndarray, np.ndarray, list]:
-    """(z noise, z consider) (seeds x 9) of the fits of `truth` observed in one case, and the statuses."""
-    z_noise, z_consider, statuses = [], [], []
+    """(z noise, z consider) (converged seeds x 9) of the fits of `truth` observed in one case, the statuses and
+    the first warning of each fit."""
+    z_noise, z_consider, statuses, warned = [], [], [], []
     true = true_unknowns(truth)
     for seed in seeds:
         r = twin_fit(CASES[case_name], options=FitOptions(consider=True), count=count, seed=seed, truth=truth).result
         statuses.append(r.status)
-        error = r.params[:9] - true
-        z_noise.append(error / r.stderr[:9])
-        z_consider.append(error / r.consider_stderr[:9])
-    return np.array(z_noise), np.array(z_consider), statuses
+        warned.append(r.extra["warnings"][0] if r.extra.get("warnings") else "")
+        if r.converged:  # a failed fit has no standard errors to score against
+            error = r.params[:9] - true
+            z_noise.append(error / r.stderr[:9])
+            z_consider.append(error / r.consider_stderr[:9])
+    return np.array(z_noise).reshape(-1, 9), np.array(z_consider).reshape(-1, 9), statuses, warned
 
 
 def joint_prediction(seed: int, count: int, hours: float, points_per_orbit: int) -> dict:
@@ -83,14 +86,17 @@ def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
     hidden = HIDDEN[:1] if reduced else HIDDEN
     truths = [(f"hidden {s} ({c})", draw(ASSUMED, s)[0], c) for s, c in hidden] + [("Table 1 actual (I)", ACTUAL, "I")]
-    rows, all_z, all_noise = [], [], []
+    rows, all_z, all_noise, fits = [], [], [], [0, 0]
     for label, truth, case_name in truths:
-        zn, zc, statuses = z_scores(truth, case_name, seeds, count)
+        zn, zc, statuses, warned = z_scores(truth, case_name, seeds, count)
         all_z.append(zc)
         all_noise.append(zn)
+        fits = [fits[0] + sum(s == "converged" for s in statuses), fits[1] + len(statuses)]
         converged = sum(s == "converged" for s in statuses)
-        rows.append([label, f"{converged}/{len(seeds)}",
-                     *(f"{np.max(np.abs(zn[:, i])):.1f} / {np.max(np.abs(zc[:, i])):.2f}" for i in range(9))])
+        rescued = sum("quasilinearization's estimate" in w for w in warned)
+        cells = [f"{np.max(np.abs(zn[:, i])):.1f} / {np.max(np.abs(zc[:, i])):.2f}" if len(zc) else "-"
+                 for i in range(9)]
+        rows.append([label, f"{converged}/{len(seeds)} ({rescued} from the baseline's estimate)", *cells])
     z = np.vstack(all_z)
     zn = np.vstack(all_noise)
     z_table = markdown_table(["truth (case)", "converged", *PAPER_NAMES], rows)
@@ -130,7 +136,8 @@ def main(out_dir, reduced: bool = False) -> str:
     inside = min(np.mean([j["consider"][n][0] for j in joint]) for n in ANGLES)
     width = max(np.median([j["consider"][n][1] for j in joint]) for n in ANGLES)
     verdict = (
-        f"With the consider covariance {np.mean(np.abs(z) <= 3):.3f} of the {z.size} z-scores lie within +-3 "
+        f"{fits[0]} of {fits[1]} fits converged. With the consider covariance {np.mean(np.abs(z) <= 3):.3f} of their "
+        f"{z.size} z-scores lie within +-3 "
         f"(largest |z| {np.max(np.abs(z)):.2f}; with the noise covariance alone {np.mean(np.abs(zn) <= 3):.3f}, "
         f"largest {np.max(np.abs(zn)):.1f}). The joint prediction keeps at least {inside:.2f} of its points inside "
         f"the 2-sigma consider band (mean over seeds, worst angle), the band's half-width at most {width:.2f} times "
