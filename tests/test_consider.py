@@ -127,7 +127,8 @@ def test_a_zero_tolerance_drops_the_quantity():
     assert "bias_sun_1_A" in names and "bending_a" in names
     from ggfit.consider import considered_quantities
 
-    names = {q.name for q in considered_quantities(quiet, twin.fitter.selection, [r.readings for r in twin.fitter.records])}
+    readings = [r.readings for r in twin.fitter.records]
+    names = {q.name for q in considered_quantities(quiet, twin.fitter.selection, readings)}
     assert not any(n.startswith(("bias_sun", "bending_")) for n in names) and "beta_a" in names
 
 
@@ -148,7 +149,8 @@ def test_fit_json_consider_block_reaches_predict_and_widens_the_band(tmp_path):
     assert np.all(consider >= noise) and np.all(np.mean(consider, axis=0) > 1.05 * np.mean(noise, axis=0))
     data = json.loads(path.read_text())
     assert set(data["consider"]["stderr"]) == {"alpha_deg", "d_m", "m_Wbm"}
-    assert data["attitude_sigma_deg"][0]["consider"]["mean"]["yaw"] > data["attitude_sigma_deg"][0]["noise"]["mean"]["yaw"]
+    bands = data["attitude_sigma_deg"][0]
+    assert bands["consider"]["mean"]["yaw"] > bands["noise"]["mean"]["yaw"]
 
 
 @pytest.mark.slow

@@ -44,3 +44,24 @@ def test_no_false_convergence_from_wide_starts(sun_readings, method):
         if result.converged:
             assert result.iterations >= 1
             assert np.max(np.abs(result.params - reference.params) / reference.stderr) < 0.1
+
+
+@pytest.mark.slow
+def test_a_failed_start_is_rescued_by_the_baseline_estimate():
+    """A hidden satellite whose truth yaws by 12 deg (perturbed.draw seed 102, case II): multiple shooting from zero
+    fails (IPOPT runs off to alpha_3 = -52 deg), the quasilinearization converges from zero, and multiple shooting
+    from its estimate converges to the optimum it reaches from the truth (same cost to 1e-6), saying so."""
+    from ggfit.perturbed import draw, true_unknowns
+    from ggfit.satellite import ASSUMED
+    from ggfit.twin import twin_fit
+
+    truth, _ = draw(ASSUMED, 102)
+    twin = twin_fit(CASES["II"], seed=1, truth=truth)
+    result = twin.result
+    assert result.converged
+    assert any("restarted from the quasilinearization's estimate" in w for w in result.extra["warnings"])
+    plain = twin.fitter.run(guess=true_unknowns(truth), check=False)
+    assert plain.converged and abs(plain.cost - result.cost) < 1e-6 * plain.cost
+    no_rescue = Fitter(twin.fitter.records[0].model, twin.fitter.records[0].readings,
+                       FitOptions(restart_from_zero=False)).run()
+    assert not no_rescue.converged
