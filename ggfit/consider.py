@@ -22,12 +22,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .dynamics import N_STATES, build_model
-from .instruments import DAMPER, HORIZON, SUN
+from .instruments import DAMPER, HORIZON, INSTRUMENTS, SUN
 from .perturbed import row_sigma
 from .sensitivity import reading_jacobian
 from .unknowns import CONSIDERED, NAMES, UNKNOWNS, carried
-
-BIAS_COMPONENTS = {SUN: ("A", "B"), HORIZON: ("roll", "pitch"), DAMPER: ("angle",)}
 
 
 @dataclass(frozen=True)
@@ -60,7 +58,7 @@ def considered_quantities(satellite, selection, readings_list) -> tuple:
     keys = dict.fromkeys(g.key for readings in readings_list for g in readings.groups)
     for name, head in keys:
         sigma = _bias_sigma(satellite, name)
-        for c, label in enumerate(BIAS_COMPONENTS[name]):
+        for c, label in enumerate(INSTRUMENTS[name].labels):
             if sigma > 0.0:
                 tag = f"bias_{name}_{head}_{label}" if name == SUN else f"bias_{name}_{label}"
                 out.append(Considered(tag, sigma, "deg", math.degrees(1.0), bias=(name, head, c)))
@@ -207,5 +205,5 @@ def z_columns(ext_selection, selection, k: int, record: int | None) -> list:
     return pairs
 
 
-__all__ = ["BIAS_COMPONENTS", "ConsiderAnalysis", "Considered", "attitude_sigma", "consider_analysis",
+__all__ = ["ConsiderAnalysis", "Considered", "attitude_sigma", "consider_analysis",
            "considered_quantities", "extended_records", "z_columns"]

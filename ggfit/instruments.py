@@ -312,15 +312,16 @@ class Instrument:
     count_max: int  # |count| at most, in a record
     read: Callable
     predict: Callable
+    labels: tuple = ()  # a name per value, for its bias in the consider covariance (consider.py)
 
 
 INSTRUMENTS = {
     SUN: Instrument(SUN, HEADS, 2, SUN_COUNT_MAX, _sun_rows,
-                    lambda sun_b, x, head: casadi.vertcat(*sun_angles_symbolic(sun_b, head))),
+                    lambda sun_b, x, head: casadi.vertcat(*sun_angles_symbolic(sun_b, head)), ("A", "B")),
     HORIZON: Instrument(HORIZON, (0,), 2, SUN_COUNT_MAX, _quantized_reader(HORIZON, (0, 1), HORIZON_QUANTUM_RAD),
-                        lambda sun_b, x, head: casadi.vertcat(*horizon_symbolic(x[0], x[1]))),
+                        lambda sun_b, x, head: casadi.vertcat(*horizon_symbolic(x[0], x[1])), ("roll", "pitch")),
     DAMPER: Instrument(DAMPER, (0,), 1, SUN_COUNT_MAX, _quantized_reader(DAMPER, (6,), DAMPER_QUANTUM_RAD),
-                       lambda sun_b, x, head: damper_symbolic(x[6])),
+                       lambda sun_b, x, head: damper_symbolic(x[6]), ("angle",)),
 }  # the record's count columns hold -128..128 (eq. A2) for every instrument
 
 
