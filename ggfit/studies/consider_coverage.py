@@ -108,9 +108,9 @@ def main(out_dir, reduced: bool = False) -> str:
         inside = {n: [j[kind][n][0] for j in joint] for n in ANGLES}
         width = {n: [j[kind][n][1] for j in joint] for n in ANGLES}
         prows.append([kind, *(f"{np.mean(inside[n]):.2f} ({np.min(inside[n]):.2f})" for n in ANGLES),
-                      *(f"{np.median(width[n]):.2f}" for n in ANGLES)])
+                      *(f"{np.median(width[n]):.2f} ({np.min(width[n]):.2f}-{np.max(width[n]):.2f})" for n in ANGLES)])
     p_table = markdown_table(["bands", *(f"{n} inside 2-sigma, mean (min)" for n in ANGLES),
-                              *(f"{n} 2-sigma half-width / RMS, median" for n in ANGLES)], prows)
+                              *(f"{n} 2-sigma half-width / RMS, median (range)" for n in ANGLES)], prows)
 
     ratio = reading_variance_ratio(seeds[:2] if reduced else seeds[:4])
     v_table = markdown_table(["variance model", "mean (reading - exact)^2 / variance", "range"],
