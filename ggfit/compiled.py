@@ -14,6 +14,12 @@ compiler flags, the CasADi version and the platform, so a second process only lo
 sidecar file holds the SHA-256 of the library's bytes; a library that does not match it (a
 truncated or corrupt file) is rebuilt, never loaded. Both are written to temporary files in
 the cache folder and renamed into place, so concurrent processes never load half a file.
+
+A warm process need not build the SX kernels or generate their C to find the library: a small
+index file, named by a SHA-256 of the model's serialized SX right-hand side, its unknowns, this
+module's own code (the kernels' recipe), the flags, the compiler, CasADi and the platform, holds
+the library's file name (issue 10: 0.1 s per process). A cold process can start gcc early
+(`prepare`, before the truth is simulated) and collect the library when the fit first needs it.
 """
 
 from __future__ import annotations
@@ -69,6 +75,8 @@ class _Settings:
 _SETTINGS = _Settings()
 _KERNELS = ModelCache()
 _SAID = set()  # stderr notes already given in this process
+_PENDING: dict = {}  # (cache folder, model key) -> _Build started by prepare()
+_RECIPE: list = []  # this module's SHA-256, once read
 
 
 def configure(compile: bool | None = None, cache_dir: str | None = None) -> None:
@@ -122,22 +130,88 @@ def kernels(model: Model, allow_compile: bool = True) -> Kernels:
     return _KERNELS.get(model, (want, folder), lambda: _build(model, want, Path(folder)))
 
 
+def prepare(model: Model) -> None:
+    """Start compiling the model's kernels in the background if they are requested and not cached.
+
+    gcc runs as a child process while this one goes on (e.g. simulating the truth on the other
+    core); `kernels` collects the library when first asked. Does nothing when warm or not compiling.
+    """
+    compiler = find_compiler() if compile_requested() else None
+    if compiler is None:
+        return
+    folder = cache_dir()
+    key = model_key(model, compiler)
+    if (str(folder), key) in _PENDING or _indexed_library(folder, key) is not None:
+        return
+    try:
+        _PENDING[(str(folder), key)] = _Build(generate_source(symbolic_kernels(model)), folder, compiler)
+    except OSError:
+        return  # kernels() builds in the foreground and reports what fails
+
+
 def _build(model: Model, want: bool, folder: Path) -> Kernels:
-    sx = symbolic_kernels(model)
     if not want:
         _say_once("ggfit: --no-compile / GGFIT_NO_COMPILE: the model runs on CasADi's SX virtual machine (slower)")
-        return sx
+        return symbolic_kernels(model)
     compiler = find_compiler()
     if compiler is None:
         _say_once("ggfit: no C compiler (gcc or cc) found: the model runs on CasADi's SX virtual machine (slower)")
-        return sx
+        return symbolic_kernels(model)
+    key = model_key(model, compiler)
     try:
-        library, _ = kernel_library(generate_source(sx), folder, compiler)
+        library = _indexed_library(folder, key)
+        if library is None:
+            pending = _PENDING.pop((str(folder), key), None)
+            if pending is not None:
+                library = pending.finish()
+            else:
+                library, _ = kernel_library(generate_source(symbolic_kernels(model)), folder, compiler)
+            _write_index(folder, key, library)
     except (OSError, subprocess.SubprocessError, GGFitError) as exc:
         _say_once(f"ggfit: compiling the model failed ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}): it runs on CasADi's SX virtual machine (slower)")
-        return sx
+        return symbolic_kernels(model)
     options = {"enable_fd": True}  # nlpsol builds nlp_grad at start; the fit never evaluates it
     return Kernels(ca.external(RHS, str(library), options), ca.external(RHS_VAR, str(library), options), compiled=True)
+
+
+def _recipe() -> str:
+    """SHA-256 of this module's code: how the kernels are built from the model (read once)."""
+    if not _RECIPE:
+        _RECIPE.append(file_sha256(Path(__file__)))
+    return _RECIPE[0]
+
+
+def model_key(model: Model, compiler: str) -> str:
+    """SHA-256 of what determines a model's library without generating its C: the serialized SX rhs, the
+    unknowns, this module's code, the flags, the compiler, the CasADi version and the platform."""
+    parts = (model.f_lit.serialize(), str(model.n_unknowns), _recipe(), " ".join(CFLAGS), os.path.basename(compiler),
+             ca.__version__, platform.platform(), platform.machine())
+    return hashlib.sha256("\0".join(parts).encode()).hexdigest()
+
+
+def _index_path(folder: Path, key: str) -> Path:
+    return Path(folder) / f"ggfit-model-{key[:32]}.index"
+
+
+def _indexed_library(folder: Path, key: str) -> Path | None:
+    """The verified library the index of this model key names, or None (no index, or a library not verified)."""
+    try:
+        name = _index_path(folder, key).read_text().strip()
+    except (OSError, UnicodeDecodeError):
+        return None
+    library = Path(folder) / name
+    if os.path.basename(name) != name or not name.endswith(".so") or not verified(library):
+        return None
+    return library
+
+
+def _write_index(folder: Path, key: str, library: Path) -> None:
+    """Record the library's file name under the model key (temporary file, then renamed into place)."""
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".index-")
+    with os.fdopen(fd, "w") as out:
+        out.write(Path(library).name + "\n")
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, _index_path(folder, key))
 
 
 def _say_once(message: str) -> None:
@@ -178,23 +252,48 @@ def verified(library: Path) -> bool:
         return False
 
 
+def library_path(source: str, folder: Path, compiler: str) -> Path:
+    """Where the library of this source lives in the cache folder."""
+    return Path(folder) / f"ggfit-{cache_key(source, compiler)[:32]}.so"
+
+
 def kernel_library(source: str, folder: Path, compiler: str) -> tuple[Path, bool]:
     """(path of the verified shared library for this source, whether it was built now)."""
-    library = Path(folder) / f"ggfit-{cache_key(source, compiler)[:32]}.so"
+    library = library_path(source, folder, compiler)
     if verified(library):
         return library, False
-    library.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-") as work:
-        work = Path(work)
+    return _Build(source, folder, compiler).finish(), True
+
+
+class _Build:
+    """One run of the compiler on a source, started at once in a private temporary folder of the cache.
+
+    `finish` waits for it, writes the sidecar hash and renames both into place (atomic, so two
+    processes building the same library at once each install the same bytes).
+    """
+
+    def __init__(self, source: str, folder: Path, compiler: str):
+        self.compiler, self.library = compiler, library_path(source, folder, compiler)
+        self.library.parent.mkdir(parents=True, exist_ok=True)
+        self._work = tempfile.TemporaryDirectory(dir=self.library.parent, prefix=".build-")
+        work = Path(self._work.name)
         (work / _SOURCE_NAME).write_text(source)
-        run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], check=False, cwd=work, capture_output=True, text=True)
-        if run.returncode != 0:
-            raise GGFitError(f"{compiler} exited with {run.returncode}: {run.stderr.strip()[:200]}")
-        built = work / "kernels.so"
-        digest = work / "kernels.sha256"
-        digest.write_text(file_sha256(built) + "\n")
-        os.replace(built, library)
-        os.replace(digest, library.with_suffix(".sha256"))
-    if not verified(library):
-        raise GGFitError(f"the compiled model at {library} does not match its hash after writing")
-    return library, True
+        self._run = subprocess.Popen([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+    def finish(self) -> Path:
+        """The verified library, once the compiler is done; GGFitError if it failed."""
+        try:
+            _, err = self._run.communicate()
+            if self._run.returncode != 0:
+                raise GGFitError(f"{self.compiler} exited with {self._run.returncode}: {err.strip()[:200]}")
+            work = Path(self._work.name)
+            built, digest = work / "kernels.so", work / "kernels.sha256"
+            digest.write_text(file_sha256(built) + "\n")
+            os.replace(built, self.library)
+            os.replace(digest, self.library.with_suffix(".sha256"))
+        finally:
+            self._work.cleanup()
+        if not verified(self.library):
+            raise GGFitError(f"the compiled model at {self.library} does not match its hash after writing")
+        return self.library

@@ -28,6 +28,7 @@ mass change in sunlight; the slow rate of change of inertia is left out of dH/dt
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import casadi as ca
@@ -235,3 +236,27 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         ),
         n_unknowns=n_unknowns,
     )
+
+
+_SHARED: OrderedDict = OrderedDict()
+SHARED_MODELS = 8  # the truths of a process: a few geometries and physics at most
+
+
+def shared_model(satellite: Satellite, case: Case, physics: Physics = Physics()) -> Model:
+    """build_model(satellite, case, physics), built once per process for equal arguments (the truth's model).
+
+    The truth is simulated, observed and continued to the nodes by the same model: building it once
+    saves 0.04 s a time, and lets the per-model caches (CVODES pieces) be shared. Unhashable
+    arguments are built afresh.
+    """
+    try:
+        key = (satellite, case, physics)
+        hit = _SHARED.get(key)
+    except TypeError:
+        return build_model(satellite, case, physics)
+    if hit is None:
+        hit = _SHARED[key] = build_model(satellite, case, physics)
+        while len(_SHARED) > SHARED_MODELS:
+            _SHARED.popitem(last=False)
+    _SHARED.move_to_end(key)
+    return hit

@@ -318,14 +318,14 @@ class Fitter:
         prior = self.prior_rows()
         return h if prior is None else np.vstack([h, prior])
 
-    def check_observable(self, x_nodes, params) -> list[str]:
+    def check_observable(self, x_nodes, params, kept=None) -> list[str]:
         """Refuse a fit whose unknowns the readings cannot separate; name the weak directions.
 
         Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
         guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
         readings: 372 deg), and the weak geometry in physical units (diagnostics).
         """
-        h = self.information(x_nodes, params) * self.nominal_scales()[None, :]
+        h = self.information(x_nodes, params, kept) * self.nominal_scales()[None, :]
         _, s, vt = np.linalg.svd(h, full_matrices=False)
         weak = s < RANK_TOLERANCE * s[0]
         labels = self.z_names()
@@ -374,7 +374,11 @@ class Fitter:
         guess = np.zeros(self.n_params) if guess is None else np.asarray(guess, dtype=float)
         x_refs, start_note = self.starting_nodes(guess)
         at = guess if start_note is None else np.zeros(self.n_params)
-        warnings = ([] if start_note is None else [start_note]) + (self.check_observable(x_refs, at) if check else [])
+        kept = None  # multiple shooting: the test at the guess reads IPOPT's first sweep (issue 10)
+        if check and start_note is None and hasattr(self.method, "start_jacobians"):
+            kept = self.method.start_jacobians(self.problem, data, guess, x_refs)
+        warnings = [] if start_note is None else [start_note]
+        warnings += self.check_observable(x_refs, at, kept) if check else []
         solution = self.method.solve(self.problem, data, guess, x_refs)
         h = self.information(list(solution.x_nodes), solution.params, solution.jacobians, [s for _, s in data])
         cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.n_params)

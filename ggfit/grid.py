@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import environment as env
+from .arrays import unique_sorted
 from .cases import Case
 from .constants import OBSERVATION_ARC_RAD
 from .measurements import Readings
@@ -47,7 +48,7 @@ def build_grid(case: Case, readings: Readings, t_start: float, max_interval_rad:
     nodes = merged[keep]
     for tk in times:  # readings land exactly on a node
         nodes[np.argmin(np.abs(nodes - tk))] = tk
-    nodes = np.unique(nodes)
+    nodes = unique_sorted(nodes)
     mid = 0.5 * (nodes[:-1] + nodes[1:])
     lit = env.is_sunlit(case, mid).astype(float)
     group_nodes = tuple(np.searchsorted(nodes, g.t_s) for g in readings.groups)

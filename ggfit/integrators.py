@@ -15,6 +15,7 @@ import casadi as ca
 import numpy as np
 
 from . import environment as env
+from .arrays import unique_sorted
 from .cases import Case
 from .compiled import Kernels
 from .compiled import kernels as model_kernels
@@ -41,7 +42,7 @@ def pieces(case: Case, t_out, t_start: float | None = None) -> Pieces:
         raise ValueError("output times must not decrease")
     first = t_out[0] if t_start is None else min(t_start, t_out[0])
     edges = env.shadow_boundaries(case, first, t_out[-1])
-    grid = np.unique(np.r_[first, t_out, edges])
+    grid = unique_sorted(np.r_[first, t_out, edges])
     mid = 0.5 * (grid[:-1] + grid[1:])
     lit = env.is_sunlit(case, mid).astype(float)
     index = np.searchsorted(grid, t_out)

@@ -13,6 +13,7 @@ import casadi as ca
 import numpy as np
 
 from . import instruments as inst
+from .arrays import unique_sorted
 from .dynamics import N_STATES, Model
 from .errors import GGFitError
 from .record import ObservationRecord
@@ -38,7 +39,7 @@ class Readings:
 
     @property
     def times(self) -> np.ndarray:
-        return np.unique(np.concatenate([g.t_s for g in self.groups]))
+        return unique_sorted(np.concatenate([g.t_s for g in self.groups]))
 
     @property
     def count(self) -> int:

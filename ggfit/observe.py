@@ -11,7 +11,7 @@ import numpy as np
 from . import instruments as inst
 from .cases import Case
 from .constants import MAX_OBSERVATIONS, OBSERVATION_ARC_RAD
-from .dynamics import build_model
+from .dynamics import shared_model
 from .environment import is_sunlit
 from .errors import GGFitError
 from .record import ObservationRecord
@@ -31,7 +31,7 @@ VARIANCES = {"b4": inst.boundary_error_variance, "exact": inst.uniform_normal_va
 
 def sun_in_body(satellite: Satellite, case: Case, truth: Trajectory) -> np.ndarray:
     """(N, 3) unit sun vectors in the body frame along a truth trajectory."""
-    model = build_model(satellite, case, truth_physics())
+    model = shared_model(satellite, case, truth_physics())
     return np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
 
 

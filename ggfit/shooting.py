@@ -331,6 +331,17 @@ class MultipleShooting:
             n_w=int(w.shape[0]), stop_on_interrupt=stop,
         )
 
+    def start_jacobians(self, problem: ShootingProblem, data, guess, x_refs):
+        """The kept interval Jacobians (SI, per record, as `Solution.jacobians`) at IPOPT's starting point.
+
+        One sweep at the nodes x_refs and the guess, which IPOPT's first g and Jacobian then reuse:
+        the observability test at the guess costs no sweep of its own. data = [(values, sigmas)] per record.
+        """
+        packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
+        w = np.zeros(problem.n_w)
+        problem.jac_g.eval([ca.DM(w), ca.DM(packed)])
+        return _unscaled_jacobians(problem, w, packed)
+
     def solve(self, problem: ShootingProblem, data, guess, x_refs) -> Solution:
         """Run IPOPT from the reference trajectories x_refs and the guess; data = [(values, sigmas)] per record."""
         packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)

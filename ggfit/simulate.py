@@ -21,7 +21,7 @@ import numpy as np
 
 from .cases import Case
 from .compiled import cache_dir
-from .dynamics import TRUTH_SHADOW_WIDTH_M, Physics, build_model
+from .dynamics import TRUTH_SHADOW_WIDTH_M, Physics, shared_model
 from .environment import is_sunlit
 from .equilibrium import equilibrium_state
 from .integrators import CVODES_OPTIONS, cvodes_propagate
@@ -79,7 +79,7 @@ def simulate(
 ) -> Trajectory:
     """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s."""
     physics = truth_physics() if physics is None else physics
-    model = build_model(satellite, case, physics)
+    model = shared_model(satellite, case, physics)
     params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     t_s = np.asarray(t_s, dtype=float)
     t_start = -settle_orbits * model.period_s

@@ -12,9 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import compiled
+from .arrays import unique_sorted
 from .cases import Case
 from .constants import MAX_OBSERVATIONS
-from .dynamics import Physics, build_model
+from .dynamics import Physics, shared_model
 from .editing import fit_with_editing
 from .fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from .integrators import cvodes_propagate
@@ -48,7 +50,7 @@ def attitude_error(record: RecordFit, truth_x: np.ndarray) -> dict:
 def exact_readings(readings: Readings, case: Case, truth: Satellite = ACTUAL, physics: Physics | None = None) -> np.ndarray:
     """The readings without instrument error: the truth's own predictions (rad) in Readings.stacked order."""
     physics = truth_physics() if physics is None else physics
-    model = build_model(truth, case, physics)
+    model = shared_model(truth, case, physics)
     values = []
     for group in readings.groups:
         x = simulate(truth, case, group.t_s, physics=physics).x
@@ -95,11 +97,11 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
     if t_s[0] < observed.t_s[0]:
         return simulate(satellite, case, t_s, physics=physics).x
     physics = truth_physics() if physics is None else physics
-    model = build_model(satellite, case, physics)
+    model = shared_model(satellite, case, physics)
     params = np.zeros(model.n_unknowns)
     start = np.searchsorted(observed.t_s, t_s, side="right") - 1
     out = np.empty((len(t_s), observed.x.shape[1]))
-    for k in np.unique(start):
+    for k in unique_sorted(start):
         rows = np.flatnonzero(start == k)
         t0 = float(observed.t_s[k])
         later = t_s[rows] > t0
@@ -159,6 +161,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
+    for case in cases:  # a cold cache: gcc compiles the fitting model while the truth is simulated
+        compiled.prepare(fitting_model(case, unknowns=options.unknowns))
     observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
                      for k, case in enumerate(cases))
     observations = tuple(record for record, _ in observed)
