@@ -96,33 +96,38 @@ def simulate(
 def _truth_key(model, case: Case, x0, t_start: float, grid, params) -> str:
     """SHA-256 of all a CVODES truth depends on: the model's serialized SX right-hand side, the
     geometry (shadow pieces), start, output times, unknowns, CVODES options, CasADi version, platform."""
-    parts = [model.f_lit.serialize().encode(), repr(case).encode(), np.asarray(x0, float).tobytes(),
-             np.float64(t_start).tobytes(), np.asarray(grid, float).tobytes(), np.asarray(params, float).tobytes(),
-             repr(sorted(CVODES_OPTIONS.items())).encode(), ca.__version__.encode(), platform.platform().encode(),
-             TRUTH_CACHE_VERSION.encode()]
-    return hashlib.sha256(b"\0".join(parts)).hexdigest()
+    return states_key(model, case, x0, [t_start], grid, params)
 
 
 def _cached_truth(model, case: Case, x0, t_start: float, grid, params) -> np.ndarray:
     """cvodes_propagate, kept on disk beside the compiled model (`compiled.cache_dir()/truths`).
 
     A process that simulates a truth already simulated (the same model, geometry, times and
-    unknowns: every `ggfit fit --case I`) loads its bytes instead of 0.6-0.8 s of CVODES. The file
-    holds the states and their SHA-256; one that does not match (truncated, corrupt) is simulated
-    again and rewritten, never used; written to a temporary file and renamed. GGFIT_NO_TRUTH_CACHE=1
-    turns it off.
+    unknowns: every `ggfit fit --case I`) loads its bytes instead of 0.6-0.8 s of CVODES (see
+    `cached_states`). GGFIT_NO_TRUTH_CACHE=1 turns it off.
+    """
+    return cached_states(_truth_key(model, case, x0, t_start, grid, params), len(grid),
+                         lambda: cvodes_propagate(model, x0, t_start, grid, params))
+
+
+def cached_states(key: str, rows: int, compute) -> np.ndarray:
+    """compute() -> (rows, 8) truth states, kept on disk under key (a SHA-256 of all they depend on).
+
+    The file holds the states and their SHA-256; one that does not match (truncated, corrupt) is
+    computed again and rewritten, never used; written to a temporary file and renamed.
+    GGFIT_NO_TRUTH_CACHE=1 computes every time.
     """
     if os.environ.get(ENV_NO_TRUTH_CACHE, "").strip() not in ("", "0"):
-        return cvodes_propagate(model, x0, t_start, grid, params)
-    path = cache_dir() / "truths" / f"{_truth_key(model, case, x0, t_start, grid, params)[:40]}.npz"
+        return compute()
+    path = cache_dir() / "truths" / f"{key[:40]}.npz"
     try:
         with np.load(io.BytesIO(path.read_bytes())) as data:
             x = np.array(data["x"])
-            if x.shape == (len(grid), 8) and hashlib.sha256(x.tobytes()).hexdigest() == str(data["sha256"]):
+            if x.shape == (rows, 8) and hashlib.sha256(x.tobytes()).hexdigest() == str(data["sha256"]):
                 return x
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
         pass
-    x = cvodes_propagate(model, x0, t_start, grid, params)
+    x = compute()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".truth-", suffix=".npz", delete=False) as tmp:
@@ -132,6 +137,14 @@ def _cached_truth(model, case: Case, x0, t_start: float, grid, params) -> np.nda
     except OSError:
         pass  # a read-only cache folder: simulate every time
     return x
+
+
+def states_key(model, case: Case, *arrays) -> str:
+    """SHA-256 of a truth computation by CVODES from the model in a geometry and the given arrays (states, times)."""
+    parts = [model.f_lit.serialize().encode(), repr(case).encode(), *(np.asarray(a, float).tobytes() for a in arrays),
+             repr(sorted(CVODES_OPTIONS.items())).encode(), ca.__version__.encode(), platform.platform().encode(),
+             TRUTH_CACHE_VERSION.encode()]
+    return hashlib.sha256(b"\0".join(parts)).hexdigest()
 
 
 def orbit_grid(case: Case, orbits: float, points_per_orbit: int = 200) -> np.ndarray:

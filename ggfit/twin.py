@@ -23,7 +23,7 @@ from .integrators import cvodes_propagate
 from .measurements import Readings, prediction_function, readings_from_record
 from .observe import observe
 from .satellite import ACTUAL, Satellite
-from .simulate import Trajectory, simulate, truth_physics
+from .simulate import Trajectory, cached_states, simulate, states_key, truth_physics
 
 ANGLES = ("roll", "pitch", "yaw")
 
@@ -100,15 +100,20 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
     model = shared_model(satellite, case, physics)
     params = np.zeros(model.n_unknowns)
     start = np.searchsorted(observed.t_s, t_s, side="right") - 1
-    out = np.empty((len(t_s), observed.x.shape[1]))
-    for k in unique_sorted(start):
-        rows = np.flatnonzero(start == k)
-        t0 = float(observed.t_s[k])
-        later = t_s[rows] > t0
-        out[rows[~later]] = observed.x[k]
-        if np.any(later):
-            out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
-    return out
+
+    def continued():
+        out = np.empty((len(t_s), observed.x.shape[1]))
+        for k in unique_sorted(start):
+            rows = np.flatnonzero(start == k)
+            t0 = float(observed.t_s[k])
+            later = t_s[rows] > t0
+            out[rows[~later]] = observed.x[k]
+            if np.any(later):
+                out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
+        return out
+
+    # kept on disk beside the observed truth (0.1 s of CVODES per warm `ggfit fit`)
+    return cached_states(states_key(model, case, observed.t_s, observed.x, t_s, params), len(t_s), continued)
 
 
 def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None,
