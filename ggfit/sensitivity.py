@@ -18,6 +18,7 @@ from .measurements import Readings, prediction_function
 from .model_cache import ModelCache
 
 _JACOBIANS = ModelCache()
+_READING_JACOBIANS = ModelCache(size=64)  # a few groups per model
 
 
 def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
@@ -69,13 +70,22 @@ def node_sensitivities(
     return out
 
 
+def _reading_jacobian_map(model: Model, key: tuple, count: int) -> ca.Function:
+    """dh/dx of one group's prediction mapped over its count nodes, built once per (model, group, count)."""
+
+    def build():
+        h = prediction_function(model, key)
+        t, x = ca.SX.sym("t"), ca.SX.sym("x", N_STATES)
+        return ca.Function("dh", [t, x], [ca.jacobian(h(t, x), x)]).map(count)
+
+    return _READING_JACOBIANS.get(model, (key, count), build)
+
+
 def reading_jacobian(model: Model, grid: Grid, readings: Readings, x_nodes: np.ndarray, sens: np.ndarray) -> np.ndarray:
     """(M, nz) derivatives of the predicted scalar readings (rad), in the order of Readings.stacked."""
     rows = []
     for group, idx in zip(readings.groups, grid.group_nodes):
-        h = prediction_function(model, group.key)
-        t, x = ca.SX.sym("t"), ca.SX.sym("x", N_STATES)
-        dh = ca.Function("dh", [t, x], [ca.jacobian(h(t, x), x)]).map(len(idx))
+        dh = _reading_jacobian_map(model, group.key, len(idx))
         c = np.array(dh(group.t_s[None, :], x_nodes[idx].T)).reshape(group.dim, len(idx), N_STATES).transpose(1, 0, 2)
         rows.append(np.einsum("kdi,kiz->kdz", c, sens[idx]).reshape(len(idx) * group.dim, -1))
     return np.vstack(rows)
