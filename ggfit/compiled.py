@@ -32,6 +32,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,6 +43,8 @@ from .errors import GGFitError
 from .model_cache import ModelCache
 
 CFLAGS = ("-O1", "-fPIC", "-shared")  # -O1: 0.68x the CPU of -O2 to compile, results bit-identical, kernels within 4% (issue 10)
+FIRST_CFLAGS = ("-O0", "-fPIC", "-shared")  # a cold cache's first library: 0.36x the compile of -O1, fits 2.1x slower, bit-identical
+UPGRADE_STALE_S = 600.0  # an upgrade's lock file older than this is taken to be left by a killed build
 ENV_CACHE_DIR = "GGFIT_CACHE_DIR"
 ENV_NO_COMPILE = "GGFIT_NO_COMPILE"
 RHS, RHS_VAR = "ggfit_rhs", "ggfit_rhs_var"
@@ -144,12 +147,14 @@ def prepare(model: Model) -> None:
     if (str(folder), key) in _PENDING or _indexed_library(folder, key) is not None:
         return
     try:
-        _PENDING[(str(folder), key)] = _Build(generate_source(symbolic_kernels(model)), folder, compiler)
+        _PENDING[(str(folder), key)] = _Build(generate_source(symbolic_kernels(model)), folder, compiler, FIRST_CFLAGS)
     except OSError:
         return  # kernels() builds in the foreground and reports what fails
 
 
 def _build(model: Model, want: bool, folder: Path) -> Kernels:
+    """The kernels: from the indexed library, else the first library built now (FIRST_CFLAGS) with the
+    final one (CFLAGS) left building in a detached process for the next (`_upgrade`), else the VM."""
     if not want:
         _say_once("ggfit: --no-compile / GGFIT_NO_COMPILE: the model runs on CasADi's SX virtual machine (slower)")
         return symbolic_kernels(model)
@@ -159,19 +164,96 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
         return symbolic_kernels(model)
     key = model_key(model, compiler)
     try:
-        library = _indexed_library(folder, key)
-        if library is None:
-            pending = _PENDING.pop((str(folder), key), None)
-            if pending is not None:
-                library = pending.finish()
-            else:
-                library, _ = kernel_library(generate_source(symbolic_kernels(model)), folder, compiler)
-            _write_index(folder, key, library)
+        found = _indexed_library(folder, key)
+        if found is None:
+            build = _PENDING.pop((str(folder), key), None)
+            if build is None:
+                build = _Build(generate_source(symbolic_kernels(model)), folder, compiler, FIRST_CFLAGS)
+            library = build.finish()
+            final = build.flags == CFLAGS
+            if _indexed_library(folder, key) is None:  # another process may have finished the final one meanwhile
+                _write_index(folder, key, library, final)
+            if not final:
+                _upgrade(lambda: build.source, folder, compiler, key)
+        else:
+            library, final = found
+            if not final:
+                _upgrade(lambda: generate_source(symbolic_kernels(model)), folder, compiler, key)
     except (OSError, subprocess.SubprocessError, GGFitError) as exc:
         _say_once(f"ggfit: compiling the model failed ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}): it runs on CasADi's SX virtual machine (slower)")
         return symbolic_kernels(model)
     options = {"enable_fd": True}  # nlpsol builds nlp_grad at start; the fit never evaluates it
     return Kernels(ca.external(RHS, str(library), options), ca.external(RHS_VAR, str(library), options), compiled=True)
+
+
+_UPGRADE_SCRIPT = """
+import hashlib, os, shutil, subprocess, sys
+work, library, index, lock, compiler, *flags = sys.argv[1:]
+done = False
+try:
+    if subprocess.run([compiler, *flags, "ggfit_kernels.c", "-o", "kernels.so", "-lm"], cwd=work,
+                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0:
+        built, digest, listed = (os.path.join(work, n) for n in ("kernels.so", "kernels.sha256", "index"))
+        with open(built, "rb") as f, open(digest, "w") as out:
+            out.write(hashlib.sha256(f.read()).hexdigest() + "\\n")
+        with open(listed, "w") as out:
+            out.write(os.path.basename(library) + " final\\n")
+        os.chmod(listed, 0o644)
+        os.replace(built, library)
+        os.replace(digest, library[:-3] + ".sha256")
+        os.replace(listed, index)
+        done = True
+finally:
+    shutil.rmtree(work, ignore_errors=True)
+    if done:  # a failed build keeps its lock: the next try comes only once the lock is stale
+        os.unlink(lock)
+"""
+
+
+def _upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
+    """Have the final library (CFLAGS) built for the next process, by a detached Python of the standard library alone.
+
+    It compiles in a private temporary folder, writes the sidecar hash and renames the library,
+    the hash and then the index naming it into place, as `_Build` does, and removes its lock file;
+    this process does not wait for it. A lock file (created exclusively; stale after
+    UPGRADE_STALE_S, and left in place by a failed build so that it is not retried by every
+    process) keeps two processes from building the same upgrade at once. If the final library is
+    already there, only the index is rewritten.
+    """
+    folder = Path(folder)
+    lock = _index_path(folder, key).with_suffix(".upgrading")
+    try:
+        if time.time() - lock.stat().st_mtime < UPGRADE_STALE_S:
+            return
+        lock.unlink()
+    except OSError:
+        pass
+    source = source_of()
+    final = library_path(source, folder, compiler)
+    if verified(final):
+        _write_index(folder, key, final, True)
+        return
+    try:
+        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+    except FileExistsError:
+        return
+    work = Path(tempfile.mkdtemp(dir=folder, prefix=".build-"))
+    (work / _SOURCE_NAME).write_text(source)
+    command = [sys.executable, "-I", "-c", _UPGRADE_SCRIPT, str(work), str(final), str(_index_path(folder, key)),
+               str(lock), compiler, *CFLAGS]
+    # through a shell that leaves it running in the background and exits at once: no child of ours to reap
+    subprocess.run(["/bin/sh", "-c", '"$@" &', "sh", *command], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL, start_new_session=True, check=False)
+
+
+def wait_for_upgrades(folder: Path, timeout_s: float = 120.0) -> bool:
+    """Wait until no upgrade of `_upgrade` is running in the cache folder (benchmarks, tests); True if none is left."""
+    end = time.time() + timeout_s
+    while list(Path(folder).glob("ggfit-model-*.upgrading")):
+        if time.time() > end:
+            return False
+        time.sleep(0.05)
+    return True
 
 
 def _recipe() -> str:
@@ -193,23 +275,23 @@ def _index_path(folder: Path, key: str) -> Path:
     return Path(folder) / f"ggfit-model-{key[:32]}.index"
 
 
-def _indexed_library(folder: Path, key: str) -> Path | None:
-    """The verified library the index of this model key names, or None (no index, or a library not verified)."""
+def _indexed_library(folder: Path, key: str) -> tuple[Path, bool] | None:
+    """(the verified library the index of this model key names, whether it is the final build), or None."""
     try:
-        name = _index_path(folder, key).read_text().strip()
+        name, _, tier = _index_path(folder, key).read_text().strip().partition(" ")
     except (OSError, UnicodeDecodeError):
         return None
     library = Path(folder) / name
     if os.path.basename(name) != name or not name.endswith(".so") or not verified(library):
         return None
-    return library
+    return library, tier == "final"
 
 
-def _write_index(folder: Path, key: str, library: Path) -> None:
-    """Record the library's file name under the model key (temporary file, then renamed into place)."""
+def _write_index(folder: Path, key: str, library: Path, final: bool = True) -> None:
+    """Record the library's file name and tier under the model key (temporary file, then renamed into place)."""
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=".index-")
     with os.fdopen(fd, "w") as out:
-        out.write(Path(library).name + "\n")
+        out.write(f"{Path(library).name} {'final' if final else 'first'}\n")
     os.chmod(tmp, 0o644)
     os.replace(tmp, _index_path(folder, key))
 
@@ -233,9 +315,10 @@ def generate_source(sx: Kernels) -> str:
     return gen.dump()
 
 
-def cache_key(source: str, compiler: str) -> str:
-    """SHA-256 of what determines the library: source, flags, compiler, CasADi version, platform."""
-    parts = (source, " ".join(CFLAGS), os.path.basename(compiler), ca.__version__, platform.platform(), platform.machine())
+def cache_key(source: str, compiler: str, flags: tuple | None = None) -> str:
+    """SHA-256 of what determines the library: source, flags (default CFLAGS), compiler, CasADi version, platform."""
+    flags = CFLAGS if flags is None else flags
+    parts = (source, " ".join(flags), os.path.basename(compiler), ca.__version__, platform.platform(), platform.machine())
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 
@@ -252,9 +335,9 @@ def verified(library: Path) -> bool:
         return False
 
 
-def library_path(source: str, folder: Path, compiler: str) -> Path:
-    """Where the library of this source lives in the cache folder."""
-    return Path(folder) / f"ggfit-{cache_key(source, compiler)[:32]}.so"
+def library_path(source: str, folder: Path, compiler: str, flags: tuple | None = None) -> Path:
+    """Where the library of this source and flags (default CFLAGS) lives in the cache folder."""
+    return Path(folder) / f"ggfit-{cache_key(source, compiler, flags)[:32]}.so"
 
 
 def kernel_library(source: str, folder: Path, compiler: str) -> tuple[Path, bool]:
@@ -272,17 +355,24 @@ class _Build:
     processes building the same library at once each install the same bytes).
     """
 
-    def __init__(self, source: str, folder: Path, compiler: str):
-        self.compiler, self.library = compiler, library_path(source, folder, compiler)
+    def __init__(self, source: str, folder: Path, compiler: str, flags: tuple | None = None):
+        self.flags = CFLAGS if flags is None else tuple(flags)
+        self.source, self.compiler = source, compiler
+        self.library = library_path(source, folder, compiler, self.flags)
+        self._work = self._run = None
+        if verified(self.library):
+            return  # built before (e.g. by a process whose index was lost): nothing to run
         self.library.parent.mkdir(parents=True, exist_ok=True)
         self._work = tempfile.TemporaryDirectory(dir=self.library.parent, prefix=".build-")
         work = Path(self._work.name)
         (work / _SOURCE_NAME).write_text(source)
-        self._run = subprocess.Popen([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work,
+        self._run = subprocess.Popen([compiler, *self.flags, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
     def finish(self) -> Path:
         """The verified library, once the compiler is done; GGFitError if it failed."""
+        if self._run is None:
+            return self.library
         try:
             _, err = self._run.communicate()
             if self._run.returncode != 0:

@@ -1,5 +1,6 @@
-"""The compiled model's index (issue 10): a warm process finds the library without generating C; prepare() compiles
-in the background and kernels() collects it; a bad index is never trusted."""
+"""The compiled model's index (issue 10): a warm process finds the library without generating C; a cold one compiles
+while the truth is simulated (prepare), fits on a quickly built first library and leaves the final one building for the
+next process; a bad index is never trusted."""
 
 from __future__ import annotations
 
@@ -11,10 +12,15 @@ from ggfit.fit import fitting_model
 
 
 def _no_codegen(*_):
-    raise AssertionError("the C was generated although the index names a verified library")
+    raise AssertionError("the C was generated although the index names a verified final library")
 
 
-def test_prepare_then_kernels_then_a_warm_model_loads_through_the_index(monkeypatch, tmp_path):
+def _tier(folder, model):
+    found = compiled._indexed_library(folder, compiled.model_key(model, compiled.find_compiler()))
+    return None if found is None else ("final" if found[1] else "first")
+
+
+def test_a_cold_cache_fits_on_the_first_library_and_the_next_process_finds_the_final_one(monkeypatch, tmp_path):
     if compiled.find_compiler() is None:
         pytest.skip("no C compiler")
     with compiled.settings(compile=True, cache_dir=str(tmp_path)):
@@ -22,18 +28,34 @@ def test_prepare_then_kernels_then_a_warm_model_loads_through_the_index(monkeypa
         compiled.prepare(model)
         assert list(tmp_path.glob(".build-*"))  # gcc is running in its temporary folder
         assert compiled.kernels(model).compiled
-        assert not list(tmp_path.glob(".build-*")) and not compiled._PENDING
-        (index,) = tmp_path.glob("ggfit-model-*.index")
+        assert not compiled._PENDING
+        assert compiled.wait_for_upgrades(tmp_path)
+        assert _tier(tmp_path, model) == "final" and not list(tmp_path.glob(".build-*"))
+        assert len(list(tmp_path.glob("ggfit-*.so"))) == 2  # the first (-O0) and the final (-O1) library
         monkeypatch.setattr(compiled, "generate_source", _no_codegen)
         compiled.prepare(fitting_model(CASES["IV"]))  # warm: nothing to start
         assert compiled.kernels(fitting_model(CASES["IV"])).compiled
         monkeypatch.undo()
-        key = compiled.model_key(model, compiled.find_compiler())
-        for bad in ("../elsewhere.so", "ggfit-0000.so", ""):
+        (index,) = tmp_path.glob("ggfit-model-*.index")
+        for bad in ("../elsewhere.so", "ggfit-0000.so final", ""):
             index.write_text(bad + "\n")
-            assert compiled._indexed_library(tmp_path, key) is None
-            assert compiled.kernels(fitting_model(CASES["IV"])).compiled  # found again by its source's key
-            assert compiled._indexed_library(tmp_path, key) is not None  # and the index rewritten
+            assert _tier(tmp_path, model) is None
+            assert compiled.kernels(fitting_model(CASES["IV"])).compiled  # the libraries found again by their sources
+            assert compiled.wait_for_upgrades(tmp_path)
+            assert _tier(tmp_path, model) == "final"  # and the index rewritten
+        assert len(list(tmp_path.glob("ggfit-*.so"))) == 2 and not list(tmp_path.glob(".build-*"))
+
+
+def test_a_first_library_in_the_index_is_upgraded_once_even_if_asked_twice(tmp_path):
+    if compiled.find_compiler() is None:
+        pytest.skip("no C compiler")
+    with compiled.settings(compile=True, cache_dir=str(tmp_path)):
+        model = fitting_model(CASES["III"])
+        compiled.kernels(model)
+        compiled.kernels(fitting_model(CASES["III"]))  # a second process while the first upgrade runs
+        assert len(list(tmp_path.glob("ggfit-model-*.upgrading"))) <= 1
+        assert compiled.wait_for_upgrades(tmp_path)
+        assert _tier(tmp_path, model) == "final"
 
 
 def test_the_model_key_follows_the_model_and_the_flags(monkeypatch):
