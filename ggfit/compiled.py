@@ -43,7 +43,8 @@ from .errors import GGFitError
 from .model_cache import ModelCache
 
 CFLAGS = ("-O1", "-fPIC", "-shared")  # -O1: 0.68x the CPU of -O2 to compile, results bit-identical, kernels within 4% (issue 10)
-FIRST_CFLAGS = ("-O0", "-fPIC", "-shared")  # a cold cache's first library: 0.36x the compile of -O1, fits 2.1x slower, bit-identical
+# a cold cache's first library: 0.36x the compile CPU of -O1, bit-identical results, fits 2.1x slower (issue 10)
+FIRST_CFLAGS = ("-O0", "-fPIC", "-shared")
 UPGRADE_STALE_S = 600.0  # an upgrade's lock file older than this is taken to be left by a killed build
 ENV_CACHE_DIR = "GGFIT_CACHE_DIR"
 ENV_NO_COMPILE = "GGFIT_NO_COMPILE"
@@ -318,7 +319,8 @@ def generate_source(sx: Kernels) -> str:
 def cache_key(source: str, compiler: str, flags: tuple | None = None) -> str:
     """SHA-256 of what determines the library: source, flags (default CFLAGS), compiler, CasADi version, platform."""
     flags = CFLAGS if flags is None else flags
-    parts = (source, " ".join(flags), os.path.basename(compiler), ca.__version__, platform.platform(), platform.machine())
+    parts = (source, " ".join(flags), os.path.basename(compiler), ca.__version__, platform.platform(),
+             platform.machine())
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 
