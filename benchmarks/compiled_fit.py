@@ -4,8 +4,11 @@
    `Fitter.run` (covariance included; the problem is built outside the timing) and of IPOPT's
    own wall time, compiled and on the virtual machine, interleaved; both methods (multiple
    shooting and the paper's quasilinearization, which uses the same compiled simulation).
-2. The whole `ggfit fit --case I` process: warm cache (library and truth), warm library with
-   the truth simulated (GGFIT_NO_TRUTH_CACHE=1), cold cache (a fresh empty folder each time) and
+2. The whole `ggfit fit --case I` process: warm cache (library and truth), the same with Python's
+   bytecode cached (as an installed package has it; this environment may set PYTHONDONTWRITEBYTECODE),
+   warm library with the truth simulated (GGFIT_NO_TRUTH_CACHE=1), cold cache (a fresh empty folder
+   each time: the process fits on the -O0 library and leaves the -O1 one building in the background),
+   the next process after a cold one (once that build is done; waited for outside the timing) and
    --no-compile (truth cached), interleaved.
 3. The data span: the compiled fit of 50 orbits against 5 orbits.
 4. Campaigns: fits per CPU-second over 20 case I seeds on one problem (serial, this process),
@@ -52,7 +55,7 @@ def fitters(model, readings, method):
     return out
 
 
-def time_runs(fitters_by_flag, repeats):
+def time_runs(fitters_by_flag, repeats, check=False):
     """Interleaved: {flag: (median run s, median solver s, median run CPU s, last result)}."""
     walls = {flag: [] for flag in fitters_by_flag}
     solves = {flag: [] for flag in fitters_by_flag}
@@ -62,19 +65,23 @@ def time_runs(fitters_by_flag, repeats):
         for flag, fitter in fitters_by_flag.items():
             with compiled.settings(compile=flag):
                 start, cpu = time.perf_counter(), time.process_time()
-                last[flag] = fitter.run(check=False)
+                last[flag] = fitter.run(check=check)
                 walls[flag].append(time.perf_counter() - start)
                 cpus[flag].append(time.process_time() - cpu)
                 solves[flag].append(last[flag].wall_s)
     return {flag: (statistics.median(walls[flag]), statistics.median(solves[flag]), statistics.median(cpus[flag]), last[flag]) for flag in fitters_by_flag}
 
 
-def process_wall(extra, cache_dir, env=None):
-    """(wall s, CPU s of the child and its compiler) of one `ggfit fit --case I` process."""
+def process_wall(extra, cache_dir, env=None, drop=()):
+    """(wall s, CPU s of the child and its compiler) of one `ggfit fit --case I` process.
+
+    env: variables to set; drop: variables to remove from the child's environment.
+    """
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
+    child = {k: v for k, v in {**os.environ, **(env or {})}.items() if k not in drop}
     subprocess.run([sys.executable, "-m", "ggfit", *extra, "--cache-dir", cache_dir, "fit", "--case", "I"], check=True, capture_output=True,
-                   env=None if env is None else {**os.environ, **env})
+                   env=child)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -100,9 +107,14 @@ def canonical(args):
     print(f"1. canonical fit: case I, sun, {readings.count} scalar readings, steady, nine unknowns; medians of {args.repeats} interleaved runs")
     print(f"{'method':<20}{'path':<10}{'run_s':>8}{'solve_s':>9}{'run_cpu_s':>10}{'iter':>6}{'cost':>12}")
     for method in ("multiple-shooting", "quasilinearization"):
-        timed = time_runs(fitters(model, readings, method), args.repeats)
+        timed_fitters = fitters(model, readings, method)
+        timed = time_runs(timed_fitters, args.repeats)
         for flag, (wall, solve, cpu, result) in timed.items():
             print(f"{method:<20}{'compiled' if flag else 'vm':<10}{wall:>8.3f}{solve:>9.3f}{cpu:>10.3f}{result.iterations:>6}{result.cost:>12.6f}  {result.status}")
+        if method == "multiple-shooting":
+            checked = time_runs({True: timed_fitters[True]}, args.repeats, check=True)[True]
+            print(f"{method:<20}{'checked':<10}{checked[0]:>8.3f}{checked[1]:>9.3f}{checked[2]:>10.3f}{checked[3].iterations:>6}"
+                  f"{checked[3].cost:>12.6f}  compiled, with the observability test at the guess (as the CLI runs)")
         (cw, cs, cc, cr), (vw, vs, vc, vr) = timed[True], timed[False]
         shift = max(abs(a - b) / s for a, b, s in zip(cr.params, vr.params, vr.stderr))
         print(f"{method:<20}{'ratio':<10}{cw / vw:>8.3f}{cs / vs:>9.3f}{cc / vc:>10.3f}   compiled/vm; estimates differ by {shift:.1e} stderr")
@@ -113,20 +125,29 @@ def canonical(args):
 
 def process(args):
     print(f"2. the whole 'ggfit fit --case I' process: medians of {args.process_repeats} interleaved runs")
-    with tempfile.TemporaryDirectory() as warm_dir:
+    with tempfile.TemporaryDirectory() as warm_dir, tempfile.TemporaryDirectory() as pyc_dir:
+        bytecode = ({"PYTHONPYCACHEPREFIX": pyc_dir}, ("PYTHONDONTWRITEBYTECODE",))
         process_wall([], warm_dir)  # fills the warm cache
-        runs = {"warm": [], "warm, truth simulated": [], "cold": [], "no-compile": []}
+        compiled.wait_for_upgrades(warm_dir)
+        process_wall([], warm_dir, *bytecode)  # fills the bytecode cache
+        runs = {"warm": [], "warm, bytecode cached": [], "warm, truth simulated": [], "cold": [], "next after cold": [],
+                "no-compile": []}
         for _ in range(args.process_repeats):
             runs["warm"].append(process_wall([], warm_dir))
+            runs["warm, bytecode cached"].append(process_wall([], warm_dir, *bytecode))
             runs["warm, truth simulated"].append(process_wall([], warm_dir, {"GGFIT_NO_TRUTH_CACHE": "1"}))
             with tempfile.TemporaryDirectory() as cold_dir:
                 runs["cold"].append(process_wall([], cold_dir))
+                compiled.wait_for_upgrades(cold_dir)  # the -O1 build the cold process left running
+                runs["next after cold"].append(process_wall([], cold_dir))
             runs["no-compile"].append(process_wall(["--no-compile"], warm_dir))
     med = {k: statistics.median(w for w, _ in v) for k, v in runs.items()}
     for k, v in med.items():
         print(f"{k:<24}{v:>8.3f} s wall {statistics.median(c for _, c in runs[k]):>8.3f} s CPU")
     print(f"cold/warm {med['cold'] / med['warm']:.3f}; warm/no-compile {med['warm'] / med['no-compile']:.3f}")
-    print(f"   target: process <= {TARGETS['process_s']} s: {'met' if med['warm'] <= TARGETS['process_s'] else 'not met'} ({med['warm']:.3f} s); "
+    bytecode = med["warm, bytecode cached"]
+    print(f"   target: process <= {TARGETS['process_s']} s: {'met' if med['warm'] <= TARGETS['process_s'] else 'not met'} ({med['warm']:.3f} s; "
+          f"with bytecode cached {'met' if bytecode <= TARGETS['process_s'] else 'not met'}, {bytecode:.3f} s); "
           f"cold <= {TARGETS['cold_over_warm']}x warm: {'met' if med['cold'] <= TARGETS['cold_over_warm'] * med['warm'] else 'not met'} ({med['cold'] / med['warm']:.2f}x)")
 
 

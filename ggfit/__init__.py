@@ -68,6 +68,10 @@ __all__ = [
 
 
 def __getattr__(name):
+    if name == "__version__":  # importlib.metadata loads only when asked (30 ms of every import otherwise)
+        from .fit_file import ggfit_version
+
+        return ggfit_version()
     if name not in _HOME:
         raise AttributeError(f"module 'ggfit' has no attribute {name!r}")
     return getattr(import_module(f".{_HOME[name]}", __name__), name)
@@ -78,6 +82,3 @@ def __dir__():
 
 
 from .api import Fit, Predicted, fit, observe, predict
-from .fit_file import ggfit_version
-
-__version__ = ggfit_version()

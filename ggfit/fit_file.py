@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from importlib.metadata import PackageNotFoundError, version
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +22,22 @@ STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad", "rad/s")
 
 
 def ggfit_version() -> str:
+    """The installed distribution's version, or "unknown".
+
+    Read from the first ggfit-*.dist-info/METADATA on sys.path, which is what importlib.metadata finds
+    first; importlib.metadata itself (30-40 ms to import, every `ggfit` command asks) only if there is none.
+    """
+    for entry in sys.path:
+        for metadata in sorted(Path(entry or ".").glob("ggfit-*.dist-info/METADATA")):
+            try:
+                lines = metadata.read_text(encoding="utf-8").splitlines()
+            except (OSError, UnicodeDecodeError):
+                continue
+            for line in lines:
+                if line.startswith("Version:"):
+                    return line.partition(":")[2].strip()
+    from importlib.metadata import PackageNotFoundError, version
+
     try:
         return version("ggfit")
     except PackageNotFoundError:
