@@ -137,8 +137,9 @@ def kernels(model: Model, allow_compile: bool = True) -> Kernels:
 def prepare(model: Model) -> None:
     """Start compiling the model's kernels in the background if they are requested and not cached.
 
-    gcc runs as a child process while this one goes on (e.g. simulating the truth on the other
-    core); `kernels` collects the library when first asked. Does nothing when warm or not compiling.
+    gcc runs as a child process at FIRST_CFLAGS while this one goes on (e.g. simulating the truth on
+    the other core); `kernels` collects the library when first asked and has the final one built for
+    the next process. For a process of one fit (`ggfit fit`). Does nothing when warm or not compiling.
     """
     compiler = find_compiler() if compile_requested() else None
     if compiler is None:
@@ -154,8 +155,9 @@ def prepare(model: Model) -> None:
 
 
 def _build(model: Model, want: bool, folder: Path) -> Kernels:
-    """The kernels: from the indexed library, else the first library built now (FIRST_CFLAGS) with the
-    final one (CFLAGS) left building in a detached process for the next (`_upgrade`), else the VM."""
+    """The kernels: from the indexed library; else the library prepare() started at FIRST_CFLAGS, with the
+    final one (CFLAGS) left building in a detached process for the next (`_upgrade`); else the final one
+    built now (a campaign or study that did not call prepare() keeps its kernels for long); else the VM."""
     if not want:
         _say_once("ggfit: --no-compile / GGFIT_NO_COMPILE: the model runs on CasADi's SX virtual machine (slower)")
         return symbolic_kernels(model)
@@ -167,9 +169,9 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
     try:
         found = _indexed_library(folder, key)
         if found is None:
-            build = _PENDING.pop((str(folder), key), None)
+            build = _PENDING.pop((str(folder), key), None)  # prepare()'s quick first build, if it started one
             if build is None:
-                build = _Build(generate_source(symbolic_kernels(model)), folder, compiler, FIRST_CFLAGS)
+                build = _Build(generate_source(symbolic_kernels(model)), folder, compiler)
             library = build.finish()
             final = build.flags == CFLAGS
             if _indexed_library(folder, key) is None:  # another process may have finished the final one meanwhile

@@ -147,9 +147,10 @@ class TwinFit:
         return r.t_s[r.data_start:] / self.cases[k].orbit.period_s
 
 
-def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions()) -> Fitter:
-    """The Fitter of observation records, one per case, by the fitting model of each case."""
-    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions(), models=None) -> Fitter:
+    """The Fitter of observation records, one per case, by the fitting model of each case (models: already built)."""
+    if models is None:
+        models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
     return Fitter(models, [readings_from_record(o, instruments) for o in observations], options)
 
 
@@ -166,12 +167,13 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
-    for case in cases:  # a cold cache: gcc compiles the fitting model while the truth is simulated
-        compiled.prepare(fitting_model(case, unknowns=options.unknowns))
+    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+    for model in models:  # a cold cache: gcc compiles the fitting model while the truth is simulated
+        compiled.prepare(model)
     observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
                      for k, case in enumerate(cases))
     observations = tuple(record for record, _ in observed)
-    fitter = fit_observations(cases, observations, instruments, options)
+    fitter = fit_observations(cases, observations, instruments, options, models)
     result, truths = with_truth(fit_with_editing(fitter, edit_sigma, guess=guess, values=values), cases, truth,
                                 physics, [t for _, t in observed])
     return TwinFit(cases, instruments, observations, result, truths, fitter)

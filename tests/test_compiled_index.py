@@ -51,11 +51,22 @@ def test_a_first_library_in_the_index_is_upgraded_once_even_if_asked_twice(tmp_p
         pytest.skip("no C compiler")
     with compiled.settings(compile=True, cache_dir=str(tmp_path)):
         model = fitting_model(CASES["III"])
+        compiled.prepare(model)
         compiled.kernels(model)
         compiled.kernels(fitting_model(CASES["III"]))  # a second process while the first upgrade runs
         assert len(list(tmp_path.glob("ggfit-model-*.upgrading"))) <= 1
         assert compiled.wait_for_upgrades(tmp_path)
         assert _tier(tmp_path, model) == "final"
+
+
+def test_without_prepare_a_cold_cache_builds_the_final_library_at_once(tmp_path):
+    if compiled.find_compiler() is None:
+        pytest.skip("no C compiler")
+    with compiled.settings(compile=True, cache_dir=str(tmp_path)):
+        model = fitting_model(CASES["II"])
+        assert compiled.kernels(model).compiled
+        assert _tier(tmp_path, model) == "final" and not list(tmp_path.glob("ggfit-model-*.upgrading"))
+        assert len(list(tmp_path.glob("ggfit-*.so"))) == 1
 
 
 def test_the_model_key_follows_the_model_and_the_flags(monkeypatch):
