@@ -49,7 +49,7 @@ def pieces(case: Case, t_out, t_start: float | None = None) -> Pieces:
     return Pieces(t=grid, lit=lit, output_index=index)
 
 
-def rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+def _rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
     """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `steps` classical Runge-Kutta steps.
 
     An MX graph calling the compiled rhs, or (virtual machine) one SX expression.
@@ -69,7 +69,7 @@ def rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kern
     return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
-def rk4_variational(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
+def _rk4_variational(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
     """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): RK4 on the state and the variational equations.
 
     s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) is stepped beside the state, stage by stage, with the
@@ -93,7 +93,7 @@ def rk4_variational(model: Model, steps: int, kernels: Kernels | None = None) ->
     return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"], ["xf", "sf"])
 
 
-def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
+def _rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
     """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `rk4_interval`, exactly (`rk4_variational` from [I | 0]).
 
     On the virtual machine it costs about 109k SX instructions against 281k for differentiating
@@ -108,6 +108,31 @@ def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = No
 
 
 _PIECES = ModelCache()
+_RK4 = ModelCache(size=64)  # the RK4 builders' Functions: a fit asks for the same ones several times
+
+
+def _memo(builder, model: Model, steps: int, kernels: Kernels | None, *extra) -> ca.Function:
+    """builder(model, steps, *extra, kernels=kern), built once per model, steps, extra and kernels object."""
+    kern = model_kernels(model) if kernels is None else kernels
+    kept_kern, function = _RK4.get(model, (builder.__name__, steps, extra, id(kern)),
+                                   lambda: (kern, builder(model, steps, *extra, kernels=kern)))
+    return function if kept_kern is kern else builder(model, steps, *extra, kernels=kern)
+
+
+def rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `steps` classical Runge-Kutta steps (`_rk4_interval`, built once)."""
+    return _memo(_rk4_interval, model, steps, kernels, name)
+
+
+def rk4_variational(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
+    """V(t0, x0, s0, p, dt, lit) -> (x, s) by RK4 on the state and the variational equations (`_rk4_variational`,
+    built once)."""
+    return _memo(_rk4_variational, model, steps, kernels)
+
+
+def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
+    """G(t0, x0, p, dt, lit) -> (x, dx/dx0, dx/dp) of `rk4_interval` (`_rk4_interval_jacobian`, built once)."""
+    return _memo(_rk4_interval_jacobian, model, steps, kernels)
 
 
 def _cvodes_piece(model: Model) -> ca.Function:
