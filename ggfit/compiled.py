@@ -174,8 +174,11 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
                 build = _Build(generate_source(symbolic_kernels(model)), folder, compiler)
             library = build.finish()
             final = build.flags == CFLAGS
-            if _indexed_library(folder, key) is None:  # another process may have finished the final one meanwhile
+            again = _indexed_library(folder, key)  # another process may have finished the final one meanwhile
+            if again is None:
                 _write_index(folder, key, library, final)
+            elif again[1]:
+                library, final = again
             if not final:
                 _upgrade(lambda: build.source, folder, compiler, key)
         else:
