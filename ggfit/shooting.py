@@ -37,6 +37,7 @@ class ShootingOptions:
     settle_orbits: float = 20.0  # unobserved orbits before the data for `steady` (< 0.001 deg transient)
     hessian: str = "gauss-newton"  # or "exact"
     linear_solver: str = "mumps"
+    mumps_pivot_order: int = 0  # AMD: 50 orbits of data in 0.84x the CPU of MUMPS's choice, 5 the same (issue 10)
     max_iter: int = 100
     tol: float = 1e-3  # IPOPT scaled dual infeasibility; 1e-6 moves the unknowns < 1e-4 stderr (case I)
     map_mode: str = "serial"
@@ -309,6 +310,8 @@ class MultipleShooting:
             "ipopt.linear_solver": options.linear_solver,
             "ipopt.nlp_scaling_method": options.nlp_scaling,
         }
+        if options.linear_solver == "mumps":
+            opts["ipopt.mumps_pivot_order"] = options.mumps_pivot_order
         if options.hessian == "gauss-newton":
             jac = ca.jacobian(residual, w)
             sigma_f = ca.MX.sym("sigma_f")
