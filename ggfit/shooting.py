@@ -82,23 +82,37 @@ class _KeepLast(ca.Callback):
 
     IPOPT's last Jacobian is at the solution, so the covariance needs no second sweep. The
     sweep of the last point is remembered, so g there (`gaps_callback`) and then its Jacobian
-    cost one sweep.
+    cost one sweep. The inner function runs on numpy buffers (CasADi's buffer interface) and both
+    callbacks answer through theirs: no CasADi matrices are made or converted per call (issue 10).
     """
 
     def __init__(self, inner: ca.Function):
         ca.Callback.__init__(self)
         self.inner = inner
         self.last = None
-        self._swept = None  # (w, p, outputs) of the last sweep
         self._gaps = None
+        self._buffer, self._trigger = inner.buffer()
+        self._in = [np.zeros(inner.nnz_in(i)) for i in range(inner.n_in())]
+        self._out = [np.zeros(inner.nnz_out(j)) for j in range(inner.n_out())]
+        for i, a in enumerate(self._in):
+            self._buffer.set_arg(i, memoryview(a))
+        for j, r in enumerate(self._out):
+            self._buffer.set_res(j, memoryview(r))
+        self._fresh = False  # whether _out holds the sweep at _in
         self.construct("nlp_jac_g", {})
 
-    def sweep(self, arg):
-        """The inner function's outputs at arg = (w, p), from the last sweep if it was there."""
-        w, p = np.array(arg[0]).ravel(), np.array(arg[1]).ravel()
-        if self._swept is None or not (np.array_equal(self._swept[0], w) and np.array_equal(self._swept[1], p)):
-            self._swept = (w, p, self.inner.call(arg))
-        return self._swept
+    def sweep(self, w, p) -> list:
+        """The inner function's outputs (nonzeros, numpy) at (w, p), from the last sweep if it was there."""
+        if not (self._fresh and np.array_equal(self._in[0], w) and np.array_equal(self._in[1], p)):
+            self._in[0][:], self._in[1][:] = w, p
+            self._trigger()
+            self._fresh = True
+        return self._out
+
+    def keep(self) -> None:
+        """Remember the point of the last sweep and its kept interval Jacobians (dense, SI scaling aside)."""
+        kept = [_dense(self.inner.sparsity_out(j), self._out[j]) for j in range(2, len(self._out))]
+        self.last = (self._in[0].copy(), self._in[1].copy(), kept)
 
     def gaps_callback(self, sparsity_p: ca.Sparsity) -> ca.Callback:
         """g(w, p) from the same sweep (a Callback; its derivatives, never used, by finite differences).
@@ -127,10 +141,26 @@ class _KeepLast(ca.Callback):
     def get_sparsity_out(self, i):
         return self.inner.sparsity_out(i)
 
-    def eval(self, arg):
-        w, p, out = self.sweep(arg)
-        self.last = (w, p, out[2:])  # CasADi matrices; converted only if the covariance reads them
-        return out[:2]
+    def has_eval_buffer(self):
+        return True
+
+    def eval_buffer(self, arg, res):
+        out = self.sweep(np.frombuffer(arg[0], dtype=float), np.frombuffer(arg[1], dtype=float))
+        self.keep()
+        for j in (0, 1):
+            if res[j] is not None:  # an output nobody asked for has no buffer
+                np.frombuffer(res[j], dtype=float)[:] = out[j]
+        return 0
+
+
+def _dense(sparsity: ca.Sparsity, nonzeros: np.ndarray) -> np.ndarray:
+    """The dense matrix of a sparsity pattern and its nonzeros (column-major, as CasADi keeps them)."""
+    if sparsity.is_dense():
+        return nonzeros.reshape(sparsity.size2(), sparsity.size1()).T.copy()
+    rows, cols = sparsity.get_triplet()
+    out = np.zeros(sparsity.shape)
+    out[rows, cols] = nonzeros
+    return out
 
 
 class _Gaps(ca.Callback):
@@ -160,8 +190,14 @@ class _Gaps(ca.Callback):
         """The structure of dg/dw (jac_g's) and dg/dp: without it nlpsol's set-up assumes both dense and takes 20 s."""
         return self.keeper.inner.sparsity_out(1) if iind == 0 else self.sparsity_p
 
-    def eval(self, arg):
-        return [self.keeper.sweep(arg)[2][0]]
+    def has_eval_buffer(self):
+        return True
+
+    def eval_buffer(self, arg, res):
+        out = self.keeper.sweep(np.frombuffer(arg[0], dtype=float), np.frombuffer(arg[1], dtype=float))
+        if res[0] is not None:
+            np.frombuffer(res[0], dtype=float)[:] = out[0]
+        return 0
 
 
 @dataclass(frozen=True)
@@ -178,7 +214,7 @@ class ShootingProblem:
     prior: Prior
     options: ShootingOptions
     solver: ca.Function
-    jac_g: _KeepLast  # IPOPT's constraint Jacobian; keeps the interval Jacobians of its last point
+    jac_g: _KeepLast  # IPOPT's constraint Jacobian; keeps the interval Jacobians of its last point (dense numpy)
     kept_per_record: tuple  # how many kept matrices each record's block adds to jac_g's outputs
     nodes: ca.Function  # (w, data) -> X (8 x N) per record
     params: ca.Function  # (w, data) -> the model's parameter vector
@@ -342,7 +378,8 @@ class MultipleShooting:
         """
         packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
         w = np.zeros(problem.n_w)
-        problem.jac_g.eval([ca.DM(w), ca.DM(packed)])
+        problem.jac_g.sweep(w, packed)
+        problem.jac_g.keep()
         return _unscaled_jacobians(problem, w, packed)
 
     def solve(self, problem: ShootingProblem, data, guess, x_refs) -> Solution:
@@ -419,7 +456,7 @@ def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, packed: np.ndar
     s, d = STATE_SCALES, SCALES[:n_p]
     out, start = [], 0
     for count in problem.kept_per_record:
-        kept = [np.array(m) for m in last[2][start:start + count]]
+        kept = last[2][start:start + count]
         start += count
         a = kept[0].reshape(N_STATES, -1, N_STATES).transpose(1, 0, 2) * s[None, :, None] / s[None, None, :]
         b = kept[1].reshape(N_STATES, -1, n_p).transpose(1, 0, 2) * s[None, :, None] / d[None, None, :]
