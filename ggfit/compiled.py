@@ -244,12 +244,16 @@ def _upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
     except FileExistsError:
         return
     work = Path(tempfile.mkdtemp(dir=folder, prefix=".build-"))
-    (work / _SOURCE_NAME).write_text(source)
-    command = [sys.executable, "-I", "-c", _UPGRADE_SCRIPT, str(work), str(final), str(_index_path(folder, key)),
-               str(lock), compiler, *CFLAGS]
-    # through a shell that leaves it running in the background and exits at once: no child of ours to reap
-    subprocess.run(["/bin/sh", "-c", '"$@" &', "sh", *command], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                   stderr=subprocess.DEVNULL, start_new_session=True, check=False)
+    try:
+        (work / _SOURCE_NAME).write_text(source)
+        command = [sys.executable, "-I", "-c", _UPGRADE_SCRIPT, str(work), str(final), str(_index_path(folder, key)),
+                   str(lock), compiler, *CFLAGS]
+        # through a shell that leaves it running in the background and exits at once: no child of ours to reap
+        subprocess.run(["/bin/sh", "-c", '"$@" &', "sh", *command], stdin=subprocess.DEVNULL,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True, check=True)
+    except (OSError, subprocess.SubprocessError):  # no shell, a full disk: this process keeps its first library
+        shutil.rmtree(work, ignore_errors=True)
+        lock.unlink(missing_ok=True)
 
 
 def wait_for_upgrades(folder: Path, timeout_s: float = 120.0) -> bool:

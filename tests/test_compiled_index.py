@@ -76,3 +76,22 @@ def test_the_model_key_follows_the_model_and_the_flags(monkeypatch):
     assert compiled.model_key(fitting_model(CASES["I"], damper_bias=True), "gcc") != key
     monkeypatch.setattr(compiled, "CFLAGS", ("-O3", "-fPIC", "-shared"))
     assert compiled.model_key(fitting_model(CASES["I"]), "gcc") != key
+
+
+def test_a_first_library_is_kept_when_the_background_build_cannot_start(monkeypatch, tmp_path):
+    if compiled.find_compiler() is None:
+        pytest.skip("no C compiler")
+    real = compiled.subprocess.run
+
+    def no_shell(command, *args, **kwargs):
+        if command[0] == "/bin/sh":
+            raise FileNotFoundError(command[0])
+        return real(command, *args, **kwargs)
+
+    monkeypatch.setattr(compiled.subprocess, "run", no_shell)
+    with compiled.settings(compile=True, cache_dir=str(tmp_path)):
+        model = fitting_model(CASES["I"], damper_bias=True)
+        compiled.prepare(model)
+        assert compiled.kernels(model).compiled  # on the first library, not the virtual machine
+        assert _tier(tmp_path, model) == "first"
+        assert not list(tmp_path.glob("ggfit-model-*.upgrading")) and not list(tmp_path.glob(".build-*"))
