@@ -14,6 +14,12 @@ compiler flags, the CasADi version and the platform, so a second process only lo
 sidecar file holds the SHA-256 of the library's bytes; a library that does not match it (a
 truncated or corrupt file) is rebuilt, never loaded. Both are written to temporary files in
 the cache folder and renamed into place, so concurrent processes never load half a file.
+
+A warm process need not build the SX kernels or generate their C to find the library: a small
+index file, named by a SHA-256 of the model's serialized SX right-hand side, its unknowns, this
+module's own code (the kernels' recipe), the flags, the compiler, CasADi and the platform, holds
+the library's file name (issue 10: 0.1 s per process). A cold process can start gcc early
+(`prepare`, before the truth is simulated) and collect the library when the fit first needs it.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,6 +44,9 @@ from .model_cache import ModelCache
 
 # -O1: 0.68x the CPU of -O2 to compile, results bit-identical, kernels within 4% (issue 10)
 CFLAGS = ("-O1", "-fPIC", "-shared")
+# a cold cache's first library: 0.36x the compile CPU of -O1, bit-identical results, fits 2.1x slower (issue 10)
+FIRST_CFLAGS = ("-O0", "-fPIC", "-shared")
+UPGRADE_STALE_S = 600.0  # an upgrade's lock file older than this is taken to be left by a killed build
 ENV_CACHE_DIR = "GGFIT_CACHE_DIR"
 ENV_NO_COMPILE = "GGFIT_NO_COMPILE"
 RHS, RHS_VAR = "ggfit_rhs", "ggfit_rhs_var"
@@ -70,6 +80,8 @@ class _Settings:
 _SETTINGS = _Settings()
 _KERNELS = ModelCache()
 _SAID = set()  # stderr notes already given in this process
+_PENDING: dict = {}  # (cache folder, model key) -> _Build started by prepare()
+_RECIPE: list = []  # this module's SHA-256, once read
 
 
 def configure(compile: bool | None = None, cache_dir: str | None = None) -> None:
@@ -123,24 +135,177 @@ def kernels(model: Model, allow_compile: bool = True) -> Kernels:
     return _KERNELS.get(model, (want, folder), lambda: _build(model, want, Path(folder)))
 
 
+def prepare(model: Model) -> None:
+    """Start compiling the model's kernels in the background if they are requested and not cached.
+
+    gcc runs as a child process at FIRST_CFLAGS while this one goes on (e.g. simulating the truth on
+    the other core); `kernels` collects the library when first asked and has the final one built for
+    the next process. For a process of one fit (`ggfit fit`). Does nothing when warm or not compiling.
+    """
+    compiler = find_compiler() if compile_requested() else None
+    if compiler is None:
+        return
+    folder = cache_dir()
+    key = model_key(model, compiler)
+    if (str(folder), key) in _PENDING or _indexed_library(folder, key) is not None:
+        return
+    try:
+        _PENDING[(str(folder), key)] = _Build(generate_source(symbolic_kernels(model)), folder, compiler, FIRST_CFLAGS)
+    except OSError:
+        return  # kernels() builds in the foreground and reports what fails
+
+
 def _build(model: Model, want: bool, folder: Path) -> Kernels:
-    sx = symbolic_kernels(model)
+    """The kernels: from the indexed library; else the library prepare() started at FIRST_CFLAGS, with the
+    final one (CFLAGS) left building in a detached process for the next (`_upgrade`); else the final one
+    built now (a campaign or study that did not call prepare() keeps its kernels for long); else the VM."""
     if not want:
         _say_once("ggfit: --no-compile / GGFIT_NO_COMPILE: the model runs on CasADi's SX virtual machine (slower)")
-        return sx
+        return symbolic_kernels(model)
     compiler = find_compiler()
     if compiler is None:
         _say_once("ggfit: no C compiler (gcc or cc) found: the model runs on CasADi's SX virtual machine (slower)")
-        return sx
+        return symbolic_kernels(model)
+    key = model_key(model, compiler)
     try:
-        library, _ = kernel_library(generate_source(sx), folder, compiler)
+        found = _indexed_library(folder, key)
+        if found is None:
+            build = _PENDING.pop((str(folder), key), None)  # prepare()'s quick first build, if it started one
+            if build is None:
+                build = _Build(generate_source(symbolic_kernels(model)), folder, compiler)
+            library = build.finish()
+            final = build.flags == CFLAGS
+            again = _indexed_library(folder, key)  # another process may have finished the final one meanwhile
+            if again is None:
+                _write_index(folder, key, library, final)
+            elif again[1]:
+                library, final = again
+            if not final:
+                _upgrade(lambda: build.source, folder, compiler, key)
+        else:
+            library, final = found
+            if not final:
+                _upgrade(lambda: generate_source(symbolic_kernels(model)), folder, compiler, key)
     except (OSError, subprocess.SubprocessError, GGFitError) as exc:
-        _say_once("ggfit: compiling the model failed "
-                  f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}): "
-                  "it runs on CasADi's SX virtual machine (slower)")
-        return sx
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        _say_once(f"ggfit: compiling the model failed ({reason}): it runs on CasADi's SX virtual machine (slower)")
+        return symbolic_kernels(model)
     options = {"enable_fd": True}  # nlpsol builds nlp_grad at start; the fit never evaluates it
     return Kernels(ca.external(RHS, str(library), options), ca.external(RHS_VAR, str(library), options), compiled=True)
+
+
+_UPGRADE_SCRIPT = """
+import hashlib, os, shutil, subprocess, sys
+work, library, index, lock, compiler, *flags = sys.argv[1:]
+done = False
+try:
+    if subprocess.run([compiler, *flags, "ggfit_kernels.c", "-o", "kernels.so", "-lm"], cwd=work,
+                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0:
+        built, digest, listed = (os.path.join(work, n) for n in ("kernels.so", "kernels.sha256", "index"))
+        with open(built, "rb") as f, open(digest, "w") as out:
+            out.write(hashlib.sha256(f.read()).hexdigest() + "\\n")
+        with open(listed, "w") as out:
+            out.write(os.path.basename(library) + " final\\n")
+        os.chmod(listed, 0o644)
+        os.replace(built, library)
+        os.replace(digest, library[:-3] + ".sha256")
+        os.replace(listed, index)
+        done = True
+finally:
+    shutil.rmtree(work, ignore_errors=True)
+    if done:  # a failed build keeps its lock: the next try comes only once the lock is stale
+        os.unlink(lock)
+"""
+
+
+def _upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
+    """Have the final library (CFLAGS) built for the next process, by a detached Python of the standard library alone.
+
+    It compiles in a private temporary folder, writes the sidecar hash and renames the library,
+    the hash and then the index naming it into place, as `_Build` does, and removes its lock file;
+    this process does not wait for it. A lock file (created exclusively; stale after
+    UPGRADE_STALE_S, and left in place by a failed build so that it is not retried by every
+    process) keeps two processes from building the same upgrade at once. If the final library is
+    already there, only the index is rewritten.
+    """
+    folder = Path(folder)
+    lock = _index_path(folder, key).with_suffix(".upgrading")
+    try:
+        if time.time() - lock.stat().st_mtime < UPGRADE_STALE_S:
+            return
+        lock.unlink()
+    except OSError:
+        pass
+    source = source_of()
+    final = library_path(source, folder, compiler)
+    if verified(final):
+        _write_index(folder, key, final, True)
+        return
+    try:
+        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+    except FileExistsError:
+        return
+    work = Path(tempfile.mkdtemp(dir=folder, prefix=".build-"))
+    try:
+        (work / _SOURCE_NAME).write_text(source)
+        command = [sys.executable, "-I", "-c", _UPGRADE_SCRIPT, str(work), str(final), str(_index_path(folder, key)),
+                   str(lock), compiler, *CFLAGS]
+        # through a shell that leaves it running in the background and exits at once: no child of ours to reap
+        subprocess.run(["/bin/sh", "-c", '"$@" &', "sh", *command], stdin=subprocess.DEVNULL,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True, check=True)
+    except (OSError, subprocess.SubprocessError):  # no shell, a full disk: this process keeps its first library
+        shutil.rmtree(work, ignore_errors=True)
+        lock.unlink(missing_ok=True)
+
+
+def wait_for_upgrades(folder: Path, timeout_s: float = 120.0) -> bool:
+    """Wait until no upgrade of `_upgrade` is running in the cache folder (benchmarks, tests); True if none is left."""
+    end = time.time() + timeout_s
+    while list(Path(folder).glob("ggfit-model-*.upgrading")):
+        if time.time() > end:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+def _recipe() -> str:
+    """SHA-256 of this module's code: how the kernels are built from the model (read once)."""
+    if not _RECIPE:
+        _RECIPE.append(file_sha256(Path(__file__)))
+    return _RECIPE[0]
+
+
+def model_key(model: Model, compiler: str) -> str:
+    """SHA-256 of what determines a model's library without generating its C: the serialized SX rhs, the
+    unknowns, this module's code, the flags, the compiler, the CasADi version and the platform."""
+    parts = (model.f_lit.serialize(), str(model.n_unknowns), _recipe(), " ".join(CFLAGS), os.path.basename(compiler),
+             ca.__version__, platform.platform(), platform.machine())
+    return hashlib.sha256("\0".join(parts).encode()).hexdigest()
+
+
+def _index_path(folder: Path, key: str) -> Path:
+    return Path(folder) / f"ggfit-model-{key[:32]}.index"
+
+
+def _indexed_library(folder: Path, key: str) -> tuple[Path, bool] | None:
+    """(the verified library the index of this model key names, whether it is the final build), or None."""
+    try:
+        name, _, tier = _index_path(folder, key).read_text().strip().partition(" ")
+    except (OSError, UnicodeDecodeError):
+        return None
+    library = Path(folder) / name
+    if os.path.basename(name) != name or not name.endswith(".so") or not verified(library):
+        return None
+    return library, tier == "final"
+
+
+def _write_index(folder: Path, key: str, library: Path, final: bool = True) -> None:
+    """Record the library's file name and tier under the model key (temporary file, then renamed into place)."""
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".index-")
+    with os.fdopen(fd, "w") as out:
+        out.write(f"{Path(library).name} {'final' if final else 'first'}\n")
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, _index_path(folder, key))
 
 
 def _say_once(message: str) -> None:
@@ -162,9 +327,10 @@ def generate_source(sx: Kernels) -> str:
     return gen.dump()
 
 
-def cache_key(source: str, compiler: str) -> str:
-    """SHA-256 of what determines the library: source, flags, compiler, CasADi version, platform."""
-    parts = (source, " ".join(CFLAGS), os.path.basename(compiler), ca.__version__, platform.platform(),
+def cache_key(source: str, compiler: str, flags: tuple | None = None) -> str:
+    """SHA-256 of what determines the library: source, flags (default CFLAGS), compiler, CasADi version, platform."""
+    flags = CFLAGS if flags is None else flags
+    parts = (source, " ".join(flags), os.path.basename(compiler), ca.__version__, platform.platform(),
              platform.machine())
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
@@ -182,24 +348,55 @@ def verified(library: Path) -> bool:
         return False
 
 
+def library_path(source: str, folder: Path, compiler: str, flags: tuple | None = None) -> Path:
+    """Where the library of this source and flags (default CFLAGS) lives in the cache folder."""
+    return Path(folder) / f"ggfit-{cache_key(source, compiler, flags)[:32]}.so"
+
+
 def kernel_library(source: str, folder: Path, compiler: str) -> tuple[Path, bool]:
     """(path of the verified shared library for this source, whether it was built now)."""
-    library = Path(folder) / f"ggfit-{cache_key(source, compiler)[:32]}.so"
+    library = library_path(source, folder, compiler)
     if verified(library):
         return library, False
-    library.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-") as work:
-        work = Path(work)
+    return _Build(source, folder, compiler).finish(), True
+
+
+class _Build:
+    """One run of the compiler on a source, started at once in a private temporary folder of the cache.
+
+    `finish` waits for it, writes the sidecar hash and renames both into place (atomic, so two
+    processes building the same library at once each install the same bytes).
+    """
+
+    def __init__(self, source: str, folder: Path, compiler: str, flags: tuple | None = None):
+        self.flags = CFLAGS if flags is None else tuple(flags)
+        self.source, self.compiler = source, compiler
+        self.library = library_path(source, folder, compiler, self.flags)
+        self._work = self._run = None
+        if verified(self.library):
+            return  # built before (e.g. by a process whose index was lost): nothing to run
+        self.library.parent.mkdir(parents=True, exist_ok=True)
+        self._work = tempfile.TemporaryDirectory(dir=self.library.parent, prefix=".build-")
+        work = Path(self._work.name)
         (work / _SOURCE_NAME).write_text(source)
-        run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], check=False, cwd=work,
-                             capture_output=True, text=True)
-        if run.returncode != 0:
-            raise GGFitError(f"{compiler} exited with {run.returncode}: {run.stderr.strip()[:200]}")
-        built = work / "kernels.so"
-        digest = work / "kernels.sha256"
-        digest.write_text(file_sha256(built) + "\n")
-        os.replace(built, library)
-        os.replace(digest, library.with_suffix(".sha256"))
-    if not verified(library):
-        raise GGFitError(f"the compiled model at {library} does not match its hash after writing")
-    return library, True
+        self._run = subprocess.Popen([compiler, *self.flags, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+    def finish(self) -> Path:
+        """The verified library, once the compiler is done; GGFitError if it failed."""
+        if self._run is None:
+            return self.library
+        try:
+            _, err = self._run.communicate()
+            if self._run.returncode != 0:
+                raise GGFitError(f"{self.compiler} exited with {self._run.returncode}: {err.strip()[:200]}")
+            work = Path(self._work.name)
+            built, digest = work / "kernels.so", work / "kernels.sha256"
+            digest.write_text(file_sha256(built) + "\n")
+            os.replace(built, self.library)
+            os.replace(digest, self.library.with_suffix(".sha256"))
+        finally:
+            self._work.cleanup()
+        if not verified(self.library):
+            raise GGFitError(f"the compiled model at {self.library} does not match its hash after writing")
+        return self.library

@@ -12,16 +12,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import compiled
+from .arrays import unique_sorted
 from .cases import Case
 from .constants import MAX_OBSERVATIONS
-from .dynamics import Physics, build_model
+from .dynamics import Physics, shared_model
 from .editing import fit_with_editing
 from .fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from .integrators import cvodes_propagate
 from .measurements import Readings, prediction_function, readings_from_record
 from .observe import observe
 from .satellite import ACTUAL, Satellite
-from .simulate import Trajectory, simulate, truth_physics
+from .simulate import Trajectory, cached_states, simulate, states_key, truth_physics
 
 ANGLES = ("roll", "pitch", "yaw")
 
@@ -49,7 +51,7 @@ def exact_readings(readings: Readings, case: Case, truth: Satellite = ACTUAL,
                    physics: Physics | None = None) -> np.ndarray:
     """The readings without instrument error: the truth's own predictions (rad) in Readings.stacked order."""
     physics = truth_physics() if physics is None else physics
-    model = build_model(truth, case, physics)
+    model = shared_model(truth, case, physics)
     values = []
     for group in readings.groups:
         x = simulate(truth, case, group.t_s, physics=physics).x
@@ -96,18 +98,23 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
     if t_s[0] < observed.t_s[0]:
         return simulate(satellite, case, t_s, physics=physics).x
     physics = truth_physics() if physics is None else physics
-    model = build_model(satellite, case, physics)
+    model = shared_model(satellite, case, physics)
     params = np.zeros(model.n_unknowns)
     start = np.searchsorted(observed.t_s, t_s, side="right") - 1
-    out = np.empty((len(t_s), observed.x.shape[1]))
-    for k in np.unique(start):
-        rows = np.flatnonzero(start == k)
-        t0 = float(observed.t_s[k])
-        later = t_s[rows] > t0
-        out[rows[~later]] = observed.x[k]
-        if np.any(later):
-            out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
-    return out
+
+    def continued():
+        out = np.empty((len(t_s), observed.x.shape[1]))
+        for k in unique_sorted(start):
+            rows = np.flatnonzero(start == k)
+            t0 = float(observed.t_s[k])
+            later = t_s[rows] > t0
+            out[rows[~later]] = observed.x[k]
+            if np.any(later):
+                out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
+        return out
+
+    # kept on disk beside the observed truth (0.1 s of CVODES per warm `ggfit fit`)
+    return cached_states(states_key(model, case, observed.t_s, observed.x, t_s, params), len(t_s), continued)
 
 
 def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None,
@@ -142,9 +149,10 @@ class TwinFit:
         return r.t_s[r.data_start:] / self.cases[k].orbit.period_s
 
 
-def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions()) -> Fitter:
-    """The Fitter of observation records, one per case, by the fitting model of each case."""
-    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions(), models=None) -> Fitter:
+    """The Fitter of observation records, one per case, by the fitting model of each case (models: already built)."""
+    if models is None:
+        models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
     return Fitter(models, [readings_from_record(o, instruments) for o in observations], options)
 
 
@@ -161,10 +169,13 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
+    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+    for model in models:  # a cold cache: gcc compiles the fitting model while the truth is simulated
+        compiled.prepare(model)
     observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
                      for k, case in enumerate(cases))
     observations = tuple(record for record, _ in observed)
-    fitter = fit_observations(cases, observations, instruments, options)
+    fitter = fit_observations(cases, observations, instruments, options, models)
     result, truths = with_truth(fit_with_editing(fitter, edit_sigma, guess=guess, values=values), cases, truth,
                                 physics, [t for _, t in observed])
     return TwinFit(cases, instruments, observations, result, truths, fitter)
