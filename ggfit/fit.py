@@ -60,7 +60,7 @@ class FitOptions:
     prior: Prior = Prior()
     shooting: ShootingOptions = ShootingOptions()  # discretization (both methods) and IPOPT settings
     max_iter_quasilinear: int = 20
-    restart_from_zero: bool = True  # a fit from a guess that does not converge plainly is repeated from zero
+    restart_from_zero: bool = True  # a failed start is repeated: from zero, then from the baseline's estimate
     consider: bool = False  # also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops)
 
     def __post_init__(self):

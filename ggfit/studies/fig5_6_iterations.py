@@ -191,7 +191,9 @@ def shooting_iterates(fitter: Fitter) -> tuple[list[int], list[FitResult], FitRe
     final = fitter.run()
     numbers, limited = [], []
     for k in range(final.iterations):
-        options = replace(fitter.options, shooting=replace(fitter.options.shooting, max_iter=k))
+        # an iterate as IPOPT left it: no second or third start (Fitter.run's restarts)
+        options = replace(fitter.options, shooting=replace(fitter.options.shooting, max_iter=k),
+                          restart_from_zero=False)
         run = Fitter([r.model for r in fitter.records], [r.readings for r in fitter.records], options).run(check=False)
         numbers.append(k)
         limited.append(run)
