@@ -87,16 +87,16 @@ def time_runs(fitters_by_flag, repeats, check=False):
     }
 
 
-def process_wall(extra, cache_dir, env=None, drop=()):
+def process_wall(extra, cache_dir, env=None, drop=(), fit_extra=()):
     """(wall s, CPU s of the child and its compiler) of one `ggfit fit --case I` process.
 
-    env: variables to set; drop: variables to remove from the child's environment.
+    env: variables to set; drop: variables to remove from the child's environment; fit_extra: fit's own options.
     """
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     child = {k: v for k, v in {**os.environ, **(env or {})}.items() if k not in drop}
     subprocess.run(
-        [sys.executable, "-m", "ggfit", *extra, "--cache-dir", cache_dir, "fit", "--case", "I"],
+        [sys.executable, "-m", "ggfit", *extra, "--cache-dir", cache_dir, "fit", "--case", "I", *fit_extra],
         check=True,
         capture_output=True,
         env=child,
@@ -172,6 +172,7 @@ def process(args):
             "cold": [],
             "next after cold": [],
             "no-compile": [],
+            "warm, --no-consider": [],
         }
         for _ in range(args.process_repeats):
             runs["warm"].append(process_wall([], warm_dir))
@@ -182,6 +183,7 @@ def process(args):
                 compiled.wait_for_upgrades(cold_dir)  # the -O1 build the cold process left running
                 runs["next after cold"].append(process_wall([], cold_dir))
             runs["no-compile"].append(process_wall(["--no-compile"], warm_dir))
+            runs["warm, --no-consider"].append(process_wall([], warm_dir, fit_extra=("--no-consider",)))
     med = {k: statistics.median(w for w, _ in v) for k, v in runs.items()}
     for k, v in med.items():
         print(f"{k:<24}{v:>8.3f} s wall {statistics.median(c for _, c in runs[k]):>8.3f} s CPU")

@@ -25,7 +25,7 @@ from .dynamics import N_STATES, build_model
 from .instruments import DAMPER, HORIZON, INSTRUMENTS, SUN
 from .perturbed import row_sigma
 from .sensitivity import reading_jacobian
-from .unknowns import CONSIDERED, NAMES, UNKNOWNS, carried
+from .unknowns import CONSIDERED, NAMES, UNKNOWNS
 
 
 @dataclass(frozen=True)
@@ -110,14 +110,15 @@ def extended_records(fitter, rows):
     from .fit import FitRecord
 
     selection = tuple(sorted(set(fitter.selection) | set(rows)))
-    n_ext = carried(selection)
     options = replace(fitter.options, unknowns=selection)
-    records = []
-    for record in fitter.records:
-        m = record.model
-        records.append(FitRecord.build(build_model(m.satellite, m.case, m.physics, n_params=n_ext), record.readings,
-                                       options))
-    return selection, n_ext, tuple(records)
+    records = tuple(FitRecord.build(extended_model(r.model), r.readings, options) for r in fitter.records)
+    return selection, records[0].model.n_unknowns, records
+
+
+def extended_model(model):
+    """The model rebuilt to carry every row of the table of unknowns (the considered ones held at zero); one
+    model, and one compiled library, whatever the tolerances drop (compiled.prepare can start it early)."""
+    return build_model(model.satellite, model.case, model.physics, n_params=len(UNKNOWNS))
 
 
 def _bias_columns(readings, sigmas, quantities) -> np.ndarray:
@@ -206,4 +207,4 @@ def z_columns(ext_selection, selection, k: int, record: int | None) -> list:
 
 
 __all__ = ["ConsiderAnalysis", "Considered", "attitude_sigma", "consider_analysis",
-           "considered_quantities", "extended_records", "z_columns"]
+           "considered_quantities", "extended_model", "extended_records", "z_columns"]

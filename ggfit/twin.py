@@ -15,6 +15,7 @@ import numpy as np
 from . import compiled
 from .arrays import unique_sorted
 from .cases import Case
+from .consider import extended_model
 from .constants import MAX_OBSERVATIONS
 from .dynamics import Physics, shared_model
 from .editing import fit_with_editing
@@ -172,6 +173,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
     for model in models:  # a cold cache: gcc compiles the fitting model while the truth is simulated
         compiled.prepare(model)
+        if options.consider:  # and the model that carries the considered rows (consider.py)
+            compiled.prepare(extended_model(model))
     observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
                      for k, case in enumerate(cases))
     observations = tuple(record for record, _ in observed)
