@@ -45,6 +45,7 @@ ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carrie
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
 POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
 TUMBLING_NOTE = "the guess's own motion tumbles"
+SINGULAR = "failed: singular information at the solution"
 TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
 ANGLES = ("roll", "pitch", "yaw")
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
@@ -438,7 +439,8 @@ class Fitter:
         n_read = sum(r.readings.count for r in self.records)
         chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
         reduced_chi2 = chi2 / max(n_read - h.shape[1], 1)
-        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)])
+        singular = information_singular(h, self.nominal_scales())
+        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)], singular)
         if status.startswith("converged but poor"):
             warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
         warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
@@ -476,9 +478,9 @@ class Fitter:
         repeated from its estimate if it converged. Measured: a hidden satellite with 12 deg of yaw (perturbed.draw
         seed 102, case II) failed from zero in 8 of 8 seeds, IPOPT running off to alpha_3 = -52 deg, while the
         baseline converged in 13 iterations to the optimum that multiple shooting reaches from the truth."""
-        if not (self.options.restart_from_zero and result.status.startswith("failed: ")
-                and isinstance(self.method, MultipleShooting)):
-            return result
+        solver_failed = result.status.startswith("failed: ") and not result.status.startswith(SINGULAR)
+        if not (self.options.restart_from_zero and solver_failed and isinstance(self.method, MultipleShooting)):
+            return result  # a singular information is the readings' limit, not the start's: it stays a failure
         options = self.options
         baseline = Quasilinearization(options.max_iter_quasilinear)
         problem = baseline.build(self.records[:1], self.selection, options.initial_state, options.prior)
@@ -486,8 +488,8 @@ class Fitter:
         if not start.converged:
             return result
         retry = self._run_once(data, start.params, check)
-        if not retry.converged:
-            return result
+        if not retry.converged or implausible_warnings(retry.params, retry.stderr, self.selection):
+            return result  # kept only if plainly converged to values the satellite could have
         note = (f"multiple shooting from the guess ended '{result.status}'; restarted from the quasilinearization's "
                 f"estimate ({start.iterations} iterations of the first record)")
         return replace(retry, extra={**retry.extra, "warnings": [note, *retry.extra["warnings"]]})
@@ -546,17 +548,26 @@ class Fitter:
         return tuple(out)
 
 
-def fit_status(solution, reduced_chi2: float, chosen_stderr=()) -> str:
+def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False) -> str:
     """"converged" only if the method converged, the information at the solution is not singular (every chosen
-    unknown has a positive, finite standard error) and the reduced chi-square is at most POOR_REDUCED_CHI2."""
+    unknown has a positive, finite standard error, and `singular`, the rank test of `information_singular`, is
+    False) and the reduced chi-square is at most POOR_REDUCED_CHI2."""
     if not solution.converged:
         return f"failed: {solution.status}"
     sd = np.asarray(chosen_stderr, dtype=float)
-    if not np.all(np.isfinite(sd) & (sd > 0.0)):
-        return "failed: singular information at the solution (unknowns run off; give a prior or a guess)"
+    if singular or not np.all(np.isfinite(sd) & (sd > 0.0)):
+        return f"{SINGULAR} (unknowns run off; give a prior or a guess)"
     if not reduced_chi2 <= POOR_REDUCED_CHI2:
         return f"converged but poor: reduced chi-square {reduced_chi2:.3g} > {POOR_REDUCED_CHI2:g}"
     return "converged"
+
+
+def information_singular(h: np.ndarray, scales: np.ndarray) -> bool:
+    """The weighted H in nominal scales has a singular value below RANK_TOLERANCE of its largest (the rank test of
+    `Fitter.check_observable`, at the solution): a fit whose unknowns ran off to where the readings no longer
+    see them (issue 14: the eleven of `inertia_unknown` from zero, d_1 at -8e10 m with a finite 2.9e14 m stderr)."""
+    s = np.linalg.svd(h * scales[None, :], compute_uv=False)
+    return not (np.all(np.isfinite(s)) and s[-1] >= RANK_TOLERANCE * s[0])
 
 
 def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
