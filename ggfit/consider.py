@@ -167,9 +167,7 @@ def consider_analysis(fitter, x_nodes, params, h: np.ndarray, noise_cov: np.ndar
             if col is not None:
                 g[rows_i, j] = jac[:, col]
         g[rows_i] += _bias_columns(record.readings, np.asarray(s), quantities)
-        a_z = np.zeros((sens.shape[0], 3, nz))
-        for ext_col, z_col in to_z:
-            a_z[:, :, z_col] = sens[:, 0:3, ext_col]
+        a_z = attitude_columns(sens, to_z, nz)
         a_c = np.zeros((sens.shape[0], 3, nc))
         for j, col in enumerate(to_c):
             if col is not None:
@@ -186,6 +184,15 @@ def consider_analysis(fitter, x_nodes, params, h: np.ndarray, noise_cov: np.ndar
         bands.append({"noise": attitude_sigma(a_z, noise_cov),
                       "consider": attitude_sigma(a_z, noise_cov, total, np.diag(c_prior))})
     return ConsiderAnalysis(tuple(quantities), sensitivity, noise_cov, covariance, tuple(bands))
+
+
+def attitude_columns(sens: np.ndarray, pairs, nz: int) -> np.ndarray:
+    """(N, 3, nz): the roll, pitch, yaw rows of a record's node sensitivities placed in the fit's z columns
+    (pairs from `z_columns`)."""
+    out = np.zeros((sens.shape[0], 3, nz))
+    for own, col in pairs:
+        out[:, :, col] = sens[:, 0:3, own]
+    return out
 
 
 def attitude_sigma(a_z: np.ndarray, cov: np.ndarray, total=None, c_var=None) -> np.ndarray:
@@ -206,5 +213,5 @@ def z_columns(ext_selection, selection, k: int, record: int | None) -> list:
     return pairs
 
 
-__all__ = ["ConsiderAnalysis", "Considered", "attitude_sigma", "consider_analysis",
+__all__ = ["ConsiderAnalysis", "Considered", "attitude_columns", "attitude_sigma", "consider_analysis",
            "considered_quantities", "extended_model", "extended_records", "z_columns"]

@@ -20,6 +20,7 @@ import numpy as np
 from .cases import Case
 from .consider import (
     ConsiderAnalysis,
+    attitude_columns,
     attitude_sigma,
     consider_analysis,
     considered_quantities,
@@ -512,12 +513,10 @@ class Fitter:
         kept = [None] * len(self.records) if solution.jacobians is None else solution.jacobians
         bands = []
         for i, (record, x, kj) in enumerate(zip(self.records, solution.x_nodes, kept)):
-            sens = record.sensitivities(x, solution.params, kj)[record.grid.data_start:, 0:3]
-            a_z = np.zeros((sens.shape[0], 3, result.covariance.shape[0]))
-            for ext_col, z_col in z_columns(self.selection, self.selection, len(self.selection),
-                                            i if self.options.initial_state == "free" else None):
-                a_z[:, :, z_col] = sens[:, :, ext_col]
-            bands.append(attitude_sigma(a_z, result.covariance))
+            sens = record.sensitivities(x, solution.params, kj)[record.grid.data_start:]
+            pairs = z_columns(self.selection, self.selection, len(self.selection),
+                              i if self.options.initial_state == "free" else None)
+            bands.append(attitude_sigma(attitude_columns(sens, pairs, result.covariance.shape[0]), result.covariance))
         return replace(result, attitude_sigma_deg=tuple(bands))
 
     def _restarted_from_zero(self, result: FitResult, data, guess, check: bool) -> FitResult:

@@ -24,7 +24,7 @@ from .unknowns import BOOMS, CONSIDERED, NAMES
 def row_sigma(satellite, name: str) -> float:
     """The a priori 1-sigma (SI) of one considered row of the table of unknowns, from satellite.tolerances."""
     tol = satellite.tolerances
-    booms = dict(zip("abcd", satellite.booms))
+    booms = dict(zip(BOOMS, satellite.booms))
     kind, _, which = name.rpartition("_")
     if name in ("dI11", "dI33"):
         return tol.moments_fraction[name == "dI33"] * satellite.inertia_kg_m2[0 if name == "dI11" else 2]
