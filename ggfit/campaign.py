@@ -47,6 +47,10 @@ from .unknowns import NAMES, parse_unknowns
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 AXES = ("roll", "pitch", "yaw")
 TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
+# A local cluster's workers are forked from this process on Linux, so they start with casadi, ggfit and the
+# compiled model already loaded: 0.3 s to a working cluster of two against 2.0 s spawned (issue 10). Elsewhere
+# (macOS, Windows, where forking a threaded process is unsafe or impossible) they are spawned.
+WORKER_START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 
 
 @dataclass(frozen=True)
@@ -374,6 +378,7 @@ def _record(table: Table, bar, row: dict) -> None:
 
 def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> None:
     try:
+        import dask
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
         raise GGFitError(
@@ -384,21 +389,23 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
     if compile is not False and compiled.compile_requested():
         for model in {(f.case, f.unknowns): f for f in todo}.values():  # compile once, before the workers load it
             compiled.kernels(fitting_model(CASES[model.case], unknowns=parse_unknowns(model.unknowns)))
-    if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
-        client = Client(cluster)
-    else:
-        cluster, client = None, Client(scheduler)
-    try:
-        # Ordered by group, so a worker's later fits of a group reuse its built problem.
-        futures = [client.submit(fit_row, fit, compile, folder, retries=2, pure=False) for fit in todo]
-        for future in as_completed(futures):
-            _record(table, bar, future.result())
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    # for the cluster's whole life: a killed worker is restarted by the same method
+    with dask.config.set({"distributed.worker.multiprocessing-method": WORKER_START_METHOD}):
+        if scheduler == "local":
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0")
+            client = Client(cluster)
+        else:
+            cluster, client = None, Client(scheduler)
+        try:
+            # Ordered by group, so a worker's later fits of a group reuse its built problem.
+            futures = [client.submit(fit_row, fit, compile, folder, retries=2, pure=False) for fit in todo]
+            for future in as_completed(futures):
+                _record(table, bar, future.result())
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:

@@ -1,6 +1,7 @@
-"""Integrators for the model: CVODES for the truth, fixed-step RK4 for the fit.
+"""Integrators for the model: CVODES for the truth, fixed-step RK4 for the fit and its predictions.
 
-The fit's RK4 calls the model through `compiled.kernels` (compiled C, or the SX virtual machine).
+The fit's RK4 calls the model through `compiled.kernels` (compiled C, or the SX virtual machine);
+`fixed_step_propagate` runs a whole prediction (settle and span) as one compiled call.
 
 Both integrate piecewise between the exact entry and exit times of the cylindrical shadow
 with the sunlit fraction held at 0 or 1 on each piece, so neither integrates across the
@@ -24,6 +25,10 @@ from .model_cache import ModelCache
 from .runtime import solver_call
 
 CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000}
+# RK4 steps of at most 60 s: 8e-6 deg (roll, pitch, yaw) and 2e-5 deg (damper) from CVODES over a 25-orbit
+# settle and 24 h of case II, 26x faster; 120 s gives 1.3e-4 deg, 30 s 5e-7 deg (issue 10, tests/test_physics.py)
+PREDICTION_STEP_S = 60.0
+_STEP_BLOCK = 512  # a propagation's step count is padded to a multiple of this (zero steps): few Functions built
 
 
 @dataclass(frozen=True)
@@ -183,3 +188,46 @@ def rk4_propagate(model: Model, x0, t_out, params=None, steps_per_interval: int 
     for k, lit in enumerate(grid.lit):
         states.append(np.array(step(grid.t[k], states[-1], params, grid.t[k + 1] - grid.t[k], lit)).ravel())
     return np.vstack(states)[grid.output_index]
+
+
+def _steps(model: Model, count: int) -> ca.Function:
+    """A(x0, t0, h, lit, p) -> (8, count) states after each of `count` RK4 steps (one mapaccum, built once)."""
+    kern = model_kernels(model)
+
+    def build():
+        step = rk4_interval(model, 1, kernels=kern)
+        sym = kern.sym
+        x, t, h, lit, p = (sym.sym("x", N_STATES), sym.sym("t0"), sym.sym("h"), sym.sym("lit"),
+                           sym.sym("p", model.n_unknowns))
+        one = ca.Function("step", [x, t, h, lit, p], [step(t, x, p, h, lit)])
+        return one.mapaccum("steps", count)
+
+    return _PIECES.get(model, ("steps", count, kern.key), build)
+
+
+def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,
+                         max_step_s: float = PREDICTION_STEP_S) -> np.ndarray:
+    """States at the times t_out (>= t0) from x0 at t0, by classical RK4 in one call. Returns (len(t_out), 8).
+
+    Each piece between output times and shadow edges is split into equal steps of at most
+    max_step_s; the step count is padded with zero-length steps (which leave the state as it is).
+    """
+    params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
+    grid = pieces(model.case, t_out, t0)
+    if grid.t[0] != t0:
+        raise ValueError("t_out must not start before t0")
+    spans = np.diff(grid.t)
+    per_piece = np.maximum(1, np.ceil(spans / max_step_s)).astype(int)
+    total = int(per_piece.sum())
+    count = -(-total // _STEP_BLOCK) * _STEP_BLOCK
+    h = np.zeros(count)
+    h[:total] = np.repeat(spans / per_piece, per_piece)
+    within = np.arange(total) - np.repeat(np.cumsum(per_piece) - per_piece, per_piece)
+    starts = np.full(count, grid.t[-1])
+    starts[:total] = np.repeat(grid.t[:-1], per_piece) + within * h[:total]
+    lit = np.zeros(count)
+    lit[:total] = np.repeat(grid.lit, per_piece)
+    x0 = np.asarray(x0, dtype=float)
+    after = np.array(_steps(model, count)(x0, starts[None, :], h[None, :], lit[None, :], params))
+    states = np.column_stack([x0, after[:, : total]]).T  # row j: the state after j steps
+    return states[np.r_[0, np.cumsum(per_piece)][grid.output_index]]

@@ -4,17 +4,21 @@ The fitted satellite is the fitting model (Table 1 assumed) with the fitted unkn
 to propagate it:
 
 - "steady" (default; the paper's premise that the motion is the steady one set by the
-  disturbances): start at its equilibrium `SETTLE_ORBITS` before the span and integrate by CVODES,
-  exactly as the truth is settled. This is the way to predict another sun-orbit geometry.
+  disturbances): start at its equilibrium `SETTLE_ORBITS` before the span and integrate, as the
+  truth is settled. This is the way to predict another sun-orbit geometry.
 - "continue": start from the fit's final node state at the fit's final time (same geometry, a
   later span).
 
-The truth is `simulate(ACTUAL, case, t)`. The 1-sigma bands on roll, pitch and yaw propagate the
-fit's covariance of the chosen unknowns through central finite differences of the steady
-propagated attitude with respect to each unknown, step = its nominal scale (the table of unknowns:
-0.057 deg, 0.1 m, 1e-6 Wb m; theta_ds 0.1 deg). A fit with optional unknowns is propagated by
-the fitting model that carries them. In "continue" mode the bands are still those of the steady motion,
-since with the steady initial state the state is a function of the unknowns alone.
+Both integrate by RK4 in steps of at most `PREDICTION_STEP_S` (60 s), compiled, 8e-6 deg from
+CVODES over the settle and 24 h and about 26x faster (integrators.fixed_step_propagate); the
+truth is `simulate(ACTUAL, case, t)`, by CVODES.
+
+The 1-sigma bands on roll, pitch and yaw propagate the fit's covariance of the chosen unknowns
+through central finite differences of the steady propagated attitude with respect to each
+unknown, step = its nominal scale (the table of unknowns: 0.057 deg, 0.1 m, 1e-6 Wb m; theta_ds
+0.1 deg). A fit with optional unknowns is propagated by the fitting model that carries them. In
+"continue" mode the bands are still those of the steady motion, since with the steady initial
+state the state is a function of the unknowns alone.
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ from .equilibrium import params_equilibrium
 from .errors import GGFitError
 from .fit import fitting_model_for
 from .fit_file import check_schema
-from .integrators import cvodes_propagate
+from .integrators import fixed_step_propagate
 from .progress import Progress
 from .satellite import ACTUAL
 from .simulate import SETTLE_ORBITS, simulate
@@ -132,7 +136,7 @@ class FittedSatellite:
 
 
 def _checked_fit(fitted: FittedSatellite) -> FittedSatellite:
-    """Refuse non-finite parameters and a final state of the wrong length before they reach CVODES."""
+    """Refuse non-finite parameters and a final state of the wrong length before they reach the integrator."""
     if not np.all(np.isfinite(fitted.params)):
         raise GGFitError("parameters must be finite numbers")
     if fitted.final_state is not None and (fitted.final_state.shape != (N_STATES,)
@@ -164,7 +168,7 @@ def steady_attitude(case: Case, params, t_s, settle_orbits: float = SETTLE_ORBIT
     model = fitting_model_for(case, params)
     t_s = np.asarray(t_s, dtype=float)
     t_start = float(t_s[0]) - settle_orbits * model.period_s
-    x = cvodes_propagate(model, params_equilibrium(model, params), t_start, np.r_[t_start, t_s], params)
+    x = fixed_step_propagate(model, params_equilibrium(model, params), t_start, np.r_[t_start, t_s], params)
     return x[1:]
 
 
@@ -323,7 +327,7 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
             raise GGFitError(
                 f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)"
             )
-        x = cvodes_propagate(
+        x = fixed_step_propagate(
             fitting_model_for(case, fitted.params),
             fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params,
         )[1:]

@@ -18,7 +18,8 @@ from ggfit import environment as env
 from ggfit.cases import CASES
 from ggfit.dynamics import N_UNKNOWNS, UNDISTURBED, build_model
 from ggfit.equilibrium import equilibrium_state
-from ggfit.integrators import cvodes_propagate, pieces, rk4_propagate
+from ggfit import compiled
+from ggfit.integrators import cvodes_propagate, fixed_step_propagate, pieces, rk4_propagate
 from ggfit.modes import linear_modes
 from ggfit.satellite import ACTUAL, ASSUMED
 from ggfit.simulate import orbit_grid, simulate, truth_physics
@@ -381,6 +382,27 @@ def test_rk4_fit_integrator_matches_cvodes_truth(settled_case_i):
     fast = rk4_propagate(model, settled_case_i, t, steps_per_interval=3)
     error_deg = np.degrees(np.abs(fast - truth)[:, [0, 1, 2, 6]]).max(axis=0)
     assert np.all(error_deg < 1e-3), error_deg
+
+
+def test_prediction_integrator_matches_cvodes_over_a_settle_and_a_day():
+    """The prediction's RK4 (steps <= 60 s) follows CVODES within 1e-4 deg over the 25-orbit settle from
+    equilibrium and 24 h of case IV, with the nine unknowns off zero (measured 8e-6 deg roll, 2e-5 deg
+    damper): a thousandth of the 0.1 deg prediction errors the studies report."""
+    from ggfit.fit import fitting_model
+    from ggfit.unknowns import SCALES
+
+    model = fitting_model(CASES["IV"])
+    params = np.asarray(SCALES[:9]) * np.array([3.0, -2.0, 5.0, -1.6, 0.0, 0.4, 2.0, -1.0, 3.0])
+    start = -25 * model.period_s
+    t = np.r_[start, np.linspace(0.0, 86400.0, 361)]
+    x0 = equilibrium_state(model, params[0:3])
+    truth = cvodes_propagate(model, x0, start, t, params)
+    fast = fixed_step_propagate(model, x0, start, t, params)
+    error_deg = np.degrees(np.abs(fast - truth)[:, [0, 1, 2, 6]]).max(axis=0)
+    assert np.all(error_deg < 1e-4), error_deg
+    with compiled.settings(compile=False):
+        vm = fixed_step_propagate(model, x0, start, t[:50], params)
+    assert np.abs(vm - fast[:50]).max() < 1e-12
 
 
 def test_truth_has_settled_after_25_orbits():
