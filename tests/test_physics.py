@@ -13,12 +13,12 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from ggfit import compiled
 from ggfit import constants as const
 from ggfit import environment as env
 from ggfit.cases import CASES
 from ggfit.dynamics import N_UNKNOWNS, UNDISTURBED, build_model
 from ggfit.equilibrium import equilibrium_state
-from ggfit import compiled
 from ggfit.integrators import cvodes_propagate, fixed_step_propagate, pieces, rk4_propagate
 from ggfit.modes import linear_modes
 from ggfit.satellite import ACTUAL, ASSUMED
