@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import atexit
+import hashlib
+import shutil
+import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+from .. import campaign
 from ..cases import Case
 from ..dynamics import Physics
 from ..files import write_files
@@ -18,6 +23,7 @@ from ..plots import save_figure
 from ..satellite import ACTUAL
 from ..simulate import Trajectory, simulate, truth_physics
 from ..twin import attitude_error, exact_readings, record_error_deg
+from ..unknowns import NAMES
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
@@ -70,6 +76,38 @@ def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOpt
     truth_x = truth_trajectory(case, result.t_s[result.data_start:], physics).x
     result = result.with_attitude_errors([attitude_error(result.only, truth_x)])
     return SimulatedFit(case, instruments, result, truth_x, fitter)
+
+
+_TABLES: list = []  # this process's folder of campaign tables, made once and removed at exit
+
+
+def seed_rows(case_name: str, unknowns: str, seeds, count: int = FULL_COUNT, instruments: str = "sun") -> dict:
+    """{seed: the campaign's table row} of one group of simulated fits: the studies' seed spreads.
+
+    The fits are `ggfit campaign`'s (campaign.run_campaign in this process): Table 1 actual observed
+    with each seed and fitted, each seed from the estimate of the group's first. The table lives in
+    a temporary folder for the life of the process, so studies that share a group (figures 3 and 7
+    the case I nine-unknown fits) fit each seed once: a campaign skips the fits its table holds.
+    """
+    if not _TABLES:
+        _TABLES.append(tempfile.mkdtemp(prefix="ggfit-study-seeds-"))
+        atexit.register(shutil.rmtree, _TABLES[0], True)
+    spec = campaign.CampaignSpec(cases=(case_name,), instruments=(instruments,), unknowns=(unknowns,),
+                                 seeds=tuple(seeds), count=count)
+    name = hashlib.sha256(repr(spec).encode()).hexdigest()[:16]
+    rows = campaign.run_campaign(spec, Path(_TABLES[0]) / f"{name}.csv", scheduler="serial", progress=False)
+    by_key = {row["key"]: row for row in rows}
+    return {fit.seed: by_key[fit.key] for fit in spec.fits()}
+
+
+def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
+    """(estimate, standard error) of a campaign row over the first n_params unknowns of the table of unknowns: an
+    unknown the fit did not choose is held at zero, with a NaN standard error."""
+    est, se = np.zeros(n_params), np.full(n_params, np.nan)
+    for i, name in enumerate(NAMES[:n_params]):
+        if row.get(f"est_{name}", ""):
+            est[i], se[i] = float(row[f"est_{name}"]), float(row[f"se_{name}"])
+    return est, se
 
 
 def noise_free_values(case: Case, instruments, count: int, seed: int = 1, physics: Physics | None = None) -> np.ndarray:

@@ -21,8 +21,18 @@ from ..cases import CASES
 from ..fit import ALL_NINE, ALL_TEN, FitOptions
 from ..satellite import ACTUAL
 from ..unknowns import THETA_DS
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, noise_free_values, section, simulated_fit, write_outputs
-from ._protocol import single_fit, spread_text
+from ._common import (
+    FULL_COUNT,
+    REDUCED_COUNT,
+    markdown_table,
+    noise_free_values,
+    row_estimate,
+    section,
+    seed_rows,
+    simulated_fit,
+    write_outputs,
+)
+from ._protocol import spread_text
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
 SETS = (
@@ -37,17 +47,17 @@ SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (f
 TRUE_D_M = 0.0 - np.asarray(ACTUAL.com_offset_m)  # d: from the centre of mass to the geometric centre, Table 1 actual
 
 
-def d_table(results) -> str:
+def d_table(estimates) -> str:
     """The fitted d of each seed beside the truth implied by Table 1's offset (d runs from the centre of mass to the
-    geometric centre)."""
+    geometric centre); estimates: (seed, estimate, stderr) of the nine, per seed."""
     rows, inside = [], 0
-    for seed, r in zip(SEEDS, results):
-        z = (r.params[3:6] - TRUE_D_M) / r.stderr[3:6]
+    for seed, est, se in estimates:
+        z = (est[3:6] - TRUE_D_M) / se[3:6]
         inside += int(np.all(np.abs(z) <= 2.0))
-        rows.append([str(seed), *(f"{r.params[3 + i]:+.3f} +/- {r.stderr[3 + i]:.3f} ({z[i]:+.1f})" for i in range(3))])
+        rows.append([str(seed), *(f"{est[3 + i]:+.3f} +/- {se[3 + i]:.3f} ({z[i]:+.1f})" for i in range(3))])
     return (f"Fitted d (m) +/- standard error (in standard errors from the truth {tuple(float(v) for v in TRUE_D_M)} m "
             f"implied by Table 1's centre-of-mass offset); all three within 2 standard errors in {inside} of "
-            f"{len(results)} seeds:\n\n" + markdown_table(["seed", "d_1", "d_2", "d_3"], rows))
+            f"{len(estimates)} seeds:\n\n" + markdown_table(["seed", "d_1", "d_2", "d_3"], rows))
 
 
 def _label(fit) -> str:
@@ -94,14 +104,14 @@ def main(out_dir, reduced: bool = False) -> str:
     sun = fits[0]
     spread = ""
     if not reduced:
-        seed_fits = [sun.result if seed == 1 else single_fit("I", "alpha,d,m", seed, count) for seed in SEEDS]
-        maxima = np.array([[r.attitude_error_deg["max"][n] for n in ("roll", "pitch", "yaw")] for r in seed_fits])
+        seed_fits = seed_rows("I", "alpha,d,m", SEEDS, count)  # ggfit campaign's fits
+        maxima = np.array([[float(seed_fits[s][f"max_{n}_deg"]) for n in ("roll", "pitch", "yaw")] for s in SEEDS])
         median_rp = max(np.median(maxima[:, 0]), np.median(maxima[:, 1]))
         spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun), median (range): max roll {spread_text(maxima[:, 0])}, "
                   f"pitch {spread_text(maxima[:, 1])}, yaw {spread_text(maxima[:, 2])} deg; the median seed's max "
                   f"roll/pitch {median_rp:.3f} deg (issue 9 target 0.12, paper 0.1); without instrument error "
                   f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg.")
-        table += "\n\n" + spread.strip() + "\n\n" + d_table(seed_fits)
+        table += "\n\n" + spread.strip() + "\n\n" + d_table([(s, *row_estimate(seed_fits[s])) for s in SEEDS])
     png, _ = write_outputs(out_dir, NAME, fig, table)
     _, _, damper9, damper10 = fits
     e9, e10, es = damper9.result.attitude_error_deg, damper10.result.attitude_error_deg, sun.result.attitude_error_deg

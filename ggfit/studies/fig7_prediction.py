@@ -14,17 +14,21 @@ from matplotlib.figure import Figure
 
 from ..cases import CASES
 from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
-from ._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, spread_text
+from ._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, seed_prediction, spread_text
 
 NAME = "fig7_prediction"
 POINTING_TARGET_DEG = {"II": 0.12, "I": 0.2}  # issue 9, by fit case: II -> I and I -> II, median seed
 
 
 def _summaries(pair: int, count: int, hours: float, seeds, bending_moves_mass: bool = False) -> list:
-    """Prediction summaries over seeds; the first seed's run is the banded one of the figure."""
-    runs = [fig7_run(pair, seeds[0], count, hours, bending_moves_mass, bands=True)]
-    runs += [fig7_run(pair, s, count, hours, bending_moves_mass) for s in seeds[1:]]
-    return [r.prediction.summary() for r in runs]
+    """Prediction summaries over seeds; the first seed's run is the banded one of the figure, the others predict
+    from `ggfit campaign`'s fits (the study's own fits for a bending truth, which a campaign does not simulate)."""
+    first = fig7_run(pair, seeds[0], count, hours, bending_moves_mass, bands=True).prediction
+    if bending_moves_mass:
+        later = [fig7_run(pair, s, count, hours, True).prediction for s in seeds[1:]]
+    else:
+        later = [seed_prediction(pair, s, count, hours, seeds) for s in seeds[1:]]
+    return [p.summary() for p in (first, *later)]
 
 
 def spread_rows(count: int, hours: float, seeds, bending_moves_mass: bool = False) -> tuple[list, dict]:
