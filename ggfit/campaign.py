@@ -21,6 +21,7 @@ unknowns zero, so z = (estimate - 0) / stderr is reported beside the attitude er
 from __future__ import annotations
 
 import csv
+import importlib.util
 import io
 import math
 import os
@@ -47,10 +48,15 @@ from .unknowns import NAMES, parse_unknowns
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 AXES = ("roll", "pitch", "yaw")
 TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
-# A local cluster's workers are forked from this process on Linux, so they start with casadi, ggfit and the
-# compiled model already loaded: 0.3 s to a working cluster of two against 2.0 s spawned (issue 10). Elsewhere
-# (macOS, Windows, where forking a threaded process is unsafe or impossible) they are spawned.
+# A local cluster's workers are forked from this process on Linux, so they start with casadi, ggfit, the compiled
+# model and each group's built fit already loaded (this process fits each group's first seed before it starts the
+# cluster): 0.3 s to a working cluster of two against 2.0 s spawned, and no worker builds a problem (issue 10).
+# Elsewhere (macOS, Windows, where forking a threaded process is unsafe or impossible) they are spawned.
 WORKER_START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
+WORKER_CONFIG = {
+    "distributed.worker.multiprocessing-method": WORKER_START_METHOD,
+    "distributed.worker.profile.enabled": False,  # its sampling thread takes the GIL every 10 ms of every fit
+}
 
 
 @dataclass(frozen=True)
@@ -377,20 +383,31 @@ def _record(table: Table, bar, row: dict) -> None:
 
 
 def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> None:
-    try:
-        import dask
-        from dask.distributed import Client, LocalCluster, as_completed
-    except ImportError:
+    if importlib.util.find_spec("distributed") is None:
         raise GGFitError(
-            "campaign: Dask is not installed; pip install 'ggfit[campaign]' (or use --scheduler serial)") from None
+            "campaign: Dask is not installed; pip install 'ggfit[campaign]' (or use --scheduler serial)")
+    import dask
+    from dask.distributed import Client, LocalCluster, as_completed
+
     if not todo:
         return
     folder = cache_dir or str(compiled.cache_dir())
     if compile is not False and compiled.compile_requested():
         for model in {(f.case, f.unknowns): f for f in todo}.values():  # compile once, before the workers load it
             compiled.kernels(fitting_model(CASES[model.case], unknowns=parse_unknowns(model.unknowns)))
+    forked = scheduler == "local" and WORKER_START_METHOD == "fork"
+    if forked:  # each group's first fit here (its truth, built problem and pilot estimate), which the workers inherit
+        groups = {}
+        for fit in todo:
+            groups.setdefault(fit.group, fit)
+        firsts = list(groups.values())
+        for fit in firsts:
+            _record(table, bar, fit_row(fit, compile, folder))
+        todo = [fit for fit in todo if fit not in firsts]
+        if not todo:
+            return
     # for the cluster's whole life: a killed worker is restarted by the same method
-    with dask.config.set({"distributed.worker.multiprocessing-method": WORKER_START_METHOD}):
+    with dask.config.set(WORKER_CONFIG):
         if scheduler == "local":
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                                    dashboard_address=":0")
@@ -400,8 +417,8 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
         try:
             # Ordered by group, so a worker's later fits of a group reuse its built problem.
             futures = [client.submit(fit_row, fit, compile, folder, retries=2, pure=False) for fit in todo]
-            for future in as_completed(futures):
-                _record(table, bar, future.result())
+            for _, row in as_completed(futures, with_results=True):  # results gathered by the client's loop
+                _record(table, bar, row)
         finally:
             client.close()
             if cluster is not None:

@@ -134,3 +134,39 @@ def test_a_killed_worker_loses_no_fit_and_doubles_none(uninterrupted, tmp_path):
     keys = [r["key"] for r in rows]
     assert sorted(keys) == sorted(f.key for f in TINY.fits())  # each fit once
     assert _comparable(rows) == _comparable(uninterrupted[1])
+
+
+def test_a_killed_worker_of_the_forked_local_cluster_loses_no_fit(tmp_path):
+    """The local cluster's workers are forked from the campaign's process (Linux): one killed after the first
+    worker row is restarted by its nanny, which forks again; Dask re-runs its fit, and the table is the serial one."""
+    pytest.importorskip("dask.distributed")
+    if campaign.WORKER_START_METHOD != "fork":
+        pytest.skip("workers are forked on Linux only")
+    import multiprocessing
+    import os
+    import signal
+    import threading
+    import time
+
+    spec = campaign.CampaignSpec(cases=("I",), instruments=("sun",), seeds=tuple(range(1, 9)), count=40)
+    serial = campaign.run_campaign(spec, tmp_path / "serial.csv", scheduler="serial", progress=False)
+    out = tmp_path / "killed.csv"
+    killed = []
+
+    def kill_a_worker():
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            workers = multiprocessing.active_children()  # the nannies' worker processes, children of this one
+            if workers and out.exists() and len(out.read_text().splitlines()) >= 3:  # header, own row, a worker's
+                os.kill(workers[0].pid, signal.SIGKILL)
+                killed.append(len(out.read_text().splitlines()) - 1)
+                return
+            time.sleep(0.01)
+
+    killer = threading.Thread(target=kill_a_worker)
+    killer.start()
+    rows = campaign.run_campaign(spec, out, scheduler="local", workers=2, progress=False)
+    killer.join()
+    assert killed and killed[0] < len(spec.fits())  # killed while fits were still to come
+    assert sorted(r["key"] for r in rows) == sorted(f.key for f in spec.fits())  # each fit once
+    assert _comparable(rows) == _comparable(serial)
