@@ -31,6 +31,7 @@ from .diagnostics import implausible_warnings, weak_geometry_warnings
 from .dynamics import N_STATES, Model, build_model
 from .errors import GGFitError
 from .grid import Grid, build_grid
+from .integrators import Stepping
 from .measurements import Readings
 from .quasilinear import Quasilinearization, single_shooting_function
 from .satellite import ASSUMED, Satellite
@@ -223,17 +224,17 @@ class FitRecord:
     sim: object  # sim(x0, params) -> (node states 8 x N, predicted readings)
     selection: tuple
     initial_state: str
-    steps: int
+    stepping: Stepping
 
     @classmethod
     def build(cls, model: Model, readings: Readings, options: FitOptions) -> FitRecord:
         opts = options.shooting
         t_first = float(readings.times[0])
         grid = build_grid(model.case, readings, t_first)
-        settled, settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.steps_per_interval)
-        sim = single_shooting_function(model, grid, readings, opts.steps_per_interval)
+        settled, settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.stepping)
+        sim = single_shooting_function(model, grid, readings, opts.stepping)
         return cls(model, readings, grid, settled, settled_jac, sim, tuple(options.unknowns), options.initial_state,
-                   opts.steps_per_interval)
+                   opts.stepping)
 
     def reference(self, params: np.ndarray) -> np.ndarray:
         """Node states (N, 8) of the model with params, settled from its equilibrium."""
@@ -266,7 +267,7 @@ class FitRecord:
             dx0_dp = np.array(kept[2]) if steady else None
             jacobians = kept[:2]
         dx0, dp = z_maps(self.selection, self.initial_state, dx0_dp, self.model.n_unknowns)
-        return node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.steps, jacobians)
+        return node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.stepping, jacobians)
 
 
 class Fitter:
@@ -478,7 +479,10 @@ class Fitter:
         outright, the quasilinearization of the first record runs from the same guess, and multiple shooting is
         repeated from its estimate if it converged. Measured: a hidden satellite with 12 deg of yaw (perturbed.draw
         seed 102, case II) failed from zero in 8 of 8 seeds, IPOPT running off to alpha_3 = -52 deg, while the
-        baseline converged in 13 iterations to the optimum that multiple shooting reaches from the truth."""
+        baseline converged in 13 iterations to the optimum that multiple shooting reaches from the truth. Its last
+        estimate is taken whether its own test passed or not (with one Dormand-Prince step per interval it stops 0.7
+        above that optimum's cost, 72.8 against 72.1, halving its step): it is only a start, and only the retry is
+        judged."""
         solver_failed = result.status.startswith("failed: ") and not result.status.startswith(SINGULAR)
         if not (self.options.restart_from_zero and solver_failed and isinstance(self.method, MultipleShooting)):
             return result  # a singular information is the readings' limit, not the start's: it stays a failure
@@ -486,13 +490,14 @@ class Fitter:
         baseline = Quasilinearization(options.max_iter_quasilinear)
         problem = baseline.build(self.records[:1], self.selection, options.initial_state, options.prior)
         start = baseline.solve(problem, data[:1], guess, self.starting_nodes(guess)[0][:1])
-        if not start.converged:
+        if not np.all(np.isfinite(start.params)):
             return result
         retry = self._run_once(data, start.params, check)
         if not retry.converged or implausible_warnings(retry.params, retry.stderr, self.selection):
             return result  # kept only if plainly converged to values the satellite could have
+        ended = "" if start.converged else f", ended '{start.status}'"
         note = (f"multiple shooting from the guess ended '{result.status}'; restarted from the quasilinearization's "
-                f"estimate ({start.iterations} iterations of the first record)")
+                f"estimate ({start.iterations} iterations of the first record{ended})")
         return replace(retry, extra={**retry.extra, "warnings": [note, *retry.extra["warnings"]]})
 
     @cached_property

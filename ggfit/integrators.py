@@ -1,9 +1,10 @@
-"""Integrators for the model: CVODES for the truth, fixed-step RK4 for the fit and its predictions.
+"""Integrators for the model: CVODES for the truth, fixed-step Runge-Kutta for the fit and its predictions.
 
-The fit's RK4 calls the model through `compiled.kernels` (compiled C, or the SX virtual machine);
-`fixed_step_propagate` runs a whole prediction (settle and span) as one compiled call.
+The fit's steps (Dormand-Prince 5 or RK4, `Stepping`) call the model through `compiled.kernels`
+(compiled C, or the SX virtual machine); `fixed_step_propagate` runs a whole prediction (settle
+and span) as one compiled call.
 
-Both integrate piecewise between the exact entry and exit times of the cylindrical shadow
+All integrate piecewise between the exact entry and exit times of the cylindrical shadow
 with the sunlit fraction held at 0 or 1 on each piece, so neither integrates across the
 shadow's jump in solar torque and bending (a fixed-step method loses its order there).
 """
@@ -54,93 +55,145 @@ def pieces(case: Case, t_out, t_start: float | None = None) -> Pieces:
     return Pieces(t=grid, lit=lit, output_index=index)
 
 
-def _rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
-    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `steps` classical Runge-Kutta steps.
+@dataclass(frozen=True)
+class Tableau:
+    """An explicit Runge-Kutta method: nodes c, the lower triangle of a by rows, weights b."""
+
+    c: tuple
+    a: tuple
+    b: tuple
+
+
+TABLEAUS = {
+    "rk4": Tableau((0.0, 0.5, 0.5, 1.0), ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)), (1 / 6, 1 / 3, 1 / 3, 1 / 6)),
+    # Dormand and Prince (1980), the fifth-order solution (six stages; the embedded error estimate is not used)
+    "dp5": Tableau(
+        (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0),
+        ((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
+         (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+         (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656)),
+        (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Stepping:
+    """How an interval is integrated: `steps` equal steps of the explicit method `scheme` (a key of TABLEAUS)."""
+
+    scheme: str = "rk4"
+    steps: int = 1
+
+    def __post_init__(self):
+        if self.scheme not in TABLEAUS:
+            raise ValueError(f"scheme must be one of {', '.join(TABLEAUS)}, not {self.scheme!r}")
+        if self.steps < 1:
+            raise ValueError(f"steps must be at least 1, not {self.steps}")
+
+    def __str__(self) -> str:
+        return f"{self.steps} {self.scheme} step{'s' if self.steps > 1 else ''}"
+
+
+def _weighted(terms):
+    """sum of w * k over the (w, k) with w != 0."""
+    total = None
+    for w, k in terms:
+        if w != 0.0:
+            total = w * k if total is None else total + w * k
+    return total
+
+
+def _interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method.
 
     An MX graph calling the compiled rhs, or (virtual machine) one SX expression.
     """
     kern = model_kernels(model) if kernels is None else kernels
-    sym, f = kern.sym, kern.rhs
+    sym, f, tab = kern.sym, kern.rhs, TABLEAUS[stepping.scheme]
     t0, x0, p, dt, lit = (sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"),
                           sym.sym("lit"))
-    h = dt / steps
+    h = dt / stepping.steps
     x, t = x0, t0
-    for _ in range(steps):
-        k1 = f(t, x, p, lit)
-        k2 = f(t + h / 2, x + h / 2 * k1, p, lit)
-        k3 = f(t + h / 2, x + h / 2 * k2, p, lit)
-        k4 = f(t + h, x + h * k3, p, lit)
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    for _ in range(stepping.steps):
+        k = []
+        for c, row in zip(tab.c, tab.a):
+            shift = _weighted(zip(row, k))
+            k.append(f(t + c * h, x if shift is None else x + h * shift, p, lit))
+        x = x + h * _weighted(zip(tab.b, k))
         t = t + h
     return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
-def _rk4_variational(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
-    """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): RK4 on the state and the variational equations.
+def _interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+    """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): the method on the state and the variational equations.
 
     s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) is stepped beside the state, stage by stage, with the
-    model's own Jacobians (rhs_var): the derivative of the discrete RK4 map, not of the ODE.
+    model's own Jacobians (rhs_var): the derivative of the discrete map, not of the ODE.
     """
     kern = model_kernels(model) if kernels is None else kernels
-    sym, f_var = kern.sym, kern.rhs_var
+    sym, f_var, tab = kern.sym, kern.rhs_var, TABLEAUS[stepping.scheme]
     n_s = N_STATES + model.n_unknowns
     t0, x0, s0 = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("s0", N_STATES, n_s)
     p, dt, lit = sym.sym("p", model.n_unknowns), sym.sym("dt"), sym.sym("lit")
-    h = dt / steps
+    h = dt / stepping.steps
     xs, s, ts = x0, s0, t0
-    for _ in range(steps):
-        k1, d1 = f_var(ts, xs, p, lit, s)
-        k2, d2 = f_var(ts + h / 2, xs + h / 2 * k1, p, lit, s + h / 2 * d1)
-        k3, d3 = f_var(ts + h / 2, xs + h / 2 * k2, p, lit, s + h / 2 * d2)
-        k4, d4 = f_var(ts + h, xs + h * k3, p, lit, s + h * d3)
-        xs = xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        s = s + h / 6 * (d1 + 2 * d2 + 2 * d3 + d4)
+    for _ in range(stepping.steps):
+        k, d = [], []
+        for c, row in zip(tab.c, tab.a):
+            shift_x, shift_s = _weighted(zip(row, k)), _weighted(zip(row, d))
+            ki, di = f_var(ts + c * h, xs if shift_x is None else xs + h * shift_x, p, lit,
+                           s if shift_s is None else s + h * shift_s)
+            k.append(ki)
+            d.append(di)
+        xs = xs + h * _weighted(zip(tab.b, k))
+        s = s + h * _weighted(zip(tab.b, d))
         ts = ts + h
     return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"],
                        ["xf", "sf"])
 
 
-def _rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
-    """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `rk4_interval`, exactly (`rk4_variational` from [I | 0]).
+def _interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+    """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `interval`, exactly (`interval_variational` from
+    [I | 0]).
 
-    On the virtual machine it costs about 109k SX instructions against 281k for differentiating
-    the unrolled interval as one expression.
+    On the virtual machine (three RK4 steps) it costs about 109k SX instructions against 281k for
+    differentiating the unrolled interval as one expression.
     """
     kern = model_kernels(model) if kernels is None else kernels
     sym, n_p = kern.sym, model.n_unknowns
     t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", n_p), sym.sym("dt"), sym.sym("lit")
     start = ca.horzcat(sym.eye(N_STATES), sym(N_STATES, n_p))
-    xs, s = rk4_variational(model, steps, kern)(t0, x0, start, p, dt, lit)
+    xs, s = interval_variational(model, stepping, kern)(t0, x0, start, p, dt, lit)
     return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, s[:, :N_STATES], s[:, N_STATES:]],
                        ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
 _PIECES = ModelCache()
-_RK4 = ModelCache(size=64)  # the RK4 builders' Functions: a fit asks for the same ones several times
+_BUILT = ModelCache(size=64)  # the interval builders' Functions: a fit asks for the same ones several times
 
 
-def _memo(builder, model: Model, steps: int, kernels: Kernels | None, *extra) -> ca.Function:
-    """builder(model, steps, *extra, kernels=kern), built once per model, steps, extra and kernels object."""
+def _memo(builder, model: Model, stepping: Stepping, kernels: Kernels | None, *extra) -> ca.Function:
+    """builder(model, stepping, *extra, kernels=kern), built once per model, stepping, extra and kernels object."""
     kern = model_kernels(model) if kernels is None else kernels
-    kept_kern, function = _RK4.get(model, (builder.__name__, steps, extra, id(kern)),
-                                   lambda: (kern, builder(model, steps, *extra, kernels=kern)))
-    return function if kept_kern is kern else builder(model, steps, *extra, kernels=kern)
+    kept_kern, function = _BUILT.get(model, (builder.__name__, stepping, extra, id(kern)),
+                                     lambda: (kern, builder(model, stepping, *extra, kernels=kern)))
+    return function if kept_kern is kern else builder(model, stepping, *extra, kernels=kern)
 
 
-def rk4_interval(model: Model, steps: int, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
-    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `steps` classical Runge-Kutta steps (`_rk4_interval`, built once)."""
-    return _memo(_rk4_interval, model, steps, kernels, name)
+def interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by the stepping's explicit Runge-Kutta steps (`_interval`, built once)."""
+    return _memo(_interval, model, stepping, kernels, name)
 
 
-def rk4_variational(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
-    """V(t0, x0, s0, p, dt, lit) -> (x, s) by RK4 on the state and the variational equations (`_rk4_variational`,
+def interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+    """V(t0, x0, s0, p, dt, lit) -> (x, s) on the state and the variational equations (`_interval_variational`,
     built once)."""
-    return _memo(_rk4_variational, model, steps, kernels)
+    return _memo(_interval_variational, model, stepping, kernels)
 
 
-def rk4_interval_jacobian(model: Model, steps: int, kernels: Kernels | None = None) -> ca.Function:
-    """G(t0, x0, p, dt, lit) -> (x, dx/dx0, dx/dp) of `rk4_interval` (`_rk4_interval_jacobian`, built once)."""
-    return _memo(_rk4_interval_jacobian, model, steps, kernels)
+def interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+    """G(t0, x0, p, dt, lit) -> (x, dx/dx0, dx/dp) of `interval` (`_interval_jacobian`, built once)."""
+    return _memo(_interval_jacobian, model, stepping, kernels)
 
 
 def _cvodes_piece(model: Model) -> ca.Function:
@@ -176,7 +229,7 @@ def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndar
 def _cached_rk4(model: Model, steps: int) -> ca.Function:
     """The RK4 interval of a model, built once per (model, steps)."""
     kern = model_kernels(model)
-    return _PIECES.get(model, ("rk4", steps, kern.key), lambda: rk4_interval(model, steps, kernels=kern))
+    return _PIECES.get(model, ("rk4", steps, kern.key), lambda: interval(model, Stepping("rk4", steps), kernels=kern))
 
 
 def rk4_propagate(model: Model, x0, t_out, params=None, steps_per_interval: int = 4) -> np.ndarray:
@@ -195,7 +248,7 @@ def _steps(model: Model, count: int) -> ca.Function:
     kern = model_kernels(model)
 
     def build():
-        step = rk4_interval(model, 1, kernels=kern)
+        step = interval(model, Stepping("rk4", 1), kernels=kern)
         sym = kern.sym
         x, t, h, lit, p = (sym.sym("x", N_STATES), sym.sym("t0"), sym.sym("h"), sym.sym("lit"),
                            sym.sym("p", model.n_unknowns))

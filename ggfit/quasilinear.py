@@ -18,7 +18,7 @@ import numpy as np
 
 from .dynamics import N_STATES, Model
 from .errors import GGFitError
-from .integrators import rk4_interval
+from .integrators import Stepping, interval
 from .measurements import Readings, predicted_readings
 from .solution import Solution
 from .unknowns import SCALES, STATE_SCALES, Prior
@@ -28,12 +28,12 @@ STEP_STDERR = 0.05  # and moves every unknown by less than this many standard er
 MAX_HALVINGS = 12  # a step of 2^-12 of the Gauss-Newton step that still raises the cost ends the iteration
 
 
-def single_shooting_function(model: Model, grid, readings: Readings, steps: int) -> ca.Function:
+def single_shooting_function(model: Model, grid, readings: Readings, stepping: Stepping) -> ca.Function:
     """sim(x0, params) -> (X (8 x N) at the nodes, predicted scalar readings (M) in Readings.stacked order)."""
     n = len(grid.t_s)
     x0 = ca.MX.sym("x0", N_STATES)
     params = ca.MX.sym("params", model.n_unknowns)
-    acc = rk4_interval(model, steps).mapaccum("propagate", n - 1, [1], [0])
+    acc = interval(model, stepping).mapaccum("propagate", n - 1, [1], [0])
     rest = acc(ca.DM(grid.t_s[:-1]).T, x0, ca.repmat(params, 1, n - 1), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
     x_all = ca.horzcat(x0, rest)
     y = predicted_readings(model, grid, readings, x_all)

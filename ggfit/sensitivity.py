@@ -1,7 +1,7 @@
 """Exact sensitivities of the node states and the readings to the unknowns (the paper's H, exact).
 
 Along a trajectory on the fit's grid, dX_{k+1}/dz = A_k dX_k/dz + B_k dp/dz with A_k, B_k the
-Jacobians of the RK4 interval map, so H is exact for the discretized model (the paper
+Jacobians of the interval map (fixed-step Runge-Kutta), so H is exact for the discretized model (the paper
 differenced whole simulations).
 """
 
@@ -13,7 +13,7 @@ import numpy as np
 from .compiled import kernels
 from .dynamics import N_STATES, N_UNKNOWNS, Model
 from .grid import Grid
-from .integrators import rk4_interval_jacobian
+from .integrators import Stepping, interval_jacobian
 from .measurements import Readings, prediction_function
 from .model_cache import ModelCache
 
@@ -21,22 +21,22 @@ _JACOBIANS = ModelCache()
 _READING_JACOBIANS = ModelCache(size=64)  # a few groups per model
 
 
-def _interval_jacobians(model: Model, steps: int, count: int) -> ca.Function:
+def _interval_jacobians(model: Model, stepping: Stepping, count: int) -> ca.Function:
     kern = kernels(model)
 
     def build():
-        full = rk4_interval_jacobian(model, steps, kernels=kern)
+        full = interval_jacobian(model, stepping, kernels=kern)
         t0, x0, p, dt, lit = (kern.sym.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
         _, a, b = full(t0, x0, p, dt, lit)
         return ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
 
-    return _JACOBIANS.get(model, (steps, count, kern.key), build)
+    return _JACOBIANS.get(model, (stepping, count, kern.key), build)
 
 
-def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, steps: int):
-    """(A (K, 8, 8), B (K, 8, 9 or 10)): Jacobians of every interval's RK4 map along the node states."""
+def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, stepping: Stepping):
+    """(A (K, 8, 8), B (K, 8, 9 or 10)): Jacobians of every interval's map along the node states."""
     n = len(grid.t_s)
-    jac = _interval_jacobians(model, steps, n - 1)
+    jac = _interval_jacobians(model, stepping, n - 1)
     a, b = jac(
         grid.t_s[:-1][None, :],
         x_nodes[:-1].T,
@@ -57,12 +57,12 @@ def node_sensitivities(
     params: np.ndarray,
     dx0_dz: np.ndarray,
     dp_dz: np.ndarray,
-    steps: int,
+    stepping: Stepping,
     jacobians=None,
 ) -> np.ndarray:
     """(N, 8, nz) derivatives of the node states with respect to z; `jacobians` (A, B) if already known."""
     n = len(grid.t_s)
-    a, b = interval_jacobians(model, grid, x_nodes, params, steps) if jacobians is None else jacobians
+    a, b = interval_jacobians(model, grid, x_nodes, params, stepping) if jacobians is None else jacobians
     out = np.empty((n, N_STATES, dx0_dz.shape[1]))
     out[0] = dx0_dz
     for k in range(n - 1):

@@ -10,6 +10,7 @@ residuals goes to IPOPT as `hess_lag`; the exact Hessian is available as a check
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -18,7 +19,7 @@ import numpy as np
 
 from .compiled import kernels
 from .dynamics import N_STATES, Model
-from .integrators import rk4_interval, rk4_interval_jacobian
+from .integrators import Stepping, interval, interval_jacobian
 from .measurements import predicted_readings
 from .runtime import interrupt_signal, progress, solver_call
 from .settle import settle_functions
@@ -27,19 +28,26 @@ from .unknowns import SCALES, STATE_SCALES, Prior
 
 INITIAL_STATES = ("steady", "free")
 MAX_GAP = 1e-6  # largest scaled gap of a converged solution
+REFERENCE_READINGS = 140  # the paper's 100 observations of the sun sensors (case I): where `tol` applies as given
 
 
 @dataclass(frozen=True)
 class ShootingOptions:
     """Discretization and solver settings (values, not mutation)."""
 
-    steps_per_interval: int = 3  # RK4 steps per <= 0.3 rad interval: < 2e-4 deg error (tests)
+    # one Dormand-Prince 5 step per <= 0.3 rad interval: 9e-5 deg (2e-4 deg damper) from CVODES over five orbits,
+    # in 6 evaluations of the model against 3 RK4 steps' 12 (4e-5 deg; tests/test_physics.py; issue 10)
+    scheme: str = "dp5"
+    steps_per_interval: int = 1
     settle_orbits: float = 20.0  # unobserved orbits before the data for `steady` (< 0.001 deg transient)
     hessian: str = "gauss-newton"  # or "exact"
     linear_solver: str = "mumps"
     mumps_pivot_order: int = 0  # AMD: 50 orbits of data in 0.84x the CPU of MUMPS's choice, 5 the same (issue 10)
     max_iter: int = 100
-    tol: float = 1e-3  # IPOPT scaled dual infeasibility; 1e-6 moves the unknowns < 1e-4 stderr (case I)
+    # IPOPT's tol (dual infeasibility) at REFERENCE_READINGS, scaled by sqrt(readings / REFERENCE_READINGS): the
+    # gradient at a given distance from the optimum in standard errors grows as the square root of the readings.
+    # 1e-6 moves the unknowns < 1e-4 stderr (case I, 140 readings)
+    tol: float = 1e-3
     map_mode: str = "serial"
     # IPOPT's gap tolerance, inside MAX_GAP: a warm start otherwise stops with gaps of 1e-5
     constr_viol_tol: float = 1e-7
@@ -49,6 +57,12 @@ class ShootingOptions:
     def __post_init__(self):
         if self.hessian not in ("gauss-newton", "exact"):
             raise ValueError(f"hessian must be 'gauss-newton' or 'exact', not {self.hessian!r}")
+        self.stepping  # noqa: B018 (checks the scheme and the steps)
+
+    @property
+    def stepping(self) -> Stepping:
+        """How every interval (and the last FINE_ORBITS of the settle) is integrated."""
+        return Stepping(self.scheme, self.steps_per_interval)
 
 
 class _StopOnInterrupt(ca.Callback):
@@ -264,7 +278,7 @@ def _record_block(record, params, select, initial_state: str, options: ShootingO
 
     count = n_nodes - 1
     kern = kernels(model, allow_compile=options.hessian == "gauss-newton")  # the exact Hessian differentiates twice: SX
-    interval = rk4_interval(model, options.steps_per_interval, kernels=kern)
+    step = interval(model, options.stepping, kernels=kern)
     args = (
         ca.DM(grid.t_s[:-1]).T,
         x_all[:, :-1],
@@ -272,9 +286,9 @@ def _record_block(record, params, select, initial_state: str, options: ShootingO
         ca.DM(np.diff(grid.t_s)).T,
         ca.DM(grid.lit).T,
     )
-    x_end = interval.map(count, options.map_mode)(*args)
+    x_end = step.map(count, options.map_mode)(*args)
     gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
-    x_end_j, a_s, b_s = _scaled_interval_with_jacobians(model, options.steps_per_interval, kern).map(
+    x_end_j, a_s, b_s = _scaled_interval_with_jacobians(model, options.stepping, kern).map(
         count, options.map_mode
     )(*args)
     gaps_j = ca.vec((x_end_j - x_all[:, 1:]) / ca.repmat(scale, 1, count))  # the same gaps, from the Jacobian sweep
@@ -282,7 +296,7 @@ def _record_block(record, params, select, initial_state: str, options: ShootingO
     kept = (a_s, b_s)
     if initial_state == "steady":
         settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits,
-                                                options.steps_per_interval, kern)
+                                                options.stepping, kern)
         tie = (x_all[:, 0] - settled(params)) / scale
         x0_j, dx0_dp = settled_jac(params)
         kept = (a_s, b_s, dx0_dp)
@@ -342,7 +356,7 @@ class MultipleShooting:
             "show_eval_warnings": False,  # a NaN at a trial point is IPOPT's to handle: no line per evaluation
             "calc_lam_p": False,  # no multipliers are used: each would cost one more Jacobian
             "calc_lam_x": False,
-            "ipopt.tol": options.tol,
+            "ipopt.tol": options.tol * math.sqrt(sum(r.readings.count for r in records) / REFERENCE_READINGS),
             "ipopt.constr_viol_tol": options.constr_viol_tol,
             "ipopt.max_iter": options.max_iter,
             "ipopt.linear_solver": options.linear_solver,
@@ -411,13 +425,13 @@ class MultipleShooting:
         )
 
 
-def _scaled_interval_with_jacobians(model: Model, steps: int, kern) -> ca.Function:
+def _scaled_interval_with_jacobians(model: Model, stepping: Stepping, kern) -> ca.Function:
     """(t0, x0, p, dt, lit) -> (x_end, S^-1 dF/dx0 S, S^-1 dF/dp diag(SCALES)), one function."""
     sym = kern.sym
     t0, dt, lit = sym.sym("t0"), sym.sym("dt"), sym.sym("lit")
     x0, p = sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns)
     inv_s = ca.diag(ca.DM(1.0 / STATE_SCALES))
-    xf, dx, dp = rk4_interval_jacobian(model, steps, kernels=kern)(t0, x0, p, dt, lit)
+    xf, dx, dp = interval_jacobian(model, stepping, kernels=kern)(t0, x0, p, dt, lit)
     a = inv_s @ dx @ ca.diag(ca.DM(STATE_SCALES))
     b = inv_s @ dp @ ca.diag(ca.DM(SCALES[: model.n_unknowns]))
     return ca.Function("interval_scaled", [t0, x0, p, dt, lit], [xf, a, b])

@@ -9,16 +9,18 @@ import pytest
 from ggfit import compiled
 from ggfit.cases import CASES
 from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.integrators import rk4_interval, rk4_interval_jacobian
+from ggfit.integrators import Stepping, interval, interval_jacobian
 from ggfit.measurements import readings_from_record
 from ggfit.observe import observe
 from ggfit.satellite import ACTUAL
 from ggfit.settle import settle_functions
+from ggfit.shooting import ShootingOptions
 
 MODEL = fitting_model(CASES["I"])
 P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # near the case I fit
 X = np.r_[np.radians([0.3, 2.0, -4.0]), 1e-5, -2e-5, 3e-5, np.radians(7.0), 1e-4]
 DT_S = 0.3 / CASES["I"].orbit.mean_motion_rad_s  # one 0.3 rad interval
+STEPPINGS = (ShootingOptions().stepping, Stepping("rk4", 3))  # the fit's (Dormand-Prince 5) and RK4's
 
 
 def _relative(a, b) -> float:
@@ -36,20 +38,21 @@ def both():
     return kern, vm
 
 
-def test_compiled_interval_and_its_jacobian_equal_the_virtual_machine(both):
+@pytest.mark.parametrize("stepping", STEPPINGS, ids=str)
+def test_compiled_interval_and_its_jacobian_equal_the_virtual_machine(both, stepping):
     kern, vm = both
     for lit in (0.0, 1.0):
-        ours = rk4_interval_jacobian(MODEL, 3, kernels=kern)(1234.0, X, P, DT_S, lit)
-        theirs = rk4_interval_jacobian(MODEL, 3, kernels=vm)(1234.0, X, P, DT_S, lit)
+        ours = interval_jacobian(MODEL, stepping, kernels=kern)(1234.0, X, P, DT_S, lit)
+        theirs = interval_jacobian(MODEL, stepping, kernels=vm)(1234.0, X, P, DT_S, lit)
         for a, b in zip(ours, theirs):
             assert _relative(a, b) <= 1e-12
-        assert _relative(rk4_interval(MODEL, 3, kernels=kern)(1234.0, X, P, DT_S, lit),
-                         rk4_interval(MODEL, 3, kernels=vm)(1234.0, X, P, DT_S, lit)) <= 1e-12
+        assert _relative(interval(MODEL, stepping, kernels=kern)(1234.0, X, P, DT_S, lit),
+                         interval(MODEL, stepping, kernels=vm)(1234.0, X, P, DT_S, lit)) <= 1e-12
 
 
 def test_compiled_settle_and_its_jacobian_equal_the_virtual_machine(both):
     kern, vm = both
-    ours, theirs = (settle_functions(MODEL, 0.0, 20.0, 3, k)[1](P) for k in (kern, vm))
+    ours, theirs = (settle_functions(MODEL, 0.0, 20.0, STEPPINGS[0], k)[1](P) for k in (kern, vm))
     for a, b in zip(ours, theirs):
         assert _relative(a, b) <= 1e-12
 

@@ -6,18 +6,22 @@ import math
 
 import casadi as ca
 import numpy as np
+import pytest
 
 from ggfit import compiled, settle
 from ggfit.cases import CASES
 from ggfit.dynamics import N_STATES, N_UNKNOWNS
 from ggfit.fit import fitting_model
-from ggfit.integrators import rk4_interval, rk4_interval_jacobian
+from ggfit.integrators import Stepping, interval, interval_jacobian
+from ggfit.shooting import ShootingOptions
 
 MODEL = fitting_model(CASES["I"])
 P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # near the case I fit
+FIT = ShootingOptions().stepping  # one Dormand-Prince 5 step per interval
 
 
-def test_variational_jacobian_is_the_derivative_of_the_rk4_map():
+@pytest.mark.parametrize("stepping", (FIT, Stepping("rk4", 3)), ids=str)
+def test_variational_jacobian_is_the_derivative_of_the_discrete_map(stepping):
     # Stepping the variational equations stage by stage differentiates the discrete map exactly, so it
     # must equal CasADi's Jacobian of the unrolled interval to rounding (entries are O(1..1e3)).
     t0, x0, p, dt, lit = (
@@ -28,11 +32,11 @@ def test_variational_jacobian_is_the_derivative_of_the_rk4_map():
         ca.SX.sym("lit"),
     )
     vm = compiled.symbolic_kernels(MODEL)
-    xf = rk4_interval(MODEL, 3, kernels=vm)(t0, x0, p, dt, lit)
+    xf = interval(MODEL, stepping, kernels=vm)(t0, x0, p, dt, lit)
     reference = ca.Function("ref", [t0, x0, p, dt, lit], [xf, ca.jacobian(xf, x0), ca.jacobian(xf, p)])
     x = np.r_[np.radians([0.3, 2.0, -4.0]), 1e-5, -2e-5, 3e-5, np.radians(7.0), 1e-4]
     for lit_value in (0.0, 1.0):
-        ours = rk4_interval_jacobian(MODEL, 3, kernels=vm)(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s,
+        ours = interval_jacobian(MODEL, stepping, kernels=vm)(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s,
                                                            lit_value)
         theirs = reference(1234.0, x, P, 0.3 / CASES["I"].orbit.mean_motion_rad_s, lit_value)
         for a, b in zip(ours, theirs):
@@ -43,10 +47,10 @@ def test_variational_jacobian_is_the_derivative_of_the_rk4_map():
 def test_two_rate_settle_is_within_a_thousandth_of_a_degree_of_a_fine_settle(monkeypatch):
     # The coarse early orbits cost < 1e-3 deg at the data (their error decays with the modes); the
     # 20-orbit transient itself is 1e-3 deg, so this is the budget the settle length already spends.
-    two_rate = np.array(settle.settle_functions(MODEL, 0.0, 20.0, 3)[0](P)).ravel()
+    two_rate = np.array(settle.settle_functions(MODEL, 0.0, 20.0, FIT)[0](P)).ravel()
     monkeypatch.setattr(settle, "COARSE_STEPS", 8)
     monkeypatch.setattr(settle, "FINE_ORBITS", 20.0)
-    fine = np.array(settle.settle_functions(MODEL, 0.0, 20.0, 8)[0](P)).ravel()
+    fine = np.array(settle.settle_functions(MODEL, 0.0, 20.0, Stepping("rk4", 8))[0](P)).ravel()
     angles_deg = np.degrees(np.abs(two_rate - fine))[[0, 1, 2, 6]]
     assert np.max(angles_deg) < 1e-3
     assert np.max(angles_deg) > 1e-7  # the coarse part is really coarse: the test can fail
@@ -54,7 +58,7 @@ def test_two_rate_settle_is_within_a_thousandth_of_a_degree_of_a_fine_settle(mon
 
 def test_settle_jacobian_matches_central_differences():
     # dx/dp carried forward through both rates equals central differences of the settled state.
-    settled, settled_jac = settle.settle_functions(MODEL, 0.0, 20.0, 3)
+    settled, settled_jac = settle.settle_functions(MODEL, 0.0, 20.0, FIT)
     _, jac = settled_jac(P)
     jac = np.array(jac)
     scales = np.r_[[1e-3] * 3, [0.1] * 3, [1e-6] * 3]

@@ -19,7 +19,7 @@ from ggfit import environment as env
 from ggfit.cases import CASES
 from ggfit.dynamics import N_UNKNOWNS, UNDISTURBED, build_model
 from ggfit.equilibrium import equilibrium_state
-from ggfit.integrators import cvodes_propagate, fixed_step_propagate, pieces, rk4_propagate
+from ggfit.integrators import cvodes_propagate, fixed_step_propagate, pieces
 from ggfit.modes import linear_modes
 from ggfit.satellite import ACTUAL, ASSUMED
 from ggfit.simulate import orbit_grid, simulate, truth_physics
@@ -372,16 +372,26 @@ def settled_case_i():
     return simulate(ACTUAL, CASE_I, [0.0]).x[0]
 
 
-def test_rk4_fit_integrator_matches_cvodes_truth(settled_case_i):
-    """The fit's RK4 (3 steps per 0.3 rad of arc, split at the shadow edges) follows CVODES within
-    0.001 deg in roll, pitch, yaw and the damper over five orbits (measured 1.5e-4 deg roll, 3.4e-4
-    deg damper; 2 steps give 1.7e-3 deg), well inside the 0.1 deg sensor noise."""
+@pytest.mark.parametrize(("stepping", "bound_deg"), [(None, 1e-3), (("rk4", 3), 1e-3)], ids=["fit dp5", "rk4 x3"])
+def test_fit_integrator_matches_cvodes_truth(settled_case_i, stepping, bound_deg):
+    """The fit's steps (one Dormand-Prince 5 step per 0.3 rad of arc, split at the shadow edges) follow CVODES
+    within 0.001 deg in roll, pitch, yaw and the damper over five orbits (measured 9e-5 deg attitude, 2.2e-4 deg
+    damper; three RK4 steps, 12 evaluations to DP5's 6: 4e-5 and 1e-4 deg), well inside the 0.1 deg sensor noise."""
+    from ggfit.integrators import Stepping, interval
+    from ggfit.shooting import ShootingOptions
+
     model = build_model(ACTUAL, CASE_I, truth_physics())
+    step = interval(model, ShootingOptions().stepping if stepping is None else Stepping(*stepping))
     t = np.arange(0.0, 5.0 * model.period_s, const.OBSERVATION_ARC_RAD / model.mean_motion_rad_s)
     truth = cvodes_propagate(model, settled_case_i, 0.0, t)
-    fast = rk4_propagate(model, settled_case_i, t, steps_per_interval=3)
+    grid = pieces(CASE_I, t)
+    states = [settled_case_i]
+    for k, lit in enumerate(grid.lit):
+        states.append(np.array(step(grid.t[k], states[-1], np.zeros(9), grid.t[k + 1] - grid.t[k], lit)).ravel())
+    fast = np.vstack(states)[grid.output_index]
     error_deg = np.degrees(np.abs(fast - truth)[:, [0, 1, 2, 6]]).max(axis=0)
-    assert np.all(error_deg < 1e-3), error_deg
+    assert np.all(error_deg < bound_deg), error_deg
+    assert np.max(error_deg) > 1e-6  # a fixed step, not CVODES again: the test can fail
 
 
 def test_prediction_integrator_matches_cvodes_over_a_settle_and_a_day():

@@ -138,7 +138,7 @@ def linear_prediction(record: FitRecord, p_before: np.ndarray, p_after: np.ndarr
     dx0, dp = z_maps(
         record.selection, record.initial_state, np.array(record.settled_jac(p_before)[1]), record.model.n_unknowns
     )
-    sens = node_sensitivities(record.model, record.grid, x_ref, p_before, dx0, dp, record.steps)
+    sens = node_sensitivities(record.model, record.grid, x_ref, p_before, dx0, dp, record.stepping)
     step = (p_after - p_before)[list(record.selection)]
     return x_ref + sens @ step
 
