@@ -24,6 +24,7 @@ the library's file name (issue 10: 0.1 s per process). A cold process can start 
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import hashlib
 import os
@@ -82,6 +83,7 @@ _KERNELS = ModelCache()
 _SAID = set()  # stderr notes already given in this process
 _PENDING: dict = {}  # (cache folder, model key) -> _Build started by prepare()
 _RECIPE: list = []  # this module's SHA-256, once read
+_QUEUED: list = []  # upgrades to start when this process exits (`_upgrade`)
 
 
 def configure(compile: bool | None = None, cache_dir: str | None = None) -> None:
@@ -219,6 +221,20 @@ finally:
 
 
 def _upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
+    """Queue the final library's build for the next process; it starts when this process exits (or at
+    `start_upgrades`), so that its compiler does not compete with this process's fit for the cores."""
+    if not _QUEUED:
+        atexit.register(start_upgrades)
+    _QUEUED.append((source_of, Path(folder), compiler, key))
+
+
+def start_upgrades() -> None:
+    """Start every queued upgrade now (`_start_upgrade`); called at exit, and by `wait_for_upgrades`."""
+    while _QUEUED:
+        _start_upgrade(*_QUEUED.pop(0))
+
+
+def _start_upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
     """Have the final library (CFLAGS) built for the next process, by a detached Python of the standard library alone.
 
     It compiles in a private temporary folder, writes the sidecar hash and renames the library,
@@ -259,7 +275,9 @@ def _upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
 
 
 def wait_for_upgrades(folder: Path, timeout_s: float = 120.0) -> bool:
-    """Wait until no upgrade of `_upgrade` is running in the cache folder (benchmarks, tests); True if none is left."""
+    """Start the queued upgrades and wait until none is running in the cache folder (benchmarks, tests); True if none
+    is left."""
+    start_upgrades()
     end = time.time() + timeout_s
     while list(Path(folder).glob("ggfit-model-*.upgrading")):
         if time.time() > end:
