@@ -7,7 +7,8 @@
 2. The whole `ggfit fit --case I` process: warm cache (library and truth), the same with Python's
    bytecode cached (as an installed package has it; this environment may set PYTHONDONTWRITEBYTECODE),
    warm library with the truth simulated (GGFIT_NO_TRUTH_CACHE=1), cold cache (a fresh empty folder
-   each time: the process fits on the -O0 library and leaves the -O1 one building in the background),
+   each time: the process fits on the -O0 library and starts the -O1 one building in the background as it
+   exits), a cold library cache with the truth cache warm (the compile's own cost),
    the next process after a cold one (once that build is done; waited for outside the timing) and
    --no-compile (truth cached), interleaved.
 3. The data span: the compiled fit of 50 orbits against 5 orbits.
@@ -21,6 +22,7 @@ import argparse
 import math
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -170,6 +172,7 @@ def process(args):
             "warm, bytecode cached": [],
             "warm, truth simulated": [],
             "cold": [],
+            "cold library, truth cached": [],
             "next after cold": [],
             "no-compile": [],
             "warm, --no-consider": [],
@@ -182,12 +185,18 @@ def process(args):
                 runs["cold"].append(process_wall([], cold_dir))
                 compiled.wait_for_upgrades(cold_dir)  # the -O1 build the cold process left running
                 runs["next after cold"].append(process_wall([], cold_dir))
+            with tempfile.TemporaryDirectory() as cold_dir:
+                shutil.copytree(os.path.join(warm_dir, "truths"), os.path.join(cold_dir, "truths"))
+                runs["cold library, truth cached"].append(process_wall([], cold_dir))
+                compiled.wait_for_upgrades(cold_dir)
             runs["no-compile"].append(process_wall(["--no-compile"], warm_dir))
             runs["warm, --no-consider"].append(process_wall([], warm_dir, fit_extra=("--no-consider",)))
     med = {k: statistics.median(w for w, _ in v) for k, v in runs.items()}
     for k, v in med.items():
         print(f"{k:<24}{v:>8.3f} s wall {statistics.median(c for _, c in runs[k]):>8.3f} s CPU")
-    print(f"cold/warm {med['cold'] / med['warm']:.3f}; warm/no-compile {med['warm'] / med['no-compile']:.3f}")
+    print(f"cold/warm {med['cold'] / med['warm']:.3f}; cold/(warm, truth simulated) "
+          f"{med['cold'] / med['warm, truth simulated']:.3f}; cold library with the truth cached/warm "
+          f"{med['cold library, truth cached'] / med['warm']:.3f}; warm/no-compile {med['warm'] / med['no-compile']:.3f}")
     bytecode = med["warm, bytecode cached"]
     print(
         f"   target: process <= {TARGETS['process_s']} s: "
