@@ -1,11 +1,12 @@
-"""How long does one simulated day take, by the CVODES truth and by the fit's RK4?
+"""How long does one simulated day take, by the CVODES truth and by the fixed steps of the fit and the predictions?
 
 Case I, Table 1 actual, full physics, 24 h starting from the state after the standard settle
 (SETTLE_ORBITS orbits, computed once and not timed). CVODES (abstol 1e-13, reltol 1e-11)
-reports a state every 60 s. RK4 is timed as the fit uses it: 3 steps per 0.3 rad of orbital
-arc (0.1 rad, 109 s a step), and also on the 60 s output grid with one step per interval
-(60 s a step). Both split at the shadow edges. Prints the median of several repeats, their
-ratio, and RK4's largest angle error against CVODES at common times.
+reports a state every 60 s. The fixed steps: the fit's, one Dormand-Prince 5 step per 0.3 rad
+of orbital arc (327 s a step), and the former three RK4 steps there (109 s a step), each one
+call per interval; the predictions' RK4 in steps of at most 60 s as one compiled call
+(`fixed_step_propagate`). All split at the shadow edges. Prints the median of several repeats,
+the ratio to CVODES, and the largest angle error against CVODES at common times.
 
     python benchmarks/simulate_day.py [--repeats 5]
 """
@@ -21,8 +22,9 @@ import numpy as np
 from ggfit.cases import CASES
 from ggfit.constants import OBSERVATION_ARC_RAD
 from ggfit.dynamics import build_model
-from ggfit.integrators import cvodes_propagate, rk4_propagate
+from ggfit.integrators import Stepping, cvodes_propagate, fixed_step_propagate, interval_propagate
 from ggfit.satellite import ACTUAL
+from ggfit.shooting import ShootingOptions
 from ggfit.simulate import SETTLE_ORBITS, simulate, truth_physics
 
 DAY_S = 86400.0
@@ -52,10 +54,13 @@ def main(argv=None):
     t_arc = np.r_[t_arc, DAY_S]
 
     cvodes_propagate(model, x0, 0.0, t_out[:3])  # build the integrator once, outside the timing
+    fit = ShootingOptions().stepping
+    fixed_step_propagate(model, x0, 0.0, t_out)  # build the compiled mapaccum once, outside the timing
     runs = {
         "cvodes, output every 60 s": lambda: cvodes_propagate(model, x0, 0.0, t_out),
-        "rk4, 3 steps per 0.3 rad": lambda: rk4_propagate(model, x0, t_arc, steps_per_interval=3),
-        "rk4, 1 step per 60 s": lambda: rk4_propagate(model, x0, t_out, steps_per_interval=1),
+        "dp5, 1 step per 0.3 rad": lambda: interval_propagate(model, x0, t_arc, stepping=fit),
+        "rk4, 3 steps per 0.3 rad": lambda: interval_propagate(model, x0, t_arc, stepping=Stepping("rk4", 3)),
+        "rk4 <= 60 s, one call": lambda: fixed_step_propagate(model, x0, 0.0, t_out),
     }
     results = {}
     print(f"one day of case I (actual satellite) after {SETTLE_ORBITS} settle orbits; {args.repeats} repeats each")
@@ -68,13 +73,14 @@ def main(argv=None):
     cv_time = truth[0]
     truth_arc = cvodes_propagate(model, x0, 0.0, t_arc)
     for name, t_grid, reference in (
+        ("dp5, 1 step per 0.3 rad", t_arc, truth_arc),
         ("rk4, 3 steps per 0.3 rad", t_arc, truth_arc),
-        ("rk4, 1 step per 60 s", t_out, truth[1]),
+        ("rk4 <= 60 s, one call", t_out, truth[1]),
     ):
         median, x = results[name]
         err = np.degrees(np.abs(x - reference)[:, ANGLES]).max(axis=0)
         print(
-            f"{name:<28} cvodes/rk4 time ratio {cv_time / median:6.1f}   max error vs cvodes (deg): "
+            f"{name:<28} cvodes/this time ratio {cv_time / median:6.1f}   max error vs cvodes (deg): "
             f"roll {err[0]:.1e} pitch {err[1]:.1e} yaw {err[2]:.1e} damper {err[3]:.1e}"
         )
 

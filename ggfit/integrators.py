@@ -226,17 +226,11 @@ def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndar
     return np.vstack(states)[grid.output_index]
 
 
-def _cached_rk4(model: Model, steps: int) -> ca.Function:
-    """The RK4 interval of a model, built once per (model, steps)."""
-    kern = model_kernels(model)
-    return _PIECES.get(model, ("rk4", steps, kern.key), lambda: interval(model, Stepping("rk4", steps), kernels=kern))
-
-
-def rk4_propagate(model: Model, x0, t_out, params=None, steps_per_interval: int = 4) -> np.ndarray:
-    """States at t_out by the fit's fixed-step integrator: RK4 on each piece between grid points."""
+def interval_propagate(model: Model, x0, t_out, params=None, stepping: Stepping = Stepping("rk4", 4)) -> np.ndarray:
+    """States at t_out by the fit's kind of fixed step: `stepping` on each piece between grid points, one call each."""
     params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     grid = pieces(model.case, t_out)
-    step = _cached_rk4(model, steps_per_interval)
+    step = interval(model, stepping)
     states = [np.asarray(x0, dtype=float)]
     for k, lit in enumerate(grid.lit):
         states.append(np.array(step(grid.t[k], states[-1], params, grid.t[k + 1] - grid.t[k], lit)).ravel())
