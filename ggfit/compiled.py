@@ -4,8 +4,8 @@
 rhs(t, x, p, lit) -> xdot and rhs_var(t, x, p, lit, S) -> (xdot, J_x S + [0 | J_p]), the
 right-hand side with its Jacobians J_x = dxdot/dx, J_p = dxdot/dp applied to a sensitivity
 S (8 x (8 + n_p)) as the variational equations need them (S = [dx/dx0 | dx/dp]).
-Compiled, they are CasADi's generated C for the SX model built with the system C compiler at
--O1, loaded with `casadi.external`; the integrators then build MX graphs calling them. On the
+Compiled, they are CasADi's generated C for the SX model built with the system C compiler
+(`CFLAGS`: -O2 for this CPU, else -O1), loaded with `casadi.external`; the integrators then build MX graphs calling them. On the
 virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1) they are the SX functions,
 which the integrators inline into SX graphs as before.
 
@@ -43,8 +43,24 @@ from .dynamics import N_STATES, Model
 from .errors import GGFitError
 from .model_cache import ModelCache
 
-# -O1: 0.68x the CPU of -O2 to compile, results bit-identical, kernels within 4% (issue 10)
-CFLAGS = ("-O1", "-fPIC", "-shared")
+
+def cpu_identity() -> str:
+    """SHA-256 of this CPU's model name and instruction-set flags (Linux's /proc/cpuinfo), or "" where unknown."""
+    try:
+        lines = Path("/proc/cpuinfo").read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    wanted = [line for line in lines if line.split(":")[0].strip() in ("model name", "flags", "Features", "CPU part")]
+    return hashlib.sha256("\n".join(dict.fromkeys(wanted)).encode()).hexdigest() if wanted else ""
+
+
+CPU = cpu_identity()
+# The final library: -O2 for this very CPU, with no fused multiply-adds so that every operation rounds as on the
+# virtual machine (results bit-identical to -O1's; the settle's Jacobian 0.84x the time of -O1's, compiling 1.5x
+# longer; FMA would give 0.82x but differ by 4e-11). It is keyed by the CPU (`CPU`), so another machine sharing
+# the cache folder builds its own. Where the CPU cannot be named: -O1 (0.68x the compile CPU of -O2, kernels
+# within 4%) (issue 10).
+CFLAGS = ("-O2", "-march=native", "-ffp-contract=off", "-fPIC", "-shared") if CPU else ("-O1", "-fPIC", "-shared")
 # a cold cache's first library: 0.36x the compile CPU of -O1, bit-identical results, fits 2.1x slower (issue 10)
 FIRST_CFLAGS = ("-O0", "-fPIC", "-shared")
 UPGRADE_STALE_S = 600.0  # an upgrade's lock file older than this is taken to be left by a killed build
@@ -295,9 +311,9 @@ def _recipe() -> str:
 
 def model_key(model: Model, compiler: str) -> str:
     """SHA-256 of what determines a model's library without generating its C: the serialized SX rhs, the
-    unknowns, this module's code, the flags, the compiler, the CasADi version and the platform."""
+    unknowns, this module's code, the flags, the compiler, the CasADi version, the platform and the CPU."""
     parts = (model.f_lit.serialize(), str(model.n_unknowns), _recipe(), " ".join(CFLAGS), os.path.basename(compiler),
-             ca.__version__, platform.platform(), platform.machine())
+             ca.__version__, platform.platform(), platform.machine(), CPU)
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 
@@ -346,10 +362,11 @@ def generate_source(sx: Kernels) -> str:
 
 
 def cache_key(source: str, compiler: str, flags: tuple | None = None) -> str:
-    """SHA-256 of what determines the library: source, flags (default CFLAGS), compiler, CasADi version, platform."""
+    """SHA-256 of what determines the library: source, flags (default CFLAGS), compiler, CasADi version, platform
+    and CPU."""
     flags = CFLAGS if flags is None else flags
     parts = (source, " ".join(flags), os.path.basename(compiler), ca.__version__, platform.platform(),
-             platform.machine())
+             platform.machine(), CPU)
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 
