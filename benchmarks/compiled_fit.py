@@ -11,7 +11,7 @@
    exits), a cold library cache with the truth cache warm (the compile's own cost),
    the next process after a cold one (once that build is done; waited for outside the timing) and
    --no-compile (truth cached), interleaved.
-3. The data span: the compiled fit of 50 orbits against 5 orbits.
+3. The data span: the compiled fit of 50 orbits against 5 orbits, interleaved.
 4. Campaigns: fits per CPU-second over 20 case I seeds on one problem (serial, this process),
    and the wall time of 40 fits on a local Dask cluster (one worker per core) against serial.
 
@@ -211,18 +211,20 @@ def process(args):
 def data_span(args):
     case = CASES["I"]
     model = fitting_model(case)
-    print(f"3. data span, compiled multiple shooting (steady): medians of {args.repeats} runs")
-    span = {}
+    print(f"3. data span, compiled multiple shooting (steady): medians of {args.repeats} interleaved runs")
+    fitters = {}
     for orbits in (5.0, 50.0):
-        fitter = Fitter(model, readings_for(case, orbits), FitOptions())
-        _ = fitter.problem
-        walls, cpus = [], []
-        for _ in range(args.repeats):
+        fitters[orbits] = Fitter(model, readings_for(case, orbits), FitOptions())
+        _ = fitters[orbits].problem
+    walls, cpus, results = {o: [] for o in fitters}, {o: [] for o in fitters}, {}
+    for _ in range(args.repeats):
+        for orbits, fitter in fitters.items():
             start, cpu = time.perf_counter(), time.process_time()
-            result = fitter.run(check=False)
-            walls.append(time.perf_counter() - start)
-            cpus.append(time.process_time() - cpu)
-        span[orbits] = statistics.median(walls), statistics.median(cpus)
+            results[orbits] = fitter.run(check=False)
+            walls[orbits].append(time.perf_counter() - start)
+            cpus[orbits].append(time.process_time() - cpu)
+    span = {o: (statistics.median(walls[o]), statistics.median(cpus[o])) for o in fitters}
+    for orbits, result in results.items():
         print(
             f"{orbits:>5g} orbits {result.n_readings:>5} readings {span[orbits][0]:>8.3f} s "
             f"wall {span[orbits][1]:>8.3f} s CPU {result.iterations:>3} it.  {result.status}"
