@@ -5,7 +5,7 @@ rhs(t, x, p, lit) -> xdot and rhs_var(t, x, p, lit, S) -> (xdot, J_x S + [0 | J_
 right-hand side with its Jacobians J_x = dxdot/dx, J_p = dxdot/dp applied to a sensitivity
 S (8 x (8 + n_p)) as the variational equations need them (S = [dx/dx0 | dx/dp]).
 Compiled, they are CasADi's generated C for the SX model built with the system C compiler
-(`CFLAGS`: -O2 for this CPU, else -O1), loaded with `casadi.external`; the integrators then build MX graphs calling them. On the
+(`final_flags`: -O2 for this CPU, else -O1), loaded with `casadi.external`; the integrators then build MX graphs calling them. On the
 virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1) they are the SX functions,
 which the integrators inline into SX graphs as before.
 
@@ -55,12 +55,14 @@ def cpu_identity() -> str:
 
 
 CPU = cpu_identity()
-# The final library: -O2 for this very CPU, with no fused multiply-adds so that every operation rounds as on the
-# virtual machine (results bit-identical to -O1's; the settle's Jacobian 0.84x the time of -O1's, compiling 1.5x
-# longer; FMA would give 0.82x but differ by 4e-11). It is keyed by the CPU (`CPU`), so another machine sharing
-# the cache folder builds its own. Where the CPU cannot be named: -O1 (0.68x the compile CPU of -O2, kernels
-# within 4%) (issue 10).
-CFLAGS = ("-O2", "-march=native", "-ffp-contract=off", "-fPIC", "-shared") if CPU else ("-O1", "-fPIC", "-shared")
+# -O1: 0.68x the CPU of -O2 to compile, results bit-identical, kernels within 4% (issue 10)
+CFLAGS = ("-O1", "-fPIC", "-shared")
+# The fit's own models (up to ten unknowns): -O2 for this very CPU, with no fused multiply-adds so that every
+# operation rounds as on the virtual machine (results bit-identical to -O1's; the settle's Jacobian 0.84x the time
+# of -O1's, compiling 1.5x longer; FMA would give 0.82x but differ by 4e-11). Keyed by the CPU (`CPU`), so another
+# machine sharing the cache folder builds its own; -O1 where the CPU cannot be named (issue 10).
+FAST_CFLAGS = ("-O2", "-march=native", "-ffp-contract=off", "-fPIC", "-shared") if CPU else CFLAGS
+FAST_MAX_UNKNOWNS = 10  # the consider analysis's 35-unknown model (one sweep a fit) keeps -O1: -O2 compiles it 2x longer
 # a cold cache's first library: 0.36x the compile CPU of -O1, bit-identical results, fits 2.1x slower (issue 10)
 FIRST_CFLAGS = ("-O0", "-fPIC", "-shared")
 UPGRADE_STALE_S = 600.0  # an upgrade's lock file older than this is taken to be left by a killed build
@@ -100,6 +102,11 @@ _SAID = set()  # stderr notes already given in this process
 _PENDING: dict = {}  # (cache folder, model key) -> _Build started by prepare()
 _RECIPE: list = []  # this module's SHA-256, once read
 _QUEUED: list = []  # upgrades to start when this process exits (`_upgrade`)
+
+
+def final_flags(model: Model) -> tuple:
+    """The flags of a model's final library: FAST_CFLAGS for the fit's own models, CFLAGS for larger ones."""
+    return FAST_CFLAGS if model.n_unknowns <= FAST_MAX_UNKNOWNS else CFLAGS
 
 
 def configure(compile: bool | None = None, cache_dir: str | None = None) -> None:
@@ -175,7 +182,7 @@ def prepare(model: Model) -> None:
 
 def _build(model: Model, want: bool, folder: Path) -> Kernels:
     """The kernels: from the indexed library; else the library prepare() started at FIRST_CFLAGS, with the
-    final one (CFLAGS) left building in a detached process for the next (`_upgrade`); else the final one
+    final one (`final_flags`) left building in a detached process for the next (`_upgrade`); else the final one
     built now (a campaign or study that did not call prepare() keeps its kernels for long); else the VM."""
     if not want:
         _say_once("ggfit: --no-compile / GGFIT_NO_COMPILE: the model runs on CasADi's SX virtual machine (slower)")
@@ -190,20 +197,20 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
         if found is None:
             build = _PENDING.pop((str(folder), key), None)  # prepare()'s quick first build, if it started one
             if build is None:
-                build = _Build(generate_source(symbolic_kernels(model)), folder, compiler)
+                build = _Build(generate_source(symbolic_kernels(model)), folder, compiler, final_flags(model))
             library = build.finish()
-            final = build.flags == CFLAGS
+            final = build.flags == final_flags(model)
             again = _indexed_library(folder, key)  # another process may have finished the final one meanwhile
             if again is None:
                 _write_index(folder, key, library, final)
             elif again[1]:
                 library, final = again
             if not final:
-                _upgrade(lambda: build.source, folder, compiler, key)
+                _upgrade(lambda: build.source, folder, compiler, key, final_flags(model))
         else:
             library, final = found
             if not final:
-                _upgrade(lambda: generate_source(symbolic_kernels(model)), folder, compiler, key)
+                _upgrade(lambda: generate_source(symbolic_kernels(model)), folder, compiler, key, final_flags(model))
     except (OSError, subprocess.SubprocessError, GGFitError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         _say_once(f"ggfit: compiling the model failed ({reason}): it runs on CasADi's SX virtual machine (slower)")
@@ -236,12 +243,12 @@ finally:
 """
 
 
-def _upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
+def _upgrade(source_of, folder: Path, compiler: str, key: str, flags: tuple) -> None:
     """Queue the final library's build for the next process; it starts when this process exits (or at
     `start_upgrades`), so that its compiler does not compete with this process's fit for the cores."""
     if not _QUEUED:
         atexit.register(start_upgrades)
-    _QUEUED.append((source_of, Path(folder), compiler, key))
+    _QUEUED.append((source_of, Path(folder), compiler, key, flags))
 
 
 def start_upgrades() -> None:
@@ -250,8 +257,8 @@ def start_upgrades() -> None:
         _start_upgrade(*_QUEUED.pop(0))
 
 
-def _start_upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
-    """Have the final library (CFLAGS) built for the next process, by a detached Python of the standard library alone.
+def _start_upgrade(source_of, folder: Path, compiler: str, key: str, flags: tuple) -> None:
+    """Have the final library (`flags`) built for the next process, by a detached Python of the standard library alone.
 
     It compiles in a private temporary folder, writes the sidecar hash and renames the library,
     the hash and then the index naming it into place, as `_Build` does, and removes its lock file;
@@ -269,7 +276,7 @@ def _start_upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
     except OSError:
         pass
     source = source_of()
-    final = library_path(source, folder, compiler)
+    final = library_path(source, folder, compiler, flags)
     if verified(final):
         _write_index(folder, key, final, True)
         return
@@ -281,7 +288,7 @@ def _start_upgrade(source_of, folder: Path, compiler: str, key: str) -> None:
     try:
         (work / _SOURCE_NAME).write_text(source)
         command = [sys.executable, "-I", "-c", _UPGRADE_SCRIPT, str(work), str(final), str(_index_path(folder, key)),
-                   str(lock), compiler, *CFLAGS]
+                   str(lock), compiler, *flags]
         # through a shell that leaves it running in the background and exits at once: no child of ours to reap
         subprocess.run(["/bin/sh", "-c", '"$@" &', "sh", *command], stdin=subprocess.DEVNULL,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True, check=True)
@@ -312,8 +319,8 @@ def _recipe() -> str:
 def model_key(model: Model, compiler: str) -> str:
     """SHA-256 of what determines a model's library without generating its C: the serialized SX rhs, the
     unknowns, this module's code, the flags, the compiler, the CasADi version, the platform and the CPU."""
-    parts = (model.f_lit.serialize(), str(model.n_unknowns), _recipe(), " ".join(CFLAGS), os.path.basename(compiler),
-             ca.__version__, platform.platform(), platform.machine(), CPU)
+    parts = (model.f_lit.serialize(), str(model.n_unknowns), _recipe(), " ".join(final_flags(model)),
+             os.path.basename(compiler), ca.__version__, platform.platform(), platform.machine(), CPU)
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 

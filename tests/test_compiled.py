@@ -104,7 +104,7 @@ def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
             == pytest.approx(np.sin(0.5), rel=1e-15))
 
 
-def test_the_cache_key_follows_the_source_flags_and_casadi_version(monkeypatch):
+def test_the_cache_key_follows_the_source_flags_casadi_version_and_cpu(monkeypatch):
     key = compiled.cache_key("int x;", "gcc")
     assert compiled.cache_key("int y;", "gcc") != key
     monkeypatch.setattr(compiled, "CFLAGS", ("-O3", "-fPIC", "-shared"))
@@ -112,6 +112,9 @@ def test_the_cache_key_follows_the_source_flags_and_casadi_version(monkeypatch):
     monkeypatch.setattr(compiled, "CFLAGS", ("-O2", "-fPIC", "-shared"))
     monkeypatch.setattr(compiled.ca, "__version__", "0.0.0")
     assert compiled.cache_key("int x;", "gcc") != key
+    before = compiled.cache_key("int x;", "gcc")
+    monkeypatch.setattr(compiled, "CPU", "another CPU")  # -march=native code is this CPU's own
+    assert compiled.cache_key("int x;", "gcc") != before
 
 
 def test_cache_folder_from_flag_then_environment_then_xdg(monkeypatch, tmp_path):

@@ -8,6 +8,7 @@ import pytest
 
 from ggfit import compiled
 from ggfit.cases import CASES
+from ggfit.consider import extended_model
 from ggfit.fit import fitting_model
 
 
@@ -74,8 +75,10 @@ def test_the_model_key_follows_the_model_and_the_flags(monkeypatch):
     assert compiled.model_key(fitting_model(CASES["I"]), "gcc") == key  # a fresh, equal model: the same key
     assert compiled.model_key(fitting_model(CASES["II"]), "gcc") != key
     assert compiled.model_key(fitting_model(CASES["I"], damper_bias=True), "gcc") != key
-    monkeypatch.setattr(compiled, "CFLAGS", ("-O3", "-fPIC", "-shared"))
+    monkeypatch.setattr(compiled, "FAST_CFLAGS", ("-O3", "-fPIC", "-shared"))  # the fit's models' final flags
     assert compiled.model_key(fitting_model(CASES["I"]), "gcc") != key
+    assert compiled.final_flags(fitting_model(CASES["I"])) == ("-O3", "-fPIC", "-shared")
+    assert compiled.final_flags(extended_model(fitting_model(CASES["I"]))) == compiled.CFLAGS  # the consider model
 
 
 def test_a_first_library_is_kept_when_the_background_build_cannot_start(monkeypatch, tmp_path):
