@@ -13,9 +13,9 @@
    --no-compile (truth cached), interleaved.
 3. The data span: the compiled fit of 50 orbits against 5 orbits, interleaved.
 4. Campaigns: fits per CPU-second over 20 case I seeds on one problem (serial, this process),
-   and the wall time of 40 fits on a local Dask cluster (one worker per core) against serial.
+   and the wall time of 40 fits (--cluster-fits) on a local Dask cluster (one worker per core) against serial.
 
-    PYTHONPATH=. python benchmarks/compiled_fit.py [--repeats 5] [--process-repeats 3] [--skip 1,2,3]
+    PYTHONPATH=. python benchmarks/compiled_fit.py [--repeats 5] [--process-repeats 3] [--cluster-fits 40] [--skip 1,2,3]
 """
 
 import argparse
@@ -112,6 +112,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--process-repeats", type=int, default=3)
+    parser.add_argument("--cluster-fits", type=int, default=40, help="fits of the cluster-against-serial campaign")
     parser.add_argument("--skip", default="", help="sections to skip, e.g. 1,2")
     args = parser.parse_args()
     skip = {int(s) for s in args.skip.split(",") if s}
@@ -265,7 +266,7 @@ def campaigns(args):
                 f"{'met' if rate >= TARGETS['fits_per_cpu_s'] else 'not met'} ({rate:.2f})"
             )
         os.environ.pop("GGFIT_NO_TRUTH_CACHE")
-        big = campaign.CampaignSpec(seeds=tuple(range(1, 41)), count=100)
+        big = campaign.CampaignSpec(seeds=tuple(range(1, args.cluster_fits + 1)), count=100)
         campaign._STATE.clear()
         start = time.perf_counter()
         campaign.run_campaign(big, os.path.join(folder, "serial40.csv"), scheduler="serial", progress=False)
@@ -276,7 +277,7 @@ def campaigns(args):
         same = sorted(r["key"] for r in local) == sorted(f.key for f in big.fits())
         ratio = cluster / serial
         print(
-            f"   40 fits: serial {serial:.2f} s, local cluster of {os.cpu_count()} workers "
+            f"   {args.cluster_fits} fits: serial {serial:.2f} s, local cluster of {os.cpu_count()} workers "
             f"{cluster:.2f} s (startup included); ratio {ratio:.3f}; every fit once: {same}"
         )
         print(

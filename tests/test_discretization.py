@@ -107,3 +107,25 @@ def test_model_cache_is_bounded_and_keyed_by_identity():
     assert built == models
     cache.get(models[0], "k", lambda: built.append("rebuilt"))  # evicted: built again
     assert built[-1] == "rebuilt"
+
+
+@pytest.mark.parametrize("orbits", [5.0, 20.0])
+def test_the_stopping_rule_stops_equally_close_at_every_record_size(orbits):
+    """IPOPT's tol scales as sqrt(readings / 140) (shooting.REFERENCE_READINGS), so a record of any size stops within
+    1e-3 of a standard error of a tol = 1e-9 solve of the same record (measured: 5 orbits 1.3e-6, 20 orbits
+    1.7e-5, 50 orbits 4.0e-4), where a fixed tol would stop ever closer, at more iterations, as records grow."""
+    from ggfit.constants import OBSERVATION_ARC_RAD
+    from ggfit.fit import FitOptions, Fitter
+    from ggfit.measurements import readings_from_record
+    from ggfit.observe import observe
+    from ggfit.satellite import ACTUAL
+    from ggfit.shooting import ShootingOptions
+
+    count = math.ceil(orbits * 2 * math.pi / OBSERVATION_ARC_RAD)
+    record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=1, count=count)
+    readings = readings_from_record(record, ("sun",))
+    scaled = Fitter(MODEL, readings, FitOptions()).run(check=False)
+    tight = Fitter(MODEL, readings, FitOptions(shooting=ShootingOptions(tol=1e-9))).run(check=False)
+    assert scaled.converged and tight.converged
+    assert scaled.iterations <= tight.iterations
+    assert np.max(np.abs(scaled.params - tight.params) / tight.stderr) < 1e-3
