@@ -15,7 +15,8 @@
 4. Campaigns: fits per CPU-second over 20 case I seeds on one problem (serial, this process),
    and the wall time of 40 fits (--cluster-fits) on a local Dask cluster (one worker per core) against serial.
 
-    PYTHONPATH=. python benchmarks/compiled_fit.py [--repeats 5] [--process-repeats 3] [--cluster-fits 40] [--skip 1,2,3]
+    PYTHONPATH=. python benchmarks/compiled_fit.py [--repeats 5] [--process-repeats 3] [--cluster-fits 40]
+        [--skip 1,2,3]
 """
 
 import argparse
@@ -197,7 +198,8 @@ def process(args):
         print(f"{k:<24}{v:>8.3f} s wall {statistics.median(c for _, c in runs[k]):>8.3f} s CPU")
     print(f"cold/warm {med['cold'] / med['warm']:.3f}; cold/(warm, truth simulated) "
           f"{med['cold'] / med['warm, truth simulated']:.3f}; cold library with the truth cached/warm "
-          f"{med['cold library, truth cached'] / med['warm']:.3f}; warm/no-compile {med['warm'] / med['no-compile']:.3f}")
+          f"{med['cold library, truth cached'] / med['warm']:.3f}; "
+          f"warm/no-compile {med['warm'] / med['no-compile']:.3f}")
     bytecode = med["warm, bytecode cached"]
     print(
         f"   target: process <= {TARGETS['process_s']} s: "

@@ -5,12 +5,12 @@ rhs(t, x, p, lit) -> xdot and rhs_var(t, x, p, lit, S) -> (xdot, J_x S + [0 | J_
 right-hand side with its Jacobians J_x = dxdot/dx, J_p = dxdot/dp applied to a sensitivity
 S (8 x (8 + n_p)) as the variational equations need them (S = [dx/dx0 | dx/dp]).
 Compiled, they are CasADi's generated C for the SX model built with the system C compiler
-(`final_flags`: -O2 for this CPU, else -O1), loaded with `casadi.external`; the integrators then build MX graphs calling them. On the
-virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1) they are the SX functions,
-which the integrators inline into SX graphs as before.
+(`final_flags`: -O2 for this CPU, else -O1), loaded with `casadi.external`; the integrators then
+build MX graphs calling them. On the virtual machine (no compiler, `--no-compile`,
+GGFIT_NO_COMPILE=1) they are the SX functions, which the integrators inline into SX graphs.
 
 The shared library is cached in `cache_dir()` under a SHA-256 of the generated source, the
-compiler flags, the CasADi version and the platform, so a second process only loads it. A
+compiler flags, the CasADi version, the platform and the CPU, so a second process only loads it. A
 sidecar file holds the SHA-256 of the library's bytes; a library that does not match it (a
 truncated or corrupt file) is rebuilt, never loaded. Both are written to temporary files in
 the cache folder and renamed into place, so concurrent processes never load half a file.
@@ -62,7 +62,7 @@ CFLAGS = ("-O1", "-fPIC", "-shared")
 # of -O1's, compiling 1.5x longer; FMA would give 0.82x but differ by 4e-11). Keyed by the CPU (`CPU`), so another
 # machine sharing the cache folder builds its own; -O1 where the CPU cannot be named (issue 10).
 FAST_CFLAGS = ("-O2", "-march=native", "-ffp-contract=off", "-fPIC", "-shared") if CPU else CFLAGS
-FAST_MAX_UNKNOWNS = 10  # the consider analysis's 35-unknown model (one sweep a fit) keeps -O1: -O2 compiles it 2x longer
+FAST_MAX_UNKNOWNS = 10  # the consider analysis's 35-unknown model (one sweep a fit) keeps -O1: -O2 took 2x longer
 # a cold cache's first library: 0.36x the compile CPU of -O1, bit-identical results, fits 2.1x slower (issue 10)
 FIRST_CFLAGS = ("-O0", "-fPIC", "-shared")
 UPGRADE_STALE_S = 600.0  # an upgrade's lock file older than this is taken to be left by a killed build
