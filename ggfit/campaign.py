@@ -274,6 +274,16 @@ def columns(spec: CampaignSpec) -> list[str]:
     return [*names, *TIMING_COLUMNS]
 
 
+def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
+    """(estimate, standard error) of a table row over the first n_params unknowns of the table of unknowns (its
+    est_ and se_ columns): an unknown the fit did not choose is held at zero, with a NaN standard error."""
+    est, se = np.zeros(n_params), np.full(n_params, np.nan)
+    for i, name in enumerate(NAMES[:n_params]):
+        if row.get(f"est_{name}", ""):
+            est[i], se[i] = float(row[f"est_{name}"]), float(row[f"se_{name}"])
+    return est, se
+
+
 class Table:
     """The CSV table of a campaign: read what is done, append complete lines."""
 

@@ -191,26 +191,26 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
     if compiler is None:
         _say_once("ggfit: no C compiler (gcc or cc) found: the model runs on CasADi's SX virtual machine (slower)")
         return symbolic_kernels(model)
-    key = model_key(model, compiler)
+    key, flags = model_key(model, compiler), final_flags(model)
     try:
         found = _indexed_library(folder, key)
         if found is None:
             build = _PENDING.pop((str(folder), key), None)  # prepare()'s quick first build, if it started one
             if build is None:
-                build = _Build(generate_source(symbolic_kernels(model)), folder, compiler, final_flags(model))
+                build = _Build(generate_source(symbolic_kernels(model)), folder, compiler, flags)
             library = build.finish()
-            final = build.flags == final_flags(model)
+            final = build.flags == flags
             again = _indexed_library(folder, key)  # another process may have finished the final one meanwhile
             if again is None:
                 _write_index(folder, key, library, final)
             elif again[1]:
                 library, final = again
             if not final:
-                _upgrade(lambda: build.source, folder, compiler, key, final_flags(model))
+                _upgrade(lambda: build.source, folder, compiler, key, flags)
         else:
             library, final = found
             if not final:
-                _upgrade(lambda: generate_source(symbolic_kernels(model)), folder, compiler, key, final_flags(model))
+                _upgrade(lambda: generate_source(symbolic_kernels(model)), folder, compiler, key, flags)
     except (OSError, subprocess.SubprocessError, GGFitError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         _say_once(f"ggfit: compiling the model failed ({reason}): it runs on CasADi's SX virtual machine (slower)")

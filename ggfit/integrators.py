@@ -238,18 +238,10 @@ def interval_propagate(model: Model, x0, t_out, params=None, stepping: Stepping 
 
 
 def _steps(model: Model, count: int) -> ca.Function:
-    """A(x0, t0, h, lit, p) -> (8, count) states after each of `count` RK4 steps (one mapaccum, built once)."""
+    """A(t0, x0, p, h, lit) -> (8, count) states after each of `count` RK4 steps (one mapaccum, built once)."""
     kern = model_kernels(model)
-
-    def build():
-        step = interval(model, Stepping("rk4", 1), kernels=kern)
-        sym = kern.sym
-        x, t, h, lit, p = (sym.sym("x", N_STATES), sym.sym("t0"), sym.sym("h"), sym.sym("lit"),
-                           sym.sym("p", model.n_unknowns))
-        one = ca.Function("step", [x, t, h, lit, p], [step(t, x, p, h, lit)])
-        return one.mapaccum("steps", count)
-
-    return _PIECES.get(model, ("steps", count, kern.key), build)
+    return _PIECES.get(model, ("steps", count, kern.key),
+                       lambda: interval(model, Stepping("rk4", 1), kernels=kern).mapaccum("steps", count, [1], [0]))
 
 
 def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,
@@ -275,6 +267,6 @@ def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,
     lit = np.zeros(count)
     lit[:total] = np.repeat(grid.lit, per_piece)
     x0 = np.asarray(x0, dtype=float)
-    after = np.array(_steps(model, count)(x0, starts[None, :], h[None, :], lit[None, :], params))
+    after = np.array(_steps(model, count)(starts[None, :], x0, params, h[None, :], lit[None, :]))
     states = np.column_stack([x0, after[:, : total]]).T  # row j: the state after j steps
     return states[np.r_[0, np.cumsum(per_piece)][grid.output_index]]

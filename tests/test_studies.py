@@ -154,11 +154,12 @@ def test_study_seed_spreads_are_campaign_fits_of_the_studys_records():
     case I, nine-unknown group equals the study's own fit of that record, started from zero, within 0.01 of a
     standard error (the campaign starts it from seed 1's estimate; both stop at IPOPT's tolerance), and a second
     request fits nothing again (the process's table already holds the group)."""
+    from ggfit import campaign
     from ggfit.studies import _common
     from ggfit.studies._protocol import single_fit
 
     rows = _common.seed_rows("I", "alpha,d,m", (1, 2), count=40)
-    estimate, stderr = _common.row_estimate(rows[2])
+    estimate, stderr = campaign.row_estimate(rows[2])
     own = single_fit("I", "alpha,d,m", 2, 40)
     assert rows[2]["converged"] == "1" and own.converged
     assert np.all(np.abs(estimate - own.params[:9]) / own.stderr[:9] < 0.01)

@@ -23,7 +23,6 @@ from ..plots import save_figure
 from ..satellite import ACTUAL
 from ..simulate import Trajectory, simulate, truth_physics
 from ..twin import attitude_error, exact_readings, record_error_deg
-from ..unknowns import NAMES
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
@@ -98,16 +97,6 @@ def seed_rows(case_name: str, unknowns: str, seeds, count: int = FULL_COUNT, ins
     rows = campaign.run_campaign(spec, Path(_TABLES[0]) / f"{name}.csv", scheduler="serial", progress=False)
     by_key = {row["key"]: row for row in rows}
     return {fit.seed: by_key[fit.key] for fit in spec.fits()}
-
-
-def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
-    """(estimate, standard error) of a campaign row over the first n_params unknowns of the table of unknowns: an
-    unknown the fit did not choose is held at zero, with a NaN standard error."""
-    est, se = np.zeros(n_params), np.full(n_params, np.nan)
-    for i, name in enumerate(NAMES[:n_params]):
-        if row.get(f"est_{name}", ""):
-            est[i], se[i] = float(row[f"est_{name}"]), float(row[f"se_{name}"])
-    return est, se
 
 
 def noise_free_values(case: Case, instruments, count: int, seed: int = 1, physics: Physics | None = None) -> np.ndarray:

@@ -16,6 +16,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .. import campaign
 from ..cases import CASES
 from ..fit import FitOptions, FitResult, Fitter, fitting_model
 from ..measurements import readings_from_record
@@ -23,7 +24,7 @@ from ..predict import FittedSatellite, Prediction, attitude_sigma, steady_attitu
 from ..simulate import truth_physics
 from ..twin import attitude_error
 from ..unknowns import parse_unknowns
-from ._common import noise_free_values, observed, row_estimate, seed_rows, simulated_fit, truth_trajectory
+from ._common import noise_free_values, observed, seed_rows, simulated_fit, truth_trajectory
 
 # (fit case, unknowns, predicted case), as the paper did
 FIG7_PAIRS = (("II", "alpha,m", "I"), ("I", "alpha,d,m", "II"))
@@ -83,7 +84,7 @@ def seed_prediction(pair: int, seed: int, count: int, hours: float, seeds=SEEDS)
     """Figure 7's prediction from `ggfit campaign`'s fit of one seed of FIG7_PAIRS[pair] (the group of `seeds`; the
     rigid truth, no bands): the seed spreads beside seed 1's banded run."""
     fit_case, unknowns, target = FIG7_PAIRS[pair]
-    estimate, _ = row_estimate(seed_rows(fit_case, unknowns, seeds, count)[seed])
+    estimate, _ = campaign.row_estimate(seed_rows(fit_case, unknowns, seeds, count)[seed])
     selection = parse_unknowns(unknowns)
     fitted = FittedSatellite(estimate, selection, np.full((len(selection),) * 2, math.nan))
     return predict_against_truth(fitted, target, hours, False, bands=False)

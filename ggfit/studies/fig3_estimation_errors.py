@@ -17,6 +17,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .. import campaign
 from ..cases import CASES
 from ..fit import ALL_NINE, ALL_TEN, FitOptions
 from ..satellite import ACTUAL
@@ -26,7 +27,6 @@ from ._common import (
     REDUCED_COUNT,
     markdown_table,
     noise_free_values,
-    row_estimate,
     section,
     seed_rows,
     simulated_fit,
@@ -111,7 +111,7 @@ def main(out_dir, reduced: bool = False) -> str:
                   f"pitch {spread_text(maxima[:, 1])}, yaw {spread_text(maxima[:, 2])} deg; the median seed's max "
                   f"roll/pitch {median_rp:.3f} deg (issue 9 target 0.12, paper 0.1); without instrument error "
                   f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg.")
-        table += "\n\n" + spread.strip() + "\n\n" + d_table([(s, *row_estimate(seed_fits[s])) for s in SEEDS])
+        table += "\n\n" + spread.strip() + "\n\n" + d_table([(s, *campaign.row_estimate(seed_fits[s])) for s in SEEDS])
     png, _ = write_outputs(out_dir, NAME, fig, table)
     _, _, damper9, damper10 = fits
     e9, e10, es = damper9.result.attitude_error_deg, damper10.result.attitude_error_deg, sun.result.attitude_error_deg
