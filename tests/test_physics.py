@@ -424,3 +424,26 @@ def test_truth_has_settled_after_25_orbits():
     long = simulate(ACTUAL, CASE_I, t, settle_orbits=45)
     diff_deg = np.degrees(np.abs(short.x - long.x)[:, [0, 1, 2, 6]]).max()
     assert diff_deg < 5e-4, diff_deg
+
+
+@pytest.mark.parametrize("name", ["II", "IV"])
+def test_truth_integrator_is_within_1e_7_deg_of_a_100x_tighter_solve(name, monkeypatch):
+    """The truth's CVODES (Adams, reltol 1e-11) over the 25-orbit settle and five orbits, with the nine
+    unknowns off zero, against the same at 100x tighter tolerances. 1e-7 deg is a hundred-thousandth of the
+    finest instrument's 0.01 deg (measured 6e-9 deg in II and IV; reltol 1e-8 gives 2.7e-6)."""
+    from ggfit import integrators
+    from ggfit.fit import fitting_model
+    from ggfit.unknowns import SCALES
+
+    model = fitting_model(CASES[name])
+    params = np.asarray(SCALES[:9]) * np.array([3.0, -2.0, 5.0, -1.6, 0.0, 0.4, 2.0, -1.0, 3.0])
+    start = -25 * model.period_s
+    t = np.r_[start, orbit_grid(CASES[name], 5.0, 40)]
+    x0 = equilibrium_state(model, params[0:3])
+    truth = cvodes_propagate(model, x0, start, t, params)
+    tight = dict(integrators.CVODES_OPTIONS, abstol=1e-15, reltol=1e-13)
+    monkeypatch.setattr(integrators, "CVODES_OPTIONS", tight)
+    monkeypatch.setattr(integrators, "_PIECES", integrators.ModelCache())
+    reference = cvodes_propagate(model, x0, start, t, params)
+    error_deg = np.degrees(np.abs(truth - reference)[:, [0, 1, 2, 6]]).max()
+    assert error_deg < 1e-7, error_deg
