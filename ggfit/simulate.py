@@ -103,7 +103,7 @@ def _cached_truth(model, case: Case, x0, t_start: float, grid, params) -> np.nda
     """cvodes_propagate, kept on disk beside the compiled model (`compiled.cache_dir()/truths`).
 
     A process that simulates a truth already simulated (the same model, geometry, times and
-    unknowns: every `ggfit fit --case I`) loads its bytes instead of 0.6-0.8 s of CVODES (see
+    unknowns: every `ggfit fit --case I`) loads its bytes instead of 0.3-0.45 s of CVODES (see
     `cached_states`). GGFIT_NO_TRUTH_CACHE=1 turns it off.
     """
     return cached_states(_truth_key(model, case, x0, t_start, grid, params), len(grid),

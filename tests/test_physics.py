@@ -63,7 +63,7 @@ def big_motion(model):
 def test_jacobi_integral_is_constant_without_damping():
     """Undamped, undisturbed: the Jacobi integral is a constant of the motion in the orbit frame.
 
-    Tolerance 1e-8 of |E|: CVODES at reltol 1e-11 over five orbits loses ~1e-9 (measured 8.5e-10);
+    Tolerance 1e-8 of |E|: CVODES at reltol 1e-11 over five orbits loses ~1e-9 (measured 1.2e-9, Adams; 8.5e-10 BDF);
     a missing or wrong torque term would show at the 1e-3 level.
     """
     model = build_model(with_damping(ACTUAL, 0.0), CASE_I, UNDISTURBED)
