@@ -1,7 +1,8 @@
 """Campaigns: many simulated fits of one kind, on Dask or in this process, into one CSV table.
 
-A campaign is seeds x cases x instrument sets x unknown sets (`CampaignSpec`, from flags or a
-small TOML file). Each fit is one `FitSpec`; `fit_row(spec)` is the one function that does the
+A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`, from flags
+or a small TOML file). A case "II+I" is one joint fit of a record in each geometry (record k read
+with seed + k, as `twin.twin_fit` does). Each fit is one `FitSpec`; `fit_row(spec)` is the one function that does the
 work (simulate, read the instruments with the seed, fit, compare with the truth) and returns the
 table row. Inside one process it reuses, per group (everything but the seed), the truth and the
 built fit, and starts every fit of the group from the estimate of the group's first seed (its
@@ -11,11 +12,15 @@ order: an interrupted and resumed campaign gives the same table as an uninterrup
 The table gets one complete line per finished fit, appended by the one writer (the client) with
 a single write; rows already in the table are skipped when the campaign is run again.
 
-Truths. With `truth = "actual"` (the paper's Table 1 simulation) the actual satellite differs
-from the assumed one in its mass properties, not by a value of alpha, d, m, so no truth vector
-of the unknowns exists: the rows give the attitude errors against the simulated truth, and no
-z. With `truth = "assumed"` the record is simulated by the fitting model itself with the
-unknowns zero, so z = (estimate - 0) / stderr is reported beside the attitude errors.
+Truths. With "actual" (the paper's Table 1 simulation) the actual satellite differs from the
+assumed one in its mass properties, not by a value of alpha, d, m, so no truth vector of the
+unknowns exists: the rows give the attitude errors against the simulated truth, and no z. With
+"assumed" the record is simulated by the fitting model itself with the unknowns zero. "hidden:N"
+is `perturbed.draw(ASSUMED, N)`: every considered value drawn from the satellite's tolerances, a
+centre-of-mass offset and a dipole (a Monte Carlo over the satellite's uncertainty); its unknowns
+are `perturbed.true_unknowns` and its drawn considered values. Where a truth vector exists,
+z = (estimate - truth) / stderr is reported beside the attitude errors, and with `consider` also
+zc over the consider standard error (consider.py).
 """
 
 from __future__ import annotations
@@ -40,13 +45,15 @@ from .fit import FitOptions, Fitter, fitting_model
 from .instruments import INSTRUMENTS, parse_instruments
 from .measurements import readings_from_record
 from .observe import read_instruments, schedule, sun_in_body
-from .satellite import ACTUAL, ASSUMED
+from .perturbed import draw, true_unknowns
+from .satellite import ACTUAL, ASSUMED, Satellite
 from .simulate import simulate
-from .twin import attitude_error, truth_from
+from .twin import ANGLES, error_stats, record_error_deg, truth_from
 from .unknowns import NAMES, parse_unknowns
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
-AXES = ("roll", "pitch", "yaw")
+HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(ASSUMED, N)
+AXES = ANGLES
 TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
 # A local cluster's workers are forked from this process on Linux, so they start with casadi, ggfit, the compiled
 # model and each group's built fit already loaded (this process fits each group's first seed before it starts the
@@ -69,13 +76,19 @@ class FitSpec:
     seed: int
     count: int = 100
     initial_state: str = "steady"
-    truth: str = "actual"
+    truth: str = "actual"  # a name of TRUTHS, or "hidden:N"
     pilot_seed: int | None = None  # the group's first seed, whose estimate starts the others
+    consider: bool = False  # also the consider standard errors (cse_, zc_ columns)
 
     @property
     def group(self) -> str:
         return (f"case={self.case} instruments={self.instruments} unknowns={self.unknowns} count={self.count} "
-                f"initial={self.initial_state} truth={self.truth}")
+                f"initial={self.initial_state} truth={self.truth}" + (" consider" if self.consider else ""))
+
+    @property
+    def cases(self) -> tuple:
+        """The geometries of the fit's records: one, or several for a joint fit ("II+I")."""
+        return tuple(self.case.split("+"))
 
     @property
     def key(self) -> str:
@@ -84,18 +97,23 @@ class FitSpec:
 
 @dataclass(frozen=True)
 class CampaignSpec:
-    cases: tuple = ("I",)
+    cases: tuple = ("I",)  # each a case, or cases joined by "+" for a joint fit
     instruments: tuple = ("sun",)  # instrument sets, each comma-separated
     unknowns: tuple = ("alpha,d,m",)
     seeds: tuple = (1, 2, 3)
-    count: int = 100
+    count: int = 100  # observation times per record
     initial_state: str = "steady"
-    truth: str = "actual"
+    truth: tuple = ("actual",)  # truths (parse_truths); a string is parsed
+    consider: bool = False
 
     def __post_init__(self):
-        for case in self.cases:
-            if case not in CASES:
-                raise GGFitError(f"campaign: unknown case {case!r}; one of {', '.join(CASES)}")
+        if isinstance(self.truth, str):
+            object.__setattr__(self, "truth", parse_truths(self.truth))
+        for joint in self.cases:
+            for case in str(joint).split("+"):
+                if case not in CASES:
+                    raise GGFitError(f"campaign: unknown case {case!r} in {joint!r}; one of {', '.join(CASES)}, "
+                                     "or several joined by + for a joint fit")
         for group in self.instruments:
             bad = [n for n in group.split(",") if n not in INSTRUMENTS]
             if bad or not group:
@@ -108,18 +126,70 @@ class CampaignSpec:
             raise GGFitError(f"campaign: count must be at least 1, not {self.count}")
         if self.initial_state not in ("steady", "free"):
             raise GGFitError(f"campaign: initial state must be steady or free, not {self.initial_state!r}")
-        if self.truth not in TRUTHS:
-            raise GGFitError(f"campaign: truth must be one of {', '.join(TRUTHS)}, not {self.truth!r}")
+        if not self.truth:
+            raise GGFitError("campaign: give at least one truth")
+        for name in self.truth:
+            truth_satellite(name)
 
     def fits(self) -> list[FitSpec]:
         first = min(self.seeds)
         return [
-            FitSpec(case, inst, unk, seed, self.count, self.initial_state, self.truth, pilot_seed=first)
-            for case in self.cases for inst in self.instruments for unk in self.unknowns for seed in self.seeds
+            FitSpec(case, inst, unk, seed, self.count, self.initial_state, truth, pilot_seed=first,
+                    consider=self.consider)
+            for case in self.cases for truth in self.truth for inst in self.instruments for unk in self.unknowns
+            for seed in self.seeds
         ]
 
+    @property
+    def has_truth_vector(self) -> bool:
+        return any(name != "actual" for name in self.truth)
 
-def parse_seeds(text: str) -> tuple:
+
+def parse_truths(text: str) -> tuple:
+    """'actual', 'assumed', 'hidden:N' or 'hidden:N-M', comma-separated -> truth names (each checked)."""
+    names = []
+    for part in (p.strip() for p in str(text).split(",") if p.strip()):
+        if part.startswith(HIDDEN):
+            names += [f"{HIDDEN}{n}" for n in parse_seeds(part[len(HIDDEN):], what="hidden satellites")]
+        else:
+            names.append(part)
+    for name in names:
+        truth_satellite(name)
+    return tuple(names)
+
+
+_HIDDEN: dict = {}  # per process: N -> perturbed.draw(ASSUMED, N)
+
+
+def _hidden(name: str) -> tuple:
+    number = int(name[len(HIDDEN):])
+    if number not in _HIDDEN:
+        _HIDDEN[number] = draw(ASSUMED, number)
+    return _HIDDEN[number]
+
+
+def truth_satellite(name: str) -> Satellite:
+    """The satellite a truth name simulates; GGFitError naming the choices for any other name."""
+    if name in TRUTHS:
+        return TRUTHS[name]
+    if name.startswith(HIDDEN) and name[len(HIDDEN):].isdigit():
+        return _hidden(name)[0]
+    raise GGFitError(f"campaign: truth must be actual, assumed or hidden:N (a drawn satellite), not {name!r}")
+
+
+def true_values(name: str, selection) -> np.ndarray | None:
+    """The truth's value (SI) of each chosen unknown, or None (Table 1 actual has no vector of the unknowns);
+    NaN for a chosen unknown the truth does not define."""
+    if name == "actual":
+        return None
+    if name == "assumed":
+        return np.zeros(len(selection))
+    satellite, drawn = _hidden(name)
+    nine = true_unknowns(satellite)
+    return np.array([nine[i] if i < len(nine) else drawn.get(NAMES[i], math.nan) for i in selection])
+
+
+def parse_seeds(text: str, what: str = "seeds") -> tuple:
     """'1-20' or '1,3,5' (or a mix: '1-3,7') -> seeds."""
     seeds = []
     try:
@@ -127,13 +197,13 @@ def parse_seeds(text: str) -> tuple:
             lo, _, hi = part.partition("-")
             seeds += list(range(int(lo), int(hi) + 1)) if hi else [int(lo)]
     except ValueError:
-        raise GGFitError(f"campaign: seeds {text!r}: give integers or ranges like 1-20") from None
+        raise GGFitError(f"campaign: {what} {text!r}: give integers or ranges like 1-20") from None
     return tuple(seeds)
 
 
 def load_spec(path) -> CampaignSpec:
     """A CampaignSpec from TOML: cases, instruments, unknowns (lists of strings), seeds ('1-20' or a list), count,
-    initial_state, truth."""
+    initial_state, truth (a string as --truth, or a list), consider (true or false)."""
     try:
         data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
@@ -145,6 +215,10 @@ def load_spec(path) -> CampaignSpec:
     if "seeds" in data:
         seeds = data["seeds"]
         data["seeds"] = parse_seeds(seeds) if isinstance(seeds, str) else tuple(int(s) for s in seeds)
+    if isinstance(data.get("truth"), list):
+        data["truth"] = ",".join(str(t) for t in data["truth"])
+    if "consider" in data and not isinstance(data["consider"], bool):
+        raise GGFitError(f"{path}: consider must be true or false")
     for name in ("cases", "instruments", "unknowns"):
         if name in data:
             value = data[name]
@@ -154,11 +228,13 @@ def load_spec(path) -> CampaignSpec:
 
 
 def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=None, seeds: str | None = None,
-              count: int | None = None, initial_state: str | None = None, truth: str | None = None) -> CampaignSpec:
+              count: int | None = None, initial_state: str | None = None, truth: str | None = None,
+              consider: bool | None = None) -> CampaignSpec:
     """The spec of `ggfit campaign`: the TOML at path (default CampaignSpec()) with each flag given over it.
 
-    cases: comma-separated ('I,II'); instruments, unknowns: lists of sets, each as --instruments or
-    --unknowns takes it; seeds: as `parse_seeds`. A flag that is None keeps the spec's value.
+    cases: comma-separated ('I,II,II+I'); instruments, unknowns: lists of sets, each as --instruments or
+    --unknowns takes it; seeds: as `parse_seeds`; truth: as `parse_truths`. A flag that is None keeps the
+    spec's value.
     """
     spec = load_spec(path) if path else CampaignSpec()
     given = {
@@ -166,7 +242,8 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
         "instruments": tuple(",".join(parse_instruments(s)) for s in instruments) if instruments else None,
         "unknowns": tuple(unknowns) if unknowns else None,
         "seeds": parse_seeds(seeds) if seeds else None,
-        "count": count, "initial_state": initial_state, "truth": truth,
+        "count": count, "initial_state": initial_state, "truth": parse_truths(truth) if truth else None,
+        "consider": consider,
     }
     return replace(spec, **{k: v for k, v in given.items() if v is not None})
 
@@ -174,40 +251,44 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
 _STATE: dict = {}  # per process: truths, fitters and pilot estimates, by group
 
 
-def _truth(spec: FitSpec):
-    """(truth on the schedule, its sun vectors in the body frame), simulated once per process."""
-    key = ("truth", spec.case, spec.count, spec.truth)
+def _truth(spec: FitSpec, case_name: str):
+    """(truth on the schedule, its sun vectors in the body frame) in one geometry, simulated once per process."""
+    key = ("truth", case_name, spec.count, spec.truth)
     if key not in _STATE:
-        case = CASES[spec.case]
-        truth = simulate(TRUTHS[spec.truth], case, schedule(case, spec.count))
-        _STATE[key] = truth, sun_in_body(TRUTHS[spec.truth], case, truth)
+        case, satellite = CASES[case_name], truth_satellite(spec.truth)
+        truth = simulate(satellite, case, schedule(case, spec.count))
+        _STATE[key] = truth, sun_in_body(satellite, case, truth)
     return _STATE[key]
 
 
-def _truth_at(spec: FitSpec, t_s: np.ndarray) -> np.ndarray:
-    key = ("truth_at", spec.case, spec.truth, t_s.tobytes())
-    if key not in _STATE:
-        _STATE[key] = truth_from(_truth(spec)[0], t_s, TRUTHS[spec.truth], CASES[spec.case])  # no second settle
+def _truth_at(spec: FitSpec, case_name: str, t_s: np.ndarray) -> np.ndarray:
+    key = ("truth_at", case_name, spec.truth, t_s.tobytes())
+    if key not in _STATE:  # no second settle
+        _STATE[key] = truth_from(_truth(spec, case_name)[0], t_s, truth_satellite(spec.truth), CASES[case_name])
     return _STATE[key]
 
 
 def _fitter(spec: FitSpec, readings) -> Fitter:
     """The group's built fit, reused while the readings have the same times and instruments."""
-    layout = tuple((g.key, g.t_s.tobytes()) for g in readings.groups)
+    layout = tuple((g.key, g.t_s.tobytes()) for r in readings for g in r.groups)
     key = ("fitter", spec.group, layout)
     if key not in _STATE:
-        case = CASES[spec.case]
         selection = parse_unknowns(spec.unknowns)
-        options = FitOptions(unknowns=selection, initial_state=spec.initial_state)
-        _STATE[key] = Fitter(fitting_model(case, unknowns=selection), readings, options)
+        options = FitOptions(unknowns=selection, initial_state=spec.initial_state, consider=spec.consider)
+        models = [fitting_model(CASES[name], unknowns=selection) for name in spec.cases]
+        _STATE[key] = Fitter(models, list(readings), options)
     return _STATE[key]
 
 
-def _readings(spec: FitSpec, seed: int):
+def _readings(spec: FitSpec, seed: int) -> list:
+    """The readings of each record: record k of the fit read with seed + k."""
     instruments = tuple(spec.instruments.split(","))
-    truth, sun_b = _truth(spec)
-    record = read_instruments(TRUTHS[spec.truth], CASES[spec.case], truth, instruments, seed, sun_b=sun_b)
-    return readings_from_record(record, instruments)
+    out = []
+    for k, name in enumerate(spec.cases):
+        truth, sun_b = _truth(spec, name)
+        record = read_instruments(truth_satellite(spec.truth), CASES[name], truth, instruments, seed + k, sun_b=sun_b)
+        out.append(readings_from_record(record, instruments))
+    return out
 
 
 def _pilot_estimate(spec: FitSpec):
@@ -218,8 +299,7 @@ def _pilot_estimate(spec: FitSpec):
     if key not in _STATE:
         readings = _readings(spec, spec.pilot_seed)
         try:
-            values, sigmas = readings.stacked()
-            result = _fitter(spec, readings).run(values=values, sigmas=sigmas)
+            result = _fitter(spec, readings).run([r.stacked() for r in readings])
             _STATE[key] = result.params if result.converged else None
         except GGFitError:
             _STATE[key] = None
@@ -231,30 +311,48 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     compiled.configure(compile, cache_dir)
     start, cpu = time.perf_counter(), time.process_time()
     row = {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k != "pilot_seed"}}
+    row["consider"] = int(spec.consider)
     try:
         readings = _readings(spec, spec.seed)
         fitter = _fitter(spec, readings)
         guess = _pilot_estimate(spec)
-        values, sigmas = readings.stacked()
-        result = fitter.run(values=values, sigmas=sigmas, guess=guess, check=guess is None)
+        result = fitter.run([r.stacked() for r in readings], guess=guess, check=guess is None)
     except GGFitError as exc:
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)
     if spec.seed == spec.pilot_seed:
         _STATE[("pilot", spec.group, spec.seed)] = result.params if result.converged else None
+    warnings = result.extra.get("warnings") or [""]
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
-               reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero")
-    error = attitude_error(result.only, _truth_at(spec, result.t_s[result.data_start:]))
-    for stat in ("rms", "max"):
-        for axis in AXES:
-            row[f"{stat}_{axis}_deg"] = error[stat][axis]
-    for i in result.selection:
+               reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero",
+               warning=warnings[0])
+    errors = [record_error_deg(part, _truth_at(spec, name, part.t_s[part.data_start:]))
+              for part, name in zip(result.records, spec.cases)]
+    _error_columns(row, "", np.vstack(errors))
+    if len(errors) > 1:
+        for k, error in enumerate(errors, start=1):
+            _error_columns(row, f"record{k}_", error)
+    true = true_values(spec.truth, result.selection)
+    consider_se = result.consider_stderr if spec.consider else None
+    for j, i in enumerate(result.selection):
         name = NAMES[i]
         row[f"est_{name}"] = float(result.params[i])
         row[f"se_{name}"] = float(result.stderr[i])
-        if spec.truth == "assumed":
-            row[f"z_{name}"] = float(result.params[i] / result.stderr[i])
+        if consider_se is not None:
+            row[f"cse_{name}"] = float(consider_se[i])
+        if true is not None and math.isfinite(true[j]):
+            row[f"z_{name}"] = float((result.params[i] - true[j]) / result.stderr[i])
+            if consider_se is not None:
+                row[f"zc_{name}"] = float((result.params[i] - true[j]) / consider_se[i])
     return _finish(row, start, cpu)
+
+
+def _error_columns(row: dict, prefix: str, error_deg: np.ndarray) -> None:
+    """RMS and max |fitted - truth| (deg) of roll, pitch, yaw over the rows of error_deg (N, 3)."""
+    stats = error_stats(error_deg)
+    for stat in ("rms", "max"):
+        for axis in AXES:
+            row[f"{prefix}{stat}_{axis}_deg"] = stats[stat][axis]
 
 
 def _finish(row: dict, start: float, cpu: float) -> dict:
@@ -265,11 +363,17 @@ def _finish(row: dict, start: float, cpu: float) -> dict:
 
 def columns(spec: CampaignSpec) -> list[str]:
     """The table's columns: every column any row of this campaign can have."""
-    names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "status", "converged",
-             "iterations", "cost", "reduced_chi2", "start"]
-    names += [f"{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
+    names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "consider", "status",
+             "converged", "iterations", "cost", "reduced_chi2", "start", "warning"]
+    records = max(len(str(c).split("+")) for c in spec.cases)
+    for prefix in ("", *(f"record{k}_" for k in range(1, records + 1) if records > 1)):
+        names += [f"{prefix}{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
     chosen = sorted({i for text in spec.unknowns for i in parse_unknowns(text)})
-    for prefix in ("est", "se", *(("z",) if spec.truth == "assumed" else ())):
+    prefixes = ["est", "se"]
+    prefixes += ["cse"] if spec.consider else []
+    prefixes += ["z"] if spec.has_truth_vector else []
+    prefixes += ["zc"] if spec.consider and spec.has_truth_vector else []
+    for prefix in prefixes:
         names += [f"{prefix}_{NAMES[i]}" for i in chosen]
     return [*names, *TIMING_COLUMNS]
 
@@ -403,8 +507,8 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
         return
     folder = cache_dir or str(compiled.cache_dir())
     if compile is not False and compiled.compile_requested():
-        for model in {(f.case, f.unknowns): f for f in todo}.values():  # compile once, before the workers load it
-            compiled.kernels(fitting_model(CASES[model.case], unknowns=parse_unknowns(model.unknowns)))
+        for name, unknowns in {(c, f.unknowns) for f in todo for c in f.cases}:  # compile once, before the workers
+            compiled.kernels(fitting_model(CASES[name], unknowns=parse_unknowns(unknowns)))
     forked = scheduler == "local" and WORKER_START_METHOD == "fork"
     if forked:  # each group's first fit here (its truth, built problem and pilot estimate), which the workers inherit
         groups = {}
@@ -452,10 +556,12 @@ def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
         for stat in ("rms", "max"):
             parts = [f"{axis} {_median_spread([float(r[f'{stat}_{axis}_deg']) for r in ok])}" for axis in AXES]
             lines.append(f"  {stat} attitude error (deg, median +- spread): " + ", ".join(parts))
-        zs = sorted({k for r in ok for k in r if k.startswith("z_") and r[k] != ""})
-        if zs:
-            parts = [f"{k[2:]} {_median_spread([float(r[k]) for r in ok])}" for k in zs]
-            lines.append("  z = estimate/stderr (truth zero): " + ", ".join(parts))
+        for prefix, label in (("z_", "z = (estimate - truth)/stderr"),
+                              ("zc_", "zc = (estimate - truth)/consider stderr")):
+            zs = sorted({k for r in ok for k in r if k.startswith(prefix) and r[k] != ""})
+            if zs:
+                parts = [f"{k[len(prefix):]} {_median_spread([float(r[k]) for r in ok])}" for k in zs]
+                lines.append(f"  {label}: " + ", ".join(parts))
     return "\n".join(lines)
 
 

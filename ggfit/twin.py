@@ -41,7 +41,11 @@ def record_error_deg(record: RecordFit, truth_x: np.ndarray) -> np.ndarray:
 
 def attitude_error(record: RecordFit, truth_x: np.ndarray) -> dict:
     """RMS and max |fitted - truth| of roll, pitch, yaw over the data span (deg)."""
-    err = record_error_deg(record, truth_x)
+    return error_stats(record_error_deg(record, truth_x))
+
+
+def error_stats(err: np.ndarray) -> dict:
+    """RMS and max |.| of each column of err (N, 3): roll, pitch, yaw (deg)."""
     return {
         "rms": {n: float(np.sqrt(np.mean(err[:, i] ** 2))) for i, n in enumerate(ANGLES)},
         "max": {n: float(np.max(np.abs(err[:, i]))) for i, n in enumerate(ANGLES)},
@@ -185,6 +189,6 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
 
 
 __all__ = [
-    "TwinFit", "angle_error_deg", "attitude_error", "exact_readings", "fit_observations", "record_error_deg",
-    "truth_at_nodes", "truth_from", "twin_fit", "with_truth",
+    "TwinFit", "angle_error_deg", "attitude_error", "error_stats", "exact_readings", "fit_observations",
+    "record_error_deg", "truth_at_nodes", "truth_from", "twin_fit", "with_truth",
 ]

@@ -65,7 +65,7 @@ def test_a_twin_campaign_reports_z_against_the_zero_truth(tmp_path):
     assert all(r["converged"] == "1" for r in rows)
     z = [float(r[f"z_alpha_{i}"]) for r in rows for i in (1, 2, 3)]
     assert max(abs(v) for v in z) < 5.0  # consistent with the reported standard errors
-    assert "z = estimate/stderr" in campaign.summary(rows)
+    assert "z = (estimate - truth)/stderr" in campaign.summary(rows)
 
 
 def test_a_table_with_other_columns_is_refused(tmp_path):
@@ -89,8 +89,9 @@ def test_spec_from_toml_and_its_bad_keys(tmp_path):
         campaign.parse_seeds("1-x")
 
 
-@pytest.mark.parametrize("argv", [["--cases", "V"], ["--instruments", "moon"], ["--unknowns", "beta"], ["--seeds", "a"],
-                                  ["--scheduler", "udp://x"]])
+@pytest.mark.parametrize("argv", [["--cases", "V"], ["--cases", "II+V"], ["--instruments", "moon"],
+                                  ["--unknowns", "beta"], ["--seeds", "a"], ["--scheduler", "udp://x"],
+                                  ["--truth", "hidden"], ["--truth", "hidden:x-3"], ["--truth", "table1"]])
 def test_bad_campaign_input_is_one_line_and_exit_2(tmp_path, capsys, argv):
     assert main(["campaign", "--out", str(tmp_path / "t.csv"), "--seeds", "1", "--count", "5", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -170,3 +171,47 @@ def test_a_killed_worker_of_the_forked_local_cluster_loses_no_fit(tmp_path):
     assert killed and killed[0] < len(spec.fits())  # killed while fits were still to come
     assert sorted(r["key"] for r in rows) == sorted(f.key for f in spec.fits())  # each fit once
     assert _comparable(rows) == _comparable(serial)
+
+
+def test_a_joint_fit_of_a_hidden_satellite_with_consider_equals_the_twin_fit(tmp_path):
+    """Case "II+I", truth "hidden:101", consider: the row is `twin.twin_fit` of the same records (II with the seed,
+    I with seed + 1) of perturbed.draw(ASSUMED, 101): estimate within 0.01 of a standard error (the campaign starts
+    seed 2 from seed 1's estimate), the noise and consider standard errors to 1e-3, z against
+    perturbed.true_unknowns, and each record's attitude errors beside the pooled ones."""
+    import numpy as np
+
+    from ggfit.cases import CASES
+    from ggfit.fit import FitOptions
+    from ggfit.perturbed import draw, true_unknowns
+    from ggfit.satellite import ASSUMED
+    from ggfit.twin import twin_fit
+
+    spec = campaign.CampaignSpec(cases=("II+I",), seeds=(1, 2), count=40, truth="hidden:101", consider=True)
+    rows = {int(r["seed"]): r for r in campaign.run_campaign(spec, tmp_path / "j.csv", scheduler="serial",
+                                                             progress=False)}
+    hidden = draw(ASSUMED, 101)[0]
+    twin = twin_fit((CASES["II"], CASES["I"]), options=FitOptions(consider=True), count=40, seed=2, truth=hidden)
+    own = twin.result
+    row = rows[2]
+    assert row["converged"] == "1" and own.converged and row["start"] == "pilot estimate"
+    estimate, stderr = campaign.row_estimate(row)
+    assert np.all(np.abs(estimate - own.params[:9]) / own.stderr[:9] < 0.01)
+    np.testing.assert_allclose(stderr, own.stderr[:9], rtol=1e-3)
+    consider = np.array([float(row[f"cse_{n}"]) for n in campaign.NAMES[:9]])
+    np.testing.assert_allclose(consider, own.consider_stderr[:9], rtol=1e-3)
+    z = np.array([float(row[f"z_{n}"]) for n in campaign.NAMES[:9]])
+    np.testing.assert_allclose(z, (own.params[:9] - true_unknowns(hidden)) / own.stderr[:9], atol=0.02)
+    for k, part in enumerate(own.records, start=1):
+        for axis in campaign.AXES:
+            assert abs(float(row[f"record{k}_max_{axis}_deg"]) - part.attitude_error_deg["max"][axis]) < 1e-4
+    assert float(row["max_yaw_deg"]) == max(float(row[f"record{k}_max_yaw_deg"]) for k in (1, 2))
+
+
+def test_truths_are_a_dimension_of_the_campaign():
+    spec = campaign.CampaignSpec(cases=("I",), seeds=(1,), truth="actual,hidden:3-4")
+    assert spec.truth == ("actual", "hidden:3", "hidden:4")
+    assert [f.truth for f in spec.fits()] == ["actual", "hidden:3", "hidden:4"]
+    assert campaign.true_values("actual", (0, 1)) is None
+    assert list(campaign.true_values("assumed", (0, 1))) == [0.0, 0.0]
+    assert "zc_d_1" in campaign.columns(campaign.CampaignSpec(truth="hidden:3", consider=True))
+    assert "z_d_1" not in campaign.columns(campaign.CampaignSpec(truth="actual", consider=True))
