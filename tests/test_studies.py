@@ -166,3 +166,20 @@ def test_study_seed_spreads_are_campaign_fits_of_the_studys_records():
     np.testing.assert_allclose(stderr, own.stderr[:9], rtol=1e-3)
     again = _common.seed_rows("I", "alpha,d,m", (1, 2), count=40)
     assert [again[s]["wall_s"] for s in (1, 2)] == [rows[s]["wall_s"] for s in (1, 2)]  # read back, not refitted
+
+
+def test_figure_8_9_seed_spread_is_the_campaigns_joint_fit_of_the_same_records():
+    """Figures 8-9's seeds after the first come from `ggfit campaign`'s joint II+I fits (`_protocol.seed_joint`):
+    seed 2's records' attitude errors and its midway prediction equal the study's own joint fit of the same records
+    (`joint_run`, started from zero) within 1e-3 deg (the estimates differ by under 0.01 standard error)."""
+    from ggfit.studies._protocol import joint_run, seed_joint
+
+    records, singles, predictions = seed_joint(2, 20, 3.0, with_singles=False, seeds=(1, 2))
+    own = joint_run(2, 20, 3.0)
+    assert singles is None
+    for mine, theirs in zip(records, own.joint.records):
+        for stat in ("rms", "max"):
+            for n in ("roll", "pitch", "yaw"):
+                assert abs(mine[stat][n] - theirs.attitude_error_deg[stat][n]) < 1e-3
+    for target, p in predictions.items():
+        assert abs(p.summary()["max_pointing_deg"] - own.predictions[target].summary()["max_pointing_deg"]) < 1e-3

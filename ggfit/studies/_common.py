@@ -80,19 +80,21 @@ def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOpt
 _TABLES: list = []  # this process's folder of campaign tables, made once and removed at exit
 
 
-def seed_rows(case_name: str, unknowns: str, seeds, count: int = FULL_COUNT, instruments: str = "sun") -> dict:
+def seed_rows(case_name: str, unknowns: str, seeds, count: int = FULL_COUNT, instruments: str = "sun",
+              truth: str = "actual", consider: bool = False) -> dict:
     """{seed: the campaign's table row} of one group of simulated fits: the studies' seed spreads.
 
-    The fits are `ggfit campaign`'s (campaign.run_campaign in this process): Table 1 actual observed
-    with each seed and fitted, each seed from the estimate of the group's first. The table lives in
-    a temporary folder for the life of the process, so studies that share a group (figures 3 and 7
-    the case I nine-unknown fits) fit each seed once: a campaign skips the fits its table holds.
+    The fits are `ggfit campaign`'s (campaign.run_campaign in this process): the truth (default Table 1
+    actual; "hidden:N" a drawn satellite) observed with each seed and fitted, each seed from the
+    estimate of the group's first; case_name "II+I" a joint fit (record k with seed + k). The table
+    lives in a temporary folder for the life of the process, so studies that share a group (figures 3
+    and 7 the case I nine-unknown fits) fit each seed once: a campaign skips the fits its table holds.
     """
     if not _TABLES:
         _TABLES.append(tempfile.mkdtemp(prefix="ggfit-study-seeds-"))
         atexit.register(shutil.rmtree, _TABLES[0], True)
     spec = campaign.CampaignSpec(cases=(case_name,), instruments=(instruments,), unknowns=(unknowns,),
-                                 seeds=tuple(seeds), count=count)
+                                 seeds=tuple(seeds), count=count, truth=truth, consider=consider)
     name = hashlib.sha256(repr(spec).encode()).hexdigest()[:16]
     rows = campaign.run_campaign(spec, Path(_TABLES[0]) / f"{name}.csv", scheduler="serial", progress=False)
     by_key = {row["key"]: row for row in rows}

@@ -84,10 +84,21 @@ def seed_prediction(pair: int, seed: int, count: int, hours: float, seeds=SEEDS)
     """Figure 7's prediction from `ggfit campaign`'s fit of one seed of FIG7_PAIRS[pair] (the group of `seeds`; the
     rigid truth, no bands): the seed spreads beside seed 1's banded run."""
     fit_case, unknowns, target = FIG7_PAIRS[pair]
-    estimate, _ = campaign.row_estimate(seed_rows(fit_case, unknowns, seeds, count)[seed])
+    return predict_against_truth(row_satellite(seed_rows(fit_case, unknowns, seeds, count)[seed], unknowns), target,
+                                 hours, False, bands=False)
+
+
+def row_satellite(row: dict, unknowns: str) -> FittedSatellite:
+    """A campaign row's estimate as a fitted satellite without a covariance (predictions without bands)."""
+    estimate, _ = campaign.row_estimate(row)
     selection = parse_unknowns(unknowns)
-    fitted = FittedSatellite(estimate, selection, np.full((len(selection),) * 2, math.nan))
-    return predict_against_truth(fitted, target, hours, False, bands=False)
+    return FittedSatellite(estimate, selection, np.full((len(selection),) * 2, math.nan))
+
+
+def row_errors(row: dict, prefix: str = "") -> dict:
+    """A campaign row's attitude errors as `twin.attitude_error` gives them; prefix "record2_" for a joint fit's
+    second record."""
+    return {stat: {n: float(row[f"{prefix}{stat}_{n}_deg"]) for n in ANGLES} for stat in ("rms", "max")}
 
 
 @dataclass(frozen=True)
@@ -95,10 +106,6 @@ class JointRun:
     joint: FitResult  # the joint fit, attitude errors attached to its records
     truths: tuple  # truth states at each part's data nodes
     predictions: dict  # midway case -> Prediction
-
-    def fit_rms_yaw(self) -> float:
-        """The joint fit's own RMS yaw error, the larger of its records'."""
-        return max(p.attitude_error_deg["rms"]["yaw"] for p in self.joint.records)
 
 
 @lru_cache(maxsize=32)
@@ -128,10 +135,24 @@ def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool
     return JointRun(joint, tuple(truths), predictions)
 
 
-def joint_singles(seed: int, count_each: int, bending_moves_mass: bool = False) -> tuple:
+def joint_singles(seed: int, count_each: int) -> tuple:
     """Each joint record's geometry fitted alone with 2 * count_each observations, same seed (figure 8's comparison)."""
-    return tuple(single_fit(name, "alpha,d,m", seed if seed == NOISE_FREE else seed + k, 2 * count_each,
-                            bending_moves_mass) for k, name in enumerate(JOINT_RECORDS))
+    return tuple(single_fit(name, "alpha,d,m", seed if seed == NOISE_FREE else seed + k, 2 * count_each)
+                 for k, name in enumerate(JOINT_RECORDS))
+
+
+def seed_joint(seed: int, count_each: int, hours: float, with_singles: bool, seeds=SEEDS) -> tuple:
+    """Figures 8-9 from `ggfit campaign`'s fits of one seed (the groups of `seeds`; rigid truth, no bands):
+    (each joint record's errors, each record alone with 2 * count_each observations or None, predictions)."""
+    unknowns = "alpha,d,m"
+    row = seed_rows("+".join(JOINT_RECORDS), unknowns, seeds, count_each)[seed]
+    records = [row_errors(row, f"record{k}_") for k in range(1, len(JOINT_RECORDS) + 1)]
+    singles = None
+    if with_singles:
+        singles = [row_errors(seed_rows(name, unknowns, [s + k for s in seeds], 2 * count_each)[seed + k])
+                   for k, name in enumerate(JOINT_RECORDS)]
+    fitted = row_satellite(row, unknowns)
+    return records, singles, {t: predict_against_truth(fitted, t, hours, False, bands=False) for t in MIDWAY}
 
 
 def median_seed(values) -> float:

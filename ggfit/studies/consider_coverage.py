@@ -17,16 +17,17 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .. import campaign
 from ..cases import CASES
 from ..fit import FitOptions
 from ..measurements import readings_from_record
 from ..observe import observe
-from ..perturbed import draw, true_unknowns
+from ..perturbed import true_unknowns
 from ..predict import FittedSatellite, predict
-from ..satellite import ACTUAL, ASSUMED
+from ..satellite import ACTUAL
 from ..twin import exact_readings, twin_fit
-from ..unknowns import PAPER_NAMES
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
+from ..unknowns import NAMES, PAPER_NAMES
+from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, seed_rows, write_outputs
 
 NAME = "consider_coverage"
 HIDDEN = ((101, "I"), (102, "II"), (103, "IV"))  # (seed of the drawn satellite, the geometry it is fitted in)
@@ -34,20 +35,21 @@ SEEDS = tuple(range(1, 9))
 ANGLES = ("roll", "pitch", "yaw")
 
 
-def z_scores(truth, case_name: str, seeds, count: int) -> tuple[np.ndarray, np.ndarray, list]:
-    """(z noise, z consider) (converged seeds x 9) of the fits of `truth` observed in one case, the statuses and
-    the first warning of each fit."""
-    z_noise, z_consider, statuses, warned = [], [], [], []
-    true = true_unknowns(truth)
+def z_scores(truth: str, case_name: str, seeds, count: int) -> tuple[np.ndarray, np.ndarray, list, list]:
+    """(z noise, z consider) (converged seeds x 9) of `ggfit campaign`'s fits (consider on) of `truth` (a campaign
+    truth name) observed in one case, the statuses and the first warning of each fit."""
+    rows = seed_rows(case_name, "alpha,d,m", seeds, count, truth=truth, consider=True)
+    true = true_unknowns(campaign.truth_satellite(truth))
+    z_noise, z_consider = [], []
     for seed in seeds:
-        r = twin_fit(CASES[case_name], options=FitOptions(consider=True), count=count, seed=seed, truth=truth).result
-        statuses.append(r.status)
-        warned.append(r.extra["warnings"][0] if r.extra.get("warnings") else "")
-        if r.converged:  # a failed fit has no standard errors to score against
-            error = r.params[:9] - true
-            z_noise.append(error / r.stderr[:9])
-            z_consider.append(error / r.consider_stderr[:9])
-    return np.array(z_noise).reshape(-1, 9), np.array(z_consider).reshape(-1, 9), statuses, warned
+        row = rows[seed]
+        if row["converged"] == "1":  # a failed fit has no standard errors to score against
+            estimate, stderr = campaign.row_estimate(row)
+            consider = np.array([float(row[f"cse_{n}"]) for n in NAMES[:9]])
+            z_noise.append((estimate - true) / stderr)
+            z_consider.append((estimate - true) / consider)
+    return (np.array(z_noise).reshape(-1, 9), np.array(z_consider).reshape(-1, 9),
+            [rows[s]["status"] for s in seeds], [rows[s]["warning"] for s in seeds])
 
 
 def joint_prediction(seed: int, count: int, hours: float, points_per_orbit: int) -> dict:
@@ -85,7 +87,8 @@ def main(out_dir, reduced: bool = False) -> str:
     seeds = SEEDS[:2] if reduced else SEEDS
     count = REDUCED_COUNT if reduced else FULL_COUNT
     hidden = HIDDEN[:1] if reduced else HIDDEN
-    truths = [(f"hidden {s} ({c})", draw(ASSUMED, s)[0], c) for s, c in hidden] + [("Table 1 actual (I)", ACTUAL, "I")]
+    truths = [(f"hidden {s} ({c})", f"{campaign.HIDDEN}{s}", c) for s, c in hidden] + [("Table 1 actual (I)", "actual",
+                                                                                         "I")]
     rows, all_z, all_noise, fits = [], [], [], [0, 0]
     for label, truth, case_name in truths:
         zn, zc, statuses, warned = z_scores(truth, case_name, seeds, count)

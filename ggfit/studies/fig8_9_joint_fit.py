@@ -29,6 +29,7 @@ from ._protocol import (
     joint_run,
     joint_singles,
     median_seed,
+    seed_joint,
     spread_text,
 )
 
@@ -38,34 +39,37 @@ MIDWAY_POINTING_TARGET_DEG = 0.12  # issue 9: figure 9, median seed
 MIDWAY_YAW_RATIO_TARGET = 2.5  # issue 9: prediction RMS yaw over the joint fit's own RMS yaw
 
 
-def fit_over_alone(run, singles) -> float:
+def fit_over_alone(records, singles) -> float:
     """Largest joint max roll or pitch over the same record's single-geometry max (figure 8: paper 'equivalent')."""
-    return max(p.attitude_error_deg["max"][n] / s.attitude_error_deg["max"][n]
-               for p, s in zip(run.joint.records, singles) for n in ("roll", "pitch"))
+    return max(p["max"][n] / s["max"][n] for p, s in zip(records, singles) for n in ("roll", "pitch"))
 
 
-def seed_numbers(run, singles) -> dict:
-    """The figure 8-9 measures of one joint run (fit ratio NaN without the single-geometry fits)."""
-    out = {"fit_ratio": math.nan if singles is None else fit_over_alone(run, singles)}
-    for t, p in run.predictions.items():
+def seed_numbers(records, singles, predictions) -> dict:
+    """The figure 8-9 measures of one joint fit from its records' attitude errors (`twin.attitude_error`), the
+    single-geometry fits' (None: fit ratio NaN) and its predictions."""
+    out = {"fit_ratio": math.nan if singles is None else fit_over_alone(records, singles)}
+    fit_rms_yaw = max(e["rms"]["yaw"] for e in records)  # the joint fit's own, the larger of its records'
+    for t, p in predictions.items():
         s = p.summary()
         out[f"{t}_pointing"] = s["max_pointing_deg"]
-        out[f"{t}_yaw_ratio"] = s["rms_deg"]["yaw"] / run.fit_rms_yaw()
+        out[f"{t}_yaw_ratio"] = s["rms_deg"]["yaw"] / fit_rms_yaw
     return out
 
 
-def _singles(seed: int, count_each: int, bending_moves_mass: bool, with_singles: bool):
-    return joint_singles(seed, count_each, bending_moves_mass) if with_singles else None
+def run_numbers(run, singles) -> dict:
+    """seed_numbers of a JointRun and its single-geometry FitResults (or None)."""
+    return seed_numbers([p.attitude_error_deg for p in run.joint.records],
+                        None if singles is None else [s.attitude_error_deg for s in singles], run.predictions)
 
 
-def spread_rows(count_each: int, hours: float, seeds, bending_moves_mass: bool = False,
-                with_singles: bool = True) -> tuple[list, dict]:
-    """Rows of seed 1, median (range) over seeds and noise-free floor, and the medians by measure."""
-    runs = [joint_run(seeds[0], count_each, hours, bending_moves_mass, bands=True)]
-    runs += [joint_run(s, count_each, hours, bending_moves_mass) for s in seeds[1:]]
-    per_seed = [seed_numbers(r, _singles(s, count_each, bending_moves_mass, with_singles)) for r, s in zip(runs, seeds)]
-    floor = seed_numbers(joint_run(NOISE_FREE, count_each, hours, bending_moves_mass),
-                         _singles(NOISE_FREE, count_each, bending_moves_mass, with_singles))
+def spread_rows(count_each: int, hours: float, seeds, with_singles: bool = True) -> tuple[list, dict]:
+    """Rows of seed 1, median (range) over seeds and noise-free floor, and the medians by measure. Seed 1 and the
+    floor are the study's own fits; the other seeds are `ggfit campaign`'s (`seed_joint`)."""
+    first = joint_run(seeds[0], count_each, hours, bands=True)
+    per_seed = [run_numbers(first, joint_singles(seeds[0], count_each) if with_singles else None)]
+    per_seed += [seed_numbers(*seed_joint(s, count_each, hours, with_singles, seeds)) for s in seeds[1:]]
+    floor = run_numbers(joint_run(NOISE_FREE, count_each, hours),
+                        joint_singles(NOISE_FREE, count_each) if with_singles else None)
     keys = list(floor)
     medians = {k: median_seed([n[k] for n in per_seed]) for k in keys}
     medians.update({f"floor_{k}": floor[k] for k in keys}, **{f"seed1_{k}": per_seed[0][k] for k in keys})
