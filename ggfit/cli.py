@@ -24,7 +24,7 @@ from .commands.simulate import add_simulate
 from .commands.study import add_study
 from .commands.template import add_template
 from .errors import GGFitError
-from .runtime import install_handlers, interrupt_signal
+from .runtime import install_handlers, interrupt_signal, one_blas_thread
 
 EXIT_USAGE = 2
 EXIT_INTERNAL = 70  # sysexits' EX_SOFTWARE: a bug, not bad input
@@ -90,7 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _run_command(args) -> int:
     """The command's own work, with numpy's RuntimeWarnings kept off stderr (a failed fit says why itself)."""
     compiled.configure(compile=False if args.no_compile else None, cache_dir=args.cache_dir)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), one_blas_thread():
         if not args.debug:
             warnings.simplefilter("ignore", RuntimeWarning)
         return int(args.run(args) or 0)

@@ -34,6 +34,7 @@ from .grid import Grid, build_grid
 from .integrators import Stepping
 from .measurements import Readings
 from .quasilinear import Quasilinearization, single_shooting_function
+from .runtime import one_blas_thread
 from .satellite import ASSUMED, Satellite
 from .sensitivity import node_sensitivities, reading_jacobian, z_maps
 from .settle import settle_functions
@@ -422,8 +423,9 @@ class Fitter:
                 own_values, own_sigmas = data[0]
                 data = [(own_values if values is None else values, own_sigmas if sigmas is None else sigmas)]
         guess = np.zeros(self.n_params) if guess is None else np.asarray(guess, dtype=float)
-        result = self._restarted_from_zero(self._run_once(data, guess, check), data, guess, check)
-        return self._rescued_by_baseline(result, data, guess, check)
+        with one_blas_thread():
+            result = self._restarted_from_zero(self._run_once(data, guess, check), data, guess, check)
+            return self._rescued_by_baseline(result, data, guess, check)
 
     def _run_once(self, data, guess: np.ndarray, check: bool) -> FitResult:
         """One start of the method from the guess, with its covariance and warnings."""

@@ -146,3 +146,25 @@ def test_cli_fit_writes_json_and_bad_input_exits_cleanly(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("ggfit: error: unknown unknown 'q'")
     assert not bad.exists() and list(tmp_path.iterdir()) == [out]
+
+
+def test_the_fit_runs_numpy_blas_on_one_thread_and_restores_it(sun_readings, monkeypatch):
+    """Inside Fitter.run numpy's BLAS has one thread (runtime.one_blas_thread: its helper busy-waits between the
+    fit's small calls, 20-30% more CPU for no gain in wall time); outside, the process's own setting is back."""
+    from threadpoolctl import threadpool_info
+
+    def blas_threads():
+        return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+
+    before = blas_threads()
+    seen = []
+    original = Fitter._run_once
+
+    def recording(self, *args, **kwargs):
+        seen.append(blas_threads())
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(Fitter, "_run_once", recording)
+    Fitter(fitting_model(cases.CASES["I"]), sun_readings).run()
+    assert seen and all(threads == [1] * len(before) for threads in seen)
+    assert blas_threads() == before
