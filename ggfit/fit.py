@@ -366,14 +366,15 @@ class Fitter:
         prior = self.prior_rows()
         return h if prior is None else np.vstack([h, prior])
 
-    def check_observable(self, x_nodes, params, kept=None) -> list[str]:
+    def check_observable(self, x_nodes, params, kept=None, sigmas=None) -> list[str]:
         """Refuse a fit whose unknowns the readings cannot separate; name the weak directions.
 
         Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
         guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
-        readings: 372 deg), and the weak geometry in physical units (diagnostics).
+        readings: 372 deg), and the weak geometry in physical units (diagnostics). sigmas: per record,
+        those of the data fitted (default the records' own).
         """
-        h = self.information(x_nodes, params, kept) * self.nominal_scales()[None, :]
+        h = self.information(x_nodes, params, kept, sigmas) * self.nominal_scales()[None, :]
         _, s, vt = np.linalg.svd(h, full_matrices=False)
         weak = s < RANK_TOLERANCE * s[0]
         labels = self.z_names()
@@ -435,9 +436,9 @@ class Fitter:
         if check and start_note is None and hasattr(self.method, "start_jacobians"):
             kept = self.method.start_jacobians(self.problem, data, guess, x_refs)
         warnings = [] if start_note is None else [start_note]
-        warnings += self.check_observable(x_refs, at, kept) if check else []
-        solution = self.method.solve(self.problem, data, guess, x_refs)
         sigmas = [s for _, s in data]
+        warnings += self.check_observable(x_refs, at, kept, sigmas) if check else []
+        solution = self.method.solve(self.problem, data, guess, x_refs)
         h = self.information(list(solution.x_nodes), solution.params, solution.jacobians, sigmas)
         cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.n_params)
         n_read = sum(r.readings.count for r in self.records)

@@ -215,3 +215,17 @@ def test_truths_are_a_dimension_of_the_campaign():
     assert list(campaign.true_values("assumed", (0, 1))) == [0.0, 0.0]
     assert "zc_d_1" in campaign.columns(campaign.CampaignSpec(truth="hidden:3", consider=True))
     assert "z_d_1" not in campaign.columns(campaign.CampaignSpec(truth="actual", consider=True))
+
+
+def test_a_row_does_not_depend_on_which_seed_built_the_groups_fit(uninterrupted, tmp_path, monkeypatch):
+    """A worker whose first fit of a group is seed 3 builds the group's fit from seed 3's readings, fits the pilot
+    (seed 1) inside, and later fits seed 1 itself: every row, its observability warning included (the Cramer-Rao sd
+    of the data fitted, not of the readings the fit was built with), is the serial one."""
+    _fresh_process(monkeypatch)
+    fits = TINY.fits()
+    table = campaign.Table(tmp_path / "order.csv", campaign.columns(TINY))
+    for k in (2, 0, 1):
+        table.append(campaign.fit_row(fits[k]))
+    rows = table.rows()
+    assert _comparable(rows) == _comparable(uninterrupted[1])
+    assert rows[1]["warning"].startswith("weak geometry")
