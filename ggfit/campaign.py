@@ -2,9 +2,9 @@
 
 A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`, from flags
 or a small TOML file). A case "II+I" is one joint fit of a record in each geometry (record k read
-with seed + k, as `twin.twin_fit` does). Each fit is one `FitSpec`; `fit_row(spec)` is the one function that does the
-work (simulate, read the instruments with the seed, fit, compare with the truth) and returns the
-table row. Inside one process it reuses, per group (everything but the seed), the truth and the
+with seed + k, as `twin.twin_fit` does). Each fit is one `FitSpec`; `fit_row(spec)` is the one
+function that does the work (simulate, read the instruments with the seed, fit, compare with the
+truth) and returns the table row. Inside one process it reuses, per group (everything but the seed), the truth and the
 built fit, and starts every fit of the group from the estimate of the group's first seed (its
 "pilot", itself fitted from zero), so a row does not depend on which worker ran it or in which
 order: an interrupted and resumed campaign gives the same table as an uninterrupted one.
