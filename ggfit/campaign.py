@@ -33,6 +33,7 @@ import os
 import sys
 import time
 import tomllib
+from collections import Counter
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
@@ -129,7 +130,7 @@ class CampaignSpec:
         if not self.truth:
             raise GGFitError("campaign: give at least one truth")
         for name in self.truth:
-            truth_satellite(name)
+            check_truth_name(name)
 
     def fits(self) -> list[FitSpec]:
         first = min(self.seeds)
@@ -154,7 +155,7 @@ def parse_truths(text: str) -> tuple:
         else:
             names.append(part)
     for name in names:
-        truth_satellite(name)
+        check_truth_name(name)
     return tuple(names)
 
 
@@ -162,19 +163,29 @@ _HIDDEN: dict = {}  # per process: N -> perturbed.draw(ASSUMED, N)
 
 
 def _hidden(name: str) -> tuple:
+    """perturbed.draw(ASSUMED, N), once per process; GGFitError if the draw is not a physical satellite (a nearly
+    planar one can draw moments that break the triangle inequality): its fits are rows "refused: ..."."""
     number = int(name[len(HIDDEN):])
     if number not in _HIDDEN:
-        _HIDDEN[number] = draw(ASSUMED, number)
+        try:
+            _HIDDEN[number] = draw(ASSUMED, number)
+        except GGFitError as exc:
+            _HIDDEN[number] = GGFitError(f"truth {name}: the drawn satellite is not physical: {exc}")
+    if isinstance(_HIDDEN[number], GGFitError):
+        raise _HIDDEN[number]
     return _HIDDEN[number]
 
 
+def check_truth_name(name: str) -> None:
+    """GGFitError naming the choices unless name is actual, assumed or hidden:N."""
+    if name not in TRUTHS and not (name.startswith(HIDDEN) and name[len(HIDDEN):].isdigit()):
+        raise GGFitError(f"campaign: truth must be actual, assumed or hidden:N (a drawn satellite), not {name!r}")
+
+
 def truth_satellite(name: str) -> Satellite:
-    """The satellite a truth name simulates; GGFitError naming the choices for any other name."""
-    if name in TRUTHS:
-        return TRUTHS[name]
-    if name.startswith(HIDDEN) and name[len(HIDDEN):].isdigit():
-        return _hidden(name)[0]
-    raise GGFitError(f"campaign: truth must be actual, assumed or hidden:N (a drawn satellite), not {name!r}")
+    """The satellite a truth name simulates."""
+    check_truth_name(name)
+    return TRUTHS[name] if name in TRUTHS else _hidden(name)[0]
 
 
 def true_values(name: str, selection) -> np.ndarray | None:
@@ -553,6 +564,8 @@ def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
     for group, members in sorted(groups.items()):
         ok = [r for r in members if str(r["converged"]) == "1"]
         lines.append(f"{group}: {len(ok)}/{len(members)} converged")
+        failed = Counter(str(r["status"]) for r in members if str(r["converged"]) != "1")
+        lines += [f"  not converged ({n}): {status[:160]}" for status, n in failed.most_common()]
         for stat in ("rms", "max"):
             parts = [f"{axis} {_median_spread([float(r[f'{stat}_{axis}_deg']) for r in ok])}" for axis in AXES]
             lines.append(f"  {stat} attitude error (deg, median +- spread): " + ", ".join(parts))
