@@ -392,11 +392,13 @@ def columns(spec: CampaignSpec) -> list[str]:
 def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
     """(estimate, standard error) of a table row over the first n_params unknowns of the table of unknowns (its
     est_ and se_ columns): an unknown the fit did not choose is held at zero, with a NaN standard error."""
-    est, se = np.zeros(n_params), np.full(n_params, np.nan)
-    for i, name in enumerate(NAMES[:n_params]):
-        if row.get(f"est_{name}", ""):
-            est[i], se[i] = float(row[f"est_{name}"]), float(row[f"se_{name}"])
-    return est, se
+    return np.nan_to_num(row_values(row, "est", n_params)), row_values(row, "se", n_params)
+
+
+def row_values(row: dict, prefix: str, n_params: int = 9) -> np.ndarray:
+    """A table row's prefix_ columns (est, se, cse, z, zc) over the first n_params unknowns; NaN where empty."""
+    return np.array([float(row[f"{prefix}_{n}"]) if row.get(f"{prefix}_{n}", "") != "" else np.nan
+                     for n in NAMES[:n_params]])
 
 
 class Table:

@@ -64,6 +64,9 @@ def check_interrupted() -> None:
         raise Interrupted(_received[0])
 
 
+_BLAS: list = []  # threadpoolctl's controller, made at first use
+
+
 def one_blas_thread():
     """A with block in which numpy's BLAS runs on one thread (threadpoolctl), restored on the way out.
 
@@ -77,9 +80,6 @@ def one_blas_thread():
 
         _BLAS.append(ThreadpoolController())  # finds the loaded BLAS libraries once (0.5 ms); each limit 0.02 ms
     return _BLAS[0].limit(limits=1, user_api="blas")
-
-
-_BLAS: list = []
 
 
 def progress(stage: str) -> None:

@@ -26,7 +26,7 @@ from ..perturbed import true_unknowns
 from ..predict import FittedSatellite, predict
 from ..satellite import ACTUAL
 from ..twin import exact_readings, twin_fit
-from ..unknowns import NAMES, PAPER_NAMES
+from ..unknowns import PAPER_NAMES
 from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, seed_rows, write_outputs
 
 NAME = "consider_coverage"
@@ -45,7 +45,7 @@ def z_scores(truth: str, case_name: str, seeds, count: int) -> tuple[np.ndarray,
         row = rows[seed]
         if row["converged"] == "1":  # a failed fit has no standard errors to score against
             estimate, stderr = campaign.row_estimate(row)
-            consider = np.array([float(row[f"cse_{n}"]) for n in NAMES[:9]])
+            consider = campaign.row_values(row, "cse")
             z_noise.append((estimate - true) / stderr)
             z_consider.append((estimate - true) / consider)
     return (np.array(z_noise).reshape(-1, 9), np.array(z_consider).reshape(-1, 9),
@@ -87,8 +87,8 @@ def main(out_dir, reduced: bool = False) -> str:
     seeds = SEEDS[:2] if reduced else SEEDS
     count = REDUCED_COUNT if reduced else FULL_COUNT
     hidden = HIDDEN[:1] if reduced else HIDDEN
-    truths = [(f"hidden {s} ({c})", f"{campaign.HIDDEN}{s}", c) for s, c in hidden] + [("Table 1 actual (I)", "actual",
-                                                                                         "I")]
+    truths = [(f"hidden {s} ({c})", f"{campaign.HIDDEN}{s}", c) for s, c in hidden]
+    truths.append(("Table 1 actual (I)", "actual", "I"))
     rows, all_z, all_noise, fits = [], [], [], [0, 0]
     for label, truth, case_name in truths:
         zn, zc, statuses, warned = z_scores(truth, case_name, seeds, count)
