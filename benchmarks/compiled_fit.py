@@ -30,13 +30,14 @@ import sys
 import tempfile
 import time
 
-from ggfit import campaign, compiled
-from ggfit.cases import CASES
-from ggfit.constants import OBSERVATION_ARC_RAD
-from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.measurements import readings_from_record
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL
+from ggfit import campaign
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.model import compiled
+from ggfit.model.cases import CASES
+from ggfit.model.constants import OBSERVATION_ARC_RAD
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.observe import observe
 
 TARGETS = {
     "solve_s": 0.15,

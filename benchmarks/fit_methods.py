@@ -13,12 +13,12 @@ import math
 import statistics
 import time
 
-from ggfit.cases import CASES
-from ggfit.constants import OBSERVATION_ARC_RAD
-from ggfit.fit import FitOptions
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL
-from ggfit.twin import fit_observations
+from ggfit.estimation.fit import FitOptions
+from ggfit.experiment.twin import fit_observations
+from ggfit.model.cases import CASES
+from ggfit.model.constants import OBSERVATION_ARC_RAD
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.observe import observe
 
 
 def timed(fitter, repeats):

@@ -19,13 +19,13 @@ import time
 
 import numpy as np
 
-from ggfit.cases import CASES
-from ggfit.constants import OBSERVATION_ARC_RAD
-from ggfit.dynamics import build_model
-from ggfit.integrators import Stepping, cvodes_propagate, fixed_step_propagate, interval_propagate
-from ggfit.satellite import ACTUAL
-from ggfit.shooting import ShootingOptions
-from ggfit.simulate import SETTLE_ORBITS, simulate, truth_physics
+from ggfit.estimation.shooting import ShootingOptions
+from ggfit.model.cases import CASES
+from ggfit.model.constants import OBSERVATION_ARC_RAD
+from ggfit.model.dynamics import build_model
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.integrators import Stepping, cvodes_propagate, fixed_step_propagate, interval_propagate
+from ggfit.simulation.simulate import SETTLE_ORBITS, simulate, truth_physics
 
 DAY_S = 86400.0
 OUTPUT_STEP_S = 60.0

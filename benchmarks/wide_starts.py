@@ -16,12 +16,12 @@ import collections
 
 import numpy as np
 
-from ggfit.cases import CASES
-from ggfit.errors import GGFitError
-from ggfit.fit import FitOptions
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL
-from ggfit.twin import fit_observations
+from ggfit.estimation.fit import FitOptions
+from ggfit.experiment.twin import fit_observations
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.observe import observe
+from ggfit.support.errors import GGFitError
 
 ALPHA_DEG, D_M, M_WBM = 5.0, 1.0, 3e-5  # issue 14's wide box, per component
 REACHED_STDERR = 0.1

@@ -9,19 +9,39 @@ The modules of those names are reached as `from ggfit.predict import predict`.
 from importlib import import_module
 
 _HOME = {
-    "ACTUAL": "satellite", "ASSUMED": "satellite", "SATELLITES": "satellite", "Satellite": "satellite",
-    "CASES": "cases", "Case": "cases",
-    "Physics": "dynamics", "build_model": "dynamics",
-    "UNKNOWNS": "unknowns", "parse_unknowns": "unknowns", "parse_prior": "unknowns",
-    "INSTRUMENTS": "instruments",
-    "Trajectory": "simulate", "read_record": "record", "write_record": "record",
-    "readings_from_record": "measurements",
-    "FitOptions": "fit", "FitResult": "fit", "Fitter": "fit", "METHODS": "fit", "fitting_model": "fit",
-    "MultipleShooting": "shooting", "ShootingOptions": "shooting", "Quasilinearization": "quasilinear",
-    "TwinFit": "twin", "twin_fit": "twin", "attitude_error": "twin",
-    "fit_report": "report", "observability_report": "observability",
-    "FittedSatellite": "predict", "Prediction": "predict", "load_fit": "predict",
-    "GGFitError": "errors",
+    "ACTUAL": "model.satellite",
+    "ASSUMED": "model.satellite",
+    "SATELLITES": "model.satellite",
+    "Satellite": "model.satellite",
+    "CASES": "model.cases",
+    "Case": "model.cases",
+    "Physics": "model.dynamics",
+    "build_model": "model.dynamics",
+    "UNKNOWNS": "model.unknowns",
+    "parse_unknowns": "model.unknowns",
+    "parse_prior": "model.unknowns",
+    "INSTRUMENTS": "model.instruments",
+    "Trajectory": "simulation.simulate",
+    "read_record": "io.record",
+    "write_record": "io.record",
+    "readings_from_record": "estimation.measurements",
+    "FitOptions": "estimation.fit",
+    "FitResult": "estimation.fit",
+    "Fitter": "estimation.fit",
+    "METHODS": "estimation.fit",
+    "fitting_model": "estimation.fit",
+    "MultipleShooting": "estimation.shooting",
+    "ShootingOptions": "estimation.shooting",
+    "Quasilinearization": "estimation.quasilinear",
+    "TwinFit": "experiment.twin",
+    "twin_fit": "experiment.twin",
+    "attitude_error": "experiment.twin",
+    "fit_report": "experiment.report",
+    "observability_report": "experiment.observability",
+    "FittedSatellite": "experiment.predict",
+    "Prediction": "experiment.predict",
+    "load_fit": "experiment.predict",
+    "GGFitError": "support.errors",
 }
 
 __all__ = [
@@ -69,7 +89,7 @@ __all__ = [
 
 def __getattr__(name):
     if name == "__version__":  # importlib.metadata loads only when asked (30 ms of every import otherwise)
-        from .fit_file import ggfit_version
+        from ggfit.experiment.fit_file import ggfit_version
 
         return ggfit_version()
     if name not in _HOME:
@@ -81,4 +101,4 @@ def __dir__():
     return __all__
 
 
-from .api import Fit, Predicted, fit, observe, predict
+from ggfit.api import Fit, Predicted, fit, observe, predict

@@ -8,22 +8,22 @@ import html
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import config
-from .cases import Case
-from .constants import MAX_OBSERVATIONS
-from .dates import case_at_epoch, record_epoch
-from .editing import DEFAULT_EDIT_SIGMA, fit_with_editing
-from .ephemeris import parse_epoch_utc
-from .errors import GGFitError
-from .fit import FitOptions, FitResult
-from .instruments import INSTRUMENTS, parse_instruments
-from .pipeline import observed_record
-from .predict import FittedSatellite, Prediction, load_fit, prediction_times
-from .predict import predict as predict_fitted
-from .record import ObservationRecord, read_record
-from .satellite import ACTUAL
-from .twin import fit_observations, twin_fit
-from .unknowns import parse_unknowns
+from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
+from ggfit.estimation.fit import FitOptions, FitResult
+from ggfit.experiment.pipeline import observed_record
+from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times
+from ggfit.experiment.predict import predict as predict_fitted
+from ggfit.experiment.twin import fit_observations, twin_fit
+from ggfit.io import config
+from ggfit.io.dates import case_at_epoch, record_epoch
+from ggfit.io.ephemeris import parse_epoch_utc
+from ggfit.io.record import ObservationRecord, read_record
+from ggfit.model.cases import Case
+from ggfit.model.constants import MAX_OBSERVATIONS
+from ggfit.model.instruments import INSTRUMENTS, parse_instruments
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import parse_unknowns
+from ggfit.support.errors import GGFitError
 
 
 def _pre(text: str) -> str:
@@ -46,7 +46,7 @@ class Fit:
         return self.result.extra["residual_tables"][0]
 
     def summary(self) -> str:
-        from .report import fit_report
+        from ggfit.experiment.report import fit_report
 
         return fit_report(self.result)
 

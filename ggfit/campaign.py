@@ -39,18 +39,18 @@ from pathlib import Path
 
 import numpy as np
 
-from . import compiled
-from .cases import CASES
-from .errors import GGFitError
-from .fit import FitOptions, Fitter, fitting_model
-from .instruments import INSTRUMENTS, parse_instruments
-from .measurements import readings_from_record
-from .observe import read_instruments, schedule, sun_in_body
-from .perturbed import draw, true_unknowns
-from .satellite import ACTUAL, ASSUMED, Satellite
-from .simulate import simulate
-from .twin import ANGLES, error_stats, record_error_deg, truth_from
-from .unknowns import NAMES, parse_unknowns
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.twin import ANGLES, error_stats, record_error_deg, truth_from
+from ggfit.model import compiled
+from ggfit.model.cases import CASES
+from ggfit.model.instruments import INSTRUMENTS, parse_instruments
+from ggfit.model.perturbed import draw, true_unknowns
+from ggfit.model.satellite import ACTUAL, ASSUMED, Satellite
+from ggfit.model.unknowns import NAMES, parse_unknowns
+from ggfit.simulation.observe import read_instruments, schedule, sun_in_body
+from ggfit.simulation.simulate import simulate
+from ggfit.support.errors import GGFitError
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(ASSUMED, N)

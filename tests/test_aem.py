@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from ggfit.aem import aem_text
-from ggfit.ephemeris import parse_epoch_utc
-from ggfit.errors import GGFitError
+from ggfit.io.aem import aem_text
+from ggfit.io.ephemeris import parse_epoch_utc
+from ggfit.support.errors import GGFitError
 
 ndm = pytest.importorskip("ccsds_ndm.ndm_io")
 

@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 
 import ggfit
 from ggfit.cli import main
-from ggfit.record import COLUMNS, read_record
+from ggfit.io.record import COLUMNS, read_record
 
 EXIT_USAGE, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 1, 70, 130
 
@@ -272,7 +272,7 @@ def test_predict_refuses_a_bad_fit_file_naming_it(variant, tmp_path, fit_json, c
 
 @pytest.mark.parametrize("error", [ZeroDivisionError("boom"), ValueError("math domain error"), KeyError("x")])
 def test_unexpected_exception_is_one_line_with_a_debug_hint(error, monkeypatch, capsys):
-    from ggfit import config
+    from ggfit.io import config
 
     def explode(*_args, **_kwargs):
         raise error
@@ -284,7 +284,7 @@ def test_unexpected_exception_is_one_line_with_a_debug_hint(error, monkeypatch, 
 
 
 def test_debug_shows_the_traceback(monkeypatch):
-    from ggfit import config
+    from ggfit.io import config
 
     monkeypatch.setattr(config, "resolve_case", lambda *_: 1 / 0)
     with pytest.raises(ZeroDivisionError):
@@ -413,8 +413,8 @@ def _mutated_fit(data: dict, key: str, value):
 @settings(max_examples=120, deadline=None)
 @given(st.data())
 def test_fit_json_reader_gives_a_sane_fit_or_the_projects_error(fit_json, tmp_path_factory, data):
-    from ggfit.errors import GGFitError
-    from ggfit.predict import load_fit
+    from ggfit.experiment.predict import load_fit
+    from ggfit.support.errors import GGFitError
 
     good = json.loads(fit_json.read_bytes())
     doc = data.draw(_JSON | st.sampled_from(sorted(good)).flatmap(

@@ -6,7 +6,7 @@ import pytest
 
 from ggfit import campaign
 from ggfit.cli import main
-from ggfit.errors import GGFitError
+from ggfit.support.errors import GGFitError
 
 TINY = campaign.CampaignSpec(cases=("I",), instruments=("sun",), seeds=(1, 2, 3), count=40)
 
@@ -180,11 +180,11 @@ def test_a_joint_fit_of_a_hidden_satellite_with_consider_equals_the_twin_fit(tmp
     perturbed.true_unknowns, and each record's attitude errors beside the pooled ones."""
     import numpy as np
 
-    from ggfit.cases import CASES
-    from ggfit.fit import FitOptions
-    from ggfit.perturbed import draw, true_unknowns
-    from ggfit.satellite import ASSUMED
-    from ggfit.twin import twin_fit
+    from ggfit.estimation.fit import FitOptions
+    from ggfit.experiment.twin import twin_fit
+    from ggfit.model.cases import CASES
+    from ggfit.model.perturbed import draw, true_unknowns
+    from ggfit.model.satellite import ASSUMED
 
     spec = campaign.CampaignSpec(cases=("II+I",), seeds=(1, 2), count=40, truth="hidden:101", consider=True)
     rows = {int(r["seed"]): r for r in campaign.run_campaign(spec, tmp_path / "j.csv", scheduler="serial",

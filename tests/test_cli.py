@@ -6,9 +6,9 @@ import json
 
 import pytest
 
-from ggfit import config
-from ggfit.cases import CASES
 from ggfit.cli import main
+from ggfit.io import config
+from ggfit.model.cases import CASES
 
 CSV_COLUMNS = (
     "time_s,orbit,roll_deg,pitch_deg,yaw_deg,rate_1_rad_s,rate_2_rad_s,rate_3_rad_s,damper_deg,damper_rate_rad_s,sunlit"
@@ -105,7 +105,7 @@ def test_every_command_has_help_with_units(capsys):
 def test_observe_variance_choice_changes_only_the_variances(tmp_path, capsys):
     # Same seed: the same counts and angles; --variance exact writes p^2/12 + sigma^2 for the horizon
     # scanner's 1 deg bins (0.0933 deg^2), b4 a larger one; an unknown choice is refused with exit 2.
-    from ggfit.record import read_record
+    from ggfit.io.record import read_record
 
     paths = {v: tmp_path / f"{v}.csv" for v in ("b4", "exact")}
     for v, path in paths.items():

@@ -6,15 +6,15 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ggfit import compiled
-from ggfit.cases import CASES
-from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.integrators import Stepping, interval, interval_jacobian
-from ggfit.measurements import readings_from_record
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL
-from ggfit.settle import settle_functions
-from ggfit.shooting import ShootingOptions
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.settle import settle_functions
+from ggfit.estimation.shooting import ShootingOptions
+from ggfit.model import compiled
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.integrators import Stepping, interval, interval_jacobian
+from ggfit.simulation.observe import observe
 
 MODEL = fitting_model(CASES["I"])
 P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # near the case I fit

@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import pytest
 
-from ggfit import compiled
-from ggfit.cases import CASES
-from ggfit.consider import extended_model
-from ggfit.fit import fitting_model
+from ggfit.estimation.consider import extended_model
+from ggfit.estimation.fit import fitting_model
+from ggfit.model import compiled
+from ggfit.model.cases import CASES
 
 
 def _no_codegen(*_):

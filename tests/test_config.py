@@ -6,10 +6,10 @@ import dataclasses
 
 import pytest
 
-from ggfit import config
-from ggfit.cases import CASES
-from ggfit.errors import GGFitError
-from ggfit.satellite import ACTUAL, ASSUMED, SATELLITES
+from ggfit.io import config
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL, ASSUMED, SATELLITES
+from ggfit.support.errors import GGFitError
 
 
 @pytest.mark.parametrize("name", list(SATELLITES))

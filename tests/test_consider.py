@@ -9,18 +9,18 @@ import math
 import numpy as np
 import pytest
 
-from ggfit.cases import CASES
-from ggfit.config import dumps, parse_satellite
-from ggfit.consider import consider_analysis
-from ggfit.dynamics import build_model
-from ggfit.errors import GGFitError
-from ggfit.fit import FitOptions, gauss_newton_covariance
-from ggfit.measurements import readings_from_record
-from ggfit.perturbed import corrected, draw, row_sigma, true_unknowns
-from ggfit.predict import FittedSatellite, attitude_sigma, load_fit
-from ggfit.satellite import ACTUAL, ASSUMED, Tolerances
-from ggfit.twin import exact_readings, twin_fit
-from ggfit.unknowns import CONSIDERED, NAMES, UNKNOWNS
+from ggfit.estimation.consider import consider_analysis
+from ggfit.estimation.fit import FitOptions, gauss_newton_covariance
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.predict import FittedSatellite, attitude_sigma, load_fit
+from ggfit.experiment.twin import exact_readings, twin_fit
+from ggfit.io.config import dumps, parse_satellite
+from ggfit.model.cases import CASES
+from ggfit.model.dynamics import build_model
+from ggfit.model.perturbed import corrected, draw, row_sigma, true_unknowns
+from ggfit.model.satellite import ACTUAL, ASSUMED, Tolerances
+from ggfit.model.unknowns import CONSIDERED, NAMES, UNKNOWNS
+from ggfit.support.errors import GGFitError
 
 CASE_I = CASES["I"]
 # Table 1 assumed with Table 1 actual's offset and dipole: a truth with real disturbances, exact in every
@@ -125,7 +125,7 @@ def test_a_zero_tolerance_drops_the_quantity():
     twin = twin_fit(CASE_I, options=FitOptions(consider=True), count=40, truth=ACTUAL)
     names = {q.name for q in twin.result.consider.quantities}
     assert "bias_sun_1_A" in names and "bending_a" in names
-    from ggfit.consider import considered_quantities
+    from ggfit.estimation.consider import considered_quantities
 
     readings = [r.readings for r in twin.fitter.records]
     names = {q.name for q in considered_quantities(quiet, twin.fitter.selection, readings)}
@@ -134,7 +134,7 @@ def test_a_zero_tolerance_drops_the_quantity():
 
 def test_fit_json_consider_block_reaches_predict_and_widens_the_band(tmp_path):
     """The JSON's consider block reads back to the same sensitivity; consider bands are wider than the noise bands."""
-    from ggfit.fit_file import fit_json
+    from ggfit.experiment.fit_file import fit_json
 
     twin = twin_fit(CASE_I, options=FitOptions(consider=True))
     path = tmp_path / "fit.json"

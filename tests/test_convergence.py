@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from ggfit.cases import CASES
-from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.instruments import parse_instruments
-from ggfit.measurements import readings_from_record
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.model.cases import CASES
+from ggfit.model.instruments import parse_instruments
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.observe import observe
 
 CASE = CASES["III"]  # not the default case
 
@@ -51,9 +51,9 @@ def test_a_failed_start_is_rescued_by_the_baseline_estimate():
     """A hidden satellite whose truth yaws by 12 deg (perturbed.draw seed 102, case II): multiple shooting from zero
     fails (IPOPT runs off to alpha_3 = -52 deg), the quasilinearization converges from zero, and multiple shooting
     from its estimate converges to the optimum it reaches from the truth (same cost to 1e-6), saying so."""
-    from ggfit.perturbed import draw, true_unknowns
-    from ggfit.satellite import ASSUMED
-    from ggfit.twin import twin_fit
+    from ggfit.experiment.twin import twin_fit
+    from ggfit.model.perturbed import draw, true_unknowns
+    from ggfit.model.satellite import ASSUMED
 
     truth, _ = draw(ASSUMED, 102)
     twin = twin_fit(CASES["II"], seed=1, truth=truth)

@@ -13,22 +13,23 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ggfit import cases, cli
-from ggfit import environment as env
-from ggfit.dynamics import N_UNKNOWNS, THETA_DS, UNDISTURBED, build_model
-from ggfit.equilibrium import damper_rest_angle, equilibrium_state
-from ggfit.errors import GGFitError
-from ggfit.fit import ALL_TEN, FitOptions, Fitter, fitting_model
-from ggfit.measurements import readings_from_record
-from ggfit.modes import rest_state
-from ggfit.observability import observability_report
-from ggfit.observe import observe
-from ggfit.predict import FittedSatellite
-from ggfit.satellite import ACTUAL, ASSUMED
-from ggfit.shooting import ShootingOptions
-from ggfit.simulate import simulate
-from ggfit.twin import attitude_error
-from ggfit.unknowns import SCALES, parse_prior, parse_unknowns
+from ggfit import cli
+from ggfit.estimation.fit import ALL_TEN, FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.shooting import ShootingOptions
+from ggfit.experiment.observability import observability_report
+from ggfit.experiment.predict import FittedSatellite
+from ggfit.experiment.twin import attitude_error
+from ggfit.model import cases
+from ggfit.model import environment as env
+from ggfit.model.dynamics import N_UNKNOWNS, THETA_DS, UNDISTURBED, build_model
+from ggfit.model.equilibrium import damper_rest_angle, equilibrium_state
+from ggfit.model.modes import rest_state
+from ggfit.model.satellite import ACTUAL, ASSUMED
+from ggfit.model.unknowns import SCALES, parse_prior, parse_unknowns
+from ggfit.simulation.observe import observe
+from ggfit.simulation.simulate import simulate
+from ggfit.support.errors import GGFitError
 
 ALL_UNKNOWN_SCALES = SCALES[: THETA_DS + 1]  # the nine and theta_ds
 CASE = cases.CASES["I"]

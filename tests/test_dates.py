@@ -8,13 +8,13 @@ import json
 import numpy as np
 import pytest
 
-from ggfit.cases import CASES
 from ggfit.cli import main
-from ggfit.dates import case_at_epoch, fixed_sun_error_deg, record_epoch
-from ggfit.editing import fit_with_editing
-from ggfit.ephemeris import parse_epoch_utc
-from ggfit.record import read_record
-from ggfit.twin import fit_observations
+from ggfit.estimation.editing import fit_with_editing
+from ggfit.experiment.twin import fit_observations
+from ggfit.io.dates import case_at_epoch, fixed_sun_error_deg, record_epoch
+from ggfit.io.ephemeris import parse_epoch_utc
+from ggfit.io.record import read_record
+from ggfit.model.cases import CASES
 
 ndm = pytest.importorskip("ccsds_ndm.ndm_io")
 
@@ -88,12 +88,12 @@ def test_a_dated_case_moves_its_sun_with_the_ephemeris():
 
     import numpy as np
 
-    from ggfit.cases import CASES, sun_direction_i
-    from ggfit.dates import case_at_epoch
-    from ggfit.dynamics import build_model
-    from ggfit.environment import is_sunlit, shadow_boundaries
-    from ggfit.ephemeris import julian_date, parse_epoch_utc, sun_longitude_deg
-    from ggfit.satellite import ASSUMED
+    from ggfit.io.dates import case_at_epoch
+    from ggfit.io.ephemeris import julian_date, parse_epoch_utc, sun_longitude_deg
+    from ggfit.model.cases import CASES, sun_direction_i
+    from ggfit.model.dynamics import build_model
+    from ggfit.model.environment import is_sunlit, shadow_boundaries
+    from ggfit.model.satellite import ASSUMED
 
     epoch = parse_epoch_utc("1970-03-21T00:00:00")
     case = case_at_epoch(CASES["I"], epoch)
@@ -103,8 +103,8 @@ def test_a_dated_case_moves_its_sun_with_the_ephemeris():
     model = build_model(ASSUMED, case)
     x = np.r_[0.0, 0.0, 0.0, 0.0, -case.orbit.mean_motion_rad_s, 0.0, 0.0, 0.0]
     s_i = sun_direction_i(case.sun, span)
-    from ggfit.dynamics import euler_321
-    from ggfit.environment import orbit_frame
+    from ggfit.model.dynamics import euler_321
+    from ggfit.model.environment import orbit_frame
 
     c_bi = np.array(euler_321(x[0:3])) @ np.array(orbit_frame(span, case.orbit))
     np.testing.assert_allclose(np.array(model.sun_body(span, x)).ravel(), c_bi @ s_i, atol=1e-12)

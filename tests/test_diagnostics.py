@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from ggfit.cases import CASES, with_geometry
-from ggfit.diagnostics import implausible_warnings
-from ggfit.fit import ALL_NINE
-from ggfit.twin import twin_fit
+from ggfit.estimation.diagnostics import implausible_warnings
+from ggfit.estimation.fit import ALL_NINE
+from ggfit.experiment.twin import twin_fit
+from ggfit.model.cases import CASES, with_geometry
 
 
 def _weak(result) -> list[str]:

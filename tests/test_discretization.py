@@ -8,12 +8,13 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ggfit import compiled, settle
-from ggfit.cases import CASES
-from ggfit.dynamics import N_STATES, N_UNKNOWNS
-from ggfit.fit import fitting_model
-from ggfit.integrators import Stepping, interval, interval_jacobian
-from ggfit.shooting import ShootingOptions
+from ggfit.estimation import settle
+from ggfit.estimation.fit import fitting_model
+from ggfit.estimation.shooting import ShootingOptions
+from ggfit.model import compiled
+from ggfit.model.cases import CASES
+from ggfit.model.dynamics import N_STATES, N_UNKNOWNS
+from ggfit.simulation.integrators import Stepping, interval, interval_jacobian
 
 MODEL = fitting_model(CASES["I"])
 P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # near the case I fit
@@ -74,11 +75,11 @@ def test_settle_jacobian_matches_central_differences():
 def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
     # The fit reuses the interval Jacobians of IPOPT's last point (the solution) for H; a fresh sweep
     # at the solution must give the same standard errors to rounding, for both initial states.
-    from ggfit.fit import FitOptions, Fitter
-    from ggfit.measurements import readings_from_record
-    from ggfit.observe import observe
-    from ggfit.satellite import ACTUAL
-    from ggfit.shooting import ShootingOptions
+    from ggfit.estimation.fit import FitOptions, Fitter
+    from ggfit.estimation.measurements import readings_from_record
+    from ggfit.estimation.shooting import ShootingOptions
+    from ggfit.model.satellite import ACTUAL
+    from ggfit.simulation.observe import observe
 
     record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=2, count=40)
     readings = readings_from_record(record, ("sun",))
@@ -95,7 +96,7 @@ def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
 
 
 def test_model_cache_is_bounded_and_keyed_by_identity():
-    from ggfit.model_cache import ModelCache
+    from ggfit.support.model_cache import ModelCache
 
     cache = ModelCache(size=3)
     models = [object() for _ in range(5)]
@@ -114,12 +115,12 @@ def test_the_stopping_rule_stops_equally_close_at_every_record_size(orbits):
     """IPOPT's tol scales as sqrt(readings / 140) (shooting.REFERENCE_READINGS), so a record of any size stops within
     1e-3 of a standard error of a tol = 1e-9 solve of the same record (measured: 5 orbits 1.3e-6, 20 orbits
     1.7e-5, 50 orbits 4.0e-4), where a fixed tol would stop ever closer, at more iterations, as records grow."""
-    from ggfit.constants import OBSERVATION_ARC_RAD
-    from ggfit.fit import FitOptions, Fitter
-    from ggfit.measurements import readings_from_record
-    from ggfit.observe import observe
-    from ggfit.satellite import ACTUAL
-    from ggfit.shooting import ShootingOptions
+    from ggfit.estimation.fit import FitOptions, Fitter
+    from ggfit.estimation.measurements import readings_from_record
+    from ggfit.estimation.shooting import ShootingOptions
+    from ggfit.model.constants import OBSERVATION_ARC_RAD
+    from ggfit.model.satellite import ACTUAL
+    from ggfit.simulation.observe import observe
 
     count = math.ceil(orbits * 2 * math.pi / OBSERVATION_ARC_RAD)
     record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=1, count=count)

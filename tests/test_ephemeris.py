@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from ggfit.ephemeris import greenwich_angle_deg, julian_date, parse_epoch_utc, sun_radec_deg
-from ggfit.errors import GGFitError
+from ggfit.io.ephemeris import greenwich_angle_deg, julian_date, parse_epoch_utc, sun_radec_deg
+from ggfit.support.errors import GGFitError
 
 
 def _unit(ra_deg, dec_deg):

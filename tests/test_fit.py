@@ -10,15 +10,16 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ggfit import cases, cli
-from ggfit.errors import GGFitError
-from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.measurements import Readings, readings_from_record
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL
-from ggfit.shooting import ShootingOptions
-from ggfit.unknowns import PAPER_SCALES as UNKNOWN_SCALES
-from ggfit.unknowns import parse_prior, parse_unknowns
+from ggfit import cli
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import Readings, readings_from_record
+from ggfit.estimation.shooting import ShootingOptions
+from ggfit.model import cases
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ggfit.model.unknowns import parse_prior, parse_unknowns
+from ggfit.simulation.observe import observe
+from ggfit.support.errors import GGFitError
 
 CASE = cases.CASES["I"]
 # A plausible set of unknowns, a few nominal scales from zero: 0.1-0.3 deg, 0.1 m, 1-2e-6 Wb m.
@@ -98,8 +99,8 @@ def test_case_one_attitude_is_recovered_from_sun_sensors():
     record, _truth = observe(ACTUAL, CASE, ("sun",), seed=1)
     fitter = Fitter(fitting_model(CASE), readings_from_record(record, ("sun",)), FitOptions())
     result = fitter.run()
-    from ggfit.simulate import simulate
-    from ggfit.twin import attitude_error
+    from ggfit.experiment.twin import attitude_error
+    from ggfit.simulation.simulate import simulate
 
     err = attitude_error(result, simulate(ACTUAL, CASE, result.t_s[result.data_start:]).x)
     assert result.converged

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from ggfit.cli import main
-from ggfit.errors import GGFitError
-from ggfit.unknowns import parse_guess
+from ggfit.model.unknowns import parse_guess
+from ggfit.support.errors import GGFitError
 
 
 def test_guess_is_read_in_report_units():

@@ -8,14 +8,14 @@ with dI22 = dI11 + dI33 as for a planar boom set; Table 1 actual minus assumed i
 import numpy as np
 import pytest
 
-from ggfit.cases import CASES
-from ggfit.fit import ALL_NINE, FitOptions, Fitter, fitting_model
-from ggfit.measurements import readings_from_record
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL, ASSUMED
-from ggfit.shooting import ShootingOptions
-from ggfit.twin import exact_readings
-from ggfit.unknowns import NAMES, parse_unknowns, to_json
+from ggfit.estimation.fit import ALL_NINE, FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.shooting import ShootingOptions
+from ggfit.experiment.twin import exact_readings
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL, ASSUMED
+from ggfit.model.unknowns import NAMES, parse_unknowns, to_json
+from ggfit.simulation.observe import observe
 
 CASE = CASES["I"]
 INERTIA = parse_unknowns("alpha,d,m,inertia")

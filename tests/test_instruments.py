@@ -4,8 +4,8 @@ import casadi
 import numpy as np
 import pytest
 
-from ggfit import instruments as ins
-from ggfit.errors import GGFitError
+from ggfit.model import instruments as ins
+from ggfit.support.errors import GGFitError
 
 SIGMA = ins.SIGMA_E_RAD
 

@@ -6,14 +6,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ggfit import cases
-from ggfit.errors import GGFitError
-from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.measurements import readings_from_record
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL
-from ggfit.shooting import ShootingOptions
-from ggfit.unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.shooting import ShootingOptions
+from ggfit.model import cases
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ggfit.simulation.observe import observe
+from ggfit.support.errors import GGFitError
 
 P_TRUE = np.array([np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6])
 FAST = ShootingOptions(settle_orbits=12.0)  # twins need only the same settle on both sides

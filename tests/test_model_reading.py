@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from ggfit.cases import CASES
-from ggfit.dynamics import UNDISTURBED, Physics, build_model, euler_321
-from ggfit.equilibrium import rest_state
-from ggfit.satellite import ACTUAL, ASSUMED, DAMPER_AZIMUTH_DEG
+from ggfit.model.cases import CASES
+from ggfit.model.dynamics import UNDISTURBED, Physics, build_model, euler_321
+from ggfit.model.equilibrium import rest_state
+from ggfit.model.satellite import ACTUAL, ASSUMED, DAMPER_AZIMUTH_DEG
 
 CASE = CASES["I"]
 

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ggfit.cases import CASES
-from ggfit.fit import FitOptions, Fitter, fitting_model
-from ggfit.measurements import readings_from_record
-from ggfit.observability import gamma_sweep, observability_report, report_from_fitter, sweep_case
-from ggfit.observe import observe
-from ggfit.satellite import ACTUAL
-from ggfit.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ggfit.unknowns import parse_unknowns
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.observability import gamma_sweep, observability_report, report_from_fitter, sweep_case
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.model.unknowns import parse_unknowns
+from ggfit.simulation.observe import observe
 
 NINE = parse_unknowns("alpha,d,m")
 SIX = parse_unknowns("alpha,m")

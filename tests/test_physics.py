@@ -13,16 +13,16 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ggfit import compiled
-from ggfit import constants as const
-from ggfit import environment as env
-from ggfit.cases import CASES
-from ggfit.dynamics import N_UNKNOWNS, UNDISTURBED, build_model
-from ggfit.equilibrium import equilibrium_state
-from ggfit.integrators import cvodes_propagate, fixed_step_propagate, pieces
-from ggfit.modes import linear_modes
-from ggfit.satellite import ACTUAL, ASSUMED
-from ggfit.simulate import orbit_grid, simulate, truth_physics
+from ggfit.model import compiled
+from ggfit.model import constants as const
+from ggfit.model import environment as env
+from ggfit.model.cases import CASES
+from ggfit.model.dynamics import N_UNKNOWNS, UNDISTURBED, build_model
+from ggfit.model.equilibrium import equilibrium_state
+from ggfit.model.modes import linear_modes
+from ggfit.model.satellite import ACTUAL, ASSUMED
+from ggfit.simulation.integrators import cvodes_propagate, fixed_step_propagate, pieces
+from ggfit.simulation.simulate import orbit_grid, simulate, truth_physics
 
 CASE_I = CASES["I"]
 N_ORBIT = CASE_I.orbit.mean_motion_rad_s  # rad/s
@@ -150,9 +150,9 @@ def test_locked_damper_libration_frequencies(satellite):
 def test_actual_satellite_is_linearized_at_its_own_rest_state():
     """Table 1 actual: its products and boom angles tilt the rest attitude; at that point the locked
     hinge dissipates nothing (damping < 1e-9; linearizing at the assumed equilibrium gave 1e-4)."""
-    from ggfit.dynamics import build_model
-    from ggfit.equilibrium import rest_state
-    from ggfit.satellite import ACTUAL
+    from ggfit.model.dynamics import build_model
+    from ggfit.model.equilibrium import rest_state
+    from ggfit.model.satellite import ACTUAL
 
     model = build_model(ACTUAL, CASE_I, UNDISTURBED)
     x = rest_state(model)
@@ -377,8 +377,8 @@ def test_fit_integrator_matches_cvodes_truth(settled_case_i, stepping, bound_deg
     """The fit's steps (one Dormand-Prince 5 step per 0.3 rad of arc, split at the shadow edges) follow CVODES
     within 0.001 deg in roll, pitch, yaw and the damper over five orbits (measured 9e-5 deg attitude, 2.2e-4 deg
     damper; three RK4 steps, 12 evaluations to DP5's 6: 4e-5 and 1e-4 deg), well inside the 0.1 deg sensor noise."""
-    from ggfit.integrators import Stepping, interval
-    from ggfit.shooting import ShootingOptions
+    from ggfit.estimation.shooting import ShootingOptions
+    from ggfit.simulation.integrators import Stepping, interval
 
     model = build_model(ACTUAL, CASE_I, truth_physics())
     step = interval(model, ShootingOptions().stepping if stepping is None else Stepping(*stepping))
@@ -398,8 +398,8 @@ def test_prediction_integrator_matches_cvodes_over_a_settle_and_a_day():
     """The prediction's RK4 (steps <= 60 s) follows CVODES within 1e-4 deg over the 25-orbit settle from
     equilibrium and 24 h of case IV, with the nine unknowns off zero (measured 8e-6 deg roll, 2e-5 deg
     damper): a thousandth of the 0.1 deg prediction errors the studies report."""
-    from ggfit.fit import fitting_model
-    from ggfit.unknowns import SCALES
+    from ggfit.estimation.fit import fitting_model
+    from ggfit.model.unknowns import SCALES
 
     model = fitting_model(CASES["IV"])
     params = np.asarray(SCALES[:9]) * np.array([3.0, -2.0, 5.0, -1.6, 0.0, 0.4, 2.0, -1.0, 3.0])
@@ -431,9 +431,9 @@ def test_truth_integrator_is_within_1e_7_deg_of_a_100x_tighter_solve(name, monke
     """The truth's CVODES (Adams, reltol 1e-11) over the 25-orbit settle and five orbits, with the nine
     unknowns off zero, against the same at 100x tighter tolerances. 1e-7 deg is a hundred-thousandth of the
     finest instrument's 0.01 deg (measured 6e-9 deg in II and IV; reltol 1e-8 gives 2.7e-6)."""
-    from ggfit import integrators
-    from ggfit.fit import fitting_model
-    from ggfit.unknowns import SCALES
+    from ggfit.estimation.fit import fitting_model
+    from ggfit.model.unknowns import SCALES
+    from ggfit.simulation import integrators
 
     model = fitting_model(CASES[name])
     params = np.asarray(SCALES[:9]) * np.array([3.0, -2.0, 5.0, -1.6, 0.0, 0.4, 2.0, -1.0, 3.0])

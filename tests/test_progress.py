@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import io
 
-from ggfit import progress
+from ggfit.support import progress
 
 
 def test_short_work_is_quiet_and_long_work_reports(monkeypatch):

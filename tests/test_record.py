@@ -8,9 +8,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ggfit import instruments as ins
-from ggfit.errors import GGFitError
-from ggfit.record import COLUMNS, ObservationRecord, format_record, read_record, write_record
+from ggfit.io.record import COLUMNS, ObservationRecord, format_record, read_record, write_record
+from ggfit.model import instruments as ins
+from ggfit.support.errors import GGFitError
 
 HEADER = """# ggfit observation record
 # format_version: 1

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from ggfit.cli import main
-from ggfit.instruments import centred_indicated_angles
-from ggfit.unknowns import from_json
+from ggfit.model.instruments import centred_indicated_angles
+from ggfit.model.unknowns import from_json
 
 OUTLIER_DEG = 20.0  # issue 11: one sun angle moved by 20 deg
 OUTLIER_ROW = 40  # the 41st sun reading of the case I record (seed 1), at t = 18905.7 s

@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from ggfit.cases import CASES
 from ggfit.cli import main
-from ggfit.predict import FittedSatellite, predict
-from ggfit.satellite import ACTUAL
-from ggfit.simulate import simulate
+from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.simulate import simulate
 from ggfit.studies import STUDIES, run_study
 
 

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from ggfit import constants as c
-from ggfit.cases import CASES
-from ggfit.observe import schedule
+from ggfit.model import constants as c
+from ggfit.model.cases import CASES
+from ggfit.simulation.observe import schedule
 from ggfit.studies import cases_overview as co
 from ggfit.studies._common import FULL_COUNT
 

@@ -8,14 +8,14 @@ import itertools
 import numpy as np
 import pytest
 
-from ggfit import instruments as inst
-from ggfit.cases import CASES
-from ggfit.measurements import Group, Readings
-from ggfit.observability import observability_report
+from ggfit.estimation.measurements import Group, Readings
+from ggfit.experiment.observability import observability_report
+from ggfit.model import instruments as inst
+from ggfit.model.cases import CASES
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.studies import run_study
 from ggfit.studies.data_span import cramer_rao_curve, log_slope
 from ggfit.studies.fig4_observation_count import linear_run, quantized_readings
-from ggfit.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 
 CASE = CASES["I"]
 

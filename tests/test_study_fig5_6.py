@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ggfit.satellite import ACTUAL
+from ggfit.model.satellite import ACTUAL
 from ggfit.studies._common import REDUCED_COUNT
 from ggfit.studies.fig5_6_iterations import (
     LAST_SHOWN_STDERR,

@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from ggfit import compiled
-from ggfit import simulate as sim
-from ggfit.cases import CASES
-from ggfit.observe import schedule
-from ggfit.satellite import ACTUAL
+from ggfit.model import compiled
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation import simulate as sim
+from ggfit.simulation.observe import schedule
 
 
 def _files(folder):

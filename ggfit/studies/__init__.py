@@ -11,9 +11,9 @@ import importlib
 import time
 from pathlib import Path
 
-from ..errors import GGFitError
-from ..files import write_text
-from ..progress import Progress
+from ggfit.support.errors import GGFitError
+from ggfit.support.files import write_text
+from ggfit.support.progress import Progress
 
 STUDIES = (
     "fig3_estimation_errors", "fig4_observation_count", "fig5_6_iterations", "first_estimates_table", "fig7_prediction",

@@ -12,17 +12,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import campaign
-from ..cases import Case
-from ..dynamics import Physics
-from ..files import write_files
-from ..fit import FitOptions, FitResult, Fitter, fitting_model
-from ..measurements import readings_from_record
-from ..observe import read_instruments, schedule
-from ..plots import save_figure
-from ..satellite import ACTUAL
-from ..simulate import Trajectory, simulate, truth_physics
-from ..twin import attitude_error, exact_readings, record_error_deg
+from ggfit import campaign
+from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.plots import save_figure
+from ggfit.experiment.twin import attitude_error, exact_readings, record_error_deg
+from ggfit.model.cases import Case
+from ggfit.model.dynamics import Physics
+from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.observe import read_instruments, schedule
+from ggfit.simulation.simulate import Trajectory, simulate, truth_physics
+from ggfit.support.files import write_files
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size

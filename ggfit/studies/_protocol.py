@@ -16,15 +16,15 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import campaign
-from ..cases import CASES
-from ..fit import FitOptions, FitResult, Fitter, fitting_model
-from ..measurements import readings_from_record
-from ..predict import FittedSatellite, Prediction, attitude_sigma, steady_attitude
-from ..simulate import truth_physics
-from ..twin import attitude_error
-from ..unknowns import parse_unknowns
-from ._common import noise_free_values, observed, seed_rows, simulated_fit, truth_trajectory
+from ggfit import campaign
+from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.predict import FittedSatellite, Prediction, attitude_sigma, steady_attitude
+from ggfit.experiment.twin import attitude_error
+from ggfit.model.cases import CASES
+from ggfit.model.unknowns import parse_unknowns
+from ggfit.simulation.simulate import truth_physics
+from ggfit.studies._common import noise_free_values, observed, seed_rows, simulated_fit, truth_trajectory
 
 # (fit case, unknowns, predicted case), as the paper did
 FIG7_PAIRS = (("II", "alpha,m", "I"), ("I", "alpha,d,m", "II"))
@@ -44,7 +44,7 @@ def prediction_times(case_name: str, hours: float) -> np.ndarray:
 
 def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float, bending_moves_mass: bool,
                           bands: bool) -> Prediction:
-    """ggfit.predict.predict (steady) with the truth simulated once per geometry, span and truth physics."""
+    """ggfit.experiment.predict.predict (steady) with the truth simulated once per geometry, span and truth physics."""
     case, t = CASES[case_name], prediction_times(case_name, hours)
     sigma = attitude_sigma(case, fitted, t) if bands else np.full((len(t), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s,

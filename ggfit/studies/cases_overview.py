@@ -23,20 +23,20 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from ..cases import CASES, Case
-from ..environment import is_sunlit
-from ..errors import GGFitError
-from ..fit import FitOptions, FitResult, Fitter, fitting_model
-from ..measurements import readings_from_record
-from ..observability import ObservabilityReport, report_from_fitter
-from ..observe import observe, schedule
-from ..predict import FittedSatellite, Prediction, predict
-from ..satellite import ACTUAL
-from ..twin import record_error_deg, with_truth
-from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
-from .first_estimates_table import PAPER as PAPER_FIRST_ESTIMATES
+from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.observability import ObservabilityReport, report_from_fitter
+from ggfit.experiment.predict import FittedSatellite, Prediction, predict
+from ggfit.experiment.twin import record_error_deg, with_truth
+from ggfit.model.cases import CASES, Case
+from ggfit.model.environment import is_sunlit
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.simulation.observe import observe, schedule
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.studies.first_estimates_table import PAPER as PAPER_FIRST_ESTIMATES
+from ggfit.support.errors import GGFitError
 
 NAME = "cases_overview"
 ORDER = ("I", "II", "III", "IV")

@@ -17,17 +17,17 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .. import campaign
-from ..cases import CASES
-from ..fit import FitOptions
-from ..measurements import readings_from_record
-from ..observe import observe
-from ..perturbed import true_unknowns
-from ..predict import FittedSatellite, predict
-from ..satellite import ACTUAL
-from ..twin import exact_readings, twin_fit
-from ..unknowns import PAPER_NAMES
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, seed_rows, write_outputs
+from ggfit import campaign
+from ggfit.estimation.fit import FitOptions
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.experiment.twin import exact_readings, twin_fit
+from ggfit.model.cases import CASES
+from ggfit.model.perturbed import true_unknowns
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import PAPER_NAMES
+from ggfit.simulation.observe import observe
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, seed_rows, write_outputs
 
 NAME = "consider_coverage"
 HIDDEN = ((101, "I"), (102, "II"), (103, "IV"))  # (seed of the drawn satellite, the geometry it is fitted in)

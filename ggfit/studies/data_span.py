@@ -15,21 +15,21 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..cases import CASES
-from ..constants import OBSERVATION_ARC_RAD
-from ..fit import FitOptions, Fitter, fitting_model
-from ..measurements import readings_from_record
-from ..observability import cramer_rao
-from ..observe import observe
-from ..satellite import ACTUAL
-from ..unknowns import N_PAPER as N_UNKNOWNS
-from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ..unknowns import PAPER_GROUPS as GROUPS
-from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ..unknowns import PAPER_SCALES as UNKNOWN_SCALES
-from ..unknowns import PAPER_UNITS as DISPLAY_UNIT
-from ._common import fmt, markdown_table, section, simulated_fit, write_outputs
-from .fig4_observation_count import RECORD_SEED, first_n_masks
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.observability import cramer_rao
+from ggfit.model.cases import CASES
+from ggfit.model.constants import OBSERVATION_ARC_RAD
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import N_PAPER as N_UNKNOWNS
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.model.unknowns import PAPER_GROUPS as GROUPS
+from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
+from ggfit.simulation.observe import observe
+from ggfit.studies._common import fmt, markdown_table, section, simulated_fit, write_outputs
+from ggfit.studies.fig4_observation_count import RECORD_SEED, first_n_masks
 
 NAME = "data_span"
 INSTRUMENTS = ("sun",)

@@ -17,12 +17,12 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .. import campaign
-from ..cases import CASES
-from ..fit import ALL_NINE, ALL_TEN, FitOptions
-from ..satellite import ACTUAL
-from ..unknowns import THETA_DS
-from ._common import (
+from ggfit import campaign
+from ggfit.estimation.fit import ALL_NINE, ALL_TEN, FitOptions
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import THETA_DS
+from ggfit.studies._common import (
     FULL_COUNT,
     REDUCED_COUNT,
     markdown_table,
@@ -32,7 +32,7 @@ from ._common import (
     simulated_fit,
     write_outputs,
 )
-from ._protocol import spread_text
+from ggfit.studies._protocol import spread_text
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
 SETS = (

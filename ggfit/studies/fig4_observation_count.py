@@ -18,21 +18,21 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .. import instruments as inst
-from ..cases import CASES, Case
-from ..errors import GGFitError
-from ..fit import FitOptions, Fitter, fitting_model
-from ..measurements import Readings, readings_from_record
-from ..observability import cramer_rao, row_labels
-from ..observe import observe, schedule
-from ..satellite import ACTUAL
-from ..unknowns import N_PAPER as N_UNKNOWNS
-from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ..unknowns import PAPER_GROUPS as GROUPS
-from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ..unknowns import PAPER_SCALES as UNKNOWN_SCALES
-from ..unknowns import PAPER_UNITS as DISPLAY_UNIT
-from ._common import markdown_table, section, simulated_fit, write_outputs
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import Readings, readings_from_record
+from ggfit.experiment.observability import cramer_rao, row_labels
+from ggfit.model import instruments as inst
+from ggfit.model.cases import CASES, Case
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import N_PAPER as N_UNKNOWNS
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.model.unknowns import PAPER_GROUPS as GROUPS
+from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
+from ggfit.simulation.observe import observe, schedule
+from ggfit.studies._common import markdown_table, section, simulated_fit, write_outputs
+from ggfit.support.errors import GGFitError
 
 NAME = "fig4_observation_count"
 SETS = (("sun",), ("sun", "horizon"))

@@ -20,18 +20,18 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..cases import CASES, Case
-from ..errors import GGFitError
-from ..fit import FitOptions, FitRecord, FitResult, Fitter, fitting_model
-from ..measurements import readings_from_record
-from ..observe import observe
-from ..plots import SHADOW_COLOR, shadow_spans_orbits
-from ..satellite import ACTUAL
-from ..sensitivity import node_sensitivities, z_maps
-from ..simulate import simulate
-from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.estimation.fit import FitOptions, FitRecord, FitResult, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.sensitivity import node_sensitivities, z_maps
+from ggfit.experiment.plots import SHADOW_COLOR, shadow_spans_orbits
+from ggfit.model.cases import CASES, Case
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.simulation.observe import observe
+from ggfit.simulation.simulate import simulate
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.support.errors import GGFitError
 
 NAME = "fig5_6_iterations"
 SEED = 1  # the observation noise of the other case I studies

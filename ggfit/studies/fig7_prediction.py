@@ -12,9 +12,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..cases import CASES
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
-from ._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, seed_prediction, spread_text
+from ggfit.model.cases import CASES
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
+from ggfit.studies._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, seed_prediction, spread_text
 
 NAME = "fig7_prediction"
 POINTING_TARGET_DEG = {"II": 0.12, "I": 0.2}  # issue 9, by fit case: II -> I and I -> II, median seed

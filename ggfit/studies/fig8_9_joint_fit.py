@@ -17,10 +17,10 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..cases import CASES
-from ..twin import record_error_deg
-from ._common import FULL_COUNT, markdown_table, section, write_outputs
-from ._protocol import (
+from ggfit.experiment.twin import record_error_deg
+from ggfit.model.cases import CASES
+from ggfit.studies._common import FULL_COUNT, markdown_table, section, write_outputs
+from ggfit.studies._protocol import (
     ANGLES,
     JOINT_RECORDS,
     MIDWAY,

@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..cases import CASES
-from ..fit import FitOptions
-from ..twin import exact_readings
-from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ..unknowns import parse_unknowns
-from ._common import FULL_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ggfit.estimation.fit import FitOptions
+from ggfit.experiment.twin import exact_readings
+from ggfit.model.cases import CASES
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.model.unknowns import parse_unknowns
+from ggfit.studies._common import FULL_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 NAME = "first_estimates_table"
 # The paper's table (alpha in deg, d as printed, m in Wb m), columns as in COLUMNS below.

@@ -13,9 +13,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..observability import gamma_sweep
-from ..unknowns import parse_unknowns
-from ._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.experiment.observability import gamma_sweep
+from ggfit.model.unknowns import parse_unknowns
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 
 NAME = "gamma_sweep"
 FULL_GAMMAS = (0, 5, 10, 20, 30, 45, 60, 75, 90)

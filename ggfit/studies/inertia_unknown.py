@@ -15,15 +15,15 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..cases import CASES
-from ..fit import ALL_NINE, FitOptions, Fitter, fitting_model
-from ..measurements import readings_from_record
-from ..observe import observe
-from ..predict import FittedSatellite, predict
-from ..satellite import ACTUAL, ASSUMED
-from ..twin import exact_readings, twin_fit
-from ..unknowns import NAMES, parse_prior, parse_unknowns
-from ._common import FULL_COUNT, markdown_table, section, write_outputs
+from ggfit.estimation.fit import ALL_NINE, FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.experiment.twin import exact_readings, twin_fit
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL, ASSUMED
+from ggfit.model.unknowns import NAMES, parse_prior, parse_unknowns
+from ggfit.simulation.observe import observe
+from ggfit.studies._common import FULL_COUNT, markdown_table, section, write_outputs
 
 NAME = "inertia_unknown"
 INERTIA = parse_unknowns("alpha,d,m,inertia")

@@ -17,8 +17,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
-from ._protocol import FIG7_PAIRS, MIDWAY, NOISE_FREE, SEEDS, fig7_run, joint_run, median_seed, spread_text
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
+from ggfit.studies._protocol import FIG7_PAIRS, MIDWAY, NOISE_FREE, SEEDS, fig7_run, joint_run, median_seed, spread_text
 
 NAME = "rigid_body_premise"
 TRUTHS = ((False, "rigid truth (default)"), (True, "bending truth (moves mass)"))

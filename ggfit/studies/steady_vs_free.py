@@ -12,11 +12,11 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..cases import CASES
-from ..fit import FitOptions
-from ..unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ..unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ggfit.estimation.fit import FitOptions
+from ggfit.model.cases import CASES
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
 
 NAME = "steady_vs_free"
 

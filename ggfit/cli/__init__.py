@@ -1,0 +1,129 @@
+"""The ``ggfit`` command line: the parser, the commands' registration, ``main`` and its error lines.
+
+Each command lives in ``ggfit.cli`` (one module per command, ``add_<name>(subparsers)`` declaring
+its arguments and setting ``run``); registering a command is one entry in ``COMMANDS``. Bad input
+(GGFitError, OSError, usage errors) ends as one line ``ggfit: error: ...`` on stderr and exit
+status 2; any other exception as one line with a hint to rerun with ``--debug``, exit 70; SIGINT or
+SIGTERM as ``ggfit: interrupted``, exit 128 + signal.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from ggfit.cli.campaign import add_campaign
+from ggfit.cli.fit import add_fit
+from ggfit.cli.modes import add_modes
+from ggfit.cli.observability import add_observability
+from ggfit.cli.observe import add_observe
+from ggfit.cli.predict import add_predict
+from ggfit.cli.simulate import add_simulate
+from ggfit.cli.study import add_study
+from ggfit.cli.template import add_template
+from ggfit.model import compiled
+from ggfit.support.errors import GGFitError
+from ggfit.support.runtime import install_handlers, interrupt_signal, one_blas_thread
+
+EXIT_USAGE = 2
+EXIT_INTERNAL = 70  # sysexits' EX_SOFTWARE: a bug, not bad input
+
+COMMANDS = (
+    add_simulate, add_modes, add_template, add_observe, add_fit, add_observability, add_predict, add_study,
+    add_campaign,
+)
+
+
+class _UsageError(Exception):
+    """argparse refused the command line (message is one line)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser that reports a usage error as one line instead of usage + exit."""
+
+    def error(self, message):
+        raise _UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.strerror:
+        where = f": {exc.filename}" if exc.filename else ""
+        text = f"{exc.strerror}{where}"
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(text.split())
+
+
+def _add_compile_options(parser) -> None:
+    """Options of every command (before it): where the compiled model is cached, or not to compile."""
+    parser.add_argument("--no-compile", action="store_true",
+                        help="run the model on CasADi's SX virtual machine instead of compiled C "
+                        f"(also: {compiled.ENV_NO_COMPILE}=1)")
+    parser.add_argument("--cache-dir", metavar="DIR",
+                        help=f"folder of the compiled model; default ${compiled.ENV_CACHE_DIR}, else "
+                        "$XDG_CACHE_HOME/ggfit (~/.cache/ggfit)")
+
+
+def _version() -> str:
+    from ggfit.experiment.fit_file import ggfit_version
+
+    return ggfit_version()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="ggfit",
+        description="Attitude of the passive gravity-gradient satellite of NASA TN D-5592 "
+        "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.",
+    )
+    _add_compile_options(parser)
+    parser.add_argument("--version", action="version", version=f"ggfit {_version()}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an unexpected error, and numpy's warnings")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for add in COMMANDS:
+        add(subparsers)
+    return parser
+
+
+def _run_command(args) -> int:
+    """The command's own work, with numpy's RuntimeWarnings kept off stderr (a failed fit says why itself)."""
+    compiled.configure(compile=False if args.no_compile else None, cache_dir=args.cache_dir)
+    with warnings.catch_warnings(), one_blas_thread():
+        if not args.debug:
+            warnings.simplefilter("ignore", RuntimeWarning)
+        return int(args.run(args) or 0)
+
+
+def _unexpected(exc: Exception) -> int:
+    """One line for an exception that is not the project's: its type, its text and how to see more."""
+    hint = "(rerun as 'ggfit --debug ...' for the traceback)"
+    print(f"ggfit: internal error: {type(exc).__name__}: {_one_line(exc)} {hint}", file=sys.stderr)
+    return EXIT_INTERNAL
+
+
+def main(argv=None) -> int:
+    """Run one command; returns the exit status (0; 1 a failed fit; 2 bad input; 70 a bug; 128 + signal)."""
+    install_handlers()
+    debug = "--debug" in (sys.argv[1:] if argv is None else argv)
+    try:
+        args = build_parser().parse_args(argv)
+        return _run_command(args)
+    except _UsageError as exc:
+        print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+    except BaseException as exc:
+        if interrupt_signal() is not None:
+            print("ggfit: interrupted", file=sys.stderr)
+            return 128 + interrupt_signal()
+        if debug or not isinstance(exc, Exception):
+            raise
+        if isinstance(exc, (GGFitError, OSError)):
+            print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
+            return EXIT_USAGE
+        return _unexpected(exc)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,184 @@
+"""What several commands share: argument types and limits, common options, output checks.
+
+``command`` makes a command's parser from its ``_run_<name>`` function (name, help line and
+description from the docstring). The types refuse a bad value in one line (argparse's usage error).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from ggfit.model.cases import CASES
+from ggfit.model.instruments import INSTRUMENTS
+from ggfit.model.satellite import SATELLITES
+from ggfit.simulation.simulate import SETTLE_ORBITS
+from ggfit.support.errors import GGFitError
+from ggfit.support.files import check_output, write_text
+
+PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
+MAX_ORBITS = 1000.0  # simulate --orbits: 79 days, 200 000 samples at the default rate
+MAX_HOURS = 1000.0  # predict --hours: 530 orbits of CVODES per propagation, 2k + 1 of them with bands
+MAX_START_HOURS = 1.0e5  # predict --start-hours: 11 years either side of the case's t = 0
+MAX_POINTS_PER_ORBIT = 10_000
+MAX_COUNT = 100_000  # observation times of a simulated record (the paper: at most 100)
+
+
+def command(subparsers, run, **fields):
+    """The parser of one command: its name from run's (_run_<name>), help and description from run's docstring."""
+    name = run.__name__.removeprefix("_run_")
+    help_line, _, rest = run.__doc__.partition("\n\n")
+    description = " ".join(rest.split()).format(settle_orbits=SETTLE_ORBITS, **fields)
+    parser = subparsers.add_parser(name, help=help_line.strip(), description=description)
+    parser.set_defaults(run=run)
+    return parser
+
+
+# --- argument types ------------------------------------------------------------------------------
+
+
+def number(convert, ok, expected: str, refused: str):
+    """An argparse type: convert(text), refused in one line unless it converts and ok(value) holds."""
+
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+        if not ok(value):
+            raise argparse.ArgumentTypeError(f"{refused}, got {text!r}")
+        return value
+
+    return parse
+
+
+positive_float = number(float, lambda v: math.isfinite(v) and v > 0.0, "a positive number",
+                        "must be a positive number")
+positive_int = number(int, lambda v: v > 0, "a positive integer", "must be a positive integer")
+seed = number(int, lambda v: v >= 0, "a whole number >= 0", "must be >= 0 (numpy's default_rng)")
+
+
+def float_in(low: float, high: float, unit: str):
+    """An argparse type: a finite number in (low, high] (low excluded only when it is 0)."""
+    if low == 0.0:
+        return number(float, lambda v: math.isfinite(v) and 0.0 < v <= high, f"a number ({unit})",
+                      f"must be a positive number at most {high:g} {unit}")
+    return number(float, lambda v: math.isfinite(v) and low <= v <= high, f"a number ({unit})",
+                  f"must be a finite number in {low:g}..{high:g} {unit}")
+
+
+def int_up_to(high: int, what: str):
+    """An argparse type: a whole number in 1..high."""
+
+    def parse(text: str) -> int:
+        value = positive_int(text)
+        if value > high:
+            raise argparse.ArgumentTypeError(f"at most {high} {what}, got {text!r}")
+        return value
+
+    return parse
+
+
+# --- options of several commands -----------------------------------------------------------------
+
+
+def satellite_argument(parser, default: str) -> None:
+    parser.add_argument(
+        "--satellite",
+        default=default,
+        metavar="NAME|FILE",
+        help=f"satellite: a Table 1 preset ({', '.join(SATELLITES)}) or a TOML file "
+        f"(see 'ggfit template satellite'); default {default}",
+    )
+
+
+def truth_satellite_argument(parser) -> None:
+    parser.add_argument("--truth-satellite", default="actual", metavar="NAME|FILE",
+                        help="the satellite simulated as the truth: a Table 1 preset or a TOML file "
+                             "(see 'ggfit template satellite'); default actual")
+
+
+def case_argument(parser, default: str | None, extra: str = "") -> None:
+    parser.add_argument(
+        "--case",
+        default=default,
+        required=default is None,
+        metavar="NAME|FILE",
+        help=f"sun-orbit geometry: a preset of the paper ({', '.join(CASES)}, any letter case) or a TOML file "
+        f"(see 'ggfit template case')" + (f"; default {default}" if default else "") + extra,
+    )
+
+
+def record_arguments(parser, instruments: str, seed_help: str, variance: bool = True) -> None:
+    """--instruments, --seed, --count (and --variance) of a simulated record."""
+    parser.add_argument("--instruments", default=instruments,
+                        help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments}")
+    parser.add_argument("--seed", type=seed, default=1, help=seed_help)
+    parser.add_argument("--count", type=int_up_to(MAX_COUNT, "observation times"), default=100,
+                        help="number of observation times (at most 100 in the paper); default 100")
+    if variance:
+        parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
+                            help="variance written for each simulated reading: b4, the paper's eq. (B4) (default; "
+                            "overstates the simulation's scatter by 24-75%%), or exact, p^2/12 + sigma^2 for bin "
+                            "width p and edge error sigma")
+
+
+def unknowns_arguments(parser) -> None:
+    """--unknowns and --initial-state, as the fit and the observability report take them."""
+    parser.add_argument("--unknowns", default="alpha,d,m",
+                        help="unknowns: alpha, d, m or names like alpha_1, m_3, and theta_ds (the damper spring bias, "
+                        "deg; the paper adds it when the damper angle is fitted) or inertia (dI11, dI33 in kg m^2, "
+                        "corrections to the main body's moments, dI22 = dI11 + dI33); default alpha,d,m")
+    parser.add_argument("--initial-state", default="steady", choices=("steady", "free"),
+                        help="steady: the model's own settled motion (default); free: eight more unknowns")
+
+
+def bending_argument(parser) -> None:
+    parser.add_argument("--bending-moves-mass", action="store_true",
+                        help="truth side only: the simulated actual satellite's thermal bending also moves its boom "
+                        "tip masses (inertia and centre of mass), beyond the paper's rigid-body premise; the fitting "
+                        "model stays rigid. Default off")
+
+
+def truth_physics(args):
+    """The truth's physics as --bending-moves-mass asks."""
+    from ggfit.simulation.simulate import truth_physics as physics
+
+    return physics(bending_moves_mass=args.bending_moves_mass)
+
+
+# --- inputs and outputs --------------------------------------------------------------------------
+
+
+def out_folder(text: str) -> Path:
+    """--out DIR as a Path: a folder or absent (created when written)."""
+    out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise GGFitError(f"--out {out}: exists and is not a directory")
+    return out
+
+
+def input_paths(args) -> list:
+    """The files a command reads, which no output may overwrite."""
+    given = [getattr(args, name, None) for name in ("observations", "fit", "satellite", "case", "spec")]
+    return [p for text in given if text for p in text.split(",") if p and Path(p).is_file()]
+
+
+def check_outputs(inputs, **targets) -> None:
+    """Each output option's target (stdout '-' aside): its folder exists, a regular file or absent, not an input."""
+    for option, target in targets.items():
+        if target and target != "-":
+            check_output(target, f"--{option}", inputs)
+
+
+def write_json(target, data: dict) -> None:
+    """JSON to stdout ('-') or to a file; nothing without a target."""
+    if not target:
+        return
+    text = json.dumps(data, indent=2)
+    if target == "-":
+        print(text)
+    else:
+        write_text(target, text + "\n")

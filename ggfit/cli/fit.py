@@ -1,0 +1,149 @@
+"""``ggfit fit``: estimate the unknowns and the attitude from a record (simulated or --observations)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ggfit.cli._arguments import (
+    bending_argument,
+    case_argument,
+    check_outputs,
+    command,
+    input_paths,
+    positive_float,
+    positive_int,
+    record_arguments,
+    truth_physics,
+    truth_satellite_argument,
+    unknowns_arguments,
+    write_json,
+)
+from ggfit.experiment import pipeline
+from ggfit.io import config
+from ggfit.model.instruments import parse_instruments
+from ggfit.support.errors import GGFitError
+from ggfit.support.files import write_file, write_text
+
+
+def add_fit(subparsers) -> None:
+    from ggfit.estimation.fit import METHODS
+
+    p = command(subparsers, _run_fit)
+    case_argument(
+        p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)"
+    )
+    record_arguments(
+        p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
+    )
+    bending_argument(p)
+    truth_satellite_argument(p)
+    p.add_argument("--method", default="multiple-shooting", choices=tuple(METHODS),
+                   help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
+    unknowns_arguments(p)
+    p.add_argument("--prior", default="", metavar="NAME=MEAN:SIGMA,...",
+                   help="Gaussian priors, alpha in deg, d in m, m in Wb m, theta_ds in deg, e.g. d_1=0:0.5")
+    p.add_argument("--hessian", default="gauss-newton", choices=("gauss-newton", "exact"),
+                   help="Hessian given to IPOPT; default gauss-newton")
+    p.add_argument("--max-iter", type=positive_int, default=None, metavar="N",
+                   help="most iterations of IPOPT (default 100) or of the quasilinearization (default 20)")
+    p.add_argument("--guess", default="", metavar="NAME=VALUE,...|FIT.json",
+                   help="where the fit starts: alpha in deg, d in m, m in Wb m (e.g. alpha_3=-5,m_3=-3e-5), "
+                        "or a fit JSON's parameters; default zero")
+    p.add_argument("--observations", metavar="FILE[,FILE]",
+                   help="observation record (CSV) to fit instead of a simulation; one per case")
+    _record_limit_arguments(p)
+    p.add_argument("--json", metavar="PATH|-",
+                   help="write the result as JSON to PATH, or '-' for stdout (the report then goes to stderr)")
+    p.add_argument("--plot", metavar="PATH",
+                   help="write the residuals per instrument, the fitted attitude and (simulated) the attitude error "
+                   "against orbits (the paper's figure 3) as PNG")
+    p.add_argument("--residuals", metavar="PATH",
+                   help="write every reading's residual (time, instrument, head, O-C deg, normalized, edited) as CSV")
+    p.add_argument("--aem", metavar="PATH",
+                   help="write the fitted attitude over the data span as a CCSDS AEM (KVN, 3-2-1 Euler angles of "
+                   "SC_BODY_1 from LVLH, UTC); needs a record with an epoch")
+    p.add_argument("--no-consider", action="store_true",
+                   help="skip the consider covariance (the satellite's [tolerances]; the report's 'consider +/-' "
+                   "and the JSON's consider block, which predict's default bands use)")
+    p.add_argument("--edit-sigma", default="3", metavar="K|off",
+                   help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
+                   "until the edited set settles; off fits every reading; default 3")
+
+
+def _record_limit_arguments(parser) -> None:
+    from ggfit.io.record_checks import MAX_READINGS, MAX_SPAN_ORBITS
+
+    parser.add_argument("--max-readings", type=positive_int, default=MAX_READINGS, metavar="N",
+                        help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
+    parser.add_argument("--max-span-orbits", type=positive_float, default=MAX_SPAN_ORBITS, metavar="N",
+                        help="refuse a record spanning more orbits (the fit's grid grows with it); "
+                        f"default {MAX_SPAN_ORBITS:g}")
+
+
+def _fit_run(args, cases, instruments, options, edit_sigma) -> pipeline.FitRun:
+    """From --observations (one per case) or simulated (seed + k for record k)."""
+    from ggfit.io.dates import record_epoch
+    from ggfit.io.record_checks import RecordLimits
+    from ggfit.model.unknowns import carried, parse_guess
+
+    guess = parse_guess(args.guess, carried(options.unknowns))
+    if not args.observations:
+        return pipeline.simulated_fit(cases, instruments, options, args.count, args.seed, args.variance,
+                                      truth_physics(args), edit_sigma, guess,
+                                      config.resolve_satellite(args.truth_satellite))
+    paths = [p for p in args.observations.split(",") if p]
+    limits = RecordLimits(args.max_readings, args.max_span_orbits)
+    records = pipeline.checked_records(paths, cases, instruments, options, limits)
+    if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
+        raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
+    return pipeline.records_fit(paths, records, cases, instruments, options, edit_sigma, guess)
+
+
+def _run_fit(args) -> int:
+    """estimate the nine unknowns (alpha, d, m) and the attitude from a record
+
+    Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an
+    observation record, weighted by the readings' variances. Without --observations the case is
+    simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
+    status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
+    """
+    from ggfit.estimation.editing import parse_edit_sigma
+    from ggfit.experiment.fit_file import fit_json
+    from ggfit.experiment.report import fit_report
+    from ggfit.io.residuals import write_residuals_csv
+
+    edit_sigma = parse_edit_sigma(args.edit_sigma)
+    cases = [config.resolve_case(c) for c in args.case.split(",") if c]
+    if not cases:
+        raise GGFitError("--case: no case given")
+    instruments = parse_instruments(args.instruments)
+    options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
+                                   args.max_iter, consider=not args.no_consider)
+    if len(cases) > 1 and options.method != "multiple-shooting":
+        raise GGFitError(
+            "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
+        )
+    check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
+    if args.aem and not args.observations:
+        raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
+    run = _fit_run(args, cases, instruments, options, edit_sigma)
+    result = run.result
+    print(fit_report(result), file=sys.stderr if args.json == "-" else sys.stdout)
+    provenance = run.provenance(cases, instruments, args.seed, args.observations, args.unknowns, args.initial_state,
+                                args.method, edit_sigma)
+    write_json(args.json, fit_json(result, run.fitter.z_names(), provenance))
+    if not result.converged:
+        why = result.status.removeprefix("failed: ")
+        print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
+    if args.residuals:
+        write_residuals_csv(args.residuals, result.extra["residual_tables"])
+    if args.aem:
+        write_text(args.aem, run.aem())
+    if args.plot:
+        from ggfit.experiment.plots import save_figure
+
+        names = ",".join(case.name for case in cases)
+        fig = run.figure(cases, f"case {names}: {args.method}, {args.initial_state}")
+        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+    return 0 if result.converged else 1

@@ -1,0 +1,55 @@
+"""``ggfit observe``: simulate the truth and write the instruments' observation record (CSV)."""
+
+from __future__ import annotations
+
+from ggfit.cli._arguments import (
+    bending_argument,
+    case_argument,
+    command,
+    input_paths,
+    record_arguments,
+    satellite_argument,
+    truth_physics,
+)
+from ggfit.experiment import pipeline
+from ggfit.io import config
+from ggfit.model.instruments import INSTRUMENTS, parse_instruments
+from ggfit.support.files import check_output
+
+
+def add_observe(subparsers) -> None:
+    p = command(subparsers, _run_observe)
+    case_argument(p, "I")
+    satellite_argument(p, "actual")
+    record_arguments(p, ",".join(INSTRUMENTS), "seed of the instrument errors (numpy default_rng); default 1")
+    bending_argument(p)
+    p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
+    p.add_argument("--epoch", metavar="UTC",
+                   help="ISO 8601 UTC date of t = 0 (e.g. 1970-03-21T00:00:00): the sun and the Greenwich angle "
+                   "from the date, written as epoch_utc in the record; default the case's fixed sunline")
+
+
+def _run_observe(args) -> int:
+    """simulate the truth and write the instruments' observation record (CSV)
+
+    Simulate the truth (Table 1 actual by default) on the paper's schedule, one observation every
+    0.3 rad of orbital arc from t = 0, and read it with the paper's instruments: sun sensor counts
+    (eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge
+    error before quantization. Writes the record atomically and prints the readings per instrument.
+    """
+    from ggfit.io.dates import case_at_epoch
+    from ggfit.io.ephemeris import parse_epoch_utc
+    from ggfit.io.record import write_record
+    from ggfit.simulation.observe import record_summary
+
+    epoch = parse_epoch_utc(args.epoch) if args.epoch else None
+    case = case_at_epoch(config.resolve_case(args.case), epoch)
+    satellite = config.resolve_satellite(args.satellite)
+    instruments = parse_instruments(args.instruments)
+    check_output(args.out, "--out", input_paths(args))
+    record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
+                                             truth_physics(args), epoch)
+    write_record(record, args.out)
+    print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
+    print(record_summary(record, truth, instruments))
+    return 0

@@ -1,0 +1,91 @@
+"""``ggfit predict``: propagate a fitted satellite (a fit JSON), with 1-sigma bands, against the truth."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ggfit.cli._arguments import (
+    MAX_HOURS,
+    MAX_POINTS_PER_ORBIT,
+    MAX_START_HOURS,
+    bending_argument,
+    case_argument,
+    check_outputs,
+    command,
+    float_in,
+    input_paths,
+    int_up_to,
+    truth_physics,
+    truth_satellite_argument,
+    write_json,
+)
+from ggfit.io import config
+from ggfit.support.errors import GGFitError
+from ggfit.support.files import write_file, write_text
+
+
+def add_predict(subparsers) -> None:
+    p = command(subparsers, _run_predict)
+    p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
+    case_argument(p, "II")
+    p.add_argument("--hours", type=float_in(0.0, MAX_HOURS, "h"), default=24.0,
+                   help=f"length of the prediction (h, at most {MAX_HOURS:g}); default 24")
+    p.add_argument("--start-hours", type=float_in(-MAX_START_HOURS, MAX_START_HOURS, "h"), default=None,
+                   help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
+    p.add_argument("--mode", default="steady", choices=("steady", "continue"),
+                   help="steady (default) or continue from the fit's final state")
+    p.add_argument(
+        "--points-per-orbit", type=int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=40, metavar="N",
+        help="output samples per orbit; default 40"
+    )
+    p.add_argument("--bands", default="consider", choices=("consider", "noise"),
+                   help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
+                   "[tolerances], 2k + 27 propagations) or its noise covariance alone (2k)")
+    p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
+    bending_argument(p)
+    truth_satellite_argument(p)
+    p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
+    p.add_argument("--json", metavar="PATH|-",
+                   help="write the summary and the attitude over time as JSON to PATH, or '-' for stdout")
+    p.add_argument("--csv", metavar="PATH", help="write the predicted attitude and its 1-sigma over time (deg) as CSV")
+    p.add_argument("--aem", metavar="PATH",
+                   help="write the predicted attitude as a CCSDS AEM (KVN, UTC); needs a fit of a record with an epoch")
+
+
+def _run_predict(args) -> int:
+    """predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth
+
+    Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry:
+    steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
+    truth; continue starts from the fit's final state at the fit's final time (same geometry). The
+    truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's consider covariance (or with
+    --bands noise its noise covariance) by finite differences of the steady attitude.
+    """
+    from ggfit.experiment.fit_file import fit_epoch
+    from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
+    from ggfit.io.aem import aem_text
+    from ggfit.io.dates import case_at_epoch
+
+    check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv, aem=args.aem)
+    fitted = load_fit(args.fit)
+    epoch = fit_epoch(args.fit)
+    if args.aem and epoch is None:
+        raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
+    case = case_at_epoch(config.resolve_case(args.case), epoch)
+    t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
+    pred = predict(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
+                   truth_physics=truth_physics(args),
+                   truth_satellite=config.resolve_satellite(args.truth_satellite))
+    if args.json != "-":
+        print(pred.text())
+    write_json(args.json, pred.to_json())
+    if args.csv:
+        write_text(args.csv, pred.attitude_csv())
+    if args.aem:
+        write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch))
+    if args.plot:
+        from ggfit.experiment.plots import save_figure
+
+        fig = prediction_figure(pred, f"case {case.name}: predicted minus true attitude ({args.mode})")
+        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+    return 0

@@ -1,0 +1,217 @@
+"""The consider covariance: what the fit holds fixed but does not know exactly (issue 14, section 1).
+
+The fit estimates z (the chosen unknowns [, initial states]) with the satellite's other values c held
+at the file's numbers. A value off by dc moves the estimate by S dc, with
+
+    S = -(H'H)^-1 H' G
+
+H and G the weighted (1/sigma) Jacobians of the readings over z and c (the "consider" analysis of
+orbit determination; the paper's eq. for the estimate's error with dh/dc in place of the noise). With c's
+a priori covariance C (the satellite file's [tolerances], satellite.Tolerances) the estimate's covariance
+is P + S C S', P = (H'H)^-1 the noise-only one. G is exact: the considered values are rows of the table
+of unknowns (unknowns.CONSIDERED) that a model carries when built for it, so the same sensitivity sweep
+as H gives their columns; a reading bias b has dh/db = 1. The fitted attitude's 1-sigma over the data
+span is sqrt(diag(A P A' + (A S + A_c) C (A S + A_c)')) with A, A_c the node states' sensitivities.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ggfit.estimation.sensitivity import reading_jacobian
+from ggfit.model.dynamics import N_STATES, build_model
+from ggfit.model.instruments import DAMPER, HORIZON, INSTRUMENTS, SUN
+from ggfit.model.perturbed import row_sigma
+from ggfit.model.unknowns import CONSIDERED, NAMES, UNKNOWNS
+
+
+@dataclass(frozen=True)
+class Considered:
+    """One considered quantity: a row of the table of unknowns held at zero, or a reading bias."""
+
+    name: str
+    sigma: float  # a priori 1-sigma, SI
+    unit: str
+    factor: float  # display value = SI value * factor
+    row: int | None = None  # index in the table of unknowns; None for a reading bias
+    bias: tuple | None = None  # (instrument, head, component index) of a reading bias
+
+
+def _bias_sigma(satellite, instrument: str) -> float:
+    tol = satellite.tolerances
+    return math.radians({SUN: tol.sun_bias_deg, HORIZON: tol.horizon_bias_deg, DAMPER: tol.damper_reading_bias_deg}
+                        [instrument])
+
+
+def considered_quantities(satellite, selection, readings_list) -> tuple:
+    """What the fit holds fixed with a nonzero tolerance: the table's considered rows not chosen, then one
+    bias per instrument head and component read in any record (a sensor shared by the records)."""
+    out = []
+    for i in CONSIDERED:
+        sigma = row_sigma(satellite, NAMES[i])
+        if i not in selection and sigma > 0.0:
+            u = UNKNOWNS[i]
+            out.append(Considered(u.name, sigma, u.unit, u.factor, row=i))
+    keys = dict.fromkeys(g.key for readings in readings_list for g in readings.groups)
+    for name, head in keys:
+        sigma = _bias_sigma(satellite, name)
+        for c, label in enumerate(INSTRUMENTS[name].labels):
+            if sigma > 0.0:
+                tag = f"bias_{name}_{head}_{label}" if name == SUN else f"bias_{name}_{label}"
+                out.append(Considered(tag, sigma, "deg", math.degrees(1.0), bias=(name, head, c)))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class ConsiderAnalysis:
+    """The consider covariance of one fit, over the fit's z (chosen unknowns [, initial states])."""
+
+    quantities: tuple  # Considered
+    sensitivity: np.ndarray  # (nz, nc) d estimate / d c, SI per SI
+    noise_covariance: np.ndarray  # (nz, nz)
+    covariance: np.ndarray  # (nz, nz): noise plus S C S'
+    attitude_sigma_deg: tuple  # per record: {"noise": (N, 3), "consider": (N, 3)} over its data nodes
+
+    @property
+    def sigmas(self) -> np.ndarray:
+        return np.array([q.sigma for q in self.quantities])
+
+    def stderr(self, selection, n_params: int) -> np.ndarray:
+        """(n_params,) consider standard errors, NaN where not chosen."""
+        out = np.full(n_params, np.nan)
+        out[list(selection)] = np.sqrt(np.clip(np.diag(self.covariance)[: len(selection)], 0.0, None))
+        return out
+
+    def contributions(self, k: int) -> np.ndarray:
+        """(k, nc) the sd each considered quantity alone adds to each chosen unknown, SI."""
+        return np.abs(self.sensitivity[:k] * self.sigmas[None, :])
+
+    def largest(self, k: int, count: int = 3) -> list:
+        """Per chosen unknown, the `count` largest contributors as (name, sd in the unknown's SI)."""
+        shares = self.contributions(k)
+        return [[(self.quantities[j].name, float(row[j])) for j in np.argsort(-row)[:count]] for row in shares]
+
+    def attitude_summary(self) -> list:
+        """Per record, the mean and largest 1-sigma (deg) of roll, pitch, yaw over the data span, noise and consider."""
+        out = []
+        for bands in self.attitude_sigma_deg:
+            out.append({kind: {"mean": dict(zip(("roll", "pitch", "yaw"), np.mean(sd, axis=0).tolist())),
+                               "max": dict(zip(("roll", "pitch", "yaw"), np.max(sd, axis=0).tolist()))}
+                        for kind, sd in bands.items()})
+        return out
+
+
+def extended_records(fitter, rows):
+    """(selection, carried length, records): the fit's records rebuilt by models that also carry the considered
+    rows (held at zero)."""
+    from ggfit.estimation.fit import FitRecord
+
+    selection = tuple(sorted(set(fitter.selection) | set(rows)))
+    options = replace(fitter.options, unknowns=selection)
+    records = tuple(FitRecord.build(extended_model(r.model), r.readings, options) for r in fitter.records)
+    return selection, records[0].model.n_unknowns, records
+
+
+def extended_model(model):
+    """The model rebuilt to carry every row of the table of unknowns (the considered ones held at zero); one
+    model, and one compiled library, whatever the tolerances drop (compiled.prepare can start it early)."""
+    return build_model(model.satellite, model.case, model.physics, n_params=len(UNKNOWNS))
+
+
+def _bias_columns(readings, sigmas, quantities) -> np.ndarray:
+    """(M, nc) weighted dh/db of the reading biases (1/sigma on the rows of its instrument head and component)."""
+    out = np.zeros((len(sigmas), len(quantities)))
+    row = 0
+    for group in readings.groups:
+        n = group.value_rad.size
+        component = np.arange(n) % group.dim
+        for j, q in enumerate(quantities):
+            if q.bias is not None and q.bias[:2] == group.key:
+                hit = row + np.flatnonzero(component == q.bias[2])
+                out[hit, j] = 1.0 / sigmas[hit]
+        row += n
+    return out
+
+
+def consider_analysis(fitter, x_nodes, params, h: np.ndarray, noise_cov: np.ndarray, sigmas=None,
+                      quantities=None, built=None) -> ConsiderAnalysis:
+    """The consider covariance of a fit at its solution.
+
+    h: the fit's weighted information (readings, then any prior rows) over z; noise_cov its (H'H)^-1;
+    sigmas: per record, the readings' sigmas the fit used; built: `extended_records` of this fitter, if kept.
+    """
+    models = [r.model for r in fitter.records]
+    if quantities is None:
+        quantities = considered_quantities(models[0].satellite, fitter.selection, [r.readings for r in fitter.records])
+    sigmas = [r.readings.stacked()[1] for r in fitter.records] if sigmas is None else list(sigmas)
+    rows = [q.row for q in quantities if q.row is not None]
+    selection, n_ext, records = extended_records(fitter, rows) if built is None else built
+    p_ext = np.zeros(n_ext)
+    p_ext[: len(params)] = params
+    k = len(fitter.selection)
+    free = fitter.options.initial_state == "free"
+    nz, nc = noise_cov.shape[0], len(quantities)
+    g = np.zeros((h.shape[0], nc))
+    row = 0
+    node_parts = []
+    for i, (record, x, s) in enumerate(zip(records, x_nodes, sigmas)):
+        sens = record.sensitivities(x, p_ext)  # (N, 8, len(selection) [+ 8])
+        jac = reading_jacobian(record.model, record.grid, record.readings, x, sens) / np.asarray(s)[:, None]
+        to_z = z_columns(selection, fitter.selection, k, i if free else None)
+        to_c = [selection.index(q.row) if q.row is not None else None for q in quantities]
+        rows_i = slice(row, row + jac.shape[0])
+        for j, col in enumerate(to_c):
+            if col is not None:
+                g[rows_i, j] = jac[:, col]
+        g[rows_i] += _bias_columns(record.readings, np.asarray(s), quantities)
+        a_z = attitude_columns(sens, to_z, nz)
+        a_c = np.zeros((sens.shape[0], 3, nc))
+        for j, col in enumerate(to_c):
+            if col is not None:
+                a_c[:, :, j] = sens[:, 0:3, col]
+        start = fitter.records[i].grid.data_start
+        node_parts.append((a_z[start:], a_c[start:]))
+        row += jac.shape[0]
+    sensitivity = -noise_cov @ (h.T @ g)
+    c_prior = np.diag([q.sigma**2 for q in quantities])
+    covariance = noise_cov + sensitivity @ c_prior @ sensitivity.T
+    bands = []
+    for a_z, a_c in node_parts:
+        total = np.einsum("naj,jc->nac", a_z, sensitivity) + a_c
+        bands.append({"noise": attitude_sigma(a_z, noise_cov),
+                      "consider": attitude_sigma(a_z, noise_cov, total, np.diag(c_prior))})
+    return ConsiderAnalysis(tuple(quantities), sensitivity, noise_cov, covariance, tuple(bands))
+
+
+def attitude_columns(sens: np.ndarray, pairs, nz: int) -> np.ndarray:
+    """(N, 3, nz): the roll, pitch, yaw rows of a record's node sensitivities placed in the fit's z columns
+    (pairs from `z_columns`)."""
+    out = np.zeros((sens.shape[0], 3, nz))
+    for own, col in pairs:
+        out[:, :, col] = sens[:, 0:3, own]
+    return out
+
+
+def attitude_sigma(a_z: np.ndarray, cov: np.ndarray, total=None, c_var=None) -> np.ndarray:
+    """(N, 3) 1-sigma (deg) of roll, pitch, yaw: diag(A P A') [+ sum_c (A S + A_c)^2 C_cc], A (N, 3, nz)."""
+    var = np.einsum("naj,jk,nak->na", a_z, cov, a_z)
+    if total is not None:
+        var = var + np.einsum("nac,c->na", total**2, c_var)
+    return np.degrees(np.sqrt(np.clip(var, 0.0, None)))
+
+
+def z_columns(ext_selection, selection, k: int, record: int | None) -> list:
+    """(column in the extended record's z, column in the fit's z) for the fit's own unknowns [and this record's
+    initial state, when free: record is its position]."""
+    pairs = [(ext_selection.index(i), c) for c, i in enumerate(selection)]
+    if record is not None:
+        base = len(ext_selection)
+        pairs += [(base + s, k + N_STATES * record + s) for s in range(N_STATES)]
+    return pairs
+
+
+__all__ = ["ConsiderAnalysis", "Considered", "attitude_columns", "attitude_sigma", "consider_analysis",
+           "considered_quantities", "extended_model", "extended_records", "z_columns"]

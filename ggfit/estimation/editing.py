@@ -1,0 +1,92 @@
+"""Sigma editing of outliers, as batch least-squares estimators do it (GMAT's OLSE, Orekit's outlier
+filter): after a warm-up fit of every reading, a reading whose normalized residual exceeds k times
+the RMS normalized residual of the kept readings is edited out (weighted by sigma x EDITED_SIGMA_FACTOR,
+which removes it from the fit and the covariance), and the fit is repeated, every reading judged
+again against the new fit, until the edited set stops changing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ggfit.estimation.fit import FitResult, Fitter
+from ggfit.io.residuals import ResidualTable
+from ggfit.support.errors import GGFitError
+from ggfit.support.progress import Progress
+
+DEFAULT_EDIT_SIGMA = 3.0  # k: GMAT's OLSEMultiplicativeConstant default
+EDITED_SIGMA_FACTOR = 1e6  # an edited reading's weight falls by 1e12: out of the fit, still predicted
+MAX_EDIT_PASSES = 10  # refits after the warm-up before giving up on a settled set
+
+
+def parse_edit_sigma(text: str) -> float | None:
+    """--edit-sigma: a positive k, or 'off' (None)."""
+    if str(text).strip().lower() == "off":
+        return None
+    try:
+        k = float(text)
+    except ValueError:
+        raise GGFitError(f"--edit-sigma must be a positive number or 'off', not {text!r}") from None
+    if not k > 0 or not np.isfinite(k):
+        raise GGFitError(f"--edit-sigma must be a positive number or 'off', not {text!r}")
+    return k
+
+
+def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited) -> tuple:
+    tables = []
+    for record, fit, sig_used, mask in zip(fitter.records, result.records, used_sigmas, edited):
+        sigmas = record.readings.stacked()[1]
+        m = record.readings.count
+        normalized = np.asarray(fit.residuals[:m]) * sig_used / sigmas
+        tables.append(ResidualTable.build(record.readings, normalized, mask))
+    return tuple(tables)
+
+
+def _with_tables(result: FitResult, fitter: Fitter, tables, passes: int, k) -> FitResult:
+    """The result with its residual tables, and chi-square over the kept readings."""
+    kept = np.concatenate([t.normalized[~t.edited] for t in tables])
+    n_edited = int(sum(np.sum(t.edited) for t in tables))
+    nz = result.covariance.shape[0]
+    warnings = list(result.extra.get("warnings", []))
+    if n_edited:
+        warnings.append(f"{n_edited} reading(s) edited out as outliers (normalized residual above {k:g} x RMS): "
+                        "see [[Edited readings]]")
+    if n_edited and passes > MAX_EDIT_PASSES:
+        warnings.append(f"the edited set still changed after {MAX_EDIT_PASSES} refits")
+    extra = {**result.extra, "warnings": warnings, "residual_tables": tables,
+             "editing": {"edit_sigma": k, "passes": passes, "edited": n_edited}}
+    return replace(result, reduced_chi2=float(kept @ kept) / max(len(kept) - nz, 1), extra=extra)
+
+
+def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None,
+                     values=None) -> FitResult:
+    """Fit every reading (the warm-up), then edit at edit_sigma x RMS and refit until the edited set
+    settles; edit_sigma None fits every reading once. values: readings (rad) to fit instead of the
+    record's own (one record). The result carries extra["residual_tables"]."""
+    own = [r.readings.stacked() for r in fitter.records]
+    if values is not None:
+        own[0] = (np.asarray(values, dtype=float), own[0][1])
+    edited = [np.zeros(len(v), bool) for v, _ in own]
+    used = [s for _, s in own]
+    progress = Progress("fit: sigma-editing refits", MAX_EDIT_PASSES)
+    result = fitter.run(data=own, guess=guess)
+    passes = 0
+    while edit_sigma is not None and passes <= MAX_EDIT_PASSES:
+        tables = _tables(fitter, result, used, edited)
+        kept = np.concatenate([t.normalized[~t.edited] for t in tables])
+        limit = edit_sigma * float(np.sqrt(np.mean(kept**2)))
+        new = [np.abs(t.normalized) > limit for t in tables]
+        if all(np.array_equal(a, b) for a, b in zip(new, edited)):
+            break
+        edited = new
+        used = [np.where(mask, s * EDITED_SIGMA_FACTOR, s) for mask, (_, s) in zip(edited, own)]
+        passes += 1
+        progress.step(passes, f"{int(sum(np.sum(e) for e in edited))} edited")
+        result = fitter.run(data=[(v, s) for (v, _), s in zip(own, used)], guess=result.params, check=False)
+    progress.finish()
+    return _with_tables(result, fitter, _tables(fitter, result, used, edited), passes, edit_sigma)
+
+
+__all__ = ["DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "fit_with_editing", "parse_edit_sigma"]

@@ -1,0 +1,610 @@
+"""One entry point for the fit of one or more records, by any method, and its result record.
+
+A fit takes one or more records (a model in its sun-orbit geometry and its readings) sharing the
+chosen unknowns; each record keeps its own node grid and initial state (steady: its own settled
+motion; free: its own eight states). TN D-5592, figure 8: records at Omega = 60 and 0 deg
+"analyzed as one data sample"; one record is the ordinary fit. The method is a value from
+METHODS: `MultipleShooting` (IPOPT, exact Jacobians) or `Quasilinearization` (the paper's
+iteration, one record). Standard errors come from the Gauss-Newton covariance (H' Q^-1 H)^-1 of
+the stacked exact H with the readings' own variances (not rescaled by the reduced chi-square,
+which the result reports beside them).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+
+import numpy as np
+
+from ggfit.estimation.consider import (
+    ConsiderAnalysis,
+    attitude_columns,
+    attitude_sigma,
+    consider_analysis,
+    considered_quantities,
+    extended_records,
+    z_columns,
+)
+from ggfit.estimation.diagnostics import implausible_warnings, weak_geometry_warnings
+from ggfit.estimation.grid import Grid, build_grid
+from ggfit.estimation.measurements import Readings
+from ggfit.estimation.quasilinear import Quasilinearization, single_shooting_function
+from ggfit.estimation.sensitivity import node_sensitivities, reading_jacobian, z_maps
+from ggfit.estimation.settle import settle_functions
+from ggfit.estimation.shooting import INITIAL_STATES, MultipleShooting, ShootingOptions
+from ggfit.model.cases import Case
+from ggfit.model.dynamics import N_STATES, Model, build_model
+from ggfit.model.satellite import ASSUMED, Satellite
+from ggfit.model.unknowns import NAMES, PAPER, SCALES, STATE_SCALES, THETA_DS, Prior, carried, names
+from ggfit.model.unknowns import to_json as unknowns_json
+from ggfit.simulation.integrators import Stepping
+from ggfit.support.errors import GGFitError
+from ggfit.support.runtime import one_blas_thread
+
+METHODS = {"multiple-shooting": MultipleShooting, "quasilinearization": Quasilinearization}
+ALL_NINE = PAPER  # the default: alpha, d, m
+ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carries it)
+RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
+POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
+TUMBLING_NOTE = "the guess's own motion tumbles"
+SINGULAR = "failed: singular information at the solution"
+TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
+ANGLES = ("roll", "pitch", "yaw")
+POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
+
+
+@dataclass(frozen=True)
+class FitOptions:
+    """What to fit and how: method name (a key of METHODS), unknowns, initial state, prior, discretization."""
+
+    method: str = "multiple-shooting"
+    unknowns: tuple = ALL_NINE
+    initial_state: str = "steady"  # measured default: see README "Initial state"
+    prior: Prior = Prior()
+    shooting: ShootingOptions = ShootingOptions()  # discretization (both methods) and IPOPT settings
+    max_iter_quasilinear: int = 20
+    restart_from_zero: bool = True  # a failed start is repeated: from zero, then from the baseline's estimate
+    consider: bool = False  # also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops)
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise GGFitError(f"method must be one of {', '.join(METHODS)}, not {self.method!r}")
+        if self.initial_state not in INITIAL_STATES:
+            raise GGFitError(f"initial state must be one of {', '.join(INITIAL_STATES)}, not {self.initial_state!r}")
+
+    def method_value(self):
+        """The method as a value, built from these options."""
+        if self.method == "quasilinearization":
+            return Quasilinearization(self.max_iter_quasilinear)
+        return METHODS[self.method](self.shooting)
+
+
+@dataclass(frozen=True)
+class RecordFit:
+    """One record's share of a fit: its fitted motion and residuals."""
+
+    case_name: str
+    n_readings: int
+    cost: float
+    reduced_chi2: float
+    residuals: np.ndarray  # normalized: (reading - prediction) / sigma
+    t_s: np.ndarray  # node times
+    x_nodes: np.ndarray  # (N, 8) fitted states at the nodes
+    data_start: int  # index of the first node at or after the first reading
+    attitude_error_deg: dict | None = None  # against a known truth (twin.attitude_error)
+
+    def to_json(self) -> dict:
+        return {"case": self.case_name, "n_readings": self.n_readings, "reduced_chi2": self.reduced_chi2,
+                "attitude_error_deg": self.attitude_error_deg, "final_state": self.x_nodes[-1].tolist(),
+                "final_time_s": float(self.t_s[-1])}
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """An immutable fit record. params in SI (rad, m, Wb m), one per unknown the models carry."""
+
+    status: str  # "converged", "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2) or the failure
+    message: str
+    method: str
+    initial_state: str
+    iterations: int
+    wall_s: float
+    cost: float
+    reduced_chi2: float
+    n_readings: int
+    selection: tuple
+    params: np.ndarray  # (9,) SI, or longer with optional unknowns
+    stderr: np.ndarray  # same shape, SI, NaN where not estimated
+    covariance: np.ndarray  # (nz, nz) over z = chosen unknowns [, each record's initial state]
+    correlation: np.ndarray  # (k, k) over the chosen unknowns
+    residuals: np.ndarray  # all records in turn, then the prior's rows
+    records: tuple  # RecordFit per record
+    history: tuple = ()
+    extra: dict = field(default_factory=dict)
+    consider: ConsiderAnalysis | None = None  # with FitOptions(consider=True) and a converged fit
+    attitude_sigma_deg: tuple = ()  # per record, (N, 3) noise-only 1-sigma of roll, pitch, yaw over its data nodes
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    @property
+    def poor(self) -> bool:
+        """The method converged, but the cost is far above what the readings' variances predict."""
+        return self.status.startswith("converged but poor")
+
+    @property
+    def consider_stderr(self) -> np.ndarray:
+        """(n_params,) standard errors with the considered quantities (NaN without a consider analysis)."""
+        if self.consider is None:
+            return np.full(len(self.params), np.nan)
+        return self.consider.stderr(self.selection, len(self.params))
+
+    def attitude_sigma_summary(self) -> list:
+        """Per record, mean and largest 1-sigma (deg) of roll, pitch, yaw over the data span: noise[, consider]."""
+        if self.consider is not None:
+            return self.consider.attitude_summary()
+        return [{"noise": {"mean": dict(zip(ANGLES, np.mean(sd, axis=0).tolist())),
+                           "max": dict(zip(ANGLES, np.max(sd, axis=0).tolist()))}} for sd in self.attitude_sigma_deg]
+
+    @property
+    def only(self) -> RecordFit:
+        """The record of a one-record fit."""
+        if len(self.records) != 1:
+            raise GGFitError(f"a fit of {len(self.records)} records: use result.records[i]")
+        return self.records[0]
+
+    @property
+    def t_s(self) -> np.ndarray:
+        return self.only.t_s
+
+    @property
+    def x_nodes(self) -> np.ndarray:
+        return self.only.x_nodes
+
+    @property
+    def data_start(self) -> int:
+        return self.only.data_start
+
+    @property
+    def attitude_error_deg(self) -> dict | None:
+        return self.only.attitude_error_deg if len(self.records) == 1 else None
+
+    def with_attitude_errors(self, errors) -> FitResult:
+        """The result with each record's attitude error against its truth (a dict per record)."""
+        return replace(self, records=tuple(replace(r, attitude_error_deg=e) for r, e in zip(self.records, errors)))
+
+    def to_json(self) -> dict:
+        """The record as JSON; `parameters` and `stderr` come from the table of unknowns (unknowns.to_json)."""
+        one = self.records[0] if len(self.records) == 1 else None
+        return {
+            "status": self.status,
+            "message": self.message,
+            "method": self.method,
+            "initial_state": self.initial_state,
+            "iterations": self.iterations,
+            "wall_s": self.wall_s,
+            "cost": self.cost,
+            "reduced_chi2": self.reduced_chi2,
+            "n_readings": self.n_readings,
+            "unknowns": names(self.selection),
+            "parameters": unknowns_json(self.params, len(self.params)),
+            "stderr": unknowns_json(self.stderr, len(self.params)),
+            "correlation": self.correlation.tolist(),
+            "final_state": None if one is None else one.x_nodes[-1].tolist(),
+            "final_time_s": None if one is None else float(one.t_s[-1]),
+            "attitude_error_deg": None if one is None else one.attitude_error_deg,
+            "warnings": list(self.extra.get("warnings", [])),
+            "attitude_sigma_deg": self.attitude_sigma_summary(),
+            "consider": None if self.consider is None else self._consider_json(),
+            "records": [r.to_json() for r in self.records],
+        }
+
+    def _consider_json(self) -> dict:
+        """The consider block: quantities and their 1-sigma (display units), stderr, d estimate / d c (SI)."""
+        c, k = self.consider, len(self.selection)
+        return {
+            "quantities": [{"name": q.name, "sigma": q.sigma * q.factor, "unit": q.unit} for q in c.quantities],
+            "stderr": unknowns_json(self.consider_stderr, len(self.params)),
+            "sensitivity_si": c.sensitivity[:k].tolist(),
+            "sigma_si": c.sigmas.tolist(),
+            "largest": {NAMES[i]: [[n, v] for n, v in top] for i, top in zip(self.selection, c.largest(k))},
+        }
+
+
+@dataclass(frozen=True)
+class FitRecord:
+    """One record as the fit sees it: model, readings, node grid, settle and single-shooting functions."""
+
+    model: Model
+    readings: Readings
+    grid: Grid
+    settled: object  # settled(params) -> x at the first reading (casadi Function)
+    settled_jac: object  # settled_jac(params) -> (x, dx/dparams)
+    sim: object  # sim(x0, params) -> (node states 8 x N, predicted readings)
+    selection: tuple
+    initial_state: str
+    stepping: Stepping
+
+    @classmethod
+    def build(cls, model: Model, readings: Readings, options: FitOptions) -> FitRecord:
+        opts = options.shooting
+        t_first = float(readings.times[0])
+        grid = build_grid(model.case, readings, t_first)
+        settled, settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.stepping)
+        sim = single_shooting_function(model, grid, readings, opts.stepping)
+        return cls(model, readings, grid, settled, settled_jac, sim, tuple(options.unknowns), options.initial_state,
+                   opts.stepping)
+
+    def reference(self, params: np.ndarray) -> np.ndarray:
+        """Node states (N, 8) of the model with params, settled from its equilibrium."""
+        x0 = np.array(self.settled(params)).ravel()
+        return np.array(self.sim(x0, params)[0]).T
+
+    def predicted(self, params: np.ndarray) -> np.ndarray:
+        """The predicted scalar readings (rad) of the model with params, settled from its equilibrium."""
+        x0 = np.array(self.settled(params)).ravel()
+        return np.array(self.sim(x0, params)[1]).ravel()
+
+    def jacobian(self, x_nodes: np.ndarray, params: np.ndarray, kept=None, sigmas=None) -> np.ndarray:
+        """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, this record's initial state].
+
+        kept: (A, B[, dx0/dparams]) at exactly these nodes and params, as IPOPT's last Jacobian left them.
+        sigmas: the readings' sigmas the fit weighted them by (default the record's own).
+        """
+        sens = self.sensitivities(x_nodes, params, kept)
+        sigmas = self.readings.stacked()[1] if sigmas is None else np.asarray(sigmas)
+        return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
+
+    def sensitivities(self, x_nodes: np.ndarray, params: np.ndarray, kept=None) -> np.ndarray:
+        """(N, 8, nz) exact derivatives of the node states over z = chosen unknowns [, initial state]; kept as in
+        `jacobian`."""
+        steady = self.initial_state == "steady"
+        if kept is None:
+            dx0_dp = np.array(self.settled_jac(params)[1]) if steady else None
+            jacobians = None
+        else:
+            dx0_dp = np.array(kept[2]) if steady else None
+            jacobians = kept[:2]
+        dx0, dp = z_maps(self.selection, self.initial_state, dx0_dp, self.model.n_unknowns)
+        return node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.stepping, jacobians)
+
+
+class Fitter:
+    """A fit built once for one or more records, unknowns and method; call `run` for each data set.
+
+    models and readings: one Model and its Readings, or equal-length sequences of them (a joint fit).
+    """
+
+    def __init__(self, models, readings, options: FitOptions = FitOptions()):
+        models = [models] if isinstance(models, Model) else list(models)
+        readings = [readings] if isinstance(readings, Readings) else list(readings)
+        if not models or len(models) != len(readings):
+            raise GGFitError(
+                f"a fit needs one readings per model and at least one record, got {len(models)} and {len(readings)}"
+            )
+        n_params = models[0].n_unknowns
+        if any(m.n_unknowns != n_params for m in models):
+            raise GGFitError("the records' models must carry the same unknowns")
+        self.options = options
+        self.selection = tuple(options.unknowns)
+        if self.selection and max(self.selection) >= n_params:
+            missing = [NAMES[i] for i in self.selection if i >= n_params]
+            raise GGFitError(f"unknowns {', '.join(missing)} chosen, but the model does not carry them: "
+                             "build it with fitting_model(case, unknowns=...)")
+        self.method = options.method_value()
+        if len(models) > 1 and not isinstance(self.method, MultipleShooting):
+            raise GGFitError("a joint fit of several records is solved by multiple shooting only")
+        self.records = tuple(FitRecord.build(m, r, options) for m, r in zip(models, readings))
+        self.n_params = n_params
+
+    @classmethod
+    def from_pairs(cls, pairs, options: FitOptions = FitOptions()) -> Fitter:
+        """From [(model, readings), ...]."""
+        pairs = list(pairs)
+        return cls([m for m, _ in pairs], [r for _, r in pairs], options)
+
+    @cached_property
+    def problem(self):
+        """The method's problem, built on first use."""
+        opts = self.options
+        return self.method.build(self.records, self.selection, opts.initial_state, opts.prior)
+
+    def reference(self, params) -> list:
+        """Node states (N, 8) per record of the models with params, settled from their equilibrium."""
+        return [r.reference(np.asarray(params, dtype=float)) for r in self.records]
+
+    def jacobian(self, x_nodes, params, kept=None, sigmas=None) -> np.ndarray:
+        """Weighted exact H of all readings over z = (chosen unknowns[, x0 of each record]).
+
+        x_nodes: (N, 8) per record (one array for a one-record fit); kept and sigmas: per record, as in
+        FitRecord.jacobian.
+        """
+        x_nodes = [x_nodes] if isinstance(x_nodes, np.ndarray) else list(x_nodes)
+        kept = [None] * len(self.records) if kept is None else kept
+        sigmas = [None] * len(self.records) if sigmas is None else sigmas
+        blocks = [r.jacobian(x, params, kj, sj) for r, x, kj, sj in zip(self.records, x_nodes, kept, sigmas)]
+        if self.options.initial_state == "steady" or len(blocks) == 1:
+            return np.vstack(blocks)
+        k = len(self.selection)
+        out = np.zeros((sum(b.shape[0] for b in blocks), k + N_STATES * len(blocks)))
+        row = 0
+        for i, b in enumerate(blocks):
+            rows = slice(row, row + b.shape[0])
+            out[rows, :k] = b[:, :k]
+            out[rows, k + N_STATES * i: k + N_STATES * (i + 1)] = b[:, k:]
+            row += b.shape[0]
+        return out
+
+    def nominal_scales(self) -> np.ndarray:
+        free = self.options.initial_state == "free"
+        return np.r_[SCALES[list(self.selection)], np.tile(STATE_SCALES, len(self.records)) if free else []]
+
+    def z_names(self) -> list[str]:
+        labels = names(self.selection)
+        if self.options.initial_state == "free":
+            several = len(self.records) > 1
+            for k in range(len(self.records)):
+                labels += [f"x0_{i}" + (f"_{k + 1}" if several else "") for i in range(N_STATES)]
+        return labels
+
+    def prior_rows(self) -> np.ndarray | None:
+        """The prior's information rows over z in SI columns (1/sigma at its unknown), or None."""
+        prior = self.options.prior
+        if not prior.index:
+            return None
+        rows = np.zeros((len(prior.index), len(self.nominal_scales())))
+        for r, (i, sd) in enumerate(zip(prior.index, prior.sigma)):
+            if i in self.selection:
+                rows[r, self.selection.index(i)] = 1.0 / sd
+        return rows
+
+    def information(self, x_nodes, params, kept=None, sigmas=None) -> np.ndarray:
+        """H with the prior's rows below it, SI columns."""
+        h = self.jacobian(x_nodes, params, kept, sigmas)
+        prior = self.prior_rows()
+        return h if prior is None else np.vstack([h, prior])
+
+    def check_observable(self, x_nodes, params, kept=None, sigmas=None) -> list[str]:
+        """Refuse a fit whose unknowns the readings cannot separate; name the weak directions.
+
+        Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
+        guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
+        readings: 372 deg), and the weak geometry in physical units (diagnostics). sigmas: per record,
+        those of the data fitted (default the records' own).
+        """
+        h = self.information(x_nodes, params, kept, sigmas) * self.nominal_scales()[None, :]
+        _, s, vt = np.linalg.svd(h, full_matrices=False)
+        weak = s < RANK_TOLERANCE * s[0]
+        labels = self.z_names()
+        if np.any(weak):
+            directions = []
+            for row in vt[weak]:
+                order = np.argsort(-np.abs(row))[:3]
+                directions.append(" ".join(f"{row[i]:+.2f} {labels[i]}" for i in order if abs(row[i]) > 0.05))
+            raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); "
+                             "unobservable directions: " + "; ".join(directions))
+        cov_nominal = vt.T @ np.diag(1.0 / s**2) @ vt
+        sd_nominal = np.sqrt(np.diag(cov_nominal))
+        scales = self.nominal_scales()
+        return [
+            f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at "
+            f"the guess"
+            for i in range(len(self.selection))
+            if sd_nominal[i] > POORLY_DETERMINED
+        ] + weak_geometry_warnings(cov_nominal * np.outer(scales, scales), self.selection)
+
+    def starting_nodes(self, guess) -> tuple[list, str | None]:
+        """Node states to start from, and a note when they are not the guess's own motion.
+
+        A wide guess (issue 14: alpha 5 deg, m ten times Table 1's) can make the assumed satellite
+        tumble (yaw of hundreds of degrees), and its sensitivities explode: that is the guess's fault,
+        not the readings'. Beyond TUMBLING_DEG the nodes start from the zero-guess reference (the
+        assumed satellite undisturbed, a trajectory near the readings), and the observability test
+        is made there; multiple shooting then needs no continuous trajectory at the guess.
+        """
+        own = self.reference(guess)
+        peak_deg = max(float(np.degrees(np.max(np.abs(x[:, :3])))) for x in own)
+        if peak_deg <= TUMBLING_DEG or not np.any(guess):
+            return own, None
+        return self.reference(np.zeros(self.n_params)), (
+            f"{TUMBLING_NOTE} (largest attitude angle {peak_deg:.0f} deg > {TUMBLING_DEG:g} deg): "
+            "the nodes start from the zero-guess reference and the observability test is made there"
+        )
+
+    def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
+        """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record).
+
+        A start that fails is repeated: from zero (`_restarted_from_zero`), then from the baseline's estimate
+        (`_rescued_by_baseline`), when FitOptions.restart_from_zero allows it."""
+        if data is None:
+            data = [r.readings.stacked() for r in self.records]
+            if values is not None or sigmas is not None:
+                own_values, own_sigmas = data[0]
+                data = [(own_values if values is None else values, own_sigmas if sigmas is None else sigmas)]
+        guess = np.zeros(self.n_params) if guess is None else np.asarray(guess, dtype=float)
+        with one_blas_thread():
+            result = self._restarted_from_zero(self._run_once(data, guess, check), data, guess, check)
+            return self._rescued_by_baseline(result, data, guess, check)
+
+    def _run_once(self, data, guess: np.ndarray, check: bool) -> FitResult:
+        """One start of the method from the guess, with its covariance and warnings."""
+        x_refs, start_note = self.starting_nodes(guess)
+        at = guess if start_note is None else np.zeros(self.n_params)
+        kept = None  # multiple shooting: the test at the guess reads IPOPT's first sweep (issue 10)
+        if check and start_note is None and hasattr(self.method, "start_jacobians"):
+            kept = self.method.start_jacobians(self.problem, data, guess, x_refs)
+        warnings = [] if start_note is None else [start_note]
+        sigmas = [s for _, s in data]
+        warnings += self.check_observable(x_refs, at, kept, sigmas) if check else []
+        solution = self.method.solve(self.problem, data, guess, x_refs)
+        h = self.information(list(solution.x_nodes), solution.params, solution.jacobians, sigmas)
+        cov, stderr, corr = gauss_newton_covariance(h, self.selection, self.n_params)
+        n_read = sum(r.readings.count for r in self.records)
+        chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
+        reduced_chi2 = chi2 / max(n_read - h.shape[1], 1)
+        singular = information_singular(h, self.nominal_scales())
+        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)], singular)
+        if status.startswith("converged but poor"):
+            warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
+        warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
+        several = len(self.records) > 1
+        result = FitResult(
+            status=status,
+            message=solution.message,
+            method=self.method.name + (" (joint)" if several else ""),
+            initial_state=self.options.initial_state,
+            iterations=solution.iterations,
+            wall_s=solution.wall_s,
+            cost=solution.cost,
+            reduced_chi2=reduced_chi2,
+            n_readings=n_read,
+            selection=self.selection,
+            params=solution.params,
+            stderr=stderr,
+            covariance=cov,
+            correlation=corr,
+            residuals=solution.residuals,
+            records=self._record_fits(solution),
+            history=solution.history,
+            extra={
+                "h_from": "a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
+                "warnings": warnings,
+            },
+        )
+        if status == "converged" or result.poor:
+            result = self._with_uncertainty(result, solution, h, sigmas)
+        return result
+
+    def _rescued_by_baseline(self, result: FitResult, data, guess, check: bool) -> FitResult:
+        """A third start (issue 14: "the paper's ... estimate as a starting point"): when multiple shooting fails
+        outright, the quasilinearization of the first record runs from the same guess, and multiple shooting is
+        repeated from its estimate if it converged. Measured: a hidden satellite with 12 deg of yaw (perturbed.draw
+        seed 102, case II) failed from zero in 8 of 8 seeds, IPOPT running off to alpha_3 = -52 deg, while the
+        baseline converged in 13 iterations to the optimum that multiple shooting reaches from the truth. Its last
+        estimate is taken whether its own test passed or not (with one Dormand-Prince step per interval it stops 0.7
+        above that optimum's cost, 72.8 against 72.1, halving its step): it is only a start, and only the retry is
+        judged."""
+        solver_failed = result.status.startswith("failed: ") and not result.status.startswith(SINGULAR)
+        if not (self.options.restart_from_zero and solver_failed and isinstance(self.method, MultipleShooting)):
+            return result  # a singular information is the readings' limit, not the start's: it stays a failure
+        options = self.options
+        baseline = Quasilinearization(options.max_iter_quasilinear)
+        problem = baseline.build(self.records[:1], self.selection, options.initial_state, options.prior)
+        start = baseline.solve(problem, data[:1], guess, self.starting_nodes(guess)[0][:1])
+        if not np.all(np.isfinite(start.params)):
+            return result
+        retry = self._run_once(data, start.params, check)
+        if not retry.converged or implausible_warnings(retry.params, retry.stderr, self.selection):
+            return result  # kept only if plainly converged to values the satellite could have
+        ended = "" if start.converged else f", ended '{start.status}'"
+        note = (f"multiple shooting from the guess ended '{result.status}'; restarted from the quasilinearization's "
+                f"estimate ({start.iterations} iterations of the first record{ended})")
+        return replace(retry, extra={**retry.extra, "warnings": [note, *retry.extra["warnings"]]})
+
+    @cached_property
+    def _consider_built(self):
+        """The considered quantities and the records rebuilt to carry them (consider.py), once per Fitter."""
+        quantities = considered_quantities(self.records[0].model.satellite, self.selection,
+                                           [r.readings for r in self.records])
+        return quantities, extended_records(self, [q.row for q in quantities if q.row is not None])
+
+    def _with_uncertainty(self, result: FitResult, solution, h: np.ndarray, sigmas) -> FitResult:
+        """The result with the fitted attitude's 1-sigma over the data span, and the consider analysis if asked."""
+        if self.options.consider:
+            quantities, built = self._consider_built
+            analysis = consider_analysis(self, list(solution.x_nodes), solution.params, h, result.covariance,
+                                         sigmas, quantities, built)
+            return replace(result, consider=analysis,
+                           attitude_sigma_deg=tuple(b["noise"] for b in analysis.attitude_sigma_deg))
+        kept = [None] * len(self.records) if solution.jacobians is None else solution.jacobians
+        bands = []
+        for i, (record, x, kj) in enumerate(zip(self.records, solution.x_nodes, kept)):
+            sens = record.sensitivities(x, solution.params, kj)[record.grid.data_start:]
+            pairs = z_columns(self.selection, self.selection, len(self.selection),
+                              i if self.options.initial_state == "free" else None)
+            bands.append(attitude_sigma(attitude_columns(sens, pairs, result.covariance.shape[0]), result.covariance))
+        return replace(result, attitude_sigma_deg=tuple(bands))
+
+    def _restarted_from_zero(self, result: FitResult, data, guess, check: bool) -> FitResult:
+        """A second start (issue 14, "a few starts keeping the best cost"): a fit from a nonzero guess
+        that is not plainly converged is repeated from zero (the assumed satellite) when the options
+        allow it; the lower-cost converged fit is kept, with a warning saying which."""
+        if result.converged or not self.options.restart_from_zero or not np.any(guess):
+            return result
+        retry = self._run_once(data, np.zeros(self.n_params), check)
+        if not retry.converged or (result.poor and result.cost < retry.cost):
+            return result
+        note = f"the fit from the guess ended '{result.status}' (cost {result.cost:.6g}); kept the fit from zero"
+        tumbling = [w for w in result.extra["warnings"] if w.startswith(TUMBLING_NOTE)]
+        return replace(retry, extra={**retry.extra, "warnings": [*tumbling, note, *retry.extra["warnings"]]})
+
+    def _record_fits(self, solution) -> tuple:
+        k = len(self.selection)
+        own = k + (N_STATES if self.options.initial_state == "free" else 0)
+        out, start = [], 0
+        for record, x in zip(self.records, solution.x_nodes):
+            m = record.readings.count
+            r = solution.residuals[start:start + m]
+            out.append(RecordFit(record.model.case.name, m, 0.5 * float(r @ r), float(r @ r) / max(m - own, 1), r,
+                                 record.grid.t_s, x, record.grid.data_start))
+            start += m
+        if len(out) == 1:  # the one record's residuals include the prior's rows, as the fit's
+            out[0] = replace(out[0], residuals=solution.residuals)
+        return tuple(out)
+
+
+def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False) -> str:
+    """"converged" only if the method converged, the information at the solution is not singular (every chosen
+    unknown has a positive, finite standard error, and `singular`, the rank test of `information_singular`, is
+    False) and the reduced chi-square is at most POOR_REDUCED_CHI2."""
+    if not solution.converged:
+        return f"failed: {solution.status}"
+    sd = np.asarray(chosen_stderr, dtype=float)
+    if singular or not np.all(np.isfinite(sd) & (sd > 0.0)):
+        return f"{SINGULAR} (unknowns run off; give a prior or a guess)"
+    if not reduced_chi2 <= POOR_REDUCED_CHI2:
+        return f"converged but poor: reduced chi-square {reduced_chi2:.3g} > {POOR_REDUCED_CHI2:g}"
+    return "converged"
+
+
+def information_singular(h: np.ndarray, scales: np.ndarray) -> bool:
+    """The weighted H in nominal scales has a singular value below RANK_TOLERANCE of its largest (the rank test of
+    `Fitter.check_observable`, at the solution): a fit whose unknowns ran off to where the readings no longer
+    see them (issue 14: the eleven of `inertia_unknown` from zero, d_1 at -8e10 m with a finite 2.9e14 m stderr)."""
+    s = np.linalg.svd(h * scales[None, :], compute_uv=False)
+    return not (np.all(np.isfinite(s)) and s[-1] >= RANK_TOLERANCE * s[0])
+
+
+def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
+    """(H'H)^-1 of the weighted H over z = (chosen unknowns, ...); stderr (n_params, NaN where not
+    chosen) and the correlation of the chosen unknowns. A singular H'H gives NaN, not an error."""
+    try:
+        cov = np.linalg.inv(h.T @ h)
+    except np.linalg.LinAlgError:
+        cov = np.full((h.shape[1], h.shape[1]), np.nan)
+    k = len(selection)
+    sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    stderr = np.full(n_params, np.nan)
+    stderr[list(selection)] = sd[:k]
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero sd (a tumbling failed fit): NaN correlation
+        return cov, stderr, cov[:k, :k] / np.outer(sd[:k], sd[:k])
+
+
+def fitting_model(case: Case, satellite: Satellite | None = None, damper_bias: bool = False, unknowns=None) -> Model:
+    """The fitting model: Table 1 assumed (or the given satellite) carrying the nine unknowns, and
+    the optional ones that `unknowns` chooses (or theta_ds with damper_bias)."""
+    n_params = max(carried(() if unknowns is None else unknowns), THETA_DS + 1 if damper_bias else 0)
+    return build_model(ASSUMED if satellite is None else satellite, case, n_params=n_params)
+
+
+def fitting_model_for(case: Case, params) -> Model:
+    """The fitting model that takes this parameter vector (its length names the optional unknowns)."""
+    return fitting_model(case, unknowns=tuple(range(len(params))))
+
+
+__all__ = [
+    "ALL_NINE", "ALL_TEN", "METHODS", "FitOptions", "FitRecord", "FitResult", "Fitter", "RecordFit",
+    "fitting_model", "fitting_model_for", "gauss_newton_covariance",
+]

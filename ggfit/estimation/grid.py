@@ -1,0 +1,57 @@
+"""The node grid of the fit: observation times, shadow boundaries, at most 0.3 rad apart.
+
+Nodes sit at every observation time (the paper's schedule: one every 0.3 rad of arc) and at
+every shadow entry and exit, so each interval is wholly lit or wholly dark. With the `steady`
+initial state the grid starts `settle_orbits` before the data, at the model's equilibrium.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ggfit.estimation.measurements import Readings
+from ggfit.model import environment as env
+from ggfit.model.cases import Case
+from ggfit.model.constants import OBSERVATION_ARC_RAD
+from ggfit.support.arrays import unique_sorted
+
+MERGE_S = 1e-3  # nodes closer than this are one node (s)
+
+
+@dataclass(frozen=True)
+class Grid:
+    t_s: np.ndarray  # (N,) node times
+    lit: np.ndarray  # (N-1,) sunlit fraction on each interval (0 or 1)
+    group_nodes: tuple  # per readings group, (K,) node index of each reading
+    data_start: int  # index of the first node at or after the first reading
+
+    @property
+    def intervals(self) -> int:
+        return len(self.t_s) - 1
+
+
+def build_grid(case: Case, readings: Readings, t_start: float, max_interval_rad: float = OBSERVATION_ARC_RAD) -> Grid:
+    """Nodes from t_start to the last reading."""
+    times = readings.times
+    t_end = float(times[-1])
+    if t_start > times[0]:
+        raise ValueError("the grid must start at or before the first reading")
+    n = case.orbit.mean_motion_rad_s
+    count = max(1, math.ceil((t_end - t_start) * n / max_interval_rad - 1e-9))
+    base = np.linspace(t_start, t_end, count + 1)
+    edges = env.shadow_boundaries(case, t_start, t_end)
+    merged = np.sort(np.r_[base, times, edges])
+    keep = np.r_[True, np.diff(merged) > MERGE_S]
+    nodes = merged[keep]
+    for tk in times:  # readings land exactly on a node
+        nodes[np.argmin(np.abs(nodes - tk))] = tk
+    nodes = unique_sorted(nodes)
+    mid = 0.5 * (nodes[:-1] + nodes[1:])
+    lit = env.is_sunlit(case, mid).astype(float)
+    group_nodes = tuple(np.searchsorted(nodes, g.t_s) for g in readings.groups)
+    for g, idx in zip(readings.groups, group_nodes):
+        assert np.allclose(nodes[idx], g.t_s)
+    return Grid(t_s=nodes, lit=lit, group_nodes=group_nodes, data_start=int(np.searchsorted(nodes, times[0])))

@@ -1,0 +1,98 @@
+"""The `steady` initial state: the model carried from its equilibrium through unobserved orbits.
+
+The paper's premise is that the motion analysed is the steady motion set by the disturbances.
+The state at the first reading is therefore a function of the unknowns alone: start at the
+undisturbed equilibrium for alpha, `settle_orbits` before the data, and integrate (on the same
+<= 0.3 rad pieces as the fit). The slowest mode's time constant is 2.4 orbits; 20 orbits
+leave about 0.001 deg of the start-up transient (simulate.py, tests/test_physics.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from ggfit.model.compiled import Kernels, kernels
+from ggfit.model.constants import OBSERVATION_ARC_RAD
+from ggfit.model.dynamics import N_STATES, Model
+from ggfit.model.equilibrium import equilibrium_expression
+from ggfit.model.unknowns import THETA_DS
+from ggfit.simulation.integrators import Stepping, interval, interval_variational, pieces
+from ggfit.support.model_cache import ModelCache
+
+FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
+COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
+
+_BUILT = ModelCache()  # the Fitter and its problem ask for the same settle: build it once
+
+
+def _settle_grid(model: Model, t_data_s: float, settle_orbits: float):
+    t_start = t_data_s - settle_orbits * model.period_s
+    count = max(1, math.ceil(settle_orbits * 2 * math.pi / OBSERVATION_ARC_RAD))
+    return pieces(model.case, np.linspace(t_start, t_data_s, count + 1))
+
+
+def _split(model: Model, grid, t_data_s: float):
+    """Index of the first interval of the fine part of the settle."""
+    return int(np.searchsorted(grid.t[:-1], t_data_s - FINE_ORBITS * model.period_s))
+
+
+def settle_functions(model: Model, t_data_s: float, settle_orbits: float, stepping: Stepping,
+                     kern: Kernels | None = None):
+    """(settled(p) -> x at t_data_s, settled_jac(p) -> (x, dx/dp 8 x 9 or 10)), both one CasADi call.
+
+    The first orbits take COARSE_STEPS RK4 steps per interval, the last FINE_ORBITS the fit's
+    `stepping`: what the early steps get wrong decays with the modes (time constants <= 2.4
+    orbits) and leaves < 0.001 deg at the data (measured against 8 RK4 steps throughout, case I;
+    the 20-orbit transient itself is 0.001 deg; tests/test_discretization.py).
+    The Jacobian is carried forward with the state by the variational steps (`interval_variational`,
+    from [0 | dx_eq/dp], so it stays the exact derivative of the discrete map), not by
+    differentiating the MX loop afterwards.
+    kern: the model's kernels (default `compiled.kernels(model)`).
+    """
+    kern = kernels(model) if kern is None else kern
+    key = ("settle", float(t_data_s), float(settle_orbits), stepping, FINE_ORBITS, COARSE_STEPS, id(kern), kern.key)
+    return _BUILT.get(model, key, lambda: _build(model, t_data_s, settle_orbits, stepping, kern))
+
+
+def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Stepping, kern: Kernels):
+    sym = kern.sym
+    n_p = model.n_unknowns
+    p = ca.MX.sym("p", n_p)
+    ps = ca.SX.sym("p", n_p)
+    eq = equilibrium_expression(model, ps[0:3], ps[THETA_DS] if n_p > THETA_DS else 0.0)
+    x_eq = ca.Function("x_eq", [ps], [eq])
+    x_eq_jac = ca.Function("x_eq_jac", [ps], [ca.jacobian(eq, ps)])
+    if settle_orbits <= 0:
+        return ca.Function("settled", [p], [x_eq(p)]), ca.Function("settled_jac", [p], [x_eq(p), x_eq_jac(p)])
+    grid = _settle_grid(model, t_data_s, settle_orbits)
+    split = _split(model, grid, t_data_s)
+    parts = [(slice(0, split), Stepping("rk4", COARSE_STEPS)), (slice(split, len(grid.lit)), stepping)]
+    parts = [(sl, n) for sl, n in parts if sl.stop > sl.start]
+
+    def sweep(step_of, start, tag):
+        x = start
+        for sl, n in parts:
+            k = sl.stop - sl.start
+            acc = step_of(n).mapaccum(f"{tag}_{n.scheme}{n.steps}", k, [1], [0])
+            path = acc(ca.DM(grid.t[sl]).T, x, ca.repmat(p, 1, k), ca.DM(np.diff(grid.t)[sl]).T, ca.DM(grid.lit[sl]).T)
+            x = path[:, -1]
+        return x
+
+    settled = ca.Function("settled", [p], [sweep(lambda n: interval(model, n, kernels=kern), x_eq(p), "settle")],
+                          ["p"], ["x"])
+
+    def augmented(n):
+        t0, dt, lit, pa = sym.sym("t0"), sym.sym("dt"), sym.sym("lit"), sym.sym("p", n_p)
+        aug = sym.sym("aug", N_STATES * (1 + n_p))
+        x0, sens = aug[:N_STATES], ca.reshape(aug[N_STATES:], N_STATES, n_p)
+        xf, sf = interval_variational(model, n, kern)(t0, x0, ca.horzcat(sym(N_STATES, N_STATES), sens), pa, dt, lit)
+        return ca.Function("settle_aug", [t0, aug, pa, dt, lit], [ca.vertcat(xf, ca.vec(sf[:, N_STATES:]))])
+
+    last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
+    settled_jac = ca.Function(
+        "settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"]
+    )
+    return settled, settled_jac

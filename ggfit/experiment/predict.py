@@ -1,0 +1,388 @@
+"""Prediction with a fitted satellite (TN D-5592, "Prediction", figures 7-9).
+
+The fitted satellite is the fitting model (Table 1 assumed) with the fitted unknowns. Two ways
+to propagate it:
+
+- "steady" (default; the paper's premise that the motion is the steady one set by the
+  disturbances): start at its equilibrium `SETTLE_ORBITS` before the span and integrate, as the
+  truth is settled. This is the way to predict another sun-orbit geometry.
+- "continue": start from the fit's final node state at the fit's final time (same geometry, a
+  later span).
+
+Both integrate by RK4 in steps of at most `PREDICTION_STEP_S` (60 s), compiled, 8e-6 deg from
+CVODES over the settle and 24 h and about 26x faster (integrators.fixed_step_propagate); the
+truth is `simulate(ACTUAL, case, t)`, by CVODES.
+
+The 1-sigma bands on roll, pitch and yaw propagate the fit's covariance of the chosen unknowns
+through central finite differences of the steady propagated attitude with respect to each
+unknown, step = its nominal scale (the table of unknowns: 0.057 deg, 0.1 m, 1e-6 Wb m; theta_ds
+0.1 deg). A fit with optional unknowns is propagated by the fitting model that carries them. In
+"continue" mode the bands are still those of the steady motion, since with the steady initial
+state the state is a function of the unknowns alone.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ggfit.estimation.fit import fitting_model_for
+from ggfit.experiment.fit_file import check_schema
+from ggfit.experiment.twin import angle_error_deg
+from ggfit.model.cases import Case
+from ggfit.model.dynamics import N_STATES
+from ggfit.model.equilibrium import params_equilibrium
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import NAMES, SCALES, from_json
+from ggfit.simulation.integrators import fixed_step_propagate
+from ggfit.simulation.simulate import SETTLE_ORBITS, simulate
+from ggfit.support.errors import GGFitError
+from ggfit.support.progress import Progress
+
+MODES = ("steady", "continue")
+BANDS = ("noise", "consider")  # the 1-sigma bands: the fit's noise covariance, or with the considered values
+BAND_METHODS = {
+    "noise": "central finite differences of the steady attitude, step = nominal scale; the fit's noise covariance",
+    "consider": "noise bands plus one forward difference per considered value at its 1-sigma, the estimate moved "
+                "by the consider sensitivity S",
+    "none": "no bands",
+}
+ANGLES = ("roll", "pitch", "yaw")
+
+
+@dataclass(frozen=True)
+class Consider:
+    """What the consider bands need of a fit's consider analysis (consider.py), SI."""
+
+    rows: tuple  # per considered quantity, its index in the table of unknowns, or None for a reading bias
+    names: tuple
+    sigma: np.ndarray  # (nc,) a priori 1-sigma
+    sensitivity: np.ndarray  # (k, nc) d estimate / d c of the chosen unknowns
+
+    @classmethod
+    def from_analysis(cls, analysis, k: int) -> Consider:
+        q = analysis.quantities
+        return cls(tuple(x.row for x in q), tuple(x.name for x in q), analysis.sigmas, analysis.sensitivity[:k])
+
+    @classmethod
+    def from_json(cls, block: dict, k: int) -> Consider:
+        names = tuple(str(q["name"]) for q in block["quantities"])
+        sigma = np.array(block["sigma_si"], dtype=float)
+        sens = np.array(block["sensitivity_si"], dtype=float).reshape(k, len(names))
+        if sigma.shape != (len(names),) or not (np.all(np.isfinite(sigma)) and np.all(np.isfinite(sens))):
+            raise GGFitError("consider block: expected finite sigma_si per quantity and a k x nc sensitivity_si")
+        return cls(tuple(NAMES.index(n) if n in NAMES else None for n in names), names, sigma, sens)
+
+
+@dataclass(frozen=True)
+class FittedSatellite:
+    """What prediction needs from a fit, in SI: params (nine, or more with optional unknowns), the chosen
+    unknowns and their covariance."""
+
+    params: np.ndarray
+    selection: tuple
+    covariance: np.ndarray  # (k, k) over the chosen unknowns, SI
+    final_state: np.ndarray | None = None
+    final_time_s: float | None = None
+    consider: Consider | None = None  # the fit's consider analysis, what the consider bands need
+
+    @classmethod
+    def from_result(cls, result) -> FittedSatellite:
+        k = len(result.selection)
+        one = len(result.records) == 1
+        return cls(
+            np.asarray(result.params, float),
+            tuple(result.selection),
+            np.asarray(result.covariance)[:k, :k],
+            result.x_nodes[-1].copy() if one else None,  # a joint fit has no one final state (its JSON neither)
+            float(result.t_s[-1]) if one else None,
+            None if result.consider is None else Consider.from_analysis(result.consider, k),
+        )
+
+    @classmethod
+    def from_json(cls, data: dict) -> FittedSatellite:
+        """From the dict written by `ggfit fit --json` (fit_file.fit_json)."""
+        check_schema(data)
+        try:
+            params = from_json(data["parameters"])
+            sd = from_json(data["stderr"])
+            selection = tuple(NAMES.index(n) for n in data["unknowns"])
+            corr = np.array(data["correlation"], dtype=float)
+            block = data.get("consider")
+            consider = None if block is None else Consider.from_json(block, len(selection))
+        except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
+            raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
+        if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
+            raise GGFitError(
+                "fit JSON: expected stderr like the parameters and a k x k correlation of the chosen unknowns"
+            )
+        if selection and max(selection) >= len(params):
+            missing = ", ".join(NAMES[i] for i in selection if i >= len(params))
+            raise GGFitError(f"fit JSON: {missing} among the unknowns but not among the parameters")
+        s = sd[list(selection)]
+        final = data.get("final_state")
+        return cls(
+            params,
+            selection,
+            corr * np.outer(s, s),
+            None if final is None else np.array(final, float).ravel(),
+            data.get("final_time_s"),
+            consider,
+        )
+
+
+def _checked_fit(fitted: FittedSatellite) -> FittedSatellite:
+    """Refuse non-finite parameters and a final state of the wrong length before they reach the integrator."""
+    if not np.all(np.isfinite(fitted.params)):
+        raise GGFitError("parameters must be finite numbers")
+    if fitted.final_state is not None and (fitted.final_state.shape != (N_STATES,)
+                                           or not np.all(np.isfinite(fitted.final_state))):
+        raise GGFitError(f"final_state must be {N_STATES} finite numbers")
+    if fitted.final_time_s is not None and not (isinstance(fitted.final_time_s, (int, float))
+                                                and math.isfinite(fitted.final_time_s)):
+        raise GGFitError("final_time_s must be a finite number")
+    return fitted
+
+
+def load_fit(path) -> FittedSatellite:
+    """The fitted satellite of a `ggfit fit --json` file; any fault raises GGFitError naming the file."""
+    try:
+        data = json.loads(Path(path).read_bytes().decode("utf-8"))
+        if not isinstance(data, dict):
+            raise GGFitError(f"expected a JSON object, found {type(data).__name__}")
+        return _checked_fit(FittedSatellite.from_json(data))
+    except UnicodeDecodeError:
+        raise GGFitError(f"{path}: not a ggfit fit JSON: not UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise GGFitError(f"{path}: not a ggfit fit JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    except (GGFitError, ValueError, TypeError) as exc:
+        raise GGFitError(f"{path}: {exc}") from None
+
+
+def steady_attitude(case: Case, params, t_s, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
+    """(N, 8) states of the fitting model with params, settled from its equilibrium like the truth."""
+    model = fitting_model_for(case, params)
+    t_s = np.asarray(t_s, dtype=float)
+    t_start = float(t_s[0]) - settle_orbits * model.period_s
+    x = fixed_step_propagate(model, params_equilibrium(model, params), t_start, np.r_[t_start, t_s], params)
+    return x[1:]
+
+
+@dataclass(frozen=True)
+class Prediction:
+    case_name: str
+    gamma_deg: float
+    mode: str
+    t_s: np.ndarray
+    period_s: float
+    predicted: np.ndarray  # (N, 8)
+    truth: np.ndarray  # (N, 8)
+    sigma_deg: np.ndarray  # (N, 3) 1-sigma of roll, pitch, yaw from the fit's covariance
+    bands: str = "noise"  # which covariance: noise, consider, or none
+
+    @property
+    def error_deg(self) -> np.ndarray:
+        return angle_error_deg(self.predicted, self.truth)
+
+    def summary(self) -> dict:
+        e = self.error_deg
+        pointing = np.hypot(e[:, 0], e[:, 1])
+        banded = bool(np.all(np.isfinite(self.sigma_deg)))  # False when bands were skipped
+        return {
+            "rms_deg": {n: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, n in enumerate(ANGLES)},
+            "max_deg": {n: float(np.max(np.abs(e[:, i]))) for i, n in enumerate(ANGLES)},
+            "max_pointing_deg": float(np.max(pointing)),
+            "mean_sigma_deg": {
+                n: (float(np.mean(self.sigma_deg[:, i])) if banded else None) for i, n in enumerate(ANGLES)
+            },
+            "inside_1sigma": {
+                n: (float(np.mean(np.abs(e[:, i]) <= self.sigma_deg[:, i])) if banded else None)
+                for i, n in enumerate(ANGLES)
+            },
+            "inside_2sigma": {
+                n: (float(np.mean(np.abs(e[:, i]) <= 2.0 * self.sigma_deg[:, i])) if banded else None)
+                for i, n in enumerate(ANGLES)
+            },
+        }
+
+    def attitude_columns(self) -> dict:
+        """The predicted attitude over time: time_s, roll/pitch/yaw (deg) and their 1-sigma (deg, NaN without bands)."""
+        out = {"time_s": self.t_s}
+        out.update({f"{n}_deg": np.degrees(self.predicted[:, i]) for i, n in enumerate(ANGLES)})
+        out.update({f"{n}_sigma_deg": self.sigma_deg[:, i] for i, n in enumerate(ANGLES)})
+        return out
+
+    def attitude_csv(self) -> str:
+        columns = self.attitude_columns()
+        lines = [",".join(columns)]
+        for row in zip(*columns.values()):
+            lines.append(",".join("" if not math.isfinite(v) else repr(float(v)) for v in row))
+        return "\n".join(lines) + "\n"
+
+    def to_json(self) -> dict:
+        return {
+            "case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
+            "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s),
+            "bands": self.bands,
+            "band_method": BAND_METHODS[self.bands],
+            **self.summary(),
+            "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
+                         for k, v in self.attitude_columns().items()},
+        }
+
+    def text(self) -> str:
+        s = self.summary()
+        lines = [
+            (
+                f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), "
+                f"{self.mode}, "
+                f"{(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points"
+            ),
+            f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}",
+        ]
+        for n in ANGLES:
+            sd, inside = s["mean_sigma_deg"][n], s["inside_1sigma"][n]
+            lines.append(
+                f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}"
+                + (f"{sd:>12.4f}{inside:>10.2f}" if sd is not None else f"{'-':>12}{'-':>10}")
+            )
+        lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg")
+        if self.bands != "none":
+            inside = ", ".join(f"{n} {s['inside_2sigma'][n]:.2f}" for n in ANGLES if s["inside_2sigma"][n] is not None)
+            lines.append(f"bands: {self.bands}; fraction inside 2-sigma: {inside}")
+        return "\n".join(lines)
+
+
+def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: float = SETTLE_ORBITS,
+                   bands: str = "noise") -> np.ndarray:
+    """(N, 3) 1-sigma of roll, pitch, yaw (deg).
+
+    noise: A P A' with A by central differences of the steady attitude (step: each unknown's nominal scale).
+    consider: plus sum over the considered quantities c of t_c t_c', t_c = (A S_c + dx/dc) sigma_c, the
+    attitude's change when c is off by its 1-sigma and the estimate follows it by S (consider.py); for a
+    model row it is one forward difference x(p + S_c sigma_c, c = sigma_c) - x(p), for a reading bias A S_c sigma_c.
+    """
+    if bands not in BANDS:
+        raise GGFitError(f"bands must be one of {', '.join(BANDS)}, not {bands!r}")
+    t_s = np.asarray(t_s, dtype=float)
+    k = len(fitted.selection)
+    if k == 0 or not np.all(np.isfinite(fitted.covariance)):
+        return np.full((len(t_s), 3), math.nan)
+    considered = fitted.consider if bands == "consider" else None
+    rows = [] if considered is None else [j for j, r in enumerate(considered.rows) if r is not None]
+    sens = np.zeros((len(t_s), 3, k))
+    progress = Progress(f"predict: {bands} bands, unknowns and considered values", k + len(rows))
+    for j, i in enumerate(fitted.selection):
+        step = np.zeros(len(fitted.params))
+        step[i] = SCALES[i]
+        up = steady_attitude(case, fitted.params + step, t_s, settle_orbits)[:, 0:3]
+        down = steady_attitude(case, fitted.params - step, t_s, settle_orbits)[:, 0:3]
+        sens[:, :, j] = (up - down) / (2 * SCALES[i])
+        progress.step(j + 1, NAMES[i])
+    var = np.einsum("naj,jk,nak->na", sens, fitted.covariance, sens)
+    if considered is not None:
+        shifts = considered.sensitivity * considered.sigma[None, :]  # (k, nc): the estimate per 1-sigma of c
+        moved = np.einsum("naj,jc->nac", sens, shifts)
+        if rows:
+            n_ext = max(len(fitted.params), max(considered.rows[j] for j in rows) + 1)
+            base = np.zeros(n_ext)
+            base[: len(fitted.params)] = fitted.params
+            x0 = steady_attitude(case, base, t_s, settle_orbits)[:, 0:3]
+            for count, j in enumerate(rows, start=k + 1):
+                p = base.copy()
+                p[list(fitted.selection)] += shifts[:, j]
+                p[considered.rows[j]] += considered.sigma[j]
+                moved[:, :, j] = steady_attitude(case, p, t_s, settle_orbits)[:, 0:3] - x0
+                progress.step(count, considered.names[j])
+        var = var + np.sum(moved**2, axis=2)
+    progress.finish()
+    return np.degrees(np.sqrt(np.clip(var, 0, None)))
+
+
+def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
+            truth_physics=None, truth_satellite=ACTUAL) -> Prediction:
+    """Propagate the fitted satellite on t_s in `case` and compare with the truth there (truth_physics: default
+    simulate's; truth_satellite: default Table 1 actual, any Satellite, issue 14 section 5).
+
+    bands: "consider" (True: consider when the fit has a consider analysis, else noise), "noise", or False.
+    """
+    if mode not in MODES:
+        raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
+    if bands is True:
+        bands = "consider" if fitted.consider is not None else "noise"
+    if bands == "consider" and fitted.consider is None:
+        raise GGFitError("consider bands need a fit with a consider analysis (ggfit fit without --no-consider); "
+                         "use --bands noise")
+    t_s = np.asarray(t_s, dtype=float)
+    if mode == "steady":
+        x = steady_attitude(case, fitted.params, t_s)
+    else:
+        if fitted.final_state is None or fitted.final_time_s is None:
+            raise GGFitError("continue mode needs the fit's final state and time")
+        if t_s[0] < fitted.final_time_s:
+            raise GGFitError(
+                f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)"
+            )
+        x = fixed_step_propagate(
+            fitting_model_for(case, fitted.params),
+            fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params,
+        )[1:]
+    truth = simulate(truth_satellite, case, t_s, physics=truth_physics).x
+    sigma = attitude_sigma(case, fitted, t_s, bands=bands) if bands else np.full((len(t_s), 3), math.nan)
+    return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma,
+                      bands or "none")
+
+
+def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,
+                     start_hours: float | None = None) -> np.ndarray:
+    """The span of `ggfit predict`: from start_hours (default 0, or the fit's end when continuing)."""
+    if start_hours is not None:
+        start = start_hours * 3600.0
+    elif mode == "continue":
+        start = float(fitted.final_time_s or 0.0)
+    else:
+        start = 0.0
+    count = math.ceil(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1
+    return np.linspace(start, start + hours * 3600.0, count)
+
+
+def prediction_figure(pred: Prediction, title: str = ""):
+    """The paper's figure 7: predicted minus true roll, pitch, yaw (deg) with the 1-sigma band."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 1, sharex=True)
+    hours = (pred.t_s - pred.t_s[0]) / 3600.0
+    e = pred.error_deg
+    for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
+        if np.all(np.isfinite(pred.sigma_deg[:, col])):
+            ax.fill_between(
+                hours,
+                -pred.sigma_deg[:, col],
+                pred.sigma_deg[:, col],
+                color="C1",
+                alpha=0.25,
+                lw=0,
+                label="1-sigma from the fit",
+            )
+        ax.plot(hours, e[:, col], lw=0.8, color="C0", label="predicted - true")
+        ax.axhline(0.1, color="0.6", lw=0.6, ls="--")
+        ax.axhline(-0.1, color="0.6", lw=0.6, ls="--")
+        ax.set_ylabel(f"{name} error, deg")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel("hours from the start of the prediction")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+__all__ = ["BANDS", "MODES", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit", "predict",
+           "prediction_figure",
+    "prediction_times", "steady_attitude"]

@@ -1,0 +1,104 @@
+"""Rendering of fit results: a text report in the manner of lmfit's fit_report."""
+
+from __future__ import annotations
+
+import math
+
+from ggfit.estimation.fit import FitResult
+from ggfit.io.residuals import statistics_report
+from ggfit.model.unknowns import UNKNOWNS
+
+CORRELATION_SHOWN = 0.9
+ANGLES = ("roll", "pitch", "yaw")
+
+
+def _error_cells(e: dict, key: str) -> str:
+    return ", ".join(f"{e[key][n]:.4f}" for n in ANGLES)
+
+
+def fit_report(result: FitResult, truth=None) -> str:
+    """Estimate +- stderr (and the consider sd) per unknown (display units of the table of unknowns; no stderr
+    unless converged), the considered values' largest shares, the attitude's 1-sigma, correlations above 0.9,
+    chi-square, iterations, time; per record for a joint fit; the attitude error where a truth is known."""
+    lines = [
+        "[[Fit]]", f"    method            = {result.method} (initial state: {result.initial_state})",
+        f"    status            = {result.status}", f"    message           = {result.message}",
+        f"    iterations        = {result.iterations}", f"    wall time         = {result.wall_s:.3f} s",
+        f"    readings          = {result.n_readings}", f"    chi-square        = {2 * result.cost:.4f}",
+        f"    reduced chi-square= {result.reduced_chi2:.4f}", "[[Unknowns]]",
+    ]
+    consider_sd = result.consider_stderr
+    for u in UNKNOWNS[: len(result.params)]:
+        value = result.params[u.index] * u.factor
+        if u.index in result.selection and result.converged:
+            text = f"    {u.name:<8} = {value: .5g} +/- {result.stderr[u.index] * u.factor:.3g} {u.unit}"
+            if math.isfinite(consider_sd[u.index]):
+                text += f" (consider +/- {consider_sd[u.index] * u.factor:.3g})"
+        elif u.index in result.selection:
+            text = f"    {u.name:<8} = {value: .5g} {u.unit} (where the solver stopped)"
+        else:
+            text = f"    {u.name:<8} = {value: .5g} {u.unit} (fixed)"
+        if truth is not None:
+            text += f"  (truth {truth[u.index] * u.factor: .5g})"
+        lines.append(text)
+    pairs = []
+    k = len(result.selection)
+    for a in range(k):
+        for b in range(a + 1, k):
+            c = result.correlation[a, b]
+            if result.converged and math.isfinite(c) and abs(c) > CORRELATION_SHOWN:
+                pairs.append((abs(c), UNKNOWNS[result.selection[a]].name, UNKNOWNS[result.selection[b]].name, c))
+    lines.append(f"[[Correlations]] (|C| > {CORRELATION_SHOWN})")
+    for _, na, nb, c in sorted(pairs, reverse=True):
+        lines.append(f"    C({na}, {nb}) = {c:+.4f}")
+    if not pairs:
+        lines.append("    none" if result.converged else "    not computed: the fit did not converge")
+    if result.converged and result.consider is not None:
+        lines += _consider_lines(result)
+    if result.converged:
+        lines += _attitude_sigma_lines(result)
+    for warning in result.extra.get("warnings", ()):
+        lines.append(f"[[Warning]] {warning}")
+    if len(result.records) > 1:
+        lines.append("[[Records]]")
+        for r in result.records:
+            line = f"    case {r.case_name}: {r.n_readings} readings, reduced chi-square {r.reduced_chi2:.4f}"
+            if r.attitude_error_deg:
+                e = r.attitude_error_deg
+                rms, top = _error_cells(e, "rms"), _error_cells(e, "max")
+                line += f", attitude error rms (roll, pitch, yaw) {rms} deg, max {top} deg"
+            lines.append(line)
+    elif result.attitude_error_deg:
+        e = result.attitude_error_deg
+        lines.append("[[Attitude error against the truth over the data span]] (deg)")
+        lines.append("              roll     pitch    yaw")
+        for key in ("rms", "max"):
+            lines.append(f"    {key:<6}  " + "  ".join(f"{e[key][n]:.4f}" for n in ANGLES))
+    if "residual_tables" in result.extra:
+        lines.append(statistics_report(result.extra["residual_tables"]))
+    return "\n".join(lines)
+
+
+def _consider_lines(result: FitResult) -> list:
+    """The three largest considered contributors to each unknown's consider sd (its own display unit)."""
+    c = result.consider
+    lines = [(f"[[Consider]] {len(c.quantities)} quantities held fixed at their a priori 1-sigma (the satellite's "
+             "[tolerances]); largest shares of each sd")]
+    for i, top in zip(result.selection, c.largest(len(result.selection))):
+        u = UNKNOWNS[i]
+        lines.append(f"    {u.name:<8}: " + ", ".join(f"{name} {v * u.factor:.3g}" for name, v in top) + f" {u.unit}")
+    return lines
+
+
+def _attitude_sigma_lines(result: FitResult) -> list:
+    """Mean and largest 1-sigma of the fitted roll, pitch, yaw over each record's data span (deg)."""
+    lines = []
+    for k, bands in enumerate(result.attitude_sigma_summary()):
+        label = f" (case {result.records[k].case_name})" if len(result.records) > 1 else ""
+        lines.append(f"[[Fitted attitude 1-sigma over the data span]]{label} (deg)")
+        lines.append("                       roll     pitch    yaw")
+        for kind, stats in bands.items():
+            for key in ("mean", "max"):
+                lines.append(f"    {kind + ' ' + key:<17}  " + "  ".join(f"{stats[key][n]:.4f}" for n in ANGLES))
+    return lines
+

@@ -1,0 +1,387 @@
+"""Satellites and cases as TOML files: load, validate, resolve a preset name, write a template.
+
+The file mirrors the dataclasses field for field (same names, SI units in the names):
+
+    satellite: top-level numbers and arrays, one ``[damper]`` table and four ``[[booms]]``
+               tables in the order a, b, c, d (reported as booms[0] .. booms[3]);
+    case:      ``name``, ``[orbit]``, ``[sun]`` and an optional ``[field]``.
+
+Every refusal is a GGFitError of one line that names the file and the field, e.g.
+``satellite.toml: booms[2].angle_deg: must lie in 0..90 deg, got 95.0``. The dataclasses do
+the physical validation; this module adds the file and the field path to their messages.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10: the same parser under its old name, if installed
+    import tomli as tomllib  # type: ignore[no-redef]
+
+from ggfit.model.cases import CASES, Case, Field, Orbit, Sun
+from ggfit.model.satellite import SATELLITES, Boom, Damper, Satellite, Tolerances
+from ggfit.support.errors import GGFitError
+from ggfit.support.files import write_text
+
+__all__ = [
+    "dump", "dumps", "load_case", "load_satellite", "parse_case", "parse_satellite", "resolve_case",
+    "resolve_satellite",
+]
+
+
+# --- the schema: one entry per dataclass field, with its unit and a short description ---------
+
+
+@dataclass(frozen=True)
+class _Number:
+    unit: str  # how the unit is named in messages and templates; "" if dimensionless
+    doc: str
+
+
+@dataclass(frozen=True)
+class _Vector:
+    size: int
+    unit: str
+    doc: str
+
+
+@dataclass(frozen=True)
+class _Text:
+    doc: str
+
+
+@dataclass(frozen=True)
+class _Table:
+    cls: type
+    doc: str
+
+
+@dataclass(frozen=True)
+class _Tables:
+    cls: type
+    count: int
+    doc: str
+
+
+_SCHEMA: dict[type, dict[str, object]] = {
+    Boom: {
+        "length_m": _Number("m", "boom length"),
+        "diameter_m": _Number("m", "boom diameter"),
+        "tip_mass_kg": _Number("kg", "tip mass"),
+        "reflectivity": _Number("", "specular fraction 0..1, the rest absorbed"),
+        "bending_radius_m": _Number("m", "minimum radius of curvature due to solar heating"),
+        "angle_deg": _Number("deg", "beta, acute angle from the vertical b3, 0..90"),
+    },
+    Damper: {
+        "inertia_kg_m2": _Number("kg m^2", "rod inertia about the hinge axis"),
+        "boom_length_m": _Number("m", "each of the two collinear rod booms"),
+        "tip_mass_kg": _Number("kg", "each rod tip mass"),
+        "spring_n_m_per_rad": _Number("N m/rad", "hinge spring, Table 1 sign: negative restores"),
+        "damping_n_m_s_per_rad": _Number("N m s/rad", "hinge damping, Table 1 sign: negative dissipates"),
+        "bias_deg": _Number("deg", "spring zero relative to the rod's horizontal position"),
+        "azimuth_deg": _Number("deg", "eta, rod direction from v1 toward v2, -90..90"),
+    },
+    Tolerances: {
+        "moments_fraction": _Vector(2, "", "1-sigma of I11 and I33 as fractions of each; I22 follows (planar booms)"),
+        "hub_moment_kg_m2": _Number("kg m^2", "1-sigma of the hub's own share of I22 beyond I11 + I33"),
+        "products_kg_m2": _Number("kg m^2", "1-sigma of each product integral I12, I13, I23"),
+        "boom_length_m": _Number("m", "1-sigma of each main boom's length"),
+        "boom_angle_deg": _Number("deg", "1-sigma of each main boom's angle beta"),
+        "reflectivity": _Number("", "1-sigma of each main boom's reflectivity"),
+        "bending_radius_fraction": _Number("", "1-sigma of each bending radius, as a fraction of it"),
+        "damper_inertia_fraction": _Number("", "1-sigma of the rod's inertia, as a fraction of it"),
+        "damper_spring_fraction": _Number("", "1-sigma of the hinge spring, as a fraction of it"),
+        "damper_damping_fraction": _Number("", "1-sigma of the hinge damping, as a fraction of it"),
+        "damper_bias_deg": _Number("deg", "1-sigma of the spring zero (when theta_ds is not fitted)"),
+        "sun_bias_deg": _Number("deg", "1-sigma of a bias of each sun sensor head's angles A and B"),
+        "horizon_bias_deg": _Number("deg", "1-sigma of a bias of the horizon scanner's roll and pitch"),
+        "damper_reading_bias_deg": _Number("deg", "1-sigma of a bias of the damper angle indicator"),
+    },
+    Satellite: {
+        "mass_kg": _Number("kg", "total mass"),
+        "inertia_kg_m2": _Vector(
+            6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product integrals (J12 = -I12)"
+        ),
+        "com_offset_m": _Vector(3, "m", "centre of mass relative to the sphere's centre, in b"),
+        "dipole_wb_m": _Vector(3, "Wb m", "residual magnetic dipole (Coulombian, m/mu0 is A m^2), in b"),
+        "sphere_radius_m": _Number("m", "main-body sphere radius (not in the paper)"),
+        "damper": _Table(Damper, "the damper rod and its hinge"),
+        "booms": _Tables(Boom, 4, "the four main booms in the order a, b, c, d"),
+        "tolerances": _Table(Tolerances, "a priori 1-sigma of what the fit holds fixed (consider covariance)"),
+    },
+    Orbit: {
+        "altitude_m": _Number("m", "circular orbit altitude above R_E"),
+        "inclination_deg": _Number("deg", "inclination, 0..180"),
+        "node_deg": _Number("deg", "right ascension of the ascending node, Omega"),
+        "phase_deg": _Number("deg", "argument of latitude at t = 0"),
+    },
+    Sun: {
+        "ecliptic_longitude_deg": _Number("deg", "lambda, the sun's ecliptic longitude (fixed)"),
+        "obliquity_deg": _Number("deg", "obliquity of the ecliptic"),
+        "longitude_rate_deg_per_day": _Number(
+            "deg/day", "rate of the sun's longitude; 0 holds it fixed as the paper does"
+        ),
+    },
+    Field: {
+        "equatorial_field_t": _Number("T", "dipole field at the surface on the magnetic equator"),
+        "pole_latitude_deg": _Number("deg", "north geomagnetic pole latitude"),
+        "pole_longitude_deg": _Number("deg", "north geomagnetic pole longitude, east positive"),
+        "greenwich_angle_deg": _Number("deg", "sidereal angle of Greenwich at t = 0"),
+    },
+    Case: {
+        "name": _Text("label used in outputs"),
+        "orbit": _Table(Orbit, "circular orbit"),
+        "sun": _Table(Sun, "the sun, fixed during the data span"),
+        "field": _Table(Field, "centred tilted dipole, DGRF 1970 (optional table)"),
+    },
+}
+
+_BOOM_LABELS = (
+    "boom a: up and forward (+b1, -b3)", "boom b: up and back (-b1, -b3)", "boom c: down and back (-b1, +b3)",
+    "boom d: down and forward (+b1, +b3)",
+)
+
+for _cls, _entries in _SCHEMA.items():  # the schema must cover each dataclass exactly
+    assert set(_entries) == {f.name for f in dataclasses.fields(_cls)}, _cls
+
+
+class _FieldError(GGFitError):
+    """A refusal already carrying its field path (no file name yet)."""
+
+
+def _join(path: str, name: str) -> str:
+    return f"{path}.{name}" if path else name
+
+
+def _unit_phrase(unit: str) -> str:
+    return f"a number in {unit}" if unit else "a dimensionless number"
+
+
+def _in(unit: str) -> str:
+    return f" in {unit}" if unit else ""
+
+
+def _describe(value) -> str:
+    if isinstance(value, str):
+        return f"the string {value!r}"
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return f"an array of {len(value)}"
+    return repr(value)
+
+
+def _number(value, unit: str, path: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _FieldError(f"{path}: expected {_unit_phrase(unit)}, got {_describe(value)}")
+    if not math.isfinite(value):
+        raise _FieldError(f"{path}: must be finite, got {value!r}")
+    return float(value)
+
+
+def _value(spec, value, path: str):
+    if isinstance(spec, _Number):
+        return _number(value, spec.unit, path)
+    if isinstance(spec, _Vector):
+        if not isinstance(value, list) or len(value) != spec.size:
+            raise _FieldError(
+                f"{path}: expected an array of {spec.size} numbers{_in(spec.unit)}, got {_describe(value)}"
+            )
+        return tuple(_number(v, spec.unit, f"{path}[{k}]") for k, v in enumerate(value))
+    if isinstance(spec, _Text):
+        if not isinstance(value, str):
+            raise _FieldError(f"{path}: expected a string, got {_describe(value)}")
+        return value
+    if isinstance(spec, _Table):
+        if not isinstance(value, dict):
+            raise _FieldError(f"{path}: expected a table [{path}], got {_describe(value)}")
+        return _build(spec.cls, value, path)
+    if isinstance(spec, _Tables):
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables, got {_describe(value)}")
+        if len(value) != spec.count:
+            raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables ({spec.doc}), got {len(value)}")
+        return tuple(_build(spec.cls, v, f"{path}[{k}]") for k, v in enumerate(value))
+    raise TypeError(spec)  # pragma: no cover - the schema is fixed above
+
+
+def _kind(spec) -> str:
+    if isinstance(spec, _Number):
+        return _unit_phrase(spec.unit)
+    if isinstance(spec, _Vector):
+        return f"an array of {spec.size} numbers{_in(spec.unit)}"
+    if isinstance(spec, _Text):
+        return "a string"
+    if isinstance(spec, _Table):
+        return "a table"
+    return f"{spec.count} tables"
+
+
+def _build(cls: type, table: dict, path: str):
+    """One dataclass from one TOML table, refusing unknown, missing and ill-typed keys."""
+    schema = _SCHEMA[cls]
+    for key in table:
+        if key not in schema:
+            raise _FieldError(f"{_join(path, key)}: unknown key (expected one of {', '.join(schema)})")
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        spec = schema[f.name]
+        if f.name not in table:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise _FieldError(f"{_join(path, f.name)}: missing ({_kind(spec)})")
+            continue
+        kwargs[f.name] = _value(spec, table[f.name], _join(path, f.name))
+    try:
+        return cls(**kwargs)
+    except _FieldError:
+        raise
+    except GGFitError as exc:
+        raise _FieldError(_locate(str(exc), schema, path)) from None
+
+
+def _locate(message: str, schema: dict, path: str) -> str:
+    """Turn a dataclass message 'angle_deg must lie in ...' into 'booms[2].angle_deg: must lie in ...'."""
+    for name in sorted(schema, key=len, reverse=True):
+        for sep in (": ", " "):
+            if message.startswith(name + sep):
+                return f"{_join(path, name)}: {message[len(name) + len(sep):]}"
+    return f"{path}: {message}" if path else message
+
+
+def _parse(cls: type, text: str, source: str):
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise GGFitError(f"{source}: not valid TOML: {exc}") from None
+    try:
+        return _build(cls, table, "")
+    except _FieldError as exc:
+        raise GGFitError(f"{source}: {exc}") from None
+
+
+def _read(path) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise GGFitError(f"{path}: not a UTF-8 text file") from None
+    except OSError as exc:
+        raise GGFitError(f"{path}: cannot read ({exc.strerror or exc})") from None
+
+
+def parse_satellite(text: str, source: str = "<string>") -> Satellite:
+    """A Satellite from TOML text; `source` names it in error messages."""
+    return _parse(Satellite, text, source)
+
+
+def parse_case(text: str, source: str = "<string>") -> Case:
+    """A Case from TOML text; `source` names it in error messages."""
+    return _parse(Case, text, source)
+
+
+def load_satellite(path) -> Satellite:
+    """A Satellite from a TOML file."""
+    return parse_satellite(_read(path), str(path))
+
+
+def load_case(path) -> Case:
+    """A Case from a TOML file."""
+    return parse_case(_read(path), str(path))
+
+
+def _looks_like_path(text: str) -> bool:
+    return text.lower().endswith(".toml") or os.sep in text or "/" in text or Path(text).is_file()
+
+
+def _resolve(name_or_path, presets: dict, key: str, load, kind: str):
+    text = str(name_or_path)
+    preset = text.lower() if key == "lower" else text.upper()
+    if preset in presets:
+        return presets[preset]
+    if _looks_like_path(text):
+        return load(text)
+    raise GGFitError(f"unknown {kind} {text!r}: give a preset ({', '.join(presets)}) or a .toml file")
+
+
+def resolve_satellite(name_or_path) -> Satellite:
+    """A preset by name (actual, assumed; any letter case) or a satellite TOML file."""
+    return _resolve(name_or_path, SATELLITES, "lower", load_satellite, "satellite")
+
+
+def resolve_case(name_or_path) -> Case:
+    """A preset by name (I, II, III, IV; any letter case) or a case TOML file."""
+    return _resolve(name_or_path, CASES, "upper", load_case, "case")
+
+
+# --- writing: a hand-written TOML serializer for these dataclasses ------------------------------
+
+
+def _toml_float(value: float) -> str:
+    text = repr(float(value))  # shortest repr that round-trips; always a TOML float
+    return {"inf": "inf", "-inf": "-inf", "nan": "nan"}.get(text, text)
+
+
+def _toml_scalar(spec, value) -> str:
+    if isinstance(spec, _Text):
+        return json.dumps(value)  # a JSON string is a valid TOML basic string
+    if isinstance(spec, _Vector):
+        return "[" + ", ".join(_toml_float(v) for v in value) + "]"
+    return _toml_float(value)
+
+
+def _comment(spec) -> str:
+    unit = getattr(spec, "unit", "")
+    return f"  # {unit}: {spec.doc}" if unit else f"  # {spec.doc}"
+
+
+def _table_lines(obj) -> tuple[list[str], list[tuple[str, object, object]]]:
+    """Key lines of one table, and its sub-tables (name, spec, value) in schema order."""
+    schema = _SCHEMA[type(obj)]
+    lines, tables = [], []
+    for name, spec in schema.items():
+        value = getattr(obj, name)
+        if isinstance(spec, (_Table, _Tables)):
+            tables.append((name, spec, value))
+        else:
+            lines.append(f"{name} = {_toml_scalar(spec, value)}{_comment(spec)}")
+    return lines, tables
+
+
+def dumps(obj, title: str | None = None) -> str:
+    """TOML text for a Satellite or a Case; load_satellite/load_case read it back equal."""
+    if type(obj) not in (Satellite, Case):
+        raise GGFitError(f"can write a Satellite or a Case, not {type(obj).__name__}")
+    kind = "satellite" if isinstance(obj, Satellite) else "case"
+    out = [
+        f"# ggfit {kind}" + (f": {title}" if title else ""),
+        "# SI units as named in each key; angles in degrees. Edit and pass as a file path.",
+    ]
+    if isinstance(obj, Satellite):
+        out.append("# Frames: b body (b3 to nadir, b1 along the velocity), v principal axes of Table 1.")
+    lines, tables = _table_lines(obj)
+    out += lines
+    for name, spec, value in tables:
+        items = [value] if isinstance(spec, _Table) else list(value)
+        for k, item in enumerate(items):
+            sub_lines, _ = _table_lines(item)
+            out.append("")
+            if isinstance(spec, _Table):
+                out.append(f"[{name}]  # {spec.doc}")
+            else:
+                label = _BOOM_LABELS[k] if spec.cls is Boom else f"{name}[{k}]"
+                out.append(f"[[{name}]]  # {name}[{k}], {label}")
+            out += sub_lines
+    return "\n".join(out) + "\n"
+
+
+def dump(obj, path, title: str | None = None) -> None:
+    """Write dumps(obj) to path (files.write_text: temporary file, then rename)."""
+    write_text(path, dumps(obj, title))

@@ -1,0 +1,64 @@
+"""A case at a date: the sun and the Greenwich angle from a UTC epoch (ephemeris.py), the orbit kept.
+
+The paper holds the sun fixed for a data sample; a dated record's sun moves: its longitude moves
+0.986 deg a day, so a sunline held at the epoch would be 0.39 deg off at the end of a five-orbit
+span of the 1400 km orbit (`fixed_sun_error_deg`, tests/test_dates.py), more than a sensor count.
+The case at an epoch carries the longitude there and its rate (linear in time: the rate itself
+changes by less than 0.0006 deg/day per day, 1e-4 deg over five orbits). The Earth turns under
+the dipole from the epoch's Greenwich angle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from datetime import datetime
+
+import numpy as np
+
+from ggfit.io.ephemeris import (
+    SECONDS_PER_DAY,
+    format_epoch_utc,
+    greenwich_angle_deg,
+    julian_date,
+    obliquity_deg,
+    parse_epoch_utc,
+    sun_longitude_deg,
+    sun_longitude_rate_deg_per_day,
+)
+from ggfit.model.cases import Case, Sun, sun_direction_i
+
+EPOCH_KEY = "epoch_utc"  # the record header key: row times are seconds from it
+
+
+def sun_at(jd: float, moving: bool = True) -> Sun:
+    """The sun of the date: longitude, obliquity and (moving) the longitude's rate."""
+    return Sun(sun_longitude_deg(jd), obliquity_deg(jd), sun_longitude_rate_deg_per_day(jd) if moving else 0.0)
+
+
+def case_at_epoch(case: Case, epoch: datetime | None) -> Case:
+    """The case with the sun and the Greenwich angle of the epoch (None: the case as it is)."""
+    if epoch is None:
+        return case
+    jd = julian_date(epoch)
+    return replace(case, sun=sun_at(jd), field=replace(case.field, greenwich_angle_deg=greenwich_angle_deg(jd)))
+
+
+def record_epoch(record) -> datetime | None:
+    """The epoch in a record's header, or None (the paper's fixed sunline and Greenwich angle 0)."""
+    text = record.metadata.get(EPOCH_KEY)
+    return None if text is None else parse_epoch_utc(text)
+
+
+def epoch_metadata(epoch: datetime) -> dict:
+    return {EPOCH_KEY: format_epoch_utc(epoch)}
+
+
+def fixed_sun_error_deg(epoch: datetime, span_s: float) -> float:
+    """The angle between the sunline held at the epoch and the sunline span_s later (deg)."""
+    jd = julian_date(epoch)
+    a, b = sun_direction_i(sun_at(jd, False)), sun_direction_i(sun_at(jd + span_s / SECONDS_PER_DAY, False))
+    return math.degrees(math.acos(float(np.clip(a @ b, -1.0, 1.0))))
+
+
+__all__ = ["EPOCH_KEY", "case_at_epoch", "epoch_metadata", "fixed_sun_error_deg", "record_epoch", "sun_at"]

@@ -1,0 +1,90 @@
+"""Dates to geometry: the sun's ecliptic longitude and the Greenwich angle from a UTC epoch.
+
+The paper fixes the sunline for a data sample (its table of cases); a record with an epoch takes
+it from the date. Low precision is enough for 0.1 deg sensors:
+- the sun from the Astronomical Almanac's low-precision formulae (section C, "Low precision
+  formulas for the Sun": 0.01 deg between 1950 and 2050), apparent longitude of date;
+- the Greenwich mean sidereal angle from the IAU 1982 expression (Aoki et al. 1982), UT1 taken as
+  UTC (|UT1 - UTC| < 0.9 s moves it by less than 0.004 deg).
+TT - UTC (about a minute) is neglected: the sun moves 0.0007 deg in that time.
+"""
+
+from __future__ import annotations
+
+import math
+from datetime import UTC, datetime
+
+from ggfit.support.errors import GGFitError
+
+J2000_JD = 2451545.0  # 2000 January 1, 12h
+UNIX_EPOCH_JD = 2440587.5  # 1970 January 1, 0h UTC
+SECONDS_PER_DAY = 86400.0
+VALID_YEARS = (1950, 2050)  # the Almanac's stated span for the low-precision sun
+
+
+def parse_epoch_utc(text: str) -> datetime:
+    """An ISO 8601 UTC instant ('1970-03-21T00:00:00', optionally with 'Z' or '+00:00')."""
+    value = text.strip()
+    if value.endswith("Z"):
+        value = value[:-1] + "+00:00"
+    try:
+        epoch = datetime.fromisoformat(value)
+    except ValueError:
+        raise GGFitError(f"epoch {text!r}: expected an ISO 8601 UTC time such as 1970-03-21T00:00:00") from None
+    if epoch.tzinfo is None:
+        epoch = epoch.replace(tzinfo=UTC)
+    elif epoch.utcoffset().total_seconds() != 0.0:
+        raise GGFitError(f"epoch {text!r}: give it in UTC (offset +00:00 or 'Z')")
+    if not VALID_YEARS[0] <= epoch.year <= VALID_YEARS[1]:
+        raise GGFitError(
+            f"epoch {text!r}: the solar ephemeris holds 0.01 deg only in {VALID_YEARS[0]}-{VALID_YEARS[1]}")
+    return epoch
+
+
+def format_epoch_utc(epoch: datetime) -> str:
+    """The ISO 8601 form written into records and AEM files (microseconds kept, 'Z' for UTC)."""
+    return epoch.astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
+
+
+def julian_date(epoch: datetime) -> float:
+    """Julian date of a UTC instant (days)."""
+    return UNIX_EPOCH_JD + epoch.astimezone(UTC).timestamp() / SECONDS_PER_DAY
+
+
+def sun_longitude_deg(jd: float) -> float:
+    """Apparent ecliptic longitude of the sun (deg, 0..360), Astronomical Almanac low precision."""
+    n = jd - J2000_JD
+    mean_longitude = 280.460 + 0.9856474 * n
+    anomaly = math.radians(357.528 + 0.9856003 * n)
+    return (mean_longitude + 1.915 * math.sin(anomaly) + 0.020 * math.sin(2.0 * anomaly)) % 360.0
+
+
+def sun_longitude_rate_deg_per_day(jd: float) -> float:
+    """d/dt of `sun_longitude_deg` (deg/day): 0.953 in early July to 1.019 in early January."""
+    anomaly = math.radians(357.528 + 0.9856003 * (jd - J2000_JD))
+    return 0.9856474 + math.radians(0.9856003) * (1.915 * math.cos(anomaly) + 0.040 * math.cos(2.0 * anomaly))
+
+
+def obliquity_deg(jd: float) -> float:
+    """Obliquity of the ecliptic (deg), Astronomical Almanac low precision."""
+    return 23.439 - 0.0000004 * (jd - J2000_JD)
+
+
+def greenwich_angle_deg(jd: float) -> float:
+    """Greenwich mean sidereal angle (deg, 0..360), IAU 1982, UT1 = UTC."""
+    d = jd - J2000_JD
+    t = d / 36525.0
+    return (280.46061837 + 360.98564736629 * d + 0.000387933 * t**2 - t**3 / 38710000.0) % 360.0
+
+
+def sun_radec_deg(jd: float) -> tuple[float, float]:
+    """Right ascension (0..360) and declination of the sun (deg), from its longitude and the obliquity."""
+    lam, eps = math.radians(sun_longitude_deg(jd)), math.radians(obliquity_deg(jd))
+    ra = math.degrees(math.atan2(math.cos(eps) * math.sin(lam), math.cos(lam))) % 360.0
+    return ra, math.degrees(math.asin(math.sin(eps) * math.sin(lam)))
+
+
+__all__ = [
+    "format_epoch_utc", "greenwich_angle_deg", "julian_date", "obliquity_deg", "parse_epoch_utc",
+    "sun_longitude_deg", "sun_longitude_rate_deg_per_day", "sun_radec_deg",
+]

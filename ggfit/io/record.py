@@ -1,0 +1,334 @@
+"""The observation record: a CSV of instrument readings with a commented header.
+
+One row per reading; angles in deg and variances in deg^2 in the file and in this record's
+arrays (the names say so). Which instruments, heads, counts and values a row may hold is
+the instrument registry's (`instruments.INSTRUMENTS`).
+"""
+
+import dataclasses
+import math
+import os
+import re
+import types
+
+import numpy as np
+
+from ggfit.model.instruments import INSTRUMENTS
+from ggfit.support.errors import GGFitError
+from ggfit.support.files import write_text
+
+FORMAT_VERSION = "1"
+TITLE = "ggfit observation record"
+UNITS = "time_s s; counts dimensionless; angles deg; variances deg^2"
+COLUMNS = (
+    "time_s", "instrument", "head", "count_1", "count_2", "angle_1_deg", "angle_2_deg", "variance_1_deg2",
+    "variance_2_deg2",
+)
+INSTRUMENT_HEADS = {name: spec.heads for name, spec in INSTRUMENTS.items()}
+REQUIRED_KEYS = ("format_version", "instruments")
+_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
+_INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
+_KEY = re.compile(r"[^:#\s]([^:\n\r]*[^:\s])?")
+_NOT_FINITE = re.compile(r"[+-]?(nan|inf|infinity)", re.IGNORECASE)
+
+
+@dataclasses.dataclass(frozen=True)
+class ObservationRecord:
+    """Readings as read-only column arrays (counts as floats, NaN where a damper has no second value)."""
+
+    time_s: np.ndarray
+    instrument: np.ndarray
+    head: np.ndarray
+    count_1: np.ndarray
+    count_2: np.ndarray
+    angle_1_deg: np.ndarray
+    angle_2_deg: np.ndarray
+    variance_1_deg2: np.ndarray
+    variance_2_deg2: np.ndarray
+    metadata: types.MappingProxyType
+
+    def __post_init__(self):
+        for name in COLUMNS:
+            dtype = {"instrument": str, "head": np.int64}.get(name, float)
+            column = np.array(getattr(self, name), dtype=dtype)
+            column.setflags(write=False)
+            object.__setattr__(self, name, column)
+        if len({len(getattr(self, name)) for name in COLUMNS}) != 1:
+            raise GGFitError("record columns differ in length")
+        object.__setattr__(self, "metadata", types.MappingProxyType(dict(self.metadata)))
+
+    def __len__(self):
+        return len(self.time_s)
+
+    @property
+    def instruments(self):
+        """Instrument names listed in the header."""
+        return tuple(name.strip() for name in self.metadata.get("instruments", "").split(",") if name.strip())
+
+    def select(self, instrument):
+        """The rows of one instrument ("sun", "horizon" or "damper") as a new record."""
+        if instrument not in INSTRUMENT_HEADS:
+            expected = ", ".join(INSTRUMENT_HEADS)
+            raise GGFitError(f"unknown instrument {instrument!r}; expected one of {expected}")
+        rows = self.instrument == instrument
+        return dataclasses.replace(self, **{name: getattr(self, name)[rows] for name in COLUMNS})
+
+    @classmethod
+    def from_readings(cls, readings, metadata):
+        """Record from instrument readings in SI (fields as `ggfit.instruments.READING_DTYPE`)."""
+        columns = {name: readings[name] for name in ("time_s", "instrument", "head", "count_1", "count_2")}
+        for i in (1, 2):
+            columns[f"angle_{i}_deg"] = np.degrees(readings[f"angle_{i}_rad"])
+            columns[f"variance_{i}_deg2"] = np.degrees(np.degrees(readings[f"variance_{i}_rad2"]))
+        return cls(metadata=metadata, **columns)
+
+
+def _fail(path, line, reason):
+    raise GGFitError(f"{path}:{line}: {reason}")
+
+
+def _shown(text):
+    return repr(text if len(text) <= 24 else text[:21] + "...")
+
+
+def _parse_header(path, lines):
+    """Metadata from the leading '# key: value' lines, and the index of the column line."""
+    metadata, where = {}, {}
+    for index, line in enumerate(lines):
+        if not line.startswith("#"):
+            break
+        key, colon, value = line[1:].partition(":")
+        if colon and key.strip():
+            metadata[key.strip()] = value.strip()
+            where[key.strip()] = index + 1
+    else:
+        _fail(path, max(len(lines), 1), "no column line after the header" if lines else "empty file")
+    for key in REQUIRED_KEYS:
+        if key not in metadata:
+            _fail(path, index + 1, f"header has no '{key}:' line")
+    if "case" not in metadata and "orbit" not in metadata:
+        _fail(path, index + 1, "header has neither a 'case:' nor an 'orbit:' line")
+    if metadata["format_version"] != FORMAT_VERSION:
+        version = _shown(metadata["format_version"])
+        _fail(path, where["format_version"], f"format_version must be {FORMAT_VERSION}, not {version}")
+    if "units" in metadata and metadata["units"] != UNITS:
+        _fail(path, where["units"], f"units must be '{UNITS}'")
+    listed = [name.strip() for name in metadata["instruments"].split(",")]
+    for name in listed:
+        if name not in INSTRUMENT_HEADS or listed.count(name) > 1:
+            reason = f"instruments must list distinct names from {', '.join(INSTRUMENTS)}; got {_shown(name)}"
+            _fail(path, where["instruments"], reason)
+    return metadata, index
+
+
+def _number(path, line, column, text):
+    if _NUMBER.fullmatch(text):
+        value = float(text)
+        if math.isfinite(value):
+            return value
+    if _NOT_FINITE.fullmatch(text) or _NUMBER.fullmatch(text):
+        _fail(path, line, f"{column} is not finite: {_shown(text)}")
+    _fail(path, line, f"{column} is not a number: {_shown(text)}")
+
+
+def _count(path, line, column, text, instrument):
+    if not _INTEGER.fullmatch(text):
+        _number(path, line, column, text)
+        _fail(path, line, f"{column} is not an integer: {_shown(text)}")
+    top = INSTRUMENTS[instrument].count_max
+    if len(text) > 6 or abs(int(text)) > top:
+        _fail(path, line, f"{column} {_shown(text)} is outside -{top}..{top}")
+    return float(int(text))
+
+
+def _second_values(path, line, instrument, fields):
+    """count_2, angle_2_deg, variance_2_deg2: required on sun and horizon rows, empty on damper rows."""
+    names = ("count_2", "angle_2_deg", "variance_2_deg2")
+    if INSTRUMENTS[instrument].values < 2:
+        for name, text in zip(names, fields):
+            if text:
+                _fail(path, line, f"{name} must be empty on a {instrument} row")
+        return math.nan, math.nan, math.nan
+    for name, text in zip(names, fields):
+        if not text:
+            _fail(path, line, f"{name} is missing on a {instrument} row")
+    return (
+        _count(path, line, names[0], fields[0], instrument),
+        _number(path, line, names[1], fields[1]),
+        _number(path, line, names[2], fields[2]),
+    )
+
+
+def _parse_row(path, line, text, listed):
+    """One reading as a tuple in COLUMNS order."""
+    fields = [field.strip() for field in text.split(",")]
+    if len(fields) != len(COLUMNS):
+        _fail(path, line, f"expected {len(COLUMNS)} values, found {len(fields)}")
+    time_s, instrument, head = fields[:3]
+    if instrument not in INSTRUMENT_HEADS:
+        _fail(path, line, f"unknown instrument {_shown(instrument)}")
+    if instrument not in listed:
+        _fail(path, line, f"instrument {instrument} is not listed in the header's instruments")
+    if not _INTEGER.fullmatch(head) or len(head) > 6 or int(head) not in INSTRUMENT_HEADS[instrument]:
+        heads = INSTRUMENT_HEADS[instrument]
+        allowed = f"{heads[0]}..{heads[-1]}" if len(heads) > 1 else str(heads[0])
+        _fail(path, line, f"head of a {instrument} row must be {allowed}, not {_shown(head)}")
+    count_2, angle_2, variance_2 = _second_values(path, line, instrument, fields[4:9:2])
+    row = (
+        _number(path, line, "time_s", time_s),
+        instrument,
+        int(head),
+        _count(path, line, "count_1", fields[3], instrument),
+        count_2,
+        _number(path, line, "angle_1_deg", fields[5]),
+        angle_2,
+        _number(path, line, "variance_1_deg2", fields[7]),
+        variance_2,
+    )
+    for name, value in (("variance_1_deg2", row[7]), ("variance_2_deg2", row[8])):
+        if value <= 0.0:
+            _fail(path, line, f"{name} must be positive, not {value!r}")
+    return row
+
+
+_SECOND = ("count_2", "angle_2_deg", "variance_2_deg2")
+
+
+def _fast_cells(body):
+    """The cells of the non-blank rows as columns (lists of str), or None if the count of cells is off.
+
+    A row with a cell too few or too many shifts every later row's instrument cell onto a number,
+    which `_fast_columns_valid` refuses, so one count over the whole body suffices.
+    """
+    body = [line for line in body if line.strip()]
+    text = "\n".join(body)
+    if not body or not text.isascii() or "_" in text:
+        return None  # float() and int() accept what the row parser refuses: digits of other scripts, 1_000
+    cells = text.replace("\n", ",").split(",")
+    if len(cells) != len(COLUMNS) * len(body):
+        return None
+    return {name: cells[k::len(COLUMNS)] for k, name in enumerate(COLUMNS)}
+
+
+def _fast_column(name, cells):
+    """One column as an array: counts and heads as integers, the rest as floats; empty cells NaN."""
+    if name == "instrument":
+        return np.array([c.strip() for c in cells])
+    if name == "head":
+        return np.array(list(map(int, cells)), dtype=np.int64)
+    convert = int if name.startswith("count") else float
+    if "" not in cells:  # map without a test per cell: twice as fast (a million rows of floats in 0.25 s)
+        return np.fromiter(map(convert, cells), dtype=float, count=len(cells))
+    return np.array([convert(c) if c else math.nan for c in cells], dtype=float)
+
+
+def _fast_columns(body, listed):
+    """Columns of well-formed rows, vectorized (a million rows in seconds); None if any row needs the
+    row-by-row parser, which then says which line is wrong and why."""
+    cells = _fast_cells(body)
+    if cells is None:
+        return None
+    try:
+        columns = {name: _fast_column(name, cells[name]) for name in COLUMNS}
+    except ValueError:
+        return None
+    empty = {name: np.isnan(columns[name]) for name in _SECOND}
+    return columns if _fast_columns_valid(columns, empty, listed) else None
+
+
+def _fast_columns_valid(columns, empty, listed) -> bool:
+    """The row parser's rules on whole columns: listed instruments, heads, counts, values present or empty."""
+    instrument, ok = columns["instrument"], np.ones(len(columns["time_s"]), dtype=bool)
+    absent = np.all([empty[k] for k in _SECOND], axis=0)
+    present = ~np.any([empty[k] for k in _SECOND], axis=0)
+    for name, spec in INSTRUMENTS.items():
+        rows = instrument == name
+        ok[rows] &= (name in listed) & np.isin(columns["head"][rows], spec.heads)
+        ok[rows] &= (present if spec.values == 2 else absent)[rows]
+        ok[rows] &= ((np.abs(columns["count_1"][rows]) <= spec.count_max)
+                     & ~(np.abs(columns["count_2"][rows]) > spec.count_max))
+    ok &= np.isin(instrument, list(INSTRUMENTS))
+    numeric = [k for k in COLUMNS if k not in ("instrument", "head")]
+    finite = np.all([np.isfinite(columns[k]) | empty.get(k, False) for k in numeric], axis=0)
+    positive = (columns["variance_1_deg2"] > 0) & ~(columns["variance_2_deg2"] <= 0)
+    return bool(ok.all() and finite.all() and positive.all() and np.all(np.diff(columns["time_s"]) >= 0))
+
+
+def _parse(path, text):
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    metadata, column_index = _parse_header(path, lines)
+    columns = [name.strip() for name in lines[column_index].split(",")]
+    if tuple(columns) != COLUMNS:
+        _fail(path, column_index + 1, f"columns must be {','.join(COLUMNS)}")
+    listed = [name.strip() for name in metadata["instruments"].split(",")]
+    columns = _fast_columns(lines[column_index + 1:], listed)
+    if columns is not None:
+        return ObservationRecord(metadata=metadata, **columns)
+    rows = []
+    for index in range(column_index + 1, len(lines)):
+        if not lines[index].strip():
+            continue
+        row = _parse_row(path, index + 1, lines[index], listed)
+        if rows and row[0] < rows[-1][0]:
+            _fail(path, index + 1, f"time_s goes backwards ({row[0]!r} after {rows[-1][0]!r})")
+        rows.append(row)
+    if not rows:
+        _fail(path, len(lines), "no readings")
+    return ObservationRecord(metadata=metadata, **dict(zip(COLUMNS, zip(*rows))))
+
+
+def read_record(path):
+    """Read an observation record; a malformed file raises GGFitError('path:LINE: reason')."""
+    try:
+        with open(path, encoding="utf-8-sig", newline=None) as stream:  # a spreadsheet's byte-order mark is no error
+            text = stream.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GGFitError(f"{path}: cannot read: {exc}") from exc
+    return _parse(path, text)
+
+
+def _value(value, integer=False):
+    if math.isnan(value):
+        return ""
+    return str(int(value)) if integer else repr(float(value))
+
+
+def format_record(record):
+    """The file text of a record (header keys from its metadata, standard title and units)."""
+    own = {key: value for key, value in record.metadata.items() if key not in ("format_version", "units")}
+    metadata = {"format_version": FORMAT_VERSION, **own, "units": UNITS}
+    for key, value in metadata.items():
+        if not _KEY.fullmatch(key) or "\n" in str(value) or "\r" in str(value):
+            raise GGFitError(f"header key {_shown(key)} or its value cannot be written on one line")
+    lines = [f"# {TITLE}"] + [f"# {key}: {value}" for key, value in metadata.items()]
+    lines.append(",".join(COLUMNS))
+    for i in range(len(record)):
+        lines.append(
+            ",".join(
+                [
+                    _value(record.time_s[i]),
+                    str(record.instrument[i]),
+                    str(int(record.head[i])),
+                    _value(record.count_1[i], integer=True),
+                    _value(record.count_2[i], integer=True),
+                    _value(record.angle_1_deg[i]),
+                    _value(record.angle_2_deg[i]),
+                    _value(record.variance_1_deg2[i]),
+                    _value(record.variance_2_deg2[i]),
+                ]
+            )
+        )
+    return "\n".join(lines) + "\n"
+
+
+def write_record(record, path):
+    """Write a record atomically (files.write_text), checked first by the reader's rules."""
+    path = os.fspath(path)
+    text = format_record(record)
+    _parse(path, text)
+    try:
+        write_text(path, text)
+    except OSError as exc:
+        raise GGFitError(f"{path}: cannot write: {exc}") from exc

@@ -1,0 +1,203 @@
+"""The environment: circular orbit and orbit frame, sun, Earth shadow, dipole field, solar pressure.
+
+Pure CasADi expressions of time (SX or MX), so the same code serves the simulator and the fit.
+Frames (model.md): inertial i (x to Aries, z to the north pole); orbit o with o1 along the
+velocity, o3 to the Earth's centre, o2 = o3 x o1 (minus the orbit normal).
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from ggfit.model import constants as c
+from ggfit.model.cases import Case, Field, Orbit, sun_direction_i, sun_orbit_angle_rad
+
+
+def orbit_position_velocity_unit(t, orbit: Orbit):
+    """Unit position and unit velocity in i at time t (s) on a circular orbit."""
+    u = orbit.mean_motion_rad_s * t + math.radians(orbit.phase_deg)
+    node, inc = math.radians(orbit.node_deg), math.radians(orbit.inclination_deg)
+    cn, sn, ci, si = math.cos(node), math.sin(node), math.cos(inc), math.sin(inc)
+    cu, su = ca.cos(u), ca.sin(u)
+    r_hat = ca.vertcat(cu * cn - su * ci * sn, cu * sn + su * ci * cn, su * si)
+    v_hat = ca.vertcat(-su * cn - cu * ci * sn, -su * sn + cu * ci * cn, cu * si)
+    return r_hat, v_hat
+
+
+def orbit_frame(t, orbit: Orbit):
+    """C_oi, the 3x3 matrix taking components in i to components in o (rows o1, o2, o3)."""
+    r_hat, v_hat = orbit_position_velocity_unit(t, orbit)
+    o1, o3 = v_hat, -r_hat
+    o2 = ca.cross(o3, o1)
+    return ca.horzcat(o1, o2, o3).T
+
+
+def orbit_rate_o(orbit: Orbit) -> np.ndarray:
+    """Angular velocity of the orbit frame in o: -n o2 (o2 is minus the orbit normal)."""
+    return np.array([0.0, -orbit.mean_motion_rad_s, 0.0])
+
+
+def sunlit_fraction(r_i, s_i, width_m: float):
+    """1 in sunlight, 0 in the cylindrical Earth shadow, a smooth tanh switch of width_m.
+
+    The shadow is the cylinder of radius R_E behind the Earth. A point is lit if it is on the
+    sun side of the terminator plane or farther than R_E from the shadow axis. width_m = 0
+    gives the hard switch.
+    """
+    along = ca.dot(r_i, s_i)
+    off_axis = ca.sqrt(ca.sumsqr(r_i - along * s_i))
+    if width_m == 0.0:
+        return ca.if_else(ca.logic_or(along > 0, off_axis > c.R_EARTH_M), 1.0, 0.0)
+    lit_by_axis = 0.5 * (1.0 + ca.tanh(2.0 * (off_axis - c.R_EARTH_M) / width_m))
+    behind = 0.5 * (1.0 + ca.tanh(-2.0 * along / width_m))
+    return 1.0 - behind * (1.0 - lit_by_axis)
+
+
+def shadow_fraction_closed_form(case: Case) -> float:
+    """Fraction of a circular orbit spent in the cylindrical shadow.
+
+    With beta_s = 90 deg - gamma the sun's elevation above the orbit plane, the satellite is in
+    shadow over the arc 2 u* with cos(u*) = sqrt(1 - (R_E/a)^2) / cos(beta_s), none if that exceeds 1.
+    """
+    beta_s = math.pi / 2.0 - sun_orbit_angle_rad(case)
+    ratio = math.sqrt(1.0 - (c.R_EARTH_M / case.orbit.radius_m) ** 2) / max(math.cos(beta_s), 1e-300)
+    if ratio >= 1.0:
+        return 0.0
+    return math.acos(ratio) / math.pi
+
+
+def sun_direction_at(t, sun):
+    """Unit vector to the sun in i at time t (s; SX, MX or a number): a moving sun for a dated record."""
+    if sun.longitude_rate_deg_per_day == 0.0:
+        return ca.DM(sun_direction_i(sun))
+    lam = math.radians(sun.ecliptic_longitude_deg) + math.radians(sun.longitude_rate_deg_per_day) * t / 86400.0
+    eps = math.radians(sun.obliquity_deg)
+    return ca.vertcat(ca.cos(lam), ca.sin(lam) * math.cos(eps), ca.sin(lam) * math.sin(eps))
+
+
+def shadow_arc(case: Case, t_s: float = 0.0):
+    """(centre, half-width) of the shadow in argument of latitude (rad) for the sun at t_s, or None if always lit.
+
+    On a circular orbit r.s = cos(beta_s) cos(u - u_s); the cylinder's edge is where
+    r.s = -sqrt(a^2 - R_E^2)/a, so the shadow is |u - u_s - pi| < u* (see shadow_fraction_closed_form).
+    """
+    node, inc = math.radians(case.orbit.node_deg), math.radians(case.orbit.inclination_deg)
+    s = sun_direction_i(case.sun, t_s)
+    x_node = np.array([math.cos(node), math.sin(node), 0.0])
+    y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
+    a_cos, a_sin = float(s @ x_node), float(s @ y_node)
+    amplitude = math.hypot(a_cos, a_sin)
+    edge = math.sqrt(1.0 - (c.R_EARTH_M / case.orbit.radius_m) ** 2)
+    if amplitude <= edge:
+        return None
+    return math.atan2(a_sin, a_cos) + math.pi, math.acos(edge / amplitude)
+
+
+def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
+    """Times (s) in (t0, t1) where the satellite enters or leaves the cylindrical shadow."""
+    if case.sun.longitude_rate_deg_per_day != 0.0:
+        return _moving_sun_boundaries(case, t0, t1)
+    arc = shadow_arc(case)
+    if arc is None:
+        return np.zeros(0)
+    centre, half = arc
+    n, u0 = case.orbit.mean_motion_rad_s, math.radians(case.orbit.phase_deg)
+    times = []
+    for edge_u in (centre - half, centre + half):
+        k_first = math.floor((n * t0 + u0 - edge_u) / (2 * math.pi))
+        k = k_first
+        while True:
+            tk = (edge_u + 2 * math.pi * k - u0) / n
+            if tk >= t1:
+                break
+            if tk > t0:
+                times.append(tk)
+            k += 1
+    return np.array(sorted(times))
+
+
+MOVING_SUN_ITERATIONS = 3  # fixed-point steps on each edge time: the sun moves 0.08 deg an orbit, so 3 reach 1e-9 s
+
+
+def _moving_sun_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
+    """Shadow edges of a moving sun: each edge time solved with the arc of the sun at that time."""
+    n, u0, period = case.orbit.mean_motion_rad_s, math.radians(case.orbit.phase_deg), case.orbit.period_s
+    times = []
+    for k in range(math.floor(t0 / period) - 1, math.ceil(t1 / period) + 2):
+        for side in (-1.0, 1.0):
+            tk = (k + 0.5) * period
+            for _ in range(MOVING_SUN_ITERATIONS):
+                arc = shadow_arc(case, tk)
+                if arc is None:
+                    break
+                centre, half = arc
+                edge_u = centre + side * half
+                tk = (edge_u - u0 + 2 * math.pi * round((n * tk + u0 - edge_u) / (2 * math.pi))) / n
+            if arc is not None and t0 < tk < t1:
+                times.append(tk)
+    times = np.sort(np.array(times))
+    return times[np.r_[True, np.diff(times) > 1e-6]] if times.size else times
+
+
+def is_sunlit(case: Case, t) -> np.ndarray:
+    """Hard cylindrical shadow test at times t (s): True where lit."""
+    t = np.asarray(t, dtype=float)
+    centre, half = _shadow_arcs(case, t)
+    u = case.orbit.mean_motion_rad_s * t + math.radians(case.orbit.phase_deg)
+    off = np.angle(np.exp(1j * (u - centre)))
+    return ~(half > 0.0) | (np.abs(off) >= half)
+
+
+def _shadow_arcs(case: Case, t: np.ndarray):
+    """`shadow_arc` of the sun at each time t, vectorized: (centre, half-width); half NaN where always lit."""
+    node, inc = math.radians(case.orbit.node_deg), math.radians(case.orbit.inclination_deg)
+    lam = np.radians(case.sun.ecliptic_longitude_deg + case.sun.longitude_rate_deg_per_day * t / 86400.0)
+    eps = math.radians(case.sun.obliquity_deg)
+    s = np.stack([np.cos(lam), np.sin(lam) * math.cos(eps), np.sin(lam) * math.sin(eps)], axis=-1)
+    x_node = np.array([math.cos(node), math.sin(node), 0.0])
+    y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
+    a_cos, a_sin = s @ x_node, s @ y_node
+    amplitude = np.hypot(a_cos, a_sin)
+    edge = math.sqrt(1.0 - (c.R_EARTH_M / case.orbit.radius_m) ** 2)
+    with np.errstate(invalid="ignore"):
+        half = np.where(amplitude > edge, np.arccos(np.minimum(edge / amplitude, 1.0)), np.nan)
+    return np.arctan2(a_sin, a_cos) + math.pi, half
+
+
+def dipole_axis_i(t, field: Field):
+    """Unit vector of the Earth's dipole moment in i (toward the south geomagnetic pole)."""
+    lat, lon = math.radians(field.pole_latitude_deg), math.radians(field.pole_longitude_deg)
+    angle = math.radians(field.greenwich_angle_deg) + c.EARTH_RATE_RAD_S * t + lon
+    north = ca.vertcat(math.cos(lat) * ca.cos(angle), math.cos(lat) * ca.sin(angle), math.sin(lat))
+    return -north
+
+
+def dipole_field_i(t, r_hat_i, radius_m: float, field: Field):
+    """Field of the centred tilted dipole, in tesla, in i: B0 (R_E/r)^3 [3 (m.r) r - m]."""
+    m_hat = dipole_axis_i(t, field)
+    scale = field.equatorial_field_t * (c.R_EARTH_M / radius_m) ** 3
+    return scale * (3.0 * ca.dot(m_hat, r_hat_i) * r_hat_i - m_hat)
+
+
+def cylinder_force_per_length(axis, sun, diameter_m: float, reflectivity: float):
+    """Solar force per unit length on a thin cylinder (N/m), in the frame of axis and sun.
+
+    f = -P D sin(g) [(1 - rho) s + (4/3) rho sin(g) u]  (model.md), g the angle between the
+    axis and the sunline s, u the unit part of s normal to the axis. sin(g) u is the normal
+    part of s itself, so no division appears.
+    """
+    normal = sun - ca.dot(sun, axis) * axis
+    sin_g = ca.sqrt(ca.sumsqr(normal) + 1e-30)
+    return (
+        -c.SOLAR_PRESSURE_N_M2
+        * diameter_m
+        * ((1.0 - reflectivity) * sin_g * sun + (4.0 / 3.0) * reflectivity * sin_g * normal)
+    )
+
+
+def sphere_force(sun, radius_m: float):
+    """Solar force on an absorbing sphere (N): -P pi r^2 s, acting at its centre."""
+    return -c.SOLAR_PRESSURE_N_M2 * math.pi * radius_m**2 * sun

@@ -1,0 +1,264 @@
+"""The satellite as frozen data: Table 1 of TN D-5592, "actual" and "assumed".
+
+Geometry (model.md): four main booms in the b1-b3 plane as an X, each at beta from the
+vertical b3; b3 points to nadir, so "up" is -b3. Boom a points up and forward
+(+b1, -b3), b up and back, c down and back, d down and forward. The damper rod lies
+horizontal at azimuth eta from v1 and turns about the horizontal hinge axis normal to it.
+
+Inertia convention (model.md): Table 1's I12, I13, I23 are product integrals (I12 = integral of
+x y dm, the convention of the paper's time), so the tensor element is J12 = -I12. The rod along
+(cos eta, sin eta, 0) adds the tensor element -I_d sin(eta) cos(eta); cancelling the main body's
+J12 = -58.8 kg m^2 (assumed values) puts it at eta = -37.03 deg.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ggfit.support.errors import GGFitError
+
+BOOM_SIGNS = ((1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, 1.0))  # (b1, b3) signs of booms a..d
+
+
+@dataclass(frozen=True)
+class Boom:
+    """One main boom (Table 1, "Main booms")."""
+
+    length_m: float
+    diameter_m: float
+    tip_mass_kg: float
+    reflectivity: float  # specular fraction, the rest absorbed
+    bending_radius_m: float  # minimum radius of curvature due to solar radiation
+    angle_deg: float  # beta, acute angle from the vertical b3
+
+    def __post_init__(self):
+        _positive("length_m", self.length_m)
+        _positive("diameter_m", self.diameter_m)
+        _nonnegative("tip_mass_kg", self.tip_mass_kg)
+        _positive("bending_radius_m", self.bending_radius_m)
+        if not 0.0 <= self.reflectivity <= 1.0:
+            raise GGFitError(f"reflectivity must lie in 0..1, got {self.reflectivity}")
+        if not 0.0 <= self.angle_deg <= 90.0:
+            raise GGFitError(f"angle_deg must lie in 0..90 deg, got {self.angle_deg}")
+
+
+@dataclass(frozen=True)
+class Damper:
+    """The damper rod and its hinge (Table 1, "Damper booms"; model.md)."""
+
+    inertia_kg_m2: float  # about the hinge axis
+    boom_length_m: float  # each of the two collinear booms
+    tip_mass_kg: float
+    spring_n_m_per_rad: float  # signed as in Table 1: negative is restoring
+    damping_n_m_s_per_rad: float  # signed as in Table 1: negative is dissipative
+    bias_deg: float  # theta_ds, spring zero relative to the rod's horizontal position
+    azimuth_deg: float  # eta, rod direction from v1 toward v2 in the horizontal plane
+
+    def __post_init__(self):
+        _positive("inertia_kg_m2", self.inertia_kg_m2)
+        _positive("boom_length_m", self.boom_length_m)
+        _nonnegative("tip_mass_kg", self.tip_mass_kg)
+        if self.spring_n_m_per_rad > 0.0:
+            raise GGFitError("spring_n_m_per_rad must be <= 0 (Table 1 sign: negative restores)")
+        if self.damping_n_m_s_per_rad > 0.0:
+            raise GGFitError("damping_n_m_s_per_rad must be <= 0 (Table 1 sign: negative dissipates)")
+        if not -90.0 <= self.azimuth_deg <= 90.0:
+            raise GGFitError(f"azimuth_deg must lie in -90..90 deg, got {self.azimuth_deg}")
+
+    def rod_axis_v(self) -> np.ndarray:
+        """Unit vector along the rod at delta = 0, in v."""
+        eta = math.radians(self.azimuth_deg)
+        return np.array([math.cos(eta), math.sin(eta), 0.0])
+
+    def hinge_axis_v(self) -> np.ndarray:
+        """Unit hinge axis, horizontal and normal to the rod, in v."""
+        eta = math.radians(self.azimuth_deg)
+        return np.array([-math.sin(eta), math.cos(eta), 0.0])
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """A priori 1-sigma uncertainties of what the fit holds fixed: the consider covariance's inputs (issue 14).
+
+    Defaults are what an engineer would assume before flight, each sized by what it is made of and set
+    beside Table 1's own actual-minus-assumed differences (the paper's only pre- and post-flight pair):
+    - moments 3% of I11 (tip masses and boom lengths; Table 1: -2.0%) and 7% of I33, which the booms'
+      off-vertical angle sets: one degree of beta moves sin^2(beta) by 2 cot(beta) x 1 deg = 7% at 26.7 deg
+      (Table 1: +10.6%). The booms lie in the b1-b3 plane, so I22 follows, dI22 = dI11 + dI33 (independent
+      3% errors would break the triangle inequality: assumed I22 is 15.6 kg m^2 below I11 + I33); the hub's
+      own non-planar share of I22 has 5 kg m^2 (Table 1: I22 - I11 - I33 = -15.6 assumed, -11.0 actual);
+    - product integrals 10 kg m^2 (a ground balance; Table 1: 6.2, 6.6, -5.0 kg m^2);
+    - boom length 0.5 m of 30 m (deployment; Table 1: -0.3..+0.7 m), angle 1 deg (Table 1: -1.1..+1.5 deg);
+    - reflectivity 0.04 (coating ageing; Table 1: -0.02..-0.06);
+    - bending radius 30% (the thermal gradient is the least known; Table 1: -20..-43%);
+    - damper: Table 1 gives its inertia, spring and damping once, for actual and assumed alike (measured on
+      the ground, not in doubt): inertia 1% (rod and tip masses weighed), spring 2% (a torsion spring's
+      stiffness), damping 5% (it drifts with temperature); spring zero 0.5 deg (Table 1: 0.5 deg);
+    - reading biases: sun sensor 0.05 deg per angle and head (alignment on the ground to 3 arcmin),
+      horizon scanner 0.1 deg per axis, damper angle indicator 0.2 deg.
+    """
+
+    moments_fraction: tuple = (0.03, 0.07)  # of I11 and I33; I22 follows them (planar booms)
+    hub_moment_kg_m2: float = 5.0  # the hub's own share of I22 beyond I11 + I33
+    products_kg_m2: float = 10.0
+    boom_length_m: float = 0.5
+    boom_angle_deg: float = 1.0
+    reflectivity: float = 0.04
+    bending_radius_fraction: float = 0.3
+    damper_inertia_fraction: float = 0.01
+    damper_spring_fraction: float = 0.02
+    damper_damping_fraction: float = 0.05
+    damper_bias_deg: float = 0.5
+    sun_bias_deg: float = 0.05
+    horizon_bias_deg: float = 0.1
+    damper_reading_bias_deg: float = 0.2
+
+    def __post_init__(self):
+        if len(self.moments_fraction) != 2:
+            raise GGFitError("moments_fraction: expected 2 fractions (of I11 and I33; I22 follows them)")
+        for k, v in enumerate(self.moments_fraction):
+            _nonnegative(f"moments_fraction[{k}]", v)
+        for name in ("hub_moment_kg_m2", "products_kg_m2", "boom_length_m", "boom_angle_deg", "reflectivity",
+                     "bending_radius_fraction",
+                     "damper_inertia_fraction", "damper_spring_fraction", "damper_damping_fraction",
+                     "damper_bias_deg", "sun_bias_deg", "horizon_bias_deg", "damper_reading_bias_deg"):
+            _nonnegative(name, getattr(self, name))
+
+
+@dataclass(frozen=True)
+class Satellite:
+    """The whole satellite (Table 1). Vectors are in b; the inertia is in v."""
+
+    mass_kg: float
+    inertia_kg_m2: tuple  # main body (I11, I22, I33, I12, I13, I23) in v; I12.. are product integrals
+    booms: tuple  # four Boom, in the order a, b, c, d
+    damper: Damper
+    com_offset_m: tuple  # centre of mass relative to the centre of the sphere, in b
+    dipole_wb_m: tuple  # residual magnetic dipole (Coulombian, Wb m), in b
+    sphere_radius_m: float
+    tolerances: Tolerances = field(default_factory=lambda: Tolerances())  # 1-sigma of what the fit holds fixed
+
+    def __post_init__(self):
+        _positive("mass_kg", self.mass_kg)
+        _positive("sphere_radius_m", self.sphere_radius_m)
+        if len(self.booms) != 4:
+            raise GGFitError(f"booms: expected 4 main booms (a, b, c, d), got {len(self.booms)}")
+        _vector("com_offset_m", self.com_offset_m)
+        _vector("dipole_wb_m", self.dipole_wb_m)
+        if len(self.inertia_kg_m2) != 6:
+            raise GGFitError("inertia_kg_m2: expected 6 values (I11, I22, I33, I12, I13, I23)")
+        check_inertia("inertia_kg_m2", self.main_inertia_v())
+        check_inertia("total inertia", self.total_inertia_v())
+
+    def main_inertia_v(self) -> np.ndarray:
+        """Main-body inertia tensor in v (booms included, damper rod excluded); J12 = -I12 (Table 1)."""
+        i11, i22, i33, i12, i13, i23 = self.inertia_kg_m2
+        return np.array([[i11, -i12, -i13], [-i12, i22, -i23], [-i13, -i23, i33]], dtype=float)
+
+    def damper_inertia_v(self, delta_rad: float = 0.0) -> np.ndarray:
+        """Inertia of the rod about its centre (the hinge), a thin rod, in v."""
+        e = rod_direction(self.damper.rod_axis_v(), self.damper.hinge_axis_v(), delta_rad)
+        return self.damper.inertia_kg_m2 * (np.eye(3) - np.outer(e, e))
+
+    def total_inertia_v(self) -> np.ndarray:
+        """Whole-satellite inertia in v with the damper at rest."""
+        return self.main_inertia_v() + self.damper_inertia_v(0.0)
+
+    def boom_axes_b(self) -> np.ndarray:
+        """(4, 3) unit vectors along booms a..d in b."""
+        rows = []
+        for boom, (s1, s3) in zip(self.booms, BOOM_SIGNS):
+            beta = math.radians(boom.angle_deg)
+            rows.append([s1 * math.sin(beta), 0.0, s3 * math.cos(beta)])
+        return np.array(rows)
+
+
+def rod_direction(e0, h, delta_rad: float) -> np.ndarray:
+    """Rod direction after turning by delta about the hinge h: cos(d) e0 + sin(d) h x e0."""
+    return math.cos(delta_rad) * np.asarray(e0) + math.sin(delta_rad) * np.cross(h, e0)
+
+
+def check_inertia(name: str, inertia: np.ndarray) -> None:
+    """Refuse a tensor that no rigid body can have: not positive, or breaking the triangle rule."""
+    if not np.all(np.isfinite(inertia)):
+        raise GGFitError(f"{name}: inertia must be finite")
+    principal = np.linalg.eigvalsh(inertia)
+    if principal[0] <= 0.0:
+        raise GGFitError(f"{name}: inertia tensor is not positive definite (principal {principal.min():.4g} kg m^2)")
+    a, b, c = principal
+    if c > a + b + 1e-9 * c:
+        raise GGFitError(f"{name}: principal moments {a:.4g}, {b:.4g}, {c:.4g} kg m^2 break the triangle inequality")
+
+
+def _positive(name, value):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+        raise GGFitError(f"{name} must be a positive number, got {value!r}")
+
+
+def _nonnegative(name, value):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
+        raise GGFitError(f"{name} must be a non-negative number, got {value!r}")
+
+
+def _vector(name, value):
+    if len(value) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in value):
+        raise GGFitError(f"{name}: expected 3 finite numbers, got {value!r}")
+
+
+def _damper_azimuth_deg(i12: float, rod_inertia: float) -> float:
+    """eta with -I_d sin(eta) cos(eta) - I12 = 0 (I12 a product integral), so the whole satellite is principal in v."""
+    return math.degrees(0.5 * math.asin(-2.0 * i12 / rod_inertia))
+
+
+_ASSUMED_I12 = 58.8  # Table 1, assumed, kg m^2
+_ROD_INERTIA = 122.3  # Table 1, damper about hinge axis, kg m^2
+DAMPER_AZIMUTH_DEG = _damper_azimuth_deg(_ASSUMED_I12, _ROD_INERTIA)  # -37.03 deg, same hardware in both
+
+
+def _damper(bias_deg: float) -> Damper:
+    return Damper(
+        inertia_kg_m2=_ROD_INERTIA,
+        boom_length_m=15.0,  # Table 1
+        tip_mass_kg=0.178,  # Table 1
+        spring_n_m_per_rad=-0.000536,  # Table 1
+        damping_n_m_s_per_rad=-0.119,  # Table 1
+        bias_deg=bias_deg,
+        azimuth_deg=DAMPER_AZIMUTH_DEG,
+    )
+
+
+def _booms(lengths, reflectivities, radii, angles):
+    return tuple(
+        Boom(length_m=l, diameter_m=0.0114, tip_mass_kg=0.727, reflectivity=r, bending_radius_m=R, angle_deg=b)
+        for l, r, R, b in zip(lengths, reflectivities, radii, angles)
+    )
+
+
+SPHERE_RADIUS_M = 0.4  # not given in the paper (model.md: a value near 0.4 m)
+
+ACTUAL = Satellite(  # Table 1, "Actual" column
+    mass_kg=223.0,
+    inertia_kg_m2=(3005.0, 3774.0, 780.0, 65.0, 6.6, -5.0),
+    booms=_booms(
+        (30.7, 30.1, 30.6, 29.7), (0.88, 0.86, 0.90, 0.86), (305.0, 261.0, 366.0, 261.0), (27.1, 25.6, 28.2, 27.3)
+    ),
+    damper=_damper(0.5),
+    com_offset_m=(0.16, 0.0, -0.04),
+    dipole_wb_m=(-0.131e-5, 0.066e-5, -0.227e-5),
+    sphere_radius_m=SPHERE_RADIUS_M,
+)
+
+ASSUMED = Satellite(  # Table 1, "Assumed" column
+    mass_kg=223.0,
+    inertia_kg_m2=(3064.8, 3754.7, 705.5, 58.8, 0.0, 0.0),
+    booms=_booms((30.0,) * 4, (0.92,) * 4, (457.0,) * 4, (26.7,) * 4),
+    damper=_damper(0.0),
+    com_offset_m=(0.0, 0.0, 0.0),
+    dipole_wb_m=(0.0, 0.0, 0.0),
+    sphere_radius_m=SPHERE_RADIUS_M,
+)
+
+SATELLITES = {"actual": ACTUAL, "assumed": ASSUMED}

@@ -1,0 +1,251 @@
+"""The table of unknowns (TN D-5592, "Unknowns"): one row per unknown, read by every layer.
+
+Each row gives the unknown's name, its index in the parameter vector `params`, its group, its
+nominal scale (the paper's "expected deviation", the fit's scaling and the finite-difference
+step), its display unit and factor from SI, its key in the fit JSON, the Cramer-Rao sd above which
+the fit warns of a weak geometry and the largest magnitude the satellite could physically have
+(issue 14, both SI; `diagnostics`). The paper's nine
+(alpha, d, m) are every default; a row with `optional` set is carried only by a model built for
+it (the damper spring bias theta_ds: "the bias must be included in the list of unknowns to be
+determined" when the damper angle is measured; the moment corrections dI11, dI33). Adding an
+unknown is one row here plus its physics in `dynamics.build_model`.
+
+The eight initial states (x0 of the free initial state) have their own names and scales.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ggfit.support.errors import GGFitError
+
+DEG = math.degrees(1.0)  # display factor rad -> deg
+BOOMS = ("a", "b", "c", "d")  # the main booms in Table 1's order (satellite.BOOM_SIGNS)
+
+
+@dataclass(frozen=True)
+class Unknown:
+    """One unknown: SI in `params`, shown as value * factor in `unit`, written under `json_key`."""
+
+    name: str
+    index: int  # position in params
+    group: str  # what --unknowns names together (alpha, d, m, theta_ds)
+    scale: float  # nominal scale, SI
+    unit: str
+    factor: float  # display value = SI value * factor
+    json_key: str
+    optional: bool = False  # carried only by a model built with it (dynamics.build_model)
+    weak_sd: float = math.inf  # Cramer-Rao sd above which the geometry is weak for this unknown, SI
+    plausible: float = math.inf  # largest |value| the satellite could have, SI
+
+
+# Thresholds (issue 14), measured on the sun sensors' Cramer-Rao sd at zero: cases I-IV reach alpha_3 2.0 deg
+# (II), d_1 4.6 m (I), m_3 0.66e-6 Wb m (I); gamma = 10 deg reaches alpha_3 8.7 deg, d_1 9.1 m (gamma = 5:
+# 21.5 deg, 22 m). Weak: alpha 3 deg (a yaw equilibrium known to no better than a few degrees), d 5 m (more
+# than twice the plausible offset), m 3e-6 Wb m (Table 1's actual |m| 2.7e-6). Plausible: alpha 10 deg (an
+# assembly error seen on the ground), d 2 m (five radii of the 0.4 m main body; Table 1 actual: 0.16 m),
+# m 1e-4 Wb m (80 A m^2, 37 times Table 1's actual dipole, beyond any small satellite's residual moment).
+_ALPHA = {"weak_sd": math.radians(3.0), "plausible": math.radians(10.0)}
+_D = {"weak_sd": 5.0, "plausible": 2.0}
+_M = {"weak_sd": 3e-6, "plausible": 1e-4}
+UNKNOWNS = (
+    *(Unknown(f"alpha_{k}", k - 1, "alpha", 1e-3, "deg", DEG, "alpha_deg", **_ALPHA) for k in (1, 2, 3)),  # 0.06 deg
+    *(Unknown(f"d_{k}", k + 2, "d", 0.1, "m", 1.0, "d_m", **_D) for k in (1, 2, 3)),
+    *(Unknown(f"m_{k}", k + 5, "m", 1e-6, "Wb m", 1.0, "m_Wbm", **_M) for k in (1, 2, 3)),
+    # Table 1's 0.5 deg spring bias is five nominal scales
+    Unknown("theta_ds", 9, "theta_ds", math.radians(0.1), "deg", DEG, "damper_bias_deg", optional=True),
+    # Corrections to the assumed main-body moments in v, dI22 = dI11 + dI33 (a planar boom set): the paper's
+    # caveat that alpha "does not allow for changes in the magnitude of the principal moments".
+    Unknown("dI11", 10, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
+    Unknown("dI33", 11, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
+    # What the paper holds fixed (issue 14): corrections to the satellite file's values (dI11, dI33 above and
+    # the hub's own share of I22, which breaks the planar dI22 = dI11 + dI33), each with its
+    # a priori 1-sigma in the file's [tolerances] table (satellite.Tolerances). Held at zero they give the
+    # consider covariance (consider.py); chosen with --unknowns they are fitted like any other.
+    Unknown("dI22_hub", 12, "hub", 1.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),  # I22 alone: non-planar
+    *(Unknown(f"product_{k}", 12 + j, "products", 1.0, "kg m^2", 1.0, "products_kg_m2", optional=True)
+      for j, k in enumerate(("12", "13", "23"), start=1)),
+    *(Unknown(f"length_{b}", 15 + j, "lengths", 0.1, "m", 1.0, "boom_lengths_m", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    *(Unknown(f"beta_{b}", 19 + j, "angles", math.radians(0.1), "deg", DEG, "boom_angles_deg", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    *(Unknown(f"reflectivity_{b}", 23 + j, "reflectivities", 0.01, "1", 1.0, "reflectivities", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    *(Unknown(f"bending_{b}", 27 + j, "bending", 10.0, "m", 1.0, "bending_radii_m", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    Unknown("damper_inertia", 32, "damper", 1.0, "kg m^2", 1.0, "damper_inertia_kg_m2", optional=True),
+    Unknown("damper_spring", 33, "damper", 5e-5, "N m/rad", 1.0, "damper_spring_n_m_per_rad", optional=True),
+    Unknown("damper_damping", 34, "damper", 0.01, "N m s/rad", 1.0, "damper_damping_n_m_s_per_rad", optional=True),
+)
+assert all(u.index == k for k, u in enumerate(UNKNOWNS)), "rows must be in index order"
+
+NAMES = tuple(u.name for u in UNKNOWNS)
+SCALES = np.array([u.scale for u in UNKNOWNS])
+FACTORS = np.array([u.factor for u in UNKNOWNS])
+UNITS = tuple(u.unit for u in UNKNOWNS)
+GROUPS = {g: tuple(u.index for u in UNKNOWNS if u.group == g) for g in dict.fromkeys(u.group for u in UNKNOWNS)}
+N_PAPER = sum(not u.optional for u in UNKNOWNS)  # the paper's nine, the default everywhere
+PAPER = tuple(range(N_PAPER))
+PAPER_NAMES = NAMES[:N_PAPER]
+PAPER_SCALES = SCALES[:N_PAPER]
+PAPER_FACTORS = FACTORS[:N_PAPER]
+PAPER_UNITS = UNITS[:N_PAPER]
+PAPER_GROUPS = {g: idx for g, idx in GROUPS.items() if max(idx) < N_PAPER}
+PAPER_SIX = ("alpha", "m")  # what the paper fitted at Omega = 60 deg
+THETA_DS = NAMES.index("theta_ds")
+CONSIDERED = tuple(i for i, u in enumerate(UNKNOWNS) if u.group not in ("alpha", "d", "m"))  # consider.py
+
+STATE_NAMES = ("roll", "pitch", "yaw", "rate_1", "rate_2", "rate_3", "damper", "damper_rate")
+STATE_SCALES = np.array([1e-2, 1e-2, 1e-2, 1e-5, 1e-5, 1e-5, 1e-2, 1e-5])  # rad, rad/s
+
+
+def carried(selection) -> int:
+    """Length of params of a model that can take the chosen unknowns (the nine at least)."""
+    return max(N_PAPER, max(selection, default=-1) + 1)
+
+
+def names(selection) -> list[str]:
+    return [NAMES[i] for i in selection]
+
+
+def parse_unknowns(text: str) -> tuple[int, ...]:
+    """'alpha,d,m' or 'alpha_1,m' or 'alpha,d,m,theta_ds' etc. -> sorted indices."""
+    chosen: set[int] = set()
+    for item in (s.strip() for s in text.split(",")):
+        if item in GROUPS:
+            chosen.update(GROUPS[item])
+        elif item in NAMES:
+            chosen.add(NAMES.index(item))
+        else:
+            raise GGFitError(f"unknown unknown {item!r}: use {', '.join(GROUPS)} or one of {', '.join(NAMES)}")
+    if not chosen:
+        raise GGFitError("no unknowns chosen")
+    return tuple(sorted(chosen))
+
+
+def to_json(values, length: int) -> dict:
+    """{json_key: [display values]} of the first `length` unknowns; None where not finite."""
+    out: dict = {}
+    for u in UNKNOWNS[:length]:
+        v = float(values[u.index])
+        out.setdefault(u.json_key, []).append(v * u.factor if math.isfinite(v) else None)
+    return out
+
+
+def from_json(block: dict) -> np.ndarray:
+    """SI values (NaN for None) from a `to_json` block; its keys fix the length."""
+    values = []
+    for u in UNKNOWNS:
+        if u.json_key not in block:
+            break
+        shown = block[u.json_key][sum(1 for w in UNKNOWNS[: u.index] if w.json_key == u.json_key)]
+        values.append(math.nan if shown is None else float(shown) / u.factor)
+    if len(values) < N_PAPER or any(k not in {u.json_key for u in UNKNOWNS[: len(values)]} for k in block):
+        raise GGFitError(
+            f"expected the keys {', '.join(dict.fromkeys(u.json_key for u in UNKNOWNS))} in order, got "
+            f"{', '.join(block)}"
+        )
+    return np.array(values)
+
+
+def parse_guess(text: str, length: int) -> np.ndarray:
+    """'alpha_3=-5,m_3=-3e-5' in display units (alpha deg, d m, m Wb m), or a fit JSON file's
+    `parameters` -> SI guess of `length` unknowns, zero where not given."""
+    guess = np.zeros(length)
+    if text.strip().lower().endswith(".json"):
+        import json
+        from pathlib import Path
+
+        try:
+            fitted = from_json(json.loads(Path(text.strip()).read_text())["parameters"])
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise GGFitError(f"--guess {text}: not a readable fit JSON with 'parameters' ({exc})") from None
+        n = min(length, len(fitted))
+        guess[:n] = np.nan_to_num(fitted[:n])
+        return guess
+    for item in filter(None, (s.strip() for s in text.split(","))):
+        name, eq, value = item.partition("=")
+        if not eq or name.strip() not in NAMES[:length]:
+            raise GGFitError(f"guess {item!r}: expected NAME=VALUE with NAME one of {', '.join(NAMES[:length])}")
+        u = UNKNOWNS[NAMES.index(name.strip())]
+        try:
+            shown = float(value)
+        except ValueError:
+            raise GGFitError(f"guess {item!r}: VALUE must be a number ({u.unit})") from None
+        if not math.isfinite(shown):
+            raise GGFitError(f"guess {item!r}: VALUE must be finite")
+        guess[u.index] = shown / u.factor
+    return guess
+
+
+@dataclass(frozen=True)
+class Prior:
+    """A Gaussian prior on some unknowns, in SI."""
+
+    index: tuple = ()
+    mean: tuple = ()
+    sigma: tuple = ()
+
+    def __post_init__(self):
+        for i, s in zip(self.index, self.sigma):
+            if not (math.isfinite(s) and s > 0.0):
+                raise GGFitError(f"prior on {NAMES[i]}: standard deviation must be positive, got {s}")
+
+
+def parse_prior(text: str) -> Prior:
+    """'alpha_1=0:0.1,m_3=0:2e-6' in display units (alpha deg, d m, m Wb m, theta_ds deg) -> Prior in SI."""
+    index, mean, sigma = [], [], []
+    for item in filter(None, (s.strip() for s in text.split(","))):
+        name, eq, rest = item.partition("=")
+        mu, colon, sd = rest.partition(":")
+        if not eq or not colon or name.strip() not in NAMES:
+            raise GGFitError(f"prior {item!r}: expected NAME=MEAN:SIGMA with NAME one of {', '.join(NAMES)}")
+        u = UNKNOWNS[NAMES.index(name.strip())]
+        try:
+            mu_v, sd_v = float(mu), float(sd)
+        except ValueError:
+            raise GGFitError(f"prior {item!r}: MEAN and SIGMA must be numbers ({u.unit})") from None
+        if not math.isfinite(mu_v):
+            raise GGFitError(f"--prior {u.name}: MEAN must be a finite number ({u.unit}), got {mu.strip()!r}")
+        if not (math.isfinite(sd_v) and sd_v > 0.0):
+            raise GGFitError(
+                f"--prior {u.name}: variance must be positive and finite, got SIGMA {sd.strip()!r} ({u.unit})")
+        index.append(u.index)
+        mean.append(mu_v / u.factor)
+        sigma.append(sd_v / u.factor)
+    return Prior(tuple(index), tuple(mean), tuple(sigma))
+
+
+__all__ = [
+    "BOOMS",
+    "CONSIDERED",
+    "FACTORS",
+    "GROUPS",
+    "NAMES",
+    "N_PAPER",
+    "PAPER",
+    "PAPER_FACTORS",
+    "PAPER_GROUPS",
+    "PAPER_NAMES",
+    "PAPER_SCALES",
+    "PAPER_SIX",
+    "PAPER_UNITS",
+    "SCALES",
+    "STATE_NAMES",
+    "STATE_SCALES",
+    "THETA_DS",
+    "UNITS",
+    "UNKNOWNS",
+    "Prior",
+    "Unknown",
+    "carried",
+    "from_json",
+    "names",
+    "parse_guess",
+    "parse_prior",
+    "parse_unknowns",
+    "to_json",
+]

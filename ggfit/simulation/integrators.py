@@ -1,0 +1,275 @@
+"""Integrators for the model: CVODES for the truth, fixed-step Runge-Kutta for the fit and its predictions.
+
+The fit's steps (Dormand-Prince 5 or RK4, `Stepping`) call the model through `compiled.kernels`
+(compiled C, or the SX virtual machine); `fixed_step_propagate` runs a whole prediction (settle
+and span) as one compiled call.
+
+All integrate piecewise between the exact entry and exit times of the cylindrical shadow
+with the sunlit fraction held at 0 or 1 on each piece, so neither integrates across the
+shadow's jump in solar torque and bending (a fixed-step method loses its order there).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ggfit.model import environment as env
+from ggfit.model.cases import Case
+from ggfit.model.compiled import Kernels
+from ggfit.model.compiled import kernels as model_kernels
+from ggfit.model.dynamics import N_STATES, Model
+from ggfit.support.arrays import unique_sorted
+from ggfit.support.model_cache import ModelCache
+from ggfit.support.runtime import solver_call
+
+# Adams-Moulton with fixed-point iteration: the libration is not stiff, and at these tolerances its variable order
+# (up to 12) takes 0.6-0.7x the time of BDF for 1.5e-8 deg from a 100x tighter solve, against BDF's 2.3e-8 (issue 10)
+CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000,
+                  "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
+# RK4 steps of at most 60 s: 8e-6 deg (roll, pitch, yaw) and 2e-5 deg (damper) from CVODES over a 25-orbit
+# settle and 24 h of case II, 26x faster; 120 s gives 1.3e-4 deg, 30 s 5e-7 deg (issue 10, tests/test_physics.py)
+PREDICTION_STEP_S = 60.0
+_STEP_BLOCK = 512  # a propagation's step count is padded to a multiple of this (zero steps): few Functions built
+
+
+@dataclass(frozen=True)
+class Pieces:
+    """A time grid split at the shadow boundaries: piece k runs t[k] -> t[k+1] with lit[k]."""
+
+    t: np.ndarray  # (K+1,) times, s
+    lit: np.ndarray  # (K,) 1.0 lit, 0.0 shadow
+    output_index: np.ndarray  # indices into t of the requested output times
+
+
+def pieces(case: Case, t_out, t_start: float | None = None) -> Pieces:
+    """Merge the requested times (and an optional earlier start) with the shadow boundaries."""
+    t_out = np.asarray(t_out, dtype=float)
+    if np.any(np.diff(t_out) < 0):
+        raise ValueError("output times must not decrease")
+    first = t_out[0] if t_start is None else min(t_start, t_out[0])
+    edges = env.shadow_boundaries(case, first, t_out[-1])
+    grid = unique_sorted(np.r_[first, t_out, edges])
+    mid = 0.5 * (grid[:-1] + grid[1:])
+    lit = env.is_sunlit(case, mid).astype(float)
+    index = np.searchsorted(grid, t_out)
+    return Pieces(t=grid, lit=lit, output_index=index)
+
+
+@dataclass(frozen=True)
+class Tableau:
+    """An explicit Runge-Kutta method: nodes c, the lower triangle of a by rows, weights b."""
+
+    c: tuple
+    a: tuple
+    b: tuple
+
+
+TABLEAUS = {
+    "rk4": Tableau((0.0, 0.5, 0.5, 1.0), ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)), (1 / 6, 1 / 3, 1 / 3, 1 / 6)),
+    # Dormand and Prince (1980), the fifth-order solution (six stages; the embedded error estimate is not used)
+    "dp5": Tableau(
+        (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0),
+        ((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
+         (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+         (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656)),
+        (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Stepping:
+    """How an interval is integrated: `steps` equal steps of the explicit method `scheme` (a key of TABLEAUS)."""
+
+    scheme: str = "rk4"
+    steps: int = 1
+
+    def __post_init__(self):
+        if self.scheme not in TABLEAUS:
+            raise ValueError(f"scheme must be one of {', '.join(TABLEAUS)}, not {self.scheme!r}")
+        if self.steps < 1:
+            raise ValueError(f"steps must be at least 1, not {self.steps}")
+
+    def __str__(self) -> str:
+        return f"{self.steps} {self.scheme} step{'s' if self.steps > 1 else ''}"
+
+
+def _weighted(terms):
+    """sum of w * k over the (w, k) with w != 0."""
+    total = None
+    for w, k in terms:
+        if w != 0.0:
+            total = w * k if total is None else total + w * k
+    return total
+
+
+def _interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method.
+
+    An MX graph calling the compiled rhs, or (virtual machine) one SX expression.
+    """
+    kern = model_kernels(model) if kernels is None else kernels
+    sym, f, tab = kern.sym, kern.rhs, TABLEAUS[stepping.scheme]
+    t0, x0, p, dt, lit = (sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"),
+                          sym.sym("lit"))
+    h = dt / stepping.steps
+    x, t = x0, t0
+    for _ in range(stepping.steps):
+        k = []
+        for c, row in zip(tab.c, tab.a):
+            shift = _weighted(zip(row, k))
+            k.append(f(t + c * h, x if shift is None else x + h * shift, p, lit))
+        x = x + h * _weighted(zip(tab.b, k))
+        t = t + h
+    return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
+
+
+def _interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+    """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): the method on the state and the variational equations.
+
+    s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) is stepped beside the state, stage by stage, with the
+    model's own Jacobians (rhs_var): the derivative of the discrete map, not of the ODE.
+    """
+    kern = model_kernels(model) if kernels is None else kernels
+    sym, f_var, tab = kern.sym, kern.rhs_var, TABLEAUS[stepping.scheme]
+    n_s = N_STATES + model.n_unknowns
+    t0, x0, s0 = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("s0", N_STATES, n_s)
+    p, dt, lit = sym.sym("p", model.n_unknowns), sym.sym("dt"), sym.sym("lit")
+    h = dt / stepping.steps
+    xs, s, ts = x0, s0, t0
+    for _ in range(stepping.steps):
+        k, d = [], []
+        for c, row in zip(tab.c, tab.a):
+            shift_x, shift_s = _weighted(zip(row, k)), _weighted(zip(row, d))
+            ki, di = f_var(ts + c * h, xs if shift_x is None else xs + h * shift_x, p, lit,
+                           s if shift_s is None else s + h * shift_s)
+            k.append(ki)
+            d.append(di)
+        xs = xs + h * _weighted(zip(tab.b, k))
+        s = s + h * _weighted(zip(tab.b, d))
+        ts = ts + h
+    return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"],
+                       ["xf", "sf"])
+
+
+def _interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+    """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `interval`, exactly (`interval_variational` from
+    [I | 0]).
+
+    On the virtual machine (three RK4 steps) it costs about 109k SX instructions against 281k for
+    differentiating the unrolled interval as one expression.
+    """
+    kern = model_kernels(model) if kernels is None else kernels
+    sym, n_p = kern.sym, model.n_unknowns
+    t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", n_p), sym.sym("dt"), sym.sym("lit")
+    start = ca.horzcat(sym.eye(N_STATES), sym(N_STATES, n_p))
+    xs, s = interval_variational(model, stepping, kern)(t0, x0, start, p, dt, lit)
+    return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, s[:, :N_STATES], s[:, N_STATES:]],
+                       ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
+
+
+_PIECES = ModelCache()
+_BUILT = ModelCache(size=64)  # the interval builders' Functions: a fit asks for the same ones several times
+
+
+def _memo(builder, model: Model, stepping: Stepping, kernels: Kernels | None, *extra) -> ca.Function:
+    """builder(model, stepping, *extra, kernels=kern), built once per model, stepping, extra and kernels object."""
+    kern = model_kernels(model) if kernels is None else kernels
+    kept_kern, function = _BUILT.get(model, (builder.__name__, stepping, extra, id(kern)),
+                                     lambda: (kern, builder(model, stepping, *extra, kernels=kern)))
+    return function if kept_kern is kern else builder(model, stepping, *extra, kernels=kern)
+
+
+def interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by the stepping's explicit Runge-Kutta steps (`_interval`, built once)."""
+    return _memo(_interval, model, stepping, kernels, name)
+
+
+def interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+    """V(t0, x0, s0, p, dt, lit) -> (x, s) on the state and the variational equations (`_interval_variational`,
+    built once)."""
+    return _memo(_interval_variational, model, stepping, kernels)
+
+
+def interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+    """G(t0, x0, p, dt, lit) -> (x, dx/dx0, dx/dp) of `interval` (`_interval_jacobian`, built once)."""
+    return _memo(_interval_jacobian, model, stepping, kernels)
+
+
+def _cvodes_piece(model: Model) -> ca.Function:
+    """CVODES on one piece in normalized time tau in [0, 1]: t = t_a + tau * span (built once per model)."""
+
+    def build():
+        tau = ca.SX.sym("tau")
+        x = ca.SX.sym("x", N_STATES)
+        n_p = model.n_unknowns
+        q = ca.SX.sym("q", n_p + 3)  # p, t_a, span, lit
+        p, t_a, span, lit = q[:n_p], q[n_p], q[n_p + 1], q[n_p + 2]
+        ode = span * model.f_lit(t_a + tau * span, x, p, lit)
+        return ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, CVODES_OPTIONS)
+
+    return _PIECES.get(model, "cvodes", build)
+
+
+def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndarray:
+    """States at the times t_out (>= t0) from x0 at t0, by CVODES. Returns (len(t_out), 8)."""
+    params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
+    grid = pieces(model.case, t_out, t0)
+    if grid.t[0] != t0:
+        raise ValueError("t_out must not start before t0")
+    piece = _cvodes_piece(model)
+    states = [np.asarray(x0, dtype=float)]
+    for k, lit in enumerate(grid.lit):
+        q = np.r_[params, grid.t[k], grid.t[k + 1] - grid.t[k], lit]
+        with solver_call():
+            states.append(np.array(piece(x0=states[-1], p=q)["xf"]).ravel())
+    return np.vstack(states)[grid.output_index]
+
+
+def interval_propagate(model: Model, x0, t_out, params=None, stepping: Stepping = Stepping("rk4", 4)) -> np.ndarray:
+    """States at t_out by the fit's kind of fixed step: `stepping` on each piece between grid points, one call each."""
+    params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
+    grid = pieces(model.case, t_out)
+    step = interval(model, stepping)
+    states = [np.asarray(x0, dtype=float)]
+    for k, lit in enumerate(grid.lit):
+        states.append(np.array(step(grid.t[k], states[-1], params, grid.t[k + 1] - grid.t[k], lit)).ravel())
+    return np.vstack(states)[grid.output_index]
+
+
+def _steps(model: Model, count: int) -> ca.Function:
+    """A(t0, x0, p, h, lit) -> (8, count) states after each of `count` RK4 steps (one mapaccum, built once)."""
+    kern = model_kernels(model)
+    return _PIECES.get(model, ("steps", count, kern.key),
+                       lambda: interval(model, Stepping("rk4", 1), kernels=kern).mapaccum("steps", count, [1], [0]))
+
+
+def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,
+                         max_step_s: float = PREDICTION_STEP_S) -> np.ndarray:
+    """States at the times t_out (>= t0) from x0 at t0, by classical RK4 in one call. Returns (len(t_out), 8).
+
+    Each piece between output times and shadow edges is split into equal steps of at most
+    max_step_s; the step count is padded with zero-length steps (which leave the state as it is).
+    """
+    params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
+    grid = pieces(model.case, t_out, t0)
+    if grid.t[0] != t0:
+        raise ValueError("t_out must not start before t0")
+    spans = np.diff(grid.t)
+    per_piece = np.maximum(1, np.ceil(spans / max_step_s)).astype(int)
+    total = int(per_piece.sum())
+    count = -(-total // _STEP_BLOCK) * _STEP_BLOCK
+    h = np.zeros(count)
+    h[:total] = np.repeat(spans / per_piece, per_piece)
+    within = np.arange(total) - np.repeat(np.cumsum(per_piece) - per_piece, per_piece)
+    starts = np.full(count, grid.t[-1])
+    starts[:total] = np.repeat(grid.t[:-1], per_piece) + within * h[:total]
+    lit = np.zeros(count)
+    lit[:total] = np.repeat(grid.lit, per_piece)
+    x0 = np.asarray(x0, dtype=float)
+    after = np.array(_steps(model, count)(starts[None, :], x0, params, h[None, :], lit[None, :]))
+    states = np.column_stack([x0, after[:, : total]]).T  # row j: the state after j steps
+    return states[np.r_[0, np.cumsum(per_piece)][grid.output_index]]
