@@ -17,7 +17,7 @@ span is sqrt(diag(A P A' + (A S + A_c) C (A S + A_c)')) with A, A_c the node sta
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -104,17 +104,6 @@ class ConsiderAnalysis:
         return out
 
 
-def extended_records(fitter, rows):
-    """(selection, carried length, records): the fit's records rebuilt by models that also carry the considered
-    rows (held at zero)."""
-    from ggfit.estimation.fit import FitRecord
-
-    selection = tuple(sorted(set(fitter.selection) | set(rows)))
-    options = replace(fitter.options, unknowns=selection)
-    records = tuple(FitRecord.build(extended_model(r.model), r.readings, options) for r in fitter.records)
-    return selection, records[0].model.n_unknowns, records
-
-
 def extended_model(model):
     """The model rebuilt to carry every row of the table of unknowns (the considered ones held at zero); one
     model, and one compiled library, whatever the tolerances drop (compiled.prepare can start it early)."""
@@ -141,14 +130,13 @@ def consider_analysis(fitter, x_nodes, params, h: np.ndarray, noise_cov: np.ndar
     """The consider covariance of a fit at its solution.
 
     h: the fit's weighted information (readings, then any prior rows) over z; noise_cov its (H'H)^-1;
-    sigmas: per record, the readings' sigmas the fit used; built: `extended_records` of this fitter, if kept.
+    sigmas: per record, the readings' sigmas the fit used; quantities, built: the fitter's `consider_built`
+    unless given.
     """
-    models = [r.model for r in fitter.records]
-    if quantities is None:
-        quantities = considered_quantities(models[0].satellite, fitter.selection, [r.readings for r in fitter.records])
+    if quantities is None or built is None:
+        quantities, built = fitter.consider_built
     sigmas = [r.readings.stacked()[1] for r in fitter.records] if sigmas is None else list(sigmas)
-    rows = [q.row for q in quantities if q.row is not None]
-    selection, n_ext, records = extended_records(fitter, rows) if built is None else built
+    selection, n_ext, records = built
     p_ext = np.zeros(n_ext)
     p_ext[: len(params)] = params
     k = len(fitter.selection)
@@ -214,4 +202,4 @@ def z_columns(ext_selection, selection, k: int, record: int | None) -> list:
 
 
 __all__ = ["ConsiderAnalysis", "Considered", "attitude_columns", "attitude_sigma", "consider_analysis",
-           "considered_quantities", "extended_model", "extended_records", "z_columns"]
+           "considered_quantities", "extended_model", "z_columns"]

@@ -23,7 +23,7 @@ from ggfit.estimation.consider import (
     attitude_sigma,
     consider_analysis,
     considered_quantities,
-    extended_records,
+    extended_model,
     z_columns,
 )
 from ggfit.estimation.diagnostics import implausible_warnings, weak_geometry_warnings
@@ -504,7 +504,7 @@ class Fitter:
         return replace(retry, extra={**retry.extra, "warnings": [note, *retry.extra["warnings"]]})
 
     @cached_property
-    def _consider_built(self):
+    def consider_built(self):
         """The considered quantities and the records rebuilt to carry them (consider.py), once per Fitter."""
         quantities = considered_quantities(self.records[0].model.satellite, self.selection,
                                            [r.readings for r in self.records])
@@ -513,7 +513,7 @@ class Fitter:
     def _with_uncertainty(self, result: FitResult, solution, h: np.ndarray, sigmas) -> FitResult:
         """The result with the fitted attitude's 1-sigma over the data span, and the consider analysis if asked."""
         if self.options.consider:
-            quantities, built = self._consider_built
+            quantities, built = self.consider_built
             analysis = consider_analysis(self, list(solution.x_nodes), solution.params, h, result.covariance,
                                          sigmas, quantities, built)
             return replace(result, consider=analysis,
@@ -553,6 +553,15 @@ class Fitter:
         if len(out) == 1:  # the one record's residuals include the prior's rows, as the fit's
             out[0] = replace(out[0], residuals=solution.residuals)
         return tuple(out)
+
+
+def extended_records(fitter, rows):
+    """(selection, carried length, records): the fit's records rebuilt by models that also carry the considered
+    rows (held at zero)."""
+    selection = tuple(sorted(set(fitter.selection) | set(rows)))
+    options = replace(fitter.options, unknowns=selection)
+    records = tuple(FitRecord.build(extended_model(r.model), r.readings, options) for r in fitter.records)
+    return selection, records[0].model.n_unknowns, records
 
 
 def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False) -> str:
