@@ -7,10 +7,8 @@
 2. The whole `ggfit fit --case I` process: warm cache (library and truth), the same with Python's
    bytecode cached (as an installed package has it; this environment may set PYTHONDONTWRITEBYTECODE),
    warm library with the truth simulated (GGFIT_NO_TRUTH_CACHE=1), cold cache (a fresh empty folder
-   each time: the process fits on the -O0 library and starts the -O1 one building in the background as it
-   exits), a cold library cache with the truth cache warm (the compile's own cost),
-   the next process after a cold one (once that build is done; waited for outside the timing) and
-   --no-compile (truth cached), interleaved.
+   each time: the process compiles the model once), a cold library cache with the truth cache warm (the
+   compile's own cost), the next process after a cold one and --no-compile (truth cached), interleaved.
 3. The data span: the compiled fit of 50 orbits against 5 orbits, interleaved.
 4. Campaigns: fits per CPU-second over 20 case I seeds on one problem (serial, this process),
    and the wall time of 40 fits (--cluster-fits) on a local Dask cluster (one worker per core) against serial.
@@ -168,7 +166,6 @@ def process(args):
     with tempfile.TemporaryDirectory() as warm_dir, tempfile.TemporaryDirectory() as pyc_dir:
         bytecode = ({"PYTHONPYCACHEPREFIX": pyc_dir}, ("PYTHONDONTWRITEBYTECODE",))
         process_wall([], warm_dir)  # fills the warm cache
-        compiled.wait_for_upgrades(warm_dir)
         process_wall([], warm_dir, *bytecode)  # fills the bytecode cache
         runs = {
             "warm": [],
@@ -186,12 +183,10 @@ def process(args):
             runs["warm, truth simulated"].append(process_wall([], warm_dir, {"GGFIT_NO_TRUTH_CACHE": "1"}))
             with tempfile.TemporaryDirectory() as cold_dir:
                 runs["cold"].append(process_wall([], cold_dir))
-                compiled.wait_for_upgrades(cold_dir)  # the -O1 build the cold process left running
                 runs["next after cold"].append(process_wall([], cold_dir))
             with tempfile.TemporaryDirectory() as cold_dir:
                 shutil.copytree(os.path.join(warm_dir, "truths"), os.path.join(cold_dir, "truths"))
                 runs["cold library, truth cached"].append(process_wall([], cold_dir))
-                compiled.wait_for_upgrades(cold_dir)
             runs["no-compile"].append(process_wall(["--no-compile"], warm_dir))
             runs["warm, --no-consider"].append(process_wall([], warm_dir, fit_extra=("--no-consider",)))
     med = {k: statistics.median(w for w, _ in v) for k, v in runs.items()}

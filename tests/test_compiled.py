@@ -1,11 +1,17 @@
-"""The compiled model (issue 10): same numbers as the SX virtual machine, and a cache that is never trusted blindly."""
+"""The compiled model: same numbers as the SX virtual machine, and a cache that is never trusted blindly."""
 
 from __future__ import annotations
+
+import hashlib
+import subprocess
+import sys
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 import pytest
 
+from ggfit.estimation.consider import extended_model
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.estimation.settle import settle_functions
@@ -83,37 +89,71 @@ def _library(folder):
     return source, compiler, compiled.kernel_library(source, folder, compiler)
 
 
-@pytest.mark.parametrize("damage", ["truncate", "corrupt", "no-sidecar"])
+@pytest.mark.parametrize("damage", ["truncate", "corrupt", "no-sidecar", "truncate-and-rehash"])
 def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
     source, compiler, (library, built) = _library(tmp_path)
     assert built and compiled.verified(library)
     assert compiled.kernel_library(source, tmp_path, compiler) == (library, False)  # warm: loaded, not built
     good = library.read_bytes()
-    if damage == "truncate":
+    if damage.startswith("truncate"):
         library.write_bytes(good[: len(good) // 2])
     elif damage == "corrupt":
         library.write_bytes(good[:1000] + bytes(b ^ 0xFF for b in good[1000:1100]) + good[1100:])
     else:
         library.with_suffix(".sha256").unlink()
+    if damage == "truncate-and-rehash":  # the sidecar rewritten to match: only the ELF header tells
+        short = library.read_bytes()
+        library.with_suffix(".sha256").write_text(f"{hashlib.sha256(short).hexdigest()} {len(short)}\n")
     assert not compiled.verified(library)
     again, rebuilt = compiled.kernel_library(source, tmp_path, compiler)
     assert again == library and rebuilt and compiled.verified(library)
     assert library.read_bytes() == good  # the build is reproducible: the same bytes as the first
-    assert not list(tmp_path.glob(".build-*"))  # no temporary left behind
+    assert not list(tmp_path.glob(".build-*")) and not list(tmp_path.glob(".*.tmp"))  # no temporary left behind
     assert (float(ca.external(compiled.RHS, str(library))(np.array([0.5, 1.0]))[0])
             == pytest.approx(np.sin(0.5), rel=1e-15))
 
 
-def test_the_cache_key_follows_the_source_flags_casadi_version_and_cpu(monkeypatch):
+def test_a_truncated_library_with_a_matching_hash_file_gives_one_note_and_a_recompile(monkeypatch, tmp_path):
+    # In a fresh process (a SIGBUS would kill it, not this test): the kernels of a real model, then the library cut
+    # and its sidecar rewritten to match, then the kernels asked for again.
+    if compiled.find_compiler() is None:
+        pytest.skip("no C compiler")
+    script = f"""
+import hashlib, sys
+from pathlib import Path
+import numpy as np
+from ggfit.estimation.fit import fitting_model
+from ggfit.model import compiled
+from ggfit.model.cases import CASES
+compiled.configure(compile=True, cache_dir={str(tmp_path)!r})
+kern = compiled.kernels(fitting_model(CASES["I"]))
+library = Path(kern.library)
+data = library.read_bytes()[:60000]
+library.write_bytes(data)
+library.with_suffix(".sha256").write_text(hashlib.sha256(data).hexdigest() + " " + str(len(data)) + "\\n")
+again = compiled.kernels(fitting_model(CASES["I"]))
+x = np.r_[0.01, 0.02, -0.03, 1e-5, -2e-5, 3e-5, 0.1, 1e-4]
+print(again.compiled, again.library == kern.library, float(again.rhs(0.0, x, np.zeros(9), 1.0)[0]) == float(
+    kern.rhs(0.0, x, np.zeros(9), 1.0)[0]), compiled.verified(library))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=False)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.split() == ["True"] * 4
+    notes = run.stderr.splitlines()
+    assert sum("is damaged: compiling it again" in line for line in notes) == 1
+    assert all(line.startswith("ggfit: ") for line in notes), notes  # no traceback, no other noise
+
+
+def test_the_cache_key_follows_the_source_flags_compiler_and_casadi_version(monkeypatch):
     key = compiled.cache_key("int x;", "gcc")
+    assert compiled.cache_key("int x;", "gcc") == key
     assert compiled.cache_key("int y;", "gcc") != key
+    assert compiled.cache_key("int x;", "clang") != key
     monkeypatch.setattr(compiled, "CFLAGS", ("-O3", "-fPIC", "-shared"))
     assert compiled.cache_key("int x;", "gcc") != key
     monkeypatch.setattr(compiled, "CFLAGS", ("-O2", "-fPIC", "-shared"))
-    monkeypatch.setattr(compiled.ca, "__version__", "0.0.0")
-    assert compiled.cache_key("int x;", "gcc") != key
     before = compiled.cache_key("int x;", "gcc")
-    monkeypatch.setattr(compiled, "CPU", "another CPU")  # -march=native code is this CPU's own
+    monkeypatch.setattr(compiled.ca, "__version__", "0.0.0")
     assert compiled.cache_key("int x;", "gcc") != before
 
 
@@ -128,22 +168,42 @@ def test_cache_folder_from_flag_then_environment_then_xdg(monkeypatch, tmp_path)
         assert compiled.cache_dir() == tmp_path / "flag"
 
 
-@pytest.mark.parametrize("reason", ["environment", "no-compiler"])
+@pytest.mark.parametrize("reason", ["environment", "no-compiler", "unwritable-cache"])
 def test_without_compiling_the_model_runs_on_the_virtual_machine_and_says_so_once(monkeypatch, capsys, tmp_path,
                                                                                    reason):
-    monkeypatch.setattr(compiled, "_SAID", set())
+    monkeypatch.setattr(compiled.SETTINGS, "said", set())
+    folder = tmp_path / "cache"
     if reason == "environment":
         monkeypatch.setenv(compiled.ENV_NO_COMPILE, "1")
     else:
         monkeypatch.delenv(compiled.ENV_NO_COMPILE, raising=False)
+    if reason == "no-compiler":
         monkeypatch.setattr(compiled, "find_compiler", lambda: None)
-    with compiled.settings(cache_dir=str(tmp_path)):
-        model = fitting_model(CASES["II"])
-        assert not compiled.kernels(model).compiled
-        assert not compiled.kernels(fitting_model(CASES["III"])).compiled
+    if reason == "unwritable-cache":  # a cache that cannot be written (a file where its folder would be: even root)
+        if compiled.find_compiler() is None:
+            pytest.skip("no C compiler")
+        folder.write_text("not a folder")
+    with compiled.settings(cache_dir=str(folder)):
+        assert not compiled.kernels(fitting_model(CASES["II"])).compiled
+        assert not compiled.kernels(extended_model(fitting_model(CASES["III"]))).compiled  # another source
     err = capsys.readouterr().err
-    assert err.count("virtual machine") == 1
-    assert not list(tmp_path.iterdir())
+    assert err.count("virtual machine") == 1, err
+    assert folder.is_file() if reason == "unwritable-cache" else not folder.exists()
+
+
+def test_a_library_is_loaded_from_a_private_copy_and_compiled_once(monkeypatch, capsys, tmp_path):
+    if compiled.find_compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setattr(compiled.SETTINGS, "said", set())
+    with compiled.settings(compile=True, cache_dir=str(tmp_path)):
+        first = compiled.kernels(fitting_model(CASES["II"]))
+        assert compiled.kernels(fitting_model(CASES["II"])).library == first.library  # a fresh model: the same file
+    assert first.compiled and capsys.readouterr().err.splitlines() == [compiled.COMPILING]
+    (library,) = tmp_path.glob("ggfit-*.so")
+    Path(library).write_bytes(b"")  # the cache file gone to nothing: the loaded kernels, on their copy, still run
+    x = np.r_[0.01, 0.02, -0.03, 1e-5, -2e-5, 3e-5, 0.1, 1e-4]
+    assert float(first.rhs(0.0, x, np.zeros(9), 1.0)[0]) == float(
+        compiled.symbolic_kernels(fitting_model(CASES["II"])).rhs(0.0, x, np.zeros(9), 1.0)[0])
 
 
 def test_the_gaps_callback_declares_the_true_structure_of_its_jacobian():

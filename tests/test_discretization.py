@@ -95,19 +95,19 @@ def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
         np.testing.assert_allclose(result.stderr[list(result.selection)], fresh, rtol=1e-8)
 
 
-def test_model_cache_is_bounded_and_keyed_by_identity():
-    from ggfit.support.model_cache import ModelCache
+def test_a_models_memo_is_bounded_and_its_own():
+    from ggfit.support.model_cache import Memo
 
-    cache = ModelCache(size=3)
-    models = [object() for _ in range(5)]
+    memo = Memo(size=3)
     built = []
-    for m in models:
-        assert cache.get(m, "k", lambda m=m: built.append(m) or id(m)) == id(m)
-    assert len(cache) == 3 and built == models
-    cache.get(models[-1], "k", lambda: built.append("again"))  # a hit builds nothing
-    assert built == models
-    cache.get(models[0], "k", lambda: built.append("rebuilt"))  # evicted: built again
+    for k in range(5):
+        assert memo.get(k, lambda k=k: built.append(k) or -k) == -k
+    assert len(memo) == 3 and built == list(range(5))
+    memo.get(4, lambda: built.append("again"))  # a hit builds nothing
+    assert built == list(range(5))
+    memo.get(0, lambda: built.append("rebuilt"))  # evicted: built again
     assert built[-1] == "rebuilt"
+    assert MODEL.memo is not fitting_model(CASES["I"]).memo  # each model owns its memo
 
 
 @pytest.mark.parametrize("orbits", [5.0, 20.0])

@@ -443,7 +443,6 @@ def test_truth_integrator_is_within_1e_7_deg_of_a_100x_tighter_solve(name, monke
     truth = cvodes_propagate(model, x0, start, t, params)
     tight = dict(integrators.CVODES_OPTIONS, abstol=1e-15, reltol=1e-13)
     monkeypatch.setattr(integrators, "CVODES_OPTIONS", tight)
-    monkeypatch.setattr(integrators, "_PIECES", integrators.ModelCache())
     reference = cvodes_propagate(model, x0, start, t, params)
     error_deg = np.degrees(np.abs(truth - reference)[:, [0, 1, 2, 6]]).max()
     assert error_deg < 1e-7, error_deg

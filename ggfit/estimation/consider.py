@@ -106,7 +106,7 @@ class ConsiderAnalysis:
 
 def extended_model(model):
     """The model rebuilt to carry every row of the table of unknowns (the considered ones held at zero); one
-    model, and one compiled library, whatever the tolerances drop (compiled.prepare can start it early)."""
+    model, and one compiled library, whatever the tolerances drop."""
     return build_model(model.satellite, model.case, model.physics, n_params=len(UNKNOWNS))
 
 

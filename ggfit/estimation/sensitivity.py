@@ -15,10 +15,6 @@ from ggfit.estimation.measurements import Readings, prediction_function
 from ggfit.model.compiled import kernels
 from ggfit.model.dynamics import N_STATES, N_UNKNOWNS, Model
 from ggfit.simulation.integrators import Stepping, interval_jacobian
-from ggfit.support.model_cache import ModelCache
-
-_JACOBIANS = ModelCache()
-_READING_JACOBIANS = ModelCache(size=64)  # a few groups per model
 
 
 def _interval_jacobians(model: Model, stepping: Stepping, count: int) -> ca.Function:
@@ -30,7 +26,7 @@ def _interval_jacobians(model: Model, stepping: Stepping, count: int) -> ca.Func
         _, a, b = full(t0, x0, p, dt, lit)
         return ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
 
-    return _JACOBIANS.get(model, (stepping, count, kern.key), build)
+    return model.memo.get(("interval_jacobians", stepping, count, kern.key), build)
 
 
 def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, stepping: Stepping):
@@ -78,7 +74,7 @@ def _reading_jacobian_map(model: Model, key: tuple, count: int) -> ca.Function:
         t, x = ca.SX.sym("t"), ca.SX.sym("x", N_STATES)
         return ca.Function("dh", [t, x], [ca.jacobian(h(t, x), x)]).map(count)
 
-    return _READING_JACOBIANS.get(model, (key, count), build)
+    return model.memo.get(("reading_jacobian", key, count), build)
 
 
 def reading_jacobian(model: Model, grid: Grid, readings: Readings, x_nodes: np.ndarray, sens: np.ndarray) -> np.ndarray:

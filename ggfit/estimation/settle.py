@@ -20,12 +20,9 @@ from ggfit.model.dynamics import N_STATES, Model
 from ggfit.model.equilibrium import equilibrium_expression
 from ggfit.model.unknowns import THETA_DS
 from ggfit.simulation.integrators import Stepping, interval, interval_variational, pieces
-from ggfit.support.model_cache import ModelCache
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
 COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
-
-_BUILT = ModelCache()  # the Fitter and its problem ask for the same settle: build it once
 
 
 def _settle_grid(model: Model, t_data_s: float, settle_orbits: float):
@@ -53,8 +50,8 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steppi
     kern: the model's kernels (default `compiled.kernels(model)`).
     """
     kern = kernels(model) if kern is None else kern
-    key = ("settle", float(t_data_s), float(settle_orbits), stepping, FINE_ORBITS, COARSE_STEPS, id(kern), kern.key)
-    return _BUILT.get(model, key, lambda: _build(model, t_data_s, settle_orbits, stepping, kern))
+    key = ("settle", float(t_data_s), float(settle_orbits), stepping, FINE_ORBITS, COARSE_STEPS, kern.key)
+    return model.memo.get(key, lambda: _build(model, t_data_s, settle_orbits, stepping, kern))
 
 
 def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Stepping, kern: Kernels):

@@ -12,11 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ggfit.estimation.consider import extended_model
 from ggfit.estimation.editing import fit_with_editing
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
-from ggfit.model import compiled
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.dynamics import Physics, shared_model
@@ -175,10 +173,6 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
     models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
-    for model in models:  # a cold cache: gcc compiles the fitting model while the truth is simulated
-        compiled.prepare(model)
-        if options.consider:  # and the model that carries the considered rows (consider.py)
-            compiled.prepare(extended_model(model))
     observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
                      for k, case in enumerate(cases))
     observations = tuple(record for record, _ in observed)

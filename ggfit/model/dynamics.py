@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 
@@ -42,6 +42,7 @@ from ggfit.model import environment as env
 from ggfit.model.cases import Case
 from ggfit.model.satellite import BOOM_SIGNS, Satellite
 from ggfit.model.unknowns import BOOMS, N_PAPER, NAMES, STATE_NAMES, THETA_DS
+from ggfit.support.model_cache import Memo
 
 N_STATES = len(STATE_NAMES)
 N_UNKNOWNS = N_PAPER  # the paper's nine: alpha, d, m
@@ -101,6 +102,8 @@ class Model:
         ca.Function
     )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
+    # what is built for this model (kernels, integrators, Jacobians), kept with it; not copied by replace()
+    memo: Memo = field(default_factory=Memo, init=False, compare=False, repr=False)
 
     @property
     def unknown_names(self) -> tuple:

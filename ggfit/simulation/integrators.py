@@ -22,7 +22,6 @@ from ggfit.model.compiled import Kernels
 from ggfit.model.compiled import kernels as model_kernels
 from ggfit.model.dynamics import N_STATES, Model
 from ggfit.support.arrays import unique_sorted
-from ggfit.support.model_cache import ModelCache
 from ggfit.support.runtime import solver_call
 
 # Adams-Moulton with fixed-point iteration: the libration is not stiff, and at these tolerances its variable order
@@ -171,16 +170,11 @@ def _interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None
                        ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
-_PIECES = ModelCache()
-_BUILT = ModelCache(size=64)  # the interval builders' Functions: a fit asks for the same ones several times
-
-
 def _memo(builder, model: Model, stepping: Stepping, kernels: Kernels | None, *extra) -> ca.Function:
-    """builder(model, stepping, *extra, kernels=kern), built once per model, stepping, extra and kernels object."""
+    """builder(model, stepping, *extra, kernels=kern), built once per model (kept on it), stepping, extra and kernels."""
     kern = model_kernels(model) if kernels is None else kernels
-    kept_kern, function = _BUILT.get(model, (builder.__name__, stepping, extra, id(kern)),
-                                     lambda: (kern, builder(model, stepping, *extra, kernels=kern)))
-    return function if kept_kern is kern else builder(model, stepping, *extra, kernels=kern)
+    return model.memo.get((builder.__name__, stepping, extra, kern.key),
+                          lambda: builder(model, stepping, *extra, kernels=kern))
 
 
 def interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
@@ -200,7 +194,7 @@ def interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None 
 
 
 def _cvodes_piece(model: Model) -> ca.Function:
-    """CVODES on one piece in normalized time tau in [0, 1]: t = t_a + tau * span (built once per model)."""
+    """CVODES on one piece in normalized time tau in [0, 1]: t = t_a + tau * span (built once per model and options)."""
 
     def build():
         tau = ca.SX.sym("tau")
@@ -211,7 +205,7 @@ def _cvodes_piece(model: Model) -> ca.Function:
         ode = span * model.f_lit(t_a + tau * span, x, p, lit)
         return ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, CVODES_OPTIONS)
 
-    return _PIECES.get(model, "cvodes", build)
+    return model.memo.get(("cvodes", repr(sorted(CVODES_OPTIONS.items()))), build)
 
 
 def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndarray:
@@ -243,8 +237,8 @@ def interval_propagate(model: Model, x0, t_out, params=None, stepping: Stepping 
 def _steps(model: Model, count: int) -> ca.Function:
     """A(t0, x0, p, h, lit) -> (8, count) states after each of `count` RK4 steps (one mapaccum, built once)."""
     kern = model_kernels(model)
-    return _PIECES.get(model, ("steps", count, kern.key),
-                       lambda: interval(model, Stepping("rk4", 1), kernels=kern).mapaccum("steps", count, [1], [0]))
+    return model.memo.get(("steps", count, kern.key),
+                          lambda: interval(model, Stepping("rk4", 1), kernels=kern).mapaccum("steps", count, [1], [0]))
 
 
 def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,

@@ -1,9 +1,8 @@
-"""A small per-model memo for CasADi functions that are costly to build (integrators, Jacobians).
+"""A small bounded memo for CasADi functions that are costly to build (integrators, Jacobians, kernels).
 
-Models are not hashable (they hold CasADi functions), so entries are keyed by identity and hold
-the model itself, which keeps an id from being reused while its entry lives. The memo keeps the
-most recently used `size` entries, so a long Monte Carlo or study over many geometries does not
-grow it without bound.
+Each model owns one (`Model.memo`), so what is built for a model lives and dies with it: no
+process-wide table keyed by identity. It keeps the most recently used `size` entries, so a long
+Monte Carlo or study over many records does not grow it without bound.
 """
 
 from __future__ import annotations
@@ -11,21 +10,17 @@ from __future__ import annotations
 from collections import OrderedDict
 
 
-class ModelCache:
-    def __init__(self, size: int = 16):
+class Memo:
+    def __init__(self, size: int = 64):
         self.size = size
         self._entries: OrderedDict = OrderedDict()
 
-    def get(self, model, key, build):
-        """The value for (model, key), built by build() on a miss."""
-        full_key = (id(model), key)
-        hit = self._entries.get(full_key)
-        if hit is not None and hit[0] is model:
-            self._entries.move_to_end(full_key)
-            return hit[1]
-        value = build()
-        self._entries[full_key] = (model, value)
-        self._entries.move_to_end(full_key)
+    def get(self, key, build):
+        """The value for key, built by build() on a miss."""
+        if key in self._entries:
+            self._entries.move_to_end(key)
+            return self._entries[key]
+        value = self._entries[key] = build()
         while len(self._entries) > self.size:
             self._entries.popitem(last=False)
         return value
