@@ -1,14 +1,18 @@
 """ggfit: attitude estimation and prediction of the gravity-gradient satellite of NASA TN D-5592.
 
-The public face: what a notebook, a study or the command line imports. Most names load on first
-use (PEP 562). `ggfit.fit`, `ggfit.observe` and `ggfit.predict` are the notebook pipeline (api.py),
-imported at once: a submodule's first import would otherwise bind its name over the function's.
-The modules of those names are reached as `from ggfit.predict import predict`.
+The public face: what a notebook, a study or the command line imports. Every name loads on first
+use (PEP 562), so that a command imports only what it runs. `ggfit.fit`, `ggfit.observe` and
+`ggfit.predict` are the notebook pipeline (api.py); no submodule of the package has those names.
 """
 
 from importlib import import_module
 
 _HOME = {
+    "Fit": "api",
+    "Predicted": "api",
+    "fit": "api",
+    "observe": "api",
+    "predict": "api",
     "ACTUAL": "model.satellite",
     "ASSUMED": "model.satellite",
     "SATELLITES": "model.satellite",
@@ -100,5 +104,3 @@ def __getattr__(name):
 def __dir__():
     return __all__
 
-
-from ggfit.api import Fit, Predicted, fit, observe, predict

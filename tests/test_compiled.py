@@ -82,18 +82,17 @@ def _library(folder):
     x = ca.SX.sym("x", 2)
     tiny = compiled.Kernels(ca.Function(compiled.RHS, [x], [ca.sin(x)]),
                             ca.Function(compiled.RHS_VAR, [x], [ca.sin(x), ca.jacobian(ca.sin(x), x)]), compiled=False)
-    source = compiled.generate_source(tiny)
     compiler = compiled.find_compiler()
     if compiler is None:
         pytest.skip("no C compiler")
-    return source, compiler, compiled.kernel_library(source, folder, compiler)
+    return tiny, compiler, compiled.kernel_library(tiny, folder, compiler)
 
 
 @pytest.mark.parametrize("damage", ["truncate", "corrupt", "no-sidecar", "truncate-and-rehash"])
 def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
-    source, compiler, (library, built) = _library(tmp_path)
+    tiny, compiler, (library, built) = _library(tmp_path)
     assert built and compiled.verified(library)
-    assert compiled.kernel_library(source, tmp_path, compiler) == (library, False)  # warm: loaded, not built
+    assert compiled.kernel_library(tiny, tmp_path, compiler) == (library, False)  # warm: loaded, not built
     good = library.read_bytes()
     if damage.startswith("truncate"):
         library.write_bytes(good[: len(good) // 2])
@@ -105,7 +104,7 @@ def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
         short = library.read_bytes()
         library.with_suffix(".sha256").write_text(f"{hashlib.sha256(short).hexdigest()} {len(short)}\n")
     assert not compiled.verified(library)
-    again, rebuilt = compiled.kernel_library(source, tmp_path, compiler)
+    again, rebuilt = compiled.kernel_library(tiny, tmp_path, compiler)
     assert again == library and rebuilt and compiled.verified(library)
     assert library.read_bytes() == good  # the build is reproducible: the same bytes as the first
     assert not list(tmp_path.glob(".build-*")) and not list(tmp_path.glob(".*.tmp"))  # no temporary left behind
@@ -144,17 +143,21 @@ print(again.compiled, again.library == kern.library, float(again.rhs(0.0, x, np.
     assert all(line.startswith("ggfit: ") for line in notes), notes  # no traceback, no other noise
 
 
-def test_the_cache_key_follows_the_source_flags_compiler_and_casadi_version(monkeypatch):
-    key = compiled.cache_key("int x;", "gcc")
-    assert compiled.cache_key("int x;", "gcc") == key
-    assert compiled.cache_key("int y;", "gcc") != key
-    assert compiled.cache_key("int x;", "clang") != key
+def test_the_cache_key_follows_the_kernels_flags_compiler_and_casadi_version(monkeypatch):
+    def tiny(f):
+        x = ca.SX.sym("x")
+        return compiled.Kernels(ca.Function(compiled.RHS, [x], [f(x)]), ca.Function(compiled.RHS_VAR, [x], [f(x)]),
+                                compiled=False)
+
+    key = compiled.cache_key(tiny(ca.sin), "gcc")
+    assert compiled.cache_key(tiny(ca.sin), "gcc") == key  # rebuilt alike: the same key
+    assert compiled.cache_key(tiny(ca.cos), "gcc") != key
+    assert compiled.cache_key(tiny(ca.sin), "clang") != key
     monkeypatch.setattr(compiled, "CFLAGS", ("-O3", "-fPIC", "-shared"))
-    assert compiled.cache_key("int x;", "gcc") != key
-    monkeypatch.setattr(compiled, "CFLAGS", ("-O2", "-fPIC", "-shared"))
-    before = compiled.cache_key("int x;", "gcc")
+    assert compiled.cache_key(tiny(ca.sin), "gcc") != key
+    before = compiled.cache_key(tiny(ca.sin), "gcc")
     monkeypatch.setattr(compiled.ca, "__version__", "0.0.0")
-    assert compiled.cache_key("int x;", "gcc") != before
+    assert compiled.cache_key(tiny(ca.sin), "gcc") != before
 
 
 def test_cache_folder_from_flag_then_environment_then_xdg(monkeypatch, tmp_path):

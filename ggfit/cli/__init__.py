@@ -65,10 +65,16 @@ def _add_compile_options(parser) -> None:
                         "$XDG_CACHE_HOME/ggfit (~/.cache/ggfit)")
 
 
-def _version() -> str:
-    from ggfit.experiment.fit_file import ggfit_version
+class _Version(argparse.Action):
+    """--version, with the installed version read only when asked (importlib.metadata: 30 ms)."""
 
-    return ggfit_version()
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from ggfit.experiment.fit_file import ggfit_version
+
+        parser.exit(message=f"ggfit {ggfit_version()}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -78,7 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.",
     )
     _add_compile_options(parser)
-    parser.add_argument("--version", action="version", version=f"ggfit {_version()}")
+    parser.add_argument("--version", action=_Version, help="show the version and exit")
     parser.add_argument("--debug", action="store_true",
                         help="show the traceback of an unexpected error, and numpy's warnings")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)

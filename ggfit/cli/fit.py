@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ggfit.cli._arguments import (
     bending_argument,
@@ -19,11 +20,12 @@ from ggfit.cli._arguments import (
     unknowns_arguments,
     write_json,
 )
-from ggfit.experiment import pipeline
-from ggfit.io import config
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
+
+if TYPE_CHECKING:
+    from ggfit.experiment import pipeline
 
 
 def add_fit(subparsers) -> None:
@@ -83,6 +85,8 @@ def _record_limit_arguments(parser) -> None:
 
 def _fit_run(args, cases, instruments, options, edit_sigma) -> pipeline.FitRun:
     """From --observations (one per case) or simulated (seed + k for record k)."""
+    from ggfit.experiment import pipeline
+    from ggfit.io import config
     from ggfit.io.dates import record_epoch
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
@@ -109,8 +113,10 @@ def _run_fit(args) -> int:
     status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
     """
     from ggfit.estimation.editing import parse_edit_sigma
+    from ggfit.experiment import pipeline
     from ggfit.experiment.fit_file import fit_json
     from ggfit.experiment.report import fit_report
+    from ggfit.io import config
     from ggfit.io.residuals import write_residuals_csv
 
     edit_sigma = parse_edit_sigma(args.edit_sigma)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 from ggfit.cli._arguments import case_argument, command, satellite_argument
-from ggfit.io import config
 
 
 def add_modes(subparsers) -> None:
@@ -23,6 +22,7 @@ def _run_modes(args) -> int:
     same as the angular frequency in units of the orbit rate n), damping ratio (dimensionless), time
     constant 1/decay rate in orbits.
     """
+    from ggfit.io import config
     from ggfit.model.modes import linear_modes
 
     satellite = config.resolve_satellite(args.satellite)

@@ -11,8 +11,6 @@ from ggfit.cli._arguments import (
     unknowns_arguments,
     write_json,
 )
-from ggfit.experiment import pipeline
-from ggfit.io import config
 from ggfit.model.instruments import parse_instruments
 
 
@@ -36,7 +34,9 @@ def _run_observability(args) -> int:
     information per instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit
     normal instead.
     """
+    from ggfit.experiment import pipeline
     from ggfit.experiment.observability import parse_gammas
+    from ggfit.io import config
     from ggfit.model.unknowns import parse_unknowns
 
     case = config.resolve_case(args.case)

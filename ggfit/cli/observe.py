@@ -11,8 +11,6 @@ from ggfit.cli._arguments import (
     satellite_argument,
     truth_physics,
 )
-from ggfit.experiment import pipeline
-from ggfit.io import config
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
 from ggfit.support.files import check_output
 
@@ -37,6 +35,8 @@ def _run_observe(args) -> int:
     (eqs. A1-A3), horizon scanner (1 deg) and damper angle (2 deg), each with a normal 0.1 deg edge
     error before quantization. Writes the record atomically and prints the readings per instrument.
     """
+    from ggfit.experiment import pipeline
+    from ggfit.io import config
     from ggfit.io.dates import case_at_epoch
     from ggfit.io.ephemeris import parse_epoch_utc
     from ggfit.io.record import write_record

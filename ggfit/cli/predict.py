@@ -19,7 +19,6 @@ from ggfit.cli._arguments import (
     truth_satellite_argument,
     write_json,
 )
-from ggfit.io import config
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
 
@@ -63,6 +62,7 @@ def _run_predict(args) -> int:
     """
     from ggfit.experiment.fit_file import fit_epoch
     from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
+    from ggfit.io import config
     from ggfit.io.aem import aem_text
     from ggfit.io.dates import case_at_epoch
 

@@ -13,8 +13,6 @@ from ggfit.cli._arguments import (
     out_folder,
     satellite_argument,
 )
-from ggfit.experiment import pipeline
-from ggfit.io import config
 from ggfit.simulation.simulate import SETTLE_ORBITS
 from ggfit.support.files import write_files
 
@@ -43,7 +41,9 @@ def _run_simulate(args) -> int:
     model; the span from t = 0 is written to DIR/trajectory.csv (angles in deg, rates in rad/s) and
     plotted in DIR/trajectory.png.
     """
+    from ggfit.experiment import pipeline
     from ggfit.experiment.plots import save_figure
+    from ggfit.io import config
 
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)

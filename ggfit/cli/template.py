@@ -5,7 +5,6 @@ from __future__ import annotations
 import sys
 
 from ggfit.cli._arguments import command
-from ggfit.io import config
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import SATELLITES
 
@@ -29,6 +28,7 @@ def _run_template(args) -> int:
     Print the TOML of a preset (or re-print a TOML file, checked). Field names are those of the
     dataclasses, with SI units in the names and angles in degrees.
     """
+    from ggfit.io import config
 
     name = args.preset or _TEMPLATE_DEFAULTS[args.kind]
     if args.kind == "satellite":

@@ -9,8 +9,8 @@ Compiled, they are CasADi's generated C for the SX model built by the system C c
 On the virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1, or a build that
 fails) they are the SX functions, which the integrators inline into SX graphs.
 
-The library is cached in `cache_dir()` under a SHA-256 of the generated C, the flags, the
-compiler and the CasADi version and platform. A sidecar file holds the library's size and
+The library is cached in `cache_dir()` under a SHA-256 of what its C is generated from (the
+serialized SX kernels and CasADi's version), the flags, the compiler and the platform. A sidecar file holds the library's size and
 SHA-256; a library is loaded only from a private copy of bytes that match both and that hold
 every segment their ELF header names, so a damaged or truncated file is compiled again, never
 mapped. Files are written through `ggfit.support.files` (temporary name, then renamed).
@@ -146,7 +146,7 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
         return symbolic_kernels(model)
     sx = symbolic_kernels(model)
     try:
-        library, _ = kernel_library(generate_source(sx), folder, compiler)
+        library, _ = kernel_library(sx, folder, compiler)
         return _load(library)
     except (OSError, RuntimeError, subprocess.SubprocessError, GGFitError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
@@ -184,17 +184,18 @@ def generate_source(sx: Kernels) -> str:
     return gen.dump()
 
 
-def cache_key(source: str, compiler: str, flags: tuple | None = None) -> str:
-    """SHA-256 of what determines the library: the C, the flags (default CFLAGS), the compiler (its resolved path
-    names its version), CasADi's version and the platform."""
-    parts = (source, " ".join(CFLAGS if flags is None else flags), os.path.realpath(compiler), ca.__version__,
-             platform.platform(), platform.machine())
+def cache_key(sx: Kernels, compiler: str, flags: tuple | None = None) -> str:
+    """SHA-256 of what determines the library: the serialized SX kernels (CasADi's generator writes the C from them
+    alone, 0.07 s a model that a warm process need not spend), CasADi's version, the flags (default CFLAGS), the
+    compiler (its resolved path names its version) and the platform."""
+    parts = (sx.rhs.serialize(), sx.rhs_var.serialize(), ca.__version__, " ".join(CFLAGS if flags is None else flags),
+             os.path.realpath(compiler), platform.platform(), platform.machine())
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 
-def library_path(source: str, folder: Path, compiler: str) -> Path:
-    """Where the library of this source lives in the cache folder."""
-    return Path(folder) / f"ggfit-{cache_key(source, compiler)[:32]}.so"
+def library_path(sx: Kernels, folder: Path, compiler: str) -> Path:
+    """Where the library of these kernels lives in the cache folder."""
+    return Path(folder) / f"ggfit-{cache_key(sx, compiler)[:32]}.so"
 
 
 def _sidecar(library: Path) -> Path:
@@ -241,14 +242,14 @@ def verified(library: Path) -> bool:
     return verified_bytes(library) is not None
 
 
-def kernel_library(source: str, folder: Path, compiler: str) -> tuple[Path, bool]:
-    """(path of the verified library of this source, whether it was compiled now).
+def kernel_library(sx: Kernels, folder: Path, compiler: str) -> tuple[Path, bool]:
+    """(path of the verified library of the SX kernels, whether it was compiled now: their C generated, then built).
 
     A library whose sidecar was written but whose bytes do not pass (`verified_bytes`) is damaged: one note, and
     it is compiled again. gcc runs in a temporary folder of the cache; the library, then its sidecar, are renamed
     into place, so a concurrent process sees either none or the whole of each.
     """
-    library = library_path(source, folder, compiler)
+    library = library_path(sx, folder, compiler)
     if verified(library):
         return library, False
     if _sidecar(library).exists():
@@ -256,7 +257,7 @@ def kernel_library(source: str, folder: Path, compiler: str) -> tuple[Path, bool
     library.parent.mkdir(parents=True, exist_ok=True)
     SETTINGS.say_once("compiling", COMPILING)
     with tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-") as work:
-        (Path(work) / _SOURCE_NAME).write_text(source)
+        (Path(work) / _SOURCE_NAME).write_text(generate_source(sx))
         run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work, check=False,
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         if run.returncode != 0:
