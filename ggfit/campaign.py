@@ -25,6 +25,7 @@ zc over the consider standard error (consider.py).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import importlib.util
 import io
@@ -51,6 +52,7 @@ from ggfit.model.unknowns import NAMES, parse_unknowns
 from ggfit.simulation.observe import read_instruments, schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
+from ggfit.support.progress import Progress
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(ASSUMED, N)
@@ -263,20 +265,19 @@ _STATE: dict = {}  # per process: truths, fitters and pilot estimates, by group
 
 
 def _truth(spec: FitSpec, case_name: str):
-    """(truth on the schedule, its sun vectors in the body frame) in one geometry, simulated once per process."""
-    key = ("truth", case_name, spec.count, spec.truth)
+    """(truth on the schedule, its sun vectors in the body frame) in one geometry: the truth from the process's
+    truth cache (`simulate.TRUTHS`), its sun vectors computed once per process."""
+    case, satellite = CASES[case_name], truth_satellite(spec.truth)
+    truth = simulate(satellite, case, schedule(case, spec.count))
+    key = ("sun_b", case_name, spec.count, spec.truth)
     if key not in _STATE:
-        case, satellite = CASES[case_name], truth_satellite(spec.truth)
-        truth = simulate(satellite, case, schedule(case, spec.count))
-        _STATE[key] = truth, sun_in_body(satellite, case, truth)
-    return _STATE[key]
+        _STATE[key] = sun_in_body(satellite, case, truth)
+    return truth, _STATE[key]
 
 
 def _truth_at(spec: FitSpec, case_name: str, t_s: np.ndarray) -> np.ndarray:
-    key = ("truth_at", case_name, spec.truth, t_s.tobytes())
-    if key not in _STATE:  # no second settle
-        _STATE[key] = truth_from(_truth(spec, case_name)[0], t_s, truth_satellite(spec.truth), CASES[case_name])
-    return _STATE[key]
+    """The truth at t_s continued from the observed one (no second settle; kept in the truth cache)."""
+    return truth_from(_truth(spec, case_name)[0], t_s, truth_satellite(spec.truth), CASES[case_name])
 
 
 def _fitter(spec: FitSpec, readings) -> Fitter:
@@ -453,27 +454,18 @@ def _cell(value) -> str:
     return str(value)
 
 
-class Progress:
-    """One line on stderr: fits done, failures, fits per second, time left."""
+class _Bar:
+    """The campaign's progress line (`Progress`): fits done, failures, fits per second, time left."""
 
-    def __init__(self, total: int, stream=None):
-        self.total, self.done, self.failed = total, 0, 0
-        self.stream = sys.stderr if stream is None else stream
-        self.start = time.perf_counter()
+    def __init__(self, total: int):
+        self.progress, self.done, self.failed = Progress("campaign", total, quiet_s=0.0), 0, 0
 
     def update(self, row: dict) -> None:
         self.done += 1
         self.failed += 0 if int(row.get("converged", 0)) else 1
-        rate = self.done / max(time.perf_counter() - self.start, 1e-9)
-        left = (self.total - self.done) / rate if rate > 0 else math.inf
-        self.stream.write(f"\rcampaign: {self.done}/{self.total} fits, {self.failed} failed, {rate:.2f} fits/s, "
-                          f"{left:.0f} s left ")
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.total:
-            self.stream.write("\n")
-            self.stream.flush()
+        rate = self.done / max(time.perf_counter() - self.progress.start, 1e-9)
+        left = (self.progress.total - self.done) / rate if rate > 0 else math.inf
+        self.progress.step(self.done, f"fits, {self.failed} failed, {rate:.2f} fits/s, {left:.0f} s left")
 
 
 def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int | None = None,
@@ -492,14 +484,13 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
     todo = [f for f in spec.fits() if f.key not in done]
     if limit is not None:
         todo = todo[:limit]
-    bar = Progress(len(todo)) if progress else None
-    if scheduler == "serial":
-        for fit in todo:
-            _record(table, bar, fit_row(fit, compile, cache_dir))
-    else:
-        _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir)
-    if bar is not None:
-        bar.close()
+    bar = _Bar(len(todo)) if progress and todo else None
+    with bar.progress if bar is not None else contextlib.nullcontext():  # the line ended, if interrupted too
+        if scheduler == "serial":
+            for fit in todo:
+                _record(table, bar, fit_row(fit, compile, cache_dir))
+        else:
+            _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir)
     return table.rows()
 
 

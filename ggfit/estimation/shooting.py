@@ -24,7 +24,8 @@ from ggfit.model.compiled import kernels
 from ggfit.model.dynamics import N_STATES, Model
 from ggfit.model.unknowns import SCALES, STATE_SCALES, Prior
 from ggfit.simulation.integrators import Stepping, interval, interval_jacobian
-from ggfit.support.runtime import interrupt_signal, progress, solver_call
+from ggfit.support.progress import stage
+from ggfit.support.runtime import interrupt_signal, solver_call
 
 INITIAL_STATES = ("steady", "free")
 MAX_GAP = 1e-6  # largest scaled gap of a converged solution
@@ -402,7 +403,7 @@ class MultipleShooting:
         """Run IPOPT from the reference trajectories x_refs and the guess; data = [(values, sigmas)] per record."""
         packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
         start = time.perf_counter()
-        progress("solving")
+        stage("solving")
         with solver_call():
             sol = problem.solver(x0=np.zeros(problem.n_w), p=packed, lbg=0.0, ubg=0.0)
         wall = time.perf_counter() - start

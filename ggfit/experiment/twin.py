@@ -21,7 +21,7 @@ from ggfit.model.dynamics import Physics, shared_model
 from ggfit.model.satellite import ACTUAL, Satellite
 from ggfit.simulation.integrators import cvodes_propagate
 from ggfit.simulation.observe import observe
-from ggfit.simulation.simulate import Trajectory, cached_states, simulate, states_key, truth_physics
+from ggfit.simulation.simulate import TRUTHS, Trajectory, simulate, truth_physics
 from ggfit.support.arrays import unique_sorted
 
 ANGLES = ("roll", "pitch", "yaw")
@@ -101,11 +101,11 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
     if t_s[0] < observed.t_s[0]:
         return simulate(satellite, case, t_s, physics=physics).x
     physics = truth_physics() if physics is None else physics
-    model = shared_model(satellite, case, physics)
-    params = np.zeros(model.n_unknowns)
     start = np.searchsorted(observed.t_s, t_s, side="right") - 1
 
     def continued():
+        model = shared_model(satellite, case, physics)
+        params = np.zeros(model.n_unknowns)
         out = np.empty((len(t_s), observed.x.shape[1]))
         for k in unique_sorted(start):
             rows = np.flatnonzero(start == k)
@@ -116,8 +116,9 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
                 out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
         return out
 
-    # kept on disk beside the observed truth (0.1 s of CVODES per warm `ggfit fit`)
-    return cached_states(states_key(model, case, observed.t_s, observed.x, t_s, params), len(t_s), continued)
+    # kept with the observed truth (0.1 s of CVODES per warm `ggfit fit`)
+    key = TRUTHS.key("continued", satellite, case, physics, observed.t_s, observed.x, t_s, code=(__file__,))
+    return TRUTHS.states(key, len(t_s), continued)
 
 
 def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None,

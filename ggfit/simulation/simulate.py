@@ -12,24 +12,26 @@ import io
 import math
 import os
 import platform
-import tempfile
 import zipfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from ggfit.model.cases import Case
 from ggfit.model.compiled import cache_dir
-from ggfit.model.dynamics import TRUTH_SHADOW_WIDTH_M, Physics, shared_model
+from ggfit.model.dynamics import N_UNKNOWNS, TRUTH_SHADOW_WIDTH_M, Physics, shared_model
 from ggfit.model.environment import is_sunlit
 from ggfit.model.equilibrium import equilibrium_state
 from ggfit.model.satellite import Satellite
 from ggfit.simulation.integrators import CVODES_OPTIONS, cvodes_propagate
-from ggfit.support.runtime import progress
+from ggfit.support.errors import GGFitError
+from ggfit.support.files import write_file
+from ggfit.support.model_cache import Memo
+from ggfit.support.progress import stage
 
 ENV_NO_TRUTH_CACHE = "GGFIT_NO_TRUTH_CACHE"
-TRUTH_CACHE_VERSION = "1"  # bump when the truth's integration (pieces, restarts) changes
 SETTLE_ORBITS = 25  # slowest mode (2.4 orbits): 25 orbits leave < 2e-4 deg of the start-up transient (measured)
 
 
@@ -76,75 +78,99 @@ def simulate(
     params=None,
     settle_orbits: float = SETTLE_ORBITS,
     physics: Physics | None = None,
+    truths: TruthCache | None = None,
 ) -> Trajectory:
-    """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s."""
+    """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s.
+
+    truths: where it is kept (default `TRUTHS`); the model is built only when it is not there.
+    """
     physics = truth_physics() if physics is None else physics
-    model = shared_model(satellite, case, physics)
-    params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
+    truths = TRUTHS if truths is None else truths
+    params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
     t_s = np.asarray(t_s, dtype=float)
-    t_start = -settle_orbits * model.period_s
-    x0 = equilibrium_state(model, params[0:3])  # the truth model takes the nine: its bias is the satellite's own
+    t_start = -settle_orbits * case.orbit.period_s
     grid = np.r_[t_start, t_s] if t_s[0] > t_start else t_s
-    progress("simulating the truth")
-    x = _cached_truth(model, case, x0, t_start, grid, params)
+
+    def compute():
+        stage("simulating the truth")
+        model = shared_model(satellite, case, physics)
+        x0 = equilibrium_state(model, params[0:3])  # the truth model takes the nine: its bias is the satellite's own
+        return cvodes_propagate(model, x0, t_start, grid, params)
+
+    x = truths.states(truths.key("simulate", satellite, case, physics, t_start, grid, params), len(grid), compute)
     if t_s[0] > t_start:
         x = x[1:]
     lit = is_sunlit(case, t_s).astype(float)
-    return Trajectory(t_s=t_s, x=x, sunlit=lit, period_s=model.period_s)
+    return Trajectory(t_s=t_s, x=x, sunlit=lit, period_s=case.orbit.period_s)
 
 
-def _truth_key(model, case: Case, x0, t_start: float, grid, params) -> str:
-    """SHA-256 of all a CVODES truth depends on: the model's serialized SX right-hand side, the
-    geometry (shadow pieces), start, output times, unknowns, CVODES options, CasADi version, platform."""
-    return states_key(model, case, x0, [t_start], grid, params)
+# The modules whose code computes a truth: their source is part of every truth's key (no version to bump).
+TRUTH_MODULES = ("model/constants.py", "model/cases.py", "model/satellite.py", "model/environment.py",
+                 "model/dynamics.py", "model/equilibrium.py", "model/unknowns.py", "simulation/integrators.py",
+                 "simulation/simulate.py")
+_PACKAGE = Path(__file__).resolve().parents[1]
 
 
-def _cached_truth(model, case: Case, x0, t_start: float, grid, params) -> np.ndarray:
-    """cvodes_propagate, kept on disk beside the compiled model (`compiled.cache_dir()/truths`).
+class TruthCache:
+    """The truths (CVODES states) of a process: in memory, and on disk under `cache_dir()/truths`.
 
-    A process that simulates a truth already simulated (the same model, geometry, times and
-    unknowns: every `ggfit fit --case I`) loads its bytes instead of 0.3-0.45 s of CVODES (see
-    `cached_states`). GGFIT_NO_TRUTH_CACHE=1 turns it off.
+    A truth is keyed by a SHA-256 of all it depends on (`key`): the satellite, case and physics,
+    the times, starts and unknowns, CVODES's options, CasADi's version, the platform, and the source
+    of the modules that compute it (TRUTH_MODULES plus the caller's own), so that a change to any
+    invalidates it with no version to bump. A process that needs a truth already simulated (every
+    `ggfit fit --case I`) loads its bytes instead of 0.3-0.45 s of CVODES; a study or campaign that
+    reads many records of one truth simulates it once. A file holds the states and their SHA-256;
+    one that does not match (truncated, corrupt) is computed again and rewritten, never used; it is
+    written through `ggfit.support.files`. GGFIT_NO_TRUTH_CACHE=1 leaves the disk out (each
+    process then simulates its truths, once each).
     """
-    return cached_states(_truth_key(model, case, x0, t_start, grid, params), len(grid),
-                         lambda: cvodes_propagate(model, x0, t_start, grid, params))
+
+    def __init__(self, size: int = 64):
+        self._memory = Memo(size)
+        self._code: dict = {}  # file -> SHA-256 of its source, read once
+
+    def key(self, *parts, code=()) -> str:
+        """SHA-256 of the parts (objects by repr, arrays by bytes) and of the truth's code (TRUTH_MODULES, code)."""
+        files = [_PACKAGE / name for name in TRUTH_MODULES] + [Path(f) for f in code]
+        for f in files:
+            if f not in self._code:
+                self._code[f] = hashlib.sha256(f.read_bytes()).hexdigest()
+        blobs = [np.asarray(p, float).tobytes() if isinstance(p, np.ndarray | list) else repr(p).encode()
+                 for p in parts]
+        blobs += [repr(sorted(CVODES_OPTIONS.items())).encode(), ca.__version__.encode(), platform.platform().encode()]
+        blobs += [self._code[f].encode() for f in files]
+        return hashlib.sha256(b"\0".join(blobs)).hexdigest()
+
+    def states(self, key: str, rows: int, compute) -> np.ndarray:
+        """compute() -> (rows, 8) states, kept under key in memory and on disk (a copy each call)."""
+        return self._memory.get((key, rows), lambda: self._on_disk(key, rows, compute)).copy()
+
+    @staticmethod
+    def _on_disk(key: str, rows: int, compute) -> np.ndarray:
+        if os.environ.get(ENV_NO_TRUTH_CACHE, "").strip() not in ("", "0"):
+            return compute()
+        path = cache_dir() / "truths" / f"{key[:40]}.npz"
+        try:
+            with np.load(io.BytesIO(path.read_bytes())) as data:
+                x = np.array(data["x"])
+                if x.shape == (rows, 8) and hashlib.sha256(x.tobytes()).hexdigest() == str(data["sha256"]):
+                    return x
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+            pass
+        x = compute()
+
+        def write(tmp):
+            with open(tmp, "wb") as out:
+                np.savez(out, x=x, sha256=np.array(hashlib.sha256(x.tobytes()).hexdigest()))
+
+        try:
+            write_file(path, write)
+        except (OSError, GGFitError):
+            pass  # a read-only cache folder: simulate every time
+        return x
 
 
-def cached_states(key: str, rows: int, compute) -> np.ndarray:
-    """compute() -> (rows, 8) truth states, kept on disk under key (a SHA-256 of all they depend on).
-
-    The file holds the states and their SHA-256; one that does not match (truncated, corrupt) is
-    computed again and rewritten, never used; written to a temporary file and renamed.
-    GGFIT_NO_TRUTH_CACHE=1 computes every time.
-    """
-    if os.environ.get(ENV_NO_TRUTH_CACHE, "").strip() not in ("", "0"):
-        return compute()
-    path = cache_dir() / "truths" / f"{key[:40]}.npz"
-    try:
-        with np.load(io.BytesIO(path.read_bytes())) as data:
-            x = np.array(data["x"])
-            if x.shape == (rows, 8) and hashlib.sha256(x.tobytes()).hexdigest() == str(data["sha256"]):
-                return x
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
-        pass
-    x = compute()
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".truth-", suffix=".npz", delete=False) as tmp:
-            np.savez(tmp, x=x, sha256=np.array(hashlib.sha256(x.tobytes()).hexdigest()))
-        os.chmod(tmp.name, 0o644)
-        os.replace(tmp.name, path)
-    except OSError:
-        pass  # a read-only cache folder: simulate every time
-    return x
-
-
-def states_key(model, case: Case, *arrays) -> str:
-    """SHA-256 of a truth computation by CVODES from the model in a geometry and the given arrays (states, times)."""
-    parts = [model.f_lit.serialize().encode(), repr(case).encode(), *(np.asarray(a, float).tobytes() for a in arrays),
-             repr(sorted(CVODES_OPTIONS.items())).encode(), ca.__version__.encode(), platform.platform().encode(),
-             TRUTH_CACHE_VERSION.encode()]
-    return hashlib.sha256(b"\0".join(parts)).hexdigest()
+TRUTHS = TruthCache()  # this process's truths (simulate's default)
 
 
 def orbit_grid(case: Case, orbits: float, points_per_orbit: int = 200) -> np.ndarray:

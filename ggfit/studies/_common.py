@@ -7,7 +7,6 @@ import hashlib
 import shutil
 import tempfile
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -21,21 +20,17 @@ from ggfit.model.cases import Case
 from ggfit.model.dynamics import Physics
 from ggfit.model.satellite import ACTUAL
 from ggfit.simulation.observe import read_instruments, schedule
-from ggfit.simulation.simulate import Trajectory, simulate, truth_physics
+from ggfit.simulation.simulate import Trajectory, simulate
 from ggfit.support.files import write_files
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
 
 
-@lru_cache(maxsize=64)
-def _truth(case: Case, physics: Physics, t_bytes: bytes) -> Trajectory:
-    return simulate(ACTUAL, case, np.frombuffer(t_bytes), physics=physics)
-
-
 def truth_trajectory(case: Case, t_s, physics: Physics | None = None) -> Trajectory:
-    """simulate(ACTUAL, case, t_s, physics=physics), cached: the studies read and fit many records of one truth."""
-    return _truth(case, truth_physics() if physics is None else physics, np.asarray(t_s, dtype=float).tobytes())
+    """simulate(ACTUAL, case, t_s, physics=physics): the studies read and fit many records of one truth, simulated
+    once (the process's truth cache, `simulate.TRUTHS`)."""
+    return simulate(ACTUAL, case, t_s, physics=physics)
 
 
 def observed(case: Case, instruments, seed: int, count: int, physics: Physics | None = None):

@@ -1,4 +1,4 @@
-"""What a running command shares: the interrupt flag (SIGINT, SIGTERM) and optional progress lines.
+"""What a running command shares: the interrupt flag (SIGINT, SIGTERM).
 
 IPOPT and CVODES catch an exception raised inside their callbacks, print its traceback and carry
 on or report their own error. So inside `solver_call()` the signal handler only records the
@@ -9,11 +9,8 @@ records and raises `Interrupted`. The command line turns the record into exit 12
 from __future__ import annotations
 
 import contextlib
-import os
 import signal
-import sys
 
-ENV_PROGRESS = "GGFIT_PROGRESS"
 _received: list[int] = []
 _in_solver: list[bool] = []
 
@@ -80,9 +77,3 @@ def one_blas_thread():
 
         _BLAS.append(ThreadpoolController())  # finds the loaded BLAS libraries once (0.5 ms); each limit 0.02 ms
     return _BLAS[0].limit(limits=1, user_api="blas")
-
-
-def progress(stage: str) -> None:
-    """One 'ggfit: STAGE' line on stderr when GGFIT_PROGRESS=1."""
-    if os.environ.get(ENV_PROGRESS) == "1":
-        print(f"ggfit: {stage}", file=sys.stderr, flush=True)
