@@ -32,7 +32,6 @@ mass change in sunlight; the slow rate of change of inertia is left out of dH/dt
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -261,25 +260,18 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     )
 
 
-_SHARED: OrderedDict = OrderedDict()
 SHARED_MODELS = 8  # the truths of a process: a few geometries and physics at most
+_SHARED = Memo(SHARED_MODELS)  # the truths' models of this process, by (satellite, case, physics)
 
 
 def shared_model(satellite: Satellite, case: Case, physics: Physics = Physics()) -> Model:
     """build_model(satellite, case, physics), built once per process for equal arguments (the truth's model).
 
     The truth is simulated, observed and continued to the nodes by the same model: building it once
-    saves 0.04 s a time, and lets the per-model caches (CVODES pieces) be shared. Unhashable
-    arguments are built afresh.
+    saves 0.04 s a time, and lets what is built for it (`Model.memo`: CVODES pieces) be shared.
+    Unhashable arguments are built afresh.
     """
     try:
-        key = (satellite, case, physics)
-        hit = _SHARED.get(key)
+        return _SHARED.get((satellite, case, physics), lambda: build_model(satellite, case, physics))
     except TypeError:
         return build_model(satellite, case, physics)
-    if hit is None:
-        hit = _SHARED[key] = build_model(satellite, case, physics)
-        while len(_SHARED) > SHARED_MODELS:
-            _SHARED.popitem(last=False)
-    _SHARED.move_to_end(key)
-    return hit
