@@ -91,7 +91,7 @@ def _library(folder):
 @pytest.mark.parametrize("damage", ["truncate", "corrupt", "no-sidecar", "truncate-and-rehash"])
 def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
     tiny, compiler, (library, built) = _library(tmp_path)
-    assert built and compiled.verified(library)
+    assert built and compiled.verified_bytes(library) is not None
     assert compiled.kernel_library(tiny, tmp_path, compiler) == (library, False)  # warm: loaded, not built
     good = library.read_bytes()
     if damage.startswith("truncate"):
@@ -103,9 +103,9 @@ def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
     if damage == "truncate-and-rehash":  # the sidecar rewritten to match: only the ELF header tells
         short = library.read_bytes()
         library.with_suffix(".sha256").write_text(f"{hashlib.sha256(short).hexdigest()} {len(short)}\n")
-    assert not compiled.verified(library)
+    assert compiled.verified_bytes(library) is None
     again, rebuilt = compiled.kernel_library(tiny, tmp_path, compiler)
-    assert again == library and rebuilt and compiled.verified(library)
+    assert again == library and rebuilt and compiled.verified_bytes(library) is not None
     assert library.read_bytes() == good  # the build is reproducible: the same bytes as the first
     assert not list(tmp_path.glob(".build-*")) and not list(tmp_path.glob(".*.tmp"))  # no temporary left behind
     assert (float(ca.external(compiled.RHS, str(library))(np.array([0.5, 1.0]))[0])
@@ -133,7 +133,7 @@ library.with_suffix(".sha256").write_text(hashlib.sha256(data).hexdigest() + " "
 again = compiled.kernels(fitting_model(CASES["I"]))
 x = np.r_[0.01, 0.02, -0.03, 1e-5, -2e-5, 3e-5, 0.1, 1e-4]
 print(again.compiled, again.library == kern.library, float(again.rhs(0.0, x, np.zeros(9), 1.0)[0]) == float(
-    kern.rhs(0.0, x, np.zeros(9), 1.0)[0]), compiled.verified(library))
+    kern.rhs(0.0, x, np.zeros(9), 1.0)[0]), compiled.verified_bytes(library) is not None)
 """
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=False)
     assert run.returncode == 0, run.stderr[-2000:]

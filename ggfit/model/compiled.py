@@ -1,19 +1,16 @@
 """The model's right-hand side and its Jacobians, compiled once to C and kept on disk.
 
-`kernels(model)` returns the two functions every integrator of the fit calls:
-rhs(t, x, p, lit) -> xdot and rhs_var(t, x, p, lit, S) -> (xdot, J_x S + [0 | J_p]), the
-right-hand side with its Jacobians J_x = dxdot/dx, J_p = dxdot/dp applied to a sensitivity
-S (8 x (8 + n_p)) as the variational equations need them (S = [dx/dx0 | dx/dp]).
-Compiled, they are CasADi's generated C for the SX model built by the system C compiler at
-`CFLAGS` and loaded with `casadi.external`; the integrators then build MX graphs calling them.
-On the virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1, or a build that
-fails) they are the SX functions, which the integrators inline into SX graphs.
+`kernels(model)` returns the two functions every integrator of the fit calls: rhs(t, x, p, lit)
+-> xdot and rhs_var(t, x, p, lit, S) -> (xdot, J_x S + [0 | J_p]), the variational equations'
+right-hand side for S = [dx/dx0 | dx/dp] (8 x (8 + n_p)). Compiled, they are CasADi's C for the SX
+model built by the system C compiler at `CFLAGS`, loaded with `casadi.external` and called from MX
+graphs; on the virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1, a build that
+fails) they are the SX functions, inlined into SX graphs, with one note on stderr.
 
-The library is cached in `cache_dir()` under a SHA-256 of what its C is generated from (the
-serialized SX kernels and CasADi's version), the flags, the compiler and the platform. A sidecar file holds the library's size and
-SHA-256; a library is loaded only from a private copy of bytes that match both and that hold
-every segment their ELF header names, so a damaged or truncated file is compiled again, never
-mapped. Files are written through `ggfit.support.files` (temporary name, then renamed).
+The library is cached in `cache_dir()` under a SHA-256 of the serialized SX kernels its C is
+generated from, CasADi's version, the flags, the compiler and the platform, with its size and
+SHA-256 beside it. It is loaded only from a private copy of bytes that match both and hold every
+segment their ELF header names: a damaged or truncated file is compiled again, never mapped.
 """
 
 from __future__ import annotations
@@ -136,29 +133,24 @@ def kernels(model: Model, allow_compile: bool = True) -> Kernels:
 
 def _build(model: Model, want: bool, folder: Path) -> Kernels:
     """The compiled kernels from the cache (compiled now if missing or damaged), else the VM with one note."""
-    vm = "ggfit: {}: the model runs on CasADi's SX virtual machine (slower)"
-    if not want:
-        SETTINGS.say_once("vm", vm.format("--no-compile / GGFIT_NO_COMPILE"))
-        return symbolic_kernels(model)
-    compiler = find_compiler()
-    if compiler is None:
-        SETTINGS.say_once("vm", vm.format("no C compiler (gcc or cc) found"))
-        return symbolic_kernels(model)
     sx = symbolic_kernels(model)
-    try:
-        library, _ = kernel_library(sx, folder, compiler)
-        return _load(library)
-    except (OSError, RuntimeError, subprocess.SubprocessError, GGFitError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        SETTINGS.say_once("vm", vm.format(f"compiling the model failed ({reason})"))
-        return sx
+    compiler = find_compiler() if want else None
+    if compiler is not None:
+        try:
+            return _load(kernel_library(sx, folder, compiler)[0])
+        except (OSError, RuntimeError, subprocess.SubprocessError, GGFitError) as exc:
+            reason = f"compiling the model failed ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
+    else:
+        reason = "no C compiler (gcc or cc) found" if want else "--no-compile / GGFIT_NO_COMPILE"
+    SETTINGS.say_once("vm", f"ggfit: {reason}: the model runs on CasADi's SX virtual machine (slower)")
+    return sx
 
 
 def _load(library: Path) -> Kernels:
     """The kernels of a cached library, loaded from a private copy of its verified bytes (never the cache file)."""
     data = verified_bytes(library)
     if data is None:
-        raise GGFitError(f"{library} changed while it was loaded")
+        raise GGFitError(f"{library} does not match its size and SHA-256 file")
     fd, copy = tempfile.mkstemp(prefix="ggfit-kernels-", suffix=".so")
     try:
         with os.fdopen(fd, "wb") as out:
@@ -193,35 +185,27 @@ def cache_key(sx: Kernels, compiler: str, flags: tuple | None = None) -> str:
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 
-def library_path(sx: Kernels, folder: Path, compiler: str) -> Path:
-    """Where the library of these kernels lives in the cache folder."""
-    return Path(folder) / f"ggfit-{cache_key(sx, compiler)[:32]}.so"
-
-
 def _sidecar(library: Path) -> Path:
     return Path(library).with_suffix(".sha256")
+
+
+# ELF32 and ELF64: (word, offset of e_phoff (e_shoff follows), of e_phentsize (e_phnum, e_shentsize, e_shnum follow),
+# of p_offset and of p_filesz in a program header)
+_ELF = {1: ("I", 0x1C, 0x2A, 4, 16), 2: ("Q", 0x20, 0x36, 8, 32)}
 
 
 def _whole_elf(data: bytes) -> bool:
     """True unless data is an ELF file whose section table or a loaded segment ends past its last byte."""
     if data[:4] != b"\x7fELF":
         return True
-    wide, order = data[4] == 2, "<" if data[5] == 1 else ">"
     try:
-        if wide:
-            phoff, shoff = struct.unpack_from(order + "QQ", data, 0x20)
-            phsize, phnum, shsize, shnum = struct.unpack_from(order + "HHHH", data, 0x36)
-        else:
-            phoff, shoff = struct.unpack_from(order + "II", data, 0x1C)
-            phsize, phnum, shsize, shnum = struct.unpack_from(order + "HHHH", data, 0x2A)
-        ends = [shoff + shsize * shnum, phoff + phsize * phnum]
-        for k in range(phnum):
-            at = phoff + k * phsize
-            offset, filesz = (struct.unpack_from(order + "Q", data, at + 8)[0],
-                              struct.unpack_from(order + "Q", data, at + 32)[0]) if wide else \
-                struct.unpack_from(order + "I", data, at + 4) + struct.unpack_from(order + "I", data, at + 16)
-            ends.append(offset + filesz)
-    except struct.error:
+        word, at_phoff, at_sizes, at_offset, at_size = _ELF[data[4]]
+        order = "<" if data[5] == 1 else ">"
+        phoff, shoff = struct.unpack_from(order + 2 * word, data, at_phoff)
+        phsize, phnum, shsize, shnum = struct.unpack_from(order + "HHHH", data, at_sizes)
+        ends = [shoff + shsize * shnum] + [sum(struct.unpack_from(order + word, data, phoff + k * phsize + at)[0]
+                                               for at in (at_offset, at_size)) for k in range(phnum)]
+    except (KeyError, struct.error):
         return False
     return max(ends) <= len(data)
 
@@ -238,10 +222,6 @@ def verified_bytes(library: Path) -> bytes | None:
     return data
 
 
-def verified(library: Path) -> bool:
-    return verified_bytes(library) is not None
-
-
 def kernel_library(sx: Kernels, folder: Path, compiler: str) -> tuple[Path, bool]:
     """(path of the verified library of the SX kernels, whether it was compiled now: their C generated, then built).
 
@@ -249,8 +229,8 @@ def kernel_library(sx: Kernels, folder: Path, compiler: str) -> tuple[Path, bool
     it is compiled again. gcc runs in a temporary folder of the cache; the library, then its sidecar, are renamed
     into place, so a concurrent process sees either none or the whole of each.
     """
-    library = library_path(sx, folder, compiler)
-    if verified(library):
+    library = Path(folder) / f"ggfit-{cache_key(sx, compiler)[:32]}.so"
+    if verified_bytes(library) is not None:
         return library, False
     if _sidecar(library).exists():
         SETTINGS.say_once("damaged", f"ggfit: the compiled model {library} is damaged: compiling it again")
@@ -263,10 +243,6 @@ def kernel_library(sx: Kernels, folder: Path, compiler: str) -> tuple[Path, bool
         if run.returncode != 0:
             raise GGFitError(f"{compiler} exited with {run.returncode}: {run.stderr.strip()[:200]}")
         data = (Path(work) / "kernels.so").read_bytes()
-    if not _whole_elf(data):
-        raise GGFitError(f"{compiler} wrote an incomplete library")
     write_file(library, lambda path: path.write_bytes(data))
     write_text(_sidecar(library), f"{hashlib.sha256(data).hexdigest()} {len(data)}\n")
-    if not verified(library):
-        raise GGFitError(f"the compiled model at {library} does not match its hash after writing")
     return library, True
