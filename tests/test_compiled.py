@@ -85,14 +85,15 @@ def _library(folder):
     compiler = compiled.find_compiler()
     if compiler is None:
         pytest.skip("no C compiler")
-    return tiny, compiler, compiled.kernel_library(tiny, folder, compiler)
+    source = (hashlib.sha256(b"tiny").hexdigest(), lambda: compiled.generate_source(tiny))
+    return source, compiler, compiled.kernel_library(*source, folder, compiler)
 
 
 @pytest.mark.parametrize("damage", ["truncate", "corrupt", "no-sidecar", "truncate-and-rehash"])
 def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
-    tiny, compiler, (library, built) = _library(tmp_path)
+    source, compiler, (library, built) = _library(tmp_path)
     assert built and compiled.verified_bytes(library) is not None
-    assert compiled.kernel_library(tiny, tmp_path, compiler) == (library, False)  # warm: loaded, not built
+    assert compiled.kernel_library(*source, tmp_path, compiler) == (library, False)  # warm: loaded, not built
     good = library.read_bytes()
     if damage.startswith("truncate"):
         library.write_bytes(good[: len(good) // 2])
@@ -104,7 +105,7 @@ def test_a_damaged_cache_file_is_detected_and_rebuilt(tmp_path, damage):
         short = library.read_bytes()
         library.with_suffix(".sha256").write_text(f"{hashlib.sha256(short).hexdigest()} {len(short)}\n")
     assert compiled.verified_bytes(library) is None
-    again, rebuilt = compiled.kernel_library(tiny, tmp_path, compiler)
+    again, rebuilt = compiled.kernel_library(*source, tmp_path, compiler)
     assert again == library and rebuilt and compiled.verified_bytes(library) is not None
     assert library.read_bytes() == good  # the build is reproducible: the same bytes as the first
     assert not list(tmp_path.glob(".build-*")) and not list(tmp_path.glob(".*.tmp"))  # no temporary left behind
@@ -143,21 +144,18 @@ print(again.compiled, again.library == kern.library, float(again.rhs(0.0, x, np.
     assert all(line.startswith("ggfit: ") for line in notes), notes  # no traceback, no other noise
 
 
-def test_the_cache_key_follows_the_kernels_flags_compiler_and_casadi_version(monkeypatch):
-    def tiny(f):
-        x = ca.SX.sym("x")
-        return compiled.Kernels(ca.Function(compiled.RHS, [x], [f(x)]), ca.Function(compiled.RHS_VAR, [x], [f(x)]),
-                                compiled=False)
-
-    key = compiled.cache_key(tiny(ca.sin), "gcc")
-    assert compiled.cache_key(tiny(ca.sin), "gcc") == key  # rebuilt alike: the same key
-    assert compiled.cache_key(tiny(ca.cos), "gcc") != key
-    assert compiled.cache_key(tiny(ca.sin), "clang") != key
-    monkeypatch.setattr(compiled, "CFLAGS", ("-O3", "-fPIC", "-shared"))
-    assert compiled.cache_key(tiny(ca.sin), "gcc") != key
-    before = compiled.cache_key(tiny(ca.sin), "gcc")
+def test_the_cache_key_follows_the_model_recipe_flags_compiler_and_casadi_version(monkeypatch):
+    key = compiled.cache_key(fitting_model(CASES["I"]), "gcc")
+    assert compiled.cache_key(fitting_model(CASES["I"]), "gcc") == key  # a fresh, equal model: the same key
+    assert compiled.cache_key(fitting_model(CASES["II"]), "gcc") != key
+    assert compiled.cache_key(fitting_model(CASES["I"], damper_bias=True), "gcc") != key
+    assert compiled.cache_key(fitting_model(CASES["I"]), "clang") != key
+    for name, value in (("CFLAGS", ("-O3", "-fPIC", "-shared")), ("RECIPE", "another recipe")):
+        with monkeypatch.context() as patch:
+            patch.setattr(compiled, name, value)
+            assert compiled.cache_key(fitting_model(CASES["I"]), "gcc") != key
     monkeypatch.setattr(compiled.ca, "__version__", "0.0.0")
-    assert compiled.cache_key(tiny(ca.sin), "gcc") != before
+    assert compiled.cache_key(fitting_model(CASES["I"]), "gcc") != key
 
 
 def test_cache_folder_from_flag_then_environment_then_xdg(monkeypatch, tmp_path):

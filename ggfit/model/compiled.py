@@ -7,9 +7,9 @@ model built by the system C compiler at `CFLAGS`, loaded with `casadi.external` 
 graphs; on the virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1, a build that
 fails) they are the SX functions, inlined into SX graphs, with one note on stderr.
 
-The library is cached in `cache_dir()` under a SHA-256 of the serialized SX kernels its C is
-generated from, CasADi's version, the flags, the compiler and the platform, with its size and
-SHA-256 beside it. It is loaded only from a private copy of bytes that match both and hold every
+The library is cached in `cache_dir()` under a SHA-256 of what its C is generated from (the
+model's serialized SX right-hand side and the code that derives the kernels), CasADi's version,
+the flags, the compiler and the platform, with its size and SHA-256 beside it. It is loaded only from a private copy of bytes that match both and hold every
 segment their ELF header names: a damaged or truncated file is compiled again, never mapped.
 """
 
@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import marshal
 import os
 import platform
 import shutil
@@ -133,17 +134,18 @@ def kernels(model: Model, allow_compile: bool = True) -> Kernels:
 
 def _build(model: Model, want: bool, folder: Path) -> Kernels:
     """The compiled kernels from the cache (compiled now if missing or damaged), else the VM with one note."""
-    sx = symbolic_kernels(model)
     compiler = find_compiler() if want else None
     if compiler is not None:
         try:
-            return _load(kernel_library(sx, folder, compiler)[0])
+            library, _ = kernel_library(cache_key(model, compiler), lambda: generate_source(symbolic_kernels(model)),
+                                        folder, compiler)
+            return _load(library)
         except (OSError, RuntimeError, subprocess.SubprocessError, GGFitError) as exc:
             reason = f"compiling the model failed ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
     else:
         reason = "no C compiler (gcc or cc) found" if want else "--no-compile / GGFIT_NO_COMPILE"
     SETTINGS.say_once("vm", f"ggfit: {reason}: the model runs on CasADi's SX virtual machine (slower)")
-    return sx
+    return symbolic_kernels(model)
 
 
 def _load(library: Path) -> Kernels:
@@ -176,12 +178,22 @@ def generate_source(sx: Kernels) -> str:
     return gen.dump()
 
 
-def cache_key(sx: Kernels, compiler: str, flags: tuple | None = None) -> str:
-    """SHA-256 of what determines the library: the serialized SX kernels (CasADi's generator writes the C from them
-    alone, 0.07 s a model that a warm process need not spend), CasADi's version, the flags (default CFLAGS), the
-    compiler (its resolved path names its version) and the platform."""
-    parts = (sx.rhs.serialize(), sx.rhs_var.serialize(), ca.__version__, " ".join(CFLAGS if flags is None else flags),
-             os.path.realpath(compiler), platform.platform(), platform.machine())
+def _recipe() -> str:
+    """SHA-256 of the code that turns a model into its kernels and their C (the functions' code objects: reading
+    their source with inspect would cost 15 ms a process)."""
+    return hashlib.sha256(b"".join(marshal.dumps(f.__code__) for f in (symbolic_kernels, generate_source))).hexdigest()
+
+
+RECIPE = _recipe()  # part of every key, as the model is: a change to the recipe needs no version bumped
+
+
+def cache_key(model: Model, compiler: str, flags: tuple | None = None) -> str:
+    """SHA-256 of what determines a model's library: what its C is generated from (the model's serialized SX
+    right-hand side, its unknowns, `RECIPE`, CasADi's version; the C itself only on a miss, 0.05 s a model less),
+    the flags (default CFLAGS), the compiler (its resolved path names its version) and the platform (the OS and
+    the machine: platform.platform() reads the Python executable, 7 ms)."""
+    parts = (model.f_lit.serialize(), str(model.n_unknowns), RECIPE, ca.__version__,
+             " ".join(CFLAGS if flags is None else flags), os.path.realpath(compiler), sys.platform, platform.machine())
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 
@@ -222,14 +234,14 @@ def verified_bytes(library: Path) -> bytes | None:
     return data
 
 
-def kernel_library(sx: Kernels, folder: Path, compiler: str) -> tuple[Path, bool]:
-    """(path of the verified library of the SX kernels, whether it was compiled now: their C generated, then built).
+def kernel_library(key: str, source_of, folder: Path, compiler: str) -> tuple[Path, bool]:
+    """(path of the verified library under key, whether it was compiled now, from the C that source_of() returns).
 
     A library whose sidecar was written but whose bytes do not pass (`verified_bytes`) is damaged: one note, and
     it is compiled again. gcc runs in a temporary folder of the cache; the library, then its sidecar, are renamed
     into place, so a concurrent process sees either none or the whole of each.
     """
-    library = Path(folder) / f"ggfit-{cache_key(sx, compiler)[:32]}.so"
+    library = Path(folder) / f"ggfit-{key[:32]}.so"
     if verified_bytes(library) is not None:
         return library, False
     if _sidecar(library).exists():
@@ -237,7 +249,7 @@ def kernel_library(sx: Kernels, folder: Path, compiler: str) -> tuple[Path, bool
     library.parent.mkdir(parents=True, exist_ok=True)
     SETTINGS.say_once("compiling", COMPILING)
     with tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-") as work:
-        (Path(work) / _SOURCE_NAME).write_text(generate_source(sx))
+        (Path(work) / _SOURCE_NAME).write_text(source_of())
         run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work, check=False,
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         if run.returncode != 0:

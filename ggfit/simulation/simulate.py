@@ -12,6 +12,7 @@ import io
 import math
 import os
 import platform
+import sys
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -137,7 +138,8 @@ class TruthCache:
                 self._code[f] = hashlib.sha256(f.read_bytes()).hexdigest()
         blobs = [np.asarray(p, float).tobytes() if isinstance(p, np.ndarray | list) else repr(p).encode()
                  for p in parts]
-        blobs += [repr(sorted(CVODES_OPTIONS.items())).encode(), ca.__version__.encode(), platform.platform().encode()]
+        blobs += [repr(sorted(CVODES_OPTIONS.items())).encode(), ca.__version__.encode(), sys.platform.encode(),
+                  platform.machine().encode()]
         blobs += [self._code[f].encode() for f in files]
         return hashlib.sha256(b"\0".join(blobs)).hexdigest()
 
