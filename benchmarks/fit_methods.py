@@ -22,7 +22,7 @@ from ggfit.simulation.observe import observe
 
 
 def timed(fitter, repeats):
-    if fitter.options.method == "multiple-shooting":
+    if fitter.options.method.name == "multiple-shooting":
         _ = fitter.problem  # built once, outside the timing
     walls, result = [], None
     for _ in range(repeats):

@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.model.cases import CASES
 from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.dynamics import build_model
@@ -54,7 +54,7 @@ def main(argv=None):
     t_arc = np.r_[t_arc, DAY_S]
 
     cvodes_propagate(model, x0, 0.0, t_out[:3])  # build the integrator once, outside the timing
-    fit = ShootingOptions().stepping
+    fit = MultipleShooting().stepping
     fixed_step_propagate(model, x0, 0.0, t_out)  # build the compiled mapaccum once, outside the timing
     runs = {
         "cvodes, output every 60 s": lambda: cvodes_propagate(model, x0, 0.0, t_out),

@@ -17,6 +17,7 @@ import collections
 import numpy as np
 
 from ggfit.estimation.fit import FitOptions
+from ggfit.estimation.retries import DEFAULT_RETRIES
 from ggfit.experiment.twin import fit_observations
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
@@ -56,13 +57,13 @@ def main():
     parser.add_argument("--methods", default="multiple-shooting,quasilinearization")
     parser.add_argument("--no-check", action="store_true", help="skip the observability test at the guess")
     parser.add_argument("--no-restart", action="store_true",
-                        help="no second start from zero (FitOptions.restart_from_zero)")
+                        help="no retry after a failed start (FitOptions(retries=()))")
     args = parser.parse_args()
     case = CASES["I"]
     record, _ = observe(ACTUAL, case, ("sun",), seed=1)
     starts = wide_starts(args.starts, args.seed)
     for method in args.methods.split(","):
-        options = FitOptions(method=method, restart_from_zero=not args.no_restart)
+        options = FitOptions(method=method, retries=() if args.no_restart else DEFAULT_RETRIES)
         fitter = fit_observations([case], [record], ("sun",), options)
         reference = fitter.run()
         kinds = collections.Counter()

@@ -43,7 +43,7 @@ class Fit:
     @property
     def residuals(self):
         """The ResidualTable of the record (residuals.py)."""
-        return self.result.extra["residual_tables"][0]
+        return self.result.residual_tables[0]
 
     def summary(self) -> str:
         from ggfit.experiment.report import fit_report

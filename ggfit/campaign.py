@@ -333,7 +333,7 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         return _finish(row, start, cpu)
     if spec.seed == spec.pilot_seed:
         _STATE[("pilot", spec.group, spec.seed)] = result.params if result.converged else None
-    warnings = result.extra.get("warnings") or [""]
+    warnings = result.warnings or ("",)
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
                reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero",
                warning=warnings[0])

@@ -9,7 +9,7 @@ import pytest
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.estimation.settle import settle_functions
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
@@ -20,7 +20,7 @@ MODEL = fitting_model(CASES["I"])
 P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # near the case I fit
 X = np.r_[np.radians([0.3, 2.0, -4.0]), 1e-5, -2e-5, 3e-5, np.radians(7.0), 1e-4]
 DT_S = 0.3 / CASES["I"].orbit.mean_motion_rad_s  # one 0.3 rad interval
-STEPPINGS = (ShootingOptions().stepping, Stepping("rk4", 3))  # the fit's (Dormand-Prince 5) and RK4's
+STEPPINGS = (MultipleShooting().stepping, Stepping("rk4", 3))  # the fit's (Dormand-Prince 5) and RK4's
 
 
 def _relative(a, b) -> float:

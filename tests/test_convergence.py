@@ -28,7 +28,7 @@ def test_poor_fit_is_converged_but_poor_not_converged(sun_readings):
     assert honest.converged and honest.reduced_chi2 < 1.5
     assert poor.status.startswith("converged but poor") and poor.poor and not poor.converged
     assert poor.reduced_chi2 > 3.0
-    assert any("converged but poor" in w for w in poor.extra["warnings"])
+    assert any("converged but poor" in w for w in poor.warnings)
 
 
 @pytest.mark.parametrize("method", ["quasilinearization", "multiple-shooting"])
@@ -59,9 +59,9 @@ def test_a_failed_start_is_rescued_by_the_baseline_estimate():
     twin = twin_fit(CASES["II"], seed=1, truth=truth)
     result = twin.result
     assert result.converged
-    assert any("restarted from the quasilinearization's estimate" in w for w in result.extra["warnings"])
+    assert any("restarted from the quasilinearization's estimate" in w for w in result.warnings)
     plain = twin.fitter.run(guess=true_unknowns(truth), check=False)
     assert plain.converged and abs(plain.cost - result.cost) < 1e-6 * plain.cost
     no_rescue = Fitter(twin.fitter.records[0].model, twin.fitter.records[0].readings,
-                       FitOptions(restart_from_zero=False)).run()
+                       FitOptions(retries=())).run()
     assert not no_rescue.converged

@@ -16,7 +16,7 @@ import pytest
 from ggfit import cli
 from ggfit.estimation.fit import ALL_TEN, FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.experiment.observability import observability_report
 from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import attitude_error
@@ -38,7 +38,7 @@ BIAS = math.radians(ACTUAL.damper.bias_deg)  # Table 1, actual: 0.5 deg
 P_TRUE = np.array(
     [np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6, BIAS]
 )
-FAST = ShootingOptions(settle_orbits=12.0)
+FAST = MultipleShooting(settle_orbits=12.0)
 SUN_DAMPER = ("sun", "damper")
 
 
@@ -110,7 +110,7 @@ def test_noise_free_twin_recovers_the_damper_bias(model10):
     fitter = Fitter(
         model10,
         readings_from_record(record, SUN_DAMPER),
-        FitOptions(unknowns=ALL_TEN, shooting=replace(FAST, tol=1e-12)),
+        FitOptions(unknowns=ALL_TEN, method=replace(FAST, tol=1e-12)),
     )
     values = fitter.records[0].predicted(P_TRUE)
     guess = P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5, -4]) * ALL_UNKNOWN_SCALES

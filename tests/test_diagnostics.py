@@ -10,7 +10,7 @@ from ggfit.model.cases import CASES, with_geometry
 
 
 def _weak(result) -> list[str]:
-    return [w for w in result.extra["warnings"] if w.startswith("weak geometry")]
+    return [w for w in result.warnings if w.startswith("weak geometry")]
 
 
 @pytest.mark.parametrize("gamma_deg", [5.0, 10.0])
@@ -19,7 +19,7 @@ def test_weak_geometry_warns_near_the_orbit_normal(gamma_deg):
     Cramer-Rao sd at the guess is 21 and 8.7 deg (threshold 3 deg); the warning names it and a weak
     direction. The fits wander to d_3 of 15-140 m, which is flagged as beyond the satellite."""
     case = with_geometry(CASES["I"], node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
-    warnings = twin_fit(case, seed=2).result.extra["warnings"]
+    warnings = twin_fit(case, seed=2).result.warnings
     weak = [w for w in warnings if w.startswith("weak geometry")]
     assert len(weak) == 1 and "alpha_3" in weak[0] and "deg (> 3 deg)" in weak[0] and "weak directions: " in weak[0]
     assert any(w.startswith("d_3 = ") and "beyond what the satellite could have" in w for w in warnings)

@@ -10,7 +10,7 @@ import pytest
 
 from ggfit.estimation import settle
 from ggfit.estimation.fit import fitting_model
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.dynamics import N_STATES, N_UNKNOWNS
@@ -18,7 +18,7 @@ from ggfit.simulation.integrators import Stepping, interval, interval_jacobian
 
 MODEL = fitting_model(CASES["I"])
 P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # near the case I fit
-FIT = ShootingOptions().stepping  # one Dormand-Prince 5 step per interval
+FIT = MultipleShooting().stepping  # one Dormand-Prince 5 step per interval
 
 
 @pytest.mark.parametrize("stepping", (FIT, Stepping("rk4", 3)), ids=str)
@@ -77,7 +77,7 @@ def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
     # at the solution must give the same standard errors to rounding, for both initial states.
     from ggfit.estimation.fit import FitOptions, Fitter
     from ggfit.estimation.measurements import readings_from_record
-    from ggfit.estimation.shooting import ShootingOptions
+    from ggfit.estimation.shooting import MultipleShooting
     from ggfit.model.satellite import ACTUAL
     from ggfit.simulation.observe import observe
 
@@ -85,11 +85,11 @@ def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
     readings = readings_from_record(record, ("sun",))
     for initial_state in ("steady", "free"):
         fitter = Fitter(
-            MODEL, readings, FitOptions(initial_state=initial_state, shooting=ShootingOptions(settle_orbits=12.0))
+            MODEL, readings, FitOptions(initial_state=initial_state, method=MultipleShooting(settle_orbits=12.0))
         )
         result = fitter.run(check=False)
         assert result.converged
-        assert result.extra["h_from"] == "IPOPT's last Jacobian"  # the kept path was taken
+        assert result.h_from == "IPOPT's last Jacobian"  # the kept path was taken
         h = fitter.jacobian(result.x_nodes, result.params)
         fresh = np.sqrt(np.diag(np.linalg.inv(h.T @ h)))[: len(result.selection)]
         np.testing.assert_allclose(result.stderr[list(result.selection)], fresh, rtol=1e-8)
@@ -117,7 +117,7 @@ def test_the_stopping_rule_stops_equally_close_at_every_record_size(orbits):
     1.7e-5, 50 orbits 4.0e-4), where a fixed tol would stop ever closer, at more iterations, as records grow."""
     from ggfit.estimation.fit import FitOptions, Fitter
     from ggfit.estimation.measurements import readings_from_record
-    from ggfit.estimation.shooting import ShootingOptions
+    from ggfit.estimation.shooting import MultipleShooting
     from ggfit.model.constants import OBSERVATION_ARC_RAD
     from ggfit.model.satellite import ACTUAL
     from ggfit.simulation.observe import observe
@@ -126,7 +126,7 @@ def test_the_stopping_rule_stops_equally_close_at_every_record_size(orbits):
     record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=1, count=count)
     readings = readings_from_record(record, ("sun",))
     scaled = Fitter(MODEL, readings, FitOptions()).run(check=False)
-    tight = Fitter(MODEL, readings, FitOptions(shooting=ShootingOptions(tol=1e-9))).run(check=False)
+    tight = Fitter(MODEL, readings, FitOptions(method=MultipleShooting(tol=1e-9))).run(check=False)
     assert scaled.converged and tight.converged
     assert scaled.iterations <= tight.iterations
     assert np.max(np.abs(scaled.params - tight.params) / tight.stderr) < 1e-3

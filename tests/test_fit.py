@@ -13,7 +13,8 @@ import pytest
 from ggfit import cli
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import Readings, readings_from_record
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.quasilinear import Quasilinearization
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.model import cases
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
@@ -24,7 +25,7 @@ from ggfit.support.errors import GGFitError
 CASE = cases.CASES["I"]
 # A plausible set of unknowns, a few nominal scales from zero: 0.1-0.3 deg, 0.1 m, 1-2e-6 Wb m.
 P_TRUE = np.array([np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6])
-FAST = ShootingOptions(settle_orbits=12.0)  # twins need only the same settle on both sides
+FAST = MultipleShooting(settle_orbits=12.0)  # twins need only the same settle on both sides
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +40,7 @@ def exact_readings(fitter: Fitter, params) -> np.ndarray:
 
 def test_noise_free_twin_recovers_the_unknowns(sun_readings):
     """From a guess 3-5 nominal scales off, the fit lands on the truth to near machine precision."""
-    fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(shooting=replace(FAST, tol=1e-12)))
+    fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(method=replace(FAST, tol=1e-12)))
     values = exact_readings(fitter, P_TRUE)
     guess = P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5]) * UNKNOWN_SCALES
     result = fitter.run(values=values, guess=guess)
@@ -54,7 +55,7 @@ def test_noisy_twins_agree_with_reported_standard_errors(sun_readings):
     Gaussian noise of the stated sigmas on exact readings: the Gauss-Newton covariance is then the
     right one. The sum over 8 trials is chi-square(72): mean 72, sd 12; accept 72 +- 3.5 sd.
     """
-    fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(shooting=FAST))
+    fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(method=FAST))
     exact = exact_readings(fitter, P_TRUE)
     _, sigmas = sun_readings.stacked()
     rng = np.random.default_rng(20261214)
@@ -71,8 +72,8 @@ def test_noisy_twins_agree_with_reported_standard_errors(sun_readings):
 def test_gauss_newton_and_exact_hessian_agree(sun_readings):
     """Both Hessians reach the same minimum: unknowns equal to 1e-3 of their standard errors."""
     model = fitting_model(CASE)
-    gn = Fitter(model, sun_readings, FitOptions(shooting=FAST)).run()
-    exact = Fitter(model, sun_readings, FitOptions(shooting=replace(FAST, hessian="exact"))).run()
+    gn = Fitter(model, sun_readings, FitOptions(method=FAST)).run()
+    exact = Fitter(model, sun_readings, FitOptions(method=replace(FAST, hessian="exact"))).run()
     assert gn.converged and exact.converged
     np.testing.assert_allclose((gn.params - exact.params) / gn.stderr, 0.0, atol=1e-3)
     assert abs(gn.cost - exact.cost) < 1e-6 * gn.cost
@@ -85,9 +86,9 @@ def test_quasilinearization_and_multiple_shooting_agree(sun_readings, initial_st
     paper's increments, one nominal scale) stops it up to 0.28 stderr short along m_1 (steady),
     measured on this record with model.md's product-integral reading (0.17 before it)."""
     model = fitting_model(CASE)
-    ms = Fitter(model, sun_readings, FitOptions(initial_state=initial_state, shooting=FAST)).run()
+    ms = Fitter(model, sun_readings, FitOptions(initial_state=initial_state, method=FAST)).run()
     ql = Fitter(
-        model, sun_readings, FitOptions(method="quasilinearization", initial_state=initial_state, shooting=FAST)
+        model, sun_readings, FitOptions(method=Quasilinearization(settle_orbits=12.0), initial_state=initial_state)
     ).run()
     assert ms.converged and ql.converged
     np.testing.assert_allclose((ms.params - ql.params) / ms.stderr, 0.0, atol=0.35)
@@ -112,7 +113,7 @@ def test_unobservable_geometry_is_refused_naming_directions(sun_readings):
     case = cases.with_geometry(CASE, node_deg=90.0)
     assert abs(case.sun_orbit_angle_deg()) < 1e-9
     record, _ = observe(ACTUAL, case, ("sun",), seed=1, count=40)
-    fitter = Fitter(fitting_model(case), readings_from_record(record, ("sun",)), FitOptions(shooting=FAST))
+    fitter = Fitter(fitting_model(case), readings_from_record(record, ("sun",)), FitOptions(method=FAST))
     with pytest.raises(GGFitError, match="unobservable directions: .*(alpha|d_)"):
         fitter.run()
 

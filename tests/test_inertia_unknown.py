@@ -10,7 +10,7 @@ import pytest
 
 from ggfit.estimation.fit import ALL_NINE, FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.experiment.twin import exact_readings
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL, ASSUMED
@@ -46,7 +46,7 @@ def test_noise_free_profile_has_its_minimum_near_the_actual_moments():
     record, _ = observe(ACTUAL, CASE, ("sun",), seed=1, count=100)
     readings = readings_from_record(record, ("sun",))
     values = exact_readings(readings, CASE)
-    options = FitOptions(unknowns=ALL_NINE, shooting=ShootingOptions(tol=1e-10))
+    options = FitOptions(unknowns=ALL_NINE, method=MultipleShooting(tol=1e-10))
     fitter = Fitter(fitting_model(CASE, unknowns=INERTIA), readings, options)
     actual = TRUE_CORRECTION[[0, 2]]
     grid = [(actual[0] + a, actual[1] + b) for a in (-20.0, 0.0, 20.0) for b in (-20.0, 0.0, 20.0)]

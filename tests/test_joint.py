@@ -8,7 +8,7 @@ import pytest
 
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.model import cases
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
@@ -16,7 +16,7 @@ from ggfit.simulation.observe import observe
 from ggfit.support.errors import GGFitError
 
 P_TRUE = np.array([np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6])
-FAST = ShootingOptions(settle_orbits=12.0)  # twins need only the same settle on both sides
+FAST = MultipleShooting(settle_orbits=12.0)  # twins need only the same settle on both sides
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def exact_readings(record, params) -> np.ndarray:
 
 def test_one_record_joint_fit_is_the_ordinary_fit(pairs):
     # Case I alone (30 observations of case II alone are too ill-conditioned to converge: alpha_3).
-    options = FitOptions(shooting=FAST)
+    options = FitOptions(method=FAST)
     joint = Fitter.from_pairs(pairs[1:], options).run()
     single = Fitter(*pairs[1], options).run()
     assert joint.converged and single.converged
@@ -45,7 +45,7 @@ def test_one_record_joint_fit_is_the_ordinary_fit(pairs):
 
 
 def test_noise_free_joint_twin_recovers_the_unknowns_from_two_geometries(pairs):
-    options = FitOptions(shooting=replace(FAST, tol=1e-12))
+    options = FitOptions(method=replace(FAST, tol=1e-12))
     fitter = Fitter.from_pairs(pairs, options)
     data = [(exact_readings(f, P_TRUE), f.readings.stacked()[1]) for f in fitter.records]
     result = fitter.run(data=data, guess=P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5]) * UNKNOWN_SCALES)
@@ -60,7 +60,7 @@ def test_noise_free_joint_twin_recovers_the_unknowns_from_two_geometries(pairs):
 def test_joint_information_adds(pairs, initial_state):
     # The joint H'H is the sum of the records' (plus the free initial states): every standard error of
     # the shared unknowns is no larger than from either record alone (1e-9 for rounding).
-    options = FitOptions(initial_state=initial_state, shooting=FAST)
+    options = FitOptions(initial_state=initial_state, method=FAST)
     fitter = Fitter.from_pairs(pairs, options)
     h = fitter.jacobian([f.reference(np.zeros(9)) for f in fitter.records], np.zeros(9))
     joint_sd = np.sqrt(np.diag(np.linalg.inv(h.T @ h)))[:9]

@@ -377,11 +377,11 @@ def test_fit_integrator_matches_cvodes_truth(settled_case_i, stepping, bound_deg
     """The fit's steps (one Dormand-Prince 5 step per 0.3 rad of arc, split at the shadow edges) follow CVODES
     within 0.001 deg in roll, pitch, yaw and the damper over five orbits (measured 9e-5 deg attitude, 2.2e-4 deg
     damper; three RK4 steps, 12 evaluations to DP5's 6: 4e-5 and 1e-4 deg), well inside the 0.1 deg sensor noise."""
-    from ggfit.estimation.shooting import ShootingOptions
+    from ggfit.estimation.shooting import MultipleShooting
     from ggfit.simulation.integrators import Stepping, interval
 
     model = build_model(ACTUAL, CASE_I, truth_physics())
-    step = interval(model, ShootingOptions().stepping if stepping is None else Stepping(*stepping))
+    step = interval(model, MultipleShooting().stepping if stepping is None else Stepping(*stepping))
     t = np.arange(0.0, 5.0 * model.period_s, const.OBSERVATION_ARC_RAD / model.mean_motion_rad_s)
     truth = cvodes_propagate(model, settled_case_i, 0.0, t)
     grid = pieces(CASE_I, t)

@@ -120,7 +120,7 @@ def _run_fit(args) -> int:
     instruments = parse_instruments(args.instruments)
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider)
-    if len(cases) > 1 and options.method != "multiple-shooting":
+    if len(cases) > 1 and not options.method.joint:
         raise GGFitError(
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
@@ -137,7 +137,7 @@ def _run_fit(args) -> int:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
     if args.residuals:
-        write_residuals_csv(args.residuals, result.extra["residual_tables"])
+        write_residuals_csv(args.residuals, result.residual_tables)
     if args.aem:
         write_text(args.aem, run.aem())
     if args.plot:

@@ -15,6 +15,8 @@ import numpy as np
 from ggfit.model.unknowns import UNKNOWNS
 
 WEAK_DIRECTION_TERMS = 3  # the largest components named per weak direction
+TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
+TUMBLING_NOTE = "the guess's own motion tumbles"  # how the fit's warning of a tumbling guess begins
 
 
 def _shown(index: int, value_si: float) -> str:
@@ -65,4 +67,4 @@ def implausible_warnings(params: np.ndarray, stderr: np.ndarray, selection) -> l
     return out
 
 
-__all__ = ["implausible_warnings", "weak_geometry_warnings"]
+__all__ = ["TUMBLING_DEG", "TUMBLING_NOTE", "implausible_warnings", "weak_geometry_warnings"]

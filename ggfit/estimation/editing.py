@@ -11,7 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ggfit.estimation.fit import FitResult, Fitter
+from ggfit.estimation.fit import Editing, FitResult, Fitter
 from ggfit.io.residuals import ResidualTable
 from ggfit.support.errors import GGFitError
 from ggfit.support.progress import Progress
@@ -49,22 +49,21 @@ def _with_tables(result: FitResult, fitter: Fitter, tables, passes: int, k) -> F
     kept = np.concatenate([t.normalized[~t.edited] for t in tables])
     n_edited = int(sum(np.sum(t.edited) for t in tables))
     nz = result.covariance.shape[0]
-    warnings = list(result.extra.get("warnings", []))
+    warnings = list(result.warnings)
     if n_edited:
         warnings.append(f"{n_edited} reading(s) edited out as outliers (normalized residual above {k:g} x RMS): "
                         "see [[Edited readings]]")
     if n_edited and passes > MAX_EDIT_PASSES:
         warnings.append(f"the edited set still changed after {MAX_EDIT_PASSES} refits")
-    extra = {**result.extra, "warnings": warnings, "residual_tables": tables,
-             "editing": {"edit_sigma": k, "passes": passes, "edited": n_edited}}
-    return replace(result, reduced_chi2=float(kept @ kept) / max(len(kept) - nz, 1), extra=extra)
+    return replace(result, reduced_chi2=float(kept @ kept) / max(len(kept) - nz, 1), warnings=tuple(warnings),
+                   residual_tables=tables, editing=Editing(k, passes, n_edited))
 
 
 def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None,
                      values=None) -> FitResult:
     """Fit every reading (the warm-up), then edit at edit_sigma x RMS and refit until the edited set
     settles; edit_sigma None fits every reading once. values: readings (rad) to fit instead of the
-    record's own (one record). The result carries extra["residual_tables"]."""
+    record's own (one record). The result carries its residual_tables and editing."""
     own = [r.readings.stacked() for r in fitter.records]
     if values is not None:
         own[0] = (np.asarray(values, dtype=float), own[0][1])

@@ -5,14 +5,15 @@ chosen unknowns; each record keeps its own node grid and initial state (steady: 
 motion; free: its own eight states). TN D-5592, figure 8: records at Omega = 60 and 0 deg
 "analyzed as one data sample"; one record is the ordinary fit. The method is a value from
 METHODS: `MultipleShooting` (IPOPT, exact Jacobians) or `Quasilinearization` (the paper's
-iteration, one record). Standard errors come from the Gauss-Newton covariance (H' Q^-1 H)^-1 of
+iteration, one record), each with its own settings; a failed start is retried by the policies of
+retries.py. Standard errors come from the Gauss-Newton covariance (H' Q^-1 H)^-1 of
 the stacked exact H with the readings' own variances (not rescaled by the reduced chi-square,
 which the result reports beside them).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, fields, replace
 from functools import cached_property
 
 import numpy as np
@@ -26,13 +27,16 @@ from ggfit.estimation.consider import (
     extended_model,
     z_columns,
 )
-from ggfit.estimation.diagnostics import implausible_warnings, weak_geometry_warnings
+from ggfit.estimation.diagnostics import TUMBLING_DEG, TUMBLING_NOTE, implausible_warnings, weak_geometry_warnings
 from ggfit.estimation.grid import Grid, build_grid
 from ggfit.estimation.measurements import Readings
 from ggfit.estimation.quasilinear import Quasilinearization, single_shooting_function
+from ggfit.estimation.retries import DEFAULT_RETRIES, RETRIES, fit_with_retries
 from ggfit.estimation.sensitivity import node_sensitivities, reading_jacobian, z_maps
 from ggfit.estimation.settle import settle_functions
-from ggfit.estimation.shooting import INITIAL_STATES, MultipleShooting, ShootingOptions
+from ggfit.estimation.shooting import INITIAL_STATES, MultipleShooting
+from ggfit.estimation.solution import Method
+from ggfit.io.residuals import ResidualTable
 from ggfit.model.cases import Case
 from ggfit.model.dynamics import N_STATES, Model, build_model
 from ggfit.model.satellite import ASSUMED, Satellite
@@ -42,47 +46,60 @@ from ggfit.simulation.integrators import Stepping
 from ggfit.support.errors import GGFitError
 from ggfit.support.runtime import one_blas_thread
 
-METHODS = {"multiple-shooting": MultipleShooting, "quasilinearization": Quasilinearization}
+METHODS = {m.name: m for m in (MultipleShooting(), Quasilinearization())}  # each method's default value
 ALL_NINE = PAPER  # the default: alpha, d, m
 ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carries it)
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
 POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
-TUMBLING_NOTE = "the guess's own motion tumbles"
 SINGULAR = "failed: singular information at the solution"
-TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
 ANGLES = ("roll", "pitch", "yaw")
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
 
 @dataclass(frozen=True)
 class FitOptions:
-    """What to fit and how: method name (a key of METHODS), unknowns, initial state, prior, discretization."""
+    """What to fit and how.
 
-    method: str = "multiple-shooting"
+    method: a method value, `MultipleShooting(...)` or `Quasilinearization(max_iter=...)`, each holding its own
+    settings and the discretization of the records, or a key of METHODS (that method's default value);
+    unknowns: indices into the table of unknowns; initial_state: "steady" or "free"; prior: Gaussian priors;
+    retries: the retry policies (keys of retries.RETRIES) run in turn after a failed start, () for none;
+    consider: also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops).
+    """
+
+    method: Method = METHODS["multiple-shooting"]
     unknowns: tuple = ALL_NINE
     initial_state: str = "steady"  # measured default: see README "Initial state"
     prior: Prior = Prior()
-    shooting: ShootingOptions = ShootingOptions()  # discretization (both methods) and IPOPT settings
-    max_iter_quasilinear: int = 20
-    restart_from_zero: bool = True  # a failed start is repeated: from zero, then from the baseline's estimate
-    consider: bool = False  # also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops)
+    retries: tuple = DEFAULT_RETRIES
+    consider: bool = False
 
     def __post_init__(self):
-        if self.method not in METHODS:
-            raise GGFitError(f"method must be one of {', '.join(METHODS)}, not {self.method!r}")
+        if isinstance(self.method, str):
+            object.__setattr__(self, "method", method_named(self.method))
+        object.__setattr__(self, "retries", tuple(self.retries))
+        unknown = [r for r in self.retries if r not in RETRIES]
+        if unknown:
+            raise GGFitError(f"retries must be among {', '.join(RETRIES)}, not {unknown[0]!r}")
         if self.initial_state not in INITIAL_STATES:
             raise GGFitError(f"initial state must be one of {', '.join(INITIAL_STATES)}, not {self.initial_state!r}")
 
-    def method_value(self):
-        """The method as a value, built from these options."""
-        if self.method == "quasilinearization":
-            return Quasilinearization(self.max_iter_quasilinear)
-        return METHODS[self.method](self.shooting)
+
+def method_named(name: str, **settings) -> Method:
+    """The method value named by a key of METHODS, with settings replacing its defaults (e.g. max_iter=50);
+    an unknown name or setting raises GGFitError."""
+    if name not in METHODS:
+        raise GGFitError(f"method must be one of {', '.join(METHODS)}, not {name!r}")
+    known = [f.name for f in fields(METHODS[name])]
+    unknown = [key for key in settings if key not in known]
+    if unknown:
+        raise GGFitError(f"{name} has no setting {unknown[0]!r}; its settings: {', '.join(known)}")
+    return replace(METHODS[name], **settings)
 
 
 @dataclass(frozen=True)
 class RecordFit:
-    """One record's share of a fit: its fitted motion and residuals."""
+    """One record's share of a fit's result: its fitted motion and residuals (its problem: RecordProblem)."""
 
     case_name: str
     n_readings: int
@@ -101,10 +118,51 @@ class RecordFit:
 
 
 @dataclass(frozen=True)
-class FitResult:
-    """An immutable fit record. params in SI (rad, m, Wb m), one per unknown the models carry."""
+class Editing:
+    """The sigma editing of a fit (editing.py)."""
 
-    status: str  # "converged", "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2) or the failure
+    edit_sigma: float | None  # k: readings beyond k x the kept RMS normalized residual are edited out; None: off
+    passes: int  # refits after the warm-up fit of every reading
+    edited: int  # readings edited out
+
+    def to_json(self) -> dict:
+        return {"edit_sigma": self.edit_sigma, "passes": self.passes, "edited": self.edited}
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """An immutable fit record; change it with `dataclasses.replace`.
+
+    Attributes (SI: rad, m, Wb m, s; z is the fit's vector: the chosen unknowns[, each record's initial state]):
+        status: "converged"; "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2);
+            "failed: ..." with the method's words or SINGULAR.
+        message: the method's own summary (IPOPT's return status and largest gap, or the iterations).
+        method: the method's name (a key of METHODS), with " (joint)" for several records.
+        initial_state: "steady" or "free".
+        iterations: the method's iterations.
+        wall_s: the method's wall time (s), without the covariance.
+        cost: half the sum of squared normalized residuals (prior rows included).
+        reduced_chi2: chi-square of the readings over (readings - len(z)); over the kept readings after editing.
+        n_readings: scalar readings of all records.
+        selection: indices of the chosen unknowns (the table of unknowns).
+        params: (n_params,) the model's parameter vector at the solution, SI; unchosen ones at the guess.
+        stderr: (n_params,) standard errors, SI, NaN where not chosen.
+        covariance: (nz, nz) Gauss-Newton covariance (H' Q^-1 H)^-1 over z, SI.
+        correlation: (k, k) correlation of the chosen unknowns.
+        residuals: normalized residuals (reading - prediction) / sigma of all records in turn, then the prior's.
+        records: a RecordFit per record.
+        history: params after each iteration, the start first (quasilinearization; () for multiple shooting).
+        consider: the consider analysis, with FitOptions(consider=True) and a converged (or poor) fit, else None.
+        attitude_sigma_deg: per record, (N, 3) noise-only 1-sigma (deg) of roll, pitch, yaw over its data nodes.
+        warnings: what the report prints under [[Warning]], in order (the start, the retries, the geometry).
+        retries: the retry policies that ran (keys of retries.RETRIES), in order, whether or not their fit was kept.
+        h_from: where the covariance's H came from: "IPOPT's last Jacobian" (at exactly the solution) or
+            "a fresh sweep".
+        residual_tables: a ResidualTable per record (with sigma editing, editing.fit_with_editing), else ().
+        editing: the Editing of fit_with_editing, else None.
+    """
+
+    status: str
     message: str
     method: str
     initial_state: str
@@ -114,16 +172,20 @@ class FitResult:
     reduced_chi2: float
     n_readings: int
     selection: tuple
-    params: np.ndarray  # (9,) SI, or longer with optional unknowns
-    stderr: np.ndarray  # same shape, SI, NaN where not estimated
-    covariance: np.ndarray  # (nz, nz) over z = chosen unknowns [, each record's initial state]
-    correlation: np.ndarray  # (k, k) over the chosen unknowns
-    residuals: np.ndarray  # all records in turn, then the prior's rows
-    records: tuple  # RecordFit per record
+    params: np.ndarray
+    stderr: np.ndarray
+    covariance: np.ndarray
+    correlation: np.ndarray
+    residuals: np.ndarray
+    records: tuple
     history: tuple = ()
-    extra: dict = field(default_factory=dict)
-    consider: ConsiderAnalysis | None = None  # with FitOptions(consider=True) and a converged fit
-    attitude_sigma_deg: tuple = ()  # per record, (N, 3) noise-only 1-sigma of roll, pitch, yaw over its data nodes
+    consider: ConsiderAnalysis | None = None
+    attitude_sigma_deg: tuple = ()
+    warnings: tuple[str, ...] = ()
+    retries: tuple[str, ...] = ()
+    h_from: str = ""
+    residual_tables: tuple[ResidualTable, ...] = ()
+    editing: Editing | None = None
 
     @property
     def converged(self) -> bool:
@@ -133,6 +195,11 @@ class FitResult:
     def poor(self) -> bool:
         """The method converged, but the cost is far above what the readings' variances predict."""
         return self.status.startswith("converged but poor")
+
+    @property
+    def singular(self) -> bool:
+        """The information at the solution is singular: the readings' limit, not the start's."""
+        return self.status.startswith(SINGULAR)
 
     @property
     def consider_stderr(self) -> np.ndarray:
@@ -195,7 +262,7 @@ class FitResult:
             "final_state": None if one is None else one.x_nodes[-1].tolist(),
             "final_time_s": None if one is None else float(one.t_s[-1]),
             "attitude_error_deg": None if one is None else one.attitude_error_deg,
-            "warnings": list(self.extra.get("warnings", [])),
+            "warnings": list(self.warnings),
             "attitude_sigma_deg": self.attitude_sigma_summary(),
             "consider": None if self.consider is None else self._consider_json(),
             "records": [r.to_json() for r in self.records],
@@ -214,8 +281,9 @@ class FitResult:
 
 
 @dataclass(frozen=True)
-class FitRecord:
-    """One record as the fit sees it: model, readings, node grid, settle and single-shooting functions."""
+class RecordProblem:
+    """One record's problem as the fit builds it: model, readings, node grid, settle and single-shooting functions
+    (its share of the result: RecordFit)."""
 
     model: Model
     readings: Readings
@@ -228,8 +296,8 @@ class FitRecord:
     stepping: Stepping
 
     @classmethod
-    def build(cls, model: Model, readings: Readings, options: FitOptions) -> FitRecord:
-        opts = options.shooting
+    def build(cls, model: Model, readings: Readings, options: FitOptions) -> RecordProblem:
+        opts = options.method
         t_first = float(readings.times[0])
         grid = build_grid(model.case, readings, t_first)
         settled, settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.stepping)
@@ -293,10 +361,10 @@ class Fitter:
             missing = [NAMES[i] for i in self.selection if i >= n_params]
             raise GGFitError(f"unknowns {', '.join(missing)} chosen, but the model does not carry them: "
                              "build it with fitting_model(case, unknowns=...)")
-        self.method = options.method_value()
-        if len(models) > 1 and not isinstance(self.method, MultipleShooting):
+        self.method = options.method
+        if len(models) > 1 and not self.method.joint:
             raise GGFitError("a joint fit of several records is solved by multiple shooting only")
-        self.records = tuple(FitRecord.build(m, r, options) for m, r in zip(models, readings))
+        self.records = tuple(RecordProblem.build(m, r, options) for m, r in zip(models, readings))
         self.n_params = n_params
 
     @classmethod
@@ -319,7 +387,7 @@ class Fitter:
         """Weighted exact H of all readings over z = (chosen unknowns[, x0 of each record]).
 
         x_nodes: (N, 8) per record (one array for a one-record fit); kept and sigmas: per record, as in
-        FitRecord.jacobian.
+        RecordProblem.jacobian.
         """
         x_nodes = [x_nodes] if isinstance(x_nodes, np.ndarray) else list(x_nodes)
         kept = [None] * len(self.records) if kept is None else kept
@@ -416,8 +484,7 @@ class Fitter:
     def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
         """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record).
 
-        A start that fails is repeated: from zero (`_restarted_from_zero`), then from the baseline's estimate
-        (`_rescued_by_baseline`), when FitOptions.restart_from_zero allows it."""
+        One start from the guess, then the retry policies of FitOptions.retries (retries.fit_with_retries)."""
         if data is None:
             data = [r.readings.stacked() for r in self.records]
             if values is not None or sigmas is not None:
@@ -425,15 +492,14 @@ class Fitter:
                 data = [(own_values if values is None else values, own_sigmas if sigmas is None else sigmas)]
         guess = np.zeros(self.n_params) if guess is None else np.asarray(guess, dtype=float)
         with one_blas_thread():
-            result = self._restarted_from_zero(self._run_once(data, guess, check), data, guess, check)
-            return self._rescued_by_baseline(result, data, guess, check)
+            return fit_with_retries(self, data, guess, check, self.options.retries)
 
-    def _run_once(self, data, guess: np.ndarray, check: bool) -> FitResult:
-        """One start of the method from the guess, with its covariance and warnings."""
+    def start(self, data, guess: np.ndarray, check: bool = True) -> FitResult:
+        """One start of the method from the guess, with its covariance and warnings (no retry)."""
         x_refs, start_note = self.starting_nodes(guess)
         at = guess if start_note is None else np.zeros(self.n_params)
         kept = None  # multiple shooting: the test at the guess reads IPOPT's first sweep (issue 10)
-        if check and start_note is None and hasattr(self.method, "start_jacobians"):
+        if check and start_note is None:
             kept = self.method.start_jacobians(self.problem, data, guess, x_refs)
         warnings = [] if start_note is None else [start_note]
         sigmas = [s for _, s in data]
@@ -468,40 +534,12 @@ class Fitter:
             residuals=solution.residuals,
             records=self._record_fits(solution),
             history=solution.history,
-            extra={
-                "h_from": "a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
-                "warnings": warnings,
-            },
+            warnings=tuple(warnings),
+            h_from="a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
         )
         if status == "converged" or result.poor:
             result = self._with_uncertainty(result, solution, h, sigmas)
         return result
-
-    def _rescued_by_baseline(self, result: FitResult, data, guess, check: bool) -> FitResult:
-        """A third start (issue 14: "the paper's ... estimate as a starting point"): when multiple shooting fails
-        outright, the quasilinearization of the first record runs from the same guess, and multiple shooting is
-        repeated from its estimate if it converged. Measured: a hidden satellite with 12 deg of yaw (perturbed.draw
-        seed 102, case II) failed from zero in 8 of 8 seeds, IPOPT running off to alpha_3 = -52 deg, while the
-        baseline converged in 13 iterations to the optimum that multiple shooting reaches from the truth. Its last
-        estimate is taken whether its own test passed or not (with one Dormand-Prince step per interval it stops 0.7
-        above that optimum's cost, 72.8 against 72.1, halving its step): it is only a start, and only the retry is
-        judged."""
-        solver_failed = result.status.startswith("failed: ") and not result.status.startswith(SINGULAR)
-        if not (self.options.restart_from_zero and solver_failed and isinstance(self.method, MultipleShooting)):
-            return result  # a singular information is the readings' limit, not the start's: it stays a failure
-        options = self.options
-        baseline = Quasilinearization(options.max_iter_quasilinear)
-        problem = baseline.build(self.records[:1], self.selection, options.initial_state, options.prior)
-        start = baseline.solve(problem, data[:1], guess, self.starting_nodes(guess)[0][:1])
-        if not np.all(np.isfinite(start.params)):
-            return result
-        retry = self._run_once(data, start.params, check)
-        if not retry.converged or implausible_warnings(retry.params, retry.stderr, self.selection):
-            return result  # kept only if plainly converged to values the satellite could have
-        ended = "" if start.converged else f", ended '{start.status}'"
-        note = (f"multiple shooting from the guess ended '{result.status}'; restarted from the quasilinearization's "
-                f"estimate ({start.iterations} iterations of the first record{ended})")
-        return replace(retry, extra={**retry.extra, "warnings": [note, *retry.extra["warnings"]]})
 
     @cached_property
     def consider_built(self):
@@ -527,19 +565,6 @@ class Fitter:
             bands.append(attitude_sigma(attitude_columns(sens, pairs, result.covariance.shape[0]), result.covariance))
         return replace(result, attitude_sigma_deg=tuple(bands))
 
-    def _restarted_from_zero(self, result: FitResult, data, guess, check: bool) -> FitResult:
-        """A second start (issue 14, "a few starts keeping the best cost"): a fit from a nonzero guess
-        that is not plainly converged is repeated from zero (the assumed satellite) when the options
-        allow it; the lower-cost converged fit is kept, with a warning saying which."""
-        if result.converged or not self.options.restart_from_zero or not np.any(guess):
-            return result
-        retry = self._run_once(data, np.zeros(self.n_params), check)
-        if not retry.converged or (result.poor and result.cost < retry.cost):
-            return result
-        note = f"the fit from the guess ended '{result.status}' (cost {result.cost:.6g}); kept the fit from zero"
-        tumbling = [w for w in result.extra["warnings"] if w.startswith(TUMBLING_NOTE)]
-        return replace(retry, extra={**retry.extra, "warnings": [*tumbling, note, *retry.extra["warnings"]]})
-
     def _record_fits(self, solution) -> tuple:
         k = len(self.selection)
         own = k + (N_STATES if self.options.initial_state == "free" else 0)
@@ -560,7 +585,7 @@ def extended_records(fitter, rows):
     rows (held at zero)."""
     selection = tuple(sorted(set(fitter.selection) | set(rows)))
     options = replace(fitter.options, unknowns=selection)
-    records = tuple(FitRecord.build(extended_model(r.model), r.readings, options) for r in fitter.records)
+    records = tuple(RecordProblem.build(extended_model(r.model), r.readings, options) for r in fitter.records)
     return selection, records[0].model.n_unknowns, records
 
 
@@ -614,6 +639,6 @@ def fitting_model_for(case: Case, params) -> Model:
 
 
 __all__ = [
-    "ALL_NINE", "ALL_TEN", "METHODS", "FitOptions", "FitRecord", "FitResult", "Fitter", "RecordFit",
-    "fitting_model", "fitting_model_for", "gauss_newton_covariance",
+    "ALL_NINE", "ALL_TEN", "METHODS", "Editing", "FitOptions", "FitResult", "Fitter", "RecordFit", "RecordProblem",
+    "fitting_model", "fitting_model_for", "gauss_newton_covariance", "method_named",
 ]

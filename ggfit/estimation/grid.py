@@ -16,9 +16,29 @@ from ggfit.estimation.measurements import Readings
 from ggfit.model import environment as env
 from ggfit.model.cases import Case
 from ggfit.model.constants import OBSERVATION_ARC_RAD
+from ggfit.simulation.integrators import Stepping
 from ggfit.support.arrays import unique_sorted
 
 MERGE_S = 1e-3  # nodes closer than this are one node (s)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Discretization:
+    """How every record is integrated, by either method (the fields both method values share)."""
+
+    # one Dormand-Prince 5 step per <= 0.3 rad interval: 9e-5 deg (2e-4 deg damper) from CVODES over five orbits,
+    # in 6 evaluations of the model against 3 RK4 steps' 12 (4e-5 deg; tests/test_physics.py; issue 10)
+    scheme: str = "dp5"
+    steps_per_interval: int = 1
+    settle_orbits: float = 20.0  # unobserved orbits before the data for `steady` (< 0.001 deg transient)
+
+    def __post_init__(self):
+        self.stepping  # noqa: B018 (checks the scheme and the steps)
+
+    @property
+    def stepping(self) -> Stepping:
+        """How every interval (and the last FINE_ORBITS of the settle) is integrated."""
+        return Stepping(self.scheme, self.steps_per_interval)
 
 
 @dataclass(frozen=True)

@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import casadi as ca
 import numpy as np
 
+from ggfit.estimation.grid import Discretization
 from ggfit.estimation.measurements import Readings, predicted_readings
 from ggfit.estimation.solution import Solution
 from ggfit.model.dynamics import N_STATES, Model
@@ -42,24 +44,29 @@ def single_shooting_function(model: Model, grid, readings: Readings, stepping: S
 
 @dataclass(frozen=True)
 class QuasilinearProblem:
-    record: object  # the one record (fit.FitRecord): its settle and single-shooting functions
+    record: object  # the one record (fit.RecordProblem): its settle and single-shooting functions
     selection: tuple
     initial_state: str
     prior: Prior
 
 
-class Quasilinearization:
-    """The paper's iteration as a method value; one record at a time."""
+@dataclass(frozen=True, kw_only=True)
+class Quasilinearization(Discretization):
+    """The paper's iteration as a method value, one record at a time: at most max_iter iterations, besides the
+    discretization of its single shooting."""
 
-    name = "quasilinearization"
+    name: ClassVar[str] = "quasilinearization"
+    joint: ClassVar[bool] = False  # one record only
 
-    def __init__(self, max_iter: int = 20):
-        self.max_iter = max_iter
+    max_iter: int = 20
 
     def build(self, records, selection, initial_state: str = "steady", prior: Prior = Prior()) -> QuasilinearProblem:
         if len(records) != 1:
             raise GGFitError("a joint fit of several records is solved by multiple shooting only")
         return QuasilinearProblem(records[0], tuple(selection), initial_state, prior)
+
+    def start_jacobians(self, problem: QuasilinearProblem, data, guess, x_refs) -> None:
+        """None: the observability test at the guess sweeps afresh (the iteration keeps no Jacobians)."""
 
     def solve(self, problem: QuasilinearProblem, data, guess, x_refs) -> Solution:
         """Iterate the weighted normal equations from the guess (and x_refs' first node if free)."""

@@ -13,10 +13,12 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import casadi as ca
 import numpy as np
 
+from ggfit.estimation.grid import Discretization
 from ggfit.estimation.measurements import predicted_readings
 from ggfit.estimation.settle import settle_functions
 from ggfit.estimation.solution import Solution
@@ -29,40 +31,6 @@ from ggfit.support.runtime import interrupt_signal, progress, solver_call
 INITIAL_STATES = ("steady", "free")
 MAX_GAP = 1e-6  # largest scaled gap of a converged solution
 REFERENCE_READINGS = 140  # the paper's 100 observations of the sun sensors (case I): where `tol` applies as given
-
-
-@dataclass(frozen=True)
-class ShootingOptions:
-    """Discretization and solver settings (values, not mutation)."""
-
-    # one Dormand-Prince 5 step per <= 0.3 rad interval: 9e-5 deg (2e-4 deg damper) from CVODES over five orbits,
-    # in 6 evaluations of the model against 3 RK4 steps' 12 (4e-5 deg; tests/test_physics.py; issue 10)
-    scheme: str = "dp5"
-    steps_per_interval: int = 1
-    settle_orbits: float = 20.0  # unobserved orbits before the data for `steady` (< 0.001 deg transient)
-    hessian: str = "gauss-newton"  # or "exact"
-    linear_solver: str = "mumps"
-    mumps_pivot_order: int = 0  # AMD: 50 orbits of data in 0.84x the CPU of MUMPS's choice, 5 the same (issue 10)
-    max_iter: int = 100
-    # IPOPT's tol (dual infeasibility) at REFERENCE_READINGS, scaled by sqrt(readings / REFERENCE_READINGS): the
-    # gradient at a given distance from the optimum in standard errors grows as the square root of the readings.
-    # 1e-6 moves the unknowns < 1e-4 stderr (case I, 140 readings)
-    tol: float = 1e-3
-    map_mode: str = "serial"
-    # IPOPT's gap tolerance, inside MAX_GAP: a warm start otherwise stops with gaps of 1e-5
-    constr_viol_tol: float = 1e-7
-    nlp_scaling: str = "none"  # unknowns are order one by construction; IPOPT's own scaling cost a Jacobian
-    print_level: int = 0  # IPOPT's print level (0 silent .. 12)
-
-    def __post_init__(self):
-        if self.hessian not in ("gauss-newton", "exact"):
-            raise ValueError(f"hessian must be 'gauss-newton' or 'exact', not {self.hessian!r}")
-        self.stepping  # noqa: B018 (checks the scheme and the steps)
-
-    @property
-    def stepping(self) -> Stepping:
-        """How every interval (and the last FINE_ORBITS of the settle) is integrated."""
-        return Stepping(self.scheme, self.steps_per_interval)
 
 
 class _StopOnInterrupt(ca.Callback):
@@ -227,7 +195,7 @@ class ShootingProblem:
     selection: tuple
     initial_state: str
     prior: Prior
-    options: ShootingOptions
+    method: MultipleShooting
     solver: ca.Function
     jac_g: _KeepLast  # IPOPT's constraint Jacobian; keeps the interval Jacobians of its last point (dense numpy)
     kept_per_record: tuple  # how many kept matrices each record's block adds to jac_g's outputs
@@ -265,7 +233,7 @@ class _Block:
     interval_jacobians: tuple  # (S^-1 A S, S^-1 B D) of every interval, and dx0/dparams of the settle (steady)
 
 
-def _record_block(record, params, select, initial_state: str, options: ShootingOptions, tag: str) -> _Block:
+def _record_block(record, params, select, initial_state: str, method: MultipleShooting, tag: str) -> _Block:
     """Nodes, gap constraints with their Jacobian, and weighted residuals of one record."""
     model, grid, readings = record.model, record.grid, record.readings
     n_nodes = len(grid.t_s)
@@ -277,8 +245,8 @@ def _record_block(record, params, select, initial_state: str, options: ShootingO
     x_all = ca.reshape(x_ref, N_STATES, n_nodes) + ca.repmat(scale, 1, n_nodes) * ca.reshape(xi, N_STATES, n_nodes)
 
     count = n_nodes - 1
-    kern = kernels(model, allow_compile=options.hessian == "gauss-newton")  # the exact Hessian differentiates twice: SX
-    step = interval(model, options.stepping, kernels=kern)
+    kern = kernels(model, allow_compile=method.hessian == "gauss-newton")  # the exact Hessian differentiates twice: SX
+    step = interval(model, method.stepping, kernels=kern)
     args = (
         ca.DM(grid.t_s[:-1]).T,
         x_all[:, :-1],
@@ -286,17 +254,17 @@ def _record_block(record, params, select, initial_state: str, options: ShootingO
         ca.DM(np.diff(grid.t_s)).T,
         ca.DM(grid.lit).T,
     )
-    x_end = step.map(count, options.map_mode)(*args)
+    x_end = step.map(count, method.map_mode)(*args)
     gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
-    x_end_j, a_s, b_s = _scaled_interval_with_jacobians(model, options.stepping, kern).map(
-        count, options.map_mode
+    x_end_j, a_s, b_s = _scaled_interval_with_jacobians(model, method.stepping, kern).map(
+        count, method.map_mode
     )(*args)
     gaps_j = ca.vec((x_end_j - x_all[:, 1:]) / ca.repmat(scale, 1, count))  # the same gaps, from the Jacobian sweep
     jac_chosen, jac_xi = _gap_jacobian(a_s, b_s, select, count, model.n_unknowns)
     kept = (a_s, b_s)
     if initial_state == "steady":
-        settled, settled_jac = settle_functions(model, float(grid.t_s[0]), options.settle_orbits,
-                                                options.stepping, kern)
+        settled, settled_jac = settle_functions(model, float(grid.t_s[0]), method.settle_orbits,
+                                                method.stepping, kern)
         tie = (x_all[:, 0] - settled(params)) / scale
         x0_j, dx0_dp = settled_jac(params)
         kept = (a_s, b_s, dx0_dp)
@@ -308,17 +276,38 @@ def _record_block(record, params, select, initial_state: str, options: ShootingO
     return _Block((y, inv_sigma, x_ref), xi, x_all, gaps, gaps_j, jac_chosen, jac_xi, residual, kept)
 
 
-class MultipleShooting:
-    """Direct multiple shooting solved by IPOPT (the method as a value, as rockit's MultipleShooting)."""
+@dataclass(frozen=True, kw_only=True)
+class MultipleShooting(Discretization):
+    """Direct multiple shooting solved by IPOPT, as a method value (as rockit's MultipleShooting) with its settings.
 
-    name = "multiple-shooting"
+    Besides the discretization: hessian ("gauss-newton" or "exact"), linear_solver and mumps_pivot_order, max_iter,
+    tol, constr_viol_tol, nlp_scaling and print_level are IPOPT's; map_mode is CasADi's map over the intervals.
+    """
 
-    def __init__(self, options: ShootingOptions = ShootingOptions()):
-        self.options = options
+    name: ClassVar[str] = "multiple-shooting"
+    joint: ClassVar[bool] = True  # solves several records sharing the unknowns (figure 8)
+
+    hessian: str = "gauss-newton"  # or "exact"
+    linear_solver: str = "mumps"
+    mumps_pivot_order: int = 0  # AMD: 50 orbits of data in 0.84x the CPU of MUMPS's choice, 5 the same (issue 10)
+    max_iter: int = 100
+    # IPOPT's tol (dual infeasibility) at REFERENCE_READINGS, scaled by sqrt(readings / REFERENCE_READINGS): the
+    # gradient at a given distance from the optimum in standard errors grows as the square root of the readings.
+    # 1e-6 moves the unknowns < 1e-4 stderr (case I, 140 readings)
+    tol: float = 1e-3
+    map_mode: str = "serial"
+    # IPOPT's gap tolerance, inside MAX_GAP: a warm start otherwise stops with gaps of 1e-5
+    constr_viol_tol: float = 1e-7
+    nlp_scaling: str = "none"  # unknowns are order one by construction; IPOPT's own scaling cost a Jacobian
+    print_level: int = 0  # IPOPT's print level (0 silent .. 12)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.hessian not in ("gauss-newton", "exact"):
+            raise ValueError(f"hessian must be 'gauss-newton' or 'exact', not {self.hessian!r}")
 
     def build(self, records, selection, initial_state: str = "steady", prior: Prior = Prior()) -> ShootingProblem:
         """One problem over the records (each with its own initial state) sharing the chosen unknowns."""
-        options = self.options
         if initial_state not in INITIAL_STATES:
             raise ValueError(f"initial_state must be one of {INITIAL_STATES}, not {initial_state!r}")
         records = tuple(records)
@@ -332,7 +321,7 @@ class MultipleShooting:
             select[i, col] = SCALES[i]
         params = guess + ca.DM(select) @ chosen
 
-        blocks = [_record_block(r, params, select, initial_state, options, f"_{k}") for k, r in enumerate(records)]
+        blocks = [_record_block(r, params, select, initial_state, self, f"_{k}") for k, r in enumerate(records)]
         w = ca.vertcat(chosen, *(b.xi for b in blocks))
         data = ca.vertcat(guess, prior_mean, *(s for b in blocks for s in b.data))
         gaps = ca.vertcat(*(b.gaps for b in blocks))
@@ -344,27 +333,27 @@ class MultipleShooting:
         kept = [m for b in blocks for m in b.interval_jacobians]
         gaps_j = ca.vertcat(*(b.gaps_from_jacobian for b in blocks))
         jac_g = _KeepLast(ca.Function("nlp_jac_g_kept", [w, data], [gaps_j, jac_gaps, *kept]))
-        if options.hessian == "gauss-newton":
+        if self.hessian == "gauss-newton":
             # IPOPT asks for g at a point, then for its Jacobian there: one sweep gives both.
             sparsity = _gaps_sparsity_in_data(blocks, jac_gaps, n_p, len(prior.index), len(selection))
             gaps = jac_g.gaps_callback(sparsity)(w, data)
         nlp = {"x": w, "p": data, "f": 0.5 * ca.sumsqr(residual), "g": gaps}
         opts = {
-            "ipopt.print_level": options.print_level,
+            "ipopt.print_level": self.print_level,
             "ipopt.sb": "yes",
             "print_time": False,
             "show_eval_warnings": False,  # a NaN at a trial point is IPOPT's to handle: no line per evaluation
             "calc_lam_p": False,  # no multipliers are used: each would cost one more Jacobian
             "calc_lam_x": False,
-            "ipopt.tol": options.tol * math.sqrt(sum(r.readings.count for r in records) / REFERENCE_READINGS),
-            "ipopt.constr_viol_tol": options.constr_viol_tol,
-            "ipopt.max_iter": options.max_iter,
-            "ipopt.linear_solver": options.linear_solver,
-            "ipopt.nlp_scaling_method": options.nlp_scaling,
+            "ipopt.tol": self.tol * math.sqrt(sum(r.readings.count for r in records) / REFERENCE_READINGS),
+            "ipopt.constr_viol_tol": self.constr_viol_tol,
+            "ipopt.max_iter": self.max_iter,
+            "ipopt.linear_solver": self.linear_solver,
+            "ipopt.nlp_scaling_method": self.nlp_scaling,
         }
-        if options.linear_solver == "mumps":
-            opts["ipopt.mumps_pivot_order"] = options.mumps_pivot_order
-        if options.hessian == "gauss-newton":
+        if self.linear_solver == "mumps":
+            opts["ipopt.mumps_pivot_order"] = self.mumps_pivot_order
+        if self.hessian == "gauss-newton":
             jac = ca.jacobian(residual, w)
             sigma_f = ca.MX.sym("sigma_f")
             lam_g = ca.MX.sym("lam_g", gaps.shape[0])
@@ -377,7 +366,7 @@ class MultipleShooting:
         stop = _StopOnInterrupt(int(w.shape[0]), int(gaps.shape[0]), int(data.shape[0]))
         opts["iteration_callback"] = stop
         return ShootingProblem(
-            records=records, selection=selection, initial_state=initial_state, prior=prior, options=options,
+            records=records, selection=selection, initial_state=initial_state, prior=prior, method=self,
             solver=ca.nlpsol("ms_fit", "ipopt", nlp, opts), jac_g=jac_g,
             kept_per_record=tuple(len(b.interval_jacobians) for b in blocks),
             nodes=ca.Function("nodes", [w, data], [b.x_all for b in blocks]),

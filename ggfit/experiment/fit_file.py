@@ -63,14 +63,14 @@ def covariance_json(result: FitResult, z_names) -> dict:
 
 def fit_json(result: FitResult, z_names, provenance: dict) -> dict:
     """FitResult.to_json with schema_version, ggfit version, provenance, covariance and residuals."""
-    tables = result.extra.get("residual_tables", ())
+    tables = result.residual_tables
     return {
         "schema_version": SCHEMA_VERSION,
         "ggfit_version": ggfit_version(),
         "provenance": provenance,
         **result.to_json(),
         "covariance": covariance_json(result, z_names),
-        "editing": result.extra.get("editing"),
+        "editing": None if result.editing is None else result.editing.to_json(),
         "residuals": [t.to_json() for t in tables],
     }
 

@@ -13,8 +13,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ggfit.estimation.editing import fit_with_editing
-from ggfit.estimation.fit import FitOptions, FitResult, Fitter
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.fit import FitOptions, FitResult, Fitter, method_named
 from ggfit.experiment.fit_file import sha256_text
 from ggfit.experiment.twin import error_series, fit_observations, twin_fit
 from ggfit.io.aem import aem_text
@@ -69,17 +68,14 @@ def fit_options(method: str, unknowns: str, initial_state: str, prior: str = "",
                 max_iter: int | None = None, consider: bool = True) -> FitOptions:
     """The FitOptions of `ggfit fit`: unknowns and prior parsed; max_iter bounds IPOPT or the quasilinearization;
     consider: also the consider covariance (on by default for the command)."""
-    shooting = ShootingOptions(hessian=hessian)
-    quasilinear = FitOptions.max_iter_quasilinear
-    if max_iter is not None:
-        shooting, quasilinear = replace(shooting, max_iter=max_iter), max_iter
+    settings = {} if max_iter is None else {"max_iter": max_iter}
+    if method == "multiple-shooting":
+        settings["hessian"] = hessian  # IPOPT's: the quasilinearization has none
     return FitOptions(
-        method=method,
+        method=method_named(method, **settings),
         unknowns=parse_unknowns(unknowns),
         initial_state=initial_state,
         prior=parse_prior(prior),
-        shooting=shooting,
-        max_iter_quasilinear=quasilinear,
         consider=consider,
     )
 
@@ -128,7 +124,7 @@ class FitRun:
 
         errors = None if self.truths is None else error_series(self.result, self.truths, cases)
         periods = [case.orbit.period_s for case in cases]
-        return fit_figure(self.result, self.result.extra["residual_tables"], periods, errors, title)
+        return fit_figure(self.result, self.result.residual_tables, periods, errors, title)
 
 
 def simulated_fit(cases, instruments, options: FitOptions, count: int, seed: int, variance: str, physics,

@@ -57,7 +57,7 @@ def fit_report(result: FitResult, truth=None) -> str:
         lines += _consider_lines(result)
     if result.converged:
         lines += _attitude_sigma_lines(result)
-    for warning in result.extra.get("warnings", ()):
+    for warning in result.warnings:
         lines.append(f"[[Warning]] {warning}")
     if len(result.records) > 1:
         lines.append("[[Records]]")
@@ -74,8 +74,8 @@ def fit_report(result: FitResult, truth=None) -> str:
         lines.append("              roll     pitch    yaw")
         for key in ("rms", "max"):
             lines.append(f"    {key:<6}  " + "  ".join(f"{e[key][n]:.4f}" for n in ANGLES))
-    if "residual_tables" in result.extra:
-        lines.append(statistics_report(result.extra["residual_tables"]))
+    if result.residual_tables:
+        lines.append(statistics_report(result.residual_tables))
     return "\n".join(lines)
 
 

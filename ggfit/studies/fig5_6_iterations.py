@@ -20,7 +20,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ggfit.estimation.fit import FitOptions, FitRecord, FitResult, Fitter, fitting_model
+from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordProblem, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.estimation.sensitivity import node_sensitivities, z_maps
 from ggfit.experiment.plots import SHADOW_COLOR, shadow_spans_orbits
@@ -97,7 +97,7 @@ class IterationStudy:
     exact_step_params: (
         np.ndarray
     )  # (9,) the final quasilinearization estimate after one Gauss-Newton step with the exact H
-    fitter: FitRecord  # the quasilinearization fit's record: its readings, grid and model integrate any unknowns
+    fitter: RecordProblem  # the quasilinearization fit's record: its readings, grid and model integrate any unknowns
 
     @property
     def methods_apart_stderr(self) -> float:
@@ -110,19 +110,19 @@ class IterationStudy:
         return float(np.max(np.abs(self.exact_step_params - self.shooting.params[-1]) / self.stderr))
 
 
-def _integrated_residuals(record: FitRecord, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _integrated_residuals(record: RecordProblem, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     values, sigmas = record.readings.stacked()
     x_nodes, y = record.sim(np.array(record.settled(p)).ravel(), p)
     return np.array(x_nodes).T, (values - np.array(y).ravel()) / sigmas
 
 
-def integrated(record: FitRecord, p: np.ndarray) -> tuple[np.ndarray, float]:
+def integrated(record: RecordProblem, p: np.ndarray) -> tuple[np.ndarray, float]:
     """Node states (N, 8) of the model settled and integrated with p, and the cost of its readings."""
     x_nodes, r = _integrated_residuals(record, p)
     return x_nodes, 0.5 * float(r @ r)
 
 
-def exact_gauss_newton_step(record: FitRecord, p: np.ndarray) -> np.ndarray:
+def exact_gauss_newton_step(record: RecordProblem, p: np.ndarray) -> np.ndarray:
     """p after one Gauss-Newton step with the exact H (the quasilinearization's H is a finite difference)."""
     x_nodes, r = _integrated_residuals(record, p)
     out = np.array(p, dtype=float)
@@ -132,7 +132,7 @@ def exact_gauss_newton_step(record: FitRecord, p: np.ndarray) -> np.ndarray:
     return out
 
 
-def linear_prediction(record: FitRecord, p_before: np.ndarray, p_after: np.ndarray) -> np.ndarray:
+def linear_prediction(record: RecordProblem, p_before: np.ndarray, p_after: np.ndarray) -> np.ndarray:
     """Node states (N, 8) predicted linearly: reference motion at p_before + A(t) (p_after - p_before), exact A."""
     x_ref, _ = integrated(record, p_before)
     dx0, dp = z_maps(
@@ -144,7 +144,7 @@ def linear_prediction(record: FitRecord, p_before: np.ndarray, p_after: np.ndarr
 
 
 def estimate(
-    record: FitRecord, number: int, p_before: np.ndarray, p_after: np.ndarray, truth_x: np.ndarray, period_s: float
+    record: RecordProblem, number: int, p_before: np.ndarray, p_after: np.ndarray, truth_x: np.ndarray, period_s: float
 ) -> Estimate:
     start = record.grid.data_start
     linear = linear_prediction(record, p_before, p_after)[start:, 0:3]
@@ -158,7 +158,7 @@ def estimate(
 
 
 def iterate_path(
-    record: FitRecord, method: str, iteration, params, iterate_cost, node_states, final: FitResult
+    record: RecordProblem, method: str, iteration, params, iterate_cost, node_states, final: FitResult
 ) -> IteratePath:
     """Integrate each iterate's unknowns: cost, attitude change, and (for multiple shooting) how far its
     nodes are from that motion."""
@@ -191,9 +191,8 @@ def shooting_iterates(fitter: Fitter) -> tuple[list[int], list[FitResult], FitRe
     final = fitter.run()
     numbers, limited = [], []
     for k in range(final.iterations):
-        # an iterate as IPOPT left it: no second or third start (Fitter.run's restarts)
-        options = replace(fitter.options, shooting=replace(fitter.options.shooting, max_iter=k),
-                          restart_from_zero=False)
+        # an iterate as IPOPT left it: no retry (FitOptions.retries)
+        options = replace(fitter.options, method=replace(fitter.options.method, max_iter=k), retries=())
         run = Fitter([r.model for r in fitter.records], [r.readings for r in fitter.records], options).run(check=False)
         numbers.append(k)
         limited.append(run)

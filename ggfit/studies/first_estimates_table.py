@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ggfit.estimation.fit import FitOptions
+from ggfit.estimation.quasilinear import Quasilinearization
 from ggfit.experiment.twin import exact_readings
 from ggfit.model.cases import CASES
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
@@ -66,7 +67,7 @@ def main(out_dir, reduced: bool = False) -> str:
     columns = COLUMNS
     ours = []
     for case_name, unknowns, perfect, label in columns:
-        opts = FitOptions(method="quasilinearization", unknowns=parse_unknowns(unknowns), max_iter_quasilinear=1)
+        opts = FitOptions(method=Quasilinearization(max_iter=1), unknowns=parse_unknowns(unknowns))
         case = CASES[case_name]
         values = None
         if perfect:

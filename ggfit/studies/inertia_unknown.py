@@ -97,7 +97,7 @@ def main(out_dir, reduced: bool = False) -> str:
         table += f"{title}:\n\n" + markdown_table(["dI11 \\ dI33", *(f"{o:+g}" for o in offsets)],
                                                   [[f"{o:+g}", *(f"{v:.3g}" for v in shifted[i])]
                                                    for i, o in enumerate(offsets)]) + "\n\n"
-    warnings = "; ".join(free.extra.get("warnings", [])) or "none"
+    warnings = "; ".join(free.warnings) or "none"
     table += (f"Free fit of the eleven from zero, seed 1, no prior: {free.status}, dI11 {free.params[I11]:.3g}, "
               f"dI33 {free.params[I33]:.3g} kg m^2, max pitch error {free.attitude_error_deg['max']['pitch']:.3f} "
               f"deg; warnings: {warnings}.\n\n")
