@@ -1,16 +1,25 @@
-"""No false convergence (issue 14, section 4): the baseline's step control and the poor-fit status."""
+"""No false convergence (issue 14, section 4): the baseline's step control and the poor-fit status; the method
+as a value and the retries after a failed start."""
 
 import numpy as np
 import pytest
 
-from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.fit import METHODS, FitOptions, Fitter, fitting_model, method_named
 from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.quasilinear import Quasilinearization
+from ggfit.estimation.retries import DEFAULT_RETRIES, RESTART_FROM_ZERO
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import parse_instruments
 from ggfit.model.satellite import ACTUAL
 from ggfit.simulation.observe import observe
+from ggfit.support.errors import GGFitError
 
 CASE = CASES["III"]  # not the default case
+# The wide starts that fail are run only to reach the restart from zero: IPOPT stops them at 30 iterations, not
+# 100 (about 5 s each); the start that converges takes 15 iterations here, the fit from zero 4.
+WIDE = {"quasilinearization": Quasilinearization(), "multiple-shooting": MultipleShooting(max_iter=30)}
+HALF_WIDTHS = np.repeat([np.radians(5.0), 1.0, 3e-5], 3)  # alpha +-5 deg, d +-1 m, m +-3e-5 Wb m
 
 
 @pytest.fixture(scope="module")
@@ -35,11 +44,10 @@ def test_poor_fit_is_converged_but_poor_not_converged(sun_readings):
 def test_no_false_convergence_from_wide_starts(sun_readings, method):
     """Three seeded wide starts (alpha +-5 deg, d +-1 m, m +-3e-5 Wb m), observability test off: a plain
     "converged" lies within 0.1 stderr of the fit from zero; the baseline never claims it at iteration 0."""
-    fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(method=method))
+    fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(method=WIDE[method]))
     reference = fitter.run()
     rng = np.random.default_rng(14)
-    half = np.repeat([np.radians(5.0), 1.0, 3e-5], 3)
-    for guess in rng.uniform(-half, half, size=(3, 9)):
+    for guess in rng.uniform(-HALF_WIDTHS, HALF_WIDTHS, size=(3, 9)):
         result = fitter.run(guess=guess, check=False)
         if result.converged:
             assert result.iterations >= 1
@@ -60,8 +68,51 @@ def test_a_failed_start_is_rescued_by_the_baseline_estimate():
     result = twin.result
     assert result.converged
     assert any("restarted from the quasilinearization's estimate" in w for w in result.warnings)
+    assert result.retries == ("rescue-by-baseline",)  # from zero: no restart from zero
     plain = twin.fitter.run(guess=true_unknowns(truth), check=False)
     assert plain.converged and abs(plain.cost - result.cost) < 1e-6 * plain.cost
     no_rescue = Fitter(twin.fitter.records[0].model, twin.fitter.records[0].readings,
                        FitOptions(retries=())).run()
     assert not no_rescue.converged
+
+
+def test_a_method_name_and_its_value_give_the_same_fit(sun_readings):
+    """A key of METHODS is that method's default value: the same options and the same numbers."""
+    model = fitting_model(CASE)
+    assert FitOptions(method="quasilinearization").method == Quasilinearization() == METHODS["quasilinearization"]
+    by_name = Fitter(model, sun_readings, FitOptions(method="multiple-shooting")).run()
+    by_value = Fitter(model, sun_readings, FitOptions(method=MultipleShooting())).run()
+    assert by_name.converged and by_name.method == by_value.method == "multiple-shooting"
+    np.testing.assert_array_equal(by_name.params, by_value.params)
+    np.testing.assert_array_equal(by_name.covariance, by_value.covariance)
+
+
+def test_unknown_method_settings_are_refused():
+    """Each method holds only its own settings: an unknown one raises (keyword-only, so no positional slip)."""
+    with pytest.raises(TypeError):
+        MultipleShooting(tolerance=1e-6)
+    with pytest.raises(TypeError):
+        Quasilinearization(tol=1e-3)  # IPOPT's, not the iteration's
+    with pytest.raises(TypeError):
+        Quasilinearization(20)
+    with pytest.raises(GGFitError, match="quasilinearization has no setting 'hessian'"):
+        method_named("quasilinearization", hessian="exact")
+    with pytest.raises(GGFitError, match="method must be one of"):
+        FitOptions(method="newton")
+    with pytest.raises(GGFitError, match="retries must be among"):
+        FitOptions(retries=("again",))
+    assert method_named("multiple-shooting", max_iter=7) == MultipleShooting(max_iter=7)
+
+
+def test_the_result_names_the_retries_that_ran(sun_readings):
+    """From zero no retry runs; a wide start that fails (the baseline halves its step to nothing) is restarted
+    from zero, which the result names and warns of; with no retries the same start stays a failure."""
+    model = fitting_model(CASE)
+    fitter = Fitter(model, sun_readings, FitOptions(method="quasilinearization"))
+    assert fitter.options.retries == DEFAULT_RETRIES and fitter.run().retries == ()
+    guess = np.random.default_rng(14).uniform(-HALF_WIDTHS, HALF_WIDTHS, size=9)
+    restarted = fitter.run(guess=guess, check=False)
+    assert restarted.converged and restarted.retries == (RESTART_FROM_ZERO,)
+    assert any(w.endswith("kept the fit from zero") for w in restarted.warnings)
+    alone = Fitter(model, sun_readings, FitOptions(method="quasilinearization", retries=())).run(guess=guess, check=False)
+    assert not alone.converged and alone.retries == () and alone.status.startswith("failed: ")

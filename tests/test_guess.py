@@ -36,6 +36,8 @@ def test_guess_from_fit_json_and_a_tumbling_guess(tmp_path, capsys):
     assert second["iterations"] <= 3
     np.testing.assert_allclose(second["parameters"]["m_Wbm"], first["parameters"]["m_Wbm"], rtol=1e-4, atol=1e-10)
     capsys.readouterr()
-    main(["fit", "--case", "IV", "--seed", "4", "--guess", "alpha_2=5,m_2=-3e-5", "--json", "-"])
+    # the start from the tumbling guess fails and is run only to reach the restart from zero: 30 IPOPT iterations
+    # (not 100, 3.6 s of CPU fewer); the fit from zero takes 4
+    main(["fit", "--case", "IV", "--seed", "4", "--guess", "alpha_2=5,m_2=-3e-5", "--max-iter", "30", "--json", "-"])
     out = capsys.readouterr().out
     assert "the guess's own motion tumbles" in out and "not observable" not in out
