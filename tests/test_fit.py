@@ -160,13 +160,13 @@ def test_the_fit_runs_numpy_blas_on_one_thread_and_restores_it(sun_readings, mon
 
     before = blas_threads()
     seen = []
-    original = Fitter._run_once
+    original = Fitter.start
 
     def recording(self, *args, **kwargs):
         seen.append(blas_threads())
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(Fitter, "_run_once", recording)
+    monkeypatch.setattr(Fitter, "start", recording)
     Fitter(fitting_model(cases.CASES["I"]), sun_readings).run()
     assert seen and all(threads == [1] * len(before) for threads in seen)
     assert blas_threads() == before
