@@ -53,7 +53,6 @@ __all__ = [
     "SATELLITES",
     "UNKNOWNS",
     "Case",
-    "Fit",
     "FitOptions",
     "FitResult",
     "FittedSatellite",
@@ -101,4 +100,4 @@ def __dir__():
     return __all__
 
 
-from ggfit.api import Fit, Predicted, fit, observe, predict
+from ggfit.api import Predicted, fit, observe, predict

@@ -1,5 +1,6 @@
-"""The notebook face: `ggfit.fit`, `ggfit.observe` and `ggfit.predict`, the pipeline the command line
-runs, returning result objects whose `summary()` (and notebook HTML) reads like the CLI report.
+"""The notebook face: `ggfit.fit`, `ggfit.observe` and `ggfit.predict`, the doors the command line
+opens too (the twin experiment, twin.py), returning result objects whose `summary()` (and notebook
+HTML) reads like the CLI report.
 """
 
 from __future__ import annotations
@@ -8,16 +9,17 @@ import html
 from dataclasses import dataclass
 from pathlib import Path
 
-from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
-from ggfit.estimation.fit import FitOptions, FitResult
-from ggfit.experiment.pipeline import observed_record
+from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
+from ggfit.estimation.fit import FitOptions
+from ggfit.experiment.pipeline import observed_record, prediction_case
 from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times
 from ggfit.experiment.predict import predict as predict_fitted
-from ggfit.experiment.twin import fit_observations, twin_fit
+from ggfit.experiment.twin import TwinFit, read_records, record_fit, twin_fit
 from ggfit.io import config
-from ggfit.io.dates import case_at_epoch, record_epoch
+from ggfit.io.dates import case_at_epoch
 from ggfit.io.ephemeris import parse_epoch_utc
-from ggfit.io.record import ObservationRecord, read_record
+from ggfit.io.record import ObservationRecord
+from ggfit.io.record_checks import RecordLimits
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
@@ -28,34 +30,6 @@ from ggfit.support.errors import GGFitError
 
 def _pre(text: str) -> str:
     return f"<pre>{html.escape(text)}</pre>"
-
-
-@dataclass(frozen=True)
-class Fit:
-    """A fit and what it was made from: the result record, the case (at the record's epoch), the
-    record, and the truth at the data nodes when the record was simulated (else None)."""
-
-    result: FitResult
-    case: Case
-    record: ObservationRecord
-    truth: object = None
-
-    @property
-    def residuals(self):
-        """The ResidualTable of the record (residuals.py)."""
-        return self.result.extra["residual_tables"][0]
-
-    def summary(self) -> str:
-        from ggfit.experiment.report import fit_report
-
-        return fit_report(self.result)
-
-    def __repr__(self) -> str:
-        r = self.result
-        return f"<ggfit.Fit case {self.case.name}: {r.status}, reduced chi-square {r.reduced_chi2:.3f}>"
-
-    def _repr_html_(self) -> str:
-        return _pre(self.summary())
 
 
 @dataclass(frozen=True)
@@ -76,8 +50,6 @@ class Predicted:
 
 
 def _instruments(instruments) -> tuple:
-    if instruments is None:
-        return ("sun",)
     return parse_instruments(instruments) if isinstance(instruments, str) else tuple(instruments)
 
 
@@ -97,41 +69,39 @@ def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int 
 
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
-        count: int = MAX_OBSERVATIONS, consider: bool = True) -> Fit:
+        count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits()) -> TwinFit:
     """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
-    with seed and count). case: the record's geometry (default the case its header names);
-    edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py)."""
+    with seed and count), as `ggfit fit` does. case: the record's geometry (default the case its header
+    names); instruments: the readings to fit (default the record's own, its header; sun when simulated);
+    edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py);
+    limits: the sizes a record may have (record_checks.py). A record is checked as the command checks it."""
     options = _options(unknowns, method, initial_state, consider)
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
-        record_or_case = read_record(record_or_case)
-    if isinstance(record_or_case, ObservationRecord):
-        record = record_or_case
-        name = case or record.metadata.get("case")
-        if name is None:
-            raise GGFitError("the record's header names no case: give case=")
-        geometry = case_at_epoch(name if isinstance(name, Case) else config.resolve_case(name), record_epoch(record))
-        chosen = _instruments(instruments) if instruments else record.instruments or _instruments(None)
-        result = fit_with_editing(fit_observations([geometry], [record], chosen, options), edit_sigma)
-        return Fit(result, geometry, record)
-    geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
-    twin = twin_fit([geometry], _instruments(instruments), options, count, seed, edit_sigma=edit_sigma)
-    return Fit(twin.result, geometry, twin.observations[0], twin.truths[0])
+        (record,), sources = read_records([record_or_case], limits)
+        names = [str(record_or_case)]
+    elif isinstance(record_or_case, ObservationRecord):
+        record, sources, names = record_or_case, None, ["the record"]
+    else:
+        geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
+        chosen = ("sun",) if instruments is None else _instruments(instruments)
+        return twin_fit([geometry], chosen, options, count, seed, edit_sigma=edit_sigma)
+    name = case or record.metadata.get("case")
+    if name is None:
+        raise GGFitError("the record's header names no case: give case=")
+    geometry = name if isinstance(name, Case) else config.resolve_case(name)
+    chosen = None if instruments is None else _instruments(instruments)
+    return record_fit([record], [geometry], chosen, options, edit_sigma, sources=sources, names=names, limits=limits)
 
 
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,
             points_per_orbit: int = 40) -> Predicted:
-    """Propagate a Fit (or a fit JSON path) over hours in case (default the fit's own geometry); bands: True
-    (consider when the fit has it, else noise), "consider", "noise" or False."""
-    if isinstance(fitted, Fit):
-        satellite, geometry = FittedSatellite.from_result(fitted.result), fitted.case
-    else:
-        satellite, geometry = load_fit(fitted), None
-    if case is not None:
-        geometry = case if isinstance(case, Case) else config.resolve_case(case)
-    if geometry is None:
-        raise GGFitError("predict a fit JSON in a given case: case=")
+    """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
+    record's epoch; a case given is moved to that epoch too); bands: True (consider when the fit has it,
+    else noise), "consider", "noise" or False."""
+    satellite = FittedSatellite.from_result(fitted.result) if isinstance(fitted, TwinFit) else load_fit(fitted)
+    geometry, _ = prediction_case(fitted, case)
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
     return Predicted(predict_fitted(satellite, geometry, t, mode, bands=bands))
 
 
-__all__ = ["Fit", "Predicted", "fit", "observe", "predict"]
+__all__ = ["Predicted", "TwinFit", "fit", "observe", "predict"]

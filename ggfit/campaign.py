@@ -3,8 +3,8 @@
 A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`, from flags
 or a small TOML file). A case "II+I" is one joint fit of a record in each geometry (record k read
 with seed + k, as `twin.twin_fit` does). Each fit is one `FitSpec`; `fit_row(spec)` is the one
-function that does the work (simulate, read the instruments with the seed, fit, compare with the
-truth) and returns the table row. Inside one process it reuses, per group (everything but the seed), the truth and the
+function that does the work (the twin experiment's chain, twin.py: observe the truth with the seed,
+fit, compare with the truth) and returns the table row. Inside one process it reuses, per group (everything but the seed), the truth and the
 built fit, and starts every fit of the group from the estimate of the group's first seed (its
 "pilot", itself fitted from zero), so a row does not depend on which worker ran it or in which
 order: an interrupted and resumed campaign gives the same table as an uninterrupted one.
@@ -41,14 +41,22 @@ import numpy as np
 
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
-from ggfit.experiment.twin import ANGLES, error_stats, record_error_deg, truth_from
+from ggfit.experiment.twin import (
+    ANGLES,
+    compare,
+    error_stats,
+    fit_readings,
+    observe_truth,
+    record_error_deg,
+    truth_from,
+)
 from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
 from ggfit.model.perturbed import draw, true_unknowns
 from ggfit.model.satellite import ACTUAL, ASSUMED, Satellite
 from ggfit.model.unknowns import NAMES, parse_unknowns
-from ggfit.simulation.observe import read_instruments, schedule, sun_in_body
+from ggfit.simulation.observe import schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
 
@@ -292,14 +300,13 @@ def _fitter(spec: FitSpec, readings) -> Fitter:
 
 
 def _readings(spec: FitSpec, seed: int) -> list:
-    """The readings of each record: record k of the fit read with seed + k."""
+    """The readings of each record: record k of the fit read with seed + k (twin.observe_truth on the group's truth)."""
     instruments = tuple(spec.instruments.split(","))
-    out = []
-    for k, name in enumerate(spec.cases):
-        truth, sun_b = _truth(spec, name)
-        record = read_instruments(truth_satellite(spec.truth), CASES[name], truth, instruments, seed + k, sun_b=sun_b)
-        out.append(readings_from_record(record, instruments))
-    return out
+    truths = [_truth(spec, name) for name in spec.cases]
+    records, _ = observe_truth([CASES[name] for name in spec.cases], instruments, seed, spec.count,
+                               truth_satellite(spec.truth), trajectories=[t for t, _ in truths],
+                               sun_b=[s for _, s in truths])
+    return [readings_from_record(record, instruments) for record in records]
 
 
 def _pilot_estimate(spec: FitSpec):
@@ -310,7 +317,7 @@ def _pilot_estimate(spec: FitSpec):
     if key not in _STATE:
         readings = _readings(spec, spec.pilot_seed)
         try:
-            result = _fitter(spec, readings).run([r.stacked() for r in readings])
+            result = fit_readings(_fitter(spec, readings), [r.stacked() for r in readings])
             _STATE[key] = result.params if result.converged else None
         except GGFitError:
             _STATE[key] = None
@@ -327,7 +334,7 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         readings = _readings(spec, spec.seed)
         fitter = _fitter(spec, readings)
         guess = _pilot_estimate(spec)
-        result = fitter.run([r.stacked() for r in readings], guess=guess, check=guess is None)
+        result = fit_readings(fitter, [r.stacked() for r in readings], guess=guess, check=guess is None)
     except GGFitError as exc:
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)
@@ -337,8 +344,8 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
                reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero",
                warning=warnings[0])
-    errors = [record_error_deg(part, _truth_at(spec, name, part.t_s[part.data_start:]))
-              for part, name in zip(result.records, spec.cases)]
+    result, truths = compare(result, lambda k, t_s: _truth_at(spec, spec.cases[k], t_s))
+    errors = [record_error_deg(part, truth) for part, truth in zip(result.records, truths)]
     _error_columns(row, "", np.vstack(errors))
     if len(errors) > 1:
         for k, error in enumerate(errors, start=1):

@@ -100,21 +100,22 @@ def truth_satellite_argument(parser) -> None:
                              "(see 'ggfit template satellite'); default actual")
 
 
-def case_argument(parser, default: str | None, extra: str = "") -> None:
+def case_argument(parser, default: str | None, extra: str = "", required: bool | None = None) -> None:
     parser.add_argument(
         "--case",
         default=default,
-        required=default is None,
+        required=default is None if required is None else required,
         metavar="NAME|FILE",
         help=f"sun-orbit geometry: a preset of the paper ({', '.join(CASES)}, any letter case) or a TOML file "
         f"(see 'ggfit template case')" + (f"; default {default}" if default else "") + extra,
     )
 
 
-def record_arguments(parser, instruments: str, seed_help: str, variance: bool = True) -> None:
-    """--instruments, --seed, --count (and --variance) of a simulated record."""
+def record_arguments(parser, instruments: str | None, seed_help: str, variance: bool = True) -> None:
+    """--instruments, --seed, --count (and --variance) of a simulated record; instruments None: a record's own."""
+    own = "sun when simulated, a record's own (its header) with --observations, which --instruments narrows"
     parser.add_argument("--instruments", default=instruments,
-                        help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments}")
+                        help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments or own}")
     parser.add_argument("--seed", type=seed, default=1, help=seed_help)
     parser.add_argument("--count", type=int_up_to(MAX_COUNT, "observation times"), default=100,
                         help="number of observation times (at most 100 in the paper); default 100")
@@ -142,7 +143,7 @@ def bending_argument(parser) -> None:
                         "model stays rigid. Default off")
 
 
-def truth_physics(args):
+def physics_of(args):
     """The truth's physics as --bending-moves-mass asks."""
     from ggfit.simulation.simulate import truth_physics as physics
 

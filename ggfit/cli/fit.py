@@ -11,10 +11,10 @@ from ggfit.cli._arguments import (
     check_outputs,
     command,
     input_paths,
+    physics_of,
     positive_float,
     positive_int,
     record_arguments,
-    truth_physics,
     truth_satellite_argument,
     unknowns_arguments,
     write_json,
@@ -34,7 +34,7 @@ def add_fit(subparsers) -> None:
         p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)"
     )
     record_arguments(
-        p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
+        p, None, "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
     )
     bending_argument(p)
     truth_satellite_argument(p)
@@ -81,23 +81,26 @@ def _record_limit_arguments(parser) -> None:
                         f"default {MAX_SPAN_ORBITS:g}")
 
 
-def _fit_run(args, cases, instruments, options, edit_sigma) -> pipeline.FitRun:
-    """From --observations (one per case) or simulated (seed + k for record k)."""
+def _fit(args, cases, instruments, options, edit_sigma):
+    """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
+    from ggfit.experiment.twin import read_records, record_fit, twin_fit
     from ggfit.io.dates import record_epoch
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
 
     guess = parse_guess(args.guess, carried(options.unknowns))
     if not args.observations:
-        return pipeline.simulated_fit(cases, instruments, options, args.count, args.seed, args.variance,
-                                      truth_physics(args), edit_sigma, guess,
-                                      config.resolve_satellite(args.truth_satellite))
+        return twin_fit(cases, instruments or ("sun",), options, args.count, args.seed, args.variance,
+                        physics=physics_of(args), edit_sigma=edit_sigma, guess=guess,
+                        truth=config.resolve_satellite(args.truth_satellite))
     paths = [p for p in args.observations.split(",") if p]
+    if len(paths) != len(cases):
+        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
     limits = RecordLimits(args.max_readings, args.max_span_orbits)
-    records = pipeline.checked_records(paths, cases, instruments, options, limits)
+    records, texts = read_records(paths, limits)
     if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
-    return pipeline.records_fit(paths, records, cases, instruments, options, edit_sigma, guess)
+    return record_fit(records, cases, instruments, options, edit_sigma, guess, texts, paths, limits)
 
 
 def _run_fit(args) -> int:
@@ -109,15 +112,13 @@ def _run_fit(args) -> int:
     status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
     """
     from ggfit.estimation.editing import parse_edit_sigma
-    from ggfit.experiment.fit_file import fit_json
-    from ggfit.experiment.report import fit_report
     from ggfit.io.residuals import write_residuals_csv
 
     edit_sigma = parse_edit_sigma(args.edit_sigma)
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
-    instruments = parse_instruments(args.instruments)
+    instruments = parse_instruments(args.instruments) if args.instruments else None
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider)
     if len(cases) > 1 and options.method != "multiple-shooting":
@@ -127,12 +128,14 @@ def _run_fit(args) -> int:
     check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
     if args.aem and not args.observations:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
-    run = _fit_run(args, cases, instruments, options, edit_sigma)
+    run = _fit(args, cases, instruments, options, edit_sigma)
     result = run.result
-    print(fit_report(result), file=sys.stderr if args.json == "-" else sys.stdout)
-    provenance = run.provenance(cases, instruments, args.seed, args.observations, args.unknowns, args.initial_state,
-                                args.method, edit_sigma)
-    write_json(args.json, fit_json(result, run.fitter.z_names(), provenance))
+    for note in run.notes:
+        print(f"ggfit: note: {note}", file=sys.stderr)
+    print(run.summary(), file=sys.stderr if args.json == "-" else sys.stdout)
+    provenance = run.provenance(args.seed, args.observations, args.unknowns, args.initial_state, args.method,
+                                edit_sigma)
+    write_json(args.json, run.to_json(provenance))
     if not result.converged:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
@@ -144,6 +147,6 @@ def _run_fit(args) -> int:
         from ggfit.experiment.plots import save_figure
 
         names = ",".join(case.name for case in cases)
-        fig = run.figure(cases, f"case {names}: {args.method}, {args.initial_state}")
+        fig = run.figure(f"case {names}: {args.method}, {args.initial_state}")
         write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0 if result.converged else 1

@@ -7,9 +7,9 @@ from ggfit.cli._arguments import (
     case_argument,
     command,
     input_paths,
+    physics_of,
     record_arguments,
     satellite_argument,
-    truth_physics,
 )
 from ggfit.experiment import pipeline
 from ggfit.io import config
@@ -48,7 +48,7 @@ def _run_observe(args) -> int:
     instruments = parse_instruments(args.instruments)
     check_output(args.out, "--out", input_paths(args))
     record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
-                                             truth_physics(args), epoch)
+                                             physics_of(args), epoch)
     write_record(record, args.out)
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
     print(record_summary(record, truth, instruments))

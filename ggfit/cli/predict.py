@@ -15,7 +15,7 @@ from ggfit.cli._arguments import (
     float_in,
     input_paths,
     int_up_to,
-    truth_physics,
+    physics_of,
     truth_satellite_argument,
     write_json,
 )
@@ -27,7 +27,7 @@ from ggfit.support.files import write_file, write_text
 def add_predict(subparsers) -> None:
     p = command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
-    case_argument(p, "II")
+    case_argument(p, None, "; default the fit's own (at its record's epoch)", required=False)
     p.add_argument("--hours", type=float_in(0.0, MAX_HOURS, "h"), default=24.0,
                    help=f"length of the prediction (h, at most {MAX_HOURS:g}); default 24")
     p.add_argument("--start-hours", type=float_in(-MAX_START_HOURS, MAX_START_HOURS, "h"), default=None,
@@ -55,26 +55,24 @@ def add_predict(subparsers) -> None:
 def _run_predict(args) -> int:
     """predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth
 
-    Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry:
-    steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
+    Propagate the fitting model (Table 1 assumed) with the fitted unknowns in the fit's own geometry
+    at its record's epoch, or in --case (at that epoch too): steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
     truth; continue starts from the fit's final state at the fit's final time (same geometry). The
     truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's consider covariance (or with
     --bands noise its noise covariance) by finite differences of the steady attitude.
     """
-    from ggfit.experiment.fit_file import fit_epoch
+    from ggfit.experiment.pipeline import prediction_case
     from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
     from ggfit.io.aem import aem_text
-    from ggfit.io.dates import case_at_epoch
 
     check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv, aem=args.aem)
     fitted = load_fit(args.fit)
-    epoch = fit_epoch(args.fit)
+    case, epoch = prediction_case(args.fit, args.case)
     if args.aem and epoch is None:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
-    case = case_at_epoch(config.resolve_case(args.case), epoch)
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     pred = predict(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
-                   truth_physics=truth_physics(args),
+                   truth_physics=physics_of(args),
                    truth_satellite=config.resolve_satellite(args.truth_satellite))
     if args.json != "-":
         print(pred.text())

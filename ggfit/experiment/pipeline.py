@@ -1,28 +1,24 @@
-"""The commands' work without their parsing and printing: what `ggfit simulate`, `observe`, `fit` and
-`observability` compute once cli.py has parsed the options (presets and files resolved, lists split).
+"""The commands' work beside the twin experiment (twin.py), without their parsing and printing: what
+`ggfit simulate`, `observe`, `fit`, `predict` and `observability` compute once the command has parsed
+its options, shared with the API (api.py).
 
-A fit's options from the flags, its records read and checked, the simulated or recorded fit with
-the provenance of its JSON, its AEM and its figure; the truth's CSV and plot; an observation record
-dated at its epoch (shared with `ggfit.observe`); the observability report or sweep. cli.py prints
-and writes what these return; campaign.py merges a campaign's flags into its spec.
+A fit's options from the flags; the truth's CSV and plot; an observation record dated at its epoch;
+the case and epoch of a prediction (the fit's own by default); the observability report or sweep.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ggfit.estimation.editing import fit_with_editing
-from ggfit.estimation.fit import FitOptions, FitResult, Fitter
+from ggfit.estimation.fit import FitOptions
 from ggfit.estimation.shooting import ShootingOptions
-from ggfit.experiment.fit_file import sha256_text
-from ggfit.experiment.twin import error_series, fit_observations, twin_fit
-from ggfit.io.aem import aem_text
-from ggfit.io.dates import case_at_epoch, epoch_metadata, record_epoch
-from ggfit.io.ephemeris import format_epoch_utc
-from ggfit.io.record import format_record, read_record
-from ggfit.io.record_checks import RecordLimits, check_record_for_fit, check_size_before_reading
-from ggfit.model.dynamics import N_STATES
+from ggfit.experiment.fit_file import fit_epoch
+from ggfit.experiment.twin import TwinFit
+from ggfit.io import config
+from ggfit.io.dates import case_at_epoch, epoch_metadata
+from ggfit.model.cases import Case
 from ggfit.model.satellite import SATELLITES
 from ggfit.model.unknowns import parse_prior, parse_unknowns
 from ggfit.simulation.observe import observe
@@ -84,69 +80,33 @@ def fit_options(method: str, unknowns: str, initial_state: str, prior: str = "",
     )
 
 
-def checked_records(paths, cases, instruments, options: FitOptions, limits: RecordLimits) -> list:
-    """Each record (one per case), read and checked against its case (at its epoch), the unknowns and the limits."""
-    if len(paths) != len(cases):
-        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
-    for path in paths:
-        check_size_before_reading(path, limits)
-    records = [read_record(p) for p in paths]
-    for path, record, case in zip(paths, records, cases):
-        check_record_for_fit(record, path, case_at_epoch(case, record_epoch(record)), n_unknowns, instruments, limits)
-    return records
+def fit_cases(path) -> list:
+    """The names of the cases a fit JSON's records were fitted in (its provenance), or [] if it names none."""
+    data = json.loads(Path(path).read_text(encoding="utf-8"))
+    cases = (data.get("provenance") or {}).get("cases") if isinstance(data, dict) else None
+    return [str(c) for c in cases] if isinstance(cases, list) else []
 
 
-@dataclass(frozen=True)
-class FitRun:
-    """A fit as `ggfit fit` runs it: the result, the truth at each record's data nodes (None for
-    records read from files), the Fitter, and per record its SHA-256 and its epoch (or None)."""
-
-    result: FitResult
-    truths: tuple | None
-    fitter: Fitter
-    hashes: list
-    epochs: list
-
-    def provenance(self, cases, instruments, seed, observations, unknowns: str, initial_state: str, method: str,
-                   edit_sigma) -> dict:
-        """What the fit JSON records of how the fit was made (seed None for records read from files)."""
-        return {"cases": [c.name for c in cases], "instruments": list(instruments),
-                "seed": None if observations else seed, "observations": observations,
-                "unknowns": unknowns, "initial_state": initial_state, "method": method,
-                "edit_sigma": edit_sigma, "record_sha256": self.hashes,
-                "epoch_utc": [None if e is None else format_epoch_utc(e) for e in self.epochs]}
-
-    def aem(self) -> str:
-        """The fitted attitude over the data span of the one record as a CCSDS AEM, at its epoch."""
-        one = self.result.only
-        return aem_text(one.t_s[one.data_start:], one.x_nodes[one.data_start:, :3], self.epochs[0])
-
-    def figure(self, cases, title: str):
-        """Residuals, fitted attitude and (simulated) the attitude error against orbits (the paper's figure 3)."""
-        from ggfit.experiment.plots import fit_figure
-
-        errors = None if self.truths is None else error_series(self.result, self.truths, cases)
-        periods = [case.orbit.period_s for case in cases]
-        return fit_figure(self.result, self.result.extra["residual_tables"], periods, errors, title)
-
-
-def simulated_fit(cases, instruments, options: FitOptions, count: int, seed: int, variance: str, physics,
-                  edit_sigma, guess, truth) -> FitRun:
-    """The truth observed in each case (seed + k for record k) and fitted (twin.twin_fit)."""
-    twin = twin_fit(cases, instruments, options, count, seed, variance, physics=physics, edit_sigma=edit_sigma,
-                    guess=guess, truth=truth)
-    hashes = [sha256_text(format_record(o)) for o in twin.observations]
-    return FitRun(twin.result, twin.truths, twin.fitter, hashes, [None] * len(cases))
-
-
-def records_fit(paths, records, cases, instruments, options: FitOptions, edit_sigma, guess) -> FitRun:
-    """Records read from paths (see `checked_records`), one per case, fitted, each case at its record's epoch."""
-    epochs = [record_epoch(r) for r in records]
-    cases = [case_at_epoch(case, epoch) for case, epoch in zip(cases, epochs)]
-    fitter = fit_observations(cases, records, instruments, options)
-    hashes = [sha256_text(Path(p).read_text(encoding="utf-8")) for p in paths]
-    return FitRun(fit_with_editing(fitter, edit_sigma, guess=guess), None, fitter, hashes, epochs)
+def prediction_case(fitted, case=None) -> tuple:
+    """(case, epoch) of a prediction of a fit (a TwinFit or a fit JSON path): the fit's own case and its
+    record's epoch by default; a case given (a Case, a preset's name or a TOML file) is moved to that epoch."""
+    if isinstance(fitted, TwinFit):
+        epoch, own = fitted.epoch, [c.name for c in fitted.cases]
+    else:
+        epoch, own = fit_epoch(fitted), fit_cases(fitted)
+    if case is None:
+        if not own:
+            raise GGFitError(f"{fitted} names no case it was fitted in: give the case to predict (--case)")
+        if len(own) > 1:
+            raise GGFitError(f"{fitted} is a joint fit of cases {', '.join(own)}: give the case to predict (--case)")
+        if isinstance(fitted, TwinFit):
+            return fitted.cases[0], epoch
+        try:
+            case = config.resolve_case(own[0])
+        except GGFitError:
+            raise GGFitError(f"{fitted}: its case {own[0]!r} is not a preset; give the case to predict (--case)") from None
+    geometry = case if isinstance(case, Case) else config.resolve_case(case)
+    return case_at_epoch(geometry, epoch), epoch
 
 
 def observability(case, instruments, unknowns, initial_state: str, count: int, seed: int, gammas=None):
@@ -160,6 +120,12 @@ def observability(case, instruments, unknowns, initial_state: str, count: int, s
 
 
 __all__ = [
-    "FitRun", "Simulation", "checked_records", "fit_options", "observability", "observed_record", "records_fit",
-    "satellite_label", "simulated_fit", "simulation",
+    "Simulation",
+    "fit_cases",
+    "fit_options",
+    "observability",
+    "observed_record",
+    "prediction_case",
+    "satellite_label",
+    "simulation",
 ]

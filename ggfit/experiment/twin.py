@@ -1,30 +1,41 @@
-"""Twin experiments: simulate the truth, observe it, fit it, and measure the attitude error.
+"""The twin experiment: simulate the truth, observe it, fit it, and compare with the truth.
 
-The chain the command line, the studies, the observability report and the benchmarks share,
-written once. The truth is Table 1 actual (TN D-5592, "Simulation"); record k of a joint fit is
-observed with seed + k; the attitude error is fitted minus true roll, pitch, yaw over each
-record's data nodes (the paper's figure 3).
+The one chain observe -> fit -> compare that the API, the commands, the campaign and the studies
+run (`observe_truth`, `fit_readings`, `compare`; `twin_fit` links them), and the same fit of records
+read or given (`record_fit`, after the record checks). The truth is Table 1 actual (TN D-5592,
+"Simulation"); record k of a joint fit is observed with seed + k; the attitude error is fitted
+minus true roll, pitch, yaw over each record's data nodes (the paper's figure 3).
 """
 
 from __future__ import annotations
 
+import html
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from ggfit.estimation.consider import extended_model
-from ggfit.estimation.editing import fit_with_editing
+from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
+from ggfit.experiment.fit_file import fit_json, sha256_text
+from ggfit.io.aem import aem_text
+from ggfit.io.dates import case_at_epoch, record_epoch
+from ggfit.io.ephemeris import format_epoch_utc
+from ggfit.io.record import format_record, read_record
+from ggfit.io.record_checks import RecordLimits, check_record_for_fit, check_size_before_reading
 from ggfit.model import compiled
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
-from ggfit.model.dynamics import Physics, shared_model
+from ggfit.model.dynamics import N_STATES, Physics, shared_model
+from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import ACTUAL, Satellite
 from ggfit.simulation.integrators import cvodes_propagate
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import read_instruments, schedule
 from ggfit.simulation.simulate import Trajectory, cached_states, simulate, states_key, truth_physics
 from ggfit.support.arrays import unique_sorted
+from ggfit.support.errors import GGFitError
 
 ANGLES = ("roll", "pitch", "yaw")
 
@@ -79,16 +90,15 @@ def error_series(result: FitResult, truths, cases) -> tuple[np.ndarray, np.ndarr
     return np.concatenate(spans), np.vstack(errors)
 
 
-def truth_at_nodes(record: RecordFit, case: Case, satellite: Satellite = ACTUAL, physics: Physics | None = None,
-                   observed: Trajectory | None = None) -> np.ndarray:
-    """The truth's states (N, 8) at the record's data nodes (physics: the truth's, default truth_physics()).
+def truth_on(t_s: np.ndarray, case: Case, satellite: Satellite = ACTUAL, physics: Physics | None = None,
+             observed: Trajectory | None = None) -> np.ndarray:
+    """The truth's states (N, 8) at t_s (physics: the truth's, default truth_physics()).
 
     observed: the truth already simulated on the observation schedule (observe's); see `truth_from`.
     """
-    t_nodes = record.t_s[record.data_start:]
     if observed is None:
-        return simulate(satellite, case, t_nodes, physics=physics).x
-    return truth_from(observed, t_nodes, satellite, case, physics)
+        return simulate(satellite, case, t_s, physics=physics).x
+    return truth_from(observed, t_s, satellite, case, physics)
 
 
 def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case: Case,
@@ -122,28 +132,113 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
     return cached_states(states_key(model, case, observed.t_s, observed.x, t_s, params), len(t_s), continued)
 
 
+# --- the chain: observe -> fit -> compare ---------------------------------------------------------
+
+
+def observe_truth(cases, instruments, seed: int = 1, count: int = MAX_OBSERVATIONS, truth: Satellite = ACTUAL,
+                  physics: Physics | None = None, variance: str = "b4", trajectories=None, sun_b=None) -> tuple:
+    """Observe: (records, trajectories), record k the truth in case k read with seed + k on the paper's schedule.
+
+    trajectories: each case's truth on its schedule when already simulated (a cache); sun_b: their sun
+    vectors in the body frame (simulation.observe.sun_in_body), likewise.
+    """
+    if trajectories is None:
+        trajectories = [simulate(truth, case, schedule(case, count), physics=physics) for case in cases]
+    sun_b = (None,) * len(cases) if sun_b is None else sun_b
+    records = tuple(read_instruments(truth, case, t, tuple(instruments), seed + k, variance=variance, sun_b=s)
+                    for k, (case, t, s) in enumerate(zip(cases, trajectories, sun_b)))
+    return records, tuple(trajectories)
+
+
+def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions(), models=None) -> Fitter:
+    """The Fitter of observation records, one per case, by the fitting model of each case (models: already built).
+
+    instruments: one tuple for every record, or a list of one tuple per record."""
+    if models is None:
+        models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+    per_record = instruments if instruments and not isinstance(instruments[0], str) else [instruments] * len(cases)
+    return Fitter(models, [readings_from_record(o, i) for o, i in zip(observations, per_record)], options)
+
+
+def fit_readings(fitter: Fitter, data=None, edit_sigma: float | None = None, guess=None, values=None,
+                 check: bool = True) -> FitResult:
+    """Fit: the fitter's records with sigma editing at edit_sigma (None: every reading) and their residual tables.
+
+    data: [(values, sigmas)] per record to fit instead, laid out as the fitter's records (a built fit
+    reused for another seed), fitted once; check=False skips the observability check at the guess
+    (a record of the same geometry passed it), likewise without editing or residual tables.
+    """
+    if data is None and check:
+        return fit_with_editing(fitter, edit_sigma, guess=guess, values=values)
+    if edit_sigma is not None:
+        raise GGFitError("sigma editing refits the fitter's own records with the observability check")
+    return fitter.run(data=data, guess=guess, check=check, values=values)
+
+
+def truth_states(cases, satellite: Satellite = ACTUAL, physics: Physics | None = None, trajectories=None):
+    """truth_at(k, t_s): the truth's states at t_s in case k, continued from its observed truth when given."""
+    observed = (None,) * len(cases) if trajectories is None else tuple(trajectories)
+    return lambda k, t_s: truth_on(t_s, cases[k], satellite, physics, observed[k])
+
+
+def compare(result: FitResult, truth_at) -> tuple[FitResult, tuple]:
+    """Compare: the result with each record's attitude error against the truth, and the truths at the data nodes.
+
+    truth_at(k, t_s): the truth's states (N, 8) at times t_s of record k (`truth_states`).
+    """
+    truths = tuple(truth_at(k, r.t_s[r.data_start:]) for k, r in enumerate(result.records))
+    return result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)]), truths
+
+
 def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None,
                observed=None) -> tuple[FitResult, tuple]:
-    """The result with each record's attitude error against the truth, and the truths at the data nodes.
-
-    observed: each record's truth on its observation schedule (see `truth_at_nodes`), if known.
-    """
-    observed = (None,) * len(result.records) if observed is None else tuple(observed)
-    truths = tuple(truth_at_nodes(r, case, satellite, physics, o)
-                   for r, case, o in zip(result.records, cases, observed))
-    return result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)]), truths
+    """`compare` with the truth in each case (observed: its trajectory on the observation schedule, if known)."""
+    return compare(result, truth_states(tuple(cases), satellite, physics, observed))
 
 
 @dataclass(frozen=True)
 class TwinFit:
-    """A fit of simulated records with the truth beside it."""
+    """A fit and what it was made from: the cases (each at its record's epoch), the instruments fitted, the
+    records, the result, the truth at each record's data nodes (None for records not simulated here), the
+    Fitter, each record's source text (None: as ggfit writes it), its epoch (or None), and notes for the user."""
 
     cases: tuple
     instruments: tuple
     observations: tuple  # ObservationRecord per record
-    result: FitResult  # with attitude_error_deg per record
-    truths: tuple  # (N, 8) truth at each record's data nodes
+    result: FitResult  # with attitude_error_deg per record when simulated
+    truths: tuple | None  # (N, 8) truth at each record's data nodes
     fitter: Fitter
+    sources: tuple = ()  # per record the text of its file, or None
+    epochs: tuple = ()  # per record its epoch (datetime) or None
+    notes: tuple = ()  # what the user should know of how the records were taken (e.g. instruments narrowed)
+
+    @property
+    def case(self) -> Case:
+        """The case of a one-record fit (at its record's epoch)."""
+        self.result.only  # noqa: B018 (refuses a joint fit)
+        return self.cases[0]
+
+    @property
+    def record(self):
+        """The record of a one-record fit."""
+        self.result.only  # noqa: B018 (refuses a joint fit)
+        return self.observations[0]
+
+    @property
+    def truth(self):
+        """The truth at the data nodes of a one-record simulated fit, else None."""
+        return None if self.truths is None else self.truths[0]
+
+    @property
+    def epoch(self):
+        """The epoch of a one-record fit's record, or None."""
+        return self.epochs[0] if len(self.epochs) == 1 else None
+
+    @property
+    def residuals(self):
+        """The ResidualTable of a one-record fit (residuals.py)."""
+        self.result.only  # noqa: B018 (refuses a joint fit)
+        return self.result.extra["residual_tables"][0]
 
     def error_deg(self, k: int = 0) -> np.ndarray:
         """(N, 3) fitted minus true attitude of record k over its data nodes (deg)."""
@@ -153,42 +248,148 @@ class TwinFit:
         r = self.result.records[k]
         return r.t_s[r.data_start:] / self.cases[k].orbit.period_s
 
+    def record_sha256(self) -> list:
+        """Each record's SHA-256: of its file's text, or of the record as ggfit writes it."""
+        sources = self.sources or (None,) * len(self.observations)
+        return [sha256_text(format_record(o) if s is None else s) for o, s in zip(self.observations, sources)]
 
-def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions(), models=None) -> Fitter:
-    """The Fitter of observation records, one per case, by the fitting model of each case (models: already built)."""
-    if models is None:
-        models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
-    return Fitter(models, [readings_from_record(o, instruments) for o in observations], options)
+    def provenance(self, seed, observations, unknowns: str, initial_state: str, method: str, edit_sigma) -> dict:
+        """What the fit JSON records of how the fit was made (seed None for records read from files)."""
+        epochs = self.epochs or (None,) * len(self.cases)
+        return {"cases": [c.name for c in self.cases], "instruments": list(self.instruments),
+                "seed": None if observations else seed, "observations": observations,
+                "unknowns": unknowns, "initial_state": initial_state, "method": method,
+                "edit_sigma": edit_sigma, "record_sha256": self.record_sha256(),
+                "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
+
+    def to_json(self, provenance: dict) -> dict:
+        """The fit JSON (fit_file.fit_json) with this provenance."""
+        return fit_json(self.result, self.fitter.z_names(), provenance)
+
+    def aem(self) -> str:
+        """The fitted attitude over the data span of the one record as a CCSDS AEM, at its epoch."""
+        one = self.result.only
+        if self.epoch is None:
+            raise GGFitError("an AEM needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
+        return aem_text(one.t_s[one.data_start:], one.x_nodes[one.data_start:, :3], self.epoch)
+
+    def figure(self, title: str):
+        """Residuals, fitted attitude and (simulated) the attitude error against orbits (the paper's figure 3)."""
+        from ggfit.experiment.plots import fit_figure
+
+        errors = None if self.truths is None else error_series(self.result, self.truths, self.cases)
+        periods = [case.orbit.period_s for case in self.cases]
+        return fit_figure(self.result, self.result.extra["residual_tables"], periods, errors, title)
+
+    def summary(self) -> str:
+        """The fit report, as `ggfit fit` prints it."""
+        from ggfit.experiment.report import fit_report
+
+        return fit_report(self.result)
+
+    def __repr__(self) -> str:
+        r = self.result
+        names = ",".join(c.name for c in self.cases)
+        return f"<ggfit.TwinFit case {names}: {r.status}, reduced chi-square {r.reduced_chi2:.3f}>"
+
+    def _repr_html_(self) -> str:
+        return f"<pre>{html.escape(self.summary())}</pre>"
+
+
+def _models(cases, options: FitOptions, prepare: bool) -> list:
+    """The fitting models; prepare: start compiling them (and the consider model) in the background."""
+    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+    for model in models if prepare else ():
+        compiled.prepare(model)
+        if options.consider:  # and the model that carries the considered rows (consider.py)
+            compiled.prepare(extended_model(model))
+    return models
 
 
 def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
-             physics: Physics | None = None, edit_sigma: float | None = None, guess=None) -> TwinFit:
-    """Observe the truth in each case (seed + k for record k), fit the records together, attach the error.
+             physics: Physics | None = None, edit_sigma: float | None = None, guess=None, check: bool = True,
+             trajectories=None, truth_at=None) -> TwinFit:
+    """The twin experiment: observe the truth in each case (seed + k for record k), fit the records
+    together, compare with the truth.
 
     edit_sigma: sigma editing of outliers at this k (editing.fit_with_editing); None fits every reading.
-
     values: readings to fit instead of the observed ones (one record), e.g. noise-free predictions.
-    guess: the unknowns to start from (SI, default zero).
+    guess: the unknowns to start from (SI, default zero); check: as `fit_readings`.
     physics: the truth's (default truth_physics(); e.g. bending that moves the booms' mass).
+    trajectories: the truths on the schedules already simulated (`observe_truth`); truth_at: the truth
+    at the data nodes (`compare`), default continued from them.
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
-    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
-    for model in models:  # a cold cache: gcc compiles the fitting model while the truth is simulated
-        compiled.prepare(model)
-        if options.consider:  # and the model that carries the considered rows (consider.py)
-            compiled.prepare(extended_model(model))
-    observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
-                     for k, case in enumerate(cases))
-    observations = tuple(record for record, _ in observed)
-    fitter = fit_observations(cases, observations, instruments, options, models)
-    result, truths = with_truth(fit_with_editing(fitter, edit_sigma, guess=guess, values=values), cases, truth,
-                                physics, [t for _, t in observed])
-    return TwinFit(cases, instruments, observations, result, truths, fitter)
+    # a cold cache: gcc compiles the fitting model while the truth is simulated (if it is not already)
+    models = _models(cases, options, prepare=trajectories is None)
+    records, trajectories = observe_truth(cases, instruments, seed, count, truth, physics, variance, trajectories)
+    fitter = fit_observations(cases, records, instruments, options, models)
+    result = fit_readings(fitter, edit_sigma=edit_sigma, guess=guess, values=values, check=check)
+    result, truths = compare(result, truth_at or truth_states(cases, truth, physics, trajectories))
+    return TwinFit(cases, instruments, records, result, truths, fitter, epochs=(None,) * len(cases))
+
+
+# --- the same fit of records read or given ---------------------------------------------------------
+
+
+def read_records(paths, limits: RecordLimits = RecordLimits()) -> tuple:
+    """(records, texts): each record file, its size checked before it is parsed."""
+    for path in paths:
+        check_size_before_reading(path, limits)
+    return tuple(read_record(p) for p in paths), tuple(Path(p).read_text(encoding="utf-8") for p in paths)
+
+
+def record_instruments(record, asked, name: str) -> tuple[tuple, str | None]:
+    """(instruments, note): the record's own (its header), or those asked for among them, with a note that
+    says so when asked narrows them."""
+    own = record.instruments or tuple(dict.fromkeys(record.instrument.tolist()))
+    if not asked:
+        return tuple(own), None
+    missing = [i for i in asked if i not in own]
+    if missing:
+        raise GGFitError(f"{name}: no {','.join(missing)} readings (its header lists {','.join(own)}); "
+                         "give --instruments among those")
+    chosen = tuple(i for i in own if i in asked)
+    if chosen == tuple(own):
+        return chosen, None
+    return chosen, f"fitting the {','.join(chosen)} readings of {name} only (it holds {','.join(own)})"
+
+
+def record_fit(records, cases, instruments=None, options: FitOptions = FitOptions(),
+               edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None, sources=None, names=None,
+               limits: RecordLimits = RecordLimits()) -> TwinFit:
+    """Fit records read or given (one per case), each case at its record's epoch, after the record checks
+    (record_checks.py: of the case, its size, repeats, counts, shadow, enough values for the unknowns).
+
+    instruments: the readings to fit, among each record's own (its header; default all of them).
+    sources: each record's file text (its SHA-256 in the provenance); names: how messages name each record.
+    """
+    records, cases = tuple(records), tuple(cases)
+    if len(records) != len(cases):
+        raise GGFitError(f"{len(records)} record(s) for {len(cases)} case(s); give one per case")
+    names = tuple(names) if names else tuple(f"record {k + 1}" for k in range(len(records)))
+    asked = tuple(instruments) if instruments else ()
+    chosen, notes = [], []
+    for record, name in zip(records, names):
+        own, note = record_instruments(record, asked, name)
+        chosen.append(own)
+        notes += [note] if note else []
+    epochs = tuple(record_epoch(r) for r in records)
+    cases = tuple(case_at_epoch(case, epoch) for case, epoch in zip(cases, epochs))
+    n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
+    for record, name, case, own in zip(records, names, cases, chosen):
+        check_record_for_fit(record, name, case, n_unknowns, own, limits)
+    fitter = fit_observations(cases, records, chosen, options)
+    result = fit_readings(fitter, edit_sigma=edit_sigma, guess=guess)
+    fitted = tuple(i for i in INSTRUMENTS if any(i in own for own in chosen))
+    return TwinFit(cases, fitted, records, result, None, fitter, tuple(sources or (None,) * len(records)), epochs,
+                   tuple(notes))
 
 
 __all__ = [
-    "TwinFit", "angle_error_deg", "attitude_error", "error_stats", "exact_readings", "fit_observations",
-    "record_error_deg", "truth_at_nodes", "truth_from", "twin_fit", "with_truth",
+    "TwinFit", "angle_error_deg", "attitude_error", "compare", "error_series", "error_stats", "exact_readings",
+    "fit_observations", "fit_readings", "observe_truth", "read_records", "record_error_deg", "record_fit",
+    "record_instruments", "truth_from", "truth_on", "truth_states", "twin_fit", "with_truth",
 ]

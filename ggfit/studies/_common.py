@@ -1,4 +1,4 @@
-"""Shared pieces of the studies: a simulated fit, markdown tables, figure saving."""
+"""Shared pieces of the studies: the twin experiment on a cached truth, markdown tables, figure saving."""
 
 from __future__ import annotations
 
@@ -6,21 +6,20 @@ import atexit
 import hashlib
 import shutil
 import tempfile
-from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from ggfit import campaign
-from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
+from ggfit.estimation.fit import FitOptions
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.plots import save_figure
-from ggfit.experiment.twin import attitude_error, exact_readings, record_error_deg
+from ggfit.experiment.twin import TwinFit, exact_readings, observe_truth, twin_fit
 from ggfit.model.cases import Case
 from ggfit.model.dynamics import Physics
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import read_instruments, schedule
+from ggfit.simulation.observe import schedule
 from ggfit.simulation.simulate import Trajectory, simulate, truth_physics
 from ggfit.support.files import write_files
 
@@ -39,42 +38,22 @@ def truth_trajectory(case: Case, t_s, physics: Physics | None = None) -> Traject
 
 
 def observed(case: Case, instruments, seed: int, count: int, physics: Physics | None = None):
-    """observe(ACTUAL, case, instruments, seed, count, physics=physics) on the cached truth: (record, truth)."""
+    """The record of the truth (Table 1 actual) read with seed on the cached truth: (record, truth)."""
     truth = truth_trajectory(case, schedule(case, count), physics)
-    return read_instruments(ACTUAL, case, truth, tuple(instruments), seed), truth
-
-
-@dataclass(frozen=True)
-class SimulatedFit:
-    case: Case
-    instruments: tuple
-    result: FitResult
-    truth_x: np.ndarray  # truth at result.t_s[data_start:]
-    fitter: Fitter
-
-    @property
-    def error_deg(self) -> np.ndarray:
-        return record_error_deg(self.result.only, self.truth_x)
-
-    @property
-    def orbits(self) -> np.ndarray:
-        return self.result.t_s[self.result.data_start:] / self.case.orbit.period_s
+    (record,), _ = observe_truth([case], instruments, seed, count, physics=physics, trajectories=[truth])
+    return record, truth
 
 
 def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT,
-                  seed: int = 1, values=None, physics: Physics | None = None, check: bool = True) -> SimulatedFit:
-    """Observe the truth (Table 1 actual, physics default truth_physics()) and fit it; attitude error attached.
+                  seed: int = 1, values=None, physics: Physics | None = None, check: bool = True) -> TwinFit:
+    """The twin experiment (twin.twin_fit) of one record on the cached truth (Table 1 actual, physics default
+    truth_physics()), every reading fitted; values: readings to fit instead (e.g. noise-free).
 
     check=False skips the fitter's observability check at the guess (a record of the same geometry passed it).
     """
-    instruments = tuple(instruments)
-    record, _ = observed(case, instruments, seed, count, physics)
-    readings = readings_from_record(record, instruments)
-    fitter = Fitter(fitting_model(case, unknowns=options.unknowns), readings, options)
-    result = fitter.run(values=values, check=check)
-    truth_x = truth_trajectory(case, result.t_s[result.data_start:], physics).x
-    result = result.with_attitude_errors([attitude_error(result.only, truth_x)])
-    return SimulatedFit(case, instruments, result, truth_x, fitter)
+    return twin_fit([case], instruments, options, count, seed, values=values, physics=physics, check=check,
+                    trajectories=[truth_trajectory(case, schedule(case, count), physics)],
+                    truth_at=lambda _, t_s: truth_trajectory(case, t_s, physics).x)
 
 
 _TABLES: list = []  # this process's folder of campaign tables, made once and removed at exit

@@ -73,7 +73,7 @@ def main(out_dir, reduced: bool = False) -> str:
     axes = fig.subplots(3, 1, sharex=True)
     for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
         for k, f in enumerate(fits):
-            ax.plot(f.orbits, f.error_deg[:, col], ".-", lw=0.7, ms=2.5, color=f"C{k}", label=_label(f))
+            ax.plot(f.orbits(), f.error_deg()[:, col], ".-", lw=0.7, ms=2.5, color=f"C{k}", label=_label(f))
         for y in (-0.1, 0.1):
             ax.axhline(y, color="0.6", lw=0.6, ls="--")
         ax.set_ylabel(f"{name} error, deg")
@@ -84,7 +84,7 @@ def main(out_dir, reduced: bool = False) -> str:
     rows, worst_nine = [], 0.0
     for f in fits:
         e = f.result.attitude_error_deg
-        frac = float((abs(f.error_deg) > 0.1).any(axis=1).mean())
+        frac = float((abs(f.error_deg()) > 0.1).any(axis=1).mean())
         ten = THETA_DS in f.result.selection
         if not ten and "damper" not in f.instruments:
             worst_nine = max(worst_nine, e["max"]["roll"], e["max"]["pitch"])
