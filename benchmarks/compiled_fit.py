@@ -37,7 +37,7 @@ from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 
 TARGETS = {
     "solve_s": 0.15,
@@ -51,7 +51,7 @@ TARGETS = {
 
 def readings_for(case, orbits: float | None = None):
     count = 100 if orbits is None else math.ceil(orbits * 2 * math.pi / OBSERVATION_ARC_RAD)
-    record, _ = observe(ACTUAL, case, ("sun",), seed=1, count=count)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), seed=1, count=count)
     return readings_from_record(record, ("sun",))
 
 

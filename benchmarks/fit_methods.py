@@ -18,7 +18,7 @@ from ggfit.experiment.twin import fit_observations
 from ggfit.model.cases import CASES
 from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 
 
 def timed(fitter, repeats):
@@ -38,7 +38,7 @@ def main():
     parser.add_argument("--spans", default="5,10,20,50", help="data spans in orbits")
     args = parser.parse_args()
     case = CASES["I"]
-    record, _ = observe(ACTUAL, case, ("sun",), seed=1)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), seed=1)
     count = fit_observations([case], [record], ("sun",)).records[0].readings.count
     print(f"case I, sun sensors, {count} scalar readings, nine unknowns, {args.repeats} repeats")
     print(f"{'initial':<8}{'method':<20}{'median_s':>10}{'iter':>6}{'cost':>12}")
@@ -54,7 +54,7 @@ def main():
     print(f"{'orbits':>7}{'readings':>10}{'median_s':>10}{'s_per_orbit':>12}{'iter':>6}")
     for orbits in (float(s) for s in args.spans.split(",")):
         count = math.ceil(orbits * 2 * math.pi / OBSERVATION_ARC_RAD)
-        rec, _ = observe(ACTUAL, case, ("sun",), seed=1, count=count)
+        rec, _ = simulate_record(ACTUAL, case, ("sun",), seed=1, count=count)
         fitter = fit_observations([case], [rec], ("sun",))
         wall, result = timed(fitter, args.repeats if orbits <= 20 else 1)
         print(

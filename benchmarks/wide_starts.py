@@ -20,7 +20,7 @@ from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.twin import fit_observations
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.support.errors import GGFitError
 
 ALPHA_DEG, D_M, M_WBM = 5.0, 1.0, 3e-5  # issue 14's wide box, per component
@@ -59,7 +59,7 @@ def main():
                         help="no second start from zero (FitOptions.restart_from_zero)")
     args = parser.parse_args()
     case = CASES["I"]
-    record, _ = observe(ACTUAL, case, ("sun",), seed=1)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), seed=1)
     starts = wide_starts(args.starts, args.seed)
     for method in args.methods.split(","):
         options = FitOptions(method=method, restart_from_zero=not args.no_restart)

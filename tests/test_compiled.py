@@ -14,7 +14,7 @@ from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
 from ggfit.simulation.integrators import Stepping, interval, interval_jacobian
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 
 MODEL = fitting_model(CASES["I"])
 P = np.array([0.5e-3, 3e-3, 9e-3, 0.3, -0.2, 0.1, -1.6e-6, 0.7e-6, -3.3e-6])  # near the case I fit
@@ -58,7 +58,7 @@ def test_compiled_settle_and_its_jacobian_equal_the_virtual_machine(both):
 
 
 def test_compiled_and_virtual_machine_fits_agree_to_1e_12_standard_errors(both):
-    record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=1, count=40)
+    record, _ = simulate_record(ACTUAL, CASES["I"], ("sun",), seed=1, count=40)
     readings = readings_from_record(record, ("sun",))
     results = {}
     for flag in (True, False):
@@ -149,7 +149,7 @@ def test_without_compiling_the_model_runs_on_the_virtual_machine_and_says_so_onc
 def test_the_gaps_callback_declares_the_true_structure_of_its_jacobian():
     # IPOPT's g reads the Jacobian sweep through a Callback, whose structure the problem declares
     # (nlpsol would assume it dense and take 20 s to set up): it must cover CasADi's own.
-    record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=1, count=40)
+    record, _ = simulate_record(ACTUAL, CASES["I"], ("sun",), seed=1, count=40)
     problem = Fitter(MODEL, readings_from_record(record, ("sun",)), FitOptions()).problem
     keeper = problem.jac_g
     for index, declared in ((0, keeper.inner.sparsity_out(1)), (1, keeper._gaps.sparsity_p)):

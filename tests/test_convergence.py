@@ -8,14 +8,14 @@ from ggfit.estimation.measurements import readings_from_record
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import parse_instruments
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 
 CASE = CASES["III"]  # not the default case
 
 
 @pytest.fixture(scope="module")
 def sun_readings():
-    record, _ = observe(ACTUAL, CASE, parse_instruments("sun"), seed=3)
+    record, _ = simulate_record(ACTUAL, CASE, parse_instruments("sun"), seed=3)
     return readings_from_record(record, parse_instruments("sun"))
 
 

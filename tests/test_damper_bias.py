@@ -27,7 +27,7 @@ from ggfit.model.equilibrium import damper_rest_angle, equilibrium_state
 from ggfit.model.modes import rest_state
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import SCALES, parse_prior, parse_unknowns
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
 
@@ -106,7 +106,7 @@ def test_symbolic_damper_rest_angle_is_exact(model10, theta_deg):
 
 def test_noise_free_twin_recovers_the_damper_bias(model10):
     """Ten unknowns, sun and damper readings, guess 3-5 nominal scales off: the truth to near machine precision."""
-    record, _ = observe(ACTUAL, CASE, SUN_DAMPER, seed=3, count=60)
+    record, _ = simulate_record(ACTUAL, CASE, SUN_DAMPER, seed=3, count=60)
     fitter = Fitter(
         model10,
         readings_from_record(record, SUN_DAMPER),
@@ -123,7 +123,7 @@ def test_noise_free_twin_recovers_the_damper_bias(model10):
 @pytest.fixture(scope="module")
 def case_one_fits():
     """Case I, Table 1 actual, 100 observations of sun and damper: the nine and the ten."""
-    record, _ = observe(ACTUAL, CASE, SUN_DAMPER, seed=1)
+    record, _ = simulate_record(ACTUAL, CASE, SUN_DAMPER, seed=1)
     readings = readings_from_record(record, SUN_DAMPER)
     out = {}
     for label, unknowns in (("nine", tuple(range(9))), ("ten", ALL_TEN)):
@@ -196,7 +196,7 @@ def test_default_fit_keeps_nine_unknowns_and_json_keys(tmp_path):
 
 
 def test_theta_ds_needs_a_model_that_carries_it():
-    record, _ = observe(ACTUAL, CASE, SUN_DAMPER, seed=1, count=10)
+    record, _ = simulate_record(ACTUAL, CASE, SUN_DAMPER, seed=1, count=10)
     with pytest.raises(GGFitError, match="theta_ds"):
         Fitter(fitting_model(CASE), readings_from_record(record, SUN_DAMPER), FitOptions(unknowns=ALL_TEN))
 
@@ -222,7 +222,7 @@ def test_fit_warns_when_an_unknown_is_barely_determined():
     # scales (0.1 deg), so the fit carries a warning naming it; with the damper angle it does not.
     fits = {}
     for instruments in (("sun",), SUN_DAMPER):
-        record, _ = observe(ACTUAL, CASE, instruments, seed=1, count=40)
+        record, _ = simulate_record(ACTUAL, CASE, instruments, seed=1, count=40)
         fitter = Fitter(
             fitting_model(CASE, unknowns=ALL_TEN),
             readings_from_record(record, instruments),

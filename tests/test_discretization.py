@@ -79,9 +79,9 @@ def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
     from ggfit.estimation.measurements import readings_from_record
     from ggfit.estimation.shooting import ShootingOptions
     from ggfit.model.satellite import ACTUAL
-    from ggfit.simulation.observe import observe
+    from ggfit.simulation.observe import simulate_record
 
-    record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=2, count=40)
+    record, _ = simulate_record(ACTUAL, CASES["I"], ("sun",), seed=2, count=40)
     readings = readings_from_record(record, ("sun",))
     for initial_state in ("steady", "free"):
         fitter = Fitter(
@@ -120,10 +120,10 @@ def test_the_stopping_rule_stops_equally_close_at_every_record_size(orbits):
     from ggfit.estimation.shooting import ShootingOptions
     from ggfit.model.constants import OBSERVATION_ARC_RAD
     from ggfit.model.satellite import ACTUAL
-    from ggfit.simulation.observe import observe
+    from ggfit.simulation.observe import simulate_record
 
     count = math.ceil(orbits * 2 * math.pi / OBSERVATION_ARC_RAD)
-    record, _ = observe(ACTUAL, CASES["I"], ("sun",), seed=1, count=count)
+    record, _ = simulate_record(ACTUAL, CASES["I"], ("sun",), seed=1, count=count)
     readings = readings_from_record(record, ("sun",))
     scaled = Fitter(MODEL, readings, FitOptions()).run(check=False)
     tight = Fitter(MODEL, readings, FitOptions(shooting=ShootingOptions(tol=1e-9))).run(check=False)

@@ -18,7 +18,7 @@ from ggfit.model import cases
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
 from ggfit.model.unknowns import parse_prior, parse_unknowns
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.support.errors import GGFitError
 
 CASE = cases.CASES["I"]
@@ -29,7 +29,7 @@ FAST = ShootingOptions(settle_orbits=12.0)  # twins need only the same settle on
 
 @pytest.fixture(scope="module")
 def sun_readings() -> Readings:
-    record, _ = observe(ACTUAL, CASE, ("sun",), seed=3, count=60)
+    record, _ = simulate_record(ACTUAL, CASE, ("sun",), seed=3, count=60)
     return readings_from_record(record, ("sun",))
 
 
@@ -96,7 +96,7 @@ def test_quasilinearization_and_multiple_shooting_agree(sun_readings, initial_st
 
 def test_case_one_attitude_is_recovered_from_sun_sensors():
     """Table 1 actual versus assumed, sun sensors alone: RMS attitude errors below 0.1 deg (paper: within 0.1 deg)."""
-    record, _truth = observe(ACTUAL, CASE, ("sun",), seed=1)
+    record, _truth = simulate_record(ACTUAL, CASE, ("sun",), seed=1)
     fitter = Fitter(fitting_model(CASE), readings_from_record(record, ("sun",)), FitOptions())
     result = fitter.run()
     from ggfit.experiment.twin import attitude_error
@@ -111,7 +111,7 @@ def test_unobservable_geometry_is_refused_naming_directions(sun_readings):
     """Sunline along the orbit normal (gamma = 0): alpha and d cannot be told apart (the paper)."""
     case = cases.with_geometry(CASE, node_deg=90.0)
     assert abs(case.sun_orbit_angle_deg()) < 1e-9
-    record, _ = observe(ACTUAL, case, ("sun",), seed=1, count=40)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), seed=1, count=40)
     fitter = Fitter(fitting_model(case), readings_from_record(record, ("sun",)), FitOptions(shooting=FAST))
     with pytest.raises(GGFitError, match="unobservable directions: .*(alpha|d_)"):
         fitter.run()
@@ -129,7 +129,7 @@ def test_bad_unknowns_and_priors_are_refused():
 
 def test_record_without_usable_readings_is_refused():
     """A record whose only readings are of an instrument not fitted (all sun readings lost) is refused."""
-    record, _ = observe(ACTUAL, CASE, ("horizon",), seed=1, count=10)
+    record, _ = simulate_record(ACTUAL, CASE, ("horizon",), seed=1, count=10)
     with pytest.raises(GGFitError, match="no readings of the chosen instruments"):
         readings_from_record(record, ("sun",))
 

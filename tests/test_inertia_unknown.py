@@ -15,7 +15,7 @@ from ggfit.experiment.twin import exact_readings
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import NAMES, parse_unknowns, to_json
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 
 CASE = CASES["I"]
 INERTIA = parse_unknowns("alpha,d,m,inertia")
@@ -43,7 +43,7 @@ def test_noise_free_profile_has_its_minimum_near_the_actual_moments():
     lies within one nominal scale (10 kg m^2) of it (measured (-54.4, +76.9)): the other differences of the two
     satellites in Table 1 (products of inertia, boom angles) are left for alpha to absorb.
     """
-    record, _ = observe(ACTUAL, CASE, ("sun",), seed=1, count=100)
+    record, _ = simulate_record(ACTUAL, CASE, ("sun",), seed=1, count=100)
     readings = readings_from_record(record, ("sun",))
     values = exact_readings(readings, CASE)
     options = FitOptions(unknowns=ALL_NINE, shooting=ShootingOptions(tol=1e-10))

@@ -12,7 +12,7 @@ from ggfit.estimation.shooting import ShootingOptions
 from ggfit.model import cases
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.support.errors import GGFitError
 
 P_TRUE = np.array([np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6])
@@ -24,7 +24,7 @@ def pairs():
     out = []
     for name, seed in (("II", 1), ("I", 2)):
         case = cases.CASES[name]
-        record, _ = observe(ACTUAL, case, ("sun",), seed=seed, count=30)
+        record, _ = simulate_record(ACTUAL, case, ("sun",), seed=seed, count=30)
         out.append((fitting_model(case), readings_from_record(record, ("sun",))))
     return out
 

@@ -12,7 +12,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import parse_unknowns
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 
 NINE = parse_unknowns("alpha,d,m")
 SIX = parse_unknowns("alpha,m")
@@ -84,7 +84,7 @@ def test_cramer_rao_equals_fit_stderr():
     # Same record, same unknowns, H at the fitted parameters' own steady motion: the report's CR std must
     # be the fit's Gauss-Newton standard error (both sqrt(diag((H'H)^-1)) with the readings' variances).
     case = CASES["I"]
-    record, _ = observe(ACTUAL, case, ("sun",), 1, 100)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), 1, 100)
     fitter = Fitter(fitting_model(case), readings_from_record(record, ("sun",)), FitOptions(unknowns=NINE))
     result = fitter.run()
     assert result.converged

@@ -22,7 +22,7 @@ from ggfit.experiment.twin import fit_observations
 from ggfit.model.cases import Case
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import NAMES, PAPER, UNKNOWNS
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.support.errors import GGFitError
 
 
@@ -231,7 +231,7 @@ def observability_report(
     FitResult on the same record, whose (params, x_nodes) are used instead.
     """
     instruments = tuple(instruments)
-    record, _ = observe(ACTUAL, case, instruments, seed, count)
+    record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
     options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)
     fitter = fit_observations([case], [record], instruments, options)
     if at is None:

@@ -21,7 +21,7 @@ from ggfit.io.dates import case_at_epoch, epoch_metadata
 from ggfit.model.cases import Case
 from ggfit.model.satellite import SATELLITES
 from ggfit.model.unknowns import parse_prior, parse_unknowns
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import SETTLE_ORBITS, Trajectory, case_label, orbit_grid, simulate, trajectory_csv
 from ggfit.support.errors import GGFitError
 
@@ -55,7 +55,7 @@ def simulation(satellite, case, satellite_name: str, orbits: float, points_per_o
 def observed_record(satellite, case, instruments, seed: int, count: int, variance: str = "b4", physics=None,
                     epoch=None) -> tuple:
     """(record, truth): the truth observed in case (already at the epoch), the epoch's date in the record's header."""
-    record, truth = observe(satellite, case, instruments, seed, count, variance=variance, physics=physics)
+    record, truth = simulate_record(satellite, case, instruments, seed, count, variance=variance, physics=physics)
     if epoch is not None:
         record = replace(record, metadata={**record.metadata, **epoch_metadata(epoch)})
     return record, truth

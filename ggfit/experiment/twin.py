@@ -32,7 +32,7 @@ from ggfit.model.dynamics import N_STATES, Physics, shared_model
 from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import ACTUAL, Satellite
 from ggfit.simulation.integrators import cvodes_propagate
-from ggfit.simulation.observe import read_instruments, schedule
+from ggfit.simulation.observe import read_instruments, simulate_record
 from ggfit.simulation.simulate import Trajectory, cached_states, simulate, states_key, truth_physics
 from ggfit.support.arrays import unique_sorted
 from ggfit.support.errors import GGFitError
@@ -142,10 +142,13 @@ def observe_truth(cases, instruments, seed: int = 1, count: int = MAX_OBSERVATIO
     trajectories: each case's truth on its schedule when already simulated (a cache); sun_b: their sun
     vectors in the body frame (simulation.observe.sun_in_body), likewise.
     """
+    instruments = tuple(instruments)
     if trajectories is None:
-        trajectories = [simulate(truth, case, schedule(case, count), physics=physics) for case in cases]
+        observed = [simulate_record(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
+                    for k, case in enumerate(cases)]
+        return tuple(r for r, _ in observed), tuple(t for _, t in observed)
     sun_b = (None,) * len(cases) if sun_b is None else sun_b
-    records = tuple(read_instruments(truth, case, t, tuple(instruments), seed + k, variance=variance, sun_b=s)
+    records = tuple(read_instruments(truth, case, t, instruments, seed + k, variance=variance, sun_b=s)
                     for k, (case, t, s) in enumerate(zip(cases, trajectories, sun_b)))
     return records, tuple(trajectories)
 

@@ -78,7 +78,7 @@ def read_instruments(
     return ObservationRecord.from_readings(rows, metadata)
 
 
-def observe(
+def simulate_record(
     satellite: Satellite,
     case: Case,
     instruments,

@@ -36,7 +36,7 @@ ANGLES = ("roll", "pitch", "yaw")
 INSTRUMENTS = ("sun",)
 
 
-def prediction_times(case_name: str, hours: float) -> np.ndarray:
+def study_times(case_name: str, hours: float) -> np.ndarray:
     """30 samples an orbit over `hours` from t = 0 (s)."""
     case = CASES[case_name]
     return np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
@@ -45,7 +45,7 @@ def prediction_times(case_name: str, hours: float) -> np.ndarray:
 def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float, bending_moves_mass: bool,
                           bands: bool) -> Prediction:
     """ggfit.experiment.predict.predict (steady) with the truth simulated once per geometry, span and truth physics."""
-    case, t = CASES[case_name], prediction_times(case_name, hours)
+    case, t = CASES[case_name], study_times(case_name, hours)
     sigma = attitude_sigma(case, fitted, t) if bands else np.full((len(t), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s,
                       steady_attitude(case, fitted.params, t),

@@ -33,7 +33,7 @@ from ggfit.model.environment import is_sunlit
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ggfit.simulation.observe import observe, schedule
+from ggfit.simulation.observe import schedule, simulate_record
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 from ggfit.studies.first_estimates_table import PAPER as PAPER_FIRST_ESTIMATES
 from ggfit.support.errors import GGFitError
@@ -87,7 +87,7 @@ class CaseRun:
 
 def run_case(case: Case, count: int) -> CaseRun:
     """Record, observability at p = 0, and the steady nine-unknown multiple-shooting fit of one case."""
-    record, _ = observe(ACTUAL, case, INSTRUMENTS, SEED, count)
+    record, _ = simulate_record(ACTUAL, case, INSTRUMENTS, SEED, count)
     readings = readings_from_record(record, INSTRUMENTS)
     times = schedule(case, count)
     in_shadow = int(np.sum(~is_sunlit(case, times)))

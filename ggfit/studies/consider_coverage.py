@@ -26,7 +26,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.perturbed import true_unknowns
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_NAMES
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, seed_rows, write_outputs
 
 NAME = "consider_coverage"
@@ -75,7 +75,7 @@ def reading_variance_ratio(seeds, cases=("I", "III")) -> dict:
         ratios = []
         for case_name in cases:
             for seed in seeds:
-                record, _ = observe(ACTUAL, CASES[case_name], ("sun",), seed, FULL_COUNT, variance=variance)
+                record, _ = simulate_record(ACTUAL, CASES[case_name], ("sun",), seed, FULL_COUNT, variance=variance)
                 readings = readings_from_record(record, ("sun",))
                 values, sigmas = readings.stacked()
                 ratios.append(float(np.mean(((values - exact_readings(readings, CASES[case_name])) / sigmas) ** 2)))

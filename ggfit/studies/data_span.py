@@ -27,7 +27,7 @@ from ggfit.model.unknowns import PAPER_GROUPS as GROUPS
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
 from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.studies._common import fmt, markdown_table, section, simulated_fit, write_outputs
 from ggfit.studies.fig4_observation_count import RECORD_SEED, first_n_masks
 
@@ -54,7 +54,7 @@ def log_slope(n, sd) -> np.ndarray:
 
 def cramer_rao_curve(case, counts) -> np.ndarray:
     """(C, 9) SI: Cramer-Rao sd of the nine from the first N observations of one record (exact H at p = 0)."""
-    record, _ = observe(ACTUAL, case, INSTRUMENTS, RECORD_SEED, max(counts))
+    record, _ = simulate_record(ACTUAL, case, INSTRUMENTS, RECORD_SEED, max(counts))
     readings = readings_from_record(record, INSTRUMENTS)
     fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization"))
     p0 = np.zeros(N_UNKNOWNS)

@@ -30,7 +30,7 @@ from ggfit.model.unknowns import PAPER_GROUPS as GROUPS
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
 from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
-from ggfit.simulation.observe import observe, schedule
+from ggfit.simulation.observe import schedule, simulate_record
 from ggfit.studies._common import markdown_table, section, simulated_fit, write_outputs
 from ggfit.support.errors import GGFitError
 
@@ -143,7 +143,7 @@ def linear_run(case: Case, instruments, counts, trials: int, seed: int = NOISE_S
     Gauss-Newton step from p = 0, which is exact for a linear model.
     """
     instruments = tuple(instruments)
-    record, _ = observe(ACTUAL, case, instruments, RECORD_SEED, max(counts))
+    record, _ = simulate_record(ACTUAL, case, instruments, RECORD_SEED, max(counts))
     readings = readings_from_record(record, instruments)
     fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization"))
     p0 = np.zeros(N_UNKNOWNS)
@@ -357,7 +357,7 @@ def settle_count(counts, change) -> int | None:
     return None
 
 
-def summary(runs: dict, full: FullRun) -> dict:
+def verdict_numbers(runs: dict, full: FullRun) -> dict:
     """The verdict's numbers: where the estimate stops changing, and N_max ratios between the sets."""
     counts = runs[SETS[0]].counts
     j_ref = counts.index(PAPER_KNEE) if PAPER_KNEE in counts else len(counts) - 2
@@ -392,7 +392,7 @@ def main(out_dir, reduced: bool = False) -> str:
     fig = _figure(runs, full)
     table = _tables(runs, full)
     png, _ = write_outputs(out_dir, NAME, fig, table)
-    s = summary(runs, full)
+    s = verdict_numbers(runs, full)
     a2, a3 = UNKNOWN_NAMES.index("alpha_2"), UNKNOWN_NAMES.index("alpha_3")
     j_ref = counts.index(s["n_ref"])
     if "full change" in s:

@@ -28,7 +28,7 @@ from ggfit.model.cases import CASES, Case
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import simulate
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 from ggfit.support.errors import GGFitError
@@ -206,7 +206,7 @@ def iterations_study(count: int = FULL_COUNT, seed: int = SEED) -> IterationStud
     """Observe the truth, iterate by both methods from p = 0, and compare linear and integrated estimates."""
     case = CASES["I"]
     instruments = ("sun",)
-    record, _ = observe(ACTUAL, case, instruments, seed, count)
+    record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
     readings = readings_from_record(record, instruments)
     model = fitting_model(case)
     ql_fitter = Fitter(model, readings, FitOptions(method="quasilinearization"))

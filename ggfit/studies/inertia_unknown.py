@@ -22,7 +22,7 @@ from ggfit.experiment.twin import exact_readings, twin_fit
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import NAMES, parse_prior, parse_unknowns
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.studies._common import FULL_COUNT, markdown_table, section, write_outputs
 
 NAME = "inertia_unknown"
@@ -51,7 +51,7 @@ def _prediction(result, hours: float) -> dict:
     return predict(FittedSatellite.from_result(result), case, t, bands=False).summary()
 
 
-def seed_rows(seeds, hours: float) -> list:
+def inertia_rows(seeds, hours: float) -> list:
     """Per seed: the nine alone and the nine with the pair under PRIOR: fit max pitch, I -> II pointing and yaw."""
     rows = []
     for seed in seeds:
@@ -68,14 +68,14 @@ def seed_rows(seeds, hours: float) -> list:
 
 def main(out_dir, reduced: bool = False) -> str:
     case = CASES["I"]
-    record, _ = observe(ACTUAL, case, ("sun",), 1, FULL_COUNT)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), 1, FULL_COUNT)
     readings = readings_from_record(record, ("sun",))
     fitter = Fitter(fitting_model(case, unknowns=INERTIA), readings, FitOptions(unknowns=ALL_NINE))
     offsets = np.array([-40.0, 0.0, 40.0]) if reduced else np.array([-80.0, -40.0, 0.0, 40.0, 80.0])
     exact, noisy = profile(exact_readings(readings, case), fitter, offsets), profile(None, fitter, offsets)
     free = twin_fit(case, ("sun",), FitOptions(unknowns=INERTIA), FULL_COUNT, 1).result
     seeds, hours = (SEEDS[:1], 3.0) if reduced else (SEEDS, 24.0)
-    rows = seed_rows(seeds, hours)
+    rows = inertia_rows(seeds, hours)
     a = np.array([r[1:] for r in rows], dtype=float)
 
     fig = Figure(figsize=(9, 4), layout="constrained")
