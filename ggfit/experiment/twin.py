@@ -353,7 +353,7 @@ def record_instruments(record, asked, name: str) -> tuple[tuple, str | None]:
     missing = [i for i in asked if i not in own]
     if missing:
         raise GGFitError(f"{name}: no {','.join(missing)} readings (its header lists {','.join(own)}); "
-                         "give --instruments among those")
+                         "fit instruments it holds")
     chosen = tuple(i for i in own if i in asked)
     if chosen == tuple(own):
         return chosen, None
