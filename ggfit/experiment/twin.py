@@ -90,17 +90,6 @@ def error_series(result: FitResult, truths, cases) -> tuple[np.ndarray, np.ndarr
     return np.concatenate(spans), np.vstack(errors)
 
 
-def truth_on(t_s: np.ndarray, case: Case, satellite: Satellite = ACTUAL, physics: Physics | None = None,
-             observed: Trajectory | None = None) -> np.ndarray:
-    """The truth's states (N, 8) at t_s (physics: the truth's, default truth_physics()).
-
-    observed: the truth already simulated on the observation schedule (observe's); see `truth_from`.
-    """
-    if observed is None:
-        return simulate(satellite, case, t_s, physics=physics).x
-    return truth_from(observed, t_s, satellite, case, physics)
-
-
 def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case: Case,
                physics: Physics | None = None) -> np.ndarray:
     """The truth's states (N, 8) at t_s (>= observed.t_s[0]) continued from a truth already simulated.
@@ -179,9 +168,16 @@ def fit_readings(fitter: Fitter, data=None, edit_sigma: float | None = None, gue
 
 
 def truth_states(cases, satellite: Satellite = ACTUAL, physics: Physics | None = None, trajectories=None):
-    """truth_at(k, t_s): the truth's states at t_s in case k, continued from its observed truth when given."""
+    """truth_at(k, t_s): the truth's states (N, 8) at t_s in case k (physics: the truth's, default truth_physics()),
+    continued from its trajectory on the observation schedule when given (`truth_from`), else simulated."""
     observed = (None,) * len(cases) if trajectories is None else tuple(trajectories)
-    return lambda k, t_s: truth_on(t_s, cases[k], satellite, physics, observed[k])
+
+    def truth_at(k: int, t_s: np.ndarray) -> np.ndarray:
+        if observed[k] is None:
+            return simulate(satellite, cases[k], t_s, physics=physics).x
+        return truth_from(observed[k], t_s, satellite, cases[k], physics)
+
+    return truth_at
 
 
 def compare(result: FitResult, truth_at) -> tuple[FitResult, tuple]:
@@ -191,12 +187,6 @@ def compare(result: FitResult, truth_at) -> tuple[FitResult, tuple]:
     """
     truths = tuple(truth_at(k, r.t_s[r.data_start:]) for k, r in enumerate(result.records))
     return result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)]), truths
-
-
-def with_truth(result: FitResult, cases, satellite: Satellite = ACTUAL, physics: Physics | None = None,
-               observed=None) -> tuple[FitResult, tuple]:
-    """`compare` with the truth in each case (observed: its trajectory on the observation schedule, if known)."""
-    return compare(result, truth_states(tuple(cases), satellite, physics, observed))
 
 
 @dataclass(frozen=True)
@@ -394,5 +384,5 @@ def record_fit(records, cases, instruments=None, options: FitOptions = FitOption
 __all__ = [
     "TwinFit", "angle_error_deg", "attitude_error", "compare", "error_series", "error_stats", "exact_readings",
     "fit_observations", "fit_readings", "observe_truth", "read_records", "record_error_deg", "record_fit",
-    "record_instruments", "truth_from", "truth_on", "truth_states", "twin_fit", "with_truth",
+    "record_instruments", "truth_from", "truth_states", "twin_fit",
 ]

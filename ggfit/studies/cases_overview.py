@@ -27,7 +27,7 @@ from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.observability import ObservabilityReport, report_from_fitter
 from ggfit.experiment.predict import FittedSatellite, Prediction, predict
-from ggfit.experiment.twin import record_error_deg, with_truth
+from ggfit.experiment.twin import compare, record_error_deg, truth_states
 from ggfit.model.cases import CASES, Case
 from ggfit.model.environment import is_sunlit
 from ggfit.model.satellite import ACTUAL
@@ -99,7 +99,7 @@ def run_case(case: Case, count: int) -> CaseRun:
         result = fitter.run()
     except GGFitError as exc:  # refused as unobservable: report, do not fit
         return CaseRun(case, count, sun, in_shadow, reading_sd, obs, None, str(exc), None, None)
-    result, (truth_x,) = with_truth(result, [case])
+    result, (truth_x,) = compare(result, truth_states([case]))
     err = record_error_deg(result.only, truth_x)
     return CaseRun(
         case, count, sun, in_shadow, reading_sd, obs, result, "", err,
