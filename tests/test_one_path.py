@@ -104,3 +104,14 @@ def test_the_api_makes_the_record_checks(tmp_path):
     with pytest.raises(GGFitError, match="record is of case II"):
         ggfit.fit(str(record), case="I")
     assert time.perf_counter() - start < REFUSED_WITHIN_S
+
+
+def test_a_joint_fit_is_predicted_in_a_case_given(tmp_path):
+    from ggfit.experiment.pipeline import prediction_case
+
+    joint = tmp_path / "joint.json"
+    joint.write_text(json.dumps({"provenance": {"cases": ["II", "I"], "epoch_utc": [None, None]}}))
+    with pytest.raises(GGFitError, match="joint fit of cases II, I: give the case"):
+        prediction_case(joint)
+    case, epoch = prediction_case(joint, "III")
+    assert case == CASES["III"] and epoch is None
