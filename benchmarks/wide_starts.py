@@ -21,7 +21,7 @@ from ggfit.estimation.retries import DEFAULT_RETRIES
 from ggfit.experiment.twin import fit_observations
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.support.errors import GGFitError
 
 ALPHA_DEG, D_M, M_WBM = 5.0, 1.0, 3e-5  # issue 14's wide box, per component
@@ -60,7 +60,7 @@ def main():
                         help="no retry after a failed start (FitOptions(retries=()))")
     args = parser.parse_args()
     case = CASES["I"]
-    record, _ = observe(ACTUAL, case, ("sun",), seed=1)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), seed=1)
     starts = wide_starts(args.starts, args.seed)
     for method in args.methods.split(","):
         options = FitOptions(method=method, retries=() if args.no_restart else DEFAULT_RETRIES)

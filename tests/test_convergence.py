@@ -12,7 +12,7 @@ from ggfit.estimation.shooting import MultipleShooting
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import parse_instruments
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.support.errors import GGFitError
 
 CASE = CASES["III"]  # not the default case
@@ -24,7 +24,7 @@ HALF_WIDTHS = np.repeat([np.radians(5.0), 1.0, 3e-5], 3)  # alpha +-5 deg, d +-1
 
 @pytest.fixture(scope="module")
 def sun_readings():
-    record, _ = observe(ACTUAL, CASE, parse_instruments("sun"), seed=3)
+    record, _ = simulate_record(ACTUAL, CASE, parse_instruments("sun"), seed=3)
     return readings_from_record(record, parse_instruments("sun"))
 
 
