@@ -8,7 +8,6 @@ use (PEP 562), so that a command imports only what it runs. `ggfit.fit`, `ggfit.
 from importlib import import_module
 
 _HOME = {
-    "Fit": "api",
     "Predicted": "api",
     "fit": "api",
     "observe": "api",
@@ -35,7 +34,6 @@ _HOME = {
     "METHODS": "estimation.fit",
     "fitting_model": "estimation.fit",
     "MultipleShooting": "estimation.shooting",
-    "ShootingOptions": "estimation.shooting",
     "Quasilinearization": "estimation.quasilinear",
     "TwinFit": "experiment.twin",
     "twin_fit": "experiment.twin",
@@ -57,7 +55,6 @@ __all__ = [
     "SATELLITES",
     "UNKNOWNS",
     "Case",
-    "Fit",
     "FitOptions",
     "FitResult",
     "FittedSatellite",
@@ -69,7 +66,6 @@ __all__ = [
     "Prediction",
     "Quasilinearization",
     "Satellite",
-    "ShootingOptions",
     "Trajectory",
     "TwinFit",
     "__version__",
