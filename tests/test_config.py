@@ -154,3 +154,37 @@ def test_template_is_commented_with_units():
 def test_other_values_survive_the_round_trip():
     odd = dataclasses.replace(ACTUAL, dipole_wb_m=(1e-300, -0.0, 1.2345678901234567e-5))
     assert config.parse_satellite(config.dumps(odd)) == odd
+
+
+@pytest.mark.parametrize("kind, obj", [("satellite", ACTUAL), ("case", CASES["I"])])
+def test_a_file_of_an_older_format_is_refused_saying_how_to_convert(kind, obj):
+    text = config.dumps(obj)
+    assert f"format_version = {config.FORMAT_VERSION}" in text
+    parse = config.parse_satellite if kind == "satellite" else config.parse_case
+    old = "\n".join(line for line in text.splitlines() if not line.startswith("format_version"))
+    for bad in (old, text.replace("format_version = 2", "format_version = 1"),
+                text.replace("format_version = 2", "format_version = 3"),
+                text.replace("format_version = 2", 'format_version = "2"')):
+        with pytest.raises(GGFitError) as info:
+            parse(bad, f"{kind}.toml")
+        assert "\n" not in str(info.value) and str(info.value).startswith(f"{kind}.toml: ")
+    with pytest.raises(GGFitError) as info:
+        parse(old, f"{kind}.toml")
+    if kind == "satellite":
+        assert "negate I12, I13, I23 of a file written with tensor elements" in str(info.value)
+    assert "add format_version = 2" in str(info.value)
+
+
+def test_the_tensor_element_satellite_of_format_1_never_loads(tmp_path, capsys):
+    """A satellite written before the product-integral reading (no format_version, products negated) is refused
+    by the commands in one line, not fitted as a satellite whose principal axes are 9 deg off."""
+    from ggfit.cli import main
+
+    text = config.dumps(ACTUAL)
+    old = "\n".join(line for line in text.splitlines() if not line.startswith("format_version"))
+    path = tmp_path / "old.toml"
+    path.write_text(old)
+    assert main(["modes", "--satellite", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"ggfit: error: {path}: no format_version") and err.count("\n") == 1
+    assert "product integrals since format 2" in err

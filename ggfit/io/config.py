@@ -6,6 +6,10 @@ The file mirrors the dataclasses field for field (same names, SI units in the na
                tables in the order a, b, c, d (reported as booms[0] .. booms[3]);
     case:      ``name``, ``[orbit]``, ``[sun]`` and an optional ``[field]``.
 
+Both files begin with ``format_version`` (FORMAT_VERSION). A file without it, or of another
+version, is refused with one line that says what changed and how to convert it (FORMAT_CHANGES),
+never read under a convention it was not written in.
+
 Every refusal is a GGFitError of one line that names the file and the field, e.g.
 ``satellite.toml: booms[2].angle_deg: must lie in 0..90 deg, got 95.0``. The dataclasses do
 the physical validation; this module adds the file and the field path to their messages.
@@ -31,9 +35,20 @@ from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
 
 __all__ = [
-    "dump", "dumps", "load_case", "load_satellite", "parse_case", "parse_satellite", "resolve_case",
+    "FORMAT_VERSION", "dump", "dumps", "load_case", "load_satellite", "parse_case", "parse_satellite", "resolve_case",
     "resolve_satellite",
 ]
+
+
+FORMAT_VERSION = 2
+FORMAT_KEY = "format_version"
+# What changed since each older format, per kind of file: the one line a refused file is told.
+FORMAT_CHANGES = {
+    "satellite": "products of inertia are product integrals since format 2; negate I12, I13, I23 of a file "
+                 "written with tensor elements, then add format_version = 2 as the first key",
+    "case": "case files carry format_version since format 2 and nothing else changed: add format_version = 2 "
+            "as the first key",
+}
 
 
 # --- the schema: one entry per dataclass field, with its unit and a short description ---------
@@ -257,11 +272,26 @@ def _locate(message: str, schema: dict, path: str) -> str:
     return f"{path}: {message}" if path else message
 
 
+def _check_version(table: dict, kind: str, source: str) -> None:
+    """Refuse a file without format_version or of another version, saying what changed and how to convert."""
+    version = table.pop(FORMAT_KEY, None)
+    if version is None:
+        raise GGFitError(f"{source}: no {FORMAT_KEY} (a {kind} file of format 1): {FORMAT_CHANGES[kind]}")
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise GGFitError(f"{source}: {FORMAT_KEY}: expected the integer {FORMAT_VERSION}, got {_describe(version)}")
+    if version < FORMAT_VERSION:
+        raise GGFitError(f"{source}: {FORMAT_KEY} = {version} is older than {FORMAT_VERSION}: {FORMAT_CHANGES[kind]}")
+    if version > FORMAT_VERSION:
+        raise GGFitError(f"{source}: {FORMAT_KEY} = {version} is newer than this ggfit reads ({FORMAT_VERSION}); "
+                         "upgrade ggfit")
+
+
 def _parse(cls: type, text: str, source: str):
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise GGFitError(f"{source}: not valid TOML: {exc}") from None
+    _check_version(table, "satellite" if cls is Satellite else "case", source)
     try:
         return _build(cls, table, "")
     except _FieldError as exc:
@@ -363,6 +393,7 @@ def dumps(obj, title: str | None = None) -> str:
     out = [
         f"# ggfit {kind}" + (f": {title}" if title else ""),
         "# SI units as named in each key; angles in degrees. Edit and pass as a file path.",
+        f"{FORMAT_KEY} = {FORMAT_VERSION}  # the file's convention; ggfit refuses a file of another",
     ]
     if isinstance(obj, Satellite):
         out.append("# Frames: b body (b3 to nadir, b1 along the velocity), v principal axes of Table 1.")
