@@ -12,24 +12,18 @@ from ggfit.cli import main
 from ggfit.estimation.editing import fit_with_editing
 from ggfit.experiment.twin import fit_observations
 from ggfit.io.dates import case_at_epoch, fixed_sun_error_deg, record_epoch
-from ggfit.io.ephemeris import parse_epoch_utc
+from ggfit.io.ephemeris import parse_epoch_utc, seconds_between, utc_after
 from ggfit.io.record import read_record
 from ggfit.model.cases import CASES
 
-ndm = pytest.importorskip("ccsds_ndm.ndm_io")
+from aem_readers import read_v2_xyz
 
 EPOCH_TEXT = "1970-03-21T00:00:00"
 EPOCH = parse_epoch_utc(EPOCH_TEXT)
 
 
 def _aem_angles_deg(path):
-    segment = ndm.NdmIo().from_path(path).body.segment[0]
-    rows = []
-    for state in segment.data.attitude_state:
-        r = state.euler_angle.rotation_angles
-        keyed = {c.angle.value: c.value for c in (r.rotation1, r.rotation2, r.rotation3)}
-        rows.append((keyed["X_ANGLE"], keyed["Y_ANGLE"], keyed["Z_ANGLE"]))
-    return segment.metadata, np.array(rows)
+    return read_v2_xyz(path)
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +47,8 @@ def test_the_epoch_round_trips_through_observe_fit_and_predict(dated):
     assert len(rows) == pred["points"] == len(pred["attitude"]["time_s"])
     assert float(rows[-1]["yaw_deg"]) == pytest.approx(pred["attitude"]["yaw_deg"][-1], abs=1e-12)
     meta, angles = _aem_angles_deg(dated / "pred.aem")
-    assert meta.start_time.startswith("1970-03-21T00:00:00") and meta.stop_time.startswith("1970-03-21T02:00:00")
+    assert meta["start_time"] == "1970-03-21T00:00:00.000000"
+    assert meta["stop_time"] == utc_after(EPOCH, pred["attitude"]["time_s"][-1])[0]  # 2 h, UTC of 1970 (ERFA)
     want = np.c_[[pred["attitude"][f"{n}_deg"] for n in ("roll", "pitch", "yaw")]].T
     np.testing.assert_allclose(angles, want, rtol=0, atol=1e-9)  # deg, the issue's target
 
@@ -112,3 +107,29 @@ def test_a_dated_case_moves_its_sun_with_the_ephemeris():
         lit = is_sunlit(case, [edge - 1e-3, edge + 1e-3])
         assert lit[0] != lit[1]
     assert math.degrees(math.acos(float(sun_direction_i(case.sun) @ s_i))) > 0.3
+
+
+def test_the_greenwich_angle_and_stamps_are_right_across_the_2016_leap_second():
+    """From 2016-12-31T23:00:00 to the UTC label 2017-01-01T01:00:00 the Earth turns through 7201 s, not 7200:
+    UT1 - UTC steps from -0.41 s to +0.59 s at the leap (IERS Bulletin C 52). The model's angle from the epoch
+    over the elapsed time (seconds_between) is the Greenwich angle of UT1 at the end; a uniform count is 1 s off."""
+    import math
+
+    from ggfit.io.ephemeris import greenwich_angle_deg, julian_date
+    from ggfit.model import constants as c
+
+    start, end = parse_epoch_utc("2016-12-31T23:00:00"), parse_epoch_utc("2017-01-01T01:00:00")
+    elapsed = seconds_between(start, end)
+    assert elapsed == pytest.approx(7201.0, abs=1e-6)
+    assert utc_after(start, [7199.0, 3600.0, 3601.0, elapsed]) == [
+        "2017-01-01T00:59:58.000000", "2016-12-31T23:59:60.000000", "2017-01-01T00:00:00.000000",
+        "2017-01-01T01:00:00.000000"]
+    dut1_before, dut1_after = -0.4089, 0.5911  # s, UT1 - UTC either side of the leap
+    at_start = greenwich_angle_deg(julian_date(start) + dut1_before / 86400.0)
+    true_end = greenwich_angle_deg(julian_date(end) + dut1_after / 86400.0)
+
+    def gap(seconds):
+        return abs((at_start + math.degrees(c.EARTH_RATE_RAD_S * seconds) - true_end + 180.0) % 360.0 - 180.0)
+
+    assert gap(elapsed) < 1e-4  # deg: the model's and IAU 1982's rates differ by 4e-5 deg over 2 h
+    assert gap(7200.0) > 4e-3  # deg: a uniform UTC count is one second (0.0042 deg) behind the Earth

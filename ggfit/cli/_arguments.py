@@ -182,3 +182,18 @@ def write_json(target, data: dict) -> None:
         print(text)
     else:
         write_text(target, text + "\n")
+
+
+def aem_arguments(parser) -> None:
+    """--aem-version, --object-name, --object-id: how an --aem file is written."""
+    parser.add_argument("--aem-version", type=int, choices=(1, 2), default=2,
+                        help="CCSDS AEM version: 2 (ADM version 2, 504.0-B-2; default) or 1 for older readers")
+    parser.add_argument("--object-name", default="UNKNOWN", metavar="NAME",
+                        help="the AEM's OBJECT_NAME (the satellite's name); default UNKNOWN, as CCSDS asks when not known")
+    parser.add_argument("--object-id", default="UNKNOWN", metavar="ID",
+                        help="the AEM's OBJECT_ID (international designator, e.g. 1969-041A); default UNKNOWN")
+
+
+def aem_options(args) -> dict:
+    """The keywords of io.aem.aem_text from the parsed --aem-version, --object-name, --object-id."""
+    return {"version": args.aem_version, "object_name": args.object_name, "object_id": args.object_id}

@@ -6,6 +6,8 @@ import sys
 from pathlib import Path
 
 from ggfit.cli._arguments import (
+    aem_arguments,
+    aem_options,
     bending_argument,
     case_argument,
     check_outputs,
@@ -63,6 +65,7 @@ def add_fit(subparsers) -> None:
     p.add_argument("--aem", metavar="PATH",
                    help="write the fitted attitude over the data span as a CCSDS AEM (KVN, 3-2-1 Euler angles of "
                    "SC_BODY_1 from LVLH, UTC); needs a record with an epoch")
+    aem_arguments(p)
     p.add_argument("--no-consider", action="store_true",
                    help="skip the consider covariance (the satellite's [tolerances]; the report's 'consider +/-' "
                    "and the JSON's consider block, which predict's default bands use)")
@@ -139,7 +142,7 @@ def _run_fit(args) -> int:
     if args.residuals:
         write_residuals_csv(args.residuals, result.extra["residual_tables"])
     if args.aem:
-        write_text(args.aem, run.aem())
+        write_text(args.aem, run.aem(**aem_options(args)))
     if args.plot:
         from ggfit.experiment.plots import save_figure
 

@@ -8,6 +8,8 @@ from ggfit.cli._arguments import (
     MAX_HOURS,
     MAX_POINTS_PER_ORBIT,
     MAX_START_HOURS,
+    aem_arguments,
+    aem_options,
     bending_argument,
     case_argument,
     check_outputs,
@@ -50,6 +52,7 @@ def add_predict(subparsers) -> None:
     p.add_argument("--csv", metavar="PATH", help="write the predicted attitude and its 1-sigma over time (deg) as CSV")
     p.add_argument("--aem", metavar="PATH",
                    help="write the predicted attitude as a CCSDS AEM (KVN, UTC); needs a fit of a record with an epoch")
+    aem_arguments(p)
 
 
 def _run_predict(args) -> int:
@@ -82,7 +85,7 @@ def _run_predict(args) -> int:
     if args.csv:
         write_text(args.csv, pred.attitude_csv())
     if args.aem:
-        write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch))
+        write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch, **aem_options(args)))
     if args.plot:
         from ggfit.experiment.plots import save_figure
 

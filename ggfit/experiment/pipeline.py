@@ -117,10 +117,11 @@ class FitRun:
                 "edit_sigma": edit_sigma, "record_sha256": self.hashes,
                 "epoch_utc": [None if e is None else format_epoch_utc(e) for e in self.epochs]}
 
-    def aem(self) -> str:
-        """The fitted attitude over the data span of the one record as a CCSDS AEM, at its epoch."""
+    def aem(self, **options) -> str:
+        """The fitted attitude over the data span of the one record as a CCSDS AEM, at its epoch (options: aem_text's
+        version, object_name, object_id)."""
         one = self.result.only
-        return aem_text(one.t_s[one.data_start:], one.x_nodes[one.data_start:, :3], self.epochs[0])
+        return aem_text(one.t_s[one.data_start:], one.x_nodes[one.data_start:, :3], self.epochs[0], **options)
 
     def figure(self, cases, title: str):
         """Residuals, fitted attitude and (simulated) the attitude error against orbits (the paper's figure 3)."""

@@ -1,38 +1,47 @@
-"""CCSDS Attitude Ephemeris Message (AEM, CCSDS 504.0-B, KVN) text of a fitted or predicted attitude.
+"""CCSDS Attitude Ephemeris Message (AEM, KVN) text of a fitted or predicted attitude.
 
-The attitude is that of the body frame b relative to the orbit frame o, as 3-2-1 Euler angles
-(yaw about o3, then pitch, then roll; ggfit's convention). o is CCSDS's local-vertical
-local-horizontal frame (z to nadir, y against the orbit normal, x completing the triad along the
-velocity), named ``LVLH``; b is ``SC_BODY_1``; ATTITUDE_DIR = A2B. With EULER_ROT_SEQ = 321 each
-data line gives the angles in the order of the rotations, in degrees: yaw (Z), pitch (Y), roll (X),
-as the independent reader used in the tests (ccsds-ndm) reads them.
+Version 2 (CCSDS 504.0-B-2, ADM version 2) by default; version 1 (504.0-B-1) on request, for
+readers that know only it. The attitude is that of the body frame b relative to the orbit frame o,
+as 3-2-1 Euler angles (yaw about o3, then pitch, then roll; ggfit's convention). o is CCSDS's
+local-vertical local-horizontal frame (z to nadir, y against the orbit normal, x completing the
+triad along the velocity), named ``LVLH``; b is ``SC_BODY_1``. Version 2 has the transformation
+always from REF_FRAME_A to REF_FRAME_B and names the sequence by its axes (EULER_ROT_SEQ = ZYX);
+version 1 says ATTITUDE_DIR = A2B and EULER_ROT_SEQ = 321. Either way each data line gives the
+angles in the order of the rotations, in degrees: yaw (Z), pitch (Y), roll (X).
 
-Times are UTC from the record's epoch. A record without an epoch (the paper's fixed sunline) has
-no date: the message is refused rather than given invented dates (the registry's readers know
-no mission-elapsed time system for AEM).
+Times are UTC labels of the record's epoch plus elapsed seconds, through the leap-second table
+(ephemeris.utc_after): a span across a leap second is stamped right. A record without an epoch
+(the paper's fixed sunline) has no date: the message is refused rather than given invented dates.
 """
 
 from __future__ import annotations
 
 import math
-from datetime import UTC, datetime, timedelta
+from datetime import UTC, datetime
 
 import numpy as np
 
+from ggfit.io.ephemeris import utc_after
 from ggfit.support.errors import GGFitError
 
-AEM_VERSION = "1.0"
+AEM_VERSIONS = (1, 2)
 ORIGINATOR = "ggfit"
+UNKNOWN = "UNKNOWN"  # CCSDS: the value of OBJECT_NAME and OBJECT_ID when not known or not disclosed
 ANGLE_FORMAT = "{:.12f}"  # deg: 1e-12 deg, far below any fit's standard error
 
 
-def _utc_text(epoch: datetime, t_s: float) -> str:
-    return (epoch + timedelta(seconds=float(t_s))).astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")
+def _name(value: str, key: str) -> str:
+    text = str(value).strip()
+    if not text or any(ch in text for ch in "\r\n=") or not text.isprintable():
+        raise GGFitError(f"AEM {key} must be one line of printable text without '=', got {value!r}")
+    return text
 
 
-def aem_text(t_s, attitude_rad, epoch: datetime, object_name: str = "GGSAT", object_id: str = "UNKNOWN",
-             creation: datetime | None = None) -> str:
-    """The AEM of one segment: times t_s (s from the epoch), attitude (N, 3) roll, pitch, yaw (rad)."""
+def aem_text(t_s, attitude_rad, epoch: datetime, object_name: str = UNKNOWN, object_id: str = UNKNOWN,
+             creation: datetime | None = None, version: int = 2) -> str:
+    """The AEM of one segment: times t_s (s elapsed from the epoch), attitude (N, 3) roll, pitch, yaw (rad)."""
+    if version not in AEM_VERSIONS:
+        raise GGFitError(f"AEM version must be one of {', '.join(map(str, AEM_VERSIONS))}, got {version!r}")
     if epoch is None:
         raise GGFitError("AEM needs UTC dates: give the record an epoch (epoch_utc in its header, or observe --epoch)")
     t_s = np.asarray(t_s, dtype=float)
@@ -43,9 +52,12 @@ def aem_text(t_s, attitude_rad, epoch: datetime, object_name: str = "GGSAT", obj
         raise GGFitError("AEM: times and angles must be finite")
     if np.any(np.diff(t_s) <= 0.0):
         raise GGFitError("AEM: times must increase")
+    object_name, object_id = _name(object_name, "OBJECT_NAME"), _name(object_id, "OBJECT_ID")
     creation = creation or datetime.now(UTC)
+    stamps = utc_after(epoch, t_s)
+    direction = ["ATTITUDE_DIR = A2B"] if version == 1 else []
     lines = [
-        f"CCSDS_AEM_VERS = {AEM_VERSION}",
+        f"CCSDS_AEM_VERS = {version}.0",
         f"CREATION_DATE = {creation.astimezone(UTC).strftime('%Y-%m-%dT%H:%M:%S')}",
         f"ORIGINATOR = {ORIGINATOR}",
         "",
@@ -56,21 +68,21 @@ def aem_text(t_s, attitude_rad, epoch: datetime, object_name: str = "GGSAT", obj
         "CENTER_NAME = EARTH",
         "REF_FRAME_A = LVLH",
         "REF_FRAME_B = SC_BODY_1",
-        "ATTITUDE_DIR = A2B",
+        *direction,
         "TIME_SYSTEM = UTC",
-        f"START_TIME = {_utc_text(epoch, t_s[0])}",
-        f"STOP_TIME = {_utc_text(epoch, t_s[-1])}",
+        f"START_TIME = {stamps[0]}",
+        f"STOP_TIME = {stamps[-1]}",
         "ATTITUDE_TYPE = EULER_ANGLE",
-        "EULER_ROT_SEQ = 321",
+        f"EULER_ROT_SEQ = {'321' if version == 1 else 'ZYX'}",
         "META_STOP",
         "",
         "DATA_START",
     ]
-    for t, (roll, pitch, yaw) in zip(t_s, attitude):
+    for stamp, (roll, pitch, yaw) in zip(stamps, attitude):
         angles = (ANGLE_FORMAT.format(math.degrees(a)) for a in (yaw, pitch, roll))
-        lines.append(f"{_utc_text(epoch, t)} {' '.join(angles)}")
+        lines.append(f"{stamp} {' '.join(angles)}")
     lines += ["DATA_STOP", ""]
     return "\n".join(lines)
 
 
-__all__ = ["aem_text"]
+__all__ = ["AEM_VERSIONS", "aem_text"]

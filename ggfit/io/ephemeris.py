@@ -7,12 +7,20 @@ it from the date. Low precision is enough for 0.1 deg sensors:
 - the Greenwich mean sidereal angle from the IAU 1982 expression (Aoki et al. 1982), UT1 taken as
   UTC (|UT1 - UTC| < 0.9 s moves it by less than 0.004 deg).
 TT - UTC (about a minute) is neglected: the sun moves 0.0007 deg in that time.
+
+Time from an epoch is elapsed SI seconds (what the integrator and a clock on board count). A UTC
+label of epoch + t is found through TAI with ERFA's leap-second table (pyerfa, as astropy uses it),
+so a span across a leap second (e.g. 2016-12-31T23:59:60) is labelled right: `utc_after`,
+`seconds_between`.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from datetime import UTC, datetime
+
+import numpy as np
 
 from ggfit.support.errors import GGFitError
 
@@ -51,6 +59,38 @@ def julian_date(epoch: datetime) -> float:
     return UNIX_EPOCH_JD + epoch.astimezone(UTC).timestamp() / SECONDS_PER_DAY
 
 
+def _tai_jd(epoch: datetime) -> tuple[float, float]:
+    """The two-part TAI Julian date of a UTC instant (ERFA dtf2d then utctai)."""
+    import erfa
+
+    e = epoch.astimezone(UTC)
+    with warnings.catch_warnings():  # ERFA's "dubious year": outside its table, the last offset is kept
+        warnings.simplefilter("ignore", erfa.ErfaWarning)
+        u1, u2 = erfa.dtf2d("UTC", e.year, e.month, e.day, e.hour, e.minute, e.second + e.microsecond * 1e-6)
+        return erfa.utctai(u1, u2)
+
+
+def utc_after(epoch: datetime, t_s) -> list[str]:
+    """ISO 8601 UTC labels (microseconds, no zone letter) of the instants t_s elapsed SI seconds after the epoch;
+    a label inside a leap second reads 23:59:60."""
+    import erfa
+
+    t_s = np.atleast_1d(np.asarray(t_s, dtype=float))
+    tai1, tai2 = _tai_jd(epoch)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", erfa.ErfaWarning)
+        u1, u2 = erfa.taiutc(np.full(t_s.shape, tai1), tai2 + t_s / SECONDS_PER_DAY)
+        year, month, day, hmsf = erfa.d2dtf("UTC", 6, u1, u2)
+    return [f"{y:04d}-{m:02d}-{d:02d}T{h[0]:02d}:{h[1]:02d}:{h[2]:02d}.{h[3]:06d}"
+            for y, m, d, h in zip(year, month, day, hmsf)]
+
+
+def seconds_between(start: datetime, stop: datetime) -> float:
+    """Elapsed SI seconds from one UTC instant to another, leap seconds counted."""
+    a, b = _tai_jd(start), _tai_jd(stop)
+    return ((b[0] - a[0]) + (b[1] - a[1])) * SECONDS_PER_DAY
+
+
 def sun_longitude_deg(jd: float) -> float:
     """Apparent ecliptic longitude of the sun (deg, 0..360), Astronomical Almanac low precision."""
     n = jd - J2000_JD
@@ -85,6 +125,6 @@ def sun_radec_deg(jd: float) -> tuple[float, float]:
 
 
 __all__ = [
-    "format_epoch_utc", "greenwich_angle_deg", "julian_date", "obliquity_deg", "parse_epoch_utc",
-    "sun_longitude_deg", "sun_longitude_rate_deg_per_day", "sun_radec_deg",
+    "format_epoch_utc", "greenwich_angle_deg", "julian_date", "obliquity_deg", "parse_epoch_utc", "seconds_between",
+    "sun_longitude_deg", "sun_longitude_rate_deg_per_day", "sun_radec_deg", "utc_after",
 ]
