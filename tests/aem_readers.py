@@ -35,7 +35,7 @@ def _reader_dir() -> Path:
     target = Path(os.environ.get("GGFIT_AEM2_READER", Path.home() / ".cache" / "ggfit" / "aem2-reader"))
     if not (target / "ccsds_ndm").is_dir():
         done = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--target", str(target), AEM2_READER],
-                              capture_output=True, text=True, timeout=600)
+                              check=False, capture_output=True, text=True, timeout=600)
         if done.returncode != 0:
             pytest.skip(f"the AEM version 2 reader ({AEM2_READER}) could not be installed: {done.stderr[-200:]}")
     return target
@@ -44,7 +44,7 @@ def _reader_dir() -> Path:
 def read_v2(path) -> tuple[dict, np.ndarray]:
     """(metadata with the epochs, angles (N, 3) in the file's order: Z, Y, X deg) by ccsds-ndm-py."""
     done = subprocess.run([sys.executable, "-I", "-c", _SCRIPT, str(_reader_dir()), str(path)],
-                          capture_output=True, text=True, timeout=120)
+                          check=False, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     out = json.loads(done.stdout)
     return out, np.array(out.pop("angles"), dtype=float)

@@ -6,12 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from aem_readers import read_v1, read_v2_xyz
 
 from ggfit.io.aem import aem_text
 from ggfit.io.ephemeris import parse_epoch_utc
 from ggfit.support.errors import GGFitError
-
-from aem_readers import read_v1, read_v2_xyz
 
 EPOCH = parse_epoch_utc("1970-03-21T00:00:00")
 T_S = np.array([0.0, 0.1, 1000.0, 20577.25])

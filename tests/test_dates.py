@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+from aem_readers import read_v2_xyz
 
 from ggfit.cli import main
 from ggfit.estimation.editing import fit_with_editing
@@ -15,8 +16,6 @@ from ggfit.io.dates import case_at_epoch, fixed_sun_error_deg, record_epoch
 from ggfit.io.ephemeris import parse_epoch_utc, seconds_between, utc_after
 from ggfit.io.record import read_record
 from ggfit.model.cases import CASES
-
-from aem_readers import read_v2_xyz
 
 EPOCH_TEXT = "1970-03-21T00:00:00"
 EPOCH = parse_epoch_utc(EPOCH_TEXT)
