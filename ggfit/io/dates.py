@@ -5,7 +5,8 @@ The paper holds the sun fixed for a data sample; a dated record's sun moves: its
 span of the 1400 km orbit (`fixed_sun_error_deg`, tests/test_dates.py), more than a sensor count.
 The case at an epoch carries the longitude there and its rate (linear in time: the rate itself
 changes by less than 0.0006 deg/day per day, 1e-4 deg over five orbits). The Earth turns under
-the dipole from the epoch's Greenwich angle.
+the dipole from the epoch's Greenwich angle; the dipole is the IGRF's at the epoch (geomagnetic.py)
+unless the case's [field] gives its own, and an undated case keeps the paper's DGRF 1970.
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ from ggfit.io.ephemeris import (
     sun_longitude_deg,
     sun_longitude_rate_deg_per_day,
 )
-from ggfit.model.cases import Case, Sun, sun_direction_i
+from ggfit.io.geomagnetic import igrf_dipole
+from ggfit.model.cases import Case, Field, Sun, sun_direction_i
 
 EPOCH_KEY = "epoch_utc"  # the record header key: row times are seconds from it
 
@@ -36,12 +38,24 @@ def sun_at(jd: float, moving: bool = True) -> Sun:
     return Sun(sun_longitude_deg(jd), obliquity_deg(jd), sun_longitude_rate_deg_per_day(jd) if moving else 0.0)
 
 
+def _paper_dipole(field: Field) -> bool:
+    """True if the field's dipole is the paper's (DGRF 1970, the default), not one a case file gave."""
+    default = Field()
+    return (field.equatorial_field_t, field.pole_latitude_deg, field.pole_longitude_deg) == (
+        default.equatorial_field_t, default.pole_latitude_deg, default.pole_longitude_deg)
+
+
+def field_at(field: Field, epoch: datetime) -> Field:
+    """The field of the epoch: its Greenwich angle, and the IGRF dipole there in place of the paper's."""
+    dipole = igrf_dipole(epoch) if _paper_dipole(field) else {}
+    return replace(field, greenwich_angle_deg=greenwich_angle_deg(julian_date(epoch)), **dipole)
+
+
 def case_at_epoch(case: Case, epoch: datetime | None) -> Case:
-    """The case with the sun and the Greenwich angle of the epoch (None: the case as it is)."""
+    """The case with the sun, the Greenwich angle and the IGRF dipole of the epoch (None: the case as it is)."""
     if epoch is None:
         return case
-    jd = julian_date(epoch)
-    return replace(case, sun=sun_at(jd), field=replace(case.field, greenwich_angle_deg=greenwich_angle_deg(jd)))
+    return replace(case, sun=sun_at(julian_date(epoch)), field=field_at(case.field, epoch))
 
 
 def record_epoch(record) -> datetime | None:
@@ -61,4 +75,4 @@ def fixed_sun_error_deg(epoch: datetime, span_s: float) -> float:
     return math.degrees(math.acos(float(np.clip(a @ b, -1.0, 1.0))))
 
 
-__all__ = ["EPOCH_KEY", "case_at_epoch", "epoch_metadata", "fixed_sun_error_deg", "record_epoch", "sun_at"]
+__all__ = ["EPOCH_KEY", "case_at_epoch", "epoch_metadata", "field_at", "fixed_sun_error_deg", "record_epoch", "sun_at"]

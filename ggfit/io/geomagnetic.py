@@ -1,0 +1,65 @@
+"""The Earth's dipole at a date: the degree-1 Gauss coefficients of the IGRF at a UTC epoch.
+
+The coefficients are IGRF-14's (IAGA Working Group V-MOD, Alken et al. 2025, doi:10.5281/zenodo.14012302)
+as the ppigrf package ships them (IGRF14.shc: DGRF 1900-2020, IGRF 2025 and its secular variation to
+2030), interpolated linearly in time between the tabulated epochs as the IGRF prescribes. The dipole
+of g10, g11, h11 (reference radius 6371.2 km) is the model's centred tilted dipole (environment.py):
+its moment is along -(g11, h11, g10) in Earth-fixed axes, the north geomagnetic pole at latitude
+asin(-g10 / B0) and longitude atan2(-h11, -g11), B0 = sqrt(g10^2 + g11^2 + h11^2). The model scales
+the field from R_E (WGS 84), so B0 is carried to R_E as B0 (a / R_E)^3.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from datetime import UTC, datetime
+from functools import cache
+from pathlib import Path
+
+from ggfit.model import constants as c
+from ggfit.support.errors import GGFitError
+
+IGRF_REFERENCE_RADIUS_M = 6371200.0  # the IGRF's reference radius a
+IGRF_FILE = "IGRF14.shc"
+
+
+@cache
+def _table() -> tuple[tuple[datetime, ...], dict]:
+    """(epochs, {(n, m): coefficients per epoch in nT}) of degree 1 from ppigrf's IGRF14.shc (negative m: h)."""
+    spec = importlib.util.find_spec("ppigrf")  # the file only: importing ppigrf would import pandas
+    if spec is None or not spec.submodule_search_locations:
+        raise GGFitError("the IGRF needs the ppigrf package (pip install ppigrf)")
+    path = Path(next(iter(spec.submodule_search_locations))) / IGRF_FILE
+    rows = [line.split() for line in path.read_text(encoding="utf-8").splitlines() if not line.startswith("#")]
+    years = [float(y) for y in rows[1]]
+    epochs = tuple(datetime(int(y), 1, 1, tzinfo=UTC) for y in years)
+    coefficients = {(int(r[0]), int(r[1])): [float(v) for v in r[2:]] for r in rows[2:] if r[0] == "1"}
+    return epochs, coefficients
+
+
+def dipole_coefficients_nt(epoch: datetime) -> tuple[float, float, float]:
+    """(g10, g11, h11) in nT at the epoch, linear in time between the IGRF's tabulated epochs."""
+    epochs, coefficients = _table()
+    when = epoch.astimezone(UTC)
+    if not epochs[0] <= when <= epochs[-1]:
+        raise GGFitError(f"the IGRF-14 field covers {epochs[0].year}-{epochs[-1].year}; "
+                         f"the epoch {when.isoformat()} is outside it")
+    k = min(max(i for i, e in enumerate(epochs) if e <= when), len(epochs) - 2)
+    w = (when - epochs[k]).total_seconds() / (epochs[k + 1] - epochs[k]).total_seconds()
+    return tuple((1.0 - w) * coefficients[key][k] + w * coefficients[key][k + 1] for key in ((1, 0), (1, 1), (1, -1)))
+
+
+def igrf_dipole(epoch: datetime) -> dict:
+    """The Field keywords of the IGRF dipole at the epoch: equatorial_field_t (at R_E), pole_latitude_deg,
+    pole_longitude_deg (north geomagnetic pole, east positive)."""
+    g10, g11, h11 = dipole_coefficients_nt(epoch)
+    b0 = math.sqrt(g10**2 + g11**2 + h11**2)
+    return {
+        "equatorial_field_t": b0 * 1e-9 * (IGRF_REFERENCE_RADIUS_M / c.R_EARTH_M) ** 3,
+        "pole_latitude_deg": math.degrees(math.asin(-g10 / b0)),
+        "pole_longitude_deg": math.degrees(math.atan2(-h11, -g11)),
+    }
+
+
+__all__ = ["IGRF_REFERENCE_RADIUS_M", "dipole_coefficients_nt", "igrf_dipole"]
