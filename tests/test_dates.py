@@ -31,7 +31,7 @@ def dated(tmp_path_factory):
     record = d / "obs.csv"
     assert main(["observe", "--case", "I", "--instruments", "sun", "--epoch", EPOCH_TEXT, "--out", str(record)]) == 0
     assert main(["fit", "--case", "I", "--observations", str(record), "--json", str(d / "fit.json"),
-                 "--aem", str(d / "fit.aem")]) == 0
+                 "--aem", str(d / "fit.aem"), "--residuals", str(d / "res.csv")]) == 0
     assert main(["predict", "--fit", str(d / "fit.json"), "--case", "I", "--hours", "2", "--no-bands",
                  "--json", str(d / "pred.json"), "--csv", str(d / "pred.csv"), "--aem", str(d / "pred.aem")]) == 0
     return d
@@ -132,3 +132,14 @@ def test_the_greenwich_angle_and_stamps_are_right_across_the_2016_leap_second():
 
     assert gap(elapsed) < 1e-4  # deg: the model's and IAU 1982's rates differ by 4e-5 deg over 2 h
     assert gap(7200.0) > 4e-3  # deg: a uniform UTC count is one second (0.0042 deg) behind the Earth
+
+
+def test_a_dated_records_residuals_carry_utc_labels(dated):
+    rows = list(csv.DictReader((dated / "res.csv").read_text().splitlines()))
+    assert list(rows[0])[:3] == ["time_s", "time_utc", "instrument"]
+    from datetime import datetime
+
+    labels = utc_after(EPOCH, [float(r["time_s"]) for r in rows])  # time_s is written to 1 us
+    gaps = [abs((datetime.fromisoformat(r["time_utc"]) - datetime.fromisoformat(x)).total_seconds())
+            for r, x in zip(rows, labels)]
+    assert max(gaps) <= 2e-6 and [r["time_utc"] for r in rows] == sorted(r["time_utc"] for r in rows)

@@ -78,6 +78,32 @@ def test_residual_csv_and_statistics(fits):
     assert rms == pytest.approx(next(s for s in stats if s["head"] == 1)["rms_deg"], rel=1e-5)
 
 
+def test_residual_csv_is_sorted_by_time_with_observed_computed_and_sigma(fits):
+    out, t_outlier, d = fits
+    lines = (d / "res.csv").read_text().splitlines()
+    assert lines[0].split(",") == ["time_s", "instrument", "head", "component", "observed_deg", "computed_deg",
+                                   "o_minus_c_deg", "sigma_deg", "normalized", "edited", "reason"]
+    rows = list(csv.DictReader(lines))
+    times = np.array([float(r["time_s"]) for r in rows])
+    assert np.all(np.diff(times) >= 0.0) and len({r["head"] for r in rows}) > 1
+    for r in rows:
+        oc = float(r["o_minus_c_deg"])
+        assert float(r["observed_deg"]) - float(r["computed_deg"]) == pytest.approx(oc, abs=2e-6)  # deg, 6 decimals
+        assert float(r["normalized"]) * float(r["sigma_deg"]) == pytest.approx(oc, abs=1e-5, rel=1e-5)
+    edited = [r for r in rows if r["edited"] == "1"]
+    assert len(edited) == 1 and float(edited[0]["time_s"]) == pytest.approx(t_outlier)
+    assert edited[0]["reason"].startswith("|normalized| > 3 x RMS = ") and all(not r["reason"] for r in rows
+                                                                              if r["edited"] == "0")
+    stats = out["edited"]["residuals"][0]["statistics"]
+    for s in stats:
+        kept = [float(r["o_minus_c_deg"]) for r in rows
+                if r["instrument"] == s["instrument"] and r["head"] == str(s["head"]) and r["edited"] == "0"]
+        assert s["mean_deg"] == pytest.approx(np.mean(kept), abs=1e-6)
+        assert s["sigma_deg"] == pytest.approx(np.std(kept, ddof=1), rel=1e-4)
+        assert s["rms_deg"] ** 2 == pytest.approx(s["mean_deg"] ** 2 + s["sigma_deg"] ** 2 * (len(kept) - 1)
+                                                  / len(kept), rel=1e-6)
+
+
 def test_fit_json_provenance_covariance_and_schema(fits, tmp_path, capsys):
     out, _, _ = fits
     data = out["clean"]

@@ -140,7 +140,7 @@ def _run_fit(args) -> int:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
     if args.residuals:
-        write_residuals_csv(args.residuals, result.extra["residual_tables"])
+        write_residuals_csv(args.residuals, result.extra["residual_tables"], run.epochs)
     if args.aem:
         write_text(args.aem, run.aem(**aem_options(args)))
     if args.plot:

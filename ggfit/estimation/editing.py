@@ -34,13 +34,13 @@ def parse_edit_sigma(text: str) -> float | None:
     return k
 
 
-def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited) -> tuple:
+def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited, reason: str = "edited") -> tuple:
     tables = []
     for record, fit, sig_used, mask in zip(fitter.records, result.records, used_sigmas, edited):
         sigmas = record.readings.stacked()[1]
         m = record.readings.count
         normalized = np.asarray(fit.residuals[:m]) * sig_used / sigmas
-        tables.append(ResidualTable.build(record.readings, normalized, mask))
+        tables.append(ResidualTable.build(record.readings, normalized, mask, reason))
     return tuple(tables)
 
 
@@ -72,11 +72,12 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     used = [s for _, s in own]
     progress = Progress("fit: sigma-editing refits", MAX_EDIT_PASSES)
     result = fitter.run(data=own, guess=guess)
-    passes = 0
+    passes, reason = 0, "edited"
     while edit_sigma is not None and passes <= MAX_EDIT_PASSES:
         tables = _tables(fitter, result, used, edited)
         kept = np.concatenate([t.normalized[~t.edited] for t in tables])
         limit = edit_sigma * float(np.sqrt(np.mean(kept**2)))
+        reason = f"|normalized| > {edit_sigma:g} x RMS = {limit:.3g}"
         new = [np.abs(t.normalized) > limit for t in tables]
         if all(np.array_equal(a, b) for a, b in zip(new, edited)):
             break
@@ -86,7 +87,7 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
         progress.step(passes, f"{int(sum(np.sum(e) for e in edited))} edited")
         result = fitter.run(data=[(v, s) for (v, _), s in zip(own, used)], guess=result.params, check=False)
     progress.finish()
-    return _with_tables(result, fitter, _tables(fitter, result, used, edited), passes, edit_sigma)
+    return _with_tables(result, fitter, _tables(fitter, result, used, edited, reason), passes, edit_sigma)
 
 
 __all__ = ["DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "fit_with_editing", "parse_edit_sigma"]

@@ -1,6 +1,8 @@
-"""Every reading's residual and the statistics per instrument and head (GMAT's and Orekit's batch
-least-squares residual tables): time, instrument, head, component, observed minus computed (deg),
-normalized residual (by the reading's own sigma) and the edit flag.
+"""Every reading's residual and the statistics per instrument and head, as batch least-squares estimators
+report them (GMAT's and Orekit's: epoch, type, observed, computed, O-C, weight and flag per
+measurement; count, mean, sigma, RMS and rejected per type): time (and its UTC label when the
+record is dated), instrument, head, component, observed, computed, O-C, sigma (deg), normalized
+residual (O-C by the reading's own sigma), the edit flag and its reason. Rows sorted by time.
 """
 
 from __future__ import annotations
@@ -11,9 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ggfit.io.ephemeris import utc_after
 from ggfit.support.files import write_text
 
-COLUMNS = ("time_s", "instrument", "head", "component", "o_minus_c_deg", "normalized", "edited")
+COLUMNS = ("time_s", "instrument", "head", "component", "observed_deg", "computed_deg", "o_minus_c_deg", "sigma_deg",
+           "normalized", "edited", "reason")
+UTC_COLUMN = "time_utc"  # after time_s when the record has an epoch
 
 
 @dataclass(frozen=True)
@@ -27,10 +32,14 @@ class ResidualTable:
     o_minus_c_deg: np.ndarray
     normalized: np.ndarray
     edited: np.ndarray  # bool
+    observed_deg: np.ndarray | None = None  # the reading; computed = observed - O-C
+    sigma_deg: np.ndarray | None = None  # the reading's own 1-sigma
+    reason: np.ndarray | None = None  # why a reading is edited ("" if kept)
 
     @classmethod
-    def build(cls, readings, normalized, edited=None) -> ResidualTable:
-        """From a record's Readings and its normalized residuals (reading - prediction) / sigma."""
+    def build(cls, readings, normalized, edited=None, reason: str = "edited") -> ResidualTable:
+        """From a record's Readings and its normalized residuals (reading - prediction) / sigma; reason: what the
+        edited readings are told."""
         normalized = np.asarray(normalized, dtype=float)[: readings.count]
         times, names, heads, comps = [], [], [], []
         for g in readings.groups:
@@ -39,88 +48,131 @@ class ResidualTable:
             names += [g.key[0]] * (k * dim)
             heads.append(np.full(k * dim, g.key[1]))
             comps.append(np.tile(np.arange(1, dim + 1), k))
-        sigma_deg = np.degrees(readings.stacked()[1])
+        values, sigmas = readings.stacked()
+        sigma_deg = np.degrees(sigmas)
         edited = np.zeros(len(normalized), bool) if edited is None else np.asarray(edited, bool)
         return cls(np.concatenate(times), np.array(names), np.concatenate(heads), np.concatenate(comps),
-                   normalized * sigma_deg, normalized, edited)
+                   normalized * sigma_deg, normalized, edited, np.degrees(values), sigma_deg,
+                   np.where(edited, reason, ""))
 
     def __len__(self) -> int:
         return len(self.time_s)
 
+    @property
+    def computed_deg(self) -> np.ndarray:
+        return self.observed_deg - self.o_minus_c_deg
+
+    def order(self) -> np.ndarray:
+        """Row indices sorted by time (stable: instrument, head and component order kept within a time)."""
+        return np.argsort(self.time_s, kind="stable")
+
     def statistics(self) -> list[dict]:
-        """Per instrument and head: count, RMS residual (deg) and RMS normalized residual of the kept
-        readings, edited count."""
+        """Per instrument and head, over the kept readings: count (all), mean, sigma (sample standard deviation) and
+        RMS of O-C (deg), mean and RMS of the normalized residual; and how many were edited."""
         out = []
         keys = dict.fromkeys(zip(self.instrument.tolist(), self.head.tolist()))
         for name, head in keys:
             rows = (self.instrument == name) & (self.head == head)
             kept = rows & ~self.edited
+            res = self.o_minus_c_deg[kept]
             out.append({
                 "instrument": name, "head": int(head), "count": int(np.sum(rows)),
-                "rms_deg": _rms(self.o_minus_c_deg[kept]), "rms_normalized": _rms(self.normalized[kept]),
+                "mean_deg": _mean(res), "sigma_deg": _std(res), "rms_deg": _rms(res),
+                "mean_normalized": _mean(self.normalized[kept]), "rms_normalized": _rms(self.normalized[kept]),
                 "edited": int(np.sum(rows & self.edited)),
             })
         return out
 
     def edited_rows(self) -> list[dict]:
-        return [self.row(i) for i in np.flatnonzero(self.edited)]
+        return [self.row(i) for i in self.order() if self.edited[i]]
 
     def row(self, i: int) -> dict:
         return {
             "time_s": float(self.time_s[i]), "instrument": str(self.instrument[i]), "head": int(self.head[i]),
-            "component": int(self.component[i]), "o_minus_c_deg": float(self.o_minus_c_deg[i]),
-            "normalized": float(self.normalized[i]), "edited": bool(self.edited[i]),
+            "component": int(self.component[i]), "observed_deg": float(self.observed_deg[i]),
+            "computed_deg": float(self.computed_deg[i]), "o_minus_c_deg": float(self.o_minus_c_deg[i]),
+            "sigma_deg": float(self.sigma_deg[i]), "normalized": float(self.normalized[i]),
+            "edited": bool(self.edited[i]), "reason": str(self.reason[i]),
         }
 
     def to_json(self) -> dict:
-        """Columns as lists (compact for thousands of readings) and the statistics."""
-        return {
-            "columns": {name: getattr(self, name).tolist() for name in COLUMNS},
-            "statistics": self.statistics(),
-        }
+        """Columns as lists, sorted by time (compact for thousands of readings), and the statistics."""
+        order = self.order()
+        columns = {name: getattr(self, name)[order].tolist() for name in COLUMNS}
+        return {"columns": columns, "statistics": self.statistics()}
 
-    def csv_text(self) -> str:
-        out = io.StringIO()
-        writer = csv.writer(out, lineterminator="\n")
-        writer.writerow(COLUMNS)
-        for i in range(len(self)):
+    def csv_rows(self, epoch=None) -> list[list]:
+        """The CSV's rows, sorted by time; with the record's epoch, the UTC label of each time after time_s."""
+        order = self.order()
+        labels = utc_after(epoch, self.time_s[order]) if epoch is not None and len(self) else None
+        rows = []
+        for j, i in enumerate(order):
             r = self.row(i)
-            writer.writerow([f"{r['time_s']:.6f}", r["instrument"], r["head"], r["component"],
-                             f"{r['o_minus_c_deg']:.6f}", f"{r['normalized']:.6f}", int(r["edited"])])
-        return out.getvalue()
+            rows.append([f"{r['time_s']:.6f}", *([labels[j]] if labels else []), r["instrument"], r["head"],
+                         r["component"], f"{r['observed_deg']:.6f}", f"{r['computed_deg']:.6f}",
+                         f"{r['o_minus_c_deg']:.6f}", f"{r['sigma_deg']:.6f}", f"{r['normalized']:.6f}",
+                         int(r["edited"]), r["reason"]])
+        return rows
+
+    def csv_text(self, epoch=None) -> str:
+        return _csv([header(epoch is not None), *self.csv_rows(epoch)])
+
+
+def header(dated: bool) -> list:
+    """The CSV's columns: time_s, time_utc when dated, then the rest of COLUMNS."""
+    return [COLUMNS[0], *([UTC_COLUMN] if dated else []), *COLUMNS[1:]]
+
+
+def _csv(rows) -> str:
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerows(rows)
+    return out.getvalue()
+
+
+def _mean(values) -> float:
+    return float(np.mean(values)) if len(values) else float("nan")
+
+
+def _std(values) -> float:
+    return float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")
 
 
 def _rms(values) -> float:
     return float(np.sqrt(np.mean(np.square(values)))) if len(values) else float("nan")
 
 
-def write_residuals_csv(path, tables) -> None:
-    """One CSV of every record's residuals (a `record` column first when there are several)."""
+def write_residuals_csv(path, tables, epochs=None) -> None:
+    """One CSV of every record's residuals, sorted by time (a `record` column first when there are several);
+    epochs: each record's epoch or None; time_utc appears when every record is dated."""
     tables = list(tables)
+    epochs = list(epochs) if epochs is not None else [None] * len(tables)
+    dated = bool(epochs) and all(e is not None for e in epochs)
     if len(tables) == 1:
-        write_text(path, tables[0].csv_text())
+        write_text(path, _csv([header(dated), *tables[0].csv_rows(epochs[0] if dated else None)]))
         return
-    lines = ["record," + ",".join(COLUMNS)]
-    for k, table in enumerate(tables):
-        lines += [f"{k + 1},{line}" for line in table.csv_text().splitlines()[1:]]
-    write_text(path, "\n".join(lines) + "\n")
+    rows = [["record", *header(dated)]]
+    for k, (table, epoch) in enumerate(zip(tables, epochs)):
+        rows += [[k + 1, *row] for row in table.csv_rows(epoch if dated else None)]
+    write_text(path, _csv(rows))
 
 
 def statistics_report(tables) -> str:
     """The report's residual section: per record (several), instrument and head; the edited readings."""
     tables = list(tables)
-    lines = ["[[Residuals]] (kept readings; O-C = observed minus computed)",
-             "    record instrument head  count   rms O-C deg   rms normalized  edited"]
+    lines = ["[[Residuals]] (kept readings; O-C = observed minus computed, deg)",
+             "    record instrument head  count    mean O-C   sigma O-C     rms O-C  rms normalized  edited"]
     for k, table in enumerate(tables):
         for s in table.statistics():
-            lines.append(f"    {k + 1:<6} {s['instrument']:<10} {s['head']:>4}  {s['count']:>5}   {s['rms_deg']:>11.4f}"
-                         f"   {s['rms_normalized']:>14.3f}  {s['edited']:>6}")
+            lines.append(f"    {k + 1:<6} {s['instrument']:<10} {s['head']:>4}  {s['count']:>5}  {s['mean_deg']:>+10.4f}"
+                         f"  {s['sigma_deg']:>10.4f}  {s['rms_deg']:>10.4f}  {s['rms_normalized']:>14.3f}"
+                         f"  {s['edited']:>6}")
     edited = [(k, r) for k, table in enumerate(tables) for r in table.edited_rows()]
     if edited:
         lines.append(f"[[Edited readings]] ({len(edited)})")
         for k, r in edited:
             lines.append(f"    record {k + 1} t = {r['time_s']:.1f} s {r['instrument']} head {r['head']} "
-                         f"angle {r['component']}: O-C {r['o_minus_c_deg']:+.3f} deg ({r['normalized']:+.1f} sigma)")
+                         f"angle {r['component']}: O-C {r['o_minus_c_deg']:+.3f} deg ({r['normalized']:+.1f} sigma; "
+                         f"{r['reason']})")
     return "\n".join(lines)
 
 
