@@ -145,3 +145,22 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["--version"])
     assert stop.value.code == 0 and capsys.readouterr().out.startswith("ggfit ")
+
+
+def test_report_gives_degrees_of_freedom_and_correlations_above_the_users_threshold(fits, capsys):
+    out, _, d = fits
+    capsys.readouterr()
+    shown = {}
+    for threshold in ("0.05", "0.5", "0.999"):
+        assert main(["fit", "--case", "I", "--observations", str(d / "bad.csv"), "--min-correlation", threshold]) == 0
+        report = capsys.readouterr().out
+        dof = out["edited"]["n_readings"] - out["edited"]["editing"]["edited"] - len(out["edited"]["unknowns"])
+        assert f"degrees of freedom= {dof} " in report
+        section = report.split("[[Correlations]]")[1].split("[[")[0]
+        assert f"(|C| >= {float(threshold):g})" in section
+        values = [abs(float(line.split("=")[1])) for line in section.splitlines() if "C(" in line]
+        assert all(v >= float(threshold) for v in values)
+        shown[threshold] = len(values)
+    assert shown["0.05"] > shown["0.5"] > shown["0.999"]
+    assert main(["fit", "--case", "I", "--min-correlation", "1.5"]) == 2
+    assert "--min-correlation" in capsys.readouterr().err

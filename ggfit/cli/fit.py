@@ -12,6 +12,7 @@ from ggfit.cli._arguments import (
     case_argument,
     check_outputs,
     command,
+    float_in,
     input_paths,
     positive_float,
     positive_int,
@@ -69,6 +70,8 @@ def add_fit(subparsers) -> None:
     p.add_argument("--no-consider", action="store_true",
                    help="skip the consider covariance (the satellite's [tolerances]; the report's 'consider +/-' "
                    "and the JSON's consider block, which predict's default bands use)")
+    p.add_argument("--min-correlation", type=float_in(0.0, 1.0, "|C|"), default=0.5, metavar="C",
+                   help="list the pairs of unknowns whose correlation |C| is at least C in the report; default 0.5")
     p.add_argument("--edit-sigma", default="3", metavar="K|off",
                    help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
                    "until the edited set settles; off fits every reading; default 3")
@@ -132,7 +135,7 @@ def _run_fit(args) -> int:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
     run = _fit_run(args, cases, instruments, options, edit_sigma)
     result = run.result
-    print(fit_report(result), file=sys.stderr if args.json == "-" else sys.stdout)
+    print(fit_report(result, min_correlation=args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = run.provenance(cases, instruments, args.seed, args.observations, args.unknowns, args.initial_state,
                                 args.method, edit_sigma)
     write_json(args.json, fit_json(result, run.fitter.z_names(), provenance))

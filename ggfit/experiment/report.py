@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ggfit.estimation.fit import FitResult
 from ggfit.io.residuals import statistics_report
 from ggfit.model.unknowns import UNKNOWNS
 
-CORRELATION_SHOWN = 0.9
+MIN_CORRELATION = 0.5  # the default |C| from which `ggfit fit --min-correlation` lists a pair
 ANGLES = ("roll", "pitch", "yaw")
 
 
@@ -16,15 +18,25 @@ def _error_cells(e: dict, key: str) -> str:
     return ", ".join(f"{e[key][n]:.4f}" for n in ANGLES)
 
 
-def fit_report(result: FitResult, truth=None) -> str:
+def degrees_of_freedom(result: FitResult) -> int:
+    """Kept readings less the estimated quantities (chosen unknowns and, when free, initial states): the
+    denominator of the reduced chi-square."""
+    edited = int((result.extra.get("editing") or {}).get("edited", 0))
+    return result.n_readings - edited - int(np.shape(result.covariance)[0])
+
+
+def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRELATION) -> str:
     """Estimate +- stderr (and the consider sd) per unknown (display units of the table of unknowns; no stderr
-    unless converged), the considered values' largest shares, the attitude's 1-sigma, correlations above 0.9,
-    chi-square, iterations, time; per record for a joint fit; the attitude error where a truth is known."""
+    unless converged), the considered values' largest shares, the attitude's 1-sigma, correlations with |C| at or
+    above min_correlation, chi-square and its degrees of freedom, iterations, time; per record for a joint fit;
+    the attitude error where a truth is known."""
     lines = [
         "[[Fit]]", f"    method            = {result.method} (initial state: {result.initial_state})",
         f"    status            = {result.status}", f"    message           = {result.message}",
         f"    iterations        = {result.iterations}", f"    wall time         = {result.wall_s:.3f} s",
-        f"    readings          = {result.n_readings}", f"    chi-square        = {2 * result.cost:.4f}",
+        f"    readings          = {result.n_readings}",
+        f"    degrees of freedom= {degrees_of_freedom(result)} (kept readings less estimated quantities)",
+        f"    chi-square        = {2 * result.cost:.4f}",
         f"    reduced chi-square= {result.reduced_chi2:.4f}", "[[Unknowns]]",
     ]
     consider_sd = result.consider_stderr
@@ -46,9 +58,9 @@ def fit_report(result: FitResult, truth=None) -> str:
     for a in range(k):
         for b in range(a + 1, k):
             c = result.correlation[a, b]
-            if result.converged and math.isfinite(c) and abs(c) > CORRELATION_SHOWN:
+            if result.converged and math.isfinite(c) and abs(c) >= min_correlation:
                 pairs.append((abs(c), UNKNOWNS[result.selection[a]].name, UNKNOWNS[result.selection[b]].name, c))
-    lines.append(f"[[Correlations]] (|C| > {CORRELATION_SHOWN})")
+    lines.append(f"[[Correlations]] (|C| >= {min_correlation:g})")
     for _, na, nb, c in sorted(pairs, reverse=True):
         lines.append(f"    C({na}, {nb}) = {c:+.4f}")
     if not pairs:
