@@ -47,7 +47,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
 from ggfit.model.perturbed import draw, true_unknowns
 from ggfit.model.satellite import ACTUAL, ASSUMED, Satellite
-from ggfit.model.unknowns import NAMES, parse_unknowns
+from ggfit.model.unknowns import NAMES, UNKNOWNS, parse_unknowns
 from ggfit.simulation.observe import read_instruments, schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
@@ -346,11 +346,11 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     true = true_values(spec.truth, result.selection)
     consider_se = result.consider_stderr if spec.consider else None
     for j, i in enumerate(result.selection):
-        name = NAMES[i]
-        row[f"est_{name}"] = float(result.params[i])
-        row[f"se_{name}"] = float(result.stderr[i])
+        name, factor = NAMES[i], UNKNOWNS[i].factor
+        row[value_column("est", i)] = float(result.params[i]) * factor
+        row[value_column("se", i)] = float(result.stderr[i]) * factor
         if consider_se is not None:
-            row[f"cse_{name}"] = float(consider_se[i])
+            row[value_column("cse", i)] = float(consider_se[i]) * factor
         if true is not None and math.isfinite(true[j]):
             row[f"z_{name}"] = float((result.params[i] - true[j]) / result.stderr[i])
             if consider_se is not None:
@@ -385,8 +385,19 @@ def columns(spec: CampaignSpec) -> list[str]:
     prefixes += ["z"] if spec.has_truth_vector else []
     prefixes += ["zc"] if spec.consider and spec.has_truth_vector else []
     for prefix in prefixes:
-        names += [f"{prefix}_{NAMES[i]}" for i in chosen]
+        names += [value_column(prefix, i) for i in chosen]
     return [*names, *TIMING_COLUMNS]
+
+
+UNIT_SUFFIX = {"deg": "_deg", "m": "_m", "Wb m": "_wb_m", "kg m^2": "_kg_m2", "N m/rad": "_n_m_per_rad",
+               "N m s/rad": "_n_m_s_per_rad", "1": ""}
+SCALED_PREFIXES = ("est", "se", "cse")  # in the display unit of the table of unknowns, named in the column
+
+
+def value_column(prefix: str, i: int) -> str:
+    """The column of unknown i under prefix: est_alpha_1_deg, se_d_2_m, cse_m_3_wb_m; z_ and zc_ are ratios."""
+    suffix = UNIT_SUFFIX[UNKNOWNS[i].unit] if prefix in SCALED_PREFIXES else ""
+    return f"{prefix}_{NAMES[i]}{suffix}"
 
 
 def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
@@ -396,9 +407,14 @@ def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
 
 
 def row_values(row: dict, prefix: str, n_params: int = 9) -> np.ndarray:
-    """A table row's prefix_ columns (est, se, cse, z, zc) over the first n_params unknowns; NaN where empty."""
-    return np.array([float(row[f"{prefix}_{n}"]) if row.get(f"{prefix}_{n}", "") != "" else np.nan
-                     for n in NAMES[:n_params]])
+    """A table row's prefix_ columns (est, se, cse, z, zc) over the first n_params unknowns, in SI; NaN where
+    empty."""
+    out = []
+    for i in range(n_params):
+        text = row.get(value_column(prefix, i), "")
+        factor = UNKNOWNS[i].factor if prefix in SCALED_PREFIXES else 1.0
+        out.append(float(text) / factor if text != "" else np.nan)
+    return np.array(out)
 
 
 class Table:

@@ -197,7 +197,7 @@ def test_a_joint_fit_of_a_hidden_satellite_with_consider_equals_the_twin_fit(tmp
     estimate, stderr = campaign.row_estimate(row)
     assert np.all(np.abs(estimate - own.params[:9]) / own.stderr[:9] < 0.01)
     np.testing.assert_allclose(stderr, own.stderr[:9], rtol=1e-3)
-    consider = np.array([float(row[f"cse_{n}"]) for n in campaign.NAMES[:9]])
+    consider = campaign.row_values(row, "cse")  # SI, from the columns in display units
     np.testing.assert_allclose(consider, own.consider_stderr[:9], rtol=1e-3)
     z = np.array([float(row[f"z_{n}"]) for n in campaign.NAMES[:9]])
     np.testing.assert_allclose(z, (own.params[:9] - true_unknowns(hidden)) / own.stderr[:9], atol=0.02)
@@ -241,3 +241,21 @@ def test_a_hidden_draw_that_is_not_a_satellite_refuses_its_rows_and_the_campaign
     assert rows["hidden:5"]["status"].startswith("refused: truth hidden:5: the drawn satellite is not physical")
     assert rows["assumed"]["converged"] == "1"
     assert "not converged (1): refused: truth hidden:5" in campaign.summary(list(rows.values()))
+
+
+def test_estimate_columns_name_their_units_in_the_reports_degrees(uninterrupted):
+    import csv
+    import math
+
+    import numpy as np
+
+    out, rows = uninterrupted
+    header = next(csv.reader(out.read_text().splitlines()))
+    for name in ("est_alpha_1_deg", "se_alpha_3_deg", "est_d_2_m", "se_m_3_wb_m"):
+        assert name in header
+    assert not any(h in header for h in ("est_alpha_1", "se_alpha_1", "est_d_1"))
+    row = next(r for r in rows if str(r["converged"]) == "1")
+    alpha_deg = float(row["est_alpha_3_deg"])
+    assert campaign.row_values(row, "est")[2] == pytest.approx(math.radians(alpha_deg), rel=1e-12)
+    assert 0.0 < float(row["se_alpha_1_deg"]) < 1.0  # deg: a sun fit's stderr, radians would read 0.00x
+    assert np.all(np.isfinite(campaign.row_estimate(row)[1]))
