@@ -143,3 +143,38 @@ def test_a_dated_records_residuals_carry_utc_labels(dated):
     gaps = [abs((datetime.fromisoformat(r["time_utc"]) - datetime.fromisoformat(x)).total_seconds())
             for r, x in zip(rows, labels)]
     assert max(gaps) <= 2e-6 and [r["time_utc"] for r in rows] == sorted(r["time_utc"] for r in rows)
+
+
+def test_a_24_h_prediction_of_a_users_dated_record_has_no_truth_and_draws_the_bands(dated, capsys):
+    """A fit of a record read from a file has no truth: predict reports the attitude and its bands, not an error
+    against a simulation, and its figure draws the attitude with its 1- and 2-sigma bands."""
+    from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
+
+    capsys.readouterr()
+    argv = ["predict", "--fit", str(dated / "fit.json"), "--case", "I", "--hours", "24", "--bands", "noise",
+            "--json", str(dated / "pred24.json"), "--plot", str(dated / "pred24.png")]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "no truth given" in out and "err" not in out and "in_1sigma" not in out and "truth" not in out.split(";")[0]
+    pred = json.loads((dated / "pred24.json").read_text())
+    assert pred["truth"] is None and "rms_deg" not in pred and "inside_1sigma" not in pred
+    assert pred["hours"] == pytest.approx(24.0) and all(v > 0 for v in pred["mean_sigma_deg"].values())
+    assert (dated / "pred24.png").stat().st_size > 0
+    fitted = load_fit(dated / "fit.json")
+    case = case_at_epoch(CASES["I"], EPOCH)
+    p = predict(fitted, case, prediction_times(case, fitted, "steady", 2.0, 20), bands="noise", truth_satellite=None)
+    fig = prediction_figure(p)
+    for ax, name in zip(fig.axes, ("roll", "pitch", "yaw")):
+        assert ax.get_ylabel() == f"{name} (deg)"
+        bands = [c for c in ax.collections if c.get_label() in ("1-sigma", "2-sigma")]
+        assert len(bands) == 2
+        assert any(c.get_label() == "fitted record" for c in ax.patches)  # the data span, shaded
+
+
+def test_a_simulated_fit_is_predicted_against_the_truth_ggfit_made(tmp_path, capsys):
+    assert main(["fit", "--case", "I", "--json", str(tmp_path / "fit.json")]) == 0
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(tmp_path / "fit.json"), "--case", "I", "--hours", "2", "--no-bands",
+                 "--json", str(tmp_path / "p.json")]) == 0
+    assert "against the truth actual" in capsys.readouterr().out
+    assert json.loads((tmp_path / "p.json").read_text())["truth"] == "actual"

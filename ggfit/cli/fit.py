@@ -138,6 +138,7 @@ def _run_fit(args) -> int:
     print(fit_report(result, min_correlation=args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = run.provenance(cases, instruments, args.seed, args.observations, args.unknowns, args.initial_state,
                                 args.method, edit_sigma)
+    provenance["truth_satellite"] = None if args.observations else args.truth_satellite
     write_json(args.json, fit_json(result, run.fitter.z_names(), provenance))
     if not result.converged:
         why = result.status.removeprefix("failed: ")

@@ -21,6 +21,7 @@ from ggfit.cli._arguments import (
     truth_satellite_argument,
     write_json,
 )
+from ggfit.experiment.pipeline import satellite_label
 from ggfit.io import config
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
@@ -46,7 +47,10 @@ def add_predict(subparsers) -> None:
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     bending_argument(p)
     truth_satellite_argument(p)
-    p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
+    p.set_defaults(truth_satellite=None)  # no truth unless given, or the fit's record was simulated by ggfit
+    p.add_argument("--plot", metavar="PATH",
+                   help="write roll, pitch, yaw against time as PNG: with a truth the errors and their 1-sigma band "
+                   "(the paper's figure 7), without one the predicted attitude with its 1- and 2-sigma bands")
     p.add_argument("--json", metavar="PATH|-",
                    help="write the summary and the attitude over time as JSON to PATH, or '-' for stdout")
     p.add_argument("--csv", metavar="PATH", help="write the predicted attitude and its 1-sigma over time (deg) as CSV")
@@ -55,13 +59,28 @@ def add_predict(subparsers) -> None:
     aem_arguments(p)
 
 
+def truth_of(given: str | None, fit_path) -> str | None:
+    """The truth satellite to compare with: the one given, else the one ggfit simulated for the fit's record (its
+    provenance: no observations file; 'actual' for a fit JSON that does not name it), else None."""
+    import json
+
+    if given is not None:
+        return given
+    provenance = json.loads(Path(fit_path).read_text(encoding="utf-8")).get("provenance") or {}
+    if provenance and not provenance.get("observations"):
+        return provenance.get("truth_satellite") or "actual"
+    return None
+
+
 def _run_predict(args) -> int:
-    """predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth
+    """predict the attitude with a fitted satellite (from 'ggfit fit --json'), with its bands
 
     Propagate the fitting model (Table 1 assumed) with the fitted unknowns in a sun-orbit geometry:
     steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
     truth; continue starts from the fit's final state at the fit's final time (same geometry). The
-    truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's consider covariance (or with
+    prediction is compared with a truth only when there is one: --truth-satellite, or the satellite ggfit
+    simulated for the fit's record (a fit without --observations); a fit of a record of one's own gives
+    the predicted attitude and its bands. 1-sigma bands propagate the fit's consider covariance (or with
     --bands noise its noise covariance) by finite differences of the steady attitude.
     """
     from ggfit.experiment.fit_file import fit_epoch
@@ -76,9 +95,11 @@ def _run_predict(args) -> int:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     case = case_at_epoch(config.resolve_case(args.case), epoch)
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
+    truth = truth_of(args.truth_satellite, args.fit)
     pred = predict(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
                    truth_physics=truth_physics(args),
-                   truth_satellite=config.resolve_satellite(args.truth_satellite))
+                   truth_satellite=None if truth is None else config.resolve_satellite(truth),
+                   truth_label=None if truth is None else satellite_label(truth))
     if args.json != "-":
         print(pred.text())
     write_json(args.json, pred.to_json())
@@ -89,6 +110,7 @@ def _run_predict(args) -> int:
     if args.plot:
         from ggfit.experiment.plots import save_figure
 
-        fig = prediction_figure(pred, f"case {case.name}: predicted minus true attitude ({args.mode})")
+        what = "predicted minus true attitude" if pred.truth is not None else "predicted attitude"
+        fig = prediction_figure(pred, f"case {case.name}: {what} ({args.mode})")
         write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0

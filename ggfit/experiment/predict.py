@@ -89,6 +89,7 @@ class FittedSatellite:
     final_state: np.ndarray | None = None
     final_time_s: float | None = None
     consider: Consider | None = None  # the fit's consider analysis, what the consider bands need
+    data_span_s: tuple | None = None  # (first, last) reading time of a one-record fit, s
 
     @classmethod
     def from_result(cls, result) -> FittedSatellite:
@@ -101,6 +102,8 @@ class FittedSatellite:
             result.x_nodes[-1].copy() if one else None,  # a joint fit has no one final state (its JSON neither)
             float(result.t_s[-1]) if one else None,
             None if result.consider is None else Consider.from_analysis(result.consider, k),
+            _span(result.extra.get("residual_tables", ())[0].time_s) if one and result.extra.get("residual_tables")
+            else None,
         )
 
     @classmethod
@@ -125,6 +128,13 @@ class FittedSatellite:
             raise GGFitError(f"fit JSON: {missing} among the unknowns but not among the parameters")
         s = sd[list(selection)]
         final = data.get("final_state")
+        residuals = data.get("residuals") or []
+        span = None
+        if len(residuals) == 1:
+            try:
+                span = _span(residuals[0]["columns"]["time_s"])
+            except (KeyError, TypeError, ValueError):
+                span = None
         return cls(
             params,
             selection,
@@ -132,7 +142,14 @@ class FittedSatellite:
             None if final is None else np.array(final, float).ravel(),
             data.get("final_time_s"),
             consider,
+            span,
         )
+
+
+def _span(times) -> tuple | None:
+    t = np.asarray(times, dtype=float)
+    t = t[np.isfinite(t)]
+    return (float(t.min()), float(t.max())) if t.size else None
 
 
 def _checked_fit(fitted: FittedSatellite) -> FittedSatellite:
@@ -180,15 +197,21 @@ class Prediction:
     t_s: np.ndarray
     period_s: float
     predicted: np.ndarray  # (N, 8)
-    truth: np.ndarray  # (N, 8)
+    truth: np.ndarray | None  # (N, 8), or None: a user's record, no truth to compare with
     sigma_deg: np.ndarray  # (N, 3) 1-sigma of roll, pitch, yaw from the fit's covariance
     bands: str = "noise"  # which covariance: noise, consider, or none
+    truth_label: str | None = None  # the satellite simulated as the truth, when there is one
+    data_span_s: tuple | None = None  # (first, last) reading time of the fitted record, s
 
     @property
-    def error_deg(self) -> np.ndarray:
-        return angle_error_deg(self.predicted, self.truth)
+    def error_deg(self) -> np.ndarray | None:
+        return None if self.truth is None else angle_error_deg(self.predicted, self.truth)
 
     def summary(self) -> dict:
+        """Against a truth: the errors and how often they fall inside the bands; without one: the predicted attitude
+        and its bands (mean and largest 1-sigma)."""
+        if self.truth is None:
+            return self._attitude_summary()
         e = self.error_deg
         pointing = np.hypot(e[:, 0], e[:, 1])
         banded = bool(np.all(np.isfinite(self.sigma_deg)))  # False when bands were skipped
@@ -207,6 +230,19 @@ class Prediction:
                 n: (float(np.mean(np.abs(e[:, i]) <= 2.0 * self.sigma_deg[:, i])) if banded else None)
                 for i, n in enumerate(ANGLES)
             },
+        }
+
+    def _attitude_summary(self) -> dict:
+        a = np.degrees(self.predicted[:, :3])
+        banded = bool(np.all(np.isfinite(self.sigma_deg)))
+        return {
+            "mean_deg": {n: float(np.mean(a[:, i])) for i, n in enumerate(ANGLES)},
+            "min_deg": {n: float(np.min(a[:, i])) for i, n in enumerate(ANGLES)},
+            "max_deg": {n: float(np.max(a[:, i])) for i, n in enumerate(ANGLES)},
+            "mean_sigma_deg": {n: (float(np.mean(self.sigma_deg[:, i])) if banded else None)
+                               for i, n in enumerate(ANGLES)},
+            "max_sigma_deg": {n: (float(np.max(self.sigma_deg[:, i])) if banded else None)
+                              for i, n in enumerate(ANGLES)},
         }
 
     def attitude_columns(self) -> dict:
@@ -229,6 +265,7 @@ class Prediction:
             "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s),
             "bands": self.bands,
             "band_method": BAND_METHODS[self.bands],
+            "truth": self.truth_label,
             **self.summary(),
             "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
                          for k, v in self.attitude_columns().items()},
@@ -236,12 +273,12 @@ class Prediction:
 
     def text(self) -> str:
         s = self.summary()
+        head = (f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), "
+                f"{self.mode}, {(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points")
+        if self.truth is None:
+            return self._attitude_text(head, s)
         lines = [
-            (
-                f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), "
-                f"{self.mode}, "
-                f"{(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points"
-            ),
+            head + f"; against the truth {self.truth_label or 'simulated'}",
             f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}",
         ]
         for n in ANGLES:
@@ -254,6 +291,17 @@ class Prediction:
         if self.bands != "none":
             inside = ", ".join(f"{n} {s['inside_2sigma'][n]:.2f}" for n in ANGLES if s["inside_2sigma"][n] is not None)
             lines.append(f"bands: {self.bands}; fraction inside 2-sigma: {inside}")
+        return "\n".join(lines)
+
+
+    def _attitude_text(self, head: str, s: dict) -> str:
+        lines = [head + "; no truth given: the predicted attitude (deg)",
+                 f"{'angle':<8}{'mean_deg':>10}{'min_deg':>10}{'max_deg':>10}{'mean_1sigma':>12}{'max_1sigma':>12}"]
+        for n in ANGLES:
+            sd, top = s["mean_sigma_deg"][n], s["max_sigma_deg"][n]
+            lines.append(f"{n:<8}{s['mean_deg'][n]:>10.4f}{s['min_deg'][n]:>10.4f}{s['max_deg'][n]:>10.4f}"
+                         + (f"{sd:>12.4f}{top:>12.4f}" if sd is not None else f"{'-':>12}{'-':>12}"))
+        lines.append(f"bands: {self.bands}" + ("" if self.bands == "none" else f" ({BAND_METHODS[self.bands]})"))
         return "\n".join(lines)
 
 
@@ -304,9 +352,9 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
 
 
 def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
-            truth_physics=None, truth_satellite=ACTUAL) -> Prediction:
+            truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None) -> Prediction:
     """Propagate the fitted satellite on t_s in `case` and compare with the truth there (truth_physics: default
-    simulate's; truth_satellite: default Table 1 actual, any Satellite, issue 14 section 5).
+    simulate's; truth_satellite: default Table 1 actual, any Satellite; None: no truth, the attitude and its bands).
 
     bands: "consider" (True: consider when the fit has a consider analysis, else noise), "noise", or False.
     """
@@ -331,10 +379,12 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
             fitting_model_for(case, fitted.params),
             fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params,
         )[1:]
-    truth = simulate(truth_satellite, case, t_s, physics=truth_physics).x
+    truth = None if truth_satellite is None else simulate(truth_satellite, case, t_s, physics=truth_physics).x
+    if truth is not None and truth_label is None:
+        truth_label = "actual" if truth_satellite is ACTUAL else "given"
     sigma = attitude_sigma(case, fitted, t_s, bands=bands) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma,
-                      bands or "none")
+                      bands or "none", truth_label if truth is not None else None, fitted.data_span_s)
 
 
 def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,
@@ -350,37 +400,58 @@ def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: floa
     return np.linspace(start, start + hours * 3600.0, count)
 
 
+THRESHOLD_DEG = 0.1  # the paper's accuracy goal, drawn on the error panels (figure 7)
+
+
 def prediction_figure(pred: Prediction, title: str = ""):
-    """The paper's figure 7: predicted minus true roll, pitch, yaw (deg) with the 1-sigma band."""
+    """Roll, pitch, yaw against hours from the start of the prediction, the fitted record's span shaded. With a
+    truth, the paper's figure 7: predicted minus true with the 1-sigma band and the +-0.1 deg goal; without one, the
+    predicted attitude with its 1- and 2-sigma bands."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8, 6), layout="constrained")
+    fig = Figure(figsize=(8, 6.5), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 1, sharex=True)
     hours = (pred.t_s - pred.t_s[0]) / 3600.0
     e = pred.error_deg
-    for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
-        if np.all(np.isfinite(pred.sigma_deg[:, col])):
-            ax.fill_between(
-                hours,
-                -pred.sigma_deg[:, col],
-                pred.sigma_deg[:, col],
-                color="C1",
-                alpha=0.25,
-                lw=0,
-                label="1-sigma from the fit",
-            )
-        ax.plot(hours, e[:, col], lw=0.8, color="C0", label="predicted - true")
-        ax.axhline(0.1, color="0.6", lw=0.6, ls="--")
-        ax.axhline(-0.1, color="0.6", lw=0.6, ls="--")
-        ax.set_ylabel(f"{name} error, deg")
+    for col, (ax, name) in enumerate(zip(axes, ANGLES)):
+        _shade_data_span(ax, pred, hours)
+        sd = pred.sigma_deg[:, col]
+        banded = bool(np.all(np.isfinite(sd)))
+        if e is not None:
+            if banded:
+                ax.fill_between(hours, -sd, sd, color="C1", alpha=0.3, lw=0, label="1-sigma from the fit")
+            ax.plot(hours, e[:, col], lw=0.8, color="C0", label="predicted - true")
+            for sign in (1.0, -1.0):
+                ax.axhline(sign * THRESHOLD_DEG, color="0.4", lw=0.7, ls="--",
+                           label=f"+-{THRESHOLD_DEG:g} deg goal" if sign > 0 else None)
+            ax.set_ylabel(f"{name} error (deg)")
+        else:
+            a = np.degrees(pred.predicted[:, col])
+            if banded:
+                ax.fill_between(hours, a - 2 * sd, a + 2 * sd, color="C0", alpha=0.15, lw=0, label="2-sigma")
+                ax.fill_between(hours, a - sd, a + sd, color="C0", alpha=0.35, lw=0, label="1-sigma")
+            ax.plot(hours, a, lw=0.9, color="C0", label="predicted")
+            ax.set_ylabel(f"{name} (deg)")
         ax.grid(alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize="small")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", fontsize="small", ncol=len(labels), frameon=False)
     axes[-1].set_xlabel("hours from the start of the prediction")
+    axes[-1].set_xlim(hours[0], hours[-1])
     if title:
         fig.suptitle(title)
     return fig
+
+
+def _shade_data_span(ax, pred: Prediction, hours) -> None:
+    """The fitted record's span, where it falls inside the prediction."""
+    if pred.data_span_s is None:
+        return
+    a, b = ((np.asarray(pred.data_span_s) - pred.t_s[0]) / 3600.0).tolist()
+    a, b = max(a, hours[0]), min(b, hours[-1])
+    if b > a:
+        ax.axvspan(a, b, color="0.88", lw=0, label="fitted record", zorder=0)
 
 
 __all__ = ["BANDS", "MODES", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit", "predict",
