@@ -164,3 +164,30 @@ def test_report_gives_degrees_of_freedom_and_correlations_above_the_users_thresh
     assert shown["0.05"] > shown["0.5"] > shown["0.999"]
     assert main(["fit", "--case", "I", "--min-correlation", "1.5"]) == 2
     assert "--min-correlation" in capsys.readouterr().err
+
+
+def test_fit_figure_scales_residuals_to_the_kept_readings_with_a_colour_per_channel(fits):
+    """The 20 deg outlier is clipped to the frame edge and marked; each head and angle has its own colour and legend
+    entry; the fitted attitude carries its 1-sigma band."""
+    from ggfit.estimation.editing import fit_with_editing
+    from ggfit.experiment.plots import fit_figure
+    from ggfit.experiment.twin import fit_observations
+    from ggfit.io.record import read_record
+    from ggfit.model.cases import CASES
+
+    _, _, d = fits
+    result = fit_with_editing(fit_observations([CASES["I"]], [read_record(d / "bad.csv")], ("sun",)))
+    tables = result.extra["residual_tables"]
+    fig = fit_figure(result, tables, [CASES["I"].orbit.period_s])
+    sun_ax, attitude_ax = fig.axes[0], fig.axes[1]
+    kept = tables[0].o_minus_c_deg[~tables[0].edited]
+    low, high = sun_ax.get_ylim()
+    assert low <= kept.min() and kept.max() <= high and high - low < 3.0 * np.ptp(kept)  # not the 20 deg outlier
+    labels = [line.get_label() for line in sun_ax.get_lines()]
+    channels = {(h, c) for h, c in zip(tables[0].head.tolist(), tables[0].component.tolist())}
+    assert sum(label.startswith("head ") for label in labels) == len(channels) > 2
+    colours = {line.get_color() for line in sun_ax.get_lines() if line.get_label().startswith("head ")}
+    assert len(colours) == len(channels)
+    clipped = next(line for line in sun_ax.get_lines() if line.get_label().startswith("edited, beyond the frame"))
+    assert np.all(np.isin(clipped.get_ydata(), (low, high)))
+    assert sum(c.get_label() == "1-sigma" for c in attitude_ax.collections) == 1
