@@ -153,8 +153,9 @@ _SCHEMA: dict[type, dict[str, object]] = {
     Case: {
         "name": _Text("label used in outputs"),
         "orbit": _Table(Orbit, "circular orbit"),
-        "sun": _Table(Sun, "the sun, fixed during the data span"),
-        "field": _Table(Field, "centred tilted dipole, DGRF 1970 (optional table)"),
+        "sun": _Table(Sun, "the sun, fixed during the data span; a dated record takes the sun of its dates"),
+        "field": _Table(Field, "centred tilted dipole, DGRF 1970 (optional table); a dated record takes the IGRF "
+                        "dipole and Greenwich angle of its epoch unless the dipole here is changed"),
     },
 }
 
