@@ -10,6 +10,7 @@ from pathlib import Path
 
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from ggfit.estimation.fit import FitOptions, FitResult
+from ggfit.experiment.fit_file import fit_truth
 from ggfit.experiment.pipeline import observed_record
 from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times
 from ggfit.experiment.predict import predict as predict_fitted
@@ -121,17 +122,21 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a Fit (or a fit JSON path) over hours in case (default the fit's own geometry); bands: True
-    (consider when the fit has it, else noise), "consider", "noise" or False."""
+    (consider when the fit has it, else noise), "consider", "noise" or False. Compared with the truth (Table 1
+    actual) only when ggfit simulated the fit's record; a fit of a record of one's own has none."""
     if isinstance(fitted, Fit):
         satellite, geometry = FittedSatellite.from_result(fitted.result), fitted.case
+        truth = "actual" if fitted.truth is not None else None
     else:
-        satellite, geometry = load_fit(fitted), None
+        satellite, geometry, truth = load_fit(fitted), None, fit_truth(fitted)
     if case is not None:
         geometry = case if isinstance(case, Case) else config.resolve_case(case)
     if geometry is None:
         raise GGFitError("predict a fit JSON in a given case: case=")
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
-    return Predicted(predict_fitted(satellite, geometry, t, mode, bands=bands))
+    truth_satellite = None if truth is None else config.resolve_satellite(truth)
+    return Predicted(predict_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
+                                    truth_label=truth))
 
 
 __all__ = ["Fit", "Predicted", "fit", "observe", "predict"]

@@ -59,19 +59,6 @@ def add_predict(subparsers) -> None:
     aem_arguments(p)
 
 
-def truth_of(given: str | None, fit_path) -> str | None:
-    """The truth satellite to compare with: the one given, else the one ggfit simulated for the fit's record (its
-    provenance: no observations file; 'actual' for a fit JSON that does not name it), else None."""
-    import json
-
-    if given is not None:
-        return given
-    provenance = json.loads(Path(fit_path).read_text(encoding="utf-8")).get("provenance") or {}
-    if provenance and not provenance.get("observations"):
-        return provenance.get("truth_satellite") or "actual"
-    return None
-
-
 def _run_predict(args) -> int:
     """predict the attitude with a fitted satellite (from 'ggfit fit --json'), with its bands
 
@@ -83,7 +70,7 @@ def _run_predict(args) -> int:
     the predicted attitude and its bands. 1-sigma bands propagate the fit's consider covariance (or with
     --bands noise its noise covariance) by finite differences of the steady attitude.
     """
-    from ggfit.experiment.fit_file import fit_epoch
+    from ggfit.experiment.fit_file import fit_epoch, fit_truth
     from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
     from ggfit.io.aem import aem_text
     from ggfit.io.dates import case_at_epoch
@@ -95,7 +82,7 @@ def _run_predict(args) -> int:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     case = case_at_epoch(config.resolve_case(args.case), epoch)
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
-    truth = truth_of(args.truth_satellite, args.fit)
+    truth = args.truth_satellite or fit_truth(args.fit)
     pred = predict(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
                    truth_physics=truth_physics(args),
                    truth_satellite=None if truth is None else config.resolve_satellite(truth),

@@ -82,6 +82,15 @@ def fit_epoch(path):
     return None if len(epochs) != 1 or epochs[0] is None else parse_epoch_utc(epochs[0])
 
 
+def fit_truth(path) -> str | None:
+    """The truth satellite of a fit JSON whose record ggfit simulated (provenance without observations; 'actual'
+    when the file does not name it), or None for a fit of a record read from a file: nothing to compare with."""
+    provenance = json.loads(Path(path).read_text(encoding="utf-8")).get("provenance") or {}
+    if provenance and not provenance.get("observations"):
+        return provenance.get("truth_satellite") or "actual"
+    return None
+
+
 def check_schema(data: dict) -> None:
     """Refuse a fit JSON of a schema this ggfit does not know."""
     schema = data.get("schema_version", 1) if isinstance(data, dict) else None
@@ -90,4 +99,4 @@ def check_schema(data: dict) -> None:
                          f"({', '.join(map(str, KNOWN_SCHEMAS))})")
 
 
-__all__ = ["SCHEMA_VERSION", "check_schema", "covariance_json", "fit_epoch", "fit_json", "ggfit_version", "sha256_text"]
+__all__ = ["SCHEMA_VERSION", "check_schema", "covariance_json", "fit_epoch", "fit_json", "fit_truth", "ggfit_version", "sha256_text"]
