@@ -86,7 +86,8 @@ def _channel_label(name: str, head: int, component: int) -> str:
 
 def _residual_panel(ax, tables, periods_s, name: str) -> None:
     """O-C of one instrument: a colour per channel (head and angle) and record, the axis scaled to the kept readings;
-    edited readings drawn as red crosses at their value, or clipped to the frame edge (open triangles) beyond it."""
+    edited readings drawn as red crosses at their value, or clipped to the frame edge (open triangles) beyond it;
+    the band of +-1 sigma of a reading (the median of the kept readings' own)."""
     several = len(tables) > 1
     kept_values = np.concatenate([t.o_minus_c_deg[(t.instrument == name) & ~t.edited] for t in tables])
     if kept_values.size:
@@ -119,6 +120,10 @@ def _residual_panel(ax, tables, periods_s, name: str) -> None:
         if np.any(beyond):
             ax.plot(t_cut[beyond], np.full(int(np.sum(beyond)), edge), marker, ms=7, mfc="none", color="red",
                     ls="none", clip_on=False, label=f"edited, beyond the frame ({int(np.sum(beyond))})")
+    sigmas = np.concatenate([t.sigma_deg[(t.instrument == name) & ~t.edited] for t in tables])
+    if sigmas.size:
+        sd = float(np.median(sigmas))
+        ax.axhspan(-sd, sd, color="0.9", lw=0, zorder=0, label=f"+-1 sigma of a reading (median, {sd:.2g} deg)")
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.set_ylim(low, high)
     ax.set_ylabel(f"{name} O-C (deg)")
