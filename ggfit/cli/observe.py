@@ -14,6 +14,7 @@ from ggfit.cli._arguments import (
 from ggfit.experiment import pipeline
 from ggfit.io import config
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
+from ggfit.support.errors import GGFitError
 from ggfit.support.files import check_output
 
 
@@ -27,6 +28,9 @@ def add_observe(subparsers) -> None:
     p.add_argument("--epoch", metavar="UTC",
                    help="ISO 8601 UTC date of t = 0 (e.g. 1970-03-21T00:00:00): the sun and the Greenwich angle "
                    "from the date, written as epoch_utc in the record; default the case's fixed sunline")
+    p.add_argument("--truth-field", default="dipole", choices=("dipole", "igrf"),
+                   help="the truth's magnetic field: the case's dipole (default; the IGRF dipole of --epoch) or, "
+                   "with --epoch, the full IGRF-14 field to degree 13 at the epoch")
 
 
 def _run_observe(args) -> int:
@@ -47,8 +51,17 @@ def _run_observe(args) -> int:
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
     check_output(args.out, "--out", input_paths(args))
+    physics = truth_physics(args)
+    if args.truth_field == "igrf":
+        from dataclasses import replace
+
+        from ggfit.io.geomagnetic import igrf_coefficients
+
+        if epoch is None:
+            raise GGFitError("--truth-field igrf needs --epoch (the IGRF is a field of a date)")
+        physics = replace(physics, field_coefficients=igrf_coefficients(epoch))
     record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
-                                             truth_physics(args), epoch)
+                                             physics, epoch)
     write_record(record, args.out)
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
     print(record_summary(record, truth, instruments))

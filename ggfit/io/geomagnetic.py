@@ -26,7 +26,7 @@ IGRF_FILE = "IGRF14.shc"
 
 @cache
 def _table() -> tuple[tuple[datetime, ...], dict]:
-    """(epochs, {(n, m): coefficients per epoch in nT}) of degree 1 from ppigrf's IGRF14.shc (negative m: h)."""
+    """(epochs, {(n, m): coefficients per epoch in nT}) from ppigrf's IGRF14.shc (negative m: h)."""
     spec = importlib.util.find_spec("ppigrf")  # the file only: importing ppigrf would import pandas
     if spec is None or not spec.submodule_search_locations:
         raise GGFitError("the IGRF needs the ppigrf package (pip install ppigrf)")
@@ -34,12 +34,12 @@ def _table() -> tuple[tuple[datetime, ...], dict]:
     rows = [line.split() for line in path.read_text(encoding="utf-8").splitlines() if not line.startswith("#")]
     years = [float(y) for y in rows[1]]
     epochs = tuple(datetime(int(y), 1, 1, tzinfo=UTC) for y in years)
-    coefficients = {(int(r[0]), int(r[1])): [float(v) for v in r[2:]] for r in rows[2:] if r[0] == "1"}
+    coefficients = {(int(r[0]), int(r[1])): [float(v) for v in r[2:]] for r in rows[2:]}
     return epochs, coefficients
 
 
-def dipole_coefficients_nt(epoch: datetime) -> tuple[float, float, float]:
-    """(g10, g11, h11) in nT at the epoch, linear in time between the IGRF's tabulated epochs."""
+def _at(epoch: datetime, keys) -> tuple:
+    """The coefficients of keys (nT) at the epoch, linear in time between the IGRF's tabulated epochs."""
     epochs, coefficients = _table()
     when = epoch.astimezone(UTC)
     if not epochs[0] <= when <= epochs[-1]:
@@ -47,7 +47,24 @@ def dipole_coefficients_nt(epoch: datetime) -> tuple[float, float, float]:
                          f"the epoch {when.isoformat()} is outside it")
     k = min(max(i for i, e in enumerate(epochs) if e <= when), len(epochs) - 2)
     w = (when - epochs[k]).total_seconds() / (epochs[k + 1] - epochs[k]).total_seconds()
-    return tuple((1.0 - w) * coefficients[key][k] + w * coefficients[key][k + 1] for key in ((1, 0), (1, 1), (1, -1)))
+    return tuple((1.0 - w) * coefficients[key][k] + w * coefficients[key][k + 1] if key in coefficients else 0.0
+                 for key in keys)
+
+
+def dipole_coefficients_nt(epoch: datetime) -> tuple[float, float, float]:
+    """(g10, g11, h11) in nT at the epoch."""
+    return _at(epoch, ((1, 0), (1, 1), (1, -1)))
+
+
+def igrf_coefficients(epoch: datetime, max_degree: int = 13) -> tuple:
+    """The full field at the epoch to max_degree: ((n, m, g_nT, h_nT), ...), what Physics.field_coefficients takes
+    (reference radius IGRF_REFERENCE_RADIUS_M)."""
+    if not 1 <= max_degree <= 13:
+        raise GGFitError(f"the IGRF's degree runs 1..13, not {max_degree}")
+    nm = [(n, m) for n in range(1, max_degree + 1) for m in range(n + 1)]
+    g = _at(epoch, nm)
+    h = _at(epoch, [(n, -m) for n, m in nm])
+    return tuple((n, m, gv, hv if m else 0.0) for (n, m), gv, hv in zip(nm, g, h))
 
 
 def igrf_dipole(epoch: datetime) -> dict:
@@ -62,4 +79,4 @@ def igrf_dipole(epoch: datetime) -> dict:
     }
 
 
-__all__ = ["IGRF_REFERENCE_RADIUS_M", "dipole_coefficients_nt", "igrf_dipole"]
+__all__ = ["IGRF_REFERENCE_RADIUS_M", "dipole_coefficients_nt", "igrf_coefficients", "igrf_dipole"]

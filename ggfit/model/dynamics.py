@@ -60,6 +60,9 @@ class Physics:
     magnetic: bool = True
     damper_locked: bool = False
     shadow_width_m: float = FIT_SHADOW_WIDTH_M
+    # Beyond the paper, truth side: the full field of these Gauss coefficients ((n, m, g_nT, h_nT), ...; IGRF
+    # reference radius) in place of the case's dipole (environment.igrf_field_i; io.geomagnetic.igrf_coefficients).
+    field_coefficients: tuple = ()
 
 
 UNDISTURBED = Physics(solar_pressure=False, thermal_bending=False, magnetic=False)
@@ -211,7 +214,11 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         d_total = -(ca.DM(satellite.com_offset_m) + com_shift) + d_unknown
         torque += torque_at_centre + ca.cross(d_total, force)
     if physics.magnetic:
-        b_b = c_bi @ env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
+        if physics.field_coefficients:
+            b_i = env.igrf_field_i(t, r_hat_i, case.orbit.radius_m, case.field, physics.field_coefficients)
+        else:
+            b_i = env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
+        b_b = c_bi @ b_i
         torque += ca.cross((ca.DM(satellite.dipole_wb_m) + m_unknown) / c.MU0, b_b)
 
     j_total = j_main + j_bend + j_rod

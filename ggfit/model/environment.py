@@ -201,3 +201,52 @@ def cylinder_force_per_length(axis, sun, diameter_m: float, reflectivity: float)
 def sphere_force(sun, radius_m: float):
     """Solar force on an absorbing sphere (N): -P pi r^2 s, acting at its centre."""
     return -c.SOLAR_PRESSURE_N_M2 * math.pi * radius_m**2 * sun
+
+
+def _schmidt_factor(n: int, m: int) -> float:
+    """Schmidt semi-normalization of P_n^m: sqrt(2 (n-m)!/(n+m)!) for m > 0, 1 for m = 0 (no Condon-Shortley phase)."""
+    return 1.0 if m == 0 else math.sqrt(2.0 * math.factorial(n - m) / math.factorial(n + m))
+
+
+_FIELD_FUNCTIONS: dict = {}
+
+
+def _spherical_harmonic_field(coefficients: tuple, radius_m: float):
+    """ca.Function r_e (m, Earth-fixed) -> B_e (T) = -grad V of the Gauss coefficients ((n, m, g_nT, h_nT), ...).
+
+    V = a sum (a/r)^(n+1) S_nm P_n^(m)(z/r) (g C_m + h S_m) / r^m with C_m + i S_m = (x + i y)^m: the Schmidt
+    functions written as polynomials in x, y, z, so the field has no singularity at the poles.
+    """
+    key = (coefficients, radius_m)
+    if key not in _FIELD_FUNCTIONS:
+        r = ca.SX.sym("r_e", 3)
+        x, y, z = r[0], r[1], r[2]
+        rho = ca.sqrt(ca.sumsqr(r))
+        mu = z / rho
+        top = max(m for _, m, _, _ in coefficients)
+        cos_m, sin_m = [ca.SX(1.0)], [ca.SX(0.0)]
+        for _ in range(top):  # (x + i y)^m
+            cos_m.append(cos_m[-1] * x - sin_m[-1] * y)
+            sin_m.append(cos_m[-2] * y + sin_m[-1] * x)
+        potential = 0.0
+        for n, m, g, h in coefficients:
+            legendre_m = np.polynomial.legendre.Legendre.basis(n).deriv(m).convert(kind=np.polynomial.Polynomial)
+            poly = 0.0
+            for k, a_k in enumerate(legendre_m.coef):
+                poly += a_k * mu**k
+            potential += (radius_m * (radius_m / rho) ** (n + 1) * _schmidt_factor(n, m) * poly
+                          * (g * cos_m[m] + h * sin_m[m]) / rho**m)
+        _FIELD_FUNCTIONS[key] = ca.Function("igrf_field", [r], [-1e-9 * ca.gradient(potential, r)])
+    return _FIELD_FUNCTIONS[key]
+
+
+def igrf_field_i(t, r_hat_i, radius_m: float, field: Field, coefficients: tuple,
+                 reference_radius_m: float = 6371200.0):
+    """Full spherical-harmonic field (T) in i at the position radius_m r_hat_i: the Earth turns from the field's
+    Greenwich angle at the Earth's rate; coefficients ((n, m, g_nT, h_nT), ...) of reference radius a."""
+    angle = math.radians(field.greenwich_angle_deg) + c.EARTH_RATE_RAD_S * t
+    ca_, sa = ca.cos(angle), ca.sin(angle)
+    r_i = radius_m * r_hat_i
+    r_e = ca.vertcat(ca_ * r_i[0] + sa * r_i[1], -sa * r_i[0] + ca_ * r_i[1], r_i[2])
+    b_e = _spherical_harmonic_field(coefficients, reference_radius_m)(r_e)
+    return ca.vertcat(ca_ * b_e[0] - sa * b_e[1], sa * b_e[0] + ca_ * b_e[1], b_e[2])
