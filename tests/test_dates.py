@@ -44,6 +44,7 @@ def test_the_epoch_round_trips_through_observe_fit_and_predict(dated):
     pred = json.loads((dated / "pred.json").read_text())
     rows = list(csv.DictReader((dated / "pred.csv").read_text().splitlines()))
     assert len(rows) == pred["points"] == len(pred["attitude"]["time_s"])
+    assert list(rows[0])[:2] == ["time_s", "time_utc"] and rows[0]["time_utc"] == "1970-03-21T00:00:00.000000"
     assert float(rows[-1]["yaw_deg"]) == pytest.approx(pred["attitude"]["yaw_deg"][-1], abs=1e-12)
     meta, angles = _aem_angles_deg(dated / "pred.aem")
     assert meta["start_time"] == "1970-03-21T00:00:00.000000"
@@ -178,3 +179,16 @@ def test_a_simulated_fit_is_predicted_against_the_truth_ggfit_made(tmp_path, cap
                  "--json", str(tmp_path / "p.json")]) == 0
     assert "against the truth actual" in capsys.readouterr().out
     assert json.loads((tmp_path / "p.json").read_text())["truth"] == "actual"
+
+
+def test_aem_version_1_and_the_object_names_from_the_command_line(dated, capsys):
+    from aem_readers import read_v1
+
+    path = dated / "v1.aem"
+    assert main(["predict", "--fit", str(dated / "fit.json"), "--case", "I", "--hours", "1", "--no-bands",
+                 "--aem", str(path), "--aem-version", "1", "--object-name", "GGSAT 1", "--object-id", "1969-041A"]) == 0
+    capsys.readouterr()
+    meta, epochs, angles = read_v1(path)
+    assert (meta.object_name, meta.object_id) == ("GGSAT 1", "1969-041A") and path.read_text().startswith(
+        "CCSDS_AEM_VERS = 1.0\n")
+    assert epochs[0] == "1970-03-21T00:00:00.000000" and angles.shape[1] == 3

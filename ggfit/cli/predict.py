@@ -91,7 +91,7 @@ def _run_predict(args) -> int:
         print(pred.text())
     write_json(args.json, pred.to_json())
     if args.csv:
-        write_text(args.csv, pred.attitude_csv())
+        write_text(args.csv, pred.attitude_csv(epoch))
     if args.aem:
         write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch, **aem_options(args)))
     if args.plot:

@@ -33,6 +33,7 @@ import numpy as np
 from ggfit.estimation.fit import fitting_model_for
 from ggfit.experiment.fit_file import check_schema
 from ggfit.experiment.twin import angle_error_deg
+from ggfit.io.ephemeris import utc_after
 from ggfit.model.cases import Case
 from ggfit.model.dynamics import N_STATES
 from ggfit.model.equilibrium import params_equilibrium
@@ -252,11 +253,15 @@ class Prediction:
         out.update({f"{n}_sigma_deg": self.sigma_deg[:, i] for i, n in enumerate(ANGLES)})
         return out
 
-    def attitude_csv(self) -> str:
+    def attitude_csv(self, epoch=None) -> str:
+        """The attitude columns as CSV; with the fit's epoch, each time's UTC label (leap seconds counted) after time_s."""
         columns = self.attitude_columns()
-        lines = [",".join(columns)]
-        for row in zip(*columns.values()):
-            lines.append(",".join("" if not math.isfinite(v) else repr(float(v)) for v in row))
+        labels = utc_after(epoch, self.t_s) if epoch is not None else None
+        names = list(columns)
+        lines = [",".join(names[:1] + (["time_utc"] if labels else []) + names[1:])]
+        for k, row in enumerate(zip(*columns.values())):
+            cells = ["" if not math.isfinite(v) else repr(float(v)) for v in row]
+            lines.append(",".join(cells[:1] + ([labels[k]] if labels else []) + cells[1:]))
         return "\n".join(lines) + "\n"
 
     def to_json(self) -> dict:
