@@ -177,7 +177,7 @@ def test_fit_figure_scales_residuals_to_the_kept_readings_with_a_colour_per_chan
 
     _, _, d = fits
     result = fit_with_editing(fit_observations([CASES["I"]], [read_record(d / "bad.csv")], ("sun",)))
-    tables = result.extra["residual_tables"]
+    tables = result.residual_tables
     fig = fit_figure(result, tables, [CASES["I"].orbit.period_s])
     sun_ax, attitude_ax = fig.axes[0], fig.axes[1]
     kept = tables[0].o_minus_c_deg[~tables[0].edited]

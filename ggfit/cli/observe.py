@@ -7,9 +7,9 @@ from ggfit.cli._arguments import (
     case_argument,
     command,
     input_paths,
+    physics_of,
     record_arguments,
     satellite_argument,
-    truth_physics,
 )
 from ggfit.experiment import pipeline
 from ggfit.io import config
@@ -51,7 +51,7 @@ def _run_observe(args) -> int:
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
     check_output(args.out, "--out", input_paths(args))
-    physics = truth_physics(args)
+    physics = physics_of(args)
     if args.truth_field == "igrf":
         from dataclasses import replace
 

@@ -103,8 +103,7 @@ class FittedSatellite:
             result.x_nodes[-1].copy() if one else None,  # a joint fit has no one final state (its JSON neither)
             float(result.t_s[-1]) if one else None,
             None if result.consider is None else Consider.from_analysis(result.consider, k),
-            _span(result.extra.get("residual_tables", ())[0].time_s) if one and result.extra.get("residual_tables")
-            else None,
+            _span(result.residual_tables[0].time_s) if one and result.residual_tables else None,
         )
 
     @classmethod

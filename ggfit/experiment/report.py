@@ -21,7 +21,7 @@ def _error_cells(e: dict, key: str) -> str:
 def degrees_of_freedom(result: FitResult) -> int:
     """Kept readings less the estimated quantities (chosen unknowns and, when free, initial states): the
     denominator of the reduced chi-square."""
-    edited = int((result.extra.get("editing") or {}).get("edited", 0))
+    edited = result.editing.edited if result.editing is not None else 0
     return result.n_readings - edited - int(np.shape(result.covariance)[0])
 
 
@@ -69,7 +69,7 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
         lines += _consider_lines(result)
     if result.converged:
         lines += _attitude_sigma_lines(result)
-    for warning in result.extra.get("warnings", ()):
+    for warning in result.warnings:
         lines.append(f"[[Warning]] {warning}")
     if len(result.records) > 1:
         lines.append("[[Records]]")
@@ -86,8 +86,8 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
         lines.append("              roll     pitch    yaw")
         for key in ("rms", "max"):
             lines.append(f"    {key:<6}  " + "  ".join(f"{e[key][n]:.4f}" for n in ANGLES))
-    if "residual_tables" in result.extra:
-        lines.append(statistics_report(result.extra["residual_tables"]))
+    if result.residual_tables:
+        lines.append(statistics_report(result.residual_tables))
     return "\n".join(lines)
 
 

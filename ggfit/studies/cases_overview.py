@@ -27,13 +27,13 @@ from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.observability import ObservabilityReport, report_from_fitter
 from ggfit.experiment.predict import FittedSatellite, Prediction, predict
-from ggfit.experiment.twin import record_error_deg, with_truth
+from ggfit.experiment.twin import compare, record_error_deg, truth_states
 from ggfit.model.cases import CASES, Case
 from ggfit.model.environment import is_sunlit
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ggfit.simulation.observe import observe, schedule
+from ggfit.simulation.observe import schedule, simulate_record
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 from ggfit.studies.first_estimates_table import PAPER as PAPER_FIRST_ESTIMATES
 from ggfit.support.errors import GGFitError
@@ -87,7 +87,7 @@ class CaseRun:
 
 def run_case(case: Case, count: int) -> CaseRun:
     """Record, observability at p = 0, and the steady nine-unknown multiple-shooting fit of one case."""
-    record, _ = observe(ACTUAL, case, INSTRUMENTS, SEED, count)
+    record, _ = simulate_record(ACTUAL, case, INSTRUMENTS, SEED, count)
     readings = readings_from_record(record, INSTRUMENTS)
     times = schedule(case, count)
     in_shadow = int(np.sum(~is_sunlit(case, times)))
@@ -99,7 +99,7 @@ def run_case(case: Case, count: int) -> CaseRun:
         result = fitter.run()
     except GGFitError as exc:  # refused as unobservable: report, do not fit
         return CaseRun(case, count, sun, in_shadow, reading_sd, obs, None, str(exc), None, None)
-    result, (truth_x,) = with_truth(result, [case])
+    result, (truth_x,) = compare(result, truth_states([case]))
     err = record_error_deg(result.only, truth_x)
     return CaseRun(
         case, count, sun, in_shadow, reading_sd, obs, result, "", err,
