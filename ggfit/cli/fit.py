@@ -140,8 +140,7 @@ def _run_fit(args) -> int:
         print(f"ggfit: note: {note}", file=sys.stderr)
     print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = run.provenance(args.seed, args.observations, args.unknowns, args.initial_state, args.method,
-                                edit_sigma)
-    provenance["truth_satellite"] = None if args.observations else args.truth_satellite
+                                edit_sigma, args.truth_satellite)
     write_json(args.json, run.to_json(provenance))
     if not result.converged:
         why = result.status.removeprefix("failed: ")

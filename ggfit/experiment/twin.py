@@ -246,11 +246,14 @@ class TwinFit:
         sources = self.sources or (None,) * len(self.observations)
         return [sha256_text(format_record(o) if s is None else s) for o, s in zip(self.observations, sources)]
 
-    def provenance(self, seed, observations, unknowns: str, initial_state: str, method: str, edit_sigma) -> dict:
-        """What the fit JSON records of how the fit was made (seed None for records read from files)."""
+    def provenance(self, seed, observations, unknowns: str, initial_state: str, method: str, edit_sigma,
+                   truth_satellite: str | None = None) -> dict:
+        """What the fit JSON records of how the fit was made (seed and truth_satellite, the satellite simulated as
+        the truth, None for records read from files)."""
         epochs = self.epochs or (None,) * len(self.cases)
         return {"cases": [c.name for c in self.cases], "instruments": list(self.instruments),
                 "seed": None if observations else seed, "observations": observations,
+                "truth_satellite": None if observations else truth_satellite,
                 "unknowns": unknowns, "initial_state": initial_state, "method": method,
                 "edit_sigma": edit_sigma, "record_sha256": self.record_sha256(),
                 "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
