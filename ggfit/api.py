@@ -11,6 +11,7 @@ from pathlib import Path
 
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
 from ggfit.estimation.fit import FitOptions
+from ggfit.experiment.fit_file import fit_truth
 from ggfit.experiment.pipeline import observed_record, prediction_case
 from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times
 from ggfit.experiment.predict import predict as predict_fitted
@@ -97,11 +98,17 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
     record's epoch; a case given is moved to that epoch too); bands: True (consider when the fit has it,
-    else noise), "consider", "noise" or False."""
-    satellite = FittedSatellite.from_result(fitted.result) if isinstance(fitted, TwinFit) else load_fit(fitted)
+    else noise), "consider", "noise" or False. Compared with the truth (Table 1 actual, or the fit JSON's truth
+    satellite) only when ggfit simulated the fit's record; a fit of a record of one's own has none."""
+    if isinstance(fitted, TwinFit):
+        satellite, truth = FittedSatellite.from_result(fitted.result), "actual" if fitted.truths is not None else None
+    else:
+        satellite, truth = load_fit(fitted), fit_truth(fitted)
     geometry, _ = prediction_case(fitted, case)
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
-    return Predicted(predict_fitted(satellite, geometry, t, mode, bands=bands))
+    truth_satellite = None if truth is None else config.resolve_satellite(truth)
+    return Predicted(predict_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
+                                    truth_label=truth))
 
 
 __all__ = ["Predicted", "TwinFit", "fit", "observe", "predict"]

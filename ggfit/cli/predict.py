@@ -1,4 +1,4 @@
-"""``ggfit predict``: propagate a fitted satellite (a fit JSON), with 1-sigma bands, against the truth."""
+"""``ggfit predict``: propagate a fitted satellite (a fit JSON) with 1-sigma bands, against a truth when there is one."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ from ggfit.cli._arguments import (
     MAX_HOURS,
     MAX_POINTS_PER_ORBIT,
     MAX_START_HOURS,
+    aem_arguments,
+    aem_options,
     bending_argument,
     case_argument,
     check_outputs,
@@ -19,6 +21,7 @@ from ggfit.cli._arguments import (
     truth_satellite_argument,
     write_json,
 )
+from ggfit.experiment.pipeline import satellite_label
 from ggfit.io import config
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
@@ -44,23 +47,30 @@ def add_predict(subparsers) -> None:
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     bending_argument(p)
     truth_satellite_argument(p)
-    p.add_argument("--plot", metavar="PATH", help="write the errors against time (the paper's figure 7) as PNG")
+    p.set_defaults(truth_satellite=None)  # no truth unless given, or the fit's record was simulated by ggfit
+    p.add_argument("--plot", metavar="PATH",
+                   help="write roll, pitch, yaw against time as PNG: with a truth the errors and their 1-sigma band "
+                   "(the paper's figure 7), without one the predicted attitude with its 1- and 2-sigma bands")
     p.add_argument("--json", metavar="PATH|-",
                    help="write the summary and the attitude over time as JSON to PATH, or '-' for stdout")
     p.add_argument("--csv", metavar="PATH", help="write the predicted attitude and its 1-sigma over time (deg) as CSV")
     p.add_argument("--aem", metavar="PATH",
                    help="write the predicted attitude as a CCSDS AEM (KVN, UTC); needs a fit of a record with an epoch")
+    aem_arguments(p)
 
 
 def _run_predict(args) -> int:
-    """predict the attitude with a fitted satellite (from 'ggfit fit --json') and compare with the truth
+    """predict the attitude with a fitted satellite (from 'ggfit fit --json'), with its bands
 
     Propagate the fitting model (Table 1 assumed) with the fitted unknowns in the fit's own geometry
     at its record's epoch, or in --case (at that epoch too): steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
     truth; continue starts from the fit's final state at the fit's final time (same geometry). The
-    truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's consider covariance (or with
+    prediction is compared with a truth only when there is one: --truth-satellite, or the satellite ggfit
+    simulated for the fit's record (a fit without --observations); a fit of a record of one's own gives
+    the predicted attitude and its bands. 1-sigma bands propagate the fit's consider covariance (or with
     --bands noise its noise covariance) by finite differences of the steady attitude.
     """
+    from ggfit.experiment.fit_file import fit_truth
     from ggfit.experiment.pipeline import prediction_case
     from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
     from ggfit.io.aem import aem_text
@@ -71,19 +81,22 @@ def _run_predict(args) -> int:
     if args.aem and epoch is None:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
+    truth = args.truth_satellite or fit_truth(args.fit)
     pred = predict(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
                    truth_physics=physics_of(args),
-                   truth_satellite=config.resolve_satellite(args.truth_satellite))
+                   truth_satellite=None if truth is None else config.resolve_satellite(truth),
+                   truth_label=None if truth is None else satellite_label(truth))
     if args.json != "-":
         print(pred.text())
     write_json(args.json, pred.to_json())
     if args.csv:
-        write_text(args.csv, pred.attitude_csv())
+        write_text(args.csv, pred.attitude_csv(epoch))
     if args.aem:
-        write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch))
+        write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch, **aem_options(args)))
     if args.plot:
         from ggfit.experiment.plots import save_figure
 
-        fig = prediction_figure(pred, f"case {case.name}: predicted minus true attitude ({args.mode})")
+        what = "predicted minus true attitude" if pred.truth is not None else "predicted attitude"
+        fig = prediction_figure(pred, f"case {case.name}: {what} ({args.mode})")
         write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0
