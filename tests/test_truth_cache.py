@@ -70,3 +70,23 @@ def test_the_key_follows_the_code_that_computes_the_truth(tmp_path):
     assert sim.TruthCache().key("simulate", ACTUAL, CASES["I"], np.arange(3.0), code=(module,)) != key
     assert truths.key("simulate", ACTUAL, CASES["II"], np.arange(3.0), code=(module,)) != key
     assert all((sim._PACKAGE / name).is_file() for name in sim.TRUTH_MODULES)
+
+
+def test_a_warm_cache_gives_the_record_with_no_model_of_the_truth_built(tmp_path, monkeypatch):
+    from ggfit.simulation import observe as obs
+
+    monkeypatch.delenv(sim.ENV_NO_TRUTH_CACHE, raising=False)
+    case = CASES["I"]
+    built = []
+    real = obs.shared_model
+    for module in (obs, sim):
+        monkeypatch.setattr(module, "shared_model", lambda *a: built.append(a) or real(*a))
+    with compiled.settings(cache_dir=str(tmp_path)):
+        first, _ = obs.simulate_record(ACTUAL, case, ("sun",), 1, 12)
+        assert built  # cold: the truth's model simulated and read
+        built.clear()
+        for module in (obs, sim):  # a new process: an empty cache in memory, the files on disk
+            monkeypatch.setattr(module, "TRUTHS", sim.TruthCache())
+        again, _ = obs.simulate_record(ACTUAL, case, ("sun",), 1, 12)
+    assert not built
+    assert np.array_equal(again.angle_1_deg, first.angle_1_deg)

@@ -15,7 +15,7 @@ from ggfit.model.constants import MAX_OBSERVATIONS, OBSERVATION_ARC_RAD
 from ggfit.model.dynamics import shared_model
 from ggfit.model.environment import is_sunlit
 from ggfit.model.satellite import Satellite
-from ggfit.simulation.simulate import Trajectory, simulate, truth_physics
+from ggfit.simulation.simulate import TRUTHS, Trajectory, simulate, truth_physics
 from ggfit.support.errors import GGFitError
 
 
@@ -30,9 +30,15 @@ VARIANCES = {"b4": inst.boundary_error_variance, "exact": inst.uniform_normal_va
 
 
 def sun_in_body(satellite: Satellite, case: Case, truth: Trajectory) -> np.ndarray:
-    """(N, 3) unit sun vectors in the body frame along a truth trajectory."""
-    model = shared_model(satellite, case, truth_physics())
-    return np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
+    """(N, 3) unit sun vectors in the body frame along a truth trajectory, kept with the truth (`TRUTHS`: a warm
+    process builds no model of the truth)."""
+
+    def compute():
+        model = shared_model(satellite, case, truth_physics())
+        return np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
+
+    key = TRUTHS.key("sun_in_body", satellite, case, truth_physics(), truth.t_s, truth.x, code=(__file__,))
+    return TRUTHS.states(key, len(truth.t_s), compute, columns=3)
 
 
 def read_instruments(

@@ -143,19 +143,19 @@ class TruthCache:
         blobs += [self._code[f].encode() for f in files]
         return hashlib.sha256(b"\0".join(blobs)).hexdigest()
 
-    def states(self, key: str, rows: int, compute) -> np.ndarray:
-        """compute() -> (rows, 8) states, kept under key in memory and on disk (a copy each call)."""
-        return self._memory.get((key, rows), lambda: self._on_disk(key, rows, compute)).copy()
+    def states(self, key: str, rows: int, compute, columns: int = 8) -> np.ndarray:
+        """compute() -> (rows, columns) states, kept under key in memory and on disk (a copy each call)."""
+        return self._memory.get((key, rows), lambda: self._on_disk(key, (rows, columns), compute)).copy()
 
     @staticmethod
-    def _on_disk(key: str, rows: int, compute) -> np.ndarray:
+    def _on_disk(key: str, shape: tuple, compute) -> np.ndarray:
         if os.environ.get(ENV_NO_TRUTH_CACHE, "").strip() not in ("", "0"):
             return compute()
         path = cache_dir() / "truths" / f"{key[:40]}.npz"
         try:
             with np.load(io.BytesIO(path.read_bytes())) as data:
                 x = np.array(data["x"])
-                if x.shape == (rows, 8) and hashlib.sha256(x.tobytes()).hexdigest() == str(data["sha256"]):
+                if x.shape == shape and hashlib.sha256(x.tobytes()).hexdigest() == str(data["sha256"]):
                     return x
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
             pass
