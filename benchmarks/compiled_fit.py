@@ -36,6 +36,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.satellite import ACTUAL
 from ggfit.simulation.observe import simulate_record
+from ggfit.simulation.simulate import TRUTHS
 
 TARGETS = {
     "solve_s": 0.15,
@@ -241,7 +242,8 @@ def campaigns(args):
         compiled.kernels(fitting_model(CASES["I"]))  # warm cache, as a campaign's workers find it
         for label, off in (("truth simulated", "1"), ("truth cached", "")):
             os.environ["GGFIT_NO_TRUTH_CACHE"] = off
-            campaign._STATE.clear()
+            campaign.WORKSPACE.clear()
+            TRUTHS.clear()
             cpu = time.process_time()
             rows = campaign.run_campaign(
                 spec, os.path.join(folder, f"serial20{off}.csv"), scheduler="serial", progress=False
@@ -265,7 +267,8 @@ def campaigns(args):
             )
         os.environ.pop("GGFIT_NO_TRUTH_CACHE")
         big = campaign.CampaignSpec(seeds=tuple(range(1, args.cluster_fits + 1)), count=100)
-        campaign._STATE.clear()
+        campaign.WORKSPACE.clear()
+        TRUTHS.clear()
         start = time.perf_counter()
         campaign.run_campaign(big, os.path.join(folder, "serial40.csv"), scheduler="serial", progress=False)
         serial = time.perf_counter() - start

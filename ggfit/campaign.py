@@ -35,7 +35,7 @@ import sys
 import time
 import tomllib
 from collections import Counter
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -169,21 +169,39 @@ def parse_truths(text: str) -> tuple:
     return tuple(names)
 
 
-_HIDDEN: dict = {}  # per process: N -> perturbed.draw(ASSUMED, N)
+@dataclass
+class Workspace:
+    """What one process keeps between a campaign's fits (`WORKSPACE`; each Dask worker has its own).
+
+    The truths are in the one truth cache (`simulate.TRUTHS`), with their sun vectors and their
+    continuation to the nodes.
+    """
+
+    fitters: dict = field(default_factory=dict)  # (group, readings' layout) -> the built Fitter
+    pilots: dict = field(default_factory=dict)  # (group, pilot seed) -> its estimate (None if it failed)
+    hidden: dict = field(default_factory=dict)  # N -> perturbed.draw(ASSUMED, N), or why it is not physical
+
+    def clear(self) -> None:
+        """Forget everything, as a new process would."""
+        for kept in (self.fitters, self.pilots, self.hidden):
+            kept.clear()
+
+
+WORKSPACE = Workspace()
 
 
 def _hidden(name: str) -> tuple:
     """perturbed.draw(ASSUMED, N), once per process; GGFitError if the draw is not a physical satellite (a nearly
     planar one can draw moments that break the triangle inequality): its fits are rows "refused: ..."."""
-    number = int(name[len(HIDDEN):])
-    if number not in _HIDDEN:
+    number, hidden = int(name[len(HIDDEN):]), WORKSPACE.hidden
+    if number not in hidden:
         try:
-            _HIDDEN[number] = draw(ASSUMED, number)
+            hidden[number] = draw(ASSUMED, number)
         except GGFitError as exc:
-            _HIDDEN[number] = GGFitError(f"truth {name}: the drawn satellite is not physical: {exc}")
-    if isinstance(_HIDDEN[number], GGFitError):
-        raise _HIDDEN[number]
-    return _HIDDEN[number]
+            hidden[number] = GGFitError(f"truth {name}: the drawn satellite is not physical: {exc}")
+    if isinstance(hidden[number], GGFitError):
+        raise hidden[number]
+    return hidden[number]
 
 
 def check_truth_name(name: str) -> None:
@@ -269,18 +287,11 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
     return replace(spec, **{k: v for k, v in given.items() if v is not None})
 
 
-_STATE: dict = {}  # per process: truths, fitters and pilot estimates, by group
-
-
 def _truth(spec: FitSpec, case_name: str):
-    """(truth on the schedule, its sun vectors in the body frame) in one geometry: the truth from the process's
-    truth cache (`simulate.TRUTHS`), its sun vectors computed once per process."""
+    """(truth on the schedule, its sun vectors in the body frame) in one geometry, both from the truth cache."""
     case, satellite = CASES[case_name], truth_satellite(spec.truth)
     truth = simulate(satellite, case, schedule(case, spec.count))
-    key = ("sun_b", case_name, spec.count, spec.truth)
-    if key not in _STATE:
-        _STATE[key] = sun_in_body(satellite, case, truth)
-    return truth, _STATE[key]
+    return truth, sun_in_body(satellite, case, truth)
 
 
 def _truth_at(spec: FitSpec, case_name: str, t_s: np.ndarray) -> np.ndarray:
@@ -291,13 +302,13 @@ def _truth_at(spec: FitSpec, case_name: str, t_s: np.ndarray) -> np.ndarray:
 def _fitter(spec: FitSpec, readings) -> Fitter:
     """The group's built fit, reused while the readings have the same times and instruments."""
     layout = tuple((g.key, g.t_s.tobytes()) for r in readings for g in r.groups)
-    key = ("fitter", spec.group, layout)
-    if key not in _STATE:
+    key, fitters = (spec.group, layout), WORKSPACE.fitters
+    if key not in fitters:
         selection = parse_unknowns(spec.unknowns)
         options = FitOptions(unknowns=selection, initial_state=spec.initial_state, consider=spec.consider)
         models = [fitting_model(CASES[name], unknowns=selection) for name in spec.cases]
-        _STATE[key] = Fitter(models, list(readings), options)
-    return _STATE[key]
+        fitters[key] = Fitter(models, list(readings), options)
+    return fitters[key]
 
 
 def _readings(spec: FitSpec, seed: int) -> list:
@@ -314,15 +325,15 @@ def _pilot_estimate(spec: FitSpec):
     """The estimate of the group's first seed, fitted from zero (None if it failed): where the others start."""
     if spec.pilot_seed is None or spec.pilot_seed == spec.seed:
         return None
-    key = ("pilot", spec.group, spec.pilot_seed)
-    if key not in _STATE:
+    key, pilots = (spec.group, spec.pilot_seed), WORKSPACE.pilots
+    if key not in pilots:
         readings = _readings(spec, spec.pilot_seed)
         try:
             result = fit_readings(_fitter(spec, readings), [r.stacked() for r in readings])
-            _STATE[key] = result.params if result.converged else None
+            pilots[key] = result.params if result.converged else None
         except GGFitError:
-            _STATE[key] = None
-    return _STATE[key]
+            pilots[key] = None
+    return pilots[key]
 
 
 def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = None) -> dict:
@@ -340,7 +351,7 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)
     if spec.seed == spec.pilot_seed:
-        _STATE[("pilot", spec.group, spec.seed)] = result.params if result.converged else None
+        WORKSPACE.pilots[(spec.group, spec.seed)] = result.params if result.converged else None
     warnings = result.warnings or ("",)
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
                reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero",

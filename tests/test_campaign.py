@@ -6,6 +6,7 @@ import pytest
 
 from ggfit import campaign
 from ggfit.cli import main
+from ggfit.simulation.simulate import TRUTHS
 from ggfit.support.errors import GGFitError
 
 TINY = campaign.CampaignSpec(cases=("I",), instruments=("sun",), seeds=(1, 2, 3), count=40)
@@ -18,7 +19,8 @@ def _comparable(rows):
 
 def _fresh_process(monkeypatch):
     """Forget the built fits, truths and pilot estimates, as a new process would."""
-    monkeypatch.setattr(campaign, "_STATE", {})
+    monkeypatch.setattr(campaign, "WORKSPACE", campaign.Workspace())
+    TRUTHS.clear()
 
 
 @pytest.fixture(scope="module")

@@ -143,6 +143,10 @@ class TruthCache:
         blobs += [self._code[f].encode() for f in files]
         return hashlib.sha256(b"\0".join(blobs)).hexdigest()
 
+    def clear(self) -> None:
+        """Forget the truths in memory (those on disk stay), as a new process would."""
+        self._memory.clear()
+
     def states(self, key: str, rows: int, compute, columns: int = 8) -> np.ndarray:
         """compute() -> (rows, columns) states, kept under key in memory and on disk (a copy each call)."""
         return self._memory.get((key, rows), lambda: self._on_disk(key, (rows, columns), compute)).copy()
