@@ -1,9 +1,8 @@
 """ggfit: attitude estimation and prediction of the gravity-gradient satellite of NASA TN D-5592.
 
 The public face: what a notebook, a study or the command line imports. Most names load on first
-use (PEP 562). `ggfit.fit`, `ggfit.observe` and `ggfit.predict` are the notebook pipeline (api.py),
-imported at once: a submodule's first import would otherwise bind its name over the function's.
-The modules of those names are reached as `from ggfit.predict import predict`.
+use (PEP 562), the notebook pipeline `ggfit.fit`, `ggfit.observe` and `ggfit.predict` (api.py) too,
+so `python -m ggfit` installs its signal handlers before CasADi loads.
 """
 
 from importlib import import_module
@@ -42,6 +41,11 @@ _HOME = {
     "Prediction": "experiment.predict",
     "load_fit": "experiment.predict",
     "GGFitError": "support.errors",
+    "Fit": "api",
+    "Predicted": "api",
+    "fit": "api",
+    "observe": "api",
+    "predict": "api",
 }
 
 __all__ = [
@@ -99,6 +103,3 @@ def __getattr__(name):
 
 def __dir__():
     return __all__
-
-
-from ggfit.api import Fit, Predicted, fit, observe, predict

@@ -14,12 +14,14 @@ from ggfit.experiment.pipeline import observed_record
 from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times
 from ggfit.experiment.predict import predict as predict_fitted
 from ggfit.experiment.twin import fit_observations, twin_fit
-from ggfit.io import config
+from ggfit.io import checks, config
+from ggfit.io.checks import labelled
 from ggfit.io.dates import case_at_epoch, record_epoch
-from ggfit.io.ephemeris import parse_epoch_utc
 from ggfit.io.record import ObservationRecord, read_record
+from ggfit.io.record_checks import RecordLimits, check_record_for_fit, check_size_before_reading
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
+from ggfit.model.dynamics import N_STATES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import parse_unknowns
@@ -90,7 +92,8 @@ def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int 
             epoch: str | None = None, satellite=ACTUAL) -> ObservationRecord:
     """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it;
     epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date)."""
-    when = parse_epoch_utc(epoch) if epoch else None
+    seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
+    when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
     geometry = case_at_epoch(case if isinstance(case, Case) else config.resolve_case(case), when)
     return observed_record(satellite, geometry, _instruments(instruments), seed, count, epoch=when)[0]
 
@@ -100,9 +103,15 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
         count: int = MAX_OBSERVATIONS, consider: bool = True) -> Fit:
     """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
     with seed and count). case: the record's geometry (default the case its header names);
-    edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py)."""
+    edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py). The
+    values, the record and the simulated record's size are checked as `ggfit fit` checks them."""
+    edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
+    seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     options = _options(unknowns, method, initial_state, consider)
+    source = "the record"
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
+        source = str(record_or_case)
+        check_size_before_reading(source, RecordLimits())
         record_or_case = read_record(record_or_case)
     if isinstance(record_or_case, ObservationRecord):
         record = record_or_case
@@ -111,10 +120,13 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
             raise GGFitError("the record's header names no case: give case=")
         geometry = case_at_epoch(name if isinstance(name, Case) else config.resolve_case(name), record_epoch(record))
         chosen = _instruments(instruments) if instruments else record.instruments or _instruments(None)
+        n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
+        check_record_for_fit(record, source, geometry, n_unknowns, chosen, RecordLimits())
         result = fit_with_editing(fit_observations([geometry], [record], chosen, options), edit_sigma)
         return Fit(result, geometry, record)
     geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
-    twin = twin_fit([geometry], _instruments(instruments), options, count, seed, edit_sigma=edit_sigma)
+    twin = twin_fit([geometry], _instruments(instruments), options, count, seed, edit_sigma=edit_sigma,
+                    limits=RecordLimits())
     return Fit(twin.result, geometry, twin.observations[0], twin.truths[0])
 
 

@@ -30,18 +30,23 @@ import importlib.util
 import io
 import math
 import os
+import socket
 import sys
 import time
 import tomllib
+import zlib
 from collections import Counter
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
+from urllib.parse import urlsplit
 
 import numpy as np
 
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.twin import ANGLES, error_stats, record_error_deg, truth_from
+from ggfit.io import checks
+from ggfit.io.record_checks import RecordLimits, check_schedule_span
 from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
@@ -51,11 +56,14 @@ from ggfit.model.unknowns import NAMES, parse_unknowns
 from ggfit.simulation.observe import read_instruments, schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
+from ggfit.support.runtime import check_interrupted
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(ASSUMED, N)
 AXES = ANGLES
 TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
+CONNECT_TIMEOUT_S = 5  # a scheduler's address that answers nothing in this time is refused
+CHECK_COLUMN = "row_crc32"  # the table's last column: CRC-32 of the rest of the line (Table)
 # A local cluster's workers are forked from this process on Linux, so they start with casadi, ggfit, the compiled
 # model and each group's built fit already loaded (this process fits each group's first seed before it starts the
 # cluster): 0.3 s to a working cluster of two against 2.0 s spawned, and no worker builds a problem (issue 10).
@@ -108,23 +116,31 @@ class CampaignSpec:
     consider: bool = False
 
     def __post_init__(self):
+        """Every value checked by the checks the command line and the API use (io.checks), each named."""
         if isinstance(self.truth, str):
             object.__setattr__(self, "truth", parse_truths(self.truth))
+        for name, check in (("cases", lambda v: checks.names(v, "case")),
+                            ("instruments", lambda v: checks.names(v, "instrument set")
+                             if isinstance(v, (list, tuple)) else (v,)),
+                            ("unknowns", lambda v: checks.names(v, "unknown set") if isinstance(v, (list, tuple))
+                             else (v,)),
+                            ("seeds", checks.seeds), ("count", checks.count), ("consider", checks.flag)):
+            object.__setattr__(self, name, _named(name, check, getattr(self, name)))
+        for group in (*self.instruments, *self.unknowns):
+            if not isinstance(group, str):
+                raise GGFitError(f"campaign: expected sets as texts like 'sun,horizon', got {group!r}")
         for joint in self.cases:
             for case in str(joint).split("+"):
                 if case not in CASES:
                     raise GGFitError(f"campaign: unknown case {case!r} in {joint!r}; one of {', '.join(CASES)}, "
                                      "or several joined by + for a joint fit")
+                check_schedule_span(CASES[case], self.count, RecordLimits(), "give a smaller count")  # as fit
         for group in self.instruments:
             bad = [n for n in group.split(",") if n not in INSTRUMENTS]
             if bad or not group:
                 raise GGFitError(f"campaign: instrument set {group!r}: use names from {', '.join(INSTRUMENTS)}")
         for text in self.unknowns:
             parse_unknowns(text)
-        if not self.seeds or len(set(self.seeds)) != len(self.seeds):
-            raise GGFitError("campaign: give at least one seed, each once")
-        if self.count < 1:
-            raise GGFitError(f"campaign: count must be at least 1, not {self.count}")
         if self.initial_state not in ("steady", "free"):
             raise GGFitError(f"campaign: initial state must be steady or free, not {self.initial_state!r}")
         if not self.truth:
@@ -200,16 +216,14 @@ def true_values(name: str, selection) -> np.ndarray | None:
     return np.array([nine[i] if i < len(nine) else drawn.get(NAMES[i], math.nan) for i in selection])
 
 
-def parse_seeds(text: str, what: str = "seeds") -> tuple:
-    """'1-20' or '1,3,5' (or a mix: '1-3,7') -> seeds."""
-    seeds = []
-    try:
-        for part in (p.strip() for p in str(text).split(",") if p.strip()):
-            lo, _, hi = part.partition("-")
-            seeds += list(range(int(lo), int(hi) + 1)) if hi else [int(lo)]
-    except ValueError:
-        raise GGFitError(f"campaign: {what} {text!r}: give integers or ranges like 1-20") from None
-    return tuple(seeds)
+def parse_seeds(text, what: str = "seeds") -> tuple:
+    """'1-20' or '1,3,5' (or a mix: '1-3,7'), or a list -> seeds (io.checks.seeds: bounded, each once)."""
+    return _named(what, checks.seeds, text)
+
+
+def _named(name: str, check, value):
+    """check(value), its GGFitError as 'campaign: NAME: ...'."""
+    return checks.labelled(f"campaign: {name}", check, value)
 
 
 def load_spec(path) -> CampaignSpec:
@@ -223,19 +237,30 @@ def load_spec(path) -> CampaignSpec:
     unknown = sorted(set(data) - known)
     if unknown:
         raise GGFitError(f"{path}: unknown keys {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-    if "seeds" in data:
-        seeds = data["seeds"]
-        data["seeds"] = parse_seeds(seeds) if isinstance(seeds, str) else tuple(int(s) for s in seeds)
-    if isinstance(data.get("truth"), list):
-        data["truth"] = ",".join(str(t) for t in data["truth"])
-    if "consider" in data and not isinstance(data["consider"], bool):
-        raise GGFitError(f"{path}: consider must be true or false")
-    for name in ("cases", "instruments", "unknowns"):
-        if name in data:
-            value = data[name]
-            data[name] = (value,) if isinstance(value, str) else tuple(
-                str(v) if isinstance(v, str) else ",".join(v) for v in value)
-    return CampaignSpec(**data)
+    try:
+        if isinstance(data.get("truth"), list):
+            data["truth"] = ",".join(str(t) for t in data["truth"])
+        if "truth" in data and not isinstance(data["truth"], str):
+            raise GGFitError(f"campaign: truth: expected a text like 'actual,hidden:1-3' or a list, got "
+                             f"{data['truth']!r}")
+        if "initial_state" in data and not isinstance(data["initial_state"], str):
+            raise GGFitError(f"campaign: initial_state: must be steady or free, got {data['initial_state']!r}")
+        for name in ("instruments", "unknowns"):
+            if name in data:
+                data[name] = _sets(name, data[name])
+        return CampaignSpec(**data)
+    except GGFitError as exc:
+        raise GGFitError(f"{path}: {exc}") from None
+
+
+def _sets(name: str, value) -> tuple:
+    """A spec's instrument or unknown sets: one text, or a list of texts or of lists of names."""
+    if isinstance(value, str):
+        return (value,)
+    if isinstance(value, list) and value and all(
+            isinstance(v, str) or (isinstance(v, list) and v and all(isinstance(n, str) for n in v)) for v in value):
+        return tuple(v if isinstance(v, str) else ",".join(v) for v in value)
+    raise GGFitError(f"campaign: {name}: expected a text or a list of sets like 'sun,horizon', got {value!r}")
 
 
 def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=None, seeds: str | None = None,
@@ -249,10 +274,10 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
     """
     spec = load_spec(path) if path else CampaignSpec()
     given = {
-        "cases": tuple(c.strip() for c in cases.split(",") if c.strip()) if cases else None,
+        "cases": _named("--cases", lambda v: checks.names(v, "case"), cases) if cases is not None else None,
         "instruments": tuple(",".join(parse_instruments(s)) for s in instruments) if instruments else None,
         "unknowns": tuple(unknowns) if unknowns else None,
-        "seeds": parse_seeds(seeds) if seeds else None,
+        "seeds": _named("--seeds", checks.seeds, seeds) if seeds is not None else None,
         "count": count, "initial_state": initial_state, "truth": parse_truths(truth) if truth else None,
         "consider": consider,
     }
@@ -402,20 +427,29 @@ def row_values(row: dict, prefix: str, n_params: int = 9) -> np.ndarray:
 
 
 class Table:
-    """The CSV table of a campaign: read what is done, append complete lines."""
+    """The CSV table of a campaign: read the rows that are whole, append complete lines.
+
+    Each line ends in a CRC-32 of the rest of it (column CHECK_COLUMN), so a row is done only when
+    it is whole and reads back as written: a line cut short, even one that ends in a newline, is
+    not done and its fit is made again. The file is created with its first row: a campaign that
+    stops before any fit leaves no table. A table written before the check column is read by its
+    cell count alone.
+    """
 
     def __init__(self, path, header: list[str]):
-        self.path, self.header = Path(path), header
+        self.path, self.columns = Path(path), list(header)
+        self.header = [*self.columns, CHECK_COLUMN]
         if self.path.exists() and self.path.stat().st_size > 0:
             self._drop_partial_tail()
             with self.path.open(newline="", encoding="utf-8") as handle:
                 found = next(csv.reader(handle), [])
-            if found != header:
+            if found == self.columns:
+                self.header = self.columns  # a table from before the check column
+            elif found != self.header:
                 raise GGFitError(
                     f"{self.path}: its columns are not this campaign's; use another --out or the same spec")
         else:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._append(header)
 
     def _drop_partial_tail(self) -> None:
         """Cut an incomplete last line (a write killed half-way), keeping every complete one."""
@@ -424,33 +458,65 @@ class Table:
             with self.path.open("r+b") as handle:
                 handle.truncate(data.rfind(b"\n") + 1)
 
-    def rows(self) -> list[dict]:
+    def _whole(self, line: str) -> list | None:
+        """The cells of one line if it is a whole row (every column, the check matching), else None."""
+        try:
+            cells = next(csv.reader([line]))
+        except (csv.Error, StopIteration):
+            return None
+        if len(cells) != len(self.header):
+            return None
+        if self.header[-1] == CHECK_COLUMN and cells[-1] != _crc(line[: line.rstrip().rfind(",")]):
+            return None
+        return cells
+
+    def _lines(self) -> list[str]:
         if not self.path.exists():
             return []
-        with self.path.open(newline="", encoding="utf-8") as handle:
-            return list(csv.DictReader(handle))
+        return self.path.read_text(encoding="utf-8").splitlines()[1:]
+
+    def rows(self) -> list[dict]:
+        """The whole rows, without the check column."""
+        wholes = (self._whole(line) for line in self._lines())
+        return [dict(zip(self.columns, cells)) for cells in wholes if cells is not None]
+
+    def damaged(self) -> int:
+        """Lines that are not whole rows (their fits are made again)."""
+        return sum(1 for line in self._lines() if line.strip() and self._whole(line) is None)
 
     def done(self) -> set:
         return {row["key"] for row in self.rows()}
 
     def append(self, row: dict) -> None:
-        self._append([_cell(row.get(name, "")) for name in self.header])
-
-    def _append(self, cells) -> None:
+        """One row, written as one complete line by one write (with the header if the file is new)."""
+        check_interrupted()  # no row after a signal, even one a library swallowed
         buffer = io.StringIO()
-        csv.writer(buffer, lineterminator="\n").writerow(cells)
+        writer = csv.writer(buffer, lineterminator="\n")
+        fresh = not self.path.exists() or self.path.stat().st_size == 0
+        if fresh:
+            writer.writerow(self.header)
+        start = buffer.tell()
+        writer.writerow([_cell(row.get(name, "")) for name in self.columns])
+        if self.header[-1] == CHECK_COLUMN:
+            body = buffer.getvalue()[start:-1]
+            buffer.seek(len(buffer.getvalue()) - 1)
+            buffer.write(f",{_crc(body)}\n")
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
-            os.write(fd, buffer.getvalue().encode("utf-8"))  # one write of one complete line
+            os.write(fd, buffer.getvalue().encode("utf-8"))  # one write of whole lines
             os.fsync(fd)
         finally:
             os.close(fd)
 
 
+def _crc(text: str) -> str:
+    return f"{zlib.crc32(text.encode('utf-8')):08x}"
+
+
 def _cell(value) -> str:
     if isinstance(value, float):
         return repr(value)
-    return str(value)
+    return " ".join(str(value).splitlines())  # one line per row
 
 
 class Progress:
@@ -471,7 +537,8 @@ class Progress:
         self.stream.flush()
 
     def close(self) -> None:
-        if self.total:
+        """End the line, if one was written."""
+        if self.done:
             self.stream.write("\n")
             self.stream.flush()
 
@@ -489,17 +556,22 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
         raise GGFitError(f"campaign: scheduler must be local, serial or tcp://host:port, not {scheduler!r}")
     table = Table(out, columns(spec))
     done = table.done()
+    damaged = table.damaged()
+    if damaged and progress:
+        print(f"campaign: {damaged} line(s) of {out} are not whole rows; their fits are made again", file=sys.stderr)
     todo = [f for f in spec.fits() if f.key not in done]
     if limit is not None:
         todo = todo[:limit]
     bar = Progress(len(todo)) if progress else None
-    if scheduler == "serial":
-        for fit in todo:
-            _record(table, bar, fit_row(fit, compile, cache_dir))
-    else:
-        _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir)
-    if bar is not None:
-        bar.close()
+    try:
+        if scheduler == "serial":
+            for fit in todo:
+                _record(table, bar, fit_row(fit, compile, cache_dir))
+        else:
+            _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir)
+    finally:  # the progress line ended, whatever stopped the campaign, before anything else is printed
+        if bar is not None:
+            bar.close()
     return table.rows()
 
 
@@ -513,6 +585,8 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
     if importlib.util.find_spec("distributed") is None:
         raise GGFitError(
             "campaign: Dask is not installed; pip install 'ggfit[campaign]' (or use --scheduler serial)")
+    if todo and scheduler != "local":
+        _reachable(scheduler)  # before Dask's import, the compile and the first fits: a wrong address at once
     import dask
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -540,7 +614,7 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
                                    dashboard_address=":0")
             client = Client(cluster)
         else:
-            cluster, client = None, Client(scheduler)
+            cluster, client = None, _connect(Client, scheduler)
         try:
             # Ordered by group, so a worker's later fits of a group reuse its built problem.
             futures = [client.submit(fit_row, fit, compile, folder, retries=2, pure=False) for fit in todo]
@@ -550,6 +624,25 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _reachable(address: str) -> None:
+    """GGFitError unless something accepts a connection at the scheduler's address (a refusal is said at once)."""
+    try:
+        where = urlsplit(address)
+        socket.create_connection((where.hostname, where.port), timeout=CONNECT_TIMEOUT_S).close()
+    except (OSError, ValueError) as exc:
+        raise GGFitError(f"campaign: no Dask scheduler at {address} ({exc}); start one (dask scheduler) or use "
+                         "--scheduler local") from None
+
+
+def _connect(client_type, address: str):
+    """A client of the scheduler at address, or one line saying it did not answer in CONNECT_TIMEOUT_S."""
+    try:
+        return client_type(address, timeout=f"{CONNECT_TIMEOUT_S}s")
+    except (OSError, TimeoutError) as exc:
+        raise GGFitError(f"campaign: the Dask scheduler at {address} did not answer within {CONNECT_TIMEOUT_S} s "
+                         f"({exc}); is it a Dask scheduler?") from None
 
 
 def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:

@@ -4,12 +4,14 @@ Each command lives in ``ggfit.cli`` (one module per command, ``add_<name>(subpar
 its arguments and setting ``run``); registering a command is one entry in ``COMMANDS``. Bad input
 (GGFitError, OSError, usage errors) ends as one line ``ggfit: error: ...`` on stderr and exit
 status 2; any other exception as one line with a hint to rerun with ``--debug``, exit 70; SIGINT or
-SIGTERM as ``ggfit: interrupted``, exit 128 + signal.
+SIGTERM as ``ggfit: interrupted``, exit 128 + signal, wherever it lands; a closed stdout pipe quietly as 141.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 import warnings
 
@@ -24,7 +26,7 @@ from ggfit.cli.study import add_study
 from ggfit.cli.template import add_template
 from ggfit.model import compiled
 from ggfit.support.errors import GGFitError
-from ggfit.support.runtime import install_handlers, interrupt_signal, one_blas_thread
+from ggfit.support.runtime import check_interrupted, install_handlers, interrupt_signal, one_blas_thread
 
 EXIT_USAGE = 2
 EXIT_INTERNAL = 70  # sysexits' EX_SOFTWARE: a bug, not bad input
@@ -103,26 +105,67 @@ def _unexpected(exc: Exception) -> int:
     return EXIT_INTERNAL
 
 
-def main(argv=None) -> int:
-    """Run one command; returns the exit status (0; 1 a failed fit; 2 bad input; 70 a bug; 128 + signal)."""
-    install_handlers()
-    debug = "--debug" in (sys.argv[1:] if argv is None else argv)
+EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE  # what a shell shows for a tool killed by SIGPIPE (head closed the pipe)
+
+
+class _CheckedStream:
+    """stdout with the interrupt flag checked before each write: nothing is printed after a signal."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text):
+        check_interrupted()
+        return self._stream.write(text)
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _interrupted() -> int:
+    print("ggfit: interrupted", file=sys.stderr)
+    return 128 + interrupt_signal()
+
+
+def _broken_pipe() -> int:
+    """stdout's reader went away: quiet, as other tools are, and nothing more is written to it."""
     try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+    return EXIT_BROKEN_PIPE
+
+
+def main(argv=None) -> int:
+    """Run one command; returns the exit status (0; 1 a failed fit; 2 bad input; 70 a bug; 128 + signal; 141 a
+    closed stdout pipe). A signal received at any point, even one a library swallowed, ends as 128 + signal."""
+    install_handlers(clear=argv is not None)  # run as a program, keep a signal of the imports (ggfit.__main__)
+    debug = "--debug" in (sys.argv[1:] if argv is None else argv)
+    stdout = sys.stdout
+    sys.stdout = _CheckedStream(stdout)
+    try:
+        check_interrupted()
         args = build_parser().parse_args(argv)
-        return _run_command(args)
+        status = _run_command(args)
+        check_interrupted()
+        sys.stdout.flush()
+        return status
     except _UsageError as exc:
         print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except BaseException as exc:
         if interrupt_signal() is not None:
-            print("ggfit: interrupted", file=sys.stderr)
-            return 128 + interrupt_signal()
+            return _interrupted()
+        if isinstance(exc, BrokenPipeError):
+            return _broken_pipe()
         if debug or not isinstance(exc, Exception):
             raise
         if isinstance(exc, (GGFitError, OSError)):
             print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
             return EXIT_USAGE
         return _unexpected(exc)
+    finally:
+        sys.stdout = stdout
 
 
 if __name__ == "__main__":

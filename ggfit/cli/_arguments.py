@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
+import os
 from pathlib import Path
 
+from ggfit.io import checks
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import SATELLITES
@@ -23,7 +24,7 @@ MAX_ORBITS = 1000.0  # simulate --orbits: 79 days, 200 000 samples at the defaul
 MAX_HOURS = 1000.0  # predict --hours: 530 orbits of CVODES per propagation, 2k + 1 of them with bands
 MAX_START_HOURS = 1.0e5  # predict --start-hours: 11 years either side of the case's t = 0
 MAX_POINTS_PER_ORBIT = 10_000
-MAX_COUNT = 100_000  # observation times of a simulated record (the paper: at most 100)
+MAX_COUNT = checks.MAX_COUNT
 
 
 def command(subparsers, run, **fields):
@@ -39,46 +40,35 @@ def command(subparsers, run, **fields):
 # --- argument types ------------------------------------------------------------------------------
 
 
-def number(convert, ok, expected: str, refused: str):
-    """An argparse type: convert(text), refused in one line unless it converts and ok(value) holds."""
+def checked(check, name: str | None = None):
+    """An argparse type from a check of ggfit.io.checks: its GGFitError becomes argparse's one-line usage error."""
 
     def parse(text: str):
         try:
-            value = convert(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
-        if not ok(value):
-            raise argparse.ArgumentTypeError(f"{refused}, got {text!r}")
-        return value
+            return check(text)
+        except GGFitError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
 
+    parse.__name__ = name or getattr(check, "__name__", "value")
     return parse
 
 
-positive_float = number(float, lambda v: math.isfinite(v) and v > 0.0, "a positive number",
-                        "must be a positive number")
-positive_int = number(int, lambda v: v > 0, "a positive integer", "must be a positive integer")
-seed = number(int, lambda v: v >= 0, "a whole number >= 0", "must be >= 0 (numpy's default_rng)")
+positive_float = checked(checks.positive_float)
+positive_int = checked(checks.positive_int)
+seed = checked(checks.seed)
+count = checked(checks.count)
+edit_sigma = checked(checks.edit_sigma)
+epoch = checked(checks.epoch)
 
 
 def float_in(low: float, high: float, unit: str):
     """An argparse type: a finite number in (low, high] (low excluded only when it is 0)."""
-    if low == 0.0:
-        return number(float, lambda v: math.isfinite(v) and 0.0 < v <= high, f"a number ({unit})",
-                      f"must be a positive number at most {high:g} {unit}")
-    return number(float, lambda v: math.isfinite(v) and low <= v <= high, f"a number ({unit})",
-                  f"must be a finite number in {low:g}..{high:g} {unit}")
+    return checked(checks.float_in(low, high, unit), "number")
 
 
 def int_up_to(high: int, what: str):
     """An argparse type: a whole number in 1..high."""
-
-    def parse(text: str) -> int:
-        value = positive_int(text)
-        if value > high:
-            raise argparse.ArgumentTypeError(f"at most {high} {what}, got {text!r}")
-        return value
-
-    return parse
+    return checked(checks.int_up_to(high, what), "whole number")
 
 
 # --- options of several commands -----------------------------------------------------------------
@@ -116,7 +106,7 @@ def record_arguments(parser, instruments: str, seed_help: str, variance: bool = 
     parser.add_argument("--instruments", default=instruments,
                         help=f"comma-separated subset of {','.join(INSTRUMENTS)}; default {instruments}")
     parser.add_argument("--seed", type=seed, default=1, help=seed_help)
-    parser.add_argument("--count", type=int_up_to(MAX_COUNT, "observation times"), default=100,
+    parser.add_argument("--count", type=count, default=100,
                         help="number of observation times (at most 100 in the paper); default 100")
     if variance:
         parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
@@ -160,17 +150,34 @@ def out_folder(text: str) -> Path:
     return out
 
 
+INPUT_OPTIONS = ("observations", "fit", "satellite", "truth_satellite", "case", "spec", "guess")  # may name files
+
+
 def input_paths(args) -> list:
-    """The files a command reads, which no output may overwrite."""
-    given = [getattr(args, name, None) for name in ("observations", "fit", "satellite", "case", "spec")]
-    return [p for text in given if text for p in text.split(",") if p and Path(p).is_file()]
+    """The files a command reads (every option of INPUT_OPTIONS it has), which no output may overwrite."""
+    given = [getattr(args, name, None) for name in INPUT_OPTIONS]
+    return [p for text in given if isinstance(text, str) and text for p in dict.fromkeys([text, *text.split(",")])
+            if p and Path(p).is_file()]
+
+
+def _same_target(a: str, b: str) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return Path(a).resolve() == Path(b).resolve()
 
 
 def check_outputs(inputs, **targets) -> None:
-    """Each output option's target (stdout '-' aside): its folder exists, a regular file or absent, not an input."""
+    """Each output option's target (stdout '-' aside): its folder exists, a regular file or absent, not an input,
+    and not another output's."""
+    seen = {}
     for option, target in targets.items():
         if target and target != "-":
             check_output(target, f"--{option}", inputs)
+            for other, path in seen.items():
+                if _same_target(target, path):
+                    raise GGFitError(f"--{option} {target}: the same file as --{other}; give each output its own name")
+            seen[option] = target
 
 
 def write_json(target, data: dict) -> None:

@@ -10,6 +10,7 @@ from ggfit.cli._arguments import (
     case_argument,
     check_outputs,
     command,
+    edit_sigma,
     input_paths,
     positive_float,
     positive_int,
@@ -20,7 +21,7 @@ from ggfit.cli._arguments import (
     write_json,
 )
 from ggfit.experiment import pipeline
-from ggfit.io import config
+from ggfit.io import checks, config
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
@@ -66,7 +67,7 @@ def add_fit(subparsers) -> None:
     p.add_argument("--no-consider", action="store_true",
                    help="skip the consider covariance (the satellite's [tolerances]; the report's 'consider +/-' "
                    "and the JSON's consider block, which predict's default bands use)")
-    p.add_argument("--edit-sigma", default="3", metavar="K|off",
+    p.add_argument("--edit-sigma", type=edit_sigma, default="3", metavar="K|off",
                    help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
                    "until the edited set settles; off fits every reading; default 3")
 
@@ -87,13 +88,13 @@ def _fit_run(args, cases, instruments, options, edit_sigma) -> pipeline.FitRun:
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
 
-    guess = parse_guess(args.guess, carried(options.unknowns))
+    guess = checks.guess(parse_guess(args.guess, carried(options.unknowns)), "--guess")
+    limits = RecordLimits(args.max_readings, args.max_span_orbits)
     if not args.observations:
         return pipeline.simulated_fit(cases, instruments, options, args.count, args.seed, args.variance,
                                       truth_physics(args), edit_sigma, guess,
-                                      config.resolve_satellite(args.truth_satellite))
+                                      config.resolve_satellite(args.truth_satellite), limits)
     paths = [p for p in args.observations.split(",") if p]
-    limits = RecordLimits(args.max_readings, args.max_span_orbits)
     records = pipeline.checked_records(paths, cases, instruments, options, limits)
     if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
@@ -108,12 +109,11 @@ def _run_fit(args) -> int:
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
     status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
     """
-    from ggfit.estimation.editing import parse_edit_sigma
     from ggfit.experiment.fit_file import fit_json
     from ggfit.experiment.report import fit_report
     from ggfit.io.residuals import write_residuals_csv
 
-    edit_sigma = parse_edit_sigma(args.edit_sigma)
+    edit_sigma = args.edit_sigma
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")

@@ -6,6 +6,7 @@ from ggfit.cli._arguments import (
     bending_argument,
     case_argument,
     command,
+    epoch,
     input_paths,
     record_arguments,
     satellite_argument,
@@ -24,7 +25,7 @@ def add_observe(subparsers) -> None:
     record_arguments(p, ",".join(INSTRUMENTS), "seed of the instrument errors (numpy default_rng); default 1")
     bending_argument(p)
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
-    p.add_argument("--epoch", metavar="UTC",
+    p.add_argument("--epoch", type=epoch, metavar="UTC",
                    help="ISO 8601 UTC date of t = 0 (e.g. 1970-03-21T00:00:00): the sun and the Greenwich angle "
                    "from the date, written as epoch_utc in the record; default the case's fixed sunline")
 
@@ -38,17 +39,15 @@ def _run_observe(args) -> int:
     error before quantization. Writes the record atomically and prints the readings per instrument.
     """
     from ggfit.io.dates import case_at_epoch
-    from ggfit.io.ephemeris import parse_epoch_utc
     from ggfit.io.record import write_record
     from ggfit.simulation.observe import record_summary
 
-    epoch = parse_epoch_utc(args.epoch) if args.epoch else None
-    case = case_at_epoch(config.resolve_case(args.case), epoch)
+    case = case_at_epoch(config.resolve_case(args.case), args.epoch)
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
     check_output(args.out, "--out", input_paths(args))
     record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
-                                             truth_physics(args), epoch)
+                                             truth_physics(args), args.epoch)
     write_record(record, args.out)
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
     print(record_summary(record, truth, instruments))

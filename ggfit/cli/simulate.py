@@ -7,8 +7,10 @@ from ggfit.cli._arguments import (
     MAX_POINTS_PER_ORBIT,
     PERIOD_MIN,
     case_argument,
+    check_outputs,
     command,
     float_in,
+    input_paths,
     int_up_to,
     out_folder,
     satellite_argument,
@@ -48,6 +50,9 @@ def _run_simulate(args) -> int:
     case = config.resolve_case(args.case)
     satellite = config.resolve_satellite(args.satellite)
     out = out_folder(args.out)
+    if out.is_dir():
+        check_outputs(input_paths(args), out=str(out / "trajectory.csv"))
+        check_outputs(input_paths(args), out=str(out / "trajectory.png"))
     sim = pipeline.simulation(satellite, case, args.satellite, args.orbits, args.points_per_orbit)
     write_files(
         out,

@@ -7,31 +7,31 @@ again against the new fit, until the edited set stops changing.
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
 
 from ggfit.estimation.fit import FitResult, Fitter
+from ggfit.io import checks
+from ggfit.io.checks import labelled
 from ggfit.io.residuals import ResidualTable
-from ggfit.support.errors import GGFitError
 from ggfit.support.progress import Progress
 
 DEFAULT_EDIT_SIGMA = 3.0  # k: GMAT's OLSEMultiplicativeConstant default
 EDITED_SIGMA_FACTOR = 1e6  # an edited reading's weight falls by 1e12: out of the fit, still predicted
 MAX_EDIT_PASSES = 10  # refits after the warm-up before giving up on a settled set
+MIN_KEPT_FRACTION = 0.5  # editing that would keep fewer of the readings' values fails: the k is too small
 
 
-def parse_edit_sigma(text: str) -> float | None:
-    """--edit-sigma: a positive k, or 'off' (None)."""
-    if str(text).strip().lower() == "off":
-        return None
-    try:
-        k = float(text)
-    except ValueError:
-        raise GGFitError(f"--edit-sigma must be a positive number or 'off', not {text!r}") from None
-    if not k > 0 or not np.isfinite(k):
-        raise GGFitError(f"--edit-sigma must be a positive number or 'off', not {text!r}")
-    return k
+def parse_edit_sigma(text) -> float | None:
+    """--edit-sigma: a positive k, or 'off' (None); the check every door shares (io.checks.edit_sigma)."""
+    return labelled("--edit-sigma", checks.edit_sigma, text)
+
+
+def kept_floor(n_values: int, n_z: int) -> int:
+    """The fewest values sigma editing may keep: half the record's, and never fewer than the fit's unknowns."""
+    return max(math.ceil(MIN_KEPT_FRACTION * n_values), n_z)
 
 
 def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited) -> tuple:
@@ -64,7 +64,9 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
                      values=None) -> FitResult:
     """Fit every reading (the warm-up), then edit at edit_sigma x RMS and refit until the edited set
     settles; edit_sigma None fits every reading once. values: readings (rad) to fit instead of the
-    record's own (one record). The result carries extra["residual_tables"]."""
+    record's own (one record). The result carries extra["residual_tables"]. Editing that would keep fewer
+    values than `kept_floor` stops there: the last fit, with status "failed: sigma editing ..." saying so."""
+    edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     own = [r.readings.stacked() for r in fitter.records]
     if values is not None:
         own[0] = (np.asarray(values, dtype=float), own[0][1])
@@ -80,6 +82,15 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
         new = [np.abs(t.normalized) > limit for t in tables]
         if all(np.array_equal(a, b) for a, b in zip(new, edited)):
             break
+        n_values, n_kept = sum(len(m) for m in new), sum(int(np.sum(~m)) for m in new)
+        floor = kept_floor(n_values, result.covariance.shape[0])
+        if n_kept < floor:
+            progress.finish()
+            failed = replace(result, status=f"failed: sigma editing at {edit_sigma:g} x RMS would keep {n_kept} of "
+                             f"{n_values} values, fewer than {floor} (half the record, at least one per unknown); "
+                             "raise --edit-sigma (default 3) or turn it off",
+                             message=f"stopped before that refit; the last fit: {result.message}")
+            return _with_tables(failed, fitter, _tables(fitter, result, used, edited), passes, edit_sigma)
         edited = new
         used = [np.where(mask, s * EDITED_SIGMA_FACTOR, s) for mask, (_, s) in zip(edited, own)]
         passes += 1
@@ -89,4 +100,6 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     return _with_tables(result, fitter, _tables(fitter, result, used, edited), passes, edit_sigma)
 
 
-__all__ = ["DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "fit_with_editing", "parse_edit_sigma"]
+__all__ = [
+    "DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "MIN_KEPT_FRACTION", "fit_with_editing", "kept_floor", "parse_edit_sigma",
+]

@@ -79,7 +79,12 @@ def fit_epoch(path):
     """The epoch of a one-record fit JSON's record (provenance epoch_utc), or None."""
     data = json.loads(Path(path).read_text(encoding="utf-8"))
     epochs = (data.get("provenance") or {}).get("epoch_utc") or [None]
-    return None if len(epochs) != 1 or epochs[0] is None else parse_epoch_utc(epochs[0])
+    if not isinstance(epochs, list) or len(epochs) != 1 or epochs[0] is None:
+        return None
+    try:
+        return parse_epoch_utc(epochs[0])
+    except GGFitError as exc:
+        raise GGFitError(f"{path}: provenance epoch_utc: {exc}") from None
 
 
 def check_schema(data: dict) -> None:

@@ -132,10 +132,11 @@ class FitRun:
 
 
 def simulated_fit(cases, instruments, options: FitOptions, count: int, seed: int, variance: str, physics,
-                  edit_sigma, guess, truth) -> FitRun:
-    """The truth observed in each case (seed + k for record k) and fitted (twin.twin_fit)."""
+                  edit_sigma, guess, truth, limits: RecordLimits = RecordLimits()) -> FitRun:
+    """The truth observed in each case (seed + k for record k) and fitted (twin.twin_fit), each record within
+    the limits a record read from a file has."""
     twin = twin_fit(cases, instruments, options, count, seed, variance, physics=physics, edit_sigma=edit_sigma,
-                    guess=guess, truth=truth)
+                    guess=guess, truth=truth, limits=limits)
     hashes = [sha256_text(format_record(o)) for o in twin.observations]
     return FitRun(twin.result, twin.truths, twin.fitter, hashes, [None] * len(cases))
 

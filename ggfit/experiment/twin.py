@@ -16,6 +16,7 @@ from ggfit.estimation.consider import extended_model
 from ggfit.estimation.editing import fit_with_editing
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
+from ggfit.io.record_checks import RecordLimits, check_record_size, check_schedule_span
 from ggfit.model import compiled
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
@@ -163,7 +164,8 @@ def fit_observations(cases, observations, instruments, options: FitOptions = Fit
 
 def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
-             physics: Physics | None = None, edit_sigma: float | None = None, guess=None) -> TwinFit:
+             physics: Physics | None = None, edit_sigma: float | None = None, guess=None,
+             limits: RecordLimits | None = None) -> TwinFit:
     """Observe the truth in each case (seed + k for record k), fit the records together, attach the error.
 
     edit_sigma: sigma editing of outliers at this k (editing.fit_with_editing); None fits every reading.
@@ -171,9 +173,12 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     values: readings to fit instead of the observed ones (one record), e.g. noise-free predictions.
     guess: the unknowns to start from (SI, default zero).
     physics: the truth's (default truth_physics(); e.g. bending that moves the booms' mass).
+    limits: refuse records beyond them, as a record read from a file (the span before the truth is simulated).
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
+    for case in cases if limits is not None else ():
+        check_schedule_span(case, count, limits)
     models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
     for model in models:  # a cold cache: gcc compiles the fitting model while the truth is simulated
         compiled.prepare(model)
@@ -182,6 +187,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     observed = tuple(observe(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
                      for k, case in enumerate(cases))
     observations = tuple(record for record, _ in observed)
+    for record, case in zip(observations, cases) if limits is not None else ():
+        check_record_size(record, f"the simulated record of case {case.name}", case, limits)
     fitter = fit_observations(cases, observations, instruments, options, models)
     result, truths = with_truth(fit_with_editing(fitter, edit_sigma, guess=guess, values=values), cases, truth,
                                 physics, [t for _, t in observed])

@@ -13,6 +13,8 @@ import types
 
 import numpy as np
 
+from ggfit.io.dates import EPOCH_KEY
+from ggfit.io.ephemeris import parse_epoch_utc
 from ggfit.model.instruments import INSTRUMENTS
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
@@ -286,7 +288,13 @@ def read_record(path):
             text = stream.read()
     except (OSError, UnicodeDecodeError) as exc:
         raise GGFitError(f"{path}: cannot read: {exc}") from exc
-    return _parse(path, text)
+    record = _parse(path, text)
+    if EPOCH_KEY in record.metadata:
+        try:
+            parse_epoch_utc(record.metadata[EPOCH_KEY])
+        except GGFitError as exc:
+            raise GGFitError(f"{path}: header {EPOCH_KEY}: {exc}") from None
+    return record
 
 
 def _value(value, integer=False):

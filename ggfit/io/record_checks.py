@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ggfit.model.cases import CASES, Case
+from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.environment import is_sunlit
 from ggfit.model.instruments import DAMPER_QUANTUM_RAD, HORIZON_QUANTUM_RAD, INSTRUMENTS, SUN, centred_indicated_angles
 from ggfit.support.errors import GGFitError
@@ -56,7 +57,8 @@ def _check_case(record, path, case: Case) -> None:
                          "or the record of that case")
 
 
-def _check_size(record, path, case: Case, limits: RecordLimits) -> None:
+def check_record_size(record, path, case: Case, limits: RecordLimits) -> None:
+    """Refuse a record (read or simulated) of more readings or a longer span than the limits."""
     if len(record) > limits.max_readings:
         raise GGFitError(f"{path}: {len(record)} readings, more than --max-readings {limits.max_readings}; "
                          "raise --max-readings to fit it")
@@ -64,6 +66,15 @@ def _check_size(record, path, case: Case, limits: RecordLimits) -> None:
     if span_orbits > limits.max_span_orbits:
         raise GGFitError(f"{path}: time span {span_orbits:.3g} orbits, more than --max-span-orbits "
                          f"{limits.max_span_orbits:g}; check time_s (seconds) or raise --max-span-orbits")
+
+
+def check_schedule_span(case: Case, count: int, limits: RecordLimits,
+                        hint: str = "give a smaller --count or raise --max-span-orbits") -> None:
+    """Refuse, before the truth is simulated, a simulated record whose schedule spans more than the limit."""
+    span_orbits = (count - 1) * OBSERVATION_ARC_RAD / (2.0 * np.pi)
+    if span_orbits > limits.max_span_orbits:
+        raise GGFitError(f"case {case.name}: {count} observation times span {span_orbits:.3g} orbits, more than "
+                         f"--max-span-orbits {limits.max_span_orbits:g} of a fit; {hint}")
 
 
 def _check_duplicates(record, path) -> None:
@@ -130,11 +141,14 @@ def _check_enough(record, path, n_unknowns: int, instruments) -> None:
 def check_record_for_fit(record, path, case: Case, n_unknowns: int, instruments, limits: RecordLimits) -> None:
     """Refuse a record that cannot be an observation of `case` fit for n_unknowns (GGFitError naming path)."""
     _check_case(record, path, case)
-    _check_size(record, path, case, limits)
+    check_record_size(record, path, case, limits)
     _check_duplicates(record, path)
     _check_counts(record, path)
     _check_shadow(record, path, case)
     _check_enough(record, path, n_unknowns, instruments)
 
 
-__all__ = ["MAX_READINGS", "MAX_SPAN_ORBITS", "RecordLimits", "check_record_for_fit", "check_size_before_reading"]
+__all__ = [
+    "MAX_READINGS", "MAX_SPAN_ORBITS", "RecordLimits", "check_record_for_fit", "check_record_size", "check_schedule_span",
+    "check_size_before_reading",
+]

@@ -3,7 +3,8 @@
 A reader never sees half a file; the new file gets the mode `open()` would give (0666 less the
 umask; `mkstemp` alone makes 0600); a path that exists and is not a regular file (a directory, a
 device, a FIFO, a symbolic link) is refused before anything is written; `check_output` lets a
-command refuse a bad output before it starts its work.
+command refuse a bad output before it starts its work. A signal (SIGINT, SIGTERM) received before a
+file's rename, even one a library swallowed, stops the write: nothing is created or replaced after it.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import tempfile
 from pathlib import Path
 
 from ggfit.support.errors import GGFitError
+from ggfit.support.runtime import check_interrupted, deferred
 
 
 def _file_mode() -> int:
@@ -68,8 +70,10 @@ def write_files(folder, files: dict) -> None:
             temps[name] = Path(tmp)
             writer(temps[name])
             os.chmod(tmp, mode)
-        for name, tmp in temps.items():
-            os.replace(tmp, folder / name)
+        with deferred():  # a signal recorded before a rename stops it (and during one, is raised after)
+            for name, tmp in temps.items():
+                check_interrupted()
+                os.replace(tmp, folder / name)
     except BaseException:
         for tmp in temps.values():
             tmp.unlink(missing_ok=True)

@@ -43,9 +43,18 @@ def solver_call():
     check_interrupted()
 
 
-def install_handlers() -> None:
-    """Route SIGINT and SIGTERM to `Interrupted` (main thread only; elsewhere a no-op)."""
-    _received.clear()
+@contextlib.contextmanager
+def deferred():
+    """A block a signal does not break (an output's rename): inside, a signal is only recorded; it is raised as
+    `Interrupted` on the way out. Call `check_interrupted()` inside before each step that must not follow a signal."""
+    with solver_call():
+        yield
+
+
+def install_handlers(clear: bool = True) -> None:
+    """Route SIGINT and SIGTERM to `Interrupted` (main thread only; elsewhere a no-op); clear: forget earlier ones."""
+    if clear:
+        _received.clear()
     try:
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, _on_signal)
@@ -83,6 +92,8 @@ def one_blas_thread():
 
 
 def progress(stage: str) -> None:
-    """One 'ggfit: STAGE' line on stderr when GGFIT_PROGRESS=1."""
+    """A stage boundary: `Interrupted` if a signal was recorded (a library may have swallowed it), then one
+    'ggfit: STAGE' line on stderr when GGFIT_PROGRESS=1."""
+    check_interrupted()
     if os.environ.get(ENV_PROGRESS) == "1":
         print(f"ggfit: {stage}", file=sys.stderr, flush=True)

@@ -1,0 +1,200 @@
+"""The checks of every value a user gives, shared by every door: the command line's argument types,
+the notebook functions (api.py) and the campaign's spec (flags or TOML).
+
+Each check takes the value as given (the command line's text, a TOML value or a Python object),
+returns it converted, or raises GGFitError with one line that names no option: the command line
+puts ``argument --NAME:`` before it, the API and the spec put ``NAME:`` (`labelled`). So the same
+bad value gets the same reason at every door.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+from ggfit.model.unknowns import UNKNOWNS
+from ggfit.support.errors import GGFitError
+
+MAX_COUNT = 100_000  # observation times of a simulated record (the paper: at most 100)
+MAX_SEED = 2**63 - 1  # numpy's default_rng takes any whole number >= 0; this keeps seed + k an int64
+MAX_SEEDS = 100_000  # seeds of one campaign: 100 000 rows is days of fits; a longer list is a typo
+GUESS_PLAUSIBLE_FACTOR = 10.0  # a guess beyond 10 x what the satellite could have is refused (Unknown.plausible)
+
+
+def labelled(name: str, check, value):
+    """check(value), its GGFitError prefixed with name ('count: ...'): how the API and the spec call a check."""
+    try:
+        return check(value)
+    except GGFitError as exc:
+        raise GGFitError(f"{name}: {exc}") from None
+
+
+def whole(value, low: int = 0, high: int | None = None, what: str = "") -> int:
+    """A whole number in low..high, from an int or its text (not a bool, not a float)."""
+    if isinstance(value, str):
+        try:
+            number = int(value.strip())
+        except ValueError:
+            raise GGFitError(f"expected a whole number, got {value!r}") from None
+    elif isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
+        number = int(value)
+    else:
+        raise GGFitError(f"expected a whole number, got {value!r}")
+    if number < low:
+        raise GGFitError(f"must be at least {low}{' ' + what if what else ''}, got {number}")
+    if high is not None and number > high:
+        raise GGFitError(f"at most {high}{' ' + what if what else ''}, got {number}")
+    return number
+
+
+def real(value) -> float:
+    """A finite number, from a number or its text (not a bool)."""
+    if isinstance(value, str):
+        try:
+            number = float(value.strip())
+        except ValueError:
+            raise GGFitError(f"expected a number, got {value!r}") from None
+    elif isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
+        number = float(value)
+    else:
+        raise GGFitError(f"expected a number, got {value!r}")
+    if not math.isfinite(number):
+        raise GGFitError(f"must be a finite number, got {value!r}")
+    return number
+
+
+def positive_int(value) -> int:
+    return whole(value, 1)
+
+
+def positive_float(value) -> float:
+    number = real(value)
+    if not number > 0.0:
+        raise GGFitError(f"must be a positive number, got {value!r}")
+    return number
+
+
+def float_in(low: float, high: float, unit: str):
+    """A check: a finite number in (low, high] when low is 0, else in low..high."""
+
+    def check(value) -> float:
+        number = real(value)
+        if low == 0.0 and not 0.0 < number <= high:
+            raise GGFitError(f"must be a positive number at most {high:g} {unit}, got {value!r}")
+        if low != 0.0 and not low <= number <= high:
+            raise GGFitError(f"must be a finite number in {low:g}..{high:g} {unit}, got {value!r}")
+        return number
+
+    return check
+
+
+def int_up_to(high: int, what: str):
+    """A check: a whole number in 1..high."""
+    return lambda value: whole(value, 1, high, what)
+
+
+def count(value) -> int:
+    """Observation times of a simulated record: 1..MAX_COUNT (the record limits then bound its span)."""
+    return whole(value, 1, MAX_COUNT, "observation times")
+
+
+def seed(value) -> int:
+    """A seed of numpy's default_rng: 0..MAX_SEED."""
+    return whole(value, 0, MAX_SEED, "(a seed of numpy's default_rng)")
+
+
+def edit_sigma(value) -> float | None:
+    """Sigma editing's k: a positive finite number, or None / 'off' for no editing."""
+    if value is None or (isinstance(value, str) and value.strip().lower() == "off"):
+        return None
+    try:
+        k = real(value)
+    except GGFitError:
+        k = math.nan
+    if not k > 0.0:
+        raise GGFitError(f"must be a positive number or 'off', got {value!r}")
+    return k
+
+
+def epoch(value):
+    """An ISO 8601 UTC date (datetime); an empty text is refused, not taken as no date."""
+    from ggfit.io.ephemeris import parse_epoch_utc
+
+    if not isinstance(value, str) or not value.strip():
+        raise GGFitError(f"expected an ISO 8601 UTC time such as 1970-03-21T00:00:00, got {value!r}")
+    return parse_epoch_utc(value)
+
+
+def seeds(value) -> tuple:
+    """Seeds '1-20', '1,3,5' (or a mix, '1-3,7') or a list of whole numbers: each once, at most MAX_SEEDS of them.
+
+    A range is measured before it is expanded, so '1-1000000000' is refused at once."""
+    if isinstance(value, str):
+        parts = [p.strip() for p in value.split(",") if p.strip()]
+    elif isinstance(value, (list, tuple)):
+        parts = list(value)
+    else:
+        raise GGFitError(f"expected a text like '1-20' or '1,3,5' or a list of whole numbers, got {value!r}")
+    out: list[int] = []
+    for part in parts:
+        lo, dash, hi = part.partition("-") if isinstance(part, str) and not part.startswith("-") else (part, "", "")
+        try:
+            first = seed(lo)
+            last = seed(hi) if dash else first
+        except GGFitError:
+            raise GGFitError(f"expected whole numbers >= 0 or ranges like 1-20, got {value!r}") from None
+        if last < first:
+            raise GGFitError(f"range {part!r} runs backwards; give it as {last}-{first}")
+        if len(out) + (last - first + 1) > MAX_SEEDS:
+            raise GGFitError(f"more than {MAX_SEEDS} seeds in {value!r}; split the campaign")
+        out += range(first, last + 1)
+    if not out:
+        raise GGFitError(f"give at least one seed, got {value!r}")
+    if len(set(out)) != len(out):
+        raise GGFitError(f"give each seed once, got {value!r}")
+    return tuple(out)
+
+
+def names(value, what: str) -> tuple:
+    """A comma-separated text (or a list of texts) -> its non-empty items; none at all is refused."""
+    if isinstance(value, str):
+        items = [p.strip() for p in value.split(",")]
+    elif isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value):
+        items = [str(v).strip() for v in value]
+    else:
+        raise GGFitError(f"expected {what} as a comma-separated text or a list of texts, got {value!r}")
+    items = [item for item in items if item]
+    if not items:
+        raise GGFitError(f"give at least one {what}, got {value!r}")
+    return tuple(items)
+
+
+def flag(value) -> bool:
+    """true or false (a TOML boolean or a Python bool)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise GGFitError(f"must be true or false, got {value!r}")
+    return bool(value)
+
+
+def guess(values, source: str = "guess") -> np.ndarray:
+    """A guess of the unknowns (SI): each within GUESS_PLAUSIBLE_FACTOR x what the satellite could have.
+
+    A start far outside the satellite (d_1 = -1e6 m) sends the solver where the model's matrices are
+    not finite; it is refused, naming the bound."""
+    values = np.asarray(values, dtype=float)
+    for u in UNKNOWNS[: len(values)]:
+        bound = GUESS_PLAUSIBLE_FACTOR * u.plausible
+        if not abs(values[u.index]) <= bound:
+            shown = values[u.index] * u.factor
+            raise GGFitError(f"{source} {u.name}={shown:g} {u.unit} is far beyond what the satellite could have "
+                             f"(|{u.name}| <= {u.plausible * u.factor:g} {u.unit}); start within "
+                             f"{bound * u.factor:g} {u.unit}")
+    return values
+
+
+__all__ = [
+    "MAX_COUNT", "MAX_SEED", "MAX_SEEDS", "count", "edit_sigma", "epoch", "flag", "float_in", "guess", "int_up_to",
+    "labelled", "names", "positive_float", "positive_int", "real", "seed", "seeds", "whole",
+]
