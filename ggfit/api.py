@@ -134,6 +134,8 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a Fit (or a fit JSON path) over hours in case (default the fit's own geometry); bands: True
     (consider when the fit has it, else noise), "consider", "noise" or False."""
+    hours = labelled("hours", checks.hours, hours)
+    points_per_orbit = labelled("points_per_orbit", checks.points_per_orbit, points_per_orbit)
     if isinstance(fitted, Fit):
         satellite, geometry = FittedSatellite.from_result(fitted.result), fitted.case
     else:

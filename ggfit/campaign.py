@@ -25,11 +25,14 @@ zc over the consider standard error (consider.py).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import importlib.util
 import io
+import logging
 import math
 import os
+import signal
 import socket
 import sys
 import time
@@ -56,7 +59,7 @@ from ggfit.model.unknowns import NAMES, parse_unknowns
 from ggfit.simulation.observe import read_instruments, schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
-from ggfit.support.runtime import check_interrupted
+from ggfit.support.runtime import check_interrupted, interrupt_signal
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(ASSUMED, N)
@@ -608,7 +611,7 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
         if not todo:
             return
     # for the cluster's whole life: a killed worker is restarted by the same method
-    with dask.config.set(WORKER_CONFIG):
+    with dask.config.set(WORKER_CONFIG), _quiet_forks(forked):
         if scheduler == "local":
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                                    dashboard_address=":0")
@@ -620,10 +623,44 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
             futures = [client.submit(fit_row, fit, compile, folder, retries=2, pure=False) for fit in todo]
             for _, row in as_completed(futures, with_results=True):  # results gathered by the client's loop
                 _record(table, bar, row)
+        except BaseException:
+            if interrupt_signal() is not None:
+                _silence_dask()
+            raise
         finally:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+_QUIET_FORKS: list = []  # [True] while a local cluster forks its processes; the at-fork hook is registered once
+
+
+def _quiet_child() -> None:
+    """In a process forked for the local cluster: a Ctrl-C (the terminal sends it to every process of the group)
+    is the client's to act on, which closes the cluster, so here it only turns Dask's logs off; SIGTERM ends the
+    process at once (its default)."""
+    if _QUIET_FORKS and _QUIET_FORKS[-1]:
+        signal.signal(signal.SIGINT, lambda *_: _silence_dask())
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _silence_dask() -> None:
+    """Dask's logs off: after a Ctrl-C, closing the cluster mid-task logs cancelled tasks and lost heartbeats."""
+    logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
+
+
+@contextlib.contextmanager
+def _quiet_forks(active: bool):
+    """A block in which the local cluster's forked nannies and workers (and theirs) are `_quiet_child`."""
+    if not _QUIET_FORKS:
+        os.register_at_fork(after_in_child=_quiet_child)
+        _QUIET_FORKS.append(False)
+    _QUIET_FORKS.append(active)
+    try:
+        yield
+    finally:
+        _QUIET_FORKS.pop()
 
 
 def _reachable(address: str) -> None:

@@ -347,10 +347,8 @@ def test_a_signal_stops_promptly_and_leaves_no_file(name, tmp_path):
     assert stopped_s < 20.0, (stopped_s, time.monotonic() - start)
     assert out.read_text(encoding="utf-8") == "{}"
     left = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if not p.is_dir())
-    if argv[0] == "campaign":  # the resumable table keeps its header and every finished fit, each line whole
-        assert left == ["campaign.csv", "fit.json"] and (tmp_path / "campaign.csv").read_text().endswith("\n")
-    else:
-        assert left == ["fit.json"]
+    # a campaign stopped in its first fit leaves no table (the header is written with the first row)
+    assert left == ["fit.json"]
 
 
 # --- property-based: random values end as the project's error or a success, never anything else ---------

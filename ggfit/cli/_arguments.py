@@ -20,11 +20,8 @@ from ggfit.support.errors import GGFitError
 from ggfit.support.files import check_output, write_text
 
 PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
-MAX_ORBITS = 1000.0  # simulate --orbits: 79 days, 200 000 samples at the default rate
-MAX_HOURS = 1000.0  # predict --hours: 530 orbits of CVODES per propagation, 2k + 1 of them with bands
-MAX_START_HOURS = 1.0e5  # predict --start-hours: 11 years either side of the case's t = 0
-MAX_POINTS_PER_ORBIT = 10_000
-MAX_COUNT = checks.MAX_COUNT
+MAX_ORBITS, MAX_HOURS, MAX_START_HOURS = checks.MAX_ORBITS, checks.MAX_HOURS, checks.MAX_START_HOURS
+MAX_POINTS_PER_ORBIT, MAX_COUNT = checks.MAX_POINTS_PER_ORBIT, checks.MAX_COUNT
 
 
 def command(subparsers, run, **fields):
@@ -59,6 +56,8 @@ seed = checked(checks.seed)
 count = checked(checks.count)
 edit_sigma = checked(checks.edit_sigma)
 epoch = checked(checks.epoch)
+hours = checked(checks.hours, "number")
+points_per_orbit = checked(checks.points_per_orbit, "whole number")
 
 
 def float_in(low: float, high: float, unit: str):
@@ -150,7 +149,7 @@ def out_folder(text: str) -> Path:
     return out
 
 
-INPUT_OPTIONS = ("observations", "fit", "satellite", "truth_satellite", "case", "spec", "guess")  # may name files
+INPUT_OPTIONS = ("observations", "fit", "satellite", "truth_satellite", "case", "spec", "guess", "preset")  # files read
 
 
 def input_paths(args) -> list:

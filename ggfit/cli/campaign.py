@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ggfit.cli._arguments import MAX_COUNT, input_paths, int_up_to, positive_int
+from ggfit.cli._arguments import count, input_paths, positive_int
 from ggfit.support.files import check_output
 
 
@@ -23,7 +23,7 @@ def add_campaign(subparsers) -> None:
     p.add_argument("--unknowns", action="append", metavar="SET",
                    help="an unknown set as for fit --unknowns; repeat for several; default alpha,d,m")
     p.add_argument("--seeds", help="seeds of the instrument errors, e.g. 1-20 or 1,3,5; default 1-3")
-    p.add_argument("--count", type=int_up_to(MAX_COUNT, "observation times"),
+    p.add_argument("--count", type=count,
                    help="observation times per record; default 100")
     p.add_argument("--initial-state", choices=("steady", "free"), help="default steady")
     p.add_argument("--truth", metavar="LIST",

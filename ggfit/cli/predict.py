@@ -6,15 +6,15 @@ from pathlib import Path
 
 from ggfit.cli._arguments import (
     MAX_HOURS,
-    MAX_POINTS_PER_ORBIT,
     MAX_START_HOURS,
     bending_argument,
     case_argument,
     check_outputs,
     command,
     float_in,
+    hours,
     input_paths,
-    int_up_to,
+    points_per_orbit,
     truth_physics,
     truth_satellite_argument,
     write_json,
@@ -28,14 +28,14 @@ def add_predict(subparsers) -> None:
     p = command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
     case_argument(p, "II")
-    p.add_argument("--hours", type=float_in(0.0, MAX_HOURS, "h"), default=24.0,
+    p.add_argument("--hours", type=hours, default=24.0,
                    help=f"length of the prediction (h, at most {MAX_HOURS:g}); default 24")
     p.add_argument("--start-hours", type=float_in(-MAX_START_HOURS, MAX_START_HOURS, "h"), default=None,
                    help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
     p.add_argument("--mode", default="steady", choices=("steady", "continue"),
                    help="steady (default) or continue from the fit's final state")
     p.add_argument(
-        "--points-per-orbit", type=int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=40, metavar="N",
+        "--points-per-orbit", type=points_per_orbit, default=40, metavar="N",
         help="output samples per orbit; default 40"
     )
     p.add_argument("--bands", default="consider", choices=("consider", "noise"),

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 from ggfit.cli._arguments import (
     MAX_ORBITS,
-    MAX_POINTS_PER_ORBIT,
     PERIOD_MIN,
     case_argument,
     check_outputs,
     command,
     float_in,
     input_paths,
-    int_up_to,
     out_folder,
+    points_per_orbit,
     satellite_argument,
 )
 from ggfit.experiment import pipeline
@@ -32,7 +31,7 @@ def add_simulate(subparsers) -> None:
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if absent)")
     satellite_argument(p, "actual")
-    p.add_argument("--points-per-orbit", type=int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=200,
+    p.add_argument("--points-per-orbit", type=points_per_orbit, default=200,
                    metavar="N",
                    help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)")
 

@@ -18,6 +18,10 @@ from ggfit.model.unknowns import UNKNOWNS
 from ggfit.support.errors import GGFitError
 
 MAX_COUNT = 100_000  # observation times of a simulated record (the paper: at most 100)
+MAX_ORBITS = 1000.0  # simulate --orbits: 79 days, 200 000 samples at the default rate
+MAX_HOURS = 1000.0  # predict --hours: 530 orbits of CVODES per propagation, 2k + 1 of them with bands
+MAX_START_HOURS = 1.0e5  # predict --start-hours: 11 years either side of the case's t = 0
+MAX_POINTS_PER_ORBIT = 10_000
 MAX_SEED = 2**63 - 1  # numpy's default_rng takes any whole number >= 0; this keeps seed + k an int64
 MAX_SEEDS = 100_000  # seeds of one campaign: 100 000 rows is days of fits; a longer list is a typo
 GUESS_PLAUSIBLE_FACTOR = 10.0  # a guess beyond 10 x what the satellite could have is refused (Unknown.plausible)
@@ -43,25 +47,29 @@ def whole(value, low: int = 0, high: int | None = None, what: str = "") -> int:
     else:
         raise GGFitError(f"expected a whole number, got {value!r}")
     if number < low:
-        raise GGFitError(f"must be at least {low}{' ' + what if what else ''}, got {number}")
+        raise GGFitError(f"must be at least {low}, got {number}")
     if high is not None and number > high:
         raise GGFitError(f"at most {high}{' ' + what if what else ''}, got {number}")
     return number
 
 
-def real(value) -> float:
-    """A finite number, from a number or its text (not a bool)."""
+def _float(value) -> float:
+    """A number (perhaps not finite) from a number or its text (not a bool); GGFitError if it is neither."""
     if isinstance(value, str):
         try:
-            number = float(value.strip())
+            return float(value.strip())
         except ValueError:
             raise GGFitError(f"expected a number, got {value!r}") from None
-    elif isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
-        number = float(value)
-    else:
-        raise GGFitError(f"expected a number, got {value!r}")
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
+        return float(value)
+    raise GGFitError(f"expected a number, got {value!r}")
+
+
+def real(value) -> float:
+    """A finite number, from a number or its text (not a bool)."""
+    number = _float(value)
     if not math.isfinite(number):
-        raise GGFitError(f"must be a finite number, got {value!r}")
+        raise GGFitError(f"must be a finite number, got {number:g}")
     return number
 
 
@@ -70,9 +78,9 @@ def positive_int(value) -> int:
 
 
 def positive_float(value) -> float:
-    number = real(value)
-    if not number > 0.0:
-        raise GGFitError(f"must be a positive number, got {value!r}")
+    number = _float(value)
+    if not (math.isfinite(number) and number > 0.0):
+        raise GGFitError(f"must be a positive number, got {number:g}")
     return number
 
 
@@ -80,11 +88,11 @@ def float_in(low: float, high: float, unit: str):
     """A check: a finite number in (low, high] when low is 0, else in low..high."""
 
     def check(value) -> float:
-        number = real(value)
+        number = _float(value)
         if low == 0.0 and not 0.0 < number <= high:
-            raise GGFitError(f"must be a positive number at most {high:g} {unit}, got {value!r}")
+            raise GGFitError(f"must be a positive number at most {high:g} {unit}, got {number:g}")
         if low != 0.0 and not low <= number <= high:
-            raise GGFitError(f"must be a finite number in {low:g}..{high:g} {unit}, got {value!r}")
+            raise GGFitError(f"must be a finite number in {low:g}..{high:g} {unit}, got {number:g}")
         return number
 
     return check
@@ -100,6 +108,16 @@ def count(value) -> int:
     return whole(value, 1, MAX_COUNT, "observation times")
 
 
+def hours(value) -> float:
+    """The length of a prediction (h): (0, MAX_HOURS]."""
+    return float_in(0.0, MAX_HOURS, "h")(value)
+
+
+def points_per_orbit(value) -> int:
+    """Output samples per orbit: 1..MAX_POINTS_PER_ORBIT."""
+    return whole(value, 1, MAX_POINTS_PER_ORBIT, "points per orbit")
+
+
 def seed(value) -> int:
     """A seed of numpy's default_rng: 0..MAX_SEED."""
     return whole(value, 0, MAX_SEED, "(a seed of numpy's default_rng)")
@@ -110,11 +128,11 @@ def edit_sigma(value) -> float | None:
     if value is None or (isinstance(value, str) and value.strip().lower() == "off"):
         return None
     try:
-        k = real(value)
+        k = _float(value)
     except GGFitError:
-        k = math.nan
-    if not k > 0.0:
-        raise GGFitError(f"must be a positive number or 'off', got {value!r}")
+        raise GGFitError(f"must be a positive number or 'off', got {value!r}") from None
+    if not (math.isfinite(k) and k > 0.0):
+        raise GGFitError(f"must be a positive number or 'off', got {k:g}")
     return k
 
 
@@ -195,6 +213,7 @@ def guess(values, source: str = "guess") -> np.ndarray:
 
 
 __all__ = [
-    "MAX_COUNT", "MAX_SEED", "MAX_SEEDS", "count", "edit_sigma", "epoch", "flag", "float_in", "guess", "int_up_to",
-    "labelled", "names", "positive_float", "positive_int", "real", "seed", "seeds", "whole",
+    "MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS", "count",
+    "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "int_up_to", "labelled", "names", "points_per_orbit",
+    "positive_float", "positive_int", "real", "seed", "seeds", "whole",
 ]

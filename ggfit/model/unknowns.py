@@ -135,6 +135,12 @@ def to_json(values, length: int) -> dict:
     return out
 
 
+def _shown_key(key, limit: int = 40) -> str:
+    """A key as a message shows it: repr (a newline stays on the line), cut to about limit characters."""
+    text = repr(key)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def from_json(block: dict) -> np.ndarray:
     """SI values (NaN for None) from a `to_json` block; its keys fix the length."""
     values = []
@@ -146,7 +152,7 @@ def from_json(block: dict) -> np.ndarray:
     if len(values) < N_PAPER or any(k not in {u.json_key for u in UNKNOWNS[: len(values)]} for k in block):
         raise GGFitError(
             f"expected the keys {', '.join(dict.fromkeys(u.json_key for u in UNKNOWNS))} in order, got "
-            f"{', '.join(block)}"
+            f"{', '.join(_shown_key(k) for k in list(block)[:20])}{' ...' if len(block) > 20 else ''}"
         )
     return np.array(values)
 
