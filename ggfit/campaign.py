@@ -245,9 +245,9 @@ def load_spec(path) -> CampaignSpec:
             data["truth"] = ",".join(str(t) for t in data["truth"])
         if "truth" in data and not isinstance(data["truth"], str):
             raise GGFitError(f"campaign: truth: expected a text like 'actual,hidden:1-3' or a list, got "
-                             f"{data['truth']!r}")
+                             f"{checks.shown(data['truth'])}")
         if "initial_state" in data and not isinstance(data["initial_state"], str):
-            raise GGFitError(f"campaign: initial_state: must be steady or free, got {data['initial_state']!r}")
+            raise GGFitError(f"campaign: initial_state: must be steady or free, got {checks.shown(data['initial_state'])}")
         for name in ("instruments", "unknowns"):
             if name in data:
                 data[name] = _sets(name, data[name])
@@ -263,7 +263,9 @@ def _sets(name: str, value) -> tuple:
     if isinstance(value, list) and value and all(
             isinstance(v, str) or (isinstance(v, list) and v and all(isinstance(n, str) for n in v)) for v in value):
         return tuple(v if isinstance(v, str) else ",".join(v) for v in value)
-    raise GGFitError(f"campaign: {name}: expected a text or a list of sets like 'sun,horizon', got {value!r}")
+    example = "sun,horizon" if name == "instruments" else "alpha,d,m"
+    raise GGFitError(f"campaign: {name}: expected a text or a list of sets like '{example}', got "
+                     f"{checks.shown(value)}")
 
 
 def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=None, seeds: str | None = None,

@@ -27,6 +27,12 @@ MAX_SEEDS = 100_000  # seeds of one campaign: 100 000 rows is days of fits; a lo
 GUESS_PLAUSIBLE_FACTOR = 10.0  # a guess beyond 10 x what the satellite could have is refused (Unknown.plausible)
 
 
+def shown(value, limit: int = 60) -> str:
+    """A value as a message shows it: repr (on one line), cut to about limit characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def labelled(name: str, check, value):
     """check(value), its GGFitError prefixed with name ('count: ...'): how the API and the spec call a check."""
     try:
@@ -41,11 +47,11 @@ def whole(value, low: int = 0, high: int | None = None, what: str = "") -> int:
         try:
             number = int(value.strip())
         except ValueError:
-            raise GGFitError(f"expected a whole number, got {value!r}") from None
+            raise GGFitError(f"expected a whole number, got {shown(value)}") from None
     elif isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
         number = int(value)
     else:
-        raise GGFitError(f"expected a whole number, got {value!r}")
+        raise GGFitError(f"expected a whole number, got {shown(value)}")
     if number < low:
         raise GGFitError(f"must be at least {low}, got {number}")
     if high is not None and number > high:
@@ -59,10 +65,10 @@ def _float(value) -> float:
         try:
             return float(value.strip())
         except ValueError:
-            raise GGFitError(f"expected a number, got {value!r}") from None
+            raise GGFitError(f"expected a number, got {shown(value)}") from None
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
         return float(value)
-    raise GGFitError(f"expected a number, got {value!r}")
+    raise GGFitError(f"expected a number, got {shown(value)}")
 
 
 def real(value) -> float:
@@ -130,7 +136,7 @@ def edit_sigma(value) -> float | None:
     try:
         k = _float(value)
     except GGFitError:
-        raise GGFitError(f"must be a positive number or 'off', got {value!r}") from None
+        raise GGFitError(f"must be a positive number or 'off', got {shown(value)}") from None
     if not (math.isfinite(k) and k > 0.0):
         raise GGFitError(f"must be a positive number or 'off', got {k:g}")
     return k
@@ -141,7 +147,7 @@ def epoch(value):
     from ggfit.io.ephemeris import parse_epoch_utc
 
     if not isinstance(value, str) or not value.strip():
-        raise GGFitError(f"expected an ISO 8601 UTC time such as 1970-03-21T00:00:00, got {value!r}")
+        raise GGFitError(f"expected an ISO 8601 UTC time such as 1970-03-21T00:00:00, got {shown(value)}")
     return parse_epoch_utc(value)
 
 
@@ -154,7 +160,7 @@ def seeds(value) -> tuple:
     elif isinstance(value, (list, tuple)):
         parts = list(value)
     else:
-        raise GGFitError(f"expected a text like '1-20' or '1,3,5' or a list of whole numbers, got {value!r}")
+        raise GGFitError(f"expected a text like '1-20' or '1,3,5' or a list of whole numbers, got {shown(value)}")
     out: list[int] = []
     for part in parts:
         lo, dash, hi = part.partition("-") if isinstance(part, str) and not part.startswith("-") else (part, "", "")
@@ -162,16 +168,16 @@ def seeds(value) -> tuple:
             first = seed(lo)
             last = seed(hi) if dash else first
         except GGFitError:
-            raise GGFitError(f"expected whole numbers >= 0 or ranges like 1-20, got {value!r}") from None
+            raise GGFitError(f"expected whole numbers >= 0 or ranges like 1-20, got {shown(value)}") from None
         if last < first:
             raise GGFitError(f"range {part!r} runs backwards; give it as {last}-{first}")
         if len(out) + (last - first + 1) > MAX_SEEDS:
-            raise GGFitError(f"more than {MAX_SEEDS} seeds in {value!r}; split the campaign")
+            raise GGFitError(f"more than {MAX_SEEDS} seeds in {shown(value)}; split the campaign")
         out += range(first, last + 1)
     if not out:
-        raise GGFitError(f"give at least one seed, got {value!r}")
+        raise GGFitError(f"give at least one seed, got {shown(value)}")
     if len(set(out)) != len(out):
-        raise GGFitError(f"give each seed once, got {value!r}")
+        raise GGFitError(f"give each seed once, got {shown(value)}")
     return tuple(out)
 
 
@@ -182,17 +188,17 @@ def names(value, what: str) -> tuple:
     elif isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value):
         items = [str(v).strip() for v in value]
     else:
-        raise GGFitError(f"expected {what} as a comma-separated text or a list of texts, got {value!r}")
+        raise GGFitError(f"expected {what} as a comma-separated text or a list of texts, got {shown(value)}")
     items = [item for item in items if item]
     if not items:
-        raise GGFitError(f"give at least one {what}, got {value!r}")
+        raise GGFitError(f"give at least one {what}, got {shown(value)}")
     return tuple(items)
 
 
 def flag(value) -> bool:
     """true or false (a TOML boolean or a Python bool)."""
     if not isinstance(value, (bool, np.bool_)):
-        raise GGFitError(f"must be true or false, got {value!r}")
+        raise GGFitError(f"must be true or false, got {shown(value)}")
     return bool(value)
 
 
@@ -215,5 +221,5 @@ def guess(values, source: str = "guess") -> np.ndarray:
 __all__ = [
     "MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS", "count",
     "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "int_up_to", "labelled", "names", "points_per_orbit",
-    "positive_float", "positive_int", "real", "seed", "seeds", "whole",
+    "positive_float", "positive_int", "real", "seed", "seeds", "shown", "whole",
 ]
