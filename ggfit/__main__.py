@@ -40,7 +40,9 @@ def run() -> int:
         from ggfit.cli import main
 
         status = main()
-    except Interrupted:
+    except BaseException:  # a C extension's import turns the Interrupted raised inside it into an ImportError
+        if interrupt_signal() is None:
+            raise
         print("ggfit: interrupted", file=sys.stderr)
         status = 128 + interrupt_signal()
     return _finish(status)
