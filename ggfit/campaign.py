@@ -557,6 +557,8 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
     "serial" (this process, no Dask), or an existing Dask scheduler's address "tcp://host:port".
     limit: stop after this many new fits (the rest stay to do).
     """
+    if workers is not None:
+        workers = _named("workers", checks.workers, workers)
     if scheduler not in ("local", "serial") and not scheduler.startswith("tcp://"):
         raise GGFitError(f"campaign: scheduler must be local, serial or tcp://host:port, not {scheduler!r}")
     table = Table(out, columns(spec))

@@ -58,6 +58,7 @@ edit_sigma = checked(checks.edit_sigma)
 epoch = checked(checks.epoch)
 hours = checked(checks.hours, "number")
 points_per_orbit = checked(checks.points_per_orbit, "whole number")
+workers = checked(checks.workers, "whole number")
 
 
 def float_in(low: float, high: float, unit: str):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ggfit.cli._arguments import count, input_paths, positive_int
+from ggfit.cli._arguments import count, input_paths, positive_int, workers
 from ggfit.support.files import check_output
 
 
@@ -35,7 +35,7 @@ def add_campaign(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="FILE", help="CSV table to append to (created if absent)")
     p.add_argument("--scheduler", default="local", metavar="local|serial|tcp://HOST:PORT",
                    help="a local Dask cluster (default), this process, or an existing scheduler")
-    p.add_argument("--workers", type=positive_int, help="processes of the local cluster; default one per core")
+    p.add_argument("--workers", type=workers, help="processes of the local cluster; default one per core")
     p.add_argument("--limit", type=positive_int, help="stop after this many new fits")
     p.set_defaults(run=_run_campaign)
 

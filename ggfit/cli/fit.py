@@ -90,7 +90,7 @@ def _fit_run(args, cases, instruments, options, edit_sigma) -> pipeline.FitRun:
 
     guess = checks.guess(parse_guess(args.guess, carried(options.unknowns)), "--guess")
     limits = RecordLimits(args.max_readings, args.max_span_orbits)
-    if not args.observations:
+    if args.observations is None:
         return pipeline.simulated_fit(cases, instruments, options, args.count, args.seed, args.variance,
                                       truth_physics(args), edit_sigma, guess,
                                       config.resolve_satellite(args.truth_satellite), limits)
@@ -125,7 +125,7 @@ def _run_fit(args) -> int:
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
     check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
-    if args.aem and not args.observations:
+    if args.aem and args.observations is None:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
     run = _fit_run(args, cases, instruments, options, edit_sigma)
     result = run.result

@@ -43,7 +43,7 @@ def _run_observability(args) -> int:
     instruments = parse_instruments(args.instruments)
     unknowns = parse_unknowns(args.unknowns)
     check_outputs(input_paths(args), json=args.json)
-    gammas = parse_gammas(args.gamma) if args.gamma else None
+    gammas = parse_gammas(args.gamma) if args.gamma is not None else None
     result = pipeline.observability(case, instruments, unknowns, args.initial_state, args.count, args.seed, gammas)
     if args.json != "-":
         print(result.text())

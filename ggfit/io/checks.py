@@ -22,6 +22,7 @@ MAX_ORBITS = 1000.0  # simulate --orbits: 79 days, 200 000 samples at the defaul
 MAX_HOURS = 1000.0  # predict --hours: 530 orbits of CVODES per propagation, 2k + 1 of them with bands
 MAX_START_HOURS = 1.0e5  # predict --start-hours: 11 years either side of the case's t = 0
 MAX_POINTS_PER_ORBIT = 10_000
+MAX_WORKERS = 256  # processes of a local Dask cluster: far beyond the cores of one machine, short of a fork bomb
 MAX_SEED = 2**63 - 1  # numpy's default_rng takes any whole number >= 0; this keeps seed + k an int64
 MAX_SEEDS = 100_000  # seeds of one campaign: 100 000 rows is days of fits; a longer list is a typo
 GUESS_PLAUSIBLE_FACTOR = 10.0  # a guess beyond 10 x what the satellite could have is refused (Unknown.plausible)
@@ -124,6 +125,11 @@ def points_per_orbit(value) -> int:
     return whole(value, 1, MAX_POINTS_PER_ORBIT, "points per orbit")
 
 
+def workers(value) -> int:
+    """Processes of a local Dask cluster: 1..MAX_WORKERS."""
+    return whole(value, 1, MAX_WORKERS, "worker processes")
+
+
 def seed(value) -> int:
     """A seed of numpy's default_rng: 0..MAX_SEED."""
     return whole(value, 0, MAX_SEED, "(a seed of numpy's default_rng)")
@@ -219,7 +225,8 @@ def guess(values, source: str = "guess") -> np.ndarray:
 
 
 __all__ = [
-    "MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS", "count",
+    "MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS", "MAX_WORKERS",
+    "count",
     "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "int_up_to", "labelled", "names", "points_per_orbit",
-    "positive_float", "positive_int", "real", "seed", "seeds", "shown", "whole",
+    "positive_float", "positive_int", "real", "seed", "seeds", "shown", "whole", "workers",
 ]
