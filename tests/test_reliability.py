@@ -419,6 +419,8 @@ SAME_VALUES = {
     "campaign seeds": (["campaign", "--out", "t.csv", "--seeds", "1-1000000000"],
                        lambda: campaign.CampaignSpec(seeds="1-1000000000")),
     "campaign count": (["campaign", "--out", "t.csv", "--count", "0"], lambda: campaign.CampaignSpec(count=0)),
+    "campaign workers": (["campaign", "--out", "t.csv", "--workers", "100000"],
+                         lambda: campaign.run_campaign(TINY, "t.csv", workers=100000)),
 }
 
 
@@ -453,6 +455,15 @@ def test_an_empty_epoch_is_refused(tmp_path, capsys):
     status = main(["observe", "--count", "5", "--epoch", "", "--out", str(tmp_path / "o.csv")])
     _one_line_error(capsys, status, EXIT_USAGE, "--epoch")  # before: exit 0, an undated record
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("argv", "text"), [
+    (["fit", "--count", "20", "--observations", ""], "--observations gives 0 record(s)"),
+    (["observability", "--count", "20", "--gamma", ""], "--gamma"),
+])
+def test_an_empty_value_is_not_taken_as_no_value(argv, text, capsys):
+    status = main(argv)  # before: the simulated fit, the report without a sweep
+    _one_line_error(capsys, status, EXIT_USAGE, text)
 
 
 def test_a_fit_jsons_bad_key_stays_on_one_line():
