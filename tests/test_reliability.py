@@ -178,6 +178,7 @@ def test_a_signal_after_solving_wins_in_every_shot(tmp_path):
         replaced = [p.name for p in (out, res) if p.exists() and p.read_bytes() != b"{}"]
         late = [name for name in replaced if (tmp_path / name).stat().st_mtime_ns >= sent_ns]
         assert not late, (delay, signum, late, err)
+        assert {p.name for p in tmp_path.iterdir()} <= {"out.json", "res.csv"}  # no temporary file left
         assert "Traceback" not in err, err
         if proc.returncode == 128 + signum:
             interrupted += 1
