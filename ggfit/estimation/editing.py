@@ -14,7 +14,6 @@ import numpy as np
 
 from ggfit.estimation.fit import FitResult, Fitter
 from ggfit.io import checks
-from ggfit.io.checks import labelled
 from ggfit.io.residuals import ResidualTable
 from ggfit.support.progress import Progress
 
@@ -26,7 +25,7 @@ MIN_KEPT_FRACTION = 0.5  # editing that would keep fewer of the readings' values
 
 def parse_edit_sigma(text) -> float | None:
     """--edit-sigma: a positive k, or 'off' (None); the check every door shares (io.checks.edit_sigma)."""
-    return labelled("--edit-sigma", checks.edit_sigma, text)
+    return checks.labelled("--edit-sigma", checks.edit_sigma, text)
 
 
 def kept_floor(n_values: int, n_z: int) -> int:
@@ -66,7 +65,7 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     settles; edit_sigma None fits every reading once. values: readings (rad) to fit instead of the
     record's own (one record). The result carries extra["residual_tables"]. Editing that would keep fewer
     values than `kept_floor` stops there: the last fit, with status "failed: sigma editing ..." saying so."""
-    edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
+    edit_sigma = checks.labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     own = [r.readings.stacked() for r in fitter.records]
     if values is not None:
         own[0] = (np.asarray(values, dtype=float), own[0][1])
