@@ -8,9 +8,9 @@ from ggfit.cli._arguments import (
     command,
     epoch,
     input_paths,
+    physics_of,
     record_arguments,
     satellite_argument,
-    truth_physics,
 )
 from ggfit.experiment import pipeline
 from ggfit.io import config
@@ -47,7 +47,7 @@ def _run_observe(args) -> int:
     instruments = parse_instruments(args.instruments)
     check_output(args.out, "--out", input_paths(args))
     record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
-                                             truth_physics(args), args.epoch)
+                                             physics_of(args), args.epoch)
     write_record(record, args.out)
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
     print(record_summary(record, truth, instruments))
