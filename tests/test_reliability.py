@@ -189,6 +189,33 @@ def test_a_signal_after_solving_wins_in_every_shot(tmp_path):
     assert interrupted >= len(delays) - 4, (interrupted, finished)
 
 
+@pytest.mark.slow
+def test_a_second_ctrl_c_does_not_break_the_clean_up(tmp_path):
+    """Two SIGINTs 3 ms apart (a user pressing twice): the second is only recorded, so the first one's clean-up
+    (temporary files removed) runs whole. (Measured on main before: of 8 delays, 2 tracebacks, 2 killed by the
+    signal, 1 exit 0 with the outputs written.)"""
+    argv = [*FIT, "--plot", "plot.png"]
+    for delay in (0.0, 0.1, 0.2, 0.3):
+        (tmp_path / "out.json").write_text("{}", encoding="utf-8")
+        for name in ("res.csv", "plot.png"):
+            (tmp_path / name).unlink(missing_ok=True)
+        proc = _start(argv, tmp_path)
+        _wait_for(proc, "solving")
+        time.sleep(delay)
+        sent_ns = time.time_ns()
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.003)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+        left = sorted(p.name for p in tmp_path.iterdir())
+        assert "Traceback" not in err, err
+        if proc.returncode == 0:  # done before the first signal
+            assert all((tmp_path / n).stat().st_mtime_ns < sent_ns for n in left), (delay, left)
+            continue
+        assert proc.returncode == EXIT_INTERRUPTED and err.strip().splitlines()[-1] == "ggfit: interrupted", err
+        assert left == ["out.json"] and (tmp_path / "out.json").read_text(encoding="utf-8") == "{}", (delay, left)
+
+
 def test_ctrl_c_while_ggfit_loads_is_one_line_and_exit_130(tmp_path):
     """The handlers are installed before CasADi, numpy and the commands are imported (ggfit.__main__)."""
     for delay in (0.0, 0.1, 0.3):

@@ -27,8 +27,10 @@ class Interrupted(BaseException):
 
 
 def _on_signal(signum, _frame) -> None:
+    """Record the signal; raise `Interrupted` for the first one outside a solver. A second Ctrl-C is only
+    recorded, so it cannot break the clean-up the first one started (temporary files removed, a cluster closed)."""
     _received.append(signum)
-    if not _in_solver:
+    if not _in_solver and len(_received) == 1:
         raise Interrupted(signum)
 
 
