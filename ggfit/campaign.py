@@ -83,6 +83,7 @@ WORKER_START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 WORKER_CONFIG = {
     "distributed.worker.multiprocessing-method": WORKER_START_METHOD,
     "distributed.worker.profile.enabled": False,  # its sampling thread takes the GIL every 10 ms of every fit
+    "distributed.worker.preload": ["ggfit.campaign"],  # dask_setup: a spawned worker is quiet on Ctrl-C too
 }
 
 
@@ -654,6 +655,16 @@ def _quiet_child() -> None:
     if _QUIET_FORKS and _QUIET_FORKS[-1]:
         signal.signal(signal.SIGINT, lambda *_: _silence_dask())
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def dask_setup(worker) -> None:
+    """Dask's preload hook, in each worker process of the local cluster (WORKER_CONFIG): quiet on Ctrl-C as
+    `_quiet_child` makes a forked one, for workers spawned (macOS, Windows) or restarted."""
+    try:
+        signal.signal(signal.SIGINT, lambda *_: _silence_dask())
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    except ValueError:  # not the process's main thread: its handlers stay as they are
+        pass
 
 
 def _silence_dask() -> None:

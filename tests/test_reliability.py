@@ -350,15 +350,27 @@ def test_interrupted_is_on_its_own_line_after_the_progress_line(tmp_path, monkey
     assert len(campaign.Table(tmp_path / "t.csv", campaign.columns(TINY)).rows()) == 1
 
 
+QUIET_CAMPAIGN = """
+import sys
+from ggfit import campaign
+campaign.WORKER_START_METHOD = campaign.WORKER_CONFIG["distributed.worker.multiprocessing-method"] = {method!r}
+from ggfit.__main__ import run
+sys.argv = ["ggfit", "campaign", "--seeds", "1-12", "--count", "40", "--workers", "2", "--out", {out!r}]
+run()
+"""
+
+
 @pytest.mark.slow
-def test_ctrl_c_in_a_local_cluster_campaign_is_quiet(tmp_path):
-    """Ctrl-C goes to the whole process group: the forked workers ignore it (the client closes them), so stderr
-    holds the progress line and 'ggfit: interrupted' only (measured before: 36-38 lines of worker tracebacks)."""
+@pytest.mark.parametrize("method", ["fork", "spawn"])
+def test_ctrl_c_in_a_local_cluster_campaign_is_quiet(method, tmp_path):
+    """Ctrl-C goes to the whole process group: the workers, forked or spawned, only turn Dask's logs off (the
+    client closes them), so stderr holds the progress line and 'ggfit: interrupted' only (measured before: 36-38
+    lines of worker tracebacks forked, 64 spawned)."""
     pytest.importorskip("dask.distributed")
     out = tmp_path / "t.csv"
-    proc = subprocess.Popen([sys.executable, "-m", "ggfit", "campaign", "--seeds", "1-12", "--count", "40",
-                             "--workers", "2", "--out", str(out)], cwd=tmp_path, env=_env(), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = subprocess.Popen([sys.executable, "-c", QUIET_CAMPAIGN.format(method=method, out=str(out))],
+                            cwd=tmp_path, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and not (out.exists() and len(out.read_text().splitlines()) >= 4):
         time.sleep(0.05)
