@@ -125,6 +125,15 @@ def test_two_outputs_onto_one_path_are_refused(argv, inputs, tmp_path, capsys, m
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("argv", [["fit", "--count", "30", "--residuals", "-"],
+                                  ["predict", "--fit", "FIT", "--hours", "1", "--csv", "-"]])
+def test_stdout_is_for_json_only(argv, inputs, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    status = main([str(inputs["fit"]) if a == "FIT" else a for a in argv])  # before: a file named '-'
+    _one_line_error(capsys, status, EXIT_USAGE, "only --json writes to stdout")
+    assert list(tmp_path.iterdir()) == []
+
+
 # --- 2. signals ------------------------------------------------------------------------------------
 
 def _env(**extra) -> dict:

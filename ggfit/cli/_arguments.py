@@ -169,10 +169,12 @@ def _same_target(a: str, b: str) -> bool:
 
 
 def check_outputs(inputs, **targets) -> None:
-    """Each output option's target (stdout '-' aside): its folder exists, a regular file or absent, not an input,
-    and not another output's."""
+    """Each output option's target: its folder exists, a regular file or absent, not an input, and not another
+    output's; stdout ('-') for --json only (another option would write a file named '-')."""
     seen = {}
     for option, target in targets.items():
+        if target == "-" and option != "json":
+            raise GGFitError(f"--{option} -: only --json writes to stdout; give --{option} a file name")
         if target and target != "-":
             check_output(target, f"--{option}", inputs)
             for other, path in seen.items():
