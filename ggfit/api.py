@@ -22,9 +22,8 @@ from ggfit.io.record import ObservationRecord
 from ggfit.io.record_checks import RecordLimits
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
-from ggfit.model.instruments import INSTRUMENTS, parse_instruments
+from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import ACTUAL
-from ggfit.model.unknowns import parse_unknowns
 from ggfit.support.errors import GGFitError
 
 
@@ -50,20 +49,23 @@ class Predicted:
 
 
 def _instruments(instruments) -> tuple:
-    return parse_instruments(instruments) if isinstance(instruments, str) else tuple(instruments)
+    return labelled("instruments", checks.instruments, instruments)
 
 
 def _options(unknowns, method: str, initial_state: str, consider: bool) -> FitOptions:
-    selection = parse_unknowns(unknowns) if isinstance(unknowns, str) else tuple(unknowns)
-    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, consider=consider)
+    selection = labelled("unknowns", checks.unknowns, unknowns)
+    return FitOptions(method=method, unknowns=selection, initial_state=initial_state,
+                      consider=labelled("consider", checks.flag, consider))
 
 
 def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int = MAX_OBSERVATIONS,
             epoch: str | None = None, satellite=ACTUAL) -> ObservationRecord:
     """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it;
-    epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date)."""
+    epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date); satellite: a Satellite,
+    or a Table 1 preset's name or a TOML file, as --satellite takes it."""
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
+    satellite = config.resolve_satellite(satellite) if isinstance(satellite, str) else satellite
     geometry = case_at_epoch(case if isinstance(case, Case) else config.resolve_case(case), when)
     return observed_record(satellite, geometry, _instruments(instruments), seed, count, epoch=when)[0]
 
@@ -79,6 +81,8 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     are checked as the command checks them (io.checks)."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
+    if not isinstance(limits, RecordLimits):
+        raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
     options = _options(unknowns, method, initial_state, consider)
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
         (record,), sources = read_records([record_or_case], limits)

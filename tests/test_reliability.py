@@ -23,6 +23,7 @@ import ggfit
 from ggfit import campaign
 from ggfit.cli import build_parser, main
 from ggfit.cli._arguments import INPUT_OPTIONS
+from ggfit.io.record_checks import RecordLimits
 from ggfit.support.errors import GGFitError
 
 EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_BROKEN_PIPE = 2, 1, 130, 141
@@ -468,6 +469,7 @@ SAME_VALUES = {
     "campaign seeds": (["campaign", "--out", "t.csv", "--seeds", "1-1000000000"],
                        lambda: campaign.CampaignSpec(seeds="1-1000000000")),
     "campaign count": (["campaign", "--out", "t.csv", "--count", "0"], lambda: campaign.CampaignSpec(count=0)),
+    "instruments": (["fit", "--instruments", "moon"], lambda: ggfit.fit("I", instruments="moon")),
     "campaign workers": (["campaign", "--out", "t.csv", "--workers", "100000"],
                          lambda: campaign.run_campaign(TINY, "t.csv", workers=100000)),
 }
@@ -479,6 +481,26 @@ def test_the_command_line_and_the_api_refuse_a_value_with_the_same_reason(name, 
     argv, call = SAME_VALUES[name]
     assert _cli_reason(argv, capsys) == _api_reason(call)
     assert list(tmp_path.iterdir()) == []
+
+
+API_VALUES = {
+    "unknowns a number": (lambda: ggfit.fit("I", unknowns=5), "unknowns: expected"),
+    "instruments a number": (lambda: ggfit.observe(instruments=5), "instruments: expected"),
+    "consider a text": (lambda: ggfit.fit("I", consider="yes"), "consider: must be true or false"),
+    "limits not limits": (lambda: ggfit.fit("I", limits=5), "limits: expected a RecordLimits"),
+    "limits of no readings": (lambda: ggfit.fit("I", limits=RecordLimits(0)), "max_readings: must be at least 1"),
+    "satellite not a preset": (lambda: ggfit.observe(satellite="x"), "unknown satellite 'x'"),
+    "epoch a number": (lambda: ggfit.observe(epoch=5), "epoch: expected an ISO 8601"),
+    "count a bool": (lambda: ggfit.fit("I", count=True), "count: expected a whole number, got True"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(API_VALUES))
+def test_the_api_refuses_values_of_the_wrong_kind_in_one_line(name):
+    call, text = API_VALUES[name]  # before: TypeError, AttributeError, or (consider="yes") a fit
+    with pytest.raises(GGFitError, match=re.escape(text)) as caught:
+        call()
+    assert "\n" not in str(caught.value)
 
 
 # --- 6. messages -------------------------------------------------------------------------------------

@@ -208,6 +208,34 @@ def flag(value) -> bool:
     return bool(value)
 
 
+def instruments(value) -> tuple:
+    """Instruments: a comma-separated text ('sun,horizon') or a list of names, each once, from the registry."""
+    from ggfit.model.instruments import parse_instruments
+
+    if isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value):
+        value = ",".join(value)
+    if not isinstance(value, str):
+        raise GGFitError(f"expected a text like 'sun,horizon' or a list of names, got {shown(value)}")
+    try:
+        return parse_instruments(value, "instruments")
+    except GGFitError as exc:  # its reason without the option's name, which the caller puts
+        raise GGFitError(str(exc).partition(": ")[2]) from None
+
+
+def unknowns(value) -> tuple:
+    """Unknowns: a text as --unknowns takes it ('alpha,d,m') or a list of names or of indices of the table."""
+    from ggfit.model.unknowns import NAMES, parse_unknowns
+
+    if isinstance(value, (list, tuple)) and value and all(isinstance(v, str) for v in value):
+        value = ",".join(value)
+    if isinstance(value, str):
+        return parse_unknowns(value)
+    if isinstance(value, (list, tuple)) and value and all(
+            isinstance(v, numbers.Integral) and not isinstance(v, bool) and 0 <= v < len(NAMES) for v in value):
+        return tuple(sorted({int(v) for v in value}))
+    raise GGFitError(f"expected a text like 'alpha,d,m' or a list of unknowns, got {shown(value)}")
+
+
 def guess(values, source: str = "guess") -> np.ndarray:
     """A guess of the unknowns (SI): each within GUESS_PLAUSIBLE_FACTOR x what the satellite could have.
 
@@ -227,6 +255,6 @@ def guess(values, source: str = "guess") -> np.ndarray:
 __all__ = [
     "MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS", "MAX_WORKERS",
     "count",
-    "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "int_up_to", "labelled", "names", "points_per_orbit",
-    "positive_float", "positive_int", "real", "seed", "seeds", "shown", "whole", "workers",
+    "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments", "int_up_to", "labelled", "names", "points_per_orbit",
+    "positive_float", "positive_int", "real", "seed", "seeds", "shown", "unknowns", "whole", "workers",
 ]

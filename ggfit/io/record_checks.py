@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ggfit.io import checks
 from ggfit.model.cases import CASES, Case
 from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.environment import is_sunlit
@@ -30,6 +31,10 @@ class RecordLimits:
 
     max_readings: int = MAX_READINGS
     max_span_orbits: float = MAX_SPAN_ORBITS
+
+    def __post_init__(self):
+        checks.labelled("max_readings", checks.positive_int, self.max_readings)
+        checks.labelled("max_span_orbits", checks.positive_float, self.max_span_orbits)
 
 
 def _row_lines(path) -> int:
