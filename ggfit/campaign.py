@@ -567,7 +567,9 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
     """
     if workers is not None:
         workers = _named("workers", checks.workers, workers)
-    if scheduler not in ("local", "serial") and not scheduler.startswith("tcp://"):
+    if limit is not None:
+        limit = _named("limit", checks.positive_int, limit)
+    if not isinstance(scheduler, str) or (scheduler not in ("local", "serial") and not scheduler.startswith("tcp://")):
         raise GGFitError(f"campaign: scheduler must be local, serial or tcp://host:port, not {scheduler!r}")
     table = Table(out, columns(spec))
     done = table.done()
