@@ -252,11 +252,14 @@ class TwinFit:
         sources = self.sources or (None,) * len(self.observations)
         return [sha256_text(format_record(o) if s is None else s) for o, s in zip(self.observations, sources)]
 
-    def provenance(self, seed, observations, unknowns: str, initial_state: str, method: str, edit_sigma) -> dict:
-        """What the fit JSON records of how the fit was made (seed None for records read from files)."""
+    def provenance(self, seed, observations, unknowns: str, initial_state: str, method: str, edit_sigma,
+                   truth_satellite: str | None = None) -> dict:
+        """What the fit JSON records of how the fit was made (seed and truth_satellite, the satellite simulated as
+        the truth, None for records read from files)."""
         epochs = self.epochs or (None,) * len(self.cases)
         return {"cases": [c.name for c in self.cases], "instruments": list(self.instruments),
                 "seed": None if observations else seed, "observations": observations,
+                "truth_satellite": None if observations else truth_satellite,
                 "unknowns": unknowns, "initial_state": initial_state, "method": method,
                 "edit_sigma": edit_sigma, "record_sha256": self.record_sha256(),
                 "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
@@ -265,12 +268,13 @@ class TwinFit:
         """The fit JSON (fit_file.fit_json) with this provenance."""
         return fit_json(self.result, self.fitter.z_names(), provenance)
 
-    def aem(self) -> str:
-        """The fitted attitude over the data span of the one record as a CCSDS AEM, at its epoch."""
+    def aem(self, **options) -> str:
+        """The fitted attitude over the data span of the one record as a CCSDS AEM, at its epoch (options: aem_text's
+        version, object_name, object_id)."""
         one = self.result.only
         if self.epoch is None:
             raise GGFitError("an AEM needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
-        return aem_text(one.t_s[one.data_start:], one.x_nodes[one.data_start:, :3], self.epoch)
+        return aem_text(one.t_s[one.data_start:], one.x_nodes[one.data_start:, :3], self.epoch, **options)
 
     def figure(self, title: str):
         """Residuals, fitted attitude and (simulated) the attitude error against orbits (the paper's figure 3)."""
@@ -280,11 +284,11 @@ class TwinFit:
         periods = [case.orbit.period_s for case in self.cases]
         return fit_figure(self.result, self.result.residual_tables, periods, errors, title)
 
-    def summary(self) -> str:
-        """The fit report, as `ggfit fit` prints it."""
-        from ggfit.experiment.report import fit_report
+    def summary(self, min_correlation: float | None = None) -> str:
+        """The fit report, as `ggfit fit` prints it (correlations from |C| = min_correlation, default the report's)."""
+        from ggfit.experiment.report import MIN_CORRELATION, fit_report
 
-        return fit_report(self.result)
+        return fit_report(self.result, min_correlation=MIN_CORRELATION if min_correlation is None else min_correlation)
 
     def __repr__(self) -> str:
         r = self.result
