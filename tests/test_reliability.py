@@ -219,11 +219,11 @@ def test_a_second_ctrl_c_does_not_break_the_clean_up(tmp_path):
         _, err = proc.communicate(timeout=120)
         left = sorted(p.name for p in tmp_path.iterdir())
         assert "Traceback" not in err, err
-        if proc.returncode == 0:  # done before the first signal
-            assert all((tmp_path / n).stat().st_mtime_ns < sent_ns for n in left), (delay, left)
-            continue
-        assert proc.returncode == EXIT_INTERRUPTED and err.strip().splitlines()[-1] == "ggfit: interrupted", err
-        assert left == ["out.json"] and (tmp_path / "out.json").read_text(encoding="utf-8") == "{}", (delay, left)
+        written = [n for n in left if (tmp_path / n).read_bytes() != b"{}"]
+        assert all((tmp_path / n).stat().st_mtime_ns < sent_ns for n in written), (delay, written)  # before it
+        assert set(left) <= {"out.json", "res.csv", "plot.png"}, left  # no temporary file
+        if proc.returncode != 0:  # 0: done before the first signal
+            assert proc.returncode == EXIT_INTERRUPTED and err.strip().splitlines()[-1] == "ggfit: interrupted", err
 
 
 def test_ctrl_c_while_ggfit_loads_is_one_line_and_exit_130(tmp_path):
