@@ -305,7 +305,11 @@ def _interrupt(argv, wait_for: str, tmp_path: Path, signum: int):
     source = str(Path(ggfit.__file__).resolve().parents[1])  # this checkout, whatever the cwd
     env = {**os.environ, "PYTHONUNBUFFERED": "1", "GGFIT_PROGRESS": "1", "PYTHONPATH": source,
            "GGFIT_NO_TRUTH_CACHE": "1"}  # the truth is simulated, not loaded, so SIGINT can land in CVODES
-    proc = subprocess.Popen([sys.executable, "-m", "ggfit", *argv], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+    # SIGINT at its default, as from a terminal: pytest may run as a background job, which starts with SIGINT
+    # ignored, and ggfit keeps an ignored signal ignored
+    default = "import runpy, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); sys.argv[0] = 'ggfit'; " \
+              "runpy.run_module('ggfit', run_name='__main__')"
+    proc = subprocess.Popen([sys.executable, "-c", default, *argv], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     seen, sent = [], time.monotonic()
     deadline = time.monotonic() + 300.0

@@ -141,8 +141,24 @@ def _env(**extra) -> dict:
     return {**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONPATH": SOURCE, **extra}
 
 
+AS_FROM_A_TERMINAL = """
+import runpy, signal, sys
+for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+    signal.signal(getattr(signal, name), signal.SIG_{disposition})
+sys.argv[0] = "ggfit"
+runpy.run_module("ggfit", run_name="__main__")
+"""
+
+
+def _ggfit(argv, disposition: str = "DFL") -> list:
+    """`python -m ggfit argv` with the stop signals at their defaults, as a terminal starts a command (pytest may
+    run as a background job, which starts with SIGINT ignored, and ggfit keeps an ignored signal ignored), or
+    with disposition "IGN" all ignored, as `nohup` and a script's background job start it."""
+    return [sys.executable, "-c", AS_FROM_A_TERMINAL.format(disposition=disposition), *argv]
+
+
 def _start(argv, cwd: Path, **extra):
-    return subprocess.Popen([sys.executable, "-m", "ggfit", *argv], cwd=cwd, env=_env(GGFIT_PROGRESS="1", **extra),
+    return subprocess.Popen(_ggfit(argv), cwd=cwd, env=_env(GGFIT_PROGRESS="1", **extra),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -224,6 +240,31 @@ def test_a_second_ctrl_c_does_not_break_the_clean_up(tmp_path):
         assert set(left) <= {"out.json", "res.csv", "plot.png"}, left  # no temporary file
         if proc.returncode != 0:  # 0: done before the first signal
             assert proc.returncode == EXIT_INTERRUPTED and err.strip().splitlines()[-1] == "ggfit: interrupted", err
+
+
+@pytest.mark.parametrize("stage", ["simulating the truth", "solving"])
+def test_sighup_stops_like_sigint_and_leaves_no_file(stage, tmp_path):
+    """A closed terminal (SIGHUP): exit 129, one line, the earlier result kept (before: killed, -1)."""
+    (tmp_path / "out.json").write_text("{}", encoding="utf-8")
+    proc = _start(FIT, tmp_path, GGFIT_NO_TRUTH_CACHE="1")
+    _wait_for(proc, stage)
+    proc.send_signal(signal.SIGHUP)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGHUP and err.strip().splitlines()[-1] == "ggfit: interrupted", err
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"] and (tmp_path / "out.json").read_text() == "{}"
+
+
+def test_a_signal_ignored_from_the_start_stays_ignored(tmp_path):
+    """`nohup ggfit ...` or a script's background job starts with SIGHUP or SIGINT ignored: ggfit keeps it so
+    (as Python does for SIGINT) and the work is done."""
+    proc = subprocess.Popen(_ggfit(FIT, "IGN"), cwd=tmp_path, env=_env(GGFIT_PROGRESS="1"),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for(proc, "solving")
+    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signal.SIGHUP)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert json.loads((tmp_path / "out.json").read_text())["status"] == "converged"
 
 
 def test_ctrl_c_while_ggfit_loads_is_one_line_and_exit_130(tmp_path):
@@ -361,7 +402,8 @@ def test_interrupted_is_on_its_own_line_after_the_progress_line(tmp_path, monkey
 
 
 QUIET_CAMPAIGN = """
-import sys
+import signal, sys
+signal.signal(signal.SIGINT, signal.SIG_DFL)  # as from a terminal (see _ggfit)
 from ggfit import campaign
 campaign.WORKER_START_METHOD = campaign.WORKER_CONFIG["distributed.worker.multiprocessing-method"] = {method!r}
 from ggfit.__main__ import run

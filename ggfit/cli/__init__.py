@@ -3,8 +3,9 @@
 Each command lives in ``ggfit.cli`` (one module per command, ``add_<name>(subparsers)`` declaring
 its arguments and setting ``run``); registering a command is one entry in ``COMMANDS``. Bad input
 (GGFitError, OSError, usage errors) ends as one line ``ggfit: error: ...`` on stderr and exit
-status 2; any other exception as one line with a hint to rerun with ``--debug``, exit 70; SIGINT or
-SIGTERM as ``ggfit: interrupted``, exit 128 + signal, wherever it lands; a closed stdout pipe quietly as 141.
+status 2; any other exception as one line with a hint to rerun with ``--debug``, exit 70; SIGINT,
+SIGTERM or SIGHUP as ``ggfit: interrupted``, exit 128 + signal, wherever it lands (one the process was started
+ignoring stays ignored); a closed stdout pipe quietly as 141.
 """
 
 from __future__ import annotations

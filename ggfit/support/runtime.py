@@ -1,4 +1,4 @@
-"""What a running command shares: the interrupt flag (SIGINT, SIGTERM) and optional progress lines.
+"""What a running command shares: the interrupt flag (SIGINT, SIGTERM, SIGHUP) and optional progress lines.
 
 IPOPT and CVODES catch an exception raised inside their callbacks, print its traceback and carry
 on or report their own error. So inside `solver_call()` the signal handler only records the
@@ -19,7 +19,7 @@ _in_solver: list[bool] = []
 
 
 class Interrupted(BaseException):
-    """The user interrupted the work (SIGINT or SIGTERM); not an Exception, so no handler swallows it."""
+    """The user interrupted the work (SIGINT, SIGTERM or SIGHUP); not an Exception, so no handler swallows it."""
 
     def __init__(self, signum: int):
         super().__init__(signal.Signals(signum).name)
@@ -53,13 +53,19 @@ def deferred():
         yield
 
 
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
+
+
 def install_handlers(clear: bool = True) -> None:
-    """Route SIGINT and SIGTERM to `Interrupted` (main thread only; elsewhere a no-op); clear: forget earlier ones."""
+    """Route SIGINT, SIGTERM and SIGHUP (a closed terminal) to `Interrupted` (main thread only; elsewhere a
+    no-op); a signal the process was started ignoring stays ignored (`nohup`, a shell's background job, as
+    Python itself leaves an ignored SIGINT); clear: forget earlier ones."""
     if clear:
         _received.clear()
     try:
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, _on_signal)
+        for signum in STOP_SIGNALS:
+            if signal.getsignal(signum) is not signal.SIG_IGN:
+                signal.signal(signum, _on_signal)
     except ValueError:
         pass
 
