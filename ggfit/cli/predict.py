@@ -40,7 +40,7 @@ def add_predict(subparsers) -> None:
     )
     p.add_argument("--bands", default="consider", choices=("consider", "noise"),
                    help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
-                   "[tolerances], 2k + 27 propagations) or its noise covariance alone (2k)")
+                   "[tolerances]) or its noise covariance alone; one sweep of the variational equations")
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     bending_argument(p)
     truth_satellite_argument(p)
@@ -59,7 +59,7 @@ def _run_predict(args) -> int:
     steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
     truth; continue starts from the fit's final state at the fit's final time (same geometry). The
     truth is Table 1 actual or --truth-satellite. 1-sigma bands propagate the fit's consider covariance (or with
-    --bands noise its noise covariance) by finite differences of the steady attitude.
+    --bands noise its noise covariance) by the variational equations of the steady attitude.
     """
     from ggfit.experiment.fit_file import fit_epoch
     from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times

@@ -14,9 +14,9 @@ CVODES over the settle and 24 h and about 26x faster (integrators.fixed_step_pro
 truth is `simulate(ACTUAL, case, t)`, by CVODES.
 
 The 1-sigma bands on roll, pitch and yaw propagate the fit's covariance of the chosen unknowns
-through central finite differences of the steady propagated attitude with respect to each
-unknown, step = its nominal scale (the table of unknowns: 0.057 deg, 0.1 m, 1e-6 Wb m; theta_ds
-0.1 deg). A fit with optional unknowns is propagated by the fitting model that carries them. In
+through the steady attitude's sensitivity to the unknowns, from one sweep of the variational
+equations (bands.py; within 1.3% of the older central finite differences, step = each unknown's
+nominal scale, still `method="differences"`). A fit with optional unknowns is propagated by the fitting model that carries them. In
 "continue" mode the bands are still those of the steady motion, since with the steady initial
 state the state is a function of the unknowns alone.
 """
@@ -31,11 +31,13 @@ from pathlib import Path
 import numpy as np
 
 from ggfit.estimation.fit import fitting_model_for
+from ggfit.experiment.bands import steady_bands
 from ggfit.experiment.fit_file import check_schema
 from ggfit.experiment.twin import angle_error_deg
-from ggfit.model.cases import Case
+from ggfit.model.cases import ALTITUDE_M, Case
 from ggfit.model.dynamics import N_STATES
 from ggfit.model.equilibrium import params_equilibrium
+from ggfit.model.ground import ground_distance_km, pointing_sigma_deg
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import NAMES, SCALES, from_json
 from ggfit.simulation.integrators import fixed_step_propagate
@@ -46,12 +48,13 @@ from ggfit.support.progress import Progress
 MODES = ("steady", "continue")
 BANDS = ("noise", "consider")  # the 1-sigma bands: the fit's noise covariance, or with the considered values
 BAND_METHODS = {
-    "noise": "central finite differences of the steady attitude, step = nominal scale; the fit's noise covariance",
-    "consider": "noise bands plus one forward difference per considered value at its 1-sigma, the estimate moved "
-                "by the consider sensitivity S",
+    "noise": "variational equations of the steady attitude (one sweep), A P A' with the fit's noise covariance",
+    "consider": "noise bands plus, per considered value at its 1-sigma, the attitude's change (A S + dx/dc) sigma_c "
+                "with the estimate moved by the consider sensitivity S",
     "none": "no bands",
 }
 ANGLES = ("roll", "pitch", "yaw")
+BAND_PATHS = ("variational", "differences")  # how attitude_sigma finds the attitude's sensitivity A
 
 
 @dataclass(frozen=True)
@@ -183,6 +186,7 @@ class Prediction:
     truth: np.ndarray  # (N, 8)
     sigma_deg: np.ndarray  # (N, 3) 1-sigma of roll, pitch, yaw from the fit's covariance
     bands: str = "noise"  # which covariance: noise, consider, or none
+    altitude_m: float = ALTITUDE_M  # the orbit's, for the pointing error on the ground
 
     @property
     def error_deg(self) -> np.ndarray:
@@ -196,6 +200,7 @@ class Prediction:
             "rms_deg": {n: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, n in enumerate(ANGLES)},
             "max_deg": {n: float(np.max(np.abs(e[:, i]))) for i, n in enumerate(ANGLES)},
             "max_pointing_deg": float(np.max(pointing)),
+            **self.ground_summary(),
             "mean_sigma_deg": {
                 n: (float(np.mean(self.sigma_deg[:, i])) if banded else None) for i, n in enumerate(ANGLES)
             },
@@ -207,6 +212,18 @@ class Prediction:
                 n: (float(np.mean(np.abs(e[:, i]) <= 2.0 * self.sigma_deg[:, i])) if banded else None)
                 for i, n in enumerate(ANGLES)
             },
+        }
+
+    def ground_summary(self) -> dict:
+        """The pointing error and its 1-sigma band as distances on the ground from the orbit's altitude (km)."""
+        e = self.error_deg
+        band = pointing_sigma_deg(self.sigma_deg)
+        banded = bool(np.all(np.isfinite(band)))
+        return {
+            "altitude_km": self.altitude_m / 1000.0,
+            "max_pointing_km": float(ground_distance_km(np.max(np.hypot(e[:, 0], e[:, 1])), self.altitude_m)),
+            "max_pointing_sigma_deg": float(np.max(band)) if banded else None,
+            "max_pointing_sigma_km": float(ground_distance_km(np.max(band), self.altitude_m)) if banded else None,
         }
 
     def attitude_columns(self) -> dict:
@@ -250,7 +267,8 @@ class Prediction:
                 f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}"
                 + (f"{sd:>12.4f}{inside:>10.2f}" if sd is not None else f"{'-':>12}{'-':>10}")
             )
-        lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg")
+        lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg, "
+                     f"{s['max_pointing_km']:.2f} km on the ground from {s['altitude_km']:.0f} km")
         if self.bands != "none":
             inside = ", ".join(f"{n} {s['inside_2sigma'][n]:.2f}" for n in ANGLES if s["inside_2sigma"][n] is not None)
             lines.append(f"bands: {self.bands}; fraction inside 2-sigma: {inside}")
@@ -258,9 +276,11 @@ class Prediction:
 
 
 def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: float = SETTLE_ORBITS,
-                   bands: str = "noise") -> np.ndarray:
+                   bands: str = "noise", method: str = "variational") -> np.ndarray:
     """(N, 3) 1-sigma of roll, pitch, yaw (deg).
 
+    method "variational" (default): A from one sweep of the variational equations (bands.steady_bands);
+    "differences": A by the finite differences below, 2k (+ nc + 1) propagations.
     noise: A P A' with A by central differences of the steady attitude (step: each unknown's nominal scale).
     consider: plus sum over the considered quantities c of t_c t_c', t_c = (A S_c + dx/dc) sigma_c, the
     attitude's change when c is off by its 1-sigma and the estimate follows it by S (consider.py); for a
@@ -268,7 +288,11 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     """
     if bands not in BANDS:
         raise GGFitError(f"bands must be one of {', '.join(BANDS)}, not {bands!r}")
+    if method not in BAND_PATHS:
+        raise GGFitError(f"method must be one of {', '.join(BAND_PATHS)}, not {method!r}")
     t_s = np.asarray(t_s, dtype=float)
+    if method == "variational":
+        return steady_bands(case, fitted, t_s, bands, settle_orbits).sigma_deg
     k = len(fitted.selection)
     if k == 0 or not np.all(np.isfinite(fitted.covariance)):
         return np.full((len(t_s), 3), math.nan)
@@ -334,7 +358,7 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
     truth = simulate(truth_satellite, case, t_s, physics=truth_physics).x
     sigma = attitude_sigma(case, fitted, t_s, bands=bands) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma,
-                      bands or "none")
+                      bands or "none", case.orbit.altitude_m)
 
 
 def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,

@@ -1,0 +1,98 @@
+"""A prediction's 1-sigma bands from its sensitivity to the unknowns, in one sweep (TN D-5592, "Prediction").
+
+The steady attitude and its derivative A = d(roll, pitch, yaw)/dp come from one propagation of
+the variational equations (`simulation.variational`). The noise bands are diag(A_s P A_s') over
+the chosen unknowns s with their covariance P; the consider bands add, for each considered value c
+with a priori 1-sigma sigma_c, the square of t_c = (A_s S_c + A_c) sigma_c: the attitude's change
+when c is off by its 1-sigma and the estimate follows it by the consider sensitivity S
+(estimation/consider.py), A_c = 0 for a reading bias. Summed over c this is diag(A S C S' A') plus
+the cross terms with the model's own dependence on c, with C = diag(sigma_c^2).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+
+from ggfit.estimation.fit import fitting_model_for
+from ggfit.model.cases import Case
+from ggfit.simulation.simulate import SETTLE_ORBITS
+from ggfit.simulation.variational import steady_sensitivity
+from ggfit.support.errors import GGFitError
+
+BAND_KINDS = ("noise", "consider")
+METHOD = "variational equations of the steady attitude (one sweep); the fit's noise covariance A P A'"
+MODELS = 8  # fitting models kept per process, by geometry and length of params: the compiled sweep is built once each
+
+_MODELS: OrderedDict = OrderedDict()
+
+
+def fitting_model_of(case: Case, n_params: int):
+    """`fitting_model_for` a params vector of this length, built once per process for each (case, length)."""
+    key = (case, n_params)
+    model = _MODELS.get(key)
+    if model is None:
+        model = _MODELS[key] = fitting_model_for(case, np.zeros(n_params))
+        while len(_MODELS) > MODELS:
+            _MODELS.popitem(last=False)
+    _MODELS.move_to_end(key)
+    return model
+
+
+@dataclass(frozen=True)
+class SteadyBands:
+    """The steady prediction of a fit, SI: states (N, 8), the attitude's sensitivity (N, 3, n_p) to every parameter
+    the model carries, and the 1-sigma bands (N, 3) in deg (NaN where the fit has no covariance)."""
+
+    x: np.ndarray
+    attitude_sensitivity: np.ndarray
+    sigma_deg: np.ndarray
+
+
+def carried_length(fitted, bands: str) -> int:
+    """How many parameters the model must carry: the fit's, and every considered row's for consider bands."""
+    n = len(fitted.params)
+    if bands == "consider" and fitted.consider is not None:
+        rows = [r for r in fitted.consider.rows if r is not None]
+        n = max([n, *(r + 1 for r in rows)])
+    return n
+
+
+def sigma_from_sensitivity(fitted, a: np.ndarray, bands: str) -> np.ndarray:
+    """(N, 3) 1-sigma (deg) of roll, pitch, yaw from their sensitivity a (N, 3, n_p) to the carried parameters."""
+    if bands not in BAND_KINDS:
+        raise GGFitError(f"bands must be one of {', '.join(BAND_KINDS)}, not {bands!r}")
+    k = len(fitted.selection)
+    if k == 0 or not np.all(np.isfinite(fitted.covariance)):
+        return np.full((a.shape[0], 3), math.nan)
+    chosen = a[:, :, list(fitted.selection)]
+    var = np.einsum("naj,jk,nak->na", chosen, fitted.covariance, chosen)
+    considered = fitted.consider if bands == "consider" else None
+    if considered is not None:
+        shifts = considered.sensitivity * considered.sigma[None, :]  # (k, nc): the estimate per 1-sigma of c
+        moved = np.einsum("naj,jc->nac", chosen, shifts)
+        for j, row in enumerate(considered.rows):
+            if row is not None:
+                moved[:, :, j] += a[:, :, row] * considered.sigma[j]
+        var = var + np.sum(moved**2, axis=2)
+    return np.degrees(np.sqrt(np.clip(var, 0, None)))
+
+
+def steady_bands(case: Case, fitted, t_s, bands: str = "noise", settle_orbits: float = SETTLE_ORBITS) -> SteadyBands:
+    """The steady prediction of `fitted` (params, selection, covariance, consider) on t_s and its bands, one sweep."""
+    if bands not in BAND_KINDS:
+        raise GGFitError(f"bands must be one of {', '.join(BAND_KINDS)}, not {bands!r}")
+    if bands == "consider" and fitted.consider is None:
+        raise GGFitError("consider bands need a fit with a consider analysis")
+    params = np.zeros(carried_length(fitted, bands))
+    params[: len(fitted.params)] = fitted.params
+    model = fitting_model_of(case, len(params))
+    x, d = steady_sensitivity(model, params, np.asarray(t_s, dtype=float), settle_orbits)
+    a = d[:, 0:3, :]
+    return SteadyBands(x, a, sigma_from_sensitivity(fitted, a, bands))
+
+
+__all__ = ["BAND_KINDS", "METHOD", "SteadyBands", "carried_length", "fitting_model_of", "sigma_from_sensitivity", "steady_bands"]
