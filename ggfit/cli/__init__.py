@@ -15,6 +15,7 @@ import warnings
 
 from ggfit.cli.campaign import add_campaign
 from ggfit.cli.fit import add_fit
+from ggfit.cli.horizon import add_horizon
 from ggfit.cli.modes import add_modes
 from ggfit.cli.observability import add_observability
 from ggfit.cli.observe import add_observe
@@ -31,7 +32,7 @@ EXIT_INTERNAL = 70  # sysexits' EX_SOFTWARE: a bug, not bad input
 
 COMMANDS = (
     add_simulate, add_modes, add_template, add_observe, add_fit, add_observability, add_predict, add_study,
-    add_campaign,
+    add_campaign, add_horizon,
 )
 
 

@@ -1,0 +1,74 @@
+"""The horizon's targets: how many days a case I (nine unknowns) and a case II (alpha, m) estimate hold, seeds 1-8.
+
+Each seed's record (100 sun readings, Table 1 actual as the truth) is fitted with its consider
+analysis, then swept over --days with the sun moving from the record's geometry (ggfit horizon's
+work, experiment.horizon.horizon), consider bands on. Prints per seed the horizon (days) of the
+pointing error and of its 2-sigma band at each reported threshold, the day-0 and largest daily
+error, the fraction inside 2-sigma over the sweep and the sweep's CPU time; then the median and
+range over the seeds.
+
+    python benchmarks/horizon_targets.py [--days 90] [--seeds 1-8] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+
+import numpy as np
+
+from ggfit.estimation.fit import FitOptions
+from ggfit.experiment.horizon import REPORTED_THRESHOLDS_DEG, horizon
+from ggfit.experiment.predict import FittedSatellite
+from ggfit.experiment.twin import twin_fit
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import parse_unknowns
+
+ESTIMATES = {"I nine": ("I", "alpha,d,m"), "II alpha,m": ("II", "alpha,m")}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--days", type=float, default=90.0)
+    parser.add_argument("--seeds", default="1-8")
+    parser.add_argument("--json", metavar="PATH")
+    args = parser.parse_args(argv)
+    low, _, high = args.seeds.partition("-")
+    seeds = range(int(low), int(high or low) + 1)
+    out = {}
+    for label, (case_name, unknowns) in ESTIMATES.items():
+        rows = []
+        for seed in seeds:
+            options = FitOptions(unknowns=parse_unknowns(unknowns), consider=True)
+            fitted = FittedSatellite.from_result(twin_fit(CASES[case_name], options=options, seed=seed).result)
+            h = horizon(fitted, CASES[case_name], args.days, truth_satellite=ACTUAL)
+            cover = h.coverage()
+            row = {"seed": seed, "cpu_s": h.cpu_s, "day0_pointing_deg": float(h.max_pointing_deg[0]),
+                   "max_pointing_deg": float(np.max(h.max_pointing_deg)),
+                   "min_daily_pointing_deg": float(np.min(h.max_pointing_deg)),
+                   "inside_2sigma": cover, "gamma_deg": [float(h.gamma_deg[0]), float(h.gamma_deg[-1])],
+                   "horizon": {f"{k:g}": v for k, v in h.by_threshold.items()}}
+            rows.append(row)
+            print(f"{label} seed {seed}: day-0 {row['day0_pointing_deg']:.4f} deg, max {row['max_pointing_deg']:.4f}, "
+                  f"inside 2-sigma {', '.join(f'{n} {v:.3f}' for n, v in cover.items())}, {h.cpu_s:.1f} s CPU; "
+                  + "; ".join(f"{k:g}: {e if e is None else round(e, 2)} / {b if b is None else round(b, 2)}"
+                              for k, (e, b) in h.by_threshold.items()), flush=True)
+        out[label] = rows
+        for k in REPORTED_THRESHOLDS_DEG:
+            for which, col in (("error", 0), ("band", 1)):
+                values = [r["horizon"][f"{k:g}"][col] for r in rows]
+                span = [args.days if v is None else v for v in values]  # None: held over the whole sweep
+                print(f"{label} horizon at {k:g} deg ({which}): median {statistics.median(span):.2f} days, "
+                      f"range {min(span):.2f}-{max(span):.2f} (held the whole sweep: {values.count(None)}/{len(rows)})")
+        inside = [min(r["inside_2sigma"].values()) for r in rows]
+        print(f"{label}: worst angle's fraction inside 2-sigma: median {statistics.median(inside):.3f}, "
+              f"min {min(inside):.3f}; CPU per sweep median {statistics.median(r['cpu_s'] for r in rows):.1f} s")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(out, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

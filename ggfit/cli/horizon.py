@@ -1,0 +1,85 @@
+"""``ggfit horizon``: how long a fit's prediction holds as the sun moves, per day against a truth and its bands."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ggfit.cli._arguments import (
+    MAX_POINTS_PER_ORBIT,
+    bending_argument,
+    case_argument,
+    check_outputs,
+    command,
+    float_in,
+    input_paths,
+    int_up_to,
+    truth_physics,
+    truth_satellite_argument,
+    write_json,
+)
+from ggfit.io import config
+from ggfit.support.files import write_file, write_text
+
+MAX_DAYS = 400.0  # experiment.horizon.MAX_DAYS: a year and a month
+
+
+def add_horizon(subparsers) -> None:
+    p = command(subparsers, _run_horizon)
+    p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
+    case_argument(p, "I", " (the geometry at the record's t = 0, from which the sun moves)")
+    p.add_argument("--days", type=float_in(0.0, MAX_DAYS, "days"), default=90.0,
+                   help=f"length of the sweep (days from the record's t = 0, at most {MAX_DAYS:g}); default 90")
+    p.add_argument("--threshold-deg", type=float_in(0.0, 90.0, "deg"), default=0.1,
+                   help="pointing error (roll and pitch together) whose passing ends the horizon; default 0.1 "
+                   "(the paper's 3 km on the ground from 1400 km is 0.12 deg)")
+    p.add_argument("--points-per-orbit", type=int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=20,
+                   metavar="N", help="samples per orbit; default 20")
+    p.add_argument("--bands", default="consider", choices=("consider", "noise"),
+                   help="1-sigma bands from the fit's consider covariance (default) or its noise covariance")
+    p.add_argument("--no-bands", action="store_true", help="skip the bands (the error against the truth alone)")
+    p.add_argument("--no-truth", action="store_true",
+                   help="no truth: the horizon of the 2-sigma band alone (what a user without the truth sees)")
+    bending_argument(p)
+    truth_satellite_argument(p)
+    p.add_argument("--plot", metavar="PATH", help="write the daily error and band against days, gamma beside, as PNG")
+    p.add_argument("--json", metavar="PATH|-", help="write the summary and the per-day table as JSON ('-': stdout)")
+    p.add_argument("--csv", metavar="PATH", help="write the per-day table as CSV")
+
+
+def _run_horizon(args) -> int:
+    """predict a fit over days to a year as the sun moves, and say when the pointing passes a threshold
+
+    The fitted satellite (Table 1 assumed with the fitted unknowns) is propagated without a break from
+    its steady start ({settle_orbits} orbits before the record's t = 0) while the sun moves along the
+    ecliptic from the record's epoch (the mean sun from the case's longitude for a record without
+    one); the orbits are polar, so the node stays. Per day: the largest pointing error against the
+    truth (Table 1 actual or --truth-satellite), the largest 2-sigma pointing band from the fit's
+    covariance by the variational equations, and gamma. The horizon is the first time the error (or
+    the band) passes --threshold-deg.
+    """
+    from ggfit.experiment.fit_file import fit_epoch
+    from ggfit.experiment.horizon import horizon, horizon_figure
+    from ggfit.experiment.predict import load_fit
+    from ggfit.io.dates import case_at_epoch
+    from ggfit.support.errors import GGFitError
+
+    if args.no_bands and args.no_truth:
+        raise GGFitError("--no-bands with --no-truth leaves nothing to predict against")
+    check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv)
+    fitted = load_fit(args.fit)
+    case = case_at_epoch(config.resolve_case(args.case), fit_epoch(args.fit))
+    truth = None if args.no_truth else config.resolve_satellite(args.truth_satellite)
+    result = horizon(fitted, case, args.days, args.points_per_orbit, None if args.no_bands else args.bands,
+                     truth_satellite=truth, truth_label=args.truth_satellite, physics=truth_physics(args),
+                     threshold_deg=args.threshold_deg)
+    if args.json != "-":
+        print(result.text())
+    write_json(args.json, result.to_json())
+    if args.csv:
+        write_text(args.csv, result.csv_text())
+    if args.plot:
+        from ggfit.experiment.plots import save_figure
+
+        fig = horizon_figure(result, f"case {case.name}: how long the estimate holds (the sun moving)")
+        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+    return 0
