@@ -7,7 +7,7 @@ pointing error and of its 2-sigma band at each reported threshold, the day-0 and
 error, the fraction inside 2-sigma over the sweep and the sweep's CPU time; then the median and
 range over the seeds.
 
-    python benchmarks/horizon_targets.py [--days 90] [--seeds 1-8] [--json out.json]
+    python benchmarks/horizon_targets.py [--days 90] [--seeds 1-8] [--truth actual|drawn] [--json out.json]
 """
 
 from __future__ import annotations
@@ -23,10 +23,12 @@ from ggfit.experiment.horizon import REPORTED_THRESHOLDS_DEG, horizon
 from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import twin_fit
 from ggfit.model.cases import CASES
-from ggfit.model.satellite import ACTUAL
+from ggfit.model.perturbed import draw
+from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import parse_unknowns
 
 ESTIMATES = {"I nine": ("I", "alpha,d,m"), "II alpha,m": ("II", "alpha,m")}
+DRAWN_SEED = 100  # --truth drawn: seed k's truth is draw(ASSUMED, DRAWN_SEED + k), its considered values off
 
 
 def main(argv=None):
@@ -34,16 +36,22 @@ def main(argv=None):
     parser.add_argument("--days", type=float, default=90.0)
     parser.add_argument("--seeds", default="1-8")
     parser.add_argument("--json", metavar="PATH")
+    parser.add_argument("--truth", default="actual", choices=("actual", "drawn"),
+                        help="Table 1 actual, or per seed a satellite drawn from Table 1 assumed's tolerances")
+    parser.add_argument("--estimates", default=",".join(ESTIMATES), help="which of: " + ", ".join(ESTIMATES))
     args = parser.parse_args(argv)
     low, _, high = args.seeds.partition("-")
     seeds = range(int(low), int(high or low) + 1)
     out = {}
-    for label, (case_name, unknowns) in ESTIMATES.items():
+    for label in args.estimates.split(","):
+        case_name, unknowns = ESTIMATES[label]
         rows = []
         for seed in seeds:
+            truth = ACTUAL if args.truth == "actual" else draw(ASSUMED, DRAWN_SEED + seed)[0]
             options = FitOptions(unknowns=parse_unknowns(unknowns), consider=True)
-            fitted = FittedSatellite.from_result(twin_fit(CASES[case_name], options=options, seed=seed).result)
-            h = horizon(fitted, CASES[case_name], args.days, truth_satellite=ACTUAL)
+            fitted = FittedSatellite.from_result(twin_fit(CASES[case_name], options=options, seed=seed,
+                                                          truth=truth).result)
+            h = horizon(fitted, CASES[case_name], args.days, truth_satellite=truth, truth_label=args.truth)
             cover = h.coverage()
             row = {"seed": seed, "cpu_s": h.cpu_s, "day0_pointing_deg": float(h.max_pointing_deg[0]),
                    "max_pointing_deg": float(np.max(h.max_pointing_deg)),

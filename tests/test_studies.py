@@ -124,6 +124,17 @@ def test_study_reduced(name, tmp_path):
         # Freeing eight initial states cannot shrink the standard errors (more unknowns, same data).
         rows = [line for line in table.splitlines() if line.startswith(("| alpha_", "| d_", "| m_"))]
         assert all(float(r.split("|")[3]) >= float(r.split("|")[2]) * (1 - 1e-9) for r in rows)
+    elif name == "season":
+        # Figure 8's pair (II and I, 20 readings each, seed 1) predicts 3 h of I and III within 0.15 deg of
+        # pointing (0.083 deg measured)
+        row = next(line for line in table.splitlines() if line.startswith("| k = 2 |"))
+        assert float(row.strip("|").split("|")[-1].split("(")[0]) < 0.15
+    elif name == "successive":
+        # Three records (days 0, 15, 30; 40 readings) converge; the interpolation of days 0 and 30 predicts 3 h
+        # of day 15 within 0.5 deg of pointing (0.249 measured; its own estimate 0.203)
+        assert "Fit status over all records and seeds: converged." in table
+        row = next(line for line in table.splitlines() if line.startswith("| interpolated |"))
+        assert float(row.strip("|").split("|")[2].split("(")[0]) < 0.5
     assert (tmp_path / f"{name}.png").exists() or name == "first_estimates_table"
 
 
