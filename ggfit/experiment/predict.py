@@ -269,6 +269,9 @@ class Prediction:
             )
         lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg, "
                      f"{s['max_pointing_km']:.2f} km on the ground from {s['altitude_km']:.0f} km")
+        if s["max_pointing_sigma_deg"] is not None:
+            lines.append(f"largest 1-sigma pointing band: {s['max_pointing_sigma_deg']:.4f} deg, "
+                         f"{s['max_pointing_sigma_km']:.2f} km on the ground")
         if self.bands != "none":
             inside = ", ".join(f"{n} {s['inside_2sigma'][n]:.2f}" for n in ANGLES if s["inside_2sigma"][n] is not None)
             lines.append(f"bands: {self.bands}; fraction inside 2-sigma: {inside}")
