@@ -15,12 +15,14 @@ from ggfit.experiment.horizon import (
     horizon_times,
     moving_case,
     node_rate_deg_per_day,
+    truth_states,
 )
 from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import twin_fit
 from ggfit.model.cases import CASES, Orbit
 from ggfit.model.constants import OBLIQUITY_DEG
 from ggfit.model.satellite import ACTUAL
+from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
 
 
@@ -100,3 +102,13 @@ def test_horizon_command_writes_json_csv_and_figure(fitted, tmp_path, capsys):
     assert main(["horizon", "--fit", str(fit), "--no-bands", "--no-truth"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and all(line.startswith("ggfit: error:") for line in err)
+
+
+def test_the_sweeps_truth_is_the_cvodes_truth_to_a_few_micro_degrees():
+    """The truth by 60-s RK4 from simulate's own start, against simulate (CVODES) over a day with the sun moving:
+    within 1e-4 deg (measured 4e-6 deg over 10 days), far below the 0.1 deg the horizon is judged at."""
+    case = moving_case(CASES["I"])
+    t = np.linspace(0.0, 86400.0, 97)
+    ours = truth_states(ACTUAL, case, t)
+    np.testing.assert_allclose(np.degrees(ours[:, 0:3]), np.degrees(simulate(ACTUAL, case, t).x[:, 0:3]), rtol=0,
+                               atol=1e-4)

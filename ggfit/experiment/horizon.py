@@ -192,6 +192,15 @@ def horizon_times(case: Case, days: float, points_per_orbit: int) -> np.ndarray:
     return np.linspace(0.0, days * DAY_S, count)
 
 
+def truth_states(satellite, case: Case, t_s, physics=None, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
+    """(N, 8) the truth as `simulate` starts it (its equilibrium settle_orbits before t_s[0]) by the predictions' RK4."""
+    model = shared_model(satellite, case, truth_physics() if physics is None else physics)
+    zero = np.zeros(model.n_unknowns)
+    t_s = np.asarray(t_s, dtype=float)
+    t_start = float(t_s[0]) - settle_orbits * model.period_s
+    return fixed_step_propagate(model, equilibrium_state(model, zero[0:3]), t_start, np.r_[t_start, t_s], zero)[1:]
+
+
 def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, bands: str | None = "consider",
             truth_satellite=None, truth_label: str = "actual", physics=None,
             threshold_deg: float = DEFAULT_THRESHOLD_DEG, settle_orbits: float = SETTLE_ORBITS) -> Horizon:
@@ -232,11 +241,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
         x = fixed_step_propagate(model, params_equilibrium(model, params), t_start, np.r_[t_start, t], params)[1:]
     error = None
     if truth_satellite is not None:
-        truth_model = shared_model(truth_satellite, moving, truth_physics() if physics is None else physics)
-        zero = np.zeros(truth_model.n_unknowns)
-        truth = fixed_step_propagate(truth_model, equilibrium_state(truth_model, zero[0:3]), t_start,
-                                     np.r_[t_start, t], zero)[1:]
-        error = angle_error_deg(x, truth)
+        error = angle_error_deg(x, truth_states(truth_satellite, moving, t, physics, settle_orbits))
 
     def per_day(values):
         return np.array([np.max(values[day_of == d]) for d in range(n_days)])
@@ -298,6 +303,7 @@ __all__ = [
     "DEFAULT_THRESHOLD_DEG",
     "MAX_DAYS",
     "MEAN_SUN_RATE_DEG_PER_DAY",
+    "REPORTED_THRESHOLDS_DEG",
     "Horizon",
     "gamma_deg",
     "horizon",
@@ -305,4 +311,5 @@ __all__ = [
     "horizon_times",
     "moving_case",
     "node_rate_deg_per_day",
+    "truth_states",
 ]
