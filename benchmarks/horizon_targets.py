@@ -7,7 +7,8 @@ pointing error and of its 2-sigma band at each reported threshold, the day-0 and
 error, the fraction inside 2-sigma over the sweep and the sweep's CPU time; then the median and
 range over the seeds.
 
-    python benchmarks/horizon_targets.py [--days 90] [--seeds 1-8] [--truth actual|drawn] [--json out.json]
+    python benchmarks/horizon_targets.py [--days 90] [--seeds 1-8] [--truth actual|drawn] [--bands consider|noise|none]
+        [--json out.json]
 """
 
 from __future__ import annotations
@@ -38,21 +39,25 @@ def main(argv=None):
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--truth", default="actual", choices=("actual", "drawn"),
                         help="Table 1 actual, or per seed a satellite drawn from Table 1 assumed's tolerances")
-    parser.add_argument("--estimates", default=",".join(ESTIMATES), help="which of: " + ", ".join(ESTIMATES))
+    parser.add_argument("--bands", default="consider", choices=("consider", "noise", "none"),
+                        help="the sweep's bands (none: the error against the truth alone, fast over a year)")
+    parser.add_argument("--estimates", default=";".join(ESTIMATES),
+                        help="which, separated by ';': " + "; ".join(ESTIMATES))
     args = parser.parse_args(argv)
     low, _, high = args.seeds.partition("-")
     seeds = range(int(low), int(high or low) + 1)
     out = {}
-    for label in args.estimates.split(","):
+    for label in args.estimates.split(";"):
         case_name, unknowns = ESTIMATES[label]
         rows = []
         for seed in seeds:
             truth = ACTUAL if args.truth == "actual" else draw(ASSUMED, DRAWN_SEED + seed)[0]
-            options = FitOptions(unknowns=parse_unknowns(unknowns), consider=True)
+            options = FitOptions(unknowns=parse_unknowns(unknowns), consider=args.bands == "consider")
             fitted = FittedSatellite.from_result(twin_fit(CASES[case_name], options=options, seed=seed,
                                                           truth=truth).result)
-            h = horizon(fitted, CASES[case_name], args.days, truth_satellite=truth, truth_label=args.truth)
-            cover = h.coverage()
+            h = horizon(fitted, CASES[case_name], args.days, bands=None if args.bands == "none" else args.bands,
+                        truth_satellite=truth, truth_label=args.truth)
+            cover = h.coverage() or {n: float("nan") for n in ("roll", "pitch", "yaw")}
             row = {"seed": seed, "cpu_s": h.cpu_s, "day0_pointing_deg": float(h.max_pointing_deg[0]),
                    "max_pointing_deg": float(np.max(h.max_pointing_deg)),
                    "min_daily_pointing_deg": float(np.min(h.max_pointing_deg)),
@@ -65,7 +70,7 @@ def main(argv=None):
                               for k, (e, b) in h.by_threshold.items()), flush=True)
         out[label] = rows
         for k in REPORTED_THRESHOLDS_DEG:
-            for which, col in (("error", 0), ("band", 1)):
+            for which, col in (("error", 0), ("band", 1))[: 1 if args.bands == "none" else 2]:
                 values = [r["horizon"][f"{k:g}"][col] for r in rows]
                 span = [args.days if v is None else v for v in values]  # None: held over the whole sweep
                 print(f"{label} horizon at {k:g} deg ({which}): median {statistics.median(span):.2f} days, "
