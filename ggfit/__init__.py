@@ -31,7 +31,6 @@ _HOME = {
     "METHODS": "estimation.fit",
     "fitting_model": "estimation.fit",
     "MultipleShooting": "estimation.shooting",
-    "ShootingOptions": "estimation.shooting",
     "Quasilinearization": "estimation.quasilinear",
     "TwinFit": "experiment.twin",
     "twin_fit": "experiment.twin",
@@ -53,7 +52,6 @@ __all__ = [
     "SATELLITES",
     "UNKNOWNS",
     "Case",
-    "Fit",
     "FitOptions",
     "FitResult",
     "FittedSatellite",
@@ -65,7 +63,6 @@ __all__ = [
     "Prediction",
     "Quasilinearization",
     "Satellite",
-    "ShootingOptions",
     "Trajectory",
     "TwinFit",
     "__version__",
@@ -101,4 +98,4 @@ def __dir__():
     return __all__
 
 
-from ggfit.api import Fit, Predicted, fit, observe, predict
+from ggfit.api import Predicted, fit, observe, predict
