@@ -81,13 +81,11 @@ def test_a_higher_threshold_holds_at_least_as_long(fitted):
         last = held
 
 
-def test_horizon_command_writes_json_csv_and_figure(fitted, tmp_path, capsys):
+def test_horizon_command_writes_json_csv_and_figure(tmp_path, capsys):
     from ggfit.cli import main
-    from ggfit.experiment.fit_file import fit_json
 
-    twin = twin_fit(CASES["I"], seed=1)
     fit = tmp_path / "fit.json"
-    fit.write_text(json.dumps(fit_json(twin.result, twin.fitter.z_names(), {})))
+    assert main(["fit", "--case", "I", "--no-consider", "--json", str(fit)]) == 0  # the sweep starts in its case
     out = [str(tmp_path / n) for n in ("h.json", "h.csv", "h.png")]
     code = main(["horizon", "--fit", str(fit), "--days", "1", "--points-per-orbit", "8", "--bands", "noise",
                  "--json", out[0], "--csv", out[1], "--plot", out[2]])

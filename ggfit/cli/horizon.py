@@ -13,7 +13,7 @@ from ggfit.cli._arguments import (
     float_in,
     input_paths,
     int_up_to,
-    truth_physics,
+    physics_of,
     truth_satellite_argument,
     write_json,
 )
@@ -26,7 +26,8 @@ MAX_DAYS = 400.0  # experiment.horizon.MAX_DAYS: a year and a month
 def add_horizon(subparsers) -> None:
     p = command(subparsers, _run_horizon)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
-    case_argument(p, "I", " (the geometry at the record's t = 0, from which the sun moves)")
+    case_argument(p, None, "; default the fit's own (at its record's epoch): the geometry at t = 0, from which the sun "
+                  "moves", required=False)
     p.add_argument("--days", type=float_in(0.0, MAX_DAYS, "days"), default=90.0,
                    help=f"length of the sweep (days from the record's t = 0, at most {MAX_DAYS:g}); default 90")
     p.add_argument("--threshold-deg", type=float_in(0.0, 90.0, "deg"), default=0.1,
@@ -57,20 +58,19 @@ def _run_horizon(args) -> int:
     covariance by the variational equations, and gamma. The horizon is the first time the error (or
     the band) passes --threshold-deg.
     """
-    from ggfit.experiment.fit_file import fit_epoch
     from ggfit.experiment.horizon import horizon, horizon_figure
+    from ggfit.experiment.pipeline import prediction_case
     from ggfit.experiment.predict import load_fit
-    from ggfit.io.dates import case_at_epoch
     from ggfit.support.errors import GGFitError
 
     if args.no_bands and args.no_truth:
         raise GGFitError("--no-bands with --no-truth leaves nothing to predict against")
     check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv)
     fitted = load_fit(args.fit)
-    case = case_at_epoch(config.resolve_case(args.case), fit_epoch(args.fit))
+    case, _ = prediction_case(args.fit, args.case)
     truth = None if args.no_truth else config.resolve_satellite(args.truth_satellite)
     result = horizon(fitted, case, args.days, args.points_per_orbit, None if args.no_bands else args.bands,
-                     truth_satellite=truth, truth_label=args.truth_satellite, physics=truth_physics(args),
+                     truth_satellite=truth, truth_label=args.truth_satellite, physics=physics_of(args),
                      threshold_deg=args.threshold_deg)
     if args.json != "-":
         print(result.text())
