@@ -82,11 +82,10 @@ def sigma_from_sensitivity(fitted, a: np.ndarray, bands: str) -> np.ndarray:
 
 
 def steady_bands(case: Case, fitted, t_s, bands: str = "noise", settle_orbits: float = SETTLE_ORBITS) -> SteadyBands:
-    """The steady prediction of `fitted` (params, selection, covariance, consider) on t_s and its bands, one sweep."""
+    """The steady prediction of `fitted` (params, selection, covariance, consider) on t_s and its bands, one sweep
+    (consider bands of a fit without a consider analysis are its noise bands, as the finite differences gave)."""
     if bands not in BAND_KINDS:
         raise GGFitError(f"bands must be one of {', '.join(BAND_KINDS)}, not {bands!r}")
-    if bands == "consider" and fitted.consider is None:
-        raise GGFitError("consider bands need a fit with a consider analysis")
     params = np.zeros(carried_length(fitted, bands))
     params[: len(fitted.params)] = fitted.params
     model = fitting_model_of(case, len(params))

@@ -33,7 +33,7 @@ NAME = "season"
 CYCLE_NODES_DEG = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)  # Omega at lambda = 0: gamma = 90 - Omega
 RECORD_NODES_DEG = {2: (60.0, 0.0), 4: (0.0, 30.0, 60.0, 90.0), 7: CYCLE_NODES_DEG}  # figure 8's pair first
 COUNT_EACH = 50
-SEEDS = (1, 2, 3, 4)
+SEEDS = tuple(range(1, 9))
 INERTIA_PRIOR = "dI11=0:100,dI33=0:100"  # kg m^2, about 3% of the moments (the inertia_unknown study)
 K4_TARGET_DEG, K8_TARGET_DEG = 0.12, 0.10  # every geometry's 24-h max pointing, k = 4 and the largest k
 

@@ -30,7 +30,7 @@ from ggfit.studies._protocol import median_seed, spread_text
 NAME = "successive"
 EVERY_DAYS = 15.0
 RECORDS = 7  # days 0, 15, ..., 90
-SEEDS = (1, 2)
+SEEDS = (1, 2, 3, 4)
 WAYS = ("own", "latest", "latest 2N", "extrapolated", "interpolated")
 
 
