@@ -6,10 +6,13 @@ import sys
 from pathlib import Path
 
 from ggfit.cli._arguments import (
+    aem_arguments,
+    aem_options,
     bending_argument,
     case_argument,
     check_outputs,
     command,
+    float_in,
     input_paths,
     physics_of,
     positive_float,
@@ -63,9 +66,12 @@ def add_fit(subparsers) -> None:
     p.add_argument("--aem", metavar="PATH",
                    help="write the fitted attitude over the data span as a CCSDS AEM (KVN, 3-2-1 Euler angles of "
                    "SC_BODY_1 from LVLH, UTC); needs a record with an epoch")
+    aem_arguments(p)
     p.add_argument("--no-consider", action="store_true",
                    help="skip the consider covariance (the satellite's [tolerances]; the report's 'consider +/-' "
                    "and the JSON's consider block, which predict's default bands use)")
+    p.add_argument("--min-correlation", type=float_in(0.0, 1.0, "|C|"), default=0.5, metavar="C",
+                   help="list the pairs of unknowns whose correlation |C| is at least C in the report; default 0.5")
     p.add_argument("--edit-sigma", default="3", metavar="K|off",
                    help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
                    "until the edited set settles; off fits every reading; default 3")
@@ -132,17 +138,17 @@ def _run_fit(args) -> int:
     result = run.result
     for note in run.notes:
         print(f"ggfit: note: {note}", file=sys.stderr)
-    print(run.summary(), file=sys.stderr if args.json == "-" else sys.stdout)
+    print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = run.provenance(args.seed, args.observations, args.unknowns, args.initial_state, args.method,
-                                edit_sigma)
+                                edit_sigma, args.truth_satellite)
     write_json(args.json, run.to_json(provenance))
     if not result.converged:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
     if args.residuals:
-        write_residuals_csv(args.residuals, result.residual_tables)
+        write_residuals_csv(args.residuals, result.residual_tables, run.epochs)
     if args.aem:
-        write_text(args.aem, run.aem())
+        write_text(args.aem, run.aem(**aem_options(args)))
     if args.plot:
         from ggfit.experiment.plots import save_figure
 
