@@ -54,12 +54,13 @@ def _run_horizon(args) -> int:
     its steady start ({settle_orbits} orbits before the record's t = 0) while the sun moves along the
     ecliptic from the record's epoch (the mean sun from the case's longitude for a record without
     one); the orbits are polar, so the node stays. Per day: the largest pointing error against the
-    truth (Table 1 actual or --truth-satellite), the largest 2-sigma pointing band from the fit's
+    truth (--truth-satellite, or the satellite ggfit simulated for the fit's record), the largest 2-sigma pointing band from the fit's
     covariance by the variational equations, and gamma. The horizon is the first time the error (or
     the band) passes --threshold-deg.
     """
+    from ggfit.experiment.fit_file import fit_truth
     from ggfit.experiment.horizon import horizon, horizon_figure
-    from ggfit.experiment.pipeline import prediction_case
+    from ggfit.experiment.pipeline import prediction_case, satellite_label
     from ggfit.experiment.predict import load_fit
     from ggfit.support.errors import GGFitError
 
@@ -68,9 +69,13 @@ def _run_horizon(args) -> int:
     check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv)
     fitted = load_fit(args.fit)
     case, _ = prediction_case(args.fit, args.case)
-    truth = None if args.no_truth else config.resolve_satellite(args.truth_satellite)
+    truth = None if args.no_truth else (args.truth_satellite or fit_truth(args.fit))
+    if truth is None and args.no_bands:
+        raise GGFitError(f"{args.fit} is a fit of a record with no truth to compare with: keep the bands or give "
+                         "--truth-satellite")
     result = horizon(fitted, case, args.days, args.points_per_orbit, None if args.no_bands else args.bands,
-                     truth_satellite=truth, truth_label=args.truth_satellite, physics=physics_of(args),
+                     truth_satellite=None if truth is None else config.resolve_satellite(truth),
+                     truth_label=None if truth is None else satellite_label(truth), physics=physics_of(args),
                      threshold_deg=args.threshold_deg)
     if args.json != "-":
         print(result.text())
