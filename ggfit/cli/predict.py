@@ -43,7 +43,7 @@ def add_predict(subparsers) -> None:
     )
     p.add_argument("--bands", default="consider", choices=("consider", "noise"),
                    help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
-                   "[tolerances], 2k + 27 propagations) or its noise covariance alone (2k)")
+                   "[tolerances]) or its noise covariance alone; one sweep of the variational equations")
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     bending_argument(p)
     truth_satellite_argument(p)
@@ -68,7 +68,7 @@ def _run_predict(args) -> int:
     prediction is compared with a truth only when there is one: --truth-satellite, or the satellite ggfit
     simulated for the fit's record (a fit without --observations); a fit of a record of one's own gives
     the predicted attitude and its bands. 1-sigma bands propagate the fit's consider covariance (or with
-    --bands noise its noise covariance) by finite differences of the steady attitude.
+    --bands noise its noise covariance) by the variational equations of the steady attitude.
     """
     from ggfit.experiment.fit_file import fit_truth
     from ggfit.experiment.pipeline import prediction_case
