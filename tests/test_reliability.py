@@ -85,6 +85,7 @@ OVERWRITES = [
     *[(["predict", "--hours", "1", "--no-bands"], opt, kind, out) for opt, kind in
       (("--fit", "fit"), ("--case", "case"), ("--truth-satellite", "satellite"))
       for out in ("--json", "--csv", "--plot", "--aem")],
+    *[(["horizon", "--days", "1", "--no-bands"], "--fit", "fit", out) for out in ("--json", "--csv", "--plot")],
     (["observe", "--count", "5"], "--case", "case", "--out"),
     (["observe", "--count", "5"], "--satellite", "satellite", "--out"),
     (["observability", "--count", "20"], "--case", "case", "--json"),
