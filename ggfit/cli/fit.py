@@ -12,6 +12,7 @@ from ggfit.cli._arguments import (
     case_argument,
     check_outputs,
     command,
+    edit_sigma,
     float_in,
     input_paths,
     physics_of,
@@ -23,7 +24,7 @@ from ggfit.cli._arguments import (
     write_json,
 )
 from ggfit.experiment import pipeline
-from ggfit.io import config
+from ggfit.io import checks, config
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
@@ -72,7 +73,7 @@ def add_fit(subparsers) -> None:
                    "and the JSON's consider block, which predict's default bands use)")
     p.add_argument("--min-correlation", type=float_in(0.0, 1.0, "|C|"), default=0.5, metavar="C",
                    help="list the pairs of unknowns whose correlation |C| is at least C in the report; default 0.5")
-    p.add_argument("--edit-sigma", default="3", metavar="K|off",
+    p.add_argument("--edit-sigma", type=edit_sigma, default="3", metavar="K|off",
                    help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
                    "until the edited set settles; off fits every reading; default 3")
 
@@ -94,15 +95,15 @@ def _fit(args, cases, instruments, options, edit_sigma):
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
 
-    guess = parse_guess(args.guess, carried(options.unknowns))
-    if not args.observations:
+    guess = checks.guess(parse_guess(args.guess, carried(options.unknowns)), "--guess")
+    limits = RecordLimits(args.max_readings, args.max_span_orbits)
+    if args.observations is None:
         return twin_fit(cases, instruments or ("sun",), options, args.count, args.seed, args.variance,
                         physics=physics_of(args), edit_sigma=edit_sigma, guess=guess,
-                        truth=config.resolve_satellite(args.truth_satellite))
+                        truth=config.resolve_satellite(args.truth_satellite), limits=limits)
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    limits = RecordLimits(args.max_readings, args.max_span_orbits)
     records, texts = read_records(paths, limits)
     if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
@@ -117,10 +118,9 @@ def _run_fit(args) -> int:
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
     status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
     """
-    from ggfit.estimation.editing import parse_edit_sigma
     from ggfit.io.residuals import write_residuals_csv
 
-    edit_sigma = parse_edit_sigma(args.edit_sigma)
+    edit_sigma = args.edit_sigma
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
@@ -132,7 +132,7 @@ def _run_fit(args) -> int:
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
     check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
-    if args.aem and not args.observations:
+    if args.aem and args.observations is None:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
     run = _fit(args, cases, instruments, options, edit_sigma)
     result = run.result
