@@ -1,17 +1,13 @@
 """ggfit: attitude estimation and prediction of the gravity-gradient satellite of NASA TN D-5592.
 
-The public face: what a notebook, a study or the command line imports. Every name loads on first
-use (PEP 562), so that a command imports only what it runs. `ggfit.fit`, `ggfit.observe` and
-`ggfit.predict` are the notebook pipeline (api.py); no submodule of the package has those names.
+The public face: what a notebook, a study or the command line imports. Most names load on first
+use (PEP 562), the notebook pipeline `ggfit.fit`, `ggfit.observe` and `ggfit.predict` (api.py) too,
+so `python -m ggfit` installs its signal handlers before CasADi loads.
 """
 
 from importlib import import_module
 
 _HOME = {
-    "Predicted": "api",
-    "fit": "api",
-    "observe": "api",
-    "predict": "api",
     "ACTUAL": "model.satellite",
     "ASSUMED": "model.satellite",
     "SATELLITES": "model.satellite",
@@ -44,6 +40,10 @@ _HOME = {
     "Prediction": "experiment.predict",
     "load_fit": "experiment.predict",
     "GGFitError": "support.errors",
+    "Predicted": "api",
+    "fit": "api",
+    "observe": "api",
+    "predict": "api",
 }
 
 __all__ = [
@@ -99,4 +99,3 @@ def __getattr__(name):
 
 def __dir__():
     return __all__
-

@@ -30,7 +30,7 @@ from ggfit.simulation.integrators import CVODES_OPTIONS, cvodes_propagate
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file
 from ggfit.support.model_cache import Memo
-from ggfit.support.progress import stage
+from ggfit.support.runtime import progress
 
 ENV_NO_TRUTH_CACHE = "GGFIT_NO_TRUTH_CACHE"
 SETTLE_ORBITS = 25  # slowest mode (2.4 orbits): 25 orbits leave < 2e-4 deg of the start-up transient (measured)
@@ -93,11 +93,11 @@ def simulate(
     grid = np.r_[t_start, t_s] if t_s[0] > t_start else t_s
 
     def compute():
-        stage("simulating the truth")
         model = shared_model(satellite, case, physics)
         x0 = equilibrium_state(model, params[0:3])  # the truth model takes the nine: its bias is the satellite's own
         return cvodes_propagate(model, x0, t_start, grid, params)
 
+    progress("simulating the truth")
     x = truths.states(truths.key("simulate", satellite, case, physics, t_start, grid, params), len(grid), compute)
     if t_s[0] > t_start:
         x = x[1:]
