@@ -398,7 +398,8 @@ def test_interrupted_is_on_its_own_line_after_the_progress_line(tmp_path, monkey
                    "--out", str(tmp_path / "t.csv")])
     err = capsys.readouterr().err
     assert status == EXIT_INTERRUPTED
-    assert "campaign: 1/3 fits" in err and err.endswith(" \nggfit: interrupted\n"), repr(err)
+    assert err.splitlines()[-2].startswith("ggfit: campaign: 1/3 fits") and err.endswith("\nggfit: interrupted\n"), \
+        repr(err)
     assert len(campaign.Table(tmp_path / "t.csv", campaign.columns(TINY)).rows()) == 1
 
 
@@ -431,7 +432,7 @@ def test_ctrl_c_in_a_local_cluster_campaign_is_quiet(method, tmp_path):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == EXIT_INTERRUPTED, err
     lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip()]
-    assert [line for line in lines if not line.startswith("campaign: ")] == ["ggfit: interrupted"], err
+    assert [line for line in lines if not line.startswith("ggfit: campaign: ")] == ["ggfit: interrupted"], err
     table = campaign.Table(out, campaign.columns(campaign.CampaignSpec(seeds=tuple(range(1, 13)), count=40)))
     assert table.damaged() == 0 and len(table.rows()) >= 3
 

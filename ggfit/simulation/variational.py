@@ -20,11 +20,8 @@ from ggfit.model.dynamics import N_STATES, Model
 from ggfit.model.equilibrium import equilibrium_expression
 from ggfit.model.unknowns import THETA_DS
 from ggfit.simulation.integrators import PREDICTION_STEP_S, Stepping, interval_variational, pieces
-from ggfit.support.model_cache import ModelCache
 
 CHUNK_STEPS = 1024  # RK4 steps per compiled call: 17 h of 60-s steps; the last chunk padded with zero-length steps
-
-_FUNCTIONS = ModelCache()
 
 
 def start_jacobian(model: Model) -> ca.Function:
@@ -36,13 +33,13 @@ def start_jacobian(model: Model) -> ca.Function:
         x0 = equilibrium_expression(model, p[0:3], theta)
         return ca.Function("steady_start", [p], [x0, ca.jacobian(x0, p)])
 
-    return _FUNCTIONS.get(model, "start", build)
+    return model.memo.get(("steady_start",), build)
 
 
 def _chunk(model: Model) -> ca.Function:
     """(t0, x0, s0, p, h, lit) over CHUNK_STEPS steps -> (states, sensitivities) after each step (built once)."""
     step = interval_variational(model, Stepping("rk4", 1))
-    return _FUNCTIONS.get(model, ("chunk", CHUNK_STEPS), lambda: step.mapaccum("sweep", CHUNK_STEPS, [1, 2], [0, 1]))
+    return model.memo.get(("variational_chunk", CHUNK_STEPS), lambda: step.mapaccum("sweep", CHUNK_STEPS, [1, 2], [0, 1]))
 
 
 def schedule(model: Model, t_out, t0: float, max_step_s: float = PREDICTION_STEP_S):
