@@ -116,7 +116,7 @@ def test_wrong_number_of_booms():
 
 CASE_ERRORS = [
     ('name = "I"', "name = 1", "case.toml: name: expected a string, got 1"),
-    ("[orbit]", "[orbits]", "case.toml: orbits: unknown key (expected one of name, orbit, sun, field)"),
+    ("[orbit]", "[orbits]", "case.toml: orbits: unknown key (expected one of name, orbit, sun, field, epoch_utc)"),
     (
         "altitude_m = 1400000.0",
         'altitude_m = "1400 km"',

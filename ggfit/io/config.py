@@ -58,6 +58,18 @@ class _Text:
 
 
 @dataclass(frozen=True)
+class _Flag:
+    doc: str
+
+
+@dataclass(frozen=True)
+class _Derived:
+    """A field no file names directly: built from other keys (a case's trajectory from [orbit] tle/ephemeris)."""
+
+    doc: str
+
+
+@dataclass(frozen=True)
 class _Table:
     cls: type
     doc: str
@@ -120,7 +132,10 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "altitude_m": _Number("m", "circular orbit altitude above R_E"),
         "inclination_deg": _Number("deg", "inclination, 0..180"),
         "node_deg": _Number("deg", "right ascension of the ascending node, Omega"),
-        "phase_deg": _Number("deg", "argument of latitude at t = 0"),
+        "phase_deg": _Number("deg", "argument of latitude at t = 0 (mean, perigee + mean anomaly, when eccentric)"),
+        "eccentricity": _Number("", "eccentricity, 0 for the circular orbit"),
+        "perigee_deg": _Number("deg", "argument of perigee at t = 0"),
+        "j2": _Flag("the J2 secular drift of node, perigee and mean anomaly"),
     },
     Sun: {
         "ecliptic_longitude_deg": _Number("deg", "lambda, the sun's ecliptic longitude (fixed)"),
@@ -140,6 +155,8 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "orbit": _Table(Orbit, "circular orbit"),
         "sun": _Table(Sun, "the sun, fixed during the data span"),
         "field": _Table(Field, "centred tilted dipole, DGRF 1970 (optional table)"),
+        "trajectory": _Derived("[orbit] tle = [line 1, line 2] or ephemeris = FILE instead of the elements"),
+        "epoch_utc": _Text("t = 0 as ISO 8601 UTC; the sun and the Greenwich angle follow it"),
     },
 }
 
@@ -201,6 +218,12 @@ def _value(spec, value, path: str):
         if not isinstance(value, str):
             raise _FieldError(f"{path}: expected a string, got {_describe(value)}")
         return value
+    if isinstance(spec, _Flag):
+        if not isinstance(value, bool):
+            raise _FieldError(f"{path}: expected true or false, got {_describe(value)}")
+        return value
+    if isinstance(spec, _Derived):
+        raise _FieldError(f"{path}: unknown key ({spec.doc})")
     if isinstance(spec, _Table):
         if not isinstance(value, dict):
             raise _FieldError(f"{path}: expected a table [{path}], got {_describe(value)}")
@@ -221,6 +244,8 @@ def _kind(spec) -> str:
         return f"an array of {spec.size} numbers{_in(spec.unit)}"
     if isinstance(spec, _Text):
         return "a string"
+    if isinstance(spec, _Flag):
+        return "true or false"
     if isinstance(spec, _Table):
         return "a table"
     return f"{spec.count} tables"
@@ -231,7 +256,8 @@ def _build(cls: type, table: dict, path: str):
     schema = _SCHEMA[cls]
     for key in table:
         if key not in schema:
-            raise _FieldError(f"{_join(path, key)}: unknown key (expected one of {', '.join(schema)})")
+            names = (name for name, spec in schema.items() if not isinstance(spec, _Derived))
+            raise _FieldError(f"{_join(path, key)}: unknown key (expected one of {', '.join(names)})")
     kwargs = {}
     for f in dataclasses.fields(cls):
         spec = schema[f.name]
@@ -282,9 +308,69 @@ def parse_satellite(text: str, source: str = "<string>") -> Satellite:
     return _parse(Satellite, text, source)
 
 
-def parse_case(text: str, source: str = "<string>") -> Case:
-    """A Case from TOML text; `source` names it in error messages."""
-    return _parse(Case, text, source)
+def parse_case(text: str, source: str = "<string>", folder: str | Path = ".") -> Case:
+    """A Case from TOML text; `source` names it in error messages, `folder` holds an ephemeris file it names."""
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise GGFitError(f"{source}: not valid TOML: {exc}") from None
+    try:
+        return _dated_case(table, Path(folder))
+    except _FieldError as exc:
+        raise GGFitError(f"{source}: {exc}") from None
+
+
+def _dated_case(table: dict, folder: Path) -> Case:
+    """A case whose [orbit] may fly a TLE or an ephemeris, at a top-level epoch_utc (sun and Greenwich angle)."""
+    from ggfit.io.dates import case_at_epoch
+    from ggfit.io.ephemeris import julian_date, parse_epoch_utc
+
+    table = dict(table)
+    epoch_text, epoch = table.get("epoch_utc"), None
+    if epoch_text is not None:
+        try:
+            epoch = parse_epoch_utc(_value(_SCHEMA[Case]["epoch_utc"], epoch_text, "epoch_utc"))
+        except GGFitError as exc:
+            raise _FieldError(f"epoch_utc: {exc}") from None
+        if "sun" in table:
+            raise _FieldError("sun: not with epoch_utc (the sun follows the epoch)")
+        table["sun"] = {"ecliptic_longitude_deg": 0.0}
+    orbit, trajectory = table.get("orbit"), None
+    if isinstance(orbit, dict) and ("tle" in orbit or "ephemeris" in orbit):
+        if len(orbit) != 1:
+            raise _FieldError("orbit: tle or ephemeris alone (the elements follow from it)")
+        if epoch is None:
+            raise _FieldError("epoch_utc: missing (required with [orbit] tle or ephemeris)")
+        trajectory = _trajectory(orbit, epoch, julian_date(epoch), folder)
+        mean = trajectory.mean_orbit()
+        table["orbit"] = {f.name: getattr(mean, f.name) for f in dataclasses.fields(Orbit)}
+    case = _build(Case, table, "")
+    if epoch is not None:
+        case = dataclasses.replace(case_at_epoch(case, epoch), trajectory=trajectory)
+    return case
+
+
+def _trajectory(orbit: dict, epoch, jd: float, folder: Path):
+    from ggfit.io.orbit_files import read_ephemeris
+    from ggfit.model.orbit import Tle
+
+    if "tle" in orbit:
+        lines = orbit["tle"]
+        if not (isinstance(lines, list) and len(lines) == 2 and all(isinstance(x, str) for x in lines)):
+            raise _FieldError(f"orbit.tle: expected two strings (the element set's lines), got {_describe(lines)}")
+        whole = float(math.floor(jd - 0.5) + 0.5)
+        try:
+            return Tle(lines[0], lines[1], (whole, jd - whole))
+        except GGFitError as exc:
+            raise _FieldError(f"orbit.{exc}") from None
+    name = orbit["ephemeris"]
+    if not isinstance(name, str):
+        raise _FieldError(f"orbit.ephemeris: expected a file name, got {_describe(name)}")
+    path = Path(name) if Path(name).is_absolute() else folder / name
+    try:
+        return read_ephemeris(path, epoch)
+    except GGFitError as exc:
+        raise _FieldError(f"orbit.ephemeris: {exc}") from None
 
 
 def load_satellite(path) -> Satellite:
@@ -294,7 +380,7 @@ def load_satellite(path) -> Satellite:
 
 def load_case(path) -> Case:
     """A Case from a TOML file."""
-    return parse_case(_read(path), str(path))
+    return parse_case(_read(path), str(path), Path(path).parent)
 
 
 def _looks_like_path(text: str) -> bool:
@@ -330,6 +416,8 @@ def _toml_float(value: float) -> str:
 
 
 def _toml_scalar(spec, value) -> str:
+    if isinstance(spec, _Flag):
+        return "true" if value else "false"
     if isinstance(spec, _Text):
         return json.dumps(value)  # a JSON string is a valid TOML basic string
     if isinstance(spec, _Vector):
@@ -348,6 +436,8 @@ def _table_lines(obj) -> tuple[list[str], list[tuple[str, object, object]]]:
     lines, tables = [], []
     for name, spec in schema.items():
         value = getattr(obj, name)
+        if isinstance(spec, _Derived) or value is None:
+            continue
         if isinstance(spec, (_Table, _Tables)):
             tables.append((name, spec, value))
         else:
@@ -369,9 +459,13 @@ def dumps(obj, title: str | None = None) -> str:
     lines, tables = _table_lines(obj)
     out += lines
     for name, spec, value in tables:
+        if isinstance(obj, Case) and name == "sun" and obj.epoch_utc is not None:
+            continue  # the sun of the epoch
         items = [value] if isinstance(spec, _Table) else list(value)
         for k, item in enumerate(items):
             sub_lines, _ = _table_lines(item)
+            if isinstance(obj, Case) and name == "orbit" and obj.trajectory is not None:
+                sub_lines = _trajectory_lines(obj.trajectory)
             out.append("")
             if isinstance(spec, _Table):
                 out.append(f"[{name}]  # {spec.doc}")
@@ -380,6 +474,12 @@ def dumps(obj, title: str | None = None) -> str:
                 out.append(f"[[{name}]]  # {name}[{k}], {label}")
             out += sub_lines
     return "\n".join(out) + "\n"
+
+
+def _trajectory_lines(trajectory) -> list[str]:
+    if hasattr(trajectory, "line1"):
+        return [f"tle = [{json.dumps(trajectory.line1)}, {json.dumps(trajectory.line2)}]  # SGP4, TEME taken as i"]
+    return [f"ephemeris = {json.dumps(str(Path(trajectory.source).resolve()))}  # t_s from epoch_utc, r and v in i"]
 
 
 def dump(obj, path, title: str | None = None) -> None:

@@ -18,18 +18,34 @@ from ggfit.support.errors import GGFitError
 
 @dataclass(frozen=True)
 class Orbit:
-    """A circular orbit. Phase is the argument of latitude at t = 0."""
+    """An orbit by its elements: circular (the paper's) unless eccentric or drifting under J2.
+
+    altitude_m is that of the semi-major axis above R_E; phase the mean argument of latitude
+    (perigee plus mean anomaly) at t = 0, the argument of latitude on a circular orbit.
+    """
 
     altitude_m: float
     inclination_deg: float
     node_deg: float  # right ascension of the ascending node, Omega
-    phase_deg: float  # argument of latitude u0 at t = 0
+    phase_deg: float  # argument of latitude u0 at t = 0 (mean, omega + M0, when eccentric)
+    eccentricity: float = 0.0
+    perigee_deg: float = 0.0  # argument of perigee omega at t = 0
+    j2: bool = False  # the J2 secular drift of node, perigee and mean anomaly
 
     def __post_init__(self):
         if not (math.isfinite(self.altitude_m) and self.altitude_m > 0.0):
             raise GGFitError(f"altitude_m must be a positive number, got {self.altitude_m!r}")
         if not 0.0 <= self.inclination_deg <= 180.0:
             raise GGFitError(f"inclination_deg must lie in 0..180 deg, got {self.inclination_deg}")
+        if not 0.0 <= self.eccentricity < 1.0:
+            raise GGFitError(f"eccentricity must lie in 0..1, got {self.eccentricity!r}")
+        if self.radius_m * (1.0 - self.eccentricity) <= c.R_EARTH_M:
+            raise GGFitError(f"eccentricity {self.eccentricity} puts the perigee below the Earth's surface")
+
+    @property
+    def circular(self) -> bool:
+        """The paper's orbit: no eccentricity, no drift (the model's symbolic, exact path)."""
+        return self.eccentricity == 0.0 and not self.j2
 
     @property
     def radius_m(self) -> float:
@@ -82,6 +98,13 @@ class Case:
     orbit: Orbit
     sun: Sun
     field: Field = Field()
+    trajectory: object = None  # a TLE or an ephemeris (model.orbit) flown instead of `orbit`, its mean elements
+    epoch_utc: str | None = None  # t = 0 (ISO 8601 UTC) when dated: the sun and the Greenwich angle follow it
+
+    @property
+    def circular(self) -> bool:
+        """The paper's circular orbit, in closed form."""
+        return self.trajectory is None and self.orbit.circular
 
     def sun_orbit_angle_deg(self) -> float:
         """gamma, the sunline's angle to the orbit normal."""

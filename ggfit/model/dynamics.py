@@ -39,6 +39,7 @@ import casadi as ca
 
 from ggfit.model import constants as c
 from ggfit.model import environment as env
+from ggfit.model.along_orbit import along_orbit
 from ggfit.model.cases import Case
 from ggfit.model.satellite import BOOM_SIGNS, Satellite
 from ggfit.model.unknowns import BOOMS, N_PAPER, NAMES, STATE_NAMES, THETA_DS
@@ -164,15 +165,21 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     dj_rod = -i_rod * (de @ e.T + e @ de.T)
 
     c_bo = euler_321(att)
-    c_bi = c_bo @ env.orbit_frame(t, case.orbit)
+    along = along_orbit(case)  # None: the paper's circular orbit in closed form
+    if along is None:
+        c_oi, w_orbit_o = env.orbit_frame(t, case.orbit), ca.DM(env.orbit_rate_o(case.orbit))
+        r_hat_i, _ = env.orbit_position_velocity_unit(t, case.orbit)
+        r_i, gg_rate2 = case.orbit.radius_m * r_hat_i, 3.0 * n**2
+    else:  # tabulated along the orbit: frame, its rate, 3 mu / r^3, position, field
+        c_oi, w_orbit_o, gg_rate2, r_i, field_i = along.at(t)
+    c_bi = c_bo @ c_oi
     o2_b, o3_b = c_bo[:, 1], c_bo[:, 2]
-    w_orbit_b = c_bo @ ca.DM(env.orbit_rate_o(case.orbit))
+    w_orbit_b = c_bo @ w_orbit_o
     w_rel = w - w_orbit_b
 
-    r_hat_i, _ = env.orbit_position_velocity_unit(t, case.orbit)
     s_i = env.sun_direction_at(t, case.sun)
     lit = ca.SX.sym("lit")
-    smooth_lit = env.sunlit_fraction(case.orbit.radius_m * r_hat_i, s_i, physics.shadow_width_m)
+    smooth_lit = env.sunlit_fraction(r_i, s_i, physics.shadow_width_m)
     s_b = c_bi @ s_i
 
     torque = ca.SX.zeros(3)
@@ -211,14 +218,16 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         d_total = -(ca.DM(satellite.com_offset_m) + com_shift) + d_unknown
         torque += torque_at_centre + ca.cross(d_total, force)
     if physics.magnetic:
-        b_b = c_bi @ env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
+        if along is None:
+            field_i = env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
+        b_b = c_bi @ field_i
         torque += ca.cross((ca.DM(satellite.dipole_wb_m) + m_unknown) / c.MU0, b_b)
 
     j_total = j_main + j_bend + j_rod
     rod_gg = 0.0
     if physics.gravity_gradient:
-        torque += 3.0 * n**2 * ca.cross(o3_b, j_total @ o3_b)
-        rod_gg = 3.0 * n**2 * ca.dot(h, ca.cross(o3_b, j_rod @ o3_b))
+        torque += gg_rate2 * ca.cross(o3_b, j_total @ o3_b)
+        rod_gg = gg_rate2 * ca.dot(h, ca.cross(o3_b, j_rod @ o3_b))
 
     att_dot = euler_321_rates(att, w_rel)
     if physics.damper_locked:
@@ -234,7 +243,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         xdot = ca.vertcat(att_dot, w_dot, delta_rate, delta_acc)
 
     w_rod = w_rel + h * delta_rate
-    potential = n**2 * (1.5 * ca.dot(o3_b, j_total @ o3_b) - 0.5 * ca.dot(o2_b, j_total @ o2_b))
+    potential = n**2 * (1.5 * ca.dot(o3_b, j_total @ o3_b) - 0.5 * ca.dot(o2_b, j_total @ o2_b))  # circular orbit
     spring = -0.5 * spring_k * (delta - spring_zero) ** 2
     jacobi = 0.5 * ca.dot(w_rel, j_main @ w_rel) + 0.5 * ca.dot(w_rod, j_rod @ w_rod) + potential + spring
     lost = -damping_c * delta_rate**2

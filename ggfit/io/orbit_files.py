@@ -1,0 +1,107 @@
+"""Ephemeris files: a CSV of time, position, velocity, or a CCSDS Orbit Ephemeris Message (OEM, KVN).
+
+CSV: ``#`` comment lines, then the header ``t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s`` and one row per
+time; t_s in seconds from the case's epoch_utc, positions and velocities in ggfit's inertial frame i.
+OEM (CCSDS 502.0-B): read by the ccsds-ndm package (km, km/s, UTC dates; REF_FRAME TEME or EME2000,
+taken as i: EME2000 and the equator of date differ by precession, 0.3 deg in 2020, stated here and left
+to the file's maker). Written by `oem_text`, for the round trip and for other tools.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+
+import numpy as np
+
+from ggfit.model.orbit import Ephemeris
+from ggfit.support.errors import GGFitError
+from ggfit.support.files import write_text
+
+CSV_HEADER = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s"
+NUMBER_FORMAT = "{:.6f}"  # 1 micrometre, 1 micrometre/s: far below the interpolation's error
+
+
+def csv_text(ephemeris: Ephemeris, title: str = "") -> str:
+    lines = [f"# ggfit ephemeris{': ' + title if title else ''}", CSV_HEADER]
+    for t, r, v in zip(ephemeris.t_s, ephemeris.r_m, ephemeris.v_m_s):
+        lines.append(",".join(NUMBER_FORMAT.format(x) for x in (t, *r, *v)))
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(path, ephemeris: Ephemeris, title: str = "") -> None:
+    write_text(path, csv_text(ephemeris, title))
+
+
+def read_csv(path) -> Ephemeris:
+    rows, header = [], None
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise GGFitError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    for number, line in enumerate(text.splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        if header is None:
+            header = line.replace(" ", "")
+            if header != CSV_HEADER:
+                raise GGFitError(f"{path}: line {number}: expected the header {CSV_HEADER}")
+            continue
+        try:
+            rows.append([float(x) for x in line.split(",")])
+        except ValueError:
+            raise GGFitError(f"{path}: line {number}: not 7 numbers") from None
+        if len(rows[-1]) != 7:
+            raise GGFitError(f"{path}: line {number}: expected 7 numbers, got {len(rows[-1])}")
+    if not rows:
+        raise GGFitError(f"{path}: no ephemeris rows")
+    data = np.array(rows)
+    return Ephemeris(data[:, 0], data[:, 1:4], data[:, 4:7], source=str(path))
+
+
+def oem_text(ephemeris: Ephemeris, epoch: datetime, object_name: str = "GGSAT", frame: str = "TEME") -> str:
+    """A one-segment KVN OEM (CCSDS 502.0-B-2) of the table: UTC dates from the epoch, km and km/s."""
+    def date(t):
+        return (epoch + timedelta(seconds=float(t))).astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")
+
+    t0, t1 = ephemeris.span_s
+    lines = [
+        "CCSDS_OEM_VERS = 2.0", f"CREATION_DATE = {date(0.0)}", "ORIGINATOR = ggfit", "", "META_START",
+        f"OBJECT_NAME = {object_name}", "OBJECT_ID = UNKNOWN", "CENTER_NAME = EARTH", f"REF_FRAME = {frame}",
+        "TIME_SYSTEM = UTC", f"START_TIME = {date(t0)}", f"STOP_TIME = {date(t1)}", "META_STOP", "",
+    ]
+    for t, r, v in zip(ephemeris.t_s, ephemeris.r_m / 1e3, ephemeris.v_m_s / 1e3):
+        lines.append(date(t) + " " + " ".join(f"{x:.9f}" for x in (*r, *v)))
+    return "\n".join(lines) + "\n"
+
+
+def read_oem(path, epoch: datetime) -> Ephemeris:
+    """The first segment of an OEM file, times in s from the epoch (ccsds-ndm reads the file)."""
+    try:
+        from ccsds_ndm.ndm_io import NdmIo
+    except ImportError:
+        raise GGFitError(f"{path}: reading an OEM needs the ccsds-ndm package (pip install ccsds-ndm)") from None
+    try:
+        segment = NdmIo().from_path(str(path)).body.segment[0]
+    except Exception as exc:  # the reader's own errors: one line naming the file
+        raise GGFitError(f"{path}: not a readable OEM ({type(exc).__name__}: {exc})") from None
+    t, rv = [], []
+    for line in segment.data.state_vector:
+        stamp = datetime.fromisoformat(str(line.epoch).rstrip("Z")).replace(tzinfo=UTC)
+        t.append((stamp - epoch).total_seconds())
+        rv.append([float(getattr(line, k).value) * 1e3 for k in ("x", "y", "z", "x_dot", "y_dot", "z_dot")])
+    data = np.array(rv)
+    return Ephemeris(np.array(t), data[:, 0:3], data[:, 3:6], source=str(path))
+
+
+def read_ephemeris(path, epoch: datetime | None) -> Ephemeris:
+    """A CSV (.csv) or an OEM (.oem, .txt, anything else) ephemeris file."""
+    if str(path).lower().endswith(".csv"):
+        return read_csv(path)
+    if epoch is None:
+        raise GGFitError(f"{path}: an OEM's dates need the case's epoch_utc")
+    return read_oem(path, epoch)
+
+
+__all__ = ["CSV_HEADER", "csv_text", "oem_text", "read_csv", "read_ephemeris", "read_oem", "write_csv"]

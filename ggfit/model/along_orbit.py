@@ -1,0 +1,107 @@
+"""The environment along a non-circular orbit, tabulated once and read by the model as smooth functions of time.
+
+What the torques need that depends on time only (the orbit frame C_oi, its angular velocity in o,
+the gravity-gradient rate 3 mu / r^3, the position r_i for the shadow cylinder and the field B_i at
+the position) is computed on a uniform grid from the orbit's source (orbit.py) and entered as one
+cubic B-spline `casadi.interpolant` of 18 columns, so the model stays an SX function of (t, x, p)
+and its Jacobians and generated C are built as for the circular orbit. The truth (CVODES) and the
+fit read the same table. The paper's circular orbit never comes here (environment.py, closed form).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ggfit.model import constants as c
+from ggfit.model import environment as env
+from ggfit.model import orbit as orbits
+from ggfit.model.cases import Case
+
+# 60 s knots: the cubic spline's error (5/384)(n h)^4 is 1.2e-7 rad of the frame at 1400 km (n = 9.2e-4 rad/s),
+# 1 m of position; measured against the source in tests/test_orbit.py
+TABLE_STEP_S = 60.0
+# the truth starts 25 orbits (2 days at 1400 km) before t = 0; a day of data and a 24-h prediction follow it
+TABLE_SPAN_S = (-3.0 * 86400.0, 3.0 * 86400.0)
+COLUMNS = 18  # C_oi by rows (9), rate o2 and o3 (2), 3 mu / r^3 (1), r_i (3), B_i (3)
+TABLES = 8  # tables kept per process
+
+
+@dataclass(frozen=True, eq=False)
+class AlongOrbit:
+    """The tabulated environment of one case: grid t_s (s), values (N, 18), and their B-spline `table`."""
+
+    t_s: np.ndarray
+    values: np.ndarray
+    table: ca.Function  # t -> the 18 columns
+
+    def at(self, t):
+        """(C_oi 3x3, rate of o in o (3), 3 mu / r^3, r_i (3), B_i (3)) at t (SX, MX or a number)."""
+        e = self.table(t)
+        c_oi = ca.vertcat(e[0:3].T, e[3:6].T, e[6:9].T)
+        return c_oi, ca.vertcat(0.0, e[9], e[10]), e[11], e[12:15], e[15:18]
+
+
+def table_span_s(case: Case) -> tuple[float, float]:
+    """The table's time span: TABLE_SPAN_S, within an ephemeris's own rows."""
+    source = orbits.source_of(case)
+    if isinstance(source, orbits.Ephemeris):
+        t0, t1 = source.span_s
+        return max(TABLE_SPAN_S[0], t0), min(TABLE_SPAN_S[1], t1)
+    return TABLE_SPAN_S
+
+
+def tabulate(case: Case, t_s: np.ndarray) -> np.ndarray:
+    """The 18 columns at times t_s, from the orbit's source and the environment's field."""
+    source = orbits.source_of(case)
+    r, _ = source.state(t_s)
+    c_oi, rate = orbits.frame_and_rate(source, t_s)
+    radius = np.linalg.norm(r, axis=1)
+    field = field_along(case, t_s, r)
+    gg = 3.0 * c.MU_EARTH_M3_S2 / radius**3
+    return np.column_stack([c_oi.reshape(-1, 9), rate[:, 1:3], gg, r, field])
+
+
+def field_along(case: Case, t_s, r_i) -> np.ndarray:
+    """(N, 3) geomagnetic field (T) in i at times t_s and positions r_i (m): environment's field."""
+    t, r_hat, radius = ca.SX.sym("t"), ca.SX.sym("r_hat", 3), ca.SX.sym("radius")
+    f = ca.Function("field", [t, r_hat, radius], [env.dipole_field_i(t, r_hat, radius, case.field)])
+    r_i = np.asarray(r_i, dtype=float)
+    norm = np.linalg.norm(r_i, axis=1)
+    out = f.map(len(norm))(np.asarray(t_s, dtype=float)[None, :], (r_i / norm[:, None]).T, norm[None, :])
+    return np.asarray(out).T
+
+
+_TABLES: OrderedDict = OrderedDict()
+
+
+def along_orbit(case: Case) -> AlongOrbit | None:
+    """The tabulated environment of a case, built once per process; None on the circular orbit."""
+    if case.circular:
+        return None
+    try:
+        hit = _TABLES.get(case)
+    except TypeError:
+        hit, case_key = None, None
+    else:
+        case_key = case
+    if hit is None:
+        t0, t1 = table_span_s(case)
+        count = math.ceil((t1 - t0) / TABLE_STEP_S) + 1
+        grid = np.linspace(t0, t1, count)
+        values = tabulate(case, grid)
+        table = ca.interpolant("along_orbit", "bspline", [grid], values.ravel(order="C"),
+                               {"lookup_mode": ["binary"]})
+        hit = AlongOrbit(grid, values, table)
+        if case_key is not None:
+            _TABLES[case_key] = hit
+            while len(_TABLES) > TABLES:
+                _TABLES.popitem(last=False)
+    return hit
+
+
+__all__ = ["AlongOrbit", "COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "along_orbit", "field_along", "tabulate"]
