@@ -233,3 +233,29 @@ def test_shadow_on_an_eccentric_orbit():
     circular = CASES["I"]
     assert np.allclose(orbits.shadow_boundaries(circular, 0.0, 3 * circular.orbit.period_s),
                        env.shadow_boundaries(circular, 0.0, 3 * circular.orbit.period_s), atol=1e-6)
+
+
+def test_case_file_orbit_keys(tmp_path):
+    """[orbit] with eccentricity, perigee and j2; an ephemeris file beside the case; one-line refusals."""
+    text = config.dumps(CASES["I"]).replace("eccentricity = 0.0", "eccentricity = 0.005").replace("j2 = false",
+                                                                                                 "j2 = true")
+    case = config.parse_case(text)
+    assert case.orbit.eccentricity == 0.005 and case.orbit.j2 and not case.circular
+    assert config.parse_case(config.dumps(case)) == case
+    _, table = kepler_table(600.0, 7200.0)
+    write_csv(tmp_path / "orbit.csv", table)
+    (tmp_path / "case.toml").write_text('name = "table"\nepoch_utc = "2026-03-01T06:00:00Z"\n'
+                                        '[orbit]\nephemeris = "orbit.csv"\n')
+    loaded = config.load_case(tmp_path / "case.toml")
+    assert loaded.trajectory == read_csv(tmp_path / "orbit.csv") and loaded.orbit.eccentricity == pytest.approx(0.01, abs=1e-9)
+    assert config.load_case(tmp_path / "case.toml") == loaded
+    for bad, message in (
+        (text.replace("j2 = true", "j2 = 1"), r"orbit\.j2: expected true or false"),
+        (text.replace("eccentricity = 0.005", "eccentricity = 0.9"), "orbit.eccentricity: 0.9 puts the perigee"),
+        ('name = "x"\nepoch_utc = "2026-03-01T06:00:00Z"\n[orbit]\ntle = ["1 2", "3"]\n', "orbit.tle: "),
+        ('name = "x"\nepoch_utc = "2026-03-01T06:00:00Z"\n[orbit]\nephemeris = "none.csv"\n',
+         "orbit.ephemeris: .*cannot read"),
+    ):
+        with pytest.raises(GGFitError, match=message) as info:
+            config.parse_case(bad, "x.toml", tmp_path)
+        assert "\n" not in str(info.value)

@@ -346,7 +346,8 @@ def _dated_case(table: dict, folder: Path) -> Case:
         table["orbit"] = {f.name: getattr(mean, f.name) for f in dataclasses.fields(Orbit)}
     case = _build(Case, table, "")
     if epoch is not None:
-        case = dataclasses.replace(case_at_epoch(case, epoch), trajectory=trajectory)
+        dated = case_at_epoch(dataclasses.replace(case, epoch_utc=None), epoch)
+        case = dataclasses.replace(dated, trajectory=trajectory, epoch_utc=case.epoch_utc)
     return case
 
 

@@ -27,6 +27,7 @@ from ggfit.io.ephemeris import (
     sun_longitude_rate_deg_per_day,
 )
 from ggfit.model.cases import Case, Sun, sun_direction_i
+from ggfit.support.errors import GGFitError
 
 EPOCH_KEY = "epoch_utc"  # the record header key: row times are seconds from it
 
@@ -37,9 +38,15 @@ def sun_at(jd: float, moving: bool = True) -> Sun:
 
 
 def case_at_epoch(case: Case, epoch: datetime | None) -> Case:
-    """The case with the sun and the Greenwich angle of the epoch (None: the case as it is)."""
-    if epoch is None:
+    """The case with the sun and the Greenwich angle of the epoch (None: the case as it is).
+
+    A case flying a TLE or an ephemeris is tied to its own epoch_utc (its t = 0): another epoch is refused.
+    """
+    if epoch is None or (case.epoch_utc is not None and parse_epoch_utc(case.epoch_utc) == epoch):
         return case
+    if case.trajectory is not None:
+        raise GGFitError(f"the record's epoch {format_epoch_utc(epoch)} differs from the case's epoch_utc "
+                         f"{case.epoch_utc}, the t = 0 of its orbit")
     jd = julian_date(epoch)
     return replace(case, sun=sun_at(jd), field=replace(case.field, greenwich_angle_deg=greenwich_angle_deg(jd)))
 

@@ -84,7 +84,7 @@ def read_oem(path, epoch: datetime) -> Ephemeris:
         raise GGFitError(f"{path}: reading an OEM needs the ccsds-ndm package (pip install ccsds-ndm)") from None
     try:
         segment = NdmIo().from_path(str(path)).body.segment[0]
-    except Exception as exc:  # the reader's own errors: one line naming the file
+    except (OSError, ValueError, KeyError, AttributeError, IndexError, TypeError) as exc:  # the reader's own
         raise GGFitError(f"{path}: not a readable OEM ({type(exc).__name__}: {exc})") from None
     t, rv = [], []
     for line in segment.data.state_vector:

@@ -104,4 +104,4 @@ def along_orbit(case: Case) -> AlongOrbit | None:
     return hit
 
 
-__all__ = ["AlongOrbit", "COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "along_orbit", "field_along", "tabulate"]
+__all__ = ["COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "AlongOrbit", "along_orbit", "field_along", "tabulate"]
