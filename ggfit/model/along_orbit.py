@@ -25,8 +25,7 @@ from ggfit.model.cases import Case
 # 60 s knots: the cubic spline's error (5/384)(n h)^4 is 1.2e-7 rad of the frame at 1400 km (n = 9.2e-4 rad/s),
 # 1 m of position; measured against the source in tests/test_orbit.py
 TABLE_STEP_S = 60.0
-# the truth starts 25 orbits (2 days at 1400 km) before t = 0; a day of data and a 24-h prediction follow it
-TABLE_SPAN_S = (-3.0 * 86400.0, 3.0 * 86400.0)
+TABLE_SPAN_S = orbits.TABLE_SPAN_S
 COLUMNS = 18  # C_oi by rows (9), rate o2 and o3 (2), 3 mu / r^3 (1), r_i (3), B_i (3)
 TABLES = 8  # tables kept per process
 

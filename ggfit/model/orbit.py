@@ -33,6 +33,9 @@ from ggfit.support.errors import GGFitError
 ACCELERATION_STEP_S = 1.0  # central difference of v for the out-of-plane rate: (n h)^2/6 = 1.4e-7 relative
 SHADOW_SCAN_S = 20.0  # the cylinder's edges are bracketed on this grid (a shadow shorter than it can be missed)
 SHADOW_EDGE_TOLERANCE_S = 1e-9  # bisection of each edge time
+# the environment along a non-circular orbit is tabulated over this span (along_orbit.py): the truth starts
+# 25 orbits (2 days at 1400 km) before t = 0; a day of data and a 24-h prediction follow it
+TABLE_SPAN_S = (-3.0 * 86400.0, 3.0 * 86400.0)
 
 
 @dataclass(frozen=True)
@@ -290,6 +293,9 @@ def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite crosses the shadow cylinder at its actual position."""
     if not t1 > t0:
         return np.zeros(0)
+    if t0 < TABLE_SPAN_S[0] or t1 > TABLE_SPAN_S[1]:
+        raise GGFitError(f"the orbit's environment is tabulated over {TABLE_SPAN_S[0] / 3600:.0f}.."
+                         f"{TABLE_SPAN_S[1] / 3600:.0f} h from t = 0; asked {t0 / 3600:.1f}..{t1 / 3600:.1f} h")
     source, sun = source_of(case), case.sun
     grid = np.linspace(t0, t1, max(2, math.ceil((t1 - t0) / SHADOW_SCAN_S) + 1))
     lit = _lit_margin(source, sun, grid) > 0.0
