@@ -16,7 +16,7 @@ from ggfit.io.orbit_files import oem_text, read_csv, read_oem, write_csv
 from ggfit.model import constants as c
 from ggfit.model import environment as env
 from ggfit.model import orbit as orbits
-from ggfit.model.along_orbit import along_orbit
+from ggfit.model.along_orbit import along_orbit, field_along
 from ggfit.model.cases import CASES, Orbit
 from ggfit.support.errors import GGFitError
 
@@ -208,15 +208,18 @@ def test_frame_rate_is_the_frames_derivative():
 
 
 def test_table_reads_the_source():
-    """The B-spline table against the source between its knots: frame 1e-6, rate 1e-10 rad/s, position 2 m."""
+    """The B-spline table against the source between its knots: frame 1e-6, rate 1e-10 rad/s, position 2 m, and
+    the field against the environment's own field at the source's positions, 1 nT (measured 0.01 nT)."""
     case = dataclasses.replace(CASES["I"], orbit=dataclasses.replace(ECCENTRIC, j2=True))
     along = along_orbit(case)
     source = orbits.source_of(case)
     t = np.linspace(-DAY_S, DAY_S, 101) + 17.0
     frames, rates = orbits.frame_and_rate(source, t)
     r, _ = source.state(t)
+    field = field_along(case, t, r)
     for k, tk in enumerate(t):
-        c_oi, rate, gg, r_i, _ = (np.array(ca.DM(x)) for x in along.at(tk))
+        c_oi, rate, gg, r_i, b_i = (np.array(ca.DM(x)) for x in along.at(tk))
+        assert np.linalg.norm(b_i.ravel() - field[k]) < 1e-9
         assert np.max(np.abs(c_oi - frames[k])) < 1e-6
         assert np.max(np.abs(rate.ravel() - rates[k])) < 1e-10
         assert np.linalg.norm(r_i.ravel() - r[k]) < 2.0
