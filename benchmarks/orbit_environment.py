@@ -4,7 +4,8 @@ Case I geometry, sun sensors, 100 observations, steady, nine unknowns, compiled.
 (the paper's closed form) against the same orbit read through the B-spline table (e = 1e-12, so the
 two problems are the same but for the environment's path) and an e = 0.005 orbit. Each: the problem
 and its compiled library built outside the timing, then `Fitter.run` timed once (one run each, as the
-machine is shared), with its CPU time and IPOPT's own wall time. Target: table / circular at most 1.5.
+machine is shared), with its CPU time and IPOPT's own wall time. Target: table / circular at most 1.5. On a
+loaded machine the wall time carries the other processes' share of the cores: the CPU time is the fit's own cost.
 
     PYTHONPATH=. python benchmarks/orbit_environment.py [--repeats 1]
 """
@@ -54,10 +55,12 @@ def main():
     rows = {}
     for label, e in (("circular (closed form)", 0.0), ("circular through the table", 1e-12), ("e = 0.005 (table)", 5e-3)):
         wall, cpu, solve, result = timed_fit(orbit_case(e), args.repeats)
-        rows[label] = wall
+        rows[label] = (wall, cpu)
         print(f"{label:<28}{wall:>8.3f}{cpu:>8.3f}{solve:>9.3f}{result.iterations:>6d}{result.reduced_chi2:>8.3f}")
-    ratio = rows["circular through the table"] / rows["circular (closed form)"]
-    print(f"table / closed form: {ratio:.2f} (target at most {TARGET_RATIO}): {'met' if ratio <= TARGET_RATIO else 'NOT met'}")
+    for kind, index in (("wall", 0), ("CPU", 1)):
+        ratio = rows["circular through the table"][index] / rows["circular (closed form)"][index]
+        verdict = "met" if ratio <= TARGET_RATIO else "NOT met"
+        print(f"table / closed form, {kind}: {ratio:.2f} (target at most {TARGET_RATIO}): {verdict}")
 
 
 if __name__ == "__main__":
