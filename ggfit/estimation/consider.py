@@ -23,7 +23,7 @@ import numpy as np
 
 from ggfit.estimation.sensitivity import reading_jacobian
 from ggfit.model.dynamics import N_STATES, build_model
-from ggfit.model.instruments import DAMPER, HORIZON, INSTRUMENTS, SUN
+from ggfit.model.instruments import DAMPER, HORIZON, INSTRUMENTS, MAGNETOMETER, SUN, nt_slot
 from ggfit.model.perturbed import row_sigma
 from ggfit.model.unknowns import CONSIDERED, NAMES, UNKNOWNS
 
@@ -42,6 +42,8 @@ class Considered:
 
 def _bias_sigma(satellite, instrument: str) -> float:
     tol = satellite.tolerances
+    if instrument == MAGNETOMETER:  # nT in the rad slot (instruments.nt_slot)
+        return float(nt_slot(tol.magnetometer_bias_nt))
     return math.radians({SUN: tol.sun_bias_deg, HORIZON: tol.horizon_bias_deg, DAMPER: tol.damper_reading_bias_deg}
                         [instrument])
 
@@ -60,8 +62,9 @@ def considered_quantities(satellite, selection, readings_list) -> tuple:
         sigma = _bias_sigma(satellite, name)
         for c, label in enumerate(INSTRUMENTS[name].labels):
             if sigma > 0.0:
-                tag = f"bias_{name}_{head}_{label}" if name == SUN else f"bias_{name}_{label}"
-                out.append(Considered(tag, sigma, "deg", math.degrees(1.0), bias=(name, head, c)))
+                tag = f"bias_{name}_{head}_{label}" if len(INSTRUMENTS[name].heads) > 1 else f"bias_{name}_{label}"
+                unit = "nT" if name == MAGNETOMETER else "deg"
+                out.append(Considered(tag, sigma, unit, math.degrees(1.0), bias=(name, head, c)))
     return tuple(out)
 
 

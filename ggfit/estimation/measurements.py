@@ -88,7 +88,7 @@ def prediction_function(model: Model, key: tuple) -> ca.Function:
     name, head = key
     if name not in inst.INSTRUMENTS:
         raise GGFitError(f"unknown instrument {name!r}")
-    out = inst.INSTRUMENTS[name].predict(model.sun_body(t, x), x, head)
+    out = inst.INSTRUMENTS[name].predict(model.sun_body(t, x), x, head, model.field_body(t, x))
     return ca.Function(f"h_{name}_{head}", [t, x], [out], ["t", "x"], ["y"])
 
 

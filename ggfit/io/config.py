@@ -115,6 +115,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "sun_bias_deg": _Number("deg", "1-sigma of a bias of each sun sensor head's angles A and B"),
         "horizon_bias_deg": _Number("deg", "1-sigma of a bias of the horizon scanner's roll and pitch"),
         "damper_reading_bias_deg": _Number("deg", "1-sigma of a bias of the damper angle indicator"),
+        "magnetometer_bias_nt": _Number("nT", "1-sigma of a bias of each magnetometer axis"),
     },
     Satellite: {
         "mass_kg": _Number("kg", "total mass"),

@@ -102,6 +102,7 @@ class Model:
         ca.Function
     )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
+    field_body: ca.Function | None = None  # (t, x) -> the geomagnetic field in b (T)
 
     @property
     def unknown_names(self) -> tuple:
@@ -217,10 +218,10 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         force += lit * env.sphere_force(s_b, satellite.sphere_radius_m)
         d_total = -(ca.DM(satellite.com_offset_m) + com_shift) + d_unknown
         torque += torque_at_centre + ca.cross(d_total, force)
+    if along is None:
+        field_i = env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
+    b_b = c_bi @ field_i  # the geomagnetic field in b (T): the dipole's torque, the magnetometer's reading
     if physics.magnetic:
-        if along is None:
-            field_i = env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
-        b_b = c_bi @ field_i
         torque += ca.cross((ca.DM(satellite.dipole_wb_m) + m_unknown) / c.MU0, b_b)
 
     j_total = j_main + j_bend + j_rod
@@ -264,6 +265,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
             ["t", "x", "p", "lit"], ["inertia_b", "com_b"],
         ),
         n_unknowns=n_unknowns,
+        field_body=ca.Function("field_body", [t, x], [b_b], ["t", "x"], ["field_b"]),
     )
 
 

@@ -1,8 +1,13 @@
-"""The instruments of TN D-5592: sun sensor heads, horizon scanner, damper angle indicator.
+"""The instruments of TN D-5592: sun sensor heads, horizon scanner, damper angle indicator; and a magnetometer.
 
 Appendix A (eqs. A1-A3, A10) and Appendix B (eq. B4) of Tinling & Merrick (1969), with the
 "Simulation" section's error model: a normal error sigma_e is added to the exact reading before
 it is quantized. Model layer: casadi and numpy only. Angles in rad, variances in rad^2.
+
+Beyond the paper, a three-axis magnetometer reads B_b = C_bi B_i (the model's field at the satellite)
+plus white noise, one row per axis (head 1, 2, 3: b1, b2, b3) in counts of 1 nT. Its values ride in
+the readings' angle slots as radians(nT), so the record's deg columns hold nT and its variance columns
+nT^2 (`nt_slot`); a bias per axis is considered (tolerance in the satellite's [tolerances]).
 """
 
 from collections.abc import Callable
@@ -24,6 +29,10 @@ from ggfit.support.errors import GGFitError
 SUN = "sun"
 HORIZON = "horizon"
 DAMPER = "damper"
+MAGNETOMETER = "magnetometer"
+MAGNETOMETER_AXES = (1, 2, 3)  # b1, b2, b3
+MAGNETOMETER_SIGMA_NT = 100.0  # white noise per axis, a typical fluxgate or AMR sensor in orbit
+MAGNETOMETER_COUNT_MAX = 100000  # counts of 1 nT: |B| < 65000 nT anywhere in low orbit
 HEADS = (1, 2, 3, 4, 5)  # Appendix A: three heads in the b1-b3 plane, two along +-b2
 
 SIGMA_E_RAD = np.radians(SIGMA_E_DEG)
@@ -37,7 +46,7 @@ L_COUNTS = SUN_COUNT_MAX * np.sqrt(1.0 - RETICLE_R**2 * np.sin(FOV_RAD) ** 2) / 
 READING_DTYPE = np.dtype(
     [
         ("time_s", "f8"),
-        ("instrument", "U7"),
+        ("instrument", "U12"),
         ("head", "i8"),
         ("count_1", "f8"),
         ("count_2", "f8"),
@@ -260,6 +269,29 @@ def damper_symbolic(delta):
     return delta
 
 
+def nt_slot(value_nt):
+    """A magnetometer value (nT, or nT^2 twice for a variance) in the readings' rad slot: radians(nT)."""
+    return np.radians(value_nt)
+
+
+def magnetometer_symbolic(field_b, head):
+    """CasADi magnetometer prediction: the field's component along b_head, as radians(nT) (`nt_slot`)."""
+    return field_b[int(head) - 1] * (1e9 * np.pi / 180.0)
+
+
+def _magnetometer_rows(time_s, seen, noise_nt, sigma_e_rad, count_variance):
+    """One row per axis and time: round(1e9 B_b + noise) counts of 1 nT; variance sigma^2 + 1/12 nT^2."""
+    field_nt = 1e9 * np.asarray(seen["field_b"], dtype=float)
+    parts = []
+    nan = np.full(len(time_s), np.nan)
+    variance = np.full(len(time_s), nt_slot(nt_slot(MAGNETOMETER_SIGMA_NT**2 + 1.0 / 12.0)))
+    for k in MAGNETOMETER_AXES:
+        counts = np.round(field_nt[:, k - 1] + noise_nt[:, k - 1]).astype(np.int64)
+        parts.append(_rows(time_s, MAGNETOMETER, k, [counts, nan], [nt_slot(counts.astype(float)), nan],
+                           [variance, nan]))
+    return np.concatenate(parts)
+
+
 def _rows(time_s, instrument, head, counts, angles, variances):
     rows = np.zeros(len(time_s), dtype=READING_DTYPE)
     rows["time_s"], rows["instrument"], rows["head"] = time_s, instrument, head
@@ -302,8 +334,8 @@ class Instrument:
 
     values: readings per row (1 or 2; the record's count_2, angle_2_deg, variance_2_deg2 columns
     are empty on a one-valued row); read(time_s, seen, noise (N, 2), sigma_e, count_variance) ->
-    READING_DTYPE rows, from seen = {"sun_b", "in_sun", "x"}; predict(sun_b, x, head) -> the CasADi
-    prediction (rad) of the row's values.
+    READING_DTYPE rows, from seen = {"sun_b", "in_sun", "x", "field_b"}; predict(sun_b, x, head, field_b)
+    -> the CasADi prediction (rad) of the row's values (field_b: the field in b, tesla).
     """
 
     name: str
@@ -317,12 +349,15 @@ class Instrument:
 
 INSTRUMENTS = {
     SUN: Instrument(SUN, HEADS, 2, SUN_COUNT_MAX, _sun_rows,
-                    lambda sun_b, x, head: casadi.vertcat(*sun_angles_symbolic(sun_b, head)), ("A", "B")),
+                    lambda sun_b, x, head, field_b: casadi.vertcat(*sun_angles_symbolic(sun_b, head)), ("A", "B")),
     HORIZON: Instrument(HORIZON, (0,), 2, SUN_COUNT_MAX, _quantized_reader(HORIZON, (0, 1), HORIZON_QUANTUM_RAD),
-                        lambda sun_b, x, head: casadi.vertcat(*horizon_symbolic(x[0], x[1])), ("roll", "pitch")),
+                        lambda sun_b, x, head, field_b: casadi.vertcat(*horizon_symbolic(x[0], x[1])),
+                        ("roll", "pitch")),
     DAMPER: Instrument(DAMPER, (0,), 1, SUN_COUNT_MAX, _quantized_reader(DAMPER, (6,), DAMPER_QUANTUM_RAD),
-                       lambda sun_b, x, head: damper_symbolic(x[6]), ("angle",)),
-}  # the record's count columns hold -128..128 (eq. A2) for every instrument
+                       lambda sun_b, x, head, field_b: damper_symbolic(x[6]), ("angle",)),
+    MAGNETOMETER: Instrument(MAGNETOMETER, MAGNETOMETER_AXES, 1, MAGNETOMETER_COUNT_MAX, _magnetometer_rows,
+                             lambda sun_b, x, head, field_b: magnetometer_symbolic(field_b, head), ("B",)),
+}  # the record's count columns hold -128..128 (eq. A2) for the paper's instruments, nT for the magnetometer
 
 
 def parse_instruments(text: str, option: str = "--instruments") -> tuple:
@@ -338,10 +373,12 @@ def simulate_readings(
     time_s, sun_b, in_sun, phi, theta, delta, instruments, rng,
     sigma_e_rad=SIGMA_E_RAD,
     count_variance=boundary_error_variance,
+    field_b=None,
 ):
     """Readings at times (N,) as a READING_DTYPE array, sorted by time, then in registry order.
 
-    sun_b (N, 3) is the sun unit vector in b, in_sun (N,) False in shadow; phi, theta, delta (N,) rad.
+    sun_b (N, 3) is the sun unit vector in b, in_sun (N,) False in shadow; phi, theta, delta (N,) rad;
+    field_b (N, 3) the field in b (T), needed by the magnetometer.
     Noise N(0, sigma_e) is drawn from rng for every time and instrument in a fixed order (sun A and
     B, roll and pitch, damper), read or not, so a seed fixes the whole record. The variances use
     count_variance(bin width, noise): the paper's (B4) by default, `uniform_normal_variance` for
@@ -352,13 +389,15 @@ def simulate_readings(
         raise GGFitError(f"instruments must be a non-empty subset of {', '.join(INSTRUMENTS)}; got {unknown}")
     time_s = np.asarray(time_s, dtype=float)
     n = len(time_s)
-    noise = {name: rng.normal(0.0, sigma_e_rad, size=(n, 2)) for name in INSTRUMENTS}
+    noise = {name: rng.normal(0.0, sigma_e_rad, size=(n, 2)) for name in INSTRUMENTS if name != MAGNETOMETER}
+    noise[MAGNETOMETER] = rng.normal(0.0, MAGNETOMETER_SIGMA_NT, size=(n, 3))  # drawn last: older records keep theirs
     x = np.zeros((n, 8))
     x[:, 0], x[:, 1], x[:, 6] = phi, theta, delta
     seen = {
         "sun_b": np.asarray(sun_b, dtype=float).reshape(n, 3) if SUN in instruments else None,
         "in_sun": in_sun,
         "x": x,
+        "field_b": None if field_b is None else np.asarray(field_b, dtype=float).reshape(n, 3),
     }
     parts = [
         spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)

@@ -98,7 +98,8 @@ class Tolerances:
       the ground, not in doubt): inertia 1% (rod and tip masses weighed), spring 2% (a torsion spring's
       stiffness), damping 5% (it drifts with temperature); spring zero 0.5 deg (Table 1: 0.5 deg);
     - reading biases: sun sensor 0.05 deg per angle and head (alignment on the ground to 3 arcmin),
-      horizon scanner 0.1 deg per axis, damper angle indicator 0.2 deg.
+      horizon scanner 0.1 deg per axis, damper angle indicator 0.2 deg; magnetometer 300 nT per axis (beyond
+      the paper: a calibrated sensor's residual offset with the spacecraft's own field).
     """
 
     moments_fraction: tuple = (0.03, 0.07)  # of I11 and I33; I22 follows them (planar booms)
@@ -115,6 +116,7 @@ class Tolerances:
     sun_bias_deg: float = 0.05
     horizon_bias_deg: float = 0.1
     damper_reading_bias_deg: float = 0.2
+    magnetometer_bias_nt: float = 300.0  # per axis
 
     def __post_init__(self):
         if len(self.moments_fraction) != 2:
@@ -124,7 +126,8 @@ class Tolerances:
         for name in ("hub_moment_kg_m2", "products_kg_m2", "boom_length_m", "boom_angle_deg", "reflectivity",
                      "bending_radius_fraction",
                      "damper_inertia_fraction", "damper_spring_fraction", "damper_damping_fraction",
-                     "damper_bias_deg", "sun_bias_deg", "horizon_bias_deg", "damper_reading_bias_deg"):
+                     "damper_bias_deg", "sun_bias_deg", "horizon_bias_deg", "damper_reading_bias_deg",
+                     "magnetometer_bias_nt"):
             _nonnegative(name, getattr(self, name))
 
 

@@ -35,6 +35,12 @@ def sun_in_body(satellite: Satellite, case: Case, truth: Trajectory) -> np.ndarr
     return np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
 
 
+def field_in_body(satellite: Satellite, case: Case, truth: Trajectory) -> np.ndarray:
+    """(N, 3) geomagnetic field (T) in the body frame along a truth trajectory (the magnetometer's reading)."""
+    model = shared_model(satellite, case, truth_physics())
+    return np.array(model.field_body.map(len(truth.t_s))(truth.t_s[None, :], truth.x.T)).T
+
+
 def read_instruments(
     satellite: Satellite,
     case: Case,
@@ -65,6 +71,7 @@ def read_instruments(
         tuple(instruments),
         rng,
         count_variance=VARIANCES[variance],
+        field_b=field_in_body(satellite, case, truth) if inst.MAGNETOMETER in instruments else None,
     )
     if len(rows) == 0:
         raise GGFitError("the instruments gave no readings (all in shadow or out of view)")
