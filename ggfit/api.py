@@ -20,7 +20,7 @@ from ggfit.io.ephemeris import parse_epoch_utc
 from ggfit.io.record import ObservationRecord, read_record
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
-from ggfit.model.instruments import INSTRUMENTS, parse_instruments
+from ggfit.model.instruments import PAPER_INSTRUMENTS, parse_instruments
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import parse_unknowns
 from ggfit.support.errors import GGFitError
@@ -86,7 +86,7 @@ def _options(unknowns, method: str, initial_state: str, consider: bool) -> FitOp
     return FitOptions(method=method, unknowns=selection, initial_state=initial_state, consider=consider)
 
 
-def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int = MAX_OBSERVATIONS,
+def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
             epoch: str | None = None, satellite=ACTUAL) -> ObservationRecord:
     """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it;
     epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date)."""

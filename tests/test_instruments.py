@@ -193,12 +193,12 @@ def _inputs(n=60):
 
 def test_simulate_readings_rows():
     time_s, sun, in_sun, phi, theta, delta = _inputs()
-    rows = ins.simulate_readings(time_s, sun, in_sun, phi, theta, delta, ins.INSTRUMENTS, np.random.default_rng(5))
-    again = ins.simulate_readings(time_s, sun, in_sun, phi, theta, delta, ins.INSTRUMENTS, np.random.default_rng(5))
+    rows = ins.simulate_readings(time_s, sun, in_sun, phi, theta, delta, ins.PAPER_INSTRUMENTS, np.random.default_rng(5))
+    again = ins.simulate_readings(time_s, sun, in_sun, phi, theta, delta, ins.PAPER_INSTRUMENTS, np.random.default_rng(5))
     for name in rows.dtype.names:
         np.testing.assert_array_equal(rows[name], again[name])
     assert np.all(np.diff(rows["time_s"]) >= 0)
-    sun_rows, horizon, damper = (rows[rows["instrument"] == name] for name in ins.INSTRUMENTS)
+    sun_rows, horizon, damper = (rows[rows["instrument"] == name] for name in ins.PAPER_INSTRUMENTS)
     np.testing.assert_array_equal(sun_rows["time_s"], time_s[in_sun])
     np.testing.assert_array_equal(sun_rows["head"], ins.select_head(sun[in_sun])[0])
     assert np.all(np.abs(sun_rows["angle_1_rad"] - ins.sun_angles(sun[in_sun], sun_rows["head"])[0]) < np.radians(1.0))

@@ -32,7 +32,7 @@ def _record():
     sun = rng.normal(size=(n, 3))
     sun /= np.linalg.norm(sun, axis=1, keepdims=True)
     readings = ins.simulate_readings(
-        np.arange(n) * 61.3, sun, np.arange(n) % 3 > 0, *rng.normal(0, 0.1, (3, n)), ins.INSTRUMENTS, rng
+        np.arange(n) * 61.3, sun, np.arange(n) % 3 > 0, *rng.normal(0, 0.1, (3, n)), ins.PAPER_INSTRUMENTS, rng
     )
     return ObservationRecord.from_readings(
         readings, {"case": "I", "instruments": "sun,horizon,damper", "seed": "2", "note": "twin run"}

@@ -13,7 +13,7 @@ from ggfit.cli._arguments import (
 )
 from ggfit.experiment import pipeline
 from ggfit.io import config
-from ggfit.model.instruments import INSTRUMENTS, parse_instruments
+from ggfit.model.instruments import PAPER_INSTRUMENTS, parse_instruments
 from ggfit.support.files import check_output
 
 
@@ -21,7 +21,7 @@ def add_observe(subparsers) -> None:
     p = command(subparsers, _run_observe)
     case_argument(p, "I")
     satellite_argument(p, "actual")
-    record_arguments(p, ",".join(INSTRUMENTS), "seed of the instrument errors (numpy default_rng); default 1")
+    record_arguments(p, ",".join(PAPER_INSTRUMENTS), "seed of the instrument errors (numpy default_rng); default 1")
     bending_argument(p)
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
     p.add_argument("--epoch", metavar="UTC",

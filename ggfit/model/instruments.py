@@ -358,6 +358,7 @@ INSTRUMENTS = {
     MAGNETOMETER: Instrument(MAGNETOMETER, MAGNETOMETER_AXES, 1, MAGNETOMETER_COUNT_MAX, _magnetometer_rows,
                              lambda sun_b, x, head, field_b: magnetometer_symbolic(field_b, head), ("B",)),
 }  # the record's count columns hold -128..128 (eq. A2) for the paper's instruments, nT for the magnetometer
+PAPER_INSTRUMENTS = (SUN, HORIZON, DAMPER)  # what a record holds unless told otherwise
 
 
 def parse_instruments(text: str, option: str = "--instruments") -> tuple:
@@ -387,6 +388,8 @@ def simulate_readings(
     unknown = sorted(set(instruments) - set(INSTRUMENTS))
     if unknown or not instruments:
         raise GGFitError(f"instruments must be a non-empty subset of {', '.join(INSTRUMENTS)}; got {unknown}")
+    if MAGNETOMETER in instruments and field_b is None:
+        raise GGFitError("the magnetometer reads the field in b: give field_b")
     time_s = np.asarray(time_s, dtype=float)
     n = len(time_s)
     noise = {name: rng.normal(0.0, sigma_e_rad, size=(n, 2)) for name in INSTRUMENTS if name != MAGNETOMETER}
