@@ -70,3 +70,12 @@ def test_noise_free_twin_with_the_magnetometer_alone(observed):
     result = fitter.run(values=values, guess=guess)
     assert result.converged
     np.testing.assert_allclose((result.params - P_TRUE) / PAPER_SCALES, 0.0, atol=1e-6)
+
+
+def test_a_magnetometer_record_passes_the_record_checks(observed, tmp_path):
+    """Written, read back and checked as `ggfit fit --observations` does: counts of 1 nT agree with the values."""
+    from ggfit.io.record_checks import RecordLimits, check_record_for_fit
+
+    path = tmp_path / "record.csv"
+    write_record(observed[0], path)
+    check_record_for_fit(read_record(path), str(path), CASE, 9, ("sun", inst.MAGNETOMETER), RecordLimits())

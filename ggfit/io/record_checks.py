@@ -20,7 +20,8 @@ from ggfit.support.errors import GGFitError
 MAX_READINGS = 20_000  # rows; the paper's records hold at most 100 observation times
 MAX_SPAN_ORBITS = 100.0  # data span; the fit's grid has about 21 intervals per orbit
 SHADOW_EDGE_S = 1.0  # a sun reading this close to the cylindrical shadow's edge is not refused
-QUANTUM_DEG = {"horizon": np.degrees(HORIZON_QUANTUM_RAD), "damper": np.degrees(DAMPER_QUANTUM_RAD)}
+QUANTUM_DEG = {"horizon": np.degrees(HORIZON_QUANTUM_RAD), "damper": np.degrees(DAMPER_QUANTUM_RAD),
+               "magnetometer": 1.0}  # the magnetometer's value columns hold nT, one count a nT
 
 
 @dataclass(frozen=True)
