@@ -19,7 +19,7 @@ from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 
 TARGET_RATIO = 1.5
 
@@ -33,7 +33,7 @@ def orbit_case(eccentricity: float):
 
 
 def timed_fit(case, repeats: int):
-    record, _ = observe(ACTUAL, case, ("sun",), seed=1)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), seed=1)
     fitter = Fitter(fitting_model(case), readings_from_record(record, ("sun",)), FitOptions())
     _ = fitter.problem
     fitter.run()  # warm: the compiled library loaded, the first solve's allocations made

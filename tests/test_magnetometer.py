@@ -10,22 +10,22 @@ import pytest
 from ggfit.estimation.consider import considered_quantities
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
-from ggfit.estimation.shooting import ShootingOptions
+from ggfit.estimation.shooting import MultipleShooting
 from ggfit.io.record import read_record, write_record
 from ggfit.model import instruments as inst
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import PAPER_SCALES
-from ggfit.simulation.observe import field_in_body, observe
+from ggfit.simulation.observe import field_in_body, simulate_record
 
 CASE = CASES["I"]
 P_TRUE = np.array([np.radians(0.05), np.radians(0.2), np.radians(0.3), 0.1, -0.05, 0.08, -1.3e-6, 0.7e-6, -2.3e-6])
-FAST = ShootingOptions(settle_orbits=12.0)
+FAST = MultipleShooting(settle_orbits=12.0)
 
 
 @pytest.fixture(scope="module")
 def observed():
-    return observe(ACTUAL, CASE, ("sun", inst.MAGNETOMETER), seed=4, count=60)
+    return simulate_record(ACTUAL, CASE, ("sun", inst.MAGNETOMETER), seed=4, count=60)
 
 
 def test_readings_are_the_field_in_body_plus_noise(observed, tmp_path):
@@ -41,7 +41,7 @@ def test_readings_are_the_field_in_body_plus_noise(observed, tmp_path):
     assert 70.0 < np.std(error) < 130.0  # 180 draws of 100 nT: the sample sd within 30 %
     assert np.allclose(record.variance_1_deg2[rows], inst.MAGNETOMETER_SIGMA_NT**2 + 1.0 / 12.0)
     assert np.all(np.isnan(record.angle_2_deg[rows]))
-    sun_only, _ = observe(ACTUAL, CASE, ("sun",), seed=4, count=60)
+    sun_only, _ = simulate_record(ACTUAL, CASE, ("sun",), seed=4, count=60)
     sun = record.instrument == inst.SUN
     assert np.array_equal(record.angle_1_deg[sun], sun_only.angle_1_deg)  # noise drawn after the paper's
     path = tmp_path / "record.csv"
@@ -64,7 +64,7 @@ def test_noise_free_twin_with_the_magnetometer_alone(observed):
     attitude's response to the solar torque; the readings are matched to round-off (1e-12 of 1e4 nT).
     """
     readings = readings_from_record(observed[0], (inst.MAGNETOMETER,))
-    fitter = Fitter(fitting_model(CASE), readings, FitOptions(shooting=replace(FAST, tol=1e-12), consider=False))
+    fitter = Fitter(fitting_model(CASE), readings, FitOptions(method=replace(FAST, tol=1e-12)))
     values = fitter.records[0].predicted(P_TRUE)
     guess = P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5]) * PAPER_SCALES
     result = fitter.run(values=values, guess=guess)

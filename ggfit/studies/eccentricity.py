@@ -26,7 +26,7 @@ from ggfit.model import orbit as orbits
 from ggfit.model.cases import CASES, Case
 from ggfit.model.dynamics import euler_321
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
 
 NAME = "eccentricity"
@@ -69,7 +69,7 @@ def attitude_in_true_frame(x_nodes: np.ndarray, t_s: np.ndarray, assumed: Case, 
 def run(e: float, seed: int, count: int) -> dict:
     """One record on the e orbit, fitted with the orbit modelled and assumed circular: max errors (deg), chi-square."""
     true = eccentric_case(e)
-    record, observed = observe(ACTUAL, true, INSTRUMENTS, seed, count)
+    record, observed = simulate_record(ACTUAL, true, INSTRUMENTS, seed, count)
     out = {}
     for label, assumed in (("modelled", true), ("circular", circular_of(true))):
         result = fit_with_editing(fit_observations([assumed], [record], INSTRUMENTS, OPTIONS), None)

@@ -33,7 +33,7 @@ def run(case, instruments, seed: int, count: int) -> dict:
     twin = twin_fit(case, instruments, OPTIONS, count=count, seed=seed)
     r = twin.result
     err = np.abs(twin.error_deg(0))
-    warnings = r.extra.get("warnings") or ()
+    warnings = r.warnings
     return {"converged": r.converged, "max": err.max(axis=0), "rms": np.sqrt(np.mean(err**2, axis=0)),
             "sd": np.asarray(r.stderr[:9]) * np.array([u.factor for u in UNKNOWNS[:9]]),
             "weak": any(w.startswith("weak geometry") for w in warnings), "chi2": r.reduced_chi2}
