@@ -91,7 +91,7 @@ def fit_figure(result, tables, periods_s, errors=None, title: str = "") -> Figur
                     label = ("edited" if edited else "kept") + (f", record {k + 1}" if several else "")
                     ax.plot(table.time_s[sel] / period, table.o_minus_c_deg[sel], marker, ms=4, ls="none",
                             color=f"C{k}" if not edited else "C3", label=label)
-        ax.set_ylabel(f"{name} O-C (deg)")
+        ax.set_ylabel(f"{name} O-C ({'nT' if name == 'magnetometer' else 'deg'})")  # nT in the deg columns
         ax.grid(True, lw=0.3)
         ax.legend(loc="upper right", fontsize="small")
     ax = axes[len(instruments)]
