@@ -1,8 +1,9 @@
 """The observation record: a CSV of instrument readings with a commented header.
 
 One row per reading; angles in deg and variances in deg^2 in the file and in this record's
-arrays (the names say so). Which instruments, heads, counts and values a row may hold is
-the instrument registry's (`instruments.INSTRUMENTS`).
+arrays (the names say so), but for the magnetometer: its rows (one per axis, head 1-3) hold nT in the
+angle and count columns and nT^2 in the variance column. Which instruments, heads, counts and values a
+row may hold is the instrument registry's (`instruments.INSTRUMENTS`).
 """
 
 import dataclasses
