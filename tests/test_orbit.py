@@ -110,7 +110,7 @@ def test_j2_node_rate():
 
 
 def tle_case():
-    text = f'name = "sso"\nepoch_utc = "2026-03-01T06:00:00Z"\n[orbit]\ntle = ["{TLE[0]}", "{TLE[1]}"]\n'
+    text = f'format_version = 2\nname = "sso"\nepoch_utc = "2026-03-01T06:00:00Z"\n[orbit]\ntle = ["{TLE[0]}", "{TLE[1]}"]\n'
     return config.parse_case(text, "sso.toml")
 
 
@@ -152,7 +152,7 @@ def test_tle_case_mean_orbit_and_round_trip(tmp_path):
     config.dump(case, path)
     assert config.load_case(path) == case
     with pytest.raises(GGFitError, match=r"^x.toml: epoch_utc: missing \(required with \[orbit\] tle"):
-        config.parse_case(f'name = "x"\n[orbit]\ntle = ["{TLE[0]}", "{TLE[1]}"]\n[sun]\necliptic_longitude_deg = 0\n',
+        config.parse_case(f'format_version = 2\nname = "x"\n[orbit]\ntle = ["{TLE[0]}", "{TLE[1]}"]\n[sun]\necliptic_longitude_deg = 0\n',
                           "x.toml")
 
 
@@ -247,7 +247,7 @@ def test_case_file_orbit_keys(tmp_path):
     assert config.parse_case(config.dumps(case)) == case
     _, table = kepler_table(600.0, 7200.0)
     write_csv(tmp_path / "orbit.csv", table)
-    (tmp_path / "case.toml").write_text('name = "table"\nepoch_utc = "2026-03-01T06:00:00Z"\n'
+    (tmp_path / "case.toml").write_text('format_version = 2\nname = "table"\nepoch_utc = "2026-03-01T06:00:00Z"\n'
                                         '[orbit]\nephemeris = "orbit.csv"\n')
     loaded = config.load_case(tmp_path / "case.toml")
     assert loaded.trajectory == read_csv(tmp_path / "orbit.csv") and loaded.orbit.eccentricity == pytest.approx(0.01, abs=1e-9)
@@ -255,8 +255,8 @@ def test_case_file_orbit_keys(tmp_path):
     for bad, message in (
         (text.replace("j2 = true", "j2 = 1"), r"orbit\.j2: expected true or false"),
         (text.replace("eccentricity = 0.005", "eccentricity = 0.9"), "orbit.eccentricity: 0.9 puts the perigee"),
-        ('name = "x"\nepoch_utc = "2026-03-01T06:00:00Z"\n[orbit]\ntle = ["1 2", "3"]\n', "orbit.tle: "),
-        ('name = "x"\nepoch_utc = "2026-03-01T06:00:00Z"\n[orbit]\nephemeris = "none.csv"\n',
+        ('format_version = 2\nname = "x"\nepoch_utc = "2026-03-01T06:00:00Z"\n[orbit]\ntle = ["1 2", "3"]\n', "orbit.tle: "),
+        ('format_version = 2\nname = "x"\nepoch_utc = "2026-03-01T06:00:00Z"\n[orbit]\nephemeris = "none.csv"\n',
          "orbit.ephemeris: .*cannot read"),
     ):
         with pytest.raises(GGFitError, match=message) as info:

@@ -61,6 +61,9 @@ class Physics:
     magnetic: bool = True
     damper_locked: bool = False
     shadow_width_m: float = FIT_SHADOW_WIDTH_M
+    # Beyond the paper, truth side: the full field of these Gauss coefficients ((n, m, g_nT, h_nT), ...; IGRF
+    # reference radius) in place of the case's dipole (environment.igrf_field_i; io.geomagnetic.igrf_coefficients).
+    field_coefficients: tuple = ()
 
 
 UNDISTURBED = Physics(solar_pressure=False, thermal_bending=False, magnetic=False)
@@ -218,7 +221,11 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         force += lit * env.sphere_force(s_b, satellite.sphere_radius_m)
         d_total = -(ca.DM(satellite.com_offset_m) + com_shift) + d_unknown
         torque += torque_at_centre + ca.cross(d_total, force)
-    if along is None:
+    if physics.field_coefficients:  # the full IGRF at the actual position (the truth's option)
+        radius = case.orbit.radius_m if along is None else ca.norm_2(r_i)
+        r_unit = r_hat_i if along is None else r_i / radius
+        field_i = env.igrf_field_i(t, r_unit, radius, case.field, physics.field_coefficients)
+    elif along is None:
         field_i = env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
     b_b = c_bi @ field_i  # the geomagnetic field in b (T): the dipole's torque, the magnetometer's reading
     if physics.magnetic:
