@@ -262,3 +262,26 @@ def test_case_file_orbit_keys(tmp_path):
         with pytest.raises(GGFitError, match=message) as info:
             config.parse_case(bad, "x.toml", tmp_path)
         assert "\n" not in str(info.value)
+
+
+def test_full_igrf_along_a_tle_orbit():
+    """The truth's full IGRF option on a TLE orbit: the model's field in b against environment.igrf_field_i at the
+    SGP4 positions themselves, 1 nT (the table's 0.2 m of position moves the field by 0.002 nT)."""
+    from ggfit.io.geomagnetic import igrf_coefficients
+    from ggfit.model.dynamics import Physics, build_model
+    from ggfit.model.satellite import ASSUMED
+
+    case = tle_case()
+    physics = Physics(field_coefficients=igrf_coefficients(EPOCH, max_degree=8))
+    model = build_model(ASSUMED, case, physics)
+    source = orbits.source_of(case)
+    t = np.linspace(0.0, 6 * 3600.0, 13)
+    r, _ = source.state(t)
+    frames, _ = orbits.frame_and_rate(source, t)
+    x = np.zeros(8)  # b = o: the field in b is C_oi B_i
+    for k, tk in enumerate(t):
+        radius = float(np.linalg.norm(r[k]))
+        b_i = np.array(env.igrf_field_i(tk, ca.DM(r[k] / radius), radius, case.field, physics.field_coefficients))
+        expected = frames[k] @ b_i.ravel()
+        got = np.array(model.field_body(tk, x)).ravel()
+        assert np.linalg.norm(got - expected) < 1e-9, np.linalg.norm(got - expected)
