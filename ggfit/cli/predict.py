@@ -6,7 +6,6 @@ from pathlib import Path
 
 from ggfit.cli._arguments import (
     MAX_HOURS,
-    MAX_POINTS_PER_ORBIT,
     MAX_START_HOURS,
     aem_arguments,
     aem_options,
@@ -15,9 +14,10 @@ from ggfit.cli._arguments import (
     check_outputs,
     command,
     float_in,
+    hours,
     input_paths,
-    int_up_to,
     physics_of,
+    points_per_orbit,
     truth_satellite_argument,
     write_json,
 )
@@ -31,19 +31,19 @@ def add_predict(subparsers) -> None:
     p = command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
     case_argument(p, None, "; default the fit's own (at its record's epoch)", required=False)
-    p.add_argument("--hours", type=float_in(0.0, MAX_HOURS, "h"), default=24.0,
+    p.add_argument("--hours", type=hours, default=24.0,
                    help=f"length of the prediction (h, at most {MAX_HOURS:g}); default 24")
     p.add_argument("--start-hours", type=float_in(-MAX_START_HOURS, MAX_START_HOURS, "h"), default=None,
                    help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
     p.add_argument("--mode", default="steady", choices=("steady", "continue"),
                    help="steady (default) or continue from the fit's final state")
     p.add_argument(
-        "--points-per-orbit", type=int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=40, metavar="N",
+        "--points-per-orbit", type=points_per_orbit, default=40, metavar="N",
         help="output samples per orbit; default 40"
     )
     p.add_argument("--bands", default="consider", choices=("consider", "noise"),
                    help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
-                   "[tolerances], 2k + 27 propagations) or its noise covariance alone (2k)")
+                   "[tolerances]) or its noise covariance alone; one sweep of the variational equations")
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     bending_argument(p)
     truth_satellite_argument(p)
@@ -68,7 +68,7 @@ def _run_predict(args) -> int:
     prediction is compared with a truth only when there is one: --truth-satellite, or the satellite ggfit
     simulated for the fit's record (a fit without --observations); a fit of a record of one's own gives
     the predicted attitude and its bands. 1-sigma bands propagate the fit's consider covariance (or with
-    --bands noise its noise covariance) by finite differences of the steady attitude.
+    --bands noise its noise covariance) by the variational equations of the steady attitude.
     """
     from ggfit.experiment.fit_file import fit_truth
     from ggfit.experiment.pipeline import prediction_case

@@ -24,7 +24,13 @@ from ggfit.io.aem import aem_text
 from ggfit.io.dates import case_at_epoch, record_epoch
 from ggfit.io.ephemeris import format_epoch_utc
 from ggfit.io.record import format_record, read_record
-from ggfit.io.record_checks import RecordLimits, check_record_for_fit, check_size_before_reading
+from ggfit.io.record_checks import (
+    RecordLimits,
+    check_record_for_fit,
+    check_record_size,
+    check_schedule_span,
+    check_size_before_reading,
+)
 from ggfit.model import compiled
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
@@ -306,7 +312,7 @@ def _models(cases, options: FitOptions, prepare: bool) -> list:
 def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
              physics: Physics | None = None, edit_sigma: float | None = None, guess=None, check: bool = True,
-             trajectories=None, truth_at=None) -> TwinFit:
+             trajectories=None, truth_at=None, limits: RecordLimits | None = None) -> TwinFit:
     """The twin experiment: observe the truth in each case (seed + k for record k), fit the records
     together, compare with the truth.
 
@@ -316,12 +322,17 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     physics: the truth's (default truth_physics(); e.g. bending that moves the booms' mass).
     trajectories: the truths on the schedules already simulated (`observe_truth`); truth_at: the truth
     at the data nodes (`compare`), default continued from them.
+    limits: refuse records beyond them, as a record read from a file (the span before the truth is simulated).
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
+    for case in cases if limits is not None else ():
+        check_schedule_span(case, count, limits)
     # a cold cache: gcc compiles the fitting model while the truth is simulated (if it is not already)
     models = _models(cases, options, prepare=trajectories is None)
     records, trajectories = observe_truth(cases, instruments, seed, count, truth, physics, variance, trajectories)
+    for record, case in zip(records, cases) if limits is not None else ():
+        check_record_size(record, f"the simulated record of case {case.name}", case, limits)
     fitter = fit_observations(cases, records, instruments, options, models)
     result = fit_readings(fitter, edit_sigma=edit_sigma, guess=guess, values=values, check=check)
     result, truths = compare(result, truth_at or truth_states(cases, truth, physics, trajectories))

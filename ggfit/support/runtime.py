@@ -1,4 +1,4 @@
-"""What a running command shares: the interrupt flag (SIGINT, SIGTERM) and optional progress lines.
+"""What a running command shares: the interrupt flag (SIGINT, SIGTERM, SIGHUP) and optional progress lines.
 
 IPOPT and CVODES catch an exception raised inside their callbacks, print its traceback and carry
 on or report their own error. So inside `solver_call()` the signal handler only records the
@@ -19,7 +19,7 @@ _in_solver: list[bool] = []
 
 
 class Interrupted(BaseException):
-    """The user interrupted the work (SIGINT or SIGTERM); not an Exception, so no handler swallows it."""
+    """The user interrupted the work (SIGINT, SIGTERM or SIGHUP); not an Exception, so no handler swallows it."""
 
     def __init__(self, signum: int):
         super().__init__(signal.Signals(signum).name)
@@ -27,8 +27,10 @@ class Interrupted(BaseException):
 
 
 def _on_signal(signum, _frame) -> None:
+    """Record the signal; raise `Interrupted` for the first one outside a solver. A second Ctrl-C is only
+    recorded, so it cannot break the clean-up the first one started (temporary files removed, a cluster closed)."""
     _received.append(signum)
-    if not _in_solver:
+    if not _in_solver and len(_received) == 1:
         raise Interrupted(signum)
 
 
@@ -43,12 +45,27 @@ def solver_call():
     check_interrupted()
 
 
-def install_handlers() -> None:
-    """Route SIGINT and SIGTERM to `Interrupted` (main thread only; elsewhere a no-op)."""
-    _received.clear()
+@contextlib.contextmanager
+def deferred():
+    """A block a signal does not break (an output's rename): inside, a signal is only recorded; it is raised as
+    `Interrupted` on the way out. Call `check_interrupted()` inside before each step that must not follow a signal."""
+    with solver_call():
+        yield
+
+
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
+
+
+def install_handlers(clear: bool = True) -> None:
+    """Route SIGINT, SIGTERM and SIGHUP (a closed terminal) to `Interrupted` (main thread only; elsewhere a
+    no-op); a signal the process was started ignoring stays ignored (`nohup`, a shell's background job, as
+    Python itself leaves an ignored SIGINT); clear: forget earlier ones."""
+    if clear:
+        _received.clear()
     try:
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, _on_signal)
+        for signum in STOP_SIGNALS:
+            if signal.getsignal(signum) is not signal.SIG_IGN:
+                signal.signal(signum, _on_signal)
     except ValueError:
         pass
 
@@ -83,6 +100,8 @@ def one_blas_thread():
 
 
 def progress(stage: str) -> None:
-    """One 'ggfit: STAGE' line on stderr when GGFIT_PROGRESS=1."""
+    """A stage boundary: `Interrupted` if a signal was recorded (a library may have swallowed it), then one
+    'ggfit: STAGE' line on stderr when GGFIT_PROGRESS=1."""
+    check_interrupted()
     if os.environ.get(ENV_PROGRESS) == "1":
         print(f"ggfit: {stage}", file=sys.stderr, flush=True)
