@@ -35,6 +35,13 @@ def sun_in_body(satellite: Satellite, case: Case, truth: Trajectory) -> np.ndarr
     return np.array([np.array(model.sun_body(t, x)).ravel() for t, x in zip(truth.t_s, truth.x)])
 
 
+def field_in_body(satellite: Satellite, case: Case, truth: Trajectory, physics=None) -> np.ndarray:
+    """(N, 3) geomagnetic field (T) in the body frame along a truth trajectory (the magnetometer's reading);
+    physics: the truth's (its field), default truth_physics()."""
+    model = shared_model(satellite, case, truth_physics() if physics is None else physics)
+    return np.array(model.field_body.map(len(truth.t_s))(truth.t_s[None, :], truth.x.T)).T
+
+
 def read_instruments(
     satellite: Satellite,
     case: Case,
@@ -44,12 +51,14 @@ def read_instruments(
     case_label: str | None = None,
     variance: str = "b4",
     sun_b=None,
+    physics=None,
 ) -> ObservationRecord:
     """The record the instruments give on a truth trajectory.
 
     variance: "b4" (default) writes the paper's eq. (B4) variance of each count; "exact" writes
     p^2/12 + sigma^2, the exact variance of this simulation's "normal error, then quantize".
     sun_b: `sun_in_body` of this truth, if already known (a campaign reads one truth many times).
+    physics: the truth's, whose field the magnetometer reads (default truth_physics()).
     """
     if variance not in VARIANCES:
         raise GGFitError(f"variance must be one of {', '.join(VARIANCES)}, not {variance!r}")
@@ -65,6 +74,7 @@ def read_instruments(
         tuple(instruments),
         rng,
         count_variance=VARIANCES[variance],
+        field_b=field_in_body(satellite, case, truth, physics) if inst.MAGNETOMETER in instruments else None,
     )
     if len(rows) == 0:
         raise GGFitError("the instruments gave no readings (all in shadow or out of view)")
@@ -94,7 +104,7 @@ def simulate_record(
     """
     times = schedule(case, count)
     truth = simulate(satellite, case, times, params=params, physics=physics)
-    return read_instruments(satellite, case, truth, instruments, seed, variance=variance), truth
+    return read_instruments(satellite, case, truth, instruments, seed, variance=variance, physics=physics), truth
 
 
 def record_summary(record: ObservationRecord, truth: Trajectory, instruments) -> str:
