@@ -23,7 +23,7 @@ from ggfit.io.record import ObservationRecord
 from ggfit.io.record_checks import RecordLimits
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
-from ggfit.model.instruments import INSTRUMENTS
+from ggfit.model.instruments import PAPER_INSTRUMENTS
 from ggfit.model.satellite import ACTUAL
 from ggfit.support.errors import GGFitError
 
@@ -59,7 +59,7 @@ def _options(unknowns, method: str, initial_state: str, consider: bool) -> FitOp
                       consider=labelled("consider", checks.flag, consider))
 
 
-def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int = MAX_OBSERVATIONS,
+def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
             epoch: str | None = None, satellite=ACTUAL) -> ObservationRecord:
     """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it;
     epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date); satellite: a Satellite,

@@ -142,7 +142,7 @@ def observe_truth(cases, instruments, seed: int = 1, count: int = MAX_OBSERVATIO
                     for k, case in enumerate(cases)]
         return tuple(r for r, _ in observed), tuple(t for _, t in observed)
     sun_b = (None,) * len(cases) if sun_b is None else sun_b
-    records = tuple(read_instruments(truth, case, t, instruments, seed + k, variance=variance, sun_b=s)
+    records = tuple(read_instruments(truth, case, t, instruments, seed + k, variance=variance, sun_b=s, physics=physics)
                     for k, (case, t, s) in enumerate(zip(cases, trajectories, sun_b)))
     return records, tuple(trajectories)
 

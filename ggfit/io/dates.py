@@ -29,6 +29,7 @@ from ggfit.io.ephemeris import (
 )
 from ggfit.io.geomagnetic import igrf_dipole
 from ggfit.model.cases import Case, Field, Sun, sun_direction_i
+from ggfit.support.errors import GGFitError
 
 EPOCH_KEY = "epoch_utc"  # the record header key: row times are seconds from it
 
@@ -52,9 +53,15 @@ def field_at(field: Field, epoch: datetime) -> Field:
 
 
 def case_at_epoch(case: Case, epoch: datetime | None) -> Case:
-    """The case with the sun, the Greenwich angle and the IGRF dipole of the epoch (None: the case as it is)."""
-    if epoch is None:
+    """The case with the sun, the Greenwich angle and the IGRF dipole of the epoch (None: the case as it is).
+
+    A case flying a TLE or an ephemeris is tied to its own epoch_utc (its t = 0): another epoch is refused.
+    """
+    if epoch is None or (case.epoch_utc is not None and parse_epoch_utc(case.epoch_utc) == epoch):
         return case
+    if case.trajectory is not None:
+        raise GGFitError(f"the record's epoch {format_epoch_utc(epoch)} differs from the case's epoch_utc "
+                         f"{case.epoch_utc}, the t = 0 of its orbit")
     return replace(case, sun=sun_at(julian_date(epoch)), field=field_at(case.field, epoch))
 
 

@@ -106,9 +106,9 @@ def simulate(
 
 
 # The modules whose code computes a truth: their source is part of every truth's key (no version to bump).
-TRUTH_MODULES = ("model/constants.py", "model/cases.py", "model/satellite.py", "model/environment.py",
-                 "model/dynamics.py", "model/equilibrium.py", "model/unknowns.py", "simulation/integrators.py",
-                 "simulation/simulate.py")
+TRUTH_MODULES = ("model/constants.py", "model/cases.py", "model/satellite.py", "model/orbit.py",
+                 "model/along_orbit.py", "model/environment.py", "model/dynamics.py", "model/equilibrium.py",
+                 "model/unknowns.py", "simulation/integrators.py", "simulation/simulate.py")
 _PACKAGE = Path(__file__).resolve().parents[1]
 
 
