@@ -32,8 +32,7 @@ mass change in sunlight; the slow rate of change of inertia is left out of dH/dt
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 
@@ -43,6 +42,7 @@ from ggfit.model.along_orbit import along_orbit
 from ggfit.model.cases import Case
 from ggfit.model.satellite import BOOM_SIGNS, Satellite
 from ggfit.model.unknowns import BOOMS, N_PAPER, NAMES, STATE_NAMES, THETA_DS
+from ggfit.support.model_cache import Memo
 
 N_STATES = len(STATE_NAMES)
 N_UNKNOWNS = N_PAPER  # the paper's nine: alpha, d, m
@@ -106,6 +106,8 @@ class Model:
     )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
     field_body: ca.Function | None = None  # (t, x) -> the geomagnetic field in b (T)
+    # what is built for this model (kernels, integrators, Jacobians), kept with it; not copied by replace()
+    memo: Memo = field(default_factory=Memo, init=False, compare=False, repr=False)
 
     @property
     def unknown_names(self) -> tuple:
@@ -276,25 +278,18 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     )
 
 
-_SHARED: OrderedDict = OrderedDict()
 SHARED_MODELS = 8  # the truths of a process: a few geometries and physics at most
+_SHARED = Memo(SHARED_MODELS)  # the truths' models of this process, by (satellite, case, physics)
 
 
 def shared_model(satellite: Satellite, case: Case, physics: Physics = Physics()) -> Model:
     """build_model(satellite, case, physics), built once per process for equal arguments (the truth's model).
 
     The truth is simulated, observed and continued to the nodes by the same model: building it once
-    saves 0.04 s a time, and lets the per-model caches (CVODES pieces) be shared. Unhashable
-    arguments are built afresh.
+    saves 0.04 s a time, and lets what is built for it (`Model.memo`: CVODES pieces) be shared.
+    Unhashable arguments are built afresh.
     """
     try:
-        key = (satellite, case, physics)
-        hit = _SHARED.get(key)
+        return _SHARED.get((satellite, case, physics), lambda: build_model(satellite, case, physics))
     except TypeError:
         return build_model(satellite, case, physics)
-    if hit is None:
-        hit = _SHARED[key] = build_model(satellite, case, physics)
-        while len(_SHARED) > SHARED_MODELS:
-            _SHARED.popitem(last=False)
-    _SHARED.move_to_end(key)
-    return hit
