@@ -1,13 +1,159 @@
-"""Consider covariance on hidden satellites and the joint II,I -> III prediction (issue 14).
+"""Consider covariance: does it cover the truth on satellites ggfit has not seen (issue 14)?
 
-Thin script: the study, its question and the measured numbers live in ggfit.studies.consider_coverage.
-Run: MPLBACKEND=Agg python studies/consider_coverage.py [OUT_DIR] [--reduced]
+Question: the noise-only covariance holds no model error (d_3 4 standard errors off in case I, the
+joint II,I -> III prediction 5 times its band). With the satellite's [tolerances] considered
+(consider.py), are the parameter z-scores within +-3 on hidden satellites drawn from those tolerances
+(and on Table 1's actual one), and does the 24-h joint II,I -> III prediction keep 90% of its points
+inside the 2-sigma consider band without a band wider than 3 times its RMS error? And where does the
+noise covariance's 20% conservatism come from?
+
+Truth of a z-score: the satellite's own unknowns where the considered values are exact (perturbed.
+true_unknowns: alpha 0 in its v frame, d minus its centre-of-mass offset, m its dipole).
 """
 
-import sys
+from __future__ import annotations
 
-from ggfit.studies.consider_coverage import main
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ggfit import campaign
+from ggfit.estimation.fit import FitOptions
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.experiment.twin import exact_readings, twin_fit
+from ggfit.model.cases import CASES
+from ggfit.model.perturbed import true_unknowns
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import PAPER_NAMES
+from ggfit.simulation.observe import simulate_record
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, seed_rows, write_outputs
+
+NAME = "consider_coverage"
+HIDDEN = ((101, "I"), (102, "II"), (103, "IV"))  # (seed of the drawn satellite, the geometry it is fitted in)
+SEEDS = tuple(range(1, 9))
+ANGLES = ("roll", "pitch", "yaw")
+
+
+def z_scores(truth: str, case_name: str, seeds, count: int) -> tuple[np.ndarray, np.ndarray, list, list]:
+    """(z noise, z consider) (converged seeds x 9) of `ggfit campaign`'s fits (consider on) of `truth` (a campaign
+    truth name) observed in one case, the statuses and the first warning of each fit."""
+    rows = seed_rows(case_name, "alpha,d,m", seeds, count, truth=truth, consider=True)
+    true = true_unknowns(campaign.truth_satellite(truth))
+    z_noise, z_consider = [], []
+    for seed in seeds:
+        row = rows[seed]
+        if row["converged"] == "1":  # a failed fit has no standard errors to score against
+            estimate, stderr = campaign.row_estimate(row)
+            consider = campaign.row_values(row, "cse")
+            z_noise.append((estimate - true) / stderr)
+            z_consider.append((estimate - true) / consider)
+    return (np.array(z_noise).reshape(-1, 9), np.array(z_consider).reshape(-1, 9),
+            [rows[s]["status"] for s in seeds], [rows[s]["warning"] for s in seeds])
+
+
+def joint_prediction(seed: int, count: int, hours: float, points_per_orbit: int) -> dict:
+    """Joint II,I fit of Table 1 actual, predicted into case III: per band kind, inside 2-sigma and
+    mean 2-sigma half-width over the RMS error, per angle."""
+    twin = twin_fit((CASES["II"], CASES["I"]), options=FitOptions(consider=True), count=count, seed=seed)
+    case = CASES["III"]
+    t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1)
+    fitted = FittedSatellite.from_result(twin.result)
+    out = {"status": twin.result.status}
+    for bands in ("noise", "consider"):
+        pred = predict(fitted, case, t, bands=bands)
+        s = pred.summary()
+        out[bands] = {n: (s["inside_2sigma"][n], 2.0 * s["mean_sigma_deg"][n] / s["rms_deg"][n]) for n in ANGLES}
+        out["rms"] = s["rms_deg"]
+    return out
+
+
+def reading_variance_ratio(seeds, cases=("I", "III")) -> dict:
+    """Mean of (reading - exact)^2 / variance over the sun readings, per variance model (b4, exact)."""
+    out = {}
+    for variance in ("b4", "exact"):
+        ratios = []
+        for case_name in cases:
+            for seed in seeds:
+                record, _ = simulate_record(ACTUAL, CASES[case_name], ("sun",), seed, FULL_COUNT, variance=variance)
+                readings = readings_from_record(record, ("sun",))
+                values, sigmas = readings.stacked()
+                ratios.append(float(np.mean(((values - exact_readings(readings, CASES[case_name])) / sigmas) ** 2)))
+        out[variance] = ratios
+    return out
+
+
+def main(out_dir, reduced: bool = False) -> str:
+    seeds = SEEDS[:2] if reduced else SEEDS
+    count = REDUCED_COUNT if reduced else FULL_COUNT
+    hidden = HIDDEN[:1] if reduced else HIDDEN
+    truths = [(f"hidden {s} ({c})", f"{campaign.HIDDEN}{s}", c) for s, c in hidden]
+    truths.append(("Table 1 actual (I)", "actual", "I"))
+    rows, all_z, all_noise, fits = [], [], [], [0, 0]
+    for label, truth, case_name in truths:
+        zn, zc, statuses, warned = z_scores(truth, case_name, seeds, count)
+        all_z.append(zc)
+        all_noise.append(zn)
+        fits = [fits[0] + sum(s == "converged" for s in statuses), fits[1] + len(statuses)]
+        converged = sum(s == "converged" for s in statuses)
+        rescued = sum("quasilinearization's estimate" in w for w in warned)
+        cells = [f"{np.max(np.abs(zn[:, i])):.1f} / {np.max(np.abs(zc[:, i])):.2f}" if len(zc) else "-"
+                 for i in range(9)]
+        rows.append([label, f"{converged}/{len(seeds)} ({rescued} from the baseline's estimate)", *cells])
+    z = np.vstack(all_z)
+    zn = np.vstack(all_noise)
+    z_table = markdown_table(["truth (case)", "converged", *PAPER_NAMES], rows)
+
+    hours, ppo = (3.0, 10) if reduced else (24.0, 20)
+    joint = [joint_prediction(seed, count // 2 if reduced else FULL_COUNT, hours, ppo) for seed in seeds]
+    prows = []
+    for kind in ("noise", "consider"):
+        inside = {n: [j[kind][n][0] for j in joint] for n in ANGLES}
+        width = {n: [j[kind][n][1] for j in joint] for n in ANGLES}
+        prows.append([kind, *(f"{np.mean(inside[n]):.2f} ({np.min(inside[n]):.2f})" for n in ANGLES),
+                      *(f"{np.median(width[n]):.2f} ({np.min(width[n]):.2f}-{np.max(width[n]):.2f})" for n in ANGLES)])
+    p_table = markdown_table(["bands", *(f"{n} inside 2-sigma, mean (min)" for n in ANGLES),
+                              *(f"{n} 2-sigma half-width / RMS, median (range)" for n in ANGLES)], prows)
+
+    ratio = reading_variance_ratio(seeds[:2] if reduced else seeds[:4])
+    v_table = markdown_table(["variance model", "mean (reading - exact)^2 / variance", "range"],
+                             [[k, f"{np.mean(v):.3f}", f"{min(v):.3f}..{max(v):.3f}"] for k, v in ratio.items()])
+
+    fig = Figure(figsize=(7, 3.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    bins = np.linspace(-6, 6, 49)
+    ax.hist(np.clip(zn.ravel(), -6, 6), bins=bins, alpha=0.5, label="noise covariance")
+    ax.hist(z.ravel(), bins=bins, alpha=0.7, label="consider covariance")
+    ax.axvline(-3, color="0.4", ls="--", lw=0.8)
+    ax.axvline(3, color="0.4", ls="--", lw=0.8)
+    ax.set_xlabel("z-score of the nine unknowns against the truth (clipped at +-6)")
+    ax.set_ylabel("count")
+    ax.legend(fontsize="small")
+    table = "\n\n".join([
+        "z-scores, largest |z| per unknown over the seeds, noise / consider:", z_table,
+        f"Joint II,I -> III prediction, {hours:g} h, Table 1 actual, seeds {seeds[0]}-{seeds[-1]}:", p_table,
+        "The noise covariance's conservatism, sun readings of Table 1 actual:", v_table,
+    ])
+    png, _ = write_outputs(out_dir, NAME, fig, table)
+    inside = min(np.mean([j["consider"][n][0] for j in joint]) for n in ANGLES)
+    width = max(np.median([j["consider"][n][1] for j in joint]) for n in ANGLES)
+    verdict = (
+        f"{fits[0]} of {fits[1]} fits converged. With the consider covariance {np.mean(np.abs(z) <= 3):.3f} of their "
+        f"{z.size} z-scores lie within +-3 "
+        f"(largest |z| {np.max(np.abs(z)):.2f}; with the noise covariance alone {np.mean(np.abs(zn) <= 3):.3f}, "
+        f"largest {np.max(np.abs(zn)):.1f}). The joint prediction keeps at least {inside:.2f} of its points inside "
+        f"the 2-sigma consider band (mean over seeds, worst angle), the band's half-width at most {width:.2f} times "
+        f"the RMS error (median, worst angle). The readings' eq. (B4) variance is {1 / np.mean(ratio['b4']):.2f} "
+        f"times the simulated readings' mean squared error (the 'exact' p^2/12 + s^2 model: "
+        f"{1 / np.mean(ratio['exact']):.2f}): B4 models bin edges that jitter, the simulation jitters the signal "
+        "before quantizing, and B4 exceeds the latter at first order in s/p. That, not the fit, is the noise "
+        "covariance's conservatism; `--variance exact` removes it for simulated records."
+    )
+    return section("Consider covariance on hidden satellites", __doc__.split("\n\n")[1], png, table, verdict)
+
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--reduced"]
-    print(main(args[0] if args else "study-output", reduced="--reduced" in sys.argv[1:]))
+    from ggfit.studies import script_main
+
+    script_main(main)

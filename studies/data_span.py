@@ -1,13 +1,195 @@
 """Data span (beyond the paper): attitude error and standard errors against the orbits of data, case I.
 
-Thin script: the study, its question and the paper's numbers live in ggfit.studies.data_span.
-Run: MPLBACKEND=Agg python studies/data_span.py [OUT_DIR] [--reduced]
+Question: with sun sensors alone and one observation every 0.3 rad, how do the attitude error of
+the fit and the standard errors of the nine unknowns fall as the data span grows from a few
+orbits to ten (the paper stopped at 100 observations, about 4.8 orbits)? For independent readings
+of equal information the standard errors fall as 1/sqrt(N); the Cramer-Rao standard deviations
+from the exact H at p = 0 are shown beside the fits' own.
 """
 
-import sys
+from __future__ import annotations
 
-from ggfit.studies.data_span import main
+import math
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.observability import cramer_rao
+from ggfit.model.cases import CASES
+from ggfit.model.constants import OBSERVATION_ARC_RAD
+from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import N_PAPER as N_UNKNOWNS
+from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
+from ggfit.model.unknowns import PAPER_GROUPS as GROUPS
+from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
+from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
+from ggfit.simulation.observe import simulate_record
+from ggfit.studies import load_study
+from ggfit.studies._common import fmt, markdown_table, section, simulated_fit, write_outputs
+
+RECORD_SEED = load_study('fig4_observation_count').RECORD_SEED
+first_n_masks = load_study('fig4_observation_count').first_n_masks
+
+NAME = "data_span"
+INSTRUMENTS = ("sun",)
+SPANS_ORBITS = (2.5, 5.0, 10.0)
+REDUCED_SPANS_ORBITS = (1.5, 3.0)
+CR_POINTS = 12  # spans at which the Cramer-Rao sd is drawn (cheap: rows of one H)
+AXES = ("roll", "pitch", "yaw")
+
+
+def observation_count(orbits: float) -> int:
+    """Observations 0.3 rad apart in `orbits` orbits."""
+    return round(orbits * 2.0 * math.pi / OBSERVATION_ARC_RAD)
+
+
+def log_slope(n, sd) -> np.ndarray:
+    """Least-squares slope of log sd against log n, per column of sd (C, k)."""
+    x = np.log(np.asarray(n, dtype=float))
+    y = np.log(np.asarray(sd, dtype=float))
+    x = x - x.mean()
+    return (x @ (y - y.mean(axis=0))) / (x @ x)
+
+
+def cramer_rao_curve(case, counts) -> np.ndarray:
+    """(C, 9) SI: Cramer-Rao sd of the nine from the first N observations of one record (exact H at p = 0)."""
+    record, _ = simulate_record(ACTUAL, case, INSTRUMENTS, RECORD_SEED, max(counts))
+    readings = readings_from_record(record, INSTRUMENTS)
+    fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization"))
+    p0 = np.zeros(N_UNKNOWNS)
+    h = fitter.jacobian(fitter.reference(p0), p0) * UNKNOWN_SCALES
+    return np.array([cramer_rao(h[m]) * UNKNOWN_SCALES for m in first_n_masks(case, readings, counts)])
+
+
+def main(out_dir, reduced: bool = False) -> str:
+    case = CASES["I"]
+    spans = REDUCED_SPANS_ORBITS if reduced else SPANS_ORBITS
+    counts = [observation_count(o) for o in spans]
+    fits = [simulated_fit(case, INSTRUMENTS, count=n) for n in counts]
+    cr_counts = sorted(set(np.linspace(counts[0], counts[-1], CR_POINTS).round().astype(int)))
+    cr = cramer_rao_curve(case, cr_counts)
+    stderr = np.array([f.result.stderr for f in fits])
+    converged = [f.result.converged for f in fits]
+    slope = log_slope(counts, stderr) if all(converged) else np.full(N_UNKNOWNS, np.nan)
+    cr_slope = log_slope(cr_counts, cr)
+
+    fig = Figure(figsize=(10, 7.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(2, 2)
+    ax = axes[0, 0]
+    orbits = np.array(spans)
+    for c, name in enumerate(AXES):
+        ax.plot(
+            orbits, [f.result.attitude_error_deg["rms"][name] for f in fits], "o-", color=f"C{c}", label=f"rms {name}"
+        )
+        ax.plot(
+            orbits,
+            [f.result.attitude_error_deg["max"][name] for f in fits],
+            "s--",
+            ms=4,
+            color=f"C{c}",
+            label=f"max {name}",
+        )
+    ax.axhline(0.1, color="0.6", lw=0.6, ls=":")
+    ax.set_xlabel("data span, orbits")
+    ax.set_ylabel("fitted minus true attitude, deg")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize="x-small", ncol=2)
+    n_fit = np.array(counts, dtype=float)
+    for ax, (group, idx) in zip((axes[0, 1], axes[1, 0], axes[1, 1]), GROUPS.items()):
+        for c, i in enumerate(idx):
+            f = DISPLAY_FACTOR[i]
+            ax.plot(n_fit, stderr[:, i] * f, "o-", color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} fit stderr")
+            ax.plot(
+                cr_counts,
+                np.where(np.isfinite(cr[:, i]), cr[:, i], np.nan) * f,
+                "--",
+                lw=1.0,
+                color=f"C{c}",
+                label=f"{UNKNOWN_NAMES[i]} CR sd at p = 0",
+            )
+        anchor = np.exp(np.mean(np.log(stderr[0, list(idx)] * DISPLAY_FACTOR[list(idx)])))
+        ax.plot(n_fit, anchor * np.sqrt(n_fit[0] / n_fit), ":", color="0.3", lw=1.5, label="1/sqrt(N)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("observations")
+        ax.set_ylabel(f"standard error of {group}, {DISPLAY_UNIT[idx[0]]}")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize="x-small", ncol=2)
+    fig.suptitle("case I, sun sensors, nine unknowns: errors against the length of the data span")
+
+    rows = []
+    for o, n, f in zip(spans, counts, fits):
+        r, e = f.result, f.result.attitude_error_deg
+        rows.append(
+            [
+                f"{o:g}", n, r.n_readings, r.status, r.iterations, f"{r.reduced_chi2:.3f}",
+                *(f"{e['rms'][a]:.3f}" for a in AXES), *(f"{e['max'][a]:.3f}" for a in AXES),
+            ]
+        )
+    table = markdown_table(
+        [
+            "orbits", "observations", "scalar readings", "status", "iterations", "reduced chi2",
+            *(f"rms {a} deg" for a in AXES), *(f"max {a} deg" for a in AXES),
+        ],
+        rows,
+    )
+    sd_rows = []
+    for i in range(N_UNKNOWNS):
+        f = DISPLAY_FACTOR[i]
+        sd_rows.append(
+            [UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(fmt(v * f) for v in stderr[:, i]), fmt(slope[i]), fmt(cr_slope[i])]
+        )
+    table += (
+        "\n\nStandard errors of the fits, and the slope d log(sd) / d log(N) (1/sqrt(N): -0.5) of the fits' stderr "
+        "and of the "
+        f"Cramer-Rao sd at p = 0 over {len(cr_counts)} spans from {cr_counts[0]} to {cr_counts[-1]} observations:\n\n"
+    )
+    table += markdown_table(
+        ["unknown", "unit", *(f"{o:g} orbits" for o in spans), "slope (fits)", "slope (CR)"], sd_rows
+    )
+    m_idx = GROUPS["m"]
+    m_rows = [
+        [
+            UNKNOWN_NAMES[i],
+            f"{ACTUAL.dipole_wb_m[k]:.3g}",
+            *(f"{(f.result.params[i] - ACTUAL.dipole_wb_m[k]) / sd:+.2f}" for f, sd in zip(fits, stderr[:, i])),
+        ]
+        for k, i in enumerate(m_idx)
+    ]
+    table += "\n\nDipole estimate minus the Table 1 actual dipole, in standard errors of the fit:\n\n"
+    table += markdown_table(["unknown", "actual, Wb m", *(f"{o:g} orbits" for o in spans)], m_rows)
+    png, _ = write_outputs(out_dir, NAME, fig, table)
+
+    ratio = stderr[-1] / stderr[0]
+    expected_ratio = math.sqrt(counts[0] / counts[-1])
+    worst_rms = [max(f.result.attitude_error_deg["rms"].values()) for f in fits]
+    worst_max = [max(f.result.attitude_error_deg["max"].values()) for f in fits]
+    verdict = (
+        f"Expected for independent readings: stderr proportional to 1/sqrt(N) (slope -0.5; from {counts[0]} to "
+        f"{counts[-1]} observations a ratio of "
+        f"{expected_ratio:.2f}). ggfit: the fits' stderr slopes over the nine range "
+        f"{np.nanmin(slope):.2f}..{np.nanmax(slope):.2f} (median "
+        f"{np.nanmedian(slope):.2f}), ratios {np.nanmin(ratio):.2f}..{np.nanmax(ratio):.2f}; Cramer-Rao at p = 0 "
+        f"slopes {np.nanmin(cr_slope):.2f}.."
+        f"{np.nanmax(cr_slope):.2f} (median {np.nanmedian(cr_slope):.2f}). Worst-axis attitude error over "
+        + ", ".join(f"{o:g}" for o in spans)
+        + " orbits: RMS "
+        + ", ".join(f"{v:.3f}" for v in worst_rms)
+        + " deg, max "
+        + ", ".join(f"{v:.3f}" for v in worst_max)
+        + " deg. (No paper number: the paper stopped at 100 observations.)"
+    )
+    print(verdict)
+    return section("Data span", __doc__.strip().split("\n\n")[1], png, table, verdict)
+
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--reduced"]
-    print(main(args[0] if args else "study-output", reduced="--reduced" in sys.argv[1:]))
+    from ggfit.studies import script_main
+
+    script_main(main)

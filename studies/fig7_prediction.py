@@ -1,13 +1,115 @@
 """Figure 7 of TN D-5592: predicting another sun-orbit geometry from a short-term estimate.
 
-Thin script: the study, its question and the paper's numbers live in ggfit.studies.fig7_prediction.
-Run: MPLBACKEND=Agg python studies/fig7_prediction.py [OUT_DIR] [--reduced]
+Question: fit at Omega = 60 (sunline 30 deg from the orbit normal; six unknowns, as the paper did
+there) and predict Omega = 0, and fit at Omega = 0 (nine unknowns) and predict Omega = 60: how
+large are the errors? Paper: "the pointing error was predicted to within nearly 0.1 deg, but the
+prediction of the yaw motion was poor", and yaw from the Omega = 60 estimate was somewhat the better.
 """
 
-import sys
+from __future__ import annotations
 
-from ggfit.studies.fig7_prediction import main
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ggfit.model.cases import CASES
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
+from ggfit.studies._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, seed_prediction, spread_text
+
+NAME = "fig7_prediction"
+POINTING_TARGET_DEG = {"II": 0.12, "I": 0.2}  # issue 9, by fit case: II -> I and I -> II, median seed
+
+
+def _summaries(pair: int, count: int, hours: float, seeds, bending_moves_mass: bool = False) -> list:
+    """Prediction summaries over seeds; the first seed's run is the banded one of the figure, the others predict
+    from `ggfit campaign`'s fits (the study's own fits for a bending truth, which a campaign does not simulate)."""
+    first = fig7_run(pair, seeds[0], count, hours, bending_moves_mass, bands=True).prediction
+    if bending_moves_mass:
+        later = [fig7_run(pair, s, count, hours, True).prediction for s in seeds[1:]]
+    else:
+        later = [seed_prediction(pair, s, count, hours, seeds) for s in seeds[1:]]
+    return [p.summary() for p in (first, *later)]
+
+
+def spread_rows(count: int, hours: float, seeds, bending_moves_mass: bool = False) -> tuple[list, dict]:
+    """Rows (seed 1, median over seeds with range, noise-free floor) per pair and the medians of pointing and yaw."""
+    rows, medians = [], {}
+    for pair, (fc, unk, tc) in enumerate(FIG7_PAIRS):
+        sums = _summaries(pair, count, hours, seeds, bending_moves_mass)
+        floor = fig7_run(pair, NOISE_FREE, count, hours, bending_moves_mass).prediction.summary()
+        pointing = [s["max_pointing_deg"] for s in sums]
+        max_yaw = [s["max_deg"]["yaw"] for s in sums]
+        rms_yaw = [s["rms_deg"]["yaw"] for s in sums]
+        medians[fc] = {"pointing": median_seed(pointing), "max_yaw": median_seed(max_yaw),
+                       "rms_yaw": median_seed(rms_yaw), "floor_pointing": floor["max_pointing_deg"],
+                       "floor_max_yaw": floor["max_deg"]["yaw"],
+                       "seed1_pointing": pointing[0], "seed1_max_yaw": max_yaw[0],
+                       "pointing_spread": spread_text(pointing)}
+        label = f"{fc} ({unk}) -> {tc}"
+        rows.append([label, f"seed {seeds[0]}", f"{pointing[0]:.3f}", f"{max_yaw[0]:.3f}", f"{rms_yaw[0]:.3f}"])
+        if len(seeds) > 1:
+            rows.append([label, f"median (range), seeds {seeds[0]}-{seeds[-1]}", spread_text(pointing),
+                         spread_text(max_yaw), spread_text(rms_yaw)])
+        rows.append([label, "noise-free floor", f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}",
+                     f"{floor['rms_deg']['yaw']:.3f}"])
+    return rows, medians
+
+
+SPREAD_HEADER = ["fit -> predict", "record", "max pointing", "max yaw", "rms yaw"]
+
+
+def main(out_dir, reduced: bool = False) -> str:
+    count = REDUCED_COUNT if reduced else FULL_COUNT
+    hours = 3.0 if reduced else 24.0
+    seeds = SEEDS[:1] if reduced else SEEDS
+    runs = [fig7_run(pair, seeds[0], count, hours, bands=not reduced) for pair in range(len(FIG7_PAIRS))]
+    fig = Figure(figsize=(10, 6.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 2, sharex=True)
+    for c, ((fc, unk, tc), run) in enumerate(zip(FIG7_PAIRS, runs)):
+        p = run.prediction
+        h = (p.t_s - p.t_s[0]) / 3600.0
+        for r, (col, name) in enumerate(((1, "pitch"), (0, "roll"), (2, "yaw"))):
+            ax = axes[r, c]
+            if np.all(np.isfinite(p.sigma_deg[:, col])):
+                ax.fill_between(h, -p.sigma_deg[:, col], p.sigma_deg[:, col], color="C1", alpha=0.25, lw=0)
+            ax.plot(h, p.error_deg[:, col], lw=0.8)
+            for y in (-0.1, 0.1):
+                ax.axhline(y, color="0.6", lw=0.6, ls="--")
+            ax.set_ylabel(f"{name} error, deg")
+            ax.grid(alpha=0.3)
+        axes[0, c].set_title(f"fit case {fc} ({unk}) -> predict case {tc}, seed {seeds[0]}", fontsize="medium")
+        axes[-1, c].set_xlabel("hours")
+    rows = []
+    for (fc, unk, tc), run in zip(FIG7_PAIRS, runs):
+        s = run.prediction.summary()
+        rows.append([f"{fc} ({unk})", tc, f"{run.fit.attitude_error_deg['max']['yaw']:.3f}",
+                     *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                     *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{s['max_pointing_deg']:.3f}",
+                     *(("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}")
+                       for n in ("roll", "pitch", "yaw"))])
+    header = ["fit on", "predict", "fit max yaw", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch",
+              "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"]
+    table = f"Seed {seeds[0]}, {hours:g} h (deg):\n\n" + markdown_table(header, rows)
+    spread, medians = spread_rows(count, hours, seeds)
+    table += ("\n\nSeed, spread over seeds and the noise-free floor (the fit of the truth's exact readings: model "
+              "error alone), deg:\n\n"
+              + markdown_table(SPREAD_HEADER, spread))
+    png, _ = write_outputs(out_dir, NAME, fig, table)
+    who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
+    better = min(medians, key=lambda fc: medians[fc]["max_yaw"])
+    verdict = ("Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit ("
+               + f"{hours:g} h, {who} over seeds {seeds[0]}-{seeds[-1]}): "
+               + "; ".join(f"{fc}->{tc}: max pointing {m['pointing']:.3f} deg (target {POINTING_TARGET_DEG[fc]:g}; "
+                           f"seed {seeds[0]} {m['seed1_pointing']:.3f}, noise-free {m['floor_pointing']:.3f}), "
+                           f"max yaw {m['max_yaw']:.3f} deg, RMS yaw {m['rms_yaw']:.3f} deg"
+                           for (fc, _, tc), m in zip(FIG7_PAIRS, medians.values()))
+               + f". The better yaw comes from the case {better} estimate (Omega = {CASES[better].orbit.node_deg:g}).")
+    print(verdict)
+    return section("Figure 7: prediction for another geometry", __doc__.strip().split("\n\n")[1], png, table, verdict)
+
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--reduced"]
-    print(main(args[0] if args else "study-output", reduced="--reduced" in sys.argv[1:]))
+    from ggfit.studies import script_main
+
+    script_main(main)

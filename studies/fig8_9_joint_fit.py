@@ -1,13 +1,181 @@
 """Figures 8 and 9 of TN D-5592: a joint fit of two geometries and its 24-hour predictions midway.
 
-Thin script: the study, its question and the paper's numbers live in ggfit.studies.fig8_9_joint_fit.
-Run: MPLBACKEND=Agg python studies/fig8_9_joint_fit.py [OUT_DIR] [--reduced]
+Question: fit 50 observations at Omega = 60 deg (case II, gamma = 30) and 50 at Omega = 0 (case I,
+gamma = 90) as one data sample sharing the nine unknowns, each record with its own steady motion:
+how well does it fit each record, and how well does it predict a day at the midway geometries,
+Omega = 30, lambda = 0 (case III, equinox) and case IV (solstice, gamma about 60)? Paper: roll and
+pitch fitted as well as from 100 observations of one geometry, yaw error "about doubled" but much
+smaller than in figure 7; in the predictions, roll and pitch errors of the same size as in a fit,
+yaw about twice that with a 24-hour variation (a dipole error).
 """
 
-import sys
+from __future__ import annotations
 
-from ggfit.studies.fig8_9_joint_fit import main
+import math
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ggfit.experiment.twin import record_error_deg
+from ggfit.model.cases import CASES
+from ggfit.studies._common import FULL_COUNT, markdown_table, section, write_outputs
+from ggfit.studies._protocol import (
+    ANGLES,
+    JOINT_RECORDS,
+    MIDWAY,
+    NOISE_FREE,
+    SEEDS,
+    joint_run,
+    joint_singles,
+    median_seed,
+    seed_joint,
+    spread_text,
+)
+
+NAME = "fig8_9_joint_fit"
+FIT_RATIO_TARGET = 1.3  # issue 9: joint max roll/pitch within 1.3x the same record alone
+MIDWAY_POINTING_TARGET_DEG = 0.12  # issue 9: figure 9, median seed
+MIDWAY_YAW_RATIO_TARGET = 2.5  # issue 9: prediction RMS yaw over the joint fit's own RMS yaw
+
+
+def fit_over_alone(records, singles) -> float:
+    """Largest joint max roll or pitch over the same record's single-geometry max (figure 8: paper 'equivalent')."""
+    return max(p["max"][n] / s["max"][n] for p, s in zip(records, singles) for n in ("roll", "pitch"))
+
+
+def seed_numbers(records, singles, predictions) -> dict:
+    """The figure 8-9 measures of one joint fit from its records' attitude errors (`twin.attitude_error`), the
+    single-geometry fits' (None: fit ratio NaN) and its predictions."""
+    out = {"fit_ratio": math.nan if singles is None else fit_over_alone(records, singles)}
+    fit_rms_yaw = max(e["rms"]["yaw"] for e in records)  # the joint fit's own, the larger of its records'
+    for t, p in predictions.items():
+        s = p.summary()
+        out[f"{t}_pointing"] = s["max_pointing_deg"]
+        out[f"{t}_yaw_ratio"] = s["rms_deg"]["yaw"] / fit_rms_yaw
+    return out
+
+
+def run_numbers(run, singles) -> dict:
+    """seed_numbers of a JointRun and its single-geometry FitResults (or None)."""
+    return seed_numbers([p.attitude_error_deg for p in run.joint.records],
+                        None if singles is None else [s.attitude_error_deg for s in singles], run.predictions)
+
+
+def spread_rows(count_each: int, hours: float, seeds, with_singles: bool = True) -> tuple[list, dict]:
+    """Rows of seed 1, median (range) over seeds and noise-free floor, and the medians by measure. Seed 1 and the
+    floor are the study's own fits; the other seeds are `ggfit campaign`'s (`seed_joint`)."""
+    first = joint_run(seeds[0], count_each, hours, bands=True)
+    per_seed = [run_numbers(first, joint_singles(seeds[0], count_each) if with_singles else None)]
+    per_seed += [seed_numbers(*seed_joint(s, count_each, hours, with_singles, seeds)) for s in seeds[1:]]
+    floor = run_numbers(joint_run(NOISE_FREE, count_each, hours),
+                        joint_singles(NOISE_FREE, count_each) if with_singles else None)
+    keys = list(floor)
+    medians = {k: median_seed([n[k] for n in per_seed]) for k in keys}
+    medians.update({f"floor_{k}": floor[k] for k in keys}, **{f"seed1_{k}": per_seed[0][k] for k in keys})
+    rows = [[f"seed {seeds[0]}", *(f"{per_seed[0][k]:.3f}" for k in keys)]]
+    if len(seeds) > 1:
+        rows.append([f"median (range), seeds {seeds[0]}-{seeds[-1]}",
+                     *(spread_text([n[k] for n in per_seed]) for k in keys)])
+    rows.append(["noise-free floor", *(f"{floor[k]:.3f}" for k in keys)])
+    return rows, medians
+
+
+SPREAD_HEADER = ["record", "joint / alone max roll, pitch",
+                 *(f"{t}: {m}" for t in MIDWAY for m in ("max pointing", "rms yaw / fit rms yaw"))]
+
+
+def main(out_dir, reduced: bool = False) -> str:
+    count_each = 20 if reduced else FULL_COUNT // 2
+    hours = 3.0 if reduced else 24.0
+    seeds = SEEDS[:1] if reduced else SEEDS
+    # Reduced: no single-geometry fits, since case II alone with nine unknowns and 40 observations does not converge.
+    singles = None if reduced else joint_singles(seeds[0], count_each)
+    run = joint_run(seeds[0], count_each, hours, bands=not reduced)
+    joint, truths, preds = run.joint, run.truths, run.predictions
+    fig = Figure(figsize=(11, 7), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 3, sharex="col")
+    for c, (name, part, truth) in enumerate(zip(JOINT_RECORDS, joint.records, truths)):
+        orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
+        err = record_error_deg(part, truth)
+        for r, col in enumerate((1, 0, 2)):
+            axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7,
+                            color=f"C{c}", label=f"case {name}")
+    for c, target in enumerate(MIDWAY, start=1):
+        p = preds[target]
+        h = (p.t_s - p.t_s[0]) / 3600.0
+        for r, col in enumerate((1, 0, 2)):
+            ax = axes[r, c]
+            if np.all(np.isfinite(p.sigma_deg[:, col])):
+                ax.fill_between(h, -p.sigma_deg[:, col], p.sigma_deg[:, col], color="C1", alpha=0.25, lw=0)
+            ax.plot(h, p.error_deg[:, col], lw=0.8)
+        axes[0, c].set_title(f"fig. 9{'ab'[c - 1]}: predict case {target}", fontsize="medium")
+        axes[-1, c].set_xlabel("hours")
+    axes[0, 0].set_title("fig. 8: joint fit, II then I", fontsize="medium")
+    axes[0, 0].legend(fontsize="small")
+    axes[-1, 0].set_xlabel("orbits of data (records side by side)")
+    for r, name in enumerate(("pitch", "roll", "yaw")):
+        axes[r, 0].set_ylabel(f"{name} error, deg")
+        for ax in axes[r]:
+            for y in (-0.1, 0.1):
+                ax.axhline(y, color="0.6", lw=0.6, ls="--")
+            ax.grid(alpha=0.3)
+    fig.suptitle(f"Figures 8-9 (ggfit): joint fit of {count_each}+{count_each} sun observations, nine unknowns, "
+                 f"seeds {seeds[0]}, {seeds[0] + 1}")
+
+    rows = []
+    for k, (name, part) in enumerate(zip(JOINT_RECORDS, joint.records)):
+        e = part.attitude_error_deg
+        rows.append([f"{name} ({count_each} obs, joint, seed {seeds[0] + k})", joint.status,
+                     *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
+        if singles is not None:
+            s = singles[k].attitude_error_deg
+            rows.append([f"{name} ({2 * count_each} obs, alone, seed {seeds[0] + k})", singles[k].status,
+                         *(f"{s['rms'][n]:.3f}" for n in ANGLES), *(f"{s['max'][n]:.3f}" for n in ANGLES)])
+    table = markdown_table(["record", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw"],
+                           rows)
+    pred_rows = []
+    for target, p in preds.items():
+        s = p.summary()
+        sd = s["mean_sigma_deg"]
+        pred_rows.append([target, f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
+                          *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}",
+                          *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES)])
+    pred_header = ["predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw",
+                   "max pointing", "sd roll", "sd pitch", "sd yaw"]
+    table += (f"\n\nPredictions from the joint estimate, seed {seeds[0]} (deg):\n\n"
+              + markdown_table(pred_header, pred_rows))
+    table += (f"\n\nJoint fit: {joint.status}, {joint.iterations} IPOPT iterations, {joint.wall_s:.2f} s, "
+              f"reduced chi-square {joint.reduced_chi2:.3f}.")
+    spread, med = spread_rows(count_each, hours, seeds, with_singles=singles is not None)
+    table += ("\n\nSeed, spread over seeds (joint records of seeds s, s + 1; alone: the same records with twice the "
+              "observations) and the noise-free floor (the truth's exact readings: model error alone):\n\n"
+              + markdown_table(SPREAD_HEADER, spread))
+    png, _ = write_outputs(out_dir, NAME, fig, table)
+
+    who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
+    yaw_ratio = ([math.nan] * len(joint.records) if singles is None else
+                 [p.attitude_error_deg["rms"]["yaw"] / s.attitude_error_deg["rms"]["yaw"]
+                  for p, s in zip(joint.records, singles)])
+    verdict = (f"Paper (fig. 8): roll and pitch as from 100 observations of one geometry, yaw error about doubled. "
+               f"ggfit ({who} over seeds {seeds[0]}-{seeds[-1]}): "
+               f"joint max roll/pitch over the same record alone {med['fit_ratio']:.2f}x at worst "
+               f"(target {FIT_RATIO_TARGET:g}; seed {seeds[0]} {med['seed1_fit_ratio']:.2f}, "
+               f"noise-free {med['floor_fit_ratio']:.2f}); seed {seeds[0]} joint/alone RMS yaw "
+               + ", ".join(f"{r:.2f}" for r in yaw_ratio) + " (II, I). "
+               f"Paper (fig. 9): roll, pitch as in a fit, yaw about twice a short fit's. ggfit ({hours:g} h, {who}): "
+               + "; ".join(f"{t}: max pointing {med[t + '_pointing']:.3f} deg (target {MIDWAY_POINTING_TARGET_DEG:g}; "
+                           f"seed {seeds[0]} {med['seed1_' + t + '_pointing']:.3f}, "
+                           f"noise-free {med['floor_' + t + '_pointing']:.3f}), RMS yaw {med[t + '_yaw_ratio']:.2f}x "
+                           f"the joint fit's RMS yaw (target {MIDWAY_YAW_RATIO_TARGET:g}; "
+                           f"noise-free {med['floor_' + t + '_yaw_ratio']:.2f}x)" for t in MIDWAY) + ".")
+    print(verdict)
+    return section("Figures 8 and 9: joint fit of two geometries, predictions midway",
+                   __doc__.strip().split("\n\n")[1], png, table, verdict)
+
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--reduced"]
-    print(main(args[0] if args else "study-output", reduced="--reduced" in sys.argv[1:]))
+    from ggfit.studies import script_main
+
+    script_main(main)

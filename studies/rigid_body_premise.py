@@ -1,13 +1,127 @@
-"""The rigid-body premise of TN D-5592: a bending truth, a rigid fitting model (beyond the paper).
+"""The rigid-body premise of TN D-5592: how much prediction error a truly bending satellite adds (beyond the paper).
 
-Thin script: the study, its question and the paper's numbers live in ggfit.studies.rigid_body_premise.
-Run: MPLBACKEND=Agg python studies/rigid_body_premise.py [OUT_DIR] [--reduced]
+Question: the paper's truth and fitting model are both the rigid two-body equations; it names a
+mass distribution changing with thermal distortion as what would "invalidate the assumption of
+rigid body dynamics". If the actual satellite's booms bend their tip masses with the sunlight
+(Physics(bending_moves_mass=True): inertia and centre of mass change between sunlight and shadow,
+by a few kg m^2 with Table 1's unequal bending radii) while the fitting model stays rigid, how much
+worse are the fits and the 24-hour predictions of figures 7-9 (II -> I with the six (alpha, m),
+I -> II with the nine, the joint II+I fit -> III and IV)? Both truths are run with the same
+record (seed 1) and noise-free (the truth's exact readings), so the added model error is told
+apart from the sensor noise. No paper number: the paper did not simulate a bending truth.
 """
 
-import sys
+from __future__ import annotations
 
-from ggfit.studies.rigid_body_premise import main
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
+from ggfit.studies._protocol import FIG7_PAIRS, MIDWAY, NOISE_FREE, SEEDS, fig7_run, joint_run, median_seed, spread_text
+
+NAME = "rigid_body_premise"
+TRUTHS = ((False, "rigid truth (default)"), (True, "bending truth (moves mass)"))
+
+
+def _predictions(seed: int, count: int, hours: float, bending: bool) -> dict:
+    """label -> Prediction for the four predictions of figures 7 and 9 from one record (or noise-free)."""
+    out = {f"{fc} ({unk}) -> {tc}": fig7_run(k, seed, count, hours, bending).prediction
+           for k, (fc, unk, tc) in enumerate(FIG7_PAIRS)}
+    joint = joint_run(seed, count // 2, hours, bending)
+    out.update({f"joint II+I -> {t}": joint.predictions[t] for t in MIDWAY})
+    return out
+
+
+def _fit_measures(seed: int, count: int, hours: float, bending: bool) -> dict:
+    """label -> (max roll/pitch error, reduced chi-square) of the fits behind the predictions."""
+    out = {}
+    for k, (fc, unk, _) in enumerate(FIG7_PAIRS):
+        fit = fig7_run(k, seed, count, hours, bending).fit
+        out[f"fit {fc} ({unk})"] = (max(fit.attitude_error_deg["max"][n] for n in ("roll", "pitch")), fit.reduced_chi2)
+    joint = joint_run(seed, count // 2, hours, bending).joint
+    out["joint fit II+I"] = (max(p.attitude_error_deg["max"][n] for p in joint.records for n in ("roll", "pitch")),
+                             joint.reduced_chi2)
+    return out
+
+
+def _over_seeds(values) -> str:
+    """'median (min-max)' over several seeds, the value itself for one."""
+    return spread_text(values) if len(values) > 1 else f"{values[0]:.3f}"
+
+
+def _median_pointing(per_seed: list, label: str) -> float:
+    return median_seed([p[label].summary()["max_pointing_deg"] for p in per_seed])
+
+
+def main(out_dir, reduced: bool = False) -> str:
+    count = REDUCED_COUNT if reduced else FULL_COUNT
+    hours = 3.0 if reduced else 24.0
+    # No target asks for the spread: seed 1 and the floors keep `study all` affordable; reduced: the floors only.
+    seeds = () if reduced else SEEDS[:1]
+    preds = {b: [_predictions(s, count, hours, b) for s in seeds] for b, _ in TRUTHS}
+    floors = {b: _predictions(NOISE_FREE, count, hours, b) for b, _ in TRUTHS}
+    fits = {b: [_fit_measures(s, count, hours, b) for s in seeds] for b, _ in TRUTHS}
+    fit_floors = {b: _fit_measures(NOISE_FREE, count, hours, b) for b, _ in TRUTHS}
+    labels = list(floors[False])
+
+    fig = Figure(figsize=(11, 6), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(2, len(labels), sharex=True)
+    for c, label in enumerate(labels):
+        for b, name in TRUTHS:
+            p = floors[b][label]
+            h = (p.t_s - p.t_s[0]) / 3600.0
+            e = p.error_deg
+            axes[0, c].plot(h, np.hypot(e[:, 0], e[:, 1]), lw=0.8, label=name)
+            axes[1, c].plot(h, e[:, 2], lw=0.8, label=name)
+        axes[0, c].set_title(label, fontsize="small")
+        axes[1, c].set_xlabel("hours")
+        for ax in axes[:, c]:
+            ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("pointing error, deg")
+    axes[1, 0].set_ylabel("yaw error, deg")
+    axes[0, 0].legend(fontsize="small")
+    fig.suptitle("Rigid-body premise (ggfit): noise-free predictions, rigid fitting model, rigid against bending truth")
+
+    who = (("median (range), " if len(seeds) > 1 else "")
+           + (f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}") if seeds else "")
+    rows, added = [], {}
+    for label in labels:
+        for b, name in TRUTHS:
+            sums = [p[label].summary() for p in preds[b]]
+            floor = floors[b][label].summary()
+            over_seeds = ([_over_seeds([s["max_pointing_deg"] for s in sums]),
+                           _over_seeds([s["max_deg"]["yaw"] for s in sums])] if seeds else [])
+            rows.append([label, name, f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}",
+                         *over_seeds])
+        floor_added = (floors[True][label].summary()["max_pointing_deg"]
+                       - floors[False][label].summary()["max_pointing_deg"])
+        added[label] = f"{floor_added:+.3f}" + (
+            f" noise-free, {_median_pointing(preds[True], label) - _median_pointing(preds[False], label):+.3f} "
+            f"{'median seed' if len(seeds) > 1 else f'seed {seeds[0]}'}" if seeds else " noise-free")
+    seed_header = [f"max pointing, {who}", f"max yaw, {who}"] if seeds else []
+    table = f"Predictions, {hours:g} h (deg):\n\n" + markdown_table(
+        ["prediction", "truth", "noise-free max pointing", "noise-free max yaw", *seed_header], rows)
+    fit_rows = []
+    for label in fit_floors[False]:
+        for b, name in TRUTHS:
+            over_seeds = ([_over_seeds([f[label][0] for f in fits[b]]), _over_seeds([f[label][1] for f in fits[b]])]
+                          if seeds else [])
+            fit_rows.append([label, name, f"{fit_floors[b][label][0]:.3f}", *over_seeds])
+    table += ("\n\nThe fits behind them (max roll/pitch error over the data span, deg; reduced chi-square):\n\n"
+              + markdown_table(["fit", "truth", "noise-free max roll/pitch",
+                                *([f"max roll/pitch, {who}", f"reduced chi2, {who}"] if seeds else [])], fit_rows))
+    png, _ = write_outputs(out_dir, NAME, fig, table)
+    verdict = ("No paper number (the paper's truth is rigid). ggfit: max pointing error added by a truth whose bending "
+               "moves its booms' mass: "
+               + "; ".join(f"{label} {a} deg" for label, a in added.items()) + ".")
+    print(verdict)
+    return section("The rigid-body premise: a bending truth, a rigid fitting model", __doc__.strip().split("\n\n")[1],
+                   png, table, verdict)
+
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--reduced"]
-    print(main(args[0] if args else "study-output", reduced="--reduced" in sys.argv[1:]))
+    from ggfit.studies import script_main
+
+    script_main(main)

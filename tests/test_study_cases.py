@@ -10,8 +10,10 @@ import pytest
 from ggfit.model import constants as c
 from ggfit.model.cases import CASES
 from ggfit.simulation.observe import schedule
-from ggfit.studies import cases_overview as co
+from ggfit.studies import load_study
 from ggfit.studies._common import FULL_COUNT
+
+co = load_study('cases_overview')
 
 # The paper's 100 observations, not the studies' reduced 40: with issue 9's reading case II (gamma = 30,
 # alpha_3 Cramer-Rao sd 2 deg at 100 observations) with nine unknowns and 40 observations does not

@@ -13,9 +13,12 @@ from ggfit.experiment.observability import observability_report
 from ggfit.model import instruments as inst
 from ggfit.model.cases import CASES
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ggfit.studies import run_study
-from ggfit.studies.data_span import cramer_rao_curve, log_slope
-from ggfit.studies.fig4_observation_count import linear_run, quantized_readings
+from ggfit.studies import load_study, run_study
+
+cramer_rao_curve = load_study('data_span').cramer_rao_curve
+log_slope = load_study('data_span').log_slope
+linear_run = load_study('fig4_observation_count').linear_run
+quantized_readings = load_study('fig4_observation_count').quantized_readings
 
 CASE = CASES["I"]
 

@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 
 from ggfit.model.satellite import ACTUAL
+from ggfit.studies import load_study
 from ggfit.studies._common import REDUCED_COUNT
-from ggfit.studies.fig5_6_iterations import (
-    LAST_SHOWN_STDERR,
-    NAME,
-    integrated,
-    iterations_study,
-    linear_prediction,
-    render,
-)
+
+LAST_SHOWN_STDERR = load_study('fig5_6_iterations').LAST_SHOWN_STDERR
+NAME = load_study('fig5_6_iterations').NAME
+integrated = load_study('fig5_6_iterations').integrated
+iterations_study = load_study('fig5_6_iterations').iterations_study
+linear_prediction = load_study('fig5_6_iterations').linear_prediction
+render = load_study('fig5_6_iterations').render
 
 pytestmark = pytest.mark.slow
 

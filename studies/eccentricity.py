@@ -121,3 +121,9 @@ def main(out_dir, reduced: bool = False) -> str:
     print(verdict)
     return section("Eccentricity: the orbit modelled against the circular assumption",
                    __doc__.strip().split("\n\n")[1], png, table, verdict)
+
+
+if __name__ == "__main__":
+    from ggfit.studies import script_main
+
+    script_main(main)

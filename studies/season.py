@@ -160,3 +160,9 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 __all__ = ["CYCLE_NODES_DEG", "RECORD_NODES_DEG", "main", "run", "targets"]
+
+
+if __name__ == "__main__":
+    from ggfit.studies import script_main
+
+    script_main(main)

@@ -166,3 +166,9 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 __all__ = ["EVERY_DAYS", "RECORDS", "main", "record_case", "run"]
+
+
+if __name__ == "__main__":
+    from ggfit.studies import script_main
+
+    script_main(main)

@@ -76,3 +76,9 @@ def main(out_dir, reduced: bool = False) -> str:
     print(verdict)
     return section("Magnetometer: sun sensors, magnetometer, both", __doc__.strip().split("\n\n")[1], png, table,
                    verdict)
+
+
+if __name__ == "__main__":
+    from ggfit.studies import script_main
+
+    script_main(main)
