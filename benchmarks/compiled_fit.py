@@ -1,4 +1,4 @@
-"""Benchmark (issue 10): the compiled model against CasADi's SX virtual machine, in one run.
+"""Benchmark: the compiled model against CasADi's SX virtual machine, in one run.
 
 1. Canonical solve: case I, sun sensors, 100 observations, steady, nine unknowns. Median of
    `Fitter.run` (covariance included; the problem is built outside the timing) and of IPOPT's

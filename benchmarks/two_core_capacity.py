@@ -1,4 +1,4 @@
-"""Benchmark (issue 10, the local cluster's target): what two processes get from this machine's cores, without Dask.
+"""Benchmark (the local cluster's target): what two processes get from this machine's cores, without Dask.
 
 Fits case I seeds one after another in this process, then the same number of fits in each of two forked
 children at once (every process has the same built problem, as the local cluster's forked workers do), and

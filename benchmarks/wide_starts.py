@@ -1,4 +1,4 @@
-"""Benchmark (issue 14, sections 3-4): fits from wide random starts, and false convergence.
+"""Benchmark (sections 3-4): fits from wide random starts, and false convergence.
 
 Case I, sun sensors, seed 1, Table 1 actual versus assumed, nine unknowns. Each start draws
 alpha uniform within +-5 deg, d within +-1 m and each dipole component within +-3e-5 Wb m (ten

@@ -78,7 +78,7 @@ CONNECT_TIMEOUT_S = 5  # a scheduler's address that answers nothing in this time
 CHECK_COLUMN = "row_crc32"  # the table's last column: CRC-32 of the rest of the line (Table)
 # A local cluster's workers are forked from this process on Linux, so they start with casadi, ggfit, the compiled
 # model and each group's built fit already loaded (this process fits each group's first seed before it starts the
-# cluster): 0.3 s to a working cluster of two against 2.0 s spawned, and no worker builds a problem (issue 10).
+# cluster): 0.3 s to a working cluster of two against 2.0 s spawned, and no worker builds a problem.
 # Elsewhere (macOS, Windows, where forking a threaded process is unsafe or impossible) they are spawned.
 WORKER_START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 WORKER_CONFIG = {
@@ -684,8 +684,10 @@ def dask_setup(worker) -> None:
 
 
 def _silence_dask() -> None:
-    """Dask's logs off: after a Ctrl-C, closing the cluster mid-task logs cancelled tasks and lost heartbeats."""
-    logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
+    """Dask's logs off (and tornado's, its event loop): after a Ctrl-C, closing the cluster mid-task logs cancelled
+    tasks, lost heartbeats and closed streams."""
+    for name in ("distributed", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
 @contextlib.contextmanager

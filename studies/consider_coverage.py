@@ -1,4 +1,4 @@
-"""Consider covariance: does it cover the truth on satellites ggfit has not seen (issue 14)?
+"""Consider covariance: does it cover the truth on satellites ggfit has not seen?
 
 Question: the noise-only covariance holds no model error (d_3 4 standard errors off in case I, the
 joint II,I -> III prediction 5 times its band). With the satellite's [tolerances] considered

@@ -109,7 +109,7 @@ def main(out_dir, reduced: bool = False) -> str:
         median_rp = max(np.median(maxima[:, 0]), np.median(maxima[:, 1]))
         spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun), median (range): max roll {spread_text(maxima[:, 0])}, "
                   f"pitch {spread_text(maxima[:, 1])}, yaw {spread_text(maxima[:, 2])} deg; the median seed's max "
-                  f"roll/pitch {median_rp:.3f} deg (issue 9 target 0.12, paper 0.1); without instrument error "
+                  f"roll/pitch {median_rp:.3f} deg (target 0.12, paper 0.1); without instrument error "
                   f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg.")
         table += "\n\n" + spread.strip() + "\n\n" + d_table([(s, *campaign.row_estimate(seed_fits[s])) for s in SEEDS])
     png, _ = write_outputs(out_dir, NAME, fig, table)

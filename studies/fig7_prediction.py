@@ -17,7 +17,7 @@ from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, sec
 from ggfit.studies._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, seed_prediction, spread_text
 
 NAME = "fig7_prediction"
-POINTING_TARGET_DEG = {"II": 0.12, "I": 0.2}  # issue 9, by fit case: II -> I and I -> II, median seed
+POINTING_TARGET_DEG = {"II": 0.12, "I": 0.2}  # by fit case: II -> I and I -> II, median seed
 
 
 def _summaries(pair: int, count: int, hours: float, seeds, bending_moves_mass: bool = False) -> list:

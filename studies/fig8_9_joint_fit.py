@@ -34,9 +34,9 @@ from ggfit.studies._protocol import (
 )
 
 NAME = "fig8_9_joint_fit"
-FIT_RATIO_TARGET = 1.3  # issue 9: joint max roll/pitch within 1.3x the same record alone
-MIDWAY_POINTING_TARGET_DEG = 0.12  # issue 9: figure 9, median seed
-MIDWAY_YAW_RATIO_TARGET = 2.5  # issue 9: prediction RMS yaw over the joint fit's own RMS yaw
+FIT_RATIO_TARGET = 1.3  # joint max roll/pitch within 1.3x the same record alone
+MIDWAY_POINTING_TARGET_DEG = 0.12  # figure 9, median seed
+MIDWAY_YAW_RATIO_TARGET = 2.5  # prediction RMS yaw over the joint fit's own RMS yaw
 
 
 def fit_over_alone(records, singles) -> float:

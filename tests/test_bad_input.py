@@ -1,4 +1,4 @@
-"""Every bad input and every interrupt: one clear line on stderr, a non-zero exit, nothing lost (issue 12).
+"""Every bad input and every interrupt: one clear line on stderr, a non-zero exit, nothing lost.
 
 Each case asserts the exit status, that stderr is a single line with no traceback, and that no
 output file was created or changed. The interrupt tests send SIGINT to a real `ggfit` process.

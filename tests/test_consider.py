@@ -1,4 +1,4 @@
-"""The consider covariance (issue 14, section 1): the considered rows' physics, the sensitivity S against
+"""The consider covariance: the considered rows' physics, the sensitivity S against
 refits of perturbed truths, the reading biases, the JSON round trip, the bands and the z-scores on a
 hidden satellite drawn from the tolerances."""
 

@@ -1,4 +1,4 @@
-"""No false convergence (issue 14, section 4): the baseline's step control and the poor-fit status; the method
+"""No false convergence: the baseline's step control and the poor-fit status; the method
 as a value and the retries after a failed start."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Warnings in physical units (issue 14, section 2): weak geometry near gamma = 0, implausible values."""
+"""Warnings in physical units: weak geometry near gamma = 0, implausible values."""
 
 import numpy as np
 import pytest

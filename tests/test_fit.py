@@ -84,7 +84,7 @@ def test_quasilinearization_and_multiple_shooting_agree(sun_readings, initial_st
     """Where the paper's iteration converges, both methods find the same unknowns and multiple
     shooting's cost is no higher. Tolerance 0.35 stderr: the baseline's finite-difference H (the
     paper's increments, one nominal scale) stops it up to 0.28 stderr short along m_1 (steady),
-    measured on this record with model.md's product-integral reading (0.17 before it)."""
+    measured on this record with docs/model.md's product-integral reading (0.17 before it)."""
     model = fitting_model(CASE)
     ms = Fitter(model, sun_readings, FitOptions(initial_state=initial_state, method=FAST)).run()
     ql = Fitter(

@@ -1,4 +1,4 @@
-"""Where the fit starts (issue 14, section 3): --guess in the report's units or from a fit JSON, and a tumbling
+"""Where the fit starts: --guess in the report's units or from a fit JSON, and a tumbling
 guess."""
 
 import json

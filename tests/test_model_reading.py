@@ -1,4 +1,4 @@
-"""The model's reading of Table 1 (model.md): product integrals, and bending on the solar geometry only."""
+"""The model's reading of Table 1 (docs/model.md): product integrals, and bending on the solar geometry only."""
 
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ def test_bending_moves_mass_by_the_closed_form_of_the_bowed_booms():
 
 def test_actual_rest_attitude_is_the_principal_axes_of_its_whole_inertia():
     # Undisturbed, the actual satellite rests with its whole inertia (damper at its rest angle) principal
-    # in the orbit frame: smallest moment along nadir o3, largest along o2. model.md: (-0.067, -0.122, -0.445) deg.
+    # in the orbit frame: smallest moment along nadir o3, largest along o2. docs/model.md: (-0.067, -0.122, -0.445) deg.
     x = rest_state(build_model(ACTUAL, CASE, UNDISTURBED))
     np.testing.assert_allclose(np.degrees(x[0:3]), (-0.0674, -0.1222, -0.4448), atol=5e-4)
     inertia = ACTUAL.main_inertia_v() + ACTUAL.damper_inertia_v(x[6])

@@ -1,4 +1,4 @@
-"""Residuals, outlier editing and the fit JSON (issue 11), through the command line in-process."""
+"""Residuals, outlier editing and the fit JSON, through the command line in-process."""
 
 from __future__ import annotations
 
@@ -13,9 +13,9 @@ from ggfit.cli import main
 from ggfit.model.instruments import centred_indicated_angles
 from ggfit.model.unknowns import from_json
 
-OUTLIER_DEG = 20.0  # issue 11: one sun angle moved by 20 deg
+OUTLIER_DEG = 20.0  # one sun angle moved by 20 deg
 OUTLIER_ROW = 40  # the 41st sun reading of the case I record (seed 1), at t = 18905.7 s
-WITHIN_STDERR = 0.2  # issue 11 target: the edited fit within 0.2 standard errors of the clean fit
+WITHIN_STDERR = 0.2  # target: the edited fit within 0.2 standard errors of the clean fit
 
 
 def _record_with_outlier(clean, bad):

@@ -85,7 +85,7 @@ def test_study_reduced(name, tmp_path):
         row = next(line for line in table.splitlines() if line.startswith("| m_2 |"))
         ours = [c.split("+/-")[0].strip() for c in row.strip("|").split("|")[2::2]]
         assert all(float(v.replace("e-6", "")) > 0 for v in ours)
-        # Table 1's products read as product integrals (model.md, issue 9): the alpha of the paper's table
+        # Table 1's products read as product integrals (docs/model.md, issue 9): the alpha of the paper's table
         # keep its signs in at least 10 of the 12 entries (0 of 12 with the tensor-element reading), every m
         # in all 12; this study runs the paper's 100 observations even when reduced.
         signs = next(line for line in table.splitlines() if line.startswith("Signs as the paper's"))

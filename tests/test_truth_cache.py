@@ -81,6 +81,8 @@ def test_a_warm_cache_gives_the_record_with_no_model_of_the_truth_built(tmp_path
     real = obs.shared_model
     for module in (obs, sim):
         monkeypatch.setattr(module, "shared_model", lambda *a: built.append(a) or real(*a))
+    for module in (obs, sim):  # a cold process: nothing in memory from the tests before this one
+        monkeypatch.setattr(module, "TRUTHS", sim.TruthCache())
     with compiled.settings(cache_dir=str(tmp_path)):
         first, _ = obs.simulate_record(ACTUAL, case, ("sun",), 1, 12)
         assert built  # cold: the truth's model simulated and read

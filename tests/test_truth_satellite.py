@@ -1,4 +1,4 @@
-"""Any satellite as the truth (issue 14, section 5): --truth-satellite on fit and predict."""
+"""Any satellite as the truth: --truth-satellite on fit and predict."""
 
 import json
 

@@ -78,7 +78,8 @@ class _Version(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         from ggfit.experiment.fit_file import ggfit_version
 
-        parser.exit(message=f"ggfit {ggfit_version()}\n")
+        print(f"ggfit {ggfit_version()}")  # on stdout, as argparse's own version action prints
+        parser.exit()
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,4 +1,4 @@
-"""Checks of a record's content against the fit it is given to (issue 12): well-formed is not enough.
+"""Checks of a record's content against the fit it is given to: well-formed is not enough.
 
 `record.read_record` checks the format. These checks refuse, with one line saying what is wrong
 and how to fix it, a record that no real observation of the given case could be: of another case,

@@ -24,7 +24,7 @@ J = J_main + J_rod(delta); the damper's centre of mass sits on the hinge, so the
 Euler's equation about its hinge axis h. Thermal bending bows each boom away from the sun and
 changes the solar-pressure geometry only (the lever arms of the force along the bowed boom):
 the paper's eq. (1) is rigid, and a mass distribution changing with thermal distortion is what
-it names as invalidating rigid-body dynamics (model.md). `Physics(bending_moves_mass=True)` is a
+it names as invalidating rigid-body dynamics (docs/model.md). `Physics(bending_moves_mass=True)` is a
 study beyond the paper: the tip masses then move quasi-statically too (inertia and centre of
 mass change in sunlight; the slow rate of change of inertia is left out of dH/dt).
 """

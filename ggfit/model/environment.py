@@ -1,7 +1,7 @@
 """The environment: circular orbit and orbit frame, sun, Earth shadow, dipole field, solar pressure.
 
 Pure CasADi expressions of time (SX or MX), so the same code serves the simulator and the fit.
-Frames (model.md): inertial i (x to Aries, z to the north pole); orbit o with o1 along the
+Frames (docs/model.md): inertial i (x to Aries, z to the north pole); orbit o with o1 along the
 velocity, o3 to the Earth's centre, o2 = o3 x o1 (minus the orbit normal).
 """
 
@@ -190,7 +190,7 @@ def dipole_field_i(t, r_hat_i, radius_m: float, field: Field):
 def cylinder_force_per_length(axis, sun, diameter_m: float, reflectivity: float):
     """Solar force per unit length on a thin cylinder (N/m), in the frame of axis and sun.
 
-    f = -P D sin(g) [(1 - rho) s + (4/3) rho sin(g) u]  (model.md), g the angle between the
+    f = -P D sin(g) [(1 - rho) s + (4/3) rho sin(g) u]  (docs/model.md), g the angle between the
     axis and the sunline s, u the unit part of s normal to the axis. sin(g) u is the normal
     part of s itself, so no division appears.
     """

@@ -1,7 +1,7 @@
 """Orbits as sources of position and velocity in time, the orbit frame along them, the shadow on them.
 
 Every source gives r_i(t), v_i(t) (m, m/s; numpy, t in s from the case's t = 0). The orbit frame
-(model.md): o3 = -r/|r| (to the Earth's centre), o2 = -(r x v)/|r x v| (minus the orbit normal),
+(docs/model.md): o3 = -r/|r| (to the Earth's centre), o2 = -(r x v)/|r x v| (minus the orbit normal),
 o1 = o2 x o3 (along the velocity on a circular orbit). Its angular velocity in o is
 (0, -|r x v|/r^2, -r (a.h)/|r x v|): the orbit rate about the normal h = (r x v)/|r x v|, and
 about the radius where the plane turns (a the acceleration, here the central difference of v).

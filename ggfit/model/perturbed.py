@@ -1,4 +1,4 @@
-"""Satellites off their file's values: the truths of consider twin experiments (issue 14).
+"""Satellites off their file's values: the truths of consider twin experiments.
 
 `row_sigma` is a considered row's a priori 1-sigma from the satellite's [tolerances]. `corrected`
 applies values of the table's considered rows (unknowns.CONSIDERED) to a satellite's own numbers,

@@ -1,11 +1,11 @@
 """The satellite as frozen data: Table 1 of TN D-5592, "actual" and "assumed".
 
-Geometry (model.md): four main booms in the b1-b3 plane as an X, each at beta from the
+Geometry (docs/model.md): four main booms in the b1-b3 plane as an X, each at beta from the
 vertical b3; b3 points to nadir, so "up" is -b3. Boom a points up and forward
 (+b1, -b3), b up and back, c down and back, d down and forward. The damper rod lies
 horizontal at azimuth eta from v1 and turns about the horizontal hinge axis normal to it.
 
-Inertia convention (model.md): Table 1's I12, I13, I23 are product integrals (I12 = integral of
+Inertia convention (docs/model.md): Table 1's I12, I13, I23 are product integrals (I12 = integral of
 x y dm, the convention of the paper's time), so the tensor element is J12 = -I12. The rod along
 (cos eta, sin eta, 0) adds the tensor element -I_d sin(eta) cos(eta); cancelling the main body's
 J12 = -58.8 kg m^2 (assumed values) puts it at eta = -37.03 deg.
@@ -47,7 +47,7 @@ class Boom:
 
 @dataclass(frozen=True)
 class Damper:
-    """The damper rod and its hinge (Table 1, "Damper booms"; model.md)."""
+    """The damper rod and its hinge (Table 1, "Damper booms"; docs/model.md)."""
 
     inertia_kg_m2: float  # about the hinge axis
     boom_length_m: float  # each of the two collinear booms
@@ -81,7 +81,7 @@ class Damper:
 
 @dataclass(frozen=True)
 class Tolerances:
-    """A priori 1-sigma uncertainties of what the fit holds fixed: the consider covariance's inputs (issue 14).
+    """A priori 1-sigma uncertainties of what the fit holds fixed: the consider covariance's inputs.
 
     Defaults are what an engineer would assume before flight, each sized by what it is made of and set
     beside Table 1's own actual-minus-assumed differences (the paper's only pre- and post-flight pair):
@@ -240,7 +240,7 @@ def _booms(lengths, reflectivities, radii, angles):
     )
 
 
-SPHERE_RADIUS_M = 0.4  # not given in the paper (model.md: a value near 0.4 m)
+SPHERE_RADIUS_M = 0.4  # not given in the paper (docs/model.md: a value near 0.4 m)
 
 ACTUAL = Satellite(  # Table 1, "Actual" column
     mass_kg=223.0,

@@ -4,7 +4,7 @@ Each row gives the unknown's name, its index in the parameter vector `params`, i
 nominal scale (the paper's "expected deviation", the fit's scaling and the finite-difference
 step), its display unit and factor from SI, its key in the fit JSON, the Cramer-Rao sd above which
 the fit warns of a weak geometry and the largest magnitude the satellite could physically have
-(issue 14, both SI; `diagnostics`). The paper's nine
+(both SI; `diagnostics`). The paper's nine
 (alpha, d, m) are every default; a row with `optional` set is carried only by a model built for
 it (the damper spring bias theta_ds: "the bias must be included in the list of unknowns to be
 determined" when the damper angle is measured; the moment corrections dI11, dI33). Adding an
@@ -42,7 +42,7 @@ class Unknown:
     plausible: float = math.inf  # largest |value| the satellite could have, SI
 
 
-# Thresholds (issue 14), measured on the sun sensors' Cramer-Rao sd at zero: cases I-IV reach alpha_3 2.0 deg
+# Thresholds, measured on the sun sensors' Cramer-Rao sd at zero: cases I-IV reach alpha_3 2.0 deg
 # (II), d_1 4.6 m (I), m_3 0.66e-6 Wb m (I); gamma = 10 deg reaches alpha_3 8.7 deg, d_1 9.1 m (gamma = 5:
 # 21.5 deg, 22 m). Weak: alpha 3 deg (a yaw equilibrium known to no better than a few degrees), d 5 m (more
 # than twice the plausible offset), m 3e-6 Wb m (Table 1's actual |m| 2.7e-6). Plausible: alpha 10 deg (an
@@ -61,7 +61,7 @@ UNKNOWNS = (
     # caveat that alpha "does not allow for changes in the magnitude of the principal moments".
     Unknown("dI11", 10, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
     Unknown("dI33", 11, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
-    # What the paper holds fixed (issue 14): corrections to the satellite file's values (dI11, dI33 above and
+    # What the paper holds fixed: corrections to the satellite file's values (dI11, dI33 above and
     # the hub's own share of I22, which breaks the planar dI22 = dI11 + dI33), each with its
     # a priori 1-sigma in the file's [tolerances] table (satellite.Tolerances). Held at zero they give the
     # consider covariance (consider.py); chosen with --unknowns they are fitted like any other.

@@ -25,11 +25,11 @@ from ggfit.support.arrays import unique_sorted
 from ggfit.support.runtime import solver_call
 
 # Adams-Moulton with fixed-point iteration: the libration is not stiff, and at these tolerances its variable order
-# (up to 12) takes 0.6-0.7x the time of BDF for 1.5e-8 deg from a 100x tighter solve, against BDF's 2.3e-8 (issue 10)
+# (up to 12) takes 0.6-0.7x the time of BDF for 1.5e-8 deg from a 100x tighter solve, against BDF's 2.3e-8
 CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000,
                   "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
 # RK4 steps of at most 60 s: 8e-6 deg (roll, pitch, yaw) and 2e-5 deg (damper) from CVODES over a 25-orbit
-# settle and 24 h of case II, 26x faster; 120 s gives 1.3e-4 deg, 30 s 5e-7 deg (issue 10, tests/test_physics.py)
+# settle and 24 h of case II, 26x faster; 120 s gives 1.3e-4 deg, 30 s 5e-7 deg (tests/test_physics.py)
 PREDICTION_STEP_S = 60.0
 _STEP_BLOCK = 512  # a propagation's step count is padded to a multiple of this (zero steps): few Functions built
 

@@ -89,7 +89,7 @@ def one_blas_thread():
     The fit's matrices (a 1452 x 17 information matrix at 50 orbits) are too small for BLAS threads to
     pay, and OpenBLAS's helper thread busy-waits after each call: a serial campaign of twelve 1000-reading
     fits took 4.3-4.4 s (4.3 s of CPU) with one thread against 5.1-6.7 s (6.6-8.1 s of CPU) with one per
-    core, and that helper would compete with the other worker of a local cluster (issue 10).
+    core, and that helper would compete with the other worker of a local cluster.
     """
     if not _BLAS:
         from threadpoolctl import ThreadpoolController
