@@ -81,9 +81,10 @@ def _instruments(instruments) -> tuple:
     return parse_instruments(instruments) if isinstance(instruments, str) else tuple(instruments)
 
 
-def _options(unknowns, method: str, initial_state: str, consider: bool) -> FitOptions:
+def _options(unknowns, method: str, initial_state: str, consider: bool, starts: int = 0) -> FitOptions:
     selection = parse_unknowns(unknowns) if isinstance(unknowns, str) else tuple(unknowns)
-    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, consider=consider)
+    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, consider=consider,
+                      starts=starts)
 
 
 def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int = MAX_OBSERVATIONS,
@@ -97,11 +98,12 @@ def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int 
 
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
-        count: int = MAX_OBSERVATIONS, consider: bool = True) -> Fit:
+        count: int = MAX_OBSERVATIONS, consider: bool = True, starts: int = 0) -> Fit:
     """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
     with seed and count). case: the record's geometry (default the case its header names);
-    edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py)."""
-    options = _options(unknowns, method, initial_state, consider)
+    edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py); starts:
+    seeded starts over the plausible values (multistart.py; 0: only when the fit is weak)."""
+    options = _options(unknowns, method, initial_state, consider, starts)
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
         record_or_case = read_record(record_or_case)
     if isinstance(record_or_case, ObservationRecord):

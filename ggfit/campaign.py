@@ -41,6 +41,7 @@ import numpy as np
 
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.multistart import explore_minima
 from ggfit.experiment.twin import ANGLES, error_stats, record_error_deg, truth_from
 from ggfit.model import compiled
 from ggfit.model.cases import CASES
@@ -327,7 +328,8 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         readings = _readings(spec, spec.seed)
         fitter = _fitter(spec, readings)
         guess = _pilot_estimate(spec)
-        result = fitter.run([r.stacked() for r in readings], guess=guess, check=guess is None)
+        data = [r.stacked() for r in readings]
+        result = explore_minima(fitter, data, fitter.run(data, guess=guess, check=guess is None))
     except GGFitError as exc:
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)

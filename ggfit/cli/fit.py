@@ -66,6 +66,10 @@ def add_fit(subparsers) -> None:
     p.add_argument("--no-consider", action="store_true",
                    help="skip the consider covariance (the satellite's [tolerances]; the report's 'consider +/-' "
                    "and the JSON's consider block, which predict's default bands use)")
+    p.add_argument("--starts", type=positive_int, default=None, metavar="N",
+                   help="also fit from N seeded starts over the plausible values of the unknowns and report every "
+                   "distinct minimum of nearly the best cost (status 'ambiguous' if several); default: "
+                   "8 starts only when the geometry is weak or the fit undetermined")
     p.add_argument("--edit-sigma", default="3", metavar="K|off",
                    help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
                    "until the edited set settles; off fits every reading; default 3")
@@ -106,7 +110,9 @@ def _run_fit(args) -> int:
     Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an
     observation record, weighted by the readings' variances. Without --observations the case is
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
-    status 1 if the fit does not converge or converges but poorly (reduced chi-square above 3).
+    status 1 if the fit does not converge, converges but poorly (reduced chi-square above 3), converges to
+    values the readings do not determine (beyond the satellite's, or a weak geometry at the solution) or
+    finds several minima of nearly the same cost (ambiguous).
     """
     from ggfit.estimation.editing import parse_edit_sigma
     from ggfit.experiment.fit_file import fit_json
@@ -119,7 +125,7 @@ def _run_fit(args) -> int:
         raise GGFitError("--case: no case given")
     instruments = parse_instruments(args.instruments)
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
-                                   args.max_iter, consider=not args.no_consider)
+                                   args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
     if len(cases) > 1 and options.method != "multiple-shooting":
         raise GGFitError(
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
@@ -133,9 +139,11 @@ def _run_fit(args) -> int:
     provenance = run.provenance(cases, instruments, args.seed, args.observations, args.unknowns, args.initial_state,
                                 args.method, edit_sigma)
     write_json(args.json, fit_json(result, run.fitter.z_names(), provenance))
-    if not result.converged:
+    if not result.solved:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
+    elif not result.converged and not result.poor:
+        print(f"ggfit: {result.status}", file=sys.stderr)
     if args.residuals:
         write_residuals_csv(args.residuals, result.extra["residual_tables"])
     if args.aem:

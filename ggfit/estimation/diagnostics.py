@@ -1,11 +1,13 @@
 """Warnings in physical units after a fit (issue 14, section 2): weak geometry and implausible values.
 
 Thresholds are columns of the table of unknowns (`Unknown.weak_sd`, `Unknown.plausible`, SI). The
-weak geometry is read from the Cramer-Rao covariance at the guess (the fit's observability test),
-not at the solution: near gamma = 0 the fit wanders to d of tens of metres, where the covariance
-no longer describes the readings. The paper's unobservable limit is the sunline along the orbit
-normal (gamma = 0); near it (gamma = 5, 10 deg) alpha_3 and d separate only weakly. Implausible
-values are read at the solution.
+weak geometry is read from the Cramer-Rao covariance at the guess (the fit's observability test)
+and again at the solution: near gamma = 0 the fit wanders to d of tens of metres, where the
+covariance at the solution can look small although the readings hardly separate alpha_3 and d
+there. The paper's unobservable limit is the sunline along the orbit normal (gamma = 0); near it
+(gamma = 5, 10 deg) alpha_3 and d separate only weakly. Implausible values are read at the
+solution. A converged fit with either at the solution is "converged but undetermined"
+(`undetermined_reasons`).
 """
 
 from __future__ import annotations
@@ -22,17 +24,27 @@ def _shown(index: int, value_si: float) -> str:
     return f"{value_si * u.factor:.3g} {u.unit}"
 
 
-def weak_geometry_warnings(covariance: np.ndarray, selection) -> list[str]:
+def weak_unknowns(covariance: np.ndarray, selection) -> list[int]:
+    """Positions (in selection) of the chosen unknowns whose Cramer-Rao sd exceeds their weak_sd."""
+    k = len(selection)
+    cov = np.asarray(covariance, dtype=float)[:k, :k]
+    thresholds = np.array([UNKNOWNS[i].weak_sd for i in selection])
+    if not np.all(np.isfinite(cov)):
+        return []
+    sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    return [j for j in range(k) if np.isfinite(thresholds[j]) and sd[j] > thresholds[j]]
+
+
+def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at the guess") -> list[str]:
     """One warning naming each chosen unknown whose Cramer-Rao sd exceeds its weak_sd, and the weak
-    directions: eigenvectors of the covariance in units of the thresholds with sd above 1."""
+    directions: eigenvectors of the covariance in units of the thresholds with sd above 1. where: at the
+    guess or at the solution, said in the warning."""
     k = len(selection)
     cov = np.asarray(covariance, dtype=float)[:k, :k]
     thresholds = np.array([UNKNOWNS[i].weak_sd for i in selection])
     finite = np.isfinite(thresholds)
-    if not np.all(np.isfinite(cov)) or not np.any(finite):
-        return []
+    weak = weak_unknowns(cov, selection)
     sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-    weak = [j for j in range(k) if finite[j] and sd[j] > thresholds[j]]
     if not weak:
         return []
     idx = np.flatnonzero(finite)
@@ -49,7 +61,20 @@ def weak_geometry_warnings(covariance: np.ndarray, selection) -> list[str]:
         f"{UNKNOWNS[selection[j]].name} {_shown(selection[j], sd[j])} (> {_shown(selection[j], thresholds[j])})"
         for j in weak
     )
-    return [f"weak geometry: Cramer-Rao sd {listed}; weak directions: " + "; ".join(directions)]
+    return [f"weak geometry {where}: Cramer-Rao sd {listed}; weak directions: " + "; ".join(directions)]
+
+
+def undetermined_reasons(params: np.ndarray, covariance: np.ndarray, selection) -> list[str]:
+    """Why a converged fit is not determined, in one short phrase each: a chosen unknown beyond what the
+    satellite could have (Unknown.plausible), or one whose Cramer-Rao sd at the solution exceeds its weak_sd.
+    Empty when neither."""
+    out = [f"{UNKNOWNS[i].name} {_shown(i, params[i])} beyond {_shown(i, UNKNOWNS[i].plausible)}"
+           for i in selection if abs(params[i]) > UNKNOWNS[i].plausible]
+    cov = np.asarray(covariance, dtype=float)
+    for j in weak_unknowns(cov, selection):
+        i = selection[j]
+        out.append(f"{UNKNOWNS[i].name} sd {_shown(i, np.sqrt(cov[j, j]))} > {_shown(i, UNKNOWNS[i].weak_sd)}")
+    return out
 
 
 def implausible_warnings(params: np.ndarray, stderr: np.ndarray, selection) -> list[str]:
@@ -65,4 +90,4 @@ def implausible_warnings(params: np.ndarray, stderr: np.ndarray, selection) -> l
     return out
 
 
-__all__ = ["implausible_warnings", "weak_geometry_warnings"]
+__all__ = ["implausible_warnings", "undetermined_reasons", "weak_geometry_warnings", "weak_unknowns"]

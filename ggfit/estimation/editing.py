@@ -2,7 +2,10 @@
 filter): after a warm-up fit of every reading, a reading whose normalized residual exceeds k times
 the RMS normalized residual of the kept readings is edited out (weighted by sigma x EDITED_SIGMA_FACTOR,
 which removes it from the fit and the covariance), and the fit is repeated, every reading judged
-again against the new fit, until the edited set stops changing.
+again against the new fit, until the edited set stops changing. A warm-up fit that is weak is first
+searched for other minima (multistart.py); one that is undetermined or ambiguous is not edited
+(editing cannot tell outliers from a wrong minimum there). The warnings of every pass are kept, each
+earlier pass's labelled.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from ggfit.estimation.fit import FitResult, Fitter
+from ggfit.estimation.multistart import explore_minima
 from ggfit.io.residuals import ResidualTable
 from ggfit.support.errors import GGFitError
 from ggfit.support.progress import Progress
@@ -71,9 +75,10 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     edited = [np.zeros(len(v), bool) for v, _ in own]
     used = [s for _, s in own]
     progress = Progress("fit: sigma-editing refits", MAX_EDIT_PASSES)
-    result = fitter.run(data=own, guess=guess)
+    result = explore_minima(fitter, own, fitter.run(data=own, guess=guess))
     passes = 0
-    while edit_sigma is not None and passes <= MAX_EDIT_PASSES:
+    earlier: list = []
+    while edit_sigma is not None and passes <= MAX_EDIT_PASSES and not (result.undetermined or result.ambiguous):
         tables = _tables(fitter, result, used, edited)
         kept = np.concatenate([t.normalized[~t.edited] for t in tables])
         limit = edit_sigma * float(np.sqrt(np.mean(kept**2)))
@@ -82,10 +87,15 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
             break
         edited = new
         used = [np.where(mask, s * EDITED_SIGMA_FACTOR, s) for mask, (_, s) in zip(edited, own)]
+        label = "the warm-up fit of every reading" if passes == 0 else f"editing refit {passes}"
+        earlier += [f"{w} [{label}]" for w in result.extra.get("warnings", ())]
         passes += 1
         progress.step(passes, f"{int(sum(np.sum(e) for e in edited))} edited")
         result = fitter.run(data=[(v, s) for (v, _), s in zip(own, used)], guess=result.params, check=False)
     progress.finish()
+    if edit_sigma is not None and (result.undetermined or result.ambiguous) and not passes:
+        earlier.append(f"sigma editing not run: the fit is {result.status.split(':')[0]}")
+    result = replace(result, extra={**result.extra, "warnings": [*earlier, *result.extra.get("warnings", ())]})
     return _with_tables(result, fitter, _tables(fitter, result, used, edited), passes, edit_sigma)
 
 

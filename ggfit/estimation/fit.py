@@ -26,7 +26,7 @@ from ggfit.estimation.consider import (
     extended_model,
     z_columns,
 )
-from ggfit.estimation.diagnostics import implausible_warnings, weak_geometry_warnings
+from ggfit.estimation.diagnostics import implausible_warnings, undetermined_reasons, weak_geometry_warnings
 from ggfit.estimation.grid import Grid, build_grid
 from ggfit.estimation.measurements import Readings
 from ggfit.estimation.quasilinear import Quasilinearization, single_shooting_function
@@ -49,6 +49,8 @@ RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal 
 POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
 TUMBLING_NOTE = "the guess's own motion tumbles"
 SINGULAR = "failed: singular information at the solution"
+UNDETERMINED = "converged but undetermined"
+AMBIGUOUS = "ambiguous"
 TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
 ANGLES = ("roll", "pitch", "yaw")
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
@@ -66,6 +68,8 @@ class FitOptions:
     max_iter_quasilinear: int = 20
     restart_from_zero: bool = True  # a failed start is repeated: from zero, then from the baseline's estimate
     consider: bool = False  # also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops)
+    starts: int = 0  # seeded starts over the plausible box (multistart.py); 0: multistart.AUTO_STARTS if weak
+    starts_seed: int = 1  # seed of those starts
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -104,7 +108,7 @@ class RecordFit:
 class FitResult:
     """An immutable fit record. params in SI (rad, m, Wb m), one per unknown the models carry."""
 
-    status: str  # "converged", "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2) or the failure
+    status: str  # "converged", "converged but poor: ...", "converged but undetermined: ...", "ambiguous: ...", failure
     message: str
     method: str
     initial_state: str
@@ -133,6 +137,22 @@ class FitResult:
     def poor(self) -> bool:
         """The method converged, but the cost is far above what the readings' variances predict."""
         return self.status.startswith("converged but poor")
+
+    @property
+    def undetermined(self) -> bool:
+        """The method converged, but to values beyond the satellite's or with a weak geometry at the solution."""
+        return self.status.startswith(UNDETERMINED)
+
+    @property
+    def ambiguous(self) -> bool:
+        """Several distinct minima of nearly the same cost (multistart.py)."""
+        return self.status.startswith(AMBIGUOUS)
+
+    @property
+    def solved(self) -> bool:
+        """The method reached a minimum (plainly converged, poor, undetermined or ambiguous): estimates and their
+        covariance mean what they say of that minimum."""
+        return self.status.startswith("converged") or self.ambiguous
 
     @property
     def consider_stderr(self) -> np.ndarray:
@@ -445,10 +465,13 @@ class Fitter:
         chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
         reduced_chi2 = chi2 / max(n_read - h.shape[1], 1)
         singular = information_singular(h, self.nominal_scales())
-        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)], singular)
+        reasons = undetermined_reasons(solution.params, cov, self.selection)
+        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)], singular, reasons)
         if status.startswith("converged but poor"):
             warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
         warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
+        if solution.converged:
+            warnings += weak_geometry_warnings(cov, self.selection, "at the solution")
         several = len(self.records) > 1
         result = FitResult(
             status=status,
@@ -473,7 +496,7 @@ class Fitter:
                 "warnings": warnings,
             },
         )
-        if status == "converged" or result.poor:
+        if status.startswith("converged"):
             result = self._with_uncertainty(result, solution, h, sigmas)
         return result
 
@@ -501,7 +524,8 @@ class Fitter:
         ended = "" if start.converged else f", ended '{start.status}'"
         note = (f"multiple shooting from the guess ended '{result.status}'; restarted from the quasilinearization's "
                 f"estimate ({start.iterations} iterations of the first record{ended})")
-        return replace(retry, extra={**retry.extra, "warnings": [note, *retry.extra["warnings"]]})
+        earlier = [f"multiple shooting from the guess: {w}" for w in result.extra["warnings"]]
+        return replace(retry, extra={**retry.extra, "warnings": [*earlier, note, *retry.extra["warnings"]]})
 
     @cached_property
     def consider_built(self):
@@ -534,11 +558,11 @@ class Fitter:
         if result.converged or not self.options.restart_from_zero or not np.any(guess):
             return result
         retry = self._run_once(data, np.zeros(self.n_params), check)
-        if not retry.converged or (result.poor and result.cost < retry.cost):
+        if not retry.converged or ((result.poor or result.undetermined) and result.cost < retry.cost):
             return result
         note = f"the fit from the guess ended '{result.status}' (cost {result.cost:.6g}); kept the fit from zero"
-        tumbling = [w for w in result.extra["warnings"] if w.startswith(TUMBLING_NOTE)]
-        return replace(retry, extra={**retry.extra, "warnings": [*tumbling, note, *retry.extra["warnings"]]})
+        earlier = [w if w.startswith(TUMBLING_NOTE) else f"the fit from the guess: {w}" for w in result.extra["warnings"]]
+        return replace(retry, extra={**retry.extra, "warnings": [*earlier, note, *retry.extra["warnings"]]})
 
     def _record_fits(self, solution) -> tuple:
         k = len(self.selection)
@@ -564,10 +588,12 @@ def extended_records(fitter, rows):
     return selection, records[0].model.n_unknowns, records
 
 
-def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False) -> str:
+def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False, undetermined=()) -> str:
     """"converged" only if the method converged, the information at the solution is not singular (every chosen
     unknown has a positive, finite standard error, and `singular`, the rank test of `information_singular`, is
-    False) and the reduced chi-square is at most POOR_REDUCED_CHI2."""
+    False), the reduced chi-square is at most POOR_REDUCED_CHI2 and there is no reason in `undetermined`
+    (diagnostics.undetermined_reasons: values beyond the satellite's, a weak geometry at the solution), which
+    otherwise give "converged but undetermined: " and the reasons in one line."""
     if not solution.converged:
         return f"failed: {solution.status}"
     sd = np.asarray(chosen_stderr, dtype=float)
@@ -575,6 +601,8 @@ def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool =
         return f"{SINGULAR} (unknowns run off; give a prior or a guess)"
     if not reduced_chi2 <= POOR_REDUCED_CHI2:
         return f"converged but poor: reduced chi-square {reduced_chi2:.3g} > {POOR_REDUCED_CHI2:g}"
+    if undetermined:
+        return f"{UNDETERMINED}: " + "; ".join(undetermined)
     return "converged"
 
 

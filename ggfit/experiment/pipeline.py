@@ -66,9 +66,10 @@ def observed_record(satellite, case, instruments, seed: int, count: int, varianc
 
 
 def fit_options(method: str, unknowns: str, initial_state: str, prior: str = "", hessian: str = "gauss-newton",
-                max_iter: int | None = None, consider: bool = True) -> FitOptions:
+                max_iter: int | None = None, consider: bool = True, starts: int = 0) -> FitOptions:
     """The FitOptions of `ggfit fit`: unknowns and prior parsed; max_iter bounds IPOPT or the quasilinearization;
-    consider: also the consider covariance (on by default for the command)."""
+    consider: also the consider covariance (on by default for the command); starts: seeded starts (multistart.py,
+    0: only when the fit is weak)."""
     shooting = ShootingOptions(hessian=hessian)
     quasilinear = FitOptions.max_iter_quasilinear
     if max_iter is not None:
@@ -81,6 +82,7 @@ def fit_options(method: str, unknowns: str, initial_state: str, prior: str = "",
         shooting=shooting,
         max_iter_quasilinear=quasilinear,
         consider=consider,
+        starts=starts,
     )
 
 

@@ -30,7 +30,7 @@ def fit_report(result: FitResult, truth=None) -> str:
     consider_sd = result.consider_stderr
     for u in UNKNOWNS[: len(result.params)]:
         value = result.params[u.index] * u.factor
-        if u.index in result.selection and result.converged:
+        if u.index in result.selection and result.solved:
             text = f"    {u.name:<8} = {value: .5g} +/- {result.stderr[u.index] * u.factor:.3g} {u.unit}"
             if math.isfinite(consider_sd[u.index]):
                 text += f" (consider +/- {consider_sd[u.index] * u.factor:.3g})"
@@ -46,16 +46,16 @@ def fit_report(result: FitResult, truth=None) -> str:
     for a in range(k):
         for b in range(a + 1, k):
             c = result.correlation[a, b]
-            if result.converged and math.isfinite(c) and abs(c) > CORRELATION_SHOWN:
+            if result.solved and math.isfinite(c) and abs(c) > CORRELATION_SHOWN:
                 pairs.append((abs(c), UNKNOWNS[result.selection[a]].name, UNKNOWNS[result.selection[b]].name, c))
     lines.append(f"[[Correlations]] (|C| > {CORRELATION_SHOWN})")
     for _, na, nb, c in sorted(pairs, reverse=True):
         lines.append(f"    C({na}, {nb}) = {c:+.4f}")
     if not pairs:
-        lines.append("    none" if result.converged else "    not computed: the fit did not converge")
-    if result.converged and result.consider is not None:
+        lines.append("    none" if result.solved else "    not computed: the fit did not converge")
+    if result.solved and result.consider is not None:
         lines += _consider_lines(result)
-    if result.converged:
+    if result.solved:
         lines += _attitude_sigma_lines(result)
     for warning in result.extra.get("warnings", ()):
         lines.append(f"[[Warning]] {warning}")
