@@ -17,12 +17,14 @@ def _weak(result) -> list[str]:
 def test_weak_geometry_warns_near_the_orbit_normal(gamma_deg):
     """Sun 5 and 10 deg from the orbit normal (node 90 - gamma, sun longitude 0), seed 2: alpha_3's
     Cramer-Rao sd at the guess is 21 and 8.7 deg (threshold 3 deg); the warning names it and a weak
-    direction. The fits wander to d_3 of 15-140 m, which is flagged as beyond the satellite."""
+    direction, kept whichever start the reported fit comes from. The fit is never plainly converged there:
+    undetermined (beyond the satellite's values, or weak at the solution), ambiguous, or failed."""
     case = with_geometry(CASES["I"], node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
-    warnings = twin_fit(case, seed=2).result.extra["warnings"]
-    weak = [w for w in warnings if w.startswith("weak geometry")]
+    result = twin_fit(case, seed=2).result
+    weak = [w for w in result.extra["warnings"] if "weak geometry at the guess" in w]
     assert len(weak) == 1 and "alpha_3" in weak[0] and "deg (> 3 deg)" in weak[0] and "weak directions: " in weak[0]
-    assert any(w.startswith("d_3 = ") and "beyond what the satellite could have" in w for w in warnings)
+    assert not result.converged and (result.undetermined or result.ambiguous or not result.solved)
+    assert "multistart" in result.extra
 
 
 @pytest.mark.parametrize("name", ["I", "II", "III", "IV"])

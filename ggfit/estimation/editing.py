@@ -16,6 +16,7 @@ import numpy as np
 
 from ggfit.estimation.fit import FitResult, Fitter
 from ggfit.estimation.multistart import explore_minima
+from ggfit.estimation.residual_tests import head_tests
 from ggfit.io.residuals import ResidualTable
 from ggfit.support.errors import GGFitError
 from ggfit.support.progress import Progress
@@ -59,7 +60,10 @@ def _with_tables(result: FitResult, fitter: Fitter, tables, passes: int, k) -> F
                         "see [[Edited readings]]")
     if n_edited and passes > MAX_EDIT_PASSES:
         warnings.append(f"the edited set still changed after {MAX_EDIT_PASSES} refits")
-    extra = {**result.extra, "warnings": warnings, "residual_tables": tables,
+    tests = head_tests(tables, nz)
+    warnings += [f"residuals of record {t.record} {t.instrument} head {t.head} show structure the noise does not "
+                 f"explain: {', '.join(t.flagged)} (a model error?)" for t in tests if t.flagged]
+    extra = {**result.extra, "warnings": warnings, "residual_tables": tables, "residual_tests": tests,
              "editing": {"edit_sigma": k, "passes": passes, "edited": n_edited}}
     return replace(result, reduced_chi2=float(kept @ kept) / max(len(kept) - nz, 1), extra=extra)
 

@@ -71,6 +71,9 @@ def fit_json(result: FitResult, z_names, provenance: dict) -> dict:
         **result.to_json(),
         "covariance": covariance_json(result, z_names),
         "editing": result.extra.get("editing"),
+        "multistart": result.extra.get("multistart"),
+        "minima": result.extra.get("minima", []),
+        "residual_tests": [t.to_json() for t in result.extra.get("residual_tests", ())],
         "residuals": [t.to_json() for t in tables],
     }
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from ggfit.estimation.fit import FitResult
+from ggfit.experiment.status_report import status_lines
 from ggfit.io.residuals import statistics_report
 from ggfit.model.unknowns import UNKNOWNS
 
@@ -76,6 +77,7 @@ def fit_report(result: FitResult, truth=None) -> str:
             lines.append(f"    {key:<6}  " + "  ".join(f"{e[key][n]:.4f}" for n in ANGLES))
     if "residual_tables" in result.extra:
         lines.append(statistics_report(result.extra["residual_tables"]))
+    lines += status_lines(result)
     return "\n".join(lines)
 
 

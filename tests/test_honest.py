@@ -1,0 +1,129 @@
+"""A status that tells the truth: undetermined fits, other minima (multistart) and the residual tests."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from ggfit.estimation.diagnostics import undetermined_reasons
+from ggfit.estimation.fit import ALL_NINE, fit_status
+from ggfit.estimation.multistart import START_HALF_WIDTH, _End, cluster, start_points
+from ggfit.estimation.residual_tests import FLAG_P, head_tests
+from ggfit.estimation.solution import Solution
+from ggfit.io.residuals import ResidualTable
+from ggfit.support.stats import chi2_quantile, chi2_sf, normal_sf
+
+
+def _solution(converged=True):
+    return Solution(np.zeros(9), (), np.zeros(3), 0.0, 3, converged, "Solve_Succeeded", "", 0.1)
+
+
+def test_chi_square_and_normal_tails_match_their_tables():
+    """Table values: chi-square 95 % quantiles 3.841 (1 dof) and 16.919 (9 dof); P(chi2_191 > 200) = 0.313;
+    P(N > 1.96) = 0.025."""
+    assert chi2_quantile(0.95, 1) == pytest.approx(3.8415, abs=1e-4)
+    assert chi2_quantile(0.95, 9) == pytest.approx(16.919, abs=1e-3)
+    assert chi2_sf(200.0, 191) == pytest.approx(0.313, abs=1e-3)
+    assert chi2_sf(chi2_quantile(0.999, 40), 40) == pytest.approx(1e-3, rel=1e-6)
+    assert normal_sf(1.96) == pytest.approx(0.025, abs=1e-4)
+
+
+def test_undetermined_reasons_name_implausible_values_and_weak_sd():
+    """d_3 = -9.2 m is beyond 2 m; an alpha_3 sd of 8.7 deg exceeds the 3 deg threshold; Table 1's actual
+    values with case I's sd give no reason."""
+    params = np.zeros(9)
+    params[5] = -9.2
+    cov = np.diag(np.r_[np.radians([0.1, 0.1, 8.7]), 1.0, 1.0, 1.0, 1e-7, 1e-7, 1e-7] ** 2)
+    reasons = undetermined_reasons(params, cov, ALL_NINE)
+    assert reasons == ["d_3 -9.2 m beyond 2 m", "alpha_3 sd 8.7 deg > 3 deg"]
+    cov_ok = np.diag(np.r_[np.radians([0.1, 0.1, 2.0]), 4.6, 1.0, 1.0, 6e-7, 6e-7, 6e-7] ** 2)
+    assert undetermined_reasons(np.r_[0, 0, 0, 0.16, 0, -0.04, -1.3e-6, 6.6e-7, -2.3e-6], cov_ok, ALL_NINE) == []
+
+
+def test_an_undetermined_fit_is_not_converged():
+    """Reasons turn a converged method into "converged but undetermined: ..." in one line; poor comes first."""
+    status = fit_status(_solution(), 0.9, np.ones(9), False, ["d_3 -9.2 m beyond 2 m", "d_3 sd 9.9 m > 5 m"])
+    assert status == "converged but undetermined: d_3 -9.2 m beyond 2 m; d_3 sd 9.9 m > 5 m"
+    assert fit_status(_solution(), 0.9, np.ones(9), False, []) == "converged"
+    assert fit_status(_solution(), 5.0, np.ones(9), False, ["x"]).startswith("converged but poor")
+    assert fit_status(_solution(False), 0.9, np.ones(9), False, ["x"]).startswith("failed")
+
+
+def test_starts_fill_a_seeded_latin_hypercube_of_the_box():
+    """Eight starts: one in each eighth of every chosen unknown's range, the same for the same seed."""
+    points = start_points(8, 3, ALL_NINE, np.zeros(9))
+    assert np.array_equal(points, start_points(8, 3, ALL_NINE, np.zeros(9)))
+    half = np.repeat([START_HALF_WIDTH["alpha"], START_HALF_WIDTH["d"], START_HALF_WIDTH["m"]], 3)
+    cells = np.floor((points / half + 1.0) / 2.0 * 8).astype(int)
+    assert all(sorted(cells[:, j]) == list(range(8)) for j in range(9))
+
+
+def test_ends_cluster_by_their_distance_in_standard_errors():
+    """Two ends 0.01 se apart are one minimum (counted twice), one 5 se away another; lowest cost first."""
+    cov = np.eye(2)
+    a = _End(np.array([0.0, 0.0]), 10.0, "", cov, np.ones(2))
+    b = _End(np.array([0.01, 0.0]), 10.0 + 1e-9, "", cov, np.ones(2))
+    c = _End(np.array([5.0, 0.0]), 9.0, "", cov, np.ones(2))
+    groups = cluster([a, b, c], (0, 1))
+    assert [(g.cost, n) for g, n in groups] == [(9.0, 1), (10.0, 2)]
+
+
+def _table(normalized, times=None):
+    n = len(normalized)
+    t = np.arange(n, dtype=float) if times is None else times
+    return ResidualTable(t, np.array(["sun"] * n), np.full(n, 5), np.ones(n, int), normalized * 0.2, normalized,
+                         np.zeros(n, bool))
+
+
+def test_white_residuals_pass_and_correlated_or_large_ones_are_flagged():
+    """200 white N(0, 1) residuals (seeded): no flag; an AR(1) with coefficient 0.5 of the same size: lag-1 flagged;
+    white ones twice as large: the chi-square flagged."""
+    rng = np.random.default_rng(7)
+    white = rng.standard_normal(200)
+    assert not head_tests([_table(white)], 9)[0].flagged
+    ar = np.zeros(200)
+    for k in range(1, 200):
+        ar[k] = 0.5 * ar[k - 1] + math.sqrt(0.75) * white[k]
+    test = head_tests([_table(ar)], 9)[0]
+    assert test.lag1_p < FLAG_P and any("lag-1" in f for f in test.flagged)
+    assert any("reduced chi-square" in f for f in head_tests([_table(2.0 * white)], 9)[0].flagged)
+
+
+@pytest.mark.parametrize("bending", [False, True])
+def test_a_bending_truth_leaves_correlated_residuals(bending):
+    """Case II, (alpha, m), seed 1: the rigid truth's residuals are white (lag-1 -0.09); a truth whose bending moves
+    its tip masses leaves lag-1 +0.40 (p 8e-9) at a reduced chi-square of 1.03 that the chi-square alone passes."""
+    from ggfit.estimation.fit import FitOptions
+    from ggfit.experiment.twin import twin_fit
+    from ggfit.model.cases import CASES
+    from ggfit.model.unknowns import parse_unknowns
+    from ggfit.simulation.simulate import truth_physics
+
+    options = FitOptions(unknowns=parse_unknowns("alpha,m"))
+    result = twin_fit(CASES["II"], ("sun",), options, seed=1, physics=truth_physics(bending),
+                      edit_sigma=3.0).result
+    test = result.extra["residual_tests"][0]
+    assert bool(test.flagged) is bending
+    assert test.chi2_p > FLAG_P
+    assert any("structure the noise does not explain" in w for w in result.extra["warnings"]) is bending
+
+
+def test_node_85_fit_is_undetermined_not_converged(tmp_path):
+    """Sunline 5 deg from the orbit normal, seed 1 (was exit 0, 'converged', alpha_3 -46 deg, 8.3 deg of pitch
+    error): the multistart finds a lower minimum (chi-square 118 against 173) with a pitch error of 0.28 deg,
+    still undetermined (d_3 -9.2 m, sd 9.9 m); exit 1, no sigma editing, the weak directions in the report."""
+    from ggfit.cli import main
+
+    case = tmp_path / "node85.toml"
+    from ggfit.io import config
+    from ggfit.model.cases import CASES, with_geometry
+
+    config.dump(with_geometry(CASES["I"], node_deg=85.0, sun_longitude_deg=0.0), case)
+    out = tmp_path / "fit.json"
+    code = main(["fit", "--case", str(case), "--seed", "1", "--no-consider", "--json", str(out)])
+    data = json.loads(out.read_text())
+    assert code == 1 and data["status"].startswith("converged but undetermined")
+    assert data["multistart"]["starts"] == 8 and data["editing"]["passes"] == 0
+    assert data["attitude_error_deg"]["max"]["pitch"] < 1.0
+    assert any("weak geometry at the guess" in w for w in data["warnings"])
