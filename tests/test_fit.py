@@ -43,7 +43,7 @@ def test_noise_free_twin_recovers_the_unknowns(sun_readings):
     values = exact_readings(fitter, P_TRUE)
     guess = P_TRUE + np.array([3, -4, 5, 3, -3, 4, 3, -3, 5]) * UNKNOWN_SCALES
     result = fitter.run(values=values, guess=guess)
-    assert result.converged
+    assert result.solved  # 60 observations: d_1's sd at the solution (6.1 m) exceeds the weak 5 m (undetermined)
     # 1e-6 of a nominal scale: 6e-11 deg, 1e-7 m, 1e-12 Wb m; the readings are matched to ~1e-12 rad.
     np.testing.assert_allclose((result.params - P_TRUE) / UNKNOWN_SCALES, 0.0, atol=1e-6)
 
@@ -61,7 +61,7 @@ def test_noisy_twins_agree_with_reported_standard_errors(sun_readings):
     total, trials = 0.0, 8
     for _ in range(trials):
         result = fitter.run(values=exact + rng.normal(0.0, sigmas), guess=P_TRUE, check=False)
-        assert result.converged
+        assert result.solved  # converged, or undetermined by d_1's sd of 6 m with 60 observations
         err = result.params - P_TRUE
         total += float(err @ np.linalg.solve(result.covariance, err))
     dof = 9 * trials
@@ -73,7 +73,7 @@ def test_gauss_newton_and_exact_hessian_agree(sun_readings):
     model = fitting_model(CASE)
     gn = Fitter(model, sun_readings, FitOptions(shooting=FAST)).run()
     exact = Fitter(model, sun_readings, FitOptions(shooting=replace(FAST, hessian="exact"))).run()
-    assert gn.converged and exact.converged
+    assert gn.solved and exact.solved  # d_1's sd at the solution, 6 m with 60 observations: undetermined
     np.testing.assert_allclose((gn.params - exact.params) / gn.stderr, 0.0, atol=1e-3)
     assert abs(gn.cost - exact.cost) < 1e-6 * gn.cost
 
@@ -89,7 +89,7 @@ def test_quasilinearization_and_multiple_shooting_agree(sun_readings, initial_st
     ql = Fitter(
         model, sun_readings, FitOptions(method="quasilinearization", initial_state=initial_state, shooting=FAST)
     ).run()
-    assert ms.converged and ql.converged
+    assert ms.solved and ql.solved  # d_1's sd at the solution, 6 m with 60 observations: undetermined
     np.testing.assert_allclose((ms.params - ql.params) / ms.stderr, 0.0, atol=0.35)
     assert ms.cost <= ql.cost * (1 + 1e-9)
 

@@ -17,6 +17,9 @@ import numpy as np
 from ggfit.model.unknowns import UNKNOWNS
 
 WEAK_DIRECTION_TERMS = 3  # the largest components named per weak direction
+# An estimate is beyond the satellite when it exceeds the plausible value by more than this many of its standard
+# errors: case I (d_1 sd 3.5 m) puts d_1 at 2.1-2.8 m in 3 of 8 seeds, noise, not a wrong minimum (truth 0.16 m).
+IMPLAUSIBLE_SE = 3.0
 
 
 def _shown(index: int, value_si: float) -> str:
@@ -66,11 +69,12 @@ def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at t
 
 def undetermined_reasons(params: np.ndarray, covariance: np.ndarray, selection) -> list[str]:
     """Why a converged fit is not determined, in one short phrase each: a chosen unknown beyond what the
-    satellite could have (Unknown.plausible), or one whose Cramer-Rao sd at the solution exceeds its weak_sd.
-    Empty when neither."""
-    out = [f"{UNKNOWNS[i].name} {_shown(i, params[i])} beyond {_shown(i, UNKNOWNS[i].plausible)}"
-           for i in selection if abs(params[i]) > UNKNOWNS[i].plausible]
+    satellite could have (Unknown.plausible) by more than IMPLAUSIBLE_SE of its standard errors, or one whose
+    Cramer-Rao sd at the solution exceeds its weak_sd. Empty when neither."""
     cov = np.asarray(covariance, dtype=float)
+    sd = np.sqrt(np.clip(np.diag(cov)[: len(selection)], 0.0, None))
+    out = [f"{UNKNOWNS[i].name} {_shown(i, params[i])} beyond {_shown(i, UNKNOWNS[i].plausible)}"
+           for j, i in enumerate(selection) if abs(params[i]) > UNKNOWNS[i].plausible + IMPLAUSIBLE_SE * sd[j]]
     for j in weak_unknowns(cov, selection):
         i = selection[j]
         out.append(f"{UNKNOWNS[i].name} sd {_shown(i, np.sqrt(cov[j, j]))} > {_shown(i, UNKNOWNS[i].weak_sd)}")
