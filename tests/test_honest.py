@@ -30,15 +30,16 @@ def test_chi_square_and_normal_tails_match_their_tables():
 
 
 def test_undetermined_reasons_name_implausible_values_and_weak_sd():
-    """d_3 = -9.2 m is beyond 2 m; an alpha_3 sd of 8.7 deg exceeds the 3 deg threshold; Table 1's actual
-    values with case I's sd give no reason."""
+    """d_3 = -9.2 m is beyond 2 m by more than 3 sd; an alpha_3 sd of 8.7 deg exceeds twice the 3 deg threshold;
+    Table 1's actual values with case I's sd give no reason, nor d_1 = 2.8 m with sd 3.5 m, nor d_1 sd 5.5 m."""
     params = np.zeros(9)
     params[5] = -9.2
     cov = np.diag(np.r_[np.radians([0.1, 0.1, 8.7]), 1.0, 1.0, 1.0, 1e-7, 1e-7, 1e-7] ** 2)
     reasons = undetermined_reasons(params, cov, ALL_NINE)
-    assert reasons == ["d_3 -9.2 m beyond 2 m", "alpha_3 sd 8.7 deg > 3 deg"]
-    cov_ok = np.diag(np.r_[np.radians([0.1, 0.1, 2.0]), 4.6, 1.0, 1.0, 6e-7, 6e-7, 6e-7] ** 2)
+    assert reasons == ["d_3 -9.2 m beyond 2 m", "alpha_3 sd 8.7 deg > 6 deg"]
+    cov_ok = np.diag(np.r_[np.radians([0.1, 0.1, 2.0]), 5.5, 1.0, 1.0, 6e-7, 6e-7, 6e-7] ** 2)
     assert undetermined_reasons(np.r_[0, 0, 0, 0.16, 0, -0.04, -1.3e-6, 6.6e-7, -2.3e-6], cov_ok, ALL_NINE) == []
+    assert undetermined_reasons(np.r_[0, 0, 0, 2.8, 0, 0, 0, 0, 0], cov_ok, ALL_NINE) == []
 
 
 def test_an_undetermined_fit_is_not_converged():

@@ -20,6 +20,10 @@ WEAK_DIRECTION_TERMS = 3  # the largest components named per weak direction
 # An estimate is beyond the satellite when it exceeds the plausible value by more than this many of its standard
 # errors: case I (d_1 sd 3.5 m) puts d_1 at 2.1-2.8 m in 3 of 8 seeds, noise, not a wrong minimum (truth 0.16 m).
 IMPLAUSIBLE_SE = 3.0
+# At the solution an unknown is undetermined when its Cramer-Rao sd exceeds this many times its weak_sd: the test at
+# the guess warns early, the one at the solution judges. Case I with 40 observations (the campaigns' size) has d_1
+# sd 5.5 m and is determined; the fits near the orbit normal that end far off (node 85: d_3 sd 9-12 m) are not.
+SOLUTION_WEAK_FACTOR = 2.0
 
 
 def _shown(index: int, value_si: float) -> str:
@@ -27,26 +31,27 @@ def _shown(index: int, value_si: float) -> str:
     return f"{value_si * u.factor:.3g} {u.unit}"
 
 
-def weak_unknowns(covariance: np.ndarray, selection) -> list[int]:
-    """Positions (in selection) of the chosen unknowns whose Cramer-Rao sd exceeds their weak_sd."""
+def weak_unknowns(covariance: np.ndarray, selection, factor: float = 1.0) -> list[int]:
+    """Positions (in selection) of the chosen unknowns whose Cramer-Rao sd exceeds factor times their weak_sd."""
     k = len(selection)
     cov = np.asarray(covariance, dtype=float)[:k, :k]
-    thresholds = np.array([UNKNOWNS[i].weak_sd for i in selection])
+    thresholds = factor * np.array([UNKNOWNS[i].weak_sd for i in selection])
     if not np.all(np.isfinite(cov)):
         return []
     sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     return [j for j in range(k) if np.isfinite(thresholds[j]) and sd[j] > thresholds[j]]
 
 
-def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at the guess") -> list[str]:
-    """One warning naming each chosen unknown whose Cramer-Rao sd exceeds its weak_sd, and the weak
-    directions: eigenvectors of the covariance in units of the thresholds with sd above 1. where: at the
+def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at the guess",
+                           factor: float = 1.0) -> list[str]:
+    """One warning naming each chosen unknown whose Cramer-Rao sd exceeds factor times its weak_sd, and the weak
+    directions: eigenvectors of the covariance in units of those thresholds with sd above 1. where: at the
     guess or at the solution, said in the warning."""
     k = len(selection)
     cov = np.asarray(covariance, dtype=float)[:k, :k]
-    thresholds = np.array([UNKNOWNS[i].weak_sd for i in selection])
+    thresholds = factor * np.array([UNKNOWNS[i].weak_sd for i in selection])
     finite = np.isfinite(thresholds)
-    weak = weak_unknowns(cov, selection)
+    weak = weak_unknowns(cov, selection, factor)
     sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     if not weak:
         return []
@@ -70,14 +75,15 @@ def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at t
 def undetermined_reasons(params: np.ndarray, covariance: np.ndarray, selection) -> list[str]:
     """Why a converged fit is not determined, in one short phrase each: a chosen unknown beyond what the
     satellite could have (Unknown.plausible) by more than IMPLAUSIBLE_SE of its standard errors, or one whose
-    Cramer-Rao sd at the solution exceeds its weak_sd. Empty when neither."""
+    Cramer-Rao sd at the solution exceeds SOLUTION_WEAK_FACTOR times its weak_sd. Empty when neither."""
     cov = np.asarray(covariance, dtype=float)
     sd = np.sqrt(np.clip(np.diag(cov)[: len(selection)], 0.0, None))
     out = [f"{UNKNOWNS[i].name} {_shown(i, params[i])} beyond {_shown(i, UNKNOWNS[i].plausible)}"
            for j, i in enumerate(selection) if abs(params[i]) > UNKNOWNS[i].plausible + IMPLAUSIBLE_SE * sd[j]]
-    for j in weak_unknowns(cov, selection):
+    for j in weak_unknowns(cov, selection, SOLUTION_WEAK_FACTOR):
         i = selection[j]
-        out.append(f"{UNKNOWNS[i].name} sd {_shown(i, np.sqrt(cov[j, j]))} > {_shown(i, UNKNOWNS[i].weak_sd)}")
+        limit = SOLUTION_WEAK_FACTOR * UNKNOWNS[i].weak_sd
+        out.append(f"{UNKNOWNS[i].name} sd {_shown(i, np.sqrt(cov[j, j]))} > {_shown(i, limit)}")
     return out
 
 

@@ -26,7 +26,12 @@ from ggfit.estimation.consider import (
     extended_model,
     z_columns,
 )
-from ggfit.estimation.diagnostics import implausible_warnings, undetermined_reasons, weak_geometry_warnings
+from ggfit.estimation.diagnostics import (
+    SOLUTION_WEAK_FACTOR,
+    implausible_warnings,
+    undetermined_reasons,
+    weak_geometry_warnings,
+)
 from ggfit.estimation.grid import Grid, build_grid
 from ggfit.estimation.measurements import Readings
 from ggfit.estimation.quasilinear import Quasilinearization, single_shooting_function
@@ -471,7 +476,7 @@ class Fitter:
             warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
         warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
         if solution.converged:
-            warnings += weak_geometry_warnings(cov, self.selection, "at the solution")
+            warnings += weak_geometry_warnings(cov, self.selection, "at the solution", SOLUTION_WEAK_FACTOR)
         several = len(self.records) > 1
         result = FitResult(
             status=status,

@@ -53,8 +53,11 @@ class Minimum:
 
 
 def is_weak(result: FitResult) -> bool:
-    """The fit is weak by the fit's own test: undetermined at the solution, or a weak geometry at the guess."""
-    return result.undetermined or any(w.startswith("weak geometry") for w in result.extra.get("warnings", ()))
+    """The fit is weak by the fit's own test: undetermined at the solution, or not plainly converged (failed, poor)
+    with a weak geometry at the guess. A plain "converged" that was weak only at the guess is determined where it
+    ended (case I with 40 observations: d_1 sd 6.5 m at the guess) and is not searched."""
+    weak_guess = any(w.startswith("weak geometry at the guess") for w in result.extra.get("warnings", ()))
+    return result.undetermined or (weak_guess and not result.converged)
 
 
 def start_points(n: int, seed: int, selection, guess: np.ndarray) -> np.ndarray:
