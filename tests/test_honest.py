@@ -30,13 +30,13 @@ def test_chi_square_and_normal_tails_match_their_tables():
 
 
 def test_undetermined_reasons_name_implausible_values_and_weak_sd():
-    """d_3 = -9.2 m is beyond 2 m by more than 3 sd; an alpha_3 sd of 8.7 deg exceeds twice the 3 deg threshold;
-    Table 1's actual values with case I's sd give no reason, nor d_1 = 2.8 m with sd 3.5 m, nor d_1 sd 5.5 m."""
+    """d_3 = -9.2 m is beyond 2 m by more than 3 sd; an alpha_3 sd of 8.7 deg exceeds 2.5 times the 3 deg threshold;
+    Table 1's actual values with case I's sd give no reason, nor d_1 = 2.8 m with sd 5.5 m."""
     params = np.zeros(9)
     params[5] = -9.2
     cov = np.diag(np.r_[np.radians([0.1, 0.1, 8.7]), 1.0, 1.0, 1.0, 1e-7, 1e-7, 1e-7] ** 2)
     reasons = undetermined_reasons(params, cov, ALL_NINE)
-    assert reasons == ["d_3 -9.2 m beyond 2 m", "alpha_3 sd 8.7 deg > 6 deg"]
+    assert reasons == ["d_3 -9.2 m beyond 2 m", "alpha_3 sd 8.7 deg > 7.5 deg"]
     cov_ok = np.diag(np.r_[np.radians([0.1, 0.1, 2.0]), 5.5, 1.0, 1.0, 6e-7, 6e-7, 6e-7] ** 2)
     assert undetermined_reasons(np.r_[0, 0, 0, 0.16, 0, -0.04, -1.3e-6, 6.6e-7, -2.3e-6], cov_ok, ALL_NINE) == []
     assert undetermined_reasons(np.r_[0, 0, 0, 2.8, 0, 0, 0, 0, 0], cov_ok, ALL_NINE) == []
@@ -128,3 +128,14 @@ def test_node_85_fit_is_undetermined_not_converged(tmp_path):
     assert data["multistart"]["starts"] == 8 and data["editing"]["passes"] == 0
     assert data["attitude_error_deg"]["max"]["pitch"] < 1.0
     assert any("weak geometry at the guess" in w for w in data["warnings"])
+
+
+def test_the_weakest_direction_is_read_from_the_warning_at_the_guess():
+    """The warning's largest direction sd in thresholds; none at the solution or without a warning."""
+    from ggfit.estimation.diagnostics import weak_geometry_warnings, weakest_direction
+
+    cov = np.diag(np.r_[np.radians([0.1, 0.1, 21.0]), 1.0, 1.0, 1.0, 1e-7, 1e-7, 1e-7] ** 2)
+    at_guess = weak_geometry_warnings(cov, ALL_NINE)
+    assert weakest_direction(at_guess) == pytest.approx(7.0, rel=1e-2)
+    assert weakest_direction(weak_geometry_warnings(cov, ALL_NINE, "at the solution")) == 0.0
+    assert weakest_direction(["d_1 = 4 m is beyond what the satellite could have"]) == 0.0

@@ -12,6 +12,8 @@ solution. A converged fit with either at the solution is "converged but undeterm
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from ggfit.model.unknowns import UNKNOWNS
@@ -20,10 +22,12 @@ WEAK_DIRECTION_TERMS = 3  # the largest components named per weak direction
 # An estimate is beyond the satellite when it exceeds the plausible value by more than this many of its standard
 # errors: case I (d_1 sd 3.5 m) puts d_1 at 2.1-2.8 m in 3 of 8 seeds, noise, not a wrong minimum (truth 0.16 m).
 IMPLAUSIBLE_SE = 3.0
-# At the solution an unknown is undetermined when its Cramer-Rao sd exceeds this many times its weak_sd: the test at
-# the guess warns early, the one at the solution judges. Case I with 40 observations (the campaigns' size) has d_1
-# sd 5.5 m and is determined; the fits near the orbit normal that end far off (node 85: d_3 sd 9-12 m) are not.
-SOLUTION_WEAK_FACTOR = 2.0
+# At the solution an unknown is undetermined when its Cramer-Rao sd exceeds this many times its weak_sd, and a weak
+# geometry at the guess calls for a search of other minima (multistart.py) when its weakest direction does: the
+# warning comes at once, the judgement at this factor. Case I with 40 observations (the campaigns' size) has d_1 sd
+# 8.5 m at the guess and 10.2-10.4 m at the solution (1.7-2.1 thresholds) and its attitude within its bands; the
+# sunline 5-10 deg from the orbit normal reaches 2.9-8.5 thresholds at the guess.
+SOLUTION_WEAK_FACTOR = 2.5
 
 
 def _shown(index: int, value_si: float) -> str:
@@ -72,6 +76,16 @@ def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at t
     return [f"weak geometry {where}: Cramer-Rao sd {listed}; weak directions: " + "; ".join(directions)]
 
 
+def weakest_direction(warnings) -> float:
+    """The largest sd, in thresholds, of the weak directions that a weak-geometry warning at the guess names
+    (0 without one)."""
+    for w in warnings:
+        if w.startswith("weak geometry at the guess"):
+            found = re.findall(r"\(sd ([0-9.eE+-]+) thresholds\)", w)
+            return max((float(v) for v in found), default=0.0)
+    return 0.0
+
+
 def undetermined_reasons(params: np.ndarray, covariance: np.ndarray, selection) -> list[str]:
     """Why a converged fit is not determined, in one short phrase each: a chosen unknown beyond what the
     satellite could have (Unknown.plausible) by more than IMPLAUSIBLE_SE of its standard errors, or one whose
@@ -100,4 +114,4 @@ def implausible_warnings(params: np.ndarray, stderr: np.ndarray, selection) -> l
     return out
 
 
-__all__ = ["implausible_warnings", "undetermined_reasons", "weak_geometry_warnings", "weak_unknowns"]
+__all__ = ["implausible_warnings", "undetermined_reasons", "weak_geometry_warnings", "weak_unknowns", "weakest_direction"]

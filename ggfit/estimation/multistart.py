@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ggfit.estimation.diagnostics import SOLUTION_WEAK_FACTOR, weakest_direction
 from ggfit.estimation.fit import AMBIGUOUS, FitResult, Fitter, gauss_newton_covariance
 from ggfit.model.unknowns import UNKNOWNS, names
 from ggfit.support.runtime import one_blas_thread
@@ -53,11 +54,13 @@ class Minimum:
 
 
 def is_weak(result: FitResult) -> bool:
-    """The fit is weak by the fit's own test: undetermined at the solution, or not plainly converged (failed, poor)
-    with a weak geometry at the guess. A plain "converged" that was weak only at the guess is determined where it
-    ended (case I with 40 observations: d_1 sd 6.5 m at the guess) and is not searched."""
-    weak_guess = any(w.startswith("weak geometry at the guess") for w in result.extra.get("warnings", ()))
-    return result.undetermined or (weak_guess and not result.converged)
+    """The fit is weak by the fit's own test: undetermined at the solution; a weak geometry at the guess whose
+    weakest direction exceeds SOLUTION_WEAK_FACTOR thresholds; or any weak geometry at the guess and a fit not
+    plainly converged (failed, poor)."""
+    warnings = result.extra.get("warnings", ())
+    weakest = weakest_direction(warnings)
+    weak_guess = any(w.startswith("weak geometry at the guess") for w in warnings)
+    return result.undetermined or weakest > SOLUTION_WEAK_FACTOR or (weak_guess and not result.converged)
 
 
 def start_points(n: int, seed: int, selection, guess: np.ndarray) -> np.ndarray:
