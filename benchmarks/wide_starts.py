@@ -7,8 +7,12 @@ within 0.1 standard error of the same method's fit from zero; a "false converged
 "converged" status that does not reach it (within 1 standard error). Refused starts (not
 observable at the guess) and failures are counted apart.
 
+With --reported, each start is fitted twice: raw (one start, no restarts) and as a fit reports it (the
+restarts, then the search of other minima when the fit is weak: multistart.explore_minima); the reported
+result "is the optimum" when it lies within 0.1 standard error of the fit from zero.
+
     PYTHONPATH=. python benchmarks/wide_starts.py [--starts 30] [--seed 14]
-        [--methods multiple-shooting,quasilinearization] [--no-check] [--no-restart]
+        [--methods multiple-shooting,quasilinearization] [--no-check] [--no-restart] [--reported]
 """
 
 import argparse
@@ -17,6 +21,7 @@ import collections
 import numpy as np
 
 from ggfit.estimation.fit import FitOptions
+from ggfit.estimation.multistart import explore_minima
 from ggfit.experiment.twin import fit_observations
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
@@ -35,10 +40,13 @@ def wide_starts(count: int, seed: int) -> np.ndarray:
     return rng.uniform(-half, half, size=(count, 9))
 
 
-def outcome(fitter, guess, reference, check: bool = True) -> tuple[str, float]:
-    """(kind, largest distance from the reference in its standard errors) of one fit from guess."""
+def outcome(fitter, guess, reference, check: bool = True, reported: bool = False) -> tuple[str, float]:
+    """(kind, largest distance from the reference in its standard errors) of one fit from guess; reported: with
+    the search of other minima after it."""
     try:
         result = fitter.run(guess=guess, check=check)
+        if reported:
+            result = explore_minima(fitter, [r.readings.stacked() for r in fitter.records], result)
     except GGFitError as exc:
         return "refused: " + str(exc).split(";")[0][:60], np.nan
     distance = float(np.max(np.abs(result.params[:9] - reference.params[:9]) / reference.stderr[:9]))
@@ -57,11 +65,28 @@ def main():
     parser.add_argument("--no-check", action="store_true", help="skip the observability test at the guess")
     parser.add_argument("--no-restart", action="store_true",
                         help="no second start from zero (FitOptions.restart_from_zero)")
+    parser.add_argument("--reported", action="store_true",
+                        help="each start raw (no restarts) beside the fit as reported (restarts and multistart)")
     args = parser.parse_args()
     case = CASES["I"]
     record, _ = observe(ACTUAL, case, ("sun",), seed=1)
     starts = wide_starts(args.starts, args.seed)
     for method in args.methods.split(","):
+        if args.reported:
+            raw = fit_observations([case], [record], ("sun",), FitOptions(method=method, restart_from_zero=False))
+            full = fit_observations([case], [record], ("sun",), FitOptions(method=method))
+            reference = full.run()
+            kinds = collections.Counter()
+            for guess in starts:
+                kind_raw, d_raw = outcome(raw, guess, reference, not args.no_check)
+                kind, distance = outcome(full, guess, reference, not args.no_check, reported=True)
+                kinds["raw " + kind_raw] += 1
+                kinds[kind] += 1
+                print(f"{method:<20}raw: {kind_raw[:40]:<42}{d_raw:10.3g}   reported: {kind[:40]:<42}{distance:10.3g}",
+                      flush=True)
+            print(f"{method}: reported result is the optimum in {kinds['reached']}/{args.starts}; the raw basin "
+                  f"(no restarts) in {kinds['raw reached']}/{args.starts}; {dict(kinds)}", flush=True)
+            continue
         options = FitOptions(method=method, restart_from_zero=not args.no_restart)
         fitter = fit_observations([case], [record], ("sun",), options)
         reference = fitter.run()

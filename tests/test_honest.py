@@ -139,3 +139,16 @@ def test_the_weakest_direction_is_read_from_the_warning_at_the_guess():
     assert weakest_direction(at_guess) == pytest.approx(7.0, rel=1e-2)
     assert weakest_direction(weak_geometry_warnings(cov, ALL_NINE, "at the solution")) == 0.0
     assert weakest_direction(["d_1 = 4 m is beyond what the satellite could have"]) == 0.0
+
+
+def test_starts_on_request_find_case_one_unique(tmp_path):
+    """Case I, seed 1, --starts 4: the ends cluster at the fit's own minimum; one minimum, status unchanged."""
+    from ggfit.cli import main
+
+    out = tmp_path / "fit.json"
+    code = main(["fit", "--case", "I", "--seed", "1", "--no-consider", "--edit-sigma", "off", "--starts", "4",
+                 "--json", str(out)])
+    data = json.loads(out.read_text())
+    assert code == 0 and data["status"] == "converged"
+    assert data["multistart"]["starts"] == 4 and len(data["minima"]) == 1
+    assert data["minima"][0]["distance_se"] < 1e-2
