@@ -17,14 +17,16 @@ def _weak(result) -> list[str]:
 def test_weak_geometry_warns_near_the_orbit_normal(gamma_deg):
     """Sun 5 and 10 deg from the orbit normal (node 90 - gamma, sun longitude 0), seed 2: alpha_3's
     Cramer-Rao sd at the guess is 21 and 8.7 deg (threshold 3 deg); the warning names it and a weak
-    direction, kept whichever start the reported fit comes from. The fit is never plainly converged there:
-    undetermined (beyond the satellite's values, or weak at the solution), ambiguous, or failed."""
+    direction, kept whichever start the reported fit comes from. The weakest direction (8.5 and 2.9 thresholds)
+    calls for the search of other minima; a fit that then ends plainly converged is within a degree of the truth
+    (the single start from zero wandered to d_3 of 15-140 m, degrees off)."""
     case = with_geometry(CASES["I"], node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
     result = twin_fit(case, seed=2).result
     weak = [w for w in result.extra["warnings"] if "weak geometry at the guess" in w]
     assert len(weak) == 1 and "alpha_3" in weak[0] and "deg (> 3 deg)" in weak[0] and "weak directions: " in weak[0]
-    assert not result.converged and (result.undetermined or result.ambiguous or not result.solved)
     assert "multistart" in result.extra
+    if result.converged:
+        assert max(result.attitude_error_deg["max"].values()) < 1.0
 
 
 @pytest.mark.parametrize("name", ["I", "II", "III", "IV"])
