@@ -7,8 +7,8 @@ within 0.1 standard error of the same method's fit from zero; a "false converged
 "converged" status that does not reach it (within 1 standard error). Refused starts (not
 observable at the guess) and failures are counted apart.
 
-With --reported, each start is fitted twice: raw (one start, no restarts) and as a fit reports it (the
-restarts, then the search of other minima when the fit is weak: multistart.explore_minima); the reported
+With --reported, each start is fitted twice: raw (one start, no retries) and as a fit reports it (the
+retries, then the search of other minima when the fit is weak: multistart.explore_minima); the reported
 result "is the optimum" when it lies within 0.1 standard error of the fit from zero.
 
     PYTHONPATH=. python benchmarks/wide_starts.py [--starts 30] [--seed 14]
@@ -22,10 +22,11 @@ import numpy as np
 
 from ggfit.estimation.fit import FitOptions
 from ggfit.estimation.multistart import explore_minima
+from ggfit.estimation.retries import DEFAULT_RETRIES
 from ggfit.experiment.twin import fit_observations
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
-from ggfit.simulation.observe import observe
+from ggfit.simulation.observe import simulate_record
 from ggfit.support.errors import GGFitError
 
 ALPHA_DEG, D_M, M_WBM = 5.0, 1.0, 3e-5  # issue 14's wide box, per component
@@ -64,16 +65,16 @@ def main():
     parser.add_argument("--methods", default="multiple-shooting,quasilinearization")
     parser.add_argument("--no-check", action="store_true", help="skip the observability test at the guess")
     parser.add_argument("--no-restart", action="store_true",
-                        help="no second start from zero (FitOptions.restart_from_zero)")
+                        help="no retry after a failed start (FitOptions(retries=()))")
     parser.add_argument("--reported", action="store_true",
-                        help="each start raw (no restarts) beside the fit as reported (restarts and multistart)")
+                        help="each start raw (no retries) beside the fit as reported (retries and multistart)")
     args = parser.parse_args()
     case = CASES["I"]
-    record, _ = observe(ACTUAL, case, ("sun",), seed=1)
+    record, _ = simulate_record(ACTUAL, case, ("sun",), seed=1)
     starts = wide_starts(args.starts, args.seed)
     for method in args.methods.split(","):
         if args.reported:
-            raw = fit_observations([case], [record], ("sun",), FitOptions(method=method, restart_from_zero=False))
+            raw = fit_observations([case], [record], ("sun",), FitOptions(method=method, retries=()))
             full = fit_observations([case], [record], ("sun",), FitOptions(method=method))
             reference = full.run()
             kinds = collections.Counter()
@@ -85,9 +86,9 @@ def main():
                 print(f"{method:<20}raw: {kind_raw[:40]:<42}{d_raw:10.3g}   reported: {kind[:40]:<42}{distance:10.3g}",
                       flush=True)
             print(f"{method}: reported result is the optimum in {kinds['reached']}/{args.starts}; the raw basin "
-                  f"(no restarts) in {kinds['raw reached']}/{args.starts}; {dict(kinds)}", flush=True)
+                  f"(no retries) in {kinds['raw reached']}/{args.starts}; {dict(kinds)}", flush=True)
             continue
-        options = FitOptions(method=method, restart_from_zero=not args.no_restart)
+        options = FitOptions(method=method, retries=() if args.no_restart else DEFAULT_RETRIES)
         fitter = fit_observations([case], [record], ("sun",), options)
         reference = fitter.run()
         kinds = collections.Counter()

@@ -10,7 +10,7 @@ from ggfit.model.cases import CASES, with_geometry
 
 
 def _weak(result) -> list[str]:
-    return [w for w in result.extra["warnings"] if w.startswith("weak geometry")]
+    return [w for w in result.warnings if w.startswith("weak geometry")]
 
 
 @pytest.mark.parametrize("gamma_deg", [5.0, 10.0])
@@ -22,9 +22,9 @@ def test_weak_geometry_warns_near_the_orbit_normal(gamma_deg):
     (the single start from zero wandered to d_3 of 15-140 m, degrees off)."""
     case = with_geometry(CASES["I"], node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
     result = twin_fit(case, seed=2).result
-    weak = [w for w in result.extra["warnings"] if "weak geometry at the guess" in w]
+    weak = [w for w in result.warnings if "weak geometry at the guess" in w]
     assert len(weak) == 1 and "alpha_3" in weak[0] and "deg (> 3 deg)" in weak[0] and "weak directions: " in weak[0]
-    assert "multistart" in result.extra
+    assert result.multistart is not None
     if result.converged:
         assert max(result.attitude_error_deg["max"].values()) < 1.0
 

@@ -104,10 +104,10 @@ def test_a_bending_truth_leaves_correlated_residuals(bending):
     options = FitOptions(unknowns=parse_unknowns("alpha,m"))
     result = twin_fit(CASES["II"], ("sun",), options, seed=1, physics=truth_physics(bending),
                       edit_sigma=3.0).result
-    test = result.extra["residual_tests"][0]
+    test = result.residual_tests[0]
     assert bool(test.flagged) is bending
     assert test.chi2_p > FLAG_P
-    assert any("structure the noise does not explain" in w for w in result.extra["warnings"]) is bending
+    assert any("structure the noise does not explain" in w for w in result.warnings) is bending
 
 
 def test_node_85_fit_is_undetermined_not_converged(tmp_path):

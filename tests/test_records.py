@@ -78,6 +78,32 @@ def test_residual_csv_and_statistics(fits):
     assert rms == pytest.approx(next(s for s in stats if s["head"] == 1)["rms_deg"], rel=1e-5)
 
 
+def test_residual_csv_is_sorted_by_time_with_observed_computed_and_sigma(fits):
+    out, t_outlier, d = fits
+    lines = (d / "res.csv").read_text().splitlines()
+    assert lines[0].split(",") == ["time_s", "instrument", "head", "component", "observed_deg", "computed_deg",
+                                   "o_minus_c_deg", "sigma_deg", "normalized", "edited", "reason"]
+    rows = list(csv.DictReader(lines))
+    times = np.array([float(r["time_s"]) for r in rows])
+    assert np.all(np.diff(times) >= 0.0) and len({r["head"] for r in rows}) > 1
+    for r in rows:
+        oc = float(r["o_minus_c_deg"])
+        assert float(r["observed_deg"]) - float(r["computed_deg"]) == pytest.approx(oc, abs=2e-6)  # deg, 6 decimals
+        assert float(r["normalized"]) * float(r["sigma_deg"]) == pytest.approx(oc, abs=1e-5, rel=1e-5)
+    edited = [r for r in rows if r["edited"] == "1"]
+    assert len(edited) == 1 and float(edited[0]["time_s"]) == pytest.approx(t_outlier)
+    assert edited[0]["reason"].startswith("|normalized| > 3 x RMS = ") and all(not r["reason"] for r in rows
+                                                                              if r["edited"] == "0")
+    stats = out["edited"]["residuals"][0]["statistics"]
+    for s in stats:
+        kept = [float(r["o_minus_c_deg"]) for r in rows
+                if r["instrument"] == s["instrument"] and r["head"] == str(s["head"]) and r["edited"] == "0"]
+        assert s["mean_deg"] == pytest.approx(np.mean(kept), abs=1e-6)
+        assert s["sigma_deg"] == pytest.approx(np.std(kept, ddof=1), rel=1e-4)
+        assert s["rms_deg"] ** 2 == pytest.approx(s["mean_deg"] ** 2 + s["sigma_deg"] ** 2 * (len(kept) - 1)
+                                                  / len(kept), rel=1e-6)
+
+
 def test_fit_json_provenance_covariance_and_schema(fits, tmp_path, capsys):
     out, _, _ = fits
     data = out["clean"]
@@ -119,3 +145,49 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["--version"])
     assert stop.value.code == 0 and capsys.readouterr().out.startswith("ggfit ")
+
+
+def test_report_gives_degrees_of_freedom_and_correlations_above_the_users_threshold(fits, capsys):
+    out, _, d = fits
+    capsys.readouterr()
+    shown = {}
+    for threshold in ("0.05", "0.5", "0.999"):
+        assert main(["fit", "--case", "I", "--observations", str(d / "bad.csv"), "--min-correlation", threshold]) == 0
+        report = capsys.readouterr().out
+        dof = out["edited"]["n_readings"] - out["edited"]["editing"]["edited"] - len(out["edited"]["unknowns"])
+        assert f"degrees of freedom= {dof} " in report
+        section = report.split("[[Correlations]]")[1].split("[[")[0]
+        assert f"(|C| >= {float(threshold):g})" in section
+        values = [abs(float(line.split("=")[1])) for line in section.splitlines() if "C(" in line]
+        assert all(v >= float(threshold) for v in values)
+        shown[threshold] = len(values)
+    assert shown["0.05"] > shown["0.5"] > shown["0.999"]
+    assert main(["fit", "--case", "I", "--min-correlation", "1.5"]) == 2
+    assert "--min-correlation" in capsys.readouterr().err
+
+
+def test_fit_figure_scales_residuals_to_the_kept_readings_with_a_colour_per_channel(fits):
+    """The 20 deg outlier is clipped to the frame edge and marked; each head and angle has its own colour and legend
+    entry; the fitted attitude carries its 1-sigma band."""
+    from ggfit.estimation.editing import fit_with_editing
+    from ggfit.experiment.plots import fit_figure
+    from ggfit.experiment.twin import fit_observations
+    from ggfit.io.record import read_record
+    from ggfit.model.cases import CASES
+
+    _, _, d = fits
+    result = fit_with_editing(fit_observations([CASES["I"]], [read_record(d / "bad.csv")], ("sun",)))
+    tables = result.residual_tables
+    fig = fit_figure(result, tables, [CASES["I"].orbit.period_s])
+    sun_ax, attitude_ax = fig.axes[0], fig.axes[1]
+    kept = tables[0].o_minus_c_deg[~tables[0].edited]
+    low, high = sun_ax.get_ylim()
+    assert low <= kept.min() and kept.max() <= high and high - low < 3.0 * np.ptp(kept)  # not the 20 deg outlier
+    labels = [line.get_label() for line in sun_ax.get_lines()]
+    channels = {(h, c) for h, c in zip(tables[0].head.tolist(), tables[0].component.tolist())}
+    assert sum(label.startswith("head ") for label in labels) == len(channels) > 2
+    colours = {line.get_color() for line in sun_ax.get_lines() if line.get_label().startswith("head ")}
+    assert len(colours) == len(channels)
+    clipped = next(line for line in sun_ax.get_lines() if line.get_label().startswith("edited, beyond the frame"))
+    assert np.all(np.isin(clipped.get_ydata(), (low, high)))
+    assert sum(c.get_label() == "1-sigma" for c in attitude_ax.collections) == 1

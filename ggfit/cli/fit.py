@@ -6,15 +6,18 @@ import sys
 from pathlib import Path
 
 from ggfit.cli._arguments import (
+    aem_arguments,
+    aem_options,
     bending_argument,
     case_argument,
     check_outputs,
     command,
+    float_in,
     input_paths,
+    physics_of,
     positive_float,
     positive_int,
     record_arguments,
-    truth_physics,
     truth_satellite_argument,
     unknowns_arguments,
     write_json,
@@ -34,7 +37,7 @@ def add_fit(subparsers) -> None:
         p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)"
     )
     record_arguments(
-        p, "sun", "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
+        p, None, "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
     )
     bending_argument(p)
     truth_satellite_argument(p)
@@ -63,9 +66,12 @@ def add_fit(subparsers) -> None:
     p.add_argument("--aem", metavar="PATH",
                    help="write the fitted attitude over the data span as a CCSDS AEM (KVN, 3-2-1 Euler angles of "
                    "SC_BODY_1 from LVLH, UTC); needs a record with an epoch")
+    aem_arguments(p)
     p.add_argument("--no-consider", action="store_true",
                    help="skip the consider covariance (the satellite's [tolerances]; the report's 'consider +/-' "
                    "and the JSON's consider block, which predict's default bands use)")
+    p.add_argument("--min-correlation", type=float_in(0.0, 1.0, "|C|"), default=0.5, metavar="C",
+                   help="list the pairs of unknowns whose correlation |C| is at least C in the report; default 0.5")
     p.add_argument("--starts", type=positive_int, default=None, metavar="N",
                    help="also fit from N seeded starts over the plausible values of the unknowns and report every "
                    "distinct minimum of nearly the best cost (status 'ambiguous' if several); default: "
@@ -85,23 +91,26 @@ def _record_limit_arguments(parser) -> None:
                         f"default {MAX_SPAN_ORBITS:g}")
 
 
-def _fit_run(args, cases, instruments, options, edit_sigma) -> pipeline.FitRun:
-    """From --observations (one per case) or simulated (seed + k for record k)."""
+def _fit(args, cases, instruments, options, edit_sigma):
+    """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
+    from ggfit.experiment.twin import read_records, record_fit, twin_fit
     from ggfit.io.dates import record_epoch
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
 
     guess = parse_guess(args.guess, carried(options.unknowns))
     if not args.observations:
-        return pipeline.simulated_fit(cases, instruments, options, args.count, args.seed, args.variance,
-                                      truth_physics(args), edit_sigma, guess,
-                                      config.resolve_satellite(args.truth_satellite))
+        return twin_fit(cases, instruments or ("sun",), options, args.count, args.seed, args.variance,
+                        physics=physics_of(args), edit_sigma=edit_sigma, guess=guess,
+                        truth=config.resolve_satellite(args.truth_satellite))
     paths = [p for p in args.observations.split(",") if p]
+    if len(paths) != len(cases):
+        raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
     limits = RecordLimits(args.max_readings, args.max_span_orbits)
-    records = pipeline.checked_records(paths, cases, instruments, options, limits)
+    records, texts = read_records(paths, limits)
     if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
-    return pipeline.records_fit(paths, records, cases, instruments, options, edit_sigma, guess)
+    return record_fit(records, cases, instruments, options, edit_sigma, guess, texts, paths, limits)
 
 
 def _run_fit(args) -> int:
@@ -115,43 +124,43 @@ def _run_fit(args) -> int:
     finds several minima of nearly the same cost (ambiguous).
     """
     from ggfit.estimation.editing import parse_edit_sigma
-    from ggfit.experiment.fit_file import fit_json
-    from ggfit.experiment.report import fit_report
     from ggfit.io.residuals import write_residuals_csv
 
     edit_sigma = parse_edit_sigma(args.edit_sigma)
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
-    instruments = parse_instruments(args.instruments)
+    instruments = parse_instruments(args.instruments) if args.instruments else None
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
-    if len(cases) > 1 and options.method != "multiple-shooting":
+    if len(cases) > 1 and not options.method.joint:
         raise GGFitError(
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
     check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
     if args.aem and not args.observations:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
-    run = _fit_run(args, cases, instruments, options, edit_sigma)
+    run = _fit(args, cases, instruments, options, edit_sigma)
     result = run.result
-    print(fit_report(result), file=sys.stderr if args.json == "-" else sys.stdout)
-    provenance = run.provenance(cases, instruments, args.seed, args.observations, args.unknowns, args.initial_state,
-                                args.method, edit_sigma)
-    write_json(args.json, fit_json(result, run.fitter.z_names(), provenance))
+    for note in run.notes:
+        print(f"ggfit: note: {note}", file=sys.stderr)
+    print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
+    provenance = run.provenance(args.seed, args.observations, args.unknowns, args.initial_state, args.method,
+                                edit_sigma, args.truth_satellite)
+    write_json(args.json, run.to_json(provenance))
     if not result.solved:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
     elif not result.converged and not result.poor:
         print(f"ggfit: {result.status}", file=sys.stderr)
     if args.residuals:
-        write_residuals_csv(args.residuals, result.extra["residual_tables"])
+        write_residuals_csv(args.residuals, result.residual_tables, run.epochs)
     if args.aem:
-        write_text(args.aem, run.aem())
+        write_text(args.aem, run.aem(**aem_options(args)))
     if args.plot:
         from ggfit.experiment.plots import save_figure
 
         names = ",".join(case.name for case in cases)
-        fig = run.figure(cases, f"case {names}: {args.method}, {args.initial_state}")
+        fig = run.figure(f"case {names}: {args.method}, {args.initial_state}")
         write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0 if result.converged else 1

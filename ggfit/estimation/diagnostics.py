@@ -19,6 +19,8 @@ import numpy as np
 from ggfit.model.unknowns import UNKNOWNS
 
 WEAK_DIRECTION_TERMS = 3  # the largest components named per weak direction
+TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
+TUMBLING_NOTE = "the guess's own motion tumbles"  # how the fit's warning of a tumbling guess begins
 # An estimate is beyond the satellite when it exceeds the plausible value by more than this many of its standard
 # errors: case I (d_1 sd 3.5 m) puts d_1 at 2.1-2.8 m in 3 of 8 seeds, noise, not a wrong minimum (truth 0.16 m).
 IMPLAUSIBLE_SE = 3.0
@@ -114,4 +116,5 @@ def implausible_warnings(params: np.ndarray, stderr: np.ndarray, selection) -> l
     return out
 
 
-__all__ = ["implausible_warnings", "undetermined_reasons", "weak_geometry_warnings", "weak_unknowns", "weakest_direction"]
+__all__ = ["TUMBLING_DEG", "TUMBLING_NOTE", "implausible_warnings", "undetermined_reasons", "weak_geometry_warnings",
+           "weak_unknowns", "weakest_direction"]

@@ -5,7 +5,7 @@ which removes it from the fit and the covariance), and the fit is repeated, ever
 again against the new fit, until the edited set stops changing. A warm-up fit that is weak is first
 searched for other minima (multistart.py); one that is undetermined or ambiguous is not edited
 (editing cannot tell outliers from a wrong minimum there). The warnings of every pass are kept, each
-earlier pass's labelled.
+earlier pass's labelled. The residuals are then tested per head (residual_tests.py).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ggfit.estimation.fit import FitResult, Fitter
+from ggfit.estimation.fit import Editing, FitResult, Fitter
 from ggfit.estimation.multistart import explore_minima
 from ggfit.estimation.residual_tests import head_tests
 from ggfit.io.residuals import ResidualTable
@@ -39,13 +39,13 @@ def parse_edit_sigma(text: str) -> float | None:
     return k
 
 
-def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited) -> tuple:
+def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited, reason: str = "edited") -> tuple:
     tables = []
     for record, fit, sig_used, mask in zip(fitter.records, result.records, used_sigmas, edited):
         sigmas = record.readings.stacked()[1]
         m = record.readings.count
         normalized = np.asarray(fit.residuals[:m]) * sig_used / sigmas
-        tables.append(ResidualTable.build(record.readings, normalized, mask))
+        tables.append(ResidualTable.build(record.readings, normalized, mask, reason))
     return tuple(tables)
 
 
@@ -54,25 +54,24 @@ def _with_tables(result: FitResult, fitter: Fitter, tables, passes: int, k) -> F
     kept = np.concatenate([t.normalized[~t.edited] for t in tables])
     n_edited = int(sum(np.sum(t.edited) for t in tables))
     nz = result.covariance.shape[0]
-    warnings = list(result.extra.get("warnings", []))
+    warnings = list(result.warnings)
     if n_edited:
         warnings.append(f"{n_edited} reading(s) edited out as outliers (normalized residual above {k:g} x RMS): "
                         "see [[Edited readings]]")
     if n_edited and passes > MAX_EDIT_PASSES:
         warnings.append(f"the edited set still changed after {MAX_EDIT_PASSES} refits")
-    tests = head_tests(tables, nz)
+    tests = tuple(head_tests(tables, nz))
     warnings += [f"residuals of record {t.record} {t.instrument} head {t.head} show structure the noise does not "
                  f"explain: {', '.join(t.flagged)} (a model error?)" for t in tests if t.flagged]
-    extra = {**result.extra, "warnings": warnings, "residual_tables": tables, "residual_tests": tests,
-             "editing": {"edit_sigma": k, "passes": passes, "edited": n_edited}}
-    return replace(result, reduced_chi2=float(kept @ kept) / max(len(kept) - nz, 1), extra=extra)
+    return replace(result, reduced_chi2=float(kept @ kept) / max(len(kept) - nz, 1), warnings=tuple(warnings),
+                   residual_tables=tables, editing=Editing(k, passes, n_edited), residual_tests=tests)
 
 
 def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None,
                      values=None) -> FitResult:
     """Fit every reading (the warm-up), then edit at edit_sigma x RMS and refit until the edited set
     settles; edit_sigma None fits every reading once. values: readings (rad) to fit instead of the
-    record's own (one record). The result carries extra["residual_tables"]."""
+    record's own (one record). The result carries its residual_tables and editing."""
     own = [r.readings.stacked() for r in fitter.records]
     if values is not None:
         own[0] = (np.asarray(values, dtype=float), own[0][1])
@@ -80,27 +79,28 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     used = [s for _, s in own]
     progress = Progress("fit: sigma-editing refits", MAX_EDIT_PASSES)
     result = explore_minima(fitter, own, fitter.run(data=own, guess=guess))
-    passes = 0
+    passes, reason = 0, "edited"
     earlier: list = []
     while edit_sigma is not None and passes <= MAX_EDIT_PASSES and not (result.undetermined or result.ambiguous):
         tables = _tables(fitter, result, used, edited)
         kept = np.concatenate([t.normalized[~t.edited] for t in tables])
         limit = edit_sigma * float(np.sqrt(np.mean(kept**2)))
+        reason = f"|normalized| > {edit_sigma:g} x RMS = {limit:.3g}"
         new = [np.abs(t.normalized) > limit for t in tables]
         if all(np.array_equal(a, b) for a, b in zip(new, edited)):
             break
         edited = new
         used = [np.where(mask, s * EDITED_SIGMA_FACTOR, s) for mask, (_, s) in zip(edited, own)]
         label = "the warm-up fit of every reading" if passes == 0 else f"editing refit {passes}"
-        earlier += [f"{w} [{label}]" for w in result.extra.get("warnings", ())]
+        earlier += [f"{w} [{label}]" for w in result.warnings]
         passes += 1
         progress.step(passes, f"{int(sum(np.sum(e) for e in edited))} edited")
         result = fitter.run(data=[(v, s) for (v, _), s in zip(own, used)], guess=result.params, check=False)
     progress.finish()
     if edit_sigma is not None and (result.undetermined or result.ambiguous) and not passes:
         earlier.append(f"sigma editing not run: the fit is {result.status.split(':')[0]}")
-    result = replace(result, extra={**result.extra, "warnings": [*earlier, *result.extra.get("warnings", ())]})
-    return _with_tables(result, fitter, _tables(fitter, result, used, edited), passes, edit_sigma)
+    result = replace(result, warnings=(*earlier, *result.warnings))
+    return _with_tables(result, fitter, _tables(fitter, result, used, edited, reason), passes, edit_sigma)
 
 
 __all__ = ["DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "fit_with_editing", "parse_edit_sigma"]

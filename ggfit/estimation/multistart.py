@@ -57,7 +57,7 @@ def is_weak(result: FitResult) -> bool:
     """The fit is weak by the fit's own test: undetermined at the solution; a weak geometry at the guess whose
     weakest direction exceeds SOLUTION_WEAK_FACTOR thresholds; or any weak geometry at the guess and a fit not
     plainly converged (failed, poor)."""
-    warnings = result.extra.get("warnings", ())
+    warnings = result.warnings
     weakest = weakest_direction(warnings)
     weak_guess = any(w.startswith("weak geometry at the guess") for w in warnings)
     return result.undetermined or weakest > SOLUTION_WEAK_FACTOR or (weak_guess and not result.converged)
@@ -127,7 +127,7 @@ def cluster(ends, selection) -> list:
 def explore_minima(fitter: Fitter, data, result: FitResult, starts: int | None = None) -> FitResult:
     """The result after `starts` seeded starts (default FitOptions.starts, or AUTO_STARTS when the fit is weak;
     none when neither): the lowest-cost minimum refitted in full if it is not the result's own, and the distinct
-    minima within the chi-square threshold of it in extra["minima"]; more than one makes the status "ambiguous".
+    minima within the chi-square threshold of it in `minima`; more than one makes the status "ambiguous".
     data: [(values, sigmas)] per record, as Fitter.run takes them."""
     n = fitter.options.starts if starts is None else starts
     if not n and is_weak(result):
@@ -154,8 +154,8 @@ def explore_minima(fitter: Fitter, data, result: FitResult, starts: int | None =
         if refit.solved and refit.cost <= best.cost * (1.0 + 1e-6) + 1e-9:
             note = (f"multistart: the lowest minimum of {n} starts has cost {best.cost:.6g} against "
                     f"{result.cost:.6g} of the fit from the guess (status '{result.status}'); kept it")
-            earlier = [f"the fit from the guess (not kept): {w}" for w in result.extra.get("warnings", ())]
-            result = replace(refit, extra={**refit.extra, "warnings": [*earlier, note, *refit.extra["warnings"]]})
+            earlier = [f"the fit from the guess (not kept): {w}" for w in result.warnings]
+            result = replace(refit, warnings=(*earlier, note, *refit.warnings))
     minima = [Minimum(e.params, e.cost, e.status, c, _distance(best, e.params, selection), e.stderr)
               for e, c in kept]
     result = _noted(result, n, len(converged) - (own is not None), minima, groups)
@@ -167,11 +167,10 @@ def explore_minima(fitter: Fitter, data, result: FitResult, starts: int | None =
 
 def _noted(result: FitResult, n: int, n_converged: int, minima, groups) -> FitResult:
     info = {"starts": n, "converged": n_converged, "distinct": len(groups), "within_threshold": len(minima)}
-    warnings = list(result.extra.get("warnings", ()))
-    warnings.append(f"multistart: {n} seeded starts over the plausible box, {n_converged} converged to "
-                    f"{len(groups)} distinct minima, {len(minima)} within the chi-square threshold of the best")
-    minima_json = [m.to_json(result.selection) for m in minima]
-    return replace(result, extra={**result.extra, "warnings": warnings, "multistart": info, "minima": minima_json})
+    note = (f"multistart: {n} seeded starts over the plausible box, {n_converged} converged to {len(groups)} distinct "
+            f"minima, {len(minima)} within the chi-square threshold of the best")
+    minima_json = tuple(m.to_json(result.selection) for m in minima)
+    return replace(result, warnings=(*result.warnings, note), multistart=info, minima=minima_json)
 
 
 __all__ = ["AUTO_STARTS", "DELTA_CHI2_LEVEL", "SAME_MINIMUM_SE", "Minimum", "cluster", "explore_minima", "is_weak",

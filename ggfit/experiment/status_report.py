@@ -12,17 +12,17 @@ def status_lines(result: FitResult) -> list[str]:
     lines = []
     if result.undetermined:
         lines.append("[[Undetermined]] the readings do not fix: " + result.status.partition(": ")[2])
-        lines += [f"    {w}" for w in result.extra.get("warnings", ()) if w.startswith("weak geometry")]
-    minima = result.extra.get("minima", [])
-    if len(minima) > 1 or (minima and "multistart" in result.extra):
-        info = result.extra.get("multistart", {})
+        lines += [f"    {w}" for w in result.warnings if w.startswith("weak geometry")]
+    minima = result.minima
+    if minima and result.multistart is not None:
+        info = result.multistart
         lines.append(f"[[Minima]] {info.get('starts', '?')} seeded starts, {info.get('converged', '?')} converged; "
                      "distinct minima within the chi-square threshold of the best")
         for k, m in enumerate(minima, start=1):
             values = ", ".join(f"{n} {v:.4g} {m['units'][n]}" for n, v in m["parameters"].items())
             lines.append(f"    {k}: chi-square {m['chi_square']:.4f} ({m['starts']} start(s), {m['distance_se']:.3g} "
                          f"se from the best): {values}")
-    tests = result.extra.get("residual_tests", ())
+    tests = result.residual_tests
     if tests:
         lines.append(f"[[Residual tests]] (kept readings; flagged when p < {FLAG_P:g})")
         lines.append("    record instrument head  count  red. chi2  p(chi2)   lag-1  p(lag-1)  p(runs)  flagged")
