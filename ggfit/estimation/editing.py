@@ -79,6 +79,7 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     used = [s for _, s in own]
     progress = Progress("fit: sigma-editing refits", MAX_EDIT_PASSES)
     result = explore_minima(fitter, own, fitter.run(data=own, guess=guess))
+    searched = result  # the search of other minima is made on every reading, before any editing
     passes, reason = 0, "edited"
     earlier: list = []
     while edit_sigma is not None and passes <= MAX_EDIT_PASSES and not (result.undetermined or result.ambiguous):
@@ -99,7 +100,8 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     progress.finish()
     if edit_sigma is not None and (result.undetermined or result.ambiguous) and not passes:
         earlier.append(f"sigma editing not run: the fit is {result.status.split(':')[0]}")
-    result = replace(result, warnings=(*earlier, *result.warnings))
+    result = replace(result, warnings=(*earlier, *result.warnings), multistart=searched.multistart,
+                     minima=searched.minima)
     return _with_tables(result, fitter, _tables(fitter, result, used, edited, reason), passes, edit_sigma)
 
 
