@@ -16,16 +16,15 @@ from ggfit.experiment.pipeline import observed_record, prediction_case
 from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times
 from ggfit.experiment.predict import predict as predict_fitted
 from ggfit.experiment.twin import TwinFit, read_records, record_fit, twin_fit
-from ggfit.io import config
+from ggfit.io import checks, config
+from ggfit.io.checks import labelled
 from ggfit.io.dates import case_at_epoch
-from ggfit.io.ephemeris import parse_epoch_utc
 from ggfit.io.record import ObservationRecord
 from ggfit.io.record_checks import RecordLimits
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
-from ggfit.model.instruments import INSTRUMENTS, parse_instruments
+from ggfit.model.instruments import PAPER_INSTRUMENTS
 from ggfit.model.satellite import ACTUAL
-from ggfit.model.unknowns import parse_unknowns
 from ggfit.support.errors import GGFitError
 
 
@@ -51,20 +50,24 @@ class Predicted:
 
 
 def _instruments(instruments) -> tuple:
-    return parse_instruments(instruments) if isinstance(instruments, str) else tuple(instruments)
+    return labelled("instruments", checks.instruments, instruments)
 
 
 def _options(unknowns, method: str, initial_state: str, consider: bool, starts: int = 0) -> FitOptions:
-    selection = parse_unknowns(unknowns) if isinstance(unknowns, str) else tuple(unknowns)
-    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, consider=consider,
-                      starts=starts)
+    selection = labelled("unknowns", checks.unknowns, unknowns)
+    starts = 0 if not starts else labelled("starts", checks.positive_int, starts)
+    return FitOptions(method=method, unknowns=selection, initial_state=initial_state,
+                      consider=labelled("consider", checks.flag, consider), starts=starts)
 
 
-def observe(case="I", instruments=tuple(INSTRUMENTS), seed: int = 1, count: int = MAX_OBSERVATIONS,
+def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
             epoch: str | None = None, satellite=ACTUAL) -> ObservationRecord:
     """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it;
-    epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date)."""
-    when = parse_epoch_utc(epoch) if epoch else None
+    epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date); satellite: a Satellite,
+    or a Table 1 preset's name or a TOML file, as --satellite takes it."""
+    seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
+    when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
+    satellite = config.resolve_satellite(satellite) if isinstance(satellite, str) else satellite
     geometry = case_at_epoch(case if isinstance(case, Case) else config.resolve_case(case), when)
     return observed_record(satellite, geometry, _instruments(instruments), seed, count, epoch=when)[0]
 
@@ -77,8 +80,13 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     with seed and count), as `ggfit fit` does. case: the record's geometry (default the case its header
     names); instruments: the readings to fit (default the record's own, its header; sun when simulated);
     edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py);
-    limits: the sizes a record may have (record_checks.py); starts: seeded starts over the plausible values
-    (multistart.py; 0: only when the fit is weak). A record is checked as the command checks it."""
+    limits: the sizes a record may have (record_checks.py), of a simulated record too; starts: seeded starts over
+    the plausible values (multistart.py; 0: only when the fit is weak). A record and the values are checked as the
+    command checks them (io.checks)."""
+    edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
+    seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
+    if not isinstance(limits, RecordLimits):
+        raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
     options = _options(unknowns, method, initial_state, consider, starts)
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
         (record,), sources = read_records([record_or_case], limits)
@@ -88,7 +96,7 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     else:
         geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
         chosen = ("sun",) if instruments is None else _instruments(instruments)
-        return twin_fit([geometry], chosen, options, count, seed, edit_sigma=edit_sigma)
+        return twin_fit([geometry], chosen, options, count, seed, edit_sigma=edit_sigma, limits=limits)
     name = case or record.metadata.get("case")
     if name is None:
         raise GGFitError("the record's header names no case: give case=")
@@ -103,6 +111,8 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
     record's epoch; a case given is moved to that epoch too); bands: True (consider when the fit has it,
     else noise), "consider", "noise" or False. Compared with the truth (Table 1 actual, or the fit JSON's truth
     satellite) only when ggfit simulated the fit's record; a fit of a record of one's own has none."""
+    hours = labelled("hours", checks.hours, hours)
+    points_per_orbit = labelled("points_per_orbit", checks.points_per_orbit, points_per_orbit)
     if isinstance(fitted, TwinFit):
         satellite, truth = FittedSatellite.from_result(fitted.result), "actual" if fitted.truths is not None else None
     else:

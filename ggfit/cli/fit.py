@@ -12,6 +12,7 @@ from ggfit.cli._arguments import (
     case_argument,
     check_outputs,
     command,
+    edit_sigma,
     float_in,
     input_paths,
     physics_of,
@@ -23,7 +24,7 @@ from ggfit.cli._arguments import (
     write_json,
 )
 from ggfit.experiment import pipeline
-from ggfit.io import config
+from ggfit.io import checks, config
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
@@ -76,7 +77,7 @@ def add_fit(subparsers) -> None:
                    help="also fit from N seeded starts over the plausible values of the unknowns and report every "
                    "distinct minimum of nearly the best cost (status 'ambiguous' if several); default: "
                    "8 starts only when the geometry is weak or the fit undetermined")
-    p.add_argument("--edit-sigma", default="3", metavar="K|off",
+    p.add_argument("--edit-sigma", type=edit_sigma, default="3", metavar="K|off",
                    help="edit out readings whose normalized residual exceeds K x RMS after a warm-up fit, refitting "
                    "until the edited set settles; off fits every reading; default 3")
 
@@ -98,15 +99,15 @@ def _fit(args, cases, instruments, options, edit_sigma):
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
 
-    guess = parse_guess(args.guess, carried(options.unknowns))
-    if not args.observations:
+    guess = checks.guess(parse_guess(args.guess, carried(options.unknowns)), "--guess")
+    limits = RecordLimits(args.max_readings, args.max_span_orbits)
+    if args.observations is None:
         return twin_fit(cases, instruments or ("sun",), options, args.count, args.seed, args.variance,
                         physics=physics_of(args), edit_sigma=edit_sigma, guess=guess,
-                        truth=config.resolve_satellite(args.truth_satellite))
+                        truth=config.resolve_satellite(args.truth_satellite), limits=limits)
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
-    limits = RecordLimits(args.max_readings, args.max_span_orbits)
     records, texts = read_records(paths, limits)
     if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
@@ -123,10 +124,9 @@ def _run_fit(args) -> int:
     values the readings do not determine (beyond the satellite's, or a weak geometry at the solution) or
     finds several minima of nearly the same cost (ambiguous).
     """
-    from ggfit.estimation.editing import parse_edit_sigma
     from ggfit.io.residuals import write_residuals_csv
 
-    edit_sigma = parse_edit_sigma(args.edit_sigma)
+    edit_sigma = args.edit_sigma
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
@@ -138,7 +138,7 @@ def _run_fit(args) -> int:
             "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
         )
     check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
-    if args.aem and not args.observations:
+    if args.aem and args.observations is None:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
     run = _fit(args, cases, instruments, options, edit_sigma)
     result = run.result

@@ -126,7 +126,7 @@ def _residual_panel(ax, tables, periods_s, name: str) -> None:
         ax.axhspan(-sd, sd, color="0.9", lw=0, zorder=0, label=f"+-1 sigma of a reading (median, {sd:.2g} deg)")
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.set_ylim(low, high)
-    ax.set_ylabel(f"{name} O-C (deg)")
+    ax.set_ylabel(f"{name} O-C ({'nT' if name == 'magnetometer' else 'deg'})")  # nT in the deg columns
     ax.grid(True, lw=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="x-small", borderaxespad=0.0)
 

@@ -1,8 +1,9 @@
 """The observation record: a CSV of instrument readings with a commented header.
 
 One row per reading; angles in deg and variances in deg^2 in the file and in this record's
-arrays (the names say so). Which instruments, heads, counts and values a row may hold is
-the instrument registry's (`instruments.INSTRUMENTS`).
+arrays (the names say so), but for the magnetometer: its rows (one per axis, head 1-3) hold nT in the
+angle and count columns and nT^2 in the variance column. Which instruments, heads, counts and values a
+row may hold is the instrument registry's (`instruments.INSTRUMENTS`).
 """
 
 import dataclasses
@@ -13,6 +14,8 @@ import types
 
 import numpy as np
 
+from ggfit.io.dates import EPOCH_KEY
+from ggfit.io.ephemeris import parse_epoch_utc
 from ggfit.model.instruments import INSTRUMENTS
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
@@ -286,7 +289,13 @@ def read_record(path):
             text = stream.read()
     except (OSError, UnicodeDecodeError) as exc:
         raise GGFitError(f"{path}: cannot read: {exc}") from exc
-    return _parse(path, text)
+    record = _parse(path, text)
+    if EPOCH_KEY in record.metadata:
+        try:
+            parse_epoch_utc(record.metadata[EPOCH_KEY])
+        except GGFitError as exc:
+            raise GGFitError(f"{path}: header {EPOCH_KEY}: {exc}") from None
+    return record
 
 
 def _value(value, integer=False):
