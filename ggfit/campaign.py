@@ -39,7 +39,7 @@ import time
 import tomllib
 import zlib
 from collections import Counter
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from urllib.parse import urlsplit
 
@@ -68,6 +68,7 @@ from ggfit.model.unknowns import NAMES, UNKNOWNS, parse_unknowns
 from ggfit.simulation.observe import schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
+from ggfit.support.progress import Progress
 from ggfit.support.runtime import check_interrupted, interrupt_signal
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
@@ -188,21 +189,39 @@ def parse_truths(text: str) -> tuple:
     return tuple(names)
 
 
-_HIDDEN: dict = {}  # per process: N -> perturbed.draw(ASSUMED, N)
+@dataclass
+class Workspace:
+    """What one process keeps between a campaign's fits (`WORKSPACE`; each Dask worker has its own).
+
+    The truths are in the one truth cache (`simulate.TRUTHS`), with their sun vectors and their
+    continuation to the nodes.
+    """
+
+    fitters: dict = field(default_factory=dict)  # (group, readings' layout) -> the built Fitter
+    pilots: dict = field(default_factory=dict)  # (group, pilot seed) -> its estimate (None if it failed)
+    hidden: dict = field(default_factory=dict)  # N -> perturbed.draw(ASSUMED, N), or why it is not physical
+
+    def clear(self) -> None:
+        """Forget everything, as a new process would."""
+        for kept in (self.fitters, self.pilots, self.hidden):
+            kept.clear()
+
+
+WORKSPACE = Workspace()
 
 
 def _hidden(name: str) -> tuple:
     """perturbed.draw(ASSUMED, N), once per process; GGFitError if the draw is not a physical satellite (a nearly
     planar one can draw moments that break the triangle inequality): its fits are rows "refused: ..."."""
-    number = int(name[len(HIDDEN):])
-    if number not in _HIDDEN:
+    number, hidden = int(name[len(HIDDEN):]), WORKSPACE.hidden
+    if number not in hidden:
         try:
-            _HIDDEN[number] = draw(ASSUMED, number)
+            hidden[number] = draw(ASSUMED, number)
         except GGFitError as exc:
-            _HIDDEN[number] = GGFitError(f"truth {name}: the drawn satellite is not physical: {exc}")
-    if isinstance(_HIDDEN[number], GGFitError):
-        raise _HIDDEN[number]
-    return _HIDDEN[number]
+            hidden[number] = GGFitError(f"truth {name}: the drawn satellite is not physical: {exc}")
+    if isinstance(hidden[number], GGFitError):
+        raise hidden[number]
+    return hidden[number]
 
 
 def check_truth_name(name: str) -> None:
@@ -299,36 +318,28 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
     return replace(spec, **{k: v for k, v in given.items() if v is not None})
 
 
-_STATE: dict = {}  # per process: truths, fitters and pilot estimates, by group
-
-
 def _truth(spec: FitSpec, case_name: str):
-    """(truth on the schedule, its sun vectors in the body frame) in one geometry, simulated once per process."""
-    key = ("truth", case_name, spec.count, spec.truth)
-    if key not in _STATE:
-        case, satellite = CASES[case_name], truth_satellite(spec.truth)
-        truth = simulate(satellite, case, schedule(case, spec.count))
-        _STATE[key] = truth, sun_in_body(satellite, case, truth)
-    return _STATE[key]
+    """(truth on the schedule, its sun vectors in the body frame) in one geometry, both from the truth cache."""
+    case, satellite = CASES[case_name], truth_satellite(spec.truth)
+    truth = simulate(satellite, case, schedule(case, spec.count))
+    return truth, sun_in_body(satellite, case, truth)
 
 
 def _truth_at(spec: FitSpec, case_name: str, t_s: np.ndarray) -> np.ndarray:
-    key = ("truth_at", case_name, spec.truth, t_s.tobytes())
-    if key not in _STATE:  # no second settle
-        _STATE[key] = truth_from(_truth(spec, case_name)[0], t_s, truth_satellite(spec.truth), CASES[case_name])
-    return _STATE[key]
+    """The truth at t_s continued from the observed one (no second settle; kept in the truth cache)."""
+    return truth_from(_truth(spec, case_name)[0], t_s, truth_satellite(spec.truth), CASES[case_name])
 
 
 def _fitter(spec: FitSpec, readings) -> Fitter:
     """The group's built fit, reused while the readings have the same times and instruments."""
     layout = tuple((g.key, g.t_s.tobytes()) for r in readings for g in r.groups)
-    key = ("fitter", spec.group, layout)
-    if key not in _STATE:
+    key, fitters = (spec.group, layout), WORKSPACE.fitters
+    if key not in fitters:
         selection = parse_unknowns(spec.unknowns)
         options = FitOptions(unknowns=selection, initial_state=spec.initial_state, consider=spec.consider)
         models = [fitting_model(CASES[name], unknowns=selection) for name in spec.cases]
-        _STATE[key] = Fitter(models, list(readings), options)
-    return _STATE[key]
+        fitters[key] = Fitter(models, list(readings), options)
+    return fitters[key]
 
 
 def _readings(spec: FitSpec, seed: int) -> list:
@@ -345,15 +356,15 @@ def _pilot_estimate(spec: FitSpec):
     """The estimate of the group's first seed, fitted from zero (None if it failed): where the others start."""
     if spec.pilot_seed is None or spec.pilot_seed == spec.seed:
         return None
-    key = ("pilot", spec.group, spec.pilot_seed)
-    if key not in _STATE:
+    key, pilots = (spec.group, spec.pilot_seed), WORKSPACE.pilots
+    if key not in pilots:
         readings = _readings(spec, spec.pilot_seed)
         try:
             result = fit_readings(_fitter(spec, readings), [r.stacked() for r in readings])
-            _STATE[key] = result.params if result.converged else None
+            pilots[key] = result.params if result.converged else None
         except GGFitError:
-            _STATE[key] = None
-    return _STATE[key]
+            pilots[key] = None
+    return pilots[key]
 
 
 def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = None) -> dict:
@@ -372,7 +383,7 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)
     if spec.seed == spec.pilot_seed:
-        _STATE[("pilot", spec.group, spec.seed)] = result.params if result.converged else None
+        WORKSPACE.pilots[(spec.group, spec.seed)] = result.params if result.converged else None
     warnings = result.warnings or ("",)
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
                reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero",
@@ -550,28 +561,18 @@ def _cell(value) -> str:
     return " ".join(str(value).splitlines())  # one line per row
 
 
-class Progress:
-    """One line on stderr: fits done, failures, fits per second, time left."""
+class _Bar:
+    """The campaign's progress line (`Progress`): fits done, failures, fits per second, time left."""
 
-    def __init__(self, total: int, stream=None):
-        self.total, self.done, self.failed = total, 0, 0
-        self.stream = sys.stderr if stream is None else stream
-        self.start = time.perf_counter()
+    def __init__(self, total: int):
+        self.progress, self.done, self.failed = Progress("campaign", total, quiet_s=0.0), 0, 0
 
     def update(self, row: dict) -> None:
         self.done += 1
         self.failed += 0 if int(row.get("converged", 0)) else 1
-        rate = self.done / max(time.perf_counter() - self.start, 1e-9)
-        left = (self.total - self.done) / rate if rate > 0 else math.inf
-        self.stream.write(f"\rcampaign: {self.done}/{self.total} fits, {self.failed} failed, {rate:.2f} fits/s, "
-                          f"{left:.0f} s left ")
-        self.stream.flush()
-
-    def close(self) -> None:
-        """End the line, if one was written."""
-        if self.done:
-            self.stream.write("\n")
-            self.stream.flush()
+        rate = self.done / max(time.perf_counter() - self.progress.start, 1e-9)
+        left = (self.progress.total - self.done) / rate if rate > 0 else math.inf
+        self.progress.step(self.done, f"fits, {self.failed} failed, {rate:.2f} fits/s, {left:.0f} s left")
 
 
 def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int | None = None,
@@ -597,16 +598,13 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
     todo = [f for f in spec.fits() if f.key not in done]
     if limit is not None:
         todo = todo[:limit]
-    bar = Progress(len(todo)) if progress else None
-    try:
+    bar = _Bar(len(todo)) if progress and todo else None
+    with bar.progress if bar is not None else contextlib.nullcontext():  # the line ended, if interrupted too
         if scheduler == "serial":
             for fit in todo:
                 _record(table, bar, fit_row(fit, compile, cache_dir))
         else:
             _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir)
-    finally:  # the progress line ended, whatever stopped the campaign, before anything else is printed
-        if bar is not None:
-            bar.close()
     return table.rows()
 
 

@@ -23,8 +23,6 @@ from ggfit.cli._arguments import (
     unknowns_arguments,
     write_json,
 )
-from ggfit.experiment import pipeline
-from ggfit.io import checks, config
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
@@ -95,6 +93,7 @@ def _record_limit_arguments(parser) -> None:
 def _fit(args, cases, instruments, options, edit_sigma):
     """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
     from ggfit.experiment.twin import read_records, record_fit, twin_fit
+    from ggfit.io import checks, config
     from ggfit.io.dates import record_epoch
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
@@ -124,6 +123,8 @@ def _run_fit(args) -> int:
     values the readings do not determine (beyond the satellite's, or a weak geometry at the solution) or
     finds several minima of nearly the same cost (ambiguous).
     """
+    from ggfit.experiment import pipeline
+    from ggfit.io import config
     from ggfit.io.residuals import write_residuals_csv
 
     edit_sigma = args.edit_sigma

@@ -21,8 +21,6 @@ from ggfit.cli._arguments import (
     truth_satellite_argument,
     write_json,
 )
-from ggfit.experiment.pipeline import satellite_label
-from ggfit.io import config
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
 
@@ -71,8 +69,9 @@ def _run_predict(args) -> int:
     --bands noise its noise covariance) by the variational equations of the steady attitude.
     """
     from ggfit.experiment.fit_file import fit_truth
-    from ggfit.experiment.pipeline import prediction_case
+    from ggfit.experiment.pipeline import prediction_case, satellite_label
     from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
+    from ggfit.io import config
     from ggfit.io.aem import aem_text
 
     check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv, aem=args.aem)

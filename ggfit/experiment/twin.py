@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ggfit.estimation.consider import extended_model
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
@@ -31,7 +30,6 @@ from ggfit.io.record_checks import (
     check_schedule_span,
     check_size_before_reading,
 )
-from ggfit.model import compiled
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.dynamics import N_STATES, Physics, shared_model
@@ -39,7 +37,7 @@ from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import ACTUAL, Satellite
 from ggfit.simulation.integrators import cvodes_propagate
 from ggfit.simulation.observe import read_instruments, simulate_record
-from ggfit.simulation.simulate import Trajectory, cached_states, simulate, states_key, truth_physics
+from ggfit.simulation.simulate import TRUTHS, Trajectory, simulate, truth_physics
 from ggfit.support.arrays import unique_sorted
 from ggfit.support.errors import GGFitError
 
@@ -108,11 +106,11 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
     if t_s[0] < observed.t_s[0]:
         return simulate(satellite, case, t_s, physics=physics).x
     physics = truth_physics() if physics is None else physics
-    model = shared_model(satellite, case, physics)
-    params = np.zeros(model.n_unknowns)
     start = np.searchsorted(observed.t_s, t_s, side="right") - 1
 
     def continued():
+        model = shared_model(satellite, case, physics)
+        params = np.zeros(model.n_unknowns)
         out = np.empty((len(t_s), observed.x.shape[1]))
         for k in unique_sorted(start):
             rows = np.flatnonzero(start == k)
@@ -123,8 +121,9 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
                 out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
         return out
 
-    # kept on disk beside the observed truth (0.1 s of CVODES per warm `ggfit fit`)
-    return cached_states(states_key(model, case, observed.t_s, observed.x, t_s, params), len(t_s), continued)
+    # kept with the observed truth (0.1 s of CVODES per warm `ggfit fit`)
+    key = TRUTHS.key("continued", satellite, case, physics, observed.t_s, observed.x, t_s, code=(__file__,))
+    return TRUTHS.states(key, len(t_s), continued)
 
 
 # --- the chain: observe -> fit -> compare ---------------------------------------------------------
@@ -299,16 +298,6 @@ class TwinFit:
         return f"<pre>{html.escape(self.summary())}</pre>"
 
 
-def _models(cases, options: FitOptions, prepare: bool) -> list:
-    """The fitting models; prepare: start compiling them (and the consider model) in the background."""
-    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
-    for model in models if prepare else ():
-        compiled.prepare(model)
-        if options.consider:  # and the model that carries the considered rows (consider.py)
-            compiled.prepare(extended_model(model))
-    return models
-
-
 def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
              physics: Physics | None = None, edit_sigma: float | None = None, guess=None, check: bool = True,
@@ -328,8 +317,7 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     instruments = tuple(instruments)
     for case in cases if limits is not None else ():
         check_schedule_span(case, count, limits)
-    # a cold cache: gcc compiles the fitting model while the truth is simulated (if it is not already)
-    models = _models(cases, options, prepare=trajectories is None)
+    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
     records, trajectories = observe_truth(cases, instruments, seed, count, truth, physics, variance, trajectories)
     for record, case in zip(records, cases) if limits is not None else ():
         check_record_size(record, f"the simulated record of case {case.name}", case, limits)

@@ -1,4 +1,4 @@
-"""What a running command shares: the interrupt flag (SIGINT, SIGTERM, SIGHUP) and optional progress lines.
+"""What a running command shares: the interrupt flag (SIGINT, SIGTERM, SIGHUP) and its stage boundaries.
 
 IPOPT and CVODES catch an exception raised inside their callbacks, print its traceback and carry
 on or report their own error. So inside `solver_call()` the signal handler only records the
@@ -9,11 +9,10 @@ records and raises `Interrupted`. The command line turns the record into exit 12
 from __future__ import annotations
 
 import contextlib
-import os
 import signal
-import sys
 
-ENV_PROGRESS = "GGFIT_PROGRESS"
+from ggfit.support.progress import stage
+
 _received: list[int] = []
 _in_solver: list[bool] = []
 
@@ -99,9 +98,8 @@ def one_blas_thread():
     return _BLAS[0].limit(limits=1, user_api="blas")
 
 
-def progress(stage: str) -> None:
-    """A stage boundary: `Interrupted` if a signal was recorded (a library may have swallowed it), then one
-    'ggfit: STAGE' line on stderr when GGFIT_PROGRESS=1."""
+def progress(name: str) -> None:
+    """A stage boundary: `Interrupted` if a signal was recorded (a library may have swallowed it), then the
+    stage's line (`support.progress.stage`: 'ggfit: NAME' on stderr when GGFIT_PROGRESS=1)."""
     check_interrupted()
-    if os.environ.get(ENV_PROGRESS) == "1":
-        print(f"ggfit: {stage}", file=sys.stderr, flush=True)
+    stage(name)
