@@ -53,10 +53,11 @@ def _instruments(instruments) -> tuple:
     return labelled("instruments", checks.instruments, instruments)
 
 
-def _options(unknowns, method: str, initial_state: str, consider: bool) -> FitOptions:
+def _options(unknowns, method: str, initial_state: str, consider: bool, starts: int = 0) -> FitOptions:
     selection = labelled("unknowns", checks.unknowns, unknowns)
+    starts = 0 if not starts else labelled("starts", checks.positive_int, starts)
     return FitOptions(method=method, unknowns=selection, initial_state=initial_state,
-                      consider=labelled("consider", checks.flag, consider))
+                      consider=labelled("consider", checks.flag, consider), starts=starts)
 
 
 def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
@@ -73,18 +74,20 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
 
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
-        count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits()) -> TwinFit:
+        count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits(),
+        starts: int = 0) -> TwinFit:
     """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
     with seed and count), as `ggfit fit` does. case: the record's geometry (default the case its header
     names); instruments: the readings to fit (default the record's own, its header; sun when simulated);
     edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py);
-    limits: the sizes a record may have (record_checks.py), of a simulated record too. A record and the values
-    are checked as the command checks them (io.checks)."""
+    limits: the sizes a record may have (record_checks.py), of a simulated record too; starts: seeded starts over
+    the plausible values (multistart.py; 0: only when the fit is weak). A record and the values are checked as the
+    command checks them (io.checks)."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     if not isinstance(limits, RecordLimits):
         raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
-    options = _options(unknowns, method, initial_state, consider)
+    options = _options(unknowns, method, initial_state, consider, starts)
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
         (record,), sources = read_records([record_or_case], limits)
         names = [str(record_or_case)]

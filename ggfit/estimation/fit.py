@@ -27,7 +27,14 @@ from ggfit.estimation.consider import (
     extended_model,
     z_columns,
 )
-from ggfit.estimation.diagnostics import TUMBLING_DEG, TUMBLING_NOTE, implausible_warnings, weak_geometry_warnings
+from ggfit.estimation.diagnostics import (
+    SOLUTION_WEAK_FACTOR,
+    TUMBLING_DEG,
+    TUMBLING_NOTE,
+    implausible_warnings,
+    undetermined_reasons,
+    weak_geometry_warnings,
+)
 from ggfit.estimation.grid import Grid, build_grid
 from ggfit.estimation.measurements import Readings
 from ggfit.estimation.quasilinear import Quasilinearization, single_shooting_function
@@ -52,6 +59,8 @@ ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carrie
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
 POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
 SINGULAR = "failed: singular information at the solution"
+UNDETERMINED = "converged but undetermined"
+AMBIGUOUS = "ambiguous"
 ANGLES = ("roll", "pitch", "yaw")
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
@@ -64,7 +73,9 @@ class FitOptions:
     settings and the discretization of the records, or a key of METHODS (that method's default value);
     unknowns: indices into the table of unknowns; initial_state: "steady" or "free"; prior: Gaussian priors;
     retries: the retry policies (keys of retries.RETRIES) run in turn after a failed start, () for none;
-    consider: also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops).
+    consider: also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops);
+    starts, starts_seed: seeded starts over the plausible box (multistart.py; 0: multistart.AUTO_STARTS when the
+    fit is weak).
     """
 
     method: Method = METHODS["multiple-shooting"]
@@ -73,6 +84,8 @@ class FitOptions:
     prior: Prior = Prior()
     retries: tuple = DEFAULT_RETRIES
     consider: bool = False
+    starts: int = 0
+    starts_seed: int = 1
 
     def __post_init__(self):
         if isinstance(self.method, str):
@@ -135,7 +148,8 @@ class FitResult:
 
     Attributes (SI: rad, m, Wb m, s; z is the fit's vector: the chosen unknowns[, each record's initial state]):
         status: "converged"; "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2);
-            "failed: ..." with the method's words or SINGULAR.
+            "converged but undetermined: ..." (diagnostics.undetermined_reasons); "ambiguous: ..." (several
+            minima, multistart.py); "failed: ..." with the method's words or SINGULAR.
         message: the method's own summary (IPOPT's return status and largest gap, or the iterations).
         method: the method's name (a key of METHODS), with " (joint)" for several records.
         initial_state: "steady" or "free".
@@ -160,6 +174,9 @@ class FitResult:
             "a fresh sweep".
         residual_tables: a ResidualTable per record (with sigma editing, editing.fit_with_editing), else ().
         editing: the Editing of fit_with_editing, else None.
+        multistart: what the search of other minima did (multistart.explore_minima), else None.
+        minima: the distinct minima within its chi-square threshold of the best (JSON dicts), else ().
+        residual_tests: a residual_tests.HeadTest per record, instrument and head (with sigma editing), else ().
     """
 
     status: str
@@ -186,6 +203,9 @@ class FitResult:
     h_from: str = ""
     residual_tables: tuple[ResidualTable, ...] = ()
     editing: Editing | None = None
+    multistart: dict | None = None
+    minima: tuple = ()
+    residual_tests: tuple = ()
 
     @property
     def converged(self) -> bool:
@@ -195,6 +215,22 @@ class FitResult:
     def poor(self) -> bool:
         """The method converged, but the cost is far above what the readings' variances predict."""
         return self.status.startswith("converged but poor")
+
+    @property
+    def undetermined(self) -> bool:
+        """The method converged, but to values beyond the satellite's or with a weak geometry at the solution."""
+        return self.status.startswith(UNDETERMINED)
+
+    @property
+    def ambiguous(self) -> bool:
+        """Several distinct minima of nearly the same cost (multistart.py)."""
+        return self.status.startswith(AMBIGUOUS)
+
+    @property
+    def solved(self) -> bool:
+        """The method reached a minimum (plainly converged, poor, undetermined or ambiguous): estimates and their
+        covariance describe that minimum."""
+        return self.status.startswith("converged") or self.ambiguous
 
     @property
     def singular(self) -> bool:
@@ -511,10 +547,13 @@ class Fitter:
         chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
         reduced_chi2 = chi2 / max(n_read - h.shape[1], 1)
         singular = information_singular(h, self.nominal_scales())
-        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)], singular)
+        reasons = undetermined_reasons(solution.params, cov, self.selection)
+        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)], singular, reasons)
         if status.startswith("converged but poor"):
             warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
         warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
+        if solution.converged:
+            warnings += weak_geometry_warnings(cov, self.selection, "at the solution", SOLUTION_WEAK_FACTOR)
         several = len(self.records) > 1
         result = FitResult(
             status=status,
@@ -537,7 +576,7 @@ class Fitter:
             warnings=tuple(warnings),
             h_from="a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
         )
-        if status == "converged" or result.poor:
+        if status.startswith("converged"):
             result = self._with_uncertainty(result, solution, h, sigmas)
         return result
 
@@ -589,10 +628,12 @@ def extended_records(fitter, rows):
     return selection, records[0].model.n_unknowns, records
 
 
-def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False) -> str:
+def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False, undetermined=()) -> str:
     """"converged" only if the method converged, the information at the solution is not singular (every chosen
     unknown has a positive, finite standard error, and `singular`, the rank test of `information_singular`, is
-    False) and the reduced chi-square is at most POOR_REDUCED_CHI2."""
+    False), the reduced chi-square is at most POOR_REDUCED_CHI2 and there is no reason in `undetermined`
+    (diagnostics.undetermined_reasons: values beyond the satellite's, a weak geometry at the solution), which
+    otherwise give "converged but undetermined: " and the reasons in one line."""
     if not solution.converged:
         return f"failed: {solution.status}"
     sd = np.asarray(chosen_stderr, dtype=float)
@@ -600,6 +641,8 @@ def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool =
         return f"{SINGULAR} (unknowns run off; give a prior or a guess)"
     if not reduced_chi2 <= POOR_REDUCED_CHI2:
         return f"converged but poor: reduced chi-square {reduced_chi2:.3g} > {POOR_REDUCED_CHI2:g}"
+    if undetermined:
+        return f"{UNDETERMINED}: " + "; ".join(undetermined)
     return "converged"
 
 

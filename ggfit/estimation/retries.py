@@ -25,11 +25,11 @@ def restart_from_zero(fitter, result, data, guess, check: bool):
     if result.converged or not np.any(guess):
         return None
     retry = fitter.start(data, np.zeros(fitter.n_params), check)
-    if not retry.converged or (result.poor and result.cost < retry.cost):
+    if not retry.converged or ((result.poor or result.undetermined) and result.cost < retry.cost):
         return result
     note = f"the fit from the guess ended '{result.status}' (cost {result.cost:.6g}); kept the fit from zero"
-    tumbling = [w for w in result.warnings if w.startswith(TUMBLING_NOTE)]
-    return replace(retry, warnings=(*tumbling, note, *retry.warnings))
+    earlier = [w if w.startswith(TUMBLING_NOTE) else f"the fit from the guess: {w}" for w in result.warnings]
+    return replace(retry, warnings=(*earlier, note, *retry.warnings))
 
 
 def rescue_by_baseline(fitter, result, data, guess, check: bool):
@@ -56,7 +56,8 @@ def rescue_by_baseline(fitter, result, data, guess, check: bool):
     ended = "" if start.converged else f", ended '{start.status}'"
     note = (f"multiple shooting from the guess ended '{result.status}'; restarted from the quasilinearization's "
             f"estimate ({start.iterations} iterations of the first record{ended})")
-    return replace(retry, warnings=(note, *retry.warnings))
+    earlier = [f"multiple shooting from the guess: {w}" for w in result.warnings]
+    return replace(retry, warnings=(*earlier, note, *retry.warnings))
 
 
 RETRIES = {RESTART_FROM_ZERO: restart_from_zero, RESCUE_BY_BASELINE: rescue_by_baseline}

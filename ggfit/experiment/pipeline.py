@@ -61,9 +61,10 @@ def observed_record(satellite, case, instruments, seed: int, count: int, varianc
 
 
 def fit_options(method: str, unknowns: str, initial_state: str, prior: str = "", hessian: str = "gauss-newton",
-                max_iter: int | None = None, consider: bool = True) -> FitOptions:
+                max_iter: int | None = None, consider: bool = True, starts: int = 0) -> FitOptions:
     """The FitOptions of `ggfit fit`: unknowns and prior parsed; max_iter bounds IPOPT or the quasilinearization;
-    consider: also the consider covariance (on by default for the command)."""
+    consider: also the consider covariance (on by default for the command); starts: seeded starts (multistart.py,
+    0: only when the fit is weak)."""
     settings = {} if max_iter is None else {"max_iter": max_iter}
     if method == "multiple-shooting":
         settings["hessian"] = hessian  # IPOPT's: the quasilinearization has none
@@ -73,6 +74,7 @@ def fit_options(method: str, unknowns: str, initial_state: str, prior: str = "",
         initial_state=initial_state,
         prior=parse_prior(prior),
         consider=consider,
+        starts=starts,
     )
 
 
