@@ -1,4 +1,4 @@
-"""The consider covariance: what the fit holds fixed but does not know exactly (issue 14, section 1).
+"""The consider covariance: what the fit holds fixed but does not know exactly.
 
 The fit estimates z (the chosen unknowns [, initial states]) with the satellite's other values c held
 at the file's numbers. A value off by dc moves the estimate by S dc, with

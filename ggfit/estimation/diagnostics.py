@@ -1,4 +1,4 @@
-"""Warnings in physical units after a fit (issue 14, section 2): weak geometry and implausible values.
+"""Warnings in physical units after a fit: weak geometry and implausible values.
 
 Thresholds are columns of the table of unknowns (`Unknown.weak_sd`, `Unknown.plausible`, SI). The
 weak geometry is read from the Cramer-Rao covariance at the guess (the fit's observability test)

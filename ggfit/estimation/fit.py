@@ -57,7 +57,7 @@ METHODS = {m.name: m for m in (MultipleShooting(), Quasilinearization())}  # eac
 ALL_NINE = PAPER  # the default: alpha, d, m
 ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carries it)
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
-POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
+POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0)
 SINGULAR = "failed: singular information at the solution"
 UNDETERMINED = "converged but undetermined"
 AMBIGUOUS = "ambiguous"
@@ -502,7 +502,7 @@ class Fitter:
     def starting_nodes(self, guess) -> tuple[list, str | None]:
         """Node states to start from, and a note when they are not the guess's own motion.
 
-        A wide guess (issue 14: alpha 5 deg, m ten times Table 1's) can make the assumed satellite
+        A wide guess (alpha 5 deg, m ten times Table 1's) can make the assumed satellite
         tumble (yaw of hundreds of degrees), and its sensitivities explode: that is the guess's fault,
         not the readings'. Beyond TUMBLING_DEG the nodes start from the zero-guess reference (the
         assumed satellite undisturbed, a trajectory near the readings), and the observability test
@@ -534,7 +534,7 @@ class Fitter:
         """One start of the method from the guess, with its covariance and warnings (no retry)."""
         x_refs, start_note = self.starting_nodes(guess)
         at = guess if start_note is None else np.zeros(self.n_params)
-        kept = None  # multiple shooting: the test at the guess reads IPOPT's first sweep (issue 10)
+        kept = None  # multiple shooting: the test at the guess reads IPOPT's first sweep
         if check and start_note is None:
             kept = self.method.start_jacobians(self.problem, data, guess, x_refs)
         warnings = [] if start_note is None else [start_note]
@@ -649,7 +649,7 @@ def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool =
 def information_singular(h: np.ndarray, scales: np.ndarray) -> bool:
     """The weighted H in nominal scales has a singular value below RANK_TOLERANCE of its largest (the rank test of
     `Fitter.check_observable`, at the solution): a fit whose unknowns ran off to where the readings no longer
-    see them (issue 14: the eleven of `inertia_unknown` from zero, d_1 at -8e10 m with a finite 2.9e14 m stderr)."""
+    see them (the eleven of `inertia_unknown` from zero, d_1 at -8e10 m with a finite 2.9e14 m stderr)."""
     s = np.linalg.svd(h * scales[None, :], compute_uv=False)
     return not (np.all(np.isfinite(s)) and s[-1] >= RANK_TOLERANCE * s[0])
 

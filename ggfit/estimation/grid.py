@@ -27,7 +27,7 @@ class Discretization:
     """How every record is integrated, by either method (the fields both method values share)."""
 
     # one Dormand-Prince 5 step per <= 0.3 rad interval: 9e-5 deg (2e-4 deg damper) from CVODES over five orbits,
-    # in 6 evaluations of the model against 3 RK4 steps' 12 (4e-5 deg; tests/test_physics.py; issue 10)
+    # in 6 evaluations of the model against 3 RK4 steps' 12 (4e-5 deg; tests/test_physics.py)
     scheme: str = "dp5"
     steps_per_interval: int = 1
     settle_orbits: float = 20.0  # unobserved orbits before the data for `steady` (< 0.001 deg transient)

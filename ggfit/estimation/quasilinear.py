@@ -5,7 +5,7 @@ H by finite differences with increments equal to the expected deviations (the no
 the table of unknowns); dz = (H' Q^-1 H)^-1 H' Q^-1 dy. A step that raises the cost is halved
 (up to MAX_HALVINGS times); convergence is claimed only after at least one accepted step, when
 the step is below STEP_STDERR standard errors in every unknown and the cost falls by less than
-STOP_RELATIVE (issue 14: "cost stopped falling" at iteration 0 is not convergence).
+STOP_RELATIVE ("cost stopped falling" at iteration 0 is not convergence).
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ RESCUE_BY_BASELINE = "rescue-by-baseline"
 
 
 def restart_from_zero(fitter, result, data, guess, check: bool):
-    """A second start (issue 14, "a few starts keeping the best cost"): a fit from a nonzero guess that is not
+    """A second start ("a few starts keeping the best cost"): a fit from a nonzero guess that is not
     plainly converged is repeated from zero (the assumed satellite); the lower-cost converged fit is kept, with
     a warning saying which."""
     if result.converged or not np.any(guess):
@@ -33,7 +33,7 @@ def restart_from_zero(fitter, result, data, guess, check: bool):
 
 
 def rescue_by_baseline(fitter, result, data, guess, check: bool):
-    """A third start (issue 14: "the paper's ... estimate as a starting point"): when multiple shooting fails
+    """A third start ("the paper's ... estimate as a starting point"): when multiple shooting fails
     outright, the quasilinearization of the first record runs from the same guess, and multiple shooting is
     repeated from its estimate. Measured: a hidden satellite with 12 deg of yaw (perturbed.draw seed 102, case
     II) failed from zero in 8 of 8 seeds, IPOPT running off to alpha_3 = -52 deg, while the baseline converged in

@@ -66,7 +66,7 @@ class _KeepLast(ca.Callback):
     IPOPT's last Jacobian is at the solution, so the covariance needs no second sweep. The
     sweep of the last point is remembered, so g there (`gaps_callback`) and then its Jacobian
     cost one sweep. The inner function runs on numpy buffers (CasADi's buffer interface) and both
-    callbacks answer through theirs: no CasADi matrices are made or converted per call (issue 10).
+    callbacks answer through theirs: no CasADi matrices are made or converted per call.
     """
 
     def __init__(self, inner: ca.Function):
@@ -289,7 +289,7 @@ class MultipleShooting(Discretization):
 
     hessian: str = "gauss-newton"  # or "exact"
     linear_solver: str = "mumps"
-    mumps_pivot_order: int = 0  # AMD: 50 orbits of data in 0.84x the CPU of MUMPS's choice, 5 the same (issue 10)
+    mumps_pivot_order: int = 0  # AMD: 50 orbits of data in 0.84x the CPU of MUMPS's choice, 5 the same
     max_iter: int = 100
     # IPOPT's tol (dual infeasibility) at REFERENCE_READINGS, scaled by sqrt(readings / REFERENCE_READINGS): the
     # gradient at a given distance from the optimum in standard errors grows as the square root of the readings.
