@@ -133,10 +133,10 @@ class CampaignSpec:
         """Every value checked by the checks the command line and the API use (io.checks), each named."""
         if isinstance(self.truth, str):
             object.__setattr__(self, "truth", parse_truths(self.truth))
-        for name, check in (("cases", lambda v: checks.names(v, "case")),
-                            ("instruments", lambda v: checks.names(v, "instrument set")
+        for name, check in (("cases", lambda v: checks.name_list(v, "case")),
+                            ("instruments", lambda v: checks.name_list(v, "instrument set")
                              if isinstance(v, (list, tuple)) else (v,)),
-                            ("unknowns", lambda v: checks.names(v, "unknown set") if isinstance(v, (list, tuple))
+                            ("unknowns", lambda v: checks.name_list(v, "unknown set") if isinstance(v, (list, tuple))
                              else (v,)),
                             ("seeds", checks.seeds), ("count", checks.count), ("consider", checks.flag)):
             object.__setattr__(self, name, _named(name, check, getattr(self, name)))
@@ -308,7 +308,7 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
     """
     spec = load_spec(path) if path else CampaignSpec()
     given = {
-        "cases": _named("--cases", lambda v: checks.names(v, "case"), cases) if cases is not None else None,
+        "cases": _named("--cases", lambda v: checks.name_list(v, "case"), cases) if cases is not None else None,
         "instruments": tuple(",".join(parse_instruments(s)) for s in instruments) if instruments else None,
         "unknowns": tuple(unknowns) if unknowns else None,
         "seeds": _named("--seeds", checks.seeds, seeds) if seeds is not None else None,

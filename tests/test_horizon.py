@@ -15,7 +15,7 @@ from ggfit.experiment.horizon import (
     horizon_times,
     moving_case,
     node_rate_deg_per_day,
-    truth_states,
+    propagated_truth,
 )
 from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import twin_fit
@@ -107,6 +107,6 @@ def test_the_sweeps_truth_is_the_cvodes_truth_to_a_few_micro_degrees():
     within 1e-4 deg (measured 4e-6 deg over 10 days), far below the 0.1 deg the horizon is judged at."""
     case = moving_case(CASES["I"])
     t = np.linspace(0.0, 86400.0, 97)
-    ours = truth_states(ACTUAL, case, t)
+    ours = propagated_truth(ACTUAL, case, t)
     np.testing.assert_allclose(np.degrees(ours[:, 0:3]), np.degrees(simulate(ACTUAL, case, t).x[:, 0:3]), rtol=0,
                                atol=1e-4)

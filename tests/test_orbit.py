@@ -234,7 +234,7 @@ def test_shadow_on_an_eccentric_orbit():
     for edge in edges:
         assert env.is_sunlit(case, [edge - 1e-3])[0] != env.is_sunlit(case, [edge + 1e-3])[0]
     circular = CASES["I"]
-    assert np.allclose(orbits.shadow_boundaries(circular, 0.0, 3 * circular.orbit.period_s),
+    assert np.allclose(orbits.shadow_crossings(circular, 0.0, 3 * circular.orbit.period_s),
                        env.shadow_boundaries(circular, 0.0, 3 * circular.orbit.period_s), atol=1e-6)
 
 

@@ -192,7 +192,7 @@ def horizon_times(case: Case, days: float, points_per_orbit: int) -> np.ndarray:
     return np.linspace(0.0, days * DAY_S, count)
 
 
-def truth_states(satellite, case: Case, t_s, physics=None, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
+def propagated_truth(satellite, case: Case, t_s, physics=None, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
     """(N, 8) the truth as `simulate` starts it (its equilibrium settle_orbits before t_s[0]) by the predictions' RK4."""
     model = shared_model(satellite, case, truth_physics() if physics is None else physics)
     zero = np.zeros(model.n_unknowns)
@@ -241,7 +241,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
         x = fixed_step_propagate(model, params_equilibrium(model, params), t_start, np.r_[t_start, t], params)[1:]
     error = None
     if truth_satellite is not None:
-        error = angle_error_deg(x, truth_states(truth_satellite, moving, t, physics, settle_orbits))
+        error = angle_error_deg(x, propagated_truth(truth_satellite, moving, t, physics, settle_orbits))
 
     def per_day(values):
         return np.array([np.max(values[day_of == d]) for d in range(n_days)])
@@ -311,5 +311,5 @@ __all__ = [
     "horizon_times",
     "moving_case",
     "node_rate_deg_per_day",
-    "truth_states",
+    "propagated_truth",
 ]

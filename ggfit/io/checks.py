@@ -187,7 +187,7 @@ def seeds(value) -> tuple:
     return tuple(out)
 
 
-def names(value, what: str) -> tuple:
+def name_list(value, what: str) -> tuple:
     """A comma-separated text (or a list of texts) -> its non-empty items; none at all is refused."""
     if isinstance(value, str):
         items = [p.strip() for p in value.split(",")]
@@ -255,6 +255,6 @@ def guess(values, source: str = "guess") -> np.ndarray:
 __all__ = [
     "MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS", "MAX_WORKERS",
     "count",
-    "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments", "int_up_to", "labelled", "names", "points_per_orbit",
+    "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments", "int_up_to", "labelled", "name_list", "points_per_orbit",
     "positive_float", "positive_int", "real", "seed", "seeds", "shown", "unknowns", "whole", "workers",
 ]

@@ -100,7 +100,7 @@ def shadow_arc(case: Case, t_s: float = 0.0):
 def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite enters or leaves the cylindrical shadow."""
     if not case.circular:
-        return orbits.shadow_boundaries(case, t0, t1)
+        return orbits.shadow_crossings(case, t0, t1)
     if case.sun.longitude_rate_deg_per_day != 0.0:
         return _moving_sun_boundaries(case, t0, t1)
     arc = shadow_arc(case)
@@ -148,7 +148,7 @@ def _moving_sun_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
 def is_sunlit(case: Case, t) -> np.ndarray:
     """Hard cylindrical shadow test at times t (s): True where lit."""
     if not case.circular:
-        return orbits.is_sunlit(case, t)
+        return orbits.sunlit_on_orbit(case, t)
     t = np.asarray(t, dtype=float)
     centre, half = _shadow_arcs(case, t)
     u = case.orbit.mean_motion_rad_s * t + math.radians(case.orbit.phase_deg)

@@ -283,13 +283,13 @@ def _lit_margin(source, sun: Sun, t) -> np.ndarray:
     return np.where(along > 0.0, np.maximum(off_axis - c.R_EARTH_M, along), off_axis - c.R_EARTH_M)
 
 
-def is_sunlit(case: Case, t_s) -> np.ndarray:
+def sunlit_on_orbit(case: Case, t_s) -> np.ndarray:
     """Hard cylindrical shadow at the actual position: True where lit."""
     t = np.asarray(t_s, dtype=float)
     return (_lit_margin(source_of(case), case.sun, t.ravel()) > 0.0).reshape(t.shape)
 
 
-def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
+def shadow_crossings(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite crosses the shadow cylinder at its actual position."""
     if not t1 > t0:
         return np.zeros(0)
@@ -331,6 +331,15 @@ def _perifocal_axes(node, inc: float, perigee):
 
 
 __all__ = [
-    "Circular", "Elements", "Ephemeris", "Tle", "frame_and_rate", "is_sunlit", "kepler_eccentric_anomaly",
-    "osculating_orbit", "shadow_boundaries", "source_of", "sun_directions",
+    "Circular",
+    "Elements",
+    "Ephemeris",
+    "Tle",
+    "frame_and_rate",
+    "kepler_eccentric_anomaly",
+    "osculating_orbit",
+    "shadow_crossings",
+    "source_of",
+    "sun_directions",
+    "sunlit_on_orbit",
 ]

@@ -42,7 +42,7 @@ def _chunk(model: Model) -> ca.Function:
     return model.memo.get(("variational_chunk", CHUNK_STEPS), lambda: step.mapaccum("sweep", CHUNK_STEPS, [1, 2], [0, 1]))
 
 
-def schedule(model: Model, t_out, t0: float, max_step_s: float = PREDICTION_STEP_S):
+def step_schedule(model: Model, t_out, t0: float, max_step_s: float = PREDICTION_STEP_S):
     """(step start times, step lengths, lit per step, step count before each output time) of a fixed-step sweep."""
     grid = pieces(model.case, t_out, t0)
     if grid.t[0] != t0:
@@ -62,7 +62,7 @@ def propagate_sensitivity(model: Model, x0, s0, t0: float, t_out, params,
     """(x (N, 8), dx/dp (N, 8, n_p)) at t_out from x0 and dx0/dp = s0 at t0, by RK4 on the variational equations."""
     n_p = model.n_unknowns
     params = np.asarray(params, dtype=float)
-    starts, h, lit, out_steps = schedule(model, t_out, t0, max_step_s)
+    starts, h, lit, out_steps = step_schedule(model, t_out, t0, max_step_s)
     chunk = _chunk(model)
     x = np.asarray(x0, dtype=float)
     s = np.hstack([np.zeros((N_STATES, N_STATES)), np.asarray(s0, dtype=float).reshape(N_STATES, n_p)])
@@ -96,4 +96,4 @@ def steady_sensitivity(model: Model, params, t_s, settle_orbits: float) -> tuple
     return x[1:], d[1:]
 
 
-__all__ = ["CHUNK_STEPS", "propagate_sensitivity", "schedule", "start_jacobian", "steady_sensitivity"]
+__all__ = ["CHUNK_STEPS", "propagate_sensitivity", "start_jacobian", "steady_sensitivity", "step_schedule"]
