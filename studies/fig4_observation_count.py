@@ -181,8 +181,8 @@ def full_run(case: Case, counts) -> FullRun:
             rms.append(None)
             continue
         status.append(r.status)
-        params.append(r.params if r.converged else np.full(N_UNKNOWNS, np.nan))
-        stderr.append(r.stderr if r.converged else np.full(N_UNKNOWNS, np.nan))
+        params.append(r.params if r.solved else np.full(N_UNKNOWNS, np.nan))  # a minimum, weakly determined or not
+        stderr.append(r.stderr if r.solved else np.full(N_UNKNOWNS, np.nan))
         iters.append(r.iterations)
         chi2.append(r.reduced_chi2)
         rms.append(r.attitude_error_deg["rms"])

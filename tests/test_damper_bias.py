@@ -156,7 +156,9 @@ def _equivalent_bias_rad() -> float:
 
 def test_case_one_sun_damper_fit_estimates_the_bias(case_one_fits):
     ten, nine = case_one_fits["ten"], case_one_fits["nine"]
-    assert ten.converged and nine.converged
+    assert ten.converged
+    # The nine cannot hold the spring's bias: they run to a d_1 no satellite could have, and the fit says so.
+    assert nine.solved and nine.undetermined and "d_1" in nine.status
     est, se = ten.params[THETA_DS], ten.stderr[THETA_DS]
     equivalent = _equivalent_bias_rad()
     assert math.degrees(equivalent) == pytest.approx(0.44, abs=0.01)
@@ -172,7 +174,8 @@ def test_case_one_sun_damper_fit_estimates_the_bias(case_one_fits):
 
 def test_default_fit_keeps_nine_unknowns_and_json_keys(tmp_path):
     out, out10 = tmp_path / "fit.json", tmp_path / "fit10.json"
-    assert cli.main(["fit", "--case", "I", "--count", "40", "--instruments", "sun,damper", "--json", str(out)]) == 0
+    # exit 1: with the damper's readings the nine end 'converged but undetermined' (they cannot hold its bias)
+    assert cli.main(["fit", "--case", "I", "--count", "40", "--instruments", "sun,damper", "--json", str(out)]) == 1
     data = json.loads(out.read_text())
     assert len(data["unknowns"]) == 9 and "theta_ds" not in data["unknowns"]
     assert set(data["parameters"]) == set(data["stderr"]) == {"alpha_deg", "d_m", "m_Wbm"}

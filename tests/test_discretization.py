@@ -88,7 +88,7 @@ def test_covariance_from_ipopts_last_jacobian_equals_a_fresh_sweep():
             MODEL, readings, FitOptions(initial_state=initial_state, method=MultipleShooting(settle_orbits=12.0))
         )
         result = fitter.run(check=False)
-        assert result.converged
+        assert result.solved  # 40 readings leave d_1 undetermined (sd about 20 m): a minimum all the same
         assert result.h_from == "IPOPT's last Jacobian"  # the kept path was taken
         h = fitter.jacobian(result.x_nodes, result.params)
         fresh = np.sqrt(np.diag(np.linalg.inv(h.T @ h)))[: len(result.selection)]

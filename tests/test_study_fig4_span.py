@@ -129,7 +129,8 @@ def test_fig4_reduced_change_shrinks_with_n_and_fits_converge(fig4_table):
         assert change[-1] == 0.0
         assert all(b <= 1.1 * a for a, b in itertools.pairwise(change)), change
         assert change[0] > 3 * change[-2], change
-    assert all(c == "converged" for c in _cells(fig4_table, "status")[1:])
+    # every fit reaches a minimum; the smallest N may leave d undetermined, and the status says so
+    assert all(c.startswith("converged") for c in _cells(fig4_table, "status")[1:])
 
 
 @pytest.mark.slow
@@ -138,7 +139,7 @@ def test_data_span_reduced_stderr_falls_about_as_one_over_root_n(span_table):
     with twice the span; the median slope of log stderr against log N lies between -1.2 and -0.4
     (1/sqrt(N) is -0.5; measured -0.76, the steeper unknowns being the correlated d_3, m_1, alpha_3)."""
     lines = [line for line in span_table.splitlines() if line.startswith(("| 1.5 |", "| 3 |"))]
-    assert len(lines) == 2 and all("| converged |" in line for line in lines)
+    assert len(lines) == 2 and all("| converged" in line for line in lines)
     slopes = []
     for name in ("alpha_1", "alpha_2", "alpha_3", "d_1", "d_2", "d_3", "m_1", "m_2", "m_3"):
         cells = _cells(span_table, name)
