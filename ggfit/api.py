@@ -24,7 +24,7 @@ from ggfit.io.record_checks import RecordLimits
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.instruments import PAPER_INSTRUMENTS
-from ggfit.model.satellite import ACTUAL
+from ggfit.model.satellite import ACTUAL, Satellite
 from ggfit.support.errors import GGFitError
 
 
@@ -75,19 +75,23 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
         count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits(),
-        starts: int = 0) -> TwinFit:
+        starts: int = 0, satellite="assumed") -> TwinFit:
     """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
     with seed and count), as `ggfit fit` does. case: the record's geometry (default the case its header
     names); instruments: the readings to fit (default the record's own, its header; sun when simulated);
     edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py);
     limits: the sizes a record may have (record_checks.py), of a simulated record too; starts: seeded starts over
-    the plausible values (multistart.py; 0: only when the fit is weak). A record and the values are checked as the
-    command checks them (io.checks)."""
+    the plausible values (multistart.py; 0: only when the fit is weak); satellite: the fitting satellite, to which the
+    unknowns are added (a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it). A record and
+    the values are checked as the command checks them (io.checks)."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     if not isinstance(limits, RecordLimits):
         raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
     options = _options(unknowns, method, initial_state, consider, starts)
+    fitting = config.resolve_satellite(satellite) if isinstance(satellite, (str, Path)) else satellite
+    if not isinstance(fitting, Satellite):
+        raise GGFitError(f"satellite: expected a Satellite, a preset's name or a TOML file, got {checks.shown(satellite)}")
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
         (record,), sources = read_records([record_or_case], limits)
         names = [str(record_or_case)]
@@ -96,13 +100,15 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     else:
         geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
         chosen = ("sun",) if instruments is None else _instruments(instruments)
-        return twin_fit([geometry], chosen, options, count, seed, edit_sigma=edit_sigma, limits=limits)
+        return twin_fit([geometry], chosen, options, count, seed, edit_sigma=edit_sigma, limits=limits,
+                        satellite=fitting)
     name = case or record.metadata.get("case")
     if name is None:
         raise GGFitError("the record's header names no case: give case=")
     geometry = name if isinstance(name, Case) else config.resolve_case(name)
     chosen = None if instruments is None else _instruments(instruments)
-    return record_fit([record], [geometry], chosen, options, edit_sigma, sources=sources, names=names, limits=limits)
+    return record_fit([record], [geometry], chosen, options, edit_sigma, sources=sources, names=names, limits=limits,
+                      satellite=fitting)
 
 
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,

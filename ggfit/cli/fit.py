@@ -40,6 +40,10 @@ def add_fit(subparsers) -> None:
     )
     bending_argument(p)
     truth_satellite_argument(p)
+    p.add_argument("--satellite", default="assumed", metavar="NAME|FILE",
+                   help="the fitting satellite, to which the unknowns are added: a Table 1 preset (assumed, actual) "
+                   "or a TOML file (see 'ggfit template satellite'; its [tolerances] feed the consider analysis); "
+                   "recorded in the fit JSON, which predict and horizon propagate; default assumed")
     p.add_argument("--method", default="multiple-shooting", choices=tuple(METHODS),
                    help="IPOPT on the multiple-shooting problem (default) or the paper's quasilinearization")
     unknowns_arguments(p)
@@ -99,24 +103,25 @@ def _fit(args, cases, instruments, options, edit_sigma):
     from ggfit.model.unknowns import carried, parse_guess
 
     guess = checks.guess(parse_guess(args.guess, carried(options.unknowns)), "--guess")
+    satellite = config.resolve_satellite(args.satellite)
     limits = RecordLimits(args.max_readings, args.max_span_orbits)
     if args.observations is None:
         return twin_fit(cases, instruments or ("sun",), options, args.count, args.seed, args.variance,
                         physics=physics_of(args), edit_sigma=edit_sigma, guess=guess,
-                        truth=config.resolve_satellite(args.truth_satellite), limits=limits)
+                        truth=config.resolve_satellite(args.truth_satellite), limits=limits, satellite=satellite)
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
     records, texts = read_records(paths, limits)
     if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
-    return record_fit(records, cases, instruments, options, edit_sigma, guess, texts, paths, limits)
+    return record_fit(records, cases, instruments, options, edit_sigma, guess, texts, paths, limits, satellite)
 
 
 def _run_fit(args) -> int:
     """estimate the nine unknowns (alpha, d, m) and the attitude from a record
 
-    Fit the assumed satellite of Table 1 plus the unknowns alpha (deg), d (m), m (Wb m) to an
+    Fit the assumed satellite of Table 1 (or --satellite) plus the unknowns alpha (deg), d (m), m (Wb m) to an
     observation record, weighted by the readings' variances. Without --observations the case is
     simulated (truth: Table 1 actual) and the attitude error against the truth is reported. Exit
     status 1 if the fit does not converge, converges but poorly (reduced chi-square above 3), converges to
@@ -147,7 +152,7 @@ def _run_fit(args) -> int:
         print(f"ggfit: note: {note}", file=sys.stderr)
     print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = run.provenance(args.seed, args.observations, args.unknowns, args.initial_state, args.method,
-                                edit_sigma, args.truth_satellite)
+                                edit_sigma, args.truth_satellite, args.satellite)
     write_json(args.json, run.to_json(provenance))
     if not result.solved:
         why = result.status.removeprefix("failed: ")

@@ -676,9 +676,10 @@ def fitting_model(case: Case, satellite: Satellite | None = None, damper_bias: b
     return build_model(ASSUMED if satellite is None else satellite, case, n_params=n_params)
 
 
-def fitting_model_for(case: Case, params) -> Model:
-    """The fitting model that takes this parameter vector (its length names the optional unknowns)."""
-    return fitting_model(case, unknowns=tuple(range(len(params))))
+def fitting_model_for(case: Case, params, satellite: Satellite | None = None) -> Model:
+    """The fitting model of `satellite` (default Table 1 assumed) that takes this parameter vector (its length
+    names the optional unknowns)."""
+    return fitting_model(case, satellite, unknowns=tuple(range(len(params))))
 
 
 __all__ = [

@@ -30,12 +30,13 @@ MODELS = 8  # fitting models kept per process, by geometry and length of params:
 _MODELS: OrderedDict = OrderedDict()
 
 
-def fitting_model_of(case: Case, n_params: int):
-    """`fitting_model_for` a params vector of this length, built once per process for each (case, length)."""
-    key = (case, n_params)
+def fitting_model_of(case: Case, n_params: int, satellite=None):
+    """`fitting_model_for` a params vector of this length on `satellite` (default Table 1 assumed), built once per
+    process for each (case, length, satellite)."""
+    key = (case, n_params, satellite)
     model = _MODELS.get(key)
     if model is None:
-        model = _MODELS[key] = fitting_model_for(case, np.zeros(n_params))
+        model = _MODELS[key] = fitting_model_for(case, np.zeros(n_params), satellite)
         while len(_MODELS) > MODELS:
             _MODELS.popitem(last=False)
     _MODELS.move_to_end(key)
@@ -88,7 +89,7 @@ def steady_bands(case: Case, fitted, t_s, bands: str = "noise", settle_orbits: f
         raise GGFitError(f"bands must be one of {', '.join(BAND_KINDS)}, not {bands!r}")
     params = np.zeros(carried_length(fitted, bands))
     params[: len(fitted.params)] = fitted.params
-    model = fitting_model_of(case, len(params))
+    model = fitting_model_of(case, len(params), getattr(fitted, "satellite", None))
     x, d = steady_sensitivity(model, params, np.asarray(t_s, dtype=float), settle_orbits)
     a = d[:, 0:3, :]
     return SteadyBands(x, a, sigma_from_sensitivity(fitted, a, bands))

@@ -13,6 +13,7 @@ import numpy as np
 
 from ggfit.estimation.fit import FitResult
 from ggfit.io.ephemeris import parse_epoch_utc
+from ggfit.model.satellite import ASSUMED, SATELLITES, Satellite
 from ggfit.model.unknowns import NAMES, UNKNOWNS
 from ggfit.support.errors import GGFitError
 
@@ -61,13 +62,45 @@ def covariance_json(result: FitResult, z_names) -> dict:
             "matrix": np.asarray(result.covariance).tolist()}
 
 
-def fit_json(result: FitResult, z_names, provenance: dict) -> dict:
-    """FitResult.to_json with schema_version, ggfit version, provenance, covariance and residuals."""
+def satellite_name(satellite: Satellite) -> str:
+    """The Table 1 preset's name of a satellite equal to one, else "given"."""
+    return next((name for name, preset in SATELLITES.items() if preset == satellite), "given")
+
+
+def satellite_record(satellite: Satellite, name: str | None = None) -> tuple[dict, str]:
+    """(provenance entries, TOML text) of the fitting satellite: its name (default the preset's, or "given") and
+    the SHA-256 of its TOML text (config.dumps, which parse_satellite reads back equal)."""
+    from ggfit.io.config import dumps
+
+    text = dumps(satellite, "the fitting satellite")
+    return {"satellite": name or satellite_name(satellite), "satellite_sha256": sha256_text(text)}, text
+
+
+def fit_satellite(data: dict) -> Satellite:
+    """The satellite a fit JSON was fitted on: its satellite_toml, checked against the provenance's SHA-256;
+    Table 1 assumed for a fit JSON that records none (written before the fitting satellite was recorded)."""
+    text = data.get("satellite_toml")
+    if text is None:
+        return ASSUMED
+    if not isinstance(text, str):
+        raise GGFitError("satellite_toml: expected the fitting satellite's TOML text")
+    expected = (data.get("provenance") or {}).get("satellite_sha256")
+    if expected is not None and expected != sha256_text(text):
+        raise GGFitError("satellite_toml: its SHA-256 differs from the provenance's satellite_sha256 (edited?)")
+    from ggfit.io.config import parse_satellite
+
+    return parse_satellite(text, "satellite_toml")
+
+
+def fit_json(result: FitResult, z_names, provenance: dict, satellite_toml: str | None = None) -> dict:
+    """FitResult.to_json with schema_version, ggfit version, provenance, the fitting satellite's TOML text,
+    covariance and residuals."""
     tables = result.residual_tables
     return {
         "schema_version": SCHEMA_VERSION,
         "ggfit_version": ggfit_version(),
         "provenance": provenance,
+        **({} if satellite_toml is None else {"satellite_toml": satellite_toml}),
         **result.to_json(),
         "covariance": covariance_json(result, z_names),
         "editing": None if result.editing is None else result.editing.to_json(),
@@ -107,4 +140,7 @@ def check_schema(data: dict) -> None:
                          f"({', '.join(map(str, KNOWN_SCHEMAS))})")
 
 
-__all__ = ["SCHEMA_VERSION", "check_schema", "covariance_json", "fit_epoch", "fit_json", "fit_truth", "ggfit_version", "sha256_text"]
+__all__ = [
+    "SCHEMA_VERSION", "check_schema", "covariance_json", "fit_epoch", "fit_json", "fit_satellite", "fit_truth",
+    "ggfit_version", "satellite_name", "satellite_record", "sha256_text",
+]

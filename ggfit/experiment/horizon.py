@@ -223,7 +223,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
     t_start = float(t[0]) - settle_orbits * moving.orbit.period_s
     params = np.zeros(carried_length(fitted, bands) if bands else len(fitted.params))
     params[: len(fitted.params)] = fitted.params
-    model = fitting_model_of(moving, len(params))
+    model = fitting_model_of(moving, len(params), fitted.satellite)
     sigma = None
     if bands:
         x, sigma = np.empty((len(t), 8)), np.empty((len(t), 3))

@@ -1,6 +1,7 @@
 """Prediction with a fitted satellite (TN D-5592, "Prediction", figures 7-9).
 
-The fitted satellite is the fitting model (Table 1 assumed) with the fitted unknowns. Two ways
+The fitted satellite is the fitting model (the fit's satellite, Table 1 assumed unless the fit names another)
+with the fitted unknowns. Two ways
 to propagate it:
 
 - "steady" (default; the paper's premise that the motion is the steady one set by the
@@ -32,14 +33,14 @@ import numpy as np
 
 from ggfit.estimation.fit import fitting_model_for
 from ggfit.experiment.bands import steady_bands
-from ggfit.experiment.fit_file import check_schema
+from ggfit.experiment.fit_file import check_schema, fit_satellite
 from ggfit.experiment.twin import angle_error_deg
 from ggfit.io.ephemeris import utc_after
 from ggfit.model.cases import ALTITUDE_M, Case
 from ggfit.model.dynamics import N_STATES
 from ggfit.model.equilibrium import params_equilibrium
 from ggfit.model.ground import ground_distance_km, pointing_sigma_deg
-from ggfit.model.satellite import ACTUAL
+from ggfit.model.satellite import ACTUAL, ASSUMED, Satellite
 from ggfit.model.unknowns import NAMES, SCALES, from_json
 from ggfit.simulation.integrators import fixed_step_propagate
 from ggfit.simulation.simulate import SETTLE_ORBITS, simulate
@@ -85,7 +86,7 @@ class Consider:
 @dataclass(frozen=True)
 class FittedSatellite:
     """What prediction needs from a fit, in SI: params (nine, or more with optional unknowns), the chosen
-    unknowns and their covariance."""
+    unknowns and their covariance, and the satellite they were fitted on (the fitting model's)."""
 
     params: np.ndarray
     selection: tuple
@@ -94,6 +95,7 @@ class FittedSatellite:
     final_time_s: float | None = None
     consider: Consider | None = None  # the fit's consider analysis, what the consider bands need
     data_span_s: tuple | None = None  # (first, last) reading time of a one-record fit, s
+    satellite: Satellite = ASSUMED  # the fitting model's satellite, to which the unknowns are added
 
     @classmethod
     def from_result(cls, result) -> FittedSatellite:
@@ -107,6 +109,7 @@ class FittedSatellite:
             float(result.t_s[-1]) if one else None,
             None if result.consider is None else Consider.from_analysis(result.consider, k),
             _span(result.residual_tables[0].time_s) if one and result.residual_tables else None,
+            result.records[0].model.satellite,
         )
 
     @classmethod
@@ -120,6 +123,7 @@ class FittedSatellite:
             corr = np.array(data["correlation"], dtype=float)
             block = data.get("consider")
             consider = None if block is None else Consider.from_json(block, len(selection))
+            satellite = fit_satellite(data)
         except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
@@ -146,6 +150,7 @@ class FittedSatellite:
             data.get("final_time_s"),
             consider,
             span,
+            satellite,
         )
 
 
@@ -183,9 +188,11 @@ def load_fit(path) -> FittedSatellite:
         raise GGFitError(f"{path}: {exc}") from None
 
 
-def steady_attitude(case: Case, params, t_s, settle_orbits: float = SETTLE_ORBITS) -> np.ndarray:
-    """(N, 8) states of the fitting model with params, settled from its equilibrium like the truth."""
-    model = fitting_model_for(case, params)
+def steady_attitude(case: Case, params, t_s, settle_orbits: float = SETTLE_ORBITS,
+                    satellite: Satellite | None = None) -> np.ndarray:
+    """(N, 8) states of the fitting model of `satellite` (default Table 1 assumed) with params, settled from its
+    equilibrium like the truth."""
+    model = fitting_model_for(case, params, satellite)
     t_s = np.asarray(t_s, dtype=float)
     t_start = float(t_s[0]) - settle_orbits * model.period_s
     x = fixed_step_propagate(model, params_equilibrium(model, params), t_start, np.r_[t_start, t_s], params)
@@ -364,8 +371,8 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     for j, i in enumerate(fitted.selection):
         step = np.zeros(len(fitted.params))
         step[i] = SCALES[i]
-        up = steady_attitude(case, fitted.params + step, t_s, settle_orbits)[:, 0:3]
-        down = steady_attitude(case, fitted.params - step, t_s, settle_orbits)[:, 0:3]
+        up = steady_attitude(case, fitted.params + step, t_s, settle_orbits, fitted.satellite)[:, 0:3]
+        down = steady_attitude(case, fitted.params - step, t_s, settle_orbits, fitted.satellite)[:, 0:3]
         sens[:, :, j] = (up - down) / (2 * SCALES[i])
         progress.step(j + 1, NAMES[i])
     var = np.einsum("naj,jk,nak->na", sens, fitted.covariance, sens)
@@ -376,12 +383,12 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
             n_ext = max(len(fitted.params), max(considered.rows[j] for j in rows) + 1)
             base = np.zeros(n_ext)
             base[: len(fitted.params)] = fitted.params
-            x0 = steady_attitude(case, base, t_s, settle_orbits)[:, 0:3]
+            x0 = steady_attitude(case, base, t_s, settle_orbits, fitted.satellite)[:, 0:3]
             for count, j in enumerate(rows, start=k + 1):
                 p = base.copy()
                 p[list(fitted.selection)] += shifts[:, j]
                 p[considered.rows[j]] += considered.sigma[j]
-                moved[:, :, j] = steady_attitude(case, p, t_s, settle_orbits)[:, 0:3] - x0
+                moved[:, :, j] = steady_attitude(case, p, t_s, settle_orbits, fitted.satellite)[:, 0:3] - x0
                 progress.step(count, considered.names[j])
         var = var + np.sum(moved**2, axis=2)
     progress.finish()
@@ -404,7 +411,7 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
                          "use --bands noise")
     t_s = np.asarray(t_s, dtype=float)
     if mode == "steady":
-        x = steady_attitude(case, fitted.params, t_s)
+        x = steady_attitude(case, fitted.params, t_s, satellite=fitted.satellite)
     else:
         if fitted.final_state is None or fitted.final_time_s is None:
             raise GGFitError("continue mode needs the fit's final state and time")
@@ -413,7 +420,7 @@ def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", band
                 f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)"
             )
         x = fixed_step_propagate(
-            fitting_model_for(case, fitted.params),
+            fitting_model_for(case, fitted.params, fitted.satellite),
             fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params,
         )[1:]
     truth = None if truth_satellite is None else simulate(truth_satellite, case, t_s, physics=truth_physics).x

@@ -18,7 +18,7 @@ import numpy as np
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
-from ggfit.experiment.fit_file import fit_json, sha256_text
+from ggfit.experiment.fit_file import fit_json, satellite_record, sha256_text
 from ggfit.io.aem import aem_text
 from ggfit.io.dates import case_at_epoch, record_epoch
 from ggfit.io.ephemeris import format_epoch_utc
@@ -147,12 +147,14 @@ def observe_truth(cases, instruments, seed: int = 1, count: int = MAX_OBSERVATIO
     return records, tuple(trajectories)
 
 
-def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions(), models=None) -> Fitter:
-    """The Fitter of observation records, one per case, by the fitting model of each case (models: already built).
+def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions(), models=None,
+                     satellite: Satellite | None = None) -> Fitter:
+    """The Fitter of observation records, one per case, by the fitting model of each case on `satellite` (default
+    Table 1 assumed; models: already built).
 
     instruments: one tuple for every record, or a list of one tuple per record."""
     if models is None:
-        models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+        models = [fitting_model(case, satellite, unknowns=options.unknowns) for case in cases]
     per_record = instruments if instruments and not isinstance(instruments[0], str) else [instruments] * len(cases)
     return Fitter(models, [readings_from_record(o, i) for o, i in zip(observations, per_record)], options)
 
@@ -251,12 +253,19 @@ class TwinFit:
         sources = self.sources or (None,) * len(self.observations)
         return [sha256_text(format_record(o) if s is None else s) for o, s in zip(self.observations, sources)]
 
+    @property
+    def satellite(self) -> Satellite:
+        """The fitting satellite, to which the unknowns are added (the fitting model's)."""
+        return self.fitter.records[0].model.satellite
+
     def provenance(self, seed, observations, unknowns: str, initial_state: str, method: str, edit_sigma,
-                   truth_satellite: str | None = None) -> dict:
+                   truth_satellite: str | None = None, satellite: str | None = None) -> dict:
         """What the fit JSON records of how the fit was made (seed and truth_satellite, the satellite simulated as
-        the truth, None for records read from files)."""
+        the truth, None for records read from files; satellite: how the fitting satellite was named, default its
+        preset's name or "given", with the SHA-256 of its TOML text)."""
         epochs = self.epochs or (None,) * len(self.cases)
-        return {"cases": [c.name for c in self.cases], "instruments": list(self.instruments),
+        fitting, _ = satellite_record(self.satellite, satellite)
+        return {"cases": [c.name for c in self.cases], "instruments": list(self.instruments), **fitting,
                 "seed": None if observations else seed, "observations": observations,
                 "truth_satellite": None if observations else truth_satellite,
                 "unknowns": unknowns, "initial_state": initial_state, "method": method,
@@ -264,8 +273,8 @@ class TwinFit:
                 "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
 
     def to_json(self, provenance: dict) -> dict:
-        """The fit JSON (fit_file.fit_json) with this provenance."""
-        return fit_json(self.result, self.fitter.z_names(), provenance)
+        """The fit JSON (fit_file.fit_json) with this provenance and the fitting satellite's TOML text."""
+        return fit_json(self.result, self.fitter.z_names(), provenance, satellite_record(self.satellite)[1])
 
     def aem(self, **options) -> str:
         """The fitted attitude over the data span of the one record as a CCSDS AEM, at its epoch (options: aem_text's
@@ -301,7 +310,8 @@ class TwinFit:
 def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), count: int = MAX_OBSERVATIONS,
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
              physics: Physics | None = None, edit_sigma: float | None = None, guess=None, check: bool = True,
-             trajectories=None, truth_at=None, limits: RecordLimits | None = None) -> TwinFit:
+             trajectories=None, truth_at=None, limits: RecordLimits | None = None,
+             satellite: Satellite | None = None) -> TwinFit:
     """The twin experiment: observe the truth in each case (seed + k for record k), fit the records
     together, compare with the truth.
 
@@ -312,12 +322,13 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     trajectories: the truths on the schedules already simulated (`observe_truth`); truth_at: the truth
     at the data nodes (`compare`), default continued from them.
     limits: refuse records beyond them, as a record read from a file (the span before the truth is simulated).
+    satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed).
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
     for case in cases if limits is not None else ():
         check_schedule_span(case, count, limits)
-    models = [fitting_model(case, unknowns=options.unknowns) for case in cases]
+    models = [fitting_model(case, satellite, unknowns=options.unknowns) for case in cases]
     records, trajectories = observe_truth(cases, instruments, seed, count, truth, physics, variance, trajectories)
     for record, case in zip(records, cases) if limits is not None else ():
         check_record_size(record, f"the simulated record of case {case.name}", case, limits)
@@ -355,12 +366,13 @@ def record_instruments(record, asked, name: str) -> tuple[tuple, str | None]:
 
 def record_fit(records, cases, instruments=None, options: FitOptions = FitOptions(),
                edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None, sources=None, names=None,
-               limits: RecordLimits = RecordLimits()) -> TwinFit:
+               limits: RecordLimits = RecordLimits(), satellite: Satellite | None = None) -> TwinFit:
     """Fit records read or given (one per case), each case at its record's epoch, after the record checks
     (record_checks.py: of the case, its size, repeats, counts, shadow, enough values for the unknowns).
 
     instruments: the readings to fit, among each record's own (its header; default all of them).
     sources: each record's file text (its SHA-256 in the provenance); names: how messages name each record.
+    satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed).
     """
     records, cases = tuple(records), tuple(cases)
     if len(records) != len(cases):
@@ -377,7 +389,7 @@ def record_fit(records, cases, instruments=None, options: FitOptions = FitOption
     n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
     for record, name, case, own in zip(records, names, cases, chosen):
         check_record_for_fit(record, name, case, n_unknowns, own, limits)
-    fitter = fit_observations(cases, records, chosen, options)
+    fitter = fit_observations(cases, records, chosen, options, satellite=satellite)
     result = fit_readings(fitter, edit_sigma=edit_sigma, guess=guess)
     fitted = tuple(i for i in INSTRUMENTS if any(i in own for own in chosen))
     return TwinFit(cases, fitted, records, result, None, fitter, tuple(sources or (None,) * len(records)), epochs,

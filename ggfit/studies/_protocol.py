@@ -48,7 +48,7 @@ def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float,
     case, t = CASES[case_name], study_times(case_name, hours)
     sigma = attitude_sigma(case, fitted, t) if bands else np.full((len(t), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s,
-                      steady_attitude(case, fitted.params, t),
+                      steady_attitude(case, fitted.params, t, satellite=fitted.satellite),
                       truth_trajectory(case, t, truth_physics(bending_moves_mass)).x, sigma)
 
 
