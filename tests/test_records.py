@@ -107,7 +107,7 @@ def test_residual_csv_is_sorted_by_time_with_observed_computed_and_sigma(fits):
 def test_fit_json_provenance_covariance_and_schema(fits, tmp_path, capsys):
     out, _, _ = fits
     data = out["clean"]
-    assert data["schema_version"] == 2 and data["ggfit_version"]
+    assert data["schema_version"] == 3 and data["ggfit_version"]
     prov = data["provenance"]
     assert prov["cases"] == ["I"] and prov["instruments"] == ["sun"] and prov["method"] == "multiple-shooting"
     assert len(prov["record_sha256"][0]) == 64

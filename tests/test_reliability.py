@@ -80,7 +80,8 @@ def test_every_option_that_can_name_a_file_is_an_input_outputs_are_checked_again
 # (command argv, input option, kind of file it reads, output option)
 OVERWRITES = [
     *[(["fit", "--count", "30"], opt, kind, out) for opt, kind in
-      (("--case", "case"), ("--truth-satellite", "satellite"), ("--guess", "fit"), ("--observations", "record"))
+      (("--case", "case"), ("--truth-satellite", "satellite"), ("--satellite", "satellite"), ("--guess", "fit"),
+       ("--observations", "record"))
       for out in ("--json", "--residuals", "--plot", "--aem")],
     *[(["predict", "--hours", "1", "--no-bands"], opt, kind, out) for opt, kind in
       (("--fit", "fit"), ("--case", "case"), ("--truth-satellite", "satellite"))

@@ -17,8 +17,8 @@ from ggfit.model.satellite import ASSUMED, SATELLITES, Satellite
 from ggfit.model.unknowns import NAMES, UNKNOWNS
 from ggfit.support.errors import GGFitError
 
-SCHEMA_VERSION = 2  # 1: the fit JSON before schema_version (read as 1 when absent)
-KNOWN_SCHEMAS = (1, 2)
+SCHEMA_VERSION = 3  # 1: before schema_version (read as 1 when absent); 3: records the fitting satellite
+KNOWN_SCHEMAS = (1, 2, 3)  # 1 and 2 record no fitting satellite: Table 1 assumed
 STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad", "rad/s")
 
 

@@ -1,0 +1,188 @@
+"""A satellite of one's own as the fitting model: `ggfit fit --satellite`, `ggfit.fit(satellite=)`, and the fit
+JSON that records it so predict and horizon propagate that satellite, not Table 1's assumed one."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import ggfit
+from ggfit.cli import main
+from ggfit.estimation.fit import FitOptions
+from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.shooting import MultipleShooting
+from ggfit.experiment.horizon import horizon
+from ggfit.experiment.predict import load_fit, steady_attitude
+from ggfit.experiment.twin import exact_readings, fit_observations, observe_truth, twin_fit
+from ggfit.io import config
+from ggfit.model.cases import CASES
+from ggfit.model.satellite import ASSUMED
+from ggfit.model.unknowns import SCALES
+
+CASE = CASES["I"]
+BOOM_M, TIP_KG = 33.0, 1.2  # Table 1 assumed: 30 m booms with 0.727 kg tips
+BOOM_SIGMA_M = 0.8  # the file's own [tolerances] boom_length_m (Table 1's default 0.5 m)
+SAME_DEG = 1e-9  # a prediction and a direct propagation of the same model: the JSON's round trip of the unknowns
+TIGHT = FitOptions(method=replace(MultipleShooting(), tol=1e-12), consider=False)
+
+
+def _edited(text: str, old: str, new: str, count: int) -> str:
+    assert text.count(old) == count, old
+    return text.replace(old, new)
+
+
+@pytest.fixture(scope="module")
+def own(tmp_path_factory):
+    """(path, Satellite): Table 1 assumed with 33 m booms, 1.2 kg tips and a 0.8 m boom-length tolerance."""
+    text = config.dumps(ASSUMED)
+    text = _edited(text, "\nlength_m = 30.0", f"\nlength_m = {BOOM_M}", 4)
+    text = _edited(text, "\ntip_mass_kg = 0.727", f"\ntip_mass_kg = {TIP_KG}", 4)
+    text = _edited(text, "\nboom_length_m = 0.5", f"\nboom_length_m = {BOOM_SIGMA_M}", 1)
+    path = tmp_path_factory.mktemp("own") / "own.toml"
+    path.write_text(text)
+    satellite = config.load_satellite(path)
+    assert all(b.length_m == BOOM_M and b.tip_mass_kg == TIP_KG for b in satellite.booms)
+    return path, satellite
+
+
+@pytest.fixture(scope="module")
+def fitted(own, tmp_path_factory):
+    """`ggfit fit --satellite own.toml --truth-satellite own.toml --json` of case I (seed 1), its JSON and path."""
+    path, _ = own
+    out = tmp_path_factory.mktemp("fit") / "fit.json"
+    status = main(["fit", "--case", "I", "--satellite", str(path), "--truth-satellite", str(path),
+                   "--json", str(out)])
+    assert status == 0
+    return out, json.loads(out.read_text())
+
+
+def test_a_noise_free_twin_of_ones_own_satellite_recovers_its_unknowns(own):
+    """Readings of own.toml's fitting model at zero unknowns, fitted through the twin path on own.toml: zero to 1e-6
+    of each nominal scale; the same readings fitted on Table 1 assumed land far away (the satellite is used)."""
+    _, satellite = own
+    records, _ = observe_truth([CASE], ("sun",), 1, 100, satellite)
+    values = fit_observations([CASE], records, ("sun",), TIGHT, satellite=satellite).records[0].predicted(np.zeros(9))
+    run = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, satellite=satellite)
+    assert run.result.converged and run.satellite == satellite
+    np.testing.assert_allclose(run.result.params / SCALES[:9], 0.0, atol=1e-6)
+    assumed = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, check=False)
+    assert assumed.satellite == ASSUMED
+    assert np.max(np.abs(assumed.result.params / SCALES[:9])) > 1e-2
+
+
+def test_the_simulated_truth_of_ones_own_satellite_is_recovered(own):
+    """Instrument-free readings of own.toml's simulated truth (CVODES, settled 25 orbits): the unknowns within 5e-5 of
+    their nominal scales (measured 8.5e-6, d_3: the fit's DP5 steps are 9e-5 deg from CVODES)."""
+    _, satellite = own
+    records, _ = observe_truth([CASE], ("sun",), 1, 100, satellite)
+    values = exact_readings(readings_from_record(records[0], ("sun",)), CASE, satellite)
+    run = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, satellite=satellite)
+    assert run.result.converged
+    np.testing.assert_allclose(run.result.params / SCALES[:9], 0.0, atol=5e-5)
+
+
+def test_the_fit_json_records_the_fitting_satellite(own, fitted):
+    path, satellite = own
+    _, data = fitted
+    provenance = data["provenance"]
+    assert provenance["satellite"] == str(path) and provenance["truth_satellite"] == str(path)
+    assert config.parse_satellite(data["satellite_toml"]) == satellite
+    assert len(provenance["satellite_sha256"]) == 64
+    assert load_fit(fitted[0]).satellite == satellite
+
+
+def test_the_consider_analysis_takes_the_fitting_satellites_tolerances(fitted):
+    quantities = {q["name"]: q for q in fitted[1]["consider"]["quantities"]}
+    lengths = [q for name, q in quantities.items() if name.startswith("length_")]
+    assert lengths and all(q["sigma"] == BOOM_SIGMA_M and q["unit"] == "m" for q in lengths), lengths
+
+
+def test_the_cli_and_the_api_fit_a_record_on_ones_own_satellite_to_the_same_numbers(own, tmp_path):
+    from tests.test_one_path import _same
+
+    path, _ = own
+    record, out = tmp_path / "obs.csv", tmp_path / "fit.json"
+    assert main(["observe", "--case", "I", "--satellite", str(path), "--instruments", "sun,horizon", "--count", "60",
+                 "--out", str(record)]) == 0
+    assert main(["fit", "--case", "I", "--satellite", str(path), "--observations", str(record),
+                 "--json", str(out)]) == 0
+    api = ggfit.fit(str(record), case="I", satellite=str(path))
+    provenance = api.provenance(1, str(record), "alpha,d,m", "steady", "multiple-shooting", 3.0, None, str(path))
+    _same(json.loads(out.read_text()), api.to_json(provenance))
+
+
+def _attitude(pred: dict) -> tuple[np.ndarray, np.ndarray]:
+    a = pred["attitude"]
+    return np.array(a["time_s"]), np.column_stack([a["roll_deg"], a["pitch_deg"], a["yaw_deg"]])
+
+
+def test_predict_of_the_fit_propagates_ones_own_satellite(own, fitted, tmp_path, capsys):
+    """`ggfit predict --fit` equals the own satellite propagated with the fitted unknowns (to 1e-9 deg) and differs
+    from Table 1 assumed with the same unknowns by more than 1e-3 deg (longer booms: more solar torque)."""
+    _, satellite = own
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(fitted[0]), "--hours", "2", "--no-bands", "--json", "-"]) == 0
+    t, attitude = _attitude(json.loads(capsys.readouterr().out))
+    params = load_fit(fitted[0]).params
+    direct = np.degrees(steady_attitude(CASE, params, t, satellite=satellite)[:, :3])
+    assert np.max(np.abs(attitude - direct)) < SAME_DEG
+    assumed = np.degrees(steady_attitude(CASE, params, t, satellite=ASSUMED)[:, :3])
+    assert np.max(np.abs(attitude - assumed)) > 1e-3
+    _, api = _attitude(ggfit.predict(fitted[0], hours=2, bands=False).prediction.to_json())
+    assert np.max(np.abs(api - direct)) < SAME_DEG
+
+
+def test_a_fit_json_without_a_satellite_predicts_table_1_assumed(fitted, tmp_path, capsys):
+    """A fit JSON of schema 2 (written before the fitting satellite was recorded) keeps meaning Table 1 assumed."""
+    data = dict(fitted[1], schema_version=2)
+    del data["satellite_toml"]
+    data["provenance"] = {k: v for k, v in data["provenance"].items() if k not in ("satellite", "satellite_sha256")}
+    old = tmp_path / "old.json"
+    old.write_text(json.dumps(data))
+    assert load_fit(old).satellite == ASSUMED
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(old), "--hours", "2", "--no-bands", "--json", "-"]) == 0
+    t, attitude = _attitude(json.loads(capsys.readouterr().out))
+    direct = np.degrees(steady_attitude(CASE, load_fit(old).params, t)[:, :3])
+    assert np.max(np.abs(attitude - direct)) < SAME_DEG
+
+
+def test_horizon_of_the_fit_propagates_ones_own_satellite(own, fitted):
+    """horizon rebuilds the fitting model from the fit JSON's satellite: its first day differs from the same fit
+    read as Table 1 assumed."""
+    own_fit = load_fit(fitted[0])
+    as_assumed = replace(own_fit, satellite=ASSUMED)
+    a = horizon(own_fit, CASE, days=1.0, points_per_orbit=10, bands=None, truth_satellite=own[1])
+    b = horizon(as_assumed, CASE, days=1.0, points_per_orbit=10, bands=None, truth_satellite=own[1])
+    assert a.to_json() != b.to_json()
+
+
+def test_an_edited_satellite_in_the_fit_json_is_refused(fitted, tmp_path, capsys):
+    data = dict(fitted[1])
+    data["satellite_toml"] = data["satellite_toml"].replace(f"length_m = {BOOM_M}", "length_m = 31.0", 1)
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(data))
+    assert main(["predict", "--fit", str(edited), "--hours", "1", "--no-bands"]) != 0
+    err = capsys.readouterr().err.strip()
+    assert "satellite_sha256" in err and len(err.splitlines()) == 1, err
+
+
+def test_the_satellite_may_not_be_the_json_output(own, tmp_path, capsys):
+    copy = tmp_path / "own.toml"
+    copy.write_bytes(own[0].read_bytes())
+    status = main(["fit", "--count", "30", "--satellite", str(copy), "--json", str(copy)])
+    err = capsys.readouterr().err.strip()
+    assert status != 0 and "would overwrite the input" in err and len(err.splitlines()) == 1, err
+    assert copy.read_bytes() == own[0].read_bytes()
+
+
+def test_an_unknown_satellite_is_one_line(capsys):
+    assert main(["fit", "--count", "30", "--satellite", "nowhere.toml"]) != 0
+    err = capsys.readouterr().err.strip()
+    assert "nowhere.toml: cannot read" in err and len(err.splitlines()) == 1, err
+    with pytest.raises(ggfit.GGFitError, match="satellite"):
+        ggfit.fit("I", satellite=math.pi)
