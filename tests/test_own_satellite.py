@@ -16,7 +16,7 @@ from ggfit.estimation.fit import FitOptions
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.estimation.shooting import MultipleShooting
 from ggfit.experiment.horizon import horizon
-from ggfit.experiment.predict import load_fit, steady_attitude
+from ggfit.experiment.predict import FittedSatellite, load_fit, steady_attitude
 from ggfit.experiment.twin import exact_readings, fit_observations, observe_truth, twin_fit
 from ggfit.io import config
 from ggfit.model.cases import CASES
@@ -68,6 +68,7 @@ def test_a_noise_free_twin_of_ones_own_satellite_recovers_its_unknowns(own):
     values = fit_observations([CASE], records, ("sun",), TIGHT, satellite=satellite).records[0].predicted(np.zeros(9))
     run = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, satellite=satellite)
     assert run.result.converged and run.satellite == satellite
+    assert FittedSatellite.from_result(run.result).satellite == satellite  # what ggfit.predict(run) propagates
     np.testing.assert_allclose(run.result.params / SCALES[:9], 0.0, atol=1e-6)
     assumed = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, check=False)
     assert assumed.satellite == ASSUMED

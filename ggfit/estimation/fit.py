@@ -177,6 +177,7 @@ class FitResult:
         multistart: what the search of other minima did (multistart.explore_minima), else None.
         minima: the distinct minima within its chi-square threshold of the best (JSON dicts), else ().
         residual_tests: a residual_tests.HeadTest per record, instrument and head (with sigma editing), else ().
+        satellite: the fitting model's satellite, to which the unknowns are added (None: Table 1 assumed).
     """
 
     status: str
@@ -206,6 +207,7 @@ class FitResult:
     multistart: dict | None = None
     minima: tuple = ()
     residual_tests: tuple = ()
+    satellite: Satellite | None = None
 
     @property
     def converged(self) -> bool:
@@ -575,6 +577,7 @@ class Fitter:
             history=solution.history,
             warnings=tuple(warnings),
             h_from="a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
+            satellite=self.records[0].model.satellite,
         )
         if status.startswith("converged"):
             result = self._with_uncertainty(result, solution, h, sigmas)

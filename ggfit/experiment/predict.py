@@ -109,7 +109,7 @@ class FittedSatellite:
             float(result.t_s[-1]) if one else None,
             None if result.consider is None else Consider.from_analysis(result.consider, k),
             _span(result.residual_tables[0].time_s) if one and result.residual_tables else None,
-            result.records[0].model.satellite,
+            ASSUMED if result.satellite is None else result.satellite,
         )
 
     @classmethod
