@@ -50,7 +50,8 @@ def add_horizon(subparsers) -> None:
 def _run_horizon(args) -> int:
     """predict a fit over days to a year as the sun moves, and say when the pointing passes a threshold
 
-    The fitted satellite (Table 1 assumed with the fitted unknowns) is propagated without a break from
+    The fitted satellite (the fit's satellite, Table 1 assumed unless fit --satellite named another, with the
+    fitted unknowns) is propagated without a break from
     its steady start ({settle_orbits} orbits before the record's t = 0) while the sun moves along the
     ecliptic from the record's epoch (the mean sun from the case's longitude for a record without
     one); the orbits are polar, so the node stays. Per day: the largest pointing error against the

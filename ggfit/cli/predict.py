@@ -60,7 +60,8 @@ def add_predict(subparsers) -> None:
 def _run_predict(args) -> int:
     """predict the attitude with a fitted satellite (from 'ggfit fit --json'), with its bands
 
-    Propagate the fitting model (Table 1 assumed) with the fitted unknowns in the fit's own geometry
+    Propagate the fitting model (the fit JSON's satellite: Table 1 assumed unless fit --satellite named another)
+    with the fitted unknowns in the fit's own geometry
     at its record's epoch, or in --case (at that epoch too): steady (default) starts at its equilibrium {settle_orbits} orbits before the span, like the
     truth; continue starts from the fit's final state at the fit's final time (same geometry). The
     prediction is compared with a truth only when there is one: --truth-satellite, or the satellite ggfit
