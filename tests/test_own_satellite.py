@@ -137,13 +137,18 @@ def test_predict_of_the_fit_propagates_ones_own_satellite(own, fitted, tmp_path,
     assert np.max(np.abs(api - direct)) < SAME_DEG
 
 
-def test_a_fit_json_without_a_satellite_predicts_table_1_assumed(fitted, tmp_path, capsys):
-    """A fit JSON of schema 2 (written before the fitting satellite was recorded) keeps meaning Table 1 assumed."""
+def _old_json(fitted, path):
+    """The fit JSON as ggfit wrote it before it recorded the fitting satellite (schema 2)."""
     data = dict(fitted[1], schema_version=2)
     del data["satellite_toml"]
     data["provenance"] = {k: v for k, v in data["provenance"].items() if k not in ("satellite", "satellite_sha256")}
-    old = tmp_path / "old.json"
-    old.write_text(json.dumps(data))
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_a_fit_json_without_a_satellite_predicts_table_1_assumed(fitted, tmp_path, capsys):
+    """A fit JSON of schema 2 (written before the fitting satellite was recorded) keeps meaning Table 1 assumed."""
+    old = _old_json(fitted, tmp_path / "old.json")
     assert load_fit(old).satellite == ASSUMED
     capsys.readouterr()
     assert main(["predict", "--fit", str(old), "--hours", "2", "--no-bands", "--json", "-"]) == 0
@@ -160,6 +165,19 @@ def test_horizon_of_the_fit_propagates_ones_own_satellite(own, fitted):
     a = horizon(own_fit, CASE, days=1.0, points_per_orbit=10, bands=None, truth_satellite=own[1])
     b = horizon(as_assumed, CASE, days=1.0, points_per_orbit=10, bands=None, truth_satellite=own[1])
     assert a.to_json() != b.to_json()
+
+
+def test_ggfit_horizon_of_the_fit_json_propagates_its_satellite(own, fitted, tmp_path, capsys):
+    """`ggfit horizon --fit` of the JSON is horizon() of its own satellite; of the old JSON, Table 1 assumed's."""
+    old = _old_json(fitted, tmp_path / "old.json")
+    days = []
+    for path in (fitted[0], old):
+        capsys.readouterr()
+        assert main(["horizon", "--fit", str(path), "--days", "1", "--points-per-orbit", "10", "--no-bands",
+                     "--truth-satellite", str(own[0]), "--json", "-"]) == 0
+        days.append(json.loads(capsys.readouterr().out)["per_day"])
+    direct = horizon(load_fit(fitted[0]), CASE, days=1.0, points_per_orbit=10, bands=None, truth_satellite=own[1])
+    assert days[0] == direct.to_json()["per_day"] and days[0] != days[1], (days, direct.to_json()["per_day"])
 
 
 def test_an_edited_satellite_in_the_fit_json_is_refused(fitted, tmp_path, capsys):
