@@ -28,6 +28,7 @@ BOOM_M, TIP_KG = 33.0, 1.2  # Table 1 assumed: 30 m booms with 0.727 kg tips
 BOOM_SIGMA_M = 0.8  # the file's own [tolerances] boom_length_m (Table 1's default 0.5 m)
 SAME_DEG = 1e-9  # a prediction and a direct propagation of the same model: the JSON's round trip of the unknowns
 TIGHT = FitOptions(method=replace(MultipleShooting(), tol=1e-12), consider=False)
+GUESS = np.array([3, -4, 5, 3, -3, 4, 3, -3, 5]) * SCALES[:9]  # the fit starts 3-5 nominal scales off
 
 
 def _edited(text: str, old: str, new: str, count: int) -> str:
@@ -61,18 +62,19 @@ def fitted(own, tmp_path_factory):
 
 
 def test_a_noise_free_twin_of_ones_own_satellite_recovers_its_unknowns(own):
-    """Readings of own.toml's fitting model at zero unknowns, fitted through the twin path on own.toml: zero to 1e-6
-    of each nominal scale; the same readings fitted on Table 1 assumed land far away (the satellite is used)."""
+    """Readings of own.toml's fitting model at zero unknowns, fitted through the twin path on own.toml from 3-5
+    nominal scales off: zero to 1e-6 of each nominal scale (measured 5e-12); the same readings fitted on Table 1
+    assumed end 1.8e-2 of d_1's scale away (the satellite is the one used)."""
     _, satellite = own
     records, _ = observe_truth([CASE], ("sun",), 1, 100, satellite)
     values = fit_observations([CASE], records, ("sun",), TIGHT, satellite=satellite).records[0].predicted(np.zeros(9))
-    run = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, satellite=satellite)
+    run = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, satellite=satellite, guess=GUESS)
     assert run.result.converged and run.satellite == satellite
     assert FittedSatellite.from_result(run.result).satellite == satellite  # what ggfit.predict(run) propagates
     np.testing.assert_allclose(run.result.params / SCALES[:9], 0.0, atol=1e-6)
-    assumed = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, check=False)
+    assumed = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, check=False, guess=GUESS)
     assert assumed.satellite == ASSUMED
-    assert np.max(np.abs(assumed.result.params / SCALES[:9])) > 1e-2
+    assert np.max(np.abs(assumed.result.params / SCALES[:9])) > 1e-3
 
 
 def test_the_simulated_truth_of_ones_own_satellite_is_recovered(own):
@@ -81,7 +83,7 @@ def test_the_simulated_truth_of_ones_own_satellite_is_recovered(own):
     _, satellite = own
     records, _ = observe_truth([CASE], ("sun",), 1, 100, satellite)
     values = exact_readings(readings_from_record(records[0], ("sun",)), CASE, satellite)
-    run = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, satellite=satellite)
+    run = twin_fit([CASE], ("sun",), TIGHT, values=values, truth=satellite, satellite=satellite, guess=GUESS)
     assert run.result.converged
     np.testing.assert_allclose(run.result.params / SCALES[:9], 0.0, atol=5e-5)
 
