@@ -5,6 +5,11 @@ time ends as ``ggfit: interrupted`` and exit 130, like one during the work, not 
 the end the exit handlers run with a signal only recorded, and the process ends at once: a signal
 during the interpreter's teardown (after every output is written) still ends as 128 + signal, never
 as a kill by the signal's default action.
+
+OpenBLAS starts one helper thread per core when numpy loads, and those threads' start, buffers and
+busy-waits cost a short command more CPU than its BLAS work gains: the command line asks for one
+thread (OPENBLAS_NUM_THREADS, unless the user set it) before numpy is imported. The fit's matrices
+are small and every fit already runs BLAS on one thread (`runtime.one_blas_thread`).
 """
 
 import atexit
@@ -35,6 +40,7 @@ def _finish(status: int) -> int:
 def run() -> int:
     """The entry point: handlers installed before anything heavy is imported, then `ggfit.cli.main`."""
     install_handlers()
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
         progress("loading")
         from ggfit.cli import main
