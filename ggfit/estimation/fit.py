@@ -33,7 +33,7 @@ from ggfit.estimation.measurements import Readings
 from ggfit.estimation.quasilinear import Quasilinearization, single_shooting_function
 from ggfit.estimation.retries import DEFAULT_RETRIES, RETRIES, fit_with_retries
 from ggfit.estimation.sensitivity import node_sensitivities, reading_jacobian, z_maps
-from ggfit.estimation.settle import settle_functions
+from ggfit.estimation.settle import settle_function
 from ggfit.estimation.shooting import INITIAL_STATES, MultipleShooting
 from ggfit.estimation.solution import Method
 from ggfit.io.residuals import ResidualTable
@@ -283,14 +283,13 @@ class FitResult:
 @dataclass(frozen=True)
 class RecordProblem:
     """One record's problem as the fit builds it: model, readings, node grid, settle and single-shooting functions
-    (its share of the result: RecordFit)."""
+    (its share of the result: RecordFit). The CasADi functions are built on first use (the consider analysis
+    needs only settled_jac)."""
 
     model: Model
     readings: Readings
     grid: Grid
-    settled: object  # settled(params) -> x at the first reading (casadi Function)
-    settled_jac: object  # settled_jac(params) -> (x, dx/dparams)
-    sim: object  # sim(x0, params) -> (node states 8 x N, predicted readings)
+    settle_orbits: float
     selection: tuple
     initial_state: str
     stepping: Stepping
@@ -298,12 +297,25 @@ class RecordProblem:
     @classmethod
     def build(cls, model: Model, readings: Readings, options: FitOptions) -> RecordProblem:
         opts = options.method
-        t_first = float(readings.times[0])
-        grid = build_grid(model.case, readings, t_first)
-        settled, settled_jac = settle_functions(model, t_first, opts.settle_orbits, opts.stepping)
-        sim = single_shooting_function(model, grid, readings, opts.stepping)
-        return cls(model, readings, grid, settled, settled_jac, sim, tuple(options.unknowns), options.initial_state,
+        grid = build_grid(model.case, readings, float(readings.times[0]))
+        return cls(model, readings, grid, opts.settle_orbits, tuple(options.unknowns), options.initial_state,
                    opts.stepping)
+
+    @cached_property
+    def settled(self):
+        """settled(params) -> x at the first reading (casadi Function)."""
+        return settle_function(self.model, float(self.readings.times[0]), self.settle_orbits, self.stepping)
+
+    @cached_property
+    def settled_jac(self):
+        """settled_jac(params) -> (x, dx/dparams)."""
+        return settle_function(self.model, float(self.readings.times[0]), self.settle_orbits, self.stepping,
+                               jacobian=True)
+
+    @cached_property
+    def sim(self):
+        """sim(x0, params) -> (node states 8 x N, predicted readings)."""
+        return single_shooting_function(self.model, self.grid, self.readings, self.stepping)
 
     def reference(self, params: np.ndarray) -> np.ndarray:
         """Node states (N, 8) of the model with params, settled from its equilibrium."""

@@ -49,12 +49,19 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steppi
     differentiating the MX loop afterwards.
     kern: the model's kernels (default `compiled.kernels(model)`).
     """
+    return (settle_function(model, t_data_s, settle_orbits, stepping, kern, jacobian=False),
+            settle_function(model, t_data_s, settle_orbits, stepping, kern, jacobian=True))
+
+
+def settle_function(model: Model, t_data_s: float, settle_orbits: float, stepping: Stepping,
+                    kern: Kernels | None = None, jacobian: bool = False):
+    """One of `settle_functions`, built alone (kept on the model): settled_jac if jacobian, else settled."""
     kern = kernels(model) if kern is None else kern
-    key = ("settle", float(t_data_s), float(settle_orbits), stepping, FINE_ORBITS, COARSE_STEPS, kern.key)
-    return model.memo.get(key, lambda: _build(model, t_data_s, settle_orbits, stepping, kern))
+    key = ("settle", jacobian, float(t_data_s), float(settle_orbits), stepping, FINE_ORBITS, COARSE_STEPS, kern.key)
+    return model.memo.get(key, lambda: _build(model, t_data_s, settle_orbits, stepping, kern, jacobian))
 
 
-def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Stepping, kern: Kernels):
+def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Stepping, kern: Kernels, jacobian: bool):
     sym = kern.sym
     n_p = model.n_unknowns
     p = ca.MX.sym("p", n_p)
@@ -63,7 +70,9 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Steppi
     x_eq = ca.Function("x_eq", [ps], [eq])
     x_eq_jac = ca.Function("x_eq_jac", [ps], [ca.jacobian(eq, ps)])
     if settle_orbits <= 0:
-        return ca.Function("settled", [p], [x_eq(p)]), ca.Function("settled_jac", [p], [x_eq(p), x_eq_jac(p)])
+        if jacobian:
+            return ca.Function("settled_jac", [p], [x_eq(p), x_eq_jac(p)])
+        return ca.Function("settled", [p], [x_eq(p)])
     grid = _settle_grid(model, t_data_s, settle_orbits)
     split = _split(model, grid, t_data_s)
     parts = [(slice(0, split), Stepping("rk4", COARSE_STEPS)), (slice(split, len(grid.lit)), stepping)]
@@ -78,8 +87,9 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Steppi
             x = path[:, -1]
         return x
 
-    settled = ca.Function("settled", [p], [sweep(lambda n: interval(model, n, kernels=kern), x_eq(p), "settle")],
-                          ["p"], ["x"])
+    if not jacobian:
+        return ca.Function("settled", [p], [sweep(lambda n: interval(model, n, kernels=kern), x_eq(p), "settle")],
+                           ["p"], ["x"])
 
     def augmented(n):
         t0, dt, lit, pa = sym.sym("t0"), sym.sym("dt"), sym.sym("lit"), sym.sym("p", n_p)
@@ -89,7 +99,6 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Steppi
         return ca.Function("settle_aug", [t0, aug, pa, dt, lit], [ca.vertcat(xf, ca.vec(sf[:, N_STATES:]))])
 
     last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
-    settled_jac = ca.Function(
+    return ca.Function(
         "settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"]
     )
-    return settled, settled_jac
