@@ -22,7 +22,7 @@ from ggfit.estimation.measurements import Readings, predicted_readings
 from ggfit.estimation.solution import Solution
 from ggfit.model.dynamics import N_STATES, Model
 from ggfit.model.unknowns import SCALES, STATE_SCALES, Prior
-from ggfit.simulation.integrators import Stepping, interval
+from ggfit.simulation.integrators import Stepping, accumulate, interval
 from ggfit.support.errors import GGFitError
 
 STOP_RELATIVE = 1e-4  # a converged iteration lowers the cost by less than this fraction
@@ -32,11 +32,9 @@ MAX_HALVINGS = 12  # a step of 2^-12 of the Gauss-Newton step that still raises 
 
 def single_shooting_function(model: Model, grid, readings: Readings, stepping: Stepping) -> ca.Function:
     """sim(x0, params) -> (X (8 x N) at the nodes, predicted scalar readings (M) in Readings.stacked order)."""
-    n = len(grid.t_s)
     x0 = ca.MX.sym("x0", N_STATES)
     params = ca.MX.sym("params", model.n_unknowns)
-    acc = interval(model, stepping).mapaccum("propagate", n - 1, [1], [0])
-    rest = acc(ca.DM(grid.t_s[:-1]).T, x0, ca.repmat(params, 1, n - 1), ca.DM(np.diff(grid.t_s)).T, ca.DM(grid.lit).T)
+    rest = accumulate(interval(model, stepping), "propagate", grid.t_s[:-1], x0, params, np.diff(grid.t_s), grid.lit)
     x_all = ca.horzcat(x0, rest)
     y = predicted_readings(model, grid, readings, x_all)
     return ca.Function("single_shooting", [x0, params], [x_all, y], ["x0", "p"], ["x", "y"])

@@ -19,7 +19,7 @@ from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.dynamics import N_STATES, Model
 from ggfit.model.equilibrium import equilibrium_expression
 from ggfit.model.unknowns import THETA_DS
-from ggfit.simulation.integrators import Stepping, interval, interval_variational, pieces
+from ggfit.simulation.integrators import Stepping, accumulate, interval, interval_variational, pieces
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
 COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
@@ -81,9 +81,8 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Steppi
     def sweep(step_of, start, tag):
         x = start
         for sl, n in parts:
-            k = sl.stop - sl.start
-            acc = step_of(n).mapaccum(f"{tag}_{n.scheme}{n.steps}", k, [1], [0])
-            path = acc(ca.DM(grid.t[sl]).T, x, ca.repmat(p, 1, k), ca.DM(np.diff(grid.t)[sl]).T, ca.DM(grid.lit[sl]).T)
+            path = accumulate(step_of(n), f"{tag}_{n.scheme}{n.steps}", grid.t[sl], x, p, np.diff(grid.t)[sl],
+                              grid.lit[sl])
             x = path[:, -1]
         return x
 

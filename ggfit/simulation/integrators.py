@@ -170,6 +170,31 @@ def _interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None
                        ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
+ACCUMULATE_CHUNK = 64  # steps per mapaccum: CasADi 3.8 builds one of 100 or more steps in ~17 ms, of 99 in ~2 ms
+
+
+def accumulate(step: ca.Function, name: str, t0, x0, p, dt, lit):
+    """(8 x k) states after each of the k intervals: step(t0_i, x_i, p, dt_i, lit_i) -> x_(i+1) in turn.
+
+    As step.mapaccum(name, k, [1], [0]) on the k intervals (t0, dt, lit: length-k arrays), the same calls in the
+    same order, but chained in accumulations of at most ACCUMULATE_CHUNK steps, which CasADi builds far faster.
+    """
+    t0, dt, lit = (np.asarray(a, dtype=float).ravel() for a in (t0, dt, lit))
+    k = t0.size
+    built = {}
+    parts, x = [], x0
+    for start in range(0, k, ACCUMULATE_CHUNK):
+        stop = min(start + ACCUMULATE_CHUNK, k)
+        n = stop - start
+        if n not in built:
+            built[n] = step.mapaccum(f"{name}_{n}", n, [1], [0])
+        path = built[n](ca.DM(t0[start:stop]).T, x, ca.repmat(p, 1, n), ca.DM(dt[start:stop]).T,
+                        ca.DM(lit[start:stop]).T)
+        parts.append(path)
+        x = path[:, -1]
+    return ca.horzcat(*parts)
+
+
 def _memo(builder, model: Model, stepping: Stepping, kernels: Kernels | None, *extra) -> ca.Function:
     """builder(model, stepping, *extra, kernels=kern), built once per model (kept on it), stepping, extra and kernels."""
     kern = model_kernels(model) if kernels is None else kernels
