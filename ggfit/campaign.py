@@ -47,6 +47,7 @@ import numpy as np
 
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
+from ggfit.estimation.multistart import explore_minima
 from ggfit.experiment.twin import (
     ANGLES,
     compare,
@@ -78,7 +79,7 @@ CONNECT_TIMEOUT_S = 5  # a scheduler's address that answers nothing in this time
 CHECK_COLUMN = "row_crc32"  # the table's last column: CRC-32 of the rest of the line (Table)
 # A local cluster's workers are forked from this process on Linux, so they start with casadi, ggfit, the compiled
 # model and each group's built fit already loaded (this process fits each group's first seed before it starts the
-# cluster): 0.3 s to a working cluster of two against 2.0 s spawned, and no worker builds a problem (issue 10).
+# cluster): 0.3 s to a working cluster of two against 2.0 s spawned, and no worker builds a problem.
 # Elsewhere (macOS, Windows, where forking a threaded process is unsafe or impossible) they are spawned.
 WORKER_START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 WORKER_CONFIG = {
@@ -132,10 +133,10 @@ class CampaignSpec:
         """Every value checked by the checks the command line and the API use (io.checks), each named."""
         if isinstance(self.truth, str):
             object.__setattr__(self, "truth", parse_truths(self.truth))
-        for name, check in (("cases", lambda v: checks.names(v, "case")),
-                            ("instruments", lambda v: checks.names(v, "instrument set")
+        for name, check in (("cases", lambda v: checks.name_list(v, "case")),
+                            ("instruments", lambda v: checks.name_list(v, "instrument set")
                              if isinstance(v, (list, tuple)) else (v,)),
-                            ("unknowns", lambda v: checks.names(v, "unknown set") if isinstance(v, (list, tuple))
+                            ("unknowns", lambda v: checks.name_list(v, "unknown set") if isinstance(v, (list, tuple))
                              else (v,)),
                             ("seeds", checks.seeds), ("count", checks.count), ("consider", checks.flag)):
             object.__setattr__(self, name, _named(name, check, getattr(self, name)))
@@ -307,7 +308,7 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
     """
     spec = load_spec(path) if path else CampaignSpec()
     given = {
-        "cases": _named("--cases", lambda v: checks.names(v, "case"), cases) if cases is not None else None,
+        "cases": _named("--cases", lambda v: checks.name_list(v, "case"), cases) if cases is not None else None,
         "instruments": tuple(",".join(parse_instruments(s)) for s in instruments) if instruments else None,
         "unknowns": tuple(unknowns) if unknowns else None,
         "seeds": _named("--seeds", checks.seeds, seeds) if seeds is not None else None,
@@ -376,7 +377,8 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         readings = _readings(spec, spec.seed)
         fitter = _fitter(spec, readings)
         guess = _pilot_estimate(spec)
-        result = fit_readings(fitter, [r.stacked() for r in readings], guess=guess, check=guess is None)
+        data = [r.stacked() for r in readings]
+        result = explore_minima(fitter, data, fit_readings(fitter, data, guess=guess, check=guess is None))
     except GGFitError as exc:
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)
@@ -684,8 +686,10 @@ def dask_setup(worker) -> None:
 
 
 def _silence_dask() -> None:
-    """Dask's logs off: after a Ctrl-C, closing the cluster mid-task logs cancelled tasks and lost heartbeats."""
-    logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
+    """Dask's logs off (and tornado's, its event loop): after a Ctrl-C, closing the cluster mid-task logs cancelled
+    tasks, lost heartbeats and closed streams."""
+    for name in ("distributed", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
 @contextlib.contextmanager

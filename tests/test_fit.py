@@ -84,13 +84,13 @@ def test_quasilinearization_and_multiple_shooting_agree(sun_readings, initial_st
     """Where the paper's iteration converges, both methods find the same unknowns and multiple
     shooting's cost is no higher. Tolerance 0.35 stderr: the baseline's finite-difference H (the
     paper's increments, one nominal scale) stops it up to 0.28 stderr short along m_1 (steady),
-    measured on this record with model.md's product-integral reading (0.17 before it)."""
+    measured on this record with docs/model.md's product-integral reading (0.17 before it)."""
     model = fitting_model(CASE)
     ms = Fitter(model, sun_readings, FitOptions(initial_state=initial_state, method=FAST)).run()
     ql = Fitter(
         model, sun_readings, FitOptions(method=Quasilinearization(settle_orbits=12.0), initial_state=initial_state)
     ).run()
-    assert ms.converged and ql.converged
+    assert ms.solved and ql.solved  # free, 60 observations: d_1 sd 14.9 m > 12.5 m, "converged but undetermined"
     np.testing.assert_allclose((ms.params - ql.params) / ms.stderr, 0.0, atol=0.35)
     assert ms.cost <= ql.cost * (1 + 1e-9)
 

@@ -2,7 +2,10 @@
 filter): after a warm-up fit of every reading, a reading whose normalized residual exceeds k times
 the RMS normalized residual of the kept readings is edited out (weighted by sigma x EDITED_SIGMA_FACTOR,
 which removes it from the fit and the covariance), and the fit is repeated, every reading judged
-again against the new fit, until the edited set stops changing.
+again against the new fit, until the edited set stops changing. A warm-up fit that is weak is first
+searched for other minima (multistart.py); one that is undetermined or ambiguous is not edited
+(editing cannot tell outliers from a wrong minimum there). The warnings of every pass are kept, each
+earlier pass's labelled. The residuals are then tested per head (residual_tests.py).
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ from dataclasses import replace
 import numpy as np
 
 from ggfit.estimation.fit import Editing, FitResult, Fitter
+from ggfit.estimation.multistart import explore_minima
+from ggfit.estimation.residual_tests import head_tests
 from ggfit.io import checks
 from ggfit.io.residuals import ResidualTable
 from ggfit.support.progress import Progress
@@ -54,8 +59,11 @@ def _with_tables(result: FitResult, fitter: Fitter, tables, passes: int, k) -> F
                         "see [[Edited readings]]")
     if n_edited and passes > MAX_EDIT_PASSES:
         warnings.append(f"the edited set still changed after {MAX_EDIT_PASSES} refits")
+    tests = tuple(head_tests(tables, nz))
+    warnings += [f"residuals of record {t.record} {t.instrument} head {t.head} show structure the noise does not "
+                 f"explain: {', '.join(t.flagged)} (a model error?)" for t in tests if t.flagged]
     return replace(result, reduced_chi2=float(kept @ kept) / max(len(kept) - nz, 1), warnings=tuple(warnings),
-                   residual_tables=tables, editing=Editing(k, passes, n_edited))
+                   residual_tables=tables, editing=Editing(k, passes, n_edited), residual_tests=tests)
 
 
 def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None,
@@ -71,9 +79,11 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     edited = [np.zeros(len(v), bool) for v, _ in own]
     used = [s for _, s in own]
     progress = Progress("fit: sigma-editing refits", MAX_EDIT_PASSES)
-    result = fitter.run(data=own, guess=guess)
+    result = explore_minima(fitter, own, fitter.run(data=own, guess=guess))
+    searched = result  # the search of other minima is made on every reading, before any editing
     passes, reason = 0, "edited"
-    while edit_sigma is not None and passes <= MAX_EDIT_PASSES:
+    earlier: list = []
+    while edit_sigma is not None and passes <= MAX_EDIT_PASSES and not (result.undetermined or result.ambiguous):
         tables = _tables(fitter, result, used, edited)
         kept = np.concatenate([t.normalized[~t.edited] for t in tables])
         limit = edit_sigma * float(np.sqrt(np.mean(kept**2)))
@@ -92,10 +102,16 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
             return _with_tables(failed, fitter, _tables(fitter, result, used, edited), passes, edit_sigma)
         edited = new
         used = [np.where(mask, s * EDITED_SIGMA_FACTOR, s) for mask, (_, s) in zip(edited, own)]
+        label = "the warm-up fit of every reading" if passes == 0 else f"editing refit {passes}"
+        earlier += [f"{w} [{label}]" for w in result.warnings]
         passes += 1
         progress.step(passes, f"{int(sum(np.sum(e) for e in edited))} edited")
         result = fitter.run(data=[(v, s) for (v, _), s in zip(own, used)], guess=result.params, check=False)
     progress.finish()
+    if edit_sigma is not None and (result.undetermined or result.ambiguous) and not passes:
+        earlier.append(f"sigma editing not run: the fit is {result.status.split(':')[0]}")
+    result = replace(result, warnings=(*earlier, *result.warnings), multistart=searched.multistart,
+                     minima=searched.minima)
     return _with_tables(result, fitter, _tables(fitter, result, used, edited, reason), passes, edit_sigma)
 
 

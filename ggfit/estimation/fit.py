@@ -21,13 +21,20 @@ import numpy as np
 from ggfit.estimation.consider import (
     ConsiderAnalysis,
     attitude_columns,
-    attitude_sigma,
     consider_analysis,
     considered_quantities,
     extended_model,
+    sigma_from_sensitivity,
     z_columns,
 )
-from ggfit.estimation.diagnostics import TUMBLING_DEG, TUMBLING_NOTE, implausible_warnings, weak_geometry_warnings
+from ggfit.estimation.diagnostics import (
+    SOLUTION_WEAK_FACTOR,
+    TUMBLING_DEG,
+    TUMBLING_NOTE,
+    implausible_warnings,
+    undetermined_reasons,
+    weak_geometry_warnings,
+)
 from ggfit.estimation.grid import Grid, build_grid
 from ggfit.estimation.measurements import Readings
 from ggfit.estimation.quasilinear import Quasilinearization, single_shooting_function
@@ -50,8 +57,10 @@ METHODS = {m.name: m for m in (MultipleShooting(), Quasilinearization())}  # eac
 ALL_NINE = PAPER  # the default: alpha, d, m
 ALL_TEN = (*PAPER, THETA_DS)  # with the damper spring bias (a model that carries it)
 RANK_TOLERANCE = 1e-8  # singular value / largest, of H with columns in nominal scales
-POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0, issue 14)
+POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (noise alone: 0.7-1.0)
 SINGULAR = "failed: singular information at the solution"
+UNDETERMINED = "converged but undetermined"
+AMBIGUOUS = "ambiguous"
 ANGLES = ("roll", "pitch", "yaw")
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
@@ -64,7 +73,9 @@ class FitOptions:
     settings and the discretization of the records, or a key of METHODS (that method's default value);
     unknowns: indices into the table of unknowns; initial_state: "steady" or "free"; prior: Gaussian priors;
     retries: the retry policies (keys of retries.RETRIES) run in turn after a failed start, () for none;
-    consider: also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops).
+    consider: also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops);
+    starts, starts_seed: seeded starts over the plausible box (multistart.py; 0: multistart.AUTO_STARTS when the
+    fit is weak).
     """
 
     method: Method = METHODS["multiple-shooting"]
@@ -73,6 +84,8 @@ class FitOptions:
     prior: Prior = Prior()
     retries: tuple = DEFAULT_RETRIES
     consider: bool = False
+    starts: int = 0
+    starts_seed: int = 1
 
     def __post_init__(self):
         if isinstance(self.method, str):
@@ -135,7 +148,8 @@ class FitResult:
 
     Attributes (SI: rad, m, Wb m, s; z is the fit's vector: the chosen unknowns[, each record's initial state]):
         status: "converged"; "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2);
-            "failed: ..." with the method's words or SINGULAR.
+            "converged but undetermined: ..." (diagnostics.undetermined_reasons); "ambiguous: ..." (several
+            minima, multistart.py); "failed: ..." with the method's words or SINGULAR.
         message: the method's own summary (IPOPT's return status and largest gap, or the iterations).
         method: the method's name (a key of METHODS), with " (joint)" for several records.
         initial_state: "steady" or "free".
@@ -160,6 +174,9 @@ class FitResult:
             "a fresh sweep".
         residual_tables: a ResidualTable per record (with sigma editing, editing.fit_with_editing), else ().
         editing: the Editing of fit_with_editing, else None.
+        multistart: what the search of other minima did (multistart.explore_minima), else None.
+        minima: the distinct minima within its chi-square threshold of the best (JSON dicts), else ().
+        residual_tests: a residual_tests.HeadTest per record, instrument and head (with sigma editing), else ().
     """
 
     status: str
@@ -186,6 +203,9 @@ class FitResult:
     h_from: str = ""
     residual_tables: tuple[ResidualTable, ...] = ()
     editing: Editing | None = None
+    multistart: dict | None = None
+    minima: tuple = ()
+    residual_tests: tuple = ()
 
     @property
     def converged(self) -> bool:
@@ -195,6 +215,22 @@ class FitResult:
     def poor(self) -> bool:
         """The method converged, but the cost is far above what the readings' variances predict."""
         return self.status.startswith("converged but poor")
+
+    @property
+    def undetermined(self) -> bool:
+        """The method converged, but to values beyond the satellite's or with a weak geometry at the solution."""
+        return self.status.startswith(UNDETERMINED)
+
+    @property
+    def ambiguous(self) -> bool:
+        """Several distinct minima of nearly the same cost (multistart.py)."""
+        return self.status.startswith(AMBIGUOUS)
+
+    @property
+    def solved(self) -> bool:
+        """The method reached a minimum (plainly converged, poor, undetermined or ambiguous): estimates and their
+        covariance describe that minimum."""
+        return self.status.startswith("converged") or self.ambiguous
 
     @property
     def singular(self) -> bool:
@@ -478,7 +514,7 @@ class Fitter:
     def starting_nodes(self, guess) -> tuple[list, str | None]:
         """Node states to start from, and a note when they are not the guess's own motion.
 
-        A wide guess (issue 14: alpha 5 deg, m ten times Table 1's) can make the assumed satellite
+        A wide guess (alpha 5 deg, m ten times Table 1's) can make the assumed satellite
         tumble (yaw of hundreds of degrees), and its sensitivities explode: that is the guess's fault,
         not the readings'. Beyond TUMBLING_DEG the nodes start from the zero-guess reference (the
         assumed satellite undisturbed, a trajectory near the readings), and the observability test
@@ -510,7 +546,7 @@ class Fitter:
         """One start of the method from the guess, with its covariance and warnings (no retry)."""
         x_refs, start_note = self.starting_nodes(guess)
         at = guess if start_note is None else np.zeros(self.n_params)
-        kept = None  # multiple shooting: the test at the guess reads IPOPT's first sweep (issue 10)
+        kept = None  # multiple shooting: the test at the guess reads IPOPT's first sweep
         if check and start_note is None:
             kept = self.method.start_jacobians(self.problem, data, guess, x_refs)
         warnings = [] if start_note is None else [start_note]
@@ -523,10 +559,13 @@ class Fitter:
         chi2 = float(np.sum(solution.residuals[:n_read] ** 2))
         reduced_chi2 = chi2 / max(n_read - h.shape[1], 1)
         singular = information_singular(h, self.nominal_scales())
-        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)], singular)
+        reasons = undetermined_reasons(solution.params, cov, self.selection)
+        status = fit_status(solution, reduced_chi2, stderr[list(self.selection)], singular, reasons)
         if status.startswith("converged but poor"):
             warnings = [*warnings, f"{status}: a local minimum or a model that cannot explain the readings"]
         warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
+        if solution.converged:
+            warnings += weak_geometry_warnings(cov, self.selection, "at the solution", SOLUTION_WEAK_FACTOR)
         several = len(self.records) > 1
         result = FitResult(
             status=status,
@@ -549,7 +588,7 @@ class Fitter:
             warnings=tuple(warnings),
             h_from="a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
         )
-        if status == "converged" or result.poor:
+        if status.startswith("converged"):
             result = self._with_uncertainty(result, solution, h, sigmas)
         return result
 
@@ -574,7 +613,7 @@ class Fitter:
             sens = record.sensitivities(x, solution.params, kj)[record.grid.data_start:]
             pairs = z_columns(self.selection, self.selection, len(self.selection),
                               i if self.options.initial_state == "free" else None)
-            bands.append(attitude_sigma(attitude_columns(sens, pairs, result.covariance.shape[0]), result.covariance))
+            bands.append(sigma_from_sensitivity(attitude_columns(sens, pairs, result.covariance.shape[0]), result.covariance))
         return replace(result, attitude_sigma_deg=tuple(bands))
 
     def _record_fits(self, solution) -> tuple:
@@ -601,10 +640,12 @@ def extended_records(fitter, rows):
     return selection, records[0].model.n_unknowns, records
 
 
-def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False) -> str:
+def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False, undetermined=()) -> str:
     """"converged" only if the method converged, the information at the solution is not singular (every chosen
     unknown has a positive, finite standard error, and `singular`, the rank test of `information_singular`, is
-    False) and the reduced chi-square is at most POOR_REDUCED_CHI2."""
+    False), the reduced chi-square is at most POOR_REDUCED_CHI2 and there is no reason in `undetermined`
+    (diagnostics.undetermined_reasons: values beyond the satellite's, a weak geometry at the solution), which
+    otherwise give "converged but undetermined: " and the reasons in one line."""
     if not solution.converged:
         return f"failed: {solution.status}"
     sd = np.asarray(chosen_stderr, dtype=float)
@@ -612,13 +653,15 @@ def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool =
         return f"{SINGULAR} (unknowns run off; give a prior or a guess)"
     if not reduced_chi2 <= POOR_REDUCED_CHI2:
         return f"converged but poor: reduced chi-square {reduced_chi2:.3g} > {POOR_REDUCED_CHI2:g}"
+    if undetermined:
+        return f"{UNDETERMINED}: " + "; ".join(undetermined)
     return "converged"
 
 
 def information_singular(h: np.ndarray, scales: np.ndarray) -> bool:
     """The weighted H in nominal scales has a singular value below RANK_TOLERANCE of its largest (the rank test of
     `Fitter.check_observable`, at the solution): a fit whose unknowns ran off to where the readings no longer
-    see them (issue 14: the eleven of `inertia_unknown` from zero, d_1 at -8e10 m with a finite 2.9e14 m stderr)."""
+    see them (the eleven of `inertia_unknown` from zero, d_1 at -8e10 m with a finite 2.9e14 m stderr)."""
     s = np.linalg.svd(h * scales[None, :], compute_uv=False)
     return not (np.all(np.isfinite(s)) and s[-1] >= RANK_TOLERANCE * s[0])
 

@@ -19,21 +19,21 @@ RESCUE_BY_BASELINE = "rescue-by-baseline"
 
 
 def restart_from_zero(fitter, result, data, guess, check: bool):
-    """A second start (issue 14, "a few starts keeping the best cost"): a fit from a nonzero guess that is not
+    """A second start ("a few starts keeping the best cost"): a fit from a nonzero guess that is not
     plainly converged is repeated from zero (the assumed satellite); the lower-cost converged fit is kept, with
     a warning saying which."""
     if result.converged or not np.any(guess):
         return None
     retry = fitter.start(data, np.zeros(fitter.n_params), check)
-    if not retry.converged or (result.poor and result.cost < retry.cost):
+    if not retry.converged or ((result.poor or result.undetermined) and result.cost < retry.cost):
         return result
     note = f"the fit from the guess ended '{result.status}' (cost {result.cost:.6g}); kept the fit from zero"
-    tumbling = [w for w in result.warnings if w.startswith(TUMBLING_NOTE)]
-    return replace(retry, warnings=(*tumbling, note, *retry.warnings))
+    earlier = [w if w.startswith(TUMBLING_NOTE) else f"the fit from the guess: {w}" for w in result.warnings]
+    return replace(retry, warnings=(*earlier, note, *retry.warnings))
 
 
 def rescue_by_baseline(fitter, result, data, guess, check: bool):
-    """A third start (issue 14: "the paper's ... estimate as a starting point"): when multiple shooting fails
+    """A third start ("the paper's ... estimate as a starting point"): when multiple shooting fails
     outright, the quasilinearization of the first record runs from the same guess, and multiple shooting is
     repeated from its estimate. Measured: a hidden satellite with 12 deg of yaw (perturbed.draw seed 102, case
     II) failed from zero in 8 of 8 seeds, IPOPT running off to alpha_3 = -52 deg, while the baseline converged in
@@ -56,7 +56,8 @@ def rescue_by_baseline(fitter, result, data, guess, check: bool):
     ended = "" if start.converged else f", ended '{start.status}'"
     note = (f"multiple shooting from the guess ended '{result.status}'; restarted from the quasilinearization's "
             f"estimate ({start.iterations} iterations of the first record{ended})")
-    return replace(retry, warnings=(note, *retry.warnings))
+    earlier = [f"multiple shooting from the guess: {w}" for w in result.warnings]
+    return replace(retry, warnings=(*earlier, note, *retry.warnings))
 
 
 RETRIES = {RESTART_FROM_ZERO: restart_from_zero, RESCUE_BY_BASELINE: rescue_by_baseline}

@@ -71,6 +71,9 @@ def fit_json(result: FitResult, z_names, provenance: dict) -> dict:
         **result.to_json(),
         "covariance": covariance_json(result, z_names),
         "editing": None if result.editing is None else result.editing.to_json(),
+        "multistart": result.multistart,
+        "minima": list(result.minima),
+        "residual_tests": [t.to_json() for t in result.residual_tests],
         "residuals": [t.to_json() for t in tables],
     }
 

@@ -1,7 +1,7 @@
 """The environment: circular orbit and orbit frame, sun, Earth shadow, dipole field, solar pressure.
 
 Pure CasADi expressions of time (SX or MX), so the same code serves the simulator and the fit.
-Frames (model.md): inertial i (x to Aries, z to the north pole); orbit o with o1 along the
+Frames (docs/model.md): inertial i (x to Aries, z to the north pole); orbit o with o1 along the
 velocity, o3 to the Earth's centre, o2 = o3 x o1 (minus the orbit normal).
 """
 
@@ -100,7 +100,7 @@ def shadow_arc(case: Case, t_s: float = 0.0):
 def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite enters or leaves the cylindrical shadow."""
     if not case.circular:
-        return orbits.shadow_boundaries(case, t0, t1)
+        return orbits.shadow_crossings(case, t0, t1)
     if case.sun.longitude_rate_deg_per_day != 0.0:
         return _moving_sun_boundaries(case, t0, t1)
     arc = shadow_arc(case)
@@ -148,7 +148,7 @@ def _moving_sun_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
 def is_sunlit(case: Case, t) -> np.ndarray:
     """Hard cylindrical shadow test at times t (s): True where lit."""
     if not case.circular:
-        return orbits.is_sunlit(case, t)
+        return orbits.sunlit_on_orbit(case, t)
     t = np.asarray(t, dtype=float)
     centre, half = _shadow_arcs(case, t)
     u = case.orbit.mean_motion_rad_s * t + math.radians(case.orbit.phase_deg)
@@ -190,7 +190,7 @@ def dipole_field_i(t, r_hat_i, radius_m: float, field: Field):
 def cylinder_force_per_length(axis, sun, diameter_m: float, reflectivity: float):
     """Solar force per unit length on a thin cylinder (N/m), in the frame of axis and sun.
 
-    f = -P D sin(g) [(1 - rho) s + (4/3) rho sin(g) u]  (model.md), g the angle between the
+    f = -P D sin(g) [(1 - rho) s + (4/3) rho sin(g) u]  (docs/model.md), g the angle between the
     axis and the sunline s, u the unit part of s normal to the axis. sin(g) u is the normal
     part of s itself, so no division appears.
     """

@@ -1,7 +1,7 @@
 """Orbits as sources of position and velocity in time, the orbit frame along them, the shadow on them.
 
 Every source gives r_i(t), v_i(t) (m, m/s; numpy, t in s from the case's t = 0). The orbit frame
-(model.md): o3 = -r/|r| (to the Earth's centre), o2 = -(r x v)/|r x v| (minus the orbit normal),
+(docs/model.md): o3 = -r/|r| (to the Earth's centre), o2 = -(r x v)/|r x v| (minus the orbit normal),
 o1 = o2 x o3 (along the velocity on a circular orbit). Its angular velocity in o is
 (0, -|r x v|/r^2, -r (a.h)/|r x v|): the orbit rate about the normal h = (r x v)/|r x v|, and
 about the radius where the plane turns (a the acceleration, here the central difference of v).
@@ -283,13 +283,13 @@ def _lit_margin(source, sun: Sun, t) -> np.ndarray:
     return np.where(along > 0.0, np.maximum(off_axis - c.R_EARTH_M, along), off_axis - c.R_EARTH_M)
 
 
-def is_sunlit(case: Case, t_s) -> np.ndarray:
+def sunlit_on_orbit(case: Case, t_s) -> np.ndarray:
     """Hard cylindrical shadow at the actual position: True where lit."""
     t = np.asarray(t_s, dtype=float)
     return (_lit_margin(source_of(case), case.sun, t.ravel()) > 0.0).reshape(t.shape)
 
 
-def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
+def shadow_crossings(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite crosses the shadow cylinder at its actual position."""
     if not t1 > t0:
         return np.zeros(0)
@@ -331,6 +331,15 @@ def _perifocal_axes(node, inc: float, perigee):
 
 
 __all__ = [
-    "Circular", "Elements", "Ephemeris", "Tle", "frame_and_rate", "is_sunlit", "kepler_eccentric_anomaly",
-    "osculating_orbit", "shadow_boundaries", "source_of", "sun_directions",
+    "Circular",
+    "Elements",
+    "Ephemeris",
+    "Tle",
+    "frame_and_rate",
+    "kepler_eccentric_anomaly",
+    "osculating_orbit",
+    "shadow_crossings",
+    "source_of",
+    "sun_directions",
+    "sunlit_on_orbit",
 ]
