@@ -13,8 +13,7 @@ from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.fit_file import fit_truth
 from ggfit.experiment.pipeline import observed_record, prediction_case
-from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times
-from ggfit.experiment.predict import predict as predict_fitted
+from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times, propagate_fitted
 from ggfit.experiment.twin import TwinFit, read_records, record_fit, twin_fit
 from ggfit.io import checks, config
 from ggfit.io.checks import labelled
@@ -126,7 +125,7 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
     geometry, _ = prediction_case(fitted, case)
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
     truth_satellite = None if truth is None else config.resolve_satellite(truth)
-    return Predicted(predict_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
+    return Predicted(propagate_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
                                     truth_label=truth))
 
 

@@ -26,7 +26,7 @@ from matplotlib.patches import Patch
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.observability import ObservabilityReport, report_from_fitter
-from ggfit.experiment.predict import FittedSatellite, Prediction, predict
+from ggfit.experiment.predict import FittedSatellite, Prediction, propagate_fitted
 from ggfit.experiment.twin import compare, record_error_deg, truth_states
 from ggfit.model.cases import CASES, Case
 from ggfit.model.environment import is_sunlit
@@ -126,7 +126,7 @@ def chain(runs: dict, hours: float) -> list[tuple[str, str, Prediction]]:
             (
                 name,
                 target,
-                predict(FittedSatellite.from_result(run.result), case, prediction_span(case, hours), bands=False),
+                propagate_fitted(FittedSatellite.from_result(run.result), case, prediction_span(case, hours), bands=False),
             )
         )
     return out

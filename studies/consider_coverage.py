@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from ggfit import campaign
 from ggfit.estimation.fit import FitOptions
 from ggfit.estimation.measurements import readings_from_record
-from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.experiment.predict import FittedSatellite, propagate_fitted
 from ggfit.experiment.twin import exact_readings, twin_fit
 from ggfit.model.cases import CASES
 from ggfit.model.perturbed import true_unknowns
@@ -61,7 +61,7 @@ def joint_prediction(seed: int, count: int, hours: float, points_per_orbit: int)
     fitted = FittedSatellite.from_result(twin.result)
     out = {"status": twin.result.status}
     for bands in ("noise", "consider"):
-        pred = predict(fitted, case, t, bands=bands)
+        pred = propagate_fitted(fitted, case, t, bands=bands)
         s = pred.summary()
         out[bands] = {n: (s["inside_2sigma"][n], 2.0 * s["mean_sigma_deg"][n] / s["rms_deg"][n]) for n in ANGLES}
         out["rms"] = s["rms_deg"]

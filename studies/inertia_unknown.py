@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 
 from ggfit.estimation.fit import ALL_NINE, FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
-from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.experiment.predict import FittedSatellite, propagate_fitted
 from ggfit.experiment.twin import exact_readings, twin_fit
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL, ASSUMED
@@ -48,7 +48,7 @@ def profile(values, fitter, offsets_kg_m2) -> np.ndarray:
 def _prediction(result, hours: float) -> dict:
     case = CASES["II"]
     t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
-    return predict(FittedSatellite.from_result(result), case, t, bands=False).summary()
+    return propagate_fitted(FittedSatellite.from_result(result), case, t, bands=False).summary()
 
 
 def inertia_rows(seeds, hours: float) -> list:

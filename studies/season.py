@@ -22,7 +22,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ggfit.estimation.fit import FitOptions
-from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.experiment.predict import FittedSatellite, propagate_fitted
 from ggfit.experiment.twin import twin_fit
 from ggfit.model.cases import CASES, with_geometry
 from ggfit.model.unknowns import parse_prior, parse_unknowns
@@ -57,7 +57,7 @@ def _predictions(fitted: FittedSatellite, cases: dict, hours: float) -> dict:
     out = {}
     for label, case in cases.items():
         t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
-        s = predict(fitted, case, t, bands=False).summary()
+        s = propagate_fitted(fitted, case, t, bands=False).summary()
         out[label] = (s["max_pointing_deg"], s["max_deg"]["yaw"])
     return out
 

@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.horizon import MEAN_SUN_RATE_DEG_PER_DAY
-from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.experiment.predict import FittedSatellite, propagate_fitted
 from ggfit.experiment.twin import twin_fit
 from ggfit.model.cases import CASES, Sun
 from ggfit.model.unknowns import PAPER, PAPER_FACTORS, PAPER_NAMES, PAPER_UNITS
@@ -70,7 +70,7 @@ def run(reduced: bool) -> dict:
             case = record_case(target)
             t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
             fitted = FittedSatellite(np.asarray(p, float), PAPER, np.full((len(PAPER),) * 2, np.nan))
-            s = predict(fitted, case, t, bands=False).summary()
+            s = propagate_fitted(fitted, case, t, bands=False).summary()
             return s["max_pointing_deg"], s["max_deg"]["yaw"]
 
         for j, d in enumerate(days):

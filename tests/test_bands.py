@@ -8,7 +8,7 @@ import pytest
 
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.bands import fitting_model_of, steady_bands
-from ggfit.experiment.predict import FittedSatellite, attitude_sigma, predict, steady_attitude
+from ggfit.experiment.predict import FittedSatellite, attitude_sigma, propagate_fitted, steady_attitude
 from ggfit.experiment.twin import twin_fit
 from ggfit.model.cases import ALTITUDE_M, CASES
 from ggfit.model.constants import R_EARTH_M
@@ -85,7 +85,7 @@ def test_ground_distance_closed_forms():
 
 def test_every_prediction_reports_the_pointing_on_the_ground(fitted):
     t = np.linspace(0.0, 3600.0, 21)
-    s = predict(fitted, CASE_II, t, bands="noise").summary()
+    s = propagate_fitted(fitted, CASE_II, t, bands="noise").summary()
     assert s["altitude_km"] == pytest.approx(1400.0)
     assert s["max_pointing_km"] == pytest.approx(ground_distance_km(s["max_pointing_deg"], ALTITUDE_M))
     assert s["max_pointing_km"] > 0 and s["max_pointing_sigma_km"] > 0

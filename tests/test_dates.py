@@ -149,7 +149,7 @@ def test_a_dated_records_residuals_carry_utc_labels(dated):
 def test_a_24_h_prediction_of_a_users_dated_record_has_no_truth_and_draws_the_bands(dated, capsys):
     """A fit of a record read from a file has no truth: predict reports the attitude and its bands, not an error
     against a simulation, and its figure draws the attitude with its 1- and 2-sigma bands."""
-    from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
+    from ggfit.experiment.predict import load_fit, prediction_figure, prediction_times, propagate_fitted
 
     capsys.readouterr()
     argv = ["predict", "--fit", str(dated / "fit.json"), "--case", "I", "--hours", "24", "--bands", "noise",
@@ -163,7 +163,7 @@ def test_a_24_h_prediction_of_a_users_dated_record_has_no_truth_and_draws_the_ba
     assert (dated / "pred24.png").stat().st_size > 0
     fitted = load_fit(dated / "fit.json")
     case = case_at_epoch(CASES["I"], EPOCH)
-    p = predict(fitted, case, prediction_times(case, fitted, "steady", 2.0, 20), bands="noise", truth_satellite=None)
+    p = propagate_fitted(fitted, case, prediction_times(case, fitted, "steady", 2.0, 20), bands="noise", truth_satellite=None)
     fig = prediction_figure(p)
     for ax, name in zip(fig.axes, ("roll", "pitch", "yaw")):
         assert ax.get_ylabel() == f"{name} (deg)"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ggfit.cli import main
-from ggfit.experiment.predict import FittedSatellite, predict
+from ggfit.experiment.predict import FittedSatellite, propagate_fitted
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
 from ggfit.simulation.simulate import simulate
@@ -21,7 +21,7 @@ def test_predict_with_zero_covariance_has_zero_band_and_matches_simulate():
     case = CASES["I"]
     t = np.linspace(0.0, 3000.0, 11)
     fitted = FittedSatellite(np.zeros(9), (6,), np.zeros((1, 1)))
-    pred = predict(fitted, case, t)
+    pred = propagate_fitted(fitted, case, t)
     assert np.max(pred.sigma_deg) == 0.0
     np.testing.assert_allclose(pred.truth, simulate(ACTUAL, case, t).x, rtol=0, atol=1e-12)
     # Table 1 assumed and actual differ, so the prediction error is not zero but stays below 5 deg.
@@ -32,8 +32,8 @@ def test_band_scales_with_sigma():
     # The band is linear in the standard deviation: doubling sigma doubles it (finite differences are linear).
     case = CASES["I"]
     t = np.linspace(0.0, 3000.0, 6)
-    one = predict(FittedSatellite(np.zeros(9), (8,), np.array([[1e-12]])), case, t, bands=True)
-    two = predict(FittedSatellite(np.zeros(9), (8,), np.array([[4e-12]])), case, t, bands=True)
+    one = propagate_fitted(FittedSatellite(np.zeros(9), (8,), np.array([[1e-12]])), case, t, bands=True)
+    two = propagate_fitted(FittedSatellite(np.zeros(9), (8,), np.array([[4e-12]])), case, t, bands=True)
     np.testing.assert_allclose(two.sigma_deg, 2 * one.sigma_deg, rtol=1e-9)
     assert np.all(one.sigma_deg[:, 2] > 0)  # a 1e-6 Wb m dipole along 3 moves the yaw
 

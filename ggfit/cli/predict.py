@@ -71,7 +71,7 @@ def _run_predict(args) -> int:
     """
     from ggfit.experiment.fit_file import fit_truth
     from ggfit.experiment.pipeline import prediction_case, satellite_label
-    from ggfit.experiment.predict import load_fit, predict, prediction_figure, prediction_times
+    from ggfit.experiment.predict import load_fit, prediction_figure, prediction_times, propagate_fitted
     from ggfit.io import config
     from ggfit.io.aem import aem_text
 
@@ -82,7 +82,7 @@ def _run_predict(args) -> int:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     truth = args.truth_satellite or fit_truth(args.fit)
-    pred = predict(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
+    pred = propagate_fitted(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
                    truth_physics=physics_of(args),
                    truth_satellite=None if truth is None else config.resolve_satellite(truth),
                    truth_label=None if truth is None else satellite_label(truth))

@@ -172,8 +172,8 @@ def consider_analysis(fitter, x_nodes, params, h: np.ndarray, noise_cov: np.ndar
     bands = []
     for a_z, a_c in node_parts:
         total = np.einsum("naj,jc->nac", a_z, sensitivity) + a_c
-        bands.append({"noise": sigma_from_sensitivity(a_z, noise_cov),
-                      "consider": sigma_from_sensitivity(a_z, noise_cov, total, np.diag(c_prior))})
+        bands.append({"noise": sigma_from_covariance(a_z, noise_cov),
+                      "consider": sigma_from_covariance(a_z, noise_cov, total, np.diag(c_prior))})
     return ConsiderAnalysis(tuple(quantities), sensitivity, noise_cov, covariance, tuple(bands))
 
 
@@ -186,7 +186,7 @@ def attitude_columns(sens: np.ndarray, pairs, nz: int) -> np.ndarray:
     return out
 
 
-def sigma_from_sensitivity(a_z: np.ndarray, cov: np.ndarray, total=None, c_var=None) -> np.ndarray:
+def sigma_from_covariance(a_z: np.ndarray, cov: np.ndarray, total=None, c_var=None) -> np.ndarray:
     """(N, 3) 1-sigma (deg) of roll, pitch, yaw: diag(A P A') [+ sum_c (A S + A_c)^2 C_cc], A (N, 3, nz)."""
     var = np.einsum("naj,jk,nak->na", a_z, cov, a_z)
     if total is not None:
@@ -211,6 +211,6 @@ __all__ = [
     "consider_analysis",
     "considered_quantities",
     "extended_model",
-    "sigma_from_sensitivity",
+    "sigma_from_covariance",
     "z_columns",
 ]

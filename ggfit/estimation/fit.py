@@ -24,7 +24,7 @@ from ggfit.estimation.consider import (
     consider_analysis,
     considered_quantities,
     extended_model,
-    sigma_from_sensitivity,
+    sigma_from_covariance,
     z_columns,
 )
 from ggfit.estimation.diagnostics import (
@@ -616,7 +616,7 @@ class Fitter:
             sens = record.sensitivities(x, solution.params, kj)[record.grid.data_start:]
             pairs = z_columns(self.selection, self.selection, len(self.selection),
                               i if self.options.initial_state == "free" else None)
-            bands.append(sigma_from_sensitivity(attitude_columns(sens, pairs, result.covariance.shape[0]), result.covariance))
+            bands.append(sigma_from_covariance(attitude_columns(sens, pairs, result.covariance.shape[0]), result.covariance))
         return replace(result, attitude_sigma_deg=tuple(bands))
 
     def _record_fits(self, solution) -> tuple:

@@ -395,7 +395,7 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
 
-def predict(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
+def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
             truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None) -> Prediction:
     """Propagate the fitted satellite on t_s in `case` and compare with the truth there (truth_physics: default
     simulate's; truth_satellite: default Table 1 actual, any Satellite; None: no truth, the attitude and its bands).
@@ -499,6 +499,16 @@ def _shade_data_span(ax, pred: Prediction, hours) -> None:
         ax.axvspan(a, b, color="0.88", lw=0, label="fitted record", zorder=0)
 
 
-__all__ = ["BANDS", "MODES", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit", "predict",
-           "prediction_figure",
-    "prediction_times", "steady_attitude"]
+__all__ = [
+    "BANDS",
+    "MODES",
+    "Consider",
+    "FittedSatellite",
+    "Prediction",
+    "attitude_sigma",
+    "load_fit",
+    "prediction_figure",
+    "prediction_times",
+    "propagate_fitted",
+    "steady_attitude",
+]

@@ -44,7 +44,7 @@ def study_times(case_name: str, hours: float) -> np.ndarray:
 
 def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float, bending_moves_mass: bool,
                           bands: bool) -> Prediction:
-    """ggfit.experiment.predict.predict (steady) with the truth simulated once per geometry, span and truth physics."""
+    """ggfit.experiment.predict.propagate_fitted (steady) with the truth simulated once per geometry, span and truth physics."""
     case, t = CASES[case_name], study_times(case_name, hours)
     sigma = attitude_sigma(case, fitted, t) if bands else np.full((len(t), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s,
