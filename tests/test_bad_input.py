@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 import ggfit
 from ggfit.cli import main
 from ggfit.io.record import COLUMNS, read_record
+from ggfit.model import compiled
 
 EXIT_USAGE, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 1, 70, 130
 
@@ -158,7 +159,8 @@ def test_failed_fit_says_why_in_one_line_and_prints_no_standard_errors(extra, re
     assert status == EXIT_FAILED
     assert "+/-" not in captured.out and "nan" not in captured.out.lower()
     assert "NaN detected" not in captured.err and "RuntimeWarning" not in captured.err
-    assert len(captured.err.strip().splitlines()) == 1 and "did not converge" in captured.err, captured.err
+    said = [line for line in captured.err.strip().splitlines() if line != compiled.COMPILING]  # a cold cache's note
+    assert len(said) == 1 and "did not converge" in said[0], captured.err
     assert json.loads(out.read_text(encoding="utf-8"))["status"] != "converged"
 
 
