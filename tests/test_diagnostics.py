@@ -13,6 +13,7 @@ def _weak(result) -> list[str]:
     return [w for w in result.warnings if w.startswith("weak geometry")]
 
 
+@pytest.mark.slow  # the weak fits search other minima: 15-35 s each
 @pytest.mark.parametrize("gamma_deg", [5.0, 10.0])
 def test_weak_geometry_warns_near_the_orbit_normal(gamma_deg):
     """Sun 5 and 10 deg from the orbit normal (node 90 - gamma, sun longitude 0), seed 2: alpha_3's

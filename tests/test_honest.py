@@ -110,6 +110,7 @@ def test_a_bending_truth_leaves_correlated_residuals(bending):
     assert any("structure the noise does not explain" in w for w in result.warnings) is bending
 
 
+@pytest.mark.slow  # eight starts at gamma = 5 deg: about 35 s
 def test_node_85_fit_searches_other_minima_and_keeps_the_lowest(tmp_path):
     """Sunline 5 deg from the orbit normal, seed 1 (before: exit 0, 'converged' at alpha_3 -46 deg, chi-square 173,
     8.3 deg of pitch error). The weakest direction at the guess (8.5 thresholds) calls 8 seeded starts; the lowest
