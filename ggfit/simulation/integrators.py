@@ -266,6 +266,21 @@ def _steps(model: Model, count: int) -> ca.Function:
                           lambda: interval(model, Stepping("rk4", 1), kernels=kern).mapaccum("steps", count, [1], [0]))
 
 
+def step_schedule(model: Model, t_out, t0: float, max_step_s: float = PREDICTION_STEP_S):
+    """(step start times, step lengths, lit per step, step count before each output time) of a fixed-step sweep."""
+    grid = pieces(model.case, t_out, t0)
+    if grid.t[0] != t0:
+        raise ValueError("t_out must not start before t0")
+    spans = np.diff(grid.t)
+    per_piece = np.maximum(1, np.ceil(spans / max_step_s)).astype(int)
+    total = int(per_piece.sum())
+    h = np.repeat(spans / per_piece, per_piece)
+    within = np.arange(total) - np.repeat(np.cumsum(per_piece) - per_piece, per_piece)
+    starts = np.repeat(grid.t[:-1], per_piece) + within * h
+    lit = np.repeat(grid.lit, per_piece)
+    return starts, h, lit, np.r_[0, np.cumsum(per_piece)][grid.output_index]
+
+
 def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,
                          max_step_s: float = PREDICTION_STEP_S) -> np.ndarray:
     """States at the times t_out (>= t0) from x0 at t0, by classical RK4 in one call. Returns (len(t_out), 8).
@@ -274,21 +289,13 @@ def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,
     max_step_s; the step count is padded with zero-length steps (which leave the state as it is).
     """
     params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
-    grid = pieces(model.case, t_out, t0)
-    if grid.t[0] != t0:
-        raise ValueError("t_out must not start before t0")
-    spans = np.diff(grid.t)
-    per_piece = np.maximum(1, np.ceil(spans / max_step_s)).astype(int)
-    total = int(per_piece.sum())
+    starts_s, h_s, lit_s, out_steps = step_schedule(model, t_out, t0, max_step_s)
+    total = len(h_s)
     count = -(-total // _STEP_BLOCK) * _STEP_BLOCK
-    h = np.zeros(count)
-    h[:total] = np.repeat(spans / per_piece, per_piece)
-    within = np.arange(total) - np.repeat(np.cumsum(per_piece) - per_piece, per_piece)
-    starts = np.full(count, grid.t[-1])
-    starts[:total] = np.repeat(grid.t[:-1], per_piece) + within * h[:total]
-    lit = np.zeros(count)
-    lit[:total] = np.repeat(grid.lit, per_piece)
+    end = starts_s[-1] + h_s[-1] if total else t0  # the padding steps, of zero length, sit at the end
+    h, starts, lit = np.zeros(count), np.full(count, end), np.zeros(count)
+    h[:total], starts[:total], lit[:total] = h_s, starts_s, lit_s
     x0 = np.asarray(x0, dtype=float)
     after = np.array(_steps(model, count)(starts[None, :], x0, params, h[None, :], lit[None, :]))
     states = np.column_stack([x0, after[:, : total]]).T  # row j: the state after j steps
-    return states[np.r_[0, np.cumsum(per_piece)][grid.output_index]]
+    return states[out_steps]

@@ -19,7 +19,7 @@ import numpy as np
 from ggfit.model.dynamics import N_STATES, Model
 from ggfit.model.equilibrium import equilibrium_expression
 from ggfit.model.unknowns import THETA_DS
-from ggfit.simulation.integrators import PREDICTION_STEP_S, Stepping, interval_variational, pieces
+from ggfit.simulation.integrators import PREDICTION_STEP_S, Stepping, interval_variational, step_schedule
 
 CHUNK_STEPS = 1024  # RK4 steps per compiled call: 17 h of 60-s steps; the last chunk padded with zero-length steps
 
@@ -40,21 +40,6 @@ def _chunk(model: Model) -> ca.Function:
     """(t0, x0, s0, p, h, lit) over CHUNK_STEPS steps -> (states, sensitivities) after each step (built once)."""
     step = interval_variational(model, Stepping("rk4", 1))
     return model.memo.get(("variational_chunk", CHUNK_STEPS), lambda: step.mapaccum("sweep", CHUNK_STEPS, [1, 2], [0, 1]))
-
-
-def step_schedule(model: Model, t_out, t0: float, max_step_s: float = PREDICTION_STEP_S):
-    """(step start times, step lengths, lit per step, step count before each output time) of a fixed-step sweep."""
-    grid = pieces(model.case, t_out, t0)
-    if grid.t[0] != t0:
-        raise ValueError("t_out must not start before t0")
-    spans = np.diff(grid.t)
-    per_piece = np.maximum(1, np.ceil(spans / max_step_s)).astype(int)
-    total = int(per_piece.sum())
-    h = np.repeat(spans / per_piece, per_piece)
-    within = np.arange(total) - np.repeat(np.cumsum(per_piece) - per_piece, per_piece)
-    starts = np.repeat(grid.t[:-1], per_piece) + within * h
-    lit = np.repeat(grid.lit, per_piece)
-    return starts, h, lit, np.r_[0, np.cumsum(per_piece)][grid.output_index]
 
 
 def propagate_sensitivity(model: Model, x0, s0, t0: float, t_out, params,
@@ -96,4 +81,4 @@ def steady_sensitivity(model: Model, params, t_s, settle_orbits: float) -> tuple
     return x[1:], d[1:]
 
 
-__all__ = ["CHUNK_STEPS", "propagate_sensitivity", "start_jacobian", "steady_sensitivity", "step_schedule"]
+__all__ = ["CHUNK_STEPS", "propagate_sensitivity", "start_jacobian", "steady_sensitivity"]
