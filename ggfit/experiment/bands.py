@@ -12,7 +12,6 @@ the cross terms with the model's own dependence on c, with C = diag(sigma_c^2).
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,25 +21,19 @@ from ggfit.model.cases import Case
 from ggfit.simulation.simulate import SETTLE_ORBITS
 from ggfit.simulation.variational import steady_sensitivity
 from ggfit.support.errors import GGFitError
+from ggfit.support.model_cache import Memo
 
 BAND_KINDS = ("noise", "consider")
 METHOD = "variational equations of the steady attitude (one sweep); the fit's noise covariance A P A'"
 MODELS = 8  # fitting models kept per process, by geometry and length of params: the compiled sweep is built once each
 
-_MODELS: OrderedDict = OrderedDict()
+_MODELS = Memo(MODELS)
 
 
 def fitting_model_of(case: Case, n_params: int, satellite=None):
     """`fitting_model_for` a params vector of this length on `satellite` (default Table 1 assumed), built once per
     process for each (case, length, satellite)."""
-    key = (case, n_params, satellite)
-    model = _MODELS.get(key)
-    if model is None:
-        model = _MODELS[key] = fitting_model_for(case, np.zeros(n_params), satellite)
-        while len(_MODELS) > MODELS:
-            _MODELS.popitem(last=False)
-    _MODELS.move_to_end(key)
-    return model
+    return _MODELS.get((case, n_params, satellite), lambda: fitting_model_for(case, np.zeros(n_params), satellite))
 
 
 @dataclass(frozen=True)
