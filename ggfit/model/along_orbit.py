@@ -11,7 +11,6 @@ fit read the same table. The paper's circular orbit never comes here (environmen
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import casadi as ca
@@ -21,6 +20,7 @@ from ggfit.model import constants as c
 from ggfit.model import environment as env
 from ggfit.model import orbit as orbits
 from ggfit.model.cases import Case
+from ggfit.support.model_cache import Memo
 
 # 60 s knots: the cubic spline's error (5/384)(n h)^4 is 1.2e-7 rad of the frame at 1400 km (n = 9.2e-4 rad/s),
 # 1 m of position; measured against the source in tests/test_orbit.py
@@ -75,32 +75,27 @@ def field_along(case: Case, t_s, r_i) -> np.ndarray:
     return np.asarray(out).T
 
 
-_TABLES: OrderedDict = OrderedDict()
+_TABLES = Memo(TABLES)  # the tabulated environments of this process, by case
 
 
 def along_orbit(case: Case) -> AlongOrbit | None:
-    """The tabulated environment of a case, built once per process; None on the circular orbit."""
+    """The tabulated environment of a case, built once per process (an unhashable case afresh); None on the
+    circular orbit."""
     if case.circular:
         return None
     try:
-        hit = _TABLES.get(case)
+        hash(case)
     except TypeError:
-        hit, case_key = None, None
-    else:
-        case_key = case
-    if hit is None:
-        t0, t1 = table_span_s(case)
-        count = math.ceil((t1 - t0) / TABLE_STEP_S) + 1
-        grid = np.linspace(t0, t1, count)
-        values = tabulate(case, grid)
-        table = ca.interpolant("along_orbit", "bspline", [grid], values.ravel(order="C"),
-                               {"lookup_mode": ["binary"]})
-        hit = AlongOrbit(grid, values, table)
-        if case_key is not None:
-            _TABLES[case_key] = hit
-            while len(_TABLES) > TABLES:
-                _TABLES.popitem(last=False)
-    return hit
+        return _tabulated(case)
+    return _TABLES.get(case, lambda: _tabulated(case))
 
+
+def _tabulated(case: Case) -> AlongOrbit:
+    t0, t1 = table_span_s(case)
+    count = math.ceil((t1 - t0) / TABLE_STEP_S) + 1
+    grid = np.linspace(t0, t1, count)
+    values = tabulate(case, grid)
+    table = ca.interpolant("along_orbit", "bspline", [grid], values.ravel(order="C"), {"lookup_mode": ["binary"]})
+    return AlongOrbit(grid, values, table)
 
 __all__ = ["COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "AlongOrbit", "along_orbit", "field_along", "tabulate"]
