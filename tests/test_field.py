@@ -69,6 +69,22 @@ def test_a_truth_of_the_full_field_needs_an_epoch(tmp_path, capsys):
     assert "--truth-field igrf needs --epoch" in capsys.readouterr().err
 
 
+def test_the_full_field_truth_is_the_same_through_the_cli_and_the_api(tmp_path):
+    """`observe --truth-field igrf` and ggfit.observe(truth_field="igrf") read the same truth; the full field
+    moves the readings away from the dipole truth's (the higher degrees are about 15 % of the torque here)."""
+    import ggfit
+    from ggfit.cli import main
+    from ggfit.io.record import read_record
+
+    date, out = "2025-03-01T00:00:00", tmp_path / "o.csv"
+    argv = ["observe", "--case", "I", "--count", "30", "--epoch", date, "--truth-field", "igrf", "--out", str(out)]
+    assert main(argv) == 0
+    cli, api = read_record(out), ggfit.observe("I", seed=1, count=30, epoch=date, truth_field="igrf")
+    dipole = ggfit.observe("I", seed=1, count=30, epoch=date)
+    assert np.array_equal(cli.time_s, api.time_s) and np.allclose(cli.angle_1_deg, api.angle_1_deg, atol=1e-9)
+    assert not np.array_equal(api.count_1, dipole.count_1)
+
+
 @pytest.mark.parametrize("date", ["1970-01-01T00:00:00", "2000-01-01T00:00:00", "2025-07-02T12:00:00"])
 def test_the_dated_dipole_is_the_igrfs_degree_1_field(date):
     epoch = parse_epoch_utc(date)

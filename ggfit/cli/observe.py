@@ -13,7 +13,6 @@ from ggfit.cli._arguments import (
     satellite_argument,
 )
 from ggfit.model.instruments import PAPER_INSTRUMENTS, parse_instruments
-from ggfit.support.errors import GGFitError
 from ggfit.support.files import check_output
 
 
@@ -50,15 +49,7 @@ def _run_observe(args) -> int:
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
     check_output(args.out, "--out", input_paths(args))
-    physics = physics_of(args)
-    if args.truth_field == "igrf":
-        from dataclasses import replace
-
-        from ggfit.io.geomagnetic import igrf_coefficients
-
-        if args.epoch is None:
-            raise GGFitError("--truth-field igrf needs --epoch (the IGRF is a field of a date)")
-        physics = replace(physics, field_coefficients=igrf_coefficients(args.epoch))
+    physics = pipeline.truth_field_physics(physics_of(args), args.truth_field, args.epoch)
     record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
                                              physics, args.epoch)
     write_record(record, args.out)

@@ -21,7 +21,15 @@ from ggfit.model.cases import Case
 from ggfit.model.satellite import SATELLITES
 from ggfit.model.unknowns import parse_prior, parse_unknowns
 from ggfit.simulation.observe import simulate_record
-from ggfit.simulation.simulate import SETTLE_ORBITS, Trajectory, case_label, orbit_grid, simulate, trajectory_csv
+from ggfit.simulation.simulate import (
+    SETTLE_ORBITS,
+    Trajectory,
+    case_label,
+    orbit_grid,
+    simulate,
+    trajectory_csv,
+    truth_physics,
+)
 from ggfit.support.errors import GGFitError
 
 
@@ -49,6 +57,23 @@ def simulation(satellite, case, satellite_name: str, orbits: float, points_per_o
     text = trajectory_csv(trajectory, case_label(case), label, SETTLE_ORBITS)
     title = f"case {case.name}, satellite {label}: truth after {SETTLE_ORBITS} settle orbits"
     return Simulation(trajectory, text, trajectory_figure(trajectory, case, title), label)
+
+
+TRUTH_FIELDS = ("dipole", "igrf")  # the truth's geomagnetic field: the case's dipole, or the full IGRF of the epoch
+
+
+def truth_field_physics(physics, truth_field: str, epoch):
+    """The truth's physics (None: simulate's default) with its field: 'dipole' keeps the case's; 'igrf' the full IGRF
+    (degree 13) at the epoch."""
+    if truth_field not in TRUTH_FIELDS:
+        raise GGFitError(f"truth field must be one of {', '.join(TRUTH_FIELDS)}, got {truth_field!r}")
+    if truth_field == "dipole":
+        return physics
+    if epoch is None:
+        raise GGFitError("--truth-field igrf needs --epoch (the IGRF is a field of a date)")
+    from ggfit.io.geomagnetic import igrf_coefficients
+
+    return replace(truth_physics() if physics is None else physics, field_coefficients=igrf_coefficients(epoch))
 
 
 def observed_record(satellite, case, instruments, seed: int, count: int, variance: str = "b4", physics=None,
