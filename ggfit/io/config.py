@@ -105,6 +105,9 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "reflectivity": _Number("", "specular fraction 0..1, the rest absorbed"),
         "bending_radius_m": _Number("m", "minimum radius of curvature due to solar heating"),
         "angle_deg": _Number("deg", "beta, acute angle from the vertical b3, 0..90"),
+        "line_density_kg_per_m": _Number("kg/m", "the tube's own mass per length; the hub's share of the inertia is "
+                                         "what remains after the booms"),
+        "tilt_deg": _Number("deg", "out of the b1-b3 plane, toward +b2, -90..90"),
     },
     Damper: {
         "inertia_kg_m2": _Number("kg m^2", "rod inertia about the hinge axis"),
@@ -116,9 +119,10 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "azimuth_deg": _Number("deg", "eta, rod direction from v1 toward v2, -90..90"),
     },
     Tolerances: {
-        "moments_fraction": _Vector(2, "", "1-sigma of I11 and I33 as fractions of each; I22 follows (planar booms)"),
+        "moments_fraction": _Vector(2, "", "1-sigma of I11 and I33 beyond what the booms' rows carry, as fractions "
+                                    "of each; I22 follows (planar)"),
         "hub_moment_kg_m2": _Number("kg m^2", "1-sigma of the hub's own share of I22 beyond I11 + I33"),
-        "products_kg_m2": _Number("kg m^2", "1-sigma of each product integral I12, I13, I23"),
+        "products_kg_m2": _Number("kg m^2", "1-sigma of each of the hub's own product integrals I12, I13, I23"),
         "boom_length_m": _Number("m", "1-sigma of each main boom's length"),
         "boom_angle_deg": _Number("deg", "1-sigma of each main boom's angle beta"),
         "reflectivity": _Number("", "1-sigma of each main boom's reflectivity"),
@@ -131,6 +135,8 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "horizon_bias_deg": _Number("deg", "1-sigma of a bias of the horizon scanner's roll and pitch"),
         "damper_reading_bias_deg": _Number("deg", "1-sigma of a bias of the damper angle indicator"),
         "magnetometer_bias_nt": _Number("nT", "1-sigma of a bias of each magnetometer axis"),
+        "boom_tilt_deg": _Number("deg", "1-sigma of each main boom's tilt out of the b1-b3 plane"),
+        "boom_tip_mass_fraction": _Number("", "1-sigma of each main boom's tip mass, as a fraction of it"),
     },
     Satellite: {
         "mass_kg": _Number("kg", "total mass"),

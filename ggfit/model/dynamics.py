@@ -12,9 +12,12 @@ unknowns to be determined". Without it the model and every p vector keep their n
 A model carrying the table's rows up to dI11, dI33 (kg m^2) adds them to the assumed main-body
 moments in v before the alpha rotation, with dI22 = dI11 + dI33 (a planar boom set). The rows
 beyond (the hub's own dI22, product integrals, boom lengths, angles, reflectivities, bending
-radii, damper constants; with dI11, dI33 and theta_ds, unknowns.CONSIDERED) are corrections to the
-satellite's own values; a model carries them only when built for the consider covariance
-(consider.py) or to fit them.
+radii, damper constants, tip masses, out-of-plane tilts; with dI11, dI33 and theta_ds,
+unknowns.CONSIDERED) are corrections to the satellite's own values; a model carries them only when
+built for the consider covariance (consider.py) or to fit them. A model carrying the booms' rows
+moves with them, symbolically, the main body's inertia (added in v), its centre of mass (the solar
+torque's lever arm) and its mass as well as the solar geometry (parts.py; perturbed.corrected does
+the same to a Satellite); at zero rows they give the satellite's own numbers.
 
 One function builds both satellites: the truth is Table 1 "actual" with p = 0, the fitting
 model is Table 1 "assumed" with p the nine (or ten) unknowns.
@@ -38,6 +41,7 @@ import casadi as ca
 
 from ggfit.model import constants as c
 from ggfit.model import environment as env
+from ggfit.model import parts
 from ggfit.model.along_orbit import along_orbit
 from ggfit.model.cases import Case
 from ggfit.model.satellite import BOOM_SIGNS, Satellite
@@ -157,6 +161,19 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         j_main_v = j_main_v + ca.vertcat(
             ca.horzcat(0.0, -i12, -i13), ca.horzcat(-i12, hub, -i23), ca.horzcat(-i13, -i23, 0.0)
         )
+    booms_move = carries("length_a")  # the booms' rows move the main body's inertia and centre of mass (parts.py)
+    moved_booms = []
+    for boom, label, signs in zip(satellite.booms, BOOMS, BOOM_SIGNS):
+        beta = math.radians(boom.angle_deg) + optional(f"beta_{label}")
+        tilt = math.radians(boom.tilt_deg) + optional(f"tilt_{label}")
+        moved_booms.append((parts.boom_axis(beta, tilt, signs), boom.length_m + optional(f"length_{label}"),
+                            boom.tip_mass_kg + optional(f"tip_mass_{label}"), boom.line_density_kg_per_m))
+    com_main, mass = ca.DM(satellite.com_offset_m), satellite.mass_kg
+    if booms_move:
+        d_inertia, com, mass = parts.moved_main_body(satellite.mass_kg, list(satellite.com_offset_m),
+                                                     satellite.sphere_radius_m, satellite.boom_parts(), moved_booms)
+        j_main_v = j_main_v + ca.vertcat(*(ca.horzcat(*row) for row in d_inertia))
+        com_main = ca.vertcat(*com)
     j_main = c_bv @ j_main_v @ c_bv.T
     damper = satellite.damper
     i_rod = damper.inertia_kg_m2 + optional("damper_inertia")
@@ -193,13 +210,10 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     com_shift = ca.SX.zeros(3)
     force = ca.SX.zeros(3)
     torque_at_centre = ca.SX.zeros(3)
-    for boom, axis_np, label, (s1, s3) in zip(satellite.booms, satellite.boom_axes_b(), BOOMS, BOOM_SIGNS):
-        axis = ca.DM(axis_np)
-        if carries(f"beta_{label}"):
-            beta = math.radians(boom.angle_deg) + optional(f"beta_{label}")
-            axis = ca.vertcat(s1 * ca.sin(beta), 0.0, s3 * ca.cos(beta))
+    for boom, axis_np, label, (moved_axis, length, tip, _) in zip(satellite.booms, satellite.boom_axes_b(), BOOMS,
+                                                                  moved_booms):
+        axis = ca.vertcat(*moved_axis) if carries(f"beta_{label}") else ca.DM(axis_np)
         normal = s_b - ca.dot(s_b, axis) * axis  # sin(g) u
-        length = boom.length_m + optional(f"length_{label}")
         radius = boom.bending_radius_m + optional(f"bending_{label}")
         bend = lit * normal / radius if physics.thermal_bending else ca.SX.zeros(3)  # curvature * u
         if physics.solar_pressure:
@@ -215,13 +229,13 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         if physics.thermal_bending and physics.bending_moves_mass:
             r_tip = (satellite.sphere_radius_m + length) * axis
             moved = r_tip - 0.5 * length**2 * bend  # the boom bows away from the sun
-            j_bend += boom.tip_mass_kg * (
+            j_bend += tip * (
                 ca.sumsqr(moved) * ca.SX.eye(3) - moved @ moved.T - (ca.sumsqr(r_tip) * ca.SX.eye(3) - r_tip @ r_tip.T)
             )
-            com_shift += boom.tip_mass_kg * (moved - r_tip) / satellite.mass_kg
+            com_shift += tip * (moved - r_tip) / mass
     if physics.solar_pressure:
         force += lit * env.sphere_force(s_b, satellite.sphere_radius_m)
-        d_total = -(ca.DM(satellite.com_offset_m) + com_shift) + d_unknown
+        d_total = -(com_main + com_shift) + d_unknown
         torque += torque_at_centre + ca.cross(d_total, force)
     if physics.field_coefficients:  # the full IGRF at the actual position (the truth's option)
         radius = case.orbit.radius_m if along is None else ca.norm_2(r_i)
@@ -270,7 +284,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         dissipation=ca.Function("dissipation", [x, p], [lost], ["x", "p"], ["power"]),
         solar_force=ca.Function("solar_force", [t, x, p, lit], [force], ["t", "x", "p", "lit"], ["force_b"]),
         mass_properties=ca.Function(
-            "mass_properties", [t, x, p, lit], [j_total, ca.DM(satellite.com_offset_m) + com_shift],
+            "mass_properties", [t, x, p, lit], [j_total, com_main + com_shift],
             ["t", "x", "p", "lit"], ["inertia_b", "com_b"],
         ),
         n_unknowns=n_unknowns,

@@ -18,9 +18,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ggfit.model import parts
 from ggfit.support.errors import GGFitError
 
 BOOM_SIGNS = ((1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, 1.0))  # (b1, b3) signs of booms a..d
+# A beryllium-copper tube of Table 1's 1.14 cm diameter and 0.05 mm wall, its edges overlapping by a third
+# (8250 kg/m^3 x 0.05 mm x 1.35 x pi x 1.14 cm = 0.020 kg/m). On Table 1 assumed it leaves the hub an I33 of
+# 12 kg m^2, what a 200 kg sphere of 0.4 m radius has (2/5 M r^2 = 12.8): the hub's share is plausible.
+LINE_DENSITY_KG_PER_M = 0.02
 
 
 @dataclass(frozen=True)
@@ -33,9 +38,14 @@ class Boom:
     reflectivity: float  # specular fraction, the rest absorbed
     bending_radius_m: float  # minimum radius of curvature due to solar radiation
     angle_deg: float  # beta, acute angle from the vertical b3
+    line_density_kg_per_m: float = LINE_DENSITY_KG_PER_M  # the tube's own mass per length (parts.py)
+    tilt_deg: float = 0.0  # out of the b1-b3 plane, toward +b2 (parts.py)
 
     def __post_init__(self):
         _positive("length_m", self.length_m)
+        _nonnegative("line_density_kg_per_m", self.line_density_kg_per_m)
+        if not (isinstance(self.tilt_deg, (int, float)) and abs(self.tilt_deg) <= 90.0):
+            raise GGFitError(f"tilt_deg must lie in -90..90 deg, got {self.tilt_deg!r}")
         _positive("diameter_m", self.diameter_m)
         _nonnegative("tip_mass_kg", self.tip_mass_kg)
         _positive("bending_radius_m", self.bending_radius_m)
@@ -84,14 +94,21 @@ class Tolerances:
     """A priori 1-sigma uncertainties of what the fit holds fixed: the consider covariance's inputs.
 
     Defaults are what an engineer would assume before flight, each sized by what it is made of and set
-    beside Table 1's own actual-minus-assumed differences (the paper's only pre- and post-flight pair):
-    - moments 3% of I11 (tip masses and boom lengths; Table 1: -2.0%) and 7% of I33, which the booms'
-      off-vertical angle sets: one degree of beta moves sin^2(beta) by 2 cot(beta) x 1 deg = 7% at 26.7 deg
-      (Table 1: +10.6%). The booms lie in the b1-b3 plane, so I22 follows, dI22 = dI11 + dI33 (independent
-      3% errors would break the triangle inequality: assumed I22 is 15.6 kg m^2 below I11 + I33); the hub's
-      own non-planar share of I22 has 5 kg m^2 (Table 1: I22 - I11 - I33 = -15.6 assumed, -11.0 actual);
-    - product integrals 10 kg m^2 (a ground balance; Table 1: 6.2, 6.6, -5.0 kg m^2);
+    beside Table 1's own actual-minus-assumed differences (the paper's only pre- and post-flight pair).
+    The booms' share of the inertia and of the centre of mass follows from their own rows (parts.py:
+    length, angle, tilt, tip mass); the moment and product rows are what the booms do not carry:
+    - moments 1% of I11 and 3% of I33: the tubes' line density to 5% (30 kg m^2 of I11, 8 of I33 on Table 1
+      assumed) and the hub's own moments (322, 318, 12 kg m^2 after the nominal booms) to 5% (a swing test);
+      I22 follows them, dI22 = dI11 + dI33 (the tubes are planar); the hub's own non-planar share of I22 has
+      5 kg m^2 (Table 1: I22 - I11 - I33 = -15.6 assumed, -11.0 actual). Table 1's actual column is not made
+      of parts: after its own booms it leaves the hub -3.2% of I11 and +6.8% of I33, and its booms alone imply
+      a product I13 of -59 kg m^2 against its 6.6, a stress case rather than the yardstick here;
+    - product integrals 3 kg m^2, the hub's own: a ground balance of the hub to 1% of its ~320 kg m^2
+      moments (the booms' products follow from their angles and tilts: 1 deg and 0.5 deg spread I13 by
+      about 20 kg m^2, I23 by 13, I12 by 7);
     - boom length 0.5 m of 30 m (deployment; Table 1: -0.3..+0.7 m), angle 1 deg (Table 1: -1.1..+1.5 deg);
+      out-of-plane tilt 0.5 deg (the mounting face sets the plane, more closely than the deployer sets beta;
+      Table 1 gives none); tip mass 2% (the tip bodies weighed, their fittings and the tube's end estimated);
     - reflectivity 0.04 (coating ageing; Table 1: -0.02..-0.06);
     - bending radius 30% (the thermal gradient is the least known; Table 1: -20..-43%);
     - damper: Table 1 gives its inertia, spring and damping once, for actual and assumed alike (measured on
@@ -102,9 +119,9 @@ class Tolerances:
       the paper: a calibrated sensor's residual offset with the spacecraft's own field).
     """
 
-    moments_fraction: tuple = (0.03, 0.07)  # of I11 and I33; I22 follows them (planar booms)
+    moments_fraction: tuple = (0.01, 0.03)  # of I11 and I33, beyond the booms' rows; I22 follows them
     hub_moment_kg_m2: float = 5.0  # the hub's own share of I22 beyond I11 + I33
-    products_kg_m2: float = 10.0
+    products_kg_m2: float = 3.0  # the hub's own
     boom_length_m: float = 0.5
     boom_angle_deg: float = 1.0
     reflectivity: float = 0.04
@@ -117,6 +134,8 @@ class Tolerances:
     horizon_bias_deg: float = 0.1
     damper_reading_bias_deg: float = 0.2
     magnetometer_bias_nt: float = 300.0  # per axis
+    boom_tilt_deg: float = 0.5
+    boom_tip_mass_fraction: float = 0.02
 
     def __post_init__(self):
         if len(self.moments_fraction) != 2:
@@ -127,7 +146,7 @@ class Tolerances:
                      "bending_radius_fraction",
                      "damper_inertia_fraction", "damper_spring_fraction", "damper_damping_fraction",
                      "damper_bias_deg", "sun_bias_deg", "horizon_bias_deg", "damper_reading_bias_deg",
-                     "magnetometer_bias_nt"):
+                     "magnetometer_bias_nt", "boom_tilt_deg", "boom_tip_mass_fraction"):
             _nonnegative(name, getattr(self, name))
 
 
@@ -171,12 +190,21 @@ class Satellite:
         return self.main_inertia_v() + self.damper_inertia_v(0.0)
 
     def boom_axes_b(self) -> np.ndarray:
-        """(4, 3) unit vectors along booms a..d in b."""
-        rows = []
-        for boom, (s1, s3) in zip(self.booms, BOOM_SIGNS):
-            beta = math.radians(boom.angle_deg)
-            rows.append([s1 * math.sin(beta), 0.0, s3 * math.cos(beta)])
-        return np.array(rows)
+        """(4, 3) unit vectors along booms a..d in b (parts.boom_axis)."""
+        return np.array([parts.boom_axis(math.radians(b.angle_deg), math.radians(b.tilt_deg), signs)
+                         for b, signs in zip(self.booms, BOOM_SIGNS)], dtype=float)
+
+    def boom_parts(self) -> list:
+        """The booms as parts.booms_about_centre takes them: (axis, length, tip mass, line density) each."""
+        return [(list(axis), b.length_m, b.tip_mass_kg, b.line_density_kg_per_m)
+                for b, axis in zip(self.booms, self.boom_axes_b())]
+
+    def hub_inertia_v(self) -> np.ndarray:
+        """The hub's share of the main body's inertia, about the sphere's centre: Table 1's tensor moved there
+        (parallel axes) less the booms' (parts.py). The booms' tolerances move the rest."""
+        _, _, booms = parts.booms_about_centre(self.sphere_radius_m, self.boom_parts())
+        c = np.asarray(self.com_offset_m, float)
+        return self.main_inertia_v() + self.mass_kg * (c @ c * np.eye(3) - np.outer(c, c)) - np.array(booms)
 
 
 def rod_direction(e0, h, delta_rad: float) -> np.ndarray:

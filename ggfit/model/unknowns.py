@@ -79,6 +79,12 @@ UNKNOWNS = (
     Unknown("damper_inertia", 32, "damper", 1.0, "kg m^2", 1.0, "damper_inertia_kg_m2", optional=True),
     Unknown("damper_spring", 33, "damper", 5e-5, "N m/rad", 1.0, "damper_spring_n_m_per_rad", optional=True),
     Unknown("damper_damping", 34, "damper", 0.01, "N m s/rad", 1.0, "damper_damping_n_m_s_per_rad", optional=True),
+    # The booms' tip masses and out-of-plane tilts (toward +b2); with the lengths and angles they move the
+    # inertia and the centre of mass the booms imply (parts.py).
+    *(Unknown(f"tip_mass_{b}", 34 + j, "tip_masses", 0.01, "kg", 1.0, "tip_masses_kg", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
+    *(Unknown(f"tilt_{b}", 38 + j, "tilts", math.radians(0.1), "deg", DEG, "boom_tilts_deg", optional=True)
+      for j, b in enumerate(BOOMS, start=1)),
 )
 assert all(u.index == k for k, u in enumerate(UNKNOWNS)), "rows must be in index order"
 
