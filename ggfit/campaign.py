@@ -244,7 +244,7 @@ def true_values(name: str, selection) -> np.ndarray | None:
     if name == "assumed":
         return np.zeros(len(selection))
     satellite, drawn = _hidden(name)
-    nine = true_unknowns(satellite)
+    nine = true_unknowns(satellite, ASSUMED)  # alpha: the tilt of its principal axes from the assumed one's
     return np.array([nine[i] if i < len(nine) else drawn.get(NAMES[i], math.nan) for i in selection])
 
 

@@ -104,8 +104,8 @@ class Tolerances:
       of parts: after its own booms it leaves the hub -3.2% of I11 and +6.8% of I33, and its booms alone imply
       a product I13 of -59 kg m^2 against its 6.6, a stress case rather than the yardstick here;
     - product integrals 3 kg m^2, the hub's own: a ground balance of the hub to 1% of its ~320 kg m^2
-      moments (the booms' products follow from their angles and tilts: 1 deg and 0.5 deg spread I13 by
-      about 20 kg m^2, I23 by 13, I12 by 7);
+      moments (the booms' products follow from their rows: the defaults below spread I13 by 33 kg m^2,
+      I23 by 13, I12 by 7);
     - boom length 0.5 m of 30 m (deployment; Table 1: -0.3..+0.7 m), angle 1 deg (Table 1: -1.1..+1.5 deg);
       out-of-plane tilt 0.5 deg (the mounting face sets the plane, more closely than the deployer sets beta;
       Table 1 gives none); tip mass 2% (the tip bodies weighed, their fittings and the tube's end estimated);
