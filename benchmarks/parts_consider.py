@@ -1,0 +1,77 @@
+"""Benchmark: the consider analysis on drawn satellites whose booms move their inertia (model/parts.py), case I.
+
+Per truth (perturbed.draw(ASSUMED, N), and Table 1 actual), seeds: the attitude error over the consider 1-sigma
+(rms over the data nodes and seeds of error/sigma, per axis), the mean consider 1-sigma, and the largest consider
+z of the nine against true_unknowns (alpha: the tilt of the truth's principal axes). --before fits the same truths
+as the consider did before the parts: the booms' rows move only the solar geometry (parts.moved_main_body
+replaced, in this process only, after the truths are drawn), the old tolerances (products 10 kg m^2, moments 3%
+of I11 and 7% of I33, no tilt or tip-mass rows), and its z takes alpha's truth as 0 (zc0) beside the tilt (zc).
+
+    PYTHONPATH=. python benchmarks/parts_consider.py [--truths 1,2,3,actual] [--seeds 1-4] [--before]
+"""
+
+import argparse
+import dataclasses
+
+import numpy as np
+
+from ggfit.estimation.fit import FitOptions
+from ggfit.experiment.twin import record_error_deg, twin_fit
+from ggfit.model import parts
+from ggfit.model.cases import CASES
+from ggfit.model.perturbed import draw, true_unknowns
+from ggfit.model.satellite import ACTUAL, ASSUMED, Tolerances
+from ggfit.model.unknowns import PAPER_NAMES
+
+OLD_TOLERANCES = dataclasses.replace(Tolerances(), moments_fraction=(0.03, 0.07), products_kg_m2=10.0,
+                                     boom_tilt_deg=0.0, boom_tip_mass_fraction=0.0)
+
+
+def _solar_only(mass_kg, com_m, root_m, nominal, moved):
+    """The booms' rows without their mass: no change of inertia, centre of mass or mass."""
+    return [[0.0] * 3 for _ in range(3)], list(com_m), mass_kg
+
+
+def _seeds(text: str) -> list:
+    lo, _, hi = text.partition("-")
+    return list(range(int(lo), int(hi or lo) + 1)) if "," not in text else [int(s) for s in text.split(",")]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--truths", default="1,2,3,actual")
+    parser.add_argument("--seeds", default="1-4")
+    parser.add_argument("--before", action="store_true")
+    args = parser.parse_args()
+    truths = {name: ACTUAL if name == "actual" else draw(ASSUMED, int(name))[0] for name in args.truths.split(",")}
+    satellite = ASSUMED
+    if args.before:
+        parts.moved_main_body = _solar_only
+        satellite = dataclasses.replace(ASSUMED, tolerances=OLD_TOLERANCES)
+    print(f"{'truth':>7} {'err/sigma roll pitch yaw':>26} {'consider mean 1-sigma (deg)':>29}   largest |zc| (nine)"
+          + ("   largest |zc0| (alpha 0)" if args.before else ""))
+    for name, truth in truths.items():
+        true = true_unknowns(truth, ASSUMED)
+        ratios, sigmas, zc, zc0 = [], [], [], []
+        for seed in _seeds(args.seeds):
+            twin = twin_fit(CASES["I"], options=FitOptions(consider=True), seed=seed, truth=truth, satellite=satellite)
+            r = twin.result
+            error = record_error_deg(r.records[0], twin.truths[0])
+            sigma = r.consider.attitude_sigma_deg[0]["consider"]
+            ratios.append(error / sigma)
+            sigmas.append(sigma)
+            zc.append((r.params[:9] - true) / r.consider_stderr[:9])
+            zc0.append((r.params[:9] - np.r_[0.0, 0.0, 0.0, true[3:]]) / r.consider_stderr[:9])
+        rms = np.sqrt(np.mean(np.vstack(ratios) ** 2, axis=0))
+        mean_sigma = np.mean(np.vstack(sigmas), axis=0)
+        line = f"{name:>7}   {rms[0]:6.2f} {rms[1]:6.2f} {rms[2]:6.2f}      {mean_sigma[0]:7.4f} {mean_sigma[1]:7.4f} " \
+               f"{mean_sigma[2]:7.4f}"
+        for z in (zc, zc0) if args.before else (zc,):
+            z = np.abs(np.array(z))
+            k = int(np.argmax(np.max(z, axis=0)))
+            line += f"      {np.max(z):5.2f} ({PAPER_NAMES[k]})"
+        print(line, flush=True)
+
+
+if __name__ == "__main__":
+    main()
