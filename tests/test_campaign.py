@@ -234,15 +234,15 @@ def test_a_row_does_not_depend_on_which_seed_built_the_groups_fit(uninterrupted,
 
 
 def test_a_hidden_draw_that_is_not_a_satellite_refuses_its_rows_and_the_campaign_goes_on(tmp_path):
-    """hidden:5 draws moments 693, 2936, 3630 kg m^2 (a nearly planar satellite can cross the triangle inequality):
+    """hidden:12 draws moments 687, 3080, 3769 kg m^2 (a nearly planar satellite can cross the triangle inequality):
     its rows say so, the summary counts them, and the other truth's fits are made."""
-    spec = campaign.CampaignSpec(seeds=(1,), count=20, truth="hidden:5,assumed", unknowns=("alpha",))
+    spec = campaign.CampaignSpec(seeds=(1,), count=20, truth="hidden:12,assumed", unknowns=("alpha",))
     rows = {r["truth"]: r for r in campaign.run_campaign(spec, tmp_path / "h.csv", scheduler="serial",
                                                          progress=False)}
-    assert rows["hidden:5"]["converged"] == "0"
-    assert rows["hidden:5"]["status"].startswith("refused: truth hidden:5: the drawn satellite is not physical")
+    assert rows["hidden:12"]["converged"] == "0"
+    assert rows["hidden:12"]["status"].startswith("refused: truth hidden:12: the drawn satellite is not physical")
     assert rows["assumed"]["converged"] == "1"
-    assert "not converged (1): refused: truth hidden:5" in campaign.summary(list(rows.values()))
+    assert "not converged (1): refused: truth hidden:12" in campaign.summary(list(rows.values()))
 
 
 def test_estimate_columns_name_their_units_in_the_reports_degrees(uninterrupted):

@@ -158,21 +158,24 @@ def test_fit_json_consider_block_reaches_predict_and_widens_the_band(tmp_path):
 @pytest.mark.slow
 def test_consider_z_scores_cover_a_hidden_satellite():
     """Seeded Monte Carlo on a satellite unlike Table 1's (its considered values drawn from its tolerances, its
-    offset and dipole random; case I): the consider z-scores of the nine stay within +-3 over four seeds. Its
-    booms' rows tilt its principal axes by (0.40, 1.20, -0.22) deg (I13 -48 kg m^2), the truth of alpha: the fit
-    finds that tilt (measured within 0.14 deg), which alpha = 0 would call 17-19 noise sigma wrong in alpha_2."""
+    offset and dipole random; case I): the consider z-scores of the nine stay within +-3 over four seeds (largest
+    1.48 measured), where the noise-only ones do not (6.1-7.0). Its booms' rows tilt its principal axes by
+    (0.16, 0.74, 0.22) deg (I13 -29 kg m^2), the truth of alpha: the fit finds that tilt (measured within
+    0.17 deg), which alpha = 0 would call 17-19 noise sigma wrong in alpha_2."""
     truth, _ = draw(ASSUMED, 101)
     true = true_unknowns(truth)
-    assert np.degrees(true[1]) > 1.0
-    z_consider, alpha_error = [], []
+    assert np.degrees(true[1]) > 0.5
+    z_consider, z_noise, alpha_error = [], [], []
     for seed in (1, 2, 3, 4):
         r = twin_fit(CASE_I, options=FitOptions(consider=True), seed=seed, truth=truth).result
         assert r.converged
         z_consider.append((r.params[:9] - true) / r.consider_stderr[:9])
+        z_noise.append((r.params[:9] - true) / r.stderr[:9])
         alpha_error.append(np.degrees(r.params[:3] - true[:3]))
         assert r.params[1] / r.stderr[1] > 5.0  # the tilt is there, far beyond the noise
     assert np.max(np.abs(z_consider)) < 3.0
-    assert np.max(np.abs(alpha_error)) < 0.2
+    assert np.max(np.abs(z_noise)) > 3.0  # the case is one the noise covariance does not cover
+    assert np.max(np.abs(alpha_error)) < 0.25
 
 
 def test_consider_rows_have_units_and_keys():

@@ -56,14 +56,14 @@ def test_no_false_convergence_from_wide_starts(sun_readings, method):
 
 @pytest.mark.slow
 def test_a_failed_start_is_rescued_by_the_baseline_estimate():
-    """A hidden satellite whose truth yaws by 12 deg (perturbed.draw seed 102, case II): multiple shooting from zero
-    fails (IPOPT runs off to alpha_3 = -52 deg), the quasilinearization converges from zero, and multiple shooting
+    """A hidden satellite whose truth yaws by 15 deg (perturbed.draw seed 101, case II): multiple shooting from zero
+    fails (IPOPT runs off to alpha_3 = -22 deg), the quasilinearization converges from zero, and multiple shooting
     from its estimate converges to the optimum it reaches from the truth (same cost to 1e-6), saying so."""
     from ggfit.experiment.twin import twin_fit
     from ggfit.model.perturbed import draw, true_unknowns
     from ggfit.model.satellite import ASSUMED
 
-    truth, _ = draw(ASSUMED, 102)
+    truth, _ = draw(ASSUMED, 101)
     twin = twin_fit(CASES["II"], seed=1, truth=truth)
     result = twin.result
     assert result.converged

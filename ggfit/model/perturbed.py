@@ -20,7 +20,7 @@ import numpy as np
 
 from ggfit.model import parts
 from ggfit.model.satellite import Satellite
-from ggfit.model.unknowns import BOOMS, CONSIDERED, NAMES
+from ggfit.model.unknowns import BOOMS, CONSIDERED, NAMES, UNKNOWNS
 from ggfit.support.errors import GGFitError
 
 
@@ -105,17 +105,22 @@ def corrected(satellite: Satellite, values: dict) -> Satellite:
     )
 
 
+LATER_GROUPS = ("tip_masses", "tilts")  # drawn after the offset and dipole: a seed keeps what it drew before them
+
+
 def draw(satellite: Satellite, seed: int, com_sd_m: float = 0.1, dipole_sd_wb_m: float = 2e-6) -> tuple:
     """(satellite, {row: value}): considered values drawn from the satellite's own tolerances (normal, seeded;
     a reflectivity kept in 0..1), the hub's centre-of-mass offset and the dipole drawn with the given spreads
     (the booms' rows then move the centre of mass further: `corrected`)."""
     rng = np.random.default_rng(seed)
-    values = {NAMES[i]: float(rng.normal(0.0, row_sigma(satellite, NAMES[i]))) for i in CONSIDERED}
+    later = [i for i in CONSIDERED if UNKNOWNS[i].group in LATER_GROUPS]
+    values = {NAMES[i]: float(rng.normal(0.0, row_sigma(satellite, NAMES[i]))) for i in CONSIDERED if i not in later}
     for b, boom in zip(BOOMS, satellite.booms):
         key = f"reflectivity_{b}"
         values[key] = float(np.clip(boom.reflectivity + values[key], 0.0, 1.0) - boom.reflectivity)
     own = replace(satellite, com_offset_m=tuple(rng.normal(0.0, com_sd_m, 3).tolist()),
                   dipole_wb_m=tuple(rng.normal(0.0, dipole_sd_wb_m, 3).tolist()))
+    values |= {NAMES[i]: float(rng.normal(0.0, row_sigma(satellite, NAMES[i]))) for i in later}
     return corrected(own, values), values
 
 
