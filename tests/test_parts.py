@@ -146,3 +146,17 @@ def test_the_papers_case_i_fit_is_unchanged_by_the_parts(tmp_path):
     for block, keys in MAIN_CASE_I.items():
         for key, want in keys.items():
             np.testing.assert_allclose(fit[block][key], want, rtol=1e-9, atol=0, err_msg=f"{block} {key}")
+
+
+def test_the_truths_sensitivity_to_the_rows_is_the_principal_tilts_and_the_centre_of_mass():
+    """truth_sensitivity: d alpha_2 / d product_13 = -1/(I1 - I3) (the closed form above, per kg m^2) and
+    d d / d length_a = -(lambda r + m_t) u / M (the centre of mass moves out along boom a), to 1e-6."""
+    from ggfit.model.perturbed import truth_sensitivity
+
+    t = truth_sensitivity(ASSUMED, ["product_13", "length_a"], ASSUMED)
+    moments = np.diag(ASSUMED.total_inertia_v())
+    assert t[1, 0] == pytest.approx(-1.0 / (moments[0] - moments[2]), rel=1e-6)
+    boom = ASSUMED.booms[0]
+    r = ASSUMED.sphere_radius_m + boom.length_m
+    want = -(boom.line_density_kg_per_m * r + boom.tip_mass_kg) * ASSUMED.boom_axes_b()[0] / ASSUMED.mass_kg
+    np.testing.assert_allclose(t[3:6, 1], want, rtol=1e-6, atol=1e-12)

@@ -160,4 +160,18 @@ def true_unknowns(satellite: Satellite, nominal: Satellite | None = None) -> np.
                  np.asarray(satellite.dipole_wb_m, float) - m0]
 
 
-__all__ = ["corrected", "draw", "principal_frame", "principal_tilt", "row_sigma", "true_unknowns"]
+def truth_sensitivity(satellite: Satellite, names, nominal: Satellite | None = None) -> np.ndarray:
+    """(9, len(names)) d true_unknowns / d row at the satellite's own values (central differences at 1e-3 of each
+    row's 1-sigma; the rows act smoothly): how the nine's truth moves with each considered row (alpha with the
+    principal axes, d with the booms' centre of mass). A truth off by dc moves the estimate by -S dc
+    (consider.py), so the error of an estimate against true_unknowns has the covariance P + (S + T) C (S + T)',
+    T this matrix."""
+    out = np.zeros((9, len(names)))
+    for j, name in enumerate(names):
+        h = 1e-3 * (row_sigma(satellite, name) or 1.0)
+        up, down = (true_unknowns(corrected(satellite, {name: s * h}), nominal) for s in (1.0, -1.0))
+        out[:, j] = (up - down) / (2.0 * h)
+    return out
+
+
+__all__ = ["corrected", "draw", "principal_frame", "principal_tilt", "row_sigma", "true_unknowns", "truth_sensitivity"]
