@@ -98,8 +98,9 @@ class Tolerances:
     The booms' share of the inertia and of the centre of mass follows from their own rows (parts.py:
     length, angle, tilt, tip mass); the moment and product rows are what the booms do not carry:
     - moments 1% of I11 and 3% of I33: the tubes' line density to 5% (30 kg m^2 of I11, 8 of I33 on Table 1
-      assumed) and the hub's own moments (322, 318, 12 kg m^2 after the nominal booms) to 5% (a swing test);
-      I22 follows them, dI22 = dI11 + dI33 (the tubes are planar); the hub's own non-planar share of I22 has
+      assumed) and the hub's own moments (322, 318, 12 kg m^2 after the nominal booms) to 5% (a swing test),
+      34 kg m^2 of I11 together; I33's 3% (21 kg m^2, where these give 8) leaves room for the hub's share
+      there, the smallest and least known (it rests on lambda); I22 follows them, dI22 = dI11 + dI33 (the tubes are planar); the hub's own non-planar share of I22 has
       5 kg m^2 (Table 1: I22 - I11 - I33 = -15.6 assumed, -11.0 actual). Table 1's actual column is not made
       of parts: after its own booms it leaves the hub -3.2% of I11 and +6.8% of I33, and its booms alone imply
       a product I13 of -59 kg m^2 against its 6.6, a stress case rather than the yardstick here;
