@@ -12,12 +12,11 @@ from pathlib import Path
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.fit_file import fit_truth
-from ggfit.experiment.pipeline import observed_record, prediction_case, truth_field_physics
+from ggfit.experiment.pipeline import observation_case, observed_record, prediction_case
 from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times, propagate_fitted
 from ggfit.experiment.twin import TwinFit, read_records, record_fit, twin_fit
 from ggfit.io import checks, config
 from ggfit.io.checks import labelled
-from ggfit.io.dates import case_at_epoch
 from ggfit.io.record import ObservationRecord
 from ggfit.io.record_checks import RecordLimits
 from ggfit.model.cases import Case
@@ -62,14 +61,14 @@ def _options(unknowns, method: str, initial_state: str, consider: bool, starts: 
 def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
             epoch: str | None = None, satellite=ACTUAL, truth_field: str = "dipole") -> ObservationRecord:
     """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it;
-    epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date); satellite: a Satellite,
-    or a Table 1 preset's name or a TOML file, as --satellite takes it; truth_field: 'dipole' (the case's) or
-    'igrf' (the full field at the epoch), as --truth-field."""
+    epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date; default a dated case's own
+    epoch_utc); satellite: a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it;
+    truth_field: 'dipole' (the case's dipole) or 'igrf' (the full field at the epoch), as --truth-field."""
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
     satellite = config.resolve_satellite(satellite) if isinstance(satellite, str) else satellite
-    geometry = case_at_epoch(case if isinstance(case, Case) else config.resolve_case(case), when)
-    physics = truth_field_physics(None, truth_field, when)
+    geometry = case if isinstance(case, Case) else config.resolve_case(case)
+    geometry, when, physics, _ = observation_case(geometry, when, truth_field)
     return observed_record(satellite, geometry, _instruments(instruments), seed, count, physics=physics, epoch=when)[0]
 
 

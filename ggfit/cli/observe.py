@@ -24,11 +24,13 @@ def add_observe(subparsers) -> None:
     bending_argument(p)
     p.add_argument("--out", required=True, metavar="FILE", help="observation record to write (CSV)")
     p.add_argument("--epoch", type=epoch, metavar="UTC",
-                   help="ISO 8601 UTC date of t = 0 (e.g. 1970-03-21T00:00:00): the sun and the Greenwich angle "
-                   "from the date, written as epoch_utc in the record; default the case's fixed sunline")
+                   help="ISO 8601 UTC date of t = 0 (e.g. 1970-03-21T00:00:00): the sun, the Greenwich angle and the "
+                   "IGRF from the date, written as epoch_utc in the record; default the case's epoch_utc if it has "
+                   "one, else its fixed sunline and the paper's 1970 dipole")
     p.add_argument("--truth-field", default="dipole", choices=("dipole", "igrf"),
-                   help="the truth's magnetic field: the case's dipole (default; the IGRF dipole of --epoch) or, "
-                   "with --epoch, the full IGRF-14 field to degree 13 at the epoch")
+                   help="the truth's magnetic field: the case's dipole (default; the IGRF dipole of the epoch) or, "
+                   "with an epoch, the full IGRF-14 field to degree 13 at the actual position. A fit of the record "
+                   "flies the full IGRF of its epoch either way")
 
 
 def _run_observe(args) -> int:
@@ -41,17 +43,18 @@ def _run_observe(args) -> int:
     """
     from ggfit.experiment import pipeline
     from ggfit.io import config
-    from ggfit.io.dates import case_at_epoch
     from ggfit.io.record import write_record
     from ggfit.simulation.observe import record_summary
 
-    case = case_at_epoch(config.resolve_case(args.case), args.epoch)
+    case, epoch, physics, note = pipeline.observation_case(config.resolve_case(args.case), args.epoch,
+                                                           args.truth_field, physics_of(args))
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
     check_output(args.out, "--out", input_paths(args))
-    physics = pipeline.truth_field_physics(physics_of(args), args.truth_field, args.epoch)
     record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
-                                             physics, args.epoch)
+                                             physics, epoch)
+    if note:
+        print(note)
     write_record(record, args.out)
     print(f"case {case.name}: {args.count} observation times over {truth.orbits[-1]:.2f} orbits; wrote {args.out}")
     print(record_summary(record, truth, instruments))

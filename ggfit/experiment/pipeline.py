@@ -17,6 +17,7 @@ from ggfit.experiment.fit_file import fit_epoch
 from ggfit.experiment.twin import TwinFit
 from ggfit.io import config
 from ggfit.io.dates import case_at_epoch, epoch_metadata
+from ggfit.io.ephemeris import parse_epoch_utc
 from ggfit.model.cases import Case
 from ggfit.model.satellite import SATELLITES
 from ggfit.model.unknowns import parse_prior, parse_unknowns
@@ -62,18 +63,28 @@ def simulation(satellite, case, satellite_name: str, orbits: float, points_per_o
 TRUTH_FIELDS = ("dipole", "igrf")  # the truth's geomagnetic field: the case's dipole, or the full IGRF of the epoch
 
 
-def truth_field_physics(physics, truth_field: str, epoch):
-    """The truth's physics (None: simulate's default) with its field: 'dipole' keeps the case's; 'igrf' the full IGRF
-    (degree 13) at the epoch."""
+def observation_case(case: Case, epoch, truth_field: str = "dipole", physics=None) -> tuple:
+    """(case, epoch, physics, note) of an observed record: the case at the epoch (a dated case's own epoch_utc when
+    none is given, which the note says) and the truth's physics (None: simulate's default) with its field.
+
+    truth_field 'dipole' flies the case's dipole (the IGRF dipole of a dated case); 'igrf' the full IGRF to degree 13
+    at the epoch, evaluated at every step. A dated case's fitting model flies the full IGRF either way (dates.py).
+    """
     if truth_field not in TRUTH_FIELDS:
         raise GGFitError(f"truth field must be one of {', '.join(TRUTH_FIELDS)}, got {truth_field!r}")
+    note = None
+    if epoch is None and case.epoch_utc is not None:
+        epoch = parse_epoch_utc(case.epoch_utc)
+        note = f"the record's epoch is the case's epoch_utc {case.epoch_utc}"
+    case = case_at_epoch(case, epoch)
     if truth_field == "dipole":
-        return physics
+        return replace(case, field=replace(case.field, coefficients=())), epoch, physics, note
     if epoch is None:
         raise GGFitError("--truth-field igrf needs --epoch (the IGRF is a field of a date)")
     from ggfit.io.geomagnetic import igrf_coefficients
 
-    return replace(truth_physics() if physics is None else physics, field_coefficients=igrf_coefficients(epoch))
+    physics = replace(truth_physics() if physics is None else physics, field_coefficients=igrf_coefficients(epoch))
+    return case, epoch, physics, note
 
 
 def observed_record(satellite, case, instruments, seed: int, count: int, variance: str = "b4", physics=None,

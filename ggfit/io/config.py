@@ -165,6 +165,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "pole_latitude_deg": _Number("deg", "north geomagnetic pole latitude"),
         "pole_longitude_deg": _Number("deg", "north geomagnetic pole longitude, east positive"),
         "greenwich_angle_deg": _Number("deg", "sidereal angle of Greenwich at t = 0"),
+        "coefficients": _Derived("the full IGRF of a dated case's epoch (epoch_utc), in place of the dipole"),
     },
     Case: {
         "name": _Text("label used in outputs"),

@@ -5,8 +5,9 @@ The paper holds the sun fixed for a data sample; a dated record's sun moves: its
 span of the 1400 km orbit (`fixed_sun_error_deg`, tests/test_dates.py), more than a sensor count.
 The case at an epoch carries the longitude there and its rate (linear in time: the rate itself
 changes by less than 0.0006 deg/day per day, 1e-4 deg over five orbits). The Earth turns under
-the dipole from the epoch's Greenwich angle; the dipole is the IGRF's at the epoch (geomagnetic.py)
-unless the case's [field] gives its own, and an undated case keeps the paper's DGRF 1970.
+the dipole from the epoch's Greenwich angle; the field is the IGRF's at the epoch (geomagnetic.py:
+its full field to degree 13 at the actual position, and its dipole where a dipole is asked for) unless the
+case's [field] gives its own dipole, and an undated case keeps the paper's DGRF 1970 dipole.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from ggfit.io.ephemeris import (
     sun_longitude_deg,
     sun_longitude_rate_deg_per_day,
 )
-from ggfit.io.geomagnetic import igrf_dipole
+from ggfit.io.geomagnetic import igrf_coefficients, igrf_dipole
 from ggfit.model.cases import Case, Field, Sun, sun_direction_i
 from ggfit.support.errors import GGFitError
 
@@ -47,9 +48,10 @@ def _paper_dipole(field: Field) -> bool:
 
 
 def field_at(field: Field, epoch: datetime) -> Field:
-    """The field of the epoch: its Greenwich angle, and the IGRF dipole there in place of the paper's."""
-    dipole = igrf_dipole(epoch) if _paper_dipole(field) else {}
-    return replace(field, greenwich_angle_deg=greenwich_angle_deg(julian_date(epoch)), **dipole)
+    """The field of the epoch: its Greenwich angle and, in place of the paper's dipole, the IGRF there: its dipole
+    and its full field to degree 13 (`Field.coefficients`, what the models fly, tabulated along the orbit)."""
+    igrf = {**igrf_dipole(epoch), "coefficients": igrf_coefficients(epoch)} if _paper_dipole(field) else {}
+    return replace(field, greenwich_angle_deg=greenwich_angle_deg(julian_date(epoch)), **igrf)
 
 
 def case_at_epoch(case: Case, epoch: datetime | None) -> Case:

@@ -5,7 +5,8 @@ the gravity-gradient rate 3 mu / r^3, the position r_i for the shadow cylinder a
 the position) is computed on a uniform grid from the orbit's source (orbit.py) and entered as one
 cubic B-spline `casadi.interpolant` of 18 columns, so the model stays an SX function of (t, x, p)
 and its Jacobians and generated C are built as for the circular orbit. The truth (CVODES) and the
-fit read the same table. The paper's circular orbit never comes here (environment.py, closed form).
+fit read the same table. The paper's circular orbit never comes here (environment.py, closed form), except for the
+full field of a dated case (`field_table`: B_i alone, on the same grid).
 """
 
 from __future__ import annotations
@@ -66,9 +67,14 @@ def tabulate(case: Case, t_s: np.ndarray) -> np.ndarray:
 
 
 def field_along(case: Case, t_s, r_i) -> np.ndarray:
-    """(N, 3) geomagnetic field (T) in i at times t_s and positions r_i (m): environment's field."""
+    """(N, 3) geomagnetic field (T) in i at times t_s and positions r_i (m): environment's field, the full field of
+    the case's coefficients (a dated case's IGRF) if it has them, else its dipole."""
     t, r_hat, radius = ca.SX.sym("t"), ca.SX.sym("r_hat", 3), ca.SX.sym("radius")
-    f = ca.Function("field", [t, r_hat, radius], [env.dipole_field_i(t, r_hat, radius, case.field)])
+    if case.field.coefficients:
+        field_i = env.igrf_field_i(t, r_hat, radius, case.field, case.field.coefficients)
+    else:
+        field_i = env.dipole_field_i(t, r_hat, radius, case.field)
+    f = ca.Function("field", [t, r_hat, radius], [field_i])
     r_i = np.asarray(r_i, dtype=float)
     norm = np.linalg.norm(r_i, axis=1)
     out = f.map(len(norm))(np.asarray(t_s, dtype=float)[None, :], (r_i / norm[:, None]).T, norm[None, :])
@@ -91,11 +97,38 @@ def along_orbit(case: Case) -> AlongOrbit | None:
 
 
 def _tabulated(case: Case) -> AlongOrbit:
-    t0, t1 = table_span_s(case)
-    count = math.ceil((t1 - t0) / TABLE_STEP_S) + 1
-    grid = np.linspace(t0, t1, count)
+    grid = _grid(case)
     values = tabulate(case, grid)
     table = ca.interpolant("along_orbit", "bspline", [grid], values.ravel(order="C"), {"lookup_mode": ["binary"]})
     return AlongOrbit(grid, values, table)
 
-__all__ = ["COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "AlongOrbit", "along_orbit", "field_along", "tabulate"]
+
+def _grid(case: Case) -> np.ndarray:
+    t0, t1 = table_span_s(case)
+    return np.linspace(t0, t1, math.ceil((t1 - t0) / TABLE_STEP_S) + 1)
+
+
+_FIELD_TABLES = Memo(TABLES)  # the tabulated full fields on the paper's circular orbits, by case
+
+
+def field_table(case: Case) -> ca.Function | None:
+    """t -> B_i (T): the full field of the case's coefficients at the position on its circular orbit, one cubic
+    B-spline of 3 columns on the table's grid (the model stays cheap: a degree-13 potential is not differentiated
+    in it); None for the dipole or a non-circular orbit (its field is in the 18 columns)."""
+    if not (case.circular and case.field.coefficients):
+        return None
+
+    def build():
+        grid = _grid(case)
+        r, _ = orbits.source_of(case).state(grid)
+        values = field_along(case, grid, r)
+        return ca.interpolant("field_along", "bspline", [grid], values.ravel(order="C"), {"lookup_mode": ["binary"]})
+
+    try:
+        hash(case)
+    except TypeError:
+        return build()
+    return _FIELD_TABLES.get(case, build)
+
+__all__ = ["COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "AlongOrbit", "along_orbit", "field_along", "field_table",
+           "tabulate"]

@@ -76,12 +76,15 @@ class Sun:
 
 @dataclass(frozen=True)
 class Field:
-    """Centred tilted dipole fixed in the rotating Earth (DGRF 1970)."""
+    """Centred tilted dipole fixed in the rotating Earth (DGRF 1970), or the full field of its coefficients."""
 
     equatorial_field_t: float = c.DIPOLE_EQUATORIAL_FIELD_T
     pole_latitude_deg: float = c.DIPOLE_POLE_LATITUDE_DEG
     pole_longitude_deg: float = c.DIPOLE_POLE_LONGITUDE_DEG
     greenwich_angle_deg: float = 0.0  # sidereal angle of Greenwich at t = 0
+    # beyond the paper: the full field of these Gauss coefficients ((n, m, g_nT, h_nT), ...; IGRF reference radius)
+    # in place of the dipole, tabulated along the orbit (along_orbit.py): a dated case's IGRF (io/dates.py)
+    coefficients: tuple = ()
 
     def __post_init__(self):
         if not self.equatorial_field_t >= 0.0:

@@ -38,7 +38,7 @@ import casadi as ca
 
 from ggfit.model import constants as c
 from ggfit.model import environment as env
-from ggfit.model.along_orbit import along_orbit
+from ggfit.model.along_orbit import along_orbit, field_table
 from ggfit.model.cases import Case
 from ggfit.model.satellite import BOOM_SIGNS, Satellite
 from ggfit.model.unknowns import BOOMS, N_PAPER, NAMES, STATE_NAMES, THETA_DS
@@ -227,6 +227,8 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         radius = case.orbit.radius_m if along is None else ca.norm_2(r_i)
         r_unit = r_hat_i if along is None else r_i / radius
         field_i = env.igrf_field_i(t, r_unit, radius, case.field, physics.field_coefficients)
+    elif along is None and case.field.coefficients:  # a dated case's full field, tabulated along the orbit
+        field_i = field_table(case)(t)
     elif along is None:
         field_i = env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
     b_b = c_bi @ field_i  # the geomagnetic field in b (T): the dipole's torque, the magnetometer's reading
