@@ -159,3 +159,94 @@ def test_the_truths_field_option_reaches_the_dynamics():
     np.testing.assert_allclose(degree_1, dipole, rtol=1e-9, atol=1e-18)
     # at 1400 km the higher degrees move the field's torque by some 15 % (measured 0.16 of it at t = 1234.5 s)
     assert np.max(np.abs(full[:, 3:6] - dipole[:, 3:6])) > 0.05 * np.max(np.abs(magnetic))
+
+
+# --- the fitting model's field: a dated case flies the full IGRF at the actual position ---------------------------
+
+TABLE_NT = 1.0  # the issue's tolerance: the field along the orbit matches the IGRF package to 1 nT
+DATED = "2025-03-01T00:00:00"
+
+
+def _ppigrf_along(case, t_s, r_i, epoch):
+    """ppigrf's field (T, inertial) at positions r_i (N, 3; m) at times t_s from the case's Greenwich angle; the
+    coefficients of the epoch, as the model holds them over its span."""
+    angle = np.radians(case.field.greenwich_angle_deg) + c.EARTH_RATE_RAD_S * np.asarray(t_s)
+    ca_, sa = np.cos(angle), np.sin(angle)
+    r_e = np.stack([ca_ * r_i[:, 0] + sa * r_i[:, 1], -sa * r_i[:, 0] + ca_ * r_i[:, 1], r_i[:, 2]], axis=1)
+    radius = np.linalg.norm(r_e, axis=1)
+    theta = np.degrees(np.arccos(r_e[:, 2] / radius))
+    phi = np.degrees(np.arctan2(r_e[:, 1], r_e[:, 0]))
+    b_e = np.array([_ppigrf_field_t(epoch, radius[k], theta[k:k + 1], phi[k:k + 1], 13)[1][0]
+                    for k in range(len(radius))])
+    return np.stack([ca_ * b_e[:, 0] - sa * b_e[:, 1], sa * b_e[:, 0] + ca_ * b_e[:, 1], b_e[:, 2]], axis=1)
+
+
+def test_the_field_along_the_orbit_is_ppigrfs():
+    """The fitting model's field of a dated case, on the paper's circular orbit (along_orbit.field_table) and on a TLE
+    orbit (the 18-column table), against ppigrf at the same points: 1 nT; and the model's own reading |B_b|."""
+    from ggfit.estimation.fit import fitting_model
+    from ggfit.io import config
+    from ggfit.model import orbit as orbits
+    from ggfit.model.along_orbit import along_orbit, field_table
+
+    rng = np.random.default_rng(3)
+    t_s = np.sort(rng.uniform(-86400.0, 86400.0, 12))
+    circular = case_at_epoch(CASES["I"], parse_epoch_utc(DATED))
+    tle = config.load_case("docs/examples/sso-1400km.toml")
+    assert circular.field.coefficients and tle.field.coefficients  # dated: the full IGRF
+    for case, epoch, table in (
+        (circular, parse_epoch_utc(DATED), lambda t: np.array(field_table(circular)(t)).ravel()),
+        (tle, parse_epoch_utc(tle.epoch_utc), lambda t: np.array(along_orbit(tle).at(t)[4]).ravel()),
+    ):
+        r_i, _ = orbits.source_of(case).state(t_s)
+        want = _ppigrf_along(case, t_s, r_i, epoch)
+        got = np.array([table(t) for t in t_s])
+        assert np.max(np.abs(got - want)) * 1e9 < TABLE_NT
+        model = fitting_model(case)
+        x = np.array([0.02, -0.01, 0.05, 0.0, -case.orbit.mean_motion_rad_s, 0.0, 0.0, 0.0])
+        reading = np.array([np.linalg.norm(np.array(model.field_body(t, x)).ravel()) for t in t_s])
+        assert np.max(np.abs(reading - np.linalg.norm(want, axis=1))) * 1e9 < TABLE_NT
+
+
+def test_the_paper_cases_keep_the_1970_dipole_and_case_i_fits_as_before():
+    """Undated cases carry no full field, and the case I twin fit (seed 1) is the one measured before the full field
+    existed, to 1e-9 of each unknown."""
+    from ggfit.experiment.twin import twin_fit
+
+    assert all(not case.field.coefficients for case in CASES.values())
+    before = [-0.0019430214058323524, -0.0015306803159261164, -0.007368609991487741, 1.048800752441871,
+              -0.0811431771057845, 0.5801213779036657, -1.3340938050083214e-06, 6.79308689485764e-07,
+              -2.5932154378064325e-06]  # rad, m, Wb m: main at 7b9f924
+    fitted = twin_fit(CASES["I"], instruments=("sun",), seed=1).result
+    np.testing.assert_allclose(fitted.params, before, rtol=1e-9, atol=0.0)
+    assert fitted.cost == pytest.approx(47.86758924947828, rel=1e-9)
+
+
+def test_the_full_field_is_tabulated_over_a_span_and_beyond_it_refused():
+    from dataclasses import replace
+
+    from ggfit.model.environment import shadow_boundaries
+    from ggfit.support.errors import GGFitError
+
+    case = case_at_epoch(CASES["I"], parse_epoch_utc(DATED))
+    dipole = replace(case, field=replace(case.field, coefficients=()))
+    np.testing.assert_array_equal(shadow_boundaries(case, 0.0, 86400.0), shadow_boundaries(dipole, 0.0, 86400.0))
+    assert len(shadow_boundaries(dipole, 0.0, 4 * 86400.0)) > 0  # the dipole is closed form: no span
+    with pytest.raises(GGFitError, match="tabulated over -72..72 h"):
+        shadow_boundaries(case, 0.0, 4 * 86400.0)
+
+
+def test_observe_takes_a_dated_cases_own_epoch(tmp_path, capsys):
+    """`ggfit observe` of a TLE case without --epoch dates the record at the case's epoch_utc (and says so), as
+    ggfit.observe does."""
+    import ggfit
+    from ggfit.cli import main
+    from ggfit.io.record import read_record
+
+    path, out = "docs/examples/sso-1400km.toml", tmp_path / "o.csv"
+    assert main(["observe", "--case", path, "--instruments", "sun", "--count", "10", "--out", str(out)]) == 0
+    assert "the record's epoch is the case's epoch_utc 2026-03-01T06:00:00Z" in capsys.readouterr().out
+    cli, api = read_record(out), ggfit.observe(path, instruments=("sun",), count=10)
+    assert parse_epoch_utc(cli.metadata["epoch_utc"]) == parse_epoch_utc("2026-03-01T06:00:00Z")
+    assert cli.metadata["epoch_utc"] == api.metadata["epoch_utc"]
+    assert np.array_equal(cli.count_1, api.count_1)
