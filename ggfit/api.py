@@ -59,11 +59,12 @@ def _options(unknowns, method: str, initial_state: str, consider: bool, starts: 
 
 
 def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
-            epoch: str | None = None, satellite=ACTUAL, truth_field: str = "dipole") -> ObservationRecord:
+            epoch: str | None = None, satellite=ACTUAL, truth_field: str = "case") -> ObservationRecord:
     """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it;
     epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date; default a dated case's own
     epoch_utc); satellite: a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it;
-    truth_field: 'dipole' (the case's dipole) or 'igrf' (the full field at the epoch), as --truth-field."""
+    truth_field: 'case' (the field a fit of the record flies: the full IGRF of a dated record, tabulated along the
+    orbit), 'dipole' (the case's dipole alone) or 'igrf' (the full IGRF at every step), as --truth-field."""
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
     satellite = config.resolve_satellite(satellite) if isinstance(satellite, str) else satellite

@@ -80,7 +80,7 @@ def test_the_full_field_truth_is_the_same_through_the_cli_and_the_api(tmp_path):
     argv = ["observe", "--case", "I", "--count", "30", "--epoch", date, "--truth-field", "igrf", "--out", str(out)]
     assert main(argv) == 0
     cli, api = read_record(out), ggfit.observe("I", seed=1, count=30, epoch=date, truth_field="igrf")
-    dipole = ggfit.observe("I", seed=1, count=30, epoch=date)
+    dipole = ggfit.observe("I", seed=1, count=30, epoch=date, truth_field="dipole")
     assert np.array_equal(cli.time_s, api.time_s) and np.allclose(cli.angle_1_deg, api.angle_1_deg, atol=1e-9)
     assert not np.array_equal(api.count_1, dipole.count_1)
 
@@ -143,13 +143,14 @@ def test_the_truths_field_option_reaches_the_dynamics():
     from ggfit.model.satellite import ACTUAL
 
     epoch = parse_epoch_utc("2025-03-01T00:00:00")
-    case = case_at_epoch(CASES["I"], epoch)
+    dated = case_at_epoch(CASES["I"], epoch)
+    case = replace(dated, field=replace(dated.field, coefficients=()))  # the dipole of the epoch alone
     x = np.array([0.01, -0.02, 0.03, 1e-5, -case.orbit.mean_motion_rad_s, 2e-5, 0.1, 0.0])
     p = np.zeros(9)
     p[6:9] = (3e-5, -2e-5, 4e-5)  # Wb m: a dipole large enough that the field's torque shows
 
-    def rates(physics):
-        model = build_model(ACTUAL, case, physics)
+    def rates(physics, flown=case):
+        model = build_model(ACTUAL, flown, physics)
         return np.array([np.array(model.f(t, x, p)).ravel() for t in (0.0, 1234.5, 4000.0)])
 
     dipole = rates(Physics())
@@ -159,6 +160,10 @@ def test_the_truths_field_option_reaches_the_dynamics():
     np.testing.assert_allclose(degree_1, dipole, rtol=1e-9, atol=1e-18)
     # at 1400 km the higher degrees move the field's torque by some 15 % (measured 0.16 of it at t = 1234.5 s)
     assert np.max(np.abs(full[:, 3:6] - dipole[:, 3:6])) > 0.05 * np.max(np.abs(magnetic))
+    # the dated case's own model (its fitting model's field, tabulated) is the full field: to 1e-5 of its torque
+    # (the table's 0.01 nT of some 20000 nT)
+    tabulated = rates(Physics(), dated)
+    assert np.max(np.abs(tabulated[:, 3:6] - full[:, 3:6])) < 1e-5 * np.max(np.abs(magnetic))
 
 
 # --- the fitting model's field: a dated case flies the full IGRF at the actual position ---------------------------
@@ -182,8 +187,9 @@ def _ppigrf_along(case, t_s, r_i, epoch):
 
 
 def test_the_field_along_the_orbit_is_ppigrfs():
-    """The fitting model's field of a dated case, on the paper's circular orbit (along_orbit.field_table) and on a TLE
-    orbit (the 18-column table), against ppigrf at the same points: 1 nT; and the model's own reading |B_b|."""
+    """The fitting model's field of a dated case, on the paper's circular orbit (along_orbit.field_table, a map of the
+    Earth-fixed field) and on a TLE orbit (the 18-column table), against ppigrf at the same points: 1 nT; and the
+    model's own reading |B_b|."""
     from ggfit.estimation.fit import fitting_model
     from ggfit.io import config
     from ggfit.model import orbit as orbits
@@ -191,20 +197,21 @@ def test_the_field_along_the_orbit_is_ppigrfs():
 
     rng = np.random.default_rng(3)
     t_s = np.sort(rng.uniform(-86400.0, 86400.0, 12))
+    t_map = np.r_[t_s, 10 * 86400.0, 41.5 * 86400.0]  # the circular orbit's map of the field holds at any time
     circular = case_at_epoch(CASES["I"], parse_epoch_utc(DATED))
     tle = config.load_case("docs/examples/sso-1400km.toml")
     assert circular.field.coefficients and tle.field.coefficients  # dated: the full IGRF
-    for case, epoch, table in (
-        (circular, parse_epoch_utc(DATED), lambda t: np.array(field_table(circular)(t)).ravel()),
-        (tle, parse_epoch_utc(tle.epoch_utc), lambda t: np.array(along_orbit(tle).at(t)[4]).ravel()),
+    for case, epoch, table, times in (
+        (circular, parse_epoch_utc(DATED), lambda t: np.array(field_table(circular)(t)).ravel(), t_map),
+        (tle, parse_epoch_utc(tle.epoch_utc), lambda t: np.array(along_orbit(tle).at(t)[4]).ravel(), t_s),
     ):
-        r_i, _ = orbits.source_of(case).state(t_s)
-        want = _ppigrf_along(case, t_s, r_i, epoch)
-        got = np.array([table(t) for t in t_s])
+        r_i, _ = orbits.source_of(case).state(times)
+        want = _ppigrf_along(case, times, r_i, epoch)
+        got = np.array([table(t) for t in times])
         assert np.max(np.abs(got - want)) * 1e9 < TABLE_NT
         model = fitting_model(case)
         x = np.array([0.02, -0.01, 0.05, 0.0, -case.orbit.mean_motion_rad_s, 0.0, 0.0, 0.0])
-        reading = np.array([np.linalg.norm(np.array(model.field_body(t, x)).ravel()) for t in t_s])
+        reading = np.array([np.linalg.norm(np.array(model.field_body(t, x)).ravel()) for t in times])
         assert np.max(np.abs(reading - np.linalg.norm(want, axis=1))) * 1e9 < TABLE_NT
 
 
@@ -220,20 +227,6 @@ def test_the_paper_cases_keep_the_1970_dipole_and_case_i_fits_as_before():
     fitted = twin_fit(CASES["I"], instruments=("sun",), seed=1).result
     np.testing.assert_allclose(fitted.params, before, rtol=1e-9, atol=0.0)
     assert fitted.cost == pytest.approx(47.86758924947828, rel=1e-9)
-
-
-def test_the_full_field_is_tabulated_over_a_span_and_beyond_it_refused():
-    from dataclasses import replace
-
-    from ggfit.model.environment import shadow_boundaries
-    from ggfit.support.errors import GGFitError
-
-    case = case_at_epoch(CASES["I"], parse_epoch_utc(DATED))
-    dipole = replace(case, field=replace(case.field, coefficients=()))
-    np.testing.assert_array_equal(shadow_boundaries(case, 0.0, 86400.0), shadow_boundaries(dipole, 0.0, 86400.0))
-    assert len(shadow_boundaries(dipole, 0.0, 4 * 86400.0)) > 0  # the dipole is closed form: no span
-    with pytest.raises(GGFitError, match="tabulated over -72..72 h"):
-        shadow_boundaries(case, 0.0, 4 * 86400.0)
 
 
 def test_observe_takes_a_dated_cases_own_epoch(tmp_path, capsys):

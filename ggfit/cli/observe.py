@@ -27,10 +27,11 @@ def add_observe(subparsers) -> None:
                    help="ISO 8601 UTC date of t = 0 (e.g. 1970-03-21T00:00:00): the sun, the Greenwich angle and the "
                    "IGRF from the date, written as epoch_utc in the record; default the case's epoch_utc if it has "
                    "one, else its fixed sunline and the paper's 1970 dipole")
-    p.add_argument("--truth-field", default="dipole", choices=("dipole", "igrf"),
-                   help="the truth's magnetic field: the case's dipole (default; the IGRF dipole of the epoch) or, "
-                   "with an epoch, the full IGRF-14 field to degree 13 at the actual position. A fit of the record "
-                   "flies the full IGRF of its epoch either way")
+    p.add_argument("--truth-field", default="case", choices=("case", "dipole", "igrf"),
+                   help="the truth's magnetic field: 'case' (default) the field a fit of the record flies, the full "
+                   "IGRF-14 of the epoch to degree 13 at the actual position (tabulated along the orbit) or, undated, "
+                   "the paper's 1970 dipole; 'dipole' the case's dipole alone (the IGRF dipole of the epoch); 'igrf' "
+                   "the full IGRF of the epoch evaluated at every step (needs an epoch)")
 
 
 def _run_observe(args) -> int:

@@ -60,15 +60,18 @@ def simulation(satellite, case, satellite_name: str, orbits: float, points_per_o
     return Simulation(trajectory, text, trajectory_figure(trajectory, case, title), label)
 
 
-TRUTH_FIELDS = ("dipole", "igrf")  # the truth's geomagnetic field: the case's dipole, or the full IGRF of the epoch
+# the truth's geomagnetic field: the case's (the fitting model's: a dated case's full IGRF, tabulated along the orbit,
+# else the paper's dipole), its dipole alone, or the full IGRF of the epoch evaluated at every step
+TRUTH_FIELDS = ("case", "dipole", "igrf")
 
 
-def observation_case(case: Case, epoch, truth_field: str = "dipole", physics=None) -> tuple:
+def observation_case(case: Case, epoch, truth_field: str = "case", physics=None) -> tuple:
     """(case, epoch, physics, note) of an observed record: the case at the epoch (a dated case's own epoch_utc when
     none is given, which the note says) and the truth's physics (None: simulate's default) with its field.
 
-    truth_field 'dipole' flies the case's dipole (the IGRF dipole of a dated case); 'igrf' the full IGRF to degree 13
-    at the epoch, evaluated at every step. A dated case's fitting model flies the full IGRF either way (dates.py).
+    truth_field 'case' flies the field the fit of the record flies (dates.py: the full IGRF of a dated record's
+    epoch, tabulated along the orbit; the paper's 1970 dipole undated); 'dipole' the case's dipole alone (the IGRF
+    dipole of a dated case); 'igrf' the full IGRF to degree 13 at the epoch, evaluated at every step.
     """
     if truth_field not in TRUTH_FIELDS:
         raise GGFitError(f"truth field must be one of {', '.join(TRUTH_FIELDS)}, got {truth_field!r}")
@@ -77,6 +80,8 @@ def observation_case(case: Case, epoch, truth_field: str = "dipole", physics=Non
         epoch = parse_epoch_utc(case.epoch_utc)
         note = f"the record's epoch is the case's epoch_utc {case.epoch_utc}"
     case = case_at_epoch(case, epoch)
+    if truth_field == "case":
+        return case, epoch, physics, note
     if truth_field == "dipole":
         return replace(case, field=replace(case.field, coefficients=())), epoch, physics, note
     if epoch is None:

@@ -48,9 +48,13 @@ def _paper_dipole(field: Field) -> bool:
 
 
 def field_at(field: Field, epoch: datetime) -> Field:
-    """The field of the epoch: its Greenwich angle and, in place of the paper's dipole, the IGRF there: its dipole
-    and its full field to degree 13 (`Field.coefficients`, what the models fly, tabulated along the orbit)."""
-    igrf = {**igrf_dipole(epoch), "coefficients": igrf_coefficients(epoch)} if _paper_dipole(field) else {}
+    """The field of the epoch: its Greenwich angle and, in place of the paper's dipole (or the epoch's own IGRF dipole,
+    as a dated case file written by ggfit holds it), the IGRF there: its dipole and its full field to degree 13
+    (`Field.coefficients`, what the models fly, tabulated along the orbit)."""
+    dipole = igrf_dipole(epoch)
+    own = {"equatorial_field_t": field.equatorial_field_t, "pole_latitude_deg": field.pole_latitude_deg,
+           "pole_longitude_deg": field.pole_longitude_deg}
+    igrf = {**dipole, "coefficients": igrf_coefficients(epoch)} if _paper_dipole(field) or own == dipole else {}
     return replace(field, greenwich_angle_deg=greenwich_angle_deg(julian_date(epoch)), **igrf)
 
 

@@ -6,7 +6,7 @@ the position) is computed on a uniform grid from the orbit's source (orbit.py) a
 cubic B-spline `casadi.interpolant` of 18 columns, so the model stays an SX function of (t, x, p)
 and its Jacobians and generated C are built as for the circular orbit. The truth (CVODES) and the
 fit read the same table. The paper's circular orbit never comes here (environment.py, closed form), except for the
-full field of a dated case (`field_table`: B_i alone, on the same grid).
+full field of a dated case (`field_table`: a map of the Earth-fixed field on the orbit's sphere).
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from ggfit.support.model_cache import Memo
 # 1 m of position; measured against the source in tests/test_orbit.py
 TABLE_STEP_S = 60.0
 TABLE_SPAN_S = orbits.TABLE_SPAN_S
+IGRF_RADIUS_M = 6371200.0  # the IGRF's reference radius (environment.igrf_field_i)
 COLUMNS = 18  # C_oi by rows (9), rate o2 and o3 (2), 3 mu / r^3 (1), r_i (3), B_i (3)
 TABLES = 8  # tables kept per process
 
@@ -69,16 +70,59 @@ def tabulate(case: Case, t_s: np.ndarray) -> np.ndarray:
 def field_along(case: Case, t_s, r_i) -> np.ndarray:
     """(N, 3) geomagnetic field (T) in i at times t_s and positions r_i (m): environment's field, the full field of
     the case's coefficients (a dated case's IGRF) if it has them, else its dipole."""
-    t, r_hat, radius = ca.SX.sym("t"), ca.SX.sym("r_hat", 3), ca.SX.sym("radius")
-    if case.field.coefficients:
-        field_i = env.igrf_field_i(t, r_hat, radius, case.field, case.field.coefficients)
-    else:
-        field_i = env.dipole_field_i(t, r_hat, radius, case.field)
-    f = ca.Function("field", [t, r_hat, radius], [field_i])
     r_i = np.asarray(r_i, dtype=float)
+    if case.field.coefficients:
+        angle = math.radians(case.field.greenwich_angle_deg) + c.EARTH_RATE_RAD_S * np.asarray(t_s, dtype=float)
+        return _to_inertial(angle, harmonic_field_e(_to_earth(angle, r_i), case.field.coefficients))
+    t, r_hat, radius = ca.SX.sym("t"), ca.SX.sym("r_hat", 3), ca.SX.sym("radius")
+    f = ca.Function("field", [t, r_hat, radius], [env.dipole_field_i(t, r_hat, radius, case.field)])
     norm = np.linalg.norm(r_i, axis=1)
     out = f.map(len(norm))(np.asarray(t_s, dtype=float)[None, :], (r_i / norm[:, None]).T, norm[None, :])
     return np.asarray(out).T
+
+
+def _to_earth(angle, v):
+    ca_, sa = np.cos(angle), np.sin(angle)
+    return np.stack([ca_ * v[:, 0] + sa * v[:, 1], -sa * v[:, 0] + ca_ * v[:, 1], v[:, 2]], axis=1)
+
+
+def _to_inertial(angle, v):
+    return _to_earth(-np.asarray(angle), v)
+
+
+def harmonic_field_e(r_e, coefficients: tuple, reference_radius_m: float = IGRF_RADIUS_M) -> np.ndarray:
+    """(N, 3) field (T) in Earth-fixed axes at r_e (N, 3; m) of the Gauss coefficients ((n, m, g_nT, h_nT), ...):
+    -grad V with the Schmidt semi-normalized functions by their recursions in colatitude (environment.igrf_field_i
+    is the same field in CasADi). Not at the poles themselves (B_phi divides by sin(colatitude))."""
+    r_e = np.asarray(r_e, dtype=float)
+    r = np.linalg.norm(r_e, axis=1)
+    theta = np.arccos(np.clip(r_e[:, 2] / r, -1.0, 1.0))
+    phi = np.arctan2(r_e[:, 1], r_e[:, 0])
+    top = max(n for n, _, _, _ in coefficients)
+    ct, st = np.cos(theta), np.sin(theta)
+    p = np.zeros((top + 1, top + 1, len(r)))
+    dp = np.zeros_like(p)
+    p[0, 0] = 1.0
+    for n in range(1, top + 1):
+        k = 1.0 if n == 1 else math.sqrt(1.0 - 0.5 / n)
+        p[n, n] = k * st * p[n - 1, n - 1]
+        dp[n, n] = k * (ct * p[n - 1, n - 1] + st * dp[n - 1, n - 1])
+        for m in range(n):
+            a, b = 2 * n - 1, math.sqrt((n - 1) ** 2 - m**2) if n > 1 else 0.0
+            previous, before = (p[n - 2, m], dp[n - 2, m]) if n > 1 else (0.0, 0.0)
+            p[n, m] = (a * ct * p[n - 1, m] - b * previous) / math.sqrt(n**2 - m**2)
+            dp[n, m] = (a * (ct * dp[n - 1, m] - st * p[n - 1, m]) - b * before) / math.sqrt(n**2 - m**2)
+    b_r, b_t, b_p = np.zeros(len(r)), np.zeros(len(r)), np.zeros(len(r))
+    for n, m, g, h in coefficients:
+        scale = (reference_radius_m / r) ** (n + 2)
+        cm, sm = np.cos(m * phi), np.sin(m * phi)
+        b_r += (n + 1) * scale * (g * cm + h * sm) * p[n, m]
+        b_t -= scale * (g * cm + h * sm) * dp[n, m]
+        b_p -= scale * m * (-g * sm + h * cm) * p[n, m] / st
+    r_hat = r_e / r[:, None]
+    t_hat = np.stack([ct * np.cos(phi), ct * np.sin(phi), -st], axis=1)
+    p_hat = np.stack([-np.sin(phi), np.cos(phi), np.zeros(len(r))], axis=1)
+    return 1e-9 * (b_r[:, None] * r_hat + b_t[:, None] * t_hat + b_p[:, None] * p_hat)
 
 
 _TABLES = Memo(TABLES)  # the tabulated environments of this process, by case
@@ -108,27 +152,47 @@ def _grid(case: Case) -> np.ndarray:
     return np.linspace(t0, t1, math.ceil((t1 - t0) / TABLE_STEP_S) + 1)
 
 
-_FIELD_TABLES = Memo(TABLES)  # the tabulated full fields on the paper's circular orbits, by case
+# The full field on a circular orbit: a map of the Earth-fixed field on the orbit's sphere, in latitude and longitude,
+# which holds at any time (no span). Knots every 2 deg, the latitudes off the poles (odd degrees, continued past
+# them to the far meridian) and the longitudes 6 deg past +-180: the cubic spline's error is 0.01 nT at 1400 km
+# (degree 13), against the field itself (tests/test_field.py).
+MAP_STEP_DEG = 2.0
+_MAP_LATITUDES_DEG = np.arange(-95.0, 95.0 + 1e-9, MAP_STEP_DEG)
+_MAP_LONGITUDES_DEG = np.arange(-186.0, 186.0 + 1e-9, MAP_STEP_DEG)
+_FIELD_MAPS = Memo(TABLES)  # the maps of this process, by (coefficients, radius)
 
 
-def field_table(case: Case) -> ca.Function | None:
-    """t -> B_i (T): the full field of the case's coefficients at the position on its circular orbit, one cubic
-    B-spline of 3 columns on the table's grid (the model stays cheap: a degree-13 potential is not differentiated
-    in it); None for the dipole or a non-circular orbit (its field is in the 18 columns)."""
-    if not (case.circular and case.field.coefficients):
-        return None
+def field_map(coefficients: tuple, radius_m: float) -> ca.Function:
+    """(latitude_deg, longitude_deg) -> B_e (T, Earth-fixed): one cubic B-spline of the field on the sphere."""
 
     def build():
-        grid = _grid(case)
-        r, _ = orbits.source_of(case).state(grid)
-        values = field_along(case, grid, r)
-        return ca.interpolant("field_along", "bspline", [grid], values.ravel(order="C"), {"lookup_mode": ["binary"]})
+        lat, lon = np.meshgrid(np.radians(_MAP_LATITUDES_DEG), np.radians(_MAP_LONGITUDES_DEG), indexing="ij")
+        points = radius_m * np.stack([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)], axis=-1)
+        values = harmonic_field_e(points.reshape(-1, 3), coefficients).reshape(lat.shape + (3,))
+        return ca.interpolant("field_map", "bspline", [_MAP_LATITUDES_DEG, _MAP_LONGITUDES_DEG],
+                              values.transpose(1, 0, 2).ravel(order="C"))
 
-    try:
-        hash(case)
-    except TypeError:
-        return build()
-    return _FIELD_TABLES.get(case, build)
+    return _FIELD_MAPS.get((coefficients, radius_m), build)
 
-__all__ = ["COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "AlongOrbit", "along_orbit", "field_along", "field_table",
-           "tabulate"]
+
+def field_table(case: Case):
+    """t -> B_i (T), SX: the full field of the case's coefficients at the position on its circular orbit, read from
+    `field_map` (the model stays cheap: a degree-13 potential is not differentiated in it); None for the dipole or a
+    non-circular orbit (its field is in the 18 columns)."""
+    if not (case.circular and case.field.coefficients):
+        return None
+    table = field_map(case.field.coefficients, case.orbit.radius_m)
+
+    def at(t):
+        angle = math.radians(case.field.greenwich_angle_deg) + c.EARTH_RATE_RAD_S * t
+        cg, sg = ca.cos(angle), ca.sin(angle)
+        r_hat, _ = env.orbit_position_velocity_unit(t, case.orbit)
+        x, y, z = cg * r_hat[0] + sg * r_hat[1], -sg * r_hat[0] + cg * r_hat[1], r_hat[2]
+        b_e = table(ca.vertcat(ca.atan2(z, ca.sqrt(x**2 + y**2)) * (180.0 / math.pi), ca.atan2(y, x) * (180.0 / math.pi)))
+        return ca.vertcat(cg * b_e[0] - sg * b_e[1], sg * b_e[0] + cg * b_e[1], b_e[2])
+
+    return at
+
+
+__all__ = ["COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "AlongOrbit", "along_orbit", "field_along", "field_map",
+           "field_table", "harmonic_field_e", "tabulate"]

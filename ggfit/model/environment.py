@@ -101,8 +101,6 @@ def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite enters or leaves the cylindrical shadow."""
     if not case.circular:
         return orbits.shadow_crossings(case, t0, t1)
-    if case.field.coefficients and t1 > t0:  # the full field is tabulated along the orbit (along_orbit.field_table)
-        orbits.require_table_span(t0, t1)
     if case.sun.longitude_rate_deg_per_day != 0.0:
         return _moving_sun_boundaries(case, t0, t1)
     arc = shadow_arc(case)
