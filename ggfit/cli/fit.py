@@ -57,7 +57,9 @@ def add_fit(subparsers) -> None:
                    help="where the fit starts: alpha in deg, d in m, m in Wb m (e.g. alpha_3=-5,m_3=-3e-5), "
                         "or a fit JSON's parameters; default zero")
     p.add_argument("--observations", metavar="FILE[,FILE]",
-                   help="observation record (CSV) to fit instead of a simulation; one per case")
+                   help="observation record (CSV) to fit instead of a simulation; one per case. A record with an "
+                   "epoch is fitted in the sun, the Greenwich angle and the full IGRF (degree 13, at the actual "
+                   "position) of its date; one without, in the case's sunline and the paper's 1970 dipole")
     _record_limit_arguments(p)
     p.add_argument("--json", metavar="PATH|-",
                    help="write the result as JSON to PATH, or '-' for stdout (the report then goes to stderr)")

@@ -172,7 +172,8 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "orbit": _Table(Orbit, "circular orbit"),
         "sun": _Table(Sun, "the sun, fixed during the data span; a dated record takes the sun of its dates"),
         "field": _Table(Field, "centred tilted dipole, DGRF 1970 (optional table); a dated record takes the IGRF "
-                        "dipole and Greenwich angle of its epoch unless the dipole here is changed"),
+                        "of its epoch (its full field to degree 13 at the actual position) and its Greenwich angle "
+                        "unless the dipole here is changed"),
         "trajectory": _Derived("[orbit] tle = [line 1, line 2] or ephemeris = FILE instead of the elements"),
         "epoch_utc": _Text("t = 0 as ISO 8601 UTC; the sun and the Greenwich angle follow it"),
     },
