@@ -42,7 +42,11 @@ class AlongOrbit:
 
     def at(self, t):
         """(C_oi 3x3, rate of o in o (3), 3 mu / r^3, r_i (3), B_i (3)) at t (SX, MX or a number)."""
-        e = self.table(t)
+        return self.unpack(self.table(t))
+
+    @staticmethod
+    def unpack(e):
+        """The 18 columns e as (C_oi 3x3, rate of o in o (3), 3 mu / r^3, r_i (3), B_i (3))."""
         c_oi = ca.vertcat(e[0:3].T, e[3:6].T, e[6:9].T)
         return c_oi, ca.vertcat(0.0, e[9], e[10]), e[11], e[12:15], e[15:18]
 

@@ -118,8 +118,14 @@ def symbolic_kernels(model: Model) -> Kernels:
     n_p = model.n_unknowns
     t, x, p, lit = ca.SX.sym("t"), ca.SX.sym("x", N_STATES), ca.SX.sym("p", n_p), ca.SX.sym("lit")
     s = ca.SX.sym("s", N_STATES, N_STATES + n_p)
-    xdot = model.f_lit(t, x, p, lit)
-    ds = ca.jacobian(xdot, x) @ s + ca.horzcat(ca.SX(N_STATES, N_STATES), ca.jacobian(xdot, p))
+    if model.environment is None:
+        xdot = model.f_lit(t, x, p, lit)
+        ds = ca.jacobian(xdot, x) @ s + ca.horzcat(ca.SX(N_STATES, N_STATES), ca.jacobian(xdot, p))
+    else:  # differentiated with the table's values as an input, then read from the table once (no derivative of it)
+        e = ca.SX.sym("e", model.environment.size1_out(0))
+        xdot = model.f_lit_environment(t, x, p, lit, e)
+        ds = ca.jacobian(xdot, x) @ s + ca.horzcat(ca.SX(N_STATES, N_STATES), ca.jacobian(xdot, p))
+        xdot, ds = ca.substitute([xdot, ds], [e], [model.environment(t)])
     rhs = ca.Function(RHS, [t, x, p, lit], [xdot], ["t", "x", "p", "lit"], ["xdot"])
     rhs_var = ca.Function(RHS_VAR, [t, x, p, lit, s], [xdot, ds], ["t", "x", "p", "lit", "s"], ["xdot", "sdot"])
     return Kernels(rhs, rhs_var, compiled=False)

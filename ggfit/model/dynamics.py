@@ -38,7 +38,7 @@ import casadi as ca
 
 from ggfit.model import constants as c
 from ggfit.model import environment as env
-from ggfit.model.along_orbit import along_orbit, field_table
+from ggfit.model.along_orbit import COLUMNS, along_orbit, field_table
 from ggfit.model.cases import Case
 from ggfit.model.satellite import BOOM_SIGNS, Satellite
 from ggfit.model.unknowns import BOOMS, N_PAPER, NAMES, STATE_NAMES, THETA_DS
@@ -106,6 +106,10 @@ class Model:
     )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
     field_body: ca.Function | None = None  # (t, x) -> the geomagnetic field in b (T)
+    # a table read along the orbit (along_orbit.py): t -> its values e, and f_lit with e an input, so that the
+    # kernels differentiate the dynamics before the table is read (compiled.symbolic_kernels)
+    environment: ca.Function | None = None
+    f_lit_environment: ca.Function | None = None  # (t, x, p, lit, e) -> xdot
     # what is built for this model (kernels, integrators, Jacobians), kept with it; not copied by replace()
     memo: Memo = field(default_factory=Memo, init=False, compare=False, repr=False)
 
@@ -172,12 +176,14 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
 
     c_bo = euler_321(att)
     along = along_orbit(case)  # None: the paper's circular orbit in closed form
+    environment = None  # (symbol, its value at t): what depends on time only, read from a table
     if along is None:
         c_oi, w_orbit_o = env.orbit_frame(t, case.orbit), ca.DM(env.orbit_rate_o(case.orbit))
         r_hat_i, _ = env.orbit_position_velocity_unit(t, case.orbit)
         r_i, gg_rate2 = case.orbit.radius_m * r_hat_i, 3.0 * n**2
     else:  # tabulated along the orbit: frame, its rate, 3 mu / r^3, position, field
-        c_oi, w_orbit_o, gg_rate2, r_i, field_i = along.at(t)
+        environment = (ca.SX.sym("environment", COLUMNS), along.table(t))
+        c_oi, w_orbit_o, gg_rate2, r_i, field_i = along.unpack(environment[0])
     c_bi = c_bo @ c_oi
     o2_b, o3_b = c_bo[:, 1], c_bo[:, 2]
     w_orbit_b = c_bo @ w_orbit_o
@@ -227,8 +233,9 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         radius = case.orbit.radius_m if along is None else ca.norm_2(r_i)
         r_unit = r_hat_i if along is None else r_i / radius
         field_i = env.igrf_field_i(t, r_unit, radius, case.field, physics.field_coefficients)
-    elif along is None and case.field.coefficients:  # a dated case's full field, tabulated along the orbit
-        field_i = field_table(case)(t)
+    elif along is None and case.field.coefficients:  # a dated case's full field, from its map
+        environment = (ca.SX.sym("environment", 3), field_table(case)(t))
+        field_i = environment[0]
     elif along is None:
         field_i = env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
     b_b = c_bi @ field_i  # the geomagnetic field in b (T): the dipole's torque, the magnetometer's reading
@@ -260,23 +267,29 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     jacobi = 0.5 * ca.dot(w_rel, j_main @ w_rel) + 0.5 * ca.dot(w_rod, j_rod @ w_rod) + potential + spring
     lost = -damping_c * delta_rate**2
 
+    def bound(expr):  # the table's values in place of its symbol
+        return expr if environment is None else ca.substitute(expr, environment[0], environment[1])
+
     return Model(
         satellite=satellite,
         case=case,
         physics=physics,
-        f=ca.Function("f", [t, x, p], [ca.substitute(xdot, lit, smooth_lit)], ["t", "x", "p"], ["xdot"]),
-        f_lit=ca.Function("f_lit", [t, x, p, lit], [xdot], ["t", "x", "p", "lit"], ["xdot"]),
-        sun_body=ca.Function("sun_body", [t, x], [s_b], ["t", "x"], ["sun_b"]),
-        sunlit=ca.Function("sunlit", [t], [smooth_lit], ["t"], ["lit"]),
-        jacobi=ca.Function("jacobi", [t, x, p, lit], [jacobi], ["t", "x", "p", "lit"], ["jacobi"]),
+        f=ca.Function("f", [t, x, p], [bound(ca.substitute(xdot, lit, smooth_lit))], ["t", "x", "p"], ["xdot"]),
+        f_lit=ca.Function("f_lit", [t, x, p, lit], [bound(xdot)], ["t", "x", "p", "lit"], ["xdot"]),
+        sun_body=ca.Function("sun_body", [t, x], [bound(s_b)], ["t", "x"], ["sun_b"]),
+        sunlit=ca.Function("sunlit", [t], [bound(smooth_lit)], ["t"], ["lit"]),
+        jacobi=ca.Function("jacobi", [t, x, p, lit], [bound(jacobi)], ["t", "x", "p", "lit"], ["jacobi"]),
         dissipation=ca.Function("dissipation", [x, p], [lost], ["x", "p"], ["power"]),
-        solar_force=ca.Function("solar_force", [t, x, p, lit], [force], ["t", "x", "p", "lit"], ["force_b"]),
+        solar_force=ca.Function("solar_force", [t, x, p, lit], [bound(force)], ["t", "x", "p", "lit"], ["force_b"]),
         mass_properties=ca.Function(
-            "mass_properties", [t, x, p, lit], [j_total, ca.DM(satellite.com_offset_m) + com_shift],
+            "mass_properties", [t, x, p, lit], [bound(j_total), ca.DM(satellite.com_offset_m) + bound(com_shift)],
             ["t", "x", "p", "lit"], ["inertia_b", "com_b"],
         ),
         n_unknowns=n_unknowns,
-        field_body=ca.Function("field_body", [t, x], [b_b], ["t", "x"], ["field_b"]),
+        field_body=ca.Function("field_body", [t, x], [bound(b_b)], ["t", "x"], ["field_b"]),
+        environment=None if environment is None else ca.Function("environment", [t], [environment[1]]),
+        f_lit_environment=None if environment is None else ca.Function(
+            "f_lit_environment", [t, x, p, lit, environment[0]], [xdot]),
     )
 
 
