@@ -243,3 +243,32 @@ def test_observe_takes_a_dated_cases_own_epoch(tmp_path, capsys):
     assert parse_epoch_utc(cli.metadata["epoch_utc"]) == parse_epoch_utc("2026-03-01T06:00:00Z")
     assert cli.metadata["epoch_utc"] == api.metadata["epoch_utc"]
     assert np.array_equal(cli.count_1, api.count_1)
+
+
+def test_the_kernels_read_the_table_after_differentiating_and_agree_with_the_direct_jacobian():
+    """A dated case's kernels (compiled.symbolic_kernels: the table's values an input while differentiating) give the
+    rhs_var of the plain Jacobian of f_lit, on the paper's orbit (the field's map) and on a TLE orbit (18 columns)."""
+    import casadi as ca
+
+    from ggfit.estimation.fit import fitting_model
+    from ggfit.io import config
+    from ggfit.model.compiled import symbolic_kernels
+    from ggfit.model.dynamics import N_STATES
+
+    x = np.array([0.02, -0.01, 0.05, 1e-5, -9.2e-4, 2e-5, 0.1, 0.001])
+    params = np.array([0.01, -0.02, 0.03, 0.5, -0.2, 0.1, 3e-6, -2e-6, 1e-6])
+    seed = np.random.default_rng(2).normal(size=(N_STATES, N_STATES + 9))
+    for case in (case_at_epoch(CASES["I"], parse_epoch_utc(DATED)), config.load_case("docs/examples/sso-1400km.toml")):
+        model = fitting_model(case)
+        assert model.environment is not None
+        t, xs, p, lit, s = (ca.SX.sym(n, *d) for n, d in (("t", (1,)), ("x", (N_STATES,)), ("p", (9,)), ("lit", (1,)),
+                                                           ("s", (N_STATES, N_STATES + 9))))
+        xdot = model.f_lit(t, xs, p, lit)
+        ds = ca.jacobian(xdot, xs) @ s + ca.horzcat(ca.SX(N_STATES, N_STATES), ca.jacobian(xdot, p))
+        direct = ca.Function("direct", [t, xs, p, lit, s], [xdot, ds])
+        kernel = symbolic_kernels(model).rhs_var
+        for when in (0.0, 3000.0, 40000.0):
+            want = [np.array(v) for v in direct(when, x, params, 1.0, seed)]
+            got = [np.array(v) for v in kernel(when, x, params, 1.0, seed)]
+            for g, w in zip(got, want):
+                np.testing.assert_allclose(g, w, rtol=1e-12, atol=1e-18)
