@@ -51,11 +51,20 @@ def field_at(field: Field, epoch: datetime) -> Field:
     """The field of the epoch: its Greenwich angle and, in place of the paper's dipole (or the epoch's own IGRF dipole,
     as a dated case file written by ggfit holds it), the IGRF there: its dipole and its full field to degree 13
     (`Field.coefficients`, what the models fly, tabulated along the orbit)."""
-    dipole = igrf_dipole(epoch)
+    angle = greenwich_angle_deg(julian_date(epoch))
+    if not (_paper_dipole(field) or _igrf_dipole_of(field, epoch)):
+        return replace(field, greenwich_angle_deg=angle)  # a case file's own dipole
+    return replace(field, greenwich_angle_deg=angle, **igrf_dipole(epoch), coefficients=igrf_coefficients(epoch))
+
+
+def _igrf_dipole_of(field: Field, epoch: datetime) -> bool:
+    """True if the field's dipole is the IGRF's at the epoch (False outside the IGRF's years)."""
     own = {"equatorial_field_t": field.equatorial_field_t, "pole_latitude_deg": field.pole_latitude_deg,
            "pole_longitude_deg": field.pole_longitude_deg}
-    igrf = {**dipole, "coefficients": igrf_coefficients(epoch)} if _paper_dipole(field) or own == dipole else {}
-    return replace(field, greenwich_angle_deg=greenwich_angle_deg(julian_date(epoch)), **igrf)
+    try:
+        return own == igrf_dipole(epoch)
+    except GGFitError:
+        return False
 
 
 def case_at_epoch(case: Case, epoch: datetime | None) -> Case:
