@@ -285,3 +285,27 @@ def test_full_igrf_along_a_tle_orbit():
         expected = frames[k] @ b_i.ravel()
         got = np.array(model.field_body(tk, x)).ravel()
         assert np.linalg.norm(got - expected) < 1e-9, np.linalg.norm(got - expected)
+
+
+def test_a_propagation_beyond_the_table_widens_it_in_whole_days():
+    """along_orbit.covering: a non-circular case's table follows the span asked (the prediction's); the case's own
+    span still refuses beyond it with one line, and a circular case is left as it is."""
+    from dataclasses import replace
+
+    from ggfit.model.along_orbit import along_orbit, covering, table_span_s
+    from ggfit.model.cases import CASES
+    from ggfit.model.environment import shadow_boundaries
+    from ggfit.support.errors import GGFitError
+
+    case = replace(CASES["I"], orbit=replace(CASES["I"].orbit, eccentricity=0.005))
+    with pytest.raises(GGFitError, match=r"tabulated over -72..72 h from t = 0; asked 0.0..100.0 h"):
+        shadow_boundaries(case, 0.0, 100 * 3600.0)
+    assert covering(case, -86400.0, 86400.0) is case
+    wide = covering(case, -2 * 86400.0, 100 * 3600.0)
+    assert table_span_s(wide) == (-3 * 86400.0, 5 * 86400.0)
+    assert along_orbit(wide).t_s[-1] == 5 * 86400.0
+    shadow_boundaries(wide, 0.0, 100 * 3600.0)  # no refusal
+    r_table = np.array(along_orbit(wide).at(98 * 3600.0)[3]).ravel()
+    r_source, _ = orbits.source_of(case).state(98 * 3600.0)
+    assert np.linalg.norm(r_table - r_source.ravel()) < 1.0  # m: the table's 60 s knots (the 1 m stated above)
+    assert covering(CASES["I"], 0.0, 1000 * 3600.0) is CASES["I"]

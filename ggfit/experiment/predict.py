@@ -36,6 +36,7 @@ from ggfit.experiment.bands import steady_bands
 from ggfit.experiment.fit_file import check_schema, fit_satellite
 from ggfit.experiment.twin import angle_error_deg
 from ggfit.io.ephemeris import utc_after
+from ggfit.model.along_orbit import covering
 from ggfit.model.cases import ALTITUDE_M, Case
 from ggfit.model.dynamics import N_STATES
 from ggfit.model.equilibrium import params_equilibrium
@@ -410,6 +411,8 @@ def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "stea
         raise GGFitError("consider bands need a fit with a consider analysis (ggfit fit without --no-consider); "
                          "use --bands noise")
     t_s = np.asarray(t_s, dtype=float)
+    # a non-circular orbit's environment tabulated over the span asked, the steady start and the truth's settle too
+    case = covering(case, float(t_s[0]) - (SETTLE_ORBITS + 1) * case.orbit.period_s, float(t_s[-1]) + 3600.0)
     if mode == "steady":
         x = steady_attitude(case, fitted.params, t_s, satellite=fitted.satellite)
     else:

@@ -176,6 +176,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
                         "unless the dipole here is changed"),
         "trajectory": _Derived("[orbit] tle = [line 1, line 2] or ephemeris = FILE instead of the elements"),
         "epoch_utc": _Text("t = 0 as ISO 8601 UTC; the sun and the Greenwich angle follow it"),
+        "table_span_s": _Derived("the span a propagation asks of the environment along a non-circular orbit"),
     },
 }
 

@@ -12,7 +12,7 @@ full field of a dated case (`field_table`: a map of the Earth-fixed field on the
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
@@ -52,12 +52,23 @@ class AlongOrbit:
 
 
 def table_span_s(case: Case) -> tuple[float, float]:
-    """The table's time span: TABLE_SPAN_S, within an ephemeris's own rows."""
+    """The table's time span: the case's (TABLE_SPAN_S unless a propagation widened it), within an ephemeris's rows."""
+    span = case.table_span_s or TABLE_SPAN_S
     source = orbits.source_of(case)
     if isinstance(source, orbits.Ephemeris):
         t0, t1 = source.span_s
-        return max(TABLE_SPAN_S[0], t0), min(TABLE_SPAN_S[1], t1)
-    return TABLE_SPAN_S
+        return max(span[0], t0), min(span[1], t1)
+    return span
+
+
+def covering(case: Case, t0: float, t1: float) -> Case:
+    """The case with its table widened, in whole days, to cover t0..t1 (s) if a non-circular orbit's does not (its
+    model is another, compiled once); the case itself otherwise. An ephemeris still ends at its rows."""
+    span = case.table_span_s or TABLE_SPAN_S
+    if case.circular or (span[0] <= t0 and t1 <= span[1]):
+        return case
+    day = 86400.0
+    return replace(case, table_span_s=(min(span[0], math.floor(t0 / day) * day), max(span[1], math.ceil(t1 / day) * day)))
 
 
 def tabulate(case: Case, t_s: np.ndarray) -> np.ndarray:
@@ -198,5 +209,5 @@ def field_table(case: Case):
     return at
 
 
-__all__ = ["COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "AlongOrbit", "along_orbit", "field_along", "field_map",
+__all__ = ["COLUMNS", "TABLE_SPAN_S", "TABLE_STEP_S", "AlongOrbit", "along_orbit", "covering", "field_along", "field_map",
            "field_table", "harmonic_field_e", "tabulate"]

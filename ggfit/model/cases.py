@@ -103,6 +103,9 @@ class Case:
     field: Field = Field()
     trajectory: object = None  # a TLE or an ephemeris (model.orbit) flown instead of `orbit`, its mean elements
     epoch_utc: str | None = None  # t = 0 (ISO 8601 UTC) when dated: the sun and the Greenwich angle follow it
+    # (t0, t1) s: the span a non-circular orbit's environment is tabulated over (along_orbit.py; None: its default),
+    # widened by a propagation beyond it (along_orbit.covering)
+    table_span_s: tuple | None = None
 
     @property
     def circular(self) -> bool:

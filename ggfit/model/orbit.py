@@ -293,9 +293,10 @@ def shadow_crossings(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite crosses the shadow cylinder at its actual position."""
     if not t1 > t0:
         return np.zeros(0)
-    if t0 < TABLE_SPAN_S[0] or t1 > TABLE_SPAN_S[1]:
-        raise GGFitError(f"the orbit's environment is tabulated over {TABLE_SPAN_S[0] / 3600:.0f}.."
-                         f"{TABLE_SPAN_S[1] / 3600:.0f} h from t = 0; asked {t0 / 3600:.1f}..{t1 / 3600:.1f} h")
+    span = case.table_span_s or TABLE_SPAN_S
+    if t0 < span[0] or t1 > span[1]:
+        raise GGFitError(f"the orbit's environment is tabulated over {span[0] / 3600:.0f}.."
+                         f"{span[1] / 3600:.0f} h from t = 0; asked {t0 / 3600:.1f}..{t1 / 3600:.1f} h")
     source, sun = source_of(case), case.sun
     grid = np.linspace(t0, t1, max(2, math.ceil((t1 - t0) / SHADOW_SCAN_S) + 1))
     lit = _lit_margin(source, sun, grid) > 0.0
