@@ -1,5 +1,7 @@
 """The horizon's targets: how many days a case I (nine unknowns) and a case II (alpha, m) estimate hold, seeds 1-8.
 
+--estimates "I-SSO nine": case I's geometry on the sun-synchronous orbit (101.4 deg), its node regressing.
+
 Each seed's record (100 sun readings, Table 1 actual as the truth) is fitted with its consider
 analysis, then swept over --days with the sun moving from the record's geometry (ggfit horizon's
 work, experiment.horizon.horizon), consider bands on. Prints per seed the horizon (days) of the
@@ -23,12 +25,16 @@ from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.horizon import REPORTED_THRESHOLDS_DEG, horizon
 from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import twin_fit
-from ggfit.model.cases import CASES
+from ggfit.model.cases import ALTITUDE_M, CASES, Case, Orbit, Sun
 from ggfit.model.perturbed import draw
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import parse_unknowns
 
-ESTIMATES = {"I nine": ("I", "alpha,d,m"), "II alpha,m": ("II", "alpha,m")}
+# case I's geometry (the sunline in the plane at t = 0) on the sun-synchronous 1400-km orbit: the node turns +0.983
+# deg/day by J2, near the sun's 0.986
+SUN_SYNCHRONOUS_I = Case("I-SSO", Orbit(ALTITUDE_M, 101.4, 0.0, 0.0), Sun(0.0))
+CASE_OF = {**CASES, "I-SSO": SUN_SYNCHRONOUS_I}
+ESTIMATES = {"I nine": ("I", "alpha,d,m"), "II alpha,m": ("II", "alpha,m"), "I-SSO nine": ("I-SSO", "alpha,d,m")}
 DRAWN_SEED = 100  # --truth drawn: seed k's truth is draw(ASSUMED, DRAWN_SEED + k), its considered values off
 
 
@@ -41,7 +47,7 @@ def main(argv=None):
                         help="Table 1 actual, or per seed a satellite drawn from Table 1 assumed's tolerances")
     parser.add_argument("--bands", default="consider", choices=("consider", "noise", "none"),
                         help="the sweep's bands (none: the error against the truth alone, fast over a year)")
-    parser.add_argument("--estimates", default=";".join(ESTIMATES),
+    parser.add_argument("--estimates", default="I nine;II alpha,m",
                         help="which, separated by ';': " + "; ".join(ESTIMATES))
     args = parser.parse_args(argv)
     low, _, high = args.seeds.partition("-")
@@ -53,9 +59,9 @@ def main(argv=None):
         for seed in seeds:
             truth = ACTUAL if args.truth == "actual" else draw(ASSUMED, DRAWN_SEED + seed)[0]
             options = FitOptions(unknowns=parse_unknowns(unknowns), consider=args.bands == "consider")
-            fitted = FittedSatellite.from_result(twin_fit(CASES[case_name], options=options, seed=seed,
+            fitted = FittedSatellite.from_result(twin_fit(CASE_OF[case_name], options=options, seed=seed,
                                                           truth=truth).result)
-            h = horizon(fitted, CASES[case_name], args.days, bands=None if args.bands == "none" else args.bands,
+            h = horizon(fitted, CASE_OF[case_name], args.days, bands=None if args.bands == "none" else args.bands,
                         truth_satellite=truth, truth_label=args.truth)
             cover = h.coverage() or {n: float("nan") for n in ("roll", "pitch", "yaw")}
             row = {"seed": seed, "cpu_s": h.cpu_s, "day0_pointing_deg": float(h.max_pointing_deg[0]),

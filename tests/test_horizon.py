@@ -4,6 +4,7 @@ import json
 import math
 from dataclasses import replace
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -19,8 +20,11 @@ from ggfit.experiment.horizon import (
 )
 from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import twin_fit
-from ggfit.model.cases import CASES, Orbit
-from ggfit.model.constants import OBLIQUITY_DEG
+from ggfit.io import config
+from ggfit.model import environment as env
+from ggfit.model.cases import CASES, Case, Orbit, Sun, orbit_normal_i
+from ggfit.model.constants import J2_EARTH, MU_EARTH_M3_S2, OBLIQUITY_DEG, R_EARTH_M
+from ggfit.model.orbit import Elements
 from ggfit.model.satellite import ACTUAL
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
@@ -42,15 +46,61 @@ def test_the_sun_moves_and_gamma_follows_it_in_closed_form():
     np.testing.assert_allclose(gamma_deg(case, t), expected, atol=1e-9)
 
 
-def test_polar_orbits_keep_their_node_and_others_are_refused_for_now():
-    assert node_rate_deg_per_day(CASES["I"].orbit) == pytest.approx(0.0, abs=1e-12)
-    inclined = replace(CASES["I"], orbit=Orbit(1400e3, 60.0, 0.0, 0.0))
-    # -1.5 n J2 (R/a)^2 cos i at 1400 km: -2.49 deg/day at 60 deg; the sun-synchronous inclination there is
-    # 101.4 deg (+0.986 deg/day, the mean sun's rate)
-    assert node_rate_deg_per_day(inclined.orbit) == pytest.approx(-2.49, abs=0.01)
-    assert node_rate_deg_per_day(Orbit(1400e3, 101.4, 0.0, 0.0)) == pytest.approx(MEAN_SUN_RATE_DEG_PER_DAY, abs=0.01)
-    with pytest.raises(GGFitError, match="regresses its node"):
-        moving_case(inclined)
+def closed_form_node_rate_deg_per_day(inclination_deg: float, altitude_m: float = 1400e3) -> float:
+    """-1.5 n J2 (R/a)^2 cos i, written out here from the constants (Vallado eq. 9-41 at e = 0)."""
+    a = R_EARTH_M + altitude_m
+    n = math.sqrt(MU_EARTH_M3_S2 / a**3)
+    return math.degrees(-1.5 * n * J2_EARTH * (R_EARTH_M / a) ** 2 * math.cos(math.radians(inclination_deg))) * 86400
+
+
+def sun_synchronous_inclination_deg(altitude_m: float = 1400e3) -> float:
+    return math.degrees(math.acos(MEAN_SUN_RATE_DEG_PER_DAY / closed_form_node_rate_deg_per_day(0.0, altitude_m)))
+
+
+def test_the_node_regresses_by_j2_at_the_closed_form_rate():
+    """The rate the horizon gives the orbit: the closed form to 1e-6 relative (60 deg: -2.49 deg/day; 101.4 deg:
+    +0.983, near the mean sun's 0.9856), a j2 orbit's own drift the same; the polar orbit's plane stays exactly."""
+    assert moving_case(CASES["I"]).orbit.node_rate_deg_per_day == 0.0
+    for inc in (60.0, 101.4, 140.0):
+        case = replace(CASES["I"], orbit=Orbit(1400e3, inc, 0.0, 0.0))
+        rate = moving_case(case).orbit.node_rate_deg_per_day
+        assert rate == pytest.approx(closed_form_node_rate_deg_per_day(inc), rel=1e-6)
+        j2 = moving_case(replace(case, orbit=replace(case.orbit, j2=True))).orbit
+        assert not j2.j2 and j2.node_rate_deg_per_day == pytest.approx(rate, rel=1e-12)
+        elements_rate = math.degrees(Elements(replace(case.orbit, j2=True)).rates_rad_s[0]) * 86400.0
+        assert rate == pytest.approx(elements_rate, rel=1e-6)
+    assert node_rate_deg_per_day(Orbit(1400e3, 60.0, 0.0, 0.0)) == pytest.approx(-2.49, abs=0.01)
+    assert 101.3 < sun_synchronous_inclination_deg() < 101.5
+    with pytest.raises(GGFitError, match="circular orbits"):
+        moving_case(replace(CASES["I"], orbit=Orbit(1400e3, 60.0, 0.0, 0.0, eccentricity=0.01)))
+
+
+def test_the_orbit_frame_turns_with_the_node_at_its_own_rate():
+    """The frame the dynamics use (environment.orbit_frame) on a regressing node: its angular velocity
+    (orbit_rate_at, with the out-of-plane parts dOmega sin i cos u and -dOmega sin i sin u) is the derivative of the
+    frame itself (central difference, 1e-9 rad/s of 9.2e-4), and its o2 is minus the normal that gamma_deg uses."""
+    orbit = moving_case(replace(CASES["I"], orbit=Orbit(1400e3, 60.0, 20.0, 10.0))).orbit
+    t = ca.SX.sym("t")
+    frame = ca.Function("frame", [t], [env.orbit_frame(t, orbit)])
+    rate = ca.Function("rate", [t], [env.orbit_rate_at(t, orbit)])
+    for when in (0.0, 1234.5, 40 * 86400.0):
+        c_oi = np.array(frame(when))
+        skew = -(np.array(frame(when + 0.5)) - np.array(frame(when - 0.5))) @ c_oi.T
+        np.testing.assert_allclose([skew[2, 1], skew[0, 2], skew[1, 0]], np.array(rate(when)).ravel(), atol=1e-9)
+        np.testing.assert_allclose(c_oi[1], -orbit_normal_i(orbit, when), atol=1e-12)
+    assert abs(float(rate(0.0)[0])) > 1e-7  # the plane's turn, 2e-4 of n, is there
+
+
+def test_a_sun_synchronous_orbit_keeps_gamma_while_a_polar_one_follows_the_sun():
+    """Over 90 days from the sunline in the plane (gamma 90): on the equator's mean sun (obliquity 0) the
+    sun-synchronous orbit holds gamma to 1e-6 deg; on the ecliptic at 101.4 deg gamma moves only with the sun's
+    declination (within 5 deg, 90 -> 94.6 measured), while the polar orbit's moves 66 deg (90 -> 156.5)."""
+    days = np.linspace(0.0, 90.0, 91) * 86400.0
+    sso = replace(CASES["I"], orbit=Orbit(1400e3, sun_synchronous_inclination_deg(), 0.0, 0.0), sun=Sun(0.0, 0.0))
+    assert np.ptp(gamma_deg(moving_case(sso), days)) < 1e-6
+    ecliptic = moving_case(replace(CASES["I"], orbit=Orbit(1400e3, 101.4, 0.0, 0.0)))
+    assert np.max(np.abs(gamma_deg(ecliptic, days) - 90.0)) < 5.0
+    assert gamma_deg(moving_case(CASES["I"]), days)[-1] - 90.0 > 60.0
 
 
 def test_the_sweep_is_the_steady_prediction_carried_day_by_day(fitted):
@@ -85,13 +135,17 @@ def test_horizon_command_writes_json_csv_and_figure(tmp_path, capsys):
     from ggfit.cli import main
 
     fit = tmp_path / "fit.json"
-    assert main(["fit", "--case", "I", "--no-consider", "--json", str(fit)]) == 0  # the sweep starts in its case
+    (tmp_path / "sso.toml").write_text(config.dumps(Case("I-SSO", Orbit(1400e3, 101.4, 0.0, 0.0), Sun(0.0))))
+    # a non-polar orbit (a case file, which a fit names but does not hold): the sweep regresses its node
+    assert main(["fit", "--case", str(tmp_path / "sso.toml"), "--no-consider", "--json", str(fit)]) == 0
     out = [str(tmp_path / n) for n in ("h.json", "h.csv", "h.png")]
-    code = main(["horizon", "--fit", str(fit), "--days", "1", "--points-per-orbit", "8", "--bands", "noise",
-                 "--json", out[0], "--csv", out[1], "--plot", out[2]])
+    code = main(["horizon", "--fit", str(fit), "--case", str(tmp_path / "sso.toml"), "--days", "1",
+                 "--points-per-orbit", "8", "--bands", "noise", "--json", out[0], "--csv", out[1], "--plot", out[2]])
     assert code == 0
     data = json.loads((tmp_path / "h.json").read_text())
     assert data["bands"] == "noise" and data["truth"] == "actual" and data["threshold_km"] == pytest.approx(2.44, abs=0.01)
+    assert data["node_rate_deg_per_day"] == pytest.approx(closed_form_node_rate_deg_per_day(101.4), rel=1e-6)
+    assert data["inclination_deg"] == 101.4 and 0.0 < data["per_day"]["max_pointing_deg"][0] < 1.0
     lines = (tmp_path / "h.csv").read_text().splitlines()
     assert lines[0].startswith("day,gamma_deg,max_pointing_deg") and len(lines) == 2
     assert (tmp_path / "h.png").read_bytes()[:4] == b"\x89PNG"

@@ -1,4 +1,4 @@
-"""``ggfit horizon``: how long a fit's prediction holds as the sun moves, per day against a truth and its bands."""
+"""``ggfit horizon``: how long a fit's prediction holds as the sun moves and the node turns, per day."""
 
 from __future__ import annotations
 
@@ -54,7 +54,7 @@ def _run_horizon(args) -> int:
     fitted unknowns) is propagated without a break from
     its steady start ({settle_orbits} orbits before the record's t = 0) while the sun moves along the
     ecliptic from the record's epoch (the mean sun from the case's longitude for a record without
-    one); the orbits are polar, so the node stays. Per day: the largest pointing error against the
+    one) and the node of a non-polar circular orbit regresses by J2 (the polar orbit's stays). Per day: the largest pointing error against the
     truth (--truth-satellite, or the satellite ggfit simulated for the fit's record), the largest 2-sigma pointing band from the fit's
     covariance by the variational equations, and gamma. The horizon is the first time the error (or
     the band) passes --threshold-deg.
@@ -86,6 +86,6 @@ def _run_horizon(args) -> int:
     if args.plot:
         from ggfit.experiment.plots import save_figure
 
-        fig = horizon_figure(result, f"case {case.name}: how long the estimate holds (the sun moving)")
+        fig = horizon_figure(result, f"case {case.name}: how long the estimate holds ({result.motion_text()})")
         write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
     return 0

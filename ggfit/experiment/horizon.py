@@ -5,10 +5,10 @@ orbit", and a remedy is to "determine the time period for which an estimate of t
 parameters yields satisfactory accuracy". Here the fitted satellite is propagated without a
 break from its steady start (its equilibrium `SETTLE_ORBITS` before the record's t = 0) while the
 sun moves along the ecliptic from the record's epoch (its own rate for a dated record, else the
-mean 0.9856 deg/day from the case's longitude), so the geometry gamma drifts. The orbits are
-circular and polar, whose node J2 does not turn (`node_rate_deg_per_day`: 0 at 90 deg
-inclination); a non-polar orbit is refused until the orbit model carries a node rate
-(`moving_case` is the one place that will set it).
+mean 0.9856 deg/day from the case's longitude) and the node of a non-polar orbit regresses by J2
+(`node_rate_deg_per_day`, linear in time: the orbit frame turns with the plane, its angular
+velocity gaining dOmega/dt about the pole), so the geometry gamma drifts. The orbit is circular
+(the paper's, or a circular one with `j2`, whose drift is the same node rate).
 
 Per day: the largest pointing error (roll and pitch together, with a truth) and the largest
 2-sigma pointing band (with bands, `pointing_sigma_deg`), the same for yaw, the fraction inside
@@ -46,8 +46,8 @@ from ggfit.support.progress import Progress
 
 DAY_S = 86400.0
 MEAN_SUN_RATE_DEG_PER_DAY = 360.0 / 365.2422  # the mean sun along the ecliptic (tropical year)
-J2 = 1.08263e-3  # the Earth's second zonal harmonic (EGM96), for the node's regression
 MAX_DAYS = 400.0
+POLAR_RATE_DEG_PER_DAY = 1e-9  # a node rate below it (cos 90 deg = 6e-17) is the polar orbit's fixed plane
 DEFAULT_THRESHOLD_DEG = 0.1  # the paper's 3 km on the ground from 1400 km is 0.12 deg
 ANGLES = ("roll", "pitch", "yaw")
 REPORTED_THRESHOLDS_DEG = (0.1, 0.15, 0.2, 0.3, 0.5)  # the JSON's horizon at each, beside the chosen threshold
@@ -55,26 +55,30 @@ REPORTED_THRESHOLDS_DEG = (0.1, 0.15, 0.2, 0.3, 0.5)  # the JSON's horizon at ea
 
 def node_rate_deg_per_day(orbit) -> float:
     """J2's regression of the node of a circular orbit, -1.5 n J2 (R/a)^2 cos i (deg/day): 0 for a polar orbit."""
-    rate = -1.5 * orbit.mean_motion_rad_s * J2 * (c.R_EARTH_M / orbit.radius_m) ** 2
-    return math.degrees(rate * math.cos(math.radians(orbit.inclination_deg))) * DAY_S
+    rate = -1.5 * orbit.mean_motion_rad_s * c.J2_EARTH * (c.R_EARTH_M / orbit.radius_m) ** 2
+    rate_deg_per_day = math.degrees(rate * math.cos(math.radians(orbit.inclination_deg))) * DAY_S
+    return 0.0 if abs(rate_deg_per_day) < POLAR_RATE_DEG_PER_DAY else rate_deg_per_day
 
 
 def moving_case(case: Case) -> Case:
     """The case over a long span: the sun moving along the ecliptic from t = 0 (a dated record's own rate, else the
-    mean rate), the node regressing by J2 (refused for now where it is not zero: the orbit has no node rate)."""
-    if abs(node_rate_deg_per_day(case.orbit)) > 1e-9:
-        raise GGFitError(f"a {case.orbit.inclination_deg:g} deg orbit regresses its node by "
-                         f"{node_rate_deg_per_day(case.orbit):.3f} deg/day, which the orbit model does not carry "
-                         "yet: the horizon takes polar orbits (the sun alone moves)")
+    mean rate) and the node regressing by J2, on the closed-form circular orbit (a `j2` circular orbit becomes it:
+    the same node rate; its in-plane drift, 1e-3 of n, is left out: it moves the phase, not the plane)."""
+    if case.trajectory is not None or case.orbit.eccentricity != 0.0:
+        raise GGFitError("the horizon takes circular orbits (the node regressing by J2 over months); an eccentric "
+                         "orbit, a TLE or an ephemeris is tabulated over days only")
+    if case.orbit.node_rate_deg_per_day == 0.0:
+        orbit = replace(case.orbit, j2=False, node_rate_deg_per_day=node_rate_deg_per_day(case.orbit))
+        case = replace(case, orbit=orbit)
     if case.sun.longitude_rate_deg_per_day != 0.0:
         return case
     return replace(case, sun=replace(case.sun, longitude_rate_deg_per_day=MEAN_SUN_RATE_DEG_PER_DAY))
 
 
 def gamma_deg(case: Case, t_s) -> np.ndarray:
-    """The sun-orbit angle gamma (deg) at the times t_s of a moving sun."""
-    normal = orbit_normal_i(case.orbit)
-    return np.array([math.degrees(math.acos(float(np.clip(sun_direction_i(case.sun, t) @ normal, -1.0, 1.0))))
+    """The sun-orbit angle gamma (deg) at the times t_s of a moving sun and a turning node."""
+    return np.array([math.degrees(math.acos(float(np.clip(sun_direction_i(case.sun, t) @ orbit_normal_i(case.orbit, t),
+                                                          -1.0, 1.0))))
                      for t in np.atleast_1d(t_s)])
 
 
@@ -99,6 +103,13 @@ class Horizon:
     samples: int
     cpu_s: float
     by_threshold: dict | None = None  # {threshold_deg: (horizon_days, band_horizon_days)} at REPORTED_THRESHOLDS_DEG
+    node_rate_deg_per_day: float = 0.0  # the node's regression over the sweep
+    inclination_deg: float = 90.0
+
+    def motion_text(self) -> str:
+        if self.node_rate_deg_per_day == 0.0:
+            return "the sun moving"
+        return f"the sun moving, the node {self.node_rate_deg_per_day:+.4f} deg/day"
 
     @property
     def day_count(self) -> int:
@@ -127,7 +138,8 @@ class Horizon:
         return {
             "case": self.case_name, "days": self.days, "threshold_deg": self.threshold_deg,
             "threshold_km": ground_distance_km(self.threshold_deg, self.altitude_m),
-            "altitude_km": self.altitude_m / 1000.0, "bands": self.bands, "truth": self.truth,
+            "altitude_km": self.altitude_m / 1000.0, "inclination_deg": self.inclination_deg,
+            "node_rate_deg_per_day": self.node_rate_deg_per_day, "bands": self.bands, "truth": self.truth,
             "horizon_days": self.horizon_days, "band_horizon_days": self.band_horizon_days,
             "inside_2sigma": self.coverage(), "samples": self.samples, "cpu_s": self.cpu_s,
             "horizon_days_by_threshold_deg": {f"{k:g}": {"error": v[0], "band": v[1]}
@@ -150,7 +162,7 @@ class Horizon:
                 return f"{what} stays within {self.threshold_deg:g} deg over the {self.days:g} days"
             return f"{what} passes {self.threshold_deg:g} deg after {value:.2f} days"
 
-        lines = [(f"horizon for case {self.case_name} over {self.days:g} days, the sun moving: gamma "
+        lines = [(f"horizon for case {self.case_name} over {self.days:g} days, {self.motion_text()}: gamma "
                   f"{self.gamma_deg[0]:.1f} -> {self.gamma_deg[-1]:.1f} deg; {self.samples} samples, "
                   f"{self.cpu_s:.1f} s CPU")]
         if self.max_pointing_deg is not None:
@@ -204,7 +216,8 @@ def propagated_truth(satellite, case: Case, t_s, physics=None, settle_orbits: fl
 def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, bands: str | None = "consider",
             truth_satellite=None, truth_label: str = "actual", physics=None,
             threshold_deg: float = DEFAULT_THRESHOLD_DEG, settle_orbits: float = SETTLE_ORBITS) -> Horizon:
-    """Predict `fitted` (predict.FittedSatellite) over `days` from the record's t = 0 with the sun moving.
+    """Predict `fitted` (predict.FittedSatellite) over `days` from the record's t = 0, the sun moving, the node
+    regressing.
 
     bands: "consider", "noise" or None; truth_satellite: the Satellite to compare with, or None (bands alone).
     """
@@ -263,6 +276,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
         len(t), time.process_time() - start_cpu,
         {k: (None if pointing is None else _first_passing(t, pointing, k),
              None if band is None else _first_passing(t, band, k)) for k in REPORTED_THRESHOLDS_DEG},
+        moving.orbit.node_rate_deg_per_day, moving.orbit.inclination_deg,
     )
 
 

@@ -152,6 +152,8 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "eccentricity": _Number("", "eccentricity, 0 for the circular orbit"),
         "perigee_deg": _Number("deg", "argument of perigee at t = 0"),
         "j2": _Flag("the J2 secular drift of node, perigee and mean anomaly"),
+        "node_rate_deg_per_day": _Number("deg/day", "rate of a circular orbit's node; 0 holds the plane fixed as "
+                                         "the paper does"),
     },
     Sun: {
         "ecliptic_longitude_deg": _Number("deg", "lambda, the sun's ecliptic longitude (fixed)"),

@@ -31,6 +31,7 @@ class Orbit:
     eccentricity: float = 0.0
     perigee_deg: float = 0.0  # argument of perigee omega at t = 0
     j2: bool = False  # the J2 secular drift of node, perigee and mean anomaly
+    node_rate_deg_per_day: float = 0.0  # dOmega/dt of a circular orbit whose plane turns; 0 holds it as the paper does
 
     def __post_init__(self):
         if not (math.isfinite(self.altitude_m) and self.altitude_m > 0.0):
@@ -41,11 +42,20 @@ class Orbit:
             raise GGFitError(f"eccentricity must lie in 0..1, got {self.eccentricity!r}")
         if self.radius_m * (1.0 - self.eccentricity) <= c.R_EARTH_M:
             raise GGFitError(f"eccentricity {self.eccentricity} puts the perigee below the Earth's surface")
+        if not math.isfinite(self.node_rate_deg_per_day):
+            raise GGFitError(f"node_rate_deg_per_day must be a number, got {self.node_rate_deg_per_day!r}")
+        if self.node_rate_deg_per_day != 0.0 and not self.circular:
+            raise GGFitError("node_rate_deg_per_day turns a circular orbit's plane; an eccentric or j2 orbit carries "
+                             "its own drift")
 
     @property
     def circular(self) -> bool:
         """The paper's orbit: no eccentricity, no drift (the model's symbolic, exact path)."""
         return self.eccentricity == 0.0 and not self.j2
+
+    def node_deg_at(self, t_s=0.0):
+        """Omega at time t_s (s from t = 0), linear in time."""
+        return self.node_deg + self.node_rate_deg_per_day * np.asarray(t_s, dtype=float) / 86400.0
 
     @property
     def radius_m(self) -> float:
@@ -117,8 +127,9 @@ def sun_direction_i(sun: Sun, t_s: float = 0.0) -> np.ndarray:
     return np.array([math.cos(lam), math.sin(lam) * math.cos(eps), math.sin(lam) * math.sin(eps)])
 
 
-def orbit_normal_i(orbit: Orbit) -> np.ndarray:
-    node, inc = math.radians(orbit.node_deg), math.radians(orbit.inclination_deg)
+def orbit_normal_i(orbit: Orbit, t_s: float = 0.0) -> np.ndarray:
+    """The orbit normal in i at time t_s (its node turning at node_rate_deg_per_day)."""
+    node, inc = math.radians(float(orbit.node_deg_at(t_s))), math.radians(orbit.inclination_deg)
     return np.array([math.sin(inc) * math.sin(node), -math.sin(inc) * math.cos(node), math.cos(inc)])
 
 

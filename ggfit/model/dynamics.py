@@ -173,7 +173,7 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     c_bo = euler_321(att)
     along = along_orbit(case)  # None: the paper's circular orbit in closed form
     if along is None:
-        c_oi, w_orbit_o = env.orbit_frame(t, case.orbit), ca.DM(env.orbit_rate_o(case.orbit))
+        c_oi, w_orbit_o = env.orbit_frame(t, case.orbit), env.orbit_rate_at(t, case.orbit)
         r_hat_i, _ = env.orbit_position_velocity_unit(t, case.orbit)
         r_i, gg_rate2 = case.orbit.radius_m * r_hat_i, 3.0 * n**2
     else:  # tabulated along the orbit: frame, its rate, 3 mu / r^3, position, field

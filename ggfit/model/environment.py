@@ -18,10 +18,15 @@ from ggfit.model.cases import Case, Field, Orbit, sun_direction_i, sun_orbit_ang
 
 
 def orbit_position_velocity_unit(t, orbit: Orbit):
-    """Unit position and unit velocity in i at time t (s) on a circular orbit."""
+    """Unit position and unit in-plane direction of motion in i at time t (s) on a circular orbit (its node at t)."""
     u = orbit.mean_motion_rad_s * t + math.radians(orbit.phase_deg)
     node, inc = math.radians(orbit.node_deg), math.radians(orbit.inclination_deg)
-    cn, sn, ci, si = math.cos(node), math.sin(node), math.cos(inc), math.sin(inc)
+    ci, si = math.cos(inc), math.sin(inc)
+    if orbit.node_rate_deg_per_day == 0.0:
+        cn, sn = math.cos(node), math.sin(node)
+    else:
+        node = node + math.radians(orbit.node_rate_deg_per_day) * t / 86400.0
+        cn, sn = ca.cos(node), ca.sin(node)
     cu, su = ca.cos(u), ca.sin(u)
     r_hat = ca.vertcat(cu * cn - su * ci * sn, cu * sn + su * ci * cn, su * si)
     v_hat = ca.vertcat(-su * cn - cu * ci * sn, -su * sn + cu * ci * cn, cu * si)
@@ -37,8 +42,20 @@ def orbit_frame(t, orbit: Orbit):
 
 
 def orbit_rate_o(orbit: Orbit) -> np.ndarray:
-    """Angular velocity of the orbit frame in o: -n o2 (o2 is minus the orbit normal)."""
+    """Angular velocity of the orbit frame in o: -n o2 (o2 is minus the orbit normal); the equilibrium's rate."""
     return np.array([0.0, -orbit.mean_motion_rad_s, 0.0])
+
+
+def orbit_rate_at(t, orbit: Orbit):
+    """Angular velocity of the orbit frame in o at time t: n h + dOmega/dt z of a plane turning about the pole z,
+    (dOmega sin i cos u, -(n + dOmega cos i), -dOmega sin i sin u); -n o2 on a fixed plane."""
+    if orbit.node_rate_deg_per_day == 0.0:
+        return ca.DM(orbit_rate_o(orbit))
+    node_rate = math.radians(orbit.node_rate_deg_per_day) / 86400.0
+    u = orbit.mean_motion_rad_s * t + math.radians(orbit.phase_deg)
+    ci, si = math.cos(math.radians(orbit.inclination_deg)), math.sin(math.radians(orbit.inclination_deg))
+    return ca.vertcat(node_rate * si * ca.cos(u), -(orbit.mean_motion_rad_s + node_rate * ci),
+                      -node_rate * si * ca.sin(u))
 
 
 def sunlit_fraction(r_i, s_i, width_m: float):
@@ -85,7 +102,7 @@ def shadow_arc(case: Case, t_s: float = 0.0):
     On a circular orbit r.s = cos(beta_s) cos(u - u_s); the cylinder's edge is where
     r.s = -sqrt(a^2 - R_E^2)/a, so the shadow is |u - u_s - pi| < u* (see shadow_fraction_closed_form).
     """
-    node, inc = math.radians(case.orbit.node_deg), math.radians(case.orbit.inclination_deg)
+    node, inc = math.radians(float(case.orbit.node_deg_at(t_s))), math.radians(case.orbit.inclination_deg)
     s = sun_direction_i(case.sun, t_s)
     x_node = np.array([math.cos(node), math.sin(node), 0.0])
     y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
@@ -101,7 +118,7 @@ def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
     """Times (s) in (t0, t1) where the satellite enters or leaves the cylindrical shadow."""
     if not case.circular:
         return orbits.shadow_crossings(case, t0, t1)
-    if case.sun.longitude_rate_deg_per_day != 0.0:
+    if case.sun.longitude_rate_deg_per_day != 0.0 or case.orbit.node_rate_deg_per_day != 0.0:
         return _moving_sun_boundaries(case, t0, t1)
     arc = shadow_arc(case)
     if arc is None:
@@ -158,13 +175,14 @@ def is_sunlit(case: Case, t) -> np.ndarray:
 
 def _shadow_arcs(case: Case, t: np.ndarray):
     """`shadow_arc` of the sun at each time t, vectorized: (centre, half-width); half NaN where always lit."""
-    node, inc = math.radians(case.orbit.node_deg), math.radians(case.orbit.inclination_deg)
+    node, inc = np.radians(case.orbit.node_deg_at(t))[..., None], math.radians(case.orbit.inclination_deg)
     lam = np.radians(case.sun.ecliptic_longitude_deg + case.sun.longitude_rate_deg_per_day * t / 86400.0)
     eps = math.radians(case.sun.obliquity_deg)
     s = np.stack([np.cos(lam), np.sin(lam) * math.cos(eps), np.sin(lam) * math.sin(eps)], axis=-1)
-    x_node = np.array([math.cos(node), math.sin(node), 0.0])
-    y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
-    a_cos, a_sin = s @ x_node, s @ y_node
+    zero = np.zeros_like(node)
+    x_node = np.concatenate([np.cos(node), np.sin(node), zero], axis=-1)
+    y_node = np.concatenate([-math.cos(inc) * np.sin(node), math.cos(inc) * np.cos(node), zero + math.sin(inc)], axis=-1)
+    a_cos, a_sin = np.sum(s * x_node, axis=-1), np.sum(s * y_node, axis=-1)
     amplitude = np.hypot(a_cos, a_sin)
     edge = math.sqrt(1.0 - (c.R_EARTH_M / case.orbit.radius_m) ** 2)
     with np.errstate(invalid="ignore"):
