@@ -1,15 +1,16 @@
-"""A season's fit: joint fits of k records spread over the cycle of geometries, each predicting every geometry.
+"""A season's fit: joint fits of k records spread over half a year of sun motion, each predicting every geometry.
 
 Question: the paper's second remedy, "analyze data that encompass the entire range of
-conditions", of which figures 8-9 (two geometries) are its "rudimentary" try. The cycle is that of
-the node on the polar orbit with the sun at the equinox (lambda = 0): Omega = 0, 15, ..., 90 deg,
-gamma = 90 (case I) down to 0 (the sunline along the orbit normal), through case III (Omega = 30)
-and case II (60). k records (50 sun readings each, the figure 8 size; record j of seed s has seed
-s + j) at k geometries of the cycle are fitted as one sample sharing the nine unknowns: k = 2 is
-figure 8's pair (II and I), k = 4 every other geometry, k = 7 all of them; the largest k is also
-fitted with the inertia pair (dI11, dI33) under the prior +-100 kg m^2. Each estimate predicts 24 h
-of every geometry of the cycle and case IV (the solstice, gamma -60); the single-geometry estimates
-of figure 7 (I with the nine, II with alpha and m, 100 readings) stand beside them.
+conditions", of which figures 8-9 (two geometries) are its "rudimentary" try. The cycle is half a
+year of sun motion on the polar orbit whose node stays (Omega = 90 deg, its normal at the vernal
+equinox): the sun's longitude lambda goes 0 -> 180 deg in 183 days, and gamma = lambda exactly
+(the sunline along the orbit normal, through the plane at lambda = 90, to the anti-normal).
+k records (50 sun readings each, the figure 8 size; record j of seed s has seed s + j), the sun
+fixed during each as in the paper, at lambda = 180 (j + 1/2) / k, are fitted as one sample sharing
+the nine unknowns, k = 2, 4, 6 and 8; k = 8 also with the inertia pair (dI11, dI33) under the prior
++-100 kg m^2. Each estimate predicts 24 h of every geometry of the cycle, lambda = 0, 15, ..., 180;
+the single-geometry estimates of figure 7 (I with the nine, II with alpha and m, 100 readings) and
+figure 8's pair (II and I, 50 readings each) stand beside them.
 """
 
 from __future__ import annotations
@@ -30,26 +31,30 @@ from ggfit.studies._common import FULL_COUNT, markdown_table, section, write_out
 from ggfit.studies._protocol import median_seed, spread_text
 
 NAME = "season"
-CYCLE_NODES_DEG = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)  # Omega at lambda = 0: gamma = 90 - Omega
-RECORD_NODES_DEG = {2: (60.0, 0.0), 4: (0.0, 30.0, 60.0, 90.0), 7: CYCLE_NODES_DEG}  # figure 8's pair first
+NODE_DEG = 90.0  # the polar orbit's fixed node: its normal at the vernal equinox, so gamma = lambda
+CYCLE_LONGITUDES_DEG = tuple(np.arange(0.0, 180.1, 15.0))  # the predicted geometries, half a year every 15.2 days
+KS = (2, 4, 6, 8)
 COUNT_EACH = 50
 SEEDS = tuple(range(1, 9))
 INERTIA_PRIOR = "dI11=0:100,dI33=0:100"  # kg m^2, about 3% of the moments (the inertia_unknown study)
-K4_TARGET_DEG, K8_TARGET_DEG = 0.12, 0.10  # every geometry's 24-h max pointing, k = 4 and the largest k
+K4_TARGET_DEG, K8_TARGET_DEG = 0.12, 0.10  # every geometry's 24-h max pointing, k = 4 and k = 8
+FIGURE_8 = "figure 8's pair (II, I)"
 
 
-def _named(node_deg: float):
-    """The polar orbit at node Omega with the sun at lambda = 0 (case I's orbit turned), named by its node."""
-    return replace(with_geometry(CASES["I"], node_deg=node_deg), name=f"Omega={node_deg:g}")
+def record_longitudes_deg(k: int) -> tuple:
+    """lambda of k records spread evenly over the half-year: 180 (j + 1/2) / k."""
+    return tuple(180.0 * (j + 0.5) / k for j in range(k))
+
+
+def _named(longitude_deg: float):
+    """The polar orbit at node 90 deg with the sun at lambda (gamma = lambda), named by lambda."""
+    return replace(with_geometry(CASES["I"], node_deg=NODE_DEG, sun_longitude_deg=longitude_deg),
+                   name=f"lambda={longitude_deg:g}")
 
 
 def targets(reduced: bool) -> dict:
-    """{label: case} of the predicted geometries: the cycle and case IV (reduced: I and III)."""
-    if reduced:
-        return {"Omega=0": _named(0.0), "Omega=30": _named(30.0)}
-    out = {f"Omega={n:g}": _named(n) for n in CYCLE_NODES_DEG}
-    out["IV"] = CASES["IV"]
-    return out
+    """{label: case} of the predicted geometries: the half-year every 15 deg of lambda (reduced: 45 and 135)."""
+    return {f"lambda={lam:g}": _named(lam) for lam in ((45.0, 135.0) if reduced else CYCLE_LONGITUDES_DEG)}
 
 
 def _predictions(fitted: FittedSatellite, cases: dict, hours: float) -> dict:
@@ -65,24 +70,25 @@ def _predictions(fitted: FittedSatellite, cases: dict, hours: float) -> dict:
 def estimates(reduced: bool) -> dict:
     """{label: (cases, unknowns, readings per record, prior)} of the estimates compared."""
     count = 20 if reduced else COUNT_EACH
-    ks = (2,) if reduced else tuple(RECORD_NODES_DEG)
+    ks = (2,) if reduced else KS
     out = {}
     if not reduced:
         out["I alone (nine, 100)"] = ((CASES["I"],), "alpha,d,m", FULL_COUNT, "")
         out["II alone (alpha, m, 100)"] = ((CASES["II"],), "alpha,m", FULL_COUNT, "")
+        out[FIGURE_8] = ((CASES["II"], CASES["I"]), "alpha,d,m", COUNT_EACH, "")
     for k in ks:
-        out[f"k = {k}"] = (tuple(_named(n) for n in RECORD_NODES_DEG[k]), "alpha,d,m", count, "")
+        out[f"k = {k}"] = (tuple(_named(lam) for lam in record_longitudes_deg(k)), "alpha,d,m", count, "")
     if not reduced:
-        k = max(RECORD_NODES_DEG)
-        out[f"k = {k} + inertia"] = (tuple(_named(n) for n in RECORD_NODES_DEG[k]), "alpha,d,m,inertia", count,
-                                     INERTIA_PRIOR)
+        k = max(KS)
+        out[f"k = {k} + inertia"] = (tuple(_named(lam) for lam in record_longitudes_deg(k)), "alpha,d,m,inertia",
+                                     count, INERTIA_PRIOR)
     return out
 
 
-def run(reduced: bool) -> tuple[dict, dict]:
+def run(reduced: bool, seeds=None) -> tuple[dict, dict]:
     """({estimate: {seed: {target: (pointing, yaw)}}}, {estimate: {seed: (fit CPU s, status)}})."""
     hours = 3.0 if reduced else 24.0
-    seeds = SEEDS[:1] if reduced else SEEDS
+    seeds = (SEEDS[:1] if reduced else SEEDS) if seeds is None else seeds
     cases = targets(reduced)
     errors, costs = {}, {}
     for label, (records, unknowns, count, prior) in estimates(reduced).items():
@@ -96,70 +102,85 @@ def run(reduced: bool) -> tuple[dict, dict]:
     return errors, costs
 
 
-def main(out_dir, reduced: bool = False) -> str:
-    errors, costs = run(reduced)
-    cases = targets(reduced)
-    hours = 3.0 if reduced else 24.0
-    gammas = {label: case.sun_orbit_angle_deg() for label, case in cases.items()}
-    medians = {e: {t: (median_seed([errors[e][s][t][0] for s in errors[e]]),
-                       median_seed([errors[e][s][t][1] for s in errors[e]])) for t in cases} for e in errors}
-
-    fig = Figure(figsize=(9, 6.5), layout="constrained")
+def _figure(errors: dict, cases: dict, hours: float):
+    """Median over seeds of each estimate's max pointing and max |yaw| against the predicted geometry's gamma; the
+    k = 8 records' gammas marked."""
+    fig = Figure(figsize=(9, 7), layout="constrained")
     FigureCanvasAgg(fig)
     top, bottom = fig.subplots(2, 1, sharex=True)
-    order = sorted(cases, key=lambda t: gammas[t])
-    x = [gammas[t] for t in order]
+    gammas = [cases[t].sun_orbit_angle_deg() for t in cases]
     for j, e in enumerate(errors):
-        style = "--" if "alone" in e else "-"
-        top.plot(x, [medians[e][t][0] for t in order], style, marker="o", ms=4, color=f"C{j}", label=e)
-        bottom.plot(x, [medians[e][t][1] for t in order], style, marker="o", ms=4, color=f"C{j}", label=e)
+        style = "--" if "alone" in e or "figure" in e else "-"
+        for ax, col in ((top, 0), (bottom, 1)):
+            values = [median_seed([errors[e][s][t][col] for s in errors[e]]) for t in cases]
+            ax.plot(gammas, values, style, marker="o", ms=3.5, lw=1.1, color=f"C{j}", label=e)
+    k8 = "k = 8"
+    if k8 in errors:
+        worst = [max(errors[k8][s][t][0] for s in errors[k8]) for t in cases]
+        top.plot(gammas, worst, ":", color=f"C{list(errors).index(k8)}", lw=1.0, label="k = 8, worst seed")
+        for lam in record_longitudes_deg(8):
+            top.axvline(lam, color="0.8", lw=0.6, zorder=0)
     for ax, what in ((top, "max pointing"), (bottom, "max |yaw|")):
-        ax.axhline(0.1, color="0.5", lw=0.7, ls=":")
-        ax.set_ylabel(f"{what}, deg")
+        ax.set_ylabel(f"{what} over {hours:g} h, deg")
         ax.set_yscale("log")
         ax.grid(alpha=0.3, which="both")
-    top.legend(fontsize="small", ncol=2)
-    bottom.set_xlabel("gamma of the predicted geometry (sunline to orbit normal), deg")
-    fig.suptitle(f"Season fits: {hours:g}-h prediction into each geometry, median over seeds "
-                 f"{min(errors[next(iter(errors))])}-{max(errors[next(iter(errors))])}")
+    for target, label in ((K4_TARGET_DEG, "k = 4 target"), (K8_TARGET_DEG, "k = 8 target")):
+        top.axhline(target, color="0.35", lw=0.8, ls="-." if target == K4_TARGET_DEG else "--", label=label)
+    top.legend(fontsize="x-small", ncol=3)
+    bottom.set_xlabel("gamma of the predicted geometry (sunline to orbit normal) = the sun's longitude, deg")
+    seeds = list(errors[next(iter(errors))])
+    fig.suptitle(f"Season fits over half a year of sun motion: {hours:g}-h prediction into each geometry, median over "
+                 f"seeds {min(seeds)}-{max(seeds)} (grey lines: the k = 8 records)", fontsize="medium")
+    return fig
 
-    header = ["estimate", "fit CPU s (median)", *(f"{t} (gamma {gammas[t]:.0f})" for t in order), "worst"]
-    rows = []
-    for e in errors:
-        seeds = list(errors[e])
-        worst = [max(errors[e][s][t][0] for t in cases) for s in seeds]
-        rows.append([e, f"{median_seed([costs[e][s][0] for s in seeds]):.1f}",
-                     *(spread_text([errors[e][s][t][0] for s in seeds]) for t in order), spread_text(worst)])
-    table = (f"Largest pointing error (roll and pitch together) over {hours:g} h of each geometry, deg, median "
-             "(range) over the seeds:\n\n" + markdown_table(header, rows))
-    yaw_rows = [[e, *(spread_text([errors[e][s][t][1] for s in errors[e]]) for t in order)] for e in errors]
-    table += ("\n\nLargest |yaw| error, deg, median (range):\n\n"
-              + markdown_table(["estimate", *(f"{t}" for t in order)], yaw_rows))
+
+def _tables(errors: dict, costs: dict, cases: dict, hours: float) -> str:
+    names = list(errors)
+    out = []
+    for col, what in ((0, "Largest pointing error (roll and pitch together)"), (1, "Largest |yaw| error")):
+        rows = [[f"{t} (gamma {cases[t].sun_orbit_angle_deg():.0f})",
+                 *(spread_text([errors[e][s][t][col] for s in errors[e]]) for e in names)] for t in cases]
+        rows.append(["worst geometry", *(spread_text([max(errors[e][s][t][col] for t in cases) for s in errors[e]])
+                                         for e in names)])
+        out.append(f"{what} over {hours:g} h of each geometry, deg, median (range) over the seeds:\n\n"
+                   + markdown_table(["predicted geometry", *names], rows))
+    out.append("Fit CPU (s, observation included), median (range): "
+               + "; ".join(f"{e} {spread_text([costs[e][s][0] for s in costs[e]], 2)}" for e in names) + ".")
     status = {e: sorted({costs[e][s][1] for s in costs[e]}) for e in costs}
-    table += "\n\nFit status: " + "; ".join(f"{e}: {', '.join(v)}" for e, v in status.items()) + "."
+    out.append("Fit status: " + "; ".join(f"{e}: {', '.join(v)}" for e, v in status.items()) + ".")
+    return "\n\n".join(out)
+
+
+def main(out_dir, reduced: bool = False, seeds=None) -> str:
+    errors, costs = run(reduced, seeds)
+    cases = targets(reduced)
+    hours = 3.0 if reduced else 24.0
+    fig = _figure(errors, cases, hours)
+    table = _tables(errors, costs, cases, hours)
     png, _ = write_outputs(out_dir, NAME, fig, table)
 
-    def worst_median(e):
-        return median_seed([max(errors[e][s][t][0] for t in cases) for s in errors[e]])
+    def worst(e):
+        return [max(errors[e][s][t][0] for t in cases) for s in errors[e]]
 
-    ks = [e for e in errors if e.startswith("k = ") and "inertia" not in e]
-    parts = [f"{e}: every geometry within {worst_median(e):.3f} deg (median seed's worst)" for e in errors]
-    verdict = f"Median over seeds of the worst geometry's {hours:g}-h max pointing: " + "; ".join(parts) + "."
+    parts = [f"{e}: {median_seed(worst(e)):.3f} (worst seed {max(worst(e)):.3f})" for e in errors]
+    verdict = (f"Worst geometry's {hours:g}-h max pointing, median over seeds (worst seed): " + "; ".join(parts)
+               + ".")
     if not reduced:
-        k4, kmax = "k = 4", ks[-1]
         single = costs["I alone (nine, 100)"]
-        ratio = median_seed([costs[kmax][s][0] for s in costs[kmax]]) / median_seed([single[s][0] for s in single])
-        verdict += (f" Targets: k = 4 within {K4_TARGET_DEG:g} deg: {worst_median(k4):.3f} "
-                    f"({'met' if worst_median(k4) <= K4_TARGET_DEG else 'not met'}); {kmax} within "
-                    f"{K8_TARGET_DEG:g}: {worst_median(kmax):.3f} "
-                    f"({'met' if worst_median(kmax) <= K8_TARGET_DEG else 'not met'}). The {kmax} fit (observation "
-                    f"included) costs {ratio:.1f}x one record's (case I alone, 100 readings), CPU.")
+        ratio = median_seed([costs["k = 8"][s][0] for s in costs["k = 8"]]) / median_seed([v[0] for v in single.values()])
+        for k, target in ((4, K4_TARGET_DEG), (8, K8_TARGET_DEG)):
+            values = worst(f"k = {k}")
+            verdict += (f" Target k = {k} within {target:g} deg: median {median_seed(values):.3f} "
+                        f"({'met' if median_seed(values) <= target else 'not met'}), "
+                        f"{sum(v <= target for v in values)}/{len(values)} seeds.")
+        verdict += (f" The k = 8 fit (observation included) costs {ratio:.1f}x one record's (case I alone, 100 "
+                    "readings), CPU (benchmarks/season_fit_cost.py times the fits alone).")
     print(verdict)
-    return section("A season's fit: k geometries jointly, predicting the whole cycle", __doc__.strip().split("\n\n")[1],
-                   png, table, verdict)
+    return section("A season's fit: k geometries over half a year, predicting the whole cycle",
+                   __doc__.strip().split("\n\n")[1], png, table, verdict)
 
 
-__all__ = ["CYCLE_NODES_DEG", "RECORD_NODES_DEG", "main", "run", "targets"]
+__all__ = ["CYCLE_LONGITUDES_DEG", "KS", "main", "record_longitudes_deg", "run", "targets"]
 
 
 if __name__ == "__main__":

@@ -125,10 +125,10 @@ def test_study_reduced(name, tmp_path):
         rows = [line for line in table.splitlines() if line.startswith(("| alpha_", "| d_", "| m_"))]
         assert all(float(r.split("|")[3]) >= float(r.split("|")[2]) * (1 - 1e-9) for r in rows)
     elif name == "season":
-        # Figure 8's pair (II and I, 20 readings each, seed 1) predicts 3 h of I and III within 0.15 deg of
-        # pointing (0.083 deg measured)
-        row = next(line for line in table.splitlines() if line.startswith("| k = 2 |"))
-        assert float(row.strip("|").split("|")[-1].split("(")[0]) < 0.15
+        # k = 2 over the half-year (lambda 45 and 135, 20 readings each, seed 1) predicts 3 h of both geometries
+        # within 0.25 deg of pointing (0.158 deg measured; a fit gone wrong misses by degrees)
+        row = next(line for line in table.splitlines() if line.startswith("| worst geometry |"))
+        assert float(row.strip("|").split("|")[1].split("(")[0]) < 0.25
     elif name == "successive":
         # Three records (days 0, 15, 30; 40 readings) converge; the interpolation of days 0 and 30 predicts 3 h
         # of day 15 within 0.5 deg of pointing (0.249 measured; its own estimate 0.203)
