@@ -22,7 +22,7 @@ from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import twin_fit
 from ggfit.io import config
 from ggfit.model import environment as env
-from ggfit.model.cases import CASES, Case, Orbit, Sun, orbit_normal_i
+from ggfit.model.cases import CASES, Case, Orbit, Sun, orbit_normal_i, sun_direction_i
 from ggfit.model.constants import J2_EARTH, MU_EARTH_M3_S2, OBLIQUITY_DEG, R_EARTH_M
 from ggfit.model.orbit import Elements
 from ggfit.model.satellite import ACTUAL
@@ -164,3 +164,22 @@ def test_the_sweeps_truth_is_the_cvodes_truth_to_a_few_micro_degrees():
     ours = propagated_truth(ACTUAL, case, t)
     np.testing.assert_allclose(np.degrees(ours[:, 0:3]), np.degrees(simulate(ACTUAL, case, t).x[:, 0:3]), rtol=0,
                                atol=1e-4)
+
+
+def test_the_shadow_edges_follow_the_turning_plane():
+    """On a 60-deg orbit 30 days on (the node 75 deg from where it was), each shadow edge is where the position the
+    dynamics use (environment.orbit_position_velocity_unit, the node at t) crosses the Earth's shadow cylinder
+    (checked 1 ms either side), and is_sunlit agrees; 2 edges an orbit."""
+    case = moving_case(replace(CASES["II"], orbit=Orbit(1400e3, 60.0, 60.0, 0.0)))
+    t = ca.SX.sym("t")
+    position = ca.Function("r", [t], [case.orbit.radius_m * env.orbit_position_velocity_unit(t, case.orbit)[0]])
+    start = 30 * 86400.0
+    edges = env.shadow_boundaries(case, start, start + 2 * case.orbit.period_s)
+    assert len(edges) == 4
+    for edge in edges:
+        lit = []
+        for when in (edge - 1e-3, edge + 1e-3):
+            r, s = np.array(position(when)).ravel(), sun_direction_i(case.sun, when)
+            lit.append(bool(r @ s > 0 or np.linalg.norm(r - (r @ s) * s) > R_EARTH_M))
+        assert lit[0] != lit[1]
+        assert list(env.is_sunlit(case, np.array([edge - 1e-3, edge + 1e-3]))) == lit
