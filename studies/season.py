@@ -105,7 +105,7 @@ def run(reduced: bool, seeds=None) -> tuple[dict, dict]:
 def _figure(errors: dict, cases: dict, hours: float):
     """Median over seeds of each estimate's max pointing and max |yaw| against the predicted geometry's gamma; the
     k = 8 records' gammas marked."""
-    fig = Figure(figsize=(9, 7), layout="constrained")
+    fig = Figure(figsize=(9, 8), layout="constrained")
     FigureCanvasAgg(fig)
     top, bottom = fig.subplots(2, 1, sharex=True)
     gammas = [cases[t].sun_orbit_angle_deg() for t in cases]
@@ -126,11 +126,11 @@ def _figure(errors: dict, cases: dict, hours: float):
         ax.grid(alpha=0.3, which="both")
     for target, label in ((K4_TARGET_DEG, "k = 4 target"), (K8_TARGET_DEG, "k = 8 target")):
         top.axhline(target, color="0.35", lw=0.8, ls="-." if target == K4_TARGET_DEG else "--", label=label)
-    top.legend(fontsize="x-small", ncol=3)
+    fig.legend(*top.get_legend_handles_labels(), loc="outside lower center", ncol=4, fontsize="small")
     bottom.set_xlabel("gamma of the predicted geometry (sunline to orbit normal) = the sun's longitude, deg")
     seeds = list(errors[next(iter(errors))])
-    fig.suptitle(f"Season fits over half a year of sun motion: {hours:g}-h prediction into each geometry, median over "
-                 f"seeds {min(seeds)}-{max(seeds)} (grey lines: the k = 8 records)", fontsize="medium")
+    fig.suptitle(f"Season fits over half a year of sun motion: {hours:g}-h prediction into each geometry\n"
+                 f"median over seeds {min(seeds)}-{max(seeds)}; grey lines: the k = 8 records' gamma", fontsize="medium")
     return fig
 
 

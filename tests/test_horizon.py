@@ -156,10 +156,12 @@ def test_horizon_command_writes_json_csv_and_figure(tmp_path, capsys):
     assert len(err) == 2 and all(line.startswith("ggfit: error:") for line in err)
 
 
-def test_the_sweeps_truth_is_the_cvodes_truth_to_a_few_micro_degrees():
-    """The truth by 60-s RK4 from simulate's own start, against simulate (CVODES) over a day with the sun moving:
-    within 1e-4 deg (measured 4e-6 deg over 10 days), far below the 0.1 deg the horizon is judged at."""
-    case = moving_case(CASES["I"])
+@pytest.mark.parametrize("orbit", [CASES["I"].orbit, Orbit(1400e3, 60.0, 0.0, 0.0)], ids=["polar", "node-regressing"])
+def test_the_sweeps_truth_is_the_cvodes_truth_to_a_few_micro_degrees(orbit):
+    """The truth by 60-s RK4 from simulate's own start, against simulate (CVODES) over a day with the sun moving (and
+    the node of a 60-deg orbit regressing -2.49 deg/day): within 1e-4 deg (measured 4e-6 deg over 10 days, polar),
+    far below the 0.1 deg the horizon is judged at."""
+    case = moving_case(replace(CASES["I"], orbit=orbit))
     t = np.linspace(0.0, 86400.0, 97)
     ours = propagated_truth(ACTUAL, case, t)
     np.testing.assert_allclose(np.degrees(ours[:, 0:3]), np.degrees(simulate(ACTUAL, case, t).x[:, 0:3]), rtol=0,
