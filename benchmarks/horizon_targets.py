@@ -1,6 +1,7 @@
 """The horizon's targets: how many days a case I (nine unknowns) and a case II (alpha, m) estimate hold, seeds 1-8.
 
---estimates "I-SSO nine": case I's geometry on the sun-synchronous orbit (101.4 deg), its node regressing.
+--estimates "I-SSO nine" (or "I-60 nine"): case I's geometry on the sun-synchronous orbit (101.4 deg) or at 60 deg,
+its node regressing.
 
 Each seed's record (100 sun readings, Table 1 actual as the truth) is fitted with its consider
 analysis, then swept over --days with the sun moving from the record's geometry (ggfit horizon's
@@ -31,10 +32,11 @@ from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import parse_unknowns
 
 # case I's geometry (the sunline in the plane at t = 0) on the sun-synchronous 1400-km orbit: the node turns +0.983
-# deg/day by J2, near the sun's 0.986
+# deg/day by J2, near the sun's 0.986; and on a 60-deg orbit, the node -2.49 deg/day
 SUN_SYNCHRONOUS_I = Case("I-SSO", Orbit(ALTITUDE_M, 101.4, 0.0, 0.0), Sun(0.0))
-CASE_OF = {**CASES, "I-SSO": SUN_SYNCHRONOUS_I}
-ESTIMATES = {"I nine": ("I", "alpha,d,m"), "II alpha,m": ("II", "alpha,m"), "I-SSO nine": ("I-SSO", "alpha,d,m")}
+CASE_OF = {**CASES, "I-SSO": SUN_SYNCHRONOUS_I, "I-60": Case("I-60", Orbit(ALTITUDE_M, 60.0, 0.0, 0.0), Sun(0.0))}
+ESTIMATES = {"I nine": ("I", "alpha,d,m"), "II alpha,m": ("II", "alpha,m"), "I-SSO nine": ("I-SSO", "alpha,d,m"),
+             "I-60 nine": ("I-60", "alpha,d,m")}
 DRAWN_SEED = 100  # --truth drawn: seed k's truth is draw(ASSUMED, DRAWN_SEED + k), its considered values off
 
 
