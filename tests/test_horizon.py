@@ -135,17 +135,13 @@ def test_horizon_command_writes_json_csv_and_figure(tmp_path, capsys):
     from ggfit.cli import main
 
     fit = tmp_path / "fit.json"
-    (tmp_path / "sso.toml").write_text(config.dumps(Case("I-SSO", Orbit(1400e3, 101.4, 0.0, 0.0), Sun(0.0))))
-    # a non-polar orbit (a case file, which a fit names but does not hold): the sweep regresses its node
-    assert main(["fit", "--case", str(tmp_path / "sso.toml"), "--no-consider", "--json", str(fit)]) == 0
+    assert main(["fit", "--case", "I", "--no-consider", "--json", str(fit)]) == 0  # the sweep starts in its case
     out = [str(tmp_path / n) for n in ("h.json", "h.csv", "h.png")]
-    code = main(["horizon", "--fit", str(fit), "--case", str(tmp_path / "sso.toml"), "--days", "1",
-                 "--points-per-orbit", "8", "--bands", "noise", "--json", out[0], "--csv", out[1], "--plot", out[2]])
+    code = main(["horizon", "--fit", str(fit), "--days", "1", "--points-per-orbit", "8", "--bands", "noise",
+                 "--json", out[0], "--csv", out[1], "--plot", out[2]])
     assert code == 0
     data = json.loads((tmp_path / "h.json").read_text())
     assert data["bands"] == "noise" and data["truth"] == "actual" and data["threshold_km"] == pytest.approx(2.44, abs=0.01)
-    assert data["node_rate_deg_per_day"] == pytest.approx(closed_form_node_rate_deg_per_day(101.4), rel=1e-6)
-    assert data["inclination_deg"] == 101.4 and 0.0 < data["per_day"]["max_pointing_deg"][0] < 1.0
     lines = (tmp_path / "h.csv").read_text().splitlines()
     assert lines[0].startswith("day,gamma_deg,max_pointing_deg") and len(lines) == 2
     assert (tmp_path / "h.png").read_bytes()[:4] == b"\x89PNG"
@@ -156,11 +152,31 @@ def test_horizon_command_writes_json_csv_and_figure(tmp_path, capsys):
     assert len(err) == 2 and all(line.startswith("ggfit: error:") for line in err)
 
 
+@pytest.mark.slow
+def test_horizon_command_on_a_non_polar_orbit(tmp_path):
+    """The 101.4-deg orbit end to end (a case file, which a fit names but does not hold, given again): the sweep
+    regresses the node at the closed-form rate and writes JSON and CSV. About 5 s warm, 10 s on a cold cache (it
+    compiles the orbit's models)."""
+    from ggfit.cli import main
+
+    fit, case = tmp_path / "fit.json", tmp_path / "sso.toml"
+    case.write_text(config.dumps(Case("I-SSO", Orbit(1400e3, 101.4, 0.0, 0.0), Sun(0.0))))
+    assert main(["fit", "--case", str(case), "--no-consider", "--count", "40", "--json", str(fit)]) == 0
+    out = [str(tmp_path / n) for n in ("h.json", "h.csv")]
+    assert main(["horizon", "--fit", str(fit), "--case", str(case), "--days", "1", "--points-per-orbit", "8",
+                 "--bands", "noise", "--json", out[0], "--csv", out[1]]) == 0
+    data = json.loads((tmp_path / "h.json").read_text())
+    assert data["node_rate_deg_per_day"] == pytest.approx(closed_form_node_rate_deg_per_day(101.4), rel=1e-6)
+    assert data["inclination_deg"] == 101.4 and data["truth"] == "actual"
+    assert 0.0 < data["per_day"]["max_pointing_deg"][0] < 1.0 and data["per_day"]["gamma_deg"][0] == pytest.approx(90.0)
+    assert len((tmp_path / "h.csv").read_text().splitlines()) == 2
+
+
 @pytest.mark.parametrize("orbit", [CASES["I"].orbit, Orbit(1400e3, 60.0, 0.0, 0.0)], ids=["polar", "node-regressing"])
 def test_the_sweeps_truth_is_the_cvodes_truth_to_a_few_micro_degrees(orbit):
     """The truth by 60-s RK4 from simulate's own start, against simulate (CVODES) over a day with the sun moving (and
-    the node of a 60-deg orbit regressing -2.49 deg/day): within 1e-4 deg (measured 4e-6 deg over 10 days, polar),
-    far below the 0.1 deg the horizon is judged at."""
+    the node of a 60-deg orbit regressing -2.49 deg/day): within 1e-4 deg (measured 4e-6 deg over 10 days polar,
+    3.5e-6 over the day at 60 deg), far below the 0.1 deg the horizon is judged at."""
     case = moving_case(replace(CASES["I"], orbit=orbit))
     t = np.linspace(0.0, 86400.0, 97)
     ours = propagated_truth(ACTUAL, case, t)
