@@ -155,7 +155,7 @@ def test_horizon_command_writes_json_csv_and_figure(tmp_path, capsys):
 @pytest.mark.slow
 def test_horizon_command_on_a_non_polar_orbit(tmp_path):
     """The 101.4-deg orbit end to end (a case file, which a fit names but does not hold, given again): the sweep
-    regresses the node at the closed-form rate and writes JSON and CSV. About 5 s warm, 10 s on a cold cache (it
+    regresses the node at the closed-form rate and writes JSON and CSV. 1.5 s warm, 8.5-10 s on a cold cache (it
     compiles the orbit's models)."""
     from ggfit.cli import main
 
