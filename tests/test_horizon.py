@@ -73,6 +73,8 @@ def test_the_node_regresses_by_j2_at_the_closed_form_rate():
     assert 101.3 < sun_synchronous_inclination_deg() < 101.5
     with pytest.raises(GGFitError, match="circular orbits"):
         moving_case(replace(CASES["I"], orbit=Orbit(1400e3, 60.0, 0.0, 0.0, eccentricity=0.01)))
+    with pytest.raises(GGFitError, match="carries its own drift"):
+        Orbit(1400e3, 60.0, 0.0, 0.0, j2=True, node_rate_deg_per_day=-2.49)
 
 
 def test_the_orbit_frame_turns_with_the_node_at_its_own_rate():
