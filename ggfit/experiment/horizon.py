@@ -65,8 +65,8 @@ def moving_case(case: Case) -> Case:
     mean rate) and the node regressing by J2, on the closed-form circular orbit (a `j2` circular orbit becomes it:
     the same node rate; its in-plane drift, 1e-3 of n, is left out: it moves the phase, not the plane)."""
     if case.trajectory is not None or case.orbit.eccentricity != 0.0:
-        raise GGFitError("the horizon takes circular orbits (the node regressing by J2 over months); an eccentric "
-                         "orbit, a TLE or an ephemeris is tabulated over days only")
+        raise GGFitError("the horizon takes circular orbits (the node regressing by J2 in closed form over months), "
+                         "not an eccentric orbit, a TLE or an ephemeris")
     if case.orbit.node_rate_deg_per_day == 0.0:
         orbit = replace(case.orbit, j2=False, node_rate_deg_per_day=node_rate_deg_per_day(case.orbit))
         case = replace(case, orbit=orbit)
