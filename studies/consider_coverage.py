@@ -9,6 +9,14 @@ noise covariance's 20% conservatism come from?
 
 Truth of a z-score: the satellite's own unknowns where the considered values are exact (perturbed.
 true_unknowns: alpha 0 in its v frame, d minus its centre-of-mass offset, m its dipole).
+
+Calibration on satellites drawn from the tolerances (`calibration`): three satellites draw(ASSUMED, N),
+N = CALIBRATION_SATELLITES, chosen before any was measured (101-108 serve the tests and the horizon),
+seeds 1-8, fitted in case I and jointly in II, I (consider on, sigma editing at the `ggfit fit` default).
+Per axis: the fit's attitude error over its consider 1-sigma at its data nodes (the RMS of
+error / 1-sigma, 1 when calibrated), the 24-h prediction (I -> I, II,I -> III) inside 1 and 2 consider
+sigma (0.683 and 0.954 when calibrated), and the consider z-scores of the nine, alpha against the
+principal tilt (the rest attitude of the undisturbed truth) and against true_unknowns' alpha.
 """
 
 from __future__ import annotations
@@ -18,13 +26,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ggfit import campaign
+from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
 from ggfit.estimation.fit import FitOptions
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.predict import FittedSatellite, propagate_fitted
 from ggfit.experiment.twin import exact_readings, twin_fit
 from ggfit.model.cases import CASES
-from ggfit.model.perturbed import true_unknowns
-from ggfit.model.satellite import ACTUAL
+from ggfit.model.dynamics import UNDISTURBED, build_model
+from ggfit.model.equilibrium import rest_state
+from ggfit.model.perturbed import draw, true_unknowns
+from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import PAPER_NAMES
 from ggfit.simulation.observe import simulate_record
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, seed_rows, write_outputs
@@ -33,6 +44,8 @@ NAME = "consider_coverage"
 HIDDEN = ((101, "I"), (102, "II"), (103, "IV"))  # (seed of the drawn satellite, the geometry it is fitted in)
 SEEDS = tuple(range(1, 9))
 ANGLES = ("roll", "pitch", "yaw")
+CALIBRATION_SATELLITES = (201, 202, 203)  # draw(ASSUMED, N): chosen before any was measured
+CALIBRATION_FITS = (("I", ("I",), "I"), ("II,I -> III", ("II", "I"), "III"))  # (label, fitted cases, predicted case)
 
 
 def z_scores(truth: str, case_name: str, seeds, count: int) -> tuple[np.ndarray, np.ndarray, list, list]:
@@ -66,6 +79,123 @@ def joint_prediction(seed: int, count: int, hours: float, points_per_orbit: int)
         out[bands] = {n: (s["inside_2sigma"][n], 2.0 * s["mean_sigma_deg"][n] / s["rms_deg"][n]) for n in ANGLES}
         out["rms"] = s["rms_deg"]
     return out
+
+
+def principal_tilt(satellite) -> np.ndarray:
+    """The rest attitude (rad) of the undisturbed satellite: the tilt of its principal axes from its body frame."""
+    return rest_state(build_model(satellite, CASES["I"], UNDISTURBED))[0:3]
+
+
+def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: int, hours: float,
+                    points_per_orbit: int) -> dict:
+    """One consider fit of `truth` observed in fitted_cases (record k with seed + k) and its prediction of
+    predicted_case from t = 0: status, error / consider 1-sigma (N, 3) at the fit's data nodes and over the
+    prediction, the nine z-scores (alpha against the principal tilt) and alpha's against true_unknowns."""
+    twin = twin_fit(tuple(CASES[c] for c in fitted_cases), options=FitOptions(consider=True), count=count, seed=seed,
+                    truth=truth, edit_sigma=DEFAULT_EDIT_SIGMA)
+    r = twin.result
+    out = {"status": r.status}
+    if not r.solved or r.consider is None:  # no covariance to score against
+        return out
+    error = np.vstack([twin.error_deg(k) for k in range(len(r.records))])
+    sigma = np.vstack([bands["consider"] for bands in r.consider.attitude_sigma_deg])
+    true = true_unknowns(truth)
+    z = (r.params[:9] - true) / r.consider_stderr[:9]
+    z_tilt = z.copy()
+    z_tilt[0:3] = (r.params[0:3] - principal_tilt(truth)) / r.consider_stderr[0:3]
+    case = CASES[predicted_case]
+    t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1)
+    pred = propagate_fitted(FittedSatellite.from_result(r), case, t, bands="consider", truth_satellite=truth)
+    return {**out, "fit": error / sigma, "prediction": pred.error_deg / pred.sigma_deg, "z": z_tilt,
+            "z_alpha_own": z[0:3]}
+
+
+def calibration(satellites=CALIBRATION_SATELLITES, seeds=SEEDS, fits=CALIBRATION_FITS, count: int = FULL_COUNT,
+                hours: float = 24.0, points_per_orbit: int = 20) -> dict:
+    """{(fit label, satellite number): [calibration_run of each seed]} on draw(ASSUMED, N) for each N."""
+    out = {}
+    for number in satellites:
+        truth, _ = draw(ASSUMED, number)
+        for label, fitted_cases, predicted in fits:
+            out[label, number] = [calibration_run(truth, fitted_cases, predicted, seed, count, hours, points_per_orbit)
+                                  for seed in seeds]
+    return out
+
+
+def calibration_figures(runs: list) -> dict:
+    """The calibration figures of a group of runs: per axis the RMS of error / 1-sigma at the fit's nodes (all nodes
+    pooled) and the median over the fits of each fit's own, the prediction's fractions inside 1 and 2 sigma
+    (pooled), the largest |z| of the nine and of alpha against true_unknowns, and how many |z| pass 3."""
+    scored = [r for r in runs if "z" in r]
+    if not scored:
+        return {"fits": 0, "runs": len(runs)}
+    fit = np.vstack([r["fit"] for r in scored])
+    pred = np.vstack([r["prediction"] for r in scored])
+    z = np.array([r["z"] for r in scored])
+    return {
+        "fits": len(scored), "runs": len(runs),
+        "statuses": [r["status"] for r in runs],
+        "fit_rms": np.sqrt(np.mean(fit**2, axis=0)),
+        "fit_median": np.median([np.sqrt(np.mean(r["fit"] ** 2, axis=0)) for r in scored], axis=0),
+        "inside_1sigma": np.mean(np.abs(pred) <= 1.0, axis=0),
+        "inside_2sigma": np.mean(np.abs(pred) <= 2.0, axis=0),
+        "z_max": np.max(np.abs(z), axis=0),
+        "z_over_3": int(np.sum(np.abs(z) > 3.0)), "z_count": z.size,
+        "z_alpha_own_max": np.max(np.abs([r["z_alpha_own"] for r in scored]), axis=0),
+    }
+
+
+def calibration_table(results: dict) -> str:
+    """The calibration figures per fit kind and satellite, and over the satellites of each fit kind."""
+    rows = []
+    for label in dict.fromkeys(k for k, _ in results):
+        groups = [(f"draw {n}", runs) for (k, n), runs in results.items() if k == label]
+        groups.append(("all", [r for _, runs in groups for r in runs]))
+        for name, runs in groups:
+            f = calibration_figures(runs)
+            if not f["fits"]:
+                rows.append([label, name, f"0/{f['runs']}"] + ["-"] * 7)
+                continue
+            worst = int(np.argmax(f["z_max"]))
+            rows.append([
+                label, name, f"{f['fits']}/{f['runs']}",
+                " / ".join(f"{v:.2f}" for v in f["fit_rms"]), " / ".join(f"{v:.2f}" for v in f["fit_median"]),
+                " / ".join(f"{v:.3f}" for v in f["inside_1sigma"]), " / ".join(f"{v:.3f}" for v in f["inside_2sigma"]),
+                f"{f['z_max'][worst]:.2f} ({PAPER_NAMES[worst]})", f"{f['z_over_3']}/{f['z_count']}",
+                " / ".join(f"{v:.2f}" for v in f["z_alpha_own_max"]),
+            ])
+    return markdown_table(
+        ["fit -> prediction", "satellite", "fits scored", "fit error / 1-sigma, RMS r/p/y (target 0.8-1.2)",
+         "per-fit RMS, median r/p/y", "24 h inside 1-sigma r/p/y (0.6-0.8)", "24 h inside 2-sigma r/p/y (>= 0.93)",
+         "largest consider |z| (alpha vs principal tilt)", "|z| > 3", "largest |z| of alpha vs true_unknowns"],
+        rows)
+
+
+def calibration_verdict(results: dict) -> str:
+    """One sentence per fit kind: its figures over all the drawn satellites against the targets."""
+    parts = []
+    for label in dict.fromkeys(k for k, _ in results):
+        f = calibration_figures([r for (k, _), runs in results.items() if k == label for r in runs])
+        if not f["fits"]:
+            parts.append(f"{label}: no fit scored.")
+            continue
+        parts.append(
+            f"{label} on the drawn satellites ({f['fits']} of {f['runs']} fits scored): attitude error / consider "
+            f"1-sigma {', '.join(f'{n} {v:.2f}' for n, v in zip(ANGLES, f['fit_rms']))} (RMS; 0.8-1.2 when "
+            f"calibrated); inside 1-sigma over 24 h {', '.join(f'{v:.2f}' for v in f['inside_1sigma'])}, inside "
+            f"2-sigma {', '.join(f'{v:.2f}' for v in f['inside_2sigma'])}; {f['z_over_3']} of {f['z_count']} "
+            f"consider |z| above 3 (largest {np.max(f['z_max']):.2f}).")
+    return " ".join(parts)
+
+
+def calibration_zmax_table(results: dict) -> str:
+    """Largest consider |z| per unknown (alpha against the principal tilt), per fit kind and satellite."""
+    rows = []
+    for (label, number), runs in results.items():
+        f = calibration_figures(runs)
+        if f["fits"]:
+            rows.append([label, f"draw {number}", *(f"{v:.2f}" for v in f["z_max"])])
+    return markdown_table(["fit", "satellite", *PAPER_NAMES], rows)
 
 
 def reading_variance_ratio(seeds, cases=("I", "III")) -> dict:
@@ -115,6 +245,9 @@ def main(out_dir, reduced: bool = False) -> str:
     p_table = markdown_table(["bands", *(f"{n} inside 2-sigma, mean (min)" for n in ANGLES),
                               *(f"{n} 2-sigma half-width / RMS, median (range)" for n in ANGLES)], prows)
 
+    calibrated = calibration(CALIBRATION_SATELLITES[:1] if reduced else CALIBRATION_SATELLITES, seeds[:1] if reduced
+                             else seeds, count=count, hours=hours, points_per_orbit=ppo)
+    c_table, zmax_table = calibration_table(calibrated), calibration_zmax_table(calibrated)
     ratio = reading_variance_ratio(seeds[:2] if reduced else seeds[:4])
     v_table = markdown_table(["variance model", "mean (reading - exact)^2 / variance", "range"],
                              [[k, f"{np.mean(v):.3f}", f"{min(v):.3f}..{max(v):.3f}"] for k, v in ratio.items()])
@@ -134,6 +267,8 @@ def main(out_dir, reduced: bool = False) -> str:
         "z-scores, largest |z| per unknown over the seeds, noise / consider:", z_table,
         f"Joint II,I -> III prediction, {hours:g} h, Table 1 actual, seeds {seeds[0]}-{seeds[-1]}:", p_table,
         "The noise covariance's conservatism, sun readings of Table 1 actual:", v_table,
+        f"Calibration on drawn satellites, {hours:g}-h predictions, seeds {seeds[0]}-{seeds[0 if reduced else -1]}:",
+        c_table, "Largest consider |z| per unknown, alpha against the principal tilt:", zmax_table,
     ])
     png, _ = write_outputs(out_dir, NAME, fig, table)
     inside = min(np.mean([j["consider"][n][0] for j in joint]) for n in ANGLES)
@@ -148,7 +283,8 @@ def main(out_dir, reduced: bool = False) -> str:
         f"times the simulated readings' mean squared error (the 'exact' p^2/12 + s^2 model: "
         f"{1 / np.mean(ratio['exact']):.2f}): B4 models bin edges that jitter, the simulation jitters the signal "
         "before quantizing, and B4 exceeds the latter at first order in s/p. That, not the fit, is the noise "
-        "covariance's conservatism; `--variance exact` removes it for simulated records."
+        "covariance's conservatism; `--variance exact` removes it for simulated records. "
+        + calibration_verdict(calibrated)
     )
     return section("Consider covariance on hidden satellites", __doc__.split("\n\n")[1], png, table, verdict)
 
