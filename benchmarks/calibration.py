@@ -28,6 +28,8 @@ def main(argv=None):
     parser.add_argument("--hours", type=float, default=24.0)
     parser.add_argument("--fits", default="I;II,I -> III", help="which, separated by ';': I; II,I -> III")
     parser.add_argument("--json", metavar="PATH", help="every run's z-scores and figures")
+    parser.add_argument("--shares", action="store_true",
+                        help="also the prediction's consider variance by source (noise, each considered value)")
     args = parser.parse_args(argv)
     study = load_study("consider_coverage")
     low, _, high = args.seeds.partition("-")
@@ -35,17 +37,20 @@ def main(argv=None):
     satellites = tuple(int(n) for n in args.satellites.split(","))
     fits = tuple(f for f in study.CALIBRATION_FITS if f[0] in args.fits.split(";"))
     start = time.process_time()
-    results = study.calibration(satellites, seeds, fits, hours=args.hours)
+    results = study.calibration(satellites, seeds, fits, hours=args.hours, shares=args.shares)
     cpu = time.process_time() - start
     print(study.calibration_table(results))
     print()
     print(study.calibration_zmax_table(results))
     print()
+    if args.shares:
+        print(study.shares_table(results))
+        print()
     print(study.calibration_verdict(results))
     print(f"{len(satellites)} satellites x {len(seeds)} seeds x {len(fits)} fit kinds: {cpu:.1f} s CPU")
     if args.json:
         out = {f"{label} | draw {n}": [{k: (v.tolist() if isinstance(v, np.ndarray) and v.ndim == 1 else v)
-                                        for k, v in r.items() if k not in ("fit", "prediction")}
+                                        for k, v in r.items() if k not in ("fit", "prediction", "shares")}
                                        | ({"fit_rms": np.sqrt(np.mean(r["fit"] ** 2, axis=0)).tolist(),
                                            "inside_1sigma": np.mean(np.abs(r["prediction"]) <= 1, axis=0).tolist(),
                                            "inside_2sigma": np.mean(np.abs(r["prediction"]) <= 2, axis=0).tolist()}

@@ -29,6 +29,7 @@ from ggfit import campaign
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
 from ggfit.estimation.fit import FitOptions
 from ggfit.estimation.measurements import readings_from_record
+from ggfit.experiment.bands import steady_bands
 from ggfit.experiment.predict import FittedSatellite, propagate_fitted
 from ggfit.experiment.twin import exact_readings, twin_fit
 from ggfit.model.cases import CASES
@@ -86,8 +87,24 @@ def principal_tilt(satellite) -> np.ndarray:
     return rest_state(build_model(satellite, CASES["I"], UNDISTURBED))[0:3]
 
 
+def variance_shares(fitted: FittedSatellite, case, t_s) -> dict:
+    """{"noise" or a considered quantity: (3,) its share of the consider variance of roll, pitch, yaw over t_s}."""
+    bands = steady_bands(case, fitted, t_s, "consider")
+    a = bands.attitude_sensitivity
+    chosen = a[:, :, list(fitted.selection)]
+    considered = fitted.consider
+    moved = np.einsum("naj,jc->nac", chosen, considered.sensitivity * considered.sigma[None, :])
+    for j, row in enumerate(considered.rows):
+        if row is not None:
+            moved[:, :, j] += a[:, :, row] * considered.sigma[j]
+    parts = {"noise": np.mean(np.einsum("naj,jk,nak->na", chosen, fitted.covariance, chosen), axis=0)}
+    parts.update({name: np.mean(moved[:, :, j] ** 2, axis=0) for j, name in enumerate(considered.names)})
+    total = sum(parts.values())
+    return {name: v / total for name, v in parts.items()}
+
+
 def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: int, hours: float,
-                    points_per_orbit: int) -> dict:
+                    points_per_orbit: int, shares: bool = False) -> dict:
     """One consider fit of `truth` observed in fitted_cases (record k with seed + k) and its prediction of
     predicted_case from t = 0: status, error / consider 1-sigma (N, 3) at the fit's data nodes and over the
     prediction, the nine z-scores (alpha against the principal tilt) and alpha's against true_unknowns."""
@@ -105,20 +122,21 @@ def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: 
     z_tilt[0:3] = (r.params[0:3] - principal_tilt(truth)) / r.consider_stderr[0:3]
     case = CASES[predicted_case]
     t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1)
-    pred = propagate_fitted(FittedSatellite.from_result(r), case, t, bands="consider", truth_satellite=truth)
+    fitted = FittedSatellite.from_result(r)
+    pred = propagate_fitted(fitted, case, t, bands="consider", truth_satellite=truth)
     return {**out, "fit": error / sigma, "prediction": pred.error_deg / pred.sigma_deg, "z": z_tilt,
-            "z_alpha_own": z[0:3]}
+            "z_alpha_own": z[0:3], "shares": variance_shares(fitted, case, t) if shares else None}
 
 
 def calibration(satellites=CALIBRATION_SATELLITES, seeds=SEEDS, fits=CALIBRATION_FITS, count: int = FULL_COUNT,
-                hours: float = 24.0, points_per_orbit: int = 20) -> dict:
+                hours: float = 24.0, points_per_orbit: int = 20, shares: bool = False) -> dict:
     """{(fit label, satellite number): [calibration_run of each seed]} on draw(ASSUMED, N) for each N."""
     out = {}
     for number in satellites:
         truth, _ = draw(ASSUMED, number)
         for label, fitted_cases, predicted in fits:
-            out[label, number] = [calibration_run(truth, fitted_cases, predicted, seed, count, hours, points_per_orbit)
-                                  for seed in seeds]
+            out[label, number] = [calibration_run(truth, fitted_cases, predicted, seed, count, hours, points_per_orbit,
+                                                  shares) for seed in seeds]
     return out
 
 
@@ -186,6 +204,22 @@ def calibration_verdict(results: dict) -> str:
             f"2-sigma {', '.join(f'{v:.2f}' for v in f['inside_2sigma'])}; {f['z_over_3']} of {f['z_count']} "
             f"consider |z| above 3 (largest {np.max(f['z_max']):.2f}).")
     return " ".join(parts)
+
+
+def shares_table(results: dict, count: int = 4) -> str:
+    """Per fit kind and axis, the median share of the prediction's consider variance of the noise and of the
+    `count` largest considered quantities (medians over every scored run)."""
+    rows = []
+    for label in dict.fromkeys(k for k, _ in results):
+        runs = [r for (k, _), group in results.items() if k == label for r in group if r.get("shares")]
+        if not runs:
+            continue
+        names = list(runs[0]["shares"])
+        median = {n: np.median([r["shares"][n] for r in runs], axis=0) for n in names}
+        for i, axis in enumerate(ANGLES):
+            top = sorted((n for n in names if n != "noise"), key=lambda n: -median[n][i])[:count]
+            rows.append([label, axis, f"{median['noise'][i]:.2f}", ", ".join(f"{n} {median[n][i]:.2f}" for n in top)])
+    return markdown_table(["fit -> prediction", "axis", "noise share", "largest considered shares (median)"], rows)
 
 
 def calibration_zmax_table(results: dict) -> str:

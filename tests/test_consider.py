@@ -154,20 +154,26 @@ def test_fit_json_consider_block_reaches_predict_and_widens_the_band(tmp_path):
 
 
 @pytest.mark.slow
-def test_consider_z_scores_cover_a_hidden_satellite():
+def test_consider_z_scores_and_attitude_band_fit_a_hidden_satellite():
     """Seeded Monte Carlo on a satellite unlike Table 1's (its considered values drawn from its tolerances, its
     offset and dipole random; case I): the consider z-scores of the nine stay within +-3 over four seeds, where
-    the noise-only ones do not (measured: noise largest |z| 5-6 on this satellite)."""
+    the noise-only ones do not (measured: noise largest |z| 5-6 on this satellite), and the attitude error at the
+    fit's nodes is neither twice its consider 1-sigma nor half of it (the RMS of error / 1-sigma over the seeds,
+    per axis; 1 when calibrated: measured RATIOS)."""
     truth, _ = draw(ASSUMED, 101)
     true = true_unknowns(truth)
-    z_consider, z_noise = [], []
+    z_consider, z_noise, ratio = [], [], []
     for seed in (1, 2, 3, 4):
-        r = twin_fit(CASE_I, options=FitOptions(consider=True), seed=seed, truth=truth).result
+        twin = twin_fit(CASE_I, options=FitOptions(consider=True), seed=seed, truth=truth)
+        r = twin.result
         assert r.converged
         z_consider.append((r.params[:9] - true) / r.consider_stderr[:9])
         z_noise.append((r.params[:9] - true) / r.stderr[:9])
+        ratio.append(twin.error_deg() / r.consider.attitude_sigma_deg[0]["consider"])
     assert np.max(np.abs(z_consider)) < 3.0
     assert np.max(np.abs(z_noise)) > 3.0  # the case is one the noise covariance does not cover
+    rms = np.sqrt(np.mean(np.vstack(ratio) ** 2, axis=0))
+    assert np.all((0.5 < rms) & (rms < 2.0)), rms
 
 
 def test_consider_rows_have_units_and_keys():
