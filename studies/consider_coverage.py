@@ -82,7 +82,7 @@ def joint_prediction(seed: int, count: int, hours: float, points_per_orbit: int)
     return out
 
 
-def principal_tilt(satellite) -> np.ndarray:
+def rest_tilt(satellite) -> np.ndarray:
     """The rest attitude (rad) of the undisturbed satellite: the tilt of its principal axes from its body frame."""
     return rest_state(build_model(satellite, CASES["I"], UNDISTURBED))[0:3]
 
@@ -119,7 +119,7 @@ def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: 
     true = true_unknowns(truth)
     z = (r.params[:9] - true) / r.consider_stderr[:9]
     z_tilt = z.copy()
-    z_tilt[0:3] = (r.params[0:3] - principal_tilt(truth)) / r.consider_stderr[0:3]
+    z_tilt[0:3] = (r.params[0:3] - rest_tilt(truth)) / r.consider_stderr[0:3]
     case = CASES[predicted_case]
     t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1)
     fitted = FittedSatellite.from_result(r)
