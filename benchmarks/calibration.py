@@ -46,14 +46,18 @@ def main(argv=None):
     if args.shares:
         print(study.shares_table(results))
         print()
+        print(study.explained_table(results))
+        print()
     print(study.calibration_verdict(results))
     print(f"{len(satellites)} satellites x {len(seeds)} seeds x {len(fits)} fit kinds: {cpu:.1f} s CPU")
     if args.json:
         out = {f"{label} | draw {n}": [{k: (v.tolist() if isinstance(v, np.ndarray) and v.ndim == 1 else v)
-                                        for k, v in r.items() if k not in ("fit", "prediction", "shares")}
+                                        for k, v in r.items()
+                                        if k not in ("fit", "prediction", "shares", "linear", "error", "sigma")}
                                        | ({"fit_rms": np.sqrt(np.mean(r["fit"] ** 2, axis=0)).tolist(),
                                            "inside_1sigma": np.mean(np.abs(r["prediction"]) <= 1, axis=0).tolist(),
-                                           "inside_2sigma": np.mean(np.abs(r["prediction"]) <= 2, axis=0).tolist()}
+                                           "inside_2sigma": np.mean(np.abs(r["prediction"]) <= 2, axis=0).tolist(),
+                                           "shares": {k: v.tolist() for k, v in (r["shares"] or {}).items()}}
                                           if "fit" in r else {})
                                        for r in runs]
                for (label, n), runs in results.items()}

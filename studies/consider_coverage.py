@@ -87,8 +87,10 @@ def rest_tilt(satellite) -> np.ndarray:
     return rest_state(build_model(satellite, CASES["I"], UNDISTURBED))[0:3]
 
 
-def variance_shares(fitted: FittedSatellite, case, t_s) -> dict:
-    """{"noise" or a considered quantity: (3,) its share of the consider variance of roll, pitch, yaw over t_s}."""
+def variance_shares(fitted: FittedSatellite, case, t_s, drawn: dict | None = None) -> tuple:
+    """({"noise" or a considered quantity: (3,) its share of the consider variance of roll, pitch, yaw over t_s},
+    (N, 3) the attitude error (deg) the consider analysis predicts, linearly, from the drawn considered values
+    {row: SI} (the reading biases 0, as the simulation reads), or None)."""
     bands = steady_bands(case, fitted, t_s, "consider")
     a = bands.attitude_sensitivity
     chosen = a[:, :, list(fitted.selection)]
@@ -100,11 +102,15 @@ def variance_shares(fitted: FittedSatellite, case, t_s) -> dict:
     parts = {"noise": np.mean(np.einsum("naj,jk,nak->na", chosen, fitted.covariance, chosen), axis=0)}
     parts.update({name: np.mean(moved[:, :, j] ** 2, axis=0) for j, name in enumerate(considered.names)})
     total = sum(parts.values())
-    return {name: v / total for name, v in parts.items()}
+    linear = None
+    if drawn is not None:
+        scale = np.array([drawn.get(name, 0.0) / sigma for name, sigma in zip(considered.names, considered.sigma)])
+        linear = np.degrees(moved @ scale)
+    return {name: v / total for name, v in parts.items()}, linear
 
 
 def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: int, hours: float,
-                    points_per_orbit: int, shares: bool = False) -> dict:
+                    points_per_orbit: int, shares: bool = False, drawn: dict | None = None) -> dict:
     """One consider fit of `truth` observed in fitted_cases (record k with seed + k) and its prediction of
     predicted_case from t = 0: status, error / consider 1-sigma (N, 3) at the fit's data nodes and over the
     prediction, the nine z-scores (alpha against the principal tilt) and alpha's against true_unknowns."""
@@ -124,8 +130,10 @@ def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: 
     t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1)
     fitted = FittedSatellite.from_result(r)
     pred = propagate_fitted(fitted, case, t, bands="consider", truth_satellite=truth)
+    split, linear = variance_shares(fitted, case, t, drawn) if shares else (None, None)
     return {**out, "fit": error / sigma, "prediction": pred.error_deg / pred.sigma_deg, "z": z_tilt,
-            "z_alpha_own": z[0:3], "shares": variance_shares(fitted, case, t) if shares else None}
+            "z_alpha_own": z[0:3], "shares": split, "linear": linear, "error": pred.error_deg,
+            "sigma": pred.sigma_deg}
 
 
 def calibration(satellites=CALIBRATION_SATELLITES, seeds=SEEDS, fits=CALIBRATION_FITS, count: int = FULL_COUNT,
@@ -133,10 +141,10 @@ def calibration(satellites=CALIBRATION_SATELLITES, seeds=SEEDS, fits=CALIBRATION
     """{(fit label, satellite number): [calibration_run of each seed]} on draw(ASSUMED, N) for each N."""
     out = {}
     for number in satellites:
-        truth, _ = draw(ASSUMED, number)
+        truth, drawn = draw(ASSUMED, number)
         for label, fitted_cases, predicted in fits:
             out[label, number] = [calibration_run(truth, fitted_cases, predicted, seed, count, hours, points_per_orbit,
-                                                  shares) for seed in seeds]
+                                                  shares, drawn) for seed in seeds]
     return out
 
 
@@ -220,6 +228,30 @@ def shares_table(results: dict, count: int = 4) -> str:
             top = sorted((n for n in names if n != "noise"), key=lambda n: -median[n][i])[:count]
             rows.append([label, axis, f"{median['noise'][i]:.2f}", ", ".join(f"{n} {median[n][i]:.2f}" for n in top)])
     return markdown_table(["fit -> prediction", "axis", "noise share", "largest considered shares (median)"], rows)
+
+
+def explained_table(results: dict) -> str:
+    """Per fit kind and satellite, over the prediction, per axis (RMS over time / RMS consider 1-sigma): the error
+    common to the seeds (their mean), the part the consider analysis predicts linearly from the drawn values, what
+    is left, and the reading biases' share of the band's variance (the simulation draws no bias)."""
+    rows = []
+    for (label, number), runs in results.items():
+        runs = [r for r in runs if r.get("linear") is not None]
+        if not runs:
+            continue
+        sigma = np.sqrt(np.mean(np.mean([r["sigma"] ** 2 for r in runs], axis=0), axis=0))
+        common = np.mean([r["error"] for r in runs], axis=0)
+        linear = np.mean([r["linear"] for r in runs], axis=0)
+        bias = np.median([sum(v for k, v in r["shares"].items() if k.startswith("bias_")) for r in runs], axis=0)
+
+        def ratio(values, sigma=sigma):
+            return " / ".join(f"{v:.2f}" for v in np.sqrt(np.mean(values**2, axis=0)) / sigma)
+
+        rows.append([label, f"draw {number}", ratio(common), ratio(linear), ratio(common - linear),
+                     " / ".join(f"{v:.2f}" for v in bias)])
+    return markdown_table(["fit -> prediction", "satellite", "seeds' mean error / 1-sigma r/p/y",
+                           "linear consider prediction / 1-sigma", "left / 1-sigma", "reading biases' variance share"],
+                          rows)
 
 
 def calibration_zmax_table(results: dict) -> str:
