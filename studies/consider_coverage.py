@@ -105,7 +105,7 @@ def variance_shares(fitted: FittedSatellite, case, t_s, drawn: dict | None = Non
     linear = None
     if drawn is not None:
         scale = np.array([drawn.get(name, 0.0) / sigma for name, sigma in zip(considered.names, considered.sigma)])
-        linear = np.degrees(moved @ scale)
+        linear = -np.degrees(moved @ scale)  # S is minus d estimate / d c: a truth off by +sigma moves it by -S sigma
     return {name: v / total for name, v in parts.items()}, linear
 
 
