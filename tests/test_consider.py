@@ -163,7 +163,8 @@ def test_consider_z_scores_and_attitude_band_fit_a_hidden_satellite():
     (0.16, 0.74, 0.22) deg (I13 -29 kg m^2), the truth of alpha: the fit finds that tilt (measured within
     0.17 deg), which alpha = 0 would call 17-19 noise sigma wrong in alpha_2. The attitude error at the fit's
     nodes is neither twice its consider 1-sigma nor half of it (the RMS of error / 1-sigma over the seeds, per
-    axis; 1 when calibrated: measured RATIOS)."""
+    axis; 1 when calibrated: measured 0.56, 0.62, 0.69, wider than the error by the reading biases the simulation
+    does not draw and eq. (B4)'s variance)."""
     truth, _ = draw(ASSUMED, 101)
     true = true_unknowns(truth)
     assert np.degrees(true[1]) > 0.5
