@@ -43,6 +43,8 @@ def main(argv=None):
     print()
     print(study.calibration_zmax_table(results))
     print()
+    print(study.z_rms_table(results))
+    print()
     if args.shares:
         print(study.shares_table(results))
         print()

@@ -35,7 +35,7 @@ from ggfit.experiment.twin import exact_readings, twin_fit
 from ggfit.model.cases import CASES
 from ggfit.model.dynamics import UNDISTURBED, build_model
 from ggfit.model.equilibrium import rest_state
-from ggfit.model.perturbed import draw, true_unknowns
+from ggfit.model.perturbed import draw, true_unknowns, truth_sensitivity
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import PAPER_NAMES
 from ggfit.simulation.observe import simulate_record
@@ -109,6 +109,16 @@ def variance_shares(fitted: FittedSatellite, case, t_s, drawn: dict | None = Non
     return {name: v / total for name, v in parts.items()}, linear
 
 
+def moving_truth_covariance(analysis, truth) -> np.ndarray:
+    """(9, 9) covariance of the nine's error against true_unknowns, whose truth moves with the considered rows by
+    T = d true_unknowns / d row: P + (S + T) C (S + T)' (a reading bias moves no truth)."""
+    names = [q.name for q in analysis.quantities]
+    rows = [j for j, q in enumerate(analysis.quantities) if q.row is not None]
+    moved = analysis.sensitivity[:9].copy()
+    moved[:, rows] += truth_sensitivity(truth, [names[j] for j in rows])
+    return analysis.noise_covariance[:9, :9] + (moved * analysis.sigmas**2) @ moved.T
+
+
 def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: int, hours: float,
                     points_per_orbit: int, shares: bool = False, drawn: dict | None = None) -> dict:
     """One consider fit of `truth` observed in fitted_cases (record k with seed + k) and its prediction of
@@ -126,13 +136,14 @@ def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: 
     z = (r.params[:9] - true) / r.consider_stderr[:9]
     z_tilt = z.copy()
     z_tilt[0:3] = (r.params[0:3] - rest_tilt(truth)) / r.consider_stderr[0:3]
+    z_moving = (r.params[:9] - true) / np.sqrt(np.diag(moving_truth_covariance(r.consider, truth)))
     case = CASES[predicted_case]
     t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1)
     fitted = FittedSatellite.from_result(r)
     pred = propagate_fitted(fitted, case, t, bands="consider", truth_satellite=truth)
     split, linear = variance_shares(fitted, case, t, drawn) if shares else (None, None)
     return {**out, "fit": error / sigma, "prediction": pred.error_deg / pred.sigma_deg, "z": z_tilt,
-            "z_alpha_own": z[0:3], "shares": split, "linear": linear, "error": pred.error_deg,
+            "z_alpha_own": z[0:3], "z_moving": z_moving, "shares": split, "linear": linear, "error": pred.error_deg,
             "sigma": pred.sigma_deg}
 
 
@@ -168,6 +179,10 @@ def calibration_figures(runs: list) -> dict:
         "z_max": np.max(np.abs(z), axis=0),
         "z_over_3": int(np.sum(np.abs(z) > 3.0)), "z_count": z.size,
         "z_alpha_own_max": np.max(np.abs([r["z_alpha_own"] for r in scored]), axis=0),
+        "z_rms": np.sqrt(np.mean(np.array([r["z_alpha_own"].tolist() + r["z"][3:].tolist() for r in scored]) ** 2,
+                                 axis=0)),
+        "z_moving_rms": np.sqrt(np.mean(np.array([r["z_moving"] for r in scored]) ** 2, axis=0)),
+        "z_moving_max": np.max(np.abs([r["z_moving"] for r in scored]), axis=0),
     }
 
 
@@ -254,6 +269,20 @@ def explained_table(results: dict) -> str:
                           rows)
 
 
+def z_rms_table(results: dict) -> str:
+    """Per fit kind over every satellite and seed, the RMS (1 when calibrated) and largest |z| of each of the nine
+    against true_unknowns: over the consider covariance P + S C S', and over P + (S + T) C (S + T)' (the truth
+    moving with the rows)."""
+    rows = []
+    for label in dict.fromkeys(k for k, _ in results):
+        f = calibration_figures([r for (k, _), runs in results.items() if k == label for r in runs])
+        if f["fits"]:
+            rows.append([label, "RMS z, P + S C S'", *(f"{v:.2f}" for v in f["z_rms"])])
+            rows.append([label, "RMS z, P + (S+T) C (S+T)'", *(f"{v:.2f}" for v in f["z_moving_rms"])])
+            rows.append([label, "largest |z|, P + (S+T) C (S+T)'", *(f"{v:.2f}" for v in f["z_moving_max"])])
+    return markdown_table(["fit", "statistic", *PAPER_NAMES], rows)
+
+
 def calibration_zmax_table(results: dict) -> str:
     """Largest consider |z| per unknown (alpha against the principal tilt), per fit kind and satellite."""
     rows = []
@@ -335,6 +364,7 @@ def main(out_dir, reduced: bool = False) -> str:
         "The noise covariance's conservatism, sun readings of Table 1 actual:", v_table,
         f"Calibration on drawn satellites, {hours:g}-h predictions, seeds {seeds[0]}-{seeds[0 if reduced else -1]}:",
         c_table, "Largest consider |z| per unknown, alpha against the principal tilt:", zmax_table,
+        "The z against true_unknowns, over the seeds and satellites:", z_rms_table(calibrated),
     ])
     png, _ = write_outputs(out_dir, NAME, fig, table)
     inside = min(np.mean([j["consider"][n][0] for j in joint]) for n in ANGLES)
