@@ -111,9 +111,11 @@ def variance_shares(fitted: FittedSatellite, case, t_s, drawn: dict | None = Non
 
 def moving_truth_covariance(analysis, truth) -> np.ndarray:
     """(9, 9) covariance of the nine's error against true_unknowns, whose truth moves with the considered rows by
-    T = d true_unknowns / d row: P + (S + T) C (S + T)' (a reading bias moves no truth)."""
+    T = d true_unknowns / d row: P + (S + T) C (S + T)' (a reading bias, a reflectivity and a bending radius move
+    no mass, so no truth; a reflectivity drawn at 1 would not take T's central difference)."""
     names = [q.name for q in analysis.quantities]
-    rows = [j for j, q in enumerate(analysis.quantities) if q.row is not None]
+    rows = [j for j, q in enumerate(analysis.quantities)
+            if q.row is not None and not q.name.startswith(("reflectivity_", "bending_"))]
     moved = analysis.sensitivity[:9].copy()
     moved[:, rows] += truth_sensitivity(truth, [names[j] for j in rows])
     return analysis.noise_covariance[:9, :9] + (moved * analysis.sigmas**2) @ moved.T
