@@ -343,7 +343,8 @@ def main(out_dir, reduced: bool = False) -> str:
                               *(f"{n} 2-sigma half-width / RMS, median (range)" for n in ANGLES)], prows)
 
     calibrated = calibration(CALIBRATION_SATELLITES[:1] if reduced else CALIBRATION_SATELLITES, seeds[:1] if reduced
-                             else seeds, count=count, hours=hours, points_per_orbit=ppo)
+                             else seeds, CALIBRATION_FITS[:1] if reduced else CALIBRATION_FITS, count=count, hours=hours,
+                             points_per_orbit=ppo)
     c_table, zmax_table = calibration_table(calibrated), calibration_zmax_table(calibrated)
     ratio = reading_variance_ratio(seeds[:2] if reduced else seeds[:4])
     v_table = markdown_table(["variance model", "mean (reading - exact)^2 / variance", "range"],
