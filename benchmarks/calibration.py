@@ -8,6 +8,7 @@ prediction inside 1 and 2 consider sigma, the largest consider |z| of the nine (
 principal tilt) and how many pass 3; then the largest |z| per unknown and the CPU time.
 
     python benchmarks/calibration.py [--satellites 201,202,203] [--seeds 1-8] [--hours 24] [--json out.json]
+        [--shares] [--variance b4|exact] [--no-reading-biases]
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 
 import numpy as np
 
+from ggfit.model.satellite import ASSUMED
 from ggfit.studies import load_study
 
 
@@ -30,6 +33,10 @@ def main(argv=None):
     parser.add_argument("--json", metavar="PATH", help="every run's z-scores and figures")
     parser.add_argument("--shares", action="store_true",
                         help="also the prediction's consider variance by source (noise, each considered value)")
+    parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
+                        help="the readings' variance model, as ggfit observe --variance (exact: the simulation's own)")
+    parser.add_argument("--no-reading-biases", action="store_true",
+                        help="fit on Table 1 assumed with zero reading-bias tolerances (the simulation draws no bias)")
     args = parser.parse_args(argv)
     study = load_study("consider_coverage")
     low, _, high = args.seeds.partition("-")
@@ -37,7 +44,12 @@ def main(argv=None):
     satellites = tuple(int(n) for n in args.satellites.split(","))
     fits = tuple(f for f in study.CALIBRATION_FITS if f[0] in args.fits.split(";"))
     start = time.process_time()
-    results = study.calibration(satellites, seeds, fits, hours=args.hours, shares=args.shares)
+    fitting = None
+    if args.no_reading_biases:
+        fitting = replace(ASSUMED, tolerances=replace(ASSUMED.tolerances, sun_bias_deg=0.0, horizon_bias_deg=0.0,
+                                                      damper_reading_bias_deg=0.0, magnetometer_bias_nt=0.0))
+    results = study.calibration(satellites, seeds, fits, hours=args.hours, shares=args.shares, variance=args.variance,
+                                fitting=fitting)
     cpu = time.process_time() - start
     print(study.calibration_table(results))
     print()

@@ -122,12 +122,15 @@ def moving_truth_covariance(analysis, truth) -> np.ndarray:
 
 
 def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: int, hours: float,
-                    points_per_orbit: int, shares: bool = False, drawn: dict | None = None) -> dict:
+                    points_per_orbit: int, shares: bool = False, drawn: dict | None = None, variance: str = "b4",
+                    fitting=None) -> dict:
     """One consider fit of `truth` observed in fitted_cases (record k with seed + k) and its prediction of
     predicted_case from t = 0: status, error / consider 1-sigma (N, 3) at the fit's data nodes and over the
-    prediction, the nine z-scores (alpha against the principal tilt) and alpha's against true_unknowns."""
+    prediction, the nine z-scores (alpha against the principal tilt) and alpha's against true_unknowns.
+    variance: the readings' variance model (observe.VARIANCES); fitting: the fitting satellite (default Table 1
+    assumed), whose tolerances are the considered values'."""
     twin = twin_fit(tuple(CASES[c] for c in fitted_cases), options=FitOptions(consider=True), count=count, seed=seed,
-                    truth=truth, edit_sigma=DEFAULT_EDIT_SIGMA)
+                    truth=truth, edit_sigma=DEFAULT_EDIT_SIGMA, variance=variance, satellite=fitting)
     r = twin.result
     out = {"status": r.status}
     if not r.solved or r.consider is None:  # no covariance to score against
@@ -150,14 +153,15 @@ def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: 
 
 
 def calibration(satellites=CALIBRATION_SATELLITES, seeds=SEEDS, fits=CALIBRATION_FITS, count: int = FULL_COUNT,
-                hours: float = 24.0, points_per_orbit: int = 20, shares: bool = False) -> dict:
+                hours: float = 24.0, points_per_orbit: int = 20, shares: bool = False, variance: str = "b4",
+                fitting=None) -> dict:
     """{(fit label, satellite number): [calibration_run of each seed]} on draw(ASSUMED, N) for each N."""
     out = {}
     for number in satellites:
         truth, drawn = draw(ASSUMED, number)
         for label, fitted_cases, predicted in fits:
             out[label, number] = [calibration_run(truth, fitted_cases, predicted, seed, count, hours, points_per_orbit,
-                                                  shares, drawn) for seed in seeds]
+                                                  shares, drawn, variance, fitting) for seed in seeds]
     return out
 
 
