@@ -171,15 +171,18 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "pole_latitude_deg": _Number("deg", "north geomagnetic pole latitude"),
         "pole_longitude_deg": _Number("deg", "north geomagnetic pole longitude, east positive"),
         "greenwich_angle_deg": _Number("deg", "sidereal angle of Greenwich at t = 0"),
+        "coefficients": _Derived("the full IGRF of a dated case's epoch (epoch_utc), in place of the dipole"),
     },
     Case: {
         "name": _Text("label used in outputs"),
         "orbit": _Table(Orbit, "circular orbit"),
         "sun": _Table(Sun, "the sun, fixed during the data span; a dated record takes the sun of its dates"),
         "field": _Table(Field, "centred tilted dipole, DGRF 1970 (optional table); a dated record takes the IGRF "
-                        "dipole and Greenwich angle of its epoch unless the dipole here is changed"),
+                        "of its epoch (its full field to degree 13 at the actual position) and its Greenwich angle "
+                        "unless the dipole here is changed"),
         "trajectory": _Derived("[orbit] tle = [line 1, line 2] or ephemeris = FILE instead of the elements"),
         "epoch_utc": _Text("t = 0 as ISO 8601 UTC; the sun and the Greenwich angle follow it"),
+        "table_span_s": _Derived("the span a propagation asks of the environment along a non-circular orbit"),
     },
 }
 
