@@ -156,26 +156,33 @@ def test_fit_json_consider_block_reaches_predict_and_widens_the_band(tmp_path):
 
 
 @pytest.mark.slow
-def test_consider_z_scores_cover_a_hidden_satellite():
+def test_consider_z_scores_and_attitude_band_fit_a_hidden_satellite():
     """Seeded Monte Carlo on a satellite unlike Table 1's (its considered values drawn from its tolerances, its
     offset and dipole random; case I): the consider z-scores of the nine stay within +-3 over four seeds (largest
     1.48 measured), where the noise-only ones do not (6.1-7.0). Its booms' rows tilt its principal axes by
     (0.16, 0.74, 0.22) deg (I13 -29 kg m^2), the truth of alpha: the fit finds that tilt (measured within
-    0.17 deg), which alpha = 0 would call 17-19 noise sigma wrong in alpha_2."""
+    0.17 deg), which alpha = 0 would call 17-19 noise sigma wrong in alpha_2. The attitude error at the fit's
+    nodes is neither twice its consider 1-sigma nor half of it (the RMS of error / 1-sigma over the seeds, per
+    axis; 1 when calibrated: measured 0.56, 0.62, 0.69, wider than the error by the reading biases the simulation
+    does not draw and eq. (B4)'s variance)."""
     truth, _ = draw(ASSUMED, 101)
     true = true_unknowns(truth)
     assert np.degrees(true[1]) > 0.5
-    z_consider, z_noise, alpha_error = [], [], []
+    z_consider, z_noise, alpha_error, ratio = [], [], [], []
     for seed in (1, 2, 3, 4):
-        r = twin_fit(CASE_I, options=FitOptions(consider=True), seed=seed, truth=truth).result
+        twin = twin_fit(CASE_I, options=FitOptions(consider=True), seed=seed, truth=truth)
+        r = twin.result
         assert r.converged
         z_consider.append((r.params[:9] - true) / r.consider_stderr[:9])
         z_noise.append((r.params[:9] - true) / r.stderr[:9])
         alpha_error.append(np.degrees(r.params[:3] - true[:3]))
         assert r.params[1] / r.stderr[1] > 5.0  # the tilt is there, far beyond the noise
+        ratio.append(twin.error_deg() / r.consider.attitude_sigma_deg[0]["consider"])
     assert np.max(np.abs(z_consider)) < 3.0
     assert np.max(np.abs(z_noise)) > 3.0  # the case is one the noise covariance does not cover
     assert np.max(np.abs(alpha_error)) < 0.25
+    rms = np.sqrt(np.mean(np.vstack(ratio) ** 2, axis=0))
+    assert np.all((0.5 < rms) & (rms < 2.0)), rms
 
 
 def test_consider_rows_have_units_and_keys():
