@@ -40,6 +40,7 @@ from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import PAPER_NAMES
 from ggfit.simulation.observe import simulate_record
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, seed_rows, write_outputs
+from ggfit.support.errors import GGFitError
 
 NAME = "consider_coverage"
 HIDDEN = ((101, "I"), (102, "II"), (103, "IV"))  # (seed of the drawn satellite, the geometry it is fitted in)
@@ -155,10 +156,16 @@ def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: 
 def calibration(satellites=CALIBRATION_SATELLITES, seeds=SEEDS, fits=CALIBRATION_FITS, count: int = FULL_COUNT,
                 hours: float = 24.0, points_per_orbit: int = 20, shares: bool = False, variance: str = "b4",
                 fitting=None) -> dict:
-    """{(fit label, satellite number): [calibration_run of each seed]} on draw(ASSUMED, N) for each N."""
+    """{(fit label, satellite number): [calibration_run of each seed]} on draw(ASSUMED, N) for each N (a draw that
+    is not physical: runs with status "refused: ...")."""
     out = {}
     for number in satellites:
-        truth, drawn = draw(ASSUMED, number)
+        try:
+            truth, drawn = draw(ASSUMED, number)
+        except GGFitError as exc:  # a draw that is not a physical satellite: its runs are refused, not replaced
+            for label, _, _ in fits:
+                out[label, number] = [{"status": f"refused: {exc}"} for _ in seeds]
+            continue
         for label, fitted_cases, predicted in fits:
             out[label, number] = [calibration_run(truth, fitted_cases, predicted, seed, count, hours, points_per_orbit,
                                                   shares, drawn, variance, fitting) for seed in seeds]
