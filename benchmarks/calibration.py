@@ -8,7 +8,11 @@ prediction inside 1 and 2 consider sigma, the largest consider |z| of the nine (
 principal tilt) and how many pass 3; then the largest |z| per unknown and the CPU time.
 
     python benchmarks/calibration.py [--satellites 201,202,203] [--seeds 1-8] [--hours 24] [--json out.json]
-        [--shares] [--variance b4|exact] [--no-reading-biases]
+        [--shares] [--variance b4|exact] [--no-reading-biases] [--bias-free-truth]
+
+Each drawn satellite's instruments read with its drawn reading biases (perturbed.reading_biases(ASSUMED, N));
+--bias-free-truth reads without them, as before they were drawn. Satellites whose draw is not physical are
+reported as refused, not replaced.
 """
 
 from __future__ import annotations
@@ -24,9 +28,15 @@ from ggfit.model.satellite import ASSUMED
 from ggfit.studies import load_study
 
 
+def _numbers(text: str) -> range:
+    """'401-424' or '201' -> the numbers it names."""
+    low, _, high = text.partition("-")
+    return range(int(low), int(high or low) + 1)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--satellites", default="201,202,203", help="draw(ASSUMED, N) for each N")
+    parser.add_argument("--satellites", default="201,202,203", help="draw(ASSUMED, N) for each N: 201,202 or 401-424")
     parser.add_argument("--seeds", default="1-8")
     parser.add_argument("--hours", type=float, default=24.0)
     parser.add_argument("--fits", default="I;II,I -> III", help="which, separated by ';': I; II,I -> III")
@@ -36,12 +46,14 @@ def main(argv=None):
     parser.add_argument("--variance", default="b4", choices=("b4", "exact"),
                         help="the readings' variance model, as ggfit observe --variance (exact: the simulation's own)")
     parser.add_argument("--no-reading-biases", action="store_true",
-                        help="fit on Table 1 assumed with zero reading-bias tolerances (the simulation draws no bias)")
+                        help="fit on Table 1 assumed with zero reading-bias tolerances")
+    parser.add_argument("--bias-free-truth", action="store_true",
+                        help="the drawn satellites' instruments read without their drawn reading biases")
     args = parser.parse_args(argv)
     study = load_study("consider_coverage")
     low, _, high = args.seeds.partition("-")
     seeds = tuple(range(int(low), int(high or low) + 1))
-    satellites = tuple(int(n) for n in args.satellites.split(","))
+    satellites = tuple(n for part in args.satellites.split(",") for n in _numbers(part))
     fits = tuple(f for f in study.CALIBRATION_FITS if f[0] in args.fits.split(";"))
     start = time.process_time()
     fitting = None
@@ -49,7 +61,7 @@ def main(argv=None):
         fitting = replace(ASSUMED, tolerances=replace(ASSUMED.tolerances, sun_bias_deg=0.0, horizon_bias_deg=0.0,
                                                       damper_reading_bias_deg=0.0, magnetometer_bias_nt=0.0))
     results = study.calibration(satellites, seeds, fits, hours=args.hours, shares=args.shares, variance=args.variance,
-                                fitting=fitting)
+                                fitting=fitting, truth_biases=not args.bias_free_truth)
     cpu = time.process_time() - start
     print(study.calibration_table(results))
     print()

@@ -17,7 +17,8 @@ assumed one in its mass properties, not by a value of alpha, d, m, so no truth v
 unknowns exists: the rows give the attitude errors against the simulated truth, and no z. With
 "assumed" the record is simulated by the fitting model itself with the unknowns zero. "hidden:N"
 is `perturbed.draw(ASSUMED, N)`: every considered value drawn from the satellite's tolerances, a
-centre-of-mass offset and a dipole (a Monte Carlo over the satellite's uncertainty); its unknowns
+centre-of-mass offset and a dipole (a Monte Carlo over the satellite's uncertainty), read by instruments
+with the reading biases `perturbed.reading_biases(ASSUMED, N)`; its unknowns
 are `perturbed.true_unknowns` and its drawn considered values. Where a truth vector exists,
 z = (estimate - truth) / stderr is reported beside the attitude errors, and with `consider` also
 zc over the consider standard error (consider.py).
@@ -62,7 +63,7 @@ from ggfit.io.record_checks import RecordLimits, check_schedule_span
 from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
-from ggfit.model.perturbed import draw, true_unknowns
+from ggfit.model.perturbed import draw, reading_biases, true_unknowns
 from ggfit.model.satellite import ACTUAL, ASSUMED, Satellite
 from ggfit.model.unknowns import NAMES, UNKNOWNS, parse_unknowns
 from ggfit.simulation.observe import schedule, sun_in_body
@@ -236,6 +237,11 @@ def truth_satellite(name: str) -> Satellite:
     return TRUTHS[name] if name in TRUTHS else _hidden(name)[0]
 
 
+def truth_biases(name: str) -> dict | None:
+    """The reading biases of a truth's instruments: hidden:N's perturbed.reading_biases(ASSUMED, N), else None."""
+    return reading_biases(ASSUMED, int(name[len(HIDDEN):])) if name.startswith(HIDDEN) else None
+
+
 def true_values(name: str, selection) -> np.ndarray | None:
     """The truth's value (SI) of each chosen unknown, or None (Table 1 actual has no vector of the unknowns);
     NaN for a chosen unknown the truth does not define."""
@@ -348,7 +354,7 @@ def _readings(spec: FitSpec, seed: int) -> list:
     truths = [_truth(spec, name) for name in spec.cases]
     records, _ = observe_truth([CASES[name] for name in spec.cases], instruments, seed, spec.count,
                                truth_satellite(spec.truth), trajectories=[t for t, _ in truths],
-                               sun_b=[s for _, s in truths])
+                               sun_b=[s for _, s in truths], biases=truth_biases(spec.truth))
     return [readings_from_record(record, instruments) for record in records]
 
 

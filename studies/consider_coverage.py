@@ -35,7 +35,8 @@ from ggfit.experiment.twin import exact_readings, twin_fit
 from ggfit.model.cases import CASES
 from ggfit.model.dynamics import UNDISTURBED, build_model
 from ggfit.model.equilibrium import rest_state
-from ggfit.model.perturbed import draw, true_unknowns, truth_sensitivity
+from ggfit.model.instruments import INSTRUMENTS
+from ggfit.model.perturbed import draw, reading_biases, true_unknowns, truth_sensitivity
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import PAPER_NAMES
 from ggfit.simulation.observe import simulate_record
@@ -91,7 +92,7 @@ def rest_tilt(satellite) -> np.ndarray:
 def variance_shares(fitted: FittedSatellite, case, t_s, drawn: dict | None = None) -> tuple:
     """({"noise" or a considered quantity: (3,) its share of the consider variance of roll, pitch, yaw over t_s},
     (N, 3) the attitude error (deg) the consider analysis predicts, linearly, from the drawn considered values
-    {row: SI} (the reading biases 0, as the simulation reads), or None)."""
+    {row or bias name: SI} (a reading bias not given: 0), or None)."""
     bands = steady_bands(case, fitted, t_s, "consider")
     a = bands.attitude_sensitivity
     chosen = a[:, :, list(fitted.selection)]
@@ -124,14 +125,15 @@ def moving_truth_covariance(analysis, truth) -> np.ndarray:
 
 def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: int, hours: float,
                     points_per_orbit: int, shares: bool = False, drawn: dict | None = None, variance: str = "b4",
-                    fitting=None) -> dict:
+                    fitting=None, biases=None) -> dict:
     """One consider fit of `truth` observed in fitted_cases (record k with seed + k) and its prediction of
     predicted_case from t = 0: status, error / consider 1-sigma (N, 3) at the fit's data nodes and over the
     prediction, the nine z-scores (alpha against the principal tilt) and alpha's against true_unknowns.
     variance: the readings' variance model (observe.VARIANCES); fitting: the fitting satellite (default Table 1
-    assumed), whose tolerances are the considered values'."""
+    assumed), whose tolerances are the considered values'; biases: the truth's instruments' reading biases
+    (perturbed.reading_biases; None: none)."""
     twin = twin_fit(tuple(CASES[c] for c in fitted_cases), options=FitOptions(consider=True), count=count, seed=seed,
-                    truth=truth, edit_sigma=DEFAULT_EDIT_SIGMA, variance=variance, satellite=fitting)
+                    truth=truth, edit_sigma=DEFAULT_EDIT_SIGMA, variance=variance, satellite=fitting, biases=biases)
     r = twin.result
     out = {"status": r.status}
     if not r.solved or r.consider is None:  # no covariance to score against
@@ -155,9 +157,10 @@ def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: 
 
 def calibration(satellites=CALIBRATION_SATELLITES, seeds=SEEDS, fits=CALIBRATION_FITS, count: int = FULL_COUNT,
                 hours: float = 24.0, points_per_orbit: int = 20, shares: bool = False, variance: str = "b4",
-                fitting=None) -> dict:
+                fitting=None, truth_biases: bool = True) -> dict:
     """{(fit label, satellite number): [calibration_run of each seed]} on draw(ASSUMED, N) for each N (a draw that
-    is not physical: runs with status "refused: ...")."""
+    is not physical: runs with status "refused: ..."), read with the reading biases reading_biases(ASSUMED, N)
+    (truth_biases False: without)."""
     out = {}
     for number in satellites:
         try:
@@ -166,9 +169,20 @@ def calibration(satellites=CALIBRATION_SATELLITES, seeds=SEEDS, fits=CALIBRATION
             for label, _, _ in fits:
                 out[label, number] = [{"status": f"refused: {exc}"} for _ in seeds]
             continue
+        biases = reading_biases(ASSUMED, number) if truth_biases else None
+        drawn = drawn | bias_values(biases or {})
         for label, fitted_cases, predicted in fits:
             out[label, number] = [calibration_run(truth, fitted_cases, predicted, seed, count, hours, points_per_orbit,
-                                                  shares, drawn, variance, fitting) for seed in seeds]
+                                                  shares, drawn, variance, fitting, biases) for seed in seeds]
+    return out
+
+
+def bias_values(biases: dict) -> dict:
+    """{consider name of a reading bias (consider.considered_quantities): value} of reading_biases' {key: value}."""
+    out = {}
+    for (name, head, c), value in biases.items():
+        label = INSTRUMENTS[name].labels[c]
+        out[f"bias_{name}_{head}_{label}" if len(INSTRUMENTS[name].heads) > 1 else f"bias_{name}_{label}"] = value
     return out
 
 
@@ -261,7 +275,7 @@ def shares_table(results: dict, count: int = 4) -> str:
 def explained_table(results: dict) -> str:
     """Per fit kind and satellite, over the prediction, per axis (RMS over time / RMS consider 1-sigma): the error
     common to the seeds (their mean), the part the consider analysis predicts linearly from the drawn values, what
-    is left, and the reading biases' share of the band's variance (the simulation draws no bias)."""
+    is left, and the reading biases' share of the band's variance."""
     rows = []
     for (label, number), runs in results.items():
         runs = [r for r in runs if r.get("linear") is not None]

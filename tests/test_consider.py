@@ -201,3 +201,72 @@ def test_consider_bands_of_a_fit_without_consider_is_one_clear_line(tmp_path, ca
     code = main(["predict", "--fit", str(fit), "--case", "II", "--hours", "0.5", "--bands", "consider"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code != 0 and len(err) == 1 and "--bands noise" in err[0]
+
+
+def test_a_hidden_satellites_readings_carry_its_drawn_biases_as_the_consider_rows_say():
+    """reading_biases(ASSUMED, 201) read by every instrument (synthetic truths, 4000 times): (1) each reading is the
+    bias-free one's exact value shifted by its channel's bias before quantization (the counts equal those of the
+    bias-free noise plus the bias, to the count); (2) the consider analysis's bias columns at the drawn values
+    predict, per channel, the mean shift of the readings (within 5 standard errors of that mean: quantization)."""
+    from ggfit.estimation.consider import _bias_columns, considered_quantities
+    from ggfit.io.record import ObservationRecord
+    from ggfit.model import instruments as inst
+    from ggfit.model.perturbed import reading_biases
+
+    biases = reading_biases(ASSUMED, 201)
+    assert biases == reading_biases(ASSUMED, 201) and biases != reading_biases(ASSUMED, 202)  # seeded
+    assert len(biases) == 10 + 2 + 1 + 3 and all(v != 0.0 for v in biases.values())
+    gen = np.random.default_rng(5)
+    n = 4000
+    t = np.arange(n) * 10.0
+    sun_b = gen.normal(size=(n, 3))
+    phi, theta, delta = np.radians(gen.uniform(-20, 20, (3, n)) * [[1], [1], [2]])
+    field_b = gen.normal(0.0, 3e-5, (n, 3))
+    everything = tuple(inst.INSTRUMENTS)
+
+    def read(b):
+        return inst.simulate_readings(t, sun_b, np.ones(n, bool), phi, theta, delta, everything,
+                                      np.random.default_rng(9), field_b=field_b, biases=b)
+
+    biased, plain = read(biases), read(None)
+    np.testing.assert_array_equal(biased["time_s"], plain["time_s"])
+    np.testing.assert_array_equal(biased["head"], plain["head"])
+    # (1) the same noise, in the documented order, plus the bias: the counts to the count
+    rng = np.random.default_rng(9)
+    noise = {name: rng.normal(0.0, inst.SIGMA_E_RAD, (n, 2)) for name in inst.INSTRUMENTS if name != inst.MAGNETOMETER}
+    noise_nt = rng.normal(0.0, inst.MAGNETOMETER_SIGMA_NT, (n, 3))
+    head, in_view = inst.select_head(sun_b)
+    angle_a, angle_b = inst.sun_angles(sun_b[in_view], head[in_view])
+    bias_ab = np.array([[biases[inst.SUN, h, 0], biases[inst.SUN, h, 1]] for h in head[in_view]])
+    for b, rows in ((bias_ab, biased), (0.0, plain)):
+        want = inst.sun_counts(angle_a, angle_b, noise[inst.SUN][in_view] + b)
+        sun = rows[rows["instrument"] == inst.SUN]
+        order = np.argsort(t[in_view], kind="stable")
+        np.testing.assert_array_equal(sun["count_1"], want[0][order])
+        np.testing.assert_array_equal(sun["count_2"], want[1][order])
+        for name, states, quantum in ((inst.HORIZON, (phi, theta), inst.HORIZON_QUANTUM_RAD),
+                                      (inst.DAMPER, (delta,), inst.DAMPER_QUANTUM_RAD)):
+            mine = rows[rows["instrument"] == name]
+            for i, x in enumerate(states):
+                shift = 0.0 if rows is plain else biases[name, 0, i]
+                np.testing.assert_array_equal(mine[f"count_{i + 1}"],
+                                              inst.quantized_counts(x, quantum, noise[name][:, i] + shift))
+        mag = rows[rows["instrument"] == inst.MAGNETOMETER]
+        for k in inst.MAGNETOMETER_AXES:
+            shift = 0.0 if rows is plain else np.degrees(biases[inst.MAGNETOMETER, k, 0])  # the nT slot undone
+            np.testing.assert_array_equal(mag["count_1"][mag["head"] == k],
+                                          np.round(1e9 * field_b[:, k - 1] + noise_nt[:, k - 1] + shift))
+    # (2) the consider model's bias column at the drawn value predicts the shift of the readings
+    with_b, without = (readings_from_record(ObservationRecord.from_readings(r, {}), everything) for r in (biased, plain))
+    values_b, sigmas = with_b.stacked()
+    shift = values_b - without.stacked()[0]
+    quantities = [q for q in considered_quantities(ASSUMED, tuple(range(9)), [with_b]) if q.bias is not None]
+    assert len(quantities) == len(biases)
+    columns = _bias_columns(with_b, sigmas, quantities)
+    predicted = sigmas * (columns @ np.array([biases[q.bias] for q in quantities]))
+    for j, q in enumerate(quantities):
+        rows = np.flatnonzero(columns[:, j])
+        np.testing.assert_allclose(predicted[rows], biases[q.bias], rtol=1e-12)
+        error = shift[rows] - predicted[rows]
+        assert abs(np.mean(error)) <= 5.0 * np.std(error) / math.sqrt(len(rows)), q.name
+        assert abs(np.mean(shift[rows])) > 0.5 * abs(biases[q.bias]), q.name  # the readings do move

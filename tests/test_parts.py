@@ -160,3 +160,20 @@ def test_the_truths_sensitivity_to_the_rows_is_the_principal_tilts_and_the_centr
     r = ASSUMED.sphere_radius_m + boom.length_m
     want = -(boom.line_density_kg_per_m * r + boom.tip_mass_kg) * ASSUMED.boom_axes_b()[0] / ASSUMED.mass_kg
     np.testing.assert_allclose(t[3:6, 1], want, rtol=1e-6, atol=1e-12)
+
+
+def test_the_truths_sensitivity_steps_one_way_at_a_reflectivity_of_one():
+    """draw(ASSUMED, 201) draws boom b's reflectivity at 1 (clipped): its column is one-sided and zero (a reflectivity
+    moves no mass), and the other rows' columns are those of the same satellite at 0.99 (1e-9)."""
+    from ggfit.model.perturbed import draw, truth_sensitivity
+
+    satellite = draw(ASSUMED, 201)[0]
+    assert satellite.booms[1].reflectivity == 1.0
+    names = ["reflectivity_b", "product_13", "length_a", "tilt_c"]
+    t = truth_sensitivity(satellite, names, ASSUMED)
+    inside = dataclasses.replace(satellite, booms=(satellite.booms[0],
+                                                   dataclasses.replace(satellite.booms[1], reflectivity=0.99),
+                                                   *satellite.booms[2:]))
+    assert np.all(t[:, 0] == 0.0)
+    np.testing.assert_allclose(t[:, 1:], truth_sensitivity(inside, names, ASSUMED)[:, 1:], rtol=1e-9, atol=1e-15)
+    assert np.max(np.abs(t[:, 1:])) > 0.0

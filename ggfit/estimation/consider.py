@@ -23,8 +23,8 @@ import numpy as np
 
 from ggfit.estimation.sensitivity import reading_jacobian
 from ggfit.model.dynamics import N_STATES, build_model
-from ggfit.model.instruments import DAMPER, HORIZON, INSTRUMENTS, MAGNETOMETER, SUN, nt_slot
-from ggfit.model.perturbed import row_sigma
+from ggfit.model.instruments import INSTRUMENTS, MAGNETOMETER
+from ggfit.model.perturbed import bias_sigma, row_sigma
 from ggfit.model.unknowns import CONSIDERED, NAMES, UNKNOWNS
 
 
@@ -40,14 +40,6 @@ class Considered:
     bias: tuple | None = None  # (instrument, head, component index) of a reading bias
 
 
-def _bias_sigma(satellite, instrument: str) -> float:
-    tol = satellite.tolerances
-    if instrument == MAGNETOMETER:  # nT in the rad slot (instruments.nt_slot)
-        return float(nt_slot(tol.magnetometer_bias_nt))
-    return math.radians({SUN: tol.sun_bias_deg, HORIZON: tol.horizon_bias_deg, DAMPER: tol.damper_reading_bias_deg}
-                        [instrument])
-
-
 def considered_quantities(satellite, selection, readings_list) -> tuple:
     """What the fit holds fixed with a nonzero tolerance: the table's considered rows not chosen, then one
     bias per instrument head and component read in any record (a sensor shared by the records)."""
@@ -59,7 +51,7 @@ def considered_quantities(satellite, selection, readings_list) -> tuple:
             out.append(Considered(u.name, sigma, u.unit, u.factor, row=i))
     keys = dict.fromkeys(g.key for readings in readings_list for g in readings.groups)
     for name, head in keys:
-        sigma = _bias_sigma(satellite, name)
+        sigma = bias_sigma(satellite, name)
         for c, label in enumerate(INSTRUMENTS[name].labels):
             if sigma > 0.0:
                 tag = f"bias_{name}_{head}_{label}" if len(INSTRUMENTS[name].heads) > 1 else f"bias_{name}_{label}"

@@ -130,19 +130,23 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
 
 
 def observe_truth(cases, instruments, seed: int = 1, count: int = MAX_OBSERVATIONS, truth: Satellite = ACTUAL,
-                  physics: Physics | None = None, variance: str = "b4", trajectories=None, sun_b=None) -> tuple:
+                  physics: Physics | None = None, variance: str = "b4", trajectories=None, sun_b=None,
+                  biases=None) -> tuple:
     """Observe: (records, trajectories), record k the truth in case k read with seed + k on the paper's schedule.
 
     trajectories: each case's truth on its schedule when already simulated (a cache); sun_b: their sun
-    vectors in the body frame (simulation.observe.sun_in_body), likewise.
+    vectors in the body frame (simulation.observe.sun_in_body), likewise; biases: the truth's instruments'
+    reading biases, the same in every record (perturbed.reading_biases; None: none).
     """
     instruments = tuple(instruments)
     if trajectories is None:
-        observed = [simulate_record(truth, case, instruments, seed + k, count, variance=variance, physics=physics)
+        observed = [simulate_record(truth, case, instruments, seed + k, count, variance=variance, physics=physics,
+                                    biases=biases)
                     for k, case in enumerate(cases)]
         return tuple(r for r, _ in observed), tuple(t for _, t in observed)
     sun_b = (None,) * len(cases) if sun_b is None else sun_b
-    records = tuple(read_instruments(truth, case, t, instruments, seed + k, variance=variance, sun_b=s, physics=physics)
+    records = tuple(read_instruments(truth, case, t, instruments, seed + k, variance=variance, sun_b=s, physics=physics,
+                                     biases=biases)
                     for k, (case, t, s) in enumerate(zip(cases, trajectories, sun_b)))
     return records, tuple(trajectories)
 
@@ -311,7 +315,7 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
              physics: Physics | None = None, edit_sigma: float | None = None, guess=None, check: bool = True,
              trajectories=None, truth_at=None, limits: RecordLimits | None = None,
-             satellite: Satellite | None = None) -> TwinFit:
+             satellite: Satellite | None = None, biases=None) -> TwinFit:
     """The twin experiment: observe the truth in each case (seed + k for record k), fit the records
     together, compare with the truth.
 
@@ -323,13 +327,15 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     at the data nodes (`compare`), default continued from them.
     limits: refuse records beyond them, as a record read from a file (the span before the truth is simulated).
     satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed).
+    biases: the truth's instruments' reading biases (perturbed.reading_biases, with a drawn truth; None: none).
     """
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
     for case in cases if limits is not None else ():
         check_schedule_span(case, count, limits)
     models = [fitting_model(case, satellite, unknowns=options.unknowns) for case in cases]
-    records, trajectories = observe_truth(cases, instruments, seed, count, truth, physics, variance, trajectories)
+    records, trajectories = observe_truth(cases, instruments, seed, count, truth, physics, variance, trajectories,
+                                          biases=biases)
     for record, case in zip(records, cases) if limits is not None else ():
         check_record_size(record, f"the simulated record of case {case.name}", case, limits)
     fitter = fit_observations(cases, records, instruments, options, models)

@@ -286,7 +286,8 @@ def _magnetometer_rows(time_s, seen, noise_nt, sigma_e_rad, count_variance):
     nan = np.full(len(time_s), np.nan)
     variance = np.full(len(time_s), nt_slot(nt_slot(MAGNETOMETER_SIGMA_NT**2 + 1.0 / 12.0)))
     for k in MAGNETOMETER_AXES:
-        counts = np.round(field_nt[:, k - 1] + noise_nt[:, k - 1]).astype(np.int64)
+        bias_nt = np.degrees(seen.get("biases", {}).get((MAGNETOMETER, k, 0), 0.0))  # nt_slot undone
+        counts = np.round(field_nt[:, k - 1] + noise_nt[:, k - 1] + bias_nt).astype(np.int64)
         parts.append(_rows(time_s, MAGNETOMETER, k, [counts, nan], [nt_slot(counts.astype(float)), nan],
                            [variance, nan]))
     return np.concatenate(parts)
@@ -307,7 +308,9 @@ def _sun_rows(time_s, seen, noise_rad, sigma_e_rad, count_variance):
     head, in_view = select_head(sun_b)
     lit = np.asarray(seen["in_sun"], dtype=bool) & in_view
     angle_a, angle_b = sun_angles(sun_b[lit], head[lit])
-    counts = sun_counts(angle_a, angle_b, noise_rad[lit])
+    biases = seen.get("biases", {})
+    bias = np.array([[biases.get((SUN, int(h), c), 0.0) for c in range(2)] for h in head[lit]]).reshape(-1, 2)
+    counts = sun_counts(angle_a, angle_b, noise_rad[lit] + bias)
     return _rows(
         time_s[lit], SUN, head[lit], counts,
         centred_indicated_angles(*counts),
@@ -319,7 +322,9 @@ def _quantized_reader(name, states, quantum_rad):
     """Rows of an instrument that reads the states `states` (indices into x) in steps of quantum_rad."""
 
     def read(time_s, seen, noise_rad, sigma_e_rad, count_variance):
-        counts = [quantized_counts(seen["x"][:, k], quantum_rad, noise_rad[:, i]) for i, k in enumerate(states)]
+        biases = seen.get("biases", {})
+        counts = [quantized_counts(seen["x"][:, k], quantum_rad, noise_rad[:, i] + biases.get((name, 0, i), 0.0))
+                  for i, k in enumerate(states)]
         variance = np.full(len(time_s), count_variance(quantum_rad, sigma_e_rad))
         pad = [np.full(len(time_s), np.nan)] * (2 - len(counts))
         angles = [quantum_rad * c for c in counts] + pad
@@ -375,11 +380,15 @@ def simulate_readings(
     sigma_e_rad=SIGMA_E_RAD,
     count_variance=boundary_error_variance,
     field_b=None,
+    biases=None,
 ):
     """Readings at times (N,) as a READING_DTYPE array, sorted by time, then in registry order.
 
     sun_b (N, 3) is the sun unit vector in b, in_sun (N,) False in shadow; phi, theta, delta (N,) rad;
     field_b (N, 3) the field in b (T), needed by the magnetometer.
+    biases: {(instrument, head, value index): bias} (rad; radians(nT) for the magnetometer, `nt_slot`), added
+    to the exact value with the noise, before it is quantized: the reading h + b of the consider analysis's
+    bias rows. None or a missing key: no bias (the paper's simulation).
     Noise N(0, sigma_e) is drawn from rng for every time and instrument in a fixed order (sun A and
     B, roll and pitch, damper), read or not, so a seed fixes the whole record. The variances use
     count_variance(bin width, noise): the paper's (B4) by default, `uniform_normal_variance` for
@@ -401,6 +410,7 @@ def simulate_readings(
         "in_sun": in_sun,
         "x": x,
         "field_b": None if field_b is None else np.asarray(field_b, dtype=float).reshape(n, 3),
+        "biases": dict(biases or {}),
     }
     parts = [
         spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)

@@ -7,8 +7,10 @@ I22 with them (planar booms), dI22_hub moves I22 alone, product_ij the product i
 the damper's spring zero; a boom's length, angle, tilt and tip mass move its solar geometry and the
 main body's inertia, centre of mass and mass with it (parts.py). `draw` is a seeded satellite whose
 values are drawn from its own [tolerances], with a centre-of-mass offset and a dipole of chosen
-spread: a hidden satellite unlike Table 1's actual one. `true_unknowns` are the nine that make a
-fitting model of the nominal satellite this one: alpha the tilt of its principal axes.
+spread: a hidden satellite unlike Table 1's actual one; `reading_biases` its instruments' constant reading
+biases, drawn from the same tolerances (Table 1 actual and the paper's cases read without bias).
+`true_unknowns` are the nine that make a fitting model of the nominal satellite this one: alpha the tilt
+of its principal axes.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from dataclasses import replace
 import numpy as np
 
 from ggfit.model import parts
+from ggfit.model.instruments import DAMPER, HORIZON, INSTRUMENTS, MAGNETOMETER, SUN, nt_slot
 from ggfit.model.satellite import Satellite
 from ggfit.model.unknowns import BOOMS, CONSIDERED, NAMES, UNKNOWNS
 from ggfit.support.errors import GGFitError
@@ -124,6 +127,29 @@ def draw(satellite: Satellite, seed: int, com_sd_m: float = 0.1, dipole_sd_wb_m:
     return corrected(own, values), values
 
 
+def bias_sigma(satellite, instrument: str) -> float:
+    """The a priori 1-sigma of one reading bias of an instrument (each head and value), from satellite.tolerances,
+    in the readings' slot: rad, or radians(nT) for the magnetometer (instruments.nt_slot)."""
+    tol = satellite.tolerances
+    if instrument == MAGNETOMETER:
+        return float(nt_slot(tol.magnetometer_bias_nt))
+    return math.radians({SUN: tol.sun_bias_deg, HORIZON: tol.horizon_bias_deg, DAMPER: tol.damper_reading_bias_deg}
+                        [instrument])
+
+
+BIAS_STREAM = 1  # reading_biases draws from the seed sequence (seed, BIAS_STREAM): draw's values stay as they were
+
+
+def reading_biases(satellite: Satellite, seed: int) -> dict:
+    """{(instrument, head, value index): bias}: a constant reading bias per instrument head and value, normal with
+    the satellite's own tolerances (`bias_sigma`, seeded; the same keys and units as the consider analysis's bias
+    rows, consider.py). The drawn satellite's companion: draw(satellite, N) and reading_biases(satellite, N) are
+    one hidden satellite and its instruments. Every instrument of the registry, in its order, heads, values."""
+    rng = np.random.default_rng([seed, BIAS_STREAM])
+    return {(name, head, c): float(rng.normal(0.0, bias_sigma(satellite, name)))
+            for name, spec in INSTRUMENTS.items() for head in spec.heads for c in range(len(spec.labels))}
+
+
 def principal_frame(inertia: np.ndarray) -> np.ndarray:
     """(3, 3) columns: the principal axes of a nearly diagonal inertia, each the eigenvector nearest its own
     axis, signed along it, right-handed."""
@@ -162,16 +188,32 @@ def true_unknowns(satellite: Satellite, nominal: Satellite | None = None) -> np.
 
 def truth_sensitivity(satellite: Satellite, names, nominal: Satellite | None = None) -> np.ndarray:
     """(9, len(names)) d true_unknowns / d row at the satellite's own values (central differences at 1e-3 of each
-    row's 1-sigma; the rows act smoothly): how the nine's truth moves with each considered row (alpha with the
-    principal axes, d with the booms' centre of mass). A truth off by dc moves the estimate by -S dc
-    (consider.py), so the error of an estimate against true_unknowns has the covariance P + (S + T) C (S + T)',
-    T this matrix."""
+    row's 1-sigma, one-sided where a step would leave the row's range, e.g. a reflectivity drawn at 1; the rows act
+    smoothly): how the nine's truth moves with each considered row (alpha with the principal axes, d with the
+    booms' centre of mass). A truth off by dc moves the estimate by -S dc (consider.py), so the error of an
+    estimate against true_unknowns has the covariance P + (S + T) C (S + T)', T this matrix."""
     out = np.zeros((9, len(names)))
+    centre = None
     for j, name in enumerate(names):
         h = 1e-3 * (row_sigma(satellite, name) or 1.0)
-        up, down = (true_unknowns(corrected(satellite, {name: s * h}), nominal) for s in (1.0, -1.0))
-        out[:, j] = (up - down) / (2.0 * h)
+        up, down = (_stepped_truth(satellite, name, s * h, nominal) for s in (1.0, -1.0))
+        if up is None and down is None:
+            raise GGFitError(f"truth_sensitivity: {name} cannot be stepped by {h:.3g} either way on this satellite")
+        if up is not None and down is not None:
+            out[:, j] = (up - down) / (2.0 * h)
+            continue
+        centre = true_unknowns(satellite, nominal) if centre is None else centre
+        out[:, j] = (up - centre) / h if up is not None else (centre - down) / h
     return out
 
 
-__all__ = ["corrected", "draw", "principal_frame", "principal_tilt", "row_sigma", "true_unknowns", "truth_sensitivity"]
+def _stepped_truth(satellite: Satellite, name: str, step: float, nominal) -> np.ndarray | None:
+    """true_unknowns with one row stepped, or None where the step leaves the row's range (the satellite refuses it)."""
+    try:
+        return true_unknowns(corrected(satellite, {name: step}), nominal)
+    except GGFitError:
+        return None
+
+
+__all__ = ["bias_sigma", "corrected", "draw", "principal_frame", "principal_tilt", "reading_biases", "row_sigma", "true_unknowns",
+           "truth_sensitivity"]

@@ -58,6 +58,7 @@ def read_instruments(
     variance: str = "b4",
     sun_b=None,
     physics=None,
+    biases=None,
 ) -> ObservationRecord:
     """The record the instruments give on a truth trajectory.
 
@@ -65,6 +66,7 @@ def read_instruments(
     p^2/12 + sigma^2, the exact variance of this simulation's "normal error, then quantize".
     sun_b: `sun_in_body` of this truth, if already known (a campaign reads one truth many times).
     physics: the truth's, whose field the magnetometer reads (default truth_physics()).
+    biases: the instruments' constant reading biases (perturbed.reading_biases; None: none, as in the paper).
     """
     if variance not in VARIANCES:
         raise GGFitError(f"variance must be one of {', '.join(VARIANCES)}, not {variance!r}")
@@ -81,6 +83,7 @@ def read_instruments(
         rng,
         count_variance=VARIANCES[variance],
         field_b=field_in_body(satellite, case, truth, physics) if inst.MAGNETOMETER in instruments else None,
+        biases=biases,
     )
     if len(rows) == 0:
         raise GGFitError("the instruments gave no readings (all in shadow or out of view)")
@@ -103,14 +106,16 @@ def simulate_record(
     params=None,
     variance: str = "b4",
     physics=None,
+    biases=None,
 ):
     """Simulate the truth on the schedule and read it: (record, truth).
 
-    physics: the truth's, default truth_physics().
+    physics: the truth's, default truth_physics(); biases: as `read_instruments`.
     """
     times = schedule(case, count)
     truth = simulate(satellite, case, times, params=params, physics=physics)
-    return read_instruments(satellite, case, truth, instruments, seed, variance=variance, physics=physics), truth
+    return read_instruments(satellite, case, truth, instruments, seed, variance=variance, physics=physics,
+                            biases=biases), truth
 
 
 def record_summary(record: ObservationRecord, truth: Trajectory, instruments) -> str:
