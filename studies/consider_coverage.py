@@ -8,11 +8,12 @@ inside the 2-sigma consider band without a band wider than 3 times its RMS error
 noise covariance's 20% conservatism come from?
 
 Truth of a z-score: the satellite's own unknowns where the considered values are exact (perturbed.
-true_unknowns: alpha 0 in its v frame, d minus its centre-of-mass offset, m its dipole).
+true_unknowns: alpha the tilt of its principal axes from the body frame, d minus its centre-of-mass offset,
+m its dipole). A hidden satellite's instruments read with its drawn reading biases (perturbed.reading_biases).
 
 Calibration on satellites drawn from the tolerances (`calibration`): three satellites draw(ASSUMED, N),
-N = CALIBRATION_SATELLITES, chosen before any was measured (101-108 serve the tests and the horizon),
-seeds 1-8, fitted in case I and jointly in II, I (consider on, sigma editing at the `ggfit fit` default).
+N = CALIBRATION_SATELLITES, chosen before any was measured (101-108 serve the tests and the horizon), their
+instruments read with reading_biases(ASSUMED, N), seeds 1-8, fitted in case I and jointly in II, I (consider on, sigma editing at the `ggfit fit` default).
 Per axis: the fit's attitude error over its consider 1-sigma at its data nodes (the RMS of
 error / 1-sigma, 1 when calibrated), the 24-h prediction (I -> I, II,I -> III) inside 1 and 2 consider
 sigma (0.683 and 0.954 when calibrated), and the consider z-scores of the nine, alpha against the
@@ -114,7 +115,7 @@ def variance_shares(fitted: FittedSatellite, case, t_s, drawn: dict | None = Non
 def moving_truth_covariance(analysis, truth) -> np.ndarray:
     """(9, 9) covariance of the nine's error against true_unknowns, whose truth moves with the considered rows by
     T = d true_unknowns / d row: P + (S + T) C (S + T)' (a reading bias, a reflectivity and a bending radius move
-    no mass, so no truth; a reflectivity drawn at 1 would not take T's central difference)."""
+    no mass, so no truth)."""
     names = [q.name for q in analysis.quantities]
     rows = [j for j, q in enumerate(analysis.quantities)
             if q.row is not None and not q.name.startswith(("reflectivity_", "bending_"))]

@@ -177,7 +177,7 @@ def test_a_killed_worker_of_the_forked_local_cluster_loses_no_fit(tmp_path):
 
 def test_a_joint_fit_of_a_hidden_satellite_with_consider_equals_the_twin_fit(tmp_path):
     """Case "II+I", truth "hidden:101", consider: the row is `twin.twin_fit` of the same records (II with the seed,
-    I with seed + 1) of perturbed.draw(ASSUMED, 101): estimate within 0.01 of a standard error (the campaign starts
+    I with seed + 1) of perturbed.draw(ASSUMED, 101) read with reading_biases(ASSUMED, 101): estimate within 0.01 of a standard error (the campaign starts
     seed 2 from seed 1's estimate), the noise and consider standard errors to 1e-3, z against
     perturbed.true_unknowns, and each record's attitude errors beside the pooled ones."""
     import numpy as np
@@ -185,14 +185,15 @@ def test_a_joint_fit_of_a_hidden_satellite_with_consider_equals_the_twin_fit(tmp
     from ggfit.estimation.fit import FitOptions
     from ggfit.experiment.twin import twin_fit
     from ggfit.model.cases import CASES
-    from ggfit.model.perturbed import draw, true_unknowns
+    from ggfit.model.perturbed import draw, reading_biases, true_unknowns
     from ggfit.model.satellite import ASSUMED
 
     spec = campaign.CampaignSpec(cases=("II+I",), seeds=(1, 2), count=40, truth="hidden:101", consider=True)
     rows = {int(r["seed"]): r for r in campaign.run_campaign(spec, tmp_path / "j.csv", scheduler="serial",
                                                              progress=False)}
     hidden = draw(ASSUMED, 101)[0]
-    twin = twin_fit((CASES["II"], CASES["I"]), options=FitOptions(consider=True), count=40, seed=2, truth=hidden)
+    twin = twin_fit((CASES["II"], CASES["I"]), options=FitOptions(consider=True), count=40, seed=2, truth=hidden,
+                    biases=reading_biases(ASSUMED, 101))
     own = twin.result
     row = rows[2]
     assert row["converged"] == "1" and own.converged and row["start"] == "pilot estimate"
