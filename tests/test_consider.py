@@ -17,7 +17,7 @@ from ggfit.experiment.twin import exact_readings, twin_fit
 from ggfit.io.config import dumps, parse_satellite
 from ggfit.model.cases import CASES
 from ggfit.model.dynamics import build_model
-from ggfit.model.perturbed import corrected, draw, row_sigma, true_unknowns
+from ggfit.model.perturbed import corrected, draw, reading_biases, row_sigma, true_unknowns
 from ggfit.model.satellite import ACTUAL, ASSUMED, Tolerances
 from ggfit.model.unknowns import CONSIDERED, NAMES, UNKNOWNS
 from ggfit.support.errors import GGFitError
@@ -157,20 +157,20 @@ def test_fit_json_consider_block_reaches_predict_and_widens_the_band(tmp_path):
 
 @pytest.mark.slow
 def test_consider_z_scores_and_attitude_band_fit_a_hidden_satellite():
-    """Seeded Monte Carlo on a satellite unlike Table 1's (its considered values drawn from its tolerances, its
-    offset and dipole random; case I): the consider z-scores of the nine stay within +-3 over four seeds (largest
-    1.48 measured), where the noise-only ones do not (6.1-7.0). Its booms' rows tilt its principal axes by
-    (0.16, 0.74, 0.22) deg (I13 -29 kg m^2), the truth of alpha: the fit finds that tilt (measured within
-    0.17 deg), which alpha = 0 would call 17-19 noise sigma wrong in alpha_2. The attitude error at the fit's
+    """Seeded Monte Carlo on a satellite unlike Table 1's (its considered values and reading biases drawn from its
+    tolerances, its offset and dipole random; case I): the consider z-scores of the nine stay within +-3 over four
+    seeds (largest 1.46 measured), where the noise-only ones do not (5.6-6.7). Its booms' rows tilt its principal
+    axes by (0.16, 0.74, 0.22) deg (I13 -29 kg m^2), the truth of alpha: the fit finds that tilt (measured within
+    0.14 deg), which alpha = 0 would call 17-19 noise sigma wrong in alpha_2. The attitude error at the fit's
     nodes is neither twice its consider 1-sigma nor half of it (the RMS of error / 1-sigma over the seeds, per
-    axis; 1 when calibrated: measured 0.56, 0.62, 0.69, wider than the error by the reading biases the simulation
-    does not draw and eq. (B4)'s variance)."""
+    axis; 1 when calibrated: measured 0.78, 1.16, 0.65; 0.56, 0.62, 0.69 read without the biases)."""
     truth, _ = draw(ASSUMED, 101)
+    biases = reading_biases(ASSUMED, 101)
     true = true_unknowns(truth)
     assert np.degrees(true[1]) > 0.5
     z_consider, z_noise, alpha_error, ratio = [], [], [], []
     for seed in (1, 2, 3, 4):
-        twin = twin_fit(CASE_I, options=FitOptions(consider=True), seed=seed, truth=truth)
+        twin = twin_fit(CASE_I, options=FitOptions(consider=True), seed=seed, truth=truth, biases=biases)
         r = twin.result
         assert r.converged
         z_consider.append((r.params[:9] - true) / r.consider_stderr[:9])
@@ -211,7 +211,6 @@ def test_a_hidden_satellites_readings_carry_its_drawn_biases_as_the_consider_row
     from ggfit.estimation.consider import _bias_columns, considered_quantities
     from ggfit.io.record import ObservationRecord
     from ggfit.model import instruments as inst
-    from ggfit.model.perturbed import reading_biases
 
     biases = reading_biases(ASSUMED, 201)
     assert biases == reading_biases(ASSUMED, 201) and biases != reading_biases(ASSUMED, 202)  # seeded
