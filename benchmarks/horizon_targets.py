@@ -27,7 +27,7 @@ from ggfit.experiment.horizon import REPORTED_THRESHOLDS_DEG, horizon
 from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import twin_fit
 from ggfit.model.cases import ALTITUDE_M, CASES, Case, Orbit, Sun
-from ggfit.model.perturbed import draw
+from ggfit.model.perturbed import draw, reading_biases
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import parse_unknowns
 
@@ -38,6 +38,7 @@ CASE_OF = {**CASES, "I-SSO": SUN_SYNCHRONOUS_I, "I-60": Case("I-60", Orbit(ALTIT
 ESTIMATES = {"I nine": ("I", "alpha,d,m"), "II alpha,m": ("II", "alpha,m"), "I-SSO nine": ("I-SSO", "alpha,d,m"),
              "I-60 nine": ("I-60", "alpha,d,m")}
 DRAWN_SEED = 100  # --truth drawn: seed k's truth is draw(ASSUMED, DRAWN_SEED + k), its considered values off
+# (read with reading_biases(ASSUMED, DRAWN_SEED + k))
 
 
 def main(argv=None):
@@ -61,8 +62,9 @@ def main(argv=None):
         for seed in seeds:
             truth = ACTUAL if args.truth == "actual" else draw(ASSUMED, DRAWN_SEED + seed)[0]
             options = FitOptions(unknowns=parse_unknowns(unknowns), consider=args.bands == "consider")
+            biases = None if args.truth == "actual" else reading_biases(ASSUMED, DRAWN_SEED + seed)
             fitted = FittedSatellite.from_result(twin_fit(CASE_OF[case_name], options=options, seed=seed,
-                                                          truth=truth).result)
+                                                          truth=truth, biases=biases).result)
             h = horizon(fitted, CASE_OF[case_name], args.days, bands=None if args.bands == "none" else args.bands,
                         truth_satellite=truth, truth_label=args.truth)
             cover = h.coverage() or {n: float("nan") for n in ("roll", "pitch", "yaw")}
