@@ -23,7 +23,7 @@ from ggfit.io.record_checks import RecordLimits
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.instruments import PAPER_INSTRUMENTS
-from ggfit.model.satellite import ACTUAL, Satellite
+from ggfit.model.satellite import ACTUAL
 from ggfit.support.errors import GGFitError
 
 
@@ -67,7 +67,7 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
     'igrf' (the full field at the epoch), as --truth-field."""
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
-    satellite = config.resolve_satellite(satellite) if isinstance(satellite, str) else satellite
+    satellite = labelled("satellite", checks.satellite, satellite)
     geometry = case_at_epoch(case if isinstance(case, Case) else config.resolve_case(case), when)
     physics = truth_field_physics(None, truth_field, when)
     return observed_record(satellite, geometry, _instruments(instruments), seed, count, physics=physics, epoch=when)[0]
@@ -90,9 +90,7 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     if not isinstance(limits, RecordLimits):
         raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
     options = _options(unknowns, method, initial_state, consider, starts)
-    fitting = config.resolve_satellite(satellite) if isinstance(satellite, (str, Path)) else satellite
-    if not isinstance(fitting, Satellite):
-        raise GGFitError(f"satellite: expected a Satellite, a preset's name or a TOML file, got {checks.shown(satellite)}")
+    labelled("satellite", checks.satellite, satellite)  # refused before a record is read; named as given
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
         (record,), sources = read_records([record_or_case], limits)
         names = [str(record_or_case)]
@@ -102,14 +100,14 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
         geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
         chosen = ("sun",) if instruments is None else _instruments(instruments)
         return twin_fit([geometry], chosen, options, count, seed, edit_sigma=edit_sigma, limits=limits,
-                        satellite=fitting)
+                        satellite=satellite)
     name = case or record.metadata.get("case")
     if name is None:
         raise GGFitError("the record's header names no case: give case=")
     geometry = name if isinstance(name, Case) else config.resolve_case(name)
     chosen = None if instruments is None else _instruments(instruments)
     return record_fit([record], [geometry], chosen, options, edit_sigma, sources=sources, names=names, limits=limits,
-                      satellite=fitting)
+                      satellite=satellite)
 
 
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,

@@ -48,6 +48,7 @@ import numpy as np
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.estimation.multistart import explore_minima
+from ggfit.experiment.fit_file import sha256_text
 from ggfit.experiment.twin import (
     ANGLES,
     compare,
@@ -58,12 +59,13 @@ from ggfit.experiment.twin import (
     truth_from,
 )
 from ggfit.io import checks
+from ggfit.io.config import dumps, parse_satellite
 from ggfit.io.record_checks import RecordLimits, check_schedule_span
 from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
 from ggfit.model.perturbed import draw, true_unknowns
-from ggfit.model.satellite import ACTUAL, ASSUMED, Satellite
+from ggfit.model.satellite import ACTUAL, ASSUMED, SATELLITES, Satellite
 from ggfit.model.unknowns import NAMES, UNKNOWNS, parse_unknowns
 from ggfit.simulation.observe import schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
@@ -102,11 +104,16 @@ class FitSpec:
     truth: str = "actual"  # a name of TRUTHS, or "hidden:N"
     pilot_seed: int | None = None  # the group's first seed, whose estimate starts the others
     consider: bool = False  # also the consider standard errors (cse_, zc_ columns)
+    satellite: str = "assumed"  # the fitting satellite: a Table 1 preset, or the file it was read from
+    satellite_toml: str = ""  # a file's satellite as config.dumps writes it (a worker needs no file); "" a preset
 
     @property
     def group(self) -> str:
+        own = "" if self.satellite == "assumed" else f" satellite={self.satellite}"
+        if self.satellite_toml:  # the content too: an edited file is another group
+            own += f"@{sha256_text(self.satellite_toml)[:12]}"
         return (f"case={self.case} instruments={self.instruments} unknowns={self.unknowns} count={self.count} "
-                f"initial={self.initial_state} truth={self.truth}" + (" consider" if self.consider else ""))
+                f"initial={self.initial_state} truth={self.truth}" + (" consider" if self.consider else "") + own)
 
     @property
     def cases(self) -> tuple:
@@ -128,11 +135,18 @@ class CampaignSpec:
     initial_state: str = "steady"
     truth: tuple = ("actual",)  # truths (parse_truths); a string is parsed
     consider: bool = False
+    satellite: str = "assumed"  # the fitting satellite, as fit --satellite: a Table 1 preset or a TOML file
 
     def __post_init__(self):
         """Every value checked by the checks the command line and the API use (io.checks), each named."""
         if isinstance(self.truth, str):
             object.__setattr__(self, "truth", parse_truths(self.truth))
+        if not isinstance(self.satellite, str):
+            raise GGFitError(f"campaign: satellite: expected a preset's name or a TOML file, got "
+                             f"{checks.shown(self.satellite)}")
+        object.__setattr__(self, "_fitting", _named("satellite", checks.satellite, self.satellite))
+        if self.satellite.lower() in SATELLITES:
+            object.__setattr__(self, "satellite", self.satellite.lower())
         for name, check in (("cases", lambda v: checks.name_list(v, "case")),
                             ("instruments", lambda v: checks.name_list(v, "instrument set")
                              if isinstance(v, (list, tuple)) else (v,)),
@@ -164,9 +178,10 @@ class CampaignSpec:
 
     def fits(self) -> list[FitSpec]:
         first = min(self.seeds)
+        text = "" if self.satellite in SATELLITES else dumps(self._fitting, "the fitting satellite")  # as the fit JSON
         return [
             FitSpec(case, inst, unk, seed, self.count, self.initial_state, truth, pilot_seed=first,
-                    consider=self.consider)
+                    consider=self.consider, satellite=self.satellite, satellite_toml=text)
             for case in self.cases for truth in self.truth for inst in self.instruments for unk in self.unknowns
             for seed in self.seeds
         ]
@@ -199,29 +214,42 @@ class Workspace:
 
     fitters: dict = field(default_factory=dict)  # (group, readings' layout) -> the built Fitter
     pilots: dict = field(default_factory=dict)  # (group, pilot seed) -> its estimate (None if it failed)
-    hidden: dict = field(default_factory=dict)  # N -> perturbed.draw(ASSUMED, N), or why it is not physical
+    hidden: dict = field(default_factory=dict)  # (N, satellite) -> perturbed.draw(satellite, N), or why not physical
+    satellites: dict = field(default_factory=dict)  # a FitSpec's satellite_toml -> the Satellite
 
     def clear(self) -> None:
         """Forget everything, as a new process would."""
-        for kept in (self.fitters, self.pilots, self.hidden):
+        for kept in (self.fitters, self.pilots, self.hidden, self.satellites):
             kept.clear()
 
 
 WORKSPACE = Workspace()
 
 
-def _hidden(name: str) -> tuple:
-    """perturbed.draw(ASSUMED, N), once per process; GGFitError if the draw is not a physical satellite (a nearly
-    planar one can draw moments that break the triangle inequality): its fits are rows "refused: ..."."""
+def _hidden(name: str, satellite: Satellite = ASSUMED) -> tuple:
+    """perturbed.draw(satellite, N) (the fitting satellite's), once per process; GGFitError if the draw is not a
+    physical satellite (a nearly planar one can draw moments that break the triangle inequality): its fits are
+    rows "refused: ..."."""
     number, hidden = int(name[len(HIDDEN):]), WORKSPACE.hidden
-    if number not in hidden:
+    key = (number, satellite)
+    if key not in hidden:
         try:
-            hidden[number] = draw(ASSUMED, number)
+            hidden[key] = draw(satellite, number)
         except GGFitError as exc:
-            hidden[number] = GGFitError(f"truth {name}: the drawn satellite is not physical: {exc}")
-    if isinstance(hidden[number], GGFitError):
-        raise hidden[number]
-    return hidden[number]
+            hidden[key] = GGFitError(f"truth {name}: the drawn satellite is not physical: {exc}")
+    if isinstance(hidden[key], GGFitError):
+        raise hidden[key]
+    return hidden[key]
+
+
+def fitting_satellite(spec: FitSpec) -> Satellite:
+    """The satellite a fit's model is built on (its unknowns added): a Table 1 preset, or the spec's TOML text."""
+    if not spec.satellite_toml:
+        return SATELLITES[spec.satellite]
+    kept = WORKSPACE.satellites
+    if spec.satellite_toml not in kept:
+        kept[spec.satellite_toml] = parse_satellite(spec.satellite_toml, spec.satellite)
+    return kept[spec.satellite_toml]
 
 
 def check_truth_name(name: str) -> None:
@@ -230,21 +258,23 @@ def check_truth_name(name: str) -> None:
         raise GGFitError(f"campaign: truth must be actual, assumed or hidden:N (a drawn satellite), not {name!r}")
 
 
-def truth_satellite(name: str) -> Satellite:
-    """The satellite a truth name simulates."""
+def truth_satellite(name: str, fitting: Satellite = ASSUMED) -> Satellite:
+    """The satellite a truth name simulates: actual, the fitting satellite (assumed), or one drawn from it."""
     check_truth_name(name)
-    return TRUTHS[name] if name in TRUTHS else _hidden(name)[0]
+    if name == "assumed":
+        return fitting
+    return TRUTHS[name] if name in TRUTHS else _hidden(name, fitting)[0]
 
 
-def true_values(name: str, selection) -> np.ndarray | None:
+def true_values(name: str, selection, fitting: Satellite = ASSUMED) -> np.ndarray | None:
     """The truth's value (SI) of each chosen unknown, or None (Table 1 actual has no vector of the unknowns);
     NaN for a chosen unknown the truth does not define."""
     if name == "actual":
         return None
     if name == "assumed":
         return np.zeros(len(selection))
-    satellite, drawn = _hidden(name)
-    nine = true_unknowns(satellite)
+    satellite, drawn = _hidden(name, fitting)
+    nine = true_unknowns(satellite) - true_unknowns(fitting)  # the unknowns are added to the fitting satellite's own
     return np.array([nine[i] if i < len(nine) else drawn.get(NAMES[i], math.nan) for i in selection])
 
 
@@ -260,7 +290,8 @@ def _named(name: str, check, value):
 
 def load_spec(path) -> CampaignSpec:
     """A CampaignSpec from TOML: cases, instruments, unknowns (lists of strings), seeds ('1-20' or a list), count,
-    initial_state, truth (a string as --truth, or a list), consider (true or false)."""
+    initial_state, truth (a string as --truth, or a list), consider (true or false), satellite (a preset or a TOML
+    file, relative to the spec's folder)."""
     try:
         data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
@@ -280,6 +311,8 @@ def load_spec(path) -> CampaignSpec:
         for name in ("instruments", "unknowns"):
             if name in data:
                 data[name] = _sets(name, data[name])
+        if isinstance(data.get("satellite"), str) and data["satellite"].lower() not in SATELLITES:
+            data["satellite"] = str(Path(path).parent / data["satellite"])  # a file beside the spec, as a case's
         return CampaignSpec(**data)
     except GGFitError as exc:
         raise GGFitError(f"{path}: {exc}") from None
@@ -299,12 +332,12 @@ def _sets(name: str, value) -> tuple:
 
 def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=None, seeds: str | None = None,
               count: int | None = None, initial_state: str | None = None, truth: str | None = None,
-              consider: bool | None = None) -> CampaignSpec:
+              consider: bool | None = None, satellite: str | None = None) -> CampaignSpec:
     """The spec of `ggfit campaign`: the TOML at path (default CampaignSpec()) with each flag given over it.
 
     cases: comma-separated ('I,II,II+I'); instruments, unknowns: lists of sets, each as --instruments or
-    --unknowns takes it; seeds: as `parse_seeds`; truth: as `parse_truths`. A flag that is None keeps the
-    spec's value.
+    --unknowns takes it; seeds: as `parse_seeds`; truth: as `parse_truths`; satellite: as fit --satellite. A flag
+    that is None keeps the spec's value.
     """
     spec = load_spec(path) if path else CampaignSpec()
     given = {
@@ -313,21 +346,22 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
         "unknowns": tuple(unknowns) if unknowns else None,
         "seeds": _named("--seeds", checks.seeds, seeds) if seeds is not None else None,
         "count": count, "initial_state": initial_state, "truth": parse_truths(truth) if truth else None,
-        "consider": consider,
+        "consider": consider, "satellite": satellite,
     }
     return replace(spec, **{k: v for k, v in given.items() if v is not None})
 
 
 def _truth(spec: FitSpec, case_name: str):
     """(truth on the schedule, its sun vectors in the body frame) in one geometry, both from the truth cache."""
-    case, satellite = CASES[case_name], truth_satellite(spec.truth)
+    case, satellite = CASES[case_name], truth_satellite(spec.truth, fitting_satellite(spec))
     truth = simulate(satellite, case, schedule(case, spec.count))
     return truth, sun_in_body(satellite, case, truth)
 
 
 def _truth_at(spec: FitSpec, case_name: str, t_s: np.ndarray) -> np.ndarray:
     """The truth at t_s continued from the observed one (no second settle; kept in the truth cache)."""
-    return truth_from(_truth(spec, case_name)[0], t_s, truth_satellite(spec.truth), CASES[case_name])
+    return truth_from(_truth(spec, case_name)[0], t_s, truth_satellite(spec.truth, fitting_satellite(spec)),
+                      CASES[case_name])
 
 
 def _fitter(spec: FitSpec, readings) -> Fitter:
@@ -337,7 +371,7 @@ def _fitter(spec: FitSpec, readings) -> Fitter:
     if key not in fitters:
         selection = parse_unknowns(spec.unknowns)
         options = FitOptions(unknowns=selection, initial_state=spec.initial_state, consider=spec.consider)
-        models = [fitting_model(CASES[name], unknowns=selection) for name in spec.cases]
+        models = [fitting_model(CASES[name], fitting_satellite(spec), unknowns=selection) for name in spec.cases]
         fitters[key] = Fitter(models, list(readings), options)
     return fitters[key]
 
@@ -347,7 +381,7 @@ def _readings(spec: FitSpec, seed: int) -> list:
     instruments = tuple(spec.instruments.split(","))
     truths = [_truth(spec, name) for name in spec.cases]
     records, _ = observe_truth([CASES[name] for name in spec.cases], instruments, seed, spec.count,
-                               truth_satellite(spec.truth), trajectories=[t for t, _ in truths],
+                               truth_satellite(spec.truth, fitting_satellite(spec)), trajectories=[t for t, _ in truths],
                                sun_b=[s for _, s in truths])
     return [readings_from_record(record, instruments) for record in records]
 
@@ -371,7 +405,7 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     """Simulate, read with the seed, fit and compare: one table row (a dict of str/float/int)."""
     compiled.configure(compile, cache_dir)
     start, cpu = time.perf_counter(), time.process_time()
-    row = {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k != "pilot_seed"}}
+    row = {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k not in ("pilot_seed", "satellite_toml")}}
     row["consider"] = int(spec.consider)
     try:
         readings = _readings(spec, spec.seed)
@@ -394,7 +428,7 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     if len(errors) > 1:
         for k, error in enumerate(errors, start=1):
             _error_columns(row, f"record{k}_", error)
-    true = true_values(spec.truth, result.selection)
+    true = true_values(spec.truth, result.selection, fitting_satellite(spec))
     consider_se = result.consider_stderr if spec.consider else None
     for j, i in enumerate(result.selection):
         name, factor = NAMES[i], UNKNOWNS[i].factor
@@ -427,6 +461,7 @@ def columns(spec: CampaignSpec) -> list[str]:
     """The table's columns: every column any row of this campaign can have."""
     names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "consider", "status",
              "converged", "iterations", "cost", "reduced_chi2", "start", "warning"]
+    names += [] if spec.satellite == "assumed" else ["satellite"]  # a table of Table 1 assumed keeps its columns
     records = max(len(str(c).split("+")) for c in spec.cases)
     for prefix in ("", *(f"record{k}_" for k in range(1, records + 1) if records > 1)):
         names += [f"{prefix}{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
@@ -627,8 +662,8 @@ def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> No
         return
     folder = cache_dir or str(compiled.cache_dir())
     if compile is not False and compiled.compile_requested():
-        for name, unknowns in {(c, f.unknowns) for f in todo for c in f.cases}:  # compile once, before the workers
-            compiled.kernels(fitting_model(CASES[name], unknowns=parse_unknowns(unknowns)))
+        for (name, unknowns), fit in {(c, f.unknowns): f for f in todo for c in f.cases}.items():  # before the workers
+            compiled.kernels(fitting_model(CASES[name], fitting_satellite(fit), unknowns=parse_unknowns(unknowns)))
     forked = scheduler == "local" and WORKER_START_METHOD == "fork"
     if forked:  # each group's first fit here (its truth, built problem and pilot estimate), which the workers inherit
         groups = {}

@@ -207,3 +207,119 @@ def test_an_unknown_satellite_is_one_line(capsys):
     assert "nowhere.toml: cannot read" in err and len(err.splitlines()) == 1, err
     with pytest.raises(ggfit.GGFitError, match="satellite"):
         ggfit.fit("I", satellite=math.pi)
+
+
+# --- the same satellite at every door: observability, the campaign, the report -------------------------------
+
+
+def test_observability_of_ones_own_satellite_is_the_same_at_every_door(own, capsys):
+    """`ggfit observability --satellite own.toml` and ggfit.observability_report(satellite=) (a file or the
+    Satellite) give the same report, which differs from Table 1 assumed's (longer booms: other H)."""
+    from tests.test_one_path import _same
+
+    path, satellite = own
+    capsys.readouterr()
+    assert main(["observability", "--satellite", str(path), "--count", "40", "--json", "-"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    _same(cli, ggfit.observability_report(CASE, count=40, satellite=str(path)).to_json())
+    _same(cli, ggfit.observability_report(CASE, count=40, satellite=satellite).to_json())
+    assumed = ggfit.observability_report(CASE, count=40).to_json()
+    assert assumed["singular_values"] != cli["singular_values"]
+
+
+def _estimate(parameters: dict) -> np.ndarray:
+    """The nine unknowns of a fit JSON's parameters, in its display units (deg, m, Wb m)."""
+    return np.r_[parameters["alpha_deg"], parameters["d_m"], parameters["m_Wbm"]]
+
+
+def test_a_campaign_on_ones_own_satellite_fits_as_the_cli_and_the_api_do(own, tmp_path):
+    """A spec naming own.toml (beside it) with truths actual and assumed: each row is `ggfit fit --satellite own.toml`
+    of the same record (truth actual, or --truth-satellite own.toml) and ggfit.fit(satellite=) to 1e-9 of a
+    standard error (the same fit; the table's cells are repr of floats in display units), attitude errors to 1e-9
+    deg; and the group names the satellite and its content."""
+    import csv
+
+    from ggfit import campaign
+
+    path, _ = own
+    (tmp_path / "sat.toml").write_bytes(path.read_bytes())
+    spec = tmp_path / "c.toml"
+    spec.write_text('cases = ["I"]\nseeds = "1"\ncount = 40\ntruth = ["actual", "assumed"]\nsatellite = "sat.toml"\n')
+    table = tmp_path / "t.csv"
+    assert main(["campaign", "--spec", str(spec), "--scheduler", "serial", "--out", str(table)]) == 0
+    with table.open(newline="") as handle:
+        rows = {r["truth"]: r for r in csv.DictReader(handle)}
+    assert set(rows) == {"actual", "assumed"} and all(r["satellite"] == str(tmp_path / "sat.toml") for r in rows.values())
+    assert "satellite=" in rows["actual"]["key"] and "@" in rows["actual"]["key"]
+    for truth, row in rows.items():
+        out = tmp_path / f"{truth}.json"
+        truth_satellite = "actual" if truth == "actual" else str(path)
+        assert main(["fit", "--count", "40", "--satellite", str(path), "--truth-satellite", truth_satellite,
+                     "--edit-sigma", "off", "--no-consider", "--json", str(out)]) == 0
+        cli = json.loads(out.read_text())
+        api = ggfit.fit("I", count=40, satellite=str(path), edit_sigma=None, consider=False).result
+        columns = [campaign.value_column("est", i) for i in range(9)]
+        stderr = np.array([float(row[campaign.value_column("se", i)]) for i in range(9)])
+        row_estimate = np.array([float(row[c]) for c in columns])
+        assert np.all(np.abs(row_estimate - _estimate(cli["parameters"])) < 1e-9 * stderr), truth
+        if truth == "actual":
+            factors = np.array([u.factor for u in campaign.UNKNOWNS[:9]])
+            assert np.all(np.abs(row_estimate - api.params[:9] * factors) < 1e-9 * stderr)
+        for axis in campaign.AXES:
+            assert abs(float(row[f"max_{axis}_deg"]) - cli["attitude_error_deg"]["max"][axis]) < 1e-9
+    assert all(abs(float(rows["assumed"][f"z_{n}"])) < 5 for n in ("alpha_1", "d_2", "m_3"))  # the own truth's zero
+
+
+@pytest.fixture(scope="module")
+def bad_satellites(tmp_path_factory):
+    """A satellite file that is not there, and one whose boom is 0 m long."""
+    d = tmp_path_factory.mktemp("bad")
+    broken = d / "broken.toml"
+    broken.write_text(_edited(config.dumps(ASSUMED), "\nlength_m = 30.0", "\nlength_m = 0.0", 4))
+    return [str(d / "nowhere.toml"), str(broken)]
+
+
+@pytest.mark.parametrize("door", [["fit", "--count", "30"], ["observability", "--count", "30"],
+                                  ["campaign", "--seeds", "1", "--count", "30", "--scheduler", "serial"]])
+def test_a_bad_satellite_is_one_line_and_exit_2_at_every_door(bad_satellites, door, tmp_path, capsys):
+    for bad in bad_satellites:
+        capsys.readouterr()
+        out = ["--out", str(tmp_path / "t.csv")] if door[0] == "campaign" else []
+        assert main([*door, "--satellite", bad, *out]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("ggfit: error:") and "toml" in err[0], err
+    assert not (tmp_path / "t.csv").exists()
+
+
+def test_a_bad_satellite_is_refused_by_the_api_and_the_spec(bad_satellites, tmp_path, capsys):
+    from ggfit import campaign
+
+    for bad in bad_satellites:
+        for call, keywords in ((ggfit.observability_report, {"case": CASE, "count": 30}),
+                               (ggfit.fit, {"count": 30}), (campaign.CampaignSpec, {})):
+            with pytest.raises(ggfit.GGFitError, match="satellite") as caught:
+                call(satellite=bad, **keywords)
+            assert len(str(caught.value).splitlines()) == 1
+        spec = tmp_path / "c.toml"
+        spec.write_text(f"satellite = {json.dumps(bad)}\n")
+        capsys.readouterr()
+        assert main(["campaign", "--spec", str(spec), "--out", str(tmp_path / "t.csv")]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("ggfit: error:"), err
+
+
+def test_the_report_names_the_fitting_satellite_and_the_truth(own, tmp_path, capsys):
+    """The text report names the fitting satellite as given (a preset, or the file) and, of a twin, the truth; the
+    API's provenance names them likewise without being told."""
+    path, satellite = own
+    twin = ggfit.fit("I", count=30, satellite=str(path))
+    assert f"    satellite         = {path}\n    truth satellite   = actual\n" in twin.summary()
+    provenance = twin.provenance(1, None, "alpha,d,m", "steady", "multiple-shooting", 3.0)
+    assert provenance["satellite"] == str(path) and provenance["truth_satellite"] == "actual"
+    assert "    satellite         = given\n" in ggfit.fit("I", count=30, satellite=satellite).summary()
+    record = tmp_path / "obs.csv"
+    assert main(["observe", "--instruments", "sun", "--out", str(record)]) == 0
+    capsys.readouterr()
+    assert main(["fit", "--observations", str(record)]) == 0
+    report = capsys.readouterr().out
+    assert "    satellite         = assumed\n" in report and "truth satellite" not in report

@@ -74,12 +74,12 @@ def int_up_to(high: int, what: str):
 # --- options of several commands -----------------------------------------------------------------
 
 
-def satellite_argument(parser, default: str) -> None:
+def satellite_argument(parser, default: str, what: str = "satellite: ") -> None:
     parser.add_argument(
         "--satellite",
         default=default,
         metavar="NAME|FILE",
-        help=f"satellite: a Table 1 preset ({', '.join(SATELLITES)}) or a TOML file "
+        help=f"{what}a Table 1 preset ({', '.join(SATELLITES)}) or a TOML file "
         f"(see 'ggfit template satellite'); default {default}",
     )
 

@@ -15,7 +15,7 @@ def add_campaign(subparsers) -> None:
         "--scheduler serial (pip install 'ggfit[campaign]').",
     )
     p.add_argument("--spec", metavar="FILE", help="TOML with cases, instruments, unknowns (lists), seeds ('1-20' or "
-                   "a list), count, initial_state, truth, consider; flags override it")
+                   "a list), count, initial_state, truth, consider, satellite (beside the spec); flags override it")
     p.add_argument("--cases", help="comma-separated cases, e.g. I,II; II+I is a joint fit of a record in each "
                    "(record k read with seed + k); default I")
     p.add_argument("--instruments", action="append", metavar="SET",
@@ -28,8 +28,11 @@ def add_campaign(subparsers) -> None:
     p.add_argument("--initial-state", choices=("steady", "free"), help="default steady")
     p.add_argument("--truth", metavar="LIST",
                    help="comma-separated truths: actual, Table 1 (attitude errors only, default); assumed, the "
-                   "fitting model with zero unknowns; hidden:N or hidden:N-M, satellites drawn from the assumed one's "
+                   "fitting model with zero unknowns; hidden:N or hidden:N-M, satellites drawn from the fitting one's "
                    "tolerances with seed N (both also z = (estimate - truth)/stderr)")
+    p.add_argument("--satellite", metavar="NAME|FILE",
+                   help="the fitting satellite, as fit --satellite: a Table 1 preset or a TOML file (the truths "
+                   "assumed and hidden:N are then that satellite and draws from its tolerances); default assumed")
     p.add_argument("--consider", action="store_true", default=None,
                    help="also the consider standard errors (cse_ columns; zc_ against a truth)")
     p.add_argument("--out", required=True, metavar="FILE", help="CSV table to append to (created if absent)")
@@ -45,7 +48,7 @@ def _run_campaign(args) -> int:
 
     check_output(args.out, "--out", input_paths(args))
     spec = campaign.spec_from(args.spec, args.cases, args.instruments, args.unknowns, args.seeds, args.count,
-                              args.initial_state, args.truth, args.consider)
+                              args.initial_state, args.truth, args.consider, args.satellite)
     rows = campaign.run_campaign(spec, args.out, args.scheduler, args.workers, args.limit,
                                  compile=False if args.no_compile else None, cache_dir=args.cache_dir)
     print(campaign.summary(rows, spec))

@@ -97,18 +97,18 @@ def _record_limit_arguments(parser) -> None:
 def _fit(args, cases, instruments, options, edit_sigma):
     """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
     from ggfit.experiment.twin import read_records, record_fit, twin_fit
-    from ggfit.io import checks, config
+    from ggfit.io import checks
     from ggfit.io.dates import record_epoch
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
 
     guess = checks.guess(parse_guess(args.guess, carried(options.unknowns)), "--guess")
-    satellite = config.resolve_satellite(args.satellite)
+    satellite = args.satellite  # a preset's name or a file, loaded (and named in the report) by the fit
     limits = RecordLimits(args.max_readings, args.max_span_orbits)
     if args.observations is None:
         return twin_fit(cases, instruments or ("sun",), options, args.count, args.seed, args.variance,
                         physics=physics_of(args), edit_sigma=edit_sigma, guess=guess,
-                        truth=config.resolve_satellite(args.truth_satellite), limits=limits, satellite=satellite)
+                        truth=args.truth_satellite, limits=limits, satellite=satellite)
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")

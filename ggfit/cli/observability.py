@@ -8,6 +8,7 @@ from ggfit.cli._arguments import (
     command,
     input_paths,
     record_arguments,
+    satellite_argument,
     unknowns_arguments,
     write_json,
 )
@@ -19,6 +20,7 @@ def add_observability(subparsers) -> None:
     case_argument(p, "I")
     record_arguments(p, "sun", "seed of the simulated record; default 1", variance=False)
     unknowns_arguments(p)
+    satellite_argument(p, "assumed", "the fitting satellite, at whose reference motion H is taken: ")
     p.add_argument("--gamma", metavar="DEG,DEG,...",
                    help="sweep: sunline angles to the orbit normal (deg), node = 90 - gamma, sun longitude 0")
     p.add_argument("--json", metavar="PATH|-", help="write the report as JSON to PATH, or '-' for stdout")
@@ -28,11 +30,11 @@ def _run_observability(args) -> int:
     """rank, condition and Cramer-Rao standard deviations of the unknowns from a schedule
 
     The paper's observability test: the exact weighted Jacobian H of the readings of a simulated
-    record (Table 1 actual) with respect to the unknowns, at the reference motion of p = 0. Prints
-    its rank (tolerance 1e-8 relative, columns in nominal scales), singular values, condition
-    number, weakest directions, correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the
-    information per instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit
-    normal instead.
+    record (Table 1 actual) with respect to the unknowns, at the reference motion of p = 0 of the
+    fitting satellite (Table 1 assumed, or --satellite, as fit takes it). Prints its rank (tolerance
+    1e-8 relative, columns in nominal scales), singular values, condition number, weakest directions,
+    correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the information per instrument and
+    per orbit. With --gamma, sweeps the sunline's angle to the orbit normal instead.
     """
     from ggfit.experiment import pipeline
     from ggfit.experiment.observability import parse_gammas
@@ -42,9 +44,11 @@ def _run_observability(args) -> int:
     case = config.resolve_case(args.case)
     instruments = parse_instruments(args.instruments)
     unknowns = parse_unknowns(args.unknowns)
+    satellite = config.resolve_satellite(args.satellite)
     check_outputs(input_paths(args), json=args.json)
     gammas = parse_gammas(args.gamma) if args.gamma is not None else None
-    result = pipeline.observability(case, instruments, unknowns, args.initial_state, args.count, args.seed, gammas)
+    result = pipeline.observability(case, instruments, unknowns, args.initial_state, args.count, args.seed, gammas,
+                                   satellite)
     if args.json != "-":
         print(result.text())
     write_json(args.json, result.to_json())

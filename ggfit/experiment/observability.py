@@ -19,6 +19,8 @@ import numpy as np
 from ggfit.estimation.fit import RANK_TOLERANCE, FitOptions, Fitter
 from ggfit.estimation.measurements import Readings
 from ggfit.experiment.twin import fit_observations
+from ggfit.io import checks
+from ggfit.io.checks import labelled
 from ggfit.model.cases import Case
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import NAMES, PAPER, UNKNOWNS
@@ -223,17 +225,20 @@ def observability_report(
     count: int = 100,
     seed: int = 1,
     at=None,
+    satellite=None,
 ) -> ObservabilityReport:
     """Observability of `unknowns` from the readings of `instruments` on a simulated record of `case`.
 
-    The record (Table 1 actual, seed) fixes the schedule and which readings exist (shadow, fields of
-    view); H is taken at the reference trajectory of p = 0 of the fitting model, or at `at`, a
-    FitResult on the same record, whose (params, x_nodes) are used instead.
+    The record (Table 1 actual, seed, as `ggfit fit` simulates it) fixes the schedule and which readings
+    exist (shadow, fields of view); H is taken at the reference trajectory of p = 0 of the fitting model
+    on `satellite` (a Satellite, a Table 1 preset's name or a TOML file; default Table 1 assumed), or at
+    `at`, a FitResult on the same record, whose (params, x_nodes) are used instead.
     """
     instruments = tuple(instruments)
+    fitting = None if satellite is None else labelled("satellite", checks.satellite, satellite)
     record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
     options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)
-    fitter = fit_observations([case], [record], instruments, options)
+    fitter = fit_observations([case], [record], instruments, options, satellite=fitting)
     if at is None:
         return report_from_fitter(fitter, case, instruments)
     return report_from_fitter(fitter, case, instruments, at.params, at.x_nodes)
@@ -295,15 +300,18 @@ def gamma_sweep(
     count: int = 100,
     seed: int = 1,
     initial_state: str = "steady",
+    satellite=None,
 ) -> GammaSweep:
-    """Condition number and CR std of each unknown against gamma (sunline to orbit normal)."""
+    """Condition number and CR std of each unknown against gamma (sunline to orbit normal), the fitting model on
+    satellite (as `observability_report`)."""
     from ggfit.model.cases import CASES
 
     base = CASES["I"] if base is None else base
     gammas = np.asarray(gammas_deg, dtype=float)
     conds, ranks, crs, names = [], [], [], None
     for g in gammas:
-        rep = observability_report(sweep_case(base, g), instruments, unknowns, initial_state, count, seed)
+        rep = observability_report(sweep_case(base, g), instruments, unknowns, initial_state, count, seed,
+                                   satellite=satellite)
         conds.append(rep.condition)
         ranks.append(rep.rank)
         crs.append(rep.cr_std)

@@ -132,14 +132,16 @@ def prediction_case(fitted, case=None) -> tuple:
     return case_at_epoch(geometry, epoch), epoch
 
 
-def observability(case, instruments, unknowns, initial_state: str, count: int, seed: int, gammas=None):
-    """The observability report of a simulated record in case, or with gammas (deg) its sweep of the sunline angle."""
+def observability(case, instruments, unknowns, initial_state: str, count: int, seed: int, gammas=None,
+                  satellite=None):
+    """The observability report of a simulated record in case, or with gammas (deg) its sweep of the sunline angle;
+    satellite: the fitting satellite (default Table 1 assumed)."""
     from ggfit.experiment.observability import gamma_sweep, observability_report
 
     if gammas is not None:
         return gamma_sweep(gammas, unknowns, instruments, base=case, count=count, seed=seed,
-                           initial_state=initial_state)
-    return observability_report(case, instruments, unknowns, initial_state, count, seed)
+                           initial_state=initial_state, satellite=satellite)
+    return observability_report(case, instruments, unknowns, initial_state, count, seed, satellite=satellite)
 
 
 __all__ = [

@@ -26,13 +26,17 @@ def degrees_of_freedom(result: FitResult) -> int:
     return result.n_readings - edited - int(np.shape(result.covariance)[0])
 
 
-def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRELATION) -> str:
+def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRELATION, satellite: str | None = None,
+               truth_satellite: str | None = None) -> str:
     """Estimate +- stderr (and the consider sd) per unknown (display units of the table of unknowns; no stderr
     unless converged), the considered values' largest shares, the attitude's 1-sigma, correlations with |C| at or
     above min_correlation, chi-square and its degrees of freedom, iterations, time; per record for a joint fit;
-    the attitude error where a truth is known."""
+    the attitude error where a truth is known; satellite, truth_satellite: how the fitting satellite and the
+    simulated truth are named (a preset, or the file), when known."""
+    named = [f"    satellite         = {satellite}"] if satellite else []
+    named += [f"    truth satellite   = {truth_satellite}"] if truth_satellite else []
     lines = [
-        "[[Fit]]", f"    method            = {result.method} (initial state: {result.initial_state})",
+        "[[Fit]]", *named, f"    method            = {result.method} (initial state: {result.initial_state})",
         f"    status            = {result.status}", f"    message           = {result.message}",
         f"    iterations        = {result.iterations}", f"    wall time         = {result.wall_s:.3f} s",
         f"    readings          = {result.n_readings}",

@@ -18,7 +18,8 @@ import numpy as np
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
-from ggfit.experiment.fit_file import fit_json, satellite_record, sha256_text
+from ggfit.experiment.fit_file import fit_json, satellite_name, satellite_record, sha256_text
+from ggfit.io import checks
 from ggfit.io.aem import aem_text
 from ggfit.io.dates import case_at_epoch, record_epoch
 from ggfit.io.ephemeris import format_epoch_utc
@@ -34,7 +35,7 @@ from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.dynamics import N_STATES, Physics, shared_model
 from ggfit.model.instruments import INSTRUMENTS
-from ggfit.model.satellite import ACTUAL, Satellite
+from ggfit.model.satellite import ACTUAL, SATELLITES, Satellite
 from ggfit.simulation.integrators import cvodes_propagate
 from ggfit.simulation.observe import read_instruments, simulate_record
 from ggfit.simulation.simulate import TRUTHS, Trajectory, simulate, truth_physics
@@ -200,7 +201,8 @@ def compare(result: FitResult, truth_at) -> tuple[FitResult, tuple]:
 class TwinFit:
     """A fit and what it was made from: the cases (each at its record's epoch), the instruments fitted, the
     records, the result, the truth at each record's data nodes (None for records not simulated here), the
-    Fitter, each record's source text (None: as ggfit writes it), its epoch (or None), and notes for the user."""
+    Fitter, each record's source text (None: as ggfit writes it), its epoch (or None), notes for the user, and how
+    the fitting satellite and the truth simulated (None for records read) were named: a preset, or the file."""
 
     cases: tuple
     instruments: tuple
@@ -211,6 +213,8 @@ class TwinFit:
     sources: tuple = ()  # per record the text of its file, or None
     epochs: tuple = ()  # per record its epoch (datetime) or None
     notes: tuple = ()  # what the user should know of how the records were taken (e.g. instruments narrowed)
+    satellite_label: str = ""  # the fitting satellite as named (a preset, a file); "" its preset's name or "given"
+    truth_label: str | None = None  # the truth satellite of a twin, likewise; None when no truth was simulated
 
     @property
     def case(self) -> Case:
@@ -264,7 +268,8 @@ class TwinFit:
         the truth, None for records read from files; satellite: how the fitting satellite was named, default its
         preset's name or "given", with the SHA-256 of its TOML text)."""
         epochs = self.epochs or (None,) * len(self.cases)
-        fitting, _ = satellite_record(self.satellite, satellite)
+        fitting, _ = satellite_record(self.satellite, satellite or self.satellite_label or None)
+        truth_satellite = self.truth_label if truth_satellite is None else truth_satellite
         return {"cases": [c.name for c in self.cases], "instruments": list(self.instruments), **fitting,
                 "seed": None if observations else seed, "observations": observations,
                 "truth_satellite": None if observations else truth_satellite,
@@ -296,7 +301,8 @@ class TwinFit:
         """The fit report, as `ggfit fit` prints it (correlations from |C| = min_correlation, default the report's)."""
         from ggfit.experiment.report import MIN_CORRELATION, fit_report
 
-        return fit_report(self.result, min_correlation=MIN_CORRELATION if min_correlation is None else min_correlation)
+        return fit_report(self.result, min_correlation=MIN_CORRELATION if min_correlation is None else min_correlation,
+                          satellite=self.satellite_label or satellite_name(self.satellite), truth_satellite=self.truth_label)
 
     def __repr__(self) -> str:
         r = self.result
@@ -311,7 +317,7 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
              seed: int = 1, variance: str = "b4", values=None, truth: Satellite = ACTUAL,
              physics: Physics | None = None, edit_sigma: float | None = None, guess=None, check: bool = True,
              trajectories=None, truth_at=None, limits: RecordLimits | None = None,
-             satellite: Satellite | None = None) -> TwinFit:
+             satellite: Satellite | str | None = None) -> TwinFit:
     """The twin experiment: observe the truth in each case (seed + k for record k), fit the records
     together, compare with the truth.
 
@@ -322,8 +328,11 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     trajectories: the truths on the schedules already simulated (`observe_truth`); truth_at: the truth
     at the data nodes (`compare`), default continued from them.
     limits: refuse records beyond them, as a record read from a file (the span before the truth is simulated).
-    satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed).
+    satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed); it and truth may
+    be a Satellite, or a Table 1 preset's name or a TOML file (io.checks.satellite), the name kept for the report.
     """
+    satellite, satellite_label = _named_satellite(satellite)
+    truth, truth_label = _named_satellite(truth, "truth")
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
     for case in cases if limits is not None else ():
@@ -335,7 +344,19 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     fitter = fit_observations(cases, records, instruments, options, models)
     result = fit_readings(fitter, edit_sigma=edit_sigma, guess=guess, values=values, check=check)
     result, truths = compare(result, truth_at or truth_states(cases, truth, physics, trajectories))
-    return TwinFit(cases, instruments, records, result, truths, fitter, epochs=(None,) * len(cases))
+    return TwinFit(cases, instruments, records, result, truths, fitter, epochs=(None,) * len(cases),
+                   satellite_label=satellite_label, truth_label=truth_label)
+
+
+def _named_satellite(satellite, what: str = "satellite") -> tuple:
+    """(Satellite or None, its name): a preset's name or a file as given, else the preset's or "given"."""
+    if satellite is None:
+        return None, "assumed"
+    given = checks.labelled(what, checks.satellite, satellite)
+    if isinstance(satellite, Satellite):
+        return given, satellite_name(given)
+    text = str(satellite)
+    return given, text.lower() if text.lower() in SATELLITES else text
 
 
 # --- the same fit of records read or given ---------------------------------------------------------
@@ -366,14 +387,15 @@ def record_instruments(record, asked, name: str) -> tuple[tuple, str | None]:
 
 def record_fit(records, cases, instruments=None, options: FitOptions = FitOptions(),
                edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None, sources=None, names=None,
-               limits: RecordLimits = RecordLimits(), satellite: Satellite | None = None) -> TwinFit:
+               limits: RecordLimits = RecordLimits(), satellite: Satellite | str | None = None) -> TwinFit:
     """Fit records read or given (one per case), each case at its record's epoch, after the record checks
     (record_checks.py: of the case, its size, repeats, counts, shadow, enough values for the unknowns).
 
     instruments: the readings to fit, among each record's own (its header; default all of them).
     sources: each record's file text (its SHA-256 in the provenance); names: how messages name each record.
-    satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed).
+    satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed), as twin_fit's.
     """
+    satellite, satellite_label = _named_satellite(satellite)
     records, cases = tuple(records), tuple(cases)
     if len(records) != len(cases):
         raise GGFitError(f"{len(records)} record(s) for {len(cases)} case(s); give one per case")
@@ -393,7 +415,7 @@ def record_fit(records, cases, instruments=None, options: FitOptions = FitOption
     result = fit_readings(fitter, edit_sigma=edit_sigma, guess=guess)
     fitted = tuple(i for i in INSTRUMENTS if any(i in own for own in chosen))
     return TwinFit(cases, fitted, records, result, None, fitter, tuple(sources or (None,) * len(records)), epochs,
-                   tuple(notes))
+                   tuple(notes), satellite_label)
 
 
 __all__ = [

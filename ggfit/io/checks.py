@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 
 import numpy as np
 
@@ -234,6 +235,19 @@ def unknowns(value) -> tuple:
             isinstance(v, numbers.Integral) and not isinstance(v, bool) and 0 <= v < len(NAMES) for v in value):
         return tuple(sorted({int(v) for v in value}))
     raise GGFitError(f"expected a text like 'alpha,d,m' or a list of unknowns, got {shown(value)}")
+
+
+def satellite(value):
+    """A Satellite: one given, or a Table 1 preset's name or a satellite TOML file (config.resolve_satellite, the
+    loader of `ggfit fit --satellite`)."""
+    from ggfit.io.config import resolve_satellite
+    from ggfit.model.satellite import Satellite
+
+    if isinstance(value, Satellite):
+        return value
+    if isinstance(value, (str, os.PathLike)) and str(value).strip():
+        return resolve_satellite(value)
+    raise GGFitError(f"expected a Table 1 preset's name, a satellite TOML file or a Satellite, got {shown(value)}")
 
 
 def guess(values, source: str = "guess") -> np.ndarray:
