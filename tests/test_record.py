@@ -53,7 +53,7 @@ def test_round_trip(tmp_path):
     for name in COLUMNS:
         np.testing.assert_array_equal(getattr(back, name), getattr(record, name))
     assert back.metadata["seed"] == "2" and back.metadata["note"] == "twin run"
-    assert back.metadata["format_version"] == "1"
+    assert back.metadata["format_version"] == "2"  # written in the current format, whichever it was read from
     assert back.instruments == ("sun", "horizon", "damper")
     assert os.listdir(tmp_path) == ["run.csv"]
     assert format_record(back) == path.read_text(encoding="utf-8")
@@ -90,7 +90,11 @@ BAD_FILES = [
     (VALID.replace("# format_version: 1\n", ""), 5, "no 'format_version:' line"),
     (VALID.replace("# instruments: sun,horizon,damper\n", ""), 5, "no 'instruments:' line"),
     (VALID.replace("# case: I\n", ""), 5, "neither a 'case:' nor an 'orbit:' line"),
-    (VALID.replace("format_version: 1", "format_version: 2"), 2, "format_version must be 1"),
+    (VALID.replace("format_version: 1", "format_version: 3"), 2, "format_version must be 1 or 2"),
+    (VALID.replace("format_version: 1", "format_version: 2"), 5, "units must be"),
+    (VALID.replace("format_version: 1", "format_version: 2").replace("# units: time_s s; counts dimensionless; "
+                                                                    "angles deg; variances deg^2\n", ""),
+     5, "variance_2_deg2,field_nt,variance_nt2 in format 2"),
     (VALID.replace("sun,horizon,damper\n", "sun,moon\n", 1), 4, "instruments must list"),
     (VALID.replace(",variance_2_deg2", ""), 6, "columns must be"),
     (_replace_row(0, "0.0,sun,1,12,-3,83.5,95.1,0.06"), 7, "expected 9 values, found 8"),
@@ -207,3 +211,59 @@ def test_reader_on_mutated_files_succeeds_or_refuses(tmp_path, data):
 @given(st.one_of(st.binary(max_size=300), st.text(max_size=300), st.lists(st.text(max_size=40)).map("\n".join)))
 def test_reader_on_random_input_succeeds_or_refuses(tmp_path, content):
     _read_or_refuse(tmp_path / "fuzz.csv", HEADER + content if isinstance(content, str) else content)
+
+
+# --- format 2: the magnetometer's nT in columns that say so; format 1 read unchanged ----------------------------
+
+V1_FIELD = """# ggfit observation record
+# format_version: 1
+# case: I
+# instruments: sun,magnetometer
+time_s,instrument,head,count_1,count_2,angle_1_deg,angle_2_deg,variance_1_deg2,variance_2_deg2
+0.0,sun,1,12,-3,83.5,95.1,0.06,0.07
+0.0,magnetometer,1,21034,,21034.2,,10000.08,
+0.0,magnetometer,2,-310,,-309.6,,10000.08,
+0.0,magnetometer,3,-40211,,-40211.4,,10000.08,
+"""
+V2_COLUMNS = "time_s,instrument,head,count_1,count_2,angle_1_deg,angle_2_deg,variance_1_deg2,variance_2_deg2,field_nt," \
+             "variance_nt2"
+
+
+def test_a_format_1_record_with_a_magnetometer_is_read_unchanged_and_written_in_format_2(tmp_path, monkeypatch):
+    """Format 1's magnetometer rows (nT in the angle columns) read to the record format 2 writes, where the nT are in
+    field_nt and variance_nt2 and the angle cells of those rows are empty; the row parser reads format 2 alike."""
+    from ggfit.io import record as record_module
+
+    old = read_record(_write(tmp_path, V1_FIELD))
+    assert list(old.field_nt[1:]) == [21034.2, -309.6, -40211.4] and np.isnan(old.field_nt[0])
+    assert list(old.variance_nt2[1:]) == [10000.08] * 3
+    text = format_record(old)
+    lines = text.splitlines()
+    assert "# format_version: 2" in lines and V2_COLUMNS in lines
+    assert "0.0,magnetometer,1,21034,,,,,,21034.2,10000.08" in lines and "0.0,sun,1,12,-3,83.5,95.1,0.06,0.07,," in lines
+    path = tmp_path / "v2.csv"
+    path.write_text(text)
+    monkeypatch.setattr(record_module, "_fast_columns", lambda *args: None)  # the row-by-row parser
+    for new in (read_record(path), record_module._parse(path, text)):
+        for name in COLUMNS:
+            np.testing.assert_array_equal(getattr(new, name), getattr(old, name))
+
+
+def _v2(rows: str) -> str:
+    return V1_FIELD.split("time_s,")[0].replace("format_version: 1", "format_version: 2") + V2_COLUMNS + "\n" + rows
+
+
+@pytest.mark.parametrize(("rows", "reason"), [
+    ("0.0,sun,1,12,-3,83.5,95.1,0.06,0.07,1.0,\n", "field_nt must be empty on a 'sun' row"),
+    ("0.0,magnetometer,1,21034,,21034.2,,,,21034.2,10000.08\n", "angle_1_deg must be empty on a magnetometer row"),
+    ("0.0,magnetometer,1,21034,,,,10000.08,,21034.2,\n", "variance_1_deg2 must be empty on a magnetometer row"),
+    ("0.0,magnetometer,1,21034,,,,,,21034.2,\n", "variance_nt2 is missing on a magnetometer row"),
+    ("0.0,magnetometer,1,21034,,,,,,x,10000.08\n", "field_nt is not a number"),
+    ("0.0,magnetometer,1,21034,,,,,,21034.2,-1.0\n", "variance_nt2 must be positive"),
+    ("0.0,sun,1,12,-3,83.5,95.1,0.06,0.07\n", "expected 11 values, found 9"),
+])
+def test_a_bad_format_2_row_is_refused_with_its_line(tmp_path, rows, reason):
+    path = _write(tmp_path, _v2(rows))
+    with pytest.raises(GGFitError) as caught:
+        read_record(path)
+    assert str(caught.value).startswith(f"{path}:6: ") and reason in str(caught.value), str(caught.value)

@@ -1,9 +1,12 @@
-"""The observation record: a CSV of instrument readings with a commented header.
+"""The observation record: a CSV of instrument readings with a commented header (docs/record-format.md).
 
-One row per reading; angles in deg and variances in deg^2 in the file and in this record's
-arrays (the names say so), but for the magnetometer: its rows (one per axis, head 1-3) hold nT in the
-angle and count columns and nT^2 in the variance column. Which instruments, heads, counts and values a
-row may hold is the instrument registry's (`instruments.INSTRUMENTS`).
+One row per reading. In the file (format 2) each value has the column its unit names: angles in deg and
+their variances in deg^2 (`angle_1_deg`, `variance_1_deg2`, ...), a magnetometer's field component in nT
+and its variance in nT^2 (`field_nt`, `variance_nt2`; one row per axis, head 1-3, count_1 in whole nT).
+Format 1 files, whose magnetometer rows hold nT in the angle and variance columns, are read unchanged.
+In this record's arrays (as the fit takes them) a magnetometer row's field and variance sit in
+`angle_1_deg` and `variance_1_deg2`; `field_nt` and `variance_nt2` show them under their own names. Which
+instruments, heads, counts and values a row may hold is the instrument registry's (`instruments.INSTRUMENTS`).
 """
 
 import dataclasses
@@ -20,13 +23,21 @@ from ggfit.model.instruments import INSTRUMENTS
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
 
-FORMAT_VERSION = "1"
+FORMAT_VERSION = "2"  # what format_record writes; every version of FILE_COLUMNS is read
 TITLE = "ggfit observation record"
-UNITS = "time_s s; counts dimensionless; angles deg; variances deg^2"
-COLUMNS = (
+COLUMNS = (  # the record's arrays, and the columns of a format 1 file
     "time_s", "instrument", "head", "count_1", "count_2", "angle_1_deg", "angle_2_deg", "variance_1_deg2",
     "variance_2_deg2",
 )
+FIELD_COLUMNS = ("field_nt", "variance_nt2")  # format 2: a magnetometer row's value and variance, not its angle's
+FILE_COLUMNS = {"1": COLUMNS, "2": (*COLUMNS, *FIELD_COLUMNS)}
+FILE_UNITS = {
+    "1": "time_s s; counts dimensionless; angles deg; variances deg^2",
+    "2": "time_s s; counts dimensionless (nT for the magnetometer); angles deg; variances deg^2; field nT; "
+         "field variances nT^2",
+}
+UNITS = FILE_UNITS[FORMAT_VERSION]
+MAGNETOMETER = "magnetometer"
 INSTRUMENT_HEADS = {name: spec.heads for name, spec in INSTRUMENTS.items()}
 REQUIRED_KEYS = ("format_version", "instruments")
 _NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
@@ -62,6 +73,16 @@ class ObservationRecord:
 
     def __len__(self):
         return len(self.time_s)
+
+    @property
+    def field_nt(self) -> np.ndarray:
+        """A magnetometer row's field component (nT; NaN on other rows): the file's field_nt."""
+        return np.where(self.instrument == MAGNETOMETER, self.angle_1_deg, math.nan)
+
+    @property
+    def variance_nt2(self) -> np.ndarray:
+        """A magnetometer row's variance (nT^2; NaN on other rows): the file's variance_nt2."""
+        return np.where(self.instrument == MAGNETOMETER, self.variance_1_deg2, math.nan)
 
     @property
     def instruments(self):
@@ -111,11 +132,11 @@ def _parse_header(path, lines):
             _fail(path, index + 1, f"header has no '{key}:' line")
     if "case" not in metadata and "orbit" not in metadata:
         _fail(path, index + 1, "header has neither a 'case:' nor an 'orbit:' line")
-    if metadata["format_version"] != FORMAT_VERSION:
-        version = _shown(metadata["format_version"])
-        _fail(path, where["format_version"], f"format_version must be {FORMAT_VERSION}, not {version}")
-    if "units" in metadata and metadata["units"] != UNITS:
-        _fail(path, where["units"], f"units must be '{UNITS}'")
+    version = metadata["format_version"]
+    if version not in FILE_COLUMNS:
+        _fail(path, where["format_version"], f"format_version must be {' or '.join(FILE_COLUMNS)}, not {_shown(version)}")
+    if "units" in metadata and metadata["units"] != FILE_UNITS[version]:
+        _fail(path, where["units"], f"units must be '{FILE_UNITS[version]}' in format {version}")
     listed = [name.strip() for name in metadata["instruments"].split(",")]
     for name in listed:
         if name not in INSTRUMENT_HEADS or listed.count(name) > 1:
@@ -162,11 +183,35 @@ def _second_values(path, line, instrument, fields):
     )
 
 
-def _parse_row(path, line, text, listed):
+def _field_cells(path, line, fields):
+    """A format 2 row's cells in COLUMNS order: a magnetometer's field_nt and variance_nt2 moved into the
+    angle_1_deg and variance_1_deg2 slots, which it leaves empty; other rows leave the field columns empty."""
+    field, variance = fields[9:]
+    if fields[1] != MAGNETOMETER:
+        for name, text in zip(FIELD_COLUMNS, (field, variance)):
+            if text:
+                _fail(path, line, f"{name} must be empty on a {_shown(fields[1])} row (only the magnetometer's)")
+        return fields[:9]
+    for name, text in (("angle_1_deg", fields[5]), ("variance_1_deg2", fields[7])):
+        if text:
+            _fail(path, line, f"{name} must be empty on a magnetometer row (its nT go in field_nt, variance_nt2)")
+    for name, text in zip(FIELD_COLUMNS, (field, variance)):
+        if not text:
+            _fail(path, line, f"{name} is missing on a magnetometer row")
+    return [*fields[:5], field, fields[6], variance, fields[8]]
+
+
+def _parse_row(path, line, text, listed, version=FORMAT_VERSION):
     """One reading as a tuple in COLUMNS order."""
     fields = [field.strip() for field in text.split(",")]
-    if len(fields) != len(COLUMNS):
-        _fail(path, line, f"expected {len(COLUMNS)} values, found {len(fields)}")
+    names = FILE_COLUMNS[version]
+    if len(fields) != len(names):
+        _fail(path, line, f"expected {len(names)} values, found {len(fields)}")
+    if version != "1":
+        fields = _field_cells(path, line, fields)
+    value_1, variance_1 = ("angle_1_deg", "variance_1_deg2")
+    if version != "1" and fields[1] == MAGNETOMETER:
+        value_1, variance_1 = FIELD_COLUMNS
     time_s, instrument, head = fields[:3]
     if instrument not in INSTRUMENT_HEADS:
         _fail(path, line, f"unknown instrument {_shown(instrument)}")
@@ -183,12 +228,12 @@ def _parse_row(path, line, text, listed):
         int(head),
         _count(path, line, "count_1", fields[3], instrument),
         count_2,
-        _number(path, line, "angle_1_deg", fields[5]),
+        _number(path, line, value_1, fields[5]),
         angle_2,
-        _number(path, line, "variance_1_deg2", fields[7]),
+        _number(path, line, variance_1, fields[7]),
         variance_2,
     )
-    for name, value in (("variance_1_deg2", row[7]), ("variance_2_deg2", row[8])):
+    for name, value in ((variance_1, row[7]), ("variance_2_deg2", row[8])):
         if value <= 0.0:
             _fail(path, line, f"{name} must be positive, not {value!r}")
     return row
@@ -197,20 +242,34 @@ def _parse_row(path, line, text, listed):
 _SECOND = ("count_2", "angle_2_deg", "variance_2_deg2")
 
 
-def _fast_cells(body):
-    """The cells of the non-blank rows as columns (lists of str), or None if the count of cells is off.
+def _fast_cells(body, version=FORMAT_VERSION):
+    """The cells of the non-blank rows as columns (lists of str) in COLUMNS order (a format 2 magnetometer's
+    field moved into its angle_1 and variance_1 slots), or None if the count of cells is off or a field cell
+    is where it should not be.
 
     A row with a cell too few or too many shifts every later row's instrument cell onto a number,
     which `_fast_columns_valid` refuses, so one count over the whole body suffices.
     """
     body = [line for line in body if line.strip()]
     text = "\n".join(body)
+    names = FILE_COLUMNS[version]
     if not body or not text.isascii() or "_" in text:
         return None  # float() and int() accept what the row parser refuses: digits of other scripts, 1_000
     cells = text.replace("\n", ",").split(",")
-    if len(cells) != len(COLUMNS) * len(body):
+    if len(cells) != len(names) * len(body):
         return None
-    return {name: cells[k::len(COLUMNS)] for k, name in enumerate(COLUMNS)}
+    columns = {name: cells[k::len(names)] for k, name in enumerate(names)}
+    if version == "1":
+        return columns
+    field = np.array([c.strip() == MAGNETOMETER for c in columns["instrument"]])
+    filled = {name: np.array([c.strip() != "" for c in columns[name]])
+              for name in ("angle_1_deg", "variance_1_deg2", *FIELD_COLUMNS)}
+    if np.any(filled["angle_1_deg"][field] | filled["variance_1_deg2"][field]) or np.any(
+            (filled["field_nt"] | filled["variance_nt2"]) != field):
+        return None  # the row parser says which row and why
+    for slot, name in (("angle_1_deg", "field_nt"), ("variance_1_deg2", "variance_nt2")):
+        columns[slot] = np.where(field, columns.pop(name), columns[slot]).tolist()
+    return columns
 
 
 def _fast_column(name, cells):
@@ -225,10 +284,10 @@ def _fast_column(name, cells):
     return np.array([convert(c) if c else math.nan for c in cells], dtype=float)
 
 
-def _fast_columns(body, listed):
+def _fast_columns(body, listed, version=FORMAT_VERSION):
     """Columns of well-formed rows, vectorized (a million rows in seconds); None if any row needs the
     row-by-row parser, which then says which line is wrong and why."""
-    cells = _fast_cells(body)
+    cells = _fast_cells(body, version)
     if cells is None:
         return None
     try:
@@ -262,18 +321,19 @@ def _parse(path, text):
     if lines and lines[-1] == "":
         lines.pop()
     metadata, column_index = _parse_header(path, lines)
+    version = metadata["format_version"]
     columns = [name.strip() for name in lines[column_index].split(",")]
-    if tuple(columns) != COLUMNS:
-        _fail(path, column_index + 1, f"columns must be {','.join(COLUMNS)}")
+    if tuple(columns) != FILE_COLUMNS[version]:
+        _fail(path, column_index + 1, f"columns must be {','.join(FILE_COLUMNS[version])} in format {version}")
     listed = [name.strip() for name in metadata["instruments"].split(",")]
-    columns = _fast_columns(lines[column_index + 1:], listed)
+    columns = _fast_columns(lines[column_index + 1:], listed, version)
     if columns is not None:
         return ObservationRecord(metadata=metadata, **columns)
     rows = []
     for index in range(column_index + 1, len(lines)):
         if not lines[index].strip():
             continue
-        row = _parse_row(path, index + 1, lines[index], listed)
+        row = _parse_row(path, index + 1, lines[index], listed, version)
         if rows and row[0] < rows[-1][0]:
             _fail(path, index + 1, f"time_s goes backwards ({row[0]!r} after {rows[-1][0]!r})")
         rows.append(row)
@@ -305,15 +365,18 @@ def _value(value, integer=False):
 
 
 def format_record(record):
-    """The file text of a record (header keys from its metadata, standard title and units)."""
+    """The file text of a record in format FORMAT_VERSION (header keys from its metadata, standard title and
+    units; a magnetometer row's values in field_nt and variance_nt2)."""
     own = {key: value for key, value in record.metadata.items() if key not in ("format_version", "units")}
     metadata = {"format_version": FORMAT_VERSION, **own, "units": UNITS}
     for key, value in metadata.items():
         if not _KEY.fullmatch(key) or "\n" in str(value) or "\r" in str(value):
             raise GGFitError(f"header key {_shown(key)} or its value cannot be written on one line")
     lines = [f"# {TITLE}"] + [f"# {key}: {value}" for key, value in metadata.items()]
-    lines.append(",".join(COLUMNS))
+    lines.append(",".join(FILE_COLUMNS[FORMAT_VERSION]))
     for i in range(len(record)):
+        field = str(record.instrument[i]) == MAGNETOMETER
+        value, variance = _value(record.angle_1_deg[i]), _value(record.variance_1_deg2[i])
         lines.append(
             ",".join(
                 [
@@ -322,10 +385,12 @@ def format_record(record):
                     str(int(record.head[i])),
                     _value(record.count_1[i], integer=True),
                     _value(record.count_2[i], integer=True),
-                    _value(record.angle_1_deg[i]),
+                    "" if field else value,
                     _value(record.angle_2_deg[i]),
-                    _value(record.variance_1_deg2[i]),
+                    "" if field else variance,
                     _value(record.variance_2_deg2[i]),
+                    value if field else "",
+                    variance if field else "",
                 ]
             )
         )

@@ -128,9 +128,10 @@ def _check_counts(record, path) -> None:
     if np.any(bad):
         k = int(np.argmax(bad))
         which = "1" if off_1[k] else "2"
+        column = "field_nt" if record.instrument[k] == "magnetometer" else f"angle_{which}_deg"  # the file's name
         raise GGFitError(f"{path}: {int(np.sum(bad))} reading(s) whose angle disagrees with its count (first at "
                          f"time_s {float(record.time_s[k])!r}: "
-                         f"angle_{which}_deg {getattr(record, f'angle_{which}_deg')[k]:.4f}"
+                         f"{column} {getattr(record, f'angle_{which}_deg')[k]:.4f}"
                          f", count_{which} {getattr(record, f'count_{which}')[k]:.0f} means "
                          f"{(expected_1 if which == '1' else expected_2)[k]:.4f}); fix the count or the angle")
 
