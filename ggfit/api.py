@@ -114,17 +114,19 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
     record's epoch; a case given is moved to that epoch too); bands: True (consider when the fit has it,
-    else noise), "consider", "noise" or False. Compared with the truth (Table 1 actual, or the fit JSON's truth
+    else noise), "consider", "noise" or False. Compared with the truth (the twin's, or the fit JSON's truth
     satellite) only when ggfit simulated the fit's record; a fit of a record of one's own has none."""
     hours = labelled("hours", checks.hours, hours)
     points_per_orbit = labelled("points_per_orbit", checks.points_per_orbit, points_per_orbit)
-    if isinstance(fitted, TwinFit):
-        satellite, truth = FittedSatellite.from_result(fitted.result), "actual" if fitted.truths is not None else None
+    if isinstance(fitted, TwinFit):  # the twin's own truth, as its fit JSON names it for `ggfit predict`
+        satellite, simulated = FittedSatellite.from_result(fitted.result), fitted.truths is not None
+        truth = (fitted.truth_label or "actual") if simulated else None
+        truth_satellite = (fitted.truth_satellite or ACTUAL) if simulated else None
     else:
         satellite, truth = load_fit(fitted), fit_truth(fitted)
+        truth_satellite = None if truth is None else config.resolve_satellite(truth)
     geometry, _ = prediction_case(fitted, case)
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
-    truth_satellite = None if truth is None else config.resolve_satellite(truth)
     return Predicted(propagate_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
                                     truth_label=truth))
 

@@ -323,3 +323,18 @@ def test_the_report_names_the_fitting_satellite_and_the_truth(own, tmp_path, cap
     assert main(["fit", "--observations", str(record)]) == 0
     report = capsys.readouterr().out
     assert "    satellite         = assumed\n" in report and "truth satellite" not in report
+
+
+def test_the_api_predicts_a_twin_against_its_own_truth(own, fitted, capsys):
+    """ggfit.predict of a twin whose truth is own.toml compares with own.toml, as `ggfit predict --fit` of its JSON
+    does (its provenance's truth_satellite): the same truth named, the same errors to 1e-9 deg."""
+    path, _ = own
+    twin = twin_fit([CASE], ("sun",), satellite=str(path), truth=str(path), edit_sigma=3.0)
+    api = ggfit.predict(twin, hours=2, bands=False).prediction.to_json()
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(fitted[0]), "--hours", "2", "--no-bands", "--json", "-"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    assert api["truth"] == cli["truth"] == str(path)
+    for kind in ("rms_deg", "max_deg"):
+        for angle, value in cli[kind].items():
+            assert abs(api[kind][angle] - value) < SAME_DEG, (kind, angle)

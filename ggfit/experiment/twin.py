@@ -215,6 +215,7 @@ class TwinFit:
     notes: tuple = ()  # what the user should know of how the records were taken (e.g. instruments narrowed)
     satellite_label: str = ""  # the fitting satellite as named (a preset, a file); "" its preset's name or "given"
     truth_label: str | None = None  # the truth satellite of a twin, likewise; None when no truth was simulated
+    truth_satellite: Satellite | None = None  # the satellite simulated as the truth (a twin), else None
 
     @property
     def case(self) -> Case:
@@ -346,7 +347,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     result = fit_readings(fitter, edit_sigma=edit_sigma, guess=guess, values=values, check=check)
     result, truths = compare(result, truth_at or truth_states(cases, truth, physics, trajectories))
     return TwinFit(cases, instruments, records, result, truths, fitter, epochs=(None,) * len(cases),
-                   satellite_label=satellite_label, truth_label=truth_label)
+                   satellite_label=satellite_label, truth_label=truth_label,
+                   truth_satellite=ACTUAL if truth is None else truth)
 
 
 def _named_satellite(satellite, what: str = "satellite") -> tuple:
