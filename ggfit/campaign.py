@@ -16,7 +16,8 @@ Truths. With "actual" (the paper's Table 1 simulation) the actual satellite diff
 assumed one in its mass properties, not by a value of alpha, d, m, so no truth vector of the
 unknowns exists: the rows give the attitude errors against the simulated truth, and no z. With
 "assumed" the record is simulated by the fitting model itself with the unknowns zero. "hidden:N"
-is `perturbed.draw(ASSUMED, N)`: every considered value drawn from the satellite's tolerances, a
+is `perturbed.draw(satellite, N)` of the fitting satellite (Table 1 assumed unless the spec names
+another, as fit --satellite): every considered value drawn from the satellite's tolerances, a
 centre-of-mass offset and a dipole (a Monte Carlo over the satellite's uncertainty); its unknowns
 are `perturbed.true_unknowns` and its drawn considered values. Where a truth vector exists,
 z = (estimate - truth) / stderr is reported beside the attitude errors, and with `consider` also
@@ -74,7 +75,7 @@ from ggfit.support.progress import Progress
 from ggfit.support.runtime import check_interrupted, interrupt_signal
 
 TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
-HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(ASSUMED, N)
+HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(fitting satellite, N)
 AXES = ANGLES
 TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
 CONNECT_TIMEOUT_S = 5  # a scheduler's address that answers nothing in this time is refused
