@@ -338,3 +338,17 @@ def test_the_api_predicts_a_twin_against_its_own_truth(own, fitted, capsys):
     for kind in ("rms_deg", "max_deg"):
         for angle, value in cli[kind].items():
             assert abs(api[kind][angle] - value) < SAME_DEG, (kind, angle)
+
+
+def test_a_twin_of_a_truth_given_as_a_satellite_predicts_without_a_truth(own, tmp_path, capsys):
+    """A truth passed as a Satellite object is named "given" in the fit JSON, which cannot rebuild it: `ggfit
+    predict --fit` of that JSON then compares with no truth (not with Table 1 actual)."""
+    _, satellite = own
+    twin = twin_fit([CASE], ("sun",), count=30, truth=satellite, satellite=satellite)
+    provenance = twin.provenance(1, None, "alpha,d,m", "steady", "multiple-shooting", None)
+    assert provenance["truth_satellite"] == "given" == provenance["satellite"]
+    path = tmp_path / "fit.json"
+    path.write_text(json.dumps(twin.to_json(provenance)))
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(path), "--hours", "1", "--no-bands", "--json", "-"]) == 0
+    assert json.loads(capsys.readouterr().out)["truth"] is None

@@ -125,10 +125,12 @@ def fit_epoch(path):
 
 def fit_truth(path) -> str | None:
     """The truth satellite of a fit JSON whose record ggfit simulated (provenance without observations; 'actual'
-    when the file does not name it), or None for a fit of a record read from a file: nothing to compare with."""
+    when the file does not name it), or None for a fit of a record read from a file, or of a truth given as a
+    Satellite ("given", which the file cannot rebuild): nothing to compare with."""
     provenance = json.loads(Path(path).read_text(encoding="utf-8")).get("provenance") or {}
     if provenance and not provenance.get("observations"):
-        return provenance.get("truth_satellite") or "actual"
+        truth = provenance.get("truth_satellite") or "actual"
+        return None if truth == "given" else truth
     return None
 
 
