@@ -352,3 +352,15 @@ def test_a_twin_of_a_truth_given_as_a_satellite_predicts_without_a_truth(own, tm
     capsys.readouterr()
     assert main(["predict", "--fit", str(path), "--hours", "1", "--no-bands", "--json", "-"]) == 0
     assert json.loads(capsys.readouterr().out)["truth"] is None
+
+
+def test_the_campaign_may_not_write_over_its_specs_satellite(own, tmp_path, capsys):
+    satellite = tmp_path / "sat.toml"
+    satellite.write_bytes(own[0].read_bytes())
+    spec = tmp_path / "c.toml"
+    spec.write_text('seeds = "1"\ncount = 30\nsatellite = "sat.toml"\n')
+    capsys.readouterr()
+    assert main(["campaign", "--spec", str(spec), "--scheduler", "serial", "--out", str(satellite)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "would overwrite the input" in err[0], err
+    assert satellite.read_bytes() == own[0].read_bytes()

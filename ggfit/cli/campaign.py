@@ -49,6 +49,7 @@ def _run_campaign(args) -> int:
     check_output(args.out, "--out", input_paths(args))
     spec = campaign.spec_from(args.spec, args.cases, args.instruments, args.unknowns, args.seeds, args.count,
                               args.initial_state, args.truth, args.consider, args.satellite)
+    check_output(args.out, "--out", [*input_paths(args), spec.satellite])  # the spec's satellite file too
     rows = campaign.run_campaign(spec, args.out, args.scheduler, args.workers, args.limit,
                                  compile=False if args.no_compile else None, cache_dir=args.cache_dir)
     print(campaign.summary(rows, spec))
