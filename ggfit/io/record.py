@@ -261,14 +261,12 @@ def _fast_cells(body, version=FORMAT_VERSION):
     columns = {name: cells[k::len(names)] for k, name in enumerate(names)}
     if version == "1":
         return columns
-    field = np.array([c.strip() == MAGNETOMETER for c in columns["instrument"]])
-    filled = {name: np.array([c.strip() != "" for c in columns[name]])
-              for name in ("angle_1_deg", "variance_1_deg2", *FIELD_COLUMNS)}
-    if np.any(filled["angle_1_deg"][field] | filled["variance_1_deg2"][field]) or np.any(
-            (filled["field_nt"] | filled["variance_nt2"]) != field):
-        return None  # the row parser says which row and why
-    for slot, name in (("angle_1_deg", "field_nt"), ("variance_1_deg2", "variance_nt2")):
-        columns[slot] = np.where(field, columns.pop(name), columns[slot]).tolist()
+    field = [c.strip() == MAGNETOMETER for c in columns["instrument"]]
+    slots = (columns["angle_1_deg"], columns["variance_1_deg2"], columns.pop("field_nt"), columns.pop("variance_nt2"))
+    if not all((not a and not v and f and w) if m else not (f or w) for m, a, v, f, w in zip(field, *slots)):
+        return None  # a cell empty or filled where it should not be: the row parser says which row and why
+    columns["angle_1_deg"] = [f if m else a for m, a, f in zip(field, slots[0], slots[2])]
+    columns["variance_1_deg2"] = [w if m else v for m, v, w in zip(field, slots[1], slots[3])]
     return columns
 
 
