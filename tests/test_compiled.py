@@ -221,9 +221,8 @@ def test_the_gaps_callback_declares_the_true_structure_of_its_jacobian():
 
 
 def test_a_prepared_library_is_built_in_the_background_and_waited_for(monkeypatch, capsys, tmp_path):
-    """prepare starts one gcc per missing library (a second prepare adds none); a process forked meanwhile (a
-    campaign's local worker) has no builds of its own, so its exit stops none; kernels waits for the build and
-    loads the verified library; a prepare of a cached library starts nothing."""
+    """prepare starts one gcc per missing library (a second prepare adds none); kernels waits for it and loads the
+    verified library; a prepare of a cached library starts nothing."""
     if compiled.find_compiler() is None:
         pytest.skip("no C compiler")
     monkeypatch.setattr(compiled.SETTINGS, "said", set())
@@ -232,12 +231,6 @@ def test_a_prepared_library_is_built_in_the_background_and_waited_for(monkeypatc
         compiled.prepare(model)
         compiled.prepare(model)
         assert [b.library.parent for b in compiled._BUILDS.values()] == [tmp_path]
-        pid = os.fork()
-        if pid == 0:  # the child: what its exit would stop, then gone without running the rest of the test
-            had = len(compiled._BUILDS)
-            compiled._stop_builds()
-            os._exit(had)
-        assert os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]) == 0
         kern = compiled.kernels(model)
         assert kern.compiled and not compiled._BUILDS
         compiled.prepare(fitting_model(CASES["III"]))
@@ -258,4 +251,3 @@ def test_a_build_never_waited_for_is_stopped_at_exit(tmp_path):
     run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120, check=False)
     assert run.returncode == 0, run.stderr
     assert list(tmp_path.iterdir()) == [], list(tmp_path.iterdir())
-

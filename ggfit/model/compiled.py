@@ -136,11 +136,16 @@ class _Build:
 
     library: Path
     compiler: str
-    work: str  # a folder made by mkdtemp (no finalizer: a forked child that drops it removes nothing)
+    work: tempfile.TemporaryDirectory
     process: subprocess.Popen
 
 
 _BUILDS: dict = {}  # library path -> its _Build under way in this process (started by prepare)
+
+
+def _forget_builds() -> None:
+    """A forked child leaves its parent's builds to the parent."""
+    _BUILDS.clear()
 
 
 def _stop_builds() -> None:
@@ -149,11 +154,11 @@ def _stop_builds() -> None:
         with contextlib.suppress(OSError):
             build.process.kill()
             build.process.wait()
-        shutil.rmtree(build.work, ignore_errors=True)
+        build.work.cleanup()
     _BUILDS.clear()
 
 
-os.register_at_fork(after_in_child=_BUILDS.clear)  # a forked child (a campaign's worker) leaves them to its parent
+os.register_at_fork(after_in_child=_forget_builds)
 atexit.register(_stop_builds)
 
 
@@ -308,13 +313,13 @@ def _start(library: Path, source: str, compiler: str) -> _Build:
     """gcc started on the source in a temporary folder beside the library (the one "compiling" note)."""
     library.parent.mkdir(parents=True, exist_ok=True)
     SETTINGS.say_once("compiling", COMPILING)
-    work = tempfile.mkdtemp(dir=library.parent, prefix=".build-")
+    work = tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-")
     try:
-        (Path(work) / _SOURCE_NAME).write_text(source)
-        process = subprocess.Popen([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work,
+        (Path(work.name) / _SOURCE_NAME).write_text(source)
+        process = subprocess.Popen([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work.name,
                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     except BaseException:
-        shutil.rmtree(work, ignore_errors=True)
+        work.cleanup()
         raise
     return _Build(library, compiler, work, process)
 
@@ -325,8 +330,8 @@ def _finish(build: _Build) -> None:
         _, errors = build.process.communicate()
         if build.process.returncode != 0:
             raise GGFitError(f"{build.compiler} exited with {build.process.returncode}: {errors.strip()[:200]}")
-        data = (Path(build.work) / "kernels.so").read_bytes()
+        data = (Path(build.work.name) / "kernels.so").read_bytes()
     finally:
-        shutil.rmtree(build.work, ignore_errors=True)
+        build.work.cleanup()
     write_file(build.library, lambda path: path.write_bytes(data))
     write_text(_sidecar(build.library), f"{hashlib.sha256(data).hexdigest()} {len(data)}\n")
