@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -218,36 +217,3 @@ def test_the_gaps_callback_declares_the_true_structure_of_its_jacobian():
         true = keeper.inner.jac_sparsity(0, index)
         assert declared.shape == true.shape
         assert (true + declared).nnz() == declared.nnz()  # the union adds nothing: all that is there is declared
-
-
-def test_a_prepared_library_is_built_in_the_background_and_waited_for(monkeypatch, capsys, tmp_path):
-    """prepare starts one gcc per missing library (a second prepare adds none); kernels waits for it and loads the
-    verified library; a prepare of a cached library starts nothing."""
-    if compiled.find_compiler() is None:
-        pytest.skip("no C compiler")
-    monkeypatch.setattr(compiled.SETTINGS, "said", set())
-    model = fitting_model(CASES["III"])
-    with compiled.settings(compile=True, cache_dir=str(tmp_path)):
-        compiled.prepare(model)
-        compiled.prepare(model)
-        assert [b.library.parent for b in compiled._BUILDS.values()] == [tmp_path]
-        kern = compiled.kernels(model)
-        assert kern.compiled and not compiled._BUILDS
-        compiled.prepare(fitting_model(CASES["III"]))
-        assert not compiled._BUILDS
-    assert capsys.readouterr().err.splitlines() == [compiled.COMPILING]
-    assert compiled.verified_bytes(Path(kern.library)) is not None and not list(tmp_path.glob(".build-*"))
-
-
-def test_a_build_never_waited_for_is_stopped_at_exit(tmp_path):
-    """A process that prepares a library and exits without asking for its kernels leaves neither the library nor
-    gcc's temporary folder behind."""
-    if compiled.find_compiler() is None:
-        pytest.skip("no C compiler")
-    code = ("from ggfit.estimation.fit import fitting_model; from ggfit.model import compiled; "
-            "from ggfit.model.cases import CASES; compiled.prepare(fitting_model(CASES['IV'])); "
-            "assert len(compiled._BUILDS) == 1")
-    env = {**os.environ, "GGFIT_CACHE_DIR": str(tmp_path)}
-    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120, check=False)
-    assert run.returncode == 0, run.stderr
-    assert list(tmp_path.iterdir()) == [], list(tmp_path.iterdir())

@@ -44,7 +44,6 @@ from ggfit.estimation.settle import settle_function
 from ggfit.estimation.shooting import INITIAL_STATES, MultipleShooting
 from ggfit.estimation.solution import Method
 from ggfit.io.residuals import ResidualTable
-from ggfit.model import compiled
 from ggfit.model.cases import Case
 from ggfit.model.dynamics import N_STATES, Model, build_model
 from ggfit.model.satellite import ASSUMED, Satellite
@@ -415,7 +414,6 @@ class Fitter:
         self.method = options.method
         if len(models) > 1 and not self.method.joint:
             raise GGFitError("a joint fit of several records is solved by multiple shooting only")
-        prepare_kernels(models, options)
         self.records = tuple(RecordProblem.build(m, r, options) for m, r in zip(models, readings))
         self.n_params = n_params
 
@@ -641,24 +639,8 @@ def extended_records(fitter, rows):
     rows (held at zero)."""
     selection = tuple(sorted(set(fitter.selection) | set(rows)))
     options = replace(fitter.options, unknowns=selection)
-    records = tuple(RecordProblem.build(_extended(r.model), r.readings, options) for r in fitter.records)
+    records = tuple(RecordProblem.build(extended_model(r.model), r.readings, options) for r in fitter.records)
     return selection, records[0].model.n_unknowns, records
-
-
-def _extended(model: Model) -> Model:
-    """consider.extended_model of a fitting model, built once (kept on the model)."""
-    return model.memo.get(("extended model",), lambda: extended_model(model))
-
-
-def prepare_kernels(models, options: FitOptions) -> None:
-    """Start compiling, in the background, the libraries a fit of these models will call that the cache lacks
-    (compiled.prepare): the models' own (unless the exact Hessian runs them on SX) and, with the consider analysis,
-    their extended models'. A cold first fit so compiles while it simulates and fits."""
-    for model in models:
-        if getattr(options.method, "hessian", "gauss-newton") == "gauss-newton":
-            compiled.prepare(model)
-        if options.consider:
-            compiled.prepare(_extended(model))
 
 
 def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False, undetermined=()) -> str:

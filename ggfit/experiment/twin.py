@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
-from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model, prepare_kernels
+from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
 from ggfit.experiment.fit_file import fit_json, satellite_name, satellite_record, sha256_text
 from ggfit.io import checks
@@ -339,7 +339,6 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     for case in cases if limits is not None else ():
         check_schedule_span(case, count, limits)
     models = [fitting_model(case, satellite, unknowns=options.unknowns) for case in cases]
-    prepare_kernels(models, options)  # a cold first fit compiles them while the truth is simulated
     records, trajectories = observe_truth(cases, instruments, seed, count, truth, physics, variance, trajectories)
     for record, case in zip(records, cases) if limits is not None else ():
         check_record_size(record, f"the simulated record of case {case.name}", case, limits)

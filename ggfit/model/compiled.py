@@ -7,10 +7,6 @@ model built by the system C compiler at `CFLAGS`, loaded with `casadi.external` 
 graphs; on the virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1, a build that
 fails) they are the SX functions, inlined into SX graphs, with one note on stderr.
 
-`prepare(model)` starts gcc on a library the cache lacks in the background and returns: the fit starts
-the libraries it will call (its own and its consider model's) before it simulates and fits, and
-`kernels` waits for a build under way. Several builds run at once, on the cores the machine has.
-
 The library is cached in `cache_dir()` under a SHA-256 of what its C is generated from (the
 model's serialized SX right-hand side and the code that derives the kernels), CasADi's version,
 the flags, the compiler and the platform, with its size and SHA-256 beside it. It is loaded only from a private copy of bytes that match both and hold every
@@ -19,7 +15,6 @@ segment their ELF header names: a damaged or truncated file is compiled again, n
 
 from __future__ import annotations
 
-import atexit
 import contextlib
 import hashlib
 import marshal
@@ -130,59 +125,6 @@ def symbolic_kernels(model: Model) -> Kernels:
     return Kernels(rhs, rhs_var, compiled=False)
 
 
-@dataclass
-class _Build:
-    """A gcc process building one library in a temporary folder of the cache (`_start`, `_finish`)."""
-
-    library: Path
-    compiler: str
-    work: tempfile.TemporaryDirectory
-    process: subprocess.Popen
-
-
-_BUILDS: dict = {}  # library path -> its _Build under way in this process (started by prepare)
-
-
-def _forget_builds() -> None:
-    """A forked child leaves its parent's builds to the parent."""
-    _BUILDS.clear()
-
-
-def _stop_builds() -> None:
-    """At exit: builds never waited for (their kernels never asked for) are stopped, their folders removed."""
-    for build in _BUILDS.values():
-        with contextlib.suppress(OSError):
-            build.process.kill()
-            build.process.wait()
-        build.work.cleanup()
-    _BUILDS.clear()
-
-
-os.register_at_fork(after_in_child=_forget_builds)
-atexit.register(_stop_builds)
-
-
-def _library_path(model: Model, folder: Path, compiler: str) -> tuple[str, Path]:
-    """(cache key, library path) of a model's kernels (the key kept on the model: serializing its SX takes time)."""
-    key = model.memo.get(("cache_key", compiler), lambda: cache_key(model, compiler))
-    return key, Path(folder) / f"ggfit-{key[:32]}.so"
-
-
-def prepare(model: Model) -> None:
-    """Start compiling the model's library in the background if compiling is on and the cache lacks it; `kernels`
-    waits for it. A library in the cache is verified when it is loaded, not here."""
-    compiler = find_compiler() if compile_requested() else None
-    if compiler is None:
-        return
-    _, library = _library_path(model, cache_dir(), compiler)
-    if str(library) in _BUILDS or _sidecar(library).exists():
-        return
-    try:
-        _BUILDS[str(library)] = _start(library, generate_source(symbolic_kernels(model)), compiler)
-    except OSError:
-        return  # kernels() compiles it in the foreground and says why if it fails again
-
-
 def kernels(model: Model, allow_compile: bool = True) -> Kernels:
     """The model's kernels, compiled when requested and possible (kept on the model, per setting)."""
     want = allow_compile and compile_requested()
@@ -195,8 +137,8 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
     compiler = find_compiler() if want else None
     if compiler is not None:
         try:
-            key, _ = _library_path(model, folder, compiler)
-            library, _ = kernel_library(key, lambda: generate_source(symbolic_kernels(model)), folder, compiler)
+            library, _ = kernel_library(cache_key(model, compiler), lambda: generate_source(symbolic_kernels(model)),
+                                        folder, compiler)
             return _load(library)
         except (OSError, RuntimeError, subprocess.SubprocessError, GGFitError) as exc:
             reason = f"compiling the model failed ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
@@ -296,42 +238,23 @@ def kernel_library(key: str, source_of, folder: Path, compiler: str) -> tuple[Pa
     """(path of the verified library under key, whether it was compiled now, from the C that source_of() returns).
 
     A library whose sidecar was written but whose bytes do not pass (`verified_bytes`) is damaged: one note, and
-    it is compiled again. A build `prepare` started is waited for. gcc runs in a temporary folder of the cache; the
-    library, then its sidecar, are renamed into place, so a concurrent process sees either none or the whole of each.
+    it is compiled again. gcc runs in a temporary folder of the cache; the library, then its sidecar, are renamed
+    into place, so a concurrent process sees either none or the whole of each.
     """
     library = Path(folder) / f"ggfit-{key[:32]}.so"
-    started = _BUILDS.pop(str(library), None)
-    if started is None and verified_bytes(library) is not None:
+    if verified_bytes(library) is not None:
         return library, False
-    if started is None and _sidecar(library).exists():
+    if _sidecar(library).exists():
         SETTINGS.say_once("damaged", f"ggfit: the compiled model {library} is damaged: compiling it again")
-    _finish(started or _start(library, source_of(), compiler))
-    return library, True
-
-
-def _start(library: Path, source: str, compiler: str) -> _Build:
-    """gcc started on the source in a temporary folder beside the library (the one "compiling" note)."""
     library.parent.mkdir(parents=True, exist_ok=True)
     SETTINGS.say_once("compiling", COMPILING)
-    work = tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-")
-    try:
-        (Path(work.name) / _SOURCE_NAME).write_text(source)
-        process = subprocess.Popen([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work.name,
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    except BaseException:
-        work.cleanup()
-        raise
-    return _Build(library, compiler, work, process)
-
-
-def _finish(build: _Build) -> None:
-    """Wait for a build; its library, then its sidecar, renamed into place; its folder removed."""
-    try:
-        _, errors = build.process.communicate()
-        if build.process.returncode != 0:
-            raise GGFitError(f"{build.compiler} exited with {build.process.returncode}: {errors.strip()[:200]}")
-        data = (Path(build.work.name) / "kernels.so").read_bytes()
-    finally:
-        build.work.cleanup()
-    write_file(build.library, lambda path: path.write_bytes(data))
-    write_text(_sidecar(build.library), f"{hashlib.sha256(data).hexdigest()} {len(data)}\n")
+    with tempfile.TemporaryDirectory(dir=library.parent, prefix=".build-") as work:
+        (Path(work) / _SOURCE_NAME).write_text(source_of())
+        run = subprocess.run([compiler, *CFLAGS, _SOURCE_NAME, "-o", "kernels.so", "-lm"], cwd=work, check=False,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        if run.returncode != 0:
+            raise GGFitError(f"{compiler} exited with {run.returncode}: {run.stderr.strip()[:200]}")
+        data = (Path(work) / "kernels.so").read_bytes()
+    write_file(library, lambda path: path.write_bytes(data))
+    write_text(_sidecar(library), f"{hashlib.sha256(data).hexdigest()} {len(data)}\n")
+    return library, True
