@@ -275,7 +275,7 @@ def true_values(name: str, selection, fitting: Satellite = ASSUMED) -> np.ndarra
     if name == "assumed":
         return np.zeros(len(selection))
     satellite, drawn = _hidden(name, fitting)
-    nine = true_unknowns(satellite) - true_unknowns(fitting)  # the unknowns are added to the fitting satellite's own
+    nine = true_unknowns(satellite, fitting)  # alpha: the tilt of its principal axes from the fitting satellite's
     return np.array([nine[i] if i < len(nine) else drawn.get(NAMES[i], math.nan) for i in selection])
 
 

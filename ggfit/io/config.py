@@ -105,6 +105,9 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "reflectivity": _Number("", "specular fraction 0..1, the rest absorbed"),
         "bending_radius_m": _Number("m", "minimum radius of curvature due to solar heating"),
         "angle_deg": _Number("deg", "beta, acute angle from the vertical b3, 0..90"),
+        "line_density_kg_per_m": _Number("kg/m", "the tube's own mass per length; the hub's share of the inertia is "
+                                         "what remains after the booms"),
+        "tilt_deg": _Number("deg", "out of the b1-b3 plane, toward +b2, -90..90"),
     },
     Damper: {
         "inertia_kg_m2": _Number("kg m^2", "rod inertia about the hinge axis"),
@@ -116,9 +119,10 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "azimuth_deg": _Number("deg", "eta, rod direction from v1 toward v2, -90..90"),
     },
     Tolerances: {
-        "moments_fraction": _Vector(2, "", "1-sigma of I11 and I33 as fractions of each; I22 follows (planar booms)"),
+        "moments_fraction": _Vector(2, "", "1-sigma of I11 and I33 beyond what the booms' rows carry, as fractions "
+                                    "of each; I22 follows (planar)"),
         "hub_moment_kg_m2": _Number("kg m^2", "1-sigma of the hub's own share of I22 beyond I11 + I33"),
-        "products_kg_m2": _Number("kg m^2", "1-sigma of each product integral I12, I13, I23"),
+        "products_kg_m2": _Number("kg m^2", "1-sigma of each of the hub's own product integrals I12, I13, I23"),
         "boom_length_m": _Number("m", "1-sigma of each main boom's length"),
         "boom_angle_deg": _Number("deg", "1-sigma of each main boom's angle beta"),
         "reflectivity": _Number("", "1-sigma of each main boom's reflectivity"),
@@ -131,6 +135,8 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "horizon_bias_deg": _Number("deg", "1-sigma of a bias of the horizon scanner's roll and pitch"),
         "damper_reading_bias_deg": _Number("deg", "1-sigma of a bias of the damper angle indicator"),
         "magnetometer_bias_nt": _Number("nT", "1-sigma of a bias of each magnetometer axis"),
+        "boom_tilt_deg": _Number("deg", "1-sigma of each main boom's tilt out of the b1-b3 plane"),
+        "boom_tip_mass_fraction": _Number("", "1-sigma of each main boom's tip mass, as a fraction of it"),
     },
     Satellite: {
         "mass_kg": _Number("kg", "total mass"),
@@ -152,6 +158,8 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "eccentricity": _Number("", "eccentricity, 0 for the circular orbit"),
         "perigee_deg": _Number("deg", "argument of perigee at t = 0"),
         "j2": _Flag("the J2 secular drift of node, perigee and mean anomaly"),
+        "node_rate_deg_per_day": _Number("deg/day", "rate of a circular orbit's node; 0 holds the plane fixed as "
+                                         "the paper does"),
     },
     Sun: {
         "ecliptic_longitude_deg": _Number("deg", "lambda, the sun's ecliptic longitude (fixed)"),
@@ -165,15 +173,18 @@ _SCHEMA: dict[type, dict[str, object]] = {
         "pole_latitude_deg": _Number("deg", "north geomagnetic pole latitude"),
         "pole_longitude_deg": _Number("deg", "north geomagnetic pole longitude, east positive"),
         "greenwich_angle_deg": _Number("deg", "sidereal angle of Greenwich at t = 0"),
+        "coefficients": _Derived("the full IGRF of a dated case's epoch (epoch_utc), in place of the dipole"),
     },
     Case: {
         "name": _Text("label used in outputs"),
         "orbit": _Table(Orbit, "circular orbit"),
         "sun": _Table(Sun, "the sun, fixed during the data span; a dated record takes the sun of its dates"),
         "field": _Table(Field, "centred tilted dipole, DGRF 1970 (optional table); a dated record takes the IGRF "
-                        "dipole and Greenwich angle of its epoch unless the dipole here is changed"),
+                        "of its epoch (its full field to degree 13 at the actual position) and its Greenwich angle "
+                        "unless the dipole here is changed"),
         "trajectory": _Derived("[orbit] tle = [line 1, line 2] or ephemeris = FILE instead of the elements"),
         "epoch_utc": _Text("t = 0 as ISO 8601 UTC; the sun and the Greenwich angle follow it"),
+        "table_span_s": _Derived("the span a propagation asks of the environment along a non-circular orbit"),
     },
 }
 

@@ -31,6 +31,7 @@ class Orbit:
     eccentricity: float = 0.0
     perigee_deg: float = 0.0  # argument of perigee omega at t = 0
     j2: bool = False  # the J2 secular drift of node, perigee and mean anomaly
+    node_rate_deg_per_day: float = 0.0  # dOmega/dt of a circular orbit whose plane turns; 0 holds it as the paper does
 
     def __post_init__(self):
         if not (math.isfinite(self.altitude_m) and self.altitude_m > 0.0):
@@ -41,11 +42,20 @@ class Orbit:
             raise GGFitError(f"eccentricity must lie in 0..1, got {self.eccentricity!r}")
         if self.radius_m * (1.0 - self.eccentricity) <= c.R_EARTH_M:
             raise GGFitError(f"eccentricity {self.eccentricity} puts the perigee below the Earth's surface")
+        if not math.isfinite(self.node_rate_deg_per_day):
+            raise GGFitError(f"node_rate_deg_per_day must be a number, got {self.node_rate_deg_per_day!r}")
+        if self.node_rate_deg_per_day != 0.0 and not self.circular:
+            raise GGFitError("node_rate_deg_per_day turns a circular orbit's plane; an eccentric or j2 orbit carries "
+                             "its own drift")
 
     @property
     def circular(self) -> bool:
         """The paper's orbit: no eccentricity, no drift (the model's symbolic, exact path)."""
         return self.eccentricity == 0.0 and not self.j2
+
+    def node_deg_at(self, t_s=0.0):
+        """Omega at time t_s (s from t = 0), linear in time."""
+        return self.node_deg + self.node_rate_deg_per_day * np.asarray(t_s, dtype=float) / 86400.0
 
     @property
     def radius_m(self) -> float:
@@ -76,12 +86,15 @@ class Sun:
 
 @dataclass(frozen=True)
 class Field:
-    """Centred tilted dipole fixed in the rotating Earth (DGRF 1970)."""
+    """Centred tilted dipole fixed in the rotating Earth (DGRF 1970), or the full field of its coefficients."""
 
     equatorial_field_t: float = c.DIPOLE_EQUATORIAL_FIELD_T
     pole_latitude_deg: float = c.DIPOLE_POLE_LATITUDE_DEG
     pole_longitude_deg: float = c.DIPOLE_POLE_LONGITUDE_DEG
     greenwich_angle_deg: float = 0.0  # sidereal angle of Greenwich at t = 0
+    # beyond the paper: the full field of these Gauss coefficients ((n, m, g_nT, h_nT), ...; IGRF reference radius)
+    # in place of the dipole, tabulated along the orbit (along_orbit.py): a dated case's IGRF (io/dates.py)
+    coefficients: tuple = ()
 
     def __post_init__(self):
         if not self.equatorial_field_t >= 0.0:
@@ -100,6 +113,9 @@ class Case:
     field: Field = Field()
     trajectory: object = None  # a TLE or an ephemeris (model.orbit) flown instead of `orbit`, its mean elements
     epoch_utc: str | None = None  # t = 0 (ISO 8601 UTC) when dated: the sun and the Greenwich angle follow it
+    # (t0, t1) s: the span a non-circular orbit's environment is tabulated over (along_orbit.py; None: its default),
+    # widened by a propagation beyond it (along_orbit.covering)
+    table_span_s: tuple | None = None
 
     @property
     def circular(self) -> bool:
@@ -117,8 +133,9 @@ def sun_direction_i(sun: Sun, t_s: float = 0.0) -> np.ndarray:
     return np.array([math.cos(lam), math.sin(lam) * math.cos(eps), math.sin(lam) * math.sin(eps)])
 
 
-def orbit_normal_i(orbit: Orbit) -> np.ndarray:
-    node, inc = math.radians(orbit.node_deg), math.radians(orbit.inclination_deg)
+def orbit_normal_i(orbit: Orbit, t_s: float = 0.0) -> np.ndarray:
+    """The orbit normal in i at time t_s (its node turning at node_rate_deg_per_day)."""
+    node, inc = math.radians(float(orbit.node_deg_at(t_s))), math.radians(orbit.inclination_deg)
     return np.array([math.sin(inc) * math.sin(node), -math.sin(inc) * math.cos(node), math.cos(inc)])
 
 
