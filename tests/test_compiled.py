@@ -192,6 +192,14 @@ def test_without_compiling_the_model_runs_on_the_virtual_machine_and_says_so_onc
     assert folder.is_file() if reason == "unwritable-cache" else not folder.exists()
 
 
+def test_the_exact_hessian_names_its_own_reason_for_the_virtual_machine(monkeypatch, capsys):
+    monkeypatch.setattr(compiled.SETTINGS, "said", set())
+    monkeypatch.delenv(compiled.ENV_NO_COMPILE, raising=False)
+    assert not compiled.kernels(fitting_model(CASES["II"]), allow_compile=False).compiled
+    err = capsys.readouterr().err
+    assert "exact Hessian" in err and "--no-compile" not in err, err
+
+
 def test_a_library_is_loaded_from_a_private_copy_and_compiled_once(monkeypatch, capsys, tmp_path):
     if compiled.find_compiler() is None:
         pytest.skip("no C compiler")

@@ -148,8 +148,12 @@ def _build(model: Model, want: bool, folder: Path) -> Kernels:
             return _load(library)
         except (OSError, RuntimeError, subprocess.SubprocessError, GGFitError) as exc:
             reason = f"compiling the model failed ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
+    elif want:
+        reason = "no C compiler (gcc or cc) found"
+    elif compile_requested():
+        reason = "the exact Hessian differentiates the model twice, which the compiled kernels do not carry"
     else:
-        reason = "no C compiler (gcc or cc) found" if want else "--no-compile / GGFIT_NO_COMPILE"
+        reason = "--no-compile / GGFIT_NO_COMPILE"
     SETTINGS.say_once("vm", f"ggfit: {reason}: the model runs on CasADi's SX virtual machine (slower)")
     return symbolic_kernels(model)
 
