@@ -75,8 +75,10 @@ def main() -> None:
     parser.add_argument("--old", type=Path, default=Path("/tmp/old-tree"), help="the older tree (a git worktree)")
     parser.add_argument("--commit", default="033c2f5", help="the older tree's commit, if --old must be made")
     args = parser.parse_args()
+    if args.repeats < 1 or args.cold_repeats < 0:
+        parser.error("--repeats must be at least 1 and --cold-repeats at least 0")
     trees = {"old": old_tree(args.old, args.commit), "new": HERE}
-    kinds = ("warm", "warm, no bytecode", "cold")
+    kinds = ("warm", "warm, no bytecode") + (("cold",) if args.cold_repeats else ())
     cpu = {(t, k): [] for t in trees for k in kinds}
     wall = {(t, k): [] for t in trees for k in kinds}
     with tempfile.TemporaryDirectory(prefix="ggfit-bench-") as scratch:
