@@ -323,6 +323,9 @@ def test_the_report_names_the_fitting_satellite_and_the_truth(own, tmp_path, cap
     assert main(["fit", "--observations", str(record)]) == 0
     report = capsys.readouterr().out
     assert "    satellite         = assumed\n" in report and "truth satellite" not in report
+    observability = ggfit.observability_report(CASE, count=30, satellite=str(path))
+    assert observability.satellite == str(path) and f"satellite {path}:" in observability.text().splitlines()[0]
+    assert ggfit.observability_report(CASE, count=30).to_json()["satellite"] == "assumed"
 
 
 def test_the_api_predicts_a_twin_against_its_own_truth(own, fitted, capsys):

@@ -12,12 +12,13 @@ standard deviations sqrt(diag((H'H)^-1)) are reported in deg, m, Wb m.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ggfit.estimation.fit import RANK_TOLERANCE, FitOptions, Fitter
 from ggfit.estimation.measurements import Readings
+from ggfit.experiment.fit_file import satellite_name
 from ggfit.experiment.twin import fit_observations
 from ggfit.io import checks
 from ggfit.io.checks import labelled
@@ -88,7 +89,7 @@ class ObservabilityReport:
     cr_std: np.ndarray  # display units (deg, m, Wb m); inf where unobservable
     by_instrument: tuple = ()
     by_orbit: tuple = ()
-    extra: dict = field(default_factory=dict)
+    satellite: str = "assumed"  # the fitting satellite as named: a Table 1 preset, a file, or "given"
 
     @property
     def full_rank(self) -> bool:
@@ -110,6 +111,7 @@ class ObservabilityReport:
 
         return {
             "case": self.case_name,
+            "satellite": self.satellite,
             "gamma_deg": self.gamma_deg,
             "instruments": list(self.instruments),
             "initial_state": self.initial_state,
@@ -132,8 +134,8 @@ class ObservabilityReport:
 
     def text(self) -> str:
         lines = [
-            (f"case {self.case_name}: sunline {self.gamma_deg:.1f} deg from the orbit normal; instruments "
-             f"{','.join(self.instruments)}; initial state {self.initial_state}"),
+            (f"case {self.case_name}, satellite {self.satellite}: sunline {self.gamma_deg:.1f} deg from the orbit "
+             f"normal; instruments {','.join(self.instruments)}; initial state {self.initial_state}"),
             (f"{self.h.shape[0]} scalar readings, {len(self.names)} unknowns: rank {self.rank} (tolerance "
              f"{RANK_TOLERANCE:g} relative, nominal scales), condition {self.condition:.4g}"),
             "singular values (nominal scales): " + " ".join(f"{s:.3g}" for s in self.singular_values),
@@ -239,9 +241,10 @@ def observability_report(
     record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
     options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)
     fitter = fit_observations([case], [record], instruments, options, satellite=fitting)
-    if at is None:
-        return report_from_fitter(fitter, case, instruments)
-    return report_from_fitter(fitter, case, instruments, at.params, at.x_nodes)
+    report = (report_from_fitter(fitter, case, instruments) if at is None
+              else report_from_fitter(fitter, case, instruments, at.params, at.x_nodes))
+    named = "assumed" if satellite is None else satellite if isinstance(satellite, str) else satellite_name(fitting)
+    return replace(report, satellite=named)
 
 
 @dataclass(frozen=True)
