@@ -76,15 +76,16 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
         count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits(),
-        starts: int = 0, satellite="assumed") -> TwinFit:
+        starts: int = 0, satellite="assumed", truth="actual", variance: str = "b4") -> TwinFit:
     """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
     with seed and count), as `ggfit fit` does. case: the record's geometry (default the case its header
     names); instruments: the readings to fit (default the record's own, its header; sun when simulated);
     edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py);
     limits: the sizes a record may have (record_checks.py), of a simulated record too; starts: seeded starts over
     the plausible values (multistart.py; 0: only when the fit is weak); satellite: the fitting satellite, to which the
-    unknowns are added (a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it). A record and
-    the values are checked as the command checks them (io.checks)."""
+    unknowns are added (a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it); truth and
+    variance: a simulated case's truth satellite (as --truth-satellite) and its readings' variance column ("b4" the
+    paper's eq. B4, "exact"; as --variance). A record and the values are checked as the command checks them (io.checks)."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     if not isinstance(limits, RecordLimits):
@@ -99,8 +100,8 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     else:
         geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
         chosen = ("sun",) if instruments is None else _instruments(instruments)
-        return twin_fit([geometry], chosen, options, count, seed, edit_sigma=edit_sigma, limits=limits,
-                        satellite=satellite)
+        return twin_fit([geometry], chosen, options, count, seed, variance, edit_sigma=edit_sigma, limits=limits,
+                        satellite=satellite, truth=truth)
     name = case or record.metadata.get("case")
     if name is None:
         raise GGFitError("the record's header names no case: give case=")

@@ -30,3 +30,21 @@ def test_fit_and_predict_take_a_toml_truth(tmp_path, capsys):
                  "--truth-satellite", str(truth), "--json", "-"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert max(summary["rms_deg"].values()) < 0.5, summary
+
+
+def test_the_api_takes_the_truth_and_the_variance_the_command_takes(tmp_path, capsys):
+    """ggfit.fit(truth=, variance=) is `ggfit fit --truth-satellite --variance`: the same parameters to 1e-12."""
+    import ggfit
+
+    truth = _perturbed_satellite(tmp_path, capsys)
+    fit_json = tmp_path / "fit.json"
+    assert main(["fit", "--case", "III", "--seed", "5", "--count", "40", "--truth-satellite", str(truth),
+                 "--variance", "exact", "--no-consider", "--json", str(fit_json)]) == 0
+    cli = json.loads(fit_json.read_text())["parameters"]
+    api = ggfit.fit("III", seed=5, count=40, truth=str(truth), variance="exact", consider=False)
+    assert api.truth_label == str(truth)
+    got = [v for values in api.to_json({})["parameters"].values() for v in values]
+    want = [v for values in cli.values() for v in values]
+    assert len(got) == len(want) == 9
+    assert all(abs(g - w) <= 1e-12 * max(abs(w), 1e-300) for g, w in zip(got, want)), (got, want)
+    assert ggfit.fit("III", seed=5, count=40, truth=str(truth), consider=False).result.params[7] != api.result.params[7]
