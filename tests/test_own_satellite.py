@@ -222,7 +222,9 @@ def test_observability_of_ones_own_satellite_is_the_same_at_every_door(own, caps
     assert main(["observability", "--satellite", str(path), "--count", "40", "--json", "-"]) == 0
     cli = json.loads(capsys.readouterr().out)
     _same(cli, ggfit.observability_report(CASE, count=40, satellite=str(path)).to_json())
-    _same(cli, ggfit.observability_report(CASE, count=40, satellite=satellite).to_json())
+    given = ggfit.observability_report(CASE, count=40, satellite=satellite).to_json()
+    assert given["satellite"] == "given" and cli["satellite"] == str(path)
+    _same(cli, {**given, "satellite": str(path)})
     assumed = ggfit.observability_report(CASE, count=40).to_json()
     assert assumed["singular_values"] != cli["singular_values"]
 
