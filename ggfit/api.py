@@ -22,7 +22,7 @@ from ggfit.io.record_checks import RecordLimits
 from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.instruments import PAPER_INSTRUMENTS
-from ggfit.model.satellite import ACTUAL, Satellite
+from ggfit.model.satellite import ACTUAL
 from ggfit.support.errors import GGFitError
 
 
@@ -67,7 +67,7 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
     orbit), 'dipole' (the case's dipole alone) or 'igrf' (the full IGRF at every step), as --truth-field."""
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
-    satellite = config.resolve_satellite(satellite) if isinstance(satellite, str) else satellite
+    satellite = labelled("satellite", checks.satellite, satellite)
     geometry = case if isinstance(case, Case) else config.resolve_case(case)
     geometry, when, physics, _ = observation_case(geometry, when, truth_field)
     return observed_record(satellite, geometry, _instruments(instruments), seed, count, physics=physics, epoch=when)[0]
@@ -76,23 +76,22 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
         count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits(),
-        starts: int = 0, satellite="assumed") -> TwinFit:
+        starts: int = 0, satellite="assumed", truth="actual", variance: str = "b4") -> TwinFit:
     """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
     with seed and count), as `ggfit fit` does. case: the record's geometry (default the case its header
     names); instruments: the readings to fit (default the record's own, its header; sun when simulated);
     edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py);
     limits: the sizes a record may have (record_checks.py), of a simulated record too; starts: seeded starts over
     the plausible values (multistart.py; 0: only when the fit is weak); satellite: the fitting satellite, to which the
-    unknowns are added (a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it). A record and
-    the values are checked as the command checks them (io.checks)."""
+    unknowns are added (a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it); truth and
+    variance: a simulated case's truth satellite (as --truth-satellite) and its readings' variance column ("b4" the
+    paper's eq. B4, "exact"; as --variance). A record and the values are checked as the command checks them (io.checks)."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     if not isinstance(limits, RecordLimits):
         raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
     options = _options(unknowns, method, initial_state, consider, starts)
-    fitting = config.resolve_satellite(satellite) if isinstance(satellite, (str, Path)) else satellite
-    if not isinstance(fitting, Satellite):
-        raise GGFitError(f"satellite: expected a Satellite, a preset's name or a TOML file, got {checks.shown(satellite)}")
+    labelled("satellite", checks.satellite, satellite)  # refused before a record is read; named as given
     if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
         (record,), sources = read_records([record_or_case], limits)
         names = [str(record_or_case)]
@@ -101,32 +100,34 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     else:
         geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
         chosen = ("sun",) if instruments is None else _instruments(instruments)
-        return twin_fit([geometry], chosen, options, count, seed, edit_sigma=edit_sigma, limits=limits,
-                        satellite=fitting)
+        return twin_fit([geometry], chosen, options, count, seed, variance, edit_sigma=edit_sigma, limits=limits,
+                        satellite=satellite, truth=truth)
     name = case or record.metadata.get("case")
     if name is None:
         raise GGFitError("the record's header names no case: give case=")
     geometry = name if isinstance(name, Case) else config.resolve_case(name)
     chosen = None if instruments is None else _instruments(instruments)
     return record_fit([record], [geometry], chosen, options, edit_sigma, sources=sources, names=names, limits=limits,
-                      satellite=fitting)
+                      satellite=satellite)
 
 
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
     record's epoch; a case given is moved to that epoch too); bands: True (consider when the fit has it,
-    else noise), "consider", "noise" or False. Compared with the truth (Table 1 actual, or the fit JSON's truth
+    else noise), "consider", "noise" or False. Compared with the truth (the twin's, or the fit JSON's truth
     satellite) only when ggfit simulated the fit's record; a fit of a record of one's own has none."""
     hours = labelled("hours", checks.hours, hours)
     points_per_orbit = labelled("points_per_orbit", checks.points_per_orbit, points_per_orbit)
-    if isinstance(fitted, TwinFit):
-        satellite, truth = FittedSatellite.from_result(fitted.result), "actual" if fitted.truths is not None else None
+    if isinstance(fitted, TwinFit):  # the twin's own truth, as its fit JSON names it for `ggfit predict`
+        satellite, simulated = FittedSatellite.from_result(fitted.result), fitted.truths is not None
+        truth = (fitted.truth_label or "actual") if simulated else None
+        truth_satellite = (fitted.truth_satellite or ACTUAL) if simulated else None
     else:
         satellite, truth = load_fit(fitted), fit_truth(fitted)
+        truth_satellite = None if truth is None else config.resolve_satellite(truth)
     geometry, _ = prediction_case(fitted, case)
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
-    truth_satellite = None if truth is None else config.resolve_satellite(truth)
     return Predicted(propagate_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
                                     truth_label=truth))
 

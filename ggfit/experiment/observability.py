@@ -12,13 +12,16 @@ standard deviations sqrt(diag((H'H)^-1)) are reported in deg, m, Wb m.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ggfit.estimation.fit import RANK_TOLERANCE, FitOptions, Fitter
 from ggfit.estimation.measurements import Readings
+from ggfit.experiment.fit_file import satellite_name
 from ggfit.experiment.twin import fit_observations
+from ggfit.io import checks
+from ggfit.io.checks import labelled
 from ggfit.model.cases import Case
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import NAMES, PAPER, UNKNOWNS
@@ -86,7 +89,7 @@ class ObservabilityReport:
     cr_std: np.ndarray  # display units (deg, m, Wb m); inf where unobservable
     by_instrument: tuple = ()
     by_orbit: tuple = ()
-    extra: dict = field(default_factory=dict)
+    satellite: str = "assumed"  # the fitting satellite as named: a Table 1 preset, a file, or "given"
 
     @property
     def full_rank(self) -> bool:
@@ -108,6 +111,7 @@ class ObservabilityReport:
 
         return {
             "case": self.case_name,
+            "satellite": self.satellite,
             "gamma_deg": self.gamma_deg,
             "instruments": list(self.instruments),
             "initial_state": self.initial_state,
@@ -130,8 +134,8 @@ class ObservabilityReport:
 
     def text(self) -> str:
         lines = [
-            (f"case {self.case_name}: sunline {self.gamma_deg:.1f} deg from the orbit normal; instruments "
-             f"{','.join(self.instruments)}; initial state {self.initial_state}"),
+            (f"case {self.case_name}, satellite {self.satellite}: sunline {self.gamma_deg:.1f} deg from the orbit "
+             f"normal; instruments {','.join(self.instruments)}; initial state {self.initial_state}"),
             (f"{self.h.shape[0]} scalar readings, {len(self.names)} unknowns: rank {self.rank} (tolerance "
              f"{RANK_TOLERANCE:g} relative, nominal scales), condition {self.condition:.4g}"),
             "singular values (nominal scales): " + " ".join(f"{s:.3g}" for s in self.singular_values),
@@ -223,20 +227,24 @@ def observability_report(
     count: int = 100,
     seed: int = 1,
     at=None,
+    satellite=None,
 ) -> ObservabilityReport:
     """Observability of `unknowns` from the readings of `instruments` on a simulated record of `case`.
 
-    The record (Table 1 actual, seed) fixes the schedule and which readings exist (shadow, fields of
-    view); H is taken at the reference trajectory of p = 0 of the fitting model, or at `at`, a
-    FitResult on the same record, whose (params, x_nodes) are used instead.
+    The record (Table 1 actual, seed, as `ggfit fit` simulates it) fixes the schedule and which readings
+    exist (shadow, fields of view); H is taken at the reference trajectory of p = 0 of the fitting model
+    on `satellite` (a Satellite, a Table 1 preset's name or a TOML file; default Table 1 assumed), or at
+    `at`, a FitResult on the same record, whose (params, x_nodes) are used instead.
     """
     instruments = tuple(instruments)
+    fitting = None if satellite is None else labelled("satellite", checks.satellite, satellite)
     record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
     options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)
-    fitter = fit_observations([case], [record], instruments, options)
-    if at is None:
-        return report_from_fitter(fitter, case, instruments)
-    return report_from_fitter(fitter, case, instruments, at.params, at.x_nodes)
+    fitter = fit_observations([case], [record], instruments, options, satellite=fitting)
+    report = (report_from_fitter(fitter, case, instruments) if at is None
+              else report_from_fitter(fitter, case, instruments, at.params, at.x_nodes))
+    named = "assumed" if satellite is None else satellite if isinstance(satellite, str) else satellite_name(fitting)
+    return replace(report, satellite=named)
 
 
 @dataclass(frozen=True)
@@ -295,15 +303,18 @@ def gamma_sweep(
     count: int = 100,
     seed: int = 1,
     initial_state: str = "steady",
+    satellite=None,
 ) -> GammaSweep:
-    """Condition number and CR std of each unknown against gamma (sunline to orbit normal)."""
+    """Condition number and CR std of each unknown against gamma (sunline to orbit normal), the fitting model on
+    satellite (as `observability_report`)."""
     from ggfit.model.cases import CASES
 
     base = CASES["I"] if base is None else base
     gammas = np.asarray(gammas_deg, dtype=float)
     conds, ranks, crs, names = [], [], [], None
     for g in gammas:
-        rep = observability_report(sweep_case(base, g), instruments, unknowns, initial_state, count, seed)
+        rep = observability_report(sweep_case(base, g), instruments, unknowns, initial_state, count, seed,
+                                   satellite=satellite)
         conds.append(rep.condition)
         ranks.append(rep.rank)
         crs.append(rep.cr_std)
