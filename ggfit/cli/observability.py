@@ -44,11 +44,11 @@ def _run_observability(args) -> int:
     case = config.resolve_case(args.case)
     instruments = parse_instruments(args.instruments)
     unknowns = parse_unknowns(args.unknowns)
-    satellite = config.resolve_satellite(args.satellite)
+    config.resolve_satellite(args.satellite)  # refused before any work; passed on by name, which the report keeps
     check_outputs(input_paths(args), json=args.json)
     gammas = parse_gammas(args.gamma) if args.gamma is not None else None
     result = pipeline.observability(case, instruments, unknowns, args.initial_state, args.count, args.seed, gammas,
-                                   satellite)
+                                   args.satellite)
     if args.json != "-":
         print(result.text())
     write_json(args.json, result.to_json())
