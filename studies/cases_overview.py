@@ -49,18 +49,12 @@ REDUCED_HOURS = 3.0
 POINTS_PER_ORBIT = 30  # prediction sampling, as fig7_prediction
 ANGLES = ("roll", "pitch", "yaw")
 # The paper's word on each case (TN D-5592, sections "Results", "Effect of poor observability", "Prediction").
-PAPER_FIT = {
-    "I": "fig. 3: within 0.1 deg except a few yaw points",
-    "II": "poorly conditioned 30 deg from the normal; first estimates alpha_3 -5.45 deg, d_1 3.94 ('wildly')",
-    "III": "no fit shown; fig. 9(a) predicts this geometry from a joint I+II fit",
-    "IV": "no fit shown; fig. 9(b) (caption: Omega 90, lambda 120) predicts a gamma ~ 60 geometry",
-}
-PAPER_PREDICTION = {
-    ("I", "II"): "fig. 7: pointing within nearly 0.1 deg, yaw poor",
-    ("II", "III"): "-",
-    ("III", "IV"): "-",
-    ("IV", "I"): "-",
-}
+PAPER_FIT = {"I": "fig. 3: within 0.1 deg except a few yaw points",
+             "II": "poorly conditioned 30 deg from the normal; first estimates alpha_3 -5.45 deg, d_1 3.94 ('wildly')",
+             "III": "no fit shown; fig. 9(a) predicts this geometry from a joint I+II fit",
+             "IV": "no fit shown; fig. 9(b) (caption: Omega 90, lambda 120) predicts a gamma ~ 60 geometry"}
+PAPER_PREDICTION = {("I", "II"): "fig. 7: pointing within nearly 0.1 deg, yaw poor", ("II", "III"): "-",
+                    ("III", "IV"): "-", ("IV", "I"): "-"}
 # Columns of the paper's table of first estimates (one iteration from zero, simulated sun data, 9 unknowns).
 PAPER_FIRST_COLUMN = {"I": 3, "II": 0}
 TRUE_DIPOLE_WB_M = np.asarray(ACTUAL.dipole_wb_m, dtype=float)  # Table 1 actual
@@ -103,10 +97,8 @@ def run_case(case: Case, count: int) -> CaseRun:
         return CaseRun(case, count, sun, in_shadow, reading_sd, obs, None, str(exc), None, None)
     result, (truth_x,) = compare(result, truth_states([case]))
     err = record_error_deg(result.only, truth_x)
-    return CaseRun(
-        case, count, sun, in_shadow, reading_sd, obs, result, "", err,
-        result.t_s[result.data_start :] / case.orbit.period_s,
-    )
+    return CaseRun(case, count, sun, in_shadow, reading_sd, obs, result, "", err,
+                   result.t_s[result.data_start :] / case.orbit.period_s)
 
 
 def prediction_span(case: Case, hours: float) -> np.ndarray:
@@ -122,13 +114,9 @@ def chain(runs: dict, hours: float) -> list[tuple[str, str, Prediction]]:
         if run.result is None or not run.result.converged:
             continue
         case = CASES[target]
-        out.append(
-            (
-                name,
-                target,
-                propagate_fitted(FittedSatellite.from_result(run.result), case, prediction_span(case, hours), bands=False),
-            )
-        )
+        out.append((
+            name, target,
+            propagate_fitted(FittedSatellite.from_result(run.result), case, prediction_span(case, hours), bands=False)))
     return out
 
 
@@ -153,23 +141,13 @@ def _summary_table(runs: dict) -> str:
         r = runs[name]
         c, o, res = r.case, r.observability, r.result
         e = res.attitude_error_deg if res is not None else None
-        rows.append(
-            [
-                name, f"{c.orbit.node_deg:g}", f"{c.sun.ecliptic_longitude_deg:g}", f"{c.sun_orbit_angle_deg():.1f}",
-                f"{r.sun_readings}/{r.scheduled}",
-                str(r.in_shadow),
-                str(r.not_in_view),
-                f"{r.reading_sd_deg:.3f}",
-                f"{o.rank}/{len(o.names)}",
-                fmt(o.condition),
-                res.status if res is not None else "refused",
-                str(res.iterations) if res is not None else "-",
-                f"{res.reduced_chi2:.3f}" if res is not None else "-",
-                *((f"{e['rms'][n]:.3f}" if e else "-") for n in ANGLES),
-                *((f"{e['max'][n]:.3f}" if e else "-") for n in ANGLES),
-                PAPER_FIT[name],
-            ]
-        )
+        rows.append([name, f"{c.orbit.node_deg:g}", f"{c.sun.ecliptic_longitude_deg:g}",
+                     f"{c.sun_orbit_angle_deg():.1f}", f"{r.sun_readings}/{r.scheduled}", str(r.in_shadow),
+                     str(r.not_in_view), f"{r.reading_sd_deg:.3f}", f"{o.rank}/{len(o.names)}", fmt(o.condition),
+                     res.status if res is not None else "refused", str(res.iterations) if res is not None else "-",
+                     f"{res.reduced_chi2:.3f}" if res is not None else "-",
+                     *((f"{e['rms'][n]:.3f}" if e else "-") for n in ANGLES),
+                     *((f"{e['max'][n]:.3f}" if e else "-") for n in ANGLES), PAPER_FIT[name]])
     return markdown_table(
         [
             "case", "Omega", "lambda", "gamma deg", "sun readings", "in shadow", "not in view", "reading sd deg",
@@ -201,9 +179,8 @@ def _estimates_table(runs: dict) -> str:
 def _cramer_rao_table(runs: dict) -> str:
     rows = []
     for i, n in enumerate(UNKNOWN_NAMES):
-        rows.append(
-            [f"{n} ({('deg', 'm', 'Wb m')[i // 3]})", *(fmt(runs[name].observability.cr_std[i]) for name in ORDER)]
-        )
+        rows.append([f"{n} ({('deg', 'm', 'Wb m')[i // 3]})",
+                     *(fmt(runs[name].observability.cr_std[i]) for name in ORDER)])
     return markdown_table(["unknown", *ORDER], rows)
 
 
@@ -211,13 +188,9 @@ def _prediction_table(preds, hours: float) -> str:
     rows = []
     for src, dst, p in preds:
         s = p.summary()
-        rows.append(
-            [
-                f"{src} -> {dst}", f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
-                *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}",
-                PAPER_PREDICTION[(src, dst)],
-            ]
-        )
+        rows.append([f"{src} -> {dst}", f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
+                     *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}",
+                     PAPER_PREDICTION[(src, dst)]])
     return markdown_table(
         [
             "fit -> predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw",
@@ -236,15 +209,8 @@ def _figure(runs: dict, preds):
         for k, name in enumerate(ORDER):
             r = runs[name]
             if r.error_deg is not None:
-                ax.plot(
-                    r.orbits,
-                    r.error_deg[:, col],
-                    ".-",
-                    lw=0.7,
-                    ms=2.5,
-                    color=f"C{k}",
-                    label=f"case {name} (gamma {r.case.sun_orbit_angle_deg():.0f})",
-                )
+                ax.plot(r.orbits, r.error_deg[:, col], ".-", lw=0.7, ms=2.5, color=f"C{k}",
+                        label=f"case {name} (gamma {r.case.sun_orbit_angle_deg():.0f})")
         for y in (-0.1, 0.1):
             ax.axhline(y, color="0.6", lw=0.6, ls="--")
         ax.set_ylabel(f"{n} error, deg")
@@ -259,15 +225,13 @@ def _figure(runs: dict, preds):
     a3, d1 = UNKNOWN_NAMES.index("alpha_3"), UNKNOWN_NAMES.index("d_1")
     w = 0.38
     axes["cr"].bar(x - w / 2, [runs[n].observability.cr_std[a3] for n in ORDER], w, color=colors)
-    axes["cr"].bar(
-        x + w / 2, [runs[n].observability.cr_std[d1] for n in ORDER], w, color=colors, alpha=0.45, hatch="//"
-    )
+    axes["cr"].bar(x + w / 2, [runs[n].observability.cr_std[d1] for n in ORDER], w, color=colors, alpha=0.45,
+                   hatch="//")
     axes["cr"].set_yscale("log")
     axes["cr"].set_ylabel("Cramer-Rao sd")
     axes["cr"].legend(
         handles=[Patch(facecolor="0.4", label="alpha_3 (deg)"), Patch(facecolor="0.4", alpha=0.45, hatch="//")],
-        fontsize="x-small",
-    )
+        fontsize="x-small")
     if preds:
         xp = np.arange(len(preds))
         axes["pred"].bar(xp - w / 2, [p.summary()["max_pointing_deg"] for _, _, p in preds], w, label="max pointing")
@@ -301,8 +265,7 @@ def _verdict(runs: dict, preds, count: int, hours: float) -> str:
                      + f"{o.cr_std[2]:.3g} deg, d_1 {o.cr_std[3]:.3g} m.")
     worst = max(ORDER, key=lambda n: runs[n].observability.condition)
     parts.append(
-        f"Paper: poorly conditioned 30 deg from the orbit normal (case II); ggfit's worst-conditioned case is {worst}."
-    )
+        f"Paper: poorly conditioned 30 deg from the orbit normal (case II); ggfit's worst-conditioned case is {worst}.")
     r1 = runs["I"].result
     if r1 is not None:
         e = r1.attitude_error_deg["max"]

@@ -83,17 +83,10 @@ def main(out_dir, reduced: bool = False) -> str:
     ax = axes[0, 0]
     orbits = np.array(spans)
     for c, name in enumerate(AXES):
-        ax.plot(
-            orbits, [f.result.attitude_error_deg["rms"][name] for f in fits], "o-", color=f"C{c}", label=f"rms {name}"
-        )
-        ax.plot(
-            orbits,
-            [f.result.attitude_error_deg["max"][name] for f in fits],
-            "s--",
-            ms=4,
-            color=f"C{c}",
-            label=f"max {name}",
-        )
+        ax.plot(orbits, [f.result.attitude_error_deg["rms"][name] for f in fits], "o-", color=f"C{c}",
+                label=f"rms {name}")
+        ax.plot(orbits, [f.result.attitude_error_deg["max"][name] for f in fits], "s--", ms=4, color=f"C{c}",
+                label=f"max {name}")
     ax.axhline(0.1, color="0.6", lw=0.6, ls=":")
     ax.set_xlabel("data span, orbits")
     ax.set_ylabel("fitted minus true attitude, deg")
@@ -105,14 +98,8 @@ def main(out_dir, reduced: bool = False) -> str:
         for c, i in enumerate(idx):
             f = DISPLAY_FACTOR[i]
             ax.plot(n_fit, stderr[:, i] * f, "o-", color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} fit stderr")
-            ax.plot(
-                cr_counts,
-                np.where(np.isfinite(cr[:, i]), cr[:, i], np.nan) * f,
-                "--",
-                lw=1.0,
-                color=f"C{c}",
-                label=f"{UNKNOWN_NAMES[i]} CR sd at p = 0",
-            )
+            ax.plot(cr_counts, np.where(np.isfinite(cr[:, i]), cr[:, i], np.nan) * f, "--", lw=1.0, color=f"C{c}",
+                    label=f"{UNKNOWN_NAMES[i]} CR sd at p = 0")
         anchor = np.exp(np.mean(np.log(stderr[0, list(idx)] * DISPLAY_FACTOR[list(idx)])))
         ax.plot(n_fit, anchor * np.sqrt(n_fit[0] / n_fit), ":", color="0.3", lw=1.5, label="1/sqrt(N)")
         ax.set_xscale("log")
@@ -126,12 +113,8 @@ def main(out_dir, reduced: bool = False) -> str:
     rows = []
     for o, n, f in zip(spans, counts, fits):
         r, e = f.result, f.result.attitude_error_deg
-        rows.append(
-            [
-                f"{o:g}", n, r.n_readings, r.status, r.iterations, f"{r.reduced_chi2:.3f}",
-                *(f"{e['rms'][a]:.3f}" for a in AXES), *(f"{e['max'][a]:.3f}" for a in AXES),
-            ]
-        )
+        rows.append([f"{o:g}", n, r.n_readings, r.status, r.iterations, f"{r.reduced_chi2:.3f}",
+                     *(f"{e['rms'][a]:.3f}" for a in AXES), *(f"{e['max'][a]:.3f}" for a in AXES)])
     table = markdown_table(
         [
             "orbits", "observations", "scalar readings", "status", "iterations", "reduced chi2",
@@ -142,17 +125,15 @@ def main(out_dir, reduced: bool = False) -> str:
     sd_rows = []
     for i in range(N_UNKNOWNS):
         f = DISPLAY_FACTOR[i]
-        sd_rows.append(
-            [UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(fmt(v * f) for v in stderr[:, i]), fmt(slope[i]), fmt(cr_slope[i])]
-        )
+        sd_rows.append([UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(fmt(v * f) for v in stderr[:, i]), fmt(slope[i]),
+                        fmt(cr_slope[i])])
     table += (
         "\n\nStandard errors of the fits, and the slope d log(sd) / d log(N) (1/sqrt(N): -0.5) of the fits' stderr "
         "and of the "
         f"Cramer-Rao sd at p = 0 over {len(cr_counts)} spans from {cr_counts[0]} to {cr_counts[-1]} observations:\n\n"
     )
-    table += markdown_table(
-        ["unknown", "unit", *(f"{o:g} orbits" for o in spans), "slope (fits)", "slope (CR)"], sd_rows
-    )
+    table += markdown_table(["unknown", "unit", *(f"{o:g} orbits" for o in spans), "slope (fits)", "slope (CR)"],
+                            sd_rows)
     m_idx = GROUPS["m"]
     m_rows = [
         [

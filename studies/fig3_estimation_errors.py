@@ -35,12 +35,8 @@ from ggfit.studies._common import (
 from ggfit.studies._protocol import spread_text
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
-SETS = (
-    (("sun",), ALL_NINE),
-    (("sun", "horizon"), ALL_NINE),
-    (("sun", "damper"), ALL_NINE),
-    (("sun", "damper"), ALL_TEN),
-)
+SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper"), ALL_NINE),
+        (("sun", "damper"), ALL_TEN))
 NAME = "fig3_estimation_errors"
 TRUE_BIAS_DEG = ACTUAL.damper.bias_deg  # Table 1, actual (assumed: 0)
 SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (full size only)

@@ -98,9 +98,8 @@ class FullRun:
     rms_deg: tuple  # ({roll, pitch, yaw} or None)
 
 
-def quantized_readings(
-    readings: Readings, exact: np.ndarray, rng: np.random.Generator
-) -> tuple[np.ndarray, np.ndarray]:
+def quantized_readings(readings: Readings, exact: np.ndarray,
+                       rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """(values, sigmas) of exact readings (stacked order, rad) read as the instruments read them.
 
     The paper's "readings were quantized as outlined in the section on simulation": a normal error
@@ -186,9 +185,8 @@ def full_run(case: Case, counts) -> FullRun:
         iters.append(r.iterations)
         chi2.append(r.reduced_chi2)
         rms.append(r.attitude_error_deg["rms"])
-    return FullRun(
-        tuple(counts), tuple(status), np.array(params), np.array(stderr), tuple(iters), tuple(chi2), tuple(rms)
-    )
+    return FullRun(tuple(counts), tuple(status), np.array(params), np.array(stderr), tuple(iters), tuple(chi2),
+                   tuple(rms))
 
 
 def _finite(v):
@@ -207,17 +205,10 @@ def _figure(runs: dict, full: FullRun):
             n = np.array(run.counts)
             for c, i in enumerate(idx):
                 f = DISPLAY_FACTOR[i]
-                ax.plot(
-                    n, run.rms_error[:, i] * f, "o-", ms=3, lw=1.0, color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} RMS error"
-                )
-                ax.plot(
-                    n,
-                    _finite(run.cr_sd[:, i]) * f,
-                    "--",
-                    lw=1.0,
-                    color=f"C{c}",
-                    label=f"{UNKNOWN_NAMES[i]} Cramer-Rao sd",
-                )
+                ax.plot(n, run.rms_error[:, i] * f, "o-", ms=3, lw=1.0, color=f"C{c}",
+                        label=f"{UNKNOWN_NAMES[i]} RMS error")
+                ax.plot(n, _finite(run.cr_sd[:, i]) * f, "--", lw=1.0, color=f"C{c}",
+                        label=f"{UNKNOWN_NAMES[i]} Cramer-Rao sd")
                 ax.plot(n, np.abs(run.errors[0, :, i]) * f, "x", ms=4, color=f"C{c}")
             ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
@@ -233,26 +224,16 @@ def _figure(runs: dict, full: FullRun):
         n = np.array(full.counts)
         for c, i in enumerate(idx):
             f = DISPLAY_FACTOR[i]
-            ax.errorbar(
-                n + 1.2 * (c - 1),
-                full.params[:, i] * f,
-                yerr=full.stderr[:, i] * f,
-                fmt="o-",
-                ms=3,
-                lw=1.0,
-                capsize=2,
-                color=f"C{c}",
-                label=UNKNOWN_NAMES[i],
-            )
+            ax.errorbar(n + 1.2 * (c - 1), full.params[:, i] * f, yerr=full.stderr[:, i] * f, fmt="o-", ms=3, lw=1.0,
+                        capsize=2, color=f"C{c}", label=UNKNOWN_NAMES[i])
             if group == "m":
                 ax.axhline(ACTUAL.dipole_wb_m[c], color=f"C{c}", lw=0.8, ls=":")
         ax.grid(alpha=0.3)
         ax.legend(fontsize="x-small", ncol=3)
         ax.set_ylabel(f"estimate of {group}, {DISPLAY_UNIT[idx[0]]}")
         if row == 0:
-            ax.set_title(
-                "full model: Table 1 actual, sun, converged fit\n(+/- stderr; dotted: actual dipole)", fontsize="small"
-            )
+            ax.set_title("full model: Table 1 actual, sun, converged fit\n(+/- stderr; dotted: actual dipole)",
+                         fontsize="small")
     axes[0, 0].legend(fontsize="x-small", ncol=2)
     for ax in axes[-1]:
         ax.set_xlabel("number of observations")
@@ -292,13 +273,8 @@ def _tables(runs: dict, full: FullRun) -> str:
     rows = []
     for i in range(N_UNKNOWNS):
         f = DISPLAY_FACTOR[i]
-        rows.append(
-            [
-                UNKNOWN_NAMES[i],
-                DISPLAY_UNIT[i],
-                *(f"{v * f:.3g}" for run in sets for v in (run.cr_sd[-1, i], run.rms_error[-1, i])),
-            ]
-        )
+        rows.append([UNKNOWN_NAMES[i], DISPLAY_UNIT[i],
+                     *(f"{v * f:.3g}" for run in sets for v in (run.cr_sd[-1, i], run.rms_error[-1, i]))])
     parts.append(
         f"At N = {sets[0].counts[-1]}: Cramer-Rao sd and RMS error over {sets[0].errors.shape[0]} draws of the linear "
         f"model:\n\n"
@@ -335,9 +311,8 @@ def _tables(runs: dict, full: FullRun) -> str:
         if np.all(np.isfinite(full.stderr[-1]))
         else np.full(len(full.counts), np.nan)
     )
-    rows.append(
-        [f"largest change to N={full.counts[-1]}", f"stderr at N={full.counts[-1]}", *(f"{v:.2f}" for v in change)]
-    )
+    rows.append([f"largest change to N={full.counts[-1]}", f"stderr at N={full.counts[-1]}",
+                 *(f"{v:.2f}" for v in change)])
     rows.append(["status", "", *full.status])
     rows.append(["iterations", "", *(str(k) for k in full.iterations)])
     rows.append(["reduced chi2", "", *(f"{v:.3f}" for v in full.reduced_chi2)])

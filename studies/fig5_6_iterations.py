@@ -135,31 +135,24 @@ def exact_gauss_newton_step(record: RecordProblem, p: np.ndarray) -> np.ndarray:
 def linear_prediction(record: RecordProblem, p_before: np.ndarray, p_after: np.ndarray) -> np.ndarray:
     """Node states (N, 8) predicted linearly: reference motion at p_before + A(t) (p_after - p_before), exact A."""
     x_ref, _ = integrated(record, p_before)
-    dx0, dp = z_maps(
-        record.selection, record.initial_state, np.array(record.settled_jac(p_before)[1]), record.model.n_unknowns
-    )
+    dx0, dp = z_maps(record.selection, record.initial_state, np.array(record.settled_jac(p_before)[1]),
+                     record.model.n_unknowns)
     sens = node_sensitivities(record.model, record.grid, x_ref, p_before, dx0, dp, record.stepping)
     step = (p_after - p_before)[list(record.selection)]
     return x_ref + sens @ step
 
 
-def estimate(
-    record: RecordProblem, number: int, p_before: np.ndarray, p_after: np.ndarray, truth_x: np.ndarray, period_s: float
-) -> Estimate:
+def estimate(record: RecordProblem, number: int, p_before: np.ndarray, p_after: np.ndarray, truth_x: np.ndarray,
+             period_s: float) -> Estimate:
     start = record.grid.data_start
     linear = linear_prediction(record, p_before, p_after)[start:, 0:3]
     simulated = integrated(record, p_after)[0][start:, 0:3]
-    return Estimate(
-        number,
-        record.grid.t_s[start:] / period_s,
-        np.degrees(linear - truth_x[:, 0:3]),
-        np.degrees(simulated - truth_x[:, 0:3]),
-    )
+    return Estimate(number, record.grid.t_s[start:] / period_s, np.degrees(linear - truth_x[:, 0:3]),
+                    np.degrees(simulated - truth_x[:, 0:3]))
 
 
-def iterate_path(
-    record: RecordProblem, method: str, iteration, params, iterate_cost, node_states, final: FitResult
-) -> IteratePath:
+def iterate_path(record: RecordProblem, method: str, iteration, params, iterate_cost, node_states,
+                 final: FitResult) -> IteratePath:
     """Integrate each iterate's unknowns: cost, attitude change, and (for multiple shooting) how far its
     nodes are from that motion."""
     start = record.grid.data_start
@@ -170,16 +163,8 @@ def iterate_path(
         for nodes, m in zip(node_states, motion)
     ]
     change = [np.nan] + [float(np.max(np.abs(b - a))) for a, b in pairwise(motion)]
-    return IteratePath(
-        method,
-        np.asarray(iteration),
-        np.array(params),
-        np.array([c for _, c in sims]),
-        np.asarray(iterate_cost, dtype=float),
-        np.array(gaps),
-        np.array(change),
-        final,
-    )
+    return IteratePath(method, np.asarray(iteration), np.array(params), np.array([c for _, c in sims]),
+                       np.asarray(iterate_cost, dtype=float), np.array(gaps), np.array(change), final)
 
 
 def shooting_iterates(fitter: Fitter) -> tuple[list[int], list[FitResult], FitResult]:
@@ -214,29 +199,19 @@ def iterations_study(count: int = FULL_COUNT, seed: int = SEED) -> IterationStud
     history = np.array(ql.history)
     if len(history) < 3:
         raise GGFitError(
-            f"quasilinearization stopped after {len(history) - 1} iterations; figure 5 needs two estimates"
-        )
+            f"quasilinearization stopped after {len(history) - 1} iterations; figure 5 needs two estimates")
     truth_x = simulate(ACTUAL, case, ql_record.grid.t_s[ql_record.grid.data_start :]).x
     estimates = tuple(estimate(ql_record, k, history[k - 1], history[k], truth_x, case.orbit.period_s) for k in (1, 2))
     ql_costs = [integrated(ql_record, p)[1] for p in history]
-    ql_path = iterate_path(
-        ql_record, "quasilinearization", np.arange(len(history)), history, ql_costs, [None] * len(history), ql
-    )
+    ql_path = iterate_path(ql_record, "quasilinearization", np.arange(len(history)), history, ql_costs,
+                           [None] * len(history), ql)
 
     ms_fitter = Fitter(model, readings, FitOptions(method="multiple-shooting"))
     numbers, runs, ms = shooting_iterates(ms_fitter)
-    ms_path = iterate_path(
-        ql_record,
-        "multiple shooting",
-        numbers,
-        [r.params for r in runs],
-        [r.cost for r in runs],
-        [r.x_nodes for r in runs],
-        ms,
-    )
-    return IterationStudy(
-        count, case, estimates, ql_path, ms_path, ql.stderr, exact_gauss_newton_step(ql_record, ql.params), ql_record
-    )
+    ms_path = iterate_path(ql_record, "multiple shooting", numbers, [r.params for r in runs], [r.cost for r in runs],
+                           [r.x_nodes for r in runs], ms)
+    return IterationStudy(count, case, estimates, ql_path, ms_path, ql.stderr,
+                          exact_gauss_newton_step(ql_record, ql.params), ql_record)
 
 
 def _first_within(distance: np.ndarray, limit: float) -> int:
@@ -250,22 +225,17 @@ def _figure(study: IterationStudy) -> Figure:
     FigureCanvasAgg(fig)
     top, bottom = fig.subfigures(2, 1, height_ratios=(3.0, 1.5))
     axes = top.subplots(3, 2, sharex=True, sharey="row")
-    spans = shadow_spans_orbits(
-        study.case,
-        study.estimates[0].orbits[0] * study.case.orbit.period_s,
-        study.estimates[0].orbits[-1] * study.case.orbit.period_s,
-    )
+    spans = shadow_spans_orbits(study.case, study.estimates[0].orbits[0] * study.case.orbit.period_s,
+                                study.estimates[0].orbits[-1] * study.case.orbit.period_s)
     for col, est in enumerate(study.estimates):
         for row, (i, name) in enumerate(AXES):
             ax = axes[row, col]
             for a, b in spans:
                 ax.axvspan(a, b, color=SHADOW_COLOR, lw=0)
-            ax.plot(
-                est.orbits, est.linear_error_deg[:, i], "--", lw=0.9, color="C3", label="linear: reference + A(t) dx"
-            )
-            ax.plot(
-                est.orbits, est.simulated_error_deg[:, i], "-", lw=0.9, color="C0", label="simulated with the estimate"
-            )
+            ax.plot(est.orbits, est.linear_error_deg[:, i], "--", lw=0.9, color="C3",
+                    label="linear: reference + A(t) dx")
+            ax.plot(est.orbits, est.simulated_error_deg[:, i], "-", lw=0.9, color="C0",
+                    label="simulated with the estimate")
             for y in (-0.1, 0.1):
                 ax.axhline(y, color="0.6", lw=0.6, ls=":")
             ax.grid(alpha=0.3)
@@ -273,8 +243,7 @@ def _figure(study: IterationStudy) -> Figure:
                 ax.set_ylabel(f"{name} error, deg")
         axes[0, col].set_title(
             f"({'ab'[col]}) estimate {est.number}: max |linear - simulated| {np.max(est.gap_deg):.3f} deg",
-            fontsize="medium",
-        )
+            fontsize="medium")
         axes[-1, col].set_xlabel("orbits")
     axes[0, 0].legend(fontsize="small", loc="best")
     top.suptitle(
@@ -288,16 +257,9 @@ def _figure(study: IterationStudy) -> Figure:
             i = 3 * g + j
             scale = M_DISPLAY if g == 2 else DISPLAY_FACTOR[i]
             for path, style in ((study.quasilinear, "o-"), (study.shooting, "s--")):
-                ax.plot(
-                    path.iteration,
-                    path.params[:, i] * scale,
-                    style,
-                    ms=3.5,
-                    lw=0.9,
-                    color=f"C{j}",
-                    mfc="none" if style == "s--" else None,
-                    label=f"{UNKNOWN_NAMES[i]} {'QL' if path is study.quasilinear else 'MS'}",
-                )
+                ax.plot(path.iteration, path.params[:, i] * scale, style, ms=3.5, lw=0.9, color=f"C{j}",
+                        mfc="none" if style == "s--" else None,
+                        label=f"{UNKNOWN_NAMES[i]} {'QL' if path is study.quasilinear else 'MS'}")
             if g == 2:
                 ax.axhline(truth_m[j], color=f"C{j}", lw=0.8, ls=":")
         ax.set_xlabel("iteration")
@@ -321,58 +283,31 @@ def _tables(study: IterationStudy) -> str:
     for est in study.estimates:
         lin = np.max(np.abs(est.linear_error_deg), axis=0)
         sim = np.max(np.abs(est.simulated_error_deg), axis=0)
-        rows5.append(
-            [
-                est.number, *(f"{est.gap_deg[i]:.4f}" for i, _ in AXES), *(f"{lin[i]:.3f}" for i, _ in AXES),
-                *(f"{sim[i]:.3f}" for i, _ in AXES),
-            ]
-        )
-    head5 = [
-        "estimate", *(f"max lin-sim {n}" for _, n in AXES), *(f"max err lin {n}" for _, n in AXES),
-        *(f"max err sim {n}" for _, n in AXES),
-    ]
+        rows5.append([est.number, *(f"{est.gap_deg[i]:.4f}" for i, _ in AXES), *(f"{lin[i]:.3f}" for i, _ in AXES),
+                      *(f"{sim[i]:.3f}" for i, _ in AXES)])
+    head5 = ["estimate", *(f"max lin-sim {n}" for _, n in AXES), *(f"max err lin {n}" for _, n in AXES),
+             *(f"max err sim {n}" for _, n in AXES)]
     table = "Figure 5: linear against simulated attitude (deg, over the data span)\n\n" + markdown_table(head5, rows5)
 
     sd = study.stderr
-    head6 = [
-        "method", "iteration", *(f"{n} ({u})" for n, u in zip(UNKNOWN_NAMES, UNITS)), "cost (simulated)",
-        "cost (iterate)", "step / sd", "to final / sd", "attitude change deg", "nodes - sim deg",
-    ]
+    head6 = ["method", "iteration", *(f"{n} ({u})" for n, u in zip(UNKNOWN_NAMES, UNITS)), "cost (simulated)",
+             "cost (iterate)", "step / sd", "to final / sd", "attitude change deg", "nodes - sim deg"]
     rows6 = []
     for path in (study.quasilinear, study.shooting):
         steps = path.steps_in_stderr(sd)
         dist = path.distance_in_stderr(sd, path.params[-1])
         for k, p in enumerate(path.params):
-            rows6.append(
-                [
-                    path.method, path.iteration[k], *(_value(p[i], i) for i in range(9)),
-                    f"{path.simulated_cost[k]:.3f}", f"{path.iterate_cost[k]:.3f}",
-                    fmt(steps[k], 2),
-                    fmt(dist[k], 2),
-                    fmt(path.attitude_change_deg[k], 2),
-                    fmt(path.node_gap_deg[k], 2),
-                ]
-            )
-    rows6.append(
-        [
-            "QL final + one exact Gauss-Newton step", "", *(_value(study.exact_step_params[i], i) for i in range(9)),
-            "", "", "", "", "", "",
-        ]
-    )
+            rows6.append([path.method, path.iteration[k], *(_value(p[i], i) for i in range(9)),
+                          f"{path.simulated_cost[k]:.3f}", f"{path.iterate_cost[k]:.3f}", fmt(steps[k], 2),
+                          fmt(dist[k], 2), fmt(path.attitude_change_deg[k], 2), fmt(path.node_gap_deg[k], 2)])
+    rows6.append(["QL final + one exact Gauss-Newton step", "",
+                  *(_value(study.exact_step_params[i], i) for i in range(9)), "", "", "", "", "", ""])
     rows6.append(["standard error (QL final)", "", *(_value(sd[i], i) for i in range(9)), "", "", "", "", "", ""])
-    rows6.append(
-        [
-            "Table 1 actual", "", *("-" for _ in range(6)), *(_value(m, 6) for m in ACTUAL.dipole_wb_m), "", "", "", "",
-            "", "",
-        ]
-    )
+    rows6.append(["Table 1 actual", "", *("-" for _ in range(6)), *(_value(m, 6) for m in ACTUAL.dipole_wb_m), "", "",
+                  "", "", "", ""])
     final = study.quasilinear.params[-1][6:9]
-    rows6.append(
-        [
-            "QL final / actual", "", *("-" for _ in range(6)),
-            *(f"{e / m:.2f}" for e, m in zip(final, ACTUAL.dipole_wb_m)), "", "", "", "", "", "",
-        ]
-    )
+    rows6.append(["QL final / actual", "", *("-" for _ in range(6)),
+                  *(f"{e / m:.2f}" for e, m in zip(final, ACTUAL.dipole_wb_m)), "", "", "", "", "", ""])
     table += (
         "\n\nFigure 6: the unknowns after each iteration from p = 0. 'step / sd' and 'to final / sd': largest change "
         "over the nine unknowns "

@@ -35,12 +35,8 @@ PAPER = {
     "m_2": (0.67e-6, 0.57e-6, 0.58e-6, 0.67e-6),
     "m_3": (-2.02e-6, -3.42e-6, -3.49e-6, -3.28e-6),
 }
-COLUMNS = (
-    ("II", "alpha,d,m", False, "Omega=60 sim 9"),
-    ("II", "alpha,d,m", True, "Omega=60 perfect 9"),
-    ("II", "alpha,m", False, "Omega=60 sim 6"),
-    ("I", "alpha,d,m", False, "Omega=0 sim 9"),
-)
+COLUMNS = (("II", "alpha,d,m", False, "Omega=60 sim 9"), ("II", "alpha,d,m", True, "Omega=60 perfect 9"),
+           ("II", "alpha,m", False, "Omega=60 sim 6"), ("I", "alpha,d,m", False, "Omega=0 sim 9"))
 
 
 def sign_agreement(ours, columns, first: int, last: int) -> tuple[int, int]:

@@ -39,9 +39,8 @@ def main(out_dir, reduced: bool = False) -> str:
         axis = ax2 if n.startswith("alpha") else ax3
         if n.startswith("m"):
             continue
-        axis.semilogy(
-            nine.gammas_deg, nine.cr_std[:, j], "o-", label=n + (" (deg)" if n.startswith("alpha") else " (m)")
-        )
+        axis.semilogy(nine.gammas_deg, nine.cr_std[:, j], "o-",
+                      label=n + (" (deg)" if n.startswith("alpha") else " (m)"))
     ax2.set_ylabel("CR std, alpha (deg), nine")
     ax3.set_ylabel("CR std, d (m), nine")
     ax2.legend(fontsize="small", ncol=3)
@@ -51,17 +50,8 @@ def main(out_dir, reduced: bool = False) -> str:
         ax.grid(alpha=0.3, which="both")
     rows = []
     for k, g in enumerate(gammas):
-        rows.append(
-            [
-                f"{g:g}",
-                f"{nine.rank[k]}/9",
-                fmt(nine.condition[k]),
-                f"{six.rank[k]}/6",
-                fmt(six.condition[k]),
-                *(fmt(nine.cr_std[k, j]) for j in (0, 1, 2, 3, 5)),
-                *(fmt(six.cr_std[k, j]) for j in (0, 1, 2)),
-            ]
-        )
+        rows.append([f"{g:g}", f"{nine.rank[k]}/9", fmt(nine.condition[k]), f"{six.rank[k]}/6", fmt(six.condition[k]),
+                     *(fmt(nine.cr_std[k, j]) for j in (0, 1, 2, 3, 5)), *(fmt(six.cr_std[k, j]) for j in (0, 1, 2))])
     table = markdown_table(
         [
             "gamma deg", "rank 9", "cond 9", "rank 6", "cond 6", "sd a1 (9)", "sd a2 (9)", "sd a3 (9)", "sd d1 m (9)",

@@ -40,13 +40,9 @@ def main(out_dir, reduced: bool = False) -> str:
     rows = []
     for mode, f in fits.items():
         e = f.result.attitude_error_deg
-        rows.append(
-            [
-                mode, f.result.status, f"{f.result.reduced_chi2:.3f}",
-                *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-            ]
-        )
+        rows.append([mode, f.result.status, f"{f.result.reduced_chi2:.3f}",
+                     *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
+                     *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw"))])
     table = markdown_table(
         [
             "initial state", "status", "reduced chi2", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch",

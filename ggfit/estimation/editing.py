@@ -115,6 +115,5 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     return _with_tables(result, fitter, _tables(fitter, result, used, edited, reason), passes, edit_sigma)
 
 
-__all__ = [
-    "DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "MIN_KEPT_FRACTION", "fit_with_editing", "kept_floor", "parse_edit_sigma",
-]
+__all__ = ["DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "MIN_KEPT_FRACTION", "fit_with_editing", "kept_floor",
+           "parse_edit_sigma"]

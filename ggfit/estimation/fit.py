@@ -400,8 +400,7 @@ class Fitter:
         readings = [readings] if isinstance(readings, Readings) else list(readings)
         if not models or len(models) != len(readings):
             raise GGFitError(
-                f"a fit needs one readings per model and at least one record, got {len(models)} and {len(readings)}"
-            )
+                f"a fit needs one readings per model and at least one record, got {len(models)} and {len(readings)}")
         n_params = models[0].n_unknowns
         if any(m.n_unknowns != n_params for m in models):
             raise GGFitError("the records' models must carry the same unknowns")
@@ -569,28 +568,15 @@ class Fitter:
         if solution.converged:
             warnings += weak_geometry_warnings(cov, self.selection, "at the solution", SOLUTION_WEAK_FACTOR)
         several = len(self.records) > 1
-        result = FitResult(
-            status=status,
-            message=solution.message,
-            method=self.method.name + (" (joint)" if several else ""),
-            initial_state=self.options.initial_state,
-            iterations=solution.iterations,
-            wall_s=solution.wall_s,
-            cost=solution.cost,
-            reduced_chi2=reduced_chi2,
-            n_readings=n_read,
-            selection=self.selection,
-            params=solution.params,
-            stderr=stderr,
-            covariance=cov,
-            correlation=corr,
-            residuals=solution.residuals,
-            records=self._record_fits(solution),
-            history=solution.history,
-            warnings=tuple(warnings),
-            h_from="a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
-            satellite=self.records[0].model.satellite,
-        )
+        result = FitResult(status=status, message=solution.message,
+                           method=self.method.name + (" (joint)" if several else ""),
+                           initial_state=self.options.initial_state, iterations=solution.iterations,
+                           wall_s=solution.wall_s, cost=solution.cost, reduced_chi2=reduced_chi2, n_readings=n_read,
+                           selection=self.selection, params=solution.params, stderr=stderr, covariance=cov,
+                           correlation=corr, residuals=solution.residuals, records=self._record_fits(solution),
+                           history=solution.history, warnings=tuple(warnings),
+                           h_from="a fresh sweep" if solution.jacobians is None else "IPOPT's last Jacobian",
+                           satellite=self.records[0].model.satellite)
         if status.startswith("converged"):
             result = self._with_uncertainty(result, solution, h, sigmas)
         return result
@@ -697,7 +683,5 @@ def fitting_model_for(case: Case, params, satellite: Satellite | None = None) ->
     return fitting_model(case, satellite, unknowns=tuple(range(len(params))))
 
 
-__all__ = [
-    "ALL_NINE", "ALL_TEN", "METHODS", "Editing", "FitOptions", "FitResult", "Fitter", "RecordFit", "RecordProblem",
-    "fitting_model", "fitting_model_for", "gauss_newton_covariance", "method_named",
-]
+__all__ = ["ALL_NINE", "ALL_TEN", "METHODS", "Editing", "FitOptions", "FitResult", "Fitter", "RecordFit",
+           "RecordProblem", "fitting_model", "fitting_model_for", "gauss_newton_covariance", "method_named"]

@@ -54,10 +54,8 @@ class Readings:
 
     def stacked(self):
         """(values, sigmas) of all scalar readings, in group order, row-major within a group."""
-        return (
-            np.concatenate([g.value_rad.ravel() for g in self.groups]),
-            np.concatenate([g.sigma_rad.ravel() for g in self.groups]),
-        )
+        return (np.concatenate([g.value_rad.ravel() for g in self.groups]),
+                np.concatenate([g.sigma_rad.ravel() for g in self.groups]))
 
 
 def readings_from_record(record: ObservationRecord, instruments=None) -> Readings:

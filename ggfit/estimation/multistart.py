@@ -156,8 +156,7 @@ def explore_minima(fitter: Fitter, data, result: FitResult, starts: int | None =
                     f"{result.cost:.6g} of the fit from the guess (status '{result.status}'); kept it")
             earlier = [f"the fit from the guess (not kept): {w}" for w in result.warnings]
             result = replace(refit, warnings=(*earlier, note, *refit.warnings))
-    minima = [Minimum(e.params, e.cost, e.status, c, _distance(best, e.params, selection), e.stderr)
-              for e, c in kept]
+    minima = [Minimum(e.params, e.cost, e.status, c, _distance(best, e.params, selection), e.stderr) for e, c in kept]
     result = _noted(result, n, len(converged) - (own is not None), minima, groups)
     if len(minima) > 1:
         result = replace(result, status=f"{AMBIGUOUS}: {len(minima)} distinct minima within delta chi-square "

@@ -116,12 +116,10 @@ class Quasilinearization(Discretization):
             if falling < STOP_RELATIVE and step_stderr < STEP_STDERR:
                 status = "converged"
                 break
-        return Solution(
-            params=unpack(z)[0], x_nodes=(x_nodes,), residuals=r, cost=cost, iterations=iterations,
-            converged=status == "converged", status=status,
-            message=f"quasilinearization: {status} after {iterations} iterations",
-            wall_s=time.perf_counter() - start, history=tuple(history),
-        )
+        return Solution(params=unpack(z)[0], x_nodes=(x_nodes,), residuals=r, cost=cost, iterations=iterations,
+                        converged=status == "converged", status=status,
+                        message=f"quasilinearization: {status} after {iterations} iterations",
+                        wall_s=time.perf_counter() - start, history=tuple(history))
 
 
 def _stderr(h: np.ndarray) -> np.ndarray:

@@ -33,29 +33,14 @@ def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np
     """(A (K, 8, 8), B (K, 8, 9 or 10)): Jacobians of every interval's map along the node states."""
     n = len(grid.t_s)
     jac = _interval_jacobians(model, stepping, n - 1)
-    a, b = jac(
-        grid.t_s[:-1][None, :],
-        x_nodes[:-1].T,
-        np.tile(params[:, None], (1, n - 1)),
-        np.diff(grid.t_s)[None, :],
-        grid.lit[None, :],
-    )
-    return (
-        np.array(a).reshape(N_STATES, n - 1, N_STATES).transpose(1, 0, 2),
-        np.array(b).reshape(N_STATES, n - 1, model.n_unknowns).transpose(1, 0, 2),
-    )
+    a, b = jac(grid.t_s[:-1][None, :], x_nodes[:-1].T, np.tile(params[:, None], (1, n - 1)), np.diff(grid.t_s)[None, :],
+               grid.lit[None, :])
+    return (np.array(a).reshape(N_STATES, n - 1, N_STATES).transpose(1, 0, 2),
+            np.array(b).reshape(N_STATES, n - 1, model.n_unknowns).transpose(1, 0, 2))
 
 
-def node_sensitivities(
-    model: Model,
-    grid: Grid,
-    x_nodes: np.ndarray,
-    params: np.ndarray,
-    dx0_dz: np.ndarray,
-    dp_dz: np.ndarray,
-    stepping: Stepping,
-    jacobians=None,
-) -> np.ndarray:
+def node_sensitivities(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, dx0_dz: np.ndarray,
+                       dp_dz: np.ndarray, stepping: Stepping, jacobians=None) -> np.ndarray:
     """(N, 8, nz) derivatives of the node states with respect to z; `jacobians` (A, B) if already known."""
     n = len(grid.t_s)
     a, b = interval_jacobians(model, grid, x_nodes, params, stepping) if jacobians is None else jacobians

@@ -98,6 +98,5 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Steppi
         return ca.Function("settle_aug", [t0, aug, pa, dt, lit], [ca.vertcat(xf, ca.vec(sf[:, N_STATES:]))])
 
     last = sweep(augmented, ca.vertcat(x_eq(p), ca.vec(x_eq_jac(p))), "settle_sens")
-    return ca.Function(
-        "settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"], ["x", "dx_dp"]
-    )
+    return ca.Function("settled_jac", [p], [last[:N_STATES], ca.reshape(last[N_STATES:], N_STATES, n_p)], ["p"],
+                       ["x", "dx_dp"])

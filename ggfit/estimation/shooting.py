@@ -247,24 +247,16 @@ def _record_block(record, params, select, initial_state: str, method: MultipleSh
     count = n_nodes - 1
     kern = kernels(model, allow_compile=method.hessian == "gauss-newton")  # the exact Hessian differentiates twice: SX
     step = interval(model, method.stepping, kernels=kern)
-    args = (
-        ca.DM(grid.t_s[:-1]).T,
-        x_all[:, :-1],
-        ca.repmat(params, 1, count),
-        ca.DM(np.diff(grid.t_s)).T,
-        ca.DM(grid.lit).T,
-    )
+    args = (ca.DM(grid.t_s[:-1]).T, x_all[:, :-1], ca.repmat(params, 1, count), ca.DM(np.diff(grid.t_s)).T,
+            ca.DM(grid.lit).T)
     x_end = step.map(count, method.map_mode)(*args)
     gaps = ca.vec((x_end - x_all[:, 1:]) / ca.repmat(scale, 1, count))
-    x_end_j, a_s, b_s = _scaled_interval_with_jacobians(model, method.stepping, kern).map(
-        count, method.map_mode
-    )(*args)
+    x_end_j, a_s, b_s = _scaled_interval_with_jacobians(model, method.stepping, kern).map(count, method.map_mode)(*args)
     gaps_j = ca.vec((x_end_j - x_all[:, 1:]) / ca.repmat(scale, 1, count))  # the same gaps, from the Jacobian sweep
     jac_chosen, jac_xi = _gap_jacobian(a_s, b_s, select, count, model.n_unknowns)
     kept = (a_s, b_s)
     if initial_state == "steady":
-        settled, settled_jac = settle_functions(model, float(grid.t_s[0]), method.settle_orbits,
-                                                method.stepping, kern)
+        settled, settled_jac = settle_functions(model, float(grid.t_s[0]), method.settle_orbits, method.stepping, kern)
         tie = (x_all[:, 0] - settled(params)) / scale
         x0_j, dx0_dp = settled_jac(params)
         kept = (a_s, b_s, dx0_dp)
@@ -360,20 +352,17 @@ class MultipleShooting(Discretization):
             opts["hess_lag"] = ca.Function(
                 "nlp_hess_l",
                 {"x": w, "p": data, "lam_f": sigma_f, "lam_g": lam_g, "hess_gamma_x_x": sigma_f * ca.triu(jac.T @ jac)},
-                ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"],
-            )
+                ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
         opts["jac_g"] = jac_g
         stop = _StopOnInterrupt(int(w.shape[0]), int(gaps.shape[0]), int(data.shape[0]))
         opts["iteration_callback"] = stop
-        return ShootingProblem(
-            records=records, selection=selection, initial_state=initial_state, prior=prior, method=self,
-            solver=ca.nlpsol("ms_fit", "ipopt", nlp, opts), jac_g=jac_g,
-            kept_per_record=tuple(len(b.interval_jacobians) for b in blocks),
-            nodes=ca.Function("nodes", [w, data], [b.x_all for b in blocks]),
-            params=ca.Function("params", [w, data], [params]),
-            residuals=ca.Function("residuals", [w, data], [residual]),
-            n_w=int(w.shape[0]), stop_on_interrupt=stop,
-        )
+        return ShootingProblem(records=records, selection=selection, initial_state=initial_state, prior=prior,
+                               method=self, solver=ca.nlpsol("ms_fit", "ipopt", nlp, opts), jac_g=jac_g,
+                               kept_per_record=tuple(len(b.interval_jacobians) for b in blocks),
+                               nodes=ca.Function("nodes", [w, data], [b.x_all for b in blocks]),
+                               params=ca.Function("params", [w, data], [params]),
+                               residuals=ca.Function("residuals", [w, data], [residual]), n_w=int(w.shape[0]),
+                               stop_on_interrupt=stop)
 
     def start_jacobians(self, problem: ShootingProblem, data, guess, x_refs):
         """The kept interval Jacobians (SI, per record, as `Solution.jacobians`) at IPOPT's starting point.
@@ -400,18 +389,13 @@ class MultipleShooting(Discretization):
         g = np.array(sol["g"]).ravel()
         status = str(stats.get("return_status", "unknown"))
         max_gap = float(np.max(np.abs(g))) if g.size else 0.0
-        return Solution(
-            params=np.array(problem.params(w, packed)).ravel(),
-            x_nodes=tuple(np.array(x).T for x in _as_list(problem.nodes(w, packed))),
-            residuals=np.array(problem.residuals(w, packed)).ravel(),
-            cost=float(sol["f"]),
-            iterations=int(stats.get("iter_count", -1)),
-            converged=bool(stats.get("success", False)) and max_gap < MAX_GAP,
-            status=status,
-            message=f"IPOPT: {status}; largest gap {max_gap:.2e} (scaled)",
-            wall_s=wall,
-            jacobians=_unscaled_jacobians(problem, w, packed),
-        )
+        return Solution(params=np.array(problem.params(w, packed)).ravel(),
+                        x_nodes=tuple(np.array(x).T for x in _as_list(problem.nodes(w, packed))),
+                        residuals=np.array(problem.residuals(w, packed)).ravel(), cost=float(sol["f"]),
+                        iterations=int(stats.get("iter_count", -1)),
+                        converged=bool(stats.get("success", False)) and max_gap < MAX_GAP, status=status,
+                        message=f"IPOPT: {status}; largest gap {max_gap:.2e} (scaled)", wall_s=wall,
+                        jacobians=_unscaled_jacobians(problem, w, packed))
 
 
 def _scaled_interval_with_jacobians(model: Model, stepping: Stepping, kern) -> ca.Function:
@@ -447,8 +431,7 @@ def _gap_jacobian(a_s, b_s, select, count, n_p):
     jac_chosen = ca.vertcat(*ca.horzsplit(b_s, n_p)) @ ca.DM((select != 0).astype(float))
     size = N_STATES * count
     jac_xi = ca.horzcat(ca.diagcat(*a_blocks), ca.MX(size, N_STATES)) - ca.horzcat(
-        ca.MX(size, N_STATES), ca.MX.eye(size)
-    )
+        ca.MX(size, N_STATES), ca.MX.eye(size))
     return jac_chosen, jac_xi
 
 

@@ -140,7 +140,5 @@ def check_schema(data: dict) -> None:
                          f"({', '.join(map(str, KNOWN_SCHEMAS))})")
 
 
-__all__ = [
-    "SCHEMA_VERSION", "check_schema", "covariance_json", "fit_epoch", "fit_json", "fit_satellite", "fit_truth",
-    "ggfit_version", "satellite_name", "satellite_record", "sha256_text",
-]
+__all__ = ["SCHEMA_VERSION", "check_schema", "covariance_json", "fit_epoch", "fit_json", "fit_satellite", "fit_truth",
+           "ggfit_version", "satellite_name", "satellite_record", "sha256_text"]

@@ -159,14 +159,12 @@ class ObservabilityReport:
 def _part(label, h_scaled, rows, total, display_over_scale) -> Part:
     hp = h_scaled[rows]
     tr = float(np.sum(hp**2))
-    return Part(
-        label, int(np.sum(rows)), tr, tr / total if total > 0 else math.nan, cramer_rao(hp) * display_over_scale
-    )
+    return Part(label, int(np.sum(rows)), tr, tr / total if total > 0 else math.nan,
+                cramer_rao(hp) * display_over_scale)
 
 
-def report_from_fitter(
-    fitter: Fitter, case: Case, instruments, params=None, x_nodes=None, n_weak: int = 3
-) -> ObservabilityReport:
+def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_nodes=None,
+                       n_weak: int = 3) -> ObservabilityReport:
     """The report for a built Fitter, at (params, x_nodes) or at the reference of params (default p = 0)."""
     params = np.zeros(fitter.n_params) if params is None else np.asarray(params, dtype=float)
     x_nodes = fitter.reference(params) if x_nodes is None else x_nodes
@@ -196,34 +194,15 @@ def report_from_fitter(
     orbit = np.floor(t_rows / case.orbit.period_s).astype(int)
     by_orbit = tuple(_part(f"orbit {k}", hs, orbit == k, total, display_over_scale) for k in np.unique(orbit))
     opts = fitter.options
-    return ObservabilityReport(
-        case_name=case.name,
-        gamma_deg=float(case.sun_orbit_angle_deg()),
-        instruments=tuple(instruments),
-        initial_state=opts.initial_state,
-        names=tuple(names),
-        units=tuple(units),
-        h=h,
-        rank=rank,
-        singular_values=s,
-        condition=condition,
-        weak_directions=weak,
-        correlation=corr,
-        cr_std=cr,
-        by_instrument=by_inst,
-        by_orbit=by_orbit,
-    )
+    return ObservabilityReport(case_name=case.name, gamma_deg=float(case.sun_orbit_angle_deg()),
+                               instruments=tuple(instruments), initial_state=opts.initial_state, names=tuple(names),
+                               units=tuple(units), h=h, rank=rank, singular_values=s, condition=condition,
+                               weak_directions=weak, correlation=corr, cr_std=cr, by_instrument=by_inst,
+                               by_orbit=by_orbit)
 
 
-def observability_report(
-    case: Case,
-    instruments=("sun",),
-    unknowns=PAPER,
-    initial_state: str = "steady",
-    count: int = 100,
-    seed: int = 1,
-    at=None,
-) -> ObservabilityReport:
+def observability_report(case: Case, instruments=("sun",), unknowns=PAPER, initial_state: str = "steady",
+                         count: int = 100, seed: int = 1, at=None) -> ObservabilityReport:
     """Observability of `unknowns` from the readings of `instruments` on a simulated record of `case`.
 
     The record (Table 1 actual, seed) fixes the schedule and which readings exist (shadow, fields of
@@ -287,15 +266,8 @@ def sweep_case(base: Case, gamma_deg: float) -> Case:
     return with_geometry(base, node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
 
 
-def gamma_sweep(
-    gammas_deg,
-    unknowns=PAPER,
-    instruments=("sun",),
-    base: Case | None = None,
-    count: int = 100,
-    seed: int = 1,
-    initial_state: str = "steady",
-) -> GammaSweep:
+def gamma_sweep(gammas_deg, unknowns=PAPER, instruments=("sun",), base: Case | None = None, count: int = 100,
+                seed: int = 1, initial_state: str = "steady") -> GammaSweep:
     """Condition number and CR std of each unknown against gamma (sunline to orbit normal)."""
     from ggfit.model.cases import CASES
 
@@ -311,7 +283,5 @@ def gamma_sweep(
     return GammaSweep(gammas, tuple(names), np.array(conds), np.array(ranks, dtype=int), np.array(crs))
 
 
-__all__ = [
-    "GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report", "parse_gammas",
-    "report_from_fitter", "sweep_case",
-]
+__all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report",
+           "parse_gammas", "report_from_fitter", "sweep_case"]

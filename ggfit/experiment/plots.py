@@ -28,12 +28,8 @@ def trajectory_figure(trajectory: Trajectory, case: Case, title: str = "") -> Fi
     FigureCanvasAgg(fig)
     axes = fig.subplots(4, 1, sharex=True)
     orbits = trajectory.orbits
-    series = (
-        ("roll (deg)", trajectory.attitude_deg[:, 0]),
-        ("pitch (deg)", trajectory.attitude_deg[:, 1]),
-        ("yaw (deg)", trajectory.attitude_deg[:, 2]),
-        ("damper (deg)", trajectory.damper_deg),
-    )
+    series = (("roll (deg)", trajectory.attitude_deg[:, 0]), ("pitch (deg)", trajectory.attitude_deg[:, 1]),
+              ("yaw (deg)", trajectory.attitude_deg[:, 2]), ("damper (deg)", trajectory.damper_deg))
     spans = shadow_spans_orbits(case, float(trajectory.t_s[0]), float(trajectory.t_s[-1]))
     for ax, (label, values) in zip(axes, series):
         for k, (a, b) in enumerate(spans):

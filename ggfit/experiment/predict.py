@@ -128,8 +128,7 @@ class FittedSatellite:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
             raise GGFitError(
-                "fit JSON: expected stderr like the parameters and a k x k correlation of the chosen unknowns"
-            )
+                "fit JSON: expected stderr like the parameters and a k x k correlation of the chosen unknowns")
         if selection and max(selection) >= len(params):
             missing = ", ".join(NAMES[i] for i in selection if i >= len(params))
             raise GGFitError(f"fit JSON: {missing} among the unknowns but not among the parameters")
@@ -142,16 +141,8 @@ class FittedSatellite:
                 span = _span(residuals[0]["columns"]["time_s"])
             except (KeyError, TypeError, ValueError):
                 span = None
-        return cls(
-            params,
-            selection,
-            corr * np.outer(s, s),
-            None if final is None else np.array(final, float).ravel(),
-            data.get("final_time_s"),
-            consider,
-            span,
-            satellite,
-        )
+        return cls(params, selection, corr * np.outer(s, s), None if final is None else np.array(final, float).ravel(),
+                   data.get("final_time_s"), consider, span, satellite)
 
 
 def _span(times) -> tuple | None:
@@ -312,10 +303,8 @@ class Prediction:
                 f"{self.mode}, {(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points")
         if self.truth is None:
             return self._attitude_text(head, s)
-        lines = [
-            head + f"; against the truth {self.truth_label or 'simulated'}",
-            f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}",
-        ]
+        lines = [head + f"; against the truth {self.truth_label or 'simulated'}",
+                 f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}"]
         for n in ANGLES:
             sd, inside = s["mean_sigma_deg"][n], s["inside_1sigma"][n]
             lines.append(
@@ -417,12 +406,9 @@ def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "stea
             raise GGFitError("continue mode needs the fit's final state and time")
         if t_s[0] < fitted.final_time_s:
             raise GGFitError(
-                f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)"
-            )
-        x = fixed_step_propagate(
-            fitting_model_for(case, fitted.params, fitted.satellite),
-            fitted.final_state, fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params,
-        )[1:]
+                f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)")
+        x = fixed_step_propagate(fitting_model_for(case, fitted.params, fitted.satellite), fitted.final_state,
+                                 fitted.final_time_s, np.r_[fitted.final_time_s, t_s], fitted.params)[1:]
     truth = None if truth_satellite is None else simulate(truth_satellite, case, t_s, physics=truth_physics).x
     if truth is not None and truth_label is None:
         truth_label = "actual" if truth_satellite is ACTUAL else "given"
@@ -499,16 +485,5 @@ def _shade_data_span(ax, pred: Prediction, hours) -> None:
         ax.axvspan(a, b, color="0.88", lw=0, label="fitted record", zorder=0)
 
 
-__all__ = [
-    "BANDS",
-    "MODES",
-    "Consider",
-    "FittedSatellite",
-    "Prediction",
-    "attitude_sigma",
-    "load_fit",
-    "prediction_figure",
-    "prediction_times",
-    "propagate_fitted",
-    "steady_attitude",
-]
+__all__ = ["BANDS", "MODES", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit",
+           "prediction_figure", "prediction_times", "propagate_fitted", "steady_attitude"]

@@ -56,28 +56,14 @@ def aem_text(t_s, attitude_rad, epoch: datetime, object_name: str = UNKNOWN, obj
     creation = creation or datetime.now(UTC)
     stamps = utc_after(epoch, t_s)
     direction = ["ATTITUDE_DIR = A2B"] if version == 1 else []
-    lines = [
-        f"CCSDS_AEM_VERS = {version}.0",
-        f"CREATION_DATE = {creation.astimezone(UTC).strftime('%Y-%m-%dT%H:%M:%S')}",
-        f"ORIGINATOR = {ORIGINATOR}",
-        "",
-        "META_START",
-        "COMMENT attitude of the body frame relative to the orbit frame (LVLH), 3-2-1 Euler angles in deg",
-        f"OBJECT_NAME = {object_name}",
-        f"OBJECT_ID = {object_id}",
-        "CENTER_NAME = EARTH",
-        "REF_FRAME_A = LVLH",
-        "REF_FRAME_B = SC_BODY_1",
-        *direction,
-        "TIME_SYSTEM = UTC",
-        f"START_TIME = {stamps[0]}",
-        f"STOP_TIME = {stamps[-1]}",
-        "ATTITUDE_TYPE = EULER_ANGLE",
-        f"EULER_ROT_SEQ = {'321' if version == 1 else 'ZYX'}",
-        "META_STOP",
-        "",
-        "DATA_START",
-    ]
+    lines = [f"CCSDS_AEM_VERS = {version}.0",
+             f"CREATION_DATE = {creation.astimezone(UTC).strftime('%Y-%m-%dT%H:%M:%S')}", f"ORIGINATOR = {ORIGINATOR}",
+             "", "META_START",
+             "COMMENT attitude of the body frame relative to the orbit frame (LVLH), 3-2-1 Euler angles in deg",
+             f"OBJECT_NAME = {object_name}", f"OBJECT_ID = {object_id}", "CENTER_NAME = EARTH", "REF_FRAME_A = LVLH",
+             "REF_FRAME_B = SC_BODY_1", *direction, "TIME_SYSTEM = UTC", f"START_TIME = {stamps[0]}",
+             f"STOP_TIME = {stamps[-1]}", "ATTITUDE_TYPE = EULER_ANGLE",
+             f"EULER_ROT_SEQ = {'321' if version == 1 else 'ZYX'}", "META_STOP", "", "DATA_START"]
     for stamp, (roll, pitch, yaw) in zip(stamps, attitude):
         angles = (ANGLE_FORMAT.format(math.degrees(a)) for a in (yaw, pitch, roll))
         lines.append(f"{stamp} {' '.join(angles)}")

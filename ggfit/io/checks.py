@@ -252,9 +252,7 @@ def guess(values, source: str = "guess") -> np.ndarray:
     return values
 
 
-__all__ = [
-    "MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS", "MAX_WORKERS",
-    "count",
-    "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments", "int_up_to", "labelled", "name_list", "points_per_orbit",
-    "positive_float", "positive_int", "real", "seed", "seeds", "shown", "unknowns", "whole", "workers",
-]
+__all__ = ["MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS",
+           "MAX_WORKERS", "count", "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments",
+           "int_up_to", "labelled", "name_list", "points_per_orbit", "positive_float", "positive_int", "real", "seed",
+           "seeds", "shown", "unknowns", "whole", "workers"]

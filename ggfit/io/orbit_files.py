@@ -66,11 +66,9 @@ def oem_text(ephemeris: Ephemeris, epoch: datetime, object_name: str = "GGSAT", 
         return (epoch + timedelta(seconds=float(t))).astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")
 
     t0, t1 = ephemeris.span_s
-    lines = [
-        "CCSDS_OEM_VERS = 2.0", f"CREATION_DATE = {date(0.0)}", "ORIGINATOR = ggfit", "", "META_START",
-        f"OBJECT_NAME = {object_name}", "OBJECT_ID = UNKNOWN", "CENTER_NAME = EARTH", f"REF_FRAME = {frame}",
-        "TIME_SYSTEM = UTC", f"START_TIME = {date(t0)}", f"STOP_TIME = {date(t1)}", "META_STOP", "",
-    ]
+    lines = ["CCSDS_OEM_VERS = 2.0", f"CREATION_DATE = {date(0.0)}", "ORIGINATOR = ggfit", "", "META_START",
+             f"OBJECT_NAME = {object_name}", "OBJECT_ID = UNKNOWN", "CENTER_NAME = EARTH", f"REF_FRAME = {frame}",
+             "TIME_SYSTEM = UTC", f"START_TIME = {date(t0)}", f"STOP_TIME = {date(t1)}", "META_STOP", ""]
     for t, r, v in zip(ephemeris.t_s, ephemeris.r_m / 1e3, ephemeris.v_m_s / 1e3):
         lines.append(date(t) + " " + " ".join(f"{x:.9f}" for x in (*r, *v)))
     return "\n".join(lines) + "\n"

@@ -43,19 +43,9 @@ RETICLE_R = 1.0 / QUARTZ_INDEX  # eq. (A1): R, reciprocal of the reticle's index
 RETICLE_K = 1.0 - RETICLE_R**2  # the (1 - R^2) of eqs. (A1), (A3)
 L_COUNTS = SUN_COUNT_MAX * np.sqrt(1.0 - RETICLE_R**2 * np.sin(FOV_RAD) ** 2) / np.sin(FOV_RAD)  # (A1)
 
-READING_DTYPE = np.dtype(
-    [
-        ("time_s", "f8"),
-        ("instrument", "U12"),
-        ("head", "i8"),
-        ("count_1", "f8"),
-        ("count_2", "f8"),
-        ("angle_1_rad", "f8"),
-        ("angle_2_rad", "f8"),
-        ("variance_1_rad2", "f8"),
-        ("variance_2_rad2", "f8"),
-    ]
-)
+READING_DTYPE = np.dtype([("time_s", "f8"), ("instrument", "U12"), ("head", "i8"), ("count_1", "f8"), ("count_2", "f8"),
+                          ("angle_1_rad", "f8"), ("angle_2_rad", "f8"), ("variance_1_rad2", "f8"),
+                          ("variance_2_rad2", "f8")])
 
 
 def _head_frames():
@@ -111,13 +101,8 @@ def sun_angles(sun_b, head):
 def direction_from_angles(angle_a, angle_b):
     """Unit sun vector in head coordinates with angles A, B in (0, pi): proportional to (cot A, cot B, 1)."""
     s = np.stack(
-        [
-            np.cos(angle_a) * np.sin(angle_b),
-            np.sin(angle_a) * np.cos(angle_b),
-            np.sin(angle_a) * np.sin(angle_b),
-        ],
-        axis=-1,
-    )
+        [np.cos(angle_a) * np.sin(angle_b), np.sin(angle_a) * np.cos(angle_b), np.sin(angle_a) * np.sin(angle_b)],
+        axis=-1)
     return s / np.linalg.norm(s, axis=-1, keepdims=True)
 
 
@@ -308,11 +293,8 @@ def _sun_rows(time_s, seen, noise_rad, sigma_e_rad, count_variance):
     lit = np.asarray(seen["in_sun"], dtype=bool) & in_view
     angle_a, angle_b = sun_angles(sun_b[lit], head[lit])
     counts = sun_counts(angle_a, angle_b, noise_rad[lit])
-    return _rows(
-        time_s[lit], SUN, head[lit], counts,
-        centred_indicated_angles(*counts),
-        sun_variances(*counts, sigma_e_rad=sigma_e_rad, count_variance=count_variance),
-    )
+    return _rows(time_s[lit], SUN, head[lit], counts, centred_indicated_angles(*counts),
+                 sun_variances(*counts, sigma_e_rad=sigma_e_rad, count_variance=count_variance))
 
 
 def _quantized_reader(name, states, quantum_rad):
@@ -370,12 +352,8 @@ def parse_instruments(text: str, option: str = "--instruments") -> tuple:
     return names
 
 
-def simulate_readings(
-    time_s, sun_b, in_sun, phi, theta, delta, instruments, rng,
-    sigma_e_rad=SIGMA_E_RAD,
-    count_variance=boundary_error_variance,
-    field_b=None,
-):
+def simulate_readings(time_s, sun_b, in_sun, phi, theta, delta, instruments, rng, sigma_e_rad=SIGMA_E_RAD,
+                      count_variance=boundary_error_variance, field_b=None):
     """Readings at times (N,) as a READING_DTYPE array, sorted by time, then in registry order.
 
     sun_b (N, 3) is the sun unit vector in b, in_sun (N,) False in shadow; phi, theta, delta (N,) rad;
@@ -396,12 +374,8 @@ def simulate_readings(
     noise[MAGNETOMETER] = rng.normal(0.0, MAGNETOMETER_SIGMA_NT, size=(n, 3))  # drawn last: older records keep theirs
     x = np.zeros((n, 8))
     x[:, 0], x[:, 1], x[:, 6] = phi, theta, delta
-    seen = {
-        "sun_b": np.asarray(sun_b, dtype=float).reshape(n, 3) if SUN in instruments else None,
-        "in_sun": in_sun,
-        "x": x,
-        "field_b": None if field_b is None else np.asarray(field_b, dtype=float).reshape(n, 3),
-    }
+    seen = {"sun_b": np.asarray(sun_b, dtype=float).reshape(n, 3) if SUN in instruments else None, "in_sun": in_sun,
+            "x": x, "field_b": None if field_b is None else np.asarray(field_b, dtype=float).reshape(n, 3)}
     parts = [
         spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)
         for name, spec in INSTRUMENTS.items()

@@ -20,11 +20,10 @@ from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
 from ggfit.support.progress import Progress
 
-STUDIES = (
-    "fig3_estimation_errors", "fig4_observation_count", "fig5_6_iterations", "first_estimates_table", "fig7_prediction",
-    "fig8_9_joint_fit", "gamma_sweep", "steady_vs_free", "data_span", "cases_overview", "rigid_body_premise",
-    "inertia_unknown", "consider_coverage", "season", "successive", "eccentricity", "magnetometer",
-)
+STUDIES = ("fig3_estimation_errors", "fig4_observation_count", "fig5_6_iterations", "first_estimates_table",
+           "fig7_prediction", "fig8_9_joint_fit", "gamma_sweep", "steady_vs_free", "data_span", "cases_overview",
+           "rigid_body_premise", "inertia_unknown", "consider_coverage", "season", "successive", "eccentricity",
+           "magnetometer")
 
 
 def studies_dir() -> Path:
