@@ -28,11 +28,6 @@ MAX_EDIT_PASSES = 10  # refits after the warm-up before giving up on a settled s
 MIN_KEPT_FRACTION = 0.5  # editing that would keep fewer of the readings' values fails: the k is too small
 
 
-def parse_edit_sigma(text) -> float | None:
-    """--edit-sigma: a positive k, or 'off' (None); the check every door shares (io.checks.edit_sigma)."""
-    return checks.labelled("--edit-sigma", checks.edit_sigma, text)
-
-
 def kept_floor(n_values: int, n_z: int) -> int:
     """The fewest values sigma editing may keep: half the record's, and never fewer than the fit's unknowns."""
     return max(math.ceil(MIN_KEPT_FRACTION * n_values), n_z)
@@ -115,5 +110,4 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     return _with_tables(result, fitter, _tables(fitter, result, used, edited, reason), passes, edit_sigma)
 
 
-__all__ = ["DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "MIN_KEPT_FRACTION", "fit_with_editing", "kept_floor",
-           "parse_edit_sigma"]
+__all__ = ["DEFAULT_EDIT_SIGMA", "EDITED_SIGMA_FACTOR", "MIN_KEPT_FRACTION", "fit_with_editing", "kept_floor"]

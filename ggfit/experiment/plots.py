@@ -51,24 +51,6 @@ def save_figure(fig: Figure, path, fmt: str = "png", dpi: int = 110) -> None:
     fig.savefig(path, format=fmt, dpi=dpi)
 
 
-def attitude_error_figure(orbits, error_deg, title: str = "") -> Figure:
-    """The paper's figure 3: errors in pitch, roll and yaw against orbits (deg)."""
-    fig = Figure(figsize=(8, 6))
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(3, 1, sharex=True)
-    for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
-        ax.plot(orbits, error_deg[:, col], ".-", lw=0.8, ms=3)
-        ax.axhline(0.1, color="0.6", lw=0.6, ls="--")
-        ax.axhline(-0.1, color="0.6", lw=0.6, ls="--")
-        ax.set_ylabel(f"{name} error, deg")
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("orbits")
-    if title:
-        axes[0].set_title(title)
-    fig.tight_layout()
-    return fig
-
-
 CLIP_MARGIN = 0.15  # fraction of the kept readings' range added above and below a residual panel
 
 

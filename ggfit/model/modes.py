@@ -50,14 +50,3 @@ def linear_modes(satellite: Satellite, case: Case, physics: Physics = UNDISTURBE
                 )
             )
     return sorted(modes, key=lambda m: m.frequency_per_orbit)
-
-
-def real_modes(satellite: Satellite, case: Case, physics: Physics = UNDISTURBED) -> list[float]:
-    """Time constants (orbits) of the non-oscillatory modes, negative if growing."""
-    a = state_matrix(satellite, case, physics)
-    n = case.orbit.mean_motion_rad_s
-    return sorted(
-        (n / (2 * math.pi)) / (-lam.real)
-        for lam in np.linalg.eigvals(a)
-        if abs(lam.imag) <= 1e-12 * n and abs(lam.real) > 1e-14
-    )
