@@ -4,15 +4,14 @@ Figure 7: fit one geometry, predict another for 24 h (II with the six (alpha, m)
 nine -> II). Figures 8-9: fit 50 observations of II and 50 of I jointly (record k of seed s has
 seed s + k), predict the midway geometries III and IV. Each run is for one seed, or noise-free
 (the truth's exact readings, the model-error floor), and for a truth whose thermal bending moves
-its booms' mass or not; the fitting model is always the rigid one. Runs are cached in-process, so
-`ggfit study all` computes each only once across the studies.
+its booms' mass or not; the fitting model is always the rigid one. Runs are kept in `RUNS` for the
+life of the process, so `ggfit study all` computes each only once across the studies.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -25,6 +24,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.unknowns import parse_unknowns
 from ggfit.simulation.simulate import truth_physics
 from ggfit.studies._common import noise_free_values, observed, seed_rows, simulated_fit, truth_trajectory
+from ggfit.support.model_cache import Memo
 
 # (fit case, unknowns, predicted case), as the paper did
 FIG7_PAIRS = (("II", "alpha,m", "I"), ("I", "alpha,d,m", "II"))
@@ -34,6 +34,7 @@ SEEDS = tuple(range(1, 9))  # the spread over records
 NOISE_FREE = 0  # the "seed" of a run fitted to the truth's exact readings
 ANGLES = ("roll", "pitch", "yaw")
 INSTRUMENTS = ("sun",)
+RUNS = Memo(224)  # this process's fits and runs, by function and arguments (RUNS.clear() forgets them)
 
 
 def study_times(case_name: str, hours: float) -> np.ndarray:
@@ -52,10 +53,13 @@ def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float,
                       truth_trajectory(case, t, truth_physics(bending_moves_mass)).x, sigma)
 
 
-@lru_cache(maxsize=128)
 def single_fit(case_name: str, unknowns: str, seed: int, count: int, bending_moves_mass: bool = False) -> FitResult:
     """One geometry's fit (sun sensors), attitude error attached; seed NOISE_FREE: the exact readings of seed 1's
     record."""
+    return RUNS.call(_single_fit, case_name, unknowns, seed, count, bending_moves_mass)
+
+
+def _single_fit(case_name, unknowns, seed, count, bending_moves_mass) -> FitResult:
     case, physics = CASES[case_name], truth_physics(bending_moves_mass)
     record_seed = 1 if seed == NOISE_FREE else seed
     values = noise_free_values(case, INSTRUMENTS, count, record_seed, physics) if seed == NOISE_FREE else None
@@ -69,11 +73,14 @@ class Fig7Run:
     prediction: Prediction
 
 
-@lru_cache(maxsize=64)
 def fig7_run(pair: int, seed: int, count: int, hours: float, bending_moves_mass: bool = False,
              bands: bool = False) -> Fig7Run:
     """Figure 7: FIG7_PAIRS[pair] fitted from one record (or noise-free) and predicted `hours` into the other
     geometry."""
+    return RUNS.call(_fig7_run, pair, seed, count, hours, bending_moves_mass, bands)
+
+
+def _fig7_run(pair, seed, count, hours, bending_moves_mass, bands) -> Fig7Run:
     fit_case, unknowns, target = FIG7_PAIRS[pair]
     fit = single_fit(fit_case, unknowns, seed, count, bending_moves_mass)
     return Fig7Run(fit, predict_against_truth(FittedSatellite.from_result(fit), target, hours, bending_moves_mass,
@@ -108,10 +115,13 @@ class JointRun:
     predictions: dict  # midway case -> Prediction
 
 
-@lru_cache(maxsize=32)
 def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool = False,
               bands: bool = False) -> JointRun:
     """Figures 8-9 for records of seeds seed, seed + 1 (or noise-free: the exact readings of seeds 1, 2)."""
+    return RUNS.call(_joint_run, seed, count_each, hours, bending_moves_mass, bands)
+
+
+def _joint_run(seed, count_each, hours, bending_moves_mass, bands) -> JointRun:
     physics = truth_physics(bending_moves_mass)
     first = 1 if seed == NOISE_FREE else seed
     models, readings_all, data, truths = [], [], [], []

@@ -25,6 +25,10 @@ class Memo:
             self._entries.popitem(last=False)
         return value
 
+    def call(self, function, *args):
+        """function(*args), kept under its name and args (hashable)."""
+        return self.get((function.__qualname__, *args), lambda: function(*args))
+
     def clear(self) -> None:
         self._entries.clear()
 
