@@ -19,8 +19,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
@@ -34,8 +32,10 @@ from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.simulation.observe import schedule, simulate_record
+from ggfit.studies import _common as common
 from ggfit.studies import load_study
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.studies._common import ANGLES
+from ggfit.studies._protocol import study_times
 from ggfit.support.errors import GGFitError
 
 PAPER_FIRST_ESTIMATES = load_study('first_estimates_table').PAPER
@@ -46,8 +46,6 @@ INSTRUMENTS = ("sun",)
 SEED = 1  # the same record seed as the other studies
 FULL_HOURS = 24.0  # fig. 9's 24-hour predictions
 REDUCED_HOURS = 3.0
-POINTS_PER_ORBIT = 30  # prediction sampling, as fig7_prediction
-ANGLES = ("roll", "pitch", "yaw")
 # The paper's word on each case (TN D-5592, sections "Results", "Effect of poor observability", "Prediction").
 PAPER_FIT = {"I": "fig. 3: within 0.1 deg except a few yaw points",
              "II": "poorly conditioned 30 deg from the normal; first estimates alpha_3 -5.45 deg, d_1 3.94 ('wildly')",
@@ -101,10 +99,6 @@ def run_case(case: Case, count: int) -> CaseRun:
                    result.t_s[result.data_start :] / case.orbit.period_s)
 
 
-def prediction_span(case: Case, hours: float) -> np.ndarray:
-    return np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * POINTS_PER_ORBIT) + 1)
-
-
 def chain(runs: dict, hours: float) -> list[tuple[str, str, Prediction]]:
     """Each case's fitted satellite propagated (steady) into the next case's geometry: I->II->III->IV->I."""
     out = []
@@ -113,10 +107,8 @@ def chain(runs: dict, hours: float) -> list[tuple[str, str, Prediction]]:
         run = runs[name]
         if run.result is None or not run.result.converged:
             continue
-        case = CASES[target]
-        out.append((
-            name, target,
-            propagate_fitted(FittedSatellite.from_result(run.result), case, prediction_span(case, hours), bands=False)))
+        out.append((name, target, propagate_fitted(FittedSatellite.from_result(run.result), CASES[target],
+                                                   study_times(target, hours), bands=False)))
     return out
 
 
@@ -143,19 +135,13 @@ def _summary_table(runs: dict) -> str:
         e = res.attitude_error_deg if res is not None else None
         rows.append([name, f"{c.orbit.node_deg:g}", f"{c.sun.ecliptic_longitude_deg:g}",
                      f"{c.sun_orbit_angle_deg():.1f}", f"{r.sun_readings}/{r.scheduled}", str(r.in_shadow),
-                     str(r.not_in_view), f"{r.reading_sd_deg:.3f}", f"{o.rank}/{len(o.names)}", fmt(o.condition),
-                     res.status if res is not None else "refused", str(res.iterations) if res is not None else "-",
-                     f"{res.reduced_chi2:.3f}" if res is not None else "-",
-                     *((f"{e['rms'][n]:.3f}" if e else "-") for n in ANGLES),
-                     *((f"{e['max'][n]:.3f}" if e else "-") for n in ANGLES), PAPER_FIT[name]])
-    return markdown_table(
-        [
-            "case", "Omega", "lambda", "gamma deg", "sun readings", "in shadow", "not in view", "reading sd deg",
-            "rank", "cond (p = 0)", "fit", "iter", "red. chi2", "rms roll", "rms pitch", "rms yaw", "max roll",
-            "max pitch", "max yaw", "paper",
-        ],
-        rows,
-    )
+                     str(r.not_in_view), f"{r.reading_sd_deg:.3f}", f"{o.rank}/{len(o.names)}",
+                     common.fmt(o.condition), res.status if res is not None else "refused",
+                     str(res.iterations) if res is not None else "-", f"{res.reduced_chi2:.3f}" if res is not None
+                     else "-", *(common.error_cells(e) if e else ["-"] * len(common.ERROR_HEADER)), PAPER_FIT[name]])
+    return common.markdown_table(["case", "Omega", "lambda", "gamma deg", "sun readings", "in shadow", "not in view",
+                                  "reading sd deg", "rank", "cond (p = 0)", "fit", "iter", "red. chi2",
+                                  *common.ERROR_HEADER, "paper"], rows)
 
 
 def _estimates_table(runs: dict) -> str:
@@ -173,36 +159,23 @@ def _estimates_table(runs: dict) -> str:
             if name in PAPER_FIRST_COLUMN:
                 row.append(_paper_value(PAPER_FIRST_ESTIMATES[n][PAPER_FIRST_COLUMN[name]], i))
         rows.append(row)
-    return markdown_table(header, rows)
+    return common.markdown_table(header, rows)
 
 
 def _cramer_rao_table(runs: dict) -> str:
-    rows = []
-    for i, n in enumerate(UNKNOWN_NAMES):
-        rows.append([f"{n} ({('deg', 'm', 'Wb m')[i // 3]})",
-                     *(fmt(runs[name].observability.cr_std[i]) for name in ORDER)])
-    return markdown_table(["unknown", *ORDER], rows)
+    rows = [[f"{n} ({('deg', 'm', 'Wb m')[i // 3]})", *(common.fmt(runs[name].observability.cr_std[i])
+                                                         for name in ORDER)] for i, n in enumerate(UNKNOWN_NAMES)]
+    return common.markdown_table(["unknown", *ORDER], rows)
 
 
 def _prediction_table(preds, hours: float) -> str:
-    rows = []
-    for src, dst, p in preds:
-        s = p.summary()
-        rows.append([f"{src} -> {dst}", f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
-                     *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}",
-                     PAPER_PREDICTION[(src, dst)]])
-    return markdown_table(
-        [
-            "fit -> predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw",
-            "max pointing", "paper",
-        ],
-        rows,
-    )
+    rows = [[f"{src} -> {dst}", f"{hours:g}", *common.error_cells(p.summary(), ("rms_deg", "max_deg")),
+             f"{p.summary()['max_pointing_deg']:.3f}", PAPER_PREDICTION[(src, dst)]] for src, dst, p in preds]
+    return common.markdown_table(["fit -> predict", "hours", *common.ERROR_HEADER, "max pointing", "paper"], rows)
 
 
 def _figure(runs: dict, preds):
-    fig = Figure(figsize=(11, 7.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = common.figure((11, 7.5))
     axes = fig.subplot_mosaic([["roll", "cond"], ["pitch", "cr"], ["yaw", "pred"]], width_ratios=[2.2, 1])
     for col, n in enumerate(ANGLES):
         ax = axes[n]
@@ -270,37 +243,26 @@ def _verdict(runs: dict, preds, count: int, hours: float) -> str:
     if r1 is not None:
         e = r1.attitude_error_deg["max"]
         ratio = r1.params[8] / TRUE_DIPOLE_WB_M[2]
-        parts.append(
-            f"Paper (fig. 3, case I): within 0.1 deg except a few yaw points; ggfit case I max roll {e['roll']:.3f}, "
-            f"pitch {e['pitch']:.3f}, yaw {e['yaw']:.3f} deg. "
-            f"Paper (fig. 6): the fitted dipole differs from the true one, its largest component underestimated by "
-            f"roughly 50 percent; "
-            f"ggfit case I m_3 = {r1.params[8] * 1e6:.2f}e-6 Wb m against the true {TRUE_DIPOLE_WB_M[2] * 1e6:.2f}e-6 "
-            f"({ratio:.2f} of it)."
-        )
+        parts.append(f"Paper (fig. 3, case I): within 0.1 deg except a few yaw points; ggfit case I max roll "
+                     f"{e['roll']:.3f}, pitch {e['pitch']:.3f}, yaw {e['yaw']:.3f} deg. Paper (fig. 6): the fitted "
+                     "dipole differs from the true one, its largest component underestimated by roughly 50 percent; "
+                     f"ggfit case I m_3 = {r1.params[8] * 1e6:.2f}e-6 Wb m against the true "
+                     f"{TRUE_DIPOLE_WB_M[2] * 1e6:.2f}e-6 ({ratio:.2f} of it).")
     r2 = runs["II"].result
     if r2 is not None:
-        parts.append(
-            f"Paper (first estimates, Omega = 60, one iteration): alpha_3 -5.45 deg, d_1 3.94; ggfit case II converged "
-            f"alpha_3 {math.degrees(r2.params[2]):.3g} +/- {math.degrees(r2.stderr[2]):.2g} deg, d_1 "
-            f"{r2.params[3]:.3g} +/- {r2.stderr[3]:.2g} m."
-        )
+        parts.append(f"Paper (first estimates, Omega = 60, one iteration): alpha_3 -5.45 deg, d_1 3.94; ggfit case II "
+                     f"converged alpha_3 {math.degrees(r2.params[2]):.3g} +/- {math.degrees(r2.stderr[2]):.2g} deg, "
+                     f"d_1 {r2.params[3]:.3g} +/- {r2.stderr[3]:.2g} m.")
     if preds:
-        parts.append(
-            f"Prediction ({hours:g} h, steady, from each case's fit into the next geometry; paper fig. 7: pointing "
-            f"within nearly 0.1 deg, yaw poor): "
-            + "; ".join(
-                f"{a}->{b} max pointing {p.summary()['max_pointing_deg']:.3f}, max yaw "
-                f"{p.summary()['max_deg']['yaw']:.3f} deg"
-                for a, b, p in preds
-            )
-            + "."
-        )
+        parts.append(f"Prediction ({hours:g} h, steady, from each case's fit into the next geometry; paper fig. 7: "
+                     "pointing within nearly 0.1 deg, yaw poor): "
+                     + "; ".join(f"{a}->{b} max pointing {p.summary()['max_pointing_deg']:.3f}, max yaw "
+                                 f"{p.summary()['max_deg']['yaw']:.3f} deg" for a, b, p in preds) + ".")
     return " ".join(parts)
 
 
 def main(out_dir, reduced: bool = False) -> str:
-    count = REDUCED_COUNT if reduced else FULL_COUNT
+    count = common.REDUCED_COUNT if reduced else common.FULL_COUNT
     hours = REDUCED_HOURS if reduced else FULL_HOURS
     runs = {name: run_case(CASES[name], count) for name in ORDER}
     preds = chain(runs, hours)
@@ -311,11 +273,8 @@ def main(out_dir, reduced: bool = False) -> str:
              + _estimates_table(runs)
              + "\n\nCramer-Rao standard deviations at the reference of p = 0:\n\n" + _cramer_rao_table(runs)
              + f"\n\nPrediction, {hours:g} h, steady, no bands:\n\n" + _prediction_table(preds, hours))
-    fig = _figure(runs, preds)
-    png, _ = write_outputs(out_dir, NAME, fig, table)
-    verdict = _verdict(runs, preds, count, hours)
-    print(verdict)
-    return section("Cases I-IV overview", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    return common.publish(out_dir, NAME, "Cases I-IV overview", __doc__, _figure(runs, preds), table,
+                          _verdict(runs, preds, count, hours))
 
 
 if __name__ == "__main__":

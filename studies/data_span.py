@@ -12,8 +12,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
@@ -29,7 +27,7 @@ from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
 from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
 from ggfit.simulation.observe import simulate_record
 from ggfit.studies import load_study
-from ggfit.studies._common import fmt, markdown_table, section, simulated_fit, write_outputs
+from ggfit.studies._common import ERROR_HEADER, error_cells, figure, fmt, markdown_table, publish, simulated_fit
 
 RECORD_SEED = load_study('fig4_observation_count').RECORD_SEED
 first_n_masks = load_study('fig4_observation_count').first_n_masks
@@ -77,8 +75,7 @@ def main(out_dir, reduced: bool = False) -> str:
     slope = log_slope(counts, stderr) if all(converged) else np.full(N_UNKNOWNS, np.nan)
     cr_slope = log_slope(cr_counts, cr)
 
-    fig = Figure(figsize=(10, 7.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((10, 7.5))
     axes = fig.subplots(2, 2)
     ax = axes[0, 0]
     orbits = np.array(spans)
@@ -110,64 +107,35 @@ def main(out_dir, reduced: bool = False) -> str:
         ax.legend(fontsize="x-small", ncol=2)
     fig.suptitle("case I, sun sensors, nine unknowns: errors against the length of the data span")
 
-    rows = []
-    for o, n, f in zip(spans, counts, fits):
-        r, e = f.result, f.result.attitude_error_deg
-        rows.append([f"{o:g}", n, r.n_readings, r.status, r.iterations, f"{r.reduced_chi2:.3f}",
-                     *(f"{e['rms'][a]:.3f}" for a in AXES), *(f"{e['max'][a]:.3f}" for a in AXES)])
-    table = markdown_table(
-        [
-            "orbits", "observations", "scalar readings", "status", "iterations", "reduced chi2",
-            *(f"rms {a} deg" for a in AXES), *(f"max {a} deg" for a in AXES),
-        ],
-        rows,
-    )
-    sd_rows = []
-    for i in range(N_UNKNOWNS):
-        f = DISPLAY_FACTOR[i]
-        sd_rows.append([UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(fmt(v * f) for v in stderr[:, i]), fmt(slope[i]),
-                        fmt(cr_slope[i])])
-    table += (
-        "\n\nStandard errors of the fits, and the slope d log(sd) / d log(N) (1/sqrt(N): -0.5) of the fits' stderr "
-        "and of the "
-        f"Cramer-Rao sd at p = 0 over {len(cr_counts)} spans from {cr_counts[0]} to {cr_counts[-1]} observations:\n\n"
-    )
+    rows = [[f"{o:g}", n, f.result.n_readings, f.result.status, f.result.iterations, f"{f.result.reduced_chi2:.3f}",
+             *error_cells(f.result.attitude_error_deg)] for o, n, f in zip(spans, counts, fits)]
+    table = markdown_table(["orbits", "observations", "scalar readings", "status", "iterations", "reduced chi2",
+                            *(f"{h} deg" for h in ERROR_HEADER)], rows)
+    sd_rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(fmt(v * DISPLAY_FACTOR[i]) for v in stderr[:, i]), fmt(slope[i]),
+                fmt(cr_slope[i])] for i in range(N_UNKNOWNS)]
+    table += ("\n\nStandard errors of the fits, and the slope d log(sd) / d log(N) (1/sqrt(N): -0.5) of the fits' "
+              f"stderr and of the Cramer-Rao sd at p = 0 over {len(cr_counts)} spans from {cr_counts[0]} to "
+              f"{cr_counts[-1]} observations:\n\n")
     table += markdown_table(["unknown", "unit", *(f"{o:g} orbits" for o in spans), "slope (fits)", "slope (CR)"],
                             sd_rows)
-    m_idx = GROUPS["m"]
-    m_rows = [
-        [
-            UNKNOWN_NAMES[i],
-            f"{ACTUAL.dipole_wb_m[k]:.3g}",
-            *(f"{(f.result.params[i] - ACTUAL.dipole_wb_m[k]) / sd:+.2f}" for f, sd in zip(fits, stderr[:, i])),
-        ]
-        for k, i in enumerate(m_idx)
-    ]
+    m_rows = [[UNKNOWN_NAMES[i], f"{ACTUAL.dipole_wb_m[k]:.3g}",
+               *(f"{(f.result.params[i] - ACTUAL.dipole_wb_m[k]) / sd:+.2f}" for f, sd in zip(fits, stderr[:, i]))]
+              for k, i in enumerate(GROUPS["m"])]
     table += "\n\nDipole estimate minus the Table 1 actual dipole, in standard errors of the fit:\n\n"
     table += markdown_table(["unknown", "actual, Wb m", *(f"{o:g} orbits" for o in spans)], m_rows)
-    png, _ = write_outputs(out_dir, NAME, fig, table)
-
     ratio = stderr[-1] / stderr[0]
-    expected_ratio = math.sqrt(counts[0] / counts[-1])
     worst_rms = [max(f.result.attitude_error_deg["rms"].values()) for f in fits]
     worst_max = [max(f.result.attitude_error_deg["max"].values()) for f in fits]
-    verdict = (
-        f"Expected for independent readings: stderr proportional to 1/sqrt(N) (slope -0.5; from {counts[0]} to "
-        f"{counts[-1]} observations a ratio of "
-        f"{expected_ratio:.2f}). ggfit: the fits' stderr slopes over the nine range "
-        f"{np.nanmin(slope):.2f}..{np.nanmax(slope):.2f} (median "
-        f"{np.nanmedian(slope):.2f}), ratios {np.nanmin(ratio):.2f}..{np.nanmax(ratio):.2f}; Cramer-Rao at p = 0 "
-        f"slopes {np.nanmin(cr_slope):.2f}.."
-        f"{np.nanmax(cr_slope):.2f} (median {np.nanmedian(cr_slope):.2f}). Worst-axis attitude error over "
-        + ", ".join(f"{o:g}" for o in spans)
-        + " orbits: RMS "
-        + ", ".join(f"{v:.3f}" for v in worst_rms)
-        + " deg, max "
-        + ", ".join(f"{v:.3f}" for v in worst_max)
-        + " deg. (No paper number: the paper stopped at 100 observations.)"
-    )
-    print(verdict)
-    return section("Data span", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    verdict = (f"Expected for independent readings: stderr proportional to 1/sqrt(N) (slope -0.5; from {counts[0]} "
+               f"to {counts[-1]} observations a ratio of {math.sqrt(counts[0] / counts[-1]):.2f}). ggfit: the fits' "
+               f"stderr slopes over the nine range {np.nanmin(slope):.2f}..{np.nanmax(slope):.2f} (median "
+               f"{np.nanmedian(slope):.2f}), ratios {np.nanmin(ratio):.2f}..{np.nanmax(ratio):.2f}; Cramer-Rao at "
+               f"p = 0 slopes {np.nanmin(cr_slope):.2f}..{np.nanmax(cr_slope):.2f} (median "
+               f"{np.nanmedian(cr_slope):.2f}). Worst-axis attitude error over " + ", ".join(f"{o:g}" for o in spans)
+               + " orbits: RMS " + ", ".join(f"{v:.3f}" for v in worst_rms) + " deg, max "
+               + ", ".join(f"{v:.3f}" for v in worst_max) + " deg. (No paper number: the paper stopped at 100 "
+               "observations.)")
+    return publish(out_dir, NAME, "Data span", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":

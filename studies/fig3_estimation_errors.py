@@ -14,24 +14,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from ggfit import campaign
 from ggfit.estimation.fit import ALL_NINE, ALL_TEN, FitOptions
 from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import THETA_DS
-from ggfit.studies._common import (
-    FULL_COUNT,
-    REDUCED_COUNT,
-    markdown_table,
-    noise_free_values,
-    section,
-    seed_rows,
-    simulated_fit,
-    write_outputs,
-)
+from ggfit.studies import _common as common
 from ggfit.studies._protocol import spread_text
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
@@ -53,7 +42,7 @@ def d_table(estimates) -> str:
         rows.append([str(seed), *(f"{est[3 + i]:+.3f} +/- {se[3 + i]:.3f} ({z[i]:+.1f})" for i in range(3))])
     return (f"Fitted d (m) +/- standard error (in standard errors from the truth {tuple(float(v) for v in TRUE_D_M)} m "
             f"implied by Table 1's centre-of-mass offset); all three within 2 standard errors in {inside} of "
-            f"{len(estimates)} seeds:\n\n" + markdown_table(["seed", "d_1", "d_2", "d_3"], rows))
+            f"{len(estimates)} seeds:\n\n" + common.markdown_table(["seed", "d_1", "d_2", "d_3"], rows))
 
 
 def _label(fit) -> str:
@@ -61,11 +50,10 @@ def _label(fit) -> str:
 
 
 def main(out_dir, reduced: bool = False) -> str:
-    count = REDUCED_COUNT if reduced else FULL_COUNT
+    count = common.REDUCED_COUNT if reduced else common.FULL_COUNT
     case = CASES["I"]
-    fits = [simulated_fit(case, s, FitOptions(unknowns=u), count=count) for s, u in SETS]
-    fig = Figure(figsize=(8, 6.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fits = [common.simulated_fit(case, s, FitOptions(unknowns=u), count=count) for s, u in SETS]
+    fig = common.figure((8, 6.5))
     axes = fig.subplots(3, 1, sharex=True)
     for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
         for k, f in enumerate(fits):
@@ -86,21 +74,19 @@ def main(out_dir, reduced: bool = False) -> str:
             worst_nine = max(worst_nine, e["max"]["roll"], e["max"]["pitch"])
         bias = (f"{math.degrees(f.result.params[THETA_DS]):.3f} +/- {math.degrees(f.result.stderr[THETA_DS]):.3f}"
                 if ten else "- (0, fixed)")
-        rows.append(["+".join(f.instruments), f.result.status,
-                     *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                     *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{100 * frac:.0f}%",
+        rows.append(["+".join(f.instruments), f.result.status, *common.error_cells(e), f"{100 * frac:.0f}%",
                      "ten (alpha, d, m, theta_ds)" if ten else "nine (alpha, d, m)", bias])
-    table = markdown_table(["instruments", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch",
-                            "max yaw", "points > 0.1 deg", "unknowns", f"theta_ds deg (truth {TRUE_BIAS_DEG:g})"], rows)
-    noise_free = noise_free_values(case, ("sun",), count)
-    clean = simulated_fit(case, ("sun",), count=count, values=noise_free).result.attitude_error_deg
+    table = common.markdown_table(["instruments", "status", *common.ERROR_HEADER, "points > 0.1 deg", "unknowns",
+                                   f"theta_ds deg (truth {TRUE_BIAS_DEG:g})"], rows)
+    noise_free = common.noise_free_values(case, ("sun",), count)
+    clean = common.simulated_fit(case, ("sun",), count=count, values=noise_free).result.attitude_error_deg
     table += ("\n\nSun sensors, nine unknowns, the same record without instrument error (the model-error floor): RMS "
               + ", ".join(f"{clean['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg, max "
               + ", ".join(f"{clean['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg (roll, pitch, yaw).")
     sun = fits[0]
     spread = ""
     if not reduced:
-        seed_fits = seed_rows("I", "alpha,d,m", SEEDS, count)  # ggfit campaign's fits
+        seed_fits = common.seed_rows("I", "alpha,d,m", SEEDS, count)  # ggfit campaign's fits
         maxima = np.array([[float(seed_fits[s][f"max_{n}_deg"]) for n in ("roll", "pitch", "yaw")] for s in SEEDS])
         median_rp = max(np.median(maxima[:, 0]), np.median(maxima[:, 1]))
         spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun), median (range): max roll {spread_text(maxima[:, 0])}, "
@@ -108,28 +94,20 @@ def main(out_dir, reduced: bool = False) -> str:
                   f"roll/pitch {median_rp:.3f} deg (target 0.12, paper 0.1); without instrument error "
                   f"max roll/pitch {max(clean['max']['roll'], clean['max']['pitch']):.3f} deg.")
         table += "\n\n" + spread.strip() + "\n\n" + d_table([(s, *campaign.row_estimate(seed_fits[s])) for s in SEEDS])
-    png, _ = write_outputs(out_dir, NAME, fig, table)
     _, _, damper9, damper10 = fits
     e9, e10, es = damper9.result.attitude_error_deg, damper10.result.attitude_error_deg, sun.result.attitude_error_deg
-    verdict = (
-        f"Paper: within 0.1 deg except a few yaw points, for every instrument set; with the damper angle fitted the "
-        f"spring bias must be an unknown. "
-        f"ggfit ({count} observations): largest roll/pitch error {worst_nine:.3f} deg for sun and sun+horizon (nine "
-        f"unknowns); yaw max "
-        + ", ".join(f"{f.result.attitude_error_deg['max']['yaw']:.3f}" for f in fits[:2])
-        + " deg. "
-        f"Sun+damper with the nine: max roll/pitch {max(e9['max']['roll'], e9['max']['pitch']):.3f} deg, yaw "
-        f"{e9['max']['yaw']:.3f} deg "
-        f"(the fit tilts the satellite to explain the {TRUE_BIAS_DEG:g} deg bias); with the ten: theta_ds = "
-        f"{math.degrees(damper10.result.params[THETA_DS]):.3f} +/- "
-        f"{math.degrees(damper10.result.stderr[THETA_DS]):.3f} deg, "
-        f"max roll/pitch {max(e10['max']['roll'], e10['max']['pitch']):.3f} deg, yaw {e10['max']['yaw']:.3f} deg "
-        f"(rms roll, pitch, yaw {e10['rms']['roll']:.3f}, {e10['rms']['pitch']:.3f}, {e10['rms']['yaw']:.3f} against "
-        f"sun alone "
-        f"{es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f})." + spread
-    )
-    print(verdict)
-    return section("Figure 3: estimation errors, case I", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    verdict = (f"Paper: within 0.1 deg except a few yaw points, for every instrument set; with the damper angle fitted "
+               f"the spring bias must be an unknown. ggfit ({count} observations): largest roll/pitch error "
+               f"{worst_nine:.3f} deg for sun and sun+horizon (nine unknowns); yaw max "
+               + ", ".join(f"{f.result.attitude_error_deg['max']['yaw']:.3f}" for f in fits[:2])
+               + f" deg. Sun+damper with the nine: max roll/pitch {max(e9['max']['roll'], e9['max']['pitch']):.3f} "
+               f"deg, yaw {e9['max']['yaw']:.3f} deg (the fit tilts the satellite to explain the {TRUE_BIAS_DEG:g} "
+               f"deg bias); with the ten: theta_ds = {math.degrees(damper10.result.params[THETA_DS]):.3f} +/- "
+               f"{math.degrees(damper10.result.stderr[THETA_DS]):.3f} deg, max roll/pitch "
+               f"{max(e10['max']['roll'], e10['max']['pitch']):.3f} deg, yaw {e10['max']['yaw']:.3f} deg (rms roll, "
+               f"pitch, yaw {e10['rms']['roll']:.3f}, {e10['rms']['pitch']:.3f}, {e10['rms']['yaw']:.3f} against sun "
+               f"alone {es['rms']['roll']:.3f}, {es['rms']['pitch']:.3f}, {es['rms']['yaw']:.3f})." + spread)
+    return common.publish(out_dir, NAME, "Figure 3: estimation errors, case I", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":

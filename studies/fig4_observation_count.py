@@ -15,8 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import Readings, readings_from_record
@@ -31,7 +29,7 @@ from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
 from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
 from ggfit.simulation.observe import schedule, simulate_record
-from ggfit.studies._common import markdown_table, section, simulated_fit, write_outputs
+from ggfit.studies._common import figure, markdown_table, publish, simulated_fit
 from ggfit.support.errors import GGFitError
 
 NAME = "fig4_observation_count"
@@ -96,6 +94,13 @@ class FullRun:
     iterations: tuple
     reduced_chi2: tuple
     rms_deg: tuple  # ({roll, pitch, yaw} or None)
+
+    @property
+    def change(self) -> np.ndarray:
+        """(C,) largest |estimate - the last| over the nine in the last fit's stderr; NaN where that fit failed."""
+        if not np.all(np.isfinite(self.stderr[-1])):
+            return np.full(len(self.counts), np.nan)
+        return np.nanmax(np.abs(self.params - self.params[-1]) / self.stderr[-1], axis=1)
 
 
 def quantized_readings(readings: Readings, exact: np.ndarray,
@@ -168,20 +173,18 @@ def linear_run(case: Case, instruments, counts, trials: int, seed: int = NOISE_S
 
 def full_run(case: Case, counts) -> FullRun:
     status, params, stderr, iters, chi2, rms = [], [], [], [], [], []
+    nan = np.full(N_UNKNOWNS, np.nan)
     for n in counts:
         try:
             r = simulated_fit(case, ("sun",), count=n).result
         except GGFitError as exc:  # refused as unobservable
-            status.append(f"refused ({type(exc).__name__})")
-            params.append(np.full(N_UNKNOWNS, np.nan))
-            stderr.append(np.full(N_UNKNOWNS, np.nan))
-            iters.append(0)
-            chi2.append(np.nan)
-            rms.append(None)
+            for column, value in zip((status, params, stderr, iters, chi2, rms),
+                                     (f"refused ({type(exc).__name__})", nan, nan, 0, np.nan, None)):
+                column.append(value)
             continue
         status.append(r.status)
-        params.append(r.params if r.solved else np.full(N_UNKNOWNS, np.nan))  # a minimum, weakly determined or not
-        stderr.append(r.stderr if r.solved else np.full(N_UNKNOWNS, np.nan))
+        params.append(r.params if r.solved else nan)  # a minimum, weakly determined or not
+        stderr.append(r.stderr if r.solved else nan)
         iters.append(r.iterations)
         chi2.append(r.reduced_chi2)
         rms.append(r.attitude_error_deg["rms"])
@@ -194,8 +197,7 @@ def _finite(v):
 
 
 def _figure(runs: dict, full: FullRun):
-    fig = Figure(figsize=(12, 9), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((12, 9))
     axes = fig.subplots(3, 3, sharex=True)
     for row in range(3):
         axes[row, 1].sharey(axes[row, 0])
@@ -213,11 +215,8 @@ def _figure(runs: dict, full: FullRun):
             ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
             if row == 0:
-                ax.set_title(
-                    f"perfect linear model, {'+'.join(run.instruments)}\n(x: one draw; o-: RMS of "
-                    f"{run.errors.shape[0]}; --: CR sd)",
-                    fontsize="small",
-                )
+                ax.set_title(f"perfect linear model, {'+'.join(run.instruments)}\n(x: one draw; o-: RMS of "
+                             f"{run.errors.shape[0]}; --: CR sd)", fontsize="small")
             if col == 0:
                 ax.set_ylabel(f"|error| of {group}, {DISPLAY_UNIT[idx[0]]}")
         ax = axes[row, 2]
@@ -248,78 +247,43 @@ def _cell(e, sd, i) -> str:
 
 
 def _tables(runs: dict, full: FullRun) -> str:
-    parts = []
-    for run in runs.values():
-        header = ["unknown", "unit", *(f"N={n}" for n in run.counts)]
-        rows = [
-            [
-                UNKNOWN_NAMES[i],
-                DISPLAY_UNIT[i],
-                *(_cell(run.errors[0, j, i], run.cr_sd[j, i], i) for j in range(len(run.counts))),
-            ]
-            for i in range(N_UNKNOWNS)
-        ]
+    parts, sets = [], list(runs.values())
+    for run in sets:
+        rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(_cell(run.errors[0, j, i], run.cr_sd[j, i], i)
+                                                      for j in range(len(run.counts)))] for i in range(N_UNKNOWNS)]
         rows.append(["scalar readings", "", *(str(r) for r in run.rows)])
-        parts.append(
-            f"Perfect linear model, {'+'.join(run.instruments)}: error after one iteration, one noise draw "
-            f"(Cramer-Rao sd):\n\n"
-            + markdown_table(header, rows)
-        )
-    sets = list(runs.values())
-    header = ["unknown", "unit"]
-    for run in sets:
-        label = "+".join(run.instruments)
-        header += [f"{label} CR sd", f"{label} RMS error"]
-    rows = []
-    for i in range(N_UNKNOWNS):
-        f = DISPLAY_FACTOR[i]
-        rows.append([UNKNOWN_NAMES[i], DISPLAY_UNIT[i],
-                     *(f"{v * f:.3g}" for run in sets for v in (run.cr_sd[-1, i], run.rms_error[-1, i]))])
-    parts.append(
-        f"At N = {sets[0].counts[-1]}: Cramer-Rao sd and RMS error over {sets[0].errors.shape[0]} draws of the linear "
-        f"model:\n\n"
-        + markdown_table(header, rows)
-    )
-    header = ["", *(f"N={n}" for n in sets[0].counts)]
+        parts.append(f"Perfect linear model, {'+'.join(run.instruments)}: error after one iteration, one noise draw "
+                     "(Cramer-Rao sd):\n\n"
+                     + markdown_table(["unknown", "unit", *(f"N={n}" for n in run.counts)], rows))
+    header = ["unknown", "unit", *(f"{'+'.join(run.instruments)} {kind}" for run in sets
+                                   for kind in ("CR sd", "RMS error"))]
+    rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(f"{v * DISPLAY_FACTOR[i]:.3g}" for run in sets
+                                                  for v in (run.cr_sd[-1, i], run.rms_error[-1, i]))]
+            for i in range(N_UNKNOWNS)]
+    parts.append(f"At N = {sets[0].counts[-1]}: Cramer-Rao sd and RMS error over {sets[0].errors.shape[0]} draws of "
+                 "the linear model:\n\n" + markdown_table(header, rows))
     rows = []
     for run in sets:
         label = "+".join(run.instruments)
-        once = np.max(np.abs(run.change_in_sd()[0]), axis=1)
-        rows.append([f"{label}: one draw", *(f"{v:.2f}" for v in once)])
+        rows.append([f"{label}: one draw", *(f"{v:.2f}" for v in np.max(np.abs(run.change_in_sd()[0]), axis=1))])
         rows.append([f"{label}: RMS over draws", *(f"{v:.2f}" for v in run.change_rms())])
         rows.append([f"{label}: Gaussian expectation", *(f"{v:.2f}" for v in run.expected_change())])
-    parts.append(
-        f"Largest change of the estimate from N to N = {sets[0].counts[-1]}, over the nine unknowns, in Cramer-Rao sd "
-        f"at N = {sets[0].counts[-1]} "
-        "(Gaussian expectation: sqrt(CR(N)^2 / CR(N_max)^2 - 1), the largest over the nine):\n\n"
-        + markdown_table(header, rows)
-    )
-    header = ["unknown", "unit", *(f"N={n}" for n in full.counts)]
-    rows = [
-        [
-            UNKNOWN_NAMES[i],
-            DISPLAY_UNIT[i],
-            *(
-                f"{full.params[j, i] * DISPLAY_FACTOR[i]:+.3g} +/- {full.stderr[j, i] * DISPLAY_FACTOR[i]:.2g}"
-                for j in range(len(full.counts))
-            ),
-        ]
-        for i in range(N_UNKNOWNS)
-    ]
-    change = (
-        np.nanmax(np.abs(full.params - full.params[-1]) / full.stderr[-1], axis=1)
-        if np.all(np.isfinite(full.stderr[-1]))
-        else np.full(len(full.counts), np.nan)
-    )
+    parts.append(f"Largest change of the estimate from N to N = {sets[0].counts[-1]}, over the nine unknowns, in "
+                 f"Cramer-Rao sd at N = {sets[0].counts[-1]} (Gaussian expectation: sqrt(CR(N)^2 / CR(N_max)^2 - 1), "
+                 "the largest over the nine):\n\n" + markdown_table(["", *(f"N={n}" for n in sets[0].counts)], rows))
+    rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i],
+             *(f"{full.params[j, i] * DISPLAY_FACTOR[i]:+.3g} +/- {full.stderr[j, i] * DISPLAY_FACTOR[i]:.2g}"
+               for j in range(len(full.counts)))] for i in range(N_UNKNOWNS)]
     rows.append([f"largest change to N={full.counts[-1]}", f"stderr at N={full.counts[-1]}",
-                 *(f"{v:.2f}" for v in change)])
+                 *(f"{v:.2f}" for v in full.change)])
     rows.append(["status", "", *full.status])
     rows.append(["iterations", "", *(str(k) for k in full.iterations)])
     rows.append(["reduced chi2", "", *(f"{v:.3f}" for v in full.reduced_chi2)])
     for axis in ("roll", "pitch", "yaw"):
         rows.append([f"rms {axis} error", "deg", *("-" if r is None else f"{r[axis]:.3f}" for r in full.rms_deg)])
     parts.append("Full model (Table 1 actual observed by the sun sensors, converged nonlinear fit; actual dipole "
-                 + ", ".join(f"{v:.3g}" for v in ACTUAL.dipole_wb_m) + " Wb m):\n\n" + markdown_table(header, rows))
+                 + ", ".join(f"{v:.3g}" for v in ACTUAL.dipole_wb_m) + " Wb m):\n\n"
+                 + markdown_table(["unknown", "unit", *(f"N={n}" for n in full.counts)], rows))
     return "\n\n".join(parts)
 
 
@@ -346,11 +310,9 @@ def verdict_numbers(runs: dict, full: FullRun) -> dict:
     sun, both = runs[SETS[0]], runs[SETS[1]]
     out["cr ratio"] = both.cr_sd[-1] / sun.cr_sd[-1]
     out["rms ratio"] = both.rms_error[-1] / sun.rms_error[-1]
-    fc = full.counts
     if np.all(np.isfinite(full.stderr[-1])):
-        change = np.nanmax(np.abs(full.params - full.params[-1]) / full.stderr[-1], axis=1)
-        out["full change"] = change
-        out["full settle"] = settle_count(fc, np.where(np.isfinite(change), change, np.inf))
+        out["full change"] = full.change
+        out["full settle"] = settle_count(full.counts, np.where(np.isfinite(full.change), full.change, np.inf))
     return out
 
 
@@ -366,39 +328,29 @@ def main(out_dir, reduced: bool = False) -> str:
     full = full_run(case, REDUCED_FIT_COUNTS if reduced else FIT_COUNTS)
     fig = _figure(runs, full)
     table = _tables(runs, full)
-    png, _ = write_outputs(out_dir, NAME, fig, table)
     s = verdict_numbers(runs, full)
     a2, a3 = UNKNOWN_NAMES.index("alpha_2"), UNKNOWN_NAMES.index("alpha_3")
     j_ref = counts.index(s["n_ref"])
     if "full change" in s:
         k_ref = full.counts.index(s["n_ref"]) if s["n_ref"] in full.counts else len(full.counts) - 2
-        full_text = (
-            f" Full model (sun, converged nonlinear fits): first N within {LITTLE_CHANGE_SD:g} stderr of the N = "
-            f"{full.counts[-1]} estimate "
-            f"{_n_text(s['full settle'], full.counts[-1])}; at N = {full.counts[k_ref]} the change is "
-            f"{s['full change'][k_ref]:.2f} stderr."
-        )
+        full_text = (f" Full model (sun, converged nonlinear fits): first N within {LITTLE_CHANGE_SD:g} stderr of the "
+                     f"N = {full.counts[-1]} estimate {_n_text(s['full settle'], full.counts[-1])}; at N = "
+                     f"{full.counts[k_ref]} the change is {s['full change'][k_ref]:.2f} stderr.")
     else:
         full_text = f" Full model: the fit at N = {full.counts[-1]} did not converge."
-    verdict = (
-        "Paper: with the horizon scanner little change in the estimate after about 50 observations; with sun sensors "
-        "alone 100 marginal; "
-        "errors at 100 nearly the same for both systems; the horizon scanner did not improve alpha_2, alpha_3. "
-        f"ggfit, perfect linear model, {trials} draws: first N from which the estimate stays within "
-        f"{LITTLE_CHANGE_SD:g} CR sd (RMS over draws, "
-        f"worst of the nine) of the N = {s['n_max']} estimate: {_n_text(s['sun+horizon settle'], s['n_max'])} with "
-        f"the horizon scanner, "
-        f"{_n_text(s['sun settle'], s['n_max'])} with sun sensors alone; at N = {s['n_ref']} the change is "
-        f"{s['sun+horizon change'][j_ref]:.2f} and {s['sun change'][j_ref]:.2f} CR sd "
-        f"(Gaussian expectation {s['sun+horizon expected'][j_ref]:.2f}, {s['sun expected'][j_ref]:.2f}).{full_text} "
-        f"At N = {s['n_max']}, sun+horizon over sun: CR sd ratio "
-        f"{np.min(s['cr ratio']):.2f}..{np.max(s['cr ratio']):.2f} over the nine "
-        f"(alpha_2 {s['cr ratio'][a2]:.2f}, alpha_3 {s['cr ratio'][a3]:.2f}); RMS error ratio "
-        f"{np.min(s['rms ratio']):.2f}..{np.max(s['rms ratio']):.2f} "
-        f"(alpha_2 {s['rms ratio'][a2]:.2f}, alpha_3 {s['rms ratio'][a3]:.2f})."
-    )
-    print(verdict)
-    return section("Figure 4: the number of observations", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    verdict = ("Paper: with the horizon scanner little change in the estimate after about 50 observations; with sun "
+               "sensors alone 100 marginal; errors at 100 nearly the same for both systems; the horizon scanner did "
+               f"not improve alpha_2, alpha_3. ggfit, perfect linear model, {trials} draws: first N from which the "
+               f"estimate stays within {LITTLE_CHANGE_SD:g} CR sd (RMS over draws, worst of the nine) of the N = "
+               f"{s['n_max']} estimate: {_n_text(s['sun+horizon settle'], s['n_max'])} with the horizon scanner, "
+               f"{_n_text(s['sun settle'], s['n_max'])} with sun sensors alone; at N = {s['n_ref']} the change is "
+               f"{s['sun+horizon change'][j_ref]:.2f} and {s['sun change'][j_ref]:.2f} CR sd (Gaussian expectation "
+               f"{s['sun+horizon expected'][j_ref]:.2f}, {s['sun expected'][j_ref]:.2f}).{full_text} At N = "
+               f"{s['n_max']}, sun+horizon over sun: CR sd ratio {np.min(s['cr ratio']):.2f}.."
+               f"{np.max(s['cr ratio']):.2f} over the nine (alpha_2 {s['cr ratio'][a2]:.2f}, alpha_3 "
+               f"{s['cr ratio'][a3]:.2f}); RMS error ratio {np.min(s['rms ratio']):.2f}..{np.max(s['rms ratio']):.2f} "
+               f"(alpha_2 {s['rms ratio'][a2]:.2f}, alpha_3 {s['rms ratio'][a3]:.2f}).")
+    return publish(out_dir, NAME, "Figure 4: the number of observations", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":

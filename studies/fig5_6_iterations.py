@@ -17,7 +17,6 @@ from dataclasses import dataclass, replace
 from itertools import pairwise
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordProblem, fitting_model
@@ -30,15 +29,13 @@ from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import simulate
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
 from ggfit.support.errors import GGFitError
 
 NAME = "fig5_6_iterations"
 SEED = 1  # the observation noise of the other case I studies
 SETTLED_STDERR = 0.1  # an iterate within this many standard errors of the final estimate counts as converged
-LAST_SHOWN_STDERR = (
-    1e-3  # IPOPT iterates are recorded until one is this close to the final (the rest add nothing but time)
-)
+LAST_SHOWN_STDERR = 1e-3  # IPOPT iterates are recorded until one is this close to the final (the rest add no news)
 AXES = ((1, "pitch"), (0, "roll"), (2, "yaw"))  # the paper's order in figures 3 and 5
 M_DISPLAY = 1e6  # dipole shown in 1e-6 Wb m
 PAPER_FIRST_M3 = -3.28e-6  # Wb m, the paper's table of first estimates, Omega = 0, nine unknowns
@@ -68,12 +65,8 @@ class IteratePath:
     iteration: np.ndarray  # (n + 1,) iteration number of each row, 0 first
     params: np.ndarray  # (n + 1, 9) SI
     simulated_cost: np.ndarray  # (n + 1,) 0.5 sum r^2 of the motion integrated with the iterate's unknowns
-    iterate_cost: (
-        np.ndarray
-    )  # (n + 1,) the method's own objective at the iterate (multiple shooting: nodes need not join)
-    node_gap_deg: (
-        np.ndarray
-    )  # (n + 1,) max |iterate's nodes - integrated motion| in attitude (0 for quasilinearization)
+    iterate_cost: np.ndarray  # (n + 1,) the method's own objective at the iterate (multiple shooting: nodes may part)
+    node_gap_deg: np.ndarray  # (n + 1,) max |iterate's nodes - integrated motion| in attitude (0: quasilinearization)
     attitude_change_deg: np.ndarray  # (n + 1,) max attitude change of the integrated motion from the previous iterate
     final: FitResult
 
@@ -125,10 +118,8 @@ def integrated(record: RecordProblem, p: np.ndarray) -> tuple[np.ndarray, float]
 def exact_gauss_newton_step(record: RecordProblem, p: np.ndarray) -> np.ndarray:
     """p after one Gauss-Newton step with the exact H (the quasilinearization's H is a finite difference)."""
     x_nodes, r = _integrated_residuals(record, p)
-    out = np.array(p, dtype=float)
-    out[list(record.selection)] += np.linalg.lstsq(record.jacobian(x_nodes, p), r, rcond=None)[0][
-        : len(record.selection)
-    ]
+    out, k = np.array(p, dtype=float), len(record.selection)
+    out[list(record.selection)] += np.linalg.lstsq(record.jacobian(x_nodes, p), r, rcond=None)[0][:k]
     return out
 
 
@@ -158,10 +149,8 @@ def iterate_path(record: RecordProblem, method: str, iteration, params, iterate_
     start = record.grid.data_start
     sims = [integrated(record, p) for p in params]
     motion = [np.degrees(x[start:, 0:3]) for x, _ in sims]
-    gaps = [
-        0.0 if nodes is None else float(np.max(np.abs(np.degrees(nodes[start:, 0:3]) - m)))
-        for nodes, m in zip(node_states, motion)
-    ]
+    gaps = [0.0 if nodes is None else float(np.max(np.abs(np.degrees(nodes[start:, 0:3]) - m)))
+            for nodes, m in zip(node_states, motion)]
     change = [np.nan] + [float(np.max(np.abs(b - a))) for a, b in pairwise(motion)]
     return IteratePath(method, np.asarray(iteration), np.array(params), np.array([c for _, c in sims]),
                        np.asarray(iterate_cost, dtype=float), np.array(gaps), np.array(change), final)
@@ -198,8 +187,8 @@ def iterations_study(count: int = FULL_COUNT, seed: int = SEED) -> IterationStud
     ql_record = ql_fitter.records[0]
     history = np.array(ql.history)
     if len(history) < 3:
-        raise GGFitError(
-            f"quasilinearization stopped after {len(history) - 1} iterations; figure 5 needs two estimates")
+        raise GGFitError(f"quasilinearization stopped after {len(history) - 1} iterations; figure 5 needs two "
+                         "estimates")
     truth_x = simulate(ACTUAL, case, ql_record.grid.t_s[ql_record.grid.data_start :]).x
     estimates = tuple(estimate(ql_record, k, history[k - 1], history[k], truth_x, case.orbit.period_s) for k in (1, 2))
     ql_costs = [integrated(ql_record, p)[1] for p in history]
@@ -221,8 +210,7 @@ def _first_within(distance: np.ndarray, limit: float) -> int:
 
 
 def _figure(study: IterationStudy) -> Figure:
-    fig = Figure(figsize=(11, 11), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((11, 11))
     top, bottom = fig.subfigures(2, 1, height_ratios=(3.0, 1.5))
     axes = top.subplots(3, 2, sharex=True, sharey="row")
     spans = shadow_spans_orbits(study.case, study.estimates[0].orbits[0] * study.case.orbit.period_s,
@@ -246,10 +234,8 @@ def _figure(study: IterationStudy) -> Figure:
             fontsize="medium")
         axes[-1, col].set_xlabel("orbits")
     axes[0, 0].legend(fontsize="small", loc="best")
-    top.suptitle(
-        f"Figure 5 (ggfit): linear and simulated estimation errors, case I, sun sensors, nine unknowns, {study.count} "
-        f"observations"
-    )
+    top.suptitle("Figure 5 (ggfit): linear and simulated estimation errors, case I, sun sensors, nine unknowns, "
+                 f"{study.count} observations")
     panels = bottom.subplots(1, 3)
     truth_m = np.asarray(ACTUAL.dipole_wb_m) * M_DISPLAY
     for g, (ax, label) in enumerate(zip(panels, ("alpha, deg", "d, m", "m, 1e-6 Wb m"))):
@@ -267,10 +253,8 @@ def _figure(study: IterationStudy) -> Figure:
         ax.grid(alpha=0.3)
         ax.legend(fontsize="x-small", ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.22))
     panels[2].set_title("dotted: Table 1 actual dipole", fontsize="small")
-    bottom.suptitle(
-        "Figure 6 (ggfit): the unknowns by iteration; o- quasilinearization (QL), s-- multiple shooting (MS, IPOPT "
-        "iterates)"
-    )
+    bottom.suptitle("Figure 6 (ggfit): the unknowns by iteration; o- quasilinearization (QL), s-- multiple shooting "
+                    "(MS, IPOPT iterates)")
     return fig
 
 
@@ -300,26 +284,21 @@ def _tables(study: IterationStudy) -> str:
             rows6.append([path.method, path.iteration[k], *(_value(p[i], i) for i in range(9)),
                           f"{path.simulated_cost[k]:.3f}", f"{path.iterate_cost[k]:.3f}", fmt(steps[k], 2),
                           fmt(dist[k], 2), fmt(path.attitude_change_deg[k], 2), fmt(path.node_gap_deg[k], 2)])
+    final, blank, unset = study.quasilinear.params[-1][6:9], [""] * 6, ["-"] * 6
     rows6.append(["QL final + one exact Gauss-Newton step", "",
-                  *(_value(study.exact_step_params[i], i) for i in range(9)), "", "", "", "", "", ""])
-    rows6.append(["standard error (QL final)", "", *(_value(sd[i], i) for i in range(9)), "", "", "", "", "", ""])
-    rows6.append(["Table 1 actual", "", *("-" for _ in range(6)), *(_value(m, 6) for m in ACTUAL.dipole_wb_m), "", "",
-                  "", "", "", ""])
-    final = study.quasilinear.params[-1][6:9]
-    rows6.append(["QL final / actual", "", *("-" for _ in range(6)),
-                  *(f"{e / m:.2f}" for e, m in zip(final, ACTUAL.dipole_wb_m)), "", "", "", "", "", ""])
-    table += (
-        "\n\nFigure 6: the unknowns after each iteration from p = 0. 'step / sd' and 'to final / sd': largest change "
-        "over the nine unknowns "
-        "from the previous iterate and to the method's own final estimate, in standard errors of the final estimate. "
-        "'cost (simulated)': the cost of the motion integrated with the iterate's unknowns; 'cost (iterate)': the "
-        "method's objective "
-        "(multiple shooting: its nodes need not join yet, 'nodes - sim'). Multiple shooting: IPOPT runs stopped after "
-        "k iterations, "
-        f"listed until one lies within {LAST_SHOWN_STDERR} sd of the converged run (the last row). alpha and d have no "
-        f"single true value: they stand in for "
-        "the inertia, boom and reflectivity errors of the actual satellite.\n\n"
-    ) + markdown_table(head6, rows6)
+                  *(_value(study.exact_step_params[i], i) for i in range(9)), *blank])
+    rows6.append(["standard error (QL final)", "", *(_value(sd[i], i) for i in range(9)), *blank])
+    rows6.append(["Table 1 actual", "", *unset, *(_value(m, 6) for m in ACTUAL.dipole_wb_m), *blank])
+    rows6.append(["QL final / actual", "", *unset, *(f"{e / m:.2f}" for e, m in zip(final, ACTUAL.dipole_wb_m)),
+                  *blank])
+    table += ("\n\nFigure 6: the unknowns after each iteration from p = 0. 'step / sd' and 'to final / sd': largest "
+              "change over the nine unknowns from the previous iterate and to the method's own final estimate, in "
+              "standard errors of the final estimate. 'cost (simulated)': the cost of the motion integrated with the "
+              "iterate's unknowns; 'cost (iterate)': the method's objective (multiple shooting: its nodes need not "
+              "join yet, 'nodes - sim'). Multiple shooting: IPOPT runs stopped after k iterations, listed until one "
+              f"lies within {LAST_SHOWN_STDERR} sd of the converged run (the last row). alpha and d have no single "
+              "true value: they stand in for the inertia, boom and reflectivity errors of the actual satellite.\n\n"
+              ) + markdown_table(head6, rows6)
     return table
 
 
@@ -327,53 +306,37 @@ def _verdict(study: IterationStudy) -> str:
     first, second = (float(np.max(e.gap_deg)) for e in study.estimates)
     ql, ms, sd = study.quasilinear, study.shooting, study.stderr
     steps = ql.steps_in_stderr(sd)
-    third = (
-        f"{steps[3]:.2g} sd and {ql.attitude_change_deg[3]:.2g} deg of attitude"
-        if len(steps) > 3
-        else "not taken (converged after two)"
-    )
+    third = (f"{steps[3]:.2g} sd and {ql.attitude_change_deg[3]:.2g} deg of attitude" if len(steps) > 3
+             else "not taken (converged after two)")
     ql_in = ql.iteration[_first_within(ql.distance_in_stderr(sd, ql.params[-1]), SETTLED_STDERR)]
     ms_in = ms.iteration[_first_within(ms.distance_in_stderr(sd, ms.params[-1]), SETTLED_STDERR)]
     truth = np.asarray(ACTUAL.dipole_wb_m)
     big = int(np.argmax(np.abs(truth)))
     m_est = ql.params[-1][6 + big]
-    return (
-        f"Paper: nonlinearity evident in the first estimate, eliminated by the second. ggfit ({study.count} "
-        f"observations): "
-        f"max |linear - simulated| {first:.3f} deg for the first estimate, {second:.4f} deg for the second "
-        f"({second / first:.1%} of the first). "
-        f"Paper: a third estimate produced no further change. ggfit: the third quasilinearization estimate moves the "
-        f"unknowns by at most {third}; "
-        f"within {SETTLED_STDERR} sd of the final from iteration {ql_in} (QL, {ql.final.iterations} iterations, "
-        f"{ql.final.status}) and "
-        f"{ms_in} (multiple shooting, {ms.final.iterations} IPOPT iterations, {ms.final.status}); the two final "
-        f"estimates differ by "
-        f"{study.methods_apart_stderr:.2g} sd at most, {study.exact_step_apart_stderr:.2g} sd after one Gauss-Newton "
-        f"step with the exact H "
-        f"from the QL estimate (its finite-difference H moves its fixed point off the minimum). Paper: the estimated "
-        f"dipole differs from the true one, the largest component "
-        f"underestimated by roughly 50%. ggfit: the largest true component {UNKNOWN_NAMES[6 + big]} = "
-        f"{truth[big] * M_DISPLAY:.2f}e-6 Wb m is "
-        f"estimated as {m_est * M_DISPLAY:.2f}e-6 +/- {sd[6 + big] * M_DISPLAY:.2f}e-6 (estimate / actual "
-        f"{m_est / truth[big]:.2f}, "
-        f"{abs(m_est - truth[big]) / sd[6 + big]:.1f} sd off, its magnitude "
-        f"{'over' if abs(m_est) > abs(truth[big]) else 'under'}estimated; "
-        f"the paper's own first estimate at Omega = 0 is {PAPER_FIRST_M3 * M_DISPLAY:.2f}e-6, estimate / actual "
-        f"{PAPER_FIRST_M3 / truth[big]:.2f}); "
-        f"the others: "
-        + ", ".join(f"{UNKNOWN_NAMES[6 + j]} {ql.params[-1][6 + j] / truth[j]:.2f}" for j in range(3) if j != big)
-        + "."
-    )
+    return (f"Paper: nonlinearity evident in the first estimate, eliminated by the second. ggfit ({study.count} "
+            f"observations): max |linear - simulated| {first:.3f} deg for the first estimate, {second:.4f} deg for "
+            f"the second ({second / first:.1%} of the first). Paper: a third estimate produced no further change. "
+            f"ggfit: the third quasilinearization estimate moves the unknowns by at most {third}; within "
+            f"{SETTLED_STDERR} sd of the final from iteration {ql_in} (QL, {ql.final.iterations} iterations, "
+            f"{ql.final.status}) and {ms_in} (multiple shooting, {ms.final.iterations} IPOPT iterations, "
+            f"{ms.final.status}); the two final estimates differ by {study.methods_apart_stderr:.2g} sd at most, "
+            f"{study.exact_step_apart_stderr:.2g} sd after one Gauss-Newton step with the exact H from the QL "
+            "estimate (its finite-difference H moves its fixed point off the minimum). Paper: the estimated dipole "
+            "differs from the true one, the largest component underestimated by roughly 50%. ggfit: the largest "
+            f"true component {UNKNOWN_NAMES[6 + big]} = {truth[big] * M_DISPLAY:.2f}e-6 Wb m is estimated as "
+            f"{m_est * M_DISPLAY:.2f}e-6 +/- {sd[6 + big] * M_DISPLAY:.2f}e-6 (estimate / actual "
+            f"{m_est / truth[big]:.2f}, {abs(m_est - truth[big]) / sd[6 + big]:.1f} sd off, its magnitude "
+            f"{'over' if abs(m_est) > abs(truth[big]) else 'under'}estimated; the paper's own first estimate at "
+            f"Omega = 0 is {PAPER_FIRST_M3 * M_DISPLAY:.2f}e-6, estimate / actual {PAPER_FIRST_M3 / truth[big]:.2f}); "
+            "the others: "
+            + ", ".join(f"{UNKNOWN_NAMES[6 + j]} {ql.params[-1][6 + j] / truth[j]:.2f}" for j in range(3) if j != big)
+            + ".")
 
 
 def render(study: IterationStudy, out_dir) -> str:
     """Write the figure and the tables, print the verdict, return the report section."""
-    table = _tables(study)
-    png, _ = write_outputs(out_dir, NAME, _figure(study), table)
-    verdict = _verdict(study)
-    print(verdict)
-    return section("Figures 5 and 6: nonlinearity and convergence of the iteration, case I",
-                   __doc__.strip().split("\n\n")[1], png, table, verdict)
+    return publish(out_dir, NAME, "Figures 5 and 6: nonlinearity and convergence of the iteration, case I", __doc__,
+                   _figure(study), _tables(study), _verdict(study))
 
 
 def main(out_dir, reduced: bool = False) -> str:

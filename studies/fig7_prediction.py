@@ -8,12 +8,8 @@ prediction of the yaw motion was poor", and yaw from the Omega = 60 estimate was
 
 from __future__ import annotations
 
-import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-
-from ggfit.model.cases import CASES
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
+import ggfit
+from ggfit.studies import _common as common
 from ggfit.studies._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, seed_prediction, spread_text
 
 NAME = "fig7_prediction"
@@ -59,43 +55,30 @@ SPREAD_HEADER = ["fit -> predict", "record", "max pointing", "max yaw", "rms yaw
 
 
 def main(out_dir, reduced: bool = False) -> str:
-    count = REDUCED_COUNT if reduced else FULL_COUNT
+    count = common.REDUCED_COUNT if reduced else common.FULL_COUNT
     hours = 3.0 if reduced else 24.0
     seeds = SEEDS[:1] if reduced else SEEDS
     runs = [fig7_run(pair, seeds[0], count, hours, bands=not reduced) for pair in range(len(FIG7_PAIRS))]
-    fig = Figure(figsize=(10, 6.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = common.figure((10, 6.5))
     axes = fig.subplots(3, 2, sharex=True)
     for c, ((fc, unk, tc), run) in enumerate(zip(FIG7_PAIRS, runs)):
-        p = run.prediction
-        h = (p.t_s - p.t_s[0]) / 3600.0
         for r, (col, name) in enumerate(((1, "pitch"), (0, "roll"), (2, "yaw"))):
             ax = axes[r, c]
-            if np.all(np.isfinite(p.sigma_deg[:, col])):
-                ax.fill_between(h, -p.sigma_deg[:, col], p.sigma_deg[:, col], color="C1", alpha=0.25, lw=0)
-            ax.plot(h, p.error_deg[:, col], lw=0.8)
+            common.plot_prediction(ax, run.prediction, col)
             for y in (-0.1, 0.1):
                 ax.axhline(y, color="0.6", lw=0.6, ls="--")
             ax.set_ylabel(f"{name} error, deg")
             ax.grid(alpha=0.3)
         axes[0, c].set_title(f"fit case {fc} ({unk}) -> predict case {tc}, seed {seeds[0]}", fontsize="medium")
         axes[-1, c].set_xlabel("hours")
-    rows = []
-    for (fc, unk, tc), run in zip(FIG7_PAIRS, runs):
-        s = run.prediction.summary()
-        rows.append([f"{fc} ({unk})", tc, f"{run.fit.attitude_error_deg['max']['yaw']:.3f}",
-                     *(f"{s['rms_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                     *(f"{s['max_deg'][n]:.3f}" for n in ("roll", "pitch", "yaw")), f"{s['max_pointing_deg']:.3f}",
-                     *(("-" if s["mean_sigma_deg"][n] is None else f"{s['mean_sigma_deg'][n]:.3f}")
-                       for n in ("roll", "pitch", "yaw"))])
-    header = ["fit on", "predict", "fit max yaw", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch",
-              "max yaw", "max pointing", "sd roll", "sd pitch", "sd yaw"]
-    table = f"Seed {seeds[0]}, {hours:g} h (deg):\n\n" + markdown_table(header, rows)
+    rows = [[f"{fc} ({unk})", tc, f"{run.fit.attitude_error_deg['max']['yaw']:.3f}",
+             *common.prediction_cells(run.prediction.summary())] for (fc, unk, tc), run in zip(FIG7_PAIRS, runs)]
+    table = (f"Seed {seeds[0]}, {hours:g} h (deg):\n\n"
+             + common.markdown_table(["fit on", "predict", "fit max yaw", *common.PREDICTION_HEADER], rows))
     spread, medians = spread_rows(count, hours, seeds)
     table += ("\n\nSeed, spread over seeds and the noise-free floor (the fit of the truth's exact readings: model "
               "error alone), deg:\n\n"
-              + markdown_table(SPREAD_HEADER, spread))
-    png, _ = write_outputs(out_dir, NAME, fig, table)
+              + common.markdown_table(SPREAD_HEADER, spread))
     who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
     better = min(medians, key=lambda fc: medians[fc]["max_yaw"])
     verdict = ("Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit ("
@@ -104,9 +87,9 @@ def main(out_dir, reduced: bool = False) -> str:
                            f"seed {seeds[0]} {m['seed1_pointing']:.3f}, noise-free {m['floor_pointing']:.3f}), "
                            f"max yaw {m['max_yaw']:.3f} deg, RMS yaw {m['rms_yaw']:.3f} deg"
                            for (fc, _, tc), m in zip(FIG7_PAIRS, medians.values()))
-               + f". The better yaw comes from the case {better} estimate (Omega = {CASES[better].orbit.node_deg:g}).")
-    print(verdict)
-    return section("Figure 7: prediction for another geometry", __doc__.strip().split("\n\n")[1], png, table, verdict)
+               + f". The better yaw comes from the case {better} estimate (Omega = "
+               f"{ggfit.CASES[better].orbit.node_deg:g}).")
+    return common.publish(out_dir, NAME, "Figure 7: prediction for another geometry", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":

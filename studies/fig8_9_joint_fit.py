@@ -13,25 +13,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-
 from ggfit.experiment.twin import record_error_deg
 from ggfit.model.cases import CASES
-from ggfit.studies._common import FULL_COUNT, markdown_table, section, write_outputs
-from ggfit.studies._protocol import (
-    ANGLES,
-    JOINT_RECORDS,
-    MIDWAY,
-    NOISE_FREE,
-    SEEDS,
-    joint_run,
-    joint_singles,
-    median_seed,
-    seed_joint,
-    spread_text,
-)
+from ggfit.studies import _common as common
+from ggfit.studies import _protocol as protocol
 
 NAME = "fig8_9_joint_fit"
 FIT_RATIO_TARGET = 1.3  # joint max roll/pitch within 1.3x the same record alone
@@ -65,51 +50,45 @@ def run_numbers(run, singles) -> dict:
 def spread_rows(count_each: int, hours: float, seeds, with_singles: bool = True) -> tuple[list, dict]:
     """Rows of seed 1, median (range) over seeds and noise-free floor, and the medians by measure. Seed 1 and the
     floor are the study's own fits; the other seeds are `ggfit campaign`'s (`seed_joint`)."""
-    first = joint_run(seeds[0], count_each, hours, bands=True)
-    per_seed = [run_numbers(first, joint_singles(seeds[0], count_each) if with_singles else None)]
-    per_seed += [seed_numbers(*seed_joint(s, count_each, hours, with_singles, seeds)) for s in seeds[1:]]
-    floor = run_numbers(joint_run(NOISE_FREE, count_each, hours),
-                        joint_singles(NOISE_FREE, count_each) if with_singles else None)
+    first = protocol.joint_run(seeds[0], count_each, hours, bands=True)
+    per_seed = [run_numbers(first, protocol.joint_singles(seeds[0], count_each) if with_singles else None)]
+    per_seed += [seed_numbers(*protocol.seed_joint(s, count_each, hours, with_singles, seeds)) for s in seeds[1:]]
+    floor = run_numbers(protocol.joint_run(protocol.NOISE_FREE, count_each, hours),
+                        protocol.joint_singles(protocol.NOISE_FREE, count_each) if with_singles else None)
     keys = list(floor)
-    medians = {k: median_seed([n[k] for n in per_seed]) for k in keys}
+    medians = {k: protocol.median_seed([n[k] for n in per_seed]) for k in keys}
     medians.update({f"floor_{k}": floor[k] for k in keys}, **{f"seed1_{k}": per_seed[0][k] for k in keys})
     rows = [[f"seed {seeds[0]}", *(f"{per_seed[0][k]:.3f}" for k in keys)]]
     if len(seeds) > 1:
         rows.append([f"median (range), seeds {seeds[0]}-{seeds[-1]}",
-                     *(spread_text([n[k] for n in per_seed]) for k in keys)])
+                     *(protocol.spread_text([n[k] for n in per_seed]) for k in keys)])
     rows.append(["noise-free floor", *(f"{floor[k]:.3f}" for k in keys)])
     return rows, medians
 
 
 SPREAD_HEADER = ["record", "joint / alone max roll, pitch",
-                 *(f"{t}: {m}" for t in MIDWAY for m in ("max pointing", "rms yaw / fit rms yaw"))]
+                 *(f"{t}: {m}" for t in protocol.MIDWAY for m in ("max pointing", "rms yaw / fit rms yaw"))]
 
 
 def main(out_dir, reduced: bool = False) -> str:
-    count_each = 20 if reduced else FULL_COUNT // 2
+    count_each = 20 if reduced else common.FULL_COUNT // 2
     hours = 3.0 if reduced else 24.0
-    seeds = SEEDS[:1] if reduced else SEEDS
+    seeds = protocol.SEEDS[:1] if reduced else protocol.SEEDS
     # Reduced: no single-geometry fits, since case II alone with nine unknowns and 40 observations does not converge.
-    singles = None if reduced else joint_singles(seeds[0], count_each)
-    run = joint_run(seeds[0], count_each, hours, bands=not reduced)
+    singles = None if reduced else protocol.joint_singles(seeds[0], count_each)
+    run = protocol.joint_run(seeds[0], count_each, hours, bands=not reduced)
     joint, truths, preds = run.joint, run.truths, run.predictions
-    fig = Figure(figsize=(11, 7), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = common.figure((11, 7))
     axes = fig.subplots(3, 3, sharex="col")
-    for c, (name, part, truth) in enumerate(zip(JOINT_RECORDS, joint.records, truths)):
+    for c, (name, part, truth) in enumerate(zip(protocol.JOINT_RECORDS, joint.records, truths)):
         orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
         err = record_error_deg(part, truth)
         for r, col in enumerate((1, 0, 2)):
             axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7,
                             color=f"C{c}", label=f"case {name}")
-    for c, target in enumerate(MIDWAY, start=1):
-        p = preds[target]
-        h = (p.t_s - p.t_s[0]) / 3600.0
+    for c, target in enumerate(protocol.MIDWAY, start=1):
         for r, col in enumerate((1, 0, 2)):
-            ax = axes[r, c]
-            if np.all(np.isfinite(p.sigma_deg[:, col])):
-                ax.fill_between(h, -p.sigma_deg[:, col], p.sigma_deg[:, col], color="C1", alpha=0.25, lw=0)
-            ax.plot(h, p.error_deg[:, col], lw=0.8)
+            common.plot_prediction(axes[r, c], preds[target], col)
         axes[0, c].set_title(f"fig. 9{'ab'[c - 1]}: predict case {target}", fontsize="medium")
         axes[-1, c].set_xlabel("hours")
     axes[0, 0].set_title("fig. 8: joint fit, II then I", fontsize="medium")
@@ -125,34 +104,22 @@ def main(out_dir, reduced: bool = False) -> str:
                  f"seeds {seeds[0]}, {seeds[0] + 1}")
 
     rows = []
-    for k, (name, part) in enumerate(zip(JOINT_RECORDS, joint.records)):
-        e = part.attitude_error_deg
+    for k, (name, part) in enumerate(zip(protocol.JOINT_RECORDS, joint.records)):
         rows.append([f"{name} ({count_each} obs, joint, seed {seeds[0] + k})", joint.status,
-                     *(f"{e['rms'][n]:.3f}" for n in ANGLES), *(f"{e['max'][n]:.3f}" for n in ANGLES)])
+                     *common.error_cells(part.attitude_error_deg)])
         if singles is not None:
-            s = singles[k].attitude_error_deg
             rows.append([f"{name} ({2 * count_each} obs, alone, seed {seeds[0] + k})", singles[k].status,
-                         *(f"{s['rms'][n]:.3f}" for n in ANGLES), *(f"{s['max'][n]:.3f}" for n in ANGLES)])
-    table = markdown_table(["record", "status", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw"],
-                           rows)
-    pred_rows = []
-    for target, p in preds.items():
-        s = p.summary()
-        sd = s["mean_sigma_deg"]
-        pred_rows.append([target, f"{hours:g}", *(f"{s['rms_deg'][n]:.3f}" for n in ANGLES),
-                          *(f"{s['max_deg'][n]:.3f}" for n in ANGLES), f"{s['max_pointing_deg']:.3f}",
-                          *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES)])
-    pred_header = ["predict", "hours", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch", "max yaw",
-                   "max pointing", "sd roll", "sd pitch", "sd yaw"]
+                         *common.error_cells(singles[k].attitude_error_deg)])
+    table = common.markdown_table(["record", "status", *common.ERROR_HEADER], rows)
+    pred_rows = [[target, f"{hours:g}", *common.prediction_cells(p.summary())] for target, p in preds.items()]
     table += (f"\n\nPredictions from the joint estimate, seed {seeds[0]} (deg):\n\n"
-              + markdown_table(pred_header, pred_rows))
+              + common.markdown_table(["predict", "hours", *common.PREDICTION_HEADER], pred_rows))
     table += (f"\n\nJoint fit: {joint.status}, {joint.iterations} IPOPT iterations, {joint.wall_s:.2f} s, "
               f"reduced chi-square {joint.reduced_chi2:.3f}.")
     spread, med = spread_rows(count_each, hours, seeds, with_singles=singles is not None)
     table += ("\n\nSeed, spread over seeds (joint records of seeds s, s + 1; alone: the same records with twice the "
               "observations) and the noise-free floor (the truth's exact readings: model error alone):\n\n"
-              + markdown_table(SPREAD_HEADER, spread))
-    png, _ = write_outputs(out_dir, NAME, fig, table)
+              + common.markdown_table(SPREAD_HEADER, spread))
 
     who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
     yaw_ratio = ([math.nan] * len(joint.records) if singles is None else
@@ -169,10 +136,9 @@ def main(out_dir, reduced: bool = False) -> str:
                            f"seed {seeds[0]} {med['seed1_' + t + '_pointing']:.3f}, "
                            f"noise-free {med['floor_' + t + '_pointing']:.3f}), RMS yaw {med[t + '_yaw_ratio']:.2f}x "
                            f"the joint fit's RMS yaw (target {MIDWAY_YAW_RATIO_TARGET:g}; "
-                           f"noise-free {med['floor_' + t + '_yaw_ratio']:.2f}x)" for t in MIDWAY) + ".")
-    print(verdict)
-    return section("Figures 8 and 9: joint fit of two geometries, predictions midway",
-                   __doc__.strip().split("\n\n")[1], png, table, verdict)
+                           f"noise-free {med['floor_' + t + '_yaw_ratio']:.2f}x)" for t in protocol.MIDWAY) + ".")
+    return common.publish(out_dir, NAME, "Figures 8 and 9: joint fit of two geometries, predictions midway", __doc__,
+                          fig, table, verdict)
 
 
 if __name__ == "__main__":

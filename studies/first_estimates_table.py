@@ -20,7 +20,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.model.unknowns import parse_unknowns
-from ggfit.studies._common import FULL_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ggfit.studies._common import FULL_COUNT, markdown_table, publish, simulated_fit
 
 NAME = "first_estimates_table"
 # The paper's table (alpha in deg, d as printed, m in Wb m), columns as in COLUMNS below.
@@ -90,14 +90,12 @@ def main(out_dir, reduced: bool = False) -> str:
     alpha_agree, alpha_total = sign_agreement(ours, columns, 0, 3)
     m_agree, m_total = sign_agreement(ours, columns, 6, 9)
     table += f"\n\nSigns as the paper's: alpha {alpha_agree} of {alpha_total}, m {m_agree} of {m_total}."
-    _, _ = write_outputs(out_dir, NAME, None, table)
     verdict = (f"Signs agree with the paper's: alpha in {alpha_agree} of {alpha_total} entries, m in {m_agree} of "
                f"{m_total}. alpha_3 after one iteration (deg): "
                + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}"
                            for c in columns for k in [c[3]])
                + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1).")
-    print(verdict)
-    return section("Table of first estimates", __doc__.strip().split("\n\n")[1], None, table, verdict)
+    return publish(out_dir, NAME, "Table of first estimates", __doc__, None, table, verdict)
 
 
 if __name__ == "__main__":

@@ -10,12 +10,10 @@ problem is poorly conditioned "even when the orbit normal was as far as 30 deg f
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from ggfit.experiment.observability import gamma_sweep
 from ggfit.model.unknowns import parse_unknowns
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
 
 NAME = "gamma_sweep"
 FULL_GAMMAS = (0, 5, 10, 20, 30, 45, 60, 75, 90)
@@ -27,8 +25,7 @@ def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
     nine = gamma_sweep(gammas, parse_unknowns("alpha,d,m"), count=count)
     six = gamma_sweep(gammas, parse_unknowns("alpha,m"), count=count)
-    fig = Figure(figsize=(9, 7), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((9, 7))
     ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
     big = 1e16  # plotted in place of a singular condition
     for sw, lab, c in ((nine, "nine unknowns", "C0"), (six, "six (alpha, m)", "C1")):
@@ -59,7 +56,6 @@ def main(out_dir, reduced: bool = False) -> str:
         ],
         rows,
     )
-    png, _ = write_outputs(out_dir, NAME, fig, table)
     i0 = list(gammas).index(0)
     i30 = list(gammas).index(30)
     i90 = list(gammas).index(90)
@@ -69,8 +65,7 @@ def main(out_dir, reduced: bool = False) -> str:
         f"{nine.condition[i30]:.3g} at 30 deg vs {nine.condition[i90]:.3g} at 90 deg; CR std of alpha_3 with nine "
         f"{nine.cr_std[i30, 2]:.3g} deg at 30 deg vs {nine.cr_std[i90, 2]:.3g} deg at 90 deg."
     )
-    print(verdict)
-    return section("Observability against gamma", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    return publish(out_dir, NAME, "Observability against gamma", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":

@@ -12,8 +12,6 @@ of the moments, a pre-flight tolerance) against the nine alone, fitted on case I
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from ggfit.estimation.fit import ALL_NINE, FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
@@ -23,7 +21,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import NAMES, parse_prior, parse_unknowns
 from ggfit.simulation.observe import simulate_record
-from ggfit.studies._common import FULL_COUNT, markdown_table, section, write_outputs
+from ggfit.studies._common import FULL_COUNT, figure, markdown_table, publish
 
 NAME = "inertia_unknown"
 INERTIA = parse_unknowns("alpha,d,m,inertia")
@@ -78,8 +76,7 @@ def main(out_dir, reduced: bool = False) -> str:
     rows = inertia_rows(seeds, hours)
     a = np.array([r[1:] for r in rows], dtype=float)
 
-    fig = Figure(figsize=(9, 4), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((9, 4))
     for ax, (title, costs) in zip(fig.subplots(1, 2), (("noise-free", exact), ("seed 1", noisy))):
         grid = TRUE_PAIR[0] + offsets, TRUE_PAIR[1] + offsets
         mesh = ax.pcolormesh(grid[1], grid[0], costs - np.nanmin(costs), shading="nearest")
@@ -107,7 +104,6 @@ def main(out_dir, reduced: bool = False) -> str:
               "predictions (deg):\n\n"
               + markdown_table(header, [[r[0], *(f"{v:.3f}" for v in r[1:7]), f"{r[7]:+.1f} +/- {r[8]:.1f}",
                                         f"{r[9]:+.1f} +/- {r[10]:.1f}"] for r in rows]))
-    png, _ = write_outputs(out_dir, NAME, fig, table)
     medians = np.median(a, axis=0)
     lowest = np.unravel_index(np.nanargmin(exact), exact.shape)
     verdict = (
@@ -121,7 +117,7 @@ def main(out_dir, reduced: bool = False) -> str:
         f"(actual pair ({TRUE_PAIR[0]:+.1f}, {TRUE_PAIR[1]:+.1f})). Worth turning on with a prior of the pre-flight "
         "tolerance, never without one."
     )
-    return section("The optional moment corrections (beyond the paper)", __doc__.split("\n\n")[1], png, table, verdict)
+    return publish(out_dir, NAME, "The optional moment corrections (beyond the paper)", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":

@@ -14,10 +14,8 @@ apart from the sensor noise. No paper number: the paper did not simulate a bendi
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, markdown_table, publish
 from ggfit.studies._protocol import FIG7_PAIRS, MIDWAY, NOISE_FREE, SEEDS, fig7_run, joint_run, median_seed, spread_text
 
 NAME = "rigid_body_premise"
@@ -65,8 +63,7 @@ def main(out_dir, reduced: bool = False) -> str:
     fit_floors = {b: _fit_measures(NOISE_FREE, count, hours, b) for b, _ in TRUTHS}
     labels = list(floors[False])
 
-    fig = Figure(figsize=(11, 6), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((11, 6))
     axes = fig.subplots(2, len(labels), sharex=True)
     for c, label in enumerate(labels):
         for b, name in TRUTHS:
@@ -112,13 +109,11 @@ def main(out_dir, reduced: bool = False) -> str:
     table += ("\n\nThe fits behind them (max roll/pitch error over the data span, deg; reduced chi-square):\n\n"
               + markdown_table(["fit", "truth", "noise-free max roll/pitch",
                                 *([f"max roll/pitch, {who}", f"reduced chi2, {who}"] if seeds else [])], fit_rows))
-    png, _ = write_outputs(out_dir, NAME, fig, table)
     verdict = ("No paper number (the paper's truth is rigid). ggfit: max pointing error added by a truth whose bending "
                "moves its booms' mass: "
                + "; ".join(f"{label} {a} deg" for label, a in added.items()) + ".")
-    print(verdict)
-    return section("The rigid-body premise: a bending truth, a rigid fitting model", __doc__.strip().split("\n\n")[1],
-                   png, table, verdict)
+    return publish(out_dir, NAME, "The rigid-body premise: a bending truth, a rigid fitting model", __doc__, fig,
+                   table, verdict)
 
 
 if __name__ == "__main__":

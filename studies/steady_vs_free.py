@@ -9,25 +9,16 @@ solely by environmental disturbances", which is the steady treatment.
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-from ggfit.estimation.fit import FitOptions
-from ggfit.model.cases import CASES
-from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, simulated_fit, write_outputs
-
-NAME = "steady_vs_free"
+import ggfit
+from ggfit.studies import _common as common
 
 
 def main(out_dir, reduced: bool = False) -> str:
-    count = REDUCED_COUNT if reduced else FULL_COUNT
-    fits = {
-        mode: simulated_fit(CASES["I"], ("sun",), FitOptions(initial_state=mode), count) for mode in ("steady", "free")
-    }
-    fig = Figure(figsize=(8, 6), layout="constrained")
-    FigureCanvasAgg(fig)
+    count = common.REDUCED_COUNT if reduced else common.FULL_COUNT
+    fits = {mode: common.simulated_fit(ggfit.CASES["I"], ("sun",), ggfit.FitOptions(initial_state=mode), count)
+            for mode in ("steady", "free")}
+    fig = common.figure((8, 6))
     axes = fig.subplots(3, 1, sharex=True)
     for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
         for k, (mode, f) in enumerate(fits.items()):
@@ -37,33 +28,18 @@ def main(out_dir, reduced: bool = False) -> str:
     axes[0].legend(fontsize="small")
     axes[-1].set_xlabel("orbits")
     fig.suptitle("case I, sun sensors, nine unknowns: steady vs free initial state")
-    rows = []
-    for mode, f in fits.items():
-        e = f.result.attitude_error_deg
-        rows.append([mode, f.result.status, f"{f.result.reduced_chi2:.3f}",
-                     *(f"{e['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")),
-                     *(f"{e['max'][n]:.3f}" for n in ("roll", "pitch", "yaw"))])
-    table = markdown_table(
-        [
-            "initial state", "status", "reduced chi2", "rms roll", "rms pitch", "rms yaw", "max roll", "max pitch",
-            "max yaw",
-        ],
-        rows,
-    )
-    sd_rows = [
-        [n, *(f"{fits[m].result.stderr[i] * DISPLAY_FACTOR[i]:.3g}" for m in fits)] for i, n in enumerate(UNKNOWN_NAMES)
-    ]
-    table += "\n\nStandard errors (deg, m, Wb m):\n\n" + markdown_table(["unknown", "steady", "free"], sd_rows)
-    png, _ = write_outputs(out_dir, NAME, fig, table)
+    rows = [[mode, f.result.status, f"{f.result.reduced_chi2:.3f}", *common.error_cells(f.result.attitude_error_deg)]
+            for mode, f in fits.items()]
+    table = common.markdown_table(["initial state", "status", "reduced chi2", *common.ERROR_HEADER], rows)
+    sd_rows = [[u.name, *(f"{fits[m].result.stderr[i] * u.factor:.3g}" for m in fits)]
+               for i, u in enumerate(ggfit.UNKNOWNS[:9])]
+    table += "\n\nStandard errors (deg, m, Wb m):\n\n" + common.markdown_table(["unknown", "steady", "free"], sd_rows)
     ratio = fits["free"].result.stderr / fits["steady"].result.stderr
-    verdict = (
-        f"ggfit: max yaw error steady {fits['steady'].result.attitude_error_deg['max']['yaw']:.3f} deg, free "
-        f"{fits['free'].result.attitude_error_deg['max']['yaw']:.3f} deg; freeing the initial state multiplies the "
-        f"standard errors by "
-        f"{np.nanmin(ratio):.2g}..{np.nanmax(ratio):.2g}. (No paper number: the paper fits the steady motion.)"
-    )
-    print(verdict)
-    return section("Steady vs free initial state", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    verdict = (f"ggfit: max yaw error steady {fits['steady'].result.attitude_error_deg['max']['yaw']:.3f} deg, free "
+               f"{fits['free'].result.attitude_error_deg['max']['yaw']:.3f} deg; freeing the initial state multiplies "
+               f"the standard errors by {np.nanmin(ratio):.2g}..{np.nanmax(ratio):.2g}. (No paper number: the paper "
+               "fits the steady motion.)")
+    return common.publish(out_dir, "steady_vs_free", "Steady vs free initial state", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,8 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from ggfit import campaign
 from ggfit.estimation.fit import FitOptions
@@ -24,6 +26,9 @@ from ggfit.support.files import write_files
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
+ANGLES = ("roll", "pitch", "yaw")
+ERROR_HEADER = [f"{stat} {n}" for stat in ("rms", "max") for n in ANGLES]
+PREDICTION_HEADER = [*ERROR_HEADER, "max pointing", *(f"sd {n}" for n in ANGLES)]
 
 
 def truth_trajectory(case: Case, t_s, physics: Physics | None = None) -> Trajectory:
@@ -96,6 +101,41 @@ def write_outputs(out_dir, stem: str, fig, table: str) -> tuple[Path, Path]:
         files[png.name] = lambda p: save_figure(fig, p, "png")
     write_files(out, files)
     return png, md
+
+
+def figure(size) -> Figure:
+    """A headless figure of size (width, height) inches, constrained layout."""
+    fig = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def error_cells(errors: dict, stats=("rms", "max")) -> list:
+    """The ERROR_HEADER cells (deg, 3 decimals) of {stat: {roll, pitch, yaw}} attitude errors."""
+    return [f"{errors[stat][n]:.3f}" for stat in stats for n in ANGLES]
+
+
+def prediction_cells(summary: dict) -> list:
+    """The PREDICTION_HEADER cells (deg) of a Prediction.summary(); '-' for a band not computed."""
+    sd = summary["mean_sigma_deg"]
+    return [*error_cells(summary, ("rms_deg", "max_deg")), f"{summary['max_pointing_deg']:.3f}",
+            *("-" if sd[n] is None else f"{sd[n]:.3f}" for n in ANGLES)]
+
+
+def plot_prediction(ax, prediction, col: int) -> None:
+    """One angle's prediction error against hours, with its 1-sigma band where it was computed."""
+    h, sd = (prediction.t_s - prediction.t_s[0]) / 3600.0, prediction.sigma_deg[:, col]
+    if np.all(np.isfinite(sd)):
+        ax.fill_between(h, -sd, sd, color="C1", alpha=0.25, lw=0)
+    ax.plot(h, prediction.error_deg[:, col], lw=0.8)
+
+
+def publish(out_dir, name: str, title: str, doc: str, fig, table: str, verdict: str) -> str:
+    """Write name.png (if fig) and name.md, print the verdict, and return the report section (its question: the second
+    paragraph of the study's docstring)."""
+    png, _ = write_outputs(out_dir, name, fig, table)
+    print(verdict)
+    return section(title, doc.strip().split("\n\n")[1], None if fig is None else png, table, verdict)
 
 
 def section(title: str, question: str, png: Path | None, table: str, verdict: str) -> str:

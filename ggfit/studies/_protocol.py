@@ -23,7 +23,7 @@ from ggfit.experiment.twin import attitude_error
 from ggfit.model.cases import CASES
 from ggfit.model.unknowns import parse_unknowns
 from ggfit.simulation.simulate import truth_physics
-from ggfit.studies._common import noise_free_values, observed, seed_rows, simulated_fit, truth_trajectory
+from ggfit.studies._common import ANGLES, noise_free_values, observed, seed_rows, simulated_fit, truth_trajectory
 from ggfit.support.model_cache import Memo
 
 # (fit case, unknowns, predicted case), as the paper did
@@ -32,7 +32,6 @@ JOINT_RECORDS = ("II", "I")  # figure 8: Omega = 60 then Omega = 0; record k of 
 MIDWAY = ("III", "IV")  # figure 9 (a) equinox and (b) solstice
 SEEDS = tuple(range(1, 9))  # the spread over records
 NOISE_FREE = 0  # the "seed" of a run fitted to the truth's exact readings
-ANGLES = ("roll", "pitch", "yaw")
 INSTRUMENTS = ("sun",)
 RUNS = Memo(224)  # this process's fits and runs, by function and arguments (RUNS.clear() forgets them)
 
