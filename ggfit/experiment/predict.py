@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ggfit.estimation.fit import fitting_model_for
+from ggfit.estimation.fit import ANGLES, fitting_model_for
 from ggfit.experiment.bands import steady_bands
 from ggfit.experiment.fit_file import check_schema, fit_satellite
 from ggfit.experiment.twin import angle_error_deg
@@ -55,7 +55,6 @@ BAND_METHODS = {
                 "with the estimate moved by the consider sensitivity S",
     "none": "no bands",
 }
-ANGLES = ("roll", "pitch", "yaw")
 BAND_PATHS = ("variational", "differences")  # how attitude_sigma finds the attitude's sensitivity A
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
-from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordFit, fitting_model
+from ggfit.estimation.fit import ANGLES, FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
 from ggfit.experiment.fit_file import fit_json, satellite_record, sha256_text
 from ggfit.io.aem import aem_text
@@ -40,8 +40,6 @@ from ggfit.simulation.observe import read_instruments, simulate_record
 from ggfit.simulation.simulate import TRUTHS, Trajectory, simulate, truth_physics
 from ggfit.support.arrays import unique_sorted
 from ggfit.support.errors import GGFitError
-
-ANGLES = ("roll", "pitch", "yaw")
 
 
 def angle_error_deg(x: np.ndarray, truth_x: np.ndarray) -> np.ndarray:

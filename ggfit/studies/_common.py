@@ -13,7 +13,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ggfit import campaign
-from ggfit.estimation.fit import FitOptions
+from ggfit.estimation.fit import ANGLES, FitOptions
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.plots import save_figure
 from ggfit.experiment.twin import TwinFit, exact_readings, observe_truth, twin_fit
@@ -26,7 +26,6 @@ from ggfit.support.files import write_files
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
-ANGLES = ("roll", "pitch", "yaw")
 ERROR_HEADER = [f"{stat} {n}" for stat in ("rms", "max") for n in ANGLES]
 PREDICTION_HEADER = [*ERROR_HEADER, "max pointing", *(f"sd {n}" for n in ANGLES)]
 
