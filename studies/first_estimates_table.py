@@ -60,9 +60,8 @@ def _fmt(v, i):
 
 def main(out_dir, reduced: bool = False) -> str:
     count = FULL_COUNT  # the paper's 100 even when reduced (about 10 s): the sign test needs its twelve alpha entries
-    columns = COLUMNS
     ours = []
-    for case_name, unknowns, perfect, label in columns:
+    for case_name, unknowns, perfect, label in COLUMNS:
         opts = FitOptions(method=Quasilinearization(max_iter=1), unknowns=parse_unknowns(unknowns))
         case = CASES[case_name]
         values = None
@@ -73,27 +72,21 @@ def main(out_dir, reduced: bool = False) -> str:
         est = np.where(np.isin(np.arange(9), f.result.selection), f.result.params * DISPLAY_FACTOR, np.nan)
         sd = f.result.stderr * DISPLAY_FACTOR
         ours.append((label, est, sd, f.result.attitude_error_deg))
-    paper_cols = [COLUMNS.index(c) for c in columns]
-    header = ["unknown"]
-    for label, *_ in ours:
-        header += [f"paper {label}", f"ggfit {label} (+/- sd)"]
-    rows = []
-    for i, n in enumerate(UNKNOWN_NAMES):
-        row = [n]
-        for (label, est, sd, _), pc in zip(ours, paper_cols):
-            row.append(_fmt(PAPER[n][pc], i))
-            row.append("-" if not np.isfinite(est[i]) else f"{_fmt(est[i], i)} +/- {_fmt(sd[i], i)}")
-        rows.append(row)
+    header = ["unknown", *(h for label, *_ in ours for h in (f"paper {label}", f"ggfit {label} (+/- sd)"))]
+    rows = [[n, *(cell for pc, (_, est, sd, _) in enumerate(ours)
+                  for cell in (_fmt(PAPER[n][pc], i),
+                               "-" if not np.isfinite(est[i]) else f"{_fmt(est[i], i)} +/- {_fmt(sd[i], i)}"))]
+            for i, n in enumerate(UNKNOWN_NAMES)]
     rows.append(["max yaw err deg", *(cell for _, _, _, e in ours for cell in ("", f"{e['max']['yaw']:.3f}"))])
     table = markdown_table(header, rows)
     a3 = {label: est[2] for label, est, _, _ in ours}
-    alpha_agree, alpha_total = sign_agreement(ours, columns, 0, 3)
-    m_agree, m_total = sign_agreement(ours, columns, 6, 9)
+    alpha_agree, alpha_total = sign_agreement(ours, COLUMNS, 0, 3)
+    m_agree, m_total = sign_agreement(ours, COLUMNS, 6, 9)
     table += f"\n\nSigns as the paper's: alpha {alpha_agree} of {alpha_total}, m {m_agree} of {m_total}."
     verdict = (f"Signs agree with the paper's: alpha in {alpha_agree} of {alpha_total} entries, m in {m_agree} of "
                f"{m_total}. alpha_3 after one iteration (deg): "
                + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}"
-                           for c in columns for k in [c[3]])
+                           for c in COLUMNS for k in [c[3]])
                + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1).")
     return publish(out_dir, NAME, "Table of first estimates", __doc__, None, table, verdict)
 

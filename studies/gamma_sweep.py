@@ -45,26 +45,16 @@ def main(out_dir, reduced: bool = False) -> str:
     ax3.set_xlabel("gamma: sunline angle to the orbit normal (deg); node = 90 - gamma, sun longitude 0")
     for ax in (ax1, ax2, ax3):
         ax.grid(alpha=0.3, which="both")
-    rows = []
-    for k, g in enumerate(gammas):
-        rows.append([f"{g:g}", f"{nine.rank[k]}/9", fmt(nine.condition[k]), f"{six.rank[k]}/6", fmt(six.condition[k]),
-                     *(fmt(nine.cr_std[k, j]) for j in (0, 1, 2, 3, 5)), *(fmt(six.cr_std[k, j]) for j in (0, 1, 2))])
-    table = markdown_table(
-        [
-            "gamma deg", "rank 9", "cond 9", "rank 6", "cond 6", "sd a1 (9)", "sd a2 (9)", "sd a3 (9)", "sd d1 m (9)",
-            "sd d3 m (9)", "sd a1 (6)", "sd a2 (6)", "sd a3 (6)",
-        ],
-        rows,
-    )
-    i0 = list(gammas).index(0)
-    i30 = list(gammas).index(30)
-    i90 = list(gammas).index(90)
-    verdict = (
-        f"Paper: unobservable at gamma = 0 for nine (and sun-only six); poorly conditioned out to 30 deg. "
-        f"ggfit: at gamma = 0 rank {nine.rank[i0]}/9 and {six.rank[i0]}/6 (tolerance 1e-8); condition for nine "
-        f"{nine.condition[i30]:.3g} at 30 deg vs {nine.condition[i90]:.3g} at 90 deg; CR std of alpha_3 with nine "
-        f"{nine.cr_std[i30, 2]:.3g} deg at 30 deg vs {nine.cr_std[i90, 2]:.3g} deg at 90 deg."
-    )
+    rows = [[f"{g:g}", f"{nine.rank[k]}/9", fmt(nine.condition[k]), f"{six.rank[k]}/6", fmt(six.condition[k]),
+             *(fmt(nine.cr_std[k, j]) for j in (0, 1, 2, 3, 5)), *(fmt(six.cr_std[k, j]) for j in (0, 1, 2))]
+            for k, g in enumerate(gammas)]
+    table = markdown_table(["gamma deg", "rank 9", "cond 9", "rank 6", "cond 6", "sd a1 (9)", "sd a2 (9)", "sd a3 (9)",
+                            "sd d1 m (9)", "sd d3 m (9)", "sd a1 (6)", "sd a2 (6)", "sd a3 (6)"], rows)
+    i0, i30, i90 = (list(gammas).index(g) for g in (0, 30, 90))
+    verdict = ("Paper: unobservable at gamma = 0 for nine (and sun-only six); poorly conditioned out to 30 deg. "
+               f"ggfit: at gamma = 0 rank {nine.rank[i0]}/9 and {six.rank[i0]}/6 (tolerance 1e-8); condition for nine "
+               f"{nine.condition[i30]:.3g} at 30 deg vs {nine.condition[i90]:.3g} at 90 deg; CR std of alpha_3 with "
+               f"nine {nine.cr_std[i30, 2]:.3g} deg at 30 deg vs {nine.cr_std[i90, 2]:.3g} deg at 90 deg.")
     return publish(out_dir, NAME, "Observability against gamma", __doc__, fig, table, verdict)
 
 

@@ -22,6 +22,7 @@ from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import NAMES, parse_prior, parse_unknowns
 from ggfit.simulation.observe import simulate_record
 from ggfit.studies._common import FULL_COUNT, figure, markdown_table, publish
+from ggfit.studies._protocol import study_times
 
 NAME = "inertia_unknown"
 INERTIA = parse_unknowns("alpha,d,m,inertia")
@@ -44,9 +45,8 @@ def profile(values, fitter, offsets_kg_m2) -> np.ndarray:
 
 
 def _prediction(result, hours: float) -> dict:
-    case = CASES["II"]
-    t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
-    return propagate_fitted(FittedSatellite.from_result(result), case, t, bands=False).summary()
+    return propagate_fitted(FittedSatellite.from_result(result), CASES["II"], study_times("II", hours),
+                            bands=False).summary()
 
 
 def inertia_rows(seeds, hours: float) -> list:
@@ -106,17 +106,15 @@ def main(out_dir, reduced: bool = False) -> str:
                                         f"{r[9]:+.1f} +/- {r[10]:.1f}"] for r in rows]))
     medians = np.median(a, axis=0)
     lowest = np.unravel_index(np.nanargmin(exact), exact.shape)
-    verdict = (
-        f"Noise-free, the lowest cost of the grid is at offset ({offsets[lowest[0]]:+g}, "
-        f"{offsets[lowest[1]]:+g}) from the actual pair; from seed 1's noisy "
-        f"readings the cost changes by {np.nanmax(noisy) - noisy[centre, centre]:.2g} at most across the grid, so one "
-        f"geometry hardly determines the pair. Free from zero without a prior the fit ends '{free.status}' at "
-        f"non-physical moments (warnings: {warnings}). With the prior {PRIOR} kg m^2, median over seeds "
-        f"{seeds[0]}-{seeds[-1]}: fit max pitch {medians[0]:.3f} -> {medians[3]:.3f} deg, I -> II pointing "
-        f"{medians[1]:.3f} -> {medians[4]:.3f} deg, max yaw {medians[2]:.3f} -> {medians[5]:.3f} deg "
-        f"(actual pair ({TRUE_PAIR[0]:+.1f}, {TRUE_PAIR[1]:+.1f})). Worth turning on with a prior of the pre-flight "
-        "tolerance, never without one."
-    )
+    verdict = (f"Noise-free, the lowest cost of the grid is at offset ({offsets[lowest[0]]:+g}, "
+               f"{offsets[lowest[1]]:+g}) from the actual pair; from seed 1's noisy readings the cost changes by "
+               f"{np.nanmax(noisy) - noisy[centre, centre]:.2g} at most across the grid, so one geometry hardly "
+               f"determines the pair. Free from zero without a prior the fit ends '{free.status}' at non-physical "
+               f"moments (warnings: {warnings}). With the prior {PRIOR} kg m^2, median over seeds "
+               f"{seeds[0]}-{seeds[-1]}: fit max pitch {medians[0]:.3f} -> {medians[3]:.3f} deg, I -> II pointing "
+               f"{medians[1]:.3f} -> {medians[4]:.3f} deg, max yaw {medians[2]:.3f} -> {medians[5]:.3f} deg (actual "
+               f"pair ({TRUE_PAIR[0]:+.1f}, {TRUE_PAIR[1]:+.1f})). Worth turning on with a prior of the pre-flight "
+               "tolerance, never without one.")
     return publish(out_dir, NAME, "The optional moment corrections (beyond the paper)", __doc__, fig, table, verdict)
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, markdown_table, publish
-from ggfit.studies._protocol import FIG7_PAIRS, MIDWAY, NOISE_FREE, SEEDS, fig7_run, joint_run, median_seed, spread_text
+from ggfit.studies._protocol import FIG7_PAIRS, MIDWAY, NOISE_FREE, SEEDS, fig7_run, joint_run
 
 NAME = "rigid_body_premise"
 TRUTHS = ((False, "rigid truth (default)"), (True, "bending truth (moves mass)"))
@@ -43,33 +43,26 @@ def _fit_measures(seed: int, count: int, hours: float, bending: bool) -> dict:
     return out
 
 
-def _over_seeds(values) -> str:
-    """'median (min-max)' over several seeds, the value itself for one."""
-    return spread_text(values) if len(values) > 1 else f"{values[0]:.3f}"
-
-
-def _median_pointing(per_seed: list, label: str) -> float:
-    return median_seed([p[label].summary()["max_pointing_deg"] for p in per_seed])
+def _pointing_yaw(prediction) -> tuple:
+    s = prediction.summary()
+    return s["max_pointing_deg"], s["max_deg"]["yaw"]
 
 
 def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
     hours = 3.0 if reduced else 24.0
     # No target asks for the spread: seed 1 and the floors keep `study all` affordable; reduced: the floors only.
-    seeds = () if reduced else SEEDS[:1]
-    preds = {b: [_predictions(s, count, hours, b) for s in seeds] for b, _ in TRUTHS}
-    floors = {b: _predictions(NOISE_FREE, count, hours, b) for b, _ in TRUTHS}
-    fits = {b: [_fit_measures(s, count, hours, b) for s in seeds] for b, _ in TRUTHS}
-    fit_floors = {b: _fit_measures(NOISE_FREE, count, hours, b) for b, _ in TRUTHS}
-    labels = list(floors[False])
+    runs = [NOISE_FREE] if reduced else [NOISE_FREE, SEEDS[0]]
+    preds = {(r, b): _predictions(r, count, hours, b) for r in runs for b, _ in TRUTHS}
+    fits = {(r, b): _fit_measures(r, count, hours, b) for r in runs for b, _ in TRUTHS}
+    labels = list(preds[NOISE_FREE, False])
 
     fig = figure((11, 6))
     axes = fig.subplots(2, len(labels), sharex=True)
     for c, label in enumerate(labels):
         for b, name in TRUTHS:
-            p = floors[b][label]
-            h = (p.t_s - p.t_s[0]) / 3600.0
-            e = p.error_deg
+            p = preds[NOISE_FREE, b][label]
+            h, e = (p.t_s - p.t_s[0]) / 3600.0, p.error_deg
             axes[0, c].plot(h, np.hypot(e[:, 0], e[:, 1]), lw=0.8, label=name)
             axes[1, c].plot(h, e[:, 2], lw=0.8, label=name)
         axes[0, c].set_title(label, fontsize="small")
@@ -81,34 +74,24 @@ def main(out_dir, reduced: bool = False) -> str:
     axes[0, 0].legend(fontsize="small")
     fig.suptitle("Rigid-body premise (ggfit): noise-free predictions, rigid fitting model, rigid against bending truth")
 
-    who = (("median (range), " if len(seeds) > 1 else "")
-           + (f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}") if seeds else "")
+    seeded = runs[1:]
+    who = [f"seed {r}" for r in seeded]
     rows, added = [], {}
     for label in labels:
         for b, name in TRUTHS:
-            sums = [p[label].summary() for p in preds[b]]
-            floor = floors[b][label].summary()
-            over_seeds = ([_over_seeds([s["max_pointing_deg"] for s in sums]),
-                           _over_seeds([s["max_deg"]["yaw"] for s in sums])] if seeds else [])
-            rows.append([label, name, f"{floor['max_pointing_deg']:.3f}", f"{floor['max_deg']['yaw']:.3f}",
-                         *over_seeds])
-        floor_added = (floors[True][label].summary()["max_pointing_deg"]
-                       - floors[False][label].summary()["max_pointing_deg"])
-        added[label] = f"{floor_added:+.3f}" + (
-            f" noise-free, {_median_pointing(preds[True], label) - _median_pointing(preds[False], label):+.3f} "
-            f"{'median seed' if len(seeds) > 1 else f'seed {seeds[0]}'}" if seeds else " noise-free")
-    seed_header = [f"max pointing, {who}", f"max yaw, {who}"] if seeds else []
+            rows.append([label, name, *(f"{v:.3f}" for r in runs for v in _pointing_yaw(preds[r, b][label]))])
+        gain = [_pointing_yaw(preds[r, True][label])[0] - _pointing_yaw(preds[r, False][label])[0] for r in runs]
+        added[label] = f"{gain[0]:+.3f} noise-free" + "".join(f", {g:+.3f} {w}" for g, w in zip(gain[1:], who))
     table = f"Predictions, {hours:g} h (deg):\n\n" + markdown_table(
-        ["prediction", "truth", "noise-free max pointing", "noise-free max yaw", *seed_header], rows)
-    fit_rows = []
-    for label in fit_floors[False]:
-        for b, name in TRUTHS:
-            over_seeds = ([_over_seeds([f[label][0] for f in fits[b]]), _over_seeds([f[label][1] for f in fits[b]])]
-                          if seeds else [])
-            fit_rows.append([label, name, f"{fit_floors[b][label][0]:.3f}", *over_seeds])
+        ["prediction", "truth", "noise-free max pointing", "noise-free max yaw",
+         *(f"{kind}, {w}" for w in who for kind in ("max pointing", "max yaw"))], rows)
+    fit_rows = [[label, name, f"{fits[NOISE_FREE, b][label][0]:.3f}",
+                 *(f"{fits[r, b][label][k]:.3f}" for r in seeded for k in (0, 1))]
+                for label in fits[NOISE_FREE, False] for b, name in TRUTHS]
     table += ("\n\nThe fits behind them (max roll/pitch error over the data span, deg; reduced chi-square):\n\n"
               + markdown_table(["fit", "truth", "noise-free max roll/pitch",
-                                *([f"max roll/pitch, {who}", f"reduced chi2, {who}"] if seeds else [])], fit_rows))
+                                *(f"{kind}, {w}" for w in who for kind in ("max roll/pitch", "reduced chi2"))],
+                               fit_rows))
     verdict = ("No paper number (the paper's truth is rigid). ggfit: max pointing error added by a truth whose bending "
                "moves its booms' mass: "
                + "; ".join(f"{label} {a} deg" for label, a in added.items()) + ".")
