@@ -42,12 +42,14 @@ def test_poor_fit_is_converged_but_poor_not_converged(sun_readings):
 
 @pytest.mark.parametrize("method", ["quasilinearization", "multiple-shooting"])
 def test_no_false_convergence_from_wide_starts(sun_readings, method):
-    """Three seeded wide starts (alpha +-5 deg, d +-1 m, m +-3e-5 Wb m), observability test off: a plain
-    "converged" lies within 0.1 stderr of the fit from zero; the baseline never claims it at iteration 0."""
+    """Two seeded wide starts (alpha +-5 deg, d +-1 m, m +-3e-5 Wb m), observability test off: a plain
+    "converged" lies within 0.1 stderr of the fit from zero; the baseline never claims it at iteration 0. With
+    multiple shooting the first start fails and is restarted from zero, the second converges from where it is
+    (a third, failing like the first, added 5-10 s and no new path)."""
     fitter = Fitter(fitting_model(CASE), sun_readings, FitOptions(method=WIDE[method]))
     reference = fitter.run()
     rng = np.random.default_rng(14)
-    for guess in rng.uniform(-HALF_WIDTHS, HALF_WIDTHS, size=(3, 9)):
+    for guess in rng.uniform(-HALF_WIDTHS, HALF_WIDTHS, size=(2, 9)):
         result = fitter.run(guess=guess, check=False)
         if result.converged:
             assert result.iterations >= 1
