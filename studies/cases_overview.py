@@ -33,7 +33,7 @@ from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.simulation.observe import schedule, simulate_record
 from ggfit.studies import _common as common
-from ggfit.studies import load_study
+from ggfit.studies import load_study, script_main
 from ggfit.studies._common import ANGLES
 from ggfit.studies._protocol import study_times
 from ggfit.support.errors import GGFitError
@@ -278,6 +278,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

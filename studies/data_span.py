@@ -26,7 +26,7 @@ from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
 from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
 from ggfit.simulation.observe import simulate_record
-from ggfit.studies import load_study
+from ggfit.studies import load_study, script_main
 from ggfit.studies._common import ERROR_HEADER, error_cells, figure, fmt, markdown_table, publish, simulated_fit
 
 RECORD_SEED = load_study('fig4_observation_count').RECORD_SEED
@@ -139,6 +139,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

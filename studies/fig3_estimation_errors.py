@@ -21,6 +21,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import THETA_DS
 from ggfit.studies import _common as common
+from ggfit.studies import script_main
 from ggfit.studies._protocol import spread_text
 
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
@@ -111,6 +112,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

@@ -29,6 +29,7 @@ from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
 from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
 from ggfit.simulation.observe import schedule, simulate_record
+from ggfit.studies import script_main
 from ggfit.studies._common import figure, markdown_table, publish, simulated_fit
 from ggfit.support.errors import GGFitError
 
@@ -354,6 +355,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

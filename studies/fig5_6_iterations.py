@@ -29,6 +29,7 @@ from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import simulate
+from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
 from ggfit.support.errors import GGFitError
 
@@ -344,6 +345,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ggfit
 from ggfit.studies import _common as common
+from ggfit.studies import script_main
 from ggfit.studies._protocol import FIG7_PAIRS, NOISE_FREE, SEEDS, fig7_run, median_seed, seed_prediction, spread_text
 
 NAME = "fig7_prediction"
@@ -93,6 +94,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

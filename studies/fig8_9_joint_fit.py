@@ -17,6 +17,7 @@ from ggfit.experiment.twin import record_error_deg
 from ggfit.model.cases import CASES
 from ggfit.studies import _common as common
 from ggfit.studies import _protocol as protocol
+from ggfit.studies import script_main
 
 NAME = "fig8_9_joint_fit"
 FIT_RATIO_TARGET = 1.3  # joint max roll/pitch within 1.3x the same record alone
@@ -142,6 +143,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

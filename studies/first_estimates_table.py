@@ -20,6 +20,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.model.unknowns import parse_unknowns
+from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, markdown_table, publish, simulated_fit
 
 NAME = "first_estimates_table"
@@ -92,6 +93,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

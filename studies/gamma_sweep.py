@@ -13,6 +13,7 @@ import numpy as np
 
 from ggfit.experiment.observability import gamma_sweep
 from ggfit.model.unknowns import parse_unknowns
+from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
 
 NAME = "gamma_sweep"
@@ -59,6 +60,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

@@ -21,6 +21,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import NAMES, parse_prior, parse_unknowns
 from ggfit.simulation.observe import simulate_record
+from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, figure, markdown_table, publish
 from ggfit.studies._protocol import study_times
 
@@ -119,6 +120,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

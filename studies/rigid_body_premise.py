@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, markdown_table, publish
 from ggfit.studies._protocol import FIG7_PAIRS, MIDWAY, NOISE_FREE, SEEDS, fig7_run, joint_run
 
@@ -100,6 +101,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

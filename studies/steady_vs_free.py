@@ -12,6 +12,7 @@ import numpy as np
 
 import ggfit
 from ggfit.studies import _common as common
+from ggfit.studies import script_main
 
 
 def main(out_dir, reduced: bool = False) -> str:
@@ -43,6 +44,4 @@ def main(out_dir, reduced: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)
