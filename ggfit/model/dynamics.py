@@ -12,9 +12,12 @@ unknowns to be determined". Without it the model and every p vector keep their n
 A model carrying the table's rows up to dI11, dI33 (kg m^2) adds them to the assumed main-body
 moments in v before the alpha rotation, with dI22 = dI11 + dI33 (a planar boom set). The rows
 beyond (the hub's own dI22, product integrals, boom lengths, angles, reflectivities, bending
-radii, damper constants; with dI11, dI33 and theta_ds, unknowns.CONSIDERED) are corrections to the
-satellite's own values; a model carries them only when built for the consider covariance
-(consider.py) or to fit them.
+radii, damper constants, tip masses, out-of-plane tilts; with dI11, dI33 and theta_ds,
+unknowns.CONSIDERED) are corrections to the satellite's own values; a model carries them only when
+built for the consider covariance (consider.py) or to fit them. A model carrying the booms' rows
+moves with them, symbolically, the main body's inertia (added in v), its centre of mass (the solar
+torque's lever arm) and its mass as well as the solar geometry (parts.py; perturbed.corrected does
+the same to a Satellite); at zero rows they give the satellite's own numbers.
 
 One function builds both satellites: the truth is Table 1 "actual" with p = 0, the fitting
 model is Table 1 "assumed" with p the nine (or ten) unknowns.
@@ -38,7 +41,8 @@ import casadi as ca
 
 from ggfit.model import constants as c
 from ggfit.model import environment as env
-from ggfit.model.along_orbit import along_orbit
+from ggfit.model import parts
+from ggfit.model.along_orbit import COLUMNS, along_orbit, field_table
 from ggfit.model.cases import Case
 from ggfit.model.satellite import BOOM_SIGNS, Satellite
 from ggfit.model.unknowns import BOOMS, N_PAPER, NAMES, STATE_NAMES, THETA_DS
@@ -106,6 +110,10 @@ class Model:
     )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
     field_body: ca.Function | None = None  # (t, x) -> the geomagnetic field in b (T)
+    # a table read along the orbit (along_orbit.py): t -> its values e, and f_lit with e an input, so that the
+    # kernels differentiate the dynamics before the table is read (compiled.symbolic_kernels)
+    environment: ca.Function | None = None
+    f_lit_environment: ca.Function | None = None  # (t, x, p, lit, e) -> xdot
     # what is built for this model (kernels, integrators, Jacobians), kept with it; not copied by replace()
     memo: Memo = field(default_factory=Memo, init=False, compare=False, repr=False)
 
@@ -157,6 +165,19 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         j_main_v = j_main_v + ca.vertcat(
             ca.horzcat(0.0, -i12, -i13), ca.horzcat(-i12, hub, -i23), ca.horzcat(-i13, -i23, 0.0)
         )
+    booms_move = carries("length_a")  # the booms' rows move the main body's inertia and centre of mass (parts.py)
+    moved_booms = []
+    for boom, label, signs in zip(satellite.booms, BOOMS, BOOM_SIGNS):
+        beta = math.radians(boom.angle_deg) + optional(f"beta_{label}")
+        tilt = math.radians(boom.tilt_deg) + optional(f"tilt_{label}")
+        moved_booms.append((parts.boom_axis(beta, tilt, signs), boom.length_m + optional(f"length_{label}"),
+                            boom.tip_mass_kg + optional(f"tip_mass_{label}"), boom.line_density_kg_per_m))
+    com_main, mass = ca.DM(satellite.com_offset_m), satellite.mass_kg
+    if booms_move:
+        d_inertia, com, mass = parts.moved_main_body(satellite.mass_kg, list(satellite.com_offset_m),
+                                                     satellite.sphere_radius_m, satellite.boom_parts(), moved_booms)
+        j_main_v = j_main_v + ca.vertcat(*(ca.horzcat(*row) for row in d_inertia))
+        com_main = ca.vertcat(*com)
     j_main = c_bv @ j_main_v @ c_bv.T
     damper = satellite.damper
     i_rod = damper.inertia_kg_m2 + optional("damper_inertia")
@@ -172,12 +193,14 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
 
     c_bo = euler_321(att)
     along = along_orbit(case)  # None: the paper's circular orbit in closed form
+    environment = None  # (symbol, its value at t): what depends on time only, read from a table
     if along is None:
         c_oi, w_orbit_o = env.orbit_frame(t, case.orbit), ca.DM(env.orbit_rate_o(case.orbit))
         r_hat_i, _ = env.orbit_position_velocity_unit(t, case.orbit)
         r_i, gg_rate2 = case.orbit.radius_m * r_hat_i, 3.0 * n**2
     else:  # tabulated along the orbit: frame, its rate, 3 mu / r^3, position, field
-        c_oi, w_orbit_o, gg_rate2, r_i, field_i = along.at(t)
+        environment = (ca.SX.sym("environment", COLUMNS), along.table(t))
+        c_oi, w_orbit_o, gg_rate2, r_i, field_i = along.unpack(environment[0])
     c_bi = c_bo @ c_oi
     o2_b, o3_b = c_bo[:, 1], c_bo[:, 2]
     w_orbit_b = c_bo @ w_orbit_o
@@ -193,13 +216,10 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     com_shift = ca.SX.zeros(3)
     force = ca.SX.zeros(3)
     torque_at_centre = ca.SX.zeros(3)
-    for boom, axis_np, label, (s1, s3) in zip(satellite.booms, satellite.boom_axes_b(), BOOMS, BOOM_SIGNS):
-        axis = ca.DM(axis_np)
-        if carries(f"beta_{label}"):
-            beta = math.radians(boom.angle_deg) + optional(f"beta_{label}")
-            axis = ca.vertcat(s1 * ca.sin(beta), 0.0, s3 * ca.cos(beta))
+    for boom, axis_np, label, (moved_axis, length, tip, _) in zip(satellite.booms, satellite.boom_axes_b(), BOOMS,
+                                                                  moved_booms):
+        axis = ca.vertcat(*moved_axis) if carries(f"beta_{label}") else ca.DM(axis_np)
         normal = s_b - ca.dot(s_b, axis) * axis  # sin(g) u
-        length = boom.length_m + optional(f"length_{label}")
         radius = boom.bending_radius_m + optional(f"bending_{label}")
         bend = lit * normal / radius if physics.thermal_bending else ca.SX.zeros(3)  # curvature * u
         if physics.solar_pressure:
@@ -215,18 +235,21 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         if physics.thermal_bending and physics.bending_moves_mass:
             r_tip = (satellite.sphere_radius_m + length) * axis
             moved = r_tip - 0.5 * length**2 * bend  # the boom bows away from the sun
-            j_bend += boom.tip_mass_kg * (
+            j_bend += tip * (
                 ca.sumsqr(moved) * ca.SX.eye(3) - moved @ moved.T - (ca.sumsqr(r_tip) * ca.SX.eye(3) - r_tip @ r_tip.T)
             )
-            com_shift += boom.tip_mass_kg * (moved - r_tip) / satellite.mass_kg
+            com_shift += tip * (moved - r_tip) / mass
     if physics.solar_pressure:
         force += lit * env.sphere_force(s_b, satellite.sphere_radius_m)
-        d_total = -(ca.DM(satellite.com_offset_m) + com_shift) + d_unknown
+        d_total = -(com_main + com_shift) + d_unknown
         torque += torque_at_centre + ca.cross(d_total, force)
     if physics.field_coefficients:  # the full IGRF at the actual position (the truth's option)
         radius = case.orbit.radius_m if along is None else ca.norm_2(r_i)
         r_unit = r_hat_i if along is None else r_i / radius
         field_i = env.igrf_field_i(t, r_unit, radius, case.field, physics.field_coefficients)
+    elif along is None and case.field.coefficients:  # a dated case's full field, from its map
+        environment = (ca.SX.sym("environment", 3), field_table(case)(t))
+        field_i = environment[0]
     elif along is None:
         field_i = env.dipole_field_i(t, r_hat_i, case.orbit.radius_m, case.field)
     b_b = c_bi @ field_i  # the geomagnetic field in b (T): the dipole's torque, the magnetometer's reading
@@ -258,23 +281,29 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     jacobi = 0.5 * ca.dot(w_rel, j_main @ w_rel) + 0.5 * ca.dot(w_rod, j_rod @ w_rod) + potential + spring
     lost = -damping_c * delta_rate**2
 
+    def bound(expr):  # the table's values in place of its symbol
+        return expr if environment is None else ca.substitute(expr, environment[0], environment[1])
+
     return Model(
         satellite=satellite,
         case=case,
         physics=physics,
-        f=ca.Function("f", [t, x, p], [ca.substitute(xdot, lit, smooth_lit)], ["t", "x", "p"], ["xdot"]),
-        f_lit=ca.Function("f_lit", [t, x, p, lit], [xdot], ["t", "x", "p", "lit"], ["xdot"]),
-        sun_body=ca.Function("sun_body", [t, x], [s_b], ["t", "x"], ["sun_b"]),
-        sunlit=ca.Function("sunlit", [t], [smooth_lit], ["t"], ["lit"]),
-        jacobi=ca.Function("jacobi", [t, x, p, lit], [jacobi], ["t", "x", "p", "lit"], ["jacobi"]),
+        f=ca.Function("f", [t, x, p], [bound(ca.substitute(xdot, lit, smooth_lit))], ["t", "x", "p"], ["xdot"]),
+        f_lit=ca.Function("f_lit", [t, x, p, lit], [bound(xdot)], ["t", "x", "p", "lit"], ["xdot"]),
+        sun_body=ca.Function("sun_body", [t, x], [bound(s_b)], ["t", "x"], ["sun_b"]),
+        sunlit=ca.Function("sunlit", [t], [bound(smooth_lit)], ["t"], ["lit"]),
+        jacobi=ca.Function("jacobi", [t, x, p, lit], [bound(jacobi)], ["t", "x", "p", "lit"], ["jacobi"]),
         dissipation=ca.Function("dissipation", [x, p], [lost], ["x", "p"], ["power"]),
-        solar_force=ca.Function("solar_force", [t, x, p, lit], [force], ["t", "x", "p", "lit"], ["force_b"]),
+        solar_force=ca.Function("solar_force", [t, x, p, lit], [bound(force)], ["t", "x", "p", "lit"], ["force_b"]),
         mass_properties=ca.Function(
-            "mass_properties", [t, x, p, lit], [j_total, ca.DM(satellite.com_offset_m) + com_shift],
+            "mass_properties", [t, x, p, lit], [bound(j_total), com_main + bound(com_shift)],
             ["t", "x", "p", "lit"], ["inertia_b", "com_b"],
         ),
         n_unknowns=n_unknowns,
-        field_body=ca.Function("field_body", [t, x], [b_b], ["t", "x"], ["field_b"]),
+        field_body=ca.Function("field_body", [t, x], [bound(b_b)], ["t", "x"], ["field_b"]),
+        environment=None if environment is None else ca.Function("environment", [t], [environment[1]]),
+        f_lit_environment=None if environment is None else ca.Function(
+            "f_lit_environment", [t, x, p, lit, environment[0]], [xdot]),
     )
 
 
