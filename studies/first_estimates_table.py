@@ -20,7 +20,8 @@ from ggfit.model.cases import CASES
 from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
 from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
 from ggfit.model.unknowns import parse_unknowns
-from ggfit.studies._common import FULL_COUNT, markdown_table, section, simulated_fit, write_outputs
+from ggfit.studies import script_main
+from ggfit.studies._common import FULL_COUNT, markdown_table, publish, simulated_fit
 
 NAME = "first_estimates_table"
 # The paper's table (alpha in deg, d as printed, m in Wb m), columns as in COLUMNS below.
@@ -35,12 +36,8 @@ PAPER = {
     "m_2": (0.67e-6, 0.57e-6, 0.58e-6, 0.67e-6),
     "m_3": (-2.02e-6, -3.42e-6, -3.49e-6, -3.28e-6),
 }
-COLUMNS = (
-    ("II", "alpha,d,m", False, "Omega=60 sim 9"),
-    ("II", "alpha,d,m", True, "Omega=60 perfect 9"),
-    ("II", "alpha,m", False, "Omega=60 sim 6"),
-    ("I", "alpha,d,m", False, "Omega=0 sim 9"),
-)
+COLUMNS = (("II", "alpha,d,m", False, "Omega=60 sim 9"), ("II", "alpha,d,m", True, "Omega=60 perfect 9"),
+           ("II", "alpha,m", False, "Omega=60 sim 6"), ("I", "alpha,d,m", False, "Omega=0 sim 9"))
 
 
 def sign_agreement(ours, columns, first: int, last: int) -> tuple[int, int]:
@@ -64,9 +61,8 @@ def _fmt(v, i):
 
 def main(out_dir, reduced: bool = False) -> str:
     count = FULL_COUNT  # the paper's 100 even when reduced (about 10 s): the sign test needs its twelve alpha entries
-    columns = COLUMNS
     ours = []
-    for case_name, unknowns, perfect, label in columns:
+    for case_name, unknowns, perfect, label in COLUMNS:
         opts = FitOptions(method=Quasilinearization(max_iter=1), unknowns=parse_unknowns(unknowns))
         case = CASES[case_name]
         values = None
@@ -77,34 +73,24 @@ def main(out_dir, reduced: bool = False) -> str:
         est = np.where(np.isin(np.arange(9), f.result.selection), f.result.params * DISPLAY_FACTOR, np.nan)
         sd = f.result.stderr * DISPLAY_FACTOR
         ours.append((label, est, sd, f.result.attitude_error_deg))
-    paper_cols = [COLUMNS.index(c) for c in columns]
-    header = ["unknown"]
-    for label, *_ in ours:
-        header += [f"paper {label}", f"ggfit {label} (+/- sd)"]
-    rows = []
-    for i, n in enumerate(UNKNOWN_NAMES):
-        row = [n]
-        for (label, est, sd, _), pc in zip(ours, paper_cols):
-            row.append(_fmt(PAPER[n][pc], i))
-            row.append("-" if not np.isfinite(est[i]) else f"{_fmt(est[i], i)} +/- {_fmt(sd[i], i)}")
-        rows.append(row)
+    header = ["unknown", *(h for label, *_ in ours for h in (f"paper {label}", f"ggfit {label} (+/- sd)"))]
+    rows = [[n, *(cell for pc, (_, est, sd, _) in enumerate(ours)
+                  for cell in (_fmt(PAPER[n][pc], i),
+                               "-" if not np.isfinite(est[i]) else f"{_fmt(est[i], i)} +/- {_fmt(sd[i], i)}"))]
+            for i, n in enumerate(UNKNOWN_NAMES)]
     rows.append(["max yaw err deg", *(cell for _, _, _, e in ours for cell in ("", f"{e['max']['yaw']:.3f}"))])
     table = markdown_table(header, rows)
     a3 = {label: est[2] for label, est, _, _ in ours}
-    alpha_agree, alpha_total = sign_agreement(ours, columns, 0, 3)
-    m_agree, m_total = sign_agreement(ours, columns, 6, 9)
+    alpha_agree, alpha_total = sign_agreement(ours, COLUMNS, 0, 3)
+    m_agree, m_total = sign_agreement(ours, COLUMNS, 6, 9)
     table += f"\n\nSigns as the paper's: alpha {alpha_agree} of {alpha_total}, m {m_agree} of {m_total}."
-    _, _ = write_outputs(out_dir, NAME, None, table)
     verdict = (f"Signs agree with the paper's: alpha in {alpha_agree} of {alpha_total} entries, m in {m_agree} of "
                f"{m_total}. alpha_3 after one iteration (deg): "
                + "; ".join(f"{k}: paper {PAPER['alpha_3'][COLUMNS.index(c)]:.3g}, ggfit {a3[k]:.3g}"
-                           for c in columns for k in [c[3]])
+                           for c in COLUMNS for k in [c[3]])
                + ". Reported as is in ggfit's indices (paper alpha_2 = roll = ggfit alpha_1).")
-    print(verdict)
-    return section("Table of first estimates", __doc__.strip().split("\n\n")[1], None, table, verdict)
+    return publish(out_dir, NAME, "Table of first estimates", __doc__, None, table, verdict)
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

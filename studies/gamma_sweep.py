@@ -10,12 +10,11 @@ problem is poorly conditioned "even when the orbit normal was as far as 30 deg f
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from ggfit.experiment.observability import gamma_sweep
 from ggfit.model.unknowns import parse_unknowns
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.studies import script_main
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
 
 NAME = "gamma_sweep"
 FULL_GAMMAS = (0, 5, 10, 20, 30, 45, 60, 75, 90)
@@ -27,8 +26,7 @@ def main(out_dir, reduced: bool = False) -> str:
     count = REDUCED_COUNT if reduced else FULL_COUNT
     nine = gamma_sweep(gammas, parse_unknowns("alpha,d,m"), count=count)
     six = gamma_sweep(gammas, parse_unknowns("alpha,m"), count=count)
-    fig = Figure(figsize=(9, 7), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((9, 7))
     ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
     big = 1e16  # plotted in place of a singular condition
     for sw, lab, c in ((nine, "nine unknowns", "C0"), (six, "six (alpha, m)", "C1")):
@@ -39,9 +37,8 @@ def main(out_dir, reduced: bool = False) -> str:
         axis = ax2 if n.startswith("alpha") else ax3
         if n.startswith("m"):
             continue
-        axis.semilogy(
-            nine.gammas_deg, nine.cr_std[:, j], "o-", label=n + (" (deg)" if n.startswith("alpha") else " (m)")
-        )
+        axis.semilogy(nine.gammas_deg, nine.cr_std[:, j], "o-",
+                      label=n + (" (deg)" if n.startswith("alpha") else " (m)"))
     ax2.set_ylabel("CR std, alpha (deg), nine")
     ax3.set_ylabel("CR std, d (m), nine")
     ax2.legend(fontsize="small", ncol=3)
@@ -49,41 +46,18 @@ def main(out_dir, reduced: bool = False) -> str:
     ax3.set_xlabel("gamma: sunline angle to the orbit normal (deg); node = 90 - gamma, sun longitude 0")
     for ax in (ax1, ax2, ax3):
         ax.grid(alpha=0.3, which="both")
-    rows = []
-    for k, g in enumerate(gammas):
-        rows.append(
-            [
-                f"{g:g}",
-                f"{nine.rank[k]}/9",
-                fmt(nine.condition[k]),
-                f"{six.rank[k]}/6",
-                fmt(six.condition[k]),
-                *(fmt(nine.cr_std[k, j]) for j in (0, 1, 2, 3, 5)),
-                *(fmt(six.cr_std[k, j]) for j in (0, 1, 2)),
-            ]
-        )
-    table = markdown_table(
-        [
-            "gamma deg", "rank 9", "cond 9", "rank 6", "cond 6", "sd a1 (9)", "sd a2 (9)", "sd a3 (9)", "sd d1 m (9)",
-            "sd d3 m (9)", "sd a1 (6)", "sd a2 (6)", "sd a3 (6)",
-        ],
-        rows,
-    )
-    png, _ = write_outputs(out_dir, NAME, fig, table)
-    i0 = list(gammas).index(0)
-    i30 = list(gammas).index(30)
-    i90 = list(gammas).index(90)
-    verdict = (
-        f"Paper: unobservable at gamma = 0 for nine (and sun-only six); poorly conditioned out to 30 deg. "
-        f"ggfit: at gamma = 0 rank {nine.rank[i0]}/9 and {six.rank[i0]}/6 (tolerance 1e-8); condition for nine "
-        f"{nine.condition[i30]:.3g} at 30 deg vs {nine.condition[i90]:.3g} at 90 deg; CR std of alpha_3 with nine "
-        f"{nine.cr_std[i30, 2]:.3g} deg at 30 deg vs {nine.cr_std[i90, 2]:.3g} deg at 90 deg."
-    )
-    print(verdict)
-    return section("Observability against gamma", __doc__.strip().split("\n\n")[1], png, table, verdict)
+    rows = [[f"{g:g}", f"{nine.rank[k]}/9", fmt(nine.condition[k]), f"{six.rank[k]}/6", fmt(six.condition[k]),
+             *(fmt(nine.cr_std[k, j]) for j in (0, 1, 2, 3, 5)), *(fmt(six.cr_std[k, j]) for j in (0, 1, 2))]
+            for k, g in enumerate(gammas)]
+    table = markdown_table(["gamma deg", "rank 9", "cond 9", "rank 6", "cond 6", "sd a1 (9)", "sd a2 (9)", "sd a3 (9)",
+                            "sd d1 m (9)", "sd d3 m (9)", "sd a1 (6)", "sd a2 (6)", "sd a3 (6)"], rows)
+    i0, i30, i90 = (list(gammas).index(g) for g in (0, 30, 90))
+    verdict = ("Paper: unobservable at gamma = 0 for nine (and sun-only six); poorly conditioned out to 30 deg. "
+               f"ggfit: at gamma = 0 rank {nine.rank[i0]}/9 and {six.rank[i0]}/6 (tolerance 1e-8); condition for nine "
+               f"{nine.condition[i30]:.3g} at 30 deg vs {nine.condition[i90]:.3g} at 90 deg; CR std of alpha_3 with "
+               f"nine {nine.cr_std[i30, 2]:.3g} deg at 30 deg vs {nine.cr_std[i90, 2]:.3g} deg at 90 deg.")
+    return publish(out_dir, NAME, "Observability against gamma", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)
