@@ -30,6 +30,7 @@ from ggfit.model.cases import ALTITUDE_M, CASES, Case, Orbit, Sun
 from ggfit.model.perturbed import draw, reading_biases
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import parse_unknowns
+from ggfit.support.errors import GGFitError
 
 # case I's geometry (the sunline in the plane at t = 0) on the sun-synchronous 1400-km orbit: the node turns +0.983
 # deg/day by J2, near the sun's 0.986; and on a 60-deg orbit, the node -2.49 deg/day
@@ -60,7 +61,11 @@ def main(argv=None):
         case_name, unknowns = ESTIMATES[label]
         rows = []
         for seed in seeds:
-            truth = ACTUAL if args.truth == "actual" else draw(ASSUMED, DRAWN_SEED + seed)[0]
+            try:
+                truth = ACTUAL if args.truth == "actual" else draw(ASSUMED, DRAWN_SEED + seed)[0]
+            except GGFitError as exc:  # a draw no rigid body can have: reported, not replaced
+                print(f"{label} seed {seed}: draw {DRAWN_SEED + seed} refused ({exc})", flush=True)
+                continue
             options = FitOptions(unknowns=parse_unknowns(unknowns), consider=args.bands == "consider")
             biases = None if args.truth == "actual" else reading_biases(ASSUMED, DRAWN_SEED + seed)
             fitted = FittedSatellite.from_result(twin_fit(CASE_OF[case_name], options=options, seed=seed,
@@ -86,6 +91,9 @@ def main(argv=None):
                 print(f"{label} horizon at {k:g} deg ({which}): median {statistics.median(span):.2f} days, "
                       f"range {min(span):.2f}-{max(span):.2f} (held the whole sweep: {values.count(None)}/{len(rows)})")
         inside = [min(r["inside_2sigma"].values()) for r in rows]
+        per_angle = {n: statistics.median(r["inside_2sigma"][n] for r in rows) for n in ("roll", "pitch", "yaw")}
+        print(f"{label}: fraction inside 2-sigma, median over seeds: "
+              + ", ".join(f"{n} {v:.3f}" for n, v in per_angle.items()))
         print(f"{label}: worst angle's fraction inside 2-sigma: median {statistics.median(inside):.3f}, "
               f"min {min(inside):.3f}; CPU per sweep median {statistics.median(r['cpu_s'] for r in rows):.1f} s")
     if args.json:
