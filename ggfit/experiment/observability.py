@@ -18,10 +18,7 @@ import numpy as np
 
 from ggfit.estimation.fit import RANK_TOLERANCE, FitOptions, Fitter
 from ggfit.estimation.measurements import Readings
-from ggfit.experiment.fit_file import satellite_name
-from ggfit.experiment.twin import fit_observations
-from ggfit.io import checks
-from ggfit.io.checks import labelled
+from ggfit.experiment.twin import fit_observations, named_satellite
 from ggfit.model.cases import Case
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import NAMES, PAPER, UNKNOWNS
@@ -215,13 +212,12 @@ def observability_report(case: Case, instruments=("sun",), unknowns=PAPER, initi
     `at`, a FitResult on the same record, whose (params, x_nodes) are used instead.
     """
     instruments = tuple(instruments)
-    fitting = None if satellite is None else labelled("satellite", checks.satellite, satellite)
+    fitting, named = named_satellite(satellite)
     record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
     options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)
     fitter = fit_observations([case], [record], instruments, options, satellite=fitting)
     report = (report_from_fitter(fitter, case, instruments) if at is None
               else report_from_fitter(fitter, case, instruments, at.params, at.x_nodes))
-    named = "assumed" if satellite is None else satellite if isinstance(satellite, str) else satellite_name(fitting)
     return replace(report, satellite=named)
 
 

@@ -335,8 +335,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     be a Satellite, or a Table 1 preset's name or a TOML file (io.checks.satellite), the name kept for the report.
     biases: the truth's instruments' reading biases (perturbed.reading_biases, with a drawn truth; None: none).
     """
-    satellite, satellite_label = _named_satellite(satellite)
-    truth, truth_label = _named_satellite(truth, "truth")
+    satellite, satellite_label = named_satellite(satellite)
+    truth, truth_label = named_satellite(truth, "truth")
     cases = (cases,) if isinstance(cases, Case) else tuple(cases)
     instruments = tuple(instruments)
     for case in cases if limits is not None else ():
@@ -354,7 +354,7 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
                    truth_satellite=ACTUAL if truth is None else truth)
 
 
-def _named_satellite(satellite, what: str = "satellite") -> tuple:
+def named_satellite(satellite, what: str = "satellite") -> tuple:
     """(Satellite or None, its name): a preset's name or a file as given, else the preset's or "given"."""
     if satellite is None:
         return None, "assumed"
@@ -401,7 +401,7 @@ def record_fit(records, cases, instruments=None, options: FitOptions = FitOption
     sources: each record's file text (its SHA-256 in the provenance); names: how messages name each record.
     satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed), as twin_fit's.
     """
-    satellite, satellite_label = _named_satellite(satellite)
+    satellite, satellite_label = named_satellite(satellite)
     records, cases = tuple(records), tuple(cases)
     if len(records) != len(cases):
         raise GGFitError(f"{len(records)} record(s) for {len(cases)} case(s); give one per case")
@@ -426,6 +426,6 @@ def record_fit(records, cases, instruments=None, options: FitOptions = FitOption
 
 __all__ = [
     "TwinFit", "angle_error_deg", "attitude_error", "compare", "error_series", "error_stats", "exact_readings",
-    "fit_observations", "fit_readings", "observe_truth", "read_records", "record_error_deg", "record_fit",
-    "record_instruments", "truth_from", "truth_states", "twin_fit",
+    "fit_observations", "fit_readings", "named_satellite", "observe_truth", "read_records", "record_error_deg",
+    "record_fit", "record_instruments", "truth_from", "truth_states", "twin_fit",
 ]
