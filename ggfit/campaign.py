@@ -729,8 +729,10 @@ def dask_setup(worker) -> None:
 
 def _silence_dask() -> None:
     """Dask's logs off (and tornado's, its event loop): after a Ctrl-C, closing the cluster mid-task logs cancelled
-    tasks, lost heartbeats and closed streams."""
-    for name in ("distributed", "tornado"):
+    tasks, lost heartbeats and closed streams. Dask's logging config gives some children a level of their own
+    (tornado.application at ERROR, which a closed stream's gather reaches), so every one of them is set."""
+    names = [name for name in logging.root.manager.loggerDict if name.split(".")[0] in ("distributed", "tornado")]
+    for name in {"distributed", "tornado", "tornado.application", *names}:
         logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 import re
 import signal
@@ -593,3 +594,18 @@ def test_a_fit_jsons_bad_key_stays_on_one_line():
         from_json(block)
     message = str(caught.value)
     assert "\n" not in message and "'\\nxxx" in message and len(message) < 400
+
+
+def test_silencing_dask_reaches_the_loggers_its_config_gives_a_level():
+    """Dask's logging config sets tornado.application to ERROR on its own, so silencing its parent alone left the
+    client's 'Exception in callback ... Stream is closed' of a gather cut by Ctrl-C on stderr (seen once in CI)."""
+    pytest.importorskip("distributed")
+    names = ("distributed", "distributed.client", "tornado", "tornado.application")
+    before = {name: logging.getLogger(name).level for name in logging.root.manager.loggerDict}
+    try:
+        assert logging.getLogger("tornado.application").level == logging.ERROR  # Dask's own setting
+        campaign._silence_dask()
+        assert not any(logging.getLogger(name).isEnabledFor(logging.CRITICAL) for name in names)
+    finally:
+        for name, level in before.items():
+            logging.getLogger(name).setLevel(level)
