@@ -21,22 +21,18 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.patches import Patch
 
-from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
-from ggfit.estimation.measurements import readings_from_record
+import ggfit
+from ggfit import ACTUAL, CASES, Case, FitOptions, FitResult, FittedSatellite, Fitter, GGFitError, Prediction
 from ggfit.experiment.observability import ObservabilityReport, report_from_fitter
-from ggfit.experiment.predict import FittedSatellite, Prediction, propagate_fitted
+from ggfit.experiment.predict import propagate_fitted
 from ggfit.experiment.twin import compare, record_error_deg, truth_states
-from ggfit.model.cases import CASES, Case
 from ggfit.model.environment import is_sunlit
-from ggfit.model.satellite import ACTUAL
-from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.model.unknowns import PAPER_FACTORS, PAPER_NAMES
 from ggfit.simulation.observe import schedule, simulate_record
 from ggfit.studies import _common as common
 from ggfit.studies import load_study, script_main
 from ggfit.studies._common import ANGLES
 from ggfit.studies._protocol import study_times
-from ggfit.support.errors import GGFitError
 
 PAPER_FIRST_ESTIMATES = load_study('first_estimates_table').PAPER
 
@@ -82,10 +78,10 @@ class CaseRun:
 def run_case(case: Case, count: int) -> CaseRun:
     """Record, observability at p = 0, and the steady nine-unknown multiple-shooting fit of one case."""
     record, _ = simulate_record(ACTUAL, case, INSTRUMENTS, SEED, count)
-    readings = readings_from_record(record, INSTRUMENTS)
+    readings = ggfit.readings_from_record(record, INSTRUMENTS)
     times = schedule(case, count)
     in_shadow = int(np.sum(~is_sunlit(case, times)))
-    fitter = Fitter(fitting_model(case), readings, FitOptions())
+    fitter = Fitter(ggfit.fitting_model(case), readings, FitOptions())
     obs = report_from_fitter(fitter, case, INSTRUMENTS)
     sun = readings.counts_by_instrument().get("sun", 0)
     reading_sd = float(np.degrees(np.median(readings.stacked()[1])))
@@ -108,14 +104,14 @@ def chain(runs: dict, hours: float) -> list[tuple[str, str, Prediction]]:
         if run.result is None or not run.result.converged:
             continue
         out.append((name, target, propagate_fitted(FittedSatellite.from_result(run.result), CASES[target],
-                                                   study_times(target, hours), bands=False)))
+                                                   study_times(CASES[target], hours), bands=False)))
     return out
 
 
 def _est(result: FitResult | None, i: int) -> str:
     if result is None:
         return "-"
-    f = DISPLAY_FACTOR[i]
+    f = PAPER_FACTORS[i]
     if i < 6:
         return f"{result.params[i] * f:.3g} +/- {result.stderr[i] * f:.2g}"
     return f"{result.params[i] * 1e6:.2f}e-6 +/- {result.stderr[i] * 1e6:.2f}e-6"
@@ -151,7 +147,7 @@ def _estimates_table(runs: dict) -> str:
         if name in PAPER_FIRST_COLUMN:
             header.append(f"paper {name} first est.")
     rows = []
-    for i, n in enumerate(UNKNOWN_NAMES):
+    for i, n in enumerate(PAPER_NAMES):
         truth = f"{TRUE_DIPOLE_WB_M[i - 6] * 1e6:.2f}e-6" if i >= 6 else (f"{TRUE_D_M[i - 3]:+.2f}" if i >= 3 else "-")
         row = [n, truth]
         for name in ORDER:
@@ -164,7 +160,7 @@ def _estimates_table(runs: dict) -> str:
 
 def _cramer_rao_table(runs: dict) -> str:
     rows = [[f"{n} ({('deg', 'm', 'Wb m')[i // 3]})", *(common.fmt(runs[name].observability.cr_std[i])
-                                                         for name in ORDER)] for i, n in enumerate(UNKNOWN_NAMES)]
+                                                         for name in ORDER)] for i, n in enumerate(PAPER_NAMES)]
     return common.markdown_table(["unknown", *ORDER], rows)
 
 
@@ -195,7 +191,7 @@ def _figure(runs: dict, preds):
     axes["cond"].bar(x, [runs[n].observability.condition for n in ORDER], color=colors)
     axes["cond"].set_yscale("log")
     axes["cond"].set_ylabel("condition of H (p = 0)")
-    a3, d1 = UNKNOWN_NAMES.index("alpha_3"), UNKNOWN_NAMES.index("d_1")
+    a3, d1 = PAPER_NAMES.index("alpha_3"), PAPER_NAMES.index("d_1")
     w = 0.38
     axes["cr"].bar(x - w / 2, [runs[n].observability.cr_std[a3] for n in ORDER], w, color=colors)
     axes["cr"].bar(x + w / 2, [runs[n].observability.cr_std[d1] for n in ORDER], w, color=colors, alpha=0.45,

@@ -13,31 +13,21 @@ import math
 
 import numpy as np
 
-from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
-from ggfit.estimation.measurements import readings_from_record
+from ggfit import ACTUAL, CASES, FitOptions, Fitter, fitting_model, readings_from_record
 from ggfit.experiment.observability import cramer_rao
-from ggfit.model.cases import CASES
 from ggfit.model.constants import OBSERVATION_ARC_RAD
-from ggfit.model.satellite import ACTUAL
-from ggfit.model.unknowns import N_PAPER as N_UNKNOWNS
-from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ggfit.model.unknowns import PAPER_GROUPS as GROUPS
-from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
-from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
+from ggfit.model.unknowns import N_PAPER, PAPER_FACTORS, PAPER_GROUPS, PAPER_NAMES, PAPER_SCALES, PAPER_UNITS
 from ggfit.simulation.observe import simulate_record
 from ggfit.studies import load_study, script_main
-from ggfit.studies._common import ERROR_HEADER, error_cells, figure, fmt, markdown_table, publish, simulated_fit
+from ggfit.studies._common import ANGLES, ERROR_HEADER, error_cells, figure, fmt, markdown_table, publish, simulated_fit
 
-RECORD_SEED = load_study('fig4_observation_count').RECORD_SEED
-first_n_masks = load_study('fig4_observation_count').first_n_masks
+fig4 = load_study('fig4_observation_count')
 
 NAME = "data_span"
 INSTRUMENTS = ("sun",)
 SPANS_ORBITS = (2.5, 5.0, 10.0)
 REDUCED_SPANS_ORBITS = (1.5, 3.0)
 CR_POINTS = 12  # spans at which the Cramer-Rao sd is drawn (cheap: rows of one H)
-AXES = ("roll", "pitch", "yaw")
 
 
 def observation_count(orbits: float) -> int:
@@ -55,12 +45,12 @@ def log_slope(n, sd) -> np.ndarray:
 
 def cramer_rao_curve(case, counts) -> np.ndarray:
     """(C, 9) SI: Cramer-Rao sd of the nine from the first N observations of one record (exact H at p = 0)."""
-    record, _ = simulate_record(ACTUAL, case, INSTRUMENTS, RECORD_SEED, max(counts))
+    record, _ = simulate_record(ACTUAL, case, INSTRUMENTS, fig4.RECORD_SEED, max(counts))
     readings = readings_from_record(record, INSTRUMENTS)
     fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization"))
-    p0 = np.zeros(N_UNKNOWNS)
-    h = fitter.jacobian(fitter.reference(p0), p0) * UNKNOWN_SCALES
-    return np.array([cramer_rao(h[m]) * UNKNOWN_SCALES for m in first_n_masks(case, readings, counts)])
+    p0 = np.zeros(N_PAPER)
+    h = fitter.jacobian(fitter.reference(p0), p0) * PAPER_SCALES
+    return np.array([cramer_rao(h[m]) * PAPER_SCALES for m in fig4.first_n_masks(case, readings, counts)])
 
 
 def main(out_dir, reduced: bool = False) -> str:
@@ -72,14 +62,14 @@ def main(out_dir, reduced: bool = False) -> str:
     cr = cramer_rao_curve(case, cr_counts)
     stderr = np.array([f.result.stderr for f in fits])
     converged = [f.result.converged for f in fits]
-    slope = log_slope(counts, stderr) if all(converged) else np.full(N_UNKNOWNS, np.nan)
+    slope = log_slope(counts, stderr) if all(converged) else np.full(N_PAPER, np.nan)
     cr_slope = log_slope(cr_counts, cr)
 
     fig = figure((10, 7.5))
     axes = fig.subplots(2, 2)
     ax = axes[0, 0]
     orbits = np.array(spans)
-    for c, name in enumerate(AXES):
+    for c, name in enumerate(ANGLES):
         ax.plot(orbits, [f.result.attitude_error_deg["rms"][name] for f in fits], "o-", color=f"C{c}",
                 label=f"rms {name}")
         ax.plot(orbits, [f.result.attitude_error_deg["max"][name] for f in fits], "s--", ms=4, color=f"C{c}",
@@ -91,18 +81,18 @@ def main(out_dir, reduced: bool = False) -> str:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize="x-small", ncol=2)
     n_fit = np.array(counts, dtype=float)
-    for ax, (group, idx) in zip((axes[0, 1], axes[1, 0], axes[1, 1]), GROUPS.items()):
+    for ax, (group, idx) in zip((axes[0, 1], axes[1, 0], axes[1, 1]), PAPER_GROUPS.items()):
         for c, i in enumerate(idx):
-            f = DISPLAY_FACTOR[i]
-            ax.plot(n_fit, stderr[:, i] * f, "o-", color=f"C{c}", label=f"{UNKNOWN_NAMES[i]} fit stderr")
+            f = PAPER_FACTORS[i]
+            ax.plot(n_fit, stderr[:, i] * f, "o-", color=f"C{c}", label=f"{PAPER_NAMES[i]} fit stderr")
             ax.plot(cr_counts, np.where(np.isfinite(cr[:, i]), cr[:, i], np.nan) * f, "--", lw=1.0, color=f"C{c}",
-                    label=f"{UNKNOWN_NAMES[i]} CR sd at p = 0")
-        anchor = np.exp(np.mean(np.log(stderr[0, list(idx)] * DISPLAY_FACTOR[list(idx)])))
+                    label=f"{PAPER_NAMES[i]} CR sd at p = 0")
+        anchor = np.exp(np.mean(np.log(stderr[0, list(idx)] * PAPER_FACTORS[list(idx)])))
         ax.plot(n_fit, anchor * np.sqrt(n_fit[0] / n_fit), ":", color="0.3", lw=1.5, label="1/sqrt(N)")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("observations")
-        ax.set_ylabel(f"standard error of {group}, {DISPLAY_UNIT[idx[0]]}")
+        ax.set_ylabel(f"standard error of {group}, {PAPER_UNITS[idx[0]]}")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize="x-small", ncol=2)
     fig.suptitle("case I, sun sensors, nine unknowns: errors against the length of the data span")
@@ -111,16 +101,16 @@ def main(out_dir, reduced: bool = False) -> str:
              *error_cells(f.result.attitude_error_deg)] for o, n, f in zip(spans, counts, fits)]
     table = markdown_table(["orbits", "observations", "scalar readings", "status", "iterations", "reduced chi2",
                             *(f"{h} deg" for h in ERROR_HEADER)], rows)
-    sd_rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(fmt(v * DISPLAY_FACTOR[i]) for v in stderr[:, i]), fmt(slope[i]),
-                fmt(cr_slope[i])] for i in range(N_UNKNOWNS)]
+    sd_rows = [[PAPER_NAMES[i], PAPER_UNITS[i], *(fmt(v * PAPER_FACTORS[i]) for v in stderr[:, i]), fmt(slope[i]),
+                fmt(cr_slope[i])] for i in range(N_PAPER)]
     table += ("\n\nStandard errors of the fits, and the slope d log(sd) / d log(N) (1/sqrt(N): -0.5) of the fits' "
               f"stderr and of the Cramer-Rao sd at p = 0 over {len(cr_counts)} spans from {cr_counts[0]} to "
               f"{cr_counts[-1]} observations:\n\n")
     table += markdown_table(["unknown", "unit", *(f"{o:g} orbits" for o in spans), "slope (fits)", "slope (CR)"],
                             sd_rows)
-    m_rows = [[UNKNOWN_NAMES[i], f"{ACTUAL.dipole_wb_m[k]:.3g}",
+    m_rows = [[PAPER_NAMES[i], f"{ACTUAL.dipole_wb_m[k]:.3g}",
                *(f"{(f.result.params[i] - ACTUAL.dipole_wb_m[k]) / sd:+.2f}" for f, sd in zip(fits, stderr[:, i]))]
-              for k, i in enumerate(GROUPS["m"])]
+              for k, i in enumerate(PAPER_GROUPS["m"])]
     table += "\n\nDipole estimate minus the Table 1 actual dipole, in standard errors of the fit:\n\n"
     table += markdown_table(["unknown", "actual, Wb m", *(f"{o:g} orbits" for o in spans)], m_rows)
     ratio = stderr[-1] / stderr[0]

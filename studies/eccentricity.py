@@ -16,18 +16,14 @@ import dataclasses
 import math
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-from ggfit.estimation.editing import fit_with_editing
-from ggfit.estimation.fit import FitOptions
-from ggfit.experiment.twin import fit_observations, truth_from
+from ggfit import ACTUAL, CASES, Case, FitOptions
+from ggfit.experiment.twin import fit_observations, fit_readings, truth_from
 from ggfit.model import orbit as orbits
-from ggfit.model.cases import CASES, Case
 from ggfit.model.dynamics import euler_321
-from ggfit.model.satellite import ACTUAL
 from ggfit.simulation.observe import simulate_record
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit.studies import script_main
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
 
 NAME = "eccentricity"
 ECCENTRICITIES = (0.0, 0.001, 0.005, 0.01)
@@ -72,7 +68,7 @@ def run(e: float, seed: int, count: int) -> dict:
     record, observed = simulate_record(ACTUAL, true, INSTRUMENTS, seed, count)
     out = {}
     for label, assumed in (("modelled", true), ("circular", circular_of(true))):
-        result = fit_with_editing(fit_observations([assumed], [record], INSTRUMENTS, OPTIONS), None)
+        result = fit_readings(fit_observations([assumed], [record], INSTRUMENTS, OPTIONS))
         fitted = result.records[0]
         t_nodes = fitted.t_s[fitted.data_start:]
         truth = truth_from(observed, t_nodes, ACTUAL, true)
@@ -98,8 +94,7 @@ def main(out_dir, reduced: bool = False) -> str:
             rows.append([f"{e:g}", label, *(fmt(v) for v in medians[e, label]), fmt(chi2), f"{converged}/{len(seeds)}"])
     table = markdown_table(["e", "orbit in the fit", "median max roll deg", "median max pitch deg",
                             "median max yaw deg", "median reduced chi2", "converged"], rows)
-    fig = Figure(figsize=(7, 4.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((7, 4.5))
     ax = fig.subplots()
     for label, style in (("modelled", "o-"), ("circular", "s--")):
         for j, angle in ((0, "roll"), (1, "pitch")):
@@ -109,21 +104,16 @@ def main(out_dir, reduced: bool = False) -> str:
     ax.set_ylabel("median max attitude error (deg)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize="small")
-    png, _ = write_outputs(out_dir, NAME, fig, table)
-    e_key = 0.005
-    if e_key in eccentricities:
-        m, c = medians[e_key, "modelled"], medians[e_key, "circular"]
+    if 0.005 in eccentricities:
+        m, c = medians[0.005, "modelled"], medians[0.005, "circular"]
         verdict = (f"Beyond the paper. At e = 0.005 ({len(seeds)} seeds, sun sensors): median max roll/pitch "
                    f"{m[0]:.3f}/{m[1]:.3f} deg with the orbit modelled (target at most {TARGET_MAX_DEG}), "
                    f"{c[0]:.3f}/{c[1]:.3f} deg with the circular orbit assumed.")
     else:
         verdict = "Beyond the paper (no e = 0.005 run in this selection)."
-    print(verdict)
-    return section("Eccentricity: the orbit modelled against the circular assumption",
-                   __doc__.strip().split("\n\n")[1], png, table, verdict)
+    return publish(out_dir, NAME, "Eccentricity: the orbit modelled against the circular assumption", __doc__, fig,
+                   table, verdict)
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

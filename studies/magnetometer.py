@@ -11,14 +11,11 @@ Medians over seeds.
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-from ggfit.estimation.fit import FitOptions
-from ggfit.experiment.twin import twin_fit
-from ggfit.model.cases import CASES, with_geometry
-from ggfit.model.unknowns import UNKNOWNS
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, fmt, markdown_table, section, write_outputs
+from ggfit import CASES, UNKNOWNS, FitOptions, twin_fit
+from ggfit.model.cases import with_geometry
+from ggfit.studies import script_main
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
 
 NAME = "magnetometer"
 GEOMETRIES = {"I": CASES["I"], "gamma 10": with_geometry(CASES["I"], node_deg=80.0, sun_longitude_deg=0.0)}
@@ -33,10 +30,9 @@ def run(case, instruments, seed: int, count: int) -> dict:
     twin = twin_fit(case, instruments, OPTIONS, count=count, seed=seed)
     r = twin.result
     err = np.abs(twin.error_deg(0))
-    warnings = r.warnings
     return {"converged": r.converged, "max": err.max(axis=0), "rms": np.sqrt(np.mean(err**2, axis=0)),
             "sd": np.asarray(r.stderr[:9]) * np.array([u.factor for u in UNKNOWNS[:9]]),
-            "weak": any(w.startswith("weak geometry") for w in warnings), "chi2": r.reduced_chi2}
+            "weak": any(w.startswith("weak geometry") for w in r.warnings), "chi2": r.reduced_chi2}
 
 
 def main(out_dir, reduced: bool = False) -> str:
@@ -55,8 +51,7 @@ def main(out_dir, reduced: bool = False) -> str:
     table = markdown_table(["geometry", "instruments", "converged", "weak warning", "rms roll", "rms pitch",
                             "rms yaw", "max roll", "max pitch", "max yaw", "red. chi2",
                             *(f"sd {u.name} ({u.unit})" for u in UNKNOWNS[:9])], rows)
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((8, 4.5))
     ax = fig.subplots()
     labels = list(medians)
     x = np.arange(len(labels))
@@ -67,18 +62,13 @@ def main(out_dir, reduced: bool = False) -> str:
     ax.set_ylabel("median max attitude error (deg)")
     ax.legend(fontsize="small")
     ax.grid(alpha=0.3, which="both", axis="y")
-    png, _ = write_outputs(out_dir, NAME, fig, table)
     both = medians["gamma 10", "sun+magnetometer"]["max"]
     sun = medians["gamma 10", "sun"]["max"]
     verdict = (f"Beyond the paper. gamma = 10 deg ({len(seeds)} seeds): median max roll/pitch {both[0]:.3f}/"
                f"{both[1]:.3f} deg with sun sensors and magnetometer (target at most {TARGET_MAX_DEG}), "
                f"{sun[0]:.3f}/{sun[1]:.3f} deg with sun sensors alone.")
-    print(verdict)
-    return section("Magnetometer: sun sensors, magnetometer, both", __doc__.strip().split("\n\n")[1], png, table,
-                   verdict)
+    return publish(out_dir, NAME, "Magnetometer: sun sensors, magnetometer, both", __doc__, fig, table, verdict)
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

@@ -19,16 +19,13 @@ import time
 from dataclasses import replace
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-from ggfit.estimation.fit import FitOptions
-from ggfit.experiment.predict import FittedSatellite, propagate_fitted
-from ggfit.experiment.twin import twin_fit
-from ggfit.model.cases import CASES, with_geometry
-from ggfit.model.unknowns import parse_prior, parse_unknowns
-from ggfit.studies._common import FULL_COUNT, markdown_table, section, write_outputs
-from ggfit.studies._protocol import median_seed, spread_text
+from ggfit import CASES, FitOptions, FittedSatellite, parse_prior, parse_unknowns, twin_fit
+from ggfit.experiment.predict import propagate_fitted
+from ggfit.model.cases import with_geometry
+from ggfit.studies import script_main
+from ggfit.studies._common import FULL_COUNT, figure, markdown_table, publish
+from ggfit.studies._protocol import median_seed, spread_text, study_times
 
 NAME = "season"
 NODE_DEG = 90.0  # the polar orbit's fixed node: its normal at the vernal equinox, so gamma = lambda
@@ -61,8 +58,7 @@ def _predictions(fitted: FittedSatellite, cases: dict, hours: float) -> dict:
     """{label: (max pointing deg, max |yaw| deg)} of `hours` of steady prediction into each geometry (no bands)."""
     out = {}
     for label, case in cases.items():
-        t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
-        s = propagate_fitted(fitted, case, t, bands=False).summary()
+        s = propagate_fitted(fitted, case, study_times(case, hours), bands=False).summary()
         out[label] = (s["max_pointing_deg"], s["max_deg"]["yaw"])
     return out
 
@@ -105,8 +101,7 @@ def run(reduced: bool, seeds=None) -> tuple[dict, dict]:
 def _figure(errors: dict, cases: dict, hours: float):
     """Median over seeds of each estimate's max pointing and max |yaw| against the predicted geometry's gamma; the
     k = 8 records' gammas marked."""
-    fig = Figure(figsize=(9, 8), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((9, 8))
     top, bottom = fig.subplots(2, 1, sharex=True)
     gammas = [cases[t].sun_orbit_angle_deg() for t in cases]
     for j, e in enumerate(errors):
@@ -151,13 +146,12 @@ def _tables(errors: dict, costs: dict, cases: dict, hours: float) -> str:
     return "\n\n".join(out)
 
 
-def main(out_dir, reduced: bool = False, seeds=None) -> str:
-    errors, costs = run(reduced, seeds)
+def main(out_dir, reduced: bool = False) -> str:
+    errors, costs = run(reduced)
     cases = targets(reduced)
     hours = 3.0 if reduced else 24.0
     fig = _figure(errors, cases, hours)
     table = _tables(errors, costs, cases, hours)
-    png, _ = write_outputs(out_dir, NAME, fig, table)
 
     def worst(e):
         return [max(errors[e][s][t][0] for t in cases) for s in errors[e]]
@@ -175,15 +169,9 @@ def main(out_dir, reduced: bool = False, seeds=None) -> str:
                         f"{sum(v <= target for v in values)}/{len(values)} seeds.")
         verdict += (f" The k = 8 fit (observation included) costs {ratio:.1f}x one record's (case I alone, 100 "
                     "readings), CPU (benchmarks/season_fit_cost.py times the fits alone).")
-    print(verdict)
-    return section("A season's fit: k geometries over half a year, predicting the whole cycle",
-                   __doc__.strip().split("\n\n")[1], png, table, verdict)
-
-
-__all__ = ["CYCLE_LONGITUDES_DEG", "KS", "main", "record_longitudes_deg", "run", "targets"]
+    return publish(out_dir, NAME, "A season's fit: k geometries over half a year, predicting the whole cycle", __doc__,
+                   fig, table, verdict)
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

@@ -15,17 +15,15 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-from ggfit.estimation.fit import FitOptions
+from ggfit import CASES, FitOptions, FittedSatellite, twin_fit
 from ggfit.experiment.horizon import MEAN_SUN_RATE_DEG_PER_DAY
-from ggfit.experiment.predict import FittedSatellite, propagate_fitted
-from ggfit.experiment.twin import twin_fit
-from ggfit.model.cases import CASES, Sun
+from ggfit.experiment.predict import propagate_fitted
+from ggfit.model.cases import Sun
 from ggfit.model.unknowns import PAPER, PAPER_FACTORS, PAPER_NAMES, PAPER_UNITS
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, markdown_table, section, write_outputs
-from ggfit.studies._protocol import median_seed, spread_text
+from ggfit.studies import script_main
+from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, markdown_table, publish
+from ggfit.studies._protocol import median_seed, spread_text, study_times
 
 NAME = "successive"
 EVERY_DAYS = 15.0
@@ -36,8 +34,7 @@ WAYS = ("own", "latest", "latest 2N", "extrapolated", "interpolated")
 
 def record_case(day: float):
     """Case I's orbit with the sun fixed where the mean sun is `day` days after case I's (lambda = 0)."""
-    lam = MEAN_SUN_RATE_DEG_PER_DAY * day
-    return replace(CASES["I"], name=f"day {day:g}", sun=Sun(lam))
+    return replace(CASES["I"], name=f"day {day:g}", sun=Sun(_sun_longitude(day)))
 
 
 def _sun_longitude(day: float) -> float:
@@ -68,9 +65,8 @@ def run(reduced: bool) -> dict:
 
         def error_of(p, target):
             case = record_case(target)
-            t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
             fitted = FittedSatellite(np.asarray(p, float), PAPER, np.full((len(PAPER),) * 2, np.nan))
-            s = propagate_fitted(fitted, case, t, bands=False).summary()
+            s = propagate_fitted(fitted, case, study_times(case, hours), bands=False).summary()
             return s["max_pointing_deg"], s["max_deg"]["yaw"]
 
         for j, d in enumerate(days):
@@ -97,8 +93,7 @@ def main(out_dir, reduced: bool = False) -> str:
     lam = [_sun_longitude(d) for d in days]
     gammas = [record_case(d).sun_orbit_angle_deg() for d in days]
 
-    fig = Figure(figsize=(10, 8), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((10, 8))
     axes = fig.subplots(4, 1, sharex=True)
     for g, (ax, group) in enumerate(zip(axes[:3], ("alpha", "d", "m"))):
         for c in range(3):
@@ -133,23 +128,13 @@ def main(out_dir, reduced: bool = False) -> str:
     table = (f"Estimates, seed {min(runs)} ({REDUCED_COUNT if reduced else FULL_COUNT} sun readings a record; alpha "
              "deg, d m, m Wb m):\n\n"
              + markdown_table(["day", "lambda", "gamma", "status", *PAPER_NAMES], est_rows))
-    rows = []
-    for way in WAYS:
-        cells = []
-        for d in days:
-            values = [r["errors"][way][d][0] for r in runs.values() if d in r["errors"][way]]
-            cells.append(spread_text(values) if values else "-")
-        rows.append([way, *cells])
-    table += (f"\n\n{hours:g}-h max pointing error in each record's geometry, deg, median (range) over seeds "
-              f"{min(runs)}-{max(runs)}:\n\n" + markdown_table(["prediction from", *(f"day {d:g}" for d in days)],
-                                                               rows))
-    yaw_rows = [[way, *(spread_text([r["errors"][way][d][1] for r in runs.values() if d in r["errors"][way]])
+    pointing = f"{hours:g}-h max pointing error in each record's geometry, deg, median (range) over seeds"
+    for col, title in ((0, f"{pointing} {min(runs)}-{max(runs)}"), (1, "Max |yaw| error, deg")):
+        rows = [[way, *(spread_text([r["errors"][way][d][col] for r in runs.values() if d in r["errors"][way]])
                         if any(d in r["errors"][way] for r in runs.values()) else "-" for d in days)] for way in WAYS]
-    table += ("\n\nMax |yaw| error, deg:\n\n" + markdown_table(["prediction from", *(f"day {d:g}" for d in days)],
-                                                             yaw_rows))
+        table += f"\n\n{title}:\n\n" + markdown_table(["prediction from", *(f"day {d:g}" for d in days)], rows)
     statuses = sorted({s for r in runs.values() for s in r["status"]})
     table += "\n\nFit status over all records and seeds: " + ", ".join(statuses) + "."
-    png, _ = write_outputs(out_dir, NAME, fig, table)
 
     def typical(way):
         values = [v[0] for r in runs.values() for v in r["errors"][way].values()]
@@ -160,15 +145,9 @@ def main(out_dir, reduced: bool = False) -> str:
                + f". Records every {EVERY_DAYS:g} days; 'interpolated' is what fitting every {2 * EVERY_DAYS:g} days "
                "and interpolating in the sun's longitude gives, to be read against 'latest' (fitting every "
                f"{EVERY_DAYS:g} days, each estimate used until the next) and 'latest 2N'.")
-    print(verdict)
-    return section("Successive estimates: how often to fit, and interpolating between fits",
-                   __doc__.strip().split("\n\n")[1], png, table, verdict)
-
-
-__all__ = ["EVERY_DAYS", "RECORDS", "main", "record_case", "run"]
+    return publish(out_dir, NAME, "Successive estimates: how often to fit, and interpolating between fits", __doc__,
+                   fig, table, verdict)
 
 
 if __name__ == "__main__":
-    from ggfit.studies import script_main
-
     script_main(main)

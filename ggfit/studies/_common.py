@@ -21,7 +21,7 @@ from ggfit.model.cases import Case
 from ggfit.model.dynamics import Physics
 from ggfit.model.satellite import ACTUAL
 from ggfit.simulation.observe import schedule
-from ggfit.simulation.simulate import Trajectory, simulate
+from ggfit.simulation.simulate import simulate
 from ggfit.support.files import write_files
 
 FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
@@ -30,29 +30,20 @@ ERROR_HEADER = [f"{stat} {n}" for stat in ("rms", "max") for n in ANGLES]
 PREDICTION_HEADER = [*ERROR_HEADER, "max pointing", *(f"sd {n}" for n in ANGLES)]
 
 
-def truth_trajectory(case: Case, t_s, physics: Physics | None = None) -> Trajectory:
-    """simulate(ACTUAL, case, t_s, physics=physics): the studies read and fit many records of one truth, simulated
-    once (the process's truth cache, `simulate.TRUTHS`)."""
-    return simulate(ACTUAL, case, t_s, physics=physics)
-
-
 def observed(case: Case, instruments, seed: int, count: int, physics: Physics | None = None):
-    """The record of the truth (Table 1 actual) read with seed on the cached truth: (record, truth)."""
-    truth = truth_trajectory(case, schedule(case, count), physics)
+    """The record of the truth (Table 1 actual, simulated once: `simulate.TRUTHS`) read with seed: (record, truth)."""
+    truth = simulate(ACTUAL, case, schedule(case, count), physics=physics)
     (record,), _ = observe_truth([case], instruments, seed, count, physics=physics, trajectories=[truth])
     return record, truth
 
 
 def simulated_fit(case: Case, instruments=("sun",), options: FitOptions = FitOptions(), count: int = FULL_COUNT,
                   seed: int = 1, values=None, physics: Physics | None = None, check: bool = True) -> TwinFit:
-    """The twin experiment (twin.twin_fit) of one record on the cached truth (Table 1 actual, physics default
-    truth_physics()), every reading fitted; values: readings to fit instead (e.g. noise-free).
-
-    check=False skips the fitter's observability check at the guess (a record of the same geometry passed it).
-    """
+    """twin.twin_fit of one record on the cached truth (Table 1 actual); values: readings to fit instead (e.g.
+    noise-free); check=False skips the observability check (a record of the same geometry passed it)."""
     return twin_fit([case], instruments, options, count, seed, values=values, physics=physics, check=check,
-                    trajectories=[truth_trajectory(case, schedule(case, count), physics)],
-                    truth_at=lambda _, t_s: truth_trajectory(case, t_s, physics).x)
+                    trajectories=[simulate(ACTUAL, case, schedule(case, count), physics=physics)],
+                    truth_at=lambda _, t_s: simulate(ACTUAL, case, t_s, physics=physics).x)
 
 
 _TABLES: list = []  # this process's folder of campaign tables, made once and removed at exit
@@ -60,13 +51,10 @@ _TABLES: list = []  # this process's folder of campaign tables, made once and re
 
 def seed_rows(case_name: str, unknowns: str, seeds, count: int = FULL_COUNT, instruments: str = "sun",
               truth: str = "actual", consider: bool = False) -> dict:
-    """{seed: the campaign's table row} of one group of simulated fits: the studies' seed spreads.
+    """{seed: the campaign's table row} of one group of simulated fits (`ggfit campaign`, in this process).
 
-    The fits are `ggfit campaign`'s (campaign.run_campaign in this process): the truth (default Table 1
-    actual; "hidden:N" a drawn satellite) observed with each seed and fitted, each seed from the
-    estimate of the group's first; case_name "II+I" a joint fit (record k with seed + k). The table
-    lives in a temporary folder for the life of the process, so studies that share a group (figures 3
-    and 7 the case I nine-unknown fits) fit each seed once: a campaign skips the fits its table holds.
+    truth: "actual" (Table 1) or "hidden:N"; case_name "II+I" a joint fit (record k with seed + k). The table
+    lives for the process, so studies sharing a group fit each seed once (a campaign skips the fits it holds).
     """
     if not _TABLES:
         _TABLES.append(tempfile.mkdtemp(prefix="ggfit-study-seeds-"))

@@ -4,8 +4,7 @@ Figure 7: fit one geometry, predict another for 24 h (II with the six (alpha, m)
 nine -> II). Figures 8-9: fit 50 observations of II and 50 of I jointly (record k of seed s has
 seed s + k), predict the midway geometries III and IV. Each run is for one seed, or noise-free
 (the truth's exact readings, the model-error floor), and for a truth whose thermal bending moves
-its booms' mass or not; the fitting model is always the rigid one. Runs are kept in `RUNS` for the
-life of the process, so `ggfit study all` computes each only once across the studies.
+its booms' mass or not; the fitting model is always the rigid one. `RUNS` keeps each run for the process.
 """
 
 from __future__ import annotations
@@ -20,10 +19,11 @@ from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.predict import FittedSatellite, Prediction, attitude_sigma, steady_attitude
 from ggfit.experiment.twin import attitude_error
-from ggfit.model.cases import CASES
+from ggfit.model.cases import CASES, Case
+from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import parse_unknowns
-from ggfit.simulation.simulate import truth_physics
-from ggfit.studies._common import ANGLES, noise_free_values, observed, seed_rows, simulated_fit, truth_trajectory
+from ggfit.simulation.simulate import simulate, truth_physics
+from ggfit.studies._common import ANGLES, noise_free_values, observed, seed_rows, simulated_fit
 from ggfit.support.model_cache import Memo
 
 # (fit case, unknowns, predicted case), as the paper did
@@ -33,23 +33,23 @@ MIDWAY = ("III", "IV")  # figure 9 (a) equinox and (b) solstice
 SEEDS = tuple(range(1, 9))  # the spread over records
 NOISE_FREE = 0  # the "seed" of a run fitted to the truth's exact readings
 INSTRUMENTS = ("sun",)
-RUNS = Memo(224)  # this process's fits and runs, by function and arguments (RUNS.clear() forgets them)
+RUNS = Memo(224)  # this process's fits and runs, by function and arguments
 
 
-def study_times(case_name: str, hours: float) -> np.ndarray:
+def study_times(case: Case, hours: float) -> np.ndarray:
     """30 samples an orbit over `hours` from t = 0 (s)."""
-    case = CASES[case_name]
     return np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * 30) + 1)
 
 
 def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float, bending_moves_mass: bool,
                           bands: bool) -> Prediction:
-    """ggfit.experiment.predict.propagate_fitted (steady) with the truth simulated once per geometry, span and truth physics."""
-    case, t = CASES[case_name], study_times(case_name, hours)
+    """predict.propagate_fitted (steady) with the truth simulated once per geometry, span and truth physics."""
+    case = CASES[case_name]
+    t = study_times(case, hours)
     sigma = attitude_sigma(case, fitted, t) if bands else np.full((len(t), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s,
                       steady_attitude(case, fitted.params, t, satellite=fitted.satellite),
-                      truth_trajectory(case, t, truth_physics(bending_moves_mass)).x, sigma)
+                      simulate(ACTUAL, case, t, physics=truth_physics(bending_moves_mass)).x, sigma)
 
 
 def single_fit(case_name: str, unknowns: str, seed: int, count: int, bending_moves_mass: bool = False) -> FitResult:
@@ -136,7 +136,7 @@ def _joint_run(seed, count_each, hours, bending_moves_mass, bands) -> JointRun:
         data.append((values, sigmas))
     result = Fitter(models, readings_all).run(data, check=seed == SEEDS[0])
     for part, name in zip(result.records, JOINT_RECORDS):
-        truths.append(truth_trajectory(CASES[name], part.t_s[part.data_start:], physics).x)
+        truths.append(simulate(ACTUAL, CASES[name], part.t_s[part.data_start:], physics=physics).x)
     joint = result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)])
     k = len(joint.selection)
     fitted = FittedSatellite(joint.params, joint.selection, joint.covariance[:k, :k])
@@ -166,7 +166,7 @@ def seed_joint(seed: int, count_each: int, hours: float, with_singles: bool, see
 
 def median_seed(values) -> float:
     """The median over seeds (the mean of the middle two for an even count)."""
-    return float(np.median(np.asarray(values, dtype=float)))
+    return float(np.median(values))
 
 
 def spread_text(values, digits: int = 3) -> str:
