@@ -34,7 +34,7 @@ from ggfit.studies import load_study, script_main
 from ggfit.studies._common import ANGLES
 from ggfit.studies._protocol import study_times
 
-PAPER_FIRST_ESTIMATES = load_study('first_estimates_table').PAPER
+FIRST_ESTIMATES = load_study('first_estimates_table')
 
 NAME = "cases_overview"
 ORDER = ("I", "II", "III", "IV")
@@ -117,12 +117,6 @@ def _est(result: FitResult | None, i: int) -> str:
     return f"{result.params[i] * 1e6:.2f}e-6 +/- {result.stderr[i] * 1e6:.2f}e-6"
 
 
-def _paper_value(v, i) -> str:
-    if v is None:
-        return "-"
-    return f"{v:.3g}" if i < 6 else f"{v * 1e6:.2f}e-6"
-
-
 def _summary_table(runs: dict) -> str:
     rows = []
     for name in ORDER:
@@ -153,7 +147,7 @@ def _estimates_table(runs: dict) -> str:
         for name in ORDER:
             row.append(_est(runs[name].result, i))
             if name in PAPER_FIRST_COLUMN:
-                row.append(_paper_value(PAPER_FIRST_ESTIMATES[n][PAPER_FIRST_COLUMN[name]], i))
+                row.append(FIRST_ESTIMATES.paper_value(FIRST_ESTIMATES.PAPER[n][PAPER_FIRST_COLUMN[name]], i))
         rows.append(row)
     return common.markdown_table(header, rows)
 

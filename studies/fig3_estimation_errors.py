@@ -15,18 +15,15 @@ import math
 
 import numpy as np
 
-from ggfit import campaign
-from ggfit.estimation.fit import ALL_NINE, ALL_TEN, FitOptions
-from ggfit.model.cases import CASES
-from ggfit.model.satellite import ACTUAL
-from ggfit.model.unknowns import THETA_DS
+from ggfit import ACTUAL, CASES, FitOptions, campaign, parse_unknowns
 from ggfit.studies import _common as common
 from ggfit.studies import script_main
 from ggfit.studies._protocol import spread_text
 
+NINE, TEN = parse_unknowns("alpha,d,m"), parse_unknowns("alpha,d,m,theta_ds")
+(THETA_DS,) = parse_unknowns("theta_ds")
 # (instruments, unknowns): the paper's three sets with the nine, and sun+damper with theta_ds as well.
-SETS = ((("sun",), ALL_NINE), (("sun", "horizon"), ALL_NINE), (("sun", "damper"), ALL_NINE),
-        (("sun", "damper"), ALL_TEN))
+SETS = ((("sun",), NINE), (("sun", "horizon"), NINE), (("sun", "damper"), NINE), (("sun", "damper"), TEN))
 NAME = "fig3_estimation_errors"
 TRUE_BIAS_DEG = ACTUAL.damper.bias_deg  # Table 1, actual (assumed: 0)
 SEEDS = tuple(range(1, 9))  # the spread of the sun-alone errors over records (full size only)
@@ -82,13 +79,13 @@ def main(out_dir, reduced: bool = False) -> str:
     noise_free = common.noise_free_values(case, ("sun",), count)
     clean = common.simulated_fit(case, ("sun",), count=count, values=noise_free).result.attitude_error_deg
     table += ("\n\nSun sensors, nine unknowns, the same record without instrument error (the model-error floor): RMS "
-              + ", ".join(f"{clean['rms'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg, max "
-              + ", ".join(f"{clean['max'][n]:.3f}" for n in ("roll", "pitch", "yaw")) + " deg (roll, pitch, yaw).")
+              + ", ".join(f"{clean['rms'][n]:.3f}" for n in common.ANGLES) + " deg, max "
+              + ", ".join(f"{clean['max'][n]:.3f}" for n in common.ANGLES) + " deg (roll, pitch, yaw).")
     sun = fits[0]
     spread = ""
     if not reduced:
         seed_fits = common.seed_rows("I", "alpha,d,m", SEEDS, count)  # ggfit campaign's fits
-        maxima = np.array([[float(seed_fits[s][f"max_{n}_deg"]) for n in ("roll", "pitch", "yaw")] for s in SEEDS])
+        maxima = np.array([[float(seed_fits[s][f"max_{n}_deg"]) for n in common.ANGLES] for s in SEEDS])
         median_rp = max(np.median(maxima[:, 0]), np.median(maxima[:, 1]))
         spread = (f" Over seeds {SEEDS[0]}-{SEEDS[-1]} (sun), median (range): max roll {spread_text(maxima[:, 0])}, "
                   f"pitch {spread_text(maxima[:, 1])}, yaw {spread_text(maxima[:, 2])} deg; the median seed's max "

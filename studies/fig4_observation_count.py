@@ -16,29 +16,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
-from ggfit.estimation.measurements import Readings, readings_from_record
+from ggfit import ACTUAL, CASES, Case, FitOptions, Fitter, GGFitError, fitting_model, readings_from_record
+from ggfit.estimation.measurements import Readings
 from ggfit.experiment.observability import cramer_rao, row_labels
 from ggfit.model import instruments as inst
-from ggfit.model.cases import CASES, Case
-from ggfit.model.satellite import ACTUAL
-from ggfit.model.unknowns import N_PAPER as N_UNKNOWNS
-from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ggfit.model.unknowns import PAPER_GROUPS as GROUPS
-from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ggfit.model.unknowns import PAPER_SCALES as UNKNOWN_SCALES
-from ggfit.model.unknowns import PAPER_UNITS as DISPLAY_UNIT
+from ggfit.model.unknowns import N_PAPER, PAPER_FACTORS, PAPER_GROUPS, PAPER_NAMES, PAPER_SCALES, PAPER_UNITS
 from ggfit.simulation.observe import schedule, simulate_record
 from ggfit.studies import script_main
-from ggfit.studies._common import figure, markdown_table, publish, simulated_fit
-from ggfit.support.errors import GGFitError
+from ggfit.studies._common import ANGLES, figure, markdown_table, publish, simulated_fit
 
 NAME = "fig4_observation_count"
 SETS = (("sun",), ("sun", "horizon"))
 COUNTS = (10, 20, 30, 50, 70, 100)  # observations; 100 is the paper's limit
 REDUCED_COUNTS = (10, 20, 30, 40)
-# The full nonlinear fit starts at 20: with 10 observations (8 in sunlight, 16 scalar readings for
-# nine unknowns, Cramer-Rao sd of d_1 about 80 m) IPOPT stops at its 100-iteration limit (measured).
+# The full nonlinear fit starts at 20: 10 observations give 16 sun readings for nine unknowns, too few to converge.
 FIT_COUNTS = (20, 30, 50, 70, 100)
 REDUCED_FIT_COUNTS = (20, 40)
 TRIALS, REDUCED_TRIALS = 200, 50  # seeded noise draws of the linear model's readings
@@ -151,7 +142,7 @@ def linear_run(case: Case, instruments, counts, trials: int, seed: int = NOISE_S
     record, _ = simulate_record(ACTUAL, case, instruments, RECORD_SEED, max(counts))
     readings = readings_from_record(record, instruments)
     fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization"))
-    p0 = np.zeros(N_UNKNOWNS)
+    p0 = np.zeros(N_PAPER)
     record = fitter.records[0]
     x0 = np.array(record.settled(p0)).ravel()
     x_ref, y0 = (np.array(a) for a in record.sim(x0, p0))
@@ -160,21 +151,21 @@ def linear_run(case: Case, instruments, counts, trials: int, seed: int = NOISE_S
     h = fitter.jacobian(x_ref.T, p0) * sigma_record[:, None]  # rad per SI unit, unweighted
     exact = y0 + h @ P_TRUE
     masks = first_n_masks(case, readings, counts)
-    cr = np.array([cramer_rao(h[m] / sigma_record[m, None] * UNKNOWN_SCALES) * UNKNOWN_SCALES for m in masks])
+    cr = np.array([cramer_rao(h[m] / sigma_record[m, None] * PAPER_SCALES) * PAPER_SCALES for m in masks])
     rng = np.random.default_rng(seed)
-    errors = np.empty((trials, len(counts), N_UNKNOWNS))
+    errors = np.empty((trials, len(counts), N_PAPER))
     for k in range(trials):
         values, sigmas = quantized_readings(readings, exact, rng)
         for j, m in enumerate(masks):
-            a = h[m] * UNKNOWN_SCALES / sigmas[m, None]
-            step = np.linalg.lstsq(a, (values[m] - y0[m]) / sigmas[m], rcond=None)[0] * UNKNOWN_SCALES
+            a = h[m] * PAPER_SCALES / sigmas[m, None]
+            step = np.linalg.lstsq(a, (values[m] - y0[m]) / sigmas[m], rcond=None)[0] * PAPER_SCALES
             errors[k, j] = step - P_TRUE
     return LinearRun(instruments, tuple(counts), np.array([int(m.sum()) for m in masks]), cr, errors)
 
 
 def full_run(case: Case, counts) -> FullRun:
     status, params, stderr, iters, chi2, rms = [], [], [], [], [], []
-    nan = np.full(N_UNKNOWNS, np.nan)
+    nan = np.full(N_PAPER, np.nan)
     for n in counts:
         try:
             r = simulated_fit(case, ("sun",), count=n).result
@@ -202,16 +193,16 @@ def _figure(runs: dict, full: FullRun):
     axes = fig.subplots(3, 3, sharex=True)
     for row in range(3):
         axes[row, 1].sharey(axes[row, 0])
-    for row, (group, idx) in enumerate(GROUPS.items()):
+    for row, (group, idx) in enumerate(PAPER_GROUPS.items()):
         for col, run in enumerate(runs.values()):
             ax = axes[row, col]
             n = np.array(run.counts)
             for c, i in enumerate(idx):
-                f = DISPLAY_FACTOR[i]
+                f = PAPER_FACTORS[i]
                 ax.plot(n, run.rms_error[:, i] * f, "o-", ms=3, lw=1.0, color=f"C{c}",
-                        label=f"{UNKNOWN_NAMES[i]} RMS error")
+                        label=f"{PAPER_NAMES[i]} RMS error")
                 ax.plot(n, _finite(run.cr_sd[:, i]) * f, "--", lw=1.0, color=f"C{c}",
-                        label=f"{UNKNOWN_NAMES[i]} Cramer-Rao sd")
+                        label=f"{PAPER_NAMES[i]} Cramer-Rao sd")
                 ax.plot(n, np.abs(run.errors[0, :, i]) * f, "x", ms=4, color=f"C{c}")
             ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
@@ -219,18 +210,18 @@ def _figure(runs: dict, full: FullRun):
                 ax.set_title(f"perfect linear model, {'+'.join(run.instruments)}\n(x: one draw; o-: RMS of "
                              f"{run.errors.shape[0]}; --: CR sd)", fontsize="small")
             if col == 0:
-                ax.set_ylabel(f"|error| of {group}, {DISPLAY_UNIT[idx[0]]}")
+                ax.set_ylabel(f"|error| of {group}, {PAPER_UNITS[idx[0]]}")
         ax = axes[row, 2]
         n = np.array(full.counts)
         for c, i in enumerate(idx):
-            f = DISPLAY_FACTOR[i]
+            f = PAPER_FACTORS[i]
             ax.errorbar(n + 1.2 * (c - 1), full.params[:, i] * f, yerr=full.stderr[:, i] * f, fmt="o-", ms=3, lw=1.0,
-                        capsize=2, color=f"C{c}", label=UNKNOWN_NAMES[i])
+                        capsize=2, color=f"C{c}", label=PAPER_NAMES[i])
             if group == "m":
                 ax.axhline(ACTUAL.dipole_wb_m[c], color=f"C{c}", lw=0.8, ls=":")
         ax.grid(alpha=0.3)
         ax.legend(fontsize="x-small", ncol=3)
-        ax.set_ylabel(f"estimate of {group}, {DISPLAY_UNIT[idx[0]]}")
+        ax.set_ylabel(f"estimate of {group}, {PAPER_UNITS[idx[0]]}")
         if row == 0:
             ax.set_title("full model: Table 1 actual, sun, converged fit\n(+/- stderr; dotted: actual dipole)",
                          fontsize="small")
@@ -242,7 +233,7 @@ def _figure(runs: dict, full: FullRun):
 
 
 def _cell(e, sd, i) -> str:
-    f = DISPLAY_FACTOR[i]
+    f = PAPER_FACTORS[i]
     sd_text = f"{sd * f:.2g}" if np.isfinite(sd) else "inf"
     return f"{e * f:+.2g} ({sd_text})"
 
@@ -250,17 +241,17 @@ def _cell(e, sd, i) -> str:
 def _tables(runs: dict, full: FullRun) -> str:
     parts, sets = [], list(runs.values())
     for run in sets:
-        rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(_cell(run.errors[0, j, i], run.cr_sd[j, i], i)
-                                                      for j in range(len(run.counts)))] for i in range(N_UNKNOWNS)]
+        rows = [[PAPER_NAMES[i], PAPER_UNITS[i], *(_cell(run.errors[0, j, i], run.cr_sd[j, i], i)
+                                                      for j in range(len(run.counts)))] for i in range(N_PAPER)]
         rows.append(["scalar readings", "", *(str(r) for r in run.rows)])
         parts.append(f"Perfect linear model, {'+'.join(run.instruments)}: error after one iteration, one noise draw "
                      "(Cramer-Rao sd):\n\n"
                      + markdown_table(["unknown", "unit", *(f"N={n}" for n in run.counts)], rows))
     header = ["unknown", "unit", *(f"{'+'.join(run.instruments)} {kind}" for run in sets
                                    for kind in ("CR sd", "RMS error"))]
-    rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i], *(f"{v * DISPLAY_FACTOR[i]:.3g}" for run in sets
+    rows = [[PAPER_NAMES[i], PAPER_UNITS[i], *(f"{v * PAPER_FACTORS[i]:.3g}" for run in sets
                                                   for v in (run.cr_sd[-1, i], run.rms_error[-1, i]))]
-            for i in range(N_UNKNOWNS)]
+            for i in range(N_PAPER)]
     parts.append(f"At N = {sets[0].counts[-1]}: Cramer-Rao sd and RMS error over {sets[0].errors.shape[0]} draws of "
                  "the linear model:\n\n" + markdown_table(header, rows))
     rows = []
@@ -272,15 +263,15 @@ def _tables(runs: dict, full: FullRun) -> str:
     parts.append(f"Largest change of the estimate from N to N = {sets[0].counts[-1]}, over the nine unknowns, in "
                  f"Cramer-Rao sd at N = {sets[0].counts[-1]} (Gaussian expectation: sqrt(CR(N)^2 / CR(N_max)^2 - 1), "
                  "the largest over the nine):\n\n" + markdown_table(["", *(f"N={n}" for n in sets[0].counts)], rows))
-    rows = [[UNKNOWN_NAMES[i], DISPLAY_UNIT[i],
-             *(f"{full.params[j, i] * DISPLAY_FACTOR[i]:+.3g} +/- {full.stderr[j, i] * DISPLAY_FACTOR[i]:.2g}"
-               for j in range(len(full.counts)))] for i in range(N_UNKNOWNS)]
+    rows = [[PAPER_NAMES[i], PAPER_UNITS[i],
+             *(f"{full.params[j, i] * PAPER_FACTORS[i]:+.3g} +/- {full.stderr[j, i] * PAPER_FACTORS[i]:.2g}"
+               for j in range(len(full.counts)))] for i in range(N_PAPER)]
     rows.append([f"largest change to N={full.counts[-1]}", f"stderr at N={full.counts[-1]}",
                  *(f"{v:.2f}" for v in full.change)])
     rows.append(["status", "", *full.status])
     rows.append(["iterations", "", *(str(k) for k in full.iterations)])
     rows.append(["reduced chi2", "", *(f"{v:.3f}" for v in full.reduced_chi2)])
-    for axis in ("roll", "pitch", "yaw"):
+    for axis in ANGLES:
         rows.append([f"rms {axis} error", "deg", *("-" if r is None else f"{r[axis]:.3f}" for r in full.rms_deg)])
     parts.append("Full model (Table 1 actual observed by the sun sensors, converged nonlinear fit; actual dipole "
                  + ", ".join(f"{v:.3g}" for v in ACTUAL.dipole_wb_m) + " Wb m):\n\n"
@@ -330,7 +321,7 @@ def main(out_dir, reduced: bool = False) -> str:
     fig = _figure(runs, full)
     table = _tables(runs, full)
     s = verdict_numbers(runs, full)
-    a2, a3 = UNKNOWN_NAMES.index("alpha_2"), UNKNOWN_NAMES.index("alpha_3")
+    a2, a3 = PAPER_NAMES.index("alpha_2"), PAPER_NAMES.index("alpha_3")
     j_ref = counts.index(s["n_ref"])
     if "full change" in s:
         k_ref = full.counts.index(s["n_ref"]) if s["n_ref"] in full.counts else len(full.counts) - 2

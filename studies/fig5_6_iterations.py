@@ -19,19 +19,15 @@ from itertools import pairwise
 import numpy as np
 from matplotlib.figure import Figure
 
-from ggfit.estimation.fit import FitOptions, FitResult, Fitter, RecordProblem, fitting_model
-from ggfit.estimation.measurements import readings_from_record
+from ggfit import ACTUAL, CASES, Case, FitOptions, FitResult, Fitter, GGFitError, fitting_model, readings_from_record
+from ggfit.estimation.fit import RecordProblem
 from ggfit.estimation.sensitivity import node_sensitivities, z_maps
 from ggfit.experiment.plots import SHADOW_COLOR, shadow_spans_orbits
-from ggfit.model.cases import CASES, Case
-from ggfit.model.satellite import ACTUAL
-from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
+from ggfit.model.unknowns import PAPER_FACTORS, PAPER_NAMES
 from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import simulate
 from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
-from ggfit.support.errors import GGFitError
 
 NAME = "fig5_6_iterations"
 SEED = 1  # the observation noise of the other case I studies
@@ -88,9 +84,7 @@ class IterationStudy:
     quasilinear: IteratePath
     shooting: IteratePath
     stderr: np.ndarray  # (9,) SI, of the final quasilinearization estimate
-    exact_step_params: (
-        np.ndarray
-    )  # (9,) the final quasilinearization estimate after one Gauss-Newton step with the exact H
+    exact_step_params: np.ndarray  # (9,) the final quasilinearization estimate after one exact Gauss-Newton step
     fitter: RecordProblem  # the quasilinearization fit's record: its readings, grid and model integrate any unknowns
 
     @property
@@ -242,11 +236,11 @@ def _figure(study: IterationStudy) -> Figure:
     for g, (ax, label) in enumerate(zip(panels, ("alpha, deg", "d, m", "m, 1e-6 Wb m"))):
         for j in range(3):
             i = 3 * g + j
-            scale = M_DISPLAY if g == 2 else DISPLAY_FACTOR[i]
+            scale = M_DISPLAY if g == 2 else PAPER_FACTORS[i]
             for path, style in ((study.quasilinear, "o-"), (study.shooting, "s--")):
                 ax.plot(path.iteration, path.params[:, i] * scale, style, ms=3.5, lw=0.9, color=f"C{j}",
                         mfc="none" if style == "s--" else None,
-                        label=f"{UNKNOWN_NAMES[i]} {'QL' if path is study.quasilinear else 'MS'}")
+                        label=f"{PAPER_NAMES[i]} {'QL' if path is study.quasilinear else 'MS'}")
             if g == 2:
                 ax.axhline(truth_m[j], color=f"C{j}", lw=0.8, ls=":")
         ax.set_xlabel("iteration")
@@ -260,7 +254,7 @@ def _figure(study: IterationStudy) -> Figure:
 
 
 def _value(v: float, i: int) -> str:
-    return fmt(v * (M_DISPLAY if i >= 6 else DISPLAY_FACTOR[i]), 4)
+    return fmt(v * (M_DISPLAY if i >= 6 else PAPER_FACTORS[i]), 4)
 
 
 def _tables(study: IterationStudy) -> str:
@@ -275,7 +269,7 @@ def _tables(study: IterationStudy) -> str:
     table = "Figure 5: linear against simulated attitude (deg, over the data span)\n\n" + markdown_table(head5, rows5)
 
     sd = study.stderr
-    head6 = ["method", "iteration", *(f"{n} ({u})" for n, u in zip(UNKNOWN_NAMES, UNITS)), "cost (simulated)",
+    head6 = ["method", "iteration", *(f"{n} ({u})" for n, u in zip(PAPER_NAMES, UNITS)), "cost (simulated)",
              "cost (iterate)", "step / sd", "to final / sd", "attitude change deg", "nodes - sim deg"]
     rows6 = []
     for path in (study.quasilinear, study.shooting):
@@ -324,13 +318,13 @@ def _verdict(study: IterationStudy) -> str:
             f"{study.exact_step_apart_stderr:.2g} sd after one Gauss-Newton step with the exact H from the QL "
             "estimate (its finite-difference H moves its fixed point off the minimum). Paper: the estimated dipole "
             "differs from the true one, the largest component underestimated by roughly 50%. ggfit: the largest "
-            f"true component {UNKNOWN_NAMES[6 + big]} = {truth[big] * M_DISPLAY:.2f}e-6 Wb m is estimated as "
+            f"true component {PAPER_NAMES[6 + big]} = {truth[big] * M_DISPLAY:.2f}e-6 Wb m is estimated as "
             f"{m_est * M_DISPLAY:.2f}e-6 +/- {sd[6 + big] * M_DISPLAY:.2f}e-6 (estimate / actual "
             f"{m_est / truth[big]:.2f}, {abs(m_est - truth[big]) / sd[6 + big]:.1f} sd off, its magnitude "
             f"{'over' if abs(m_est) > abs(truth[big]) else 'under'}estimated; the paper's own first estimate at "
             f"Omega = 0 is {PAPER_FIRST_M3 * M_DISPLAY:.2f}e-6, estimate / actual {PAPER_FIRST_M3 / truth[big]:.2f}); "
             "the others: "
-            + ", ".join(f"{UNKNOWN_NAMES[6 + j]} {ql.params[-1][6 + j] / truth[j]:.2f}" for j in range(3) if j != big)
+            + ", ".join(f"{PAPER_NAMES[6 + j]} {ql.params[-1][6 + j] / truth[j]:.2f}" for j in range(3) if j != big)
             + ".")
 
 

@@ -17,31 +17,22 @@ NAME = "fig7_prediction"
 POINTING_TARGET_DEG = {"II": 0.12, "I": 0.2}  # by fit case: II -> I and I -> II, median seed
 
 
-def _summaries(pair: int, count: int, hours: float, seeds, bending_moves_mass: bool = False) -> list:
-    """Prediction summaries over seeds; the first seed's run is the banded one of the figure, the others predict
-    from `ggfit campaign`'s fits (the study's own fits for a bending truth, which a campaign does not simulate)."""
-    first = fig7_run(pair, seeds[0], count, hours, bending_moves_mass, bands=True).prediction
-    if bending_moves_mass:
-        later = [fig7_run(pair, s, count, hours, True).prediction for s in seeds[1:]]
-    else:
-        later = [seed_prediction(pair, s, count, hours, seeds) for s in seeds[1:]]
-    return [p.summary() for p in (first, *later)]
+def spread_rows(count: int, hours: float, seeds) -> tuple[list, dict]:
+    """Rows (seed 1, median over seeds with range, noise-free floor) per pair and the medians of pointing and yaw.
 
-
-def spread_rows(count: int, hours: float, seeds, bending_moves_mass: bool = False) -> tuple[list, dict]:
-    """Rows (seed 1, median over seeds with range, noise-free floor) per pair and the medians of pointing and yaw."""
+    The first seed's prediction is the banded run of the figure, the others predict from `ggfit campaign`'s fits.
+    """
     rows, medians = [], {}
     for pair, (fc, unk, tc) in enumerate(FIG7_PAIRS):
-        sums = _summaries(pair, count, hours, seeds, bending_moves_mass)
-        floor = fig7_run(pair, NOISE_FREE, count, hours, bending_moves_mass).prediction.summary()
+        first = fig7_run(pair, seeds[0], count, hours, bands=True).prediction
+        sums = [p.summary() for p in (first, *(seed_prediction(pair, s, count, hours, seeds) for s in seeds[1:]))]
+        floor = fig7_run(pair, NOISE_FREE, count, hours).prediction.summary()
         pointing = [s["max_pointing_deg"] for s in sums]
         max_yaw = [s["max_deg"]["yaw"] for s in sums]
         rms_yaw = [s["rms_deg"]["yaw"] for s in sums]
         medians[fc] = {"pointing": median_seed(pointing), "max_yaw": median_seed(max_yaw),
                        "rms_yaw": median_seed(rms_yaw), "floor_pointing": floor["max_pointing_deg"],
-                       "floor_max_yaw": floor["max_deg"]["yaw"],
-                       "seed1_pointing": pointing[0], "seed1_max_yaw": max_yaw[0],
-                       "pointing_spread": spread_text(pointing)}
+                       "seed1_pointing": pointing[0]}
         label = f"{fc} ({unk}) -> {tc}"
         rows.append([label, f"seed {seeds[0]}", f"{pointing[0]:.3f}", f"{max_yaw[0]:.3f}", f"{rms_yaw[0]:.3f}"])
         if len(seeds) > 1:

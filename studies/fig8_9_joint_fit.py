@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import math
 
+from ggfit import CASES
 from ggfit.experiment.twin import record_error_deg
-from ggfit.model.cases import CASES
 from ggfit.studies import _common as common
 from ggfit.studies import _protocol as protocol
 from ggfit.studies import script_main

@@ -13,13 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ggfit.estimation.fit import FitOptions
-from ggfit.estimation.quasilinear import Quasilinearization
+from ggfit import CASES, FitOptions, Quasilinearization, parse_unknowns
 from ggfit.experiment.twin import exact_readings
-from ggfit.model.cases import CASES
-from ggfit.model.unknowns import PAPER_FACTORS as DISPLAY_FACTOR
-from ggfit.model.unknowns import PAPER_NAMES as UNKNOWN_NAMES
-from ggfit.model.unknowns import parse_unknowns
+from ggfit.model.unknowns import PAPER_FACTORS, PAPER_NAMES
 from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, markdown_table, publish, simulated_fit
 
@@ -41,19 +37,20 @@ COLUMNS = (("II", "alpha,d,m", False, "Omega=60 sim 9"), ("II", "alpha,d,m", Tru
 
 
 def sign_agreement(ours, columns, first: int, last: int) -> tuple[int, int]:
-    """(agreeing, compared): entries of UNKNOWN_NAMES[first:last] whose sign matches the paper's, over the columns
+    """(agreeing, compared): entries of PAPER_NAMES[first:last] whose sign matches the paper's, over the columns
     run."""
     agree = total = 0
     for (_, est, _, _), column in zip(ours, columns):
         for i in range(first, last):
-            paper = PAPER[UNKNOWN_NAMES[i]][COLUMNS.index(column)]
+            paper = PAPER[PAPER_NAMES[i]][COLUMNS.index(column)]
             if paper is not None and np.isfinite(est[i]):
                 total += 1
                 agree += int(np.sign(est[i]) == np.sign(paper))
     return agree, total
 
 
-def _fmt(v, i):
+def paper_value(v, i) -> str:
+    """An entry as the paper prints it (alpha deg and d m to 3 digits, m in 1e-6 Wb m); '-' for none."""
     if v is None:
         return "-"
     return f"{v:.3g}" if i < 6 else f"{v * 1e6:.2f}e-6"
@@ -70,14 +67,14 @@ def main(out_dir, reduced: bool = False) -> str:
             probe = simulated_fit(case, ("sun",), opts, count)  # builds the fitter on the same record
             values = exact_readings(probe.fitter.records[0].readings, case)
         f = simulated_fit(case, ("sun",), opts, count, values=values)
-        est = np.where(np.isin(np.arange(9), f.result.selection), f.result.params * DISPLAY_FACTOR, np.nan)
-        sd = f.result.stderr * DISPLAY_FACTOR
+        est = np.where(np.isin(np.arange(9), f.result.selection), f.result.params * PAPER_FACTORS, np.nan)
+        sd = f.result.stderr * PAPER_FACTORS
         ours.append((label, est, sd, f.result.attitude_error_deg))
     header = ["unknown", *(h for label, *_ in ours for h in (f"paper {label}", f"ggfit {label} (+/- sd)"))]
     rows = [[n, *(cell for pc, (_, est, sd, _) in enumerate(ours)
-                  for cell in (_fmt(PAPER[n][pc], i),
-                               "-" if not np.isfinite(est[i]) else f"{_fmt(est[i], i)} +/- {_fmt(sd[i], i)}"))]
-            for i, n in enumerate(UNKNOWN_NAMES)]
+                  for cell in (paper_value(PAPER[n][pc], i), "-" if not np.isfinite(est[i])
+                               else f"{paper_value(est[i], i)} +/- {paper_value(sd[i], i)}"))]
+            for i, n in enumerate(PAPER_NAMES)]
     rows.append(["max yaw err deg", *(cell for _, _, _, e in ours for cell in ("", f"{e['max']['yaw']:.3f}"))])
     table = markdown_table(header, rows)
     a3 = {label: est[2] for label, est, _, _ in ours}

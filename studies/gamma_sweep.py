@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ggfit import parse_unknowns
 from ggfit.experiment.observability import gamma_sweep
-from ggfit.model.unknowns import parse_unknowns
 from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
 

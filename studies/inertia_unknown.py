@@ -13,13 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ggfit.estimation.fit import ALL_NINE, FitOptions, Fitter, fitting_model
-from ggfit.estimation.measurements import readings_from_record
-from ggfit.experiment.predict import FittedSatellite, propagate_fitted
-from ggfit.experiment.twin import exact_readings, twin_fit
-from ggfit.model.cases import CASES
-from ggfit.model.satellite import ACTUAL, ASSUMED
-from ggfit.model.unknowns import NAMES, parse_prior, parse_unknowns
+import ggfit
+from ggfit import ACTUAL, ASSUMED, CASES, FitOptions, FittedSatellite, parse_prior, parse_unknowns, twin_fit
+from ggfit.experiment.predict import propagate_fitted
+from ggfit.experiment.twin import exact_readings
 from ggfit.simulation.observe import simulate_record
 from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, figure, markdown_table, publish
@@ -27,7 +24,7 @@ from ggfit.studies._protocol import study_times
 
 NAME = "inertia_unknown"
 INERTIA = parse_unknowns("alpha,d,m,inertia")
-I11, I33 = NAMES.index("dI11"), NAMES.index("dI33")
+I11, I33 = parse_unknowns("dI11,dI33")
 TRUE_PAIR = (ACTUAL.inertia_kg_m2[0] - ASSUMED.inertia_kg_m2[0], ACTUAL.inertia_kg_m2[2] - ASSUMED.inertia_kg_m2[2])
 PRIOR = "dI11=0:100,dI33=0:100"  # kg m^2: about 3% of the moments
 SEEDS = tuple(range(1, 9))
@@ -46,7 +43,7 @@ def profile(values, fitter, offsets_kg_m2) -> np.ndarray:
 
 
 def _prediction(result, hours: float) -> dict:
-    return propagate_fitted(FittedSatellite.from_result(result), CASES["II"], study_times("II", hours),
+    return propagate_fitted(FittedSatellite.from_result(result), CASES["II"], study_times(CASES["II"], hours),
                             bands=False).summary()
 
 
@@ -68,8 +65,8 @@ def inertia_rows(seeds, hours: float) -> list:
 def main(out_dir, reduced: bool = False) -> str:
     case = CASES["I"]
     record, _ = simulate_record(ACTUAL, case, ("sun",), 1, FULL_COUNT)
-    readings = readings_from_record(record, ("sun",))
-    fitter = Fitter(fitting_model(case, unknowns=INERTIA), readings, FitOptions(unknowns=ALL_NINE))
+    readings = ggfit.readings_from_record(record, ("sun",))
+    fitter = ggfit.Fitter(ggfit.fitting_model(case, unknowns=INERTIA), readings, FitOptions())  # fits the nine
     offsets = np.array([-40.0, 0.0, 40.0]) if reduced else np.array([-80.0, -40.0, 0.0, 40.0, 80.0])
     exact, noisy = profile(exact_readings(readings, case), fitter, offsets), profile(None, fitter, offsets)
     free = twin_fit(case, ("sun",), FitOptions(unknowns=INERTIA), FULL_COUNT, 1).result
