@@ -174,10 +174,7 @@ def _figure(runs: dict, preds):
             if r.error_deg is not None:
                 ax.plot(r.orbits, r.error_deg[:, col], ".-", lw=0.7, ms=2.5, color=f"C{k}",
                         label=f"case {name} (gamma {r.case.sun_orbit_angle_deg():.0f})")
-        for y in (-0.1, 0.1):
-            ax.axhline(y, color="0.6", lw=0.6, ls="--")
-        ax.set_ylabel(f"{n} error, deg")
-        ax.grid(alpha=0.3)
+        common.error_axes(ax, n)
     axes["roll"].legend(fontsize="x-small", ncol=2)
     axes["yaw"].set_xlabel("orbits from the first observation")
     x = np.arange(len(ORDER))

@@ -30,11 +30,6 @@ REDUCED_SPANS_ORBITS = (1.5, 3.0)
 CR_POINTS = 12  # spans at which the Cramer-Rao sd is drawn (cheap: rows of one H)
 
 
-def observation_count(orbits: float) -> int:
-    """Observations 0.3 rad apart in `orbits` orbits."""
-    return round(orbits * 2.0 * math.pi / OBSERVATION_ARC_RAD)
-
-
 def log_slope(n, sd) -> np.ndarray:
     """Least-squares slope of log sd against log n, per column of sd (C, k)."""
     x = np.log(np.asarray(n, dtype=float))
@@ -56,7 +51,7 @@ def cramer_rao_curve(case, counts) -> np.ndarray:
 def main(out_dir, reduced: bool = False) -> str:
     case = CASES["I"]
     spans = REDUCED_SPANS_ORBITS if reduced else SPANS_ORBITS
-    counts = [observation_count(o) for o in spans]
+    counts = [round(o * 2.0 * math.pi / OBSERVATION_ARC_RAD) for o in spans]  # observations 0.3 rad apart
     fits = [simulated_fit(case, INSTRUMENTS, count=n) for n in counts]
     cr_counts = sorted(set(np.linspace(counts[0], counts[-1], CR_POINTS).round().astype(int)))
     cr = cramer_rao_curve(case, cr_counts)

@@ -53,13 +53,10 @@ def main(out_dir, reduced: bool = False) -> str:
     fits = [common.simulated_fit(case, s, FitOptions(unknowns=u), count=count) for s, u in SETS]
     fig = common.figure((8, 6.5))
     axes = fig.subplots(3, 1, sharex=True)
-    for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
+    for ax, (col, name) in zip(axes, common.PANELS):
         for k, f in enumerate(fits):
             ax.plot(f.orbits(), f.error_deg()[:, col], ".-", lw=0.7, ms=2.5, color=f"C{k}", label=_label(f))
-        for y in (-0.1, 0.1):
-            ax.axhline(y, color="0.6", lw=0.6, ls="--")
-        ax.set_ylabel(f"{name} error, deg")
-        ax.grid(alpha=0.3)
+        common.error_axes(ax, name)
     axes[0].legend(fontsize="small", ncol=2)
     axes[-1].set_xlabel("orbits")
     fig.suptitle("Figure 3 (ggfit): fitted minus true attitude, case I, nine unknowns (and ten with the damper bias)")

@@ -164,24 +164,17 @@ def linear_run(case: Case, instruments, counts, trials: int, seed: int = NOISE_S
 
 
 def full_run(case: Case, counts) -> FullRun:
-    status, params, stderr, iters, chi2, rms = [], [], [], [], [], []
-    nan = np.full(N_PAPER, np.nan)
+    rows, nan = [], np.full(N_PAPER, np.nan)
     for n in counts:
         try:
             r = simulated_fit(case, ("sun",), count=n).result
         except GGFitError as exc:  # refused as unobservable
-            for column, value in zip((status, params, stderr, iters, chi2, rms),
-                                     (f"refused ({type(exc).__name__})", nan, nan, 0, np.nan, None)):
-                column.append(value)
+            rows.append((f"refused ({type(exc).__name__})", nan, nan, 0, np.nan, None))
             continue
-        status.append(r.status)
-        params.append(r.params if r.solved else nan)  # a minimum, weakly determined or not
-        stderr.append(r.stderr if r.solved else nan)
-        iters.append(r.iterations)
-        chi2.append(r.reduced_chi2)
-        rms.append(r.attitude_error_deg["rms"])
-    return FullRun(tuple(counts), tuple(status), np.array(params), np.array(stderr), tuple(iters), tuple(chi2),
-                   tuple(rms))
+        rows.append((r.status, r.params if r.solved else nan, r.stderr if r.solved else nan,  # solved: a minimum
+                     r.iterations, r.reduced_chi2, r.attitude_error_deg["rms"]))
+    status, params, stderr, iters, chi2, rms = zip(*rows)
+    return FullRun(tuple(counts), status, np.array(params), np.array(stderr), iters, chi2, rms)
 
 
 def _finite(v):

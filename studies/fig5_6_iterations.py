@@ -27,13 +27,12 @@ from ggfit.model.unknowns import PAPER_FACTORS, PAPER_NAMES
 from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import simulate
 from ggfit.studies import script_main
-from ggfit.studies._common import FULL_COUNT, REDUCED_COUNT, figure, fmt, markdown_table, publish
+from ggfit.studies._common import FULL_COUNT, PANELS, REDUCED_COUNT, error_axes, figure, fmt, markdown_table, publish
 
 NAME = "fig5_6_iterations"
 SEED = 1  # the observation noise of the other case I studies
 SETTLED_STDERR = 0.1  # an iterate within this many standard errors of the final estimate counts as converged
 LAST_SHOWN_STDERR = 1e-3  # IPOPT iterates are recorded until one is this close to the final (the rest add no news)
-AXES = ((1, "pitch"), (0, "roll"), (2, "yaw"))  # the paper's order in figures 3 and 5
 M_DISPLAY = 1e6  # dipole shown in 1e-6 Wb m
 PAPER_FIRST_M3 = -3.28e-6  # Wb m, the paper's table of first estimates, Omega = 0, nine unknowns
 UNITS = ("deg",) * 3 + ("m",) * 3 + ("1e-6 Wb m",) * 3
@@ -211,7 +210,7 @@ def _figure(study: IterationStudy) -> Figure:
     spans = shadow_spans_orbits(study.case, study.estimates[0].orbits[0] * study.case.orbit.period_s,
                                 study.estimates[0].orbits[-1] * study.case.orbit.period_s)
     for col, est in enumerate(study.estimates):
-        for row, (i, name) in enumerate(AXES):
+        for row, (i, name) in enumerate(PANELS):
             ax = axes[row, col]
             for a, b in spans:
                 ax.axvspan(a, b, color=SHADOW_COLOR, lw=0)
@@ -219,11 +218,7 @@ def _figure(study: IterationStudy) -> Figure:
                     label="linear: reference + A(t) dx")
             ax.plot(est.orbits, est.simulated_error_deg[:, i], "-", lw=0.9, color="C0",
                     label="simulated with the estimate")
-            for y in (-0.1, 0.1):
-                ax.axhline(y, color="0.6", lw=0.6, ls=":")
-            ax.grid(alpha=0.3)
-            if col == 0:
-                ax.set_ylabel(f"{name} error, deg")
+            error_axes(ax, None if col else name, ls=":")
         axes[0, col].set_title(
             f"({'ab'[col]}) estimate {est.number}: max |linear - simulated| {np.max(est.gap_deg):.3f} deg",
             fontsize="medium")
@@ -262,10 +257,10 @@ def _tables(study: IterationStudy) -> str:
     for est in study.estimates:
         lin = np.max(np.abs(est.linear_error_deg), axis=0)
         sim = np.max(np.abs(est.simulated_error_deg), axis=0)
-        rows5.append([est.number, *(f"{est.gap_deg[i]:.4f}" for i, _ in AXES), *(f"{lin[i]:.3f}" for i, _ in AXES),
-                      *(f"{sim[i]:.3f}" for i, _ in AXES)])
-    head5 = ["estimate", *(f"max lin-sim {n}" for _, n in AXES), *(f"max err lin {n}" for _, n in AXES),
-             *(f"max err sim {n}" for _, n in AXES)]
+        rows5.append([est.number, *(f"{est.gap_deg[i]:.4f}" for i, _ in PANELS), *(f"{lin[i]:.3f}" for i, _ in PANELS),
+                      *(f"{sim[i]:.3f}" for i, _ in PANELS)])
+    head5 = ["estimate", *(f"max lin-sim {n}" for _, n in PANELS), *(f"max err lin {n}" for _, n in PANELS),
+             *(f"max err sim {n}" for _, n in PANELS)]
     table = "Figure 5: linear against simulated attitude (deg, over the data span)\n\n" + markdown_table(head5, rows5)
 
     sd = study.stderr

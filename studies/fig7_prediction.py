@@ -43,9 +43,6 @@ def spread_rows(count: int, hours: float, seeds) -> tuple[list, dict]:
     return rows, medians
 
 
-SPREAD_HEADER = ["fit -> predict", "record", "max pointing", "max yaw", "rms yaw"]
-
-
 def main(out_dir, reduced: bool = False) -> str:
     count = common.REDUCED_COUNT if reduced else common.FULL_COUNT
     hours = 3.0 if reduced else 24.0
@@ -54,13 +51,9 @@ def main(out_dir, reduced: bool = False) -> str:
     fig = common.figure((10, 6.5))
     axes = fig.subplots(3, 2, sharex=True)
     for c, ((fc, unk, tc), run) in enumerate(zip(FIG7_PAIRS, runs)):
-        for r, (col, name) in enumerate(((1, "pitch"), (0, "roll"), (2, "yaw"))):
-            ax = axes[r, c]
-            common.plot_prediction(ax, run.prediction, col)
-            for y in (-0.1, 0.1):
-                ax.axhline(y, color="0.6", lw=0.6, ls="--")
-            ax.set_ylabel(f"{name} error, deg")
-            ax.grid(alpha=0.3)
+        for r, (col, name) in enumerate(common.PANELS):
+            common.plot_prediction(axes[r, c], run.prediction, col)
+            common.error_axes(axes[r, c], name)
         axes[0, c].set_title(f"fit case {fc} ({unk}) -> predict case {tc}, seed {seeds[0]}", fontsize="medium")
         axes[-1, c].set_xlabel("hours")
     rows = [[f"{fc} ({unk})", tc, f"{run.fit.attitude_error_deg['max']['yaw']:.3f}",
@@ -70,7 +63,7 @@ def main(out_dir, reduced: bool = False) -> str:
     spread, medians = spread_rows(count, hours, seeds)
     table += ("\n\nSeed, spread over seeds and the noise-free floor (the fit of the truth's exact readings: model "
               "error alone), deg:\n\n"
-              + common.markdown_table(SPREAD_HEADER, spread))
+              + common.markdown_table(["fit -> predict", "record", "max pointing", "max yaw", "rms yaw"], spread))
     who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
     better = min(medians, key=lambda fc: medians[fc]["max_yaw"])
     verdict = ("Paper: pointing within nearly 0.1 deg, yaw poor, the Omega = 60 estimate the better for yaw. ggfit ("

@@ -25,15 +25,12 @@ MIDWAY_POINTING_TARGET_DEG = 0.12  # figure 9, median seed
 MIDWAY_YAW_RATIO_TARGET = 2.5  # prediction RMS yaw over the joint fit's own RMS yaw
 
 
-def fit_over_alone(records, singles) -> float:
-    """Largest joint max roll or pitch over the same record's single-geometry max (figure 8: paper 'equivalent')."""
-    return max(p["max"][n] / s["max"][n] for p, s in zip(records, singles) for n in ("roll", "pitch"))
-
-
 def seed_numbers(records, singles, predictions) -> dict:
     """The figure 8-9 measures of one joint fit from its records' attitude errors (`twin.attitude_error`), the
-    single-geometry fits' (None: fit ratio NaN) and its predictions."""
-    out = {"fit_ratio": math.nan if singles is None else fit_over_alone(records, singles)}
+    single-geometry fits' (None: fit ratio NaN) and its predictions. fit_ratio: the largest joint max roll or pitch
+    over the same record's alone (figure 8: paper 'equivalent')."""
+    out = {"fit_ratio": math.nan if singles is None else
+           max(p["max"][n] / s["max"][n] for p, s in zip(records, singles) for n in ("roll", "pitch"))}
     fit_rms_yaw = max(e["rms"]["yaw"] for e in records)  # the joint fit's own, the larger of its records'
     for t, p in predictions.items():
         s = p.summary()
@@ -67,10 +64,6 @@ def spread_rows(count_each: int, hours: float, seeds, with_singles: bool = True)
     return rows, medians
 
 
-SPREAD_HEADER = ["record", "joint / alone max roll, pitch",
-                 *(f"{t}: {m}" for t in protocol.MIDWAY for m in ("max pointing", "rms yaw / fit rms yaw"))]
-
-
 def main(out_dir, reduced: bool = False) -> str:
     count_each = 20 if reduced else common.FULL_COUNT // 2
     hours = 3.0 if reduced else 24.0
@@ -95,12 +88,9 @@ def main(out_dir, reduced: bool = False) -> str:
     axes[0, 0].set_title("fig. 8: joint fit, II then I", fontsize="medium")
     axes[0, 0].legend(fontsize="small")
     axes[-1, 0].set_xlabel("orbits of data (records side by side)")
-    for r, name in enumerate(("pitch", "roll", "yaw")):
-        axes[r, 0].set_ylabel(f"{name} error, deg")
-        for ax in axes[r]:
-            for y in (-0.1, 0.1):
-                ax.axhline(y, color="0.6", lw=0.6, ls="--")
-            ax.grid(alpha=0.3)
+    for r, (_, name) in enumerate(common.PANELS):
+        for c, ax in enumerate(axes[r]):
+            common.error_axes(ax, None if c else name)
     fig.suptitle(f"Figures 8-9 (ggfit): joint fit of {count_each}+{count_each} sun observations, nine unknowns, "
                  f"seeds {seeds[0]}, {seeds[0] + 1}")
 
@@ -120,7 +110,9 @@ def main(out_dir, reduced: bool = False) -> str:
     spread, med = spread_rows(count_each, hours, seeds, with_singles=singles is not None)
     table += ("\n\nSeed, spread over seeds (joint records of seeds s, s + 1; alone: the same records with twice the "
               "observations) and the noise-free floor (the truth's exact readings: model error alone):\n\n"
-              + common.markdown_table(SPREAD_HEADER, spread))
+              + common.markdown_table(["record", "joint / alone max roll, pitch",
+                                       *(f"{t}: {m}" for t in protocol.MIDWAY
+                                         for m in ("max pointing", "rms yaw / fit rms yaw"))], spread))
 
     who = "median" if len(seeds) > 1 else f"seed {seeds[0]}"
     yaw_ratio = ([math.nan] * len(joint.records) if singles is None else

@@ -42,11 +42,6 @@ def profile(values, fitter, offsets_kg_m2) -> np.ndarray:
     return costs
 
 
-def _prediction(result, hours: float) -> dict:
-    return propagate_fitted(FittedSatellite.from_result(result), CASES["II"], study_times(CASES["II"], hours),
-                            bands=False).summary()
-
-
 def inertia_rows(seeds, hours: float) -> list:
     """Per seed: the nine alone and the nine with the pair under PRIOR: fit max pitch, I -> II pointing and yaw."""
     rows = []
@@ -55,7 +50,8 @@ def inertia_rows(seeds, hours: float) -> list:
         for unknowns, prior in (("alpha,d,m", ""), ("alpha,d,m,inertia", PRIOR)):
             options = FitOptions(unknowns=parse_unknowns(unknowns), prior=parse_prior(prior))
             result = twin_fit(CASES["I"], ("sun",), options, FULL_COUNT, seed).result
-            p = _prediction(result, hours)
+            p = propagate_fitted(FittedSatellite.from_result(result), CASES["II"], study_times(CASES["II"], hours),
+                                 bands=False).summary()
             row += [result.attitude_error_deg["max"]["pitch"], p["max_pointing_deg"], p["max_deg"]["yaw"]]
         row += [result.params[I11], result.stderr[I11], result.params[I33], result.stderr[I33]]
         rows.append(row)

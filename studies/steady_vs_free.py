@@ -21,7 +21,7 @@ def main(out_dir, reduced: bool = False) -> str:
             for mode in ("steady", "free")}
     fig = common.figure((8, 6))
     axes = fig.subplots(3, 1, sharex=True)
-    for ax, (col, name) in zip(axes, ((1, "pitch"), (0, "roll"), (2, "yaw"))):
+    for ax, (col, name) in zip(axes, common.PANELS):
         for k, (mode, f) in enumerate(fits.items()):
             ax.plot(f.orbits(), f.error_deg()[:, col], ".-", ms=2.5, lw=0.7, color=f"C{k}", label=mode)
         ax.set_ylabel(f"{name} error, deg")

@@ -28,6 +28,7 @@ FULL_COUNT = 100  # the paper's 100 observations, 0.3 rad apart
 REDUCED_COUNT = 40  # smoke-test size
 ERROR_HEADER = [f"{stat} {n}" for stat in ("rms", "max") for n in ANGLES]
 PREDICTION_HEADER = [*ERROR_HEADER, "max pointing", *(f"sd {n}" for n in ANGLES)]
+PANELS = ((1, "pitch"), (0, "roll"), (2, "yaw"))  # (column, angle) in the paper's panel order, figures 3, 5 and 7
 
 
 def observed(case: Case, instruments, seed: int, count: int, physics: Physics | None = None):
@@ -115,6 +116,15 @@ def plot_prediction(ax, prediction, col: int) -> None:
     if np.all(np.isfinite(sd)):
         ax.fill_between(h, -sd, sd, color="C1", alpha=0.25, lw=0)
     ax.plot(h, prediction.error_deg[:, col], lw=0.8)
+
+
+def error_axes(ax, angle: str | None = None, ls: str = "--") -> None:
+    """An attitude-error panel: the paper's +-0.1 deg as lines, a grid, and the angle's label (None: none)."""
+    for y in (-0.1, 0.1):
+        ax.axhline(y, color="0.6", lw=0.6, ls=ls)
+    ax.grid(alpha=0.3)
+    if angle is not None:
+        ax.set_ylabel(f"{angle} error, deg")
 
 
 def publish(out_dir, name: str, title: str, doc: str, fig, table: str, verdict: str) -> str:
