@@ -28,7 +28,7 @@ from ggfit.experiment.predict import propagate_fitted
 from ggfit.experiment.twin import compare, record_error_deg, truth_states
 from ggfit.model.environment import is_sunlit
 from ggfit.model.unknowns import PAPER_FACTORS, PAPER_NAMES
-from ggfit.simulation.observe import schedule, simulate_record
+from ggfit.simulation.observe import schedule
 from ggfit.studies import _common as common
 from ggfit.studies import load_study, script_main
 from ggfit.studies._common import ANGLES
@@ -77,7 +77,7 @@ class CaseRun:
 
 def run_case(case: Case, count: int) -> CaseRun:
     """Record, observability at p = 0, and the steady nine-unknown multiple-shooting fit of one case."""
-    record, _ = simulate_record(ACTUAL, case, INSTRUMENTS, SEED, count)
+    record = ggfit.observe(case, INSTRUMENTS, SEED, count)
     readings = ggfit.readings_from_record(record, INSTRUMENTS)
     times = schedule(case, count)
     in_shadow = int(np.sum(~is_sunlit(case, times)))

@@ -16,12 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ggfit import ACTUAL, CASES, Case, FitOptions, Fitter, GGFitError, fitting_model, readings_from_record
+from ggfit import ACTUAL, CASES, Case, FitOptions, Fitter, GGFitError, fitting_model, observe, readings_from_record
 from ggfit.estimation.measurements import Readings
 from ggfit.experiment.observability import cramer_rao, row_labels
 from ggfit.model import instruments as inst
 from ggfit.model.unknowns import N_PAPER, PAPER_FACTORS, PAPER_GROUPS, PAPER_NAMES, PAPER_SCALES, PAPER_UNITS
-from ggfit.simulation.observe import schedule, simulate_record
+from ggfit.simulation.observe import schedule
 from ggfit.studies import script_main
 from ggfit.studies._common import ANGLES, figure, markdown_table, publish, simulated_fit
 
@@ -139,7 +139,7 @@ def linear_run(case: Case, instruments, counts, trials: int, seed: int = NOISE_S
     Gauss-Newton step from p = 0, which is exact for a linear model.
     """
     instruments = tuple(instruments)
-    record, _ = simulate_record(ACTUAL, case, instruments, RECORD_SEED, max(counts))
+    record = observe(case, instruments, RECORD_SEED, max(counts))
     readings = readings_from_record(record, instruments)
     fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization"))
     p0 = np.zeros(N_PAPER)

@@ -19,12 +19,12 @@ from itertools import pairwise
 import numpy as np
 from matplotlib.figure import Figure
 
+import ggfit
 from ggfit import ACTUAL, CASES, Case, FitOptions, FitResult, Fitter, GGFitError, fitting_model, readings_from_record
 from ggfit.estimation.fit import RecordProblem
 from ggfit.estimation.sensitivity import node_sensitivities, z_maps
 from ggfit.experiment.plots import SHADOW_COLOR, shadow_spans_orbits
 from ggfit.model.unknowns import PAPER_FACTORS, PAPER_NAMES
-from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import simulate
 from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, PANELS, REDUCED_COUNT, error_axes, figure, fmt, markdown_table, publish
@@ -173,7 +173,7 @@ def iterations_study(count: int = FULL_COUNT, seed: int = SEED) -> IterationStud
     """Observe the truth, iterate by both methods from p = 0, and compare linear and integrated estimates."""
     case = CASES["I"]
     instruments = ("sun",)
-    record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
+    record = ggfit.observe(case, instruments, seed, count)
     readings = readings_from_record(record, instruments)
     model = fitting_model(case)
     ql_fitter = Fitter(model, readings, FitOptions(method="quasilinearization"))

@@ -17,7 +17,6 @@ import ggfit
 from ggfit import ACTUAL, ASSUMED, CASES, FitOptions, FittedSatellite, parse_prior, parse_unknowns, twin_fit
 from ggfit.experiment.predict import propagate_fitted
 from ggfit.experiment.twin import exact_readings
-from ggfit.simulation.observe import simulate_record
 from ggfit.studies import script_main
 from ggfit.studies._common import FULL_COUNT, figure, markdown_table, publish
 from ggfit.studies._protocol import study_times
@@ -60,7 +59,7 @@ def inertia_rows(seeds, hours: float) -> list:
 
 def main(out_dir, reduced: bool = False) -> str:
     case = CASES["I"]
-    record, _ = simulate_record(ACTUAL, case, ("sun",), 1, FULL_COUNT)
+    record = ggfit.observe(case, ("sun",), 1, FULL_COUNT)
     readings = ggfit.readings_from_record(record, ("sun",))
     fitter = ggfit.Fitter(ggfit.fitting_model(case, unknowns=INERTIA), readings, FitOptions())  # fits the nine
     offsets = np.array([-40.0, 0.0, 40.0]) if reduced else np.array([-80.0, -40.0, 0.0, 40.0, 80.0])
