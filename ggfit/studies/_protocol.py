@@ -17,7 +17,7 @@ import numpy as np
 from ggfit import campaign
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
-from ggfit.experiment.predict import FittedSatellite, Prediction, attitude_sigma, steady_attitude
+from ggfit.experiment.predict import FittedSatellite, Prediction, propagate_fitted
 from ggfit.experiment.twin import attitude_error
 from ggfit.model.cases import CASES, Case
 from ggfit.model.satellite import ACTUAL
@@ -43,13 +43,10 @@ def study_times(case: Case, hours: float) -> np.ndarray:
 
 def predict_against_truth(fitted: FittedSatellite, case_name: str, hours: float, bending_moves_mass: bool,
                           bands: bool) -> Prediction:
-    """predict.propagate_fitted (steady) with the truth simulated once per geometry, span and truth physics."""
+    """The steady prediction of `hours` in the case against the truth of that physics; bands: the noise's or none."""
     case = CASES[case_name]
-    t = study_times(case, hours)
-    sigma = attitude_sigma(case, fitted, t) if bands else np.full((len(t), 3), math.nan)
-    return Prediction(case.name, float(case.sun_orbit_angle_deg()), "steady", t, case.orbit.period_s,
-                      steady_attitude(case, fitted.params, t, satellite=fitted.satellite),
-                      simulate(ACTUAL, case, t, physics=truth_physics(bending_moves_mass)).x, sigma)
+    return propagate_fitted(fitted, case, study_times(case, hours), bands=bands and "noise",
+                            truth_physics=truth_physics(bending_moves_mass))
 
 
 def single_fit(case_name: str, unknowns: str, seed: int, count: int, bending_moves_mass: bool = False) -> FitResult:
