@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 
 from ggfit import CASES
-from ggfit.experiment.twin import record_error_deg
 from ggfit.studies import _common as common
 from ggfit.studies import _protocol as protocol
 from ggfit.studies import script_main
@@ -71,12 +70,11 @@ def main(out_dir, reduced: bool = False) -> str:
     # Reduced: no single-geometry fits, since case II alone with nine unknowns and 40 observations does not converge.
     singles = None if reduced else protocol.joint_singles(seeds[0], count_each)
     run = protocol.joint_run(seeds[0], count_each, hours, bands=not reduced)
-    joint, truths, preds = run.joint, run.truths, run.predictions
+    joint, preds = run.joint, run.predictions
     fig = common.figure((11, 7))
     axes = fig.subplots(3, 3, sharex="col")
-    for c, (name, part, truth) in enumerate(zip(protocol.JOINT_RECORDS, joint.records, truths)):
+    for c, (name, part, err) in enumerate(zip(protocol.JOINT_RECORDS, joint.records, run.errors_deg)):
         orbits = part.t_s[part.data_start:] / CASES[name].orbit.period_s
-        err = record_error_deg(part, truth)
         for r, col in enumerate((1, 0, 2)):
             axes[r, 0].plot(orbits + (0 if c == 0 else orbits[-1] + 0.2), err[:, col], ".-", ms=2.5, lw=0.7,
                             color=f"C{c}", label=f"case {name}")

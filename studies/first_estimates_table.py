@@ -14,10 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from ggfit import CASES, FitOptions, Quasilinearization, parse_unknowns
-from ggfit.experiment.twin import exact_readings
 from ggfit.model.unknowns import PAPER_FACTORS, PAPER_NAMES
 from ggfit.studies import script_main
-from ggfit.studies._common import FULL_COUNT, markdown_table, publish, simulated_fit
+from ggfit.studies._common import FULL_COUNT, markdown_table, noise_free_values, publish, simulated_fit
 
 NAME = "first_estimates_table"
 # The paper's table (alpha in deg, d as printed, m in Wb m), columns as in COLUMNS below.
@@ -62,10 +61,7 @@ def main(out_dir, reduced: bool = False) -> str:
     for case_name, unknowns, perfect, label in COLUMNS:
         opts = FitOptions(method=Quasilinearization(max_iter=1), unknowns=parse_unknowns(unknowns))
         case = CASES[case_name]
-        values = None
-        if perfect:
-            probe = simulated_fit(case, ("sun",), opts, count)  # builds the fitter on the same record
-            values = exact_readings(probe.fitter.records[0].readings, case)
+        values = noise_free_values(case, ("sun",), count) if perfect else None
         f = simulated_fit(case, ("sun",), opts, count, values=values)
         est = np.where(np.isin(np.arange(9), f.result.selection), f.result.params * PAPER_FACTORS, np.nan)
         sd = f.result.stderr * PAPER_FACTORS

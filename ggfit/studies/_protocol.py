@@ -18,7 +18,7 @@ from ggfit import campaign
 from ggfit.estimation.fit import FitOptions, FitResult, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.experiment.predict import FittedSatellite, Prediction, propagate_fitted
-from ggfit.experiment.twin import attitude_error
+from ggfit.experiment.twin import attitude_error, record_error_deg
 from ggfit.model.cases import CASES, Case
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import parse_unknowns
@@ -107,7 +107,7 @@ def row_errors(row: dict, prefix: str = "") -> dict:
 @dataclass(frozen=True)
 class JointRun:
     joint: FitResult  # the joint fit, attitude errors attached to its records
-    truths: tuple  # truth states at each part's data nodes
+    errors_deg: tuple  # (N, 3) fitted minus true roll, pitch, yaw at each record's data nodes
     predictions: dict  # midway case -> Prediction
 
 
@@ -120,7 +120,7 @@ def joint_run(seed: int, count_each: int, hours: float, bending_moves_mass: bool
 def _joint_run(seed, count_each, hours, bending_moves_mass, bands) -> JointRun:
     physics = truth_physics(bending_moves_mass)
     first = 1 if seed == NOISE_FREE else seed
-    models, readings_all, data, truths = [], [], [], []
+    models, readings_all, data = [], [], []
     for k, name in enumerate(JOINT_RECORDS):
         case = CASES[name]
         record, _ = observed(case, INSTRUMENTS, first + k, count_each, physics)
@@ -132,13 +132,13 @@ def _joint_run(seed, count_each, hours, bending_moves_mass, bands) -> JointRun:
             values = noise_free_values(case, INSTRUMENTS, count_each, first + k, physics)
         data.append((values, sigmas))
     result = Fitter(models, readings_all).run(data, check=seed == SEEDS[0])
-    for part, name in zip(result.records, JOINT_RECORDS):
-        truths.append(simulate(ACTUAL, CASES[name], part.t_s[part.data_start:], physics=physics).x)
+    truths = [simulate(ACTUAL, CASES[name], part.t_s[part.data_start:], physics=physics).x
+              for part, name in zip(result.records, JOINT_RECORDS)]
     joint = result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)])
     k = len(joint.selection)
     fitted = FittedSatellite(joint.params, joint.selection, joint.covariance[:k, :k])
     predictions = {t: predict_against_truth(fitted, t, hours, bending_moves_mass, bands) for t in MIDWAY}
-    return JointRun(joint, tuple(truths), predictions)
+    return JointRun(joint, tuple(record_error_deg(r, t) for r, t in zip(joint.records, truths)), predictions)
 
 
 def joint_singles(seed: int, count_each: int) -> tuple:
