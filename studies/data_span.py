@@ -13,10 +13,9 @@ import math
 
 import numpy as np
 
-from ggfit import ACTUAL, CASES, FitOptions, Fitter, fitting_model, observe, readings_from_record
-from ggfit.experiment.observability import cramer_rao
+from ggfit import ACTUAL, CASES
 from ggfit.model.constants import OBSERVATION_ARC_RAD
-from ggfit.model.unknowns import N_PAPER, PAPER_FACTORS, PAPER_GROUPS, PAPER_NAMES, PAPER_SCALES, PAPER_UNITS
+from ggfit.model.unknowns import N_PAPER, PAPER_FACTORS, PAPER_GROUPS, PAPER_NAMES, PAPER_UNITS
 from ggfit.studies import load_study, script_main
 from ggfit.studies._common import ANGLES, ERROR_HEADER, error_cells, figure, fmt, markdown_table, publish, simulated_fit
 
@@ -39,12 +38,7 @@ def log_slope(n, sd) -> np.ndarray:
 
 def cramer_rao_curve(case, counts) -> np.ndarray:
     """(C, 9) SI: Cramer-Rao sd of the nine from the first N observations of one record (exact H at p = 0)."""
-    record = observe(case, INSTRUMENTS, fig4.RECORD_SEED, max(counts))
-    readings = readings_from_record(record, INSTRUMENTS)
-    fitter = Fitter(fitting_model(case), readings, FitOptions(method="quasilinearization"))
-    p0 = np.zeros(N_PAPER)
-    h = fitter.jacobian(fitter.reference(p0), p0) * PAPER_SCALES
-    return np.array([cramer_rao(h[m]) * PAPER_SCALES for m in fig4.first_n_masks(case, readings, counts)])
+    return fig4.linear_run(case, INSTRUMENTS, counts, trials=0).cr_sd
 
 
 def main(out_dir, reduced: bool = False) -> str:
