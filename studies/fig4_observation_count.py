@@ -235,7 +235,7 @@ def _tables(runs: dict, full: FullRun) -> str:
     parts, sets = [], list(runs.values())
     for run in sets:
         rows = [[PAPER_NAMES[i], PAPER_UNITS[i], *(_cell(run.errors[0, j, i], run.cr_sd[j, i], i)
-                                                      for j in range(len(run.counts)))] for i in range(N_PAPER)]
+                                                   for j in range(len(run.counts)))] for i in range(N_PAPER)]
         rows.append(["scalar readings", "", *(str(r) for r in run.rows)])
         parts.append(f"Perfect linear model, {'+'.join(run.instruments)}: error after one iteration, one noise draw "
                      "(Cramer-Rao sd):\n\n"
@@ -243,7 +243,7 @@ def _tables(runs: dict, full: FullRun) -> str:
     header = ["unknown", "unit", *(f"{'+'.join(run.instruments)} {kind}" for run in sets
                                    for kind in ("CR sd", "RMS error"))]
     rows = [[PAPER_NAMES[i], PAPER_UNITS[i], *(f"{v * PAPER_FACTORS[i]:.3g}" for run in sets
-                                                  for v in (run.cr_sd[-1, i], run.rms_error[-1, i]))]
+                                               for v in (run.cr_sd[-1, i], run.rms_error[-1, i]))]
             for i in range(N_PAPER)]
     parts.append(f"At N = {sets[0].counts[-1]}: Cramer-Rao sd and RMS error over {sets[0].errors.shape[0]} draws of "
                  "the linear model:\n\n" + markdown_table(header, rows))
