@@ -1,12 +1,9 @@
 """A prediction's 1-sigma bands from its sensitivity to the unknowns, in one sweep (TN D-5592, "Prediction").
 
-The steady attitude and its derivative A = d(roll, pitch, yaw)/dp come from one propagation of
-the variational equations (`simulation.variational`). The noise bands are diag(A_s P A_s') over
-the chosen unknowns s with their covariance P; the consider bands add, for each considered value c
-with a priori 1-sigma sigma_c, the square of t_c = (A_s S_c + A_c) sigma_c: the attitude's change
-when c is off by its 1-sigma and the estimate follows it by the consider sensitivity S
-(estimation/consider.py), A_c = 0 for a reading bias. Summed over c this is diag(A S C S' A') plus
-the cross terms with the model's own dependence on c, with C = diag(sigma_c^2).
+The steady attitude and A = d(roll, pitch, yaw)/dp come from one propagation of the variational equations. The
+noise bands are diag(A_s P A_s') over the chosen unknowns s with their covariance P; the consider bands add, per
+considered value c with a priori sigma_c, the square of t_c = (A_s S_c + A_c) sigma_c: the attitude's change when c
+is off by its 1-sigma and the estimate follows it by the consider sensitivity S (A_c = 0 for a reading bias).
 """
 
 from __future__ import annotations
@@ -24,7 +21,6 @@ from ggfit.support.errors import GGFitError
 from ggfit.support.model_cache import Memo
 
 BAND_KINDS = ("noise", "consider")
-METHOD = "variational equations of the steady attitude (one sweep); the fit's noise covariance A P A'"
 MODELS = 8  # fitting models kept per process, by geometry and length of params: the compiled sweep is built once each
 
 _MODELS = Memo(MODELS)
@@ -46,13 +42,13 @@ class SteadyBands:
     sigma_deg: np.ndarray
 
 
-def carried_length(fitted, bands: str) -> int:
-    """How many parameters the model must carry: the fit's, and every considered row's for consider bands."""
-    n = len(fitted.params)
-    if bands == "consider" and fitted.consider is not None:
-        rows = [r for r in fitted.consider.rows if r is not None]
-        n = max([n, *(r + 1 for r in rows)])
-    return n
+def carried_params(fitted, bands) -> np.ndarray:
+    """The fit's params padded with zeros to every considered row for consider bands: what the model must carry."""
+    considered = fitted.consider if bands == "consider" else None
+    rows = [] if considered is None else [r for r in considered.rows if r is not None]
+    params = np.zeros(max([len(fitted.params), *(r + 1 for r in rows)]))
+    params[: len(fitted.params)] = fitted.params
+    return params
 
 
 def sigma_from_sensitivity(fitted, a: np.ndarray, bands: str) -> np.ndarray:
@@ -76,16 +72,13 @@ def sigma_from_sensitivity(fitted, a: np.ndarray, bands: str) -> np.ndarray:
 
 
 def steady_bands(case: Case, fitted, t_s, bands: str = "noise", settle_orbits: float = SETTLE_ORBITS) -> SteadyBands:
-    """The steady prediction of `fitted` (params, selection, covariance, consider) on t_s and its bands, one sweep
-    (consider bands of a fit without a consider analysis are its noise bands, as the finite differences gave)."""
-    if bands not in BAND_KINDS:
-        raise GGFitError(f"bands must be one of {', '.join(BAND_KINDS)}, not {bands!r}")
-    params = np.zeros(carried_length(fitted, bands))
-    params[: len(fitted.params)] = fitted.params
-    model = fitting_model_of(case, len(params), getattr(fitted, "satellite", None))
+    """The steady prediction of `fitted` on t_s and its bands, one sweep (the consider bands of a fit without a
+    consider analysis are its noise bands)."""
+    params = carried_params(fitted, bands)
+    model = fitting_model_of(case, len(params), fitted.satellite)
     x, d = steady_sensitivity(model, params, np.asarray(t_s, dtype=float), settle_orbits)
     a = d[:, 0:3, :]
     return SteadyBands(x, a, sigma_from_sensitivity(fitted, a, bands))
 
 
-__all__ = ["BAND_KINDS", "METHOD", "SteadyBands", "carried_length", "fitting_model_of", "sigma_from_sensitivity", "steady_bands"]
+__all__ = ["BAND_KINDS", "SteadyBands", "carried_params", "fitting_model_of", "sigma_from_sensitivity", "steady_bands"]

@@ -1,6 +1,5 @@
-"""The fit JSON as ggfit writes it: the result record with its schema, version, provenance, physical
-covariance and residuals (what `predict` reads back, refusing a schema it does not know).
-"""
+"""The fit JSON as ggfit writes it (schema, version, provenance, covariance, residuals) and what `predict` reads
+back of it, refusing a schema it does not know."""
 
 from __future__ import annotations
 
@@ -23,11 +22,8 @@ STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad", "rad/s")
 
 
 def ggfit_version() -> str:
-    """The installed distribution's version, or "unknown".
-
-    Read from the first ggfit-*.dist-info/METADATA on sys.path, which is what importlib.metadata finds
-    first; importlib.metadata itself (30-40 ms to import, every `ggfit` command asks) only if there is none.
-    """
+    """The installed distribution's version, or "unknown": from the first ggfit-*.dist-info/METADATA on sys.path
+    (what importlib.metadata finds first), importlib.metadata itself (slow to import) only if there is none."""
     for entry in sys.path:
         for metadata in sorted(Path(entry or ".").glob("ggfit-*.dist-info/METADATA")):
             try:
@@ -56,20 +52,19 @@ def _unit(name: str) -> str:
     return STATE_UNITS[int(name.split("_")[1])]  # x0_i[_k]
 
 
-def covariance_json(result: FitResult, z_names) -> dict:
-    """The full covariance over z (chosen unknowns[, initial states]) in SI, with names and units."""
-    return {"names": list(z_names), "units": [_unit(n) for n in z_names],
-            "matrix": np.asarray(result.covariance).tolist()}
-
-
 def satellite_name(satellite: Satellite) -> str:
     """The Table 1 preset's name of a satellite equal to one, else "given"."""
     return next((name for name, preset in SATELLITES.items() if preset == satellite), "given")
 
 
+def satellite_label(name: str) -> str:
+    """A satellite as the outputs name it: a Table 1 preset in lower case, a file as given."""
+    return name.lower() if name.lower() in SATELLITES else name
+
+
 def satellite_record(satellite: Satellite, name: str | None = None) -> tuple[dict, str]:
     """(provenance entries, TOML text) of the fitting satellite: its name (default the preset's, or "given") and
-    the SHA-256 of its TOML text (config.dumps, which parse_satellite reads back equal)."""
+    the SHA-256 of its TOML text (which parse_satellite reads back equal)."""
     from ggfit.io.config import dumps
 
     text = dumps(satellite, "the fitting satellite")
@@ -78,7 +73,7 @@ def satellite_record(satellite: Satellite, name: str | None = None) -> tuple[dic
 
 def fit_satellite(data: dict) -> Satellite:
     """The satellite a fit JSON was fitted on: its satellite_toml, checked against the provenance's SHA-256;
-    Table 1 assumed for a fit JSON that records none (written before the fitting satellite was recorded)."""
+    Table 1 assumed for a fit JSON that records none."""
     text = data.get("satellite_toml")
     if text is None:
         return ASSUMED
@@ -93,8 +88,8 @@ def fit_satellite(data: dict) -> Satellite:
 
 
 def fit_json(result: FitResult, z_names, provenance: dict, satellite_toml: str | None = None) -> dict:
-    """FitResult.to_json with schema_version, ggfit version, provenance, the fitting satellite's TOML text,
-    covariance and residuals."""
+    """FitResult.to_json with schema_version, ggfit version, provenance, the fitting satellite's TOML text, the
+    covariance over z (chosen unknowns[, initial states]) and residuals."""
     tables = result.residual_tables
     return {
         "schema_version": SCHEMA_VERSION,
@@ -102,7 +97,8 @@ def fit_json(result: FitResult, z_names, provenance: dict, satellite_toml: str |
         "provenance": provenance,
         **({} if satellite_toml is None else {"satellite_toml": satellite_toml}),
         **result.to_json(),
-        "covariance": covariance_json(result, z_names),
+        "covariance": {"names": list(z_names), "units": [_unit(n) for n in z_names],  # over z, SI
+                       "matrix": np.asarray(result.covariance).tolist()},
         "editing": None if result.editing is None else result.editing.to_json(),
         "multistart": result.multistart,
         "minima": list(result.minima),
@@ -124,9 +120,8 @@ def fit_epoch(path):
 
 
 def fit_truth(path) -> str | None:
-    """The truth satellite of a fit JSON whose record ggfit simulated (provenance without observations; 'actual'
-    when the file does not name it), or None for a fit of a record read from a file, or of a truth given as a
-    Satellite ("given", which the file cannot rebuild): nothing to compare with."""
+    """The truth satellite of a fit JSON whose record ggfit simulated ('actual' when the file names none), or None:
+    a record read from a file, or a truth given as a Satellite ("given", which the file cannot rebuild)."""
     provenance = json.loads(Path(path).read_text(encoding="utf-8")).get("provenance") or {}
     if provenance and not provenance.get("observations"):
         truth = provenance.get("truth_satellite") or "actual"
@@ -142,5 +137,5 @@ def check_schema(data: dict) -> None:
                          f"({', '.join(map(str, KNOWN_SCHEMAS))})")
 
 
-__all__ = ["SCHEMA_VERSION", "check_schema", "covariance_json", "fit_epoch", "fit_json", "fit_satellite", "fit_truth",
-           "ggfit_version", "satellite_name", "satellite_record", "sha256_text"]
+__all__ = ["SCHEMA_VERSION", "check_schema", "fit_epoch", "fit_json", "fit_satellite", "fit_truth",
+           "ggfit_version", "satellite_label", "satellite_name", "satellite_record", "sha256_text"]

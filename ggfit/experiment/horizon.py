@@ -1,24 +1,15 @@
 """How long an estimate holds: a fit's prediction over days to a year as the sun-orbit geometry changes.
 
-The paper's conclusion: prediction "deteriorates as orbital regression changes the plane of the
-orbit", and a remedy is to "determine the time period for which an estimate of the unknown
-parameters yields satisfactory accuracy". Here the fitted satellite is propagated without a
-break from its steady start (its equilibrium `SETTLE_ORBITS` before the record's t = 0) while the
-sun moves along the ecliptic from the record's epoch (its own rate for a dated record, else the
-mean 0.9856 deg/day from the case's longitude) and the node of a non-polar orbit regresses by J2
-(`node_rate_deg_per_day`, linear in time: the orbit frame turns with the plane, its angular
-velocity gaining dOmega/dt about the pole), so the geometry gamma drifts. The orbit is circular
-(the paper's, or a circular one with `j2`, whose drift is the same node rate).
+The paper's conclusion: prediction "deteriorates as orbital regression changes the plane of the orbit"; a remedy
+is to "determine the time period for which an estimate of the unknown parameters yields satisfactory accuracy".
+The fitted satellite is propagated without a break from its steady start while the sun moves along the ecliptic
+(a dated record's own rate, else the mean rate from the case's longitude) and the node of a non-polar circular orbit
+regresses by J2 (the orbit frame turns with the plane), so gamma drifts. Per day: the largest pointing error (roll
+and pitch together, with a truth), the largest 2-sigma pointing band, the same for yaw, the fraction inside
+2-sigma, and gamma. The horizon is the first time the pointing error, or its band, passes the threshold.
 
-Per day: the largest pointing error (roll and pitch together, with a truth) and the largest
-2-sigma pointing band (with bands, `pointing_sigma_deg`), the same for yaw, the fraction inside
-2-sigma, and gamma. The horizon is the time (days, from t = 0) of the first sample where the
-pointing error, or its 2-sigma band, passes the threshold.
-
-The prediction and its sensitivity run by RK4 on the variational equations in one sweep a day,
-carried from day to day (`simulation.variational`); the truth, Table 1 actual by default, by the
-same RK4 from its own settled start (60-s steps: 4e-6 deg from CVODES over 10 days of case I
-with the sun moving, measured; CVODES would cost 30x more over months).
+Prediction and sensitivity run by RK4 on the variational equations, one sweep a day carried from day to day; the
+truth (Table 1 actual by default) by the same 60-s RK4 from its own settled start (CVODES would cost 30x more).
 """
 
 from __future__ import annotations
@@ -31,7 +22,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ggfit.experiment.bands import carried_length, fitting_model_of, sigma_from_sensitivity
+from ggfit.estimation.fit import ANGLES
+from ggfit.experiment.bands import carried_params, fitting_model_of, sigma_from_sensitivity
 from ggfit.experiment.twin import angle_error_deg
 from ggfit.model import constants as c
 from ggfit.model.cases import Case, orbit_normal_i, sun_direction_i
@@ -49,7 +41,6 @@ MEAN_SUN_RATE_DEG_PER_DAY = 360.0 / 365.2422  # the mean sun along the ecliptic 
 MAX_DAYS = 400.0
 POLAR_RATE_DEG_PER_DAY = 1e-9  # a node rate below it (cos 90 deg = 6e-17) is the polar orbit's fixed plane
 DEFAULT_THRESHOLD_DEG = 0.1  # the paper's 3 km on the ground from 1400 km is 0.12 deg
-ANGLES = ("roll", "pitch", "yaw")
 REPORTED_THRESHOLDS_DEG = (0.1, 0.15, 0.2, 0.3, 0.5)  # the JSON's horizon at each, beside the chosen threshold
 
 
@@ -234,8 +225,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
     day_of = np.minimum((t // DAY_S).astype(int), max(math.ceil(days) - 1, 0))
     n_days = int(day_of[-1]) + 1
     t_start = float(t[0]) - settle_orbits * moving.orbit.period_s
-    params = np.zeros(carried_length(fitted, bands) if bands else len(fitted.params))
-    params[: len(fitted.params)] = fitted.params
+    params = carried_params(fitted, bands)
     model = fitting_model_of(moving, len(params), fitted.satellite)
     sigma = None
     if bands:

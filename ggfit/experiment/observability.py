@@ -1,12 +1,10 @@
 """Observability of the unknowns from a schedule of readings (TN D-5592, "Observability").
 
-The paper's test is that H'H (its "HH^T") be nonsingular for some series of measurements. Here H
-is ggfit's exact weighted Jacobian of the readings (rows divided by each reading's standard
-deviation) with respect to the chosen unknowns [and the eight initial states if free], taken at
-the reference trajectory of p = 0 (the paper's first iteration) on a simulated record's schedule,
-or at a fit's own solution (`at=`). Columns are put in the nominal scales of `unknowns.py` before
-the rank and condition are taken, so that the tolerance compares like with like; the Cramer-Rao
-standard deviations sqrt(diag((H'H)^-1)) are reported in deg, m, Wb m.
+The paper's test is that H'H (its "HH^T") be nonsingular. H is the exact weighted Jacobian of the readings (rows
+over each reading's standard deviation) with respect to the chosen unknowns [and the eight initial states if free],
+at the reference trajectory of p = 0 (the paper's first iteration) on a simulated record's schedule, or at a fit's
+solution (`at=`). Columns are in the nominal scales of `unknowns.py` for the rank and condition, so the tolerance
+compares like with like; the Cramer-Rao standard deviations sqrt(diag((H'H)^-1)) are in deg, m, Wb m.
 """
 
 from __future__ import annotations
@@ -19,25 +17,11 @@ import numpy as np
 from ggfit.estimation.fit import RANK_TOLERANCE, FitOptions, Fitter
 from ggfit.estimation.measurements import Readings
 from ggfit.experiment.twin import fit_observations, named_satellite
-from ggfit.model.cases import Case
+from ggfit.model.cases import CASES, Case, with_geometry
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import NAMES, PAPER, UNKNOWNS
 from ggfit.simulation.observe import simulate_record
 from ggfit.support.errors import GGFitError
-
-
-def _z_display(names) -> tuple[np.ndarray, list[str]]:
-    """Factor from SI to display units and the unit of each z column."""
-    factor, unit = [], []
-    for n in names:
-        if n in NAMES:
-            u = UNKNOWNS[NAMES.index(n)]
-            factor.append(u.factor)
-            unit.append(u.unit)
-        else:
-            factor.append(1.0)
-            unit.append("rad or rad/s")
-    return np.array(factor), unit
 
 
 def row_labels(readings: Readings) -> tuple[np.ndarray, np.ndarray]:
@@ -172,7 +156,9 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
     h = fitter.jacobian(x_nodes, params)
     scales = fitter.nominal_scales()
     names = fitter.z_names()
-    factor, units = _z_display(names)
+    known = [UNKNOWNS[NAMES.index(n)] if n in NAMES else None for n in names]  # None: an initial state
+    factor = np.array([1.0 if u is None else u.factor for u in known])  # SI to display units
+    units = ["rad or rad/s" if u is None else u.unit for u in known]
     hs = h * scales[None, :]
     _, s, vt = np.linalg.svd(hs, full_matrices=False)
     rank = int(np.sum(s >= RANK_TOLERANCE * s[0]))
@@ -194,12 +180,11 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
     by_inst = tuple(_part(name, hs, inst_rows == name, total, display_over_scale) for name in dict.fromkeys(inst_rows))
     orbit = np.floor(t_rows / case.orbit.period_s).astype(int)
     by_orbit = tuple(_part(f"orbit {k}", hs, orbit == k, total, display_over_scale) for k in np.unique(orbit))
-    opts = fitter.options
     return ObservabilityReport(case_name=case.name, gamma_deg=float(case.sun_orbit_angle_deg()),
-                               instruments=tuple(instruments), initial_state=opts.initial_state, names=tuple(names),
-                               units=tuple(units), h=h, rank=rank, singular_values=s, condition=condition,
-                               weak_directions=weak, correlation=corr, cr_std=cr, by_instrument=by_inst,
-                               by_orbit=by_orbit)
+                               instruments=tuple(instruments), initial_state=fitter.options.initial_state,
+                               names=tuple(names), units=tuple(units), h=h, rank=rank, singular_values=s,
+                               condition=condition, weak_directions=weak, correlation=corr, cr_std=cr,
+                               by_instrument=by_inst, by_orbit=by_orbit)
 
 
 def observability_report(case: Case, instruments=("sun",), unknowns=PAPER, initial_state: str = "steady",
@@ -259,13 +244,8 @@ def parse_gammas(text: str) -> list[float]:
 
 
 def sweep_case(base: Case, gamma_deg: float) -> Case:
-    """base with the node at 90 - gamma (sun longitude 0): the sunline gamma from the orbit normal.
-
-    With sun longitude 0 the sun lies along x; the polar orbit's normal is (sin node, -cos node, 0),
-    so the angle between them is 90 - node.
-    """
-    from ggfit.model.cases import with_geometry
-
+    """base with the node at 90 - gamma, the sun along x (longitude 0): the polar orbit's normal (sin node,
+    -cos node, 0) is then gamma from the sunline."""
     return with_geometry(base, node_deg=90.0 - gamma_deg, sun_longitude_deg=0.0)
 
 
@@ -273,19 +253,12 @@ def gamma_sweep(gammas_deg, unknowns=PAPER, instruments=("sun",), base: Case | N
                 seed: int = 1, initial_state: str = "steady", satellite=None) -> GammaSweep:
     """Condition number and CR std of each unknown against gamma (sunline to orbit normal), the fitting model on
     satellite (as `observability_report`)."""
-    from ggfit.model.cases import CASES
-
     base = CASES["I"] if base is None else base
     gammas = np.asarray(gammas_deg, dtype=float)
-    conds, ranks, crs, names = [], [], [], None
-    for g in gammas:
-        rep = observability_report(sweep_case(base, g), instruments, unknowns, initial_state, count, seed,
-                                   satellite=satellite)
-        conds.append(rep.condition)
-        ranks.append(rep.rank)
-        crs.append(rep.cr_std)
-        names = rep.names
-    return GammaSweep(gammas, tuple(names), np.array(conds), np.array(ranks, dtype=int), np.array(crs))
+    reports = [observability_report(sweep_case(base, g), instruments, unknowns, initial_state, count, seed,
+                                    satellite=satellite) for g in gammas]
+    return GammaSweep(gammas, tuple(reports[-1].names), np.array([r.condition for r in reports]),
+                      np.array([r.rank for r in reports], dtype=int), np.array([r.cr_std for r in reports]))
 
 
 __all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report",

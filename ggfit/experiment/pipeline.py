@@ -1,10 +1,5 @@
-"""The commands' work beside the twin experiment (twin.py), without their parsing and printing: what
-`ggfit simulate`, `observe`, `fit`, `predict` and `observability` compute once the command has parsed
-its options, shared with the API (api.py).
-
-A fit's options from the flags; the truth's CSV and plot; an observation record dated at its epoch;
-the case and epoch of a prediction (the fit's own by default); the observability report or sweep.
-"""
+"""What `ggfit simulate`, `observe`, `fit`, `predict` and `observability` compute once their options are parsed,
+beside the twin experiment (twin.py), shared with the API (api.py)."""
 
 from __future__ import annotations
 
@@ -13,13 +8,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ggfit.estimation.fit import FitOptions, method_named
-from ggfit.experiment.fit_file import fit_epoch
+from ggfit.experiment.fit_file import fit_epoch, satellite_label
 from ggfit.experiment.twin import TwinFit
 from ggfit.io import config
 from ggfit.io.dates import case_at_epoch, epoch_metadata
 from ggfit.io.ephemeris import parse_epoch_utc
 from ggfit.model.cases import Case
-from ggfit.model.satellite import SATELLITES
 from ggfit.model.unknowns import parse_prior, parse_unknowns
 from ggfit.simulation.observe import simulate_record
 from ggfit.simulation.simulate import (
@@ -32,11 +26,6 @@ from ggfit.simulation.simulate import (
     truth_physics,
 )
 from ggfit.support.errors import GGFitError
-
-
-def satellite_label(name: str) -> str:
-    """A satellite as the outputs name it: a Table 1 preset in lower case, a file as given."""
-    return name.lower() if name.lower() in SATELLITES else name
 
 
 @dataclass(frozen=True)
@@ -60,18 +49,16 @@ def simulation(satellite, case, satellite_name: str, orbits: float, points_per_o
     return Simulation(trajectory, text, trajectory_figure(trajectory, case, title), label)
 
 
-# the truth's geomagnetic field: the case's (the fitting model's: a dated case's full IGRF, tabulated along the orbit,
-# else the paper's dipole), its dipole alone, or the full IGRF of the epoch evaluated at every step
-TRUTH_FIELDS = ("case", "dipole", "igrf")
+TRUTH_FIELDS = ("case", "dipole", "igrf")  # the truth's geomagnetic field, as observation_case says
 
 
 def observation_case(case: Case, epoch, truth_field: str = "case", physics=None) -> tuple:
     """(case, epoch, physics, note) of an observed record: the case at the epoch (a dated case's own epoch_utc when
     none is given, which the note says) and the truth's physics (None: simulate's default) with its field.
 
-    truth_field 'case' flies the field the fit of the record flies (dates.py: the full IGRF of a dated record's
-    epoch, tabulated along the orbit; the paper's 1970 dipole undated); 'dipole' the case's dipole alone (the IGRF
-    dipole of a dated case); 'igrf' the full IGRF to degree 13 at the epoch, evaluated at every step.
+    truth_field 'case': the field the fit of the record flies (a dated record's full IGRF tabulated along the orbit,
+    else the paper's 1970 dipole); 'dipole': the case's dipole alone; 'igrf': the full IGRF to degree 13 at the
+    epoch, evaluated at every step.
     """
     if truth_field not in TRUTH_FIELDS:
         raise GGFitError(f"truth field must be one of {', '.join(TRUTH_FIELDS)}, got {truth_field!r}")
@@ -104,8 +91,7 @@ def observed_record(satellite, case, instruments, seed: int, count: int, varianc
 def fit_options(method: str, unknowns: str, initial_state: str, prior: str = "", hessian: str = "gauss-newton",
                 max_iter: int | None = None, consider: bool = True, starts: int = 0) -> FitOptions:
     """The FitOptions of `ggfit fit`: unknowns and prior parsed; max_iter bounds IPOPT or the quasilinearization;
-    consider: also the consider covariance (on by default for the command); starts: seeded starts (multistart.py,
-    0: only when the fit is weak)."""
+    starts: seeded starts (0: only when the fit is weak)."""
     settings = {} if max_iter is None else {"max_iter": max_iter}
     if method == "multiple-shooting":
         settings["hessian"] = hessian  # IPOPT's: the quasilinearization has none
@@ -150,8 +136,8 @@ def prediction_case(fitted, case=None) -> tuple:
 
 def observability(case, instruments, unknowns, initial_state: str, count: int, seed: int, gammas=None,
                   satellite=None):
-    """The observability report of a simulated record in case, or with gammas (deg) its sweep of the sunline angle;
-    satellite: the fitting satellite (default Table 1 assumed)."""
+    """The observability report of a simulated record in case, or with gammas (deg) its sweep of the sunline
+    angle."""
     from ggfit.experiment.observability import gamma_sweep, observability_report
 
     if gammas is not None:

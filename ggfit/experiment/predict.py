@@ -1,25 +1,13 @@
 """Prediction with a fitted satellite (TN D-5592, "Prediction", figures 7-9).
 
 The fitted satellite is the fitting model (the fit's satellite, Table 1 assumed unless the fit names another)
-with the fitted unknowns. Two ways
-to propagate it:
+with the fitted unknowns, propagated by compiled RK4 (integrators.fixed_step_propagate) either "steady" (default,
+the paper's premise: from its equilibrium `SETTLE_ORBITS` before the span, as the truth is settled; any geometry)
+or "continue" (from the fit's final node state and time, same geometry). The truth is `simulate`'s, by CVODES.
 
-- "steady" (default; the paper's premise that the motion is the steady one set by the
-  disturbances): start at its equilibrium `SETTLE_ORBITS` before the span and integrate, as the
-  truth is settled. This is the way to predict another sun-orbit geometry.
-- "continue": start from the fit's final node state at the fit's final time (same geometry, a
-  later span).
-
-Both integrate by RK4 in steps of at most `PREDICTION_STEP_S` (60 s), compiled, 8e-6 deg from
-CVODES over the settle and 24 h and about 26x faster (integrators.fixed_step_propagate); the
-truth is `simulate(ACTUAL, case, t)`, by CVODES.
-
-The 1-sigma bands on roll, pitch and yaw propagate the fit's covariance of the chosen unknowns
-through the steady attitude's sensitivity to the unknowns, from one sweep of the variational
-equations (bands.py; within 1.3% of the older central finite differences, step = each unknown's
-nominal scale, still `method="differences"`). A fit with optional unknowns is propagated by the fitting model that carries them. In
-"continue" mode the bands are still those of the steady motion, since with the steady initial
-state the state is a function of the unknowns alone.
+The 1-sigma bands on roll, pitch and yaw propagate the fit's covariance through the steady attitude's sensitivity
+to the unknowns (bands.py, one sweep of the variational equations; `method="differences"` by central finite
+differences). In "continue" mode the bands are still the steady motion's: its state is a function of the unknowns.
 """
 
 from __future__ import annotations
@@ -32,9 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from ggfit.estimation.fit import ANGLES, fitting_model_for
-from ggfit.experiment.bands import steady_bands
+from ggfit.experiment.bands import carried_params, steady_bands
 from ggfit.experiment.fit_file import check_schema, fit_satellite
-from ggfit.experiment.twin import angle_error_deg
+from ggfit.experiment.twin import angle_error_deg, error_stats
 from ggfit.io.ephemeris import utc_after
 from ggfit.model.along_orbit import covering
 from ggfit.model.cases import ALTITUDE_M, Case
@@ -85,8 +73,8 @@ class Consider:
 
 @dataclass(frozen=True)
 class FittedSatellite:
-    """What prediction needs from a fit, in SI: params (nine, or more with optional unknowns), the chosen
-    unknowns and their covariance, and the satellite they were fitted on (the fitting model's)."""
+    """What prediction needs from a fit, SI: params (nine, or more with optional unknowns), the chosen unknowns,
+    their covariance and the fitting model's satellite."""
 
     params: np.ndarray
     selection: tuple
@@ -151,26 +139,22 @@ def _span(times) -> tuple | None:
     return (float(t.min()), float(t.max())) if t.size else None
 
 
-def _checked_fit(fitted: FittedSatellite) -> FittedSatellite:
-    """Refuse non-finite parameters and a final state of the wrong length before they reach the integrator."""
-    if not np.all(np.isfinite(fitted.params)):
-        raise GGFitError("parameters must be finite numbers")
-    if fitted.final_state is not None and (fitted.final_state.shape != (N_STATES,)
-                                           or not np.all(np.isfinite(fitted.final_state))):
-        raise GGFitError(f"final_state must be {N_STATES} finite numbers")
-    if fitted.final_time_s is not None and not (isinstance(fitted.final_time_s, (int, float))
-                                                and math.isfinite(fitted.final_time_s)):
-        raise GGFitError("final_time_s must be a finite number")
-    return fitted
-
-
 def load_fit(path) -> FittedSatellite:
-    """The fitted satellite of a `ggfit fit --json` file; any fault raises GGFitError naming the file."""
+    """The fitted satellite of a `ggfit fit --json` file, checked finite before it reaches the integrator; any fault
+    raises GGFitError naming the file."""
     try:
         data = json.loads(Path(path).read_bytes().decode("utf-8"))
         if not isinstance(data, dict):
             raise GGFitError(f"expected a JSON object, found {type(data).__name__}")
-        return _checked_fit(FittedSatellite.from_json(data))
+        fitted = FittedSatellite.from_json(data)
+        if not np.all(np.isfinite(fitted.params)):
+            raise GGFitError("parameters must be finite numbers")
+        final, final_t = fitted.final_state, fitted.final_time_s
+        if final is not None and (final.shape != (N_STATES,) or not np.all(np.isfinite(final))):
+            raise GGFitError(f"final_state must be {N_STATES} finite numbers")
+        if final_t is not None and not (isinstance(final_t, (int, float)) and math.isfinite(final_t)):
+            raise GGFitError("final_time_s must be a finite number")
+        return fitted
     except UnicodeDecodeError:
         raise GGFitError(f"{path}: not a ggfit fit JSON: not UTF-8 text") from None
     except json.JSONDecodeError as exc:
@@ -214,26 +198,18 @@ class Prediction:
         and its bands (mean and largest 1-sigma)."""
         if self.truth is None:
             return {**self._attitude_summary(), **self.ground_summary()}
-        e = self.error_deg
-        pointing = np.hypot(e[:, 0], e[:, 1])
-        banded = bool(np.all(np.isfinite(self.sigma_deg)))  # False when bands were skipped
-        return {
-            "rms_deg": {n: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, n in enumerate(ANGLES)},
-            "max_deg": {n: float(np.max(np.abs(e[:, i]))) for i, n in enumerate(ANGLES)},
-            "max_pointing_deg": float(np.max(pointing)),
-            **self.ground_summary(),
-            "mean_sigma_deg": {
-                n: (float(np.mean(self.sigma_deg[:, i])) if banded else None) for i, n in enumerate(ANGLES)
-            },
-            "inside_1sigma": {
-                n: (float(np.mean(np.abs(e[:, i]) <= self.sigma_deg[:, i])) if banded else None)
-                for i, n in enumerate(ANGLES)
-            },
-            "inside_2sigma": {
-                n: (float(np.mean(np.abs(e[:, i]) <= 2.0 * self.sigma_deg[:, i])) if banded else None)
-                for i, n in enumerate(ANGLES)
-            },
-        }
+        e, sd = self.error_deg, self.sigma_deg
+        stats = error_stats(e)
+        return {"rms_deg": stats["rms"], "max_deg": stats["max"],
+                "max_pointing_deg": float(np.max(np.hypot(e[:, 0], e[:, 1]))), **self.ground_summary(),
+                "mean_sigma_deg": self._banded(lambda i: np.mean(sd[:, i])),
+                "inside_1sigma": self._banded(lambda i: np.mean(np.abs(e[:, i]) <= sd[:, i])),
+                "inside_2sigma": self._banded(lambda i: np.mean(np.abs(e[:, i]) <= 2.0 * sd[:, i]))}
+
+    def _banded(self, stat) -> dict:
+        """{angle: stat(its index)} for roll, pitch, yaw, each None when the bands were skipped."""
+        banded = bool(np.all(np.isfinite(self.sigma_deg)))
+        return {n: float(stat(i)) if banded else None for i, n in enumerate(ANGLES)}
 
     def ground_summary(self) -> dict:
         """The pointing error (with a truth) and its 1-sigma band as distances on the ground from the orbit's
@@ -255,17 +231,11 @@ class Prediction:
                  f"{s['max_pointing_sigma_km']:.2f} km on the ground")]
 
     def _attitude_summary(self) -> dict:
-        a = np.degrees(self.predicted[:, :3])
-        banded = bool(np.all(np.isfinite(self.sigma_deg)))
-        return {
-            "mean_deg": {n: float(np.mean(a[:, i])) for i, n in enumerate(ANGLES)},
-            "min_deg": {n: float(np.min(a[:, i])) for i, n in enumerate(ANGLES)},
-            "max_deg": {n: float(np.max(a[:, i])) for i, n in enumerate(ANGLES)},
-            "mean_sigma_deg": {n: (float(np.mean(self.sigma_deg[:, i])) if banded else None)
-                               for i, n in enumerate(ANGLES)},
-            "max_sigma_deg": {n: (float(np.max(self.sigma_deg[:, i])) if banded else None)
-                              for i, n in enumerate(ANGLES)},
-        }
+        a, sd = np.degrees(self.predicted[:, :3]), self.sigma_deg
+        out = {f"{k}_deg": {n: float(f(a[:, i])) for i, n in enumerate(ANGLES)}
+               for k, f in (("mean", np.mean), ("min", np.min), ("max", np.max))}
+        return {**out, "mean_sigma_deg": self._banded(lambda i: np.mean(sd[:, i])),
+                "max_sigma_deg": self._banded(lambda i: np.max(sd[:, i]))}
 
     def attitude_columns(self) -> dict:
         """The predicted attitude over time: time_s, roll/pitch/yaw (deg) and their 1-sigma (deg, NaN without bands)."""
@@ -319,7 +289,6 @@ class Prediction:
             lines.append(f"bands: {self.bands}; fraction inside 2-sigma: {inside}")
         return "\n".join(lines)
 
-
     def _attitude_text(self, head: str, s: dict) -> str:
         lines = [head + "; no truth given: the predicted attitude (deg)",
                  f"{'angle':<8}{'mean_deg':>10}{'min_deg':>10}{'max_deg':>10}{'mean_1sigma':>12}{'max_1sigma':>12}"]
@@ -334,14 +303,11 @@ class Prediction:
 
 def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: float = SETTLE_ORBITS,
                    bands: str = "noise", method: str = "variational") -> np.ndarray:
-    """(N, 3) 1-sigma of roll, pitch, yaw (deg).
+    """(N, 3) 1-sigma of roll, pitch, yaw (deg), the noise or consider bands of bands.py.
 
-    method "variational" (default): A from one sweep of the variational equations (bands.steady_bands);
-    "differences": A by the finite differences below, 2k (+ nc + 1) propagations.
-    noise: A P A' with A by central differences of the steady attitude (step: each unknown's nominal scale).
-    consider: plus sum over the considered quantities c of t_c t_c', t_c = (A S_c + dx/dc) sigma_c, the
-    attitude's change when c is off by its 1-sigma and the estimate follows it by S (consider.py); for a
-    model row it is one forward difference x(p + S_c sigma_c, c = sigma_c) - x(p), for a reading bias A S_c sigma_c.
+    method "variational" (default): one sweep of the variational equations (bands.steady_bands); "differences":
+    A by central differences (step: each unknown's nominal scale) and, per considered model value, the forward
+    difference x(p + S_c sigma_c, c = sigma_c) - x(p) (a reading bias: A S_c sigma_c), 2k + nc + 1 propagations.
     """
     if bands not in BANDS:
         raise GGFitError(f"bands must be one of {', '.join(BANDS)}, not {bands!r}")
@@ -369,9 +335,7 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
         shifts = considered.sensitivity * considered.sigma[None, :]  # (k, nc): the estimate per 1-sigma of c
         moved = np.einsum("naj,jc->nac", sens, shifts)
         if rows:
-            n_ext = max(len(fitted.params), max(considered.rows[j] for j in rows) + 1)
-            base = np.zeros(n_ext)
-            base[: len(fitted.params)] = fitted.params
+            base = carried_params(fitted, bands)
             x0 = steady_attitude(case, base, t_s, settle_orbits, fitted.satellite)[:, 0:3]
             for count, j in enumerate(rows, start=k + 1):
                 p = base.copy()

@@ -6,13 +6,12 @@ import math
 
 import numpy as np
 
-from ggfit.estimation.fit import FitResult
+from ggfit.estimation.fit import ANGLES, FitResult
 from ggfit.experiment.status_report import status_lines
 from ggfit.io.residuals import statistics_report
 from ggfit.model.unknowns import UNKNOWNS
 
 MIN_CORRELATION = 0.5  # the default |C| from which `ggfit fit --min-correlation` lists a pair
-ANGLES = ("roll", "pitch", "yaw")
 
 
 def _error_cells(e: dict, key: str) -> str:

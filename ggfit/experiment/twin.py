@@ -1,10 +1,8 @@
-"""The twin experiment: simulate the truth, observe it, fit it, and compare with the truth.
+"""The twin experiment (TN D-5592, "Simulation"): observe the truth (Table 1 actual), fit it, compare with it.
 
-The one chain observe -> fit -> compare that the API, the commands, the campaign and the studies
-run (`observe_truth`, `fit_readings`, `compare`; `twin_fit` links them), and the same fit of records
-read or given (`record_fit`, after the record checks). The truth is Table 1 actual (TN D-5592,
-"Simulation"); record k of a joint fit is observed with seed + k; the attitude error is fitted
-minus true roll, pitch, yaw over each record's data nodes (the paper's figure 3).
+`twin_fit` links `observe_truth`, `fit_readings` and `compare`; `record_fit` fits records read or given, after the
+record checks. Record k of a joint fit is observed with seed + k; the attitude error is fitted minus true roll,
+pitch, yaw over each record's data nodes (the paper's figure 3).
 """
 
 from __future__ import annotations
@@ -18,7 +16,7 @@ import numpy as np
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from ggfit.estimation.fit import ANGLES, FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
-from ggfit.experiment.fit_file import fit_json, satellite_name, satellite_record, sha256_text
+from ggfit.experiment.fit_file import fit_json, satellite_label, satellite_name, satellite_record, sha256_text
 from ggfit.io import checks
 from ggfit.io.aem import aem_text
 from ggfit.io.dates import case_at_epoch, record_epoch
@@ -35,7 +33,7 @@ from ggfit.model.cases import Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.dynamics import N_STATES, Physics, shared_model
 from ggfit.model.instruments import INSTRUMENTS
-from ggfit.model.satellite import ACTUAL, SATELLITES, Satellite
+from ggfit.model.satellite import ACTUAL, Satellite
 from ggfit.simulation.integrators import cvodes_propagate
 from ggfit.simulation.observe import read_instruments, simulate_record
 from ggfit.simulation.simulate import TRUTHS, Trajectory, simulate, truth_physics
@@ -80,10 +78,8 @@ def exact_readings(readings: Readings, case: Case, truth: Satellite = ACTUAL,
 
 
 def error_series(result: FitResult, truths, cases) -> tuple[np.ndarray, np.ndarray]:
-    """(orbits, (N, 3) fitted minus true attitude, deg) of all records end to end (the paper's figure 3).
-
-    A joint fit's records are laid one after the other, each from its own first node, 0.3 orbit apart.
-    """
+    """(orbits, (N, 3) fitted minus true attitude, deg) of all records end to end (the paper's figure 3), a joint
+    fit's laid one after the other, each from its own first node, 0.3 orbit apart."""
     errors, spans, offset = [], [], 0.0
     for case, record, truth in zip(cases, result.records, truths):
         errors.append(record_error_deg(record, truth))
@@ -95,12 +91,8 @@ def error_series(result: FitResult, truths, cases) -> tuple[np.ndarray, np.ndarr
 
 def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case: Case,
                physics: Physics | None = None) -> np.ndarray:
-    """The truth's states (N, 8) at t_s (>= observed.t_s[0]) continued from a truth already simulated.
-
-    Each time is reached by CVODES from the latest observed state at or before it (the times of
-    one gap in turn), instead of settling the truth a second time (the settle is 25 of about 30
-    orbits); a time in observed.t_s is its state. Measured 3.5e-12 deg from a second settle.
-    """
+    """The truth's states (N, 8) at t_s continued from a truth already simulated: each time by CVODES from the latest
+    observed state at or before it, instead of settling the truth again (25 of about 30 orbits)."""
     t_s = np.asarray(t_s, dtype=float)
     if t_s[0] < observed.t_s[0]:
         return simulate(satellite, case, t_s, physics=physics).x
@@ -120,7 +112,6 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
                 out[rows[later]] = cvodes_propagate(model, observed.x[k], t0, np.r_[t0, t_s[rows[later]]], params)[1:]
         return out
 
-    # kept with the observed truth (0.1 s of CVODES per warm `ggfit fit`)
     key = TRUTHS.key("continued", satellite, case, physics, observed.t_s, observed.x, t_s, code=(__file__,))
     return TRUTHS.states(key, len(t_s), continued)
 
@@ -131,11 +122,10 @@ def truth_from(observed: Trajectory, t_s: np.ndarray, satellite: Satellite, case
 def observe_truth(cases, instruments, seed: int = 1, count: int = MAX_OBSERVATIONS, truth: Satellite = ACTUAL,
                   physics: Physics | None = None, variance: str = "b4", trajectories=None, sun_b=None,
                   biases=None) -> tuple:
-    """Observe: (records, trajectories), record k the truth in case k read with seed + k on the paper's schedule.
+    """(records, trajectories): record k the truth in case k read with seed + k on the paper's schedule.
 
-    trajectories: each case's truth on its schedule when already simulated (a cache); sun_b: their sun
-    vectors in the body frame (simulation.observe.sun_in_body), likewise; biases: the truth's instruments'
-    reading biases, the same in every record (perturbed.reading_biases; None: none).
+    trajectories, sun_b: each case's truth on its schedule and its sun vectors in the body frame, when already
+    simulated; biases: the truth's instruments' reading biases, the same in every record (None: none).
     """
     instruments = tuple(instruments)
     if trajectories is None:
@@ -152,10 +142,8 @@ def observe_truth(cases, instruments, seed: int = 1, count: int = MAX_OBSERVATIO
 
 def fit_observations(cases, observations, instruments, options: FitOptions = FitOptions(), models=None,
                      satellite: Satellite | None = None) -> Fitter:
-    """The Fitter of observation records, one per case, by the fitting model of each case on `satellite` (default
-    Table 1 assumed; models: already built).
-
-    instruments: one tuple for every record, or a list of one tuple per record."""
+    """The Fitter of observation records, one per case, by each case's fitting model on `satellite` (default Table 1
+    assumed; models: already built); instruments: one tuple for every record, or one tuple per record."""
     if models is None:
         models = [fitting_model(case, satellite, unknowns=options.unknowns) for case in cases]
     per_record = instruments if instruments and not isinstance(instruments[0], str) else [instruments] * len(cases)
@@ -164,11 +152,10 @@ def fit_observations(cases, observations, instruments, options: FitOptions = Fit
 
 def fit_readings(fitter: Fitter, data=None, edit_sigma: float | None = None, guess=None, values=None,
                  check: bool = True) -> FitResult:
-    """Fit: the fitter's records with sigma editing at edit_sigma (None: every reading) and their residual tables.
+    """The fitter's records fitted with sigma editing at edit_sigma (None: every reading), with residual tables.
 
-    data: [(values, sigmas)] per record to fit instead, laid out as the fitter's records (a built fit
-    reused for another seed), fitted once; check=False skips the observability check at the guess
-    (a record of the same geometry passed it), likewise without editing or residual tables.
+    data: [(values, sigmas)] per record to fit instead, fitted once; check=False skips the observability check at
+    the guess; either fits without editing or residual tables.
     """
     if data is None and check:
         return fit_with_editing(fitter, edit_sigma, guess=guess, values=values)
@@ -178,8 +165,8 @@ def fit_readings(fitter: Fitter, data=None, edit_sigma: float | None = None, gue
 
 
 def truth_states(cases, satellite: Satellite = ACTUAL, physics: Physics | None = None, trajectories=None):
-    """truth_at(k, t_s): the truth's states (N, 8) at t_s in case k (physics: the truth's, default truth_physics()),
-    continued from its trajectory on the observation schedule when given (`truth_from`), else simulated."""
+    """truth_at(k, t_s): the truth's states (N, 8) at t_s in case k, continued from its trajectory on the
+    observation schedule when given (`truth_from`), else simulated."""
     observed = (None,) * len(cases) if trajectories is None else tuple(trajectories)
 
     def truth_at(k: int, t_s: np.ndarray) -> np.ndarray:
@@ -191,28 +178,23 @@ def truth_states(cases, satellite: Satellite = ACTUAL, physics: Physics | None =
 
 
 def compare(result: FitResult, truth_at) -> tuple[FitResult, tuple]:
-    """Compare: the result with each record's attitude error against the truth, and the truths at the data nodes.
-
-    truth_at(k, t_s): the truth's states (N, 8) at times t_s of record k (`truth_states`).
-    """
+    """The result with each record's attitude error against truth_at (`truth_states`), and the truths at the data
+    nodes."""
     truths = tuple(truth_at(k, r.t_s[r.data_start:]) for k, r in enumerate(result.records))
     return result.with_attitude_errors([attitude_error(r, t) for r, t in zip(result.records, truths)]), truths
 
 
 @dataclass(frozen=True)
 class TwinFit:
-    """A fit and what it was made from: the cases (each at its record's epoch), the instruments fitted, the
-    records, the result, the truth at each record's data nodes (None for records not simulated here), the
-    Fitter, each record's source text (None: as ggfit writes it), its epoch (or None), notes for the user, and how
-    the fitting satellite and the truth simulated (None for records read) were named: a preset, or the file."""
+    """A fit and what it was made from, its satellites named as given (a preset, or the file)."""
 
-    cases: tuple
-    instruments: tuple
+    cases: tuple  # each at its record's epoch
+    instruments: tuple  # those fitted
     observations: tuple  # ObservationRecord per record
     result: FitResult  # with attitude_error_deg per record when simulated
-    truths: tuple | None  # (N, 8) truth at each record's data nodes
+    truths: tuple | None  # (N, 8) truth at each record's data nodes; None for records not simulated here
     fitter: Fitter
-    sources: tuple = ()  # per record the text of its file, or None
+    sources: tuple = ()  # per record the text of its file, or None (as ggfit writes it)
     epochs: tuple = ()  # per record its epoch (datetime) or None
     notes: tuple = ()  # what the user should know of how the records were taken (e.g. instruments narrowed)
     satellite_label: str = ""  # the fitting satellite as named (a preset, a file); "" its preset's name or "given"
@@ -267,9 +249,8 @@ class TwinFit:
 
     def provenance(self, seed, observations, unknowns: str, initial_state: str, method: str, edit_sigma,
                    truth_satellite: str | None = None, satellite: str | None = None) -> dict:
-        """What the fit JSON records of how the fit was made (seed and truth_satellite, the satellite simulated as
-        the truth, None for records read from files; satellite: how the fitting satellite was named, default its
-        preset's name or "given", with the SHA-256 of its TOML text)."""
+        """What the fit JSON records of how the fit was made (seed and truth_satellite None for records read from
+        files; satellite: how the fitting satellite was named, default its preset's name or "given")."""
         epochs = self.epochs or (None,) * len(self.cases)
         fitting, _ = satellite_record(self.satellite, satellite or self.satellite_label or None)
         truth_satellite = self.truth_label if truth_satellite is None else truth_satellite
@@ -321,19 +302,14 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
              physics: Physics | None = None, edit_sigma: float | None = None, guess=None, check: bool = True,
              trajectories=None, truth_at=None, limits: RecordLimits | None = None,
              satellite: Satellite | str | None = None, biases=None) -> TwinFit:
-    """The twin experiment: observe the truth in each case (seed + k for record k), fit the records
-    together, compare with the truth.
+    """The twin experiment: observe the truth in each case (seed + k for record k), fit the records together,
+    compare with the truth.
 
-    edit_sigma: sigma editing of outliers at this k (editing.fit_with_editing); None fits every reading.
-    values: readings to fit instead of the observed ones (one record), e.g. noise-free predictions.
-    guess: the unknowns to start from (SI, default zero); check: as `fit_readings`.
-    physics: the truth's (default truth_physics(); e.g. bending that moves the booms' mass).
-    trajectories: the truths on the schedules already simulated (`observe_truth`); truth_at: the truth
-    at the data nodes (`compare`), default continued from them.
-    limits: refuse records beyond them, as a record read from a file (the span before the truth is simulated).
-    satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed); it and truth may
-    be a Satellite, or a Table 1 preset's name or a TOML file (io.checks.satellite), the name kept for the report.
-    biases: the truth's instruments' reading biases (perturbed.reading_biases, with a drawn truth; None: none).
+    edit_sigma: sigma editing at this k (None: every reading); values: readings to fit instead of the observed ones
+    (one record); guess: the unknowns to start from (SI, default zero); check: as `fit_readings`; physics: the
+    truth's; trajectories, truth_at: as `observe_truth` and `compare`; limits: refuse records beyond them, as a
+    record read from a file; satellite (default Table 1 assumed) and truth: a Satellite, a Table 1 preset's name or
+    a TOML file, the name kept for the report; biases: the truth's reading biases (None: none).
     """
     satellite, satellite_label = named_satellite(satellite)
     truth, truth_label = named_satellite(truth, "truth")
@@ -361,8 +337,7 @@ def named_satellite(satellite, what: str = "satellite") -> tuple:
     given = checks.labelled(what, checks.satellite, satellite)
     if isinstance(satellite, Satellite):
         return given, satellite_name(given)
-    text = str(satellite)
-    return given, text.lower() if text.lower() in SATELLITES else text
+    return given, satellite_label(str(satellite))
 
 
 # --- the same fit of records read or given ---------------------------------------------------------
@@ -376,8 +351,7 @@ def read_records(paths, limits: RecordLimits = RecordLimits()) -> tuple:
 
 
 def record_instruments(record, asked, name: str) -> tuple[tuple, str | None]:
-    """(instruments, note): the record's own (its header), or those asked for among them, with a note that
-    says so when asked narrows them."""
+    """(instruments, note): the record's own (its header), or those asked for among them, noted when narrowed."""
     own = record.instruments or tuple(dict.fromkeys(record.instrument.tolist()))
     if not asked:
         return tuple(own), None
@@ -394,12 +368,10 @@ def record_instruments(record, asked, name: str) -> tuple[tuple, str | None]:
 def record_fit(records, cases, instruments=None, options: FitOptions = FitOptions(),
                edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None, sources=None, names=None,
                limits: RecordLimits = RecordLimits(), satellite: Satellite | str | None = None) -> TwinFit:
-    """Fit records read or given (one per case), each case at its record's epoch, after the record checks
-    (record_checks.py: of the case, its size, repeats, counts, shadow, enough values for the unknowns).
+    """Fit records read or given (one per case), each case at its record's epoch, after the record checks.
 
-    instruments: the readings to fit, among each record's own (its header; default all of them).
-    sources: each record's file text (its SHA-256 in the provenance); names: how messages name each record.
-    satellite: the fitting satellite, to which the unknowns are added (default Table 1 assumed), as twin_fit's.
+    instruments: the readings to fit among each record's own (default all); sources: each record's file text (its
+    SHA-256 in the provenance); names: how messages name each record; satellite: as twin_fit's.
     """
     satellite, satellite_label = named_satellite(satellite)
     records, cases = tuple(records), tuple(cases)
