@@ -185,11 +185,6 @@ class Horizon:
         return "\n".join(lines)
 
 
-def _first_passing(t_s: np.ndarray, values: np.ndarray, threshold: float) -> float | None:
-    over = np.flatnonzero(values > threshold)
-    return None if len(over) == 0 else float(t_s[over[0]] / DAY_S)
-
-
 def horizon_times(case: Case, days: float, points_per_orbit: int) -> np.ndarray:
     count = math.ceil(days * DAY_S / case.orbit.period_s * points_per_orbit) + 1
     return np.linspace(0.0, days * DAY_S, count)
@@ -256,16 +251,18 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
         within = np.abs(error) <= 2.0 * sigma
         inside = np.array([np.mean(within[day_of == d], axis=0) for d in range(n_days)])
     mid = (np.arange(n_days) + 0.5) * DAY_S
+
+    def passing(k):  # (error, band): days to the first sample beyond k, or None
+        return tuple(None if v is None or not np.any(v > k) else float(t[np.argmax(v > k)] / DAY_S)
+                     for v in (pointing, band))
+
     return Horizon(
         case.name, float(days), float(threshold_deg), bands or "none", None if error is None else truth_label,
         moving.orbit.altitude_m, gamma_deg(moving, np.minimum(mid, t[-1])),
         None if pointing is None else per_day(pointing), None if error is None else per_day(np.abs(error[:, 2])),
         None if band is None else per_day(band), None if sigma is None else per_day(2.0 * sigma[:, 2]), inside,
-        None if pointing is None else _first_passing(t, pointing, threshold_deg),
-        None if band is None else _first_passing(t, band, threshold_deg),
-        len(t), time.process_time() - start_cpu,
-        {k: (None if pointing is None else _first_passing(t, pointing, k),
-             None if band is None else _first_passing(t, band, k)) for k in REPORTED_THRESHOLDS_DEG},
+        *passing(threshold_deg), len(t), time.process_time() - start_cpu,
+        {k: passing(k) for k in REPORTED_THRESHOLDS_DEG},
         moving.orbit.node_rate_deg_per_day, moving.orbit.inclination_deg,
     )
 

@@ -8,6 +8,7 @@ from matplotlib.figure import Figure
 
 from ggfit.model import environment as env
 from ggfit.model.cases import Case
+from ggfit.model.instruments import INSTRUMENTS
 from ggfit.simulation.simulate import Trajectory
 
 SHADOW_COLOR = "0.85"
@@ -55,8 +56,6 @@ CLIP_MARGIN = 0.15  # fraction of the kept readings' range added above and below
 
 
 def _channel_label(name: str, head: int, component: int) -> str:
-    from ggfit.model.instruments import INSTRUMENTS
-
     spec = INSTRUMENTS.get(name)
     value = spec.labels[component - 1] if spec is not None and len(spec.labels) >= component else f"{component}"
     return f"head {head} {value}" if spec is not None and len(spec.heads) > 1 else value
@@ -120,7 +119,7 @@ def fit_figure(result, tables, periods_s, errors=None, title: str = "") -> Figur
     axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
     for ax, name in zip(axes, instruments):
         _residual_panel(ax, tables, periods_s, name)
-    sigmas = list(getattr(result, "attitude_sigma_deg", ()) or ())
+    sigmas = list(result.attitude_sigma_deg)
     ax = axes[len(instruments)]
     for k, (record, period) in enumerate(zip(result.records, periods_s)):
         orbits = record.t_s[record.data_start:] / period

@@ -19,19 +19,17 @@ def _error_cells(e: dict, key: str) -> str:
 
 
 def degrees_of_freedom(result: FitResult) -> int:
-    """Kept readings less the estimated quantities (chosen unknowns and, when free, initial states): the
-    denominator of the reduced chi-square."""
+    """Kept readings less the estimated quantities (chosen unknowns[, initial states]): the reduced chi-square's
+    denominator."""
     edited = result.editing.edited if result.editing is not None else 0
     return result.n_readings - edited - int(np.shape(result.covariance)[0])
 
 
 def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRELATION, satellite: str | None = None,
                truth_satellite: str | None = None) -> str:
-    """Estimate +- stderr (and the consider sd) per unknown (display units of the table of unknowns; no stderr
-    unless converged), the considered values' largest shares, the attitude's 1-sigma, correlations with |C| at or
-    above min_correlation, chi-square and its degrees of freedom, iterations, time; per record for a joint fit;
-    the attitude error where a truth is known; satellite, truth_satellite: how the fitting satellite and the
-    simulated truth are named (a preset, or the file), when known."""
+    """The fit's text report: estimates +- stderr (and consider sd) in display units, correlations with |C| >=
+    min_correlation, chi-square, the attitude's 1-sigma and, with a truth, its error; per record for a joint fit.
+    satellite, truth_satellite: how the fitting satellite and the simulated truth are named, when known."""
     named = [f"    satellite         = {satellite}"] if satellite else []
     named += [f"    truth satellite   = {truth_satellite}"] if truth_satellite else []
     lines = [
