@@ -269,11 +269,9 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
 
 def horizon_figure(result: Horizon, title: str = ""):
     """Per day the largest pointing error and 2-sigma band (deg) against days, the threshold, gamma on a second axis."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from ggfit.experiment.plots import new_figure
 
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((8, 4.5), title)
     ax = fig.subplots()
     days = np.arange(result.day_count) + 0.5
     if result.max_pointing_2sigma_deg is not None:
@@ -295,8 +293,6 @@ def horizon_figure(result: Horizon, title: str = ""):
     right.set_ylabel("gamma, deg", color="C2")
     handles = ax.get_legend_handles_labels()[0] + right.get_legend_handles_labels()[0]
     ax.legend(handles=handles, loc="upper left", fontsize="small")
-    if title:
-        fig.suptitle(title)
     return fig
 
 

@@ -14,6 +14,15 @@ from ggfit.simulation.simulate import Trajectory
 SHADOW_COLOR = "0.85"
 
 
+def new_figure(figsize, title: str = "") -> Figure:
+    """A constrained-layout figure on its own Agg canvas, titled when a title is given."""
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
 def shadow_spans_orbits(case: Case, t0_s: float, t1_s: float) -> list[tuple[float, float]]:
     """(start, end) of each shadow pass in [t0, t1], in orbits, from the exact cylinder edges."""
     period = case.orbit.period_s
@@ -25,8 +34,7 @@ def shadow_spans_orbits(case: Case, t0_s: float, t1_s: float) -> list[tuple[floa
 
 def trajectory_figure(trajectory: Trajectory, case: Case, title: str = "") -> Figure:
     """Roll, pitch, yaw and damper angle (deg) against orbits, the Earth's shadow shaded."""
-    fig = Figure(figsize=(8.0, 7.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((8.0, 7.5), title)
     axes = fig.subplots(4, 1, sharex=True)
     orbits = trajectory.orbits
     series = (("roll (deg)", trajectory.attitude_deg[:, 0]), ("pitch (deg)", trajectory.attitude_deg[:, 1]),
@@ -42,8 +50,6 @@ def trajectory_figure(trajectory: Trajectory, case: Case, title: str = "") -> Fi
     axes[-1].set_xlim(orbits[0], orbits[-1])
     if spans:
         axes[0].legend(loc="upper right", fontsize="small")
-    if title:
-        fig.suptitle(title)
     return fig
 
 
@@ -114,8 +120,7 @@ def fit_figure(result, tables, periods_s, errors=None, title: str = "") -> Figur
     (N, 3) deg) within the same bands."""
     instruments = list(dict.fromkeys(name for t in tables for name in t.instrument.tolist()))
     rows = len(instruments) + 1 + (errors is not None)
-    fig = Figure(figsize=(9.0, 2.3 * rows + 0.6), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((9.0, 2.3 * rows + 0.6), title)
     axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
     for ax, name in zip(axes, instruments):
         _residual_panel(ax, tables, periods_s, name)
@@ -145,6 +150,4 @@ def fit_figure(result, tables, periods_s, errors=None, title: str = "") -> Figur
         axes[-1].grid(True, lw=0.3)
         axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="x-small", borderaxespad=0.0)
     axes[-1].set_xlabel("time (orbits)")
-    if title:
-        fig.suptitle(title)
     return fig

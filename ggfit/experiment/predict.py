@@ -387,12 +387,8 @@ def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "stea
 def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,
                      start_hours: float | None = None) -> np.ndarray:
     """The span of `ggfit predict`: from start_hours (default 0, or the fit's end when continuing)."""
-    if start_hours is not None:
-        start = start_hours * 3600.0
-    elif mode == "continue":
-        start = float(fitted.final_time_s or 0.0)
-    else:
-        start = 0.0
+    start = float(fitted.final_time_s or 0.0) if mode == "continue" else 0.0
+    start = start if start_hours is None else start_hours * 3600.0
     count = math.ceil(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1
     return np.linspace(start, start + hours * 3600.0, count)
 
@@ -404,11 +400,9 @@ def prediction_figure(pred: Prediction, title: str = ""):
     """Roll, pitch, yaw against hours from the start of the prediction, the fitted record's span shaded. With a
     truth, the paper's figure 7: predicted minus true with the 1-sigma band and the +-0.1 deg goal; without one, the
     predicted attitude with its 1- and 2-sigma bands."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from ggfit.experiment.plots import new_figure
 
-    fig = Figure(figsize=(8, 6.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((8, 6.5), title)
     axes = fig.subplots(3, 1, sharex=True)
     hours = (pred.t_s - pred.t_s[0]) / 3600.0
     e = pred.error_deg
@@ -436,8 +430,6 @@ def prediction_figure(pred: Prediction, title: str = ""):
     fig.legend(handles, labels, loc="outside lower center", fontsize="small", ncol=len(labels), frameon=False)
     axes[-1].set_xlabel("hours from the start of the prediction")
     axes[-1].set_xlim(hours[0], hours[-1])
-    if title:
-        fig.suptitle(title)
     return fig
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from itertools import combinations
 
 import numpy as np
 
@@ -55,13 +56,9 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
         if truth is not None:
             text += f"  (truth {truth[u.index] * u.factor: .5g})"
         lines.append(text)
-    pairs = []
-    k = len(result.selection)
-    for a in range(k):
-        for b in range(a + 1, k):
-            c = result.correlation[a, b]
-            if result.solved and math.isfinite(c) and abs(c) >= min_correlation:
-                pairs.append((abs(c), UNKNOWNS[result.selection[a]].name, UNKNOWNS[result.selection[b]].name, c))
+    names = [UNKNOWNS[i].name for i in result.selection]
+    pairs = [(abs(c), names[a], names[b], c) for a, b in combinations(range(len(names)), 2)
+             if result.solved and math.isfinite(c := result.correlation[a, b]) and abs(c) >= min_correlation]
     lines.append(f"[[Correlations]] (|C| >= {min_correlation:g})")
     for _, na, nb, c in sorted(pairs, reverse=True):
         lines.append(f"    C({na}, {nb}) = {c:+.4f}")
