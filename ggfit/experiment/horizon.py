@@ -203,10 +203,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
             truth_satellite=None, truth_label: str = "actual", physics=None,
             threshold_deg: float = DEFAULT_THRESHOLD_DEG, settle_orbits: float = SETTLE_ORBITS) -> Horizon:
     """Predict `fitted` (predict.FittedSatellite) over `days` from the record's t = 0, the sun moving, the node
-    regressing.
-
-    bands: "consider", "noise" or None; truth_satellite: the Satellite to compare with, or None (bands alone).
-    """
+    regressing; bands: "consider", "noise" or None; truth_satellite: the Satellite to compare with, or None."""
     if not 0.0 < days <= MAX_DAYS:
         raise GGFitError(f"days must be in (0, {MAX_DAYS:g}], not {days!r}")
     if bands is None and truth_satellite is None:

@@ -189,13 +189,9 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
 
 def observability_report(case: Case, instruments=("sun",), unknowns=PAPER, initial_state: str = "steady",
                          count: int = 100, seed: int = 1, at=None, satellite=None) -> ObservabilityReport:
-    """Observability of `unknowns` from the readings of `instruments` on a simulated record of `case`.
-
-    The record (Table 1 actual, seed, as `ggfit fit` simulates it) fixes the schedule and which readings
-    exist (shadow, fields of view); H is taken at the reference trajectory of p = 0 of the fitting model
-    on `satellite` (a Satellite, a Table 1 preset's name or a TOML file; default Table 1 assumed), or at
-    `at`, a FitResult on the same record, whose (params, x_nodes) are used instead.
-    """
+    """Observability of `unknowns` from the readings of `instruments` on a record of `case` simulated as `ggfit fit`
+    does (Table 1 actual, seed): H at the reference of p = 0 of the fitting model on `satellite` (a Satellite, a
+    Table 1 preset's name or a TOML file; default Table 1 assumed), or at `at`, a FitResult on the same record."""
     instruments = tuple(instruments)
     fitting, named = named_satellite(satellite)
     record, _ = simulate_record(ACTUAL, case, instruments, seed, count)

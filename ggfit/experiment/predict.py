@@ -350,11 +350,8 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
 
 def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
             truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None) -> Prediction:
-    """Propagate the fitted satellite on t_s in `case` and compare with the truth there (truth_physics: default
-    simulate's; truth_satellite: default Table 1 actual, any Satellite; None: no truth, the attitude and its bands).
-
-    bands: "consider" (True: consider when the fit has a consider analysis, else noise), "noise", or False.
-    """
+    """Propagate the fitted satellite on t_s in `case` and compare with truth_satellite there (None: no truth);
+    bands: "consider" (True: consider when the fit has a consider analysis, else noise), "noise", or False."""
     if mode not in MODES:
         raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
     if bands is True:
