@@ -253,15 +253,13 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
         return tuple(None if v is None or not np.any(v > k) else float(t[np.argmax(v > k)] / DAY_S)
                      for v in (pointing, band))
 
-    return Horizon(
-        case.name, float(days), float(threshold_deg), bands or "none", None if error is None else truth_label,
-        moving.orbit.altitude_m, gamma_deg(moving, np.minimum(mid, t[-1])),
-        None if pointing is None else per_day(pointing), None if error is None else per_day(np.abs(error[:, 2])),
-        None if band is None else per_day(band), None if sigma is None else per_day(2.0 * sigma[:, 2]), inside,
-        *passing(threshold_deg), len(t), time.process_time() - start_cpu,
-        {k: passing(k) for k in REPORTED_THRESHOLDS_DEG},
-        moving.orbit.node_rate_deg_per_day, moving.orbit.inclination_deg,
-    )
+    return Horizon(case.name, float(days), float(threshold_deg), bands or "none",
+                   None if error is None else truth_label, moving.orbit.altitude_m,
+                   gamma_deg(moving, np.minimum(mid, t[-1])), None if pointing is None else per_day(pointing),
+                   None if error is None else per_day(np.abs(error[:, 2])), None if band is None else per_day(band),
+                   None if sigma is None else per_day(2.0 * sigma[:, 2]), inside, *passing(threshold_deg), len(t),
+                   time.process_time() - start_cpu, {k: passing(k) for k in REPORTED_THRESHOLDS_DEG},
+                   moving.orbit.node_rate_deg_per_day, moving.orbit.inclination_deg)
 
 
 def horizon_figure(result: Horizon, title: str = ""):
@@ -293,17 +291,6 @@ def horizon_figure(result: Horizon, title: str = ""):
     return fig
 
 
-__all__ = [
-    "DEFAULT_THRESHOLD_DEG",
-    "MAX_DAYS",
-    "MEAN_SUN_RATE_DEG_PER_DAY",
-    "REPORTED_THRESHOLDS_DEG",
-    "Horizon",
-    "gamma_deg",
-    "horizon",
-    "horizon_figure",
-    "horizon_times",
-    "moving_case",
-    "node_rate_deg_per_day",
-    "propagated_truth",
-]
+__all__ = ["DEFAULT_THRESHOLD_DEG", "MAX_DAYS", "MEAN_SUN_RATE_DEG_PER_DAY", "REPORTED_THRESHOLDS_DEG", "Horizon",
+           "gamma_deg", "horizon", "horizon_figure", "horizon_times", "moving_case", "node_rate_deg_per_day",
+           "propagated_truth"]

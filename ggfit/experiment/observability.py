@@ -82,36 +82,20 @@ class ObservabilityReport:
             return v if math.isfinite(v) else None
 
         def part(p: Part):
-            return {
-                "label": p.label,
-                "rows": p.rows,
-                "trace": num(p.trace),
-                "share": num(p.share),
-                "cr_alone": {n: num(v) for n, v in zip(self.names, p.cr_alone)},
-            }
+            return {"label": p.label, "rows": p.rows, "trace": num(p.trace), "share": num(p.share),
+                    "cr_alone": {n: num(v) for n, v in zip(self.names, p.cr_alone)}}
 
-        return {
-            "case": self.case_name,
-            "satellite": self.satellite,
-            "gamma_deg": self.gamma_deg,
-            "instruments": list(self.instruments),
-            "initial_state": self.initial_state,
-            "unknowns": list(self.names),
-            "units": list(self.units),
-            "readings": int(self.h.shape[0]),
-            "rank": self.rank,
-            "rank_tolerance": RANK_TOLERANCE,
-            "singular_values": [float(s) for s in self.singular_values],
-            "condition": num(self.condition),
-            "weak_directions": [
-                {"singular_value": float(s), "direction": {k: float(v) for k, v in d.items()}}
-                for s, d in self.weak_directions
-            ],
-            "cramer_rao_std": {n: num(v) for n, v in zip(self.names, self.cr_std)},
-            "correlation": [[num(v) for v in row] for row in self.correlation],
-            "by_instrument": [part(p) for p in self.by_instrument],
-            "by_orbit": [part(p) for p in self.by_orbit],
-        }
+        return {"case": self.case_name, "satellite": self.satellite, "gamma_deg": self.gamma_deg,
+                "instruments": list(self.instruments), "initial_state": self.initial_state,
+                "unknowns": list(self.names), "units": list(self.units), "readings": int(self.h.shape[0]),
+                "rank": self.rank, "rank_tolerance": RANK_TOLERANCE,
+                "singular_values": [float(s) for s in self.singular_values], "condition": num(self.condition),
+                "weak_directions": [{"singular_value": float(s), "direction": {k: float(v) for k, v in d.items()}}
+                                    for s, d in self.weak_directions],
+                "cramer_rao_std": {n: num(v) for n, v in zip(self.names, self.cr_std)},
+                "correlation": [[num(v) for v in row] for row in self.correlation],
+                "by_instrument": [part(p) for p in self.by_instrument],
+                "by_orbit": [part(p) for p in self.by_orbit]}
 
     def text(self) -> str:
         lines = [
@@ -211,15 +195,11 @@ class GammaSweep:
     cr_std: np.ndarray  # (G, k) display units
 
     def to_json(self) -> dict:
-        return {
-            "gamma_deg": self.gammas_deg.tolist(),
-            "unknowns": list(self.names),
-            "condition": [float(c) if math.isfinite(c) else None for c in self.condition],
-            "rank": self.rank.tolist(),
-            "cramer_rao_std": {
-                n: [float(v) if math.isfinite(v) else None for v in self.cr_std[:, j]] for j, n in enumerate(self.names)
-            },
-        }
+        return {"gamma_deg": self.gammas_deg.tolist(), "unknowns": list(self.names),
+                "condition": [float(c) if math.isfinite(c) else None for c in self.condition],
+                "rank": self.rank.tolist(),
+                "cramer_rao_std": {n: [float(v) if math.isfinite(v) else None for v in self.cr_std[:, j]]
+                                   for j, n in enumerate(self.names)}}
 
     def text(self) -> str:
         lines = [f"{'gamma_deg':>10}{'rank':>6}{'condition':>12}" + "".join(f"{n:>10}" for n in self.names)]

@@ -95,14 +95,8 @@ def fit_options(method: str, unknowns: str, initial_state: str, prior: str = "",
     settings = {} if max_iter is None else {"max_iter": max_iter}
     if method == "multiple-shooting":
         settings["hessian"] = hessian  # IPOPT's: the quasilinearization has none
-    return FitOptions(
-        method=method_named(method, **settings),
-        unknowns=parse_unknowns(unknowns),
-        initial_state=initial_state,
-        prior=parse_prior(prior),
-        consider=consider,
-        starts=starts,
-    )
+    return FitOptions(method=method_named(method, **settings), unknowns=parse_unknowns(unknowns),
+                      initial_state=initial_state, prior=parse_prior(prior), consider=consider, starts=starts)
 
 
 def fit_cases(path) -> list:
@@ -146,13 +140,5 @@ def observability(case, instruments, unknowns, initial_state: str, count: int, s
     return observability_report(case, instruments, unknowns, initial_state, count, seed, satellite=satellite)
 
 
-__all__ = [
-    "Simulation",
-    "fit_cases",
-    "fit_options",
-    "observability",
-    "observed_record",
-    "prediction_case",
-    "satellite_label",
-    "simulation",
-]
+__all__ = ["Simulation", "fit_cases", "fit_options", "observability", "observed_record", "prediction_case",
+           "satellite_label", "simulation"]

@@ -89,16 +89,12 @@ class FittedSatellite:
     def from_result(cls, result) -> FittedSatellite:
         k = len(result.selection)
         one = len(result.records) == 1
-        return cls(
-            np.asarray(result.params, float),
-            tuple(result.selection),
-            np.asarray(result.covariance)[:k, :k],
-            result.x_nodes[-1].copy() if one else None,  # a joint fit has no one final state (its JSON neither)
-            float(result.t_s[-1]) if one else None,
-            None if result.consider is None else Consider.from_analysis(result.consider, k),
-            _span(result.residual_tables[0].time_s) if one and result.residual_tables else None,
-            ASSUMED if result.satellite is None else result.satellite,
-        )
+        return cls(np.asarray(result.params, float), tuple(result.selection), np.asarray(result.covariance)[:k, :k],
+                   result.x_nodes[-1].copy() if one else None,  # a joint fit has no one final state (its JSON neither)
+                   float(result.t_s[-1]) if one else None,
+                   None if result.consider is None else Consider.from_analysis(result.consider, k),
+                   _span(result.residual_tables[0].time_s) if one and result.residual_tables else None,
+                   ASSUMED if result.satellite is None else result.satellite)
 
     @classmethod
     def from_json(cls, data: dict) -> FittedSatellite:
@@ -115,8 +111,7 @@ class FittedSatellite:
         except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
-            raise GGFitError(
-                "fit JSON: expected stderr like the parameters and a k x k correlation of the chosen unknowns")
+            raise GGFitError("fit JSON: expected stderr like the parameters and a k x k correlation of the chosen unknowns")
         if selection and max(selection) >= len(params):
             missing = ", ".join(NAMES[i] for i in selection if i >= len(params))
             raise GGFitError(f"fit JSON: {missing} among the unknowns but not among the parameters")
@@ -256,16 +251,11 @@ class Prediction:
         return "\n".join(lines) + "\n"
 
     def to_json(self) -> dict:
-        return {
-            "case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
-            "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s),
-            "bands": self.bands,
-            "band_method": BAND_METHODS[self.bands],
-            "truth": self.truth_label,
-            **self.summary(),
-            "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
-                         for k, v in self.attitude_columns().items()},
-        }
+        return {"case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
+                "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s), "bands": self.bands,
+                "band_method": BAND_METHODS[self.bands], "truth": self.truth_label, **self.summary(),
+                "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
+                             for k, v in self.attitude_columns().items()}}
 
     def text(self) -> str:
         s = self.summary()
@@ -277,10 +267,8 @@ class Prediction:
                  f"{'angle':<8}{'rms_err_deg':>12}{'max_err_deg':>12}{'mean_1sigma':>12}{'in_1sigma':>10}"]
         for n in ANGLES:
             sd, inside = s["mean_sigma_deg"][n], s["inside_1sigma"][n]
-            lines.append(
-                f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}"
-                + (f"{sd:>12.4f}{inside:>10.2f}" if sd is not None else f"{'-':>12}{'-':>10}")
-            )
+            lines.append(f"{n:<8}{s['rms_deg'][n]:>12.4f}{s['max_deg'][n]:>12.4f}"
+                         + (f"{sd:>12.4f}{inside:>10.2f}" if sd is not None else f"{'-':>12}{'-':>10}"))
         lines.append(f"largest pointing error (roll and pitch together): {s['max_pointing_deg']:.4f} deg, "
                      f"{s['max_pointing_km']:.2f} km on the ground from {s['altitude_km']:.0f} km")
         lines += self._ground_band_line(s)
