@@ -2,14 +2,10 @@
 
 The paper's conclusion: prediction "deteriorates as orbital regression changes the plane of the orbit"; a remedy
 is to "determine the time period for which an estimate of the unknown parameters yields satisfactory accuracy".
-The fitted satellite is propagated without a break from its steady start while the sun moves along the ecliptic
-(a dated record's own rate, else the mean rate from the case's longitude) and the node of a non-polar circular orbit
-regresses by J2 (the orbit frame turns with the plane), so gamma drifts. Per day: the largest pointing error (roll
-and pitch together, with a truth), the largest 2-sigma pointing band, the same for yaw, the fraction inside
-2-sigma, and gamma. The horizon is the first time the pointing error, or its band, passes the threshold.
-
-Prediction and sensitivity run by RK4 on the variational equations, one sweep a day carried from day to day; the
-truth (Table 1 actual by default) by the same 60-s RK4 from its own settled start (CVODES would cost 30x more).
+The fitted satellite is propagated without a break from its steady start while the sun moves and the node of a
+non-polar circular orbit regresses by J2 (`moving_case`), so gamma drifts; the horizon is the first time the
+pointing error, or its 2-sigma band, passes the threshold. Prediction and sensitivity run by RK4 on the variational
+equations, one sweep a day; the truth by the same 60-s RK4 from its own settled start (CVODES would cost 30x more).
 """
 
 from __future__ import annotations
