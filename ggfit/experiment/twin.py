@@ -379,11 +379,8 @@ def record_fit(records, cases, instruments=None, options: FitOptions = FitOption
         raise GGFitError(f"{len(records)} record(s) for {len(cases)} case(s); give one per case")
     names = tuple(names) if names else tuple(f"record {k + 1}" for k in range(len(records)))
     asked = tuple(instruments) if instruments else ()
-    chosen, notes = [], []
-    for record, name in zip(records, names):
-        own, note = record_instruments(record, asked, name)
-        chosen.append(own)
-        notes += [note] if note else []
+    picked = [record_instruments(record, asked, name) for record, name in zip(records, names)]
+    chosen, notes = [own for own, _ in picked], [note for _, note in picked if note]
     epochs = tuple(record_epoch(r) for r in records)
     cases = tuple(case_at_epoch(case, epoch) for case, epoch in zip(cases, epochs))
     n_unknowns = len(options.unknowns) + (N_STATES if options.initial_state == "free" else 0)
