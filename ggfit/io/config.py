@@ -1,18 +1,10 @@
 """Satellites and cases as TOML files: load, validate, resolve a preset name, write a template.
 
-The file mirrors the dataclasses field for field (same names, SI units in the names):
-
-    satellite: top-level numbers and arrays, one ``[damper]`` table and four ``[[booms]]``
-               tables in the order a, b, c, d (reported as booms[0] .. booms[3]);
-    case:      ``name``, ``[orbit]``, ``[sun]`` and an optional ``[field]``.
-
-Both files begin with ``format_version`` (FORMAT_VERSION). A file without it, or of another
-version, is refused with one line that says what changed and how to convert it (FORMAT_CHANGES),
-never read under a convention it was not written in.
-
-Every refusal is a GGFitError of one line that names the file and the field, e.g.
-``satellite.toml: booms[2].angle_deg: must lie in 0..90 deg, got 95.0``. The dataclasses do
-the physical validation; this module adds the file and the field path to their messages.
+The file mirrors the dataclasses field for field (same names, SI units in the names): a satellite's
+top-level numbers, one ``[damper]`` and four ``[[booms]]`` (a, b, c, d); a case's ``name``, ``[orbit]``,
+``[sun]`` and optional ``[field]``. Both begin with ``format_version``; a file of another version is
+refused with what changed (FORMAT_CHANGES). Every refusal is one line naming the file and the field,
+e.g. ``satellite.toml: booms[2].angle_deg: must lie in 0..90 deg, got 95.0``.
 """
 
 from __future__ import annotations
@@ -21,7 +13,7 @@ import dataclasses
 import json
 import math
 import os
-from dataclasses import dataclass
+from collections import namedtuple
 from pathlib import Path
 
 try:
@@ -54,47 +46,13 @@ FORMAT_CHANGES = {
 # --- the schema: one entry per dataclass field, with its unit and a short description ---------
 
 
-@dataclass(frozen=True)
-class _Number:
-    unit: str  # how the unit is named in messages and templates; "" if dimensionless
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Vector:
-    size: int
-    unit: str
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Text:
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Flag:
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Derived:
-    """A field no file names directly: built from other keys (a case's trajectory from [orbit] tle/ephemeris)."""
-
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Table:
-    cls: type
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Tables:
-    cls: type
-    count: int
-    doc: str
+_Number = namedtuple("_Number", "unit doc")  # unit as messages and templates name it; "" if dimensionless
+_Vector = namedtuple("_Vector", "size unit doc")
+_Text = namedtuple("_Text", "doc")
+_Flag = namedtuple("_Flag", "doc")
+_Derived = namedtuple("_Derived", "doc")  # built from other keys, never named by a file
+_Table = namedtuple("_Table", "cls doc")
+_Tables = namedtuple("_Tables", "cls count doc")
 
 
 _SCHEMA: dict[type, dict[str, object]] = {
@@ -256,13 +214,11 @@ def _value(spec, value, path: str):
         if not isinstance(value, dict):
             raise _FieldError(f"{path}: expected a table [{path}], got {_describe(value)}")
         return _build(spec.cls, value, path)
-    if isinstance(spec, _Tables):
-        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-            raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables, got {_describe(value)}")
-        if len(value) != spec.count:
-            raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables ({spec.doc}), got {len(value)}")
-        return tuple(_build(spec.cls, v, f"{path}[{k}]") for k, v in enumerate(value))
-    raise TypeError(spec)  # pragma: no cover - the schema is fixed above
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):  # _Tables
+        raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables, got {_describe(value)}")
+    if len(value) != spec.count:
+        raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables ({spec.doc}), got {len(value)}")
+    return tuple(_build(spec.cls, v, f"{path}[{k}]") for k, v in enumerate(value))
 
 
 def _kind(spec) -> str:
@@ -325,14 +281,15 @@ def _check_version(table: dict, kind: str, source: str) -> None:
                          "upgrade ggfit")
 
 
-def _parse(cls: type, text: str, source: str):
+def _parse(text: str, kind: str, source: str, build):
+    """build(table) of a TOML text of that kind, its version checked, its refusals naming source."""
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise GGFitError(f"{source}: not valid TOML: {exc}") from None
-    _check_version(table, "satellite" if cls is Satellite else "case", source)
+    _check_version(table, kind, source)
     try:
-        return _build(cls, table, "")
+        return build(table)
     except _FieldError as exc:
         raise GGFitError(f"{source}: {exc}") from None
 
@@ -348,20 +305,12 @@ def _read(path) -> str:
 
 def parse_satellite(text: str, source: str = "<string>") -> Satellite:
     """A Satellite from TOML text; `source` names it in error messages."""
-    return _parse(Satellite, text, source)
+    return _parse(text, "satellite", source, lambda table: _build(Satellite, table, ""))
 
 
 def parse_case(text: str, source: str = "<string>", folder: str | Path = ".") -> Case:
     """A Case from TOML text; `source` names it in error messages, `folder` holds an ephemeris file it names."""
-    try:
-        table = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise GGFitError(f"{source}: not valid TOML: {exc}") from None
-    _check_version(table, "case", source)
-    try:
-        return _dated_case(table, Path(folder))
-    except _FieldError as exc:
-        raise GGFitError(f"{source}: {exc}") from None
+    return _parse(text, "case", source, lambda table: _dated_case(table, Path(folder)))
 
 
 def _dated_case(table: dict, folder: Path) -> Case:
@@ -432,11 +381,10 @@ def _looks_like_path(text: str) -> bool:
     return text.lower().endswith(".toml") or os.sep in text or "/" in text or Path(text).is_file()
 
 
-def _resolve(name_or_path, presets: dict, key: str, load, kind: str):
+def _resolve(name_or_path, presets: dict, letter_case, load, kind: str):
     text = str(name_or_path)
-    preset = text.lower() if key == "lower" else text.upper()
-    if preset in presets:
-        return presets[preset]
+    if letter_case(text) in presets:
+        return presets[letter_case(text)]
     if _looks_like_path(text):
         return load(text)
     raise GGFitError(f"unknown {kind} {text!r}: give a preset ({', '.join(presets)}) or a .toml file")
@@ -444,30 +392,26 @@ def _resolve(name_or_path, presets: dict, key: str, load, kind: str):
 
 def resolve_satellite(name_or_path) -> Satellite:
     """A preset by name (actual, assumed; any letter case) or a satellite TOML file."""
-    return _resolve(name_or_path, SATELLITES, "lower", load_satellite, "satellite")
+    return _resolve(name_or_path, SATELLITES, str.lower, load_satellite, "satellite")
 
 
 def resolve_case(name_or_path) -> Case:
     """A preset by name (I, II, III, IV; any letter case) or a case TOML file."""
-    return _resolve(name_or_path, CASES, "upper", load_case, "case")
+    return _resolve(name_or_path, CASES, str.upper, load_case, "case")
 
 
 # --- writing: a hand-written TOML serializer for these dataclasses ------------------------------
 
 
-def _toml_float(value: float) -> str:
-    text = repr(float(value))  # shortest repr that round-trips; always a TOML float
-    return {"inf": "inf", "-inf": "-inf", "nan": "nan"}.get(text, text)
-
-
 def _toml_scalar(spec, value) -> str:
+    """A TOML value; a float's shortest round-tripping repr is always a TOML float (inf and nan too)."""
     if isinstance(spec, _Flag):
         return "true" if value else "false"
     if isinstance(spec, _Text):
         return json.dumps(value)  # a JSON string is a valid TOML basic string
     if isinstance(spec, _Vector):
-        return "[" + ", ".join(_toml_float(v) for v in value) + "]"
-    return _toml_float(value)
+        return "[" + ", ".join(repr(float(v)) for v in value) + "]"
+    return repr(float(value))
 
 
 def _comment(spec) -> str:
