@@ -1,17 +1,11 @@
 """CCSDS Attitude Ephemeris Message (AEM, KVN) text of a fitted or predicted attitude.
 
-Version 2 (CCSDS 504.0-B-2, ADM version 2) by default; version 1 (504.0-B-1) on request, for
-readers that know only it. The attitude is that of the body frame b relative to the orbit frame o,
-as 3-2-1 Euler angles (yaw about o3, then pitch, then roll; ggfit's convention). o is CCSDS's
-local-vertical local-horizontal frame (z to nadir, y against the orbit normal, x completing the
-triad along the velocity), named ``LVLH``; b is ``SC_BODY_1``. Version 2 has the transformation
-always from REF_FRAME_A to REF_FRAME_B and names the sequence by its axes (EULER_ROT_SEQ = ZYX);
-version 1 says ATTITUDE_DIR = A2B and EULER_ROT_SEQ = 321. Either way each data line gives the
-angles in the order of the rotations, in degrees: yaw (Z), pitch (Y), roll (X).
-
-Times are UTC labels of the record's epoch plus elapsed seconds, through the leap-second table
-(ephemeris.utc_after): a span across a leap second is stamped right. A record without an epoch
-(the paper's fixed sunline) has no date: the message is refused rather than given invented dates.
+Version 2 (CCSDS 504.0-B-2) by default, 1 (504.0-B-1) for older readers. The attitude of the body frame b
+(``SC_BODY_1``) relative to the orbit frame o (``LVLH``: z to nadir, y against the orbit normal, x along the
+velocity) as 3-2-1 Euler angles in deg, each line in rotation order: yaw (Z), pitch (Y), roll (X). Version 2
+always goes from REF_FRAME_A to REF_FRAME_B (EULER_ROT_SEQ = ZYX); version 1 says ATTITUDE_DIR = A2B and
+EULER_ROT_SEQ = 321. Times are UTC labels through the leap-second table (ephemeris.utc_after); a record
+without an epoch has no dates and is refused rather than given invented ones.
 """
 
 from __future__ import annotations

@@ -1,10 +1,8 @@
-"""The checks of every value a user gives, shared by every door: the command line's argument types,
-the notebook functions (api.py) and the campaign's spec (flags or TOML).
+"""The checks of every value a user gives, shared by the command line, the API (api.py) and the campaign's spec.
 
-Each check takes the value as given (the command line's text, a TOML value or a Python object),
-returns it converted, or raises GGFitError with one line that names no option: the command line
-puts ``argument --NAME:`` before it, the API and the spec put ``NAME:`` (`labelled`). So the same
-bad value gets the same reason at every door.
+Each takes the value as given (text, a TOML value or a Python object) and returns it converted, or raises a
+one-line GGFitError naming no option: the command line puts ``argument --NAME:`` before it, the API and the
+spec ``NAME:`` (`labelled`), so a bad value gets the same reason at every door.
 """
 
 from __future__ import annotations
@@ -71,14 +69,6 @@ def _float(value) -> float:
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
         return float(value)
     raise GGFitError(f"expected a number, got {shown(value)}")
-
-
-def real(value) -> float:
-    """A finite number, from a number or its text (not a bool)."""
-    number = _float(value)
-    if not math.isfinite(number):
-        raise GGFitError(f"must be a finite number, got {number:g}")
-    return number
 
 
 def positive_int(value) -> int:
@@ -268,5 +258,5 @@ def guess(values, source: str = "guess") -> np.ndarray:
 
 __all__ = ["MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS",
            "MAX_WORKERS", "count", "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments",
-           "int_up_to", "labelled", "name_list", "points_per_orbit", "positive_float", "positive_int", "real", "seed",
+           "int_up_to", "labelled", "name_list", "points_per_orbit", "positive_float", "positive_int", "seed",
            "seeds", "shown", "unknowns", "whole", "workers"]

@@ -1,13 +1,10 @@
 """A case at a date: the sun and the Greenwich angle from a UTC epoch (ephemeris.py), the orbit kept.
 
-The paper holds the sun fixed for a data sample; a dated record's sun moves: its longitude moves
-0.986 deg a day, so a sunline held at the epoch would be 0.39 deg off at the end of a five-orbit
-span of the 1400 km orbit (`fixed_sun_error_deg`, tests/test_dates.py), more than a sensor count.
-The case at an epoch carries the longitude there and its rate (linear in time: the rate itself
-changes by less than 0.0006 deg/day per day, 1e-4 deg over five orbits). The Earth turns under
-the dipole from the epoch's Greenwich angle; the field is the IGRF's at the epoch (geomagnetic.py:
-its full field to degree 13 at the actual position, and its dipole where a dipole is asked for) unless the
-case's [field] gives its own dipole, and an undated case keeps the paper's DGRF 1970 dipole.
+The paper holds the sun fixed; a dated case's sun longitude moves about 0.986 deg a day, linear in time
+from the epoch (the rate changes by less than 0.0006 deg/day per day), which over a few orbits is more than
+a sensor count (`fixed_sun_error_deg`). The Earth turns from the epoch's Greenwich angle; the field is the
+IGRF's there (geomagnetic.py) unless the case's [field] gives its own dipole; an undated case keeps the
+paper's DGRF 1970 dipole.
 """
 
 from __future__ import annotations
@@ -40,31 +37,23 @@ def sun_at(jd: float, moving: bool = True) -> Sun:
     return Sun(sun_longitude_deg(jd), obliquity_deg(jd), sun_longitude_rate_deg_per_day(jd) if moving else 0.0)
 
 
-def _paper_dipole(field: Field) -> bool:
-    """True if the field's dipole is the paper's (DGRF 1970, the default), not one a case file gave."""
-    default = Field()
-    return (field.equatorial_field_t, field.pole_latitude_deg, field.pole_longitude_deg) == (
-        default.equatorial_field_t, default.pole_latitude_deg, default.pole_longitude_deg)
+def _dipole(field: Field) -> dict:
+    return {"equatorial_field_t": field.equatorial_field_t, "pole_latitude_deg": field.pole_latitude_deg,
+            "pole_longitude_deg": field.pole_longitude_deg}
 
 
 def field_at(field: Field, epoch: datetime) -> Field:
-    """The field of the epoch: its Greenwich angle and, in place of the paper's dipole (or the epoch's own IGRF dipole,
-    as a dated case file written by ggfit holds it), the IGRF there: its dipole and its full field to degree 13
-    (`Field.coefficients`, what the models fly, tabulated along the orbit)."""
+    """The field of the epoch: its Greenwich angle and, unless a case file gave its own dipole, the IGRF there (its
+    dipole and its full field to degree 13, `Field.coefficients`)."""
     angle = greenwich_angle_deg(julian_date(epoch))
-    if not (_paper_dipole(field) or _igrf_dipole_of(field, epoch)):
-        return replace(field, greenwich_angle_deg=angle)  # a case file's own dipole
+    if _dipole(field) != _dipole(Field()):  # not the paper's: a file's own, or the epoch's IGRF one ggfit wrote
+        try:
+            igrf = igrf_dipole(epoch)
+        except GGFitError:  # outside the IGRF's years
+            igrf = None
+        if _dipole(field) != igrf:
+            return replace(field, greenwich_angle_deg=angle)
     return replace(field, greenwich_angle_deg=angle, **igrf_dipole(epoch), coefficients=igrf_coefficients(epoch))
-
-
-def _igrf_dipole_of(field: Field, epoch: datetime) -> bool:
-    """True if the field's dipole is the IGRF's at the epoch (False outside the IGRF's years)."""
-    own = {"equatorial_field_t": field.equatorial_field_t, "pole_latitude_deg": field.pole_latitude_deg,
-           "pole_longitude_deg": field.pole_longitude_deg}
-    try:
-        return own == igrf_dipole(epoch)
-    except GGFitError:
-        return False
 
 
 def case_at_epoch(case: Case, epoch: datetime | None) -> Case:

@@ -1,17 +1,10 @@
 """Dates to geometry: the sun's ecliptic longitude and the Greenwich angle from a UTC epoch.
 
-The paper fixes the sunline for a data sample (its table of cases); a record with an epoch takes
-it from the date. Low precision is enough for 0.1 deg sensors:
-- the sun from the Astronomical Almanac's low-precision formulae (section C, "Low precision
-  formulas for the Sun": 0.01 deg between 1950 and 2050), apparent longitude of date;
-- the Greenwich mean sidereal angle from the IAU 1982 expression (Aoki et al. 1982), UT1 taken as
-  UTC (|UT1 - UTC| < 0.9 s moves it by less than 0.004 deg).
-TT - UTC (about a minute) is neglected: the sun moves 0.0007 deg in that time.
-
-Time from an epoch is elapsed SI seconds (what the integrator and a clock on board count). A UTC
-label of epoch + t is found through TAI with ERFA's leap-second table (pyerfa, as astropy uses it),
-so a span across a leap second (e.g. 2016-12-31T23:59:60) is labelled right: `utc_after`,
-`seconds_between`.
+Low precision is enough for 0.1 deg sensors: the sun from the Astronomical Almanac's low-precision
+formulae (section C: 0.01 deg in 1950-2050), apparent longitude of date, TT - UTC neglected (0.0007 deg);
+the Greenwich mean sidereal angle from IAU 1982 (Aoki et al.), UT1 taken as UTC (< 0.004 deg).
+Time from an epoch is elapsed SI seconds; UTC labels go through TAI with ERFA's leap-second table, so a
+span across a leap second (2016-12-31T23:59:60) is labelled right (`utc_after`, `seconds_between`).
 """
 
 from __future__ import annotations

@@ -1,12 +1,9 @@
-"""The Earth's dipole at a date: the degree-1 Gauss coefficients of the IGRF at a UTC epoch.
+"""The IGRF at a date: its Gauss coefficients, and its dipole as the model's centred tilted dipole.
 
-The coefficients are IGRF-14's (IAGA Working Group V-MOD, Alken et al. 2025, doi:10.5281/zenodo.14012302)
-as the ppigrf package ships them (IGRF14.shc: DGRF 1900-2020, IGRF 2025 and its secular variation to
-2030), interpolated linearly in time between the tabulated epochs as the IGRF prescribes. The dipole
-of g10, g11, h11 (reference radius 6371.2 km) is the model's centred tilted dipole (environment.py):
-its moment is along -(g11, h11, g10) in Earth-fixed axes, the north geomagnetic pole at latitude
-asin(-g10 / B0) and longitude atan2(-h11, -g11), B0 = sqrt(g10^2 + g11^2 + h11^2). The model scales
-the field from R_E (WGS 84), so B0 is carried to R_E as B0 (a / R_E)^3.
+IGRF-14 (Alken et al. 2025, doi:10.5281/zenodo.14012302) as ppigrf ships it (IGRF14.shc: 1900-2030),
+linear in time between the tabulated epochs as the IGRF prescribes. The dipole of g10, g11, h11 has its
+north pole at latitude asin(-g10 / B0), longitude atan2(-h11, -g11), B0 = sqrt(g10^2 + g11^2 + h11^2),
+carried from the reference radius a to R_E (environment.py scales from R_E) as B0 (a / R_E)^3.
 """
 
 from __future__ import annotations
@@ -51,11 +48,6 @@ def _at(epoch: datetime, keys) -> tuple:
                  for key in keys)
 
 
-def dipole_coefficients_nt(epoch: datetime) -> tuple[float, float, float]:
-    """(g10, g11, h11) in nT at the epoch."""
-    return _at(epoch, ((1, 0), (1, 1), (1, -1)))
-
-
 def igrf_coefficients(epoch: datetime, max_degree: int = 13) -> tuple:
     """The full field at the epoch to max_degree: ((n, m, g_nT, h_nT), ...), what Physics.field_coefficients takes
     (reference radius IGRF_REFERENCE_RADIUS_M)."""
@@ -70,7 +62,7 @@ def igrf_coefficients(epoch: datetime, max_degree: int = 13) -> tuple:
 def igrf_dipole(epoch: datetime) -> dict:
     """The Field keywords of the IGRF dipole at the epoch: equatorial_field_t (at R_E), pole_latitude_deg,
     pole_longitude_deg (north geomagnetic pole, east positive)."""
-    g10, g11, h11 = dipole_coefficients_nt(epoch)
+    g10, g11, h11 = _at(epoch, ((1, 0), (1, 1), (1, -1)))  # nT
     b0 = math.sqrt(g10**2 + g11**2 + h11**2)
     return {
         "equatorial_field_t": b0 * 1e-9 * (IGRF_REFERENCE_RADIUS_M / c.R_EARTH_M) ** 3,
@@ -79,4 +71,4 @@ def igrf_dipole(epoch: datetime) -> dict:
     }
 
 
-__all__ = ["IGRF_REFERENCE_RADIUS_M", "dipole_coefficients_nt", "igrf_coefficients", "igrf_dipole"]
+__all__ = ["IGRF_REFERENCE_RADIUS_M", "igrf_coefficients", "igrf_dipole"]

@@ -1,8 +1,6 @@
 """Every reading's residual and the statistics per instrument and head, as batch least-squares estimators
-report them (GMAT's and Orekit's: epoch, type, observed, computed, O-C, weight and flag per
-measurement; count, mean, sigma, RMS and rejected per type): time (and its UTC label when the
-record is dated), instrument, head, component, observed, computed, O-C, sigma (deg), normalized
-residual (O-C by the reading's own sigma), the edit flag and its reason. Rows sorted by time.
+(GMAT, Orekit) report them: time (UTC label when dated), instrument, head, component, observed, computed,
+O-C, sigma (deg), normalized residual (O-C by the reading's own sigma), edit flag and reason; sorted by time.
 """
 
 from __future__ import annotations
@@ -83,9 +81,6 @@ class ResidualTable:
             })
         return out
 
-    def edited_rows(self) -> list[dict]:
-        return [self.row(i) for i in self.order() if self.edited[i]]
-
     def row(self, i: int) -> dict:
         return {
             "time_s": float(self.time_s[i]), "instrument": str(self.instrument[i]), "head": int(self.head[i]),
@@ -113,9 +108,6 @@ class ResidualTable:
                          f"{r['o_minus_c_deg']:.6f}", f"{r['sigma_deg']:.6f}", f"{r['normalized']:.6f}",
                          int(r["edited"]), r["reason"]])
         return rows
-
-    def csv_text(self, epoch=None) -> str:
-        return _csv([header(epoch is not None), *self.csv_rows(epoch)])
 
 
 def header(dated: bool) -> list:
@@ -147,12 +139,10 @@ def write_residuals_csv(path, tables, epochs=None) -> None:
     tables = list(tables)
     epochs = list(epochs) if epochs is not None else [None] * len(tables)
     dated = bool(epochs) and all(e is not None for e in epochs)
-    if len(tables) == 1:
-        write_text(path, _csv([header(dated), *tables[0].csv_rows(epochs[0] if dated else None)]))
-        return
-    rows = [["record", *header(dated)]]
+    several = len(tables) > 1
+    rows = [[*(["record"] if several else []), *header(dated)]]
     for k, (table, epoch) in enumerate(zip(tables, epochs)):
-        rows += [[k + 1, *row] for row in table.csv_rows(epoch if dated else None)]
+        rows += [[*([k + 1] if several else []), *row] for row in table.csv_rows(epoch if dated else None)]
     write_text(path, _csv(rows))
 
 
@@ -166,7 +156,7 @@ def statistics_report(tables) -> str:
             lines.append(f"    {k + 1:<6} {s['instrument']:<10} {s['head']:>4}  {s['count']:>5}  {s['mean_deg']:>+10.4f}"
                          f"  {s['sigma_deg']:>10.4f}  {s['rms_deg']:>10.4f}  {s['rms_normalized']:>14.3f}"
                          f"  {s['edited']:>6}")
-    edited = [(k, r) for k, table in enumerate(tables) for r in table.edited_rows()]
+    edited = [(k, table.row(i)) for k, table in enumerate(tables) for i in table.order() if table.edited[i]]
     if edited:
         lines.append(f"[[Edited readings]] ({len(edited)})")
         for k, r in edited:
