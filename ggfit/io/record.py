@@ -1,12 +1,10 @@
 """The observation record: a CSV of instrument readings with a commented header (docs/record-format.md).
 
-One row per reading. In the file (format 2) each value has the column its unit names: angles in deg and
-their variances in deg^2 (`angle_1_deg`, `variance_1_deg2`, ...), a magnetometer's field component in nT
-and its variance in nT^2 (`field_nt`, `variance_nt2`; one row per axis, head 1-3, count_1 in whole nT).
-Format 1 files, whose magnetometer rows hold nT in the angle and variance columns, are read unchanged.
-In this record's arrays (as the fit takes them) a magnetometer row's field and variance sit in
-`angle_1_deg` and `variance_1_deg2`; `field_nt` and `variance_nt2` show them under their own names. Which
-instruments, heads, counts and values a row may hold is the instrument registry's (`instruments.INSTRUMENTS`).
+One row per reading; each value in the column its unit names: angles in deg, variances in deg^2, and (format 2)
+a magnetometer axis's field in nT with its variance in nT^2 (`field_nt`, `variance_nt2`; head 1-3). Format 1 files,
+whose magnetometer rows hold nT in the angle and variance columns, are read unchanged. In the record's arrays a
+magnetometer row's field and variance sit in `angle_1_deg` and `variance_1_deg2` (`field_nt`, `variance_nt2`
+show them by name). What a row may hold is the instrument registry's (`instruments.INSTRUMENTS`).
 """
 
 import dataclasses
@@ -44,6 +42,7 @@ _NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
 _INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
 _KEY = re.compile(r"[^:#\s]([^:\n\r]*[^:\s])?")
 _NOT_FINITE = re.compile(r"[+-]?(nan|inf|infinity)", re.IGNORECASE)
+_SECOND = ("count_2", "angle_2_deg", "variance_2_deg2")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -167,19 +166,18 @@ def _count(path, line, column, text, instrument):
 
 def _second_values(path, line, instrument, fields):
     """count_2, angle_2_deg, variance_2_deg2: required on sun and horizon rows, empty on damper rows."""
-    names = ("count_2", "angle_2_deg", "variance_2_deg2")
     if INSTRUMENTS[instrument].values < 2:
-        for name, text in zip(names, fields):
+        for name, text in zip(_SECOND, fields):
             if text:
                 _fail(path, line, f"{name} must be empty on a {instrument} row")
         return math.nan, math.nan, math.nan
-    for name, text in zip(names, fields):
+    for name, text in zip(_SECOND, fields):
         if not text:
             _fail(path, line, f"{name} is missing on a {instrument} row")
     return (
-        _count(path, line, names[0], fields[0], instrument),
-        _number(path, line, names[1], fields[1]),
-        _number(path, line, names[2], fields[2]),
+        _count(path, line, _SECOND[0], fields[0], instrument),
+        _number(path, line, _SECOND[1], fields[1]),
+        _number(path, line, _SECOND[2], fields[2]),
     )
 
 
@@ -207,11 +205,11 @@ def _parse_row(path, line, text, listed, version=FORMAT_VERSION):
     names = FILE_COLUMNS[version]
     if len(fields) != len(names):
         _fail(path, line, f"expected {len(names)} values, found {len(fields)}")
+    value_1, variance_1 = ("angle_1_deg", "variance_1_deg2")
     if version != "1":
         fields = _field_cells(path, line, fields)
-    value_1, variance_1 = ("angle_1_deg", "variance_1_deg2")
-    if version != "1" and fields[1] == MAGNETOMETER:
-        value_1, variance_1 = FIELD_COLUMNS
+        if fields[1] == MAGNETOMETER:
+            value_1, variance_1 = FIELD_COLUMNS
     time_s, instrument, head = fields[:3]
     if instrument not in INSTRUMENT_HEADS:
         _fail(path, line, f"unknown instrument {_shown(instrument)}")
@@ -239,17 +237,10 @@ def _parse_row(path, line, text, listed, version=FORMAT_VERSION):
     return row
 
 
-_SECOND = ("count_2", "angle_2_deg", "variance_2_deg2")
-
-
 def _fast_cells(body, version=FORMAT_VERSION):
-    """The cells of the non-blank rows as columns (lists of str) in COLUMNS order (a format 2 magnetometer's
-    field moved into its angle_1 and variance_1 slots), or None if the count of cells is off or a field cell
-    is where it should not be.
-
-    A row with a cell too few or too many shifts every later row's instrument cell onto a number,
-    which `_fast_columns_valid` refuses, so one count over the whole body suffices.
-    """
+    """The non-blank rows' cells as columns (lists of str) in COLUMNS order (a format 2 magnetometer's field in its
+    angle_1 and variance_1 slots), or None if the count of cells is off or a field cell is misplaced. One count
+    over the whole body suffices: a row a cell short or long shifts later instrument cells onto numbers."""
     body = [line for line in body if line.strip()]
     text = "\n".join(body)
     names = FILE_COLUMNS[version]

@@ -38,22 +38,21 @@ class RecordLimits:
         checks.labelled("max_span_orbits", checks.positive_float, self.max_span_orbits)
 
 
-def _row_lines(path) -> int:
-    """Lines of a record file that are not header comments or its column line, counted without parsing."""
+def _check_readings(path, rows: int, limits: RecordLimits) -> None:
+    if rows > limits.max_readings:
+        raise GGFitError(f"{path}: {rows} readings, more than --max-readings {limits.max_readings}; "
+                         "raise --max-readings to fit it")
+
+
+def check_size_before_reading(path, limits: RecordLimits) -> None:
+    """Refuse a record file of more rows than --max-readings before parsing it: lines not header comments nor
+    the title (first, no newline before it) or the column line."""
     lines = comments = 0
     with open(path, "rb") as stream:
         for chunk in iter(lambda: stream.read(1 << 20), b""):
             lines += chunk.count(b"\n")
             comments += chunk.count(b"\n#")
-    return lines - comments - 2  # the title line (first, no newline before it) and the column line
-
-
-def check_size_before_reading(path, limits: RecordLimits) -> None:
-    """Refuse a record file of more rows than --max-readings before spending the time to parse it."""
-    rows = _row_lines(path)
-    if rows > limits.max_readings:
-        raise GGFitError(f"{path}: {rows} readings, more than --max-readings {limits.max_readings}; "
-                         "raise --max-readings to fit it")
+    _check_readings(path, lines - comments - 2, limits)
 
 
 def _check_case(record, path, case: Case) -> None:
@@ -65,9 +64,7 @@ def _check_case(record, path, case: Case) -> None:
 
 def check_record_size(record, path, case: Case, limits: RecordLimits) -> None:
     """Refuse a record (read or simulated) of more readings or a longer span than the limits."""
-    if len(record) > limits.max_readings:
-        raise GGFitError(f"{path}: {len(record)} readings, more than --max-readings {limits.max_readings}; "
-                         "raise --max-readings to fit it")
+    _check_readings(path, len(record), limits)
     span_orbits = float(record.time_s[-1] - record.time_s[0]) / case.orbit.period_s
     if span_orbits > limits.max_span_orbits:
         raise GGFitError(f"{path}: time span {span_orbits:.3g} orbits, more than --max-span-orbits "
