@@ -101,24 +101,10 @@ def int_up_to(high: int, what: str):
     return lambda value: whole(value, 1, high, what)
 
 
-def count(value) -> int:
-    """Observation times of a simulated record: 1..MAX_COUNT (the record limits then bound its span)."""
-    return whole(value, 1, MAX_COUNT, "observation times")
-
-
-def hours(value) -> float:
-    """The length of a prediction (h): (0, MAX_HOURS]."""
-    return float_in(0.0, MAX_HOURS, "h")(value)
-
-
-def points_per_orbit(value) -> int:
-    """Output samples per orbit: 1..MAX_POINTS_PER_ORBIT."""
-    return whole(value, 1, MAX_POINTS_PER_ORBIT, "points per orbit")
-
-
-def workers(value) -> int:
-    """Processes of a local Dask cluster: 1..MAX_WORKERS."""
-    return whole(value, 1, MAX_WORKERS, "worker processes")
+count = int_up_to(MAX_COUNT, "observation times")  # of a simulated record; the record limits then bound its span
+hours = float_in(0.0, MAX_HOURS, "h")  # the length of a prediction
+points_per_orbit = int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit")  # output samples
+workers = int_up_to(MAX_WORKERS, "worker processes")  # of a local Dask cluster
 
 
 def seed(value) -> int:

@@ -167,10 +167,6 @@ def _unit_phrase(unit: str) -> str:
     return f"a number in {unit}" if unit else "a dimensionless number"
 
 
-def _in(unit: str) -> str:
-    return f" in {unit}" if unit else ""
-
-
 def _describe(value) -> str:
     if isinstance(value, str):
         return f"the string {value!r}"
@@ -191,41 +187,11 @@ def _number(value, unit: str, path: str) -> float:
     return float(value)
 
 
-def _value(spec, value, path: str):
-    if isinstance(spec, _Number):
-        return _number(value, spec.unit, path)
-    if isinstance(spec, _Vector):
-        if not isinstance(value, list) or len(value) != spec.size:
-            raise _FieldError(
-                f"{path}: expected an array of {spec.size} numbers{_in(spec.unit)}, got {_describe(value)}"
-            )
-        return tuple(_number(v, spec.unit, f"{path}[{k}]") for k, v in enumerate(value))
-    if isinstance(spec, _Text):
-        if not isinstance(value, str):
-            raise _FieldError(f"{path}: expected a string, got {_describe(value)}")
-        return value
-    if isinstance(spec, _Flag):
-        if not isinstance(value, bool):
-            raise _FieldError(f"{path}: expected true or false, got {_describe(value)}")
-        return value
-    if isinstance(spec, _Derived):
-        raise _FieldError(f"{path}: unknown key ({spec.doc})")
-    if isinstance(spec, _Table):
-        if not isinstance(value, dict):
-            raise _FieldError(f"{path}: expected a table [{path}], got {_describe(value)}")
-        return _build(spec.cls, value, path)
-    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):  # _Tables
-        raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables, got {_describe(value)}")
-    if len(value) != spec.count:
-        raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables ({spec.doc}), got {len(value)}")
-    return tuple(_build(spec.cls, v, f"{path}[{k}]") for k, v in enumerate(value))
-
-
 def _kind(spec) -> str:
     if isinstance(spec, _Number):
         return _unit_phrase(spec.unit)
     if isinstance(spec, _Vector):
-        return f"an array of {spec.size} numbers{_in(spec.unit)}"
+        return f"an array of {spec.size} numbers" + (f" in {spec.unit}" if spec.unit else "")
     if isinstance(spec, _Text):
         return "a string"
     if isinstance(spec, _Flag):
@@ -233,6 +199,28 @@ def _kind(spec) -> str:
     if isinstance(spec, _Table):
         return "a table"
     return f"{spec.count} tables"
+
+
+def _value(spec, value, path: str):
+    if isinstance(spec, _Number):
+        return _number(value, spec.unit, path)
+    if isinstance(spec, _Derived):
+        raise _FieldError(f"{path}: unknown key ({spec.doc})")
+    if isinstance(spec, _Table):
+        if not isinstance(value, dict):
+            raise _FieldError(f"{path}: expected a table [{path}], got {_describe(value)}")
+        return _build(spec.cls, value, path)
+    if isinstance(spec, _Tables):
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables, got {_describe(value)}")
+        if len(value) != spec.count:
+            raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables ({spec.doc}), got {len(value)}")
+        return tuple(_build(spec.cls, v, f"{path}[{k}]") for k, v in enumerate(value))
+    if isinstance(spec, _Vector) and isinstance(value, list) and len(value) == spec.size:
+        return tuple(_number(v, spec.unit, f"{path}[{k}]") for k, v in enumerate(value))
+    if isinstance(spec, _Text) and isinstance(value, str) or isinstance(spec, _Flag) and isinstance(value, bool):
+        return value
+    raise _FieldError(f"{path}: expected {_kind(spec)}, got {_describe(value)}")  # a vector, text or flag
 
 
 def _build(cls: type, table: dict, path: str):
@@ -460,8 +448,7 @@ def dumps(obj, title: str | None = None) -> str:
             if isinstance(spec, _Table):
                 out.append(f"[{name}]  # {spec.doc}")
             else:
-                label = _BOOM_LABELS[k] if spec.cls is Boom else f"{name}[{k}]"
-                out.append(f"[[{name}]]  # {name}[{k}], {label}")
+                out.append(f"[[{name}]]  # {name}[{k}], {_BOOM_LABELS[k]}")  # booms, the only array of tables
             out += sub_lines
     return "\n".join(out) + "\n"
 
