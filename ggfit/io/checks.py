@@ -135,9 +135,8 @@ def epoch(value):
 
 
 def seeds(value) -> tuple:
-    """Seeds '1-20', '1,3,5' (or a mix, '1-3,7') or a list of whole numbers: each once, at most MAX_SEEDS of them.
-
-    A range is measured before it is expanded, so '1-1000000000' is refused at once."""
+    """Seeds '1-20', '1,3,5', '1-3,7' or a list of whole numbers: each once, at most MAX_SEEDS (a range measured
+    before it is expanded)."""
     if isinstance(value, str):
         parts = [p.strip() for p in value.split(",") if p.strip()]
     elif isinstance(value, (list, tuple)):
@@ -227,10 +226,8 @@ def satellite(value):
 
 
 def guess(values, source: str = "guess") -> np.ndarray:
-    """A guess of the unknowns (SI): each within GUESS_PLAUSIBLE_FACTOR x what the satellite could have.
-
-    A start far outside the satellite (d_1 = -1e6 m) sends the solver where the model's matrices are
-    not finite; it is refused, naming the bound."""
+    """A guess of the unknowns (SI): each within GUESS_PLAUSIBLE_FACTOR x what the satellite could have (a start
+    such as d_1 = -1e6 m sends the solver where the model's matrices are not finite)."""
     values = np.asarray(values, dtype=float)
     for u in UNKNOWNS[: len(values)]:
         bound = GUESS_PLAUSIBLE_FACTOR * u.plausible

@@ -240,8 +240,6 @@ def _build(cls: type, table: dict, path: str):
         kwargs[f.name] = _value(spec, table[f.name], _join(path, f.name))
     try:
         return cls(**kwargs)
-    except _FieldError:
-        raise
     except GGFitError as exc:
         raise _FieldError(_locate(str(exc), schema, path)) from None
 

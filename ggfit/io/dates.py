@@ -57,10 +57,8 @@ def field_at(field: Field, epoch: datetime) -> Field:
 
 
 def case_at_epoch(case: Case, epoch: datetime | None) -> Case:
-    """The case with the sun, the Greenwich angle and the IGRF dipole of the epoch (None: the case as it is).
-
-    A case flying a TLE or an ephemeris is tied to its own epoch_utc (its t = 0): another epoch is refused.
-    """
+    """The case with the sun, the Greenwich angle and the IGRF of the epoch (None: the case as it is); a case flying
+    a TLE or an ephemeris is tied to its own epoch_utc (its t = 0) and refuses another."""
     if epoch is None or (case.epoch_utc is not None and parse_epoch_utc(case.epoch_utc) == epoch):
         return case
     if case.trajectory is not None:

@@ -1,10 +1,8 @@
 """Ephemeris files: a CSV of time, position, velocity, or a CCSDS Orbit Ephemeris Message (OEM, KVN).
 
-CSV: ``#`` comment lines, then the header ``t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s`` and one row per
-time; t_s in seconds from the case's epoch_utc, positions and velocities in ggfit's inertial frame i.
-OEM (CCSDS 502.0-B): read by the ccsds-ndm package (km, km/s, UTC dates; REF_FRAME TEME or EME2000,
-taken as i: EME2000 and the equator of date differ by precession, 0.3 deg in 2020, stated here and left
-to the file's maker). Written by `oem_text`, for the round trip and for other tools.
+CSV: ``#`` comments, the header CSV_HEADER, one row per time: t_s from the case's epoch_utc, r and v in the
+inertial frame i. OEM (CCSDS 502.0-B, read by ccsds-ndm; km, km/s, UTC): REF_FRAME TEME or EME2000, taken as i
+(they differ by precession, 0.3 deg in 2020, left to the file's maker); `oem_text` writes one.
 """
 
 from __future__ import annotations

@@ -1,9 +1,8 @@
 """Checks of a record's content against the fit it is given to: well-formed is not enough.
 
-`record.read_record` checks the format. These checks refuse, with one line saying what is wrong
-and how to fix it, a record that no real observation of the given case could be: of another case,
-with repeated rows, sun readings in the Earth's shadow, angles that disagree with their counts,
-fewer values than unknowns, or a size beyond the limits (which an option lifts).
+`record.read_record` checks the format. These refuse, in one line with the fix, a record no observation of the
+case could be: of another case, with repeated rows, sun readings in the Earth's shadow, angles that disagree
+with their counts, fewer values than unknowns, or beyond the size limits (which an option lifts).
 """
 
 from __future__ import annotations
