@@ -98,9 +98,8 @@ _SCHEMA: dict[type, dict[str, object]] = {
     },
     Satellite: {
         "mass_kg": _Number("kg", "total mass"),
-        "inertia_kg_m2": _Vector(
-            6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product integrals (J12 = -I12)"
-        ),
+        "inertia_kg_m2": _Vector(6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product "
+                                 "integrals (J12 = -I12)"),
         "com_offset_m": _Vector(3, "m", "centre of mass relative to the sphere's centre, in b"),
         "dipole_wb_m": _Vector(3, "Wb m", "residual magnetic dipole (Coulombian, m/mu0 is A m^2), in b"),
         "sphere_radius_m": _Number("m", "main-body sphere radius (not in the paper)"),
@@ -122,9 +121,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
     Sun: {
         "ecliptic_longitude_deg": _Number("deg", "lambda, the sun's ecliptic longitude (fixed)"),
         "obliquity_deg": _Number("deg", "obliquity of the ecliptic"),
-        "longitude_rate_deg_per_day": _Number(
-            "deg/day", "rate of the sun's longitude; 0 holds it fixed as the paper does"
-        ),
+        "longitude_rate_deg_per_day": _Number("deg/day", "rate of the sun's longitude; 0 holds it fixed as the paper does"),
     },
     Field: {
         "equatorial_field_t": _Number("T", "dipole field at the surface on the magnetic equator"),

@@ -39,8 +39,7 @@ def parse_epoch_utc(text: str) -> datetime:
     elif epoch.utcoffset().total_seconds() != 0.0:
         raise GGFitError(f"epoch {text!r}: give it in UTC (offset +00:00 or 'Z')")
     if not VALID_YEARS[0] <= epoch.year <= VALID_YEARS[1]:
-        raise GGFitError(
-            f"epoch {text!r}: the solar ephemeris holds 0.01 deg only in {VALID_YEARS[0]}-{VALID_YEARS[1]}")
+        raise GGFitError(f"epoch {text!r}: the solar ephemeris holds 0.01 deg only in {VALID_YEARS[0]}-{VALID_YEARS[1]}")
     return epoch
 
 

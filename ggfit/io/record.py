@@ -174,11 +174,8 @@ def _second_values(path, line, instrument, fields):
     for name, text in zip(_SECOND, fields):
         if not text:
             _fail(path, line, f"{name} is missing on a {instrument} row")
-    return (
-        _count(path, line, _SECOND[0], fields[0], instrument),
-        _number(path, line, _SECOND[1], fields[1]),
-        _number(path, line, _SECOND[2], fields[2]),
-    )
+    return (_count(path, line, _SECOND[0], fields[0], instrument), _number(path, line, _SECOND[1], fields[1]),
+            _number(path, line, _SECOND[2], fields[2]))
 
 
 def _field_cells(path, line, fields):
@@ -220,17 +217,8 @@ def _parse_row(path, line, text, listed, version=FORMAT_VERSION):
         allowed = f"{heads[0]}..{heads[-1]}" if len(heads) > 1 else str(heads[0])
         _fail(path, line, f"head of a {instrument} row must be {allowed}, not {_shown(head)}")
     count_2, angle_2, variance_2 = _second_values(path, line, instrument, fields[4:9:2])
-    row = (
-        _number(path, line, "time_s", time_s),
-        instrument,
-        int(head),
-        _count(path, line, "count_1", fields[3], instrument),
-        count_2,
-        _number(path, line, value_1, fields[5]),
-        angle_2,
-        _number(path, line, variance_1, fields[7]),
-        variance_2,
-    )
+    row = (_number(path, line, "time_s", time_s), instrument, int(head), _count(path, line, "count_1", fields[3], instrument),
+           count_2, _number(path, line, value_1, fields[5]), angle_2, _number(path, line, variance_1, fields[7]), variance_2)
     for name, value in ((variance_1, row[7]), ("variance_2_deg2", row[8])):
         if value <= 0.0:
             _fail(path, line, f"{name} must be positive, not {value!r}")
@@ -366,23 +354,10 @@ def format_record(record):
     for i in range(len(record)):
         field = str(record.instrument[i]) == MAGNETOMETER
         value, variance = _value(record.angle_1_deg[i]), _value(record.variance_1_deg2[i])
-        lines.append(
-            ",".join(
-                [
-                    _value(record.time_s[i]),
-                    str(record.instrument[i]),
-                    str(int(record.head[i])),
-                    _value(record.count_1[i], integer=True),
-                    _value(record.count_2[i], integer=True),
-                    "" if field else value,
-                    _value(record.angle_2_deg[i]),
-                    "" if field else variance,
-                    _value(record.variance_2_deg2[i]),
-                    value if field else "",
-                    variance if field else "",
-                ]
-            )
-        )
+        lines.append(",".join([_value(record.time_s[i]), str(record.instrument[i]), str(int(record.head[i])),
+                               _value(record.count_1[i], integer=True), _value(record.count_2[i], integer=True),
+                               "" if field else value, _value(record.angle_2_deg[i]), "" if field else variance,
+                               _value(record.variance_2_deg2[i]), value if field else "", variance if field else ""]))
     return "\n".join(lines) + "\n"
 
 
