@@ -25,13 +25,9 @@ VALID_YEARS = (1950, 2050)  # the Almanac's stated span for the low-precision su
 
 def parse_epoch_utc(text: str) -> datetime:
     """An ISO 8601 UTC instant ('1970-03-21T00:00:00', optionally with 'Z' or '+00:00')."""
-    if not isinstance(text, str):
-        raise GGFitError(f"epoch {text!r}: expected an ISO 8601 UTC time such as 1970-03-21T00:00:00")
-    value = text.strip()
-    if value.endswith("Z"):
-        value = value[:-1] + "+00:00"
+    value = text.strip() if isinstance(text, str) else ""  # not a text: refused as the empty text is
     try:
-        epoch = datetime.fromisoformat(value)
+        epoch = datetime.fromisoformat(value[:-1] + "+00:00" if value.endswith("Z") else value)
     except ValueError:
         raise GGFitError(f"epoch {text!r}: expected an ISO 8601 UTC time such as 1970-03-21T00:00:00") from None
     if epoch.tzinfo is None:

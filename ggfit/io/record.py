@@ -36,7 +36,6 @@ FILE_UNITS = {
 }
 UNITS = FILE_UNITS[FORMAT_VERSION]
 MAGNETOMETER = "magnetometer"
-INSTRUMENT_HEADS = {name: spec.heads for name, spec in INSTRUMENTS.items()}
 REQUIRED_KEYS = ("format_version", "instruments")
 _NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
 _INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
@@ -90,9 +89,8 @@ class ObservationRecord:
 
     def select(self, instrument):
         """The rows of one instrument ("sun", "horizon" or "damper") as a new record."""
-        if instrument not in INSTRUMENT_HEADS:
-            expected = ", ".join(INSTRUMENT_HEADS)
-            raise GGFitError(f"unknown instrument {instrument!r}; expected one of {expected}")
+        if instrument not in INSTRUMENTS:
+            raise GGFitError(f"unknown instrument {instrument!r}; expected one of {', '.join(INSTRUMENTS)}")
         rows = self.instrument == instrument
         return dataclasses.replace(self, **{name: getattr(self, name)[rows] for name in COLUMNS})
 
@@ -115,7 +113,7 @@ def _shown(text):
 
 
 def _parse_header(path, lines):
-    """Metadata from the leading '# key: value' lines, and the index of the column line."""
+    """Metadata from the leading '# key: value' lines, the index of the column line, the listed instruments."""
     metadata, where = {}, {}
     for index, line in enumerate(lines):
         if not line.startswith("#"):
@@ -138,10 +136,10 @@ def _parse_header(path, lines):
         _fail(path, where["units"], f"units must be '{FILE_UNITS[version]}' in format {version}")
     listed = [name.strip() for name in metadata["instruments"].split(",")]
     for name in listed:
-        if name not in INSTRUMENT_HEADS or listed.count(name) > 1:
+        if name not in INSTRUMENTS or listed.count(name) > 1:
             reason = f"instruments must list distinct names from {', '.join(INSTRUMENTS)}; got {_shown(name)}"
             _fail(path, where["instruments"], reason)
-    return metadata, index
+    return metadata, index, listed
 
 
 def _number(path, line, column, text):
@@ -208,12 +206,12 @@ def _parse_row(path, line, text, listed, version=FORMAT_VERSION):
         if fields[1] == MAGNETOMETER:
             value_1, variance_1 = FIELD_COLUMNS
     time_s, instrument, head = fields[:3]
-    if instrument not in INSTRUMENT_HEADS:
+    if instrument not in INSTRUMENTS:
         _fail(path, line, f"unknown instrument {_shown(instrument)}")
     if instrument not in listed:
         _fail(path, line, f"instrument {instrument} is not listed in the header's instruments")
-    if not _INTEGER.fullmatch(head) or len(head) > 6 or int(head) not in INSTRUMENT_HEADS[instrument]:
-        heads = INSTRUMENT_HEADS[instrument]
+    heads = INSTRUMENTS[instrument].heads
+    if not _INTEGER.fullmatch(head) or len(head) > 6 or int(head) not in heads:
         allowed = f"{heads[0]}..{heads[-1]}" if len(heads) > 1 else str(heads[0])
         _fail(path, line, f"head of a {instrument} row must be {allowed}, not {_shown(head)}")
     count_2, angle_2, variance_2 = _second_values(path, line, instrument, fields[4:9:2])
@@ -297,12 +295,11 @@ def _parse(path, text):
     lines = text.split("\n")
     if lines and lines[-1] == "":
         lines.pop()
-    metadata, column_index = _parse_header(path, lines)
+    metadata, column_index, listed = _parse_header(path, lines)
     version = metadata["format_version"]
     columns = [name.strip() for name in lines[column_index].split(",")]
     if tuple(columns) != FILE_COLUMNS[version]:
         _fail(path, column_index + 1, f"columns must be {','.join(FILE_COLUMNS[version])} in format {version}")
-    listed = [name.strip() for name in metadata["instruments"].split(",")]
     columns = _fast_columns(lines[column_index + 1:], listed, version)
     if columns is not None:
         return ObservationRecord(metadata=metadata, **columns)

@@ -35,9 +35,9 @@ class ResidualTable:
     reason: np.ndarray | None = None  # why a reading is edited ("" if kept)
 
     @classmethod
-    def build(cls, readings, normalized, edited=None, reason: str = "edited") -> ResidualTable:
-        """From a record's Readings and its normalized residuals (reading - prediction) / sigma; reason: what the
-        edited readings are told."""
+    def build(cls, readings, normalized, edited, reason: str) -> ResidualTable:
+        """From a record's Readings, its normalized residuals (reading - prediction) / sigma, the edited mask and
+        what the edited readings are told."""
         normalized = np.asarray(normalized, dtype=float)[: readings.count]
         times, names, heads, comps = [], [], [], []
         for g in readings.groups:
@@ -48,7 +48,7 @@ class ResidualTable:
             comps.append(np.tile(np.arange(1, dim + 1), k))
         values, sigmas = readings.stacked()
         sigma_deg = np.degrees(sigmas)
-        edited = np.zeros(len(normalized), bool) if edited is None else np.asarray(edited, bool)
+        edited = np.asarray(edited, bool)
         return cls(np.concatenate(times), np.array(names), np.concatenate(heads), np.concatenate(comps),
                    normalized * sigma_deg, normalized, edited, np.degrees(values), sigma_deg,
                    np.where(edited, reason, ""))
