@@ -254,14 +254,14 @@ def _fast_column(name, cells):
     if name == "head":
         return np.array(list(map(int, cells)), dtype=np.int64)
     convert = int if name.startswith("count") else float
-    if "" not in cells:  # map without a test per cell: twice as fast (a million rows of floats in 0.25 s)
+    if "" not in cells:  # map without a test per cell: about twice as fast
         return np.fromiter(map(convert, cells), dtype=float, count=len(cells))
     return np.array([convert(c) if c else math.nan for c in cells], dtype=float)
 
 
 def _fast_columns(body, listed, version=FORMAT_VERSION):
-    """Columns of well-formed rows, vectorized (a million rows in seconds); None if any row needs the
-    row-by-row parser, which then says which line is wrong and why."""
+    """Columns of well-formed rows, vectorized; None if any row needs the row-by-row parser, which then says
+    which line is wrong and why."""
     cells = _fast_cells(body, version)
     if cells is None:
         return None
