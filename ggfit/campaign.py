@@ -1,28 +1,17 @@
 """Campaigns: many simulated fits of one kind, on Dask or in this process, into one CSV table.
 
-A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`, from flags
-or a small TOML file). A case "II+I" is one joint fit of a record in each geometry (record k read
-with seed + k, as `twin.twin_fit` does). Each fit is one `FitSpec`; `fit_row(spec)` is the one
-function that does the work (the twin experiment's chain, twin.py: observe the truth with the seed,
-fit, compare with the truth) and returns the table row. Inside one process it reuses, per group (everything but the seed), the truth and the
-built fit, and starts every fit of the group from the estimate of the group's first seed (its
-"pilot", itself fitted from zero), so a row does not depend on which worker ran it or in which
-order: an interrupted and resumed campaign gives the same table as an uninterrupted one.
+A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`); a case "II+I"
+is one joint fit of a record in each geometry (record k read with seed + k). `fit_row(spec)` runs one
+`FitSpec` (observe the truth with the seed, fit, compare) and returns its row. Within a group
+(everything but the seed) each process reuses the truth and the built fit, and every fit starts from
+the estimate of the group's first seed (its "pilot", fitted from zero), so a row does not depend on
+the worker or the order: a resumed campaign gives the same table. The client appends each row as one
+complete line; rows already in the table are skipped.
 
-The table gets one complete line per finished fit, appended by the one writer (the client) with
-a single write; rows already in the table are skipped when the campaign is run again.
-
-Truths. With "actual" (the paper's Table 1 simulation) the actual satellite differs from the
-assumed one in its mass properties, not by a value of alpha, d, m, so no truth vector of the
-unknowns exists: the rows give the attitude errors against the simulated truth, and no z. With
-"assumed" the record is simulated by the fitting model itself with the unknowns zero. "hidden:N"
-is `perturbed.draw(satellite, N)` of the fitting satellite (Table 1 assumed unless the spec names
-another, as fit --satellite): every considered value drawn from the satellite's tolerances, a
-centre-of-mass offset and a dipole (a Monte Carlo over the satellite's uncertainty), read by instruments
-with the reading biases `perturbed.reading_biases(satellite, N)`; its unknowns
-are `perturbed.true_unknowns` and its drawn considered values. Where a truth vector exists,
-z = (estimate - truth) / stderr is reported beside the attitude errors, and with `consider` also
-zc over the consider standard error (consider.py).
+Truths: "actual" (Table 1) has no vector of the unknowns, so its rows give attitude errors only;
+"assumed" is the fitting model with the unknowns zero; "hidden:N" is `perturbed.draw(satellite, N)` of
+the fitting satellite, read with `perturbed.reading_biases`. Where a truth vector exists,
+z = (estimate - truth) / stderr is reported too, and with `consider` zc over the consider stderr.
 """
 
 from __future__ import annotations
@@ -81,10 +70,8 @@ AXES = ANGLES
 TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
 CONNECT_TIMEOUT_S = 5  # a scheduler's address that answers nothing in this time is refused
 CHECK_COLUMN = "row_crc32"  # the table's last column: CRC-32 of the rest of the line (Table)
-# A local cluster's workers are forked from this process on Linux, so they start with casadi, ggfit, the compiled
-# model and each group's built fit already loaded (this process fits each group's first seed before it starts the
-# cluster): 0.3 s to a working cluster of two against 2.0 s spawned, and no worker builds a problem.
-# Elsewhere (macOS, Windows, where forking a threaded process is unsafe or impossible) they are spawned.
+# Forked on Linux, a local cluster's workers inherit the compiled model and each group's built fit (its first seed is
+# fitted here first); elsewhere (macOS, Windows) forking a threaded process is unsafe, so they are spawned.
 WORKER_START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 WORKER_CONFIG = {
     "distributed.worker.multiprocessing-method": WORKER_START_METHOD,
@@ -166,8 +153,7 @@ class CampaignSpec:
                                      "or several joined by + for a joint fit")
                 check_schedule_span(CASES[case], self.count, RecordLimits(), "give a smaller count")  # as fit
         for group in self.instruments:
-            bad = [n for n in group.split(",") if n not in INSTRUMENTS]
-            if bad or not group:
+            if not group or any(n not in INSTRUMENTS for n in group.split(",")):
                 raise GGFitError(f"campaign: instrument set {group!r}: use names from {', '.join(INSTRUMENTS)}")
         for text in self.unknowns:
             parse_unknowns(text)
@@ -208,11 +194,7 @@ def parse_truths(text: str) -> tuple:
 
 @dataclass
 class Workspace:
-    """What one process keeps between a campaign's fits (`WORKSPACE`; each Dask worker has its own).
-
-    The truths are in the one truth cache (`simulate.TRUTHS`), with their sun vectors and their
-    continuation to the nodes.
-    """
+    """What one process keeps between a campaign's fits (each Dask worker has its own); truths: `simulate.TRUTHS`."""
 
     fitters: dict = field(default_factory=dict)  # (group, readings' layout) -> the built Fitter
     pilots: dict = field(default_factory=dict)  # (group, pilot seed) -> its estimate (None if it failed)
@@ -229,9 +211,8 @@ WORKSPACE = Workspace()
 
 
 def _hidden(name: str, satellite: Satellite = ASSUMED) -> tuple:
-    """perturbed.draw(satellite, N) (the fitting satellite's), once per process; GGFitError if the draw is not a
-    physical satellite (a nearly planar one can draw moments that break the triangle inequality): its fits are
-    rows "refused: ..."."""
+    """perturbed.draw(satellite, N), once per process; GGFitError (its rows "refused: ...") if the draw is not
+    physical (a nearly planar satellite can draw moments that break the triangle inequality)."""
     number, hidden = int(name[len(HIDDEN):]), WORKSPACE.hidden
     key = (number, satellite)
     if key not in hidden:
@@ -296,9 +277,8 @@ def _named(name: str, check, value):
 
 
 def load_spec(path) -> CampaignSpec:
-    """A CampaignSpec from TOML: cases, instruments, unknowns (lists of strings), seeds ('1-20' or a list), count,
-    initial_state, truth (a string as --truth, or a list), consider (true or false), satellite (a preset or a TOML
-    file, relative to the spec's folder)."""
+    """A CampaignSpec from TOML, its keys the fields; truth a text as --truth or a list, satellite relative to the
+    spec's folder."""
     try:
         data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
@@ -340,12 +320,7 @@ def _sets(name: str, value) -> tuple:
 def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=None, seeds: str | None = None,
               count: int | None = None, initial_state: str | None = None, truth: str | None = None,
               consider: bool | None = None, satellite: str | None = None) -> CampaignSpec:
-    """The spec of `ggfit campaign`: the TOML at path (default CampaignSpec()) with each flag given over it.
-
-    cases: comma-separated ('I,II,II+I'); instruments, unknowns: lists of sets, each as --instruments or
-    --unknowns takes it; seeds: as `parse_seeds`; truth: as `parse_truths`; satellite: as fit --satellite. A flag
-    that is None keeps the spec's value.
-    """
+    """The spec of `ggfit campaign`: the TOML at path (default CampaignSpec()), each flag not None over it."""
     spec = load_spec(path) if path else CampaignSpec()
     given = {
         "cases": _named("--cases", lambda v: checks.name_list(v, "case"), cases) if cases is not None else None,
@@ -425,10 +400,9 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         return _finish(row, start, cpu)
     if spec.seed == spec.pilot_seed:
         WORKSPACE.pilots[(spec.group, spec.seed)] = result.params if result.converged else None
-    warnings = result.warnings or ("",)
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
                reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero",
-               warning=warnings[0])
+               warning=(result.warnings or ("",))[0])
     result, truths = compare(result, lambda k, t_s: _truth_at(spec, spec.cases[k], t_s))
     errors = [record_error_deg(part, truth) for part, truth in zip(result.records, truths)]
     _error_columns(row, "", np.vstack(errors))
@@ -473,12 +447,9 @@ def columns(spec: CampaignSpec) -> list[str]:
     for prefix in ("", *(f"record{k}_" for k in range(1, records + 1) if records > 1)):
         names += [f"{prefix}{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
     chosen = sorted({i for text in spec.unknowns for i in parse_unknowns(text)})
-    prefixes = ["est", "se"]
-    prefixes += ["cse"] if spec.consider else []
-    prefixes += ["z"] if spec.has_truth_vector else []
-    prefixes += ["zc"] if spec.consider and spec.has_truth_vector else []
-    for prefix in prefixes:
-        names += [value_column(prefix, i) for i in chosen]
+    wanted = {"est": True, "se": True, "cse": spec.consider, "z": spec.has_truth_vector,
+              "zc": spec.consider and spec.has_truth_vector}
+    names += [value_column(prefix, i) for prefix, on in wanted.items() if on for i in chosen]
     return [*names, *TIMING_COLUMNS]
 
 
@@ -502,29 +473,26 @@ def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
 def row_values(row: dict, prefix: str, n_params: int = 9) -> np.ndarray:
     """A table row's prefix_ columns (est, se, cse, z, zc) over the first n_params unknowns, in SI; NaN where
     empty."""
-    out = []
-    for i in range(n_params):
-        text = row.get(value_column(prefix, i), "")
-        factor = UNKNOWNS[i].factor if prefix in SCALED_PREFIXES else 1.0
-        out.append(float(text) / factor if text != "" else np.nan)
-    return np.array(out)
+    texts = [row.get(value_column(prefix, i), "") for i in range(n_params)]
+    factors = [UNKNOWNS[i].factor if prefix in SCALED_PREFIXES else 1.0 for i in range(n_params)]
+    return np.array([float(text) / factor if text != "" else np.nan for text, factor in zip(texts, factors)])
 
 
 class Table:
     """The CSV table of a campaign: read the rows that are whole, append complete lines.
 
-    Each line ends in a CRC-32 of the rest of it (column CHECK_COLUMN), so a row is done only when
-    it is whole and reads back as written: a line cut short, even one that ends in a newline, is
-    not done and its fit is made again. The file is created with its first row: a campaign that
-    stops before any fit leaves no table. A table written before the check column is read by its
-    cell count alone.
+    Each line ends in a CRC-32 of the rest (CHECK_COLUMN): a line cut short is not done and its fit is made
+    again. The file is created with its first row. A table without the check column is read by cell count.
     """
 
     def __init__(self, path, header: list[str]):
         self.path, self.columns = Path(path), list(header)
         self.header = [*self.columns, CHECK_COLUMN]
         if self.path.exists() and self.path.stat().st_size > 0:
-            self._drop_partial_tail()
+            data = self.path.read_bytes()
+            if not data.endswith(b"\n"):  # a write killed half-way: cut its incomplete last line
+                with self.path.open("r+b") as handle:
+                    handle.truncate(data.rfind(b"\n") + 1)
             with self.path.open(newline="", encoding="utf-8") as handle:
                 found = next(csv.reader(handle), [])
             if found == self.columns:
@@ -535,24 +503,15 @@ class Table:
         else:
             self.path.parent.mkdir(parents=True, exist_ok=True)
 
-    def _drop_partial_tail(self) -> None:
-        """Cut an incomplete last line (a write killed half-way), keeping every complete one."""
-        data = self.path.read_bytes()
-        if data and not data.endswith(b"\n"):
-            with self.path.open("r+b") as handle:
-                handle.truncate(data.rfind(b"\n") + 1)
-
     def _whole(self, line: str) -> list | None:
         """The cells of one line if it is a whole row (every column, the check matching), else None."""
         try:
             cells = next(csv.reader([line]))
         except (csv.Error, StopIteration):
             return None
-        if len(cells) != len(self.header):
-            return None
-        if self.header[-1] == CHECK_COLUMN and cells[-1] != _crc(line[: line.rstrip().rfind(",")]):
-            return None
-        return cells
+        whole = len(cells) == len(self.header) and (
+            self.header[-1] != CHECK_COLUMN or cells[-1] == _crc(line[: line.rstrip().rfind(",")]))
+        return cells if whole else None
 
     def _lines(self) -> list[str]:
         if not self.path.exists():
@@ -622,9 +581,8 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
                  progress: bool = True) -> list[dict]:
     """Run the fits not yet in the table `out`; returns every row of the table afterwards.
 
-    scheduler: "local" (a Dask cluster of `workers` processes, default one per core),
-    "serial" (this process, no Dask), or an existing Dask scheduler's address "tcp://host:port".
-    limit: stop after this many new fits (the rest stay to do).
+    scheduler: "local" (a Dask cluster of `workers` processes, default one per core), "serial" (this process)
+    or a Dask scheduler's address "tcp://host:port"; limit: stop after this many new fits.
     """
     if workers is not None:
         workers = _named("workers", checks.workers, workers)
@@ -709,17 +667,15 @@ _QUIET_FORKS: list = []  # [True] while a local cluster forks its processes; the
 
 
 def _quiet_child() -> None:
-    """In a process forked for the local cluster: a Ctrl-C (the terminal sends it to every process of the group)
-    is the client's to act on, which closes the cluster, so here it only turns Dask's logs off; SIGTERM ends the
-    process at once (its default)."""
+    """In a process forked for the local cluster (its nannies and workers): `dask_setup`."""
     if _QUIET_FORKS and _QUIET_FORKS[-1]:
-        signal.signal(signal.SIGINT, lambda *_: _silence_dask())
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        dask_setup(None)
 
 
 def dask_setup(worker) -> None:
-    """Dask's preload hook, in each worker process of the local cluster (WORKER_CONFIG): quiet on Ctrl-C as
-    `_quiet_child` makes a forked one, for workers spawned (macOS, Windows) or restarted."""
+    """Dask's preload hook (WORKER_CONFIG), in each process of the local cluster: a Ctrl-C (the terminal sends it to
+    the whole group) is the client's to act on, closing the cluster, so here it only turns Dask's logs off; SIGTERM
+    ends the process at once (its default)."""
     try:
         signal.signal(signal.SIGINT, lambda *_: _silence_dask())
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -769,10 +725,8 @@ def _connect(client_type, address: str):
 
 
 def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
-    """Per group: convergence rate, median and spread (half the 16-84 % range) of the attitude errors and of z.
-
-    spec: summarize only the rows of its fits (a table may hold other campaigns' rows too).
-    """
+    """Per group: convergence rate, median and spread (half the 16-84 % range) of the attitude errors and of z;
+    with spec, only the rows of its fits."""
     if spec is not None:
         rows = [r for r in rows if r["key"] in {f.key for f in spec.fits()}]
     groups: dict = {}
