@@ -1,8 +1,7 @@
 """ggfit: attitude estimation and prediction of the gravity-gradient satellite of NASA TN D-5592.
 
-The public face: what a notebook, a study or the command line imports. Most names load on first
-use (PEP 562), the notebook pipeline `ggfit.fit`, `ggfit.observe` and `ggfit.predict` (api.py) too,
-so `python -m ggfit` installs its signal handlers before CasADi loads.
+The public names load on first use (PEP 562), `ggfit.fit`, `ggfit.observe` and `ggfit.predict` (api.py)
+too, so `python -m ggfit` installs its signal handlers before CasADi loads.
 """
 
 from importlib import import_module
@@ -37,7 +36,7 @@ __all__ = [
 
 
 def __getattr__(name):
-    if name == "__version__":  # importlib.metadata loads only when asked (30 ms of every import otherwise)
+    if name == "__version__":  # importlib.metadata loads only when asked
         from ggfit.experiment.fit_file import ggfit_version
 
         return ggfit_version()

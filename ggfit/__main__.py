@@ -1,15 +1,10 @@
 """``python -m ggfit`` and the ``ggfit`` console script: the signal handlers first, then the imports.
 
-Importing the command line loads CasADi, numpy and matplotlib (a second or more); a Ctrl-C in that
-time ends as ``ggfit: interrupted`` and exit 130, like one during the work, not as a traceback. At
-the end the exit handlers run with a signal only recorded, and the process ends at once: a signal
-during the interpreter's teardown (after every output is written) still ends as 128 + signal, never
-as a kill by the signal's default action.
-
-OpenBLAS starts one helper thread per core when numpy loads, and those threads' start, buffers and
-busy-waits cost a short command more CPU than its BLAS work gains: the command line asks for one
-thread (OPENBLAS_NUM_THREADS, unless the user set it) before numpy is imported. The fit's matrices
-are small and every fit already runs BLAS on one thread (`runtime.one_blas_thread`).
+A Ctrl-C while CasADi, numpy and matplotlib load ends as ``ggfit: interrupted`` and exit 130, not a
+traceback; at the end the exit handlers run with signals only recorded and the process ends at once,
+so a signal during teardown still ends as 128 + signal. OpenBLAS is asked for one thread (unless the
+user set OPENBLAS_NUM_THREADS) before numpy loads: its per-core helper threads cost a short command more
+than they gain.
 """
 
 import atexit

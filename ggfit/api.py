@@ -26,10 +26,6 @@ from ggfit.model.satellite import ACTUAL
 from ggfit.support.errors import GGFitError
 
 
-def _pre(text: str) -> str:
-    return f"<pre>{html.escape(text)}</pre>"
-
-
 @dataclass(frozen=True)
 class Predicted:
     """A prediction of a fitted satellite (predict.Prediction) and its report."""
@@ -44,7 +40,7 @@ class Predicted:
         return f"<ggfit.Predicted case {p.case_name}: {len(p.t_s)} points over {(p.t_s[-1] - p.t_s[0]) / 3600:.1f} h>"
 
     def _repr_html_(self) -> str:
-        return _pre(self.summary())
+        return f"<pre>{html.escape(self.summary())}</pre>"
 
 
 def _instruments(instruments) -> tuple:

@@ -1,16 +1,15 @@
-"""The ``ggfit`` command line: the parser, the commands' registration, ``main`` and its error lines.
+"""The ``ggfit`` command line: the parser, ``main`` and its error lines.
 
-Each command lives in ``ggfit.cli`` (one module per command, ``add_<name>(subparsers)`` declaring
-its arguments and setting ``run``); registering a command is one entry in ``COMMANDS``. Bad input
-(GGFitError, OSError, usage errors) ends as one line ``ggfit: error: ...`` on stderr and exit
-status 2; any other exception as one line with a hint to rerun with ``--debug``, exit 70; SIGINT,
-SIGTERM or SIGHUP as ``ggfit: interrupted``, exit 128 + signal, wherever it lands (one the process was started
-ignoring stays ignored); a closed stdout pipe quietly as 141.
+One module per command, its ``add_<name>(subparsers)`` in ``COMMANDS``. Bad input (GGFitError, OSError,
+usage errors) ends as one line ``ggfit: error: ...`` and exit 2; any other exception as one line with a
+``--debug`` hint, exit 70; SIGINT, SIGTERM or SIGHUP as ``ggfit: interrupted``, exit 128 + signal; a
+closed stdout pipe quietly as 141.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import sys
@@ -59,16 +58,6 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(text.split())
 
 
-def _add_compile_options(parser) -> None:
-    """Options of every command (before it): where the compiled model is cached, or not to compile."""
-    parser.add_argument("--no-compile", action="store_true",
-                        help="run the model on CasADi's SX virtual machine instead of compiled C "
-                        f"(also: {compiled.ENV_NO_COMPILE}=1)")
-    parser.add_argument("--cache-dir", metavar="DIR",
-                        help=f"folder of the compiled model; default ${compiled.ENV_CACHE_DIR}, else "
-                        "$XDG_CACHE_HOME/ggfit (~/.cache/ggfit)")
-
-
 class _Version(argparse.Action):
     """--version, with the installed version read only when asked (importlib.metadata: 30 ms)."""
 
@@ -88,7 +77,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Attitude of the passive gravity-gradient satellite of NASA TN D-5592 "
         "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.",
     )
-    _add_compile_options(parser)
+    parser.add_argument("--no-compile", action="store_true",
+                        help="run the model on CasADi's SX virtual machine instead of compiled C "
+                        f"(also: {compiled.ENV_NO_COMPILE}=1)")
+    parser.add_argument("--cache-dir", metavar="DIR",
+                        help=f"folder of the compiled model; default ${compiled.ENV_CACHE_DIR}, else "
+                        "$XDG_CACHE_HOME/ggfit (~/.cache/ggfit)")
     parser.add_argument("--version", action=_Version, help="show the version and exit")
     parser.add_argument("--debug", action="store_true",
                         help="show the traceback of an unexpected error, and numpy's warnings")
@@ -107,13 +101,6 @@ def _run_command(args) -> int:
         return int(args.run(args) or 0)
 
 
-def _unexpected(exc: Exception) -> int:
-    """One line for an exception that is not the project's: its type, its text and how to see more."""
-    hint = "(rerun as 'ggfit --debug ...' for the traceback)"
-    print(f"ggfit: internal error: {type(exc).__name__}: {_one_line(exc)} {hint}", file=sys.stderr)
-    return EXIT_INTERNAL
-
-
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE  # what a shell shows for a tool killed by SIGPIPE (head closed the pipe)
 
 
@@ -129,20 +116,6 @@ class _CheckedStream:
 
     def __getattr__(self, name):
         return getattr(self._stream, name)
-
-
-def _interrupted() -> int:
-    print("ggfit: interrupted", file=sys.stderr)
-    return 128 + interrupt_signal()
-
-
-def _broken_pipe() -> int:
-    """stdout's reader went away: quiet, as other tools are, and nothing more is written to it."""
-    try:
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-    except (OSError, ValueError, AttributeError):
-        pass
-    return EXIT_BROKEN_PIPE
 
 
 def main(argv=None) -> int:
@@ -164,15 +137,20 @@ def main(argv=None) -> int:
         return EXIT_USAGE
     except BaseException as exc:
         if interrupt_signal() is not None:
-            return _interrupted()
-        if isinstance(exc, BrokenPipeError):
-            return _broken_pipe()
+            print("ggfit: interrupted", file=sys.stderr)
+            return 128 + interrupt_signal()
+        if isinstance(exc, BrokenPipeError):  # stdout's reader went away: quiet, and nothing more written to it
+            with contextlib.suppress(OSError, ValueError, AttributeError):
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return EXIT_BROKEN_PIPE
         if debug or not isinstance(exc, Exception):
             raise
         if isinstance(exc, (GGFitError, OSError)):
             print(f"ggfit: error: {_one_line(exc)}", file=sys.stderr)
             return EXIT_USAGE
-        return _unexpected(exc)
+        hint = "(rerun as 'ggfit --debug ...' for the traceback)"
+        print(f"ggfit: internal error: {type(exc).__name__}: {_one_line(exc)} {hint}", file=sys.stderr)
+        return EXIT_INTERNAL
     finally:
         sys.stdout = stdout
 

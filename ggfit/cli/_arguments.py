@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 from pathlib import Path
 
 from ggfit.io import checks
@@ -17,7 +16,7 @@ from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import SATELLITES
 from ggfit.simulation.simulate import SETTLE_ORBITS
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import check_output, write_text
+from ggfit.support.files import check_output, same_file, write_text
 
 PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
 MAX_ORBITS, MAX_HOURS, MAX_START_HOURS = checks.MAX_ORBITS, checks.MAX_HOURS, checks.MAX_START_HOURS
@@ -161,13 +160,6 @@ def input_paths(args) -> list:
             if p and Path(p).is_file()]
 
 
-def _same_target(a: str, b: str) -> bool:
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return Path(a).resolve() == Path(b).resolve()
-
-
 def check_outputs(inputs, **targets) -> None:
     """Each output option's target: its folder exists, a regular file or absent, not an input, and not another
     output's; stdout ('-') for --json only (another option would write a file named '-')."""
@@ -178,7 +170,7 @@ def check_outputs(inputs, **targets) -> None:
         if target and target != "-":
             check_output(target, f"--{option}", inputs)
             for other, path in seen.items():
-                if _same_target(target, path):
+                if same_file(target, path):
                     raise GGFitError(f"--{option} {target}: the same file as --{other}; give each output its own name")
             seen[option] = target
 

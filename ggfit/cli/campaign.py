@@ -2,18 +2,12 @@
 
 from __future__ import annotations
 
-from ggfit.cli._arguments import count, input_paths, positive_int, workers
+from ggfit.cli._arguments import command, count, input_paths, positive_int, workers
 from ggfit.support.files import check_output
 
 
 def add_campaign(subparsers) -> None:
-    p = subparsers.add_parser(
-        "campaign",
-        help="many simulated fits (seeds x cases x truths x instruments x unknowns) on Dask, into one CSV table",
-        description="Run many simulated fits and append one row per finished fit to a CSV table; running it again "
-        "resumes, skipping the rows already there. A summary per group is printed at the end. Needs Dask unless "
-        "--scheduler serial (pip install 'ggfit[campaign]').",
-    )
+    p = command(subparsers, _run_campaign)
     p.add_argument("--spec", metavar="FILE", help="TOML with cases, instruments, unknowns (lists), seeds ('1-20' or "
                    "a list), count, initial_state, truth, consider, satellite (beside the spec); flags override it")
     p.add_argument("--cases", help="comma-separated cases, e.g. I,II; II+I is a joint fit of a record in each "
@@ -40,10 +34,15 @@ def add_campaign(subparsers) -> None:
                    help="a local Dask cluster (default), this process, or an existing scheduler")
     p.add_argument("--workers", type=workers, help="processes of the local cluster; default one per core")
     p.add_argument("--limit", type=positive_int, help="stop after this many new fits")
-    p.set_defaults(run=_run_campaign)
 
 
 def _run_campaign(args) -> int:
+    """many simulated fits (seeds x cases x truths x instruments x unknowns) on Dask, into one CSV table
+
+    Run many simulated fits and append one row per finished fit to a CSV table; running it again resumes,
+    skipping the rows already there. A summary per group is printed at the end. Needs Dask unless
+    --scheduler serial (pip install 'ggfit[campaign]').
+    """
     from ggfit import campaign
 
     check_output(args.out, "--out", input_paths(args))

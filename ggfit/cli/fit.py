@@ -30,6 +30,7 @@ from ggfit.support.files import write_file, write_text
 
 def add_fit(subparsers) -> None:
     from ggfit.estimation.fit import METHODS
+    from ggfit.io.record_checks import MAX_READINGS, MAX_SPAN_ORBITS
 
     p = command(subparsers, _run_fit)
     case_argument(
@@ -60,7 +61,10 @@ def add_fit(subparsers) -> None:
                    help="observation record (CSV) to fit instead of a simulation; one per case. A record with an "
                    "epoch is fitted in the sun, the Greenwich angle and the full IGRF (degree 13, at the actual "
                    "position) of its date; one without, in the case's sunline and the paper's 1970 dipole")
-    _record_limit_arguments(p)
+    p.add_argument("--max-readings", type=positive_int, default=MAX_READINGS, metavar="N",
+                   help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
+    p.add_argument("--max-span-orbits", type=positive_float, default=MAX_SPAN_ORBITS, metavar="N",
+                   help=f"refuse a record spanning more orbits (the fit's grid grows with it); default {MAX_SPAN_ORBITS:g}")
     p.add_argument("--json", metavar="PATH|-",
                    help="write the result as JSON to PATH, or '-' for stdout (the report then goes to stderr)")
     p.add_argument("--plot", metavar="PATH",
@@ -86,17 +90,7 @@ def add_fit(subparsers) -> None:
                    "until the edited set settles; off fits every reading; default 3")
 
 
-def _record_limit_arguments(parser) -> None:
-    from ggfit.io.record_checks import MAX_READINGS, MAX_SPAN_ORBITS
-
-    parser.add_argument("--max-readings", type=positive_int, default=MAX_READINGS, metavar="N",
-                        help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
-    parser.add_argument("--max-span-orbits", type=positive_float, default=MAX_SPAN_ORBITS, metavar="N",
-                        help="refuse a record spanning more orbits (the fit's grid grows with it); "
-                        f"default {MAX_SPAN_ORBITS:g}")
-
-
-def _fit(args, cases, instruments, options, edit_sigma):
+def _fit(args, cases, instruments, options):
     """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
     from ggfit.experiment.twin import read_records, record_fit, twin_fit
     from ggfit.io import checks
@@ -105,7 +99,7 @@ def _fit(args, cases, instruments, options, edit_sigma):
     from ggfit.model.unknowns import carried, parse_guess
 
     guess = checks.guess(parse_guess(args.guess, carried(options.unknowns)), "--guess")
-    satellite = args.satellite  # a preset's name or a file, loaded (and named in the report) by the fit
+    satellite, edit_sigma = args.satellite, args.edit_sigma  # the satellite loaded (and named) by the fit
     limits = RecordLimits(args.max_readings, args.max_span_orbits)
     if args.observations is None:
         return twin_fit(cases, instruments or ("sun",), options, args.count, args.seed, args.variance,
@@ -134,7 +128,6 @@ def _run_fit(args) -> int:
     from ggfit.io import config
     from ggfit.io.residuals import write_residuals_csv
 
-    edit_sigma = args.edit_sigma
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
@@ -148,13 +141,13 @@ def _run_fit(args) -> int:
     check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
     if args.aem and args.observations is None:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
-    run = _fit(args, cases, instruments, options, edit_sigma)
+    run = _fit(args, cases, instruments, options)
     result = run.result
     for note in run.notes:
         print(f"ggfit: note: {note}", file=sys.stderr)
     print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = run.provenance(args.seed, args.observations, args.unknowns, args.initial_state, args.method,
-                                edit_sigma, args.truth_satellite, args.satellite)
+                                args.edit_sigma, args.truth_satellite, args.satellite)
     write_json(args.json, run.to_json(provenance))
     if not result.solved:
         why = result.status.removeprefix("failed: ")

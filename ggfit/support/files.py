@@ -33,11 +33,12 @@ def _check_target(path: Path, label: str = "") -> None:
         raise GGFitError(f"{label or path}: cannot write: exists and is not a regular file (a link, a device, a FIFO?)")
 
 
-def _same_file(a: Path, b: Path) -> bool:
+def same_file(a, b) -> bool:
+    """Whether two paths name one file (where one is missing: whether they resolve to one path)."""
     try:
         return os.path.samefile(a, b)
     except OSError:
-        return a.resolve() == b.resolve()
+        return Path(a).resolve() == Path(b).resolve()
 
 
 def check_output(path, option: str, inputs=()) -> None:
@@ -47,7 +48,7 @@ def check_output(path, option: str, inputs=()) -> None:
         raise GGFitError(f"{option} {path}: folder does not exist")
     _check_target(path, f"{option} {path}")
     for source in inputs:
-        if _same_file(path, Path(source)):
+        if same_file(path, source):
             raise GGFitError(f"{option} {path}: would overwrite the input {source}; choose another name")
 
 

@@ -1,8 +1,5 @@
-"""A small bounded memo for CasADi functions that are costly to build (integrators, Jacobians, kernels).
-
-Each model owns one (`Model.memo`), so what is built for a model lives and dies with it: no
-process-wide table keyed by identity. It keeps the most recently used `size` entries, so a long
-Monte Carlo or study over many records does not grow it without bound.
+"""A small bounded memo (the `size` most recently used entries) for what is costly to build: integrators,
+Jacobians, kernels. Each model owns one (`Model.memo`), so what is built for it lives and dies with it.
 """
 
 from __future__ import annotations

@@ -1,11 +1,8 @@
-"""Progress on stderr, the one mechanism: a command's stages and the steps of long work.
+"""Progress on stderr: a command's stages and the steps of long work (stdout stays the command's own).
 
-`stage(name)` prints one 'ggfit: NAME' line when GGFIT_PROGRESS=1 (simulating the truth,
-solving). `Progress` follows the steps of work longer than a few seconds (a campaign's fits,
-predict's bands, editing refits, studies): quiet until it has run `quiet_s`, then on a terminal
-one line rewritten in place, elsewhere (a pipe, a log) plain lines at most every EVERY_S; `finish`
-(or the end of a with block, an interruption too) ends the line, so whatever is printed next
-starts on a line of its own. Standard output stays the command's own (pure JSON with --json -).
+`stage(name)` prints 'ggfit: NAME' when GGFIT_PROGRESS=1. `Progress` is quiet for `quiet_s`, then on a
+terminal one line rewritten in place, elsewhere plain lines at most every EVERY_S; `finish` (or the end
+of a with block, an interruption too) ends the line.
 """
 
 from __future__ import annotations

@@ -84,17 +84,12 @@ _BLAS: list = []  # threadpoolctl's controller, made at first use
 
 
 def one_blas_thread():
-    """A with block in which numpy's BLAS runs on one thread (threadpoolctl), restored on the way out.
-
-    The fit's matrices (a 1452 x 17 information matrix at 50 orbits) are too small for BLAS threads to
-    pay, and OpenBLAS's helper thread busy-waits after each call: a serial campaign of twelve 1000-reading
-    fits took 4.3-4.4 s (4.3 s of CPU) with one thread against 5.1-6.7 s (6.6-8.1 s of CPU) with one per
-    core, and that helper would compete with the other worker of a local cluster.
-    """
+    """A with block in which numpy's BLAS runs on one thread (threadpoolctl), restored on the way out: the fit's
+    matrices are too small for BLAS threads to pay, and OpenBLAS's helper threads busy-wait after each call."""
     if not _BLAS:
         from threadpoolctl import ThreadpoolController
 
-        _BLAS.append(ThreadpoolController())  # finds the loaded BLAS libraries once (0.5 ms); each limit 0.02 ms
+        _BLAS.append(ThreadpoolController())  # finds the loaded BLAS libraries once
     return _BLAS[0].limit(limits=1, user_api="blas")
 
 
