@@ -16,11 +16,10 @@ from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import SATELLITES
 from ggfit.simulation.simulate import SETTLE_ORBITS
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import check_output, same_file, write_text
+from ggfit.support.files import check_output, same_file, write_file, write_text
 
 PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
 MAX_ORBITS, MAX_HOURS, MAX_START_HOURS = checks.MAX_ORBITS, checks.MAX_HOURS, checks.MAX_START_HOURS
-MAX_POINTS_PER_ORBIT, MAX_COUNT = checks.MAX_POINTS_PER_ORBIT, checks.MAX_COUNT
 
 
 def command(subparsers, run, **fields):
@@ -63,11 +62,6 @@ workers = checked(checks.workers, "whole number")
 def float_in(low: float, high: float, unit: str):
     """An argparse type: a finite number in (low, high] (low excluded only when it is 0)."""
     return checked(checks.float_in(low, high, unit), "number")
-
-
-def int_up_to(high: int, what: str):
-    """An argparse type: a whole number in 1..high."""
-    return checked(checks.int_up_to(high, what), "whole number")
 
 
 # --- options of several commands -----------------------------------------------------------------
@@ -184,6 +178,13 @@ def write_json(target, data: dict) -> None:
         print(text)
     else:
         write_text(target, text + "\n")
+
+
+def write_png(path, figure) -> None:
+    """A matplotlib figure written to path as PNG."""
+    from ggfit.experiment.plots import save_figure
+
+    write_file(Path(path), lambda p: save_figure(figure, p, "png"))
 
 
 def aem_arguments(parser) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from ggfit.cli._arguments import (
     aem_arguments,
@@ -22,10 +21,11 @@ from ggfit.cli._arguments import (
     truth_satellite_argument,
     unknowns_arguments,
     write_json,
+    write_png,
 )
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import write_file, write_text
+from ggfit.support.files import write_text
 
 
 def add_fit(subparsers) -> None:
@@ -64,7 +64,8 @@ def add_fit(subparsers) -> None:
     p.add_argument("--max-readings", type=positive_int, default=MAX_READINGS, metavar="N",
                    help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
     p.add_argument("--max-span-orbits", type=positive_float, default=MAX_SPAN_ORBITS, metavar="N",
-                   help=f"refuse a record spanning more orbits (the fit's grid grows with it); default {MAX_SPAN_ORBITS:g}")
+                   help="refuse a record spanning more orbits (the fit's grid grows with it); "
+                   f"default {MAX_SPAN_ORBITS:g}")
     p.add_argument("--json", metavar="PATH|-",
                    help="write the result as JSON to PATH, or '-' for stdout (the report then goes to stderr)")
     p.add_argument("--plot", metavar="PATH",
@@ -159,9 +160,6 @@ def _run_fit(args) -> int:
     if args.aem:
         write_text(args.aem, run.aem(**aem_options(args)))
     if args.plot:
-        from ggfit.experiment.plots import save_figure
-
         names = ",".join(case.name for case in cases)
-        fig = run.figure(f"case {names}: {args.method}, {args.initial_state}")
-        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+        write_png(args.plot, run.figure(f"case {names}: {args.method}, {args.initial_state}"))
     return 0 if result.converged else 1

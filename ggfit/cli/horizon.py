@@ -2,23 +2,21 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from ggfit.cli._arguments import (
-    MAX_POINTS_PER_ORBIT,
     bending_argument,
     case_argument,
     check_outputs,
     command,
     float_in,
     input_paths,
-    int_up_to,
     physics_of,
+    points_per_orbit,
     truth_satellite_argument,
     write_json,
+    write_png,
 )
 from ggfit.io import config
-from ggfit.support.files import write_file, write_text
+from ggfit.support.files import write_text
 
 MAX_DAYS = 400.0  # experiment.horizon.MAX_DAYS: a year and a month
 
@@ -34,8 +32,8 @@ def add_horizon(subparsers) -> None:
     p.add_argument("--threshold-deg", type=float_in(0.0, 90.0, "deg"), default=0.1,
                    help="pointing error (roll and pitch together) whose passing ends the horizon; default 0.1 "
                    "(the paper's 3 km on the ground from 1400 km is 0.12 deg)")
-    p.add_argument("--points-per-orbit", type=int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit"), default=20,
-                   metavar="N", help="samples per orbit; default 20")
+    p.add_argument("--points-per-orbit", type=points_per_orbit, default=20, metavar="N",
+                   help="samples per orbit; default 20")
     p.add_argument("--bands", default="consider", choices=("consider", "noise"),
                    help="1-sigma bands from the fit's consider covariance (default) or its noise covariance")
     p.add_argument("--no-bands", action="store_true", help="skip the bands (the error against the truth alone)")
@@ -85,8 +83,6 @@ def _run_horizon(args) -> int:
     if args.csv:
         write_text(args.csv, result.csv_text())
     if args.plot:
-        from ggfit.experiment.plots import save_figure
-
-        fig = horizon_figure(result, f"case {case.name}: how long the estimate holds ({result.motion_text()})")
-        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+        title = f"case {case.name}: how long the estimate holds ({result.motion_text()})"
+        write_png(args.plot, horizon_figure(result, title))
     return 0

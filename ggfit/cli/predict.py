@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from ggfit.cli._arguments import (
     MAX_HOURS,
     MAX_START_HOURS,
@@ -20,9 +18,10 @@ from ggfit.cli._arguments import (
     points_per_orbit,
     truth_satellite_argument,
     write_json,
+    write_png,
 )
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import write_file, write_text
+from ggfit.support.files import write_text
 
 
 def add_predict(subparsers) -> None:
@@ -94,9 +93,6 @@ def _run_predict(args) -> int:
     if args.aem:
         write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch, **aem_options(args)))
     if args.plot:
-        from ggfit.experiment.plots import save_figure
-
         what = "predicted minus true attitude" if pred.truth is not None else "predicted attitude"
-        fig = prediction_figure(pred, f"case {case.name}: {what} ({args.mode})")
-        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+        write_png(args.plot, prediction_figure(pred, f"case {case.name}: {what} ({args.mode})"))
     return 0
