@@ -8,6 +8,7 @@ than they gain.
 """
 
 import atexit
+import contextlib
 import os
 import sys
 
@@ -16,16 +17,11 @@ from ggfit.support.runtime import Interrupted, deferred, install_handlers, inter
 
 def _finish(status: int) -> int:
     """Flush, run the exit handlers with signals only recorded, and end the process with the status."""
-    try:
-        with deferred():
-            for stream in (sys.stdout, sys.stderr):
-                try:
-                    stream.flush()
-                except (OSError, ValueError):
-                    pass
-            atexit._run_exitfuncs()
-    except Interrupted:
-        pass
+    with contextlib.suppress(Interrupted), deferred():
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(OSError, ValueError):
+                stream.flush()
+        atexit._run_exitfuncs()
     if interrupt_signal() is not None and status < 128:
         print("ggfit: interrupted", file=sys.stderr, flush=True)
         status = 128 + interrupt_signal()

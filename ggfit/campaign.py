@@ -676,11 +676,9 @@ def dask_setup(worker) -> None:
     """Dask's preload hook (WORKER_CONFIG), in each process of the local cluster: a Ctrl-C (the terminal sends it to
     the whole group) is the client's to act on, closing the cluster, so here it only turns Dask's logs off; SIGTERM
     ends the process at once (its default)."""
-    try:
+    with contextlib.suppress(ValueError):  # not the process's main thread: its handlers stay as they are
         signal.signal(signal.SIGINT, lambda *_: _silence_dask())
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    except ValueError:  # not the process's main thread: its handlers stay as they are
-        pass
 
 
 def _silence_dask() -> None:

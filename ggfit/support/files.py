@@ -9,6 +9,7 @@ file's rename, even one a library swallowed, stops the write: nothing is created
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
 import tempfile
@@ -79,10 +80,8 @@ def write_files(folder, files: dict) -> None:
         for tmp in temps.values():
             tmp.unlink(missing_ok=True)
         if created:
-            try:
+            with contextlib.suppress(OSError):
                 folder.rmdir()
-            except OSError:
-                pass
         raise
 
 

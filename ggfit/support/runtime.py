@@ -44,12 +44,7 @@ def solver_call():
     check_interrupted()
 
 
-@contextlib.contextmanager
-def deferred():
-    """A block a signal does not break (an output's rename): inside, a signal is only recorded; it is raised as
-    `Interrupted` on the way out. Call `check_interrupted()` inside before each step that must not follow a signal."""
-    with solver_call():
-        yield
+deferred = solver_call  # a block a signal does not break (an output's rename): check_interrupted() before each step
 
 
 STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
@@ -61,12 +56,10 @@ def install_handlers(clear: bool = True) -> None:
     Python itself leaves an ignored SIGINT); clear: forget earlier ones."""
     if clear:
         _received.clear()
-    try:
+    with contextlib.suppress(ValueError):
         for signum in STOP_SIGNALS:
             if signal.getsignal(signum) is not signal.SIG_IGN:
                 signal.signal(signum, _on_signal)
-    except ValueError:
-        pass
 
 
 def interrupt_signal() -> int | None:
