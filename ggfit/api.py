@@ -56,11 +56,9 @@ def _options(unknowns, method: str, initial_state: str, consider: bool, starts: 
 
 def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
             epoch: str | None = None, satellite=ACTUAL, truth_field: str = "case") -> ObservationRecord:
-    """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it;
-    epoch: ISO 8601 UTC date of t = 0 (the sun and Greenwich angle from the date; default a dated case's own
-    epoch_utc); satellite: a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it;
-    truth_field: 'case' (the field a fit of the record flies: the full IGRF of a dated record, tabulated along the
-    orbit), 'dipole' (the case's dipole alone) or 'igrf' (the full IGRF at every step), as --truth-field."""
+    """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it. epoch: ISO
+    8601 UTC date of t = 0 (default a dated case's own); satellite: a Satellite, a Table 1 preset's name or a TOML
+    file; truth_field: 'case' (the field a fit of the record flies), 'dipole' or 'igrf', as --truth-field."""
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
     satellite = labelled("satellite", checks.satellite, satellite)
@@ -73,15 +71,12 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
         count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits(),
         starts: int = 0, satellite="assumed", truth="actual", variance: str = "b4") -> TwinFit:
-    """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed
-    with seed and count), as `ggfit fit` does. case: the record's geometry (default the case its header
-    names); instruments: the readings to fit (default the record's own, its header; sun when simulated);
-    edit_sigma: sigma editing k, None for none; consider: also the consider covariance (consider.py);
-    limits: the sizes a record may have (record_checks.py), of a simulated record too; starts: seeded starts over
-    the plausible values (multistart.py; 0: only when the fit is weak); satellite: the fitting satellite, to which the
-    unknowns are added (a Satellite, or a Table 1 preset's name or a TOML file, as --satellite takes it); truth and
-    variance: a simulated case's truth satellite (as --truth-satellite) and its readings' variance column ("b4" the
-    paper's eq. B4, "exact"; as --variance). A record and the values are checked as the command checks them (io.checks)."""
+    """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed with seed
+    and count), checked as `ggfit fit` checks them. case: the record's geometry (default its header's); instruments:
+    the readings to fit (default the record's own; sun when simulated); edit_sigma: sigma editing k, None for none;
+    consider: also the consider covariance; limits: the sizes a record may have (record_checks.py); starts: seeded
+    starts (0: only when the fit is weak); satellite: the fitting satellite (a Satellite, a Table 1 preset's name or a
+    TOML file); truth, variance: a simulated case's truth satellite and variance column ("b4", eq. B4, or "exact")."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     if not isinstance(limits, RecordLimits):

@@ -83,11 +83,11 @@ def truth_satellite_argument(parser) -> None:
                              "(see 'ggfit template satellite'); default actual")
 
 
-def case_argument(parser, default: str | None, extra: str = "", required: bool | None = None) -> None:
+def case_argument(parser, default: str | None, extra: str = "", required: bool = False) -> None:
     parser.add_argument(
         "--case",
         default=default,
-        required=default is None if required is None else required,
+        required=required,
         metavar="NAME|FILE",
         help=f"sun-orbit geometry: a preset of the paper ({', '.join(CASES)}, any letter case) or a TOML file "
         f"(see 'ggfit template case')" + (f"; default {default}" if default else "") + extra,

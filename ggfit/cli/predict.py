@@ -27,7 +27,7 @@ from ggfit.support.files import write_text
 def add_predict(subparsers) -> None:
     p = command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
-    case_argument(p, None, "; default the fit's own (at its record's epoch)", required=False)
+    case_argument(p, None, "; default the fit's own (at its record's epoch)")
     p.add_argument("--hours", type=hours, default=24.0,
                    help=f"length of the prediction (h, at most {MAX_HOURS:g}); default 24")
     p.add_argument("--start-hours", type=float_in(-MAX_START_HOURS, MAX_START_HOURS, "h"), default=None,

@@ -20,7 +20,7 @@ from ggfit.support.files import write_files
 
 def add_simulate(subparsers) -> None:
     p = command(subparsers, _run_simulate)
-    case_argument(p, None)
+    case_argument(p, None, required=True)
     p.add_argument(
         "--orbits",
         type=float_in(0.0, MAX_ORBITS, "orbits"),
