@@ -167,12 +167,10 @@ class CampaignSpec:
     def fits(self) -> list[FitSpec]:
         first = min(self.seeds)
         text = "" if self.satellite in SATELLITES else dumps(self._fitting, "the fitting satellite")  # as the fit JSON
-        return [
-            FitSpec(case, inst, unk, seed, self.count, self.initial_state, truth, pilot_seed=first,
-                    consider=self.consider, satellite=self.satellite, satellite_toml=text)
-            for case in self.cases for truth in self.truth for inst in self.instruments for unk in self.unknowns
-            for seed in self.seeds
-        ]
+        return [FitSpec(case, inst, unk, seed, self.count, self.initial_state, truth, pilot_seed=first,
+                        consider=self.consider, satellite=self.satellite, satellite_toml=text)
+                for case in self.cases for truth in self.truth for inst in self.instruments for unk in self.unknowns
+                for seed in self.seeds]
 
     @property
     def has_truth_vector(self) -> bool:
@@ -616,8 +614,7 @@ def _record(table: Table, bar, row: dict) -> None:
 
 def _run_on_dask(todo, table, bar, scheduler, workers, compile, cache_dir) -> None:
     if importlib.util.find_spec("distributed") is None:
-        raise GGFitError(
-            "campaign: Dask is not installed; pip install 'ggfit[campaign]' (or use --scheduler serial)")
+        raise GGFitError("campaign: Dask is not installed; pip install 'ggfit[campaign]' (or use --scheduler serial)")
     if todo and scheduler != "local":
         _reachable(scheduler)  # before Dask's import, the compile and the first fits: a wrong address at once
     import dask

@@ -32,10 +32,8 @@ from ggfit.support.runtime import check_interrupted, install_handlers, interrupt
 EXIT_USAGE = 2
 EXIT_INTERNAL = 70  # sysexits' EX_SOFTWARE: a bug, not bad input
 
-COMMANDS = (
-    add_simulate, add_modes, add_template, add_observe, add_fit, add_observability, add_predict, add_study,
-    add_campaign, add_horizon,
-)
+COMMANDS = (add_simulate, add_modes, add_template, add_observe, add_fit, add_observability, add_predict, add_study,
+            add_campaign, add_horizon)
 
 
 class _UsageError(Exception):
@@ -72,11 +70,8 @@ class _Version(argparse.Action):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="ggfit",
-        description="Attitude of the passive gravity-gradient satellite of NASA TN D-5592 "
-        "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.",
-    )
+    parser = _Parser(prog="ggfit", description="Attitude of the passive gravity-gradient satellite of NASA TN D-5592 "
+                     "(Tinling & Merrick 1969): truth simulation, linear modes, trajectory fitting.")
     parser.add_argument("--no-compile", action="store_true",
                         help="run the model on CasADi's SX virtual machine instead of compiled C "
                         f"(also: {compiled.ENV_NO_COMPILE}=1)")

@@ -68,13 +68,9 @@ def float_in(low: float, high: float, unit: str):
 
 
 def satellite_argument(parser, default: str, what: str = "satellite: ") -> None:
-    parser.add_argument(
-        "--satellite",
-        default=default,
-        metavar="NAME|FILE",
-        help=f"{what}a Table 1 preset ({', '.join(SATELLITES)}) or a TOML file "
-        f"(see 'ggfit template satellite'); default {default}",
-    )
+    parser.add_argument("--satellite", default=default, metavar="NAME|FILE",
+                        help=f"{what}a Table 1 preset ({', '.join(SATELLITES)}) or a TOML file "
+                        f"(see 'ggfit template satellite'); default {default}")
 
 
 def truth_satellite_argument(parser) -> None:
@@ -84,14 +80,9 @@ def truth_satellite_argument(parser) -> None:
 
 
 def case_argument(parser, default: str | None, extra: str = "", required: bool = False) -> None:
-    parser.add_argument(
-        "--case",
-        default=default,
-        required=required,
-        metavar="NAME|FILE",
-        help=f"sun-orbit geometry: a preset of the paper ({', '.join(CASES)}, any letter case) or a TOML file "
-        f"(see 'ggfit template case')" + (f"; default {default}" if default else "") + extra,
-    )
+    parser.add_argument("--case", default=default, required=required, metavar="NAME|FILE",
+                        help=f"sun-orbit geometry: a preset of the paper ({', '.join(CASES)}, any letter case) or a "
+                        f"TOML file (see 'ggfit template case')" + (f"; default {default}" if default else "") + extra)
 
 
 def record_arguments(parser, instruments: str | None, seed_help: str, variance: bool = True) -> None:

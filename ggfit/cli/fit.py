@@ -33,12 +33,9 @@ def add_fit(subparsers) -> None:
     from ggfit.io.record_checks import MAX_READINGS, MAX_SPAN_ORBITS
 
     p = command(subparsers, _run_fit)
-    case_argument(
-        p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)"
-    )
-    record_arguments(
-        p, None, "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
-    )
+    case_argument(p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns "
+                  "(figure 8)")
+    record_arguments(p, None, "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)")
     bending_argument(p)
     truth_satellite_argument(p)
     p.add_argument("--satellite", default="assumed", metavar="NAME|FILE",
@@ -136,9 +133,8 @@ def _run_fit(args) -> int:
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
     if len(cases) > 1 and not options.method.joint:
-        raise GGFitError(
-            "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
-        )
+        raise GGFitError("a joint fit of several cases is solved by multiple shooting only "
+                         "(drop --method quasilinearization)")
     check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
     if args.aem and args.observations is None:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")

@@ -34,10 +34,8 @@ def add_predict(subparsers) -> None:
                    help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
     p.add_argument("--mode", default="steady", choices=("steady", "continue"),
                    help="steady (default) or continue from the fit's final state")
-    p.add_argument(
-        "--points-per-orbit", type=points_per_orbit, default=40, metavar="N",
-        help="output samples per orbit; default 40"
-    )
+    p.add_argument("--points-per-orbit", type=points_per_orbit, default=40, metavar="N",
+                   help="output samples per orbit; default 40")
     p.add_argument("--bands", default="consider", choices=("consider", "noise"),
                    help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
                    "[tolerances]) or its noise covariance alone; one sweep of the variational equations")

@@ -21,16 +21,12 @@ from ggfit.support.files import write_files
 def add_simulate(subparsers) -> None:
     p = command(subparsers, _run_simulate)
     case_argument(p, None, required=True)
-    p.add_argument(
-        "--orbits",
-        type=float_in(0.0, MAX_ORBITS, "orbits"),
-        required=True,
-        help=f"length of the output span from t = 0, in orbits (one orbit is {PERIOD_MIN:.1f} min at 1400 km)",
-    )
+    p.add_argument("--orbits", type=float_in(0.0, MAX_ORBITS, "orbits"), required=True,
+                   help=f"length of the output span from t = 0, in orbits (one orbit is {PERIOD_MIN:.1f} min at "
+                   "1400 km)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if absent)")
     satellite_argument(p, "actual")
-    p.add_argument("--points-per-orbit", type=points_per_orbit, default=200,
-                   metavar="N",
+    p.add_argument("--points-per-orbit", type=points_per_orbit, default=200, metavar="N",
                    help="output samples per orbit, evenly spaced in time; default 200 (one every 34 s)")
 
 
@@ -53,13 +49,8 @@ def _run_simulate(args) -> int:
         check_outputs(input_paths(args), out=str(out / "trajectory.csv"))
         check_outputs(input_paths(args), out=str(out / "trajectory.png"))
     sim = pipeline.simulation(satellite, case, args.satellite, args.orbits, args.points_per_orbit)
-    write_files(
-        out,
-        {
-            "trajectory.csv": lambda path: path.write_text(sim.csv_text, encoding="utf-8"),
-            "trajectory.png": lambda path: save_figure(sim.figure, path, "png"),
-        },
-    )
+    write_files(out, {"trajectory.csv": lambda path: path.write_text(sim.csv_text, encoding="utf-8"),
+                      "trajectory.png": lambda path: save_figure(sim.figure, path, "png")})
     span = f"{args.orbits:g} orbit" + ("" if args.orbits == 1 else "s")
     print(f"case {case.name}, satellite {sim.satellite_label}: {span} after {SETTLE_ORBITS} settle orbits")
     print(f"wrote {out / 'trajectory.csv'} and {out / 'trajectory.png'}")
