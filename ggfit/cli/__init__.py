@@ -57,7 +57,7 @@ def _one_line(exc: BaseException) -> str:
 
 
 class _Version(argparse.Action):
-    """--version, with the installed version read only when asked (importlib.metadata: 30 ms)."""
+    """--version, with the installed version read only when asked (importlib.metadata is slow to import)."""
 
     def __init__(self, option_strings, dest, **kwargs):
         super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)

@@ -14,7 +14,7 @@ from ggfit.io import checks
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import SATELLITES
-from ggfit.simulation.simulate import SETTLE_ORBITS
+from ggfit.simulation.simulate import SETTLE_ORBITS, truth_physics
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import check_output, same_file, write_file, write_text
 
@@ -119,9 +119,7 @@ def bending_argument(parser) -> None:
 
 def physics_of(args):
     """The truth's physics as --bending-moves-mass asks."""
-    from ggfit.simulation.simulate import truth_physics as physics
-
-    return physics(bending_moves_mass=args.bending_moves_mass)
+    return truth_physics(bending_moves_mass=args.bending_moves_mass)
 
 
 # --- inputs and outputs --------------------------------------------------------------------------
