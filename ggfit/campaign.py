@@ -282,8 +282,7 @@ def load_spec(path) -> CampaignSpec:
     except tomllib.TOMLDecodeError as exc:
         raise GGFitError(f"{path}: not valid TOML ({exc})") from None
     known = {f.name for f in fields(CampaignSpec)}
-    unknown = sorted(set(data) - known)
-    if unknown:
+    if unknown := sorted(set(data) - known):
         raise GGFitError(f"{path}: unknown keys {', '.join(unknown)}; known: {', '.join(sorted(known))}")
     try:
         if isinstance(data.get("truth"), list):
@@ -533,8 +532,7 @@ class Table:
         check_interrupted()  # no row after a signal, even one a library swallowed
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
-        fresh = not self.path.exists() or self.path.stat().st_size == 0
-        if fresh:
+        if not self.path.exists() or self.path.stat().st_size == 0:
             writer.writerow(self.header)
         start = buffer.tell()
         writer.writerow([_cell(row.get(name, "")) for name in self.columns])
@@ -590,8 +588,7 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
         raise GGFitError(f"campaign: scheduler must be local, serial or tcp://host:port, not {scheduler!r}")
     table = Table(out, columns(spec))
     done = table.done()
-    damaged = table.damaged()
-    if damaged and progress:
+    if (damaged := table.damaged()) and progress:
         print(f"campaign: {damaged} line(s) of {out} are not whole rows; their fits are made again", file=sys.stderr)
     todo = [f for f in spec.fits() if f.key not in done]
     if limit is not None:
