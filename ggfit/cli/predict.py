@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from ggfit.cli._arguments import (
     MAX_HOURS,
     MAX_START_HOURS,
@@ -20,25 +18,24 @@ from ggfit.cli._arguments import (
     points_per_orbit,
     truth_satellite_argument,
     write_json,
+    write_png,
 )
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import write_file, write_text
+from ggfit.support.files import write_text
 
 
 def add_predict(subparsers) -> None:
     p = command(subparsers, _run_predict)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
-    case_argument(p, None, "; default the fit's own (at its record's epoch)", required=False)
+    case_argument(p, None, "; default the fit's own (at its record's epoch)")
     p.add_argument("--hours", type=hours, default=24.0,
                    help=f"length of the prediction (h, at most {MAX_HOURS:g}); default 24")
     p.add_argument("--start-hours", type=float_in(-MAX_START_HOURS, MAX_START_HOURS, "h"), default=None,
                    help="start of the span (h from the case's t = 0); default 0 (steady) or the fit's end (continue)")
     p.add_argument("--mode", default="steady", choices=("steady", "continue"),
                    help="steady (default) or continue from the fit's final state")
-    p.add_argument(
-        "--points-per-orbit", type=points_per_orbit, default=40, metavar="N",
-        help="output samples per orbit; default 40"
-    )
+    p.add_argument("--points-per-orbit", type=points_per_orbit, default=40, metavar="N",
+                   help="output samples per orbit; default 40")
     p.add_argument("--bands", default="consider", choices=("consider", "noise"),
                    help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
                    "[tolerances]) or its noise covariance alone; one sweep of the variational equations")
@@ -94,9 +91,6 @@ def _run_predict(args) -> int:
     if args.aem:
         write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch, **aem_options(args)))
     if args.plot:
-        from ggfit.experiment.plots import save_figure
-
         what = "predicted minus true attitude" if pred.truth is not None else "predicted attitude"
-        fig = prediction_figure(pred, f"case {case.name}: {what} ({args.mode})")
-        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+        write_png(args.plot, prediction_figure(pred, f"case {case.name}: {what} ({args.mode})"))
     return 0

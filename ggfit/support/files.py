@@ -9,6 +9,7 @@ file's rename, even one a library swallowed, stops the write: nothing is created
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
 import tempfile
@@ -33,11 +34,12 @@ def _check_target(path: Path, label: str = "") -> None:
         raise GGFitError(f"{label or path}: cannot write: exists and is not a regular file (a link, a device, a FIFO?)")
 
 
-def _same_file(a: Path, b: Path) -> bool:
+def same_file(a, b) -> bool:
+    """Whether two paths name one file (where one is missing: whether they resolve to one path)."""
     try:
         return os.path.samefile(a, b)
     except OSError:
-        return a.resolve() == b.resolve()
+        return Path(a).resolve() == Path(b).resolve()
 
 
 def check_output(path, option: str, inputs=()) -> None:
@@ -47,7 +49,7 @@ def check_output(path, option: str, inputs=()) -> None:
         raise GGFitError(f"{option} {path}: folder does not exist")
     _check_target(path, f"{option} {path}")
     for source in inputs:
-        if _same_file(path, Path(source)):
+        if same_file(path, source):
             raise GGFitError(f"{option} {path}: would overwrite the input {source}; choose another name")
 
 
@@ -78,10 +80,8 @@ def write_files(folder, files: dict) -> None:
         for tmp in temps.values():
             tmp.unlink(missing_ok=True)
         if created:
-            try:
+            with contextlib.suppress(OSError):
                 folder.rmdir()
-            except OSError:
-                pass
         raise
 
 
