@@ -7,10 +7,9 @@ model built by the system C compiler at `CFLAGS`, loaded with `casadi.external` 
 graphs; on the virtual machine (no compiler, `--no-compile`, GGFIT_NO_COMPILE=1, a build that
 fails) they are the SX functions, inlined into SX graphs, with one note on stderr.
 
-The library is cached in `cache_dir()` under a SHA-256 of what its C is generated from (the
-model's serialized SX right-hand side and the code that derives the kernels), CasADi's version,
-the flags, the compiler and the platform, with its size and SHA-256 beside it. It is loaded only from a private copy of bytes that match both and hold every
-segment their ELF header names: a damaged or truncated file is compiled again, never mapped.
+The library is cached in `cache_dir()` under `cache_key`, its size and SHA-256 beside it, and loaded only
+from a private copy of bytes that match both and hold every segment their ELF header names: a damaged or
+truncated file is compiled again, never mapped.
 """
 
 from __future__ import annotations
@@ -34,8 +33,7 @@ from ggfit.model.dynamics import N_STATES, Model
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_file, write_text
 
-# -O1: compiling the fit's model takes 1.3 s of CPU (-O2 1.7 s), the consider model's 2.2 s (-O2 4.4 s), and a
-# warm fit of case I runs as fast as at -O2 (0.167 s against 0.175 s of CPU, medians of 5); bit-identical results.
+# -O1: builds in about half the CPU of -O2, runs the fit as fast, bit-identical results
 CFLAGS = ("-O1", "-fPIC", "-shared")
 ENV_CACHE_DIR = "GGFIT_CACHE_DIR"
 ENV_NO_COMPILE = "GGFIT_NO_COMPILE"
@@ -189,21 +187,19 @@ def generate_source(sx: Kernels) -> str:
 
 
 def _recipe() -> str:
-    """SHA-256 of the code that turns a model into its kernels and their C (the functions' code objects: reading
-    their source with inspect would cost 15 ms a process)."""
+    """SHA-256 of the code that turns a model into its kernels and their C (code objects: cheaper than source)."""
     return hashlib.sha256(b"".join(marshal.dumps(f.__code__) for f in (symbolic_kernels, generate_source))).hexdigest()
 
 
 RECIPE = _recipe()  # part of every key, as the model is: a change to the recipe needs no version bumped
 
 
-def cache_key(model: Model, compiler: str, flags: tuple | None = None) -> str:
-    """SHA-256 of what determines a model's library: what its C is generated from (the model's serialized SX
-    right-hand side, its unknowns, `RECIPE`, CasADi's version; the C itself only on a miss, 0.05 s a model less),
-    the flags (default CFLAGS), the compiler (its resolved path names its version) and the platform (the OS and
-    the machine: platform.platform() reads the Python executable, 7 ms)."""
+def cache_key(model: Model, compiler: str) -> str:
+    """SHA-256 of what determines a model's library: what its C is generated from (the serialized SX right-hand
+    side, its unknowns, `RECIPE`, CasADi's version; not the C itself, generated only on a miss), CFLAGS, the
+    compiler (its resolved path names its version) and the platform (OS and machine)."""
     parts = (model.f_lit.serialize(), str(model.n_unknowns), RECIPE, ca.__version__,
-             " ".join(CFLAGS if flags is None else flags), os.path.realpath(compiler), sys.platform, platform.machine())
+             " ".join(CFLAGS), os.path.realpath(compiler), sys.platform, platform.machine())
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()
 
 

@@ -5,31 +5,18 @@ C_bo = R1(phi) R2(theta) R3(psi)), the main body's inertial angular velocity in 
 the damper angle delta (rad) and its rate (rad/s).
 Unknowns p (9): alpha (rad; 3-2-1 angles of b relative to v, so at equilibrium the attitude is
 alpha), d (m; centre of mass to geometric centre, in b), m (Wb m; residual dipole, in b).
-A model built with `damper_bias_unknown=True` takes a tenth, theta_ds (rad; p[9]): a damper
-spring bias added to the satellite's own, so the hinge spring is k (delta - bias - theta_ds).
-The paper: when the damper angle is measured, "the bias must be included in the list of
-unknowns to be determined". Without it the model and every p vector keep their nine entries.
-A model carrying the table's rows up to dI11, dI33 (kg m^2) adds them to the assumed main-body
-moments in v before the alpha rotation, with dI22 = dI11 + dI33 (a planar boom set). The rows
-beyond (the hub's own dI22, product integrals, boom lengths, angles, reflectivities, bending
-radii, damper constants, tip masses, out-of-plane tilts; with dI11, dI33 and theta_ds,
-unknowns.CONSIDERED) are corrections to the satellite's own values; a model carries them only when
-built for the consider covariance (consider.py) or to fit them. A model carrying the booms' rows
-moves with them, symbolically, the main body's inertia (added in v), its centre of mass (the solar
-torque's lever arm) and its mass as well as the solar geometry (parts.py; perturbed.corrected does
-the same to a Satellite); at zero rows they give the satellite's own numbers.
+A model built for them carries the optional rows of unknowns.UNKNOWNS beyond: theta_ds, a damper
+spring bias added to the satellite's own ("the bias must be included in the list of unknowns" when
+the damper angle is measured); dI11, dI33 on the assumed moments in v, dI22 = dI11 + dI33 (a planar
+boom set); the corrections of unknowns.CONSIDERED. The booms' rows move the main body's inertia,
+centre of mass and mass with the solar geometry (parts.py). The truth is Table 1 "actual" with
+p = 0, the fitting model Table 1 "assumed".
 
-One function builds both satellites: the truth is Table 1 "actual" with p = 0, the fitting
-model is Table 1 "assumed" with p the nine (or ten) unknowns.
-
-The angular momentum about the system's centre of mass is H = J w + I_d h d(delta)/dt with
-J = J_main + J_rod(delta); the damper's centre of mass sits on the hinge, so the rod obeys
-Euler's equation about its hinge axis h. Thermal bending bows each boom away from the sun and
-changes the solar-pressure geometry only (the lever arms of the force along the bowed boom):
-the paper's eq. (1) is rigid, and a mass distribution changing with thermal distortion is what
-it names as invalidating rigid-body dynamics (docs/model.md). `Physics(bending_moves_mass=True)` is a
-study beyond the paper: the tip masses then move quasi-statically too (inertia and centre of
-mass change in sunlight; the slow rate of change of inertia is left out of dH/dt).
+H = J w + I_d h d(delta)/dt about the system's centre of mass, J = J_main + J_rod(delta); the rod's
+centre of mass sits on the hinge, so it obeys Euler's equation about its hinge axis h. Thermal
+bending bows each boom away from the sun and changes the solar-pressure geometry only (eq. 1 is
+rigid; docs/model.md); `Physics(bending_moves_mass=True)`, beyond the paper, moves the tip masses
+quasi-statically too (the slow change of inertia left out of dH/dt).
 """
 
 from __future__ import annotations
@@ -65,8 +52,7 @@ class Physics:
     magnetic: bool = True
     damper_locked: bool = False
     shadow_width_m: float = FIT_SHADOW_WIDTH_M
-    # Beyond the paper, truth side: the full field of these Gauss coefficients ((n, m, g_nT, h_nT), ...; IGRF
-    # reference radius) in place of the case's dipole (environment.igrf_field_i; io.geomagnetic.igrf_coefficients).
+    # beyond the paper, truth side: the full field of these Gauss coefficients in place of the dipole (IGRF)
     field_coefficients: tuple = ()
 
 
@@ -104,22 +90,16 @@ class Model:
     sunlit: ca.Function  # (t) -> 1 lit, 0 shadow (smooth)
     jacobi: ca.Function  # (t, x, p, lit) -> Jacobi integral (J) of the conservative part
     dissipation: ca.Function  # (x, p) -> power lost in the hinge damper (W)
-    solar_force: ca.Function  # (t, x, p, lit) -> total solar force in b (N)
     mass_properties: (
         ca.Function
     )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
     field_body: ca.Function | None = None  # (t, x) -> the geomagnetic field in b (T)
-    # a table read along the orbit (along_orbit.py): t -> its values e, and f_lit with e an input, so that the
-    # kernels differentiate the dynamics before the table is read (compiled.symbolic_kernels)
+    # the along-orbit table (along_orbit.py) and f_lit with its values e an input (compiled.symbolic_kernels)
     environment: ca.Function | None = None
     f_lit_environment: ca.Function | None = None  # (t, x, p, lit, e) -> xdot
     # what is built for this model (kernels, integrators, Jacobians), kept with it; not copied by replace()
     memo: Memo = field(default_factory=Memo, init=False, compare=False, repr=False)
-
-    @property
-    def unknown_names(self) -> tuple:
-        return NAMES[: self.n_unknowns]
 
     @property
     def mean_motion_rad_s(self) -> float:
@@ -294,7 +274,6 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         sunlit=ca.Function("sunlit", [t], [bound(smooth_lit)], ["t"], ["lit"]),
         jacobi=ca.Function("jacobi", [t, x, p, lit], [bound(jacobi)], ["t", "x", "p", "lit"], ["jacobi"]),
         dissipation=ca.Function("dissipation", [x, p], [lost], ["x", "p"], ["power"]),
-        solar_force=ca.Function("solar_force", [t, x, p, lit], [bound(force)], ["t", "x", "p", "lit"], ["force_b"]),
         mass_properties=ca.Function(
             "mass_properties", [t, x, p, lit], [bound(j_total), com_main + bound(com_shift)],
             ["t", "x", "p", "lit"], ["inertia_b", "com_b"],
@@ -307,17 +286,12 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     )
 
 
-SHARED_MODELS = 8  # the truths of a process: a few geometries and physics at most
-_SHARED = Memo(SHARED_MODELS)  # the truths' models of this process, by (satellite, case, physics)
+_SHARED = Memo(8)  # the truths' models of this process, by (satellite, case, physics): a few at most
 
 
 def shared_model(satellite: Satellite, case: Case, physics: Physics = Physics()) -> Model:
-    """build_model(satellite, case, physics), built once per process for equal arguments (the truth's model).
-
-    The truth is simulated, observed and continued to the nodes by the same model: building it once
-    saves 0.04 s a time, and lets what is built for it (`Model.memo`: CVODES pieces) be shared.
-    Unhashable arguments are built afresh.
-    """
+    """build_model(satellite, case, physics), built once per process for equal arguments (the truth's model,
+    simulated, observed and continued by the same model, with what `Model.memo` keeps); unhashable ones afresh."""
     try:
         return _SHARED.get((satellite, case, physics), lambda: build_model(satellite, case, physics))
     except TypeError:

@@ -93,31 +93,21 @@ class Damper:
 class Tolerances:
     """A priori 1-sigma uncertainties of what the fit holds fixed: the consider covariance's inputs.
 
-    Defaults are what an engineer would assume before flight, each sized by what it is made of and set
-    beside Table 1's own actual-minus-assumed differences (the paper's only pre- and post-flight pair).
-    The booms' share of the inertia and of the centre of mass follows from their own rows (parts.py:
-    length, angle, tilt, tip mass); the moment and product rows are what the booms do not carry:
-    - moments 1% of I11 and 3% of I33: the tubes' line density to 5% (30 kg m^2 of I11, 8 of I33 on Table 1
-      assumed) and the hub's own moments (322, 318, 12 kg m^2 after the nominal booms) to 5% (a swing test),
-      34 kg m^2 of I11 together; I33's 3% (21 kg m^2, where these give 8) leaves room for the hub's share
-      there, the smallest and least known (it rests on lambda); I22 follows them, dI22 = dI11 + dI33 (the tubes are planar); the hub's own non-planar share of I22 has
-      5 kg m^2 (Table 1: I22 - I11 - I33 = -15.6 assumed, -11.0 actual). Table 1's actual column is not made
-      of parts: after its own booms it leaves the hub -3.2% of I11 and +6.8% of I33, and its booms alone imply
-      a product I13 of -59 kg m^2 against its 6.6, a stress case rather than the yardstick here;
-    - product integrals 3 kg m^2, the hub's own: a ground balance of the hub to 1% of its ~320 kg m^2
-      moments (the booms' products follow from their rows: the defaults below spread I13 by 33 kg m^2,
-      I23 by 13, I12 by 7);
-    - boom length 0.5 m of 30 m (deployment; Table 1: -0.3..+0.7 m), angle 1 deg (Table 1: -1.1..+1.5 deg);
-      out-of-plane tilt 0.5 deg (the mounting face sets the plane, more closely than the deployer sets beta;
-      Table 1 gives none); tip mass 2% (the tip bodies weighed, their fittings and the tube's end estimated);
-    - reflectivity 0.04 (coating ageing; Table 1: -0.02..-0.06);
-    - bending radius 30% (the thermal gradient is the least known; Table 1: -20..-43%);
-    - damper: Table 1 gives its inertia, spring and damping once, for actual and assumed alike (measured on
-      the ground, not in doubt): inertia 1% (rod and tip masses weighed), spring 2% (a torsion spring's
-      stiffness), damping 5% (it drifts with temperature); spring zero 0.5 deg (Table 1: 0.5 deg);
-    - reading biases: sun sensor 0.05 deg per angle and head (alignment on the ground to 3 arcmin),
-      horizon scanner 0.1 deg per axis, damper angle indicator 0.2 deg; magnetometer 300 nT per axis (beyond
-      the paper: a calibrated sensor's residual offset with the spacecraft's own field).
+    Pre-flight values, each set beside Table 1's actual-minus-assumed differences. The booms' share of
+    the inertia and centre of mass follows from their own rows (parts.py); the moment and product rows
+    are what the booms do not carry:
+    - moments 1% of I11, 3% of I33: the tubes' line density and the hub's moments to 5% (a swing test),
+      I33's hub share the least known; dI22 = dI11 + dI33 (planar tubes), plus the hub's own 5 kg m^2;
+      Table 1's actual column is not made of parts (its booms alone imply I13 = -59 kg m^2 against its
+      6.6): a stress case, not the yardstick;
+    - products 3 kg m^2: a ground balance of the hub to 1% of its ~320 kg m^2 moments;
+    - boom length 0.5 m (Table 1: -0.3..+0.7 m), angle 1 deg (Table 1: -1.1..+1.5 deg), out-of-plane
+      tilt 0.5 deg (the mounting face sets the plane), tip mass 2% (bodies weighed, fittings estimated);
+    - reflectivity 0.04 (coating ageing; Table 1: -0.02..-0.06); bending radius 30% (Table 1: -20..-43%);
+    - damper, measured on the ground: inertia 1%, spring 2%, damping 5% (drifts with temperature);
+      spring zero 0.5 deg (Table 1: 0.5 deg);
+    - reading biases: sun sensor 0.05 deg (aligned to 3 arcmin), horizon scanner 0.1 deg, damper
+      indicator 0.2 deg, magnetometer 300 nT per axis (beyond the paper: a calibrated residual offset).
     """
 
     moments_fraction: tuple = (0.01, 0.03)  # of I11 and I33, beyond the booms' rows; I22 follows them
@@ -182,8 +172,9 @@ class Satellite:
         return np.array([[i11, -i12, -i13], [-i12, i22, -i23], [-i13, -i23, i33]], dtype=float)
 
     def damper_inertia_v(self, delta_rad: float = 0.0) -> np.ndarray:
-        """Inertia of the rod about its centre (the hinge), a thin rod, in v."""
-        e = rod_direction(self.damper.rod_axis_v(), self.damper.hinge_axis_v(), delta_rad)
+        """Inertia of the rod about its centre (the hinge), a thin rod, in v; the rod turned by delta about h."""
+        e0 = self.damper.rod_axis_v()
+        e = math.cos(delta_rad) * e0 + math.sin(delta_rad) * np.cross(self.damper.hinge_axis_v(), e0)
         return self.damper.inertia_kg_m2 * (np.eye(3) - np.outer(e, e))
 
     def total_inertia_v(self) -> np.ndarray:
@@ -206,11 +197,6 @@ class Satellite:
         _, _, booms = parts.booms_about_centre(self.sphere_radius_m, self.boom_parts())
         c = np.asarray(self.com_offset_m, float)
         return self.main_inertia_v() + self.mass_kg * (c @ c * np.eye(3) - np.outer(c, c)) - np.array(booms)
-
-
-def rod_direction(e0, h, delta_rad: float) -> np.ndarray:
-    """Rod direction after turning by delta about the hinge h: cos(d) e0 + sin(d) h x e0."""
-    return math.cos(delta_rad) * np.asarray(e0) + math.sin(delta_rad) * np.cross(h, e0)
 
 
 def check_inertia(name: str, inertia: np.ndarray) -> None:

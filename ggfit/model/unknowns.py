@@ -1,16 +1,9 @@
 """The table of unknowns (TN D-5592, "Unknowns"): one row per unknown, read by every layer.
 
-Each row gives the unknown's name, its index in the parameter vector `params`, its group, its
-nominal scale (the paper's "expected deviation", the fit's scaling and the finite-difference
-step), its display unit and factor from SI, its key in the fit JSON, the Cramer-Rao sd above which
-the fit warns of a weak geometry and the largest magnitude the satellite could physically have
-(both SI; `diagnostics`). The paper's nine
-(alpha, d, m) are every default; a row with `optional` set is carried only by a model built for
-it (the damper spring bias theta_ds: "the bias must be included in the list of unknowns to be
-determined" when the damper angle is measured; the moment corrections dI11, dI33). Adding an
-unknown is one row here plus its physics in `dynamics.build_model`.
-
-The eight initial states (x0 of the free initial state) have their own names and scales.
+The paper's nine (alpha, d, m) are every default; a row with `optional` set is carried only by a
+model built for it (the damper spring bias theta_ds, the moment corrections dI11, dI33, the consider
+rows). Adding an unknown is one row here plus its physics in `dynamics.build_model`. The eight
+initial states (x0 of the free initial state) have their own names and scales.
 """
 
 from __future__ import annotations
@@ -33,7 +26,7 @@ class Unknown:
     name: str
     index: int  # position in params
     group: str  # what --unknowns names together (alpha, d, m, theta_ds)
-    scale: float  # nominal scale, SI
+    scale: float  # nominal scale, SI: the paper's "expected deviation", the fit's scaling and difference step
     unit: str
     factor: float  # display value = SI value * factor
     json_key: str
@@ -42,12 +35,9 @@ class Unknown:
     plausible: float = math.inf  # largest |value| the satellite could have, SI
 
 
-# Thresholds, measured on the sun sensors' Cramer-Rao sd at zero: cases I-IV reach alpha_3 2.0 deg
-# (II), d_1 4.6 m (I), m_3 0.66e-6 Wb m (I); gamma = 10 deg reaches alpha_3 8.7 deg, d_1 9.1 m (gamma = 5:
-# 21.5 deg, 22 m). Weak: alpha 3 deg (a yaw equilibrium known to no better than a few degrees), d 5 m (more
-# than twice the plausible offset), m 3e-6 Wb m (Table 1's actual |m| 2.7e-6). Plausible: alpha 10 deg (an
-# assembly error seen on the ground), d 2 m (five radii of the 0.4 m main body; Table 1 actual: 0.16 m),
-# m 1e-4 Wb m (80 A m^2, 37 times Table 1's actual dipole, beyond any small satellite's residual moment).
+# Weak (a Cramer-Rao sd above it; the sun sensors reach alpha_3 2.0 deg, d_1 4.6 m, m_3 0.66e-6 Wb m on cases
+# I-IV): alpha 3 deg, d 5 m (twice the plausible offset), m 3e-6 Wb m (Table 1's actual |m| 2.7e-6). Plausible:
+# alpha 10 deg (an assembly error seen on the ground), d 2 m (five radii of the main body), m 1e-4 Wb m (80 A m^2).
 _ALPHA = {"weak_sd": math.radians(3.0), "plausible": math.radians(10.0)}
 _D = {"weak_sd": 5.0, "plausible": 2.0}
 _M = {"weak_sd": 3e-6, "plausible": 1e-4}
@@ -61,10 +51,8 @@ UNKNOWNS = (
     # caveat that alpha "does not allow for changes in the magnitude of the principal moments".
     Unknown("dI11", 10, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
     Unknown("dI33", 11, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
-    # What the paper holds fixed: corrections to the satellite file's values (dI11, dI33 above and
-    # the hub's own share of I22, which breaks the planar dI22 = dI11 + dI33), each with its
-    # a priori 1-sigma in the file's [tolerances] table (satellite.Tolerances). Held at zero they give the
-    # consider covariance (consider.py); chosen with --unknowns they are fitted like any other.
+    # What the paper holds fixed, as corrections to the satellite's values with a 1-sigma each in its
+    # [tolerances] (satellite.Tolerances): zero for the consider covariance, fitted if chosen by --unknowns.
     Unknown("dI22_hub", 12, "hub", 1.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),  # I22 alone: non-planar
     *(Unknown(f"product_{k}", 12 + j, "products", 1.0, "kg m^2", 1.0, "products_kg_m2", optional=True)
       for j, k in enumerate(("12", "13", "23"), start=1)),
@@ -79,8 +67,7 @@ UNKNOWNS = (
     Unknown("damper_inertia", 32, "damper", 1.0, "kg m^2", 1.0, "damper_inertia_kg_m2", optional=True),
     Unknown("damper_spring", 33, "damper", 5e-5, "N m/rad", 1.0, "damper_spring_n_m_per_rad", optional=True),
     Unknown("damper_damping", 34, "damper", 0.01, "N m s/rad", 1.0, "damper_damping_n_m_s_per_rad", optional=True),
-    # The booms' tip masses and out-of-plane tilts (toward +b2); with the lengths and angles they move the
-    # inertia and the centre of mass the booms imply (parts.py).
+    # the booms' tip masses and out-of-plane tilts (toward +b2): with lengths and angles they move the mass (parts.py)
     *(Unknown(f"tip_mass_{b}", 34 + j, "tip_masses", 0.01, "kg", 1.0, "tip_masses_kg", optional=True)
       for j, b in enumerate(BOOMS, start=1)),
     *(Unknown(f"tilt_{b}", 38 + j, "tilts", math.radians(0.1), "deg", DEG, "boom_tilts_deg", optional=True)
