@@ -1,12 +1,10 @@
 """The environment along a non-circular orbit, tabulated once and read by the model as smooth functions of time.
 
-What the torques need that depends on time only (the orbit frame C_oi, its angular velocity in o,
-the gravity-gradient rate 3 mu / r^3, the position r_i for the shadow cylinder and the field B_i at
-the position) is computed on a uniform grid from the orbit's source (orbit.py) and entered as one
-cubic B-spline `casadi.interpolant` of 18 columns, so the model stays an SX function of (t, x, p)
-and its Jacobians and generated C are built as for the circular orbit. The truth (CVODES) and the
-fit read the same table. The paper's circular orbit never comes here (environment.py, closed form), except for the
-full field of a dated case (`field_table`: a map of the Earth-fixed field on the orbit's sphere).
+What the torques need that depends on time only (C_oi, the frame's rate in o, 3 mu / r^3, r_i and
+B_i) is computed on a uniform grid from the orbit's source (orbit.py) and entered as one cubic
+B-spline `casadi.interpolant` of 18 columns, so the model stays an SX function of (t, x, p) for the
+truth and the fit alike. The paper's circular orbit comes here only for a dated case's full field
+(`field_table`: a map of the Earth-fixed field on the orbit's sphere).
 """
 
 from __future__ import annotations
@@ -88,7 +86,7 @@ def field_along(case: Case, t_s, r_i) -> np.ndarray:
     r_i = np.asarray(r_i, dtype=float)
     if case.field.coefficients:
         angle = math.radians(case.field.greenwich_angle_deg) + c.EARTH_RATE_RAD_S * np.asarray(t_s, dtype=float)
-        return _to_inertial(angle, harmonic_field_e(_to_earth(angle, r_i), case.field.coefficients))
+        return _to_earth(-angle, harmonic_field_e(_to_earth(angle, r_i), case.field.coefficients))
     t, r_hat, radius = ca.SX.sym("t"), ca.SX.sym("r_hat", 3), ca.SX.sym("radius")
     f = ca.Function("field", [t, r_hat, radius], [env.dipole_field_i(t, r_hat, radius, case.field)])
     norm = np.linalg.norm(r_i, axis=1)
@@ -99,10 +97,6 @@ def field_along(case: Case, t_s, r_i) -> np.ndarray:
 def _to_earth(angle, v):
     ca_, sa = np.cos(angle), np.sin(angle)
     return np.stack([ca_ * v[:, 0] + sa * v[:, 1], -sa * v[:, 0] + ca_ * v[:, 1], v[:, 2]], axis=1)
-
-
-def _to_inertial(angle, v):
-    return _to_earth(-np.asarray(angle), v)
 
 
 def harmonic_field_e(r_e, coefficients: tuple, reference_radius_m: float = IGRF_RADIUS_M) -> np.ndarray:
@@ -156,21 +150,16 @@ def along_orbit(case: Case) -> AlongOrbit | None:
 
 
 def _tabulated(case: Case) -> AlongOrbit:
-    grid = _grid(case)
+    t0, t1 = table_span_s(case)
+    grid = np.linspace(t0, t1, math.ceil((t1 - t0) / TABLE_STEP_S) + 1)
     values = tabulate(case, grid)
     table = ca.interpolant("along_orbit", "bspline", [grid], values.ravel(order="C"), {"lookup_mode": ["binary"]})
     return AlongOrbit(grid, values, table)
 
 
-def _grid(case: Case) -> np.ndarray:
-    t0, t1 = table_span_s(case)
-    return np.linspace(t0, t1, math.ceil((t1 - t0) / TABLE_STEP_S) + 1)
-
-
-# The full field on a circular orbit: a map of the Earth-fixed field on the orbit's sphere, in latitude and longitude,
-# which holds at any time (no span). Knots every 2 deg, the latitudes off the poles (odd degrees, continued past
-# them to the far meridian) and the longitudes 6 deg past +-180: the cubic spline's error is 0.01 nT at 1400 km
-# (degree 13), against the field itself (tests/test_field.py).
+# The full field on a circular orbit: a map of the Earth-fixed field on its sphere, valid at any time. Knots every
+# 2 deg, latitudes off the poles (odd degrees, continued past them), longitudes 6 deg past +-180: 0.01 nT at 1400 km
+# for degree 13 (tests/test_field.py).
 MAP_STEP_DEG = 2.0
 _MAP_LATITUDES_DEG = np.arange(-95.0, 95.0 + 1e-9, MAP_STEP_DEG)
 _MAP_LONGITUDES_DEG = np.arange(-186.0, 186.0 + 1e-9, MAP_STEP_DEG)

@@ -20,8 +20,7 @@ from ggfit.support.errors import GGFitError
 class Orbit:
     """An orbit by its elements: circular (the paper's) unless eccentric or drifting under J2.
 
-    altitude_m is that of the semi-major axis above R_E; phase the mean argument of latitude
-    (perigee plus mean anomaly) at t = 0, the argument of latitude on a circular orbit.
+    altitude_m is that of the semi-major axis above R_E.
     """
 
     altitude_m: float
@@ -92,8 +91,7 @@ class Field:
     pole_latitude_deg: float = c.DIPOLE_POLE_LATITUDE_DEG
     pole_longitude_deg: float = c.DIPOLE_POLE_LONGITUDE_DEG
     greenwich_angle_deg: float = 0.0  # sidereal angle of Greenwich at t = 0
-    # beyond the paper: the full field of these Gauss coefficients ((n, m, g_nT, h_nT), ...; IGRF reference radius)
-    # in place of the dipole, tabulated along the orbit (along_orbit.py): a dated case's IGRF (io/dates.py)
+    # beyond the paper: a dated case's IGRF, Gauss coefficients ((n, m, g_nT, h_nT), ...) in place of the dipole
     coefficients: tuple = ()
 
     def __post_init__(self):
@@ -113,8 +111,7 @@ class Case:
     field: Field = Field()
     trajectory: object = None  # a TLE or an ephemeris (model.orbit) flown instead of `orbit`, its mean elements
     epoch_utc: str | None = None  # t = 0 (ISO 8601 UTC) when dated: the sun and the Greenwich angle follow it
-    # (t0, t1) s: the span a non-circular orbit's environment is tabulated over (along_orbit.py; None: its default),
-    # widened by a propagation beyond it (along_orbit.covering)
+    # (t0, t1) s: the span of a non-circular orbit's table (None: the default; widened by along_orbit.covering)
     table_span_s: tuple | None = None
 
     @property

@@ -176,9 +176,7 @@ def is_sunlit(case: Case, t) -> np.ndarray:
 def _shadow_arcs(case: Case, t: np.ndarray):
     """`shadow_arc` of the sun at each time t, vectorized: (centre, half-width); half NaN where always lit."""
     node, inc = np.radians(case.orbit.node_deg_at(t))[..., None], math.radians(case.orbit.inclination_deg)
-    lam = np.radians(case.sun.ecliptic_longitude_deg + case.sun.longitude_rate_deg_per_day * t / 86400.0)
-    eps = math.radians(case.sun.obliquity_deg)
-    s = np.stack([np.cos(lam), np.sin(lam) * math.cos(eps), np.sin(lam) * math.sin(eps)], axis=-1)
+    s = orbits.sun_directions(case.sun, t.ravel()).reshape(t.shape + (3,))
     zero = np.zeros_like(node)
     x_node = np.concatenate([np.cos(node), np.sin(node), zero], axis=-1)
     y_node = np.concatenate([-math.cos(inc) * np.sin(node), math.cos(inc) * np.cos(node), zero + math.sin(inc)], axis=-1)

@@ -1,11 +1,8 @@
 """The rest state: where the undisturbed satellite stays still in the orbit frame.
 
-Two levels. `equilibrium_state` is the paper's undisturbed equilibrium for a misalignment alpha
-(v along o, the damper at its rest angle): exact for the assumed satellite, which is principal in
-v. `rest_state` solves f(x) = 0 of the undisturbed model in full (Newton), for a satellite such as
-Table 1 actual whose products of inertia tilt it slightly; the modes linearize there. The damper's
-rest angle balances the hinge spring (bias theta_ds) against the gravity-gradient torque on the
-rod, by Newton's method on the rod's angular acceleration: one solver, numeric or symbolic.
+`equilibrium_state` is the paper's equilibrium for a misalignment alpha (v along o, the damper at its
+rest angle), exact for a satellite principal in v; `rest_state` solves f(x) = 0 of the undisturbed
+model (Newton) for one whose products of inertia tilt it slightly, such as Table 1 actual.
 """
 
 from __future__ import annotations
@@ -37,15 +34,14 @@ def damper_rest_angle(model: Model, theta_ds=0.0):
     number theta_ds it is a number; for a CasADi symbol it is an expression: REST_NEWTON_STEPS steps
     written out, so that the steady start and its Jacobian follow theta_ds exactly.
     """
-    if not isinstance(theta_ds, (ca.SX, ca.MX)) and model.satellite.damper.bias_deg == 0.0 and theta_ds == 0.0:
+    symbolic = isinstance(theta_ds, (ca.SX, ca.MX))
+    if not symbolic and model.satellite.damper.bias_deg == 0.0 and theta_ds == 0.0:
         return 0.0
-    newton = _rest_newton(model)
-    if isinstance(theta_ds, (ca.SX, ca.MX)):
-        delta = 0.0
+    newton, delta = _rest_newton(model), 0.0
+    if symbolic:
         for _ in range(REST_NEWTON_STEPS):
             delta = newton(delta, theta_ds)
         return delta
-    delta = 0.0
     for _ in range(NUMERIC_STEPS):
         step = float(newton(delta, theta_ds)) - delta
         delta += step

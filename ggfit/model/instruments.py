@@ -1,13 +1,9 @@
 """The instruments of TN D-5592: sun sensor heads, horizon scanner, damper angle indicator; and a magnetometer.
 
-Appendix A (eqs. A1-A3, A10) and Appendix B (eq. B4) of Tinling & Merrick (1969), with the
-"Simulation" section's error model: a normal error sigma_e is added to the exact reading before
-it is quantized. Model layer: casadi and numpy only. Angles in rad, variances in rad^2.
-
-Beyond the paper, a three-axis magnetometer reads B_b = C_bi B_i (the model's field at the satellite)
-plus white noise, one row per axis (head 1, 2, 3: b1, b2, b3) in counts of 1 nT. Its values ride in
-the readings' angle slots as radians(nT), so the record's deg columns hold nT and its variance columns
-nT^2 (`nt_slot`); a bias per axis is considered (tolerance in the satellite's [tolerances]).
+Appendix A (eqs. A1-A3, A10) and Appendix B (eq. B4), with the "Simulation" section's error model: a
+normal error sigma_e is added to the exact reading before it is quantized. Angles in rad, variances in rad^2.
+Beyond the paper, a three-axis magnetometer reads B_b plus white noise, one row per axis (head 1, 2, 3:
+b1, b2, b3) in counts of 1 nT, riding in the angle slots as radians(nT) (`nt_slot`).
 """
 
 from collections.abc import Callable
@@ -86,15 +82,9 @@ def select_head(sun_b):
     return nearest + 1, in_view
 
 
-def sun_in_head(sun_b, head):
-    """Sun direction (N, 3) in b expressed in the frames of heads (N,) (or one head)."""
-    frames = HEAD_FRAMES[np.asarray(head) - 1]
-    return np.einsum("...ij,...j->...i", frames, np.asarray(sun_b, dtype=float))
-
-
 def sun_angles(sun_b, head):
-    """True angles A, B (rad) of the sun (N, 3) in b for heads (N,): cot A = sx/sz, cot B = sy/sz."""
-    s = sun_in_head(sun_b, head)
+    """True angles A, B (rad) of the sun (N, 3) in b for heads (N,): cot A = sx/sz, cot B = sy/sz in the head."""
+    s = np.einsum("...ij,...j->...i", HEAD_FRAMES[np.asarray(head) - 1], np.asarray(sun_b, dtype=float))
     return np.arctan2(s[..., 2], s[..., 0]), np.arctan2(s[..., 2], s[..., 1])
 
 
@@ -363,13 +353,10 @@ def simulate_readings(time_s, sun_b, in_sun, phi, theta, delta, instruments, rng
 
     sun_b (N, 3) is the sun unit vector in b, in_sun (N,) False in shadow; phi, theta, delta (N,) rad;
     field_b (N, 3) the field in b (T), needed by the magnetometer.
-    biases: {(instrument, head, value index): bias} (rad; radians(nT) for the magnetometer, `nt_slot`), added
-    to the exact value with the noise, before it is quantized: the reading h + b of the consider analysis's
-    bias rows. None or a missing key: no bias (the paper's simulation).
-    Noise N(0, sigma_e) is drawn from rng for every time and instrument in a fixed order (sun A and
-    B, roll and pitch, damper), read or not, so a seed fixes the whole record. The variances use
-    count_variance(bin width, noise): the paper's (B4) by default, `uniform_normal_variance` for
-    the exact variance of this simulation.
+    biases: {(instrument, head, value index): bias} (rad; radians(nT) for the magnetometer), added with the
+    noise before quantizing (the consider analysis's bias rows); None or a missing key: no bias, as in the paper.
+    Noise is drawn for every time and instrument in a fixed order, read or not, so a seed fixes the whole
+    record. count_variance(bin width, noise): (B4) by default, `uniform_normal_variance` the exact one.
     """
     unknown = sorted(set(instruments) - set(INSTRUMENTS))
     if unknown or not instruments:

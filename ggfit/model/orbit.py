@@ -1,21 +1,12 @@
 """Orbits as sources of position and velocity in time, the orbit frame along them, the shadow on them.
 
 Every source gives r_i(t), v_i(t) (m, m/s; numpy, t in s from the case's t = 0). The orbit frame
-(docs/model.md): o3 = -r/|r| (to the Earth's centre), o2 = -(r x v)/|r x v| (minus the orbit normal),
-o1 = o2 x o3 (along the velocity on a circular orbit). Its angular velocity in o is
-(0, -|r x v|/r^2, -r (a.h)/|r x v|): the orbit rate about the normal h = (r x v)/|r x v|, and
-about the radius where the plane turns (a the acceleration, here the central difference of v).
-
-Sources:
-- `Circular`: the paper's orbit (the model itself keeps its closed form, environment.py);
-- `Elements`: Keplerian elements with eccentricity and, optionally, the first-order J2 secular
-  drift of node, perigee and mean anomaly (Vallado, Fundamentals of Astrodynamics, eq. 9-41);
-- `Tle`: SGP4 of a two-line element set (the `sgp4` package, Vallado's code). Its frame TEME is
-  taken as ggfit's inertial frame i: TEME's x axis is the Greenwich mean sidereal angle east of
-  Greenwich, the angle by which the field turns (io/ephemeris.py), so the Earth-fixed field is
-  placed exactly; TEME and the equinox of date of the sun differ by the equation of the equinoxes
-  and the nutation in obliquity (below 20 arcsec, under the sun ephemeris's 0.01 deg);
-- `Ephemeris`: a table of time, position and velocity, cubic Hermite between its rows.
+(docs/model.md): o3 = -r/|r|, o2 = -(r x v)/|r x v|, o1 = o2 x o3; its angular velocity in o is
+(0, -|r x v|/r^2, -r (a.h)/|r x v|), h the orbit normal and a the acceleration (a central difference of v).
+Sources: `Circular` (the paper's); `Elements` (Keplerian, optionally with the first-order J2 secular
+drift, Vallado eq. 9-41); `Tle` (SGP4; its TEME is taken as i: its x axis is the Greenwich mean
+sidereal angle east of Greenwich, so the Earth-fixed field is placed exactly, and it differs from the
+sun's equinox of date by under 20 arcsec); `Ephemeris` (a table, cubic Hermite between its rows).
 """
 
 from __future__ import annotations
@@ -33,8 +24,7 @@ from ggfit.support.errors import GGFitError
 ACCELERATION_STEP_S = 1.0  # central difference of v for the out-of-plane rate: (n h)^2/6 = 1.4e-7 relative
 SHADOW_SCAN_S = 20.0  # the cylinder's edges are bracketed on this grid (a shadow shorter than it can be missed)
 SHADOW_EDGE_TOLERANCE_S = 1e-9  # bisection of each edge time
-# the environment along a non-circular orbit is tabulated over this span (along_orbit.py): the truth starts
-# 25 orbits (2 days at 1400 km) before t = 0; a day of data and a 24-h prediction follow it
+# the span of the along-orbit table (along_orbit.py): a 25-orbit settle (2 days), a day of data, a 24-h prediction
 TABLE_SPAN_S = (-3.0 * 86400.0, 3.0 * 86400.0)
 
 

@@ -24,12 +24,10 @@ from ggfit.model.dynamics import N_STATES, Model
 from ggfit.support.arrays import unique_sorted
 from ggfit.support.runtime import solver_call
 
-# Adams-Moulton with fixed-point iteration: the libration is not stiff, and at these tolerances its variable order
-# (up to 12) takes 0.6-0.7x the time of BDF for 1.5e-8 deg from a 100x tighter solve, against BDF's 2.3e-8
+# Adams-Moulton with fixed-point iteration: the libration is not stiff (0.6-0.7x the time of BDF, as accurate)
 CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000,
                   "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
-# RK4 steps of at most 60 s: 8e-6 deg (roll, pitch, yaw) and 2e-5 deg (damper) from CVODES over a 25-orbit
-# settle and 24 h of case II, 26x faster; 120 s gives 1.3e-4 deg, 30 s 5e-7 deg (tests/test_physics.py)
+# RK4 steps of at most 60 s: within 2e-5 deg of CVODES over a settle and 24 h of case II (tests/test_physics.py)
 PREDICTION_STEP_S = 60.0
 _STEP_BLOCK = 512  # a propagation's step count is padded to a multiple of this (zero steps): few Functions built
 
@@ -105,7 +103,7 @@ def _weighted(terms):
     return total
 
 
-def _interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+def _interval(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
     """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method.
 
     An MX graph calling the compiled rhs, or (virtual machine) one SX expression.
@@ -123,7 +121,7 @@ def _interval(model: Model, stepping: Stepping, name: str = "interval", kernels:
             k.append(f(t + c * h, x if shift is None else x + h * shift, p, lit))
         x = x + h * _weighted(zip(tab.b, k))
         t = t + h
-    return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
+    return ca.Function("interval", [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
 def _interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
@@ -156,11 +154,7 @@ def _interval_variational(model: Model, stepping: Stepping, kernels: Kernels | N
 
 def _interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
     """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `interval`, exactly (`interval_variational` from
-    [I | 0]).
-
-    On the virtual machine (three RK4 steps) it costs about 109k SX instructions against 281k for
-    differentiating the unrolled interval as one expression.
-    """
+    [I | 0]): on the VM 109k SX instructions for three RK4 steps, against 281k differentiating the unrolled one."""
     kern = model_kernels(model) if kernels is None else kernels
     sym, n_p = kern.sym, model.n_unknowns
     t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", n_p), sym.sym("dt"), sym.sym("lit")
@@ -170,7 +164,7 @@ def _interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None
                        ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
-ACCUMULATE_CHUNK = 64  # steps per mapaccum: CasADi 3.8 builds one of 100 or more steps in ~17 ms, of 99 in ~2 ms
+ACCUMULATE_CHUNK = 64  # steps per mapaccum: CasADi builds one of 100 steps or more several times slower
 
 
 def accumulate(step: ca.Function, name: str, t0, x0, p, dt, lit):
@@ -195,16 +189,15 @@ def accumulate(step: ca.Function, name: str, t0, x0, p, dt, lit):
     return ca.horzcat(*parts)
 
 
-def _memo(builder, model: Model, stepping: Stepping, kernels: Kernels | None, *extra) -> ca.Function:
-    """builder(model, stepping, *extra, kernels=kern), built once per model (kept on it), stepping, extra and kernels."""
+def _memo(builder, model: Model, stepping: Stepping, kernels: Kernels | None) -> ca.Function:
+    """builder(model, stepping, kernels=kern), built once per model (kept on it), stepping and kernels."""
     kern = model_kernels(model) if kernels is None else kernels
-    return model.memo.get((builder.__name__, stepping, extra, kern.key),
-                          lambda: builder(model, stepping, *extra, kernels=kern))
+    return model.memo.get((builder.__name__, stepping, kern.key), lambda: builder(model, stepping, kernels=kern))
 
 
-def interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
+def interval(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
     """F(t0, x0, p, dt, lit) -> x(t0 + dt) by the stepping's explicit Runge-Kutta steps (`_interval`, built once)."""
-    return _memo(_interval, model, stepping, kernels, name)
+    return _memo(_interval, model, stepping, kernels)
 
 
 def interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:

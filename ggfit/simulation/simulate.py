@@ -1,9 +1,5 @@
-"""The truth simulation: CVODES at tight tolerances from near equilibrium, past the transient.
-
-Time t = 0 is the start of the requested span; the run starts `settle_orbits` orbits earlier
-at the undisturbed equilibrium so that the transient has died out by t = 0 (see
-`SETTLE_ORBITS`).
-"""
+"""The truth simulation: CVODES at tight tolerances from the undisturbed equilibrium `settle_orbits` orbits
+before t = 0, the start of the requested span, so that the transient has died out by then."""
 
 from __future__ import annotations
 
@@ -33,7 +29,7 @@ from ggfit.support.model_cache import Memo
 from ggfit.support.runtime import progress
 
 ENV_NO_TRUTH_CACHE = "GGFIT_NO_TRUTH_CACHE"
-SETTLE_ORBITS = 25  # slowest mode (2.4 orbits): 25 orbits leave < 2e-4 deg of the start-up transient (measured)
+SETTLE_ORBITS = 25  # the slowest mode decays in 2.4 orbits: 25 leave < 2e-4 deg of the start-up transient
 
 
 @dataclass(frozen=True)
@@ -115,15 +111,10 @@ _PACKAGE = Path(__file__).resolve().parents[1]
 class TruthCache:
     """The truths (CVODES states) of a process: in memory, and on disk under `cache_dir()/truths`.
 
-    A truth is keyed by a SHA-256 of all it depends on (`key`): the satellite, case and physics,
-    the times, starts and unknowns, CVODES's options, CasADi's version, the platform, and the source
-    of the modules that compute it (TRUTH_MODULES plus the caller's own), so that a change to any
-    invalidates it with no version to bump. A process that needs a truth already simulated (every
-    `ggfit fit --case I`) loads its bytes instead of 0.3-0.45 s of CVODES; a study or campaign that
-    reads many records of one truth simulates it once. A file holds the states and their SHA-256;
-    one that does not match (truncated, corrupt) is computed again and rewritten, never used; it is
-    written through `ggfit.support.files`. GGFIT_NO_TRUTH_CACHE=1 leaves the disk out (each
-    process then simulates its truths, once each).
+    A truth is keyed by a SHA-256 of all it depends on (`key`), the source of the modules that compute
+    it included, so a change to any invalidates it with no version to bump. A file holds the states and
+    their SHA-256; one that does not match is computed again and rewritten, never used.
+    GGFIT_NO_TRUTH_CACHE=1 leaves the disk out.
     """
 
     def __init__(self, size: int = 64):

@@ -1,14 +1,9 @@
 """A prediction's state and its sensitivity to the unknowns in one sweep (the variational equations, compiled).
 
-`steady_sensitivity` starts at the equilibrium of the unknowns p `settle_orbits` before the
-span, like the truth, and steps the state x with S = dx/dp by classical RK4 in steps of at most
-`PREDICTION_STEP_S` (the schedule of `integrators.fixed_step_propagate`, split at the output
-times and the shadow edges). S starts at dx0/dp of the equilibrium (alpha and the damper's rest
-angle of theta_ds) and follows the derivative of the discrete map (`interval_variational`), so
-it is the exact derivative of the propagated state with respect to p: one sweep replaces the
-2 n_p propagations of central differences. The steps run in chunks of `CHUNK_STEPS` (one compiled
-mapaccum, built once per model), carrying x and S between them, so a sweep of months keeps only
-its output times in memory.
+The state x and S = dx/dp are stepped by RK4 on the schedule of `integrators.fixed_step_propagate`,
+S from dx0/dp of the start and by the derivative of the discrete map (`interval_variational`): the
+exact derivative of the propagated state, in place of 2 n_p propagations of central differences. The
+steps run in compiled chunks of `CHUNK_STEPS`, so a sweep of months keeps only its output times.
 """
 
 from __future__ import annotations
