@@ -59,12 +59,8 @@ def orbit_rate_at(t, orbit: Orbit):
 
 
 def sunlit_fraction(r_i, s_i, width_m: float):
-    """1 in sunlight, 0 in the cylindrical Earth shadow, a smooth tanh switch of width_m.
-
-    The shadow is the cylinder of radius R_E behind the Earth. A point is lit if it is on the
-    sun side of the terminator plane or farther than R_E from the shadow axis. width_m = 0
-    gives the hard switch.
-    """
+    """1 in sunlight, 0 in the cylindrical Earth shadow (radius R_E behind the Earth), a smooth tanh switch of
+    width_m; 0 gives the hard switch. Lit: on the sun side of the terminator plane or off the shadow's axis."""
     along = ca.dot(r_i, s_i)
     off_axis = ca.sqrt(ca.sumsqr(r_i - along * s_i))
     if width_m == 0.0:
@@ -75,11 +71,8 @@ def sunlit_fraction(r_i, s_i, width_m: float):
 
 
 def shadow_fraction_closed_form(case: Case) -> float:
-    """Fraction of a circular orbit spent in the cylindrical shadow.
-
-    With beta_s = 90 deg - gamma the sun's elevation above the orbit plane, the satellite is in
-    shadow over the arc 2 u* with cos(u*) = sqrt(1 - (R_E/a)^2) / cos(beta_s), none if that exceeds 1.
-    """
+    """Fraction of a circular orbit spent in the cylindrical shadow: the arc 2 u* with cos(u*) =
+    sqrt(1 - (R_E/a)^2) / cos(beta_s), beta_s = 90 deg - gamma the sun's elevation above the orbit plane."""
     beta_s = math.pi / 2.0 - sun_orbit_angle_rad(case)
     ratio = math.sqrt(1.0 - (c.R_EARTH_M / case.orbit.radius_m) ** 2) / max(math.cos(beta_s), 1e-300)
     if ratio >= 1.0:
@@ -97,11 +90,8 @@ def sun_direction_at(t, sun):
 
 
 def shadow_arc(case: Case, t_s: float = 0.0):
-    """(centre, half-width) of the shadow in argument of latitude (rad) for the sun at t_s, or None if always lit.
-
-    On a circular orbit r.s = cos(beta_s) cos(u - u_s); the cylinder's edge is where
-    r.s = -sqrt(a^2 - R_E^2)/a, so the shadow is |u - u_s - pi| < u* (see shadow_fraction_closed_form).
-    """
+    """(centre, half-width) of the shadow in argument of latitude (rad) for the sun at t_s, or None if always lit:
+    r.s = cos(beta_s) cos(u - u_s) meets the cylinder's edge -sqrt(a^2 - R_E^2)/a at |u - u_s - pi| = u*."""
     node, inc = math.radians(float(case.orbit.node_deg_at(t_s))), math.radians(case.orbit.inclination_deg)
     s = sun_direction_i(case.sun, t_s)
     x_node = np.array([math.cos(node), math.sin(node), 0.0])
@@ -127,8 +117,7 @@ def shadow_boundaries(case: Case, t0: float, t1: float) -> np.ndarray:
     n, u0 = case.orbit.mean_motion_rad_s, math.radians(case.orbit.phase_deg)
     times = []
     for edge_u in (centre - half, centre + half):
-        k_first = math.floor((n * t0 + u0 - edge_u) / (2 * math.pi))
-        k = k_first
+        k = math.floor((n * t0 + u0 - edge_u) / (2 * math.pi))
         while True:
             tk = (edge_u + 2 * math.pi * k - u0) / n
             if tk >= t1:
@@ -192,8 +181,7 @@ def dipole_axis_i(t, field: Field):
     """Unit vector of the Earth's dipole moment in i (toward the south geomagnetic pole)."""
     lat, lon = math.radians(field.pole_latitude_deg), math.radians(field.pole_longitude_deg)
     angle = math.radians(field.greenwich_angle_deg) + c.EARTH_RATE_RAD_S * t + lon
-    north = ca.vertcat(math.cos(lat) * ca.cos(angle), math.cos(lat) * ca.sin(angle), math.sin(lat))
-    return -north
+    return -ca.vertcat(math.cos(lat) * ca.cos(angle), math.cos(lat) * ca.sin(angle), math.sin(lat))  # minus the north
 
 
 def dipole_field_i(t, r_hat_i, radius_m: float, field: Field):
@@ -204,12 +192,8 @@ def dipole_field_i(t, r_hat_i, radius_m: float, field: Field):
 
 
 def cylinder_force_per_length(axis, sun, diameter_m: float, reflectivity: float):
-    """Solar force per unit length on a thin cylinder (N/m), in the frame of axis and sun.
-
-    f = -P D sin(g) [(1 - rho) s + (4/3) rho sin(g) u]  (docs/model.md), g the angle between the
-    axis and the sunline s, u the unit part of s normal to the axis. sin(g) u is the normal
-    part of s itself, so no division appears.
-    """
+    """Solar force per unit length on a thin cylinder (N/m), in the frame of axis and sun: f = -P D sin(g)
+    [(1 - rho) s + (4/3) rho sin(g) u] (docs/model.md), g the axis-sun angle; sin(g) u is s's normal part."""
     normal = sun - ca.dot(sun, axis) * axis
     sin_g = ca.sqrt(ca.sumsqr(normal) + 1e-30)
     return (

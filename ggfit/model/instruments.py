@@ -123,10 +123,8 @@ def truncate_counts(alpha):
 
 
 def count_bin(count):
-    """Centre and width (counts) of the alpha interval that (A2) maps to the count E.
-
-    E != 0 covers [E, E + sgn E): centre E + sgn(E)/2, width 1; E = 0 covers (-1, 1): width 2.
-    """
+    """Centre and width (counts) of the alpha interval that (A2) maps to the count E: [E, E + sgn E) for
+    E != 0 (centre E + sgn(E)/2, width 1), (-1, 1) for E = 0 (width 2)."""
     count = np.asarray(count, dtype=float)
     centre = count + 0.5 * np.sign(count)
     width = np.where(count == 0, 2.0, 1.0)
@@ -134,11 +132,8 @@ def count_bin(count):
 
 
 def indicated_angles(count_1, count_2):
-    """Eq. (A3): A0 = arccot(E1 / sqrt(L^2 - (1 - R^2)(E1^2 + E2^2))), B0 likewise (rad).
-
-    Written as atan2 so A0, B0 lie in (0, pi); the root is clamped at zero for counts that no
-    direction produces. Takes raw counts (the paper's indicated angle) or bin centres.
-    """
+    """Eq. (A3): A0 = arccot(E1 / sqrt(L^2 - (1 - R^2)(E1^2 + E2^2))), B0 likewise (rad), as atan2 in (0, pi);
+    the root clamped at zero for counts no direction produces. Raw counts (the paper's) or bin centres."""
     count_1, count_2 = np.asarray(count_1, dtype=float), np.asarray(count_2, dtype=float)
     root = _a3_root(count_1, count_2)
     return np.arctan2(root, count_1), np.arctan2(root, count_2)
@@ -189,20 +184,16 @@ def boundary_error_variance(width, sigma_n):
 
 
 def uniform_normal_variance(width, sigma_n):
-    """Variance p^2/12 + s^2 of the error under the paper's own simulation (uniform truth, normal noise).
-
-    Not in the paper: the exact variance of (bin centre - truth) when a normal error is added
-    before quantizing; (B4) exceeds it at first order in s/p.
-    """
+    """Variance p^2/12 + s^2 of (bin centre - truth) under the paper's own simulation (uniform truth, normal noise
+    added before quantizing); not in the paper, (B4) exceeds it at first order in s/p."""
     return np.asarray(width, dtype=float) ** 2 / 12.0 + np.asarray(sigma_n, dtype=float) ** 2
 
 
 def sun_variances(count_1, count_2, sigma_e_rad=SIGMA_E_RAD, count_variance=boundary_error_variance):
     """Variances (rad^2) of the centred indicated angles A0, B0: eq. (A10) on (B4) count variances.
 
-    The count noise is sigma_e times |dalpha/dA| (for E1) and |dbeta/dB| (for E2) at the bin
-    centre; the count variance is count_variance(bin width, that noise), eq. (B4) by default; (A10)
-    carries it to angles with the partials of (A3) at the bin centre (`indicated_angle_jacobian`).
+    The count noise is sigma_e |dalpha/dA| (E1), |dbeta/dB| (E2) at the bin centre, its variance
+    count_variance(bin width, noise); (A10) carries it to angles by the partials of (A3) there.
     """
     (centre_1, width_1), (centre_2, width_2) = count_bin(count_1), count_bin(count_2)
     to_angles = indicated_angle_jacobian(centre_1, centre_2)
@@ -226,10 +217,8 @@ def quantized_counts(value_rad, quantum_rad, noise_rad):
 
 
 def sun_angles_symbolic(sun_b, head):
-    """CasADi true angles A, B (rad) of a sun 3-vector in b, for the given head 1..5.
-
-    The fit uses the head the record says was read, so predictions stay smooth across switches.
-    """
+    """CasADi true angles A, B (rad) of a sun 3-vector in b for head 1..5: the head the record says was read, so
+    predictions stay smooth across switches."""
     s = casadi.mtimes(casadi.DM(head_frame(head)), sun_b)
     return casadi.atan2(s[2], s[0]), casadi.atan2(s[2], s[1])
 
@@ -309,15 +298,13 @@ def _quantized_reader(name, states, quantum_rad):
 class Instrument:
     """One instrument: what a record row of it holds, how it is simulated and how it is predicted.
 
-    values: readings per row (1 or 2; the record's count_2, angle_2_deg, variance_2_deg2 columns
-    are empty on a one-valued row); read(time_s, seen, noise (N, 2), sigma_e, count_variance) ->
-    READING_DTYPE rows, from seen = {"sun_b", "in_sun", "x", "field_b"}; predict(sun_b, x, head, field_b)
-    -> the CasADi prediction (rad) of the row's values (field_b: the field in b, tesla).
+    read(time_s, seen, noise (N, 2), sigma_e, count_variance) -> READING_DTYPE rows, seen = {"sun_b", "in_sun",
+    "x", "field_b"}; predict(sun_b, x, head, field_b (T)) -> the CasADi prediction (rad) of the row's values.
     """
 
     name: str
     heads: tuple  # head numbers a row may carry (0: the instrument has one)
-    values: int
+    values: int  # readings per row, 1 or 2 (the second's columns empty on a one-valued row)
     count_max: int  # |count| at most, in a record
     read: Callable
     predict: Callable

@@ -30,8 +30,7 @@ VARIANCES = {"b4": inst.boundary_error_variance, "exact": inst.uniform_normal_va
 
 
 def sun_in_body(satellite: Satellite, case: Case, truth: Trajectory) -> np.ndarray:
-    """(N, 3) unit sun vectors in the body frame along a truth trajectory, kept with the truth (`TRUTHS`: a warm
-    process builds no model of the truth)."""
+    """(N, 3) unit sun vectors in the body frame along a truth trajectory, kept with the truth (`TRUTHS`)."""
 
     def compute():
         model = shared_model(satellite, case, truth_physics())
@@ -62,11 +61,9 @@ def read_instruments(
 ) -> ObservationRecord:
     """The record the instruments give on a truth trajectory.
 
-    variance: "b4" (default) writes the paper's eq. (B4) variance of each count; "exact" writes
-    p^2/12 + sigma^2, the exact variance of this simulation's "normal error, then quantize".
-    sun_b: `sun_in_body` of this truth, if already known (a campaign reads one truth many times).
-    physics: the truth's, whose field the magnetometer reads (default truth_physics()).
-    biases: the instruments' constant reading biases (perturbed.reading_biases; None: none, as in the paper).
+    variance: "b4", the paper's eq. (B4), or "exact", p^2/12 + sigma^2 (VARIANCES); sun_b: `sun_in_body` of this
+    truth if known; physics: the truth's, whose field the magnetometer reads (default truth_physics());
+    biases: constant reading biases (perturbed.reading_biases; None: none, as in the paper).
     """
     if variance not in VARIANCES:
         raise GGFitError(f"variance must be one of {', '.join(VARIANCES)}, not {variance!r}")
@@ -108,10 +105,7 @@ def simulate_record(
     physics=None,
     biases=None,
 ):
-    """Simulate the truth on the schedule and read it: (record, truth).
-
-    physics: the truth's, default truth_physics(); biases: as `read_instruments`.
-    """
+    """Simulate the truth on the schedule and read it: (record, truth); physics and biases as `read_instruments`."""
     times = schedule(case, count)
     truth = simulate(satellite, case, times, params=params, physics=physics)
     return read_instruments(satellite, case, truth, instruments, seed, variance=variance, physics=physics,
