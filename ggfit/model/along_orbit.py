@@ -25,7 +25,6 @@ from ggfit.support.model_cache import Memo
 # 1 m of position; measured against the source in tests/test_orbit.py
 TABLE_STEP_S = 60.0
 TABLE_SPAN_S = orbits.TABLE_SPAN_S
-IGRF_RADIUS_M = 6371200.0  # the IGRF's reference radius (environment.igrf_field_i)
 COLUMNS = 18  # C_oi by rows (9), rate o2 and o3 (2), 3 mu / r^3 (1), r_i (3), B_i (3)
 TABLES = 8  # tables kept per process
 
@@ -99,7 +98,7 @@ def _to_earth(angle, v):
     return np.stack([ca_ * v[:, 0] + sa * v[:, 1], -sa * v[:, 0] + ca_ * v[:, 1], v[:, 2]], axis=1)
 
 
-def harmonic_field_e(r_e, coefficients: tuple, reference_radius_m: float = IGRF_RADIUS_M) -> np.ndarray:
+def harmonic_field_e(r_e, coefficients: tuple) -> np.ndarray:
     """(N, 3) field (T) in Earth-fixed axes at r_e (N, 3; m) of the Gauss coefficients ((n, m, g_nT, h_nT), ...):
     -grad V with the Schmidt semi-normalized functions by their recursions in colatitude (environment.igrf_field_i
     is the same field in CasADi). Not at the poles themselves (B_phi divides by sin(colatitude))."""
@@ -123,7 +122,7 @@ def harmonic_field_e(r_e, coefficients: tuple, reference_radius_m: float = IGRF_
             dp[n, m] = (a * (ct * dp[n - 1, m] - st * p[n - 1, m]) - b * before) / math.sqrt(n**2 - m**2)
     b_r, b_t, b_p = np.zeros(len(r)), np.zeros(len(r)), np.zeros(len(r))
     for n, m, g, h in coefficients:
-        scale = (reference_radius_m / r) ** (n + 2)
+        scale = (c.IGRF_RADIUS_M / r) ** (n + 2)
         cm, sm = np.cos(m * phi), np.sin(m * phi)
         b_r += (n + 1) * scale * (g * cm + h * sm) * p[n, m]
         b_t -= scale * (g * cm + h * sm) * dp[n, m]

@@ -9,6 +9,7 @@ MU_EARTH_M3_S2 = 3.986004418e14  # IERS 2010 conventions, GM of the Earth
 R_EARTH_M = 6378137.0  # WGS 84 equatorial radius
 EARTH_RATE_RAD_S = 7.2921159e-5  # IERS 2010, mean angular velocity of the Earth
 J2_EARTH = 1.08262668e-3  # EGM96 / WGS 84, second zonal harmonic (unnormalized)
+IGRF_RADIUS_M = 6371200.0  # IGRF reference radius of the Gauss coefficients
 OBLIQUITY_DEG = 23.44  # mean obliquity of the ecliptic, epoch near 1970 (docs/model.md)
 SOLAR_PRESSURE_N_M2 = 4.56e-6  # solar radiation pressure at 1 AU, fully absorbed (docs/model.md)
 MU0 = 4.0e-7 * math.pi  # vacuum permeability, H/m (pre-2019 SI exact value)

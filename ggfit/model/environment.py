@@ -245,13 +245,12 @@ def _spherical_harmonic_field(coefficients: tuple, radius_m: float):
     return _FIELD_FUNCTIONS[key]
 
 
-def igrf_field_i(t, r_hat_i, radius_m: float, field: Field, coefficients: tuple,
-                 reference_radius_m: float = 6371200.0):
+def igrf_field_i(t, r_hat_i, radius_m: float, field: Field, coefficients: tuple):
     """Full spherical-harmonic field (T) in i at the position radius_m r_hat_i: the Earth turns from the field's
     Greenwich angle at the Earth's rate; coefficients ((n, m, g_nT, h_nT), ...) of reference radius a."""
     angle = math.radians(field.greenwich_angle_deg) + c.EARTH_RATE_RAD_S * t
     ca_, sa = ca.cos(angle), ca.sin(angle)
     r_i = radius_m * r_hat_i
     r_e = ca.vertcat(ca_ * r_i[0] + sa * r_i[1], -sa * r_i[0] + ca_ * r_i[1], r_i[2])
-    b_e = _spherical_harmonic_field(coefficients, reference_radius_m)(r_e)
+    b_e = _spherical_harmonic_field(coefficients, c.IGRF_RADIUS_M)(r_e)
     return ca.vertcat(ca_ * b_e[0] - sa * b_e[1], sa * b_e[0] + ca_ * b_e[1], b_e[2])

@@ -87,7 +87,6 @@ PAPER_SCALES = SCALES[:N_PAPER]
 PAPER_FACTORS = FACTORS[:N_PAPER]
 PAPER_UNITS = UNITS[:N_PAPER]
 PAPER_GROUPS = {g: idx for g, idx in GROUPS.items() if max(idx) < N_PAPER}
-PAPER_SIX = ("alpha", "m")  # what the paper fitted at Omega = 60 deg
 THETA_DS = NAMES.index("theta_ds")
 CONSIDERED = tuple(i for i, u in enumerate(UNKNOWNS) if u.group not in ("alpha", "d", "m"))  # consider.py
 
@@ -230,7 +229,6 @@ __all__ = [
     "PAPER_GROUPS",
     "PAPER_NAMES",
     "PAPER_SCALES",
-    "PAPER_SIX",
     "PAPER_UNITS",
     "SCALES",
     "STATE_NAMES",
