@@ -26,17 +26,11 @@ class Mode:
                 "time_constant_orbits": float(tau) if math.isfinite(tau) else None}
 
 
-def state_matrix(satellite: Satellite, case: Case, physics: Physics = UNDISTURBED) -> np.ndarray:
-    """A = df/dx at the undisturbed rest state (time-invariant in the orbit frame)."""
+def linear_modes(satellite: Satellite, case: Case, physics: Physics = UNDISTURBED) -> list[Mode]:
+    """Oscillatory modes sorted by frequency, of A = df/dx at the rest state (time-invariant in the orbit frame)."""
     model = build_model(satellite, case, physics)
     x = ca.SX.sym("x", N_STATES)
-    jac = ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(model.n_unknowns)), x)])
-    return np.array(jac(rest_state(model)))
-
-
-def linear_modes(satellite: Satellite, case: Case, physics: Physics = UNDISTURBED) -> list[Mode]:
-    """Oscillatory modes sorted by frequency."""
-    a = state_matrix(satellite, case, physics)
+    a = np.array(ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(model.n_unknowns)), x)])(rest_state(model)))
     n = case.orbit.mean_motion_rad_s
     modes = []
     for lam in np.linalg.eigvals(a):
