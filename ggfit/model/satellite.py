@@ -14,7 +14,7 @@ J12 = -58.8 kg m^2 (assumed values) puts it at eta = -37.03 deg.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -133,12 +133,8 @@ class Tolerances:
             raise GGFitError("moments_fraction: expected 2 fractions (of I11 and I33; I22 follows them)")
         for k, v in enumerate(self.moments_fraction):
             _nonnegative(f"moments_fraction[{k}]", v)
-        for name in ("hub_moment_kg_m2", "products_kg_m2", "boom_length_m", "boom_angle_deg", "reflectivity",
-                     "bending_radius_fraction",
-                     "damper_inertia_fraction", "damper_spring_fraction", "damper_damping_fraction",
-                     "damper_bias_deg", "sun_bias_deg", "horizon_bias_deg", "damper_reading_bias_deg",
-                     "magnetometer_bias_nt", "boom_tilt_deg", "boom_tip_mass_fraction"):
-            _nonnegative(name, getattr(self, name))
+        for f in fields(self)[1:]:  # every one after moments_fraction, in order
+            _nonnegative(f.name, getattr(self, f.name))
 
 
 @dataclass(frozen=True)
