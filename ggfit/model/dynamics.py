@@ -90,9 +90,7 @@ class Model:
     sunlit: ca.Function  # (t) -> 1 lit, 0 shadow (smooth)
     jacobi: ca.Function  # (t, x, p, lit) -> Jacobi integral (J) of the conservative part
     dissipation: ca.Function  # (x, p) -> power lost in the hinge damper (W)
-    mass_properties: (
-        ca.Function
-    )  # (t, x, p, lit) -> (inertia in b (kg m^2), centre of mass from the sphere's centre in b (m))
+    mass_properties: ca.Function  # (t, x, p, lit) -> (inertia in b, kg m^2; centre of mass from the sphere's, m)
     n_unknowns: int = N_UNKNOWNS  # length of p: 9, or 10 with theta_ds
     field_body: ca.Function | None = None  # (t, x) -> the geomagnetic field in b (T)
     # the along-orbit table (along_orbit.py) and f_lit with its values e an input (compiled.symbolic_kernels)
@@ -142,9 +140,8 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     if carries("product_23"):  # the hub's own I22 and the product integrals (J12 = -I12), considered
         hub = optional("dI22_hub")
         i12, i13, i23 = (optional(f"product_{k}") for k in ("12", "13", "23"))
-        j_main_v = j_main_v + ca.vertcat(
-            ca.horzcat(0.0, -i12, -i13), ca.horzcat(-i12, hub, -i23), ca.horzcat(-i13, -i23, 0.0)
-        )
+        j_main_v = j_main_v + ca.vertcat(ca.horzcat(0.0, -i12, -i13), ca.horzcat(-i12, hub, -i23),
+                                         ca.horzcat(-i13, -i23, 0.0))
     booms_move = carries("length_a")  # the booms' rows move the main body's inertia and centre of mass (parts.py)
     moved_booms = []
     for boom, label, signs in zip(satellite.booms, BOOMS, BOOM_SIGNS):
@@ -207,17 +204,13 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
             f_len = lit * env.cylinder_force_per_length(axis, s_b, boom.diameter_m, reflectivity)
             root = satellite.sphere_radius_m * axis
             force += length * f_len
-            torque_at_centre += (
-                length * ca.cross(root, f_len)
-                + 0.5 * length**2 * ca.cross(axis, f_len)
-                - (length**3 / 6.0) * ca.cross(bend, f_len)
-            )
+            torque_at_centre += (length * ca.cross(root, f_len) + 0.5 * length**2 * ca.cross(axis, f_len)
+                                 - (length**3 / 6.0) * ca.cross(bend, f_len))
         if physics.thermal_bending and physics.bending_moves_mass:
             r_tip = (satellite.sphere_radius_m + length) * axis
             moved = r_tip - 0.5 * length**2 * bend  # the boom bows away from the sun
-            j_bend += tip * (
-                ca.sumsqr(moved) * ca.SX.eye(3) - moved @ moved.T - (ca.sumsqr(r_tip) * ca.SX.eye(3) - r_tip @ r_tip.T)
-            )
+            j_bend += tip * (ca.sumsqr(moved) * ca.SX.eye(3) - moved @ moved.T
+                             - (ca.sumsqr(r_tip) * ca.SX.eye(3) - r_tip @ r_tip.T))
             com_shift += tip * (moved - r_tip) / mass
     if physics.solar_pressure:
         force += lit * env.sphere_force(s_b, satellite.sphere_radius_m)
@@ -274,10 +267,8 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
         sunlit=ca.Function("sunlit", [t], [bound(smooth_lit)], ["t"], ["lit"]),
         jacobi=ca.Function("jacobi", [t, x, p, lit], [bound(jacobi)], ["t", "x", "p", "lit"], ["jacobi"]),
         dissipation=ca.Function("dissipation", [x, p], [lost], ["x", "p"], ["power"]),
-        mass_properties=ca.Function(
-            "mass_properties", [t, x, p, lit], [bound(j_total), com_main + bound(com_shift)],
-            ["t", "x", "p", "lit"], ["inertia_b", "com_b"],
-        ),
+        mass_properties=ca.Function("mass_properties", [t, x, p, lit], [bound(j_total), com_main + bound(com_shift)],
+                                    ["t", "x", "p", "lit"], ["inertia_b", "com_b"]),
         n_unknowns=n_unknowns,
         field_body=ca.Function("field_body", [t, x], [bound(b_b)], ["t", "x"], ["field_b"]),
         environment=None if environment is None else ca.Function("environment", [t], [environment[1]]),

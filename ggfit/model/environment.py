@@ -196,11 +196,8 @@ def cylinder_force_per_length(axis, sun, diameter_m: float, reflectivity: float)
     [(1 - rho) s + (4/3) rho sin(g) u] (docs/model.md), g the axis-sun angle; sin(g) u is s's normal part."""
     normal = sun - ca.dot(sun, axis) * axis
     sin_g = ca.sqrt(ca.sumsqr(normal) + 1e-30)
-    return (
-        -c.SOLAR_PRESSURE_N_M2
-        * diameter_m
-        * ((1.0 - reflectivity) * sin_g * sun + (4.0 / 3.0) * reflectivity * sin_g * normal)
-    )
+    return -c.SOLAR_PRESSURE_N_M2 * diameter_m * ((1.0 - reflectivity) * sin_g * sun
+                                                  + (4.0 / 3.0) * reflectivity * sin_g * normal)
 
 
 def sphere_force(sun, radius_m: float):

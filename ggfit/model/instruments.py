@@ -90,9 +90,8 @@ def sun_angles(sun_b, head):
 
 def direction_from_angles(angle_a, angle_b):
     """Unit sun vector in head coordinates with angles A, B in (0, pi): proportional to (cot A, cot B, 1)."""
-    s = np.stack(
-        [np.cos(angle_a) * np.sin(angle_b), np.sin(angle_a) * np.cos(angle_b), np.sin(angle_a) * np.sin(angle_b)],
-        axis=-1)
+    s = np.stack([np.cos(angle_a) * np.sin(angle_b), np.sin(angle_a) * np.cos(angle_b),
+                  np.sin(angle_a) * np.sin(angle_b)], axis=-1)
     return s / np.linalg.norm(s, axis=-1, keepdims=True)
 
 
@@ -161,13 +160,8 @@ def indicated_angle_jacobian(alpha, beta):
     over_a = 1.0 / (root * (alpha**2 + root**2))
     over_b = 1.0 / (root * (beta**2 + root**2))
     cross = -RETICLE_K * alpha * beta
-    return np.stack(
-        [
-            np.stack([-(RETICLE_K * alpha**2 + root**2) * over_a, cross * over_a], axis=-1),
-            np.stack([cross * over_b, -(RETICLE_K * beta**2 + root**2) * over_b], axis=-1),
-        ],
-        axis=-2,
-    )
+    return np.stack([np.stack([-(RETICLE_K * alpha**2 + root**2) * over_a, cross * over_a], axis=-1),
+                     np.stack([cross * over_b, -(RETICLE_K * beta**2 + root**2) * over_b], axis=-1)], axis=-2)
 
 
 def boundary_error_variance(width, sigma_n):
@@ -359,10 +353,7 @@ def simulate_readings(time_s, sun_b, in_sun, phi, theta, delta, instruments, rng
     seen = {"sun_b": np.asarray(sun_b, dtype=float).reshape(n, 3) if SUN in instruments else None, "in_sun": in_sun,
             "x": x, "field_b": None if field_b is None else np.asarray(field_b, dtype=float).reshape(n, 3),
             "biases": dict(biases or {})}
-    parts = [
-        spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)
-        for name, spec in INSTRUMENTS.items()
-        if name in instruments
-    ]
+    parts = [spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)
+             for name, spec in INSTRUMENTS.items() if name in instruments]
     rows = np.concatenate(parts)
     return rows[np.argsort(rows["time_s"], kind="stable")]

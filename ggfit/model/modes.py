@@ -36,11 +36,6 @@ def linear_modes(satellite: Satellite, case: Case, physics: Physics = UNDISTURBE
     for lam in np.linalg.eigvals(a):
         if lam.imag > 1e-12 * n:
             decay = -lam.real
-            modes.append(
-                Mode(
-                    frequency_per_orbit=lam.imag / n,
-                    damping_ratio=decay / abs(lam),
-                    time_constant_orbits=(n / (2 * math.pi)) / decay if decay > 0 else math.inf,
-                )
-            )
+            modes.append(Mode(frequency_per_orbit=lam.imag / n, damping_ratio=decay / abs(lam),
+                              time_constant_orbits=(n / (2 * math.pi)) / decay if decay > 0 else math.inf))
     return sorted(modes, key=lambda m: m.frequency_per_orbit)

@@ -321,16 +321,5 @@ def _perifocal_axes(node, inc: float, perigee):
     return np.atleast_2d(p_axis), np.atleast_2d(q_axis)
 
 
-__all__ = [
-    "Circular",
-    "Elements",
-    "Ephemeris",
-    "Tle",
-    "frame_and_rate",
-    "kepler_eccentric_anomaly",
-    "osculating_orbit",
-    "shadow_crossings",
-    "source_of",
-    "sun_directions",
-    "sunlit_on_orbit",
-]
+__all__ = ["Circular", "Elements", "Ephemeris", "Tle", "frame_and_rate", "kepler_eccentric_anomaly", "osculating_orbit",
+           "shadow_crossings", "source_of", "sun_directions", "sunlit_on_orbit"]

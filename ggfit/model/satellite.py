@@ -233,15 +233,8 @@ DAMPER_AZIMUTH_DEG = _damper_azimuth_deg(_ASSUMED_I12, _ROD_INERTIA)  # -37.03 d
 
 
 def _damper(bias_deg: float) -> Damper:
-    return Damper(
-        inertia_kg_m2=_ROD_INERTIA,
-        boom_length_m=15.0,  # Table 1
-        tip_mass_kg=0.178,  # Table 1
-        spring_n_m_per_rad=-0.000536,  # Table 1
-        damping_n_m_s_per_rad=-0.119,  # Table 1
-        bias_deg=bias_deg,
-        azimuth_deg=DAMPER_AZIMUTH_DEG,
-    )
+    return Damper(inertia_kg_m2=_ROD_INERTIA, boom_length_m=15.0, tip_mass_kg=0.178, spring_n_m_per_rad=-0.000536,
+                  damping_n_m_s_per_rad=-0.119, bias_deg=bias_deg, azimuth_deg=DAMPER_AZIMUTH_DEG)  # Table 1
 
 
 def _booms(lengths, reflectivities, radii, angles):

@@ -217,32 +217,7 @@ def parse_prior(text: str) -> Prior:
     return Prior(tuple(index), tuple(mean), tuple(sigma))
 
 
-__all__ = [
-    "BOOMS",
-    "CONSIDERED",
-    "FACTORS",
-    "GROUPS",
-    "NAMES",
-    "N_PAPER",
-    "PAPER",
-    "PAPER_FACTORS",
-    "PAPER_GROUPS",
-    "PAPER_NAMES",
-    "PAPER_SCALES",
-    "PAPER_UNITS",
-    "SCALES",
-    "STATE_NAMES",
-    "STATE_SCALES",
-    "THETA_DS",
-    "UNITS",
-    "UNKNOWNS",
-    "Prior",
-    "Unknown",
-    "carried",
-    "from_json",
-    "names",
-    "parse_guess",
-    "parse_prior",
-    "parse_unknowns",
-    "to_json",
-]
+__all__ = ["BOOMS", "CONSIDERED", "FACTORS", "GROUPS", "NAMES", "N_PAPER", "PAPER", "PAPER_FACTORS", "PAPER_GROUPS",
+           "PAPER_NAMES", "PAPER_SCALES", "PAPER_UNITS", "SCALES", "STATE_NAMES", "STATE_SCALES", "THETA_DS", "UNITS",
+           "UNKNOWNS", "Prior", "Unknown", "carried", "from_json", "names", "parse_guess", "parse_prior",
+           "parse_unknowns", "to_json"]

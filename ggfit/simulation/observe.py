@@ -47,18 +47,9 @@ def field_in_body(satellite: Satellite, case: Case, truth: Trajectory, physics=N
     return np.array(model.field_body.map(len(truth.t_s))(truth.t_s[None, :], truth.x.T)).T
 
 
-def read_instruments(
-    satellite: Satellite,
-    case: Case,
-    truth: Trajectory,
-    instruments,
-    seed: int,
-    case_label: str | None = None,
-    variance: str = "b4",
-    sun_b=None,
-    physics=None,
-    biases=None,
-) -> ObservationRecord:
+def read_instruments(satellite: Satellite, case: Case, truth: Trajectory, instruments, seed: int,
+                     case_label: str | None = None, variance: str = "b4", sun_b=None, physics=None,
+                     biases=None) -> ObservationRecord:
     """The record the instruments give on a truth trajectory.
 
     variance: "b4", the paper's eq. (B4), or "exact", p^2/12 + sigma^2 (VARIANCES); sun_b: `sun_in_body` of this
@@ -70,41 +61,19 @@ def read_instruments(
     sun_b = sun_in_body(satellite, case, truth) if sun_b is None else sun_b
     rng = np.random.default_rng(seed)
     rows = inst.simulate_readings(
-        truth.t_s,
-        sun_b,
-        is_sunlit(case, truth.t_s),
-        truth.x[:, 0],
-        truth.x[:, 1],
-        truth.x[:, 6],
-        tuple(instruments),
-        rng,
-        count_variance=VARIANCES[variance],
+        truth.t_s, sun_b, is_sunlit(case, truth.t_s), truth.x[:, 0], truth.x[:, 1], truth.x[:, 6], tuple(instruments),
+        rng, count_variance=VARIANCES[variance],
         field_b=field_in_body(satellite, case, truth, physics) if inst.MAGNETOMETER in instruments else None,
-        biases=biases,
-    )
+        biases=biases)
     if len(rows) == 0:
         raise GGFitError("the instruments gave no readings (all in shadow or out of view)")
-    metadata = {
-        "case": case_label or case.name,
-        "instruments": ",".join(instruments),
-        "seed": str(seed),
-        "variance": variance,
-        "sun_orbit_angle_deg": f"{case.sun_orbit_angle_deg():.3f}",
-    }
+    metadata = {"case": case_label or case.name, "instruments": ",".join(instruments), "seed": str(seed),
+                "variance": variance, "sun_orbit_angle_deg": f"{case.sun_orbit_angle_deg():.3f}"}
     return ObservationRecord.from_readings(rows, metadata)
 
 
-def simulate_record(
-    satellite: Satellite,
-    case: Case,
-    instruments,
-    seed: int,
-    count: int = MAX_OBSERVATIONS,
-    params=None,
-    variance: str = "b4",
-    physics=None,
-    biases=None,
-):
+def simulate_record(satellite: Satellite, case: Case, instruments, seed: int, count: int = MAX_OBSERVATIONS,
+                    params=None, variance: str = "b4", physics=None, biases=None):
     """Simulate the truth on the schedule and read it: (record, truth); physics and biases as `read_instruments`."""
     times = schedule(case, count)
     truth = simulate(satellite, case, times, params=params, physics=physics)

@@ -68,15 +68,8 @@ def truth_physics(bending_moves_mass: bool = False) -> Physics:
     return Physics(shadow_width_m=TRUTH_SHADOW_WIDTH_M, bending_moves_mass=bending_moves_mass)
 
 
-def simulate(
-    satellite: Satellite,
-    case: Case,
-    t_s,
-    params=None,
-    settle_orbits: float = SETTLE_ORBITS,
-    physics: Physics | None = None,
-    truths: TruthCache | None = None,
-) -> Trajectory:
+def simulate(satellite: Satellite, case: Case, t_s, params=None, settle_orbits: float = SETTLE_ORBITS,
+             physics: Physics | None = None, truths: TruthCache | None = None) -> Trajectory:
     """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s.
 
     truths: where it is kept (default `TRUTHS`); the model is built only when it is not there.
@@ -194,21 +187,13 @@ def trajectory_csv(trajectory, case_label: str, satellite_label: str, settle_orb
     x = trajectory.x
     rows = []
     for k in range(len(trajectory.t_s)):
-        values = (
-            trajectory.t_s[k],
-            trajectory.orbits[k],
-            *np.degrees(x[k, 0:3]),
-            *x[k, 3:6],
-            math.degrees(x[k, 6]),
-            x[k, 7],
-        )
+        values = (trajectory.t_s[k], trajectory.orbits[k], *np.degrees(x[k, 0:3]), *x[k, 3:6], math.degrees(x[k, 6]),
+                  x[k, 7])
         rows.append(",".join(f"{v:.12g}" for v in values) + f",{int(trajectory.sunlit[k])}")
     return "\n".join(header + rows) + "\n"
 
 
 def case_label(case) -> str:
     """One line naming a case's geometry."""
-    return (
-        f"{case.name} (node {case.orbit.node_deg:g} deg, sun longitude {case.sun.ecliptic_longitude_deg:g} deg, "
-        f"sunline {case.sun_orbit_angle_deg():.1f} deg from the orbit normal)"
-    )
+    return (f"{case.name} (node {case.orbit.node_deg:g} deg, sun longitude {case.sun.ecliptic_longitude_deg:g} deg, "
+            f"sunline {case.sun_orbit_angle_deg():.1f} deg from the orbit normal)")
