@@ -30,7 +30,8 @@ def linear_modes(satellite: Satellite, case: Case, physics: Physics = UNDISTURBE
     """Oscillatory modes sorted by frequency, of A = df/dx at the rest state (time-invariant in the orbit frame)."""
     model = build_model(satellite, case, physics)
     x = ca.SX.sym("x", N_STATES)
-    a = np.array(ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(model.n_unknowns)), x)])(rest_state(model)))
+    jac = ca.Function("A", [x], [ca.jacobian(model.f(0.0, x, np.zeros(model.n_unknowns)), x)])
+    a = np.array(jac(rest_state(model)))
     n = case.orbit.mean_motion_rad_s
     modes = []
     for lam in np.linalg.eigvals(a):
