@@ -120,12 +120,11 @@ def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), 
     x = ca.SX.sym("x", N_STATES)
     p = ca.SX.sym("p", n_unknowns)
 
-    def optional(name):
-        index = NAMES.index(name)
-        return p[index] if index < n_unknowns else 0.0
-
     def carries(name):
         return NAMES.index(name) < n_unknowns
+
+    def optional(name):
+        return p[NAMES.index(name)] if carries(name) else 0.0
 
     n = case.orbit.mean_motion_rad_s
     att, w, delta, delta_rate = x[0:3], x[3:6], x[6], x[7]

@@ -94,8 +94,7 @@ def shadow_arc(case: Case, t_s: float = 0.0):
     r.s = cos(beta_s) cos(u - u_s) meets the cylinder's edge -sqrt(a^2 - R_E^2)/a at |u - u_s - pi| = u*."""
     node, inc = math.radians(float(case.orbit.node_deg_at(t_s))), math.radians(case.orbit.inclination_deg)
     s = sun_direction_i(case.sun, t_s)
-    x_node = np.array([math.cos(node), math.sin(node), 0.0])
-    y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
+    x_node, y_node = orbits.node_axes(node, inc)
     a_cos, a_sin = float(s @ x_node), float(s @ y_node)
     amplitude = math.hypot(a_cos, a_sin)
     edge = math.sqrt(1.0 - (c.R_EARTH_M / case.orbit.radius_m) ** 2)

@@ -38,7 +38,7 @@ class Circular:
         t = np.atleast_1d(np.asarray(t_s, dtype=float))
         o = self.orbit
         u = o.mean_motion_rad_s * t + math.radians(o.phase_deg)
-        x_node, y_node = _node_axes(math.radians(o.node_deg), math.radians(o.inclination_deg))
+        x_node, y_node = node_axes(math.radians(o.node_deg), math.radians(o.inclination_deg))
         cu, su = np.cos(u)[:, None], np.sin(u)[:, None]
         speed = o.radius_m * o.mean_motion_rad_s
         return o.radius_m * (cu * x_node + su * y_node), speed * (-su * x_node + cu * y_node)
@@ -226,7 +226,7 @@ def osculating_orbit(r_m, v_m_s) -> Orbit:
     hn = h / np.linalg.norm(h)
     inc = math.acos(float(np.clip(hn[2], -1.0, 1.0)))
     node = math.atan2(hn[0], -hn[1])
-    x_node, y_node = _node_axes(node, inc)
+    x_node, y_node = node_axes(node, inc)
     u = math.atan2(float(r @ y_node), float(r @ x_node))
     if e < 1e-12:
         return Orbit(a - c.R_EARTH_M, math.degrees(inc), math.degrees(node) % 360.0, math.degrees(u) % 360.0)
@@ -305,7 +305,7 @@ def shadow_crossings(case: Case, t0: float, t1: float) -> np.ndarray:
     return np.array(times)
 
 
-def _node_axes(node: float, inc: float):
+def node_axes(node: float, inc: float):
     """Unit vectors in i to the ascending node and 90 deg ahead of it in the orbit plane."""
     x_node = np.array([math.cos(node), math.sin(node), 0.0])
     y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
