@@ -18,12 +18,9 @@ from ggfit.support.errors import GGFitError
 
 @dataclass(frozen=True)
 class Orbit:
-    """An orbit by its elements: circular (the paper's) unless eccentric or drifting under J2.
+    """An orbit by its elements: circular (the paper's) unless eccentric or drifting under J2."""
 
-    altitude_m is that of the semi-major axis above R_E.
-    """
-
-    altitude_m: float
+    altitude_m: float  # of the semi-major axis above R_E
     inclination_deg: float
     node_deg: float  # right ascension of the ascending node, Omega
     phase_deg: float  # argument of latitude u0 at t = 0 (mean, omega + M0, when eccentric)

@@ -243,9 +243,8 @@ def verified_bytes(library: Path) -> bytes | None:
 def kernel_library(key: str, source_of, folder: Path, compiler: str) -> tuple[Path, bool]:
     """(path of the verified library under key, whether it was compiled now, from the C that source_of() returns).
 
-    A library whose sidecar was written but whose bytes do not pass (`verified_bytes`) is damaged: one note, and
-    it is compiled again. gcc runs in a temporary folder of the cache; the library, then its sidecar, are renamed
-    into place, so a concurrent process sees either none or the whole of each.
+    A library with a sidecar but bytes that do not pass (`verified_bytes`) is damaged: one note, compiled again.
+    Built in a temporary folder of the cache, then library and sidecar renamed into place (atomic for others).
     """
     library = Path(folder) / f"ggfit-{key[:32]}.so"
     if verified_bytes(library) is not None:

@@ -110,11 +110,8 @@ class Model:
 
 def build_model(satellite: Satellite, case: Case, physics: Physics = Physics(), damper_bias_unknown: bool = False,
                 n_params: int | None = None) -> Model:
-    """Build the CasADi dynamics for one satellite and geometry.
-
-    params carries the first n_params unknowns of the table (unknowns.UNKNOWNS): the nine by
-    default, ten (theta_ds) with damper_bias_unknown; an optional unknown not carried is zero.
-    """
+    """Build the CasADi dynamics for one satellite and geometry: params carries the first n_params unknowns of
+    unknowns.UNKNOWNS (the nine by default, ten with damper_bias_unknown); one not carried is zero."""
     n_unknowns = n_params if n_params is not None else (THETA_DS + 1 if damper_bias_unknown else N_UNKNOWNS)
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", N_STATES)

@@ -28,12 +28,9 @@ def _rest_newton(model: Model) -> ca.Function:
 
 
 def damper_rest_angle(model: Model, theta_ds=0.0):
-    """delta where the hinge spring balances the gravity-gradient torque on the rod (alpha = 0).
-
-    The rest angle does not depend on alpha (the whole undisturbed satellite turns with it). For a
-    number theta_ds it is a number; for a CasADi symbol it is an expression: REST_NEWTON_STEPS steps
-    written out, so that the steady start and its Jacobian follow theta_ds exactly.
-    """
+    """delta where the hinge spring balances the gravity-gradient torque on the rod, whatever alpha (the whole
+    satellite turns with it). A number for a number theta_ds; for a CasADi symbol REST_NEWTON_STEPS steps written
+    out, so that the steady start and its Jacobian follow theta_ds exactly."""
     symbolic = isinstance(theta_ds, (ca.SX, ca.MX))
     if not symbolic and model.satellite.damper.bias_deg == 0.0 and theta_ds == 0.0:
         return 0.0
@@ -72,11 +69,8 @@ def params_equilibrium(model: Model, params) -> np.ndarray:
 
 
 def rest_state(model: Model) -> np.ndarray:
-    """The state where the undisturbed model is at rest in the orbit frame: f(x) = 0, by Newton.
-
-    For the assumed satellite this is `equilibrium_state` (principal axes along the orbit frame);
-    the actual one's products of inertia and boom angles tilt it slightly.
-    """
+    """The state where the undisturbed model is at rest in the orbit frame: f(x) = 0, by Newton (`equilibrium_state`
+    for a satellite principal in v; Table 1 actual's products of inertia and boom angles tilt it slightly)."""
     start = equilibrium_state(model)
     free = 6 if model.physics.damper_locked else N_STATES  # a locked hinge keeps its angle
     z = ca.SX.sym("z", free)

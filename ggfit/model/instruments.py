@@ -69,11 +69,8 @@ def head_frame(head):
 
 
 def select_head(sun_b):
-    """Head read for sun directions (N, 3) in b: nearest boresight, and whether inside its cone.
-
-    Appendix A: "the reading is selected from the sensor for which the sun is more nearly
-    centered in the field of view"; no reading beyond the 64 deg cone.
-    """
+    """Head read for sun directions (N, 3) in b, and whether inside its 64 deg cone: Appendix A, "the reading is
+    selected from the sensor for which the sun is more nearly centered in the field of view"."""
     sun_b = np.atleast_2d(np.asarray(sun_b, dtype=float))
     unit = sun_b / np.linalg.norm(sun_b, axis=1, keepdims=True)
     cosines = unit @ HEAD_FRAMES[:, 2, :].T
@@ -96,10 +93,8 @@ def direction_from_angles(angle_a, angle_b):
 
 
 def alpha_beta(angle_a, angle_b):
-    """Eq. (A1) simplified: alpha = L sx / sqrt(1 - R^2 (sx^2 + sy^2)), beta likewise with sy.
-
-    The scan prints a leading minus in (A1); (A3) inverts (A1) only without it, so it is dropped.
-    """
+    """Eq. (A1) simplified: alpha = L sx / sqrt(1 - R^2 (sx^2 + sy^2)), beta likewise with sy. The scan prints a
+    leading minus in (A1); (A3) inverts (A1) only without it, so it is dropped."""
     s = direction_from_angles(angle_a, angle_b)
     root = np.sqrt(1.0 - RETICLE_R**2 * (s[..., 0] ** 2 + s[..., 1] ** 2))
     return L_COUNTS * s[..., 0] / root, L_COUNTS * s[..., 1] / root

@@ -93,10 +93,8 @@ class Elements:
 
 @dataclass(frozen=True)
 class Tle:
-    """A two-line element set flown by SGP4 (WGS 72, as the element sets are made); t = 0 at the case's epoch.
-
-    epoch_jd is the Julian date (UTC) of t = 0 as its whole and fractional parts.
-    """
+    """A two-line element set flown by SGP4 (WGS 72, as the element sets are made); t = 0 at the case's epoch,
+    epoch_jd its Julian date (UTC) as whole and fractional parts."""
 
     line1: str
     line2: str
@@ -135,10 +133,8 @@ class Tle:
 
 @dataclass(frozen=True, eq=False)
 class Ephemeris:
-    """A table of t (s from the case's t = 0), r_i (m) and v_i (m/s), cubic Hermite between rows.
-
-    Equal tables hash equal (SHA-256 of their numbers), so a case carrying one keys the caches.
-    """
+    """A table of t (s from the case's t = 0), r_i (m) and v_i (m/s), cubic Hermite between rows; equal tables
+    hash equal (SHA-256 of their numbers), so a case carrying one keys the caches."""
 
     t_s: np.ndarray
     r_m: np.ndarray

@@ -1,12 +1,8 @@
-"""Integrators for the model: CVODES for the truth, fixed-step Runge-Kutta for the fit and its predictions.
+"""Integrators for the model: CVODES for the truth, fixed-step Runge-Kutta (`Stepping`, through
+`compiled.kernels`) for the fit and its predictions.
 
-The fit's steps (Dormand-Prince 5 or RK4, `Stepping`) call the model through `compiled.kernels`
-(compiled C, or the SX virtual machine); `fixed_step_propagate` runs a whole prediction (settle
-and span) as one compiled call.
-
-All integrate piecewise between the exact entry and exit times of the cylindrical shadow
-with the sunlit fraction held at 0 or 1 on each piece, so neither integrates across the
-shadow's jump in solar torque and bending (a fixed-step method loses its order there).
+All integrate piecewise between the exact entry and exit times of the cylindrical shadow, the sunlit
+fraction held at 0 or 1 on each piece: none steps across the jump in solar torque and bending.
 """
 
 from __future__ import annotations
@@ -104,10 +100,8 @@ def _weighted(terms):
 
 
 def _interval(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
-    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method.
-
-    An MX graph calling the compiled rhs, or (virtual machine) one SX expression.
-    """
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method: an MX
+    graph calling the compiled rhs, or (virtual machine) one SX expression."""
     kern = model_kernels(model) if kernels is None else kernels
     sym, f, tab = kern.sym, kern.rhs, TABLEAUS[stepping.scheme]
     t0, x0, p, dt, lit = (sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"),
@@ -125,11 +119,8 @@ def _interval(model: Model, stepping: Stepping, kernels: Kernels | None = None) 
 
 
 def _interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
-    """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): the method on the state and the variational equations.
-
-    s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) is stepped beside the state, stage by stage, with the
-    model's own Jacobians (rhs_var): the derivative of the discrete map, not of the ODE.
-    """
+    """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): the method on the state and the variational equations,
+    s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) stepped stage by stage with rhs_var: the derivative of the discrete map."""
     kern = model_kernels(model) if kernels is None else kernels
     sym, f_var, tab = kern.sym, kern.rhs_var, TABLEAUS[stepping.scheme]
     n_s = N_STATES + model.n_unknowns
@@ -168,11 +159,8 @@ ACCUMULATE_CHUNK = 64  # steps per mapaccum: CasADi builds one of 100 steps or m
 
 
 def accumulate(step: ca.Function, name: str, t0, x0, p, dt, lit):
-    """(8 x k) states after each of the k intervals: step(t0_i, x_i, p, dt_i, lit_i) -> x_(i+1) in turn.
-
-    As step.mapaccum(name, k, [1], [0]) on the k intervals (t0, dt, lit: length-k arrays), the same calls in the
-    same order, but chained in accumulations of at most ACCUMULATE_CHUNK steps, which CasADi builds far faster.
-    """
+    """(8 x k) states after each of the k intervals: step(t0_i, x_i, p, dt_i, lit_i) -> x_(i+1) in turn, as
+    step.mapaccum(name, k, [1], [0]) would give, chained in accumulations of at most ACCUMULATE_CHUNK steps."""
     t0, dt, lit = (np.asarray(a, dtype=float).ravel() for a in (t0, dt, lit))
     k = t0.size
     built = {}
@@ -276,11 +264,8 @@ def step_schedule(model: Model, t_out, t0: float, max_step_s: float = PREDICTION
 
 def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,
                          max_step_s: float = PREDICTION_STEP_S) -> np.ndarray:
-    """States at the times t_out (>= t0) from x0 at t0, by classical RK4 in one call. Returns (len(t_out), 8).
-
-    Each piece between output times and shadow edges is split into equal steps of at most
-    max_step_s; the step count is padded with zero-length steps (which leave the state as it is).
-    """
+    """(len(t_out), 8) states at the times t_out (>= t0) from x0 at t0, by RK4 in one call: equal steps of at most
+    max_step_s on each piece (`step_schedule`), padded with zero-length steps."""
     params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     starts_s, h_s, lit_s, out_steps = step_schedule(model, t_out, t0, max_step_s)
     total = len(h_s)

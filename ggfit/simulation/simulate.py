@@ -70,10 +70,8 @@ def truth_physics(bending_moves_mass: bool = False) -> Physics:
 
 def simulate(satellite: Satellite, case: Case, t_s, params=None, settle_orbits: float = SETTLE_ORBITS,
              physics: Physics | None = None, truths: TruthCache | None = None) -> Trajectory:
-    """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s.
-
-    truths: where it is kept (default `TRUTHS`); the model is built only when it is not there.
-    """
+    """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s; kept in
+    `truths` (default `TRUTHS`), the model built only when it is not there."""
     physics = truth_physics() if physics is None else physics
     truths = TRUTHS if truths is None else truths
     params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
