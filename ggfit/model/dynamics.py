@@ -5,10 +5,10 @@ C_bo = R1(phi) R2(theta) R3(psi)), the main body's inertial angular velocity in 
 the damper angle delta (rad) and its rate (rad/s).
 Unknowns p (9): alpha (rad; 3-2-1 angles of b relative to v, so at equilibrium the attitude is
 alpha), d (m; centre of mass to geometric centre, in b), m (Wb m; residual dipole, in b).
-A model built for them carries the optional rows of unknowns.UNKNOWNS beyond: theta_ds, a damper
-spring bias added to the satellite's own ("the bias must be included in the list of unknowns" when
-the damper angle is measured); dI11, dI33 on the assumed moments in v, dI22 = dI11 + dI33 (a planar
-boom set); the corrections of unknowns.CONSIDERED. The booms' rows move the main body's inertia,
+A model built for them carries the optional rows of unknowns.UNKNOWNS beyond: theta_ds (rad), a
+spring bias added to the satellite's own, so the hinge spring is k (delta - bias - theta_ds) ("the
+bias must be included in the list of unknowns" when the damper angle is measured); dI11, dI33 on the
+assumed moments in v, dI22 = dI11 + dI33 (a planar boom set); the corrections of unknowns.CONSIDERED. The booms' rows move the main body's inertia,
 centre of mass and mass with the solar geometry (parts.py). The truth is Table 1 "actual" with
 p = 0, the fitting model Table 1 "assumed".
 

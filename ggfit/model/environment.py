@@ -60,7 +60,7 @@ def orbit_rate_at(t, orbit: Orbit):
 
 def sunlit_fraction(r_i, s_i, width_m: float):
     """1 in sunlight, 0 in the cylindrical Earth shadow (radius R_E behind the Earth), a smooth tanh switch of
-    width_m; 0 gives the hard switch. Lit: on the sun side of the terminator plane or off the shadow's axis."""
+    width_m; 0 gives the hard switch. Lit: on the sun side of the terminator plane or over R_E off its axis."""
     along = ca.dot(r_i, s_i)
     off_axis = ca.sqrt(ca.sumsqr(r_i - along * s_i))
     if width_m == 0.0:

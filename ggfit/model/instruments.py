@@ -3,7 +3,8 @@
 Appendix A (eqs. A1-A3, A10) and Appendix B (eq. B4), with the "Simulation" section's error model: a
 normal error sigma_e is added to the exact reading before it is quantized. Angles in rad, variances in rad^2.
 Beyond the paper, a three-axis magnetometer reads B_b plus white noise, one row per axis (head 1, 2, 3:
-b1, b2, b3) in counts of 1 nT, riding in the angle slots as radians(nT) (`nt_slot`).
+b1, b2, b3) in counts of 1 nT, riding in the angle slots as radians(nT) (`nt_slot`): a record's deg
+columns then hold nT, its variance columns nT^2.
 """
 
 from collections.abc import Callable
