@@ -36,8 +36,9 @@ class Unknown:
 
 
 # Weak (a Cramer-Rao sd above it; the sun sensors reach alpha_3 2.0 deg, d_1 4.6 m, m_3 0.66e-6 Wb m on cases
-# I-IV): alpha 3 deg, d 5 m (twice the plausible offset), m 3e-6 Wb m (Table 1's actual |m| 2.7e-6). Plausible:
-# alpha 10 deg (an assembly error seen on the ground), d 2 m (five radii of the main body), m 1e-4 Wb m (80 A m^2).
+# I-IV): alpha 3 deg (yaw known to a few degrees), d 5 m (twice the plausible offset), m 3e-6 Wb m (Table 1's
+# actual |m| 2.7e-6). Plausible: alpha 10 deg (an assembly error seen on the ground), d 2 m (five radii of the
+# main body), m 1e-4 Wb m (80 A m^2).
 _ALPHA = {"weak_sd": math.radians(3.0), "plausible": math.radians(10.0)}
 _D = {"weak_sd": 5.0, "plausible": 2.0}
 _M = {"weak_sd": 3e-6, "plausible": 1e-4}
@@ -67,7 +68,7 @@ UNKNOWNS = (
     Unknown("damper_inertia", 32, "damper", 1.0, "kg m^2", 1.0, "damper_inertia_kg_m2", optional=True),
     Unknown("damper_spring", 33, "damper", 5e-5, "N m/rad", 1.0, "damper_spring_n_m_per_rad", optional=True),
     Unknown("damper_damping", 34, "damper", 0.01, "N m s/rad", 1.0, "damper_damping_n_m_s_per_rad", optional=True),
-    # the booms' tip masses and out-of-plane tilts (toward +b2): with lengths and angles they move the mass (parts.py)
+    # the booms' tip masses and out-of-plane tilts (toward +b2): they move inertia and centre of mass (parts.py)
     *(Unknown(f"tip_mass_{b}", 34 + j, "tip_masses", 0.01, "kg", 1.0, "tip_masses_kg", optional=True)
       for j, b in enumerate(BOOMS, start=1)),
     *(Unknown(f"tilt_{b}", 38 + j, "tilts", math.radians(0.1), "deg", DEG, "boom_tilts_deg", optional=True)
