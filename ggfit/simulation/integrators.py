@@ -99,22 +99,30 @@ def _weighted(terms):
     return total
 
 
+def _steps_of(tab: Tableau, steps: int, f, t, dt, states: list, p, lit) -> list:
+    """`states` (the state, then any stepped beside it) after `steps` equal steps of the tableau; f(t, x, p, lit,
+    *others) gives their rates (one, or a tuple of one per state)."""
+    h = dt / steps
+    for _ in range(steps):
+        rates = []  # per stage, the rate of each state
+        for c, row in zip(tab.c, tab.a):
+            shifts = [_weighted(zip(row, [r[i] for r in rates])) for i in range(len(states))]
+            at = [y if w is None else y + h * w for y, w in zip(states, shifts)]
+            out = f(t + c * h, at[0], p, lit, *at[1:])
+            rates.append(out if isinstance(out, tuple) else (out,))
+        states = [y + h * _weighted(zip(tab.b, [r[i] for r in rates])) for i, y in enumerate(states)]
+        t = t + h
+    return states
+
+
 def _interval(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
     """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method: an MX
     graph calling the compiled rhs, or (virtual machine) one SX expression."""
     kern = model_kernels(model) if kernels is None else kernels
-    sym, f, tab = kern.sym, kern.rhs, TABLEAUS[stepping.scheme]
+    sym = kern.sym
     t0, x0, p, dt, lit = (sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"),
                           sym.sym("lit"))
-    h = dt / stepping.steps
-    x, t = x0, t0
-    for _ in range(stepping.steps):
-        k = []
-        for c, row in zip(tab.c, tab.a):
-            shift = _weighted(zip(row, k))
-            k.append(f(t + c * h, x if shift is None else x + h * shift, p, lit))
-        x = x + h * _weighted(zip(tab.b, k))
-        t = t + h
+    x = _steps_of(TABLEAUS[stepping.scheme], stepping.steps, kern.rhs, t0, dt, [x0], p, lit)[0]
     return ca.Function("interval", [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
@@ -122,23 +130,10 @@ def _interval_variational(model: Model, stepping: Stepping, kernels: Kernels | N
     """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): the method on the state and the variational equations,
     s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) stepped stage by stage with rhs_var: the derivative of the discrete map."""
     kern = model_kernels(model) if kernels is None else kernels
-    sym, f_var, tab = kern.sym, kern.rhs_var, TABLEAUS[stepping.scheme]
-    n_s = N_STATES + model.n_unknowns
-    t0, x0, s0 = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("s0", N_STATES, n_s)
+    sym = kern.sym
+    t0, x0, s0 = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("s0", N_STATES, N_STATES + model.n_unknowns)
     p, dt, lit = sym.sym("p", model.n_unknowns), sym.sym("dt"), sym.sym("lit")
-    h = dt / stepping.steps
-    xs, s, ts = x0, s0, t0
-    for _ in range(stepping.steps):
-        k, d = [], []
-        for c, row in zip(tab.c, tab.a):
-            shift_x, shift_s = _weighted(zip(row, k)), _weighted(zip(row, d))
-            ki, di = f_var(ts + c * h, xs if shift_x is None else xs + h * shift_x, p, lit,
-                           s if shift_s is None else s + h * shift_s)
-            k.append(ki)
-            d.append(di)
-        xs = xs + h * _weighted(zip(tab.b, k))
-        s = s + h * _weighted(zip(tab.b, d))
-        ts = ts + h
+    xs, s = _steps_of(TABLEAUS[stepping.scheme], stepping.steps, kern.rhs_var, t0, dt, [x0, s0], p, lit)
     return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"],
                        ["xf", "sf"])
 
