@@ -7,6 +7,7 @@ fraction held at 0 or 1 on each piece: none steps across the jump in solar torqu
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -115,37 +116,49 @@ def _steps_of(tab: Tableau, steps: int, f, t, dt, states: list, p, lit) -> list:
     return states
 
 
-def _interval(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+def _kept(builder):
+    """builder(model, stepping, kernels) built once per model (kept on it), stepping and kernels (default: the
+    model's, `compiled.kernels`)."""
+
+    @functools.wraps(builder)
+    def kept(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+        kern = model_kernels(model) if kernels is None else kernels
+        return model.memo.get((builder.__name__, stepping, kern.key), lambda: builder(model, stepping, kern))
+
+    return kept
+
+
+@_kept
+def interval(model: Model, stepping: Stepping, kernels: Kernels) -> ca.Function:
     """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method: an MX
     graph calling the compiled rhs, or (virtual machine) one SX expression."""
-    kern = model_kernels(model) if kernels is None else kernels
-    sym = kern.sym
+    sym = kernels.sym
     t0, x0, p, dt, lit = (sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"),
                           sym.sym("lit"))
-    x = _steps_of(TABLEAUS[stepping.scheme], stepping.steps, kern.rhs, t0, dt, [x0], p, lit)[0]
+    x = _steps_of(TABLEAUS[stepping.scheme], stepping.steps, kernels.rhs, t0, dt, [x0], p, lit)[0]
     return ca.Function("interval", [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
-def _interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+@_kept
+def interval_variational(model: Model, stepping: Stepping, kernels: Kernels) -> ca.Function:
     """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): the method on the state and the variational equations,
     s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) stepped stage by stage with rhs_var: the derivative of the discrete map."""
-    kern = model_kernels(model) if kernels is None else kernels
-    sym = kern.sym
+    sym = kernels.sym
     t0, x0, s0 = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("s0", N_STATES, N_STATES + model.n_unknowns)
     p, dt, lit = sym.sym("p", model.n_unknowns), sym.sym("dt"), sym.sym("lit")
-    xs, s = _steps_of(TABLEAUS[stepping.scheme], stepping.steps, kern.rhs_var, t0, dt, [x0, s0], p, lit)
+    xs, s = _steps_of(TABLEAUS[stepping.scheme], stepping.steps, kernels.rhs_var, t0, dt, [x0, s0], p, lit)
     return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"],
                        ["xf", "sf"])
 
 
-def _interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+@_kept
+def interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels) -> ca.Function:
     """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `interval`, exactly (`interval_variational` from
     [I | 0]): on the VM 109k SX instructions for three RK4 steps, against 281k differentiating the unrolled one."""
-    kern = model_kernels(model) if kernels is None else kernels
-    sym, n_p = kern.sym, model.n_unknowns
+    sym, n_p = kernels.sym, model.n_unknowns
     t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", n_p), sym.sym("dt"), sym.sym("lit")
     start = ca.horzcat(sym.eye(N_STATES), sym(N_STATES, n_p))
-    xs, s = interval_variational(model, stepping, kern)(t0, x0, start, p, dt, lit)
+    xs, s = interval_variational(model, stepping, kernels)(t0, x0, start, p, dt, lit)
     return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, s[:, :N_STATES], s[:, N_STATES:]],
                        ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
@@ -170,28 +183,6 @@ def accumulate(step: ca.Function, name: str, t0, x0, p, dt, lit):
         parts.append(path)
         x = path[:, -1]
     return ca.horzcat(*parts)
-
-
-def _memo(builder, model: Model, stepping: Stepping, kernels: Kernels | None) -> ca.Function:
-    """builder(model, stepping, kernels=kern), built once per model (kept on it), stepping and kernels."""
-    kern = model_kernels(model) if kernels is None else kernels
-    return model.memo.get((builder.__name__, stepping, kern.key), lambda: builder(model, stepping, kernels=kern))
-
-
-def interval(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
-    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by the stepping's explicit Runge-Kutta steps (`_interval`, built once)."""
-    return _memo(_interval, model, stepping, kernels)
-
-
-def interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
-    """V(t0, x0, s0, p, dt, lit) -> (x, s) on the state and the variational equations (`_interval_variational`,
-    built once)."""
-    return _memo(_interval_variational, model, stepping, kernels)
-
-
-def interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
-    """G(t0, x0, p, dt, lit) -> (x, dx/dx0, dx/dp) of `interval` (`_interval_jacobian`, built once)."""
-    return _memo(_interval_jacobian, model, stepping, kernels)
 
 
 def _cvodes_piece(model: Model) -> ca.Function:
