@@ -75,8 +75,7 @@ class Sun:
     longitude_rate_deg_per_day: float = 0.0  # d(lambda)/dt; 0 is the paper's fixed sunline
 
     def longitude_deg(self, t_s: float = 0.0) -> float:
-        """lambda at time t_s (s from t = 0), linear in time (0.986 deg/day; its change over a day is 0.0006
-        deg/day)."""
+        """lambda at time t_s (s from t = 0), linear in time (about 0.986 deg/day, nearly constant over days)."""
         return self.ecliptic_longitude_deg + self.longitude_rate_deg_per_day * t_s / 86400.0
 
 
