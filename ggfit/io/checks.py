@@ -1,10 +1,8 @@
-"""The checks of every value a user gives, shared by every door: the command line's argument types,
-the notebook functions (api.py) and the campaign's spec (flags or TOML).
+"""The checks of every value a user gives, shared by the command line, the API (api.py) and the campaign's spec.
 
-Each check takes the value as given (the command line's text, a TOML value or a Python object),
-returns it converted, or raises GGFitError with one line that names no option: the command line
-puts ``argument --NAME:`` before it, the API and the spec put ``NAME:`` (`labelled`). So the same
-bad value gets the same reason at every door.
+Each takes the value as given (text, a TOML value or a Python object) and returns it converted, or raises a
+one-line GGFitError naming no option: the command line puts ``argument --NAME:`` before it, the API and the
+spec ``NAME:`` (`labelled`), so a bad value gets the same reason at every door.
 """
 
 from __future__ import annotations
@@ -73,14 +71,6 @@ def _float(value) -> float:
     raise GGFitError(f"expected a number, got {shown(value)}")
 
 
-def real(value) -> float:
-    """A finite number, from a number or its text (not a bool)."""
-    number = _float(value)
-    if not math.isfinite(number):
-        raise GGFitError(f"must be a finite number, got {number:g}")
-    return number
-
-
 def positive_int(value) -> int:
     return whole(value, 1)
 
@@ -111,24 +101,10 @@ def int_up_to(high: int, what: str):
     return lambda value: whole(value, 1, high, what)
 
 
-def count(value) -> int:
-    """Observation times of a simulated record: 1..MAX_COUNT (the record limits then bound its span)."""
-    return whole(value, 1, MAX_COUNT, "observation times")
-
-
-def hours(value) -> float:
-    """The length of a prediction (h): (0, MAX_HOURS]."""
-    return float_in(0.0, MAX_HOURS, "h")(value)
-
-
-def points_per_orbit(value) -> int:
-    """Output samples per orbit: 1..MAX_POINTS_PER_ORBIT."""
-    return whole(value, 1, MAX_POINTS_PER_ORBIT, "points per orbit")
-
-
-def workers(value) -> int:
-    """Processes of a local Dask cluster: 1..MAX_WORKERS."""
-    return whole(value, 1, MAX_WORKERS, "worker processes")
+count = int_up_to(MAX_COUNT, "observation times")  # of a simulated record; the record limits then bound its span
+hours = float_in(0.0, MAX_HOURS, "h")  # the length of a prediction
+points_per_orbit = int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit")  # output samples
+workers = int_up_to(MAX_WORKERS, "worker processes")  # of a local Dask cluster
 
 
 def seed(value) -> int:
@@ -159,9 +135,8 @@ def epoch(value):
 
 
 def seeds(value) -> tuple:
-    """Seeds '1-20', '1,3,5' (or a mix, '1-3,7') or a list of whole numbers: each once, at most MAX_SEEDS of them.
-
-    A range is measured before it is expanded, so '1-1000000000' is refused at once."""
+    """Seeds '1-20', '1,3,5', '1-3,7' or a list of whole numbers: each once, at most MAX_SEEDS (a range measured
+    before it is expanded)."""
     if isinstance(value, str):
         parts = [p.strip() for p in value.split(",") if p.strip()]
     elif isinstance(value, (list, tuple)):
@@ -251,10 +226,8 @@ def satellite(value):
 
 
 def guess(values, source: str = "guess") -> np.ndarray:
-    """A guess of the unknowns (SI): each within GUESS_PLAUSIBLE_FACTOR x what the satellite could have.
-
-    A start far outside the satellite (d_1 = -1e6 m) sends the solver where the model's matrices are
-    not finite; it is refused, naming the bound."""
+    """A guess of the unknowns (SI): each within GUESS_PLAUSIBLE_FACTOR x what the satellite could have (a start
+    such as d_1 = -1e6 m sends the solver where the model's matrices are not finite)."""
     values = np.asarray(values, dtype=float)
     for u in UNKNOWNS[: len(values)]:
         bound = GUESS_PLAUSIBLE_FACTOR * u.plausible
@@ -268,5 +241,5 @@ def guess(values, source: str = "guess") -> np.ndarray:
 
 __all__ = ["MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS",
            "MAX_WORKERS", "count", "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments",
-           "int_up_to", "labelled", "name_list", "points_per_orbit", "positive_float", "positive_int", "real", "seed",
+           "int_up_to", "labelled", "name_list", "points_per_orbit", "positive_float", "positive_int", "seed",
            "seeds", "shown", "unknowns", "whole", "workers"]
