@@ -1,17 +1,12 @@
 """The consider covariance: what the fit holds fixed but does not know exactly.
 
-The fit estimates z (the chosen unknowns [, initial states]) with the satellite's other values c held
-at the file's numbers. A value off by dc moves the estimate by S dc, with
-
-    S = -(H'H)^-1 H' G
-
-H and G the weighted (1/sigma) Jacobians of the readings over z and c (the "consider" analysis of
-orbit determination; the paper's eq. for the estimate's error with dh/dc in place of the noise). With c's
-a priori covariance C (the satellite file's [tolerances], satellite.Tolerances) the estimate's covariance
-is P + S C S', P = (H'H)^-1 the noise-only one. G is exact: the considered values are rows of the table
-of unknowns (unknowns.CONSIDERED) that a model carries when built for it, so the same sensitivity sweep
-as H gives their columns; a reading bias b has dh/db = 1. The fitted attitude's 1-sigma over the data
-span is sqrt(diag(A P A' + (A S + A_c) C (A S + A_c)')) with A, A_c the node states' sensitivities.
+The fit estimates z (the chosen unknowns [, initial states]) with the satellite's other values c held at the
+file's numbers; a value off by dc moves the estimate by S dc, S = -(H'H)^-1 H' G, H and G the weighted (1/sigma)
+Jacobians of the readings over z and c (orbit determination's consider analysis). With c's a priori covariance C
+(the satellite's [tolerances]) the estimate's covariance is P + S C S', P = (H'H)^-1. G is exact: the considered
+values are rows of the table of unknowns (unknowns.CONSIDERED) that an extended model carries, so the sweep of H
+gives their columns; a reading bias b has dh/db = 1. The fitted attitude's 1-sigma over the data span is
+sqrt(diag(A P A' + (A S + A_c) C (A S + A_c)')), A and A_c the node states' sensitivities.
 """
 
 from __future__ import annotations
@@ -26,6 +21,8 @@ from ggfit.model.dynamics import N_STATES, build_model
 from ggfit.model.instruments import INSTRUMENTS, MAGNETOMETER
 from ggfit.model.perturbed import bias_sigma, row_sigma
 from ggfit.model.unknowns import CONSIDERED, NAMES, UNKNOWNS
+
+ANGLES = ("roll", "pitch", "yaw")
 
 
 @dataclass(frozen=True)
@@ -80,28 +77,25 @@ class ConsiderAnalysis:
         out[list(selection)] = np.sqrt(np.clip(np.diag(self.covariance)[: len(selection)], 0.0, None))
         return out
 
-    def contributions(self, k: int) -> np.ndarray:
-        """(k, nc) the sd each considered quantity alone adds to each chosen unknown, SI."""
-        return np.abs(self.sensitivity[:k] * self.sigmas[None, :])
-
     def largest(self, k: int, count: int = 3) -> list:
-        """Per chosen unknown, the `count` largest contributors as (name, sd in the unknown's SI)."""
-        shares = self.contributions(k)
+        """Per chosen unknown, the `count` largest contributors as (name, the sd it alone adds, the unknown's SI)."""
+        shares = np.abs(self.sensitivity[:k] * self.sigmas[None, :])
         return [[(self.quantities[j].name, float(row[j])) for j in np.argsort(-row)[:count]] for row in shares]
 
     def attitude_summary(self) -> list:
         """Per record, the mean and largest 1-sigma (deg) of roll, pitch, yaw over the data span, noise and consider."""
-        out = []
-        for bands in self.attitude_sigma_deg:
-            out.append({kind: {"mean": dict(zip(("roll", "pitch", "yaw"), np.mean(sd, axis=0).tolist())),
-                               "max": dict(zip(("roll", "pitch", "yaw"), np.max(sd, axis=0).tolist()))}
-                        for kind, sd in bands.items()})
-        return out
+        return [{kind: angle_summary(sd) for kind, sd in bands.items()} for bands in self.attitude_sigma_deg]
+
+
+def angle_summary(sd: np.ndarray) -> dict:
+    """The mean and largest of (N, 3) roll, pitch, yaw values, by angle."""
+    return {"mean": dict(zip(ANGLES, np.mean(sd, axis=0).tolist())),
+            "max": dict(zip(ANGLES, np.max(sd, axis=0).tolist()))}
 
 
 def extended_model(model):
-    """The model rebuilt to carry every row of the table of unknowns (the considered ones held at zero); one
-    model, and one compiled library, whatever the tolerances drop."""
+    """The model rebuilt to carry every row of the table of unknowns (the considered ones held at zero): one
+    compiled library whatever the tolerances drop."""
     return build_model(model.satellite, model.case, model.physics, n_params=len(UNKNOWNS))
 
 
@@ -134,27 +128,23 @@ def consider_analysis(fitter, x_nodes, params, h: np.ndarray, noise_cov: np.ndar
     selection, n_ext, records = built
     p_ext = np.zeros(n_ext)
     p_ext[: len(params)] = params
-    k = len(fitter.selection)
     free = fitter.options.initial_state == "free"
     nz, nc = noise_cov.shape[0], len(quantities)
     g = np.zeros((h.shape[0], nc))
     row = 0
     node_parts = []
+    to_c = [selection.index(q.row) if q.row is not None else None for q in quantities]
     for i, (record, x, s) in enumerate(zip(records, x_nodes, sigmas)):
         sens = record.sensitivities(x, p_ext)  # (N, 8, len(selection) [+ 8])
         jac = reading_jacobian(record.model, record.grid, record.readings, x, sens) / np.asarray(s)[:, None]
-        to_z = z_columns(selection, fitter.selection, k, i if free else None)
-        to_c = [selection.index(q.row) if q.row is not None else None for q in quantities]
         rows_i = slice(row, row + jac.shape[0])
-        for j, col in enumerate(to_c):
-            if col is not None:
-                g[rows_i, j] = jac[:, col]
-        g[rows_i] += _bias_columns(record.readings, np.asarray(s), quantities)
-        a_z = attitude_columns(sens, to_z, nz)
         a_c = np.zeros((sens.shape[0], 3, nc))
         for j, col in enumerate(to_c):
             if col is not None:
+                g[rows_i, j] = jac[:, col]
                 a_c[:, :, j] = sens[:, 0:3, col]
+        g[rows_i] += _bias_columns(record.readings, np.asarray(s), quantities)
+        a_z = attitude_columns(sens, z_columns(selection, fitter.selection, i if free else None), nz)
         start = fitter.records[i].grid.data_start
         node_parts.append((a_z[start:], a_c[start:]))
         row += jac.shape[0]
@@ -186,12 +176,12 @@ def sigma_from_covariance(a_z: np.ndarray, cov: np.ndarray, total=None, c_var=No
     return np.degrees(np.sqrt(np.clip(var, 0.0, None)))
 
 
-def z_columns(ext_selection, selection, k: int, record: int | None) -> list:
+def z_columns(ext_selection, selection, record: int | None) -> list:
     """(column in the extended record's z, column in the fit's z) for the fit's own unknowns [and this record's
     initial state, when free: record is its position]."""
     pairs = [(ext_selection.index(i), c) for c, i in enumerate(selection)]
     if record is not None:
-        base = len(ext_selection)
+        base, k = len(ext_selection), len(selection)
         pairs += [(base + s, k + N_STATES * record + s) for s in range(N_STATES)]
     return pairs
 

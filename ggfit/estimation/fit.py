@@ -1,14 +1,8 @@
-"""One entry point for the fit of one or more records, by any method, and its result record.
+"""One entry point for the fit of one or more records by a method of METHODS, and its result record.
 
-A fit takes one or more records (a model in its sun-orbit geometry and its readings) sharing the
-chosen unknowns; each record keeps its own node grid and initial state (steady: its own settled
-motion; free: its own eight states). TN D-5592, figure 8: records at Omega = 60 and 0 deg
-"analyzed as one data sample"; one record is the ordinary fit. The method is a value from
-METHODS: `MultipleShooting` (IPOPT, exact Jacobians) or `Quasilinearization` (the paper's
-iteration, one record), each with its own settings; a failed start is retried by the policies of
-retries.py. Standard errors come from the Gauss-Newton covariance (H' Q^-1 H)^-1 of
-the stacked exact H with the readings' own variances (not rescaled by the reduced chi-square,
-which the result reports beside them).
+The records (a model in its sun-orbit geometry and its readings) share the chosen unknowns; each keeps its own
+node grid and initial state (TN D-5592, figure 8: two records "analyzed as one data sample"). Standard errors
+come from the Gauss-Newton covariance (H' Q^-1 H)^-1 of the exact H, not rescaled by the reduced chi-square.
 """
 
 from __future__ import annotations
@@ -19,7 +13,9 @@ from functools import cached_property
 import numpy as np
 
 from ggfit.estimation.consider import (
+    ANGLES,
     ConsiderAnalysis,
+    angle_summary,
     attitude_columns,
     consider_analysis,
     considered_quantities,
@@ -61,7 +57,6 @@ POOR_REDUCED_CHI2 = 3.0  # a converged fit above this is "converged but poor" (n
 SINGULAR = "failed: singular information at the solution"
 UNDETERMINED = "converged but undetermined"
 AMBIGUOUS = "ambiguous"
-ANGLES = ("roll", "pitch", "yaw")
 POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the report warns (case I d_1: 41)
 
 
@@ -69,18 +64,15 @@ POORLY_DETERMINED = 1000.0  # Cramer-Rao sd in nominal scales above which the re
 class FitOptions:
     """What to fit and how.
 
-    method: a method value, `MultipleShooting(...)` or `Quasilinearization(max_iter=...)`, each holding its own
-    settings and the discretization of the records, or a key of METHODS (that method's default value);
-    unknowns: indices into the table of unknowns; initial_state: "steady" or "free"; prior: Gaussian priors;
-    retries: the retry policies (keys of retries.RETRIES) run in turn after a failed start, () for none;
-    consider: also the consider covariance (consider.py; the CLI's default, off for Monte Carlo loops);
-    starts, starts_seed: seeded starts over the plausible box (multistart.py; 0: multistart.AUTO_STARTS when the
-    fit is weak).
+    method: a method value with its settings, or a key of METHODS (its default value); unknowns: indices into the
+    table of unknowns; initial_state: "steady" or "free"; retries: keys of retries.RETRIES run in turn after a
+    failed start; consider: also the consider covariance; starts, starts_seed: seeded starts over the plausible
+    box (multistart.py; 0: only when the fit is weak).
     """
 
     method: Method = METHODS["multiple-shooting"]
     unknowns: tuple = ALL_NINE
-    initial_state: str = "steady"  # measured default: see README "Initial state"
+    initial_state: str = "steady"
     prior: Prior = Prior()
     retries: tuple = DEFAULT_RETRIES
     consider: bool = False
@@ -99,8 +91,7 @@ class FitOptions:
 
 
 def method_named(name: str, **settings) -> Method:
-    """The method value named by a key of METHODS, with settings replacing its defaults (e.g. max_iter=50);
-    an unknown name or setting raises GGFitError."""
+    """The method value named by a key of METHODS, with settings replacing its defaults (e.g. max_iter=50)."""
     if name not in METHODS:
         raise GGFitError(f"method must be one of {', '.join(METHODS)}, not {name!r}")
     known = [f.name for f in fields(METHODS[name])]
@@ -112,7 +103,7 @@ def method_named(name: str, **settings) -> Method:
 
 @dataclass(frozen=True)
 class RecordFit:
-    """One record's share of a fit's result: its fitted motion and residuals (its problem: RecordProblem)."""
+    """One record's share of a fit's result: its fitted motion and residuals."""
 
     case_name: str
     n_readings: int
@@ -146,38 +137,26 @@ class Editing:
 class FitResult:
     """An immutable fit record; change it with `dataclasses.replace`.
 
-    Attributes (SI: rad, m, Wb m, s; z is the fit's vector: the chosen unknowns[, each record's initial state]):
-        status: "converged"; "converged but poor: ..." (reduced chi-square above POOR_REDUCED_CHI2);
-            "converged but undetermined: ..." (diagnostics.undetermined_reasons); "ambiguous: ..." (several
-            minima, multistart.py); "failed: ..." with the method's words or SINGULAR.
-        message: the method's own summary (IPOPT's return status and largest gap, or the iterations).
-        method: the method's name (a key of METHODS), with " (joint)" for several records.
-        initial_state: "steady" or "free".
-        iterations: the method's iterations.
-        wall_s: the method's wall time (s), without the covariance.
+    Attributes (SI: rad, m, Wb m, s; z: the chosen unknowns[, each record's initial state]):
+        status: "converged", or starting "converged but poor" (reduced chi-square above POOR_REDUCED_CHI2),
+            "converged but undetermined", "ambiguous" (several minima) or "failed" (the method's words or SINGULAR).
+        message: the method's own summary. method: a key of METHODS, with " (joint)" for several records.
+        initial_state: "steady" or "free". iterations, wall_s: the method's (wall time without the covariance).
         cost: half the sum of squared normalized residuals (prior rows included).
-        reduced_chi2: chi-square of the readings over (readings - len(z)); over the kept readings after editing.
-        n_readings: scalar readings of all records.
+        reduced_chi2: chi-square of the (kept) readings over (readings - len(z)). n_readings: of all records.
         selection: indices of the chosen unknowns (the table of unknowns).
-        params: (n_params,) the model's parameter vector at the solution, SI; unchosen ones at the guess.
-        stderr: (n_params,) standard errors, SI, NaN where not chosen.
-        covariance: (nz, nz) Gauss-Newton covariance (H' Q^-1 H)^-1 over z, SI.
-        correlation: (k, k) correlation of the chosen unknowns.
-        residuals: normalized residuals (reading - prediction) / sigma of all records in turn, then the prior's.
-        records: a RecordFit per record.
-        history: params after each iteration, the start first (quasilinearization; () for multiple shooting).
-        consider: the consider analysis, with FitOptions(consider=True) and a converged (or poor) fit, else None.
+        params: (n_params,) the model's parameter vector at the solution; unchosen ones at the guess.
+        stderr: (n_params,) standard errors, NaN where not chosen. covariance: (nz, nz) (H' Q^-1 H)^-1 over z.
+        correlation: (k, k) of the chosen unknowns.
+        residuals: (reading - prediction) / sigma of all records in turn, then the prior's.
+        records: a RecordFit per record. history: params after each iteration, the start first (quasilinearization).
+        consider: the consider analysis (FitOptions(consider=True), a converged or poor fit), else None.
         attitude_sigma_deg: per record, (N, 3) noise-only 1-sigma (deg) of roll, pitch, yaw over its data nodes.
-        warnings: what the report prints under [[Warning]], in order (the start, the retries, the geometry).
-        retries: the retry policies that ran (keys of retries.RETRIES), in order, whether or not their fit was kept.
-        h_from: where the covariance's H came from: "IPOPT's last Jacobian" (at exactly the solution) or
-            "a fresh sweep".
-        residual_tables: a ResidualTable per record (with sigma editing, editing.fit_with_editing), else ().
-        editing: the Editing of fit_with_editing, else None.
-        multistart: what the search of other minima did (multistart.explore_minima), else None.
-        minima: the distinct minima within its chi-square threshold of the best (JSON dicts), else ().
-        residual_tests: a residual_tests.HeadTest per record, instrument and head (with sigma editing), else ().
-        satellite: the fitting model's satellite, to which the unknowns are added (None: Table 1 assumed).
+        warnings: what the report prints under [[Warning]], in order. retries: the retry policies that ran.
+        h_from: "IPOPT's last Jacobian" (at exactly the solution) or "a fresh sweep".
+        residual_tables, editing, residual_tests: sigma editing's (editing.py), else () or None.
+        multistart, minima: the search of other minima (multistart.py) and the distinct minima, else None or ().
+        satellite: the fitting model's satellite (None: Table 1 assumed).
     """
 
     status: str
@@ -250,8 +229,7 @@ class FitResult:
         """Per record, mean and largest 1-sigma (deg) of roll, pitch, yaw over the data span: noise[, consider]."""
         if self.consider is not None:
             return self.consider.attitude_summary()
-        return [{"noise": {"mean": dict(zip(ANGLES, np.mean(sd, axis=0).tolist())),
-                           "max": dict(zip(ANGLES, np.max(sd, axis=0).tolist()))}} for sd in self.attitude_sigma_deg]
+        return [{"noise": angle_summary(sd)} for sd in self.attitude_sigma_deg]
 
     @property
     def only(self) -> RecordFit:
@@ -320,9 +298,8 @@ class FitResult:
 
 @dataclass(frozen=True)
 class RecordProblem:
-    """One record's problem as the fit builds it: model, readings, node grid, settle and single-shooting functions
-    (its share of the result: RecordFit). The CasADi functions are built on first use (the consider analysis
-    needs only settled_jac)."""
+    """One record's problem as the fit builds it: model, readings, node grid, and its CasADi functions (built on
+    first use)."""
 
     model: Model
     readings: Readings
@@ -378,13 +355,10 @@ class RecordProblem:
     def sensitivities(self, x_nodes: np.ndarray, params: np.ndarray, kept=None) -> np.ndarray:
         """(N, 8, nz) exact derivatives of the node states over z = chosen unknowns [, initial state]; kept as in
         `jacobian`."""
-        steady = self.initial_state == "steady"
-        if kept is None:
-            dx0_dp = np.array(self.settled_jac(params)[1]) if steady else None
-            jacobians = None
-        else:
-            dx0_dp = np.array(kept[2]) if steady else None
-            jacobians = kept[:2]
+        dx0_dp = None
+        if self.initial_state == "steady":
+            dx0_dp = np.array(self.settled_jac(params)[1] if kept is None else kept[2])
+        jacobians = None if kept is None else kept[:2]
         dx0, dp = z_maps(self.selection, self.initial_state, dx0_dp, self.model.n_unknowns)
         return node_sensitivities(self.model, self.grid, x_nodes, params, dx0, dp, self.stepping, jacobians)
 
@@ -444,15 +418,9 @@ class Fitter:
         blocks = [r.jacobian(x, params, kj, sj) for r, x, kj, sj in zip(self.records, x_nodes, kept, sigmas)]
         if self.options.initial_state == "steady" or len(blocks) == 1:
             return np.vstack(blocks)
-        k = len(self.selection)
-        out = np.zeros((sum(b.shape[0] for b in blocks), k + N_STATES * len(blocks)))
-        row = 0
-        for i, b in enumerate(blocks):
-            rows = slice(row, row + b.shape[0])
-            out[rows, :k] = b[:, :k]
-            out[rows, k + N_STATES * i: k + N_STATES * (i + 1)] = b[:, k:]
-            row += b.shape[0]
-        return out
+        k, n = len(self.selection), len(blocks)
+        return np.vstack([np.hstack([b[:, :k], np.zeros((len(b), N_STATES * i)), b[:, k:],
+                                     np.zeros((len(b), N_STATES * (n - 1 - i)))]) for i, b in enumerate(blocks)])
 
     def nominal_scales(self) -> np.ndarray:
         free = self.options.initial_state == "free"
@@ -484,12 +452,10 @@ class Fitter:
         return h if prior is None else np.vstack([h, prior])
 
     def check_observable(self, x_nodes, params, kept=None, sigmas=None) -> list[str]:
-        """Refuse a fit whose unknowns the readings cannot separate; name the weak directions.
+        """Refuse a fit whose unknowns the readings cannot separate, naming the unobservable directions.
 
-        Returns warnings for unknowns that are observable but barely: a Cramer-Rao sd at the
-        guess above POORLY_DETERMINED nominal scales (e.g. theta_ds beside alpha without damper
-        readings: 372 deg), and the weak geometry in physical units (diagnostics). sigmas: per record,
-        those of the data fitted (default the records' own).
+        Returns warnings for unknowns barely observable (a Cramer-Rao sd at the guess above POORLY_DETERMINED
+        nominal scales) and for the weak geometry in physical units (diagnostics.py).
         """
         h = self.information(x_nodes, params, kept, sigmas) * self.nominal_scales()[None, :]
         _, s, vt = np.linalg.svd(h, full_matrices=False)
@@ -515,11 +481,8 @@ class Fitter:
     def starting_nodes(self, guess) -> tuple[list, str | None]:
         """Node states to start from, and a note when they are not the guess's own motion.
 
-        A wide guess (alpha 5 deg, m ten times Table 1's) can make the assumed satellite
-        tumble (yaw of hundreds of degrees), and its sensitivities explode: that is the guess's fault,
-        not the readings'. Beyond TUMBLING_DEG the nodes start from the zero-guess reference (the
-        assumed satellite undisturbed, a trajectory near the readings), and the observability test
-        is made there; multiple shooting then needs no continuous trajectory at the guess.
+        A wide guess can make the assumed satellite tumble and its sensitivities explode (the guess's fault, not
+        the readings'): beyond TUMBLING_DEG the nodes and the observability test start from the zero-guess reference.
         """
         own = self.reference(guess)
         peak_deg = max(float(np.degrees(np.max(np.abs(x[:, :3])))) for x in own)
@@ -531,9 +494,8 @@ class Fitter:
         )
 
     def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
-        """Fit; data = [(values, sigmas)] per record (default: the records' own; values, sigmas for one record).
-
-        One start from the guess, then the retry policies of FitOptions.retries (retries.fit_with_retries)."""
+        """Fit from the guess, then by the retry policies of FitOptions.retries; data = [(values, sigmas)] per
+        record (default: the records' own; values, sigmas for one record)."""
         if data is None:
             data = [r.readings.stacked() for r in self.records]
             if values is not None or sigmas is not None:
@@ -567,9 +529,8 @@ class Fitter:
         warnings = [*warnings, *implausible_warnings(solution.params, stderr, self.selection)]
         if solution.converged:
             warnings += weak_geometry_warnings(cov, self.selection, "at the solution", SOLUTION_WEAK_FACTOR)
-        several = len(self.records) > 1
         result = FitResult(status=status, message=solution.message,
-                           method=self.method.name + (" (joint)" if several else ""),
+                           method=self.method.name + (" (joint)" if len(self.records) > 1 else ""),
                            initial_state=self.options.initial_state, iterations=solution.iterations,
                            wall_s=solution.wall_s, cost=solution.cost, reduced_chi2=reduced_chi2, n_readings=n_read,
                            selection=self.selection, params=solution.params, stderr=stderr, covariance=cov,
@@ -583,10 +544,14 @@ class Fitter:
 
     @cached_property
     def consider_built(self):
-        """The considered quantities and the records rebuilt to carry them (consider.py), once per Fitter."""
+        """The considered quantities, and (selection, carried length, records) of the records rebuilt by models that
+        also carry the considered rows (held at zero); once per Fitter."""
         quantities = considered_quantities(self.records[0].model.satellite, self.selection,
                                            [r.readings for r in self.records])
-        return quantities, extended_records(self, [q.row for q in quantities if q.row is not None])
+        selection = tuple(sorted(set(self.selection) | {q.row for q in quantities if q.row is not None}))
+        options = replace(self.options, unknowns=selection)
+        records = tuple(RecordProblem.build(extended_model(r.model), r.readings, options) for r in self.records)
+        return quantities, (selection, records[0].model.n_unknowns, records)
 
     def _with_uncertainty(self, result: FitResult, solution, h: np.ndarray, sigmas) -> FitResult:
         """The result with the fitted attitude's 1-sigma over the data span, and the consider analysis if asked."""
@@ -600,9 +565,9 @@ class Fitter:
         bands = []
         for i, (record, x, kj) in enumerate(zip(self.records, solution.x_nodes, kept)):
             sens = record.sensitivities(x, solution.params, kj)[record.grid.data_start:]
-            pairs = z_columns(self.selection, self.selection, len(self.selection),
-                              i if self.options.initial_state == "free" else None)
-            bands.append(sigma_from_covariance(attitude_columns(sens, pairs, result.covariance.shape[0]), result.covariance))
+            pairs = z_columns(self.selection, self.selection, i if self.options.initial_state == "free" else None)
+            cov = result.covariance
+            bands.append(sigma_from_covariance(attitude_columns(sens, pairs, cov.shape[0]), cov))
         return replace(result, attitude_sigma_deg=tuple(bands))
 
     def _record_fits(self, solution) -> tuple:
@@ -620,21 +585,10 @@ class Fitter:
         return tuple(out)
 
 
-def extended_records(fitter, rows):
-    """(selection, carried length, records): the fit's records rebuilt by models that also carry the considered
-    rows (held at zero)."""
-    selection = tuple(sorted(set(fitter.selection) | set(rows)))
-    options = replace(fitter.options, unknowns=selection)
-    records = tuple(RecordProblem.build(extended_model(r.model), r.readings, options) for r in fitter.records)
-    return selection, records[0].model.n_unknowns, records
-
-
 def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False, undetermined=()) -> str:
-    """"converged" only if the method converged, the information at the solution is not singular (every chosen
-    unknown has a positive, finite standard error, and `singular`, the rank test of `information_singular`, is
-    False), the reduced chi-square is at most POOR_REDUCED_CHI2 and there is no reason in `undetermined`
-    (diagnostics.undetermined_reasons: values beyond the satellite's, a weak geometry at the solution), which
-    otherwise give "converged but undetermined: " and the reasons in one line."""
+    """"converged" only if the method converged, the information at the solution is not singular (`singular`, or a
+    chosen standard error not positive and finite), the reduced chi-square is at most POOR_REDUCED_CHI2 and
+    `undetermined` (diagnostics.undetermined_reasons) is empty."""
     if not solution.converged:
         return f"failed: {solution.status}"
     sd = np.asarray(chosen_stderr, dtype=float)
@@ -648,16 +602,15 @@ def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool =
 
 
 def information_singular(h: np.ndarray, scales: np.ndarray) -> bool:
-    """The weighted H in nominal scales has a singular value below RANK_TOLERANCE of its largest (the rank test of
-    `Fitter.check_observable`, at the solution): a fit whose unknowns ran off to where the readings no longer
-    see them (the eleven of `inertia_unknown` from zero, d_1 at -8e10 m with a finite 2.9e14 m stderr)."""
+    """The weighted H in nominal scales has a singular value below RANK_TOLERANCE of its largest: unknowns that ran
+    off to where the readings no longer see them (a finite stderr does not show it)."""
     s = np.linalg.svd(h * scales[None, :], compute_uv=False)
     return not (np.all(np.isfinite(s)) and s[-1] >= RANK_TOLERANCE * s[0])
 
 
 def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
-    """(H'H)^-1 of the weighted H over z = (chosen unknowns, ...); stderr (n_params, NaN where not
-    chosen) and the correlation of the chosen unknowns. A singular H'H gives NaN, not an error."""
+    """(H'H)^-1 of the weighted H over z, stderr (n_params, NaN where not chosen) and the correlation of the chosen
+    unknowns. A singular H'H gives NaN, not an error."""
     try:
         cov = np.linalg.inv(h.T @ h)
     except np.linalg.LinAlgError:
@@ -671,8 +624,8 @@ def gauss_newton_covariance(h: np.ndarray, selection, n_params: int):
 
 
 def fitting_model(case: Case, satellite: Satellite | None = None, damper_bias: bool = False, unknowns=None) -> Model:
-    """The fitting model: Table 1 assumed (or the given satellite) carrying the nine unknowns, and
-    the optional ones that `unknowns` chooses (or theta_ds with damper_bias)."""
+    """Table 1 assumed (or the given satellite) carrying the nine unknowns and the optional ones `unknowns` chooses
+    (or theta_ds with damper_bias)."""
     n_params = max(carried(() if unknowns is None else unknowns), THETA_DS + 1 if damper_bias else 0)
     return build_model(ASSUMED if satellite is None else satellite, case, n_params=n_params)
 
@@ -683,5 +636,5 @@ def fitting_model_for(case: Case, params, satellite: Satellite | None = None) ->
     return fitting_model(case, satellite, unknowns=tuple(range(len(params))))
 
 
-__all__ = ["ALL_NINE", "ALL_TEN", "METHODS", "Editing", "FitOptions", "FitResult", "Fitter", "RecordFit",
+__all__ = ["ALL_NINE", "ALL_TEN", "ANGLES", "METHODS", "Editing", "FitOptions", "FitResult", "Fitter", "RecordFit",
            "RecordProblem", "fitting_model", "fitting_model_for", "gauss_newton_covariance", "method_named"]
