@@ -1,11 +1,9 @@
 """Direct multiple shooting: one weighted nonlinear least-squares problem handed to IPOPT.
 
-Unknowns: the chosen physical unknowns (in the nominal scales of the table of unknowns), the node states as
-deviations from a reference trajectory (scaled by STATE_SCALES), and with the `free` initial
-state the first node as well; with `steady` the first node is the model's own equilibrium for
-the current alpha, `settle_orbits` before the data. Constraints close the gaps between
-intervals; residuals are (reading - prediction) / sigma. The Gauss-Newton Hessian J'J of the
-residuals goes to IPOPT as `hess_lag`; the exact Hessian is available as a check.
+Unknowns: the chosen unknowns (in nominal scales) and the node states as deviations from a reference trajectory
+(scaled by STATE_SCALES); with `steady` the first node is tied to the model's settled state (settle.py).
+Constraints close the gaps between intervals; residuals are (reading - prediction) / sigma. The Gauss-Newton
+Hessian J'J goes to IPOPT as `hess_lag`; the exact Hessian is available as a check.
 """
 
 from __future__ import annotations
@@ -61,12 +59,8 @@ class _StopOnInterrupt(ca.Callback):
 
 
 class _KeepLast(ca.Callback):
-    """IPOPT's jac_g, which also keeps the interval Jacobians it computed at its last point.
-
-    IPOPT's last Jacobian is at the solution, so the covariance needs no second sweep. The
-    sweep of the last point is remembered, so g there (`gaps_callback`) and then its Jacobian
-    cost one sweep. The inner function runs on numpy buffers (CasADi's buffer interface) and both
-    callbacks answer through theirs: no CasADi matrices are made or converted per call.
+    """IPOPT's jac_g, which also keeps the interval Jacobians of its last point (the solution: the covariance needs
+    no second sweep). g there (`gaps_callback`) and its Jacobian cost one sweep; all runs on numpy buffers.
     """
 
     def __init__(self, inner: ca.Function):
@@ -170,7 +164,7 @@ class _Gaps(ca.Callback):
         return True
 
     def get_jac_sparsity(self, oind, iind, symmetric):
-        """The structure of dg/dw (jac_g's) and dg/dp: without it nlpsol's set-up assumes both dense and takes 20 s."""
+        """The structure of dg/dw (jac_g's) and dg/dp: without it nlpsol's set-up assumes both dense (slow)."""
         return self.keeper.inner.sparsity_out(1) if iind == 0 else self.sparsity_p
 
     def has_eval_buffer(self):
@@ -205,17 +199,10 @@ class ShootingProblem:
     n_w: int
     stop_on_interrupt: _StopOnInterrupt  # IPOPT's iteration callback, kept alive as long as the solver
 
-    @property
-    def n_params(self) -> int:
-        return self.records[0].model.n_unknowns
-
-    def pack(self, data, guess, prior_mean=None) -> np.ndarray:
-        """The NLP's data vector from [(values, sigmas, x_ref (N, 8)) per record], the guess and the prior mean."""
-        if len(data) != len(self.records):
-            raise ValueError(f"{len(self.records)} records in the problem, {len(data)} given")
-        pm = np.asarray(self.prior.mean if prior_mean is None else prior_mean, dtype=float)
-        parts = [np.asarray(guess, dtype=float), pm]
-        for values, sigmas, x_ref in data:
+    def pack(self, data, x_refs, guess) -> np.ndarray:
+        """The NLP's data vector from [(values, sigmas)] and x_ref (N, 8) per record, the guess and the prior mean."""
+        parts = [np.asarray(guess, dtype=float), np.asarray(self.prior.mean, dtype=float)]
+        for (values, sigmas), x_ref in zip(data, x_refs):
             parts += [values, 1.0 / np.asarray(sigmas), np.asarray(x_ref, dtype=float).ravel()]
         return np.concatenate(parts)
 
@@ -281,11 +268,10 @@ class MultipleShooting(Discretization):
 
     hessian: str = "gauss-newton"  # or "exact"
     linear_solver: str = "mumps"
-    mumps_pivot_order: int = 0  # AMD: 50 orbits of data in 0.84x the CPU of MUMPS's choice, 5 the same
+    mumps_pivot_order: int = 0  # AMD: less CPU than MUMPS's own choice on long records
     max_iter: int = 100
-    # IPOPT's tol (dual infeasibility) at REFERENCE_READINGS, scaled by sqrt(readings / REFERENCE_READINGS): the
-    # gradient at a given distance from the optimum in standard errors grows as the square root of the readings.
-    # 1e-6 moves the unknowns < 1e-4 stderr (case I, 140 readings)
+    # IPOPT's tol at REFERENCE_READINGS, scaled by sqrt(readings / REFERENCE_READINGS): the gradient at a given
+    # distance from the optimum in standard errors grows as the square root of the readings
     tol: float = 1e-3
     map_mode: str = "serial"
     # IPOPT's gap tolerance, inside MAX_GAP: a warm start otherwise stops with gaps of 1e-5
@@ -300,8 +286,6 @@ class MultipleShooting(Discretization):
 
     def build(self, records, selection, initial_state: str = "steady", prior: Prior = Prior()) -> ShootingProblem:
         """One problem over the records (each with its own initial state) sharing the chosen unknowns."""
-        if initial_state not in INITIAL_STATES:
-            raise ValueError(f"initial_state must be one of {INITIAL_STATES}, not {initial_state!r}")
         records = tuple(records)
         selection = tuple(selection)
         n_p = records[0].model.n_unknowns
@@ -370,7 +354,7 @@ class MultipleShooting(Discretization):
         One sweep at the nodes x_refs and the guess, which IPOPT's first g and Jacobian then reuse:
         the observability test at the guess costs no sweep of its own. data = [(values, sigmas)] per record.
         """
-        packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
+        packed = problem.pack(data, x_refs, guess)
         w = np.zeros(problem.n_w)
         problem.jac_g.sweep(w, packed)
         problem.jac_g.keep()
@@ -378,7 +362,7 @@ class MultipleShooting(Discretization):
 
     def solve(self, problem: ShootingProblem, data, guess, x_refs) -> Solution:
         """Run IPOPT from the reference trajectories x_refs and the guess; data = [(values, sigmas)] per record."""
-        packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
+        packed = problem.pack(data, x_refs, guess)
         start = time.perf_counter()
         progress("solving")
         with solver_call():
@@ -390,7 +374,7 @@ class MultipleShooting(Discretization):
         status = str(stats.get("return_status", "unknown"))
         max_gap = float(np.max(np.abs(g))) if g.size else 0.0
         return Solution(params=np.array(problem.params(w, packed)).ravel(),
-                        x_nodes=tuple(np.array(x).T for x in _as_list(problem.nodes(w, packed))),
+                        x_nodes=tuple(np.array(x).T for x in problem.nodes.call([w, packed])),
                         residuals=np.array(problem.residuals(w, packed)).ravel(), cost=float(sol["f"]),
                         iterations=int(stats.get("iter_count", -1)),
                         converged=bool(stats.get("success", False)) and max_gap < MAX_GAP, status=status,
@@ -440,7 +424,7 @@ def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, packed: np.ndar
     last = problem.jac_g.last
     if last is None or not (np.array_equal(last[0], w) and np.array_equal(last[1], packed)):
         return None
-    n_p = problem.n_params
+    n_p = problem.records[0].model.n_unknowns
     s, d = STATE_SCALES, SCALES[:n_p]
     out, start = [], 0
     for count in problem.kept_per_record:
@@ -450,7 +434,3 @@ def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, packed: np.ndar
         b = kept[1].reshape(N_STATES, -1, n_p).transpose(1, 0, 2) * s[None, :, None] / d[None, None, :]
         out.append((a, b, *kept[2:]))
     return tuple(out)
-
-
-def _as_list(out):
-    return list(out) if isinstance(out, (list, tuple)) else [out]
