@@ -1,13 +1,9 @@
 """Warnings in physical units after a fit: weak geometry and implausible values.
 
-Thresholds are columns of the table of unknowns (`Unknown.weak_sd`, `Unknown.plausible`, SI). The
-weak geometry is read from the Cramer-Rao covariance at the guess (the fit's observability test)
-and again at the solution: near gamma = 0 the fit wanders to d of tens of metres, where the
-covariance at the solution can look small although the readings hardly separate alpha_3 and d
-there. The paper's unobservable limit is the sunline along the orbit normal (gamma = 0); near it
-(gamma = 5, 10 deg) alpha_3 and d separate only weakly. Implausible values are read at the
-solution. A converged fit with either at the solution is "converged but undetermined"
-(`undetermined_reasons`).
+Thresholds are columns of the table of unknowns (`Unknown.weak_sd`, `Unknown.plausible`, SI). The weak geometry
+is read from the Cramer-Rao covariance at the guess and again at the solution (near the paper's unobservable
+sunline along the orbit normal the fit wanders to d of tens of metres, where the covariance can look small).
+A converged fit with either at the solution is "converged but undetermined" (`undetermined_reasons`).
 """
 
 from __future__ import annotations
@@ -22,13 +18,10 @@ WEAK_DIRECTION_TERMS = 3  # the largest components named per weak direction
 TUMBLING_DEG = 30.0  # a guess whose own motion exceeds this attitude angle tumbles (Table 1 actual: 3.6 deg)
 TUMBLING_NOTE = "the guess's own motion tumbles"  # how the fit's warning of a tumbling guess begins
 # An estimate is beyond the satellite when it exceeds the plausible value by more than this many of its standard
-# errors: case I (d_1 sd 3.5 m) puts d_1 at 2.1-2.8 m in 3 of 8 seeds, noise, not a wrong minimum (truth 0.16 m).
+# errors (a noisy estimate of a weakly seen unknown may pass the plausible value by chance).
 IMPLAUSIBLE_SE = 3.0
 # At the solution an unknown is undetermined when its Cramer-Rao sd exceeds this many times its weak_sd, and a weak
-# geometry at the guess calls for a search of other minima (multistart.py) when its weakest direction does: the
-# warning comes at once, the judgement at this factor. Case I with 40 observations (the campaigns' size) has d_1 sd
-# 8.5 m at the guess and 10.2-10.4 m at the solution (1.7-2.1 thresholds) and its attitude within its bands; the
-# sunline 5-10 deg from the orbit normal reaches 2.9-8.5 thresholds at the guess.
+# direction at the guess beyond it calls for a search of other minima (multistart.py).
 SOLUTION_WEAK_FACTOR = 2.5
 
 
@@ -51,17 +44,14 @@ def weak_unknowns(covariance: np.ndarray, selection, factor: float = 1.0) -> lis
 def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at the guess",
                            factor: float = 1.0) -> list[str]:
     """One warning naming each chosen unknown whose Cramer-Rao sd exceeds factor times its weak_sd, and the weak
-    directions: eigenvectors of the covariance in units of those thresholds with sd above 1. where: at the
-    guess or at the solution, said in the warning."""
-    k = len(selection)
-    cov = np.asarray(covariance, dtype=float)[:k, :k]
-    thresholds = factor * np.array([UNKNOWNS[i].weak_sd for i in selection])
-    finite = np.isfinite(thresholds)
-    weak = weak_unknowns(cov, selection, factor)
-    sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    directions: eigenvectors of the covariance in units of those thresholds with sd above 1."""
+    weak = weak_unknowns(covariance, selection, factor)
     if not weak:
         return []
-    idx = np.flatnonzero(finite)
+    cov = np.asarray(covariance, dtype=float)[:len(selection), :len(selection)]
+    thresholds = factor * np.array([UNKNOWNS[i].weak_sd for i in selection])
+    sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    idx = np.flatnonzero(np.isfinite(thresholds))
     scaled = cov[np.ix_(idx, idx)] / np.outer(thresholds[idx], thresholds[idx])
     values, vectors = np.linalg.eigh(scaled)
     directions = []
@@ -79,8 +69,7 @@ def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at t
 
 
 def weakest_direction(warnings) -> float:
-    """The largest sd, in thresholds, of the weak directions that a weak-geometry warning at the guess names
-    (0 without one)."""
+    """The largest sd, in thresholds, of the weak directions a weak-geometry warning at the guess names (else 0)."""
     for w in warnings:
         if w.startswith("weak geometry at the guess"):
             found = re.findall(r"\(sd ([0-9.eE+-]+) thresholds\)", w)
@@ -89,9 +78,8 @@ def weakest_direction(warnings) -> float:
 
 
 def undetermined_reasons(params: np.ndarray, covariance: np.ndarray, selection) -> list[str]:
-    """Why a converged fit is not determined, in one short phrase each: a chosen unknown beyond what the
-    satellite could have (Unknown.plausible) by more than IMPLAUSIBLE_SE of its standard errors, or one whose
-    Cramer-Rao sd at the solution exceeds SOLUTION_WEAK_FACTOR times its weak_sd. Empty when neither."""
+    """Why a converged fit is not determined, a phrase each: a chosen unknown beyond Unknown.plausible by more than
+    IMPLAUSIBLE_SE standard errors, or with a Cramer-Rao sd above SOLUTION_WEAK_FACTOR times its weak_sd."""
     cov = np.asarray(covariance, dtype=float)
     sd = np.sqrt(np.clip(np.diag(cov)[: len(selection)], 0.0, None))
     out = [f"{UNKNOWNS[i].name} {_shown(i, params[i])} beyond {_shown(i, UNKNOWNS[i].plausible)}"

@@ -1,11 +1,9 @@
-"""Sigma editing of outliers, as batch least-squares estimators do it (GMAT's OLSE, Orekit's outlier
-filter): after a warm-up fit of every reading, a reading whose normalized residual exceeds k times
-the RMS normalized residual of the kept readings is edited out (weighted by sigma x EDITED_SIGMA_FACTOR,
-which removes it from the fit and the covariance), and the fit is repeated, every reading judged
-again against the new fit, until the edited set stops changing. A warm-up fit that is weak is first
-searched for other minima (multistart.py); one that is undetermined or ambiguous is not edited
-(editing cannot tell outliers from a wrong minimum there). The warnings of every pass are kept, each
-earlier pass's labelled. The residuals are then tested per head (residual_tests.py).
+"""Sigma editing of outliers, as batch least-squares estimators do it (GMAT's OLSE, Orekit's outlier filter).
+
+After a warm-up fit of every reading (searched for other minima when weak, multistart.py), a reading whose
+normalized residual exceeds k times the RMS of the kept ones is edited out (its sigma times EDITED_SIGMA_FACTOR)
+and the fit repeated, every reading judged again, until the edited set settles. An undetermined or ambiguous
+fit is not edited: editing cannot tell outliers from a wrong minimum there.
 """
 
 from __future__ import annotations
@@ -63,10 +61,9 @@ def _with_tables(result: FitResult, fitter: Fitter, tables, passes: int, k) -> F
 
 def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIGMA, guess=None,
                      values=None) -> FitResult:
-    """Fit every reading (the warm-up), then edit at edit_sigma x RMS and refit until the edited set
-    settles; edit_sigma None fits every reading once. values: readings (rad) to fit instead of the
-    record's own (one record). The result carries its residual_tables and editing. Editing that would keep
-    fewer values than `kept_floor` stops there: the last fit, with status "failed: sigma editing ..." saying so."""
+    """Fit every reading, then edit at edit_sigma x RMS (None: off) and refit until the edited set settles;
+    values: readings (rad) to fit instead of the record's own (one record). Editing that would keep fewer values
+    than `kept_floor` stops there, with status "failed: sigma editing ..."."""
     edit_sigma = checks.labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     own = [r.readings.stacked() for r in fitter.records]
     if values is not None:

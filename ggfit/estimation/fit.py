@@ -312,9 +312,8 @@ class RecordProblem:
     @classmethod
     def build(cls, model: Model, readings: Readings, options: FitOptions) -> RecordProblem:
         opts = options.method
-        grid = build_grid(model.case, readings, float(readings.times[0]))
-        return cls(model, readings, grid, opts.settle_orbits, tuple(options.unknowns), options.initial_state,
-                   opts.stepping)
+        return cls(model, readings, build_grid(model.case, readings), opts.settle_orbits, tuple(options.unknowns),
+                   options.initial_state, opts.stepping)
 
     @cached_property
     def settled(self):

@@ -1,8 +1,7 @@
 """The node grid of the fit: observation times, shadow boundaries, at most 0.3 rad apart.
 
-Nodes sit at every observation time (the paper's schedule: one every 0.3 rad of arc) and at
-every shadow entry and exit, so each interval is wholly lit or wholly dark. With the `steady`
-initial state the grid starts `settle_orbits` before the data, at the model's equilibrium.
+Nodes sit at every observation time (the paper's schedule: one every 0.3 rad of arc) and at every shadow entry
+and exit, so each interval is wholly lit or wholly dark.
 """
 
 from __future__ import annotations
@@ -26,8 +25,7 @@ MERGE_S = 1e-3  # nodes closer than this are one node (s)
 class Discretization:
     """How every record is integrated, by either method (the fields both method values share)."""
 
-    # one Dormand-Prince 5 step per <= 0.3 rad interval: 9e-5 deg (2e-4 deg damper) from CVODES over five orbits,
-    # in 6 evaluations of the model against 3 RK4 steps' 12 (4e-5 deg; tests/test_physics.py)
+    # one Dormand-Prince 5 step per <= 0.3 rad interval: within 2e-4 deg of CVODES over five orbits (test_physics)
     scheme: str = "dp5"
     steps_per_interval: int = 1
     settle_orbits: float = 20.0  # unobserved orbits before the data for `steady` (< 0.001 deg transient)
@@ -48,19 +46,13 @@ class Grid:
     group_nodes: tuple  # per readings group, (K,) node index of each reading
     data_start: int  # index of the first node at or after the first reading
 
-    @property
-    def intervals(self) -> int:
-        return len(self.t_s) - 1
 
-
-def build_grid(case: Case, readings: Readings, t_start: float, max_interval_rad: float = OBSERVATION_ARC_RAD) -> Grid:
-    """Nodes from t_start to the last reading."""
+def build_grid(case: Case, readings: Readings) -> Grid:
+    """Nodes from the first reading to the last."""
     times = readings.times
-    t_end = float(times[-1])
-    if t_start > times[0]:
-        raise ValueError("the grid must start at or before the first reading")
+    t_start, t_end = float(times[0]), float(times[-1])
     n = case.orbit.mean_motion_rad_s
-    count = max(1, math.ceil((t_end - t_start) * n / max_interval_rad - 1e-9))
+    count = max(1, math.ceil((t_end - t_start) * n / OBSERVATION_ARC_RAD - 1e-9))
     base = np.linspace(t_start, t_end, count + 1)
     edges = env.shadow_boundaries(case, t_start, t_end)
     merged = np.sort(np.r_[base, times, edges])

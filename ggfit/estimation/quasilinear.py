@@ -23,7 +23,6 @@ from ggfit.estimation.solution import Solution
 from ggfit.model.dynamics import N_STATES, Model
 from ggfit.model.unknowns import SCALES, STATE_SCALES, Prior
 from ggfit.simulation.integrators import Stepping, accumulate, interval
-from ggfit.support.errors import GGFitError
 
 STOP_RELATIVE = 1e-4  # a converged iteration lowers the cost by less than this fraction
 STEP_STDERR = 0.05  # and moves every unknown by less than this many standard errors
@@ -50,8 +49,7 @@ class QuasilinearProblem:
 
 @dataclass(frozen=True, kw_only=True)
 class Quasilinearization(Discretization):
-    """The paper's iteration as a method value, one record at a time: at most max_iter iterations, besides the
-    discretization of its single shooting."""
+    """The paper's iteration as a method value (one record): at most max_iter iterations, and the discretization."""
 
     name: ClassVar[str] = "quasilinearization"
     joint: ClassVar[bool] = False  # one record only
@@ -59,8 +57,6 @@ class Quasilinearization(Discretization):
     max_iter: int = 20
 
     def build(self, records, selection, initial_state: str = "steady", prior: Prior = Prior()) -> QuasilinearProblem:
-        if len(records) != 1:
-            raise GGFitError("a joint fit of several records is solved by multiple shooting only")
         return QuasilinearProblem(records[0], tuple(selection), initial_state, prior)
 
     def start_jacobians(self, problem: QuasilinearProblem, data, guess, x_refs) -> None:

@@ -1,14 +1,10 @@
-"""Does the noise explain the residuals? Per record, instrument and head, two tests of the kept readings'
-normalized residuals (reading - prediction) / sigma:
+"""Does the noise explain the residuals? Tests per record, instrument and head of the kept normalized residuals.
 
-- size: the upper tail probability of their chi-square, with the head's share of the fitted unknowns taken
-  from its degrees of freedom (a fit whose model cannot follow the readings leaves large residuals);
-- whiteness in time: the lag-1 autocorrelation of each angle's residuals in time order (under white noise
-  r_1 sqrt(n) is standard normal; the angles' z are summed and divided by sqrt of their number), and the
-  Wald-Wolfowitz runs test of their signs (too few runs: residuals that stay on one side). A model error
-  is smooth in time and leaves correlated residuals even when their size is within the noise.
-
-A head is flagged when a test's probability falls below FLAG_P (one-sided, toward structure).
+Size: the upper tail probability of their chi-square, the head's share of the fitted unknowns taken from its
+degrees of freedom. Whiteness in time (a model error is smooth in time): the lag-1 autocorrelation of each
+angle's residuals (r_1 sqrt(n) standard normal under white noise; the angles' z summed over sqrt of their
+number) and the Wald-Wolfowitz runs test of their signs. A head is flagged when a test's one-sided probability
+falls below FLAG_P.
 """
 
 from __future__ import annotations

@@ -13,26 +13,21 @@ import numpy as np
 from ggfit.estimation.grid import Grid
 from ggfit.estimation.measurements import Readings, prediction_function
 from ggfit.model.compiled import kernels
-from ggfit.model.dynamics import N_STATES, N_UNKNOWNS, Model
+from ggfit.model.dynamics import N_STATES, Model
 from ggfit.simulation.integrators import Stepping, interval_jacobian
 
 
-def _interval_jacobians(model: Model, stepping: Stepping, count: int) -> ca.Function:
-    kern = kernels(model)
+def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, stepping: Stepping):
+    """(A (K, 8, 8), B (K, 8, 9 or 10)): Jacobians of every interval's map along the node states."""
+    n, kern = len(grid.t_s), kernels(model)
 
     def build():
         full = interval_jacobian(model, stepping, kernels=kern)
         t0, x0, p, dt, lit = (kern.sym.sym(n, full.size1_in(i)) for i, n in enumerate(("t0", "x0", "p", "dt", "lit")))
         _, a, b = full(t0, x0, p, dt, lit)
-        return ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(count)
+        return ca.Function("interval_jac", [t0, x0, p, dt, lit], [a, b]).map(len(grid.t_s) - 1)
 
-    return model.memo.get(("interval_jacobians", stepping, count, kern.key), build)
-
-
-def interval_jacobians(model: Model, grid: Grid, x_nodes: np.ndarray, params: np.ndarray, stepping: Stepping):
-    """(A (K, 8, 8), B (K, 8, 9 or 10)): Jacobians of every interval's map along the node states."""
-    n = len(grid.t_s)
-    jac = _interval_jacobians(model, stepping, n - 1)
+    jac = model.memo.get(("interval_jacobians", stepping, n - 1, kern.key), build)
     a, b = jac(grid.t_s[:-1][None, :], x_nodes[:-1].T, np.tile(params[:, None], (1, n - 1)), np.diff(grid.t_s)[None, :],
                grid.lit[None, :])
     return (np.array(a).reshape(N_STATES, n - 1, N_STATES).transpose(1, 0, 2),
@@ -72,7 +67,7 @@ def reading_jacobian(model: Model, grid: Grid, readings: Readings, x_nodes: np.n
     return np.vstack(rows)
 
 
-def z_maps(selection, initial_state: str, dx0_dp: np.ndarray, n_unknowns: int = N_UNKNOWNS):
+def z_maps(selection, initial_state: str, dx0_dp: np.ndarray, n_unknowns: int):
     """(dx0/dz, dp/dz) for z = (chosen unknowns in SI[, eight initial states]); dx0_dp of the steady start."""
     k = len(selection)
     nz = k + (N_STATES if initial_state == "free" else 0)

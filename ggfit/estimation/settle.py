@@ -1,10 +1,8 @@
 """The `steady` initial state: the model carried from its equilibrium through unobserved orbits.
 
-The paper's premise is that the motion analysed is the steady motion set by the disturbances.
-The state at the first reading is therefore a function of the unknowns alone: start at the
-undisturbed equilibrium for alpha, `settle_orbits` before the data, and integrate (on the same
-<= 0.3 rad pieces as the fit). The slowest mode's time constant is 2.4 orbits; 20 orbits
-leave about 0.001 deg of the start-up transient (simulate.py, tests/test_physics.py).
+The paper analyses the steady motion set by the disturbances, so the state at the first reading is a function
+of the unknowns alone: the undisturbed equilibrium for alpha `settle_orbits` before the data, integrated on
+<= 0.3 rad pieces (the slowest mode's time constant is 2.4 orbits: 20 orbits leave about 0.001 deg).
 """
 
 from __future__ import annotations
@@ -22,32 +20,16 @@ from ggfit.model.unknowns import THETA_DS
 from ggfit.simulation.integrators import Stepping, accumulate, interval, interval_variational, pieces
 
 FINE_ORBITS = 8.0  # the last orbits of the settle use the fit's own steps
-COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that
-
-
-def _settle_grid(model: Model, t_data_s: float, settle_orbits: float):
-    t_start = t_data_s - settle_orbits * model.period_s
-    count = max(1, math.ceil(settle_orbits * 2 * math.pi / OBSERVATION_ARC_RAD))
-    return pieces(model.case, np.linspace(t_start, t_data_s, count + 1))
-
-
-def _split(model: Model, grid, t_data_s: float):
-    """Index of the first interval of the fine part of the settle."""
-    return int(np.searchsorted(grid.t[:-1], t_data_s - FINE_ORBITS * model.period_s))
+COARSE_STEPS = 1  # RK4 steps per <= 0.3 rad interval before that (its error decays with the modes: < 0.001 deg)
 
 
 def settle_functions(model: Model, t_data_s: float, settle_orbits: float, stepping: Stepping,
                      kern: Kernels | None = None):
-    """(settled(p) -> x at t_data_s, settled_jac(p) -> (x, dx/dp 8 x 9 or 10)), both one CasADi call.
+    """(settled(p) -> x at t_data_s, settled_jac(p) -> (x, dx/dp 8 x 9 or 10)), each one CasADi call.
 
-    The first orbits take COARSE_STEPS RK4 steps per interval, the last FINE_ORBITS the fit's
-    `stepping`: what the early steps get wrong decays with the modes (time constants <= 2.4
-    orbits) and leaves < 0.001 deg at the data (measured against 8 RK4 steps throughout, case I;
-    the 20-orbit transient itself is 0.001 deg; tests/test_discretization.py).
-    The Jacobian is carried forward with the state by the variational steps (`interval_variational`,
-    from [0 | dx_eq/dp], so it stays the exact derivative of the discrete map), not by
-    differentiating the MX loop afterwards.
-    kern: the model's kernels (default `compiled.kernels(model)`).
+    The first orbits take COARSE_STEPS RK4 steps per interval, the last FINE_ORBITS the fit's `stepping`. The
+    Jacobian is carried with the state by the variational steps from [0 | dx_eq/dp]: the exact derivative of the
+    discrete map. kern: the model's kernels (default `compiled.kernels(model)`).
     """
     return (settle_function(model, t_data_s, settle_orbits, stepping, kern, jacobian=False),
             settle_function(model, t_data_s, settle_orbits, stepping, kern, jacobian=True))
@@ -73,8 +55,9 @@ def _build(model: Model, t_data_s: float, settle_orbits: float, stepping: Steppi
         if jacobian:
             return ca.Function("settled_jac", [p], [x_eq(p), x_eq_jac(p)])
         return ca.Function("settled", [p], [x_eq(p)])
-    grid = _settle_grid(model, t_data_s, settle_orbits)
-    split = _split(model, grid, t_data_s)
+    count = max(1, math.ceil(settle_orbits * 2 * math.pi / OBSERVATION_ARC_RAD))
+    grid = pieces(model.case, np.linspace(t_data_s - settle_orbits * model.period_s, t_data_s, count + 1))
+    split = int(np.searchsorted(grid.t[:-1], t_data_s - FINE_ORBITS * model.period_s))  # the fine part's first
     parts = [(slice(0, split), Stepping("rk4", COARSE_STEPS)), (slice(split, len(grid.lit)), stepping)]
     parts = [(sl, n) for sl, n in parts if sl.stop > sl.start]
 
