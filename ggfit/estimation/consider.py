@@ -116,12 +116,9 @@ def _bias_columns(readings, sigmas, quantities) -> np.ndarray:
 
 def consider_analysis(fitter, x_nodes, params, h: np.ndarray, noise_cov: np.ndarray, sigmas=None,
                       quantities=None, built=None) -> ConsiderAnalysis:
-    """The consider covariance of a fit at its solution.
-
-    h: the fit's weighted information (readings, then any prior rows) over z; noise_cov its (H'H)^-1;
-    sigmas: per record, the readings' sigmas the fit used; quantities, built: the fitter's `consider_built`
-    unless given.
-    """
+    """The consider covariance of a fit at its solution; h: the fit's weighted information (readings, then any prior
+    rows) over z, noise_cov its (H'H)^-1; sigmas: per record, the fit's; quantities, built: the fitter's
+    `consider_built` unless given."""
     if quantities is None or built is None:
         quantities, built = fitter.consider_built
     sigmas = [r.readings.stacked()[1] for r in fitter.records] if sigmas is None else list(sigmas)

@@ -342,11 +342,8 @@ class RecordProblem:
         return np.array(self.sim(x0, params)[1]).ravel()
 
     def jacobian(self, x_nodes: np.ndarray, params: np.ndarray, kept=None, sigmas=None) -> np.ndarray:
-        """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, this record's initial state].
-
-        kept: (A, B[, dx0/dparams]) at exactly these nodes and params, as IPOPT's last Jacobian left them.
-        sigmas: the readings' sigmas the fit weighted them by (default the record's own).
-        """
+        """Weighted exact H (M x nz) over z = chosen unknowns (SI) [, this record's initial state]; kept: (A, B[,
+        dx0/dparams]) at exactly these nodes and params; sigmas: the fit's weights (default the record's own)."""
         sens = self.sensitivities(x_nodes, params, kept)
         sigmas = self.readings.stacked()[1] if sigmas is None else np.asarray(sigmas)
         return reading_jacobian(self.model, self.grid, self.readings, x_nodes, sens) / sigmas[:, None]
@@ -363,10 +360,8 @@ class RecordProblem:
 
 
 class Fitter:
-    """A fit built once for one or more records, unknowns and method; call `run` for each data set.
-
-    models and readings: one Model and its Readings, or equal-length sequences of them (a joint fit).
-    """
+    """A fit built once for one or more records (models and readings: one of each, or equal-length sequences),
+    unknowns and method; call `run` for each data set."""
 
     def __init__(self, models, readings, options: FitOptions = FitOptions()):
         models = [models] if isinstance(models, Model) else list(models)
@@ -406,11 +401,8 @@ class Fitter:
         return [r.reference(np.asarray(params, dtype=float)) for r in self.records]
 
     def jacobian(self, x_nodes, params, kept=None, sigmas=None) -> np.ndarray:
-        """Weighted exact H of all readings over z = (chosen unknowns[, x0 of each record]).
-
-        x_nodes: (N, 8) per record (one array for a one-record fit); kept and sigmas: per record, as in
-        RecordProblem.jacobian.
-        """
+        """Weighted exact H of all readings over z = (chosen unknowns[, x0 of each record]); x_nodes: (N, 8) per
+        record (one array for a one-record fit); kept and sigmas: per record, as in RecordProblem.jacobian."""
         x_nodes = [x_nodes] if isinstance(x_nodes, np.ndarray) else list(x_nodes)
         kept = [None] * len(self.records) if kept is None else kept
         sigmas = [None] * len(self.records) if sigmas is None else sigmas
@@ -561,11 +553,10 @@ class Fitter:
             return replace(result, consider=analysis,
                            attitude_sigma_deg=tuple(b["noise"] for b in analysis.attitude_sigma_deg))
         kept = [None] * len(self.records) if solution.jacobians is None else solution.jacobians
-        bands = []
+        bands, cov = [], result.covariance
         for i, (record, x, kj) in enumerate(zip(self.records, solution.x_nodes, kept)):
             sens = record.sensitivities(x, solution.params, kj)[record.grid.data_start:]
             pairs = z_columns(self.selection, self.selection, i if self.options.initial_state == "free" else None)
-            cov = result.covariance
             bands.append(sigma_from_covariance(attitude_columns(sens, pairs, cov.shape[0]), cov))
         return replace(result, attitude_sigma_deg=tuple(bands))
 
@@ -584,7 +575,7 @@ class Fitter:
         return tuple(out)
 
 
-def fit_status(solution, reduced_chi2: float, chosen_stderr=(), singular: bool = False, undetermined=()) -> str:
+def fit_status(solution, reduced_chi2: float, chosen_stderr, singular: bool, undetermined) -> str:
     """"converged" only if the method converged, the information at the solution is not singular (`singular`, or a
     chosen standard error not positive and finite), the reduced chi-square is at most POOR_REDUCED_CHI2 and
     `undetermined` (diagnostics.undetermined_reasons) is empty."""

@@ -27,9 +27,8 @@ def settle_functions(model: Model, t_data_s: float, settle_orbits: float, steppi
                      kern: Kernels | None = None):
     """(settled(p) -> x at t_data_s, settled_jac(p) -> (x, dx/dp 8 x 9 or 10)), each one CasADi call.
 
-    The first orbits take COARSE_STEPS RK4 steps per interval, the last FINE_ORBITS the fit's `stepping`. The
-    Jacobian is carried with the state by the variational steps from [0 | dx_eq/dp]: the exact derivative of the
-    discrete map. kern: the model's kernels (default `compiled.kernels(model)`).
+    The first orbits take COARSE_STEPS RK4 steps per interval, the last FINE_ORBITS the fit's `stepping`; the
+    Jacobian is carried by the variational steps from [0 | dx_eq/dp] (the exact derivative of the discrete map).
     """
     return (settle_function(model, t_data_s, settle_orbits, stepping, kern, jacobian=False),
             settle_function(model, t_data_s, settle_orbits, stepping, kern, jacobian=True))

@@ -92,10 +92,7 @@ class _KeepLast(ca.Callback):
         self.last = (self._in[0].copy(), self._in[1].copy(), kept)
 
     def gaps_callback(self, sparsity_p: ca.Sparsity) -> ca.Callback:
-        """g(w, p) from the same sweep (a Callback; its derivatives, never used, by finite differences).
-
-        sparsity_p: the structure of dg/dp, so that nlpsol's set-up need not assume it dense.
-        """
+        """g(w, p) from the same sweep; sparsity_p: the structure of dg/dp (else nlpsol assumes it dense)."""
         if self._gaps is None:
             self._gaps = _Gaps(self, sparsity_p)
         return self._gaps
@@ -179,11 +176,8 @@ class _Gaps(ca.Callback):
 
 @dataclass(frozen=True)
 class ShootingProblem:
-    """Built once per geometry, schedule and choice of unknowns; solved for any data on it.
-
-    Several records (different geometries) share the unknowns; each has its own nodes and its
-    own initial state (the paper's figure 8). One record is the ordinary fit.
-    """
+    """Built once per records and choice of unknowns (shared by the records, each with its own nodes and initial
+    state); solved for any data on it."""
 
     records: tuple
     selection: tuple
@@ -349,11 +343,8 @@ class MultipleShooting(Discretization):
                                stop_on_interrupt=stop)
 
     def start_jacobians(self, problem: ShootingProblem, data, guess, x_refs):
-        """The kept interval Jacobians (SI, per record, as `Solution.jacobians`) at IPOPT's starting point.
-
-        One sweep at the nodes x_refs and the guess, which IPOPT's first g and Jacobian then reuse:
-        the observability test at the guess costs no sweep of its own. data = [(values, sigmas)] per record.
-        """
+        """The kept interval Jacobians (SI, per record, as `Solution.jacobians`) at IPOPT's starting point: one sweep
+        that IPOPT's first g and Jacobian then reuse. data = [(values, sigmas)] per record."""
         packed = problem.pack(data, x_refs, guess)
         w = np.zeros(problem.n_w)
         problem.jac_g.sweep(w, packed)
@@ -406,11 +397,8 @@ def _gaps_sparsity_in_data(blocks, jac_gaps, n_p: int, n_prior: int, n_chosen: i
 
 
 def _gap_jacobian(a_s, b_s, select, count, n_p):
-    """The block-banded Jacobian of the scaled gaps, assembled from the interval Jacobians.
-
-    Rows: gap k = F(X_k)/S - X_{k+1}/S. Returns the columns of the chosen unknowns and of xi_0 .. xi_{N-1}.
-    CasADi's own colouring would sweep every interval once per colour; this sweeps once.
-    """
+    """The block-banded Jacobian of the scaled gaps F(X_k)/S - X_{k+1}/S from the interval Jacobians (one sweep,
+    where CasADi's colouring would sweep once per colour): the columns of the chosen unknowns and of xi_0 .. xi_N-1."""
     a_blocks = ca.horzsplit(a_s, N_STATES)
     jac_chosen = ca.vertcat(*ca.horzsplit(b_s, n_p)) @ ca.DM((select != 0).astype(float))
     size = N_STATES * count

@@ -15,10 +15,9 @@ from ggfit.simulation.integrators import Stepping
 class Solution:
     """A method's solution, before the fit's covariance and per-record summaries.
 
-    params: the model's parameter vector (SI) at the solution; x_nodes: (N, 8) node states per
-    record; residuals: (reading - prediction) / sigma of every record in turn, then the prior's;
-    jacobians: per record, the interval Jacobians (A, B[, dx0/dparams]) at exactly this solution
-    (SI) when the method kept them, else None (the fit then sweeps afresh).
+    params: the model's parameter vector (SI); x_nodes: (N, 8) node states per record; residuals: (reading -
+    prediction) / sigma of every record in turn, then the prior's; jacobians: per record, the interval Jacobians
+    (A, B[, dx0/dparams]) at exactly this solution (SI) if the method kept them, else None.
     """
 
     params: np.ndarray
