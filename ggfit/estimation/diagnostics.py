@@ -93,15 +93,9 @@ def undetermined_reasons(params: np.ndarray, covariance: np.ndarray, selection) 
 
 def implausible_warnings(params: np.ndarray, stderr: np.ndarray, selection) -> list[str]:
     """A warning per chosen unknown fitted beyond what the satellite could have (Unknown.plausible)."""
-    out = []
-    for i in selection:
-        u = UNKNOWNS[i]
-        if abs(params[i]) > u.plausible:
-            out.append(
-                f"{u.name} = {_shown(i, params[i])} is beyond what the satellite could have (|{u.name}| <= "
-                f"{_shown(i, u.plausible)}); its standard error is {_shown(i, stderr[i])}"
-            )
-    return out
+    return [f"{UNKNOWNS[i].name} = {_shown(i, params[i])} is beyond what the satellite could have (|{UNKNOWNS[i].name}|"
+            f" <= {_shown(i, UNKNOWNS[i].plausible)}); its standard error is {_shown(i, stderr[i])}"
+            for i in selection if abs(params[i]) > UNKNOWNS[i].plausible]
 
 
 __all__ = ["TUMBLING_DEG", "TUMBLING_NOTE", "implausible_warnings", "undetermined_reasons", "weak_geometry_warnings",

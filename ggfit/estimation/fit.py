@@ -453,10 +453,8 @@ class Fitter:
         weak = s < RANK_TOLERANCE * s[0]
         labels = self.z_names()
         if np.any(weak):
-            directions = []
-            for row in vt[weak]:
-                order = np.argsort(-np.abs(row))[:3]
-                directions.append(" ".join(f"{row[i]:+.2f} {labels[i]}" for i in order if abs(row[i]) > 0.05))
+            directions = [" ".join(f"{row[i]:+.2f} {labels[i]}" for i in np.argsort(-np.abs(row))[:3]
+                                   if abs(row[i]) > 0.05) for row in vt[weak]]
             raise GGFitError(f"unknowns not observable from these readings (rank {int(np.sum(~weak))} of {len(s)}); "
                              "unobservable directions: " + "; ".join(directions))
         cov_nominal = vt.T @ np.diag(1.0 / s**2) @ vt
