@@ -183,13 +183,5 @@ def z_columns(ext_selection, selection, record: int | None) -> list:
     return pairs
 
 
-__all__ = [
-    "ConsiderAnalysis",
-    "Considered",
-    "attitude_columns",
-    "consider_analysis",
-    "considered_quantities",
-    "extended_model",
-    "sigma_from_covariance",
-    "z_columns",
-]
+__all__ = ["ConsiderAnalysis", "Considered", "attitude_columns", "consider_analysis", "considered_quantities",
+           "extended_model", "sigma_from_covariance", "z_columns"]

@@ -61,10 +61,8 @@ def weak_geometry_warnings(covariance: np.ndarray, selection, where: str = "at t
         order = np.argsort(-np.abs(vector))[:WEAK_DIRECTION_TERMS]
         terms = " ".join(f"{vector[o]:+.2f} {UNKNOWNS[selection[idx[o]]].name}" for o in order if abs(vector[o]) > 0.1)
         directions.append(f"{terms} (sd {np.sqrt(value):.3g} thresholds)")
-    listed = ", ".join(
-        f"{UNKNOWNS[selection[j]].name} {_shown(selection[j], sd[j])} (> {_shown(selection[j], thresholds[j])})"
-        for j in weak
-    )
+    listed = ", ".join(f"{UNKNOWNS[selection[j]].name} {_shown(selection[j], sd[j])} "
+                       f"(> {_shown(selection[j], thresholds[j])})" for j in weak)
     return [f"weak geometry {where}: Cramer-Rao sd {listed}; weak directions: " + "; ".join(directions)]
 
 

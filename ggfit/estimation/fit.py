@@ -261,39 +261,25 @@ class FitResult:
     def to_json(self) -> dict:
         """The record as JSON; `parameters` and `stderr` come from the table of unknowns (unknowns.to_json)."""
         one = self.records[0] if len(self.records) == 1 else None
-        return {
-            "status": self.status,
-            "message": self.message,
-            "method": self.method,
-            "initial_state": self.initial_state,
-            "iterations": self.iterations,
-            "wall_s": self.wall_s,
-            "cost": self.cost,
-            "reduced_chi2": self.reduced_chi2,
-            "n_readings": self.n_readings,
-            "unknowns": names(self.selection),
-            "parameters": unknowns_json(self.params, len(self.params)),
-            "stderr": unknowns_json(self.stderr, len(self.params)),
-            "correlation": self.correlation.tolist(),
-            "final_state": None if one is None else one.x_nodes[-1].tolist(),
-            "final_time_s": None if one is None else float(one.t_s[-1]),
-            "attitude_error_deg": None if one is None else one.attitude_error_deg,
-            "warnings": list(self.warnings),
-            "attitude_sigma_deg": self.attitude_sigma_summary(),
-            "consider": None if self.consider is None else self._consider_json(),
-            "records": [r.to_json() for r in self.records],
-        }
+        return {"status": self.status, "message": self.message, "method": self.method,
+                "initial_state": self.initial_state, "iterations": self.iterations, "wall_s": self.wall_s,
+                "cost": self.cost, "reduced_chi2": self.reduced_chi2, "n_readings": self.n_readings,
+                "unknowns": names(self.selection), "parameters": unknowns_json(self.params, len(self.params)),
+                "stderr": unknowns_json(self.stderr, len(self.params)), "correlation": self.correlation.tolist(),
+                "final_state": None if one is None else one.x_nodes[-1].tolist(),
+                "final_time_s": None if one is None else float(one.t_s[-1]),
+                "attitude_error_deg": None if one is None else one.attitude_error_deg,
+                "warnings": list(self.warnings), "attitude_sigma_deg": self.attitude_sigma_summary(),
+                "consider": None if self.consider is None else self._consider_json(),
+                "records": [r.to_json() for r in self.records]}
 
     def _consider_json(self) -> dict:
         """The consider block: quantities and their 1-sigma (display units), stderr, d estimate / d c (SI)."""
         c, k = self.consider, len(self.selection)
-        return {
-            "quantities": [{"name": q.name, "sigma": q.sigma * q.factor, "unit": q.unit} for q in c.quantities],
-            "stderr": unknowns_json(self.consider_stderr, len(self.params)),
-            "sensitivity_si": c.sensitivity[:k].tolist(),
-            "sigma_si": c.sigmas.tolist(),
-            "largest": {NAMES[i]: [[n, v] for n, v in top] for i, top in zip(self.selection, c.largest(k))},
-        }
+        return {"quantities": [{"name": q.name, "sigma": q.sigma * q.factor, "unit": q.unit} for q in c.quantities],
+                "stderr": unknowns_json(self.consider_stderr, len(self.params)),
+                "sensitivity_si": c.sensitivity[:k].tolist(), "sigma_si": c.sigmas.tolist(),
+                "largest": {NAMES[i]: [[n, v] for n, v in top] for i, top in zip(self.selection, c.largest(k))}}
 
 
 @dataclass(frozen=True)
@@ -460,12 +446,9 @@ class Fitter:
         cov_nominal = vt.T @ np.diag(1.0 / s**2) @ vt
         sd_nominal = np.sqrt(np.diag(cov_nominal))
         scales = self.nominal_scales()
-        return [
-            f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales at "
-            f"the guess"
-            for i in range(len(self.selection))
-            if sd_nominal[i] > POORLY_DETERMINED
-        ] + weak_geometry_warnings(cov_nominal * np.outer(scales, scales), self.selection)
+        return [f"{labels[i]} is barely determined by these readings: Cramer-Rao sd {sd_nominal[i]:.3g} nominal scales "
+                f"at the guess" for i in range(len(self.selection)) if sd_nominal[i] > POORLY_DETERMINED
+                ] + weak_geometry_warnings(cov_nominal * np.outer(scales, scales), self.selection)
 
     def starting_nodes(self, guess) -> tuple[list, str | None]:
         """Node states to start from, and a note when they are not the guess's own motion.
@@ -479,8 +462,7 @@ class Fitter:
             return own, None
         return self.reference(np.zeros(self.n_params)), (
             f"{TUMBLING_NOTE} (largest attitude angle {peak_deg:.0f} deg > {TUMBLING_DEG:g} deg): "
-            "the nodes start from the zero-guess reference and the observability test is made there"
-        )
+            "the nodes start from the zero-guess reference and the observability test is made there")
 
     def run(self, data=None, guess=None, check: bool = True, values=None, sigmas=None) -> FitResult:
         """Fit from the guess, then by the retry policies of FitOptions.retries; data = [(values, sigmas)] per

@@ -308,29 +308,21 @@ class MultipleShooting(Discretization):
             sparsity = _gaps_sparsity_in_data(blocks, jac_gaps, n_p, len(prior.index), len(selection))
             gaps = jac_g.gaps_callback(sparsity)(w, data)
         nlp = {"x": w, "p": data, "f": 0.5 * ca.sumsqr(residual), "g": gaps}
-        opts = {
-            "ipopt.print_level": self.print_level,
-            "ipopt.sb": "yes",
-            "print_time": False,
-            "show_eval_warnings": False,  # a NaN at a trial point is IPOPT's to handle: no line per evaluation
-            "calc_lam_p": False,  # no multipliers are used: each would cost one more Jacobian
-            "calc_lam_x": False,
-            "ipopt.tol": self.tol * math.sqrt(sum(r.readings.count for r in records) / REFERENCE_READINGS),
-            "ipopt.constr_viol_tol": self.constr_viol_tol,
-            "ipopt.max_iter": self.max_iter,
-            "ipopt.linear_solver": self.linear_solver,
-            "ipopt.nlp_scaling_method": self.nlp_scaling,
-        }
+        opts = {"ipopt.print_level": self.print_level, "ipopt.sb": "yes", "print_time": False,
+                "show_eval_warnings": False,  # a NaN at a trial point is IPOPT's to handle: no line per evaluation
+                "calc_lam_p": False, "calc_lam_x": False,  # no multipliers are used: each would cost one more Jacobian
+                "ipopt.tol": self.tol * math.sqrt(sum(r.readings.count for r in records) / REFERENCE_READINGS),
+                "ipopt.constr_viol_tol": self.constr_viol_tol, "ipopt.max_iter": self.max_iter,
+                "ipopt.linear_solver": self.linear_solver, "ipopt.nlp_scaling_method": self.nlp_scaling}
         if self.linear_solver == "mumps":
             opts["ipopt.mumps_pivot_order"] = self.mumps_pivot_order
         if self.hessian == "gauss-newton":
             jac = ca.jacobian(residual, w)
             sigma_f = ca.MX.sym("sigma_f")
             lam_g = ca.MX.sym("lam_g", gaps.shape[0])
-            opts["hess_lag"] = ca.Function(
-                "nlp_hess_l",
-                {"x": w, "p": data, "lam_f": sigma_f, "lam_g": lam_g, "hess_gamma_x_x": sigma_f * ca.triu(jac.T @ jac)},
-                ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
+            opts["hess_lag"] = ca.Function("nlp_hess_l", {"x": w, "p": data, "lam_f": sigma_f, "lam_g": lam_g,
+                                                          "hess_gamma_x_x": sigma_f * ca.triu(jac.T @ jac)},
+                                           ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
         opts["jac_g"] = jac_g
         stop = _StopOnInterrupt(int(w.shape[0]), int(gaps.shape[0]), int(data.shape[0]))
         opts["iteration_callback"] = stop
