@@ -34,9 +34,7 @@ def kept_floor(n_values: int, n_z: int) -> int:
 def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited, reason: str = "edited") -> tuple:
     tables = []
     for record, fit, sig_used, mask in zip(fitter.records, result.records, used_sigmas, edited):
-        sigmas = record.readings.stacked()[1]
-        m = record.readings.count
-        normalized = np.asarray(fit.residuals[:m]) * sig_used / sigmas
+        normalized = np.asarray(fit.residuals[:record.readings.count]) * sig_used / record.readings.stacked()[1]
         tables.append(ResidualTable.build(record.readings, normalized, mask, reason))
     return tuple(tables)
 

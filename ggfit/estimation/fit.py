@@ -7,7 +7,7 @@ come from the Gauss-Newton covariance (H' Q^-1 H)^-1 of the exact H, not rescale
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import asdict, dataclass, fields, replace
 from functools import cached_property
 
 import numpy as np
@@ -130,7 +130,7 @@ class Editing:
     edited: int  # readings edited out
 
     def to_json(self) -> dict:
-        return {"edit_sigma": self.edit_sigma, "passes": self.passes, "edited": self.edited}
+        return asdict(self)
 
 
 @dataclass(frozen=True)
@@ -379,8 +379,7 @@ class Fitter:
     @cached_property
     def problem(self):
         """The method's problem, built on first use."""
-        opts = self.options
-        return self.method.build(self.records, self.selection, opts.initial_state, opts.prior)
+        return self.method.build(self.records, self.selection, self.options.initial_state, self.options.prior)
 
     def reference(self, params) -> list:
         """Node states (N, 8) per record of the models with params, settled from their equilibrium."""

@@ -65,8 +65,7 @@ def readings_from_record(record: ObservationRecord, instruments=None) -> Reading
     for name, spec in inst.INSTRUMENTS.items():
         if name not in chosen:
             continue
-        rows = record.instrument == name
-        dim = spec.values
+        rows, dim = record.instrument == name, spec.values
         for head in spec.heads:
             sel = rows & (record.head == head)
             if not np.any(sel):

@@ -10,7 +10,7 @@ falls below FLAG_P.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -47,9 +47,7 @@ class HeadTest:
         return out
 
     def to_json(self) -> dict:
-        return {"record": self.record, "instrument": self.instrument, "head": self.head, "count": self.count,
-                "reduced_chi2": self.reduced_chi2, "chi2_p": self.chi2_p, "lag1": self.lag1, "lag1_p": self.lag1_p,
-                "runs_p": self.runs_p, "flagged": self.flagged}
+        return {**asdict(self), "flagged": self.flagged}
 
 
 def _lag1(x: np.ndarray) -> float:

@@ -180,10 +180,7 @@ class ShootingProblem:
     state); solved for any data on it."""
 
     records: tuple
-    selection: tuple
-    initial_state: str
     prior: Prior
-    method: MultipleShooting
     solver: ca.Function
     jac_g: _KeepLast  # IPOPT's constraint Jacobian; keeps the interval Jacobians of its last point (dense numpy)
     kept_per_record: tuple  # how many kept matrices each record's block adds to jac_g's outputs
@@ -281,7 +278,6 @@ class MultipleShooting(Discretization):
     def build(self, records, selection, initial_state: str = "steady", prior: Prior = Prior()) -> ShootingProblem:
         """One problem over the records (each with its own initial state) sharing the chosen unknowns."""
         records = tuple(records)
-        selection = tuple(selection)
         n_p = records[0].model.n_unknowns
         guess = ca.MX.sym("guess", n_p)
         prior_mean = ca.MX.sym("prior_mean", len(prior.index))
@@ -326,9 +322,8 @@ class MultipleShooting(Discretization):
         opts["jac_g"] = jac_g
         stop = _StopOnInterrupt(int(w.shape[0]), int(gaps.shape[0]), int(data.shape[0]))
         opts["iteration_callback"] = stop
-        return ShootingProblem(records=records, selection=selection, initial_state=initial_state, prior=prior,
-                               method=self, solver=ca.nlpsol("ms_fit", "ipopt", nlp, opts), jac_g=jac_g,
-                               kept_per_record=tuple(len(b.interval_jacobians) for b in blocks),
+        return ShootingProblem(records=records, prior=prior, solver=ca.nlpsol("ms_fit", "ipopt", nlp, opts),
+                               jac_g=jac_g, kept_per_record=tuple(len(b.interval_jacobians) for b in blocks),
                                nodes=ca.Function("nodes", [w, data], [b.x_all for b in blocks]),
                                params=ca.Function("params", [w, data], [params]),
                                residuals=ca.Function("residuals", [w, data], [residual]), n_w=int(w.shape[0]),
