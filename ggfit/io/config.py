@@ -1,18 +1,10 @@
 """Satellites and cases as TOML files: load, validate, resolve a preset name, write a template.
 
-The file mirrors the dataclasses field for field (same names, SI units in the names):
-
-    satellite: top-level numbers and arrays, one ``[damper]`` table and four ``[[booms]]``
-               tables in the order a, b, c, d (reported as booms[0] .. booms[3]);
-    case:      ``name``, ``[orbit]``, ``[sun]`` and an optional ``[field]``.
-
-Both files begin with ``format_version`` (FORMAT_VERSION). A file without it, or of another
-version, is refused with one line that says what changed and how to convert it (FORMAT_CHANGES),
-never read under a convention it was not written in.
-
-Every refusal is a GGFitError of one line that names the file and the field, e.g.
-``satellite.toml: booms[2].angle_deg: must lie in 0..90 deg, got 95.0``. The dataclasses do
-the physical validation; this module adds the file and the field path to their messages.
+The file mirrors the dataclasses field for field (same names, SI units in the names): a satellite's
+top-level numbers, one ``[damper]`` and four ``[[booms]]`` (a, b, c, d); a case's ``name``, ``[orbit]``,
+``[sun]`` and optional ``[field]``. Both begin with ``format_version``; a file of another version is
+refused with what changed (FORMAT_CHANGES). Every refusal is one line naming the file and the field,
+e.g. ``satellite.toml: booms[2].angle_deg: must lie in 0..90 deg, got 95.0``.
 """
 
 from __future__ import annotations
@@ -21,7 +13,7 @@ import dataclasses
 import json
 import math
 import os
-from dataclasses import dataclass
+from collections import namedtuple
 from pathlib import Path
 
 try:
@@ -54,47 +46,13 @@ FORMAT_CHANGES = {
 # --- the schema: one entry per dataclass field, with its unit and a short description ---------
 
 
-@dataclass(frozen=True)
-class _Number:
-    unit: str  # how the unit is named in messages and templates; "" if dimensionless
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Vector:
-    size: int
-    unit: str
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Text:
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Flag:
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Derived:
-    """A field no file names directly: built from other keys (a case's trajectory from [orbit] tle/ephemeris)."""
-
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Table:
-    cls: type
-    doc: str
-
-
-@dataclass(frozen=True)
-class _Tables:
-    cls: type
-    count: int
-    doc: str
+_Number = namedtuple("_Number", "unit doc")  # unit as messages and templates name it; "" if dimensionless
+_Vector = namedtuple("_Vector", "size unit doc")
+_Text = namedtuple("_Text", "doc")
+_Flag = namedtuple("_Flag", "doc")
+_Derived = namedtuple("_Derived", "doc")  # built from other keys, never named by a file
+_Table = namedtuple("_Table", "cls doc")
+_Tables = namedtuple("_Tables", "cls count doc")
 
 
 _SCHEMA: dict[type, dict[str, object]] = {
@@ -140,9 +98,8 @@ _SCHEMA: dict[type, dict[str, object]] = {
     },
     Satellite: {
         "mass_kg": _Number("kg", "total mass"),
-        "inertia_kg_m2": _Vector(
-            6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product integrals (J12 = -I12)"
-        ),
+        "inertia_kg_m2": _Vector(6, "kg m^2", "main body (I11, I22, I33, I12, I13, I23) in v; I12.. product "
+                                 "integrals (J12 = -I12)"),
         "com_offset_m": _Vector(3, "m", "centre of mass relative to the sphere's centre, in b"),
         "dipole_wb_m": _Vector(3, "Wb m", "residual magnetic dipole (Coulombian, m/mu0 is A m^2), in b"),
         "sphere_radius_m": _Number("m", "main-body sphere radius (not in the paper)"),
@@ -164,9 +121,7 @@ _SCHEMA: dict[type, dict[str, object]] = {
     Sun: {
         "ecliptic_longitude_deg": _Number("deg", "lambda, the sun's ecliptic longitude (fixed)"),
         "obliquity_deg": _Number("deg", "obliquity of the ecliptic"),
-        "longitude_rate_deg_per_day": _Number(
-            "deg/day", "rate of the sun's longitude; 0 holds it fixed as the paper does"
-        ),
+        "longitude_rate_deg_per_day": _Number("deg/day", "rate of the sun's longitude; 0 holds it fixed as the paper does"),
     },
     Field: {
         "equatorial_field_t": _Number("T", "dipole field at the surface on the magnetic equator"),
@@ -209,10 +164,6 @@ def _unit_phrase(unit: str) -> str:
     return f"a number in {unit}" if unit else "a dimensionless number"
 
 
-def _in(unit: str) -> str:
-    return f" in {unit}" if unit else ""
-
-
 def _describe(value) -> str:
     if isinstance(value, str):
         return f"the string {value!r}"
@@ -233,23 +184,23 @@ def _number(value, unit: str, path: str) -> float:
     return float(value)
 
 
+def _kind(spec) -> str:
+    if isinstance(spec, _Number):
+        return _unit_phrase(spec.unit)
+    if isinstance(spec, _Vector):
+        return f"an array of {spec.size} numbers" + (f" in {spec.unit}" if spec.unit else "")
+    if isinstance(spec, _Text):
+        return "a string"
+    if isinstance(spec, _Flag):
+        return "true or false"
+    if isinstance(spec, _Table):
+        return "a table"
+    return f"{spec.count} tables"
+
+
 def _value(spec, value, path: str):
     if isinstance(spec, _Number):
         return _number(value, spec.unit, path)
-    if isinstance(spec, _Vector):
-        if not isinstance(value, list) or len(value) != spec.size:
-            raise _FieldError(
-                f"{path}: expected an array of {spec.size} numbers{_in(spec.unit)}, got {_describe(value)}"
-            )
-        return tuple(_number(v, spec.unit, f"{path}[{k}]") for k, v in enumerate(value))
-    if isinstance(spec, _Text):
-        if not isinstance(value, str):
-            raise _FieldError(f"{path}: expected a string, got {_describe(value)}")
-        return value
-    if isinstance(spec, _Flag):
-        if not isinstance(value, bool):
-            raise _FieldError(f"{path}: expected true or false, got {_describe(value)}")
-        return value
     if isinstance(spec, _Derived):
         raise _FieldError(f"{path}: unknown key ({spec.doc})")
     if isinstance(spec, _Table):
@@ -262,21 +213,11 @@ def _value(spec, value, path: str):
         if len(value) != spec.count:
             raise _FieldError(f"{path}: expected {spec.count} [[{path}]] tables ({spec.doc}), got {len(value)}")
         return tuple(_build(spec.cls, v, f"{path}[{k}]") for k, v in enumerate(value))
-    raise TypeError(spec)  # pragma: no cover - the schema is fixed above
-
-
-def _kind(spec) -> str:
-    if isinstance(spec, _Number):
-        return _unit_phrase(spec.unit)
-    if isinstance(spec, _Vector):
-        return f"an array of {spec.size} numbers{_in(spec.unit)}"
-    if isinstance(spec, _Text):
-        return "a string"
-    if isinstance(spec, _Flag):
-        return "true or false"
-    if isinstance(spec, _Table):
-        return "a table"
-    return f"{spec.count} tables"
+    if isinstance(spec, _Vector) and isinstance(value, list) and len(value) == spec.size:
+        return tuple(_number(v, spec.unit, f"{path}[{k}]") for k, v in enumerate(value))
+    if isinstance(spec, _Text) and isinstance(value, str) or isinstance(spec, _Flag) and isinstance(value, bool):
+        return value
+    raise _FieldError(f"{path}: expected {_kind(spec)}, got {_describe(value)}")  # a vector, text or flag
 
 
 def _build(cls: type, table: dict, path: str):
@@ -296,8 +237,6 @@ def _build(cls: type, table: dict, path: str):
         kwargs[f.name] = _value(spec, table[f.name], _join(path, f.name))
     try:
         return cls(**kwargs)
-    except _FieldError:
-        raise
     except GGFitError as exc:
         raise _FieldError(_locate(str(exc), schema, path)) from None
 
@@ -325,14 +264,15 @@ def _check_version(table: dict, kind: str, source: str) -> None:
                          "upgrade ggfit")
 
 
-def _parse(cls: type, text: str, source: str):
+def _parse(text: str, kind: str, source: str, build):
+    """build(table) of a TOML text of that kind, its version checked, its refusals naming source."""
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise GGFitError(f"{source}: not valid TOML: {exc}") from None
-    _check_version(table, "satellite" if cls is Satellite else "case", source)
+    _check_version(table, kind, source)
     try:
-        return _build(cls, table, "")
+        return build(table)
     except _FieldError as exc:
         raise GGFitError(f"{source}: {exc}") from None
 
@@ -348,20 +288,12 @@ def _read(path) -> str:
 
 def parse_satellite(text: str, source: str = "<string>") -> Satellite:
     """A Satellite from TOML text; `source` names it in error messages."""
-    return _parse(Satellite, text, source)
+    return _parse(text, "satellite", source, lambda table: _build(Satellite, table, ""))
 
 
 def parse_case(text: str, source: str = "<string>", folder: str | Path = ".") -> Case:
     """A Case from TOML text; `source` names it in error messages, `folder` holds an ephemeris file it names."""
-    try:
-        table = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise GGFitError(f"{source}: not valid TOML: {exc}") from None
-    _check_version(table, "case", source)
-    try:
-        return _dated_case(table, Path(folder))
-    except _FieldError as exc:
-        raise GGFitError(f"{source}: {exc}") from None
+    return _parse(text, "case", source, lambda table: _dated_case(table, Path(folder)))
 
 
 def _dated_case(table: dict, folder: Path) -> Case:
@@ -432,11 +364,10 @@ def _looks_like_path(text: str) -> bool:
     return text.lower().endswith(".toml") or os.sep in text or "/" in text or Path(text).is_file()
 
 
-def _resolve(name_or_path, presets: dict, key: str, load, kind: str):
+def _resolve(name_or_path, presets: dict, letter_case, load, kind: str):
     text = str(name_or_path)
-    preset = text.lower() if key == "lower" else text.upper()
-    if preset in presets:
-        return presets[preset]
+    if letter_case(text) in presets:
+        return presets[letter_case(text)]
     if _looks_like_path(text):
         return load(text)
     raise GGFitError(f"unknown {kind} {text!r}: give a preset ({', '.join(presets)}) or a .toml file")
@@ -444,30 +375,26 @@ def _resolve(name_or_path, presets: dict, key: str, load, kind: str):
 
 def resolve_satellite(name_or_path) -> Satellite:
     """A preset by name (actual, assumed; any letter case) or a satellite TOML file."""
-    return _resolve(name_or_path, SATELLITES, "lower", load_satellite, "satellite")
+    return _resolve(name_or_path, SATELLITES, str.lower, load_satellite, "satellite")
 
 
 def resolve_case(name_or_path) -> Case:
     """A preset by name (I, II, III, IV; any letter case) or a case TOML file."""
-    return _resolve(name_or_path, CASES, "upper", load_case, "case")
+    return _resolve(name_or_path, CASES, str.upper, load_case, "case")
 
 
 # --- writing: a hand-written TOML serializer for these dataclasses ------------------------------
 
 
-def _toml_float(value: float) -> str:
-    text = repr(float(value))  # shortest repr that round-trips; always a TOML float
-    return {"inf": "inf", "-inf": "-inf", "nan": "nan"}.get(text, text)
-
-
 def _toml_scalar(spec, value) -> str:
+    """A TOML value; a float's shortest round-tripping repr is always a TOML float (inf and nan too)."""
     if isinstance(spec, _Flag):
         return "true" if value else "false"
     if isinstance(spec, _Text):
         return json.dumps(value)  # a JSON string is a valid TOML basic string
     if isinstance(spec, _Vector):
-        return "[" + ", ".join(_toml_float(v) for v in value) + "]"
-    return _toml_float(value)
+        return "[" + ", ".join(repr(float(v)) for v in value) + "]"
+    return repr(float(value))
 
 
 def _comment(spec) -> str:
@@ -516,8 +443,7 @@ def dumps(obj, title: str | None = None) -> str:
             if isinstance(spec, _Table):
                 out.append(f"[{name}]  # {spec.doc}")
             else:
-                label = _BOOM_LABELS[k] if spec.cls is Boom else f"{name}[{k}]"
-                out.append(f"[[{name}]]  # {name}[{k}], {label}")
+                out.append(f"[[{name}]]  # {name}[{k}], {_BOOM_LABELS[k]}")  # booms, the only array of tables
             out += sub_lines
     return "\n".join(out) + "\n"
 

@@ -1,12 +1,10 @@
 """The observation record: a CSV of instrument readings with a commented header (docs/record-format.md).
 
-One row per reading. In the file (format 2) each value has the column its unit names: angles in deg and
-their variances in deg^2 (`angle_1_deg`, `variance_1_deg2`, ...), a magnetometer's field component in nT
-and its variance in nT^2 (`field_nt`, `variance_nt2`; one row per axis, head 1-3, count_1 in whole nT).
-Format 1 files, whose magnetometer rows hold nT in the angle and variance columns, are read unchanged.
-In this record's arrays (as the fit takes them) a magnetometer row's field and variance sit in
-`angle_1_deg` and `variance_1_deg2`; `field_nt` and `variance_nt2` show them under their own names. Which
-instruments, heads, counts and values a row may hold is the instrument registry's (`instruments.INSTRUMENTS`).
+One row per reading; each value in the column its unit names: angles in deg, variances in deg^2, and (format 2)
+a magnetometer axis's field in nT with its variance in nT^2 (`field_nt`, `variance_nt2`; head 1-3). Format 1 files,
+whose magnetometer rows hold nT in the angle and variance columns, are read unchanged. In the record's arrays a
+magnetometer row's field and variance sit in `angle_1_deg` and `variance_1_deg2` (`field_nt`, `variance_nt2`
+show them by name). What a row may hold is the instrument registry's (`instruments.INSTRUMENTS`).
 """
 
 import dataclasses
@@ -38,12 +36,12 @@ FILE_UNITS = {
 }
 UNITS = FILE_UNITS[FORMAT_VERSION]
 MAGNETOMETER = "magnetometer"
-INSTRUMENT_HEADS = {name: spec.heads for name, spec in INSTRUMENTS.items()}
 REQUIRED_KEYS = ("format_version", "instruments")
 _NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
 _INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
 _KEY = re.compile(r"[^:#\s]([^:\n\r]*[^:\s])?")
 _NOT_FINITE = re.compile(r"[+-]?(nan|inf|infinity)", re.IGNORECASE)
+_SECOND = ("count_2", "angle_2_deg", "variance_2_deg2")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -91,9 +89,8 @@ class ObservationRecord:
 
     def select(self, instrument):
         """The rows of one instrument ("sun", "horizon" or "damper") as a new record."""
-        if instrument not in INSTRUMENT_HEADS:
-            expected = ", ".join(INSTRUMENT_HEADS)
-            raise GGFitError(f"unknown instrument {instrument!r}; expected one of {expected}")
+        if instrument not in INSTRUMENTS:
+            raise GGFitError(f"unknown instrument {instrument!r}; expected one of {', '.join(INSTRUMENTS)}")
         rows = self.instrument == instrument
         return dataclasses.replace(self, **{name: getattr(self, name)[rows] for name in COLUMNS})
 
@@ -116,7 +113,7 @@ def _shown(text):
 
 
 def _parse_header(path, lines):
-    """Metadata from the leading '# key: value' lines, and the index of the column line."""
+    """Metadata from the leading '# key: value' lines, the index of the column line, the listed instruments."""
     metadata, where = {}, {}
     for index, line in enumerate(lines):
         if not line.startswith("#"):
@@ -139,10 +136,10 @@ def _parse_header(path, lines):
         _fail(path, where["units"], f"units must be '{FILE_UNITS[version]}' in format {version}")
     listed = [name.strip() for name in metadata["instruments"].split(",")]
     for name in listed:
-        if name not in INSTRUMENT_HEADS or listed.count(name) > 1:
+        if name not in INSTRUMENTS or listed.count(name) > 1:
             reason = f"instruments must list distinct names from {', '.join(INSTRUMENTS)}; got {_shown(name)}"
             _fail(path, where["instruments"], reason)
-    return metadata, index
+    return metadata, index, listed
 
 
 def _number(path, line, column, text):
@@ -167,20 +164,16 @@ def _count(path, line, column, text, instrument):
 
 def _second_values(path, line, instrument, fields):
     """count_2, angle_2_deg, variance_2_deg2: required on sun and horizon rows, empty on damper rows."""
-    names = ("count_2", "angle_2_deg", "variance_2_deg2")
     if INSTRUMENTS[instrument].values < 2:
-        for name, text in zip(names, fields):
+        for name, text in zip(_SECOND, fields):
             if text:
                 _fail(path, line, f"{name} must be empty on a {instrument} row")
         return math.nan, math.nan, math.nan
-    for name, text in zip(names, fields):
+    for name, text in zip(_SECOND, fields):
         if not text:
             _fail(path, line, f"{name} is missing on a {instrument} row")
-    return (
-        _count(path, line, names[0], fields[0], instrument),
-        _number(path, line, names[1], fields[1]),
-        _number(path, line, names[2], fields[2]),
-    )
+    return (_count(path, line, _SECOND[0], fields[0], instrument), _number(path, line, _SECOND[1], fields[1]),
+            _number(path, line, _SECOND[2], fields[2]))
 
 
 def _field_cells(path, line, fields):
@@ -207,49 +200,33 @@ def _parse_row(path, line, text, listed, version=FORMAT_VERSION):
     names = FILE_COLUMNS[version]
     if len(fields) != len(names):
         _fail(path, line, f"expected {len(names)} values, found {len(fields)}")
+    value_1, variance_1 = ("angle_1_deg", "variance_1_deg2")
     if version != "1":
         fields = _field_cells(path, line, fields)
-    value_1, variance_1 = ("angle_1_deg", "variance_1_deg2")
-    if version != "1" and fields[1] == MAGNETOMETER:
-        value_1, variance_1 = FIELD_COLUMNS
+        if fields[1] == MAGNETOMETER:
+            value_1, variance_1 = FIELD_COLUMNS
     time_s, instrument, head = fields[:3]
-    if instrument not in INSTRUMENT_HEADS:
+    if instrument not in INSTRUMENTS:
         _fail(path, line, f"unknown instrument {_shown(instrument)}")
     if instrument not in listed:
         _fail(path, line, f"instrument {instrument} is not listed in the header's instruments")
-    if not _INTEGER.fullmatch(head) or len(head) > 6 or int(head) not in INSTRUMENT_HEADS[instrument]:
-        heads = INSTRUMENT_HEADS[instrument]
+    heads = INSTRUMENTS[instrument].heads
+    if not _INTEGER.fullmatch(head) or len(head) > 6 or int(head) not in heads:
         allowed = f"{heads[0]}..{heads[-1]}" if len(heads) > 1 else str(heads[0])
         _fail(path, line, f"head of a {instrument} row must be {allowed}, not {_shown(head)}")
     count_2, angle_2, variance_2 = _second_values(path, line, instrument, fields[4:9:2])
-    row = (
-        _number(path, line, "time_s", time_s),
-        instrument,
-        int(head),
-        _count(path, line, "count_1", fields[3], instrument),
-        count_2,
-        _number(path, line, value_1, fields[5]),
-        angle_2,
-        _number(path, line, variance_1, fields[7]),
-        variance_2,
-    )
+    row = (_number(path, line, "time_s", time_s), instrument, int(head), _count(path, line, "count_1", fields[3], instrument),
+           count_2, _number(path, line, value_1, fields[5]), angle_2, _number(path, line, variance_1, fields[7]), variance_2)
     for name, value in ((variance_1, row[7]), ("variance_2_deg2", row[8])):
         if value <= 0.0:
             _fail(path, line, f"{name} must be positive, not {value!r}")
     return row
 
 
-_SECOND = ("count_2", "angle_2_deg", "variance_2_deg2")
-
-
 def _fast_cells(body, version=FORMAT_VERSION):
-    """The cells of the non-blank rows as columns (lists of str) in COLUMNS order (a format 2 magnetometer's
-    field moved into its angle_1 and variance_1 slots), or None if the count of cells is off or a field cell
-    is where it should not be.
-
-    A row with a cell too few or too many shifts every later row's instrument cell onto a number,
-    which `_fast_columns_valid` refuses, so one count over the whole body suffices.
-    """
+    """The non-blank rows' cells as columns (lists of str) in COLUMNS order (a format 2 magnetometer's field in its
+    angle_1 and variance_1 slots), or None if the count of cells is off or a field cell is misplaced. One count
+    over the whole body suffices: a row a cell short or long shifts later instrument cells onto numbers."""
     body = [line for line in body if line.strip()]
     text = "\n".join(body)
     names = FILE_COLUMNS[version]
@@ -277,14 +254,14 @@ def _fast_column(name, cells):
     if name == "head":
         return np.array(list(map(int, cells)), dtype=np.int64)
     convert = int if name.startswith("count") else float
-    if "" not in cells:  # map without a test per cell: twice as fast (a million rows of floats in 0.25 s)
+    if "" not in cells:  # map without a test per cell: about twice as fast
         return np.fromiter(map(convert, cells), dtype=float, count=len(cells))
     return np.array([convert(c) if c else math.nan for c in cells], dtype=float)
 
 
 def _fast_columns(body, listed, version=FORMAT_VERSION):
-    """Columns of well-formed rows, vectorized (a million rows in seconds); None if any row needs the
-    row-by-row parser, which then says which line is wrong and why."""
+    """Columns of well-formed rows, vectorized; None if any row needs the row-by-row parser, which then says
+    which line is wrong and why."""
     cells = _fast_cells(body, version)
     if cells is None:
         return None
@@ -318,12 +295,11 @@ def _parse(path, text):
     lines = text.split("\n")
     if lines and lines[-1] == "":
         lines.pop()
-    metadata, column_index = _parse_header(path, lines)
+    metadata, column_index, listed = _parse_header(path, lines)
     version = metadata["format_version"]
     columns = [name.strip() for name in lines[column_index].split(",")]
     if tuple(columns) != FILE_COLUMNS[version]:
         _fail(path, column_index + 1, f"columns must be {','.join(FILE_COLUMNS[version])} in format {version}")
-    listed = [name.strip() for name in metadata["instruments"].split(",")]
     columns = _fast_columns(lines[column_index + 1:], listed, version)
     if columns is not None:
         return ObservationRecord(metadata=metadata, **columns)
@@ -375,23 +351,10 @@ def format_record(record):
     for i in range(len(record)):
         field = str(record.instrument[i]) == MAGNETOMETER
         value, variance = _value(record.angle_1_deg[i]), _value(record.variance_1_deg2[i])
-        lines.append(
-            ",".join(
-                [
-                    _value(record.time_s[i]),
-                    str(record.instrument[i]),
-                    str(int(record.head[i])),
-                    _value(record.count_1[i], integer=True),
-                    _value(record.count_2[i], integer=True),
-                    "" if field else value,
-                    _value(record.angle_2_deg[i]),
-                    "" if field else variance,
-                    _value(record.variance_2_deg2[i]),
-                    value if field else "",
-                    variance if field else "",
-                ]
-            )
-        )
+        lines.append(",".join([_value(record.time_s[i]), str(record.instrument[i]), str(int(record.head[i])),
+                               _value(record.count_1[i], integer=True), _value(record.count_2[i], integer=True),
+                               "" if field else value, _value(record.angle_2_deg[i]), "" if field else variance,
+                               _value(record.variance_2_deg2[i]), value if field else "", variance if field else ""]))
     return "\n".join(lines) + "\n"
 
 
