@@ -1,11 +1,9 @@
 """Direct multiple shooting: one weighted nonlinear least-squares problem handed to IPOPT.
 
-Unknowns: the chosen physical unknowns (in the nominal scales of the table of unknowns), the node states as
-deviations from a reference trajectory (scaled by STATE_SCALES), and with the `free` initial
-state the first node as well; with `steady` the first node is the model's own equilibrium for
-the current alpha, `settle_orbits` before the data. Constraints close the gaps between
-intervals; residuals are (reading - prediction) / sigma. The Gauss-Newton Hessian J'J of the
-residuals goes to IPOPT as `hess_lag`; the exact Hessian is available as a check.
+Unknowns: the chosen unknowns (in nominal scales) and the node states as deviations from a reference trajectory
+(scaled by STATE_SCALES); with `steady` the first node is tied to the model's settled state (settle.py).
+Constraints close the gaps between intervals; residuals are (reading - prediction) / sigma. The Gauss-Newton
+Hessian J'J goes to IPOPT as `hess_lag`; the exact Hessian is available as a check.
 """
 
 from __future__ import annotations
@@ -61,12 +59,8 @@ class _StopOnInterrupt(ca.Callback):
 
 
 class _KeepLast(ca.Callback):
-    """IPOPT's jac_g, which also keeps the interval Jacobians it computed at its last point.
-
-    IPOPT's last Jacobian is at the solution, so the covariance needs no second sweep. The
-    sweep of the last point is remembered, so g there (`gaps_callback`) and then its Jacobian
-    cost one sweep. The inner function runs on numpy buffers (CasADi's buffer interface) and both
-    callbacks answer through theirs: no CasADi matrices are made or converted per call.
+    """IPOPT's jac_g, which also keeps the interval Jacobians of its last point (the solution: the covariance needs
+    no second sweep). g there (`gaps_callback`) and its Jacobian cost one sweep; all runs on numpy buffers.
     """
 
     def __init__(self, inner: ca.Function):
@@ -98,10 +92,7 @@ class _KeepLast(ca.Callback):
         self.last = (self._in[0].copy(), self._in[1].copy(), kept)
 
     def gaps_callback(self, sparsity_p: ca.Sparsity) -> ca.Callback:
-        """g(w, p) from the same sweep (a Callback; its derivatives, never used, by finite differences).
-
-        sparsity_p: the structure of dg/dp, so that nlpsol's set-up need not assume it dense.
-        """
+        """g(w, p) from the same sweep; sparsity_p: the structure of dg/dp (else nlpsol assumes it dense)."""
         if self._gaps is None:
             self._gaps = _Gaps(self, sparsity_p)
         return self._gaps
@@ -170,7 +161,7 @@ class _Gaps(ca.Callback):
         return True
 
     def get_jac_sparsity(self, oind, iind, symmetric):
-        """The structure of dg/dw (jac_g's) and dg/dp: without it nlpsol's set-up assumes both dense and takes 20 s."""
+        """The structure of dg/dw (jac_g's) and dg/dp: without it nlpsol's set-up assumes both dense (slow)."""
         return self.keeper.inner.sparsity_out(1) if iind == 0 else self.sparsity_p
 
     def has_eval_buffer(self):
@@ -185,17 +176,11 @@ class _Gaps(ca.Callback):
 
 @dataclass(frozen=True)
 class ShootingProblem:
-    """Built once per geometry, schedule and choice of unknowns; solved for any data on it.
-
-    Several records (different geometries) share the unknowns; each has its own nodes and its
-    own initial state (the paper's figure 8). One record is the ordinary fit.
-    """
+    """Built once per records and choice of unknowns (shared by the records, each with its own nodes and initial
+    state); solved for any data on it."""
 
     records: tuple
-    selection: tuple
-    initial_state: str
     prior: Prior
-    method: MultipleShooting
     solver: ca.Function
     jac_g: _KeepLast  # IPOPT's constraint Jacobian; keeps the interval Jacobians of its last point (dense numpy)
     kept_per_record: tuple  # how many kept matrices each record's block adds to jac_g's outputs
@@ -205,17 +190,10 @@ class ShootingProblem:
     n_w: int
     stop_on_interrupt: _StopOnInterrupt  # IPOPT's iteration callback, kept alive as long as the solver
 
-    @property
-    def n_params(self) -> int:
-        return self.records[0].model.n_unknowns
-
-    def pack(self, data, guess, prior_mean=None) -> np.ndarray:
-        """The NLP's data vector from [(values, sigmas, x_ref (N, 8)) per record], the guess and the prior mean."""
-        if len(data) != len(self.records):
-            raise ValueError(f"{len(self.records)} records in the problem, {len(data)} given")
-        pm = np.asarray(self.prior.mean if prior_mean is None else prior_mean, dtype=float)
-        parts = [np.asarray(guess, dtype=float), pm]
-        for values, sigmas, x_ref in data:
+    def pack(self, data, x_refs, guess) -> np.ndarray:
+        """The NLP's data vector from [(values, sigmas)] and x_ref (N, 8) per record, the guess and the prior mean."""
+        parts = [np.asarray(guess, dtype=float), np.asarray(self.prior.mean, dtype=float)]
+        for (values, sigmas), x_ref in zip(data, x_refs):
             parts += [values, 1.0 / np.asarray(sigmas), np.asarray(x_ref, dtype=float).ravel()]
         return np.concatenate(parts)
 
@@ -281,11 +259,10 @@ class MultipleShooting(Discretization):
 
     hessian: str = "gauss-newton"  # or "exact"
     linear_solver: str = "mumps"
-    mumps_pivot_order: int = 0  # AMD: 50 orbits of data in 0.84x the CPU of MUMPS's choice, 5 the same
+    mumps_pivot_order: int = 0  # AMD: less CPU than MUMPS's own choice on long records
     max_iter: int = 100
-    # IPOPT's tol (dual infeasibility) at REFERENCE_READINGS, scaled by sqrt(readings / REFERENCE_READINGS): the
-    # gradient at a given distance from the optimum in standard errors grows as the square root of the readings.
-    # 1e-6 moves the unknowns < 1e-4 stderr (case I, 140 readings)
+    # IPOPT's tol at REFERENCE_READINGS, scaled by sqrt(readings / REFERENCE_READINGS): the gradient at a given
+    # distance from the optimum in standard errors grows as the square root of the readings
     tol: float = 1e-3
     map_mode: str = "serial"
     # IPOPT's gap tolerance, inside MAX_GAP: a warm start otherwise stops with gaps of 1e-5
@@ -300,10 +277,7 @@ class MultipleShooting(Discretization):
 
     def build(self, records, selection, initial_state: str = "steady", prior: Prior = Prior()) -> ShootingProblem:
         """One problem over the records (each with its own initial state) sharing the chosen unknowns."""
-        if initial_state not in INITIAL_STATES:
-            raise ValueError(f"initial_state must be one of {INITIAL_STATES}, not {initial_state!r}")
         records = tuple(records)
-        selection = tuple(selection)
         n_p = records[0].model.n_unknowns
         guess = ca.MX.sym("guess", n_p)
         prior_mean = ca.MX.sym("prior_mean", len(prior.index))
@@ -330,47 +304,35 @@ class MultipleShooting(Discretization):
             sparsity = _gaps_sparsity_in_data(blocks, jac_gaps, n_p, len(prior.index), len(selection))
             gaps = jac_g.gaps_callback(sparsity)(w, data)
         nlp = {"x": w, "p": data, "f": 0.5 * ca.sumsqr(residual), "g": gaps}
-        opts = {
-            "ipopt.print_level": self.print_level,
-            "ipopt.sb": "yes",
-            "print_time": False,
-            "show_eval_warnings": False,  # a NaN at a trial point is IPOPT's to handle: no line per evaluation
-            "calc_lam_p": False,  # no multipliers are used: each would cost one more Jacobian
-            "calc_lam_x": False,
-            "ipopt.tol": self.tol * math.sqrt(sum(r.readings.count for r in records) / REFERENCE_READINGS),
-            "ipopt.constr_viol_tol": self.constr_viol_tol,
-            "ipopt.max_iter": self.max_iter,
-            "ipopt.linear_solver": self.linear_solver,
-            "ipopt.nlp_scaling_method": self.nlp_scaling,
-        }
+        opts = {"ipopt.print_level": self.print_level, "ipopt.sb": "yes", "print_time": False,
+                "show_eval_warnings": False,  # a NaN at a trial point is IPOPT's to handle: no line per evaluation
+                "calc_lam_p": False, "calc_lam_x": False,  # no multipliers are used: each would cost one more Jacobian
+                "ipopt.tol": self.tol * math.sqrt(sum(r.readings.count for r in records) / REFERENCE_READINGS),
+                "ipopt.constr_viol_tol": self.constr_viol_tol, "ipopt.max_iter": self.max_iter,
+                "ipopt.linear_solver": self.linear_solver, "ipopt.nlp_scaling_method": self.nlp_scaling}
         if self.linear_solver == "mumps":
             opts["ipopt.mumps_pivot_order"] = self.mumps_pivot_order
         if self.hessian == "gauss-newton":
             jac = ca.jacobian(residual, w)
             sigma_f = ca.MX.sym("sigma_f")
             lam_g = ca.MX.sym("lam_g", gaps.shape[0])
-            opts["hess_lag"] = ca.Function(
-                "nlp_hess_l",
-                {"x": w, "p": data, "lam_f": sigma_f, "lam_g": lam_g, "hess_gamma_x_x": sigma_f * ca.triu(jac.T @ jac)},
-                ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
+            opts["hess_lag"] = ca.Function("nlp_hess_l", {"x": w, "p": data, "lam_f": sigma_f, "lam_g": lam_g,
+                                                          "hess_gamma_x_x": sigma_f * ca.triu(jac.T @ jac)},
+                                           ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
         opts["jac_g"] = jac_g
         stop = _StopOnInterrupt(int(w.shape[0]), int(gaps.shape[0]), int(data.shape[0]))
         opts["iteration_callback"] = stop
-        return ShootingProblem(records=records, selection=selection, initial_state=initial_state, prior=prior,
-                               method=self, solver=ca.nlpsol("ms_fit", "ipopt", nlp, opts), jac_g=jac_g,
-                               kept_per_record=tuple(len(b.interval_jacobians) for b in blocks),
+        return ShootingProblem(records=records, prior=prior, solver=ca.nlpsol("ms_fit", "ipopt", nlp, opts),
+                               jac_g=jac_g, kept_per_record=tuple(len(b.interval_jacobians) for b in blocks),
                                nodes=ca.Function("nodes", [w, data], [b.x_all for b in blocks]),
                                params=ca.Function("params", [w, data], [params]),
                                residuals=ca.Function("residuals", [w, data], [residual]), n_w=int(w.shape[0]),
                                stop_on_interrupt=stop)
 
     def start_jacobians(self, problem: ShootingProblem, data, guess, x_refs):
-        """The kept interval Jacobians (SI, per record, as `Solution.jacobians`) at IPOPT's starting point.
-
-        One sweep at the nodes x_refs and the guess, which IPOPT's first g and Jacobian then reuse:
-        the observability test at the guess costs no sweep of its own. data = [(values, sigmas)] per record.
-        """
-        packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
+        """The kept interval Jacobians (SI, per record, as `Solution.jacobians`) at IPOPT's starting point: one sweep
+        that IPOPT's first g and Jacobian then reuse. data = [(values, sigmas)] per record."""
+        packed = problem.pack(data, x_refs, guess)
         w = np.zeros(problem.n_w)
         problem.jac_g.sweep(w, packed)
         problem.jac_g.keep()
@@ -378,7 +340,7 @@ class MultipleShooting(Discretization):
 
     def solve(self, problem: ShootingProblem, data, guess, x_refs) -> Solution:
         """Run IPOPT from the reference trajectories x_refs and the guess; data = [(values, sigmas)] per record."""
-        packed = problem.pack([(v, s, x) for (v, s), x in zip(data, x_refs)], guess)
+        packed = problem.pack(data, x_refs, guess)
         start = time.perf_counter()
         progress("solving")
         with solver_call():
@@ -390,7 +352,7 @@ class MultipleShooting(Discretization):
         status = str(stats.get("return_status", "unknown"))
         max_gap = float(np.max(np.abs(g))) if g.size else 0.0
         return Solution(params=np.array(problem.params(w, packed)).ravel(),
-                        x_nodes=tuple(np.array(x).T for x in _as_list(problem.nodes(w, packed))),
+                        x_nodes=tuple(np.array(x).T for x in problem.nodes.call([w, packed])),
                         residuals=np.array(problem.residuals(w, packed)).ravel(), cost=float(sol["f"]),
                         iterations=int(stats.get("iter_count", -1)),
                         converged=bool(stats.get("success", False)) and max_gap < MAX_GAP, status=status,
@@ -422,11 +384,8 @@ def _gaps_sparsity_in_data(blocks, jac_gaps, n_p: int, n_prior: int, n_chosen: i
 
 
 def _gap_jacobian(a_s, b_s, select, count, n_p):
-    """The block-banded Jacobian of the scaled gaps, assembled from the interval Jacobians.
-
-    Rows: gap k = F(X_k)/S - X_{k+1}/S. Returns the columns of the chosen unknowns and of xi_0 .. xi_{N-1}.
-    CasADi's own colouring would sweep every interval once per colour; this sweeps once.
-    """
+    """The block-banded Jacobian of the scaled gaps F(X_k)/S - X_{k+1}/S from the interval Jacobians (one sweep,
+    where CasADi's colouring would sweep once per colour): the columns of the chosen unknowns and of xi_0 .. xi_N-1."""
     a_blocks = ca.horzsplit(a_s, N_STATES)
     jac_chosen = ca.vertcat(*ca.horzsplit(b_s, n_p)) @ ca.DM((select != 0).astype(float))
     size = N_STATES * count
@@ -440,7 +399,7 @@ def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, packed: np.ndar
     last = problem.jac_g.last
     if last is None or not (np.array_equal(last[0], w) and np.array_equal(last[1], packed)):
         return None
-    n_p = problem.n_params
+    n_p = problem.records[0].model.n_unknowns
     s, d = STATE_SCALES, SCALES[:n_p]
     out, start = [], 0
     for count in problem.kept_per_record:
@@ -450,7 +409,3 @@ def _unscaled_jacobians(problem: ShootingProblem, w: np.ndarray, packed: np.ndar
         b = kept[1].reshape(N_STATES, -1, n_p).transpose(1, 0, 2) * s[None, :, None] / d[None, None, :]
         out.append((a, b, *kept[2:]))
     return tuple(out)
-
-
-def _as_list(out):
-    return list(out) if isinstance(out, (list, tuple)) else [out]
