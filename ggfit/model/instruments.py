@@ -1,13 +1,10 @@
 """The instruments of TN D-5592: sun sensor heads, horizon scanner, damper angle indicator; and a magnetometer.
 
-Appendix A (eqs. A1-A3, A10) and Appendix B (eq. B4) of Tinling & Merrick (1969), with the
-"Simulation" section's error model: a normal error sigma_e is added to the exact reading before
-it is quantized. Model layer: casadi and numpy only. Angles in rad, variances in rad^2.
-
-Beyond the paper, a three-axis magnetometer reads B_b = C_bi B_i (the model's field at the satellite)
-plus white noise, one row per axis (head 1, 2, 3: b1, b2, b3) in counts of 1 nT. Its values ride in
-the readings' angle slots as radians(nT), so the record's deg columns hold nT and its variance columns
-nT^2 (`nt_slot`); a bias per axis is considered (tolerance in the satellite's [tolerances]).
+Appendix A (eqs. A1-A3, A10) and Appendix B (eq. B4), with the "Simulation" section's error model: a
+normal error sigma_e is added to the exact reading before it is quantized. Angles in rad, variances in rad^2.
+Beyond the paper, a three-axis magnetometer reads B_b plus white noise, one row per axis (head 1, 2, 3:
+b1, b2, b3) in counts of 1 nT, riding in the angle slots as radians(nT) (`nt_slot`): a record's deg
+columns then hold nT, its variance columns nT^2.
 """
 
 from collections.abc import Callable
@@ -73,11 +70,8 @@ def head_frame(head):
 
 
 def select_head(sun_b):
-    """Head read for sun directions (N, 3) in b: nearest boresight, and whether inside its cone.
-
-    Appendix A: "the reading is selected from the sensor for which the sun is more nearly
-    centered in the field of view"; no reading beyond the 64 deg cone.
-    """
+    """Head read for sun directions (N, 3) in b, and whether inside its 64 deg cone: Appendix A, "the reading is
+    selected from the sensor for which the sun is more nearly centered in the field of view"."""
     sun_b = np.atleast_2d(np.asarray(sun_b, dtype=float))
     unit = sun_b / np.linalg.norm(sun_b, axis=1, keepdims=True)
     cosines = unit @ HEAD_FRAMES[:, 2, :].T
@@ -86,31 +80,22 @@ def select_head(sun_b):
     return nearest + 1, in_view
 
 
-def sun_in_head(sun_b, head):
-    """Sun direction (N, 3) in b expressed in the frames of heads (N,) (or one head)."""
-    frames = HEAD_FRAMES[np.asarray(head) - 1]
-    return np.einsum("...ij,...j->...i", frames, np.asarray(sun_b, dtype=float))
-
-
 def sun_angles(sun_b, head):
-    """True angles A, B (rad) of the sun (N, 3) in b for heads (N,): cot A = sx/sz, cot B = sy/sz."""
-    s = sun_in_head(sun_b, head)
+    """True angles A, B (rad) of the sun (N, 3) in b for heads (N,): cot A = sx/sz, cot B = sy/sz in the head."""
+    s = np.einsum("...ij,...j->...i", HEAD_FRAMES[np.asarray(head) - 1], np.asarray(sun_b, dtype=float))
     return np.arctan2(s[..., 2], s[..., 0]), np.arctan2(s[..., 2], s[..., 1])
 
 
 def direction_from_angles(angle_a, angle_b):
     """Unit sun vector in head coordinates with angles A, B in (0, pi): proportional to (cot A, cot B, 1)."""
-    s = np.stack(
-        [np.cos(angle_a) * np.sin(angle_b), np.sin(angle_a) * np.cos(angle_b), np.sin(angle_a) * np.sin(angle_b)],
-        axis=-1)
+    s = np.stack([np.cos(angle_a) * np.sin(angle_b), np.sin(angle_a) * np.cos(angle_b),
+                  np.sin(angle_a) * np.sin(angle_b)], axis=-1)
     return s / np.linalg.norm(s, axis=-1, keepdims=True)
 
 
 def alpha_beta(angle_a, angle_b):
-    """Eq. (A1) simplified: alpha = L sx / sqrt(1 - R^2 (sx^2 + sy^2)), beta likewise with sy.
-
-    The scan prints a leading minus in (A1); (A3) inverts (A1) only without it, so it is dropped.
-    """
+    """Eq. (A1) simplified: alpha = L sx / sqrt(1 - R^2 (sx^2 + sy^2)), beta likewise with sy. The scan prints a
+    leading minus in (A1); (A3) inverts (A1) only without it, so it is dropped."""
     s = direction_from_angles(angle_a, angle_b)
     root = np.sqrt(1.0 - RETICLE_R**2 * (s[..., 0] ** 2 + s[..., 1] ** 2))
     return L_COUNTS * s[..., 0] / root, L_COUNTS * s[..., 1] / root
@@ -133,10 +118,8 @@ def truncate_counts(alpha):
 
 
 def count_bin(count):
-    """Centre and width (counts) of the alpha interval that (A2) maps to the count E.
-
-    E != 0 covers [E, E + sgn E): centre E + sgn(E)/2, width 1; E = 0 covers (-1, 1): width 2.
-    """
+    """Centre and width (counts) of the alpha interval that (A2) maps to the count E: [E, E + sgn E) for
+    E != 0 (centre E + sgn(E)/2, width 1), (-1, 1) for E = 0 (width 2)."""
     count = np.asarray(count, dtype=float)
     centre = count + 0.5 * np.sign(count)
     width = np.where(count == 0, 2.0, 1.0)
@@ -144,11 +127,8 @@ def count_bin(count):
 
 
 def indicated_angles(count_1, count_2):
-    """Eq. (A3): A0 = arccot(E1 / sqrt(L^2 - (1 - R^2)(E1^2 + E2^2))), B0 likewise (rad).
-
-    Written as atan2 so A0, B0 lie in (0, pi); the root is clamped at zero for counts that no
-    direction produces. Takes raw counts (the paper's indicated angle) or bin centres.
-    """
+    """Eq. (A3): A0 = arccot(E1 / sqrt(L^2 - (1 - R^2)(E1^2 + E2^2))), B0 likewise (rad), as atan2 in (0, pi);
+    the root clamped at zero for counts no direction produces. Raw counts (the paper's) or bin centres."""
     count_1, count_2 = np.asarray(count_1, dtype=float), np.asarray(count_2, dtype=float)
     root = _a3_root(count_1, count_2)
     return np.arctan2(root, count_1), np.arctan2(root, count_2)
@@ -176,13 +156,8 @@ def indicated_angle_jacobian(alpha, beta):
     over_a = 1.0 / (root * (alpha**2 + root**2))
     over_b = 1.0 / (root * (beta**2 + root**2))
     cross = -RETICLE_K * alpha * beta
-    return np.stack(
-        [
-            np.stack([-(RETICLE_K * alpha**2 + root**2) * over_a, cross * over_a], axis=-1),
-            np.stack([cross * over_b, -(RETICLE_K * beta**2 + root**2) * over_b], axis=-1),
-        ],
-        axis=-2,
-    )
+    return np.stack([np.stack([-(RETICLE_K * alpha**2 + root**2) * over_a, cross * over_a], axis=-1),
+                     np.stack([cross * over_b, -(RETICLE_K * beta**2 + root**2) * over_b], axis=-1)], axis=-2)
 
 
 def boundary_error_variance(width, sigma_n):
@@ -199,20 +174,16 @@ def boundary_error_variance(width, sigma_n):
 
 
 def uniform_normal_variance(width, sigma_n):
-    """Variance p^2/12 + s^2 of the error under the paper's own simulation (uniform truth, normal noise).
-
-    Not in the paper: the exact variance of (bin centre - truth) when a normal error is added
-    before quantizing; (B4) exceeds it at first order in s/p.
-    """
+    """Variance p^2/12 + s^2 of (bin centre - truth) under the paper's own simulation (uniform truth, normal noise
+    added before quantizing); not in the paper, (B4) exceeds it at first order in s/p."""
     return np.asarray(width, dtype=float) ** 2 / 12.0 + np.asarray(sigma_n, dtype=float) ** 2
 
 
 def sun_variances(count_1, count_2, sigma_e_rad=SIGMA_E_RAD, count_variance=boundary_error_variance):
     """Variances (rad^2) of the centred indicated angles A0, B0: eq. (A10) on (B4) count variances.
 
-    The count noise is sigma_e times |dalpha/dA| (for E1) and |dbeta/dB| (for E2) at the bin
-    centre; the count variance is count_variance(bin width, that noise), eq. (B4) by default; (A10)
-    carries it to angles with the partials of (A3) at the bin centre (`indicated_angle_jacobian`).
+    The count noise is sigma_e |dalpha/dA| (E1), |dbeta/dB| (E2) at the bin centre, its variance
+    count_variance(bin width, noise); (A10) carries it to angles by the partials of (A3) there.
     """
     (centre_1, width_1), (centre_2, width_2) = count_bin(count_1), count_bin(count_2)
     to_angles = indicated_angle_jacobian(centre_1, centre_2)
@@ -236,10 +207,8 @@ def quantized_counts(value_rad, quantum_rad, noise_rad):
 
 
 def sun_angles_symbolic(sun_b, head):
-    """CasADi true angles A, B (rad) of a sun 3-vector in b, for the given head 1..5.
-
-    The fit uses the head the record says was read, so predictions stay smooth across switches.
-    """
+    """CasADi true angles A, B (rad) of a sun 3-vector in b for head 1..5: the head the record says was read, so
+    predictions stay smooth across switches."""
     s = casadi.mtimes(casadi.DM(head_frame(head)), sun_b)
     return casadi.atan2(s[2], s[0]), casadi.atan2(s[2], s[1])
 
@@ -319,15 +288,13 @@ def _quantized_reader(name, states, quantum_rad):
 class Instrument:
     """One instrument: what a record row of it holds, how it is simulated and how it is predicted.
 
-    values: readings per row (1 or 2; the record's count_2, angle_2_deg, variance_2_deg2 columns
-    are empty on a one-valued row); read(time_s, seen, noise (N, 2), sigma_e, count_variance) ->
-    READING_DTYPE rows, from seen = {"sun_b", "in_sun", "x", "field_b"}; predict(sun_b, x, head, field_b)
-    -> the CasADi prediction (rad) of the row's values (field_b: the field in b, tesla).
+    read(time_s, seen, noise (N, 2), sigma_e, count_variance) -> READING_DTYPE rows, seen = {"sun_b", "in_sun",
+    "x", "field_b"}; predict(sun_b, x, head, field_b (T)) -> the CasADi prediction (rad) of the row's values.
     """
 
     name: str
     heads: tuple  # head numbers a row may carry (0: the instrument has one)
-    values: int
+    values: int  # readings per row, 1 or 2 (the second's columns empty on a one-valued row)
     count_max: int  # |count| at most, in a record
     read: Callable
     predict: Callable
@@ -363,13 +330,10 @@ def simulate_readings(time_s, sun_b, in_sun, phi, theta, delta, instruments, rng
 
     sun_b (N, 3) is the sun unit vector in b, in_sun (N,) False in shadow; phi, theta, delta (N,) rad;
     field_b (N, 3) the field in b (T), needed by the magnetometer.
-    biases: {(instrument, head, value index): bias} (rad; radians(nT) for the magnetometer, `nt_slot`), added
-    to the exact value with the noise, before it is quantized: the reading h + b of the consider analysis's
-    bias rows. None or a missing key: no bias (the paper's simulation).
-    Noise N(0, sigma_e) is drawn from rng for every time and instrument in a fixed order (sun A and
-    B, roll and pitch, damper), read or not, so a seed fixes the whole record. The variances use
-    count_variance(bin width, noise): the paper's (B4) by default, `uniform_normal_variance` for
-    the exact variance of this simulation.
+    biases: {(instrument, head, value index): bias} (rad; radians(nT) for the magnetometer), added with the
+    noise before quantizing (the consider analysis's bias rows); None or a missing key: no bias, as in the paper.
+    Noise is drawn for every time and instrument in a fixed order, read or not, so a seed fixes the whole
+    record. count_variance(bin width, noise): (B4) by default, `uniform_normal_variance` the exact one.
     """
     unknown = sorted(set(instruments) - set(INSTRUMENTS))
     if unknown or not instruments:
@@ -385,10 +349,7 @@ def simulate_readings(time_s, sun_b, in_sun, phi, theta, delta, instruments, rng
     seen = {"sun_b": np.asarray(sun_b, dtype=float).reshape(n, 3) if SUN in instruments else None, "in_sun": in_sun,
             "x": x, "field_b": None if field_b is None else np.asarray(field_b, dtype=float).reshape(n, 3),
             "biases": dict(biases or {})}
-    parts = [
-        spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)
-        for name, spec in INSTRUMENTS.items()
-        if name in instruments
-    ]
+    parts = [spec.read(time_s, seen, noise[name], sigma_e_rad, count_variance)
+             for name, spec in INSTRUMENTS.items() if name in instruments]
     rows = np.concatenate(parts)
     return rows[np.argsort(rows["time_s"], kind="stable")]

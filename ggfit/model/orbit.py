@@ -1,21 +1,12 @@
 """Orbits as sources of position and velocity in time, the orbit frame along them, the shadow on them.
 
 Every source gives r_i(t), v_i(t) (m, m/s; numpy, t in s from the case's t = 0). The orbit frame
-(docs/model.md): o3 = -r/|r| (to the Earth's centre), o2 = -(r x v)/|r x v| (minus the orbit normal),
-o1 = o2 x o3 (along the velocity on a circular orbit). Its angular velocity in o is
-(0, -|r x v|/r^2, -r (a.h)/|r x v|): the orbit rate about the normal h = (r x v)/|r x v|, and
-about the radius where the plane turns (a the acceleration, here the central difference of v).
-
-Sources:
-- `Circular`: the paper's orbit (the model itself keeps its closed form, environment.py);
-- `Elements`: Keplerian elements with eccentricity and, optionally, the first-order J2 secular
-  drift of node, perigee and mean anomaly (Vallado, Fundamentals of Astrodynamics, eq. 9-41);
-- `Tle`: SGP4 of a two-line element set (the `sgp4` package, Vallado's code). Its frame TEME is
-  taken as ggfit's inertial frame i: TEME's x axis is the Greenwich mean sidereal angle east of
-  Greenwich, the angle by which the field turns (io/ephemeris.py), so the Earth-fixed field is
-  placed exactly; TEME and the equinox of date of the sun differ by the equation of the equinoxes
-  and the nutation in obliquity (below 20 arcsec, under the sun ephemeris's 0.01 deg);
-- `Ephemeris`: a table of time, position and velocity, cubic Hermite between its rows.
+(docs/model.md): o3 = -r/|r|, o2 = -(r x v)/|r x v|, o1 = o2 x o3; its angular velocity in o is
+(0, -|r x v|/r^2, -r (a.h)/|r x v|), h the orbit normal and a the acceleration (a central difference of v).
+Sources: `Circular` (the paper's); `Elements` (Keplerian, optionally with the first-order J2 secular
+drift, Vallado eq. 9-41); `Tle` (SGP4; its TEME is taken as i: its x axis is the Greenwich mean
+sidereal angle east of Greenwich, so the Earth-fixed field is placed exactly, and it differs from the
+sun's equinox of date by under 20 arcsec); `Ephemeris` (a table, cubic Hermite between its rows).
 """
 
 from __future__ import annotations
@@ -33,8 +24,7 @@ from ggfit.support.errors import GGFitError
 ACCELERATION_STEP_S = 1.0  # central difference of v for the out-of-plane rate: (n h)^2/6 = 1.4e-7 relative
 SHADOW_SCAN_S = 20.0  # the cylinder's edges are bracketed on this grid (a shadow shorter than it can be missed)
 SHADOW_EDGE_TOLERANCE_S = 1e-9  # bisection of each edge time
-# the environment along a non-circular orbit is tabulated over this span (along_orbit.py): the truth starts
-# 25 orbits (2 days at 1400 km) before t = 0; a day of data and a 24-h prediction follow it
+# the span of the along-orbit table (along_orbit.py): a 25-orbit settle (2 days), a day of data, a 24-h prediction
 TABLE_SPAN_S = (-3.0 * 86400.0, 3.0 * 86400.0)
 
 
@@ -48,7 +38,7 @@ class Circular:
         t = np.atleast_1d(np.asarray(t_s, dtype=float))
         o = self.orbit
         u = o.mean_motion_rad_s * t + math.radians(o.phase_deg)
-        x_node, y_node = _node_axes(math.radians(o.node_deg), math.radians(o.inclination_deg))
+        x_node, y_node = node_axes(math.radians(o.node_deg), math.radians(o.inclination_deg))
         cu, su = np.cos(u)[:, None], np.sin(u)[:, None]
         speed = o.radius_m * o.mean_motion_rad_s
         return o.radius_m * (cu * x_node + su * y_node), speed * (-su * x_node + cu * y_node)
@@ -103,10 +93,8 @@ class Elements:
 
 @dataclass(frozen=True)
 class Tle:
-    """A two-line element set flown by SGP4 (WGS 72, as the element sets are made); t = 0 at the case's epoch.
-
-    epoch_jd is the Julian date (UTC) of t = 0 as its whole and fractional parts.
-    """
+    """A two-line element set flown by SGP4 (WGS 72, as the element sets are made); t = 0 at the case's epoch,
+    epoch_jd its Julian date (UTC) as whole and fractional parts."""
 
     line1: str
     line2: str
@@ -145,10 +133,8 @@ class Tle:
 
 @dataclass(frozen=True, eq=False)
 class Ephemeris:
-    """A table of t (s from the case's t = 0), r_i (m) and v_i (m/s), cubic Hermite between rows.
-
-    Equal tables hash equal (SHA-256 of their numbers), so a case carrying one keys the caches.
-    """
+    """A table of t (s from the case's t = 0), r_i (m) and v_i (m/s), cubic Hermite between rows; equal tables
+    hash equal (SHA-256 of their numbers), so a case carrying one keys the caches."""
 
     t_s: np.ndarray
     r_m: np.ndarray
@@ -236,7 +222,7 @@ def osculating_orbit(r_m, v_m_s) -> Orbit:
     hn = h / np.linalg.norm(h)
     inc = math.acos(float(np.clip(hn[2], -1.0, 1.0)))
     node = math.atan2(hn[0], -hn[1])
-    x_node, y_node = _node_axes(node, inc)
+    x_node, y_node = node_axes(node, inc)
     u = math.atan2(float(r @ y_node), float(r @ x_node))
     if e < 1e-12:
         return Orbit(a - c.R_EARTH_M, math.degrees(inc), math.degrees(node) % 360.0, math.degrees(u) % 360.0)
@@ -315,7 +301,7 @@ def shadow_crossings(case: Case, t0: float, t1: float) -> np.ndarray:
     return np.array(times)
 
 
-def _node_axes(node: float, inc: float):
+def node_axes(node: float, inc: float):
     """Unit vectors in i to the ascending node and 90 deg ahead of it in the orbit plane."""
     x_node = np.array([math.cos(node), math.sin(node), 0.0])
     y_node = np.array([-math.cos(inc) * math.sin(node), math.cos(inc) * math.cos(node), math.sin(inc)])
@@ -331,16 +317,5 @@ def _perifocal_axes(node, inc: float, perigee):
     return np.atleast_2d(p_axis), np.atleast_2d(q_axis)
 
 
-__all__ = [
-    "Circular",
-    "Elements",
-    "Ephemeris",
-    "Tle",
-    "frame_and_rate",
-    "kepler_eccentric_anomaly",
-    "osculating_orbit",
-    "shadow_crossings",
-    "source_of",
-    "sun_directions",
-    "sunlit_on_orbit",
-]
+__all__ = ["Circular", "Elements", "Ephemeris", "Tle", "frame_and_rate", "kepler_eccentric_anomaly", "osculating_orbit",
+           "shadow_crossings", "source_of", "sun_directions", "sunlit_on_orbit"]

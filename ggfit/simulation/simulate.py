@@ -1,9 +1,5 @@
-"""The truth simulation: CVODES at tight tolerances from near equilibrium, past the transient.
-
-Time t = 0 is the start of the requested span; the run starts `settle_orbits` orbits earlier
-at the undisturbed equilibrium so that the transient has died out by t = 0 (see
-`SETTLE_ORBITS`).
-"""
+"""The truth simulation: CVODES at tight tolerances from the undisturbed equilibrium `settle_orbits` orbits
+before t = 0, the start of the requested span, so that the transient has died out by then."""
 
 from __future__ import annotations
 
@@ -33,7 +29,7 @@ from ggfit.support.model_cache import Memo
 from ggfit.support.runtime import progress
 
 ENV_NO_TRUTH_CACHE = "GGFIT_NO_TRUTH_CACHE"
-SETTLE_ORBITS = 25  # slowest mode (2.4 orbits): 25 orbits leave < 2e-4 deg of the start-up transient (measured)
+SETTLE_ORBITS = 25  # the slowest mode decays in 2.4 orbits: 25 leave < 2e-4 deg of the start-up transient
 
 
 @dataclass(frozen=True)
@@ -72,19 +68,10 @@ def truth_physics(bending_moves_mass: bool = False) -> Physics:
     return Physics(shadow_width_m=TRUTH_SHADOW_WIDTH_M, bending_moves_mass=bending_moves_mass)
 
 
-def simulate(
-    satellite: Satellite,
-    case: Case,
-    t_s,
-    params=None,
-    settle_orbits: float = SETTLE_ORBITS,
-    physics: Physics | None = None,
-    truths: TruthCache | None = None,
-) -> Trajectory:
-    """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s.
-
-    truths: where it is kept (default `TRUTHS`); the model is built only when it is not there.
-    """
+def simulate(satellite: Satellite, case: Case, t_s, params=None, settle_orbits: float = SETTLE_ORBITS,
+             physics: Physics | None = None, truths: TruthCache | None = None) -> Trajectory:
+    """Truth: start at equilibrium settle_orbits before t = 0, integrate by CVODES, sample at t_s; kept in
+    `truths` (default `TRUTHS`), the model built only when it is not there."""
     physics = truth_physics() if physics is None else physics
     truths = TRUTHS if truths is None else truths
     params = np.zeros(N_UNKNOWNS) if params is None else np.asarray(params, dtype=float)
@@ -115,15 +102,10 @@ _PACKAGE = Path(__file__).resolve().parents[1]
 class TruthCache:
     """The truths (CVODES states) of a process: in memory, and on disk under `cache_dir()/truths`.
 
-    A truth is keyed by a SHA-256 of all it depends on (`key`): the satellite, case and physics,
-    the times, starts and unknowns, CVODES's options, CasADi's version, the platform, and the source
-    of the modules that compute it (TRUTH_MODULES plus the caller's own), so that a change to any
-    invalidates it with no version to bump. A process that needs a truth already simulated (every
-    `ggfit fit --case I`) loads its bytes instead of 0.3-0.45 s of CVODES; a study or campaign that
-    reads many records of one truth simulates it once. A file holds the states and their SHA-256;
-    one that does not match (truncated, corrupt) is computed again and rewritten, never used; it is
-    written through `ggfit.support.files`. GGFIT_NO_TRUTH_CACHE=1 leaves the disk out (each
-    process then simulates its truths, once each).
+    A truth is keyed by a SHA-256 of all it depends on (`key`), the source of the modules that compute
+    it included, so a change to any invalidates it with no version to bump. A file holds the states and
+    their SHA-256; one that does not match is computed again and rewritten, never used.
+    GGFIT_NO_TRUTH_CACHE=1 leaves the disk out.
     """
 
     def __init__(self, size: int = 64):
@@ -203,21 +185,13 @@ def trajectory_csv(trajectory, case_label: str, satellite_label: str, settle_orb
     x = trajectory.x
     rows = []
     for k in range(len(trajectory.t_s)):
-        values = (
-            trajectory.t_s[k],
-            trajectory.orbits[k],
-            *np.degrees(x[k, 0:3]),
-            *x[k, 3:6],
-            math.degrees(x[k, 6]),
-            x[k, 7],
-        )
+        values = (trajectory.t_s[k], trajectory.orbits[k], *np.degrees(x[k, 0:3]), *x[k, 3:6], math.degrees(x[k, 6]),
+                  x[k, 7])
         rows.append(",".join(f"{v:.12g}" for v in values) + f",{int(trajectory.sunlit[k])}")
     return "\n".join(header + rows) + "\n"
 
 
 def case_label(case) -> str:
     """One line naming a case's geometry."""
-    return (
-        f"{case.name} (node {case.orbit.node_deg:g} deg, sun longitude {case.sun.ecliptic_longitude_deg:g} deg, "
-        f"sunline {case.sun_orbit_angle_deg():.1f} deg from the orbit normal)"
-    )
+    return (f"{case.name} (node {case.orbit.node_deg:g} deg, sun longitude {case.sun.ecliptic_longitude_deg:g} deg, "
+            f"sunline {case.sun_orbit_angle_deg():.1f} deg from the orbit normal)")
