@@ -399,8 +399,12 @@ def test_interrupted_is_on_its_own_line_after_the_progress_line(tmp_path, monkey
         return real(*args, **kwargs)
 
     monkeypatch.setattr(campaign, "fit_row", fit_then_ctrl_c)
-    status = main(["campaign", "--scheduler", "serial", "--seeds", "1-3", "--count", "40",
-                   "--out", str(tmp_path / "t.csv")])
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # as from a terminal, also under nohup
+    try:
+        status = main(["campaign", "--scheduler", "serial", "--seeds", "1-3", "--count", "40",
+                       "--out", str(tmp_path / "t.csv")])
+    finally:
+        signal.signal(signal.SIGINT, previous)
     err = capsys.readouterr().err
     assert status == EXIT_INTERRUPTED
     assert err.splitlines()[-2].startswith("ggfit: campaign: 1/3 fits") and err.endswith("\nggfit: interrupted\n"), \
