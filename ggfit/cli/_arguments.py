@@ -8,20 +8,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 from pathlib import Path
 
 from ggfit.io import checks
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS
 from ggfit.model.satellite import SATELLITES
-from ggfit.simulation.simulate import SETTLE_ORBITS
+from ggfit.simulation.simulate import SETTLE_ORBITS, truth_physics
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import check_output, write_text
+from ggfit.support.files import check_output, same_file, write_file, write_text
 
 PERIOD_MIN = CASES["I"].orbit.period_s / 60.0  # the paper's 1400 km orbit, for help texts
 MAX_ORBITS, MAX_HOURS, MAX_START_HOURS = checks.MAX_ORBITS, checks.MAX_HOURS, checks.MAX_START_HOURS
-MAX_POINTS_PER_ORBIT, MAX_COUNT = checks.MAX_POINTS_PER_ORBIT, checks.MAX_COUNT
 
 
 def command(subparsers, run, **fields):
@@ -66,22 +64,13 @@ def float_in(low: float, high: float, unit: str):
     return checked(checks.float_in(low, high, unit), "number")
 
 
-def int_up_to(high: int, what: str):
-    """An argparse type: a whole number in 1..high."""
-    return checked(checks.int_up_to(high, what), "whole number")
-
-
 # --- options of several commands -----------------------------------------------------------------
 
 
 def satellite_argument(parser, default: str, what: str = "satellite: ") -> None:
-    parser.add_argument(
-        "--satellite",
-        default=default,
-        metavar="NAME|FILE",
-        help=f"{what}a Table 1 preset ({', '.join(SATELLITES)}) or a TOML file "
-        f"(see 'ggfit template satellite'); default {default}",
-    )
+    parser.add_argument("--satellite", default=default, metavar="NAME|FILE",
+                        help=f"{what}a Table 1 preset ({', '.join(SATELLITES)}) or a TOML file "
+                        f"(see 'ggfit template satellite'); default {default}")
 
 
 def truth_satellite_argument(parser) -> None:
@@ -90,15 +79,10 @@ def truth_satellite_argument(parser) -> None:
                              "(see 'ggfit template satellite'); default actual")
 
 
-def case_argument(parser, default: str | None, extra: str = "", required: bool | None = None) -> None:
-    parser.add_argument(
-        "--case",
-        default=default,
-        required=default is None if required is None else required,
-        metavar="NAME|FILE",
-        help=f"sun-orbit geometry: a preset of the paper ({', '.join(CASES)}, any letter case) or a TOML file "
-        f"(see 'ggfit template case')" + (f"; default {default}" if default else "") + extra,
-    )
+def case_argument(parser, default: str | None, extra: str = "", required: bool = False) -> None:
+    parser.add_argument("--case", default=default, required=required, metavar="NAME|FILE",
+                        help=f"sun-orbit geometry: a preset of the paper ({', '.join(CASES)}, any letter case) or a "
+                        f"TOML file (see 'ggfit template case')" + (f"; default {default}" if default else "") + extra)
 
 
 def record_arguments(parser, instruments: str | None, seed_help: str, variance: bool = True) -> None:
@@ -135,9 +119,7 @@ def bending_argument(parser) -> None:
 
 def physics_of(args):
     """The truth's physics as --bending-moves-mass asks."""
-    from ggfit.simulation.simulate import truth_physics as physics
-
-    return physics(bending_moves_mass=args.bending_moves_mass)
+    return truth_physics(bending_moves_mass=args.bending_moves_mass)
 
 
 # --- inputs and outputs --------------------------------------------------------------------------
@@ -161,13 +143,6 @@ def input_paths(args) -> list:
             if p and Path(p).is_file()]
 
 
-def _same_target(a: str, b: str) -> bool:
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return Path(a).resolve() == Path(b).resolve()
-
-
 def check_outputs(inputs, **targets) -> None:
     """Each output option's target: its folder exists, a regular file or absent, not an input, and not another
     output's; stdout ('-') for --json only (another option would write a file named '-')."""
@@ -178,7 +153,7 @@ def check_outputs(inputs, **targets) -> None:
         if target and target != "-":
             check_output(target, f"--{option}", inputs)
             for other, path in seen.items():
-                if _same_target(target, path):
+                if same_file(target, path):
                     raise GGFitError(f"--{option} {target}: the same file as --{other}; give each output its own name")
             seen[option] = target
 
@@ -192,6 +167,13 @@ def write_json(target, data: dict) -> None:
         print(text)
     else:
         write_text(target, text + "\n")
+
+
+def write_png(path, figure) -> None:
+    """A matplotlib figure written to path as PNG."""
+    from ggfit.experiment.plots import save_figure
+
+    write_file(Path(path), lambda p: save_figure(figure, p, "png"))
 
 
 def aem_arguments(parser) -> None:

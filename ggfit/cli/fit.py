@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from ggfit.cli._arguments import (
     aem_arguments,
@@ -22,22 +21,21 @@ from ggfit.cli._arguments import (
     truth_satellite_argument,
     unknowns_arguments,
     write_json,
+    write_png,
 )
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import write_file, write_text
+from ggfit.support.files import write_text
 
 
 def add_fit(subparsers) -> None:
     from ggfit.estimation.fit import METHODS
+    from ggfit.io.record_checks import MAX_READINGS, MAX_SPAN_ORBITS
 
     p = command(subparsers, _run_fit)
-    case_argument(
-        p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns (figure 8)"
-    )
-    record_arguments(
-        p, None, "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)"
-    )
+    case_argument(p, "I", "; several comma-separated (e.g. II,I) fit their records jointly, sharing the unknowns "
+                  "(figure 8)")
+    record_arguments(p, None, "seed of the simulated instrument errors; default 1 (record k of a joint fit: seed + k)")
     bending_argument(p)
     truth_satellite_argument(p)
     p.add_argument("--satellite", default="assumed", metavar="NAME|FILE",
@@ -60,7 +58,11 @@ def add_fit(subparsers) -> None:
                    help="observation record (CSV) to fit instead of a simulation; one per case. A record with an "
                    "epoch is fitted in the sun, the Greenwich angle and the full IGRF (degree 13, at the actual "
                    "position) of its date; one without, in the case's sunline and the paper's 1970 dipole")
-    _record_limit_arguments(p)
+    p.add_argument("--max-readings", type=positive_int, default=MAX_READINGS, metavar="N",
+                   help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
+    p.add_argument("--max-span-orbits", type=positive_float, default=MAX_SPAN_ORBITS, metavar="N",
+                   help="refuse a record spanning more orbits (the fit's grid grows with it); "
+                   f"default {MAX_SPAN_ORBITS:g}")
     p.add_argument("--json", metavar="PATH|-",
                    help="write the result as JSON to PATH, or '-' for stdout (the report then goes to stderr)")
     p.add_argument("--plot", metavar="PATH",
@@ -86,17 +88,7 @@ def add_fit(subparsers) -> None:
                    "until the edited set settles; off fits every reading; default 3")
 
 
-def _record_limit_arguments(parser) -> None:
-    from ggfit.io.record_checks import MAX_READINGS, MAX_SPAN_ORBITS
-
-    parser.add_argument("--max-readings", type=positive_int, default=MAX_READINGS, metavar="N",
-                        help=f"refuse a record of more rows (memory and time); default {MAX_READINGS}")
-    parser.add_argument("--max-span-orbits", type=positive_float, default=MAX_SPAN_ORBITS, metavar="N",
-                        help="refuse a record spanning more orbits (the fit's grid grows with it); "
-                        f"default {MAX_SPAN_ORBITS:g}")
-
-
-def _fit(args, cases, instruments, options, edit_sigma):
+def _fit(args, cases, instruments, options):
     """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
     from ggfit.experiment.twin import read_records, record_fit, twin_fit
     from ggfit.io import checks
@@ -105,7 +97,7 @@ def _fit(args, cases, instruments, options, edit_sigma):
     from ggfit.model.unknowns import carried, parse_guess
 
     guess = checks.guess(parse_guess(args.guess, carried(options.unknowns)), "--guess")
-    satellite = args.satellite  # a preset's name or a file, loaded (and named in the report) by the fit
+    satellite, edit_sigma = args.satellite, args.edit_sigma  # the satellite loaded (and named) by the fit
     limits = RecordLimits(args.max_readings, args.max_span_orbits)
     if args.observations is None:
         return twin_fit(cases, instruments or ("sun",), options, args.count, args.seed, args.variance,
@@ -134,7 +126,6 @@ def _run_fit(args) -> int:
     from ggfit.io import config
     from ggfit.io.residuals import write_residuals_csv
 
-    edit_sigma = args.edit_sigma
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
@@ -142,19 +133,18 @@ def _run_fit(args) -> int:
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
     if len(cases) > 1 and not options.method.joint:
-        raise GGFitError(
-            "a joint fit of several cases is solved by multiple shooting only (drop --method quasilinearization)"
-        )
+        raise GGFitError("a joint fit of several cases is solved by multiple shooting only "
+                         "(drop --method quasilinearization)")
     check_outputs(input_paths(args), json=args.json, plot=args.plot, residuals=args.residuals, aem=args.aem)
     if args.aem and args.observations is None:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
-    run = _fit(args, cases, instruments, options, edit_sigma)
+    run = _fit(args, cases, instruments, options)
     result = run.result
     for note in run.notes:
         print(f"ggfit: note: {note}", file=sys.stderr)
     print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = run.provenance(args.seed, args.observations, args.unknowns, args.initial_state, args.method,
-                                edit_sigma, args.truth_satellite, args.satellite)
+                                args.edit_sigma, args.truth_satellite, args.satellite)
     write_json(args.json, run.to_json(provenance))
     if not result.solved:
         why = result.status.removeprefix("failed: ")
@@ -166,9 +156,6 @@ def _run_fit(args) -> int:
     if args.aem:
         write_text(args.aem, run.aem(**aem_options(args)))
     if args.plot:
-        from ggfit.experiment.plots import save_figure
-
         names = ",".join(case.name for case in cases)
-        fig = run.figure(f"case {names}: {args.method}, {args.initial_state}")
-        write_file(Path(args.plot), lambda p: save_figure(fig, p, "png"))
+        write_png(args.plot, run.figure(f"case {names}: {args.method}, {args.initial_state}"))
     return 0 if result.converged else 1

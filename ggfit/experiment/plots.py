@@ -8,9 +8,19 @@ from matplotlib.figure import Figure
 
 from ggfit.model import environment as env
 from ggfit.model.cases import Case
+from ggfit.model.instruments import INSTRUMENTS
 from ggfit.simulation.simulate import Trajectory
 
 SHADOW_COLOR = "0.85"
+
+
+def new_figure(figsize, title: str = "") -> Figure:
+    """A constrained-layout figure on its own Agg canvas, titled when a title is given."""
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    if title:
+        fig.suptitle(title)
+    return fig
 
 
 def shadow_spans_orbits(case: Case, t0_s: float, t1_s: float) -> list[tuple[float, float]]:
@@ -24,8 +34,7 @@ def shadow_spans_orbits(case: Case, t0_s: float, t1_s: float) -> list[tuple[floa
 
 def trajectory_figure(trajectory: Trajectory, case: Case, title: str = "") -> Figure:
     """Roll, pitch, yaw and damper angle (deg) against orbits, the Earth's shadow shaded."""
-    fig = Figure(figsize=(8.0, 7.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((8.0, 7.5), title)
     axes = fig.subplots(4, 1, sharex=True)
     orbits = trajectory.orbits
     series = (("roll (deg)", trajectory.attitude_deg[:, 0]), ("pitch (deg)", trajectory.attitude_deg[:, 1]),
@@ -41,8 +50,6 @@ def trajectory_figure(trajectory: Trajectory, case: Case, title: str = "") -> Fi
     axes[-1].set_xlim(orbits[0], orbits[-1])
     if spans:
         axes[0].legend(loc="upper right", fontsize="small")
-    if title:
-        fig.suptitle(title)
     return fig
 
 
@@ -55,8 +62,6 @@ CLIP_MARGIN = 0.15  # fraction of the kept readings' range added above and below
 
 
 def _channel_label(name: str, head: int, component: int) -> str:
-    from ggfit.model.instruments import INSTRUMENTS
-
     spec = INSTRUMENTS.get(name)
     value = spec.labels[component - 1] if spec is not None and len(spec.labels) >= component else f"{component}"
     return f"head {head} {value}" if spec is not None and len(spec.heads) > 1 else value
@@ -115,12 +120,11 @@ def fit_figure(result, tables, periods_s, errors=None, title: str = "") -> Figur
     (N, 3) deg) within the same bands."""
     instruments = list(dict.fromkeys(name for t in tables for name in t.instrument.tolist()))
     rows = len(instruments) + 1 + (errors is not None)
-    fig = Figure(figsize=(9.0, 2.3 * rows + 0.6), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((9.0, 2.3 * rows + 0.6), title)
     axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
     for ax, name in zip(axes, instruments):
         _residual_panel(ax, tables, periods_s, name)
-    sigmas = list(getattr(result, "attitude_sigma_deg", ()) or ())
+    sigmas = list(result.attitude_sigma_deg)
     ax = axes[len(instruments)]
     for k, (record, period) in enumerate(zip(result.records, periods_s)):
         orbits = record.t_s[record.data_start:] / period
@@ -146,6 +150,4 @@ def fit_figure(result, tables, periods_s, errors=None, title: str = "") -> Figur
         axes[-1].grid(True, lw=0.3)
         axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="x-small", borderaxespad=0.0)
     axes[-1].set_xlabel("time (orbits)")
-    if title:
-        fig.suptitle(title)
     return fig

@@ -1,11 +1,8 @@
 """The rest state: where the undisturbed satellite stays still in the orbit frame.
 
-Two levels. `equilibrium_state` is the paper's undisturbed equilibrium for a misalignment alpha
-(v along o, the damper at its rest angle): exact for the assumed satellite, which is principal in
-v. `rest_state` solves f(x) = 0 of the undisturbed model in full (Newton), for a satellite such as
-Table 1 actual whose products of inertia tilt it slightly; the modes linearize there. The damper's
-rest angle balances the hinge spring (bias theta_ds) against the gravity-gradient torque on the
-rod, by Newton's method on the rod's angular acceleration: one solver, numeric or symbolic.
+`equilibrium_state` is the paper's equilibrium for a misalignment alpha (v along o, the damper at its
+rest angle), exact for a satellite principal in v; `rest_state` solves f(x) = 0 of the undisturbed
+model (Newton) for one whose products of inertia tilt it slightly, such as Table 1 actual.
 """
 
 from __future__ import annotations
@@ -31,21 +28,17 @@ def _rest_newton(model: Model) -> ca.Function:
 
 
 def damper_rest_angle(model: Model, theta_ds=0.0):
-    """delta where the hinge spring balances the gravity-gradient torque on the rod (alpha = 0).
-
-    The rest angle does not depend on alpha (the whole undisturbed satellite turns with it). For a
-    number theta_ds it is a number; for a CasADi symbol it is an expression: REST_NEWTON_STEPS steps
-    written out, so that the steady start and its Jacobian follow theta_ds exactly.
-    """
-    if not isinstance(theta_ds, (ca.SX, ca.MX)) and model.satellite.damper.bias_deg == 0.0 and theta_ds == 0.0:
+    """delta where the hinge spring balances the gravity-gradient torque on the rod, whatever alpha (the whole
+    satellite turns with it). A number for a number theta_ds; for a CasADi symbol REST_NEWTON_STEPS steps written
+    out, so that the steady start and its Jacobian follow theta_ds exactly."""
+    symbolic = isinstance(theta_ds, (ca.SX, ca.MX))
+    if not symbolic and model.satellite.damper.bias_deg == 0.0 and theta_ds == 0.0:
         return 0.0
-    newton = _rest_newton(model)
-    if isinstance(theta_ds, (ca.SX, ca.MX)):
-        delta = 0.0
+    newton, delta = _rest_newton(model), 0.0
+    if symbolic:
         for _ in range(REST_NEWTON_STEPS):
             delta = newton(delta, theta_ds)
         return delta
-    delta = 0.0
     for _ in range(NUMERIC_STEPS):
         step = float(newton(delta, theta_ds)) - delta
         delta += step
@@ -76,11 +69,8 @@ def params_equilibrium(model: Model, params) -> np.ndarray:
 
 
 def rest_state(model: Model) -> np.ndarray:
-    """The state where the undisturbed model is at rest in the orbit frame: f(x) = 0, by Newton.
-
-    For the assumed satellite this is `equilibrium_state` (principal axes along the orbit frame);
-    the actual one's products of inertia and boom angles tilt it slightly.
-    """
+    """The state where the undisturbed model is at rest in the orbit frame: f(x) = 0, by Newton (`equilibrium_state`
+    for a satellite principal in v; Table 1 actual's products of inertia and boom angles tilt it slightly)."""
     start = equilibrium_state(model)
     free = 6 if model.physics.damper_locked else N_STATES  # a locked hinge keeps its angle
     z = ca.SX.sym("z", free)
