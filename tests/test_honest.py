@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from ggfit.estimation.diagnostics import undetermined_reasons
-from ggfit.estimation.fit import ALL_NINE, fit_status
-from ggfit.estimation.multistart import START_HALF_WIDTH, _End, cluster, start_points
+from ggfit.estimation.fit import ALL_NINE, SINGULAR, FitResult, fit_status
+from ggfit.estimation.multistart import START_HALF_WIDTH, _End, cluster, is_weak, start_points
 from ggfit.estimation.residual_tests import FLAG_P, head_tests
 from ggfit.estimation.solution import Solution
 from ggfit.io.residuals import ResidualTable
@@ -49,6 +49,27 @@ def test_an_undetermined_fit_is_not_converged():
     assert fit_status(_solution(), 0.9, np.ones(9), False, []) == "converged"
     assert fit_status(_solution(), 5.0, np.ones(9), False, ["x"]).startswith("converged but poor")
     assert fit_status(_solution(False), 0.9, np.ones(9), False, ["x"]).startswith("failed")
+
+
+def _ended(status, params, sd, warnings=()):
+    """A FitResult of one record ending at params (SI) with standard errors sd, as the fit reports it."""
+    return FitResult(status, "", "multiple shooting", "steady", 20, 1.0, 1e3, 10.0, 100, ALL_NINE, params, sd,
+                     np.diag(sd**2), np.eye(9), np.zeros(100), (), warnings=tuple(warnings))
+
+
+def test_a_failed_fit_that_ran_beyond_the_satellite_is_weak():
+    """Hidden satellite 102 in case II, seed 2: multiple shooting ends 'failed: Restoration_Failed' at alpha_1 -22.5,
+    alpha_3 -39.5 deg, d (58, 41, -178) m, with no weak geometry at the guess (a good geometry); the test of an
+    undetermined fit finds that end beyond the satellite, so it is weak and calls the search of other minima. A
+    failure near Table 1's values, or on a singular information (the readings' limit), is not."""
+    lost = np.r_[np.radians([-22.5, 3.9, -39.5]), 58.2, 41.4, -178.0, 3.5e-6, -4.1e-5, 7.0e-5]
+    case_i_sd = np.r_[np.radians([0.1, 0.1, 0.5]), 3.5, 1.0, 1.0, 6e-7, 6e-7, 6e-7]
+    assert is_weak(_ended("failed: Restoration_Failed", lost, np.zeros(9)))
+    assert is_weak(_ended("failed: Maximum_Iterations_Exceeded", lost, case_i_sd))
+    near = np.r_[0.0, 0.0, 0.0, 0.16, 0.0, -0.04, -1.3e-6, 6.6e-7, -2.3e-6]
+    assert not is_weak(_ended("failed: Restoration_Failed", near, case_i_sd))
+    assert not is_weak(_ended(f"{SINGULAR} (unknowns run off; give a prior or a guess)", lost, np.zeros(9)))
+    assert not is_weak(_ended("converged", near, case_i_sd))
 
 
 def test_starts_fill_a_seeded_latin_hypercube_of_the_box():

@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ggfit.estimation.diagnostics import SOLUTION_WEAK_FACTOR, weakest_direction
+from ggfit.estimation.diagnostics import SOLUTION_WEAK_FACTOR, undetermined_reasons, weakest_direction
 from ggfit.estimation.fit import AMBIGUOUS, FitResult, Fitter, gauss_newton_covariance
 from ggfit.model.unknowns import UNKNOWNS, names
 from ggfit.support.runtime import one_blas_thread
@@ -55,12 +55,15 @@ class Minimum:
 
 def is_weak(result: FitResult) -> bool:
     """The fit is weak by the fit's own test: undetermined at the solution; a weak geometry at the guess whose
-    weakest direction exceeds SOLUTION_WEAK_FACTOR thresholds; or any weak geometry at the guess and a fit not
-    plainly converged (failed, poor)."""
+    weakest direction exceeds SOLUTION_WEAK_FACTOR thresholds; any weak geometry at the guess and a fit not
+    plainly converged (failed, poor); or a method that failed (not on a singular information, the readings' limit)
+    at an end the same test finds undetermined (beyond the satellite's values, or a weak geometry there)."""
     warnings = result.warnings
     weakest = weakest_direction(warnings)
     weak_guess = any(w.startswith("weak geometry at the guess") for w in warnings)
-    return result.undetermined or weakest > SOLUTION_WEAK_FACTOR or (weak_guess and not result.converged)
+    lost = (not result.solved and not result.singular
+            and bool(undetermined_reasons(result.params, result.covariance, result.selection)))
+    return result.undetermined or weakest > SOLUTION_WEAK_FACTOR or (weak_guess and not result.converged) or lost
 
 
 def start_points(n: int, seed: int, selection, guess: np.ndarray) -> np.ndarray:
