@@ -22,7 +22,8 @@ centre-of-mass offset and a dipole (a Monte Carlo over the satellite's uncertain
 with the reading biases `perturbed.reading_biases(satellite, N)`; its unknowns
 are `perturbed.true_unknowns` and its drawn considered values. Where a truth vector exists,
 z = (estimate - truth) / stderr is reported beside the attitude errors, and with `consider` also
-zc over the consider standard error (consider.py).
+zc over the consider standard error (consider.py) and, for a drawn satellite, zt over the covariance of the error
+against a truth that moves with the considered rows (`moving_truth_covariance`).
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ from ggfit.io.record_checks import RecordLimits, check_schedule_span
 from ggfit.model import compiled
 from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
-from ggfit.model.perturbed import draw, reading_biases, true_unknowns
+from ggfit.model.perturbed import draw, reading_biases, true_unknowns, truth_sensitivity
 from ggfit.model.satellite import ACTUAL, ASSUMED, SATELLITES, Satellite
 from ggfit.model.unknowns import NAMES, UNKNOWNS, parse_unknowns
 from ggfit.simulation.observe import schedule, sun_in_body
@@ -285,6 +286,21 @@ def true_values(name: str, selection, fitting: Satellite = ASSUMED) -> np.ndarra
     return np.array([nine[i] if i < len(nine) else drawn.get(NAMES[i], math.nan) for i in selection])
 
 
+def moving_truth_covariance(analysis, selection, satellite: Satellite, fitting: Satellite = ASSUMED) -> np.ndarray:
+    """(k, k) covariance of the chosen unknowns' error against true_unknowns(satellite, fitting), whose truth moves
+    with the considered rows by T = d true_unknowns / d row (perturbed.truth_sensitivity): P + (S + T) C (S + T)'
+    (the consider covariance P + S C S' holds the truth still, but alpha's truth, the principal tilt, moves with the
+    rows that move the estimate). A reading bias, a reflectivity and a bending radius move no mass, so no truth."""
+    k = len(selection)
+    rows = [j for j, q in enumerate(analysis.quantities)
+            if q.row is not None and not q.name.startswith(("reflectivity_", "bending_"))]
+    nine = [p for p, i in enumerate(selection) if i < 9]
+    moved = analysis.sensitivity[:k].copy()
+    t = truth_sensitivity(satellite, [analysis.quantities[j].name for j in rows], fitting)
+    moved[np.ix_(nine, rows)] += t[[selection[p] for p in nine]]
+    return analysis.noise_covariance[:k, :k] + (moved * analysis.sigmas**2) @ moved.T
+
+
 def parse_seeds(text, what: str = "seeds") -> tuple:
     """'1-20' or '1,3,5' (or a mix: '1-3,7'), or a list -> seeds (io.checks.seeds: bounded, each once)."""
     return _named(what, checks.seeds, text)
@@ -435,8 +451,14 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     if len(errors) > 1:
         for k, error in enumerate(errors, start=1):
             _error_columns(row, f"record{k}_", error)
-    true = true_values(spec.truth, result.selection, fitting_satellite(spec))
+    fitting = fitting_satellite(spec)
+    true = true_values(spec.truth, result.selection, fitting)
     consider_se = result.consider_stderr if spec.consider else None
+    moving_se = None
+    if consider_se is not None and result.consider is not None and spec.truth.startswith(HIDDEN):
+        moving = moving_truth_covariance(result.consider, result.selection, truth_satellite(spec.truth, fitting),
+                                         fitting)
+        moving_se = np.sqrt(np.clip(np.diag(moving), 0.0, None))
     for j, i in enumerate(result.selection):
         name, factor = NAMES[i], UNKNOWNS[i].factor
         row[value_column("est", i)] = float(result.params[i]) * factor
@@ -447,6 +469,8 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
             row[f"z_{name}"] = float((result.params[i] - true[j]) / result.stderr[i])
             if consider_se is not None:
                 row[f"zc_{name}"] = float((result.params[i] - true[j]) / consider_se[i])
+            if moving_se is not None and i < 9:
+                row[f"zt_{name}"] = float((result.params[i] - true[j]) / moving_se[j])
     return _finish(row, start, cpu)
 
 
@@ -479,6 +503,8 @@ def columns(spec: CampaignSpec) -> list[str]:
     prefixes += ["zc"] if spec.consider and spec.has_truth_vector else []
     for prefix in prefixes:
         names += [value_column(prefix, i) for i in chosen]
+    if spec.consider and any(name.startswith(HIDDEN) for name in spec.truth):
+        names += [value_column("zt", i) for i in chosen if i < 9]
     return [*names, *TIMING_COLUMNS]
 
 
@@ -488,7 +514,7 @@ SCALED_PREFIXES = ("est", "se", "cse")  # in the display unit of the table of un
 
 
 def value_column(prefix: str, i: int) -> str:
-    """The column of unknown i under prefix: est_alpha_1_deg, se_d_2_m, cse_m_3_wb_m; z_ and zc_ are ratios."""
+    """The column of unknown i under prefix: est_alpha_1_deg, se_d_2_m, cse_m_3_wb_m; z_, zc_, zt_ are ratios."""
     suffix = UNIT_SUFFIX[UNKNOWNS[i].unit] if prefix in SCALED_PREFIXES else ""
     return f"{prefix}_{NAMES[i]}{suffix}"
 
@@ -788,7 +814,8 @@ def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
             parts = [f"{axis} {_median_spread([float(r[f'{stat}_{axis}_deg']) for r in ok])}" for axis in AXES]
             lines.append(f"  {stat} attitude error (deg, median +- spread): " + ", ".join(parts))
         for prefix, label in (("z_", "z = (estimate - truth)/stderr"),
-                              ("zc_", "zc = (estimate - truth)/consider stderr")):
+                              ("zc_", "zc = (estimate - truth)/consider stderr"),
+                              ("zt_", "zt = (estimate - truth)/stderr with the truth moving with the considered rows")):
             zs = sorted({k for r in ok for k in r if k.startswith(prefix) and r[k] != ""})
             if zs:
                 parts = [f"{k[len(prefix):]} {_median_spread([float(r[k]) for r in ok])}" for k in zs]

@@ -37,7 +37,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.dynamics import UNDISTURBED, build_model
 from ggfit.model.equilibrium import rest_state
 from ggfit.model.instruments import INSTRUMENTS
-from ggfit.model.perturbed import draw, reading_biases, true_unknowns, truth_sensitivity
+from ggfit.model.perturbed import draw, reading_biases, true_unknowns
 from ggfit.model.satellite import ACTUAL, ASSUMED
 from ggfit.model.unknowns import PAPER_NAMES
 from ggfit.simulation.observe import simulate_record
@@ -112,18 +112,6 @@ def variance_shares(fitted: FittedSatellite, case, t_s, drawn: dict | None = Non
     return {name: v / total for name, v in parts.items()}, linear
 
 
-def moving_truth_covariance(analysis, truth) -> np.ndarray:
-    """(9, 9) covariance of the nine's error against true_unknowns, whose truth moves with the considered rows by
-    T = d true_unknowns / d row: P + (S + T) C (S + T)' (a reading bias, a reflectivity and a bending radius move
-    no mass, so no truth)."""
-    names = [q.name for q in analysis.quantities]
-    rows = [j for j, q in enumerate(analysis.quantities)
-            if q.row is not None and not q.name.startswith(("reflectivity_", "bending_"))]
-    moved = analysis.sensitivity[:9].copy()
-    moved[:, rows] += truth_sensitivity(truth, [names[j] for j in rows])
-    return analysis.noise_covariance[:9, :9] + (moved * analysis.sigmas**2) @ moved.T
-
-
 def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: int, hours: float,
                     points_per_orbit: int, shares: bool = False, drawn: dict | None = None, variance: str = "b4",
                     fitting=None, biases=None) -> dict:
@@ -145,7 +133,8 @@ def calibration_run(truth, fitted_cases, predicted_case: str, seed: int, count: 
     z = (r.params[:9] - true) / r.consider_stderr[:9]
     z_tilt = z.copy()
     z_tilt[0:3] = (r.params[0:3] - rest_tilt(truth)) / r.consider_stderr[0:3]
-    z_moving = (r.params[:9] - true) / np.sqrt(np.diag(moving_truth_covariance(r.consider, truth)))
+    moving = campaign.moving_truth_covariance(r.consider, r.selection, truth)
+    z_moving = (r.params[:9] - true) / np.sqrt(np.diag(moving)[:9])
     case = CASES[predicted_case]
     t = np.linspace(0.0, hours * 3600.0, int(hours * 3600.0 / case.orbit.period_s * points_per_orbit) + 1)
     fitted = FittedSatellite.from_result(r)

@@ -204,10 +204,47 @@ def test_a_joint_fit_of_a_hidden_satellite_with_consider_equals_the_twin_fit(tmp
     np.testing.assert_allclose(consider, own.consider_stderr[:9], rtol=1e-3)
     z = np.array([float(row[f"z_{n}"]) for n in campaign.NAMES[:9]])
     np.testing.assert_allclose(z, (own.params[:9] - true_unknowns(hidden)) / own.stderr[:9], atol=0.02)
+    moving = campaign.moving_truth_covariance(own.consider, own.selection, hidden)
+    zt = np.array([float(row[f"zt_{n}"]) for n in campaign.NAMES[:9]])
+    np.testing.assert_allclose(zt, (own.params[:9] - true_unknowns(hidden)) / np.sqrt(np.diag(moving)), atol=0.02)
     for k, part in enumerate(own.records, start=1):
         for axis in campaign.AXES:
             assert abs(float(row[f"record{k}_max_{axis}_deg"]) - part.attitude_error_deg["max"][axis]) < 1e-4
     assert float(row["max_yaw_deg"]) == max(float(row[f"record{k}_max_yaw_deg"]) for k in (1, 2))
+
+
+def test_the_error_against_a_moving_truth_adds_the_truths_own_spread():
+    """One considered product_13 (3 kg m^2): an estimate that stays put (S = 0) errs against the principal tilt by
+    d alpha_2 / d product_13 = -1/(I1 - I3) per kg m^2, so alpha_2's variance grows by (3 / (I1 - I3))^2 and nothing
+    else moves; an estimate that follows the truth (S = -T, a truth off by dc moves it by -S dc) has the noise
+    covariance alone. The campaign's zt columns are listed with consider and a drawn truth only."""
+    import numpy as np
+
+    from ggfit.estimation.consider import ConsiderAnalysis, Considered
+    from ggfit.estimation.fit import ALL_NINE
+    from ggfit.model.perturbed import truth_sensitivity
+    from ggfit.model.satellite import ASSUMED
+
+    row = campaign.NAMES.index("product_13")
+    quantities = (Considered("product_13", 3.0, "kg m^2", 1.0, row=row),
+                  Considered("bias_sun_1_A", 1e-3, "deg", 57.3, bias=("sun", 1, 0)))
+    noise = np.diag(np.full(9, 1e-8))
+
+    def analysis(sensitivity):
+        return ConsiderAnalysis(quantities, sensitivity, noise, noise, ())
+
+    still = campaign.moving_truth_covariance(analysis(np.zeros((9, 2))), ALL_NINE, ASSUMED)
+    moments = np.diag(ASSUMED.total_inertia_v())
+    grown = np.diag(still - noise)
+    assert grown[1] == pytest.approx((3.0 / (moments[0] - moments[2])) ** 2, rel=1e-5)
+    assert np.max(np.abs(np.delete(grown, 1))) < 1e-6 * grown[1]
+    follows = np.zeros((9, 2))
+    follows[:, 0] = -truth_sensitivity(ASSUMED, ["product_13"], ASSUMED)[:, 0]
+    np.testing.assert_allclose(campaign.moving_truth_covariance(analysis(follows), ALL_NINE, ASSUMED), noise,
+                               atol=1e-20)
+    assert "zt_alpha_1" in campaign.columns(campaign.CampaignSpec(truth="hidden:3", consider=True))
+    assert "zt_alpha_1" not in campaign.columns(campaign.CampaignSpec(truth="assumed", consider=True))
+    assert "zt_alpha_1" not in campaign.columns(campaign.CampaignSpec(truth="hidden:3"))
 
 
 def test_truths_are_a_dimension_of_the_campaign():
