@@ -60,12 +60,14 @@ def _ended(status, params, sd, warnings=()):
 def test_a_failed_fit_that_ran_beyond_the_satellite_is_weak():
     """Hidden satellite 102 in case II, seed 2: multiple shooting ends 'failed: Restoration_Failed' at alpha_1 -22.5,
     alpha_3 -39.5 deg, d (58, 41, -178) m, with no weak geometry at the guess (a good geometry); the test of an
-    undetermined fit finds that end beyond the satellite, so it is weak and calls the search of other minima. A
-    failure near Table 1's values, or on a singular information (the readings' limit), is not."""
+    undetermined fit finds that end beyond the satellite, so it is weak and calls the search of other minima (so is a
+    poor minimum there). A failure near Table 1's values, or on a singular information (the readings' limit), is
+    not."""
     lost = np.r_[np.radians([-22.5, 3.9, -39.5]), 58.2, 41.4, -178.0, 3.5e-6, -4.1e-5, 7.0e-5]
     case_i_sd = np.r_[np.radians([0.1, 0.1, 0.5]), 3.5, 1.0, 1.0, 6e-7, 6e-7, 6e-7]
     assert is_weak(_ended("failed: Restoration_Failed", lost, np.zeros(9)))
     assert is_weak(_ended("failed: Maximum_Iterations_Exceeded", lost, case_i_sd))
+    assert is_weak(_ended("converged but poor: reduced chi-square 405 > 3", lost, case_i_sd))
     near = np.r_[0.0, 0.0, 0.0, 0.16, 0.0, -0.04, -1.3e-6, 6.6e-7, -2.3e-6]
     assert not is_weak(_ended("failed: Restoration_Failed", near, case_i_sd))
     assert not is_weak(_ended(f"{SINGULAR} (unknowns run off; give a prior or a guess)", lost, np.zeros(9)))
