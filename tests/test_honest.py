@@ -52,9 +52,10 @@ def test_an_undetermined_fit_is_not_converged():
 
 
 def _ended(status, params, sd, warnings=()):
-    """A FitResult of one record ending at params (SI) with standard errors sd, as the fit reports it."""
+    """A FitResult of one record ending at params (SI) with standard errors sd (NaN: H'H did not invert)."""
+    cov = np.full((9, 9), np.nan) if np.all(np.isnan(sd)) else np.diag(sd**2)
     return FitResult(status, "", "multiple shooting", "steady", 20, 1.0, 1e3, 10.0, 100, ALL_NINE, params, sd,
-                     np.diag(sd**2), np.eye(9), np.zeros(100), (), warnings=tuple(warnings))
+                     cov, np.eye(9), np.zeros(100), (), warnings=tuple(warnings))
 
 
 def test_a_failed_fit_that_ran_beyond_the_satellite_is_weak():
@@ -66,6 +67,7 @@ def test_a_failed_fit_that_ran_beyond_the_satellite_is_weak():
     lost = np.r_[np.radians([-22.5, 3.9, -39.5]), 58.2, 41.4, -178.0, 3.5e-6, -4.1e-5, 7.0e-5]
     case_i_sd = np.r_[np.radians([0.1, 0.1, 0.5]), 3.5, 1.0, 1.0, 6e-7, 6e-7, 6e-7]
     assert is_weak(_ended("failed: Restoration_Failed", lost, np.zeros(9)))
+    assert is_weak(_ended("failed: Restoration_Failed", lost, np.full(9, np.nan)))  # seeds 3 and 5
     assert is_weak(_ended("failed: Maximum_Iterations_Exceeded", lost, case_i_sd))
     assert is_weak(_ended("converged but poor: reduced chi-square 405 > 3", lost, case_i_sd))
     near = np.r_[0.0, 0.0, 0.0, 0.16, 0.0, -0.04, -1.3e-6, 6.6e-7, -2.3e-6]

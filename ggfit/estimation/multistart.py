@@ -57,12 +57,14 @@ def is_weak(result: FitResult) -> bool:
     """The fit is weak by the fit's own test: undetermined at the solution; a weak geometry at the guess whose
     weakest direction exceeds SOLUTION_WEAK_FACTOR thresholds; any weak geometry at the guess and a fit not
     plainly converged (failed, poor); or a fit not plainly converged (not on a singular information, the readings'
-    limit) whose end the same test finds undetermined (beyond the satellite's values, or a weak geometry there)."""
+    limit) whose end the same test finds undetermined (beyond the satellite's values, or a weak geometry there; a
+    standard error that is not finite counts as none)."""
     warnings = result.warnings
     weakest = weakest_direction(warnings)
     weak_guess = any(w.startswith("weak geometry at the guess") for w in warnings)
-    lost = (not result.converged and not result.singular
-            and bool(undetermined_reasons(result.params, result.covariance, result.selection)))
+    known = np.where(np.isfinite(result.covariance), result.covariance, 0.0)  # a failed end's H'H may not invert
+    lost = not result.converged and not result.singular and bool(undetermined_reasons(result.params, known,
+                                                                                      result.selection))
     return result.undetermined or weakest > SOLUTION_WEAK_FACTOR or (weak_guess and not result.converged) or lost
 
 
