@@ -76,6 +76,27 @@ def test_a_failed_fit_that_ran_beyond_the_satellite_is_weak():
     assert not is_weak(_ended("converged", near, case_i_sd))
 
 
+def test_a_failed_fit_beyond_the_satellite_is_not_sigma_edited(monkeypatch):
+    """Editing refits from a failed end beyond the satellite are refits from nonsense (hidden 102, case II, seed 8:
+    the baseline's least squares from such an end raised 'SVD did not converge'): such a fit is left as it is, once,
+    saying so, as an undetermined one is."""
+    from dataclasses import replace
+
+    from ggfit.estimation import editing
+    from ggfit.experiment.twin import twin_fit
+    from ggfit.model.cases import CASES
+
+    fitter = twin_fit(CASES["I"], count=40, seed=1).fitter
+    lost = np.r_[np.radians([-22.5, 3.9, -39.5]), 58.2, 41.4, -178.0, 3.5e-6, -4.1e-5, 7.0e-5]
+    failed = replace(fitter.run(), status="failed: Restoration_Failed", params=lost)
+    calls = []
+    monkeypatch.setattr(fitter, "run", lambda **kw: calls.append(kw) or failed)
+    monkeypatch.setattr(editing, "explore_minima", lambda f, data, result: result)
+    result = editing.fit_with_editing(fitter, 3.0)
+    assert len(calls) == 1 and result.editing.passes == 0 and result.status == failed.status
+    assert "sigma editing not run: the fit is failed" in result.warnings
+
+
 def test_starts_fill_a_seeded_latin_hypercube_of_the_box():
     """Eight starts: one in each eighth of every chosen unknown's range, the same for the same seed."""
     points = start_points(8, 3, ALL_NINE, np.zeros(9))

@@ -3,9 +3,10 @@ filter): after a warm-up fit of every reading, a reading whose normalized residu
 the RMS normalized residual of the kept readings is edited out (weighted by sigma x EDITED_SIGMA_FACTOR,
 which removes it from the fit and the covariance), and the fit is repeated, every reading judged
 again against the new fit, until the edited set stops changing. A warm-up fit that is weak is first
-searched for other minima (multistart.py); one that is undetermined or ambiguous is not edited
-(editing cannot tell outliers from a wrong minimum there). The warnings of every pass are kept, each
-earlier pass's labelled. The residuals are then tested per head (residual_tests.py).
+searched for other minima (multistart.py); one that is undetermined or ambiguous, or that reached no
+minimum where the fit is weak, is not edited (editing cannot tell outliers from a wrong minimum there).
+The warnings of every pass are kept, each earlier pass's labelled. The residuals are then tested per
+head (residual_tests.py).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from dataclasses import replace
 import numpy as np
 
 from ggfit.estimation.fit import Editing, FitResult, Fitter
-from ggfit.estimation.multistart import explore_minima
+from ggfit.estimation.multistart import explore_minima, is_weak
 from ggfit.estimation.residual_tests import head_tests
 from ggfit.io import checks
 from ggfit.io.residuals import ResidualTable
@@ -31,6 +32,12 @@ MIN_KEPT_FRACTION = 0.5  # editing that would keep fewer of the readings' values
 def kept_floor(n_values: int, n_z: int) -> int:
     """The fewest values sigma editing may keep: half the record's, and never fewer than the fit's unknowns."""
     return max(math.ceil(MIN_KEPT_FRACTION * n_values), n_z)
+
+
+def not_editable(result: FitResult) -> bool:
+    """Editing cannot tell outliers from a wrong model on an undetermined or ambiguous fit, nor on one that reached
+    no minimum where the fit is weak (multistart.is_weak: e.g. an end beyond the satellite's values)."""
+    return result.undetermined or result.ambiguous or (not result.solved and is_weak(result))
 
 
 def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited, reason: str = "edited") -> tuple:
@@ -78,7 +85,7 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     searched = result  # the search of other minima is made on every reading, before any editing
     passes, reason = 0, "edited"
     earlier: list = []
-    while edit_sigma is not None and passes <= MAX_EDIT_PASSES and not (result.undetermined or result.ambiguous):
+    while edit_sigma is not None and passes <= MAX_EDIT_PASSES and not not_editable(result):
         tables = _tables(fitter, result, used, edited)
         kept = np.concatenate([t.normalized[~t.edited] for t in tables])
         limit = edit_sigma * float(np.sqrt(np.mean(kept**2)))
@@ -103,7 +110,7 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
         progress.step(passes, f"{int(sum(np.sum(e) for e in edited))} edited")
         result = fitter.run(data=[(v, s) for (v, _), s in zip(own, used)], guess=result.params, check=False)
     progress.finish()
-    if edit_sigma is not None and (result.undetermined or result.ambiguous) and not passes:
+    if edit_sigma is not None and not_editable(result) and not passes:
         earlier.append(f"sigma editing not run: the fit is {result.status.split(':')[0]}")
     result = replace(result, warnings=(*earlier, *result.warnings), multistart=searched.multistart,
                      minima=searched.minima)
