@@ -1,16 +1,13 @@
-"""Integrators for the model: CVODES for the truth, fixed-step Runge-Kutta for the fit and its predictions.
+"""Integrators for the model: CVODES for the truth, fixed-step Runge-Kutta (`Stepping`, through
+`compiled.kernels`) for the fit and its predictions.
 
-The fit's steps (Dormand-Prince 5 or RK4, `Stepping`) call the model through `compiled.kernels`
-(compiled C, or the SX virtual machine); `fixed_step_propagate` runs a whole prediction (settle
-and span) as one compiled call.
-
-All integrate piecewise between the exact entry and exit times of the cylindrical shadow
-with the sunlit fraction held at 0 or 1 on each piece, so neither integrates across the
-shadow's jump in solar torque and bending (a fixed-step method loses its order there).
+All integrate piecewise between the exact entry and exit times of the cylindrical shadow, the sunlit
+fraction held at 0 or 1 on each piece: none steps across the jump in solar torque and bending.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -24,12 +21,10 @@ from ggfit.model.dynamics import N_STATES, Model
 from ggfit.support.arrays import unique_sorted
 from ggfit.support.runtime import solver_call
 
-# Adams-Moulton with fixed-point iteration: the libration is not stiff, and at these tolerances its variable order
-# (up to 12) takes 0.6-0.7x the time of BDF for 1.5e-8 deg from a 100x tighter solve, against BDF's 2.3e-8
+# Adams-Moulton with fixed-point iteration: the libration is not stiff (0.6-0.7x the time of BDF, as accurate)
 CVODES_OPTIONS = {"abstol": 1e-13, "reltol": 1e-11, "max_num_steps": 200000,
                   "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
-# RK4 steps of at most 60 s: 8e-6 deg (roll, pitch, yaw) and 2e-5 deg (damper) from CVODES over a 25-orbit
-# settle and 24 h of case II, 26x faster; 120 s gives 1.3e-4 deg, 30 s 5e-7 deg (tests/test_physics.py)
+# RK4 steps of at most 60 s: within 2e-5 deg of CVODES over a settle and 24 h of case II (tests/test_physics.py)
 PREDICTION_STEP_S = 60.0
 _STEP_BLOCK = 512  # a propagation's step count is padded to a multiple of this (zero steps): few Functions built
 
@@ -105,80 +100,75 @@ def _weighted(terms):
     return total
 
 
-def _interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
-    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method.
+def _steps_of(tab: Tableau, steps: int, f, t, dt, states: list, p, lit) -> list:
+    """`states` (the state, then any stepped beside it) after `steps` equal steps of the tableau; f(t, x, p, lit,
+    *others) gives their rates (one, or a tuple of one per state)."""
+    h = dt / steps
+    for _ in range(steps):
+        rates = []  # per stage, the rate of each state
+        for c, row in zip(tab.c, tab.a):
+            shifts = [_weighted(zip(row, [r[i] for r in rates])) for i in range(len(states))]
+            at = [y if w is None else y + h * w for y, w in zip(states, shifts)]
+            out = f(t + c * h, at[0], p, lit, *at[1:])
+            rates.append(out if isinstance(out, tuple) else (out,))
+        states = [y + h * _weighted(zip(tab.b, [r[i] for r in rates])) for i, y in enumerate(states)]
+        t = t + h
+    return states
 
-    An MX graph calling the compiled rhs, or (virtual machine) one SX expression.
-    """
-    kern = model_kernels(model) if kernels is None else kernels
-    sym, f, tab = kern.sym, kern.rhs, TABLEAUS[stepping.scheme]
+
+def _kept(builder):
+    """builder(model, stepping, kernels) built once per model (kept on it), stepping and kernels (default: the
+    model's, `compiled.kernels`)."""
+
+    @functools.wraps(builder)
+    def kept(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+        kern = model_kernels(model) if kernels is None else kernels
+        return model.memo.get((builder.__name__, stepping, kern.key), lambda: builder(model, stepping, kern))
+
+    return kept
+
+
+@_kept
+def interval(model: Model, stepping: Stepping, kernels: Kernels) -> ca.Function:
+    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by `stepping.steps` steps of its explicit Runge-Kutta method: an MX
+    graph calling the compiled rhs, or (virtual machine) one SX expression."""
+    sym = kernels.sym
     t0, x0, p, dt, lit = (sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", model.n_unknowns), sym.sym("dt"),
                           sym.sym("lit"))
-    h = dt / stepping.steps
-    x, t = x0, t0
-    for _ in range(stepping.steps):
-        k = []
-        for c, row in zip(tab.c, tab.a):
-            shift = _weighted(zip(row, k))
-            k.append(f(t + c * h, x if shift is None else x + h * shift, p, lit))
-        x = x + h * _weighted(zip(tab.b, k))
-        t = t + h
-    return ca.Function(name, [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
+    x = _steps_of(TABLEAUS[stepping.scheme], stepping.steps, kernels.rhs, t0, dt, [x0], p, lit)[0]
+    return ca.Function("interval", [t0, x0, p, dt, lit], [x], ["t0", "x0", "p", "dt", "lit"], ["xf"])
 
 
-def _interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
-    """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): the method on the state and the variational equations.
-
-    s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) is stepped beside the state, stage by stage, with the
-    model's own Jacobians (rhs_var): the derivative of the discrete map, not of the ODE.
-    """
-    kern = model_kernels(model) if kernels is None else kernels
-    sym, f_var, tab = kern.sym, kern.rhs_var, TABLEAUS[stepping.scheme]
-    n_s = N_STATES + model.n_unknowns
-    t0, x0, s0 = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("s0", N_STATES, n_s)
+@_kept
+def interval_variational(model: Model, stepping: Stepping, kernels: Kernels) -> ca.Function:
+    """V(t0, x0, s0, p, dt, lit) -> (x(t0 + dt), s(t0 + dt)): the method on the state and the variational equations,
+    s = [dx/dx0 | dx/dp] (8 x (8 + n_p)) stepped stage by stage with rhs_var: the derivative of the discrete map."""
+    sym = kernels.sym
+    t0, x0, s0 = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("s0", N_STATES, N_STATES + model.n_unknowns)
     p, dt, lit = sym.sym("p", model.n_unknowns), sym.sym("dt"), sym.sym("lit")
-    h = dt / stepping.steps
-    xs, s, ts = x0, s0, t0
-    for _ in range(stepping.steps):
-        k, d = [], []
-        for c, row in zip(tab.c, tab.a):
-            shift_x, shift_s = _weighted(zip(row, k)), _weighted(zip(row, d))
-            ki, di = f_var(ts + c * h, xs if shift_x is None else xs + h * shift_x, p, lit,
-                           s if shift_s is None else s + h * shift_s)
-            k.append(ki)
-            d.append(di)
-        xs = xs + h * _weighted(zip(tab.b, k))
-        s = s + h * _weighted(zip(tab.b, d))
-        ts = ts + h
+    xs, s = _steps_of(TABLEAUS[stepping.scheme], stepping.steps, kernels.rhs_var, t0, dt, [x0, s0], p, lit)
     return ca.Function("interval_var", [t0, x0, s0, p, dt, lit], [xs, s], ["t0", "x0", "s0", "p", "dt", "lit"],
                        ["xf", "sf"])
 
 
-def _interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
+@_kept
+def interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels) -> ca.Function:
     """G(t0, x0, p, dt, lit) -> (x(t0 + dt), dx/dx0, dx/dp) of `interval`, exactly (`interval_variational` from
-    [I | 0]).
-
-    On the virtual machine (three RK4 steps) it costs about 109k SX instructions against 281k for
-    differentiating the unrolled interval as one expression.
-    """
-    kern = model_kernels(model) if kernels is None else kernels
-    sym, n_p = kern.sym, model.n_unknowns
+    [I | 0]): on the VM 109k SX instructions for three RK4 steps, against 281k differentiating the unrolled one."""
+    sym, n_p = kernels.sym, model.n_unknowns
     t0, x0, p, dt, lit = sym.sym("t0"), sym.sym("x0", N_STATES), sym.sym("p", n_p), sym.sym("dt"), sym.sym("lit")
     start = ca.horzcat(sym.eye(N_STATES), sym(N_STATES, n_p))
-    xs, s = interval_variational(model, stepping, kern)(t0, x0, start, p, dt, lit)
+    xs, s = interval_variational(model, stepping, kernels)(t0, x0, start, p, dt, lit)
     return ca.Function("interval_jac", [t0, x0, p, dt, lit], [xs, s[:, :N_STATES], s[:, N_STATES:]],
                        ["t0", "x0", "p", "dt", "lit"], ["xf", "dxf_dx0", "dxf_dp"])
 
 
-ACCUMULATE_CHUNK = 64  # steps per mapaccum: CasADi 3.8 builds one of 100 or more steps in ~17 ms, of 99 in ~2 ms
+ACCUMULATE_CHUNK = 64  # steps per mapaccum: CasADi builds one of 100 steps or more several times slower
 
 
 def accumulate(step: ca.Function, name: str, t0, x0, p, dt, lit):
-    """(8 x k) states after each of the k intervals: step(t0_i, x_i, p, dt_i, lit_i) -> x_(i+1) in turn.
-
-    As step.mapaccum(name, k, [1], [0]) on the k intervals (t0, dt, lit: length-k arrays), the same calls in the
-    same order, but chained in accumulations of at most ACCUMULATE_CHUNK steps, which CasADi builds far faster.
-    """
+    """(8 x k) states after each of the k intervals: step(t0_i, x_i, p, dt_i, lit_i) -> x_(i+1) in turn, as
+    step.mapaccum(name, k, [1], [0]) would give, chained in accumulations of at most ACCUMULATE_CHUNK steps."""
     t0, dt, lit = (np.asarray(a, dtype=float).ravel() for a in (t0, dt, lit))
     k = t0.size
     built = {}
@@ -193,29 +183,6 @@ def accumulate(step: ca.Function, name: str, t0, x0, p, dt, lit):
         parts.append(path)
         x = path[:, -1]
     return ca.horzcat(*parts)
-
-
-def _memo(builder, model: Model, stepping: Stepping, kernels: Kernels | None, *extra) -> ca.Function:
-    """builder(model, stepping, *extra, kernels=kern), built once per model (kept on it), stepping, extra and kernels."""
-    kern = model_kernels(model) if kernels is None else kernels
-    return model.memo.get((builder.__name__, stepping, extra, kern.key),
-                          lambda: builder(model, stepping, *extra, kernels=kern))
-
-
-def interval(model: Model, stepping: Stepping, name: str = "interval", kernels: Kernels | None = None) -> ca.Function:
-    """F(t0, x0, p, dt, lit) -> x(t0 + dt) by the stepping's explicit Runge-Kutta steps (`_interval`, built once)."""
-    return _memo(_interval, model, stepping, kernels, name)
-
-
-def interval_variational(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
-    """V(t0, x0, s0, p, dt, lit) -> (x, s) on the state and the variational equations (`_interval_variational`,
-    built once)."""
-    return _memo(_interval_variational, model, stepping, kernels)
-
-
-def interval_jacobian(model: Model, stepping: Stepping, kernels: Kernels | None = None) -> ca.Function:
-    """G(t0, x0, p, dt, lit) -> (x, dx/dx0, dx/dp) of `interval` (`_interval_jacobian`, built once)."""
-    return _memo(_interval_jacobian, model, stepping, kernels)
 
 
 def _cvodes_piece(model: Model) -> ca.Function:
@@ -283,11 +250,8 @@ def step_schedule(model: Model, t_out, t0: float, max_step_s: float = PREDICTION
 
 def fixed_step_propagate(model: Model, x0, t0: float, t_out, params=None,
                          max_step_s: float = PREDICTION_STEP_S) -> np.ndarray:
-    """States at the times t_out (>= t0) from x0 at t0, by classical RK4 in one call. Returns (len(t_out), 8).
-
-    Each piece between output times and shadow edges is split into equal steps of at most
-    max_step_s; the step count is padded with zero-length steps (which leave the state as it is).
-    """
+    """(len(t_out), 8) states at the times t_out (>= t0) from x0 at t0, by RK4 in one call: equal steps of at most
+    max_step_s on each piece (`step_schedule`), padded with zero-length steps."""
     params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     starts_s, h_s, lit_s, out_steps = step_schedule(model, t_out, t0, max_step_s)
     total = len(h_s)
