@@ -62,10 +62,12 @@ def is_weak(result: FitResult) -> bool:
     warnings = result.warnings
     weakest = weakest_direction(warnings)
     weak_guess = any(w.startswith("weak geometry at the guess") for w in warnings)
+    if result.undetermined or weakest > SOLUTION_WEAK_FACTOR or (weak_guess and not result.converged):
+        return True
+    if result.converged or result.singular:
+        return False
     known = np.where(np.isfinite(result.covariance), result.covariance, 0.0)  # a failed end's H'H may not invert
-    lost = not result.converged and not result.singular and bool(undetermined_reasons(result.params, known,
-                                                                                      result.selection))
-    return result.undetermined or weakest > SOLUTION_WEAK_FACTOR or (weak_guess and not result.converged) or lost
+    return bool(undetermined_reasons(result.params, known, result.selection))
 
 
 def start_points(n: int, seed: int, selection, guess: np.ndarray) -> np.ndarray:
