@@ -1,24 +1,11 @@
 """How long an estimate holds: a fit's prediction over days to a year as the sun-orbit geometry changes.
 
-The paper's conclusion: prediction "deteriorates as orbital regression changes the plane of the
-orbit", and a remedy is to "determine the time period for which an estimate of the unknown
-parameters yields satisfactory accuracy". Here the fitted satellite is propagated without a
-break from its steady start (its equilibrium `SETTLE_ORBITS` before the record's t = 0) while the
-sun moves along the ecliptic from the record's epoch (its own rate for a dated record, else the
-mean 0.9856 deg/day from the case's longitude) and the node of a non-polar orbit regresses by J2
-(`node_rate_deg_per_day`, linear in time: the orbit frame turns with the plane, its angular
-velocity gaining dOmega/dt about the pole), so the geometry gamma drifts. The orbit is circular
-(the paper's, or a circular one with `j2`, whose drift is the same node rate).
-
-Per day: the largest pointing error (roll and pitch together, with a truth) and the largest
-2-sigma pointing band (with bands, `pointing_sigma_deg`), the same for yaw, the fraction inside
-2-sigma, and gamma. The horizon is the time (days, from t = 0) of the first sample where the
-pointing error, or its 2-sigma band, passes the threshold.
-
-The prediction and its sensitivity run by RK4 on the variational equations in one sweep a day,
-carried from day to day (`simulation.variational`); the truth, Table 1 actual by default, by the
-same RK4 from its own settled start (60-s steps: 4e-6 deg from CVODES over 10 days of case I
-with the sun moving, measured; CVODES would cost 30x more over months).
+The paper's conclusion: prediction "deteriorates as orbital regression changes the plane of the orbit"; a remedy
+is to "determine the time period for which an estimate of the unknown parameters yields satisfactory accuracy".
+The fitted satellite is propagated without a break from its steady start while the sun moves and the node of a
+non-polar circular orbit regresses by J2 (`moving_case`), so gamma drifts; the horizon is the first time the
+pointing error, or its 2-sigma band, passes the threshold. Prediction and sensitivity run by RK4 on the variational
+equations, one sweep a day; the truth by the same 60-s RK4 from its own settled start (CVODES would cost 30x more).
 """
 
 from __future__ import annotations
@@ -31,7 +18,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ggfit.experiment.bands import carried_length, fitting_model_of, sigma_from_sensitivity
+from ggfit.estimation.fit import ANGLES
+from ggfit.experiment.bands import carried_params, fitting_model_of, sigma_from_sensitivity
 from ggfit.experiment.twin import angle_error_deg
 from ggfit.model import constants as c
 from ggfit.model.cases import Case, orbit_normal_i, sun_direction_i
@@ -49,7 +37,6 @@ MEAN_SUN_RATE_DEG_PER_DAY = 360.0 / 365.2422  # the mean sun along the ecliptic 
 MAX_DAYS = 400.0
 POLAR_RATE_DEG_PER_DAY = 1e-9  # a node rate below it (cos 90 deg = 6e-17) is the polar orbit's fixed plane
 DEFAULT_THRESHOLD_DEG = 0.1  # the paper's 3 km on the ground from 1400 km is 0.12 deg
-ANGLES = ("roll", "pitch", "yaw")
 REPORTED_THRESHOLDS_DEG = (0.1, 0.15, 0.2, 0.3, 0.5)  # the JSON's horizon at each, beside the chosen threshold
 
 
@@ -194,11 +181,6 @@ class Horizon:
         return "\n".join(lines)
 
 
-def _first_passing(t_s: np.ndarray, values: np.ndarray, threshold: float) -> float | None:
-    over = np.flatnonzero(values > threshold)
-    return None if len(over) == 0 else float(t_s[over[0]] / DAY_S)
-
-
 def horizon_times(case: Case, days: float, points_per_orbit: int) -> np.ndarray:
     count = math.ceil(days * DAY_S / case.orbit.period_s * points_per_orbit) + 1
     return np.linspace(0.0, days * DAY_S, count)
@@ -217,10 +199,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
             truth_satellite=None, truth_label: str = "actual", physics=None,
             threshold_deg: float = DEFAULT_THRESHOLD_DEG, settle_orbits: float = SETTLE_ORBITS) -> Horizon:
     """Predict `fitted` (predict.FittedSatellite) over `days` from the record's t = 0, the sun moving, the node
-    regressing.
-
-    bands: "consider", "noise" or None; truth_satellite: the Satellite to compare with, or None (bands alone).
-    """
+    regressing; bands: "consider", "noise" or None; truth_satellite: the Satellite to compare with, or None."""
     if not 0.0 < days <= MAX_DAYS:
         raise GGFitError(f"days must be in (0, {MAX_DAYS:g}], not {days!r}")
     if bands is None and truth_satellite is None:
@@ -234,8 +213,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
     day_of = np.minimum((t // DAY_S).astype(int), max(math.ceil(days) - 1, 0))
     n_days = int(day_of[-1]) + 1
     t_start = float(t[0]) - settle_orbits * moving.orbit.period_s
-    params = np.zeros(carried_length(fitted, bands) if bands else len(fitted.params))
-    params[: len(fitted.params)] = fitted.params
+    params = carried_params(fitted, bands)
     model = fitting_model_of(moving, len(params), fitted.satellite)
     sigma = None
     if bands:
@@ -266,27 +244,25 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
         within = np.abs(error) <= 2.0 * sigma
         inside = np.array([np.mean(within[day_of == d], axis=0) for d in range(n_days)])
     mid = (np.arange(n_days) + 0.5) * DAY_S
-    return Horizon(
-        case.name, float(days), float(threshold_deg), bands or "none", None if error is None else truth_label,
-        moving.orbit.altitude_m, gamma_deg(moving, np.minimum(mid, t[-1])),
-        None if pointing is None else per_day(pointing), None if error is None else per_day(np.abs(error[:, 2])),
-        None if band is None else per_day(band), None if sigma is None else per_day(2.0 * sigma[:, 2]), inside,
-        None if pointing is None else _first_passing(t, pointing, threshold_deg),
-        None if band is None else _first_passing(t, band, threshold_deg),
-        len(t), time.process_time() - start_cpu,
-        {k: (None if pointing is None else _first_passing(t, pointing, k),
-             None if band is None else _first_passing(t, band, k)) for k in REPORTED_THRESHOLDS_DEG},
-        moving.orbit.node_rate_deg_per_day, moving.orbit.inclination_deg,
-    )
+
+    def passing(k):  # (error, band): days to the first sample beyond k, or None
+        return tuple(None if v is None or not np.any(v > k) else float(t[np.argmax(v > k)] / DAY_S)
+                     for v in (pointing, band))
+
+    return Horizon(case.name, float(days), float(threshold_deg), bands or "none",
+                   None if error is None else truth_label, moving.orbit.altitude_m,
+                   gamma_deg(moving, np.minimum(mid, t[-1])), None if pointing is None else per_day(pointing),
+                   None if error is None else per_day(np.abs(error[:, 2])), None if band is None else per_day(band),
+                   None if sigma is None else per_day(2.0 * sigma[:, 2]), inside, *passing(threshold_deg), len(t),
+                   time.process_time() - start_cpu, {k: passing(k) for k in REPORTED_THRESHOLDS_DEG},
+                   moving.orbit.node_rate_deg_per_day, moving.orbit.inclination_deg)
 
 
 def horizon_figure(result: Horizon, title: str = ""):
     """Per day the largest pointing error and 2-sigma band (deg) against days, the threshold, gamma on a second axis."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from ggfit.experiment.plots import new_figure
 
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((8, 4.5), title)
     ax = fig.subplots()
     days = np.arange(result.day_count) + 0.5
     if result.max_pointing_2sigma_deg is not None:
@@ -308,22 +284,9 @@ def horizon_figure(result: Horizon, title: str = ""):
     right.set_ylabel("gamma, deg", color="C2")
     handles = ax.get_legend_handles_labels()[0] + right.get_legend_handles_labels()[0]
     ax.legend(handles=handles, loc="upper left", fontsize="small")
-    if title:
-        fig.suptitle(title)
     return fig
 
 
-__all__ = [
-    "DEFAULT_THRESHOLD_DEG",
-    "MAX_DAYS",
-    "MEAN_SUN_RATE_DEG_PER_DAY",
-    "REPORTED_THRESHOLDS_DEG",
-    "Horizon",
-    "gamma_deg",
-    "horizon",
-    "horizon_figure",
-    "horizon_times",
-    "moving_case",
-    "node_rate_deg_per_day",
-    "propagated_truth",
-]
+__all__ = ["DEFAULT_THRESHOLD_DEG", "MAX_DAYS", "MEAN_SUN_RATE_DEG_PER_DAY", "REPORTED_THRESHOLDS_DEG", "Horizon",
+           "gamma_deg", "horizon", "horizon_figure", "horizon_times", "moving_case", "node_rate_deg_per_day",
+           "propagated_truth"]

@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import math
+from itertools import combinations
 
 import numpy as np
 
-from ggfit.estimation.fit import FitResult
+from ggfit.estimation.fit import ANGLES, FitResult
 from ggfit.experiment.status_report import status_lines
 from ggfit.io.residuals import statistics_report
 from ggfit.model.unknowns import UNKNOWNS
 
 MIN_CORRELATION = 0.5  # the default |C| from which `ggfit fit --min-correlation` lists a pair
-ANGLES = ("roll", "pitch", "yaw")
 
 
 def _error_cells(e: dict, key: str) -> str:
@@ -20,19 +20,17 @@ def _error_cells(e: dict, key: str) -> str:
 
 
 def degrees_of_freedom(result: FitResult) -> int:
-    """Kept readings less the estimated quantities (chosen unknowns and, when free, initial states): the
-    denominator of the reduced chi-square."""
+    """Kept readings less the estimated quantities (chosen unknowns[, initial states]): the reduced chi-square's
+    denominator."""
     edited = result.editing.edited if result.editing is not None else 0
     return result.n_readings - edited - int(np.shape(result.covariance)[0])
 
 
 def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRELATION, satellite: str | None = None,
                truth_satellite: str | None = None) -> str:
-    """Estimate +- stderr (and the consider sd) per unknown (display units of the table of unknowns; no stderr
-    unless converged), the considered values' largest shares, the attitude's 1-sigma, correlations with |C| at or
-    above min_correlation, chi-square and its degrees of freedom, iterations, time; per record for a joint fit;
-    the attitude error where a truth is known; satellite, truth_satellite: how the fitting satellite and the
-    simulated truth are named (a preset, or the file), when known."""
+    """The fit's text report: estimates +- stderr (and consider sd) in display units, correlations with |C| >=
+    min_correlation, chi-square, the attitude's 1-sigma and, with a truth, its error; per record for a joint fit.
+    satellite, truth_satellite: how the fitting satellite and the simulated truth are named, when known."""
     named = [f"    satellite         = {satellite}"] if satellite else []
     named += [f"    truth satellite   = {truth_satellite}"] if truth_satellite else []
     lines = [
@@ -58,13 +56,9 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
         if truth is not None:
             text += f"  (truth {truth[u.index] * u.factor: .5g})"
         lines.append(text)
-    pairs = []
-    k = len(result.selection)
-    for a in range(k):
-        for b in range(a + 1, k):
-            c = result.correlation[a, b]
-            if result.solved and math.isfinite(c) and abs(c) >= min_correlation:
-                pairs.append((abs(c), UNKNOWNS[result.selection[a]].name, UNKNOWNS[result.selection[b]].name, c))
+    names = [UNKNOWNS[i].name for i in result.selection]
+    pairs = [(abs(c), names[a], names[b], c) for a, b in combinations(range(len(names)), 2)
+             if result.solved and math.isfinite(c := result.correlation[a, b]) and abs(c) >= min_correlation]
     lines.append(f"[[Correlations]] (|C| >= {min_correlation:g})")
     for _, na, nb, c in sorted(pairs, reverse=True):
         lines.append(f"    C({na}, {nb}) = {c:+.4f}")
