@@ -3,7 +3,8 @@
 After a warm-up fit of every reading (searched for other minima when weak, multistart.py), a reading whose
 normalized residual exceeds k times the RMS of the kept ones is edited out (its sigma times EDITED_SIGMA_FACTOR)
 and the fit repeated, every reading judged again, until the edited set settles. An undetermined or ambiguous
-fit is not edited: editing cannot tell outliers from a wrong minimum there.
+fit, or one that reached no minimum where the fit is weak, is not edited: editing cannot tell outliers from a
+wrong minimum there.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from ggfit.estimation.fit import Editing, FitResult, Fitter
-from ggfit.estimation.multistart import explore_minima
+from ggfit.estimation.multistart import explore_minima, is_weak
 from ggfit.estimation.residual_tests import head_tests
 from ggfit.io import checks
 from ggfit.io.residuals import ResidualTable
@@ -29,6 +30,12 @@ MIN_KEPT_FRACTION = 0.5  # editing that would keep fewer of the readings' values
 def kept_floor(n_values: int, n_z: int) -> int:
     """The fewest values sigma editing may keep: half the record's, and never fewer than the fit's unknowns."""
     return max(math.ceil(MIN_KEPT_FRACTION * n_values), n_z)
+
+
+def not_editable(result: FitResult) -> bool:
+    """Editing cannot tell outliers from a wrong model on an undetermined or ambiguous fit, nor on one that reached
+    no minimum where the fit is weak (multistart.is_weak: e.g. an end beyond the satellite's values)."""
+    return result.undetermined or result.ambiguous or (not result.solved and is_weak(result))
 
 
 def _tables(fitter: Fitter, result: FitResult, used_sigmas, edited, reason: str = "edited") -> tuple:
@@ -73,7 +80,7 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
     searched = result  # the search of other minima is made on every reading, before any editing
     passes, reason = 0, "edited"
     earlier: list = []
-    while edit_sigma is not None and passes <= MAX_EDIT_PASSES and not (result.undetermined or result.ambiguous):
+    while edit_sigma is not None and passes <= MAX_EDIT_PASSES and not not_editable(result):
         tables = _tables(fitter, result, used, edited)
         kept = np.concatenate([t.normalized[~t.edited] for t in tables])
         limit = edit_sigma * float(np.sqrt(np.mean(kept**2)))
@@ -98,7 +105,7 @@ def fit_with_editing(fitter: Fitter, edit_sigma: float | None = DEFAULT_EDIT_SIG
         progress.step(passes, f"{int(sum(np.sum(e) for e in edited))} edited")
         result = fitter.run(data=[(v, s) for (v, _), s in zip(own, used)], guess=result.params, check=False)
     progress.finish()
-    if edit_sigma is not None and (result.undetermined or result.ambiguous) and not passes:
+    if edit_sigma is not None and not_editable(result) and not passes:
         earlier.append(f"sigma editing not run: the fit is {result.status.split(':')[0]}")
     result = replace(result, warnings=(*earlier, *result.warnings), multistart=searched.multistart,
                      minima=searched.minima)
