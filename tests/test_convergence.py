@@ -118,3 +118,22 @@ def test_the_result_names_the_retries_that_ran(sun_readings):
     assert any(w.endswith("kept the fit from zero") for w in restarted.warnings)
     alone = Fitter(model, sun_readings, FitOptions(method="quasilinearization", retries=())).run(guess=guess, check=False)
     assert not alone.converged and alone.retries == () and alone.status.startswith("failed: ")
+
+
+def test_the_quasilinearization_ends_failed_when_a_bumped_trajectory_runs_off():
+    """A guess from which a bumped trajectory is not finite ends as a failed iteration with its reason, not
+    LinAlgError from the SVD of lstsq (seen from a far guess in an editing refit)."""
+    from types import SimpleNamespace
+
+    from ggfit.estimation.quasilinear import QuasilinearProblem
+    from ggfit.model.unknowns import Prior
+
+    def sim(x0, params):
+        y = np.full(5, np.nan if abs(params[0]) > 0 else 1.0)
+        return np.zeros((8, 2)), y
+
+    record = SimpleNamespace(sim=sim, settled=lambda params: np.zeros(8))
+    problem = QuasilinearProblem(record, (0, 1), "steady", Prior())
+    data = [(np.ones(5), np.ones(5))]
+    solution = Quasilinearization().solve(problem, data, np.zeros(9), [(np.zeros(8),)])
+    assert not solution.converged and solution.status == "sensitivities not finite" and solution.iterations == 0

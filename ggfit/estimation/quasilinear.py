@@ -97,6 +97,10 @@ class Quasilinearization(Discretization):
                 bumped = z.copy()
                 bumped[j] += dz
                 h[:, j] = -(residual(bumped)[0] - r) / dz
+            if not np.isfinite(h).all():  # a bumped trajectory ran off: no step to take (lstsq's SVD would raise)
+                status = "sensitivities not finite"
+                iterations -= 1
+                break
             step = np.linalg.lstsq(h, r, rcond=None)[0]
             step_stderr = np.max(np.abs(step) / _stderr(h))
             trial = _halved_step(residual, z, step, cost)
