@@ -1,7 +1,7 @@
 """A 2025-dated case I record whose truth flies the full IGRF (degree 13, exact at every step), fitted with the
 dipole fitting model (the IGRF dipole of the epoch) and with the full-field one (tabulated); seeds 1-8.
 Usage: python benchmarks/fitting_field.py [instruments ...]   e.g. sun   sun,magnetometer"""
-import sys
+import argparse
 import time
 from dataclasses import replace
 
@@ -17,7 +17,10 @@ EPOCH = parse_epoch_utc("2025-03-01T00:00:00")
 SEEDS = range(1, 9)
 truth_case, _, physics, _ = observation_case(CASES["I"], EPOCH, "igrf")  # the dated case (full field) + exact truth
 fits = {"dipole": replace(truth_case, field=replace(truth_case.field, coefficients=())), "igrf": truth_case}
-for spec in sys.argv[1:] or ["sun", "sun,magnetometer"]:
+parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+parser.add_argument("instruments", nargs="*", default=["sun", "sun,magnetometer"],
+                    help="instrument sets, each comma-separated (default: sun and sun,magnetometer)")
+for spec in parser.parse_args().instruments:
     instruments = tuple(spec.split(","))
     models = {k: fitting_model(c) for k, c in fits.items()}
     rows = {k: [] for k in fits}

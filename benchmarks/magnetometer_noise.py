@@ -1,13 +1,15 @@
 """gamma = 10 deg (node 80, sun 0), sun sensors + magnetometer, seeds 1-8, twin fits: convergence, median max
 roll/pitch/yaw error and the weak-geometry warnings, with the magnetometer's noise (and variance) at NT nT.
 Usage: python benchmarks/magnetometer_noise.py NT"""
-import sys
+import argparse
 
 import numpy as np
 
 from ggfit.model import instruments
 
-instruments.MAGNETOMETER_SIGMA_NT = float(sys.argv[1]) if len(sys.argv) > 1 else 100.0
+parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+parser.add_argument("nt", nargs="?", type=float, default=100.0, help="the magnetometer's noise, nT (default 100)")
+instruments.MAGNETOMETER_SIGMA_NT = parser.parse_args().nt
 from ggfit.experiment.twin import twin_fit
 from ggfit.model.cases import CASES, with_geometry
 

@@ -2,8 +2,8 @@
 of case I-like geometries with the sun sensors, sun + magnetometer, and sun + magnetometer + the full true attitude
 (roll, pitch, yaw) at every sample with noise SIGMA_ATT_DEG. Thresholds: unknowns.weak_sd (alpha 3 deg, d 5 m).
 Usage: python benchmarks/weak_direction.py [gamma_deg ...]"""
+import argparse
 import math
-import sys
 
 import casadi
 import numpy as np
@@ -38,7 +38,9 @@ def report(label, fitter, x_refs):
           f"{terms}: sd {math.sqrt(vals[-1]):.3f} thresholds; warning at the guess: {warned}", flush=True)
 
 
-for gamma in [float(g) for g in sys.argv[1:]] or [10.0]:
+parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+parser.add_argument("gamma_deg", nargs="*", type=float, default=[10.0], help="sun-orbit angles, deg (default 10)")
+for gamma in parser.parse_args().gamma_deg:
     case = with_geometry(CASES["I"], node_deg=90.0 - gamma, sun_longitude_deg=0.0)
     print(f"gamma {case.sun_orbit_angle_deg():.1f} deg (node {90 - gamma:g}, sun 0)")
     model = fitting_model(case)
