@@ -24,14 +24,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from ggfit.io import checks
 from ggfit.model.satellite import ASSUMED
 from ggfit.studies import load_study
-
-
-def _numbers(text: str) -> range:
-    """'401-424' or '201' -> the numbers it names."""
-    low, _, high = text.partition("-")
-    return range(int(low), int(high or low) + 1)
 
 
 def main(argv=None):
@@ -51,9 +46,7 @@ def main(argv=None):
                         help="the drawn satellites' instruments read without their drawn reading biases")
     args = parser.parse_args(argv)
     study = load_study("consider_coverage")
-    low, _, high = args.seeds.partition("-")
-    seeds = tuple(range(int(low), int(high or low) + 1))
-    satellites = tuple(n for part in args.satellites.split(",") for n in _numbers(part))
+    seeds, satellites = checks.seeds(args.seeds), checks.seeds(args.satellites)
     fits = tuple(f for f in study.CALIBRATION_FITS if f[0] in args.fits.split(";"))
     start = time.process_time()
     fitting = None

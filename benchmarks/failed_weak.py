@@ -15,6 +15,7 @@ import numpy as np
 
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.twin import twin_fit
+from ggfit.io import checks
 from ggfit.model.cases import CASES
 from ggfit.model.perturbed import draw, reading_biases, true_unknowns
 from ggfit.model.satellite import ASSUMED
@@ -26,7 +27,6 @@ def main(argv=None):
     parser.add_argument("--case", default="II")
     parser.add_argument("--seeds", default="1-8")
     args = parser.parse_args(argv)
-    first, _, last = args.seeds.partition("-")
     truth, _ = draw(ASSUMED, args.satellite)
     biases = reading_biases(ASSUMED, args.satellite)
     tilt_deg = np.degrees(true_unknowns(truth)[:3])
@@ -35,7 +35,7 @@ def main(argv=None):
     print("| seed | status | retries | starts (converged, distinct) | max error r/p/y deg | alpha - tilt deg | CPU s |")
     print("|---|---|---|---|---|---|---|")
     total, solved = 0.0, 0
-    for seed in range(int(first), int(last or first) + 1):
+    for seed in checks.seeds(args.seeds):
         cpu = time.process_time()
         r = twin_fit((CASES[args.case],), options=FitOptions(consider=False), seed=seed, truth=truth, biases=biases,
                      edit_sigma=3.0).result

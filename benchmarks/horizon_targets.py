@@ -26,6 +26,7 @@ from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.horizon import REPORTED_THRESHOLDS_DEG, horizon
 from ggfit.experiment.predict import FittedSatellite
 from ggfit.experiment.twin import twin_fit
+from ggfit.io import checks
 from ggfit.model.cases import ALTITUDE_M, CASES, Case, Orbit, Sun
 from ggfit.model.perturbed import draw, reading_biases
 from ggfit.model.satellite import ACTUAL, ASSUMED
@@ -54,8 +55,7 @@ def main(argv=None):
     parser.add_argument("--estimates", default="I nine;II alpha,m",
                         help="which, separated by ';': " + "; ".join(ESTIMATES))
     args = parser.parse_args(argv)
-    low, _, high = args.seeds.partition("-")
-    seeds = range(int(low), int(high or low) + 1)
+    seeds = checks.seeds(args.seeds)
     out = {}
     for label in args.estimates.split(";"):
         case_name, unknowns = ESTIMATES[label]

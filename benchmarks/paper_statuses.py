@@ -12,6 +12,7 @@ import time
 
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.twin import twin_fit
+from ggfit.io import checks
 from ggfit.model.cases import CASES
 
 
@@ -38,14 +39,13 @@ def main():
     parser.add_argument("--seeds", default="1-8")
     parser.add_argument("--overhead", action="store_true")
     args = parser.parse_args()
-    first, _, last = args.seeds.partition("-")
     options = FitOptions(consider=True)
     warm = twin_fit(CASES["I"], ("sun",), options, seed=1, edit_sigma=3.0).result  # compiled and cached
     if args.overhead:
         _overhead(warm)
     total, count = 0.0, 0
     for name in args.cases.split(","):
-        for seed in range(int(first), int(last or first) + 1):
+        for seed in checks.seeds(args.seeds):
             start = time.process_time()
             result = twin_fit(CASES[name], ("sun",), options, seed=seed, edit_sigma=3.0).result
             cpu = time.process_time() - start

@@ -21,6 +21,7 @@ import numpy as np
 
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.twin import record_error_deg, twin_fit
+from ggfit.io import checks
 from ggfit.model import parts
 from ggfit.model.cases import CASES
 from ggfit.model.perturbed import draw, true_unknowns, truth_sensitivity
@@ -45,11 +46,6 @@ def _tilt_relative_sd(analysis, columns: dict) -> np.ndarray:
     return np.sqrt(np.diag(cov))
 
 
-def _seeds(text: str) -> list:
-    lo, _, hi = text.partition("-")
-    return list(range(int(lo), int(hi or lo) + 1)) if "," not in text else [int(s) for s in text.split(",")]
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--truths", default="1,2,3,actual")
@@ -68,7 +64,7 @@ def main():
     for name, truth in truths.items():
         true = true_unknowns(truth, ASSUMED)
         ratios, sigmas, zc, zc0, zt = [], [], [], [], []
-        for seed in _seeds(args.seeds):
+        for seed in checks.seeds(args.seeds):
             twin = twin_fit(CASES["I"], options=FitOptions(consider=True), seed=seed, truth=truth, satellite=satellite)
             r = twin.result
             error = record_error_deg(r.records[0], twin.truths[0])

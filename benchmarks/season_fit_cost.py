@@ -20,6 +20,7 @@ from dataclasses import replace
 
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.twin import fit_observations, fit_readings, observe_truth
+from ggfit.io import checks
 from ggfit.model.cases import CASES, with_geometry
 
 TARGET_RATIO = 10.0
@@ -43,8 +44,7 @@ def main(argv=None):
     parser.add_argument("--seeds", default="1-8")
     parser.add_argument("--k", type=int, default=8)
     args = parser.parse_args(argv)
-    low, _, high = args.seeds.partition("-")
-    seeds = range(int(low), int(high or low) + 1)
+    seeds = checks.seeds(args.seeds)
     season, one = season_cases(args.k), (CASES["I"],)
     data = {s: (observe_truth(season, ("sun",), seed=s, count=COUNT_EACH)[0],
                 observe_truth(one, ("sun",), seed=s, count=COUNT_ONE)[0]) for s in seeds}

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ggfit.io import checks
+
 
 def season_module():
     spec = importlib.util.spec_from_file_location("season", Path(__file__).parents[1] / "studies" / "season.py")
@@ -29,9 +31,8 @@ def main(argv=None):
     parser.add_argument("--seeds", default="1-16")
     parser.add_argument("--json", metavar="PATH")
     args = parser.parse_args(argv)
-    low, _, high = args.seeds.partition("-")
     season = season_module()
-    errors, costs = season.run(False, seeds=tuple(range(int(low), int(high or low) + 1)))
+    errors, costs = season.run(False, seeds=checks.seeds(args.seeds))
     out = {}
     for e in errors:
         rows = {s: {"worst_pointing_deg": max(v[0] for v in errors[e][s].values()),

@@ -13,7 +13,7 @@ import time
 
 from ggfit.estimation.fit import FitOptions
 from ggfit.experiment.twin import twin_fit
-from ggfit.io import config
+from ggfit.io import checks, config
 
 ANGLES = ("roll", "pitch", "yaw")
 
@@ -23,8 +23,7 @@ def main():
     parser.add_argument("cases")
     parser.add_argument("--seeds", default="1-8")
     args = parser.parse_args()
-    first, _, last = args.seeds.partition("-")
-    seeds = range(int(first), int(last or first) + 1)
+    seeds = checks.seeds(args.seeds)
     lies = 0
     for path in args.cases.split(","):
         case = config.resolve_case(path)
