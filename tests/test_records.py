@@ -82,7 +82,7 @@ def test_residual_csv_is_sorted_by_time_with_observed_computed_and_sigma(fits):
     out, t_outlier, d = fits
     lines = (d / "res.csv").read_text().splitlines()
     assert lines[0].split(",") == ["time_s", "instrument", "head", "component", "observed_deg", "computed_deg",
-                                   "o_minus_c_deg", "sigma_deg", "normalized", "edited", "reason"]
+                                   "o_minus_c_deg", "sigma_deg", "normalized", "edited", "reason", "unit"]
     rows = list(csv.DictReader(lines))
     times = np.array([float(r["time_s"]) for r in rows])
     assert np.all(np.diff(times) >= 0.0) and len({r["head"] for r in rows}) > 1
@@ -102,6 +102,29 @@ def test_residual_csv_is_sorted_by_time_with_observed_computed_and_sigma(fits):
         assert s["sigma_deg"] == pytest.approx(np.std(kept, ddof=1), rel=1e-4)
         assert s["rms_deg"] ** 2 == pytest.approx(s["mean_deg"] ** 2 + s["sigma_deg"] ** 2 * (len(kept) - 1)
                                                   / len(kept), rel=1e-6)
+
+
+def test_magnetometer_residuals_are_labelled_nt_not_deg(tmp_path):
+    """A magnetometer axis's O-C is in nT: the CSV's unit column, the statistics and the report say so, the sun's
+    rows stay deg (the columns keep their names for the angles)."""
+    from ggfit.io.residuals import ResidualTable, statistics_report, write_residuals_csv
+
+    names = np.array(["sun", "sun", "magnetometer"])
+    table = ResidualTable(np.array([0.0, 0.0, 0.0]), names, np.array([1, 1, 2]), np.array([1, 2, 1]),
+                          np.array([0.1, -0.1, 820.0]), np.array([0.5, -0.5, 8.2]), np.array([False, False, True]),
+                          np.array([80.0, 100.0, 21000.0]), np.array([0.2, 0.2, 100.0]),
+                          np.array(["", "", "|normalized| > 3 x RMS = 3"]))
+    path = tmp_path / "res.csv"
+    write_residuals_csv(path, [table])
+    rows = list(csv.DictReader(path.read_text().splitlines()))
+    assert [r["unit"] for r in rows] == ["deg", "deg", "nT"]
+    assert {s["instrument"]: s["unit"] for s in table.statistics()} == {"sun": "deg", "magnetometer": "nT"}
+    assert table.to_json()["columns"]["unit"] == ["deg", "deg", "nT"]
+    report = statistics_report([table])
+    edited = report.split("[[Edited readings]]")[1]
+    assert "O-C +820.000 nT" in edited and " deg" not in edited
+    magnetometer_row = next(line for line in report.splitlines() if line.split()[1:2] == ["magnetometer"])
+    assert " nT " in magnetometer_row
 
 
 def test_fit_json_provenance_covariance_and_schema(fits, tmp_path, capsys):

@@ -1,6 +1,7 @@
 """Every reading's residual and the statistics per instrument and head, as batch least-squares estimators
 (GMAT, Orekit) report them: time (UTC label when dated), instrument, head, component, observed, computed,
-O-C, sigma (deg), normalized residual (O-C by the reading's own sigma), edit flag and reason; sorted by time.
+O-C, sigma (deg; nT for the magnetometer, its columns named for the angles), normalized residual (O-C by the
+reading's own sigma), edit flag, reason and the unit of the value columns; sorted by time.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from ggfit.io.ephemeris import utc_after
 from ggfit.support.files import write_text
 
 COLUMNS = ("time_s", "instrument", "head", "component", "observed_deg", "computed_deg", "o_minus_c_deg", "sigma_deg",
-           "normalized", "edited", "reason")
+           "normalized", "edited", "reason", "unit")
+UNITS = {"magnetometer": "nT"}  # the unit of a row's observed, computed, O-C and sigma: deg unless named here
 UTC_COLUMN = "time_utc"  # after time_s when the record has an epoch
 
 
@@ -60,13 +62,18 @@ class ResidualTable:
     def computed_deg(self) -> np.ndarray:
         return self.observed_deg - self.o_minus_c_deg
 
+    @property
+    def unit(self) -> np.ndarray:
+        """Each row's unit of observed, computed, O-C and sigma: deg, or nT for a magnetometer axis."""
+        return np.array([unit_of(name) for name in self.instrument.tolist()], dtype=str)
+
     def order(self) -> np.ndarray:
         """Row indices sorted by time (stable: instrument, head and component order kept within a time)."""
         return np.argsort(self.time_s, kind="stable")
 
     def statistics(self) -> list[dict]:
         """Per instrument and head, over the kept readings: count (all), mean, sigma (sample standard deviation) and
-        RMS of O-C (deg), mean and RMS of the normalized residual; and how many were edited."""
+        RMS of O-C (deg, or nT: `unit`), mean and RMS of the normalized residual; and how many were edited."""
         out = []
         keys = dict.fromkeys(zip(self.instrument.tolist(), self.head.tolist()))
         for name, head in keys:
@@ -77,7 +84,7 @@ class ResidualTable:
                 "instrument": name, "head": int(head), "count": int(np.sum(rows)),
                 "mean_deg": _mean(res), "sigma_deg": _std(res), "rms_deg": _rms(res),
                 "mean_normalized": _mean(self.normalized[kept]), "rms_normalized": _rms(self.normalized[kept]),
-                "edited": int(np.sum(rows & self.edited)),
+                "edited": int(np.sum(rows & self.edited)), "unit": unit_of(name),
             })
         return out
 
@@ -87,7 +94,7 @@ class ResidualTable:
             "component": int(self.component[i]), "observed_deg": float(self.observed_deg[i]),
             "computed_deg": float(self.computed_deg[i]), "o_minus_c_deg": float(self.o_minus_c_deg[i]),
             "sigma_deg": float(self.sigma_deg[i]), "normalized": float(self.normalized[i]),
-            "edited": bool(self.edited[i]), "reason": str(self.reason[i]),
+            "edited": bool(self.edited[i]), "reason": str(self.reason[i]), "unit": unit_of(str(self.instrument[i])),
         }
 
     def to_json(self) -> dict:
@@ -106,8 +113,13 @@ class ResidualTable:
             rows.append([f"{r['time_s']:.6f}", *([labels[j]] if labels else []), r["instrument"], r["head"],
                          r["component"], f"{r['observed_deg']:.6f}", f"{r['computed_deg']:.6f}",
                          f"{r['o_minus_c_deg']:.6f}", f"{r['sigma_deg']:.6f}", f"{r['normalized']:.6f}",
-                         int(r["edited"]), r["reason"]])
+                         int(r["edited"]), r["reason"], r["unit"]])
         return rows
+
+
+def unit_of(instrument: str) -> str:
+    """The unit of an instrument's values in the residual tables: deg, or nT for the magnetometer."""
+    return UNITS.get(instrument, "deg")
 
 
 def header(dated: bool) -> list:
@@ -149,21 +161,22 @@ def write_residuals_csv(path, tables, epochs=None) -> None:
 def statistics_report(tables) -> str:
     """The report's residual section: per record (several), instrument and head; the edited readings."""
     tables = list(tables)
-    lines = ["[[Residuals]] (kept readings; O-C = observed minus computed, deg)",
-             "    record instrument head  count    mean O-C   sigma O-C     rms O-C  rms normalized  edited"]
+    lines = ["[[Residuals]] (kept readings; O-C = observed minus computed, in the row's unit)",
+             "    record instrument     head  count    mean O-C   sigma O-C     rms O-C  unit  rms normalized  edited"]
     for k, table in enumerate(tables):
         for s in table.statistics():
-            lines.append(f"    {k + 1:<6} {s['instrument']:<10} {s['head']:>4}  {s['count']:>5}  {s['mean_deg']:>+10.4f}"
-                         f"  {s['sigma_deg']:>10.4f}  {s['rms_deg']:>10.4f}  {s['rms_normalized']:>14.3f}"
+            lines.append(f"    {k + 1:<6} {s['instrument']:<14} {s['head']:>4}  {s['count']:>5}  {s['mean_deg']:>+10.4f}"
+                         f"  {s['sigma_deg']:>10.4f}  {s['rms_deg']:>10.4f}  {s['unit']:<4}  {s['rms_normalized']:>14.3f}"
                          f"  {s['edited']:>6}")
     edited = [(k, table.row(i)) for k, table in enumerate(tables) for i in table.order() if table.edited[i]]
     if edited:
         lines.append(f"[[Edited readings]] ({len(edited)})")
         for k, r in edited:
+            value = "field" if r["unit"] == "nT" else f"angle {r['component']}"
             lines.append(f"    record {k + 1} t = {r['time_s']:.1f} s {r['instrument']} head {r['head']} "
-                         f"angle {r['component']}: O-C {r['o_minus_c_deg']:+.3f} deg ({r['normalized']:+.1f} sigma; "
+                         f"{value}: O-C {r['o_minus_c_deg']:+.3f} {r['unit']} ({r['normalized']:+.1f} sigma; "
                          f"{r['reason']})")
     return "\n".join(lines)
 
 
-__all__ = ["COLUMNS", "ResidualTable", "statistics_report", "write_residuals_csv"]
+__all__ = ["COLUMNS", "UNITS", "ResidualTable", "statistics_report", "unit_of", "write_residuals_csv"]
