@@ -267,3 +267,21 @@ def test_a_bad_format_2_row_is_refused_with_its_line(tmp_path, rows, reason):
     with pytest.raises(GGFitError) as caught:
         read_record(path)
     assert str(caught.value).startswith(f"{path}:6: ") and reason in str(caught.value), str(caught.value)
+
+
+def test_a_record_of_a_preset_case_is_refused_for_a_case_file_of_another_name():
+    """docs/record-format.md: a header 'case:' naming a preset must be the fitted case, a preset or a case file;
+    a label of one's own ('orbit:' or another name) is not checked."""
+    from ggfit.io.record_checks import RecordLimits, check_record_for_fit
+    from ggfit.model.cases import CASES
+
+    record = _record()
+    own = dataclasses.replace(CASES["I"], name="KESTREL-800")
+    with pytest.raises(GGFitError, match="record is of case I, not --case KESTREL-800.*label it 'orbit:'"):
+        check_record_for_fit(record, "rec.csv", own, 9, ("horizon",), RecordLimits())
+    with pytest.raises(GGFitError, match="record is of case I, not --case II"):
+        check_record_for_fit(record, "rec.csv", CASES["II"], 9, ("horizon",), RecordLimits())
+    for case, label in ((CASES["I"], {"case": "i"}), (own, {"orbit": "KESTREL-800"}), (own, {"case": "my orbit"})):
+        metadata = {**{k: v for k, v in record.metadata.items() if k != "case"}, **label}
+        check_record_for_fit(dataclasses.replace(record, metadata=metadata), "rec.csv", case, 9, ("horizon",),
+                             RecordLimits())

@@ -55,10 +55,13 @@ def check_size_before_reading(path, limits: RecordLimits) -> None:
 
 
 def _check_case(record, path, case: Case) -> None:
-    named = record.metadata.get("case")
-    if named and named.upper() in CASES and case.name.upper() in CASES and named.upper() != case.name.upper():
+    """A record whose header names a preset (I-IV) is of that geometry: the case fitted must carry its name, a
+    preset or a case file (whose `name` it is); a label of the user's own is not checked."""
+    named = record.metadata.get("case", "").strip()
+    if named.upper() in CASES and named.upper() != case.name.upper():
+        hint = "" if case.name.upper() in CASES else " (or, if the record is of your orbit, label it 'orbit:')"
         raise GGFitError(f"{path}: record is of case {named}, not --case {case.name}; give --case {named} "
-                         "or the record of that case")
+                         f"or the record of that case{hint}")
 
 
 def check_record_size(record, path, case: Case, limits: RecordLimits) -> None:
