@@ -285,3 +285,23 @@ def test_a_record_of_a_preset_case_is_refused_for_a_case_file_of_another_name():
         metadata = {**{k: v for k, v in record.metadata.items() if k != "case"}, **label}
         check_record_for_fit(dataclasses.replace(record, metadata=metadata), "rec.csv", case, 9, ("horizon",),
                              RecordLimits())
+
+
+def test_sun_readings_in_the_shadow_of_an_undated_record_point_at_its_missing_epoch():
+    """Case I's fixed sunline puts u = 162 deg (0.45 orbit) in the shadow: an undated record is told that it has no
+    epoch_utc (a date's sun may light it); a dated one is not."""
+    from ggfit.io.record_checks import RecordLimits, check_record_for_fit
+    from ggfit.model.cases import CASES
+
+    case = CASES["I"]
+    a, b = np.degrees(ins.centred_indicated_angles(10, -20))
+    t = 0.45 * case.orbit.period_s
+    record = ObservationRecord(time_s=[t] * 4, instrument=["sun"] * 4, head=[1, 2, 3, 5], count_1=[10] * 4,
+                               count_2=[-20] * 4, angle_1_deg=[a] * 4, angle_2_deg=[b] * 4,
+                               variance_1_deg2=[0.06] * 4, variance_2_deg2=[0.06] * 4,
+                               metadata={"case": "I", "instruments": "sun"})
+    with pytest.raises(GGFitError, match="shadow .*the record has no epoch_utc"):
+        check_record_for_fit(record, "rec.csv", case, 8, ("sun",), RecordLimits())
+    dated = dataclasses.replace(record, metadata={**record.metadata, "epoch_utc": "1970-03-21T00:00:00Z"})
+    with pytest.raises(GGFitError, match=r"shadow .*record's times$"):
+        check_record_for_fit(dated, "rec.csv", case, 8, ("sun",), RecordLimits())

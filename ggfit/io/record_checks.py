@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ggfit.io import checks
+from ggfit.io.dates import EPOCH_KEY
 from ggfit.model.cases import CASES, Case
 from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.environment import is_sunlit
@@ -97,8 +98,10 @@ def _check_shadow(record, path, case: Case) -> None:
     t = record.time_s[sun]
     dark = ~(is_sunlit(case, t) | is_sunlit(case, t - SHADOW_EDGE_S) | is_sunlit(case, t + SHADOW_EDGE_S))
     if np.any(dark):
+        undated = "" if EPOCH_KEY in record.metadata or case.epoch_utc is not None else (
+            f"; the record has no {EPOCH_KEY}, so the case's fixed sunline is used: give its epoch if it has one")
         raise GGFitError(f"{path}: {int(np.sum(dark))} sun reading(s) at times case {case.name} puts in the Earth's "
-                         f"shadow (first at time_s {float(t[dark][0])!r}); check --case and the record's times")
+                         f"shadow (first at time_s {float(t[dark][0])!r}); check --case and the record's times{undated}")
 
 
 def _sun_bin_deg(c1, c2, a1, a2):
