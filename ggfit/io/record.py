@@ -196,6 +196,8 @@ def _field_cells(path, line, fields):
 
 def _parse_row(path, line, text, listed, version=FORMAT_VERSION):
     """One reading as a tuple in COLUMNS order."""
+    if text.lstrip().startswith("#"):
+        _fail(path, line, "a comment line after the column line (header '#' lines go before it)")
     fields = [field.strip() for field in text.split(",")]
     names = FILE_COLUMNS[version]
     if len(fields) != len(names):
