@@ -192,6 +192,23 @@ def test_ephemeris_oem_round_trip(tmp_path):
     assert np.max(np.abs(back.v_m_s - table.v_m_s)) < 1e-6
 
 
+@pytest.mark.parametrize(("old", "new", "reason"), [
+    ("REF_FRAME = TEME", "REF_FRAME = ITRF", "REF_FRAME = ITRF, not TEME or EME2000 or GCRF: rotate an Earth-fixed"),
+    ("TIME_SYSTEM = UTC", "TIME_SYSTEM = GPS", "TIME_SYSTEM = GPS, not UTC: convert its epochs to UTC"),
+    ("CENTER_NAME = EARTH", "CENTER_NAME = MOON", "CENTER_NAME = MOON, not EARTH"),
+])
+def test_an_oem_of_another_frame_time_system_or_centre_is_refused(tmp_path, old, new, reason):
+    """An Earth-fixed ITRF ephemeris or GPS epochs (18 s, 140 km along the orbit) are not the inertial i and UTC."""
+    pytest.importorskip("ccsds_ndm")
+    _, table = kepler_table(600.0, 1800.0)
+    path = tmp_path / "orbit.oem"
+    path.write_text(oem_text(table, EPOCH).replace(old, new))
+    with pytest.raises(GGFitError, match=reason):
+        read_oem(path, EPOCH)
+    path.write_text(oem_text(table, EPOCH).replace("REF_FRAME = TEME", "REF_FRAME = EME2000"))
+    assert read_oem(path, EPOCH).t_s.size == table.t_s.size
+
+
 def test_frame_rate_is_the_frames_derivative():
     """The orbit frame's rate against -dC/dt C^T from the frames themselves (eccentric, J2): 1e-10 rad/s."""
     source = orbits.Elements(dataclasses.replace(ECCENTRIC, j2=True))

@@ -1,8 +1,9 @@
 """Ephemeris files: a CSV of time, position, velocity, or a CCSDS Orbit Ephemeris Message (OEM, KVN).
 
 CSV: ``#`` comments, the header CSV_HEADER, one row per time: t_s from the case's epoch_utc, r and v in the
-inertial frame i. OEM (CCSDS 502.0-B, read by ccsds-ndm; km, km/s, UTC): REF_FRAME TEME or EME2000, taken as i
-(they differ by precession, 0.3 deg in 2020, left to the file's maker); `oem_text` writes one.
+inertial frame i. OEM (CCSDS 502.0-B, read by ccsds-ndm; km, km/s): CENTER_NAME EARTH, TIME_SYSTEM UTC and
+REF_FRAME TEME, EME2000 or GCRF, taken as i (they differ by precession, 0.3 deg in 2020, left to the file's maker);
+any other (an Earth-fixed ITRF, GPS time) is refused, not taken as i. `oem_text` writes one.
 """
 
 from __future__ import annotations
@@ -18,6 +19,11 @@ from ggfit.support.files import write_text
 
 CSV_HEADER = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s"
 NUMBER_FORMAT = "{:.6f}"  # 1 micrometre, 1 micrometre/s: far below the interpolation's error
+OEM_METADATA = {  # what an OEM segment may say (i is geocentric and quasi-inertial, its times UTC), and the fix
+    "center_name": (("EARTH",), "a geocentric ephemeris"),
+    "time_system": (("UTC",), "convert its epochs to UTC first"),
+    "ref_frame": (("TEME", "EME2000", "GCRF"), "rotate an Earth-fixed (ITRF) ephemeris into an inertial frame first"),
+}
 
 
 def csv_text(ephemeris: Ephemeris, title: str = "") -> str:
@@ -82,6 +88,10 @@ def read_oem(path, epoch: datetime) -> Ephemeris:
         segment = NdmIo().from_path(str(path)).body.segment[0]
     except (OSError, ValueError, KeyError, AttributeError, IndexError, TypeError) as exc:  # the reader's own
         raise GGFitError(f"{path}: not a readable OEM ({type(exc).__name__}: {exc})") from None
+    for key, (allowed, fix) in OEM_METADATA.items():
+        value = str(getattr(segment.metadata, key, "") or "").strip().upper()
+        if value not in allowed:
+            raise GGFitError(f"{path}: {key.upper()} = {value or '(none)'}, not {' or '.join(allowed)}: {fix}")
     t, rv = [], []
     for line in segment.data.state_vector:
         stamp = datetime.fromisoformat(str(line.epoch).rstrip("Z")).replace(tzinfo=UTC)
@@ -100,4 +110,4 @@ def read_ephemeris(path, epoch: datetime | None) -> Ephemeris:
     return read_oem(path, epoch)
 
 
-__all__ = ["CSV_HEADER", "csv_text", "oem_text", "read_csv", "read_ephemeris", "read_oem", "write_csv"]
+__all__ = ["CSV_HEADER", "OEM_METADATA", "csv_text", "oem_text", "read_csv", "read_ephemeris", "read_oem", "write_csv"]
