@@ -209,6 +209,20 @@ def test_an_oem_of_another_frame_time_system_or_centre_is_refused(tmp_path, old,
     assert read_oem(path, EPOCH).t_s.size == table.t_s.size
 
 
+def test_an_ephemeris_csv_in_km_is_refused_and_a_byte_order_mark_is_no_error(tmp_path):
+    """A CSV written in km (positions 7800 m from the centre, inside the Earth) is refused with the unit; a spreadsheet's
+    UTF-8 byte-order mark and CRLF line ends read as the plain file."""
+    _, table = kepler_table(600.0, 1800.0)
+    path = tmp_path / "orbit.csv"
+    write_csv(path, orbits.Ephemeris(table.t_s, table.r_m / 1e3, table.v_m_s / 1e3, source="km"))
+    with pytest.raises(GGFitError, match="inside the Earth .*must be in m and m/s"):
+        read_csv(path)
+    write_csv(path, table)
+    plain = read_csv(path)
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes().replace(b"\n", b"\r\n"))
+    assert read_csv(path) == plain
+
+
 def test_frame_rate_is_the_frames_derivative():
     """The orbit frame's rate against -dC/dt C^T from the frames themselves (eccentric, J2): 1e-10 rad/s."""
     source = orbits.Elements(dataclasses.replace(ECCENTRIC, j2=True))

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ggfit.model.constants import R_EARTH_M
 from ggfit.model.orbit import Ephemeris
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
@@ -24,6 +25,21 @@ OEM_METADATA = {  # what an OEM segment may say (i is geocentric and quasi-inert
     "time_system": (("UTC",), "convert its epochs to UTC first"),
     "ref_frame": (("TEME", "EME2000", "GCRF"), "rotate an Earth-fixed (ITRF) ephemeris into an inertial frame first"),
 }
+
+
+POLAR_RADIUS_M = 6356752.0  # WGS 84: no orbit comes closer to the centre
+FAR_RADIUS_M = 1.0e9  # beyond the Moon: an orbit's positions in other units, not a gravity-gradient satellite's
+
+
+def _checked(ephemeris: Ephemeris, path, units: str) -> Ephemeris:
+    """Refuse positions inside the Earth or beyond the Moon: a file in other units than it says (km for m)."""
+    radius = np.linalg.norm(ephemeris.r_m, axis=1)
+    k = int(np.argmax((radius < POLAR_RADIUS_M) | (radius > FAR_RADIUS_M)))
+    if not POLAR_RADIUS_M <= radius[k] <= FAR_RADIUS_M:
+        where = "inside the Earth" if radius[k] < POLAR_RADIUS_M else "beyond the Moon"
+        raise GGFitError(f"{path}: the position at t_s {ephemeris.t_s[k]:.6g} is {radius[k]:.6g} m from the centre, "
+                         f"{where} (R_E = {R_EARTH_M:.0f} m): positions and velocities must be in {units}")
+    return ephemeris
 
 
 def csv_text(ephemeris: Ephemeris, title: str = "") -> str:
@@ -40,7 +56,9 @@ def write_csv(path, ephemeris: Ephemeris, title: str = "") -> None:
 def read_csv(path) -> Ephemeris:
     rows, header = [], None
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark is no error
+    except UnicodeDecodeError:
+        raise GGFitError(f"{path}: not a UTF-8 text file") from None
     except OSError as exc:
         raise GGFitError(f"{path}: cannot read ({exc.strerror or exc})") from None
     for number, line in enumerate(text.splitlines(), 1):
@@ -61,7 +79,7 @@ def read_csv(path) -> Ephemeris:
     if not rows:
         raise GGFitError(f"{path}: no ephemeris rows")
     data = np.array(rows)
-    return Ephemeris(data[:, 0], data[:, 1:4], data[:, 4:7], source=str(path))
+    return _checked(Ephemeris(data[:, 0], data[:, 1:4], data[:, 4:7], source=str(path)), path, "m and m/s")
 
 
 def oem_text(ephemeris: Ephemeris, epoch: datetime, object_name: str = "GGSAT", frame: str = "TEME") -> str:
@@ -98,7 +116,7 @@ def read_oem(path, epoch: datetime) -> Ephemeris:
         t.append((stamp - epoch).total_seconds())
         rv.append([float(getattr(line, k).value) * 1e3 for k in ("x", "y", "z", "x_dot", "y_dot", "z_dot")])
     data = np.array(rv)
-    return Ephemeris(np.array(t), data[:, 0:3], data[:, 3:6], source=str(path))
+    return _checked(Ephemeris(np.array(t), data[:, 0:3], data[:, 3:6], source=str(path)), path, "km and km/s")
 
 
 def read_ephemeris(path, epoch: datetime | None) -> Ephemeris:
