@@ -306,3 +306,22 @@ def test_sun_readings_in_the_shadow_of_an_undated_record_point_at_its_missing_ep
     dated = dataclasses.replace(record, metadata={**record.metadata, "epoch_utc": "1970-03-21T00:00:00Z"})
     with pytest.raises(GGFitError, match=r"shadow .*record's times$"):
         check_record_for_fit(dated, "rec.csv", case, 8, ("sun",), RecordLimits())
+
+
+def test_a_reading_beyond_an_eccentric_orbits_table_is_refused_naming_the_record():
+    """The environment of a non-circular orbit is tabulated 3 days either side of t = 0: a reading at 83 h is refused
+    by the record checks with the file's name and the table, a circular orbit's is not."""
+    from ggfit.io.record_checks import RecordLimits, check_record_for_fit
+    from ggfit.model.cases import CASES
+
+    circular = CASES["I"]
+    eccentric = dataclasses.replace(circular, orbit=dataclasses.replace(circular.orbit, eccentricity=0.001))
+    t = np.array([0.0, 600.0, 300000.0])
+    record = ObservationRecord(time_s=t, instrument=["horizon"] * 3, head=[0] * 3, count_1=[1] * 3, count_2=[-1] * 3,
+                               angle_1_deg=[1.0] * 3, angle_2_deg=[-1.0] * 3, variance_1_deg2=[0.13] * 3,
+                               variance_2_deg2=[0.13] * 3, metadata={"orbit": "mine", "instruments": "horizon"})
+    limits = RecordLimits(max_span_orbits=1000.0)
+    with pytest.raises(GGFitError, match=r"^rec.csv: 1 reading\(s\) outside the orbit's environment table "
+                                         r"-259200..259200 s .*time_s 300000.0, 83.3 h"):
+        check_record_for_fit(record, "rec.csv", eccentric, 6, ("horizon",), limits)
+    check_record_for_fit(record, "rec.csv", circular, 6, ("horizon",), limits)

@@ -13,6 +13,7 @@ import numpy as np
 
 from ggfit.io import checks
 from ggfit.io.dates import EPOCH_KEY
+from ggfit.model.along_orbit import table_span_s
 from ggfit.model.cases import CASES, Case
 from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.environment import is_sunlit
@@ -72,6 +73,22 @@ def check_record_size(record, path, case: Case, limits: RecordLimits) -> None:
     if span_orbits > limits.max_span_orbits:
         raise GGFitError(f"{path}: time span {span_orbits:.3g} orbits, more than --max-span-orbits "
                          f"{limits.max_span_orbits:g}; check time_s (seconds) or raise --max-span-orbits")
+    _check_table(record, path, case)
+
+
+def _check_table(record, path, case: Case) -> None:
+    """A non-circular orbit's environment is tabulated (3 days either side of t = 0, within an ephemeris's rows): a
+    reading outside the table is refused naming the record, not deep in the fit."""
+    if case.circular:
+        return
+    t0, t1 = table_span_s(case)
+    outside = (record.time_s < t0) | (record.time_s > t1)
+    if np.any(outside):
+        t = float(record.time_s[outside][0])
+        raise GGFitError(f"{path}: {int(np.sum(outside))} reading(s) outside the orbit's environment table "
+                         f"{t0:.0f}..{t1:.0f} s from t = 0 (first at time_s {t!r}, {t / 3600:.1f} h); a record on "
+                         "an eccentric, TLE or ephemeris orbit must lie within 3 days of its epoch and the "
+                         "ephemeris's rows: check time_s (seconds from epoch_utc) or split the record")
 
 
 def check_schedule_span(case: Case, count: int, limits: RecordLimits,
