@@ -93,6 +93,7 @@ SATELLITE_ERRORS = [
         "satellite.toml: damper.inertia: unknown key (expected one of inertia_kg_m2,",
     ),
     ("mass_kg = 223.0", "mass_kg = = 223.0", "satellite.toml: not valid TOML:"),
+    ("mass_kg = 223.0", "mass_kg = 3.0", "satellite.toml: mass_kg: 3 kg, but the four booms alone weigh"),
 ]
 
 
@@ -106,6 +107,15 @@ def test_bad_satellite_file_names_the_field(old, new, message, tmp_path):
     text = str(info.value)
     assert "\n" not in text
     assert text.startswith(str(path)) and text[len(str(path)) - len("satellite.toml") :].startswith(message), text
+
+
+def test_a_byte_order_mark_and_crlf_line_ends_are_no_error(tmp_path):
+    """A TOML file saved by a Windows editor (UTF-8 byte-order mark, CRLF) loads as the plain file."""
+    path = tmp_path / "satellite.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + ACTUAL_TOML.replace("\n", "\r\n").encode())
+    assert config.load_satellite(path) == ACTUAL
+    path.write_bytes(b"\xef\xbb\xbf" + CASE_TOML.encode())
+    assert config.load_case(path) == CASES["I"]
 
 
 def test_wrong_number_of_booms():

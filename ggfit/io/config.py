@@ -21,6 +21,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10: the same parser under its old name, if installed
     import tomli as tomllib  # type: ignore[no-redef]
 
+from ggfit.model import parts
 from ggfit.model.cases import CASES, Case, Field, Orbit, Sun
 from ggfit.model.satellite import SATELLITES, Boom, Damper, Satellite, Tolerances
 from ggfit.support.errors import GGFitError
@@ -279,7 +280,7 @@ def _parse(text: str, kind: str, source: str, build):
 
 def _read(path) -> str:
     try:
-        return Path(path).read_text(encoding="utf-8")
+        return Path(path).read_text(encoding="utf-8-sig")  # a Windows editor's byte-order mark is no error
     except UnicodeDecodeError:
         raise GGFitError(f"{path}: not a UTF-8 text file") from None
     except OSError as exc:
@@ -288,7 +289,16 @@ def _read(path) -> str:
 
 def parse_satellite(text: str, source: str = "<string>") -> Satellite:
     """A Satellite from TOML text; `source` names it in error messages."""
-    return _parse(text, "satellite", source, lambda table: _build(Satellite, table, ""))
+    return _parse(text, "satellite", source, lambda table: _with_a_hub(_build(Satellite, table, "")))
+
+
+def _with_a_hub(satellite: Satellite) -> Satellite:
+    """Refuse booms heavier than the whole satellite: mass_kg includes the booms (their tip masses and tubes)."""
+    booms_kg, _, _ = parts.booms_about_centre(satellite.sphere_radius_m, satellite.boom_parts())
+    if booms_kg >= satellite.mass_kg:
+        raise _FieldError(f"mass_kg: {satellite.mass_kg:g} kg, but the four booms alone weigh {booms_kg:.4g} kg; "
+                          "mass_kg is the whole satellite's, booms included")
+    return satellite
 
 
 def parse_case(text: str, source: str = "<string>", folder: str | Path = ".") -> Case:
