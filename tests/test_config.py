@@ -132,6 +132,8 @@ CASE_ERRORS = [
         'altitude_m = "1400 km"',
         "case.toml: orbit.altitude_m: expected a number in m, got the string '1400 km'",
     ),
+    ("altitude_m = 1400000.0", "altitude_m = 1400.0",  # not "eccentricity puts the perigee below the surface"
+     "case.toml: orbit.altitude_m: 1400 m is below 100 km, where nothing orbits; altitude_m is in metres"),
     (
         "inclination_deg = 90.0",
         "inclination_deg = 190.0",

@@ -35,6 +35,7 @@ __all__ = [
 
 FORMAT_VERSION = 2
 FORMAT_KEY = "format_version"
+MIN_ALTITUDE_M = 100e3  # the Karman line: a case file's altitude below it is one in km, not in m
 # What changed since each older format, per kind of file: the one line a refused file is told.
 FORMAT_CHANGES = {
     "satellite": "products of inertia are product integrals since format 2; negate I12, I13, I23 of a file "
@@ -236,6 +237,9 @@ def _build(cls: type, table: dict, path: str):
                 raise _FieldError(f"{_join(path, f.name)}: missing ({_kind(spec)})")
             continue
         kwargs[f.name] = _value(spec, table[f.name], _join(path, f.name))
+    if cls is Orbit and 0.0 < kwargs.get("altitude_m", MIN_ALTITUDE_M) < MIN_ALTITUDE_M:
+        raise _FieldError(f"{_join(path, 'altitude_m')}: {kwargs['altitude_m']:g} m is below {MIN_ALTITUDE_M / 1e3:g} km, "
+                          f"where nothing orbits; altitude_m is in metres (800 km is 800000.0)")
     try:
         return cls(**kwargs)
     except GGFitError as exc:
