@@ -325,3 +325,15 @@ def test_a_reading_beyond_an_eccentric_orbits_table_is_refused_naming_the_record
                                          r"-259200..259200 s .*time_s 300000.0, 83.3 h"):
         check_record_for_fit(record, "rec.csv", eccentric, 6, ("horizon",), limits)
     check_record_for_fit(record, "rec.csv", circular, 6, ("horizon",), limits)
+
+
+def test_the_row_parser_and_the_fast_reader_agree_on_the_largest_magnetometer_count(tmp_path):
+    """-100000 nT is within the magnetometer's counts: the vectorized reader and the row parser (which it falls back
+    on) both read it, and both refuse -100001."""
+    from ggfit.io.record import _parse_row
+
+    row = "0.0,magnetometer,1,-100000,,,,,,-100000.0,10000.0"
+    assert _parse_row("r.csv", 6, row, ["magnetometer"], "2")[3] == -100000.0
+    assert read_record(_write(tmp_path, _v2(row + "\n"))).count_1[0] == -100000.0
+    with pytest.raises(GGFitError, match="count_1 '-100001' is outside -100000..100000"):
+        _parse_row("r.csv", 6, row.replace("100000", "100001"), ["magnetometer"], "2")

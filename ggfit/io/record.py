@@ -157,7 +157,7 @@ def _count(path, line, column, text, instrument):
         _number(path, line, column, text)
         _fail(path, line, f"{column} is not an integer: {_shown(text)}")
     top = INSTRUMENTS[instrument].count_max
-    if len(text) > 6 or abs(int(text)) > top:
+    if len(text.lstrip("+-")) > 6 or abs(int(text)) > top:
         _fail(path, line, f"{column} {_shown(text)} is outside -{top}..{top}")
     return float(int(text))
 
