@@ -271,7 +271,7 @@ def _fast_columns(body, listed, version=FORMAT_VERSION):
         columns = {name: _fast_column(name, cells[name]) for name in COLUMNS}
     except ValueError:
         return None
-    empty = {name: np.isnan(columns[name]) for name in _SECOND}
+    empty = {name: np.array([not c for c in cells[name]], dtype=bool) for name in _SECOND}  # not a "nan" cell
     return columns if _fast_columns_valid(columns, empty, listed) else None
 
 
