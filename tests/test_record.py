@@ -262,7 +262,7 @@ def _v2(rows: str) -> str:
     ("0.0,magnetometer,1,21034,,,,,,21034.2,-1.0\n", "variance_nt2 must be positive"),
     ("0.0,sun,1,12,-3,83.5,95.1,0.06,0.07\n", "expected 11 values, found 9"),
     ("# a note among the rows\n", "a comment line after the column line"),
-    ("0.0,damper,0,4,,8.0,nan,0.43,,,\n", "angle_2_deg must be empty on a damper row"),  # not read as an empty cell
+    ("0.0,magnetometer,1,21034,,,nan,,,21034.2,10000.08\n", "angle_2_deg must be empty on a magnetometer row"),
     ("0.0,magnetometer,1,21034,,,,,NaN,21034.2,10000.08\n", "variance_2_deg2 must be empty on a magnetometer row"),
 ])
 def test_a_bad_format_2_row_is_refused_with_its_line(tmp_path, rows, reason):
