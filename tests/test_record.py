@@ -96,6 +96,7 @@ BAD_FILES = [
                                                                     "angles deg; variances deg^2\n", ""),
      5, "variance_2_deg2,field_nt,variance_nt2 in format 2"),
     (VALID.replace("sun,horizon,damper\n", "sun,moon\n", 1), 4, "instruments must list"),
+    (VALID.replace("# case: I\n", "# case: I\n# case: II\n"), 4, "header key 'case' given twice (also line 3)"),
     (VALID.replace(",variance_2_deg2", ""), 6, "columns must be"),
     (_replace_row(0, "0.0,sun,1,12,-3,83.5,95.1,0.06"), 7, "expected 9 values, found 8"),
     (_replace_row(0, "0.0,sun,1,12,-3,83.5,95.1,0.06,0.07,1"), 7, "expected 9 values, found 10"),
