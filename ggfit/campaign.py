@@ -1,19 +1,11 @@
-"""Campaigns: many simulated fits of one kind, on Dask or in this process, into one CSV table.
+"""Campaigns: many simulated fits of one kind, on Dask or in this process, into one CSV table (docs/campaigns.md).
 
-A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`); a case "II+I"
-is one joint fit of a record in each geometry (record k read with seed + k). `fit_row(spec)` runs one
-`FitSpec` (observe the truth with the seed, fit, compare) and returns its row. Within a group
-(everything but the seed) each process reuses the truth and the built fit, and every fit starts from
-the estimate of the group's first seed (its "pilot", fitted from zero), so a row does not depend on
-the worker or the order: a resumed campaign gives the same table. The client appends each row as one
-complete line; rows already in the table are skipped.
-
-Truths: "actual" (Table 1) has no vector of the unknowns, so its rows give attitude errors only;
-"assumed" is the fitting model with the unknowns zero; "hidden:N" is `perturbed.draw(satellite, N)` of
-the fitting satellite, read with `perturbed.reading_biases`. Where a truth vector exists,
-z = (estimate - truth) / stderr is reported too, and with `consider` zc over the consider stderr and, for
-a drawn satellite, zt over the covariance against a truth moving with the considered rows
-(`moving_truth_covariance`).
+A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`); `fit_row` runs one
+`FitSpec` (observe the truth with the seed, fit, compare) into one row of the `Table`. Within a group (everything
+but the seed) each process reuses the truth and the built fit, and every fit starts from the estimate of the
+group's first seed (its "pilot", fitted from zero), so a row does not depend on the worker or the order.
+Truths: "actual" (Table 1, attitude errors only), "assumed" (the fitting satellite, unknowns zero) and "hidden:N"
+(`perturbed.draw` of the fitting satellite); against the last two, z = (estimate - truth) / stderr too.
 """
 
 from __future__ import annotations
@@ -66,7 +58,6 @@ from ggfit.support.errors import GGFitError
 from ggfit.support.progress import Progress
 from ggfit.support.runtime import check_interrupted, interrupt_signal
 
-TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(fitting satellite, N)
 AXES = ANGLES
 TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
@@ -92,7 +83,7 @@ class FitSpec:
     seed: int
     count: int = 100
     initial_state: str = "steady"
-    truth: str = "actual"  # a name of TRUTHS, or "hidden:N"
+    truth: str = "actual"  # actual, assumed or hidden:N
     pilot_seed: int | None = None  # the group's first seed, whose estimate starts the others
     consider: bool = False  # also the consider standard errors (cse_, zc_ columns)
     satellite: str = "assumed"  # the fitting satellite: a Table 1 preset, or the file it was read from
@@ -184,7 +175,7 @@ def parse_truths(text: str) -> tuple:
     names = []
     for part in (p.strip() for p in str(text).split(",") if p.strip()):
         if part.startswith(HIDDEN):
-            names += [f"{HIDDEN}{n}" for n in parse_seeds(part[len(HIDDEN):], what="hidden satellites")]
+            names += [f"{HIDDEN}{n}" for n in _named("hidden satellites", checks.seeds, part.removeprefix(HIDDEN))]
         else:
             names.append(part)
     for name in names:
@@ -210,10 +201,10 @@ class Workspace:
 WORKSPACE = Workspace()
 
 
-def _hidden(name: str, satellite: Satellite = ASSUMED) -> tuple:
+def _hidden(name: str, satellite: Satellite) -> tuple:
     """perturbed.draw(satellite, N), once per process; GGFitError (its rows "refused: ...") if the draw is not
     physical (a nearly planar satellite can draw moments that break the triangle inequality)."""
-    number, hidden = int(name[len(HIDDEN):]), WORKSPACE.hidden
+    number, hidden = int(name.removeprefix(HIDDEN)), WORKSPACE.hidden
     key = (number, satellite)
     if key not in hidden:
         try:
@@ -237,21 +228,16 @@ def fitting_satellite(spec: FitSpec) -> Satellite:
 
 def check_truth_name(name: str) -> None:
     """GGFitError naming the choices unless name is actual, assumed or hidden:N."""
-    if name not in TRUTHS and not (name.startswith(HIDDEN) and name[len(HIDDEN):].isdigit()):
+    if name not in ("actual", "assumed") and not (name.startswith(HIDDEN) and name.removeprefix(HIDDEN).isdigit()):
         raise GGFitError(f"campaign: truth must be actual, assumed or hidden:N (a drawn satellite), not {name!r}")
 
 
 def truth_satellite(name: str, fitting: Satellite = ASSUMED) -> Satellite:
     """The satellite a truth name simulates: actual, the fitting satellite (assumed), or one drawn from it."""
     check_truth_name(name)
-    if name == "assumed":
-        return fitting
-    return TRUTHS[name] if name in TRUTHS else _hidden(name, fitting)[0]
-
-
-def truth_biases(name: str, fitting: Satellite = ASSUMED) -> dict | None:
-    """The reading biases of a truth's instruments: hidden:N's perturbed.reading_biases(fitting, N), else None."""
-    return reading_biases(fitting, int(name[len(HIDDEN):])) if name.startswith(HIDDEN) else None
+    if name.startswith(HIDDEN):
+        return _hidden(name, fitting)[0]
+    return ACTUAL if name == "actual" else fitting
 
 
 def true_values(name: str, selection, fitting: Satellite = ASSUMED) -> np.ndarray | None:
@@ -279,11 +265,6 @@ def moving_truth_covariance(analysis, selection, satellite: Satellite, fitting: 
     t = truth_sensitivity(satellite, [analysis.quantities[j].name for j in rows], fitting)
     moved[np.ix_(nine, rows)] += t[[selection[p] for p in nine]]
     return analysis.noise_covariance[:k, :k] + (moved * analysis.sigmas**2) @ moved.T
-
-
-def parse_seeds(text, what: str = "seeds") -> tuple:
-    """'1-20' or '1,3,5' (or a mix: '1-3,7'), or a list -> seeds (io.checks.seeds: bounded, each once)."""
-    return _named(what, checks.seeds, text)
 
 
 def _named(name: str, check, value):
@@ -374,11 +355,12 @@ def _fitter(spec: FitSpec, readings) -> Fitter:
 
 def _readings(spec: FitSpec, seed: int) -> list:
     """The readings of each record: record k of the fit read with seed + k (twin.observe_truth on the group's truth)."""
-    instruments = tuple(spec.instruments.split(","))
+    fitting, instruments = fitting_satellite(spec), tuple(spec.instruments.split(","))
     truths = [_truth(spec, name) for name in spec.cases]
+    biases = reading_biases(fitting, int(spec.truth.removeprefix(HIDDEN))) if spec.truth.startswith(HIDDEN) else None
     records, _ = observe_truth([CASES[name] for name in spec.cases], instruments, seed, spec.count,
-                               truth_satellite(spec.truth, fitting_satellite(spec)), trajectories=[t for t, _ in truths],
-                               sun_b=[s for _, s in truths], biases=truth_biases(spec.truth, fitting_satellite(spec)))
+                               truth_satellite(spec.truth, fitting), trajectories=[t for t, _ in truths],
+                               sun_b=[s for _, s in truths], biases=biases)
     return [readings_from_record(record, instruments) for record in records]
 
 
@@ -432,17 +414,18 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
                                          fitting)
         moving_se = np.sqrt(np.clip(np.diag(moving), 0.0, None))
     for j, i in enumerate(result.selection):
-        name, factor = NAMES[i], UNKNOWNS[i].factor
+        factor = UNKNOWNS[i].factor
         row[value_column("est", i)] = float(result.params[i]) * factor
         row[value_column("se", i)] = float(result.stderr[i]) * factor
         if consider_se is not None:
             row[value_column("cse", i)] = float(consider_se[i]) * factor
         if true is not None and math.isfinite(true[j]):
-            row[f"z_{name}"] = float((result.params[i] - true[j]) / result.stderr[i])
+            error = result.params[i] - true[j]
+            row[value_column("z", i)] = float(error / result.stderr[i])
             if consider_se is not None:
-                row[f"zc_{name}"] = float((result.params[i] - true[j]) / consider_se[i])
+                row[value_column("zc", i)] = float(error / consider_se[i])
             if moving_se is not None and i < 9:
-                row[f"zt_{name}"] = float((result.params[i] - true[j]) / moving_se[j])
+                row[value_column("zt", i)] = float(error / moving_se[j])
     return _finish(row, start, cpu)
 
 
@@ -488,17 +471,16 @@ def value_column(prefix: str, i: int) -> str:
     return f"{prefix}_{NAMES[i]}{suffix}"
 
 
-def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
-    """(estimate, standard error) of a table row over the first n_params unknowns of the table of unknowns (its
-    est_ and se_ columns): an unknown the fit did not choose is held at zero, with a NaN standard error."""
-    return np.nan_to_num(row_values(row, "est", n_params)), row_values(row, "se", n_params)
+def row_estimate(row: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(estimate, standard error) of a table row's nine (alpha, d, m): one the fit did not choose is held at zero,
+    with a NaN standard error."""
+    return np.nan_to_num(row_values(row, "est")), row_values(row, "se")
 
 
-def row_values(row: dict, prefix: str, n_params: int = 9) -> np.ndarray:
-    """A table row's prefix_ columns (est, se, cse, z, zc) over the first n_params unknowns, in SI; NaN where
-    empty."""
-    texts = [row.get(value_column(prefix, i), "") for i in range(n_params)]
-    factors = [UNKNOWNS[i].factor if prefix in SCALED_PREFIXES else 1.0 for i in range(n_params)]
+def row_values(row: dict, prefix: str) -> np.ndarray:
+    """A table row's prefix_ columns (est, se, cse, z, zc, zt) of the nine (alpha, d, m), in SI; NaN where empty."""
+    texts = [row.get(value_column(prefix, i), "") for i in range(9)]
+    factors = [UNKNOWNS[i].factor if prefix in SCALED_PREFIXES else 1.0 for i in range(9)]
     return np.array([float(text) / factor if text != "" else np.nan for text, factor in zip(texts, factors)])
 
 
@@ -563,13 +545,12 @@ class Table:
             writer.writerow(self.header)
         start = buffer.tell()
         writer.writerow([_cell(row.get(name, "")) for name in self.columns])
+        text = buffer.getvalue()
         if self.header[-1] == CHECK_COLUMN:
-            body = buffer.getvalue()[start:-1]
-            buffer.seek(len(buffer.getvalue()) - 1)
-            buffer.write(f",{_crc(body)}\n")
+            text = f"{text[:-1]},{_crc(text[start:-1])}\n"
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
-            os.write(fd, buffer.getvalue().encode("utf-8"))  # one write of whole lines
+            os.write(fd, text.encode("utf-8"))  # one write of whole lines
             os.fsync(fd)
         finally:
             os.close(fd)
@@ -595,7 +576,7 @@ class _Bar:
         self.done += 1
         self.failed += 0 if int(row.get("converged", 0)) else 1
         rate = self.done / max(time.perf_counter() - self.progress.start, 1e-9)
-        left = (self.progress.total - self.done) / rate if rate > 0 else math.inf
+        left = (self.progress.total - self.done) / rate
         self.progress.step(self.done, f"fits, {self.failed} failed, {rate:.2f} fits/s, {left:.0f} s left")
 
 

@@ -88,7 +88,7 @@ def test_spec_from_toml_and_its_bad_keys(tmp_path):
     with pytest.raises(GGFitError, match="unknown keys sedes"):
         campaign.load_spec(bad)
     with pytest.raises(GGFitError, match="seeds"):
-        campaign.parse_seeds("1-x")
+        campaign.CampaignSpec(seeds="1-x")
 
 
 @pytest.mark.parametrize("argv", [["--cases", "V"], ["--cases", "II+V"], ["--instruments", "moon"],
