@@ -51,7 +51,7 @@ from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
 from ggfit.model.perturbed import draw, reading_biases, true_unknowns, truth_sensitivity
 from ggfit.model.satellite import ACTUAL, ASSUMED, SATELLITES, Satellite
-from ggfit.model.unknowns import NAMES, UNKNOWNS, parse_unknowns
+from ggfit.model.unknowns import N_PAPER, NAMES, PAPER_FACTORS, UNKNOWNS, parse_unknowns
 from ggfit.simulation.observe import schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
@@ -140,7 +140,7 @@ class CampaignSpec:
             if not isinstance(group, str):
                 raise GGFitError(f"campaign: expected sets as texts like 'sun,horizon', got {group!r}")
         for joint in self.cases:
-            for case in str(joint).split("+"):
+            for case in joint.split("+"):
                 if case not in CASES:
                     raise GGFitError(f"campaign: unknown case {case!r} in {joint!r}; one of {', '.join(CASES)}, "
                                      "or several joined by + for a joint fit")
@@ -185,7 +185,7 @@ def parse_truths(text: str) -> tuple:
 
 @dataclass
 class Workspace:
-    """What one process keeps between a campaign's fits (each Dask worker has its own); truths: `simulate.TRUTHS`."""
+    """What one process keeps between a campaign's fits (each Dask worker its own; trajectories: `simulate.TRUTHS`)."""
 
     fitters: dict = field(default_factory=dict)  # (group, readings' layout) -> the built Fitter
     pilots: dict = field(default_factory=dict)  # (group, pilot seed) -> its estimate (None if it failed)
@@ -260,7 +260,7 @@ def moving_truth_covariance(analysis, selection, satellite: Satellite, fitting: 
     k = len(selection)
     rows = [j for j, q in enumerate(analysis.quantities)
             if q.row is not None and not q.name.startswith(("reflectivity_", "bending_"))]
-    nine = [p for p, i in enumerate(selection) if i < 9]
+    nine = [p for p, i in enumerate(selection) if i < N_PAPER]
     moved = analysis.sensitivity[:k].copy()
     t = truth_sensitivity(satellite, [analysis.quantities[j].name for j in rows], fitting)
     moved[np.ix_(nine, rows)] += t[[selection[p] for p in nine]]
@@ -424,7 +424,7 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
             row[value_column("z", i)] = float(error / result.stderr[i])
             if consider_se is not None:
                 row[value_column("zc", i)] = float(error / consider_se[i])
-            if moving_se is not None and i < 9:
+            if moving_se is not None and i < N_PAPER:
                 row[value_column("zt", i)] = float(error / moving_se[j])
     return _finish(row, start, cpu)
 
@@ -448,7 +448,7 @@ def columns(spec: CampaignSpec) -> list[str]:
     names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "consider", "status",
              "converged", "iterations", "cost", "reduced_chi2", "start", "warning"]
     names += [] if spec.satellite == "assumed" else ["satellite"]  # a table of Table 1 assumed keeps its columns
-    records = max(len(str(c).split("+")) for c in spec.cases)
+    records = max(len(c.split("+")) for c in spec.cases)
     for prefix in ("", *(f"record{k}_" for k in range(1, records + 1) if records > 1)):
         names += [f"{prefix}{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
     chosen = sorted({i for text in spec.unknowns for i in parse_unknowns(text)})
@@ -456,7 +456,7 @@ def columns(spec: CampaignSpec) -> list[str]:
               "zc": spec.consider and spec.has_truth_vector}
     names += [value_column(prefix, i) for prefix, on in wanted.items() if on for i in chosen]
     if spec.consider and any(name.startswith(HIDDEN) for name in spec.truth):
-        names += [value_column("zt", i) for i in chosen if i < 9]
+        names += [value_column("zt", i) for i in chosen if i < N_PAPER]
     return [*names, *TIMING_COLUMNS]
 
 
@@ -479,9 +479,9 @@ def row_estimate(row: dict) -> tuple[np.ndarray, np.ndarray]:
 
 def row_values(row: dict, prefix: str) -> np.ndarray:
     """A table row's prefix_ columns (est, se, cse, z, zc, zt) of the nine (alpha, d, m), in SI; NaN where empty."""
-    texts = [row.get(value_column(prefix, i), "") for i in range(9)]
-    factors = [UNKNOWNS[i].factor if prefix in SCALED_PREFIXES else 1.0 for i in range(9)]
-    return np.array([float(text) / factor if text != "" else np.nan for text, factor in zip(texts, factors)])
+    texts = [row.get(value_column(prefix, i), "") for i in range(N_PAPER)]
+    values = np.array([float(text) if text != "" else np.nan for text in texts])
+    return values / PAPER_FACTORS if prefix in SCALED_PREFIXES else values
 
 
 class Table:
