@@ -728,7 +728,8 @@ def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
     """Per group: convergence rate, median and spread (half the 16-84 % range) of the attitude errors and of z;
     with spec, only the rows of its fits."""
     if spec is not None:
-        rows = [r for r in rows if r["key"] in {f.key for f in spec.fits()}]
+        keys = {f.key for f in spec.fits()}
+        rows = [r for r in rows if r["key"] in keys]
     groups: dict = {}
     for row in rows:
         groups.setdefault(row["key"].rsplit(" seed=", 1)[0], []).append(row)
