@@ -598,9 +598,7 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
     done = table.done()
     if (damaged := table.damaged()) and progress:
         print(f"campaign: {damaged} line(s) of {out} are not whole rows; their fits are made again", file=sys.stderr)
-    todo = [f for f in spec.fits() if f.key not in done]
-    if limit is not None:
-        todo = todo[:limit]
+    todo = [f for f in spec.fits() if f.key not in done][:limit]  # limit None: every one
     bar = _Bar(len(todo)) if progress and todo else None
     with bar.progress if bar is not None else contextlib.nullcontext():  # the line ended, if interrupted too
         if scheduler == "serial":
