@@ -372,11 +372,17 @@ def _pilot_estimate(spec: FitSpec):
     if key not in pilots:
         readings = _readings(spec, spec.pilot_seed)
         try:
-            result = fit_readings(_fitter(spec, readings), [r.stacked() for r in readings])
+            result = _fitted(_fitter(spec, readings), [r.stacked() for r in readings], None)
             pilots[key] = result.params if result.converged else None
         except GGFitError:
             pilots[key] = None
     return pilots[key]
+
+
+def _fitted(fitter: Fitter, data: list, guess):
+    """The fit from guess (None: from zero, with the observability check), then its search of other minima: the
+    pilot's fit is the same whether this process fitted the pilot's row or only its estimate."""
+    return explore_minima(fitter, data, fit_readings(fitter, data, guess=guess, check=guess is None))
 
 
 def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = None) -> dict:
@@ -389,8 +395,7 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
         readings = _readings(spec, spec.seed)
         fitter = _fitter(spec, readings)
         guess = _pilot_estimate(spec)
-        data = [r.stacked() for r in readings]
-        result = explore_minima(fitter, data, fit_readings(fitter, data, guess=guess, check=guess is None))
+        result = _fitted(fitter, [r.stacked() for r in readings], guess)
     except GGFitError as exc:
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)

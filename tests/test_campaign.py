@@ -299,3 +299,21 @@ def test_estimate_columns_name_their_units_in_the_reports_degrees(uninterrupted)
     assert campaign.row_values(row, "est")[2] == pytest.approx(math.radians(alpha_deg), rel=1e-12)
     assert 0.0 < float(row["se_alpha_1_deg"]) < 1.0  # deg: a sun fit's stderr, radians would read 0.00x
     assert np.all(np.isfinite(campaign.row_estimate(row)[1]))
+
+
+def test_a_process_that_fits_only_the_pilots_estimate_starts_where_the_pilots_row_did(monkeypatch):
+    """A resumed campaign (or a spawned worker) fits the pilot seed's estimate without its row; that estimate goes
+    through the same search of other minima as the row's, so the later seeds start from the same point. Here the
+    search is replaced by a shift of the estimate, which the old pilot fit (no search) did not see."""
+    import dataclasses
+
+    def shifted(fitter, data, result):
+        return dataclasses.replace(result, params=result.params + 1e-4)
+
+    monkeypatch.setattr(campaign, "explore_minima", shifted)
+    fits = TINY.fits()
+    _fresh_process(monkeypatch)
+    campaign.fit_row(fits[0])
+    pilot_row = campaign.WORKSPACE.pilots[(fits[0].group, fits[0].seed)]
+    _fresh_process(monkeypatch)
+    assert campaign._pilot_estimate(fits[1]) == pytest.approx(pilot_row, abs=1e-12)
