@@ -6,11 +6,12 @@ HTML) reads like the CLI report.
 from __future__ import annotations
 
 import html
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
-from ggfit.estimation.fit import FitOptions
+from ggfit.estimation.fit import METHODS, FitOptions
 from ggfit.experiment.fit_file import fit_truth
 from ggfit.experiment.pipeline import observation_case, observed_record, prediction_case
 from ggfit.experiment.predict import FittedSatellite, Prediction, load_fit, prediction_times, propagate_fitted
@@ -19,7 +20,7 @@ from ggfit.io import checks, config
 from ggfit.io.checks import labelled
 from ggfit.io.record import ObservationRecord
 from ggfit.io.record_checks import RecordLimits
-from ggfit.model.cases import Case
+from ggfit.model.cases import CASES, Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.instruments import PAPER_INSTRUMENTS
 from ggfit.model.satellite import ACTUAL
@@ -47,11 +48,48 @@ def _instruments(instruments) -> tuple:
     return labelled("instruments", checks.instruments, instruments)
 
 
+def _method(method):
+    """A key of METHODS or a method value (MultipleShooting(...), Quasilinearization(...))."""
+    if isinstance(method, (str, *(type(m) for m in METHODS.values()))):
+        return method
+    raise GGFitError(f"method: expected one of {', '.join(METHODS)} or a method value such as MultipleShooting(), "
+                     f"got {checks.shown(method)}")
+
+
 def _options(unknowns, method: str, initial_state: str, consider: bool, starts: int = 0) -> FitOptions:
     selection = labelled("unknowns", checks.unknowns, unknowns)
+    method = _method(method)
     starts = 0 if not starts else labelled("starts", checks.positive_int, starts)
     return FitOptions(method=method, unknowns=selection, initial_state=initial_state,
                       consider=labelled("consider", checks.flag, consider), starts=starts)
+
+
+def _existing(path, what: str) -> None:
+    """Refuse a path that names no readable file, in one line (as the command line does)."""
+    if not Path(path).is_file():
+        raise GGFitError(f"{what} {str(path)!r}: no such file")
+
+
+def _names_record(given) -> bool:
+    """Whether fit's first argument is a record file: a path (text or Path) ending in .csv in any letter case, or
+    an existing file that is not a case (a preset's name or a .toml file)."""
+    if not isinstance(given, (str, os.PathLike)) or (isinstance(given, str) and given.upper() in CASES):
+        return False
+    suffix = Path(given).suffix.lower()
+    return suffix == ".csv" or (suffix != ".toml" and Path(given).is_file())
+
+
+def _record_case(record, case):
+    """The case of a record: case as given, else the one its header names (a preset; a case of a TOML file must
+    be given)."""
+    name = case or record.metadata.get("case")
+    if name is None:
+        raise GGFitError("the record's header names no case: give case=")
+    if isinstance(name, Case):
+        return name
+    if case is None and str(name).upper() not in CASES:
+        raise GGFitError(f"the record's header names case {name!r}, not a preset: give case= (its case TOML file)")
+    return labelled("case", config.resolve_case, name)
 
 
 def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
@@ -71,19 +109,21 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
         count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits(),
         starts: int = 0, satellite="assumed", truth="actual", variance: str = "b4") -> TwinFit:
-    """Fit a record (an ObservationRecord or a CSV path) or a simulated case (a Case or its name, observed with seed
-    and count), checked as `ggfit fit` checks them. case: the record's geometry (default its header's); instruments:
-    the readings to fit (default the record's own; sun when simulated); edit_sigma: sigma editing k, None for none;
-    consider: also the consider covariance; limits: the sizes a record may have (record_checks.py); starts: seeded
-    starts (0: only when the fit is weak); satellite: the fitting satellite (a Satellite, a Table 1 preset's name or a
-    TOML file); truth, variance: a simulated case's truth satellite and variance column ("b4", eq. B4, or "exact")."""
+    """Fit a record (an ObservationRecord, or a path, text or Path, ending .csv or naming a file not .toml) or a
+    simulated case (a Case, its name or TOML file, observed with seed and count), checked as `ggfit fit` checks
+    them. case: the record's geometry (default its header's); instruments: the readings to fit (default the
+    record's own; sun when simulated); edit_sigma: sigma editing k, None for none; consider: also the consider
+    covariance; limits: the sizes a record may have (record_checks.py); starts: seeded starts (0: only when the fit
+    is weak); satellite: the fitting satellite (a Satellite, a Table 1 preset's name or a TOML file); truth,
+    variance: a simulated case's truth satellite and variance column ("b4", eq. B4, or "exact")."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     if not isinstance(limits, RecordLimits):
         raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
     options = _options(unknowns, method, initial_state, consider, starts)
     labelled("satellite", checks.satellite, satellite)  # refused before a record is read; named as given
-    if isinstance(record_or_case, Path) or (isinstance(record_or_case, str) and record_or_case.endswith(".csv")):
+    if _names_record(record_or_case):
+        _existing(record_or_case, "record")
         (record,), sources = read_records([record_or_case], limits)
         names = [str(record_or_case)]
     elif isinstance(record_or_case, ObservationRecord):
@@ -93,10 +133,7 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
         chosen = ("sun",) if instruments is None else _instruments(instruments)
         return twin_fit([geometry], chosen, options, count, seed, variance, edit_sigma=edit_sigma, limits=limits,
                         satellite=satellite, truth=truth)
-    name = case or record.metadata.get("case")
-    if name is None:
-        raise GGFitError("the record's header names no case: give case=")
-    geometry = name if isinstance(name, Case) else config.resolve_case(name)
+    geometry = _record_case(record, case)
     chosen = None if instruments is None else _instruments(instruments)
     return record_fit([record], [geometry], chosen, options, edit_sigma, sources=sources, names=names, limits=limits,
                       satellite=satellite)
@@ -110,11 +147,14 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
     satellite) only when ggfit simulated the fit's record; a fit of a record of one's own has none."""
     hours = labelled("hours", checks.hours, hours)
     points_per_orbit = labelled("points_per_orbit", checks.points_per_orbit, points_per_orbit)
+    if not isinstance(fitted, (TwinFit, str, os.PathLike)):
+        raise GGFitError(f"fitted: expected a TwinFit (from ggfit.fit) or a fit JSON path, got {type(fitted).__name__}")
     if isinstance(fitted, TwinFit):  # the twin's own truth, as its fit JSON names it for `ggfit predict`
         satellite, simulated = FittedSatellite.from_result(fitted.result), fitted.truths is not None
         truth = (fitted.truth_label or "actual") if simulated else None
         truth_satellite = (fitted.truth_satellite or ACTUAL) if simulated else None
     else:
+        _existing(fitted, "fit JSON")
         satellite, truth = load_fit(fitted), fit_truth(fitted)
         truth_satellite = None if truth is None else config.resolve_satellite(truth)
     geometry, _ = prediction_case(fitted, case)

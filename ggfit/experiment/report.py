@@ -9,6 +9,7 @@ import numpy as np
 
 from ggfit.estimation.fit import ANGLES, FitResult
 from ggfit.experiment.status_report import status_lines
+from ggfit.io.checks import float_in, labelled
 from ggfit.io.residuals import statistics_report
 from ggfit.model.unknowns import UNKNOWNS
 
@@ -31,6 +32,7 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
     """The fit's text report: estimates +- stderr (and consider sd) in display units, correlations with |C| >=
     min_correlation, chi-square, the attitude's 1-sigma and, with a truth, its error; per record for a joint fit.
     satellite, truth_satellite: how the fitting satellite and the simulated truth are named, when known."""
+    min_correlation = labelled("min_correlation", float_in(0.0, 1.0, "|C|"), min_correlation)
     named = [f"    satellite         = {satellite}"] if satellite else []
     named += [f"    truth satellite   = {truth_satellite}"] if truth_satellite else []
     lines = [

@@ -1,0 +1,72 @@
+"""docs/api.md's example runs as written and its named attributes exist; misuse of ggfit.fit and ggfit.predict
+gives one line (a GGFitError) and paths are taken alike as text or Path."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+import ggfit
+from ggfit.io.config import dumps
+from ggfit.support.errors import GGFitError
+
+DOC = Path(__file__).resolve().parents[1] / "docs" / "api.md"
+
+
+@pytest.fixture(scope="module")
+def example() -> dict:
+    """The namespace after docs/api.md's python block ran (its print captured)."""
+    code = re.search(r"```python\n(.*?)```", DOC.read_text(encoding="utf-8"), re.DOTALL).group(1)
+    namespace: dict = {}
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, str(DOC), "exec"), namespace)  # noqa: S102 (the document's own example)
+    namespace["printed"] = out.getvalue()
+    return namespace
+
+
+def test_the_example_prints_the_report_and_its_named_attributes_exist(example):
+    assert "[[Unknowns]]" in example["printed"] and "[[Residuals]]" in example["printed"]
+    assert example["result"].result.converged
+    named = re.findall(r"`((?:result|prediction|record)\.[\w.]+)`( is None)?", DOC.read_text(encoding="utf-8"))
+    assert named, "the document names no attribute of its example's results"
+    for expression, is_none in named:  # each as the text says: it exists, and is None where it says so
+        value = eval(expression, example)  # the document's own names
+        assert (value is None) == bool(is_none), expression
+
+
+def _one_line(call, match: str):
+    with pytest.raises(GGFitError, match=match) as caught:
+        call()
+    assert "\n" not in str(caught.value) and len(str(caught.value)) < 200, str(caught.value)
+
+
+def test_misuse_gives_one_line(example, tmp_path):
+    record, result = example["record"], example["result"]
+    _one_line(lambda: ggfit.fit("I", method=None), "method: expected one of multiple-shooting")
+    _one_line(lambda: ggfit.fit(tmp_path / "none.csv"), "none.csv'?: no such file")
+    _one_line(lambda: ggfit.fit(str(tmp_path / "none.csv")), "no such file")
+    _one_line(lambda: ggfit.predict(record), "expected a TwinFit .* got ObservationRecord")
+    _one_line(lambda: ggfit.predict(result.result), "got FitResult")
+    _one_line(lambda: ggfit.predict(tmp_path / "none.json"), "fit JSON .*: no such file")
+    _one_line(lambda: ggfit.predict("I"), "no such file")
+    _one_line(lambda: result.summary(min_correlation="x"), "min_correlation: expected a number")
+    own = replace(record, metadata={**record.metadata, "case": "mine"})  # a case of one's own TOML file
+    _one_line(lambda: ggfit.fit(own), "header names case 'mine', not a preset: give case=")
+
+
+def test_a_path_is_taken_as_its_text_is(example, tmp_path):
+    """A case TOML as a Path is a case (not a record), a record ending .CSV a record, both refused before a fit."""
+    text = dumps(ggfit.CASES["I"]).replace("altitude_m = 1400000.0", "altitude_m = -5.0")
+    (tmp_path / "bad.toml").write_text(text, encoding="utf-8")
+    for given in (tmp_path / "bad.toml", str(tmp_path / "bad.toml")):
+        _one_line(lambda given=given: ggfit.fit(given), "altitude_m")
+    upper = tmp_path / "obs.CSV"
+    ggfit.write_record(example["record"], upper)
+    for given in (upper, str(upper)):
+        _one_line(lambda given=given: ggfit.fit(given, case="II"), "record is of case I")
