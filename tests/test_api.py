@@ -56,6 +56,8 @@ def test_misuse_gives_one_line(example, tmp_path):
     _one_line(lambda: ggfit.predict(tmp_path / "none.json"), "fit JSON .*: no such file")
     _one_line(lambda: ggfit.predict("I"), "no such file")
     _one_line(lambda: result.summary(min_correlation="x"), "min_correlation: expected a number")
+    _one_line(lambda: ggfit.fit_report(result), "expected a FitResult .* got TwinFit")
+    _one_line(lambda: ggfit.fit_report(result.result, truth="x"), "truth: expected 9 numbers")
     own = replace(record, metadata={**record.metadata, "case": "mine"})  # a case of one's own TOML file
     _one_line(lambda: ggfit.fit(own), "header names case 'mine', not a preset: give case=")
 

@@ -9,9 +9,10 @@ import numpy as np
 
 from ggfit.estimation.fit import ANGLES, FitResult
 from ggfit.experiment.status_report import status_lines
-from ggfit.io.checks import float_in, labelled
+from ggfit.io.checks import float_in, labelled, shown
 from ggfit.io.residuals import statistics_report
 from ggfit.model.unknowns import UNKNOWNS
+from ggfit.support.errors import GGFitError
 
 MIN_CORRELATION = 0.5  # the default |C| from which `ggfit fit --min-correlation` lists a pair
 
@@ -27,12 +28,32 @@ def degrees_of_freedom(result: FitResult) -> int:
     return result.n_readings - edited - int(np.shape(result.covariance)[0])
 
 
+def _truth_vector(n: int):
+    """A check: the true unknowns, n finite numbers in SI (as FitResult.params)."""
+
+    def check(value) -> np.ndarray:
+        try:
+            vector = np.asarray(value, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise GGFitError(f"expected {n} numbers in SI, as FitResult.params, got {shown(value)}") from None
+        if vector.size != n or not np.all(np.isfinite(vector)):
+            raise GGFitError(f"expected {n} finite numbers in SI, as FitResult.params, got {shown(value)}")
+        return vector
+
+    return check
+
+
 def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRELATION, satellite: str | None = None,
                truth_satellite: str | None = None) -> str:
     """The fit's text report: estimates +- stderr (and consider sd) in display units, correlations with |C| >=
     min_correlation, chi-square, the attitude's 1-sigma and, with a truth, its error; per record for a joint fit.
     satellite, truth_satellite: how the fitting satellite and the simulated truth are named, when known."""
+    if not isinstance(result, FitResult):
+        raise GGFitError(f"fit_report: expected a FitResult (a TwinFit's .result; a TwinFit's own report is its "
+                         f"summary()), got {type(result).__name__}")
     min_correlation = labelled("min_correlation", float_in(0.0, 1.0, "|C|"), min_correlation)
+    if truth is not None:
+        truth = labelled("truth", _truth_vector(len(result.params)), truth)
     named = [f"    satellite         = {satellite}"] if satellite else []
     named += [f"    truth satellite   = {truth_satellite}"] if truth_satellite else []
     lines = [
