@@ -24,6 +24,7 @@ from ggfit.model.cases import CASES, Case
 from ggfit.model.constants import MAX_OBSERVATIONS
 from ggfit.model.instruments import PAPER_INSTRUMENTS
 from ggfit.model.satellite import ACTUAL
+from ggfit.model.unknowns import Prior, parse_prior
 from ggfit.support.errors import GGFitError
 
 
@@ -56,11 +57,20 @@ def _method(method):
                      f"got {checks.shown(method)}")
 
 
-def _options(unknowns, method: str, initial_state: str, consider: bool, starts: int = 0) -> FitOptions:
+def _prior(prior) -> Prior:
+    """A Prior, or its text as `ggfit fit --prior` takes it (display units)."""
+    if isinstance(prior, Prior):
+        return prior
+    if not isinstance(prior, str):
+        raise GGFitError(f"prior: expected a text like 'd_1=0:0.5' or a Prior, got {checks.shown(prior)}")
+    return parse_prior(prior)
+
+
+def _options(unknowns, method: str, initial_state: str, consider: bool, starts: int = 0, prior="") -> FitOptions:
     selection = labelled("unknowns", checks.unknowns, unknowns)
     method = _method(method)
     starts = 0 if not starts else labelled("starts", checks.positive_int, starts)
-    return FitOptions(method=method, unknowns=selection, initial_state=initial_state,
+    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, prior=_prior(prior),
                       consider=labelled("consider", checks.flag, consider), starts=starts)
 
 
@@ -93,34 +103,38 @@ def _record_case(record, case):
 
 
 def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int = MAX_OBSERVATIONS,
-            epoch: str | None = None, satellite=ACTUAL, truth_field: str = "case") -> ObservationRecord:
+            epoch: str | None = None, satellite=ACTUAL, truth_field: str = "case",
+            variance: str = "b4") -> ObservationRecord:
     """The observation record of the simulated truth (Table 1 actual), as `ggfit observe` writes it. epoch: ISO
     8601 UTC date of t = 0 (default a dated case's own); satellite: a Satellite, a Table 1 preset's name or a TOML
-    file; truth_field: 'case' (the field a fit of the record flies), 'dipole' or 'igrf', as --truth-field."""
+    file; truth_field: 'case' (the field a fit of the record flies), 'dipole' or 'igrf', as --truth-field; variance:
+    the variance written for each reading, "b4" (eq. B4) or "exact", as --variance."""
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
     satellite = labelled("satellite", checks.satellite, satellite)
     geometry = case if isinstance(case, Case) else config.resolve_case(case)
     geometry, when, physics, _ = observation_case(geometry, when, truth_field)
-    return observed_record(satellite, geometry, _instruments(instruments), seed, count, physics=physics, epoch=when)[0]
+    return observed_record(satellite, geometry, _instruments(instruments), seed, count, variance, physics=physics,
+                           epoch=when)[0]
 
 
 def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
         count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits(),
-        starts: int = 0, satellite="assumed", truth="actual", variance: str = "b4") -> TwinFit:
+        starts: int = 0, satellite="assumed", truth="actual", variance: str = "b4", prior="") -> TwinFit:
     """Fit a record (an ObservationRecord, or a path, text or Path, ending .csv or naming a file not .toml) or a
     simulated case (a Case, its name or TOML file, observed with seed and count), checked as `ggfit fit` checks
     them. case: the record's geometry (default its header's); instruments: the readings to fit (default the
     record's own; sun when simulated); edit_sigma: sigma editing k, None for none; consider: also the consider
     covariance; limits: the sizes a record may have (record_checks.py); starts: seeded starts (0: only when the fit
     is weak); satellite: the fitting satellite (a Satellite, a Table 1 preset's name or a TOML file); truth,
-    variance: a simulated case's truth satellite and variance column ("b4", eq. B4, or "exact")."""
+    variance: a simulated case's truth satellite and variance column ("b4", eq. B4, or "exact"); prior: Gaussian
+    priors as `ggfit fit --prior` takes them ('dI11=0:100,dI33=0:100', display units) or a Prior."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
     seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
     if not isinstance(limits, RecordLimits):
         raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
-    options = _options(unknowns, method, initial_state, consider, starts)
+    options = _options(unknowns, method, initial_state, consider, starts, prior)
     labelled("satellite", checks.satellite, satellite)  # refused before a record is read; named as given
     if _names_record(record_or_case):
         _existing(record_or_case, "record")
@@ -144,7 +158,8 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
     """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
     record's epoch; a case given is moved to that epoch too); bands: True (consider when the fit has it,
     else noise), "consider", "noise" or False. Compared with the truth (the twin's, or the fit JSON's truth
-    satellite) only when ggfit simulated the fit's record; a fit of a record of one's own has none."""
+    satellite) only when the fit simulated its record (a case fitted, not a record given); a fit of a record
+    given, even one `observe` wrote, has none."""
     hours = labelled("hours", checks.hours, hours)
     points_per_orbit = labelled("points_per_orbit", checks.points_per_orbit, points_per_orbit)
     if not isinstance(fitted, (TwinFit, str, os.PathLike)):

@@ -5,13 +5,16 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import re
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import ggfit
+from ggfit.cli import main
 from ggfit.io.config import dumps
 from ggfit.support.errors import GGFitError
 
@@ -72,3 +75,21 @@ def test_a_path_is_taken_as_its_text_is(example, tmp_path):
     ggfit.write_record(example["record"], upper)
     for given in (upper, str(upper)):
         _one_line(lambda given=given: ggfit.fit(given, case="II"), "record is of case I")
+
+
+def test_the_api_takes_the_commands_prior_and_observe_variance(tmp_path, capsys):
+    """ggfit.fit(prior=) is `ggfit fit --prior` and ggfit.observe(variance=) is `ggfit observe --variance`."""
+    fit_json = tmp_path / "fit.json"
+    assert main(["fit", "--case", "I", "--count", "40", "--prior", "d_1=0:0.5", "--no-consider",
+                 "--json", str(fit_json)]) in (0, 1)
+    cli = json.loads(fit_json.read_text(encoding="utf-8"))["parameters"]["d_m"][0]
+    api = ggfit.fit("I", count=40, prior="d_1=0:0.5", consider=False).result.params[3]
+    assert api == pytest.approx(cli, rel=1e-12, abs=1e-15)  # the JSON's metres: the same fit
+    assert abs(ggfit.fit("I", count=40, consider=False).result.params[3] - api) > 0.1  # a prior of 0.5 m moves d_1
+    _one_line(lambda: ggfit.fit("I", prior=0.5), "prior: expected a text")
+    record = tmp_path / "exact.csv"
+    assert main(["observe", "--case", "II", "--instruments", "sun", "--count", "20", "--variance", "exact",
+                 "--out", str(record)]) == 0
+    observed = ggfit.observe("II", instruments="sun", count=20, variance="exact")
+    assert np.array_equal(ggfit.read_record(record).variance_1_deg2, observed.variance_1_deg2)
+    assert not np.allclose(ggfit.observe("II", instruments="sun", count=20).variance_1_deg2, observed.variance_1_deg2)
