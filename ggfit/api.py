@@ -118,13 +118,13 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
                            epoch=when)[0]
 
 
-def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
+def fit(record_or_case=None, case=None, instruments=None, unknowns="alpha,d,m", edit_sigma=DEFAULT_EDIT_SIGMA,
         method: str = "multiple-shooting", initial_state: str = "steady", seed: int = 1,
         count: int = MAX_OBSERVATIONS, consider: bool = True, limits: RecordLimits = RecordLimits(),
         starts: int = 0, satellite="assumed", truth="actual", variance: str = "b4", prior="") -> TwinFit:
     """Fit a record (an ObservationRecord, or a path, text or Path, ending .csv or naming a file not .toml) or a
-    simulated case (a Case, its name or TOML file, observed with seed and count), checked as `ggfit fit` checks
-    them. case: the record's geometry (default its header's); instruments: the readings to fit (default the
+    simulated case (a Case, its name or TOML file, observed with seed and count; default case, else I), checked as
+    `ggfit fit` checks them. case: the record's geometry (default its header's); instruments: the readings to fit (default the
     record's own; sun when simulated); edit_sigma: sigma editing k, None for none; consider: also the consider
     covariance; limits: the sizes a record may have (record_checks.py); starts: seeded starts (0: only when the fit
     is weak); satellite: the fitting satellite (a Satellite, a Table 1 preset's name or a TOML file); truth,
@@ -143,6 +143,11 @@ def fit(record_or_case="I", case=None, instruments=None, unknowns="alpha,d,m", e
     elif isinstance(record_or_case, ObservationRecord):
         record, sources, names = record_or_case, None, ["the record"]
     else:
+        if record_or_case is None:
+            record_or_case, case = "I" if case is None else case, None
+        if case is not None:
+            raise GGFitError(f"case= is a record's geometry; a simulated case is the first argument alone: "
+                             f"ggfit.fit({checks.shown(case)}) or ggfit.fit({checks.shown(record_or_case)})")
         geometry = record_or_case if isinstance(record_or_case, Case) else config.resolve_case(record_or_case)
         chosen = ("sun",) if instruments is None else _instruments(instruments)
         return twin_fit([geometry], chosen, options, count, seed, variance, edit_sigma=edit_sigma, limits=limits,

@@ -16,6 +16,7 @@ import pytest
 import ggfit
 from ggfit.cli import main
 from ggfit.io.config import dumps
+from ggfit.io.record_checks import RecordLimits
 from ggfit.support.errors import GGFitError
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "api.md"
@@ -93,3 +94,12 @@ def test_the_api_takes_the_commands_prior_and_observe_variance(tmp_path, capsys)
     observed = ggfit.observe("II", instruments="sun", count=20, variance="exact")
     assert np.array_equal(ggfit.read_record(record).variance_1_deg2, observed.variance_1_deg2)
     assert not np.allclose(ggfit.observe("II", instruments="sun", count=20).variance_1_deg2, observed.variance_1_deg2)
+
+
+def test_a_case_given_by_keyword_is_the_case_simulated():
+    """ggfit.fit(case="II") simulates case II (it fitted case I, the first argument's default), and a case given
+    twice is refused; both refused here before a fit by a record limit."""
+    small = RecordLimits(max_readings=5)
+    _one_line(lambda: ggfit.fit(case="II", count=20, limits=small), "the simulated record of case II:")
+    _one_line(lambda: ggfit.fit(count=20, limits=small), "the simulated record of case I:")
+    _one_line(lambda: ggfit.fit("I", case="II"), "case= is a record's geometry")
