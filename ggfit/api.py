@@ -77,7 +77,7 @@ def _options(unknowns, method: str, initial_state: str, consider: bool, starts: 
 def _existing(path, what: str) -> None:
     """Refuse a path that names no readable file, in one line (as the command line does)."""
     if not Path(path).is_file():
-        raise GGFitError(f"{what} {str(path)!r}: no such file")
+        raise GGFitError(f"{what} {str(path)!r}: {'not a file' if Path(path).exists() else 'no such file'}")
 
 
 def _names_record(given) -> bool:
@@ -136,6 +136,9 @@ def fit(record_or_case=None, case=None, instruments=None, unknowns="alpha,d,m", 
         raise GGFitError(f"limits: expected a RecordLimits, got {checks.shown(limits)}")
     options = _options(unknowns, method, initial_state, consider, starts, prior)
     labelled("satellite", checks.satellite, satellite)  # refused before a record is read; named as given
+    if isinstance(record_or_case, (str, os.PathLike)) and Path(record_or_case).suffix.lower() == ".json":
+        raise GGFitError(f"{str(record_or_case)!r} is a fit JSON, which ggfit.predict takes; ggfit.fit takes a record "
+                         "(CSV) or a case")
     if _names_record(record_or_case):
         _existing(record_or_case, "record")
         (record,), sources = read_records([record_or_case], limits)

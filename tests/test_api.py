@@ -59,6 +59,8 @@ def test_misuse_gives_one_line(example, tmp_path):
     _one_line(lambda: ggfit.predict(result.result), "got FitResult")
     _one_line(lambda: ggfit.predict(tmp_path / "none.json"), "fit JSON .*: no such file")
     _one_line(lambda: ggfit.predict("I"), "no such file")
+    _one_line(lambda: ggfit.predict(tmp_path), "not a file")
+    _one_line(lambda: ggfit.fit(tmp_path / "fit.json"), "is a fit JSON, which ggfit.predict takes")
     _one_line(lambda: result.summary(min_correlation="x"), "min_correlation: expected a number")
     _one_line(lambda: ggfit.fit_report(result), "expected a FitResult .* got TwinFit")
     _one_line(lambda: ggfit.fit_report(result.result, truth="x"), "truth: expected 9 numbers")
