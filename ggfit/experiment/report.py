@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+import numbers
 from itertools import combinations
 
 import numpy as np
 
 from ggfit.estimation.fit import ANGLES, FitResult
 from ggfit.experiment.status_report import status_lines
-from ggfit.io.checks import float_in, labelled, shown
+from ggfit.io.checks import labelled, shown
 from ggfit.io.residuals import statistics_report
 from ggfit.model.unknowns import UNKNOWNS
 from ggfit.support.errors import GGFitError
@@ -51,7 +52,9 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
     if not isinstance(result, FitResult):
         raise GGFitError(f"fit_report: expected a FitResult (a TwinFit's .result; a TwinFit's own report is its "
                          f"summary()), got {type(result).__name__}")
-    min_correlation = labelled("min_correlation", float_in(0.0, 1.0, "|C|"), min_correlation)
+    if isinstance(min_correlation, bool) or not (isinstance(min_correlation, numbers.Real)
+                                                 and 0.0 <= min_correlation <= 1.0):
+        raise GGFitError(f"min_correlation: expected a number in 0..1, got {shown(min_correlation)}")
     if truth is not None:
         truth = labelled("truth", _truth_vector(len(result.params)), truth)
     named = [f"    satellite         = {satellite}"] if satellite else []
