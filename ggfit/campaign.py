@@ -1,19 +1,11 @@
-"""Campaigns: many simulated fits of one kind, on Dask or in this process, into one CSV table.
+"""Campaigns: many simulated fits of one kind, on Dask or in this process, into one CSV table (docs/campaigns.md).
 
-A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`); a case "II+I"
-is one joint fit of a record in each geometry (record k read with seed + k). `fit_row(spec)` runs one
-`FitSpec` (observe the truth with the seed, fit, compare) and returns its row. Within a group
-(everything but the seed) each process reuses the truth and the built fit, and every fit starts from
-the estimate of the group's first seed (its "pilot", fitted from zero), so a row does not depend on
-the worker or the order: a resumed campaign gives the same table. The client appends each row as one
-complete line; rows already in the table are skipped.
-
-Truths: "actual" (Table 1) has no vector of the unknowns, so its rows give attitude errors only;
-"assumed" is the fitting model with the unknowns zero; "hidden:N" is `perturbed.draw(satellite, N)` of
-the fitting satellite, read with `perturbed.reading_biases`. Where a truth vector exists,
-z = (estimate - truth) / stderr is reported too, and with `consider` zc over the consider stderr and, for
-a drawn satellite, zt over the covariance against a truth moving with the considered rows
-(`moving_truth_covariance`).
+A campaign is seeds x cases x truths x instrument sets x unknown sets (`CampaignSpec`); `fit_row` runs one
+`FitSpec` (observe the truth with the seed, fit, compare) into one row of the `Table`. Within a group (everything
+but the seed) each process reuses the truth and the built fit, and every fit starts from the estimate of the
+group's first seed (its "pilot", fitted from zero), so a row does not depend on the worker or the order.
+Truths: "actual" (Table 1, attitude errors only), "assumed" (the fitting satellite, unknowns zero) and "hidden:N"
+(`perturbed.draw` of the fitting satellite); against the last two, z = (estimate - truth) / stderr too.
 """
 
 from __future__ import annotations
@@ -59,14 +51,13 @@ from ggfit.model.cases import CASES
 from ggfit.model.instruments import INSTRUMENTS, parse_instruments
 from ggfit.model.perturbed import draw, reading_biases, true_unknowns, truth_sensitivity
 from ggfit.model.satellite import ACTUAL, ASSUMED, SATELLITES, Satellite
-from ggfit.model.unknowns import NAMES, UNKNOWNS, parse_unknowns
+from ggfit.model.unknowns import N_PAPER, NAMES, PAPER_FACTORS, UNKNOWNS, parse_unknowns
 from ggfit.simulation.observe import schedule, sun_in_body
 from ggfit.simulation.simulate import simulate
 from ggfit.support.errors import GGFitError
 from ggfit.support.progress import Progress
 from ggfit.support.runtime import check_interrupted, interrupt_signal
 
-TRUTHS = {"actual": ACTUAL, "assumed": ASSUMED}
 HIDDEN = "hidden:"  # "hidden:N": the satellite perturbed.draw(fitting satellite, N)
 AXES = ANGLES
 TIMING_COLUMNS = ("wall_s", "cpu_s")  # differ from run to run; everything else is reproducible
@@ -92,7 +83,7 @@ class FitSpec:
     seed: int
     count: int = 100
     initial_state: str = "steady"
-    truth: str = "actual"  # a name of TRUTHS, or "hidden:N"
+    truth: str = "actual"  # actual, assumed or hidden:N
     pilot_seed: int | None = None  # the group's first seed, whose estimate starts the others
     consider: bool = False  # also the consider standard errors (cse_, zc_ columns)
     satellite: str = "assumed"  # the fitting satellite: a Table 1 preset, or the file it was read from
@@ -149,7 +140,7 @@ class CampaignSpec:
             if not isinstance(group, str):
                 raise GGFitError(f"campaign: expected sets as texts like 'sun,horizon', got {group!r}")
         for joint in self.cases:
-            for case in str(joint).split("+"):
+            for case in joint.split("+"):
                 if case not in CASES:
                     raise GGFitError(f"campaign: unknown case {case!r} in {joint!r}; one of {', '.join(CASES)}, "
                                      "or several joined by + for a joint fit")
@@ -184,7 +175,7 @@ def parse_truths(text: str) -> tuple:
     names = []
     for part in (p.strip() for p in str(text).split(",") if p.strip()):
         if part.startswith(HIDDEN):
-            names += [f"{HIDDEN}{n}" for n in parse_seeds(part[len(HIDDEN):], what="hidden satellites")]
+            names += [f"{HIDDEN}{n}" for n in _named("hidden satellites", checks.seeds, part.removeprefix(HIDDEN))]
         else:
             names.append(part)
     for name in names:
@@ -194,7 +185,7 @@ def parse_truths(text: str) -> tuple:
 
 @dataclass
 class Workspace:
-    """What one process keeps between a campaign's fits (each Dask worker has its own); truths: `simulate.TRUTHS`."""
+    """What one process keeps between a campaign's fits (each Dask worker its own; trajectories: `simulate.TRUTHS`)."""
 
     fitters: dict = field(default_factory=dict)  # (group, readings' layout) -> the built Fitter
     pilots: dict = field(default_factory=dict)  # (group, pilot seed) -> its estimate (None if it failed)
@@ -210,10 +201,10 @@ class Workspace:
 WORKSPACE = Workspace()
 
 
-def _hidden(name: str, satellite: Satellite = ASSUMED) -> tuple:
+def _hidden(name: str, satellite: Satellite) -> tuple:
     """perturbed.draw(satellite, N), once per process; GGFitError (its rows "refused: ...") if the draw is not
     physical (a nearly planar satellite can draw moments that break the triangle inequality)."""
-    number, hidden = int(name[len(HIDDEN):]), WORKSPACE.hidden
+    number, hidden = int(name.removeprefix(HIDDEN)), WORKSPACE.hidden
     key = (number, satellite)
     if key not in hidden:
         try:
@@ -237,21 +228,16 @@ def fitting_satellite(spec: FitSpec) -> Satellite:
 
 def check_truth_name(name: str) -> None:
     """GGFitError naming the choices unless name is actual, assumed or hidden:N."""
-    if name not in TRUTHS and not (name.startswith(HIDDEN) and name[len(HIDDEN):].isdigit()):
+    if name not in ("actual", "assumed") and not (name.startswith(HIDDEN) and name.removeprefix(HIDDEN).isdigit()):
         raise GGFitError(f"campaign: truth must be actual, assumed or hidden:N (a drawn satellite), not {name!r}")
 
 
 def truth_satellite(name: str, fitting: Satellite = ASSUMED) -> Satellite:
     """The satellite a truth name simulates: actual, the fitting satellite (assumed), or one drawn from it."""
     check_truth_name(name)
-    if name == "assumed":
-        return fitting
-    return TRUTHS[name] if name in TRUTHS else _hidden(name, fitting)[0]
-
-
-def truth_biases(name: str, fitting: Satellite = ASSUMED) -> dict | None:
-    """The reading biases of a truth's instruments: hidden:N's perturbed.reading_biases(fitting, N), else None."""
-    return reading_biases(fitting, int(name[len(HIDDEN):])) if name.startswith(HIDDEN) else None
+    if name.startswith(HIDDEN):
+        return _hidden(name, fitting)[0]
+    return ACTUAL if name == "actual" else fitting
 
 
 def true_values(name: str, selection, fitting: Satellite = ASSUMED) -> np.ndarray | None:
@@ -274,16 +260,11 @@ def moving_truth_covariance(analysis, selection, satellite: Satellite, fitting: 
     k = len(selection)
     rows = [j for j, q in enumerate(analysis.quantities)
             if q.row is not None and not q.name.startswith(("reflectivity_", "bending_"))]
-    nine = [p for p, i in enumerate(selection) if i < 9]
+    nine = [p for p, i in enumerate(selection) if i < N_PAPER]
     moved = analysis.sensitivity[:k].copy()
     t = truth_sensitivity(satellite, [analysis.quantities[j].name for j in rows], fitting)
     moved[np.ix_(nine, rows)] += t[[selection[p] for p in nine]]
     return analysis.noise_covariance[:k, :k] + (moved * analysis.sigmas**2) @ moved.T
-
-
-def parse_seeds(text, what: str = "seeds") -> tuple:
-    """'1-20' or '1,3,5' (or a mix: '1-3,7'), or a list -> seeds (io.checks.seeds: bounded, each once)."""
-    return _named(what, checks.seeds, text)
 
 
 def _named(name: str, check, value):
@@ -374,11 +355,12 @@ def _fitter(spec: FitSpec, readings) -> Fitter:
 
 def _readings(spec: FitSpec, seed: int) -> list:
     """The readings of each record: record k of the fit read with seed + k (twin.observe_truth on the group's truth)."""
-    instruments = tuple(spec.instruments.split(","))
+    fitting, instruments = fitting_satellite(spec), tuple(spec.instruments.split(","))
     truths = [_truth(spec, name) for name in spec.cases]
+    biases = reading_biases(fitting, int(spec.truth.removeprefix(HIDDEN))) if spec.truth.startswith(HIDDEN) else None
     records, _ = observe_truth([CASES[name] for name in spec.cases], instruments, seed, spec.count,
-                               truth_satellite(spec.truth, fitting_satellite(spec)), trajectories=[t for t, _ in truths],
-                               sun_b=[s for _, s in truths], biases=truth_biases(spec.truth, fitting_satellite(spec)))
+                               truth_satellite(spec.truth, fitting), trajectories=[t for t, _ in truths],
+                               sun_b=[s for _, s in truths], biases=biases)
     return [readings_from_record(record, instruments) for record in records]
 
 
@@ -432,17 +414,18 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
                                          fitting)
         moving_se = np.sqrt(np.clip(np.diag(moving), 0.0, None))
     for j, i in enumerate(result.selection):
-        name, factor = NAMES[i], UNKNOWNS[i].factor
+        factor = UNKNOWNS[i].factor
         row[value_column("est", i)] = float(result.params[i]) * factor
         row[value_column("se", i)] = float(result.stderr[i]) * factor
         if consider_se is not None:
             row[value_column("cse", i)] = float(consider_se[i]) * factor
         if true is not None and math.isfinite(true[j]):
-            row[f"z_{name}"] = float((result.params[i] - true[j]) / result.stderr[i])
+            error = result.params[i] - true[j]
+            row[value_column("z", i)] = float(error / result.stderr[i])
             if consider_se is not None:
-                row[f"zc_{name}"] = float((result.params[i] - true[j]) / consider_se[i])
-            if moving_se is not None and i < 9:
-                row[f"zt_{name}"] = float((result.params[i] - true[j]) / moving_se[j])
+                row[value_column("zc", i)] = float(error / consider_se[i])
+            if moving_se is not None and i < N_PAPER:
+                row[value_column("zt", i)] = float(error / moving_se[j])
     return _finish(row, start, cpu)
 
 
@@ -465,7 +448,7 @@ def columns(spec: CampaignSpec) -> list[str]:
     names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "consider", "status",
              "converged", "iterations", "cost", "reduced_chi2", "start", "warning"]
     names += [] if spec.satellite == "assumed" else ["satellite"]  # a table of Table 1 assumed keeps its columns
-    records = max(len(str(c).split("+")) for c in spec.cases)
+    records = max(len(c.split("+")) for c in spec.cases)
     for prefix in ("", *(f"record{k}_" for k in range(1, records + 1) if records > 1)):
         names += [f"{prefix}{stat}_{axis}_deg" for stat in ("rms", "max") for axis in AXES]
     chosen = sorted({i for text in spec.unknowns for i in parse_unknowns(text)})
@@ -473,7 +456,7 @@ def columns(spec: CampaignSpec) -> list[str]:
               "zc": spec.consider and spec.has_truth_vector}
     names += [value_column(prefix, i) for prefix, on in wanted.items() if on for i in chosen]
     if spec.consider and any(name.startswith(HIDDEN) for name in spec.truth):
-        names += [value_column("zt", i) for i in chosen if i < 9]
+        names += [value_column("zt", i) for i in chosen if i < N_PAPER]
     return [*names, *TIMING_COLUMNS]
 
 
@@ -488,18 +471,17 @@ def value_column(prefix: str, i: int) -> str:
     return f"{prefix}_{NAMES[i]}{suffix}"
 
 
-def row_estimate(row: dict, n_params: int = 9) -> tuple[np.ndarray, np.ndarray]:
-    """(estimate, standard error) of a table row over the first n_params unknowns of the table of unknowns (its
-    est_ and se_ columns): an unknown the fit did not choose is held at zero, with a NaN standard error."""
-    return np.nan_to_num(row_values(row, "est", n_params)), row_values(row, "se", n_params)
+def row_estimate(row: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(estimate, standard error) of a table row's nine (alpha, d, m): one the fit did not choose is held at zero,
+    with a NaN standard error."""
+    return np.nan_to_num(row_values(row, "est")), row_values(row, "se")
 
 
-def row_values(row: dict, prefix: str, n_params: int = 9) -> np.ndarray:
-    """A table row's prefix_ columns (est, se, cse, z, zc) over the first n_params unknowns, in SI; NaN where
-    empty."""
-    texts = [row.get(value_column(prefix, i), "") for i in range(n_params)]
-    factors = [UNKNOWNS[i].factor if prefix in SCALED_PREFIXES else 1.0 for i in range(n_params)]
-    return np.array([float(text) / factor if text != "" else np.nan for text, factor in zip(texts, factors)])
+def row_values(row: dict, prefix: str) -> np.ndarray:
+    """A table row's prefix_ columns (est, se, cse, z, zc, zt) of the nine (alpha, d, m), in SI; NaN where empty."""
+    texts = [row.get(value_column(prefix, i), "") for i in range(N_PAPER)]
+    values = np.array([float(text) if text != "" else np.nan for text in texts])
+    return values / PAPER_FACTORS if prefix in SCALED_PREFIXES else values
 
 
 class Table:
@@ -563,13 +545,12 @@ class Table:
             writer.writerow(self.header)
         start = buffer.tell()
         writer.writerow([_cell(row.get(name, "")) for name in self.columns])
+        text = buffer.getvalue()
         if self.header[-1] == CHECK_COLUMN:
-            body = buffer.getvalue()[start:-1]
-            buffer.seek(len(buffer.getvalue()) - 1)
-            buffer.write(f",{_crc(body)}\n")
+            text = f"{text[:-1]},{_crc(text[start:-1])}\n"
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
-            os.write(fd, buffer.getvalue().encode("utf-8"))  # one write of whole lines
+            os.write(fd, text.encode("utf-8"))  # one write of whole lines
             os.fsync(fd)
         finally:
             os.close(fd)
@@ -595,7 +576,7 @@ class _Bar:
         self.done += 1
         self.failed += 0 if int(row.get("converged", 0)) else 1
         rate = self.done / max(time.perf_counter() - self.progress.start, 1e-9)
-        left = (self.progress.total - self.done) / rate if rate > 0 else math.inf
+        left = (self.progress.total - self.done) / rate
         self.progress.step(self.done, f"fits, {self.failed} failed, {rate:.2f} fits/s, {left:.0f} s left")
 
 
@@ -617,9 +598,7 @@ def run_campaign(spec: CampaignSpec, out, scheduler: str = "local", workers: int
     done = table.done()
     if (damaged := table.damaged()) and progress:
         print(f"campaign: {damaged} line(s) of {out} are not whole rows; their fits are made again", file=sys.stderr)
-    todo = [f for f in spec.fits() if f.key not in done]
-    if limit is not None:
-        todo = todo[:limit]
+    todo = [f for f in spec.fits() if f.key not in done][:limit]  # limit None: every one
     bar = _Bar(len(todo)) if progress and todo else None
     with bar.progress if bar is not None else contextlib.nullcontext():  # the line ended, if interrupted too
         if scheduler == "serial":
@@ -747,7 +726,8 @@ def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
     """Per group: convergence rate, median and spread (half the 16-84 % range) of the attitude errors and of z;
     with spec, only the rows of its fits."""
     if spec is not None:
-        rows = [r for r in rows if r["key"] in {f.key for f in spec.fits()}]
+        keys = {f.key for f in spec.fits()}
+        rows = [r for r in rows if r["key"] in keys]
     groups: dict = {}
     for row in rows:
         groups.setdefault(row["key"].rsplit(" seed=", 1)[0], []).append(row)
