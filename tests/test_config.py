@@ -200,3 +200,21 @@ def test_the_tensor_element_satellite_of_format_1_never_loads(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith(f"ggfit: error: {path}: no format_version") and err.count("\n") == 1
     assert "product integrals since format 2" in err
+
+
+def test_a_dated_case_fitted_at_another_epoch_flies_that_epochs_igrf():
+    """A case file with epoch_utc 2020 given a record of 2029: the sun is 2029's, and so is the field (its IGRF
+    dipole and coefficients), not the 2020 IGRF the file was read with."""
+    from ggfit.io.dates import case_at_epoch
+    from ggfit.io.ephemeris import parse_epoch_utc
+    from ggfit.io.geomagnetic import igrf_coefficients, igrf_dipole
+
+    text = CASE_TOML.replace('name = "I"', 'name = "I"\nepoch_utc = "2020-01-01T00:00:00Z"', 1)
+    text = text[:text.index("[sun]")] + text[text.index("[field]"):]
+    dated = config.parse_case(text, "case.toml")
+    later = parse_epoch_utc("2029-06-01T00:00:00Z")
+    moved = case_at_epoch(dated, later)
+    assert moved.field.pole_latitude_deg == pytest.approx(igrf_dipole(later)["pole_latitude_deg"], abs=1e-12)
+    assert moved.field.coefficients == igrf_coefficients(later) != dated.field.coefficients
+    own = text.replace("pole_latitude_deg = 78.6", "pole_latitude_deg = 80.0")  # a dipole of one's own stays
+    assert case_at_epoch(config.parse_case(own, "case.toml"), later).field.pole_latitude_deg == 80.0

@@ -44,9 +44,10 @@ def _dipole(field: Field) -> dict:
 
 def field_at(field: Field, epoch: datetime) -> Field:
     """The field of the epoch: its Greenwich angle and, unless a case file gave its own dipole, the IGRF there (its
-    dipole and its full field to degree 13, `Field.coefficients`)."""
+    dipole and its full field to degree 13, `Field.coefficients`). A field that is already an IGRF (it has
+    coefficients, which only the IGRF gives) is the IGRF of this epoch, not of the one it was made for."""
     angle = greenwich_angle_deg(julian_date(epoch))
-    if _dipole(field) != _dipole(Field()):  # not the paper's: a file's own, or the epoch's IGRF one ggfit wrote
+    if _dipole(field) != _dipole(Field()) and not field.coefficients:  # a file's own, or an IGRF dipole ggfit wrote
         try:
             igrf = igrf_dipole(epoch)
         except GGFitError:  # outside the IGRF's years
