@@ -192,6 +192,22 @@ def test_ephemeris_oem_round_trip(tmp_path):
     assert np.max(np.abs(back.v_m_s - table.v_m_s)) < 1e-6
 
 
+def test_an_oem_across_a_leap_second_counts_it(tmp_path):
+    """An OEM's UTC dates are elapsed SI seconds from the epoch, as a record's time_s: across 2016-12-31T23:59:60,
+    t = 3601 s after 23:00:00 is 2017-01-01T00:00:00 (not 00:00:01), and a row dated 23:59:60 is read (t = 3600)."""
+    pytest.importorskip("ccsds_ndm")
+    epoch = datetime(2016, 12, 31, 23, 0, 0, tzinfo=UTC)
+    _, table = kepler_table(600.0, 7200.0)
+    shifted = orbits.Ephemeris(table.t_s + np.where(table.t_s >= 3600.0, 1.0, 0.0), table.r_m, table.v_m_s, source="t")
+    text = oem_text(shifted, epoch)
+    assert "\n2017-01-01T00:00:00.000000 " in text and "\n2016-12-31T23:59:60" not in text
+    path = tmp_path / "leap.oem"
+    path.write_text(text)
+    assert np.max(np.abs(read_oem(path, epoch).t_s - shifted.t_s)) < 1e-5
+    path.write_text(text.replace("2017-01-01T00:00:00.000000 ", "2016-12-31T23:59:60.000000 ", 1))
+    assert read_oem(path, epoch).t_s[6] == pytest.approx(3600.0, abs=1e-5)
+
+
 @pytest.mark.parametrize(("old", "new", "reason"), [
     ("REF_FRAME = TEME", "REF_FRAME = ITRF", "REF_FRAME = ITRF, not TEME or EME2000 or GCRF: rotate an Earth-fixed"),
     ("TIME_SYSTEM = UTC", "TIME_SYSTEM = GPS", "TIME_SYSTEM = GPS, not UTC: convert its epochs to UTC"),

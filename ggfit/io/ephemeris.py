@@ -10,8 +10,9 @@ span across a leap second (2016-12-31T23:59:60) is labelled right (`utc_after`, 
 from __future__ import annotations
 
 import math
+import re
 import warnings
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 
 import numpy as np
 
@@ -75,6 +76,36 @@ def utc_after(epoch: datetime, t_s) -> list[str]:
             for y, m, d, h in zip(year, month, day, hmsf)]
 
 
+_LABEL = re.compile(r"(\d{4})-(?:(\d{2})-(\d{2})|(\d{3}))T(\d{2}):(\d{2}):(\d{2}(?:\.\d*)?)Z?", re.ASCII)
+
+
+def seconds_after(epoch: datetime, labels) -> np.ndarray:
+    """Elapsed SI seconds from the epoch to each UTC label (YYYY-MM-DDThh:mm:ss[.f] or the day of year YYYY-DDDT...,
+    as CCSDS writes them; 23:59:60 inside a leap second), leap seconds counted: the inverse of `utc_after`."""
+    import erfa
+
+    fields = []
+    for label in labels:
+        match = _LABEL.fullmatch(str(label).strip())
+        if match is None:
+            raise GGFitError(f"UTC date {str(label)!r}: expected YYYY-MM-DDThh:mm:ss or YYYY-DDDThh:mm:ss")
+        year, month, day, doy, hour, minute, second = match.groups()
+        if doy is not None:
+            first = datetime(int(year), 1, 1) + timedelta(days=int(doy) - 1)
+            month, day = first.month, first.day
+        fields.append((int(year), int(month), int(day), int(hour), int(minute), float(second)))
+    columns = np.array(fields, dtype=float).reshape(-1, 6).T
+    tai1, tai2 = _tai_jd(epoch)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", erfa.ErfaWarning)
+        try:
+            u1, u2 = erfa.dtf2d("UTC", *columns[:5].astype(int), columns[5])
+        except erfa.ErfaError as exc:
+            raise GGFitError(f"UTC dates: {exc}") from None
+        a1, a2 = erfa.utctai(u1, u2)
+    return ((a1 - tai1) + (a2 - tai2)) * SECONDS_PER_DAY
+
+
 def seconds_between(start: datetime, stop: datetime) -> float:
     """Elapsed SI seconds from one UTC instant to another, leap seconds counted."""
     a, b = _tai_jd(start), _tai_jd(stop)
@@ -115,4 +146,4 @@ def sun_radec_deg(jd: float) -> tuple[float, float]:
 
 
 __all__ = ["format_epoch_utc", "greenwich_angle_deg", "julian_date", "obliquity_deg", "parse_epoch_utc",
-           "seconds_between", "sun_longitude_deg", "sun_longitude_rate_deg_per_day", "sun_radec_deg", "utc_after"]
+           "seconds_after", "seconds_between", "sun_longitude_deg", "sun_longitude_rate_deg_per_day", "sun_radec_deg", "utc_after"]

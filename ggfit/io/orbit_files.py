@@ -8,11 +8,12 @@ any other (an Earth-fixed ITRF, GPS time) is refused, not taken as i. `oem_text`
 
 from __future__ import annotations
 
-from datetime import UTC, datetime, timedelta
+from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 
+from ggfit.io.ephemeris import seconds_after, utc_after
 from ggfit.model.constants import R_EARTH_M
 from ggfit.model.orbit import Ephemeris
 from ggfit.support.errors import GGFitError
@@ -83,16 +84,15 @@ def read_csv(path) -> Ephemeris:
 
 
 def oem_text(ephemeris: Ephemeris, epoch: datetime, object_name: str = "GGSAT", frame: str = "TEME") -> str:
-    """A one-segment KVN OEM (CCSDS 502.0-B-2) of the table: UTC dates from the epoch, km and km/s."""
-    def date(t):
-        return (epoch + timedelta(seconds=float(t))).astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")
-
-    t0, t1 = ephemeris.span_s
-    lines = ["CCSDS_OEM_VERS = 2.0", f"CREATION_DATE = {date(0.0)}", "ORIGINATOR = ggfit", "", "META_START",
-             f"OBJECT_NAME = {object_name}", "OBJECT_ID = UNKNOWN", "CENTER_NAME = EARTH", f"REF_FRAME = {frame}",
-             "TIME_SYSTEM = UTC", f"START_TIME = {date(t0)}", f"STOP_TIME = {date(t1)}", "META_STOP", ""]
-    for t, r, v in zip(ephemeris.t_s, ephemeris.r_m / 1e3, ephemeris.v_m_s / 1e3):
-        lines.append(date(t) + " " + " ".join(f"{x:.9f}" for x in (*r, *v)))
+    """A one-segment KVN OEM (CCSDS 502.0-B-2) of the table: UTC dates from the epoch (leap seconds counted), km
+    and km/s."""
+    dates = utc_after(epoch, ephemeris.t_s)
+    lines = ["CCSDS_OEM_VERS = 2.0", f"CREATION_DATE = {utc_after(epoch, 0.0)[0]}", "ORIGINATOR = ggfit", "",
+             "META_START", f"OBJECT_NAME = {object_name}", "OBJECT_ID = UNKNOWN", "CENTER_NAME = EARTH",
+             f"REF_FRAME = {frame}", "TIME_SYSTEM = UTC", f"START_TIME = {dates[0]}", f"STOP_TIME = {dates[-1]}",
+             "META_STOP", ""]
+    for date, r, v in zip(dates, ephemeris.r_m / 1e3, ephemeris.v_m_s / 1e3):
+        lines.append(date + " " + " ".join(f"{x:.9f}" for x in (*r, *v)))
     return "\n".join(lines) + "\n"
 
 
@@ -110,13 +110,14 @@ def read_oem(path, epoch: datetime) -> Ephemeris:
         value = str(getattr(segment.metadata, key, "") or "").strip().upper()
         if value not in allowed:
             raise GGFitError(f"{path}: {key.upper()} = {value or '(none)'}, not {' or '.join(allowed)}: {fix}")
-    t, rv = [], []
-    for line in segment.data.state_vector:
-        stamp = datetime.fromisoformat(str(line.epoch).rstrip("Z")).replace(tzinfo=UTC)
-        t.append((stamp - epoch).total_seconds())
-        rv.append([float(getattr(line, k).value) * 1e3 for k in ("x", "y", "z", "x_dot", "y_dot", "z_dot")])
-    data = np.array(rv)
-    return _checked(Ephemeris(np.array(t), data[:, 0:3], data[:, 3:6], source=str(path)), path, "km and km/s")
+    lines = segment.data.state_vector
+    try:
+        t = seconds_after(epoch, [line.epoch for line in lines])
+    except GGFitError as exc:
+        raise GGFitError(f"{path}: {exc}") from None
+    data = np.array([[float(getattr(line, k).value) * 1e3 for k in ("x", "y", "z", "x_dot", "y_dot", "z_dot")]
+                     for line in lines]).reshape(-1, 6)
+    return _checked(Ephemeris(t, data[:, 0:3], data[:, 3:6], source=str(path)), path, "km and km/s")
 
 
 def read_ephemeris(path, epoch: datetime | None) -> Ephemeris:
