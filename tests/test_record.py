@@ -340,3 +340,12 @@ def test_the_row_parser_and_the_fast_reader_agree_on_the_largest_magnetometer_co
     assert read_record(_write(tmp_path, _v2(row + "\n"))).count_1[0] == -100000.0
     with pytest.raises(GGFitError, match="count_1 '-100001' is outside -100000..100000"):
         _parse_row("r.csv", 6, row.replace("100000", "100001"), ["magnetometer"], "2")
+
+
+def test_a_record_epoch_in_rfc_3339_lower_case_is_read(tmp_path):
+    """'2026-06-15t03:00:00z' (RFC 3339 allows lower case) is the same epoch as '2026-06-15T03:00:00Z'."""
+    from ggfit.io.dates import record_epoch
+
+    text = VALID.replace("# case: I\n", "# case: I\n# epoch_utc: {}\n")
+    upper = record_epoch(read_record(_write(tmp_path, text.format("2026-06-15T03:00:00Z"))))
+    assert record_epoch(read_record(_write(tmp_path, text.format("2026-06-15t03:00:00z")))) == upper

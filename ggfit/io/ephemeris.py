@@ -25,10 +25,10 @@ VALID_YEARS = (1950, 2050)  # the Almanac's stated span for the low-precision su
 
 
 def parse_epoch_utc(text: str) -> datetime:
-    """An ISO 8601 UTC instant ('1970-03-21T00:00:00', optionally with 'Z' or '+00:00')."""
+    """An ISO 8601 UTC instant ('1970-03-21T00:00:00', optionally with 'Z' (or RFC 3339's 'z') or '+00:00')."""
     value = text.strip() if isinstance(text, str) else ""  # not a text: refused as the empty text is
     try:
-        epoch = datetime.fromisoformat(value[:-1] + "+00:00" if value.endswith("Z") else value)
+        epoch = datetime.fromisoformat(value[:-1] + "+00:00" if value.endswith(("Z", "z")) else value)
     except ValueError:
         raise GGFitError(f"epoch {text!r}: expected an ISO 8601 UTC time such as 1970-03-21T00:00:00") from None
     if epoch.tzinfo is None:
