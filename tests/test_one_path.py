@@ -84,6 +84,26 @@ def test_predict_without_a_case_predicts_the_fits_own_case_at_its_epoch(cli_and_
         assert ggfit.predict(api, case=case, hours=2, bands=False).prediction.gamma_deg == cli_pred["gamma_deg"]
 
 
+def test_predict_without_a_case_predicts_the_users_own_case_not_a_preset_of_its_name(cli_and_api, tmp_path):
+    """The fit JSON carries each record's case as TOML, so a case file named "I" (as the template names it) with
+    another orbit, or named "mine", is predicted in itself: not swapped for the preset I, not refused."""
+    from dataclasses import replace
+
+    from ggfit.experiment.pipeline import prediction_case
+    from ggfit.io.config import dumps
+
+    d, _, cli_fit, _, _ = cli_and_api
+    epoch = parse_epoch_utc(EPOCH)
+    assert prediction_case(d / "fit.json") == (case_at_epoch(CASES["I"], epoch), epoch)
+    for name in ("I", "mine"):
+        own = replace(CASES["I"], name=name, orbit=replace(CASES["I"].orbit, altitude_m=1.3e6, node_deg=30.0))
+        path = tmp_path / f"{name}.json"
+        path.write_text(json.dumps({**cli_fit, "provenance": {**cli_fit["provenance"], "cases": [name]},
+                                    "case_toml": [dumps(case_at_epoch(own, epoch))]}))
+        case, _ = prediction_case(path)
+        assert (case.name, case.orbit.altitude_m, case.orbit.node_deg) == (name, 1.3e6, 30.0)
+
+
 def test_instruments_narrow_the_records_own_with_a_note(cli_and_api, capsys):
     d, record, _, _, _ = cli_and_api
     capsys.readouterr()

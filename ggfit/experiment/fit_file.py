@@ -87,15 +87,18 @@ def fit_satellite(data: dict) -> Satellite:
     return parse_satellite(text, "satellite_toml")
 
 
-def fit_json(result: FitResult, z_names, provenance: dict, satellite_toml: str | None = None) -> dict:
-    """FitResult.to_json with schema_version, ggfit version, provenance, the fitting satellite's TOML text, the
-    covariance over z (chosen unknowns[, initial states]) and residuals."""
+def fit_json(result: FitResult, z_names, provenance: dict, satellite_toml: str | None = None,
+             case_tomls=None) -> dict:
+    """FitResult.to_json with schema_version, ggfit version, provenance, the fitting satellite's TOML text, each
+    record's case as TOML (at its record's epoch), the covariance over z (chosen unknowns[, initial states]) and
+    residuals."""
     tables = result.residual_tables
     return {
         "schema_version": SCHEMA_VERSION,
         "ggfit_version": ggfit_version(),
         "provenance": provenance,
         **({} if satellite_toml is None else {"satellite_toml": satellite_toml}),
+        **({} if case_tomls is None else {"case_toml": list(case_tomls)}),
         **result.to_json(),
         "covariance": {"names": list(z_names), "units": [_unit(n) for n in z_names],  # over z, SI
                        "matrix": np.asarray(result.covariance).tolist()},
@@ -105,6 +108,17 @@ def fit_json(result: FitResult, z_names, provenance: dict, satellite_toml: str |
         "residual_tests": [t.to_json() for t in result.residual_tests],
         "residuals": [t.to_json() for t in tables],
     }
+
+
+def fit_case(path):
+    """The case a one-record fit JSON was fitted in, from its case_toml (the user's own, not a preset of its name);
+    None for a joint fit or a fit JSON that records none."""
+    texts = json.loads(Path(path).read_text(encoding="utf-8")).get("case_toml")
+    if not isinstance(texts, list) or len(texts) != 1 or not isinstance(texts[0], str):
+        return None
+    from ggfit.io.config import parse_case
+
+    return parse_case(texts[0], f"{path}: case_toml")
 
 
 def fit_epoch(path):
@@ -137,5 +151,5 @@ def check_schema(data: dict) -> None:
                          f"({', '.join(map(str, KNOWN_SCHEMAS))})")
 
 
-__all__ = ["SCHEMA_VERSION", "check_schema", "fit_epoch", "fit_json", "fit_satellite", "fit_truth",
+__all__ = ["SCHEMA_VERSION", "check_schema", "fit_case", "fit_epoch", "fit_json", "fit_satellite", "fit_truth",
            "ggfit_version", "satellite_label", "satellite_name", "satellite_record", "sha256_text"]

@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ggfit.estimation.fit import FitOptions, method_named
-from ggfit.experiment.fit_file import fit_epoch, satellite_label
+from ggfit.experiment.fit_file import fit_case, fit_epoch, satellite_label
 from ggfit.experiment.twin import TwinFit
 from ggfit.io import config
 from ggfit.io.dates import case_at_epoch, epoch_metadata
@@ -120,6 +120,9 @@ def prediction_case(fitted, case=None) -> tuple:
             raise GGFitError(f"{fitted} is a joint fit of cases {', '.join(own)}: give the case to predict (--case)")
         if isinstance(fitted, TwinFit):
             return fitted.cases[0], epoch
+        case = fit_case(fitted)
+        if case is not None:
+            return case_at_epoch(case, epoch), epoch
         try:
             case = config.resolve_case(own[0])
         except GGFitError:

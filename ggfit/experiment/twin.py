@@ -19,6 +19,7 @@ from ggfit.estimation.measurements import Readings, prediction_function, reading
 from ggfit.experiment.fit_file import fit_json, satellite_label, satellite_name, satellite_record, sha256_text
 from ggfit.io import checks
 from ggfit.io.aem import aem_text
+from ggfit.io.config import dumps
 from ggfit.io.dates import case_at_epoch, record_epoch
 from ggfit.io.ephemeris import format_epoch_utc
 from ggfit.io.record import format_record, read_record
@@ -262,8 +263,9 @@ class TwinFit:
                 "epoch_utc": [None if e is None else format_epoch_utc(e) for e in epochs]}
 
     def to_json(self, provenance: dict) -> dict:
-        """The fit JSON (fit_file.fit_json) with this provenance and the fitting satellite's TOML text."""
-        return fit_json(self.result, self.fitter.z_names(), provenance, satellite_record(self.satellite)[1])
+        """The fit JSON (fit_file.fit_json) with this provenance and the fitting satellite's and cases' TOML texts."""
+        return fit_json(self.result, self.fitter.z_names(), provenance, satellite_record(self.satellite)[1],
+                        [dumps(case) for case in self.cases])
 
     def aem(self, **options) -> str:
         """The fitted attitude over the data span of the one record as a CCSDS AEM, at its epoch (options: aem_text's
