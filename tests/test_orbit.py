@@ -16,7 +16,7 @@ from ggfit.io.orbit_files import oem_text, read_csv, read_oem, write_csv
 from ggfit.model import constants as c
 from ggfit.model import environment as env
 from ggfit.model import orbit as orbits
-from ggfit.model.along_orbit import along_orbit, field_along
+from ggfit.model.along_orbit import along_orbit, field_along, table_span_s, tabulate
 from ggfit.model.cases import CASES, Orbit
 from ggfit.support.errors import GGFitError
 
@@ -178,6 +178,16 @@ def test_ephemeris_csv_round_trip_and_interpolation(tmp_path):
     assert error.max() < 0.5, error.max()
     with pytest.raises(GGFitError, match="covers"):
         back.state([DAY_S + 100.0])
+
+
+def test_an_ephemeris_shorter_than_the_table_tabulates_to_its_ends():
+    """An ephemeris of one day lies inside the default +-3-day table: the table stops short of its rows by the frame
+    rate's difference step, so the environment is read up to its ends (it asked 1 s beyond them)."""
+    _, table = kepler_table(60.0)
+    case = dataclasses.replace(CASES["I"], trajectory=table, epoch_utc="2025-06-01T00:00:00Z")
+    t0, t1 = table_span_s(case)
+    assert (t0, t1) == (orbits.ACCELERATION_STEP_S, DAY_S - orbits.ACCELERATION_STEP_S)
+    assert np.all(np.isfinite(tabulate(case, np.linspace(t0, t1, 9))))
 
 
 def test_ephemeris_oem_round_trip(tmp_path):

@@ -49,12 +49,13 @@ class AlongOrbit:
 
 
 def table_span_s(case: Case) -> tuple[float, float]:
-    """The table's time span: the case's (TABLE_SPAN_S unless a propagation widened it), within an ephemeris's rows."""
+    """The table's time span: the case's (TABLE_SPAN_S unless a propagation widened it), within an ephemeris's rows
+    less the step of the frame's rate (orbit.frame_and_rate reads the velocity that far either side)."""
     span = case.table_span_s or TABLE_SPAN_S
     source = orbits.source_of(case)
     if isinstance(source, orbits.Ephemeris):
         t0, t1 = source.span_s
-        return max(span[0], t0), min(span[1], t1)
+        return max(span[0], t0 + orbits.ACCELERATION_STEP_S), min(span[1], t1 - orbits.ACCELERATION_STEP_S)
     return span
 
 
