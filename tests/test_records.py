@@ -214,3 +214,17 @@ def test_fit_figure_scales_residuals_to_the_kept_readings_with_a_colour_per_chan
     clipped = next(line for line in sun_ax.get_lines() if line.get_label().startswith("edited, beyond the frame"))
     assert np.all(np.isin(clipped.get_ydata(), (low, high)))
     assert sum(c.get_label() == "1-sigma" for c in attitude_ax.collections) == 1
+
+
+def test_a_magnetometer_panel_names_its_band_and_axis_in_nt():
+    """A magnetometer's O-C stand in the deg columns in nT: its panel's axis and +-1 sigma band say nT."""
+    from ggfit.experiment.plots import _residual_panel, new_figure
+    from ggfit.io.residuals import ResidualTable
+
+    n = 6
+    table = ResidualTable(np.arange(n, dtype=float), np.array(["magnetometer"] * n), np.ones(n, int), np.ones(n, int),
+                          np.linspace(-150.0, 150.0, n), np.zeros(n), np.zeros(n, bool), sigma_deg=np.full(n, 100.0))
+    ax = new_figure((4, 3)).subplots()
+    _residual_panel(ax, [table], [6000.0], "magnetometer")
+    assert ax.get_ylabel() == "magnetometer O-C (nT)"
+    assert [c.get_label() for c in ax.patches] == ["+-1 sigma of a reading (median, 100 nT)"]

@@ -103,13 +103,14 @@ def _residual_panel(ax, tables, periods_s, name: str) -> None:
         if np.any(beyond):
             ax.plot(t_cut[beyond], np.full(int(np.sum(beyond)), edge), marker, ms=7, mfc="none", color="red",
                     ls="none", clip_on=False, label=f"edited, beyond the frame ({int(np.sum(beyond))})")
+    unit = "nT" if name == "magnetometer" else "deg"  # a magnetometer's nT stand in the deg columns
     sigmas = np.concatenate([t.sigma_deg[(t.instrument == name) & ~t.edited] for t in tables])
     if sigmas.size:
         sd = float(np.median(sigmas))
-        ax.axhspan(-sd, sd, color="0.9", lw=0, zorder=0, label=f"+-1 sigma of a reading (median, {sd:.2g} deg)")
+        ax.axhspan(-sd, sd, color="0.9", lw=0, zorder=0, label=f"+-1 sigma of a reading (median, {sd:.3g} {unit})")
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.set_ylim(low, high)
-    ax.set_ylabel(f"{name} O-C ({'nT' if name == 'magnetometer' else 'deg'})")  # nT in the deg columns
+    ax.set_ylabel(f"{name} O-C ({unit})")
     ax.grid(True, lw=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="x-small", borderaxespad=0.0)
 

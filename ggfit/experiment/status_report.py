@@ -25,9 +25,9 @@ def status_lines(result: FitResult) -> list[str]:
     tests = result.residual_tests
     if tests:
         lines.append(f"[[Residual tests]] (kept readings; flagged when p < {FLAG_P:g})")
-        lines.append("    record instrument head  count  red. chi2  p(chi2)   lag-1  p(lag-1)  p(runs)  flagged")
+        lines.append("    record instrument    head  count  red. chi2  p(chi2)   lag-1  p(lag-1)  p(runs)  flagged")
         for t in tests:
-            lines.append(f"    {t.record:<6} {t.instrument:<10} {t.head:>4}  {t.count:>5}  {t.reduced_chi2:>9.3f}  "
+            lines.append(f"    {t.record:<6} {t.instrument:<12} {t.head:>4}  {t.count:>5}  {t.reduced_chi2:>9.3f}  "
                          f"{t.chi2_p:>7.2g}  {t.lag1:>+6.2f}  {t.lag1_p:>8.2g}  {t.runs_p:>7.2g}  "
                          f"{'yes' if t.flagged else 'no'}")
     return lines
