@@ -11,6 +11,7 @@ Truths: "actual" (Table 1, attitude errors only), "assumed" (the fitting satelli
 from __future__ import annotations
 
 import contextlib
+import copy
 import csv
 import importlib.util
 import io
@@ -30,6 +31,7 @@ from urllib.parse import urlsplit
 
 import numpy as np
 
+from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
 from ggfit.estimation.fit import FitOptions, Fitter, fitting_model
 from ggfit.estimation.measurements import readings_from_record
 from ggfit.estimation.multistart import explore_minima
@@ -88,10 +90,12 @@ class FitSpec:
     consider: bool = False  # also the consider standard errors (cse_, zc_ columns)
     satellite: str = "assumed"  # the fitting satellite: a Table 1 preset, or the file it was read from
     satellite_toml: str = ""  # a file's satellite as config.dumps writes it (a worker needs no file); "" a preset
+    edit_sigma: float | None = DEFAULT_EDIT_SIGMA  # sigma editing's k, as fit --edit-sigma; None: every reading kept
 
     @property
     def group(self) -> str:
         own = "" if self.satellite == "assumed" else f" satellite={self.satellite}"
+        own += "" if self.edit_sigma is None else f" edit_sigma={self.edit_sigma:g}"  # off: the key it always had
         if self.satellite_toml:  # the content too: an edited file is another group
             own += f"@{sha256_text(self.satellite_toml)[:12]}"
         return (f"case={self.case} instruments={self.instruments} unknowns={self.unknowns} count={self.count} "
@@ -118,6 +122,7 @@ class CampaignSpec:
     truth: tuple = ("actual",)  # truths (parse_truths); a string is parsed
     consider: bool = False
     satellite: str = "assumed"  # the fitting satellite, as fit --satellite: a Table 1 preset or a TOML file
+    edit_sigma: float | str | None = DEFAULT_EDIT_SIGMA  # as fit --edit-sigma: k, or None / "off" for no editing
 
     def __post_init__(self):
         """Every value checked by the checks the command line and the API use (io.checks), each named."""
@@ -134,7 +139,8 @@ class CampaignSpec:
                              if isinstance(v, (list, tuple)) else (v,)),
                             ("unknowns", lambda v: checks.name_list(v, "unknown set") if isinstance(v, (list, tuple))
                              else (v,)),
-                            ("seeds", checks.seeds), ("count", checks.count), ("consider", checks.flag)):
+                            ("seeds", checks.seeds), ("count", checks.count), ("consider", checks.flag),
+                            ("edit_sigma", checks.edit_sigma)):
             object.__setattr__(self, name, _named(name, check, getattr(self, name)))
         for group in (*self.instruments, *self.unknowns):
             if not isinstance(group, str):
@@ -161,7 +167,8 @@ class CampaignSpec:
         first = min(self.seeds)
         text = "" if self.satellite in SATELLITES else dumps(self._fitting, "the fitting satellite")  # as the fit JSON
         return [FitSpec(case, inst, unk, seed, self.count, self.initial_state, truth, pilot_seed=first,
-                        consider=self.consider, satellite=self.satellite, satellite_toml=text)
+                        consider=self.consider, satellite=self.satellite, satellite_toml=text,
+                        edit_sigma=self.edit_sigma)
                 for case in self.cases for truth in self.truth for inst in self.instruments for unk in self.unknowns
                 for seed in self.seeds]
 
@@ -314,8 +321,10 @@ def _sets(name: str, value) -> tuple:
 
 def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=None, seeds: str | None = None,
               count: int | None = None, initial_state: str | None = None, truth: str | None = None,
-              consider: bool | None = None, satellite: str | None = None) -> CampaignSpec:
-    """The spec of `ggfit campaign`: the TOML at path (default CampaignSpec()), each flag not None over it."""
+              consider: bool | None = None, satellite: str | None = None,
+              edit_sigma: str | float | None = None) -> CampaignSpec:
+    """The spec of `ggfit campaign`: the TOML at path (default CampaignSpec()), each flag not None over it;
+    edit_sigma as --edit-sigma takes it (k or 'off')."""
     spec = load_spec(path) if path else CampaignSpec()
     given = {
         "cases": _named("--cases", lambda v: checks.name_list(v, "case"), cases) if cases is not None else None,
@@ -325,7 +334,10 @@ def spec_from(path=None, cases: str | None = None, instruments=None, unknowns=No
         "count": count, "initial_state": initial_state, "truth": parse_truths(truth) if truth else None,
         "consider": consider, "satellite": satellite,
     }
-    return replace(spec, **{k: v for k, v in given.items() if v is not None})
+    spec = replace(spec, **{k: v for k, v in given.items() if v is not None})
+    if edit_sigma is not None:  # 'off' is given too, as None
+        spec = replace(spec, edit_sigma=_named("--edit-sigma", checks.edit_sigma, edit_sigma))
+    return spec
 
 
 def _truth(spec: FitSpec, case_name: str):
@@ -372,17 +384,35 @@ def _pilot_estimate(spec: FitSpec):
     if key not in pilots:
         readings = _readings(spec, spec.pilot_seed)
         try:
-            result = _fitted(_fitter(spec, readings), [r.stacked() for r in readings], None)
+            result = _fitted(spec, _fitter(spec, readings), readings, None)
             pilots[key] = result.params if result.converged else None
         except GGFitError:
             pilots[key] = None
     return pilots[key]
 
 
-def _fitted(fitter: Fitter, data: list, guess):
-    """The fit from guess (None: from zero, with the observability check), then its search of other minima: the
-    pilot's fit is the same whether this process fitted the pilot's row or only its estimate."""
-    return explore_minima(fitter, data, fit_readings(fitter, data, guess=guess, check=guess is None))
+def _fitted(spec: FitSpec, fitter: Fitter, readings: list, guess):
+    """The fit of readings from guess (None: from zero, with the observability check) and its search of other
+    minima, then sigma editing at spec.edit_sigma as `ggfit fit` edits (twin.fit_readings): the pilot's fit is the
+    same whether this process fitted the pilot's row or only its estimate."""
+    if spec.edit_sigma is None:
+        data = [r.stacked() for r in readings]
+        return explore_minima(fitter, data, fit_readings(fitter, data, guess=guess, check=guess is None))
+    return fit_readings(_on_readings(fitter, readings), edit_sigma=spec.edit_sigma, guess=guess)
+
+
+def _on_readings(fitter: Fitter, readings: list) -> Fitter:
+    """The group's built fit on these readings (the same times and instruments, `_fitter`), its problem and CasADi
+    functions shared: sigma editing and its residual tables read the fitter's own readings."""
+    fitter.problem  # noqa: B018 (built once, on the group's fitter, before it is shared)
+    view = copy.copy(fitter)
+    records = []
+    for record, own in zip(fitter.records, readings):
+        record = copy.copy(record)  # its built functions kept: they depend on the layout alone
+        object.__setattr__(record, "readings", own)
+        records.append(record)
+    view.records = tuple(records)
+    return view
 
 
 def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = None) -> dict:
@@ -391,18 +421,19 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     start, cpu = time.perf_counter(), time.process_time()
     row = {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k not in ("pilot_seed", "satellite_toml")}}
     row["consider"] = int(spec.consider)
+    row["edit_sigma"] = "off" if spec.edit_sigma is None else spec.edit_sigma
     try:
         readings = _readings(spec, spec.seed)
         fitter = _fitter(spec, readings)
         guess = _pilot_estimate(spec)
-        result = _fitted(fitter, [r.stacked() for r in readings], guess)
+        result = _fitted(spec, fitter, readings, guess)
     except GGFitError as exc:
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)
     if spec.seed == spec.pilot_seed:
         WORKSPACE.pilots[(spec.group, spec.seed)] = result.params if result.converged else None
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
-               reduced_chi2=result.reduced_chi2, start="pilot estimate" if guess is not None else "zero",
+               reduced_chi2=result.reduced_chi2, edited=result.editing.edited if result.editing else 0, start="pilot estimate" if guess is not None else "zero",
                warning=(result.warnings or ("",))[0])
     result, truths = compare(result, lambda k, t_s: _truth_at(spec, spec.cases[k], t_s))
     errors = [record_error_deg(part, truth) for part, truth in zip(result.records, truths)]
@@ -450,8 +481,8 @@ def _finish(row: dict, start: float, cpu: float) -> dict:
 
 def columns(spec: CampaignSpec) -> list[str]:
     """The table's columns: every column any row of this campaign can have."""
-    names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "consider", "status",
-             "converged", "iterations", "cost", "reduced_chi2", "start", "warning"]
+    names = ["key", "case", "instruments", "unknowns", "seed", "count", "initial_state", "truth", "consider",
+             "edit_sigma", "status", "converged", "iterations", "cost", "reduced_chi2", "edited", "start", "warning"]
     names += [] if spec.satellite == "assumed" else ["satellite"]  # a table of Table 1 assumed keeps its columns
     records = max(len(c.split("+")) for c in spec.cases)
     for prefix in ("", *(f"record{k}_" for k in range(1, records + 1) if records > 1)):

@@ -193,10 +193,11 @@ def test_a_joint_fit_of_a_hidden_satellite_with_consider_equals_the_twin_fit(tmp
                                                              progress=False)}
     hidden = draw(ASSUMED, 101)[0]
     twin = twin_fit((CASES["II"], CASES["I"]), options=FitOptions(consider=True), count=40, seed=2, truth=hidden,
-                    biases=reading_biases(ASSUMED, 101))
+                    biases=reading_biases(ASSUMED, 101), edit_sigma=spec.edit_sigma)  # edited as the row is
     own = twin.result
     row = rows[2]
     assert row["converged"] == "1" and own.converged and row["start"] == "pilot estimate"
+    assert int(row["edited"]) == own.editing.edited
     estimate, stderr = campaign.row_estimate(row)
     assert np.all(np.abs(estimate - own.params[:9]) / own.stderr[:9] < 0.01)
     np.testing.assert_allclose(stderr, own.stderr[:9], rtol=1e-3)
@@ -311,9 +312,46 @@ def test_a_process_that_fits_only_the_pilots_estimate_starts_where_the_pilots_ro
         return dataclasses.replace(result, params=result.params + 1e-4)
 
     monkeypatch.setattr(campaign, "explore_minima", shifted)
+    monkeypatch.setattr("ggfit.estimation.editing.explore_minima", shifted)  # a row's fit before sigma editing
     fits = TINY.fits()
     _fresh_process(monkeypatch)
     campaign.fit_row(fits[0])
     pilot_row = campaign.WORKSPACE.pilots[(fits[0].group, fits[0].seed)]
     _fresh_process(monkeypatch)
     assert campaign._pilot_estimate(fits[1]) == pytest.approx(pilot_row, abs=1e-12)
+
+
+@pytest.mark.parametrize("edit_sigma", [3.0, "off"])
+def test_a_row_is_edited_as_ggfit_fit_edits_and_says_how_many(edit_sigma, tmp_path):
+    """Case I, sun,horizon, seed 1, 100 times: by default the row is `ggfit fit`'s (3 x RMS: 2 readings edited,
+    alpha_3 -0.39943 deg), 'off' is `--edit-sigma off` (alpha_3 -0.42255 deg); the row says which and how many."""
+    import numpy as np
+
+    from ggfit.estimation.fit import FitOptions
+    from ggfit.experiment.twin import twin_fit
+    from ggfit.model.cases import CASES
+
+    given = {} if edit_sigma == 3.0 else {"edit_sigma": edit_sigma}
+    spec = campaign.CampaignSpec(instruments=("sun,horizon",), seeds=(1,), **given)
+    (row,) = campaign.run_campaign(spec, tmp_path / "e.csv", scheduler="serial", progress=False)
+    k = None if edit_sigma == "off" else edit_sigma
+    own = twin_fit([CASES["I"]], ("sun", "horizon"), FitOptions(consider=False), count=100, seed=1,
+                   edit_sigma=k).result
+    assert row["edit_sigma"] == ("off" if k is None else "3.0")
+    assert int(row["edited"]) == own.editing.edited == (2 if k else 0)
+    estimate = campaign.row_estimate(row)[0]
+    np.testing.assert_allclose(estimate, own.params[:9], atol=1e-3 * float(np.min(own.stderr[:9])))  # the same fit
+    assert ("edit_sigma=3" in row["key"]) == (k is not None)
+
+
+def test_edit_sigma_is_checked_as_fits_in_the_spec_and_the_flag(tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text('edit_sigma = "off"\n')
+    assert campaign.load_spec(spec).edit_sigma is None
+    assert campaign.spec_from(spec, edit_sigma="2.5").edit_sigma == 2.5
+    assert campaign.spec_from(None).edit_sigma == 3.0
+    with pytest.raises(GGFitError, match="campaign: --edit-sigma: must be a positive number or 'off'"):
+        campaign.spec_from(None, edit_sigma="-1")
+    spec.write_text('edit_sigma = "three"\n')
+    with pytest.raises(GGFitError, match="edit_sigma: must be a positive number or 'off'"):
+        campaign.load_spec(spec)

@@ -61,7 +61,8 @@ def seed_rows(case_name: str, unknowns: str, seeds, count: int = FULL_COUNT, ins
         _TABLES.append(tempfile.mkdtemp(prefix="ggfit-study-seeds-"))
         atexit.register(shutil.rmtree, _TABLES[0], True)
     spec = campaign.CampaignSpec(cases=(case_name,), instruments=(instruments,), unknowns=(unknowns,),
-                                 seeds=tuple(seeds), count=count, truth=truth, consider=consider)
+                                 seeds=tuple(seeds), count=count, truth=truth, consider=consider,
+                                 edit_sigma=None)  # every reading, as the paper's fits and simulated_fit
     name = hashlib.sha256(repr(spec).encode()).hexdigest()[:16]
     rows = campaign.run_campaign(spec, Path(_TABLES[0]) / f"{name}.csv", scheduler="serial", progress=False)
     by_key = {row["key"]: row for row in rows}
