@@ -173,7 +173,7 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
     if not isinstance(fitted, (TwinFit, str, os.PathLike)):
         raise GGFitError(f"fitted: expected a TwinFit (from ggfit.fit) or a fit JSON path, got {type(fitted).__name__}")
     if isinstance(fitted, TwinFit):  # the twin's own truth, as its fit JSON names it for `ggfit predict`
-        satellite, simulated = FittedSatellite.from_result(fitted.result), fitted.truths is not None
+        satellite, simulated = FittedSatellite.from_result(fitted.result).check_solved(), fitted.truths is not None
         truth = (fitted.truth_label or "actual") if simulated else None
         truth_satellite = (fitted.truth_satellite or ACTUAL) if simulated else None
     else:

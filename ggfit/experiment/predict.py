@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ggfit.estimation.fit import ANGLES, fitting_model_for
+from ggfit.estimation.fit import AMBIGUOUS, ANGLES, fitting_model_for
 from ggfit.experiment.bands import carried_params, steady_bands
 from ggfit.experiment.fit_file import check_schema, fit_satellite
 from ggfit.experiment.twin import angle_error_deg, error_stats
@@ -84,6 +84,19 @@ class FittedSatellite:
     consider: Consider | None = None  # the fit's consider analysis, what the consider bands need
     data_span_s: tuple | None = None  # (first, last) reading time of a one-record fit, s
     satellite: Satellite = ASSUMED  # the fitting model's satellite, to which the unknowns are added
+    status: str = "converged"  # the fit's status (FitResult.status)
+
+    @property
+    def solved(self) -> bool:
+        """The fit reached a minimum (FitResult.solved): converged, poor, undetermined or ambiguous."""
+        return self.status.startswith(("converged", AMBIGUOUS))
+
+    def check_solved(self, name: str = "the fit") -> FittedSatellite:
+        """Itself, or GGFitError in one line if the fit reached no minimum: it has no estimate to predict from."""
+        if not self.solved:
+            raise GGFitError(f"{name} did not converge, so it has no estimate to predict from (its status: "
+                             f"{self.status}); fit again (more readings, a prior or a guess)")
+        return self
 
     @classmethod
     def from_result(cls, result) -> FittedSatellite:
@@ -94,7 +107,7 @@ class FittedSatellite:
                    float(result.t_s[-1]) if one else None,
                    None if result.consider is None else Consider.from_analysis(result.consider, k),
                    _span(result.residual_tables[0].time_s) if one and result.residual_tables else None,
-                   ASSUMED if result.satellite is None else result.satellite)
+                   ASSUMED if result.satellite is None else result.satellite, str(result.status))
 
     @classmethod
     def from_json(cls, data: dict) -> FittedSatellite:
@@ -108,6 +121,7 @@ class FittedSatellite:
             block = data.get("consider")
             consider = None if block is None else Consider.from_json(block, len(selection))
             satellite = fit_satellite(data)
+            status = str(data.get("status", "converged"))
         except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
@@ -124,8 +138,10 @@ class FittedSatellite:
                 span = _span(residuals[0]["columns"]["time_s"])
             except (KeyError, TypeError, ValueError):
                 span = None
-        return cls(params, selection, corr * np.outer(s, s), None if final is None else np.array(final, float).ravel(),
-                   data.get("final_time_s"), consider, span, satellite)
+        with np.errstate(invalid="ignore", over="ignore"):  # a failed fit's infinite terms (check_solved refuses it)
+            covariance = corr * np.outer(s, s)
+        return cls(params, selection, covariance, None if final is None else np.array(final, float).ravel(),
+                   data.get("final_time_s"), consider, span, satellite, status)
 
 
 def _span(times) -> tuple | None:
@@ -135,8 +151,9 @@ def _span(times) -> tuple | None:
 
 
 def load_fit(path) -> FittedSatellite:
-    """The fitted satellite of a `ggfit fit --json` file, checked finite before it reaches the integrator; any fault
-    raises GGFitError naming the file."""
+    """The fitted satellite of a `ggfit fit --json` file, checked finite before it reaches the integrator; any fault,
+    a missing file or a fit that did not converge (`FittedSatellite.check_solved`) raises GGFitError naming the
+    file."""
     try:
         data = json.loads(Path(path).read_bytes().decode("utf-8"))
         if not isinstance(data, dict):
@@ -149,7 +166,13 @@ def load_fit(path) -> FittedSatellite:
             raise GGFitError(f"final_state must be {N_STATES} finite numbers")
         if final_t is not None and not (isinstance(final_t, (int, float)) and math.isfinite(final_t)):
             raise GGFitError("final_time_s must be a finite number")
-        return fitted
+        return fitted.check_solved()
+    except FileNotFoundError:
+        raise GGFitError(f"fit JSON {str(path)!r}: no such file") from None
+    except IsADirectoryError:
+        raise GGFitError(f"fit JSON {str(path)!r}: not a file") from None
+    except OSError as exc:
+        raise GGFitError(f"fit JSON {str(path)!r}: cannot be read ({exc.strerror or exc})") from None
     except UnicodeDecodeError:
         raise GGFitError(f"{path}: not a ggfit fit JSON: not UTF-8 text") from None
     except json.JSONDecodeError as exc:
