@@ -164,8 +164,8 @@ def fit(record_or_case=None, case=None, instruments=None, unknowns="alpha,d,m", 
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
-    record's epoch; a case given is moved to that epoch too); bands: True (consider when the fit has it,
-    else noise), "consider", "noise" or False. Compared with the truth (the twin's, or the fit JSON's truth
+    record's epoch; a case given is moved to that epoch too); bands: True or "consider" (the default, as
+    `ggfit predict`'s: refused for a fit without a consider analysis), "noise" or False. Compared with the truth (the twin's, or the fit JSON's truth
     satellite) only when the fit simulated its record (a case fitted, not a record given); a fit of a record
     given, even one `observe` wrote, has none."""
     hours = labelled("hours", checks.hours, hours)

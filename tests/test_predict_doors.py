@@ -36,3 +36,40 @@ def test_a_fit_that_did_not_converge_is_not_predicted_at_either_door(failed, cap
                 ggfit.predict(fitted, hours=2)
         with pytest.raises(GGFitError, match="did not converge"):
             ggfit.load_fit(path)
+
+
+@pytest.fixture(scope="module")
+def no_consider(tmp_path_factory):
+    """A converged fit of case I (40 sun readings) made without a consider analysis, as a JSON and a TwinFit."""
+    out = tmp_path_factory.mktemp("plain") / "f.json"
+    assert main(["fit", "--case", "I", "--count", "40", "--no-consider", "--json", str(out)]) == 0
+    return out, ggfit.fit("I", count=40, consider=False)
+
+
+def test_default_bands_of_a_fit_without_consider_are_refused_alike(no_consider, capsys):
+    path, twin = no_consider
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(path), "--hours", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "consider bands (the default) need a fit with a consider analysis" in err[0]
+    for fitted in (twin, path):
+        for bands in (True, "consider"):
+            with pytest.raises(GGFitError, match=r"consider bands \(the default\) need a fit with a consider"):
+                ggfit.predict(fitted, hours=1, bands=bands)
+    assert main(["predict", "--fit", str(path), "--hours", "1", "--bands", "noise"]) == 0
+    assert ggfit.predict(twin, hours=1, bands="noise").prediction.bands == "noise"
+
+
+def test_continue_mode_stays_in_the_fits_geometry_at_both_doors(no_consider, capsys):
+    path, twin = no_consider
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(path), "--mode", "continue", "--case", "II", "--hours", "1",
+                 "--no-bands"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "continue mode carries the fit's final state on in its own geometry, case I" in err[0]
+    for fitted in (twin, path):
+        with pytest.raises(GGFitError, match="its own geometry, case I, not case II"):
+            ggfit.predict(fitted, case="II", mode="continue", hours=1, bands=False)
+    own = ggfit.predict(twin, case="I", mode="continue", hours=1, bands=False).prediction  # its own case: continued
+    assert own.mode == "continue" and own.t_s[0] >= twin.result.only.t_s[-1]
+    assert main(["predict", "--fit", str(path), "--mode", "continue", "--hours", "1", "--no-bands"]) == 0

@@ -20,6 +20,7 @@ import numpy as np
 
 from ggfit.estimation.fit import ANGLES
 from ggfit.experiment.bands import carried_params, fitting_model_of, sigma_from_sensitivity
+from ggfit.experiment.predict import NO_CONSIDER
 from ggfit.experiment.twin import angle_error_deg
 from ggfit.model import constants as c
 from ggfit.model.cases import Case, orbit_normal_i, sun_direction_i
@@ -205,8 +206,7 @@ def horizon(fitted, case: Case, days: float = 90.0, points_per_orbit: int = 20, 
     if bands is None and truth_satellite is None:
         raise GGFitError("a horizon needs a truth or bands (or both)")
     if bands == "consider" and fitted.consider is None:
-        raise GGFitError("consider bands need a fit with a consider analysis (ggfit fit without --no-consider); "
-                         "use --bands noise")
+        raise GGFitError(NO_CONSIDER)
     start_cpu = time.process_time()
     moving = moving_case(case)
     t = horizon_times(moving, days, points_per_orbit)

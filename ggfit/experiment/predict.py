@@ -85,6 +85,7 @@ class FittedSatellite:
     data_span_s: tuple | None = None  # (first, last) reading time of a one-record fit, s
     satellite: Satellite = ASSUMED  # the fitting model's satellite, to which the unknowns are added
     status: str = "converged"  # the fit's status (FitResult.status)
+    cases: tuple = ()  # the names of the fitted records' cases, () if not known
 
     @property
     def solved(self) -> bool:
@@ -107,7 +108,8 @@ class FittedSatellite:
                    float(result.t_s[-1]) if one else None,
                    None if result.consider is None else Consider.from_analysis(result.consider, k),
                    _span(result.residual_tables[0].time_s) if one and result.residual_tables else None,
-                   ASSUMED if result.satellite is None else result.satellite, str(result.status))
+                   ASSUMED if result.satellite is None else result.satellite, str(result.status),
+                   tuple(r.case_name for r in result.records))
 
     @classmethod
     def from_json(cls, data: dict) -> FittedSatellite:
@@ -122,6 +124,8 @@ class FittedSatellite:
             consider = None if block is None else Consider.from_json(block, len(selection))
             satellite = fit_satellite(data)
             status = str(data.get("status", "converged"))
+            named = (data.get("provenance") or {}).get("cases")
+            cases = tuple(str(c) for c in named) if isinstance(named, list) else ()
         except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
@@ -141,7 +145,7 @@ class FittedSatellite:
         with np.errstate(invalid="ignore", over="ignore"):  # a failed fit's infinite terms (check_solved refuses it)
             covariance = corr * np.outer(s, s)
         return cls(params, selection, covariance, None if final is None else np.array(final, float).ravel(),
-                   data.get("final_time_s"), consider, span, satellite, status)
+                   data.get("final_time_s"), consider, span, satellite, status, cases)
 
 
 def _span(times) -> tuple | None:
@@ -359,17 +363,27 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
 
+NO_CONSIDER = ("consider bands (the default) need a fit with a consider analysis, and this fit has none (made with "
+               "--no-consider or consider=False): ask for noise bands (--bands noise, bands='noise') or none "
+               "(--no-bands, bands=False)")
+
+
+def check_bands(fitted: FittedSatellite, bands):
+    """The bands to draw: True is "consider", as `ggfit predict` defaults; consider bands of a fit without a consider
+    analysis are refused in one line (noise bands in their place would be narrower than the default promises)."""
+    bands = "consider" if bands is True else bands
+    if bands == "consider" and fitted.consider is None:
+        raise GGFitError(NO_CONSIDER)
+    return bands
+
+
 def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
             truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None) -> Prediction:
     """Propagate the fitted satellite on t_s in `case` and compare with truth_satellite there (None: no truth);
-    bands: "consider" (True: consider when the fit has a consider analysis, else noise), "noise", or False."""
+    bands: "consider" (True, the default of both doors; `check_bands`), "noise", or False."""
     if mode not in MODES:
         raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
-    if bands is True:
-        bands = "consider" if fitted.consider is not None else "noise"
-    if bands == "consider" and fitted.consider is None:
-        raise GGFitError("consider bands need a fit with a consider analysis (ggfit fit without --no-consider); "
-                         "use --bands noise")
+    bands = check_bands(fitted, bands)
     t_s = np.asarray(t_s, dtype=float)
     # a non-circular orbit's environment tabulated over the span asked, the steady start and the truth's settle too
     case = covering(case, float(t_s[0]) - (SETTLE_ORBITS + 1) * case.orbit.period_s, float(t_s[-1]) + 3600.0)
@@ -378,6 +392,10 @@ def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "stea
     else:
         if fitted.final_state is None or fitted.final_time_s is None:
             raise GGFitError("continue mode needs the fit's final state and time")
+        if len(fitted.cases) == 1 and case.name != fitted.cases[0]:  # the final state is of the fit's geometry
+            raise GGFitError(f"continue mode carries the fit's final state on in its own geometry, case "
+                             f"{fitted.cases[0]}, not case {case.name}: predict another case in steady mode "
+                             "(--mode steady, mode='steady')")
         if t_s[0] < fitted.final_time_s:
             raise GGFitError(
                 f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)")
@@ -451,5 +469,5 @@ def _shade_data_span(ax, pred: Prediction, hours) -> None:
         ax.axvspan(a, b, color="0.88", lw=0, label="fitted record", zorder=0)
 
 
-__all__ = ["BANDS", "MODES", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit",
+__all__ = ["BANDS", "MODES", "NO_CONSIDER", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "check_bands", "load_fit",
            "prediction_figure", "prediction_times", "propagate_fitted", "steady_attitude"]
