@@ -73,3 +73,21 @@ def test_continue_mode_stays_in_the_fits_geometry_at_both_doors(no_consider, cap
     own = ggfit.predict(twin, case="I", mode="continue", hours=1, bands=False).prediction  # its own case: continued
     assert own.mode == "continue" and own.t_s[0] >= twin.result.only.t_s[-1]
     assert main(["predict", "--fit", str(path), "--mode", "continue", "--hours", "1", "--no-bands"]) == 0
+
+
+def test_public_names_take_a_case_name_and_refuse_in_one_line(tmp_path):
+    """ggfit.twin_fit and ggfit.observability_report take a case as ggfit.fit does (a preset's name); a bad case,
+    instrument or missing fit JSON is one GGFitError line, not an AttributeError or FileNotFoundError."""
+    by_name = ggfit.twin_fit("I", count=40, options=ggfit.FitOptions(consider=False)).result
+    by_case = ggfit.twin_fit(ggfit.CASES["I"], count=40, options=ggfit.FitOptions(consider=False)).result
+    assert by_name.params.tolist() == by_case.params.tolist()
+    report = ggfit.observability_report("I", "sun", "alpha,d,m", count=20)
+    assert report.rank == ggfit.observability_report(ggfit.CASES["I"], ("sun",), count=20).rank
+    for call, message in ((lambda: ggfit.twin_fit("V"), "unknown case 'V'"),
+                          (lambda: ggfit.twin_fit(3), "expected a Case, a preset's name"),
+                          (lambda: ggfit.observability_report("I", "sunn"), "instruments: expected distinct names"),
+                          (lambda: ggfit.load_fit(tmp_path / "nosuch.json"), "no such file"),
+                          (lambda: ggfit.load_fit(tmp_path), "not a file")):
+        with pytest.raises(GGFitError, match=message) as raised:
+            call()
+        assert "\n" not in str(raised.value)

@@ -16,7 +16,8 @@ import numpy as np
 
 from ggfit.estimation.fit import RANK_TOLERANCE, FitOptions, Fitter
 from ggfit.estimation.measurements import Readings
-from ggfit.experiment.twin import fit_observations, named_satellite
+from ggfit.experiment.twin import fit_observations, given_case, named_satellite
+from ggfit.io import checks
 from ggfit.model.cases import CASES, Case, with_geometry
 from ggfit.model.satellite import ACTUAL
 from ggfit.model.unknowns import NAMES, PAPER, UNKNOWNS
@@ -171,12 +172,14 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
                                by_instrument=by_inst, by_orbit=by_orbit)
 
 
-def observability_report(case: Case, instruments=("sun",), unknowns=PAPER, initial_state: str = "steady",
+def observability_report(case, instruments=("sun",), unknowns=PAPER, initial_state: str = "steady",
                          count: int = 100, seed: int = 1, at=None, satellite=None) -> ObservabilityReport:
-    """Observability of `unknowns` from the readings of `instruments` on a record of `case` simulated as `ggfit fit`
-    does (Table 1 actual, seed): H at the reference of p = 0 of the fitting model on `satellite` (a Satellite, a
+    """Observability of `unknowns` (as --unknowns or indices) from the readings of `instruments` on a record of `case`
+    (a Case, a preset's name or a TOML file) simulated as `ggfit fit` does (Table 1 actual, seed): H at the reference of p = 0 of the fitting model on `satellite` (a Satellite, a
     Table 1 preset's name or a TOML file; default Table 1 assumed), or at `at`, a FitResult on the same record."""
-    instruments = tuple(instruments)
+    case = given_case(case)
+    instruments = checks.labelled("instruments", checks.instruments, instruments)
+    unknowns = checks.labelled("unknowns", checks.unknowns, unknowns)
     fitting, named = named_satellite(satellite)
     record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
     options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)

@@ -8,6 +8,7 @@ pitch, yaw over each record's data nodes (the paper's figure 3).
 from __future__ import annotations
 
 import html
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,7 +18,7 @@ from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA, fit_with_editing
 from ggfit.estimation.fit import ANGLES, FitOptions, FitResult, Fitter, RecordFit, fitting_model
 from ggfit.estimation.measurements import Readings, prediction_function, readings_from_record
 from ggfit.experiment.fit_file import fit_json, satellite_label, satellite_name, satellite_record, sha256_text
-from ggfit.io import checks
+from ggfit.io import checks, config
 from ggfit.io.aem import aem_text
 from ggfit.io.dates import case_at_epoch, record_epoch
 from ggfit.io.ephemeris import format_epoch_utc
@@ -302,8 +303,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
              physics: Physics | None = None, edit_sigma: float | None = None, guess=None, check: bool = True,
              trajectories=None, truth_at=None, limits: RecordLimits | None = None,
              satellite: Satellite | str | None = None, biases=None) -> TwinFit:
-    """The twin experiment: observe the truth in each case (seed + k for record k), fit the records together,
-    compare with the truth.
+    """The twin experiment: observe the truth in each case (a Case, a preset's name or a TOML file, or a list of
+    them; seed + k for record k), fit the records together, compare with the truth.
 
     edit_sigma: sigma editing at this k (None: every reading); values: readings to fit instead of the observed ones
     (one record); guess: the unknowns to start from (SI, default zero); check: as `fit_readings`; physics: the
@@ -313,8 +314,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     """
     satellite, satellite_label = named_satellite(satellite)
     truth, truth_label = named_satellite(truth, "truth")
-    cases = (cases,) if isinstance(cases, Case) else tuple(cases)
-    instruments = tuple(instruments)
+    cases = given_cases(cases)
+    instruments = checks.labelled("instruments", checks.instruments, instruments)
     for case in cases if limits is not None else ():
         check_schedule_span(case, count, limits)
     models = [fitting_model(case, satellite, unknowns=options.unknowns) for case in cases]
@@ -328,6 +329,25 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
     return TwinFit(cases, instruments, records, result, truths, fitter, epochs=(None,) * len(cases),
                    satellite_label=satellite_label, truth_label=truth_label,
                    truth_satellite=ACTUAL if truth is None else truth)
+
+
+def given_case(case, what: str = "case") -> Case:
+    """A Case, or one named as `ggfit fit --case` names it (a preset's name or a TOML file); else one GGFitError line."""
+    if isinstance(case, Case):
+        return case
+    if isinstance(case, (str, os.PathLike)):
+        return checks.labelled(what, config.resolve_case, case)
+    raise GGFitError(f"{what}: expected a Case, a preset's name (I, II, III, IV) or a case TOML file, got "
+                     f"{checks.shown(case)}")
+
+
+def given_cases(cases) -> tuple:
+    """The cases of a fit's records: one case (as `given_case`) or a list of them."""
+    if isinstance(cases, (list, tuple)):
+        if not cases:
+            raise GGFitError("cases: give at least one case")
+        return tuple(given_case(c, "cases") for c in cases)
+    return (given_case(cases, "cases"),)
 
 
 def named_satellite(satellite, what: str = "satellite") -> tuple:
@@ -395,6 +415,6 @@ def record_fit(records, cases, instruments=None, options: FitOptions = FitOption
 
 __all__ = [
     "TwinFit", "angle_error_deg", "attitude_error", "compare", "error_series", "error_stats", "exact_readings",
-    "fit_observations", "fit_readings", "named_satellite", "observe_truth", "read_records", "record_error_deg",
+    "fit_observations", "fit_readings", "given_case", "given_cases", "named_satellite", "observe_truth", "read_records", "record_error_deg",
     "record_fit", "record_instruments", "truth_from", "truth_states", "twin_fit",
 ]
