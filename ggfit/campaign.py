@@ -95,9 +95,9 @@ class FitSpec:
     @property
     def group(self) -> str:
         own = "" if self.satellite == "assumed" else f" satellite={self.satellite}"
-        own += "" if self.edit_sigma is None else f" edit_sigma={self.edit_sigma:g}"  # off: the key it always had
         if self.satellite_toml:  # the content too: an edited file is another group
             own += f"@{sha256_text(self.satellite_toml)[:12]}"
+        own += "" if self.edit_sigma is None else f" edit_sigma={self.edit_sigma:g}"  # off: no editing named
         return (f"case={self.case} instruments={self.instruments} unknowns={self.unknowns} count={self.count} "
                 f"initial={self.initial_state} truth={self.truth}" + (" consider" if self.consider else "") + own)
 
@@ -398,7 +398,11 @@ def _fitted(spec: FitSpec, fitter: Fitter, readings: list, guess):
     if spec.edit_sigma is None:
         data = [r.stacked() for r in readings]
         return explore_minima(fitter, data, fit_readings(fitter, data, guess=guess, check=guess is None))
-    return fit_readings(_on_readings(fitter, readings), edit_sigma=spec.edit_sigma, guess=guess)
+    view = _on_readings(fitter, readings)
+    try:
+        return fit_readings(view, edit_sigma=spec.edit_sigma, guess=guess)
+    finally:
+        _keep_built(fitter, view)
 
 
 def _on_readings(fitter: Fitter, readings: list) -> Fitter:
@@ -413,6 +417,15 @@ def _on_readings(fitter: Fitter, readings: list) -> Fitter:
         records.append(record)
     view.records = tuple(records)
     return view
+
+
+def _keep_built(fitter: Fitter, view: Fitter) -> None:
+    """The functions a view built on first use (RecordProblem's cached properties, Fitter.consider_built), kept on
+    the group's fitter for the next seed's view."""
+    for own, used in ((fitter, view), *zip(fitter.records, view.records)):
+        for name, value in vars(used).items():
+            if name not in ("readings", "records"):
+                vars(own).setdefault(name, value)
 
 
 def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = None) -> dict:
