@@ -786,6 +786,10 @@ def summary(rows: list[dict], spec: CampaignSpec | None = None) -> str:
         lines.append(f"{group}: {len(ok)}/{len(members)} converged")
         failed = Counter(str(r["status"]) for r in members if str(r["converged"]) != "1")
         lines += [f"  not converged ({n}): {status[:160]}" for status, n in failed.most_common()]
+        edited = [int(r["edited"]) for r in ok if str(r.get("edited", "")).isdigit()]
+        if any(edited):
+            lines.append(f"  sigma editing: {sum(1 for n in edited if n)} of {len(edited)} fits edited readings "
+                         f"(at most {max(edited)})")
         for stat in ("rms", "max"):
             parts = [f"{axis} {_median_spread([float(r[f'{stat}_{axis}_deg']) for r in ok])}" for axis in AXES]
             lines.append(f"  {stat} attitude error (deg, median +- spread): " + ", ".join(parts))

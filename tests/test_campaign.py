@@ -342,6 +342,7 @@ def test_a_row_is_edited_as_ggfit_fit_edits_and_says_how_many(edit_sigma, tmp_pa
     estimate = campaign.row_estimate(row)[0]
     np.testing.assert_allclose(estimate, own.params[:9], atol=1e-3 * float(np.min(own.stderr[:9])))  # the same fit
     assert ("edit_sigma=3" in row["key"]) == (k is not None)
+    assert ("sigma editing: 1 of 1 fits edited readings (at most 2)" in campaign.summary([row])) == (k is not None)
 
 
 def test_edit_sigma_is_checked_as_fits_in_the_spec_and_the_flag(tmp_path):
