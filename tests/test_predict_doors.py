@@ -91,3 +91,23 @@ def test_public_names_take_a_case_name_and_refuse_in_one_line(tmp_path):
         with pytest.raises(GGFitError, match=message) as raised:
             call()
         assert "\n" not in str(raised.value)
+
+
+def test_a_fit_that_reached_a_flagged_minimum_is_predicted_with_its_status_noted(no_consider, tmp_path, capsys):
+    """A status other than plain "converged" that still reached a minimum (here undetermined) is predicted, the
+    report and its JSON naming it, at both doors alike."""
+    import json
+
+    path, _ = no_consider
+    data = json.loads(path.read_text(encoding="utf-8"))
+    data["status"] = "converged but undetermined: alpha_3 beyond the satellite's values"
+    flagged = tmp_path / "flagged.json"
+    flagged.write_text(json.dumps(data), encoding="utf-8")
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(flagged), "--hours", "1", "--bands", "noise"]) == 0
+    note = "note: the fit predicted from is converged but undetermined: alpha_3 beyond the satellite's values"
+    assert note in capsys.readouterr().out
+    api = ggfit.predict(flagged, hours=1, bands="noise")
+    assert note in api.summary() and api.prediction.to_json()["fit_status"] == data["status"]
+    plain = ggfit.predict(path, hours=1, bands="noise")
+    assert "note:" not in plain.summary() and plain.prediction.to_json()["fit_status"] == "converged"

@@ -210,6 +210,10 @@ class Prediction:
     truth_label: str | None = None  # the satellite simulated as the truth, when there is one
     data_span_s: tuple | None = None  # (first, last) reading time of the fitted record, s
     altitude_m: float = ALTITUDE_M  # the orbit's, for the pointing error on the ground
+    fit_status: str = "converged"  # the fit's; another (poor, undetermined, ambiguous) is noted in the report
+
+    def _status_lines(self) -> list:
+        return [] if self.fit_status == "converged" else [f"note: the fit predicted from is {self.fit_status}"]
 
     @property
     def error_deg(self) -> np.ndarray | None:
@@ -280,7 +284,8 @@ class Prediction:
     def to_json(self) -> dict:
         return {"case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
                 "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s), "bands": self.bands,
-                "band_method": BAND_METHODS[self.bands], "truth": self.truth_label, **self.summary(),
+                "band_method": BAND_METHODS[self.bands], "truth": self.truth_label, "fit_status": self.fit_status,
+                **self.summary(),
                 "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
                              for k, v in self.attitude_columns().items()}}
 
@@ -302,7 +307,7 @@ class Prediction:
         if self.bands != "none":
             inside = ", ".join(f"{n} {s['inside_2sigma'][n]:.2f}" for n in ANGLES if s["inside_2sigma"][n] is not None)
             lines.append(f"bands: {self.bands}; fraction inside 2-sigma: {inside}")
-        return "\n".join(lines)
+        return "\n".join(lines + self._status_lines())
 
     def _attitude_text(self, head: str, s: dict) -> str:
         lines = [head + "; no truth given: the predicted attitude (deg)",
@@ -313,7 +318,7 @@ class Prediction:
                          + (f"{sd:>12.4f}{top:>12.4f}" if sd is not None else f"{'-':>12}{'-':>12}"))
         lines += self._ground_band_line(s)
         lines.append(f"bands: {self.bands}" + ("" if self.bands == "none" else f" ({BAND_METHODS[self.bands]})"))
-        return "\n".join(lines)
+        return "\n".join(lines + self._status_lines())
 
 
 def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: float = SETTLE_ORBITS,
@@ -407,7 +412,7 @@ def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "stea
     sigma = attitude_sigma(case, fitted, t_s, bands=bands) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma,
                       bands or "none", truth_label if truth is not None else None, fitted.data_span_s,
-                      case.orbit.altitude_m)
+                      case.orbit.altitude_m, fitted.status)
 
 
 def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,
