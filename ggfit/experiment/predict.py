@@ -374,9 +374,11 @@ NO_CONSIDER = ("consider bands (the default) need a fit with a consider analysis
 
 
 def check_bands(fitted: FittedSatellite, bands):
-    """The bands to draw: True is "consider", as `ggfit predict` defaults; consider bands of a fit without a consider
-    analysis are refused in one line (noise bands in their place would be narrower than the default promises)."""
-    bands = "consider" if bands is True else bands
+    """The bands to draw: True is the widest the fit has (consider, else noise); "consider" (both doors' default)
+    of a fit without a consider analysis is refused in one line (noise bands in their place would be narrower than
+    the default promises)."""
+    if bands is True:
+        bands = "consider" if fitted.consider is not None else "noise"
     if bands == "consider" and fitted.consider is None:
         raise GGFitError(NO_CONSIDER)
     return bands
@@ -385,7 +387,7 @@ def check_bands(fitted: FittedSatellite, bands):
 def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
             truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None) -> Prediction:
     """Propagate the fitted satellite on t_s in `case` and compare with truth_satellite there (None: no truth);
-    bands: "consider" (True, the default of both doors; `check_bands`), "noise", or False."""
+    bands: "consider", "noise", True (the widest the fit has) or False (`check_bands`)."""
     if mode not in MODES:
         raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
     bands = check_bands(fitted, bands)
