@@ -16,7 +16,7 @@ from ggfit.io.orbit_files import oem_text, read_csv, read_oem, write_csv
 from ggfit.model import constants as c
 from ggfit.model import environment as env
 from ggfit.model import orbit as orbits
-from ggfit.model.along_orbit import along_orbit, field_along
+from ggfit.model.along_orbit import along_orbit, field_along, table_span_s, tabulate
 from ggfit.model.cases import CASES, Orbit
 from ggfit.support.errors import GGFitError
 
@@ -180,6 +180,16 @@ def test_ephemeris_csv_round_trip_and_interpolation(tmp_path):
         back.state([DAY_S + 100.0])
 
 
+def test_an_ephemeris_shorter_than_the_table_tabulates_to_its_ends():
+    """An ephemeris of one day lies inside the default +-3-day table: the table stops short of its rows by the frame
+    rate's difference step, so the environment is read up to its ends (it asked 1 s beyond them)."""
+    _, table = kepler_table(60.0)
+    case = dataclasses.replace(CASES["I"], trajectory=table, epoch_utc="2025-06-01T00:00:00Z")
+    t0, t1 = table_span_s(case)
+    assert (t0, t1) == (orbits.ACCELERATION_STEP_S, DAY_S - orbits.ACCELERATION_STEP_S)
+    assert np.all(np.isfinite(tabulate(case, np.linspace(t0, t1, 9))))
+
+
 def test_ephemeris_oem_round_trip(tmp_path):
     """The OEM written here and read by ccsds-ndm: its 9 decimals of km and km/s (1e-6 m, 1e-6 m/s) at the rows."""
     pytest.importorskip("ccsds_ndm")
@@ -190,6 +200,53 @@ def test_ephemeris_oem_round_trip(tmp_path):
     assert np.max(np.abs(back.t_s - table.t_s)) < 1e-5
     assert np.max(np.abs(back.r_m - table.r_m)) < 1e-5
     assert np.max(np.abs(back.v_m_s - table.v_m_s)) < 1e-6
+
+
+def test_an_oem_across_a_leap_second_counts_it(tmp_path):
+    """An OEM's UTC dates are elapsed SI seconds from the epoch, as a record's time_s: across 2016-12-31T23:59:60,
+    t = 3601 s after 23:00:00 is 2017-01-01T00:00:00 (not 00:00:01), and a row dated 23:59:60 is read (t = 3600)."""
+    pytest.importorskip("ccsds_ndm")
+    epoch = datetime(2016, 12, 31, 23, 0, 0, tzinfo=UTC)
+    _, table = kepler_table(600.0, 7200.0)
+    shifted = orbits.Ephemeris(table.t_s + np.where(table.t_s >= 3600.0, 1.0, 0.0), table.r_m, table.v_m_s, source="t")
+    text = oem_text(shifted, epoch)
+    assert "\n2017-01-01T00:00:00.000000 " in text and "\n2016-12-31T23:59:60" not in text
+    path = tmp_path / "leap.oem"
+    path.write_text(text)
+    assert np.max(np.abs(read_oem(path, epoch).t_s - shifted.t_s)) < 1e-5
+    path.write_text(text.replace("2017-01-01T00:00:00.000000 ", "2016-12-31T23:59:60.000000 ", 1))
+    assert read_oem(path, epoch).t_s[6] == pytest.approx(3600.0, abs=1e-5)
+
+
+@pytest.mark.parametrize(("old", "new", "reason"), [
+    ("REF_FRAME = TEME", "REF_FRAME = ITRF", "REF_FRAME = ITRF, not TEME or EME2000 or GCRF: rotate an Earth-fixed"),
+    ("TIME_SYSTEM = UTC", "TIME_SYSTEM = GPS", "TIME_SYSTEM = GPS, not UTC: convert its epochs to UTC"),
+    ("CENTER_NAME = EARTH", "CENTER_NAME = MOON", "CENTER_NAME = MOON, not EARTH"),
+])
+def test_an_oem_of_another_frame_time_system_or_centre_is_refused(tmp_path, old, new, reason):
+    """An Earth-fixed ITRF ephemeris or GPS epochs (18 s, 140 km along the orbit) are not the inertial i and UTC."""
+    pytest.importorskip("ccsds_ndm")
+    _, table = kepler_table(600.0, 1800.0)
+    path = tmp_path / "orbit.oem"
+    path.write_text(oem_text(table, EPOCH).replace(old, new))
+    with pytest.raises(GGFitError, match=reason):
+        read_oem(path, EPOCH)
+    path.write_text(oem_text(table, EPOCH).replace("REF_FRAME = TEME", "REF_FRAME = EME2000"))
+    assert read_oem(path, EPOCH).t_s.size == table.t_s.size
+
+
+def test_an_ephemeris_csv_in_km_is_refused_and_a_byte_order_mark_is_no_error(tmp_path):
+    """A CSV written in km (positions 7800 m from the centre, inside the Earth) is refused with the unit; a spreadsheet's
+    UTF-8 byte-order mark and CRLF line ends read as the plain file."""
+    _, table = kepler_table(600.0, 1800.0)
+    path = tmp_path / "orbit.csv"
+    write_csv(path, orbits.Ephemeris(table.t_s, table.r_m / 1e3, table.v_m_s / 1e3, source="km"))
+    with pytest.raises(GGFitError, match="inside the Earth .*must be in m and m/s"):
+        read_csv(path)
+    write_csv(path, table)
+    plain = read_csv(path)
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes().replace(b"\n", b"\r\n"))
+    assert read_csv(path) == plain
 
 
 def test_frame_rate_is_the_frames_derivative():

@@ -96,6 +96,7 @@ BAD_FILES = [
                                                                     "angles deg; variances deg^2\n", ""),
      5, "variance_2_deg2,field_nt,variance_nt2 in format 2"),
     (VALID.replace("sun,horizon,damper\n", "sun,moon\n", 1), 4, "instruments must list"),
+    (VALID.replace("# case: I\n", "# case: I\n# case: II\n"), 4, "header key 'case' given twice (also line 3)"),
     (VALID.replace(",variance_2_deg2", ""), 6, "columns must be"),
     (_replace_row(0, "0.0,sun,1,12,-3,83.5,95.1,0.06"), 7, "expected 9 values, found 8"),
     (_replace_row(0, "0.0,sun,1,12,-3,83.5,95.1,0.06,0.07,1"), 7, "expected 9 values, found 10"),
@@ -261,9 +262,90 @@ def _v2(rows: str) -> str:
     ("0.0,magnetometer,1,21034,,,,,,x,10000.08\n", "field_nt is not a number"),
     ("0.0,magnetometer,1,21034,,,,,,21034.2,-1.0\n", "variance_nt2 must be positive"),
     ("0.0,sun,1,12,-3,83.5,95.1,0.06,0.07\n", "expected 11 values, found 9"),
+    ("# a note among the rows\n", "a comment line after the column line"),
+    ("0.0,magnetometer,1,21034,,,nan,,,21034.2,10000.08\n", "angle_2_deg must be empty on a magnetometer row"),
+    ("0.0,magnetometer,1,21034,,,,,NaN,21034.2,10000.08\n", "variance_2_deg2 must be empty on a magnetometer row"),
 ])
 def test_a_bad_format_2_row_is_refused_with_its_line(tmp_path, rows, reason):
     path = _write(tmp_path, _v2(rows))
     with pytest.raises(GGFitError) as caught:
         read_record(path)
     assert str(caught.value).startswith(f"{path}:6: ") and reason in str(caught.value), str(caught.value)
+
+
+def test_a_record_of_a_preset_case_is_refused_for_a_case_file_of_another_name():
+    """docs/record-format.md: a header 'case:' naming a preset must be the fitted case, a preset or a case file;
+    a label of one's own ('orbit:' or another name) is not checked."""
+    from ggfit.io.record_checks import RecordLimits, check_record_for_fit
+    from ggfit.model.cases import CASES
+
+    record = _record()
+    own = dataclasses.replace(CASES["I"], name="KESTREL-800")
+    with pytest.raises(GGFitError, match="record is of case I, not --case KESTREL-800.*label it 'orbit:'"):
+        check_record_for_fit(record, "rec.csv", own, 9, ("horizon",), RecordLimits())
+    with pytest.raises(GGFitError, match="record is of case I, not --case II"):
+        check_record_for_fit(record, "rec.csv", CASES["II"], 9, ("horizon",), RecordLimits())
+    for case, label in ((CASES["I"], {"case": "i"}), (own, {"orbit": "KESTREL-800"}), (own, {"case": "my orbit"})):
+        metadata = {**{k: v for k, v in record.metadata.items() if k != "case"}, **label}
+        check_record_for_fit(dataclasses.replace(record, metadata=metadata), "rec.csv", case, 9, ("horizon",),
+                             RecordLimits())
+
+
+def test_sun_readings_in_the_shadow_of_an_undated_record_point_at_its_missing_epoch():
+    """Case I's fixed sunline puts u = 162 deg (0.45 orbit) in the shadow: an undated record is told that it has no
+    epoch_utc (a date's sun may light it); a dated one is not."""
+    from ggfit.io.record_checks import RecordLimits, check_record_for_fit
+    from ggfit.model.cases import CASES
+
+    case = CASES["I"]
+    a, b = np.degrees(ins.centred_indicated_angles(10, -20))
+    t = 0.45 * case.orbit.period_s
+    record = ObservationRecord(time_s=[t] * 4, instrument=["sun"] * 4, head=[1, 2, 3, 5], count_1=[10] * 4,
+                               count_2=[-20] * 4, angle_1_deg=[a] * 4, angle_2_deg=[b] * 4,
+                               variance_1_deg2=[0.06] * 4, variance_2_deg2=[0.06] * 4,
+                               metadata={"case": "I", "instruments": "sun"})
+    with pytest.raises(GGFitError, match="shadow .*the record has no epoch_utc"):
+        check_record_for_fit(record, "rec.csv", case, 8, ("sun",), RecordLimits())
+    dated = dataclasses.replace(record, metadata={**record.metadata, "epoch_utc": "1970-03-21T00:00:00Z"})
+    with pytest.raises(GGFitError, match=r"shadow .*record's times$"):
+        check_record_for_fit(dated, "rec.csv", case, 8, ("sun",), RecordLimits())
+
+
+def test_a_reading_beyond_an_eccentric_orbits_table_is_refused_naming_the_record():
+    """The environment of a non-circular orbit is tabulated 3 days either side of t = 0: a reading at 83 h is refused
+    by the record checks with the file's name and the table, a circular orbit's is not."""
+    from ggfit.io.record_checks import RecordLimits, check_record_for_fit
+    from ggfit.model.cases import CASES
+
+    circular = CASES["I"]
+    eccentric = dataclasses.replace(circular, orbit=dataclasses.replace(circular.orbit, eccentricity=0.001))
+    t = np.array([0.0, 600.0, 300000.0])
+    record = ObservationRecord(time_s=t, instrument=["horizon"] * 3, head=[0] * 3, count_1=[1] * 3, count_2=[-1] * 3,
+                               angle_1_deg=[1.0] * 3, angle_2_deg=[-1.0] * 3, variance_1_deg2=[0.13] * 3,
+                               variance_2_deg2=[0.13] * 3, metadata={"orbit": "mine", "instruments": "horizon"})
+    limits = RecordLimits(max_span_orbits=1000.0)
+    with pytest.raises(GGFitError, match=r"^rec.csv: 1 reading\(s\) outside the orbit's environment table "
+                                         r"-259200..259200 s .*time_s 300000.0, 83.3 h"):
+        check_record_for_fit(record, "rec.csv", eccentric, 6, ("horizon",), limits)
+    check_record_for_fit(record, "rec.csv", circular, 6, ("horizon",), limits)
+
+
+def test_the_row_parser_and_the_fast_reader_agree_on_the_largest_magnetometer_count(tmp_path):
+    """-100000 nT is within the magnetometer's counts: the vectorized reader and the row parser (which it falls back
+    on) both read it, and both refuse -100001."""
+    from ggfit.io.record import _parse_row
+
+    row = "0.0,magnetometer,1,-100000,,,,,,-100000.0,10000.0"
+    assert _parse_row("r.csv", 6, row, ["magnetometer"], "2")[3] == -100000.0
+    assert read_record(_write(tmp_path, _v2(row + "\n"))).count_1[0] == -100000.0
+    with pytest.raises(GGFitError, match="count_1 '-100001' is outside -100000..100000"):
+        _parse_row("r.csv", 6, row.replace("100000", "100001"), ["magnetometer"], "2")
+
+
+def test_a_record_epoch_in_rfc_3339_lower_case_is_read(tmp_path):
+    """'2026-06-15t03:00:00z' (RFC 3339 allows lower case) is the same epoch as '2026-06-15T03:00:00Z'."""
+    from ggfit.io.dates import record_epoch
+
+    text = VALID.replace("# case: I\n", "# case: I\n# epoch_utc: {}\n")
+    upper = record_epoch(read_record(_write(tmp_path, text.format("2026-06-15T03:00:00Z"))))
+    assert record_epoch(read_record(_write(tmp_path, text.format("2026-06-15t03:00:00z")))) == upper

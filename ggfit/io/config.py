@@ -21,6 +21,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10: the same parser under its old name, if installed
     import tomli as tomllib  # type: ignore[no-redef]
 
+from ggfit.model import parts
 from ggfit.model.cases import CASES, Case, Field, Orbit, Sun
 from ggfit.model.satellite import SATELLITES, Boom, Damper, Satellite, Tolerances
 from ggfit.support.errors import GGFitError
@@ -34,6 +35,7 @@ __all__ = [
 
 FORMAT_VERSION = 2
 FORMAT_KEY = "format_version"
+MIN_ALTITUDE_M = 100e3  # the Karman line: a case file's altitude below it is one in km, not in m
 # What changed since each older format, per kind of file: the one line a refused file is told.
 FORMAT_CHANGES = {
     "satellite": "products of inertia are product integrals since format 2; negate I12, I13, I23 of a file "
@@ -235,6 +237,9 @@ def _build(cls: type, table: dict, path: str):
                 raise _FieldError(f"{_join(path, f.name)}: missing ({_kind(spec)})")
             continue
         kwargs[f.name] = _value(spec, table[f.name], _join(path, f.name))
+    if cls is Orbit and 0.0 < kwargs.get("altitude_m", MIN_ALTITUDE_M) < MIN_ALTITUDE_M:
+        raise _FieldError(f"{_join(path, 'altitude_m')}: {kwargs['altitude_m']:g} m is below {MIN_ALTITUDE_M / 1e3:g} km, "
+                          f"where nothing orbits; altitude_m is in metres (800 km is 800000.0)")
     try:
         return cls(**kwargs)
     except GGFitError as exc:
@@ -279,7 +284,7 @@ def _parse(text: str, kind: str, source: str, build):
 
 def _read(path) -> str:
     try:
-        return Path(path).read_text(encoding="utf-8")
+        return Path(path).read_text(encoding="utf-8-sig")  # a Windows editor's byte-order mark is no error
     except UnicodeDecodeError:
         raise GGFitError(f"{path}: not a UTF-8 text file") from None
     except OSError as exc:
@@ -288,7 +293,16 @@ def _read(path) -> str:
 
 def parse_satellite(text: str, source: str = "<string>") -> Satellite:
     """A Satellite from TOML text; `source` names it in error messages."""
-    return _parse(text, "satellite", source, lambda table: _build(Satellite, table, ""))
+    return _parse(text, "satellite", source, lambda table: _with_a_hub(_build(Satellite, table, "")))
+
+
+def _with_a_hub(satellite: Satellite) -> Satellite:
+    """Refuse booms heavier than the whole satellite: mass_kg includes the booms (their tip masses and tubes)."""
+    booms_kg, _, _ = parts.booms_about_centre(satellite.sphere_radius_m, satellite.boom_parts())
+    if booms_kg >= satellite.mass_kg:
+        raise _FieldError(f"mass_kg: {satellite.mass_kg:g} kg, but the four booms alone weigh {booms_kg:.4g} kg; "
+                          "mass_kg is the whole satellite's, booms included")
+    return satellite
 
 
 def parse_case(text: str, source: str = "<string>", folder: str | Path = ".") -> Case:
