@@ -164,8 +164,8 @@ def fit(record_or_case=None, case=None, instruments=None, unknowns="alpha,d,m", 
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
-    record's epoch; a case given is moved to that epoch too); bands: True or "consider" (the default, as
-    `ggfit predict`'s: refused for a fit without a consider analysis), "noise" or False. Compared with the truth
+    record's epoch; a case given is moved to that epoch too); bands: True (the default, as `ggfit predict`'s: consider
+    when the fit has a consider analysis, else noise, as the report says), "consider", "noise" or False. Compared with the truth
     (the twin's, or the fit JSON's truth satellite) only when the fit simulated its record (a case fitted, not a
     record given); a fit of a record given, even one `observe` wrote, has none."""
     hours = labelled("hours", checks.hours, hours)
@@ -182,7 +182,6 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
         truth_satellite = None if truth is None else config.resolve_satellite(truth)
     geometry, _ = prediction_case(fitted, case)
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
-    bands = "consider" if bands is True else bands  # the default, as `ggfit predict --bands` has it
     return Predicted(propagate_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
                                     truth_label=truth))
 

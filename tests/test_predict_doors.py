@@ -46,18 +46,19 @@ def no_consider(tmp_path_factory):
     return out, ggfit.fit("I", count=40, consider=False)
 
 
-def test_default_bands_of_a_fit_without_consider_are_refused_alike(no_consider, capsys):
+def test_default_bands_of_a_fit_without_consider_are_its_noise_bands_at_both_doors(no_consider, capsys):
+    """The default is the widest bands the fit has: a fit made without a consider analysis is predicted with its noise
+    bands, and the report says so; consider bands asked for are refused alike."""
     path, twin = no_consider
     capsys.readouterr()
-    assert main(["predict", "--fit", str(path), "--hours", "1"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "consider bands (the default) need a fit with a consider analysis" in err[0]
+    assert main(["predict", "--fit", str(path), "--hours", "1"]) == 0
+    assert "bands: noise" in capsys.readouterr().out
     for fitted in (twin, path):
-        for bands in (True, "consider"):
-            with pytest.raises(GGFitError, match=r"consider bands \(the default\) need a fit with a consider"):
-                ggfit.predict(fitted, hours=1, bands=bands)
-    assert main(["predict", "--fit", str(path), "--hours", "1", "--bands", "noise"]) == 0
-    assert ggfit.predict(twin, hours=1, bands="noise").prediction.bands == "noise"
+        assert ggfit.predict(fitted, hours=1).prediction.bands == "noise"
+        with pytest.raises(GGFitError, match=r"consider bands need a fit with a consider analysis"):
+            ggfit.predict(fitted, hours=1, bands="consider")
+    assert main(["predict", "--fit", str(path), "--hours", "1", "--bands", "consider"]) == 2
+    assert "consider bands need a fit with a consider analysis" in capsys.readouterr().err
 
 
 def test_continue_mode_stays_in_the_fits_geometry_at_both_doors(no_consider, capsys):

@@ -368,15 +368,14 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
 
-NO_CONSIDER = ("consider bands (the default) need a fit with a consider analysis, and this fit has none (made with "
+NO_CONSIDER = ("consider bands need a fit with a consider analysis, and this fit has none (made with "
                "--no-consider or consider=False): ask for noise bands (--bands noise, bands='noise') or none "
                "(--no-bands, bands=False)")
 
 
 def check_bands(fitted: FittedSatellite, bands):
-    """The bands to draw: True is the widest the fit has (consider, else noise); "consider" (both doors' default)
-    of a fit without a consider analysis is refused in one line (noise bands in their place would be narrower than
-    the default promises)."""
+    """The bands to draw: True (both doors' default) is the widest the fit has, consider, else noise (the report names
+    which); "consider" of a fit without a consider analysis is refused in one line."""
     if bands is True:
         bands = "consider" if fitted.consider is not None else "noise"
     if bands == "consider" and fitted.consider is None:
