@@ -135,3 +135,9 @@ def test_a_joint_fit_is_predicted_in_a_case_given(tmp_path):
         prediction_case(joint)
     case, epoch = prediction_case(joint, "III")
     assert case == CASES["III"] and epoch is None
+
+
+def test_the_report_names_the_case_and_the_records_epoch(cli_and_api):
+    report = cli_and_api[4].summary().splitlines()
+    assert report[1:3] == ["    case              = I", "    epoch             = 1970-06-21T00:00:00.000000Z"]
+    assert "    epoch" not in ggfit.fit("I", count=20).summary()  # a simulated record of the paper's undated case

@@ -45,10 +45,11 @@ def _truth_vector(n: int):
 
 
 def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRELATION, satellite: str | None = None,
-               truth_satellite: str | None = None) -> str:
+               truth_satellite: str | None = None, epochs=()) -> str:
     """The fit's text report: estimates +- stderr (and consider sd) in display units, correlations with |C| >=
     min_correlation, chi-square, the attitude's 1-sigma and, with a truth, its error; per record for a joint fit.
-    satellite, truth_satellite: how the fitting satellite and the simulated truth are named, when known."""
+    satellite, truth_satellite: how the fitting satellite and the simulated truth are named, when known; epochs:
+    each record's UTC epoch text, or None where undated."""
     if not isinstance(result, FitResult):
         raise GGFitError(f"fit_report: expected a FitResult (a TwinFit's .result; a TwinFit's own report is its "
                          f"summary()), got {type(result).__name__}")
@@ -57,7 +58,9 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
         raise GGFitError(f"min_correlation: expected a number in 0..1, got {shown(min_correlation)}")
     if truth is not None:
         truth = labelled("truth", _truth_vector(len(result.params)), truth)
-    named = [f"    satellite         = {satellite}"] if satellite else []
+    named = [f"    case              = {', '.join(r.case_name for r in result.records)}"]
+    named += [f"    epoch             = {', '.join(e or 'none' for e in epochs)}"] if any(epochs) else []
+    named += [f"    satellite         = {satellite}"] if satellite else []
     named += [f"    truth satellite   = {truth_satellite}"] if truth_satellite else []
     lines = [
         "[[Fit]]", *named, f"    method            = {result.method} (initial state: {result.initial_state})",

@@ -289,7 +289,8 @@ class TwinFit:
         from ggfit.experiment.report import MIN_CORRELATION, fit_report
 
         return fit_report(self.result, min_correlation=MIN_CORRELATION if min_correlation is None else min_correlation,
-                          satellite=self.satellite_label or satellite_name(self.satellite), truth_satellite=self.truth_label)
+                          satellite=self.satellite_label or satellite_name(self.satellite), truth_satellite=self.truth_label,
+                          epochs=[None if e is None else format_epoch_utc(e) for e in self.epochs])
 
     def __repr__(self) -> str:
         r = self.result
