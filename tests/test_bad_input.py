@@ -16,6 +16,7 @@ import signal
 import stat
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -211,6 +212,66 @@ def test_predict_json_onto_its_fit_file_and_observe_onto_a_symlink_are_refused(f
     assert _snapshot(tmp_path) == before and link.is_symlink()
 
 
+def _unwritable_folder(tmp_path: Path) -> Path:
+    """A folder in which no file can be created: a read-only one, or (as root, whom modes do not stop) /sys."""
+    folder = tmp_path / "read-only"
+    folder.mkdir()
+    folder.chmod(0o555)
+    for candidate in (folder, Path("/sys")):
+        try:
+            fd, probe = tempfile.mkstemp(dir=candidate)
+        except OSError:
+            return candidate
+        os.close(fd)
+        os.unlink(probe)
+    pytest.skip("no folder here refuses a new file")
+
+
+OUTPUT_REFUSALS = {
+    "observe --out -": (["observe", "--case", "I", "--count", "5", "--out", "-"], "--out -"),
+    "campaign --out -": (["campaign", "--scheduler", "serial", "--seeds", "1", "--count", "5", "--out", "-"],
+                         "--out -"),
+    "simulate --out -": (["simulate", "--case", "I", "--orbits", "0.1", "--out", "-"], "--out -"),
+    "study --out -": (["study", "fig3_estimation_errors", "--reduced", "--out", "-"], "--out -"),
+    "fit --json in a read-only folder": (["fit", "--case", "I", "--count", "30", "--json", "RO/fit.json"],
+                                         "--json RO/fit.json: cannot write in RO"),
+    "observe --out in a read-only folder": (["observe", "--case", "I", "--count", "5", "--out", "RO/obs.csv"],
+                                            "--out RO/obs.csv: cannot write in RO"),
+    "simulate --out below a read-only folder": (["simulate", "--case", "I", "--orbits", "0.1", "--out", "RO/a/b"],
+                                                "--out RO/a/b: cannot write in RO"),
+    "predict --csv in a read-only folder": (["predict", "--fit", "FIT", "--hours", "1", "--no-bands", "--csv",
+                                             "RO/p.csv"], "--csv RO/p.csv: cannot write in RO"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(OUTPUT_REFUSALS))
+def test_stdout_for_a_file_or_an_unwritable_folder_is_refused_before_any_work(name, fit_json, tmp_path, monkeypatch,
+                                                                               capsys):
+    # '-' would be a file or folder named '-'; a folder that refuses a new file was found only after the work (the
+    # fit's report printed), naming a temporary file the user never gave
+    argv, text = OUTPUT_REFUSALS[name]
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    folder = str(_unwritable_folder(tmp_path)) if "RO" in text else ""
+    argv = [a.replace("RO", folder) if a.startswith("RO/") else str(fit_json) if a == "FIT" else a for a in argv]
+    status = main(argv)
+    captured = capsys.readouterr()
+    err = captured.err.strip()
+    assert status == EXIT_USAGE and len(err.splitlines()) == 1 and text.replace("RO", folder) in err, err
+    assert captured.out == "" and list(work.iterdir()) == []
+
+
+def test_horizon_of_a_record_of_ones_own_compares_with_no_truth(fit_json, capsys):
+    # the fit of a record read from a file has no truth: horizon took Table 1's actual satellite as one
+    from ggfit import cli
+
+    for command in ("predict", "horizon"):
+        assert cli.build_parser().parse_args([command, "--fit", "f.json"]).truth_satellite is None
+    status = main(["horizon", "--fit", str(fit_json), "--days", "1", "--no-bands"])
+    _one_line_error(capsys, status, EXIT_USAGE, "no truth to compare with")
+
+
 def test_written_files_have_the_usual_mode(tmp_path):
     old = os.umask(0o022)
     try:
@@ -233,6 +294,7 @@ NUMBER_CASES = [
     (["simulate", "--case", "I", "--orbits", "nan", "--out", "OUT"], "--orbits"),
     (["predict", "--fit", "FIT", "--case", "I", "--start-hours", "nan"], "--start-hours"),
     (["predict", "--fit", "FIT", "--case", "I", "--hours", "1e9"], "--hours"),
+    (["predict", "--fit", "FIT", "--case", "I", "--start-hours", "-1e6"], "in -100000..100000 h, got -1e+06"),
 ]
 
 

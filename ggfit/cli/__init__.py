@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import re
 import signal
 import sys
 import warnings
@@ -41,7 +42,12 @@ class _UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser that reports a usage error as one line instead of usage + exit."""
+    """An ArgumentParser that reports a usage error as one line instead of usage + exit, and takes a negative number
+    in exponent form (--start-hours -1e3) as a value, as it takes -1000 (argparse's own pattern has no exponent)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$")
 
     def error(self, message):
         raise _UsageError(f"{message} (see '{self.prog} --help')")

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import tempfile
 from pathlib import Path
 
 from ggfit.io import checks
@@ -73,10 +75,14 @@ def satellite_argument(parser, default: str, what: str = "satellite: ") -> None:
                         f"(see 'ggfit template satellite'); default {default}")
 
 
-def truth_satellite_argument(parser) -> None:
-    parser.add_argument("--truth-satellite", default="actual", metavar="NAME|FILE",
+def truth_satellite_argument(parser, fitted: bool = False) -> None:
+    """--truth-satellite: of a fit, default actual; of a fit JSON's prediction (fitted), the truth ggfit simulated
+    for the fit's record, and none for a record of one's own."""
+    default = ("the truth ggfit simulated for the fit's record (fit without --observations), none for a fit of a "
+               "record of one's own") if fitted else "actual"
+    parser.add_argument("--truth-satellite", default=None if fitted else "actual", metavar="NAME|FILE",
                         help="the satellite simulated as the truth: a Table 1 preset or a TOML file "
-                             "(see 'ggfit template satellite'); default actual")
+                             f"(see 'ggfit template satellite'); default {default}")
 
 
 def case_argument(parser, default: str | None, extra: str = "", required: bool = False) -> None:
@@ -125,11 +131,30 @@ def physics_of(args):
 # --- inputs and outputs --------------------------------------------------------------------------
 
 
+def check_writable(folder, label: str) -> None:
+    """Refuse, before any work, a folder in which no file can be created (no permission, a read-only file system):
+    a file is created there and removed at once."""
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".ggfit-probe.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise GGFitError(f"{label}: cannot write in {folder} ({exc.strerror or exc})") from None
+    try:
+        os.close(fd)
+    finally:
+        os.unlink(probe)
+
+
 def out_folder(text: str) -> Path:
-    """--out DIR as a Path: a folder or absent (created when written)."""
+    """--out DIR as a Path: a folder or absent (created when written, so its nearest existing folder writable)."""
+    if text == "-":
+        raise GGFitError("--out -: a folder is written, not stdout; give --out a folder name")
     out = Path(text)
     if out.exists() and not out.is_dir():
         raise GGFitError(f"--out {out}: exists and is not a directory")
+    existing = next(folder for folder in (out, *out.parents) if folder.exists())
+    if not existing.is_dir():
+        raise GGFitError(f"--out {out}: {existing} exists and is not a directory")
+    check_writable(existing, f"--out {out}")
     return out
 
 
@@ -145,13 +170,15 @@ def input_paths(args) -> list:
 
 def check_outputs(inputs, **targets) -> None:
     """Each output option's target: its folder exists, a regular file or absent, not an input, and not another
-    output's; stdout ('-') for --json only (another option would write a file named '-')."""
+    output's, and its folder writable; stdout ('-') for --json only (another option would write a file named '-').
+    """
     seen = {}
     for option, target in targets.items():
         if target == "-" and option != "json":
             raise GGFitError(f"--{option} -: only --json writes to stdout; give --{option} a file name")
         if target and target != "-":
             check_output(target, f"--{option}", inputs)
+            check_writable(Path(target).parent, f"--{option} {target}")
             for other, path in seen.items():
                 if same_file(target, path):
                     raise GGFitError(f"--{option} {target}: the same file as --{other}; give each output its own name")

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from ggfit.cli._arguments import command, count, input_paths, positive_int, workers
-from ggfit.support.files import check_output
+from ggfit.cli._arguments import check_outputs, command, count, input_paths, positive_int, workers
 
 
 def add_campaign(subparsers) -> None:
@@ -45,10 +44,10 @@ def _run_campaign(args) -> int:
     """
     from ggfit import campaign
 
-    check_output(args.out, "--out", input_paths(args))
+    check_outputs(input_paths(args), out=args.out)
     spec = campaign.spec_from(args.spec, args.cases, args.instruments, args.unknowns, args.seeds, args.count,
                               args.initial_state, args.truth, args.consider, args.satellite)
-    check_output(args.out, "--out", [*input_paths(args), spec.satellite])  # the spec's satellite file too
+    check_outputs([*input_paths(args), spec.satellite], out=args.out)  # the spec's satellite file too
     rows = campaign.run_campaign(spec, args.out, args.scheduler, args.workers, args.limit,
                                  compile=False if args.no_compile else None, cache_dir=args.cache_dir)
     print(campaign.summary(rows, spec))

@@ -39,7 +39,7 @@ def add_horizon(subparsers) -> None:
     p.add_argument("--no-truth", action="store_true",
                    help="no truth: the horizon of the 2-sigma band alone (what a user without the truth sees)")
     bending_argument(p)
-    truth_satellite_argument(p)
+    truth_satellite_argument(p, fitted=True)
     p.add_argument("--plot", metavar="PATH", help="write the daily error and band against days, gamma beside, as PNG")
     p.add_argument("--json", metavar="PATH|-", help="write the summary and the per-day table as JSON ('-': stdout)")
     p.add_argument("--csv", metavar="PATH", help="write the per-day table as CSV")

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ggfit.cli._arguments import (
     bending_argument,
     case_argument,
+    check_outputs,
     command,
     epoch,
     input_paths,
@@ -13,7 +14,6 @@ from ggfit.cli._arguments import (
     satellite_argument,
 )
 from ggfit.model.instruments import PAPER_INSTRUMENTS, parse_instruments
-from ggfit.support.files import check_output
 
 
 def add_observe(subparsers) -> None:
@@ -51,7 +51,7 @@ def _run_observe(args) -> int:
                                                            args.truth_field, physics_of(args))
     satellite = config.resolve_satellite(args.satellite)
     instruments = parse_instruments(args.instruments)
-    check_output(args.out, "--out", input_paths(args))
+    check_outputs(input_paths(args), out=args.out)
     record, truth = pipeline.observed_record(satellite, case, instruments, args.seed, args.count, args.variance,
                                              physics, epoch)
     if note:

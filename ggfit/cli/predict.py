@@ -41,8 +41,7 @@ def add_predict(subparsers) -> None:
                    "[tolerances]) or its noise covariance alone; one sweep of the variational equations")
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     bending_argument(p)
-    truth_satellite_argument(p)
-    p.set_defaults(truth_satellite=None)  # no truth unless given, or the fit's record was simulated by ggfit
+    truth_satellite_argument(p, fitted=True)
     p.add_argument("--plot", metavar="PATH",
                    help="write roll, pitch, yaw against time as PNG: with a truth the errors and their 1-sigma band "
                    "(the paper's figure 7), without one the predicted attitude with its 1- and 2-sigma bands")
