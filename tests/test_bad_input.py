@@ -360,6 +360,8 @@ def test_the_projects_errors_carry_their_context(tmp_path, capsys):
     _one_line_error(capsys, status, EXIT_USAGE, "missing.toml")
     status = main(["fit", "--case", "I,II", "--observations", str(tmp_path / "a.csv")])
     _one_line_error(capsys, status, EXIT_USAGE, "--observations")
+    status = main(["fit", "--case", "I", "--count", "30", "--instruments", ""])  # as observe and ggfit.fit refuse it
+    _one_line_error(capsys, status, EXIT_USAGE, "--instruments")
 
 
 # --- 1. interrupts ---------------------------------------------------------------------------------

@@ -129,7 +129,7 @@ def _run_fit(args) -> int:
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
-    instruments = parse_instruments(args.instruments) if args.instruments else None
+    instruments = None if args.instruments is None else parse_instruments(args.instruments)
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
     if len(cases) > 1 and not options.method.joint:
