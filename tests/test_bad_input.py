@@ -233,6 +233,8 @@ OUTPUT_REFUSALS = {
                          "--out -"),
     "simulate --out -": (["simulate", "--case", "I", "--orbits", "0.1", "--out", "-"], "--out -"),
     "study --out -": (["study", "fig3_estimation_errors", "--reduced", "--out", "-"], "--out -"),
+    "fit --json ''": (["fit", "--case", "I", "--count", "30", "--json", ""], "--json: the file name is empty"),
+    "simulate --out ''": (["simulate", "--case", "I", "--orbits", "0.1", "--out", ""], "--out: the folder name is empty"),
     "fit --json in a read-only folder": (["fit", "--case", "I", "--count", "30", "--json", "RO/fit.json"],
                                          "--json RO/fit.json: cannot write in RO"),
     "observe --out in a read-only folder": (["observe", "--case", "I", "--count", "5", "--out", "RO/obs.csv"],
@@ -247,8 +249,8 @@ OUTPUT_REFUSALS = {
 @pytest.mark.parametrize("name", sorted(OUTPUT_REFUSALS))
 def test_stdout_for_a_file_or_an_unwritable_folder_is_refused_before_any_work(name, fit_json, tmp_path, monkeypatch,
                                                                                capsys):
-    # '-' would be a file or folder named '-'; a folder that refuses a new file was found only after the work (the
-    # fit's report printed), naming a temporary file the user never gave
+    # '-' would be a file or folder named '-', an empty name no output at all or the current folder; a folder that
+    # refuses a new file was found only after the work (the fit's report printed), naming a temporary file
     argv, text = OUTPUT_REFUSALS[name]
     work = tmp_path / "work"
     work.mkdir()

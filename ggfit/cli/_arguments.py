@@ -146,6 +146,8 @@ def check_writable(folder, label: str) -> None:
 
 def out_folder(text: str) -> Path:
     """--out DIR as a Path: a folder or absent (created when written, so its nearest existing folder writable)."""
+    if not text.strip():
+        raise GGFitError("--out: the folder name is empty; give --out a folder name")
     if text == "-":
         raise GGFitError("--out -: a folder is written, not stdout; give --out a folder name")
     out = Path(text)
@@ -170,10 +172,12 @@ def input_paths(args) -> list:
 
 def check_outputs(inputs, **targets) -> None:
     """Each output option's target: its folder exists, a regular file or absent, not an input, and not another
-    output's, and its folder writable; stdout ('-') for --json only (another option would write a file named '-').
-    """
+    output's, and its folder writable; stdout ('-') for --json only (another option would write a file named '-');
+    an empty name (an unset shell variable) refused, not taken as no output."""
     seen = {}
     for option, target in targets.items():
+        if target is not None and not target.strip():
+            raise GGFitError(f"--{option}: the file name is empty; give --{option} a file name")
         if target == "-" and option != "json":
             raise GGFitError(f"--{option} -: only --json writes to stdout; give --{option} a file name")
         if target and target != "-":
