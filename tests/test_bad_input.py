@@ -121,6 +121,15 @@ def test_the_limits_are_lifted_by_their_options(record, tmp_path, capsys):
         _one_line_error(capsys, status, EXIT_USAGE, option)
 
 
+def test_options_of_a_simulated_record_are_named_as_unused_with_a_record(record, capsys):
+    # --seed, --count and --truth-satellite shape a simulated record: with --observations they did nothing, silently
+    status = main(["fit", "--case", "I", "--observations", str(record), "--seed", "5", "--count", "7",
+                   "--truth-satellite", "assumed"])
+    err = capsys.readouterr().err
+    assert status == 0, err
+    assert "ggfit: note: --seed, --count, --truth-satellite shape a simulated record only" in err, err
+
+
 def test_sun_reading_in_shadow_is_refused(record, tmp_path, capsys):
     # Case I enters the shadow near u = 150 deg: a sun reading at 0.45 orbit is in the dark.
     def edit(lines):

@@ -88,6 +88,14 @@ def add_fit(subparsers) -> None:
                    "until the edited set settles; off fits every reading; default 3")
 
 
+SIMULATION_ONLY = {"seed": 1, "count": 100, "variance": "b4", "truth_satellite": "actual", "bending_moves_mass": False}
+
+
+def _unused_with_records(args) -> list:
+    """The options of a simulated record given other than their defaults, which --observations leaves unused."""
+    return [f"--{name.replace('_', '-')}" for name, default in SIMULATION_ONLY.items() if getattr(args, name) != default]
+
+
 def _fit(args, cases, instruments, options):
     """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
     from ggfit.experiment.twin import read_records, record_fit, twin_fit
@@ -140,6 +148,10 @@ def _run_fit(args) -> int:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
     run = _fit(args, cases, instruments, options)
     result = run.result
+    unused = _unused_with_records(args) if args.observations is not None else []
+    if unused:
+        print(f"ggfit: note: {', '.join(unused)} shape a simulated record only; the --observations record is fitted "
+              "as read (predict --truth-satellite compares a fit with a truth)", file=sys.stderr)
     for note in run.notes:
         print(f"ggfit: note: {note}", file=sys.stderr)
     print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
