@@ -138,3 +138,17 @@ def test_a_case_file_named_like_a_preset_it_is_not_gets_a_note(tmp_path, capsys)
     assert f"--case {path}" in err
     assert main(["fit", "--case", "III", "--count", "30"]) == 0
     assert "note" not in capsys.readouterr().err
+
+
+def test_predict_of_a_fit_without_consider_takes_noise_bands_as_the_api_does(tmp_path, capsys):
+    # ggfit.predict's default bands are consider when the fit has them, else noise; the command refused such a fit
+    import ggfit
+
+    fit = tmp_path / "fit.json"
+    assert main(["fit", "--case", "I", "--count", "30", "--no-consider", "--json", str(fit)]) == 0
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(fit), "--hours", "0.5", "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["bands"] == "noise"
+    api = ggfit.predict(str(fit), hours=0.5).prediction.to_json()
+    assert api["bands"] == "noise" and api["max_pointing_sigma_deg"] == data["max_pointing_sigma_deg"]

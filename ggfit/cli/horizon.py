@@ -33,8 +33,9 @@ def add_horizon(subparsers) -> None:
                    "(the paper's 3 km on the ground from 1400 km is 0.12 deg)")
     p.add_argument("--points-per-orbit", type=points_per_orbit, default=20, metavar="N",
                    help="samples per orbit; default 20")
-    p.add_argument("--bands", default="consider", choices=("consider", "noise"),
-                   help="1-sigma bands from the fit's consider covariance (default) or its noise covariance")
+    p.add_argument("--bands", default=None, choices=("consider", "noise"),
+                   help="1-sigma bands from the fit's consider covariance or its noise covariance; default consider, "
+                   "or noise for a fit without a consider analysis (fit --no-consider), as predict")
     p.add_argument("--no-bands", action="store_true", help="skip the bands (the error against the truth alone)")
     p.add_argument("--no-truth", action="store_true",
                    help="no truth: the horizon of the 2-sigma band alone (what a user without the truth sees)")
@@ -72,7 +73,8 @@ def _run_horizon(args) -> int:
     if truth is None and args.no_bands:
         raise GGFitError(f"{args.fit} is a fit of a record with no truth to compare with: keep the bands or give "
                          "--truth-satellite")
-    result = horizon(fitted, case, args.days, args.points_per_orbit, None if args.no_bands else args.bands,
+    bands = args.bands or ("consider" if fitted.consider is not None else "noise")
+    result = horizon(fitted, case, args.days, args.points_per_orbit, None if args.no_bands else bands,
                      truth_satellite=None if truth is None else config.resolve_satellite(truth),
                      truth_label=None if truth is None else satellite_label(truth), physics=physics_of(args),
                      threshold_deg=args.threshold_deg)

@@ -36,9 +36,10 @@ def add_predict(subparsers) -> None:
                    help="steady (default) or continue from the fit's final state")
     p.add_argument("--points-per-orbit", type=points_per_orbit, default=40, metavar="N",
                    help="output samples per orbit; default 40")
-    p.add_argument("--bands", default="consider", choices=("consider", "noise"),
-                   help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
-                   "[tolerances]) or its noise covariance alone; one sweep of the variational equations")
+    p.add_argument("--bands", default=None, choices=("consider", "noise"),
+                   help="1-sigma bands from the fit's consider covariance (noise plus the satellite's [tolerances]) or "
+                   "its noise covariance alone; one sweep of the variational equations; default consider, or noise "
+                   "for a fit without a consider analysis (fit --no-consider), as ggfit.predict")
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     bending_argument(p)
     truth_satellite_argument(p, fitted=True)
@@ -78,7 +79,7 @@ def _run_predict(args) -> int:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     truth = args.truth_satellite or fit_truth(args.fit)
-    pred = propagate_fitted(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
+    pred = propagate_fitted(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands or True,
                    truth_physics=physics_of(args),
                    truth_satellite=None if truth is None else config.resolve_satellite(truth),
                    truth_label=None if truth is None else satellite_label(truth))
