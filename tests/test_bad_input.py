@@ -174,6 +174,17 @@ def test_failed_fit_says_why_in_one_line_and_prints_no_standard_errors(extra, re
     assert json.loads(out.read_text(encoding="utf-8"))["status"] != "converged"
 
 
+def test_a_poor_fit_says_so_on_stderr_and_a_prior_on_an_unknown_not_fitted_is_refused(record, capsys):
+    # three alpha alone cannot explain the record (reduced chi-square 13): exit 1 said nothing on stderr; a prior on
+    # d_1 when only alpha is fitted did nothing, silently
+    status = main(["fit", "--case", "I", "--observations", str(record), "--unknowns", "alpha"])
+    err = capsys.readouterr().err
+    said = [line for line in err.strip().splitlines() if line != compiled.COMPILING]
+    assert status == EXIT_FAILED and len(said) == 1 and said[0].startswith("ggfit: converged but poor"), err
+    status = main(["fit", "--case", "I", "--observations", str(record), "--unknowns", "alpha", "--prior", "d_1=0:1"])
+    _one_line_error(capsys, status, EXIT_USAGE, "--prior d_1: not among the unknowns fitted")
+
+
 # --- 4. output paths ---------------------------------------------------------------------------
 
 def test_json_onto_the_input_record_is_refused(record, tmp_path, capsys):

@@ -24,6 +24,7 @@ from ggfit.cli._arguments import (
     write_png,
 )
 from ggfit.model.instruments import parse_instruments
+from ggfit.model.unknowns import NAMES
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
 
@@ -152,6 +153,10 @@ def _run_fit(args) -> int:
     instruments = None if args.instruments is None else parse_instruments(args.instruments)
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
+    unfitted = [NAMES[i] for i in options.prior.index if i not in options.unknowns]
+    if unfitted:
+        raise GGFitError(f"--prior {', '.join(unfitted)}: not among the unknowns fitted (--unknowns {args.unknowns}); "
+                         "add it to --unknowns or drop its prior")
     if len(cases) > 1 and not options.method.joint:
         raise GGFitError("a joint fit of several cases is solved by multiple shooting only "
                          "(drop --method quasilinearization)")
@@ -173,7 +178,7 @@ def _run_fit(args) -> int:
     if not result.solved:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
-    elif not result.converged and not result.poor:
+    elif not result.converged:  # poor, undetermined or ambiguous: exit 1, and stderr says why
         print(f"ggfit: {result.status}", file=sys.stderr)
     if args.residuals:
         write_residuals_csv(args.residuals, result.residual_tables, run.epochs)
