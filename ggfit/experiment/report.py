@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import math
+import numbers
 from itertools import combinations
 
 import numpy as np
 
 from ggfit.estimation.fit import ANGLES, FitResult
 from ggfit.experiment.status_report import status_lines
+from ggfit.io.checks import labelled, shown
 from ggfit.io.residuals import statistics_report
 from ggfit.model.unknowns import UNKNOWNS
+from ggfit.support.errors import GGFitError
 
 MIN_CORRELATION = 0.5  # the default |C| from which `ggfit fit --min-correlation` lists a pair
 
@@ -26,11 +29,34 @@ def degrees_of_freedom(result: FitResult) -> int:
     return result.n_readings - edited - int(np.shape(result.covariance)[0])
 
 
+def _truth_vector(n: int):
+    """A check: the true unknowns, n finite numbers in SI (as FitResult.params)."""
+
+    def check(value) -> np.ndarray:
+        try:
+            vector = np.asarray(value, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise GGFitError(f"expected {n} numbers in SI, as FitResult.params, got {shown(value)}") from None
+        if vector.size != n or not np.all(np.isfinite(vector)):
+            raise GGFitError(f"expected {n} finite numbers in SI, as FitResult.params, got {shown(value)}")
+        return vector
+
+    return check
+
+
 def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRELATION, satellite: str | None = None,
                truth_satellite: str | None = None) -> str:
     """The fit's text report: estimates +- stderr (and consider sd) in display units, correlations with |C| >=
     min_correlation, chi-square, the attitude's 1-sigma and, with a truth, its error; per record for a joint fit.
     satellite, truth_satellite: how the fitting satellite and the simulated truth are named, when known."""
+    if not isinstance(result, FitResult):
+        raise GGFitError(f"fit_report: expected a FitResult (a TwinFit's .result; a TwinFit's own report is its "
+                         f"summary()), got {type(result).__name__}")
+    if isinstance(min_correlation, bool) or not (isinstance(min_correlation, numbers.Real)
+                                                 and 0.0 <= min_correlation <= 1.0):
+        raise GGFitError(f"min_correlation: expected a number in 0..1, got {shown(min_correlation)}")
+    if truth is not None:
+        truth = labelled("truth", _truth_vector(len(result.params)), truth)
     named = [f"    satellite         = {satellite}"] if satellite else []
     named += [f"    truth satellite   = {truth_satellite}"] if truth_satellite else []
     lines = [
