@@ -182,7 +182,7 @@ def test_a_poor_fit_says_so_on_stderr_and_a_prior_on_an_unknown_not_fitted_is_re
     said = [line for line in err.strip().splitlines() if line != compiled.COMPILING]
     assert status == EXIT_FAILED and len(said) == 1 and said[0].startswith("ggfit: converged but poor"), err
     status = main(["fit", "--case", "I", "--observations", str(record), "--unknowns", "alpha", "--prior", "d_1=0:1"])
-    _one_line_error(capsys, status, EXIT_USAGE, "--prior d_1: not among the unknowns fitted")
+    _one_line_error(capsys, status, EXIT_USAGE, "--prior: d_1: not among the unknowns fitted")
 
 
 # --- 4. output paths ---------------------------------------------------------------------------

@@ -23,8 +23,8 @@ from ggfit.cli._arguments import (
     write_json,
     write_png,
 )
+from ggfit.io import checks
 from ggfit.model.instruments import parse_instruments
-from ggfit.model.unknowns import NAMES
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
 
@@ -111,7 +111,6 @@ def _named_like_a_preset(texts, cases) -> list:
 def _fit(args, cases, instruments, options):
     """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
     from ggfit.experiment.twin import read_records, record_fit, twin_fit
-    from ggfit.io import checks
     from ggfit.io.dates import record_epoch
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
@@ -153,10 +152,7 @@ def _run_fit(args) -> int:
     instruments = None if args.instruments is None else parse_instruments(args.instruments)
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
-    unfitted = [NAMES[i] for i in options.prior.index if i not in options.unknowns]
-    if unfitted:
-        raise GGFitError(f"--prior {', '.join(unfitted)}: not among the unknowns fitted (--unknowns {args.unknowns}); "
-                         "add it to --unknowns or drop its prior")
+    checks.labelled("--prior", lambda prior: checks.prior_fitted(prior, options.unknowns), options.prior)
     if len(cases) > 1 and not options.method.joint:
         raise GGFitError("a joint fit of several cases is solved by multiple shooting only "
                          "(drop --method quasilinearization)")

@@ -225,6 +225,17 @@ def satellite(value):
     raise GGFitError(f"expected a Table 1 preset's name, a satellite TOML file or a Satellite, got {shown(value)}")
 
 
+def prior_fitted(prior, selection) -> None:
+    """Refuse a prior (model.unknowns.Prior) on an unknown that is not among those fitted (selection: indices), which
+    the fit would ignore."""
+    from ggfit.model.unknowns import NAMES
+
+    unfitted = [NAMES[i] for i in prior.index if i not in selection]
+    if unfitted:
+        raise GGFitError(f"{', '.join(unfitted)}: not among the unknowns fitted ({', '.join(NAMES[i] for i in selection)}); "
+                         "add it to the unknowns or drop its prior")
+
+
 def guess(values, source: str = "guess") -> np.ndarray:
     """A guess of the unknowns (SI): each within GUESS_PLAUSIBLE_FACTOR x what the satellite could have (a start
     such as d_1 = -1e6 m sends the solver where the model's matrices are not finite)."""
@@ -241,5 +252,5 @@ def guess(values, source: str = "guess") -> np.ndarray:
 
 __all__ = ["MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS",
            "MAX_WORKERS", "count", "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments",
-           "int_up_to", "labelled", "name_list", "points_per_orbit", "positive_float", "positive_int", "seed",
+           "int_up_to", "labelled", "name_list", "points_per_orbit", "positive_float", "positive_int", "prior_fitted", "seed",
            "seeds", "shown", "unknowns", "whole", "workers"]
