@@ -255,6 +255,8 @@ OUTPUT_REFUSALS = {
     "study --out -": (["study", "fig3_estimation_errors", "--reduced", "--out", "-"], "--out -"),
     "fit --json ''": (["fit", "--case", "I", "--count", "30", "--json", ""], "--json: the file name is empty"),
     "simulate --out ''": (["simulate", "--case", "I", "--orbits", "0.1", "--out", ""], "--out: the folder name is empty"),
+    "predict --object-name ''": (["predict", "--fit", "FIT", "--hours", "1", "--aem", "p.aem", "--object-name", ""],
+                                 "argument --object-name: AEM OBJECT_NAME must be one line"),
     "fit --json in a read-only folder": (["fit", "--case", "I", "--count", "30", "--json", "RO/fit.json"],
                                          "--json RO/fit.json: cannot write in RO"),
     "observe --out in a read-only folder": (["observe", "--case", "I", "--count", "5", "--out", "RO/obs.csv"],

@@ -207,13 +207,21 @@ def write_png(path, figure) -> None:
     write_file(Path(path), lambda p: save_figure(figure, p, "png"))
 
 
+def _aem_name(key: str):
+    """An argparse type: an AEM header value as io.aem writes it (one line of printable text without '='), checked
+    when parsed rather than after the fit or the propagation."""
+    from ggfit.io.aem import _name
+
+    return checked(lambda text: _name(text, key), "name")
+
+
 def aem_arguments(parser) -> None:
     """--aem-version, --object-name, --object-id: how an --aem file is written."""
     parser.add_argument("--aem-version", type=int, choices=(1, 2), default=2,
                         help="CCSDS AEM version: 2 (ADM version 2, 504.0-B-2; default) or 1 for older readers")
-    parser.add_argument("--object-name", default="UNKNOWN", metavar="NAME",
+    parser.add_argument("--object-name", type=_aem_name("OBJECT_NAME"), default="UNKNOWN", metavar="NAME",
                         help="the AEM's OBJECT_NAME (the satellite's name); default UNKNOWN, as CCSDS asks when not known")
-    parser.add_argument("--object-id", default="UNKNOWN", metavar="ID",
+    parser.add_argument("--object-id", type=_aem_name("OBJECT_ID"), default="UNKNOWN", metavar="ID",
                         help="the AEM's OBJECT_ID (international designator, e.g. 1969-041A); default UNKNOWN")
 
 
