@@ -210,9 +210,13 @@ def write_png(path, figure) -> None:
 def _aem_name(key: str):
     """An argparse type: an AEM header value as io.aem writes it (one line of printable text without '='), checked
     when parsed rather than after the fit or the propagation."""
-    from ggfit.io.aem import _name
 
-    return checked(lambda text: _name(text, key), "name")
+    def check(text: str) -> str:
+        from ggfit.io.aem import _name  # imported when a name is given: the parser of every command is built
+
+        return _name(text, key)
+
+    return checked(check, "name")
 
 
 def aem_arguments(parser) -> None:
