@@ -286,6 +286,17 @@ def test_stdout_for_a_file_or_an_unwritable_folder_is_refused_before_any_work(na
     assert captured.out == "" and list(work.iterdir()) == []
 
 
+@pytest.mark.parametrize(("extra", "text"), [(["--cases", "I,I"], "give each case once"),
+                                             (["--instruments", "sun", "--instruments", "sun"],
+                                              "give each instrument set once")])
+def test_a_campaign_refuses_a_repeated_case_or_set(extra, text, tmp_path, capsys):
+    # the same fit was run twice, two rows under one key, and the summary counted both ("2/2 converged")
+    out = tmp_path / "table.csv"
+    status = main(["campaign", "--scheduler", "serial", "--seeds", "1", "--count", "30", "--out", str(out), *extra])
+    _one_line_error(capsys, status, EXIT_USAGE, text)
+    assert not out.exists()
+
+
 def test_horizon_of_a_record_of_ones_own_compares_with_no_truth(fit_json, capsys):
     # the fit of a record read from a file has no truth: horizon took Table 1's actual satellite as one
     from ggfit import cli

@@ -164,7 +164,8 @@ def seeds(value) -> tuple:
 
 
 def name_list(value, what: str) -> tuple:
-    """A comma-separated text (or a list of texts) -> its non-empty items; none at all is refused."""
+    """A comma-separated text (or a list of texts) -> its non-empty items, each once; none at all is refused (a
+    campaign would fit a repeated item twice and count both)."""
     if isinstance(value, str):
         items = [p.strip() for p in value.split(",")]
     elif isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value):
@@ -174,6 +175,8 @@ def name_list(value, what: str) -> tuple:
     items = [item for item in items if item]
     if not items:
         raise GGFitError(f"give at least one {what}, got {shown(value)}")
+    if len(set(items)) != len(items):
+        raise GGFitError(f"give each {what} once, got {shown(value)}")
     return tuple(items)
 
 
