@@ -390,13 +390,15 @@ def test_debug_shows_the_traceback(monkeypatch):
         main(["--debug", "modes"])
 
 
-def test_the_projects_errors_carry_their_context(tmp_path, capsys):
+def test_the_projects_errors_carry_their_context(record, tmp_path, capsys):
     status = main(["modes", "--case", str(tmp_path / "missing.toml")])
     _one_line_error(capsys, status, EXIT_USAGE, "missing.toml")
     status = main(["fit", "--case", "I,II", "--observations", str(tmp_path / "a.csv")])
     _one_line_error(capsys, status, EXIT_USAGE, "--observations")
     status = main(["fit", "--case", "I", "--count", "30", "--instruments", ""])  # as observe and ggfit.fit refuse it
     _one_line_error(capsys, status, EXIT_USAGE, "--instruments")
+    status = main(["fit", "--case", "I,I", "--observations", f"{record},{record}"])  # its readings counted twice
+    _one_line_error(capsys, status, EXIT_USAGE, "given twice")
 
 
 # --- 1. interrupts ---------------------------------------------------------------------------------

@@ -26,7 +26,7 @@ from ggfit.cli._arguments import (
 from ggfit.io import checks
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import write_text
+from ggfit.support.files import same_file, write_text
 
 
 def add_fit(subparsers) -> None:
@@ -125,6 +125,9 @@ def _fit(args, cases, instruments, options):
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
+    for k, path in enumerate(paths):
+        if any(same_file(path, other) for other in paths[:k]):
+            raise GGFitError(f"--observations {path}: given twice; a joint fit would count its readings twice")
     records, texts = read_records(paths, limits)
     if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
