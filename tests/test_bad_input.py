@@ -305,6 +305,8 @@ def test_horizon_of_a_record_of_ones_own_compares_with_no_truth(fit_json, capsys
         assert cli.build_parser().parse_args([command, "--fit", "f.json"]).truth_satellite is None
     status = main(["horizon", "--fit", str(fit_json), "--days", "1", "--no-bands"])
     _one_line_error(capsys, status, EXIT_USAGE, "no truth to compare with")
+    status = main(["horizon", "--fit", str(fit_json), "--days", "1", "--no-truth", "--truth-satellite", "actual"])
+    _one_line_error(capsys, status, EXIT_USAGE, "--no-truth with --truth-satellite")  # the truth was dropped silently
 
 
 def test_written_files_have_the_usual_mode(tmp_path):
