@@ -307,6 +307,9 @@ def test_horizon_of_a_record_of_ones_own_compares_with_no_truth(fit_json, capsys
     _one_line_error(capsys, status, EXIT_USAGE, "no truth to compare with")
     status = main(["horizon", "--fit", str(fit_json), "--days", "1", "--no-truth", "--truth-satellite", "actual"])
     _one_line_error(capsys, status, EXIT_USAGE, "--no-truth with --truth-satellite")  # the truth was dropped silently
+    for command, span in (("predict", "--hours"), ("horizon", "--days")):  # the bands asked for were dropped silently
+        status = main([command, "--fit", str(fit_json), span, "1", "--no-bands", "--bands", "noise"])
+        _one_line_error(capsys, status, EXIT_USAGE, "--no-bands with --bands noise")
 
 
 def test_written_files_have_the_usual_mode(tmp_path):

@@ -68,6 +68,8 @@ def _run_horizon(args) -> int:
         raise GGFitError("--no-bands with --no-truth leaves nothing to predict against")
     if args.no_truth and args.truth_satellite is not None:
         raise GGFitError("--no-truth with --truth-satellite: give one or the other")
+    if args.no_bands and args.bands is not None:
+        raise GGFitError(f"--no-bands with --bands {args.bands}: give one or the other")
     check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv)
     fitted = load_fit(args.fit)
     case, _ = prediction_case(args.fit, args.case)

@@ -72,6 +72,8 @@ def _run_predict(args) -> int:
     from ggfit.io import config
     from ggfit.io.aem import aem_text
 
+    if args.no_bands and args.bands is not None:
+        raise GGFitError(f"--no-bands with --bands {args.bands}: give one or the other")
     check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv, aem=args.aem)
     fitted = load_fit(args.fit)
     case, epoch = prediction_case(args.fit, args.case)
