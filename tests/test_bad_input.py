@@ -404,6 +404,8 @@ def test_the_projects_errors_carry_their_context(record, tmp_path, capsys):
     _one_line_error(capsys, status, EXIT_USAGE, "--instruments")
     status = main(["fit", "--case", "I,I", "--observations", f"{record},{record}"])  # its readings counted twice
     _one_line_error(capsys, status, EXIT_USAGE, "given twice")
+    status = main(["fit", "--case", "I", "--count", "30", "--method", "quasilinearization", "--hessian", "exact"])
+    _one_line_error(capsys, status, EXIT_USAGE, "--hessian exact is IPOPT's")  # it was ignored silently
 
 
 # --- 1. interrupts ---------------------------------------------------------------------------------

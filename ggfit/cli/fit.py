@@ -153,6 +153,9 @@ def _run_fit(args) -> int:
     if not cases:
         raise GGFitError("--case: no case given")
     instruments = None if args.instruments is None else parse_instruments(args.instruments)
+    if args.method == "quasilinearization" and args.hessian != "gauss-newton":
+        raise GGFitError(f"--hessian {args.hessian} is IPOPT's, which the quasilinearization does not use; "
+                         "drop it or use --method multiple-shooting")
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
     checks.labelled("--prior", lambda prior: checks.prior_fitted(prior, options.unknowns), options.prior)
