@@ -310,6 +310,8 @@ def test_horizon_of_a_record_of_ones_own_compares_with_no_truth(fit_json, capsys
     for command, span in (("predict", "--hours"), ("horizon", "--days")):  # the bands asked for were dropped silently
         status = main([command, "--fit", str(fit_json), span, "1", "--no-bands", "--bands", "noise"])
         _one_line_error(capsys, status, EXIT_USAGE, "--no-bands with --bands noise")
+        status = main([command, "--fit", str(fit_json), span, "1", "--bending-moves-mass"])  # no truth to bend
+        _one_line_error(capsys, status, EXIT_USAGE, "--bending-moves-mass bends a simulated truth")
 
 
 def test_written_files_have_the_usual_mode(tmp_path):

@@ -74,6 +74,8 @@ def _run_horizon(args) -> int:
     fitted = load_fit(args.fit)
     case, _ = prediction_case(args.fit, args.case)
     truth = None if args.no_truth else (args.truth_satellite or fit_truth(args.fit))
+    if truth is None and args.bending_moves_mass:
+        raise GGFitError("--bending-moves-mass bends a simulated truth, and there is none (give --truth-satellite)")
     if truth is None and args.no_bands:
         raise GGFitError(f"{args.fit} is a fit of a record with no truth to compare with: keep the bands or give "
                          "--truth-satellite")

@@ -81,6 +81,8 @@ def _run_predict(args) -> int:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     truth = args.truth_satellite or fit_truth(args.fit)
+    if truth is None and args.bending_moves_mass:
+        raise GGFitError("--bending-moves-mass bends a simulated truth, and there is none (give --truth-satellite)")
     pred = propagate_fitted(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands or True,
                    truth_physics=physics_of(args),
                    truth_satellite=None if truth is None else config.resolve_satellite(truth),
