@@ -93,6 +93,7 @@ SATELLITE_ERRORS = [
         "satellite.toml: damper.inertia: unknown key (expected one of inertia_kg_m2,",
     ),
     ("mass_kg = 223.0", "mass_kg = = 223.0", "satellite.toml: not valid TOML:"),
+    ("mass_kg = 223.0", "mass_kg = 3.0", "satellite.toml: mass_kg: 3 kg, but the four booms alone weigh"),
 ]
 
 
@@ -106,6 +107,15 @@ def test_bad_satellite_file_names_the_field(old, new, message, tmp_path):
     text = str(info.value)
     assert "\n" not in text
     assert text.startswith(str(path)) and text[len(str(path)) - len("satellite.toml") :].startswith(message), text
+
+
+def test_a_byte_order_mark_and_crlf_line_ends_are_no_error(tmp_path):
+    """A TOML file saved by a Windows editor (UTF-8 byte-order mark, CRLF) loads as the plain file."""
+    path = tmp_path / "satellite.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + ACTUAL_TOML.replace("\n", "\r\n").encode())
+    assert config.load_satellite(path) == ACTUAL
+    path.write_bytes(b"\xef\xbb\xbf" + CASE_TOML.encode())
+    assert config.load_case(path) == CASES["I"]
 
 
 def test_wrong_number_of_booms():
@@ -122,6 +132,8 @@ CASE_ERRORS = [
         'altitude_m = "1400 km"',
         "case.toml: orbit.altitude_m: expected a number in m, got the string '1400 km'",
     ),
+    ("altitude_m = 1400000.0", "altitude_m = 1400.0",  # not "eccentricity puts the perigee below the surface"
+     "case.toml: orbit.altitude_m: 1400 m is below 100 km, where nothing orbits; altitude_m is in metres"),
     (
         "inclination_deg = 90.0",
         "inclination_deg = 190.0",
@@ -188,3 +200,21 @@ def test_the_tensor_element_satellite_of_format_1_never_loads(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith(f"ggfit: error: {path}: no format_version") and err.count("\n") == 1
     assert "product integrals since format 2" in err
+
+
+def test_a_dated_case_fitted_at_another_epoch_flies_that_epochs_igrf():
+    """A case file with epoch_utc 2020 given a record of 2029: the sun is 2029's, and so is the field (its IGRF
+    dipole and coefficients), not the 2020 IGRF the file was read with."""
+    from ggfit.io.dates import case_at_epoch
+    from ggfit.io.ephemeris import parse_epoch_utc
+    from ggfit.io.geomagnetic import igrf_coefficients, igrf_dipole
+
+    text = CASE_TOML.replace('name = "I"', 'name = "I"\nepoch_utc = "2020-01-01T00:00:00Z"', 1)
+    text = text[:text.index("[sun]")] + text[text.index("[field]"):]
+    dated = config.parse_case(text, "case.toml")
+    later = parse_epoch_utc("2029-06-01T00:00:00Z")
+    moved = case_at_epoch(dated, later)
+    assert moved.field.pole_latitude_deg == pytest.approx(igrf_dipole(later)["pole_latitude_deg"], abs=1e-12)
+    assert moved.field.coefficients == igrf_coefficients(later) != dated.field.coefficients
+    own = text.replace("pole_latitude_deg = 78.6", "pole_latitude_deg = 80.0")  # a dipole of one's own stays
+    assert case_at_epoch(config.parse_case(own, "case.toml"), later).field.pole_latitude_deg == 80.0

@@ -192,6 +192,53 @@ def test_ephemeris_oem_round_trip(tmp_path):
     assert np.max(np.abs(back.v_m_s - table.v_m_s)) < 1e-6
 
 
+def test_an_oem_across_a_leap_second_counts_it(tmp_path):
+    """An OEM's UTC dates are elapsed SI seconds from the epoch, as a record's time_s: across 2016-12-31T23:59:60,
+    t = 3601 s after 23:00:00 is 2017-01-01T00:00:00 (not 00:00:01), and a row dated 23:59:60 is read (t = 3600)."""
+    pytest.importorskip("ccsds_ndm")
+    epoch = datetime(2016, 12, 31, 23, 0, 0, tzinfo=UTC)
+    _, table = kepler_table(600.0, 7200.0)
+    shifted = orbits.Ephemeris(table.t_s + np.where(table.t_s >= 3600.0, 1.0, 0.0), table.r_m, table.v_m_s, source="t")
+    text = oem_text(shifted, epoch)
+    assert "\n2017-01-01T00:00:00.000000 " in text and "\n2016-12-31T23:59:60" not in text
+    path = tmp_path / "leap.oem"
+    path.write_text(text)
+    assert np.max(np.abs(read_oem(path, epoch).t_s - shifted.t_s)) < 1e-5
+    path.write_text(text.replace("2017-01-01T00:00:00.000000 ", "2016-12-31T23:59:60.000000 ", 1))
+    assert read_oem(path, epoch).t_s[6] == pytest.approx(3600.0, abs=1e-5)
+
+
+@pytest.mark.parametrize(("old", "new", "reason"), [
+    ("REF_FRAME = TEME", "REF_FRAME = ITRF", "REF_FRAME = ITRF, not TEME or EME2000 or GCRF: rotate an Earth-fixed"),
+    ("TIME_SYSTEM = UTC", "TIME_SYSTEM = GPS", "TIME_SYSTEM = GPS, not UTC: convert its epochs to UTC"),
+    ("CENTER_NAME = EARTH", "CENTER_NAME = MOON", "CENTER_NAME = MOON, not EARTH"),
+])
+def test_an_oem_of_another_frame_time_system_or_centre_is_refused(tmp_path, old, new, reason):
+    """An Earth-fixed ITRF ephemeris or GPS epochs (18 s, 140 km along the orbit) are not the inertial i and UTC."""
+    pytest.importorskip("ccsds_ndm")
+    _, table = kepler_table(600.0, 1800.0)
+    path = tmp_path / "orbit.oem"
+    path.write_text(oem_text(table, EPOCH).replace(old, new))
+    with pytest.raises(GGFitError, match=reason):
+        read_oem(path, EPOCH)
+    path.write_text(oem_text(table, EPOCH).replace("REF_FRAME = TEME", "REF_FRAME = EME2000"))
+    assert read_oem(path, EPOCH).t_s.size == table.t_s.size
+
+
+def test_an_ephemeris_csv_in_km_is_refused_and_a_byte_order_mark_is_no_error(tmp_path):
+    """A CSV written in km (positions 7800 m from the centre, inside the Earth) is refused with the unit; a spreadsheet's
+    UTF-8 byte-order mark and CRLF line ends read as the plain file."""
+    _, table = kepler_table(600.0, 1800.0)
+    path = tmp_path / "orbit.csv"
+    write_csv(path, orbits.Ephemeris(table.t_s, table.r_m / 1e3, table.v_m_s / 1e3, source="km"))
+    with pytest.raises(GGFitError, match="inside the Earth .*must be in m and m/s"):
+        read_csv(path)
+    write_csv(path, table)
+    plain = read_csv(path)
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes().replace(b"\n", b"\r\n"))
+    assert read_csv(path) == plain
+
+
 def test_frame_rate_is_the_frames_derivative():
     """The orbit frame's rate against -dC/dt C^T from the frames themselves (eccentric, J2): 1e-10 rad/s."""
     source = orbits.Elements(dataclasses.replace(ECCENTRIC, j2=True))

@@ -120,6 +120,8 @@ def _parse_header(path, lines):
             break
         key, colon, value = line[1:].partition(":")
         if colon and key.strip():
+            if key.strip() in metadata:
+                _fail(path, index + 1, f"header key '{key.strip()}' given twice (also line {where[key.strip()]}): keep one")
             metadata[key.strip()] = value.strip()
             where[key.strip()] = index + 1
     else:
@@ -157,7 +159,7 @@ def _count(path, line, column, text, instrument):
         _number(path, line, column, text)
         _fail(path, line, f"{column} is not an integer: {_shown(text)}")
     top = INSTRUMENTS[instrument].count_max
-    if len(text) > 6 or abs(int(text)) > top:
+    if len(text.lstrip("+-")) > 6 or abs(int(text)) > top:
         _fail(path, line, f"{column} {_shown(text)} is outside -{top}..{top}")
     return float(int(text))
 
@@ -196,6 +198,8 @@ def _field_cells(path, line, fields):
 
 def _parse_row(path, line, text, listed, version=FORMAT_VERSION):
     """One reading as a tuple in COLUMNS order."""
+    if text.lstrip().startswith("#"):
+        _fail(path, line, "a comment line after the column line (header '#' lines go before it)")
     fields = [field.strip() for field in text.split(",")]
     names = FILE_COLUMNS[version]
     if len(fields) != len(names):
@@ -269,7 +273,7 @@ def _fast_columns(body, listed, version=FORMAT_VERSION):
         columns = {name: _fast_column(name, cells[name]) for name in COLUMNS}
     except ValueError:
         return None
-    empty = {name: np.isnan(columns[name]) for name in _SECOND}
+    empty = {name: np.array([not c for c in cells[name]], dtype=bool) for name in _SECOND}  # not a "nan" cell
     return columns if _fast_columns_valid(columns, empty, listed) else None
 
 

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ggfit.io import checks
+from ggfit.io.dates import EPOCH_KEY
+from ggfit.model.along_orbit import table_span_s
 from ggfit.model.cases import CASES, Case
 from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.environment import is_sunlit
@@ -55,10 +57,13 @@ def check_size_before_reading(path, limits: RecordLimits) -> None:
 
 
 def _check_case(record, path, case: Case) -> None:
-    named = record.metadata.get("case")
-    if named and named.upper() in CASES and case.name.upper() in CASES and named.upper() != case.name.upper():
+    """A record whose header names a preset (I-IV) is of that geometry: the case fitted must carry its name, a
+    preset or a case file (whose `name` it is); a label of the user's own is not checked."""
+    named = record.metadata.get("case", "").strip()
+    if named.upper() in CASES and named.upper() != case.name.upper():
+        hint = "" if case.name.upper() in CASES else " (or, if the record is of your orbit, label it 'orbit:')"
         raise GGFitError(f"{path}: record is of case {named}, not --case {case.name}; give --case {named} "
-                         "or the record of that case")
+                         f"or the record of that case{hint}")
 
 
 def check_record_size(record, path, case: Case, limits: RecordLimits) -> None:
@@ -68,6 +73,22 @@ def check_record_size(record, path, case: Case, limits: RecordLimits) -> None:
     if span_orbits > limits.max_span_orbits:
         raise GGFitError(f"{path}: time span {span_orbits:.3g} orbits, more than --max-span-orbits "
                          f"{limits.max_span_orbits:g}; check time_s (seconds) or raise --max-span-orbits")
+    _check_table(record, path, case)
+
+
+def _check_table(record, path, case: Case) -> None:
+    """A non-circular orbit's environment is tabulated (3 days either side of t = 0, within an ephemeris's rows): a
+    reading outside the table is refused naming the record, not deep in the fit."""
+    if case.circular:
+        return
+    t0, t1 = table_span_s(case)
+    outside = (record.time_s < t0) | (record.time_s > t1)
+    if np.any(outside):
+        t = float(record.time_s[outside][0])
+        raise GGFitError(f"{path}: {int(np.sum(outside))} reading(s) outside the orbit's environment table "
+                         f"{t0:.0f}..{t1:.0f} s from t = 0 (first at time_s {t!r}, {t / 3600:.1f} h); a record on "
+                         "an eccentric, TLE or ephemeris orbit must lie within 3 days of its epoch and the "
+                         "ephemeris's rows: check time_s (seconds from epoch_utc) or split the record")
 
 
 def check_schedule_span(case: Case, count: int, limits: RecordLimits,
@@ -94,8 +115,10 @@ def _check_shadow(record, path, case: Case) -> None:
     t = record.time_s[sun]
     dark = ~(is_sunlit(case, t) | is_sunlit(case, t - SHADOW_EDGE_S) | is_sunlit(case, t + SHADOW_EDGE_S))
     if np.any(dark):
+        undated = "" if EPOCH_KEY in record.metadata or case.epoch_utc is not None else (
+            f"; the record has no {EPOCH_KEY}, so the case's fixed sunline is used: give its epoch if it has one")
         raise GGFitError(f"{path}: {int(np.sum(dark))} sun reading(s) at times case {case.name} puts in the Earth's "
-                         f"shadow (first at time_s {float(t[dark][0])!r}); check --case and the record's times")
+                         f"shadow (first at time_s {float(t[dark][0])!r}); check --case and the record's times{undated}")
 
 
 def _sun_bin_deg(c1, c2, a1, a2):
