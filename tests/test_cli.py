@@ -127,19 +127,6 @@ def test_observe_variance_choice_changes_only_the_variances(tmp_path, capsys):
     assert not (tmp_path / "x.csv").exists()
 
 
-def test_a_case_file_named_like_a_preset_it_is_not_gets_a_note(tmp_path, capsys):
-    # the fit JSON keeps a case by its name: predict and horizon of a fit of this file, named "I" as the template of
-    # case I names it, took the paper's case I without a word; the fit now says so, and of the preset itself nothing
-    path = tmp_path / "mycase.toml"
-    path.write_text(config.dumps(CASES["III"]).replace('name = "III"', 'name = "I"'))
-    assert main(["fit", "--case", str(path), "--count", "30"]) == 0
-    err = capsys.readouterr().err
-    assert f"ggfit: note: {path} is named 'I' but is not the paper's case I" in err, err
-    assert f"--case {path}" in err
-    assert main(["fit", "--case", "III", "--count", "30"]) == 0
-    assert "note" not in capsys.readouterr().err
-
-
 def test_predict_of_a_fit_without_consider_takes_noise_bands_as_the_api_does(tmp_path, capsys):
     # ggfit.predict's default bands are consider when the fit has them, else noise; the command refused such a fit
     import ggfit

@@ -97,17 +97,6 @@ def _unused_with_records(args) -> list:
     return [f"--{name.replace('_', '-')}" for name, default in SIMULATION_ONLY.items() if getattr(args, name) != default]
 
 
-def _named_like_a_preset(texts, cases) -> list:
-    """Notes for case files named like a preset of the paper (I..IV) that are not that preset: the fit JSON keeps a
-    case by its name, so predict and horizon without --case would take the paper's preset."""
-    from ggfit.model.cases import CASES
-
-    return [f"{text} is named {case.name!r} but is not the paper's case {case.name.upper()}: the fit JSON keeps the "
-            f"case by its name, so give predict and horizon --case {text} (without it they take the paper's)"
-            for text, case in zip(texts, cases)
-            if text.upper() not in CASES and CASES.get(case.name.upper(), case) != case]
-
-
 def _fit(args, cases, instruments, options):
     """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
     from ggfit.experiment.twin import read_records, record_fit, twin_fit
@@ -148,8 +137,7 @@ def _run_fit(args) -> int:
     from ggfit.io import config
     from ggfit.io.residuals import write_residuals_csv
 
-    texts = [c for c in args.case.split(",") if c]
-    cases = [config.resolve_case(c) for c in texts]
+    cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
     instruments = None if args.instruments is None else parse_instruments(args.instruments)
@@ -171,7 +159,7 @@ def _run_fit(args) -> int:
     if unused:
         print(f"ggfit: note: {', '.join(unused)} shape a simulated record only; the --observations record is fitted "
               "as read (predict --truth-satellite compares a fit with a truth)", file=sys.stderr)
-    for note in [*run.notes, *_named_like_a_preset(texts, cases)]:
+    for note in run.notes:
         print(f"ggfit: note: {note}", file=sys.stderr)
     print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
     provenance = run.provenance(args.seed, args.observations, args.unknowns, args.initial_state, args.method,

@@ -24,8 +24,8 @@ MAX_DAYS = 400.0  # experiment.horizon.MAX_DAYS: a year and a month
 def add_horizon(subparsers) -> None:
     p = command(subparsers, _run_horizon)
     p.add_argument("--fit", required=True, metavar="FILE", help="JSON written by 'ggfit fit --json'")
-    case_argument(p, None, "; default the fit's own preset (at its record's epoch): the geometry at t = 0, from "
-                  "which the sun moves and a non-polar orbit's node regresses (a fit of a case file needs it again)")
+    case_argument(p, None, "; default the fit's own (at its record's epoch): the geometry at t = 0, from which the sun "
+                  "moves and a non-polar orbit's node regresses")
     p.add_argument("--days", type=float_in(0.0, MAX_DAYS, "days"), default=90.0,
                    help=f"length of the sweep (days from the record's t = 0, at most {MAX_DAYS:g}); default 90")
     p.add_argument("--threshold-deg", type=float_in(0.0, 90.0, "deg"), default=0.1,
