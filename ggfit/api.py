@@ -164,16 +164,16 @@ def fit(record_or_case=None, case=None, instruments=None, unknowns="alpha,d,m", 
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
-    record's epoch; a case given is moved to that epoch too); bands: True (consider when the fit has it,
-    else noise), "consider", "noise" or False. Compared with the truth (the twin's, or the fit JSON's truth
-    satellite) only when the fit simulated its record (a case fitted, not a record given); a fit of a record
-    given, even one `observe` wrote, has none."""
+    record's epoch; a case given is moved to that epoch too); bands: True (the default, as `ggfit predict`'s: consider
+    when the fit has a consider analysis, else noise, as the report says), "consider", "noise" or False. Compared with the truth
+    (the twin's, or the fit JSON's truth satellite) only when the fit simulated its record (a case fitted, not a
+    record given); a fit of a record given, even one `observe` wrote, has none."""
     hours = labelled("hours", checks.hours, hours)
     points_per_orbit = labelled("points_per_orbit", checks.points_per_orbit, points_per_orbit)
     if not isinstance(fitted, (TwinFit, str, os.PathLike)):
         raise GGFitError(f"fitted: expected a TwinFit (from ggfit.fit) or a fit JSON path, got {type(fitted).__name__}")
     if isinstance(fitted, TwinFit):  # the twin's own truth, as its fit JSON names it for `ggfit predict`
-        satellite, simulated = FittedSatellite.from_result(fitted.result), fitted.truths is not None
+        satellite, simulated = FittedSatellite.from_result(fitted.result).check_solved(), fitted.truths is not None
         truth = (fitted.truth_label or "actual") if simulated else None
         truth_satellite = (fitted.truth_satellite or ACTUAL) if simulated else None
     else:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ggfit.estimation.fit import ANGLES, fitting_model_for
+from ggfit.estimation.fit import AMBIGUOUS, ANGLES, fitting_model_for
 from ggfit.experiment.bands import carried_params, steady_bands
 from ggfit.experiment.fit_file import check_schema, fit_satellite
 from ggfit.experiment.twin import angle_error_deg, error_stats
@@ -84,6 +84,20 @@ class FittedSatellite:
     consider: Consider | None = None  # the fit's consider analysis, what the consider bands need
     data_span_s: tuple | None = None  # (first, last) reading time of a one-record fit, s
     satellite: Satellite = ASSUMED  # the fitting model's satellite, to which the unknowns are added
+    status: str = "converged"  # the fit's status (FitResult.status)
+    cases: tuple = ()  # the names of the fitted records' cases, () if not known
+
+    @property
+    def solved(self) -> bool:
+        """The fit reached a minimum (FitResult.solved): converged, poor, undetermined or ambiguous."""
+        return self.status.startswith(("converged", AMBIGUOUS))
+
+    def check_solved(self, name: str = "the fit") -> FittedSatellite:
+        """Itself, or GGFitError in one line if the fit reached no minimum: it has no estimate to predict from."""
+        if not self.solved:
+            raise GGFitError(f"{name} did not converge, so it has no estimate to predict from (its status: "
+                             f"{self.status}); fit again (more readings, a prior or a guess)")
+        return self
 
     @classmethod
     def from_result(cls, result) -> FittedSatellite:
@@ -94,7 +108,8 @@ class FittedSatellite:
                    float(result.t_s[-1]) if one else None,
                    None if result.consider is None else Consider.from_analysis(result.consider, k),
                    _span(result.residual_tables[0].time_s) if one and result.residual_tables else None,
-                   ASSUMED if result.satellite is None else result.satellite)
+                   ASSUMED if result.satellite is None else result.satellite, str(result.status),
+                   tuple(r.case_name for r in result.records))
 
     @classmethod
     def from_json(cls, data: dict) -> FittedSatellite:
@@ -108,6 +123,9 @@ class FittedSatellite:
             block = data.get("consider")
             consider = None if block is None else Consider.from_json(block, len(selection))
             satellite = fit_satellite(data)
+            status = str(data.get("status", "converged"))
+            named = (data.get("provenance") or {}).get("cases")
+            cases = tuple(str(c) for c in named) if isinstance(named, list) else ()
         except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
@@ -124,8 +142,10 @@ class FittedSatellite:
                 span = _span(residuals[0]["columns"]["time_s"])
             except (KeyError, TypeError, ValueError):
                 span = None
-        return cls(params, selection, corr * np.outer(s, s), None if final is None else np.array(final, float).ravel(),
-                   data.get("final_time_s"), consider, span, satellite)
+        with np.errstate(invalid="ignore", over="ignore"):  # a failed fit's infinite terms (check_solved refuses it)
+            covariance = corr * np.outer(s, s)
+        return cls(params, selection, covariance, None if final is None else np.array(final, float).ravel(),
+                   data.get("final_time_s"), consider, span, satellite, status, cases)
 
 
 def _span(times) -> tuple | None:
@@ -135,8 +155,9 @@ def _span(times) -> tuple | None:
 
 
 def load_fit(path) -> FittedSatellite:
-    """The fitted satellite of a `ggfit fit --json` file, checked finite before it reaches the integrator; any fault
-    raises GGFitError naming the file."""
+    """The fitted satellite of a `ggfit fit --json` file, checked finite before it reaches the integrator; any fault,
+    a missing file or a fit that did not converge (`FittedSatellite.check_solved`) raises GGFitError naming the
+    file."""
     try:
         data = json.loads(Path(path).read_bytes().decode("utf-8"))
         if not isinstance(data, dict):
@@ -149,7 +170,13 @@ def load_fit(path) -> FittedSatellite:
             raise GGFitError(f"final_state must be {N_STATES} finite numbers")
         if final_t is not None and not (isinstance(final_t, (int, float)) and math.isfinite(final_t)):
             raise GGFitError("final_time_s must be a finite number")
-        return fitted
+        return fitted.check_solved()
+    except FileNotFoundError:
+        raise GGFitError(f"fit JSON {str(path)!r}: no such file") from None
+    except IsADirectoryError:
+        raise GGFitError(f"fit JSON {str(path)!r}: not a file") from None
+    except OSError as exc:
+        raise GGFitError(f"fit JSON {str(path)!r}: cannot be read ({exc.strerror or exc})") from None
     except UnicodeDecodeError:
         raise GGFitError(f"{path}: not a ggfit fit JSON: not UTF-8 text") from None
     except json.JSONDecodeError as exc:
@@ -183,6 +210,10 @@ class Prediction:
     truth_label: str | None = None  # the satellite simulated as the truth, when there is one
     data_span_s: tuple | None = None  # (first, last) reading time of the fitted record, s
     altitude_m: float = ALTITUDE_M  # the orbit's, for the pointing error on the ground
+    fit_status: str = "converged"  # the fit's; another (poor, undetermined, ambiguous) is noted in the report
+
+    def _status_lines(self) -> list:
+        return [] if self.fit_status == "converged" else [f"note: the fit predicted from is {self.fit_status}"]
 
     @property
     def error_deg(self) -> np.ndarray | None:
@@ -253,7 +284,8 @@ class Prediction:
     def to_json(self) -> dict:
         return {"case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
                 "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s), "bands": self.bands,
-                "band_method": BAND_METHODS[self.bands], "truth": self.truth_label, **self.summary(),
+                "band_method": BAND_METHODS[self.bands], "truth": self.truth_label, "fit_status": self.fit_status,
+                **self.summary(),
                 "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
                              for k, v in self.attitude_columns().items()}}
 
@@ -275,7 +307,7 @@ class Prediction:
         if self.bands != "none":
             inside = ", ".join(f"{n} {s['inside_2sigma'][n]:.2f}" for n in ANGLES if s["inside_2sigma"][n] is not None)
             lines.append(f"bands: {self.bands}; fraction inside 2-sigma: {inside}")
-        return "\n".join(lines)
+        return "\n".join(lines + self._status_lines())
 
     def _attitude_text(self, head: str, s: dict) -> str:
         lines = [head + "; no truth given: the predicted attitude (deg)",
@@ -286,7 +318,7 @@ class Prediction:
                          + (f"{sd:>12.4f}{top:>12.4f}" if sd is not None else f"{'-':>12}{'-':>12}"))
         lines += self._ground_band_line(s)
         lines.append(f"bands: {self.bands}" + ("" if self.bands == "none" else f" ({BAND_METHODS[self.bands]})"))
-        return "\n".join(lines)
+        return "\n".join(lines + self._status_lines())
 
 
 def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: float = SETTLE_ORBITS,
@@ -336,17 +368,28 @@ def attitude_sigma(case: Case, fitted: FittedSatellite, t_s, settle_orbits: floa
     return np.degrees(np.sqrt(np.clip(var, 0, None)))
 
 
-def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
-            truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None) -> Prediction:
-    """Propagate the fitted satellite on t_s in `case` and compare with truth_satellite there (None: no truth);
-    bands: "consider" (True: consider when the fit has a consider analysis, else noise), "noise", or False."""
-    if mode not in MODES:
-        raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
+NO_CONSIDER = ("consider bands need a fit with a consider analysis, and this fit has none (made with "
+               "--no-consider or consider=False): ask for noise bands (--bands noise, bands='noise') or none "
+               "(--no-bands, bands=False)")
+
+
+def check_bands(fitted: FittedSatellite, bands):
+    """The bands to draw: True (both doors' default) is the widest the fit has, consider, else noise (the report names
+    which); "consider" of a fit without a consider analysis is refused in one line."""
     if bands is True:
         bands = "consider" if fitted.consider is not None else "noise"
     if bands == "consider" and fitted.consider is None:
-        raise GGFitError("consider bands need a fit with a consider analysis (ggfit fit without --no-consider); "
-                         "use --bands noise")
+        raise GGFitError(NO_CONSIDER)
+    return bands
+
+
+def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
+            truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None) -> Prediction:
+    """Propagate the fitted satellite on t_s in `case` and compare with truth_satellite there (None: no truth);
+    bands: "consider", "noise", True (the widest the fit has) or False (`check_bands`)."""
+    if mode not in MODES:
+        raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
+    bands = check_bands(fitted, bands)
     t_s = np.asarray(t_s, dtype=float)
     # a non-circular orbit's environment tabulated over the span asked, the steady start and the truth's settle too
     case = covering(case, float(t_s[0]) - (SETTLE_ORBITS + 1) * case.orbit.period_s, float(t_s[-1]) + 3600.0)
@@ -355,6 +398,10 @@ def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "stea
     else:
         if fitted.final_state is None or fitted.final_time_s is None:
             raise GGFitError("continue mode needs the fit's final state and time")
+        if len(fitted.cases) == 1 and case.name != fitted.cases[0]:  # the final state is of the fit's geometry
+            raise GGFitError(f"continue mode carries the fit's final state on in its own geometry, case "
+                             f"{fitted.cases[0]}, not case {case.name}: predict another case in steady mode "
+                             "(--mode steady, mode='steady')")
         if t_s[0] < fitted.final_time_s:
             raise GGFitError(
                 f"continue mode: the span must start after the fit's last node (t = {fitted.final_time_s:.1f} s)")
@@ -366,7 +413,7 @@ def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "stea
     sigma = attitude_sigma(case, fitted, t_s, bands=bands) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma,
                       bands or "none", truth_label if truth is not None else None, fitted.data_span_s,
-                      case.orbit.altitude_m)
+                      case.orbit.altitude_m, fitted.status)
 
 
 def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,
@@ -428,5 +475,5 @@ def _shade_data_span(ax, pred: Prediction, hours) -> None:
         ax.axvspan(a, b, color="0.88", lw=0, label="fitted record", zorder=0)
 
 
-__all__ = ["BANDS", "MODES", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "load_fit",
+__all__ = ["BANDS", "MODES", "NO_CONSIDER", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "check_bands", "load_fit",
            "prediction_figure", "prediction_times", "propagate_fitted", "steady_attitude"]
