@@ -16,6 +16,7 @@ import signal
 import stat
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -120,6 +121,15 @@ def test_the_limits_are_lifted_by_their_options(record, tmp_path, capsys):
         _one_line_error(capsys, status, EXIT_USAGE, option)
 
 
+def test_options_of_a_simulated_record_are_named_as_unused_with_a_record(record, capsys):
+    # --seed, --count and --truth-satellite shape a simulated record: with --observations they did nothing, silently
+    status = main(["fit", "--case", "I", "--observations", str(record), "--seed", "5", "--count", "7",
+                   "--truth-satellite", "assumed"])
+    err = capsys.readouterr().err
+    assert status == 0, err
+    assert "ggfit: note: --seed, --count, --truth-satellite shape a simulated record only" in err, err
+
+
 def test_sun_reading_in_shadow_is_refused(record, tmp_path, capsys):
     # Case I enters the shadow near u = 150 deg: a sun reading at 0.45 orbit is in the dark.
     def edit(lines):
@@ -162,6 +172,17 @@ def test_failed_fit_says_why_in_one_line_and_prints_no_standard_errors(extra, re
     said = [line for line in captured.err.strip().splitlines() if line != compiled.COMPILING]  # a cold cache's note
     assert len(said) == 1 and "did not converge" in said[0], captured.err
     assert json.loads(out.read_text(encoding="utf-8"))["status"] != "converged"
+
+
+def test_a_poor_fit_says_so_on_stderr_and_a_prior_on_an_unknown_not_fitted_is_refused(record, capsys):
+    # three alpha alone cannot explain the record (reduced chi-square 13): exit 1 said nothing on stderr; a prior on
+    # d_1 when only alpha is fitted did nothing, silently
+    status = main(["fit", "--case", "I", "--observations", str(record), "--unknowns", "alpha"])
+    err = capsys.readouterr().err
+    said = [line for line in err.strip().splitlines() if line != compiled.COMPILING]
+    assert status == EXIT_FAILED and len(said) == 1 and said[0].startswith("ggfit: converged but poor"), err
+    status = main(["fit", "--case", "I", "--observations", str(record), "--unknowns", "alpha", "--prior", "d_1=0:1"])
+    _one_line_error(capsys, status, EXIT_USAGE, "--prior: d_1: not among the unknowns fitted")
 
 
 # --- 4. output paths ---------------------------------------------------------------------------
@@ -211,6 +232,88 @@ def test_predict_json_onto_its_fit_file_and_observe_onto_a_symlink_are_refused(f
     assert _snapshot(tmp_path) == before and link.is_symlink()
 
 
+def _unwritable_folder(tmp_path: Path) -> Path:
+    """A folder in which no file can be created: a read-only one, or (as root, whom modes do not stop) /sys."""
+    folder = tmp_path / "read-only"
+    folder.mkdir()
+    folder.chmod(0o555)
+    for candidate in (folder, Path("/sys")):
+        try:
+            fd, probe = tempfile.mkstemp(dir=candidate)
+        except OSError:
+            return candidate
+        os.close(fd)
+        os.unlink(probe)
+    pytest.skip("no folder here refuses a new file")
+
+
+OUTPUT_REFUSALS = {
+    "observe --out -": (["observe", "--case", "I", "--count", "5", "--out", "-"], "--out -"),
+    "campaign --out -": (["campaign", "--scheduler", "serial", "--seeds", "1", "--count", "5", "--out", "-"],
+                         "--out -"),
+    "simulate --out -": (["simulate", "--case", "I", "--orbits", "0.1", "--out", "-"], "--out -"),
+    "study --out -": (["study", "fig3_estimation_errors", "--reduced", "--out", "-"], "--out -"),
+    "fit --json ''": (["fit", "--case", "I", "--count", "30", "--json", ""], "--json: the file name is empty"),
+    "simulate --out ''": (["simulate", "--case", "I", "--orbits", "0.1", "--out", ""], "--out: the folder name is empty"),
+    "predict --object-name ''": (["predict", "--fit", "FIT", "--hours", "1", "--aem", "p.aem", "--object-name", ""],
+                                 "argument --object-name: AEM OBJECT_NAME must be one line"),
+    "fit --json in a read-only folder": (["fit", "--case", "I", "--count", "30", "--json", "RO/fit.json"],
+                                         "--json RO/fit.json: cannot write in RO"),
+    "observe --out in a read-only folder": (["observe", "--case", "I", "--count", "5", "--out", "RO/obs.csv"],
+                                            "--out RO/obs.csv: cannot write in RO"),
+    "simulate --out below a read-only folder": (["simulate", "--case", "I", "--orbits", "0.1", "--out", "RO/a/b"],
+                                                "--out RO/a/b: cannot write in RO"),
+    "predict --csv in a read-only folder": (["predict", "--fit", "FIT", "--hours", "1", "--no-bands", "--csv",
+                                             "RO/p.csv"], "--csv RO/p.csv: cannot write in RO"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(OUTPUT_REFUSALS))
+def test_stdout_for_a_file_or_an_unwritable_folder_is_refused_before_any_work(name, fit_json, tmp_path, monkeypatch,
+                                                                               capsys):
+    # '-' would be a file or folder named '-', an empty name no output at all or the current folder; a folder that
+    # refuses a new file was found only after the work (the fit's report printed), naming a temporary file
+    argv, text = OUTPUT_REFUSALS[name]
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    folder = str(_unwritable_folder(tmp_path)) if "RO" in text else ""
+    argv = [a.replace("RO", folder) if a.startswith("RO/") else str(fit_json) if a == "FIT" else a for a in argv]
+    status = main(argv)
+    captured = capsys.readouterr()
+    err = captured.err.strip()
+    assert status == EXIT_USAGE and len(err.splitlines()) == 1 and text.replace("RO", folder) in err, err
+    assert captured.out == "" and list(work.iterdir()) == []
+
+
+@pytest.mark.parametrize(("extra", "text"), [(["--cases", "I,I"], "give each case once"),
+                                             (["--instruments", "sun", "--instruments", "sun"],
+                                              "give each instrument set once")])
+def test_a_campaign_refuses_a_repeated_case_or_set(extra, text, tmp_path, capsys):
+    # the same fit was run twice, two rows under one key, and the summary counted both ("2/2 converged")
+    out = tmp_path / "table.csv"
+    status = main(["campaign", "--scheduler", "serial", "--seeds", "1", "--count", "30", "--out", str(out), *extra])
+    _one_line_error(capsys, status, EXIT_USAGE, text)
+    assert not out.exists()
+
+
+def test_horizon_of_a_record_of_ones_own_compares_with_no_truth(fit_json, capsys):
+    # the fit of a record read from a file has no truth: horizon took Table 1's actual satellite as one
+    from ggfit import cli
+
+    for command in ("predict", "horizon"):
+        assert cli.build_parser().parse_args([command, "--fit", "f.json"]).truth_satellite is None
+    status = main(["horizon", "--fit", str(fit_json), "--days", "1", "--no-bands"])
+    _one_line_error(capsys, status, EXIT_USAGE, "no truth to compare with")
+    status = main(["horizon", "--fit", str(fit_json), "--days", "1", "--no-truth", "--truth-satellite", "actual"])
+    _one_line_error(capsys, status, EXIT_USAGE, "--no-truth with --truth-satellite")  # the truth was dropped silently
+    for command, span in (("predict", "--hours"), ("horizon", "--days")):  # the bands asked for were dropped silently
+        status = main([command, "--fit", str(fit_json), span, "1", "--no-bands", "--bands", "noise"])
+        _one_line_error(capsys, status, EXIT_USAGE, "--no-bands with --bands noise")
+        status = main([command, "--fit", str(fit_json), span, "1", "--bending-moves-mass"])  # no truth to bend
+        _one_line_error(capsys, status, EXIT_USAGE, "--bending-moves-mass bends a simulated truth")
+
+
 def test_written_files_have_the_usual_mode(tmp_path):
     old = os.umask(0o022)
     try:
@@ -233,6 +336,7 @@ NUMBER_CASES = [
     (["simulate", "--case", "I", "--orbits", "nan", "--out", "OUT"], "--orbits"),
     (["predict", "--fit", "FIT", "--case", "I", "--start-hours", "nan"], "--start-hours"),
     (["predict", "--fit", "FIT", "--case", "I", "--hours", "1e9"], "--hours"),
+    (["predict", "--fit", "FIT", "--case", "I", "--start-hours", "-1e6"], "in -100000..100000 h, got -1e+06"),
 ]
 
 
@@ -293,11 +397,17 @@ def test_debug_shows_the_traceback(monkeypatch):
         main(["--debug", "modes"])
 
 
-def test_the_projects_errors_carry_their_context(tmp_path, capsys):
+def test_the_projects_errors_carry_their_context(record, tmp_path, capsys):
     status = main(["modes", "--case", str(tmp_path / "missing.toml")])
     _one_line_error(capsys, status, EXIT_USAGE, "missing.toml")
     status = main(["fit", "--case", "I,II", "--observations", str(tmp_path / "a.csv")])
     _one_line_error(capsys, status, EXIT_USAGE, "--observations")
+    status = main(["fit", "--case", "I", "--count", "30", "--instruments", ""])  # as observe and ggfit.fit refuse it
+    _one_line_error(capsys, status, EXIT_USAGE, "--instruments")
+    status = main(["fit", "--case", "I,I", "--observations", f"{record},{record}"])  # its readings counted twice
+    _one_line_error(capsys, status, EXIT_USAGE, "given twice")
+    status = main(["fit", "--case", "I", "--count", "30", "--method", "quasilinearization", "--hessian", "exact"])
+    _one_line_error(capsys, status, EXIT_USAGE, "--hessian exact is IPOPT's")  # it was ignored silently
 
 
 # --- 1. interrupts ---------------------------------------------------------------------------------

@@ -125,3 +125,17 @@ def test_observe_variance_choice_changes_only_the_variances(tmp_path, capsys):
     assert exact.metadata["variance"] == "exact"
     assert main(["observe", "--case", "I", "--variance", "other", "--out", str(tmp_path / "x.csv")]) == 2
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_predict_of_a_fit_without_consider_takes_noise_bands_as_the_api_does(tmp_path, capsys):
+    # ggfit.predict's default bands are consider when the fit has them, else noise; the command refused such a fit
+    import ggfit
+
+    fit = tmp_path / "fit.json"
+    assert main(["fit", "--case", "I", "--count", "30", "--no-consider", "--json", str(fit)]) == 0
+    capsys.readouterr()
+    assert main(["predict", "--fit", str(fit), "--hours", "0.5", "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["bands"] == "noise"
+    api = ggfit.predict(str(fit), hours=0.5).prediction.to_json()
+    assert api["bands"] == "noise" and api["max_pointing_sigma_deg"] == data["max_pointing_sigma_deg"]

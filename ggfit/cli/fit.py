@@ -23,9 +23,10 @@ from ggfit.cli._arguments import (
     write_json,
     write_png,
 )
+from ggfit.io import checks
 from ggfit.model.instruments import parse_instruments
 from ggfit.support.errors import GGFitError
-from ggfit.support.files import write_text
+from ggfit.support.files import same_file, write_text
 
 
 def add_fit(subparsers) -> None:
@@ -88,10 +89,17 @@ def add_fit(subparsers) -> None:
                    "until the edited set settles; off fits every reading; default 3")
 
 
+SIMULATION_ONLY = {"seed": 1, "count": 100, "variance": "b4", "truth_satellite": "actual", "bending_moves_mass": False}
+
+
+def _unused_with_records(args) -> list:
+    """The options of a simulated record given other than their defaults, which --observations leaves unused."""
+    return [f"--{name.replace('_', '-')}" for name, default in SIMULATION_ONLY.items() if getattr(args, name) != default]
+
+
 def _fit(args, cases, instruments, options):
     """The twin experiment (seed + k for record k), or the --observations records (one per case) read and checked."""
     from ggfit.experiment.twin import read_records, record_fit, twin_fit
-    from ggfit.io import checks
     from ggfit.io.dates import record_epoch
     from ggfit.io.record_checks import RecordLimits
     from ggfit.model.unknowns import carried, parse_guess
@@ -106,6 +114,9 @@ def _fit(args, cases, instruments, options):
     paths = [p for p in args.observations.split(",") if p]
     if len(paths) != len(cases):
         raise GGFitError(f"--observations gives {len(paths)} record(s) for {len(cases)} case(s); give one per case")
+    for k, path in enumerate(paths):
+        if any(same_file(path, other) for other in paths[:k]):
+            raise GGFitError(f"--observations {path}: given twice; a joint fit would count its readings twice")
     records, texts = read_records(paths, limits)
     if args.aem and (len(records) > 1 or record_epoch(records[0]) is None):
         raise GGFitError("--aem needs one record with an epoch (epoch_utc in its header; ggfit observe --epoch)")
@@ -129,9 +140,13 @@ def _run_fit(args) -> int:
     cases = [config.resolve_case(c) for c in args.case.split(",") if c]
     if not cases:
         raise GGFitError("--case: no case given")
-    instruments = parse_instruments(args.instruments) if args.instruments else None
+    instruments = None if args.instruments is None else parse_instruments(args.instruments)
+    if args.method == "quasilinearization" and args.hessian != "gauss-newton":
+        raise GGFitError(f"--hessian {args.hessian} is IPOPT's, which the quasilinearization does not use; "
+                         "drop it or use --method multiple-shooting")
     options = pipeline.fit_options(args.method, args.unknowns, args.initial_state, args.prior, args.hessian,
                                    args.max_iter, consider=not args.no_consider, starts=args.starts or 0)
+    checks.labelled("--prior", lambda prior: checks.prior_fitted(prior, options.unknowns), options.prior)
     if len(cases) > 1 and not options.method.joint:
         raise GGFitError("a joint fit of several cases is solved by multiple shooting only "
                          "(drop --method quasilinearization)")
@@ -140,6 +155,10 @@ def _run_fit(args) -> int:
         raise GGFitError("--aem needs a record with an epoch: fit --observations of one written by observe --epoch")
     run = _fit(args, cases, instruments, options)
     result = run.result
+    unused = _unused_with_records(args) if args.observations is not None else []
+    if unused:
+        print(f"ggfit: note: {', '.join(unused)} shape a simulated record only; the --observations record is fitted "
+              "as read (predict --truth-satellite compares a fit with a truth)", file=sys.stderr)
     for note in run.notes:
         print(f"ggfit: note: {note}", file=sys.stderr)
     print(run.summary(args.min_correlation), file=sys.stderr if args.json == "-" else sys.stdout)
@@ -149,7 +168,7 @@ def _run_fit(args) -> int:
     if not result.solved:
         why = result.status.removeprefix("failed: ")
         print(f"ggfit: the fit did not converge: {why} ({result.message})", file=sys.stderr)
-    elif not result.converged and not result.poor:
+    elif not result.converged:  # poor, undetermined or ambiguous: exit 1, and stderr says why
         print(f"ggfit: {result.status}", file=sys.stderr)
     if args.residuals:
         write_residuals_csv(args.residuals, result.residual_tables, run.epochs)

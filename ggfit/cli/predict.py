@@ -36,13 +36,13 @@ def add_predict(subparsers) -> None:
                    help="steady (default) or continue from the fit's final state")
     p.add_argument("--points-per-orbit", type=points_per_orbit, default=40, metavar="N",
                    help="output samples per orbit; default 40")
-    p.add_argument("--bands", default="consider", choices=("consider", "noise"),
-                   help="1-sigma bands from the fit's consider covariance (default; noise plus the satellite's "
-                   "[tolerances]) or its noise covariance alone; one sweep of the variational equations")
+    p.add_argument("--bands", default=None, choices=("consider", "noise"),
+                   help="1-sigma bands from the fit's consider covariance (noise plus the satellite's [tolerances]) or "
+                   "its noise covariance alone; one sweep of the variational equations; default consider, or noise "
+                   "for a fit without a consider analysis (fit --no-consider), as ggfit.predict")
     p.add_argument("--no-bands", action="store_true", help="skip the 1-sigma bands")
     bending_argument(p)
-    truth_satellite_argument(p)
-    p.set_defaults(truth_satellite=None)  # no truth unless given, or the fit's record was simulated by ggfit
+    truth_satellite_argument(p, fitted=True)
     p.add_argument("--plot", metavar="PATH",
                    help="write roll, pitch, yaw against time as PNG: with a truth the errors and their 1-sigma band "
                    "(the paper's figure 7), without one the predicted attitude with its 1- and 2-sigma bands")
@@ -72,6 +72,8 @@ def _run_predict(args) -> int:
     from ggfit.io import config
     from ggfit.io.aem import aem_text
 
+    if args.no_bands and args.bands is not None:
+        raise GGFitError(f"--no-bands with --bands {args.bands}: give one or the other")
     check_outputs(input_paths(args), json=args.json, plot=args.plot, csv=args.csv, aem=args.aem)
     fitted = load_fit(args.fit)
     case, epoch = prediction_case(args.fit, args.case)
@@ -79,7 +81,9 @@ def _run_predict(args) -> int:
         raise GGFitError(f"--aem needs dates: {args.fit} is a fit of a record without an epoch")
     t = prediction_times(case, fitted, args.mode, args.hours, args.points_per_orbit, args.start_hours)
     truth = args.truth_satellite or fit_truth(args.fit)
-    pred = propagate_fitted(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands,
+    if truth is None and args.bending_moves_mass:
+        raise GGFitError("--bending-moves-mass bends a simulated truth, and there is none (give --truth-satellite)")
+    pred = propagate_fitted(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands or True,
                    truth_physics=physics_of(args),
                    truth_satellite=None if truth is None else config.resolve_satellite(truth),
                    truth_label=None if truth is None else satellite_label(truth))
