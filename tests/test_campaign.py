@@ -356,3 +356,17 @@ def test_edit_sigma_is_checked_as_fits_in_the_spec_and_the_flag(tmp_path):
     spec.write_text('edit_sigma = "three"\n')
     with pytest.raises(GGFitError, match="edit_sigma: must be a positive number or 'off'"):
         campaign.load_spec(spec)
+
+
+def test_the_command_takes_edit_sigma_as_fit_does(tmp_path, capsys):
+    """`ggfit campaign --edit-sigma off` keeps every reading, over a spec's 3; a bad value is one line, exit 2."""
+    spec = tmp_path / "s.toml"
+    spec.write_text("edit_sigma = 3\nseeds = [1]\ncount = 40\n")
+    out = tmp_path / "t.csv"
+    assert main(["campaign", "--spec", str(spec), "--edit-sigma", "off", "--scheduler", "serial", "--out", str(out)]) == 0
+    row = campaign.Table(out, campaign.columns(campaign.spec_from(spec, edit_sigma="off"))).rows()[0]
+    assert (row["edit_sigma"], row["edited"], row["converged"]) == ("off", "0", "1")
+    capsys.readouterr()
+    assert main(["campaign", "--edit-sigma", "x", "--scheduler", "serial", "--out", str(tmp_path / "u.csv")]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "ggfit: error: campaign: --edit-sigma: must be a positive number or 'off', got 'x'"]

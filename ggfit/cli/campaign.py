@@ -26,6 +26,9 @@ def add_campaign(subparsers) -> None:
     p.add_argument("--satellite", metavar="NAME|FILE",
                    help="the fitting satellite, as fit --satellite: a Table 1 preset or a TOML file (the truths "
                    "assumed and hidden:N are then that satellite and draws from its tolerances); default assumed")
+    p.add_argument("--edit-sigma", metavar="K|off",
+                   help="sigma editing at K x RMS, as fit --edit-sigma, or off to keep every reading; default 3 (or the "
+                   "spec's edit_sigma)")
     p.add_argument("--consider", action="store_true", default=None,
                    help="also the consider standard errors (cse_ columns; zc_ against a truth)")
     p.add_argument("--out", required=True, metavar="FILE", help="CSV table to append to (created if absent)")
@@ -46,7 +49,7 @@ def _run_campaign(args) -> int:
 
     check_outputs(input_paths(args), out=args.out)
     spec = campaign.spec_from(args.spec, args.cases, args.instruments, args.unknowns, args.seeds, args.count,
-                              args.initial_state, args.truth, args.consider, args.satellite)
+                              args.initial_state, args.truth, args.consider, args.satellite, args.edit_sigma)
     check_outputs([*input_paths(args), spec.satellite], out=args.out)  # the spec's satellite file too
     rows = campaign.run_campaign(spec, args.out, args.scheduler, args.workers, args.limit,
                                  compile=False if args.no_compile else None, cache_dir=args.cache_dir)
