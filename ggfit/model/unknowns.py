@@ -54,7 +54,7 @@ UNKNOWNS = (
     Unknown("dI33", 11, "inertia", 10.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),
     # What the paper holds fixed, as corrections to the satellite's values with a 1-sigma each in its
     # [tolerances] (satellite.Tolerances): zero for the consider covariance, fitted if chosen by --unknowns.
-    Unknown("dI22_hub", 12, "hub", 1.0, "kg m^2", 1.0, "inertia_kg_m2", optional=True),  # I22 alone: non-planar
+    Unknown("dI22_hub", 12, "hub", 1.0, "kg m^2", 1.0, "hub_inertia_kg_m2", optional=True),  # I22 alone: non-planar
     *(Unknown(f"product_{k}", 12 + j, "products", 1.0, "kg m^2", 1.0, "products_kg_m2", optional=True)
       for j, k in enumerate(("12", "13", "23"), start=1)),
     *(Unknown(f"length_{b}", 15 + j, "lengths", 0.1, "m", 1.0, "boom_lengths_m", optional=True)
@@ -134,20 +134,49 @@ def _shown_key(key, limit: int = 40) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def _expected_keys() -> str:
+    return ", ".join(dict.fromkeys(u.json_key for u in UNKNOWNS))
+
+
 def from_json(block: dict) -> np.ndarray:
-    """SI values (NaN for None) from a `to_json` block; its keys fix the length."""
-    values = []
-    for u in UNKNOWNS:
-        if u.json_key not in block:
-            break
-        shown = block[u.json_key][sum(1 for w in UNKNOWNS[: u.index] if w.json_key == u.json_key)]
-        values.append(math.nan if shown is None else float(shown) / u.factor)
-    if len(values) < N_PAPER or any(k not in {u.json_key for u in UNKNOWNS[: len(values)]} for k in block):
+    """SI values (NaN for None) from a `to_json` block: the table's first keys, each list full but the last."""
+    if not isinstance(block, dict):
+        raise GGFitError(f"expected an object with the keys {_expected_keys()}, got {type(block).__name__}")
+    block = _legacy_hub(block)
+    keys = list(dict.fromkeys(u.json_key for u in UNKNOWNS))
+    if set(block) != set(keys[: len(block)]) or len(block) < 3:
         raise GGFitError(
-            f"expected the keys {', '.join(dict.fromkeys(u.json_key for u in UNKNOWNS))} in order, got "
+            f"expected the keys {_expected_keys()} in order, got "
             f"{', '.join(_shown_key(k) for k in list(block)[:20])}{' ...' if len(block) > 20 else ''}"
         )
+    values: list[float] = []
+    for n, key in enumerate(keys[: len(block)]):
+        rows = [u for u in UNKNOWNS if u.json_key == key]
+        shown = block[key]
+        last = n == len(block) - 1
+        if not isinstance(shown, list) or not (0 < len(shown) <= len(rows) if last else len(shown) == len(rows)):
+            raise GGFitError(f"{key}: expected a list of {len(rows)} numbers ({', '.join(u.name for u in rows)})"
+                             + (" or fewer" if last and len(rows) > 1 else ""))
+        for u, v in zip(rows, shown):
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
+                raise GGFitError(f"{key}: {u.name} must be a number or null, got {_shown_key(v)}")
+            values.append(math.nan if v is None else float(v) / u.factor)
+    if len(values) < N_PAPER:
+        raise GGFitError(f"expected at least the {N_PAPER} unknowns {', '.join(PAPER_NAMES)}, got {len(values)}")
     return np.array(values)
+
+
+def _legacy_hub(block: dict) -> dict:
+    """A block written when dI22_hub shared inertia_kg_m2 (dI11, dI33, dI22_hub in one list) in today's keys."""
+    inertia = block.get("inertia_kg_m2")
+    if not (isinstance(inertia, list) and len(inertia) == 3 and "hub_inertia_kg_m2" not in block):
+        return block
+    out: dict = {}
+    for key, value in block.items():
+        out[key] = value[:2] if key == "inertia_kg_m2" else value
+        if key == "inertia_kg_m2":
+            out["hub_inertia_kg_m2"] = value[2:]
+    return out
 
 
 def parse_guess(text: str, length: int) -> np.ndarray:
@@ -160,7 +189,7 @@ def parse_guess(text: str, length: int) -> np.ndarray:
 
         try:
             fitted = from_json(json.loads(Path(text.strip()).read_text())["parameters"])
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+        except (OSError, ValueError, KeyError, TypeError, GGFitError) as exc:
             raise GGFitError(f"--guess {text}: not a readable fit JSON with 'parameters' ({exc})") from None
         n = min(length, len(fitted))
         guess[:n] = np.nan_to_num(fitted[:n])
