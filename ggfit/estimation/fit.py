@@ -282,6 +282,13 @@ class FitResult:
                 "largest": {NAMES[i]: [[n, v] for n, v in top] for i, top in zip(self.selection, c.largest(k))}}
 
 
+def _check_finite_reference(nodes) -> None:
+    """Refuse a reference motion gone non-finite: the fit's fixed steps cannot follow it from the equilibrium."""
+    if not all(np.all(np.isfinite(x)) for x in nodes):
+        raise GGFitError("the fitting model's motion from its equilibrium is not finite: its fixed Runge-Kutta steps "
+                         "cannot follow it, so far from a gravity-gradient libration are this orbit and satellite")
+
+
 @dataclass(frozen=True)
 class RecordProblem:
     """One record's problem as the fit builds it: model, readings, node grid, and its CasADi functions (built on
@@ -434,6 +441,10 @@ class Fitter:
         nominal scales) and for the weak geometry in physical units (diagnostics.py).
         """
         h = self.information(x_nodes, params, kept, sigmas) * self.nominal_scales()[None, :]
+        if not np.all(np.isfinite(h)):
+            bad = sorted({self.z_names()[j] for j in np.nonzero(~np.all(np.isfinite(h), axis=0))[0]})
+            raise GGFitError(f"the readings' sensitivities to {', '.join(bad[:4])}{' ...' if len(bad) > 4 else ''} "
+                             "are not finite at the guess")
         _, s, vt = np.linalg.svd(h, full_matrices=False)
         weak = s < RANK_TOLERANCE * s[0]
         labels = self.z_names()
@@ -457,9 +468,13 @@ class Fitter:
         """
         own = self.reference(guess)
         peak_deg = max(float(np.degrees(np.max(np.abs(x[:, :3])))) for x in own)
+        if not np.any(guess):
+            _check_finite_reference(own)
         if peak_deg <= TUMBLING_DEG or not np.any(guess):
             return own, None
-        return self.reference(np.zeros(self.n_params)), (
+        zero = self.reference(np.zeros(self.n_params))
+        _check_finite_reference(zero)
+        return zero, (
             f"{TUMBLING_NOTE} (largest attitude angle {peak_deg:.0f} deg > {TUMBLING_DEG:g} deg): "
             "the nodes start from the zero-guess reference and the observability test is made there")
 

@@ -23,6 +23,7 @@ except ModuleNotFoundError:  # Python 3.10: the same parser under its old name, 
 
 from ggfit.model import parts
 from ggfit.model.cases import CASES, Case, Field, Orbit, Sun
+from ggfit.model.constants import R_EARTH_M
 from ggfit.model.satellite import SATELLITES, Boom, Damper, Satellite, Tolerances
 from ggfit.support.errors import GGFitError
 from ggfit.support.files import write_text
@@ -36,6 +37,19 @@ __all__ = [
 FORMAT_VERSION = 2
 FORMAT_KEY = "format_version"
 MIN_ALTITUDE_M = 100e3  # the Karman line: a case file's altitude below it is one in km, not in m
+# The largest |value| (a vector's magnitude) of a field the model's premises hold for, in SI, with why: beyond it
+# a file is refused at the door rather than left to fail in the integrator.
+_LIMITS = {
+    (Orbit, "altitude_m"): (9.0 * R_EARTH_M, ("the dayside magnetopause stands about 10 Earth radii from the centre "
+                                              "(57400 km up): beyond it the field is not the Earth's dipole or IGRF")),
+    (Orbit, "node_rate_deg_per_day"): (10.0, "J2 turns the node of the lowest orbit (100 km, equatorial) 9.4 deg/day"),
+    (Sun, "longitude_rate_deg_per_day"): (2.0, "the Earth's orbit turns the sun's longitude 0.986 deg/day"),
+    (Field, "equatorial_field_t"): (1e-4, "three times the Earth's 3.1e-5 T, within 10% of which it has stayed since 1900"),
+    (Satellite, "dipole_wb_m"): (1e-3, ("800 A m^2, a large magnetorquer's full output: in a 3e-5 T field its 2e-2 N m "
+                                        "outweighs the gravity gradient's 6e-3 N m/rad on Table 1 at 1400 km")),
+    (Boom, "length_m"): (500.0, "twice the longest gravity-gradient booms flown (RAE-1's 229 m)"),
+    (Damper, "boom_length_m"): (500.0, "twice the longest gravity-gradient booms flown (RAE-1's 229 m)"),
+}
 # What changed since each older format, per kind of file: the one line a refused file is told.
 FORMAT_CHANGES = {
     "satellite": "products of inertia are product integrals since format 2; negate I12, I13, I23 of a file "
@@ -240,10 +254,24 @@ def _build(cls: type, table: dict, path: str):
     if cls is Orbit and 0.0 < kwargs.get("altitude_m", MIN_ALTITUDE_M) < MIN_ALTITUDE_M:
         raise _FieldError(f"{_join(path, 'altitude_m')}: {kwargs['altitude_m']:g} m is below {MIN_ALTITUDE_M / 1e3:g} km, "
                           f"where nothing orbits; altitude_m is in metres (800 km is 800000.0)")
+    _check_limits(cls, kwargs, path)
     try:
         return cls(**kwargs)
     except GGFitError as exc:
         raise _FieldError(_locate(str(exc), schema, path)) from None
+
+
+def _check_limits(cls: type, kwargs: dict, path: str) -> None:
+    """Refuse a field beyond `_LIMITS`, saying the bound in its unit and why."""
+    for (owner, name), (largest, why) in _LIMITS.items():
+        if owner is not cls or name not in kwargs:
+            continue
+        value = kwargs[name]
+        size = math.hypot(*value) if isinstance(value, tuple) else abs(value)
+        if size > largest:
+            unit = _SCHEMA[cls][name].unit
+            what = "magnitude " if isinstance(value, tuple) else "|value| "
+            raise _FieldError(f"{_join(path, name)}: {what}{size:g} {unit} is beyond {largest:g} {unit} ({why})")
 
 
 def _locate(message: str, schema: dict, path: str) -> str:

@@ -8,6 +8,7 @@ fraction held at 0 or 1 on each piece: none steps across the jump in solar torqu
 from __future__ import annotations
 
 import functools
+import re
 from dataclasses import dataclass
 
 import casadi as ca
@@ -19,6 +20,7 @@ from ggfit.model.compiled import Kernels
 from ggfit.model.compiled import kernels as model_kernels
 from ggfit.model.dynamics import N_STATES, Model
 from ggfit.support.arrays import unique_sorted
+from ggfit.support.errors import GGFitError
 from ggfit.support.runtime import solver_call
 
 # Adams-Moulton with fixed-point iteration: the libration is not stiff (0.6-0.7x the time of BDF, as accurate)
@@ -195,13 +197,15 @@ def _cvodes_piece(model: Model) -> ca.Function:
         q = ca.SX.sym("q", n_p + 3)  # p, t_a, span, lit
         p, t_a, span, lit = q[:n_p], q[n_p], q[n_p + 1], q[n_p + 2]
         ode = span * model.f_lit(t_a + tau * span, x, p, lit)
-        return ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, CVODES_OPTIONS)
+        quiet = {**CVODES_OPTIONS, "disable_internal_warnings": True}  # a failure is cvodes_propagate's one line
+        return ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, quiet)
 
     return model.memo.get(("cvodes", repr(sorted(CVODES_OPTIONS.items()))), build)
 
 
 def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndarray:
-    """States at the times t_out (>= t0) from x0 at t0, by CVODES. Returns (len(t_out), 8)."""
+    """States at the times t_out (>= t0) from x0 at t0, by CVODES. Returns (len(t_out), 8); a piece CVODES
+    cannot integrate (a motion too fast for max_num_steps, a state gone non-finite) raises GGFitError naming it."""
     params = np.zeros(model.n_unknowns) if params is None else np.asarray(params, dtype=float)
     grid = pieces(model.case, t_out, t0)
     if grid.t[0] != t0:
@@ -210,9 +214,27 @@ def cvodes_propagate(model: Model, x0, t0: float, t_out, params=None) -> np.ndar
     states = [np.asarray(x0, dtype=float)]
     for k, lit in enumerate(grid.lit):
         q = np.r_[params, grid.t[k], grid.t[k + 1] - grid.t[k], lit]
-        with solver_call():
-            states.append(np.array(piece(x0=states[-1], p=q)["xf"]).ravel())
+        try:
+            with solver_call():
+                states.append(np.array(piece(x0=states[-1], p=q)["xf"]).ravel())
+        except RuntimeError as exc:
+            raise GGFitError(f"the truth's integration (CVODES) failed between t = {grid.t[k]:.6g} s and "
+                             f"{grid.t[k + 1]:.6g} s{_cvodes_reason(str(exc))}") from None
+        if not np.all(np.isfinite(states[-1])):
+            raise GGFitError(f"the truth's integration (CVODES) left a non-finite state at t = {grid.t[k + 1]:.6g} s")
     return np.vstack(states)[grid.output_index]
+
+
+def _cvodes_reason(message: str) -> str:
+    """': CV_TOO_MUCH_WORK (...)' from CasADi's message of a CVODES failure, or '' if it names no flag."""
+    flag = re.search(r"CVode returned \"?(CV_[A-Z_]+)", message)
+    if flag is None:
+        return ""
+    meaning = {"CV_TOO_MUCH_WORK": f"more than {CVODES_OPTIONS['max_num_steps']} steps on one piece: the motion is "
+                                   "far faster than a libration",
+               "CV_CONV_FAILURE": "the corrector did not converge", "CV_ERR_FAILURE": "the error test failed repeatedly",
+               "CV_TOO_MUCH_ACC": "the tolerances cannot be met in double precision"}.get(flag.group(1))
+    return f": {flag.group(1)}" + (f" ({meaning})" if meaning else "")
 
 
 def interval_propagate(model: Model, x0, t_out, params=None, stepping: Stepping = Stepping("rk4", 4)) -> np.ndarray:
