@@ -94,6 +94,10 @@ SATELLITE_ERRORS = [
     ),
     ("mass_kg = 223.0", "mass_kg = = 223.0", "satellite.toml: not valid TOML:"),
     ("mass_kg = 223.0", "mass_kg = 3.0", "satellite.toml: mass_kg: 3 kg, but the four booms alone weigh"),
+    ("dipole_wb_m = [-1.31e-06,", "dipole_wb_m = [1e3,",  # before: CVODES chatter, then exit 70
+     "satellite.toml: dipole_wb_m: magnitude 1000 Wb m is beyond 0.001 Wb m (800 A m^2"),
+    ("length_m = 30.7", "length_m = 1e12", "satellite.toml: booms[0].length_m: |value| 1e+12 m is beyond 500 m"),
+    ("boom_length_m = 15.0", "boom_length_m = 600.0", "satellite.toml: damper.boom_length_m: |value| 600 m is beyond"),
 ]
 
 
@@ -145,6 +149,11 @@ CASE_ERRORS = [
         "pole_latitude_deg = 95.0",
         "case.toml: field.pole_latitude_deg: must lie in -90..90 deg, got 95.0",
     ),
+    ("altitude_m = 1400000.0", "altitude_m = 1e9",  # before: LinAlgError, exit 70
+     "case.toml: orbit.altitude_m: |value| 1e+09 m is beyond 5.74032e+07 m (the dayside magnetopause"),
+    ("node_rate_deg_per_day = 0.0", "node_rate_deg_per_day = -1e12", "case.toml: orbit.node_rate_deg_per_day: |value|"),
+    ("longitude_rate_deg_per_day = 0.0", "longitude_rate_deg_per_day = 1e12", "case.toml: sun.longitude_rate_deg_"),
+    ("equatorial_field_t = 3.0829e-05", "equatorial_field_t = 1e12", "case.toml: field.equatorial_field_t: |value|"),
 ]
 
 

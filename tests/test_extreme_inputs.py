@@ -55,3 +55,31 @@ def test_a_damaged_unknowns_block_is_one_line(edit, text):
     with pytest.raises(GGFitError, match=text) as caught:
         from_json(block)
     assert "\n" not in str(caught.value)
+
+
+def test_a_cvodes_failure_is_one_line_at_its_time_and_cvodes_says_nothing(capfd):
+    from ggfit.model.cases import CASES
+    from ggfit.model.dynamics import build_model
+    from ggfit.model.satellite import ACTUAL
+    from ggfit.simulation.integrators import cvodes_propagate
+
+    model = build_model(ACTUAL, CASES["I"])
+    spin = np.r_[0.0, 0.0, 0.0, 1e300, 0.0, 0.0, 0.0, 0.0]  # rad/s: its square overflows the torques
+    with pytest.raises(GGFitError) as caught:
+        cvodes_propagate(model, spin, 0.0, np.array([0.0, 600.0]))
+    assert str(caught.value).startswith("the truth's integration (CVODES) failed between t = 0 s and 600 s: CV_")
+    out, err = capfd.readouterr()
+    assert err == "" and out == ""  # before: CasADi's NaN warning on stderr, then a RuntimeError
+
+
+def test_a_fit_the_fixed_steps_cannot_follow_is_one_line(tmp_path, capfd):
+    from ggfit.cli import main
+    from ggfit.io import config
+    from ggfit.model.cases import CASES
+
+    path = tmp_path / "high.toml"  # 20000 km, within the magnetopause: solar pressure outweighs the gravity gradient
+    path.write_text(config.dumps(CASES["I"]).replace("altitude_m = 1400000.0", "altitude_m = 2e7"))
+    assert main(["fit", "--case", str(path), "--count", "20", "--instruments", "sun"]) == 2  # before: LinAlgError, 70
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ggfit: error: the fitting model's motion from its equilibrium is not "
+                                               "finite: its fixed Runge-Kutta steps cannot follow it"), err

@@ -197,7 +197,8 @@ def _cvodes_piece(model: Model) -> ca.Function:
         q = ca.SX.sym("q", n_p + 3)  # p, t_a, span, lit
         p, t_a, span, lit = q[:n_p], q[n_p], q[n_p + 1], q[n_p + 2]
         ode = span * model.f_lit(t_a + tau * span, x, p, lit)
-        quiet = {**CVODES_OPTIONS, "disable_internal_warnings": True}  # a failure is cvodes_propagate's one line
+        # a failure is cvodes_propagate's one line: no CVODES messages, no CasADi warning of a NaN right-hand side
+        quiet = {**CVODES_OPTIONS, "disable_internal_warnings": True, "show_eval_warnings": False}
         return ca.integrator("truth_piece", "cvodes", {"t": tau, "x": x, "p": q, "ode": ode}, 0.0, 1.0, quiet)
 
     return model.memo.get(("cvodes", repr(sorted(CVODES_OPTIONS.items()))), build)
@@ -232,6 +233,8 @@ def _cvodes_reason(message: str) -> str:
         return ""
     meaning = {"CV_TOO_MUCH_WORK": f"more than {CVODES_OPTIONS['max_num_steps']} steps on one piece: the motion is "
                                    "far faster than a libration",
+               "CV_FIRST_RHSFUNC_ERR": "the state derivative is not finite at the piece's start",
+               "CV_RHSFUNC_FAIL": "the state derivative went non-finite",
                "CV_CONV_FAILURE": "the corrector did not converge", "CV_ERR_FAILURE": "the error test failed repeatedly",
                "CV_TOO_MUCH_ACC": "the tolerances cannot be met in double precision"}.get(flag.group(1))
     return f": {flag.group(1)}" + (f" ({meaning})" if meaning else "")
