@@ -97,6 +97,8 @@ SATELLITE_ERRORS = [
     ("dipole_wb_m = [-1.31e-06,", "dipole_wb_m = [1e3,",  # before: CVODES chatter, then exit 70
      "satellite.toml: dipole_wb_m: magnitude 1000 Wb m is beyond 0.001 Wb m (800 A m^2"),
     ("length_m = 30.7", "length_m = 1e12", "satellite.toml: booms[0].length_m: |value| 1e+12 m is beyond 500 m"),
+    ("com_offset_m = [0.16,", "com_offset_m = [1e12,", "satellite.toml: com_offset_m: magnitude 1e+12 m is beyond 10 m"),
+    ("sphere_radius_m = 0.4", "sphere_radius_m = 1e12", "satellite.toml: sphere_radius_m: |value| 1e+12 m is beyond"),
     ("boom_length_m = 15.0", "boom_length_m = 600.0", "satellite.toml: damper.boom_length_m: |value| 600 m is beyond"),
 ]
 

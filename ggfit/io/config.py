@@ -47,6 +47,8 @@ _LIMITS = {
     (Field, "equatorial_field_t"): (1e-4, "three times the Earth's 3.1e-5 T, within 10% of which it has stayed since 1900"),
     (Satellite, "dipole_wb_m"): (1e-3, ("800 A m^2, a large magnetorquer's full output: in a 3e-5 T field its 2e-2 N m "
                                         "outweighs the gravity gradient's 6e-3 N m/rad on Table 1 at 1400 km")),
+    (Satellite, "com_offset_m"): (10.0, "five times the 2 m offset d the fit finds plausible (Table 1: 0.17 m)"),
+    (Satellite, "sphere_radius_m"): (2.5, "the widest launcher fairings are 5 m across (Table 1: 0.4 m)"),
     (Boom, "length_m"): (500.0, "twice the longest gravity-gradient booms flown (RAE-1's 229 m)"),
     (Damper, "boom_length_m"): (500.0, "twice the longest gravity-gradient booms flown (RAE-1's 229 m)"),
 }
