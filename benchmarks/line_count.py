@@ -4,12 +4,14 @@ Every line of HEAD's `.py` files under ggfit/ and studies/ is attributed by `git
 between files followed) to the commit that wrote it, and that commit to one of:
 - "before BASE": a commit at or before BASE (default 033c2f5, where the layered redesign began);
 - a capability added after BASE, by the commits listed in CAPABILITIES (each with its first line of log);
-- "the house": every other commit after BASE (the redesign, its tidying, merges, fixes).
+- "the house": every other commit after BASE up to FIXED (the redesign, its tidying, merges, fixes);
+- "after FIXED": the commits after FIXED (default eab2a45, the end of the tidy), which fix the defects that user tests
+  of every door found in all of the above.
 "before BASE" plus "the house" is the code BASE had, as the redesign left it; the capabilities are on top. A commit
 not listed counts as the house. Beside it, each class's own net: lines added minus removed by its non-merge commits
 (git log --numstat), which needs no blame. Needs a git checkout with its history.
 
-    python benchmarks/line_count.py [--base 033c2f5] [--rev HEAD]
+    python benchmarks/line_count.py [--base 033c2f5] [--fixed eab2a45] [--rev HEAD]
 """
 
 import argparse
@@ -41,10 +43,12 @@ def git(*args: str) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", default="033c2f5", help="where the redesign began (default 033c2f5)")
+    parser.add_argument("--fixed", default="eab2a45", help="where the tidy ended and the user tests began")
     parser.add_argument("--rev", default="HEAD", help="the tree to count (default HEAD)")
     args = parser.parse_args()
     try:
         before = set(git("rev-list", args.base).split())
+        tidied = set(git("rev-list", args.fixed).split())
         owner = {git("rev-parse", short).strip(): name for name, shorts in CAPABILITIES.items()
                  for short in shorts.split()}
         files = [f for f in git("ls-tree", "-r", "--name-only", args.rev).split()
@@ -54,7 +58,7 @@ def main() -> None:
             for row in git("blame", "-M", "-C", "--porcelain", args.rev, "--", path).splitlines():
                 commit = row.split(" ", 1)[0]
                 if not row.startswith("\t") and len(commit) == 40 and row.count(" ") in (2, 3):
-                    lines["before " + args.base if commit in before else owner.get(commit, "the house")] += 1
+                    lines[_owner(commit, before, tidied, owner, args)] += 1
         base_total = _total(args.base)
         net = collections.Counter()
         commit = None
@@ -64,7 +68,7 @@ def main() -> None:
                 commit = row[2:]
             elif row.count("\t") == 2 and row.split("\t")[0].isdigit():
                 added, removed, _ = row.split("\t")
-                net[owner.get(commit, "the house")] += int(added) - int(removed)
+                net[_owner(commit, before, tidied, owner, args)] += int(added) - int(removed)
     except subprocess.CalledProcessError as error:
         sys.exit(f"line_count: error: needs a git checkout with its history (git {error.cmd[1]} failed)")
     except FileNotFoundError:
@@ -75,9 +79,17 @@ def main() -> None:
     print(f"{args.rev}: {total} lines in {len(files)} files (ggfit/ and studies/, wc -l); {args.base}: {base_total}")
     print(f"  {'written by':<{width}}{'lines':>6}{'net':>8}  (net: added minus removed by its commits)")
     for name, n in lines.most_common():
-        print(f"  {name:<{width}}{n:>6}{net[name] if name in net or name == 'the house' else '':>8}")
+        print(f"  {name:<{width}}{n:>6}{net[name] if not name.startswith('before') else '':>8}")
     print(f"the code {args.base} had, as the redesign left it (before + the house): {house}, "
           f"{base_total - house} fewer than {args.base}'s {base_total}")
+
+
+def _owner(commit: str, before: set, tidied: set, owner: dict, args) -> str:
+    if commit in before:
+        return "before " + args.base
+    if commit not in tidied:
+        return "after " + args.fixed
+    return owner.get(commit, "the house")
 
 
 def _total(rev: str) -> int:
