@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import html
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
@@ -174,16 +174,17 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
         raise GGFitError(f"fitted: expected a TwinFit (from ggfit.fit) or a fit JSON path, got {type(fitted).__name__}")
     if isinstance(fitted, TwinFit):  # the twin's own truth, as its fit JSON names it for `ggfit predict`
         satellite, simulated = FittedSatellite.from_result(fitted.result).check_solved(), fitted.truths is not None
+        satellite = replace(satellite, satellite_label=fitted.satellite_label)
         truth = (fitted.truth_label or "actual") if simulated else None
         truth_satellite = (fitted.truth_satellite or ACTUAL) if simulated else None
     else:
         _existing(fitted, "fit JSON")
         satellite, truth = load_fit(fitted), fit_truth(fitted)
         truth_satellite = None if truth is None else config.resolve_satellite(truth)
-    geometry, _ = prediction_case(fitted, case)
+    geometry, epoch = prediction_case(fitted, case)
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
     return Predicted(propagate_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
-                                    truth_label=truth))
+                                    truth_label=truth, epoch=epoch))
 
 
 __all__ = ["Predicted", "TwinFit", "fit", "observe", "predict"]

@@ -112,3 +112,37 @@ def test_a_fit_that_reached_a_flagged_minimum_is_predicted_with_its_status_noted
     assert note in api.summary() and api.prediction.to_json()["fit_status"] == data["status"]
     plain = ggfit.predict(path, hours=1, bands="noise")
     assert "note:" not in plain.summary() and plain.prediction.to_json()["fit_status"] == "converged"
+
+
+def test_a_prediction_names_its_satellite_and_is_dated_as_its_csv_at_both_doors(no_consider, tmp_path, capsys):
+    """prediction.json carries the fit's epoch (epoch_utc) and, dated, the CSV's time_utc column; the report and
+    the JSON name the fitted satellite as the fit report does (a preset, or the file), at both doors alike."""
+    import csv
+    import json
+
+    record = tmp_path / "obs.csv"
+    assert main(["observe", "--case", "I", "--count", "40", "--epoch", "2026-03-20T12:00:00", "--out",
+                 str(record)]) == 0
+    fit = tmp_path / "fit.json"
+    assert main(["fit", "--observations", str(record), "--case", "I", "--satellite", "actual", "--no-consider",
+                 "--json", str(fit)]) == 0
+    capsys.readouterr()
+    out = {k: tmp_path / f"p.{k}" for k in ("json", "csv")}
+    assert main(["predict", "--fit", str(fit), "--hours", "1", "--no-bands", "--json", str(out["json"]),
+                 "--csv", str(out["csv"])]) == 0
+    assert "satellite actual" in capsys.readouterr().out.splitlines()[0]
+    dated = json.loads(out["json"].read_text(encoding="utf-8"))
+    rows = list(csv.DictReader(out["csv"].read_text(encoding="utf-8").splitlines()))
+    epoch = json.loads(fit.read_text(encoding="utf-8"))["provenance"]["epoch_utc"][0]
+    assert dated["epoch_utc"] == epoch == "2026-03-20T12:00:00.000000Z" and dated["satellite"] == "actual"
+    assert list(dated["attitude"]) == list(rows[0])  # the CSV's columns, time_utc after time_s
+    assert dated["attitude"]["time_utc"] == [r["time_utc"] for r in rows]
+    assert dated["attitude"]["time_utc"][0].startswith("2026-03-20T12:00:00")
+    api = ggfit.predict(ggfit.fit(str(record), case="I", satellite="actual", consider=False), hours=1, bands=False)
+    assert api.prediction.to_json()["epoch_utc"] == dated["epoch_utc"] and "satellite actual" in api.summary()
+    assert api.prediction.to_json()["attitude"]["time_utc"] == dated["attitude"]["time_utc"]
+    path, twin = no_consider  # undated: epoch_utc null, no time_utc; the satellite the fit's default
+    for plain in (ggfit.predict(path, hours=1, bands=False), ggfit.predict(twin, hours=1, bands=False)):
+        undated = plain.prediction.to_json()
+        assert undated["epoch_utc"] is None and "time_utc" not in undated["attitude"]
+        assert undated["satellite"] == "assumed" and "satellite assumed" in plain.summary()

@@ -86,12 +86,12 @@ def _run_predict(args) -> int:
     pred = propagate_fitted(fitted, case, t, args.mode, bands=False if args.no_bands else args.bands or True,
                    truth_physics=physics_of(args),
                    truth_satellite=None if truth is None else config.resolve_satellite(truth),
-                   truth_label=None if truth is None else satellite_label(truth))
+                   truth_label=None if truth is None else satellite_label(truth), epoch=epoch)
     if args.json != "-":
         print(pred.text())
     write_json(args.json, pred.to_json())
     if args.csv:
-        write_text(args.csv, pred.attitude_csv(epoch))
+        write_text(args.csv, pred.attitude_csv())
     if args.aem:
         write_text(args.aem, aem_text(pred.t_s, pred.predicted[:, :3], epoch, **aem_options(args)))
     if args.plot:

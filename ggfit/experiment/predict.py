@@ -21,9 +21,9 @@ import numpy as np
 
 from ggfit.estimation.fit import AMBIGUOUS, ANGLES, fitting_model_for
 from ggfit.experiment.bands import carried_params, steady_bands
-from ggfit.experiment.fit_file import check_schema, fit_satellite
+from ggfit.experiment.fit_file import check_schema, fit_satellite, satellite_name
 from ggfit.experiment.twin import angle_error_deg, error_stats
-from ggfit.io.ephemeris import utc_after
+from ggfit.io.ephemeris import format_epoch_utc, utc_after
 from ggfit.model.along_orbit import covering
 from ggfit.model.cases import ALTITUDE_M, Case
 from ggfit.model.dynamics import N_STATES
@@ -86,6 +86,7 @@ class FittedSatellite:
     satellite: Satellite = ASSUMED  # the fitting model's satellite, to which the unknowns are added
     status: str = "converged"  # the fit's status (FitResult.status)
     cases: tuple = ()  # the names of the fitted records' cases, () if not known
+    satellite_label: str = ""  # the fitting satellite as the fit named it (a preset, a file); "" not known
 
     @property
     def solved(self) -> bool:
@@ -126,6 +127,7 @@ class FittedSatellite:
             status = str(data.get("status", "converged"))
             named = (data.get("provenance") or {}).get("cases")
             cases = tuple(str(c) for c in named) if isinstance(named, list) else ()
+            label = (data.get("provenance") or {}).get("satellite")
         except (KeyError, TypeError, ValueError, IndexError, GGFitError) as exc:
             raise GGFitError(f"not a ggfit fit JSON: {exc}") from None
         if sd.shape != params.shape or corr.shape != (len(selection), len(selection)):
@@ -145,7 +147,8 @@ class FittedSatellite:
         with np.errstate(invalid="ignore", over="ignore"):  # a failed fit's infinite terms (check_solved refuses it)
             covariance = corr * np.outer(s, s)
         return cls(params, selection, covariance, None if final is None else np.array(final, float).ravel(),
-                   data.get("final_time_s"), consider, span, satellite, status, cases)
+                   data.get("final_time_s"), consider, span, satellite, status, cases,
+                   label if isinstance(label, str) else "")
 
 
 def _span(times) -> tuple | None:
@@ -211,6 +214,8 @@ class Prediction:
     data_span_s: tuple | None = None  # (first, last) reading time of the fitted record, s
     altitude_m: float = ALTITUDE_M  # the orbit's, for the pointing error on the ground
     fit_status: str = "converged"  # the fit's; another (poor, undetermined, ambiguous) is noted in the report
+    satellite: str = "given"  # the fitted satellite as the fit report names it (a preset, or the file)
+    epoch: object = None  # the fit's record's epoch (datetime, UTC) of t = 0, None when undated
 
     def _status_lines(self) -> list:
         return [] if self.fit_status == "converged" else [f"note: the fit predicted from is {self.fit_status}"]
@@ -270,10 +275,15 @@ class Prediction:
         out.update({f"{n}_sigma_deg": self.sigma_deg[:, i] for i, n in enumerate(ANGLES)})
         return out
 
+    def time_utc(self, epoch=None) -> list | None:
+        """Each time's UTC label (leap seconds counted) from epoch (default the prediction's own), None undated."""
+        epoch = self.epoch if epoch is None else epoch
+        return None if epoch is None else utc_after(epoch, self.t_s)
+
     def attitude_csv(self, epoch=None) -> str:
-        """The attitude columns as CSV; with the fit's epoch, each time's UTC label (leap seconds counted) after time_s."""
+        """The attitude columns as CSV; dated (epoch, default the fit's), each time's UTC label after time_s."""
         columns = self.attitude_columns()
-        labels = utc_after(epoch, self.t_s) if epoch is not None else None
+        labels = self.time_utc(epoch)
         names = list(columns)
         lines = [",".join(names[:1] + (["time_utc"] if labels else []) + names[1:])]
         for k, row in enumerate(zip(*columns.values())):
@@ -282,17 +292,23 @@ class Prediction:
         return "\n".join(lines) + "\n"
 
     def to_json(self) -> dict:
+        """The summary and the attitude over time, its columns the CSV's (time_utc after time_s when dated)."""
+        columns = {k: [float(x) if math.isfinite(x) else None for x in v] for k, v in self.attitude_columns().items()}
+        labels = self.time_utc()
+        if labels is not None:
+            columns = {"time_s": columns.pop("time_s"), "time_utc": labels, **columns}
         return {"case": self.case_name, "gamma_deg": self.gamma_deg, "mode": self.mode,
                 "hours": float((self.t_s[-1] - self.t_s[0]) / 3600.0), "points": len(self.t_s), "bands": self.bands,
                 "band_method": BAND_METHODS[self.bands], "truth": self.truth_label, "fit_status": self.fit_status,
-                **self.summary(),
-                "attitude": {k: [float(x) if math.isfinite(x) else None for x in v]
-                             for k, v in self.attitude_columns().items()}}
+                "satellite": self.satellite,
+                "epoch_utc": None if self.epoch is None else format_epoch_utc(self.epoch),
+                **self.summary(), "attitude": columns}
 
     def text(self) -> str:
         s = self.summary()
         head = (f"prediction for case {self.case_name} (sunline {self.gamma_deg:.1f} deg from the orbit normal), "
-                f"{self.mode}, {(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points")
+                f"{self.mode}, {(self.t_s[-1] - self.t_s[0]) / 3600.0:.1f} h, {len(self.t_s)} points, "
+                f"satellite {self.satellite}")
         if self.truth is None:
             return self._attitude_text(head, s)
         lines = [head + f"; against the truth {self.truth_label or 'simulated'}",
@@ -384,9 +400,11 @@ def check_bands(fitted: FittedSatellite, bands):
 
 
 def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "steady", bands: bool | str = True,
-            truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None) -> Prediction:
+            truth_physics=None, truth_satellite=ACTUAL, truth_label: str | None = None,
+            epoch=None) -> Prediction:
     """Propagate the fitted satellite on t_s in `case` and compare with truth_satellite there (None: no truth);
-    bands: "consider", "noise", True (the widest the fit has) or False (`check_bands`)."""
+    bands: "consider", "noise", True (the widest the fit has) or False (`check_bands`); epoch: the fit's record's
+    (datetime, UTC) of t = 0, which dates the prediction's times, or None."""
     if mode not in MODES:
         raise GGFitError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
     bands = check_bands(fitted, bands)
@@ -413,7 +431,8 @@ def propagate_fitted(fitted: FittedSatellite, case: Case, t_s, mode: str = "stea
     sigma = attitude_sigma(case, fitted, t_s, bands=bands) if bands else np.full((len(t_s), 3), math.nan)
     return Prediction(case.name, float(case.sun_orbit_angle_deg()), mode, t_s, case.orbit.period_s, x, truth, sigma,
                       bands or "none", truth_label if truth is not None else None, fitted.data_span_s,
-                      case.orbit.altitude_m, fitted.status)
+                      case.orbit.altitude_m, fitted.status,
+                      fitted.satellite_label or satellite_name(fitted.satellite), epoch)
 
 
 def prediction_times(case: Case, fitted: FittedSatellite, mode: str, hours: float, points_per_orbit: int,
