@@ -70,7 +70,9 @@ def _options(unknowns, method: str, initial_state: str, consider: bool, starts: 
     selection = labelled("unknowns", checks.unknowns, unknowns)
     method = _method(method)
     starts = 0 if not starts else labelled("starts", checks.positive_int, starts)
-    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, prior=_prior(prior),
+    prior = _prior(prior)
+    labelled("prior", lambda given: checks.prior_fitted(given, selection), prior)  # as `ggfit fit --prior`
+    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, prior=prior,
                       consider=labelled("consider", checks.flag, consider), starts=starts)
 
 

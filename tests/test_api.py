@@ -90,6 +90,10 @@ def test_the_api_takes_the_commands_prior_and_observe_variance(tmp_path, capsys)
     assert api == pytest.approx(cli, rel=1e-12, abs=1e-15)  # the JSON's metres: the same fit
     assert abs(ggfit.fit("I", count=40, consider=False).result.params[3] - api) > 0.1  # a prior of 0.5 m moves d_1
     _one_line(lambda: ggfit.fit("I", prior=0.5), "prior: expected a text")
+    unfitted = "dI11: not among the unknowns fitted (alpha_1, "  # refused alike at both doors, before any fit
+    _one_line(lambda: ggfit.fit("I", count=20, prior="dI11=0:100"), f"prior: {re.escape(unfitted)}")
+    assert main(["fit", "--case", "I", "--count", "20", "--prior", "dI11=0:100"]) == 2
+    assert f"--prior: {unfitted}" in capsys.readouterr().err
     record = tmp_path / "exact.csv"
     assert main(["observe", "--case", "II", "--instruments", "sun", "--count", "20", "--variance", "exact",
                  "--out", str(record)]) == 0
