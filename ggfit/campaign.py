@@ -126,8 +126,10 @@ class CampaignSpec:
 
     def __post_init__(self):
         """Every value checked by the checks the command line and the API use (io.checks), each named."""
-        if isinstance(self.truth, str):
-            object.__setattr__(self, "truth", parse_truths(self.truth))
+        if isinstance(self.truth, str) or (isinstance(self.truth, (list, tuple))
+                                           and all(isinstance(t, str) for t in self.truth)):
+            text = self.truth if isinstance(self.truth, str) else ",".join(self.truth)
+            object.__setattr__(self, "truth", parse_truths(text))
         if not isinstance(self.satellite, str):
             raise GGFitError(f"campaign: satellite: expected a preset's name or a TOML file, got "
                              f"{checks.shown(self.satellite)}")
@@ -187,6 +189,9 @@ def parse_truths(text: str) -> tuple:
             names.append(part)
     for name in names:
         check_truth_name(name)
+    if repeated := sorted({name for name in names if names.count(name) > 1}):
+        raise GGFitError(f"campaign: truth: give each truth once (each would be fitted twice and counted twice), "
+                         f"{', '.join(repeated)} repeated in {checks.shown(text)}")
     return tuple(names)
 
 

@@ -93,11 +93,27 @@ def test_spec_from_toml_and_its_bad_keys(tmp_path):
 
 @pytest.mark.parametrize("argv", [["--cases", "V"], ["--cases", "II+V"], ["--instruments", "moon"],
                                   ["--unknowns", "beta"], ["--seeds", "a"], ["--scheduler", "udp://x"],
-                                  ["--truth", "hidden"], ["--truth", "hidden:x-3"], ["--truth", "table1"]])
+                                  ["--truth", "hidden"], ["--truth", "hidden:x-3"], ["--truth", "table1"],
+                                  ["--truth", "actual,actual"], ["--truth", "hidden:1-3,hidden:2"]])
 def test_bad_campaign_input_is_one_line_and_exit_2(tmp_path, capsys, argv):
     assert main(["campaign", "--out", str(tmp_path / "t.csv"), "--seeds", "1", "--count", "5", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("ggfit: error:")
+    assert not (tmp_path / "t.csv").exists()  # refused before any fit
+    if "," in argv[-1]:  # a truth repeated in one line, as a repeated case is (io.checks.name_list)
+        assert "give each truth once" in err[0] and "repeated" in err[0]
+
+
+def test_a_truth_repeated_in_a_spec_is_refused_in_one_line(tmp_path):
+    for truth in ("actual, assumed,actual", ("hidden:3", "hidden:3"), ["assumed", "assumed"]):
+        with pytest.raises(GGFitError, match="give each truth once") as raised:
+            campaign.CampaignSpec(cases=("I",), seeds=(1,), truth=truth)
+        assert "\n" not in str(raised.value)
+    spec = tmp_path / "twice.toml"
+    spec.write_text('truth = ["actual", "actual"]\n', encoding="utf-8")
+    with pytest.raises(GGFitError, match="actual repeated"):
+        campaign.load_spec(spec)
+    assert campaign.CampaignSpec(truth=("assumed", "hidden:1-2")).truth == ("assumed", "hidden:1", "hidden:2")
 
 
 def test_a_local_dask_cluster_gives_the_serial_table(uninterrupted, tmp_path):
