@@ -78,6 +78,9 @@ def test_poorer_conditioning_near_the_orbit_normal():
     # (The overall condition number barely moves, 4.6e3 vs 4.3e3: at 90 deg it is set by d_1 instead.)
     sweep = gamma_sweep([30.0, 90.0], NINE)
     assert sweep.cr_std[0, 2] > 10 * sweep.cr_std[1, 2]
+    units = observability_report(CASES["I"], ("sun",), NINE).to_json()["units"]  # the sweep names them alike
+    assert sweep.to_json()["units"] == units == ["deg"] * 3 + ["m"] * 3 + ["Wb m"] * 3
+    assert "CR std in alpha_1 deg," in sweep.text() and "m_3 Wb m" in sweep.text()
 
 
 def test_cramer_rao_equals_fit_stderr():

@@ -196,9 +196,10 @@ class GammaSweep:
     condition: np.ndarray  # (G,)
     rank: np.ndarray  # (G,)
     cr_std: np.ndarray  # (G, k) display units
+    units: tuple = ()  # of each unknown's CR std, as the single report's (deg, m, Wb m)
 
     def to_json(self) -> dict:
-        return {"gamma_deg": self.gammas_deg.tolist(), "unknowns": list(self.names),
+        return {"gamma_deg": self.gammas_deg.tolist(), "unknowns": list(self.names), "units": list(self.units),
                 "condition": [float(c) if math.isfinite(c) else None for c in self.condition],
                 "rank": self.rank.tolist(),
                 "cramer_rao_std": {n: [float(v) if math.isfinite(v) else None for v in self.cr_std[:, j]]
@@ -208,6 +209,8 @@ class GammaSweep:
         lines = [f"{'gamma_deg':>10}{'rank':>6}{'condition':>12}" + "".join(f"{n:>10}" for n in self.names)]
         for g, r, c, row in zip(self.gammas_deg, self.rank, self.condition, self.cr_std):
             lines.append(f"{g:>10.1f}{r:>6d}{c:>12.4g}" + "".join(f"{v:>10.3g}" for v in row))
+        if self.units:
+            lines.append("CR std in " + ", ".join(f"{n} {u}" for n, u in zip(self.names, self.units)))
         return "\n".join(lines)
 
 
@@ -237,7 +240,8 @@ def gamma_sweep(gammas_deg, unknowns=PAPER, instruments=("sun",), base: Case | N
     reports = [observability_report(sweep_case(base, g), instruments, unknowns, initial_state, count, seed,
                                     satellite=satellite) for g in gammas]
     return GammaSweep(gammas, tuple(reports[-1].names), np.array([r.condition for r in reports]),
-                      np.array([r.rank for r in reports], dtype=int), np.array([r.cr_std for r in reports]))
+                      np.array([r.rank for r in reports], dtype=int), np.array([r.cr_std for r in reports]),
+                      tuple(reports[-1].units))
 
 
 __all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report",
