@@ -111,7 +111,7 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
     8601 UTC date of t = 0 (default a dated case's own); satellite: a Satellite, a Table 1 preset's name or a TOML
     file; truth_field: 'case' (the field a fit of the record flies), 'dipole' or 'igrf', as --truth-field; variance:
     the variance written for each reading, "b4" (eq. B4) or "exact", as --variance."""
-    seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
+    seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.observed_count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
     satellite = labelled("satellite", checks.satellite, satellite)
     geometry = case if isinstance(case, Case) else config.resolve_case(case)

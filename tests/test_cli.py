@@ -127,6 +127,28 @@ def test_observe_variance_choice_changes_only_the_variances(tmp_path, capsys):
     assert not (tmp_path / "x.csv").exists()
 
 
+def test_observe_refuses_a_schedule_longer_than_simulate_may_at_both_doors(tmp_path, capsys):
+    """observe --count 100000 would span 4774.6 orbits: refused in one line, before any simulation, as simulate refuses
+    more than 1000 orbits; the bound is the count whose schedule (0.3 rad apart) spans 1000 orbits."""
+    import ggfit
+    from ggfit.io import checks
+    from ggfit.support.errors import GGFitError
+
+    capsys.readouterr()
+    out = tmp_path / "long.csv"
+    assert main(["observe", "--case", "I", "--count", "100000", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--count: 100000 observation times span 4774.6 orbits, more than the 1000" in err[0]
+    assert "give at most 20944" in err[0] and not out.exists()
+    with pytest.raises(GGFitError, match="count: 100000 observation times span 4774.6 orbits"):
+        ggfit.observe("I", count=100000)
+    assert checks.observed_count(20944) == 20944  # (20944 - 1) x 0.3 rad / 2 pi = 999.997 orbits
+    with pytest.raises(GGFitError, match="span 1000.0 orbits"):
+        checks.observed_count(20945)  # 1000.04 orbits
+    assert main(["simulate", "--case", "I", "--orbits", "1000.1", "--out", str(tmp_path / "s")]) == 2
+    assert "at most 1000 orbits" in capsys.readouterr().err  # the same bound
+
+
 def test_predict_of_a_fit_without_consider_takes_noise_bands_as_the_api_does(tmp_path, capsys):
     # ggfit.predict's default bands are consider when the fit has them, else noise; the command refused such a fit
     import ggfit

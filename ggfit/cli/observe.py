@@ -43,10 +43,11 @@ def _run_observe(args) -> int:
     error before quantization. Writes the record atomically and prints the readings per instrument.
     """
     from ggfit.experiment import pipeline
-    from ggfit.io import config
+    from ggfit.io import checks, config
     from ggfit.io.record import write_record
     from ggfit.simulation.observe import record_summary
 
+    checks.labelled("--count", checks.observed_count, args.count)
     case, epoch, physics, note = pipeline.observation_case(config.resolve_case(args.case), args.epoch,
                                                            args.truth_field, physics_of(args))
     satellite = config.resolve_satellite(args.satellite)

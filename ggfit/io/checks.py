@@ -13,6 +13,7 @@ import os
 
 import numpy as np
 
+from ggfit.model.constants import OBSERVATION_ARC_RAD
 from ggfit.model.unknowns import UNKNOWNS
 from ggfit.support.errors import GGFitError
 
@@ -102,6 +103,18 @@ def int_up_to(high: int, what: str):
 
 
 count = int_up_to(MAX_COUNT, "observation times")  # of a simulated record; the record limits then bound its span
+
+
+def observed_count(value) -> int:
+    """The observation times of a record observe writes (`count`), their schedule (one every OBSERVATION_ARC_RAD of
+    arc) spanning at most MAX_ORBITS, the span simulate --orbits may have."""
+    number = count(value)
+    span_orbits = (number - 1) * OBSERVATION_ARC_RAD / (2.0 * math.pi)
+    if span_orbits > MAX_ORBITS:
+        most = math.floor(MAX_ORBITS * 2.0 * math.pi / OBSERVATION_ARC_RAD) + 1
+        raise GGFitError(f"{number} observation times span {span_orbits:.1f} orbits, more than the {MAX_ORBITS:g} "
+                         f"orbits a simulation may (as simulate --orbits); give at most {most}")
+    return number
 hours = float_in(0.0, MAX_HOURS, "h")  # the length of a prediction
 points_per_orbit = int_up_to(MAX_POINTS_PER_ORBIT, "points per orbit")  # output samples
 workers = int_up_to(MAX_WORKERS, "worker processes")  # of a local Dask cluster
@@ -255,5 +268,5 @@ def guess(values, source: str = "guess") -> np.ndarray:
 
 __all__ = ["MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS",
            "MAX_WORKERS", "count", "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments",
-           "int_up_to", "labelled", "name_list", "points_per_orbit", "positive_float", "positive_int", "prior_fitted", "seed",
+           "int_up_to", "labelled", "name_list", "observed_count", "points_per_orbit", "positive_float", "positive_int", "prior_fitted", "seed",
            "seeds", "shown", "unknowns", "whole", "workers"]
