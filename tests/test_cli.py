@@ -149,6 +149,22 @@ def test_observe_refuses_a_schedule_longer_than_simulate_may_at_both_doors(tmp_p
     assert "at most 1000 orbits" in capsys.readouterr().err  # the same bound
 
 
+def test_the_fit_report_counts_readings_as_observe_does(tmp_path, capsys):
+    """observe's "N readings" per instrument and the fit report's "readings = N (M values)" count alike: one per time,
+    instrument and head, a sun or horizon reading being two values (the chi-square's), a damper reading one."""
+    import re
+
+    record = tmp_path / "obs.csv"
+    capsys.readouterr()
+    assert main(["observe", "--case", "I", "--count", "30", "--instruments", "sun,damper", "--out", str(record)]) == 0
+    found = re.finditer(r"^(\w+) +(\d+) readings$", capsys.readouterr().out, re.MULTILINE)
+    observed = {m.group(1): int(m.group(2)) for m in found}
+    assert observed["damper"] == 30 and 0 < observed["sun"] < 30  # some sun readings lost to shadow
+    assert main(["fit", "--observations", str(record), "--case", "I", "--no-consider"]) in (0, 1)
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.strip().startswith("readings "))
+    assert line.split("=")[1].strip() == f"{observed['sun'] + 30} ({2 * observed['sun'] + 30} values)"
+
+
 def test_predict_of_a_fit_without_consider_takes_noise_bands_as_the_api_does(tmp_path, capsys):
     # ggfit.predict's default bands are consider when the fit has them, else noise; the command refused such a fit
     import ggfit

@@ -29,6 +29,20 @@ def degrees_of_freedom(result: FitResult) -> int:
     return result.n_readings - edited - int(np.shape(result.covariance)[0])
 
 
+def readings_count(values: int, tables=()) -> int | None:
+    """The readings as observe counts them (one per time, instrument and head; a sun or horizon reading is two of
+    the `values` fitted), from the residual tables of those values; None without them."""
+    if not tables or sum(len(t.component) for t in tables) != values:
+        return None
+    return int(sum(np.sum(np.asarray(t.component) == 1) for t in tables))
+
+
+def readings_text(values: int, tables=(), unit: str = " readings") -> str:
+    """'70 readings (140 values)', or '140 values' when the readings are not known (`readings_count`)."""
+    readings = readings_count(values, tables)
+    return f"{values} values" if readings is None else f"{readings}{unit} ({values} values)"
+
+
 def _truth_vector(n: int):
     """A check: the true unknowns, n finite numbers in SI (as FitResult.params)."""
 
@@ -66,8 +80,8 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
         "[[Fit]]", *named, f"    method            = {result.method} (initial state: {result.initial_state})",
         f"    status            = {result.status}", f"    message           = {result.message}",
         f"    iterations        = {result.iterations}", f"    wall time         = {result.wall_s:.3f} s",
-        f"    readings          = {result.n_readings}",
-        f"    degrees of freedom= {degrees_of_freedom(result)} (kept readings less estimated quantities)",
+        f"    readings          = {readings_text(result.n_readings, result.residual_tables, '')}",
+        f"    degrees of freedom= {degrees_of_freedom(result)} (kept values less estimated quantities)",
         f"    chi-square        = {2 * result.cost:.4f}",
         f"    reduced chi-square= {result.reduced_chi2:.4f}", "[[Unknowns]]",
     ]
@@ -101,8 +115,9 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
         lines.append(f"[[Warning]] {warning}")
     if len(result.records) > 1:
         lines.append("[[Records]]")
-        for r in result.records:
-            line = f"    case {r.case_name}: {r.n_readings} readings, reduced chi-square {r.reduced_chi2:.4f}"
+        for k, r in enumerate(result.records):
+            own = result.residual_tables[k:k + 1] if len(result.residual_tables) == len(result.records) else ()
+            line = f"    case {r.case_name}: {readings_text(r.n_readings, own)}, reduced chi-square {r.reduced_chi2:.4f}"
             if r.attitude_error_deg:
                 e = r.attitude_error_deg
                 rms, top = _error_cells(e, "rms"), _error_cells(e, "max")
