@@ -100,3 +100,31 @@ def test_report_json_round_trips_numbers():
     data = rep.to_json()
     assert data["rank"] == 6 and data["readings"] == rep.h.shape[0]
     assert data["cramer_rao_std"]["alpha_1"] == pytest.approx(rep.cr_std[0])
+
+
+def test_the_truth_is_named_and_chosen_as_fit_chooses_it_at_both_doors(tmp_path, capsys):
+    """As `ggfit fit`, the record is simulated from Table 1 actual unless --truth-satellite (truth=) names another,
+    whatever the fitting satellite; the report, its JSON and the sweep's name it, alike at both doors."""
+    import json
+
+    import ggfit
+    from ggfit.cli import main
+    from tests.test_one_path import _same
+
+    capsys.readouterr()
+    assert main(["observability", "--count", "40", "--satellite", "actual", "--truth-satellite", "assumed",
+                 "--json", "-"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    api = ggfit.observability_report("I", count=40, satellite="actual", truth="assumed")
+    _same(cli, api.to_json())
+    assert cli["truth_satellite"] == "assumed" and "truth satellite assumed" in api.text().splitlines()[0]
+    default = ggfit.observability_report("I", count=40, satellite="actual").to_json()
+    assert default["truth_satellite"] == "actual"  # fit's default too (cli/_arguments.truth_satellite_argument)
+    assert default["singular_values"][0] != pytest.approx(cli["singular_values"][0], rel=1e-3)  # 58.5 vs 41.2
+    assert main(["observability", "--count", "20", "--gamma", "90", "--truth-satellite", "assumed",
+                 "--json", str(tmp_path / "g.json")]) == 0
+    sweep = json.loads((tmp_path / "g.json").read_text(encoding="utf-8"))
+    assert sweep["truth_satellite"] == "assumed" and sweep["satellite"] == "assumed"
+    assert main(["observability", "--count", "20", "--truth-satellite", str(tmp_path / "none.toml")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ggfit: error:")

@@ -72,6 +72,7 @@ class ObservabilityReport:
     by_instrument: tuple = ()
     by_orbit: tuple = ()
     satellite: str = "assumed"  # the fitting satellite as named: a Table 1 preset, a file, or "given"
+    truth_satellite: str = "actual"  # the satellite the record was simulated from, named likewise
 
     @property
     def full_rank(self) -> bool:
@@ -86,7 +87,8 @@ class ObservabilityReport:
             return {"label": p.label, "rows": p.rows, "trace": num(p.trace), "share": num(p.share),
                     "cr_alone": {n: num(v) for n, v in zip(self.names, p.cr_alone)}}
 
-        return {"case": self.case_name, "satellite": self.satellite, "gamma_deg": self.gamma_deg,
+        return {"case": self.case_name, "satellite": self.satellite, "truth_satellite": self.truth_satellite,
+                "gamma_deg": self.gamma_deg,
                 "instruments": list(self.instruments), "initial_state": self.initial_state,
                 "unknowns": list(self.names), "units": list(self.units), "readings": int(self.h.shape[0]),
                 "rank": self.rank, "rank_tolerance": RANK_TOLERANCE,
@@ -101,7 +103,8 @@ class ObservabilityReport:
     def text(self) -> str:
         lines = [
             (f"case {self.case_name}, satellite {self.satellite}: sunline {self.gamma_deg:.1f} deg from the orbit "
-             f"normal; instruments {','.join(self.instruments)}; initial state {self.initial_state}"),
+             f"normal; instruments {','.join(self.instruments)}; initial state {self.initial_state}; record "
+             f"simulated from the truth satellite {self.truth_satellite}"),
             (f"{self.h.shape[0]} scalar readings, {len(self.names)} unknowns: rank {self.rank} (tolerance "
              f"{RANK_TOLERANCE:g} relative, nominal scales), condition {self.condition:.4g}"),
             "singular values (nominal scales): " + " ".join(f"{s:.3g}" for s in self.singular_values),
@@ -173,20 +176,24 @@ def report_from_fitter(fitter: Fitter, case: Case, instruments, params=None, x_n
 
 
 def observability_report(case, instruments=("sun",), unknowns=PAPER, initial_state: str = "steady",
-                         count: int = 100, seed: int = 1, at=None, satellite=None) -> ObservabilityReport:
+                         count: int = 100, seed: int = 1, at=None, satellite=None,
+                         truth="actual") -> ObservabilityReport:
     """Observability of `unknowns` (as --unknowns or indices) from the readings of `instruments` on a record of `case`
-    (a Case, a preset's name or a TOML file) simulated as `ggfit fit` does (Table 1 actual, seed): H at the reference of p = 0 of the fitting model on `satellite` (a Satellite, a
-    Table 1 preset's name or a TOML file; default Table 1 assumed), or at `at`, a FitResult on the same record."""
+    (a Case, a preset's name or a TOML file) simulated as `ggfit fit` does, from `truth` (default Table 1 actual, as
+    fit --truth-satellite) with seed: H at the reference of p = 0 of the fitting model on `satellite`, or at `at`, a
+    FitResult on the same record. satellite, truth: a Satellite, a Table 1 preset's name or a TOML file (satellite
+    default Table 1 assumed)."""
     case = given_case(case)
     instruments = checks.labelled("instruments", checks.instruments, instruments)
     unknowns = checks.labelled("unknowns", checks.unknowns, unknowns)
     fitting, named = named_satellite(satellite)
-    record, _ = simulate_record(ACTUAL, case, instruments, seed, count)
+    simulated, truth_named = named_satellite(truth, "truth") if truth is not None else (ACTUAL, "actual")
+    record, _ = simulate_record(simulated, case, instruments, seed, count)
     options = FitOptions(method="quasilinearization", unknowns=tuple(unknowns), initial_state=initial_state)
     fitter = fit_observations([case], [record], instruments, options, satellite=fitting)
     report = (report_from_fitter(fitter, case, instruments) if at is None
               else report_from_fitter(fitter, case, instruments, at.params, at.x_nodes))
-    return replace(report, satellite=named)
+    return replace(report, satellite=named, truth_satellite=truth_named)
 
 
 @dataclass(frozen=True)
@@ -197,16 +204,20 @@ class GammaSweep:
     rank: np.ndarray  # (G,)
     cr_std: np.ndarray  # (G, k) display units
     units: tuple = ()  # of each unknown's CR std, as the single report's (deg, m, Wb m)
+    satellite: str = "assumed"  # the fitting satellite and the truth, named as the single report names them
+    truth_satellite: str = "actual"
 
     def to_json(self) -> dict:
-        return {"gamma_deg": self.gammas_deg.tolist(), "unknowns": list(self.names), "units": list(self.units),
+        return {"satellite": self.satellite, "truth_satellite": self.truth_satellite,
+                "gamma_deg": self.gammas_deg.tolist(), "unknowns": list(self.names), "units": list(self.units),
                 "condition": [float(c) if math.isfinite(c) else None for c in self.condition],
                 "rank": self.rank.tolist(),
                 "cramer_rao_std": {n: [float(v) if math.isfinite(v) else None for v in self.cr_std[:, j]]
                                    for j, n in enumerate(self.names)}}
 
     def text(self) -> str:
-        lines = [f"{'gamma_deg':>10}{'rank':>6}{'condition':>12}" + "".join(f"{n:>10}" for n in self.names)]
+        lines = [f"satellite {self.satellite}; record simulated from the truth satellite {self.truth_satellite}",
+                 f"{'gamma_deg':>10}{'rank':>6}{'condition':>12}" + "".join(f"{n:>10}" for n in self.names)]
         for g, r, c, row in zip(self.gammas_deg, self.rank, self.condition, self.cr_std):
             lines.append(f"{g:>10.1f}{r:>6d}{c:>12.4g}" + "".join(f"{v:>10.3g}" for v in row))
         if self.units:
@@ -232,16 +243,16 @@ def sweep_case(base: Case, gamma_deg: float) -> Case:
 
 
 def gamma_sweep(gammas_deg, unknowns=PAPER, instruments=("sun",), base: Case | None = None, count: int = 100,
-                seed: int = 1, initial_state: str = "steady", satellite=None) -> GammaSweep:
+                seed: int = 1, initial_state: str = "steady", satellite=None, truth="actual") -> GammaSweep:
     """Condition number and CR std of each unknown against gamma (sunline to orbit normal), the fitting model on
-    satellite (as `observability_report`)."""
+    satellite, the record simulated from truth (as `observability_report`)."""
     base = CASES["I"] if base is None else base
     gammas = np.asarray(gammas_deg, dtype=float)
     reports = [observability_report(sweep_case(base, g), instruments, unknowns, initial_state, count, seed,
-                                    satellite=satellite) for g in gammas]
+                                    satellite=satellite, truth=truth) for g in gammas]
     return GammaSweep(gammas, tuple(reports[-1].names), np.array([r.condition for r in reports]),
                       np.array([r.rank for r in reports], dtype=int), np.array([r.cr_std for r in reports]),
-                      tuple(reports[-1].units))
+                      tuple(reports[-1].units), reports[-1].satellite, reports[-1].truth_satellite)
 
 
 __all__ = ["GammaSweep", "ObservabilityReport", "Part", "cramer_rao", "gamma_sweep", "observability_report",

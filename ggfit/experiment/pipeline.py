@@ -132,15 +132,16 @@ def prediction_case(fitted, case=None) -> tuple:
 
 
 def observability(case, instruments, unknowns, initial_state: str, count: int, seed: int, gammas=None,
-                  satellite=None):
-    """The observability report of a simulated record in case, or with gammas (deg) its sweep of the sunline
-    angle."""
+                  satellite=None, truth="actual"):
+    """The observability report of a record simulated from truth in case, or with gammas (deg) its sweep of the
+    sunline angle."""
     from ggfit.experiment.observability import gamma_sweep, observability_report
 
     if gammas is not None:
         return gamma_sweep(gammas, unknowns, instruments, base=case, count=count, seed=seed,
-                           initial_state=initial_state, satellite=satellite)
-    return observability_report(case, instruments, unknowns, initial_state, count, seed, satellite=satellite)
+                           initial_state=initial_state, satellite=satellite, truth=truth)
+    return observability_report(case, instruments, unknowns, initial_state, count, seed, satellite=satellite,
+                                truth=truth)
 
 
 __all__ = ["Simulation", "fit_cases", "fit_options", "observability", "observed_record", "prediction_case",
