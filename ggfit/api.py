@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import html
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ggfit.estimation.editing import DEFAULT_EDIT_SIGMA
@@ -70,7 +70,9 @@ def _options(unknowns, method: str, initial_state: str, consider: bool, starts: 
     selection = labelled("unknowns", checks.unknowns, unknowns)
     method = _method(method)
     starts = 0 if not starts else labelled("starts", checks.positive_int, starts)
-    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, prior=_prior(prior),
+    prior = _prior(prior)
+    labelled("prior", lambda given: checks.prior_fitted(given, selection), prior)  # as `ggfit fit --prior`
+    return FitOptions(method=method, unknowns=selection, initial_state=initial_state, prior=prior,
                       consider=labelled("consider", checks.flag, consider), starts=starts)
 
 
@@ -109,7 +111,7 @@ def observe(case="I", instruments=PAPER_INSTRUMENTS, seed: int = 1, count: int =
     8601 UTC date of t = 0 (default a dated case's own); satellite: a Satellite, a Table 1 preset's name or a TOML
     file; truth_field: 'case' (the field a fit of the record flies), 'dipole' or 'igrf', as --truth-field; variance:
     the variance written for each reading, "b4" (eq. B4) or "exact", as --variance."""
-    seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.count, count)
+    seed, count = labelled("seed", checks.seed, seed), labelled("count", checks.observed_count, count)
     when = None if epoch is None else labelled("epoch", checks.epoch, epoch)
     satellite = labelled("satellite", checks.satellite, satellite)
     geometry = case if isinstance(case, Case) else config.resolve_case(case)
@@ -174,16 +176,17 @@ def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands:
         raise GGFitError(f"fitted: expected a TwinFit (from ggfit.fit) or a fit JSON path, got {type(fitted).__name__}")
     if isinstance(fitted, TwinFit):  # the twin's own truth, as its fit JSON names it for `ggfit predict`
         satellite, simulated = FittedSatellite.from_result(fitted.result).check_solved(), fitted.truths is not None
+        satellite = replace(satellite, satellite_label=fitted.satellite_label)
         truth = (fitted.truth_label or "actual") if simulated else None
         truth_satellite = (fitted.truth_satellite or ACTUAL) if simulated else None
     else:
         _existing(fitted, "fit JSON")
         satellite, truth = load_fit(fitted), fit_truth(fitted)
         truth_satellite = None if truth is None else config.resolve_satellite(truth)
-    geometry, _ = prediction_case(fitted, case)
+    geometry, epoch = prediction_case(fitted, case)
     t = prediction_times(geometry, satellite, mode, hours, points_per_orbit)
     return Predicted(propagate_fitted(satellite, geometry, t, mode, bands=bands, truth_satellite=truth_satellite,
-                                    truth_label=truth))
+                                    truth_label=truth, epoch=epoch))
 
 
 __all__ = ["Predicted", "TwinFit", "fit", "observe", "predict"]
