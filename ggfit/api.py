@@ -126,10 +126,10 @@ def fit(record_or_case=None, case=None, instruments=None, unknowns="alpha,d,m", 
         starts: int = 0, satellite="assumed", truth="actual", variance: str = "b4", prior="") -> TwinFit:
     """Fit a record (an ObservationRecord, or a path, text or Path, ending .csv or naming a file not .toml) or a
     simulated case (a Case, its name or TOML file, observed with seed and count; default case, else I), checked as
-    `ggfit fit` checks them. case: the record's geometry (default its header's); instruments: the readings to fit (default the
-    record's own; sun when simulated); edit_sigma: sigma editing k, None for none; consider: also the consider
-    covariance; limits: the sizes a record may have (record_checks.py); starts: seeded starts (0: only when the fit
-    is weak); satellite: the fitting satellite (a Satellite, a Table 1 preset's name or a TOML file); truth,
+    `ggfit fit` checks them. case: the record's geometry (default its header's); instruments: the readings to fit
+    (default the record's own; sun when simulated); edit_sigma: sigma editing k, None for none; consider: also the
+    consider covariance; limits: the sizes a record may have (record_checks.py); starts: seeded starts (0: only when
+    the fit is weak); satellite: the fitting satellite (a Satellite, a Table 1 preset's name or a TOML file); truth,
     variance: a simulated case's truth satellite and variance column ("b4", eq. B4, or "exact"); prior: Gaussian
     priors as `ggfit fit --prior` takes them ('dI11=0:100,dI33=0:100', display units) or a Prior."""
     edit_sigma = labelled("edit_sigma", checks.edit_sigma, edit_sigma)
@@ -166,10 +166,10 @@ def fit(record_or_case=None, case=None, instruments=None, unknowns="alpha,d,m", 
 def predict(fitted, case=None, hours: float = 24.0, mode: str = "steady", bands: bool | str = True,
             points_per_orbit: int = 40) -> Predicted:
     """Propagate a fit (a TwinFit or a fit JSON path) over hours in case (default the fit's own, at its
-    record's epoch; a case given is moved to that epoch too); bands: True (the default, as `ggfit predict`'s: consider
-    when the fit has a consider analysis, else noise, as the report says), "consider", "noise" or False. Compared with the truth
-    (the twin's, or the fit JSON's truth satellite) only when the fit simulated its record (a case fitted, not a
-    record given); a fit of a record given, even one `observe` wrote, has none."""
+    record's epoch; a case given is moved to that epoch too); bands: True (the default, as `ggfit predict`'s:
+    consider when the fit has a consider analysis, else noise, as the report says), "consider", "noise" or False.
+    Compared with the truth (the twin's, or the fit JSON's truth satellite) only when the fit simulated its record
+    (a case fitted, not a record given); a fit of a record given, even one `observe` wrote, has none."""
     hours = labelled("hours", checks.hours, hours)
     points_per_orbit = labelled("points_per_orbit", checks.points_per_orbit, points_per_orbit)
     if not isinstance(fitted, (TwinFit, str, os.PathLike)):

@@ -451,7 +451,8 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     if spec.seed == spec.pilot_seed:
         WORKSPACE.pilots[(spec.group, spec.seed)] = result.params if result.converged else None
     row.update(status=result.status, converged=int(result.converged), iterations=result.iterations, cost=result.cost,
-               reduced_chi2=result.reduced_chi2, edited=result.editing.edited if result.editing else 0, start="pilot estimate" if guess is not None else "zero",
+               reduced_chi2=result.reduced_chi2, edited=result.editing.edited if result.editing else 0,
+               start="pilot estimate" if guess is not None else "zero",
                warning=(result.warnings or ("",))[0])
     result, truths = compare(result, lambda k, t_s: _truth_at(spec, spec.cases[k], t_s))
     errors = [record_error_deg(part, truth) for part, truth in zip(result.records, truths)]

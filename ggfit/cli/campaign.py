@@ -27,8 +27,8 @@ def add_campaign(subparsers) -> None:
                    help="the fitting satellite, as fit --satellite: a Table 1 preset or a TOML file (the truths "
                    "assumed and hidden:N are then that satellite and draws from its tolerances); default assumed")
     p.add_argument("--edit-sigma", metavar="K|off",
-                   help="sigma editing at K x RMS, as fit --edit-sigma, or off to keep every reading; default 3 (or the "
-                   "spec's edit_sigma)")
+                   help="sigma editing at K x RMS, as fit --edit-sigma, or off to keep every reading; default 3 "
+                   "(or the spec's edit_sigma)")
     p.add_argument("--consider", action="store_true", default=None,
                    help="also the consider standard errors (cse_ columns; zc_ against a truth)")
     p.add_argument("--out", required=True, metavar="FILE", help="CSV table to append to (created if absent)")

@@ -94,7 +94,8 @@ SIMULATION_ONLY = {"seed": 1, "count": 100, "variance": "b4", "truth_satellite":
 
 def _unused_with_records(args) -> list:
     """The options of a simulated record given other than their defaults, which --observations leaves unused."""
-    return [f"--{name.replace('_', '-')}" for name, default in SIMULATION_ONLY.items() if getattr(args, name) != default]
+    return [f"--{name.replace('_', '-')}" for name, default in SIMULATION_ONLY.items()
+            if getattr(args, name) != default]
 
 
 def _fit(args, cases, instruments, options):

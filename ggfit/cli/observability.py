@@ -35,8 +35,8 @@ def _run_observability(args) -> int:
     as fit simulates it (from Table 1 actual, or --truth-satellite) with respect to the unknowns, at the
     reference motion of p = 0 of the fitting satellite (Table 1 assumed, or --satellite, as fit takes it).
     Prints its rank (tolerance 1e-8 relative, columns in nominal scales), singular values, condition
-    number, weakest directions, correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the information per instrument and
-    per orbit. With --gamma, sweeps the sunline's angle to the orbit normal instead.
+    number, weakest directions, correlations, Cramer-Rao standard deviations (deg, m, Wb m) and the information per
+    instrument and per orbit. With --gamma, sweeps the sunline's angle to the orbit normal instead.
     """
     from ggfit.experiment import pipeline
     from ggfit.experiment.observability import parse_gammas

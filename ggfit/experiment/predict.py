@@ -494,5 +494,5 @@ def _shade_data_span(ax, pred: Prediction, hours) -> None:
         ax.axvspan(a, b, color="0.88", lw=0, label="fitted record", zorder=0)
 
 
-__all__ = ["BANDS", "MODES", "NO_CONSIDER", "Consider", "FittedSatellite", "Prediction", "attitude_sigma", "check_bands", "load_fit",
-           "prediction_figure", "prediction_times", "propagate_fitted", "steady_attitude"]
+__all__ = ["BANDS", "MODES", "NO_CONSIDER", "Consider", "FittedSatellite", "Prediction", "attitude_sigma",
+           "check_bands", "load_fit", "prediction_figure", "prediction_times", "propagate_fitted", "steady_attitude"]

@@ -117,7 +117,8 @@ def fit_report(result: FitResult, truth=None, min_correlation: float = MIN_CORRE
         lines.append("[[Records]]")
         for k, r in enumerate(result.records):
             own = result.residual_tables[k:k + 1] if len(result.residual_tables) == len(result.records) else ()
-            line = f"    case {r.case_name}: {readings_text(r.n_readings, own)}, reduced chi-square {r.reduced_chi2:.4f}"
+            line = (f"    case {r.case_name}: {readings_text(r.n_readings, own)}, "
+                    f"reduced chi-square {r.reduced_chi2:.4f}")
             if r.attitude_error_deg:
                 e = r.attitude_error_deg
                 rms, top = _error_cells(e, "rms"), _error_cells(e, "max")

@@ -289,7 +289,8 @@ class TwinFit:
         from ggfit.experiment.report import MIN_CORRELATION, fit_report
 
         return fit_report(self.result, min_correlation=MIN_CORRELATION if min_correlation is None else min_correlation,
-                          satellite=self.satellite_label or satellite_name(self.satellite), truth_satellite=self.truth_label,
+                          satellite=self.satellite_label or satellite_name(self.satellite),
+                          truth_satellite=self.truth_label,
                           epochs=[None if e is None else format_epoch_utc(e) for e in self.epochs])
 
     def __repr__(self) -> str:
@@ -335,7 +336,8 @@ def twin_fit(cases, instruments=("sun",), options: FitOptions = FitOptions(), co
 
 
 def given_case(case, what: str = "case") -> Case:
-    """A Case, or one named as `ggfit fit --case` names it (a preset's name or a TOML file); else one GGFitError line."""
+    """A Case, or one named as `ggfit fit --case` names it (a preset's name or a TOML file); else one GGFitError
+    line."""
     if isinstance(case, Case):
         return case
     if isinstance(case, (str, os.PathLike)):
@@ -418,6 +420,7 @@ def record_fit(records, cases, instruments=None, options: FitOptions = FitOption
 
 __all__ = [
     "TwinFit", "angle_error_deg", "attitude_error", "compare", "error_series", "error_stats", "exact_readings",
-    "fit_observations", "fit_readings", "given_case", "given_cases", "named_satellite", "observe_truth", "read_records", "record_error_deg",
+    "fit_observations", "fit_readings", "given_case", "given_cases", "named_satellite", "observe_truth", "read_records",
+    "record_error_deg",
     "record_fit", "record_instruments", "truth_from", "truth_states", "twin_fit",
 ]

@@ -248,7 +248,8 @@ def prior_fitted(prior, selection) -> None:
 
     unfitted = [NAMES[i] for i in prior.index if i not in selection]
     if unfitted:
-        raise GGFitError(f"{', '.join(unfitted)}: not among the unknowns fitted ({', '.join(NAMES[i] for i in selection)}); "
+        fitted = ", ".join(NAMES[i] for i in selection)
+        raise GGFitError(f"{', '.join(unfitted)}: not among the unknowns fitted ({fitted}); "
                          "add it to the unknowns or drop its prior")
 
 
@@ -268,5 +269,5 @@ def guess(values, source: str = "guess") -> np.ndarray:
 
 __all__ = ["MAX_COUNT", "MAX_HOURS", "MAX_ORBITS", "MAX_POINTS_PER_ORBIT", "MAX_SEED", "MAX_SEEDS", "MAX_START_HOURS",
            "MAX_WORKERS", "count", "edit_sigma", "epoch", "flag", "float_in", "guess", "hours", "instruments",
-           "int_up_to", "labelled", "name_list", "observed_count", "points_per_orbit", "positive_float", "positive_int", "prior_fitted", "seed",
-           "seeds", "shown", "unknowns", "whole", "workers"]
+           "int_up_to", "labelled", "name_list", "observed_count", "points_per_orbit", "positive_float", "positive_int",
+           "prior_fitted", "seed", "seeds", "shown", "unknowns", "whole", "workers"]

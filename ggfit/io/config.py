@@ -44,7 +44,8 @@ _LIMITS = {
                                               "(57400 km up): beyond it the field is not the Earth's dipole or IGRF")),
     (Orbit, "node_rate_deg_per_day"): (10.0, "J2 turns the node of the lowest orbit (100 km, equatorial) 9.4 deg/day"),
     (Sun, "longitude_rate_deg_per_day"): (2.0, "the Earth's orbit turns the sun's longitude 0.986 deg/day"),
-    (Field, "equatorial_field_t"): (1e-4, "three times the Earth's 3.1e-5 T, within 10% of which it has stayed since 1900"),
+    (Field, "equatorial_field_t"): (1e-4, ("three times the Earth's 3.1e-5 T, within 10% of which it has stayed "
+                                           "since 1900")),
     (Satellite, "dipole_wb_m"): (1e-3, ("800 A m^2, a large magnetorquer's full output: in a 3e-5 T field its 2e-2 N m "
                                         "outweighs the gravity gradient's 6e-3 N m/rad on Table 1 at 1400 km")),
     (Satellite, "com_offset_m"): (10.0, "five times the 2 m offset d the fit finds plausible (Table 1: 0.17 m)"),
@@ -254,8 +255,9 @@ def _build(cls: type, table: dict, path: str):
             continue
         kwargs[f.name] = _value(spec, table[f.name], _join(path, f.name))
     if cls is Orbit and 0.0 < kwargs.get("altitude_m", MIN_ALTITUDE_M) < MIN_ALTITUDE_M:
-        raise _FieldError(f"{_join(path, 'altitude_m')}: {kwargs['altitude_m']:g} m is below {MIN_ALTITUDE_M / 1e3:g} km, "
-                          f"where nothing orbits; altitude_m is in metres (800 km is 800000.0)")
+        raise _FieldError(f"{_join(path, 'altitude_m')}: {kwargs['altitude_m']:g} m is below "
+                          f"{MIN_ALTITUDE_M / 1e3:g} km, where nothing orbits; altitude_m is in metres "
+                          "(800 km is 800000.0)")
     _check_limits(cls, kwargs, path)
     try:
         return cls(**kwargs)

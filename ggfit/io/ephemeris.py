@@ -146,4 +146,5 @@ def sun_radec_deg(jd: float) -> tuple[float, float]:
 
 
 __all__ = ["format_epoch_utc", "greenwich_angle_deg", "julian_date", "obliquity_deg", "parse_epoch_utc",
-           "seconds_after", "seconds_between", "sun_longitude_deg", "sun_longitude_rate_deg_per_day", "sun_radec_deg", "utc_after"]
+           "seconds_after", "seconds_between", "sun_longitude_deg", "sun_longitude_rate_deg_per_day", "sun_radec_deg",
+           "utc_after"]

@@ -121,7 +121,8 @@ def _parse_header(path, lines):
         key, colon, value = line[1:].partition(":")
         if colon and key.strip():
             if key.strip() in metadata:
-                _fail(path, index + 1, f"header key '{key.strip()}' given twice (also line {where[key.strip()]}): keep one")
+                _fail(path, index + 1,
+                      f"header key '{key.strip()}' given twice (also line {where[key.strip()]}): keep one")
             metadata[key.strip()] = value.strip()
             where[key.strip()] = index + 1
     else:

@@ -118,7 +118,8 @@ def _check_shadow(record, path, case: Case) -> None:
         undated = "" if EPOCH_KEY in record.metadata or case.epoch_utc is not None else (
             f"; the record has no {EPOCH_KEY}, so the case's fixed sunline is used: give its epoch if it has one")
         raise GGFitError(f"{path}: {int(np.sum(dark))} sun reading(s) at times case {case.name} puts in the Earth's "
-                         f"shadow (first at time_s {float(t[dark][0])!r}); check --case and the record's times{undated}")
+                         f"shadow (first at time_s {float(t[dark][0])!r}); check --case and the record's "
+                         f"times{undated}")
 
 
 def _sun_bin_deg(c1, c2, a1, a2):

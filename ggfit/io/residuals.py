@@ -165,8 +165,9 @@ def statistics_report(tables) -> str:
              "    record instrument     head  count    mean O-C   sigma O-C     rms O-C  unit  rms normalized  edited"]
     for k, table in enumerate(tables):
         for s in table.statistics():
-            lines.append(f"    {k + 1:<6} {s['instrument']:<14} {s['head']:>4}  {s['count']:>5}  {s['mean_deg']:>+10.4f}"
-                         f"  {s['sigma_deg']:>10.4f}  {s['rms_deg']:>10.4f}  {s['unit']:<4}  {s['rms_normalized']:>14.3f}"
+            lines.append(f"    {k + 1:<6} {s['instrument']:<14} {s['head']:>4}  {s['count']:>5}"
+                         f"  {s['mean_deg']:>+10.4f}  {s['sigma_deg']:>10.4f}  {s['rms_deg']:>10.4f}  {s['unit']:<4}"
+                         f"  {s['rms_normalized']:>14.3f}"
                          f"  {s['edited']:>6}")
     edited = [(k, table.row(i)) for k, table in enumerate(tables) for i in table.order() if table.edited[i]]
     if edited:

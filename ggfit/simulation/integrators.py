@@ -235,7 +235,8 @@ def _cvodes_reason(message: str) -> str:
                                    "far faster than a libration",
                "CV_FIRST_RHSFUNC_ERR": "the state derivative is not finite at the piece's start",
                "CV_RHSFUNC_FAIL": "the state derivative went non-finite",
-               "CV_CONV_FAILURE": "the corrector did not converge", "CV_ERR_FAILURE": "the error test failed repeatedly",
+               "CV_CONV_FAILURE": "the corrector did not converge",
+               "CV_ERR_FAILURE": "the error test failed repeatedly",
                "CV_TOO_MUCH_ACC": "the tolerances cannot be met in double precision"}.get(flag.group(1))
     return f": {flag.group(1)}" + (f" ({meaning})" if meaning else "")
 
