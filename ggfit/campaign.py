@@ -11,7 +11,6 @@ Truths: "actual" (Table 1, attitude errors only), "assumed" (the fitting satelli
 from __future__ import annotations
 
 import contextlib
-import copy
 import csv
 import importlib.util
 import io
@@ -359,10 +358,12 @@ def _truth_at(spec: FitSpec, case_name: str, t_s: np.ndarray) -> np.ndarray:
 
 
 def _fitter(spec: FitSpec, readings) -> Fitter:
-    """The group's built fit, reused while the readings have the same times and instruments."""
+    """The group's built fit on these readings, reused while they have the same times and instruments."""
     layout = tuple((g.key, g.t_s.tobytes()) for r in readings for g in r.groups)
     key, fitters = (spec.group, layout), WORKSPACE.fitters
-    if key not in fitters:
+    if key in fitters:  # the last seed's fit on these readings, with every function built so far
+        fitters[key] = fitters[key].with_readings(readings)
+    else:
         selection = parse_unknowns(spec.unknowns)
         options = FitOptions(unknowns=selection, initial_state=spec.initial_state, consider=spec.consider)
         models = [fitting_model(CASES[name], fitting_satellite(spec), unknowns=selection) for name in spec.cases]
@@ -397,40 +398,13 @@ def _pilot_estimate(spec: FitSpec):
 
 
 def _fitted(spec: FitSpec, fitter: Fitter, readings: list, guess):
-    """The fit of readings from guess (None: from zero, with the observability check) and its search of other
-    minima, then sigma editing at spec.edit_sigma as `ggfit fit` edits (twin.fit_readings): the pilot's fit is the
-    same whether this process fitted the pilot's row or only its estimate."""
-    if spec.edit_sigma is None:
-        data = [r.stacked() for r in readings]
-        return explore_minima(fitter, data, fit_readings(fitter, data, guess=guess, check=guess is None))
-    view = _on_readings(fitter, readings)
-    try:
-        return fit_readings(view, edit_sigma=spec.edit_sigma, guess=guess)
-    finally:
-        _keep_built(fitter, view)
-
-
-def _on_readings(fitter: Fitter, readings: list) -> Fitter:
-    """The group's built fit on these readings (the same times and instruments, `_fitter`), its problem and CasADi
-    functions shared: sigma editing and its residual tables read the fitter's own readings."""
-    fitter.problem  # noqa: B018 (built once, on the group's fitter, before it is shared)
-    view = copy.copy(fitter)
-    records = []
-    for record, own in zip(fitter.records, readings):
-        record = copy.copy(record)  # its built functions kept: they depend on the layout alone
-        object.__setattr__(record, "readings", own)
-        records.append(record)
-    view.records = tuple(records)
-    return view
-
-
-def _keep_built(fitter: Fitter, view: Fitter) -> None:
-    """The functions a view built on first use (RecordProblem's cached properties, Fitter.consider_built), kept on
-    the group's fitter for the next seed's view."""
-    for own, used in ((fitter, view), *zip(fitter.records, view.records)):
-        for name, value in vars(used).items():
-            if name not in ("readings", "records"):
-                vars(own).setdefault(name, value)
+    """The fit of the fitter's readings from guess (None: from zero, with the observability check) and its search of
+    other minima, with sigma editing at spec.edit_sigma as `ggfit fit` edits (twin.fit_readings): the pilot's fit is
+    the same whether this process fitted the pilot's row or only its estimate."""
+    if spec.edit_sigma is not None:
+        return fit_readings(fitter, edit_sigma=spec.edit_sigma, guess=guess)
+    data = [r.stacked() for r in readings]
+    return explore_minima(fitter, data, fit_readings(fitter, data, guess=guess, check=guess is None))
 
 
 def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = None) -> dict:
@@ -441,10 +415,9 @@ def fit_row(spec: FitSpec, compile: bool | None = None, cache_dir: str | None = 
     row["consider"] = int(spec.consider)
     row["edit_sigma"] = "off" if spec.edit_sigma is None else spec.edit_sigma
     try:
-        readings = _readings(spec, spec.seed)
-        fitter = _fitter(spec, readings)
         guess = _pilot_estimate(spec)
-        result = _fitted(spec, fitter, readings, guess)
+        readings = _readings(spec, spec.seed)
+        result = _fitted(spec, _fitter(spec, readings), readings, guess)
     except GGFitError as exc:
         row.update(status=f"refused: {str(exc).splitlines()[0]}", converged=0)
         return _finish(row, start, cpu)

@@ -7,6 +7,7 @@ come from the Gauss-Newton covariance (H' Q^-1 H)^-1 of the exact H, not rescale
 
 from __future__ import annotations
 
+import copy
 from dataclasses import asdict, dataclass, fields, replace
 from functools import cached_property
 
@@ -308,6 +309,18 @@ class RecordProblem:
         return cls(model, readings, build_grid(model.case, readings), opts.settle_orbits, tuple(options.unknowns),
                    options.initial_state, opts.stepping)
 
+    def on(self, readings: Readings) -> RecordProblem:
+        """This problem on other readings of the same times and instruments: the functions it has built are kept,
+        since they depend on that layout alone."""
+        def layout(of: Readings) -> list:
+            return [(g.key, g.t_s.tobytes()) for g in of.groups]
+
+        if layout(readings) != layout(self.readings):
+            raise GGFitError("other readings for a built fit must have its times and instruments")
+        problem = copy.copy(self)  # the cached functions come along in its __dict__
+        object.__setattr__(problem, "readings", readings)
+        return problem
+
     @cached_property
     def settled(self):
         """settled(params) -> x at the first reading (casadi Function)."""
@@ -382,6 +395,13 @@ class Fitter:
         """From [(model, readings), ...]."""
         pairs = list(pairs)
         return cls([m for m, _ in pairs], [r for _, r in pairs], options)
+
+    def with_readings(self, readings) -> Fitter:
+        """The same fit on other readings (one per record) of the same times and instruments, its problem and the
+        functions built so far shared: a campaign's next seed."""
+        fitter = copy.copy(self)
+        fitter.records = tuple(r.on(own) for r, own in zip(self.records, readings, strict=True))
+        return fitter
 
     @cached_property
     def problem(self):
